@@ -1,0 +1,176 @@
+//! The equations of motion, eqs. (10)–(11) of the paper, plus joint friction.
+//!
+//! M(θ1) q̈ + C(θ1, q̇) q̇ + G(θ1) + F(q̇) = (τ, 0), with q = (θ0, θ1) and
+//! F = (b0 θ̇0 + fc0 tanh(θ̇0/eps), b1 θ̇1 + fc1 tanh(θ̇1/eps)).
+
+use crate::params::Parameters;
+use crate::scalar::Real;
+
+/// The symmetric 2×2 mass matrix M(θ1) [kg·m²].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MassMatrix<T = f64> {
+    /// M11 = I0 + m1 L0² + m1 l1² sin²θ1 [kg·m²].
+    pub m11: T,
+    /// M12 = M21 = m1 L0 l1 cos θ1 [kg·m²].
+    pub m12: T,
+    /// M22 = J1 + m1 l1² [kg·m²].
+    pub m22: T,
+}
+
+impl<T: Real> MassMatrix<T> {
+    /// Determinant M11 M22 − M12² [kg²·m⁴]; positive for valid parameters.
+    #[inline]
+    pub fn det(&self) -> T {
+        self.m11 * self.m22 - self.m12 * self.m12
+    }
+
+    /// Solves M a = r in closed form (Cramer's rule).
+    #[inline]
+    pub fn solve(&self, r0: T, r1: T) -> (T, T) {
+        let det = self.det();
+        ((self.m22 * r0 - self.m12 * r1) / det, (self.m11 * r1 - self.m12 * r0) / det)
+    }
+}
+
+/// The mass matrix at pendulum angle `theta1` [rad].
+#[inline]
+pub fn mass_matrix<T: Real>(p: &Parameters<T>, theta1: T) -> MassMatrix<T> {
+    let (s, c) = theta1.sin_cos();
+    let ml2 = p.m1 * p.l1 * p.l1;
+    MassMatrix { m11: p.i0 + p.m1 * p.l0 * p.l0 + ml2 * s * s, m12: p.m1 * p.l0 * p.l1 * c, m22: p.j1 + ml2 }
+}
+
+/// Friction torque of one joint, b θ̇ + fc tanh(θ̇/eps) [N·m], opposing the motion.
+#[inline]
+pub fn friction_torque<T: Real>(b: T, fc: T, eps: T, omega: T) -> T {
+    b * omega + fc * (omega / eps).tanh()
+}
+
+/// Accelerations (θ̈0, θ̈1) [rad/s²] at pendulum angle `theta1` [rad], joint rates
+/// `omega0`, `omega1` [rad/s] and motor torque `tau` [N·m].
+#[inline]
+pub fn accelerations<T: Real>(p: &Parameters<T>, theta1: T, omega0: T, omega1: T, tau: T) -> (T, T) {
+    let (s, c) = theta1.sin_cos();
+    let ml2 = p.m1 * p.l1 * p.l1;
+    let mll = p.m1 * p.l0 * p.l1;
+    let m = MassMatrix { m11: p.i0 + p.m1 * p.l0 * p.l0 + ml2 * s * s, m12: mll * c, m22: p.j1 + ml2 };
+    let ml2sc = ml2 * s * c;
+    // r = (τ, 0) − C q̇ − G − F
+    let r0 = tau - (ml2sc * omega1 * omega0).scale(2.0) + mll * s * omega1 * omega1
+        - friction_torque(p.b0, p.fc0, p.eps, omega0);
+    let r1 = ml2sc * omega0 * omega0 + p.m1 * p.g * p.l1 * s - friction_torque(p.b1, p.fc1, p.eps, omega1);
+    m.solve(r0, r1)
+}
+
+/// The state derivative ẋ = f(x, τ) for x = (θ0, θ̇0, θ1, θ̇1) and torque `tau` [N·m].
+#[inline]
+pub fn state_derivative<T: Real>(p: &Parameters<T>, x: &[T; 4], tau: T) -> [T; 4] {
+    let (a0, a1) = accelerations(p, x[2], x[1], x[3], tau);
+    [x[1], a0, x[3], a1]
+}
+
+/// The state derivative with the arm held still (θ̇0 ≡ 0), as in a pendulum drop test:
+/// (J1 + m1 l1²) θ̈1 = m1 g l1 sin θ1 − b1 θ̇1 − fc1 tanh(θ̇1/eps). θ0 and θ̇0 stay constant.
+#[inline]
+pub fn arm_locked_derivative<T: Real>(p: &Parameters<T>, x: &[T; 4]) -> [T; 4] {
+    let (s, _) = x[2].sin_cos();
+    let m22 = p.j1 + p.m1 * p.l1 * p.l1;
+    let a1 = (p.m1 * p.g * p.l1 * s - friction_torque(p.b1, p.fc1, p.eps, x[3])) / m22;
+    let zero = T::cst(0.0);
+    [zero, zero, x[3], a1]
+}
+
+/// Total mechanical energy K + V [J], with V = m1 g l1 (cos θ1 − 1) (zero upright, −2 m1 g l1 hanging).
+pub fn energy(p: &Parameters, x: &[f64; 4]) -> f64 {
+    let [_, w0, th1, w1] = *x;
+    let (s, c) = th1.sin_cos();
+    let k = 0.5 * p.i0 * w0 * w0
+        + 0.5 * p.j1 * w1 * w1
+        + 0.5
+            * p.m1
+            * ((w0 * p.l0).powi(2) + (p.l1 * w0 * s).powi(2) + (p.l1 * w1).powi(2) + 2.0 * w0 * w1 * p.l0 * p.l1 * c);
+    let v = p.m1 * p.g * p.l1 * (c - 1.0);
+    k + v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::table1;
+
+    /// The paper's own form (Table III): M q̈ = (τ,0) − C q̇ − G, solved with a generic 2×2 inverse.
+    fn paper_form(p: &Parameters, x: &[f64; 4], tau: f64) -> (f64, f64) {
+        let [_, t0p, t1, t1p] = *x;
+        let (s, c) = t1.sin_cos();
+        let m11 = p.i0 + p.m1 * p.l0.powi(2) + p.l1.powi(2) * p.m1 * s * s;
+        let m12 = p.m1 * p.l0 * p.l1 * c;
+        let m22 = p.j1 + p.m1 * p.l1.powi(2);
+        let c11 = 2.0 * p.l1.powi(2) * p.m1 * s * c * t1p;
+        let c12 = -p.m1 * p.l0 * p.l1 * s * t1p;
+        let c21 = -p.m1 * p.l1.powi(2) * s * c * t0p;
+        let g2 = -p.m1 * p.g * p.l1 * s;
+        let r0 = tau - c11 * t0p - c12 * t1p;
+        let r1 = -c21 * t0p - g2;
+        let det = m11 * m22 - m12 * m12;
+        ((m22 * r0 - m12 * r1) / det, (-m12 * r0 + m11 * r1) / det)
+    }
+
+    #[test]
+    fn matches_the_papers_matrix_form() {
+        let p = table1();
+        for &x in &[[0.0, 1.0, 0.3, -2.0], [5.0, -20.0, 3.0, 9.0], [1.0, 16.0, 5.11, 8.45]] {
+            for &tau in &[0.0, 0.17, -0.3] {
+                let (a0, a1) = accelerations(&p, x[2], x[1], x[3], tau);
+                let (e0, e1) = paper_form(&p, &x, tau);
+                assert!((a0 - e0).abs() < 1e-9 * (1.0 + e0.abs()), "{a0} vs {e0}");
+                assert!((a1 - e1).abs() < 1e-9 * (1.0 + e1.abs()), "{a1} vs {e1}");
+            }
+        }
+    }
+
+    #[test]
+    fn hanging_at_rest_is_an_equilibrium() {
+        let d = state_derivative(&table1(), &[1.0, 0.0, std::f64::consts::PI, 0.0], 0.0);
+        for v in d {
+            assert!(v.abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn friction_opposes_motion() {
+        let mut p = table1();
+        p.b0 = 1e-3;
+        p.fc0 = 5e-3;
+        let (a_free, _) = accelerations(&table1(), 0.0, 2.0, 0.0, 0.0);
+        let (a_fric, _) = accelerations(&p, 0.0, 2.0, 0.0, 0.0);
+        assert!(a_fric < a_free);
+    }
+
+    #[test]
+    fn power_balance_matches_energy_rate() {
+        // dE/dt = τ θ̇0 − friction power, checked by a central difference along the flow.
+        let mut p = table1();
+        p.b0 = 2e-4;
+        p.fc1 = 1e-3;
+        let x = [0.2, 3.0, 2.0, -4.0];
+        let tau = 0.05;
+        let d = state_derivative(&p, &x, tau);
+        let h = 1e-6;
+        let xp: Vec<f64> = x.iter().zip(d).map(|(a, b)| a + h * b).collect();
+        let xm: Vec<f64> = x.iter().zip(d).map(|(a, b)| a - h * b).collect();
+        let de = (energy(&p, &xp.try_into().unwrap()) - energy(&p, &xm.try_into().unwrap())) / (2.0 * h);
+        let power = tau * x[1]
+            - friction_torque(p.b0, p.fc0, p.eps, x[1]) * x[1]
+            - friction_torque(p.b1, p.fc1, p.eps, x[3]) * x[3];
+        assert!((de - power).abs() < 1e-7, "{de} vs {power}");
+    }
+
+    #[test]
+    fn mass_matrix_is_positive_definite() {
+        let p = table1();
+        for i in 0..100 {
+            let m = mass_matrix(&p, i as f64 * 0.0628);
+            assert!(m.m11 > 0.0 && m.det() > 0.0);
+        }
+    }
+}

@@ -1,0 +1,33 @@
+//! The Furuta pendulum model: parameters, dynamics, integrators.
+//!
+//! The equations are those of Antonio-Cruz et al. (2015), eqs. (10)–(11), with
+//! viscous and Coulomb friction added on both joints. The state is
+//! x = (θ0, θ̇0, θ1, θ̇1) with θ1 = 0 upright (rest at ±π), and the input is the
+//! motor torque τ on the arm, held constant over each integration step.
+//!
+//! The dynamics are written once, generic over the scalar type ([`Real`]), so the
+//! same code runs in `f64` inside the FMU and with dual numbers in the
+//! identification (exact derivatives, no finite differences).
+#![forbid(unsafe_code)]
+
+mod dynamics;
+mod error;
+mod input;
+mod integrate;
+mod params;
+mod scalar;
+mod simulate;
+
+pub use dynamics::{
+    MassMatrix, accelerations, arm_locked_derivative, energy, friction_torque, mass_matrix,
+    state_derivative,
+};
+pub use error::ModelError;
+pub use input::{Excitation, Pulse};
+pub use integrate::{DormandPrince, StepStats, Tolerances, rk4_step};
+pub use params::{PARAMETERS, ParameterInfo, Parameters, table1};
+pub use scalar::Real;
+pub use simulate::{Trajectory, simulate};
+
+/// State vector x = (θ0 [rad], θ̇0 [rad/s], θ1 [rad], θ̇1 [rad/s]).
+pub type State<T = f64> = [T; 4];

@@ -1,0 +1,150 @@
+//! Simulation of the model over a time grid, with the adaptive integrator.
+
+use crate::dynamics::state_derivative;
+use crate::input::Excitation;
+use crate::integrate::{DormandPrince, Tolerances};
+use crate::params::Parameters;
+use crate::{ModelError, State};
+
+/// A simulated trajectory sampled on a uniform grid.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Trajectory {
+    /// Sample times [s].
+    pub t: Vec<f64>,
+    /// Torque applied from each sample time to the next [N·m].
+    pub tau: Vec<f64>,
+    /// States (θ0 [rad], θ̇0 [rad/s], θ1 [rad], θ̇1 [rad/s]) at the sample times.
+    pub x: Vec<State>,
+}
+
+/// Simulates from `x0` at t = 0 to `stop` [s], sampling every `step` [s].
+///
+/// Rectangular excitations are integrated exactly across their edges.
+/// Continuous ones are held at their value at the start of each output step
+/// (zero-order hold, as a DAC updated at the output rate would).
+///
+/// # Errors
+/// [`ModelError::InvalidSetting`] for a non-positive step or stop time,
+/// [`ModelError::InvalidParameter`] for invalid parameters, and any error of the integrator.
+pub fn simulate(
+    p: &Parameters,
+    x0: State,
+    input: &Excitation,
+    stop: f64,
+    step: f64,
+    tol: Tolerances,
+) -> Result<Trajectory, ModelError> {
+    p.validate()?;
+    if !(step.is_finite() && step > 0.0) {
+        return Err(ModelError::InvalidSetting { name: "step", value: step, reason: "must be > 0" });
+    }
+    if !(stop.is_finite() && stop >= 0.0) {
+        return Err(ModelError::InvalidSetting { name: "stop", value: stop, reason: "must be >= 0" });
+    }
+    if !x0.iter().all(|v| v.is_finite()) {
+        return Err(ModelError::NonFiniteState { time: 0.0 });
+    }
+    let n = (stop / step * (1.0 + 1e-12)).floor() as usize;
+    let mut out = Trajectory::default();
+    let mut dp = DormandPrince::new(tol);
+    let mut x = x0;
+    for k in 0..=n {
+        let t0 = k as f64 * step;
+        out.t.push(t0);
+        out.x.push(x);
+        if k == n {
+            out.tau.push(input.torque(t0));
+            break;
+        }
+        let t1 = ((k + 1) as f64 * step).min(stop);
+        if input.is_rectangular() {
+            out.tau.push(input.torque(t0));
+            let mut a = t0;
+            while a < t1 {
+                let b = input.next_edge(a, t1).unwrap_or(t1);
+                let tau = input.torque(0.5 * (a + b));
+                dp.integrate(|x| state_derivative(p, x, tau), &mut x, a, b)?;
+                a = b;
+            }
+        } else {
+            let tau = input.torque(t0);
+            out.tau.push(tau);
+            dp.integrate(|x| state_derivative(p, x, tau), &mut x, t0, t1)?;
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Pulse, energy, table1};
+    use core::f64::consts::PI;
+
+    /// SEED.md: independent DOP853 solution (tol 1e-13) of the paper's experiment.
+    const REFERENCE: [(f64, [f64; 4]); 5] = [
+        (0.2, [2.442770492, 16.350494708, 5.114448771, 8.452987219]),
+        (0.5, [8.246068718, 24.825131314, 3.872705231, 9.171351726]),
+        (1.0, [17.889288389, 16.050959034, 4.915409918, 10.662695730]),
+        (2.0, [36.884164664, 15.808038282, 4.457467603, -12.471104678]),
+        (3.0, [56.438953137, 19.862566922, 4.296623577, 12.353177153]),
+    ];
+
+    #[test]
+    fn papers_experiment_matches_the_reference_solution() {
+        let tr = simulate(
+            &table1(),
+            [0.0, 0.0, PI, 0.0],
+            &Excitation::Pulse(Pulse::PAPER),
+            3.0,
+            1e-3,
+            Tolerances::uniform(1e-10).unwrap(),
+        )
+        .unwrap();
+        for (t, x) in REFERENCE {
+            let k = (t / 1e-3_f64).round() as usize;
+            assert!((tr.t[k] - t).abs() < 1e-12);
+            for i in 0..4 {
+                assert!((tr.x[k][i] - x[i]).abs() < 2e-8, "t={t} i={i}: {} vs {}", tr.x[k][i], x[i]);
+            }
+        }
+    }
+
+    #[test]
+    fn energy_is_conserved_after_the_pulse() {
+        let p = table1();
+        let tol = Tolerances::uniform(1e-10).unwrap();
+        let tr = simulate(&p, [0.0, 0.0, PI, 0.0], &Excitation::Pulse(Pulse::PAPER), 3.0, 0.01, tol).unwrap();
+        let e0 = energy(&p, &tr.x[20]);
+        assert!(e0 > energy(&p, &tr.x[0]) + 1e-3, "the pulse does work on the pendulum");
+        for x in &tr.x[20..] {
+            assert!((energy(&p, x) - e0).abs() < 1e-8, "{} vs {e0}", energy(&p, x));
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(32))]
+        #[test]
+        fn energy_is_conserved_without_friction_and_input(
+            w0 in -20.0..20.0f64, th1 in -PI..PI, w1 in -15.0..15.0f64,
+        ) {
+            let p = table1();
+            let x0 = [0.0, w0, th1, w1];
+            let tol = Tolerances::uniform(1e-10).unwrap();
+            let tr = simulate(&p, x0, &Excitation::Zero, 1.0, 0.05, tol).unwrap();
+            let e0 = energy(&p, &x0);
+            for x in &tr.x {
+                proptest::prop_assert!((energy(&p, x) - e0).abs() < 1e-7 * (1.0 + e0.abs()));
+            }
+        }
+    }
+
+    #[test]
+    fn rejects_bad_settings() {
+        let p = table1();
+        let x0 = [0.0, 0.0, PI, 0.0];
+        assert!(simulate(&p, x0, &Excitation::Zero, 1.0, 0.0, Tolerances::default()).is_err());
+        assert!(simulate(&p, x0, &Excitation::Zero, f64::NAN, 0.1, Tolerances::default()).is_err());
+        assert!(simulate(&p, [f64::NAN; 4], &Excitation::Zero, 1.0, 0.1, Tolerances::default()).is_err());
+    }
+}
