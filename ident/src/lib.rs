@@ -1,1 +1,25 @@
-//! placeholder
+//! Identification of the Furuta pendulum's parameters from recorded rig logs.
+//!
+//! Three stages, each reachable alone:
+//! 1. base parameters by linear least squares on filtered derivatives ([`lsq`]),
+//! 2. physically consistent least squares, a convex cone program ([`consistent`]),
+//! 3. output error with multiple shooting and exact sensitivities ([`oe`]).
+//!
+//! [`pipeline::identify`] runs them in order and returns a [`Fit`].
+#![forbid(unsafe_code)]
+
+mod error;
+pub mod consistent;
+pub mod filter;
+pub mod fit;
+pub mod log;
+pub mod lsq;
+pub mod oe;
+pub mod pipeline;
+pub mod regressor;
+pub mod report;
+pub mod synth;
+
+pub use error::IdentError;
+pub use fit::{Estimate, Fit, FitQuality, FitStatus, Method, ParameterMask};
+pub use log::RigLog;

@@ -1,0 +1,151 @@
+//! The result of an identification: estimates, uncertainty, fit quality, status.
+
+use furuta_model::{PARAMETERS, Parameters};
+
+/// Which stages an identification runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// Stage 1 only: base parameters by linear least squares.
+    LeastSquares,
+    /// Stages 1 and 2: physically consistent least squares (clarabel).
+    Consistent,
+    /// Stages 1, 2 and 3 (output error with multiple shooting). The default.
+    OutputError,
+}
+
+impl Method {
+    /// The name used on the command line and in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::LeastSquares => "ls",
+            Method::Consistent => "cls",
+            Method::OutputError => "oe",
+        }
+    }
+}
+
+/// How a fit ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FitStatus {
+    /// The optimiser met its convergence test.
+    Converged,
+    /// The optimiser stopped at its iteration limit; the numbers are its last iterate.
+    IterationLimit,
+    /// The data do not excite these parameters: no numbers are given for them.
+    NotIdentifiable {
+        /// Names of the parameters (or parameter combinations) left undetermined.
+        parameters: Vec<String>,
+        /// Why, in words.
+        reason: String,
+    },
+}
+
+impl FitStatus {
+    /// A short machine-readable name: `converged`, `iteration_limit`, `not_identifiable`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            FitStatus::Converged => "converged",
+            FitStatus::IterationLimit => "iteration_limit",
+            FitStatus::NotIdentifiable { .. } => "not_identifiable",
+        }
+    }
+}
+
+/// One reported quantity: a model parameter, or a combination a log can only
+/// identify as a whole (for example ω² of an arm-locked log).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Estimate {
+    /// Name (`I0`, `J1`, …, or a combination such as `omega1_sq`).
+    pub name: String,
+    /// Unit in the FMI spelling (`kg.m2`, `N.m`, …).
+    pub unit: String,
+    /// The value; `None` when the data do not determine it.
+    pub value: Option<f64>,
+    /// One standard error, σ² (JᵀJ)⁻¹ on the diagonal; `None` for fixed or undetermined values.
+    pub stderr: Option<f64>,
+    /// The value was given (known or fixed), not fitted.
+    pub fixed: bool,
+}
+
+/// How well the fitted model reproduces the logs.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FitQuality {
+    /// RMS of θ0 measured − simulated in free run over every whole log, over the range of θ0 [1].
+    pub nrmse_theta0: f64,
+    /// The same for θ1 [1].
+    pub nrmse_theta1: f64,
+    /// RMS of θ0 errors over short-horizon predictions (each segment from its estimated state), over the range [1].
+    pub nrmse_theta0_prediction: f64,
+    /// The same for θ1 [1].
+    pub nrmse_theta1_prediction: f64,
+    /// Horizon of the short-horizon predictions [s].
+    pub prediction_horizon: f64,
+}
+
+/// Which of the model's parameters a fit may change.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ParameterMask {
+    /// `free[i]` for the parameter `PARAMETERS[i]`.
+    pub free: [bool; 11],
+}
+
+impl Default for ParameterMask {
+    /// I0, J1, l1, b0, fc0, b1, fc1 free; L0, m1, g and eps known (measured on the rig).
+    fn default() -> Self {
+        let mut free = [false; 11];
+        for name in ["I0", "l1", "J1", "b0", "fc0", "b1", "fc1"] {
+            free[index(name)] = true;
+        }
+        Self { free }
+    }
+}
+
+impl ParameterMask {
+    /// Whether the parameter called `name` is free.
+    pub fn is_free(&self, name: &str) -> bool {
+        self.free[index(name)]
+    }
+
+    /// Frees or fixes the parameter called `name`; `false` if there is no such parameter.
+    pub fn set(&mut self, name: &str, free: bool) -> bool {
+        match PARAMETERS.iter().position(|p| p.name == name) {
+            Some(i) => {
+                self.free[i] = free;
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Names of the free parameters, in the order of `PARAMETERS`.
+    pub fn free_names(&self) -> Vec<&'static str> {
+        PARAMETERS.iter().zip(self.free).filter(|(_, f)| *f).map(|(p, _)| p.name).collect()
+    }
+}
+
+fn index(name: &str) -> usize {
+    PARAMETERS.iter().position(|p| p.name == name).unwrap_or_else(|| unreachable!("{name} is a parameter"))
+}
+
+/// Everything an identification produces.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fit {
+    /// The full parameter set to simulate with: fitted values where fitted, the given ones elsewhere.
+    pub parameters: Parameters,
+    /// Every fitted and fixed quantity with its uncertainty, in report order.
+    pub estimates: Vec<Estimate>,
+    /// Names of the rows/columns of `correlation` (the fitted quantities).
+    pub correlation_names: Vec<String>,
+    /// Correlation matrix of the fitted quantities, row-major.
+    pub correlation: Vec<Vec<f64>>,
+    /// Fit quality.
+    pub quality: FitQuality,
+    /// How the fit ended.
+    pub status: FitStatus,
+    /// The stages run.
+    pub method: Method,
+    /// The logs used (their `source`).
+    pub logs: Vec<String>,
+    /// Notes for the reader: rank and condition of the regression, directions not excited, warnings.
+    pub notes: Vec<String>,
+}
