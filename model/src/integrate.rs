@@ -62,10 +62,8 @@ pub struct StepStats {
 // Dormand, J. R.; Prince, P. J. (1980), "A family of embedded Runge–Kutta formulae",
 // J. Comp. Appl. Math. 6(1), 19–26. Coefficients as in Hairer, Nørsett & Wanner,
 // Solving ODEs I, Table 5.2.
-const C2: f64 = 1.0 / 5.0;
-const C3: f64 = 3.0 / 10.0;
-const C4: f64 = 4.0 / 5.0;
-const C5: f64 = 8.0 / 9.0;
+// The nodes c_i are not needed: the right-hand side is autonomous over a call
+// (the input is held), so only the a_ij, b_i and error weights appear.
 const A21: f64 = 1.0 / 5.0;
 const A31: f64 = 3.0 / 40.0;
 const A32: f64 = 9.0 / 40.0;

@@ -1,1 +1,338 @@
-//! (in progress)
+//! Stage 3: output-error identification with multiple shooting.
+//!
+//! The parameters are fitted by nonlinear least squares on simulated against
+//! measured angles. The log is cut into short segments, each simulated from its
+//! own estimated initial state, so that the nearly chaotic free motion of a long
+//! open-loop log does not trap the fit in a local minimum (Bock & Plitt 1984;
+//! Bock, "Recent advances in parameter identification techniques for ODE",
+//! 1983). The horizons then grow (the fitted states of the short segments start
+//! the longer ones), which resolves the small pendulum friction.
+//!
+//! The Jacobian is exact: the RK4 map is run in dual numbers ([`dual`]), giving
+//! the forward sensitivities of the discrete simulation. argmin's trust-region
+//! method is fed with the gradient Jᵀr and the Gauss–Newton Hessian JᵀJ.
+
+pub mod dual;
+mod initial;
+mod shooting;
+mod solver;
+
+use crate::{FitStatus, IdentError, ParameterMask, RigLog};
+use argmin::core::{Executor, State, TerminationReason, TerminationStatus};
+use furuta_model::{PARAMETERS, Parameters};
+use nalgebra::{DMatrix, DVector};
+use shooting::{LogWeights, Segment, Shooting};
+
+/// Settings of the output-error stage.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutputErrorSettings {
+    /// Shooting horizons [s], shortest first; each is rounded to a whole multiple
+    /// of the previous one. Default [0.5, 2.0].
+    pub horizons: Vec<f64>,
+    /// Largest RK4 step [s]; a log sampled more coarsely is integrated in substeps. Default 1e-3.
+    pub max_step: f64,
+    /// Iteration limit of each horizon's trust-region solve. Default 100.
+    pub max_iterations: u64,
+    /// Convergence tolerance on the Gauss–Newton decrement relative to the cost. Default 1e-7.
+    pub rtol: f64,
+    /// Worker threads for the segment simulations; 0 = one per core. Default 0.
+    pub threads: usize,
+    /// Residual scale of an angle whose encoder resolution is unknown [rad]. Default 1e-3.
+    pub default_sigma: f64,
+}
+
+impl Default for OutputErrorSettings {
+    fn default() -> Self {
+        Self { horizons: vec![0.5, 2.0], max_step: 1e-3, max_iterations: 100, rtol: 1e-7, threads: 0, default_sigma: 1e-3 }
+    }
+}
+
+/// The outcome of the output-error stage.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutputErrorFit {
+    /// All parameters: fitted where free, as given elsewhere.
+    pub parameters: Parameters,
+    /// Names of the fitted parameters, in the order of `stderr` and `correlation`.
+    pub free: Vec<&'static str>,
+    /// Standard errors of the fitted parameters, σ²(JᵀJ)⁻¹ with the states eliminated [their units].
+    pub stderr: Vec<f64>,
+    /// Correlation matrix of the fitted parameters.
+    pub correlation: DMatrix<f64>,
+    /// How the last horizon's solve ended.
+    pub status: FitStatus,
+    /// Trust-region iterations over all horizons.
+    pub iterations: u64,
+    /// RMS of the θ0 and θ1 residuals of the last horizon [rad].
+    pub rms: (f64, f64),
+    /// The last horizon [s].
+    pub horizon: f64,
+    /// Estimated state (θ0, θ̇0, θ1, θ̇1) at the first sample of each log.
+    pub initial_states: Vec<[f64; 4]>,
+    /// Short-horizon prediction of every log: simulated (θ0, θ1) at every sample,
+    /// segment by segment from the estimated segment states.
+    pub predictions: Vec<Vec<(f64, f64)>>,
+}
+
+/// Fits the free parameters of `mask`, starting from `init`, to the logs.
+///
+/// # Errors
+/// [`IdentError::InvalidOption`] for unusable settings or more than 7 free
+/// parameters, [`IdentError::LogFile`] for a log too short for one segment,
+/// [`IdentError::Solver`] when argmin fails.
+pub fn fit(
+    logs: &[RigLog],
+    init: &Parameters,
+    mask: &ParameterMask,
+    settings: &OutputErrorSettings,
+) -> Result<OutputErrorFit, IdentError> {
+    init.validate()?;
+    let free: Vec<usize> = (0..PARAMETERS.len()).filter(|&i| mask.free[i]).collect();
+    if free.len() + 4 > shooting::DIRS {
+        return Err(IdentError::InvalidOption {
+            name: "free".into(),
+            message: format!("at most {} parameters can be fitted at once, not {}", shooting::DIRS - 4, free.len()),
+        });
+    }
+    if free.is_empty() {
+        return Err(IdentError::InvalidOption { name: "free".into(), message: "no parameter is free to fit".into() });
+    }
+    if settings.horizons.is_empty() || settings.horizons.iter().any(|h| !(h.is_finite() && *h > 0.0)) {
+        return Err(IdentError::InvalidOption {
+            name: "horizons".into(),
+            message: format!("shooting horizons must be positive, not {:?}", settings.horizons),
+        });
+    }
+    if !(settings.max_step.is_finite() && settings.max_step > 0.0) {
+        return Err(IdentError::InvalidOption { name: "max-step".into(), message: "must be > 0".into() });
+    }
+    let weights: Vec<LogWeights> = logs
+        .iter()
+        .map(|l| LogWeights {
+            sigma0: l.resolution0.map_or(settings.default_sigma, |r| r / 12f64.sqrt()),
+            sigma1: l.resolution1.map_or(settings.default_sigma, |r| r / 12f64.sqrt()),
+            substeps: (l.dt / settings.max_step).ceil().max(1.0) as usize,
+        })
+        .collect();
+    let threads = if settings.threads == 0 {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    } else {
+        settings.threads
+    };
+
+    let mut params = *init;
+    let mut iterations = 0;
+    // Segment length in samples per log, growing by whole multiples.
+    let mut prev: Option<(Vec<Segment>, DVector<f64>, Shooting)> = None;
+    let mut lens: Vec<usize> = vec![0; logs.len()];
+    let mut last_status = FitStatus::Converged;
+    let mut last = None;
+    for &horizon in &settings.horizons {
+        for (i, l) in logs.iter().enumerate() {
+            let want = ((horizon / l.dt).round() as usize).max(2);
+            lens[i] = if lens[i] == 0 { want } else { (want / lens[i]).max(1) * lens[i] };
+        }
+        let segments = make_segments(logs, &lens, free.len())?;
+        let mut u = DVector::zeros(free.len() + segments.iter().map(Segment::nx).sum::<usize>());
+        for (j, &i) in free.iter().enumerate() {
+            u[j] = params.to_array()[i];
+        }
+        for s in &segments {
+            let x = match &prev {
+                Some((old, ou, op)) => state_at(op, old, ou, s),
+                None => estimate_state(&logs[s.log], s.start),
+            };
+            if s.locked {
+                u[s.offset] = x[2];
+                u[s.offset + 1] = x[3];
+            } else {
+                for k in 0..4 {
+                    u[s.offset + k] = x[k];
+                }
+            }
+        }
+        let mut problem = Shooting::new(logs, weights.clone(), params, free.clone(), segments.clone(), threads);
+        problem.rescale(&u);
+        let z0 = problem.to_scaled(&u);
+        let radius = 0.1 * z0.norm().max(1.0);
+        let solver = solver::GaussNewtonTrustRegion::new(problem.len(), radius, settings.rtol)
+            .map_err(|e| IdentError::Solver { stage: "output error", message: e.to_string() })?;
+        let res = Executor::new(problem, solver)
+            .configure(|s| s.param(z0).max_iters(settings.max_iterations))
+            .run()
+            .map_err(|e| IdentError::Solver { stage: "output error", message: e.to_string() })?;
+        let state = res.state();
+        iterations += state.get_iter();
+        last_status = match state.get_termination_status() {
+            TerminationStatus::Terminated(TerminationReason::MaxItersReached) => FitStatus::IterationLimit,
+            _ => FitStatus::Converged,
+        };
+        let z = state.get_best_param().cloned().ok_or_else(|| IdentError::Solver {
+            stage: "output error",
+            message: "the optimiser returned no parameters".into(),
+        })?;
+        let problem = res.problem.problem.ok_or_else(|| IdentError::Solver {
+            stage: "output error",
+            message: "the optimiser kept the problem".into(),
+        })?;
+        let u = problem.unscale(&z);
+        params = problem.parameters(&u);
+        last = Some(horizon);
+        prev = Some((segments, u, problem));
+    }
+    let (segments, u, problem) = prev.ok_or_else(|| IdentError::Solver {
+        stage: "output error",
+        message: "no horizon was run".into(),
+    })?;
+    let d = problem.derivatives_unscaled(&u);
+    let np = free.len();
+    let n = problem.len();
+    let dof = d.residuals.saturating_sub(n).max(1) as f64;
+    let sigma2 = 2.0 * d.cost / dof;
+    // Scaled Hessian for conditioning, then the parameter block of its inverse.
+    let mut hs = d.hessian.clone();
+    for j in 0..n {
+        for i in 0..n {
+            hs[(i, j)] *= problem.scale[i] * problem.scale[j];
+        }
+    }
+    let (cov, undetermined) = parameter_covariance(&hs, np);
+    let mut stderr = vec![f64::NAN; np];
+    let mut correlation = DMatrix::from_element(np, np, f64::NAN);
+    if let Some(c) = &cov {
+        for i in 0..np {
+            stderr[i] = (sigma2 * c[(i, i)]).sqrt() * problem.scale[i];
+        }
+        for i in 0..np {
+            for j in 0..np {
+                correlation[(i, j)] = c[(i, j)] / (c[(i, i)] * c[(j, j)]).sqrt();
+            }
+        }
+    }
+    let names: Vec<&'static str> = free.iter().map(|&i| PARAMETERS[i].name).collect();
+    if !undetermined.is_empty() {
+        last_status = FitStatus::NotIdentifiable {
+            parameters: undetermined.iter().map(|&j| names[j].to_string()).collect(),
+            reason: "the output-error Hessian is singular in these parameters: the logs do not excite them".into(),
+        };
+    }
+    // Residual RMS and the short-horizon prediction, segment by segment.
+    let mut predictions: Vec<Vec<(f64, f64)>> = logs.iter().map(|l| Vec::with_capacity(l.t.len())).collect();
+    let (mut s0, mut s1, mut m0, mut m1) = (0.0, 0.0, 0usize, 0usize);
+    let mut initial_states = vec![[0.0; 4]; logs.len()];
+    for s in &segments {
+        let xs = problem.segment_states(s, &u);
+        if s.start == 0 {
+            initial_states[s.log] = xs[0];
+        }
+        let l = &logs[s.log];
+        for (j, x) in xs.iter().enumerate() {
+            let k = s.start + j;
+            predictions[s.log].push((x[0], x[2]));
+            s1 += (x[2] - l.theta1[k]).powi(2);
+            m1 += 1;
+            if !s.locked {
+                s0 += (x[0] - l.theta0[k]).powi(2);
+                m0 += 1;
+            }
+        }
+    }
+    Ok(OutputErrorFit {
+        parameters: params,
+        free: names,
+        stderr,
+        correlation,
+        status: last_status,
+        iterations,
+        rms: ((s0 / m0.max(1) as f64).sqrt(), (s1 / m1.max(1) as f64).sqrt()),
+        horizon: last.unwrap_or(0.0),
+        initial_states,
+        predictions,
+    })
+}
+
+/// Cuts every log into segments of `lens[log]` samples; a short remainder joins the last segment.
+fn make_segments(logs: &[RigLog], lens: &[usize], np: usize) -> Result<Vec<Segment>, IdentError> {
+    let mut out = Vec::new();
+    let mut offset = np;
+    for (i, l) in logs.iter().enumerate() {
+        let n = l.t.len();
+        let len = lens[i].min(n);
+        if n < 4 {
+            return Err(IdentError::LogFile {
+                file: l.source.clone(),
+                message: format!("{n} samples are too few for an output-error fit"),
+            });
+        }
+        let mut start = 0;
+        while start < n - 1 {
+            let mut this = len.min(n - start);
+            if n - (start + this) < len / 2 {
+                this = n - start;
+            }
+            let s = Segment { log: i, start, len: this, locked: l.arm_locked, offset };
+            offset += s.nx();
+            out.push(s);
+            start += this;
+        }
+    }
+    Ok(out)
+}
+
+/// State at the start of `s` from the previous horizon's fitted segments.
+fn state_at(problem: &Shooting, old: &[Segment], u: &DVector<f64>, s: &Segment) -> [f64; 4] {
+    for o in old.iter().filter(|o| o.log == s.log) {
+        if o.start == s.start {
+            return problem.initial_state(o, u);
+        }
+        if s.start > o.start && s.start < o.start + o.len {
+            return problem.segment_states(o, u)[s.start - o.start];
+        }
+    }
+    estimate_state(&problem.logs[s.log], s.start)
+}
+
+/// State at sample `k` estimated from the measured angles (local quadratic fits over ±10 ms).
+fn estimate_state(log: &RigLog, k: usize) -> [f64; 4] {
+    let w = ((0.01 / log.dt).round() as usize).max(3);
+    let (th1, w1) = initial::local_quadratic(&log.theta1, k, w, log.dt);
+    if log.arm_locked {
+        return [log.theta0[k], 0.0, th1, w1];
+    }
+    let (th0, w0) = initial::local_quadratic(&log.theta0, k, w, log.dt);
+    [th0, w0, th1, w1]
+}
+
+/// The parameter block of H⁻¹ (states eliminated), and the parameters that the
+/// Hessian does not determine (components of its near-null directions).
+fn parameter_covariance(h: &DMatrix<f64>, np: usize) -> (Option<DMatrix<f64>>, Vec<usize>) {
+    let n = h.nrows();
+    // Schur complement S = Hpp − Hpx Hxx⁻¹ Hxp: the information on the parameters.
+    let hpp = h.view((0, 0), (np, np)).into_owned();
+    let s = if n > np {
+        let hpx = h.view((0, np), (np, n - np)).into_owned();
+        let hxx = h.view((np, np), (n - np, n - np)).into_owned();
+        match hxx.cholesky() {
+            Some(ch) => hpp - &hpx * ch.solve(&hpx.transpose()),
+            None => return (None, (0..np).collect()),
+        }
+    } else {
+        hpp
+    };
+    let eig = s.clone().symmetric_eigen();
+    let max = eig.eigenvalues.iter().cloned().fold(0.0, f64::max);
+    let mut undetermined = Vec::new();
+    for (k, &ev) in eig.eigenvalues.iter().enumerate() {
+        if !(ev > 1e-10 * max) {
+            for j in 0..np {
+                if eig.eigenvectors[(j, k)].abs() > 0.3 && !undetermined.contains(&j) {
+                    undetermined.push(j);
+                }
+            }
+        }
+    }
+    undetermined.sort_unstable();
+    if !undetermined.is_empty() {
+        return (None, undetermined);
+    }
+    (s.cholesky().map(|c| c.inverse()), undetermined)
+}
