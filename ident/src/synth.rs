@@ -1,1 +1,300 @@
-//! (in progress)
+//! Synthetic rig logs: what a rig would record for chosen parameters, as
+//! `furuta synth` writes them.
+//!
+//! The model is integrated with Dormand–Prince 5(4) at tolerance 1e-11 from one
+//! sample to the next, with the torque held over each interval [t_k, t_k+1)
+//! (zero-order hold, as a DAC outputs it). The torque actually applied is the
+//! logged command τ(t_k) plus Gaussian noise that the log does not contain;
+//! the logged angles are quantised like a ×4-decoded incremental encoder,
+//! θ = floor(θ_true/q)·q with q = 2π/(4·CPR).
+
+use std::f64::consts::PI;
+
+use furuta_model::{
+    DormandPrince, Excitation, Parameters, State, Tolerances, arm_locked_derivative, state_derivative,
+};
+
+use crate::{IdentError, RigLog};
+
+/// Everything that defines a synthetic log. [`SynthSettings::default`] is a
+/// 10 s, 1 kHz log of Table I with no input, the seed rig's encoders and
+/// 1 mN·m torque noise.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SynthSettings {
+    /// The true parameters of the simulated rig. Default Table I.
+    pub parameters: Parameters,
+    /// The commanded torque τ(t) [N·m], sampled at each t_k. Default [`Excitation::Zero`].
+    pub excitation: Excitation,
+    /// Length of the log [s]; samples at t_k = k/rate for t_k ≤ duration. Default 10.
+    pub duration: f64,
+    /// Sample rate 1/h [Hz]. Default 1000.
+    pub sample_rate: f64,
+    /// Arm encoder lines per revolution (×4 decoded); `None` for exact angles. Default `Some(500)`.
+    pub cpr0: Option<u32>,
+    /// Pendulum encoder lines per revolution (×4 decoded); `None` for exact angles. Default `Some(1024)`.
+    pub cpr1: Option<u32>,
+    /// Standard deviation σ of the torque noise added to the command [N·m],
+    /// drawn once per sample and held over the interval. Default 1e-3.
+    pub torque_noise: f64,
+    /// Seed of the noise generator. Default 1.
+    pub seed: u64,
+    /// Initial state (θ0 [rad], θ̇0 [rad/s], θ1 [rad], θ̇1 [rad/s]). Default hanging at rest, (0, 0, π, 0).
+    pub initial_state: State,
+    /// Simulate a drop test: the arm held still, τ = 0 (no excitation, no torque noise). Default false.
+    pub arm_locked: bool,
+}
+
+impl Default for SynthSettings {
+    fn default() -> Self {
+        Self {
+            parameters: Parameters::default(),
+            excitation: Excitation::Zero,
+            duration: 10.0,
+            sample_rate: 1000.0,
+            cpr0: Some(500),
+            cpr1: Some(1024),
+            torque_noise: 1e-3,
+            seed: 1,
+            initial_state: [0.0, 0.0, PI, 0.0],
+            arm_locked: false,
+        }
+    }
+}
+
+/// Integrator tolerance of the synthetic rig (relative and absolute).
+const TOLERANCE: f64 = 1e-11;
+
+/// Simulates a rig log as described by `settings`.
+///
+/// # Errors
+/// [`IdentError::InvalidOption`] for a non-positive duration or sample rate, a
+/// negative or non-finite noise level, a zero CPR, fewer than two samples or a
+/// non-finite initial state; [`IdentError::Model`] for invalid parameters or an
+/// integration failure.
+pub fn synthesize(settings: &SynthSettings) -> Result<RigLog, IdentError> {
+    let bad = |name: &str, message: String| Err(IdentError::InvalidOption { name: name.into(), message });
+    let s = settings;
+    s.parameters.validate()?;
+    if !(s.duration.is_finite() && s.duration > 0.0) {
+        return bad("duration", format!("{} s is not a positive duration", s.duration));
+    }
+    if !(s.sample_rate.is_finite() && s.sample_rate > 0.0) {
+        return bad("rate", format!("{} Hz is not a positive sample rate", s.sample_rate));
+    }
+    if !(s.torque_noise.is_finite() && s.torque_noise >= 0.0) {
+        return bad("torque-noise", format!("{} N·m is not a standard deviation", s.torque_noise));
+    }
+    if s.cpr0 == Some(0) || s.cpr1 == Some(0) {
+        return bad("cpr", "an encoder needs at least 1 line per revolution".into());
+    }
+    if !s.initial_state.iter().all(|v| v.is_finite()) {
+        return bad("initial-state", "the initial state must be finite".into());
+    }
+    let h = 1.0 / s.sample_rate;
+    let n = (s.duration * s.sample_rate * (1.0 + 1e-12)).floor() as usize + 1;
+    if n < 2 {
+        return bad("duration", format!("{} s at {} Hz gives fewer than two samples", s.duration, s.sample_rate));
+    }
+    let p = s.parameters;
+    let mut rng = Gaussian::new(s.seed);
+    let mut dp = DormandPrince::new(Tolerances::uniform(TOLERANCE)?);
+    let mut x = s.initial_state;
+    if s.arm_locked {
+        x[1] = 0.0;
+    }
+    let q0 = s.cpr0.map(|c| 2.0 * PI / (4.0 * f64::from(c)));
+    let q1 = s.cpr1.map(|c| 2.0 * PI / (4.0 * f64::from(c)));
+    let quantise = |v: f64, q: Option<f64>| q.map_or(v, |q| (v / q).floor() * q);
+    let mut log = RigLog {
+        source: "synthetic".into(),
+        dt: h,
+        t: Vec::with_capacity(n),
+        tau: Vec::with_capacity(n),
+        theta0: Vec::with_capacity(n),
+        theta1: Vec::with_capacity(n),
+        arm_locked: s.arm_locked,
+        resolution0: if s.arm_locked { None } else { q0 },
+        resolution1: q1,
+    };
+    let theta0_locked = quantise(x[0], q0);
+    for k in 0..n {
+        let t0 = k as f64 * h;
+        log.t.push(t0);
+        log.theta1.push(quantise(x[2], q1));
+        if s.arm_locked {
+            log.tau.push(0.0);
+            log.theta0.push(theta0_locked);
+        } else {
+            log.tau.push(s.excitation.torque(t0));
+            log.theta0.push(quantise(x[0], q0));
+        }
+        if k + 1 == n {
+            break;
+        }
+        let t1 = (k + 1) as f64 * h;
+        if s.arm_locked {
+            dp.integrate(|x| arm_locked_derivative(&p, x), &mut x, t0, t1)?;
+        } else {
+            let tau = log.tau[k] + s.torque_noise * rng.next();
+            dp.integrate(|x| state_derivative(&p, x, tau), &mut x, t0, t1)?;
+        }
+    }
+    Ok(log)
+}
+
+/// Standard normal numbers from SplitMix64 (Steele, Lea & Flood, "Fast
+/// splittable pseudorandom number generators", OOPSLA 2014) and the Box–Muller
+/// transform: small, seeded and the same on every platform.
+#[derive(Debug, Clone)]
+pub(crate) struct Gaussian {
+    state: u64,
+    spare: Option<f64>,
+}
+
+impl Gaussian {
+    /// A generator with the given seed.
+    pub(crate) fn new(seed: u64) -> Self {
+        Self { state: seed, spare: None }
+    }
+
+    fn next_u64(&mut self) -> u64 {
+        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in (0, 1].
+    fn uniform(&mut self) -> f64 {
+        ((self.next_u64() >> 11) as f64 + 1.0) / (1u64 << 53) as f64
+    }
+
+    /// The next standard normal number.
+    pub(crate) fn next(&mut self) -> f64 {
+        if let Some(z) = self.spare.take() {
+            return z;
+        }
+        let r = (-2.0 * self.uniform().ln()).sqrt();
+        let phi = 2.0 * PI * self.uniform();
+        self.spare = Some(r * phi.sin());
+        r * phi.cos()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use furuta_model::Pulse;
+
+    fn short(seed: u64) -> SynthSettings {
+        SynthSettings {
+            excitation: Excitation::PulseTrain { amplitude: 0.05, period: 1.0, width: 0.1 },
+            duration: 1.0,
+            seed,
+            ..SynthSettings::default()
+        }
+    }
+
+    #[test]
+    fn reproducible_for_a_seed_and_different_for_another() {
+        let a = synthesize(&short(7)).unwrap();
+        let b = synthesize(&short(7)).unwrap();
+        let c = synthesize(&short(8)).unwrap();
+        assert_eq!(a, b);
+        assert_ne!(a.theta0, c.theta0);
+        assert_eq!(a.len(), 1001);
+        a.validate().unwrap();
+    }
+
+    #[test]
+    fn angles_lie_on_the_encoder_grid() {
+        let log = synthesize(&short(1)).unwrap();
+        let q0 = 2.0 * PI / 2000.0;
+        let q1 = 2.0 * PI / 4096.0;
+        assert_eq!(log.resolution0, Some(q0));
+        assert_eq!(log.resolution1, Some(q1));
+        for k in 0..log.len() {
+            let c0 = log.theta0[k] / q0;
+            let c1 = log.theta1[k] / q1;
+            assert!((c0 - c0.round()).abs() < 1e-9, "θ0[{k}] = {} is off the grid", log.theta0[k]);
+            assert!((c1 - c1.round()).abs() < 1e-9, "θ1[{k}] = {} is off the grid", log.theta1[k]);
+        }
+        assert!(log.theta0.last().unwrap().abs() > 10.0 * q0, "the pulse moves the arm");
+    }
+
+    #[test]
+    fn without_noise_and_quantisation_it_matches_the_model_simulation() {
+        let settings = SynthSettings {
+            excitation: Excitation::Pulse(Pulse::PAPER),
+            duration: 1.0,
+            cpr0: None,
+            cpr1: None,
+            torque_noise: 0.0,
+            ..SynthSettings::default()
+        };
+        let log = synthesize(&settings).unwrap();
+        let tr = furuta_model::simulate(
+            &settings.parameters,
+            [0.0, 0.0, PI, 0.0],
+            &settings.excitation,
+            1.0,
+            1e-3,
+            Tolerances::uniform(1e-11).unwrap(),
+        )
+        .unwrap();
+        for k in [200, 500, 1000] {
+            assert!((log.theta0[k] - tr.x[k][0]).abs() < 1e-7, "k={k}");
+            assert!((log.theta1[k] - tr.x[k][2]).abs() < 1e-7, "k={k}");
+        }
+        assert_eq!(log.tau[100], 0.17);
+        assert_eq!(log.tau[200], 0.0);
+    }
+
+    #[test]
+    fn torque_noise_moves_a_resting_rig_but_is_not_logged() {
+        let settings = SynthSettings { cpr0: None, cpr1: None, duration: 1.0, ..SynthSettings::default() };
+        let log = synthesize(&settings).unwrap();
+        assert!(log.tau.iter().all(|&t| t == 0.0));
+        assert!(log.theta0.last().unwrap().abs() > 1e-4);
+    }
+
+    #[test]
+    fn arm_locked_drop_test_keeps_the_arm_still_and_decays() {
+        let mut p = Parameters::default();
+        p.b1 = 1e-4;
+        let settings = SynthSettings {
+            parameters: p,
+            arm_locked: true,
+            initial_state: [0.0, 0.0, PI + 1.0, 0.0],
+            duration: 5.0,
+            ..SynthSettings::default()
+        };
+        let log = synthesize(&settings).unwrap();
+        assert!(log.arm_locked && log.theta0.iter().all(|&x| x == 0.0) && log.tau.iter().all(|&x| x == 0.0));
+        let amp = |r: std::ops::Range<usize>| log.theta1[r].iter().map(|x| (x - PI).abs()).fold(0.0, f64::max);
+        assert!(amp(4000..5001) < amp(0..1000), "the swing decays");
+    }
+
+    #[test]
+    fn gaussian_has_unit_variance() {
+        let mut g = Gaussian::new(3);
+        let n = 100_000;
+        let xs: Vec<f64> = (0..n).map(|_| g.next()).collect();
+        let mean = xs.iter().sum::<f64>() / n as f64;
+        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
+        assert!(mean.abs() < 0.01 && (var - 1.0).abs() < 0.02, "mean {mean}, var {var}");
+    }
+
+    #[test]
+    fn rejects_bad_settings() {
+        for s in [
+            SynthSettings { duration: 0.0, ..SynthSettings::default() },
+            SynthSettings { sample_rate: f64::NAN, ..SynthSettings::default() },
+            SynthSettings { torque_noise: -1.0, ..SynthSettings::default() },
+            SynthSettings { cpr1: Some(0), ..SynthSettings::default() },
+        ] {
+            assert!(matches!(synthesize(&s), Err(IdentError::InvalidOption { .. })), "{s:?}");
+        }
+    }
+}
