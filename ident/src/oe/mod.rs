@@ -13,6 +13,7 @@
 //! method is fed with the gradient Jᵀr and the Gauss–Newton Hessian JᵀJ.
 
 pub mod dual;
+mod dequantise;
 mod initial;
 mod shooting;
 mod solver;
@@ -27,7 +28,10 @@ use shooting::{LogWeights, Segment, Shooting};
 #[derive(Debug, Clone, PartialEq)]
 pub struct OutputErrorSettings {
     /// Shooting horizons [s], shortest first; each is rounded to a whole multiple
-    /// of the previous one. Default [0.5, 2.0].
+    /// of the previous one. Default [0.3]: on 1 kHz logs with 1 mN·m of torque
+    /// noise, longer horizons let the unmodelled input noise drift the state and
+    /// bias the fit more than they add information (measured: the pendulum
+    /// friction moves from within 12 % to 20–25 % off with [0.5, 2, 4]).
     pub horizons: Vec<f64>,
     /// Largest RK4 step [s]; a log sampled more coarsely is integrated in substeps. Default 1e-3.
     pub max_step: f64,
@@ -43,7 +47,7 @@ pub struct OutputErrorSettings {
 
 impl Default for OutputErrorSettings {
     fn default() -> Self {
-        Self { horizons: vec![0.5, 2.0], max_step: 1e-3, max_iterations: 100, rtol: 1e-7, threads: 0, default_sigma: 1e-3 }
+        Self { horizons: vec![0.3], max_step: 1e-3, max_iterations: 100, rtol: 1e-7, threads: 0, default_sigma: 1e-3 }
     }
 }
 
@@ -54,7 +58,9 @@ pub struct OutputErrorFit {
     pub parameters: Parameters,
     /// Names of the fitted parameters, in the order of `stderr` and `correlation`.
     pub free: Vec<&'static str>,
-    /// Standard errors of the fitted parameters, σ²(JᵀJ)⁻¹ with the states eliminated [their units].
+    /// Standard errors of the fitted parameters [their units]: the larger of the
+    /// classical σ²(JᵀJ)⁻¹ and the segment-clustered sandwich H⁻¹BH⁻¹, which stays
+    /// honest when residuals are correlated within a segment (quantisation, input noise).
     pub stderr: Vec<f64>,
     /// Correlation matrix of the fitted parameters.
     pub correlation: DMatrix<f64>,
@@ -105,6 +111,22 @@ pub fn fit(
     if !(settings.max_step.is_finite() && settings.max_step > 0.0) {
         return Err(IdentError::InvalidOption { name: "max-step".into(), message: "must be > 0".into() });
     }
+    // Encoder readings become smooth angles (see `dequantise`); the residual
+    // scale stays Δ/√12, an upper bound of the reconstruction's error.
+    let logs: Vec<RigLog> = logs
+        .iter()
+        .map(|l| {
+            let mut l = l.clone();
+            if let Some(d) = l.resolution0.filter(|_| !l.arm_locked) {
+                l.theta0 = dequantise::dequantise(&l.theta0, d);
+            }
+            if let Some(d) = l.resolution1 {
+                l.theta1 = dequantise::dequantise(&l.theta1, d);
+            }
+            l
+        })
+        .collect();
+    let logs = &logs[..];
     let weights: Vec<LogWeights> = logs
         .iter()
         .map(|l| LogWeights {
@@ -198,9 +220,12 @@ pub fn fit(
     let (cov, undetermined) = parameter_covariance(&hs, np);
     let mut stderr = vec![f64::NAN; np];
     let mut correlation = DMatrix::from_element(np, np, f64::NAN);
+    let robust = sandwich(&hs, &d.clusters, &problem.scale, np);
     if let Some(c) = &cov {
+        let c = robust.as_ref().unwrap_or(c);
         for i in 0..np {
-            stderr[i] = (sigma2 * c[(i, i)]).sqrt() * problem.scale[i];
+            let classical = cov.as_ref().map_or(0.0, |cc| (sigma2 * cc[(i, i)]).sqrt());
+            stderr[i] = c[(i, i)].sqrt().max(classical) * problem.scale[i];
         }
         for i in 0..np {
             for j in 0..np {
@@ -300,6 +325,21 @@ fn estimate_state(log: &RigLog, k: usize) -> [f64; 4] {
     }
     let (th0, w0) = initial::local_quadratic(&log.theta0, k, w, log.dt);
     [th0, w0, th1, w1]
+}
+
+/// The parameter block of the cluster-robust covariance H⁻¹ B H⁻¹ in the scaled
+/// unknowns (White 1980; Liang & Zeger 1986), B = Σ_s g_s g_sᵀ over segments.
+fn sandwich(hs: &DMatrix<f64>, clusters: &DMatrix<f64>, scale: &DVector<f64>, np: usize) -> Option<DMatrix<f64>> {
+    let n = hs.nrows();
+    let mut b = clusters.clone();
+    for j in 0..n {
+        for i in 0..n {
+            b[(i, j)] *= scale[i] * scale[j];
+        }
+    }
+    let hinv = hs.clone().cholesky()?.inverse();
+    let c = &hinv * b * &hinv;
+    Some(c.view((0, 0), (np, np)).into_owned())
 }
 
 /// The parameter block of H⁻¹ (states eliminated), and the parameters that the

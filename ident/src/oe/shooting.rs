@@ -61,6 +61,9 @@ pub(crate) struct Derivatives {
     pub hessian: DMatrix<f64>,
     /// Number of residuals.
     pub residuals: usize,
+    /// Σ over segments of g_s g_sᵀ, g_s the segment's own Jᵀr: the "meat" of the
+    /// cluster-robust (sandwich) covariance H⁻¹ B H⁻¹ (in the unscaled unknowns).
+    pub clusters: DMatrix<f64>,
 }
 
 /// The problem as argmin sees it: unknowns scaled so the Jacobian's columns have unit norm.
@@ -262,6 +265,7 @@ impl<'a> Shooting<'a> {
         let parts = self.map_segments(|s| self.segment_derivatives(s, u));
         let mut gradient = DVector::zeros(n);
         let mut hessian = DMatrix::zeros(n, n);
+        let mut clusters = DMatrix::zeros(n, n);
         let mut cost = 0.0;
         let mut residuals = 0;
         for (s, (c, g, h, m)) in self.segments.iter().zip(parts) {
@@ -274,13 +278,14 @@ impl<'a> Shooting<'a> {
                 gradient[global(a)] += g[a];
                 for b in 0..nl {
                     hessian[(global(a), global(b))] += h[a][b];
+                    clusters[(global(a), global(b))] += g[a] * g[b];
                 }
             }
         }
         if !cost.is_finite() {
             cost = f64::INFINITY;
         }
-        Derivatives { cost, gradient, hessian, residuals }
+        Derivatives { cost, gradient, hessian, residuals, clusters }
     }
 
     /// Sets the scaling so that the Jacobian columns at `u` have unit norm.
