@@ -1,0 +1,477 @@
+//! The thin layer between the C exports and the safe instance.
+//!
+//! Each helper null-checks its pointers, turns (pointer, length) pairs into
+//! slices once, and runs the safe code under `catch_unwind`; [`call`] converts
+//! the `Result<(), FmiError>` into an `fmi2Status` and logs the error — the one
+//! place where that happens. A panic is caught, logged, makes the instance
+//! `Fatal` and returns fmi2Fatal; it never unwinds into the importer.
+
+use crate::error::{Category, FmiError, Status};
+use crate::fmi2_c::{
+    Fmi2Boolean, Fmi2CallbackFunctions, Fmi2CallbackLogger, Fmi2Component, Fmi2ComponentEnvironment, Fmi2FMUstate,
+    Fmi2Status, Fmi2String,
+};
+use crate::instance::{Instance, InstantiateArgs, Logger};
+use crate::state::{self, Snapshot};
+use crate::variables::VarType;
+use std::ffi::{CStr, CString, c_char, c_void};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+/// Tag at the start of a live instance allocation.
+const INSTANCE_TAG: u64 = 0x4655_5255_5441_4649;
+
+/// What an fmi2Component points to.
+pub(crate) struct InstanceBox {
+    tag: u64,
+    instance: Instance,
+}
+
+impl Drop for InstanceBox {
+    fn drop(&mut self) {
+        self.tag = 0;
+    }
+}
+
+/// The importer's logger callback, copied out of fmi2CallbackFunctions at fmi2Instantiate.
+pub(crate) struct CLogger {
+    callback: Fmi2CallbackLogger,
+    environment: Fmi2ComponentEnvironment,
+    name: CString,
+}
+
+/// A C string for the logger: interior NULs would cut the message short, so they become spaces.
+fn c_string(s: &str) -> CString {
+    CString::new(s.replace('\0', " ")).unwrap_or_default()
+}
+
+impl Logger for CLogger {
+    fn log(&self, _instance_name: &str, status: Status, category: Category, message: &str) {
+        let Some(logger) = self.callback else { return };
+        let message = c_string(message);
+        // SAFETY: `logger` is the importer's fmi2CallbackLogger, called with valid
+        // NUL-terminated strings that outlive the call; the format is "%s", so the
+        // one variadic argument is read as a string and a `%` in the message is
+        // never interpreted.
+        unsafe {
+            logger(
+                self.environment,
+                self.name.as_ptr(),
+                status as Fmi2Status,
+                category.as_cstr().as_ptr(),
+                c"%s".as_ptr(),
+                message.as_ptr(),
+            );
+        }
+    }
+}
+
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".to_string())
+}
+
+/// The instance behind `c`, if `c` looks like one this library created.
+///
+/// # Safety
+/// `c` must be NULL or a pointer returned by fmi2Instantiate and not yet freed.
+unsafe fn instance_box<'a>(c: Fmi2Component) -> Option<&'a mut InstanceBox> {
+    if c.is_null() || !c.cast::<InstanceBox>().is_aligned() {
+        return None;
+    }
+    // SAFETY: the caller guarantees `c` came from fmi2Instantiate (a Box<InstanceBox>)
+    // and is not used concurrently; the tag catches some misuse (a freed or foreign pointer).
+    let b = unsafe { &mut *c.cast::<InstanceBox>() };
+    (b.tag == INSTANCE_TAG).then_some(b)
+}
+
+/// Runs `f` on the instance behind `c` and converts its result into an fmi2Status.
+///
+/// # Safety
+/// As [`instance_box`].
+pub(crate) unsafe fn call(
+    c: Fmi2Component,
+    function: &'static str,
+    f: impl FnOnce(&mut Instance) -> Result<(), FmiError>,
+) -> Fmi2Status {
+    // SAFETY: forwarded from the caller.
+    let Some(b) = (unsafe { instance_box(c) }) else {
+        return Status::Error as Fmi2Status;
+    };
+    let inst = &mut b.instance;
+    let status = catch_unwind(AssertUnwindSafe(|| {
+        if inst.mode() == crate::error::Mode::Fatal {
+            return Err(FmiError::InstanceFatal { function });
+        }
+        f(inst)
+    }));
+    let error = match status {
+        Ok(Ok(())) => return Status::Ok as Fmi2Status,
+        Ok(Err(e)) => e,
+        Err(payload) => {
+            inst.make_fatal();
+            FmiError::Panic { function, message: panic_message(payload.as_ref()) }
+        }
+    };
+    let status = error.status();
+    // Logging calls back into the importer; a panic there must not escape either.
+    let _ = catch_unwind(AssertUnwindSafe(|| inst.log(status, &format!("{function}: {error}"))));
+    status as Fmi2Status
+}
+
+/// A slice from a C array, or `NullArgument` for a NULL pointer with `n > 0`.
+///
+/// # Safety
+/// A non-NULL `ptr` must point to `n` valid, initialized `T`s that live as long as `'a`.
+pub(crate) unsafe fn slice<'a, T>(
+    ptr: *const T,
+    n: usize,
+    function: &'static str,
+    argument: &'static str,
+) -> Result<&'a [T], FmiError> {
+    if n == 0 {
+        return Ok(&[]);
+    }
+    if ptr.is_null() || !ptr.is_aligned() || n > isize::MAX as usize / size_of::<T>().max(1) {
+        return Err(FmiError::NullArgument { function, argument });
+    }
+    // SAFETY: non-NULL, aligned, and by the caller's contract valid for `n` elements.
+    Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
+}
+
+/// A mutable slice from a C array, as [`slice`].
+///
+/// # Safety
+/// A non-NULL `ptr` must point to `n` writable `T`s, not aliased, that live as long as `'a`.
+pub(crate) unsafe fn slice_mut<'a, T>(
+    ptr: *mut T,
+    n: usize,
+    function: &'static str,
+    argument: &'static str,
+) -> Result<&'a mut [T], FmiError> {
+    if n == 0 {
+        return Ok(&mut []);
+    }
+    if ptr.is_null() || !ptr.is_aligned() || n > isize::MAX as usize / size_of::<T>().max(1) {
+        return Err(FmiError::NullArgument { function, argument });
+    }
+    // SAFETY: non-NULL, aligned, and by the caller's contract valid and exclusive for `n` elements.
+    Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
+}
+
+/// A writable out-parameter, or `NullArgument`.
+///
+/// # Safety
+/// A non-NULL `ptr` must be valid for writes of one `T`.
+unsafe fn out<'a, T>(ptr: *mut T, function: &'static str, argument: &'static str) -> Result<&'a mut T, FmiError> {
+    // SAFETY: forwarded from the caller.
+    unsafe { ptr.as_mut() }.ok_or(FmiError::NullArgument { function, argument })
+}
+
+/// A C string as `&str` (lossy for invalid UTF-8), or `None` for NULL.
+///
+/// # Safety
+/// A non-NULL `s` must point to a NUL-terminated string valid for `'a`.
+unsafe fn c_str<'a>(s: Fmi2String) -> Option<std::borrow::Cow<'a, str>> {
+    if s.is_null() {
+        return None;
+    }
+    // SAFETY: non-NULL and NUL-terminated by the caller's contract.
+    Some(unsafe { CStr::from_ptr(s) }.to_string_lossy())
+}
+
+/// fmi2Instantiate.
+///
+/// # Safety
+/// The string arguments must be NULL or NUL-terminated; `functions` must be NULL
+/// or point to a valid fmi2CallbackFunctions.
+pub(crate) unsafe fn instantiate(
+    name: Fmi2String,
+    fmu_type: i32,
+    guid: Fmi2String,
+    resource_location: Fmi2String,
+    functions: *const Fmi2CallbackFunctions,
+    logging_on: Fmi2Boolean,
+) -> Fmi2Component {
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: NULL or a valid struct by the caller's contract; copied by value, never kept.
+        let callbacks = unsafe { functions.as_ref() }.copied();
+        // SAFETY: NULL or NUL-terminated by the caller's contract (and below likewise).
+        let name = unsafe { c_str(name) };
+        let logger = CLogger {
+            callback: callbacks.and_then(|f| f.logger),
+            environment: callbacks.map_or(std::ptr::null_mut(), |f| f.component_environment),
+            name: c_string(name.as_deref().unwrap_or("")),
+        };
+        let Some(name) = name else {
+            logger.log("", Status::Error, Category::Error, "fmi2Instantiate: instanceName is NULL");
+            return std::ptr::null_mut();
+        };
+        // SAFETY: as above.
+        let Some(guid) = (unsafe { c_str(guid) }) else {
+            logger.log(&name, Status::Error, Category::Error, "fmi2Instantiate: fmuGUID is NULL");
+            return std::ptr::null_mut();
+        };
+        // SAFETY: as above.
+        let location = unsafe { c_str(resource_location) };
+        let args = InstantiateArgs {
+            name: &name,
+            fmu_type,
+            guid: &guid,
+            resource_location: location.as_deref(),
+            logging_on: logging_on != 0,
+        };
+        match Instance::instantiate(&args, Box::new(logger)) {
+            Ok(instance) => Box::into_raw(Box::new(InstanceBox { tag: INSTANCE_TAG, instance })).cast::<c_void>(),
+            Err(_) => std::ptr::null_mut(),
+        }
+    }));
+    result.unwrap_or(std::ptr::null_mut())
+}
+
+/// fmi2FreeInstance.
+///
+/// # Safety
+/// As [`instance_box`]; `c` must not be used afterwards.
+pub(crate) unsafe fn free_instance(c: Fmi2Component) {
+    // SAFETY: forwarded from the caller.
+    if unsafe { instance_box(c) }.is_none() {
+        return;
+    }
+    // SAFETY: `c` is a live Box<InstanceBox> from fmi2Instantiate; ownership returns here.
+    let b = unsafe { Box::from_raw(c.cast::<InstanceBox>()) };
+    let _ = catch_unwind(AssertUnwindSafe(move || drop(b)));
+}
+
+/// fmi2SetDebugLogging.
+///
+/// # Safety
+/// As [`call`]; `categories` must point to `n` NUL-terminated strings (or NULL when `n` is 0).
+pub(crate) unsafe fn set_debug_logging(
+    c: Fmi2Component,
+    on: Fmi2Boolean,
+    n: usize,
+    categories: *const Fmi2String,
+) -> Fmi2Status {
+    const F: &str = "fmi2SetDebugLogging";
+    // SAFETY: forwarded from the caller.
+    unsafe {
+        call(c, F, |inst| {
+            let ptrs = slice(categories, n, F, "categories")?;
+            let mut names = Vec::with_capacity(n);
+            for &p in ptrs {
+                names.push(c_str(p).ok_or(FmiError::NullArgument { function: F, argument: "categories[i]" })?);
+            }
+            inst.set_debug_logging(on != 0, names.iter().map(|s| s.as_ref()))
+        })
+    }
+}
+
+/// Getter of Real or Integer values.
+///
+/// # Safety
+/// As [`call`]; `vr` and `value` must be valid for `n` elements.
+pub(crate) unsafe fn get<T>(
+    c: Fmi2Component,
+    function: &'static str,
+    vr: *const u32,
+    n: usize,
+    value: *mut T,
+    get: impl FnOnce(&Instance, &[u32], &mut [T]) -> Result<(), FmiError>,
+) -> Fmi2Status {
+    // SAFETY: forwarded from the caller.
+    unsafe {
+        call(c, function, |inst| {
+            let vr = slice(vr, n, function, "vr")?;
+            let value = slice_mut(value, n, function, "value")?;
+            get(inst, vr, value)
+        })
+    }
+}
+
+/// Setter of Real or Integer values.
+///
+/// # Safety
+/// As [`call`]; `vr` and `value` must be valid for `n` elements.
+pub(crate) unsafe fn set<T>(
+    c: Fmi2Component,
+    function: &'static str,
+    vr: *const u32,
+    n: usize,
+    value: *const T,
+    set: impl FnOnce(&mut Instance, &[u32], &[T]) -> Result<(), FmiError>,
+) -> Fmi2Status {
+    // SAFETY: forwarded from the caller.
+    unsafe {
+        call(c, function, |inst| {
+            let vr = slice(vr, n, function, "vr")?;
+            let value = slice(value, n, function, "value")?;
+            set(inst, vr, value)
+        })
+    }
+}
+
+/// Getter or setter for a type this FMU has no variables of (Boolean, String).
+///
+/// # Safety
+/// As [`call`]; `vr` must be valid for `n` elements.
+pub(crate) unsafe fn none(
+    c: Fmi2Component,
+    function: &'static str,
+    ty: VarType,
+    setter: bool,
+    vr: *const u32,
+    n: usize,
+) -> Fmi2Status {
+    // SAFETY: forwarded from the caller.
+    unsafe {
+        call(c, function, |inst| {
+            let vr = slice(vr, n, function, "vr")?;
+            if setter { inst.set_none(function, ty, vr) } else { inst.get_none(function, ty, vr) }
+        })
+    }
+}
+
+/// Writes a status-inquiry result.
+///
+/// # Safety
+/// As [`call`]; `value` must be NULL or valid for one write.
+pub(crate) unsafe fn status_of<T>(
+    c: Fmi2Component,
+    function: &'static str,
+    value: *mut T,
+    get: impl FnOnce(&Instance) -> Result<T, FmiError>,
+) -> Fmi2Status {
+    // SAFETY: forwarded from the caller.
+    unsafe {
+        call(c, function, |inst| {
+            let v = get(inst)?;
+            *out(value, function, "value")? = v;
+            Ok(())
+        })
+    }
+}
+
+/// The snapshot behind an fmi2FMUstate, if it looks like one of ours.
+///
+/// # Safety
+/// `s` must be NULL or a pointer from fmi2GetFMUstate / fmi2DeSerializeFMUstate not yet freed.
+unsafe fn snapshot<'a>(s: Fmi2FMUstate, function: &'static str) -> Result<&'a mut Snapshot, FmiError> {
+    if s.is_null() || !s.cast::<Snapshot>().is_aligned() {
+        return Err(FmiError::NullArgument { function, argument: "FMUstate" });
+    }
+    // SAFETY: by the caller's contract `s` is a live Box<Snapshot>; the tag catches some misuse.
+    let snap = unsafe { &mut *s.cast::<Snapshot>() };
+    if snap.is_live() { Ok(snap) } else { Err(FmiError::InvalidHandle { function, argument: "FMUstate" }) }
+}
+
+/// fmi2GetFMUstate: a new snapshot, or the given one overwritten.
+///
+/// # Safety
+/// As [`call`]; `state` must be valid for reads and writes of one pointer, and
+/// `*state` NULL or a live FMU state of this library.
+pub(crate) unsafe fn get_fmu_state(c: Fmi2Component, state: *mut Fmi2FMUstate) -> Fmi2Status {
+    const F: &str = "fmi2GetFMUstate";
+    // SAFETY: forwarded from the caller.
+    unsafe {
+        call(c, F, |inst| {
+            let slot = out(state, F, "FMUstate")?;
+            let core = inst.get_state()?;
+            if slot.is_null() {
+                *slot = Box::into_raw(Box::new(Snapshot::new(core))).cast::<c_void>();
+            } else {
+                snapshot(*slot, F)?.core = core;
+            }
+            Ok(())
+        })
+    }
+}
+
+/// fmi2SetFMUstate.
+///
+/// # Safety
+/// As [`call`]; `state` as in [`snapshot`].
+pub(crate) unsafe fn set_fmu_state(c: Fmi2Component, state: Fmi2FMUstate) -> Fmi2Status {
+    const F: &str = "fmi2SetFMUstate";
+    // SAFETY: forwarded from the caller.
+    unsafe { call(c, F, |inst| inst.set_state(&snapshot(state, F)?.core)) }
+}
+
+/// fmi2FreeFMUstate: frees `*state` and sets it to NULL (NULL is fine).
+///
+/// # Safety
+/// As [`call`]; `state` must be NULL or valid for reads and writes of one pointer.
+pub(crate) unsafe fn free_fmu_state(c: Fmi2Component, state: *mut Fmi2FMUstate) -> Fmi2Status {
+    const F: &str = "fmi2FreeFMUstate";
+    // SAFETY: forwarded from the caller.
+    unsafe {
+        call(c, F, |_| {
+            let Some(slot) = state.as_mut() else { return Ok(()) };
+            if slot.is_null() {
+                return Ok(());
+            }
+            snapshot(*slot, F)?;
+            // SAFETY: checked above to be a live Box<Snapshot> of this library.
+            drop(Box::from_raw(slot.cast::<Snapshot>()));
+            *slot = std::ptr::null_mut();
+            Ok(())
+        })
+    }
+}
+
+/// fmi2SerializedFMUstateSize.
+///
+/// # Safety
+/// As [`call`]; `state` as in [`snapshot`]; `size` valid for one write.
+pub(crate) unsafe fn serialized_size(c: Fmi2Component, state: Fmi2FMUstate, size: *mut usize) -> Fmi2Status {
+    const F: &str = "fmi2SerializedFMUstateSize";
+    // SAFETY: forwarded from the caller.
+    unsafe {
+        call(c, F, |_| {
+            snapshot(state, F)?;
+            *out(size, F, "size")? = state::SERIALIZED_SIZE;
+            Ok(())
+        })
+    }
+}
+
+/// fmi2SerializeFMUstate.
+///
+/// # Safety
+/// As [`call`]; `state` as in [`snapshot`]; `bytes` valid for `size` writes.
+pub(crate) unsafe fn serialize(c: Fmi2Component, state: Fmi2FMUstate, bytes: *mut c_char, size: usize) -> Fmi2Status {
+    const F: &str = "fmi2SerializeFMUstate";
+    // SAFETY: forwarded from the caller.
+    unsafe {
+        call(c, F, |_| {
+            let core = snapshot(state, F)?.core;
+            let buf = slice_mut(bytes.cast::<u8>(), size, F, "serializedState")?;
+            Ok(state::serialize(&core, buf)?)
+        })
+    }
+}
+
+/// fmi2DeSerializeFMUstate: always allocates a new FMU state.
+///
+/// # Safety
+/// As [`call`]; `bytes` valid for `size` reads; `state` valid for one write.
+pub(crate) unsafe fn deserialize(
+    c: Fmi2Component,
+    bytes: *const c_char,
+    size: usize,
+    state: *mut Fmi2FMUstate,
+) -> Fmi2Status {
+    const F: &str = "fmi2DeSerializeFMUstate";
+    // SAFETY: forwarded from the caller.
+    unsafe {
+        call(c, F, |_| {
+            let slot = out(state, F, "FMUstate")?;
+            let buf = slice(bytes.cast::<u8>(), size, F, "serializedState")?;
+            let core = state::deserialize(buf)?;
+            *slot = Box::into_raw(Box::new(Snapshot::new(core))).cast::<c_void>();
+            Ok(())
+        })
+    }
+}

@@ -1,0 +1,289 @@
+//! The modelDescription.xml writer.
+//!
+//! Walks the variable table ([`crate::variables`]); the only inputs are the
+//! parameters to write as start values. ModelStructure follows FMI 2.0 §2.2.8
+//! and FMPy's validator: every output once under Outputs, and under
+//! InitialUnknowns exactly the outputs with `initial="calculated"` (the
+//! states are `initial="exact"`: they are set by the importer, not computed).
+
+use crate::error::Category;
+use crate::variables::{Causality, Initial, StartValue, VarType, Variability, Variable, variables};
+use crate::{MODEL_IDENTIFIER, guid};
+use furuta_model::Parameters;
+use quick_xml::Writer;
+use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
+use std::io;
+
+/// DefaultExperiment: start time [s].
+pub const DEFAULT_START_TIME: f64 = 0.0;
+/// DefaultExperiment: stop time [s] (the paper's 3 s experiment).
+pub const DEFAULT_STOP_TIME: f64 = 3.0;
+/// DefaultExperiment: communication step [s].
+pub const DEFAULT_STEP_SIZE: f64 = 1e-3;
+
+/// SI base-unit exponents of a unit: (kg, m, s, rad).
+struct UnitDef {
+    name: &'static str,
+    kg: i32,
+    m: i32,
+    s: i32,
+    rad: i32,
+}
+
+const UNITS: [UnitDef; 10] = [
+    UnitDef { name: "s", kg: 0, m: 0, s: 1, rad: 0 },
+    UnitDef { name: "rad", kg: 0, m: 0, s: 0, rad: 1 },
+    UnitDef { name: "rad/s", kg: 0, m: 0, s: -1, rad: 1 },
+    UnitDef { name: "N.m", kg: 1, m: 2, s: -2, rad: 0 },
+    UnitDef { name: "N.m.s/rad", kg: 1, m: 2, s: -1, rad: -1 },
+    UnitDef { name: "kg.m2", kg: 1, m: 2, s: 0, rad: 0 },
+    UnitDef { name: "kg", kg: 1, m: 0, s: 0, rad: 0 },
+    UnitDef { name: "m", kg: 0, m: 1, s: 0, rad: 0 },
+    UnitDef { name: "m/s2", kg: 0, m: 1, s: -2, rad: 0 },
+    UnitDef { name: "J", kg: 1, m: 2, s: -2, rad: 0 },
+];
+
+/// Shortest decimal that reads back as the same `f64`, in xs:double syntax.
+pub(crate) fn xml_double(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 || (1e-3..1e7).contains(&a) { format!("{v}") } else { format!("{v:e}") }
+}
+
+fn causality(c: Causality) -> &'static str {
+    match c {
+        Causality::Independent => "independent",
+        Causality::Input => "input",
+        Causality::Parameter => "parameter",
+        Causality::Output => "output",
+    }
+}
+
+fn variability(v: Variability) -> &'static str {
+    match v {
+        Variability::Fixed => "fixed",
+        Variability::Tunable => "tunable",
+        Variability::Discrete => "discrete",
+        Variability::Continuous => "continuous",
+    }
+}
+
+fn initial(i: Initial) -> &'static str {
+    match i {
+        Initial::Exact => "exact",
+        Initial::Calculated => "calculated",
+    }
+}
+
+/// modelDescription.xml for an FMU whose parameters start at `params`.
+pub fn model_description(params: &Parameters) -> String {
+    let bytes = write(params).unwrap_or_default();
+    // Everything written is UTF-8 text from Rust strings.
+    String::from_utf8(bytes).unwrap_or_default()
+}
+
+fn write(params: &Parameters) -> io::Result<Vec<u8>> {
+    let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
+    w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
+    let guid = guid();
+    let version = env!("CARGO_PKG_VERSION");
+    let tool = format!("furuta-fmu {version}");
+    let root = BytesStart::new("fmiModelDescription").with_attributes([
+        ("fmiVersion", "2.0"),
+        ("modelName", MODEL_IDENTIFIER),
+        ("guid", guid.as_str()),
+        (
+            "description",
+            "Furuta (rotary inverted) pendulum of Antonio-Cruz et al. (2015), eqs. (10)-(11), with joint friction",
+        ),
+        ("version", version),
+        ("generationTool", tool.as_str()),
+        ("variableNamingConvention", "flat"),
+        ("numberOfEventIndicators", "0"),
+    ]);
+    w.write_event(Event::Start(root))?;
+
+    w.write_event(Event::Empty(BytesStart::new("CoSimulation").with_attributes([
+        ("modelIdentifier", MODEL_IDENTIFIER),
+        ("needsExecutionTool", "false"),
+        ("canHandleVariableCommunicationStepSize", "true"),
+        ("canInterpolateInputs", "false"),
+        ("maxOutputDerivativeOrder", "0"),
+        ("canRunAsynchronuously", "false"),
+        ("canBeInstantiatedOnlyOncePerProcess", "false"),
+        ("canNotUseMemoryManagementFunctions", "true"),
+        ("canGetAndSetFMUstate", "true"),
+        ("canSerializeFMUstate", "true"),
+        ("providesDirectionalDerivative", "false"),
+    ])))?;
+
+    w.write_event(Event::Start(BytesStart::new("UnitDefinitions")))?;
+    for u in &UNITS {
+        w.write_event(Event::Start(BytesStart::new("Unit").with_attributes([("name", u.name)])))?;
+        let mut base = BytesStart::new("BaseUnit");
+        for (name, e) in [("kg", u.kg), ("m", u.m), ("s", u.s), ("rad", u.rad)] {
+            if e != 0 {
+                base.push_attribute((name, e.to_string().as_str()));
+            }
+        }
+        w.write_event(Event::Empty(base))?;
+        w.write_event(Event::End(BytesEnd::new("Unit")))?;
+    }
+    w.write_event(Event::End(BytesEnd::new("UnitDefinitions")))?;
+
+    w.write_event(Event::Start(BytesStart::new("LogCategories")))?;
+    for c in Category::ALL {
+        w.write_event(Event::Empty(
+            BytesStart::new("Category").with_attributes([("name", c.name()), ("description", c.description())]),
+        ))?;
+    }
+    w.write_event(Event::End(BytesEnd::new("LogCategories")))?;
+
+    let (start, stop, step, tol) = (
+        xml_double(DEFAULT_START_TIME),
+        xml_double(DEFAULT_STOP_TIME),
+        xml_double(DEFAULT_STEP_SIZE),
+        xml_double(crate::instance::DEFAULT_TOLERANCE),
+    );
+    w.write_event(Event::Empty(BytesStart::new("DefaultExperiment").with_attributes([
+        ("startTime", start.as_str()),
+        ("stopTime", stop.as_str()),
+        ("tolerance", tol.as_str()),
+        ("stepSize", step.as_str()),
+    ])))?;
+
+    w.write_event(Event::Start(BytesStart::new("ModelVariables")))?;
+    for v in variables() {
+        write_variable(&mut w, v, params)?;
+    }
+    w.write_event(Event::End(BytesEnd::new("ModelVariables")))?;
+
+    w.write_event(Event::Start(BytesStart::new("ModelStructure")))?;
+    let outputs: Vec<&Variable> = variables().iter().filter(|v| v.causality == Causality::Output).collect();
+    w.write_event(Event::Start(BytesStart::new("Outputs")))?;
+    for v in &outputs {
+        write_unknown(&mut w, v)?;
+    }
+    w.write_event(Event::End(BytesEnd::new("Outputs")))?;
+    w.write_event(Event::Start(BytesStart::new("InitialUnknowns")))?;
+    for v in outputs.iter().filter(|v| v.initial == Some(Initial::Calculated)) {
+        write_unknown(&mut w, v)?;
+    }
+    w.write_event(Event::End(BytesEnd::new("InitialUnknowns")))?;
+    w.write_event(Event::End(BytesEnd::new("ModelStructure")))?;
+
+    w.write_event(Event::End(BytesEnd::new("fmiModelDescription")))?;
+    let mut out = w.into_inner();
+    out.push(b'\n');
+    Ok(out)
+}
+
+fn write_unknown(w: &mut Writer<Vec<u8>>, v: &Variable) -> io::Result<()> {
+    let index = v.index().to_string();
+    w.write_event(Event::Empty(BytesStart::new("Unknown").with_attributes([("index", index.as_str())])))
+}
+
+fn write_variable(w: &mut Writer<Vec<u8>>, v: &Variable, params: &Parameters) -> io::Result<()> {
+    let vr = v.value_reference.to_string();
+    let mut sv = BytesStart::new("ScalarVariable").with_attributes([
+        ("name", v.name),
+        ("valueReference", vr.as_str()),
+        ("description", v.description),
+        ("causality", causality(v.causality)),
+        ("variability", variability(v.variability)),
+    ]);
+    if let Some(i) = v.initial {
+        sv.push_attribute(("initial", initial(i)));
+    }
+    w.write_event(Event::Start(sv))?;
+    let mut ty = BytesStart::new(match v.ty {
+        VarType::Real => "Real",
+        VarType::Integer => "Integer",
+        VarType::Boolean => "Boolean",
+        VarType::String => "String",
+    });
+    if let Some(unit) = v.unit {
+        ty.push_attribute(("unit", unit));
+    }
+    if let Some(min) = v.min {
+        let min = match v.ty {
+            VarType::Real => xml_double(min),
+            _ => format!("{}", min as i64),
+        };
+        ty.push_attribute(("min", min.as_str()));
+    }
+    match v.start(params) {
+        Some(StartValue::Real(s)) => ty.push_attribute(("start", xml_double(s).as_str())),
+        Some(StartValue::Integer(s)) => ty.push_attribute(("start", s.to_string().as_str())),
+        None => {}
+    }
+    w.write_event(Event::Empty(ty))?;
+    w.write_event(Event::End(BytesEnd::new("ScalarVariable")))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use furuta_model::table1;
+
+    #[test]
+    fn doubles_read_back_exactly() {
+        for v in [0.0, 0.4592e-3, 0.1414, 9.81, 1e-8, core::f64::consts::PI, -2.5e-12, 3.0, 1e300] {
+            let s = xml_double(v);
+            assert_eq!(s.parse::<f64>().unwrap(), v, "{s}");
+        }
+        assert_eq!(xml_double(1e-8), "1e-8");
+        assert_eq!(xml_double(3.0), "3");
+    }
+
+    #[test]
+    fn description_lists_every_variable_with_its_start() {
+        let mut p = table1();
+        p.b1 = 7.5e-5;
+        let xml = model_description(&p);
+        assert!(xml.starts_with("<?xml version=\"1.0\" encoding=\"UTF-8\"?>"));
+        assert!(xml.contains(&format!("guid=\"{}\"", guid())));
+        for v in variables() {
+            assert!(xml.contains(&format!("name=\"{}\" valueReference=\"{}\"", v.name, v.value_reference)), "{}", v.name);
+        }
+        assert!(xml.contains("start=\"7.5e-5\""));
+        assert!(xml.contains("start=\"3.141592653589793\""));
+        assert!(xml.contains("modelIdentifier=\"Furuta\""));
+        assert!(xml.contains("stopTime=\"3\"") && xml.contains("tolerance=\"1e-8\""));
+    }
+
+    #[test]
+    fn every_unit_used_is_defined() {
+        let xml = model_description(&table1());
+        for v in variables() {
+            if let Some(u) = v.unit {
+                assert!(xml.contains(&format!("<Unit name=\"{u}\">")), "{u}");
+            }
+        }
+    }
+
+    #[test]
+    fn model_structure_indices_point_at_the_outputs() {
+        let xml = model_description(&table1());
+        let structure = &xml[xml.find("<ModelStructure>").unwrap()..];
+        let outputs = &structure[..structure.find("</Outputs>").unwrap()];
+        let initial = &structure[structure.find("<InitialUnknowns>").unwrap()..];
+        let indices = |s: &str| -> Vec<usize> {
+            s.match_indices("index=\"").map(|(i, _)| s[i + 7..].split('"').next().unwrap().parse().unwrap()).collect()
+        };
+        let out_names: Vec<_> = indices(outputs).iter().map(|&i| variables()[i - 1].name).collect();
+        assert_eq!(out_names, ["theta0", "omega0", "theta1", "omega1", "energy", "counts0", "counts1"]);
+        let init_names: Vec<_> = indices(initial).iter().map(|&i| variables()[i - 1].name).collect();
+        assert_eq!(init_names, ["energy", "counts0", "counts1"]);
+    }
+
+    #[test]
+    fn the_guid_ignores_start_values() {
+        let mut p = table1();
+        p.m1 = 0.05;
+        let a = model_description(&table1());
+        let b = model_description(&p);
+        assert_ne!(a, b);
+        let g = |s: &str| s[s.find("guid=\"").unwrap()..][6..44].to_string();
+        assert_eq!(g(&a), g(&b));
+    }
+}

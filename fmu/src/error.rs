@@ -1,0 +1,330 @@
+//! The error types of the FMU crate and the FMI status codes.
+
+use crate::state::StateError;
+use crate::variables::VarType;
+use furuta_model::ModelError;
+use std::ffi::CStr;
+use thiserror::Error;
+
+/// `fmi2Status`, the result of every FMI function.
+#[repr(i32)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Status {
+    /// All well.
+    Ok = 0,
+    /// Something is questionable; the call did its job.
+    Warning = 1,
+    /// The call could not be completed as asked (a step that failed part-way, a status not available).
+    Discard = 2,
+    /// The call failed; the instance is left as it was before it.
+    Error = 3,
+    /// The instance is unusable (a panic was caught).
+    Fatal = 4,
+    /// An asynchronous step is running (never returned by this FMU).
+    Pending = 5,
+}
+
+/// Log categories of the FMU, as declared in modelDescription.xml.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Category {
+    /// Informational notes (which parameters were loaded, lifecycle).
+    Events,
+    /// Reasons for fmi2Warning.
+    Warning,
+    /// Reasons for fmi2Discard.
+    Discard,
+    /// Reasons for fmi2Error.
+    Error,
+    /// Reasons for fmi2Fatal.
+    Fatal,
+}
+
+impl Category {
+    /// Every category, in declaration order.
+    pub const ALL: [Category; 5] =
+        [Category::Events, Category::Warning, Category::Discard, Category::Error, Category::Fatal];
+
+    /// The category's name (`logEvents`, `logStatusError`, …).
+    pub fn name(self) -> &'static str {
+        self.as_cstr().to_str().unwrap_or("")
+    }
+
+    /// The category's name as a C string, for the logger callback.
+    pub fn as_cstr(self) -> &'static CStr {
+        match self {
+            Category::Events => c"logEvents",
+            Category::Warning => c"logStatusWarning",
+            Category::Discard => c"logStatusDiscard",
+            Category::Error => c"logStatusError",
+            Category::Fatal => c"logStatusFatal",
+        }
+    }
+
+    /// One-line meaning, for the XML.
+    pub fn description(self) -> &'static str {
+        match self {
+            Category::Events => "Informational notes: parameters loaded, lifecycle",
+            Category::Warning => "Reasons for fmi2Warning",
+            Category::Discard => "Reasons for fmi2Discard",
+            Category::Error => "Reasons for fmi2Error",
+            Category::Fatal => "Reasons for fmi2Fatal",
+        }
+    }
+
+    /// The category that explains a status.
+    pub fn of(status: Status) -> Category {
+        match status {
+            Status::Ok | Status::Pending => Category::Events,
+            Status::Warning => Category::Warning,
+            Status::Discard => Category::Discard,
+            Status::Error => Category::Error,
+            Status::Fatal => Category::Fatal,
+        }
+    }
+}
+
+/// The mode of an instance in the FMI 2.0 Co-Simulation state machine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// After fmi2Instantiate or fmi2Reset.
+    Instantiated,
+    /// Between fmi2EnterInitializationMode and fmi2ExitInitializationMode.
+    InitializationMode,
+    /// Initialized, ready for fmi2DoStep ("stepComplete").
+    StepComplete,
+    /// The last fmi2DoStep returned fmi2Discard ("stepFailed").
+    StepFailed,
+    /// After fmi2Terminate.
+    Terminated,
+    /// A panic was caught: only fmi2FreeInstance is allowed.
+    Fatal,
+}
+
+/// Everything that makes an FMI call fail. Converted to [`Status`] in one place, the C boundary.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum FmiError {
+    /// The call is not allowed in the instance's current mode.
+    #[error("not allowed in mode {mode:?}")]
+    WrongState {
+        /// The FMI function called.
+        function: &'static str,
+        /// The instance's mode.
+        mode: Mode,
+    },
+    /// A value reference that names no variable of the requested type.
+    #[error("unknown value reference {vr} for type {ty:?}")]
+    UnknownValueReference {
+        /// The value reference given.
+        vr: u32,
+        /// The type of the getter or setter called.
+        ty: VarType,
+    },
+    /// A variable that may not be set in the current mode.
+    #[error("variable `{name}` cannot be set in mode {mode:?}")]
+    NotSettable {
+        /// The variable's name.
+        name: &'static str,
+        /// The instance's mode.
+        mode: Mode,
+    },
+    /// A NaN or infinite value for a variable.
+    #[error("variable `{name}` = {value} is not finite")]
+    NonFinite {
+        /// The variable's name.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// A model parameter outside its range.
+    #[error(transparent)]
+    Parameter(#[from] ModelError),
+    /// An encoder resolution that is not positive.
+    #[error("variable `{name}` = {value} is invalid: must be > 0")]
+    InvalidCpr {
+        /// The variable's name.
+        name: &'static str,
+        /// The value given.
+        value: i32,
+    },
+    /// A setting (tolerance, start or stop time, step size) that cannot be used.
+    #[error("invalid {name} = {value}: {reason}")]
+    InvalidSetting {
+        /// The setting's name.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+        /// Why it is rejected.
+        reason: &'static str,
+    },
+    /// fmi2DoStep's currentCommunicationPoint is not the instance's time.
+    #[error("currentCommunicationPoint = {got} s is not the instance's time {expected} s")]
+    CommunicationPoint {
+        /// The instance's time [s].
+        expected: f64,
+        /// The communication point given [s].
+        got: f64,
+    },
+    /// A step that would end after the stop time given to fmi2SetupExperiment.
+    #[error("the step would end at {end} s, past the stop time {stop} s")]
+    PastStopTime {
+        /// Where the step would end [s].
+        end: f64,
+        /// The stop time [s].
+        stop: f64,
+    },
+    /// The integrator failed inside a step; the state is that of the step's start.
+    #[error("the step from t = {time} s failed: {source}")]
+    Integration {
+        /// Start of the failed step [s].
+        time: f64,
+        /// What the integrator reported.
+        source: ModelError,
+    },
+    /// An encoder count that does not fit an fmi2Integer.
+    #[error("`{name}` does not fit an fmi2Integer at the current angle")]
+    CountOverflow {
+        /// The variable's name.
+        name: &'static str,
+    },
+    /// A function whose capability flag is false in modelDescription.xml.
+    #[error("not supported: {reason}")]
+    Unsupported {
+        /// The FMI function called.
+        function: &'static str,
+        /// Which capability says so.
+        reason: &'static str,
+    },
+    /// A status kind this FMU cannot report.
+    #[error("status kind {kind} is not available ({reason})")]
+    StatusUnavailable {
+        /// The FMI function called.
+        function: &'static str,
+        /// The fmi2StatusKind given.
+        kind: i32,
+        /// Why.
+        reason: &'static str,
+    },
+    /// A NULL pointer where the standard requires a valid one.
+    #[error("argument `{argument}` is NULL")]
+    NullArgument {
+        /// The FMI function called.
+        function: &'static str,
+        /// The argument's name.
+        argument: &'static str,
+    },
+    /// An fmi2Component or fmi2FMUstate that this library did not create (or already freed).
+    #[error("`{argument}` is not a live object of this FMU")]
+    InvalidHandle {
+        /// The FMI function called.
+        function: &'static str,
+        /// The argument's name.
+        argument: &'static str,
+    },
+    /// Serialized FMU state bytes that this FMU did not write.
+    #[error(transparent)]
+    State(#[from] StateError),
+    /// fmi2Instantiate refused to create an instance.
+    #[error("{reason}")]
+    Instantiate {
+        /// Why.
+        reason: String,
+    },
+    /// A log category name that is not declared in modelDescription.xml.
+    #[error("unknown log category `{name}`")]
+    UnknownCategory {
+        /// The name given.
+        name: String,
+    },
+    /// A panic inside the FMU, caught at the boundary.
+    #[error("internal error (panic): {message}; the instance is unusable")]
+    Panic {
+        /// The FMI function called.
+        function: &'static str,
+        /// The panic's message.
+        message: String,
+    },
+    /// A call on an instance that an earlier panic made unusable.
+    #[error("the instance is unusable after an earlier internal error")]
+    InstanceFatal {
+        /// The FMI function called.
+        function: &'static str,
+    },
+}
+
+impl FmiError {
+    /// The status an FMI function returns for this error.
+    pub fn status(&self) -> Status {
+        match self {
+            FmiError::Integration { .. } | FmiError::StatusUnavailable { .. } => Status::Discard,
+            FmiError::Panic { .. } | FmiError::InstanceFatal { .. } => Status::Fatal,
+            _ => Status::Error,
+        }
+    }
+}
+
+/// Everything that can go wrong when writing a .fmu archive.
+#[derive(Debug, Error)]
+pub enum FmuError {
+    /// The shared library to pack could not be read.
+    #[error("cannot read the FMU library {path}: {source}")]
+    ReadLibrary {
+        /// The library's path.
+        path: std::path::PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The file at the library path is not an ELF shared object.
+    #[error("{path} is not a shared library (no ELF header)")]
+    NotALibrary {
+        /// The path given.
+        path: std::path::PathBuf,
+    },
+    /// The parameters to bake in are invalid.
+    #[error("invalid parameters: {0}")]
+    Parameters(#[from] ModelError),
+    /// The output could not be written.
+    #[error("cannot write {path}: {source}")]
+    Write {
+        /// The output path.
+        path: std::path::PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The zip writer failed.
+    #[error("cannot write the archive {path}: {source}")]
+    Zip {
+        /// The output path.
+        path: std::path::PathBuf,
+        /// The zip error.
+        source: zip::result::ZipError,
+    },
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn statuses_have_the_c_values() {
+        assert_eq!(Status::Ok as i32, 0);
+        assert_eq!(Status::Discard as i32, 2);
+        assert_eq!(Status::Fatal as i32, 4);
+        assert_eq!(Status::Pending as i32, 5);
+    }
+
+    #[test]
+    fn errors_map_to_the_standards_statuses() {
+        let e = FmiError::Integration { time: 1.0, source: ModelError::NonFiniteState { time: 1.0 } };
+        assert_eq!(e.status(), Status::Discard);
+        assert_eq!(FmiError::InstanceFatal { function: "fmi2DoStep" }.status(), Status::Fatal);
+        let e = FmiError::UnknownValueReference { vr: 99, ty: VarType::Real };
+        assert_eq!(e.status(), Status::Error);
+        assert!(e.to_string().contains("99"));
+    }
+
+    #[test]
+    fn category_names_are_the_declared_ones() {
+        assert_eq!(Category::of(Status::Error).name(), "logStatusError");
+        assert_eq!(Category::ALL.iter().filter(|c| c.name().starts_with("log")).count(), 5);
+    }
+}

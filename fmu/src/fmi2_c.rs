@@ -1,0 +1,517 @@
+//! The FMI 2.0 C ABI: the common and Co-Simulation functions (fmi2Functions.h).
+//!
+//! Every export is a one-line call into [`crate::boundary`], which null-checks,
+//! builds slices, catches panics and maps errors to `fmi2Status`. The types
+//! mirror fmi2TypesPlatform.h and fmi2FunctionTypes.h.
+#![allow(non_snake_case)]
+
+use crate::boundary;
+use crate::error::{FmiError, Status};
+use crate::variables::VarType;
+use std::ffi::{c_char, c_int, c_uint, c_void};
+
+/// `fmi2Component`: an instance handle.
+pub type Fmi2Component = *mut c_void;
+/// `fmi2ComponentEnvironment`: the importer's pointer, passed back to its callbacks.
+pub type Fmi2ComponentEnvironment = *mut c_void;
+/// `fmi2FMUstate`: an FMU state handle.
+pub type Fmi2FMUstate = *mut c_void;
+/// `fmi2ValueReference`.
+pub type Fmi2ValueReference = c_uint;
+/// `fmi2Real`.
+pub type Fmi2Real = f64;
+/// `fmi2Integer`.
+pub type Fmi2Integer = c_int;
+/// `fmi2Boolean` (0 false, otherwise true).
+pub type Fmi2Boolean = c_int;
+/// `fmi2String`: a NUL-terminated string.
+pub type Fmi2String = *const c_char;
+/// `fmi2Byte`.
+pub type Fmi2Byte = c_char;
+/// `fmi2Status` as returned through the C ABI (see [`Status`]).
+pub type Fmi2Status = c_int;
+/// `fmi2Type` (0 Model Exchange, 1 Co-Simulation).
+pub type Fmi2Type = c_int;
+/// `fmi2StatusKind` (0 DoStepStatus, 1 PendingStatus, 2 LastSuccessfulTime, 3 Terminated).
+pub type Fmi2StatusKind = c_int;
+
+/// `fmi2CallbackLogger`: printf-style; this FMU always passes the format `"%s"`.
+pub type Fmi2CallbackLogger = Option<
+    unsafe extern "C" fn(Fmi2ComponentEnvironment, Fmi2String, Fmi2Status, Fmi2String, Fmi2String, ...),
+>;
+
+/// `fmi2CallbackFunctions`. Only `logger` and `componentEnvironment` are used
+/// (canNotUseMemoryManagementFunctions is true).
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct Fmi2CallbackFunctions {
+    /// The logger; may be NULL.
+    pub logger: Fmi2CallbackLogger,
+    /// Memory allocator (unused).
+    pub allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
+    /// Memory release (unused).
+    pub free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
+    /// Asynchronous step notification (unused: steps are synchronous).
+    pub step_finished: Option<unsafe extern "C" fn(Fmi2ComponentEnvironment, Fmi2Status)>,
+    /// Passed back as the logger's first argument.
+    pub component_environment: Fmi2ComponentEnvironment,
+}
+
+/// `fmi2GetTypesPlatform`: `"default"`.
+///
+/// # Safety
+/// None needed; `unsafe` only for the FMI signature.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+/// `fmi2GetVersion`: `"2.0"`.
+///
+/// # Safety
+/// None needed; `unsafe` only for the FMI signature.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetVersion() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+/// `fmi2SetDebugLogging`: with no categories switches all on or off.
+///
+/// # Safety
+/// `c` from fmi2Instantiate; `categories` NULL (n = 0) or `n` NUL-terminated strings.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetDebugLogging(
+    c: Fmi2Component,
+    loggingOn: Fmi2Boolean,
+    nCategories: usize,
+    categories: *const Fmi2String,
+) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::set_debug_logging(c, loggingOn, nCategories, categories) }
+}
+
+/// `fmi2Instantiate`: a Co-Simulation instance, or NULL (reason logged) for an
+/// empty or NULL name, another fmuType or GUID, or an unusable parameter file.
+///
+/// # Safety
+/// Strings NULL or NUL-terminated; `functions` NULL or a valid fmi2CallbackFunctions.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Instantiate(
+    instanceName: Fmi2String,
+    fmuType: Fmi2Type,
+    fmuGUID: Fmi2String,
+    fmuResourceLocation: Fmi2String,
+    functions: *const Fmi2CallbackFunctions,
+    _visible: Fmi2Boolean,
+    loggingOn: Fmi2Boolean,
+) -> Fmi2Component {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::instantiate(instanceName, fmuType, fmuGUID, fmuResourceLocation, functions, loggingOn) }
+}
+
+/// `fmi2FreeInstance` (NULL is fine).
+///
+/// # Safety
+/// `c` NULL or from fmi2Instantiate, not used afterwards.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::free_instance(c) }
+}
+
+/// `fmi2SetupExperiment`: the tolerance, if defined, is the integrator's (default 1e-8).
+///
+/// # Safety
+/// `c` from fmi2Instantiate.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetupExperiment(
+    c: Fmi2Component,
+    toleranceDefined: Fmi2Boolean,
+    tolerance: Fmi2Real,
+    startTime: Fmi2Real,
+    stopTimeDefined: Fmi2Boolean,
+    stopTime: Fmi2Real,
+) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe {
+        boundary::call(c, "fmi2SetupExperiment", |i| {
+            i.setup_experiment((toleranceDefined != 0).then_some(tolerance), startTime, (stopTimeDefined != 0).then_some(stopTime))
+        })
+    }
+}
+
+/// `fmi2EnterInitializationMode`.
+///
+/// # Safety
+/// `c` from fmi2Instantiate.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::call(c, "fmi2EnterInitializationMode", |i| i.enter_initialization_mode()) }
+}
+
+/// `fmi2ExitInitializationMode`.
+///
+/// # Safety
+/// `c` from fmi2Instantiate.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::call(c, "fmi2ExitInitializationMode", |i| i.exit_initialization_mode()) }
+}
+
+/// `fmi2Terminate`.
+///
+/// # Safety
+/// `c` from fmi2Instantiate.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Terminate(c: Fmi2Component) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::call(c, "fmi2Terminate", |i| i.terminate()) }
+}
+
+/// `fmi2Reset`: back to the state after fmi2Instantiate (baked parameters, default state).
+///
+/// # Safety
+/// `c` from fmi2Instantiate.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::call(c, "fmi2Reset", |i| i.reset()) }
+}
+
+/// `fmi2GetReal`.
+///
+/// # Safety
+/// `c` from fmi2Instantiate; `vr` and `value` valid for `nvr` elements.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetReal(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *mut Fmi2Real,
+) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::get(c, "fmi2GetReal", vr, nvr, value, |i, vr, v| i.get_real(vr, v)) }
+}
+
+/// `fmi2GetInteger`.
+///
+/// # Safety
+/// `c` from fmi2Instantiate; `vr` and `value` valid for `nvr` elements.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetInteger(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *mut Fmi2Integer,
+) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::get(c, "fmi2GetInteger", vr, nvr, value, |i, vr, v| i.get_integer(vr, v)) }
+}
+
+/// `fmi2GetBoolean`: this FMU has no Boolean variables.
+///
+/// # Safety
+/// `c` from fmi2Instantiate; `vr` valid for `nvr` elements.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetBoolean(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    _value: *mut Fmi2Boolean,
+) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::none(c, "fmi2GetBoolean", VarType::Boolean, false, vr, nvr) }
+}
+
+/// `fmi2GetString`: this FMU has no String variables.
+///
+/// # Safety
+/// `c` from fmi2Instantiate; `vr` valid for `nvr` elements.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetString(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    _value: *mut Fmi2String,
+) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::none(c, "fmi2GetString", VarType::String, false, vr, nvr) }
+}
+
+/// `fmi2SetReal`: all values or none; NaN, infinity, out-of-range parameters and
+/// variables not settable in the current mode are refused with fmi2Error.
+///
+/// # Safety
+/// `c` from fmi2Instantiate; `vr` and `value` valid for `nvr` elements.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetReal(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *const Fmi2Real,
+) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::set(c, "fmi2SetReal", vr, nvr, value, |i, vr, v| i.set_real(vr, v)) }
+}
+
+/// `fmi2SetInteger`: all values or none.
+///
+/// # Safety
+/// `c` from fmi2Instantiate; `vr` and `value` valid for `nvr` elements.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetInteger(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *const Fmi2Integer,
+) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::set(c, "fmi2SetInteger", vr, nvr, value, |i, vr, v| i.set_integer(vr, v)) }
+}
+
+/// `fmi2SetBoolean`: this FMU has no Boolean variables.
+///
+/// # Safety
+/// `c` from fmi2Instantiate; `vr` valid for `nvr` elements.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetBoolean(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    _value: *const Fmi2Boolean,
+) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::none(c, "fmi2SetBoolean", VarType::Boolean, true, vr, nvr) }
+}
+
+/// `fmi2SetString`: this FMU has no String variables.
+///
+/// # Safety
+/// `c` from fmi2Instantiate; `vr` valid for `nvr` elements.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetString(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    _value: *const Fmi2String,
+) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::none(c, "fmi2SetString", VarType::String, true, vr, nvr) }
+}
+
+/// `fmi2GetFMUstate`: allocates a state, or overwrites `*FMUstate` if it is one.
+///
+/// # Safety
+/// `c` from fmi2Instantiate; `FMUstate` valid, `*FMUstate` NULL or a live state.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, FMUstate: *mut Fmi2FMUstate) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::get_fmu_state(c, FMUstate) }
+}
+
+/// `fmi2SetFMUstate`.
+///
+/// # Safety
+/// `c` from fmi2Instantiate; `FMUstate` a live state of this FMU.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, FMUstate: Fmi2FMUstate) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::set_fmu_state(c, FMUstate) }
+}
+
+/// `fmi2FreeFMUstate`: frees `*FMUstate` and sets it to NULL (NULL is fine).
+///
+/// # Safety
+/// `c` from fmi2Instantiate; `FMUstate` NULL or valid, `*FMUstate` NULL or a live state.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, FMUstate: *mut Fmi2FMUstate) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::free_fmu_state(c, FMUstate) }
+}
+
+/// `fmi2SerializedFMUstateSize`.
+///
+/// # Safety
+/// `c` from fmi2Instantiate; `FMUstate` a live state; `size` valid.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: Fmi2Component,
+    FMUstate: Fmi2FMUstate,
+    size: *mut usize,
+) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::serialized_size(c, FMUstate, size) }
+}
+
+/// `fmi2SerializeFMUstate`.
+///
+/// # Safety
+/// `c` from fmi2Instantiate; `FMUstate` a live state; `serializedState` valid for `size` bytes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: Fmi2Component,
+    FMUstate: Fmi2FMUstate,
+    serializedState: *mut Fmi2Byte,
+    size: usize,
+) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::serialize(c, FMUstate, serializedState, size) }
+}
+
+/// `fmi2DeSerializeFMUstate`: bytes this FMU did not write give fmi2Error.
+///
+/// # Safety
+/// `c` from fmi2Instantiate; `serializedState` valid for `size` bytes; `FMUstate` valid.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: Fmi2Component,
+    serializedState: *const Fmi2Byte,
+    size: usize,
+    FMUstate: *mut Fmi2FMUstate,
+) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::deserialize(c, serializedState, size, FMUstate) }
+}
+
+/// `fmi2GetDirectionalDerivative`: not provided (providesDirectionalDerivative = false).
+///
+/// # Safety
+/// `c` from fmi2Instantiate.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+    c: Fmi2Component,
+    _vUnknown_ref: *const Fmi2ValueReference,
+    _nUnknown: usize,
+    _vKnown_ref: *const Fmi2ValueReference,
+    _nKnown: usize,
+    _dvKnown: *const Fmi2Real,
+    _dvUnknown: *mut Fmi2Real,
+) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::call(c, "fmi2GetDirectionalDerivative", |_| Err(unsupported("fmi2GetDirectionalDerivative", "providesDirectionalDerivative is false"))) }
+}
+
+/// `fmi2SetRealInputDerivatives`: not provided (canInterpolateInputs = false).
+///
+/// # Safety
+/// `c` from fmi2Instantiate.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+    c: Fmi2Component,
+    _vr: *const Fmi2ValueReference,
+    _nvr: usize,
+    _order: *const Fmi2Integer,
+    _value: *const Fmi2Real,
+) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::call(c, "fmi2SetRealInputDerivatives", |_| Err(unsupported("fmi2SetRealInputDerivatives", "canInterpolateInputs is false"))) }
+}
+
+/// `fmi2GetRealOutputDerivatives`: not provided (maxOutputDerivativeOrder = 0).
+///
+/// # Safety
+/// `c` from fmi2Instantiate.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+    c: Fmi2Component,
+    _vr: *const Fmi2ValueReference,
+    _nvr: usize,
+    _order: *const Fmi2Integer,
+    _value: *mut Fmi2Real,
+) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::call(c, "fmi2GetRealOutputDerivatives", |_| Err(unsupported("fmi2GetRealOutputDerivatives", "maxOutputDerivativeOrder is 0"))) }
+}
+
+/// `fmi2DoStep`: one communication step with τ held constant. Allocates nothing on success.
+///
+/// # Safety
+/// `c` from fmi2Instantiate.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2DoStep(
+    c: Fmi2Component,
+    currentCommunicationPoint: Fmi2Real,
+    communicationStepSize: Fmi2Real,
+    _noSetFMUStatePriorToCurrentPoint: Fmi2Boolean,
+) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::call(c, "fmi2DoStep", |i| i.do_step(currentCommunicationPoint, communicationStepSize)) }
+}
+
+/// `fmi2CancelStep`: steps are synchronous, so there is never one to cancel (fmi2Error).
+///
+/// # Safety
+/// `c` from fmi2Instantiate.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::call(c, "fmi2CancelStep", |i| i.cancel_step()) }
+}
+
+/// `fmi2GetStatus`: fmi2Discard, as fmi2DoStep never returns fmi2Pending.
+///
+/// # Safety
+/// `c` from fmi2Instantiate; `value` NULL or valid.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetStatus(c: Fmi2Component, s: Fmi2StatusKind, value: *mut Fmi2Status) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::status_of(c, "fmi2GetStatus", value, |i| i.status(s).map(|v: Status| v as Fmi2Status)) }
+}
+
+/// `fmi2GetRealStatus`: fmi2LastSuccessfulTime [s]; other kinds fmi2Discard.
+///
+/// # Safety
+/// `c` from fmi2Instantiate; `value` valid.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetRealStatus(c: Fmi2Component, s: Fmi2StatusKind, value: *mut Fmi2Real) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::status_of(c, "fmi2GetRealStatus", value, |i| i.real_status(s)) }
+}
+
+/// `fmi2GetIntegerStatus`: FMI 2.0 defines no integer status (fmi2Discard).
+///
+/// # Safety
+/// `c` from fmi2Instantiate; `value` valid.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
+    c: Fmi2Component,
+    s: Fmi2StatusKind,
+    value: *mut Fmi2Integer,
+) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::status_of(c, "fmi2GetIntegerStatus", value, |i| i.integer_status(s)) }
+}
+
+/// `fmi2GetBooleanStatus`: fmi2Terminated (true after a failed step); other kinds fmi2Discard.
+///
+/// # Safety
+/// `c` from fmi2Instantiate; `value` valid.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
+    c: Fmi2Component,
+    s: Fmi2StatusKind,
+    value: *mut Fmi2Boolean,
+) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::status_of(c, "fmi2GetBooleanStatus", value, |i| i.boolean_status(s).map(Fmi2Boolean::from)) }
+}
+
+/// `fmi2GetStringStatus`: fmi2Discard, as fmi2DoStep never returns fmi2Pending.
+///
+/// # Safety
+/// `c` from fmi2Instantiate; `value` valid.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetStringStatus(
+    c: Fmi2Component,
+    s: Fmi2StatusKind,
+    value: *mut Fmi2String,
+) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::status_of(c, "fmi2GetStringStatus", value, |i| i.string_status(s).map(|()| std::ptr::null())) }
+}
+
+fn unsupported(function: &'static str, reason: &'static str) -> FmiError {
+    FmiError::Unsupported { function, reason }
+}

@@ -1,0 +1,365 @@
+//! FMU state snapshots and their serialized form.
+//!
+//! fmi2GetFMUstate hands the importer an opaque pointer to a [`Snapshot`];
+//! fmi2SerializeFMUstate turns one into bytes that a later process (or another
+//! build of the same FMU) can read back. The byte format holds no pointers:
+//!
+//! | offset | size | content |
+//! |---|---|---|
+//! | 0 | 8 | magic `FURUTA\0S` |
+//! | 8 | 2 | format version, little-endian ([`FORMAT_VERSION`]) |
+//! | 10 | 2 | reserved, 0 |
+//! | 12 | 4 | payload length n, little-endian |
+//! | 16 | n | payload: the [`Core`] fields, little-endian, in declaration order |
+//! | 16+n | 8 | FNV-1a 64 checksum of bytes 0..16+n, little-endian |
+//!
+//! Reading checks every one of these, then the invariants of the core
+//! (valid parameters, finite values, a legal mode): bytes it did not write are
+//! an error, never undefined behaviour.
+
+use crate::error::Mode;
+use crate::instance::Core;
+use furuta_model::{DormandPrince, Parameters, Tolerances};
+use thiserror::Error;
+
+/// Magic number at the start of a serialized state.
+pub const MAGIC: [u8; 8] = *b"FURUTA\0S";
+/// Version of the byte format written by this library.
+pub const FORMAT_VERSION: u16 = 1;
+const HEADER: usize = 16;
+const PAYLOAD: usize = 1 + 11 * 8 + 2 * 4 + 4 * 8 + 3 * 8 + 2 * 9 + 3 * 8 + 4 * 8;
+/// Size of a serialized state in bytes.
+pub const SERIALIZED_SIZE: usize = HEADER + PAYLOAD + 8;
+
+/// Tag of a live [`Snapshot`], to catch a stale or foreign fmi2FMUstate pointer.
+const SNAPSHOT_TAG: u64 = 0x4655_5255_5441_5354;
+
+/// What fmi2GetFMUstate hands out: a copy of an instance's dynamic state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Snapshot {
+    tag: u64,
+    /// The captured state.
+    pub core: Core,
+}
+
+impl Snapshot {
+    /// A snapshot of `core`.
+    pub fn new(core: Core) -> Self {
+        Self { tag: SNAPSHOT_TAG, core }
+    }
+
+    /// Whether this looks like a live snapshot (best effort: a freed one has its tag cleared).
+    pub fn is_live(&self) -> bool {
+        self.tag == SNAPSHOT_TAG
+    }
+}
+
+impl Drop for Snapshot {
+    fn drop(&mut self) {
+        self.tag = 0;
+    }
+}
+
+/// Why serialized bytes were refused.
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+pub enum StateError {
+    /// Fewer bytes than the format needs.
+    #[error("serialized FMU state is truncated: {len} bytes, {needed} needed")]
+    Truncated {
+        /// Bytes given.
+        len: usize,
+        /// Bytes needed.
+        needed: usize,
+    },
+    /// Not written by this FMU.
+    #[error("serialized FMU state has no Furuta magic number")]
+    BadMagic,
+    /// Written by another version of the format.
+    #[error("serialized FMU state has format version {found}, this FMU reads version {FORMAT_VERSION}")]
+    Version {
+        /// Version found.
+        found: u16,
+    },
+    /// A payload length other than this version's.
+    #[error("serialized FMU state payload is {found} bytes, version {FORMAT_VERSION} has {PAYLOAD}")]
+    Length {
+        /// Length found.
+        found: u32,
+    },
+    /// The bytes were altered.
+    #[error("serialized FMU state checksum mismatch: the bytes are corrupted")]
+    Checksum,
+    /// The content is not a state this FMU can be in.
+    #[error("serialized FMU state is inconsistent: {0}")]
+    Invalid(&'static str),
+    /// A buffer too small to serialize into.
+    #[error("buffer of {len} bytes is too small for the serialized FMU state ({SERIALIZED_SIZE} bytes)")]
+    BufferTooSmall {
+        /// Bytes given.
+        len: usize,
+    },
+}
+
+/// 64-bit FNV-1a (Fowler, Noll, Vo).
+fn fnv1a_64(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3))
+}
+
+fn mode_code(m: Mode) -> u8 {
+    match m {
+        Mode::Instantiated => 0,
+        Mode::InitializationMode => 1,
+        Mode::StepComplete => 2,
+        Mode::StepFailed => 3,
+        Mode::Terminated => 4,
+        Mode::Fatal => 5,
+    }
+}
+
+fn mode_from(code: u8) -> Result<Mode, StateError> {
+    Ok(match code {
+        0 => Mode::Instantiated,
+        1 => Mode::InitializationMode,
+        2 => Mode::StepComplete,
+        3 => Mode::StepFailed,
+        4 => Mode::Terminated,
+        _ => return Err(StateError::Invalid("unknown mode")),
+    })
+}
+
+struct Writer<'a> {
+    buf: &'a mut [u8],
+    at: usize,
+}
+
+impl Writer<'_> {
+    fn bytes(&mut self, b: &[u8]) {
+        self.buf[self.at..self.at + b.len()].copy_from_slice(b);
+        self.at += b.len();
+    }
+    fn f64(&mut self, v: f64) {
+        self.bytes(&v.to_le_bytes());
+    }
+    fn opt(&mut self, v: Option<f64>) {
+        self.bytes(&[u8::from(v.is_some())]);
+        self.f64(v.unwrap_or(0.0));
+    }
+}
+
+struct Reader<'a> {
+    buf: &'a [u8],
+    at: usize,
+}
+
+impl Reader<'_> {
+    fn take<const N: usize>(&mut self) -> [u8; N] {
+        let mut a = [0; N];
+        a.copy_from_slice(&self.buf[self.at..self.at + N]);
+        self.at += N;
+        a
+    }
+    fn f64(&mut self) -> f64 {
+        f64::from_le_bytes(self.take())
+    }
+    fn opt(&mut self) -> Result<Option<f64>, StateError> {
+        let [flag] = self.take();
+        let v = self.f64();
+        match flag {
+            0 => Ok(None),
+            1 => Ok(Some(v)),
+            _ => Err(StateError::Invalid("bad option flag")),
+        }
+    }
+}
+
+/// Writes `core` into `out` (at least [`SERIALIZED_SIZE`] bytes; only that many are written).
+///
+/// # Errors
+/// [`StateError::BufferTooSmall`].
+pub fn serialize(core: &Core, out: &mut [u8]) -> Result<(), StateError> {
+    if out.len() < SERIALIZED_SIZE {
+        return Err(StateError::BufferTooSmall { len: out.len() });
+    }
+    let mut w = Writer { buf: &mut out[..SERIALIZED_SIZE], at: 0 };
+    w.bytes(&MAGIC);
+    w.bytes(&FORMAT_VERSION.to_le_bytes());
+    w.bytes(&[0, 0]);
+    w.bytes(&(PAYLOAD as u32).to_le_bytes());
+    w.bytes(&[mode_code(core.mode)]);
+    for v in core.params.to_array() {
+        w.f64(v);
+    }
+    for c in core.cpr {
+        w.bytes(&c.to_le_bytes());
+    }
+    for v in core.x {
+        w.f64(v);
+    }
+    w.f64(core.tau);
+    w.f64(core.time);
+    w.f64(core.start_time);
+    w.opt(core.stop_time);
+    w.opt(core.tolerance);
+    let tol = core.integrator.tolerances();
+    w.f64(tol.rtol);
+    w.f64(tol.atol);
+    w.f64(core.integrator.step_hint());
+    w.f64(core.grid_origin);
+    w.bytes(&core.grid_steps.to_le_bytes());
+    w.f64(core.grid_step);
+    w.f64(core.last_successful_time);
+    debug_assert_eq!(w.at, HEADER + PAYLOAD);
+    let sum = fnv1a_64(&w.buf[..HEADER + PAYLOAD]);
+    w.bytes(&sum.to_le_bytes());
+    Ok(())
+}
+
+/// Reads a state written by [`serialize`]. Bytes after the checksum are ignored.
+///
+/// # Errors
+/// A [`StateError`] naming the first check that failed.
+pub fn deserialize(bytes: &[u8]) -> Result<Core, StateError> {
+    if bytes.len() < HEADER {
+        return Err(StateError::Truncated { len: bytes.len(), needed: SERIALIZED_SIZE });
+    }
+    if bytes[..8] != MAGIC {
+        return Err(StateError::BadMagic);
+    }
+    let version = u16::from_le_bytes([bytes[8], bytes[9]]);
+    if version != FORMAT_VERSION {
+        return Err(StateError::Version { found: version });
+    }
+    let len = u32::from_le_bytes([bytes[12], bytes[13], bytes[14], bytes[15]]);
+    if len as usize != PAYLOAD || bytes[10..12] != [0, 0] {
+        return Err(StateError::Length { found: len });
+    }
+    if bytes.len() < SERIALIZED_SIZE {
+        return Err(StateError::Truncated { len: bytes.len(), needed: SERIALIZED_SIZE });
+    }
+    let body = &bytes[..HEADER + PAYLOAD];
+    let sum = u64::from_le_bytes(bytes[HEADER + PAYLOAD..SERIALIZED_SIZE].try_into().map_err(|_| StateError::Checksum)?);
+    if fnv1a_64(body) != sum {
+        return Err(StateError::Checksum);
+    }
+    let mut r = Reader { buf: body, at: HEADER };
+    let [mode] = r.take();
+    let mode = mode_from(mode)?;
+    let params = Parameters::from_array(core::array::from_fn(|_| r.f64()));
+    let cpr = [i32::from_le_bytes(r.take()), i32::from_le_bytes(r.take())];
+    let x = core::array::from_fn(|_| r.f64());
+    let (tau, time, start_time) = (r.f64(), r.f64(), r.f64());
+    let stop_time = r.opt()?;
+    let tolerance = r.opt()?;
+    let (rtol, atol, hint) = (r.f64(), r.f64(), r.f64());
+    if !(rtol.is_finite() && rtol > 0.0 && atol.is_finite() && atol > 0.0) {
+        return Err(StateError::Invalid("integrator tolerances"));
+    }
+    if !(hint.is_finite() && hint >= 0.0) {
+        return Err(StateError::Invalid("integrator step size"));
+    }
+    let mut integrator = DormandPrince::new(Tolerances { rtol, atol });
+    integrator.set_step_hint(hint);
+    let grid_origin = r.f64();
+    let grid_steps = u64::from_le_bytes(r.take());
+    let grid_step = r.f64();
+    let last_successful_time = r.f64();
+    let core = Core {
+        mode,
+        params,
+        cpr,
+        x,
+        tau,
+        time,
+        start_time,
+        stop_time,
+        tolerance,
+        integrator,
+        grid_origin,
+        grid_steps,
+        grid_step,
+        last_successful_time,
+    };
+    core.validate().map_err(|_| StateError::Invalid("parameters or values out of range"))?;
+    Ok(core)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::instance::tests::{Collect, initialized};
+
+    fn stepped_core() -> Core {
+        let log = Collect::default();
+        let mut inst = initialized(&log);
+        for k in 0..10 {
+            inst.do_step(k as f64 * 1e-2, 1e-2).unwrap();
+        }
+        *inst.core()
+    }
+
+    fn bytes_of(core: &Core) -> Vec<u8> {
+        let mut b = vec![0; SERIALIZED_SIZE];
+        serialize(core, &mut b).unwrap();
+        b
+    }
+
+    #[test]
+    fn round_trip_is_exact() {
+        let core = stepped_core();
+        let b = bytes_of(&core);
+        let back = deserialize(&b).unwrap();
+        assert_eq!(back.x, core.x);
+        assert_eq!(back.integrator.step_hint(), core.integrator.step_hint());
+        assert_eq!(bytes_of(&back), b);
+    }
+
+    #[test]
+    fn refuses_what_it_did_not_write() {
+        let b = bytes_of(&stepped_core());
+        assert!(matches!(deserialize(&b[..b.len() - 1]), Err(StateError::Truncated { .. })));
+        assert!(matches!(deserialize(&b[..3]), Err(StateError::Truncated { .. })));
+        assert!(matches!(deserialize(&[0x55; SERIALIZED_SIZE]), Err(StateError::BadMagic)));
+        let mut v = b.clone();
+        v[8] = 2;
+        assert_eq!(deserialize(&v), Err(StateError::Version { found: 2 }));
+        let mut v = b.clone();
+        v[12] = 1;
+        assert!(matches!(deserialize(&v), Err(StateError::Length { .. })));
+        for i in [16, 40, 100, SERIALIZED_SIZE - 9, SERIALIZED_SIZE - 1] {
+            let mut v = b.clone();
+            v[i] ^= 0x10;
+            assert_eq!(deserialize(&v), Err(StateError::Checksum), "flip at {i}");
+        }
+    }
+
+    #[test]
+    fn refuses_consistent_bytes_with_invalid_content() {
+        let mut core = stepped_core();
+        core.params.m1 = -1.0;
+        let b = bytes_of(&core);
+        assert!(matches!(deserialize(&b), Err(StateError::Invalid(_))));
+        let mut core = stepped_core();
+        core.mode = Mode::Fatal;
+        assert!(matches!(deserialize(&bytes_of(&core)), Err(StateError::Invalid("unknown mode"))));
+    }
+
+    #[test]
+    fn buffer_too_small_is_an_error() {
+        let mut b = vec![0; SERIALIZED_SIZE - 1];
+        assert!(serialize(&stepped_core(), &mut b).is_err());
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn garbage_never_panics(bytes in proptest::collection::vec(proptest::num::u8::ANY, 0..300)) {
+            let _ = deserialize(&bytes);
+        }
+
+        #[test]
+        fn any_single_corruption_is_caught(pos in 0..SERIALIZED_SIZE, flip in 1..=255u8) {
+            let mut b = bytes_of(&stepped_core());
+            b[pos] ^= flip;
+            proptest::prop_assert!(deserialize(&b).is_err());
+        }
+    }
+}

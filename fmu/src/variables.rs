@@ -1,0 +1,331 @@
+//! The one table of the FMU's variables.
+//!
+//! Everything an importer sees of a variable — name, value reference, type,
+//! causality, variability, initial, unit, range, start value — is written here
+//! once. `fmi2Get*`/`fmi2Set*` resolve value references through this table and
+//! the modelDescription.xml writer walks it, so the two cannot disagree.
+
+use furuta_model::{PARAMETERS, Parameters};
+
+/// FMI 2.0 base type of a variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum VarType {
+    /// `fmi2Real` (`double`).
+    Real,
+    /// `fmi2Integer` (`int`).
+    Integer,
+    /// `fmi2Boolean` (no variable of this FMU has it).
+    Boolean,
+    /// `fmi2String` (no variable of this FMU has it).
+    String,
+}
+
+/// FMI 2.0 causality.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Causality {
+    /// The independent variable, time.
+    Independent,
+    /// A value the importer provides during the run.
+    Input,
+    /// A value the importer may set before (or, if tunable, during) the run.
+    Parameter,
+    /// A value the FMU computes.
+    Output,
+}
+
+/// FMI 2.0 variability.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Variability {
+    /// Fixed after initialization.
+    Fixed,
+    /// May be changed by the importer at communication points.
+    Tunable,
+    /// Changes only at communication points (the Integer outputs).
+    Discrete,
+    /// Changes continuously in time.
+    Continuous,
+}
+
+/// FMI 2.0 `initial` attribute.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Initial {
+    /// The start value is the initial value, and the importer may set it.
+    Exact,
+    /// The FMU computes the initial value; there is no start value.
+    Calculated,
+}
+
+/// Where a variable's value lives in an instance.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Slot {
+    /// Simulation time t [s].
+    Time,
+    /// Motor torque τ [N·m].
+    Tau,
+    /// Model parameter, index into [`PARAMETERS`].
+    Parameter(usize),
+    /// State component, index into x = (θ0, θ̇0, θ1, θ̇1).
+    State(usize),
+    /// Total mechanical energy [J].
+    Energy,
+    /// Encoder resolution, counts per revolution (0: arm, 1: pendulum).
+    Cpr(usize),
+    /// ×4 quadrature count of an encoder (0: arm, 1: pendulum).
+    Counts(usize),
+}
+
+/// One variable of the FMU.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Variable {
+    /// Name, exactly as in modelDescription.xml.
+    pub name: &'static str,
+    /// FMI value reference.
+    pub value_reference: u32,
+    /// Base type.
+    pub ty: VarType,
+    /// Causality.
+    pub causality: Causality,
+    /// Variability.
+    pub variability: Variability,
+    /// `initial`, where the XML states it (`None` for time and the input).
+    pub initial: Option<Initial>,
+    /// Unit (FMI spelling, defined in the XML's UnitDefinitions), if any.
+    pub unit: Option<&'static str>,
+    /// Lower bound, if any (in `unit`).
+    pub min: Option<f64>,
+    /// Whether the lower bound itself is excluded (inertias, masses: > 0).
+    pub min_exclusive: bool,
+    /// One-line meaning.
+    pub description: &'static str,
+    /// Where the value lives.
+    pub slot: Slot,
+}
+
+/// Default encoder resolutions [counts per revolution]: 500 on the arm, 1024 on the pendulum.
+pub const DEFAULT_CPR: [i32; 2] = [500, 1024];
+
+/// Default initial state x = (θ0, θ̇0, θ1, θ̇1): at rest, hanging (θ1 = π).
+pub const DEFAULT_STATE: [f64; 4] = [0.0, 0.0, core::f64::consts::PI, 0.0];
+
+const fn param(vr: u32, i: usize) -> Variable {
+    let p = &PARAMETERS[i];
+    Variable {
+        name: p.name,
+        value_reference: vr,
+        ty: VarType::Real,
+        causality: Causality::Parameter,
+        variability: if p.tunable { Variability::Tunable } else { Variability::Fixed },
+        initial: Some(Initial::Exact),
+        unit: Some(p.unit),
+        min: Some(p.min),
+        min_exclusive: !p.min_inclusive,
+        description: p.description,
+        slot: Slot::Parameter(i),
+    }
+}
+
+const fn state(vr: u32, i: usize, name: &'static str, unit: &'static str, description: &'static str) -> Variable {
+    Variable {
+        name,
+        value_reference: vr,
+        ty: VarType::Real,
+        causality: Causality::Output,
+        variability: Variability::Continuous,
+        initial: Some(Initial::Exact),
+        unit: Some(unit),
+        min: None,
+        min_exclusive: false,
+        description,
+        slot: Slot::State(i),
+    }
+}
+
+const fn cpr(vr: u32, i: usize, name: &'static str, description: &'static str) -> Variable {
+    Variable {
+        name,
+        value_reference: vr,
+        ty: VarType::Integer,
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        initial: Some(Initial::Exact),
+        unit: None,
+        min: Some(1.0),
+        min_exclusive: false,
+        description,
+        slot: Slot::Cpr(i),
+    }
+}
+
+const fn counts(vr: u32, i: usize, name: &'static str, description: &'static str) -> Variable {
+    Variable {
+        name,
+        value_reference: vr,
+        ty: VarType::Integer,
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        initial: Some(Initial::Calculated),
+        unit: None,
+        min: None,
+        min_exclusive: false,
+        description,
+        slot: Slot::Counts(i),
+    }
+}
+
+/// Every variable, in the order of the XML's ModelVariables (value reference = position).
+pub const VARIABLES: [Variable; 22] = [
+    Variable {
+        name: "time",
+        value_reference: 0,
+        ty: VarType::Real,
+        causality: Causality::Independent,
+        variability: Variability::Continuous,
+        initial: None,
+        unit: Some("s"),
+        min: None,
+        min_exclusive: false,
+        description: "Simulation time",
+        slot: Slot::Time,
+    },
+    Variable {
+        name: "tau",
+        value_reference: 1,
+        ty: VarType::Real,
+        causality: Causality::Input,
+        variability: Variability::Continuous,
+        initial: None,
+        unit: Some("N.m"),
+        min: None,
+        min_exclusive: false,
+        description: "Motor torque on the arm, held constant over each communication step",
+        slot: Slot::Tau,
+    },
+    param(2, 0),
+    param(3, 1),
+    param(4, 2),
+    param(5, 3),
+    param(6, 4),
+    param(7, 5),
+    param(8, 6),
+    param(9, 7),
+    param(10, 8),
+    param(11, 9),
+    param(12, 10),
+    cpr(13, 0, "cpr0", "Arm encoder resolution, counts per revolution before x4 decoding"),
+    cpr(14, 1, "cpr1", "Pendulum encoder resolution, counts per revolution before x4 decoding"),
+    state(15, 0, "theta0", "rad", "Arm angle"),
+    state(16, 1, "omega0", "rad/s", "Arm angular velocity"),
+    state(17, 2, "theta1", "rad", "Pendulum angle from upright (hanging at pi)"),
+    state(18, 3, "omega1", "rad/s", "Pendulum angular velocity"),
+    Variable {
+        name: "energy",
+        value_reference: 19,
+        ty: VarType::Real,
+        causality: Causality::Output,
+        variability: Variability::Continuous,
+        initial: Some(Initial::Calculated),
+        unit: Some("J"),
+        min: None,
+        min_exclusive: false,
+        description: "Total mechanical energy K + V, zero upright at rest",
+        slot: Slot::Energy,
+    },
+    counts(20, 0, "counts0", "Arm encoder x4 quadrature count, floor(theta0*4*cpr0/(2*pi))"),
+    counts(21, 1, "counts1", "Pendulum encoder x4 quadrature count, floor(theta1*4*cpr1/(2*pi))"),
+];
+
+/// Every variable of the FMU, in the order of modelDescription.xml.
+pub fn variables() -> &'static [Variable] {
+    &VARIABLES
+}
+
+/// The variable of type `ty` with value reference `vr`, if there is one.
+#[inline]
+pub fn lookup(ty: VarType, vr: u32) -> Option<&'static Variable> {
+    VARIABLES.get(vr as usize).filter(|v| v.ty == ty && v.value_reference == vr)
+}
+
+/// A start value as written into the XML.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StartValue {
+    /// Of a Real variable.
+    Real(f64),
+    /// Of an Integer variable.
+    Integer(i32),
+}
+
+impl Variable {
+    /// The start value of this variable for an FMU with parameters `params`, or
+    /// `None` where FMI forbids one (time, calculated outputs).
+    pub fn start(&self, params: &Parameters) -> Option<StartValue> {
+        match self.slot {
+            Slot::Time | Slot::Energy | Slot::Counts(_) => None,
+            Slot::Tau => Some(StartValue::Real(0.0)),
+            Slot::Parameter(i) => Some(StartValue::Real(params.to_array()[i])),
+            Slot::State(i) => Some(StartValue::Real(DEFAULT_STATE[i])),
+            Slot::Cpr(i) => Some(StartValue::Integer(DEFAULT_CPR[i])),
+        }
+    }
+
+    /// 1-based index of this variable in ModelVariables (as ModelStructure refers to it).
+    pub fn index(&self) -> usize {
+        self.value_reference as usize + 1
+    }
+}
+
+/// The ×4 quadrature count of an encoder with `cpr` counts per revolution at angle `theta` [rad]:
+/// ⌊θ·4·cpr/(2π)⌋, or `None` if it does not fit an `fmi2Integer`.
+#[inline]
+pub fn quadrature_count(theta: f64, cpr: i32) -> Option<i32> {
+    let c = (theta / core::f64::consts::TAU * (4.0 * f64::from(cpr))).floor();
+    (c.is_finite() && c >= f64::from(i32::MIN) && c <= f64::from(i32::MAX)).then_some(c as i32)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::HashSet;
+
+    #[test]
+    fn value_references_are_positions_and_names_unique() {
+        let mut names = HashSet::new();
+        for (i, v) in VARIABLES.iter().enumerate() {
+            assert_eq!(v.value_reference as usize, i, "{}", v.name);
+            assert!(names.insert(v.name), "duplicate {}", v.name);
+            assert_eq!(lookup(v.ty, v.value_reference), Some(v));
+        }
+        assert_eq!(lookup(VarType::Integer, 1), None, "tau is Real");
+        assert_eq!(lookup(VarType::Real, 22), None);
+    }
+
+    #[test]
+    fn every_model_parameter_is_a_variable_with_its_unit_and_tunability() {
+        for (i, p) in PARAMETERS.iter().enumerate() {
+            let v = VARIABLES.iter().find(|v| v.slot == Slot::Parameter(i)).unwrap();
+            assert_eq!(v.name, p.name);
+            assert_eq!(v.unit, Some(p.unit));
+            assert_eq!(v.variability == Variability::Tunable, p.tunable);
+        }
+    }
+
+    #[test]
+    fn start_values_follow_the_given_parameters() {
+        let mut p = furuta_model::table1();
+        p.b0 = 1.25e-4;
+        let b0 = VARIABLES.iter().find(|v| v.name == "b0").unwrap();
+        assert_eq!(b0.start(&p), Some(StartValue::Real(1.25e-4)));
+        let th1 = VARIABLES.iter().find(|v| v.name == "theta1").unwrap();
+        assert_eq!(th1.start(&p), Some(StartValue::Real(core::f64::consts::PI)));
+        assert_eq!(VARIABLES[0].start(&p), None);
+    }
+
+    #[test]
+    fn quadrature_counts_floor_and_refuse_overflow() {
+        assert_eq!(quadrature_count(0.0, 500), Some(0));
+        assert_eq!(quadrature_count(core::f64::consts::TAU, 500), Some(2000));
+        assert_eq!(quadrature_count(core::f64::consts::PI, 1024), Some(2048));
+        assert_eq!(quadrature_count(-1e-9, 500), Some(-1));
+        assert_eq!(quadrature_count(1e12, 1024), None);
+        assert_eq!(quadrature_count(f64::NAN, 1024), None);
+    }
+}
