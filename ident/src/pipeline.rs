@@ -71,7 +71,7 @@ pub fn identify(
     }
     // Stages 1 and 2.
     on_stage("least squares");
-    let (start, status, stage_notes, stage_stderr) = stages_1_2(logs, settings, on_stage)?;
+    let (start, status, stage_notes, stage_stderr) = crate::consistent::initial_guess(logs, settings, on_stage)?;
     notes.extend(stage_notes);
     if let FitStatus::NotIdentifiable { .. } = status {
         return Ok(assemble(logs, settings, &settings.known, None, &stage_stderr, status, notes, settings.method, None));
@@ -323,11 +323,3 @@ fn nrmse(logs: &[RigLog], sim: &[Vec<(f64, f64)>]) -> (f64, f64) {
     (f(acc[0]), f(acc[1]))
 }
 
-/// Stages 1 and 2: the starting point of stage 3, how they ended, notes, standard errors.
-fn stages_1_2(
-    _logs: &[RigLog],
-    settings: &IdentifySettings,
-    _on_stage: &mut dyn FnMut(&str),
-) -> Result<(Parameters, FitStatus, Vec<String>, Vec<(String, f64)>), IdentError> {
-    Ok((settings.known, FitStatus::Converged, Vec::new(), Vec::new()))
-}
