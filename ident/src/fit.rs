@@ -148,4 +148,7 @@ pub struct Fit {
     pub logs: Vec<String>,
     /// Notes for the reader: rank and condition of the regression, directions not excited, warnings.
     pub notes: Vec<String>,
+    /// Estimated state (θ0 [rad], θ̇0 [rad/s], θ1 [rad], θ̇1 [rad/s]) at the first sample of each
+    /// log, from which the free-run fit quality is simulated; empty when not estimated.
+    pub initial_states: Vec<[f64; 4]>,
 }

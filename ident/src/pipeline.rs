@@ -74,19 +74,20 @@ pub fn identify(
     let (start, status, stage_notes, stage_stderr) = crate::consistent::initial_guess(logs, settings, on_stage)?;
     notes.extend(stage_notes);
     if let FitStatus::NotIdentifiable { .. } = status {
-        return Ok(assemble(logs, settings, &settings.known, None, &stage_stderr, status, notes, settings.method, None));
+        return Ok(assemble(logs, settings, &settings.known, None, &stage_stderr, status, notes, settings.method, None, Vec::new()));
     }
     if settings.method != Method::OutputError {
         let x0s: Vec<[f64; 4]> = logs.iter().map(|l| estimate_initial(l)).collect();
         let quality = quality(logs, &start, &x0s, None)?;
-        return Ok(assemble(logs, settings, &start, None, &stage_stderr, status, notes, settings.method, Some(quality)));
+        return Ok(assemble(logs, settings, &start, None, &stage_stderr, status, notes, settings.method, Some(quality), x0s));
     }
     on_stage("output error");
     let fit = oe::fit(logs, &start, &settings.mask, &settings.output_error)?;
     let quality = quality(logs, &fit.parameters, &fit.initial_states, Some(&fit))?;
     let status = fit.status.clone();
     let params = fit.parameters;
-    Ok(assemble(logs, settings, &params, Some(&fit), &[], status, notes, Method::OutputError, Some(quality)))
+    let x0s = fit.initial_states.clone();
+    Ok(assemble(logs, settings, &params, Some(&fit), &[], status, notes, Method::OutputError, Some(quality), x0s))
 }
 
 /// Arm-locked logs only: the pendulum equation alone, fitted by output error.
@@ -139,6 +140,7 @@ fn identify_arm_locked(
         notes,
         Method::OutputError,
         Some(quality),
+        fit.initial_states.clone(),
     );
     // The combinations an arm-locked log determines whatever l1 is.
     let p = fit.parameters;
@@ -195,6 +197,7 @@ fn assemble(
     notes: Vec<String>,
     method: Method,
     quality: Option<FitQuality>,
+    initial_states: Vec<[f64; 4]>,
 ) -> Fit {
     let undetermined: Vec<String> = match &status {
         FitStatus::NotIdentifiable { parameters, .. } => parameters.clone(),
@@ -236,6 +239,7 @@ fn assemble(
         method,
         logs: logs.iter().map(|l| l.source.clone()).collect(),
         notes,
+        initial_states,
     }
 }
 
