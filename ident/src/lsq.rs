@@ -521,6 +521,7 @@ impl LeastSquares {
             method: Method::LeastSquares,
             logs: self.logs.clone(),
             notes,
+            initial_states: Vec::new(),
         }
     }
 
