@@ -1,10 +1,161 @@
-//! Reports of a fit: a table for the terminal, JSON, a parameter file, and
-//! atomic file writing.
+//! Reports of a fit: a table for the terminal ([`table`]), JSON ([`json`]), a
+//! parameter file ([`parameter_file`]), and atomic file writing ([`write_file`]).
+//!
+//! Values the data do not determine are printed as "not identified" and
+//! written as JSON `null`; so is every number that is not finite (a fit
+//! quality not computed, a standard error that does not exist): the JSON
+//! never holds NaN or infinity.
 
 use std::io::Write;
 use std::path::Path;
 
-use crate::IdentError;
+use serde_json::{Map, Value, json as js};
+
+use crate::{Fit, FitQuality, FitStatus, IdentError};
+
+/// A number for JSON: `null` unless finite.
+fn num(v: Option<f64>) -> Value {
+    match v {
+        Some(x) if x.is_finite() => js!(x),
+        _ => Value::Null,
+    }
+}
+
+fn fmt_num(v: f64) -> String {
+    if v == 0.0 { "0".into() } else { format!("{v:.6e}") }
+}
+
+/// The status in words, for the table.
+pub fn status_line(status: &FitStatus) -> String {
+    match status {
+        FitStatus::Converged => "converged".into(),
+        FitStatus::IterationLimit => "iteration limit reached: the values are the last iterate".into(),
+        FitStatus::NotIdentifiable { parameters, reason } => {
+            format!("not identifiable: {} ({reason})", parameters.join(", "))
+        }
+    }
+}
+
+/// A readable fixed-width table of the fit: one line per parameter (name,
+/// value, ± standard error, unit, fitted/fixed), then status, fit quality and notes.
+pub fn table(fit: &Fit) -> String {
+    let mut s = String::new();
+    s.push_str(&format!("method: {}    logs: {}\n", fit.method.name(), fit.logs.join(", ")));
+    s.push_str(&format!("{:<10} {:>15} {:>15}  {:<10} {}\n", "parameter", "value", "± stderr", "unit", ""));
+    for e in &fit.estimates {
+        let value = match e.value {
+            Some(v) if v.is_finite() => fmt_num(v),
+            _ => "not identified".into(),
+        };
+        let stderr = match e.stderr {
+            Some(v) if v.is_finite() && e.value.is_some() => fmt_num(v),
+            _ => "-".into(),
+        };
+        let rel = match (e.value, e.stderr) {
+            (Some(v), Some(se)) if v != 0.0 && se.is_finite() && v.is_finite() => {
+                format!(" ({:.2} %)", 100.0 * se / v.abs())
+            }
+            _ => String::new(),
+        };
+        s.push_str(&format!(
+            "{:<10} {:>15} {:>15}  {:<10} {}{}\n",
+            e.name,
+            value,
+            stderr,
+            e.unit,
+            if e.fixed { "fixed" } else { "fitted" },
+            rel
+        ));
+    }
+    s.push_str(&format!("status: {}\n", status_line(&fit.status)));
+    let q = &fit.quality;
+    let pct = |v: f64| if v.is_finite() { format!("{:.4} %", 100.0 * v) } else { "not computed".into() };
+    s.push_str(&format!(
+        "fit: NRMSE free run θ0 {}, θ1 {}; prediction θ0 {}, θ1 {}\n",
+        pct(q.nrmse_theta0),
+        pct(q.nrmse_theta1),
+        pct(q.nrmse_theta0_prediction),
+        pct(q.nrmse_theta1_prediction)
+    ));
+    for n in &fit.notes {
+        s.push_str(&format!("note: {n}\n"));
+    }
+    s
+}
+
+fn quality_json(q: &FitQuality) -> Value {
+    js!({
+        "nrmse_theta0": num(Some(q.nrmse_theta0)),
+        "nrmse_theta1": num(Some(q.nrmse_theta1)),
+        "nrmse_theta0_prediction": num(Some(q.nrmse_theta0_prediction)),
+        "nrmse_theta1_prediction": num(Some(q.nrmse_theta1_prediction)),
+        "prediction_horizon": num(Some(q.prediction_horizon)),
+    })
+}
+
+/// The fit as a JSON value: `{"parameters": {"I0": {"value", "stderr", "unit", "fixed"}, …},
+/// "fit": {"nrmse_theta0", …}, "status", "status_detail", "method", "logs", "correlation", "notes"}`.
+pub fn json_value(fit: &Fit) -> Value {
+    let mut params = Map::new();
+    for e in &fit.estimates {
+        params.insert(
+            e.name.clone(),
+            js!({
+                "value": num(e.value),
+                "stderr": num(if e.value.is_some() { e.stderr } else { None }),
+                "unit": e.unit,
+                "fixed": e.fixed,
+            }),
+        );
+    }
+    let mut corr = Map::new();
+    for (i, a) in fit.correlation_names.iter().enumerate() {
+        let mut row = Map::new();
+        for (j, b) in fit.correlation_names.iter().enumerate() {
+            row.insert(b.clone(), num(fit.correlation.get(i).and_then(|r| r.get(j)).copied()));
+        }
+        corr.insert(a.clone(), Value::Object(row));
+    }
+    let detail = match &fit.status {
+        FitStatus::NotIdentifiable { parameters, reason } => js!({"parameters": parameters, "reason": reason}),
+        _ => Value::Null,
+    };
+    js!({
+        "parameters": Value::Object(params),
+        "fit": quality_json(&fit.quality),
+        "status": fit.status.name(),
+        "status_detail": detail,
+        "method": fit.method.name(),
+        "logs": fit.logs,
+        "correlation": Value::Object(corr),
+        "notes": fit.notes,
+    })
+}
+
+/// The fit as pretty-printed JSON text (see [`json_value`]), with a final line end.
+pub fn json(fit: &Fit) -> String {
+    let mut s = serde_json::to_string_pretty(&json_value(fit)).unwrap_or_else(|_| "{}".into());
+    s.push('\n');
+    s
+}
+
+/// A parameter file (TOML) of the fit's full parameter set that
+/// `Parameters::from_toml_str` (and so `furuta simulate --params`, `furuta fmu
+/// --params`) reads, headed by comments naming the method, status and logs.
+/// Parameters that were not identified keep their given values, and the header says so.
+pub fn parameter_file(fit: &Fit) -> String {
+    let mut s = String::from("# Identified by `furuta identify`\n");
+    s.push_str(&format!("# method: {}; status: {}\n", fit.method.name(), fit.status.name()));
+    if !fit.logs.is_empty() {
+        s.push_str(&format!("# logs: {}\n", fit.logs.join(", ")));
+    }
+    let missing: Vec<&str> = fit.estimates.iter().filter(|e| e.value.is_none()).map(|e| e.name.as_str()).collect();
+    if !missing.is_empty() {
+        s.push_str(&format!("# not identified (given values kept): {}\n", missing.join(", ")));
+    }
+    s.push_str(&fit.parameters.to_toml_string());
+    s
+}
 
 /// Writes `contents` to `path` atomically: the text goes to a temporary file in
 /// the same directory, is flushed to disk, and is then renamed over `path`.
@@ -24,7 +175,10 @@ pub fn write_file(path: &Path, contents: &str) -> Result<(), IdentError> {
     })?;
     let mut tmp_name = std::ffi::OsString::from(".");
     tmp_name.push(name);
-    tmp_name.push(format!(".{}.tmp", std::process::id()));
+    // Process id and a counter: two writers never share a temporary file.
+    static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    tmp_name.push(format!(".{}.{n}.tmp", std::process::id()));
     let tmp = dir.join(tmp_name);
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
@@ -37,4 +191,93 @@ pub fn write_file(path: &Path, contents: &str) -> Result<(), IdentError> {
         return Err(io(e));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Estimate, Method};
+    use furuta_model::{Parameters, table1};
+
+    fn fit(status: FitStatus) -> Fit {
+        let not = matches!(status, FitStatus::NotIdentifiable { .. });
+        Fit {
+            parameters: table1(),
+            estimates: vec![
+                Estimate { name: "I0".into(), unit: "kg.m2".into(), value: (!not).then_some(6e-4), stderr: Some(1e-6), fixed: false },
+                Estimate { name: "L0".into(), unit: "m".into(), value: Some(0.1414), stderr: None, fixed: true },
+                Estimate { name: "b1".into(), unit: "N.m.s/rad".into(), value: Some(2e-5), stderr: Some(f64::NAN), fixed: false },
+            ],
+            correlation_names: vec!["I0".into(), "b1".into()],
+            correlation: vec![vec![1.0, 0.3], vec![0.3, 1.0]],
+            quality: crate::lsq::not_computed(),
+            status,
+            method: Method::Consistent,
+            logs: vec!["a.csv".into()],
+            notes: vec!["a note".into()],
+            initial_states: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn json_has_the_documented_shape_and_no_nan() {
+        let text = json(&fit(FitStatus::Converged));
+        assert!(!text.contains("NaN") && !text.contains("inf"), "{text}");
+        let v: Value = serde_json::from_str(&text).unwrap();
+        assert_eq!(v["parameters"]["I0"]["value"], js!(6e-4));
+        assert_eq!(v["parameters"]["I0"]["unit"], "kg.m2");
+        assert_eq!(v["parameters"]["L0"]["stderr"], Value::Null);
+        assert_eq!(v["parameters"]["b1"]["stderr"], Value::Null);
+        assert_eq!(v["fit"]["nrmse_theta0"], Value::Null);
+        assert_eq!(v["status"], "converged");
+        assert_eq!(v["method"], "cls");
+        assert_eq!(v["logs"][0], "a.csv");
+        assert_eq!(v["correlation"]["I0"]["b1"], js!(0.3));
+        assert_eq!(v["notes"][0], "a note");
+    }
+
+    #[test]
+    fn not_identified_is_words_in_the_table_and_null_in_json() {
+        let f = fit(FitStatus::NotIdentifiable { parameters: vec!["I0".into()], reason: "no torque".into() });
+        let t = table(&f);
+        assert!(t.contains("not identified"), "{t}");
+        assert!(t.contains("not identifiable: I0 (no torque)"), "{t}");
+        assert!(!t.contains("6.000000e-4"), "{t}");
+        let v: Value = serde_json::from_str(&json(&f)).unwrap();
+        assert_eq!(v["parameters"]["I0"]["value"], Value::Null);
+        assert_eq!(v["status"], "not_identifiable");
+        assert_eq!(v["status_detail"]["parameters"][0], "I0");
+    }
+
+    #[test]
+    fn table_lines_up_and_marks_fixed() {
+        let t = table(&fit(FitStatus::Converged));
+        let line = t.lines().find(|l| l.starts_with("L0")).unwrap();
+        assert!(line.contains("fixed") && line.contains("1.414000e-1"), "{line}");
+        assert!(t.contains("not computed"));
+    }
+
+    #[test]
+    fn parameter_file_reads_back() {
+        let mut f = fit(FitStatus::Converged);
+        f.parameters.i0 = 6.5e-4;
+        let text = parameter_file(&f);
+        assert!(text.starts_with("# Identified"));
+        let p = Parameters::from_toml_str(&text).unwrap();
+        assert_eq!(p.i0, 6.5e-4);
+    }
+
+    #[test]
+    fn write_file_replaces_atomically_and_reports_bad_paths() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("out.json");
+        write_file(&path, "first").unwrap();
+        write_file(&path, "second").unwrap();
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "second");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+        let bad = dir.path().join("no/such/dir/out.json");
+        let e = write_file(&bad, "x").unwrap_err();
+        assert!(matches!(e, IdentError::Io { ref file, .. } if file.contains("out.json")), "{e}");
+        assert!(!bad.exists());
+    }
 }
