@@ -1,0 +1,96 @@
+//! fmi2DoStep (and fmi2SetReal of the input, which an importer calls every
+//! step) allocate nothing on the heap. The FMU's exports are linked in as a
+//! Rust library here, so this test's counting global allocator sees every
+//! allocation they make; a dlopen'ed copy would use its own allocator.
+
+use furuta_fmu::fmi2_c::{self, Fmi2CallbackFunctions};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+struct Counting;
+
+thread_local! {
+    // Per thread, so that tests running in parallel do not count each other's allocations.
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn count() {
+    if COUNTING.with(Cell::get) {
+        ALLOCATIONS.with(|n| n.set(n.get() + 1));
+    }
+}
+
+// SAFETY: forwards to the system allocator; the counter has no effect on the memory.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        count();
+        // SAFETY: same contract as ours.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as ours.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        count();
+        // SAFETY: same contract as ours.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Heap allocations made by `f` on this thread.
+fn allocations_in(f: impl FnOnce()) -> usize {
+    let before = ALLOCATIONS.with(Cell::get);
+    COUNTING.with(|c| c.set(true));
+    f();
+    COUNTING.with(|c| c.set(false));
+    ALLOCATIONS.with(Cell::get) - before
+}
+
+fn vr(name: &str) -> u32 {
+    furuta_fmu::variables().iter().find(|v| v.name == name).unwrap().value_reference
+}
+
+#[test]
+fn the_counter_sees_allocations() {
+    assert!(allocations_in(|| drop(std::hint::black_box(vec![1u8; 16]))) >= 1);
+}
+
+#[test]
+fn do_step_allocates_nothing() {
+    let guid = std::ffi::CString::new(furuta_fmu::guid()).unwrap();
+    let callbacks = Fmi2CallbackFunctions {
+        logger: None,
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: std::ptr::null_mut(),
+    };
+    let tau = [vr("tau")];
+    let states = [vr("theta0"), vr("omega0"), vr("theta1"), vr("omega1"), vr("energy")];
+    let mut x = [0.0; 5];
+    // SAFETY: the standard call sequence on a live instance with valid buffers.
+    unsafe {
+        let c = fmi2_c::fmi2Instantiate(c"noalloc".as_ptr(), 1, guid.as_ptr(), std::ptr::null(), &callbacks, 0, 0);
+        assert!(!c.is_null());
+        assert_eq!(fmi2_c::fmi2SetupExperiment(c, 0, 0.0, 0.0, 1, 3.0), 0);
+        assert_eq!(fmi2_c::fmi2EnterInitializationMode(c), 0);
+        assert_eq!(fmi2_c::fmi2ExitInitializationMode(c), 0);
+        let h = 1e-3;
+        let n = allocations_in(|| {
+            for k in 0..3000u32 {
+                let u = [if k < 200 { 0.17 } else { 0.0 }];
+                assert_eq!(fmi2_c::fmi2SetReal(c, tau.as_ptr(), 1, u.as_ptr()), 0);
+                assert_eq!(fmi2_c::fmi2DoStep(c, f64::from(k) * h, h, 1), 0);
+                assert_eq!(fmi2_c::fmi2GetReal(c, states.as_ptr(), states.len(), x.as_mut_ptr()), 0);
+            }
+        });
+        assert_eq!(n, 0, "heap allocations during 3000 steps");
+        assert!((x[0] - 56.438953137).abs() < 1e-6, "and the run is the paper's: θ0(3 s) = {}", x[0]);
+        fmi2_c::fmi2FreeInstance(c);
+    }
+}

@@ -1,0 +1,58 @@
+//! `write_fmu` packs the built library into an archive that an importer can
+//! unpack and run: the binary under binaries/linux64/Furuta.so, the XML's start
+//! values equal to the parameters the unpacked instance starts with.
+
+#[path = "common/fmu.rs"]
+mod fmu;
+
+use fmu::{Instance, InstantiateOptions, OK};
+use std::io::Read;
+
+fn start_value(xml: &str, name: &str) -> f64 {
+    let at = xml.find(&format!("name=\"{name}\"")).unwrap_or_else(|| panic!("{name} in XML"));
+    let rest = &xml[at..];
+    let rest = &rest[rest.find("start=\"").unwrap() + 7..];
+    rest[..rest.find('"').unwrap()].parse().unwrap()
+}
+
+#[test]
+fn the_packed_fmu_unpacks_and_runs_with_its_baked_parameters() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("Furuta.fmu");
+    let mut params = furuta_model::table1();
+    params.m1 = 0.041;
+    params.b0 = 3e-4;
+    params.fc1 = 1.5e-4;
+    let library = fmu::library_path();
+    furuta_fmu::write_fmu(&library, &params, &out).unwrap();
+
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(&out).unwrap()).unwrap();
+    let mut so = Vec::new();
+    zip.by_name("binaries/linux64/Furuta.so").unwrap().read_to_end(&mut so).unwrap();
+    assert_eq!(so, std::fs::read(&library).unwrap(), "the binary is the built library");
+    let mut xml = String::new();
+    zip.by_name("modelDescription.xml").unwrap().read_to_string(&mut xml).unwrap();
+    assert!(xml.contains(&format!("guid=\"{}\"", furuta_fmu::guid())));
+    let resources = dir.path().join("unpacked/resources");
+    std::fs::create_dir_all(&resources).unwrap();
+    let mut toml = String::new();
+    zip.by_name("resources/parameters.toml").unwrap().read_to_string(&mut toml).unwrap();
+    std::fs::write(resources.join("parameters.toml"), toml).unwrap();
+
+    // An importer that sets no start values gets the XML's start values anyway.
+    let uri = format!("file://{}", resources.display());
+    let inst = Instance::with(InstantiateOptions { resource_location: Some(uri), ..Default::default() }).unwrap();
+    assert_eq!(inst.setup(None, 0.0, None), OK);
+    assert_eq!(inst.enter_init(), OK);
+    for p in furuta_model::PARAMETERS {
+        let inside = inst.real(&[p.name])[0];
+        assert_eq!(inside, start_value(&xml, p.name), "{}", p.name);
+        assert_eq!(inside, params.get(p.name).unwrap(), "{}", p.name);
+    }
+    for (name, v) in [("theta0", 0.0), ("omega0", 0.0), ("theta1", std::f64::consts::PI), ("omega1", 0.0), ("tau", 0.0)] {
+        assert_eq!(start_value(&xml, name), v, "{name}");
+        assert_eq!(inst.real(&[name])[0], v, "{name}");
+    }
+    assert_eq!(inst.integer(&["cpr0", "cpr1"]), [500, 1024]);
+    assert_eq!(start_value(&xml, "cpr0"), 500.0);
+}
