@@ -1,0 +1,110 @@
+//! Stages 1 (least squares) and 2 (consistent least squares) on seeded synthetic
+//! 10 s, 1 kHz logs of a rig with parameters other than Table I, ×4-decoded
+//! 500/1024 CPR encoders and 1 mN·m torque noise; and a log without excitation.
+
+use furuta_ident::consistent::{self, ConsistentSettings};
+use furuta_ident::lsq::{self, LsqSettings};
+use furuta_ident::regressor::{Regression, RegressionSettings};
+use furuta_ident::synth::{SynthSettings, synthesize};
+use furuta_ident::{FitStatus, ParameterMask};
+use furuta_model::{Excitation, Parameters, table1};
+
+/// A rig unlike Table I: heavier arm, shorter and lighter pendulum, with friction.
+fn rig() -> Parameters {
+    Parameters { i0: 6e-4, l1: 0.13, j1: 2.2e-4, b0: 4e-4, fc0: 3e-3, b1: 2e-5, fc1: 1e-4, ..table1() }
+}
+
+fn log(excitation: Excitation, seed: u64) -> furuta_ident::RigLog {
+    let log = synthesize(&SynthSettings { parameters: rig(), excitation, seed, ..SynthSettings::default() }).unwrap();
+    // Realistic speeds: the arm below 30 rad/s, the pendulum below 25 rad/s.
+    let speed = |x: &[f64]| x.windows(2).map(|w| ((w[1] - w[0]) / log.dt).abs()).fold(0.0, f64::max);
+    assert!(speed(&log.theta0) < 30.0 && speed(&log.theta1) < 25.0);
+    log
+}
+
+fn rel_err(p: &Parameters, name: &str) -> f64 {
+    let t = rig().get(name).unwrap();
+    (p.get(name).unwrap() - t) / t
+}
+
+/// Stages 1 and 2 on one log; returns the relative errors of (I0, J1, l1) for both stages.
+fn stages(log: &furuta_ident::RigLog) -> ([f64; 3], [f64; 3]) {
+    let reg = Regression::from_logs(std::slice::from_ref(log), rig().eps, &RegressionSettings::default()).unwrap();
+    let ls = lsq::solve(&reg, &LsqSettings::default()).unwrap();
+    assert_eq!(ls.rank, 9, "all nine base parameters are excited: {:?}", ls.unexcited);
+    assert_eq!(ls.status(&ParameterMask::default()), FitStatus::Converged);
+    let p1 = ls.physical(&rig()).parameters;
+    let c = consistent::solve(&reg, &ls, &rig(), &ParameterMask::default(), &ConsistentSettings::default()).unwrap();
+    assert_eq!(c.status, FitStatus::Converged, "{:?}", c.notes);
+    assert_eq!(c.solver_status, "Solved");
+    c.parameters.validate().unwrap();
+    let p2 = c.parameters;
+    let e = |p: &Parameters| ["I0", "J1", "l1"].map(|n| rel_err(p, n));
+    (e(&p1), e(&p2))
+}
+
+#[test]
+fn multisine_log_gives_inertias_within_one_percent() {
+    let exc = Excitation::Multisine { rms: 0.03, f_min: 0.2, f_max: 4.0, count: 12 };
+    for seed in [3, 4] {
+        let (e1, e2) = stages(&log(exc.clone(), seed));
+        println!("multisine seed {seed}: LS I0 J1 l1 {e1:+.4?}, CLS {e2:+.4?}");
+        for e in e1.iter().chain(&e2) {
+            assert!(e.abs() < 0.01, "seed {seed}: LS {e1:?} CLS {e2:?}");
+        }
+    }
+}
+
+#[test]
+fn pulse_train_log_gives_inertias_within_a_few_percent() {
+    let exc = Excitation::PulseTrain { amplitude: 0.06, period: 2.0, width: 0.15 };
+    let (e1, e2) = stages(&log(exc, 5));
+    println!("pulse train: LS I0 J1 l1 {e1:+.4?}, CLS {e2:+.4?}");
+    for e in e1.iter().chain(&e2) {
+        assert!(e.abs() < 0.04, "LS {e1:?} CLS {e2:?}");
+    }
+}
+
+#[test]
+fn arm_friction_is_close_on_a_multisine_log() {
+    let reg = Regression::from_logs(
+        &[log(Excitation::Multisine { rms: 0.03, f_min: 0.2, f_max: 4.0, count: 12 }, 3)],
+        rig().eps,
+        &RegressionSettings::default(),
+    )
+    .unwrap();
+    let ls = lsq::solve(&reg, &LsqSettings::default()).unwrap();
+    let c = consistent::solve(&reg, &ls, &rig(), &ParameterMask::default(), &ConsistentSettings::default()).unwrap();
+    let (b0, fc0) = (rel_err(&c.parameters, "b0"), rel_err(&c.parameters, "fc0"));
+    println!("multisine: CLS b0 {b0:+.4}, fc0 {fc0:+.4}, b1 {:+.3}, fc1 {:+.3}", rel_err(&c.parameters, "b1"), rel_err(&c.parameters, "fc1"));
+    assert!(b0.abs() < 0.1 && fc0.abs() < 0.1, "b0 {b0}, fc0 {fc0}");
+}
+
+#[test]
+fn log_without_excitation_is_not_identifiable_and_names_the_parameters() {
+    // τ ≡ 0 and no torque noise: the rig hangs at rest for 10 s.
+    let log = synthesize(&SynthSettings { parameters: rig(), torque_noise: 0.0, ..SynthSettings::default() }).unwrap();
+    let reg = Regression::from_logs(&[log], rig().eps, &RegressionSettings::default()).unwrap();
+    let ls = lsq::solve(&reg, &LsqSettings::default()).unwrap();
+    let mask = ParameterMask::default();
+    let FitStatus::NotIdentifiable { parameters, reason } = ls.status(&mask) else {
+        panic!("expected not identifiable, got {:?}", ls.status(&mask))
+    };
+    for name in ["I0", "J1", "l1", "b0", "fc0", "b1", "fc1"] {
+        assert!(parameters.iter().any(|p| p == name), "{name} not named in {parameters:?}");
+    }
+    assert!(reason.contains("torque"), "{reason}");
+    for fit in [ls.to_fit(&rig(), &mask), {
+        let c = consistent::solve(&reg, &ls, &rig(), &mask, &ConsistentSettings::default()).unwrap();
+        c.to_fit(&rig(), &mask)
+    }] {
+        assert!(matches!(fit.status, FitStatus::NotIdentifiable { .. }));
+        for e in fit.estimates.iter().filter(|e| !e.fixed) {
+            assert!(e.value.is_none() && e.stderr.is_none(), "{} must carry no number", e.name);
+        }
+        let table = furuta_ident::report::table(&fit);
+        assert!(table.contains("not identified") && table.contains("not identifiable"), "{table}");
+        let json = furuta_ident::report::json(&fit);
+        assert!(!json.contains("NaN"));
+    }
+}
