@@ -149,7 +149,7 @@ pub fn solve(
     let scales = Scales { p3: m1 * l0 * known.l1, p5: m1 * g * known.l1 };
     let mut iterations = 0;
     let mut last_status = SolverStatus::Unsolved;
-    let mut z = vec![0.0; BASE_COUNT];
+    let mut z = [0.0; BASE_COUNT];
     let mut settled = false;
     while iterations < settings.max_iterations {
         iterations += 1;
@@ -507,6 +507,10 @@ impl Consistent {
     }
 }
 
+/// What [`initial_guess`] returns: the parameter set, the status, notes, and
+/// (name, standard error) of each fitted parameter.
+pub type InitialGuess = (Parameters, FitStatus, Vec<String>, Vec<(String, f64)>);
+
 /// Stages 1 and 2 for the pipeline: builds the regression from `logs` with
 /// `settings.regression`, runs least squares and, unless `settings.method` is
 /// [`Method::LeastSquares`], consistent least squares (announcing each stage
@@ -522,7 +526,7 @@ pub fn initial_guess(
     logs: &[RigLog],
     settings: &IdentifySettings,
     on_stage: &mut dyn FnMut(&str),
-) -> Result<(Parameters, FitStatus, Vec<String>, Vec<(String, f64)>), IdentError> {
+) -> Result<InitialGuess, IdentError> {
     let known = &settings.known;
     let reg = Regression::from_logs(logs, known.eps, &settings.regression)?;
     let (fixed, mut notes) = lsq::fixed_base_parameters(&settings.mask, known);

@@ -582,7 +582,7 @@ mod tests {
 
     #[test]
     fn non_numeric_cell_names_line_and_column() {
-        let s = default_text(20).replacen("0.1,3", "0.1,abc", 1).replacen("0.1,3", "0.1,3", 0);
+        let s = default_text(20).replacen("0.1,3", "0.1,abc", 1);
         let e = parse_log(&s, "n.csv", &LogFormat::default()).unwrap_err();
         assert!(e.to_string().starts_with("n.csv: line 2, column 4:"), "{e}");
         let (_, _, message) = log_error(e);

@@ -605,7 +605,7 @@ pub fn pendulum_ratios(reg: &Regression) -> Result<PendulumRatios, IdentError> {
     });
     let y = DVector::from_iterator(rows.len(), rows.iter().map(|&r| reg.phi[(r, 3)] / w));
     let scale: Vec<f64> = (0..3).map(|c| a.column(c).norm()).collect();
-    if scale.iter().any(|s| !(*s > 0.0)) {
+    if scale.iter().any(|s| s.is_nan() || *s <= 0.0) {
         return fail("the pendulum does not move: its swing determines nothing".into());
     }
     let an = DMatrix::from_fn(rows.len(), 3, |i, c| a[(i, c)] / scale[c]);
