@@ -700,7 +700,7 @@ mod tests {
     fn reads_the_real_drop_test() {
         // The copy in resources/ (kept with its provenance), else the shared original.
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-        let candidates = [root.join("resources/drop_test_data.csv"), root.join("../shared/data/real/drop_test_data.csv")];
+        let candidates = [root.join("resources/real/drop_test_data.csv"), root.join("../shared/data/real/drop_test_data.csv")];
         let Some(text) = candidates.iter().find_map(|p| std::fs::read_to_string(p).ok()) else {
             eprintln!("skipped: drop_test_data.csv is not in resources/ nor in ../shared");
             return;
