@@ -76,7 +76,11 @@ fn arm_friction_is_close_on_a_multisine_log() {
     let ls = lsq::solve(&reg, &LsqSettings::default()).unwrap();
     let c = consistent::solve(&reg, &ls, &rig(), &ParameterMask::default(), &ConsistentSettings::default()).unwrap();
     let (b0, fc0) = (rel_err(&c.parameters, "b0"), rel_err(&c.parameters, "fc0"));
-    println!("multisine: CLS b0 {b0:+.4}, fc0 {fc0:+.4}, b1 {:+.3}, fc1 {:+.3}", rel_err(&c.parameters, "b1"), rel_err(&c.parameters, "fc1"));
+    println!(
+        "multisine: CLS b0 {b0:+.4}, fc0 {fc0:+.4}, b1 {:+.3}, fc1 {:+.3}",
+        rel_err(&c.parameters, "b1"),
+        rel_err(&c.parameters, "fc1")
+    );
     assert!(b0.abs() < 0.1 && fc0.abs() < 0.1, "b0 {b0}, fc0 {fc0}");
 }
 

@@ -99,7 +99,8 @@ pub fn solve(
     settings: &ConsistentSettings,
 ) -> Result<Consistent, IdentError> {
     known.validate()?;
-    if !(settings.margin >= 0.0 && settings.margin < 1.0 && settings.l1_tolerance > 0.0 && settings.max_iterations > 0) {
+    if !(settings.margin >= 0.0 && settings.margin < 1.0 && settings.l1_tolerance > 0.0 && settings.max_iterations > 0)
+    {
         return Err(IdentError::InvalidOption {
             name: "consistent".into(),
             message: format!("unusable settings {settings:?}"),
@@ -161,14 +162,18 @@ pub fn solve(
             .tol_gap_rel(1e-12)
             .tol_feas(1e-12)
             .build()
-            .map_err(|e| IdentError::Solver { stage: "consistent least squares", message: format!("settings: {e:?}") })?;
+            .map_err(|e| IdentError::Solver {
+                stage: "consistent least squares",
+                message: format!("settings: {e:?}"),
+            })?;
         let mut solver = DefaultSolver::new(&p_csc, &q, &a_csc, &b, &cones, solver_settings).map_err(|e| {
             IdentError::Solver { stage: "consistent least squares", message: format!("problem setup: {e}") }
         })?;
         solver.solve();
         last_status = solver.solution.status;
         match last_status {
-            SolverStatus::Solved | SolverStatus::AlmostSolved | SolverStatus::MaxIterations | SolverStatus::MaxTime => {}
+            SolverStatus::Solved | SolverStatus::AlmostSolved | SolverStatus::MaxIterations | SolverStatus::MaxTime => {
+            }
             SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
                 return Err(IdentError::Solver {
                     stage: "consistent least squares",
@@ -498,12 +503,7 @@ impl Consistent {
 
     /// (name, standard error) of each fitted parameter with a finite standard error.
     pub fn stderr_list(&self) -> Vec<(String, f64)> {
-        self.free
-            .iter()
-            .zip(&self.stderr)
-            .filter(|(_, s)| s.is_finite())
-            .map(|(n, s)| (n.to_string(), *s))
-            .collect()
+        self.free.iter().zip(&self.stderr).filter(|(_, s)| s.is_finite()).map(|(n, s)| (n.to_string(), *s)).collect()
     }
 }
 
@@ -534,12 +534,8 @@ pub fn initial_guess(
     if settings.method == Method::LeastSquares {
         let fit = ls.to_fit(known, &settings.mask);
         notes.extend(fit.notes);
-        let stderr = fit
-            .estimates
-            .iter()
-            .filter(|e| !e.fixed)
-            .filter_map(|e| e.stderr.map(|s| (e.name.clone(), s)))
-            .collect();
+        let stderr =
+            fit.estimates.iter().filter(|e| !e.fixed).filter_map(|e| e.stderr.map(|s| (e.name.clone(), s))).collect();
         return Ok((fit.parameters, fit.status, notes, stderr));
     }
     notes.extend(ls.notes(known));
@@ -562,17 +558,17 @@ mod tests {
 
     fn exact_regression(p: &Parameters) -> Regression {
         let input = Excitation::Multisine { rms: 0.04, f_min: 0.2, f_max: 3.0, count: 8 };
-        let tr = simulate(p, [0.0, 0.0, std::f64::consts::PI, 0.0], &input, 6.0, 2e-3, Tolerances::uniform(1e-10).unwrap())
-            .unwrap();
-        let samples: Vec<Sample> = tr
-            .x
-            .iter()
-            .zip(&tr.tau)
-            .map(|(x, &tau)| {
-                let (a0, a1) = accelerations(p, x[2], x[1], x[3], tau);
-                Sample { theta1: x[2], omega0: x[1], omega1: x[3], alpha0: a0, alpha1: a1, tau }
-            })
-            .collect();
+        let tr =
+            simulate(p, [0.0, 0.0, std::f64::consts::PI, 0.0], &input, 6.0, 2e-3, Tolerances::uniform(1e-10).unwrap())
+                .unwrap();
+        let samples: Vec<Sample> =
+            tr.x.iter()
+                .zip(&tr.tau)
+                .map(|(x, &tau)| {
+                    let (a0, a1) = accelerations(p, x[2], x[1], x[3], tau);
+                    Sample { theta1: x[2], omega0: x[1], omega1: x[3], alpha0: a0, alpha1: a1, tau }
+                })
+                .collect();
         Regression::from_samples(&samples, false, p.eps, 2e-3, "exact").unwrap()
     }
 
@@ -607,7 +603,10 @@ mod tests {
             ..SynthSettings::default()
         })
         .unwrap();
-        let rs = RegressionSettings { filter: crate::filter::FilterSettings { order: 2, cutoff: 30.0 }, ..Default::default() };
+        let rs = RegressionSettings {
+            filter: crate::filter::FilterSettings { order: 2, cutoff: 30.0 },
+            ..Default::default()
+        };
         let reg = Regression::from_logs(&[log], truth.eps, &rs).unwrap();
         let ls = lsq::solve(&reg, &LsqSettings { bias_compensation: false, ..LsqSettings::default() }).unwrap();
         let ph = ls.physical(&truth).parameters;

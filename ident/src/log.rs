@@ -225,14 +225,13 @@ impl LogFormat {
         if !(self.jitter_tolerance.is_finite() && self.jitter_tolerance > 0.0 && self.jitter_tolerance < 1.0) {
             return bad("jitter-tolerance", format!("{} is not in (0, 1)", self.jitter_tolerance));
         }
-        let columns = [&self.tau, &self.theta0]
-            .into_iter()
-            .filter(|_| !self.arm_locked)
-            .chain(Some(&self.theta1))
-            .chain(match &self.time {
-                TimeBase::Column { column, .. } => Some(column),
-                TimeBase::Period { .. } => None,
-            });
+        let columns =
+            [&self.tau, &self.theta0].into_iter().filter(|_| !self.arm_locked).chain(Some(&self.theta1)).chain(
+                match &self.time {
+                    TimeBase::Column { column, .. } => Some(column),
+                    TimeBase::Period { .. } => None,
+                },
+            );
         for c in columns {
             match c {
                 Column::Index(0) => return bad("column", "column numbers start at 1".to_string()),
@@ -349,9 +348,9 @@ pub fn parse_log(text: &str, source: &str, format: &LogFormat) -> Result<RigLog,
             continue;
         }
         let cell = |i: usize, what: &str| -> Result<f64, IdentError> {
-            let s = record.get(i).ok_or_else(|| {
-                at(line, i + 1, format!("missing {what}: the row has only {} fields", record.len()))
-            })?;
+            let s = record
+                .get(i)
+                .ok_or_else(|| at(line, i + 1, format!("missing {what}: the row has only {} fields", record.len())))?;
             let v: f64 = s.parse().map_err(|_| at(line, i + 1, format!("{what} `{s}` is not a number")))?;
             if !v.is_finite() {
                 return Err(at(line, i + 1, format!("{what} is {s}: only finite numbers are allowed")));
@@ -700,7 +699,8 @@ mod tests {
     fn reads_the_real_drop_test() {
         // The copy in resources/ (kept with its provenance), else the shared original.
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-        let candidates = [root.join("resources/real/drop_test_data.csv"), root.join("../shared/data/real/drop_test_data.csv")];
+        let candidates =
+            [root.join("resources/real/drop_test_data.csv"), root.join("../shared/data/real/drop_test_data.csv")];
         let Some(text) = candidates.iter().find_map(|p| std::fs::read_to_string(p).ok()) else {
             eprintln!("skipped: drop_test_data.csv is not in resources/ nor in ../shared");
             return;

@@ -127,7 +127,10 @@ pub fn solve_with(
         return Err(IdentError::InvalidOption { name: "fixed".into(), message: "a fixed value is not finite".into() });
     }
     if !reg.phi.iter().chain(reg.y.iter()).all(|v| v.is_finite()) {
-        return Err(IdentError::Solver { stage: "least squares", message: "the regression has non-finite entries".into() });
+        return Err(IdentError::Solver {
+            stage: "least squares",
+            message: "the regression has non-finite entries".into(),
+        });
     }
     let first = solve_once(reg, fixed, settings)?;
     if !settings.reweight || first.no_torque || reg.arm_rows() == 0 || reg.arm_rows() == reg.rows() {
@@ -142,7 +145,11 @@ pub fn solve_with(
     solve_once(&weighted, fixed, settings)
 }
 
-fn solve_once(reg: &Regression, fixed: &[Option<f64>; BASE_COUNT], settings: &LsqSettings) -> Result<LeastSquares, IdentError> {
+fn solve_once(
+    reg: &Regression,
+    fixed: &[Option<f64>; BASE_COUNT],
+    settings: &LsqSettings,
+) -> Result<LeastSquares, IdentError> {
     let m = reg.rows();
     let mut y = reg.y.clone();
     for (j, v) in fixed.iter().enumerate() {
@@ -194,7 +201,10 @@ fn solve_once(reg: &Regression, fixed: &[Option<f64>; BASE_COUNT], settings: &Ls
         let a = DMatrix::from_fn(m, moving.len(), |i, c| reg.phi[(i, moving[c])] / scale[c]);
         let svd = a.svd(true, true);
         let (Some(u), Some(vt)) = (svd.u.as_ref(), svd.v_t.as_ref()) else {
-            return Err(IdentError::Solver { stage: "least squares", message: "the SVD did not produce its factors".into() });
+            return Err(IdentError::Solver {
+                stage: "least squares",
+                message: "the SVD did not produce its factors".into(),
+            });
         };
         let s = &svd.singular_values;
         // nalgebra sorts singular values in decreasing order.
@@ -215,9 +225,12 @@ fn solve_once(reg: &Regression, fixed: &[Option<f64>; BASE_COUNT], settings: &Ls
         if settings.bias_compensation && rank > 0 {
             // (AᵀA − N) z = Aᵀy + N_free,fixed·p_fixed on the excited subspace V_k.
             let noise = reg.weighted_noise();
-            let nz = DMatrix::from_fn(moving.len(), moving.len(), |a, b| noise[(moving[a], moving[b])] / (scale[a] * scale[b]));
+            let nz = DMatrix::from_fn(moving.len(), moving.len(), |a, b| {
+                noise[(moving[a], moving[b])] / (scale[a] * scale[b])
+            });
             let rhs = DVector::from_fn(moving.len(), |a, _| {
-                fixed.iter().enumerate().filter_map(|(j, v)| v.map(|v| noise[(moving[a], j)] * v)).sum::<f64>() / scale[a]
+                fixed.iter().enumerate().filter_map(|(j, v)| v.map(|v| noise[(moving[a], j)] * v)).sum::<f64>()
+                    / scale[a]
             });
             let vk = DMatrix::from_fn(moving.len(), rank, |c, i| vt[(keep[i], c)]);
             let mut m_k = -(vk.transpose() * &nz * &vk);
@@ -327,7 +340,10 @@ pub fn fixed_base_parameters(mask: &ParameterMask, known: &Parameters) -> ([Opti
             fixed[3] = Some(base[3]);
         }
     } else if fixed_name("J1") {
-        notes.push("stage 1 cannot hold J1 fixed while l1 is free (J1 + m1·l1² is one base parameter); it is fitted here".into());
+        notes.push(
+            "stage 1 cannot hold J1 fixed while l1 is free (J1 + m1·l1² is one base parameter); it is fitted here"
+                .into(),
+        );
     }
     for (j, n) in [(5, "b0"), (6, "fc0"), (7, "b1"), (8, "fc1")] {
         if fixed_name(n) {
@@ -492,17 +508,28 @@ impl LeastSquares {
                         fixed: false,
                     }
                 }
-                _ => Estimate { name: name.into(), unit: info.unit.into(), value: Some(given), stderr: None, fixed: true },
+                _ => Estimate {
+                    name: name.into(),
+                    unit: info.unit.into(),
+                    value: Some(given),
+                    stderr: None,
+                    fixed: true,
+                },
             };
             estimates.push(est);
         }
-        let names: Vec<usize> = (0..7).filter(|&i| mask.is_free(PHYSICAL_FITTED[i]) && self.physical_identifiable(PHYSICAL_FITTED[i])).collect();
+        let names: Vec<usize> = (0..7)
+            .filter(|&i| mask.is_free(PHYSICAL_FITTED[i]) && self.physical_identifiable(PHYSICAL_FITTED[i]))
+            .collect();
         let correlation = correlation(&ph.covariance, &names);
         let mut notes = self.notes(known);
         if !matches!(status, FitStatus::NotIdentifiable { .. }) {
             for e in &estimates {
                 if let Some(v) = e.value {
-                    if !e.fixed && { let mut k = *known; k.set(&e.name, v).is_err() } {
+                    if !e.fixed && {
+                        let mut k = *known;
+                        k.set(&e.name, v).is_err()
+                    } {
                         notes.push(format!(
                             "{} = {v:.4e} {} is unphysical; physically consistent least squares (method cls) constrains it",
                             e.name, e.unit
@@ -643,8 +670,9 @@ mod tests {
     /// Exact kinematics of a simulated multisine run, accelerations from the model.
     fn exact_samples(p: &Parameters) -> Vec<Sample> {
         let input = Excitation::Multisine { rms: 0.04, f_min: 0.2, f_max: 3.0, count: 8 };
-        let tr = simulate(p, [0.0, 0.0, std::f64::consts::PI, 0.0], &input, 6.0, 2e-3, Tolerances::uniform(1e-10).unwrap())
-            .unwrap();
+        let tr =
+            simulate(p, [0.0, 0.0, std::f64::consts::PI, 0.0], &input, 6.0, 2e-3, Tolerances::uniform(1e-10).unwrap())
+                .unwrap();
         tr.x.iter()
             .zip(&tr.tau)
             .map(|(x, &tau)| {
@@ -662,7 +690,13 @@ mod tests {
         let truth = base_parameters(&p);
         assert_eq!(ls.rank, 9, "{:?}", ls.singular_values);
         for j in 0..9 {
-            assert!((ls.p[j] - truth[j]).abs() <= 1e-7 * truth[j].abs(), "{}: {} vs {}", BASE_NAMES[j], ls.p[j], truth[j]);
+            assert!(
+                (ls.p[j] - truth[j]).abs() <= 1e-7 * truth[j].abs(),
+                "{}: {} vs {}",
+                BASE_NAMES[j],
+                ls.p[j],
+                truth[j]
+            );
         }
         let ph = ls.physical(&p).parameters;
         for n in PHYSICAL_FITTED {
@@ -721,7 +755,9 @@ mod tests {
         let ls = solve(&reg, &LsqSettings::default()).unwrap();
         assert!(ls.no_torque);
         let status = ls.status(&ParameterMask::default());
-        assert!(matches!(status, FitStatus::NotIdentifiable { ref parameters, .. } if parameters.contains(&"I0".to_string())));
+        assert!(
+            matches!(status, FitStatus::NotIdentifiable { ref parameters, .. } if parameters.contains(&"I0".to_string()))
+        );
         let r = pendulum_ratios(&reg).unwrap();
         let p = rig();
         let m22 = p.j1 + p.m1 * p.l1 * p.l1;

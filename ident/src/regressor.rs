@@ -90,17 +90,7 @@ pub fn arm_row(s: &Sample, eps: f64) -> [f64; BASE_COUNT] {
 /// The pendulum equation's regressor row φ, with φᵀp = 0.
 pub fn pendulum_row(s: &Sample, eps: f64) -> [f64; BASE_COUNT] {
     let (sn, cs) = s.theta1.sin_cos();
-    [
-        0.0,
-        -sn * cs * s.omega0 * s.omega0,
-        cs * s.alpha0,
-        s.alpha1,
-        -sn,
-        0.0,
-        0.0,
-        s.omega1,
-        (s.omega1 / eps).tanh(),
-    ]
+    [0.0, -sn * cs * s.omega0 * s.omega0, cs * s.alpha0, s.alpha1, -sn, 0.0, 0.0, s.omega1, (s.omega1 / eps).tanh()]
 }
 
 /// How logs are turned into a regression.
@@ -222,7 +212,8 @@ impl Regression {
             let (q0, q1) = (if log.arm_locked { None } else { log.resolution0 }, log.resolution1);
             let sigma = [var(q0, gain.1), var(q1, gain.1), var(q0, gain.0), var(q1, gain.0)];
             for k in (edge..n - edge).step_by(step) {
-                let s = Sample { theta1: th1[k], omega0: w0[k], omega1: w1[k], alpha0: a0[k], alpha1: a1[k], tau: tau[k] };
+                let s =
+                    Sample { theta1: th1[k], omega0: w0[k], omega1: w1[k], alpha0: a0[k], alpha1: a1[k], tau: tau[k] };
                 let (arm_g, pend_g) = row_sensitivities(&s);
                 if !log.arm_locked {
                     rows.push((arm_row(&s, eps), s.tau, Equation::Arm, li));
@@ -394,7 +385,10 @@ fn check_eps(eps: f64) -> Result<(), IdentError> {
     if eps.is_finite() && eps > 0.0 {
         Ok(())
     } else {
-        Err(IdentError::InvalidOption { name: "eps".into(), message: format!("{eps} rad/s is not a positive velocity") })
+        Err(IdentError::InvalidOption {
+            name: "eps".into(),
+            message: format!("{eps} rad/s is not a positive velocity"),
+        })
     }
 }
 

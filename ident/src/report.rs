@@ -170,9 +170,9 @@ pub fn write_file(path: &Path, contents: &str) -> Result<(), IdentError> {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => std::path::PathBuf::from("."),
     };
-    let name = path.file_name().ok_or_else(|| {
-        io(std::io::Error::new(std::io::ErrorKind::InvalidInput, "the path names no file"))
-    })?;
+    let name = path
+        .file_name()
+        .ok_or_else(|| io(std::io::Error::new(std::io::ErrorKind::InvalidInput, "the path names no file")))?;
     let mut tmp_name = std::ffi::OsString::from(".");
     tmp_name.push(name);
     // Process id and a counter: two writers never share a temporary file.
@@ -204,9 +204,21 @@ mod tests {
         Fit {
             parameters: table1(),
             estimates: vec![
-                Estimate { name: "I0".into(), unit: "kg.m2".into(), value: (!not).then_some(6e-4), stderr: Some(1e-6), fixed: false },
+                Estimate {
+                    name: "I0".into(),
+                    unit: "kg.m2".into(),
+                    value: (!not).then_some(6e-4),
+                    stderr: Some(1e-6),
+                    fixed: false,
+                },
                 Estimate { name: "L0".into(), unit: "m".into(), value: Some(0.1414), stderr: None, fixed: true },
-                Estimate { name: "b1".into(), unit: "N.m.s/rad".into(), value: Some(2e-5), stderr: Some(f64::NAN), fixed: false },
+                Estimate {
+                    name: "b1".into(),
+                    unit: "N.m.s/rad".into(),
+                    value: Some(2e-5),
+                    stderr: Some(f64::NAN),
+                    fixed: false,
+                },
             ],
             correlation_names: vec!["I0".into(), "b1".into()],
             correlation: vec![vec![1.0, 0.3], vec![0.3, 1.0]],

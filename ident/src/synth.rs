@@ -10,9 +10,7 @@
 
 use std::f64::consts::PI;
 
-use furuta_model::{
-    DormandPrince, Excitation, Parameters, State, Tolerances, arm_locked_derivative, state_derivative,
-};
+use furuta_model::{DormandPrince, Excitation, Parameters, State, Tolerances, arm_locked_derivative, state_derivative};
 
 use crate::{IdentError, RigLog};
 
