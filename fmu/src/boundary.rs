@@ -475,3 +475,60 @@ pub(crate) unsafe fn deserialize(
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::error::Mode;
+
+    fn new_component() -> Fmi2Component {
+        let guid = CString::new(crate::guid()).unwrap_or_default();
+        // SAFETY: valid strings, no callbacks.
+        let c = unsafe { instantiate(c"t".as_ptr(), 1, guid.as_ptr(), std::ptr::null(), std::ptr::null(), 0) };
+        assert!(!c.is_null());
+        c
+    }
+
+    #[test]
+    fn a_panic_is_caught_and_makes_the_instance_fatal() {
+        let c = new_component();
+        // SAFETY: `c` is a live instance throughout; freed at the end.
+        unsafe {
+            let s = call(c, "fmi2Test", |_| panic!("boom"));
+            assert_eq!(s, Status::Fatal as Fmi2Status);
+            assert_eq!(instance_box(c).map(|b| b.instance.mode()), Some(Mode::Fatal));
+            let s = call(c, "fmi2Reset", |i| i.reset());
+            assert_eq!(s, Status::Fatal as Fmi2Status, "nothing but fmi2FreeInstance after a panic");
+            free_instance(c);
+        }
+    }
+
+    #[test]
+    fn errors_become_their_status_and_success_ok() {
+        let c = new_component();
+        // SAFETY: `c` is a live instance throughout; freed at the end.
+        unsafe {
+            assert_eq!(call(c, "fmi2Test", |_| Ok(())), Status::Ok as Fmi2Status);
+            let discard = || Err(FmiError::StatusUnavailable { function: "fmi2Test", kind: 0, reason: "test" });
+            assert_eq!(call(c, "fmi2Test", |_| discard()), Status::Discard as Fmi2Status);
+            assert_eq!(call(c, "fmi2DoStep", |i| i.do_step(0.0, 1e-3)), Status::Error as Fmi2Status);
+            assert_eq!(call(std::ptr::null_mut(), "fmi2Test", |_| Ok(())), Status::Error as Fmi2Status);
+            free_instance(c);
+        }
+    }
+
+    #[test]
+    fn slices_refuse_null_with_elements_and_accept_it_without() {
+        // SAFETY: NULL pointers only; never dereferenced.
+        unsafe {
+            assert!(slice::<u32>(std::ptr::null(), 0, "f", "vr").is_ok());
+            assert!(matches!(slice::<u32>(std::ptr::null(), 1, "f", "vr"), Err(FmiError::NullArgument { .. })));
+            assert!(slice_mut::<f64>(std::ptr::null_mut(), 2, "f", "value").is_err());
+        }
+    }
+
+    #[test]
+    fn messages_keep_their_text_but_lose_interior_nuls() {
+        assert_eq!(c_string("a\0b %s").as_bytes(), b"a b %s");
+    }
+}
