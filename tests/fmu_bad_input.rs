@@ -1,6 +1,8 @@
 //! Every bad input an importer can send gets fmi2Error with a logged reason,
 //! changes nothing, and leaves the instance usable.
 
+#![allow(clippy::unwrap_used)] // a test fails loudly on purpose
+
 #[path = "common/fmu.rs"]
 mod fmu;
 

@@ -2,6 +2,8 @@
 //! name (returning NULL with the reason logged), and takes its parameters
 //! from `<resourceLocation>/parameters.toml` in every legal URI spelling.
 
+#![allow(clippy::unwrap_used)] // a test fails loudly on purpose
+
 #[path = "common/fmu.rs"]
 mod fmu;
 

@@ -2,6 +2,8 @@
 //! exported, the state machine accepts the standard's order, refuses every
 //! call out of order with fmi2Error and a logged reason, and fmi2Reset works.
 
+#![allow(clippy::unwrap_used)] // a test fails loudly on purpose
+
 #[path = "common/fmu.rs"]
 mod fmu;
 
@@ -77,7 +79,8 @@ fn calls_in_the_wrong_state_are_refused_with_a_reason() {
     let c = inst.c;
     let api = api();
     // SAFETY: valid instance and buffers throughout.
-    let cases: Vec<(&str, Box<dyn Fn() -> i32>)> = vec![
+    type Call<'a> = Box<dyn Fn() -> i32 + 'a>;
+    let cases: Vec<(&str, Call)> = vec![
         ("fmi2DoStep", Box::new(|| inst.do_step(0.0, 1e-3))),
         ("fmi2ExitInitializationMode", Box::new(|| inst.exit_init())),
         ("fmi2Terminate", Box::new(|| inst.terminate())),

@@ -2,6 +2,8 @@
 //! the message as the argument, with the instance name, status and category;
 //! a NULL logger is fine; debug logging switches notes, never error reasons.
 
+#![allow(clippy::unwrap_used)] // a test fails loudly on purpose
+
 #[path = "common/fmu.rs"]
 mod fmu;
 

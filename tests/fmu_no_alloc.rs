@@ -3,6 +3,8 @@
 //! Rust library here, so this test's counting global allocator sees every
 //! allocation they make; a dlopen'ed copy would use its own allocator.
 
+#![allow(clippy::unwrap_used)] // a test fails loudly on purpose
+
 use furuta_fmu::fmi2_c::{self, Fmi2CallbackFunctions};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;

@@ -2,6 +2,8 @@
 //! unpack and run: the binary under binaries/linux64/Furuta.so, the XML's start
 //! values equal to the parameters the unpacked instance starts with.
 
+#![allow(clippy::unwrap_used)] // a test fails loudly on purpose
+
 #[path = "common/fmu.rs"]
 mod fmu;
 

@@ -2,6 +2,8 @@
 //! independent reference solution of SEED.md: 1 ms communication steps at the
 //! default tolerance, angles within 1e-6 rad, velocities within 1e-5 rad/s.
 
+#![allow(clippy::unwrap_used)] // a test fails loudly on purpose
+
 #[path = "common/fmu.rs"]
 mod fmu;
 

@@ -2,6 +2,8 @@
 //! serialized bytes restore the run exactly, in another instance too, and
 //! bytes the FMU did not write are refused with fmi2Error.
 
+#![allow(clippy::unwrap_used)] // a test fails loudly on purpose
+
 #[path = "common/fmu.rs"]
 mod fmu;
 

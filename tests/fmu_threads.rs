@@ -1,6 +1,8 @@
 //! Several instances at once, each on its own thread, share nothing: each
 //! gets exactly the result it would get alone.
 
+#![allow(clippy::unwrap_used)] // a test fails loudly on purpose
+
 #[path = "common/fmu.rs"]
 mod fmu;
 

@@ -17,6 +17,8 @@
 //! state machine) → the model. There is no global state: every instance owns
 //! everything it uses, so instances may run on different threads at once.
 
+#![cfg_attr(test, allow(clippy::unwrap_used))]
+
 mod boundary;
 mod description;
 mod error;

@@ -11,7 +11,7 @@
 //! variadic call passes that argument in the same register (r9) as a sixth
 //! fixed pointer argument, so a callback declared with six fixed parameters
 //! receives it correctly. That holds for this test on this platform only.
-#![allow(dead_code)]
+#![allow(dead_code, clippy::unwrap_used)]
 
 use libloading::Library;
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
