@@ -1,0 +1,263 @@
+//! Command-line options (clap derive).
+
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
+
+/// The Furuta pendulum test-bed: an FMI 2.0 Co-Simulation FMU of the rig, its
+/// simulation, and the identification of its parameters from logs.
+#[derive(Debug, Parser)]
+#[command(name = "furuta", version, about, long_about = None)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// The whole story on built-in defaults: the FMU, the paper's experiment and its figure,
+    /// a synthetic rig log, its identification, identified against true parameters.
+    Demo(DemoArgs),
+    /// Write the FMI 2.0 Co-Simulation FMU (modelDescription.xml + binaries/linux64/Furuta.so).
+    Fmu(FmuArgs),
+    /// Simulate an open-loop torque pulse (the paper's experiment by default) and write CSV.
+    Simulate(SimulateArgs),
+    /// Identify I0, J1, l1 and the joint friction from rig logs.
+    Identify(IdentifyArgs),
+    /// Write a synthetic rig log: chosen parameters, excitation, encoders, noise.
+    Synth(SynthArgs),
+    /// Plot trajectories (θ0, θ1, τ over time) from CSV files, as SVG or PNG.
+    Plot(PlotArgs),
+}
+
+/// Options of `furuta plot`.
+#[derive(Debug, Args)]
+pub struct PlotArgs {
+    /// Trajectory CSV files with a header naming `t` and any of `theta0`, `theta1`, `tau`
+    /// (what `furuta simulate`, `furuta synth` and FMPy write). Several are overlaid.
+    #[arg(required = true, value_name = "CSV")]
+    pub inputs: Vec<PathBuf>,
+    /// The figure (SVG or PNG, by extension).
+    #[arg(short, long, default_value = "trajectory.svg")]
+    pub output: PathBuf,
+    /// Wrap the angles into (−π, π].
+    #[arg(long)]
+    pub wrap: bool,
+    /// Add panels of |θ − θ_first| of every other input against the first (the paper's Fig. 11).
+    #[arg(long)]
+    pub errors: bool,
+    /// Figure title.
+    #[arg(long, default_value = "Furuta pendulum")]
+    pub title: String,
+}
+
+/// How a log file is laid out (shared by `identify`).
+#[derive(Debug, Args)]
+pub struct LogFormatArgs {
+    /// The log has no header row: give columns by number (1-based).
+    #[arg(long)]
+    pub no_header: bool,
+    /// Time column: a header name, or a 1-based number.
+    #[arg(long, value_name = "COLUMN", default_value = "t")]
+    pub time_column: String,
+    /// Seconds per unit of the time column (0.001 for milliseconds).
+    #[arg(long, value_name = "S", default_value_t = 1.0)]
+    pub time_scale: f64,
+    /// No time column: samples are this many seconds apart.
+    #[arg(long, value_name = "S", conflicts_with_all = ["time_column", "time_scale"])]
+    pub sample_period: Option<f64>,
+    /// Torque column (name or number).
+    #[arg(long, value_name = "COLUMN", default_value = "tau")]
+    pub tau_column: String,
+    /// Newton-metres per unit of the torque column.
+    #[arg(long, value_name = "N.m", default_value_t = 1.0, allow_negative_numbers = true)]
+    pub tau_scale: f64,
+    /// Arm angle column (name or number).
+    #[arg(long, value_name = "COLUMN", default_value = "theta0")]
+    pub theta0_column: String,
+    /// Pendulum angle column (name or number).
+    #[arg(long, value_name = "COLUMN", default_value = "theta1")]
+    pub theta1_column: String,
+    /// Angles are in degrees (instead of radians).
+    #[arg(long)]
+    pub degrees: bool,
+    /// The arm angle is in raw ×4 encoder counts of an encoder with this many lines (seed rig: 500).
+    #[arg(long, value_name = "CPR")]
+    pub cpr0: Option<u32>,
+    /// The pendulum angle is in raw ×4 encoder counts of an encoder with this many lines (seed rig: 1024).
+    #[arg(long, value_name = "CPR")]
+    pub cpr1: Option<u32>,
+    /// The recorded pendulum angle is 0 hanging (θ1 = recorded + π).
+    #[arg(long)]
+    pub theta1_zero_hanging: bool,
+    /// The arm angle counts the other way round.
+    #[arg(long)]
+    pub reverse_theta0: bool,
+    /// The pendulum angle counts the other way round.
+    #[arg(long)]
+    pub reverse_theta1: bool,
+    /// The arm was held still (a pendulum drop test): only time and pendulum angle are read.
+    #[arg(long)]
+    pub arm_locked: bool,
+}
+
+/// Options of `furuta identify`.
+#[derive(Debug, Args)]
+pub struct IdentifyArgs {
+    /// Rig logs (CSV). Several logs share the physical parameters; each has its own initial state.
+    #[arg(required = true, value_name = "LOG")]
+    pub logs: Vec<PathBuf>,
+    /// Stages to run: `ls` (least squares), `cls` (+ consistent least squares), `oe` (+ output error).
+    #[arg(long, default_value = "oe", value_parser = ["ls", "cls", "oe"])]
+    pub method: String,
+    /// Known values, e.g. `m1=0.038,L0=0.1414` (these are also fixed).
+    #[arg(long, value_name = "NAME=VALUE,…")]
+    pub known: Option<String>,
+    /// Parameter file (TOML) with known values and the starting point.
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
+    /// Parameters to fit besides the default I0,J1,l1,b0,fc0,b1,fc1 (e.g. `m1`).
+    #[arg(long, value_name = "NAMES")]
+    pub free: Option<String>,
+    /// Parameters to keep fixed at their given values (e.g. `fc1,b1`).
+    #[arg(long, value_name = "NAMES")]
+    pub fix: Option<String>,
+    /// Shooting horizons of the output-error stage [s], shortest first (e.g. `0.3,1`).
+    #[arg(long, value_name = "S,…")]
+    pub horizons: Option<String>,
+    /// Write the fit as JSON.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+    /// Write the fitted parameters as a parameter file for `simulate --params` and `fmu --params`.
+    #[arg(long, value_name = "FILE")]
+    pub params_out: Option<PathBuf>,
+    /// Plot measured and simulated angles and their errors (SVG, or PNG by extension).
+    #[arg(long, value_name = "FILE")]
+    pub plot: Option<PathBuf>,
+    /// No progress display.
+    #[arg(short, long)]
+    pub quiet: bool,
+    /// How the logs are laid out.
+    #[command(flatten)]
+    pub format: LogFormatArgs,
+}
+
+/// Options of `furuta synth`.
+#[derive(Debug, Args)]
+pub struct SynthArgs {
+    /// Output CSV (t,tau,theta0,theta1); standard output if absent or `-`.
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// Parameter file (TOML) of the simulated rig; Table I where absent.
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
+    /// Parameter values overriding the file, e.g. `I0=6e-4,b0=4e-4`.
+    #[arg(long, value_name = "NAME=VALUE,…")]
+    pub set: Option<String>,
+    /// Excitation: `pulse`, `pulse-train`, `multisine`, `chirp`, or `none`.
+    #[arg(long, default_value = "multisine", value_parser = ["pulse", "pulse-train", "multisine", "chirp", "none"])]
+    pub excitation: String,
+    /// Torque amplitude [N·m] (RMS for a multisine, peak otherwise).
+    #[arg(long, default_value_t = 0.05)]
+    pub amplitude: f64,
+    /// Pulse length [s] (pulse), pulse width [s] (pulse train).
+    #[arg(long, default_value_t = 0.2)]
+    pub width: f64,
+    /// Pulse-train period [s], or chirp sweep length [s].
+    #[arg(long, default_value_t = 2.0)]
+    pub period: f64,
+    /// Lowest frequency [Hz] of a multisine or chirp.
+    #[arg(long, default_value_t = 0.2)]
+    pub f_min: f64,
+    /// Highest frequency [Hz] of a multisine or chirp.
+    #[arg(long, default_value_t = 4.0)]
+    pub f_max: f64,
+    /// Log length [s].
+    #[arg(long, default_value_t = 10.0)]
+    pub duration: f64,
+    /// Sample rate [Hz].
+    #[arg(long, default_value_t = 1000.0)]
+    pub rate: f64,
+    /// Arm encoder lines per revolution (×4 decoded); 0 for exact angles.
+    #[arg(long, default_value_t = 500)]
+    pub cpr0: u32,
+    /// Pendulum encoder lines per revolution (×4 decoded); 0 for exact angles.
+    #[arg(long, default_value_t = 1024)]
+    pub cpr1: u32,
+    /// Standard deviation of the unlogged torque noise [N·m].
+    #[arg(long, default_value_t = 1e-3)]
+    pub torque_noise: f64,
+    /// Seed of the noise.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// A drop test: arm held still, no torque, released from --theta1.
+    #[arg(long)]
+    pub arm_locked: bool,
+    /// Initial pendulum angle θ1 [rad] (0 upright, π hanging).
+    #[arg(long, default_value_t = std::f64::consts::PI, allow_negative_numbers = true)]
+    pub theta1: f64,
+}
+
+/// Options of `furuta demo`.
+#[derive(Debug, Args)]
+pub struct DemoArgs {
+    /// Folder for everything the demo writes (created if missing).
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+}
+
+/// Options of `furuta fmu`.
+#[derive(Debug, Args)]
+pub struct FmuArgs {
+    /// Where to write the FMU.
+    #[arg(short, long, default_value = "Furuta.fmu")]
+    pub output: PathBuf,
+    /// Parameter file (TOML) whose values become the FMU's start values and defaults.
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
+    /// The built FMU library (default: libfuruta_fmu.so beside this program, as cargo builds it).
+    #[arg(long, value_name = "FILE")]
+    pub library: Option<PathBuf>,
+    /// Print the FMU's variables as a Markdown table (from the variable table in the code) and exit.
+    #[arg(long)]
+    pub variables: bool,
+}
+
+/// Options of `furuta simulate`.
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// Output CSV file (t,tau,theta0,omega0,theta1,omega1); standard output if absent or `-`.
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// Parameter file (TOML); Table I where absent.
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
+    /// Pulse torque τ [N·m].
+    #[arg(long, default_value_t = 0.17, allow_negative_numbers = true)]
+    pub amplitude: f64,
+    /// Pulse length [s]; the pulse acts on [0, duration).
+    #[arg(long, default_value_t = 0.2)]
+    pub duration: f64,
+    /// Stop time [s].
+    #[arg(long, default_value_t = 3.0)]
+    pub stop: f64,
+    /// Output step [s].
+    #[arg(long, default_value_t = 1e-3)]
+    pub step: f64,
+    /// Integrator tolerance (relative and absolute).
+    #[arg(long, default_value_t = 1e-8)]
+    pub tolerance: f64,
+    /// Initial arm angle θ0 [rad].
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub theta0: f64,
+    /// Initial arm rate θ̇0 [rad/s].
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub omega0: f64,
+    /// Initial pendulum angle θ1 [rad], 0 upright (default π, hanging).
+    #[arg(long, default_value_t = std::f64::consts::PI, allow_negative_numbers = true)]
+    pub theta1: f64,
+    /// Initial pendulum rate θ̇1 [rad/s].
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub omega1: f64,
+}

@@ -1,0 +1,110 @@
+//! `furuta identify`: fit the rig's parameters to its logs.
+
+use crate::cli::{IdentifyArgs, LogFormatArgs};
+use anyhow::{Context, Result};
+use furuta_ident::log::{AngleUnit, Column, LogFormat, TimeBase, read_log};
+use furuta_ident::pipeline::{IdentifySettings, identify};
+use furuta_ident::{FitStatus, Method, report};
+use std::io::IsTerminal;
+use std::process::ExitCode;
+
+/// Runs `furuta identify`.
+pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
+    let format = log_format(&a.format)?;
+    let mut settings = IdentifySettings {
+        method: match a.method.as_str() {
+            "ls" => Method::LeastSquares,
+            "cls" => Method::Consistent,
+            _ => Method::OutputError,
+        },
+        known: super::load_params(a.params.as_deref())?,
+        ..IdentifySettings::default()
+    };
+    if let Some(list) = &a.known {
+        for name in super::apply_assignments(&mut settings.known, list, "--known")? {
+            settings.mask.set(name, false);
+        }
+    }
+    for (list, free, option) in [(&a.free, true, "--free"), (&a.fix, false, "--fix")] {
+        for name in list.iter().flat_map(|l| l.split(',')).map(str::trim).filter(|s| !s.is_empty()) {
+            settings.mask.set(super::parameter_name(name, option)?, free);
+        }
+    }
+    if let Some(h) = &a.horizons {
+        settings.output_error.horizons = h
+            .split(',')
+            .map(|s| s.trim().parse::<f64>().with_context(|| format!("--horizons: `{s}` is not a number of seconds")))
+            .collect::<Result<_>>()?;
+    }
+    let logs = a.logs.iter().map(|p| read_log(p, &format)).collect::<Result<Vec<_>, _>>()?;
+
+    let progress = (!a.quiet && std::io::stderr().is_terminal()).then(|| {
+        let bar = indicatif::ProgressBar::new_spinner();
+        bar.enable_steady_tick(std::time::Duration::from_millis(100));
+        bar
+    });
+    let mut on_stage = |stage: &str| {
+        if let Some(bar) = &progress {
+            bar.set_message(format!("identifying: {stage}"));
+        }
+    };
+    let fit = identify(&logs, &settings, &mut on_stage);
+    if let Some(bar) = progress {
+        bar.finish_and_clear();
+    }
+    let fit = fit?;
+
+    print!("{}", report::table(&fit));
+    if let Some(path) = &a.json {
+        report::write_file(path, &report::json(&fit))?;
+        eprintln!("wrote {}", path.display());
+    }
+    let determined = !matches!(fit.status, FitStatus::NotIdentifiable { .. });
+    if let Some(path) = &a.params_out {
+        if determined {
+            report::write_file(path, &report::parameter_file(&fit))?;
+            eprintln!("wrote {}", path.display());
+        } else {
+            eprintln!("not writing {}: the logs do not determine the parameters (see above)", path.display());
+        }
+    }
+    if let Some(path) = &a.plot {
+        crate::plot::fit_figure(&logs, &fit, path)?;
+        eprintln!("wrote {}", path.display());
+    }
+    Ok(if determined { ExitCode::SUCCESS } else { ExitCode::from(3) })
+}
+
+/// A column option: a 1-based number, or a header name.
+fn column(s: &str) -> Column {
+    match s.parse::<usize>() {
+        Ok(i) => Column::Index(i),
+        Err(_) => Column::name(s),
+    }
+}
+
+fn log_format(f: &LogFormatArgs) -> Result<LogFormat> {
+    let unit = |cpr: Option<u32>| match cpr {
+        Some(cpr) => AngleUnit::Counts { cpr },
+        None if f.degrees => AngleUnit::Degrees,
+        None => AngleUnit::Radians,
+    };
+    Ok(LogFormat {
+        header: !f.no_header,
+        time: match f.sample_period {
+            Some(period) => TimeBase::Period { period },
+            None => TimeBase::Column { column: column(&f.time_column), scale: f.time_scale },
+        },
+        tau: column(&f.tau_column),
+        tau_scale: f.tau_scale,
+        theta0: column(&f.theta0_column),
+        theta1: column(&f.theta1_column),
+        angle0: unit(f.cpr0),
+        angle1: unit(f.cpr1),
+        theta0_reversed: f.reverse_theta0,
+        theta1_reversed: f.reverse_theta1,
+        theta1_hanging_zero: f.theta1_zero_hanging,
+        arm_locked: f.arm_locked,
+        ..LogFormat::default()
+    })
+}

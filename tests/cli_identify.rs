@@ -1,0 +1,157 @@
+//! `furuta synth` and `furuta identify` as processes: accuracy on seeded
+//! synthetic logs with parameters other than Table I, the real drop test,
+//! no excitation, and bad input.
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn furuta(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_furuta")).args(args).output().unwrap()
+}
+
+fn ok(out: &Output) {
+    assert!(out.status.success(), "{}\n{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+}
+
+fn p(path: &Path) -> &str {
+    path.to_str().unwrap()
+}
+
+/// The simulated rig: not Table I.
+const TRUTH: [(&str, f64); 7] =
+    [("I0", 6e-4), ("J1", 2.2e-4), ("l1", 0.13), ("b0", 4e-4), ("fc0", 3e-3), ("b1", 2e-5), ("fc1", 1e-4)];
+
+fn truth_list() -> String {
+    TRUTH.iter().map(|(n, v)| format!("{n}={v}")).collect::<Vec<_>>().join(",")
+}
+
+fn synth(dir: &Path, name: &str, extra: &[&str]) -> PathBuf {
+    let path = dir.join(name);
+    let set = truth_list();
+    let mut args = vec!["synth", "--set", &set, "-o", p(&path)];
+    args.extend_from_slice(extra);
+    ok(&furuta(&args));
+    path
+}
+
+fn value(json: &Value, name: &str) -> f64 {
+    json["parameters"][name]["value"].as_f64().unwrap_or_else(|| panic!("{name}: {json}"))
+}
+
+/// Relative error limits of issue #3: inertias and l1 0.1 %, arm friction 2 %, pendulum friction 15 %.
+fn check_accuracy(json: &Value) {
+    for (name, truth) in TRUTH {
+        let limit = match name {
+            "I0" | "J1" | "l1" => 1e-3,
+            "b0" | "fc0" => 0.02,
+            _ => 0.15,
+        };
+        let v = value(json, name);
+        let err = (v - truth).abs() / truth;
+        assert!(err < limit, "{name} = {v:e}, true {truth:e}: {:.3} % off (limit {:.1} %)", 100.0 * err, 100.0 * limit);
+        let se = json["parameters"][name]["stderr"].as_f64().unwrap();
+        assert!(se > 0.0 && se.is_finite(), "{name} has a standard error");
+    }
+}
+
+#[test]
+fn multisine_log_is_identified_within_the_stated_accuracy() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = synth(dir.path(), "ms.csv", &["--excitation", "multisine", "--amplitude", "0.05", "--seed", "2"]);
+    let json = dir.path().join("fit.json");
+    let params = dir.path().join("fit.toml");
+    let out = furuta(&["identify", p(&log), "--json", p(&json), "--params-out", p(&params), "--quiet"]);
+    ok(&out);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("I0") && stdout.contains("kg.m2"), "{stdout}");
+    let fit: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(fit["status"], "converged");
+    assert_eq!(fit["method"], "oe");
+    check_accuracy(&fit);
+    // The parameter file feeds the simulator.
+    ok(&furuta(&["simulate", "--params", p(&params), "--stop", "0.1"]));
+}
+
+#[test]
+fn pulse_train_log_is_identified_within_the_stated_accuracy() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = synth(
+        dir.path(),
+        "pt.csv",
+        &["--excitation", "pulse-train", "--amplitude", "0.08", "--width", "0.15", "--period", "2", "--seed", "7"],
+    );
+    let json = dir.path().join("fit.json");
+    ok(&furuta(&["identify", p(&log), "--json", p(&json), "--quiet"]));
+    let fit: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    check_accuracy(&fit);
+}
+
+#[test]
+fn a_log_without_excitation_is_not_identifiable() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = synth(dir.path(), "rest.csv", &["--excitation", "none", "--torque-noise", "0"]);
+    let json = dir.path().join("fit.json");
+    let params = dir.path().join("p.toml");
+    let out = furuta(&["identify", p(&log), "--json", p(&json), "--params-out", p(&params), "--quiet"]);
+    assert_eq!(out.status.code(), Some(3), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert!(text.contains("not identifiable") || text.contains("not identified"), "{text}");
+    let fit: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(fit["status"], "not_identifiable");
+    assert!(fit["parameters"]["I0"]["value"].is_null(), "no number for an unexcited parameter");
+    assert!(!params.exists(), "no parameter file from undetermined parameters");
+}
+
+#[test]
+fn real_drop_test_fits_to_half_a_percent_in_free_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("drop.json");
+    let log = concat!(env!("CARGO_MANIFEST_DIR"), "/resources/real/drop_test_data.csv");
+    let out = furuta(&[
+        "identify", "--arm-locked", "--no-header", "--time-column", "1", "--time-scale", "0.01",
+        "--theta1-column", "2", "--degrees", "--theta1-zero-hanging", "--known", "l1=0.08",
+        log, "--json", p(&json), "--quiet",
+    ]);
+    ok(&out);
+    let fit: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let nrmse = fit["fit"]["nrmse_theta1"].as_f64().unwrap();
+    assert!(nrmse > 0.0 && nrmse <= 0.005, "free-run NRMSE of θ1 {nrmse}");
+    let w2 = value(&fit, "omega1_sq");
+    // about 1.6 Hz: ω² ≈ 100 rad²/s²
+    assert!((90.0..110.0).contains(&w2), "ω² = {w2}");
+    assert!(value(&fit, "fc1") > 0.0);
+}
+
+#[test]
+fn bad_logs_name_file_line_and_column_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.csv");
+    std::fs::write(&bad, "t,tau,theta0,theta1\n0,0,0,3.1\n0.001,0,zero,3.1\n").unwrap();
+    let json = dir.path().join("fit.json");
+    let out = furuta(&["identify", p(&bad), "--json", p(&json), "--quiet"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("bad.csv") && err.contains("line 3") && err.contains("column 3"), "{err}");
+    assert!(!json.exists());
+
+    let missing = dir.path().join("missing.csv");
+    std::fs::write(&missing, "t,tau,theta0\n0,0,0\n").unwrap();
+    let out = furuta(&["identify", p(&missing), "--quiet"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("theta1"));
+
+    let out = furuta(&["identify", p(&missing), "--known", "m9=1", "--quiet"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("m9"));
+}
+
+#[test]
+fn logs_of_different_sample_rates_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = synth(dir.path(), "a.csv", &["--duration", "1"]);
+    let b = synth(dir.path(), "b.csv", &["--duration", "1", "--rate", "500"]);
+    let out = furuta(&["identify", p(&a), p(&b), "--quiet"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("sample"), "{}", String::from_utf8_lossy(&out.stderr));
+}

@@ -1,0 +1,98 @@
+//! `furuta simulate` as a process: the paper's experiment, options, bad input.
+
+use std::process::Command;
+
+fn furuta() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_furuta"))
+}
+
+/// SEED.md: independent DOP853 solution (tol 1e-13) of the paper's experiment.
+const REFERENCE: [(f64, [f64; 4]); 5] = [
+    (0.2, [2.442770492, 16.350494708, 5.114448771, 8.452987219]),
+    (0.5, [8.246068718, 24.825131314, 3.872705231, 9.171351726]),
+    (1.0, [17.889288389, 16.050959034, 4.915409918, 10.662695730]),
+    (2.0, [36.884164664, 15.808038282, 4.457467603, -12.471104678]),
+    (3.0, [56.438953137, 19.862566922, 4.296623577, 12.353177153]),
+];
+
+#[test]
+fn default_run_is_the_papers_experiment() {
+    let out = furuta().arg("simulate").output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("t,tau,theta0,omega0,theta1,omega1"));
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    assert_eq!(rows.len(), 3001);
+    assert_eq!(rows[199][1], 0.17, "the pulse acts up to 0.2 s");
+    assert_eq!(rows[200][1], 0.0, "and not from 0.2 s on");
+    for (t, x) in REFERENCE {
+        let row = &rows[(t * 1000.0_f64).round() as usize];
+        assert!((row[0] - t).abs() < 1e-12);
+        // CSV columns: t, tau, θ0, θ̇0, θ1, θ̇1
+        for (i, col) in [2, 3, 4, 5].into_iter().enumerate() {
+            let tol = if i % 2 == 0 { 1e-6 } else { 1e-5 };
+            assert!((row[col] - x[i]).abs() < tol, "t={t} column {col}: {} vs {}", row[col], x[i]);
+        }
+    }
+}
+
+#[test]
+fn options_change_the_run_and_output_goes_to_a_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.csv");
+    let params = dir.path().join("p.toml");
+    std::fs::write(&params, "b0 = 1e-3\n").unwrap();
+    let out = furuta()
+        .args(["simulate", "--stop", "1", "--step", "0.01", "--amplitude", "-0.1", "--duration", "0.1"])
+        .arg("--params")
+        .arg(&params)
+        .arg("-o")
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = std::fs::read_to_string(&path).unwrap();
+    let last: Vec<f64> = text.lines().last().unwrap().split(',').map(|v| v.parse().unwrap()).collect();
+    assert_eq!(text.lines().count(), 102);
+    assert!((last[0] - 1.0).abs() < 1e-12);
+    assert!(last[2] < 0.0, "a negative pulse turns the arm the other way");
+}
+
+#[test]
+fn bad_parameter_file_names_the_key_and_line_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let params = dir.path().join("bad.toml");
+    std::fs::write(&params, "I0 = 4e-4\nJ2 = 1e-4\n").unwrap();
+    let path = dir.path().join("out.csv");
+    let out = furuta().arg("simulate").arg("--params").arg(&params).arg("-o").arg(&path).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("bad.toml") && err.contains("line 2") && err.contains("J2"), "{err}");
+    assert!(!path.exists());
+}
+
+#[test]
+fn bad_values_are_rejected_with_exit_code_2() {
+    for args in [
+        &["simulate", "--step", "0"][..],
+        &["simulate", "--tolerance", "-1"],
+        &["simulate", "--stop", "nan"],
+        &["simulate", "--amplitude", "inf"],
+        &["simulate", "--no-such-option"],
+    ] {
+        let out = furuta().args(args).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(!out.stderr.is_empty(), "{args:?} says why");
+    }
+}
+
+#[test]
+fn an_unwritable_output_leaves_no_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("missing-dir").join("run.csv");
+    let out = furuta().arg("simulate").arg("-o").arg(&path).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("missing-dir"));
+    assert!(!path.exists());
+}
