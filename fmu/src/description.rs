@@ -14,11 +14,11 @@ use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 use std::io;
 
-/// DefaultExperiment: start time [s].
+/// DefaultExperiment: start time \[s\].
 pub const DEFAULT_START_TIME: f64 = 0.0;
-/// DefaultExperiment: stop time [s] (the paper's 3 s experiment).
+/// DefaultExperiment: stop time \[s\] (the paper's 3 s experiment).
 pub const DEFAULT_STOP_TIME: f64 = 3.0;
-/// DefaultExperiment: communication step [s].
+/// DefaultExperiment: communication step \[s\].
 pub const DEFAULT_STEP_SIZE: f64 = 1e-3;
 
 /// SI base-unit exponents of a unit: (kg, m, s, rad).

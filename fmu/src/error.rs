@@ -159,23 +159,23 @@ pub enum FmiError {
     /// fmi2DoStep's currentCommunicationPoint is not the instance's time.
     #[error("currentCommunicationPoint = {got} s is not the instance's time {expected} s")]
     CommunicationPoint {
-        /// The instance's time [s].
+        /// The instance's time \[s\].
         expected: f64,
-        /// The communication point given [s].
+        /// The communication point given \[s\].
         got: f64,
     },
     /// A step that would end after the stop time given to fmi2SetupExperiment.
     #[error("the step would end at {end} s, past the stop time {stop} s")]
     PastStopTime {
-        /// Where the step would end [s].
+        /// Where the step would end \[s\].
         end: f64,
-        /// The stop time [s].
+        /// The stop time \[s\].
         stop: f64,
     },
     /// The integrator failed inside a step; the state is that of the step's start.
     #[error("the step from t = {time} s failed: {source}")]
     Integration {
-        /// Start of the failed step [s].
+        /// Start of the failed step \[s\].
         time: f64,
         /// What the integrator reported.
         source: ModelError,

@@ -1,6 +1,6 @@
 //! The FMI 2.0 C ABI: the common and Co-Simulation functions (fmi2Functions.h).
 //!
-//! Every export is a one-line call into [`crate::boundary`], which null-checks,
+//! Every export is a one-line call into the crate's `boundary` module, which null-checks,
 //! builds slices, catches panics and maps errors to `fmi2Status`. The types
 //! mirror fmi2TypesPlatform.h and fmi2FunctionTypes.h.
 #![allow(non_snake_case)]
@@ -460,7 +460,7 @@ pub unsafe extern "C" fn fmi2GetStatus(c: Fmi2Component, s: Fmi2StatusKind, valu
     unsafe { boundary::status_of(c, "fmi2GetStatus", value, |i| i.status(s).map(|v: Status| v as Fmi2Status)) }
 }
 
-/// `fmi2GetRealStatus`: fmi2LastSuccessfulTime [s]; other kinds fmi2Discard.
+/// `fmi2GetRealStatus`: fmi2LastSuccessfulTime \[s\]; other kinds fmi2Discard.
 ///
 /// # Safety
 /// `c` from fmi2Instantiate; `value` valid.

@@ -41,27 +41,27 @@ pub struct Core {
     pub params: Parameters,
     /// Encoder resolutions [counts per revolution].
     pub cpr: [i32; 2],
-    /// State x = (θ0 [rad], θ̇0 [rad/s], θ1 [rad], θ̇1 [rad/s]).
+    /// State x = (θ0 \[rad\], θ̇0 [rad/s], θ1 \[rad\], θ̇1 [rad/s]).
     pub x: [f64; 4],
     /// Motor torque τ [N·m].
     pub tau: f64,
-    /// Current time [s].
+    /// Current time \[s\].
     pub time: f64,
-    /// Start time from fmi2SetupExperiment [s].
+    /// Start time from fmi2SetupExperiment \[s\].
     pub start_time: f64,
-    /// Stop time from fmi2SetupExperiment, if defined [s].
+    /// Stop time from fmi2SetupExperiment, if defined \[s\].
     pub stop_time: Option<f64>,
     /// Tolerance from fmi2SetupExperiment, if defined.
     pub tolerance: Option<f64>,
     /// The adaptive integrator, with its step-size estimate.
     pub integrator: DormandPrince,
-    /// Time at which the current run of equal communication steps began [s].
+    /// Time at which the current run of equal communication steps began \[s\].
     pub grid_origin: f64,
     /// Communication steps taken since `grid_origin`.
     pub grid_steps: u64,
-    /// Communication step size of the current run [s] (0 before the first step).
+    /// Communication step size of the current run \[s\] (0 before the first step).
     pub grid_step: f64,
-    /// End of the last successfully completed communication step [s].
+    /// End of the last successfully completed communication step \[s\].
     pub last_successful_time: f64,
 }
 
@@ -451,7 +451,7 @@ impl Instance {
     }
 
     /// fmi2DoStep: integrates from the current time over one communication step
-    /// of `h` [s] with τ held constant. Allocates nothing on success.
+    /// of `h` \[s\] with τ held constant. Allocates nothing on success.
     ///
     /// The end time is computed as origin + n·h over a run of equal steps, so
     /// that a long run of 1 ms steps lands on k·1 ms without accumulating
@@ -520,7 +520,7 @@ impl Instance {
         Err(FmiError::StatusUnavailable { function: "fmi2GetStatus", kind, reason: "fmi2DoStep never returns fmi2Pending" })
     }
 
-    /// fmi2GetRealStatus: fmi2LastSuccessfulTime [s].
+    /// fmi2GetRealStatus: fmi2LastSuccessfulTime \[s\].
     ///
     /// # Errors
     /// Wrong mode; another kind (fmi2Discard).

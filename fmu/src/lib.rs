@@ -13,7 +13,7 @@
 //! ```
 //!
 //! The layers: `fmi2_c` (the exports, one line each) → `boundary` (null checks,
-//! slices, `catch_unwind`, `Result` → `fmi2Status`) → [`instance`] (the safe
+//! slices, `catch_unwind`, `Result` → `fmi2Status`) → `instance` (the safe
 //! state machine) → the model. There is no global state: every instance owns
 //! everything it uses, so instances may run on different threads at once.
 

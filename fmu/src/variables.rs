@@ -58,7 +58,7 @@ pub enum Initial {
 /// Where a variable's value lives in an instance.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Slot {
-    /// Simulation time t [s].
+    /// Simulation time t \[s\].
     Time,
     /// Motor torque τ [N·m].
     Tau,
@@ -66,7 +66,7 @@ pub enum Slot {
     Parameter(usize),
     /// State component, index into x = (θ0, θ̇0, θ1, θ̇1).
     State(usize),
-    /// Total mechanical energy [J].
+    /// Total mechanical energy \[J\].
     Energy,
     /// Encoder resolution, counts per revolution (0: arm, 1: pendulum).
     Cpr(usize),
@@ -273,7 +273,7 @@ impl Variable {
     }
 }
 
-/// The ×4 quadrature count of an encoder with `cpr` counts per revolution at angle `theta` [rad]:
+/// The ×4 quadrature count of an encoder with `cpr` counts per revolution at angle `theta` \[rad\]:
 /// ⌊θ·4·cpr/(2π)⌋, or `None` if it does not fit an `fmi2Integer`.
 #[inline]
 pub fn quadrature_count(theta: f64, cpr: i32) -> Option<i32> {
