@@ -80,20 +80,6 @@ pub fn arm_locked_derivative<T: Real>(p: &Parameters<T>, x: &[T; 4]) -> [T; 4] {
     [zero, zero, x[3], a1]
 }
 
-/// Pendulum acceleration θ̈1 [rad/s²] when the arm's motion is given: its rate
-/// `omega0` [rad/s] and acceleration `alpha0` [rad/s²] (the second row of the
-/// equations of motion, solved for θ̈1). The arm's torque does not appear, so a
-/// fit of the pendulum against a measured arm motion is immune to torque noise.
-#[inline]
-pub fn pendulum_acceleration_driven<T: Real>(p: &Parameters<T>, theta1: T, omega1: T, omega0: T, alpha0: T) -> T {
-    let (s, c) = theta1.sin_cos();
-    let ml2 = p.m1 * p.l1 * p.l1;
-    let r1 = ml2 * s * c * omega0 * omega0 + p.m1 * p.g * p.l1 * s
-        - p.m1 * p.l0 * p.l1 * c * alpha0
-        - friction_torque(p.b1, p.fc1, p.eps, omega1);
-    r1 / (p.j1 + ml2)
-}
-
 /// Total mechanical energy K + V [J], with V = m1 g l1 (cos θ1 − 1) (zero upright, −2 m1 g l1 hanging).
 pub fn energy(p: &Parameters, x: &[f64; 4]) -> f64 {
     let [_, w0, th1, w1] = *x;
@@ -140,17 +126,6 @@ mod tests {
                 assert!((a1 - e1).abs() < 1e-9 * (1.0 + e1.abs()), "{a1} vs {e1}");
             }
         }
-    }
-
-    #[test]
-    fn driven_pendulum_matches_the_coupled_equations() {
-        let mut p = table1();
-        p.b1 = 1e-4;
-        p.fc1 = 2e-4;
-        let x = [0.3, 4.0, 2.5, -3.0];
-        let (a0, a1) = accelerations(&p, x[2], x[1], x[3], 0.12);
-        let d = pendulum_acceleration_driven(&p, x[2], x[3], x[1], a0);
-        assert!((d - a1).abs() < 1e-9 * a1.abs().max(1.0), "{d} vs {a1}");
     }
 
     #[test]

@@ -20,18 +20,6 @@ pub fn rk4_step<T: Real, const N: usize>(f: impl Fn(&[T; N]) -> [T; N], x: &[T; 
     core::array::from_fn(|i| x[i] + (k1[i] + (k2[i] + k3[i]).scale(2.0) + k4[i]).scale(h / 6.0))
 }
 
-/// One RK4 step of size `h` [s] for ẋ = f(τ, x), where τ ∈ {0, h/2, h} is the
-/// time since the start of the step (for inputs that vary within the step).
-#[inline]
-pub fn rk4_step_timed<T: Real, const N: usize>(f: impl Fn(f64, &[T; N]) -> [T; N], x: &[T; N], h: f64) -> [T; N] {
-    let add = |a: &[T; N], k: &[T; N], c: f64| -> [T; N] { core::array::from_fn(|i| a[i] + k[i].scale(c)) };
-    let k1 = f(0.0, x);
-    let k2 = f(0.5 * h, &add(x, &k1, 0.5 * h));
-    let k3 = f(0.5 * h, &add(x, &k2, 0.5 * h));
-    let k4 = f(h, &add(x, &k3, h));
-    core::array::from_fn(|i| x[i] + (k1[i] + (k2[i] + k3[i]).scale(2.0) + k4[i]).scale(h / 6.0))
-}
-
 /// Relative and absolute tolerances of the adaptive integrator.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tolerances {
@@ -290,22 +278,6 @@ mod tests {
         };
         let ratio = err(20) / err(40);
         assert!((ratio - 16.0).abs() < 1.0, "ratio {ratio}");
-    }
-
-    #[test]
-    fn timed_rk4_is_fourth_order_on_a_forced_oscillator() {
-        // ẍ = −x + cos(2t), exact x = cos t + (cos t − cos 2t)/3 from x(0) = 1, ẋ(0) = 0
-        let err = |n: usize| {
-            let h = 1.0 / n as f64;
-            let mut x = [1.0, 0.0];
-            for k in 0..n {
-                let t0 = k as f64 * h;
-                x = rk4_step_timed(|s, x: &[f64; 2]| [x[1], -x[0] + (2.0 * (t0 + s)).cos()], &x, h);
-            }
-            (x[0] - (1f64.cos() + (1f64.cos() - 2f64.cos()) / 3.0)).abs()
-        };
-        let ratio = err(20) / err(40);
-        assert!((ratio - 16.0).abs() < 1.5, "ratio {ratio}");
     }
 
     #[test]

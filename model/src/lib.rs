@@ -20,11 +20,11 @@ mod simulate;
 
 pub use dynamics::{
     MassMatrix, accelerations, arm_locked_derivative, energy, friction_torque, mass_matrix,
-    pendulum_acceleration_driven, state_derivative,
+    state_derivative,
 };
 pub use error::ModelError;
 pub use input::{Excitation, Pulse};
-pub use integrate::{DormandPrince, StepStats, Tolerances, rk4_step, rk4_step_timed};
+pub use integrate::{DormandPrince, StepStats, Tolerances, rk4_step};
 pub use params::{PARAMETERS, ParameterInfo, Parameters, table1};
 pub use scalar::Real;
 pub use simulate::{Trajectory, simulate};
