@@ -172,7 +172,28 @@ pub struct LogFormat {
     pub jitter_tolerance: f64,
     /// Fewest samples a log must have. Default 10.
     pub min_samples: usize,
+    /// Most samples a log may have; a longer log is refused at the first row
+    /// beyond the limit, so reading stays bounded in time and memory. Default
+    /// [`MAX_SAMPLES`].
+    pub max_samples: usize,
 }
+
+/// The default [`LogFormat::max_samples`]: 2 000 000 samples, 33 minutes at
+/// 1 kHz, far longer than an identification experiment needs.
+///
+/// Measured on the 2-core test machine (release build, `/usr/bin/time -v`) with a
+/// 229 MB log of ten million rows: before the limit (and before streaming the
+/// file), `furuta identify --method ls` on it ran 32 s and peaked at 3.9 GB
+/// RSS; with the limit the same file is refused at its row 2 000 001 after
+/// 0.9 s with an 83 MB peak RSS. `tests/ident_malformed.rs`
+/// (`ten_million_rows_are_refused_in_bounded_time_and_memory`) repeats the
+/// measurement.
+pub const MAX_SAMPLES: usize = 2_000_000;
+
+/// Longest line a log may have [bytes]: 64 KiB, a thousand times a rig log's
+/// row. A longer line (a binary file without line ends) is refused before it is
+/// buffered whole.
+pub const MAX_LINE_BYTES: usize = 64 * 1024;
 
 impl Default for LogFormat {
     fn default() -> Self {
@@ -193,6 +214,7 @@ impl Default for LogFormat {
             arm_locked: false,
             jitter_tolerance: 0.02,
             min_samples: 10,
+            max_samples: MAX_SAMPLES,
         }
     }
 }
@@ -245,18 +267,22 @@ impl LogFormat {
     }
 }
 
-/// Reads a rig log from a file.
+/// Reads a rig log from a file, streaming: memory stays bounded by
+/// [`LogFormat::max_samples`] and [`MAX_LINE_BYTES`] whatever the file's size.
 ///
 /// # Errors
-/// [`IdentError::Io`] if the file cannot be read or is not UTF-8, and every error of [`parse_log`].
+/// [`IdentError::Io`] if the file cannot be opened or read, and every error of
+/// [`parse_log`]; bytes that are not UTF-8 (a binary file) are an
+/// [`IdentError::Log`] at their line and field.
 pub fn read_log(path: &Path, format: &LogFormat) -> Result<RigLog, IdentError> {
     let file = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|source| IdentError::Io { file: file.clone(), source })?;
-    let text = String::from_utf8(bytes).map_err(|e| IdentError::Io {
-        file: file.clone(),
-        source: std::io::Error::new(std::io::ErrorKind::InvalidData, format!("not UTF-8 text: {e}")),
-    })?;
-    parse_log(&text, &file, format)
+    let io = |source| IdentError::Io { file: file.clone(), source };
+    let mut reader = std::io::BufReader::new(std::fs::File::open(path).map_err(io)?);
+    let bom = std::io::BufRead::fill_buf(&mut reader).map_err(io)?.starts_with(b"\xef\xbb\xbf");
+    if bom {
+        std::io::BufRead::consume(&mut reader, 3);
+    }
+    parse_reader(reader, &file, format)
 }
 
 /// Parses a rig log from text; `source` names it in messages and becomes [`RigLog::source`].
@@ -271,9 +297,17 @@ pub fn read_log(path: &Path, format: &LogFormat) -> Result<RigLog, IdentError> {
 /// - [`IdentError::Log`] with line and column for a missing column (line of the header), a short row,
 ///   a cell that is not a number, NaN or infinite, time not increasing, an interval off the mean period;
 /// - [`IdentError::LogFile`] for a log with fewer than [`LogFormat::min_samples`] samples.
+/// - [`IdentError::Log`] at the first row beyond [`LogFormat::max_samples`], or
+///   a line longer than [`MAX_LINE_BYTES`];
+/// - [`IdentError::Log`] at the header for a column named twice.
 pub fn parse_log(text: &str, source: &str, format: &LogFormat) -> Result<RigLog, IdentError> {
-    format.check()?;
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    parse_reader(text.as_bytes(), source, format)
+}
+
+/// [`parse_log`] on a byte stream (the byte-order mark already skipped).
+fn parse_reader(input: impl std::io::Read, source: &str, format: &LogFormat) -> Result<RigLog, IdentError> {
+    format.check()?;
     let at = |line: usize, column: usize, message: String| IdentError::Log {
         file: source.to_string(),
         line,
@@ -286,7 +320,7 @@ pub fn parse_log(text: &str, source: &str, format: &LogFormat) -> Result<RigLog,
         .delimiter(format.delimiter)
         .comment(format.comment)
         .trim(csv::Trim::All)
-        .from_reader(text.as_bytes());
+        .from_reader(LineLimit { inner: input, line: 1, line_bytes: 0 });
     let mut records = reader.records();
 
     // Resolve the columns to 0-based field indices.
@@ -306,16 +340,28 @@ pub fn parse_log(text: &str, source: &str, format: &LogFormat) -> Result<RigLog,
     let resolve = |c: &Column, what: &str| -> Result<usize, IdentError> {
         match (c, &header) {
             (Column::Index(i), _) => Ok(i - 1),
-            (Column::Name(n), Some(h)) => h.iter().position(|x| x == n).ok_or_else(|| {
-                at(
-                    header_line,
-                    1,
-                    format!(
-                        "no column `{n}` ({what}); the header has {}",
-                        h.iter().map(|x| format!("`{x}`")).collect::<Vec<_>>().join(", ")
-                    ),
-                )
-            }),
+            (Column::Name(n), Some(h)) => {
+                let mut found = h.iter().enumerate().filter(|(_, x)| *x == n).map(|(i, _)| i);
+                let first = found.next().ok_or_else(|| {
+                    at(
+                        header_line,
+                        1,
+                        format!(
+                            "no column `{n}` ({what}); the header has {}",
+                            h.iter().map(|x| format!("`{x}`")).collect::<Vec<_>>().join(", ")
+                        ),
+                    )
+                })?;
+                // Which of two equally named columns is meant cannot be guessed.
+                match found.next() {
+                    Some(second) => Err(at(
+                        header_line,
+                        second + 1,
+                        format!("column `{n}` ({what}) appears twice, as fields {} and {}", first + 1, second + 1),
+                    )),
+                    None => Ok(first),
+                }
+            }
             (Column::Name(n), None) => Err(IdentError::InvalidOption {
                 name: "column".into(),
                 message: format!("column `{n}` is given by name, but the log has no header"),
@@ -347,7 +393,17 @@ pub fn parse_log(text: &str, source: &str, format: &LogFormat) -> Result<RigLog,
         if record.iter().all(str::is_empty) {
             continue;
         }
-        let cell = |i: usize, what: &str| -> Result<f64, IdentError> {
+        if theta1.len() == format.max_samples {
+            return Err(at(
+                line,
+                1,
+                format!(
+                    "the log has more than {} samples, the most a log may have: split or decimate it",
+                    format.max_samples
+                ),
+            ));
+        }
+        let cell = |i: usize, what: &str, scale: f64| -> Result<f64, IdentError> {
             let s = record
                 .get(i)
                 .ok_or_else(|| at(line, i + 1, format!("missing {what}: the row has only {} fields", record.len())))?;
@@ -355,15 +411,19 @@ pub fn parse_log(text: &str, source: &str, format: &LogFormat) -> Result<RigLog,
             if !v.is_finite() {
                 return Err(at(line, i + 1, format!("{what} is {s}: only finite numbers are allowed")));
             }
-            Ok(v)
+            let scaled = v * scale;
+            if !scaled.is_finite() {
+                return Err(at(line, i + 1, format!("{what} {s} is out of range once converted to SI units")));
+            }
+            Ok(scaled)
         };
         if let Some((c, scale)) = time_col {
-            raw_t.push(cell(c, "time")? * scale);
+            raw_t.push(cell(c, "time", scale)?);
         }
-        theta1.push(cell(th1_col, "pendulum angle")? * s1 + off1);
+        theta1.push(cell(th1_col, "pendulum angle", s1)? + off1);
         if let (Some(ct), Some(c0)) = (tau_col, th0_col) {
-            tau.push(cell(ct, "torque")? * format.tau_scale);
-            theta0.push(cell(c0, "arm angle")? * s0);
+            tau.push(cell(ct, "torque", format.tau_scale)?);
+            theta0.push(cell(c0, "arm angle", s0)?);
         } else {
             tau.push(0.0);
             theta0.push(0.0);
@@ -429,11 +489,73 @@ pub fn parse_log(text: &str, source: &str, format: &LogFormat) -> Result<RigLog,
 }
 
 fn csv_error(source: &str, e: &csv::Error) -> IdentError {
-    let (line, column) = match e.position() {
-        Some(p) => (p.line() as usize, 1),
-        None => (0, 0),
+    let located = |line: u64, column: usize, message: String| IdentError::Log {
+        file: source.to_string(),
+        line: line as usize,
+        column,
+        message,
     };
-    IdentError::Log { file: source.to_string(), line, column, message: format!("not readable as CSV: {e}") }
+    match e.kind() {
+        csv::ErrorKind::Utf8 { pos, err } => located(
+            pos.as_ref().map_or(0, csv::Position::line),
+            err.field() + 1,
+            "not UTF-8 text: is this a binary file rather than a CSV log?".to_string(),
+        ),
+        csv::ErrorKind::Io(io) => match io.get_ref().and_then(|x| x.downcast_ref::<LineTooLong>()) {
+            Some(long) => located(
+                long.line,
+                1,
+                format!("the line is longer than {MAX_LINE_BYTES} bytes: is this a binary file rather than a CSV log?"),
+            ),
+            None => IdentError::Io { file: source.to_string(), source: std::io::Error::new(io.kind(), io.to_string()) },
+        },
+        _ => {
+            let line = e.position().map_or(0, csv::Position::line);
+            located(line, 1, format!("not readable as CSV: {e}"))
+        }
+    }
+}
+
+/// A reader that fails at the first line longer than [`MAX_LINE_BYTES`], so
+/// that the CSV parser never buffers an unbounded record.
+struct LineLimit<R> {
+    inner: R,
+    /// 1-based line of the next byte.
+    line: u64,
+    /// Bytes of the current line so far.
+    line_bytes: usize,
+}
+
+/// The error [`LineLimit`] reads with: the line that is too long.
+#[derive(Debug)]
+struct LineTooLong {
+    line: u64,
+}
+
+impl std::fmt::Display for LineTooLong {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "line {} is longer than {MAX_LINE_BYTES} bytes", self.line)
+    }
+}
+
+impl std::error::Error for LineTooLong {}
+
+impl<R: std::io::Read> std::io::Read for LineLimit<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        for &b in &buf[..n] {
+            if b == b'\n' {
+                self.line += 1;
+                self.line_bytes = 0;
+            } else {
+                self.line_bytes += 1;
+                if self.line_bytes > MAX_LINE_BYTES {
+                    return Err(std::io::Error::other(LineTooLong { line: self.line }));
+                }
+            }
+        }
+        Ok(n)
+    }
 }
 
 impl RigLog {
@@ -747,5 +869,69 @@ mod tests {
         let mut log = parse_log(&default_text(20), "a", &LogFormat::default()).unwrap();
         log.theta0[2] = f64::NAN;
         assert!(log.validate().is_err());
+    }
+
+    #[test]
+    fn regression_duplicated_column_was_silently_read_as_the_first() {
+        let s = default_text(20).replacen("theta1", "theta1,theta1", 1).replace(",3\n", ",3,4\n");
+        let (line, column, message) = log_error(parse_log(&s, "d", &LogFormat::default()).unwrap_err());
+        assert_eq!((line, column), (1, 5));
+        assert!(message.contains("twice"), "{message}");
+        // an extra column of another name is read past
+        let s = default_text(20).replacen("theta1", "theta1,note", 1).replace(",3\n", ",3,x\n");
+        assert_eq!(parse_log(&s, "e", &LogFormat::default()).unwrap().len(), 20);
+    }
+
+    #[test]
+    fn regression_binary_file_was_an_unlocated_io_error() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("bin.csv");
+        let text = default_text(20);
+        let line3 = text.match_indices('\n').nth(1).unwrap().0 + 1;
+        let mut bytes = text.into_bytes();
+        bytes[line3 + "0.001,0.01,".len()] = 0xff; // line 3, the third field
+        std::fs::write(&path, &bytes).unwrap();
+        let e = read_log(&path, &LogFormat::default()).unwrap_err();
+        assert!(e.to_string().starts_with(&format!("{}: line 3, column 3:", path.display())), "{e}");
+        assert!(e.to_string().contains("UTF-8"), "{e}");
+    }
+
+    #[test]
+    fn regression_a_line_without_end_was_buffered_whole() {
+        let mut s = default_text(20);
+        s.push_str(&"7".repeat(MAX_LINE_BYTES + 1));
+        let (line, column, message) = log_error(parse_log(&s, "long", &LogFormat::default()).unwrap_err());
+        assert_eq!((line, column), (22, 1));
+        assert!(message.contains(&MAX_LINE_BYTES.to_string()), "{message}");
+    }
+
+    #[test]
+    fn regression_rows_beyond_max_samples_were_read_without_bound() {
+        let format = LogFormat { max_samples: 15, ..LogFormat::default() };
+        assert_eq!(parse_log(&default_text(15), "a", &format).unwrap().len(), 15);
+        let (line, column, message) = log_error(parse_log(&default_text(16), "a", &format).unwrap_err());
+        assert_eq!((line, column), (17, 1));
+        assert!(message.contains("more than 15 samples"), "{message}");
+    }
+
+    #[test]
+    fn regression_overflow_when_scaling_was_reported_without_a_line() {
+        let format = LogFormat { time: TimeBase::Column { column: Column::name("t"), scale: 10.0 }, ..LogFormat::default() };
+        let s = default_text(20).replacen("\n0.003,", "\n1e308,", 1);
+        let (line, column, message) = log_error(parse_log(&s, "o", &format).unwrap_err());
+        assert_eq!((line, column), (5, 1));
+        assert!(message.contains("out of range"), "{message}");
+    }
+
+    #[test]
+    fn read_log_skips_a_bom_and_reads_crlf_and_a_last_line_without_end() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("bom.csv");
+        let text = default_text(20).replace('\n', "\r\n");
+        let bytes = [b"\xef\xbb\xbf".as_slice(), text.trim_end().as_bytes()].concat();
+        std::fs::write(&path, bytes).unwrap();
+        let log = read_log(&path, &LogFormat::default()).unwrap();
+        assert_eq!(log.len(), 20);
+        assert_eq!(log.theta1[19], 3.0);
     }
 }
