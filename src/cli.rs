@@ -29,6 +29,8 @@ pub enum Command {
     Synth(SynthArgs),
     /// Plot trajectories (θ0, θ1, τ over time) from CSV files, as SVG or PNG.
     Plot(PlotArgs),
+    /// Write a self-contained HTML page that shows the rig moving in 3-D (one or two trajectories).
+    Animate(AnimateArgs),
 }
 
 /// Options of `furuta plot`.
@@ -50,6 +52,35 @@ pub struct PlotArgs {
     /// Figure title.
     #[arg(long, default_value = "Furuta pendulum")]
     pub title: String,
+}
+
+/// Options of `furuta animate`.
+#[derive(Debug, Args)]
+pub struct AnimateArgs {
+    /// Trajectory CSV with a header naming `t`, `theta0`, `theta1` [rad] and optionally `tau` [N·m]
+    /// (what `furuta simulate`, `furuta synth` and FMPy write).
+    #[arg(value_name = "TRAJ.csv")]
+    pub input: PathBuf,
+    /// A second trajectory (e.g. simulated, against a measured first one), on a rig beside the
+    /// first, or ghosted over it with `--ghost`.
+    #[arg(value_name = "SECOND.csv")]
+    pub second: Option<PathBuf>,
+    /// The page (one HTML file, no network needed to view it).
+    #[arg(short, long, default_value = "pendulum.html")]
+    pub output: PathBuf,
+    /// Draw the second trajectory translucent on the first one's rig instead of beside it.
+    #[arg(long, requires = "second")]
+    pub ghost: bool,
+    /// Parameter file (TOML) giving the drawn rig's arm length L0 and pendulum length 2·l1;
+    /// Table I where absent.
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
+    /// Page title.
+    #[arg(long, default_value = "Furuta pendulum")]
+    pub title: String,
+    /// Most frames embedded per trajectory; longer ones keep every k-th row (the page says so).
+    #[arg(long, value_name = "N", default_value_t = 5000, value_parser = clap::value_parser!(u32).range(2..))]
+    pub max_frames: u32,
 }
 
 /// How a log file is laid out (shared by `identify`).

@@ -6,6 +6,7 @@ use furuta_model::Parameters;
 use std::path::Path;
 use std::process::ExitCode;
 
+mod animate;
 mod demo;
 mod fmu;
 mod identify;
@@ -22,6 +23,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Identify(a) => identify::run(&a),
         Command::Synth(a) => synth::run(&a),
         Command::Plot(a) => plot::run(&a),
+        Command::Animate(a) => animate::run(&a),
     }
 }
 
