@@ -1,0 +1,36 @@
+//! Identification of a rig log from Rust: synthesize a 10 s log of a rig with
+//! friction (multisine torque, ×4 encoders of 500 and 1024 lines, 1 mN·m
+//! torque noise), identify I0, J1, l1 and the joint friction from it, and
+//! print the estimates against the true values.
+//!
+//!     cargo run --release --example identify_log
+
+use furuta_ident::pipeline::{IdentifySettings, identify};
+use furuta_ident::synth::{SynthSettings, synthesize};
+use furuta_model::{Excitation, Parameters, table1};
+
+fn main() -> Result<(), furuta_ident::IdentError> {
+    // A rig that is not Table I: heavier arm, lighter and shorter pendulum, friction on both joints.
+    let truth = Parameters { i0: 6e-4, j1: 2.2e-4, l1: 0.13, b0: 4e-4, fc0: 3e-3, b1: 2e-5, fc1: 1e-4, ..table1() };
+    let log = synthesize(&SynthSettings {
+        parameters: truth,
+        excitation: Excitation::Multisine { rms: 0.05, f_min: 0.2, f_max: 4.0, count: 20 },
+        duration: 10.0,
+        seed: 2,
+        ..SynthSettings::default()
+    })?;
+    println!("log: {} samples, {} s", log.t.len(), log.t.last().copied().unwrap_or_default());
+
+    // Start from Table I (no friction) and fit I0, J1, l1, b0, fc0, b1, fc1; L0, m1, g are known.
+    let fit = identify(std::slice::from_ref(&log), &IdentifySettings::default(), &mut |stage| println!("stage: {stage}"))?;
+    println!("status: {}", fit.status.name());
+    println!("{:<5} {:>13} {:>13} {:>12}  unit", "name", "true", "identified", "std. error");
+    for e in fit.estimates.iter().filter(|e| !e.fixed) {
+        let true_value = truth.get(&e.name).map_or("-".to_string(), |v| format!("{v:.6e}"));
+        let value = e.value.map_or("-".to_string(), |v| format!("{v:.6e}"));
+        let stderr = e.stderr.map_or("-".to_string(), |s| format!("{s:.2e}"));
+        println!("{:<5} {:>13} {:>13} {:>12}  {}", e.name, true_value, value, stderr, e.unit);
+    }
+    println!("free-run NRMSE: θ0 {:.3} %, θ1 {:.3} %", 100.0 * fit.quality.nrmse_theta0, 100.0 * fit.quality.nrmse_theta1);
+    Ok(())
+}

@@ -1,0 +1,73 @@
+//! The cargo examples run and print what they promise, so they cannot rot:
+//! `examples/paper_experiment.rs` reproduces the reference solution and
+//! `examples/identify_log.rs` recovers the synthetic rig's parameters.
+//!
+//! `cargo test` builds the examples beside the test binaries
+//! (target/<profile>/examples/); this test runs them from there.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+/// SEED.md: independent DOP853 solution (tol 1e-13) of the paper's experiment.
+const REFERENCE: [(f64, [f64; 4]); 5] = [
+    (0.2, [2.442770492, 16.350494708, 5.114448771, 8.452987219]),
+    (0.5, [8.246068718, 24.825131314, 3.872705231, 9.171351726]),
+    (1.0, [17.889288389, 16.050959034, 4.915409918, 10.662695730]),
+    (2.0, [36.884164664, 15.808038282, 4.457467603, -12.471104678]),
+    (3.0, [56.438953137, 19.862566922, 4.296623577, 12.353177153]),
+];
+
+/// Runs the built example `name` and returns its standard output.
+fn run_example(name: &str) -> String {
+    let exe = std::env::current_exe().expect("test executable");
+    // target/<profile>/deps/examples_run-… → target/<profile>/examples/<name>
+    let path: PathBuf = exe
+        .parent()
+        .and_then(|deps| deps.parent())
+        .map(|profile| profile.join("examples").join(name))
+        .expect("target directory layout");
+    assert!(path.is_file(), "{} is not built: `cargo test` builds the examples (or `cargo build --examples`)", path.display());
+    // `cargo test --test examples_run` alone does not rebuild the examples: refuse a stale one.
+    let source = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples").join(format!("{name}.rs"));
+    let modified = |p: &PathBuf| std::fs::metadata(p).and_then(|m| m.modified()).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    assert!(
+        modified(&source) <= modified(&path),
+        "{} is older than {}: run `cargo test` without --test, or `cargo build --examples` (same profile)",
+        path.display(),
+        source.display()
+    );
+    let out = Command::new(&path).output().unwrap_or_else(|e| panic!("cannot run {}: {e}", path.display()));
+    assert!(out.status.success(), "{name} failed: {}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8(out.stdout).expect("UTF-8 output")
+}
+
+#[test]
+fn paper_experiment_example_prints_the_reference_states() {
+    let text = run_example("paper_experiment");
+    let rows: Vec<Vec<f64>> =
+        text.lines().skip(1).map(|l| l.split_whitespace().map(|v| v.parse().expect("number")).collect()).collect();
+    assert_eq!(rows.len(), REFERENCE.len(), "{text}");
+    for (row, (t, x)) in rows.iter().zip(REFERENCE) {
+        assert_eq!(row.len(), 5, "{text}");
+        assert!((row[0] - t).abs() < 1e-9, "time {} vs {t}", row[0]);
+        for i in 0..4 {
+            let tol = if i % 2 == 0 { 1e-6 } else { 1e-5 };
+            assert!((row[i + 1] - x[i]).abs() < tol, "t = {t}, state {i}: {} vs {}", row[i + 1], x[i]);
+        }
+    }
+}
+
+#[test]
+fn identify_log_example_recovers_the_rig_within_five_percent() {
+    let text = run_example("identify_log");
+    assert!(text.contains("status: converged"), "{text}");
+    let mut seen = Vec::new();
+    for line in text.lines() {
+        let cols: Vec<&str> = line.split_whitespace().collect();
+        let [name, truth, value, _stderr, _unit] = cols[..] else { continue };
+        let (Ok(truth), Ok(value)) = (truth.parse::<f64>(), value.parse::<f64>()) else { continue };
+        assert!((value - truth).abs() <= 0.05 * truth.abs(), "{name}: identified {value}, true {truth}\n{text}");
+        seen.push(name.to_string());
+    }
+    assert_eq!(seen, ["I0", "l1", "J1", "b0", "fc0", "b1", "fc1"], "{text}");
+}
