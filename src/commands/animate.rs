@@ -166,6 +166,25 @@ pub fn write_page(
     crate::output::write_atomic(path, page(trajs, rig, layout, title, max_frames)?.as_bytes())
 }
 
+/// The columns of a simulated trajectory, as the page takes them.
+pub fn simulated(name: &str, tr: &furuta_model::Trajectory) -> TrajectoryColumns {
+    TrajectoryColumns {
+        name: name.to_string(),
+        t: tr.t.clone(),
+        theta0: Some(tr.x.iter().map(|x| x[0]).collect()),
+        theta1: Some(tr.x.iter().map(|x| x[2]).collect()),
+        tau: Some(tr.tau.clone()),
+    }
+}
+
+/// Writes the page of one simulated trajectory on the geometry of `params`.
+///
+/// # Errors
+/// Those of [`write_page`].
+pub fn write_simulation_page(path: &Path, name: &str, tr: &furuta_model::Trajectory, params: &Parameters, title: &str) -> Result<()> {
+    write_page(path, &[simulated(name, tr)], RigGeometry::from_parameters(params), Layout::SideBySide, title, DEFAULT_MAX_FRAMES)
+}
+
 /// Reads a trajectory file that has `t`, `theta0` and `theta1` (and maybe `tau`).
 fn read_animatable(path: &Path) -> Result<TrajectoryColumns> {
     let tr = read_trajectory(path)?;

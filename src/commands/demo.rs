@@ -51,6 +51,9 @@ pub fn run(a: &DemoArgs) -> Result<ExitCode> {
         stacked(&fig, "The paper's experiment: 0.17 N·m for 0.2 s (Table I)", &panels)?;
         written.push((fig, "its figure, the layout of the paper's Fig. 4"));
     }
+    let page = path("pendulum.html");
+    super::animate::write_simulation_page(&page, "paper's experiment", &tr, &table1(), "The paper's experiment in 3-D (Table I)")?;
+    written.push((page, "its 3-D animation: open it in a browser (no network needed)"));
 
     // 3. A synthetic rig log: friction, ×4 encoders of 500 and 1024 CPR, 1 mN·m torque noise.
     let truth = demo_rig();
