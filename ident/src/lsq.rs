@@ -445,9 +445,15 @@ impl LeastSquares {
 
     /// Notes for the reader: rank, condition, unexcited directions, residuals and the p2/p3 checks.
     pub fn notes(&self, known: &Parameters) -> Vec<String> {
+        // A rank-0 regression has no finite condition number: say so in words, not `inf`.
+        let condition = if self.condition.is_finite() {
+            format!("condition number {:.3e} (column-scaled)", self.condition)
+        } else {
+            "no condition number (no direction is excited)".to_string()
+        };
         let mut notes = vec![format!(
-            "least squares: {} rows, rank {} of {} free base parameters, condition number {:.3e} (column-scaled)",
-            self.rows, self.rank, self.free, self.condition
+            "least squares: {} rows, rank {} of {} free base parameters, {condition}",
+            self.rows, self.rank, self.free
         )];
         if self.bias_compensated {
             notes.push("least squares: encoder quantisation bias compensated".into());
@@ -737,6 +743,19 @@ mod tests {
         let fit = ls.to_fit(&table1(), &ParameterMask::default());
         for e in fit.estimates.iter().filter(|e| !e.fixed) {
             assert_eq!(e.value, None, "{} must have no number", e.name);
+        }
+    }
+
+    #[test]
+    fn regression_rank_zero_note_printed_an_infinite_condition_number() {
+        let log = synthesize(&SynthSettings { torque_noise: 0.0, duration: 2.0, ..SynthSettings::default() }).unwrap();
+        let reg = Regression::from_logs(&[log], 0.01, &RegressionSettings::default()).unwrap();
+        let ls = solve(&reg, &LsqSettings::default()).unwrap();
+        assert_eq!(ls.rank, 0);
+        let notes = ls.notes(&table1());
+        assert!(notes[0].contains("no condition number"), "{}", notes[0]);
+        for n in &notes {
+            assert!(!n.contains("inf") && !n.contains("NaN"), "{n}");
         }
     }
 
