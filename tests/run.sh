@@ -13,7 +13,7 @@ if ! "$venv/bin/python" -c 'import fmpy, pytest' 2>/dev/null; then
 fi
 
 echo "== cargo test (release)"
-cargo test --release --workspace
+cargo test --release --workspace --no-fail-fast
 
 echo "== FMPy tests"
 mkdir -p target/fmpy

@@ -16,6 +16,7 @@ pub mod log;
 pub mod lsq;
 pub mod oe;
 pub mod pipeline;
+pub mod quantisation;
 pub mod regressor;
 pub mod report;
 pub mod synth;

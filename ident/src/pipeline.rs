@@ -65,6 +65,36 @@ pub fn identify(
     }
     settings.known.validate()?;
     let mut notes = Vec::new();
+    // Angles recorded in radians from encoder counts keep their resolution.
+    let inferred: Vec<RigLog>;
+    let logs = if logs.iter().any(|l| l.resolution0.is_none() || l.resolution1.is_none()) {
+        inferred = logs
+            .iter()
+            .map(|l| {
+                let mut l = l.clone();
+                if l.resolution0.is_none() && !l.arm_locked {
+                    l.resolution0 = crate::quantisation::infer_resolution(&l.theta0);
+                }
+                if l.resolution1.is_none() {
+                    l.resolution1 = crate::quantisation::infer_resolution(&l.theta1);
+                }
+                for (name, r) in [("θ0", l.resolution0), ("θ1", l.resolution1)] {
+                    if let Some(q) = r {
+                        notes.push(format!(
+                            "{}: {name} is quantised in steps of {:.6e} rad (×4 decoding of a {:.0}-line encoder)",
+                            l.source,
+                            q,
+                            2.0 * std::f64::consts::PI / (4.0 * q)
+                        ));
+                    }
+                }
+                l
+            })
+            .collect();
+        &inferred[..]
+    } else {
+        logs
+    };
     let all_locked = logs.iter().all(|l| l.arm_locked);
     if all_locked {
         return identify_arm_locked(logs, settings, on_stage, notes);

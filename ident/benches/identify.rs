@@ -1,0 +1,30 @@
+//! Benchmark: the whole identification (stages 1–3) of a 12 s, 1 kHz synthetic log.
+use criterion::{Criterion, criterion_group, criterion_main};
+use furuta_ident::pipeline::{IdentifySettings, identify};
+use furuta_ident::synth::{SynthSettings, synthesize};
+use furuta_model::{Excitation, Parameters, table1};
+
+fn rig() -> Parameters {
+    Parameters { i0: 6e-4, j1: 2.2e-4, l1: 0.13, b0: 4e-4, fc0: 3e-3, b1: 2e-5, fc1: 1e-4, ..table1() }
+}
+
+fn bench(c: &mut Criterion) {
+    let log = synthesize(&SynthSettings {
+        parameters: rig(),
+        excitation: Excitation::Multisine { rms: 0.05, f_min: 0.2, f_max: 4.0, count: 20 },
+        duration: 12.0,
+        seed: 3,
+        ..SynthSettings::default()
+    })
+    .expect("synthetic log");
+    let settings = IdentifySettings::default();
+    let mut group = c.benchmark_group("identify");
+    group.sample_size(10);
+    group.bench_function("all_stages/12s_1kHz_multisine", |b| {
+        b.iter(|| identify(std::slice::from_ref(&log), &settings, &mut |_| {}).expect("fit"))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
