@@ -174,6 +174,17 @@ fn headless_chromium_draws_the_csv_pose_and_a_visible_rig() {
         assert_eq!(origin, [0.0; 3]);
     }
 
+    // Playing: the clock advances from t = 0 and each frame draws the CSV's pose at its time.
+    let dom = headless(&chromium, profile.path(), &["--dump-dom".into(), "--virtual-time-budget=1500".into()], &file_url(&single, "play=1"));
+    assert!(dom.contains(r#"<button id="play" type="button" title="Play or pause (space)">Pause</button>"#), "the page is playing");
+    let poses = drawn_poses(&dom);
+    let t = poses[0]["t"].as_f64().expect("t");
+    assert!(t > 0.0 && t < 2.0, "after 1.5 s of virtual time the page shows t = {t}");
+    let k = (t * 1000.0).floor() as usize;
+    let f = (t - rows_m[k][0]) / (rows_m[k + 1][0] - rows_m[k][0]);
+    let at = |i: usize| rows_m[k][i] + f * (rows_m[k + 1][i] - rows_m[k][i]);
+    assert_pose(&poses[0], at(1), at(2), "playing");
+
     // Ghosted: both drawn on one rig, each at its own angles.
     let dom = headless(&chromium, profile.path(), &["--dump-dom".into()], &file_url(&ghosted, "t=0.5"));
     let poses = drawn_poses(&dom);

@@ -205,6 +205,15 @@ fn read_animatable(path: &Path) -> Result<TrajectoryColumns> {
             );
         }
     }
+    if let Some(k) = tr.t.windows(2).position(|w| w[1] < w[0]) {
+        bail!(
+            "{}: data row {} (after the header), column `t`: {} s comes before the previous row's {} s; times must not decrease",
+            path.display(),
+            k + 2,
+            tr.t[k + 1],
+            tr.t[k]
+        );
+    }
     Ok(tr)
 }
 
@@ -213,9 +222,14 @@ pub fn run(a: &AnimateArgs) -> Result<ExitCode> {
     let mut trajs = vec![read_animatable(&a.input)?];
     if let Some(second) = &a.second {
         trajs.push(read_animatable(second)?);
+        // Tell equal stems apart by their paths, and one file given twice by its position.
         if trajs[0].name == trajs[1].name {
             trajs[0].name = a.input.display().to_string();
             trajs[1].name = second.display().to_string();
+        }
+        if trajs[0].name == trajs[1].name {
+            trajs[0].name.push_str(" (first)");
+            trajs[1].name.push_str(" (second)");
         }
     }
     let params = super::load_params(a.params.as_deref())?;
