@@ -30,13 +30,13 @@ pub enum IdentError {
         message: String,
     },
     /// A file that could not be read or written.
-    #[error("{file}: {source}")]
+    #[error("{file}: {error}")]
     Io {
         /// The file as given.
         file: String,
-        /// The operating system's error.
-        #[source]
-        source: std::io::Error,
+        /// The operating system's error (shown in the message, not chained, so
+        /// it is printed once).
+        error: std::io::Error,
     },
     /// An option or setting that cannot be used.
     #[error("invalid option `{name}`: {message}")]

@@ -276,7 +276,7 @@ impl LogFormat {
 /// [`IdentError::Log`] at their line and field.
 pub fn read_log(path: &Path, format: &LogFormat) -> Result<RigLog, IdentError> {
     let file = path.display().to_string();
-    let io = |source| IdentError::Io { file: file.clone(), source };
+    let io = |error| IdentError::Io { file: file.clone(), error };
     let mut reader = std::io::BufReader::new(std::fs::File::open(path).map_err(io)?);
     let bom = std::io::BufRead::fill_buf(&mut reader).map_err(io)?.starts_with(b"\xef\xbb\xbf");
     if bom {
@@ -507,7 +507,7 @@ fn csv_error(source: &str, e: &csv::Error) -> IdentError {
                 1,
                 format!("the line is longer than {MAX_LINE_BYTES} bytes: is this a binary file rather than a CSV log?"),
             ),
-            None => IdentError::Io { file: source.to_string(), source: std::io::Error::new(io.kind(), io.to_string()) },
+            None => IdentError::Io { file: source.to_string(), error: std::io::Error::new(io.kind(), io.to_string()) },
         },
         _ => {
             let line = e.position().map_or(0, csv::Position::line);

@@ -165,7 +165,7 @@ pub fn parameter_file(fit: &Fit) -> String {
 /// # Errors
 /// [`IdentError::Io`] naming `path` if the directory is not writable or the write fails.
 pub fn write_file(path: &Path, contents: &str) -> Result<(), IdentError> {
-    let io = |source: std::io::Error| IdentError::Io { file: path.display().to_string(), source };
+    let io = |error: std::io::Error| IdentError::Io { file: path.display().to_string(), error };
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => std::path::PathBuf::from("."),
