@@ -163,9 +163,9 @@ pub struct IdentifyArgs {
     /// Write the fitted parameters as a parameter file for `simulate --params` and `fmu --params`.
     #[arg(long, value_name = "FILE")]
     pub params_out: Option<PathBuf>,
-    /// Plot measured and simulated angles and their errors (SVG, or PNG by extension).
+    /// Plot measured and simulated angles and their errors (SVG, or PNG by extension; may be repeated).
     #[arg(long, value_name = "FILE")]
-    pub plot: Option<PathBuf>,
+    pub plot: Vec<PathBuf>,
     /// No progress display.
     #[arg(short, long)]
     pub quiet: bool,

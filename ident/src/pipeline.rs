@@ -112,7 +112,7 @@ pub fn identify(
         return Ok(assemble(logs, settings, &start, None, &stage_stderr, status, notes, settings.method, Some(quality), x0s));
     }
     on_stage("output error");
-    let fit = oe::fit(logs, &start, &settings.mask, &settings.output_error)?;
+    let fit = fit_within_bounds(logs, &start, &settings.mask, &settings.output_error, &mut notes)?;
     let quality = quality(logs, &fit.parameters, &fit.initial_states, Some(&fit))?;
     let status = fit.status.clone();
     let params = fit.parameters;
@@ -157,7 +157,7 @@ fn identify_arm_locked(
             oe_settings.horizons.push(h);
         }
     }
-    let fit = oe::fit(logs, &settings.known, &mask, &oe_settings)?;
+    let fit = fit_within_bounds(logs, &settings.known, &mask, &oe_settings, &mut notes)?;
     let quality = quality(logs, &fit.parameters, &fit.initial_states, Some(&fit))?;
     let settings = IdentifySettings { mask, ..settings.clone() };
     let mut out = assemble(
@@ -215,6 +215,54 @@ fn identify_arm_locked(
     });
     Ok(out)
 }
+
+/// Output error with the friction kept non-negative: a friction coefficient
+/// that the unconstrained fit drives below 0 is fixed at its bound 0 and the
+/// others are fitted again (an active-set step; at most four rounds).
+fn fit_within_bounds(
+    logs: &[RigLog],
+    start: &Parameters,
+    mask: &ParameterMask,
+    settings: &OutputErrorSettings,
+    notes: &mut Vec<String>,
+) -> Result<OutputErrorFit, IdentError> {
+    let mut mask = *mask;
+    let mut start = *start;
+    let mut at_bound: Vec<&'static str> = Vec::new();
+    loop {
+        let fit = oe::fit(logs, &start, &mask, settings)?;
+        let below: Vec<&'static str> = fit
+            .free
+            .iter()
+            .copied()
+            .filter(|n| FRICTION.contains(n) && fit.parameters.get(n).is_ok_and(|v| v < 0.0))
+            .collect();
+        if below.is_empty() || at_bound.len() >= FRICTION.len() {
+            if !at_bound.is_empty() {
+                notes.push(format!(
+                    "{} reached the bound 0 (the logs show no such friction): held at 0, the rest refitted",
+                    at_bound.join(", ")
+                ));
+            }
+            return Ok(fit);
+        }
+        start = fit.parameters;
+        for n in below {
+            mask.set(n, false);
+            start.set(n, 0.0)?;
+            at_bound.push(n);
+        }
+        if mask.free_names().is_empty() {
+            notes.push(format!("{} reached the bound 0: held at 0", at_bound.join(", ")));
+            let mut fit = fit;
+            fit.parameters = start;
+            return Ok(fit);
+        }
+    }
+}
+
+/// The friction coefficients, which must not be negative.
+const FRICTION: [&str; 4] = ["b0", "fc0", "b1", "fc1"];
 
 #[allow(clippy::too_many_arguments)]
 fn assemble(

@@ -68,7 +68,7 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
             eprintln!("not writing {}: the logs do not determine the parameters (see above)", path.display());
         }
     }
-    if let Some(path) = &a.plot {
+    for path in &a.plot {
         crate::plot::fit_figure(&logs, &fit, path)?;
         eprintln!("wrote {}", path.display());
     }
