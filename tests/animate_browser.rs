@@ -175,11 +175,21 @@ fn headless_chromium_draws_the_csv_pose_and_a_visible_rig() {
     }
 
     // Playing: the clock advances from t = 0 and each frame draws the CSV's pose at its time.
-    let dom = headless(&chromium, profile.path(), &["--dump-dom".into(), "--virtual-time-budget=1500".into()], &file_url(&single, "play=1"));
-    assert!(dom.contains(r#"<button id="play" type="button" title="Play or pause (space)">Pause</button>"#), "the page is playing");
-    let poses = drawn_poses(&dom);
+    // Headless Chromium does not promise animation frames within a virtual-time budget
+    // (an idle page's budget can run out before the first frame), so up to three tries.
+    let mut playing = Vec::new();
+    for _ in 0..3 {
+        let dom =
+            headless(&chromium, profile.path(), &["--dump-dom".into(), "--virtual-time-budget=3000".into()], &file_url(&single, "play=1"));
+        assert!(dom.contains(r#"<button id="play" type="button" title="Play or pause (space)">Pause</button>"#), "the page is playing");
+        playing = drawn_poses(&dom);
+        if playing[0]["t"].as_f64().expect("t") > 0.0 {
+            break;
+        }
+    }
+    let poses = playing;
     let t = poses[0]["t"].as_f64().expect("t");
-    assert!(t > 0.0 && t < 2.0, "after 1.5 s of virtual time the page shows t = {t}");
+    assert!(t > 0.0 && t <= 2.0, "after 3 s of virtual time, three times, the page shows t = {t}");
     let k = (t * 1000.0).floor() as usize;
     let f = (t - rows_m[k][0]) / (rows_m[k + 1][0] - rows_m[k][0]);
     let at = |i: usize| rows_m[k][i] + f * (rows_m[k + 1][i] - rows_m[k][i]);
