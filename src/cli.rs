@@ -15,6 +15,7 @@ pub struct Cli {
 
 /// The subcommands.
 #[derive(Debug, Subcommand)]
+#[allow(clippy::large_enum_variant)] // parsed once; boxing would only obscure the options
 pub enum Command {
     /// The whole story on built-in defaults: the FMU, the paper's experiment and its figure,
     /// a synthetic rig log, its identification, identified against true parameters.

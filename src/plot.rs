@@ -133,37 +133,6 @@ pub fn wrap(a: f64) -> f64 {
     if w == -std::f64::consts::PI { std::f64::consts::PI } else { w }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn wrap_maps_into_the_half_open_interval() {
-        use std::f64::consts::PI;
-        assert!((wrap(3.0 * PI) - PI).abs() < 1e-12);
-        assert!((wrap(-0.5) + 0.5).abs() < 1e-12);
-        assert!((wrap(2.0 * PI + 0.25) - 0.25).abs() < 1e-12);
-    }
-
-    #[test]
-    fn writes_svg_and_png_and_refuses_other_names() {
-        let dir = tempfile::tempdir().unwrap();
-        let panel = Panel {
-            y_label: "θ0 [rad]".into(),
-            curves: vec![Curve { label: "a".into(), t: vec![0.0, 1.0, 2.0], y: vec![0.0, 1.0, 0.5] }],
-        };
-        for name in ["f.svg", "f.png"] {
-            let path = dir.path().join(name);
-            stacked(&path, "test", std::slice::from_ref(&panel)).unwrap();
-            assert!(std::fs::metadata(&path).unwrap().len() > 1000, "{name}");
-        }
-        let svg = std::fs::read_to_string(dir.path().join("f.svg")).unwrap();
-        assert!(svg.contains("θ0 [rad]"));
-        assert!(stacked(&dir.path().join("f.pdf"), "x", &[panel]).is_err());
-        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2, "no temporary files left");
-    }
-}
-
 /// The paper's Figs. 10 and 11 for a fit: measured and simulated (free-run)
 /// θ0, θ1 of the first log, and their errors e0 = |θ0e − θ0sm|, e1 = |θ1e − θ1sm|.
 pub fn fit_figure(logs: &[furuta_ident::RigLog], fit: &furuta_ident::Fit, path: &Path) -> Result<()> {
@@ -195,4 +164,36 @@ pub fn fit_figure(logs: &[furuta_ident::RigLog], fit: &furuta_ident::Fit, path: 
         curves: vec![curve("|θ1e − θ1sm|", log.theta1.iter().zip(&sim).map(|(m, s)| (m - s.1).abs()).collect())],
     });
     stacked(path, &format!("{}: measured and simulated (free run)", log.source), &panels)
+}
+
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wrap_maps_into_the_half_open_interval() {
+        use std::f64::consts::PI;
+        assert!((wrap(3.0 * PI) - PI).abs() < 1e-12);
+        assert!((wrap(-0.5) + 0.5).abs() < 1e-12);
+        assert!((wrap(2.0 * PI + 0.25) - 0.25).abs() < 1e-12);
+    }
+
+    #[test]
+    fn writes_svg_and_png_and_refuses_other_names() {
+        let dir = tempfile::tempdir().unwrap();
+        let panel = Panel {
+            y_label: "θ0 [rad]".into(),
+            curves: vec![Curve { label: "a".into(), t: vec![0.0, 1.0, 2.0], y: vec![0.0, 1.0, 0.5] }],
+        };
+        for name in ["f.svg", "f.png"] {
+            let path = dir.path().join(name);
+            stacked(&path, "test", std::slice::from_ref(&panel)).unwrap();
+            assert!(std::fs::metadata(&path).unwrap().len() > 1000, "{name}");
+        }
+        let svg = std::fs::read_to_string(dir.path().join("f.svg")).unwrap();
+        assert!(svg.contains("θ0 [rad]"));
+        assert!(stacked(&dir.path().join("f.pdf"), "x", &[panel]).is_err());
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2, "no temporary files left");
+    }
 }

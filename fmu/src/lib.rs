@@ -17,6 +17,7 @@
 //! state machine) → the model. There is no global state: every instance owns
 //! everything it uses, so instances may run on different threads at once.
 
+#![warn(clippy::unwrap_used, clippy::expect_used)]
 #![cfg_attr(test, allow(clippy::unwrap_used))]
 
 mod boundary;

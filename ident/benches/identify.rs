@@ -1,4 +1,5 @@
 //! Benchmark: the whole identification (stages 1–3) of a 12 s, 1 kHz synthetic log.
+#![allow(missing_docs)] // criterion_main! generates an undocumented main
 use criterion::{Criterion, criterion_group, criterion_main};
 use furuta_ident::pipeline::{IdentifySettings, identify};
 use furuta_ident::synth::{SynthSettings, synthesize};

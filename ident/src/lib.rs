@@ -7,6 +7,7 @@
 //!
 //! [`pipeline::identify`] runs them in order and returns a [`Fit`].
 #![forbid(unsafe_code)]
+#![warn(clippy::unwrap_used, clippy::expect_used)]
 
 mod error;
 pub mod consistent;

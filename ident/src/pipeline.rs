@@ -107,7 +107,7 @@ pub fn identify(
         return Ok(assemble(logs, settings, &settings.known, None, &stage_stderr, status, notes, settings.method, None, Vec::new()));
     }
     if settings.method != Method::OutputError {
-        let x0s: Vec<[f64; 4]> = logs.iter().map(|l| estimate_initial(l)).collect();
+        let x0s: Vec<[f64; 4]> = logs.iter().map(estimate_initial).collect();
         let quality = quality(logs, &start, &x0s, None)?;
         return Ok(assemble(logs, settings, &start, None, &stage_stderr, status, notes, settings.method, Some(quality), x0s));
     }

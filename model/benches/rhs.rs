@@ -1,4 +1,5 @@
 //! Benchmarks of the model core: the right-hand side and one integrator call.
+#![allow(missing_docs)] // criterion_main! generates an undocumented main
 use criterion::{Criterion, black_box, criterion_group, criterion_main};
 use furuta_model::{DormandPrince, Tolerances, state_derivative, table1};
 

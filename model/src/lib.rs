@@ -9,6 +9,7 @@
 //! same code runs in `f64` inside the FMU and with dual numbers in the
 //! identification (exact derivatives, no finite differences).
 #![forbid(unsafe_code)]
+#![warn(clippy::unwrap_used, clippy::expect_used)]
 
 mod dynamics;
 mod error;

@@ -45,7 +45,7 @@ pub fn apply_assignments(params: &mut Parameters, list: &str, option: &str) -> R
             .trim()
             .parse()
             .with_context(|| format!("{option}: the value of `{}` is not a number: `{}`", name.trim(), value.trim()))?;
-        params.set(name.trim(), value).with_context(|| format!("{option}"))?;
+        params.set(name.trim(), value).with_context(|| option.to_string())?;
         names.push(parameter_name(name.trim(), option)?);
     }
     Ok(names)

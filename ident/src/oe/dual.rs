@@ -55,6 +55,7 @@ impl<const N: usize> Sub for Dual<N> {
     }
 }
 
+#[allow(clippy::suspicious_arithmetic_impl)] // the product rule adds
 impl<const N: usize> Mul for Dual<N> {
     type Output = Self;
     #[inline]
@@ -63,6 +64,7 @@ impl<const N: usize> Mul for Dual<N> {
     }
 }
 
+#[allow(clippy::suspicious_arithmetic_impl)] // the quotient rule subtracts
 impl<const N: usize> Div for Dual<N> {
     type Output = Self;
     #[inline]

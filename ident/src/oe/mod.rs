@@ -151,7 +151,10 @@ pub fn fit(
     for &horizon in &settings.horizons {
         for (i, l) in logs.iter().enumerate() {
             let want = ((horizon / l.dt).round() as usize).max(2);
-            lens[i] = if lens[i] == 0 { want } else { (want / lens[i]).max(1) * lens[i] };
+            lens[i] = match want.checked_div(lens[i]) {
+                Some(k) => k.max(1) * lens[i],
+                None => want,
+            };
         }
         let segments = make_segments(logs, &lens, free.len())?;
         let mut u = DVector::zeros(free.len() + segments.iter().map(Segment::nx).sum::<usize>());
