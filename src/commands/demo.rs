@@ -80,9 +80,11 @@ pub fn run(a: &DemoArgs) -> Result<ExitCode> {
         let toml = path("fit.toml");
         report::write_file(&toml, &report::parameter_file(&fit))?;
         written.push((toml, "the fitted parameters (furuta fmu --params out/fit.toml)"));
-        let fig = path("fit.svg");
-        crate::plot::fit_figure(std::slice::from_ref(&log), &fit, &fig)?;
-        written.push((fig, "measured vs simulated angles and their errors (Figs. 10, 11)"));
+        for ext in ["svg", "png"] {
+            let fig = path(&format!("fit.{ext}"));
+            crate::plot::fit_figure(std::slice::from_ref(&log), &fit, &fig)?;
+            written.push((fig, "measured vs simulated angles and their errors (Figs. 10, 11)"));
+        }
     }
 
     println!("The paper's experiment: θ0(3 s) = {:.6} rad, θ1(3 s) = {:.6} rad ({:.2} ms)", tr.x[3000][0], tr.x[3000][2], sim_time.as_secs_f64() * 1e3);
@@ -104,7 +106,15 @@ pub fn run(a: &DemoArgs) -> Result<ExitCode> {
             None => println!("{:<5} {:>13.6e} {:>13} {:>12} {:>9}  {}", e.name, t, "not identified", "-", "-", e.unit),
         }
     }
-    println!("free-run NRMSE: θ0 {:.3} %, θ1 {:.3} %", 100.0 * fit.quality.nrmse_theta0, 100.0 * fit.quality.nrmse_theta1);
+    println!(
+        "NRMSE over the range: {:.3} s prediction θ0 {:.4} %, θ1 {:.4} %; free run over the whole log θ0 {:.2} %, θ1 {:.2} %",
+        fit.quality.prediction_horizon,
+        100.0 * fit.quality.nrmse_theta0_prediction,
+        100.0 * fit.quality.nrmse_theta1_prediction,
+        100.0 * fit.quality.nrmse_theta0,
+        100.0 * fit.quality.nrmse_theta1
+    );
+    println!("(the free run drifts: the rig's motion is nearly chaotic and the log's torque noise is not in the model)");
     println!();
     println!("Files:");
     for (p, what) in &written {
