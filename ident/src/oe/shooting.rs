@@ -13,8 +13,8 @@ use furuta_model::{Parameters, Real, arm_locked_derivative, rk4_step, state_deri
 use nalgebra::{DMatrix, DVector};
 use std::sync::Mutex;
 
-/// Directions carried by the dual numbers: at most 7 free parameters and 4 initial states.
-pub(crate) const DIRS: usize = 11;
+/// Directions carried by the dual numbers: up to all 11 parameters and 4 initial states.
+pub(crate) const DIRS: usize = 15;
 type D = Dual<DIRS>;
 
 /// One shooting segment: samples `start .. start + len` of log `log`.
