@@ -47,7 +47,14 @@ pub fn write_fmu(library: &Path, params: &Parameters, out: &Path) -> Result<(), 
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let tmp = tempfile::Builder::new().prefix(".furuta-fmu-").suffix(".tmp").tempfile_in(dir).map_err(write_err)?;
+    // An ordinary file's mode (0644 before the umask), not the temporary file's private 0600.
+    let mode = std::os::unix::fs::PermissionsExt::from_mode(0o644);
+    let tmp = tempfile::Builder::new()
+        .prefix(".furuta-fmu-")
+        .suffix(".tmp")
+        .permissions(mode)
+        .tempfile_in(dir)
+        .map_err(write_err)?;
     let mut zip = ZipWriter::new(tmp.reopen().map_err(write_err)?);
     let text = SimpleFileOptions::default().compression_method(CompressionMethod::Deflated).unix_permissions(0o644);
     let binary = text.unix_permissions(0o755);
@@ -116,6 +123,17 @@ mod tests {
         let lib = dir.join("libfuruta_fmu.so");
         std::fs::write(&lib, b"\x7fELF fake shared object").unwrap();
         lib
+    }
+
+    #[test]
+    fn the_fmu_is_readable_by_others_not_private_like_a_temporary_file() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let lib = fake_library(dir.path());
+        let out = dir.path().join("Furuta.fmu");
+        write_fmu(&lib, &furuta_model::table1(), &out).unwrap();
+        let mode = std::fs::metadata(&out).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode & 0o044, 0o044, "mode {mode:o}");
     }
 
     #[test]
