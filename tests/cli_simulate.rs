@@ -1,19 +1,12 @@
 //! `furuta simulate` as a process: the paper's experiment, options, bad input.
 
 use std::process::Command;
+use furuta_model::reference::PAPER_EXPERIMENT;
 
 fn furuta() -> Command {
     Command::new(env!("CARGO_BIN_EXE_furuta"))
 }
 
-/// SEED.md: independent DOP853 solution (tol 1e-13) of the paper's experiment.
-const REFERENCE: [(f64, [f64; 4]); 5] = [
-    (0.2, [2.442770492, 16.350494708, 5.114448771, 8.452987219]),
-    (0.5, [8.246068718, 24.825131314, 3.872705231, 9.171351726]),
-    (1.0, [17.889288389, 16.050959034, 4.915409918, 10.662695730]),
-    (2.0, [36.884164664, 15.808038282, 4.457467603, -12.471104678]),
-    (3.0, [56.438953137, 19.862566922, 4.296623577, 12.353177153]),
-];
 
 #[test]
 fn default_run_is_the_papers_experiment() {
@@ -26,7 +19,7 @@ fn default_run_is_the_papers_experiment() {
     assert_eq!(rows.len(), 3001);
     assert_eq!(rows[199][1], 0.17, "the pulse acts up to 0.2 s");
     assert_eq!(rows[200][1], 0.0, "and not from 0.2 s on");
-    for (t, x) in REFERENCE {
+    for (t, x) in PAPER_EXPERIMENT {
         let row = &rows[(t * 1000.0_f64).round() as usize];
         assert!((row[0] - t).abs() < 1e-12);
         // CSV columns: t, tau, θ0, θ̇0, θ1, θ̇1

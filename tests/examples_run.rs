@@ -7,15 +7,8 @@
 
 use std::path::PathBuf;
 use std::process::Command;
+use furuta_model::reference::PAPER_EXPERIMENT;
 
-/// SEED.md: independent DOP853 solution (tol 1e-13) of the paper's experiment.
-const REFERENCE: [(f64, [f64; 4]); 5] = [
-    (0.2, [2.442770492, 16.350494708, 5.114448771, 8.452987219]),
-    (0.5, [8.246068718, 24.825131314, 3.872705231, 9.171351726]),
-    (1.0, [17.889288389, 16.050959034, 4.915409918, 10.662695730]),
-    (2.0, [36.884164664, 15.808038282, 4.457467603, -12.471104678]),
-    (3.0, [56.438953137, 19.862566922, 4.296623577, 12.353177153]),
-];
 
 /// Runs the built example `name` and returns its standard output.
 fn run_example(name: &str) -> String {
@@ -46,8 +39,8 @@ fn paper_experiment_example_prints_the_reference_states() {
     let text = run_example("paper_experiment");
     let rows: Vec<Vec<f64>> =
         text.lines().skip(1).map(|l| l.split_whitespace().map(|v| v.parse().expect("number")).collect()).collect();
-    assert_eq!(rows.len(), REFERENCE.len(), "{text}");
-    for (row, (t, x)) in rows.iter().zip(REFERENCE) {
+    assert_eq!(rows.len(), PAPER_EXPERIMENT.len(), "{text}");
+    for (row, (t, x)) in rows.iter().zip(PAPER_EXPERIMENT) {
         assert_eq!(row.len(), 5, "{text}");
         assert!((row[0] - t).abs() < 1e-9, "time {} vs {t}", row[0]);
         for i in 0..4 {

@@ -16,6 +16,7 @@ mod error;
 mod input;
 mod integrate;
 mod params;
+pub mod reference;
 mod scalar;
 mod simulate;
 

@@ -78,17 +78,10 @@ pub fn simulate(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::reference::PAPER_EXPERIMENT;
     use crate::{Pulse, energy, table1};
     use core::f64::consts::PI;
 
-    /// SEED.md: independent DOP853 solution (tol 1e-13) of the paper's experiment.
-    const REFERENCE: [(f64, [f64; 4]); 5] = [
-        (0.2, [2.442770492, 16.350494708, 5.114448771, 8.452987219]),
-        (0.5, [8.246068718, 24.825131314, 3.872705231, 9.171351726]),
-        (1.0, [17.889288389, 16.050959034, 4.915409918, 10.662695730]),
-        (2.0, [36.884164664, 15.808038282, 4.457467603, -12.471104678]),
-        (3.0, [56.438953137, 19.862566922, 4.296623577, 12.353177153]),
-    ];
 
     #[test]
     fn papers_experiment_matches_the_reference_solution() {
@@ -101,7 +94,7 @@ mod tests {
             Tolerances::uniform(1e-10).unwrap(),
         )
         .unwrap();
-        for (t, x) in REFERENCE {
+        for (t, x) in PAPER_EXPERIMENT {
             let k = (t / 1e-3_f64).round() as usize;
             assert!((tr.t[k] - t).abs() < 1e-12);
             for i in 0..4 {
