@@ -5,6 +5,21 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+# System tools the tests drive: headless Chromium (the animation page's browser
+# test) and valgrind (memcheck of the FMU). Installed with apt-get when missing.
+missing=()
+command -v chromium >/dev/null || missing+=(chromium)
+command -v valgrind >/dev/null || missing+=(valgrind)
+if [ ${#missing[@]} -gt 0 ]; then
+    if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
+        echo "== installing ${missing[*]}"
+        apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}" >/dev/null
+    else
+        echo "missing: ${missing[*]} (install them, e.g. sudo apt-get install ${missing[*]})" >&2
+        exit 1
+    fi
+fi
+
 venv="${FURUTA_VENV:-.venv}"
 if ! "$venv/bin/python" -c 'import fmpy, pytest' 2>/dev/null; then
     echo "== installing FMPy and pytest into $venv"
