@@ -347,8 +347,9 @@ pub(crate) unsafe fn status_of<T>(
     // SAFETY: forwarded from the caller.
     unsafe {
         call(c, function, |inst| {
-            let v = get(inst)?;
-            *out(value, function, "value")? = v;
+            // The out-pointer first: a NULL one is fmi2Error, whatever the inquiry would answer.
+            let slot = out(value, function, "value")?;
+            *slot = get(inst)?;
             Ok(())
         })
     }
@@ -499,6 +500,81 @@ mod tests {
             assert_eq!(instance_box(c).map(|b| b.instance.mode()), Some(Mode::Fatal));
             let s = call(c, "fmi2Reset", |i| i.reset());
             assert_eq!(s, Status::Fatal as Fmi2Status, "nothing but fmi2FreeInstance after a panic");
+            free_instance(c);
+        }
+    }
+
+    #[test]
+    fn every_export_after_a_panic_returns_fatal() {
+        use crate::fmi2_c::*;
+        let c = new_component();
+        let other = new_component();
+        let null = std::ptr::null_mut();
+        // SAFETY: `c` and `other` are live instances until freed at the end; every
+        // array is valid for its length.
+        unsafe {
+            assert_eq!(call(c, "fmi2Test", |_| panic!("boom")), Status::Fatal as Fmi2Status);
+            let (vr, mut v, mut n, mut t) = ([0u32], [0.0], [0], std::ptr::null());
+            let mut state: Fmi2FMUstate = null;
+            let mut buf = [0 as c_char; crate::SERIALIZED_SIZE];
+            let statuses = [
+                fmi2SetDebugLogging(c, 1, 0, std::ptr::null()),
+                fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0),
+                fmi2EnterInitializationMode(c),
+                fmi2ExitInitializationMode(c),
+                fmi2Terminate(c),
+                fmi2Reset(c),
+                fmi2GetReal(c, vr.as_ptr(), 1, v.as_mut_ptr()),
+                fmi2GetInteger(c, vr.as_ptr(), 1, n.as_mut_ptr()),
+                fmi2GetBoolean(c, vr.as_ptr(), 0, n.as_mut_ptr()),
+                fmi2GetString(c, vr.as_ptr(), 0, &mut t),
+                fmi2SetReal(c, vr.as_ptr(), 1, v.as_ptr()),
+                fmi2SetInteger(c, vr.as_ptr(), 0, n.as_ptr()),
+                fmi2SetBoolean(c, vr.as_ptr(), 0, n.as_ptr()),
+                fmi2SetString(c, vr.as_ptr(), 0, &t),
+                fmi2GetFMUstate(c, &mut state),
+                fmi2SetFMUstate(c, state),
+                fmi2FreeFMUstate(c, &mut state),
+                fmi2SerializedFMUstateSize(c, state, &mut 0),
+                fmi2SerializeFMUstate(c, state, buf.as_mut_ptr(), buf.len()),
+                fmi2DeSerializeFMUstate(c, buf.as_ptr(), buf.len(), &mut state),
+                fmi2GetDirectionalDerivative(c, vr.as_ptr(), 1, vr.as_ptr(), 1, v.as_ptr(), v.as_mut_ptr()),
+                fmi2SetRealInputDerivatives(c, vr.as_ptr(), 1, n.as_ptr(), v.as_ptr()),
+                fmi2GetRealOutputDerivatives(c, vr.as_ptr(), 1, n.as_ptr(), v.as_mut_ptr()),
+                fmi2DoStep(c, 0.0, 1e-3, 0),
+                fmi2CancelStep(c),
+                fmi2GetStatus(c, 0, &mut n[0]),
+                fmi2GetRealStatus(c, 2, &mut v[0]),
+                fmi2GetIntegerStatus(c, 0, &mut n[0]),
+                fmi2GetBooleanStatus(c, 3, &mut n[0]),
+                fmi2GetStringStatus(c, 1, &mut t),
+            ];
+            for (i, s) in statuses.iter().enumerate() {
+                assert_eq!(*s, Status::Fatal as Fmi2Status, "export {i} after a panic");
+            }
+            assert!(state.is_null(), "no FMU state handed out by a fatal instance");
+            assert_eq!(CStr::from_ptr(fmi2GetVersion()).to_bytes(), b"2.0");
+            assert_eq!(fmi2Reset(other), Status::Ok as Fmi2Status, "other instances are unaffected");
+            fmi2FreeInstance(c);
+            fmi2FreeInstance(other);
+        }
+    }
+
+    #[test]
+    fn regression_null_status_out_pointer_is_an_error() {
+        // fmi2GetStatus and the inquiries that always answer fmi2Discard returned fmi2Discard
+        // for a NULL out-pointer too, instead of refusing the argument.
+        let c = new_component();
+        // SAFETY: `c` is a live instance throughout; freed at the end.
+        unsafe {
+            assert_eq!(call(c, "fmi2EnterInitializationMode", |i| { i.setup_experiment(None, 0.0, None)?; i.enter_initialization_mode() }), 0);
+            assert_eq!(call(c, "fmi2ExitInitializationMode", |i| i.exit_initialization_mode()), 0);
+            for kind in 0..4 {
+                let s = status_of::<i32>(c, "fmi2GetStatus", std::ptr::null_mut(), |i| i.status(kind).map(|v| v as i32));
+                assert_eq!(s, Status::Error as Fmi2Status, "kind {kind}");
+                let s = status_of::<i32>(c, "fmi2GetIntegerStatus", std::ptr::null_mut(), |i| i.integer_status(kind));
+                assert_eq!(s, Status::Error as Fmi2Status, "kind {kind}");
+            }
             free_instance(c);
         }
     }

@@ -19,11 +19,13 @@ use furuta_model::{DormandPrince, Parameters, Tolerances, energy, state_derivati
 pub const DEFAULT_TOLERANCE: f64 = 1e-8;
 
 /// Relative tolerance for comparing times: a communication point within
-/// 1e-9·max(1, |t|) s of the instance's time is that time.
+/// 1e-9·|t| s of the instance's time is that time. Relative only: an absolute
+/// floor would swallow whole communication steps near t = 0 (a 1e-12 s step
+/// past the stop time would pass as a step of length zero).
 const TIME_EPS: f64 = 1e-9;
 
 fn time_close(a: f64, b: f64) -> bool {
-    (a - b).abs() <= TIME_EPS * a.abs().max(b.abs()).max(1.0)
+    (a - b).abs() <= TIME_EPS * a.abs().max(b.abs())
 }
 
 /// Where log messages go: the importer's logger callback, or a test's collector.
@@ -104,8 +106,17 @@ impl Core {
         if let Some(tol) = self.tolerance {
             Tolerances::uniform(tol)?;
         }
-        if self.stop_time.is_some_and(|s| !s.is_finite()) {
-            return Err(FmiError::InvalidSetting { name: "stopTime", value: f64::NAN, reason: "must be finite" });
+        if let Some(stop) = self.stop_time {
+            if !stop.is_finite() {
+                return Err(FmiError::InvalidSetting { name: "stopTime", value: f64::NAN, reason: "must be finite" });
+            }
+            if stop < self.start_time || (self.time > stop && !time_close(self.time, stop)) {
+                return Err(FmiError::InvalidSetting { name: "stopTime", value: stop, reason: "lies before the start or the current time" });
+            }
+        }
+        let grid_end = self.grid_origin + self.grid_steps as f64 * self.grid_step;
+        if self.grid_steps > 0 && !time_close(grid_end, self.time) {
+            return Err(FmiError::InvalidSetting { name: "FMU state", value: grid_end, reason: "communication step grid does not end at the time" });
         }
         Ok(())
     }
@@ -471,8 +482,11 @@ impl Instance {
             return Err(FmiError::CommunicationPoint { expected: c.time, got: current });
         }
         let same_step = c.grid_steps > 0 && (h - c.grid_step).abs() <= TIME_EPS * c.grid_step;
-        let (origin, steps, step) =
-            if same_step { (c.grid_origin, c.grid_steps + 1, c.grid_step) } else { (c.time, 1, h) };
+        let next = c.grid_steps.checked_add(1).filter(|_| same_step);
+        let (origin, steps, step) = match next {
+            Some(n) => (c.grid_origin, n, c.grid_step),
+            None => (c.time, 1, h),
+        };
         let mut end = origin + steps as f64 * step;
         if let Some(stop) = c.stop_time {
             if end > stop && !time_close(end, stop) {
@@ -747,6 +761,61 @@ pub(crate) mod tests {
         assert!(matches!(inst.do_step(0.01, 1e-3), Err(FmiError::PastStopTime { .. })));
         inst.do_step(0.01, 5e-4).unwrap();
         assert_eq!(inst.core().time, 0.0105);
+    }
+
+    #[test]
+    fn regression_tiny_step_past_stop_time_is_refused() {
+        // With an absolute 1e-9 s floor on the time tolerance, a 1e-12 s step past a stop
+        // time of 5e-12 s returned fmi2OK and left the time where it was.
+        let log = Collect::default();
+        let mut inst = new_instance(&log);
+        inst.setup_experiment(None, 0.0, Some(5e-12)).unwrap();
+        inst.enter_initialization_mode().unwrap();
+        inst.exit_initialization_mode().unwrap();
+        for k in 0..5 {
+            inst.do_step(k as f64 * 1e-12, 1e-12).unwrap();
+        }
+        assert_eq!(inst.core().time, 5e-12);
+        assert!(matches!(inst.do_step(5e-12, 1e-12), Err(FmiError::PastStopTime { .. })));
+        assert!(matches!(inst.do_step(4.5e-12, 1e-13), Err(FmiError::CommunicationPoint { .. })));
+    }
+
+    #[test]
+    fn regression_grid_counter_overflow_starts_a_new_run() {
+        // A step counter at its maximum (from a crafted FMU state) overflowed on the next
+        // equal step: a panic with overflow checks, a wrapped counter and a backwards step without.
+        let log = Collect::default();
+        let mut inst = initialized(&log);
+        inst.do_step(0.0, 1e-3).unwrap();
+        inst.core.grid_steps = u64::MAX;
+        inst.core.grid_origin = 1e-3 - u64::MAX as f64 * 1e-3;
+        inst.do_step(1e-3, 1e-3).unwrap();
+        assert_eq!((inst.core().time, inst.core().grid_steps, inst.core().grid_origin), (2e-3, 1, 1e-3));
+        assert!(inst.core().validate().is_ok());
+    }
+
+    #[test]
+    fn regression_states_past_their_stop_time_are_invalid() {
+        let log = Collect::default();
+        let mut inst = new_instance(&log);
+        inst.setup_experiment(None, 0.0, Some(1.0)).unwrap();
+        inst.enter_initialization_mode().unwrap();
+        inst.exit_initialization_mode().unwrap();
+        inst.do_step(0.0, 0.5).unwrap();
+        let good = *inst.core();
+        assert!(good.validate().is_ok());
+        for edit in [
+            (|c: &mut Core| c.stop_time = Some(0.25)) as fn(&mut Core),
+            |c| c.start_time = 2.0,
+            |c| c.grid_steps = 7,
+            |c| c.time = 0.75,
+        ] {
+            let mut bad = good;
+            edit(&mut bad);
+            assert!(bad.validate().is_err(), "{bad:?}");
+            assert!(inst.set_state(&bad).is_err());
+        }
+        assert_eq!(*inst.core(), good, "a refused state changes nothing");
     }
 
     #[test]

@@ -344,6 +344,22 @@ mod tests {
     }
 
     #[test]
+    fn regression_consistent_bytes_with_impossible_times_are_refused() {
+        // A valid checksum over a time past the stop time, or a step grid that does not end at
+        // the time (a counter at u64::MAX overflowed in the next fmi2DoStep), was accepted.
+        let good = stepped_core();
+        for edit in [
+            (|c: &mut Core| c.stop_time = Some(c.time / 2.0)) as fn(&mut Core),
+            |c| c.grid_steps = u64::MAX,
+            |c| (c.stop_time, c.start_time) = (Some(1.0), 2.0),
+        ] {
+            let mut core = good;
+            edit(&mut core);
+            assert!(matches!(deserialize(&bytes_of(&core)), Err(StateError::Invalid(_))), "{core:?}");
+        }
+    }
+
+    #[test]
     fn buffer_too_small_is_an_error() {
         let mut b = vec![0; SERIALIZED_SIZE - 1];
         assert!(serialize(&stepped_core(), &mut b).is_err());
