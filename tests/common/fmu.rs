@@ -42,7 +42,8 @@ type Comp = *mut c_void;
 
 /// The FMI 2.0 functions, resolved by name from the library.
 pub struct Api {
-    _lib: Library,
+    /// The loaded library (`None` when the functions are the ones linked into this executable).
+    _lib: Option<Library>,
     pub get_types_platform: unsafe extern "C" fn() -> *const c_char,
     pub get_version: unsafe extern "C" fn() -> *const c_char,
     pub set_debug_logging: unsafe extern "C" fn(Comp, c_int, usize, *const *const c_char) -> c_int,
@@ -129,9 +130,10 @@ pub fn library_path() -> PathBuf {
         .expect("libfuruta_fmu.so not found next to the test executable; set FURUTA_FMU_LIBRARY")
 }
 
-/// The library, loaded once per test process.
+static API: OnceLock<Api> = OnceLock::new();
+
+/// The library, loaded once per test process (or the linked functions, see [`use_linked_api`]).
 pub fn api() -> &'static Api {
-    static API: OnceLock<Api> = OnceLock::new();
     API.get_or_init(|| {
         let path = library_path();
         // SAFETY: loading the FMU library runs no initialisers beyond Rust's std.
@@ -177,9 +179,73 @@ pub fn api() -> &'static Api {
             get_integer_status: f!("fmi2GetIntegerStatus"),
             get_boolean_status: f!("fmi2GetBooleanStatus"),
             get_string_status: f!("fmi2GetStringStatus"),
-            _lib: lib,
+            _lib: Some(lib),
         }
     })
+}
+
+/// Makes [`api`] use the functions of the `furuta-fmu` crate linked into this
+/// executable instead of loading the library (for drivers that need the FMU's
+/// code instrumented in-process, such as a coverage-guided fuzzer). Returns
+/// `false` if [`api`] was already initialised with the loaded library.
+pub fn use_linked_api() -> bool {
+    use furuta_fmu::fmi2_c as f;
+    type Instantiate =
+        unsafe extern "C" fn(*const c_char, c_int, *const c_char, *const c_char, *const Callbacks, c_int, c_int) -> Comp;
+    // SAFETY: `Callbacks` is laid out as `Fmi2CallbackFunctions` (#[repr(C)], five
+    // pointer-sized fields in the same order), so the two signatures have the same ABI.
+    let instantiate = unsafe {
+        std::mem::transmute::<
+            unsafe extern "C" fn(
+                *const c_char,
+                c_int,
+                *const c_char,
+                *const c_char,
+                *const f::Fmi2CallbackFunctions,
+                c_int,
+                c_int,
+            ) -> Comp,
+            Instantiate,
+        >(f::fmi2Instantiate)
+    };
+    let linked = Api {
+        _lib: None,
+        get_types_platform: f::fmi2GetTypesPlatform,
+        get_version: f::fmi2GetVersion,
+        set_debug_logging: f::fmi2SetDebugLogging,
+        instantiate,
+        free_instance: f::fmi2FreeInstance,
+        setup_experiment: f::fmi2SetupExperiment,
+        enter_initialization_mode: f::fmi2EnterInitializationMode,
+        exit_initialization_mode: f::fmi2ExitInitializationMode,
+        terminate: f::fmi2Terminate,
+        reset: f::fmi2Reset,
+        get_real: f::fmi2GetReal,
+        get_integer: f::fmi2GetInteger,
+        get_boolean: f::fmi2GetBoolean,
+        get_string: f::fmi2GetString,
+        set_real: f::fmi2SetReal,
+        set_integer: f::fmi2SetInteger,
+        set_boolean: f::fmi2SetBoolean,
+        set_string: f::fmi2SetString,
+        get_fmu_state: f::fmi2GetFMUstate,
+        set_fmu_state: f::fmi2SetFMUstate,
+        free_fmu_state: f::fmi2FreeFMUstate,
+        serialized_size: f::fmi2SerializedFMUstateSize,
+        serialize: f::fmi2SerializeFMUstate,
+        deserialize: f::fmi2DeSerializeFMUstate,
+        get_directional_derivative: f::fmi2GetDirectionalDerivative,
+        set_real_input_derivatives: f::fmi2SetRealInputDerivatives,
+        get_real_output_derivatives: f::fmi2GetRealOutputDerivatives,
+        do_step: f::fmi2DoStep,
+        cancel_step: f::fmi2CancelStep,
+        get_status: f::fmi2GetStatus,
+        get_real_status: f::fmi2GetRealStatus,
+        get_integer_status: f::fmi2GetIntegerStatus,
+        get_boolean_status: f::fmi2GetBooleanStatus,
+        get_string_status: f::fmi2GetStringStatus,
+    };
+    API.set(linked).is_ok()
 }
 
 /// One logged message.
