@@ -342,7 +342,11 @@ impl Instance {
                 Slot::Tau => c.tau,
                 Slot::Parameter(i) => c.params.to_array()[i],
                 Slot::State(i) => c.x[i],
-                Slot::Energy => energy(&c.params, &c.x),
+                // Finite states and parameters can still overflow it: an error, never inf or NaN.
+                Slot::Energy => match energy(&c.params, &c.x) {
+                    e if e.is_finite() => e,
+                    e => return Err(FmiError::NonFinite { name: v.name, value: e }),
+                },
                 Slot::Cpr(_) | Slot::Counts(_) => return Err(FmiError::UnknownValueReference { vr, ty: VarType::Real }),
             };
         }
@@ -761,6 +765,22 @@ pub(crate) mod tests {
         assert!(matches!(inst.do_step(0.01, 1e-3), Err(FmiError::PastStopTime { .. })));
         inst.do_step(0.01, 5e-4).unwrap();
         assert_eq!(inst.core().time, 0.0105);
+    }
+
+    #[test]
+    fn regression_energy_overflow_is_an_error_not_nan() {
+        // Found by tests/fmu_fuzz.rs: velocities legal one by one made K + V NaN
+        // (+inf - inf), which fmi2GetReal returned with fmi2OK.
+        let log = Collect::default();
+        let mut inst = new_instance(&log);
+        inst.set_real(&[vr("omega0"), vr("omega1")], &[1e200, -1e200]).unwrap();
+        inst.setup_experiment(None, 0.0, None).unwrap();
+        inst.enter_initialization_mode().unwrap();
+        let mut e = [0.0];
+        assert!(matches!(inst.get_real(&[vr("energy")], &mut e), Err(FmiError::NonFinite { name: "energy", .. })), "{e:?}");
+        inst.set_real(&[vr("omega0"), vr("omega1")], &[1.0, 1.0]).unwrap();
+        inst.get_real(&[vr("energy")], &mut e).unwrap();
+        assert!(e[0].is_finite());
     }
 
     #[test]
