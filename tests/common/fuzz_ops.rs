@@ -1,0 +1,538 @@
+//! Fuzz drivers of the FMU: bytes → a sequence of FMI calls on the exported
+//! functions, and bytes → mutations of a serialized FMU state fed to
+//! fmi2DeSerializeFMUstate. Shared by `tests/fmu_fuzz.rs` (seeded random
+//! inputs, bounded, part of `cargo test`) and `fuzz-fmu/` (cargo fuzz,
+//! coverage-guided, by hand); needs `#[path = "common/fmu.rs"] mod fmu;` beside it.
+//!
+//! The oracle: no call returns fmi2Fatal (this FMU only returns it for a caught
+//! panic, which is a bug) or a status outside 0..=4; a call the FMI 2.0 state
+//! machine forbids in the instance's state (tracked here from the statuses seen)
+//! is fmi2Error; fmi2GetReal never answers fmi2OK with a NaN; after fmi2OK from
+//! fmi2DoStep the time has not passed the stop time and the state is finite.
+#![allow(dead_code, clippy::unwrap_used)]
+
+use crate::fmu::{self, Callbacks, DISCARD, ERROR, FATAL, OK, api};
+use std::ffi::{CString, c_char, c_int, c_void};
+
+/// Reads the fuzz input; past its end every read is 0.
+pub struct Input<'a> {
+    data: &'a [u8],
+    at: usize,
+}
+
+impl<'a> Input<'a> {
+    pub fn new(data: &'a [u8]) -> Self {
+        Self { data, at: 0 }
+    }
+    pub fn done(&self) -> bool {
+        self.at >= self.data.len()
+    }
+    pub fn u8(&mut self) -> u8 {
+        let b = self.data.get(self.at).copied().unwrap_or(0);
+        self.at += 1;
+        b
+    }
+    pub fn u32(&mut self) -> u32 {
+        u32::from_le_bytes([self.u8(), self.u8(), self.u8(), self.u8()])
+    }
+    /// A real: mostly one of the values that matter to this FMU, sometimes raw bits.
+    pub fn real(&mut self) -> f64 {
+        const SPECIAL: [f64; 24] = [
+            0.0, -0.0, 1e-12, 1e-3, 0.01, 0.1, 0.17, 0.2, 1.0, 3.0, std::f64::consts::PI, -1.0, 1e6, 1e300, f64::MAX,
+            f64::MIN_POSITIVE, 5e-324, f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 2.0 / 3.0, 1e-9, 0.2 / 3.0, -1e300,
+        ];
+        match self.u8() {
+            b @ 0..=191 => SPECIAL[usize::from(b) % SPECIAL.len()],
+            _ => f64::from_bits(u64::from(self.u32()) << 32 | u64::from(self.u32())),
+        }
+    }
+    /// A communication step size: as [`Input::real`] but at most 10 s when positive, so
+    /// that one execution stays short (the catalogue has the 1e6 s steps).
+    pub fn step(&mut self) -> f64 {
+        let h = self.real();
+        if h > 10.0 { 10.0 } else { h }
+    }
+}
+
+/// The FMI 2.0 Co-Simulation states this FMU has.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Mode {
+    Instantiated,
+    Init,
+    StepComplete,
+    StepFailed,
+    Terminated,
+}
+
+/// What the driver knows of an FMU state.
+#[derive(Debug, Clone, Copy)]
+struct Known {
+    mode: Mode,
+    stop: Option<f64>,
+}
+
+fn mode_of_code(code: u8) -> Option<Mode> {
+    [Mode::Instantiated, Mode::Init, Mode::StepComplete, Mode::StepFailed, Mode::Terminated].get(usize::from(code)).copied()
+}
+
+/// What the serialized bytes say (valid ones only reach here).
+fn known_of_bytes(b: &[u8]) -> Known {
+    let stop = (b[169] == 1).then(|| f64::from_le_bytes(b[170..178].try_into().unwrap()));
+    Known { mode: mode_of_code(b[16]).unwrap(), stop }
+}
+
+struct Slot {
+    c: *mut c_void,
+    known: Known,
+    _log: Box<fmu::Log>,
+    _callbacks: Box<Callbacks>,
+}
+
+/// The driver's world: instances, FMU states, serialized bytes.
+struct World {
+    slots: Vec<Slot>,
+    states: Vec<(*mut c_void, Known)>,
+    bytes: Vec<Vec<u8>>,
+    calls: usize,
+}
+
+fn check(s: c_int, what: &str) -> c_int {
+    assert!((0..=4).contains(&s), "{what}: status {s} outside fmi2Status");
+    assert_ne!(s, FATAL, "{what}: fmi2Fatal, so the FMU caught a panic");
+    s
+}
+
+/// Values by value reference; `None` unless fmi2OK (and then never NaN).
+fn get_reals(c: *mut c_void, vrs: &[u32]) -> Option<Vec<f64>> {
+    let mut v = vec![0.0; vrs.len()];
+    // SAFETY: `c` is live; the arrays have `vrs.len()` elements.
+    let s = check(unsafe { (api().get_real)(c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr()) }, "fmi2GetReal");
+    if s != OK {
+        return None;
+    }
+    assert!(v.iter().all(|x| !x.is_nan()), "fmi2GetReal {vrs:?}: fmi2OK with NaN: {v:?}");
+    Some(v)
+}
+
+const TIME: u32 = 0;
+const STATE: [u32; 4] = [15, 16, 17, 18];
+
+impl World {
+    fn new() -> Self {
+        Self { slots: Vec::new(), states: Vec::new(), bytes: Vec::new(), calls: 0 }
+    }
+
+    fn instantiate(&mut self, input: &mut Input<'_>) {
+        let flags = input.u8();
+        let guid = CString::new(if flags & 1 == 0 { furuta_fmu::guid() } else { "{00000000-0000-8000-8000-000000000000}".into() }).unwrap();
+        let fmu_type = if flags & 2 == 0 { 1 } else { c_int::from(input.u8()) - 1 };
+        let name = if flags & 4 == 0 { c"fuzz" } else { c"" };
+        let log = Box::new(fmu::Log::default());
+        let callbacks = Box::new(Callbacks {
+            logger: (flags & 8 == 0).then_some(fmu::logger as fmu::LoggerFn),
+            allocate_memory: None,
+            free_memory: None,
+            step_finished: None,
+            component_environment: (&raw const *log).cast_mut().cast(),
+        });
+        let cb: *const Callbacks = if flags & 16 == 0 { &*callbacks } else { std::ptr::null() };
+        // SAFETY: valid strings; callbacks NULL or boxed and kept with the instance.
+        let c = unsafe { (api().instantiate)(name.as_ptr(), fmu_type, guid.as_ptr(), std::ptr::null(), cb, 0, c_int::from(flags & 32 != 0)) };
+        let valid = flags & 1 == 0 && fmu_type == 1 && flags & 4 == 0;
+        assert_eq!(c.is_null(), !valid, "fmi2Instantiate, flags {flags:#x}, type {fmu_type}");
+        if !c.is_null() {
+            self.slots.push(Slot { c, known: Known { mode: Mode::Instantiated, stop: None }, _log: log, _callbacks: callbacks });
+        }
+    }
+
+    fn free_all(&mut self) {
+        for slot in self.slots.drain(..) {
+            for (s, _) in self.states.iter_mut() {
+                // SAFETY: live instance and a live FMU state (or NULL).
+                check(unsafe { (api().free_fmu_state)(slot.c, s) }, "fmi2FreeFMUstate");
+            }
+            // SAFETY: live instance, freed once.
+            unsafe { (api().free_instance)(slot.c) };
+        }
+        assert!(self.states.iter().all(|(s, _)| s.is_null()), "every FMU state freed");
+        self.states.clear();
+    }
+
+    /// Runs one call decoded from `input` on instance `i`.
+    fn call(&mut self, i: usize, op: u8, input: &mut Input<'_>) {
+        use Mode::*;
+        let a = api();
+        let c = self.slots[i].c;
+        let mode = self.slots[i].known.mode;
+        self.calls += 1;
+        // SAFETY (every call below): `c` is a live instance of this library; every
+        // array passed is valid for the length passed with it.
+        unsafe {
+            match op {
+                0 => {
+                    let (tol, start, stop) = (input.real(), input.real(), input.real());
+                    let flags = input.u8();
+                    let s = check((a.setup_experiment)(c, c_int::from(flags & 1), tol, start, c_int::from(flags & 2 != 0), stop), "fmi2SetupExperiment");
+                    if mode != Instantiated {
+                        assert_eq!(s, ERROR, "fmi2SetupExperiment in {mode:?}");
+                    }
+                    if s == OK {
+                        self.slots[i].known.stop = (flags & 2 != 0).then_some(stop);
+                    }
+                }
+                1 => {
+                    let s = check((a.enter_initialization_mode)(c), "fmi2EnterInitializationMode");
+                    assert_eq!(s == OK, mode == Instantiated, "fmi2EnterInitializationMode in {mode:?}: {s}");
+                    if s == OK {
+                        self.slots[i].known.mode = Init;
+                    }
+                }
+                2 => {
+                    let s = check((a.exit_initialization_mode)(c), "fmi2ExitInitializationMode");
+                    assert_eq!(s == OK, mode == Init, "fmi2ExitInitializationMode in {mode:?}: {s}");
+                    if s == OK {
+                        self.slots[i].known.mode = StepComplete;
+                    }
+                }
+                3 | 4 | 5 => {
+                    // fmi2DoStep, most of the time at the instance's own time.
+                    let now = get_reals(c, &[TIME]).map(|v| v[0]);
+                    let current = match (input.u8() & 3, now) {
+                        (0, _) | (_, None) => input.real(),
+                        (_, Some(t)) => t,
+                    };
+                    let h = input.step();
+                    let s = check((a.do_step)(c, current, h, 1), "fmi2DoStep");
+                    if mode != StepComplete {
+                        assert_eq!(s, ERROR, "fmi2DoStep in {mode:?}");
+                    }
+                    match s {
+                        OK => {
+                            let t = get_reals(c, &[TIME]).unwrap()[0];
+                            if let Some(stop) = self.slots[i].known.stop {
+                                assert!(t <= stop, "time {t} past the stop time {stop}");
+                            }
+                            let x = get_reals(c, &STATE).unwrap();
+                            assert!(x.iter().all(|v| v.is_finite()), "fmi2DoStep fmi2OK with {x:?}");
+                        }
+                        DISCARD => self.slots[i].known.mode = StepFailed,
+                        _ => {}
+                    }
+                }
+                6 => {
+                    let n = usize::from(input.u8() % 5);
+                    let vrs: Vec<u32> = (0..n).map(|_| u32::from(input.u8() % 26)).collect();
+                    let got = get_reals(c, &vrs);
+                    if mode == Instantiated {
+                        assert!(got.is_none() || n == 0, "fmi2GetReal in Instantiated");
+                    }
+                }
+                7 => {
+                    let n = usize::from(input.u8() % 4);
+                    let vrs: Vec<u32> = (0..n).map(|_| u32::from(input.u8() % 26)).collect();
+                    let values: Vec<f64> = (0..n).map(|_| input.real()).collect();
+                    let s = check((a.set_real)(c, vrs.as_ptr(), n, values.as_ptr()), "fmi2SetReal");
+                    if values.iter().any(|v| !v.is_finite()) || matches!(mode, StepFailed | Terminated) && n > 0 {
+                        assert_eq!(s, ERROR, "fmi2SetReal {vrs:?} = {values:?} in {mode:?}");
+                    }
+                }
+                8 => {
+                    let n = usize::from(input.u8() % 4);
+                    let vrs: Vec<u32> = (0..n).map(|_| u32::from(input.u8() % 26)).collect();
+                    let mut v = vec![0; n];
+                    check((a.get_integer)(c, vrs.as_ptr(), n, v.as_mut_ptr()), "fmi2GetInteger");
+                }
+                9 => {
+                    let n = usize::from(input.u8() % 3);
+                    let vrs: Vec<u32> = (0..n).map(|_| u32::from(input.u8() % 26)).collect();
+                    let v: Vec<c_int> = (0..n).map(|_| input.u32() as c_int).collect();
+                    check((a.set_integer)(c, vrs.as_ptr(), n, v.as_ptr()), "fmi2SetInteger");
+                }
+                10 => {
+                    // fmi2GetFMUstate, new or into an existing one.
+                    let reuse = input.u8() % 2 == 1 && !self.states.is_empty();
+                    let k = if reuse { usize::from(input.u8()) % self.states.len() } else { self.states.len() };
+                    if !reuse {
+                        if self.states.len() >= 8 {
+                            return;
+                        }
+                        self.states.push((std::ptr::null_mut(), self.slots[i].known));
+                    }
+                    let s = check((a.get_fmu_state)(c, &mut self.states[k].0), "fmi2GetFMUstate");
+                    assert_eq!(s, OK, "fmi2GetFMUstate in {mode:?}");
+                    self.states[k].1 = self.slots[i].known;
+                }
+                11 => {
+                    if self.states.is_empty() {
+                        assert_eq!(check((a.set_fmu_state)(c, std::ptr::null_mut()), "fmi2SetFMUstate"), ERROR);
+                        return;
+                    }
+                    let k = usize::from(input.u8()) % self.states.len();
+                    let (state, known) = self.states[k];
+                    let s = check((a.set_fmu_state)(c, state), "fmi2SetFMUstate");
+                    assert_eq!(s == OK, !state.is_null(), "fmi2SetFMUstate of a live state");
+                    if s == OK {
+                        self.slots[i].known = known;
+                    }
+                }
+                12 => {
+                    if self.states.is_empty() {
+                        return;
+                    }
+                    let k = usize::from(input.u8()) % self.states.len();
+                    let s = check((a.free_fmu_state)(c, &mut self.states[k].0), "fmi2FreeFMUstate");
+                    assert_eq!(s, OK);
+                    self.states.swap_remove(k);
+                }
+                13 => {
+                    if self.states.is_empty() {
+                        return;
+                    }
+                    let k = usize::from(input.u8()) % self.states.len();
+                    let mut size = 0;
+                    let s = check((a.serialized_size)(c, self.states[k].0, &mut size), "fmi2SerializedFMUstateSize");
+                    if s != OK {
+                        return;
+                    }
+                    let mut buf = vec![0u8; size + usize::from(input.u8() % 3)];
+                    let s = check((a.serialize)(c, self.states[k].0, buf.as_mut_ptr().cast(), buf.len()), "fmi2SerializeFMUstate");
+                    assert_eq!(s, OK);
+                    if self.bytes.len() < 8 {
+                        self.bytes.push(buf);
+                    }
+                }
+                14 => {
+                    let mut b = self.bytes.get(usize::from(input.u8()) % self.bytes.len().max(1)).cloned().unwrap_or_default();
+                    mutate(&mut b, input);
+                    let mut state = std::ptr::null_mut();
+                    let s = check((a.deserialize)(c, b.as_ptr().cast(), b.len(), &mut state), "fmi2DeSerializeFMUstate");
+                    assert_eq!(s == OK, !state.is_null());
+                    if s == OK {
+                        if self.states.len() < 8 {
+                            self.states.push((state, known_of_bytes(&b)));
+                        } else {
+                            assert_eq!(check((a.free_fmu_state)(c, &mut state), "fmi2FreeFMUstate"), OK);
+                        }
+                    }
+                }
+                15 => {
+                    assert_eq!(check((a.reset)(c), "fmi2Reset"), OK);
+                    self.slots[i].known = Known { mode: Instantiated, stop: None };
+                }
+                16 => {
+                    let s = check((a.terminate)(c), "fmi2Terminate");
+                    assert_eq!(s == OK, matches!(mode, StepComplete | StepFailed), "fmi2Terminate in {mode:?}");
+                    if s == OK {
+                        self.slots[i].known.mode = Terminated;
+                    }
+                }
+                17 => {
+                    let kind = c_int::from(input.u8() % 6) - 1;
+                    let (mut st, mut r, mut n, mut b) = (0, 0.0, 0, 0);
+                    let mut text: *const c_char = std::ptr::null();
+                    let allowed = matches!(mode, StepComplete | StepFailed | Terminated);
+                    for s in [
+                        (a.get_status)(c, kind, &mut st),
+                        (a.get_real_status)(c, kind, &mut r),
+                        (a.get_integer_status)(c, kind, &mut n),
+                        (a.get_boolean_status)(c, kind, &mut b),
+                        (a.get_string_status)(c, kind, &mut text),
+                    ] {
+                        let s = check(s, "fmi2Get*Status");
+                        assert!(allowed || s == ERROR, "status inquiry in {mode:?}");
+                    }
+                }
+                18 => {
+                    let vr = [u32::from(input.u8() % 26)];
+                    let (order, mut v) = ([1], [0.0]);
+                    assert_eq!(check((a.cancel_step)(c), "fmi2CancelStep"), ERROR);
+                    assert_eq!(check((a.get_directional_derivative)(c, vr.as_ptr(), 1, vr.as_ptr(), 1, v.as_ptr(), v.as_mut_ptr()), "dd"), ERROR);
+                    assert_eq!(check((a.set_real_input_derivatives)(c, vr.as_ptr(), 1, order.as_ptr(), v.as_ptr()), "sid"), ERROR);
+                    assert_eq!(check((a.get_real_output_derivatives)(c, vr.as_ptr(), 1, order.as_ptr(), v.as_mut_ptr()), "god"), ERROR);
+                }
+                _ => {
+                    let names = [c"logEvents".as_ptr(), c"logStatusError".as_ptr(), c"logBogus".as_ptr(), c"logAll".as_ptr()];
+                    let n = usize::from(input.u8() % 3);
+                    let first = usize::from(input.u8() % 2);
+                    check((a.set_debug_logging)(c, c_int::from(input.u8() & 1), n, names[first..].as_ptr()), "fmi2SetDebugLogging");
+                }
+            }
+        }
+    }
+}
+
+/// Mutations of serialized bytes decoded from the input: flips, overwrites,
+/// truncation, extension, a field set to a chosen real, a resealed checksum.
+pub fn mutate(b: &mut Vec<u8>, input: &mut Input<'_>) {
+    let n = input.u8() % 4;
+    for _ in 0..n {
+        match input.u8() % 6 {
+            0 if !b.is_empty() => {
+                let i = input.u32() as usize % b.len();
+                b[i] ^= 1 << (input.u8() % 8);
+            }
+            1 if !b.is_empty() => {
+                let i = input.u32() as usize % b.len();
+                b[i] = input.u8();
+            }
+            2 => b.truncate(input.u32() as usize % (b.len() + 1)),
+            3 => {
+                let k = usize::from(input.u8() % 16);
+                b.extend((0..k).map(|_| input.u8()));
+            }
+            4 if b.len() >= 243 => {
+                // A real field of the payload (offsets 17 + 8k up to the checksum, roughly aligned).
+                let at = 17 + 8 * usize::from(input.u8() % 28);
+                let v = input.real();
+                if at + 8 <= 243 {
+                    b[at..at + 8].copy_from_slice(&v.to_le_bytes());
+                }
+            }
+            _ => {}
+        }
+    }
+    if input.u8() % 2 == 0 && b.len() >= furuta_fmu::SERIALIZED_SIZE {
+        let k = furuta_fmu::SERIALIZED_SIZE - 8;
+        let sum = b[..k].iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &x| (h ^ u64::from(x)).wrapping_mul(0x0000_0100_0000_01b3));
+        b[k..k + 8].copy_from_slice(&sum.to_le_bytes());
+    }
+}
+
+/// Decodes `data` into FMI calls on up to three instances and runs them; returns how many calls ran.
+pub fn run_calls(data: &[u8]) -> usize {
+    let mut input = Input::new(data);
+    let mut world = World::new();
+    let mut guard = 0;
+    while !input.done() && guard < 400 {
+        guard += 1;
+        let op = input.u8();
+        match op % 32 {
+            30 if world.slots.len() < 3 => world.instantiate(&mut input),
+            31 if !world.slots.is_empty() => {
+                let i = usize::from(input.u8()) % world.slots.len();
+                let slot = world.slots.swap_remove(i);
+                // FMU states outlive the instance that made them: free them with another one, or now.
+                if world.slots.is_empty() {
+                    for (s, _) in world.states.iter_mut() {
+                        // SAFETY: live instance and FMU state.
+                        check(unsafe { (api().free_fmu_state)(slot.c, s) }, "fmi2FreeFMUstate");
+                    }
+                    world.states.clear();
+                }
+                // SAFETY: live instance, freed once.
+                unsafe { (api().free_instance)(slot.c) };
+            }
+            code => {
+                if world.slots.is_empty() {
+                    world.instantiate(&mut Input::new(&[0]));
+                }
+                let i = usize::from(op >> 5) % world.slots.len();
+                world.call(i, code % 20, &mut input);
+            }
+        }
+    }
+    let calls = world.calls;
+    world.free_all();
+    calls
+}
+
+/// Serialized states of an instance in each state, for [`run_state`] to mutate.
+fn state_seeds() -> Vec<Vec<u8>> {
+    let mut seeds = Vec::new();
+    let script: [&[u8]; 5] = [&[], &[0, 1], &[0, 1, 2, 3], &[0, 1, 2, 3, 16], &[7, 0, 1, 2, 4]];
+    for ops in script {
+        let inst = fmu::Instance::new();
+        for &op in ops {
+            match op {
+                0 => assert_eq!(inst.setup(None, 0.0, Some(10.0)), OK),
+                1 => assert_eq!(inst.enter_init(), OK),
+                2 => assert_eq!(inst.exit_init(), OK),
+                3 => assert_eq!(inst.do_step(0.0, 0.25), OK),
+                4 => assert_eq!(inst.do_step(0.0, 1.0), DISCARD),
+                7 => assert_eq!(inst.set_real(&["tau"], &[1e300]), OK),
+                16 => assert_eq!(inst.terminate(), OK),
+                _ => {}
+            }
+        }
+        let (_, mut s) = inst.get_fmu_state();
+        seeds.push(inst.serialize(s).1);
+        assert_eq!(inst.free_fmu_state(&mut s), OK);
+    }
+    seeds
+}
+
+/// Mutates a serialized state chosen by `data` and feeds it to fmi2DeSerializeFMUstate;
+/// a state that is read is then set and stepped. Returns whether it was read.
+pub fn run_state(data: &[u8]) -> bool {
+    use std::sync::OnceLock;
+    static SEEDS: OnceLock<Vec<Vec<u8>>> = OnceLock::new();
+    let seeds = SEEDS.get_or_init(state_seeds);
+    let mut input = Input::new(data);
+    let mut b = match input.u8() {
+        k @ 0..=249 => seeds[usize::from(k) % seeds.len()].clone(),
+        _ => data.to_vec(),
+    };
+    mutate(&mut b, &mut input);
+    let inst = fmu::Instance::new();
+    let (s, mut state) = inst.deserialize(&b);
+    check(s, "fmi2DeSerializeFMUstate");
+    assert_eq!(s == OK, !state.is_null());
+    if s != OK {
+        assert_eq!(s, ERROR);
+        return false;
+    }
+    let known = known_of_bytes(&b);
+    assert_eq!(check(inst.set_fmu_state(state), "fmi2SetFMUstate"), OK);
+    assert_eq!(inst.free_fmu_state(&mut state), OK);
+    let mut world = World::new();
+    world.slots.push(Slot { c: inst.c, known, _log: Box::new(fmu::Log::default()), _callbacks: Box::new(Callbacks { logger: None, allocate_memory: None, free_memory: None, step_finished: None, component_environment: std::ptr::null_mut() }) });
+    if known.mode != Mode::Instantiated {
+        let v = get_reals(inst.c, &[TIME]).unwrap();
+        if let Some(stop) = known.stop {
+            assert!(v[0] <= stop || v[0] - stop <= 1e-9 * stop.abs(), "a state at {} past its stop time {stop} was read", v[0]);
+        }
+    }
+    for op in [3u8, 6, 10, 13, 14, 11, 3, 16, 15] {
+        world.call(0, op, &mut input);
+    }
+    // The instance belongs to `inst`; only forget the slot.
+    world.slots.clear();
+    for (s, _) in world.states.iter_mut() {
+        assert_eq!(inst.free_fmu_state(s), OK);
+    }
+    true
+}
+
+/// Inputs that replay the misuse catalogue's sequences, to start the fuzzers from.
+pub fn seeds() -> Vec<Vec<u8>> {
+    // Op bytes: low 5 bits the call (see `World::call`, 30 instantiate, 31 free), high 3 bits the instance.
+    const SETUP: u8 = 0;
+    const ENTER: u8 = 1;
+    const EXIT: u8 = 2;
+    const STEP: u8 = 3;
+    const SET: u8 = 7;
+    const GET_STATE: u8 = 10;
+    const SET_STATE: u8 = 11;
+    const SERIALIZE: u8 = 13;
+    const DESERIALIZE: u8 = 14;
+    const TERMINATE: u8 = 16;
+    const RESET: u8 = 15;
+    vec![
+        // The standard sequence: setup (stop 3 s), enter, exit, steps of 1 ms at the instance's time, terminate.
+        vec![30, 0, SETUP, 0, 0, 9, 2, ENTER, EXIT, STEP, 1, 3, STEP, 1, 3, STEP, 1, 3, TERMINATE, 31, 0],
+        // Every call in the wrong state.
+        vec![30, 0, STEP, 1, 3, 1, EXIT, TERMINATE, 6, 1, 0, 17, 0, SETUP, 0, 0, 0, 0, ENTER, SETUP, 0, 0, 0, 0, ENTER, STEP, 1, 3, 1],
+        // The pulse: τ = 0.17 N·m, steps of 0.2/3 s onto the edge with the stop time on it.
+        vec![30, 0, SET, 1, 1, 6, SETUP, 0, 0, 7, 2, ENTER, EXIT, STEP, 1, 22, STEP, 1, 22, STEP, 1, 22, STEP, 1, 22],
+        // Non-finite and huge values.
+        vec![30, 0, SET, 3, 1, 17, 2, 18, 3, 13, SET, 1, 1, 14, SETUP, 0, 0, 0, 0, ENTER, EXIT, STEP, 1, 9, STEP, 1, 12],
+        // 1e-12 s steps against a stop time.
+        vec![30, 0, SETUP, 0, 0, 2, 2, ENTER, EXIT, STEP, 1, 2, STEP, 1, 2, STEP, 1, 2],
+        // Save, step, serialize, deserialize (corrupted and resealed), restore, reset.
+        vec![30, 0, SETUP, 0, 0, 0, 0, ENTER, EXIT, STEP, 1, 5, GET_STATE, 0, STEP, 1, 5, SERIALIZE, 0, 0, DESERIALIZE, 0, 1, 0, 0, 0, 0, 0, 1, SET_STATE, 1, DESERIALIZE, 0, 0, 1, SET_STATE, 0, RESET],
+        // Two instances, one failed step, states across instances, a free in between.
+        vec![30, 0, 30, 0, SET, 1, 1, 13, SETUP, 0, 0, 0, 0, ENTER, EXIT, STEP, 1, 10, GET_STATE | 32, 0, GET_STATE, 0, SET_STATE | 32, 1, 31, 0, TERMINATE, RESET],
+        // Refused instantiations.
+        vec![30, 1, 30, 2, 0, 30, 4, 30, 8, 30, 16, 30, 32],
+    ]
+}

@@ -1,0 +1,137 @@
+//! Seeded random fuzzing of the FMU through its C ABI, bounded so that it runs
+//! in `cargo test`: FMI call sequences and serialized states decoded from
+//! random and mutated byte strings (`tests/common/fuzz_ops.rs` has the decoder
+//! and the invariants). Starts from inputs that replay the misuse catalogue.
+//!
+//! `FURUTA_FUZZ_SECONDS` (default 10, per target) and `FURUTA_FUZZ_SEED` set the
+//! run; a failing input is printed in hex so that it can be kept below as a
+//! regression test. The coverage-guided version of the same targets is `fuzz-fmu/`.
+
+#![allow(clippy::unwrap_used)] // a test fails loudly on purpose
+
+#[path = "common/fmu.rs"]
+mod fmu;
+#[path = "common/fuzz_ops.rs"]
+mod fuzz_ops;
+
+use std::time::{Duration, Instant};
+
+/// xorshift64* (Vigna, 2016): small, fast, and the same on every machine.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n.max(1) as u64) as usize
+    }
+}
+
+fn budget() -> Duration {
+    let s = std::env::var("FURUTA_FUZZ_SECONDS").ok().and_then(|s| s.parse().ok()).unwrap_or(10.0);
+    Duration::from_secs_f64(s)
+}
+
+fn seed() -> u64 {
+    std::env::var("FURUTA_FUZZ_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(0x5eed_f00d_cafe_d00d)
+}
+
+/// A new input: random bytes, or a seed or earlier input mutated (bytes flipped, inserted, removed, spliced).
+fn next_input(rng: &mut Rng, pool: &[Vec<u8>]) -> Vec<u8> {
+    if rng.below(4) == 0 || pool.is_empty() {
+        return (0..rng.below(300)).map(|_| rng.next() as u8).collect();
+    }
+    let mut b = pool[rng.below(pool.len())].clone();
+    for _ in 0..1 + rng.below(8) {
+        match rng.below(5) {
+            0 if !b.is_empty() => {
+                let i = rng.below(b.len());
+                b[i] ^= 1 << rng.below(8);
+            }
+            1 if !b.is_empty() => {
+                let i = rng.below(b.len());
+                b[i] = rng.next() as u8;
+            }
+            2 => {
+                let i = rng.below(b.len() + 1);
+                b.insert(i, rng.next() as u8);
+            }
+            3 if !b.is_empty() => {
+                b.remove(rng.below(b.len()));
+            }
+            _ => {
+                let other = &pool[rng.below(pool.len())];
+                let at = rng.below(other.len() + 1);
+                b.extend_from_slice(&other[at..]);
+            }
+        }
+    }
+    b
+}
+
+/// Runs `target` on the seeds, then on new inputs until the budget is spent; returns the executions.
+fn fuzz(name: &str, seeds: Vec<Vec<u8>>, mut target: impl FnMut(&[u8])) -> usize {
+    let mut rng = Rng(seed() | 1);
+    let mut pool = seeds.clone();
+    let start = Instant::now();
+    let mut executions = 0;
+    let mut run = |input: &[u8]| {
+        let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| target(input)));
+        if let Err(e) = r {
+            let hex: String = input.iter().map(|b| format!("{b:02x}")).collect();
+            eprintln!("{name}: failing input ({} bytes): {hex}", input.len());
+            std::panic::resume_unwind(e);
+        }
+    };
+    for s in &seeds {
+        run(s);
+        executions += 1;
+    }
+    while start.elapsed() < budget() {
+        let input = next_input(&mut rng, &pool);
+        run(&input);
+        executions += 1;
+        // Keep some inputs to mutate further (no coverage here: a bounded sample).
+        if executions % 16 == 0 && pool.len() < 512 {
+            pool.push(input);
+        }
+    }
+    println!("fuzz {name}: {executions} executions in {:.1} s, seed {:#x}", start.elapsed().as_secs_f64(), seed());
+    executions
+}
+
+#[test]
+fn fuzz_fmi_call_sequences() {
+    let mut calls = 0;
+    let n = fuzz("FMI call sequences", fuzz_ops::seeds(), |input| calls += fuzz_ops::run_calls(input));
+    println!("fuzz FMI call sequences: {calls} FMI calls");
+    assert!(n > 100 && calls > 1000, "the fuzzer ran: {n} executions, {calls} calls");
+}
+
+#[test]
+fn fuzz_state_deserializer() {
+    let mut read = 0;
+    let seeds = (0..=5u8).map(|k| vec![k, 0, 1]).chain(fuzz_ops::seeds()).collect();
+    let n = fuzz("serialized states", seeds, |input| read += usize::from(fuzz_ops::run_state(input)));
+    println!("fuzz serialized states: {read} of {n} inputs read back");
+    assert!(read > 0 && read < n, "both outcomes occur: {read} of {n} read");
+}
+
+fn hex(s: &str) -> Vec<u8> {
+    (0..s.len()).step_by(2).map(|i| u8::from_str_radix(&s[i..i + 2], 16).unwrap()).collect()
+}
+
+/// Found by `fuzz_state_deserializer`: a resealed state whose velocities made the
+/// energy output NaN, returned by fmi2GetReal with fmi2OK. Now fmi2Error.
+#[test]
+fn regression_energy_nan_from_a_deserialized_state() {
+    let input = hex(
+        "6fe1e2993e8e7148b57b9372cf70d259cb6cb4dc214232154d312351e25d11d6\
+         99574cceac66cf92d1940d619ed21c39b861762f826c79bbac502e2bdd64b4",
+    );
+    fuzz_ops::run_state(&input);
+}
