@@ -3,7 +3,7 @@
 //! Table I) and prints, per parameter, the largest and RMS relative error, how
 //! many logs meet the target, and the largest error in standard errors.
 //!
-//! `cargo run --release -p furuta-ident --example accuracy [multisine|pulse-train] [amplitude N·m] [horizons s,…]`
+//! `cargo run --release -p furuta-ident --example accuracy [multisine|pulse-train] [amplitude N·m] [horizons s,…] [torque noise N·m]`
 use furuta_ident::pipeline::{IdentifySettings, identify};
 use furuta_ident::synth::{SynthSettings, synthesize};
 use furuta_model::{Excitation, Parameters, table1};
@@ -16,6 +16,7 @@ fn main() {
     if let Some(h) = args.get(3) {
         settings.output_error.horizons = h.split(',').map(|v| v.parse().expect("horizon in s")).collect();
     }
+    let noise: f64 = args.get(4).and_then(|a| a.parse().ok()).unwrap_or(1e-3);
     let truth = Parameters { i0: 6e-4, j1: 2.2e-4, l1: 0.13, b0: 4e-4, fc0: 3e-3, b1: 2e-5, fc1: 1e-4, ..table1() };
     let targets = [("I0", 0.1), ("J1", 0.1), ("l1", 0.1), ("b0", 2.0), ("fc0", 2.0), ("b1", 15.0), ("fc1", 15.0)];
     let excitation = match kind {
@@ -27,7 +28,7 @@ fn main() {
     let mut zs = vec![Vec::new(); targets.len()];
     let mut seconds = Vec::new();
     for seed in seeds.clone() {
-        let log = synthesize(&SynthSettings { parameters: truth, excitation: excitation.clone(), seed, ..SynthSettings::default() })
+        let log = synthesize(&SynthSettings { parameters: truth, excitation: excitation.clone(), seed, torque_noise: noise, ..SynthSettings::default() })
             .expect("synthetic log");
         let start = std::time::Instant::now();
         let fit = identify(&[log], &settings, &mut |_| {}).expect("fit");
@@ -40,7 +41,7 @@ fn main() {
             zs[i].push(((v - t) / e.stderr.unwrap_or(f64::NAN)).abs());
         }
     }
-    println!("{kind}, amplitude {amplitude} N·m, horizons {:?} s, seeds {seeds:?}; fit time mean {:.0} ms, max {:.0} ms",
+    println!("{kind}, amplitude {amplitude} N·m, torque noise {noise} N·m, horizons {:?} s, seeds {seeds:?}; fit time mean {:.0} ms, max {:.0} ms",
         settings.output_error.horizons,
         1e3 * seconds.iter().sum::<f64>() / seconds.len() as f64, 1e3 * seconds.iter().cloned().fold(0.0, f64::max));
     println!("{:<4} {:>9} {:>9} {:>8} {:>9}  target", "", "max |e|", "rms e", "within", "max |z|");
