@@ -135,3 +135,20 @@ fn regression_energy_nan_from_a_deserialized_state() {
     );
     fuzz_ops::run_state(&input);
 }
+
+/// Writes the seeds into `fuzz-fmu/corpus/` for cargo fuzz (by hand:
+/// `cargo test --test fmu_fuzz -- --ignored write_seed_corpus`).
+#[test]
+#[ignore = "writes into the source tree; run by hand"]
+fn write_seed_corpus() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz-fmu/corpus");
+    for target in ["fmi_calls", "state_bytes"] {
+        std::fs::create_dir_all(root.join(target)).unwrap();
+        for (i, s) in fuzz_ops::seeds().iter().enumerate() {
+            std::fs::write(root.join(target).join(format!("seed-{i}")), s).unwrap();
+        }
+    }
+    for k in 0..=5u8 {
+        std::fs::write(root.join("state_bytes").join(format!("seed-state-{k}")), [k, 0, 1]).unwrap();
+    }
+}
