@@ -484,14 +484,8 @@ impl Drop for Instance {
 }
 
 /// SEED.md: independent DOP853 solution (tolerance 1e-13) of the paper's experiment,
-/// (t [s], θ0 [rad], θ̇0 [rad/s], θ1 [rad], θ̇1 [rad/s]).
-pub const REFERENCE: [(f64, [f64; 4]); 5] = [
-    (0.2, [2.442770492, 16.350494708, 5.114448771, 8.452987219]),
-    (0.5, [8.246068718, 24.825131314, 3.872705231, 9.171351726]),
-    (1.0, [17.889288389, 16.050959034, 4.915409918, 10.662695730]),
-    (2.0, [36.884164664, 15.808038282, 4.457467603, -12.471104678]),
-    (3.0, [56.438953137, 19.862566922, 4.296623577, 12.353177153]),
-];
+/// (t [s], (θ0 [rad], θ̇0 [rad/s], θ1 [rad], θ̇1 [rad/s])); shared with the model's tests.
+pub const REFERENCE: [(f64, [f64; 4]); 5] = furuta_model::reference::PAPER_EXPERIMENT;
 
 /// Runs the paper's experiment (τ = 0.17 N·m on [0, 0.2 s), then 0; 1 ms steps to 3 s)
 /// and returns the state at each reference time.
