@@ -178,3 +178,47 @@ fn logs_of_different_sample_rates_are_refused() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("sample"), "{}", String::from_utf8_lossy(&out.stderr));
 }
+
+#[test]
+fn several_logs_share_the_parameters() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = synth(dir.path(), "a.csv", &["--duration", "5", "--seed", "11"]);
+    let b = synth(dir.path(), "b.csv", &["--duration", "5", "--seed", "12", "--excitation", "chirp", "--amplitude", "0.08"]);
+    let json = dir.path().join("fit.json");
+    ok(&furuta(&["identify", p(&a), p(&b), "--json", p(&json), "--quiet"]));
+    let fit: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(fit["logs"].as_array().unwrap().len(), 2);
+    for (name, truth) in TRUTH.iter().take(3) {
+        let v = value(&fit, name);
+        assert!((v - truth).abs() < 3e-3 * truth, "{name} = {v:e}, true {truth:e}");
+    }
+}
+
+#[test]
+fn raw_encoder_counts_read_like_the_angles_they_encode() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = synth(dir.path(), "rad.csv", &["--duration", "4", "--seed", "5"]);
+    // The same log as a rig logs it: ×4 counts of the 500- and 1024-line encoders, time in ms.
+    let text = std::fs::read_to_string(&log).unwrap();
+    let mut counts = String::from("time_ms,torque,enc0,enc1\n");
+    for line in text.lines().skip(1) {
+        let v: Vec<f64> = line.split(',').map(|c| c.parse().unwrap()).collect();
+        let q0 = 2.0 * std::f64::consts::PI / 2000.0;
+        let q1 = 2.0 * std::f64::consts::PI / 4096.0;
+        counts.push_str(&format!("{},{},{},{}\n", v[0] * 1e3, v[1], (v[2] / q0).round(), (v[3] / q1).round()));
+    }
+    let raw = dir.path().join("counts.csv");
+    std::fs::write(&raw, counts).unwrap();
+    let (ja, jb) = (dir.path().join("a.json"), dir.path().join("b.json"));
+    ok(&furuta(&["identify", p(&log), "--json", p(&ja), "--quiet"]));
+    ok(&furuta(&[
+        "identify", p(&raw), "--json", p(&jb), "--quiet", "--time-column", "time_ms", "--time-scale", "0.001",
+        "--tau-column", "torque", "--theta0-column", "enc0", "--theta1-column", "enc1", "--cpr0", "500", "--cpr1", "1024",
+    ]));
+    let a: Value = serde_json::from_str(&std::fs::read_to_string(&ja).unwrap()).unwrap();
+    let b: Value = serde_json::from_str(&std::fs::read_to_string(&jb).unwrap()).unwrap();
+    for (name, _) in TRUTH {
+        let (va, vb) = (value(&a, name), value(&b, name));
+        assert!((va - vb).abs() <= 1e-6 * va.abs(), "{name}: {va:e} from radians, {vb:e} from counts");
+    }
+}
