@@ -67,7 +67,9 @@ pub struct Estimate {
     pub fixed: bool,
 }
 
-/// How well the fitted model reproduces the logs.
+/// How well the fitted model reproduces the logs. A field is NaN where it does not
+/// apply or was not computed (θ0 of arm-locked logs, prediction without output error);
+/// reports print it as "not computed" and JSON as null.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct FitQuality {
     /// RMS of θ0 measured − simulated in free run over every whole log, over the range of θ0 [1].

@@ -372,7 +372,8 @@ fn quality(
         Some(f) => nrmse(logs, &f.predictions),
         None => (f64::NAN, f64::NAN),
     };
-    let clean = |v: f64| if v.is_finite() { v } else { 0.0 };
+    // NaN (not applicable, e.g. θ0 of an arm-locked log) is reported as "not computed".
+    let clean = |v: f64| if v.is_finite() { v } else { f64::NAN };
     Ok(FitQuality {
         nrmse_theta0: clean(f0),
         nrmse_theta1: clean(f1),
