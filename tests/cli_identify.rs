@@ -222,3 +222,27 @@ fn raw_encoder_counts_read_like_the_angles_they_encode() {
         assert!((va - vb).abs() <= 1e-6 * va.abs(), "{name}: {va:e} from radians, {vb:e} from counts");
     }
 }
+
+#[test]
+fn a_reversed_arm_angle_is_called_a_poor_fit_and_reverse_theta0_repairs_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = synth(dir.path(), "log.csv", &["--duration", "4", "--seed", "3"]);
+    let text = std::fs::read_to_string(&log).unwrap();
+    let mut flipped = String::from("t,tau,theta0,theta1\n");
+    for line in text.lines().skip(1) {
+        let v: Vec<&str> = line.split(',').collect();
+        let th0: f64 = v[2].parse().unwrap();
+        flipped.push_str(&format!("{},{},{},{}\n", v[0], v[1], -th0, v[3]));
+    }
+    let bad = dir.path().join("flipped.csv");
+    std::fs::write(&bad, flipped).unwrap();
+    let out = furuta(&["identify", p(&bad), "--quiet"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("poor fit") && text.contains("--reverse-theta0"), "{text}");
+    let json = dir.path().join("fit.json");
+    ok(&furuta(&["identify", p(&bad), "--reverse-theta0", "--json", p(&json), "--quiet"]));
+    let fit: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(fit["status"], "converged");
+    assert!(!fit["notes"].to_string().contains("poor fit"));
+    assert!((value(&fit, "I0") - 6e-4).abs() < 3e-3 * 6e-4);
+}

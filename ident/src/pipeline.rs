@@ -114,6 +114,7 @@ pub fn identify(
     on_stage("output error");
     let fit = fit_within_bounds(logs, &start, &settings.mask, &settings.output_error, &mut notes)?;
     let quality = quality(logs, &fit.parameters, &fit.initial_states, Some(&fit))?;
+    warn_if_poor(&quality, &mut notes);
     let status = fit.status.clone();
     let params = fit.parameters;
     let x0s = fit.initial_states.clone();
@@ -159,6 +160,7 @@ fn identify_arm_locked(
     }
     let fit = fit_within_bounds(logs, &settings.known, &mask, &oe_settings, &mut notes)?;
     let quality = quality(logs, &fit.parameters, &fit.initial_states, Some(&fit))?;
+    warn_if_poor(&quality, &mut notes);
     let settings = IdentifySettings { mask, ..settings.clone() };
     let mut out = assemble(
         logs,
@@ -258,6 +260,24 @@ fn fit_within_bounds(
             fit.parameters = start;
             return Ok(fit);
         }
+    }
+}
+
+/// Short-horizon prediction error above which the model is said not to fit the logs [1].
+const POOR_PREDICTION: f64 = 0.02;
+
+/// A note when even the short-horizon prediction misses the logs: the model cannot
+/// follow them, which usually means a wrong unit, column, sign or torque scale.
+fn warn_if_poor(q: &FitQuality, notes: &mut Vec<String>) {
+    let worst = [q.nrmse_theta0_prediction, q.nrmse_theta1_prediction].into_iter().filter(|v| v.is_finite()).fold(0.0, f64::max);
+    if worst > POOR_PREDICTION {
+        notes.push(format!(
+            "poor fit: over {} s the model misses the angles by {:.1} % of their range; check the log's units \
+             (--degrees, --cpr0/--cpr1, --tau-scale), its columns and the angle directions (--reverse-theta0/1), \
+             and that θ1 is 0 upright (--theta1-zero-hanging otherwise)",
+            q.prediction_horizon,
+            100.0 * worst
+        ));
     }
 }
 
