@@ -94,10 +94,10 @@ pub struct LogFormatArgs {
     #[arg(long, value_name = "COLUMN", default_value = "t")]
     pub time_column: String,
     /// Seconds per unit of the time column (0.001 for milliseconds).
-    #[arg(long, value_name = "S", default_value_t = 1.0)]
+    #[arg(long, value_name = "S", default_value_t = 1.0, allow_negative_numbers = true)]
     pub time_scale: f64,
     /// No time column: samples are this many seconds apart.
-    #[arg(long, value_name = "S", conflicts_with_all = ["time_column", "time_scale"])]
+    #[arg(long, value_name = "S", conflicts_with_all = ["time_column", "time_scale"], allow_negative_numbers = true)]
     pub sample_period: Option<f64>,
     /// Torque column (name or number).
     #[arg(long, value_name = "COLUMN", default_value = "tau")]
@@ -191,25 +191,25 @@ pub struct SynthArgs {
     #[arg(long, default_value = "multisine", value_parser = ["pulse", "pulse-train", "multisine", "chirp", "none"])]
     pub excitation: String,
     /// Torque amplitude [N·m] (RMS for a multisine, peak otherwise).
-    #[arg(long, default_value_t = 0.05)]
+    #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
     pub amplitude: f64,
     /// Pulse length [s] (pulse), pulse width [s] (pulse train).
-    #[arg(long, default_value_t = 0.2)]
+    #[arg(long, default_value_t = 0.2, allow_negative_numbers = true)]
     pub width: f64,
     /// Pulse-train period [s], or chirp sweep length [s].
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
     pub period: f64,
     /// Lowest frequency [Hz] of a multisine or chirp.
-    #[arg(long, default_value_t = 0.2)]
+    #[arg(long, default_value_t = 0.2, allow_negative_numbers = true)]
     pub f_min: f64,
     /// Highest frequency [Hz] of a multisine or chirp.
-    #[arg(long, default_value_t = 4.0)]
+    #[arg(long, default_value_t = 4.0, allow_negative_numbers = true)]
     pub f_max: f64,
     /// Log length [s].
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
     pub duration: f64,
     /// Sample rate [Hz].
-    #[arg(long, default_value_t = 1000.0)]
+    #[arg(long, default_value_t = 1000.0, allow_negative_numbers = true)]
     pub rate: f64,
     /// Arm encoder lines per revolution (×4 decoded); 0 for exact angles.
     #[arg(long, default_value_t = 500)]
@@ -218,7 +218,7 @@ pub struct SynthArgs {
     #[arg(long, default_value_t = 1024)]
     pub cpr1: u32,
     /// Standard deviation of the unlogged torque noise [N·m].
-    #[arg(long, default_value_t = 1e-3)]
+    #[arg(long, default_value_t = 1e-3, allow_negative_numbers = true)]
     pub torque_noise: f64,
     /// Seed of the noise.
     #[arg(long, default_value_t = 1)]
@@ -269,16 +269,16 @@ pub struct SimulateArgs {
     #[arg(long, default_value_t = 0.17, allow_negative_numbers = true)]
     pub amplitude: f64,
     /// Pulse length [s]; the pulse acts on [0, duration).
-    #[arg(long, default_value_t = 0.2)]
+    #[arg(long, default_value_t = 0.2, allow_negative_numbers = true)]
     pub duration: f64,
     /// Stop time [s].
-    #[arg(long, default_value_t = 3.0)]
+    #[arg(long, default_value_t = 3.0, allow_negative_numbers = true)]
     pub stop: f64,
     /// Output step [s].
-    #[arg(long, default_value_t = 1e-3)]
+    #[arg(long, default_value_t = 1e-3, allow_negative_numbers = true)]
     pub step: f64,
     /// Integrator tolerance (relative and absolute).
-    #[arg(long, default_value_t = 1e-8)]
+    #[arg(long, default_value_t = 1e-8, allow_negative_numbers = true)]
     pub tolerance: f64,
     /// Initial arm angle θ0 [rad].
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]

@@ -153,8 +153,8 @@ fn identify_arm_locked(
     let mut oe_settings = settings.output_error.clone();
     // A drop test is not chaotic: after short horizons, fit the whole log in one piece.
     let longest = logs.iter().map(|l| l.duration()).fold(0.0, f64::max);
-    for h in [1.0, 4.0, longest + 1.0] {
-        if oe_settings.horizons.last().is_none_or(|&l| h > l) {
+    for h in [1.0, 4.0, longest] {
+        if h <= longest && oe_settings.horizons.last().is_none_or(|&l| h > l) {
             oe_settings.horizons.push(h);
         }
     }

@@ -89,7 +89,19 @@ pub fn synthesize(settings: &SynthSettings) -> Result<RigLog, IdentError> {
         return bad("initial-state", "the initial state must be finite".into());
     }
     let h = 1.0 / s.sample_rate;
-    let n = (s.duration * s.sample_rate * (1.0 + 1e-12)).floor() as usize + 1;
+    let samples = s.duration * s.sample_rate;
+    if samples > crate::log::MAX_SAMPLES as f64 {
+        return bad(
+            "duration",
+            format!(
+                "{} s at {} Hz would be {samples:.0} samples; a log holds at most {} (the limit the log reader keeps)",
+                s.duration,
+                s.sample_rate,
+                crate::log::MAX_SAMPLES
+            ),
+        );
+    }
+    let n = (samples * (1.0 + 1e-12)).floor() as usize + 1;
     if n < 2 {
         return bad("duration", format!("{} s at {} Hz gives fewer than two samples", s.duration, s.sample_rate));
     }
@@ -219,6 +231,14 @@ mod tests {
             assert!((c1 - c1.round()).abs() < 1e-9, "θ1[{k}] = {} is off the grid", log.theta1[k]);
         }
         assert!(log.theta0.last().unwrap().abs() > 10.0 * q0, "the pulse moves the arm");
+    }
+
+    #[test]
+    fn regression_a_huge_log_was_allocated_before_anything_was_checked() {
+        for (duration, sample_rate) in [(1e9, 1000.0), (10.0, 1e9)] {
+            let e = synthesize(&SynthSettings { duration, sample_rate, ..SynthSettings::default() }).unwrap_err();
+            assert!(e.to_string().contains("at most"), "{e}");
+        }
     }
 
     #[test]

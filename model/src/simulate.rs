@@ -17,14 +17,19 @@ pub struct Trajectory {
     pub x: Vec<State>,
 }
 
-/// Simulates from `x0` at t = 0 to `stop` [s], sampling every `step` [s].
+/// Most samples one simulation returns (5 million: 240 MB of states).
+pub const MAX_SAMPLES: usize = 5_000_000;
+
+/// Simulates from `x0` at t = 0 to `stop` [s], sampling every `step` [s] and at
+/// `stop` itself when it is not a whole number of steps.
 ///
 /// Rectangular excitations are integrated exactly across their edges.
 /// Continuous ones are held at their value at the start of each output step
 /// (zero-order hold, as a DAC updated at the output rate would).
 ///
 /// # Errors
-/// [`ModelError::InvalidSetting`] for a non-positive step or stop time,
+/// [`ModelError::InvalidSetting`] for a non-positive step or stop time or more
+/// than [`MAX_SAMPLES`] samples,
 /// [`ModelError::InvalidParameter`] for invalid parameters, and any error of the integrator.
 pub fn simulate(
     p: &Parameters,
@@ -44,19 +49,31 @@ pub fn simulate(
     if !x0.iter().all(|v| v.is_finite()) {
         return Err(ModelError::NonFiniteState { time: 0.0 });
     }
-    let n = (stop / step * (1.0 + 1e-12)).floor() as usize;
+    let steps = stop / step;
+    if steps >= MAX_SAMPLES as f64 {
+        return Err(ModelError::InvalidSetting {
+            name: "stop / step",
+            value: steps,
+            reason: "more samples than one simulation returns (5 million)",
+        });
+    }
+    let whole = (steps * (1.0 + 1e-12)).floor() as usize;
+    // The grid t_k = k·step, and the stop time when it falls between two samples.
+    let partial = stop - whole as f64 * step > 1e-9 * step;
+    let n = whole + usize::from(partial);
+    let time = |k: usize| if k > whole { stop } else { k as f64 * step };
     let mut out = Trajectory::default();
     let mut dp = DormandPrince::new(tol);
     let mut x = x0;
     for k in 0..=n {
-        let t0 = k as f64 * step;
+        let t0 = time(k);
         out.t.push(t0);
         out.x.push(x);
         if k == n {
             out.tau.push(input.torque(t0));
             break;
         }
-        let t1 = ((k + 1) as f64 * step).min(stop);
+        let t1 = time(k + 1).min(stop);
         if input.is_rectangular() {
             out.tau.push(input.torque(t0));
             let mut a = t0;
@@ -129,6 +146,23 @@ mod tests {
             for x in &tr.x {
                 proptest::prop_assert!((energy(&p, x) - e0).abs() < 1e-7 * (1.0 + e0.abs()));
             }
+        }
+    }
+
+    #[test]
+    fn regression_the_stop_time_was_dropped_when_not_a_whole_number_of_steps() {
+        let tr = simulate(&table1(), [0.0, 0.0, PI, 0.0], &Excitation::Zero, 0.0025, 1e-3, Tolerances::default()).unwrap();
+        assert_eq!(tr.t, vec![0.0, 1e-3, 2e-3, 0.0025]);
+        let tr = simulate(&table1(), [0.0, 0.0, PI, 0.0], &Excitation::Zero, 1.0, 10.0, Tolerances::default()).unwrap();
+        assert_eq!(tr.t, vec![0.0, 1.0]);
+    }
+
+    #[test]
+    fn regression_a_huge_grid_was_allocated_until_memory_ran_out() {
+        let x0 = [0.0, 0.0, PI, 0.0];
+        for (stop, step) in [(1e9, 1e-3), (1.0, 1e-300)] {
+            let e = simulate(&table1(), x0, &Excitation::Zero, stop, step, Tolerances::default()).unwrap_err();
+            assert!(matches!(e, ModelError::InvalidSetting { .. }), "{e:?}");
         }
     }
 

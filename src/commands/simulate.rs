@@ -18,12 +18,29 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
     if a.duration < 0.0 {
         bail!("--duration must be >= 0 s, not {}", a.duration);
     }
+    if !(a.step.is_finite() && a.step > 0.0) {
+        bail!("--step must be a positive number of seconds, not {}", a.step);
+    }
+    if !(a.stop.is_finite() && a.stop >= 0.0) {
+        bail!("--stop must be a time >= 0 s, not {}", a.stop);
+    }
+    if a.stop / a.step >= furuta_model::MAX_SAMPLES as f64 {
+        bail!(
+            "--stop {:e} s with --step {:e} s would be {:.3e} rows; one run writes at most {} (raise --step)",
+            a.stop,
+            a.step,
+            a.stop / a.step,
+            furuta_model::MAX_SAMPLES
+        );
+    }
     let tol = Tolerances::uniform(a.tolerance).map_err(|e| anyhow::anyhow!("--tolerance: {e}"))?;
     let input = Excitation::Pulse(Pulse { amplitude: a.amplitude, start: 0.0, duration: a.duration });
     let x0 = [a.theta0, a.omega0, a.theta1, a.omega1];
     let tr = simulate(&p, x0, &input, a.stop, a.step, tol).map_err(|e| anyhow::anyhow!("{e}"))?;
     let mut csv = String::from("t,tau,theta0,omega0,theta1,omega1\n");
     for ((t, tau), x) in tr.t.iter().zip(&tr.tau).zip(&tr.x) {
+        // Times to the nanosecond: k·step prints as 0.8999999999999999 otherwise.
+        let t = (t * 1e9).round() / 1e9;
         let _ = writeln!(csv, "{t},{tau},{},{},{},{}", x[0], x[1], x[2], x[3]);
     }
     write_or_stdout(a.output.as_deref(), csv.as_bytes())?;

@@ -24,6 +24,13 @@ use furuta_model::{PARAMETERS, Parameters};
 use nalgebra::{DMatrix, DVector};
 use shooting::{LogWeights, Segment, Shooting};
 
+/// Most unknowns (free parameters plus segment states) one solve takes. The
+/// Gauss–Newton Hessian is dense, so memory grows with the square and the time
+/// of a solve with the cube of this number: 1500 unknowns are 18 MB and a few
+/// seconds (a 100 s log at 0.3 s horizons took 5.7 s); a 300 s log took 3 min
+/// and 1 GB, a 2000 s log ran out of memory.
+pub const MAX_UNKNOWNS: usize = 1500;
+
 /// Settings of the output-error stage.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OutputErrorSettings {
@@ -108,6 +115,28 @@ pub fn fit(
             message: format!("shooting horizons must be positive, not {:?}", settings.horizons),
         });
     }
+    if settings.horizons.windows(2).any(|w| w[1] < w[0]) {
+        return Err(IdentError::InvalidOption {
+            name: "horizons".into(),
+            message: format!("shooting horizons go shortest first, not {:?}", settings.horizons),
+        });
+    }
+    let longest = logs.iter().map(RigLog::duration).fold(0.0, f64::max);
+    let finest = logs.iter().map(|l| l.dt).fold(0.0, f64::max);
+    for &h in &settings.horizons {
+        if h < 10.0 * finest {
+            return Err(IdentError::InvalidOption {
+                name: "horizons".into(),
+                message: format!("a shooting horizon of {h} s spans fewer than 10 samples of {finest} s"),
+            });
+        }
+        if h > longest * (1.0 + 1e-9) + finest {
+            return Err(IdentError::InvalidOption {
+                name: "horizons".into(),
+                message: format!("a shooting horizon of {h} s is longer than the longest log ({longest} s)"),
+            });
+        }
+    }
     if !(settings.max_step.is_finite() && settings.max_step > 0.0) {
         return Err(IdentError::InvalidOption { name: "max-step".into(), message: "must be > 0".into() });
     }
@@ -157,6 +186,20 @@ pub fn fit(
             };
         }
         let segments = make_segments(logs, &lens, free.len())?;
+        let unknowns = free.len() + segments.iter().map(Segment::nx).sum::<usize>();
+        if unknowns > MAX_UNKNOWNS {
+            let seconds: f64 = logs.iter().map(RigLog::duration).sum();
+            return Err(IdentError::InvalidOption {
+                name: "horizons".into(),
+                message: format!(
+                    "{} shooting segments of {horizon} s over {seconds:.1} s of logs make {unknowns} unknowns; the \
+                     output-error stage solves at most {MAX_UNKNOWNS} (about {:.0} s of log at 0.3 s horizons). \
+                     Fit a shorter stretch of the log, or several shorter logs, or give longer --horizons",
+                    segments.len(),
+                    0.3 * (MAX_UNKNOWNS - free.len()) as f64 / 4.0
+                ),
+            });
+        }
         let mut u = DVector::zeros(free.len() + segments.iter().map(Segment::nx).sum::<usize>());
         for (j, &i) in free.iter().enumerate() {
             u[j] = params.to_array()[i];
