@@ -156,7 +156,7 @@ pub struct IdentifyArgs {
     #[arg(long, value_name = "NAMES")]
     pub fix: Option<String>,
     /// Shooting horizons of the output-error stage [s], shortest first (e.g. `0.3,1`).
-    #[arg(long, value_name = "S,…")]
+    #[arg(long, value_name = "S,…", allow_hyphen_values = true)]
     pub horizons: Option<String>,
     /// Write the fit as JSON.
     #[arg(long, value_name = "FILE")]

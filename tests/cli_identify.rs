@@ -246,3 +246,21 @@ fn a_reversed_arm_angle_is_called_a_poor_fit_and_reverse_theta0_repairs_it() {
     assert!(!fit["notes"].to_string().contains("poor fit"));
     assert!((value(&fit, "I0") - 6e-4).abs() < 3e-3 * 6e-4);
 }
+
+#[test]
+fn unusable_horizons_and_logs_too_long_for_one_fit_are_refused_with_the_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = synth(dir.path(), "log.csv", &["--duration", "2"]);
+    for horizons in ["0.001", "1,0.3", "1e9", "-1"] {
+        let out = furuta(&["identify", p(&log), "--horizons", horizons, "--quiet"]);
+        assert_eq!(out.status.code(), Some(2), "--horizons {horizons}");
+        assert!(String::from_utf8_lossy(&out.stderr).contains("horizon"), "{horizons}");
+    }
+    let long = synth(dir.path(), "long.csv", &["--duration", "150", "--rate", "200"]);
+    let json = dir.path().join("fit.json");
+    let out = furuta(&["identify", p(&long), "--json", p(&json), "--quiet"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("at most 1500") && err.contains("shorter"), "{err}");
+    assert!(!json.exists());
+}
