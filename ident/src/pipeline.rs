@@ -101,10 +101,22 @@ pub fn identify(
     }
     // Stages 1 and 2.
     on_stage("least squares");
-    let (start, status, stage_notes, stage_stderr) = crate::consistent::initial_guess(logs, settings, on_stage)?;
+    let (start, status, stage_notes, stage_stderr) = crate::consistent::initial_guess(logs, settings, on_stage).map_err(|e| match e {
+            IdentError::Model(m) => unphysical(m),
+            other => other,
+        })?;
     notes.extend(stage_notes);
     if let FitStatus::NotIdentifiable { .. } = status {
         return Ok(assemble(logs, settings, &settings.known, None, &stage_stderr, status, notes, settings.method, None, Vec::new()));
+    }
+    start.validate().map_err(unphysical)?;
+    if matches!(settings.method, Method::LeastSquares | Method::Consistent) {
+        notes.push(
+            "the least-squares standard errors take the filtered derivatives as exact; encoder noise in them biases \
+             the estimates (errors in variables) beyond those errors: the output-error stage (--method oe, the \
+             default) gives the honest uncertainty"
+                .into(),
+        );
     }
     if settings.method != Method::OutputError {
         let x0s: Vec<[f64; 4]> = logs.iter().map(estimate_initial).collect();
@@ -233,6 +245,20 @@ fn fit_within_bounds(
     let mut at_bound: Vec<&'static str> = Vec::new();
     loop {
         let fit = oe::fit(logs, &start, &mask, settings)?;
+        // An inertia, length or mass driven through zero is not a bound to hold: the model cannot fit the logs.
+        for name in fit.free.iter().filter(|n| !FRICTION.contains(n)) {
+            if let Ok(v) = fit.parameters.get(name) {
+                if !(v > 0.0) {
+                    return Err(IdentError::Solver {
+                        stage: "output error",
+                        message: format!(
+                            "the fit drove {name} to {v:e}, which is not physical: the model does not fit the logs as \
+                             given (check --degrees, --cpr0/--cpr1, --tau-scale, the columns and the angle directions)"
+                        ),
+                    });
+                }
+            }
+        }
         let below: Vec<&'static str> = fit
             .free
             .iter()
@@ -260,6 +286,17 @@ fn fit_within_bounds(
             fit.parameters = start;
             return Ok(fit);
         }
+    }
+}
+
+/// The error for a regression whose result is not physical.
+fn unphysical(e: furuta_model::ModelError) -> IdentError {
+    IdentError::Solver {
+        stage: "least squares",
+        message: format!(
+            "{e}: the regression gives no physical starting point, which usually means the logs are not in the \
+             units or layout given (check --degrees, --cpr0/--cpr1, --tau-scale, the columns and the angle directions)"
+        ),
     }
 }
 
@@ -332,7 +369,13 @@ fn assemble(
         estimates,
         correlation_names,
         correlation,
-        quality: quality.unwrap_or_default(),
+        quality: quality.unwrap_or(FitQuality {
+            nrmse_theta0: f64::NAN,
+            nrmse_theta1: f64::NAN,
+            nrmse_theta0_prediction: f64::NAN,
+            nrmse_theta1_prediction: f64::NAN,
+            prediction_horizon: f64::NAN,
+        }),
         status,
         method,
         logs: logs.iter().map(|l| l.source.clone()).collect(),
