@@ -1,6 +1,6 @@
 //! Writing output files whole or not at all.
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use std::io::Write;
 use std::path::Path;
 
@@ -36,4 +36,20 @@ pub fn write_or_stdout(path: Option<&Path>, bytes: &[u8]) -> Result<()> {
             out.flush().context("cannot write to standard output")
         }
     }
+}
+
+/// Checks, before any work, that `path` can be written: its folder exists and
+/// it is not itself a folder. `option` names the command-line option in the error.
+pub fn check_writable(path: &Path, option: &str) -> Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if !dir.is_dir() {
+        bail!("{option} {}: the folder {} does not exist", path.display(), dir.display());
+    }
+    if path.is_dir() {
+        bail!("{option} {}: is a folder, not a file name", path.display());
+    }
+    Ok(())
 }

@@ -35,6 +35,14 @@ const COLOURS: [RGBColor; 6] = [
     RGBColor(86, 180, 233),
 ];
 
+/// Checks that a figure's file name ends in .svg or .png.
+pub fn check_extension(path: &Path) -> Result<()> {
+    match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+        Some("svg" | "png") => Ok(()),
+        _ => bail!("{}: the figure's file name must end in .svg or .png", path.display()),
+    }
+}
+
 /// Writes the panels stacked over a shared time axis, as SVG or PNG (by the
 /// file's extension), through a temporary file and a rename.
 pub fn stacked(path: &Path, title: &str, panels: &[Panel]) -> Result<()> {

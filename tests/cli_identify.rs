@@ -264,3 +264,22 @@ fn unusable_horizons_and_logs_too_long_for_one_fit_are_refused_with_the_limit() 
     assert!(err.contains("at most 1500") && err.contains("shorter"), "{err}");
     assert!(!json.exists());
 }
+
+#[test]
+fn a_bad_output_path_is_refused_before_the_fit_and_leaves_no_other_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = synth(dir.path(), "log.csv", &["--duration", "2"]);
+    let json = dir.path().join("fit.json");
+    for extra in [
+        vec!["--params-out", "/nonexistent-folder/fit.toml"],
+        vec!["--plot", "fit.bmp"],
+        vec!["--plot", p(dir.path())],
+    ] {
+        let mut args = vec!["identify", p(&log), "--json", p(&json), "--quiet"];
+        args.extend(extra.iter().copied());
+        let out = furuta(&args);
+        assert_eq!(out.status.code(), Some(2), "{extra:?}");
+        assert!(!out.stderr.is_empty());
+        assert!(!json.exists(), "{extra:?} left the JSON behind");
+    }
+}

@@ -273,8 +273,8 @@ pub enum FmuError {
         /// The I/O error.
         source: std::io::Error,
     },
-    /// The file at the library path is not an ELF shared object.
-    #[error("{path} is not a shared library (no ELF header)")]
+    /// The file at the library path is not an ELF shared object exporting the FMI functions.
+    #[error("{path} is not the FMU library (no ELF header, or no fmi2Instantiate/fmi2DoStep in it)")]
     NotALibrary {
         /// The path given.
         path: std::path::PathBuf,

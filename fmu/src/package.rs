@@ -38,7 +38,9 @@ pub fn binary_path() -> String {
 pub fn write_fmu(library: &Path, params: &Parameters, out: &Path) -> Result<(), FmuError> {
     params.validate()?;
     let so = std::fs::read(library).map_err(|source| FmuError::ReadLibrary { path: library.into(), source })?;
-    if !so.starts_with(b"\x7fELF") {
+    // An ELF file that does not export the FMI entry points is some other library.
+    let exports = |name: &[u8]| so.windows(name.len()).any(|w| w == name);
+    if !so.starts_with(b"\x7fELF") || !exports(b"fmi2Instantiate") || !exports(b"fmi2DoStep") {
         return Err(FmuError::NotALibrary { path: library.into() });
     }
     let write_err = |source| FmuError::Write { path: out.into(), source };
@@ -121,8 +123,19 @@ mod tests {
 
     fn fake_library(dir: &Path) -> std::path::PathBuf {
         let lib = dir.join("libfuruta_fmu.so");
-        std::fs::write(&lib, b"\x7fELF fake shared object").unwrap();
+        std::fs::write(&lib, b"\x7fELF fake shared object with fmi2Instantiate and fmi2DoStep").unwrap();
         lib
+    }
+
+    #[test]
+    fn regression_another_shared_library_was_packed_as_the_fmu() {
+        let dir = tempfile::tempdir().unwrap();
+        let other = dir.path().join("libz.so");
+        std::fs::write(&other, b"\x7fELF some other library").unwrap();
+        let out = dir.path().join("Furuta.fmu");
+        let e = write_fmu(&other, &furuta_model::table1(), &out).unwrap_err();
+        assert!(matches!(e, FmuError::NotALibrary { .. }), "{e}");
+        assert!(!out.exists());
     }
 
     #[test]

@@ -36,6 +36,14 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
             .map(|s| s.trim().parse::<f64>().with_context(|| format!("--horizons: `{s}` is not a number of seconds")))
             .collect::<Result<_>>()?;
     }
+    // Every output is checked before the fit, so a bad path costs no fit and leaves no other output behind.
+    for (path, option) in a.json.iter().map(|p| (p, "--json")).chain(a.params_out.iter().map(|p| (p, "--params-out"))) {
+        crate::output::check_writable(path, option)?;
+    }
+    for path in &a.plot {
+        crate::output::check_writable(path, "--plot")?;
+        crate::plot::check_extension(path)?;
+    }
     let logs = a.logs.iter().map(|p| read_log(p, &format)).collect::<Result<Vec<_>, _>>()?;
 
     let progress = (!a.quiet && std::io::stderr().is_terminal()).then(|| {
