@@ -223,7 +223,7 @@ pub struct SynthArgs {
     /// Seed of the noise.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// A drop test: arm held still, no torque, released from --theta1.
+    /// A drop test: arm held still, no torque (any --excitation but the default is refused), released from --theta1.
     #[arg(long)]
     pub arm_locked: bool,
     /// Initial pendulum angle θ1 [rad] (0 upright, π hanging).

@@ -17,6 +17,17 @@ pub fn run(a: &SynthArgs) -> Result<ExitCode> {
             bail!("{name} must be a non-negative number, not {v}");
         }
     }
+    if matches!(a.excitation.as_str(), "multisine" | "chirp") {
+        if !(a.f_max > a.f_min) {
+            bail!("--f-max ({} Hz) must be above --f-min ({} Hz)", a.f_max, a.f_min);
+        }
+        if a.f_max > 0.5 * a.rate {
+            bail!("--f-max ({} Hz) is above half the sample rate --rate ({} Hz): the log could not represent it", a.f_max, a.rate);
+        }
+    }
+    if a.arm_locked && a.excitation != "none" && a.excitation != "multisine" {
+        bail!("--arm-locked holds the arm, so it takes no torque: leave out --excitation {}", a.excitation);
+    }
     let excitation = match a.excitation.as_str() {
         "none" => Excitation::Zero,
         "pulse" => Excitation::Pulse(Pulse { amplitude: a.amplitude, start: 0.0, duration: a.width }),
