@@ -22,7 +22,8 @@ fn main() -> Result<(), furuta_ident::IdentError> {
     println!("log: {} samples, {} s", log.t.len(), log.t.last().copied().unwrap_or_default());
 
     // Start from Table I (no friction) and fit I0, J1, l1, b0, fc0, b1, fc1; L0, m1, g are known.
-    let fit = identify(std::slice::from_ref(&log), &IdentifySettings::default(), &mut |stage| println!("stage: {stage}"))?;
+    let fit =
+        identify(std::slice::from_ref(&log), &IdentifySettings::default(), &mut |stage| println!("stage: {stage}"))?;
     println!("status: {}", fit.status.name());
     println!("{:<5} {:>13} {:>13} {:>12}  unit", "name", "true", "identified", "std. error");
     for e in fit.estimates.iter().filter(|e| !e.fixed) {
@@ -31,6 +32,10 @@ fn main() -> Result<(), furuta_ident::IdentError> {
         let stderr = e.stderr.map_or("-".to_string(), |s| format!("{s:.2e}"));
         println!("{:<5} {:>13} {:>13} {:>12}  {}", e.name, true_value, value, stderr, e.unit);
     }
-    println!("free-run NRMSE: θ0 {:.3} %, θ1 {:.3} %", 100.0 * fit.quality.nrmse_theta0, 100.0 * fit.quality.nrmse_theta1);
+    println!(
+        "free-run NRMSE: θ0 {:.3} %, θ1 {:.3} %",
+        100.0 * fit.quality.nrmse_theta0,
+        100.0 * fit.quality.nrmse_theta1
+    );
     Ok(())
 }

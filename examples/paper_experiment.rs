@@ -9,7 +9,8 @@ use std::f64::consts::PI;
 
 fn main() -> Result<(), furuta_model::ModelError> {
     let step = 1e-3;
-    let tr = simulate(&table1(), [0.0, 0.0, PI, 0.0], &Excitation::Pulse(Pulse::PAPER), 3.0, step, Tolerances::default())?;
+    let tr =
+        simulate(&table1(), [0.0, 0.0, PI, 0.0], &Excitation::Pulse(Pulse::PAPER), 3.0, step, Tolerances::default())?;
     println!("{:>5} {:>14} {:>14} {:>14} {:>14}", "t [s]", "θ0 [rad]", "θ̇0 [rad/s]", "θ1 [rad]", "θ̇1 [rad/s]");
     for t in [0.2, 0.5, 1.0, 2.0, 3.0] {
         let k = (t / step).round() as usize;

@@ -65,7 +65,9 @@ pub fn stacked(path: &Path, title: &str, panels: &[Panel]) -> Result<()> {
                 draw(&root, title, panels)?;
                 root.present().map_err(|e| anyhow!("cannot draw {}: {e}", path.display()))
             })();
-            match result.and_then(|_| std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))) {
+            match result
+                .and_then(|_| std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display())))
+            {
                 Ok(()) => Ok(()),
                 Err(e) => {
                     let _ = std::fs::remove_file(&tmp);
@@ -85,8 +87,10 @@ where
     root.fill(&WHITE).map_err(err)?;
     let root = root.titled(title, ("sans-serif", 22)).map_err(err)?;
     let areas = root.split_evenly((panels.len().max(1), 1));
-    let t_min = panels.iter().flat_map(|p| p.curves.iter().flat_map(|c| c.t.first().copied())).fold(f64::INFINITY, f64::min);
-    let t_max = panels.iter().flat_map(|p| p.curves.iter().flat_map(|c| c.t.last().copied())).fold(f64::NEG_INFINITY, f64::max);
+    let t_min =
+        panels.iter().flat_map(|p| p.curves.iter().flat_map(|c| c.t.first().copied())).fold(f64::INFINITY, f64::min);
+    let t_max =
+        panels.iter().flat_map(|p| p.curves.iter().flat_map(|c| c.t.last().copied())).fold(f64::NEG_INFINITY, f64::max);
     let (t_min, t_max) = if t_min.is_finite() && t_max > t_min { (t_min, t_max) } else { (0.0, 1.0) };
     for (panel, area) in panels.iter().zip(&areas) {
         let ys = panel.curves.iter().flat_map(|c| c.y.iter().copied()).filter(|v| v.is_finite());
@@ -173,7 +177,6 @@ pub fn fit_figure(logs: &[furuta_ident::RigLog], fit: &furuta_ident::Fit, path: 
     });
     stacked(path, &format!("{}: measured and simulated (free run)", log.source), &panels)
 }
-
 
 #[cfg(test)]
 mod tests {

@@ -74,7 +74,10 @@ fn headless(chromium: &Path, profile: &Path, extra: &[String], url: &str) -> Str
         if start.elapsed() > Duration::from_secs(90) {
             let _ = child.kill();
             let _ = child.wait();
-            panic!("chromium did not finish within 90 s on {url}: {}", std::fs::read_to_string(&err_path).unwrap_or_default());
+            panic!(
+                "chromium did not finish within 90 s on {url}: {}",
+                std::fs::read_to_string(&err_path).unwrap_or_default()
+            );
         }
         std::thread::sleep(Duration::from_millis(50));
     };
@@ -101,7 +104,8 @@ fn angles(csv: &Path) -> Vec<[f64; 3]> {
 
 /// The drawn poses that the page wrote into `#furuta-pose` for `?t=…`.
 fn drawn_poses(dom: &str) -> Vec<serde_json::Value> {
-    let start = dom.find(r#"<pre id="furuta-pose">"#).expect("the page has #furuta-pose") + r#"<pre id="furuta-pose">"#.len();
+    let start =
+        dom.find(r#"<pre id="furuta-pose">"#).expect("the page has #furuta-pose") + r#"<pre id="furuta-pose">"#.len();
     let end = start + dom[start..].find("</pre>").expect("end of #furuta-pose");
     let json = &dom[start..end];
     assert!(!json.is_empty(), "the page's script did not write the drawn pose: did it run?");
@@ -120,16 +124,23 @@ fn vector(v: &serde_json::Value, key: &str) -> [f64; 3] {
 fn assert_pose(pose: &serde_json::Value, theta0: f64, theta1: f64, what: &str) {
     let th0 = pose["theta0"].as_f64().expect("theta0");
     let th1 = pose["theta1"].as_f64().expect("theta1");
-    assert!((th0 - theta0).abs() < TOL && (th1 - theta1).abs() < TOL, "{what}: drew θ0 = {th0}, θ1 = {th1}; CSV {theta0}, {theta1}");
+    assert!(
+        (th0 - theta0).abs() < TOL && (th1 - theta1).abs() < TOL,
+        "{what}: drew θ0 = {th0}, θ1 = {th1}; CSV {theta0}, {theta1}"
+    );
     let o = vector(pose, "origin");
     let arm = vector(pose, "arm_tip");
     let tip = vector(pose, "pendulum_tip");
     let axis_top = vector(pose, "axis_top");
     let expect_arm = [o[0] + L0 * theta0.cos(), o[1] + L0 * theta0.sin()];
-    assert!((arm[0] - expect_arm[0]).abs() < TOL && (arm[1] - expect_arm[1]).abs() < TOL, "{what}: arm tip {arm:?}, expected {expect_arm:?}");
+    assert!(
+        (arm[0] - expect_arm[0]).abs() < TOL && (arm[1] - expect_arm[1]).abs() < TOL,
+        "{what}: arm tip {arm:?}, expected {expect_arm:?}"
+    );
     assert!((arm[2] - axis_top[2]).abs() < 1e-12, "{what}: the arm is horizontal");
     let d = [tip[0] - arm[0], tip[1] - arm[1], tip[2] - arm[2]];
-    let expect = [-PENDULUM * theta1.sin() * theta0.sin(), PENDULUM * theta1.sin() * theta0.cos(), PENDULUM * theta1.cos()];
+    let expect =
+        [-PENDULUM * theta1.sin() * theta0.sin(), PENDULUM * theta1.sin() * theta0.cos(), PENDULUM * theta1.cos()];
     for i in 0..3 {
         assert!((d[i] - expect[i]).abs() < TOL, "{what}: pendulum {d:?}, expected {expect:?}");
     }
@@ -155,7 +166,10 @@ fn headless_chromium_draws_the_csv_pose_and_a_visible_rig() {
         ghosted.to_str().expect("utf-8"),
     ]);
     let html = std::fs::read_to_string(&single).expect("read page");
-    assert!(!html.contains("http://") && !html.contains("https://"), "the page must not load anything from the network");
+    assert!(
+        !html.contains("http://") && !html.contains("https://"),
+        "the page must not load anything from the network"
+    );
     let profile = tempfile::tempdir().expect("profile dir");
     let rows_m = angles(&measured);
     let rows_s = angles(&simulated);
@@ -179,9 +193,16 @@ fn headless_chromium_draws_the_csv_pose_and_a_visible_rig() {
     // (an idle page's budget can run out before the first frame), so up to three tries.
     let mut playing = Vec::new();
     for _ in 0..3 {
-        let dom =
-            headless(&chromium, profile.path(), &["--dump-dom".into(), "--virtual-time-budget=3000".into()], &file_url(&single, "play=1"));
-        assert!(dom.contains(r#"<button id="play" type="button" title="Play or pause (space)">Pause</button>"#), "the page is playing");
+        let dom = headless(
+            &chromium,
+            profile.path(),
+            &["--dump-dom".into(), "--virtual-time-budget=3000".into()],
+            &file_url(&single, "play=1"),
+        );
+        assert!(
+            dom.contains(r#"<button id="play" type="button" title="Play or pause (space)">Pause</button>"#),
+            "the page is playing"
+        );
         playing = drawn_poses(&dom);
         if playing[0]["t"].as_f64().expect("t") > 0.0 {
             break;
@@ -249,18 +270,29 @@ fn headless_chromium_draws_the_csv_pose_and_a_visible_rig() {
         }
     }
     let total = (cw * ch) as usize;
-    assert!(differing * 100 > total * 3, "screenshot nearly blank: {differing} of {total} pixels differ from the background");
+    assert!(
+        differing * 100 > total * 3,
+        "screenshot nearly blank: {differing} of {total} pixels differ from the background"
+    );
     assert!(distinct.len() > 50, "screenshot has only {} colours", distinct.len());
     assert!(pendulum > 100, "the pendulum (vermillion) covers only {pendulum} pixels");
     assert!(arm > 100, "the arm (blue) covers only {arm} pixels");
     // The midpoint of the pendulum as the page projected it is pendulum-coloured.
-    let dom = headless(&chromium, profile.path(), &["--dump-dom".into(), "--window-size=1000,700".into()], &file_url(&single, SHOT));
+    let dom = headless(
+        &chromium,
+        profile.path(),
+        &["--dump-dom".into(), "--window-size=1000,700".into()],
+        &file_url(&single, SHOT),
+    );
     let pose = &drawn_poses(&dom)[0];
     let s = |k: &str, i: usize| pose["screen"][k][i].as_f64().expect("screen coordinate");
     let (mx, my) = ((s("arm_tip", 0) + s("pendulum_tip", 0)) / 2.0, (s("arm_tip", 1) + s("pendulum_tip", 1)) / 2.0);
-    assert!(mx > 0.0 && my > 0.0 && mx < f64::from(cw) && my < f64::from(ch), "pendulum midpoint ({mx}, {my}) off screen");
-    let hit = (-2..=2).flat_map(|dx| (-2..=2).map(move |dy| (dx, dy))).any(|(dx, dy)| {
-        near(pixel((mx as i64 + dx) as u32, (my as i64 + dy) as u32), [213, 94, 0], 12)
-    });
+    assert!(
+        mx > 0.0 && my > 0.0 && mx < f64::from(cw) && my < f64::from(ch),
+        "pendulum midpoint ({mx}, {my}) off screen"
+    );
+    let hit = (-2..=2)
+        .flat_map(|dx| (-2..=2).map(move |dy| (dx, dy)))
+        .any(|(dx, dy)| near(pixel((mx as i64 + dx) as u32, (my as i64 + dy) as u32), [213, 94, 0], 12));
     assert!(hit, "no pendulum colour at its projected midpoint ({mx:.0}, {my:.0}): {:?}", pixel(mx as u32, my as u32));
 }

@@ -132,9 +132,23 @@ fn real_drop_test_fits_to_half_a_percent_in_free_run() {
     let json = dir.path().join("drop.json");
     let log = concat!(env!("CARGO_MANIFEST_DIR"), "/resources/real/drop_test_data.csv");
     let out = furuta(&[
-        "identify", "--arm-locked", "--no-header", "--time-column", "1", "--time-scale", "0.01",
-        "--theta1-column", "2", "--degrees", "--theta1-zero-hanging", "--known", "l1=0.08",
-        log, "--json", p(&json), "--quiet",
+        "identify",
+        "--arm-locked",
+        "--no-header",
+        "--time-column",
+        "1",
+        "--time-scale",
+        "0.01",
+        "--theta1-column",
+        "2",
+        "--degrees",
+        "--theta1-zero-hanging",
+        "--known",
+        "l1=0.08",
+        log,
+        "--json",
+        p(&json),
+        "--quiet",
     ]);
     ok(&out);
     let fit: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
@@ -183,7 +197,11 @@ fn logs_of_different_sample_rates_are_refused() {
 fn several_logs_share_the_parameters() {
     let dir = tempfile::tempdir().unwrap();
     let a = synth(dir.path(), "a.csv", &["--duration", "5", "--seed", "11"]);
-    let b = synth(dir.path(), "b.csv", &["--duration", "5", "--seed", "12", "--excitation", "chirp", "--amplitude", "0.08"]);
+    let b = synth(
+        dir.path(),
+        "b.csv",
+        &["--duration", "5", "--seed", "12", "--excitation", "chirp", "--amplitude", "0.08"],
+    );
     let json = dir.path().join("fit.json");
     ok(&furuta(&["identify", p(&a), p(&b), "--json", p(&json), "--quiet"]));
     let fit: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
@@ -212,8 +230,25 @@ fn raw_encoder_counts_read_like_the_angles_they_encode() {
     let (ja, jb) = (dir.path().join("a.json"), dir.path().join("b.json"));
     ok(&furuta(&["identify", p(&log), "--json", p(&ja), "--quiet"]));
     ok(&furuta(&[
-        "identify", p(&raw), "--json", p(&jb), "--quiet", "--time-column", "time_ms", "--time-scale", "0.001",
-        "--tau-column", "torque", "--theta0-column", "enc0", "--theta1-column", "enc1", "--cpr0", "500", "--cpr1", "1024",
+        "identify",
+        p(&raw),
+        "--json",
+        p(&jb),
+        "--quiet",
+        "--time-column",
+        "time_ms",
+        "--time-scale",
+        "0.001",
+        "--tau-column",
+        "torque",
+        "--theta0-column",
+        "enc0",
+        "--theta1-column",
+        "enc1",
+        "--cpr0",
+        "500",
+        "--cpr1",
+        "1024",
     ]));
     let a: Value = serde_json::from_str(&std::fs::read_to_string(&ja).unwrap()).unwrap();
     let b: Value = serde_json::from_str(&std::fs::read_to_string(&jb).unwrap()).unwrap();
@@ -270,11 +305,9 @@ fn a_bad_output_path_is_refused_before_the_fit_and_leaves_no_other_output() {
     let dir = tempfile::tempdir().unwrap();
     let log = synth(dir.path(), "log.csv", &["--duration", "2"]);
     let json = dir.path().join("fit.json");
-    for extra in [
-        vec!["--params-out", "/nonexistent-folder/fit.toml"],
-        vec!["--plot", "fit.bmp"],
-        vec!["--plot", p(dir.path())],
-    ] {
+    for extra in
+        [vec!["--params-out", "/nonexistent-folder/fit.toml"], vec!["--plot", "fit.bmp"], vec!["--plot", p(dir.path())]]
+    {
         let mut args = vec!["identify", p(&log), "--json", p(&json), "--quiet"];
         args.extend(extra.iter().copied());
         let out = furuta(&args);

@@ -1,12 +1,11 @@
 //! `furuta simulate` as a process: the paper's experiment, options, bad input.
 
-use std::process::Command;
 use furuta_model::reference::PAPER_EXPERIMENT;
+use std::process::Command;
 
 fn furuta() -> Command {
     Command::new(env!("CARGO_BIN_EXE_furuta"))
 }
-
 
 #[test]
 fn default_run_is_the_papers_experiment() {

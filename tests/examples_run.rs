@@ -5,10 +5,9 @@
 //! `cargo test` builds the examples beside the test binaries
 //! (target/<profile>/examples/); this test runs them from there.
 
+use furuta_model::reference::PAPER_EXPERIMENT;
 use std::path::PathBuf;
 use std::process::Command;
-use furuta_model::reference::PAPER_EXPERIMENT;
-
 
 /// Runs the built example `name` and returns its standard output.
 fn run_example(name: &str) -> String {
@@ -19,10 +18,16 @@ fn run_example(name: &str) -> String {
         .and_then(|deps| deps.parent())
         .map(|profile| profile.join("examples").join(name))
         .expect("target directory layout");
-    assert!(path.is_file(), "{} is not built: `cargo test` builds the examples (or `cargo build --examples`)", path.display());
+    assert!(
+        path.is_file(),
+        "{} is not built: `cargo test` builds the examples (or `cargo build --examples`)",
+        path.display()
+    );
     // `cargo test --test examples_run` alone does not rebuild the examples: refuse a stale one.
     let source = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples").join(format!("{name}.rs"));
-    let modified = |p: &PathBuf| std::fs::metadata(p).and_then(|m| m.modified()).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    let modified = |p: &PathBuf| {
+        std::fs::metadata(p).and_then(|m| m.modified()).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+    };
     assert!(
         modified(&source) <= modified(&path),
         "{} is older than {}: run `cargo test` without --test, or `cargo build --examples` (same profile)",

@@ -57,7 +57,17 @@ fn nan_and_infinite_values() {
 #[test]
 fn parameters_out_of_range_and_the_batch_is_all_or_nothing() {
     let inst = Instance::new();
-    for (name, v) in [("I0", 0.0), ("L0", -0.1), ("m1", 0.0), ("l1", -1.0), ("J1", -1e-4), ("g", 0.0), ("b0", -1e-6), ("fc1", -1.0), ("eps", 0.0)] {
+    for (name, v) in [
+        ("I0", 0.0),
+        ("L0", -0.1),
+        ("m1", 0.0),
+        ("l1", -1.0),
+        ("J1", -1e-4),
+        ("g", 0.0),
+        ("b0", -1e-6),
+        ("fc1", -1.0),
+        ("eps", 0.0),
+    ] {
         assert_refused(&inst, inst.set_real(&[name], &[v]), name, name);
     }
     assert_refused(&inst, inst.set_real(&["b1", "m1"], &[1e-3, -1.0]), "batch", "m1");

@@ -129,10 +129,8 @@ fn hex(s: &str) -> Vec<u8> {
 /// energy output NaN, returned by fmi2GetReal with fmi2OK. Now fmi2Error.
 #[test]
 fn regression_energy_nan_from_a_deserialized_state() {
-    let input = hex(
-        "6fe1e2993e8e7148b57b9372cf70d259cb6cb4dc214232154d312351e25d11d6\
-         99574cceac66cf92d1940d619ed21c39b861762f826c79bbac502e2bdd64b4",
-    );
+    let input = hex("6fe1e2993e8e7148b57b9372cf70d259cb6cb4dc214232154d312351e25d11d6\
+         99574cceac66cf92d1940d619ed21c39b861762f826c79bbac502e2bdd64b4");
     fuzz_ops::run_state(&input);
 }
 

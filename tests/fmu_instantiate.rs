@@ -18,7 +18,10 @@ fn refused(opts: InstantiateOptions<'_>, reason: &str) {
 
 #[test]
 fn refuses_another_guid_type_or_an_empty_name() {
-    refused(InstantiateOptions { guid: "{12345678-0000-8000-8000-000000000000}".into(), ..Default::default() }, "fmuGUID");
+    refused(
+        InstantiateOptions { guid: "{12345678-0000-8000-8000-000000000000}".into(), ..Default::default() },
+        "fmuGUID",
+    );
     refused(InstantiateOptions { guid: String::new(), ..Default::default() }, "fmuGUID");
     refused(InstantiateOptions { fmu_type: MODEL_EXCHANGE, ..Default::default() }, "fmuType");
     refused(InstantiateOptions { fmu_type: 7, ..Default::default() }, "fmuType");
@@ -31,8 +34,12 @@ fn refuses_null_name_and_guid() {
     let guid = std::ffi::CString::new(furuta_fmu::guid()).unwrap();
     // SAFETY: NULL strings are what is being tested; no callbacks.
     unsafe {
-        assert!((api().instantiate)(std::ptr::null(), 1, guid.as_ptr(), std::ptr::null(), std::ptr::null(), 0, 0).is_null());
-        assert!((api().instantiate)(c"x".as_ptr(), 1, std::ptr::null(), std::ptr::null(), std::ptr::null(), 0, 0).is_null());
+        assert!(
+            (api().instantiate)(std::ptr::null(), 1, guid.as_ptr(), std::ptr::null(), std::ptr::null(), 0, 0).is_null()
+        );
+        assert!(
+            (api().instantiate)(c"x".as_ptr(), 1, std::ptr::null(), std::ptr::null(), std::ptr::null(), 0, 0).is_null()
+        );
     }
 }
 

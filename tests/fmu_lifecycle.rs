@@ -143,7 +143,10 @@ fn unsupported_capabilities_say_so() {
     let order = [1];
     // SAFETY: valid instance and buffers.
     unsafe {
-        assert_eq!((api.get_directional_derivative)(inst.c, vr.as_ptr(), 1, vr.as_ptr(), 1, out.as_ptr(), out.as_mut_ptr()), ERROR);
+        assert_eq!(
+            (api.get_directional_derivative)(inst.c, vr.as_ptr(), 1, vr.as_ptr(), 1, out.as_ptr(), out.as_mut_ptr()),
+            ERROR
+        );
         assert!(inst.log.last().text.contains("providesDirectionalDerivative"));
         assert_eq!((api.set_real_input_derivatives)(inst.c, vr.as_ptr(), 1, order.as_ptr(), out.as_ptr()), ERROR);
         assert_eq!((api.get_real_output_derivatives)(inst.c, vr.as_ptr(), 1, order.as_ptr(), out.as_mut_ptr()), ERROR);

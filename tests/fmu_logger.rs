@@ -38,7 +38,10 @@ fn notes_only_with_logging_on() {
     assert!(quiet.log.messages().is_empty(), "{:?}", quiet.log.messages());
     let chatty = Instance::with(InstantiateOptions { logging_on: true, ..Default::default() }).unwrap();
     let notes = chatty.log.messages();
-    assert!(notes.iter().any(|m| m.status == OK && m.category == "logEvents" && m.text.contains("Table I")), "{notes:?}");
+    assert!(
+        notes.iter().any(|m| m.status == OK && m.category == "logEvents" && m.text.contains("Table I")),
+        "{notes:?}"
+    );
     // Switching debug logging off silences notes but not error reasons.
     // SAFETY: valid instance; no categories.
     assert_eq!(unsafe { (api().set_debug_logging)(chatty.c, 0, 0, std::ptr::null()) }, OK);
@@ -63,7 +66,8 @@ fn a_null_logger_is_fine() {
     // NULL callbacks struct altogether.
     let guid = std::ffi::CString::new(furuta_fmu::guid()).unwrap();
     // SAFETY: valid strings; NULL callbacks.
-    let c = unsafe { (api().instantiate)(c"bare".as_ptr(), 1, guid.as_ptr(), std::ptr::null(), std::ptr::null(), 0, 1) };
+    let c =
+        unsafe { (api().instantiate)(c"bare".as_ptr(), 1, guid.as_ptr(), std::ptr::null(), std::ptr::null(), 0, 1) };
     assert!(!c.is_null());
     // SAFETY: c is a live instance.
     unsafe {

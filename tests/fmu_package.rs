@@ -51,7 +51,8 @@ fn the_packed_fmu_unpacks_and_runs_with_its_baked_parameters() {
         assert_eq!(inside, start_value(&xml, p.name), "{}", p.name);
         assert_eq!(inside, params.get(p.name).unwrap(), "{}", p.name);
     }
-    for (name, v) in [("theta0", 0.0), ("omega0", 0.0), ("theta1", std::f64::consts::PI), ("omega1", 0.0), ("tau", 0.0)] {
+    for (name, v) in [("theta0", 0.0), ("omega0", 0.0), ("theta1", std::f64::consts::PI), ("omega1", 0.0), ("tau", 0.0)]
+    {
         assert_eq!(start_value(&xml, name), v, "{name}");
         assert_eq!(inst.real(&[name])[0], v, "{name}");
     }

@@ -83,7 +83,11 @@ fn corrupted_bytes_are_refused() {
         assert_eq!(st, ERROR, "{what}");
         assert!(out.is_null(), "{what}: no state handed out");
         let m = inst.log.last();
-        assert!(m.text.starts_with("fmi2DeSerializeFMUstate") && m.text.contains("serialized FMU state"), "{what}: {}", m.text);
+        assert!(
+            m.text.starts_with("fmi2DeSerializeFMUstate") && m.text.contains("serialized FMU state"),
+            "{what}: {}",
+            m.text
+        );
     }
     // A buffer too small to serialize into.
     let mut small = vec![0u8; 10];

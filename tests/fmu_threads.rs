@@ -66,9 +66,8 @@ fn interleaved_instances_on_one_thread_do_not_interfere() {
 
 #[test]
 fn the_regression_on_four_threads() {
-    let handles: Vec<_> = (0..4)
-        .map(|_| std::thread::spawn(|| paper_experiment(&Instance::initialized(None, Some(3.0)))))
-        .collect();
+    let handles: Vec<_> =
+        (0..4).map(|_| std::thread::spawn(|| paper_experiment(&Instance::initialized(None, Some(3.0))))).collect();
     let results: Vec<_> = handles.into_iter().map(|h| h.join().unwrap()).collect();
     for r in &results {
         assert_eq!(r, &results[0], "bit-identical on every thread");

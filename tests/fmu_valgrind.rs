@@ -33,7 +33,12 @@ fn memcheck_of_the_c_abi() {
         "valgrind is not installed: install it (apt-get install valgrind) or set FURUTA_SKIP_VALGRIND=1 to skip this test"
     );
     let out = Command::new("valgrind")
-        .args(["--tool=memcheck", "--leak-check=full", "--show-leak-kinds=definite,indirect,possible", "--errors-for-leak-kinds=definite,indirect"])
+        .args([
+            "--tool=memcheck",
+            "--leak-check=full",
+            "--show-leak-kinds=definite,indirect,possible",
+            "--errors-for-leak-kinds=definite,indirect",
+        ])
         .args(["--error-exitcode=1", "--track-origins=yes", "--num-callers=30"])
         .arg(std::env::current_exe().unwrap())
         .args(["--exact", "driver", "--ignored", "--test-threads=1", "--nocapture"])
@@ -44,7 +49,13 @@ fn memcheck_of_the_c_abi() {
     let stdout = String::from_utf8_lossy(&out.stdout);
     let summary: Vec<&str> = stderr
         .lines()
-        .filter(|l| l.contains("ERROR SUMMARY") || l.contains("definitely lost") || l.contains("indirectly lost") || l.contains("possibly lost") || l.contains("in use at exit"))
+        .filter(|l| {
+            l.contains("ERROR SUMMARY")
+                || l.contains("definitely lost")
+                || l.contains("indirectly lost")
+                || l.contains("possibly lost")
+                || l.contains("in use at exit")
+        })
         .collect();
     println!("valgrind memcheck of the C ABI:\n{}", summary.join("\n"));
     println!("{}", stdout.lines().filter(|l| l.starts_with("driver:")).collect::<Vec<_>>().join("\n"));

@@ -290,7 +290,8 @@ fn ten_million_rows_are_refused_in_bounded_time_and_memory() {
 #[test]
 fn fuzz_log_reader_never_panics_and_names_the_source() {
     let seed_text: String = valid_lines()[..40].join("\n");
-    let seeds = [seed_text.clone().into_bytes(), seed_text.replace('\n', "\r\n").into_bytes(), b"t,theta1\n0,3\n".to_vec()];
+    let seeds =
+        [seed_text.clone().into_bytes(), seed_text.replace('\n', "\r\n").into_bytes(), b"t,theta1\n0,3\n".to_vec()];
     let formats = [LogFormat::default(), LogFormat::arm_locked(), LogFormat { min_samples: 2, ..LogFormat::default() }];
     let stats = mutate::run(0x5eed_1065, 100_000, &seeds, |input, round| {
         let text = String::from_utf8_lossy(input);

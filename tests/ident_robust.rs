@@ -14,7 +14,13 @@ use serde_json::Value;
 use std::process::Command;
 
 /// A log of `n` samples at 1 kHz from per-sample functions of k.
-fn log_from(name: &str, n: usize, tau: impl Fn(usize) -> f64, th0: impl Fn(usize) -> f64, th1: impl Fn(usize) -> f64) -> RigLog {
+fn log_from(
+    name: &str,
+    n: usize,
+    tau: impl Fn(usize) -> f64,
+    th0: impl Fn(usize) -> f64,
+    th1: impl Fn(usize) -> f64,
+) -> RigLog {
     RigLog {
         source: name.into(),
         dt: 1e-3,

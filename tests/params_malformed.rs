@@ -84,7 +84,10 @@ fn fuzz_parameter_file_reader_never_panics_and_locates_errors() {
             }
             Err(ModelError::ParameterFile { line, column, message }) => {
                 let lines = text.split('\n').count();
-                assert!((1..=lines).contains(&line) && column >= 1, "line {line}, column {column} of {lines} lines: {message}");
+                assert!(
+                    (1..=lines).contains(&line) && column >= 1,
+                    "line {line}, column {column} of {lines} lines: {message}"
+                );
                 assert!(!message.is_empty());
                 false
             }

@@ -567,10 +567,17 @@ mod tests {
         let c = new_component();
         // SAFETY: `c` is a live instance throughout; freed at the end.
         unsafe {
-            assert_eq!(call(c, "fmi2EnterInitializationMode", |i| { i.setup_experiment(None, 0.0, None)?; i.enter_initialization_mode() }), 0);
+            assert_eq!(
+                call(c, "fmi2EnterInitializationMode", |i| {
+                    i.setup_experiment(None, 0.0, None)?;
+                    i.enter_initialization_mode()
+                }),
+                0
+            );
             assert_eq!(call(c, "fmi2ExitInitializationMode", |i| i.exit_initialization_mode()), 0);
             for kind in 0..4 {
-                let s = status_of::<i32>(c, "fmi2GetStatus", std::ptr::null_mut(), |i| i.status(kind).map(|v| v as i32));
+                let s =
+                    status_of::<i32>(c, "fmi2GetStatus", std::ptr::null_mut(), |i| i.status(kind).map(|v| v as i32));
                 assert_eq!(s, Status::Error as Fmi2Status, "kind {kind}");
                 let s = status_of::<i32>(c, "fmi2GetIntegerStatus", std::ptr::null_mut(), |i| i.integer_status(kind));
                 assert_eq!(s, Status::Error as Fmi2Status, "kind {kind}");

@@ -243,7 +243,11 @@ mod tests {
         assert!(xml.starts_with("<?xml version=\"1.0\" encoding=\"UTF-8\"?>"));
         assert!(xml.contains(&format!("guid=\"{}\"", guid())));
         for v in variables() {
-            assert!(xml.contains(&format!("name=\"{}\" valueReference=\"{}\"", v.name, v.value_reference)), "{}", v.name);
+            assert!(
+                xml.contains(&format!("name=\"{}\" valueReference=\"{}\"", v.name, v.value_reference)),
+                "{}",
+                v.name
+            );
         }
         assert!(xml.contains("start=\"7.5e-5\""));
         assert!(xml.contains("start=\"3.141592653589793\""));

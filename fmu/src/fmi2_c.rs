@@ -36,9 +36,8 @@ pub type Fmi2Type = c_int;
 pub type Fmi2StatusKind = c_int;
 
 /// `fmi2CallbackLogger`: printf-style; this FMU always passes the format `"%s"`.
-pub type Fmi2CallbackLogger = Option<
-    unsafe extern "C" fn(Fmi2ComponentEnvironment, Fmi2String, Fmi2Status, Fmi2String, Fmi2String, ...),
->;
+pub type Fmi2CallbackLogger =
+    Option<unsafe extern "C" fn(Fmi2ComponentEnvironment, Fmi2String, Fmi2Status, Fmi2String, Fmi2String, ...)>;
 
 /// `fmi2CallbackFunctions`. Only `logger` and `componentEnvironment` are used
 /// (canNotUseMemoryManagementFunctions is true).
@@ -135,7 +134,11 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     // SAFETY: the caller's contract is the helper's.
     unsafe {
         boundary::call(c, "fmi2SetupExperiment", |i| {
-            i.setup_experiment((toleranceDefined != 0).then_some(tolerance), startTime, (stopTimeDefined != 0).then_some(stopTime))
+            i.setup_experiment(
+                (toleranceDefined != 0).then_some(tolerance),
+                startTime,
+                (stopTimeDefined != 0).then_some(stopTime),
+            )
         })
     }
 }
@@ -390,7 +393,11 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     _dvUnknown: *mut Fmi2Real,
 ) -> Fmi2Status {
     // SAFETY: the caller's contract is the helper's.
-    unsafe { boundary::call(c, "fmi2GetDirectionalDerivative", |_| Err(unsupported("fmi2GetDirectionalDerivative", "providesDirectionalDerivative is false"))) }
+    unsafe {
+        boundary::call(c, "fmi2GetDirectionalDerivative", |_| {
+            Err(unsupported("fmi2GetDirectionalDerivative", "providesDirectionalDerivative is false"))
+        })
+    }
 }
 
 /// `fmi2SetRealInputDerivatives`: not provided (canInterpolateInputs = false).
@@ -406,7 +413,11 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     _value: *const Fmi2Real,
 ) -> Fmi2Status {
     // SAFETY: the caller's contract is the helper's.
-    unsafe { boundary::call(c, "fmi2SetRealInputDerivatives", |_| Err(unsupported("fmi2SetRealInputDerivatives", "canInterpolateInputs is false"))) }
+    unsafe {
+        boundary::call(c, "fmi2SetRealInputDerivatives", |_| {
+            Err(unsupported("fmi2SetRealInputDerivatives", "canInterpolateInputs is false"))
+        })
+    }
 }
 
 /// `fmi2GetRealOutputDerivatives`: not provided (maxOutputDerivativeOrder = 0).
@@ -422,7 +433,11 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     _value: *mut Fmi2Real,
 ) -> Fmi2Status {
     // SAFETY: the caller's contract is the helper's.
-    unsafe { boundary::call(c, "fmi2GetRealOutputDerivatives", |_| Err(unsupported("fmi2GetRealOutputDerivatives", "maxOutputDerivativeOrder is 0"))) }
+    unsafe {
+        boundary::call(c, "fmi2GetRealOutputDerivatives", |_| {
+            Err(unsupported("fmi2GetRealOutputDerivatives", "maxOutputDerivativeOrder is 0"))
+        })
+    }
 }
 
 /// `fmi2DoStep`: one communication step with τ held constant. Allocates nothing on success.

@@ -12,7 +12,7 @@
 
 use crate::error::{Category, FmiError, Mode, Status};
 use crate::resources::{self, ParameterSource};
-use crate::variables::{self, DEFAULT_CPR, DEFAULT_STATE, Causality, Initial, Slot, VarType, Variability, Variable};
+use crate::variables::{self, Causality, DEFAULT_CPR, DEFAULT_STATE, Initial, Slot, VarType, Variability, Variable};
 use furuta_model::{DormandPrince, Parameters, Tolerances, energy, state_derivative};
 
 /// Integrator tolerance when fmi2SetupExperiment does not define one (the DefaultExperiment's).
@@ -101,7 +101,11 @@ impl Core {
         }
         let reals = [self.tau, self.time, self.start_time, self.grid_origin, self.grid_step, self.last_successful_time];
         if !self.x.iter().chain(&reals).all(|v| v.is_finite()) {
-            return Err(FmiError::InvalidSetting { name: "FMU state", value: f64::NAN, reason: "holds a non-finite value" });
+            return Err(FmiError::InvalidSetting {
+                name: "FMU state",
+                value: f64::NAN,
+                reason: "holds a non-finite value",
+            });
         }
         if let Some(tol) = self.tolerance {
             Tolerances::uniform(tol)?;
@@ -111,12 +115,20 @@ impl Core {
                 return Err(FmiError::InvalidSetting { name: "stopTime", value: f64::NAN, reason: "must be finite" });
             }
             if stop < self.start_time || (self.time > stop && !time_close(self.time, stop)) {
-                return Err(FmiError::InvalidSetting { name: "stopTime", value: stop, reason: "lies before the start or the current time" });
+                return Err(FmiError::InvalidSetting {
+                    name: "stopTime",
+                    value: stop,
+                    reason: "lies before the start or the current time",
+                });
             }
         }
         let grid_end = self.grid_origin + self.grid_steps as f64 * self.grid_step;
         if self.grid_steps > 0 && !time_close(grid_end, self.time) {
-            return Err(FmiError::InvalidSetting { name: "FMU state", value: grid_end, reason: "communication step grid does not end at the time" });
+            return Err(FmiError::InvalidSetting {
+                name: "FMU state",
+                value: grid_end,
+                reason: "communication step grid does not end at the time",
+            });
         }
         Ok(())
     }
@@ -164,7 +176,10 @@ impl Instance {
             return fail("instanceName is empty".into());
         }
         if args.fmu_type != 1 {
-            return fail(format!("fmuType {} is not fmi2CoSimulation (1): this FMU is Co-Simulation only", args.fmu_type));
+            return fail(format!(
+                "fmuType {} is not fmi2CoSimulation (1): this FMU is Co-Simulation only",
+                args.fmu_type
+            ));
         }
         let guid = crate::guid();
         if args.guid != guid {
@@ -271,7 +286,11 @@ impl Instance {
         if let Some(stop) = stop
             && !(stop.is_finite() && stop >= start)
         {
-            return Err(FmiError::InvalidSetting { name: "stopTime", value: stop, reason: "must be finite and >= startTime" });
+            return Err(FmiError::InvalidSetting {
+                name: "stopTime",
+                value: stop,
+                reason: "must be finite and >= startTime",
+            });
         }
         self.core.tolerance = tolerance;
         self.core.start_time = start;
@@ -347,7 +366,9 @@ impl Instance {
                     e if e.is_finite() => e,
                     e => return Err(FmiError::NonFinite { name: v.name, value: e }),
                 },
-                Slot::Cpr(_) | Slot::Counts(_) => return Err(FmiError::UnknownValueReference { vr, ty: VarType::Real }),
+                Slot::Cpr(_) | Slot::Counts(_) => {
+                    return Err(FmiError::UnknownValueReference { vr, ty: VarType::Real });
+                }
             };
         }
         Ok(())
@@ -364,8 +385,9 @@ impl Instance {
             let v = lookup(VarType::Integer, vr)?;
             *out = match v.slot {
                 Slot::Cpr(i) => c.cpr[i],
-                Slot::Counts(i) => variables::quadrature_count(c.x[2 * i], c.cpr[i])
-                    .ok_or(FmiError::CountOverflow { name: v.name })?,
+                Slot::Counts(i) => {
+                    variables::quadrature_count(c.x[2 * i], c.cpr[i]).ok_or(FmiError::CountOverflow { name: v.name })?
+                }
                 _ => return Err(FmiError::UnknownValueReference { vr, ty: VarType::Integer }),
             };
         }
@@ -480,7 +502,11 @@ impl Instance {
         self.require("fmi2DoStep", &[Mode::StepComplete])?;
         let c = &mut self.core;
         if !(h.is_finite() && h > 0.0) {
-            return Err(FmiError::InvalidSetting { name: "communicationStepSize", value: h, reason: "must be > 0 and finite" });
+            return Err(FmiError::InvalidSetting {
+                name: "communicationStepSize",
+                value: h,
+                reason: "must be > 0 and finite",
+            });
         }
         if !(current.is_finite() && time_close(current, c.time)) {
             return Err(FmiError::CommunicationPoint { expected: c.time, got: current });
@@ -535,7 +561,11 @@ impl Instance {
     /// Wrong mode; otherwise always [`FmiError::StatusUnavailable`] (fmi2Discard).
     pub fn status(&self, kind: i32) -> Result<Status, FmiError> {
         self.require_status("fmi2GetStatus")?;
-        Err(FmiError::StatusUnavailable { function: "fmi2GetStatus", kind, reason: "fmi2DoStep never returns fmi2Pending" })
+        Err(FmiError::StatusUnavailable {
+            function: "fmi2GetStatus",
+            kind,
+            reason: "fmi2DoStep never returns fmi2Pending",
+        })
     }
 
     /// fmi2GetRealStatus: fmi2LastSuccessfulTime \[s\].
@@ -547,7 +577,11 @@ impl Instance {
         if kind == 2 {
             Ok(self.core.last_successful_time)
         } else {
-            Err(FmiError::StatusUnavailable { function: "fmi2GetRealStatus", kind, reason: "only fmi2LastSuccessfulTime (2)" })
+            Err(FmiError::StatusUnavailable {
+                function: "fmi2GetRealStatus",
+                kind,
+                reason: "only fmi2LastSuccessfulTime (2)",
+            })
         }
     }
 
@@ -569,7 +603,11 @@ impl Instance {
         if kind == 3 {
             Ok(self.core.mode == Mode::StepFailed)
         } else {
-            Err(FmiError::StatusUnavailable { function: "fmi2GetBooleanStatus", kind, reason: "only fmi2Terminated (3)" })
+            Err(FmiError::StatusUnavailable {
+                function: "fmi2GetBooleanStatus",
+                kind,
+                reason: "only fmi2Terminated (3)",
+            })
         }
     }
 
@@ -579,7 +617,11 @@ impl Instance {
     /// Wrong mode; otherwise always (fmi2Discard).
     pub fn string_status(&self, kind: i32) -> Result<(), FmiError> {
         self.require_status("fmi2GetStringStatus")?;
-        Err(FmiError::StatusUnavailable { function: "fmi2GetStringStatus", kind, reason: "fmi2DoStep never returns fmi2Pending" })
+        Err(FmiError::StatusUnavailable {
+            function: "fmi2GetStringStatus",
+            kind,
+            reason: "fmi2DoStep never returns fmi2Pending",
+        })
     }
 
     /// fmi2GetFMUstate: a copy of the dynamic state.
@@ -597,7 +639,11 @@ impl Instance {
     pub fn set_state(&mut self, core: &Core) -> Result<(), FmiError> {
         core.validate()?;
         if core.mode == Mode::Fatal {
-            return Err(FmiError::InvalidSetting { name: "FMU state", value: f64::NAN, reason: "was taken from an unusable instance" });
+            return Err(FmiError::InvalidSetting {
+                name: "FMU state",
+                value: f64::NAN,
+                reason: "was taken from an unusable instance",
+            });
         }
         self.core = *core;
         Ok(())
@@ -634,7 +680,8 @@ pub(crate) mod tests {
 
     pub(crate) fn new_instance(log: &Collect) -> Instance {
         let guid = crate::guid();
-        let args = InstantiateArgs { name: "test", fmu_type: 1, guid: &guid, resource_location: None, logging_on: true };
+        let args =
+            InstantiateArgs { name: "test", fmu_type: 1, guid: &guid, resource_location: None, logging_on: true };
         Instance::instantiate(&args, Box::new(log.clone())).unwrap()
     }
 
@@ -777,7 +824,10 @@ pub(crate) mod tests {
         inst.setup_experiment(None, 0.0, None).unwrap();
         inst.enter_initialization_mode().unwrap();
         let mut e = [0.0];
-        assert!(matches!(inst.get_real(&[vr("energy")], &mut e), Err(FmiError::NonFinite { name: "energy", .. })), "{e:?}");
+        assert!(
+            matches!(inst.get_real(&[vr("energy")], &mut e), Err(FmiError::NonFinite { name: "energy", .. })),
+            "{e:?}"
+        );
         inst.set_real(&[vr("omega0"), vr("omega1")], &[1.0, 1.0]).unwrap();
         inst.get_real(&[vr("energy")], &mut e).unwrap();
         assert!(e[0].is_finite());

@@ -162,7 +162,12 @@ mod tests {
         names.sort();
         assert_eq!(
             names,
-            ["binaries/linux64/Furuta.so", "documentation/index.html", "modelDescription.xml", "resources/parameters.toml"]
+            [
+                "binaries/linux64/Furuta.so",
+                "documentation/index.html",
+                "modelDescription.xml",
+                "resources/parameters.toml"
+            ]
         );
         let mut toml = String::new();
         zip.by_name("resources/parameters.toml").unwrap().read_to_string(&mut toml).unwrap();
@@ -172,9 +177,9 @@ mod tests {
         assert_eq!(xml, model_description(&p));
         let so = zip.by_name("binaries/linux64/Furuta.so").unwrap();
         assert_eq!(so.unix_mode().map(|m| m & 0o777), Some(0o755));
-        let leftovers = std::fs::read_dir(dir.path()).unwrap().filter(|e| {
-            e.as_ref().unwrap().file_name().to_string_lossy().ends_with(".tmp")
-        });
+        let leftovers = std::fs::read_dir(dir.path())
+            .unwrap()
+            .filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().ends_with(".tmp"));
         assert_eq!(leftovers.count(), 0);
     }
 
@@ -192,7 +197,10 @@ mod tests {
         assert!(matches!(write_fmu(&fake_library(dir.path()), &p, &out), Err(FmuError::Parameters(_))));
         assert!(!out.exists());
         let nowhere = dir.path().join("no/such/dir/Furuta.fmu");
-        assert!(matches!(write_fmu(&fake_library(dir.path()), &furuta_model::table1(), &nowhere), Err(FmuError::Write { .. })));
+        assert!(matches!(
+            write_fmu(&fake_library(dir.path()), &furuta_model::table1(), &nowhere),
+            Err(FmuError::Write { .. })
+        ));
     }
 
     #[test]

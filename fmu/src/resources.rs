@@ -66,7 +66,10 @@ pub fn load_parameters(resource_location: Option<&str>) -> Result<(Parameters, P
         return Ok((table1(), ParameterSource::Defaults("no fmuResourceLocation given".into())));
     };
     let Some(dir) = local_path(uri) else {
-        return Ok((table1(), ParameterSource::Defaults(format!("fmuResourceLocation `{uri}` is not a local file URI"))));
+        return Ok((
+            table1(),
+            ParameterSource::Defaults(format!("fmuResourceLocation `{uri}` is not a local file URI")),
+        ));
     };
     let file = dir.join(PARAMETER_FILE);
     match std::fs::read_to_string(&file) {

@@ -237,7 +237,8 @@ pub fn deserialize(bytes: &[u8]) -> Result<Core, StateError> {
         return Err(StateError::Truncated { len: bytes.len(), needed: SERIALIZED_SIZE });
     }
     let body = &bytes[..HEADER + PAYLOAD];
-    let sum = u64::from_le_bytes(bytes[HEADER + PAYLOAD..SERIALIZED_SIZE].try_into().map_err(|_| StateError::Checksum)?);
+    let sum =
+        u64::from_le_bytes(bytes[HEADER + PAYLOAD..SERIALIZED_SIZE].try_into().map_err(|_| StateError::Checksum)?);
     if fnv1a_64(body) != sum {
         return Err(StateError::Checksum);
     }

@@ -16,10 +16,54 @@ use std::panic::{AssertUnwindSafe, catch_unwind, resume_unwind};
 /// `f64`, non-finite spellings, delimiters, quotes, comments, line ends, a
 /// byte-order mark, TOML syntax.
 const TOKENS: &[&[u8]] = &[
-    b"NaN", b"nan", b"inf", b"-inf", b"+infinity", b"1e308", b"1e999", b"-0", b"4.9e-324", b"0x10", b"1_000",
-    b"18446744073709551616", b",", b",,", b"\"", b"\"\"", b"#", b"\n", b"\r\n", b"\r", b"\t", b" ", b"\xef\xbb\xbf",
-    b"\xff", b"\xc3", b"\0", b"=", b" = ", b"[", b"]", b"[[x]]", b"'", b"'''", b"\"\"\"", b"{", b"}", b".", b"e",
-    b"I0", b"J1", b"l1", b"t", b"tau", b"theta0", b"theta1", b"true", b"1979-05-27", b"\\u0000",
+    b"NaN",
+    b"nan",
+    b"inf",
+    b"-inf",
+    b"+infinity",
+    b"1e308",
+    b"1e999",
+    b"-0",
+    b"4.9e-324",
+    b"0x10",
+    b"1_000",
+    b"18446744073709551616",
+    b",",
+    b",,",
+    b"\"",
+    b"\"\"",
+    b"#",
+    b"\n",
+    b"\r\n",
+    b"\r",
+    b"\t",
+    b" ",
+    b"\xef\xbb\xbf",
+    b"\xff",
+    b"\xc3",
+    b"\0",
+    b"=",
+    b" = ",
+    b"[",
+    b"]",
+    b"[[x]]",
+    b"'",
+    b"'''",
+    b"\"\"\"",
+    b"{",
+    b"}",
+    b".",
+    b"e",
+    b"I0",
+    b"J1",
+    b"l1",
+    b"t",
+    b"tau",
+    b"theta0",
+    b"theta1",
+    b"true",
+    b"1979-05-27",
+    b"\\u0000",
 ];
 
 /// A small, fast, seeded generator (xorshift64*, Vigna 2016): the runs are
@@ -58,7 +102,13 @@ pub struct Stats {
 
 impl fmt::Display for Stats {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{} executions, {} inputs accepted, {} rejected", self.executions, self.accepted, self.executions - self.accepted)
+        write!(
+            f,
+            "{} executions, {} inputs accepted, {} rejected",
+            self.executions,
+            self.accepted,
+            self.executions - self.accepted
+        )
     }
 }
 
@@ -131,12 +181,7 @@ pub fn mutate_once(rng: &mut Rng, data: &mut Vec<u8>, seeds: &[Vec<u8>]) {
 ///
 /// # Panics
 /// Re-raises a panic of the target, after printing the input that caused it.
-pub fn run(
-    seed: u64,
-    iterations: usize,
-    seeds: &[Vec<u8>],
-    mut target: impl FnMut(&[u8], usize) -> bool,
-) -> Stats {
+pub fn run(seed: u64, iterations: usize, seeds: &[Vec<u8>], mut target: impl FnMut(&[u8], usize) -> bool) -> Stats {
     let mut rng = Rng::new(seed);
     let mut stats = Stats::default();
     for round in 0..iterations {

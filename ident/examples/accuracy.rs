@@ -28,8 +28,14 @@ fn main() {
     let mut zs = vec![Vec::new(); targets.len()];
     let mut seconds = Vec::new();
     for seed in seeds.clone() {
-        let log = synthesize(&SynthSettings { parameters: truth, excitation: excitation.clone(), seed, torque_noise: noise, ..SynthSettings::default() })
-            .expect("synthetic log");
+        let log = synthesize(&SynthSettings {
+            parameters: truth,
+            excitation: excitation.clone(),
+            seed,
+            torque_noise: noise,
+            ..SynthSettings::default()
+        })
+        .expect("synthetic log");
         let start = std::time::Instant::now();
         let fit = identify(&[log], &settings, &mut |_| {}).expect("fit");
         seconds.push(start.elapsed().as_secs_f64());
@@ -41,9 +47,12 @@ fn main() {
             zs[i].push(((v - t) / e.stderr.unwrap_or(f64::NAN)).abs());
         }
     }
-    println!("{kind}, amplitude {amplitude} N·m, torque noise {noise} N·m, horizons {:?} s, seeds {seeds:?}; fit time mean {:.0} ms, max {:.0} ms",
+    println!(
+        "{kind}, amplitude {amplitude} N·m, torque noise {noise} N·m, horizons {:?} s, seeds {seeds:?}; fit time mean {:.0} ms, max {:.0} ms",
         settings.output_error.horizons,
-        1e3 * seconds.iter().sum::<f64>() / seconds.len() as f64, 1e3 * seconds.iter().cloned().fold(0.0, f64::max));
+        1e3 * seconds.iter().sum::<f64>() / seconds.len() as f64,
+        1e3 * seconds.iter().cloned().fold(0.0, f64::max)
+    );
     println!("{:<4} {:>9} {:>9} {:>8} {:>9}  target", "", "max |e|", "rms e", "within", "max |z|");
     for (i, (name, target)) in targets.iter().enumerate() {
         let a: Vec<f64> = errors[i].iter().map(|e| e.abs()).collect();

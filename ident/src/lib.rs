@@ -9,8 +9,8 @@
 #![forbid(unsafe_code)]
 #![warn(clippy::unwrap_used, clippy::expect_used)]
 
-mod error;
 pub mod consistent;
+mod error;
 pub mod filter;
 pub mod fit;
 pub mod log;

@@ -916,7 +916,8 @@ mod tests {
 
     #[test]
     fn regression_overflow_when_scaling_was_reported_without_a_line() {
-        let format = LogFormat { time: TimeBase::Column { column: Column::name("t"), scale: 10.0 }, ..LogFormat::default() };
+        let format =
+            LogFormat { time: TimeBase::Column { column: Column::name("t"), scale: 10.0 }, ..LogFormat::default() };
         let s = default_text(20).replacen("\n0.003,", "\n1e308,", 1);
         let (line, column, message) = log_error(parse_log(&s, "o", &format).unwrap_err());
         assert_eq!((line, column), (5, 1));

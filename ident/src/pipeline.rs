@@ -101,13 +101,25 @@ pub fn identify(
     }
     // Stages 1 and 2.
     on_stage("least squares");
-    let (start, status, stage_notes, stage_stderr) = crate::consistent::initial_guess(logs, settings, on_stage).map_err(|e| match e {
+    let (start, status, stage_notes, stage_stderr) = crate::consistent::initial_guess(logs, settings, on_stage)
+        .map_err(|e| match e {
             IdentError::Model(m) => unphysical(m),
             other => other,
         })?;
     notes.extend(stage_notes);
     if let FitStatus::NotIdentifiable { .. } = status {
-        return Ok(assemble(logs, settings, &settings.known, None, &stage_stderr, status, notes, settings.method, None, Vec::new()));
+        return Ok(assemble(
+            logs,
+            settings,
+            &settings.known,
+            None,
+            &stage_stderr,
+            status,
+            notes,
+            settings.method,
+            None,
+            Vec::new(),
+        ));
     }
     start.validate().map_err(unphysical)?;
     if matches!(settings.method, Method::LeastSquares | Method::Consistent) {
@@ -121,7 +133,18 @@ pub fn identify(
     if settings.method != Method::OutputError {
         let x0s: Vec<[f64; 4]> = logs.iter().map(estimate_initial).collect();
         let quality = quality(logs, &start, &x0s, None)?;
-        return Ok(assemble(logs, settings, &start, None, &stage_stderr, status, notes, settings.method, Some(quality), x0s));
+        return Ok(assemble(
+            logs,
+            settings,
+            &start,
+            None,
+            &stage_stderr,
+            status,
+            notes,
+            settings.method,
+            Some(quality),
+            x0s,
+        ));
     }
     on_stage("output error");
     let fit = fit_within_bounds(logs, &start, &settings.mask, &settings.output_error, &mut notes)?;
@@ -144,8 +167,7 @@ fn identify_arm_locked(
     for name in LOCKED_FREE {
         mask.set(name, settings.mask.is_free(name));
     }
-    let dropped: Vec<&str> =
-        settings.mask.free_names().into_iter().filter(|n| !LOCKED_FREE.contains(n)).collect();
+    let dropped: Vec<&str> = settings.mask.free_names().into_iter().filter(|n| !LOCKED_FREE.contains(n)).collect();
     if !dropped.is_empty() {
         notes.push(format!(
             "arm-locked logs carry no information on {}: kept at their given values. The pendulum \
@@ -306,7 +328,10 @@ const POOR_PREDICTION: f64 = 0.02;
 /// A note when even the short-horizon prediction misses the logs: the model cannot
 /// follow them, which usually means a wrong unit, column, sign or torque scale.
 fn warn_if_poor(q: &FitQuality, notes: &mut Vec<String>) {
-    let worst = [q.nrmse_theta0_prediction, q.nrmse_theta1_prediction].into_iter().filter(|v| v.is_finite()).fold(0.0, f64::max);
+    let worst = [q.nrmse_theta0_prediction, q.nrmse_theta1_prediction]
+        .into_iter()
+        .filter(|v| v.is_finite())
+        .fold(0.0, f64::max);
     if worst > POOR_PREDICTION {
         notes.push(format!(
             "poor fit: over {} s the model misses the angles by {:.1} % of their range; check the log's units \
@@ -468,4 +493,3 @@ fn nrmse(logs: &[RigLog], sim: &[Vec<(f64, f64)>]) -> (f64, f64) {
     };
     (f(acc[0]), f(acc[1]))
 }
-

@@ -34,7 +34,9 @@ pub enum ModelError {
         message: String,
     },
     /// The adaptive integrator could not keep the error below tolerance.
-    #[error("step size too small ({step:e} s) at t = {time} s: the solution may be singular or the tolerance too tight")]
+    #[error(
+        "step size too small ({step:e} s) at t = {time} s: the solution may be singular or the tolerance too tight"
+    )]
     StepSizeTooSmall {
         /// Time at which the step size collapsed [s].
         time: f64,

@@ -21,8 +21,7 @@ mod scalar;
 mod simulate;
 
 pub use dynamics::{
-    MassMatrix, accelerations, arm_locked_derivative, energy, friction_torque, mass_matrix,
-    state_derivative,
+    MassMatrix, accelerations, arm_locked_derivative, energy, friction_torque, mass_matrix, state_derivative,
 };
 pub use error::ModelError;
 pub use input::{Excitation, Pulse};

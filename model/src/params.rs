@@ -106,10 +106,7 @@ pub const PARAMETERS: [ParameterInfo; 11] = [
 impl<T: Copy> Parameters<T> {
     /// The parameters as an array, in the order of [`PARAMETERS`].
     pub fn to_array(&self) -> [T; 11] {
-        [
-            self.i0, self.l0, self.m1, self.l1, self.j1, self.g, self.b0, self.fc0, self.b1,
-            self.fc1, self.eps,
-        ]
+        [self.i0, self.l0, self.m1, self.l1, self.j1, self.g, self.b0, self.fc0, self.b1, self.fc1, self.eps]
     }
 
     /// Parameters from an array in the order of [`PARAMETERS`].
@@ -264,10 +261,7 @@ struct ParameterFile {
 
 impl ParameterFile {
     fn entries(self) -> [Entry; 11] {
-        [
-            self.i0, self.l0, self.m1, self.l1, self.j1, self.g, self.b0, self.fc0, self.b1,
-            self.fc1, self.eps,
-        ]
+        [self.i0, self.l0, self.m1, self.l1, self.j1, self.g, self.b0, self.fc0, self.b1, self.fc1, self.eps]
     }
 }
 

@@ -8,12 +8,7 @@ use core::ops::{Add, Div, Mul, Neg, Sub};
 /// forward-mode dual number that implements this trait gets exact derivatives
 /// of everything the model computes.
 pub trait Real:
-    Copy
-    + Add<Output = Self>
-    + Sub<Output = Self>
-    + Mul<Output = Self>
-    + Div<Output = Self>
-    + Neg<Output = Self>
+    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self> + Neg<Output = Self>
 {
     /// A constant (zero derivative).
     fn cst(x: f64) -> Self;

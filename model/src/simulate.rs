@@ -99,7 +99,6 @@ mod tests {
     use crate::{Pulse, energy, table1};
     use core::f64::consts::PI;
 
-
     #[test]
     fn papers_experiment_matches_the_reference_solution() {
         let tr = simulate(
@@ -151,7 +150,8 @@ mod tests {
 
     #[test]
     fn regression_the_stop_time_was_dropped_when_not_a_whole_number_of_steps() {
-        let tr = simulate(&table1(), [0.0, 0.0, PI, 0.0], &Excitation::Zero, 0.0025, 1e-3, Tolerances::default()).unwrap();
+        let tr =
+            simulate(&table1(), [0.0, 0.0, PI, 0.0], &Excitation::Zero, 0.0025, 1e-3, Tolerances::default()).unwrap();
         assert_eq!(tr.t, vec![0.0, 1e-3, 2e-3, 0.0025]);
         let tr = simulate(&table1(), [0.0, 0.0, PI, 0.0], &Excitation::Zero, 1.0, 10.0, Tolerances::default()).unwrap();
         assert_eq!(tr.t, vec![0.0, 1.0]);

@@ -133,7 +133,13 @@ fn page_trajectory(tr: &TrajectoryColumns, max_frames: usize) -> Result<PageTraj
 ///
 /// # Errors
 /// No trajectory or more than two, a trajectory without θ0 or θ1, times that decrease.
-pub fn page(trajs: &[TrajectoryColumns], rig: RigGeometry, layout: Layout, title: &str, max_frames: usize) -> Result<String> {
+pub fn page(
+    trajs: &[TrajectoryColumns],
+    rig: RigGeometry,
+    layout: Layout,
+    title: &str,
+    max_frames: usize,
+) -> Result<String> {
     if trajs.is_empty() || trajs.len() > 2 {
         bail!("the page shows one or two trajectories, not {}", trajs.len());
     }
@@ -181,16 +187,30 @@ pub fn simulated(name: &str, tr: &furuta_model::Trajectory) -> TrajectoryColumns
 ///
 /// # Errors
 /// Those of [`write_page`].
-pub fn write_simulation_page(path: &Path, name: &str, tr: &furuta_model::Trajectory, params: &Parameters, title: &str) -> Result<()> {
-    write_page(path, &[simulated(name, tr)], RigGeometry::from_parameters(params), Layout::SideBySide, title, DEFAULT_MAX_FRAMES)
+pub fn write_simulation_page(
+    path: &Path,
+    name: &str,
+    tr: &furuta_model::Trajectory,
+    params: &Parameters,
+    title: &str,
+) -> Result<()> {
+    write_page(
+        path,
+        &[simulated(name, tr)],
+        RigGeometry::from_parameters(params),
+        Layout::SideBySide,
+        title,
+        DEFAULT_MAX_FRAMES,
+    )
 }
 
 /// Reads a trajectory file that has `t`, `theta0` and `theta1` (and maybe `tau`).
 fn read_animatable(path: &Path) -> Result<TrajectoryColumns> {
     let tr = read_trajectory(path)?;
-    for (column, present, what) in
-        [("theta0", tr.theta0.is_some(), "the arm angle θ0 [rad]"), ("theta1", tr.theta1.is_some(), "the pendulum angle θ1 [rad]")]
-    {
+    for (column, present, what) in [
+        ("theta0", tr.theta0.is_some(), "the arm angle θ0 [rad]"),
+        ("theta1", tr.theta1.is_some(), "the pendulum angle θ1 [rad]"),
+    ] {
         if !present {
             let header = csv::ReaderBuilder::new()
                 .trim(csv::Trim::All)
@@ -235,7 +255,8 @@ pub fn run(a: &AnimateArgs) -> Result<ExitCode> {
     let params = super::load_params(a.params.as_deref())?;
     let layout = if a.ghost { Layout::Ghost } else { Layout::SideBySide };
     write_page(&a.output, &trajs, RigGeometry::from_parameters(&params), layout, &a.title, a.max_frames as usize)?;
-    let frames: Vec<String> = trajs.iter().map(|t| decimation(t.t.len(), a.max_frames as usize).1.len().to_string()).collect();
+    let frames: Vec<String> =
+        trajs.iter().map(|t| decimation(t.t.len(), a.max_frames as usize).1.len().to_string()).collect();
     eprintln!("wrote {} ({} frames; open it in a browser)", a.output.display(), frames.join(" + "));
     Ok(ExitCode::SUCCESS)
 }
@@ -280,8 +301,14 @@ mod tests {
 
     #[test]
     fn page_embeds_the_data_and_geometry_as_json() {
-        let html = page(&[trajectory(10_001)], RigGeometry::from_parameters(&Parameters::default()), Layout::SideBySide, "T", 5000)
-            .expect("page");
+        let html = page(
+            &[trajectory(10_001)],
+            RigGeometry::from_parameters(&Parameters::default()),
+            Layout::SideBySide,
+            "T",
+            5000,
+        )
+        .expect("page");
         assert!(!html.contains(DATA_MARK));
         let data = embedded(&html);
         assert_eq!(data["geometry"]["arm_length"], 0.1414);
@@ -298,7 +325,8 @@ mod tests {
     fn names_cannot_close_the_script_element() {
         let mut tr = trajectory(5);
         tr.name = "</script><b>x".into();
-        let html = page(&[tr], RigGeometry::from_parameters(&Parameters::default()), Layout::Ghost, "T", 5000).expect("page");
+        let html =
+            page(&[tr], RigGeometry::from_parameters(&Parameters::default()), Layout::Ghost, "T", 5000).expect("page");
         assert_eq!(html.matches("</script>").count(), TEMPLATE.matches("</script>").count());
         assert_eq!(embedded(&html)["trajectories"][0]["name"], "</script><b>x");
     }
@@ -307,7 +335,8 @@ mod tests {
     fn decreasing_times_are_an_error_naming_the_row() {
         let mut tr = trajectory(5);
         tr.t[3] = 0.0;
-        let e = page(&[tr], RigGeometry::from_parameters(&Parameters::default()), Layout::Ghost, "T", 5000).expect_err("decreasing t");
+        let e = page(&[tr], RigGeometry::from_parameters(&Parameters::default()), Layout::Ghost, "T", 5000)
+            .expect_err("decreasing t");
         assert!(e.to_string().contains("data row 4"), "{e}");
     }
 

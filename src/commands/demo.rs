@@ -31,7 +31,14 @@ pub fn run(a: &DemoArgs) -> Result<ExitCode> {
 
     // 2. The paper's experiment: 0.17 N·m for 0.2 s from rest, hanging; 3 s.
     let start = Instant::now();
-    let tr = simulate(&table1(), [0.0, 0.0, std::f64::consts::PI, 0.0], &Excitation::Pulse(Pulse::PAPER), 3.0, 1e-3, Tolerances::default())?;
+    let tr = simulate(
+        &table1(),
+        [0.0, 0.0, std::f64::consts::PI, 0.0],
+        &Excitation::Pulse(Pulse::PAPER),
+        3.0,
+        1e-3,
+        Tolerances::default(),
+    )?;
     let sim_time = start.elapsed();
     let mut csv = String::from("t,tau,theta0,omega0,theta1,omega1\n");
     for ((t, tau), x) in tr.t.iter().zip(&tr.tau).zip(&tr.x) {
@@ -42,9 +49,18 @@ pub fn run(a: &DemoArgs) -> Result<ExitCode> {
     written.push((exp_csv, "the paper's open-loop experiment (Table I, Fig. 4), simulated"));
     let series = |f: &dyn Fn(usize) -> f64| -> Vec<f64> { (0..tr.t.len()).map(f).collect() };
     let panels = vec![
-        Panel { y_label: "θ0 [rad]".into(), curves: vec![Curve { label: "".into(), t: tr.t.clone(), y: series(&|k| tr.x[k][0]) }] },
-        Panel { y_label: "θ1 [rad]".into(), curves: vec![Curve { label: "".into(), t: tr.t.clone(), y: series(&|k| tr.x[k][2]) }] },
-        Panel { y_label: "τ [N·m]".into(), curves: vec![Curve { label: "".into(), t: tr.t.clone(), y: tr.tau.clone() }] },
+        Panel {
+            y_label: "θ0 [rad]".into(),
+            curves: vec![Curve { label: "".into(), t: tr.t.clone(), y: series(&|k| tr.x[k][0]) }],
+        },
+        Panel {
+            y_label: "θ1 [rad]".into(),
+            curves: vec![Curve { label: "".into(), t: tr.t.clone(), y: series(&|k| tr.x[k][2]) }],
+        },
+        Panel {
+            y_label: "τ [N·m]".into(),
+            curves: vec![Curve { label: "".into(), t: tr.t.clone(), y: tr.tau.clone() }],
+        },
     ];
     for ext in ["svg", "png"] {
         let fig = path(&format!("paper_experiment.{ext}"));
@@ -52,7 +68,13 @@ pub fn run(a: &DemoArgs) -> Result<ExitCode> {
         written.push((fig, "its figure, the layout of the paper's Fig. 4"));
     }
     let page = path("pendulum.html");
-    super::animate::write_simulation_page(&page, "paper's experiment", &tr, &table1(), "The paper's experiment in 3-D (Table I)")?;
+    super::animate::write_simulation_page(
+        &page,
+        "paper's experiment",
+        &tr,
+        &table1(),
+        "The paper's experiment in 3-D (Table I)",
+    )?;
     written.push((page, "its 3-D animation: open it in a browser (no network needed)"));
 
     // 3. A synthetic rig log: friction, ×4 encoders of 500 and 1024 CPR, 1 mN·m torque noise.
@@ -87,9 +109,18 @@ pub fn run(a: &DemoArgs) -> Result<ExitCode> {
         }
     }
 
-    println!("The paper's experiment: θ0(3 s) = {:.6} rad, θ1(3 s) = {:.6} rad ({:.2} ms)", tr.x[3000][0], tr.x[3000][2], sim_time.as_secs_f64() * 1e3);
+    println!(
+        "The paper's experiment: θ0(3 s) = {:.6} rad, θ1(3 s) = {:.6} rad ({:.2} ms)",
+        tr.x[3000][0],
+        tr.x[3000][2],
+        sim_time.as_secs_f64() * 1e3
+    );
     println!();
-    println!("Identification of the synthetic log ({:.0} ms, status {}):", fit_time.as_secs_f64() * 1e3, fit.status.name());
+    println!(
+        "Identification of the synthetic log ({:.0} ms, status {}):",
+        fit_time.as_secs_f64() * 1e3,
+        fit.status.name()
+    );
     println!("{:<5} {:>13} {:>13} {:>12} {:>9}  unit", "name", "true", "identified", "std. error", "error");
     for e in fit.estimates.iter().filter(|e| !e.fixed) {
         let Ok(t) = truth.get(&e.name) else { continue };
@@ -114,7 +145,9 @@ pub fn run(a: &DemoArgs) -> Result<ExitCode> {
         100.0 * fit.quality.nrmse_theta0,
         100.0 * fit.quality.nrmse_theta1
     );
-    println!("(the free run drifts: the rig's motion is nearly chaotic and the log's torque noise is not in the model)");
+    println!(
+        "(the free run drifts: the rig's motion is nearly chaotic and the log's torque noise is not in the model)"
+    );
     println!();
     println!("Files:");
     for (p, what) in &written {

@@ -38,9 +38,8 @@ pub fn load_params(path: Option<&Path>) -> Result<Parameters> {
 pub fn apply_assignments(params: &mut Parameters, list: &str, option: &str) -> Result<Vec<&'static str>> {
     let mut names = Vec::new();
     for item in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-        let (name, value) = item
-            .split_once('=')
-            .with_context(|| format!("{option}: `{item}` is not NAME=VALUE (e.g. m1=0.038)"))?;
+        let (name, value) =
+            item.split_once('=').with_context(|| format!("{option}: `{item}` is not NAME=VALUE (e.g. m1=0.038)"))?;
         let value: f64 = value
             .trim()
             .parse()

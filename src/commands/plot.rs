@@ -32,7 +32,10 @@ pub fn read_trajectory(path: &Path) -> Result<TrajectoryColumns> {
     let header = reader.headers().with_context(|| format!("{file}: line 1: no readable header"))?.clone();
     let find = |name: &str| header.iter().position(|h| h.trim_start_matches('\u{feff}') == name);
     let Some(it) = find("t").or_else(|| find("time")) else {
-        bail!("{file}: line 1: no `t` (or `time`) column; the header has: {}", header.iter().collect::<Vec<_>>().join(", "));
+        bail!(
+            "{file}: line 1: no `t` (or `time`) column; the header has: {}",
+            header.iter().collect::<Vec<_>>().join(", ")
+        );
     };
     let cols = [find("theta0"), find("theta1"), find("tau")];
     if cols.iter().all(Option::is_none) {
@@ -48,8 +51,9 @@ pub fn read_trajectory(path: &Path) -> Result<TrajectoryColumns> {
         let line = record.position().map_or(i as u64 + 2, |p| p.line());
         let cell = |c: usize| -> Result<f64> {
             let text = record.get(c).with_context(|| format!("{file}: line {line}: column {} is missing", c + 1))?;
-            let v: f64 =
-                text.parse().with_context(|| format!("{file}: line {line}, column {}: `{text}` is not a number", c + 1))?;
+            let v: f64 = text
+                .parse()
+                .with_context(|| format!("{file}: line {line}, column {}: `{text}` is not a number", c + 1))?;
             if !v.is_finite() {
                 bail!("{file}: line {line}, column {}: `{text}` is not finite", c + 1);
             }
@@ -89,8 +93,11 @@ fn interpolate(t: &[f64], y: &[f64], s: f64) -> f64 {
 pub fn panels(trajs: &[TrajectoryColumns], wrap_angles: bool, errors: bool) -> Vec<Panel> {
     let angle = |v: &Vec<f64>| if wrap_angles { v.iter().map(|&a| wrap(a)).collect() } else { v.clone() };
     type Pick = fn(&TrajectoryColumns) -> Option<&Vec<f64>>;
-    let quantities: [(&str, Pick, bool); 3] =
-        [("θ0 [rad]", |t| t.theta0.as_ref(), true), ("θ1 [rad]", |t| t.theta1.as_ref(), true), ("τ [N·m]", |t| t.tau.as_ref(), false)];
+    let quantities: [(&str, Pick, bool); 3] = [
+        ("θ0 [rad]", |t| t.theta0.as_ref(), true),
+        ("θ1 [rad]", |t| t.theta1.as_ref(), true),
+        ("τ [N·m]", |t| t.tau.as_ref(), false),
+    ];
     let mut out = Vec::new();
     for (label, pick, is_angle) in quantities {
         let curves: Vec<Curve> = trajs
@@ -108,7 +115,9 @@ pub fn panels(trajs: &[TrajectoryColumns], wrap_angles: bool, errors: bool) -> V
         }
     }
     if errors && trajs.len() > 1 {
-        for (label, pick) in [("e0 = |θ0 − θ0ref| [rad]", quantities[0].1), ("e1 = |θ1 − θ1ref| [rad]", quantities[1].1)] {
+        for (label, pick) in
+            [("e0 = |θ0 − θ0ref| [rad]", quantities[0].1), ("e1 = |θ1 − θ1ref| [rad]", quantities[1].1)]
+        {
             let Some(reference) = pick(&trajs[0]) else { continue };
             let curves: Vec<Curve> = trajs[1..]
                 .iter()
@@ -116,7 +125,12 @@ pub fn panels(trajs: &[TrajectoryColumns], wrap_angles: bool, errors: bool) -> V
                     pick(tr).map(|y| Curve {
                         label: format!("{} vs {}", tr.name, trajs[0].name),
                         t: trajs[0].t.clone(),
-                        y: trajs[0].t.iter().zip(reference).map(|(&s, &r)| (interpolate(&tr.t, y, s) - r).abs()).collect(),
+                        y: trajs[0]
+                            .t
+                            .iter()
+                            .zip(reference)
+                            .map(|(&s, &r)| (interpolate(&tr.t, y, s) - r).abs())
+                            .collect(),
                     })
                 })
                 .collect();

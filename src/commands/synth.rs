@@ -12,7 +12,13 @@ pub fn run(a: &SynthArgs) -> Result<ExitCode> {
     if let Some(list) = &a.set {
         super::apply_assignments(&mut params, list, "--set")?;
     }
-    for (name, v) in [("--amplitude", a.amplitude), ("--width", a.width), ("--period", a.period), ("--f-min", a.f_min), ("--f-max", a.f_max)] {
+    for (name, v) in [
+        ("--amplitude", a.amplitude),
+        ("--width", a.width),
+        ("--period", a.period),
+        ("--f-min", a.f_min),
+        ("--f-max", a.f_max),
+    ] {
         if !(v.is_finite() && v >= 0.0) {
             bail!("{name} must be a non-negative number, not {v}");
         }
@@ -22,7 +28,11 @@ pub fn run(a: &SynthArgs) -> Result<ExitCode> {
             bail!("--f-max ({} Hz) must be above --f-min ({} Hz)", a.f_max, a.f_min);
         }
         if a.f_max > 0.5 * a.rate {
-            bail!("--f-max ({} Hz) is above half the sample rate --rate ({} Hz): the log could not represent it", a.f_max, a.rate);
+            bail!(
+                "--f-max ({} Hz) is above half the sample rate --rate ({} Hz): the log could not represent it",
+                a.f_max,
+                a.rate
+            );
         }
     }
     if a.arm_locked && a.excitation != "none" && a.excitation != "multisine" {

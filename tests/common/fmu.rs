@@ -27,7 +27,8 @@ pub const CO_SIMULATION: c_int = 1;
 pub const MODEL_EXCHANGE: c_int = 0;
 
 /// The test's logger signature: the variadic message read as a sixth fixed argument (see the module doc).
-pub type LoggerFn = unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, *const c_char);
+pub type LoggerFn =
+    unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, *const c_char);
 
 #[repr(C)]
 pub struct Callbacks {
@@ -47,7 +48,15 @@ pub struct Api {
     pub get_types_platform: unsafe extern "C" fn() -> *const c_char,
     pub get_version: unsafe extern "C" fn() -> *const c_char,
     pub set_debug_logging: unsafe extern "C" fn(Comp, c_int, usize, *const *const c_char) -> c_int,
-    pub instantiate: unsafe extern "C" fn(*const c_char, c_int, *const c_char, *const c_char, *const Callbacks, c_int, c_int) -> Comp,
+    pub instantiate: unsafe extern "C" fn(
+        *const c_char,
+        c_int,
+        *const c_char,
+        *const c_char,
+        *const Callbacks,
+        c_int,
+        c_int,
+    ) -> Comp,
     pub free_instance: unsafe extern "C" fn(Comp),
     pub setup_experiment: unsafe extern "C" fn(Comp, c_int, f64, f64, c_int, f64) -> c_int,
     pub enter_initialization_mode: unsafe extern "C" fn(Comp) -> c_int,
@@ -190,8 +199,15 @@ pub fn api() -> &'static Api {
 /// `false` if [`api`] was already initialised with the loaded library.
 pub fn use_linked_api() -> bool {
     use furuta_fmu::fmi2_c as f;
-    type Instantiate =
-        unsafe extern "C" fn(*const c_char, c_int, *const c_char, *const c_char, *const Callbacks, c_int, c_int) -> Comp;
+    type Instantiate = unsafe extern "C" fn(
+        *const c_char,
+        c_int,
+        *const c_char,
+        *const c_char,
+        *const Callbacks,
+        c_int,
+        c_int,
+    ) -> Comp;
     // SAFETY: `Callbacks` is laid out as `Fmi2CallbackFunctions` (#[repr(C)], five
     // pointer-sized fields in the same order), so the two signatures have the same ABI.
     let instantiate = unsafe {
@@ -304,7 +320,11 @@ pub unsafe extern "C" fn logger(
 
 /// The value reference of a variable, by name (from the FMU crate's own table).
 pub fn vr(name: &str) -> u32 {
-    furuta_fmu::variables().iter().find(|v| v.name == name).unwrap_or_else(|| panic!("no variable {name}")).value_reference
+    furuta_fmu::variables()
+        .iter()
+        .find(|v| v.name == name)
+        .unwrap_or_else(|| panic!("no variable {name}"))
+        .value_reference
 }
 
 /// An instance with its log; freed on drop.

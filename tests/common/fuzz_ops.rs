@@ -38,8 +38,30 @@ impl<'a> Input<'a> {
     /// A real: mostly one of the values that matter to this FMU, sometimes raw bits.
     pub fn real(&mut self) -> f64 {
         const SPECIAL: [f64; 24] = [
-            0.0, -0.0, 1e-12, 1e-3, 0.01, 0.1, 0.17, 0.2, 1.0, 3.0, std::f64::consts::PI, -1.0, 1e6, 1e300, f64::MAX,
-            f64::MIN_POSITIVE, 5e-324, f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 2.0 / 3.0, 1e-9, 0.2 / 3.0, -1e300,
+            0.0,
+            -0.0,
+            1e-12,
+            1e-3,
+            0.01,
+            0.1,
+            0.17,
+            0.2,
+            1.0,
+            3.0,
+            std::f64::consts::PI,
+            -1.0,
+            1e6,
+            1e300,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            5e-324,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            2.0 / 3.0,
+            1e-9,
+            0.2 / 3.0,
+            -1e300,
         ];
         match self.u8() {
             b @ 0..=191 => SPECIAL[usize::from(b) % SPECIAL.len()],
@@ -72,7 +94,9 @@ struct Known {
 }
 
 fn mode_of_code(code: u8) -> Option<Mode> {
-    [Mode::Instantiated, Mode::Init, Mode::StepComplete, Mode::StepFailed, Mode::Terminated].get(usize::from(code)).copied()
+    [Mode::Instantiated, Mode::Init, Mode::StepComplete, Mode::StepFailed, Mode::Terminated]
+        .get(usize::from(code))
+        .copied()
 }
 
 /// What the serialized bytes say (valid ones only reach here).
@@ -124,7 +148,12 @@ impl World {
 
     fn instantiate(&mut self, input: &mut Input<'_>) {
         let flags = input.u8();
-        let guid = CString::new(if flags & 1 == 0 { furuta_fmu::guid() } else { "{00000000-0000-8000-8000-000000000000}".into() }).unwrap();
+        let guid = CString::new(if flags & 1 == 0 {
+            furuta_fmu::guid()
+        } else {
+            "{00000000-0000-8000-8000-000000000000}".into()
+        })
+        .unwrap();
         let fmu_type = if flags & 2 == 0 { 1 } else { c_int::from(input.u8()) - 1 };
         let name = if flags & 4 == 0 { c"fuzz" } else { c"" };
         let log = Box::new(fmu::Log::default());
@@ -137,11 +166,26 @@ impl World {
         });
         let cb: *const Callbacks = if flags & 16 == 0 { &*callbacks } else { std::ptr::null() };
         // SAFETY: valid strings; callbacks NULL or boxed and kept with the instance.
-        let c = unsafe { (api().instantiate)(name.as_ptr(), fmu_type, guid.as_ptr(), std::ptr::null(), cb, 0, c_int::from(flags & 32 != 0)) };
+        let c = unsafe {
+            (api().instantiate)(
+                name.as_ptr(),
+                fmu_type,
+                guid.as_ptr(),
+                std::ptr::null(),
+                cb,
+                0,
+                c_int::from(flags & 32 != 0),
+            )
+        };
         let valid = flags & 1 == 0 && fmu_type == 1 && flags & 4 == 0;
         assert_eq!(c.is_null(), !valid, "fmi2Instantiate, flags {flags:#x}, type {fmu_type}");
         if !c.is_null() {
-            self.slots.push(Slot { c, known: Known { mode: Mode::Instantiated, stop: None }, _log: log, _callbacks: callbacks });
+            self.slots.push(Slot {
+                c,
+                known: Known { mode: Mode::Instantiated, stop: None },
+                _log: log,
+                _callbacks: callbacks,
+            });
         }
     }
 
@@ -172,7 +216,10 @@ impl World {
                 0 => {
                     let (tol, start, stop) = (input.real(), input.real(), input.real());
                     let flags = input.u8();
-                    let s = check((a.setup_experiment)(c, c_int::from(flags & 1), tol, start, c_int::from(flags & 2 != 0), stop), "fmi2SetupExperiment");
+                    let s = check(
+                        (a.setup_experiment)(c, c_int::from(flags & 1), tol, start, c_int::from(flags & 2 != 0), stop),
+                        "fmi2SetupExperiment",
+                    );
                     if mode != Instantiated {
                         assert_eq!(s, ERROR, "fmi2SetupExperiment in {mode:?}");
                     }
@@ -295,17 +342,22 @@ impl World {
                         return;
                     }
                     let mut buf = vec![0u8; size + usize::from(input.u8() % 3)];
-                    let s = check((a.serialize)(c, self.states[k].0, buf.as_mut_ptr().cast(), buf.len()), "fmi2SerializeFMUstate");
+                    let s = check(
+                        (a.serialize)(c, self.states[k].0, buf.as_mut_ptr().cast(), buf.len()),
+                        "fmi2SerializeFMUstate",
+                    );
                     assert_eq!(s, OK);
                     if self.bytes.len() < 8 {
                         self.bytes.push(buf);
                     }
                 }
                 14 => {
-                    let mut b = self.bytes.get(usize::from(input.u8()) % self.bytes.len().max(1)).cloned().unwrap_or_default();
+                    let mut b =
+                        self.bytes.get(usize::from(input.u8()) % self.bytes.len().max(1)).cloned().unwrap_or_default();
                     mutate(&mut b, input);
                     let mut state = std::ptr::null_mut();
-                    let s = check((a.deserialize)(c, b.as_ptr().cast(), b.len(), &mut state), "fmi2DeSerializeFMUstate");
+                    let s =
+                        check((a.deserialize)(c, b.as_ptr().cast(), b.len(), &mut state), "fmi2DeSerializeFMUstate");
                     assert_eq!(s == OK, !state.is_null());
                     if s == OK {
                         if self.states.len() < 8 {
@@ -346,15 +398,42 @@ impl World {
                     let vr = [u32::from(input.u8() % 26)];
                     let (order, mut v) = ([1], [0.0]);
                     assert_eq!(check((a.cancel_step)(c), "fmi2CancelStep"), ERROR);
-                    assert_eq!(check((a.get_directional_derivative)(c, vr.as_ptr(), 1, vr.as_ptr(), 1, v.as_ptr(), v.as_mut_ptr()), "dd"), ERROR);
-                    assert_eq!(check((a.set_real_input_derivatives)(c, vr.as_ptr(), 1, order.as_ptr(), v.as_ptr()), "sid"), ERROR);
-                    assert_eq!(check((a.get_real_output_derivatives)(c, vr.as_ptr(), 1, order.as_ptr(), v.as_mut_ptr()), "god"), ERROR);
+                    assert_eq!(
+                        check(
+                            (a.get_directional_derivative)(
+                                c,
+                                vr.as_ptr(),
+                                1,
+                                vr.as_ptr(),
+                                1,
+                                v.as_ptr(),
+                                v.as_mut_ptr()
+                            ),
+                            "dd"
+                        ),
+                        ERROR
+                    );
+                    assert_eq!(
+                        check((a.set_real_input_derivatives)(c, vr.as_ptr(), 1, order.as_ptr(), v.as_ptr()), "sid"),
+                        ERROR
+                    );
+                    assert_eq!(
+                        check(
+                            (a.get_real_output_derivatives)(c, vr.as_ptr(), 1, order.as_ptr(), v.as_mut_ptr()),
+                            "god"
+                        ),
+                        ERROR
+                    );
                 }
                 _ => {
-                    let names = [c"logEvents".as_ptr(), c"logStatusError".as_ptr(), c"logBogus".as_ptr(), c"logAll".as_ptr()];
+                    let names =
+                        [c"logEvents".as_ptr(), c"logStatusError".as_ptr(), c"logBogus".as_ptr(), c"logAll".as_ptr()];
                     let n = usize::from(input.u8() % 3);
                     let first = usize::from(input.u8() % 2);
-                    check((a.set_debug_logging)(c, c_int::from(input.u8() & 1), n, names[first..].as_ptr()), "fmi2SetDebugLogging");
+                    check(
+                        (a.set_debug_logging)(c, c_int::from(input.u8() & 1), n, names[first..].as_ptr()),
+                        "fmi2SetDebugLogging",
+                    );
                 }
             }
         }
@@ -393,7 +472,9 @@ pub fn mutate(b: &mut Vec<u8>, input: &mut Input<'_>) {
     }
     if input.u8() % 2 == 0 && b.len() >= furuta_fmu::SERIALIZED_SIZE {
         let k = furuta_fmu::SERIALIZED_SIZE - 8;
-        let sum = b[..k].iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &x| (h ^ u64::from(x)).wrapping_mul(0x0000_0100_0000_01b3));
+        let sum = b[..k]
+            .iter()
+            .fold(0xcbf2_9ce4_8422_2325u64, |h, &x| (h ^ u64::from(x)).wrapping_mul(0x0000_0100_0000_01b3));
         b[k..k + 8].copy_from_slice(&sum.to_le_bytes());
     }
 }
@@ -485,11 +566,26 @@ pub fn run_state(data: &[u8]) -> bool {
     assert_eq!(check(inst.set_fmu_state(state), "fmi2SetFMUstate"), OK);
     assert_eq!(inst.free_fmu_state(&mut state), OK);
     let mut world = World::new();
-    world.slots.push(Slot { c: inst.c, known, _log: Box::new(fmu::Log::default()), _callbacks: Box::new(Callbacks { logger: None, allocate_memory: None, free_memory: None, step_finished: None, component_environment: std::ptr::null_mut() }) });
+    world.slots.push(Slot {
+        c: inst.c,
+        known,
+        _log: Box::new(fmu::Log::default()),
+        _callbacks: Box::new(Callbacks {
+            logger: None,
+            allocate_memory: None,
+            free_memory: None,
+            step_finished: None,
+            component_environment: std::ptr::null_mut(),
+        }),
+    });
     if known.mode != Mode::Instantiated {
         let v = get_reals(inst.c, &[TIME]).unwrap();
         if let Some(stop) = known.stop {
-            assert!(v[0] <= stop || v[0] - stop <= 1e-9 * stop.abs(), "a state at {} past its stop time {stop} was read", v[0]);
+            assert!(
+                v[0] <= stop || v[0] - stop <= 1e-9 * stop.abs(),
+                "a state at {} past its stop time {stop} was read",
+                v[0]
+            );
         }
     }
     for op in [3u8, 6, 10, 13, 14, 11, 3, 16, 15] {
@@ -521,17 +617,90 @@ pub fn seeds() -> Vec<Vec<u8>> {
         // The standard sequence: setup (stop 3 s), enter, exit, steps of 1 ms at the instance's time, terminate.
         vec![30, 0, SETUP, 0, 0, 9, 2, ENTER, EXIT, STEP, 1, 3, STEP, 1, 3, STEP, 1, 3, TERMINATE, 31, 0],
         // Every call in the wrong state.
-        vec![30, 0, STEP, 1, 3, 1, EXIT, TERMINATE, 6, 1, 0, 17, 0, SETUP, 0, 0, 0, 0, ENTER, SETUP, 0, 0, 0, 0, ENTER, STEP, 1, 3, 1],
+        vec![
+            30, 0, STEP, 1, 3, 1, EXIT, TERMINATE, 6, 1, 0, 17, 0, SETUP, 0, 0, 0, 0, ENTER, SETUP, 0, 0, 0, 0, ENTER,
+            STEP, 1, 3, 1,
+        ],
         // The pulse: τ = 0.17 N·m, steps of 0.2/3 s onto the edge with the stop time on it.
         vec![30, 0, SET, 1, 1, 6, SETUP, 0, 0, 7, 2, ENTER, EXIT, STEP, 1, 22, STEP, 1, 22, STEP, 1, 22, STEP, 1, 22],
         // Non-finite and huge values.
-        vec![30, 0, SET, 3, 1, 17, 2, 18, 3, 13, SET, 1, 1, 14, SETUP, 0, 0, 0, 0, ENTER, EXIT, STEP, 1, 9, STEP, 1, 12],
+        vec![
+            30, 0, SET, 3, 1, 17, 2, 18, 3, 13, SET, 1, 1, 14, SETUP, 0, 0, 0, 0, ENTER, EXIT, STEP, 1, 9, STEP, 1, 12,
+        ],
         // 1e-12 s steps against a stop time.
         vec![30, 0, SETUP, 0, 0, 2, 2, ENTER, EXIT, STEP, 1, 2, STEP, 1, 2, STEP, 1, 2],
         // Save, step, serialize, deserialize (corrupted and resealed), restore, reset.
-        vec![30, 0, SETUP, 0, 0, 0, 0, ENTER, EXIT, STEP, 1, 5, GET_STATE, 0, STEP, 1, 5, SERIALIZE, 0, 0, DESERIALIZE, 0, 1, 0, 0, 0, 0, 0, 1, SET_STATE, 1, DESERIALIZE, 0, 0, 1, SET_STATE, 0, RESET],
+        vec![
+            30,
+            0,
+            SETUP,
+            0,
+            0,
+            0,
+            0,
+            ENTER,
+            EXIT,
+            STEP,
+            1,
+            5,
+            GET_STATE,
+            0,
+            STEP,
+            1,
+            5,
+            SERIALIZE,
+            0,
+            0,
+            DESERIALIZE,
+            0,
+            1,
+            0,
+            0,
+            0,
+            0,
+            0,
+            1,
+            SET_STATE,
+            1,
+            DESERIALIZE,
+            0,
+            0,
+            1,
+            SET_STATE,
+            0,
+            RESET,
+        ],
         // Two instances, one failed step, states across instances, a free in between.
-        vec![30, 0, 30, 0, SET, 1, 1, 13, SETUP, 0, 0, 0, 0, ENTER, EXIT, STEP, 1, 10, GET_STATE | 32, 0, GET_STATE, 0, SET_STATE | 32, 1, 31, 0, TERMINATE, RESET],
+        vec![
+            30,
+            0,
+            30,
+            0,
+            SET,
+            1,
+            1,
+            13,
+            SETUP,
+            0,
+            0,
+            0,
+            0,
+            ENTER,
+            EXIT,
+            STEP,
+            1,
+            10,
+            GET_STATE | 32,
+            0,
+            GET_STATE,
+            0,
+            SET_STATE | 32,
+            1,
+            31,
+            0,
+            TERMINATE,
+            RESET,
+        ],
         // Refused instantiations.
         vec![30, 1, 30, 2, 0, 30, 4, 30, 8, 30, 16, 30, 32],
     ]

@@ -30,7 +30,9 @@ pub enum State {
     Terminated,
 }
 
-use State::{InitializationMode as Init, Instantiated as Inst, StepComplete as Sc, StepFailed as Sf, Terminated as Term};
+use State::{
+    InitializationMode as Init, Instantiated as Inst, StepComplete as Sc, StepFailed as Sf, Terminated as Term,
+};
 
 pub const STATES: [State; 5] = [Inst, Init, Sc, Sf, Term];
 
@@ -136,7 +138,9 @@ pub fn calls() -> Vec<Call> {
     let c = |name, allowed, status, leads_to, call| Call { name, allowed, status, leads_to, call };
     // SAFETY (all closures): the component is live and every pointer passed is valid for its length.
     vec![
-        c("fmi2SetDebugLogging", ALL, OK, None, |i, _| unsafe { (api().set_debug_logging)(i.c, 1, 0, std::ptr::null()) }),
+        c("fmi2SetDebugLogging", ALL, OK, None, |i, _| unsafe {
+            (api().set_debug_logging)(i.c, 1, 0, std::ptr::null())
+        }),
         c("fmi2SetupExperiment", &[Inst], OK, None, |i, _| i.setup(None, 0.0, None)),
         c("fmi2EnterInitializationMode", &[Inst], OK, Some(Init), |i, _| i.enter_init()),
         c("fmi2ExitInitializationMode", &[Init], OK, Some(Sc), |i, _| i.exit_init()),
@@ -144,12 +148,22 @@ pub fn calls() -> Vec<Call> {
         c("fmi2Reset", ALL, OK, Some(Inst), |i, _| i.reset()),
         c("fmi2GetReal", GET, OK, None, |i, _| i.get_real_vr(&[vr("time"), vr("energy")]).0),
         c("fmi2GetInteger", GET, OK, None, |i, _| i.get_integer_vr(&[vr("cpr0"), vr("counts1")]).0),
-        c("fmi2GetBoolean", GET, OK, None, |i, _| unsafe { (api().get_boolean)(i.c, std::ptr::null(), 0, std::ptr::null_mut()) }),
-        c("fmi2GetString", GET, OK, None, |i, _| unsafe { (api().get_string)(i.c, std::ptr::null(), 0, std::ptr::null_mut()) }),
+        c("fmi2GetBoolean", GET, OK, None, |i, _| unsafe {
+            (api().get_boolean)(i.c, std::ptr::null(), 0, std::ptr::null_mut())
+        }),
+        c("fmi2GetString", GET, OK, None, |i, _| unsafe {
+            (api().get_string)(i.c, std::ptr::null(), 0, std::ptr::null_mut())
+        }),
         c("fmi2SetReal", SET, OK, None, |i, _| i.set_real(&["tau"], &[0.0])),
-        c("fmi2SetInteger", SET, OK, None, |i, _| unsafe { (api().set_integer)(i.c, std::ptr::null(), 0, std::ptr::null()) }),
-        c("fmi2SetBoolean", SET, OK, None, |i, _| unsafe { (api().set_boolean)(i.c, std::ptr::null(), 0, std::ptr::null()) }),
-        c("fmi2SetString", SET, OK, None, |i, _| unsafe { (api().set_string)(i.c, std::ptr::null(), 0, std::ptr::null()) }),
+        c("fmi2SetInteger", SET, OK, None, |i, _| unsafe {
+            (api().set_integer)(i.c, std::ptr::null(), 0, std::ptr::null())
+        }),
+        c("fmi2SetBoolean", SET, OK, None, |i, _| unsafe {
+            (api().set_boolean)(i.c, std::ptr::null(), 0, std::ptr::null())
+        }),
+        c("fmi2SetString", SET, OK, None, |i, _| unsafe {
+            (api().set_string)(i.c, std::ptr::null(), 0, std::ptr::null())
+        }),
         c("fmi2GetFMUstate", ALL, OK, None, |i, _| {
             let (s, mut state) = i.get_fmu_state();
             if !state.is_null() {
@@ -190,7 +204,9 @@ pub fn calls() -> Vec<Call> {
         }),
         c("fmi2GetDirectionalDerivative", &[Init, Sc, Sf, Term], ERROR, None, |i, _| {
             let (u, k, dv, mut out) = ([vr("theta0")], [vr("tau")], [1.0], [0.0]);
-            unsafe { (api().get_directional_derivative)(i.c, u.as_ptr(), 1, k.as_ptr(), 1, dv.as_ptr(), out.as_mut_ptr()) }
+            unsafe {
+                (api().get_directional_derivative)(i.c, u.as_ptr(), 1, k.as_ptr(), 1, dv.as_ptr(), out.as_mut_ptr())
+            }
         }),
         c("fmi2SetRealInputDerivatives", SET, ERROR, None, |i, _| {
             let (v, order, value) = ([vr("tau")], [1], [0.0]);
@@ -328,7 +344,8 @@ pub fn null_arguments() -> usize {
     let bytes = valid_bytes();
     let mut buf = vec![0u8; furuta_fmu::SERIALIZED_SIZE];
     let null_component_calls = |c: *mut c_void, p: *mut c_void| -> Vec<(&str, c_int)> {
-        let (mut v, mut n, mut pp, mut size, mut text, mut buf) = ([0.0], [0], std::ptr::null_mut(), 0usize, std::ptr::null(), vec![0u8; 300]);
+        let (mut v, mut n, mut pp, mut size, mut text, mut buf) =
+            ([0.0], [0], std::ptr::null_mut(), 0usize, std::ptr::null(), vec![0u8; 300]);
         // SAFETY: every array is valid for its length; `c` is NULL or foreign, which the library refuses.
         unsafe {
             vec![
@@ -352,9 +369,18 @@ pub fn null_arguments() -> usize {
                 ("fmi2SerializedFMUstateSize", (a.serialized_size)(c, p, &mut size)),
                 ("fmi2SerializeFMUstate", (a.serialize)(c, p, buf.as_mut_ptr().cast(), buf.len())),
                 ("fmi2DeSerializeFMUstate", (a.deserialize)(c, buf.as_ptr().cast(), buf.len(), &mut pp)),
-                ("fmi2GetDirectionalDerivative", (a.get_directional_derivative)(c, vrs.as_ptr(), 1, vrs.as_ptr(), 1, v.as_ptr(), v.as_mut_ptr())),
-                ("fmi2SetRealInputDerivatives", (a.set_real_input_derivatives)(c, vrs.as_ptr(), 1, n.as_ptr(), v.as_ptr())),
-                ("fmi2GetRealOutputDerivatives", (a.get_real_output_derivatives)(c, vrs.as_ptr(), 1, n.as_ptr(), v.as_mut_ptr())),
+                (
+                    "fmi2GetDirectionalDerivative",
+                    (a.get_directional_derivative)(c, vrs.as_ptr(), 1, vrs.as_ptr(), 1, v.as_ptr(), v.as_mut_ptr()),
+                ),
+                (
+                    "fmi2SetRealInputDerivatives",
+                    (a.set_real_input_derivatives)(c, vrs.as_ptr(), 1, n.as_ptr(), v.as_ptr()),
+                ),
+                (
+                    "fmi2GetRealOutputDerivatives",
+                    (a.get_real_output_derivatives)(c, vrs.as_ptr(), 1, n.as_ptr(), v.as_mut_ptr()),
+                ),
                 ("fmi2DoStep", (a.do_step)(c, 0.0, 1e-3, 0)),
                 ("fmi2CancelStep", (a.cancel_step)(c)),
                 ("fmi2GetStatus", (a.get_status)(c, 0, &mut n[0])),
@@ -420,14 +446,37 @@ pub fn null_arguments() -> usize {
             ("fmi2SerializedFMUstateSize FMUstate", (a.serialized_size)(c, std::ptr::null_mut(), &mut size)),
             ("fmi2SerializedFMUstateSize size", (a.serialized_size)(c, state, std::ptr::null_mut())),
             ("fmi2SerializedFMUstateSize foreign", (a.serialized_size)(c, foreign_state, &mut size)),
-            ("fmi2SerializeFMUstate FMUstate", (a.serialize)(c, std::ptr::null_mut(), buf.as_mut_ptr().cast(), buf.len())),
+            (
+                "fmi2SerializeFMUstate FMUstate",
+                (a.serialize)(c, std::ptr::null_mut(), buf.as_mut_ptr().cast(), buf.len()),
+            ),
             ("fmi2SerializeFMUstate serializedState", (a.serialize)(c, state, std::ptr::null_mut(), buf.len())),
             ("fmi2SerializeFMUstate foreign", (a.serialize)(c, foreign_state, buf.as_mut_ptr().cast(), buf.len())),
             ("fmi2DeSerializeFMUstate serializedState", (a.deserialize)(c, std::ptr::null(), bytes.len(), &mut p)),
-            ("fmi2DeSerializeFMUstate FMUstate", (a.deserialize)(c, bytes.as_ptr().cast(), bytes.len(), std::ptr::null_mut())),
-            ("fmi2GetDirectionalDerivative", (a.get_directional_derivative)(c, std::ptr::null(), 1, std::ptr::null(), 1, std::ptr::null(), std::ptr::null_mut())),
-            ("fmi2SetRealInputDerivatives", (a.set_real_input_derivatives)(c, std::ptr::null(), 1, std::ptr::null(), std::ptr::null())),
-            ("fmi2GetRealOutputDerivatives", (a.get_real_output_derivatives)(c, std::ptr::null(), 1, std::ptr::null(), std::ptr::null_mut())),
+            (
+                "fmi2DeSerializeFMUstate FMUstate",
+                (a.deserialize)(c, bytes.as_ptr().cast(), bytes.len(), std::ptr::null_mut()),
+            ),
+            (
+                "fmi2GetDirectionalDerivative",
+                (a.get_directional_derivative)(
+                    c,
+                    std::ptr::null(),
+                    1,
+                    std::ptr::null(),
+                    1,
+                    std::ptr::null(),
+                    std::ptr::null_mut(),
+                ),
+            ),
+            (
+                "fmi2SetRealInputDerivatives",
+                (a.set_real_input_derivatives)(c, std::ptr::null(), 1, std::ptr::null(), std::ptr::null()),
+            ),
+            (
+                "fmi2GetRealOutputDerivatives",
+                (a.get_real_output_derivatives)(c, std::ptr::null(), 1, std::ptr::null(), std::ptr::null_mut()),
+            ),
             ("fmi2GetStatus value", (a.get_status)(c, 0, std::ptr::null_mut())),
             ("fmi2GetRealStatus value", (a.get_real_status)(c, 2, std::ptr::null_mut())),
             ("fmi2GetIntegerStatus value", (a.get_integer_status)(c, 0, std::ptr::null_mut())),
@@ -497,7 +546,13 @@ pub fn instantiate_arguments() -> usize {
     let guid = CString::new(furuta_fmu::guid()).unwrap();
     let log = Box::new(fmu::Log::default());
     let env = (&raw const *log).cast_mut().cast::<c_void>();
-    let full = Callbacks { logger: Some(fmu::logger), allocate_memory: None, free_memory: None, step_finished: None, component_environment: env };
+    let full = Callbacks {
+        logger: Some(fmu::logger),
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: env,
+    };
     // Refused: another GUID in every spelling an importer could get wrong, another type.
     let upper = guid.to_str().unwrap().to_uppercase();
     let bare = guid.to_str().unwrap().trim_matches(['{', '}']).to_string();
@@ -549,8 +604,19 @@ pub fn instantiate_arguments() -> usize {
         ("NULL functions", std::ptr::null()),
         ("NULL logger", &raw const no_logger),
         ("NULL allocateMemory/freeMemory", &raw const full),
-        ("an allocator that always fails", &Callbacks { allocate_memory: Some(allocate), free_memory: Some(free), step_finished: Some(step_finished), ..full } as *const _),
-        ("logger with NULL environment", &Callbacks { component_environment: std::ptr::null_mut(), logger: None, ..full } as *const _),
+        (
+            "an allocator that always fails",
+            &Callbacks {
+                allocate_memory: Some(allocate),
+                free_memory: Some(free),
+                step_finished: Some(step_finished),
+                ..full
+            } as *const _,
+        ),
+        (
+            "logger with NULL environment",
+            &Callbacks { component_environment: std::ptr::null_mut(), logger: None, ..full } as *const _,
+        ),
     ] {
         // SAFETY: as above.
         let c = unsafe { instantiate_raw(c"raw".as_ptr(), 1, guid.as_ptr(), std::ptr::null(), callbacks) };
@@ -655,7 +721,9 @@ pub fn resource_locations() -> usize {
     // A location the file system cannot read: refused, naming it.
     let a_file = dir.path().join("not-a-dir");
     std::fs::write(&a_file, "").unwrap();
-    for loc in [format!("file://{}", a_file.display()), format!("file:{path}%00x"), format!("file:///{}", "d/".repeat(3000))] {
+    for loc in
+        [format!("file://{}", a_file.display()), format!("file:{path}%00x"), format!("file:///{}", "d/".repeat(3000))]
+    {
         let e = m1(Some(&loc)).expect_err(&loc);
         assert!(e.starts_with("fmi2Instantiate") && e.contains("parameters.toml"), "{loc}: {e}");
         cases += 1;
@@ -835,21 +903,26 @@ pub fn bad_values() -> usize {
     }
     probe(&inst, Inst, "after out-of-range parameters");
     // Extreme but legal values: accepted; a step then succeeds with finite values or is discarded.
-    let step_outcome = |inst: &Instance, context: &str| {
-        match inst.do_step(0.0, 0.01) {
-            OK => {
-                let v = inst.real(&["theta0", "omega0", "theta1", "omega1", "energy"]);
-                assert!(v.iter().all(|x| x.is_finite()), "{context}: fmi2OK with {v:?}");
-            }
-            DISCARD => probe(inst, Sf, context),
-            s => panic!("{context}: status {s}"),
+    let step_outcome = |inst: &Instance, context: &str| match inst.do_step(0.0, 0.01) {
+        OK => {
+            let v = inst.real(&["theta0", "omega0", "theta1", "omega1", "energy"]);
+            assert!(v.iter().all(|x| x.is_finite()), "{context}: fmi2OK with {v:?}");
         }
+        DISCARD => probe(inst, Sf, context),
+        s => panic!("{context}: status {s}"),
     };
     let extremes: Vec<(&str, f64)> = positive
         .iter()
         .chain(&nonnegative)
         .flat_map(|n| [(*n, 1e300), (*n, 5e-324), (*n, f64::MAX)])
-        .chain([("tau", 1e308), ("tau", -f64::MAX), ("theta0", 1e300), ("omega0", -1e200), ("theta1", f64::MAX), ("omega1", 1e150)])
+        .chain([
+            ("tau", 1e308),
+            ("tau", -f64::MAX),
+            ("theta0", 1e300),
+            ("omega0", -1e200),
+            ("theta1", f64::MAX),
+            ("omega1", 1e150),
+        ])
         .collect();
     for (name, x) in extremes {
         let inst = Instance::new();
@@ -1060,23 +1133,32 @@ pub fn corrupted_states() -> usize {
         ("infinite torque", Box::new(f64_at(offset::TAU, f64::INFINITY))),
         ("NaN time", Box::new(f64_at(offset::TIME, f64::NAN))),
         ("option flag 2", Box::new(|b: &mut Vec<u8>| b[offset::STOP_FLAG] = 2)),
-        ("infinite stop time", Box::new(|b: &mut Vec<u8>| {
-            b[offset::STOP_FLAG] = 1;
-            f64_at(offset::STOP, f64::INFINITY)(b);
-        })),
+        (
+            "infinite stop time",
+            Box::new(|b: &mut Vec<u8>| {
+                b[offset::STOP_FLAG] = 1;
+                f64_at(offset::STOP, f64::INFINITY)(b);
+            }),
+        ),
         ("tolerance flag 7", Box::new(|b: &mut Vec<u8>| b[offset::TOL_FLAG] = 7)),
         ("zero rtol", Box::new(f64_at(offset::RTOL, 0.0))),
         ("negative step hint", Box::new(f64_at(offset::HINT, -1.0))),
         ("NaN grid step", Box::new(f64_at(offset::GRID_STEP, f64::NAN))),
-        ("time past the stop time", Box::new(|b: &mut Vec<u8>| {
-            b[offset::STOP_FLAG] = 1;
-            f64_at(offset::STOP, 1e-4)(b);
-        })),
-        ("start after the stop time", Box::new(|b: &mut Vec<u8>| {
-            b[offset::STOP_FLAG] = 1;
-            f64_at(offset::STOP, 1.0)(b);
-            f64_at(offset::START, 2.0)(b);
-        })),
+        (
+            "time past the stop time",
+            Box::new(|b: &mut Vec<u8>| {
+                b[offset::STOP_FLAG] = 1;
+                f64_at(offset::STOP, 1e-4)(b);
+            }),
+        ),
+        (
+            "start after the stop time",
+            Box::new(|b: &mut Vec<u8>| {
+                b[offset::STOP_FLAG] = 1;
+                f64_at(offset::STOP, 1.0)(b);
+                f64_at(offset::START, 2.0)(b);
+            }),
+        ),
     ];
     for (what, edit) in &edits {
         let mut b = bytes.clone();
@@ -1191,7 +1273,9 @@ pub fn resident_bytes() -> i64 {
     let statm = std::fs::read_to_string("/proc/self/statm").unwrap();
     let pages: i64 = statm.split_whitespace().nth(1).unwrap().parse().unwrap();
     // SAFETY: sysconf has no preconditions.
-    let page = unsafe { sysconf(30 /* _SC_PAGESIZE on Linux */) };
+    let page = unsafe {
+        sysconf(30 /* _SC_PAGESIZE on Linux */)
+    };
     pages * page
 }
 

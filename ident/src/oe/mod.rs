@@ -12,8 +12,8 @@
 //! the forward sensitivities of the discrete simulation. argmin's trust-region
 //! method is fed with the gradient Jᵀr and the Gauss–Newton Hessian JᵀJ.
 
-pub mod dual;
 mod dequantise;
+pub mod dual;
 mod initial;
 mod shooting;
 mod solver;
@@ -247,10 +247,8 @@ pub fn fit(
         last = Some(horizon);
         prev = Some((segments, u, problem));
     }
-    let (segments, u, problem) = prev.ok_or_else(|| IdentError::Solver {
-        stage: "output error",
-        message: "no horizon was run".into(),
-    })?;
+    let (segments, u, problem) =
+        prev.ok_or_else(|| IdentError::Solver { stage: "output error", message: "no horizon was run".into() })?;
     let d = problem.derivatives_unscaled(&u);
     let np = free.len();
     let n = problem.len();

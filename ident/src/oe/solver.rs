@@ -7,8 +7,7 @@
 //! moved for several iterations (the radius has collapsed at a minimum).
 
 use argmin::core::{
-    CostFunction, Error, Gradient, Hessian, IterState, KV, Problem, Solver, State, TerminationReason,
-    TerminationStatus,
+    CostFunction, Error, Gradient, Hessian, IterState, KV, Problem, Solver, State, TerminationReason, TerminationStatus,
 };
 use argmin::solver::trustregion::{Steihaug, TrustRegion};
 use nalgebra::{DMatrix, DVector};
