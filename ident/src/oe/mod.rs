@@ -249,22 +249,18 @@ pub fn fit(
     }
     let (segments, u, problem) =
         prev.ok_or_else(|| IdentError::Solver { stage: "output error", message: "no horizon was run".into() })?;
-    let d = problem.derivatives_unscaled(&u);
     let np = free.len();
     let n = problem.len();
+    // Scaled unknowns for conditioning: the parameter block of the inverse is unscaled below.
+    let mut d = problem.derivatives_unscaled(&u, true);
+    problem.scale_derivatives(&mut d);
     let dof = d.residuals.saturating_sub(n).max(1) as f64;
     let sigma2 = 2.0 * d.cost / dof;
-    // Scaled Hessian for conditioning, then the parameter block of its inverse.
-    let mut hs = d.hessian.clone();
-    for j in 0..n {
-        for i in 0..n {
-            hs[(i, j)] *= problem.scale[i] * problem.scale[j];
-        }
-    }
-    let (cov, undetermined) = parameter_covariance(&hs, np);
+    let hs = &d.hessian;
+    let (cov, undetermined) = parameter_covariance(hs, np);
     let mut stderr = vec![f64::NAN; np];
     let mut correlation = DMatrix::from_element(np, np, f64::NAN);
-    let robust = sandwich(&hs, &d.clusters, &problem.scale, np);
+    let robust = d.clusters.as_ref().and_then(|b| sandwich(hs, b, np));
     if let Some(c) = &cov {
         let c = robust.as_ref().unwrap_or(c);
         for i in 0..np {
@@ -371,16 +367,9 @@ fn estimate_state(log: &RigLog, k: usize) -> [f64; 4] {
     [th0, w0, th1, w1]
 }
 
-/// The parameter block of the cluster-robust covariance H⁻¹ B H⁻¹ in the scaled
-/// unknowns (White 1980; Liang & Zeger 1986), B = Σ_s g_s g_sᵀ over segments.
-fn sandwich(hs: &DMatrix<f64>, clusters: &DMatrix<f64>, scale: &DVector<f64>, np: usize) -> Option<DMatrix<f64>> {
-    let n = hs.nrows();
-    let mut b = clusters.clone();
-    for j in 0..n {
-        for i in 0..n {
-            b[(i, j)] *= scale[i] * scale[j];
-        }
-    }
+/// The parameter block of the cluster-robust covariance H⁻¹ B H⁻¹ (White 1980;
+/// Liang & Zeger 1986), B = Σ_s g_s g_sᵀ over segments; all in the scaled unknowns.
+fn sandwich(hs: &DMatrix<f64>, b: &DMatrix<f64>, np: usize) -> Option<DMatrix<f64>> {
     let hinv = hs.clone().cholesky()?.inverse();
     let c = &hinv * b * &hinv;
     Some(c.view((0, 0), (np, np)).into_owned())

@@ -55,15 +55,16 @@ pub(crate) struct LogWeights {
 pub(crate) struct Derivatives {
     /// ½‖r‖².
     pub cost: f64,
-    /// Jᵀr (in the unscaled unknowns).
+    /// Jᵀr.
     pub gradient: DVector<f64>,
-    /// JᵀJ (in the unscaled unknowns).
+    /// JᵀJ.
     pub hessian: DMatrix<f64>,
     /// Number of residuals.
     pub residuals: usize,
     /// Σ over segments of g_s g_sᵀ, g_s the segment's own Jᵀr: the "meat" of the
-    /// cluster-robust (sandwich) covariance H⁻¹ B H⁻¹ (in the unscaled unknowns).
-    pub clusters: DMatrix<f64>,
+    /// cluster-robust (sandwich) covariance H⁻¹ B H⁻¹. Only assembled when asked
+    /// for (once, for the uncertainty), not on every iteration.
+    pub clusters: Option<DMatrix<f64>>,
 }
 
 /// The problem as argmin sees it: unknowns scaled so the Jacobian's columns have unit norm.
@@ -258,14 +259,15 @@ impl<'a> Shooting<'a> {
         if c.is_finite() { c } else { f64::INFINITY }
     }
 
-    /// Cost, gradient and Hessian at the unscaled unknowns `u`.
-    pub fn derivatives_unscaled(&self, u: &DVector<f64>) -> Derivatives {
+    /// Cost, gradient and Hessian at the unscaled unknowns `u` (in the unscaled
+    /// unknowns), with the cluster outer products when `clusters` is set.
+    pub fn derivatives_unscaled(&self, u: &DVector<f64>, clusters: bool) -> Derivatives {
         let np = self.free.len();
         let n = self.len();
         let parts = self.map_segments(|s| self.segment_derivatives(s, u));
         let mut gradient = DVector::zeros(n);
         let mut hessian = DMatrix::zeros(n, n);
-        let mut clusters = DMatrix::zeros(n, n);
+        let mut outer = clusters.then(|| DMatrix::zeros(n, n));
         let mut cost = 0.0;
         let mut residuals = 0;
         for (s, (c, g, h, m)) in self.segments.iter().zip(parts) {
@@ -278,19 +280,23 @@ impl<'a> Shooting<'a> {
                 gradient[global(a)] += g[a];
                 for b in 0..nl {
                     hessian[(global(a), global(b))] += h[a][b];
-                    clusters[(global(a), global(b))] += g[a] * g[b];
+                }
+                if let Some(o) = outer.as_mut() {
+                    for b in 0..nl {
+                        o[(global(a), global(b))] += g[a] * g[b];
+                    }
                 }
             }
         }
         if !cost.is_finite() {
             cost = f64::INFINITY;
         }
-        Derivatives { cost, gradient, hessian, residuals, clusters }
+        Derivatives { cost, gradient, hessian, residuals, clusters: outer }
     }
 
     /// Sets the scaling so that the Jacobian columns at `u` have unit norm.
     pub fn rescale(&mut self, u: &DVector<f64>) {
-        let d = self.derivatives_unscaled(u);
+        let d = self.derivatives_unscaled(u, false);
         for i in 0..self.len() {
             let c = d.hessian[(i, i)].sqrt();
             self.scale[i] = if c.is_finite() && c > 0.0 { 1.0 / c } else { 1.0 };
@@ -312,26 +318,48 @@ impl<'a> Shooting<'a> {
         u.component_div(&self.scale)
     }
 
-    /// Derivatives in the scaled unknowns `z`, cached for the last `z`.
-    pub fn derivatives_scaled(&self, z: &DVector<f64>) -> Derivatives {
+    /// The same derivatives in the scaled unknowns (z = u / scale): J·diag(scale).
+    pub fn scale_derivatives(&self, d: &mut Derivatives) {
+        d.gradient.component_mul_assign(&self.scale);
+        self.scale_matrix(&mut d.hessian);
+        if let Some(c) = d.clusters.as_mut() {
+            self.scale_matrix(c);
+        }
+    }
+
+    /// diag(scale) · m · diag(scale).
+    fn scale_matrix(&self, m: &mut DMatrix<f64>) {
+        for j in 0..self.len() {
+            for i in 0..self.len() {
+                m[(i, j)] *= self.scale[i] * self.scale[j];
+            }
+        }
+    }
+
+    /// Applies `f` to the derivatives at the scaled unknowns `z`, computing them
+    /// only when `z` is not the point cached last (argmin asks for the gradient and
+    /// then the Hessian at the same point).
+    fn with_scaled<R>(&self, z: &DVector<f64>, f: impl FnOnce(&Derivatives) -> R) -> R {
         if let Ok(c) = self.cache.lock() {
             if let Some((zc, d)) = c.as_ref() {
                 if zc == z {
-                    return d.clone();
+                    return f(d);
                 }
             }
         }
-        let mut d = self.derivatives_unscaled(&self.unscale(z));
-        d.gradient.component_mul_assign(&self.scale);
-        for j in 0..self.len() {
-            for i in 0..self.len() {
-                d.hessian[(i, j)] *= self.scale[i] * self.scale[j];
-            }
-        }
+        let mut d = self.derivatives_unscaled(&self.unscale(z), false);
+        self.scale_derivatives(&mut d);
+        let out = f(&d);
         if let Ok(mut c) = self.cache.lock() {
-            *c = Some((z.clone(), d.clone()));
+            *c = Some((z.clone(), d));
         }
-        d
+        out
+    }
+
+    /// The cost at `z` if it is the cached point.
+    fn cached_cost(&self, z: &DVector<f64>) -> Option<f64> {
+        let c = self.cache.lock().ok()?;
+        c.as_ref().filter(|(zc, _)| zc == z).map(|(_, d)| d.cost)
     }
 }
 
@@ -339,14 +367,7 @@ impl argmin::core::CostFunction for Shooting<'_> {
     type Param = DVector<f64>;
     type Output = f64;
     fn cost(&self, z: &Self::Param) -> Result<f64, argmin::core::Error> {
-        if let Ok(c) = self.cache.lock() {
-            if let Some((zc, d)) = c.as_ref() {
-                if zc == z {
-                    return Ok(d.cost);
-                }
-            }
-        }
-        Ok(self.cost_unscaled(&self.unscale(z)))
+        Ok(self.cached_cost(z).unwrap_or_else(|| self.cost_unscaled(&self.unscale(z))))
     }
 }
 
@@ -354,7 +375,7 @@ impl argmin::core::Gradient for Shooting<'_> {
     type Param = DVector<f64>;
     type Gradient = DVector<f64>;
     fn gradient(&self, z: &Self::Param) -> Result<DVector<f64>, argmin::core::Error> {
-        Ok(self.derivatives_scaled(z).gradient)
+        Ok(self.with_scaled(z, |d| d.gradient.clone()))
     }
 }
 
@@ -362,6 +383,6 @@ impl argmin::core::Hessian for Shooting<'_> {
     type Param = DVector<f64>;
     type Hessian = DMatrix<f64>;
     fn hessian(&self, z: &Self::Param) -> Result<DMatrix<f64>, argmin::core::Error> {
-        Ok(self.derivatives_scaled(z).hessian)
+        Ok(self.with_scaled(z, |d| d.hessian.clone()))
     }
 }
