@@ -2,7 +2,7 @@
 
 use crate::oe::{self, OutputErrorFit, OutputErrorSettings};
 use crate::{Estimate, Fit, FitQuality, FitStatus, IdentError, Method, ParameterMask, RigLog};
-use furuta_model::{DormandPrince, PARAMETERS, Parameters, Tolerances, arm_locked_derivative, state_derivative};
+use furuta_model::{DormandPrince, PARAMETERS, Parameters, Tolerances, advance};
 
 /// What to identify and how.
 #[derive(Debug, Clone, PartialEq)]
@@ -433,13 +433,7 @@ pub fn free_run(log: &RigLog, p: &Parameters, x0: [f64; 4]) -> Result<Vec<(f64, 
         if k + 1 == log.t.len() {
             break;
         }
-        let (a, b) = (log.t[k], log.t[k + 1]);
-        if log.arm_locked {
-            dp.integrate(|x| arm_locked_derivative(p, x), &mut x, a, b)?;
-        } else {
-            let tau = log.tau[k];
-            dp.integrate(|x| state_derivative(p, x, tau), &mut x, a, b)?;
-        }
+        advance(&mut dp, p, &mut x, log.t[k], log.t[k + 1], log.tau[k], log.arm_locked)?;
     }
     Ok(out)
 }

@@ -10,7 +10,7 @@
 
 use std::f64::consts::PI;
 
-use furuta_model::{DormandPrince, Excitation, Parameters, State, Tolerances, arm_locked_derivative, state_derivative};
+use furuta_model::{DormandPrince, Excitation, Parameters, State, Tolerances, advance};
 
 use crate::{IdentError, RigLog};
 
@@ -142,12 +142,9 @@ pub fn synthesize(settings: &SynthSettings) -> Result<RigLog, IdentError> {
             break;
         }
         let t1 = (k + 1) as f64 * h;
-        if s.arm_locked {
-            dp.integrate(|x| arm_locked_derivative(&p, x), &mut x, t0, t1)?;
-        } else {
-            let tau = log.tau[k] + s.torque_noise * rng.next();
-            dp.integrate(|x| state_derivative(&p, x, tau), &mut x, t0, t1)?;
-        }
+        // The torque acting is the logged command plus the noise the log does not hold.
+        let tau = if s.arm_locked { 0.0 } else { log.tau[k] + s.torque_noise * rng.next() };
+        advance(&mut dp, &p, &mut x, t0, t1, tau, s.arm_locked)?;
     }
     Ok(log)
 }

@@ -28,7 +28,7 @@ pub use input::{Excitation, Pulse};
 pub use integrate::{DormandPrince, StepStats, Tolerances, rk4_step};
 pub use params::{PARAMETERS, ParameterInfo, Parameters, table1};
 pub use scalar::Real;
-pub use simulate::{MAX_SAMPLES, Trajectory, simulate};
+pub use simulate::{MAX_SAMPLES, Trajectory, advance, simulate};
 
 /// State vector x = (θ0 [rad], θ̇0 [rad/s], θ1 [rad], θ̇1 [rad/s]).
 pub type State<T = f64> = [T; 4];

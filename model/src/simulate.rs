@@ -1,6 +1,6 @@
 //! Simulation of the model over a time grid, with the adaptive integrator.
 
-use crate::dynamics::state_derivative;
+use crate::dynamics::{arm_locked_derivative, state_derivative};
 use crate::input::Excitation;
 use crate::integrate::{DormandPrince, Tolerances};
 use crate::params::Parameters;
@@ -15,6 +15,29 @@ pub struct Trajectory {
     pub tau: Vec<f64>,
     /// States (θ0 [rad], θ̇0 [rad/s], θ1 [rad], θ̇1 [rad/s]) at the sample times.
     pub x: Vec<State>,
+}
+
+/// Advances `x` from `t0` to `t1` [s] with the motor torque `tau` [N·m] held, or
+/// with the arm held still (a drop test; `tau` is then unused): one sample
+/// interval of a rig log, as the simulator, the log synthesizer and the
+/// identification's free run all integrate it.
+///
+/// # Errors
+/// Those of [`DormandPrince::integrate`].
+pub fn advance(
+    dp: &mut DormandPrince,
+    p: &Parameters,
+    x: &mut State,
+    t0: f64,
+    t1: f64,
+    tau: f64,
+    arm_locked: bool,
+) -> Result<(), ModelError> {
+    if arm_locked {
+        dp.integrate(|x| arm_locked_derivative(p, x), x, t0, t1)
+    } else {
+        dp.integrate(|x| state_derivative(p, x, tau), x, t0, t1)
+    }
 }
 
 /// Most samples one simulation returns (5 million: 240 MB of states).
@@ -80,13 +103,13 @@ pub fn simulate(
             while a < t1 {
                 let b = input.next_edge(a, t1).unwrap_or(t1);
                 let tau = input.torque(0.5 * (a + b));
-                dp.integrate(|x| state_derivative(p, x, tau), &mut x, a, b)?;
+                advance(&mut dp, p, &mut x, a, b, tau, false)?;
                 a = b;
             }
         } else {
             let tau = input.torque(t0);
             out.tau.push(tau);
-            dp.integrate(|x| state_derivative(p, x, tau), &mut x, t0, t1)?;
+            advance(&mut dp, p, &mut x, t0, t1, tau, false)?;
         }
     }
     Ok(out)
