@@ -157,14 +157,14 @@ pub fn parameter_file(fit: &Fit) -> String {
     s
 }
 
-/// Writes `contents` to `path` atomically: the text goes to a temporary file in
+/// Writes `contents` (text or bytes) to `path` atomically: they go to a temporary file in
 /// the same directory, is flushed to disk, and is then renamed over `path`.
 /// Readers see the old file or the new one, never a half-written one, and a
 /// failure leaves no temporary file behind.
 ///
 /// # Errors
 /// [`IdentError::Io`] naming `path` if the directory is not writable or the write fails.
-pub fn write_file(path: &Path, contents: &str) -> Result<(), IdentError> {
+pub fn write_file(path: &Path, contents: impl AsRef<[u8]>) -> Result<(), IdentError> {
     let io = |error: std::io::Error| IdentError::Io { file: path.display().to_string(), error };
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
@@ -182,7 +182,7 @@ pub fn write_file(path: &Path, contents: &str) -> Result<(), IdentError> {
     let tmp = dir.join(tmp_name);
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(contents.as_bytes())?;
+        f.write_all(contents.as_ref())?;
         f.sync_all()?;
         std::fs::rename(&tmp, path)
     })();
