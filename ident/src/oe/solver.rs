@@ -7,7 +7,7 @@
 //! moved for several iterations (the radius has collapsed at a minimum).
 
 use argmin::core::{
-    CostFunction, Error, Gradient, Hessian, IterState, KV, Problem, Solver, State, TerminationReason, TerminationStatus,
+    CostFunction, Error, Gradient, Hessian, IterState, KV, Problem, Solver, TerminationReason, TerminationStatus,
 };
 use argmin::solver::trustregion::{Steihaug, TrustRegion};
 use nalgebra::{DMatrix, DVector};
@@ -33,7 +33,7 @@ impl GaussNewtonTrustRegion {
 }
 
 /// ½ gᵀ H⁻¹ g, or +∞ when H is not positive definite.
-pub(crate) fn decrement(g: &DVector<f64>, h: &DMatrix<f64>) -> f64 {
+fn decrement(g: &DVector<f64>, h: &DMatrix<f64>) -> f64 {
     match h.clone().cholesky() {
         Some(ch) => 0.5 * g.dot(&ch.solve(g)),
         None => f64::INFINITY,
@@ -79,7 +79,6 @@ where
                 "no further decrease of the cost (trust region collapsed)".into(),
             ));
         }
-        let _ = state.get_iter();
         TerminationStatus::NotTerminated
     }
 }
