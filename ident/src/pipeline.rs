@@ -84,7 +84,7 @@ pub fn identify(
                             "{}: {name} is quantised in steps of {:.6e} rad (×4 decoding of a {:.0}-line encoder)",
                             l.source,
                             q,
-                            2.0 * std::f64::consts::PI / (4.0 * q)
+                            crate::quantisation::encoder_lines(q)
                         ));
                     }
                 }

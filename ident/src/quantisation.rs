@@ -11,6 +11,18 @@ use core::f64::consts::PI;
 /// Largest encoder line count considered [counts per revolution].
 const MAX_CPR: f64 = 1_048_576.0;
 
+/// The angle step [rad] of an incremental encoder of `cpr` lines per revolution
+/// decoded ×4 (quadrature): 2π/(4·CPR).
+pub fn encoder_resolution(cpr: f64) -> f64 {
+    2.0 * PI / (4.0 * cpr)
+}
+
+/// The line count of the ×4-decoded encoder whose step is `resolution` [rad]:
+/// CPR = 2π/(4·step), the inverse of [`encoder_resolution`] (the map is its own inverse).
+pub fn encoder_lines(resolution: f64) -> f64 {
+    encoder_resolution(resolution)
+}
+
 /// The quantisation step [rad] of `theta`, if every value is a whole multiple
 /// (to 1e-9 of the step) of 2π/(4·CPR) for a whole CPR ≤ 2²⁰, and at least
 /// two distinct values occur.
@@ -25,11 +37,11 @@ pub fn infer_resolution(theta: &[f64]) -> Option<f64> {
     if !dmin.is_finite() {
         return None;
     }
-    let cpr = (2.0 * PI / (4.0 * dmin)).round();
+    let cpr = encoder_lines(dmin).round();
     if !(1.0..=MAX_CPR).contains(&cpr) {
         return None;
     }
-    let q = 2.0 * PI / (4.0 * cpr);
+    let q = encoder_resolution(cpr);
     let on_grid = theta.iter().all(|v| {
         let n = v / q;
         (n - n.round()).abs() < 1e-9 * n.abs().max(1.0)
@@ -44,7 +56,7 @@ mod tests {
     #[test]
     fn recognises_x4_encoders() {
         for cpr in [500.0, 1024.0, 2048.0] {
-            let q = 2.0 * PI / (4.0 * cpr);
+            let q = encoder_resolution(cpr);
             let theta: Vec<f64> = (0..1000).map(|k| ((k as f64 * 0.01).sin() * 3.0 / q).floor() * q).collect();
             let r = infer_resolution(&theta).unwrap();
             assert!((r - q).abs() < 1e-15, "cpr {cpr}");

@@ -12,10 +12,11 @@ use std::f64::consts::PI;
 
 use furuta_model::{DormandPrince, Excitation, Parameters, State, Tolerances, advance};
 
+use crate::quantisation::encoder_resolution;
 use crate::{IdentError, RigLog};
 
 /// Everything that defines a synthetic log. [`SynthSettings::default`] is a
-/// 10 s, 1 kHz log of Table I with no input, the seed rig's encoders and
+/// 10 s, 1 kHz log of Table I with no input, ×4 encoders of 500 (arm) and 1024 (pendulum) lines and
 /// 1 mN·m torque noise.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SynthSettings {
@@ -112,8 +113,8 @@ pub fn synthesize(settings: &SynthSettings) -> Result<RigLog, IdentError> {
     if s.arm_locked {
         x[1] = 0.0;
     }
-    let q0 = s.cpr0.map(|c| 2.0 * PI / (4.0 * f64::from(c)));
-    let q1 = s.cpr1.map(|c| 2.0 * PI / (4.0 * f64::from(c)));
+    let q0 = s.cpr0.map(|c| encoder_resolution(f64::from(c)));
+    let q1 = s.cpr1.map(|c| encoder_resolution(f64::from(c)));
     let quantise = |v: f64, q: Option<f64>| q.map_or(v, |q| (v / q).floor() * q);
     let mut log = RigLog {
         source: "synthetic".into(),
