@@ -10,6 +10,7 @@
 #![warn(clippy::unwrap_used, clippy::expect_used)]
 
 pub mod consistent;
+pub mod csv_out;
 mod error;
 pub mod filter;
 pub mod fit;

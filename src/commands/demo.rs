@@ -7,7 +7,6 @@ use furuta_ident::pipeline::{IdentifySettings, identify};
 use furuta_ident::synth::{SynthSettings, synthesize};
 use furuta_ident::{FitStatus, report};
 use furuta_model::{Excitation, Parameters, Pulse, Tolerances, simulate, table1};
-use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -40,10 +39,7 @@ pub fn run(a: &DemoArgs) -> Result<ExitCode> {
         Tolerances::default(),
     )?;
     let sim_time = start.elapsed();
-    let mut csv = String::from("t,tau,theta0,omega0,theta1,omega1\n");
-    for ((t, tau), x) in tr.t.iter().zip(&tr.tau).zip(&tr.x) {
-        let _ = writeln!(csv, "{t},{tau},{},{},{},{}", x[0], x[1], x[2], x[3]);
-    }
+    let csv = super::trajectory_csv(&tr);
     let exp_csv = path("paper_experiment.csv");
     crate::output::write_atomic(&exp_csv, csv.as_bytes())?;
     written.push((exp_csv, "the paper's open-loop experiment (Table I, Fig. 4), simulated"));

@@ -57,3 +57,10 @@ pub fn parameter_name(name: &str, option: &str) -> Result<&'static str> {
         format!("{option}: unknown parameter `{name}` (known: {})", known.join(", "))
     })
 }
+
+/// A simulated trajectory as CSV (`t,tau,theta0,omega0,theta1,omega1`, SI units), through the
+/// identification crate's one CSV writer: times to the nanosecond, values exact.
+pub fn trajectory_csv(tr: &furuta_model::Trajectory) -> String {
+    let rows = tr.t.iter().zip(&tr.tau).zip(&tr.x).map(|((&t, &tau), x)| [t, tau, x[0], x[1], x[2], x[3]]);
+    furuta_ident::csv_out::time_series(&["t", "tau", "theta0", "omega0", "theta1", "omega1"], rows)
+}

@@ -4,7 +4,6 @@ use crate::cli::SimulateArgs;
 use crate::output::write_or_stdout;
 use anyhow::{Result, bail};
 use furuta_model::{Excitation, Pulse, Tolerances, simulate};
-use std::fmt::Write;
 use std::process::ExitCode;
 
 /// Runs `furuta simulate`.
@@ -37,12 +36,7 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
     let input = Excitation::Pulse(Pulse { amplitude: a.amplitude, start: 0.0, duration: a.duration });
     let x0 = [a.theta0, a.omega0, a.theta1, a.omega1];
     let tr = simulate(&p, x0, &input, a.stop, a.step, tol).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let mut csv = String::from("t,tau,theta0,omega0,theta1,omega1\n");
-    for ((t, tau), x) in tr.t.iter().zip(&tr.tau).zip(&tr.x) {
-        // Times to the nanosecond: k·step prints as 0.8999999999999999 otherwise.
-        let t = (t * 1e9).round() / 1e9;
-        let _ = writeln!(csv, "{t},{tau},{},{},{},{}", x[0], x[1], x[2], x[3]);
-    }
+    let csv = super::trajectory_csv(&tr);
     write_or_stdout(a.output.as_deref(), csv.as_bytes())?;
     Ok(ExitCode::SUCCESS)
 }

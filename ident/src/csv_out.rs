@@ -1,0 +1,64 @@
+//! The one CSV writer of time series: rig logs (`furuta synth`, [`crate::RigLog::to_csv_string`])
+//! and simulated trajectories (`furuta simulate`, `furuta demo`).
+//!
+//! A header row, then one row per sample. The first column is the time [s], printed rounded to
+//! the nanosecond (k·h prints as 0.8999999999999999 otherwise; a rig log read back rebuilds the
+//! same uniform grid t0 + k·h); every other value is printed in the shortest form that reads
+//! back to the same `f64`.
+
+use std::fmt::Write as _;
+
+/// The time `t` [s] rounded to the nanosecond, as written in the first column.
+pub fn time_to_nanosecond(t: f64) -> f64 {
+    (t * 1e9).round() / 1e9
+}
+
+/// The table as CSV text: `header`, then one line per row of `rows`, whose first value is the
+/// time [s] and the others any quantities (in the units their header names).
+pub fn time_series<R: AsRef<[f64]>>(header: &[&str], rows: impl IntoIterator<Item = R>) -> String {
+    let mut out = Vec::new();
+    if let Err(e) = write_time_series(&mut out, header, rows) {
+        unreachable!("writing CSV to memory cannot fail: {e}");
+    }
+    // Only ASCII digits, signs, letters of exponents and the header's names are written.
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+/// Writes the table of [`time_series`] to `out`.
+///
+/// # Errors
+/// The errors of writing to `out`.
+pub fn write_time_series<R: AsRef<[f64]>>(
+    out: impl std::io::Write,
+    header: &[&str],
+    rows: impl IntoIterator<Item = R>,
+) -> csv::Result<()> {
+    let mut w = csv::WriterBuilder::new().flexible(true).from_writer(out);
+    w.write_record(header)?;
+    let mut cell = String::new();
+    for row in rows {
+        for (i, &v) in row.as_ref().iter().enumerate() {
+            cell.clear();
+            let v = if i == 0 { time_to_nanosecond(v) } else { v };
+            let _ = write!(cell, "{v}");
+            w.write_field(&cell)?;
+        }
+        w.write_record(None::<&[u8]>)?;
+    }
+    w.flush()?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn times_to_the_nanosecond_values_exact() {
+        let rows = [[0.9 - 1e-16, 1.0 / 3.0, -2e-7], [9.0 * 0.001, 1.5e10, 0.0]];
+        let s = time_series(&["t", "a", "b"], rows);
+        assert_eq!(s, "t,a,b\n0.9,0.3333333333333333,-0.0000002\n0.009,15000000000,0\n");
+        let back: Vec<f64> = s.lines().nth(1).unwrap().split(',').map(|c| c.parse().unwrap()).collect();
+        assert_eq!(back[1], 1.0 / 3.0);
+    }
+}
