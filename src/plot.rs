@@ -1,6 +1,6 @@
 //! Figures with plotters: stacked time plots in the layout of the paper's Figs. 4, 6, 10 and 11.
 
-use anyhow::{Context, Result, anyhow, bail};
+use anyhow::{Result, anyhow, bail};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -44,7 +44,7 @@ pub fn check_extension(path: &Path) -> Result<()> {
 }
 
 /// Writes the panels stacked over a shared time axis, as SVG or PNG (by the
-/// file's extension), through a temporary file and a rename.
+/// file's extension), whole or not at all (through [`furuta_ident::report::write_file_with`]).
 pub fn stacked(path: &Path, title: &str, panels: &[Panel]) -> Result<()> {
     let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
     let size = (1000, 260 * panels.len() as u32 + 60);
@@ -59,21 +59,16 @@ pub fn stacked(path: &Path, title: &str, panels: &[Panel]) -> Result<()> {
             crate::output::write_atomic(path, svg.as_bytes())
         }
         Some("png") => {
-            let tmp = path.with_extension(format!("tmp{}.png", std::process::id()));
-            let result = (|| {
-                let root = BitMapBackend::new(&tmp, size).into_drawing_area();
-                draw(&root, title, panels)?;
-                root.present().map_err(|e| anyhow!("cannot draw {}: {e}", path.display()))
-            })();
-            match result
-                .and_then(|_| std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display())))
-            {
-                Ok(()) => Ok(()),
-                Err(e) => {
-                    let _ = std::fs::remove_file(&tmp);
-                    Err(e)
-                }
-            }
+            // Drawn into the atomic writer's temporary file (named *.png, so the encoder picks PNG).
+            let mut drawn = Ok(());
+            let written = furuta_ident::report::write_file_with(path, |_, tmp| {
+                let root = BitMapBackend::new(tmp, size).into_drawing_area();
+                drawn = draw(&root, title, panels)
+                    .and_then(|()| root.present().map_err(|e| anyhow!("cannot draw {}: {e}", path.display())));
+                drawn.as_ref().map(|_| ()).map_err(|e| std::io::Error::other(e.to_string()))
+            });
+            drawn?;
+            Ok(written?)
         }
         _ => bail!("{}: the figure's file name must end in .svg or .png", path.display()),
     }

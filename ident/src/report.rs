@@ -158,38 +158,56 @@ pub fn parameter_file(fit: &Fit) -> String {
 }
 
 /// Writes `contents` (text or bytes) to `path` atomically: they go to a temporary file in
-/// the same directory, is flushed to disk, and is then renamed over `path`.
+/// the same directory, which is flushed to disk and then renamed over `path`.
 /// Readers see the old file or the new one, never a half-written one, and a
 /// failure leaves no temporary file behind.
 ///
 /// # Errors
 /// [`IdentError::Io`] naming `path` if the directory is not writable or the write fails.
 pub fn write_file(path: &Path, contents: impl AsRef<[u8]>) -> Result<(), IdentError> {
+    write_file_with(path, |file, _| file.write_all(contents.as_ref()))
+}
+
+/// The one atomic writer: `fill` writes the contents into a temporary file
+/// (`tempfile::NamedTempFile`) in the folder of `path`, given both the open file
+/// and its path (the name ends in the extension of `path`, for writers that pick
+/// the format by name); the file is then flushed to disk and renamed over `path`.
+/// On any failure the temporary file is removed and `path` is left as it was.
+///
+/// # Errors
+/// [`IdentError::Io`] naming `path` if the folder is not writable, `fill` fails, or the rename fails.
+pub fn write_file_with(
+    path: &Path,
+    fill: impl FnOnce(&mut std::fs::File, &Path) -> std::io::Result<()>,
+) -> Result<(), IdentError> {
     let io = |error: std::io::Error| IdentError::Io { file: path.display().to_string(), error };
     let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => std::path::PathBuf::from("."),
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
     };
     let name = path
         .file_name()
         .ok_or_else(|| io(std::io::Error::new(std::io::ErrorKind::InvalidInput, "the path names no file")))?;
-    let mut tmp_name = std::ffi::OsString::from(".");
-    tmp_name.push(name);
-    // Process id and a counter: two writers never share a temporary file.
-    static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-    let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    tmp_name.push(format!(".{}.{n}.tmp", std::process::id()));
-    let tmp = dir.join(tmp_name);
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(contents.as_ref())?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(io(e));
+    let mut prefix = std::ffi::OsString::from(".");
+    prefix.push(name);
+    prefix.push(".");
+    let mut suffix = std::ffi::OsString::from(".tmp");
+    if let Some(ext) = path.extension() {
+        suffix.push(".");
+        suffix.push(ext);
     }
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(&prefix).suffix(&suffix);
+    // A new file's usual permissions (0666 less the umask), not the temporary file's private 0600.
+    #[cfg(unix)]
+    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
+    let mut tmp = builder.tempfile_in(dir).map_err(io)?;
+    let tmp_path = tmp.path().to_path_buf();
+    fill(tmp.as_file_mut(), &tmp_path).map_err(io)?;
+    tmp.as_file_mut().flush().map_err(io)?;
+    // `fill` may have written through the path (a new handle on the same file): sync that.
+    std::fs::File::open(&tmp_path).and_then(|f| f.sync_all()).map_err(io)?;
+    tmp.persist(path).map_err(|e| io(e.error))?;
     Ok(())
 }
 
@@ -291,5 +309,24 @@ mod tests {
         let e = write_file(&bad, "x").unwrap_err();
         assert!(matches!(e, IdentError::Io { ref file, .. } if file.contains("out.json")), "{e}");
         assert!(!bad.exists());
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn written_files_have_the_permissions_of_a_new_file() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let plain = dir.path().join("plain");
+        std::fs::write(&plain, "x").unwrap();
+        let atomic = dir.path().join("atomic.png");
+        write_file_with(&atomic, |_, tmp| {
+            assert!(tmp.to_string_lossy().ends_with(".png"), "{}", tmp.display());
+            std::fs::write(tmp, "by name")
+        })
+        .unwrap();
+        assert_eq!(std::fs::read_to_string(&atomic).unwrap(), "by name");
+        let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode(&atomic), mode(&plain));
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
     }
 }
