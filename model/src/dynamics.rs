@@ -5,6 +5,8 @@
 
 use crate::params::Parameters;
 use crate::scalar::Real;
+use crate::state::{OMEGA0, OMEGA1, THETA0, THETA1};
+use crate::{N_STATES, State};
 
 /// The symmetric 2×2 mass matrix M(θ1) [kg·m²].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -32,12 +34,39 @@ impl<T: Real> MassMatrix<T> {
     }
 }
 
+/// The terms of eqs. (10)–(11) shared by the mass matrix and the accelerations,
+/// computed once per evaluation.
+struct Terms<T> {
+    /// sin θ1, cos θ1.
+    s: T,
+    c: T,
+    /// m1 l1² [kg·m²].
+    ml2: T,
+    /// m1 L0 l1 [kg·m²].
+    mll: T,
+    /// M(θ1) [kg·m²].
+    m: MassMatrix<T>,
+}
+
+#[inline]
+fn terms<T: Real>(p: &Parameters<T>, theta1: T) -> Terms<T> {
+    let (s, c) = theta1.sin_cos();
+    let ml2 = p.m1 * p.l1 * p.l1;
+    let mll = p.m1 * p.l0 * p.l1;
+    let m = MassMatrix { m11: p.i0 + p.m1 * p.l0 * p.l0 + ml2 * s * s, m12: mll * c, m22: pivot_inertia(p) };
+    Terms { s, c, ml2, mll, m }
+}
+
+/// The pendulum's inertia about its pivot, M22 = J1 + m1 l1² [kg·m²].
+#[inline]
+fn pivot_inertia<T: Real>(p: &Parameters<T>) -> T {
+    p.j1 + p.m1 * p.l1 * p.l1
+}
+
 /// The mass matrix at pendulum angle `theta1` [rad].
 #[inline]
 pub fn mass_matrix<T: Real>(p: &Parameters<T>, theta1: T) -> MassMatrix<T> {
-    let (s, c) = theta1.sin_cos();
-    let ml2 = p.m1 * p.l1 * p.l1;
-    MassMatrix { m11: p.i0 + p.m1 * p.l0 * p.l0 + ml2 * s * s, m12: p.m1 * p.l0 * p.l1 * c, m22: p.j1 + ml2 }
+    terms(p, theta1).m
 }
 
 /// Friction torque of one joint, b θ̇ + fc tanh(θ̇/eps) [N·m], opposing the motion.
@@ -50,10 +79,7 @@ pub fn friction_torque<T: Real>(b: T, fc: T, eps: T, omega: T) -> T {
 /// `omega0`, `omega1` [rad/s] and motor torque `tau` [N·m].
 #[inline]
 pub fn accelerations<T: Real>(p: &Parameters<T>, theta1: T, omega0: T, omega1: T, tau: T) -> (T, T) {
-    let (s, c) = theta1.sin_cos();
-    let ml2 = p.m1 * p.l1 * p.l1;
-    let mll = p.m1 * p.l0 * p.l1;
-    let m = MassMatrix { m11: p.i0 + p.m1 * p.l0 * p.l0 + ml2 * s * s, m12: mll * c, m22: p.j1 + ml2 };
+    let Terms { s, c, ml2, mll, m } = terms(p, theta1);
     let ml2sc = ml2 * s * c;
     // r = (τ, 0) − C q̇ − G − F
     let r0 = tau - (ml2sc * omega1 * omega0).scale(2.0) + mll * s * omega1 * omega1
@@ -64,25 +90,32 @@ pub fn accelerations<T: Real>(p: &Parameters<T>, theta1: T, omega0: T, omega1: T
 
 /// The state derivative ẋ = f(x, τ) for x = (θ0, θ̇0, θ1, θ̇1) and torque `tau` [N·m].
 #[inline]
-pub fn state_derivative<T: Real>(p: &Parameters<T>, x: &[T; 4], tau: T) -> [T; 4] {
-    let (a0, a1) = accelerations(p, x[2], x[1], x[3], tau);
-    [x[1], a0, x[3], a1]
+pub fn state_derivative<T: Real>(p: &Parameters<T>, x: &State<T>, tau: T) -> State<T> {
+    let (a0, a1) = accelerations(p, x[THETA1], x[OMEGA0], x[OMEGA1], tau);
+    let mut dx = [T::cst(0.0); N_STATES];
+    dx[THETA0] = x[OMEGA0];
+    dx[OMEGA0] = a0;
+    dx[THETA1] = x[OMEGA1];
+    dx[OMEGA1] = a1;
+    dx
 }
 
 /// The state derivative with the arm held still (θ̇0 ≡ 0), as in a pendulum drop test:
 /// (J1 + m1 l1²) θ̈1 = m1 g l1 sin θ1 − b1 θ̇1 − fc1 tanh(θ̇1/eps). θ0 and θ̇0 stay constant.
 #[inline]
-pub fn arm_locked_derivative<T: Real>(p: &Parameters<T>, x: &[T; 4]) -> [T; 4] {
-    let (s, _) = x[2].sin_cos();
-    let m22 = p.j1 + p.m1 * p.l1 * p.l1;
-    let a1 = (p.m1 * p.g * p.l1 * s - friction_torque(p.b1, p.fc1, p.eps, x[3])) / m22;
+pub fn arm_locked_derivative<T: Real>(p: &Parameters<T>, x: &State<T>) -> State<T> {
+    let (s, _) = x[THETA1].sin_cos();
+    let a1 = (p.m1 * p.g * p.l1 * s - friction_torque(p.b1, p.fc1, p.eps, x[OMEGA1])) / pivot_inertia(p);
     let zero = T::cst(0.0);
-    [zero, zero, x[3], a1]
+    let mut dx = [zero; N_STATES];
+    dx[THETA1] = x[OMEGA1];
+    dx[OMEGA1] = a1;
+    dx
 }
 
 /// Total mechanical energy K + V [J], with V = m1 g l1 (cos θ1 − 1) (zero upright, −2 m1 g l1 hanging).
-pub fn energy(p: &Parameters, x: &[f64; 4]) -> f64 {
-    let [_, w0, th1, w1] = *x;
+pub fn energy(p: &Parameters, x: &State) -> f64 {
+    let (w0, th1, w1) = (x[OMEGA0], x[THETA1], x[OMEGA1]);
     let (s, c) = th1.sin_cos();
     let k = 0.5 * p.i0 * w0 * w0
         + 0.5 * p.j1 * w1 * w1

@@ -19,6 +19,7 @@ mod params;
 pub mod reference;
 mod scalar;
 mod simulate;
+pub mod state;
 
 pub use dynamics::{
     MassMatrix, accelerations, arm_locked_derivative, energy, friction_torque, mass_matrix, state_derivative,
@@ -26,9 +27,12 @@ pub use dynamics::{
 pub use error::ModelError;
 pub use input::{Excitation, Pulse};
 pub use integrate::{DormandPrince, StepStats, Tolerances, rk4_step};
-pub use params::{PARAMETERS, ParameterInfo, Parameters, table1};
+pub use params::{N_PARAMETERS, PARAMETERS, ParameterId, ParameterInfo, Parameters, table1};
 pub use scalar::Real;
 pub use simulate::{MAX_SAMPLES, Trajectory, advance, simulate};
 
-/// State vector x = (θ0 [rad], θ̇0 [rad/s], θ1 [rad], θ̇1 [rad/s]).
-pub type State<T = f64> = [T; 4];
+pub use state::N as N_STATES;
+
+/// State vector x = (θ0 [rad], θ̇0 [rad/s], θ1 [rad], θ̇1 [rad/s]), indexed by the
+/// constants of [`state`].
+pub type State<T = f64> = [T; N_STATES];

@@ -1,45 +1,25 @@
-//! The model's parameters, their units, defaults (Table I) and validation.
+//! The model's parameters: one table from which the struct, the name list,
+//! array conversion, parameter-file reading and the FMU's parameter variables follow.
+//!
+//! Adding a parameter is one row in the [`parameters!`] call below (plus the
+//! physics that uses it): its field, [`ParameterId`] variant, [`PARAMETERS`] entry,
+//! Table I default, range, FMU variability, parameter-file key and array slot all
+//! come from that row.
 
 use crate::ModelError;
 use crate::scalar::Real;
 use serde::Deserialize;
+use serde::de::{self, Deserializer, MapAccess, Visitor};
 
-/// The physical parameters of the pendulum and its joint friction.
-///
-/// Generic over the scalar so the identification can carry derivatives through
-/// the model; everything a user touches is `Parameters<f64>`, the default.
-/// Names in parameter files and in the FMU are the ones in [`PARAMETERS`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Parameters<T = f64> {
-    /// Arm (plus rotor) inertia about the motor axis, I0 [kg·m²]. Table I: 0.4592e-3.
-    pub i0: T,
-    /// Arm length, from the motor axis to the pendulum pivot, L0 [m]. Table I: 0.1414.
-    pub l0: T,
-    /// Pendulum mass, m1 [kg]. Table I: 0.038.
-    pub m1: T,
-    /// Distance from the pendulum pivot to its centre of mass, l1 [m]. Table I: 0.1475.
-    pub l1: T,
-    /// Pendulum inertia about its own centre of mass, J1 [kg·m²]. Table I: 0.2755e-3.
-    pub j1: T,
-    /// Gravitational acceleration, g [m/s²]. Table I: 9.81.
-    pub g: T,
-    /// Arm viscous friction coefficient, b0 [N·m·s/rad]. Default 0.
-    pub b0: T,
-    /// Arm Coulomb friction torque, fc0 [N·m]. Default 0.
-    pub fc0: T,
-    /// Pendulum viscous friction coefficient, b1 [N·m·s/rad]. Default 0.
-    pub b1: T,
-    /// Pendulum Coulomb friction torque, fc1 [N·m]. Default 0.
-    pub fc1: T,
-    /// Velocity scale of the smooth Coulomb law fc·tanh(θ̇/eps), eps [rad/s]. Default 0.01.
-    pub eps: T,
-}
-
-/// What is known of one parameter: its name, unit, meaning, default and range.
+/// What is known of one parameter: its name, symbol, unit, meaning, default and range.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ParameterInfo {
+    /// Which parameter this row describes.
+    pub id: ParameterId,
     /// Name in parameter files, the FMU and the command line (`I0`, `L0`, …).
     pub name: &'static str,
+    /// Symbol in reports and documents (`I₀`, `L₀`, …).
+    pub symbol: &'static str,
     /// Unit, in the FMI spelling (`kg.m2`, `N.m.s/rad`, …).
     pub unit: &'static str,
     /// One-line meaning.
@@ -50,24 +30,168 @@ pub struct ParameterInfo {
     pub min: f64,
     /// Whether the lower bound itself is allowed (friction may be 0, an inertia may not).
     pub min_inclusive: bool,
-    /// Whether an importer may change the parameter during a run (friction: yes; geometry: no).
+    /// Upper bound of the physical range (inclusive; `f64::INFINITY` where there is none).
+    pub max: f64,
+    /// Whether an importer may change the parameter during a run (FMU variability
+    /// `tunable`; otherwise `fixed`): friction yes, geometry no.
     pub tunable: bool,
 }
 
-/// Table I of the paper, with the defaults of the friction parameters (0) and of eps.
-pub fn table1() -> Parameters {
-    Parameters {
-        i0: 0.4592e-3,
-        l0: 0.1414,
-        m1: 0.038,
-        l1: 0.1475,
-        j1: 0.2755e-3,
-        g: 9.81,
-        b0: 0.0,
-        fc0: 0.0,
-        b1: 0.0,
-        fc1: 0.0,
-        eps: 0.01,
+/// Lower bound 0, the bound itself excluded (inertias, masses, lengths, g, eps).
+const POSITIVE: bool = false;
+/// Lower bound 0, the bound itself allowed (friction).
+const NON_NEGATIVE: bool = true;
+/// FMU variability `tunable`.
+const TUNABLE: bool = true;
+/// FMU variability `fixed`.
+const FIXED: bool = false;
+
+/// Declares the parameter table. Each row:
+/// `doc, field, Variant, "name", "symbol", "unit", "description", default, lower bound kind, variability;`
+macro_rules! parameters {
+    ($( #[doc = $doc:literal] $field:ident, $variant:ident, $name:literal, $symbol:literal, $unit:literal,
+        $description:literal, $default:expr, $min_inclusive:expr, $tunable:expr; )+) => {
+        /// The physical parameters of the pendulum and its joint friction.
+        ///
+        /// Generic over the scalar so the identification can carry derivatives through
+        /// the model; everything a user touches is `Parameters<f64>`, the default.
+        /// Names in parameter files and in the FMU are the ones in [`PARAMETERS`].
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct Parameters<T = f64> {
+            $( #[doc = $doc] pub $field: T, )+
+        }
+
+        /// How many parameters the model has: the length of [`PARAMETERS`] and of [`Parameters::to_array`].
+        pub const N_PARAMETERS: usize = [$($name),+].len();
+
+        /// Names a parameter; the order is that of [`PARAMETERS`] and of [`Parameters::to_array`].
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+        pub enum ParameterId {
+            $( #[doc = $doc] $variant, )+
+        }
+
+        impl ParameterId {
+            /// Every parameter, in table order.
+            pub const ALL: [ParameterId; N_PARAMETERS] = [$(ParameterId::$variant),+];
+        }
+
+        /// Every parameter, in the order of the fields of [`Parameters`].
+        pub const PARAMETERS: [ParameterInfo; N_PARAMETERS] = [$(
+            ParameterInfo {
+                id: ParameterId::$variant,
+                name: $name,
+                symbol: $symbol,
+                unit: $unit,
+                description: $description,
+                default: $default,
+                min: 0.0,
+                min_inclusive: $min_inclusive,
+                max: f64::INFINITY,
+                tunable: $tunable,
+            }
+        ),+];
+
+        /// Table I of the paper, with the defaults of the friction parameters (0) and of eps.
+        pub fn table1() -> Parameters {
+            Parameters { $($field: $default),+ }
+        }
+
+        impl<T: Copy> Parameters<T> {
+            /// The parameters as an array, in the order of [`PARAMETERS`].
+            pub fn to_array(&self) -> [T; N_PARAMETERS] {
+                [$(self.$field),+]
+            }
+
+            /// Parameters from an array in the order of [`PARAMETERS`].
+            pub fn from_array(a: [T; N_PARAMETERS]) -> Self {
+                let [$($field),+] = a;
+                Self { $($field),+ }
+            }
+        }
+
+        impl<T> core::ops::Index<ParameterId> for Parameters<T> {
+            type Output = T;
+            fn index(&self, id: ParameterId) -> &T {
+                match id { $(ParameterId::$variant => &self.$field,)+ }
+            }
+        }
+
+        impl<T> core::ops::IndexMut<ParameterId> for Parameters<T> {
+            fn index_mut(&mut self, id: ParameterId) -> &mut T {
+                match id { $(ParameterId::$variant => &mut self.$field,)+ }
+            }
+        }
+    };
+}
+
+parameters! {
+    /// Arm (plus rotor) inertia about the motor axis, I0 [kg·m²]. Table I: 0.4592e-3.
+    i0, I0, "I0", "I₀", "kg.m2", "Arm and rotor inertia about the motor axis", 0.4592e-3, POSITIVE, FIXED;
+    /// Arm length, from the motor axis to the pendulum pivot, L0 [m]. Table I: 0.1414.
+    l0, L0, "L0", "L₀", "m", "Arm length, motor axis to pendulum pivot", 0.1414, POSITIVE, FIXED;
+    /// Pendulum mass, m1 [kg]. Table I: 0.038.
+    m1, M1, "m1", "m₁", "kg", "Pendulum mass", 0.038, POSITIVE, FIXED;
+    /// Distance from the pendulum pivot to its centre of mass, l1 [m]. Table I: 0.1475.
+    l1, L1, "l1", "l₁", "m", "Pendulum centre-of-mass distance from its pivot", 0.1475, POSITIVE, FIXED;
+    /// Pendulum inertia about its own centre of mass, J1 [kg·m²]. Table I: 0.2755e-3.
+    j1, J1, "J1", "J₁", "kg.m2", "Pendulum inertia about its centre of mass", 0.2755e-3, POSITIVE, FIXED;
+    /// Gravitational acceleration, g [m/s²]. Table I: 9.81.
+    g, G, "g", "g", "m/s2", "Gravitational acceleration", 9.81, POSITIVE, FIXED;
+    /// Arm viscous friction coefficient, b0 [N·m·s/rad]. Default 0.
+    b0, B0, "b0", "b₀", "N.m.s/rad", "Arm viscous friction coefficient", 0.0, NON_NEGATIVE, TUNABLE;
+    /// Arm Coulomb friction torque, fc0 [N·m]. Default 0.
+    fc0, Fc0, "fc0", "fc₀", "N.m", "Arm Coulomb friction torque", 0.0, NON_NEGATIVE, TUNABLE;
+    /// Pendulum viscous friction coefficient, b1 [N·m·s/rad]. Default 0.
+    b1, B1, "b1", "b₁", "N.m.s/rad", "Pendulum viscous friction coefficient", 0.0, NON_NEGATIVE, TUNABLE;
+    /// Pendulum Coulomb friction torque, fc1 [N·m]. Default 0.
+    fc1, Fc1, "fc1", "fc₁", "N.m", "Pendulum Coulomb friction torque", 0.0, NON_NEGATIVE, TUNABLE;
+    /// Velocity scale of the smooth Coulomb law fc·tanh(θ̇/eps), eps [rad/s]. Default 0.01.
+    eps, Eps, "eps", "ε", "rad/s", "Velocity scale of the Coulomb law fc*tanh(w/eps)", 0.01, POSITIVE, FIXED;
+}
+
+/// The parameters' names, in table order (for messages that list them).
+const NAMES: [&str; N_PARAMETERS] = {
+    let mut names = [""; N_PARAMETERS];
+    let mut i = 0;
+    while i < N_PARAMETERS {
+        names[i] = PARAMETERS[i].name;
+        i += 1;
+    }
+    names
+};
+
+impl ParameterId {
+    /// Position of the parameter in [`PARAMETERS`] and [`Parameters::to_array`].
+    pub const fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The parameter's row of [`PARAMETERS`].
+    pub fn info(self) -> &'static ParameterInfo {
+        &PARAMETERS[self.index()]
+    }
+
+    /// The parameter's name in files, the FMU and the command line (`"I0"`, `"fc1"`, …).
+    pub fn name(self) -> &'static str {
+        self.info().name
+    }
+
+    /// The parameter called `name`, if there is one (names are case-sensitive).
+    pub fn from_name(name: &str) -> Option<Self> {
+        PARAMETERS.iter().find(|p| p.name == name).map(|p| p.id)
+    }
+}
+
+impl core::str::FromStr for ParameterId {
+    type Err = ModelError;
+    fn from_str(name: &str) -> Result<Self, ModelError> {
+        Self::from_name(name).ok_or_else(|| unknown(name))
+    }
+}
+
+impl core::fmt::Display for ParameterId {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(self.name())
     }
 }
 
@@ -77,44 +201,7 @@ impl Default for Parameters {
     }
 }
 
-const fn info(
-    name: &'static str,
-    unit: &'static str,
-    description: &'static str,
-    default: f64,
-    min_inclusive: bool,
-    tunable: bool,
-) -> ParameterInfo {
-    ParameterInfo { name, unit, description, default, min: 0.0, min_inclusive, tunable }
-}
-
-/// Every parameter, in the order of the fields of [`Parameters`].
-pub const PARAMETERS: [ParameterInfo; 11] = [
-    info("I0", "kg.m2", "Arm and rotor inertia about the motor axis", 0.4592e-3, false, false),
-    info("L0", "m", "Arm length, motor axis to pendulum pivot", 0.1414, false, false),
-    info("m1", "kg", "Pendulum mass", 0.038, false, false),
-    info("l1", "m", "Pendulum centre-of-mass distance from its pivot", 0.1475, false, false),
-    info("J1", "kg.m2", "Pendulum inertia about its centre of mass", 0.2755e-3, false, false),
-    info("g", "m/s2", "Gravitational acceleration", 9.81, false, false),
-    info("b0", "N.m.s/rad", "Arm viscous friction coefficient", 0.0, true, true),
-    info("fc0", "N.m", "Arm Coulomb friction torque", 0.0, true, true),
-    info("b1", "N.m.s/rad", "Pendulum viscous friction coefficient", 0.0, true, true),
-    info("fc1", "N.m", "Pendulum Coulomb friction torque", 0.0, true, true),
-    info("eps", "rad/s", "Velocity scale of the Coulomb law fc*tanh(w/eps)", 0.01, false, false),
-];
-
 impl<T: Copy> Parameters<T> {
-    /// The parameters as an array, in the order of [`PARAMETERS`].
-    pub fn to_array(&self) -> [T; 11] {
-        [self.i0, self.l0, self.m1, self.l1, self.j1, self.g, self.b0, self.fc0, self.b1, self.fc1, self.eps]
-    }
-
-    /// Parameters from an array in the order of [`PARAMETERS`].
-    pub fn from_array(a: [T; 11]) -> Self {
-        let [i0, l0, m1, l1, j1, g, b0, fc0, b1, fc1, eps] = a;
-        Self { i0, l0, m1, l1, j1, g, b0, fc0, b1, fc1, eps }
-    }
-
     /// Applies `f` to every parameter (for example to lift them into dual numbers).
     pub fn map<U: Copy>(&self, f: impl FnMut(T) -> U) -> Parameters<U> {
         Parameters::from_array(self.to_array().map(f))
@@ -128,13 +215,8 @@ impl<T: Real> Parameters<T> {
     }
 }
 
-/// Position of a parameter name in [`PARAMETERS`].
-pub(crate) fn index_of(name: &str) -> Option<usize> {
-    PARAMETERS.iter().position(|p| p.name == name)
-}
-
 fn known_names() -> String {
-    PARAMETERS.iter().map(|p| p.name).collect::<Vec<_>>().join(", ")
+    NAMES.join(", ")
 }
 
 impl Parameters {
@@ -143,8 +225,7 @@ impl Parameters {
     /// # Errors
     /// [`ModelError::UnknownParameter`] if `name` is not a parameter.
     pub fn get(&self, name: &str) -> Result<f64, ModelError> {
-        let i = index_of(name).ok_or_else(|| unknown(name))?;
-        Ok(self.to_array()[i])
+        Ok(self[name.parse::<ParameterId>()?])
     }
 
     /// Sets the parameter called `name`, after checking the value against its range.
@@ -154,11 +235,16 @@ impl Parameters {
     /// [`ModelError::InvalidParameter`] for a value outside the range; `self` is
     /// unchanged on error.
     pub fn set(&mut self, name: &str, value: f64) -> Result<(), ModelError> {
-        let i = index_of(name).ok_or_else(|| unknown(name))?;
-        check(&PARAMETERS[i], value)?;
-        let mut a = self.to_array();
-        a[i] = value;
-        *self = Self::from_array(a);
+        self.set_id(name.parse()?, value)
+    }
+
+    /// Sets parameter `id`, after checking the value against its range.
+    ///
+    /// # Errors
+    /// [`ModelError::InvalidParameter`] for a value outside the range; `self` is unchanged on error.
+    pub fn set_id(&mut self, id: ParameterId, value: f64) -> Result<(), ModelError> {
+        check(id.info(), value)?;
+        self[id] = value;
         Ok(())
     }
 
@@ -191,10 +277,9 @@ impl Parameters {
             ModelError::ParameterFile { line, column, message: e.message().trim().to_string() }
         })?;
         let mut p = table1();
-        for (i, entry) in file.entries().into_iter().enumerate() {
+        for (id, entry) in ParameterId::ALL.into_iter().zip(file.0) {
             let Some(spanned) = entry else { continue };
-            let value = *spanned.get_ref();
-            if let Err(e) = p.set(PARAMETERS[i].name, value) {
+            if let Err(e) = p.set_id(id, *spanned.get_ref()) {
                 let (line, column) = line_column(text, spanned.span().start);
                 return Err(ModelError::ParameterFile { line, column, message: e.to_string() });
             }
@@ -227,6 +312,9 @@ fn check(info: &ParameterInfo, v: f64) -> Result<(), ModelError> {
     if !info.min_inclusive && v <= info.min {
         return err("must be > 0");
     }
+    if v > info.max {
+        return err("above the largest allowed value");
+    }
     Ok(())
 }
 
@@ -238,30 +326,48 @@ pub(crate) fn line_column(text: &str, at: usize) -> (usize, usize) {
     (line, column)
 }
 
-type Entry = Option<toml::Spanned<f64>>;
+/// A parameter file as read: each parameter's value and where it stands, if given.
+struct ParameterFile([Option<toml::Spanned<f64>>; N_PARAMETERS]);
 
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ParameterFile {
-    #[serde(rename = "I0")]
-    i0: Entry,
-    #[serde(rename = "L0")]
-    l0: Entry,
-    m1: Entry,
-    l1: Entry,
-    #[serde(rename = "J1")]
-    j1: Entry,
-    g: Entry,
-    b0: Entry,
-    fc0: Entry,
-    b1: Entry,
-    fc1: Entry,
-    eps: Entry,
+/// A key of a parameter file: a parameter name, or an error naming the known ones.
+struct Key(ParameterId);
+
+impl<'de> Deserialize<'de> for Key {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct KeyVisitor;
+        impl Visitor<'_> for KeyVisitor {
+            type Value = Key;
+            fn expecting(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+                f.write_str("a parameter name")
+            }
+            fn visit_str<E: de::Error>(self, name: &str) -> Result<Key, E> {
+                ParameterId::from_name(name).map(Key).ok_or_else(|| E::unknown_field(name, &NAMES))
+            }
+        }
+        d.deserialize_identifier(KeyVisitor)
+    }
 }
 
-impl ParameterFile {
-    fn entries(self) -> [Entry; 11] {
-        [self.i0, self.l0, self.m1, self.l1, self.j1, self.g, self.b0, self.fc0, self.b1, self.fc1, self.eps]
+impl<'de> Deserialize<'de> for ParameterFile {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct FileVisitor;
+        impl<'de> Visitor<'de> for FileVisitor {
+            type Value = ParameterFile;
+            fn expecting(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+                f.write_str("a table of parameters")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<ParameterFile, A::Error> {
+                let mut entries: [Option<toml::Spanned<f64>>; N_PARAMETERS] = core::array::from_fn(|_| None);
+                while let Some(Key(id)) = map.next_key()? {
+                    if entries[id.index()].is_some() {
+                        return Err(de::Error::duplicate_field(id.name()));
+                    }
+                    entries[id.index()] = Some(map.next_value()?);
+                }
+                Ok(ParameterFile(entries))
+            }
+        }
+        d.deserialize_map(FileVisitor)
     }
 }
 
@@ -330,6 +436,52 @@ mod tests {
     fn resources_table1_toml_is_table1() {
         let text = include_str!("../../resources/table1.toml");
         assert_eq!(Parameters::from_toml_str(text).unwrap(), table1());
+    }
+
+    #[test]
+    fn ids_names_indices_and_fields_agree() {
+        let mut p = table1();
+        for (i, id) in ParameterId::ALL.into_iter().enumerate() {
+            assert_eq!(id.index(), i);
+            assert_eq!(PARAMETERS[i].id, id);
+            assert_eq!(ParameterId::from_name(id.name()), Some(id));
+            assert_eq!(id.name().parse::<ParameterId>().unwrap(), id);
+            assert_eq!(id.to_string(), id.name());
+            assert_eq!(p[id], p.to_array()[i]);
+            p[id] = 100.0 + i as f64;
+            assert_eq!(p.to_array()[i], 100.0 + i as f64, "{id}");
+        }
+        assert_eq!(p, Parameters::from_array(p.to_array()));
+        assert!(matches!("fc2".parse::<ParameterId>(), Err(ModelError::UnknownParameter { .. })));
+        assert_eq!(ParameterId::from_name("i0"), None, "names are case-sensitive");
+    }
+
+    #[test]
+    fn toml_unknown_key_lists_every_name_and_a_repeated_key_is_refused() {
+        let e = Parameters::from_toml_str(
+            "b0 = 1e-4
+X = 1
+",
+        )
+        .unwrap_err();
+        let ModelError::ParameterFile { line: 2, column: 1, message } = e else { panic!("{e:?}") };
+        for info in &PARAMETERS {
+            assert!(message.contains(&format!("`{}`", info.name)), "{message}");
+        }
+        let e = Parameters::from_toml_str(
+            "b0 = 1e-4
+b0 = 2e-4
+",
+        )
+        .unwrap_err();
+        assert!(matches!(e, ModelError::ParameterFile { line: 2, .. }), "{e:?}");
+        let e = Parameters::from_toml_str(
+            "[b0]
+x = 1
+",
+        )
+        .unwrap_err();
+        assert!(matches!(e, ModelError::ParameterFile { .. }), "{e:?}");
     }
 
     #[test]
