@@ -25,13 +25,13 @@ use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
     SupportedConeT::{NonnegativeConeT, SecondOrderConeT, ZeroConeT},
 };
-use furuta_model::{PARAMETERS, Parameters};
+use furuta_model::{ParameterId, Parameters};
 use nalgebra::{DMatrix, DVector};
 
-use crate::lsq::{self, LeastSquares, LsqSettings, PHYSICAL_FITTED};
-use crate::pipeline::IdentifySettings;
-use crate::regressor::{BASE_COUNT, Regression};
-use crate::{Estimate, Fit, FitStatus, IdentError, Method, ParameterMask, RigLog};
+use crate::lsq::{self, LeastSquares, PHYSICAL_FITTED};
+use crate::regressor::{BASE_COUNT, FRICTION, Regression, base, friction_column};
+use crate::stage::StageResult;
+use crate::{Estimate, Fit, FitQuality, FitStatus, IdentError, Method, ParameterMask};
 
 /// Settings of stage 2.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -60,8 +60,8 @@ pub struct Consistent {
     pub parameters: Parameters,
     /// The base parameters p1…p9 of the solution.
     pub base: [f64; BASE_COUNT],
-    /// Names of the fitted physical parameters, in the order of `stderr` and `covariance`.
-    pub free: Vec<&'static str>,
+    /// The fitted physical parameters, in the order of `stderr` and `covariance`.
+    pub free: Vec<ParameterId>,
     /// One standard error of each fitted parameter (Gauss–Newton at the solution, constraints ignored).
     pub stderr: Vec<f64>,
     /// Covariance of the fitted parameters.
@@ -106,7 +106,7 @@ pub fn solve(
             message: format!("unusable settings {settings:?}"),
         });
     }
-    let free: Vec<&'static str> = PHYSICAL_FITTED.iter().copied().filter(|n| mask.is_free(n)).collect();
+    let free: Vec<ParameterId> = PHYSICAL_FITTED.into_iter().filter(|&id| mask.is_free(id)).collect();
     let ls_status = ls.status(mask);
     if let FitStatus::NotIdentifiable { .. } = ls_status {
         return Ok(Consistent {
@@ -144,7 +144,7 @@ pub fn solve(
     let q: Vec<f64> = (-(a.transpose() * &reg.y)).iter().copied().collect();
     let p_csc = dense_upper_csc(&p_mat);
 
-    let l1_fixed = !mask.is_free("l1");
+    let l1_fixed = !mask.is_free(ParameterId::L1);
     let ls_l1 = ls.physical(known).parameters.l1;
     let mut l1_k = if l1_fixed || !(ls_l1.is_finite() && ls_l1 > 0.0) { known.l1 } else { ls_l1 };
     let scales = Scales { p3: m1 * l0 * known.l1, p5: m1 * g * known.l1 };
@@ -196,7 +196,7 @@ pub fn solve(
             });
         }
         z.copy_from_slice(&solver.solution.x);
-        let l1_new = z[4] * d[4] / (m1 * g);
+        let l1_new = z[base::GRAVITY] * d[base::GRAVITY] / (m1 * g);
         if matches!(last_status, SolverStatus::MaxIterations | SolverStatus::MaxTime) {
             break;
         }
@@ -210,40 +210,31 @@ pub fn solve(
 
     // Physical values; friction clamped at 0 against the interior point's last digits.
     let mut parameters = *known;
-    let l1 = if l1_fixed { known.l1 } else { base[4] / (m1 * g) };
-    let set = |p: &mut Parameters, name: &str, v: f64| -> Result<(), IdentError> {
-        p.set(name, v).map_err(|e| IdentError::Solver {
-            stage: "consistent least squares",
-            message: format!("the solution is not physical: {e}"),
-        })
-    };
-    let fit_value = |name: &str| -> f64 {
-        match name {
-            "I0" => base[0] - m1 * l0 * l0,
-            "l1" => l1,
-            "J1" => base[3] - m1 * l1 * l1,
-            "b0" => base[5].max(0.0),
-            "fc0" => base[6].max(0.0),
-            "b1" => base[7].max(0.0),
-            _ => base[8].max(0.0),
+    let l1 = if l1_fixed { known.l1 } else { base[base::GRAVITY] / (m1 * g) };
+    for &id in &free {
+        if let Some(v) = physical_value(id, &base, known, l1) {
+            parameters.set_id(id, v).map_err(|e| IdentError::Solver {
+                stage: "consistent least squares",
+                message: format!("the solution is not physical: {e}"),
+            })?;
         }
-    };
-    for name in &free {
-        set(&mut parameters, name, fit_value(name))?;
     }
 
     // Which inequalities are active.
     let mut active = Vec::new();
-    for (name, v) in [("b0", base[5]), ("fc0", base[6]), ("b1", base[7]), ("fc1", base[8])] {
-        if free.contains(&name) && v <= 1e-6 * ls.p[5..].iter().fold(1e-12f64, |a, b| a.max(b.abs())) {
-            active.push(format!("{name} ≥ 0"));
+    let friction_scale = ls.p[base::B0..].iter().fold(1e-12f64, |a, b| a.max(b.abs()));
+    for id in FRICTION {
+        if let Some(j) = friction_column(id) {
+            if free.contains(&id) && base[j] <= 1e-6 * friction_scale {
+                active.push(format!("{id} ≥ 0"));
+            }
         }
     }
     let rel = |v: f64, s: f64| v <= 1e-4 * s;
-    if free.contains(&"I0") && rel(parameters.i0, m1 * l0 * l0) {
+    if free.contains(&ParameterId::I0) && rel(parameters.i0, m1 * l0 * l0) {
         active.push("I0 > 0".into());
     }
-    if free.contains(&"J1") && rel(parameters.j1, m1 * l1 * l1) {
+    if free.contains(&ParameterId::J1) && rel(parameters.j1, m1 * l1 * l1) {
         active.push("J1 > 0".into());
     }
 
@@ -314,27 +305,27 @@ fn constraints(
     let mut r = e(1, 1.0);
     r[4] = -l1_k / g;
     eq(r, 0.0, &mut rows, &mut b);
-    if !mask.is_free("I0") {
-        eq(e(0, 1.0), base_known[0], &mut rows, &mut b);
+    if !mask.is_free(ParameterId::I0) {
+        eq(e(base::ARM_INERTIA, 1.0), base_known[base::ARM_INERTIA], &mut rows, &mut b);
     }
-    if !mask.is_free("l1") {
-        eq(e(4, 1.0), base_known[4], &mut rows, &mut b);
+    if !mask.is_free(ParameterId::L1) {
+        eq(e(base::GRAVITY, 1.0), base_known[base::GRAVITY], &mut rows, &mut b);
     }
-    if !mask.is_free("J1") {
+    if !mask.is_free(ParameterId::J1) {
         let mut r = e(3, 1.0);
         r[4] = -l1_k / g;
         eq(r, known.j1, &mut rows, &mut b);
     }
-    for (j, name) in [(5, "b0"), (6, "fc0"), (7, "b1"), (8, "fc1")] {
-        if !mask.is_free(name) {
+    for id in FRICTION {
+        if let (false, Some(j)) = (mask.is_free(id), friction_column(id)) {
             eq(e(j, 1.0), base_known[j], &mut rows, &mut b);
         }
     }
     cones.push(ZeroConeT(n_eq));
     // Non-negative: s = b − A p ≥ 0, i.e. A = −(coefficients of g(p) ≥ c), b = −c.
     let mut n_nn = 0;
-    for (j, name) in [(5, "b0"), (6, "fc0"), (7, "b1"), (8, "fc1")] {
-        if mask.is_free(name) {
+    for id in FRICTION {
+        if let (true, Some(j)) = (mask.is_free(id), friction_column(id)) {
             rows.push(e(j, -1.0));
             b.push(0.0);
             n_nn += 1;
@@ -402,25 +393,13 @@ fn covariance(
     ls: &LeastSquares,
     base: &[f64; BASE_COUNT],
     p: &Parameters,
-    free: &[&'static str],
+    free: &[ParameterId],
 ) -> (Vec<f64>, DMatrix<f64>, f64) {
     let n = free.len();
-    let (m1, l0, g, l1) = (p.m1, p.l0, p.g, p.l1);
     let mut jac = DMatrix::zeros(BASE_COUNT, n);
-    for (c, name) in free.iter().enumerate() {
-        match *name {
-            "I0" => jac[(0, c)] = 1.0,
-            "l1" => {
-                jac[(1, c)] = 2.0 * m1 * l1;
-                jac[(2, c)] = m1 * l0;
-                jac[(3, c)] = 2.0 * m1 * l1;
-                jac[(4, c)] = m1 * g;
-            }
-            "J1" => jac[(3, c)] = 1.0,
-            "b0" => jac[(5, c)] = 1.0,
-            "fc0" => jac[(6, c)] = 1.0,
-            "b1" => jac[(7, c)] = 1.0,
-            _ => jac[(8, c)] = 1.0,
+    for (c, &id) in free.iter().enumerate() {
+        for (j, v) in base_sensitivity(id, p).into_iter().enumerate() {
+            jac[(j, c)] = v;
         }
     }
     let pv = DVector::from_column_slice(base);
@@ -447,33 +426,97 @@ fn covariance(
     (se, cov, sigma2)
 }
 
+/// The physical parameter `id` from the base parameters `p` of the solution, with
+/// m1 and L0 from `known` and the solution's `l1` [m]; friction clamped at 0 against the
+/// interior point's last digits. `None` for a parameter that stage 2 takes as given.
+fn physical_value(id: ParameterId, p: &[f64; BASE_COUNT], known: &Parameters, l1: f64) -> Option<f64> {
+    use ParameterId::*;
+    let (m1, l0) = (known.m1, known.l0);
+    match id {
+        I0 => Some(p[base::ARM_INERTIA] - m1 * l0 * l0),
+        L1 => Some(l1),
+        J1 => Some(p[base::PENDULUM_INERTIA] - m1 * l1 * l1),
+        B0 | Fc0 | B1 | Fc1 => friction_column(id).map(|j| p[j].max(0.0)),
+        L0 | M1 | G | Eps => None,
+    }
+}
+
+/// ∂p/∂θ: how the base parameters p move with the physical parameter `id` at `p` (a zero
+/// column for a parameter stage 2 takes as given).
+fn base_sensitivity(id: ParameterId, p: &Parameters) -> [f64; BASE_COUNT] {
+    use ParameterId::*;
+    let (m1, l0, g, l1) = (p.m1, p.l0, p.g, p.l1);
+    let mut col = [0.0; BASE_COUNT];
+    match id {
+        I0 => col[base::ARM_INERTIA] = 1.0,
+        L1 => {
+            col[base::MASS_MOMENT] = 2.0 * m1 * l1;
+            col[base::COUPLING] = m1 * l0;
+            col[base::PENDULUM_INERTIA] = 2.0 * m1 * l1;
+            col[base::GRAVITY] = m1 * g;
+        }
+        J1 => col[base::PENDULUM_INERTIA] = 1.0,
+        B0 | Fc0 | B1 | Fc1 => {
+            if let Some(j) = friction_column(id) {
+                col[j] = 1.0;
+            }
+        }
+        L0 | M1 | G | Eps => {}
+    }
+    col
+}
+
 impl Consistent {
-    /// The stage-2 result as a [`Fit`]. Fit quality is not computed here (NaN: the pipeline simulates).
-    pub fn to_fit(&self, known: &Parameters, mask: &ParameterMask) -> Fit {
+    /// Stage 2's [`StageResult`]: the physically valid parameter set, the fitted
+    /// parameters' standard errors and correlation, status and notes. Fit quality
+    /// is not computed here (NaN).
+    pub fn result(&self) -> StageResult {
+        let n = self.free.len();
+        let correlation = self.covariance.iter().all(|v| v.is_finite()).then(|| {
+            let c = lsq::correlation(&self.covariance, &(0..n).collect::<Vec<_>>());
+            DMatrix::from_fn(n, n, |i, j| c[i][j])
+        });
+        StageResult {
+            method: Method::Consistent,
+            parameters: self.parameters,
+            free: self.free.clone(),
+            stderr: self.stderr.clone(),
+            correlation,
+            quality: FitQuality::not_computed(),
+            status: self.status.clone(),
+            notes: self.notes.clone(),
+            initial_states: Vec::new(),
+        }
+    }
+
+    /// The stage-2 result as a [`Fit`]: fixed parameters at their values in `known`,
+    /// undetermined ones without a number. `_mask` is the mask the stage was solved with
+    /// (its free parameters are already [`Consistent::free`]). Fit quality is not computed
+    /// here (NaN: the pipeline simulates).
+    pub fn to_fit(&self, known: &Parameters, _mask: &ParameterMask) -> Fit {
         let undetermined: Vec<String> = match &self.status {
             FitStatus::NotIdentifiable { parameters, .. } => parameters.clone(),
             _ => Vec::new(),
         };
-        let estimates = PARAMETERS
-            .iter()
-            .map(|info| {
-                let name = info.name;
-                let value = self.parameters.get(name).unwrap_or(f64::NAN);
-                match self.free.iter().position(|n| *n == name) {
+        let estimates = ParameterId::ALL
+            .into_iter()
+            .map(|id| {
+                let info = id.info();
+                match self.free.iter().position(|&f| f == id) {
                     Some(i) => {
-                        let ok = !undetermined.iter().any(|u| u == name);
+                        let ok = !undetermined.iter().any(|u| u == info.name);
                         Estimate {
-                            name: name.into(),
+                            name: info.name.into(),
                             unit: info.unit.into(),
-                            value: ok.then_some(value),
+                            value: ok.then_some(self.parameters[id]),
                             stderr: if ok { Some(self.stderr[i]).filter(|s| s.is_finite()) } else { None },
                             fixed: false,
                         }
                     }
                     None => Estimate {
-                        name: name.into(),
+                        name: info.name.into(),
                         unit: info.unit.into(),
-                        value: Some(known.get(name).unwrap_or(value)),
+                        value: Some(known[id]),
                         stderr: None,
                         fixed: true,
                     },
@@ -482,17 +525,16 @@ impl Consistent {
             .collect();
         let idx: Vec<usize> = (0..self.free.len()).collect();
         let (names, corr) = if undetermined.is_empty() && self.covariance.iter().all(|v| v.is_finite()) {
-            (self.free.iter().map(|s| s.to_string()).collect(), lsq::correlation(&self.covariance, &idx))
+            (self.free.iter().map(|id| id.name().to_string()).collect(), lsq::correlation(&self.covariance, &idx))
         } else {
             (Vec::new(), Vec::new())
         };
-        let _ = mask;
         Fit {
             parameters: self.parameters,
             estimates,
             correlation_names: names,
             correlation: corr,
-            quality: lsq::not_computed(),
+            quality: FitQuality::not_computed(),
             status: self.status.clone(),
             method: Method::Consistent,
             logs: self.logs.clone(),
@@ -500,54 +542,12 @@ impl Consistent {
             initial_states: Vec::new(),
         }
     }
-
-    /// (name, standard error) of each fitted parameter with a finite standard error.
-    pub fn stderr_list(&self) -> Vec<(String, f64)> {
-        self.free.iter().zip(&self.stderr).filter(|(_, s)| s.is_finite()).map(|(n, s)| (n.to_string(), *s)).collect()
-    }
-}
-
-/// What [`initial_guess`] returns: the parameter set, the status, notes, and
-/// (name, standard error) of each fitted parameter.
-pub type InitialGuess = (Parameters, FitStatus, Vec<String>, Vec<(String, f64)>);
-
-/// Stages 1 and 2 for the pipeline: builds the regression from `logs` with
-/// `settings.regression`, runs least squares and, unless `settings.method` is
-/// [`Method::LeastSquares`], consistent least squares (announcing each stage
-/// to `on_stage`). Returns the starting parameter set for stage 3 (or the
-/// result), the status, notes, and (name, standard error) of the fitted parameters.
-///
-/// When only stage 1 is asked for and its values are unphysical, the start
-/// keeps the given values for them (a note says so).
-///
-/// # Errors
-/// Errors of [`Regression::from_logs`], [`lsq::solve_with`] and [`solve`].
-pub fn initial_guess(
-    logs: &[RigLog],
-    settings: &IdentifySettings,
-    on_stage: &mut dyn FnMut(&str),
-) -> Result<InitialGuess, IdentError> {
-    let known = &settings.known;
-    let reg = Regression::from_logs(logs, known.eps, &settings.regression)?;
-    let (fixed, mut notes) = lsq::fixed_base_parameters(&settings.mask, known);
-    let ls = lsq::solve_with(&reg, &fixed, &LsqSettings::default())?;
-    if settings.method == Method::LeastSquares {
-        let fit = ls.to_fit(known, &settings.mask);
-        notes.extend(fit.notes);
-        let stderr =
-            fit.estimates.iter().filter(|e| !e.fixed).filter_map(|e| e.stderr.map(|s| (e.name.clone(), s))).collect();
-        return Ok((fit.parameters, fit.status, notes, stderr));
-    }
-    notes.extend(ls.notes(known));
-    on_stage("consistent least squares");
-    let c = solve(&reg, &ls, known, &settings.mask, &ConsistentSettings::default())?;
-    notes.extend(c.notes.iter().cloned());
-    Ok((c.parameters, c.status.clone(), notes, c.stderr_list()))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::lsq::LsqSettings;
     use crate::regressor::{RegressionSettings, Sample};
     use crate::synth::{SynthSettings, synthesize};
     use furuta_model::{Excitation, Tolerances, accelerations, simulate, table1};
@@ -580,7 +580,7 @@ mod tests {
         let c = solve(&reg, &ls, &p, &ParameterMask::default(), &ConsistentSettings::default()).unwrap();
         assert_eq!(c.status, FitStatus::Converged, "{:?}", c.notes);
         for n in PHYSICAL_FITTED {
-            let (a, b) = (c.parameters.get(n).unwrap(), p.get(n).unwrap());
+            let (a, b) = (c.parameters[n], p[n]);
             assert!((a - b).abs() <= 1e-5 * b, "{n}: {a} vs {b}");
         }
         assert!(c.iterations <= 10, "{} solves", c.iterations);
@@ -625,11 +625,11 @@ mod tests {
         let reg = exact_regression(&p);
         let ls = lsq::solve(&reg, &LsqSettings::default()).unwrap();
         let mut mask = ParameterMask::default();
-        mask.set("b1", false);
+        mask.set(ParameterId::B1, false);
         let known = Parameters { b1: 5e-5, ..p };
         let c = solve(&reg, &ls, &known, &mask, &ConsistentSettings::default()).unwrap();
         assert_eq!(c.parameters.b1, 5e-5);
-        assert!(!c.free.contains(&"b1"));
+        assert!(!c.free.contains(&ParameterId::B1));
         let fit = c.to_fit(&known, &mask);
         let e = fit.estimates.iter().find(|e| e.name == "b1").unwrap();
         assert!(e.fixed && e.value == Some(5e-5));

@@ -1,6 +1,7 @@
 //! The result of an identification: estimates, uncertainty, fit quality, status.
 
-use furuta_model::{PARAMETERS, Parameters};
+use crate::IdentError;
+use furuta_model::{N_PARAMETERS, ParameterId, Parameters, State};
 
 /// Which stages an identification runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -84,49 +85,63 @@ pub struct FitQuality {
     pub prediction_horizon: f64,
 }
 
-/// Which of the model's parameters a fit may change.
+/// Which of the model's parameters a fit may change, indexed by [`ParameterId`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct ParameterMask {
-    /// `free[i]` for the parameter `PARAMETERS[i]`.
-    pub free: [bool; 11],
+    /// `free[id.index()]` for the parameter `id`.
+    pub free: [bool; N_PARAMETERS],
 }
 
 impl Default for ParameterMask {
     /// I0, J1, l1, b0, fc0, b1, fc1 free; L0, m1, g and eps known (measured on the rig).
     fn default() -> Self {
-        let mut free = [false; 11];
-        for name in ["I0", "l1", "J1", "b0", "fc0", "b1", "fc1"] {
-            free[index(name)] = true;
-        }
-        Self { free }
+        use ParameterId::*;
+        Self::with_free(&[I0, L1, J1, B0, Fc0, B1, Fc1])
     }
 }
 
 impl ParameterMask {
-    /// Whether the parameter called `name` is free.
-    pub fn is_free(&self, name: &str) -> bool {
-        self.free[index(name)]
+    /// Every parameter fixed.
+    pub fn none() -> Self {
+        Self { free: [false; N_PARAMETERS] }
     }
 
-    /// Frees or fixes the parameter called `name`; `false` if there is no such parameter.
-    pub fn set(&mut self, name: &str, free: bool) -> bool {
-        match PARAMETERS.iter().position(|p| p.name == name) {
-            Some(i) => {
-                self.free[i] = free;
-                true
-            }
-            None => false,
+    /// Exactly the parameters `ids` free.
+    pub fn with_free(ids: &[ParameterId]) -> Self {
+        let mut mask = Self::none();
+        for &id in ids {
+            mask.set(id, true);
         }
+        mask
+    }
+
+    /// Whether parameter `id` is free.
+    pub fn is_free(&self, id: ParameterId) -> bool {
+        self.free[id.index()]
+    }
+
+    /// Whether the parameter called `name` is free.
+    ///
+    /// # Errors
+    /// [`IdentError::Model`] (an unknown parameter, listing the known names) if there is no parameter `name`.
+    pub fn is_free_name(&self, name: &str) -> Result<bool, IdentError> {
+        Ok(self.is_free(name.parse()?))
+    }
+
+    /// Frees (`free` true) or fixes parameter `id`.
+    pub fn set(&mut self, id: ParameterId, free: bool) {
+        self.free[id.index()] = free;
+    }
+
+    /// The free parameters, in the order of `PARAMETERS`.
+    pub fn free_ids(&self) -> Vec<ParameterId> {
+        ParameterId::ALL.into_iter().filter(|&id| self.is_free(id)).collect()
     }
 
     /// Names of the free parameters, in the order of `PARAMETERS`.
     pub fn free_names(&self) -> Vec<&'static str> {
-        PARAMETERS.iter().zip(self.free).filter(|(_, f)| *f).map(|(p, _)| p.name).collect()
+        self.free_ids().into_iter().map(ParameterId::name).collect()
     }
-}
-
-fn index(name: &str) -> usize {
-    PARAMETERS.iter().position(|p| p.name == name).unwrap_or_else(|| unreachable!("{name} is a parameter"))
 }
 
 /// Everything an identification produces.
@@ -152,5 +167,34 @@ pub struct Fit {
     pub notes: Vec<String>,
     /// Estimated state (θ0 [rad], θ̇0 [rad/s], θ1 [rad], θ̇1 [rad/s]) at the first sample of each
     /// log, from which the free-run fit quality is simulated; empty when not estimated.
-    pub initial_states: Vec<[f64; 4]>,
+    pub initial_states: Vec<State>,
+}
+
+impl FitQuality {
+    /// Every field NaN: not computed.
+    pub fn not_computed() -> Self {
+        Self {
+            nrmse_theta0: f64::NAN,
+            nrmse_theta1: f64::NAN,
+            nrmse_theta0_prediction: f64::NAN,
+            nrmse_theta1_prediction: f64::NAN,
+            prediction_horizon: f64::NAN,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mask_by_name_is_an_error_for_an_unknown_name_not_a_panic() {
+        let mask = ParameterMask::default();
+        assert_eq!(mask.is_free_name("J1").unwrap(), true);
+        assert_eq!(mask.is_free_name("m1").unwrap(), false);
+        let e = mask.is_free_name("J2").unwrap_err();
+        assert!(matches!(e, IdentError::Model(_)), "{e:?}");
+        assert!(e.to_string().contains("J2") && e.to_string().contains("fc1"), "{e}");
+        assert_eq!(mask.free_names(), ["I0", "l1", "J1", "b0", "fc0", "b1", "fc1"]);
+    }
 }

@@ -5,7 +5,8 @@
 //! 2. physically consistent least squares, a convex cone program ([`consistent`]),
 //! 3. output error with multiple shooting and exact sensitivities ([`oe`]).
 //!
-//! [`pipeline::identify`] runs them in order and returns a [`Fit`].
+//! Each stage ends in a [`stage::StageResult`]; [`pipeline::identify`] composes them in
+//! order and returns a [`Fit`].
 #![forbid(unsafe_code)]
 #![warn(clippy::unwrap_used, clippy::expect_used)]
 
@@ -18,9 +19,11 @@ pub mod log;
 pub mod lsq;
 pub mod oe;
 pub mod pipeline;
+pub mod quality;
 pub mod quantisation;
 pub mod regressor;
 pub mod report;
+pub mod stage;
 pub mod synth;
 
 pub use error::IdentError;

@@ -1,8 +1,21 @@
-//! The whole identification: stages 1–3 in order, fit quality, the [`Fit`].
+//! The whole identification: the stages composed in order, fit quality, the [`Fit`].
+//!
+//! Each stage ends in a [`StageResult`]; the result of one starts the next
+//! (stage 1's regression and solution feed stage 2, stage 2's parameter set
+//! starts stage 3), and the last one, with its fit quality completed by a
+//! free-run simulation, becomes the [`Fit`] ([`StageResult::into_fit`]).
 
-use crate::oe::{self, OutputErrorFit, OutputErrorSettings};
+use crate::consistent::{self, ConsistentSettings};
+use crate::lsq::{self, LsqSettings};
+use crate::oe::{self, OutputErrorSettings};
+use crate::quality::with_free_run;
+use crate::regressor::Regression;
+use crate::stage::StageResult;
 use crate::{Estimate, Fit, FitQuality, FitStatus, IdentError, Method, ParameterMask, RigLog};
-use furuta_model::{DormandPrince, PARAMETERS, Parameters, Tolerances, advance};
+use furuta_model::state::{OMEGA0, OMEGA1, THETA0, THETA1};
+use furuta_model::{N_STATES, ParameterId, Parameters, State};
+
+pub use crate::quality::free_run;
 
 /// What to identify and how.
 #[derive(Debug, Clone, PartialEq)]
@@ -33,7 +46,7 @@ impl Default for IdentifySettings {
 }
 
 /// Parameters an arm-locked log can inform: J1 (given l1), b1 and fc1.
-const LOCKED_FREE: [&str; 3] = ["J1", "b1", "fc1"];
+const LOCKED_FREE: [ParameterId; 3] = [ParameterId::J1, ParameterId::B1, ParameterId::Fc1];
 
 /// Identifies the parameters from `logs`; `on_stage` is told the name of each
 /// stage as it starts (for a progress display).
@@ -101,27 +114,17 @@ pub fn identify(
     }
     // Stages 1 and 2.
     on_stage("least squares");
-    let (start, status, stage_notes, stage_stderr) = crate::consistent::initial_guess(logs, settings, on_stage)
-        .map_err(|e| match e {
-            IdentError::Model(m) => unphysical(m),
-            other => other,
-        })?;
-    notes.extend(stage_notes);
-    if let FitStatus::NotIdentifiable { .. } = status {
-        return Ok(assemble(
-            logs,
-            settings,
-            &settings.known,
-            None,
-            &stage_stderr,
-            status,
-            notes,
-            settings.method,
-            None,
-            Vec::new(),
-        ));
+    let mut result = regression_stages(logs, settings, on_stage).map_err(|e| match e {
+        IdentError::Model(m) => unphysical(m),
+        other => other,
+    })?;
+    notes.append(&mut result.notes);
+    if let FitStatus::NotIdentifiable { .. } = result.status {
+        result.parameters = settings.known;
+        result.quality = FitQuality::not_computed();
+        return Ok(finish(result, notes, logs, &settings.mask, settings.method));
     }
-    start.validate().map_err(unphysical)?;
+    result.parameters.validate().map_err(unphysical)?;
     if matches!(settings.method, Method::LeastSquares | Method::Consistent) {
         notes.push(
             "the least-squares standard errors take the filtered derivatives as exact; encoder noise in them biases \
@@ -131,29 +134,59 @@ pub fn identify(
         );
     }
     if settings.method != Method::OutputError {
-        let x0s: Vec<[f64; 4]> = logs.iter().map(estimate_initial).collect();
-        let quality = quality(logs, &start, &x0s, None)?;
-        return Ok(assemble(
-            logs,
-            settings,
-            &start,
-            None,
-            &stage_stderr,
-            status,
-            notes,
-            settings.method,
-            Some(quality),
-            x0s,
-        ));
+        let x0s: Vec<State> = logs.iter().map(estimate_initial).collect();
+        let not_predicted = FitQuality { prediction_horizon: 0.0, ..FitQuality::not_computed() };
+        result.quality = with_free_run(logs, &result.parameters, &x0s, not_predicted)?;
+        result.initial_states = x0s;
+        return Ok(finish(result, notes, logs, &settings.mask, settings.method));
     }
     on_stage("output error");
-    let fit = fit_within_bounds(logs, &start, &settings.mask, &settings.output_error, &mut notes)?;
-    let quality = quality(logs, &fit.parameters, &fit.initial_states, Some(&fit))?;
-    warn_if_poor(&quality, &mut notes);
-    let status = fit.status.clone();
-    let params = fit.parameters;
-    let x0s = fit.initial_states.clone();
-    Ok(assemble(logs, settings, &params, Some(&fit), &[], status, notes, Method::OutputError, Some(quality), x0s))
+    let mut result = oe::stage(logs, &result.parameters, &settings.mask, &settings.output_error)?;
+    result.quality = with_free_run(logs, &result.parameters, &result.initial_states, result.quality)?;
+    notes.append(&mut result.notes);
+    warn_if_poor(&result.quality, &mut notes);
+    Ok(finish(result, notes, logs, &settings.mask, Method::OutputError))
+}
+
+/// Stages 1 and 2: builds the regression from `logs` with `settings.regression`, runs
+/// least squares and, unless `settings.method` is [`Method::LeastSquares`], consistent
+/// least squares (announcing it to `on_stage`), whose result it returns. The notes
+/// are those of both stages.
+///
+/// # Errors
+/// Errors of [`Regression::from_logs`], [`lsq::solve_with`] and [`consistent::solve`].
+fn regression_stages(
+    logs: &[RigLog],
+    settings: &IdentifySettings,
+    on_stage: &mut dyn FnMut(&str),
+) -> Result<StageResult, IdentError> {
+    let known = &settings.known;
+    let reg = Regression::from_logs(logs, known.eps, &settings.regression)?;
+    let (fixed, mut notes) = lsq::fixed_base_parameters(&settings.mask, known);
+    let ls = lsq::solve_with(&reg, &fixed, &LsqSettings::default())?;
+    let mut result = if settings.method == Method::LeastSquares {
+        ls.result(known, &settings.mask)
+    } else {
+        notes.extend(ls.notes(known));
+        on_stage("consistent least squares");
+        consistent::solve(&reg, &ls, known, &settings.mask, &ConsistentSettings::default())?.result()
+    };
+    notes.append(&mut result.notes);
+    result.notes = notes;
+    Ok(result)
+}
+
+/// The identification's [`Fit`] from the last stage's result, with the pipeline's `notes` first.
+fn finish(
+    mut result: StageResult,
+    mut notes: Vec<String>,
+    logs: &[RigLog],
+    mask: &ParameterMask,
+    method: Method,
+) -> Fit {
+    notes.append(&mut result.notes);
+    result.notes = notes;
+    result.into_fit(logs, mask, method)
 }
 
 /// Arm-locked logs only: the pendulum equation alone, fitted by output error.
@@ -163,11 +196,12 @@ fn identify_arm_locked(
     on_stage: &mut dyn FnMut(&str),
     mut notes: Vec<String>,
 ) -> Result<Fit, IdentError> {
-    let mut mask = ParameterMask { free: [false; 11] };
-    for name in LOCKED_FREE {
-        mask.set(name, settings.mask.is_free(name));
+    let mut mask = ParameterMask::none();
+    for id in LOCKED_FREE {
+        mask.set(id, settings.mask.is_free(id));
     }
-    let dropped: Vec<&str> = settings.mask.free_names().into_iter().filter(|n| !LOCKED_FREE.contains(n)).collect();
+    let dropped: Vec<&str> =
+        settings.mask.free_ids().into_iter().filter(|id| !LOCKED_FREE.contains(id)).map(ParameterId::name).collect();
     if !dropped.is_empty() {
         notes.push(format!(
             "arm-locked logs carry no information on {}: kept at their given values. The pendulum \
@@ -192,29 +226,20 @@ fn identify_arm_locked(
             oe_settings.horizons.push(h);
         }
     }
-    let fit = fit_within_bounds(logs, &settings.known, &mask, &oe_settings, &mut notes)?;
-    let quality = quality(logs, &fit.parameters, &fit.initial_states, Some(&fit))?;
-    warn_if_poor(&quality, &mut notes);
-    let settings = IdentifySettings { mask, ..settings.clone() };
-    let mut out = assemble(
-        logs,
-        &settings,
-        &fit.parameters,
-        Some(&fit),
-        &[],
-        fit.status.clone(),
-        notes,
-        Method::OutputError,
-        Some(quality),
-        fit.initial_states.clone(),
-    );
+    let mut result = oe::stage(logs, &settings.known, &mask, &oe_settings)?;
+    result.quality = with_free_run(logs, &result.parameters, &result.initial_states, result.quality)?;
+    notes.append(&mut result.notes);
+    warn_if_poor(&result.quality, &mut notes);
+    let se = |id: ParameterId| result.stderr_of(id);
+    let (se_j1, se_b1, se_fc1) = (se(ParameterId::J1), se(ParameterId::B1), se(ParameterId::Fc1));
+    let p = result.parameters;
+    let mut out = finish(result, notes, logs, &mask, Method::OutputError);
     // The combinations an arm-locked log determines whatever l1 is.
-    let p = fit.parameters;
     let m22 = p.j1 + p.m1 * p.l1 * p.l1;
     if p.j1 <= 0.0 {
         // ω² = m1 g l1 / (J1 + m1 l1²) ≤ g / l1 for J1 ≥ 0: the given l1 is too long for the measured frequency.
         let w2 = p.m1 * p.g * p.l1 / m22;
-        if let Some(e) = out.estimates.iter_mut().find(|e| e.name == "J1") {
+        if let Some(e) = out.estimates.iter_mut().find(|e| e.name == ParameterId::J1.name()) {
             e.value = None;
             e.stderr = None;
         }
@@ -226,89 +251,29 @@ fn identify_arm_locked(
             p.g / w2
         ));
     }
-    let se = |name: &str| fit.free.iter().position(|n| *n == name).map(|i| fit.stderr[i]);
     let w2 = p.m1 * p.g * p.l1 / m22;
     out.estimates.push(Estimate {
         name: "omega1_sq".into(),
         unit: "rad2/s2".into(),
         value: Some(w2),
-        stderr: se("J1").map(|s| w2 * s / m22),
+        stderr: se_j1.map(|s| w2 * s / m22),
         fixed: false,
     });
     out.estimates.push(Estimate {
         name: "b1_rel".into(),
         unit: "1/s".into(),
         value: Some(p.b1 / m22),
-        stderr: se("b1").map(|s| s / m22),
+        stderr: se_b1.map(|s| s / m22),
         fixed: false,
     });
     out.estimates.push(Estimate {
         name: "fc1_rel".into(),
         unit: "rad/s2".into(),
         value: Some(p.fc1 / m22),
-        stderr: se("fc1").map(|s| s / m22),
+        stderr: se_fc1.map(|s| s / m22),
         fixed: false,
     });
     Ok(out)
-}
-
-/// Output error with the friction kept non-negative: a friction coefficient
-/// that the unconstrained fit drives below 0 is fixed at its bound 0 and the
-/// others are fitted again (an active-set step; at most four rounds).
-fn fit_within_bounds(
-    logs: &[RigLog],
-    start: &Parameters,
-    mask: &ParameterMask,
-    settings: &OutputErrorSettings,
-    notes: &mut Vec<String>,
-) -> Result<OutputErrorFit, IdentError> {
-    let mut mask = *mask;
-    let mut start = *start;
-    let mut at_bound: Vec<&'static str> = Vec::new();
-    loop {
-        let fit = oe::fit(logs, &start, &mask, settings)?;
-        // An inertia, length or mass driven through zero is not a bound to hold: the model cannot fit the logs.
-        for name in fit.free.iter().filter(|n| !FRICTION.contains(n)) {
-            if let Ok(v) = fit.parameters.get(name) {
-                if !(v > 0.0) {
-                    return Err(IdentError::Solver {
-                        stage: "output error",
-                        message: format!(
-                            "the fit drove {name} to {v:e}, which is not physical: the model does not fit the logs as \
-                             given (check --degrees, --cpr0/--cpr1, --tau-scale, the columns and the angle directions)"
-                        ),
-                    });
-                }
-            }
-        }
-        let below: Vec<&'static str> = fit
-            .free
-            .iter()
-            .copied()
-            .filter(|n| FRICTION.contains(n) && fit.parameters.get(n).is_ok_and(|v| v < 0.0))
-            .collect();
-        if below.is_empty() || at_bound.len() >= FRICTION.len() {
-            if !at_bound.is_empty() {
-                notes.push(format!(
-                    "{} reached the bound 0 (the logs show no such friction): held at 0, the rest refitted",
-                    at_bound.join(", ")
-                ));
-            }
-            return Ok(fit);
-        }
-        start = fit.parameters;
-        for n in below {
-            mask.set(n, false);
-            start.set(n, 0.0)?;
-            at_bound.push(n);
-        }
-        if mask.free_names().is_empty() {
-            notes.push(format!("{} reached the bound 0: held at 0", at_bound.join(", ")));
-            let mut fit = fit;
-            fit.parameters = start;
-            return Ok(fit);
-        }
-    }
 }
 
 /// The error for a regression whose result is not physical.
@@ -343,147 +308,16 @@ fn warn_if_poor(q: &FitQuality, notes: &mut Vec<String>) {
     }
 }
 
-/// The friction coefficients, which must not be negative.
-const FRICTION: [&str; 4] = ["b0", "fc0", "b1", "fc1"];
-
-#[allow(clippy::too_many_arguments)]
-fn assemble(
-    logs: &[RigLog],
-    settings: &IdentifySettings,
-    params: &Parameters,
-    fit: Option<&OutputErrorFit>,
-    stage_stderr: &[(String, f64)],
-    status: FitStatus,
-    notes: Vec<String>,
-    method: Method,
-    quality: Option<FitQuality>,
-    initial_states: Vec<[f64; 4]>,
-) -> Fit {
-    let undetermined: Vec<String> = match &status {
-        FitStatus::NotIdentifiable { parameters, .. } => parameters.clone(),
-        _ => Vec::new(),
-    };
-    let estimates = PARAMETERS
-        .iter()
-        .zip(params.to_array())
-        .map(|(info, v)| {
-            let free = settings.mask.is_free(info.name);
-            let stderr = fit
-                .and_then(|f| f.free.iter().position(|n| *n == info.name).map(|i| f.stderr[i]))
-                .or_else(|| stage_stderr.iter().find(|(n, _)| n == info.name).map(|(_, s)| *s))
-                .filter(|s| s.is_finite() && free);
-            let known = undetermined.iter().all(|u| u != info.name);
-            Estimate {
-                name: info.name.into(),
-                unit: info.unit.into(),
-                value: known.then_some(v),
-                stderr: if known { stderr } else { None },
-                fixed: !free,
-            }
-        })
-        .collect();
-    let (correlation_names, correlation) = match fit {
-        Some(f) if f.correlation.iter().all(|c| c.is_finite()) => (
-            f.free.iter().map(|s| s.to_string()).collect(),
-            (0..f.free.len()).map(|i| (0..f.free.len()).map(|j| f.correlation[(i, j)]).collect()).collect(),
-        ),
-        _ => (Vec::new(), Vec::new()),
-    };
-    Fit {
-        parameters: *params,
-        estimates,
-        correlation_names,
-        correlation,
-        quality: quality.unwrap_or(FitQuality {
-            nrmse_theta0: f64::NAN,
-            nrmse_theta1: f64::NAN,
-            nrmse_theta0_prediction: f64::NAN,
-            nrmse_theta1_prediction: f64::NAN,
-            prediction_horizon: f64::NAN,
-        }),
-        status,
-        method,
-        logs: logs.iter().map(|l| l.source.clone()).collect(),
-        notes,
-        initial_states,
-    }
-}
-
-/// State at the first sample from the measured angles (for the stages without output error).
-fn estimate_initial(log: &RigLog) -> [f64; 4] {
+/// State at the first sample from the measured angles (for the stages without output error):
+/// the angles as logged, the rates by a difference over five samples (the arm at rest when locked).
+fn estimate_initial(log: &RigLog) -> State {
     let d = |y: &[f64]| if y.len() > 5 { (y[5] - y[0]) / (5.0 * log.dt) } else { 0.0 };
-    if log.arm_locked {
-        [log.theta0[0], 0.0, log.theta1[0], d(&log.theta1)]
-    } else {
-        [log.theta0[0], d(&log.theta0), log.theta1[0], d(&log.theta1)]
+    let mut x = [0.0; N_STATES];
+    x[THETA0] = log.theta0[0];
+    x[THETA1] = log.theta1[0];
+    x[OMEGA1] = d(&log.theta1);
+    if !log.arm_locked {
+        x[OMEGA0] = d(&log.theta0);
     }
-}
-
-/// Simulates a whole log from `x0` with the logged torque held over each sample
-/// (the adaptive integrator the FMU uses, tolerance 1e-10); returns (θ0, θ1) at every sample.
-///
-/// # Errors
-/// Integration failures of the model.
-pub fn free_run(log: &RigLog, p: &Parameters, x0: [f64; 4]) -> Result<Vec<(f64, f64)>, IdentError> {
-    let mut dp = DormandPrince::new(Tolerances::uniform(1e-10)?);
-    let mut x = x0;
-    let mut out = Vec::with_capacity(log.t.len());
-    for k in 0..log.t.len() {
-        out.push((x[0], x[2]));
-        if k + 1 == log.t.len() {
-            break;
-        }
-        advance(&mut dp, p, &mut x, log.t[k], log.t[k + 1], log.tau[k], log.arm_locked)?;
-    }
-    Ok(out)
-}
-
-/// NRMSE of θ0 and θ1 in free run and in short-horizon prediction.
-fn quality(
-    logs: &[RigLog],
-    p: &Parameters,
-    x0s: &[[f64; 4]],
-    fit: Option<&OutputErrorFit>,
-) -> Result<FitQuality, IdentError> {
-    let mut free = Vec::new();
-    for (l, x0) in logs.iter().zip(x0s) {
-        free.push(free_run(l, p, *x0)?);
-    }
-    let (f0, f1) = nrmse(logs, &free);
-    let (p0, p1) = match fit {
-        Some(f) => nrmse(logs, &f.predictions),
-        None => (f64::NAN, f64::NAN),
-    };
-    // NaN (not applicable, e.g. θ0 of an arm-locked log) is reported as "not computed".
-    let clean = |v: f64| if v.is_finite() { v } else { f64::NAN };
-    Ok(FitQuality {
-        nrmse_theta0: clean(f0),
-        nrmse_theta1: clean(f1),
-        nrmse_theta0_prediction: clean(p0),
-        nrmse_theta1_prediction: clean(p1),
-        prediction_horizon: fit.map_or(0.0, |f| f.horizon),
-    })
-}
-
-/// RMS error over range, for θ0 (logs not arm-locked) and θ1.
-fn nrmse(logs: &[RigLog], sim: &[Vec<(f64, f64)>]) -> (f64, f64) {
-    let mut acc = [(0.0, 0usize, f64::INFINITY, f64::NEG_INFINITY); 2];
-    for (l, s) in logs.iter().zip(sim) {
-        for (k, (a, b)) in s.iter().enumerate() {
-            let pairs = [(l.theta0[k], *a), (l.theta1[k], *b)];
-            for (i, (m, y)) in pairs.into_iter().enumerate() {
-                if i == 0 && l.arm_locked {
-                    continue;
-                }
-                acc[i].0 += (m - y).powi(2);
-                acc[i].1 += 1;
-                acc[i].2 = acc[i].2.min(m);
-                acc[i].3 = acc[i].3.max(m);
-            }
-        }
-    }
-    let f = |(s, n, lo, hi): (f64, usize, f64, f64)| {
-        if n == 0 || !(hi > lo) { f64::NAN } else { (s / n as f64).sqrt() / (hi - lo) }
-    };
-    (f(acc[0]), f(acc[1]))
+    x
 }

@@ -22,7 +22,8 @@
 //! inverse of its residual RMS after a first solve (feasible generalised least
 //! squares); [`Regression::weighted`] applies such weights.
 
-use furuta_model::Parameters;
+use furuta_model::state::N_JOINTS;
+use furuta_model::{ParameterId, Parameters};
 use nalgebra::{DMatrix, DVector};
 
 use crate::filter::{FilterSettings, LowPass, derivative, second_derivative};
@@ -38,6 +39,43 @@ pub const BASE_NAMES: [&str; BASE_COUNT] =
 /// Units of the base parameters, in the FMI spelling.
 pub const BASE_UNITS: [&str; BASE_COUNT] =
     ["kg.m2", "kg.m2", "kg.m2", "kg.m2", "N.m", "N.m.s/rad", "N.m", "N.m.s/rad", "N.m"];
+
+/// Positions of the base parameters in p and in the regressor's columns.
+pub mod base {
+    /// p1 = I0 + m1·L0² [kg·m²], the arm's inertia about the motor axis.
+    pub const ARM_INERTIA: usize = 0;
+    /// p2 = m1·l1² [kg·m²].
+    pub const MASS_MOMENT: usize = 1;
+    /// p3 = m1·L0·l1 [kg·m²], the coupling of the two joints.
+    pub const COUPLING: usize = 2;
+    /// p4 = J1 + m1·l1² [kg·m²], the pendulum's inertia about its pivot.
+    pub const PENDULUM_INERTIA: usize = 3;
+    /// p5 = m1·g·l1 [N·m], the gravity torque's amplitude.
+    pub const GRAVITY: usize = 4;
+    /// p6 = b0 [N·m·s/rad].
+    pub const B0: usize = 5;
+    /// p7 = fc0 [N·m].
+    pub const FC0: usize = 6;
+    /// p8 = b1 [N·m·s/rad].
+    pub const B1: usize = 7;
+    /// p9 = fc1 [N·m].
+    pub const FC1: usize = 8;
+}
+
+/// The friction coefficients, which are base parameters p6…p9 themselves and must not be negative.
+pub const FRICTION: [ParameterId; 4] = [ParameterId::B0, ParameterId::Fc0, ParameterId::B1, ParameterId::Fc1];
+
+/// The base parameter that is the friction coefficient `id` itself, if `id` is one of [`FRICTION`].
+pub fn friction_column(id: ParameterId) -> Option<usize> {
+    use ParameterId::*;
+    match id {
+        B0 => Some(base::B0),
+        Fc0 => Some(base::FC0),
+        B1 => Some(base::B1),
+        Fc1 => Some(base::FC1),
+        I0 | L0 | M1 | L1 | J1 | G | Eps => None,
+    }
+}
 
 /// The base parameters p of a physical parameter set.
 pub fn base_parameters(p: &Parameters) -> [f64; BASE_COUNT] {
@@ -354,17 +392,20 @@ fn derivative_noise_gain(filter: &LowPass, dt: f64) -> (f64, f64) {
     (sum_sq(derivative(&y, dt)), sum_sq(second_derivative(&y, dt)))
 }
 
+/// The noisy kinematic quantities of a row, (θ̈0, θ̈1, θ̇0, θ̇1): an acceleration and a rate per joint.
+const NOISY: usize = 2 * N_JOINTS;
+
 /// Derivatives of the arm and pendulum rows with respect to (θ̈0, θ̈1, θ̇0, θ̇1),
 /// without the Coulomb columns.
-fn row_sensitivities(s: &Sample) -> ([[f64; 4]; BASE_COUNT], [[f64; 4]; BASE_COUNT]) {
+fn row_sensitivities(s: &Sample) -> ([[f64; NOISY]; BASE_COUNT], [[f64; NOISY]; BASE_COUNT]) {
     let (sn, cs) = s.theta1.sin_cos();
     let (w0, w1) = (s.omega0, s.omega1);
-    let mut arm = [[0.0; 4]; BASE_COUNT];
+    let mut arm = [[0.0; NOISY]; BASE_COUNT];
     arm[0] = [1.0, 0.0, 0.0, 0.0];
     arm[1] = [sn * sn, 0.0, 2.0 * sn * cs * w1, 2.0 * sn * cs * w0];
     arm[2] = [0.0, cs, 0.0, -2.0 * sn * w1];
     arm[5] = [0.0, 0.0, 1.0, 0.0];
-    let mut pend = [[0.0; 4]; BASE_COUNT];
+    let mut pend = [[0.0; NOISY]; BASE_COUNT];
     pend[1] = [0.0, 0.0, -2.0 * sn * cs * w0, 0.0];
     pend[2] = [cs, 0.0, 0.0, 0.0];
     pend[3] = [0.0, 1.0, 0.0, 0.0];
@@ -373,10 +414,10 @@ fn row_sensitivities(s: &Sample) -> ([[f64; 4]; BASE_COUNT], [[f64; 4]; BASE_COU
 }
 
 /// n += G diag(σ²) Gᵀ.
-fn add_noise(n: &mut DMatrix<f64>, g: &[[f64; 4]; BASE_COUNT], sigma: &[f64; 4]) {
+fn add_noise(n: &mut DMatrix<f64>, g: &[[f64; NOISY]; BASE_COUNT], sigma: &[f64; NOISY]) {
     for i in 0..BASE_COUNT {
         for j in 0..BASE_COUNT {
-            n[(i, j)] += (0..4).map(|k| g[i][k] * g[j][k] * sigma[k]).sum::<f64>();
+            n[(i, j)] += (0..NOISY).map(|k| g[i][k] * g[j][k] * sigma[k]).sum::<f64>();
         }
     }
 }

@@ -240,7 +240,7 @@ mod tests {
             ],
             correlation_names: vec!["I0".into(), "b1".into()],
             correlation: vec![vec![1.0, 0.3], vec![0.3, 1.0]],
-            quality: crate::lsq::not_computed(),
+            quality: FitQuality::not_computed(),
             status,
             method: Method::Consistent,
             logs: vec!["a.csv".into()],

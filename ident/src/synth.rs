@@ -10,6 +10,7 @@
 
 use std::f64::consts::PI;
 
+use furuta_model::state::{OMEGA0, THETA0, THETA1};
 use furuta_model::{DormandPrince, Excitation, Parameters, State, Tolerances, advance};
 
 use crate::quantisation::encoder_resolution;
@@ -111,7 +112,7 @@ pub fn synthesize(settings: &SynthSettings) -> Result<RigLog, IdentError> {
     let mut dp = DormandPrince::new(Tolerances::uniform(TOLERANCE)?);
     let mut x = s.initial_state;
     if s.arm_locked {
-        x[1] = 0.0;
+        x[OMEGA0] = 0.0;
     }
     let q0 = s.cpr0.map(|c| encoder_resolution(f64::from(c)));
     let q1 = s.cpr1.map(|c| encoder_resolution(f64::from(c)));
@@ -127,17 +128,17 @@ pub fn synthesize(settings: &SynthSettings) -> Result<RigLog, IdentError> {
         resolution0: if s.arm_locked { None } else { q0 },
         resolution1: q1,
     };
-    let theta0_locked = quantise(x[0], q0);
+    let theta0_locked = quantise(x[THETA0], q0);
     for k in 0..n {
         let t0 = k as f64 * h;
         log.t.push(t0);
-        log.theta1.push(quantise(x[2], q1));
+        log.theta1.push(quantise(x[THETA1], q1));
         if s.arm_locked {
             log.tau.push(0.0);
             log.theta0.push(theta0_locked);
         } else {
             log.tau.push(s.excitation.torque(t0));
-            log.theta0.push(quantise(x[0], q0));
+            log.theta0.push(quantise(x[THETA0], q0));
         }
         if k + 1 == n {
             break;

@@ -18,9 +18,12 @@ mod initial;
 mod shooting;
 mod solver;
 
-use crate::{FitStatus, IdentError, ParameterMask, RigLog};
-use argmin::core::{Executor, State, TerminationReason, TerminationStatus};
-use furuta_model::{PARAMETERS, Parameters};
+use crate::regressor::FRICTION;
+use crate::stage::StageResult;
+use crate::{FitQuality, FitStatus, IdentError, Method, ParameterMask, RigLog};
+use argmin::core::{Executor, State as _, TerminationReason, TerminationStatus};
+use furuta_model::state::{OMEGA0, OMEGA1, THETA0, THETA1};
+use furuta_model::{N_STATES, ParameterId, Parameters, State};
 use nalgebra::{DMatrix, DVector};
 use shooting::{LogWeights, Segment, Shooting};
 
@@ -63,8 +66,8 @@ impl Default for OutputErrorSettings {
 pub struct OutputErrorFit {
     /// All parameters: fitted where free, as given elsewhere.
     pub parameters: Parameters,
-    /// Names of the fitted parameters, in the order of `stderr` and `correlation`.
-    pub free: Vec<&'static str>,
+    /// The fitted parameters, in the order of `stderr` and `correlation`.
+    pub free: Vec<ParameterId>,
     /// Standard errors of the fitted parameters [their units]: the larger of the
     /// classical σ²(JᵀJ)⁻¹ and the segment-clustered sandwich H⁻¹BH⁻¹, which stays
     /// honest when residuals are correlated within a segment (quantisation, input noise).
@@ -80,7 +83,7 @@ pub struct OutputErrorFit {
     /// The last horizon [s].
     pub horizon: f64,
     /// Estimated state (θ0, θ̇0, θ1, θ̇1) at the first sample of each log.
-    pub initial_states: Vec<[f64; 4]>,
+    pub initial_states: Vec<State>,
     /// Short-horizon prediction of every log: simulated (θ0, θ1) at every sample,
     /// segment by segment from the estimated segment states.
     pub predictions: Vec<Vec<(f64, f64)>>,
@@ -89,9 +92,9 @@ pub struct OutputErrorFit {
 /// Fits the free parameters of `mask`, starting from `init`, to the logs.
 ///
 /// # Errors
-/// [`IdentError::InvalidOption`] for unusable settings or more than 7 free
-/// parameters, [`IdentError::LogFile`] for a log too short for one segment,
-/// [`IdentError::Solver`] when argmin fails.
+/// [`IdentError::InvalidOption`] for unusable settings or no free parameter,
+/// [`IdentError::LogFile`] for a log too short for one segment,
+/// [`IdentError::Solver`] when argmin fails or ends on a non-finite cost.
 pub fn fit(
     logs: &[RigLog],
     init: &Parameters,
@@ -99,13 +102,7 @@ pub fn fit(
     settings: &OutputErrorSettings,
 ) -> Result<OutputErrorFit, IdentError> {
     init.validate()?;
-    let free: Vec<usize> = (0..PARAMETERS.len()).filter(|&i| mask.free[i]).collect();
-    if free.len() + 4 > shooting::DIRS {
-        return Err(IdentError::InvalidOption {
-            name: "free".into(),
-            message: format!("at most {} parameters can be fitted at once, not {}", shooting::DIRS - 4, free.len()),
-        });
-    }
+    let free = mask.free_ids();
     if free.is_empty() {
         return Err(IdentError::InvalidOption { name: "free".into(), message: "no parameter is free to fit".into() });
     }
@@ -196,26 +193,21 @@ pub fn fit(
                      output-error stage solves at most {MAX_UNKNOWNS} (about {:.0} s of log at 0.3 s horizons). \
                      Fit a shorter stretch of the log, or several shorter logs, or give longer --horizons",
                     segments.len(),
-                    0.3 * (MAX_UNKNOWNS - free.len()) as f64 / 4.0
+                    0.3 * (MAX_UNKNOWNS - free.len()) as f64 / N_STATES as f64
                 ),
             });
         }
         let mut u = DVector::zeros(free.len() + segments.iter().map(Segment::nx).sum::<usize>());
-        for (j, &i) in free.iter().enumerate() {
-            u[j] = params.to_array()[i];
+        for (j, &id) in free.iter().enumerate() {
+            u[j] = params[id];
         }
         for s in &segments {
             let x = match &prev {
                 Some((old, ou, op)) => state_at(op, old, ou, s),
                 None => estimate_state(&logs[s.log], s.start),
             };
-            if s.locked {
-                u[s.offset] = x[2];
-                u[s.offset + 1] = x[3];
-            } else {
-                for k in 0..4 {
-                    u[s.offset + k] = x[k];
-                }
+            for (j, &i) in s.state_indices().iter().enumerate() {
+                u[s.offset + j] = x[i];
             }
         }
         let mut problem = Shooting::new(logs, weights.clone(), params, free.clone(), segments.clone(), threads);
@@ -230,10 +222,7 @@ pub fn fit(
             .map_err(|e| IdentError::Solver { stage: "output error", message: e.to_string() })?;
         let state = res.state();
         iterations += state.get_iter();
-        last_status = match state.get_termination_status() {
-            TerminationStatus::Terminated(TerminationReason::MaxItersReached) => FitStatus::IterationLimit,
-            _ => FitStatus::Converged,
-        };
+        last_status = run_status(state.get_termination_status(), state.get_best_cost())?;
         let z = state.get_best_param().cloned().ok_or_else(|| IdentError::Solver {
             stage: "output error",
             message: "the optimiser returned no parameters".into(),
@@ -273,17 +262,16 @@ pub fn fit(
             }
         }
     }
-    let names: Vec<&'static str> = free.iter().map(|&i| PARAMETERS[i].name).collect();
     if !undetermined.is_empty() {
         last_status = FitStatus::NotIdentifiable {
-            parameters: undetermined.iter().map(|&j| names[j].to_string()).collect(),
+            parameters: undetermined.iter().map(|&j| free[j].name().to_string()).collect(),
             reason: "the output-error Hessian is singular in these parameters: the logs do not excite them".into(),
         };
     }
     // Residual RMS and the short-horizon prediction, segment by segment.
     let mut predictions: Vec<Vec<(f64, f64)>> = logs.iter().map(|l| Vec::with_capacity(l.t.len())).collect();
     let (mut s0, mut s1, mut m0, mut m1) = (0.0, 0.0, 0usize, 0usize);
-    let mut initial_states = vec![[0.0; 4]; logs.len()];
+    let mut initial_states = vec![[0.0; N_STATES]; logs.len()];
     for s in &segments {
         let xs = problem.segment_states(s, &u);
         if s.start == 0 {
@@ -292,18 +280,18 @@ pub fn fit(
         let l = &logs[s.log];
         for (j, x) in xs.iter().enumerate() {
             let k = s.start + j;
-            predictions[s.log].push((x[0], x[2]));
-            s1 += (x[2] - l.theta1[k]).powi(2);
+            predictions[s.log].push((x[THETA0], x[THETA1]));
+            s1 += (x[THETA1] - l.theta1[k]).powi(2);
             m1 += 1;
             if !s.locked {
-                s0 += (x[0] - l.theta0[k]).powi(2);
+                s0 += (x[THETA0] - l.theta0[k]).powi(2);
                 m0 += 1;
             }
         }
     }
     Ok(OutputErrorFit {
         parameters: params,
-        free: names,
+        free,
         stderr,
         correlation,
         status: last_status,
@@ -313,6 +301,121 @@ pub fn fit(
         initial_states,
         predictions,
     })
+}
+
+/// How one horizon's argmin run ended, as a fit status: the iteration limit, or
+/// converged (the Gauss–Newton test met, or the trust region collapsed at a minimum).
+///
+/// # Errors
+/// [`IdentError::Solver`] when the run ended on a non-finite cost (`best_cost`
+/// NaN or ∞: the simulation diverged from every point tried), which is a failure, not convergence.
+fn run_status(status: &TerminationStatus, best_cost: f64) -> Result<FitStatus, IdentError> {
+    if !best_cost.is_finite() {
+        let why = match status {
+            TerminationStatus::Terminated(TerminationReason::SolverExit(why)) => format!(" ({why})"),
+            _ => String::new(),
+        };
+        return Err(IdentError::Solver {
+            stage: "output error",
+            message: format!(
+                "the optimiser ended on a non-finite cost {best_cost}{why}: the simulation diverges from the starting \
+                 point (check the starting parameters, --known and the log's units)"
+            ),
+        });
+    }
+    Ok(match status {
+        TerminationStatus::Terminated(TerminationReason::MaxItersReached) => FitStatus::IterationLimit,
+        _ => FitStatus::Converged,
+    })
+}
+
+/// Stage 3 as the pipeline runs it: [`fit`] with the friction kept non-negative (a
+/// friction coefficient that the unconstrained fit drives below 0 is fixed at its bound
+/// 0 and the others are fitted again: an active-set step, at most one round per friction
+/// coefficient), and the short-horizon prediction error of the result on `logs`.
+///
+/// # Errors
+/// The errors of [`fit`]; [`IdentError::Solver`] when the fit drives an inertia,
+/// length or mass through zero (the model does not fit the logs as given).
+pub fn stage(
+    logs: &[RigLog],
+    start: &Parameters,
+    mask: &ParameterMask,
+    settings: &OutputErrorSettings,
+) -> Result<StageResult, IdentError> {
+    let mut notes = Vec::new();
+    let fit = fit_within_bounds(logs, start, mask, settings, &mut notes)?;
+    let (p0, p1) = crate::quality::nrmse(logs, &fit.predictions);
+    let quality = FitQuality {
+        nrmse_theta0_prediction: crate::quality::clean(p0),
+        nrmse_theta1_prediction: crate::quality::clean(p1),
+        prediction_horizon: fit.horizon,
+        ..FitQuality::not_computed()
+    };
+    Ok(StageResult {
+        method: Method::OutputError,
+        parameters: fit.parameters,
+        free: fit.free,
+        stderr: fit.stderr,
+        correlation: Some(fit.correlation),
+        quality,
+        status: fit.status,
+        notes,
+        initial_states: fit.initial_states,
+    })
+}
+
+/// [`fit`] with the friction held at its bound 0 where the fit drives it below (see [`stage`]).
+fn fit_within_bounds(
+    logs: &[RigLog],
+    start: &Parameters,
+    mask: &ParameterMask,
+    settings: &OutputErrorSettings,
+    notes: &mut Vec<String>,
+) -> Result<OutputErrorFit, IdentError> {
+    let mut mask = *mask;
+    let mut start = *start;
+    let mut at_bound: Vec<ParameterId> = Vec::new();
+    loop {
+        let fit = fit(logs, &start, &mask, settings)?;
+        // An inertia, length or mass driven through zero is not a bound to hold: the model cannot fit the logs.
+        for &id in fit.free.iter().filter(|id| !FRICTION.contains(id)) {
+            let v = fit.parameters[id];
+            if !(v > 0.0) {
+                return Err(IdentError::Solver {
+                    stage: "output error",
+                    message: format!(
+                        "the fit drove {id} to {v:e}, which is not physical: the model does not fit the logs as \
+                         given (check --degrees, --cpr0/--cpr1, --tau-scale, the columns and the angle directions)"
+                    ),
+                });
+            }
+        }
+        let below: Vec<ParameterId> =
+            fit.free.iter().copied().filter(|&id| FRICTION.contains(&id) && fit.parameters[id] < 0.0).collect();
+        let names = |ids: &[ParameterId]| ids.iter().map(|id| id.name()).collect::<Vec<_>>().join(", ");
+        if below.is_empty() || at_bound.len() >= FRICTION.len() {
+            if !at_bound.is_empty() {
+                notes.push(format!(
+                    "{} reached the bound 0 (the logs show no such friction): held at 0, the rest refitted",
+                    names(&at_bound)
+                ));
+            }
+            return Ok(fit);
+        }
+        start = fit.parameters;
+        for id in below {
+            mask.set(id, false);
+            start.set_id(id, 0.0)?;
+            at_bound.push(id);
+        }
+        if mask.free_ids().is_empty() {
+            notes.push(format!("{} reached the bound 0: held at 0", names(&at_bound)));
+            let mut fit = fit;
+            fit.parameters = start;
+            return Ok(fit);
+        }
+    }
 }
 
 /// Cuts every log into segments of `lens[log]` samples; a short remainder joins the last segment.
@@ -344,7 +447,7 @@ fn make_segments(logs: &[RigLog], lens: &[usize], np: usize) -> Result<Vec<Segme
 }
 
 /// State at the start of `s` from the previous horizon's fitted segments.
-fn state_at(problem: &Shooting, old: &[Segment], u: &DVector<f64>, s: &Segment) -> [f64; 4] {
+fn state_at(problem: &Shooting, old: &[Segment], u: &DVector<f64>, s: &Segment) -> State {
     for o in old.iter().filter(|o| o.log == s.log) {
         if o.start == s.start {
             return problem.initial_state(o, u);
@@ -357,14 +460,16 @@ fn state_at(problem: &Shooting, old: &[Segment], u: &DVector<f64>, s: &Segment) 
 }
 
 /// State at sample `k` estimated from the measured angles (local quadratic fits over ±10 ms).
-fn estimate_state(log: &RigLog, k: usize) -> [f64; 4] {
+fn estimate_state(log: &RigLog, k: usize) -> State {
     let w = ((0.01 / log.dt).round() as usize).max(3);
-    let (th1, w1) = initial::local_quadratic(&log.theta1, k, w, log.dt);
+    let mut x = [0.0; N_STATES];
+    (x[THETA1], x[OMEGA1]) = initial::local_quadratic(&log.theta1, k, w, log.dt);
     if log.arm_locked {
-        return [log.theta0[k], 0.0, th1, w1];
+        x[THETA0] = log.theta0[k];
+    } else {
+        (x[THETA0], x[OMEGA0]) = initial::local_quadratic(&log.theta0, k, w, log.dt);
     }
-    let (th0, w0) = initial::local_quadratic(&log.theta0, k, w, log.dt);
-    [th0, w0, th1, w1]
+    x
 }
 
 /// The parameter block of the cluster-robust covariance H⁻¹ B H⁻¹ (White 1980;
@@ -408,4 +513,45 @@ fn parameter_covariance(h: &DMatrix<f64>, np: usize) -> (Option<DMatrix<f64>>, V
         return (None, undetermined);
     }
     (s.cholesky().map(|c| c.inverse()), undetermined)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_run_ending_on_a_non_finite_cost_is_an_error_not_converged() {
+        let exit = TerminationStatus::Terminated(TerminationReason::SolverExit("the cost is not finite".into()));
+        for cost in [f64::NAN, f64::INFINITY] {
+            let e = run_status(&exit, cost).unwrap_err();
+            assert!(matches!(e, IdentError::Solver { stage: "output error", .. }), "{e:?}");
+            assert!(e.to_string().contains("non-finite cost"), "{e}");
+        }
+        // Even a run that reached its iteration limit is a failure when its cost is not finite.
+        let limit = TerminationStatus::Terminated(TerminationReason::MaxItersReached);
+        assert!(run_status(&limit, f64::NAN).is_err());
+        assert_eq!(run_status(&limit, 1.0).unwrap(), FitStatus::IterationLimit);
+        let converged = TerminationStatus::Terminated(TerminationReason::SolverConverged);
+        assert_eq!(run_status(&converged, 1.0).unwrap(), FitStatus::Converged);
+    }
+
+    #[test]
+    fn a_diverging_start_is_reported_as_an_error() {
+        // A start whose simulation leaves the f64 range within the first segment: every cost is ∞.
+        let p = Parameters { b0: 0.0, fc0: 0.0, b1: 0.0, fc1: 0.0, ..furuta_model::table1() };
+        let log = crate::synth::synthesize(&crate::synth::SynthSettings {
+            parameters: p,
+            duration: 1.0,
+            torque_noise: 0.0,
+            excitation: furuta_model::Excitation::Multisine { rms: 0.05, f_min: 0.2, f_max: 4.0, count: 5 },
+            ..Default::default()
+        })
+        .unwrap();
+        let mut log = log;
+        log.tau.iter_mut().for_each(|t| *t *= 1e300);
+        let mask = ParameterMask::with_free(&[ParameterId::B1]);
+        let settings = OutputErrorSettings { threads: 1, max_iterations: 5, ..Default::default() };
+        let e = fit(&[log], &p, &mask, &settings).unwrap_err();
+        assert!(e.to_string().contains("non-finite"), "{e}");
+    }
 }

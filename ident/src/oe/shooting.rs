@@ -9,12 +9,19 @@
 
 use super::dual::Dual;
 use crate::RigLog;
-use furuta_model::{Parameters, Real, arm_locked_derivative, rk4_step, state_derivative};
+use furuta_model::state::{OMEGA1, THETA0, THETA1};
+use furuta_model::{
+    N_PARAMETERS, N_STATES, ParameterId, Parameters, Real, State, arm_locked_derivative, rk4_step, state_derivative,
+};
 use nalgebra::{DMatrix, DVector};
 use std::sync::Mutex;
 
-/// Directions carried by the dual numbers: up to all 11 parameters and 4 initial states.
-pub(crate) const DIRS: usize = 15;
+/// Directions carried by the dual numbers: up to every model parameter and every initial state.
+pub(crate) const DIRS: usize = N_PARAMETERS + N_STATES;
+
+/// The initial-state unknowns of an arm-locked segment: the pendulum's angle and rate (the arm
+/// stays at its logged angle, at rest).
+const LOCKED_STATES: [usize; 2] = [THETA1, OMEGA1];
 type D = Dual<DIRS>;
 
 /// One shooting segment: samples `start .. start + len` of log `log`.
@@ -33,9 +40,23 @@ pub(crate) struct Segment {
 }
 
 impl Segment {
-    /// Number of initial-state unknowns: 4, or 2 when arm-locked.
+    /// Number of initial-state unknowns: the whole state, or the pendulum's two when arm-locked.
     pub fn nx(&self) -> usize {
-        if self.locked { 2 } else { 4 }
+        if self.locked { LOCKED_STATES.len() } else { N_STATES }
+    }
+
+    /// The state component of each initial-state unknown, in unknown order.
+    pub fn state_indices(&self) -> &'static [usize] {
+        const ALL: [usize; N_STATES] = {
+            let mut a = [0; N_STATES];
+            let mut i = 0;
+            while i < N_STATES {
+                a[i] = i;
+                i += 1;
+            }
+            a
+        };
+        if self.locked { &LOCKED_STATES } else { &ALL }
     }
 }
 
@@ -73,8 +94,8 @@ pub(crate) struct Shooting<'a> {
     pub weights: Vec<LogWeights>,
     /// The parameters not fitted, and the starting point of the fitted ones.
     pub base: Parameters,
-    /// Indices (into `PARAMETERS`) of the free parameters, in unknown order.
-    pub free: Vec<usize>,
+    /// The free parameters, in unknown order.
+    pub free: Vec<ParameterId>,
     pub segments: Vec<Segment>,
     /// Unscaled unknown = scaled unknown ⊙ scale.
     pub scale: DVector<f64>,
@@ -87,7 +108,7 @@ impl<'a> Shooting<'a> {
         logs: &'a [RigLog],
         weights: Vec<LogWeights>,
         base: Parameters,
-        free: Vec<usize>,
+        free: Vec<ParameterId>,
         segments: Vec<Segment>,
         threads: usize,
     ) -> Self {
@@ -111,25 +132,33 @@ impl<'a> Shooting<'a> {
 
     /// The model parameters for the unscaled unknowns `u`.
     pub fn parameters(&self, u: &DVector<f64>) -> Parameters {
-        let mut a = self.base.to_array();
-        for (j, &i) in self.free.iter().enumerate() {
-            a[i] = u[j];
+        let mut p = self.base;
+        for (j, &id) in self.free.iter().enumerate() {
+            p[id] = u[j];
         }
-        Parameters::from_array(a)
+        p
     }
 
     /// Initial state of segment `s` for the unscaled unknowns `u`.
-    pub fn initial_state(&self, s: &Segment, u: &DVector<f64>) -> [f64; 4] {
-        let o = s.offset;
+    pub fn initial_state(&self, s: &Segment, u: &DVector<f64>) -> State {
+        let mut x = [0.0; N_STATES];
         if s.locked {
-            [self.logs[s.log].theta0[s.start], 0.0, u[o], u[o + 1]]
-        } else {
-            [u[o], u[o + 1], u[o + 2], u[o + 3]]
+            x[THETA0] = self.logs[s.log].theta0[s.start];
         }
+        for (j, &i) in s.state_indices().iter().enumerate() {
+            x[i] = u[s.offset + j];
+        }
+        x
     }
 
     /// Simulates segment `s`, calling `visit(k, &x)` with the state at every sample k.
-    fn run_segment<T: Real>(&self, s: &Segment, p: &Parameters<T>, x0: [T; 4], mut visit: impl FnMut(usize, &[T; 4])) {
+    fn run_segment<T: Real>(
+        &self,
+        s: &Segment,
+        p: &Parameters<T>,
+        x0: State<T>,
+        mut visit: impl FnMut(usize, &State<T>),
+    ) {
         let log = &self.logs[s.log];
         let w = self.weights[s.log];
         let h = log.dt / w.substeps as f64;
@@ -159,10 +188,10 @@ impl<'a> Shooting<'a> {
         let w = self.weights[s.log];
         let mut sum = 0.0;
         self.run_segment(s, p, self.initial_state(s, u), |k, x| {
-            let r1 = (x[2] - log.theta1[k]) / w.sigma1;
+            let r1 = (x[THETA1] - log.theta1[k]) / w.sigma1;
             sum += r1 * r1;
             if !s.locked {
-                let r0 = (x[0] - log.theta0[k]) / w.sigma0;
+                let r0 = (x[THETA0] - log.theta0[k]) / w.sigma0;
                 sum += r0 * r0;
             }
         });
@@ -170,7 +199,7 @@ impl<'a> Shooting<'a> {
     }
 
     /// The simulated states of segment `s` at its samples, in f64.
-    pub fn segment_states(&self, s: &Segment, u: &DVector<f64>) -> Vec<[f64; 4]> {
+    pub fn segment_states(&self, s: &Segment, u: &DVector<f64>) -> Vec<State> {
         let p = self.parameters(u);
         let mut out = Vec::with_capacity(s.len);
         self.run_segment(s, &p, self.initial_state(s, u), |_, x| out.push(*x));
@@ -182,20 +211,14 @@ impl<'a> Shooting<'a> {
     fn segment_derivatives(&self, s: &Segment, u: &DVector<f64>) -> (f64, [f64; DIRS], [[f64; DIRS]; DIRS], usize) {
         let np = self.free.len();
         let pf = self.parameters(u);
-        let mut pa: [D; 11] = pf.to_array().map(D::constant);
-        for (j, &i) in self.free.iter().enumerate() {
-            pa[i] = D::variable(pf.to_array()[i], j);
+        let mut p: Parameters<D> = pf.map(D::constant);
+        for (j, &id) in self.free.iter().enumerate() {
+            p[id] = D::variable(pf[id], j);
         }
-        let p = Parameters::from_array(pa);
         let x0f = self.initial_state(s, u);
         let mut x0 = x0f.map(D::constant);
-        if s.locked {
-            x0[2] = D::variable(x0f[2], np);
-            x0[3] = D::variable(x0f[3], np + 1);
-        } else {
-            for i in 0..4 {
-                x0[i] = D::variable(x0f[i], np + i);
-            }
+        for (j, &i) in s.state_indices().iter().enumerate() {
+            x0[i] = D::variable(x0f[i], np + j);
         }
         let n = np + s.nx();
         let log = &self.logs[s.log];
@@ -215,11 +238,11 @@ impl<'a> Shooting<'a> {
         };
         self.run_segment(s, &p, x0, |k, x| {
             let inv1 = 1.0 / w.sigma1;
-            add((x[2].re - log.theta1[k]) * inv1, &x[2].du.map(|d| d * inv1));
+            add((x[THETA1].re - log.theta1[k]) * inv1, &x[THETA1].du.map(|d| d * inv1));
             m += 1;
             if !s.locked {
                 let inv0 = 1.0 / w.sigma0;
-                add((x[0].re - log.theta0[k]) * inv0, &x[0].du.map(|d| d * inv0));
+                add((x[THETA0].re - log.theta0[k]) * inv0, &x[THETA0].du.map(|d| d * inv0));
                 m += 1;
             }
         });

@@ -1,0 +1,92 @@
+//! What every stage of the identification returns: one [`StageResult`].
+//!
+//! Stage 1 ([`crate::lsq`]), stage 2 ([`crate::consistent`]) and stage 3
+//! ([`crate::oe`]) each end in a `StageResult`; [`crate::pipeline`] composes
+//! them (the result of one stage starts the next) and turns the last one into
+//! the [`Fit`] a user sees ([`StageResult::into_fit`]).
+
+use furuta_model::{ParameterId, Parameters, State};
+use nalgebra::DMatrix;
+
+use crate::{Estimate, Fit, FitQuality, FitStatus, Method, ParameterMask, RigLog};
+
+/// The outcome of one stage: estimates, their uncertainty, fit quality, status and notes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StageResult {
+    /// The stage that produced it.
+    pub method: Method,
+    /// The full parameter set: the stage's values where it fitted them, the given ones
+    /// elsewhere. It is physically valid for stages 2 and 3; stage 1 keeps the given
+    /// value of a parameter its regression puts out of range.
+    pub parameters: Parameters,
+    /// The fitted parameters, in the order of `stderr` and `correlation`.
+    pub free: Vec<ParameterId>,
+    /// One standard error of each fitted parameter [its unit]; NaN where the data do not determine it.
+    pub stderr: Vec<f64>,
+    /// Correlation matrix of the fitted parameters [1]; `None` when the stage gives none.
+    pub correlation: Option<DMatrix<f64>>,
+    /// Fit quality as far as the stage computes it: the output-error stage gives the
+    /// short-horizon prediction; the rest is NaN (not computed).
+    pub quality: FitQuality,
+    /// How the stage ended.
+    pub status: FitStatus,
+    /// Notes for the reader.
+    pub notes: Vec<String>,
+    /// Estimated state at the first sample of each log (θ0 [rad], θ̇0 [rad/s], θ1 [rad], θ̇1 [rad/s]);
+    /// empty when the stage does not estimate states.
+    pub initial_states: Vec<State>,
+}
+
+impl StageResult {
+    /// The standard error of parameter `id` [its unit], if the stage fitted it (NaN if undetermined).
+    pub fn stderr_of(&self, id: ParameterId) -> Option<f64> {
+        self.free.iter().position(|&f| f == id).map(|i| self.stderr[i])
+    }
+
+    /// The result as the [`Fit`] of an identification by `method` of `logs`: an estimate for
+    /// every model parameter (fixed where `mask` fixes it; no number where the status says
+    /// the data do not determine it; a standard error only where finite), and the
+    /// correlation of the fitted parameters. Only the output-error stage's correlation is
+    /// reported: the least-squares ones take the filtered derivatives as exact.
+    pub fn into_fit(self, logs: &[RigLog], mask: &ParameterMask, method: Method) -> Fit {
+        let undetermined: Vec<String> = match &self.status {
+            FitStatus::NotIdentifiable { parameters, .. } => parameters.clone(),
+            _ => Vec::new(),
+        };
+        let estimates = ParameterId::ALL
+            .into_iter()
+            .map(|id| {
+                let info = id.info();
+                let free = mask.is_free(id);
+                let stderr = self.stderr_of(id).filter(|s| s.is_finite() && free);
+                let known = undetermined.iter().all(|u| u != info.name);
+                Estimate {
+                    name: info.name.into(),
+                    unit: info.unit.into(),
+                    value: known.then_some(self.parameters[id]),
+                    stderr: if known { stderr } else { None },
+                    fixed: !free,
+                }
+            })
+            .collect();
+        let (correlation_names, correlation) = match &self.correlation {
+            Some(c) if self.method == Method::OutputError && c.iter().all(|v| v.is_finite()) => (
+                self.free.iter().map(|id| id.name().to_string()).collect(),
+                (0..self.free.len()).map(|i| (0..self.free.len()).map(|j| c[(i, j)]).collect()).collect(),
+            ),
+            _ => (Vec::new(), Vec::new()),
+        };
+        Fit {
+            parameters: self.parameters,
+            estimates,
+            correlation_names,
+            correlation,
+            quality: self.quality,
+            status: self.status,
+            method,
+            logs: logs.iter().map(|l| l.source.clone()).collect(),
+            notes: self.notes,
+            initial_states: self.initial_states,
+        }
+    }
+}
