@@ -11,6 +11,7 @@ use super::plot::{TrajectoryColumns, read_trajectory};
 use crate::cli::AnimateArgs;
 use anyhow::{Context, Result, bail};
 use furuta_model::Parameters;
+use furuta_model::state::{THETA0, THETA1};
 use serde::Serialize;
 use std::path::Path;
 use std::process::ExitCode;
@@ -177,8 +178,8 @@ pub fn simulated(name: &str, tr: &furuta_model::Trajectory) -> TrajectoryColumns
     TrajectoryColumns {
         name: name.to_string(),
         t: tr.t.clone(),
-        theta0: Some(tr.x.iter().map(|x| x[0]).collect()),
-        theta1: Some(tr.x.iter().map(|x| x[2]).collect()),
+        theta0: Some(tr.x.iter().map(|x| x[THETA0]).collect()),
+        theta1: Some(tr.x.iter().map(|x| x[THETA1]).collect()),
         tau: Some(tr.tau.clone()),
     }
 }

@@ -6,6 +6,7 @@ use anyhow::{Context, Result};
 use furuta_ident::pipeline::{IdentifySettings, identify};
 use furuta_ident::synth::{SynthSettings, synthesize};
 use furuta_ident::{FitStatus, report};
+use furuta_model::state::{THETA0, THETA1};
 use furuta_model::{Excitation, Parameters, Pulse, Tolerances, simulate, table1};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -47,11 +48,11 @@ pub fn run(a: &DemoArgs) -> Result<ExitCode> {
     let panels = vec![
         Panel {
             y_label: "θ0 [rad]".into(),
-            curves: vec![Curve { label: "".into(), t: tr.t.clone(), y: series(&|k| tr.x[k][0]) }],
+            curves: vec![Curve { label: "".into(), t: tr.t.clone(), y: series(&|k| tr.x[k][THETA0]) }],
         },
         Panel {
             y_label: "θ1 [rad]".into(),
-            curves: vec![Curve { label: "".into(), t: tr.t.clone(), y: series(&|k| tr.x[k][2]) }],
+            curves: vec![Curve { label: "".into(), t: tr.t.clone(), y: series(&|k| tr.x[k][THETA1]) }],
         },
         Panel {
             y_label: "τ [N·m]".into(),
@@ -107,8 +108,8 @@ pub fn run(a: &DemoArgs) -> Result<ExitCode> {
 
     println!(
         "The paper's experiment: θ0(3 s) = {:.6} rad, θ1(3 s) = {:.6} rad ({:.2} ms)",
-        tr.x[3000][0],
-        tr.x[3000][2],
+        tr.x[3000][THETA0],
+        tr.x[3000][THETA1],
         sim_time.as_secs_f64() * 1e3
     );
     println!();

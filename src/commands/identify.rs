@@ -21,13 +21,13 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
         ..IdentifySettings::default()
     };
     if let Some(list) = &a.known {
-        for name in super::apply_assignments(&mut settings.known, list, "--known")? {
-            settings.mask.set(name, false);
+        for id in super::apply_assignments(&mut settings.known, list, "--known")? {
+            settings.mask.set(id, false);
         }
     }
     for (list, free, option) in [(&a.free, true, "--free"), (&a.fix, false, "--fix")] {
         for name in list.iter().flat_map(|l| l.split(',')).map(str::trim).filter(|s| !s.is_empty()) {
-            settings.mask.set(super::parameter_name(name, option)?, free);
+            settings.mask.set(super::parameter_id(name, option)?, free);
         }
     }
     if let Some(h) = &a.horizons {

@@ -2,7 +2,7 @@
 
 use crate::cli::{Cli, Command};
 use anyhow::{Context, Result};
-use furuta_model::Parameters;
+use furuta_model::{ParameterId, Parameters};
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -34,9 +34,9 @@ pub fn load_params(path: Option<&Path>) -> Result<Parameters> {
     Parameters::from_toml_str(&text).with_context(|| format!("{}", path.display()))
 }
 
-/// Parses `NAME=VALUE,NAME=VALUE` into `params`, naming the option in errors.
-pub fn apply_assignments(params: &mut Parameters, list: &str, option: &str) -> Result<Vec<&'static str>> {
-    let mut names = Vec::new();
+/// Parses `NAME=VALUE,NAME=VALUE` into `params`, naming the option in errors; returns the parameters set.
+pub fn apply_assignments(params: &mut Parameters, list: &str, option: &str) -> Result<Vec<ParameterId>> {
+    let mut ids = Vec::new();
     for item in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
         let (name, value) =
             item.split_once('=').with_context(|| format!("{option}: `{item}` is not NAME=VALUE (e.g. m1=0.038)"))?;
@@ -45,22 +45,30 @@ pub fn apply_assignments(params: &mut Parameters, list: &str, option: &str) -> R
             .parse()
             .with_context(|| format!("{option}: the value of `{}` is not a number: `{}`", name.trim(), value.trim()))?;
         params.set(name.trim(), value).with_context(|| option.to_string())?;
-        names.push(parameter_name(name.trim(), option)?);
+        ids.push(parameter_id(name.trim(), option)?);
     }
-    Ok(names)
+    Ok(ids)
 }
 
-/// The static name of a parameter, or an error naming the option.
-pub fn parameter_name(name: &str, option: &str) -> Result<&'static str> {
-    furuta_model::PARAMETERS.iter().find(|p| p.name == name).map(|p| p.name).with_context(|| {
-        let known: Vec<&str> = furuta_model::PARAMETERS.iter().map(|p| p.name).collect();
+/// The parameter called `name`, or an error naming the option and the known names.
+pub fn parameter_id(name: &str, option: &str) -> Result<ParameterId> {
+    ParameterId::from_name(name).with_context(|| {
+        let known: Vec<&str> = ParameterId::ALL.iter().map(|id| id.name()).collect();
         format!("{option}: unknown parameter `{name}` (known: {})", known.join(", "))
     })
 }
 
-/// A simulated trajectory as CSV (`t,tau,theta0,omega0,theta1,omega1`, SI units), through the
+/// A simulated trajectory as CSV (`t,tau,` then every state by its name: `theta0,omega0,theta1,omega1`, SI units), through the
 /// identification crate's one CSV writer: times to the nanosecond, values exact.
 pub fn trajectory_csv(tr: &furuta_model::Trajectory) -> String {
-    let rows = tr.t.iter().zip(&tr.tau).zip(&tr.x).map(|((&t, &tau), x)| [t, tau, x[0], x[1], x[2], x[3]]);
-    furuta_ident::csv_out::time_series(&["t", "tau", "theta0", "omega0", "theta1", "omega1"], rows)
+    use furuta_model::{N_STATES, state::STATES};
+    let header: Vec<&str> = ["t", "tau"].into_iter().chain(STATES.iter().map(|s| s.name)).collect();
+    let rows = tr.t.iter().zip(&tr.tau).zip(&tr.x).map(|((&t, &tau), x)| {
+        let mut row = [0.0; 2 + N_STATES];
+        row[0] = t;
+        row[1] = tau;
+        row[2..].copy_from_slice(x);
+        row
+    });
+    furuta_ident::csv_out::time_series(&header, rows)
 }
