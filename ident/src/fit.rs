@@ -190,8 +190,8 @@ mod tests {
     #[test]
     fn mask_by_name_is_an_error_for_an_unknown_name_not_a_panic() {
         let mask = ParameterMask::default();
-        assert_eq!(mask.is_free_name("J1").unwrap(), true);
-        assert_eq!(mask.is_free_name("m1").unwrap(), false);
+        assert!(mask.is_free_name("J1").unwrap());
+        assert!(!mask.is_free_name("m1").unwrap());
         let e = mask.is_free_name("J2").unwrap_err();
         assert!(matches!(e, IdentError::Model(_)), "{e:?}");
         assert!(e.to_string().contains("J2") && e.to_string().contains("fc1"), "{e}");

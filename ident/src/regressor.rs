@@ -36,10 +36,6 @@ pub const BASE_COUNT: usize = 9;
 pub const BASE_NAMES: [&str; BASE_COUNT] =
     ["I0+m1*L0^2", "m1*l1^2", "m1*L0*l1", "J1+m1*l1^2", "m1*g*l1", "b0", "fc0", "b1", "fc1"];
 
-/// Units of the base parameters, in the FMI spelling.
-pub const BASE_UNITS: [&str; BASE_COUNT] =
-    ["kg.m2", "kg.m2", "kg.m2", "kg.m2", "N.m", "N.m.s/rad", "N.m", "N.m.s/rad", "N.m"];
-
 /// Positions of the base parameters in p and in the regressor's columns.
 pub mod base {
     /// p1 = I0 + m1·L0² [kg·m²], the arm's inertia about the motor axis.

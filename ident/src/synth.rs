@@ -278,8 +278,7 @@ mod tests {
 
     #[test]
     fn arm_locked_drop_test_keeps_the_arm_still_and_decays() {
-        let mut p = Parameters::default();
-        p.b1 = 1e-4;
+        let p = Parameters { b1: 1e-4, ..Parameters::default() };
         let settings = SynthSettings {
             parameters: p,
             arm_locked: true,

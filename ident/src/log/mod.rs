@@ -134,6 +134,6 @@ impl RigLog {
     /// [`IdentError::Io`] if the file cannot be written.
     pub fn write_csv(&self, path: &Path) -> Result<(), IdentError> {
         self.validate()?;
-        crate::report::write_file(path, &self.to_csv_string())
+        crate::report::write_file(path, self.to_csv_string())
     }
 }
