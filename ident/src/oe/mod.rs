@@ -317,9 +317,10 @@ fn run_status(status: &TerminationStatus, best_cost: f64) -> Result<FitStatus, I
         };
         return Err(IdentError::Solver {
             stage: "output error",
+            // The value itself (NaN or ∞) is not printed: messages carry only finite numbers.
             message: format!(
-                "the optimiser ended on a non-finite cost {best_cost}{why}: the simulation diverges from the starting \
-                 point (check the starting parameters, --known and the log's units)"
+                "the optimiser ended on a non-finite cost{why}: the simulation diverges from the starting point \
+                 (check the starting parameters, --known and the log's units)"
             ),
         });
     }
@@ -526,6 +527,7 @@ mod tests {
             let e = run_status(&exit, cost).unwrap_err();
             assert!(matches!(e, IdentError::Solver { stage: "output error", .. }), "{e:?}");
             assert!(e.to_string().contains("non-finite cost"), "{e}");
+            assert!(!e.to_string().contains("inf ") && !e.to_string().contains("NaN"), "{e}");
         }
         // Even a run that reached its iteration limit is a failure when its cost is not finite.
         let limit = TerminationStatus::Terminated(TerminationReason::MaxItersReached);
