@@ -141,7 +141,7 @@ pub struct IdentifyArgs {
     #[arg(required = true, value_name = "LOG")]
     pub logs: Vec<PathBuf>,
     /// Stages to run: `ls` (least squares), `cls` (+ consistent least squares), `oe` (+ output error).
-    #[arg(long, default_value = "oe", value_parser = ["ls", "cls", "oe"])]
+    #[arg(long, default_value = "oe", value_parser = method_names())]
     pub method: String,
     /// Known values, e.g. `m1=0.038,L0=0.1414` (these are also fixed).
     #[arg(long, value_name = "NAME=VALUE,…")]
@@ -292,4 +292,9 @@ pub struct SimulateArgs {
     /// Initial pendulum rate θ̇1 [rad/s].
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub omega1: f64,
+}
+
+/// The values of `--method`: the identification's method names.
+fn method_names() -> clap::builder::PossibleValuesParser {
+    clap::builder::PossibleValuesParser::new(furuta_ident::Method::ALL.map(furuta_ident::Method::name))
 }

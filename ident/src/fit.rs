@@ -15,6 +15,9 @@ pub enum Method {
 }
 
 impl Method {
+    /// Every method, fewest stages first.
+    pub const ALL: [Method; 3] = [Method::LeastSquares, Method::Consistent, Method::OutputError];
+
     /// The name used on the command line and in reports.
     pub fn name(self) -> &'static str {
         match self {
@@ -22,6 +25,11 @@ impl Method {
             Method::Consistent => "cls",
             Method::OutputError => "oe",
         }
+    }
+
+    /// The method called `name` (`ls`, `cls`, `oe`), if there is one.
+    pub fn from_name(name: &str) -> Option<Method> {
+        Method::ALL.into_iter().find(|m| m.name() == name)
     }
 }
 
@@ -196,5 +204,13 @@ mod tests {
         assert!(matches!(e, IdentError::Model(_)), "{e:?}");
         assert!(e.to_string().contains("J2") && e.to_string().contains("fc1"), "{e}");
         assert_eq!(mask.free_names(), ["I0", "l1", "J1", "b0", "fc0", "b1", "fc1"]);
+    }
+
+    #[test]
+    fn method_names_read_back() {
+        for m in Method::ALL {
+            assert_eq!(Method::from_name(m.name()), Some(m));
+        }
+        assert_eq!(Method::from_name("lsq"), None);
     }
 }

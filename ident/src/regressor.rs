@@ -443,7 +443,7 @@ mod tests {
     fn rows_times_true_p_reproduce_the_model() {
         let p = rig();
         let base = base_parameters(&p);
-        let dot = |r: [f64; 9]| r.iter().zip(base).map(|(a, b)| a * b).sum::<f64>();
+        let dot = |r: [f64; BASE_COUNT]| r.iter().zip(base).map(|(a, b)| a * b).sum::<f64>();
         for (i, &(th1, w0, w1, tau)) in
             [(0.3, 1.0, -2.0, 0.0), (3.0, -20.0, 9.0, 0.17), (5.11, 16.0, 8.45, -0.3), (1.2, 0.005, -0.002, 0.05)]
                 .iter()
@@ -503,7 +503,7 @@ mod tests {
         let reg = Regression::from_samples(&[s, s], false, 0.01, 1e-3, "t").unwrap();
         let w = reg.weighted([1.0, 4.0]).unwrap();
         assert_eq!(w.phi[(1, 3)], 4.0 * reg.phi[(1, 3)]);
-        let p = DVector::from_element(9, 1e-3);
+        let p = DVector::from_element(BASE_COUNT, 1e-3);
         let (r0, r1) = (reg.residual_rms(&p), w.residual_rms(&p));
         assert!((r0[0] - r1[0]).abs() < 1e-15 && (r0[1] - r1[1]).abs() < 1e-15);
         assert!(reg.weighted([0.0, 1.0]).is_err());

@@ -12,11 +12,7 @@ use std::process::ExitCode;
 pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
     let format = log_format(&a.format)?;
     let mut settings = IdentifySettings {
-        method: match a.method.as_str() {
-            "ls" => Method::LeastSquares,
-            "cls" => Method::Consistent,
-            _ => Method::OutputError,
-        },
+        method: Method::from_name(&a.method).with_context(|| format!("--method: unknown method `{}`", a.method))?,
         known: super::load_params(a.params.as_deref())?,
         ..IdentifySettings::default()
     };
