@@ -12,15 +12,16 @@
 //! the forward sensitivities of the discrete simulation. argmin's trust-region
 //! method is fed with the gradient Jᵀr and the Gauss–Newton Hessian JᵀJ.
 
+mod bounds;
 mod dequantise;
 pub mod dual;
 mod initial;
 mod shooting;
 mod solver;
 
-use crate::regressor::FRICTION;
-use crate::stage::StageResult;
-use crate::{FitQuality, FitStatus, IdentError, Method, ParameterMask, RigLog};
+pub use bounds::stage;
+
+use crate::{FitStatus, IdentError, ParameterMask, RigLog};
 use argmin::core::{Executor, State as _, TerminationReason, TerminationStatus};
 use furuta_model::state::{OMEGA0, OMEGA1, THETA0, THETA1};
 use furuta_model::{N_STATES, ParameterId, Parameters, State};
@@ -328,95 +329,6 @@ fn run_status(status: &TerminationStatus, best_cost: f64) -> Result<FitStatus, I
         TerminationStatus::Terminated(TerminationReason::MaxItersReached) => FitStatus::IterationLimit,
         _ => FitStatus::Converged,
     })
-}
-
-/// Stage 3 as the pipeline runs it: [`fit`] with the friction kept non-negative (a
-/// friction coefficient that the unconstrained fit drives below 0 is fixed at its bound
-/// 0 and the others are fitted again: an active-set step, at most one round per friction
-/// coefficient), and the short-horizon prediction error of the result on `logs`.
-///
-/// # Errors
-/// The errors of [`fit`]; [`IdentError::Solver`] when the fit drives an inertia,
-/// length or mass through zero (the model does not fit the logs as given).
-pub fn stage(
-    logs: &[RigLog],
-    start: &Parameters,
-    mask: &ParameterMask,
-    settings: &OutputErrorSettings,
-) -> Result<StageResult, IdentError> {
-    let mut notes = Vec::new();
-    let fit = fit_within_bounds(logs, start, mask, settings, &mut notes)?;
-    let (p0, p1) = crate::quality::nrmse(logs, &fit.predictions);
-    let quality = FitQuality {
-        nrmse_theta0_prediction: crate::quality::clean(p0),
-        nrmse_theta1_prediction: crate::quality::clean(p1),
-        prediction_horizon: fit.horizon,
-        ..FitQuality::not_computed()
-    };
-    Ok(StageResult {
-        method: Method::OutputError,
-        parameters: fit.parameters,
-        free: fit.free,
-        stderr: fit.stderr,
-        correlation: Some(fit.correlation),
-        quality,
-        status: fit.status,
-        notes,
-        initial_states: fit.initial_states,
-    })
-}
-
-/// [`fit`] with the friction held at its bound 0 where the fit drives it below (see [`stage`]).
-fn fit_within_bounds(
-    logs: &[RigLog],
-    start: &Parameters,
-    mask: &ParameterMask,
-    settings: &OutputErrorSettings,
-    notes: &mut Vec<String>,
-) -> Result<OutputErrorFit, IdentError> {
-    let mut mask = *mask;
-    let mut start = *start;
-    let mut at_bound: Vec<ParameterId> = Vec::new();
-    loop {
-        let fit = fit(logs, &start, &mask, settings)?;
-        // An inertia, length or mass driven through zero is not a bound to hold: the model cannot fit the logs.
-        for &id in fit.free.iter().filter(|id| !FRICTION.contains(id)) {
-            let v = fit.parameters[id];
-            if !(v > 0.0) {
-                return Err(IdentError::Solver {
-                    stage: "output error",
-                    message: format!(
-                        "the fit drove {id} to {v:e}, which is not physical: the model does not fit the logs as \
-                         given (check --degrees, --cpr0/--cpr1, --tau-scale, the columns and the angle directions)"
-                    ),
-                });
-            }
-        }
-        let below: Vec<ParameterId> =
-            fit.free.iter().copied().filter(|&id| FRICTION.contains(&id) && fit.parameters[id] < 0.0).collect();
-        let names = |ids: &[ParameterId]| ids.iter().map(|id| id.name()).collect::<Vec<_>>().join(", ");
-        if below.is_empty() || at_bound.len() >= FRICTION.len() {
-            if !at_bound.is_empty() {
-                notes.push(format!(
-                    "{} reached the bound 0 (the logs show no such friction): held at 0, the rest refitted",
-                    names(&at_bound)
-                ));
-            }
-            return Ok(fit);
-        }
-        start = fit.parameters;
-        for id in below {
-            mask.set(id, false);
-            start.set_id(id, 0.0)?;
-            at_bound.push(id);
-        }
-        if mask.free_ids().is_empty() {
-            notes.push(format!("{} reached the bound 0: held at 0", names(&at_bound)));
-            let mut fit = fit;
-            fit.parameters = start;
-            return Ok(fit);
-        }
-    }
 }
 
 /// Cuts every log into segments of `lens[log]` samples; a short remainder joins the last segment.
