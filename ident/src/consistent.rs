@@ -31,7 +31,7 @@ use nalgebra::{DMatrix, DVector};
 use crate::lsq::{self, LeastSquares, PHYSICAL_FITTED};
 use crate::regressor::{BASE_COUNT, FRICTION, Regression, base, friction_column};
 use crate::stage::StageResult;
-use crate::{Estimate, Fit, FitQuality, FitStatus, IdentError, Method, ParameterMask};
+use crate::{Fit, FitQuality, FitStatus, IdentError, Method, ParameterMask};
 
 /// Settings of stage 2.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -489,58 +489,12 @@ impl Consistent {
         }
     }
 
-    /// The stage-2 result as a [`Fit`]: fixed parameters at their values in `known`,
-    /// undetermined ones without a number. `_mask` is the mask the stage was solved with
-    /// (its free parameters are already [`Consistent::free`]). Fit quality is not computed
-    /// here (NaN: the pipeline simulates).
-    pub fn to_fit(&self, known: &Parameters, _mask: &ParameterMask) -> Fit {
-        let undetermined: Vec<String> = match &self.status {
-            FitStatus::NotIdentifiable { parameters, .. } => parameters.clone(),
-            _ => Vec::new(),
-        };
-        let estimates = ParameterId::ALL
-            .into_iter()
-            .map(|id| {
-                let info = id.info();
-                match self.free.iter().position(|&f| f == id) {
-                    Some(i) => {
-                        let ok = !undetermined.iter().any(|u| u == info.name);
-                        Estimate {
-                            name: info.name.into(),
-                            unit: info.unit.into(),
-                            value: ok.then_some(self.parameters[id]),
-                            stderr: if ok { Some(self.stderr[i]).filter(|s| s.is_finite()) } else { None },
-                            fixed: false,
-                        }
-                    }
-                    None => Estimate {
-                        name: info.name.into(),
-                        unit: info.unit.into(),
-                        value: Some(known[id]),
-                        stderr: None,
-                        fixed: true,
-                    },
-                }
-            })
-            .collect();
-        let idx: Vec<usize> = (0..self.free.len()).collect();
-        let (names, corr) = if undetermined.is_empty() && self.covariance.iter().all(|v| v.is_finite()) {
-            (self.free.iter().map(|id| id.name().to_string()).collect(), lsq::correlation(&self.covariance, &idx))
-        } else {
-            (Vec::new(), Vec::new())
-        };
-        Fit {
-            parameters: self.parameters,
-            estimates,
-            correlation_names: names,
-            correlation: corr,
-            quality: FitQuality::not_computed(),
-            status: self.status.clone(),
-            method: Method::Consistent,
-            logs: self.logs.clone(),
-            notes: self.notes.clone(),
-            initial_states: Vec::new(),
-        }
+    /// The stage-2 result as a [`Fit`]: fixed parameters at their given values (which the
+    /// solution keeps, the values of `_known`), undetermined ones without a number. `_mask`
+    /// is the mask the stage was solved with (its free parameters are already
+    /// [`Consistent::free`]). Fit quality is not computed here (NaN: the pipeline simulates).
+    pub fn to_fit(&self, _known: &Parameters, _mask: &ParameterMask) -> Fit {
+        self.result().into_fit(self.logs.clone(), &ParameterMask::with_free(&self.free), Method::Consistent)
     }
 }
 

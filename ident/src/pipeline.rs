@@ -176,7 +176,9 @@ fn regression_stages(
     Ok(result)
 }
 
-/// The identification's [`Fit`] from the last stage's result, with the pipeline's `notes` first.
+/// The identification's [`Fit`] from the last stage's result, with the pipeline's `notes`
+/// first. Only the output-error stage's correlation is reported: the least-squares ones
+/// take the filtered derivatives as exact.
 fn finish(
     mut result: StageResult,
     mut notes: Vec<String>,
@@ -186,7 +188,10 @@ fn finish(
 ) -> Fit {
     notes.append(&mut result.notes);
     result.notes = notes;
-    result.into_fit(logs, mask, method)
+    if result.method != Method::OutputError {
+        result.correlation = None;
+    }
+    result.into_fit(logs.iter().map(|l| l.source.clone()).collect(), mask, method)
 }
 
 /// Arm-locked logs only: the pendulum equation alone, fitted by output error.

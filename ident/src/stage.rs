@@ -8,7 +8,7 @@
 use furuta_model::{ParameterId, Parameters, State};
 use nalgebra::DMatrix;
 
-use crate::{Estimate, Fit, FitQuality, FitStatus, Method, ParameterMask, RigLog};
+use crate::{Estimate, Fit, FitQuality, FitStatus, Method, ParameterMask};
 
 /// The outcome of one stage: estimates, their uncertainty, fit quality, status and notes.
 #[derive(Debug, Clone, PartialEq)]
@@ -43,12 +43,11 @@ impl StageResult {
         self.free.iter().position(|&f| f == id).map(|i| self.stderr[i])
     }
 
-    /// The result as the [`Fit`] of an identification by `method` of `logs`: an estimate for
-    /// every model parameter (fixed where `mask` fixes it; no number where the status says
-    /// the data do not determine it; a standard error only where finite), and the
-    /// correlation of the fitted parameters. Only the output-error stage's correlation is
-    /// reported: the least-squares ones take the filtered derivatives as exact.
-    pub fn into_fit(self, logs: &[RigLog], mask: &ParameterMask, method: Method) -> Fit {
+    /// The result as the [`Fit`] of an identification by `method` of the logs named `logs`
+    /// (their sources): an estimate for every model parameter (fixed where `mask` fixes it;
+    /// no number where the status says the data do not determine it; a standard error only
+    /// where finite), and the correlation of the fitted parameters where it is finite.
+    pub fn into_fit(self, logs: Vec<String>, mask: &ParameterMask, method: Method) -> Fit {
         let undetermined: Vec<String> = match &self.status {
             FitStatus::NotIdentifiable { parameters, .. } => parameters.clone(),
             _ => Vec::new(),
@@ -70,7 +69,7 @@ impl StageResult {
             })
             .collect();
         let (correlation_names, correlation) = match &self.correlation {
-            Some(c) if self.method == Method::OutputError && c.iter().all(|v| v.is_finite()) => (
+            Some(c) if c.iter().all(|v| v.is_finite()) => (
                 self.free.iter().map(|id| id.name().to_string()).collect(),
                 (0..self.free.len()).map(|i| (0..self.free.len()).map(|j| c[(i, j)]).collect()).collect(),
             ),
@@ -84,7 +83,7 @@ impl StageResult {
             quality: self.quality,
             status: self.status,
             method,
-            logs: logs.iter().map(|l| l.source.clone()).collect(),
+            logs,
             notes: self.notes,
             initial_states: self.initial_states,
         }
