@@ -93,11 +93,11 @@ pub fn run(a: &DemoArgs) -> Result<ExitCode> {
     let fit = identify(std::slice::from_ref(&log), &IdentifySettings::default(), &mut |_| {})?;
     let fit_time = start.elapsed();
     let json = path("fit.json");
-    report::write_file(&json, &report::json(&fit))?;
+    report::write_file(&json, report::json(&fit))?;
     written.push((json, "the fit as JSON"));
     if !matches!(fit.status, FitStatus::NotIdentifiable { .. }) {
         let toml = path("fit.toml");
-        report::write_file(&toml, &report::parameter_file(&fit))?;
+        report::write_file(&toml, report::parameter_file(&fit))?;
         written.push((toml, "the fitted parameters (furuta fmu --params out/fit.toml)"));
         for ext in ["svg", "png"] {
             let fig = path(&format!("fit.{ext}"));

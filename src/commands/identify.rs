@@ -60,13 +60,13 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
 
     print!("{}", report::table(&fit));
     if let Some(path) = &a.json {
-        report::write_file(path, &report::json(&fit))?;
+        report::write_file(path, report::json(&fit))?;
         eprintln!("wrote {}", path.display());
     }
     let determined = !matches!(fit.status, FitStatus::NotIdentifiable { .. });
     if let Some(path) = &a.params_out {
         if determined {
-            report::write_file(path, &report::parameter_file(&fit))?;
+            report::write_file(path, report::parameter_file(&fit))?;
             eprintln!("wrote {}", path.display());
         } else {
             eprintln!("not writing {}: the logs do not determine the parameters (see above)", path.display());
