@@ -1,6 +1,7 @@
-//! `write_fmu` packs the built library into an archive that an importer can
+//! `furuta_fmu_pack::pack` packs the built library into an archive that an importer can
 //! unpack and run: the binary under binaries/linux64/Furuta.so, the XML's start
-//! values equal to the parameters the unpacked instance starts with.
+//! values equal to the parameters the unpacked instance starts with; `furuta fmu`
+//! writes that archive as an ordinary file, whole or not at all.
 
 #![allow(clippy::unwrap_used)] // a test fails loudly on purpose
 
@@ -8,7 +9,7 @@
 mod fmu;
 
 use fmu::{Instance, InstantiateOptions, OK};
-use std::io::Read;
+use std::io::{Cursor, Read};
 
 fn start_value(xml: &str, name: &str) -> f64 {
     let at = xml.find(&format!("name=\"{name}\"")).unwrap_or_else(|| panic!("{name} in XML"));
@@ -20,15 +21,14 @@ fn start_value(xml: &str, name: &str) -> f64 {
 #[test]
 fn the_packed_fmu_unpacks_and_runs_with_its_baked_parameters() {
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("Furuta.fmu");
     let mut params = furuta_model::table1();
     params.m1 = 0.041;
     params.b0 = 3e-4;
     params.fc1 = 1.5e-4;
     let library = fmu::library_path();
-    furuta_fmu::write_fmu(&library, &params, &out).unwrap();
+    let fmu = furuta_fmu_pack::pack(&library, &params).unwrap();
 
-    let mut zip = zip::ZipArchive::new(std::fs::File::open(&out).unwrap()).unwrap();
+    let mut zip = zip::ZipArchive::new(Cursor::new(fmu)).unwrap();
     let mut so = Vec::new();
     zip.by_name("binaries/linux64/Furuta.so").unwrap().read_to_end(&mut so).unwrap();
     assert_eq!(so, std::fs::read(&library).unwrap(), "the binary is the built library");
@@ -58,4 +58,42 @@ fn the_packed_fmu_unpacks_and_runs_with_its_baked_parameters() {
     }
     assert_eq!(inst.integer(&["cpr0", "cpr1"]), [500, 1024]);
     assert_eq!(start_value(&xml, "cpr0"), 500.0);
+}
+
+#[test]
+fn the_command_writes_the_packed_archive_readable_by_others_or_nothing() {
+    use std::os::unix::fs::PermissionsExt;
+    use std::process::Command;
+    let dir = tempfile::tempdir().unwrap();
+    let library = fmu::library_path();
+    let out = dir.path().join("Furuta.fmu");
+    let run = |library: &std::path::Path| {
+        Command::new(env!("CARGO_BIN_EXE_furuta"))
+            .args(["fmu", "--library"])
+            .arg(library)
+            .arg("-o")
+            .arg(&out)
+            .output()
+            .unwrap()
+    };
+    let done = run(&library);
+    assert!(done.status.success(), "{}", String::from_utf8_lossy(&done.stderr));
+    assert_eq!(std::fs::read(&out).unwrap(), furuta_fmu_pack::pack(&library, &furuta_model::table1()).unwrap());
+    // An ordinary file's mode (0644 before the umask), not a temporary file's private 0600.
+    let mode = std::fs::metadata(&out).unwrap().permissions().mode() & 0o777;
+    assert_eq!(mode & 0o044, 0o044, "mode {mode:o}");
+    let leftovers = std::fs::read_dir(dir.path()).unwrap().count();
+    assert_eq!(leftovers, 1, "no temporary file left beside the FMU");
+
+    std::fs::remove_file(&out).unwrap();
+    let other = dir.path().join("libother.so");
+    std::fs::write(&other, b"\x7fELF some other library").unwrap();
+    let refused = run(&other);
+    assert!(!refused.status.success());
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert!(
+        stderr.contains("is not the FMU library (no ELF header, or no fmi2Instantiate/fmi2DoStep in it)"),
+        "{stderr}"
+    );
+    assert!(!out.exists(), "a refused library leaves no output");
 }

@@ -1,104 +1,11 @@
-//! The error types of the FMU crate and the FMI status codes.
+//! Why an FMI call fails, and the status it returns then.
 
+use crate::fmi2::types::Status;
+use crate::instance::Mode;
 use crate::state::StateError;
 use crate::variables::VarType;
 use furuta_model::ModelError;
-use std::ffi::CStr;
 use thiserror::Error;
-
-/// `fmi2Status`, the result of every FMI function.
-#[repr(i32)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Status {
-    /// All well.
-    Ok = 0,
-    /// Something is questionable; the call did its job.
-    Warning = 1,
-    /// The call could not be completed as asked (a step that failed part-way, a status not available).
-    Discard = 2,
-    /// The call failed; the instance is left as it was before it.
-    Error = 3,
-    /// The instance is unusable (a panic was caught).
-    Fatal = 4,
-    /// An asynchronous step is running (never returned by this FMU).
-    Pending = 5,
-}
-
-/// Log categories of the FMU, as declared in modelDescription.xml.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Category {
-    /// Informational notes (which parameters were loaded, lifecycle).
-    Events,
-    /// Reasons for fmi2Warning.
-    Warning,
-    /// Reasons for fmi2Discard.
-    Discard,
-    /// Reasons for fmi2Error.
-    Error,
-    /// Reasons for fmi2Fatal.
-    Fatal,
-}
-
-impl Category {
-    /// Every category, in declaration order.
-    pub const ALL: [Category; 5] =
-        [Category::Events, Category::Warning, Category::Discard, Category::Error, Category::Fatal];
-
-    /// The category's name (`logEvents`, `logStatusError`, …).
-    pub fn name(self) -> &'static str {
-        self.as_cstr().to_str().unwrap_or("")
-    }
-
-    /// The category's name as a C string, for the logger callback.
-    pub fn as_cstr(self) -> &'static CStr {
-        match self {
-            Category::Events => c"logEvents",
-            Category::Warning => c"logStatusWarning",
-            Category::Discard => c"logStatusDiscard",
-            Category::Error => c"logStatusError",
-            Category::Fatal => c"logStatusFatal",
-        }
-    }
-
-    /// One-line meaning, for the XML.
-    pub fn description(self) -> &'static str {
-        match self {
-            Category::Events => "Informational notes: parameters loaded, lifecycle",
-            Category::Warning => "Reasons for fmi2Warning",
-            Category::Discard => "Reasons for fmi2Discard",
-            Category::Error => "Reasons for fmi2Error",
-            Category::Fatal => "Reasons for fmi2Fatal",
-        }
-    }
-
-    /// The category that explains a status.
-    pub fn of(status: Status) -> Category {
-        match status {
-            Status::Ok | Status::Pending => Category::Events,
-            Status::Warning => Category::Warning,
-            Status::Discard => Category::Discard,
-            Status::Error => Category::Error,
-            Status::Fatal => Category::Fatal,
-        }
-    }
-}
-
-/// The mode of an instance in the FMI 2.0 Co-Simulation state machine.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Mode {
-    /// After fmi2Instantiate or fmi2Reset.
-    Instantiated,
-    /// Between fmi2EnterInitializationMode and fmi2ExitInitializationMode.
-    InitializationMode,
-    /// Initialized, ready for fmi2DoStep ("stepComplete").
-    StepComplete,
-    /// The last fmi2DoStep returned fmi2Discard ("stepFailed").
-    StepFailed,
-    /// After fmi2Terminate.
-    Terminated,
-    /// A panic was caught: only fmi2FreeInstance is allowed.
-    Fatal,
-}
 
 /// Everything that makes an FMI call fail. Converted to [`Status`] in one place, the C boundary.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -262,55 +169,9 @@ impl FmiError {
     }
 }
 
-/// Everything that can go wrong when writing a .fmu archive.
-#[derive(Debug, Error)]
-pub enum FmuError {
-    /// The shared library to pack could not be read.
-    #[error("cannot read the FMU library {path}: {source}")]
-    ReadLibrary {
-        /// The library's path.
-        path: std::path::PathBuf,
-        /// The I/O error.
-        source: std::io::Error,
-    },
-    /// The file at the library path is not an ELF shared object exporting the FMI functions.
-    #[error("{path} is not the FMU library (no ELF header, or no fmi2Instantiate/fmi2DoStep in it)")]
-    NotALibrary {
-        /// The path given.
-        path: std::path::PathBuf,
-    },
-    /// The parameters to bake in are invalid.
-    #[error("invalid parameters: {0}")]
-    Parameters(#[from] ModelError),
-    /// The output could not be written.
-    #[error("cannot write {path}: {source}")]
-    Write {
-        /// The output path.
-        path: std::path::PathBuf,
-        /// The I/O error.
-        source: std::io::Error,
-    },
-    /// The zip writer failed.
-    #[error("cannot write the archive {path}: {source}")]
-    Zip {
-        /// The output path.
-        path: std::path::PathBuf,
-        /// The zip error.
-        source: zip::result::ZipError,
-    },
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn statuses_have_the_c_values() {
-        assert_eq!(Status::Ok as i32, 0);
-        assert_eq!(Status::Discard as i32, 2);
-        assert_eq!(Status::Fatal as i32, 4);
-        assert_eq!(Status::Pending as i32, 5);
-    }
 
     #[test]
     fn errors_map_to_the_standards_statuses() {
@@ -320,11 +181,5 @@ mod tests {
         let e = FmiError::UnknownValueReference { vr: 99, ty: VarType::Real };
         assert_eq!(e.status(), Status::Error);
         assert!(e.to_string().contains("99"));
-    }
-
-    #[test]
-    fn category_names_are_the_declared_ones() {
-        assert_eq!(Category::of(Status::Error).name(), "logStatusError");
-        assert_eq!(Category::ALL.iter().filter(|c| c.name().starts_with("log")).count(), 5);
     }
 }

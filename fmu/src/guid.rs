@@ -21,12 +21,27 @@ pub(crate) fn structural_text() -> String {
     );
     for v in &VARIABLES {
         let Variable { name, value_reference, ty, causality, variability, initial, unit, .. } = v;
+        let initial = match initial {
+            Some(i) => format!("Some({})", capitalized(i.as_str())),
+            None => "None".to_string(),
+        };
         s.push_str(&format!(
-            "{name} {value_reference} {ty:?} {causality:?} {variability:?} {initial:?} {}\n",
+            "{name} {value_reference} {} {} {} {initial} {}\n",
+            capitalized(ty.as_str()),
+            capitalized(causality.as_str()),
+            capitalized(variability.as_str()),
             unit.unwrap_or("-")
         ));
     }
     s
+}
+
+/// `name` with its first letter in upper case: the text of interface revision 1
+/// spells the attribute values so (`Parameter Tunable Some(Exact)`), and the
+/// GUID of an unchanged interface must not change.
+fn capitalized(name: &str) -> String {
+    let mut chars = name.chars();
+    chars.next().map(|c| c.to_uppercase().chain(chars).collect()).unwrap_or_default()
 }
 
 /// 128-bit FNV-1a (Fowler, Noll, Vo; IETF draft-eastlake-fnv) of `bytes`.
@@ -61,6 +76,15 @@ mod tests {
         assert_eq!(&g[15..16], "8", "version nibble");
         assert!("89ab".contains(&g[20..21]), "variant");
         assert_eq!(g, guid());
+    }
+
+    #[test]
+    fn guid_of_interface_revision_1_is_unchanged() {
+        // The GUID in every FMU packed so far: a change here breaks importers' stored GUIDs,
+        // so it must come with a new INTERFACE_REVISION.
+        assert_eq!(guid(), "{dae2f316-63ca-8f38-a83d-280ef83ce0a5}");
+        assert!(structural_text().contains("\nb0 8 Real Parameter Tunable Some(Exact) N.m.s/rad\n"));
+        assert!(structural_text().contains("\ntime 0 Real Independent Continuous None s\n"));
     }
 
     #[test]

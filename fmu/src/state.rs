@@ -17,8 +17,7 @@
 //! (valid parameters, finite values, a legal mode): bytes it did not write are
 //! an error, never undefined behaviour.
 
-use crate::error::Mode;
-use crate::instance::Core;
+use crate::instance::{Core, Mode};
 use furuta_model::{DormandPrince, Parameters, Tolerances};
 use thiserror::Error;
 

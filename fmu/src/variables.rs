@@ -55,6 +55,33 @@ pub enum Initial {
     Calculated,
 }
 
+/// The names FMI 2.0 gives the values of an attribute (modelDescription.xml
+/// spells them so; the documentation, the GUID's text and `furuta fmu
+/// --variables` take them from here).
+macro_rules! fmi_names {
+    ($ty:ident { $($variant:ident => $name:literal),* $(,)? }) => {
+        impl $ty {
+            /// The name as modelDescription.xml spells it.
+            pub const fn as_str(self) -> &'static str {
+                match self {
+                    $($ty::$variant => $name),*
+                }
+            }
+        }
+
+        impl core::fmt::Display for $ty {
+            fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+                f.write_str(self.as_str())
+            }
+        }
+    };
+}
+
+fmi_names!(VarType { Real => "Real", Integer => "Integer", Boolean => "Boolean", String => "String" });
+fmi_names!(Causality { Independent => "independent", Input => "input", Parameter => "parameter", Output => "output" });
+fmi_names!(Variability { Fixed => "fixed", Tunable => "tunable", Discrete => "discrete", Continuous => "continuous" });
+fmi_names!(Initial { Exact => "exact", Calculated => "calculated" });
+
 /// Where a variable's value lives in an instance.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Slot {

@@ -26,7 +26,7 @@ pub fn run(a: &DemoArgs) -> Result<ExitCode> {
     // 1. The FMU, with Table I as its defaults.
     let fmu = path("Furuta.fmu");
     let library = super::fmu::find_library()?;
-    furuta_fmu::write_fmu(&library, &table1(), &fmu).with_context(|| format!("cannot write {}", fmu.display()))?;
+    super::fmu::write_fmu(&library, &table1(), &fmu)?;
     written.push((fmu, "the FMI 2.0 Co-Simulation FMU (load it in FMPy, Simulink, OpenModelica)"));
 
     // 2. The paper's experiment: 0.17 N·m for 0.2 s from rest, hanging; 3 s.

@@ -2,7 +2,8 @@
 
 use crate::cli::FmuArgs;
 use anyhow::{Context, Result, bail};
-use std::path::PathBuf;
+use furuta_model::Parameters;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// File name of the FMU library as cargo builds it.
@@ -19,10 +20,15 @@ pub fn run(a: &FmuArgs) -> Result<ExitCode> {
         Some(l) => l.clone(),
         None => find_library()?,
     };
-    furuta_fmu::write_fmu(&library, &params, &a.output)
-        .with_context(|| format!("cannot write {}", a.output.display()))?;
+    write_fmu(&library, &params, &a.output)?;
     eprintln!("wrote {} (library {})", a.output.display(), library.display());
     Ok(ExitCode::SUCCESS)
+}
+
+/// Packs `library` with `params` baked in and writes the FMU to `out` (whole or not at all).
+pub fn write_fmu(library: &Path, params: &Parameters, out: &Path) -> Result<()> {
+    let fmu = furuta_fmu_pack::pack(library, params).with_context(|| format!("cannot write {}", out.display()))?;
+    crate::output::write_atomic(out, &fmu)
 }
 
 /// The library cargo built with this program: `deps/libfuruta_fmu.so` beside it
@@ -45,51 +51,30 @@ pub fn find_library() -> Result<PathBuf> {
     )
 }
 
-/// The FMU's variables as a Markdown table, from the variable table the FMU itself uses.
+/// The FMU's variables as a Markdown table, from the variable table the FMU itself uses
+/// (start values those of an FMU packed with the Table I defaults).
 pub fn variables_markdown() -> String {
-    use furuta_fmu::{Causality, Initial, Slot, VarType, Variability};
+    use furuta_fmu::StartValue;
+    let defaults = furuta_model::table1();
     let mut s = String::from(
         "| name | value ref. | type | causality | variability | initial | start | unit | meaning |\n\
          |---|---|---|---|---|---|---|---|---|\n",
     );
     for v in furuta_fmu::variables() {
-        let start = match v.slot {
-            Slot::Parameter(i) => format!("{}", furuta_model::PARAMETERS[i].default),
-            Slot::State(i) => {
-                let x = furuta_fmu::DEFAULT_STATE[i];
-                if x == std::f64::consts::PI { "π".into() } else { format!("{x}") }
-            }
-            Slot::Tau => "0".into(),
-            Slot::Cpr(i) => format!("{}", furuta_fmu::DEFAULT_CPR[i]),
-            _ => "".into(),
-        };
-        let ty = match v.ty {
-            VarType::Real => "Real",
-            VarType::Integer => "Integer",
-            VarType::Boolean => "Boolean",
-            VarType::String => "String",
-        };
-        let causality = match v.causality {
-            Causality::Independent => "independent",
-            Causality::Input => "input",
-            Causality::Parameter => "parameter",
-            Causality::Output => "output",
-        };
-        let variability = match v.variability {
-            Variability::Fixed => "fixed",
-            Variability::Tunable => "tunable",
-            Variability::Discrete => "discrete",
-            Variability::Continuous => "continuous",
-        };
-        let initial = match v.initial {
-            Some(Initial::Exact) => "exact",
-            Some(Initial::Calculated) => "calculated",
-            None => "",
+        let start = match v.start(&defaults) {
+            Some(StartValue::Real(x)) if x == std::f64::consts::PI => "π".into(),
+            Some(StartValue::Real(x)) => format!("{x}"),
+            Some(StartValue::Integer(n)) => format!("{n}"),
+            None => String::new(),
         };
         s.push_str(&format!(
-            "| `{}` | {} | {ty} | {causality} | {variability} | {initial} | {start} | {} | {} |\n",
+            "| `{}` | {} | {} | {} | {} | {} | {start} | {} | {} |\n",
             v.name,
             v.value_reference,
+            v.ty,
+            v.causality,
+            v.variability,
+            v.initial.map_or("", |i| i.as_str()),
             v.unit.unwrap_or(""),
             v.description
         ));

@@ -1,25 +1,25 @@
 //! The modelDescription.xml writer.
 //!
-//! Walks the variable table ([`crate::variables`]); the only inputs are the
+//! Walks the FMU's variable table ([`furuta_fmu::variables`]); the only inputs are the
 //! parameters to write as start values. ModelStructure follows FMI 2.0 §2.2.8
 //! and FMPy's validator: every output once under Outputs, and under
 //! InitialUnknowns exactly the outputs with `initial="calculated"` (the
 //! states are `initial="exact"`: they are set by the importer, not computed).
 
-use crate::error::Category;
-use crate::variables::{Causality, Initial, StartValue, VarType, Variability, Variable, variables};
-use crate::{MODEL_IDENTIFIER, guid};
+use furuta_fmu::{
+    Category, Causality, DEFAULT_TOLERANCE, Initial, MODEL_IDENTIFIER, StartValue, VarType, Variable, guid, variables,
+};
 use furuta_model::Parameters;
 use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 use std::io;
 
 /// DefaultExperiment: start time \[s\].
-pub const DEFAULT_START_TIME: f64 = 0.0;
+const DEFAULT_START_TIME: f64 = 0.0;
 /// DefaultExperiment: stop time \[s\] (the paper's 3 s experiment).
-pub const DEFAULT_STOP_TIME: f64 = 3.0;
+const DEFAULT_STOP_TIME: f64 = 3.0;
 /// DefaultExperiment: communication step \[s\].
-pub const DEFAULT_STEP_SIZE: f64 = 1e-3;
+const DEFAULT_STEP_SIZE: f64 = 1e-3;
 
 /// SI base-unit exponents of a unit: (kg, m, s, rad).
 struct UnitDef {
@@ -47,31 +47,6 @@ const UNITS: [UnitDef; 10] = [
 pub(crate) fn xml_double(v: f64) -> String {
     let a = v.abs();
     if a == 0.0 || (1e-3..1e7).contains(&a) { format!("{v}") } else { format!("{v:e}") }
-}
-
-fn causality(c: Causality) -> &'static str {
-    match c {
-        Causality::Independent => "independent",
-        Causality::Input => "input",
-        Causality::Parameter => "parameter",
-        Causality::Output => "output",
-    }
-}
-
-fn variability(v: Variability) -> &'static str {
-    match v {
-        Variability::Fixed => "fixed",
-        Variability::Tunable => "tunable",
-        Variability::Discrete => "discrete",
-        Variability::Continuous => "continuous",
-    }
-}
-
-fn initial(i: Initial) -> &'static str {
-    match i {
-        Initial::Exact => "exact",
-        Initial::Calculated => "calculated",
-    }
 }
 
 /// modelDescription.xml for an FMU whose parameters start at `params`.
@@ -142,7 +117,7 @@ fn write(params: &Parameters) -> io::Result<Vec<u8>> {
         xml_double(DEFAULT_START_TIME),
         xml_double(DEFAULT_STOP_TIME),
         xml_double(DEFAULT_STEP_SIZE),
-        xml_double(crate::instance::DEFAULT_TOLERANCE),
+        xml_double(DEFAULT_TOLERANCE),
     );
     w.write_event(Event::Empty(BytesStart::new("DefaultExperiment").with_attributes([
         ("startTime", start.as_str()),
@@ -188,19 +163,14 @@ fn write_variable(w: &mut Writer<Vec<u8>>, v: &Variable, params: &Parameters) ->
         ("name", v.name),
         ("valueReference", vr.as_str()),
         ("description", v.description),
-        ("causality", causality(v.causality)),
-        ("variability", variability(v.variability)),
+        ("causality", v.causality.as_str()),
+        ("variability", v.variability.as_str()),
     ]);
     if let Some(i) = v.initial {
-        sv.push_attribute(("initial", initial(i)));
+        sv.push_attribute(("initial", i.as_str()));
     }
     w.write_event(Event::Start(sv))?;
-    let mut ty = BytesStart::new(match v.ty {
-        VarType::Real => "Real",
-        VarType::Integer => "Integer",
-        VarType::Boolean => "Boolean",
-        VarType::String => "String",
-    });
+    let mut ty = BytesStart::new(v.ty.as_str());
     if let Some(unit) = v.unit {
         ty.push_attribute(("unit", unit));
     }

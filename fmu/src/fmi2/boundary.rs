@@ -6,12 +6,12 @@
 //! place where that happens. A panic is caught, logged, makes the instance
 //! `Fatal` and returns fmi2Fatal; it never unwinds into the importer.
 
-use crate::error::{Category, FmiError, Status};
-use crate::fmi2_c::{
+use super::types::{
     Fmi2Boolean, Fmi2CallbackFunctions, Fmi2CallbackLogger, Fmi2Component, Fmi2ComponentEnvironment, Fmi2FMUstate,
-    Fmi2Status, Fmi2String,
+    Fmi2Status, Fmi2String, Status,
 };
-use crate::instance::{Instance, InstantiateArgs, Logger};
+use crate::error::FmiError;
+use crate::instance::{Category, Instance, InstantiateArgs, Logger, Mode};
 use crate::state::{self, Snapshot};
 use crate::variables::VarType;
 use std::ffi::{CStr, CString, c_char, c_void};
@@ -102,7 +102,7 @@ pub(crate) unsafe fn call(
     };
     let inst = &mut b.instance;
     let status = catch_unwind(AssertUnwindSafe(|| {
-        if inst.mode() == crate::error::Mode::Fatal {
+        if inst.mode() == Mode::Fatal {
             return Err(FmiError::InstanceFatal { function });
         }
         f(inst)
@@ -119,6 +119,15 @@ pub(crate) unsafe fn call(
     // Logging calls back into the importer; a panic there must not escape either.
     let _ = catch_unwind(AssertUnwindSafe(|| inst.log(status, &format!("{function}: {error}"))));
     status as Fmi2Status
+}
+
+/// A function whose capability flag is false in modelDescription.xml: fmi2Error, with `reason` logged.
+///
+/// # Safety
+/// As [`call`].
+pub(crate) unsafe fn unsupported(c: Fmi2Component, function: &'static str, reason: &'static str) -> Fmi2Status {
+    // SAFETY: forwarded from the caller.
+    unsafe { call(c, function, |_| Err(FmiError::Unsupported { function, reason })) }
 }
 
 /// A slice from a C array, or `NullArgument` for a NULL pointer with `n > 0`.
@@ -480,7 +489,6 @@ pub(crate) unsafe fn deserialize(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::error::Mode;
 
     fn new_component() -> Fmi2Component {
         let guid = CString::new(crate::guid()).unwrap_or_default();
@@ -506,7 +514,7 @@ mod tests {
 
     #[test]
     fn every_export_after_a_panic_returns_fatal() {
-        use crate::fmi2_c::*;
+        use crate::fmi2::fmi2_c::*;
         let c = new_component();
         let other = new_component();
         let null = std::ptr::null_mut();

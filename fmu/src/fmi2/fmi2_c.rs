@@ -1,60 +1,14 @@
 //! The FMI 2.0 C ABI: the common and Co-Simulation functions (fmi2Functions.h).
 //!
-//! Every export is a one-line call into the crate's `boundary` module, which null-checks,
-//! builds slices, catches panics and maps errors to `fmi2Status`. The types
-//! mirror fmi2TypesPlatform.h and fmi2FunctionTypes.h.
+//! Every export is a one-line call into [`super::boundary`], which null-checks,
+//! builds slices, catches panics and maps errors to `fmi2Status`. The C types
+//! are in [`super::types`] and re-exported here.
 #![allow(non_snake_case)]
 
-use crate::boundary;
-use crate::error::{FmiError, Status};
+use super::boundary;
+pub use super::types::*;
 use crate::variables::VarType;
-use std::ffi::{c_char, c_int, c_uint, c_void};
-
-/// `fmi2Component`: an instance handle.
-pub type Fmi2Component = *mut c_void;
-/// `fmi2ComponentEnvironment`: the importer's pointer, passed back to its callbacks.
-pub type Fmi2ComponentEnvironment = *mut c_void;
-/// `fmi2FMUstate`: an FMU state handle.
-pub type Fmi2FMUstate = *mut c_void;
-/// `fmi2ValueReference`.
-pub type Fmi2ValueReference = c_uint;
-/// `fmi2Real`.
-pub type Fmi2Real = f64;
-/// `fmi2Integer`.
-pub type Fmi2Integer = c_int;
-/// `fmi2Boolean` (0 false, otherwise true).
-pub type Fmi2Boolean = c_int;
-/// `fmi2String`: a NUL-terminated string.
-pub type Fmi2String = *const c_char;
-/// `fmi2Byte`.
-pub type Fmi2Byte = c_char;
-/// `fmi2Status` as returned through the C ABI (see [`Status`]).
-pub type Fmi2Status = c_int;
-/// `fmi2Type` (0 Model Exchange, 1 Co-Simulation).
-pub type Fmi2Type = c_int;
-/// `fmi2StatusKind` (0 DoStepStatus, 1 PendingStatus, 2 LastSuccessfulTime, 3 Terminated).
-pub type Fmi2StatusKind = c_int;
-
-/// `fmi2CallbackLogger`: printf-style; this FMU always passes the format `"%s"`.
-pub type Fmi2CallbackLogger =
-    Option<unsafe extern "C" fn(Fmi2ComponentEnvironment, Fmi2String, Fmi2Status, Fmi2String, Fmi2String, ...)>;
-
-/// `fmi2CallbackFunctions`. Only `logger` and `componentEnvironment` are used
-/// (canNotUseMemoryManagementFunctions is true).
-#[repr(C)]
-#[derive(Debug, Clone, Copy)]
-pub struct Fmi2CallbackFunctions {
-    /// The logger; may be NULL.
-    pub logger: Fmi2CallbackLogger,
-    /// Memory allocator (unused).
-    pub allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
-    /// Memory release (unused).
-    pub free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
-    /// Asynchronous step notification (unused: steps are synchronous).
-    pub step_finished: Option<unsafe extern "C" fn(Fmi2ComponentEnvironment, Fmi2Status)>,
-    /// Passed back as the logger's first argument.
-    pub component_environment: Fmi2ComponentEnvironment,
-}
+use std::ffi::c_char;
 
 /// `fmi2GetTypesPlatform`: `"default"`.
 ///
@@ -393,11 +347,7 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     _dvUnknown: *mut Fmi2Real,
 ) -> Fmi2Status {
     // SAFETY: the caller's contract is the helper's.
-    unsafe {
-        boundary::call(c, "fmi2GetDirectionalDerivative", |_| {
-            Err(unsupported("fmi2GetDirectionalDerivative", "providesDirectionalDerivative is false"))
-        })
-    }
+    unsafe { boundary::unsupported(c, "fmi2GetDirectionalDerivative", "providesDirectionalDerivative is false") }
 }
 
 /// `fmi2SetRealInputDerivatives`: not provided (canInterpolateInputs = false).
@@ -413,11 +363,7 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     _value: *const Fmi2Real,
 ) -> Fmi2Status {
     // SAFETY: the caller's contract is the helper's.
-    unsafe {
-        boundary::call(c, "fmi2SetRealInputDerivatives", |_| {
-            Err(unsupported("fmi2SetRealInputDerivatives", "canInterpolateInputs is false"))
-        })
-    }
+    unsafe { boundary::unsupported(c, "fmi2SetRealInputDerivatives", "canInterpolateInputs is false") }
 }
 
 /// `fmi2GetRealOutputDerivatives`: not provided (maxOutputDerivativeOrder = 0).
@@ -433,11 +379,7 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     _value: *mut Fmi2Real,
 ) -> Fmi2Status {
     // SAFETY: the caller's contract is the helper's.
-    unsafe {
-        boundary::call(c, "fmi2GetRealOutputDerivatives", |_| {
-            Err(unsupported("fmi2GetRealOutputDerivatives", "maxOutputDerivativeOrder is 0"))
-        })
-    }
+    unsafe { boundary::unsupported(c, "fmi2GetRealOutputDerivatives", "maxOutputDerivativeOrder is 0") }
 }
 
 /// `fmi2DoStep`: one communication step with τ held constant. Allocates nothing on success.
@@ -525,8 +467,4 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
 ) -> Fmi2Status {
     // SAFETY: the caller's contract is the helper's.
     unsafe { boundary::status_of(c, "fmi2GetStringStatus", value, |i| i.string_status(s).map(|()| std::ptr::null())) }
-}
-
-fn unsupported(function: &'static str, reason: &'static str) -> FmiError {
-    FmiError::Unsupported { function, reason }
 }

@@ -1,0 +1,23 @@
+//! Writes the Furuta pendulum FMU around the built `furuta-fmu` library.
+//!
+//! The FMU's binary (the `furuta-fmu` cdylib) links only what it runs; this
+//! crate holds what only the packer needs: [`model_description`] (the XML,
+//! generated from the variable table and with the GUID the binary checks) and
+//! [`pack`] (the .fmu archive, built in memory, with parameters baked in).
+//! Writing the archive to disk is the caller's (atomically, e.g. through
+//! `furuta_ident::report::write_file`).
+//!
+//! ```no_run
+//! let params = furuta_model::table1();
+//! let fmu = furuta_fmu_pack::pack("target/release/libfuruta_fmu.so".as_ref(), &params)?;
+//! # Ok::<(), furuta_fmu_pack::PackError>(())
+//! ```
+
+#![warn(clippy::unwrap_used, clippy::expect_used)]
+#![cfg_attr(test, allow(clippy::unwrap_used))]
+
+mod description;
+mod package;
+
+pub use description::model_description;
+pub use package::{PackError, pack};

@@ -1,0 +1,196 @@
+//! The .fmu packer: a zip archive laid out as FMI 2.0 §2.4 prescribes.
+//!
+//! ```text
+//! modelDescription.xml
+//! binaries/linux64/Furuta.so
+//! resources/parameters.toml
+//! documentation/index.html
+//! ```
+//! The archive is built in memory; the caller writes it out (whole or not at
+//! all). Entries carry the zip epoch as their date, so the same inputs give the
+//! same bytes.
+
+use crate::description::{model_description, xml_double};
+use furuta_fmu::{Causality, MODEL_IDENTIFIER, PARAMETER_FILE, StartValue, Variability, variables};
+use furuta_model::{ModelError, Parameters};
+use std::io::{Cursor, Write};
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+use zip::CompressionMethod;
+use zip::result::ZipError;
+use zip::write::{SimpleFileOptions, ZipWriter};
+
+/// Everything that can go wrong when packing a .fmu archive.
+#[derive(Debug, Error)]
+pub enum PackError {
+    /// The shared library to pack could not be read.
+    #[error("cannot read the FMU library {path}: {source}")]
+    ReadLibrary {
+        /// The library's path.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The file at the library path is not an ELF shared object exporting the FMI functions.
+    #[error("{path} is not the FMU library (no ELF header, or no fmi2Instantiate/fmi2DoStep in it)")]
+    NotALibrary {
+        /// The path given.
+        path: PathBuf,
+    },
+    /// The parameters to bake in are invalid.
+    #[error("invalid parameters: {0}")]
+    Parameters(#[from] ModelError),
+    /// The zip writer failed.
+    #[error("cannot build the archive: {0}")]
+    Zip(#[from] ZipError),
+}
+
+/// Path of the shared library inside the archive.
+fn binary_path() -> String {
+    format!("binaries/linux64/{MODEL_IDENTIFIER}.so")
+}
+
+/// The FMU around the already-built shared library at `library`, as the bytes
+/// of a .fmu archive, with `params` as the start values in modelDescription.xml
+/// and as `resources/parameters.toml` (which the instance reads at fmi2Instantiate).
+///
+/// # Errors
+/// [`PackError::ReadLibrary`] / [`PackError::NotALibrary`] for a missing or
+/// non-ELF library, [`PackError::Parameters`] for invalid parameters,
+/// [`PackError::Zip`] if the zip writer fails.
+pub fn pack(library: &Path, params: &Parameters) -> Result<Vec<u8>, PackError> {
+    params.validate()?;
+    let so = std::fs::read(library).map_err(|source| PackError::ReadLibrary { path: library.into(), source })?;
+    // An ELF file that does not export the FMI entry points is some other library.
+    let exports = |name: &[u8]| so.windows(name.len()).any(|w| w == name);
+    if !so.starts_with(b"\x7fELF") || !exports(b"fmi2Instantiate") || !exports(b"fmi2DoStep") {
+        return Err(PackError::NotALibrary { path: library.into() });
+    }
+    let mut zip = ZipWriter::new(Cursor::new(Vec::new()));
+    let text = SimpleFileOptions::default().compression_method(CompressionMethod::Deflated).unix_permissions(0o644);
+    let binary = text.unix_permissions(0o755);
+    let entries: [(String, Vec<u8>, SimpleFileOptions); 4] = [
+        ("modelDescription.xml".into(), model_description(params).into_bytes(), text),
+        (binary_path(), so, binary),
+        (format!("resources/{PARAMETER_FILE}"), params.to_toml_string().into_bytes(), text),
+        ("documentation/index.html".into(), documentation(params).into_bytes(), text),
+    ];
+    for (name, bytes, options) in entries {
+        zip.start_file(name, options)?;
+        zip.write_all(&bytes).map_err(ZipError::Io)?;
+    }
+    Ok(zip.finish()?.into_inner())
+}
+
+fn escape(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+}
+
+/// documentation/index.html: the variables, generated from the same table.
+fn documentation(params: &Parameters) -> String {
+    let mut rows = String::new();
+    for v in variables() {
+        let start = match v.start(params) {
+            Some(StartValue::Real(s)) => xml_double(s),
+            Some(StartValue::Integer(s)) => s.to_string(),
+            None => String::new(),
+        };
+        let kind = match (v.causality, v.variability) {
+            (Causality::Parameter, Variability::Tunable) => "tunable parameter",
+            (Causality::Parameter, _) => "parameter",
+            (Causality::Input, _) => "input",
+            (Causality::Output, _) => "output",
+            (Causality::Independent, _) => "independent",
+        };
+        rows.push_str(&format!(
+            "<tr><td><code>{}</code></td><td>{}</td><td>{kind}</td><td>{}</td><td>{}</td><td>{start}</td><td>{}</td></tr>\n",
+            v.name,
+            v.value_reference,
+            v.ty,
+            escape(v.unit.unwrap_or("")),
+            escape(v.description)
+        ));
+    }
+    format!(
+        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>Furuta pendulum FMU</title></head><body>\n\
+         <h1>Furuta pendulum (FMI 2.0 Co-Simulation)</h1>\n\
+         <p>Rotary inverted pendulum after Antonio-Cruz et al. (2015), eqs. (10)&ndash;(11), with viscous and \
+         Coulomb friction on both joints. Input: motor torque <code>tau</code>, held constant over each \
+         communication step. The initial state is set through the start values of the state outputs.</p>\n\
+         <table border=\"1\"><tr><th>name</th><th>vr</th><th>kind</th><th>type</th><th>unit</th><th>start</th>\
+         <th>description</th></tr>\n{rows}</table>\n</body></html>\n"
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::Read;
+
+    fn fake_library(dir: &Path) -> PathBuf {
+        let lib = dir.join("libfuruta_fmu.so");
+        std::fs::write(&lib, b"\x7fELF fake shared object with fmi2Instantiate and fmi2DoStep").unwrap();
+        lib
+    }
+
+    #[test]
+    fn regression_another_shared_library_was_packed_as_the_fmu() {
+        let dir = tempfile::tempdir().unwrap();
+        let other = dir.path().join("libz.so");
+        std::fs::write(&other, b"\x7fELF some other library").unwrap();
+        let e = pack(&other, &furuta_model::table1()).unwrap_err();
+        assert!(matches!(e, PackError::NotALibrary { .. }), "{e}");
+        assert!(
+            e.to_string().contains("is not the FMU library (no ELF header, or no fmi2Instantiate/fmi2DoStep in it)")
+        );
+    }
+
+    #[test]
+    fn archive_has_the_standard_layout() {
+        let dir = tempfile::tempdir().unwrap();
+        let lib = fake_library(dir.path());
+        let mut p = furuta_model::table1();
+        p.fc0 = 2.5e-3;
+        let mut zip = zip::ZipArchive::new(Cursor::new(pack(&lib, &p).unwrap())).unwrap();
+        let mut names: Vec<_> = zip.file_names().map(str::to_string).collect();
+        names.sort();
+        assert_eq!(
+            names,
+            [
+                "binaries/linux64/Furuta.so",
+                "documentation/index.html",
+                "modelDescription.xml",
+                "resources/parameters.toml"
+            ]
+        );
+        let mut toml = String::new();
+        zip.by_name("resources/parameters.toml").unwrap().read_to_string(&mut toml).unwrap();
+        assert_eq!(Parameters::from_toml_str(&toml).unwrap(), p);
+        let mut xml = String::new();
+        zip.by_name("modelDescription.xml").unwrap().read_to_string(&mut xml).unwrap();
+        assert_eq!(xml, model_description(&p));
+        let mode = |zip: &mut zip::ZipArchive<_>, name| zip.by_name(name).unwrap().unix_mode().map(|m| m & 0o777);
+        assert_eq!(mode(&mut zip, "binaries/linux64/Furuta.so"), Some(0o755));
+        assert_eq!(mode(&mut zip, "documentation/index.html"), Some(0o644));
+    }
+
+    #[test]
+    fn bad_inputs_are_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let missing = dir.path().join("nope.so");
+        assert!(matches!(pack(&missing, &furuta_model::table1()), Err(PackError::ReadLibrary { .. })));
+        let text = dir.path().join("text.so");
+        std::fs::write(&text, "not a library").unwrap();
+        assert!(matches!(pack(&text, &furuta_model::table1()), Err(PackError::NotALibrary { .. })));
+        let mut p = furuta_model::table1();
+        p.l1 = -1.0;
+        assert!(matches!(pack(&fake_library(dir.path()), &p), Err(PackError::Parameters(_))));
+    }
+
+    #[test]
+    fn same_inputs_give_the_same_bytes() {
+        let dir = tempfile::tempdir().unwrap();
+        let lib = fake_library(dir.path());
+        assert_eq!(pack(&lib, &furuta_model::table1()).unwrap(), pack(&lib, &furuta_model::table1()).unwrap());
+    }
+}

@@ -1,0 +1,9 @@
+//! The FMI 2.0 Co-Simulation front end: the C types, the exported functions and
+//! the boundary between them and the safe [`crate::instance`].
+//!
+//! `fmi2_c` (the exports, one line each) → `boundary` (null checks, slices,
+//! `catch_unwind`, `Result` → `fmi2Status`) → the instance.
+
+pub(crate) mod boundary;
+pub mod fmi2_c;
+pub mod types;

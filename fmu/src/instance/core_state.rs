@@ -1,0 +1,133 @@
+//! The dynamic state of an instance and its invariants: what fmi2GetFMUstate
+//! captures and fmi2SetFMUstate / fmi2DeSerializeFMUstate must check.
+
+use crate::error::FmiError;
+use crate::variables::{DEFAULT_CPR, DEFAULT_STATE};
+use furuta_model::{DormandPrince, Parameters, Tolerances};
+
+/// The mode of an instance in the FMI 2.0 Co-Simulation state machine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// After fmi2Instantiate or fmi2Reset.
+    Instantiated,
+    /// Between fmi2EnterInitializationMode and fmi2ExitInitializationMode.
+    InitializationMode,
+    /// Initialized, ready for fmi2DoStep ("stepComplete").
+    StepComplete,
+    /// The last fmi2DoStep returned fmi2Discard ("stepFailed").
+    StepFailed,
+    /// After fmi2Terminate.
+    Terminated,
+    /// A panic was caught: only fmi2FreeInstance is allowed.
+    Fatal,
+}
+
+/// Relative tolerance for comparing times: a communication point within
+/// 1e-9·|t| s of the instance's time is that time. Relative only: an absolute
+/// floor would swallow whole communication steps near t = 0 (a 1e-12 s step
+/// past the stop time would pass as a step of length zero).
+pub(super) const TIME_EPS: f64 = 1e-9;
+
+pub(super) fn time_close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= TIME_EPS * a.abs().max(b.abs())
+}
+
+/// The dynamic state of an instance: everything fmi2GetFMUstate captures.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Core {
+    /// State-machine mode.
+    pub mode: Mode,
+    /// Model parameters.
+    pub params: Parameters,
+    /// Encoder resolutions [counts per revolution].
+    pub cpr: [i32; 2],
+    /// State x = (θ0 \[rad\], θ̇0 [rad/s], θ1 \[rad\], θ̇1 [rad/s]).
+    pub x: [f64; 4],
+    /// Motor torque τ [N·m].
+    pub tau: f64,
+    /// Current time \[s\].
+    pub time: f64,
+    /// Start time from fmi2SetupExperiment \[s\].
+    pub start_time: f64,
+    /// Stop time from fmi2SetupExperiment, if defined \[s\].
+    pub stop_time: Option<f64>,
+    /// Tolerance from fmi2SetupExperiment, if defined.
+    pub tolerance: Option<f64>,
+    /// The adaptive integrator, with its step-size estimate.
+    pub integrator: DormandPrince,
+    /// Time at which the current run of equal communication steps began \[s\].
+    pub grid_origin: f64,
+    /// Communication steps taken since `grid_origin`.
+    pub grid_steps: u64,
+    /// Communication step size of the current run \[s\] (0 before the first step).
+    pub grid_step: f64,
+    /// End of the last successfully completed communication step \[s\].
+    pub last_successful_time: f64,
+}
+
+impl Core {
+    /// A freshly instantiated core with parameters `params`.
+    pub fn new(params: Parameters) -> Self {
+        Self {
+            mode: Mode::Instantiated,
+            params,
+            cpr: DEFAULT_CPR,
+            x: DEFAULT_STATE,
+            tau: 0.0,
+            time: 0.0,
+            start_time: 0.0,
+            stop_time: None,
+            tolerance: None,
+            integrator: DormandPrince::new(Tolerances::default()),
+            grid_origin: 0.0,
+            grid_steps: 0,
+            grid_step: 0.0,
+            last_successful_time: 0.0,
+        }
+    }
+
+    /// Checks the invariants every core must satisfy (used on deserialized bytes).
+    ///
+    /// # Errors
+    /// The first violated invariant.
+    pub fn validate(&self) -> Result<(), FmiError> {
+        self.params.validate()?;
+        for (i, &c) in self.cpr.iter().enumerate() {
+            if c <= 0 {
+                return Err(FmiError::InvalidCpr { name: ["cpr0", "cpr1"][i], value: c });
+            }
+        }
+        let reals = [self.tau, self.time, self.start_time, self.grid_origin, self.grid_step, self.last_successful_time];
+        if !self.x.iter().chain(&reals).all(|v| v.is_finite()) {
+            return Err(FmiError::InvalidSetting {
+                name: "FMU state",
+                value: f64::NAN,
+                reason: "holds a non-finite value",
+            });
+        }
+        if let Some(tol) = self.tolerance {
+            Tolerances::uniform(tol)?;
+        }
+        if let Some(stop) = self.stop_time {
+            if !stop.is_finite() {
+                return Err(FmiError::InvalidSetting { name: "stopTime", value: f64::NAN, reason: "must be finite" });
+            }
+            if stop < self.start_time || (self.time > stop && !time_close(self.time, stop)) {
+                return Err(FmiError::InvalidSetting {
+                    name: "stopTime",
+                    value: stop,
+                    reason: "lies before the start or the current time",
+                });
+            }
+        }
+        let grid_end = self.grid_origin + self.grid_steps as f64 * self.grid_step;
+        if self.grid_steps > 0 && !time_close(grid_end, self.time) {
+            return Err(FmiError::InvalidSetting {
+                name: "FMU state",
+                value: grid_end,
+                reason: "communication step grid does not end at the time",
+            });
+        }
+        Ok(())
+    }
+}

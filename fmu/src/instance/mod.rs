@@ -1,0 +1,305 @@
+//! One FMU instance: the FMI 2.0 Co-Simulation state machine over the model.
+//!
+//! Safe code only. The C boundary ([`crate::fmi2_c`]) turns pointers into
+//! slices and calls the methods here; every method returns
+//! `Result<_, FmiError>` and the boundary maps that to an `fmi2Status`.
+//!
+//! Error policy: a call rejected for its arguments or the mode (fmi2Error)
+//! changes nothing, so the instance stays usable; a step whose integration
+//! fails returns fmi2Discard, restores the state of the step's start and puts
+//! the instance into `StepFailed` (fmi2SetFMUstate, fmi2Reset or
+//! fmi2Terminate go on from there); a caught panic makes it `Fatal`.
+//!
+//! The parts: [`core_state`] (the dynamic state, its mode and its invariants),
+//! [`logging`] (categories and the logger), [`values`] (fmi2Get*/fmi2Set*),
+//! [`stepping`] (fmi2DoStep and the step statuses); this file holds the
+//! instance itself and its lifecycle.
+
+mod core_state;
+mod logging;
+mod stepping;
+mod values;
+
+pub use core_state::{Core, Mode};
+pub use logging::{Category, Logger};
+pub use stepping::DEFAULT_TOLERANCE;
+
+use crate::error::FmiError;
+use crate::fmi2::types::Status;
+use crate::resources::{self, ParameterSource};
+use furuta_model::{DormandPrince, Parameters, Tolerances};
+
+/// One FMU instance.
+pub struct Instance {
+    name: String,
+    logger: Box<dyn Logger>,
+    logging_on: bool,
+    /// Enabled categories when logging is on, bit i for `Category::ALL[i]`.
+    categories: u8,
+    /// The parameters fmi2Reset returns to (the baked ones).
+    defaults: Parameters,
+    core: Core,
+}
+
+/// What fmi2Instantiate passes, already converted from C.
+pub struct InstantiateArgs<'a> {
+    /// instanceName.
+    pub name: &'a str,
+    /// fmuType (0 Model Exchange, 1 Co-Simulation).
+    pub fmu_type: i32,
+    /// fmuGUID.
+    pub guid: &'a str,
+    /// fmuResourceLocation, if not NULL.
+    pub resource_location: Option<&'a str>,
+    /// loggingOn.
+    pub logging_on: bool,
+}
+
+impl Instance {
+    /// Creates an instance, or logs why not and returns the reason.
+    ///
+    /// # Errors
+    /// [`FmiError::Instantiate`] for an empty name, another fmuType or GUID, or
+    /// a parameter file in the resources that cannot be used.
+    pub fn instantiate(args: &InstantiateArgs<'_>, logger: Box<dyn Logger>) -> Result<Instance, FmiError> {
+        let fail = |reason: String| {
+            let e = FmiError::Instantiate { reason };
+            logger.log(args.name, Status::Error, Category::Error, &format!("fmi2Instantiate: {e}"));
+            Err(e)
+        };
+        if args.name.is_empty() {
+            return fail("instanceName is empty".into());
+        }
+        if args.fmu_type != 1 {
+            return fail(format!(
+                "fmuType {} is not fmi2CoSimulation (1): this FMU is Co-Simulation only",
+                args.fmu_type
+            ));
+        }
+        let guid = crate::guid();
+        if args.guid != guid {
+            return fail(format!("fmuGUID {} does not match this FMU's {guid}", args.guid));
+        }
+        let (params, source) = match resources::load_parameters(args.resource_location) {
+            Ok(v) => v,
+            Err(reason) => return fail(format!("bad parameter file: {reason}")),
+        };
+        let inst = Instance {
+            name: args.name.to_string(),
+            logger,
+            logging_on: args.logging_on,
+            categories: u8::MAX,
+            defaults: params,
+            core: Core::new(params),
+        };
+        match source {
+            ParameterSource::File(path) => inst.note(&format!("parameters read from {}", path.display())),
+            ParameterSource::Defaults(why) => inst.note(&format!("{why}: using the Table I defaults")),
+        }
+        Ok(inst)
+    }
+
+    /// The current mode.
+    pub fn mode(&self) -> Mode {
+        self.core.mode
+    }
+
+    /// The dynamic state.
+    #[cfg(test)]
+    pub fn core(&self) -> &Core {
+        &self.core
+    }
+
+    /// Marks the instance unusable after a caught panic.
+    pub fn make_fatal(&mut self) {
+        self.core.mode = Mode::Fatal;
+    }
+
+    fn require(&self, function: &'static str, allowed: &[Mode]) -> Result<(), FmiError> {
+        if allowed.contains(&self.core.mode) {
+            Ok(())
+        } else {
+            Err(FmiError::WrongState { function, mode: self.core.mode })
+        }
+    }
+
+    /// fmi2SetupExperiment.
+    ///
+    /// # Errors
+    /// Wrong mode; a tolerance outside (0, 1); a non-finite start time; a stop time before the start.
+    pub fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> Result<(), FmiError> {
+        self.require("fmi2SetupExperiment", &[Mode::Instantiated])?;
+        if let Some(tol) = tolerance {
+            Tolerances::uniform(tol)?;
+        }
+        if !start.is_finite() {
+            return Err(FmiError::InvalidSetting { name: "startTime", value: start, reason: "must be finite" });
+        }
+        if let Some(stop) = stop
+            && !(stop.is_finite() && stop >= start)
+        {
+            return Err(FmiError::InvalidSetting {
+                name: "stopTime",
+                value: stop,
+                reason: "must be finite and >= startTime",
+            });
+        }
+        self.core.tolerance = tolerance;
+        self.core.start_time = start;
+        self.core.stop_time = stop;
+        self.core.time = start;
+        Ok(())
+    }
+
+    /// fmi2EnterInitializationMode.
+    ///
+    /// # Errors
+    /// Wrong mode.
+    pub fn enter_initialization_mode(&mut self) -> Result<(), FmiError> {
+        self.require("fmi2EnterInitializationMode", &[Mode::Instantiated])?;
+        let tol = Tolerances::uniform(self.core.tolerance.unwrap_or(DEFAULT_TOLERANCE))?;
+        self.core.integrator = DormandPrince::new(tol);
+        self.core.time = self.core.start_time;
+        self.core.mode = Mode::InitializationMode;
+        Ok(())
+    }
+
+    /// fmi2ExitInitializationMode.
+    ///
+    /// # Errors
+    /// Wrong mode.
+    pub fn exit_initialization_mode(&mut self) -> Result<(), FmiError> {
+        self.require("fmi2ExitInitializationMode", &[Mode::InitializationMode])?;
+        let c = &mut self.core;
+        c.grid_origin = c.time;
+        c.grid_steps = 0;
+        c.grid_step = 0.0;
+        c.last_successful_time = c.time;
+        c.mode = Mode::StepComplete;
+        self.note(&format!("initialized at t = {} s, x = {:?}", self.core.time, self.core.x));
+        Ok(())
+    }
+
+    /// fmi2Terminate.
+    ///
+    /// # Errors
+    /// Wrong mode.
+    pub fn terminate(&mut self) -> Result<(), FmiError> {
+        self.require("fmi2Terminate", &[Mode::StepComplete, Mode::StepFailed])?;
+        self.core.mode = Mode::Terminated;
+        Ok(())
+    }
+
+    /// fmi2Reset: back to the state right after fmi2Instantiate.
+    ///
+    /// # Errors
+    /// Never (a fatal instance is refused at the boundary).
+    pub fn reset(&mut self) -> Result<(), FmiError> {
+        self.core = Core::new(self.defaults);
+        Ok(())
+    }
+
+    /// fmi2GetFMUstate: a copy of the dynamic state.
+    ///
+    /// # Errors
+    /// Never for a usable instance.
+    pub fn get_state(&self) -> Result<Core, FmiError> {
+        Ok(self.core)
+    }
+
+    /// fmi2SetFMUstate: restores a state taken from an instance of this FMU.
+    ///
+    /// # Errors
+    /// A state that violates the invariants (nothing changes then).
+    pub fn set_state(&mut self, core: &Core) -> Result<(), FmiError> {
+        core.validate()?;
+        if core.mode == Mode::Fatal {
+            return Err(FmiError::InvalidSetting {
+                name: "FMU state",
+                value: f64::NAN,
+                reason: "was taken from an unusable instance",
+            });
+        }
+        self.core = *core;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use crate::variables::{self, DEFAULT_STATE};
+    use std::cell::RefCell;
+    use std::rc::Rc;
+
+    /// Collects messages for assertions.
+    #[derive(Clone, Default)]
+    pub(crate) struct Collect(pub Rc<RefCell<Vec<(Status, String, String)>>>);
+
+    impl Logger for Collect {
+        fn log(&self, _name: &str, status: Status, category: Category, message: &str) {
+            self.0.borrow_mut().push((status, category.name().to_string(), message.to_string()));
+        }
+    }
+
+    pub(crate) fn vr(name: &str) -> u32 {
+        variables::VARIABLES.iter().find(|v| v.name == name).unwrap().value_reference
+    }
+
+    pub(crate) fn new_instance(log: &Collect) -> Instance {
+        let guid = crate::guid();
+        let args =
+            InstantiateArgs { name: "test", fmu_type: 1, guid: &guid, resource_location: None, logging_on: true };
+        Instance::instantiate(&args, Box::new(log.clone())).unwrap()
+    }
+
+    pub(crate) fn initialized(log: &Collect) -> Instance {
+        let mut inst = new_instance(log);
+        inst.setup_experiment(None, 0.0, None).unwrap();
+        inst.enter_initialization_mode().unwrap();
+        inst.exit_initialization_mode().unwrap();
+        inst
+    }
+
+    #[test]
+    fn instantiate_checks_guid_type_and_name() {
+        let log = Collect::default();
+        let guid = crate::guid();
+        let ok = InstantiateArgs { name: "a", fmu_type: 1, guid: &guid, resource_location: None, logging_on: false };
+        assert!(Instance::instantiate(&ok, Box::new(log.clone())).is_ok());
+        for bad in [
+            InstantiateArgs { name: "", ..ok },
+            InstantiateArgs { fmu_type: 0, ..ok },
+            InstantiateArgs { guid: "{00000000-0000-0000-0000-000000000000}", ..ok },
+        ] {
+            assert!(matches!(Instance::instantiate(&bad, Box::new(log.clone())), Err(FmiError::Instantiate { .. })));
+        }
+        let msgs = log.0.borrow();
+        assert_eq!(msgs.len(), 3, "one error per refusal, no note with logging off: {msgs:?}");
+        assert!(msgs.iter().all(|(s, c, _)| *s == Status::Error && c == "logStatusError"));
+        assert!(msgs[1].2.contains("fmuType 0"));
+    }
+
+    #[test]
+    fn state_machine_refuses_calls_out_of_order_and_stays_usable() {
+        let log = Collect::default();
+        let mut inst = new_instance(&log);
+        let e = inst.do_step(0.0, 1e-3).unwrap_err();
+        assert!(matches!(e, FmiError::WrongState { function: "fmi2DoStep", mode: Mode::Instantiated }));
+        assert!(inst.exit_initialization_mode().is_err());
+        assert!(inst.get_real(&[0], &mut [0.0]).is_err());
+        inst.setup_experiment(Some(1e-6), 0.0, Some(1.0)).unwrap();
+        inst.enter_initialization_mode().unwrap();
+        assert!(inst.setup_experiment(None, 0.0, None).is_err());
+        inst.exit_initialization_mode().unwrap();
+        inst.do_step(0.0, 1e-3).unwrap();
+        inst.terminate().unwrap();
+        assert!(inst.do_step(1e-3, 1e-3).is_err());
+        let mut t = [0.0];
+        inst.get_real(&[vr("time")], &mut t).unwrap();
+        assert_eq!(t[0], 1e-3);
+        inst.reset().unwrap();
+        assert_eq!(inst.mode(), Mode::Instantiated);
+        assert_eq!(inst.core().x, DEFAULT_STATE);
+    }
+}
