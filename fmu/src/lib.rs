@@ -32,10 +32,7 @@ pub use guid::guid;
 pub use instance::{Category, DEFAULT_TOLERANCE, Mode};
 pub use resources::PARAMETER_FILE;
 pub use state::{FORMAT_VERSION, SERIALIZED_SIZE, StateError};
-pub use variables::{
-    Causality, DEFAULT_CPR, DEFAULT_STATE, Initial, Slot, StartValue, VARIABLES, VarType, Variability, Variable,
-    quadrature_count, variables,
-};
+pub use variables::{Causality, Initial, Slot, StartValue, VarType, Variability, Variable, variables};
 
 /// The FMI model identifier: the name of the binary inside the FMU (`Furuta.so`).
 pub const MODEL_IDENTIFIER: &str = "Furuta";

@@ -18,7 +18,8 @@
 //! an error, never undefined behaviour.
 
 use crate::instance::{Core, Mode};
-use furuta_model::{DormandPrince, Parameters, Tolerances};
+use furuta_model::state::N_JOINTS;
+use furuta_model::{DormandPrince, N_PARAMETERS, N_STATES, Parameters, Tolerances};
 use thiserror::Error;
 
 /// Magic number at the start of a serialized state.
@@ -26,7 +27,11 @@ pub const MAGIC: [u8; 8] = *b"FURUTA\0S";
 /// Version of the byte format written by this library.
 pub const FORMAT_VERSION: u16 = 1;
 const HEADER: usize = 16;
-const PAYLOAD: usize = 1 + 11 * 8 + 2 * 4 + 4 * 8 + 3 * 8 + 2 * 9 + 3 * 8 + 4 * 8;
+/// The [`Core`] fields in bytes: the mode, the parameters, one encoder resolution per
+/// joint, the state, τ, time and start time, stop time and tolerance (a flag byte and
+/// a value each), the integrator's tolerances and step size, and the step grid with
+/// the last successful time.
+const PAYLOAD: usize = 1 + N_PARAMETERS * 8 + N_JOINTS * 4 + N_STATES * 8 + 3 * 8 + 2 * 9 + 3 * 8 + 4 * 8;
 /// Size of a serialized state in bytes.
 pub const SERIALIZED_SIZE: usize = HEADER + PAYLOAD + 8;
 
@@ -245,7 +250,7 @@ pub fn deserialize(bytes: &[u8]) -> Result<Core, StateError> {
     let [mode] = r.take();
     let mode = mode_from(mode)?;
     let params = Parameters::from_array(core::array::from_fn(|_| r.f64()));
-    let cpr = [i32::from_le_bytes(r.take()), i32::from_le_bytes(r.take())];
+    let cpr = core::array::from_fn(|_| i32::from_le_bytes(r.take()));
     let x = core::array::from_fn(|_| r.f64());
     let (tau, time, start_time) = (r.f64(), r.f64(), r.f64());
     let stop_time = r.opt()?;

@@ -5,7 +5,8 @@
 //! once. `fmi2Get*`/`fmi2Set*` resolve value references through this table and
 //! the modelDescription.xml writer walks it, so the two cannot disagree.
 
-use furuta_model::{PARAMETERS, Parameters};
+use furuta_model::state::{self, N_JOINTS, STATES};
+use furuta_model::{N_PARAMETERS, N_STATES, PARAMETERS, ParameterId, Parameters, State};
 
 /// FMI 2.0 base type of a variable.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -89,9 +90,9 @@ pub enum Slot {
     Time,
     /// Motor torque τ [N·m].
     Tau,
-    /// Model parameter, index into [`PARAMETERS`].
-    Parameter(usize),
-    /// State component, index into x = (θ0, θ̇0, θ1, θ̇1).
+    /// Model parameter.
+    Parameter(ParameterId),
+    /// State component, index into x = (θ0, θ̇0, θ1, θ̇1) ([`STATES`]).
     State(usize),
     /// Total mechanical energy \[J\].
     Energy,
@@ -128,11 +129,73 @@ pub struct Variable {
     pub slot: Slot,
 }
 
-/// Default encoder resolutions [counts per revolution]: 500 on the arm, 1024 on the pendulum.
-pub const DEFAULT_CPR: [i32; 2] = [500, 1024];
+/// Default encoder resolutions [counts per revolution], one encoder per joint: 500 on the arm, 1024 on the pendulum.
+pub const DEFAULT_CPR: [i32; N_JOINTS] = [500, 1024];
 
 /// Default initial state x = (θ0, θ̇0, θ1, θ̇1): at rest, hanging (θ1 = π).
-pub const DEFAULT_STATE: [f64; 4] = [0.0, 0.0, core::f64::consts::PI, 0.0];
+pub const DEFAULT_STATE: State = {
+    let mut x = [0.0; N_STATES];
+    x[state::THETA1] = core::f64::consts::PI;
+    x
+};
+
+/// The variables of one joint's encoder: its resolution (a parameter) and its count (an output).
+pub(crate) struct Encoder {
+    /// Name of the resolution variable.
+    pub cpr: &'static str,
+    /// Meaning of the resolution variable.
+    cpr_description: &'static str,
+    /// Name of the count variable.
+    counts: &'static str,
+    /// Meaning of the count variable.
+    counts_description: &'static str,
+}
+
+/// The encoders, one per joint (0 the arm, 1 the pendulum).
+pub(crate) const ENCODERS: [Encoder; N_JOINTS] = [
+    Encoder {
+        cpr: "cpr0",
+        cpr_description: "Arm encoder resolution, counts per revolution before x4 decoding",
+        counts: "counts0",
+        counts_description: "Arm encoder x4 quadrature count, floor(theta0*4*cpr0/(2*pi))",
+    },
+    Encoder {
+        cpr: "cpr1",
+        cpr_description: "Pendulum encoder resolution, counts per revolution before x4 decoding",
+        counts: "counts1",
+        counts_description: "Pendulum encoder x4 quadrature count, floor(theta1*4*cpr1/(2*pi))",
+    },
+];
+
+const TIME: Variable = Variable {
+    name: "time",
+    value_reference: 0,
+    ty: VarType::Real,
+    causality: Causality::Independent,
+    variability: Variability::Continuous,
+    initial: None,
+    unit: Some("s"),
+    min: None,
+    min_exclusive: false,
+    description: "Simulation time",
+    slot: Slot::Time,
+};
+
+const fn tau(vr: u32) -> Variable {
+    Variable {
+        name: "tau",
+        value_reference: vr,
+        ty: VarType::Real,
+        causality: Causality::Input,
+        variability: Variability::Continuous,
+        initial: None,
+        unit: Some("N.m"),
+        min: None,
+        min_exclusive: false,
+        description: "Motor torque on the arm, held constant over each communication step",
+        slot: Slot::Tau,
+    }
+}
 
 const fn param(vr: u32, i: usize) -> Variable {
     let p = &PARAMETERS[i];
@@ -147,29 +210,13 @@ const fn param(vr: u32, i: usize) -> Variable {
         min: Some(p.min),
         min_exclusive: !p.min_inclusive,
         description: p.description,
-        slot: Slot::Parameter(i),
+        slot: Slot::Parameter(p.id),
     }
 }
 
-const fn state(vr: u32, i: usize, name: &'static str, unit: &'static str, description: &'static str) -> Variable {
+const fn cpr(vr: u32, joint: usize) -> Variable {
     Variable {
-        name,
-        value_reference: vr,
-        ty: VarType::Real,
-        causality: Causality::Output,
-        variability: Variability::Continuous,
-        initial: Some(Initial::Exact),
-        unit: Some(unit),
-        min: None,
-        min_exclusive: false,
-        description,
-        slot: Slot::State(i),
-    }
-}
-
-const fn cpr(vr: u32, i: usize, name: &'static str, description: &'static str) -> Variable {
-    Variable {
-        name,
+        name: ENCODERS[joint].cpr,
         value_reference: vr,
         ty: VarType::Integer,
         causality: Causality::Parameter,
@@ -178,75 +225,32 @@ const fn cpr(vr: u32, i: usize, name: &'static str, description: &'static str) -
         unit: None,
         min: Some(1.0),
         min_exclusive: false,
-        description,
-        slot: Slot::Cpr(i),
+        description: ENCODERS[joint].cpr_description,
+        slot: Slot::Cpr(joint),
     }
 }
 
-const fn counts(vr: u32, i: usize, name: &'static str, description: &'static str) -> Variable {
+const fn state_output(vr: u32, i: usize) -> Variable {
+    let s = &STATES[i];
     Variable {
-        name,
+        name: s.name,
         value_reference: vr,
-        ty: VarType::Integer,
+        ty: VarType::Real,
         causality: Causality::Output,
-        variability: Variability::Discrete,
-        initial: Some(Initial::Calculated),
-        unit: None,
+        variability: Variability::Continuous,
+        initial: Some(Initial::Exact),
+        unit: Some(s.unit),
         min: None,
         min_exclusive: false,
-        description,
-        slot: Slot::Counts(i),
+        description: s.description,
+        slot: Slot::State(i),
     }
 }
 
-/// Every variable, in the order of the XML's ModelVariables (value reference = position).
-pub const VARIABLES: [Variable; 22] = [
-    Variable {
-        name: "time",
-        value_reference: 0,
-        ty: VarType::Real,
-        causality: Causality::Independent,
-        variability: Variability::Continuous,
-        initial: None,
-        unit: Some("s"),
-        min: None,
-        min_exclusive: false,
-        description: "Simulation time",
-        slot: Slot::Time,
-    },
-    Variable {
-        name: "tau",
-        value_reference: 1,
-        ty: VarType::Real,
-        causality: Causality::Input,
-        variability: Variability::Continuous,
-        initial: None,
-        unit: Some("N.m"),
-        min: None,
-        min_exclusive: false,
-        description: "Motor torque on the arm, held constant over each communication step",
-        slot: Slot::Tau,
-    },
-    param(2, 0),
-    param(3, 1),
-    param(4, 2),
-    param(5, 3),
-    param(6, 4),
-    param(7, 5),
-    param(8, 6),
-    param(9, 7),
-    param(10, 8),
-    param(11, 9),
-    param(12, 10),
-    cpr(13, 0, "cpr0", "Arm encoder resolution, counts per revolution before x4 decoding"),
-    cpr(14, 1, "cpr1", "Pendulum encoder resolution, counts per revolution before x4 decoding"),
-    state(15, 0, "theta0", "rad", "Arm angle"),
-    state(16, 1, "omega0", "rad/s", "Arm angular velocity"),
-    state(17, 2, "theta1", "rad", "Pendulum angle from upright (hanging at pi)"),
-    state(18, 3, "omega1", "rad/s", "Pendulum angular velocity"),
+const fn energy(vr: u32) -> Variable {
     Variable {
         name: "energy",
-        value_reference: 19,
+        value_reference: vr,
         ty: VarType::Real,
         causality: Causality::Output,
         variability: Variability::Continuous,
@@ -256,10 +260,63 @@ pub const VARIABLES: [Variable; 22] = [
         min_exclusive: false,
         description: "Total mechanical energy K + V, zero upright at rest",
         slot: Slot::Energy,
-    },
-    counts(20, 0, "counts0", "Arm encoder x4 quadrature count, floor(theta0*4*cpr0/(2*pi))"),
-    counts(21, 1, "counts1", "Pendulum encoder x4 quadrature count, floor(theta1*4*cpr1/(2*pi))"),
-];
+    }
+}
+
+const fn counts(vr: u32, joint: usize) -> Variable {
+    Variable {
+        name: ENCODERS[joint].counts,
+        value_reference: vr,
+        ty: VarType::Integer,
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        initial: Some(Initial::Calculated),
+        unit: None,
+        min: None,
+        min_exclusive: false,
+        description: ENCODERS[joint].counts_description,
+        slot: Slot::Counts(joint),
+    }
+}
+
+/// Number of variables: time, τ, the parameters, the encoder resolutions, the
+/// states, the energy and the encoder counts.
+const N_VARIABLES: usize = 2 + N_PARAMETERS + N_JOINTS + N_STATES + 1 + N_JOINTS;
+
+/// Every variable, in the order of the XML's ModelVariables: time, τ, the
+/// parameters (in the order of [`PARAMETERS`]), the encoder resolutions, the
+/// states (in the order of [`STATES`]), the energy, the encoder counts. The
+/// value reference of each is its position.
+pub(crate) const VARIABLES: [Variable; N_VARIABLES] = {
+    let mut v = [TIME; N_VARIABLES];
+    let mut k = 1;
+    v[k] = tau(k as u32);
+    k += 1;
+    let mut i = 0;
+    while i < N_PARAMETERS {
+        v[k] = param(k as u32, i);
+        (k, i) = (k + 1, i + 1);
+    }
+    let mut joint = 0;
+    while joint < N_JOINTS {
+        v[k] = cpr(k as u32, joint);
+        (k, joint) = (k + 1, joint + 1);
+    }
+    let mut i = 0;
+    while i < N_STATES {
+        v[k] = state_output(k as u32, i);
+        (k, i) = (k + 1, i + 1);
+    }
+    v[k] = energy(k as u32);
+    k += 1;
+    let mut joint = 0;
+    while joint < N_JOINTS {
+        v[k] = counts(k as u32, joint);
+        (k, joint) = (k + 1, joint + 1);
+    }
+    assert!(k == N_VARIABLES);
+    v
+};
 
 /// Every variable of the FMU, in the order of modelDescription.xml.
 pub fn variables() -> &'static [Variable] {
@@ -288,7 +345,7 @@ impl Variable {
         match self.slot {
             Slot::Time | Slot::Energy | Slot::Counts(_) => None,
             Slot::Tau => Some(StartValue::Real(0.0)),
-            Slot::Parameter(i) => Some(StartValue::Real(params.to_array()[i])),
+            Slot::Parameter(id) => Some(StartValue::Real(params[id])),
             Slot::State(i) => Some(StartValue::Real(DEFAULT_STATE[i])),
             Slot::Cpr(i) => Some(StartValue::Integer(DEFAULT_CPR[i])),
         }
@@ -303,7 +360,7 @@ impl Variable {
 /// The ×4 quadrature count of an encoder with `cpr` counts per revolution at angle `theta` \[rad\]:
 /// ⌊θ·4·cpr/(2π)⌋, or `None` if it does not fit an `fmi2Integer`.
 #[inline]
-pub fn quadrature_count(theta: f64, cpr: i32) -> Option<i32> {
+pub(crate) fn quadrature_count(theta: f64, cpr: i32) -> Option<i32> {
     let c = (theta / core::f64::consts::TAU * (4.0 * f64::from(cpr))).floor();
     (c.is_finite() && c >= f64::from(i32::MIN) && c <= f64::from(i32::MAX)).then_some(c as i32)
 }
@@ -327,8 +384,8 @@ mod tests {
 
     #[test]
     fn every_model_parameter_is_a_variable_with_its_unit_and_tunability() {
-        for (i, p) in PARAMETERS.iter().enumerate() {
-            let v = VARIABLES.iter().find(|v| v.slot == Slot::Parameter(i)).unwrap();
+        for p in &PARAMETERS {
+            let v = VARIABLES.iter().find(|v| v.slot == Slot::Parameter(p.id)).unwrap();
             assert_eq!(v.name, p.name);
             assert_eq!(v.unit, Some(p.unit));
             assert_eq!(v.variability == Variability::Tunable, p.tunable);

@@ -2,8 +2,9 @@
 //! captures and fmi2SetFMUstate / fmi2DeSerializeFMUstate must check.
 
 use crate::error::FmiError;
-use crate::variables::{DEFAULT_CPR, DEFAULT_STATE};
-use furuta_model::{DormandPrince, Parameters, Tolerances};
+use crate::variables::{DEFAULT_CPR, DEFAULT_STATE, ENCODERS};
+use furuta_model::state::N_JOINTS;
+use furuta_model::{DormandPrince, Parameters, State, Tolerances};
 
 /// The mode of an instance in the FMI 2.0 Co-Simulation state machine.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -39,10 +40,10 @@ pub struct Core {
     pub mode: Mode,
     /// Model parameters.
     pub params: Parameters,
-    /// Encoder resolutions [counts per revolution].
-    pub cpr: [i32; 2],
+    /// Encoder resolutions [counts per revolution], one encoder per joint.
+    pub cpr: [i32; N_JOINTS],
     /// State x = (θ0 \[rad\], θ̇0 [rad/s], θ1 \[rad\], θ̇1 [rad/s]).
-    pub x: [f64; 4],
+    pub x: State,
     /// Motor torque τ [N·m].
     pub tau: f64,
     /// Current time \[s\].
@@ -94,7 +95,7 @@ impl Core {
         self.params.validate()?;
         for (i, &c) in self.cpr.iter().enumerate() {
             if c <= 0 {
-                return Err(FmiError::InvalidCpr { name: ["cpr0", "cpr1"][i], value: c });
+                return Err(FmiError::InvalidCpr { name: ENCODERS[i].cpr, value: c });
             }
         }
         let reals = [self.tau, self.time, self.start_time, self.grid_origin, self.grid_step, self.last_successful_time];

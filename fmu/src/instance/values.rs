@@ -5,7 +5,7 @@ use super::Instance;
 use super::core_state::Mode;
 use crate::error::FmiError;
 use crate::variables::{self, Causality, Initial, Slot, VarType, Variability, Variable};
-use furuta_model::energy;
+use furuta_model::{energy, state};
 
 impl Instance {
     /// fmi2GetReal.
@@ -20,7 +20,7 @@ impl Instance {
             *out = match v.slot {
                 Slot::Time => c.time,
                 Slot::Tau => c.tau,
-                Slot::Parameter(i) => c.params.to_array()[i],
+                Slot::Parameter(id) => c.params[id],
                 Slot::State(i) => c.x[i],
                 // Finite states and parameters can still overflow it: an error, never inf or NaN.
                 Slot::Energy => match energy(&c.params, &c.x) {
@@ -46,9 +46,8 @@ impl Instance {
             let v = lookup(VarType::Integer, vr)?;
             *out = match v.slot {
                 Slot::Cpr(i) => c.cpr[i],
-                Slot::Counts(i) => {
-                    variables::quadrature_count(c.x[2 * i], c.cpr[i]).ok_or(FmiError::CountOverflow { name: v.name })?
-                }
+                Slot::Counts(i) => variables::quadrature_count(c.x[state::angle(i)], c.cpr[i])
+                    .ok_or(FmiError::CountOverflow { name: v.name })?,
                 _ => return Err(FmiError::UnknownValueReference { vr, ty: VarType::Integer }),
             };
         }
@@ -107,7 +106,7 @@ impl Instance {
             }
             match v.slot {
                 Slot::Tau => next.tau = value,
-                Slot::Parameter(_) => next.params.set(v.name, value)?,
+                Slot::Parameter(id) => next.params.set_id(id, value)?,
                 Slot::State(i) => next.x[i] = value,
                 _ => return Err(FmiError::NotSettable { name: v.name, mode: self.core.mode }),
             }
@@ -173,7 +172,7 @@ mod tests {
         assert!(matches!(inst.set_integer(&[vr("cpr1")], &[0]), Err(FmiError::InvalidCpr { .. })));
         inst.set_real(&[vr("theta1"), vr("J1")], &[3.0, 3e-4]).unwrap();
         inst.set_integer(&[vr("cpr0")], &[250]).unwrap();
-        assert_eq!((inst.core().x[2], inst.core().params.j1, inst.core().cpr[0]), (3.0, 3e-4, 250));
+        assert_eq!((inst.core().x[state::THETA1], inst.core().params.j1, inst.core().cpr[0]), (3.0, 3e-4, 250));
     }
 
     #[test]
