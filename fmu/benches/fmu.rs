@@ -36,7 +36,7 @@ fn initialized(guid: &std::ffi::CString) -> Fmi2Component {
 fn benches(cr: &mut Criterion) {
     let guid = std::ffi::CString::new(furuta_fmu::guid()).unwrap_or_default();
     let tau = [vr("tau")];
-    let outputs = [vr("theta0"), vr("omega0"), vr("theta1"), vr("omega1")];
+    let outputs = furuta_model::state::STATES.map(|s| vr(s.name));
 
     // One step in the swinging phase (after the pulse), where the integrator works hardest.
     let c = initialized(&guid);
@@ -65,7 +65,7 @@ fn benches(cr: &mut Criterion) {
     cr.bench_function("paper experiment 3 s, 3000 steps of 1 ms", |b| {
         b.iter(|| {
             let c = initialized(&guid);
-            let mut x = [0.0; 4];
+            let mut x = [0.0; furuta_model::N_STATES];
             // SAFETY: live instance, valid buffers; freed at the end.
             unsafe {
                 for k in 0..3000u32 {

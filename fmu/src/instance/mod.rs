@@ -1,6 +1,6 @@
 //! One FMU instance: the FMI 2.0 Co-Simulation state machine over the model.
 //!
-//! Safe code only. The C boundary ([`crate::fmi2_c`]) turns pointers into
+//! Safe code only. The FMI 2.0 front end ([`crate::fmi2`]) turns pointers into
 //! slices and calls the methods here; every method returns
 //! `Result<_, FmiError>` and the boundary maps that to an `fmi2Status`.
 //!
