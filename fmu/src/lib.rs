@@ -4,7 +4,7 @@
 //! FMI 2.0's common and Co-Simulation interfaces ([`fmi2_c`]) over the model
 //! of `furuta-model`. As an `rlib` it gives the packer (the `furuta-fmu-pack`
 //! crate, which writes modelDescription.xml and the .fmu archive) the variable
-//! table ([`variables`]) and the [`guid`] the binary checks, so the XML and
+//! table ([`variables()`]) and the [`guid()`] the binary checks, so the XML and
 //! the binary cannot disagree.
 //!
 //! The layers: the FMI 2.0 front end (`fmi2`: the C types, the exports one

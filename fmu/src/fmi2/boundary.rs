@@ -150,7 +150,7 @@ pub(crate) unsafe fn slice<'a, T>(
     Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
 }
 
-/// A mutable slice from a C array, as [`slice`].
+/// A mutable slice from a C array, as [`slice()`].
 ///
 /// # Safety
 /// A non-NULL `ptr` must point to `n` writable `T`s, not aliased, that live as long as `'a`.

@@ -1,8 +1,8 @@
 //! The FMI 2.0 C ABI: the common and Co-Simulation functions (fmi2Functions.h).
 //!
-//! Every export is a one-line call into [`super::boundary`], which null-checks,
+//! Every export is a one-line call into the `boundary` module, which null-checks,
 //! builds slices, catches panics and maps errors to `fmi2Status`. The C types
-//! are in [`super::types`] and re-exported here.
+//! are in the `types` module and re-exported here.
 #![allow(non_snake_case)]
 
 use super::boundary;

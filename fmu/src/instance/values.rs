@@ -1,5 +1,5 @@
 //! Value access: fmi2Get*/fmi2Set* by value reference, resolved through the
-//! variable table ([`crate::variables`]).
+//! variable table ([`crate::variables()`]).
 
 use super::Instance;
 use super::core_state::Mode;
