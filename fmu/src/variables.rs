@@ -2,7 +2,9 @@
 //!
 //! Everything an importer sees of a variable — name, value reference, type,
 //! causality, variability, initial, unit, range, start value — is written here
-//! once. `fmi2Get*`/`fmi2Set*` resolve value references through this table and
+//! once. The parameters' rows follow from the model's [`PARAMETERS`] and the
+//! state outputs' from its [`STATES`]; a value reference is a position in the
+//! table. `fmi2Get*`/`fmi2Set*` resolve value references through this table and
 //! the modelDescription.xml writer walks it, so the two cannot disagree.
 
 use furuta_model::state::{self, N_JOINTS, STATES};
@@ -389,6 +391,15 @@ mod tests {
             assert_eq!(v.name, p.name);
             assert_eq!(v.unit, Some(p.unit));
             assert_eq!(v.variability == Variability::Tunable, p.tunable);
+        }
+    }
+
+    #[test]
+    fn every_state_is_an_output_with_its_name_and_unit() {
+        for (i, x) in STATES.iter().enumerate() {
+            let v = VARIABLES.iter().find(|v| v.slot == Slot::State(i)).unwrap();
+            assert_eq!((v.name, v.unit, v.description), (x.name, Some(x.unit), x.description));
+            assert_eq!(v.causality, Causality::Output);
         }
     }
 
