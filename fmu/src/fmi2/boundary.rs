@@ -130,6 +130,15 @@ pub(crate) unsafe fn unsupported(c: Fmi2Component, function: &'static str, reaso
     unsafe { call(c, function, |_| Err(FmiError::Unsupported { function, reason })) }
 }
 
+/// `NullArgument` unless `ptr` can start a slice of `n` elements: non-NULL, aligned,
+/// and `n` elements within `isize::MAX` bytes.
+fn check_array<T>(ptr: *const T, n: usize, function: &'static str, argument: &'static str) -> Result<(), FmiError> {
+    if ptr.is_null() || !ptr.is_aligned() || n > isize::MAX as usize / size_of::<T>().max(1) {
+        return Err(FmiError::NullArgument { function, argument });
+    }
+    Ok(())
+}
+
 /// A slice from a C array, or `NullArgument` for a NULL pointer with `n > 0`.
 ///
 /// # Safety
@@ -143,9 +152,7 @@ pub(crate) unsafe fn slice<'a, T>(
     if n == 0 {
         return Ok(&[]);
     }
-    if ptr.is_null() || !ptr.is_aligned() || n > isize::MAX as usize / size_of::<T>().max(1) {
-        return Err(FmiError::NullArgument { function, argument });
-    }
+    check_array(ptr, n, function, argument)?;
     // SAFETY: non-NULL, aligned, and by the caller's contract valid for `n` elements.
     Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
 }
@@ -163,9 +170,7 @@ pub(crate) unsafe fn slice_mut<'a, T>(
     if n == 0 {
         return Ok(&mut []);
     }
-    if ptr.is_null() || !ptr.is_aligned() || n > isize::MAX as usize / size_of::<T>().max(1) {
-        return Err(FmiError::NullArgument { function, argument });
-    }
+    check_array(ptr, n, function, argument)?;
     // SAFETY: non-NULL, aligned, and by the caller's contract valid and exclusive for `n` elements.
     Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
 }
@@ -338,7 +343,7 @@ pub(crate) unsafe fn none(
     unsafe {
         call(c, function, |inst| {
             let vr = slice(vr, n, function, "vr")?;
-            if setter { inst.set_none(function, ty, vr) } else { inst.get_none(function, ty, vr) }
+            inst.access_none(function, ty, setter, vr)
         })
     }
 }

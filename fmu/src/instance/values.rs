@@ -54,18 +54,6 @@ impl Instance {
         Ok(())
     }
 
-    /// fmi2GetBoolean / fmi2GetString: this FMU has no such variables.
-    ///
-    /// # Errors
-    /// Wrong mode; any value reference.
-    pub fn get_none(&self, function: &'static str, ty: VarType, vrs: &[u32]) -> Result<(), FmiError> {
-        self.require_get(function)?;
-        match vrs.first() {
-            Some(&vr) => Err(FmiError::UnknownValueReference { vr, ty }),
-            None => Ok(()),
-        }
-    }
-
     fn require_get(&self, function: &'static str) -> Result<(), FmiError> {
         self.require(function, &[Mode::InitializationMode, Mode::StepComplete, Mode::StepFailed, Mode::Terminated])
     }
@@ -135,12 +123,17 @@ impl Instance {
         Ok(())
     }
 
-    /// fmi2SetBoolean / fmi2SetString: this FMU has no such variables.
+    /// fmi2GetBoolean, fmi2GetString (`setter` false), fmi2SetBoolean, fmi2SetString
+    /// (`setter` true): this FMU has no variables of type `ty`.
     ///
     /// # Errors
-    /// Wrong mode; any value reference.
-    pub fn set_none(&self, function: &'static str, ty: VarType, vrs: &[u32]) -> Result<(), FmiError> {
-        self.require_set(function)?;
+    /// Wrong mode for a getter or a setter; any value reference.
+    pub fn access_none(&self, function: &'static str, ty: VarType, setter: bool, vrs: &[u32]) -> Result<(), FmiError> {
+        if setter {
+            self.require_set(function)?
+        } else {
+            self.require_get(function)?
+        }
         match vrs.first() {
             Some(&vr) => Err(FmiError::UnknownValueReference { vr, ty }),
             None => Ok(()),
