@@ -6,12 +6,12 @@
 //! place where that happens. A panic is caught, logged, makes the instance
 //! `Fatal` and returns fmi2Fatal; it never unwinds into the importer.
 
-use crate::error::{Category, FmiError, Status};
-use crate::fmi2_c::{
+use super::types::{
     Fmi2Boolean, Fmi2CallbackFunctions, Fmi2CallbackLogger, Fmi2Component, Fmi2ComponentEnvironment, Fmi2FMUstate,
-    Fmi2Status, Fmi2String,
+    Fmi2Status, Fmi2String, Status,
 };
-use crate::instance::{Instance, InstantiateArgs, Logger};
+use crate::error::FmiError;
+use crate::instance::{Category, Instance, InstantiateArgs, Logger, Mode};
 use crate::state::{self, Snapshot};
 use crate::variables::VarType;
 use std::ffi::{CStr, CString, c_char, c_void};
@@ -102,7 +102,7 @@ pub(crate) unsafe fn call(
     };
     let inst = &mut b.instance;
     let status = catch_unwind(AssertUnwindSafe(|| {
-        if inst.mode() == crate::error::Mode::Fatal {
+        if inst.mode() == Mode::Fatal {
             return Err(FmiError::InstanceFatal { function });
         }
         f(inst)
@@ -121,6 +121,24 @@ pub(crate) unsafe fn call(
     status as Fmi2Status
 }
 
+/// A function whose capability flag is false in modelDescription.xml: fmi2Error, with `reason` logged.
+///
+/// # Safety
+/// As [`call`].
+pub(crate) unsafe fn unsupported(c: Fmi2Component, function: &'static str, reason: &'static str) -> Fmi2Status {
+    // SAFETY: forwarded from the caller.
+    unsafe { call(c, function, |_| Err(FmiError::Unsupported { function, reason })) }
+}
+
+/// `NullArgument` unless `ptr` can start a slice of `n` elements: non-NULL, aligned,
+/// and `n` elements within `isize::MAX` bytes.
+fn check_array<T>(ptr: *const T, n: usize, function: &'static str, argument: &'static str) -> Result<(), FmiError> {
+    if ptr.is_null() || !ptr.is_aligned() || n > isize::MAX as usize / size_of::<T>().max(1) {
+        return Err(FmiError::NullArgument { function, argument });
+    }
+    Ok(())
+}
+
 /// A slice from a C array, or `NullArgument` for a NULL pointer with `n > 0`.
 ///
 /// # Safety
@@ -134,14 +152,12 @@ pub(crate) unsafe fn slice<'a, T>(
     if n == 0 {
         return Ok(&[]);
     }
-    if ptr.is_null() || !ptr.is_aligned() || n > isize::MAX as usize / size_of::<T>().max(1) {
-        return Err(FmiError::NullArgument { function, argument });
-    }
+    check_array(ptr, n, function, argument)?;
     // SAFETY: non-NULL, aligned, and by the caller's contract valid for `n` elements.
     Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
 }
 
-/// A mutable slice from a C array, as [`slice`].
+/// A mutable slice from a C array, as [`slice()`].
 ///
 /// # Safety
 /// A non-NULL `ptr` must point to `n` writable `T`s, not aliased, that live as long as `'a`.
@@ -154,9 +170,7 @@ pub(crate) unsafe fn slice_mut<'a, T>(
     if n == 0 {
         return Ok(&mut []);
     }
-    if ptr.is_null() || !ptr.is_aligned() || n > isize::MAX as usize / size_of::<T>().max(1) {
-        return Err(FmiError::NullArgument { function, argument });
-    }
+    check_array(ptr, n, function, argument)?;
     // SAFETY: non-NULL, aligned, and by the caller's contract valid and exclusive for `n` elements.
     Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
 }
@@ -329,7 +343,7 @@ pub(crate) unsafe fn none(
     unsafe {
         call(c, function, |inst| {
             let vr = slice(vr, n, function, "vr")?;
-            if setter { inst.set_none(function, ty, vr) } else { inst.get_none(function, ty, vr) }
+            inst.access_none(function, ty, setter, vr)
         })
     }
 }
@@ -480,7 +494,6 @@ pub(crate) unsafe fn deserialize(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::error::Mode;
 
     fn new_component() -> Fmi2Component {
         let guid = CString::new(crate::guid()).unwrap_or_default();
@@ -506,7 +519,7 @@ mod tests {
 
     #[test]
     fn every_export_after_a_panic_returns_fatal() {
-        use crate::fmi2_c::*;
+        use crate::fmi2::fmi2_c::*;
         let c = new_component();
         let other = new_component();
         let null = std::ptr::null_mut();
