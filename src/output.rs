@@ -4,8 +4,9 @@ use anyhow::{Context, Result, bail};
 use std::io::Write;
 use std::path::Path;
 
-/// Writes `bytes` to `path` whole or not at all (through a temporary file in the
-/// same folder and a rename: [`furuta_ident::report::write_file`]).
+/// Writes `bytes` to `path` whole or not at all, through the one atomic writer
+/// [`furuta_ident::report::write_file`] (a `tempfile` temporary file in the same
+/// folder, persisted over `path`).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     Ok(furuta_ident::report::write_file(path, bytes)?)
 }
