@@ -20,8 +20,8 @@ pub fn time_series<R: AsRef<[f64]>>(header: &[&str], rows: impl IntoIterator<Ite
     if let Err(e) = write_time_series(&mut out, header, rows) {
         unreachable!("writing CSV to memory cannot fail: {e}");
     }
-    // Only ASCII digits, signs, letters of exponents and the header's names are written.
-    String::from_utf8_lossy(&out).into_owned()
+    // Numbers are ASCII and the header's names UTF-8: the bytes are text, taken without a copy.
+    String::from_utf8(out).unwrap_or_else(|e| String::from_utf8_lossy(e.as_bytes()).into_owned())
 }
 
 /// Writes the table of [`time_series`] to `out`.
