@@ -10,12 +10,14 @@
 
 use std::f64::consts::PI;
 
+use furuta_model::state::{OMEGA0, THETA0, THETA1};
 use furuta_model::{DormandPrince, Excitation, Parameters, State, Tolerances, advance};
 
+use crate::quantisation::encoder_resolution;
 use crate::{IdentError, RigLog};
 
 /// Everything that defines a synthetic log. [`SynthSettings::default`] is a
-/// 10 s, 1 kHz log of Table I with no input, the seed rig's encoders and
+/// 10 s, 1 kHz log of Table I with no input, ×4 encoders of 500 (arm) and 1024 (pendulum) lines and
 /// 1 mN·m torque noise.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SynthSettings {
@@ -110,10 +112,10 @@ pub fn synthesize(settings: &SynthSettings) -> Result<RigLog, IdentError> {
     let mut dp = DormandPrince::new(Tolerances::uniform(TOLERANCE)?);
     let mut x = s.initial_state;
     if s.arm_locked {
-        x[1] = 0.0;
+        x[OMEGA0] = 0.0;
     }
-    let q0 = s.cpr0.map(|c| 2.0 * PI / (4.0 * f64::from(c)));
-    let q1 = s.cpr1.map(|c| 2.0 * PI / (4.0 * f64::from(c)));
+    let q0 = s.cpr0.map(|c| encoder_resolution(f64::from(c)));
+    let q1 = s.cpr1.map(|c| encoder_resolution(f64::from(c)));
     let quantise = |v: f64, q: Option<f64>| q.map_or(v, |q| (v / q).floor() * q);
     let mut log = RigLog {
         source: "synthetic".into(),
@@ -126,17 +128,17 @@ pub fn synthesize(settings: &SynthSettings) -> Result<RigLog, IdentError> {
         resolution0: if s.arm_locked { None } else { q0 },
         resolution1: q1,
     };
-    let theta0_locked = quantise(x[0], q0);
+    let theta0_locked = quantise(x[THETA0], q0);
     for k in 0..n {
         let t0 = k as f64 * h;
         log.t.push(t0);
-        log.theta1.push(quantise(x[2], q1));
+        log.theta1.push(quantise(x[THETA1], q1));
         if s.arm_locked {
             log.tau.push(0.0);
             log.theta0.push(theta0_locked);
         } else {
             log.tau.push(s.excitation.torque(t0));
-            log.theta0.push(quantise(x[0], q0));
+            log.theta0.push(quantise(x[THETA0], q0));
         }
         if k + 1 == n {
             break;
@@ -276,8 +278,7 @@ mod tests {
 
     #[test]
     fn arm_locked_drop_test_keeps_the_arm_still_and_decays() {
-        let mut p = Parameters::default();
-        p.b1 = 1e-4;
+        let p = Parameters { b1: 1e-4, ..Parameters::default() };
         let settings = SynthSettings {
             parameters: p,
             arm_locked: true,

@@ -12,22 +12,18 @@ use std::process::ExitCode;
 pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
     let format = log_format(&a.format)?;
     let mut settings = IdentifySettings {
-        method: match a.method.as_str() {
-            "ls" => Method::LeastSquares,
-            "cls" => Method::Consistent,
-            _ => Method::OutputError,
-        },
+        method: Method::from_name(&a.method).with_context(|| format!("--method: unknown method `{}`", a.method))?,
         known: super::load_params(a.params.as_deref())?,
         ..IdentifySettings::default()
     };
     if let Some(list) = &a.known {
-        for name in super::apply_assignments(&mut settings.known, list, "--known")? {
-            settings.mask.set(name, false);
+        for id in super::apply_assignments(&mut settings.known, list, "--known")? {
+            settings.mask.set(id, false);
         }
     }
     for (list, free, option) in [(&a.free, true, "--free"), (&a.fix, false, "--fix")] {
         for name in list.iter().flat_map(|l| l.split(',')).map(str::trim).filter(|s| !s.is_empty()) {
-            settings.mask.set(super::parameter_name(name, option)?, free);
+            settings.mask.set(super::parameter_id(name, option)?, free);
         }
     }
     if let Some(h) = &a.horizons {
@@ -64,13 +60,13 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
 
     print!("{}", report::table(&fit));
     if let Some(path) = &a.json {
-        report::write_file(path, &report::json(&fit))?;
+        report::write_file(path, report::json(&fit))?;
         eprintln!("wrote {}", path.display());
     }
     let determined = !matches!(fit.status, FitStatus::NotIdentifiable { .. });
     if let Some(path) = &a.params_out {
         if determined {
-            report::write_file(path, &report::parameter_file(&fit))?;
+            report::write_file(path, report::parameter_file(&fit))?;
             eprintln!("wrote {}", path.display());
         } else {
             eprintln!("not writing {}: the logs do not determine the parameters (see above)", path.display());
