@@ -12,12 +12,28 @@ use crate::scalar::Real;
 /// exact derivatives of the discrete map.
 #[inline]
 pub fn rk4_step<T: Real, const N: usize>(f: impl Fn(&[T; N]) -> [T; N], x: &[T; N], h: f64) -> [T; N] {
-    let add = |a: &[T; N], k: &[T; N], c: f64| -> [T; N] { core::array::from_fn(|i| a[i] + k[i].scale(c)) };
     let k1 = f(x);
     let k2 = f(&add(x, &k1, 0.5 * h));
     let k3 = f(&add(x, &k2, 0.5 * h));
     let k4 = f(&add(x, &k3, h));
-    core::array::from_fn(|i| x[i] + (k1[i] + (k2[i] + k3[i]).scale(2.0) + k4[i]).scale(h / 6.0))
+    let mut out = *x;
+    for i in 0..N {
+        out[i] = x[i] + (k1[i] + (k2[i] + k3[i]).scale(2.0) + k4[i]).scale(h / 6.0);
+    }
+    out
+}
+
+/// a + c·k, component by component: one RK4 stage's argument.
+///
+/// A plain loop marked for inlining, so that the dual-number steps of the
+/// identification compile to straight-line code in every crate that uses them.
+#[inline(always)]
+fn add<T: Real, const N: usize>(a: &[T; N], k: &[T; N], c: f64) -> [T; N] {
+    let mut out = *a;
+    for i in 0..N {
+        out[i] = a[i] + k[i].scale(c);
+    }
+    out
 }
 
 /// Relative and absolute tolerances of the adaptive integrator.
