@@ -4,10 +4,10 @@
 
 #![allow(clippy::unwrap_used)] // a test fails loudly on purpose
 
-#[path = "common/fmu.rs"]
-mod fmu;
-#[path = "common/misuse.rs"]
-mod misuse;
+#[path = "fmu/support/mod.rs"]
+mod support;
+
+use support::misuse;
 
 #[test]
 fn ten_thousand_instantiate_free_cycles_do_not_grow_memory() {

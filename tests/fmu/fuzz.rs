@@ -9,11 +9,7 @@
 
 #![allow(clippy::unwrap_used)] // a test fails loudly on purpose
 
-#[path = "common/fmu.rs"]
-mod fmu;
-#[path = "common/fuzz_ops.rs"]
-mod fuzz_ops;
-
+use crate::support::fuzz_ops;
 use std::time::{Duration, Instant};
 
 /// xorshift64* (Vigna, 2016): small, fast, and the same on every machine.

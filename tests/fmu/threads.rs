@@ -3,9 +3,7 @@
 
 #![allow(clippy::unwrap_used)] // a test fails loudly on purpose
 
-#[path = "common/fmu.rs"]
-mod fmu;
-
+use crate::support::fmu;
 use fmu::{Instance, OK, REFERENCE, paper_experiment};
 
 fn run_with(theta1: f64, b1: f64) -> [f64; 4] {

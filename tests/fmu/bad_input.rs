@@ -3,9 +3,7 @@
 
 #![allow(clippy::unwrap_used)] // a test fails loudly on purpose
 
-#[path = "common/fmu.rs"]
-mod fmu;
-
+use crate::support::fmu;
 use fmu::{ERROR, Instance, OK, api, vr};
 use std::ffi::c_int;
 

@@ -17,7 +17,7 @@
 //! `fmu/src/boundary.rs` covers it.
 #![allow(dead_code, clippy::unwrap_used)]
 
-use crate::fmu::{self, Callbacks, DISCARD, ERROR, Instance, InstantiateOptions, OK, api, vr};
+use super::fmu::{self, Callbacks, DISCARD, ERROR, Instance, InstantiateOptions, OK, api, vr};
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 
 /// The states a Co-Simulation instance of this FMU can be in.

@@ -4,9 +4,7 @@
 
 #![allow(clippy::unwrap_used)] // a test fails loudly on purpose
 
-#[path = "common/fmu.rs"]
-mod fmu;
-
+use crate::support::fmu;
 use fmu::{CO_SIMULATION, Instance, InstantiateOptions, MODEL_EXCHANGE, OK, api};
 
 fn refused(opts: InstantiateOptions<'_>, reason: &str) {

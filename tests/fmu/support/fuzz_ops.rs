@@ -11,7 +11,7 @@
 //! fmi2DoStep the time has not passed the stop time and the state is finite.
 #![allow(dead_code, clippy::unwrap_used)]
 
-use crate::fmu::{self, Callbacks, DISCARD, ERROR, FATAL, OK, api};
+use super::fmu::{self, Callbacks, DISCARD, ERROR, FATAL, OK, api};
 use std::ffi::{CString, c_char, c_int, c_void};
 
 /// Reads the fuzz input; past its end every read is 0.

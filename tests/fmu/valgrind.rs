@@ -9,13 +9,7 @@
 
 #![allow(clippy::unwrap_used)] // a test fails loudly on purpose
 
-#[path = "common/fmu.rs"]
-mod fmu;
-#[path = "common/fuzz_ops.rs"]
-mod fuzz_ops;
-#[path = "common/misuse.rs"]
-mod misuse;
-
+use crate::support::{fmu, fuzz_ops, misuse};
 use std::process::Command;
 
 /// Set for the child process that valgrind runs.
@@ -41,7 +35,7 @@ fn memcheck_of_the_c_abi() {
         ])
         .args(["--error-exitcode=1", "--track-origins=yes", "--num-callers=30"])
         .arg(std::env::current_exe().unwrap())
-        .args(["--exact", "driver", "--ignored", "--test-threads=1", "--nocapture"])
+        .args(["--exact", "valgrind::driver", "--ignored", "--test-threads=1", "--nocapture"])
         .env(CHILD_ENV, "1")
         .output()
         .unwrap();

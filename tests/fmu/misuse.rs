@@ -12,11 +12,7 @@
 
 #![allow(clippy::unwrap_used)] // a test fails loudly on purpose
 
-#[path = "common/fmu.rs"]
-mod fmu;
-#[path = "common/misuse.rs"]
-mod misuse;
-
+use crate::support::misuse;
 use misuse::Scale;
 
 fn report(group: &str, cases: usize) {
@@ -86,7 +82,7 @@ const CHILD_ENV: &str = "FURUTA_MISUSE_SERIALIZE_TO";
 fn serialized_state_from_another_process() {
     let cases = misuse::from_another_process(|file| {
         std::process::Command::new(std::env::current_exe().unwrap())
-            .args(["--exact", "child_serializes_a_state", "--ignored", "--test-threads=1", "--quiet"])
+            .args(["--exact", "misuse::child_serializes_a_state", "--ignored", "--test-threads=1", "--quiet"])
             .env(CHILD_ENV, file)
             .status()
             .unwrap()

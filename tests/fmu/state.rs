@@ -4,9 +4,7 @@
 
 #![allow(clippy::unwrap_used)] // a test fails loudly on purpose
 
-#[path = "common/fmu.rs"]
-mod fmu;
-
+use crate::support::fmu;
 use fmu::{ERROR, Instance, OK};
 
 fn step(inst: &Instance, from: u32, to: u32) -> [f64; 4] {

@@ -3,7 +3,7 @@
 //! --params` exits 2 naming the file, and a bounded random-mutation fuzz finds
 //! no input that panics.
 
-#[path = "../fuzz/src/mutate.rs"]
+#[path = "../../fuzz/src/mutate.rs"]
 mod mutate;
 
 use furuta_model::{ModelError, Parameters, table1};

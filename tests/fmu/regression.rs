@@ -4,9 +4,7 @@
 
 #![allow(clippy::unwrap_used)] // a test fails loudly on purpose
 
-#[path = "common/fmu.rs"]
-mod fmu;
-
+use crate::support::fmu;
 use fmu::{Instance, REFERENCE, paper_experiment, paper_experiment_with_step};
 
 fn check(results: &[(f64, [f64; 4])]) {

@@ -9,7 +9,7 @@
 //! A bounded random-mutation fuzz of the log reader closes the file (see
 //! [`fuzz_log_reader_never_panics_and_names_the_source`]).
 
-#[path = "../fuzz/src/mutate.rs"]
+#[path = "../../fuzz/src/mutate.rs"]
 mod mutate;
 
 use furuta_ident::log::{LogFormat, MAX_SAMPLES, parse_log, read_log};

@@ -4,9 +4,7 @@
 
 #![allow(clippy::unwrap_used)] // a test fails loudly on purpose
 
-#[path = "common/fmu.rs"]
-mod fmu;
-
+use crate::support::fmu;
 use fmu::{DISCARD, ERROR, FUNCTIONS, Instance, OK, api, vr};
 use std::ffi::CStr;
 

@@ -1,0 +1,10 @@
+//! The identifier in process: the stages on synthetic logs of a known rig, the
+//! pipeline on logs that break the solvers, the log reader on malformed input.
+//! The synthetic rig and logs are in `ident/tests/support/mod.rs`, shared with
+//! the command line's tests.
+
+#[path = "../support/mod.rs"]
+mod support;
+
+mod lsq;
+mod robust;

@@ -1,0 +1,16 @@
+//! The `furuta` command line as a process (`CARGO_BIN_EXE_furuta`): every
+//! subcommand's outputs and exit codes, malformed inputs, the animation page
+//! in a headless browser, the cargo examples and the README's claims.
+
+#[path = "../../ident/tests/support/mod.rs"]
+mod support;
+
+mod animate_browser;
+mod animate_cli;
+mod examples_run;
+mod ident_malformed;
+mod ident_robust;
+mod identify;
+mod params_malformed;
+mod readme;
+mod simulate;
