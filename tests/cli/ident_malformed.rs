@@ -4,15 +4,13 @@
 //! `--json` nor the `--params-out` target nor any temporary file behind. The
 //! variations a user expects to be read (CRLF line ends, a UTF-8 byte-order
 //! mark, extra columns, no line end after the last row, timestamps with
-//! sub-tolerance jitter) read back as the same log.
+//! sub-tolerance jitter) are identified.
 //!
-//! A bounded random-mutation fuzz of the log reader closes the file (see
-//! [`fuzz_log_reader_never_panics_and_names_the_source`]).
+//! That those variations read back as the same log, and a bounded
+//! random-mutation fuzz of the log reader, are tested in process in
+//! `ident/tests/identifier/log_malformed.rs`.
 
-#[path = "../../fuzz/src/mutate.rs"]
-mod mutate;
-
-use furuta_ident::log::{LogFormat, MAX_SAMPLES, parse_log, read_log};
+use furuta_ident::log::MAX_SAMPLES;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -209,54 +207,42 @@ fn nonexistent_file_is_named() {
 }
 
 #[test]
-fn crlf_bom_extra_columns_and_no_final_line_end_read_as_the_plain_log() {
+fn crlf_bom_extra_columns_and_no_final_line_end_are_identified() {
     let dir = tempfile::tempdir().unwrap();
-    let plain = dir.path().join("plain.csv");
-    std::fs::write(&plain, valid_log_text()).unwrap();
-    let reference = read_log(&plain, &LogFormat::default()).unwrap();
-
     let lines = valid_lines();
     let extra: Vec<String> = lines
         .iter()
         .enumerate()
         .map(|(k, l)| if k == 0 { format!("note,{l},current") } else { format!("x{k},{l},{}", k % 7) })
         .collect();
-    let variants: [(&str, Vec<u8>); 5] = [
-        ("crlf.csv", lines.join("\r\n").into_bytes()),
-        ("bom.csv", [b"\xef\xbb\xbf".as_slice(), &join(&lines)].concat()),
-        ("extra.csv", join(&extra)),
-        ("no_final_end.csv", lines.join("\n").into_bytes()),
-        ("all.csv", [b"\xef\xbb\xbf".as_slice(), extra.join("\r\n").as_bytes()].concat()),
-    ];
-    for (name, bytes) in variants {
-        let path = dir.path().join(name);
-        std::fs::write(&path, &bytes).unwrap();
-        let mut log = read_log(&path, &LogFormat::default()).unwrap_or_else(|e| panic!("{name}: {e}"));
-        log.source = reference.source.clone();
-        assert_eq!(log, reference, "{name}");
-    }
-    let run = run_in(dir.path(), &dir.path().join("all.csv"), &[]);
+    let path = dir.path().join("all.csv");
+    std::fs::write(&path, [b"\xef\xbb\xbf".as_slice(), extra.join("\r\n").as_bytes()].concat()).unwrap();
+    let run = run_in(dir.path(), &path, &[]);
     assert!(run.out.status.success(), "{}", run.stderr);
     assert!(dir.path().join("fit.json").exists() && dir.path().join("fit.toml").exists());
 }
 
-/// Ten million rows (229 MB): refused at row [`MAX_SAMPLES`] + 1 by the
-/// streaming reader. Measured here with `/usr/bin/time -v` (where it exists):
-/// 0.9 s and 83 MB peak RSS on the 2-core test machine; before the limit the
-/// same file took 32 s and 3.9 GB through `--method ls`. The bounds asserted
-/// (30 s, 400 MB) leave room for slower machines and still catch a reader that
-/// holds the file or its rows in memory.
+/// A log one row over the limit, [`MAX_SAMPLES`] + 1 rows (39 MB), followed by a
+/// sparse tail of 1 GiB of NUL bytes (no disk space, no time to write): refused
+/// at row [`MAX_SAMPLES`] + 1 by the streaming reader, which never reaches the
+/// tail. Measured here with `/usr/bin/time -v` (where it exists). The bounds
+/// asserted (30 s, 400 MB peak resident set) leave room for slower machines and
+/// still catch a reader that holds the file in memory (the file is 1.05 GB) or
+/// reads past the limit (it would meet the tail: a line longer than the limit,
+/// not the message asserted).
 #[test]
-fn ten_million_rows_are_refused_in_bounded_time_and_memory() {
+fn log_over_the_sample_limit_is_refused_in_bounded_time_and_memory() {
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("huge.csv");
     let mut w = std::io::BufWriter::new(std::fs::File::create(&log).unwrap());
     writeln!(w, "t,tau,theta0,theta1").unwrap();
-    for k in 0..10_000_000u64 {
+    for k in 0..MAX_SAMPLES as u64 + 1 {
         writeln!(w, "{}.{:03},0.01,0.1,3", k / 1000, k % 1000).unwrap();
     }
-    w.flush().unwrap();
-    drop(w);
+    let file = w.into_inner().unwrap();
+    let rows_bytes = file.metadata().unwrap().len();
+    file.set_len(rows_bytes + (1 << 30)).unwrap();
+    drop(file);
     let time_v = Path::new("/usr/bin/time");
     let started = Instant::now();
     let run = if time_v.exists() {
@@ -280,34 +266,7 @@ fn ten_million_rows_are_refused_in_bounded_time_and_memory() {
     assert!(elapsed < Duration::from_secs(30), "took {elapsed:?}");
     if let Some(kb) = run.stderr.lines().find_map(|l| l.trim().strip_prefix("Maximum resident set size (kbytes): ")) {
         let kb: u64 = kb.trim().parse().unwrap();
-        eprintln!("ten million rows: refused in {elapsed:?}, peak RSS {} MB", kb / 1024);
+        eprintln!("log over the sample limit: refused in {elapsed:?}, peak RSS {} MB", kb / 1024);
         assert!(kb < 400 * 1024, "peak RSS {kb} kB");
     }
-}
-
-/// Random mutations of a valid log (seeded, a fixed count of executions):
-/// `parse_log` never panics, and every error names the log.
-#[test]
-fn fuzz_log_reader_never_panics_and_names_the_source() {
-    let seed_text: String = valid_lines()[..40].join("\n");
-    let seeds =
-        [seed_text.clone().into_bytes(), seed_text.replace('\n', "\r\n").into_bytes(), b"t,theta1\n0,3\n".to_vec()];
-    let formats = [LogFormat::default(), LogFormat::arm_locked(), LogFormat { min_samples: 2, ..LogFormat::default() }];
-    let stats = mutate::run(0x5eed_1065, 100_000, &seeds, |input, round| {
-        let text = String::from_utf8_lossy(input);
-        let format = &formats[round % formats.len()];
-        match parse_log(&text, "fuzz.csv", format) {
-            Ok(log) => {
-                assert!(log.validate().is_ok() && log.len() >= format.min_samples);
-                true
-            }
-            Err(e) => {
-                let message = e.to_string();
-                assert!(message.starts_with("fuzz.csv: "), "error without its source: {message}");
-                false
-            }
-        }
-    });
-    eprintln!("log reader fuzz: {stats}");
-    assert_eq!(stats.executions, 100_000);
 }

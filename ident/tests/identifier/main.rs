@@ -6,5 +6,6 @@
 #[path = "../support/mod.rs"]
 mod support;
 
+mod log_malformed;
 mod lsq;
 mod robust;
