@@ -18,9 +18,8 @@ fn p(path: &Path) -> &str {
     path.to_str().unwrap()
 }
 
-/// The simulated rig: not Table I.
-const TRUTH: [(&str, f64); 7] =
-    [("I0", 6e-4), ("J1", 2.2e-4), ("l1", 0.13), ("b0", 4e-4), ("fc0", 3e-3), ("b1", 2e-5), ("fc1", 1e-4)];
+// The simulated rig: not Table I.
+use crate::support::RIG_TRUTH as TRUTH;
 
 fn truth_list() -> String {
     TRUTH.iter().map(|(n, v)| format!("{n}={v}")).collect::<Vec<_>>().join(",")

@@ -7,12 +7,10 @@ use furuta_ident::lsq::{self, LsqSettings};
 use furuta_ident::regressor::{Regression, RegressionSettings};
 use furuta_ident::synth::{SynthSettings, synthesize};
 use furuta_ident::{FitStatus, ParameterMask};
-use furuta_model::{Excitation, Parameters, table1};
+use furuta_model::{Excitation, Parameters};
 
-/// A rig unlike Table I: heavier arm, shorter and lighter pendulum, with friction.
-fn rig() -> Parameters {
-    Parameters { i0: 6e-4, l1: 0.13, j1: 2.2e-4, b0: 4e-4, fc0: 3e-3, b1: 2e-5, fc1: 1e-4, ..table1() }
-}
+// A rig unlike Table I: heavier arm, shorter and lighter pendulum, with friction.
+use crate::support::rig;
 
 fn log(excitation: Excitation, seed: u64) -> furuta_ident::RigLog {
     let log = synthesize(&SynthSettings { parameters: rig(), excitation, seed, ..SynthSettings::default() }).unwrap();
