@@ -1,12 +1,12 @@
-//! cargo fuzz target: `tests/common/fuzz_ops.rs`'s `run_calls` on the FMU's exported
+//! cargo fuzz target: `tests/fmu/support/fuzz_ops.rs`'s `run_calls` on the FMU's exported
 //! functions, linked into this executable so that the coverage of the FMU's code guides the fuzzer.
 #![no_main]
 
 #[allow(dead_code, clippy::all)]
-#[path = "../../tests/common/fmu.rs"]
+#[path = "../../tests/fmu/support/fmu.rs"]
 mod fmu;
 #[allow(dead_code, clippy::all)]
-#[path = "../../tests/common/fuzz_ops.rs"]
+#[path = "../../tests/fmu/support/fuzz_ops.rs"]
 mod fuzz_ops;
 
 libfuzzer_sys::fuzz_target!(|data: &[u8]| {

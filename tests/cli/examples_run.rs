@@ -23,7 +23,7 @@ fn run_example(name: &str) -> String {
         "{} is not built: `cargo test` builds the examples (or `cargo build --examples`)",
         path.display()
     );
-    // `cargo test --test examples_run` alone does not rebuild the examples: refuse a stale one.
+    // `cargo test --test cli` alone does not rebuild the examples: refuse a stale one.
     let source = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples").join(format!("{name}.rs"));
     let modified = |p: &PathBuf| {
         std::fs::metadata(p).and_then(|m| m.modified()).unwrap_or_else(|e| panic!("{}: {e}", p.display()))

@@ -1,6 +1,6 @@
 //! Seeded random fuzzing of the FMU through its C ABI, bounded so that it runs
 //! in `cargo test`: FMI call sequences and serialized states decoded from
-//! random and mutated byte strings (`tests/common/fuzz_ops.rs` has the decoder
+//! random and mutated byte strings (`tests/fmu/support/fuzz_ops.rs` has the decoder
 //! and the invariants). Starts from inputs that replay the misuse catalogue.
 //!
 //! `FURUTA_FUZZ_SECONDS` (default 10, per target) and `FURUTA_FUZZ_SEED` set the
@@ -131,7 +131,7 @@ fn regression_energy_nan_from_a_deserialized_state() {
 }
 
 /// Writes the seeds into `fuzz-fmu/corpus/` for cargo fuzz (by hand:
-/// `cargo test --test fmu_fuzz -- --ignored write_seed_corpus`).
+/// `cargo test --test fmu -- --ignored fuzz::write_seed_corpus`).
 #[test]
 #[ignore = "writes into the source tree; run by hand"]
 fn write_seed_corpus() {

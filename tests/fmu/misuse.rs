@@ -1,13 +1,13 @@
-//! The misuse catalogue of `tests/common/misuse.rs`, one test per group, through
+//! The misuse catalogue of `tests/fmu/support/misuse.rs`, one test per group, through
 //! the real C ABI of the built library. Each test prints how many cases it ran
-//! (`cargo test --test fmu_misuse -- --nocapture`).
+//! (`cargo test --test fmu misuse:: -- --nocapture`).
 //!
 //! Already covered elsewhere and not repeated here: the standard sequence,
-//! reset, status inquiries and unsupported functions (`fmu_lifecycle.rs`),
-//! the GUID/type/name refusals and the baked-parameter URIs (`fmu_instantiate.rs`),
+//! reset, status inquiries and unsupported functions (`lifecycle.rs`),
+//! the GUID/type/name refusals and the baked-parameter URIs (`instantiate.rs`),
 //! unknown value references, not-settable variables and bad setups
-//! (`fmu_bad_input.rs`), state replay and a few corrupted byte strings
-//! (`fmu_state.rs`), two and four threads (`fmu_threads.rs`). The tables here
+//! (`bad_input.rs`), state replay and a few corrupted byte strings
+//! (`state.rs`), two and four threads (`threads.rs`). The tables here
 //! are exhaustive, so a handful of their cells repeat one of those cases.
 
 #![allow(clippy::unwrap_used)] // a test fails loudly on purpose

@@ -1,8 +1,8 @@
 //! Fuzz drivers of the FMU: bytes → a sequence of FMI calls on the exported
 //! functions, and bytes → mutations of a serialized FMU state fed to
-//! fmi2DeSerializeFMUstate. Shared by `tests/fmu_fuzz.rs` (seeded random
+//! fmi2DeSerializeFMUstate. Shared by `tests/fmu/fuzz.rs` (seeded random
 //! inputs, bounded, part of `cargo test`) and `fuzz-fmu/` (cargo fuzz,
-//! coverage-guided, by hand); needs `#[path = "common/fmu.rs"] mod fmu;` beside it.
+//! coverage-guided, by hand); needs the module `fmu` beside it.
 //!
 //! The oracle: no call returns fmi2Fatal (this FMU only returns it for a caught
 //! panic, which is a bug) or a status outside 0..=4; a call the FMI 2.0 state
