@@ -3,9 +3,9 @@
 //! (FMI 2.0 standard, ch. 4). One module per concern; the helpers that load the
 //! library and drive an instance are in [`support`].
 //!
-//! Two checks need a process of their own and are separate test binaries:
-//! `tests/fmu_no_alloc.rs` (installs a counting global allocator) and
-//! `tests/fmu_misuse_memory.rs` (measures this process's resident set).
+//! `tests/fmu_no_alloc.rs` is a test binary of its own: it installs a counting
+//! global allocator. `misuse_memory` measures the resident set in a child
+//! process that runs that one test alone.
 
 mod support;
 
@@ -15,6 +15,7 @@ mod instantiate;
 mod lifecycle;
 mod logger;
 mod misuse;
+mod misuse_memory;
 mod package;
 mod regression;
 mod state;

@@ -1,6 +1,6 @@
 //! Loads the built FMU library with libloading and drives its C ABI.
 //!
-//! Shared by the FMU test binaries (`tests/fmu/`, `tests/fmu_misuse_memory.rs`) and `fuzz-fmu/`.
+//! Shared by the FMU test binaries (`tests/fmu/`) and `fuzz-fmu/`.
 //! The library is `libfuruta_fmu.so` next to the test executable (cargo puts
 //! the cdylib of the `furuta-fmu` dependency in `target/<profile>/deps/`), or
 //! the file named by `FURUTA_FMU_LIBRARY`.

@@ -1,7 +1,7 @@
 //! The FMU misuse catalogue: what an importer can do wrong, through the real C ABI.
 //!
 //! Shared by `tests/fmu/misuse.rs` (one test per group), `tests/fmu/valgrind.rs`
-//! (the whole catalogue under memcheck) and `tests/fmu_misuse_memory.rs`; needs
+//! (the whole catalogue under memcheck) and `tests/fmu/misuse_memory.rs`; needs
 //! the module `fmu` beside it. Every group function runs its cases, asserts the documented status
 //! of each and that the instance is still usable where the standard allows, and
 //! returns the number of cases it ran.
