@@ -41,7 +41,9 @@ pub const STATES: [State; 5] = [Inst, Init, Sc, Sf, Term];
 pub struct Scale {
     /// fmi2Instantiate/fmi2FreeInstance cycles.
     pub cycles: u32,
-    /// Whether to run the 1e6 s step of a moving pendulum (about a million integrator steps).
+    /// Whether to run all three 1e6 s steps (each about a million integrator steps
+    /// before the step budget gives up); without, only the one at rest with its
+    /// stop time on it, which reaches the same fmi2Discard.
     pub long_steps: bool,
     /// Threads in the concurrency case.
     pub threads: usize,
@@ -766,7 +768,7 @@ pub fn extreme_steps(scale: Scale) -> usize {
     // stepFailed (from where fmi2SetFMUstate or fmi2Reset go on). Never a hang, never NaN.
     let moving = [false, true];
     for (stop, moving) in [(None, moving[0]), (Some(1e6), moving[0]), (None, moving[1])] {
-        if moving && !scale.long_steps {
+        if !scale.long_steps && (moving || stop.is_none()) {
             continue;
         }
         let context = format!("1e6 s, stop {stop:?}, moving {moving}");
