@@ -20,18 +20,29 @@ if [ ${#missing[@]} -gt 0 ]; then
     fi
 fi
 
+# FMPy and pytest install in the background while cargo builds and tests.
 venv="${FURUTA_VENV:-.venv}"
+install_pid=
 if ! "$venv/bin/python" -c 'import fmpy, pytest' 2>/dev/null; then
-    echo "== installing FMPy and pytest into $venv"
-    python3 -m venv "$venv"
-    "$venv/bin/pip" install --quiet --disable-pip-version-check 'fmpy==0.3.32' 'pytest>=8'
+    echo "== installing FMPy and pytest into $venv (in the background)"
+    (python3 -m venv "$venv" &&
+        "$venv/bin/pip" install --quiet --disable-pip-version-check 'fmpy==0.3.32' 'pytest>=8') &
+    install_pid=$!
 fi
 
 echo "== cargo test (release)"
-cargo test --release --workspace --no-fail-fast
+cargo_status=0
+cargo test --release --workspace --no-fail-fast || cargo_status=$?
+
+if [ -n "$install_pid" ]; then
+    wait "$install_pid" || { echo "installing FMPy and pytest into $venv failed" >&2; exit 1; }
+fi
+[ "$cargo_status" = 0 ] || exit "$cargo_status"
 
 echo "== FMPy tests"
 mkdir -p target/fmpy
-cargo run --release --quiet -- fmu -o target/fmpy/Furuta.fmu
+# The program and FMU library that `cargo test` built and tested (`cargo run`
+# would build them again with the features of the program alone).
+target/release/furuta fmu -o target/fmpy/Furuta.fmu
 FURUTA_FMU="$PWD/target/fmpy/Furuta.fmu" FURUTA_BIN="$PWD/target/release/furuta" \
     "$venv/bin/python" -m pytest -q tests/fmpy
