@@ -45,4 +45,5 @@ mkdir -p target/fmpy
 # would build them again with the features of the program alone).
 target/release/furuta fmu -o target/fmpy/Furuta.fmu
 FURUTA_FMU="$PWD/target/fmpy/Furuta.fmu" FURUTA_BIN="$PWD/target/release/furuta" \
+    FURUTA_CLI="$(printf '%q' "$PWD/target/release/furuta")" \
     "$venv/bin/python" -m pytest -q tests/fmpy
