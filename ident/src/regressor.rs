@@ -22,7 +22,8 @@
 //! inverse of its residual RMS after a first solve (feasible generalised least
 //! squares); [`Regression::weighted`] applies such weights.
 
-use furuta_model::Parameters;
+use furuta_model::state::N_JOINTS;
+use furuta_model::{ParameterId, Parameters};
 use nalgebra::{DMatrix, DVector};
 
 use crate::filter::{FilterSettings, LowPass, derivative, second_derivative};
@@ -35,9 +36,42 @@ pub const BASE_COUNT: usize = 9;
 pub const BASE_NAMES: [&str; BASE_COUNT] =
     ["I0+m1*L0^2", "m1*l1^2", "m1*L0*l1", "J1+m1*l1^2", "m1*g*l1", "b0", "fc0", "b1", "fc1"];
 
-/// Units of the base parameters, in the FMI spelling.
-pub const BASE_UNITS: [&str; BASE_COUNT] =
-    ["kg.m2", "kg.m2", "kg.m2", "kg.m2", "N.m", "N.m.s/rad", "N.m", "N.m.s/rad", "N.m"];
+/// Positions of the base parameters in p and in the regressor's columns.
+pub mod base {
+    /// p1 = I0 + m1·L0² [kg·m²], the arm's inertia about the motor axis.
+    pub const ARM_INERTIA: usize = 0;
+    /// p2 = m1·l1² [kg·m²].
+    pub const MASS_MOMENT: usize = 1;
+    /// p3 = m1·L0·l1 [kg·m²], the coupling of the two joints.
+    pub const COUPLING: usize = 2;
+    /// p4 = J1 + m1·l1² [kg·m²], the pendulum's inertia about its pivot.
+    pub const PENDULUM_INERTIA: usize = 3;
+    /// p5 = m1·g·l1 [N·m], the gravity torque's amplitude.
+    pub const GRAVITY: usize = 4;
+    /// p6 = b0 [N·m·s/rad].
+    pub const B0: usize = 5;
+    /// p7 = fc0 [N·m].
+    pub const FC0: usize = 6;
+    /// p8 = b1 [N·m·s/rad].
+    pub const B1: usize = 7;
+    /// p9 = fc1 [N·m].
+    pub const FC1: usize = 8;
+}
+
+/// The friction coefficients, which are base parameters p6…p9 themselves and must not be negative.
+pub const FRICTION: [ParameterId; 4] = [ParameterId::B0, ParameterId::Fc0, ParameterId::B1, ParameterId::Fc1];
+
+/// The base parameter that is the friction coefficient `id` itself, if `id` is one of [`FRICTION`].
+pub fn friction_column(id: ParameterId) -> Option<usize> {
+    use ParameterId::*;
+    match id {
+        B0 => Some(base::B0),
+        Fc0 => Some(base::FC0),
+        B1 => Some(base::B1),
+        Fc1 => Some(base::FC1),
+        I0 | L0 | M1 | L1 | J1 | G | Eps => None,
+    }
+}
 
 /// The base parameters p of a physical parameter set.
 pub fn base_parameters(p: &Parameters) -> [f64; BASE_COUNT] {
@@ -354,17 +388,20 @@ fn derivative_noise_gain(filter: &LowPass, dt: f64) -> (f64, f64) {
     (sum_sq(derivative(&y, dt)), sum_sq(second_derivative(&y, dt)))
 }
 
+/// The noisy kinematic quantities of a row, (θ̈0, θ̈1, θ̇0, θ̇1): an acceleration and a rate per joint.
+const NOISY: usize = 2 * N_JOINTS;
+
 /// Derivatives of the arm and pendulum rows with respect to (θ̈0, θ̈1, θ̇0, θ̇1),
 /// without the Coulomb columns.
-fn row_sensitivities(s: &Sample) -> ([[f64; 4]; BASE_COUNT], [[f64; 4]; BASE_COUNT]) {
+fn row_sensitivities(s: &Sample) -> ([[f64; NOISY]; BASE_COUNT], [[f64; NOISY]; BASE_COUNT]) {
     let (sn, cs) = s.theta1.sin_cos();
     let (w0, w1) = (s.omega0, s.omega1);
-    let mut arm = [[0.0; 4]; BASE_COUNT];
+    let mut arm = [[0.0; NOISY]; BASE_COUNT];
     arm[0] = [1.0, 0.0, 0.0, 0.0];
     arm[1] = [sn * sn, 0.0, 2.0 * sn * cs * w1, 2.0 * sn * cs * w0];
     arm[2] = [0.0, cs, 0.0, -2.0 * sn * w1];
     arm[5] = [0.0, 0.0, 1.0, 0.0];
-    let mut pend = [[0.0; 4]; BASE_COUNT];
+    let mut pend = [[0.0; NOISY]; BASE_COUNT];
     pend[1] = [0.0, 0.0, -2.0 * sn * cs * w0, 0.0];
     pend[2] = [cs, 0.0, 0.0, 0.0];
     pend[3] = [0.0, 1.0, 0.0, 0.0];
@@ -373,10 +410,10 @@ fn row_sensitivities(s: &Sample) -> ([[f64; 4]; BASE_COUNT], [[f64; 4]; BASE_COU
 }
 
 /// n += G diag(σ²) Gᵀ.
-fn add_noise(n: &mut DMatrix<f64>, g: &[[f64; 4]; BASE_COUNT], sigma: &[f64; 4]) {
+fn add_noise(n: &mut DMatrix<f64>, g: &[[f64; NOISY]; BASE_COUNT], sigma: &[f64; NOISY]) {
     for i in 0..BASE_COUNT {
         for j in 0..BASE_COUNT {
-            n[(i, j)] += (0..4).map(|k| g[i][k] * g[j][k] * sigma[k]).sum::<f64>();
+            n[(i, j)] += (0..NOISY).map(|k| g[i][k] * g[j][k] * sigma[k]).sum::<f64>();
         }
     }
 }
@@ -406,7 +443,7 @@ mod tests {
     fn rows_times_true_p_reproduce_the_model() {
         let p = rig();
         let base = base_parameters(&p);
-        let dot = |r: [f64; 9]| r.iter().zip(base).map(|(a, b)| a * b).sum::<f64>();
+        let dot = |r: [f64; BASE_COUNT]| r.iter().zip(base).map(|(a, b)| a * b).sum::<f64>();
         for (i, &(th1, w0, w1, tau)) in
             [(0.3, 1.0, -2.0, 0.0), (3.0, -20.0, 9.0, 0.17), (5.11, 16.0, 8.45, -0.3), (1.2, 0.005, -0.002, 0.05)]
                 .iter()
@@ -466,7 +503,7 @@ mod tests {
         let reg = Regression::from_samples(&[s, s], false, 0.01, 1e-3, "t").unwrap();
         let w = reg.weighted([1.0, 4.0]).unwrap();
         assert_eq!(w.phi[(1, 3)], 4.0 * reg.phi[(1, 3)]);
-        let p = DVector::from_element(9, 1e-3);
+        let p = DVector::from_element(BASE_COUNT, 1e-3);
         let (r0, r1) = (reg.residual_rms(&p), w.residual_rms(&p));
         assert!((r0[0] - r1[0]).abs() < 1e-15 && (r0[1] - r1[1]).abs() < 1e-15);
         assert!(reg.weighted([0.0, 1.0]).is_err());

@@ -6,8 +6,8 @@ use anyhow::{Context, Result};
 use furuta_ident::pipeline::{IdentifySettings, identify};
 use furuta_ident::synth::{SynthSettings, synthesize};
 use furuta_ident::{FitStatus, report};
+use furuta_model::state::{THETA0, THETA1};
 use furuta_model::{Excitation, Parameters, Pulse, Tolerances, simulate, table1};
-use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -26,7 +26,7 @@ pub fn run(a: &DemoArgs) -> Result<ExitCode> {
     // 1. The FMU, with Table I as its defaults.
     let fmu = path("Furuta.fmu");
     let library = super::fmu::find_library()?;
-    furuta_fmu::write_fmu(&library, &table1(), &fmu).with_context(|| format!("cannot write {}", fmu.display()))?;
+    super::fmu::write_fmu(&library, &table1(), &fmu)?;
     written.push((fmu, "the FMI 2.0 Co-Simulation FMU (load it in FMPy, Simulink, OpenModelica)"));
 
     // 2. The paper's experiment: 0.17 N·m for 0.2 s from rest, hanging; 3 s.
@@ -40,10 +40,7 @@ pub fn run(a: &DemoArgs) -> Result<ExitCode> {
         Tolerances::default(),
     )?;
     let sim_time = start.elapsed();
-    let mut csv = String::from("t,tau,theta0,omega0,theta1,omega1\n");
-    for ((t, tau), x) in tr.t.iter().zip(&tr.tau).zip(&tr.x) {
-        let _ = writeln!(csv, "{t},{tau},{},{},{},{}", x[0], x[1], x[2], x[3]);
-    }
+    let csv = super::trajectory_csv(&tr);
     let exp_csv = path("paper_experiment.csv");
     crate::output::write_atomic(&exp_csv, csv.as_bytes())?;
     written.push((exp_csv, "the paper's open-loop experiment (Table I, Fig. 4), simulated"));
@@ -51,11 +48,11 @@ pub fn run(a: &DemoArgs) -> Result<ExitCode> {
     let panels = vec![
         Panel {
             y_label: "θ0 [rad]".into(),
-            curves: vec![Curve { label: "".into(), t: tr.t.clone(), y: series(&|k| tr.x[k][0]) }],
+            curves: vec![Curve { label: "".into(), t: tr.t.clone(), y: series(&|k| tr.x[k][THETA0]) }],
         },
         Panel {
             y_label: "θ1 [rad]".into(),
-            curves: vec![Curve { label: "".into(), t: tr.t.clone(), y: series(&|k| tr.x[k][2]) }],
+            curves: vec![Curve { label: "".into(), t: tr.t.clone(), y: series(&|k| tr.x[k][THETA1]) }],
         },
         Panel {
             y_label: "τ [N·m]".into(),
@@ -96,11 +93,11 @@ pub fn run(a: &DemoArgs) -> Result<ExitCode> {
     let fit = identify(std::slice::from_ref(&log), &IdentifySettings::default(), &mut |_| {})?;
     let fit_time = start.elapsed();
     let json = path("fit.json");
-    report::write_file(&json, &report::json(&fit))?;
+    report::write_file(&json, report::json(&fit))?;
     written.push((json, "the fit as JSON"));
     if !matches!(fit.status, FitStatus::NotIdentifiable { .. }) {
         let toml = path("fit.toml");
-        report::write_file(&toml, &report::parameter_file(&fit))?;
+        report::write_file(&toml, report::parameter_file(&fit))?;
         written.push((toml, "the fitted parameters (furuta fmu --params out/fit.toml)"));
         for ext in ["svg", "png"] {
             let fig = path(&format!("fit.{ext}"));
@@ -111,8 +108,8 @@ pub fn run(a: &DemoArgs) -> Result<ExitCode> {
 
     println!(
         "The paper's experiment: θ0(3 s) = {:.6} rad, θ1(3 s) = {:.6} rad ({:.2} ms)",
-        tr.x[3000][0],
-        tr.x[3000][2],
+        tr.x[3000][THETA0],
+        tr.x[3000][THETA1],
         sim_time.as_secs_f64() * 1e3
     );
     println!();
