@@ -1,8 +1,8 @@
 //! The FMU misuse catalogue: what an importer can do wrong, through the real C ABI.
 //!
-//! Shared by `tests/fmu_misuse.rs` (one test per group) and `tests/fmu_valgrind.rs`
-//! (the whole catalogue under memcheck); needs `#[path = "common/fmu.rs"] mod fmu;`
-//! next to it. Every group function runs its cases, asserts the documented status
+//! Shared by `tests/fmu/misuse.rs` (one test per group), `tests/fmu/valgrind.rs`
+//! (the whole catalogue under memcheck) and `tests/fmu/misuse_memory.rs`; needs
+//! the module `fmu` beside it. Every group function runs its cases, asserts the documented status
 //! of each and that the instance is still usable where the standard allows, and
 //! returns the number of cases it ran.
 //!
@@ -17,7 +17,7 @@
 //! `fmu/src/boundary.rs` covers it.
 #![allow(dead_code, clippy::unwrap_used)]
 
-use crate::fmu::{self, Callbacks, DISCARD, ERROR, Instance, InstantiateOptions, OK, api, vr};
+use super::fmu::{self, Callbacks, DISCARD, ERROR, Instance, InstantiateOptions, OK, api, vr};
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 
 /// The states a Co-Simulation instance of this FMU can be in.
@@ -41,7 +41,9 @@ pub const STATES: [State; 5] = [Inst, Init, Sc, Sf, Term];
 pub struct Scale {
     /// fmi2Instantiate/fmi2FreeInstance cycles.
     pub cycles: u32,
-    /// Whether to run the 1e6 s step of a moving pendulum (about a million integrator steps).
+    /// Whether to run all three 1e6 s steps (each about a million integrator steps
+    /// before the step budget gives up); without, only the one at rest with its
+    /// stop time on it, which reaches the same fmi2Discard.
     pub long_steps: bool,
     /// Threads in the concurrency case.
     pub threads: usize,
@@ -766,7 +768,7 @@ pub fn extreme_steps(scale: Scale) -> usize {
     // stepFailed (from where fmi2SetFMUstate or fmi2Reset go on). Never a hang, never NaN.
     let moving = [false, true];
     for (stop, moving) in [(None, moving[0]), (Some(1e6), moving[0]), (None, moving[1])] {
-        if moving && !scale.long_steps {
+        if !scale.long_steps && (moving || stop.is_none()) {
             continue;
         }
         let context = format!("1e6 s, stop {stop:?}, moving {moving}");

@@ -1,0 +1,23 @@
+//! The FMU through its C ABI: the shared library `libfuruta_fmu.so` loaded with
+//! `libloading` and driven as an FMI 2.0 Co-Simulation importer would
+//! (FMI 2.0 standard, ch. 4). One module per concern; the helpers that load the
+//! library and drive an instance are in [`support`].
+//!
+//! `tests/fmu_no_alloc.rs` is a test binary of its own: it installs a counting
+//! global allocator. `misuse_memory` measures the resident set in a child
+//! process that runs that one test alone.
+
+mod support;
+
+mod bad_input;
+mod fuzz;
+mod instantiate;
+mod lifecycle;
+mod logger;
+mod misuse;
+mod misuse_memory;
+mod package;
+mod regression;
+mod state;
+mod threads;
+mod valgrind;
