@@ -114,15 +114,18 @@ pub fn arm_locked_derivative<T: Real>(p: &Parameters<T>, x: &State<T>) -> State<
 }
 
 /// Total mechanical energy K + V [J], with V = m1 g l1 (cos θ1 − 1) (zero upright, −2 m1 g l1 hanging).
-pub fn energy(p: &Parameters, x: &State) -> f64 {
+///
+/// Generic over the scalar type like the dynamics (the FMU's directional
+/// derivatives of its energy output run it in dual numbers); in `f64` every
+/// operation is the one of the former `f64`-only code, in the same order.
+pub fn energy<T: Real>(p: &Parameters<T>, x: &State<T>) -> T {
     let (w0, th1, w1) = (x[OMEGA0], x[THETA1], x[OMEGA1]);
     let (s, c) = th1.sin_cos();
-    let k = 0.5 * p.i0 * w0 * w0
-        + 0.5 * p.j1 * w1 * w1
-        + 0.5
-            * p.m1
-            * ((w0 * p.l0).powi(2) + (p.l1 * w0 * s).powi(2) + (p.l1 * w1).powi(2) + 2.0 * w0 * w1 * p.l0 * p.l1 * c);
-    let v = p.m1 * p.g * p.l1 * (c - 1.0);
+    let sq = |v: T| v * v;
+    let k = p.i0.scale(0.5) * w0 * w0
+        + p.j1.scale(0.5) * w1 * w1
+        + p.m1.scale(0.5) * (sq(w0 * p.l0) + sq(p.l1 * w0 * s) + sq(p.l1 * w1) + w0.scale(2.0) * w1 * p.l0 * p.l1 * c);
+    let v = p.m1 * p.g * p.l1 * (c - T::cst(1.0));
     k + v
 }
 
