@@ -1,7 +1,7 @@
 //! Why an FMI call fails, and the status it returns then.
 
 use crate::fmi2::types::Status;
-use crate::instance::Mode;
+use crate::instance::{Interface, Mode};
 use crate::state::StateError;
 use crate::variables::VarType;
 use furuta_model::ModelError;
@@ -17,6 +17,37 @@ pub enum FmiError {
         function: &'static str,
         /// The instance's mode.
         mode: Mode,
+    },
+    /// A function of the other interface (fmi2DoStep on a Model Exchange instance,
+    /// fmi2GetDerivatives on a Co-Simulation one).
+    #[error("not a function of {interface:?}, the interface this instance was instantiated for")]
+    WrongInterface {
+        /// The FMI function called.
+        function: &'static str,
+        /// The instance's interface.
+        interface: Interface,
+    },
+    /// An array whose length is not the one the standard fixes (nx, nz).
+    #[error("argument `{argument}` has {got} elements, this FMU has {expected}")]
+    WrongLength {
+        /// The FMI function called.
+        function: &'static str,
+        /// The argument's name.
+        argument: &'static str,
+        /// The length this FMU needs.
+        expected: usize,
+        /// The length given.
+        got: usize,
+    },
+    /// A variable that is not a known (fmi2GetDirectionalDerivative's vKnown_ref:
+    /// the input and the states) or not an unknown (vUnknown_ref: the Real outputs
+    /// and the state derivatives).
+    #[error("variable `{name}` is not {role} of fmi2GetDirectionalDerivative")]
+    NotDifferentiable {
+        /// The variable's name.
+        name: &'static str,
+        /// "a known" or "an unknown".
+        role: &'static str,
     },
     /// A value reference that names no variable of the requested type.
     #[error("unknown value reference {vr} for type {ty:?}")]

@@ -11,13 +11,16 @@ use crate::MODEL_IDENTIFIER;
 use crate::variables::{VARIABLES, Variable};
 
 /// Bumped whenever the library's interpretation of the same table changes.
-const INTERFACE_REVISION: u32 = 1;
+/// Revision 2: Model Exchange beside Co-Simulation, the state derivatives
+/// `der(...)` appended to the variables, exact directional derivatives.
+const INTERFACE_REVISION: u32 = 2;
 
 /// The text the GUID is a hash of: one line per structural item.
 pub(crate) fn structural_text() -> String {
     let mut s = format!(
         "fmi 2.0\nmodelIdentifier {MODEL_IDENTIFIER}\nrevision {INTERFACE_REVISION}\n\
-         coSimulation variableStep getSetState serializeState\n"
+         coSimulation variableStep getSetState serializeState\n\
+         modelExchange eventIndicators 0 directionalDerivative\n"
     );
     for v in &VARIABLES {
         let Variable { name, value_reference, ty, causality, variability, initial, unit, .. } = v;
@@ -79,12 +82,14 @@ mod tests {
     }
 
     #[test]
-    fn guid_of_interface_revision_1_is_unchanged() {
-        // The GUID in every FMU packed so far: a change here breaks importers' stored GUIDs,
+    fn guid_of_interface_revision_2_is_unchanged() {
+        // The GUID of every FMU packed with Model Exchange (revision 1, Co-Simulation only, had
+        // {dae2f316-63ca-8f38-a83d-280ef83ce0a5}): a change here breaks importers' stored GUIDs,
         // so it must come with a new INTERFACE_REVISION.
-        assert_eq!(guid(), "{dae2f316-63ca-8f38-a83d-280ef83ce0a5}");
+        assert_eq!(guid(), "{7127dd63-798b-8f4b-816b-beeac1bcedff}");
         assert!(structural_text().contains("\nb0 8 Real Parameter Tunable Some(Exact) N.m.s/rad\n"));
         assert!(structural_text().contains("\ntime 0 Real Independent Continuous None s\n"));
+        assert!(structural_text().contains("\nder(omega1) 25 Real Local Continuous Some(Calculated) rad/s2\n"));
     }
 
     #[test]

@@ -17,6 +17,7 @@
 #![warn(clippy::unwrap_used, clippy::expect_used)]
 #![cfg_attr(test, allow(clippy::unwrap_used))]
 
+mod dual;
 mod error;
 mod fmi2;
 mod guid;
@@ -29,10 +30,10 @@ pub use error::FmiError;
 pub use fmi2::fmi2_c;
 pub use fmi2::types::Status;
 pub use guid::guid;
-pub use instance::{Category, DEFAULT_TOLERANCE, Mode};
+pub use instance::{Category, DEFAULT_TOLERANCE, EventInfo, Interface, Mode};
 pub use resources::PARAMETER_FILE;
 pub use state::{FORMAT_VERSION, SERIALIZED_SIZE, StateError};
-pub use variables::{Causality, Initial, Slot, StartValue, VarType, Variability, Variable, variables};
+pub use variables::{Causality, Initial, Phase, Slot, StartValue, VarType, Variability, Variable, variables};
 
 /// The FMI model identifier: the name of the binary inside the FMU (`Furuta.so`).
 pub const MODEL_IDENTIFIER: &str = "Furuta";

@@ -117,6 +117,8 @@ fn mode_code(m: Mode) -> u8 {
         Mode::StepFailed => 3,
         Mode::Terminated => 4,
         Mode::Fatal => 5,
+        Mode::EventMode => 6,
+        Mode::ContinuousTimeMode => 7,
     }
 }
 
@@ -127,6 +129,8 @@ fn mode_from(code: u8) -> Result<Mode, StateError> {
         2 => Mode::StepComplete,
         3 => Mode::StepFailed,
         4 => Mode::Terminated,
+        6 => Mode::EventMode,
+        7 => Mode::ContinuousTimeMode,
         _ => return Err(StateError::Invalid("unknown mode")),
     })
 }

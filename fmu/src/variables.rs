@@ -34,6 +34,8 @@ pub enum Causality {
     Parameter,
     /// A value the FMU computes.
     Output,
+    /// A value the FMU computes that is no output (the state derivatives of Model Exchange).
+    Local,
 }
 
 /// FMI 2.0 variability.
@@ -81,7 +83,7 @@ macro_rules! fmi_names {
 }
 
 fmi_names!(VarType { Real => "Real", Integer => "Integer", Boolean => "Boolean", String => "String" });
-fmi_names!(Causality { Independent => "independent", Input => "input", Parameter => "parameter", Output => "output" });
+fmi_names!(Causality { Independent => "independent", Input => "input", Parameter => "parameter", Output => "output", Local => "local" });
 fmi_names!(Variability { Fixed => "fixed", Tunable => "tunable", Discrete => "discrete", Continuous => "continuous" });
 fmi_names!(Initial { Exact => "exact", Calculated => "calculated" });
 
@@ -102,6 +104,8 @@ pub enum Slot {
     Cpr(usize),
     /// ×4 quadrature count of an encoder (0: arm, 1: pendulum).
     Counts(usize),
+    /// Time derivative of state component i, ẋ\[i\] = f(x, τ)\[i\] (Model Exchange's `der(...)`).
+    Derivative(usize),
 }
 
 /// One variable of the FMU.
@@ -281,14 +285,46 @@ const fn counts(vr: u32, joint: usize) -> Variable {
     }
 }
 
+/// The state derivatives' names, units and meanings, in the order of [`STATES`]
+/// (a test checks each against its state's name and unit).
+const DERIVATIVES: [(&str, &str, &str); N_STATES] = [
+    ("der(theta0)", "rad/s", "Time derivative of theta0 (Model Exchange state derivative)"),
+    ("der(omega0)", "rad/s2", "Time derivative of omega0, the arm's angular acceleration"),
+    ("der(theta1)", "rad/s", "Time derivative of theta1 (Model Exchange state derivative)"),
+    ("der(omega1)", "rad/s2", "Time derivative of omega1, the pendulum's angular acceleration"),
+];
+
+/// The name of the derivative of state component `i` (`der(theta0)`, …).
+pub(crate) fn derivative_name(i: usize) -> &'static str {
+    DERIVATIVES.get(i).map_or("der(?)", |d| d.0)
+}
+
+const fn derivative(vr: u32, i: usize) -> Variable {
+    let (name, unit, description) = DERIVATIVES[i];
+    Variable {
+        name,
+        value_reference: vr,
+        ty: VarType::Real,
+        causality: Causality::Local,
+        variability: Variability::Continuous,
+        initial: Some(Initial::Calculated),
+        unit: Some(unit),
+        min: None,
+        min_exclusive: false,
+        description,
+        slot: Slot::Derivative(i),
+    }
+}
+
 /// Number of variables: time, τ, the parameters, the encoder resolutions, the
-/// states, the energy and the encoder counts.
-const N_VARIABLES: usize = 2 + N_PARAMETERS + N_JOINTS + N_STATES + 1 + N_JOINTS;
+/// states, the energy, the encoder counts and the state derivatives.
+const N_VARIABLES: usize = 2 + N_PARAMETERS + N_JOINTS + N_STATES + 1 + N_JOINTS + N_STATES;
 
 /// Every variable, in the order of the XML's ModelVariables: time, τ, the
 /// parameters (in the order of [`PARAMETERS`]), the encoder resolutions, the
-/// states (in the order of [`STATES`]), the energy, the encoder counts. The
-/// value reference of each is its position.
+/// states (in the order of [`STATES`]), the energy, the encoder counts, the
+/// state derivatives (appended last, so that the value references of interface
+/// revision 1 stay as they were). The value reference of each is its position.
 pub(crate) const VARIABLES: [Variable; N_VARIABLES] = {
     let mut v = [TIME; N_VARIABLES];
     let mut k = 1;
@@ -315,6 +351,11 @@ pub(crate) const VARIABLES: [Variable; N_VARIABLES] = {
     while joint < N_JOINTS {
         v[k] = counts(k as u32, joint);
         (k, joint) = (k + 1, joint + 1);
+    }
+    let mut i = 0;
+    while i < N_STATES {
+        v[k] = derivative(k as u32, i);
+        (k, i) = (k + 1, i + 1);
     }
     assert!(k == N_VARIABLES);
     v
@@ -345,7 +386,7 @@ impl Variable {
     /// `None` where FMI forbids one (time, calculated outputs).
     pub fn start(&self, params: &Parameters) -> Option<StartValue> {
         match self.slot {
-            Slot::Time | Slot::Energy | Slot::Counts(_) => None,
+            Slot::Time | Slot::Energy | Slot::Counts(_) | Slot::Derivative(_) => None,
             Slot::Tau => Some(StartValue::Real(0.0)),
             Slot::Parameter(id) => Some(StartValue::Real(params[id])),
             Slot::State(i) => Some(StartValue::Real(DEFAULT_STATE[i])),
@@ -357,6 +398,79 @@ impl Variable {
     pub fn index(&self) -> usize {
         self.value_reference as usize + 1
     }
+
+    /// For a state derivative `der(x)`, the state variable x it is the derivative of
+    /// (the XML's `derivative` attribute names that variable's index).
+    pub fn derivative_of(&self) -> Option<&'static Variable> {
+        match self.slot {
+            Slot::Derivative(i) => VARIABLES.iter().find(|v| v.slot == Slot::State(i)),
+            _ => None,
+        }
+    }
+
+    /// The knowns this variable depends on, as ModelStructure lists them (FMI 2.0
+    /// §2.2.8), sorted by index; `None` for a variable that is no unknown (not
+    /// an output, a state derivative or an initial unknown).
+    ///
+    /// In `phase` [`Phase::Continuous`] (Outputs, Derivatives) the knowns are the
+    /// input τ and the continuous states; in [`Phase::Initialization`]
+    /// (InitialUnknowns) they are τ and the variables with `initial="exact"`: the
+    /// states and the parameters. The lists follow eqs. (10)–(11) of the paper:
+    /// no output or derivative depends on θ0 (the model is invariant under a
+    /// rotation of the arm), only the accelerations depend on τ, the energy's
+    /// kinetic and potential parts on θ1, θ̇0, θ̇1. An output that is itself a
+    /// state depends on none of the knowns (as in the Modelica Association's
+    /// reference FMUs: its value is the known itself).
+    pub fn dependencies(&self, phase: Phase) -> Option<Vec<&'static Variable>> {
+        use furuta_model::ParameterId as P;
+        use state::{OMEGA0, OMEGA1, THETA1};
+        let joint_of_angle = |i: usize| (0..N_JOINTS).find(|&j| state::angle(j) == i);
+        let init = phase == Phase::Initialization;
+        let states = |ids: &[usize]| ids.iter().map(|&i| Slot::State(i)).collect::<Vec<_>>();
+        let params = |ids: &[P]| ids.iter().map(|&id| Slot::Parameter(id)).collect::<Vec<_>>();
+        let mut slots: Vec<Slot> = match self.slot {
+            Slot::State(_) if self.causality == Causality::Output => Vec::new(),
+            Slot::Energy => {
+                let mut d = states(&[OMEGA0, THETA1, OMEGA1]);
+                if init {
+                    d.extend(params(&[P::I0, P::L0, P::M1, P::L1, P::J1, P::G]));
+                }
+                d
+            }
+            Slot::Counts(joint) => {
+                let mut d = vec![Slot::State(state::angle(joint))];
+                if init {
+                    d.push(Slot::Cpr(joint));
+                }
+                d
+            }
+            // der(θj) = θ̇j for the angle of each joint j.
+            Slot::Derivative(i) if joint_of_angle(i).is_some() => {
+                joint_of_angle(i).map(|j| Slot::State(state::rate(j))).into_iter().collect()
+            }
+            // The accelerations of eq. (10)-(11): every parameter but the encoders'.
+            Slot::Derivative(_) => {
+                let mut d = states(&[OMEGA0, THETA1, OMEGA1]);
+                d.push(Slot::Tau);
+                if init {
+                    d.extend(PARAMETERS.iter().map(|p| Slot::Parameter(p.id)));
+                }
+                d
+            }
+            _ => return None,
+        };
+        slots.sort_by_key(|s| VARIABLES.iter().position(|v| v.slot == *s));
+        Some(slots.iter().filter_map(|s| VARIABLES.iter().find(|v| v.slot == *s)).collect())
+    }
+}
+
+/// Which ModelStructure list a dependency is for (FMI 2.0 §2.2.8).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    /// Outputs and Derivatives: the knowns are the inputs and the continuous states.
+    Continuous,
+    /// InitialUnknowns: the knowns are the inputs and the variables with `initial="exact"`.
+    Initialization,
 }
 
 /// The ×4 quadrature count of an encoder with `cpr` counts per revolution at angle `theta` \[rad\]:
@@ -381,7 +495,7 @@ mod tests {
             assert_eq!(lookup(v.ty, v.value_reference), Some(v));
         }
         assert_eq!(lookup(VarType::Integer, 1), None, "tau is Real");
-        assert_eq!(lookup(VarType::Real, 22), None);
+        assert_eq!(lookup(VarType::Real, N_VARIABLES as u32), None);
     }
 
     #[test]
@@ -401,6 +515,18 @@ mod tests {
             assert_eq!((v.name, v.unit, v.description), (x.name, Some(x.unit), x.description));
             assert_eq!(v.causality, Causality::Output);
         }
+    }
+
+    #[test]
+    fn every_state_has_its_derivative_after_the_revision_1_variables() {
+        for (i, x) in STATES.iter().enumerate() {
+            let d = VARIABLES.iter().find(|v| v.slot == Slot::Derivative(i)).unwrap();
+            assert_eq!(d.name, format!("der({})", x.name));
+            assert_eq!(d.unit.unwrap(), format!("{}/s", x.unit).replace("/s/s", "/s2"));
+            assert_eq!(d.derivative_of().map(|v| v.slot), Some(Slot::State(i)));
+            assert!(d.value_reference as usize >= N_VARIABLES - N_STATES);
+        }
+        assert_eq!(VARIABLES[N_VARIABLES - N_STATES - 1].name, "counts1", "revision 1's last variable");
     }
 
     #[test]

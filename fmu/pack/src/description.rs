@@ -2,12 +2,15 @@
 //!
 //! Walks the FMU's variable table ([`furuta_fmu::variables`]); the only inputs are the
 //! parameters to write as start values. ModelStructure follows FMI 2.0 §2.2.8
-//! and FMPy's validator: every output once under Outputs, and under
-//! InitialUnknowns exactly the outputs with `initial="calculated"` (the
-//! states are `initial="exact"`: they are set by the importer, not computed).
+//! and FMPy's validator: every output once under Outputs, every state
+//! derivative under Derivatives, and under InitialUnknowns exactly the outputs
+//! with `initial="calculated"` and the state derivatives (the states are
+//! `initial="exact"`: they are set by the importer, not computed); each with
+//! its exact `dependencies` ([`Variable::dependencies`]).
 
 use furuta_fmu::{
-    Category, Causality, DEFAULT_TOLERANCE, Initial, MODEL_IDENTIFIER, StartValue, VarType, Variable, guid, variables,
+    Category, Causality, DEFAULT_TOLERANCE, Initial, MODEL_IDENTIFIER, Phase, Slot, StartValue, VarType, Variable,
+    guid, variables,
 };
 use furuta_model::Parameters;
 use quick_xml::Writer;
@@ -30,10 +33,11 @@ struct UnitDef {
     rad: i32,
 }
 
-const UNITS: [UnitDef; 10] = [
+const UNITS: [UnitDef; 11] = [
     UnitDef { name: "s", kg: 0, m: 0, s: 1, rad: 0 },
     UnitDef { name: "rad", kg: 0, m: 0, s: 0, rad: 1 },
     UnitDef { name: "rad/s", kg: 0, m: 0, s: -1, rad: 1 },
+    UnitDef { name: "rad/s2", kg: 0, m: 0, s: -2, rad: 1 },
     UnitDef { name: "N.m", kg: 1, m: 2, s: -2, rad: 0 },
     UnitDef { name: "N.m.s/rad", kg: 1, m: 2, s: -1, rad: -1 },
     UnitDef { name: "kg.m2", kg: 1, m: 2, s: 0, rad: 0 },
@@ -77,6 +81,17 @@ fn write(params: &Parameters) -> io::Result<Vec<u8>> {
     ]);
     w.write_event(Event::Start(root))?;
 
+    w.write_event(Event::Empty(BytesStart::new("ModelExchange").with_attributes([
+        ("modelIdentifier", MODEL_IDENTIFIER),
+        ("needsExecutionTool", "false"),
+        ("completedIntegratorStepNotNeeded", "true"),
+        ("canBeInstantiatedOnlyOncePerProcess", "false"),
+        ("canNotUseMemoryManagementFunctions", "true"),
+        ("canGetAndSetFMUstate", "true"),
+        ("canSerializeFMUstate", "true"),
+        ("providesDirectionalDerivative", "true"),
+    ])))?;
+
     w.write_event(Event::Empty(BytesStart::new("CoSimulation").with_attributes([
         ("modelIdentifier", MODEL_IDENTIFIER),
         ("needsExecutionTool", "false"),
@@ -88,7 +103,7 @@ fn write(params: &Parameters) -> io::Result<Vec<u8>> {
         ("canNotUseMemoryManagementFunctions", "true"),
         ("canGetAndSetFMUstate", "true"),
         ("canSerializeFMUstate", "true"),
-        ("providesDirectionalDerivative", "false"),
+        ("providesDirectionalDerivative", "true"),
     ])))?;
 
     w.write_event(Event::Start(BytesStart::new("UnitDefinitions")))?;
@@ -133,17 +148,23 @@ fn write(params: &Parameters) -> io::Result<Vec<u8>> {
     w.write_event(Event::End(BytesEnd::new("ModelVariables")))?;
 
     w.write_event(Event::Start(BytesStart::new("ModelStructure")))?;
-    let outputs: Vec<&Variable> = variables().iter().filter(|v| v.causality == Causality::Output).collect();
-    w.write_event(Event::Start(BytesStart::new("Outputs")))?;
-    for v in &outputs {
-        write_unknown(&mut w, v)?;
+    let outputs = variables().iter().filter(|v| v.causality == Causality::Output);
+    let derivatives = variables().iter().filter(|v| matches!(v.slot, Slot::Derivative(_)));
+    let initial = variables().iter().filter(|v| {
+        v.initial == Some(Initial::Calculated)
+            && (v.causality == Causality::Output || matches!(v.slot, Slot::Derivative(_)))
+    });
+    for (list, unknowns, phase) in [
+        ("Outputs", outputs.collect::<Vec<_>>(), Phase::Continuous),
+        ("Derivatives", derivatives.collect(), Phase::Continuous),
+        ("InitialUnknowns", initial.collect(), Phase::Initialization),
+    ] {
+        w.write_event(Event::Start(BytesStart::new(list)))?;
+        for v in unknowns {
+            write_unknown(&mut w, v, phase)?;
+        }
+        w.write_event(Event::End(BytesEnd::new(list)))?;
     }
-    w.write_event(Event::End(BytesEnd::new("Outputs")))?;
-    w.write_event(Event::Start(BytesStart::new("InitialUnknowns")))?;
-    for v in outputs.iter().filter(|v| v.initial == Some(Initial::Calculated)) {
-        write_unknown(&mut w, v)?;
-    }
-    w.write_event(Event::End(BytesEnd::new("InitialUnknowns")))?;
     w.write_event(Event::End(BytesEnd::new("ModelStructure")))?;
 
     w.write_event(Event::End(BytesEnd::new("fmiModelDescription")))?;
@@ -152,9 +173,14 @@ fn write(params: &Parameters) -> io::Result<Vec<u8>> {
     Ok(out)
 }
 
-fn write_unknown(w: &mut Writer<Vec<u8>>, v: &Variable) -> io::Result<()> {
+fn write_unknown(w: &mut Writer<Vec<u8>>, v: &Variable, phase: Phase) -> io::Result<()> {
     let index = v.index().to_string();
-    w.write_event(Event::Empty(BytesStart::new("Unknown").with_attributes([("index", index.as_str())])))
+    let dependencies =
+        v.dependencies(phase).unwrap_or_default().iter().map(|k| k.index().to_string()).collect::<Vec<_>>().join(" ");
+    w.write_event(Event::Empty(
+        BytesStart::new("Unknown")
+            .with_attributes([("index", index.as_str()), ("dependencies", dependencies.as_str())]),
+    ))
 }
 
 fn write_variable(w: &mut Writer<Vec<u8>>, v: &Variable, params: &Parameters) -> io::Result<()> {
@@ -173,6 +199,9 @@ fn write_variable(w: &mut Writer<Vec<u8>>, v: &Variable, params: &Parameters) ->
     let mut ty = BytesStart::new(v.ty.as_str());
     if let Some(unit) = v.unit {
         ty.push_attribute(("unit", unit));
+    }
+    if let Some(state) = v.derivative_of() {
+        ty.push_attribute(("derivative", state.index().to_string().as_str()));
     }
     if let Some(min) = v.min {
         let min = match v.ty {
@@ -241,13 +270,19 @@ mod tests {
         let structure = &xml[xml.find("<ModelStructure>").unwrap()..];
         let outputs = &structure[..structure.find("</Outputs>").unwrap()];
         let initial = &structure[structure.find("<InitialUnknowns>").unwrap()..];
-        let indices = |s: &str| -> Vec<usize> {
-            s.match_indices("index=\"").map(|(i, _)| s[i + 7..].split('"').next().unwrap().parse().unwrap()).collect()
+        let derivatives =
+            &structure[structure.find("<Derivatives>").unwrap()..structure.find("</Derivatives>").unwrap()];
+        let names = |s: &str| -> Vec<&'static str> {
+            s.match_indices("<Unknown index=\"")
+                .map(|(i, _)| variables()[s[i + 16..].split('"').next().unwrap().parse::<usize>().unwrap() - 1].name)
+                .collect()
         };
-        let out_names: Vec<_> = indices(outputs).iter().map(|&i| variables()[i - 1].name).collect();
-        assert_eq!(out_names, ["theta0", "omega0", "theta1", "omega1", "energy", "counts0", "counts1"]);
-        let init_names: Vec<_> = indices(initial).iter().map(|&i| variables()[i - 1].name).collect();
-        assert_eq!(init_names, ["energy", "counts0", "counts1"]);
+        assert_eq!(names(outputs), ["theta0", "omega0", "theta1", "omega1", "energy", "counts0", "counts1"]);
+        assert_eq!(names(derivatives), ["der(theta0)", "der(omega0)", "der(theta1)", "der(omega1)"]);
+        assert_eq!(
+            names(initial),
+            ["energy", "counts0", "counts1", "der(theta0)", "der(omega0)", "der(theta1)", "der(omega1)"]
+        );
     }
 
     #[test]

@@ -101,6 +101,7 @@ fn documentation(params: &Parameters) -> String {
             (Causality::Input, _) => "input",
             (Causality::Output, _) => "output",
             (Causality::Independent, _) => "independent",
+            (Causality::Local, _) => "state derivative (Model Exchange)",
         };
         rows.push_str(&format!(
             "<tr><td><code>{}</code></td><td>{}</td><td>{kind}</td><td>{}</td><td>{}</td><td>{start}</td><td>{}</td></tr>\n",
@@ -113,10 +114,11 @@ fn documentation(params: &Parameters) -> String {
     }
     format!(
         "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>Furuta pendulum FMU</title></head><body>\n\
-         <h1>Furuta pendulum (FMI 2.0 Co-Simulation)</h1>\n\
+         <h1>Furuta pendulum (FMI 2.0 Co-Simulation and Model Exchange)</h1>\n\
          <p>Rotary inverted pendulum after Antonio-Cruz et al. (2015), eqs. (10)&ndash;(11), with viscous and \
          Coulomb friction on both joints. Input: motor torque <code>tau</code>, held constant over each \
-         communication step. The initial state is set through the start values of the state outputs.</p>\n\
+         communication step in Co-Simulation. The initial state is set through the start values of the state \
+         outputs, which are the continuous states of Model Exchange. Directional derivatives are exact.</p>\n\
          <table border=\"1\"><tr><th>name</th><th>vr</th><th>kind</th><th>type</th><th>unit</th><th>start</th>\
          <th>description</th></tr>\n{rows}</table>\n</body></html>\n"
     )

@@ -179,7 +179,11 @@ pub(crate) unsafe fn slice_mut<'a, T>(
 ///
 /// # Safety
 /// A non-NULL `ptr` must be valid for writes of one `T`.
-unsafe fn out<'a, T>(ptr: *mut T, function: &'static str, argument: &'static str) -> Result<&'a mut T, FmiError> {
+pub(crate) unsafe fn out<'a, T>(
+    ptr: *mut T,
+    function: &'static str,
+    argument: &'static str,
+) -> Result<&'a mut T, FmiError> {
     // SAFETY: forwarded from the caller.
     unsafe { ptr.as_mut() }.ok_or(FmiError::NullArgument { function, argument })
 }
@@ -344,6 +348,65 @@ pub(crate) unsafe fn none(
         call(c, function, |inst| {
             let vr = slice(vr, n, function, "vr")?;
             inst.access_none(function, ty, setter, vr)
+        })
+    }
+}
+
+/// A Model Exchange function reading an array of `n` reals (fmi2SetContinuousStates).
+///
+/// # Safety
+/// As [`call`]; `ptr` must be valid for `n` reads.
+pub(crate) unsafe fn reals_in(
+    c: Fmi2Component,
+    function: &'static str,
+    argument: &'static str,
+    ptr: *const f64,
+    n: usize,
+    f: impl FnOnce(&mut Instance, &[f64]) -> Result<(), FmiError>,
+) -> Fmi2Status {
+    // SAFETY: forwarded from the caller.
+    unsafe { call(c, function, |inst| f(inst, slice(ptr, n, function, argument)?)) }
+}
+
+/// A Model Exchange function filling an array of `n` reals (fmi2GetDerivatives, …).
+///
+/// # Safety
+/// As [`call`]; `ptr` must be valid for `n` writes.
+pub(crate) unsafe fn reals_out(
+    c: Fmi2Component,
+    function: &'static str,
+    argument: &'static str,
+    ptr: *mut f64,
+    n: usize,
+    f: impl FnOnce(&Instance, &mut [f64]) -> Result<(), FmiError>,
+) -> Fmi2Status {
+    // SAFETY: forwarded from the caller.
+    unsafe { call(c, function, |inst| f(inst, slice_mut(ptr, n, function, argument)?)) }
+}
+
+/// fmi2GetDirectionalDerivative.
+///
+/// # Safety
+/// As [`call`]; `unknowns` and `dv_unknown` valid for `n_unknown` elements,
+/// `knowns` and `dv_known` for `n_known`.
+pub(crate) unsafe fn directional_derivative(
+    c: Fmi2Component,
+    unknowns: *const u32,
+    n_unknown: usize,
+    knowns: *const u32,
+    n_known: usize,
+    dv_known: *const f64,
+    dv_unknown: *mut f64,
+) -> Fmi2Status {
+    const F: &str = "fmi2GetDirectionalDerivative";
+    // SAFETY: forwarded from the caller.
+    unsafe {
+        call(c, F, |inst| {
+            let unknowns = slice(unknowns, n_unknown, F, "vUnknown_ref")?;
+            let knowns = slice(knowns, n_known, F, "vKnown_ref")?;
+            let dv_known = slice(dv_known, n_known, F, "dvKnown")?;
+            let dv_unknown = slice_mut(dv_unknown, n_unknown, F, "dvUnknown")?;
+            inst.get_directional_derivative(unknowns, knowns, dv_known, dv_unknown)
         })
     }
 }

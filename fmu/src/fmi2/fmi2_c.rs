@@ -1,4 +1,4 @@
-//! The FMI 2.0 C ABI: the common and Co-Simulation functions (fmi2Functions.h).
+//! The FMI 2.0 C ABI: the common, Co-Simulation and Model Exchange functions (fmi2Functions.h).
 //!
 //! Every export is a one-line call into the `boundary` module, which null-checks,
 //! builds slices, catches panics and maps errors to `fmi2Status`. The C types
@@ -43,8 +43,8 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     unsafe { boundary::set_debug_logging(c, loggingOn, nCategories, categories) }
 }
 
-/// `fmi2Instantiate`: a Co-Simulation instance, or NULL (reason logged) for an
-/// empty or NULL name, another fmuType or GUID, or an unusable parameter file.
+/// `fmi2Instantiate`: a Model Exchange or Co-Simulation instance, or NULL (reason
+/// logged) for an empty or NULL name, another fmuType or GUID, or an unusable parameter file.
 ///
 /// # Safety
 /// Strings NULL or NUL-terminated; `functions` NULL or a valid fmi2CallbackFunctions.
@@ -332,22 +332,24 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     unsafe { boundary::deserialize(c, serializedState, size, FMUstate) }
 }
 
-/// `fmi2GetDirectionalDerivative`: not provided (providesDirectionalDerivative = false).
+/// `fmi2GetDirectionalDerivative`: exact, by the model's dual numbers, for the
+/// knowns τ and the states and the unknowns der(...) and the Real outputs.
 ///
 /// # Safety
-/// `c` from fmi2Instantiate.
+/// `c` from fmi2Instantiate; `vUnknown_ref` and `dvUnknown` valid for `nUnknown`
+/// elements, `vKnown_ref` and `dvKnown` for `nKnown`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     c: Fmi2Component,
-    _vUnknown_ref: *const Fmi2ValueReference,
-    _nUnknown: usize,
-    _vKnown_ref: *const Fmi2ValueReference,
-    _nKnown: usize,
-    _dvKnown: *const Fmi2Real,
-    _dvUnknown: *mut Fmi2Real,
+    vUnknown_ref: *const Fmi2ValueReference,
+    nUnknown: usize,
+    vKnown_ref: *const Fmi2ValueReference,
+    nKnown: usize,
+    dvKnown: *const Fmi2Real,
+    dvUnknown: *mut Fmi2Real,
 ) -> Fmi2Status {
     // SAFETY: the caller's contract is the helper's.
-    unsafe { boundary::unsupported(c, "fmi2GetDirectionalDerivative", "providesDirectionalDerivative is false") }
+    unsafe { boundary::directional_derivative(c, vUnknown_ref, nUnknown, vKnown_ref, nKnown, dvKnown, dvUnknown) }
 }
 
 /// `fmi2SetRealInputDerivatives`: not provided (canInterpolateInputs = false).
@@ -467,4 +469,149 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
 ) -> Fmi2Status {
     // SAFETY: the caller's contract is the helper's.
     unsafe { boundary::status_of(c, "fmi2GetStringStatus", value, |i| i.string_status(s).map(|()| std::ptr::null())) }
+}
+
+/// `fmi2EnterEventMode` (Model Exchange): from continuous-time mode.
+///
+/// # Safety
+/// `c` from fmi2Instantiate.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2EnterEventMode(c: Fmi2Component) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::call(c, "fmi2EnterEventMode", |i| i.enter_event_mode()) }
+}
+
+/// `fmi2NewDiscreteStates` (Model Exchange): no discrete states, so every flag is false.
+///
+/// # Safety
+/// `c` from fmi2Instantiate; `fmi2eventInfo` valid for one write.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2NewDiscreteStates(c: Fmi2Component, fmi2eventInfo: *mut Fmi2EventInfo) -> Fmi2Status {
+    const F: &str = "fmi2NewDiscreteStates";
+    // SAFETY: the caller's contract is the helper's.
+    unsafe {
+        boundary::call(c, F, |i| {
+            let slot = boundary::out(fmi2eventInfo, F, "fmi2eventInfo")?;
+            let e = i.new_discrete_states()?;
+            *slot = Fmi2EventInfo {
+                new_discrete_states_needed: e.new_discrete_states_needed.into(),
+                terminate_simulation: e.terminate_simulation.into(),
+                nominals_of_continuous_states_changed: e.nominals_of_continuous_states_changed.into(),
+                values_of_continuous_states_changed: e.values_of_continuous_states_changed.into(),
+                next_event_time_defined: e.next_event_time_defined.into(),
+                next_event_time: e.next_event_time,
+            };
+            Ok(())
+        })
+    }
+}
+
+/// `fmi2EnterContinuousTimeMode` (Model Exchange): from event mode.
+///
+/// # Safety
+/// `c` from fmi2Instantiate.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: Fmi2Component) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::call(c, "fmi2EnterContinuousTimeMode", |i| i.enter_continuous_time_mode()) }
+}
+
+/// `fmi2CompletedIntegratorStep` (Model Exchange): never asks for event mode or termination.
+///
+/// # Safety
+/// `c` from fmi2Instantiate; `enterEventMode` and `terminateSimulation` valid for one write.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
+    c: Fmi2Component,
+    _noSetFMUStatePriorToCurrentPoint: Fmi2Boolean,
+    enterEventMode: *mut Fmi2Boolean,
+    terminateSimulation: *mut Fmi2Boolean,
+) -> Fmi2Status {
+    const F: &str = "fmi2CompletedIntegratorStep";
+    // SAFETY: the caller's contract is the helper's.
+    unsafe {
+        boundary::call(c, F, |i| {
+            let event = boundary::out(enterEventMode, F, "enterEventMode")?;
+            let terminate = boundary::out(terminateSimulation, F, "terminateSimulation")?;
+            let (e, t) = i.completed_integrator_step()?;
+            (*event, *terminate) = (e.into(), t.into());
+            Ok(())
+        })
+    }
+}
+
+/// `fmi2SetTime` (Model Exchange): the time \[s\] of the next evaluation.
+///
+/// # Safety
+/// `c` from fmi2Instantiate.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetTime(c: Fmi2Component, time: Fmi2Real) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::call(c, "fmi2SetTime", |i| i.set_time(time)) }
+}
+
+/// `fmi2SetContinuousStates` (Model Exchange): x = (θ0, θ̇0, θ1, θ̇1), nx = 4.
+///
+/// # Safety
+/// `c` from fmi2Instantiate; `x` valid for `nx` elements.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetContinuousStates(c: Fmi2Component, x: *const Fmi2Real, nx: usize) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::reals_in(c, "fmi2SetContinuousStates", "x", x, nx, |i, x| i.set_continuous_states(x)) }
+}
+
+/// `fmi2GetDerivatives` (Model Exchange): ẋ = f(x, τ) of the model, nx = 4.
+///
+/// # Safety
+/// `c` from fmi2Instantiate; `derivatives` valid for `nx` elements.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetDerivatives(c: Fmi2Component, derivatives: *mut Fmi2Real, nx: usize) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::reals_out(c, "fmi2GetDerivatives", "derivatives", derivatives, nx, |i, d| i.get_derivatives(d)) }
+}
+
+/// `fmi2GetEventIndicators` (Model Exchange): the model has none (ni = 0).
+///
+/// # Safety
+/// `c` from fmi2Instantiate; `eventIndicators` valid for `ni` elements.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetEventIndicators(
+    c: Fmi2Component,
+    eventIndicators: *mut Fmi2Real,
+    ni: usize,
+) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe {
+        boundary::reals_out(c, "fmi2GetEventIndicators", "eventIndicators", eventIndicators, ni, |i, z| {
+            i.get_event_indicators(z)
+        })
+    }
+}
+
+/// `fmi2GetContinuousStates` (Model Exchange), nx = 4.
+///
+/// # Safety
+/// `c` from fmi2Instantiate; `x` valid for `nx` elements.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetContinuousStates(c: Fmi2Component, x: *mut Fmi2Real, nx: usize) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe { boundary::reals_out(c, "fmi2GetContinuousStates", "x", x, nx, |i, x| i.get_continuous_states(x)) }
+}
+
+/// `fmi2GetNominalsOfContinuousStates` (Model Exchange): 1 for every state, nx = 4.
+///
+/// # Safety
+/// `c` from fmi2Instantiate; `x_nominal` valid for `nx` elements.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
+    c: Fmi2Component,
+    x_nominal: *mut Fmi2Real,
+    nx: usize,
+) -> Fmi2Status {
+    // SAFETY: the caller's contract is the helper's.
+    unsafe {
+        boundary::reals_out(c, "fmi2GetNominalsOfContinuousStates", "x_nominal", x_nominal, nx, |i, x| {
+            i.get_nominals_of_continuous_states(x)
+        })
+    }
 }

@@ -48,6 +48,24 @@ pub struct Fmi2CallbackFunctions {
     pub component_environment: Fmi2ComponentEnvironment,
 }
 
+/// `fmi2EventInfo` (fmi2FunctionTypes.h), filled by fmi2NewDiscreteStates.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Fmi2EventInfo {
+    /// Another event iteration is needed.
+    pub new_discrete_states_needed: Fmi2Boolean,
+    /// The simulation should stop.
+    pub terminate_simulation: Fmi2Boolean,
+    /// The nominal values of the states changed.
+    pub nominals_of_continuous_states_changed: Fmi2Boolean,
+    /// The values of the states changed.
+    pub values_of_continuous_states_changed: Fmi2Boolean,
+    /// `next_event_time` is defined.
+    pub next_event_time_defined: Fmi2Boolean,
+    /// Time of the next time event \[s\].
+    pub next_event_time: Fmi2Real,
+}
+
 /// `fmi2Status`, the result of every FMI function.
 #[repr(i32)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]

@@ -6,7 +6,28 @@ use crate::variables::{DEFAULT_CPR, DEFAULT_STATE, ENCODERS};
 use furuta_model::state::N_JOINTS;
 use furuta_model::{DormandPrince, Parameters, State, Tolerances};
 
-/// The mode of an instance in the FMI 2.0 Co-Simulation state machine.
+/// The interface an instance was created for (fmi2Instantiate's fmuType).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Interface {
+    /// fmi2ModelExchange (0): the importer integrates fmi2GetDerivatives.
+    ModelExchange,
+    /// fmi2CoSimulation (1): fmi2DoStep integrates.
+    CoSimulation,
+}
+
+impl Interface {
+    /// The interface of fmi2Instantiate's `fmuType`, if it names one.
+    pub fn from_fmu_type(fmu_type: i32) -> Option<Interface> {
+        match fmu_type {
+            0 => Some(Interface::ModelExchange),
+            1 => Some(Interface::CoSimulation),
+            _ => None,
+        }
+    }
+}
+
+/// The mode of an instance in the FMI 2.0 state machines (Co-Simulation §4.2.4,
+/// Model Exchange §3.2.3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Mode {
     /// After fmi2Instantiate or fmi2Reset.
@@ -17,10 +38,26 @@ pub enum Mode {
     StepComplete,
     /// The last fmi2DoStep returned fmi2Discard ("stepFailed").
     StepFailed,
+    /// Model Exchange: after fmi2ExitInitializationMode or fmi2EnterEventMode.
+    EventMode,
+    /// Model Exchange: after fmi2EnterContinuousTimeMode, while the importer integrates.
+    ContinuousTimeMode,
     /// After fmi2Terminate.
     Terminated,
     /// A panic was caught: only fmi2FreeInstance is allowed.
     Fatal,
+}
+
+impl Mode {
+    /// The interface whose state machine alone has this mode, or `None` for the
+    /// modes both share (instantiated, initialization, terminated, fatal).
+    pub fn interface(self) -> Option<Interface> {
+        match self {
+            Mode::StepComplete | Mode::StepFailed => Some(Interface::CoSimulation),
+            Mode::EventMode | Mode::ContinuousTimeMode => Some(Interface::ModelExchange),
+            Mode::Instantiated | Mode::InitializationMode | Mode::Terminated | Mode::Fatal => None,
+        }
+    }
 }
 
 /// Relative tolerance for comparing times: a communication point within
@@ -113,7 +150,9 @@ impl Core {
             if !stop.is_finite() {
                 return Err(FmiError::InvalidSetting { name: "stopTime", value: f64::NAN, reason: "must be finite" });
             }
-            if stop < self.start_time || (self.time > stop && !time_close(self.time, stop)) {
+            // In Model Exchange the importer's solver sets the time (fmi2SetTime) and may look past the stop time.
+            let past_stop = self.time > stop && !time_close(self.time, stop);
+            if stop < self.start_time || (past_stop && self.mode.interface() != Some(Interface::ModelExchange)) {
                 return Err(FmiError::InvalidSetting {
                     name: "stopTime",
                     value: stop,

@@ -1,4 +1,4 @@
-//! One FMU instance: the FMI 2.0 Co-Simulation state machine over the model.
+//! One FMU instance: the FMI 2.0 Co-Simulation and Model Exchange state machines over the model.
 //!
 //! Safe code only. The FMI 2.0 front end ([`crate::fmi2`]) turns pointers into
 //! slices and calls the methods here; every method returns
@@ -12,16 +12,21 @@
 //!
 //! The parts: [`core_state`] (the dynamic state, its mode and its invariants),
 //! [`logging`] (categories and the logger), [`values`] (fmi2Get*/fmi2Set*),
-//! [`stepping`] (fmi2DoStep and the step statuses); this file holds the
+//! [`stepping`] (fmi2DoStep and the step statuses), [`model_exchange`] (the
+//! Model Exchange functions), [`derivatives`] (fmi2GetDirectionalDerivative
+//! by dual numbers); this file holds the
 //! instance itself and its lifecycle.
 
 mod core_state;
+mod derivatives;
 mod logging;
+mod model_exchange;
 mod stepping;
 mod values;
 
-pub use core_state::{Core, Mode};
+pub use core_state::{Core, Interface, Mode};
 pub use logging::{Category, Logger};
+pub use model_exchange::EventInfo;
 pub use stepping::DEFAULT_TOLERANCE;
 
 use crate::error::FmiError;
@@ -38,6 +43,8 @@ pub struct Instance {
     categories: u8,
     /// The parameters fmi2Reset returns to (the baked ones).
     defaults: Parameters,
+    /// The interface fmi2Instantiate was asked for.
+    interface: Interface,
     core: Core,
 }
 
@@ -70,12 +77,12 @@ impl Instance {
         if args.name.is_empty() {
             return fail("instanceName is empty".into());
         }
-        if args.fmu_type != 1 {
+        let Some(interface) = Interface::from_fmu_type(args.fmu_type) else {
             return fail(format!(
-                "fmuType {} is not fmi2CoSimulation (1): this FMU is Co-Simulation only",
+                "fmuType {} is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)",
                 args.fmu_type
             ));
-        }
+        };
         let guid = crate::guid();
         if args.guid != guid {
             return fail(format!("fmuGUID {} does not match this FMU's {guid}", args.guid));
@@ -90,6 +97,7 @@ impl Instance {
             logging_on: args.logging_on,
             categories: u8::MAX,
             defaults: params,
+            interface,
             core: Core::new(params),
         };
         match source {
@@ -102,6 +110,21 @@ impl Instance {
     /// The current mode.
     pub fn mode(&self) -> Mode {
         self.core.mode
+    }
+
+    /// The interface the instance was instantiated for.
+    #[cfg(test)]
+    pub fn interface(&self) -> Interface {
+        self.interface
+    }
+
+    /// `Ok` if the instance was instantiated for `interface`.
+    fn require_interface(&self, function: &'static str, interface: Interface) -> Result<(), FmiError> {
+        if self.interface == interface {
+            Ok(())
+        } else {
+            Err(FmiError::WrongInterface { function, interface: self.interface })
+        }
     }
 
     /// The dynamic state.
@@ -175,7 +198,10 @@ impl Instance {
         c.grid_steps = 0;
         c.grid_step = 0.0;
         c.last_successful_time = c.time;
-        c.mode = Mode::StepComplete;
+        c.mode = match self.interface {
+            Interface::CoSimulation => Mode::StepComplete,
+            Interface::ModelExchange => Mode::EventMode,
+        };
         self.note(&format!("initialized at t = {} s, x = {:?}", self.core.time, self.core.x));
         Ok(())
     }
@@ -185,7 +211,10 @@ impl Instance {
     /// # Errors
     /// Wrong mode.
     pub fn terminate(&mut self) -> Result<(), FmiError> {
-        self.require("fmi2Terminate", &[Mode::StepComplete, Mode::StepFailed])?;
+        match self.interface {
+            Interface::CoSimulation => self.require("fmi2Terminate", &[Mode::StepComplete, Mode::StepFailed])?,
+            Interface::ModelExchange => self.require("fmi2Terminate", &[Mode::EventMode, Mode::ContinuousTimeMode])?,
+        }
         self.core.mode = Mode::Terminated;
         Ok(())
     }
@@ -218,6 +247,13 @@ impl Instance {
                 name: "FMU state",
                 value: f64::NAN,
                 reason: "was taken from an unusable instance",
+            });
+        }
+        if core.mode.interface().is_some_and(|i| i != self.interface) {
+            return Err(FmiError::InvalidSetting {
+                name: "FMU state",
+                value: f64::NAN,
+                reason: "was taken from an instance of the other interface (Model Exchange / Co-Simulation)",
             });
         }
         self.core = *core;
@@ -261,6 +297,12 @@ pub(crate) mod tests {
         inst
     }
 
+    pub(crate) fn new_me_instance(log: &Collect) -> Instance {
+        let guid = crate::guid();
+        let args = InstantiateArgs { name: "me", fmu_type: 0, guid: &guid, resource_location: None, logging_on: true };
+        Instance::instantiate(&args, Box::new(log.clone())).unwrap()
+    }
+
     #[test]
     fn instantiate_checks_guid_type_and_name() {
         let log = Collect::default();
@@ -269,7 +311,7 @@ pub(crate) mod tests {
         assert!(Instance::instantiate(&ok, Box::new(log.clone())).is_ok());
         for bad in [
             InstantiateArgs { name: "", ..ok },
-            InstantiateArgs { fmu_type: 0, ..ok },
+            InstantiateArgs { fmu_type: 2, ..ok },
             InstantiateArgs { guid: "{00000000-0000-0000-0000-000000000000}", ..ok },
         ] {
             assert!(matches!(Instance::instantiate(&bad, Box::new(log.clone())), Err(FmiError::Instantiate { .. })));
@@ -277,7 +319,12 @@ pub(crate) mod tests {
         let msgs = log.0.borrow();
         assert_eq!(msgs.len(), 3, "one error per refusal, no note with logging off: {msgs:?}");
         assert!(msgs.iter().all(|(s, c, _)| *s == Status::Error && c == "logStatusError"));
-        assert!(msgs[1].2.contains("fmuType 0"));
+        assert!(msgs[1].2.contains("fmuType 2"));
+        let me = InstantiateArgs { fmu_type: 0, ..ok };
+        assert_eq!(
+            Instance::instantiate(&me, Box::new(log.clone())).map(|i| i.interface()),
+            Ok(Interface::ModelExchange)
+        );
     }
 
     #[test]

@@ -2,7 +2,7 @@
 //! status inquiries about the last step.
 
 use super::Instance;
-use super::core_state::{Mode, TIME_EPS, time_close};
+use super::core_state::{Interface, Mode, TIME_EPS, time_close};
 use crate::error::FmiError;
 use crate::fmi2::types::Status;
 use furuta_model::state_derivative;
@@ -23,6 +23,7 @@ impl Instance {
     /// instance's time; a step past the stop time (all fmi2Error, nothing
     /// changes); the integrator failing (fmi2Discard, see the module doc).
     pub fn do_step(&mut self, current: f64, h: f64) -> Result<(), FmiError> {
+        self.require_interface("fmi2DoStep", Interface::CoSimulation)?;
         self.require("fmi2DoStep", &[Mode::StepComplete])?;
         let c = &mut self.core;
         if !(h.is_finite() && h > 0.0) {
@@ -76,6 +77,7 @@ impl Instance {
     }
 
     fn require_status(&self, function: &'static str) -> Result<(), FmiError> {
+        self.require_interface(function, Interface::CoSimulation)?;
         self.require(function, &[Mode::StepComplete, Mode::StepFailed, Mode::Terminated])
     }
 

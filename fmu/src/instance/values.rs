@@ -27,6 +27,7 @@ impl Instance {
                     e if e.is_finite() => e,
                     e => return Err(FmiError::NonFinite { name: v.name, value: e }),
                 },
+                Slot::Derivative(i) => self.derivatives()?[i],
                 Slot::Cpr(_) | Slot::Counts(_) => {
                     return Err(FmiError::UnknownValueReference { vr, ty: VarType::Real });
                 }
@@ -55,27 +56,48 @@ impl Instance {
     }
 
     fn require_get(&self, function: &'static str) -> Result<(), FmiError> {
-        self.require(function, &[Mode::InitializationMode, Mode::StepComplete, Mode::StepFailed, Mode::Terminated])
+        self.require(
+            function,
+            &[
+                Mode::InitializationMode,
+                Mode::StepComplete,
+                Mode::StepFailed,
+                Mode::EventMode,
+                Mode::ContinuousTimeMode,
+                Mode::Terminated,
+            ],
+        )
     }
 
-    /// Whether `v` may be set now (FMI 2.0 §4.2.4; inputs are also accepted in
-    /// Instantiated, as FMI 3.0 and FMPy do).
+    /// Whether `v` may be set now (FMI 2.0 §4.2.4 and §3.2.3; inputs are also
+    /// accepted in Instantiated, as FMI 3.0 and FMPy do). In Model Exchange the
+    /// states change in continuous-time mode only through fmi2SetContinuousStates.
     fn settable(&self, v: &Variable) -> Result<(), FmiError> {
         let ok = match self.core.mode {
             Mode::Instantiated | Mode::InitializationMode => {
                 v.causality == Causality::Input || v.initial == Some(Initial::Exact)
             }
-            Mode::StepComplete => {
+            Mode::StepComplete | Mode::EventMode => {
                 v.causality == Causality::Input
                     || (v.causality == Causality::Parameter && v.variability == Variability::Tunable)
             }
+            Mode::ContinuousTimeMode => v.causality == Causality::Input,
             _ => false,
         };
         if ok { Ok(()) } else { Err(FmiError::NotSettable { name: v.name, mode: self.core.mode }) }
     }
 
     fn require_set(&self, function: &'static str) -> Result<(), FmiError> {
-        self.require(function, &[Mode::Instantiated, Mode::InitializationMode, Mode::StepComplete])
+        self.require(
+            function,
+            &[
+                Mode::Instantiated,
+                Mode::InitializationMode,
+                Mode::StepComplete,
+                Mode::EventMode,
+                Mode::ContinuousTimeMode,
+            ],
+        )
     }
 
     /// fmi2SetReal. All or nothing: on error no value is changed.

@@ -1,0 +1,209 @@
+//! fmi2GetDirectionalDerivative (FMI 2.0 §2.1.9): Δunknowns = J·Δknowns, with
+//! J the partial derivatives of the unknowns (the state derivatives, the Real
+//! outputs) with respect to the knowns (the input τ and the states x), at the
+//! instance's current values.
+//!
+//! The model runs in one-direction dual numbers ([`crate::dual`]) seeded with
+//! the importer's Δknowns, so J·Δknowns comes out exactly, for any seed, in one
+//! evaluation of the dynamics and one of the energy.
+
+use super::Instance;
+use super::core_state::{Interface, Mode};
+use crate::dual::Dual;
+use crate::error::FmiError;
+use crate::variables::{self, Causality, Slot, VarType};
+use furuta_model::{N_STATES, Real, energy, state_derivative};
+
+impl Instance {
+    /// fmi2GetDirectionalDerivative: `dv_unknown[i]` = Σ_j ∂unknown_i/∂known_j · `dv_known[j]`.
+    ///
+    /// Knowns are τ [N·m] and the states θ0 \[rad\], θ̇0 [rad/s], θ1 \[rad\], θ̇1 [rad/s];
+    /// unknowns the state derivatives `der(...)` and the Real outputs (the
+    /// states, whose derivative is their own seed, and the energy \[J\]).
+    /// As with fmi2GetReal, `dv_unknown` may be partly written when an error is returned.
+    ///
+    /// # Errors
+    /// Wrong mode; a value reference that is no Real variable, or not a known /
+    /// an unknown; a seed that is not finite; a result that is not finite.
+    pub fn get_directional_derivative(
+        &self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        dv_known: &[f64],
+        dv_unknown: &mut [f64],
+    ) -> Result<(), FmiError> {
+        const F: &str = "fmi2GetDirectionalDerivative";
+        let modes: &[Mode] = match self.interface {
+            Interface::CoSimulation => {
+                &[Mode::InitializationMode, Mode::StepComplete, Mode::StepFailed, Mode::Terminated]
+            }
+            Interface::ModelExchange => {
+                &[Mode::InitializationMode, Mode::EventMode, Mode::ContinuousTimeMode, Mode::Terminated]
+            }
+        };
+        self.require(F, modes)?;
+        let c = &self.core;
+        let mut seed_x = [0.0; N_STATES];
+        let mut seed_tau = 0.0;
+        for (&vr, &dv) in knowns.iter().zip(dv_known) {
+            let v = variables::lookup(VarType::Real, vr)
+                .ok_or(FmiError::UnknownValueReference { vr, ty: VarType::Real })?;
+            if !dv.is_finite() {
+                return Err(FmiError::NonFinite { name: v.name, value: dv });
+            }
+            match v.slot {
+                Slot::State(i) => seed_x[i] += dv,
+                Slot::Tau => seed_tau += dv,
+                _ => return Err(FmiError::NotDifferentiable { name: v.name, role: "a known" }),
+            }
+        }
+        let p = c.params.map(Dual::cst);
+        let x: [Dual; N_STATES] = core::array::from_fn(|i| Dual::new(c.x[i], seed_x[i]));
+        let tau = Dual::new(c.tau, seed_tau);
+        let mut dx: Option<[Dual; N_STATES]> = None;
+        let mut e: Option<Dual> = None;
+        for (&vr, out) in unknowns.iter().zip(dv_unknown.iter_mut()) {
+            let v = variables::lookup(VarType::Real, vr)
+                .ok_or(FmiError::UnknownValueReference { vr, ty: VarType::Real })?;
+            let d = match v.slot {
+                Slot::Derivative(i) => dx.get_or_insert_with(|| state_derivative(&p, &x, tau))[i].du,
+                Slot::State(i) if v.causality == Causality::Output => x[i].du,
+                Slot::Energy => e.get_or_insert_with(|| energy(&p, &x)).du,
+                _ => return Err(FmiError::NotDifferentiable { name: v.name, role: "an unknown" }),
+            };
+            if !d.is_finite() {
+                return Err(FmiError::NonFinite { name: v.name, value: d });
+            }
+            *out = d;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::instance::tests::{Collect, initialized, vr};
+    use crate::variables::{Phase, VARIABLES};
+
+    const KNOWNS: [&str; 5] = ["theta0", "omega0", "theta1", "omega1", "tau"];
+    const UNKNOWNS: [&str; 9] =
+        ["der(theta0)", "der(omega0)", "der(theta1)", "der(omega1)", "theta0", "omega0", "theta1", "omega1", "energy"];
+
+    /// An instance at an off-equilibrium point with friction, so that no derivative vanishes by accident.
+    fn at_point(log: &Collect) -> Instance {
+        let mut inst = crate::instance::tests::new_instance(log);
+        inst.set_real(
+            &[
+                vr("theta0"),
+                vr("omega0"),
+                vr("theta1"),
+                vr("omega1"),
+                vr("tau"),
+                vr("b0"),
+                vr("fc0"),
+                vr("b1"),
+                vr("fc1"),
+            ],
+            &[0.3, 1.7, 2.1, -3.2, 0.05, 1e-4, 2e-3, 5e-5, 1e-3],
+        )
+        .unwrap();
+        inst.setup_experiment(None, 0.0, None).unwrap();
+        inst.enter_initialization_mode().unwrap();
+        inst
+    }
+
+    fn values(inst: &Instance, names: &[&str]) -> Vec<f64> {
+        let vrs: Vec<u32> = names.iter().map(|n| vr(n)).collect();
+        let mut v = vec![0.0; vrs.len()];
+        inst.get_real(&vrs, &mut v).unwrap();
+        v
+    }
+
+    #[test]
+    fn every_partial_derivative_matches_central_differences() {
+        let log = Collect::default();
+        let inst = at_point(&log);
+        let unknowns: Vec<u32> = UNKNOWNS.iter().map(|n| vr(n)).collect();
+        let mut worst: f64 = 0.0;
+        for known in KNOWNS {
+            let mut exact = vec![0.0; unknowns.len()];
+            inst.get_directional_derivative(&unknowns, &[vr(known)], &[1.0], &mut exact).unwrap();
+            let h = 1e-6;
+            let shifted = |d: f64| {
+                let mut i = at_point(&log);
+                let x0 = values(&i, &[known])[0];
+                i.set_real(&[vr(known)], &[x0 + d]).unwrap();
+                values(&i, &UNKNOWNS)
+            };
+            let (plus, minus) = (shifted(h), shifted(-h));
+            for (k, name) in UNKNOWNS.iter().enumerate() {
+                let fd = (plus[k] - minus[k]) / (2.0 * h);
+                let scale = fd.abs().max(exact[k].abs()).max(1e-3);
+                let rel = (exact[k] - fd).abs() / scale;
+                worst = worst.max(rel);
+                assert!(rel < 1e-6, "d {name} / d {known}: exact {} vs central difference {fd}", exact[k]);
+            }
+        }
+        eprintln!("directional derivatives vs central differences: max relative error {worst:.1e}");
+        assert!(worst < 1e-6);
+    }
+
+    #[test]
+    fn any_seed_is_the_jacobian_times_the_seed() {
+        let log = Collect::default();
+        let inst = at_point(&log);
+        let unknowns: Vec<u32> = UNKNOWNS.iter().map(|n| vr(n)).collect();
+        let knowns: Vec<u32> = KNOWNS.iter().map(|n| vr(n)).collect();
+        let seed = [0.5, -2.0, 1.5, 0.25, 3.0];
+        let mut combined = vec![0.0; unknowns.len()];
+        inst.get_directional_derivative(&unknowns, &knowns, &seed, &mut combined).unwrap();
+        let mut sum = vec![0.0; unknowns.len()];
+        for (k, s) in knowns.iter().zip(seed) {
+            let mut column = vec![0.0; unknowns.len()];
+            inst.get_directional_derivative(&unknowns, &[*k], &[1.0], &mut column).unwrap();
+            for (acc, c) in sum.iter_mut().zip(column) {
+                *acc += s * c;
+            }
+        }
+        for (a, b) in combined.iter().zip(&sum) {
+            assert!((a - b).abs() <= 1e-12 * (1.0 + b.abs()), "{a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn declared_dependencies_are_the_nonzero_partial_derivatives() {
+        let log = Collect::default();
+        let inst = at_point(&log);
+        for v in VARIABLES.iter().filter(|v| v.ty == VarType::Real) {
+            let Some(deps) = v.dependencies(Phase::Continuous) else { continue };
+            for known in KNOWNS {
+                let mut d = [0.0];
+                inst.get_directional_derivative(&[v.value_reference], &[vr(known)], &[1.0], &mut d).unwrap();
+                let own = matches!(v.slot, Slot::State(_)) && v.name == known;
+                let declared = deps.iter().any(|k| k.name == known);
+                assert_eq!(d[0] != 0.0 && !own, declared, "{} on {known}: {}", v.name, d[0]);
+            }
+        }
+    }
+
+    #[test]
+    fn knowns_and_unknowns_are_checked_and_modes_enforced() {
+        let log = Collect::default();
+        let inst = initialized(&log);
+        let mut d = [0.0];
+        let call = |u: &str, k: &str, d: &mut [f64]| inst.get_directional_derivative(&[vr(u)], &[vr(k)], &[1.0], d);
+        assert!(matches!(call("der(omega0)", "b0", &mut d), Err(FmiError::NotDifferentiable { role: "a known", .. })));
+        assert!(matches!(call("tau", "theta1", &mut d), Err(FmiError::NotDifferentiable { role: "an unknown", .. })));
+        assert!(matches!(call("counts0", "theta0", &mut d), Err(FmiError::UnknownValueReference { .. })));
+        let nan = inst.get_directional_derivative(&[vr("energy")], &[vr("omega0")], &[f64::NAN], &mut d);
+        assert!(matches!(nan, Err(FmiError::NonFinite { .. })));
+        call("theta1", "theta1", &mut d).unwrap();
+        assert_eq!(d[0], 1.0);
+        let fresh = crate::instance::tests::new_instance(&log);
+        assert!(matches!(
+            fresh.get_directional_derivative(&[vr("energy")], &[vr("omega0")], &[1.0], &mut d),
+            Err(FmiError::WrongState { .. })
+        ));
+    }
+}

@@ -1,0 +1,283 @@
+//! Model Exchange (FMI 2.0 §3): the importer's solver integrates the state
+//! derivatives this instance evaluates with the model's `state_derivative`.
+//!
+//! The model is smooth and has no events (numberOfEventIndicators = 0): event
+//! mode only hands over new inputs and tunable parameters, fmi2NewDiscreteStates
+//! never asks for another iteration, and fmi2CompletedIntegratorStep never asks
+//! for event mode. The continuous states are x = (θ0, θ̇0, θ1, θ̇1), the state
+//! outputs of the variable table, in the order of the model's state table.
+
+use super::Instance;
+use super::core_state::{Interface, Mode};
+use crate::error::FmiError;
+use furuta_model::{N_STATES, State, state_derivative};
+
+/// What fmi2NewDiscreteStates reports (fmi2EventInfo).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EventInfo {
+    /// Another event iteration is needed (never: the model has no discrete states).
+    pub new_discrete_states_needed: bool,
+    /// The simulation should stop (never).
+    pub terminate_simulation: bool,
+    /// The nominal values of the states changed (never: they are constant).
+    pub nominals_of_continuous_states_changed: bool,
+    /// The values of the states changed at the event (never: no reinitialisation).
+    pub values_of_continuous_states_changed: bool,
+    /// `next_event_time` holds the time of the next time event (never: there is none).
+    pub next_event_time_defined: bool,
+    /// Time of the next time event \[s\] (0: none defined).
+    pub next_event_time: f64,
+}
+
+/// Nominal magnitude of every state component, 1 rad or 1 rad/s: the angles and
+/// rates of the paper's experiment are of order 1 to 60.
+pub const STATE_NOMINAL: f64 = 1.0;
+
+/// Modes in which the continuous states and their derivatives can be read.
+const READ: [Mode; 4] = [Mode::InitializationMode, Mode::EventMode, Mode::ContinuousTimeMode, Mode::Terminated];
+
+impl Instance {
+    fn require_me(&self, function: &'static str, allowed: &[Mode]) -> Result<(), FmiError> {
+        self.require_interface(function, Interface::ModelExchange)?;
+        self.require(function, allowed)
+    }
+
+    /// The state derivative ẋ = f(x, τ) at the instance's state and input, from
+    /// the model (eqs. (10)–(11) of the paper with friction).
+    ///
+    /// # Errors
+    /// A component that is not finite (states or a torque so large that the
+    /// accelerations overflow): never NaN or infinity handed out with fmi2OK.
+    pub(super) fn derivatives(&self) -> Result<State, FmiError> {
+        let dx = state_derivative(&self.core.params, &self.core.x, self.core.tau);
+        match dx.iter().position(|d| !d.is_finite()) {
+            Some(i) => Err(FmiError::NonFinite { name: crate::variables::derivative_name(i), value: dx[i] }),
+            None => Ok(dx),
+        }
+    }
+
+    /// fmi2SetTime: the time t \[s\] at which the importer evaluates the model next.
+    ///
+    /// # Errors
+    /// Another interface or mode; a non-finite time.
+    pub fn set_time(&mut self, time: f64) -> Result<(), FmiError> {
+        self.require_me("fmi2SetTime", &[Mode::EventMode, Mode::ContinuousTimeMode])?;
+        if !time.is_finite() {
+            return Err(FmiError::InvalidSetting { name: "time", value: time, reason: "must be finite" });
+        }
+        self.core.time = time;
+        Ok(())
+    }
+
+    /// fmi2SetContinuousStates: x = (θ0 \[rad\], θ̇0 [rad/s], θ1 \[rad\], θ̇1 [rad/s]). All or nothing.
+    ///
+    /// # Errors
+    /// Another interface or mode; `x` not of length nx = 4; a non-finite component.
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), FmiError> {
+        const F: &str = "fmi2SetContinuousStates";
+        self.require_me(F, &[Mode::ContinuousTimeMode])?;
+        let x = states(F, "x", x)?;
+        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+            return Err(FmiError::NonFinite { name: furuta_model::state::STATES[i].name, value: x[i] });
+        }
+        self.core.x.copy_from_slice(x);
+        Ok(())
+    }
+
+    /// fmi2GetContinuousStates.
+    ///
+    /// # Errors
+    /// Another interface or mode; `x` not of length nx = 4.
+    pub fn get_continuous_states(&self, x: &mut [f64]) -> Result<(), FmiError> {
+        const F: &str = "fmi2GetContinuousStates";
+        self.require_me(F, &READ)?;
+        states_mut(F, "x", x)?.copy_from_slice(&self.core.x);
+        Ok(())
+    }
+
+    /// fmi2GetDerivatives: ẋ = f(x, τ) [rad/s, rad/s², rad/s, rad/s²].
+    ///
+    /// # Errors
+    /// Another interface or mode; `dx` not of length nx = 4; a derivative that is not finite.
+    pub fn get_derivatives(&self, dx: &mut [f64]) -> Result<(), FmiError> {
+        const F: &str = "fmi2GetDerivatives";
+        self.require_me(F, &READ)?;
+        let out = states_mut(F, "derivatives", dx)?;
+        out.copy_from_slice(&self.derivatives()?);
+        Ok(())
+    }
+
+    /// fmi2GetEventIndicators: the model has none (nz = 0).
+    ///
+    /// # Errors
+    /// Another interface or mode; any indicator asked for.
+    pub fn get_event_indicators(&self, z: &[f64]) -> Result<(), FmiError> {
+        const F: &str = "fmi2GetEventIndicators";
+        self.require_me(F, &READ)?;
+        if !z.is_empty() {
+            return Err(FmiError::WrongLength { function: F, argument: "eventIndicators", expected: 0, got: z.len() });
+        }
+        Ok(())
+    }
+
+    /// fmi2GetNominalsOfContinuousStates: [`STATE_NOMINAL`] for every state.
+    ///
+    /// # Errors
+    /// Another interface or mode (fatal only); `nominals` not of length nx = 4.
+    pub fn get_nominals_of_continuous_states(&self, nominals: &mut [f64]) -> Result<(), FmiError> {
+        const F: &str = "fmi2GetNominalsOfContinuousStates";
+        self.require_me(
+            F,
+            &[
+                Mode::Instantiated,
+                Mode::InitializationMode,
+                Mode::EventMode,
+                Mode::ContinuousTimeMode,
+                Mode::Terminated,
+            ],
+        )?;
+        states_mut(F, "x_nominal", nominals)?.fill(STATE_NOMINAL);
+        Ok(())
+    }
+
+    /// fmi2EnterEventMode: from continuous-time mode, e.g. at a step of the input.
+    ///
+    /// # Errors
+    /// Another interface or mode.
+    pub fn enter_event_mode(&mut self) -> Result<(), FmiError> {
+        self.require_me("fmi2EnterEventMode", &[Mode::ContinuousTimeMode])?;
+        self.core.mode = Mode::EventMode;
+        Ok(())
+    }
+
+    /// fmi2NewDiscreteStates: there are no discrete states, so one iteration settles the event.
+    ///
+    /// # Errors
+    /// Another interface or mode.
+    pub fn new_discrete_states(&mut self) -> Result<EventInfo, FmiError> {
+        self.require_me("fmi2NewDiscreteStates", &[Mode::EventMode])?;
+        Ok(EventInfo::default())
+    }
+
+    /// fmi2EnterContinuousTimeMode.
+    ///
+    /// # Errors
+    /// Another interface or mode.
+    pub fn enter_continuous_time_mode(&mut self) -> Result<(), FmiError> {
+        self.require_me("fmi2EnterContinuousTimeMode", &[Mode::EventMode])?;
+        self.core.mode = Mode::ContinuousTimeMode;
+        Ok(())
+    }
+
+    /// fmi2CompletedIntegratorStep: returns (enterEventMode, terminateSimulation),
+    /// both false (no step events, nothing to stop for).
+    ///
+    /// # Errors
+    /// Another interface or mode.
+    pub fn completed_integrator_step(&mut self) -> Result<(bool, bool), FmiError> {
+        self.require_me("fmi2CompletedIntegratorStep", &[Mode::ContinuousTimeMode])?;
+        Ok((false, false))
+    }
+}
+
+fn states<'a>(function: &'static str, argument: &'static str, x: &'a [f64]) -> Result<&'a [f64], FmiError> {
+    if x.len() == N_STATES {
+        Ok(x)
+    } else {
+        Err(FmiError::WrongLength { function, argument, expected: N_STATES, got: x.len() })
+    }
+}
+
+fn states_mut<'a>(function: &'static str, argument: &'static str, x: &'a mut [f64]) -> Result<&'a mut [f64], FmiError> {
+    if x.len() == N_STATES {
+        Ok(x)
+    } else {
+        Err(FmiError::WrongLength { function, argument, expected: N_STATES, got: x.len() })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::instance::tests::{Collect, initialized, new_me_instance, vr};
+    use furuta_model::state::{OMEGA0, THETA1};
+
+    fn me_running(log: &Collect) -> Instance {
+        let mut inst = new_me_instance(log);
+        inst.setup_experiment(None, 0.0, None).unwrap();
+        inst.enter_initialization_mode().unwrap();
+        inst.exit_initialization_mode().unwrap();
+        assert_eq!(inst.mode(), Mode::EventMode);
+        assert_eq!(inst.new_discrete_states().unwrap(), EventInfo::default());
+        inst.enter_continuous_time_mode().unwrap();
+        inst
+    }
+
+    #[test]
+    fn derivatives_are_the_models() {
+        let log = Collect::default();
+        let mut inst = me_running(&log);
+        let x = [0.5, -1.0, 3.0, 2.0];
+        inst.set_continuous_states(&x).unwrap();
+        inst.set_real(&[vr("tau")], &[0.17]).unwrap();
+        let mut dx = [0.0; N_STATES];
+        inst.get_derivatives(&mut dx).unwrap();
+        assert_eq!(dx, state_derivative(&furuta_model::table1(), &x, 0.17));
+        let mut via_vr = [0.0; 2];
+        inst.get_real(&[vr("der(omega0)"), vr("der(theta1)")], &mut via_vr).unwrap();
+        assert_eq!(via_vr, [dx[OMEGA0], dx[THETA1]]);
+        let mut back = [0.0; N_STATES];
+        inst.get_continuous_states(&mut back).unwrap();
+        assert_eq!(back, x);
+        inst.get_nominals_of_continuous_states(&mut back).unwrap();
+        assert_eq!(back, [1.0; N_STATES]);
+        inst.get_event_indicators(&[]).unwrap();
+        assert_eq!(inst.completed_integrator_step().unwrap(), (false, false));
+    }
+
+    #[test]
+    fn calls_out_of_order_or_of_the_other_interface_are_refused() {
+        let log = Collect::default();
+        let mut inst = new_me_instance(&log);
+        assert!(matches!(inst.set_continuous_states(&[0.0; 4]), Err(FmiError::WrongState { .. })));
+        assert!(matches!(inst.set_time(1.0), Err(FmiError::WrongState { .. })));
+        assert!(inst.enter_continuous_time_mode().is_err());
+        inst.setup_experiment(None, 0.0, None).unwrap();
+        inst.enter_initialization_mode().unwrap();
+        assert!(inst.enter_event_mode().is_err());
+        inst.exit_initialization_mode().unwrap();
+        assert!(inst.set_continuous_states(&[0.0; 4]).is_err(), "event mode");
+        assert!(inst.completed_integrator_step().is_err());
+        assert!(matches!(inst.do_step(0.0, 1e-3), Err(FmiError::WrongInterface { .. })));
+        assert!(matches!(inst.real_status(2), Err(FmiError::WrongInterface { .. })));
+        inst.enter_continuous_time_mode().unwrap();
+        assert!(inst.new_discrete_states().is_err());
+        assert!(matches!(inst.set_continuous_states(&[0.0; 3]), Err(FmiError::WrongLength { .. })));
+        assert!(matches!(inst.set_continuous_states(&[f64::NAN; 4]), Err(FmiError::NonFinite { .. })));
+        assert!(matches!(inst.get_event_indicators(&[0.0]), Err(FmiError::WrongLength { .. })));
+        assert!(matches!(inst.set_real(&[vr("b0")], &[1e-4]), Err(FmiError::NotSettable { .. })));
+        assert!(matches!(inst.set_real(&[vr("theta0")], &[1.0]), Err(FmiError::NotSettable { .. })));
+        inst.set_time(0.5).unwrap();
+        inst.enter_event_mode().unwrap();
+        inst.set_real(&[vr("b0")], &[1e-4]).unwrap();
+        inst.terminate().unwrap();
+        assert!(inst.set_time(1.0).is_err());
+        let mut x = [0.0; N_STATES];
+        inst.get_continuous_states(&mut x).unwrap();
+
+        let cs = initialized(&log);
+        assert!(matches!(cs.get_derivatives(&mut x), Err(FmiError::WrongInterface { .. })));
+    }
+
+    #[test]
+    fn states_of_the_other_interface_are_refused() {
+        let log = Collect::default();
+        let me = me_running(&log);
+        let mut cs = initialized(&log);
+        assert!(cs.set_state(&me.get_state().unwrap()).is_err());
+        let mut me2 = new_me_instance(&log);
+        assert!(me2.set_state(&cs.get_state().unwrap()).is_err());
+        me2.set_state(&me.get_state().unwrap()).unwrap();
+        assert_eq!(me2.mode(), Mode::ContinuousTimeMode);
+    }
+}
