@@ -1,4 +1,5 @@
-//! fmi2Instantiate: refuses another GUID, another fmuType, an empty or NULL
+//! fmi2Instantiate: refuses another GUID, an fmuType that is neither Model
+//! Exchange nor Co-Simulation, an empty or NULL
 //! name (returning NULL with the reason logged), and takes its parameters
 //! from `<resourceLocation>/parameters.toml` in every legal URI spelling.
 
@@ -23,10 +24,11 @@ fn refuses_another_guid_type_or_an_empty_name() {
         "fmuGUID",
     );
     refused(InstantiateOptions { guid: String::new(), ..Default::default() }, "fmuGUID");
-    refused(InstantiateOptions { fmu_type: MODEL_EXCHANGE, ..Default::default() }, "fmuType");
     refused(InstantiateOptions { fmu_type: 7, ..Default::default() }, "fmuType");
     refused(InstantiateOptions { name: "", ..Default::default() }, "instanceName");
+    refused(InstantiateOptions { fmu_type: -1, ..Default::default() }, "fmuType");
     assert!(Instance::with(InstantiateOptions { fmu_type: CO_SIMULATION, ..Default::default() }).is_ok());
+    assert!(Instance::with(InstantiateOptions { fmu_type: MODEL_EXCHANGE, ..Default::default() }).is_ok());
 }
 
 #[test]

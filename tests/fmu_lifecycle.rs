@@ -143,13 +143,17 @@ fn unsupported_capabilities_say_so() {
     let order = [1];
     // SAFETY: valid instance and buffers.
     unsafe {
+        // providesDirectionalDerivative is true: dθ0 = 1·Δθ0 (tests/fmu_model_exchange.rs checks the rest).
+        let seed = [2.0];
         assert_eq!(
-            (api.get_directional_derivative)(inst.c, vr.as_ptr(), 1, vr.as_ptr(), 1, out.as_ptr(), out.as_mut_ptr()),
-            ERROR
+            (api.get_directional_derivative)(inst.c, vr.as_ptr(), 1, vr.as_ptr(), 1, seed.as_ptr(), out.as_mut_ptr()),
+            OK
         );
-        assert!(inst.log.last().text.contains("providesDirectionalDerivative"));
+        assert_eq!(out, seed);
         assert_eq!((api.set_real_input_derivatives)(inst.c, vr.as_ptr(), 1, order.as_ptr(), out.as_ptr()), ERROR);
+        assert!(inst.log.last().text.contains("canInterpolateInputs"));
         assert_eq!((api.get_real_output_derivatives)(inst.c, vr.as_ptr(), 1, order.as_ptr(), out.as_mut_ptr()), ERROR);
+        assert!(inst.log.last().text.contains("maxOutputDerivativeOrder"));
     }
     assert_eq!(inst.do_step(0.0, 1e-3), OK, "still usable");
 }

@@ -177,9 +177,13 @@ impl World {
                 c_int::from(flags & 32 != 0),
             )
         };
-        let valid = flags & 1 == 0 && fmu_type == 1 && flags & 4 == 0;
+        let valid = flags & 1 == 0 && (fmu_type == 0 || fmu_type == 1) && flags & 4 == 0;
         assert_eq!(c.is_null(), !valid, "fmi2Instantiate, flags {flags:#x}, type {fmu_type}");
-        if !c.is_null() {
+        if fmu_type == 0 && !c.is_null() {
+            // A Model Exchange instance: the operations below model Co-Simulation's state machine.
+            // SAFETY: live instance, freed once.
+            unsafe { (api().free_instance)(c) };
+        } else if !c.is_null() {
             self.slots.push(Slot {
                 c,
                 known: Known { mode: Mode::Instantiated, stop: None },
@@ -360,7 +364,11 @@ impl World {
                         check((a.deserialize)(c, b.as_ptr().cast(), b.len(), &mut state), "fmi2DeSerializeFMUstate");
                     assert_eq!(s == OK, !state.is_null());
                     if s == OK {
-                        if self.states.len() < 8 {
+                        // A Model Exchange mode (6, 7): a state no Co-Simulation instance accepts.
+                        if mode_of_code(b[16]).is_none() {
+                            assert_eq!(check((a.set_fmu_state)(c, state), "fmi2SetFMUstate"), ERROR);
+                            assert_eq!(check((a.free_fmu_state)(c, &mut state), "fmi2FreeFMUstate"), OK);
+                        } else if self.states.len() < 8 {
                             self.states.push((state, known_of_bytes(&b)));
                         } else {
                             assert_eq!(check((a.free_fmu_state)(c, &mut state), "fmi2FreeFMUstate"), OK);
@@ -411,7 +419,14 @@ impl World {
                             ),
                             "dd"
                         ),
-                        ERROR
+                        // A state output with respect to itself: defined in these modes (providesDirectionalDerivative).
+                        if matches!(mode, Mode::Init | Mode::StepComplete | Mode::StepFailed | Mode::Terminated)
+                            && STATE.contains(&vr[0])
+                        {
+                            OK
+                        } else {
+                            ERROR
+                        }
                     );
                     assert_eq!(
                         check((a.set_real_input_derivatives)(c, vr.as_ptr(), 1, order.as_ptr(), v.as_ptr()), "sid"),
@@ -561,6 +576,12 @@ pub fn run_state(data: &[u8]) -> bool {
     if s != OK {
         assert_eq!(s, ERROR);
         return false;
+    }
+    if mode_of_code(b[16]).is_none() {
+        // A Model Exchange mode (6, 7): a state no Co-Simulation instance accepts.
+        assert_eq!(check(inst.set_fmu_state(state), "fmi2SetFMUstate"), ERROR);
+        assert_eq!(inst.free_fmu_state(&mut state), OK);
+        return true;
     }
     let known = known_of_bytes(&b);
     assert_eq!(check(inst.set_fmu_state(state), "fmi2SetFMUstate"), OK);

@@ -202,7 +202,7 @@ pub fn calls() -> Vec<Call> {
             }
             s
         }),
-        c("fmi2GetDirectionalDerivative", &[Init, Sc, Sf, Term], ERROR, None, |i, _| {
+        c("fmi2GetDirectionalDerivative", GET, OK, None, |i, _| {
             let (u, k, dv, mut out) = ([vr("theta0")], [vr("tau")], [1.0], [0.0]);
             unsafe {
                 (api().get_directional_derivative)(i.c, u.as_ptr(), 1, k.as_ptr(), 1, dv.as_ptr(), out.as_mut_ptr())
