@@ -1,0 +1,122 @@
+"""The Furuta FMU's Model Exchange interface and its directional derivatives
+in FMPy: CVode integrates fmi2GetDerivatives through the paper's experiment to
+the reference table, the model description declares Model Exchange beside
+Co-Simulation, and fmi2GetDirectionalDerivative agrees with central
+differences of fmi2GetDerivatives."""
+
+import ctypes
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi2 import FMU2Model, FMU2Slave
+from fmpy.validation import validate_fmu
+
+from test_fmpy import REFERENCE, STATES, at, paper_pulse
+
+DERIVATIVES = [f"der({s})" for s in STATES]
+
+
+def test_validate_fmu_reports_no_problems_with_model_exchange(fmu_path):
+    problems = validate_fmu(fmu_path)
+    print("validate_fmu:", problems)
+    assert problems == []
+
+
+def test_model_exchange_is_declared_beside_co_simulation(fmu_path):
+    md = read_model_description(fmu_path, validate=True)
+    assert md.modelExchange.modelIdentifier == md.coSimulation.modelIdentifier == "Furuta"
+    assert md.numberOfEventIndicators == 0 and md.numberOfContinuousStates == 4
+    assert md.modelExchange.providesDirectionalDerivative and md.coSimulation.providesDirectionalDerivative
+    assert md.modelExchange.canGetAndSetFMUstate and md.modelExchange.canSerializeFMUstate
+    assert [d.variable.name for d in md.derivatives] == DERIVATIVES
+    assert [d.variable.derivative.name for d in md.derivatives] == STATES
+    deps = {d.variable.name: sorted(v.name for v in d.dependencies) for d in md.derivatives}
+    assert deps["der(theta0)"] == ["omega0"] and deps["der(theta1)"] == ["omega1"]
+    assert deps["der(omega0)"] == deps["der(omega1)"] == ["omega0", "omega1", "tau", "theta1"]
+
+
+def test_cvode_reproduces_the_papers_experiment(fmu_path):
+    r = simulate_fmu(fmu_path, fmi_type="ModelExchange", solver="CVode", relative_tolerance=1e-10,
+                     input=paper_pulse(), output_interval=1e-3, output=STATES + ["tau"])
+    assert r["time"][-1] == pytest.approx(3.0, abs=1e-12)
+    assert at(r, 0.1)["tau"] == 0.17 and at(r, 0.3)["tau"] == 0.0
+    worst = 0.0
+    for t, *x_ref in REFERENCE:
+        row = at(r, t)
+        for name, ref, tol in zip(STATES, x_ref, [1e-6, 1e-5, 1e-6, 1e-5]):
+            err = abs(row[name] - ref)
+            if name.startswith("theta"):
+                worst = max(worst, err)
+            assert err < tol, f"{name}({t}) = {row[name]!r}, reference {ref}"
+    print(f"Model Exchange (CVode, rtol 1e-10): max angle error {worst:.1e} rad")
+
+
+def instantiate(cls, fmu_path, tmp_path, name):
+    md = read_model_description(fmu_path)
+    unzipdir = extract(fmu_path, unzipdir=str(tmp_path / name))
+    fmu = cls(guid=md.guid, unzipDirectory=unzipdir, modelIdentifier="Furuta", instanceName=name)
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    return md, fmu, {v.name: v.valueReference for v in md.modelVariables}
+
+
+def test_directional_derivatives_match_central_differences(fmu_path, tmp_path):
+    md, fmu, vr = instantiate(FMU2Model, fmu_path, tmp_path, "me")
+    fmu.newDiscreteStates()
+    fmu.enterContinuousTimeMode()
+    x = [0.3, 1.7, 2.1, -3.2]
+    tau = 0.05
+    fmu.setReal([vr["tau"]], [tau])
+    unknowns = [vr[n] for n in DERIVATIVES]
+    knowns = STATES + ["tau"]
+
+    def derivatives(xs, u):
+        fmu.setContinuousStates((ctypes.c_double * 4)(*xs), 4)
+        fmu.setReal([vr["tau"]], [u])
+        dx = (ctypes.c_double * 4)()
+        fmu.getDerivatives(dx, 4)
+        return np.array(dx[:])
+
+    worst = 0.0
+    h = 1e-6
+    for j, known in enumerate(knowns):
+        derivatives(x, tau)
+        exact = np.array(fmu.getDirectionalDerivative(unknowns, [vr[known]], [1.0]))
+        xp, xm, up, um = list(x), list(x), tau, tau
+        if j < 4:
+            xp[j] += h
+            xm[j] -= h
+        else:
+            up, um = tau + h, tau - h
+        fd = (derivatives(xp, up) - derivatives(xm, um)) / (2 * h)
+        rel = np.abs(exact - fd) / np.maximum(np.maximum(np.abs(fd), np.abs(exact)), 1e-3)
+        worst = max(worst, float(rel.max()))
+        assert rel.max() < 1e-6, f"d der / d {known}: {exact} vs {fd}"
+    # A combined seed is the Jacobian times the seed.
+    derivatives(x, tau)
+    seed = [0.5, -2.0, 1.5, 0.25, 3.0]
+    combined = np.array(fmu.getDirectionalDerivative(unknowns, [vr[k] for k in knowns], seed))
+    columns = sum(s * np.array(fmu.getDirectionalDerivative(unknowns, [vr[k]], [1.0])) for k, s in zip(knowns, seed))
+    assert np.allclose(combined, columns, rtol=1e-12, atol=1e-12)
+    print(f"fmi2GetDirectionalDerivative vs central differences: max relative error {worst:.1e}")
+    fmu.terminate()
+    fmu.freeInstance()
+
+
+def test_co_simulation_gives_directional_derivatives_of_its_outputs(fmu_path, tmp_path):
+    md, fmu, vr = instantiate(FMU2Slave, fmu_path, tmp_path, "cs")
+    fmu.setReal([vr["tau"]], [0.17])
+    for k in range(100):
+        fmu.doStep(currentCommunicationPoint=k * 1e-3, communicationStepSize=1e-3)
+    theta1, omega0, omega1 = fmu.getReal([vr["theta1"], vr["omega0"], vr["omega1"]])
+    p = {v.name: float(v.start) for v in md.modelVariables if v.causality == "parameter" and v.type == "Real"}
+    # dE/domega1 of K = 1/2 J1 w1^2 + 1/2 m1 ((l1 w1)^2 + 2 w0 w1 L0 l1 cos th1 + ...): closed form.
+    expected = p["J1"] * omega1 + p["m1"] * (p["l1"] ** 2 * omega1 + omega0 * p["L0"] * p["l1"] * np.cos(theta1))
+    (de,) = fmu.getDirectionalDerivative([vr["energy"]], [vr["omega1"]], [1.0])
+    assert de == pytest.approx(expected, rel=1e-12)
+    assert fmu.getDirectionalDerivative([vr["theta0"]], [vr["theta0"], vr["tau"]], [2.0, 5.0]) == [2.0]
+    fmu.terminate()
+    fmu.freeInstance()
