@@ -1,4 +1,4 @@
-//! `furuta fmu`: pack the built library into an FMI 2.0 Co-Simulation FMU.
+//! `furuta fmu`: pack the built library into an FMI 2.0 Co-Simulation and Model Exchange FMU.
 
 use crate::cli::FmuArgs;
 use anyhow::{Context, Result, bail};
