@@ -207,3 +207,81 @@ mod tests {
         ));
     }
 }
+
+#[cfg(test)]
+mod initial_unknowns {
+    use super::tests_support::*;
+    use crate::variables::{Causality, Initial, Phase, Slot, VARIABLES};
+
+    #[test]
+    fn initial_dependencies_are_the_knowns_that_change_the_value() {
+        // In initialization mode the knowns are τ and every variable with initial="exact":
+        // the states and the parameters. A known is a dependency exactly when moving it
+        // moves the unknown (structural zeros do not move it by a single bit).
+        let knowns: Vec<_> =
+            VARIABLES.iter().filter(|v| v.causality == Causality::Input || v.initial == Some(Initial::Exact)).collect();
+        for v in VARIABLES.iter() {
+            let Some(deps) = v.dependencies(Phase::Initialization) else { continue };
+            if v.causality == Causality::Output && matches!(v.slot, Slot::State(_)) {
+                continue;
+            }
+            for k in &knowns {
+                let moved = [-1.0, 1.0].map(|s| value_with(v, k, s));
+                let declared = deps.iter().any(|d| d.name == k.name);
+                assert_eq!(moved[0] != moved[1], declared, "{} on {}: {moved:?}", v.name, k.name);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests_support {
+    use crate::instance::Instance;
+    use crate::instance::tests::{Collect, new_instance, vr};
+    use crate::variables::{VarType, Variable};
+
+    /// The value of `unknown` in initialization mode at an off-equilibrium point with
+    /// friction, with `known` moved by 5 % (1e-3 from 0) in direction `sign`.
+    pub(super) fn value_with(unknown: &Variable, known: &Variable, sign: f64) -> f64 {
+        let log = Collect::default();
+        let mut inst: Instance = new_instance(&log);
+        let names = ["theta0", "omega0", "theta1", "omega1", "tau", "b0", "fc0", "b1", "fc1"];
+        // Rates of the order of eps, where the Coulomb law fc·tanh(θ̇/eps) is not saturated.
+        let values = [0.3, 0.017, 2.1, -0.012, 0.05, 1e-4, 2e-3, 5e-5, 1e-3];
+        inst.set_real(&names.map(vr), &values).unwrap();
+        match known.ty {
+            VarType::Real => {
+                let mut x = [0.0];
+                inst.setup_experiment(None, 0.0, None).unwrap();
+                inst.enter_initialization_mode().unwrap();
+                inst.get_real(&[known.value_reference], &mut x).unwrap();
+                let mut moved = new_instance(&log);
+                moved.set_real(&names.map(vr), &values).unwrap();
+                moved
+                    .set_real(
+                        &[known.value_reference],
+                        &[if x[0] == 0.0 { sign * 1e-3 } else { x[0] * (1.0 + sign * 0.05) }],
+                    )
+                    .unwrap();
+                inst = moved;
+            }
+            _ => {
+                inst.set_integer(&[known.value_reference], &[if sign > 0.0 { 2000 } else { 100 }]).unwrap();
+            }
+        }
+        inst.setup_experiment(None, 0.0, None).unwrap();
+        inst.enter_initialization_mode().unwrap();
+        match unknown.ty {
+            VarType::Real => {
+                let mut y = [0.0];
+                inst.get_real(&[unknown.value_reference], &mut y).unwrap();
+                y[0]
+            }
+            _ => {
+                let mut n = [0];
+                inst.get_integer(&[unknown.value_reference], &mut n).unwrap();
+                f64::from(n[0])
+            }
+        }
+    }
+}
