@@ -32,6 +32,23 @@ pub enum Command {
     Plot(PlotArgs),
     /// Write a self-contained HTML page that shows the rig moving in 3-D (one or two trajectories).
     Animate(AnimateArgs),
+    /// Linearize the model at an equilibrium or any state: A, B, C, D, eigenvalues, controllability.
+    Linearize(LinearizeArgs),
+}
+
+/// Options of `furuta linearize`.
+#[derive(Debug, Args)]
+pub struct LinearizeArgs {
+    /// Parameter file (TOML); Table I when absent.
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
+    /// Where: `upright` (all zero), `hanging` (theta1 = pi), or NAME=VALUE,… over
+    /// theta0, omega0, theta1, omega1 and tau (the rest as upright).
+    #[arg(long, default_value = "upright", value_name = "STATE")]
+    pub at: String,
+    /// Also write the linearization as JSON (names, A, B, C, D, eigenvalues as [re, im]).
+    #[arg(long, value_name = "OUT")]
+    pub json: Option<PathBuf>,
 }
 
 /// Options of `furuta plot`.

@@ -10,6 +10,7 @@ mod animate;
 mod demo;
 mod fmu;
 mod identify;
+mod linearize;
 mod plot;
 mod simulate;
 mod synth;
@@ -24,6 +25,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Synth(a) => synth::run(&a),
         Command::Plot(a) => plot::run(&a),
         Command::Animate(a) => animate::run(&a),
+        Command::Linearize(a) => linearize::run(&a),
     }
 }
 
