@@ -1,8 +1,9 @@
-//! The Furuta pendulum as an FMI 2.0 Co-Simulation FMU.
+//! The Furuta pendulum as an FMI 2.0 Co-Simulation and Model Exchange FMU.
 //!
-//! Built as a `cdylib`, this crate is the FMU's binary: the 34 functions of
-//! FMI 2.0's common and Co-Simulation interfaces ([`fmi2_c`]) over the model
-//! of `furuta-model`. As an `rlib` it gives the packer (the `furuta-fmu-pack`
+//! Built as a `cdylib`, this crate is the FMU's binary: the 44 functions of
+//! FMI 2.0's common, Co-Simulation and Model Exchange interfaces ([`fmi2_c`])
+//! over the model of `furuta-model`, with exact directional derivatives from
+//! the model run in dual numbers. As an `rlib` it gives the packer (the `furuta-fmu-pack`
 //! crate, which writes modelDescription.xml and the .fmu archive) the variable
 //! table ([`variables()`]) and the [`guid()`] the binary checks, so the XML and
 //! the binary cannot disagree.

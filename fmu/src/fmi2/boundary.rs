@@ -593,6 +593,7 @@ mod tests {
             let (vr, mut v, mut n, mut t) = ([0u32], [0.0], [0], std::ptr::null());
             let mut state: Fmi2FMUstate = null;
             let mut buf = [0 as c_char; crate::SERIALIZED_SIZE];
+            let mut x = [0.0; 4];
             let statuses = [
                 fmi2SetDebugLogging(c, 1, 0, std::ptr::null()),
                 fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0),
@@ -624,6 +625,16 @@ mod tests {
                 fmi2GetIntegerStatus(c, 0, &mut n[0]),
                 fmi2GetBooleanStatus(c, 3, &mut n[0]),
                 fmi2GetStringStatus(c, 1, &mut t),
+                fmi2EnterEventMode(c),
+                fmi2NewDiscreteStates(c, &mut Fmi2EventInfo::default()),
+                fmi2EnterContinuousTimeMode(c),
+                fmi2CompletedIntegratorStep(c, 1, &mut n[0], &mut 0),
+                fmi2SetTime(c, 0.0),
+                fmi2SetContinuousStates(c, x.as_ptr(), 4),
+                fmi2GetDerivatives(c, x.as_mut_ptr(), 4),
+                fmi2GetEventIndicators(c, x.as_mut_ptr(), 0),
+                fmi2GetContinuousStates(c, x.as_mut_ptr(), 4),
+                fmi2GetNominalsOfContinuousStates(c, x.as_mut_ptr(), 4),
             ];
             for (i, s) in statuses.iter().enumerate() {
                 assert_eq!(*s, Status::Fatal as Fmi2Status, "export {i} after a panic");

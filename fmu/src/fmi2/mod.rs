@@ -1,4 +1,4 @@
-//! The FMI 2.0 Co-Simulation front end: the C types, the exported functions and
+//! The FMI 2.0 front end (Co-Simulation and Model Exchange): the C types, the exported functions and
 //! the boundary between them and the safe [`crate::instance`].
 //!
 //! `fmi2_c` (the exports, one line each) → `boundary` (null checks, slices,
