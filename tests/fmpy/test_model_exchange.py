@@ -120,3 +120,22 @@ def test_co_simulation_gives_directional_derivatives_of_its_outputs(fmu_path, tm
     assert fmu.getDirectionalDerivative([vr["theta0"]], [vr["theta0"], vr["tau"]], [2.0, 5.0]) == [2.0]
     fmu.terminate()
     fmu.freeInstance()
+
+
+def test_fmu_state_round_trip_in_model_exchange(fmu_path, tmp_path):
+    md, fmu, vr = instantiate(FMU2Model, fmu_path, tmp_path, "state")
+    fmu.newDiscreteStates()
+    fmu.enterContinuousTimeMode()
+    fmu.setTime(0.25)
+    fmu.setContinuousStates((ctypes.c_double * 4)(0.1, 0.2, 3.0, -0.4), 4)
+    blob = fmu.serializeFMUstate(state := fmu.getFMUstate())
+    fmu.freeFMUstate(state)
+    before = fmu.getReal([vr[n] for n in STATES + DERIVATIVES + ["time"]])
+    fmu.setContinuousStates((ctypes.c_double * 4)(5.0, 6.0, 7.0, 8.0), 4)
+    restored = fmu.deSerializeFMUstate(blob)
+    fmu.setFMUstate(restored)
+    fmu.freeFMUstate(restored)
+    assert fmu.getReal([vr[n] for n in STATES + DERIVATIVES + ["time"]]) == before
+    fmu.enterEventMode()
+    fmu.terminate()
+    fmu.freeInstance()
