@@ -1,8 +1,9 @@
-//! The Furuta pendulum as an FMI 2.0 Co-Simulation FMU.
+//! The Furuta pendulum as an FMI 2.0 Co-Simulation and Model Exchange FMU.
 //!
-//! Built as a `cdylib`, this crate is the FMU's binary: the 34 functions of
-//! FMI 2.0's common and Co-Simulation interfaces ([`fmi2_c`]) over the model
-//! of `furuta-model`. As an `rlib` it gives the packer (the `furuta-fmu-pack`
+//! Built as a `cdylib`, this crate is the FMU's binary: the 44 functions of
+//! FMI 2.0's common, Co-Simulation and Model Exchange interfaces ([`fmi2_c`])
+//! over the model of `furuta-model`, with exact directional derivatives from
+//! the model run in dual numbers. As an `rlib` it gives the packer (the `furuta-fmu-pack`
 //! crate, which writes modelDescription.xml and the .fmu archive) the variable
 //! table ([`variables()`]) and the [`guid()`] the binary checks, so the XML and
 //! the binary cannot disagree.
@@ -17,6 +18,7 @@
 #![warn(clippy::unwrap_used, clippy::expect_used)]
 #![cfg_attr(test, allow(clippy::unwrap_used))]
 
+mod dual;
 mod error;
 mod fmi2;
 mod guid;
@@ -29,10 +31,10 @@ pub use error::FmiError;
 pub use fmi2::fmi2_c;
 pub use fmi2::types::Status;
 pub use guid::guid;
-pub use instance::{Category, DEFAULT_TOLERANCE, Mode};
+pub use instance::{Category, DEFAULT_TOLERANCE, EventInfo, Interface, Mode};
 pub use resources::PARAMETER_FILE;
 pub use state::{FORMAT_VERSION, SERIALIZED_SIZE, StateError};
-pub use variables::{Causality, Initial, Slot, StartValue, VarType, Variability, Variable, variables};
+pub use variables::{Causality, Initial, Phase, Slot, StartValue, VarType, Variability, Variable, variables};
 
 /// The FMI model identifier: the name of the binary inside the FMU (`Furuta.so`).
 pub const MODEL_IDENTIFIER: &str = "Furuta";

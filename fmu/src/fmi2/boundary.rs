@@ -179,7 +179,11 @@ pub(crate) unsafe fn slice_mut<'a, T>(
 ///
 /// # Safety
 /// A non-NULL `ptr` must be valid for writes of one `T`.
-unsafe fn out<'a, T>(ptr: *mut T, function: &'static str, argument: &'static str) -> Result<&'a mut T, FmiError> {
+pub(crate) unsafe fn out<'a, T>(
+    ptr: *mut T,
+    function: &'static str,
+    argument: &'static str,
+) -> Result<&'a mut T, FmiError> {
     // SAFETY: forwarded from the caller.
     unsafe { ptr.as_mut() }.ok_or(FmiError::NullArgument { function, argument })
 }
@@ -344,6 +348,65 @@ pub(crate) unsafe fn none(
         call(c, function, |inst| {
             let vr = slice(vr, n, function, "vr")?;
             inst.access_none(function, ty, setter, vr)
+        })
+    }
+}
+
+/// A Model Exchange function reading an array of `n` reals (fmi2SetContinuousStates).
+///
+/// # Safety
+/// As [`call`]; `ptr` must be valid for `n` reads.
+pub(crate) unsafe fn reals_in(
+    c: Fmi2Component,
+    function: &'static str,
+    argument: &'static str,
+    ptr: *const f64,
+    n: usize,
+    f: impl FnOnce(&mut Instance, &[f64]) -> Result<(), FmiError>,
+) -> Fmi2Status {
+    // SAFETY: forwarded from the caller.
+    unsafe { call(c, function, |inst| f(inst, slice(ptr, n, function, argument)?)) }
+}
+
+/// A Model Exchange function filling an array of `n` reals (fmi2GetDerivatives, …).
+///
+/// # Safety
+/// As [`call`]; `ptr` must be valid for `n` writes.
+pub(crate) unsafe fn reals_out(
+    c: Fmi2Component,
+    function: &'static str,
+    argument: &'static str,
+    ptr: *mut f64,
+    n: usize,
+    f: impl FnOnce(&Instance, &mut [f64]) -> Result<(), FmiError>,
+) -> Fmi2Status {
+    // SAFETY: forwarded from the caller.
+    unsafe { call(c, function, |inst| f(inst, slice_mut(ptr, n, function, argument)?)) }
+}
+
+/// fmi2GetDirectionalDerivative.
+///
+/// # Safety
+/// As [`call`]; `unknowns` and `dv_unknown` valid for `n_unknown` elements,
+/// `knowns` and `dv_known` for `n_known`.
+pub(crate) unsafe fn directional_derivative(
+    c: Fmi2Component,
+    unknowns: *const u32,
+    n_unknown: usize,
+    knowns: *const u32,
+    n_known: usize,
+    dv_known: *const f64,
+    dv_unknown: *mut f64,
+) -> Fmi2Status {
+    const F: &str = "fmi2GetDirectionalDerivative";
+    // SAFETY: forwarded from the caller.
+    unsafe {
+        call(c, F, |inst| {
+            let unknowns = slice(unknowns, n_unknown, F, "vUnknown_ref")?;
+            let knowns = slice(knowns, n_known, F, "vKnown_ref")?;
+            let dv_known = slice(dv_known, n_known, F, "dvKnown")?;
+            let dv_unknown = slice_mut(dv_unknown, n_unknown, F, "dvUnknown")?;
+            inst.get_directional_derivative(unknowns, knowns, dv_known, dv_unknown)
         })
     }
 }
@@ -530,6 +593,7 @@ mod tests {
             let (vr, mut v, mut n, mut t) = ([0u32], [0.0], [0], std::ptr::null());
             let mut state: Fmi2FMUstate = null;
             let mut buf = [0 as c_char; crate::SERIALIZED_SIZE];
+            let mut x = [0.0; 4];
             let statuses = [
                 fmi2SetDebugLogging(c, 1, 0, std::ptr::null()),
                 fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0),
@@ -561,6 +625,16 @@ mod tests {
                 fmi2GetIntegerStatus(c, 0, &mut n[0]),
                 fmi2GetBooleanStatus(c, 3, &mut n[0]),
                 fmi2GetStringStatus(c, 1, &mut t),
+                fmi2EnterEventMode(c),
+                fmi2NewDiscreteStates(c, &mut Fmi2EventInfo::default()),
+                fmi2EnterContinuousTimeMode(c),
+                fmi2CompletedIntegratorStep(c, 1, &mut n[0], &mut 0),
+                fmi2SetTime(c, 0.0),
+                fmi2SetContinuousStates(c, x.as_ptr(), 4),
+                fmi2GetDerivatives(c, x.as_mut_ptr(), 4),
+                fmi2GetEventIndicators(c, x.as_mut_ptr(), 0),
+                fmi2GetContinuousStates(c, x.as_mut_ptr(), 4),
+                fmi2GetNominalsOfContinuousStates(c, x.as_mut_ptr(), 4),
             ];
             for (i, s) in statuses.iter().enumerate() {
                 assert_eq!(*s, Status::Fatal as Fmi2Status, "export {i} after a panic");
