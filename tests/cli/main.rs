@@ -11,6 +11,7 @@ mod examples_run;
 mod ident_malformed;
 mod ident_robust;
 mod identify;
+mod linearize;
 mod params_malformed;
 mod readme;
 mod simulate;

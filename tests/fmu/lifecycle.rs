@@ -9,7 +9,7 @@ use fmu::{DISCARD, ERROR, FUNCTIONS, Instance, OK, api, vr};
 use std::ffi::CStr;
 
 #[test]
-fn every_common_and_co_simulation_function_is_exported() {
+fn every_fmi2_function_is_exported() {
     // SAFETY: only looks symbols up.
     let lib = unsafe { libloading::Library::new(fmu::library_path()) }.unwrap();
     for name in FUNCTIONS {

@@ -1,5 +1,5 @@
 //! The FMU through its C ABI: the shared library `libfuruta_fmu.so` loaded with
-//! `libloading` and driven as an FMI 2.0 Co-Simulation importer would
+//! `libloading` and driven as an FMI 2.0 Co-Simulation or Model Exchange importer would
 //! (FMI 2.0 standard, ch. 4). One module per concern; the helpers that load the
 //! library and drive an instance are in [`support`].
 //!
@@ -16,6 +16,7 @@ mod lifecycle;
 mod logger;
 mod misuse;
 mod misuse_memory;
+mod model_exchange;
 mod package;
 mod regression;
 mod state;

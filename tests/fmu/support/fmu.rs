@@ -90,8 +90,8 @@ pub struct Api {
     pub get_string_status: unsafe extern "C" fn(Comp, c_int, *mut *const c_char) -> c_int,
 }
 
-/// Every function of FMI 2.0's common and Co-Simulation interfaces.
-pub const FUNCTIONS: [&str; 34] = [
+/// Every function of FMI 2.0's common, Co-Simulation and Model Exchange interfaces.
+pub const FUNCTIONS: [&str; 44] = [
     "fmi2GetTypesPlatform",
     "fmi2GetVersion",
     "fmi2SetDebugLogging",
@@ -126,6 +126,16 @@ pub const FUNCTIONS: [&str; 34] = [
     "fmi2GetIntegerStatus",
     "fmi2GetBooleanStatus",
     "fmi2GetStringStatus",
+    "fmi2EnterEventMode",
+    "fmi2NewDiscreteStates",
+    "fmi2EnterContinuousTimeMode",
+    "fmi2CompletedIntegratorStep",
+    "fmi2SetTime",
+    "fmi2SetContinuousStates",
+    "fmi2GetDerivatives",
+    "fmi2GetEventIndicators",
+    "fmi2GetContinuousStates",
+    "fmi2GetNominalsOfContinuousStates",
 ];
 
 /// Path of the built FMU library.

@@ -7,10 +7,9 @@
 
 #![allow(clippy::unwrap_used)] // a test fails loudly on purpose
 
-#[path = "common/fmu.rs"]
-mod fmu;
-
-use fmu::{CO_SIMULATION, ERROR, Instance, InstantiateOptions, MODEL_EXCHANGE, OK, api, library_path, vr};
+use crate::support::fmu::{
+    CO_SIMULATION, ERROR, Instance, InstantiateOptions, MODEL_EXCHANGE, OK, api, library_path, vr,
+};
 use furuta_model::reference::PAPER_EXPERIMENT;
 use libloading::Library;
 use std::ffi::{c_int, c_void};
