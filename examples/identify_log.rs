@@ -7,11 +7,11 @@
 
 use furuta_ident::pipeline::{IdentifySettings, identify};
 use furuta_ident::synth::{SynthSettings, synthesize};
-use furuta_model::{Excitation, Parameters, table1};
+use furuta_model::Excitation;
 
 fn main() -> Result<(), furuta_ident::IdentError> {
     // A rig that is not Table I: heavier arm, lighter and shorter pendulum, friction on both joints.
-    let truth = Parameters { i0: 6e-4, j1: 2.2e-4, l1: 0.13, b0: 4e-4, fc0: 3e-3, b1: 2e-5, fc1: 1e-4, ..table1() };
+    let truth = furuta_ident::synth::example_rig();
     let log = synthesize(&SynthSettings {
         parameters: truth,
         excitation: Excitation::Multisine { rms: 0.05, f_min: 0.2, f_max: 4.0, count: 20 },

@@ -3,7 +3,7 @@
 //! `fuzz_targets/` holds the coverage-guided `cargo fuzz` targets (nightly):
 //! `cargo +nightly fuzz run log_reader -- -max_total_time=60`. [`mutate`] is
 //! the coverage-free mutator that the bounded runs of `cargo test` use on the
-//! stable toolchain (`tests/ident_malformed.rs`, `tests/params_malformed.rs`).
+//! stable toolchain (`ident/tests/identifier/log_malformed.rs`, `tests/cli/params_malformed.rs`).
 #![warn(missing_docs)]
 
 pub mod mutate;

@@ -1,6 +1,6 @@
 //! Coverage-free, seeded random mutation of text inputs: the bounded fuzz runs
-//! of `cargo test` on the stable toolchain (`tests/ident_malformed.rs`,
-//! `tests/params_malformed.rs` include this file), alongside the
+//! of `cargo test` on the stable toolchain (`ident/tests/identifier/log_malformed.rs`,
+//! `tests/cli/params_malformed.rs` include this file), alongside the
 //! coverage-guided `cargo fuzz` targets of this crate.
 //!
 //! Each execution takes a seed input, applies one to eight mutations (byte

@@ -3,11 +3,9 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use furuta_ident::pipeline::{IdentifySettings, identify};
 use furuta_ident::synth::{SynthSettings, synthesize};
-use furuta_model::{Excitation, Parameters, table1};
+use furuta_model::Excitation;
 
-fn rig() -> Parameters {
-    Parameters { i0: 6e-4, j1: 2.2e-4, l1: 0.13, b0: 4e-4, fc0: 3e-3, b1: 2e-5, fc1: 1e-4, ..table1() }
-}
+use furuta_ident::synth::example_rig as rig;
 
 fn bench(c: &mut Criterion) {
     let log = synthesize(&SynthSettings {

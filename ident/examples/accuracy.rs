@@ -6,7 +6,7 @@
 //! `cargo run --release -p furuta-ident --example accuracy [multisine|pulse-train] [amplitude N·m] [horizons s,…] [torque noise N·m]`
 use furuta_ident::pipeline::{IdentifySettings, identify};
 use furuta_ident::synth::{SynthSettings, synthesize};
-use furuta_model::{Excitation, Parameters, table1};
+use furuta_model::Excitation;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -17,7 +17,7 @@ fn main() {
         settings.output_error.horizons = h.split(',').map(|v| v.parse().expect("horizon in s")).collect();
     }
     let noise: f64 = args.get(4).and_then(|a| a.parse().ok()).unwrap_or(1e-3);
-    let truth = Parameters { i0: 6e-4, j1: 2.2e-4, l1: 0.13, b0: 4e-4, fc0: 3e-3, b1: 2e-5, fc1: 1e-4, ..table1() };
+    let truth = furuta_ident::synth::example_rig();
     let targets = [("I0", 0.1), ("J1", 0.1), ("l1", 0.1), ("b0", 2.0), ("fc0", 2.0), ("b1", 15.0), ("fc1", 15.0)];
     let excitation = match kind {
         "pulse-train" => Excitation::PulseTrain { amplitude, period: 2.0, width: 0.15 },

@@ -506,9 +506,7 @@ mod tests {
     use crate::synth::{SynthSettings, synthesize};
     use furuta_model::{Excitation, Tolerances, accelerations, simulate, table1};
 
-    fn rig() -> Parameters {
-        Parameters { i0: 6e-4, l1: 0.13, j1: 2.2e-4, b0: 4e-4, fc0: 3e-3, b1: 2e-5, fc1: 1e-4, ..table1() }
-    }
+    use crate::synth::example_rig as rig;
 
     fn exact_regression(p: &Parameters) -> Regression {
         let input = Excitation::Multisine { rms: 0.04, f_min: 0.2, f_max: 3.0, count: 8 };

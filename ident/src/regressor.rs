@@ -433,11 +433,9 @@ fn check_eps(eps: f64) -> Result<(), IdentError> {
 mod tests {
     use super::*;
     use crate::synth::{SynthSettings, synthesize};
-    use furuta_model::{Excitation, accelerations, table1};
+    use furuta_model::{Excitation, accelerations};
 
-    fn rig() -> Parameters {
-        Parameters { i0: 6e-4, l1: 0.13, j1: 2.2e-4, b0: 4e-4, fc0: 3e-3, b1: 2e-5, fc1: 1e-4, ..table1() }
-    }
+    use crate::synth::example_rig as rig;
 
     #[test]
     fn rows_times_true_p_reproduce_the_model() {

@@ -61,6 +61,15 @@ impl Default for SynthSettings {
     }
 }
 
+/// The synthetic rig of the demo, the examples, the benchmarks and the tests:
+/// Table I with a heavier arm and a shorter, lighter-inertia pendulum
+/// (I0 = 6e-4 kg·m², J1 = 2.2e-4 kg·m², l1 = 0.13 m) and friction on both joints
+/// (b0 = 4e-4 N·m·s/rad, fc0 = 3e-3 N·m, b1 = 2e-5 N·m·s/rad, fc1 = 1e-4 N·m), so
+/// that no identified value can be mistaken for Table I's default.
+pub fn example_rig() -> Parameters {
+    Parameters { i0: 6e-4, j1: 2.2e-4, l1: 0.13, b0: 4e-4, fc0: 3e-3, b1: 2e-5, fc1: 1e-4, ..Parameters::default() }
+}
+
 /// Integrator tolerance of the synthetic rig (relative and absolute).
 const TOLERANCE: f64 = 1e-11;
 

@@ -7,15 +7,10 @@ use furuta_ident::pipeline::{IdentifySettings, identify};
 use furuta_ident::synth::{SynthSettings, synthesize};
 use furuta_ident::{FitStatus, report};
 use furuta_model::state::{THETA0, THETA1};
-use furuta_model::{Excitation, Parameters, Pulse, Tolerances, simulate, table1};
+use furuta_model::{Excitation, Pulse, Tolerances, simulate, table1};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
-
-/// The rig the demo's synthetic log comes from: not Table I, with friction.
-pub fn demo_rig() -> Parameters {
-    Parameters { i0: 6e-4, j1: 2.2e-4, l1: 0.13, b0: 4e-4, fc0: 3e-3, b1: 2e-5, fc1: 1e-4, ..table1() }
-}
 
 /// Runs `furuta demo`.
 pub fn run(a: &DemoArgs) -> Result<ExitCode> {
@@ -75,7 +70,7 @@ pub fn run(a: &DemoArgs) -> Result<ExitCode> {
     written.push((page, "its 3-D animation: open it in a browser (no network needed)"));
 
     // 3. A synthetic rig log: friction, ×4 encoders of 500 and 1024 CPR, 1 mN·m torque noise.
-    let truth = demo_rig();
+    let truth = furuta_ident::synth::example_rig();
     let settings = SynthSettings {
         parameters: truth,
         excitation: Excitation::Multisine { rms: 0.05, f_min: 0.2, f_max: 4.0, count: 20 },

@@ -141,7 +141,7 @@ fn unsupported_capabilities_say_so() {
     let order = [1];
     // SAFETY: valid instance and buffers.
     unsafe {
-        // providesDirectionalDerivative is true: dθ0 = 1·Δθ0 (tests/fmu_model_exchange.rs checks the rest).
+        // providesDirectionalDerivative is true: dθ0 = 1·Δθ0 (the model_exchange module checks the rest).
         let seed = [2.0];
         assert_eq!(
             (api.get_directional_derivative)(inst.c, vr.as_ptr(), 1, vr.as_ptr(), 1, seed.as_ptr(), out.as_mut_ptr()),

@@ -219,7 +219,7 @@ mod tests {
 
     #[test]
     fn regression_energy_overflow_is_an_error_not_nan() {
-        // Found by tests/fmu_fuzz.rs: velocities legal one by one made K + V NaN
+        // Found by the FMU test binary's fuzz module (tests/fmu/fuzz.rs): velocities legal one by one made K + V NaN
         // (+inf - inf), which fmi2GetReal returned with fmi2OK.
         let log = Collect::default();
         let mut inst = new_instance(&log);

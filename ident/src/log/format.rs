@@ -150,9 +150,9 @@ pub struct LogFormat {
 /// 229 MB log of ten million rows: before the limit (and before streaming the
 /// file), `furuta identify --method ls` on it ran 32 s and peaked at 3.9 GB
 /// RSS; with the limit the same file is refused at its row 2 000 001 after
-/// 0.9 s with an 83 MB peak RSS. The test
-/// `ten_million_rows_are_refused_in_bounded_time_and_memory` repeats the
-/// measurement.
+/// 0.9 s with an 83 MB peak RSS. The command-line test
+/// `log_over_the_sample_limit_is_refused_in_bounded_time_and_memory` checks the
+/// bound on a log of `MAX_SAMPLES` + 1 rows followed by a 1 GiB sparse tail.
 pub const MAX_SAMPLES: usize = 2_000_000;
 
 /// Longest line a log may have [bytes]: 64 KiB, a thousand times a rig log's

@@ -7,9 +7,7 @@ use crate::{FitStatus, ParameterMask};
 use furuta_model::{Excitation, Tolerances, accelerations, simulate, table1};
 use furuta_model::{ParameterId, Parameters};
 
-fn rig() -> Parameters {
-    Parameters { i0: 6e-4, l1: 0.13, j1: 2.2e-4, b0: 4e-4, fc0: 3e-3, b1: 2e-5, fc1: 1e-4, ..table1() }
-}
+use crate::synth::example_rig as rig;
 
 /// Exact kinematics of a simulated multisine run, accelerations from the model.
 fn exact_samples(p: &Parameters) -> Vec<Sample> {

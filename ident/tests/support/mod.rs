@@ -8,20 +8,21 @@ use furuta_ident::synth::{SynthSettings, synthesize};
 use furuta_model::{Excitation, Parameters, table1};
 use serde_json::Value;
 
-/// The synthetic rig of the identification tests, where it differs from Table I
-/// of Antonio-Cruz et al. (2015): a heavier arm, a shorter and lighter pendulum,
-/// and friction. (name, value) pairs in SI units: I0 (kg·m²), J1 (kg·m²), l1 (m),
-/// b0 (N·m·s/rad), fc0 (N·m), b1 (N·m·s/rad), fc1 (N·m); `furuta synth --set`
-/// takes them as `name=value`.
+/// The parameters in which the synthetic rig ([`furuta_ident::synth::example_rig`])
+/// differs from Table I of Antonio-Cruz et al. (2015), as (name, value) pairs in
+/// SI units: I0 (kg·m²), J1 (kg·m²), l1 (m), b0 (N·m·s/rad), fc0 (N·m),
+/// b1 (N·m·s/rad), fc1 (N·m); `furuta synth --set` takes them as `name=value`.
 pub const RIG_TRUTH: [(&str, f64); 7] =
     [("I0", 6e-4), ("J1", 2.2e-4), ("l1", 0.13), ("b0", 4e-4), ("fc0", 3e-3), ("b1", 2e-5), ("fc1", 1e-4)];
 
-/// The synthetic rig: Table I with the values of [`RIG_TRUTH`].
+/// The synthetic rig, the one the demo, the examples and the benchmarks use.
 pub fn rig() -> Parameters {
-    let mut p = table1();
+    let p = furuta_ident::synth::example_rig();
+    let mut from_pairs = table1();
     for (name, value) in RIG_TRUTH {
-        p.set(name, value).unwrap();
+        from_pairs.set(name, value).unwrap();
     }
+    assert_eq!(p, from_pairs, "RIG_TRUTH names every value in which example_rig differs from Table I");
     p
 }
 

@@ -245,7 +245,7 @@ impl World {
                         self.slots[i].known.mode = StepComplete;
                     }
                 }
-                3 | 4 | 5 => {
+                3..=5 => {
                     // fmi2DoStep, most of the time at the instance's own time.
                     let now = get_reals(c, &[TIME]).map(|v| v[0]);
                     let current = match (input.u8() & 3, now) {

@@ -11,7 +11,7 @@
 //! `fmuTemplate.h` encode the same table). This FMU steps synchronously, so
 //! stepInProgress and stepCanceled never occur: fmi2CancelStep is refused in
 //! every state. An fmi2Error from a rejected call changes nothing (see
-//! `fmu/src/instance.rs`), so "error" is the state the instance was in before;
+//! `fmu/src/instance/`), so "error" is the state the instance was in before;
 //! fmi2Fatal is only reached through a caught panic, which no C-ABI input
 //! provokes: the unit test `every_export_after_a_panic_returns_fatal` in
 //! `fmu/src/boundary.rs` covers it.
@@ -270,8 +270,11 @@ pub fn state_table() -> usize {
     cases
 }
 
+/// A call on an instance that returns an FMI status, named for the report.
+type NamedCall = (&'static str, fn(&Instance) -> c_int);
+
 /// Calls that return fmi2Error, each for a different reason, in `state`.
-fn error_provokers() -> Vec<(&'static str, fn(&Instance) -> c_int)> {
+fn error_provokers() -> Vec<NamedCall> {
     vec![
         ("unknown value reference", |i| i.get_real_vr(&[9999]).0 | i.set_real_vr(&[9999], &[0.0])),
         // SAFETY: a NULL array with n = 1 is what is being refused; nothing is read.
