@@ -3,7 +3,7 @@
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 
-/// The Furuta pendulum test-bed: an FMI 2.0 Co-Simulation FMU of the rig, its
+/// The Furuta pendulum test-bed: an FMI 2.0 Co-Simulation and Model Exchange FMU of the rig, its
 /// simulation, and the identification of its parameters from logs.
 #[derive(Debug, Parser)]
 #[command(name = "furuta", version, about, long_about = None)]
@@ -20,7 +20,7 @@ pub enum Command {
     /// The whole story on built-in defaults: the FMU, the paper's experiment and its figure,
     /// a synthetic rig log, its identification, identified against true parameters.
     Demo(DemoArgs),
-    /// Write the FMI 2.0 Co-Simulation FMU (modelDescription.xml + binaries/linux64/Furuta.so).
+    /// Write the FMI 2.0 Co-Simulation and Model Exchange FMU (modelDescription.xml + binaries/linux64/Furuta.so).
     Fmu(FmuArgs),
     /// Simulate an open-loop torque pulse (the paper's experiment by default) and write CSV.
     Simulate(SimulateArgs),

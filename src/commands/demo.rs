@@ -22,7 +22,7 @@ pub fn run(a: &DemoArgs) -> Result<ExitCode> {
     let fmu = path("Furuta.fmu");
     let library = super::fmu::find_library()?;
     super::fmu::write_fmu(&library, &table1(), &fmu)?;
-    written.push((fmu, "the FMI 2.0 Co-Simulation FMU (load it in FMPy, Simulink, OpenModelica)"));
+    written.push((fmu, "the FMI 2.0 Co-Simulation and Model Exchange FMU (load it in FMPy, Simulink, OpenModelica)"));
 
     // 2. The paper's experiment: 0.17 N·m for 0.2 s from rest, hanging; 3 s.
     let start = Instant::now();

@@ -139,7 +139,10 @@ fn get_reals(c: *mut c_void, vrs: &[u32]) -> Option<Vec<f64>> {
 }
 
 const TIME: u32 = 0;
-const STATE: [u32; 4] = [15, 16, 17, 18];
+/// The value references of the state outputs (θ0, θ̇0, θ1, θ̇1), from the FMU's own table.
+fn state_vrs() -> Vec<u32> {
+    ["theta0", "omega0", "theta1", "omega1"].into_iter().map(fmu::vr).collect()
+}
 
 impl World {
     fn new() -> Self {
@@ -263,7 +266,7 @@ impl World {
                             if let Some(stop) = self.slots[i].known.stop {
                                 assert!(t <= stop, "time {t} past the stop time {stop}");
                             }
-                            let x = get_reals(c, &STATE).unwrap();
+                            let x = get_reals(c, &state_vrs()).unwrap();
                             assert!(x.iter().all(|v| v.is_finite()), "fmi2DoStep fmi2OK with {x:?}");
                         }
                         DISCARD => self.slots[i].known.mode = StepFailed,
@@ -421,7 +424,7 @@ impl World {
                         ),
                         // A state output with respect to itself: defined in these modes (providesDirectionalDerivative).
                         if matches!(mode, Mode::Init | Mode::StepComplete | Mode::StepFailed | Mode::Terminated)
-                            && STATE.contains(&vr[0])
+                            && state_vrs().contains(&vr[0])
                         {
                             OK
                         } else {

@@ -1058,26 +1058,29 @@ pub fn reseal(bytes: &mut [u8]) {
     bytes[n..n + 8].copy_from_slice(&sum.to_le_bytes());
 }
 
-/// Byte offsets of fields in the version-1 serialized state.
+/// Byte offsets of fields in the version-1 serialized state: a 17-byte header
+/// and mode, then the parameters (8 bytes each), the encoder resolutions (4 bytes
+/// per joint), the state (8 bytes per component) and the fixed-size run data.
 pub mod offset {
+    use furuta_model::{N_PARAMETERS, N_STATES, state::N_JOINTS};
     pub const VERSION: usize = 8;
     pub const LENGTH: usize = 12;
     pub const MODE: usize = 16;
     pub const PARAMS: usize = 17;
-    pub const CPR: usize = 105;
-    pub const X: usize = 113;
-    pub const TAU: usize = 145;
-    pub const TIME: usize = 153;
-    pub const START: usize = 161;
-    pub const STOP_FLAG: usize = 169;
-    pub const STOP: usize = 170;
-    pub const TOL_FLAG: usize = 178;
-    pub const RTOL: usize = 187;
-    pub const HINT: usize = 203;
-    pub const GRID_ORIGIN: usize = 211;
-    pub const GRID_STEPS: usize = 219;
-    pub const GRID_STEP: usize = 227;
-    pub const LAST_TIME: usize = 235;
+    pub const CPR: usize = PARAMS + 8 * N_PARAMETERS;
+    pub const X: usize = CPR + 4 * N_JOINTS;
+    pub const TAU: usize = X + 8 * N_STATES;
+    pub const TIME: usize = TAU + 8;
+    pub const START: usize = TIME + 8;
+    pub const STOP_FLAG: usize = START + 8;
+    pub const STOP: usize = STOP_FLAG + 1;
+    pub const TOL_FLAG: usize = STOP + 8;
+    pub const RTOL: usize = TOL_FLAG + 9;
+    pub const HINT: usize = RTOL + 16;
+    pub const GRID_ORIGIN: usize = HINT + 8;
+    pub const GRID_STEPS: usize = GRID_ORIGIN + 8;
+    pub const GRID_STEP: usize = GRID_STEPS + 8;
+    pub const LAST_TIME: usize = GRID_STEP + 8;
 }
 
 /// Serialized states fed back truncated (every length), with every single bit
