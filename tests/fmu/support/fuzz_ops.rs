@@ -99,9 +99,16 @@ fn mode_of_code(code: u8) -> Option<Mode> {
         .copied()
 }
 
+/// End of the serialized state's payload: the 8-byte checksum follows.
+const PAYLOAD_END: usize = furuta_fmu::SERIALIZED_SIZE - 8;
+/// Offset of the stop-time flag: the run data after the parameters and the state
+/// have a fixed size (stop flag 1, stop 8, tolerance flag and value 9 + 16,
+/// step hint 8, grid origin, steps and step 3 · 8, last time 8 bytes).
+const STOP_FLAG: usize = PAYLOAD_END - (1 + 8 + 9 + 16 + 8 + 3 * 8 + 8);
+
 /// What the serialized bytes say (valid ones only reach here).
 fn known_of_bytes(b: &[u8]) -> Known {
-    let stop = (b[169] == 1).then(|| f64::from_le_bytes(b[170..178].try_into().unwrap()));
+    let stop = (b[STOP_FLAG] == 1).then(|| f64::from_le_bytes(b[STOP_FLAG + 1..STOP_FLAG + 9].try_into().unwrap()));
     Known { mode: mode_of_code(b[16]).unwrap(), stop }
 }
 
@@ -477,11 +484,11 @@ pub fn mutate(b: &mut Vec<u8>, input: &mut Input<'_>) {
                 let k = usize::from(input.u8() % 16);
                 b.extend((0..k).map(|_| input.u8()));
             }
-            4 if b.len() >= 243 => {
+            4 if b.len() >= PAYLOAD_END => {
                 // A real field of the payload (offsets 17 + 8k up to the checksum, roughly aligned).
-                let at = 17 + 8 * usize::from(input.u8() % 28);
+                let at = 17 + 8 * (usize::from(input.u8()) % ((PAYLOAD_END - 17) / 8));
                 let v = input.real();
-                if at + 8 <= 243 {
+                if at + 8 <= PAYLOAD_END {
                     b[at..at + 8].copy_from_slice(&v.to_le_bytes());
                 }
             }
