@@ -18,7 +18,6 @@
 #![warn(clippy::unwrap_used, clippy::expect_used)]
 #![cfg_attr(test, allow(clippy::unwrap_used))]
 
-mod dual;
 mod error;
 mod fmi2;
 mod guid;

@@ -6,11 +6,13 @@
 //! motor torque τ on the arm, held constant over each integration step.
 //!
 //! The dynamics are written once, generic over the scalar type ([`Real`]), so the
-//! same code runs in `f64` inside the FMU and with dual numbers in the
-//! identification (exact derivatives, no finite differences).
+//! same code runs in `f64` inside the FMU and with dual numbers ([`Dual`]) in the
+//! identification, the FMU's directional derivatives and the linearisation (exact
+//! derivatives, no finite differences).
 #![forbid(unsafe_code)]
 #![warn(clippy::unwrap_used, clippy::expect_used)]
 
+mod dual;
 mod dynamics;
 mod error;
 mod input;
@@ -21,6 +23,7 @@ mod scalar;
 mod simulate;
 pub mod state;
 
+pub use dual::Dual;
 pub use dynamics::{
     MassMatrix, accelerations, arm_locked_derivative, energy, friction_torque, mass_matrix, state_derivative,
 };

@@ -9,7 +9,7 @@
 
 use crate::cli::LinearizeArgs;
 use anyhow::{Context, Result, bail};
-use furuta_ident::oe::dual::Dual;
+use furuta_model::Dual;
 use furuta_model::state::{STATES, THETA0, THETA1};
 use furuta_model::{N_STATES, Parameters, State, state_derivative};
 use nalgebra::{SMatrix, SVector};

@@ -9,7 +9,10 @@
 
 use super::Instance;
 use super::core_state::{Interface, Mode};
-use crate::dual::Dual;
+use furuta_model::Dual as DualN;
+
+/// One seeded direction: the derivative along the importer's seed vector.
+type Dual = DualN<1>;
 use crate::error::FmiError;
 use crate::variables::{self, Causality, Slot, VarType};
 use furuta_model::{N_STATES, Real, energy, state_derivative};
@@ -58,17 +61,17 @@ impl Instance {
             }
         }
         let p = c.params.map(Dual::cst);
-        let x: [Dual; N_STATES] = core::array::from_fn(|i| Dual::new(c.x[i], seed_x[i]));
-        let tau = Dual::new(c.tau, seed_tau);
+        let x: [Dual; N_STATES] = core::array::from_fn(|i| Dual { re: c.x[i], du: [seed_x[i]] });
+        let tau = Dual { re: c.tau, du: [seed_tau] };
         let mut dx: Option<[Dual; N_STATES]> = None;
         let mut e: Option<Dual> = None;
         for (&vr, out) in unknowns.iter().zip(dv_unknown.iter_mut()) {
             let v = variables::lookup(VarType::Real, vr)
                 .ok_or(FmiError::UnknownValueReference { vr, ty: VarType::Real })?;
             let d = match v.slot {
-                Slot::Derivative(i) => dx.get_or_insert_with(|| state_derivative(&p, &x, tau))[i].du,
-                Slot::State(i) if v.causality == Causality::Output => x[i].du,
-                Slot::Energy => e.get_or_insert_with(|| energy(&p, &x)).du,
+                Slot::Derivative(i) => dx.get_or_insert_with(|| state_derivative(&p, &x, tau))[i].du[0],
+                Slot::State(i) if v.causality == Causality::Output => x[i].du[0],
+                Slot::Energy => e.get_or_insert_with(|| energy(&p, &x)).du[0],
                 _ => return Err(FmiError::NotDifferentiable { name: v.name, role: "an unknown" }),
             };
             if !d.is_finite() {

@@ -14,7 +14,6 @@
 
 mod bounds;
 mod dequantise;
-pub mod dual;
 mod initial;
 mod shooting;
 mod solver;

@@ -7,8 +7,8 @@
 //! sample period (or a fraction of it), the torque held over each sample, and
 //! compared with the measured angles at every sample, weighted by 1/σ.
 
-use super::dual::Dual;
 use crate::RigLog;
+use furuta_model::Dual;
 use furuta_model::state::{OMEGA1, THETA0, THETA1};
 use furuta_model::{
     N_PARAMETERS, N_STATES, ParameterId, Parameters, Real, State, arm_locked_derivative, rk4_step, state_derivative,

@@ -6,8 +6,8 @@
 //! map, with no finite-difference error). Griewank & Walther, *Evaluating
 //! Derivatives*, 2nd ed., ch. 3.
 
+use crate::scalar::Real;
 use core::ops::{Add, Div, Mul, Neg, Sub};
-use furuta_model::Real;
 
 /// A value `re` and its partial derivatives `du[i]` along N directions.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -131,7 +131,7 @@ mod tests {
 
     #[test]
     fn model_sensitivities_match_finite_differences() {
-        use furuta_model::{Parameters, state_derivative, table1};
+        use crate::{Parameters, state_derivative, table1};
         let p = table1();
         let x = [0.3, 4.0, 2.5, -3.0];
         // derivative of θ̈1 with respect to l1
