@@ -489,11 +489,10 @@ impl Consistent {
         }
     }
 
-    /// The stage-2 result as a [`Fit`]: fixed parameters at their given values (which the
-    /// solution keeps, the values of `_known`), undetermined ones without a number. `_mask`
-    /// is the mask the stage was solved with (its free parameters are already
-    /// [`Consistent::free`]). Fit quality is not computed here (NaN: the pipeline simulates).
-    pub fn to_fit(&self, _known: &Parameters, _mask: &ParameterMask) -> Fit {
+    /// The stage-2 result as a [`Fit`]: fixed parameters at the given values the solution
+    /// keeps, undetermined ones without a number, free ones those of [`Consistent::free`].
+    /// Fit quality is not computed here (NaN: the pipeline simulates).
+    pub fn to_fit(&self) -> Fit {
         self.result().into_fit(self.logs.clone(), &ParameterMask::with_free(&self.free), Method::Consistent)
     }
 }
@@ -582,7 +581,7 @@ mod tests {
         let c = solve(&reg, &ls, &known, &mask, &ConsistentSettings::default()).unwrap();
         assert_eq!(c.parameters.b1, 5e-5);
         assert!(!c.free.contains(&ParameterId::B1));
-        let fit = c.to_fit(&known, &mask);
+        let fit = c.to_fit();
         let e = fit.estimates.iter().find(|e| e.name == "b1").unwrap();
         assert!(e.fixed && e.value == Some(5e-5));
     }
@@ -594,7 +593,7 @@ mod tests {
         let ls = lsq::solve(&reg, &LsqSettings::default()).unwrap();
         let c = solve(&reg, &ls, &table1(), &ParameterMask::default(), &ConsistentSettings::default()).unwrap();
         assert!(matches!(c.status, FitStatus::NotIdentifiable { .. }));
-        let fit = c.to_fit(&table1(), &ParameterMask::default());
+        let fit = c.to_fit();
         assert!(fit.estimates.iter().filter(|e| !e.fixed).all(|e| e.value.is_none()));
     }
 }

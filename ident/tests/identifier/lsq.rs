@@ -98,7 +98,7 @@ fn log_without_excitation_is_not_identifiable_and_names_the_parameters() {
     assert!(reason.contains("torque"), "{reason}");
     for fit in [ls.to_fit(&rig(), &mask), {
         let c = consistent::solve(&reg, &ls, &rig(), &mask, &ConsistentSettings::default()).unwrap();
-        c.to_fit(&rig(), &mask)
+        c.to_fit()
     }] {
         assert!(matches!(fit.status, FitStatus::NotIdentifiable { .. }));
         for e in fit.estimates.iter().filter(|e| !e.fixed) {
