@@ -8,7 +8,7 @@
 //! controllability matrix [B, AB, A²B, A³B].
 
 use crate::cli::LinearizeArgs;
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use furuta_model::Dual;
 use furuta_model::state::{STATES, THETA0, THETA1};
 use furuta_model::{N_STATES, Parameters, State, state_derivative};
@@ -83,13 +83,9 @@ pub fn parse_at(spec: &str) -> Result<(State, f64)> {
         "upright" => {}
         "hanging" => x[THETA1] = std::f64::consts::PI,
         list => {
-            for item in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-                let (name, value) = item.split_once('=').with_context(|| {
-                    format!("--at: `{item}` is neither upright, hanging nor NAME=VALUE (e.g. theta1=0.1)")
-                })?;
-                let (name, value) = (name.trim(), value.trim());
-                let v: f64 =
-                    value.parse().with_context(|| format!("--at: the value of `{name}` is not a number: `{value}`"))?;
+            let malformed =
+                |item: &str| format!("--at: `{item}` is neither upright, hanging nor NAME=VALUE (e.g. theta1=0.1)");
+            for (name, value, v) in super::name_values(list, "--at", malformed)? {
                 if !v.is_finite() {
                     bail!("--at: the value of `{name}` is not finite: `{value}`");
                 }

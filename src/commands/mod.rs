@@ -36,18 +36,32 @@ pub fn load_params(path: Option<&Path>) -> Result<Parameters> {
     Parameters::from_toml_str(&text).with_context(|| format!("{}", path.display()))
 }
 
+/// Splits `NAME=VALUE,NAME=VALUE` into (name, value as written, value) triples, trimmed,
+/// naming `option` in errors; `malformed` words the error for an item without `=`.
+pub fn name_values<'a>(
+    list: &'a str,
+    option: &str,
+    malformed: impl Fn(&str) -> String,
+) -> Result<Vec<(&'a str, &'a str, f64)>> {
+    let mut pairs = Vec::new();
+    for item in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        let (name, value) = item.split_once('=').with_context(|| malformed(item))?;
+        let (name, value) = (name.trim(), value.trim());
+        let v: f64 =
+            value.parse().with_context(|| format!("{option}: the value of `{name}` is not a number: `{value}`"))?;
+        pairs.push((name, value, v));
+    }
+    Ok(pairs)
+}
+
 /// Parses `NAME=VALUE,NAME=VALUE` into `params`, naming the option in errors; returns the parameters set.
 pub fn apply_assignments(params: &mut Parameters, list: &str, option: &str) -> Result<Vec<ParameterId>> {
     let mut ids = Vec::new();
-    for item in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-        let (name, value) =
-            item.split_once('=').with_context(|| format!("{option}: `{item}` is not NAME=VALUE (e.g. m1=0.038)"))?;
-        let value: f64 = value
-            .trim()
-            .parse()
-            .with_context(|| format!("{option}: the value of `{}` is not a number: `{}`", name.trim(), value.trim()))?;
-        params.set(name.trim(), value).with_context(|| option.to_string())?;
-        ids.push(parameter_id(name.trim(), option)?);
+    for (name, _, value) in
+        name_values(list, option, |item| format!("{option}: `{item}` is not NAME=VALUE (e.g. m1=0.038)"))?
+    {
+        params.set(name, value).with_context(|| option.to_string())?;
+        ids.push(parameter_id(name, option)?);
     }
     Ok(ids)
 }
