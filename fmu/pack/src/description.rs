@@ -81,30 +81,30 @@ fn write(params: &Parameters) -> io::Result<Vec<u8>> {
     ]);
     w.write_event(Event::Start(root))?;
 
-    w.write_event(Event::Empty(BytesStart::new("ModelExchange").with_attributes([
-        ("modelIdentifier", MODEL_IDENTIFIER),
-        ("needsExecutionTool", "false"),
-        ("completedIntegratorStepNotNeeded", "true"),
+    // The capabilities both interfaces share, in the order of the FMI 2.0 schema
+    // (after each interface's own attributes).
+    let shared = [
         ("canBeInstantiatedOnlyOncePerProcess", "false"),
         ("canNotUseMemoryManagementFunctions", "true"),
         ("canGetAndSetFMUstate", "true"),
         ("canSerializeFMUstate", "true"),
         ("providesDirectionalDerivative", "true"),
-    ])))?;
+    ];
+    let interface = |name, own: &[(&'static str, &'static str)]| {
+        let head = [("modelIdentifier", MODEL_IDENTIFIER), ("needsExecutionTool", "false")];
+        BytesStart::new(name).with_attributes(head.into_iter().chain(own.iter().copied()).chain(shared))
+    };
+    w.write_event(Event::Empty(interface("ModelExchange", &[("completedIntegratorStepNotNeeded", "true")])))?;
 
-    w.write_event(Event::Empty(BytesStart::new("CoSimulation").with_attributes([
-        ("modelIdentifier", MODEL_IDENTIFIER),
-        ("needsExecutionTool", "false"),
-        ("canHandleVariableCommunicationStepSize", "true"),
-        ("canInterpolateInputs", "false"),
-        ("maxOutputDerivativeOrder", "0"),
-        ("canRunAsynchronuously", "false"),
-        ("canBeInstantiatedOnlyOncePerProcess", "false"),
-        ("canNotUseMemoryManagementFunctions", "true"),
-        ("canGetAndSetFMUstate", "true"),
-        ("canSerializeFMUstate", "true"),
-        ("providesDirectionalDerivative", "true"),
-    ])))?;
+    w.write_event(Event::Empty(interface(
+        "CoSimulation",
+        &[
+            ("canHandleVariableCommunicationStepSize", "true"),
+            ("canInterpolateInputs", "false"),
+            ("maxOutputDerivativeOrder", "0"),
+            ("canRunAsynchronuously", "false"),
+        ],
+    )))?;
 
     w.write_event(Event::Start(BytesStart::new("UnitDefinitions")))?;
     for u in &UNITS {
