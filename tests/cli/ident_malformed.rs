@@ -10,6 +10,7 @@
 //! random-mutation fuzz of the log reader, are tested in process in
 //! `ident/tests/identifier/log_malformed.rs`.
 
+use crate::support::join_lines;
 use furuta_ident::log::MAX_SAMPLES;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -80,12 +81,6 @@ impl Run {
     }
 }
 
-fn join(lines: &[String]) -> Vec<u8> {
-    let mut s = lines.join("\n");
-    s.push('\n');
-    s.into_bytes()
-}
-
 #[test]
 fn empty_file_is_an_empty_log() {
     identify_bytes("empty.csv", b"", &[]).fails_at(None, "empty");
@@ -100,14 +95,14 @@ fn header_only_has_no_samples() {
 #[test]
 fn two_samples_are_too_few() {
     let lines = valid_lines();
-    identify_bytes("two.csv", &join(&lines[..3]), &[]).fails_at(None, "2 samples");
+    identify_bytes("two.csv", &join_lines(&lines[..3]), &[]).fails_at(None, "2 samples");
 }
 
 #[test]
 fn missing_column_names_the_columns_present() {
     let mut lines = valid_lines();
     lines[0] = lines[0].replace("theta0", "arm");
-    identify_bytes("missing.csv", &join(&lines), &[]).fails_at(Some((1, 1)), "no column `theta0`");
+    identify_bytes("missing.csv", &join_lines(&lines), &[]).fails_at(Some((1, 1)), "no column `theta0`");
 }
 
 #[test]
@@ -117,7 +112,7 @@ fn duplicated_column_is_refused_at_the_second() {
     for l in &mut lines[1..] {
         l.push_str(",0");
     }
-    identify_bytes("dup.csv", &join(&lines), &[]).fails_at(Some((1, 5)), "appears twice");
+    identify_bytes("dup.csv", &join_lines(&lines), &[]).fails_at(Some((1, 5)), "appears twice");
 }
 
 #[test]
@@ -125,7 +120,7 @@ fn non_numeric_cell_is_located() {
     let mut lines = valid_lines();
     let fields: Vec<&str> = lines[7].split(',').collect();
     lines[7] = format!("{},{},zero,{}", fields[0], fields[1], fields[3]);
-    identify_bytes("text.csv", &join(&lines), &[]).fails_at(Some((8, 3)), "`zero` is not a number");
+    identify_bytes("text.csv", &join_lines(&lines), &[]).fails_at(Some((8, 3)), "`zero` is not a number");
 }
 
 #[test]
@@ -134,7 +129,7 @@ fn nan_inf_and_overflowing_numbers_are_located() {
         let mut lines = valid_lines();
         let fields: Vec<&str> = lines[12].split(',').collect();
         lines[12] = format!("{},{},{},{cell}", fields[0], fields[1], fields[2]);
-        identify_bytes("nan.csv", &join(&lines), &[]).fails_at(Some((13, 4)), words);
+        identify_bytes("nan.csv", &join_lines(&lines), &[]).fails_at(Some((13, 4)), words);
     }
 }
 
@@ -142,7 +137,7 @@ fn nan_inf_and_overflowing_numbers_are_located() {
 fn time_decreasing_is_located() {
     let mut lines = valid_lines();
     lines.swap(20, 21);
-    identify_bytes("back.csv", &join(&lines), &[]).fails_at(Some((22, 1)), "does not increase");
+    identify_bytes("back.csv", &join_lines(&lines), &[]).fails_at(Some((22, 1)), "does not increase");
 }
 
 #[test]
@@ -151,7 +146,7 @@ fn repeated_time_stamp_is_located() {
     let t = lines[30].split(',').next().unwrap().to_string();
     let rest: Vec<&str> = lines[31].split(',').skip(1).collect();
     lines[31] = format!("{t},{}", rest.join(","));
-    identify_bytes("repeat.csv", &join(&lines), &[]).fails_at(Some((32, 1)), "does not increase");
+    identify_bytes("repeat.csv", &join_lines(&lines), &[]).fails_at(Some((32, 1)), "does not increase");
 }
 
 #[test]
@@ -165,9 +160,9 @@ fn jitter_beyond_tolerance_is_located_and_within_it_is_read() {
         lines
     };
     // 0.3 ms late on a 1 ms grid: the interval before is 30 % long
-    identify_bytes("jitter.csv", &join(&with_time(40, 3e-4)), &[]).fails_at(Some((41, 1)), "not uniform");
+    identify_bytes("jitter.csv", &join_lines(&with_time(40, 3e-4)), &[]).fails_at(Some((41, 1)), "not uniform");
     // 5 µs late is within the 2 % tolerance: read, on the uniform grid
-    let run = identify_bytes("small_jitter.csv", &join(&with_time(40, 5e-6)), &[]);
+    let run = identify_bytes("small_jitter.csv", &join_lines(&with_time(40, 5e-6)), &[]);
     assert!(run.out.status.success(), "{}", run.stderr);
 }
 
@@ -182,7 +177,7 @@ fn binary_file_is_not_utf8_text() {
 
 #[test]
 fn line_longer_than_the_limit_is_refused_before_it_is_buffered() {
-    let mut bytes = join(&valid_lines()[..50]);
+    let mut bytes = join_lines(&valid_lines()[..50]);
     bytes.extend(std::iter::repeat_n(b'7', 200_000));
     identify_bytes("long.csv", &bytes, &[]).fails_at(Some((51, 1)), "longer than");
 }
@@ -190,7 +185,7 @@ fn line_longer_than_the_limit_is_refused_before_it_is_buffered() {
 #[test]
 fn truncated_last_line_is_a_short_row() {
     let lines = valid_lines();
-    let mut text = join(&lines[..500]);
+    let mut text = join_lines(&lines[..500]);
     let cut = &lines[500][..lines[500].find(',').unwrap() + 3];
     text.extend_from_slice(cut.as_bytes()); // time and part of the torque, no line end
     // the pendulum angle (field 4) is read before the torque and the arm angle

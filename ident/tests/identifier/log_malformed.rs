@@ -8,6 +8,7 @@
 #[path = "../../../fuzz/src/mutate.rs"]
 mod mutate;
 
+use crate::support::join_lines;
 use furuta_ident::log::{LogFormat, parse_log, read_log};
 use furuta_ident::synth::{SynthSettings, synthesize};
 
@@ -19,12 +20,6 @@ fn valid_log_text() -> String {
 /// The lines of a valid log, without line ends.
 fn valid_lines() -> Vec<String> {
     valid_log_text().lines().map(str::to_string).collect()
-}
-
-fn join(lines: &[String]) -> Vec<u8> {
-    let mut s = lines.join("\n");
-    s.push('\n');
-    s.into_bytes()
 }
 
 #[test]
@@ -42,8 +37,8 @@ fn crlf_bom_extra_columns_and_no_final_line_end_read_as_the_plain_log() {
         .collect();
     let variants: [(&str, Vec<u8>); 5] = [
         ("crlf.csv", lines.join("\r\n").into_bytes()),
-        ("bom.csv", [b"\xef\xbb\xbf".as_slice(), &join(&lines)].concat()),
-        ("extra.csv", join(&extra)),
+        ("bom.csv", [b"\xef\xbb\xbf".as_slice(), &join_lines(&lines)].concat()),
+        ("extra.csv", join_lines(&extra)),
         ("no_final_end.csv", lines.join("\n").into_bytes()),
         ("all.csv", [b"\xef\xbb\xbf".as_slice(), extra.join("\r\n").as_bytes()].concat()),
     ];

@@ -83,3 +83,10 @@ pub fn non_finite_word(text: &str) -> bool {
     text.split(|c: char| !c.is_ascii_alphanumeric())
         .any(|w| ["nan", "inf", "infinity"].contains(&w.to_ascii_lowercase().as_str()))
 }
+
+/// Log lines joined back into a file's bytes, each line ended by `\n`.
+pub fn join_lines(lines: &[String]) -> Vec<u8> {
+    let mut s = lines.join("\n");
+    s.push('\n');
+    s.into_bytes()
+}
