@@ -201,7 +201,7 @@ pub fn write_file_with(
     // A new file's usual permissions (0666 less the umask), not the temporary file's private 0600.
     #[cfg(unix)]
     builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
-    let mut tmp = builder.tempfile_in(dir).map_err(io)?;
+    let mut tmp = builder.tempfile_in(dir).map_err(|e| io(without_temporary_path(e)))?;
     let tmp_path = tmp.path().to_path_buf();
     fill(tmp.as_file_mut(), &tmp_path).map_err(io)?;
     tmp.as_file_mut().flush().map_err(io)?;
@@ -209,6 +209,17 @@ pub fn write_file_with(
     std::fs::File::open(&tmp_path).and_then(|f| f.sync_all()).map_err(io)?;
     tmp.persist(path).map_err(|e| io(e.error))?;
     Ok(())
+}
+
+/// tempfile's error for a temporary file it could not create, without the
+/// ` at path "…/.name.XXXX.tmp"` it appends: the user named `path`, which the
+/// error already carries, and has never heard of the temporary file.
+fn without_temporary_path(e: std::io::Error) -> std::io::Error {
+    let text = e.to_string();
+    match text.split_once(" at path \"") {
+        Some((cause, _)) => std::io::Error::new(e.kind(), cause.to_string()),
+        None => e,
+    }
 }
 
 #[cfg(test)]
@@ -308,6 +319,7 @@ mod tests {
         let bad = dir.path().join("no/such/dir/out.json");
         let e = write_file(&bad, "x").unwrap_err();
         assert!(matches!(e, IdentError::Io { ref file, .. } if file.contains("out.json")), "{e}");
+        assert!(!e.to_string().contains(" at path "), "the error names the temporary file: {e}");
         assert!(!bad.exists());
     }
 
