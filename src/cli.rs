@@ -175,6 +175,11 @@ pub struct IdentifyArgs {
     /// Shooting horizons of the output-error stage [s], shortest first (e.g. `0.3,1`).
     #[arg(long, value_name = "S,…", allow_hyphen_values = true)]
     pub horizons: Option<String>,
+    /// Unlogged disturbance torque on the arm that the fit allows between shooting segments:
+    /// `none` (the segments join exactly), `auto` (estimated from the logs, the default) or
+    /// its standard deviation per sample [N·m] (e.g. `5e-4`).
+    #[arg(long, value_name = "none|auto|N·m")]
+    pub process_noise: Option<String>,
     /// Write the fit as JSON.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,

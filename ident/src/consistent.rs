@@ -486,6 +486,7 @@ impl Consistent {
             status: self.status.clone(),
             notes: self.notes.clone(),
             initial_states: Vec::new(),
+            noise: None,
         }
     }
 

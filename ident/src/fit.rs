@@ -93,6 +93,18 @@ pub struct FitQuality {
     pub prediction_horizon: f64,
 }
 
+/// The noise an output-error fit found in the logs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NoiseEstimate {
+    /// Standard deviation of the unlogged disturbance torque on the arm, per sample [N·m]
+    /// (the process noise; 0 when the fit assumed none).
+    pub process_torque_std: f64,
+    /// RMS of the θ0 measurement residuals [rad] (NaN for arm-locked logs only).
+    pub theta0: f64,
+    /// RMS of the θ1 measurement residuals [rad].
+    pub theta1: f64,
+}
+
 /// Which of the model's parameters a fit may change, indexed by [`ParameterId`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct ParameterMask {
@@ -176,6 +188,8 @@ pub struct Fit {
     /// Estimated state (θ0 [rad], θ̇0 [rad/s], θ1 [rad], θ̇1 [rad/s]) at the first sample of each
     /// log, from which the free-run fit quality is simulated; empty when not estimated.
     pub initial_states: Vec<State>,
+    /// The noise found by the output-error stage; `None` for the least-squares stages.
+    pub noise: Option<NoiseEstimate>,
 }
 
 impl FitQuality {

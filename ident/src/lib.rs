@@ -27,5 +27,5 @@ pub mod stage;
 pub mod synth;
 
 pub use error::IdentError;
-pub use fit::{Estimate, Fit, FitQuality, FitStatus, Method, ParameterMask};
+pub use fit::{Estimate, Fit, FitQuality, FitStatus, Method, NoiseEstimate, ParameterMask};
 pub use log::RigLog;

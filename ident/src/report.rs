@@ -77,6 +77,15 @@ pub fn table(fit: &Fit) -> String {
         pct(q.nrmse_theta0_prediction),
         pct(q.nrmse_theta1_prediction)
     ));
+    if let Some(n) = &fit.noise {
+        let rad = |v: f64| if v.is_finite() { format!("{v:.3e} rad") } else { "not computed".into() };
+        s.push_str(&format!(
+            "noise: disturbance torque {} N·m per sample; measurement residuals θ0 {}, θ1 {}\n",
+            fmt_num(n.process_torque_std),
+            rad(n.theta0),
+            rad(n.theta1)
+        ));
+    }
     for n in &fit.notes {
         s.push_str(&format!("note: {n}\n"));
     }
@@ -94,7 +103,7 @@ fn quality_json(q: &FitQuality) -> Value {
 }
 
 /// The fit as a JSON value: `{"parameters": {"I0": {"value", "stderr", "unit", "fixed"}, …},
-/// "fit": {"nrmse_theta0", …}, "status", "status_detail", "method", "logs", "correlation", "notes"}`.
+/// "fit": {"nrmse_theta0", …}, "noise": {"process_torque_std" [N·m], "theta0" [rad], "theta1" [rad]} or null, "status", "status_detail", "method", "logs", "correlation", "notes"}`.
 pub fn json_value(fit: &Fit) -> Value {
     let mut params = Map::new();
     for e in &fit.estimates {
@@ -123,6 +132,11 @@ pub fn json_value(fit: &Fit) -> Value {
     js!({
         "parameters": Value::Object(params),
         "fit": quality_json(&fit.quality),
+        "noise": fit.noise.map_or(Value::Null, |n| js!({
+            "process_torque_std": num(Some(n.process_torque_std)),
+            "theta0": num(Some(n.theta0)),
+            "theta1": num(Some(n.theta1)),
+        })),
         "status": fit.status.name(),
         "status_detail": detail,
         "method": fit.method.name(),
@@ -257,6 +271,7 @@ mod tests {
             logs: vec!["a.csv".into()],
             notes: vec!["a note".into()],
             initial_states: Vec::new(),
+            noise: None,
         }
     }
 

@@ -8,7 +8,7 @@
 use furuta_model::{ParameterId, Parameters, State};
 use nalgebra::DMatrix;
 
-use crate::{Estimate, Fit, FitQuality, FitStatus, Method, ParameterMask};
+use crate::{Estimate, Fit, FitQuality, FitStatus, Method, NoiseEstimate, ParameterMask};
 
 /// The outcome of one stage: estimates, their uncertainty, fit quality, status and notes.
 #[derive(Debug, Clone, PartialEq)]
@@ -35,6 +35,8 @@ pub struct StageResult {
     /// Estimated state at the first sample of each log (θ0 [rad], θ̇0 [rad/s], θ1 [rad], θ̇1 [rad/s]);
     /// empty when the stage does not estimate states.
     pub initial_states: Vec<State>,
+    /// The noise the stage found (output error only).
+    pub noise: Option<NoiseEstimate>,
 }
 
 impl StageResult {
@@ -86,6 +88,7 @@ impl StageResult {
             logs,
             notes: self.notes,
             initial_states: self.initial_states,
+            noise: self.noise,
         }
     }
 }

@@ -224,6 +224,7 @@ impl LeastSquares {
             status,
             notes,
             initial_states: Vec::new(),
+            noise: None,
         }
     }
 
@@ -274,6 +275,7 @@ impl LeastSquares {
             logs: self.logs.clone(),
             notes: result.notes,
             initial_states: Vec::new(),
+            noise: None,
         }
     }
 }

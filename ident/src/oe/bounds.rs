@@ -40,6 +40,7 @@ pub fn stage(
         status: fit.status,
         notes,
         initial_states: fit.initial_states,
+        noise: Some(fit.noise),
     })
 }
 

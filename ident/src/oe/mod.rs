@@ -20,7 +20,7 @@ mod solver;
 
 pub use bounds::stage;
 
-use crate::{FitStatus, IdentError, ParameterMask, RigLog};
+use crate::{FitStatus, IdentError, NoiseEstimate, ParameterMask, RigLog};
 use argmin::core::{Executor, State as _, TerminationReason, TerminationStatus};
 use furuta_model::state::{OMEGA0, OMEGA1, THETA0, THETA1};
 use furuta_model::{N_STATES, ParameterId, Parameters, State};
@@ -53,11 +53,33 @@ pub struct OutputErrorSettings {
     pub threads: usize,
     /// Residual scale of an angle whose encoder resolution is unknown [rad]. Default 1e-3.
     pub default_sigma: f64,
+    /// The unlogged disturbance torque on the arm that the continuity between segments allows.
+    /// Default [`ProcessNoise::Auto`].
+    pub process_noise: ProcessNoise,
+}
+
+/// How the output-error stage treats the torque a log does not record.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ProcessNoise {
+    /// No process noise: each segment ends exactly where the next begins (one simulation per log).
+    None,
+    /// Estimated from the logs (maximum likelihood of the continuity defects).
+    Auto,
+    /// A disturbance torque of this standard deviation per sample [N·m].
+    TorqueStd(f64),
 }
 
 impl Default for OutputErrorSettings {
     fn default() -> Self {
-        Self { horizons: vec![0.3], max_step: 1e-3, max_iterations: 100, rtol: 1e-7, threads: 0, default_sigma: 1e-3 }
+        Self {
+            horizons: vec![0.3],
+            max_step: 1e-3,
+            max_iterations: 100,
+            rtol: 1e-7,
+            threads: 0,
+            default_sigma: 1e-3,
+            process_noise: ProcessNoise::Auto,
+        }
     }
 }
 
@@ -87,6 +109,16 @@ pub struct OutputErrorFit {
     /// Short-horizon prediction of every log: simulated (θ0, θ1) at every sample,
     /// segment by segment from the estimated segment states.
     pub predictions: Vec<Vec<(f64, f64)>>,
+    /// The minimised objective [1]: ½ Σ of the squared residuals, each divided by its
+    /// assumed standard deviation (measurements and continuity defects), at the optimum.
+    /// Differences of it between fits of the same logs are log-likelihood ratios.
+    pub cost: f64,
+    /// Number of residuals in `cost` (measurements, and continuity defects when penalised).
+    pub residuals: usize,
+    /// Number of unknowns estimated (free parameters and segment states).
+    pub unknowns: usize,
+    /// The noise found: the disturbance torque allowed and the measurement residuals' RMS.
+    pub noise: NoiseEstimate,
 }
 
 /// Fits the free parameters of `mask`, starting from `init`, to the logs.
@@ -102,10 +134,8 @@ pub fn fit(
     settings: &OutputErrorSettings,
 ) -> Result<OutputErrorFit, IdentError> {
     init.validate()?;
+    // An empty free set estimates the segment states only (to validate given parameters).
     let free = mask.free_ids();
-    if free.is_empty() {
-        return Err(IdentError::InvalidOption { name: "free".into(), message: "no parameter is free to fit".into() });
-    }
     if settings.horizons.is_empty() || settings.horizons.iter().any(|h| !(h.is_finite() && *h > 0.0)) {
         return Err(IdentError::InvalidOption {
             name: "horizons".into(),
@@ -289,14 +319,23 @@ pub fn fit(
             }
         }
     }
+    let rms = ((s0 / m0.max(1) as f64).sqrt(), (s1 / m1.max(1) as f64).sqrt());
     Ok(OutputErrorFit {
+        cost: d.cost,
+        residuals: d.residuals,
+        unknowns: n,
+        noise: NoiseEstimate {
+            process_torque_std: 0.0,
+            theta0: if m0 == 0 { f64::NAN } else { rms.0 },
+            theta1: rms.1,
+        },
         parameters: params,
         free,
         stderr,
         correlation,
         status: last_status,
         iterations,
-        rms: ((s0 / m0.max(1) as f64).sqrt(), (s1 / m1.max(1) as f64).sqrt()),
+        rms,
         horizon: last.unwrap_or(0.0),
         initial_states,
         predictions,
