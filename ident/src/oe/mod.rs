@@ -1,47 +1,58 @@
-//! Stage 3: output-error identification with multiple shooting.
+//! Stage 3: output-error identification by multiple shooting with continuity.
 //!
-//! The parameters are fitted by nonlinear least squares on simulated against
-//! measured angles. The log is cut into short segments, each simulated from its
-//! own estimated initial state, so that the nearly chaotic free motion of a long
-//! open-loop log does not trap the fit in a local minimum (Bock & Plitt 1984;
-//! Bock, "Recent advances in parameter identification techniques for ODE",
-//! 1983). The horizons then grow (the fitted states of the short segments start
-//! the longer ones), which resolves the small pendulum friction.
+//! The parameters are fitted by maximum likelihood on simulated against measured
+//! angles. Each log is cut into short segments, each simulated from its own
+//! estimated initial state, and each segment's end is tied to the next segment's
+//! initial state by a continuity defect (Bock & Plitt 1984; Bock, "Recent advances
+//! in parameter identification techniques for ODE", 1983): the states of the
+//! segments are unknowns, so the nearly chaotic free motion of a long open-loop log
+//! does not trap the fit in a local minimum, while the continuity makes the fit use
+//! what the log says over its whole length (the slow decay of a swing).
 //!
-//! The Jacobian is exact: the RK4 map is run in dual numbers ([`dual`]), giving
-//! the forward sensitivities of the discrete simulation. argmin's trust-region
-//! method is fed with the gradient Jᵀr and the Gauss–Newton Hessian JᵀJ.
+//! The torque a log does not record enters as a disturbance torque on the arm, white
+//! with standard deviation σ_τ per sample; the defects are weighted by the covariance
+//! it gives them (plus a state noise far below an encoder's resolution,
+//! [`STATE_NOISE`]). This is the maximum-likelihood smoothing formulation: with
+//! σ_τ = 0 the defects are equality constraints and the optimum is single shooting's
+//! over the whole log; a large σ_τ frees the segments. σ_τ is estimated from the logs
+//! by maximising the Laplace approximation of its likelihood ([`ProcessNoise::Auto`]).
+//!
+//! The Jacobian is exact: the RK4 map is run in dual numbers ([`furuta_model::Dual`]),
+//! giving the forward sensitivities of the discrete simulation. Each iteration is a
+//! Levenberg–Marquardt step solved by a Riccati recursion along each log
+//! ([`structured`]): time and memory grow linearly with the length of the logs,
+//! and there is no limit on the number of unknowns other than memory (about 2 kB
+//! per segment).
 
 mod bounds;
 mod dequantise;
 mod initial;
 mod shooting;
-mod solver;
+mod structured;
 
 pub use bounds::stage;
 
 use crate::{FitStatus, IdentError, NoiseEstimate, ParameterMask, RigLog};
-use argmin::core::{Executor, State as _, TerminationReason, TerminationStatus};
+use argmin::core::{CostFunction, Executor, State as _};
+use argmin::solver::brent::BrentOpt;
 use furuta_model::state::{OMEGA0, OMEGA1, THETA0, THETA1};
 use furuta_model::{N_STATES, ParameterId, Parameters, State};
 use nalgebra::{DMatrix, DVector};
-use shooting::{LogWeights, Segment, Shooting};
-
-/// Most unknowns (free parameters plus segment states) one solve takes. The
-/// Gauss–Newton Hessian is dense, so memory grows with the square and the time
-/// of a solve with the cube of this number: 1500 unknowns are 18 MB and a few
-/// seconds (a 100 s log at 0.3 s horizons took 5.7 s); a 300 s log took 3 min
-/// and 1 GB, a 2000 s log ran out of memory.
-pub const MAX_UNKNOWNS: usize = 1500;
+use shooting::{LogWeights, Segment, SegmentLin, Shooting};
+use structured::SegmentModel;
 
 /// Settings of the output-error stage.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OutputErrorSettings {
-    /// Shooting horizons [s], shortest first; each is rounded to a whole multiple
-    /// of the previous one. Default [0.3]: on 1 kHz logs with 1 mN·m of torque
-    /// noise, longer horizons let the unmodelled input noise drift the state and
-    /// bias the fit more than they add information (measured: the pendulum
-    /// friction moves from within 12 % to 20–25 % off with [0.5, 2, 4]).
+    /// Shooting horizons (segment lengths) [s], shortest first; each is rounded to a whole
+    /// multiple of the previous one, and each solve starts from the previous one's states.
+    /// Default empty: one horizon of [`DEFAULT_HORIZON`], or 10 samples of the most coarsely
+    /// sampled log if that is longer. The continuity defects tie the segments together, so
+    /// the length matters only for the disturbance torque inside a segment, which the fit
+    /// does not model: 0.05 s keeps its drift (≈ σ_τ T²√(n/3)/I, 2e-4 rad for 1 mN·m on
+    /// the example rig) below an encoder step. Measured on 10 s multisine logs with 1 mN·m:
+    /// σ_τ is estimated within 10 % and the friction within 2.5 % at 0.05 s; at 0.3 s σ_τ comes
+    /// out 2–3.5 × too large and fc1 up to 11 % off.
     pub horizons: Vec<f64>,
     /// Largest RK4 step [s]; a log sampled more coarsely is integrated in substeps. Default 1e-3.
     pub max_step: f64,
@@ -72,7 +83,7 @@ pub enum ProcessNoise {
 impl Default for OutputErrorSettings {
     fn default() -> Self {
         Self {
-            horizons: vec![0.3],
+            horizons: Vec::new(),
             max_step: 1e-3,
             max_iterations: 100,
             rtol: 1e-7,
@@ -98,7 +109,7 @@ pub struct OutputErrorFit {
     pub correlation: DMatrix<f64>,
     /// How the last horizon's solve ended.
     pub status: FitStatus,
-    /// Trust-region iterations over all horizons.
+    /// Levenberg–Marquardt iterations over all horizons.
     pub iterations: u64,
     /// RMS of the θ0 and θ1 residuals of the last horizon [rad].
     pub rms: (f64, f64),
@@ -136,28 +147,33 @@ pub fn fit(
     init.validate()?;
     // An empty free set estimates the segment states only (to validate given parameters).
     let free = mask.free_ids();
-    if settings.horizons.is_empty() || settings.horizons.iter().any(|h| !(h.is_finite() && *h > 0.0)) {
-        return Err(IdentError::InvalidOption {
-            name: "horizons".into(),
-            message: format!("shooting horizons must be positive, not {:?}", settings.horizons),
-        });
-    }
-    if settings.horizons.windows(2).any(|w| w[1] < w[0]) {
-        return Err(IdentError::InvalidOption {
-            name: "horizons".into(),
-            message: format!("shooting horizons go shortest first, not {:?}", settings.horizons),
-        });
-    }
     let longest = logs.iter().map(RigLog::duration).fold(0.0, f64::max);
-    let finest = logs.iter().map(|l| l.dt).fold(0.0, f64::max);
-    for &h in &settings.horizons {
-        if h < 10.0 * finest {
+    let coarsest = logs.iter().map(|l| l.dt).fold(0.0, f64::max);
+    let horizons = if settings.horizons.is_empty() {
+        vec![DEFAULT_HORIZON.max(10.0 * coarsest)]
+    } else {
+        settings.horizons.clone()
+    };
+    if horizons.iter().any(|h| !(h.is_finite() && *h > 0.0)) {
+        return Err(IdentError::InvalidOption {
+            name: "horizons".into(),
+            message: format!("shooting horizons must be positive, not {horizons:?}"),
+        });
+    }
+    if horizons.windows(2).any(|w| w[1] < w[0]) {
+        return Err(IdentError::InvalidOption {
+            name: "horizons".into(),
+            message: format!("shooting horizons go shortest first, not {horizons:?}"),
+        });
+    }
+    for &h in &horizons {
+        if h < 10.0 * coarsest * (1.0 - 1e-9) {
             return Err(IdentError::InvalidOption {
                 name: "horizons".into(),
-                message: format!("a shooting horizon of {h} s spans fewer than 10 samples of {finest} s"),
+                message: format!("a shooting horizon of {h} s spans fewer than 10 samples of {coarsest} s"),
             });
         }
-        if h > longest * (1.0 + 1e-9) + finest {
+        if h > longest * (1.0 + 1e-9) + coarsest {
             return Err(IdentError::InvalidOption {
                 name: "horizons".into(),
                 message: format!("a shooting horizon of {h} s is longer than the longest log ({longest} s)"),
@@ -197,118 +213,90 @@ pub fn fit(
         settings.threads
     };
 
-    let mut params = *init;
+    let np = free.len();
+    let mut pv: Vec<f64> = free.iter().map(|&id| init[id]).collect();
     let mut iterations = 0;
-    // Segment length in samples per log, growing by whole multiples.
-    let mut prev: Option<(Vec<Segment>, DVector<f64>, Shooting)> = None;
     let mut lens: Vec<usize> = vec![0; logs.len()];
-    let mut last_status = FitStatus::Converged;
-    let mut last = None;
-    for &horizon in &settings.horizons {
+    let mut prev: Option<(Vec<Segment>, Vec<State>)> = None;
+    let mut status = FitStatus::Converged;
+    let mut sigma_tau = match settings.process_noise {
+        ProcessNoise::None => 0.0,
+        ProcessNoise::TorqueStd(v) => v,
+        ProcessNoise::Auto => f64::NAN,
+    };
+    let mut horizon = 0.0;
+    for &h in &horizons {
+        horizon = h;
         for (i, l) in logs.iter().enumerate() {
-            let want = ((horizon / l.dt).round() as usize).max(2);
+            let want = ((h / l.dt).round() as usize).max(2);
             lens[i] = match want.checked_div(lens[i]) {
                 Some(k) => k.max(1) * lens[i],
                 None => want,
             };
         }
-        let segments = make_segments(logs, &lens, free.len())?;
-        let unknowns = free.len() + segments.iter().map(Segment::nx).sum::<usize>();
-        if unknowns > MAX_UNKNOWNS {
-            let seconds: f64 = logs.iter().map(RigLog::duration).sum();
-            return Err(IdentError::InvalidOption {
-                name: "horizons".into(),
-                message: format!(
-                    "{} shooting segments of {horizon} s over {seconds:.1} s of logs make {unknowns} unknowns; the \
-                     output-error stage solves at most {MAX_UNKNOWNS} (about {:.0} s of log at 0.3 s horizons). \
-                     Fit a shorter stretch of the log, or several shorter logs, or give longer --horizons",
-                    segments.len(),
-                    0.3 * (MAX_UNKNOWNS - free.len()) as f64 / N_STATES as f64
-                ),
-            });
-        }
-        let mut u = DVector::zeros(free.len() + segments.iter().map(Segment::nx).sum::<usize>());
-        for (j, &id) in free.iter().enumerate() {
-            u[j] = params[id];
-        }
-        for s in &segments {
-            let x = match &prev {
-                Some((old, ou, op)) => state_at(op, old, ou, s),
+        let segments = make_segments(logs, &lens)?;
+        let problem = Shooting::new(logs, weights.clone(), *init, free.clone(), segments.clone(), threads);
+        let p = problem.parameters(&pv);
+        let xs: Vec<State> = segments
+            .iter()
+            .map(|s| match &prev {
+                Some((old, oxs)) => state_at(&problem, &p, old, oxs, s),
                 None => estimate_state(&logs[s.log], s.start),
-            };
-            for (j, &i) in s.state_indices().iter().enumerate() {
-                u[s.offset + j] = x[i];
-            }
-        }
-        let mut problem = Shooting::new(logs, weights.clone(), params, free.clone(), segments.clone(), threads);
-        problem.rescale(&u);
-        let z0 = problem.to_scaled(&u);
-        let radius = 0.1 * z0.norm().max(1.0);
-        let solver = solver::GaussNewtonTrustRegion::new(problem.len(), radius, settings.rtol)
-            .map_err(|e| IdentError::Solver { stage: "output error", message: e.to_string() })?;
-        let res = Executor::new(problem, solver)
-            .configure(|s| s.param(z0).max_iters(settings.max_iterations))
-            .run()
-            .map_err(|e| IdentError::Solver { stage: "output error", message: e.to_string() })?;
-        let state = res.state();
-        iterations += state.get_iter();
-        last_status = run_status(state.get_termination_status(), state.get_best_cost())?;
-        let z = state.get_best_param().cloned().ok_or_else(|| IdentError::Solver {
-            stage: "output error",
-            message: "the optimiser returned no parameters".into(),
-        })?;
-        let problem = res.problem.problem.ok_or_else(|| IdentError::Solver {
-            stage: "output error",
-            message: "the optimiser kept the problem".into(),
-        })?;
-        let u = problem.unscale(&z);
-        params = problem.parameters(&u);
-        last = Some(horizon);
-        prev = Some((segments, u, problem));
+            })
+            .collect();
+        let mut lm = Marquardt::new(&problem, pv.clone(), xs, settings, sigma_tau)?;
+        let outcome = lm.run()?;
+        iterations += outcome.iterations;
+        status = outcome.status;
+        sigma_tau = lm.sigma_tau;
+        pv = lm.pv.clone();
+        prev = Some((segments, lm.xs.clone()));
     }
-    let (segments, u, problem) =
+    let (segments, xs) =
         prev.ok_or_else(|| IdentError::Solver { stage: "output error", message: "no horizon was run".into() })?;
-    let np = free.len();
-    let n = problem.len();
-    // Scaled unknowns for conditioning: the parameter block of the inverse is unscaled below.
-    let mut d = problem.derivatives_unscaled(&u, true);
-    problem.scale_derivatives(&mut d);
-    let dof = d.residuals.saturating_sub(n).max(1) as f64;
-    let sigma2 = 2.0 * d.cost / dof;
-    let hs = &d.hessian;
-    let (cov, undetermined) = parameter_covariance(hs, np);
+    let problem = Shooting::new(logs, weights.clone(), *init, free.clone(), segments.clone(), threads);
+    let lm = Marquardt::new(&problem, pv.clone(), xs.clone(), settings, sigma_tau)?;
+    let params = problem.parameters(&pv);
+    let final_step = lm.step(0.0, false).ok_or_else(|| IdentError::Solver {
+        stage: "output error",
+        message: "the states are not determined by the logs at the optimum".into(),
+    })?;
+    let cost = lm.merit;
+    let residuals = lm.residuals;
+    let unknowns = np + segments.iter().map(Segment::nx).sum::<usize>();
+    // The variance factor: 1 when the assumed measurement and process noise are right; a
+    // larger one (residuals or defects larger than assumed) widens the standard errors.
+    let dof = residuals.saturating_sub(unknowns).max(1) as f64;
+    let factor = (2.0 * cost / dof).max(1.0);
+    let (cov, undetermined) = parameter_covariance(&final_step.reduced);
     let mut stderr = vec![f64::NAN; np];
     let mut correlation = DMatrix::from_element(np, np, f64::NAN);
-    let robust = d.clusters.as_ref().and_then(|b| sandwich(hs, b, np));
     if let Some(c) = &cov {
-        let c = robust.as_ref().unwrap_or(c);
         for i in 0..np {
-            let classical = cov.as_ref().map_or(0.0, |cc| (sigma2 * cc[(i, i)]).sqrt());
-            stderr[i] = c[(i, i)].sqrt().max(classical) * problem.scale[i];
-        }
-        for i in 0..np {
+            stderr[i] = (factor * c[(i, i)]).sqrt() * lm.scale[i];
             for j in 0..np {
                 correlation[(i, j)] = c[(i, j)] / (c[(i, i)] * c[(j, j)]).sqrt();
             }
         }
     }
     if !undetermined.is_empty() {
-        last_status = FitStatus::NotIdentifiable {
+        status = FitStatus::NotIdentifiable {
             parameters: undetermined.iter().map(|&j| free[j].name().to_string()).collect(),
-            reason: "the output-error Hessian is singular in these parameters: the logs do not excite them".into(),
+            reason: "the output-error Gauss–Newton matrix is singular in these parameters: the logs do not excite them"
+                .into(),
         };
     }
     // Residual RMS and the short-horizon prediction, segment by segment.
     let mut predictions: Vec<Vec<(f64, f64)>> = logs.iter().map(|l| Vec::with_capacity(l.t.len())).collect();
     let (mut s0, mut s1, mut m0, mut m1) = (0.0, 0.0, 0usize, 0usize);
     let mut initial_states = vec![[0.0; N_STATES]; logs.len()];
-    for s in &segments {
-        let xs = problem.segment_states(s, &u);
+    for (s, x0) in segments.iter().zip(&xs) {
+        let states = problem.segment_states(s, &params, x0);
         if s.start == 0 {
-            initial_states[s.log] = xs[0];
+            initial_states[s.log] = *x0;
         }
         let l = &logs[s.log];
-        for (j, x) in xs.iter().enumerate() {
+        for (j, x) in states.iter().enumerate() {
             let k = s.start + j;
             predictions[s.log].push((x[THETA0], x[THETA1]));
             s1 += (x[THETA1] - l.theta1[k]).powi(2);
@@ -321,11 +309,11 @@ pub fn fit(
     }
     let rms = ((s0 / m0.max(1) as f64).sqrt(), (s1 / m1.max(1) as f64).sqrt());
     Ok(OutputErrorFit {
-        cost: d.cost,
-        residuals: d.residuals,
-        unknowns: n,
+        cost,
+        residuals,
+        unknowns,
         noise: NoiseEstimate {
-            process_torque_std: 0.0,
+            process_torque_std: sigma_tau,
             theta0: if m0 == 0 { f64::NAN } else { rms.0 },
             theta1: rms.1,
         },
@@ -333,46 +321,434 @@ pub fn fit(
         free,
         stderr,
         correlation,
-        status: last_status,
+        status,
         iterations,
         rms,
-        horizon: last.unwrap_or(0.0),
+        horizon,
         initial_states,
         predictions,
     })
 }
 
-/// How one horizon's argmin run ended, as a fit status: the iteration limit, or
-/// converged (the Gauss–Newton test met, or the trust region collapsed at a minimum).
-///
-/// # Errors
-/// [`IdentError::Solver`] when the run ended on a non-finite cost (`best_cost`
-/// NaN or ∞: the simulation diverged from every point tried), which is a failure, not convergence.
-fn run_status(status: &TerminationStatus, best_cost: f64) -> Result<FitStatus, IdentError> {
-    if !best_cost.is_finite() {
-        let why = match status {
-            TerminationStatus::Terminated(TerminationReason::SolverExit(why)) => format!(" ({why})"),
-            _ => String::new(),
-        };
-        return Err(IdentError::Solver {
-            stage: "output error",
-            // The value itself (NaN or ∞) is not printed: messages carry only finite numbers.
-            message: format!(
-                "the optimiser ended on a non-finite cost{why}: the simulation diverges from the starting point \
-                 (check the starting parameters, --known and the log's units)"
-            ),
-        });
-    }
-    Ok(match status {
-        TerminationStatus::Terminated(TerminationReason::MaxItersReached) => FitStatus::IterationLimit,
-        _ => FitStatus::Converged,
-    })
+/// Default segment length [s] (see [`OutputErrorSettings::horizons`]).
+pub const DEFAULT_HORIZON: f64 = 0.05;
+
+/// Standard deviation of the state noise on every continuity defect, besides the
+/// disturbance torque: (θ0 [rad], θ̇0 [rad/s], θ1 [rad], θ̇1 [rad/s]). Far below what an
+/// encoder resolves and above the RK4 discretisation error of one segment, so that the
+/// defects are equality constraints for `ProcessNoise::None` in all but name, while the
+/// defect covariance stays invertible (the merit function of the step control is finite).
+const STATE_NOISE: [f64; N_STATES] = [1e-9, 1e-7, 1e-9, 1e-7];
+
+/// Search range of the disturbance torque's standard deviation [N·m] for `ProcessNoise::Auto`.
+const TORQUE_STD_RANGE: (f64, f64) = (1e-7, 1.0);
+
+/// How one horizon's solve ended.
+struct Outcome {
+    status: FitStatus,
+    iterations: u64,
 }
 
-/// Cuts every log into segments of `lens[log]` samples; a short remainder joins the last segment.
-fn make_segments(logs: &[RigLog], lens: &[usize], np: usize) -> Result<Vec<Segment>, IdentError> {
+/// The Levenberg–Marquardt iteration of one horizon over the free parameters and the
+/// segment states, with the structured step of [`structured`].
+struct Marquardt<'a, 'b> {
+    problem: &'b Shooting<'a>,
+    settings: &'b OutputErrorSettings,
+    /// Free parameter values [their units].
+    pv: Vec<f64>,
+    /// Initial state of every segment.
+    xs: Vec<State>,
+    /// Scale of the parameter unknowns [their units]: 1/√(Gauss–Newton diagonal) at the start.
+    scale: Vec<f64>,
+    /// Disturbance torque standard deviation [N·m]; NaN until estimated (Auto).
+    sigma_tau: f64,
+    /// The linearisation at (pv, xs).
+    lins: Vec<SegmentLin>,
+    /// Cholesky factor of each linked segment's defect covariance (frozen over one iteration).
+    chol: Vec<DMatrix<f64>>,
+    /// Defects x_{s+1} − φ_s of each linked segment.
+    defects: Vec<Vec<f64>>,
+    /// Scaled local gradients and Gauss–Newton matrices.
+    scaled: Vec<(Vec<f64>, Vec<f64>, Vec<f64>)>,
+    /// Log ranges of the segments.
+    ranges: Vec<std::ops::Range<usize>>,
+    /// Merit (½ Σ measurement residuals² + ½ Σ dᵀQ⁻¹d) at (pv, xs).
+    merit: f64,
+    /// Number of residuals of the merit.
+    residuals: usize,
+    /// Marquardt damping of the parameters: their reduced Gauss–Newton diagonal.
+    p_damping: DVector<f64>,
+    /// Continuation factor κ ≥ 1 of the state noise: the iteration starts with the state
+    /// noise κ·[`STATE_NOISE`], κ chosen so that the defects of the starting states weigh
+    /// about as much as the measurements, and divides κ by 10 at every accepted step until it
+    /// is 1. Without it a tiny state noise (σ_τ = 0, arm-locked logs) makes the merit function
+    /// so steep across the continuity constraints that the steps stall.
+    kappa: f64,
+}
+
+impl<'a, 'b> Marquardt<'a, 'b> {
+    fn new(
+        problem: &'b Shooting<'a>,
+        pv: Vec<f64>,
+        xs: Vec<State>,
+        settings: &'b OutputErrorSettings,
+        sigma_tau: f64,
+    ) -> Result<Self, IdentError> {
+        let segs = &problem.segments;
+        let mut ranges = Vec::new();
+        let mut start = 0;
+        for i in 0..segs.len() {
+            if !segs[i].linked {
+                ranges.push(start..i + 1);
+                start = i + 1;
+            }
+        }
+        let mut m = Self {
+            problem,
+            settings,
+            pv,
+            xs,
+            scale: Vec::new(),
+            sigma_tau,
+            lins: Vec::new(),
+            chol: Vec::new(),
+            defects: Vec::new(),
+            scaled: Vec::new(),
+            ranges,
+            merit: f64::INFINITY,
+            residuals: 0,
+            p_damping: DVector::zeros(0),
+            kappa: 1.0,
+        };
+        m.linearise()?;
+        let np = m.problem.free.len();
+        m.scale = (0..np)
+            .map(|i| {
+                let d: f64 = m.lins.iter().map(|l| l.h[i * (np + l.g.len() - np) + i]).sum();
+                let c = d.sqrt();
+                if c.is_finite() && c > 0.0 { 1.0 / c } else { 1.0 }
+            })
+            .collect();
+        m.rescale();
+        if m.sigma_tau.is_nan() {
+            // Only torque-driven segments followed by another tell the disturbance torque
+            // (a drop test applies none, and a log fitted in one piece has no defect).
+            let informative = m.problem.segments.iter().any(|s| s.linked && !s.locked);
+            m.sigma_tau = if informative { m.search_noise(TORQUE_STD_RANGE.0, TORQUE_STD_RANGE.1) } else { 0.0 };
+        }
+        m.set_noise();
+        let measurements: f64 = m.lins.iter().map(|l| l.cost).sum();
+        let defects = m.merit - measurements;
+        if defects > measurements.max(1.0) {
+            m.kappa = (defects / measurements.max(1.0)).sqrt();
+            m.set_noise();
+        }
+        Ok(m)
+    }
+
+    /// Linearises every segment at (pv, xs) and the defects.
+    fn linearise(&mut self) -> Result<(), IdentError> {
+        let (pv, xs) = (&self.pv, &self.xs);
+        let problem = self.problem;
+        self.lins = problem.map_segments(|i, s| problem.linearise(s, pv, &xs[i]));
+        if !self.lins.iter().all(|l| l.cost.is_finite() && l.g.iter().chain(&l.h).all(|v| v.is_finite())) {
+            return Err(IdentError::Solver {
+                stage: "output error",
+                message: "the simulation is not finite from the starting point: it diverges (check the starting \
+                          parameters, --known and the log's units)"
+                    .into(),
+            });
+        }
+        self.defects = (0..self.lins.len())
+            .map(|i| match &self.lins[i].end {
+                Some(e) => {
+                    let idx = problem.segments[i + 1].state_indices();
+                    idx.iter().zip(&e.value).map(|(&k, v)| self.xs[i + 1][k] - v).collect()
+                }
+                None => Vec::new(),
+            })
+            .collect();
+        self.residuals =
+            self.lins.iter().map(|l| l.residuals).sum::<usize>() + self.defects.iter().map(Vec::len).sum::<usize>();
+        Ok(())
+    }
+
+    /// The local models in the scaled parameters.
+    fn rescale(&mut self) {
+        let np = self.problem.free.len();
+        let sc = &self.scale;
+        let f = |a: usize| if a < np { sc[a] } else { 1.0 };
+        self.scaled = self
+            .lins
+            .iter()
+            .map(|l| {
+                let n = l.g.len();
+                let g: Vec<f64> = (0..n).map(|a| l.g[a] * f(a)).collect();
+                let h: Vec<f64> = (0..n * n).map(|k| l.h[k] * f(k / n) * f(k % n)).collect();
+                let j = match &l.end {
+                    Some(e) => (0..e.jacobian.len()).map(|k| e.jacobian[k] * f(k % n)).collect(),
+                    None => Vec::new(),
+                };
+                (g, h, j)
+            })
+            .collect();
+        let mut d = DVector::zeros(np);
+        for (g, h, _) in &self.scaled {
+            let n = g.len();
+            for i in 0..np {
+                d[i] += h[i * n + i];
+            }
+        }
+        self.p_damping = d.map(|v: f64| v.max(1e-12));
+    }
+
+    /// The Cholesky factors of the defect covariances for `sigma` [N·m]. The disturbance
+    /// torque of an estimated level acts only on torque-driven segments: a drop test applies
+    /// no torque whose noise the log would miss. A level the user gives acts on the pendulum
+    /// of an arm-locked segment.
+    fn factors(&self, sigma: f64) -> Vec<DMatrix<f64>> {
+        let segs = &self.problem.segments;
+        let auto = self.settings.process_noise == ProcessNoise::Auto;
+        self.lins
+            .iter()
+            .enumerate()
+            .map(|(i, l)| match &l.end {
+                Some(e) => {
+                    let idx = segs[i + 1].state_indices();
+                    let nx = idx.len();
+                    let sigma = if auto && segs[i].locked { 0.0 } else { sigma };
+                    let mut q = DMatrix::from_row_slice(nx, nx, &e.torque_covariance) * (sigma * sigma);
+                    for (r, &k) in idx.iter().enumerate() {
+                        q[(r, r)] += (self.kappa * STATE_NOISE[k]).powi(2);
+                    }
+                    let q = 0.5 * (&q + q.transpose());
+                    match q.clone().cholesky() {
+                        Some(c) => c.l(),
+                        None => DMatrix::from_diagonal(&DVector::from_fn(nx, |r, _| self.kappa * STATE_NOISE[idx[r]])),
+                    }
+                }
+                None => DMatrix::zeros(0, 0),
+            })
+            .collect()
+    }
+
+    /// Freezes the defect covariances at the current noise level and computes the merit.
+    fn set_noise(&mut self) {
+        self.chol = self.factors(self.sigma_tau);
+
+        self.merit = self.lins.iter().map(|l| l.cost).sum::<f64>() + defect_cost(&self.chol, &self.defects);
+    }
+
+    /// The structured step at damping `lambda`, with the defect factors `chol`.
+    fn step_with(&self, chol: &[DMatrix<f64>], lambda: f64, want_step: bool) -> Option<structured::Step> {
+        let models: Vec<SegmentModel<'_>> = self
+            .lins
+            .iter()
+            .enumerate()
+            .map(|(i, l)| SegmentModel {
+                cost: l.cost,
+                g: &self.scaled[i].0,
+                h: &self.scaled[i].1,
+                nx: self.problem.segments[i].nx(),
+                damping: &[],
+                link: l.end.as_ref().map(|_| (&self.defects[i][..], &self.scaled[i].2[..], &chol[i])),
+            })
+            .collect();
+        structured::solve(self.problem.free.len(), &models, &self.ranges, lambda, &self.p_damping, want_step)
+    }
+
+    fn step(&self, lambda: f64, want_step: bool) -> Option<structured::Step> {
+        self.step_with(&self.chol, lambda, want_step)
+    }
+
+    /// The disturbance torque standard deviation [N·m] in [lo, hi] that maximises the
+    /// Laplace approximation of the likelihood at the current linearisation: the minimum of
+    /// the quadratic model plus ½ log det of the states' Gauss–Newton matrix, normalised by
+    /// the defect covariances (Brent's method in log σ, argmin).
+    fn search_noise(&self, lo: f64, hi: f64) -> f64 {
+        struct Objective<'m, 'a, 'b>(&'m Marquardt<'a, 'b>);
+        impl CostFunction for Objective<'_, '_, '_> {
+            type Param = f64;
+            type Output = f64;
+            fn cost(&self, ln_sigma: &f64) -> Result<f64, argmin::core::Error> {
+                let chol = self.0.factors(ln_sigma.exp());
+                Ok(match self.0.step_with(&chol, 0.0, false) {
+                    Some(s) => s.model + 0.5 * s.logdet,
+                    None => f64::INFINITY,
+                })
+            }
+        }
+        let solver = BrentOpt::new(lo.ln(), hi.ln()).set_tolerance(1e-6, 2e-3);
+        match Executor::new(Objective(self), solver).configure(|s| s.max_iters(60)).run() {
+            Ok(r) => match r.state().get_best_param() {
+                Some(&b) if b.is_finite() => b.exp(),
+                _ => lo,
+            },
+            Err(_) => lo,
+        }
+    }
+
+    /// The merit at trial values, with the frozen defect covariances (+∞ if not finite), and the
+    /// defects there.
+    fn trial_merit(&self, pv: &[f64], xs: &[State]) -> (f64, Vec<Vec<f64>>) {
+        let problem = self.problem;
+        let p = problem.parameters(pv);
+        let parts = problem.map_segments(|i, s| problem.segment_cost(s, &p, &xs[i]));
+        let mut total = 0.0;
+        let mut defects = Vec::with_capacity(parts.len());
+        for (i, (c, end)) in parts.iter().enumerate() {
+            total += c;
+            let d: Vec<f64> = match end {
+                Some(e) => problem.segments[i + 1].state_indices().iter().map(|&k| xs[i + 1][k] - e[k]).collect(),
+                None => Vec::new(),
+            };
+            defects.push(d);
+        }
+        total += defect_cost(&self.chol, &defects);
+        (if total.is_finite() { total } else { f64::INFINITY }, defects)
+    }
+
+    /// The point `step` leads to from (pv, xs).
+    fn apply(&self, pv: &[f64], xs: &[State], step: &structured::Step) -> (Vec<f64>, Vec<State>) {
+        let pv = (0..pv.len()).map(|i| pv[i] + self.scale[i] * step.dp[i]).collect();
+        let xs = xs
+            .iter()
+            .zip(&step.dx)
+            .zip(&self.problem.segments)
+            .map(|((x, d), s)| {
+                let mut x = *x;
+                for (j, &k) in s.state_indices().iter().enumerate() {
+                    x[k] += d[j];
+                }
+                x
+            })
+            .collect();
+        (pv, xs)
+    }
+
+    /// A second-order correction (Nocedal & Wright 2006, §15.6): the step, at the current
+    /// linearisation and damping, that closes the `defects` left at a trial point to first
+    /// order with the least change in the measurement model. It keeps a step along the curved
+    /// continuity constraints from being rejected for their second-order residue (the Maratos
+    /// effect), which would otherwise make the iteration crawl when the state noise is small.
+    fn correction(&self, defects: &[Vec<f64>], lambda: f64) -> Option<structured::Step> {
+        let zeros: Vec<Vec<f64>> = self.scaled.iter().map(|(g, _, _)| vec![0.0; g.len()]).collect();
+        let models: Vec<SegmentModel<'_>> = self
+            .lins
+            .iter()
+            .enumerate()
+            .map(|(i, l)| SegmentModel {
+                cost: 0.0,
+                g: &zeros[i],
+                h: &self.scaled[i].1,
+                nx: self.problem.segments[i].nx(),
+                damping: &[],
+                link: l.end.as_ref().map(|_| (&defects[i][..], &self.scaled[i].2[..], &self.chol[i])),
+            })
+            .collect();
+        structured::solve(self.problem.free.len(), &models, &self.ranges, lambda, &self.p_damping, true)
+    }
+
+    /// Iterates to convergence or the iteration limit.
+    fn run(&mut self) -> Result<Outcome, IdentError> {
+        let mut lambda = 1e-3;
+        let mut iterations = 0;
+        let auto = self.settings.process_noise == ProcessNoise::Auto;
+        loop {
+            if iterations >= self.settings.max_iterations {
+                return Ok(Outcome { status: FitStatus::IterationLimit, iterations });
+            }
+            iterations += 1;
+            let mut accepted = false;
+            let mut predicted = 0.0;
+            while lambda < 1e12 {
+                let Some(step) = self.step(lambda, true) else {
+                    lambda *= 10.0;
+                    continue;
+                };
+                predicted = self.merit - step.model;
+                let (mut pv, mut xs) = self.apply(&self.pv, &self.xs, &step);
+                let (mut merit, defects) = self.trial_merit(&pv, &xs);
+                if !(merit.is_finite() && self.merit - merit > 0.25 * predicted) {
+                    if let Some(c) = self.correction(&defects, lambda) {
+                        let (pc, xc) = self.apply(&pv, &xs, &c);
+                        let (mc, _) = self.trial_merit(&pc, &xc);
+                        if mc < merit || !merit.is_finite() {
+                            (pv, xs, merit) = (pc, xc, mc);
+                        }
+                    }
+                }
+                let rho = (self.merit - merit) / predicted;
+                if merit.is_finite() && predicted > 0.0 && rho > 1e-4 {
+                    self.pv = pv;
+                    self.xs = xs;
+                    lambda *= (1.0 - (2.0 * rho - 1.0).powi(3)).max(1.0 / 3.0);
+                    accepted = true;
+                    break;
+                }
+                if !(predicted > 0.0) || predicted <= 1e-15 * self.merit.max(1.0) {
+                    // The model predicts no decrease: the current point is a minimum.
+                    break;
+                }
+                lambda *= 4.0;
+            }
+            if std::env::var_os("FURUTA_DEBUG_OE").is_some() {
+                eprintln!(
+                    "it {iterations} merit {:.6e} predicted {predicted:.3e} lambda {lambda:.1e} accepted {accepted} sigma {:.3e} kappa {:.1e}",
+                    self.merit, self.sigma_tau, self.kappa
+                );
+            }
+            if !accepted {
+                if self.kappa > 1.0 {
+                    // A minimum at this continuation level: tighten and go on.
+                    self.kappa = (self.kappa / 10.0).max(1.0);
+                    self.set_noise();
+                    continue;
+                }
+                return Ok(Outcome { status: FitStatus::Converged, iterations });
+            }
+            self.linearise()?;
+            self.rescale();
+            if auto && self.sigma_tau > 0.0 {
+                let s = self.sigma_tau;
+                let (lo, hi) = (s / 4.0, s * 4.0);
+                let found = self.search_noise(lo.max(TORQUE_STD_RANGE.0), hi.min(TORQUE_STD_RANGE.1));
+                // An estimate at the edge of the narrowed range searches the whole range again.
+                self.sigma_tau = if found <= lo * 1.01 || found >= hi * 0.99 {
+                    self.search_noise(TORQUE_STD_RANGE.0, TORQUE_STD_RANGE.1)
+                } else {
+                    found
+                };
+            }
+            let tightened = self.kappa > 1.0;
+            self.kappa = (self.kappa / 10.0).max(1.0);
+            self.set_noise();
+            if !tightened && predicted <= self.settings.rtol * self.merit.max(1.0) {
+                return Ok(Outcome { status: FitStatus::Converged, iterations });
+            }
+        }
+    }
+}
+
+/// ½ Σ ‖L⁻¹ d‖² over the defects.
+fn defect_cost(chol: &[DMatrix<f64>], defects: &[Vec<f64>]) -> f64 {
+    chol.iter()
+        .zip(defects)
+        .filter(|(_, d)| !d.is_empty())
+        .map(|(l, d)| {
+            let v = DVector::from_column_slice(d);
+            match l.solve_lower_triangular(&v) {
+                Some(w) => 0.5 * w.norm_squared(),
+                None => f64::INFINITY,
+            }
+        })
+        .sum()
+}
+
+/// Cuts every log into segments of `lens[log]` samples; a short remainder joins the last
+/// segment. Consecutive segments of a log are linked by continuity.
+fn make_segments(logs: &[RigLog], lens: &[usize]) -> Result<Vec<Segment>, IdentError> {
     let mut out = Vec::new();
-    let mut offset = np;
     for (i, l) in logs.iter().enumerate() {
         let n = l.t.len();
         let len = lens[i].min(n);
@@ -383,28 +759,26 @@ fn make_segments(logs: &[RigLog], lens: &[usize], np: usize) -> Result<Vec<Segme
             });
         }
         let mut start = 0;
-        while start < n - 1 {
+        while start < n {
             let mut this = len.min(n - start);
             if n - (start + this) < len / 2 {
                 this = n - start;
             }
-            let s = Segment { log: i, start, len: this, locked: l.arm_locked, offset };
-            offset += s.nx();
-            out.push(s);
+            out.push(Segment { log: i, start, len: this, locked: l.arm_locked, linked: start + this < n });
             start += this;
         }
     }
     Ok(out)
 }
 
-/// State at the start of `s` from the previous horizon's fitted segments.
-fn state_at(problem: &Shooting, old: &[Segment], u: &DVector<f64>, s: &Segment) -> State {
-    for o in old.iter().filter(|o| o.log == s.log) {
+/// State at the start of `s` from the previous horizon's segments and their states.
+fn state_at(problem: &Shooting, p: &Parameters, old: &[Segment], xs: &[State], s: &Segment) -> State {
+    for (o, x0) in old.iter().zip(xs).filter(|(o, _)| o.log == s.log) {
         if o.start == s.start {
-            return problem.initial_state(o, u);
+            return *x0;
         }
         if s.start > o.start && s.start < o.start + o.len {
-            return problem.segment_states(o, u)[s.start - o.start];
+            return problem.segment_states(o, p, x0)[s.start - o.start];
         }
     }
     estimate_state(&problem.logs[s.log], s.start)
@@ -423,30 +797,10 @@ fn estimate_state(log: &RigLog, k: usize) -> State {
     x
 }
 
-/// The parameter block of the cluster-robust covariance H⁻¹ B H⁻¹ (White 1980;
-/// Liang & Zeger 1986), B = Σ_s g_s g_sᵀ over segments; all in the scaled unknowns.
-fn sandwich(hs: &DMatrix<f64>, b: &DMatrix<f64>, np: usize) -> Option<DMatrix<f64>> {
-    let hinv = hs.clone().cholesky()?.inverse();
-    let c = &hinv * b * &hinv;
-    Some(c.view((0, 0), (np, np)).into_owned())
-}
-
-/// The parameter block of H⁻¹ (states eliminated), and the parameters that the
-/// Hessian does not determine (components of its near-null directions).
-fn parameter_covariance(h: &DMatrix<f64>, np: usize) -> (Option<DMatrix<f64>>, Vec<usize>) {
-    let n = h.nrows();
-    // Schur complement S = Hpp − Hpx Hxx⁻¹ Hxp: the information on the parameters.
-    let hpp = h.view((0, 0), (np, np)).into_owned();
-    let s = if n > np {
-        let hpx = h.view((0, np), (np, n - np)).into_owned();
-        let hxx = h.view((np, np), (n - np, n - np)).into_owned();
-        match hxx.cholesky() {
-            Some(ch) => hpp - &hpx * ch.solve(&hpx.transpose()),
-            None => return (None, (0..np).collect()),
-        }
-    } else {
-        hpp
-    };
+/// The inverse of the reduced Gauss–Newton matrix of the (scaled) parameters, and the
+/// parameters it does not determine (components of its near-null directions).
+fn parameter_covariance(s: &DMatrix<f64>) -> (Option<DMatrix<f64>>, Vec<usize>) {
+    let np = s.nrows();
     let eig = s.clone().symmetric_eigen();
     let max = eig.eigenvalues.iter().cloned().fold(0.0, f64::max);
     let mut undetermined = Vec::new();
@@ -463,29 +817,12 @@ fn parameter_covariance(h: &DMatrix<f64>, np: usize) -> (Option<DMatrix<f64>>, V
     if !undetermined.is_empty() {
         return (None, undetermined);
     }
-    (s.cholesky().map(|c| c.inverse()), undetermined)
+    (s.clone().cholesky().map(|c| c.inverse()), undetermined)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn a_run_ending_on_a_non_finite_cost_is_an_error_not_converged() {
-        let exit = TerminationStatus::Terminated(TerminationReason::SolverExit("the cost is not finite".into()));
-        for cost in [f64::NAN, f64::INFINITY] {
-            let e = run_status(&exit, cost).unwrap_err();
-            assert!(matches!(e, IdentError::Solver { stage: "output error", .. }), "{e:?}");
-            assert!(e.to_string().contains("non-finite cost"), "{e}");
-            assert!(!e.to_string().contains("inf ") && !e.to_string().contains("NaN"), "{e}");
-        }
-        // Even a run that reached its iteration limit is a failure when its cost is not finite.
-        let limit = TerminationStatus::Terminated(TerminationReason::MaxItersReached);
-        assert!(run_status(&limit, f64::NAN).is_err());
-        assert_eq!(run_status(&limit, 1.0).unwrap(), FitStatus::IterationLimit);
-        let converged = TerminationStatus::Terminated(TerminationReason::SolverConverged);
-        assert_eq!(run_status(&converged, 1.0).unwrap(), FitStatus::Converged);
-    }
 
     #[test]
     fn a_diverging_start_is_reported_as_an_error() {
@@ -504,6 +841,6 @@ mod tests {
         let mask = ParameterMask::with_free(&[ParameterId::B1]);
         let settings = OutputErrorSettings { threads: 1, max_iterations: 5, ..Default::default() };
         let e = fit(&[log], &p, &mask, &settings).unwrap_err();
-        assert!(e.to_string().contains("non-finite"), "{e}");
+        assert!(e.to_string().contains("not finite"), "{e}");
     }
 }
