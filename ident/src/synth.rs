@@ -81,6 +81,34 @@ const TOLERANCE: f64 = 1e-11;
 /// non-finite initial state; [`IdentError::Model`] for invalid parameters or an
 /// integration failure.
 pub fn synthesize(settings: &SynthSettings) -> Result<RigLog, IdentError> {
+    simulate_rig(settings, None)
+}
+
+/// What the synthetic rig actually did, which its log does not hold: the true
+/// states and the torque actually applied (command plus noise).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Truth {
+    /// True state (θ0 [rad], θ̇0 [rad/s], θ1 [rad], θ̇1 [rad/s]) at every sample t_k, before quantisation.
+    pub x: Vec<State>,
+    /// Torque applied over each interval [t_k, t_k+1) [N·m]: the logged command plus the unlogged noise
+    /// (0 for a drop test); one fewer than there are samples.
+    pub tau: Vec<f64>,
+}
+
+/// Simulates a rig log as [`synthesize`] does (the log is the same, bit for bit) and
+/// returns with it the true states and applied torques of the simulation.
+///
+/// # Errors
+/// Those of [`synthesize`].
+pub fn synthesize_with_truth(settings: &SynthSettings) -> Result<(RigLog, Truth), IdentError> {
+    let mut truth = Truth::default();
+    let log = simulate_rig(settings, Some(&mut truth))?;
+    Ok((log, truth))
+}
+
+/// The simulation behind [`synthesize`], recording the states and applied torques
+/// into `truth` when one is given.
+fn simulate_rig(settings: &SynthSettings, mut truth: Option<&mut Truth>) -> Result<RigLog, IdentError> {
     let bad = |name: &str, message: String| Err(IdentError::InvalidOption { name: name.into(), message });
     let s = settings;
     s.parameters.validate()?;
@@ -138,8 +166,15 @@ pub fn synthesize(settings: &SynthSettings) -> Result<RigLog, IdentError> {
         resolution1: q1,
     };
     let theta0_locked = quantise(x[THETA0], q0);
+    if let Some(tr) = truth.as_deref_mut() {
+        tr.x = Vec::with_capacity(n);
+        tr.tau = Vec::with_capacity(n - 1);
+    }
     for k in 0..n {
         let t0 = k as f64 * h;
+        if let Some(tr) = truth.as_deref_mut() {
+            tr.x.push(x);
+        }
         log.t.push(t0);
         log.theta1.push(quantise(x[THETA1], q1));
         if s.arm_locked {
@@ -155,6 +190,9 @@ pub fn synthesize(settings: &SynthSettings) -> Result<RigLog, IdentError> {
         let t1 = (k + 1) as f64 * h;
         // The torque acting is the logged command plus the noise the log does not hold.
         let tau = if s.arm_locked { 0.0 } else { log.tau[k] + s.torque_noise * rng.next() };
+        if let Some(tr) = truth.as_deref_mut() {
+            tr.tau.push(tau);
+        }
         advance(&mut dp, &p, &mut x, t0, t1, tau, s.arm_locked)?;
     }
     Ok(log)
@@ -299,6 +337,36 @@ mod tests {
         assert!(log.arm_locked && log.theta0.iter().all(|&x| x == 0.0) && log.tau.iter().all(|&x| x == 0.0));
         let amp = |r: std::ops::Range<usize>| log.theta1[r].iter().map(|x| (x - PI).abs()).fold(0.0, f64::max);
         assert!(amp(4000..5001) < amp(0..1000), "the swing decays");
+    }
+
+    #[test]
+    fn the_truth_comes_with_the_same_log_and_explains_it() {
+        for s in [short(3), SynthSettings { arm_locked: true, initial_state: [0.0, 0.0, PI + 1.0, 0.0], ..short(4) }] {
+            let (log, truth) = synthesize_with_truth(&s).unwrap();
+            assert_eq!(log, synthesize(&s).unwrap());
+            assert_eq!((truth.x.len(), truth.tau.len()), (log.len(), log.len() - 1));
+            let q1 = 2.0 * PI / 4096.0;
+            for k in 0..log.len() {
+                // Quantisation floors: the logged angle is at most one count below the true one.
+                let d = truth.x[k][THETA1] - log.theta1[k];
+                assert!(
+                    (0.0..q1 * (1.0 + 1e-9)).contains(&d),
+                    "θ1 at {k}: true {} logged {}",
+                    truth.x[k][THETA1],
+                    log.theta1[k]
+                );
+            }
+            let noise: Vec<f64> = truth.tau.iter().zip(&log.tau).map(|(a, c)| a - c).collect();
+            if s.arm_locked {
+                assert!(truth.tau.iter().all(|&t| t == 0.0));
+            } else {
+                let rms = (noise.iter().map(|e| e * e).sum::<f64>() / noise.len() as f64).sqrt();
+                assert!(
+                    (rms / s.torque_noise - 1.0).abs() < 0.1,
+                    "the applied torque is the command plus noise of σ {rms}"
+                );
+            }
+        }
     }
 
     #[test]
