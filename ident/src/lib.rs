@@ -11,6 +11,7 @@
 #![warn(clippy::unwrap_used, clippy::expect_used)]
 
 pub mod consistent;
+pub mod crb;
 pub mod csv_out;
 mod error;
 pub mod filter;
