@@ -1,70 +1,451 @@
-//! Accuracy over seeds: identifies ten seeded synthetic logs (10 s, 1 kHz, ×4
-//! encoders of 500 and 1024 CPR, 1 mN·m torque noise, parameters other than
-//! Table I) and prints, per parameter, the largest and RMS relative error, how
-//! many logs meet the target, and the largest error in standard errors.
+//! Accuracy of `furuta identify` against the Cramér–Rao bound, over seeded synthetic logs.
 //!
-//! `cargo run --release -p furuta-ident --example accuracy [multisine|pulse-train] [amplitude N·m] [horizons s,…] [torque noise N·m]`
-use furuta_ident::pipeline::{IdentifySettings, identify};
-use furuta_ident::synth::{SynthSettings, synthesize};
-use furuta_model::Excitation;
+//! Five cases (issue 9, point 3), each fitted on `--seeds` logs (default 10):
+//! - (a) the paper's pulse, 0.17 N·m for 0.2 s from rest hanging down, 6 s, Table I with
+//!   b0 = 3.5e-4, fc0 = 1.5e-3, b1 = 1.2e-5, fc1 = 7e-5, ×4 encoders of 500 and 1024 lines,
+//!   no torque noise;
+//! - (b) the same with 0.5 mN·m of unlogged torque noise;
+//! - (c) the multisine of the former accuracy example (the example rig, 50 mN·m RMS over
+//!   0.2–4 Hz, 10 s, 1 mN·m of torque noise);
+//! - (d) a stop-and-go pulse train of ±0.08 N·m (0.15 s pulses, one each way every 2 s),
+//!   the parameters of (a), 10 s, 0.5 mN·m;
+//! - (e) a drop test with the arm held: the pendulum released 1.6 rad (92°, as the real drop
+//!   test of resources/real/) from hanging, 12 s, the parameters of (a); J1, b1 and fc1 free, l1 known.
+//!
+//! A log without torque noise is the same for every seed; there the seed places each
+//! encoder's zero within one count (θ0(0) in [0, Δ0), θ1(0) within ±Δ1/2 of its nominal
+//! value), as repeating the experiment would.
+//!
+//! Per case and parameter it prints the RMS and mean error, the mean reported standard
+//! error and the Cramér–Rao bound ([`furuta_ident::crb`], the RMS over the seeds of each
+//! log's bound), all in % of the true value, the ratios RMS/CRB, |mean|/RMS and
+//! stderr/RMS, and how many seeds meet the first identification issue's accuracy target.
+//! A ✗ marks a missed target of issue 9: RMS ≤ 1.5 × CRB, |mean| ≤ 0.5 × RMS, stderr within
+//! 0.7–1.5 × RMS, and the accuracy target on every seed of (a), (c) and (d); a † marks a
+//! bound above that accuracy target. The output is Markdown.
+//!
+//! `cargo run --release -p furuta-ident --example accuracy [--seeds N] [--cases a,b,c,d,e]
+//! [--process-noise none|auto|VALUE] [--json FILE]`
+//!
+//! `--process-noise` sets `IdentifySettings.output_error.process_noise` (VALUE: the
+//! disturbance torque's standard deviation per sample [N·m]).
+use std::f64::consts::PI;
+use std::process::ExitCode;
+use std::time::Instant;
 
-fn main() {
-    let args: Vec<String> = std::env::args().collect();
-    let kind = args.get(1).map_or("multisine", String::as_str);
-    let amplitude: f64 = args.get(2).and_then(|a| a.parse().ok()).unwrap_or(0.05);
-    let mut settings = IdentifySettings::default();
-    if let Some(h) = args.get(3) {
-        settings.output_error.horizons = h.split(',').map(|v| v.parse().expect("horizon in s")).collect();
+use furuta_ident::ParameterMask;
+use furuta_ident::crb::bound_from_truth;
+use furuta_ident::oe::ProcessNoise;
+use furuta_ident::pipeline::{IdentifySettings, identify};
+use furuta_ident::quantisation::encoder_resolution;
+use furuta_ident::synth::{SynthSettings, example_rig, synthesize_with_truth};
+use furuta_model::state::{THETA0, THETA1};
+use furuta_model::{Excitation, ParameterId, Parameters, Pulse};
+use serde_json::json;
+
+/// One case of the matrix.
+struct Case {
+    /// Its letter, as `--cases` names it.
+    key: &'static str,
+    /// What the log is, in words.
+    title: &'static str,
+    /// The synthetic log (the seed is set per run).
+    synth: SynthSettings,
+    /// The fitted parameters, in report order.
+    free: Vec<ParameterId>,
+    /// Whether the first identification issue's accuracy targets apply to every seed.
+    accuracy_targets: bool,
+    /// The identification's settings.
+    identify: IdentifySettings,
+}
+
+/// Accuracy target of the first identification issue, per parameter [% of the true value].
+fn accuracy_target(id: ParameterId) -> f64 {
+    use ParameterId::*;
+    match id {
+        I0 | J1 | L1 => 0.1,
+        B0 | Fc0 => 2.0,
+        _ => 15.0,
     }
-    let noise: f64 = args.get(4).and_then(|a| a.parse().ok()).unwrap_or(1e-3);
-    let truth = furuta_ident::synth::example_rig();
-    let targets = [("I0", 0.1), ("J1", 0.1), ("l1", 0.1), ("b0", 2.0), ("fc0", 2.0), ("b1", 15.0), ("fc1", 15.0)];
-    let excitation = match kind {
-        "pulse-train" => Excitation::PulseTrain { amplitude, period: 2.0, width: 0.15 },
-        _ => Excitation::Multisine { rms: amplitude, f_min: 0.2, f_max: 4.0, count: 20 },
+}
+
+/// Table I with the friction of the paper's kind of experiment (cases a, b, d, e).
+fn paper_rig() -> Parameters {
+    Parameters { b0: 3.5e-4, fc0: 1.5e-3, b1: 1.2e-5, fc1: 7e-5, ..Parameters::default() }
+}
+
+/// The five cases, identified with `identify` (its process-noise setting already chosen).
+fn cases(identify: &IdentifySettings) -> Vec<Case> {
+    use ParameterId::*;
+    let all = vec![I0, J1, L1, B0, Fc0, B1, Fc1];
+    let pulse = SynthSettings {
+        parameters: paper_rig(),
+        excitation: Excitation::Pulse(Pulse::PAPER),
+        duration: 6.0,
+        torque_noise: 0.0,
+        ..SynthSettings::default()
     };
-    let seeds = 1..=10u64;
-    let mut errors = vec![Vec::new(); targets.len()];
-    let mut zs = vec![Vec::new(); targets.len()];
-    let mut seconds = Vec::new();
-    for seed in seeds.clone() {
-        let log = synthesize(&SynthSettings {
-            parameters: truth,
-            excitation: excitation.clone(),
-            seed,
-            torque_noise: noise,
-            ..SynthSettings::default()
-        })
-        .expect("synthetic log");
-        let start = std::time::Instant::now();
-        let fit = identify(&[log], &settings, &mut |_| {}).expect("fit");
-        seconds.push(start.elapsed().as_secs_f64());
-        for (i, (name, _)) in targets.iter().enumerate() {
-            let e = fit.estimates.iter().find(|e| e.name == *name).expect("estimate");
-            let t = truth.get(name).expect("parameter");
-            let v = e.value.unwrap_or(f64::NAN);
-            errors[i].push(100.0 * (v - t) / t);
-            zs[i].push(((v - t) / e.stderr.unwrap_or(f64::NAN)).abs());
+    let mut locked = identify.clone();
+    locked.mask = ParameterMask::with_free(&[J1, B1, Fc1]);
+    // l1 known (Table I); J1 starts 10 % off, the friction at 0.
+    locked.known = Parameters { j1: 1.1 * paper_rig().j1, ..Parameters::default() };
+    vec![
+        Case {
+            key: "a",
+            title: "paper's pulse 0.17 N·m × 0.2 s, 6 s, no torque noise",
+            synth: pulse.clone(),
+            free: all.clone(),
+            accuracy_targets: true,
+            identify: identify.clone(),
+        },
+        Case {
+            key: "b",
+            title: "paper's pulse, 6 s, 0.5 mN·m torque noise",
+            synth: SynthSettings { torque_noise: 5e-4, ..pulse.clone() },
+            free: all.clone(),
+            accuracy_targets: false,
+            identify: identify.clone(),
+        },
+        Case {
+            key: "c",
+            title: "multisine 50 mN·m RMS 0.2–4 Hz, example rig, 10 s, 1 mN·m",
+            synth: SynthSettings {
+                parameters: example_rig(),
+                excitation: Excitation::Multisine { rms: 0.05, f_min: 0.2, f_max: 4.0, count: 20 },
+                torque_noise: 1e-3,
+                ..SynthSettings::default()
+            },
+            free: all.clone(),
+            accuracy_targets: true,
+            identify: identify.clone(),
+        },
+        Case {
+            key: "d",
+            title: "stop-and-go pulse train ±0.08 N·m × 0.15 s every 2 s, 10 s, 0.5 mN·m",
+            synth: SynthSettings {
+                parameters: paper_rig(),
+                excitation: Excitation::PulseTrain { amplitude: 0.08, period: 2.0, width: 0.15 },
+                torque_noise: 5e-4,
+                ..SynthSettings::default()
+            },
+            free: all,
+            accuracy_targets: true,
+            identify: identify.clone(),
+        },
+        Case {
+            key: "e",
+            title: "drop test, arm held, released 1.6 rad from hanging, 12 s",
+            synth: SynthSettings {
+                parameters: paper_rig(),
+                arm_locked: true,
+                initial_state: [0.0, 0.0, PI + 1.6, 0.0],
+                duration: 12.0,
+                torque_noise: 0.0,
+                ..SynthSettings::default()
+            },
+            free: vec![J1, B1, Fc1],
+            accuracy_targets: false,
+            identify: locked,
+        },
+    ]
+}
+
+/// Uniform numbers in [0, 1) from SplitMix64 (Steele, Lea & Flood 2014), for the encoder offsets.
+fn uniform(state: &mut u64) -> f64 {
+    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+}
+
+/// The log of `case` for `seed`: the seed drives the torque noise, or, without torque
+/// noise, places the encoders' zeros within one count.
+fn seeded(case: &Case, seed: u64) -> SynthSettings {
+    let mut s = SynthSettings { seed, ..case.synth.clone() };
+    if s.torque_noise == 0.0 {
+        let mut state = seed ^ 0x5EED_0FF5_E7C0_DE00;
+        if let Some(c) = s.cpr0 {
+            s.initial_state[THETA0] += uniform(&mut state) * encoder_resolution(f64::from(c));
+        }
+        if let Some(c) = s.cpr1 {
+            s.initial_state[THETA1] += (uniform(&mut state) - 0.5) * encoder_resolution(f64::from(c));
         }
     }
-    println!(
-        "{kind}, amplitude {amplitude} N·m, torque noise {noise} N·m, horizons {:?} s, seeds {seeds:?}; fit time mean {:.0} ms, max {:.0} ms",
-        settings.output_error.horizons,
-        1e3 * seconds.iter().sum::<f64>() / seconds.len() as f64,
-        1e3 * seconds.iter().cloned().fold(0.0, f64::max)
-    );
-    println!("{:<4} {:>9} {:>9} {:>8} {:>9}  target", "", "max |e|", "rms e", "within", "max |z|");
-    for (i, (name, target)) in targets.iter().enumerate() {
-        let a: Vec<f64> = errors[i].iter().map(|e| e.abs()).collect();
-        let n = a.len() as f64;
-        println!(
-            "{:<4} {:>8.3}% {:>8.3}% {:>5}/{} {:>9.2}  {target} %",
-            name,
-            a.iter().cloned().fold(0.0, f64::max),
-            (a.iter().map(|e| e * e).sum::<f64>() / n).sqrt(),
-            a.iter().filter(|&&e| e <= *target).count(),
-            a.len(),
-            zs[i].iter().cloned().fold(0.0, f64::max)
-        );
+    s
+}
+
+/// What was measured of one parameter over the seeds [% of the true value].
+#[derive(Default)]
+struct Column {
+    /// Estimation errors of the fits.
+    errors: Vec<f64>,
+    /// Reported standard errors of the fits.
+    stderrs: Vec<f64>,
+    /// The Cramér–Rao bound of each seed's log.
+    bounds: Vec<f64>,
+}
+
+/// The summary of one parameter of one case.
+struct Row {
+    name: &'static str,
+    rms: f64,
+    mean: f64,
+    stderr: f64,
+    crb: f64,
+    within: usize,
+    fits: usize,
+    target: f64,
+}
+
+impl Row {
+    fn of(id: ParameterId, c: &Column) -> Row {
+        let n = c.errors.len() as f64;
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        let rms = |v: &[f64]| (v.iter().map(|e| e * e).sum::<f64>() / v.len() as f64).sqrt();
+        let target = accuracy_target(id);
+        Row {
+            name: id.name(),
+            rms: if n > 0.0 { rms(&c.errors) } else { f64::NAN },
+            mean: if n > 0.0 { mean(&c.errors) } else { f64::NAN },
+            stderr: if c.stderrs.is_empty() { f64::NAN } else { mean(&c.stderrs) },
+            crb: if c.bounds.is_empty() { f64::NAN } else { rms(&c.bounds) },
+            within: c.errors.iter().filter(|e| e.abs() <= target).count(),
+            fits: c.errors.len(),
+            target,
+        }
     }
+}
+
+/// A number for the table, "—" when not available.
+fn num(v: f64, digits: usize) -> String {
+    if v.is_finite() { format!("{v:.digits$}") } else { "—".into() }
+}
+
+/// A ratio with a ✗ when it misses `ok`.
+fn ratio(v: f64, ok: impl Fn(f64) -> bool) -> String {
+    if !v.is_finite() {
+        return "—".into();
+    }
+    format!("{v:.2}{}", if ok(v) { "" } else { " ✗" })
+}
+
+/// The command line, parsed.
+struct Options {
+    seeds: u64,
+    cases: Vec<String>,
+    process_noise: Option<ProcessNoise>,
+    json: Option<String>,
+}
+
+fn parse(args: &[String]) -> Result<Options, String> {
+    let mut o = Options {
+        seeds: 10,
+        cases: ["a", "b", "c", "d", "e"].map(String::from).to_vec(),
+        process_noise: None,
+        json: None,
+    };
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        let mut value = || it.next().cloned().ok_or_else(|| format!("{a} needs a value"));
+        match a.as_str() {
+            "--seeds" => {
+                let v = value()?;
+                o.seeds = v.parse().ok().filter(|&n| n > 0).ok_or(format!("--seeds {v}: give a whole number ≥ 1"))?;
+            }
+            "--cases" => {
+                let v = value()?;
+                o.cases = v.split(',').map(|c| c.trim().to_string()).collect();
+                if let Some(c) = o.cases.iter().find(|c| !["a", "b", "c", "d", "e"].contains(&c.as_str())) {
+                    return Err(format!("--cases {v}: `{c}` is not one of a, b, c, d, e"));
+                }
+            }
+            "--process-noise" => {
+                let v = value()?;
+                o.process_noise = Some(match v.as_str() {
+                    "none" => ProcessNoise::None,
+                    "auto" => ProcessNoise::Auto,
+                    _ => match v.parse::<f64>() {
+                        Ok(x) if x.is_finite() && x >= 0.0 => ProcessNoise::TorqueStd(x),
+                        _ => return Err(format!("--process-noise {v}: give none, auto or a torque [N·m] ≥ 0")),
+                    },
+                });
+            }
+            "--json" => o.json = Some(value()?),
+            _ => return Err(format!("unknown argument {a}")),
+        }
+    }
+    Ok(o)
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let options = match parse(&args) {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!(
+                "accuracy: {e}\nusage: accuracy [--seeds N] [--cases a,b,c,d,e] [--process-noise none|auto|VALUE] [--json FILE]"
+            );
+            return ExitCode::from(2);
+        }
+    };
+    let mut settings = IdentifySettings::default();
+    if let Some(q) = options.process_noise {
+        settings.output_error.process_noise = q;
+    }
+    let noise = match settings.output_error.process_noise {
+        ProcessNoise::None => "none".to_string(),
+        ProcessNoise::Auto => "auto".to_string(),
+        ProcessNoise::TorqueStd(v) => format!("{v} N·m"),
+    };
+    let seeds = options.seeds;
+    println!(
+        "Accuracy over {seeds} seeds per case (`--process-noise {noise}`, horizons {:?} s); errors, standard errors and \
+         the Cramér–Rao bound in % of the true value.\n",
+        settings.output_error.horizons
+    );
+    let mut summary = Vec::new();
+    let mut table = Vec::new();
+    let mut out = Vec::new();
+    for case in cases(&settings).into_iter().filter(|c| options.cases.iter().any(|k| k == c.key)) {
+        let mut columns: Vec<Column> = case.free.iter().map(|_| Column::default()).collect();
+        let mut seconds = Vec::new();
+        let mut failures = Vec::new();
+        for seed in 1..=seeds {
+            let s = seeded(&case, seed);
+            let (log, truth) = match synthesize_with_truth(&s) {
+                Ok(v) => v,
+                Err(e) => {
+                    failures.push(format!("seed {seed}: synth: {e}"));
+                    continue;
+                }
+            };
+            match bound_from_truth(&[(&s, &truth)], &case.free) {
+                Ok(b) => {
+                    for (j, &id) in case.free.iter().enumerate() {
+                        columns[j].bounds.push(100.0 * b.std[j] / s.parameters[id]);
+                    }
+                }
+                Err(e) => failures.push(format!("seed {seed}: bound: {e}")),
+            }
+            let start = Instant::now();
+            let fit = identify(&[log], &case.identify, &mut |_| {});
+            seconds.push(start.elapsed().as_secs_f64());
+            let fit = match fit {
+                Ok(f) => f,
+                Err(e) => {
+                    failures.push(format!("seed {seed}: fit: {e}"));
+                    continue;
+                }
+            };
+            for (j, &id) in case.free.iter().enumerate() {
+                let t = s.parameters[id];
+                match fit.estimates.iter().find(|e| e.name == id.name()).and_then(|e| e.value.map(|v| (v, e.stderr))) {
+                    Some((v, se)) => {
+                        columns[j].errors.push(100.0 * (v - t) / t);
+                        if let Some(se) = se {
+                            columns[j].stderrs.push(100.0 * se / t);
+                        }
+                    }
+                    None => failures.push(format!("seed {seed}: {id} not determined")),
+                }
+            }
+        }
+        let mean_s = seconds.iter().sum::<f64>() / seconds.len().max(1) as f64;
+        let max_s = seconds.iter().copied().fold(0.0, f64::max);
+        let free: Vec<&str> = case.free.iter().map(|id| id.name()).collect();
+        summary.push(format!(
+            "| ({}) | {} | {} | {} | {} | {:.2} | {:.2} |",
+            case.key,
+            case.title,
+            free.join(", "),
+            seeds,
+            failures.len(),
+            mean_s,
+            max_s
+        ));
+        let mut rows_json = Vec::new();
+        for (j, &id) in case.free.iter().enumerate() {
+            let r = Row::of(id, &columns[j]);
+            let within = if case.accuracy_targets {
+                format!("{}/{} ≤ {} %{}", r.within, seeds, r.target, if r.within as u64 == seeds { "" } else { " ✗" })
+            } else {
+                format!("{}/{} ≤ {} %", r.within, r.fits, r.target)
+            };
+            let dagger = if case.accuracy_targets && r.crb > r.target { " †" } else { "" };
+            table.push(format!(
+                "| ({}) | {} | {} | {} | {} | {}{} | {} | {} | {} | {} |",
+                case.key,
+                r.name,
+                num(r.rms, 3),
+                num(r.mean, 3),
+                num(r.stderr, 3),
+                num(r.crb, 3),
+                dagger,
+                ratio(r.rms / r.crb, |v| v <= 1.5),
+                ratio(r.mean.abs() / r.rms, |v| v <= 0.5),
+                ratio(r.stderr / r.rms, |v| (0.7..=1.5).contains(&v)),
+                within
+            ));
+            rows_json.push(json!({
+                "name": r.name,
+                "rms_error_pct": r.rms,
+                "mean_error_pct": r.mean,
+                "mean_stderr_pct": r.stderr,
+                "crb_pct": r.crb,
+                "rms_over_crb": r.rms / r.crb,
+                "abs_mean_over_rms": r.mean.abs() / r.rms,
+                "stderr_over_rms": r.stderr / r.rms,
+                "target_pct": r.target,
+                "within_target": r.within,
+                "fits": r.fits,
+                "errors_pct": columns[j].errors,
+            }));
+        }
+        for f in &failures {
+            eprintln!("({}) {f}", case.key);
+        }
+        out.push(json!({
+            "case": case.key,
+            "title": case.title,
+            "seeds": seeds,
+            "accuracy_targets": case.accuracy_targets,
+            "failures": failures,
+            "fit_time_mean_s": mean_s,
+            "fit_time_max_s": max_s,
+            "parameters": rows_json,
+        }));
+    }
+    println!("| case | log | free | seeds | failures | fit time mean [s] | max [s] |");
+    println!("|---|---|---|---|---|---|---|");
+    for l in &summary {
+        println!("{l}");
+    }
+    println!();
+    println!(
+        "| case | parameter | RMS error [%] | mean error [%] | mean stderr [%] | CRB [%] | RMS/CRB | \\|mean\\|/RMS | stderr/RMS | within target |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+    for l in &table {
+        println!("{l}");
+    }
+    println!(
+        "\n✗: a target missed (RMS ≤ 1.5 × CRB; |mean| ≤ 0.5 × RMS; stderr within 0.7–1.5 × RMS; every seed within the \
+         accuracy target in (a), (c), (d)). †: the bound itself is above the accuracy target."
+    );
+    if let Some(path) = &options.json {
+        let doc = json!({ "seeds": seeds, "process_noise": noise, "cases": out });
+        let text = match serde_json::to_string_pretty(&doc) {
+            Ok(t) => t,
+            Err(e) => {
+                eprintln!("accuracy: {e}");
+                return ExitCode::FAILURE;
+            }
+        };
+        if let Err(e) = std::fs::write(path, text + "\n") {
+            eprintln!("accuracy: {path}: {e}");
+            return ExitCode::FAILURE;
+        }
+    }
+    ExitCode::SUCCESS
 }
