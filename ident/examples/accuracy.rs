@@ -188,17 +188,26 @@ struct Column {
 
 /// The summary of one parameter of one case.
 struct Row {
+    /// The parameter's name.
     name: &'static str,
+    /// RMS of the errors over the fits [%].
     rms: f64,
+    /// Mean error [%].
     mean: f64,
+    /// Mean reported standard error [%].
     stderr: f64,
+    /// RMS over the seeds of the Cramér–Rao bound [%].
     crb: f64,
+    /// Fits within the accuracy target.
     within: usize,
+    /// Fits that gave a value.
     fits: usize,
+    /// The accuracy target [%].
     target: f64,
 }
 
 impl Row {
+    /// The summary of parameter `id` from its column `c`.
     fn of(id: ParameterId, c: &Column) -> Row {
         let n = c.errors.len() as f64;
         let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
@@ -232,12 +241,17 @@ fn ratio(v: f64, ok: impl Fn(f64) -> bool) -> String {
 
 /// The command line, parsed.
 struct Options {
+    /// Seeds per case (1 ..= seeds).
     seeds: u64,
+    /// The cases to run, by letter.
     cases: Vec<String>,
+    /// The output-error stage's process noise; `None` for its default.
     process_noise: Option<ProcessNoise>,
+    /// Where to write the JSON, if anywhere.
     json: Option<String>,
 }
 
+/// Parses the arguments after the program name; the error says which one is wrong.
 fn parse(args: &[String]) -> Result<Options, String> {
     let mut o = Options {
         seeds: 10,
