@@ -334,11 +334,15 @@ pub fn fit(
 pub const DEFAULT_HORIZON: f64 = 0.05;
 
 /// Standard deviation of the state noise on every continuity defect, besides the
-/// disturbance torque: (θ0 [rad], θ̇0 [rad/s], θ1 [rad], θ̇1 [rad/s]). Far below what an
-/// encoder resolves and above the RK4 discretisation error of one segment, so that the
-/// defects are equality constraints for `ProcessNoise::None` in all but name, while the
-/// defect covariance stays invertible (the merit function of the step control is finite).
-const STATE_NOISE: [f64; N_STATES] = [1e-9, 1e-7, 1e-9, 1e-7];
+/// disturbance torque: (θ0 [rad], θ̇0 [rad/s], θ1 [rad], θ̇1 [rad/s]). A thousandth of an
+/// encoder step of a 1000-line encoder (×4) and its rate over 0.01 s: so small that the
+/// defects are equality constraints for `ProcessNoise::None` as far as any log can tell
+/// (over 6 s of 0.05 s segments it lets the state wander by 1e-5 rad, a hundredth of an
+/// encoder step), and large enough that a long, nearly chaotic log stays a well-posed
+/// problem: the information a defect passes from one segment to the previous is bounded
+/// by 1/q, where an exact constraint would let it grow exponentially along the log (the
+/// Riccati recursion then loses all precision, measured on a 60 s multisine log with 1e-9 rad).
+const STATE_NOISE: [f64; N_STATES] = [1e-6, 1e-4, 1e-6, 1e-4];
 
 /// Search range of the disturbance torque's standard deviation [N·m] for `ProcessNoise::Auto`.
 const TORQUE_STD_RANGE: (f64, f64) = (1e-7, 1.0);
@@ -578,13 +582,26 @@ impl<'a, 'b> Marquardt<'a, 'b> {
                 })
             }
         }
-        let solver = BrentOpt::new(lo.ln(), hi.ln()).set_tolerance(1e-6, 2e-3);
-        match Executor::new(Objective(self), solver).configure(|s| s.max_iters(60)).run() {
-            Ok(r) => match r.state().get_best_param() {
-                Some(&b) if b.is_finite() => b.exp(),
-                _ => lo,
-            },
-            Err(_) => lo,
+        // A coarse grid first (every factor of about 3), so that Brent's method refines the
+        // best bracket rather than any local minimum; then Brent within it.
+        let objective = Objective(self);
+        let (a, b) = (lo.ln(), hi.ln());
+        let count = (((b - a) / 3f64.ln()).ceil() as usize).max(2);
+        let grid: Vec<f64> = (0..=count).map(|i| a + (b - a) * i as f64 / count as f64).collect();
+        let values: Vec<f64> = grid.iter().map(|u| objective.cost(u).unwrap_or(f64::INFINITY)).collect();
+        let best = (0..grid.len()).min_by(|&i, &j| values[i].total_cmp(&values[j])).unwrap_or(0);
+        if !values[best].is_finite() {
+            return hi;
+        }
+        let (l, r) = (grid[best.saturating_sub(1)], grid[(best + 1).min(grid.len() - 1)]);
+        let solver = BrentOpt::new(l, r).set_tolerance(1e-6, 2e-3);
+        let found = match Executor::new(objective, solver).configure(|s| s.max_iters(40)).run() {
+            Ok(r) => r.state().get_best_param().copied().filter(|v| v.is_finite()),
+            Err(_) => None,
+        };
+        match found {
+            Some(u) if Objective(self).cost(&u).unwrap_or(f64::INFINITY) <= values[best] => u.exp(),
+            _ => grid[best].exp(),
         }
     }
 

@@ -135,6 +135,8 @@ pub(crate) fn solve(
             let kmat = ch.solve(&hwa);
             let kvec = ch.solve(&gw);
             vm = hu.view((0, 0), (nl, nl)) - hwa.transpose() * &kmat;
+            // Round-off would otherwise let the recursion drift from symmetry.
+            vm = 0.5 * (&vm + vm.transpose());
             vq = gu.rows(0, nl) - hwa.transpose() * &kvec;
             vc = cu + lc - 0.5 * gw.dot(&kvec);
             if want_step {
