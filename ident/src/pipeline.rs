@@ -223,14 +223,9 @@ fn identify_arm_locked(
         });
     }
     on_stage("output error (arm locked)");
-    let mut oe_settings = settings.output_error.clone();
-    // A drop test is not chaotic: after short horizons, fit the whole log in one piece.
-    let longest = logs.iter().map(|l| l.duration()).fold(0.0, f64::max);
-    for h in [1.0, 4.0, longest] {
-        if h <= longest && oe_settings.horizons.last().is_none_or(|&l| h > l) {
-            oe_settings.horizons.push(h);
-        }
-    }
+    // The continuity defects make the default segments (10 samples at 100 Hz) fit a drop
+    // test as one simulation: no longer horizons are needed.
+    let oe_settings = settings.output_error.clone();
     let mut result = oe::stage(logs, &settings.known, &mask, &oe_settings)?;
     result.quality = with_free_run(logs, &result.parameters, &result.initial_states, result.quality)?;
     notes.append(&mut result.notes);

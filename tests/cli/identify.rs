@@ -282,7 +282,7 @@ fn a_reversed_arm_angle_is_called_a_poor_fit_and_reverse_theta0_repairs_it() {
 }
 
 #[test]
-fn unusable_horizons_and_logs_too_long_for_one_fit_are_refused_with_the_limit() {
+fn unusable_horizons_are_refused_and_a_long_log_is_fitted_whole() {
     let dir = tempfile::tempdir().unwrap();
     let log = synth(dir.path(), "log.csv", &["--duration", "2"]);
     for horizons in ["0.001", "1,0.3", "1e9", "-1"] {
@@ -292,11 +292,11 @@ fn unusable_horizons_and_logs_too_long_for_one_fit_are_refused_with_the_limit() 
     }
     let long = synth(dir.path(), "long.csv", &["--duration", "150", "--rate", "200"]);
     let json = dir.path().join("fit.json");
-    let out = furuta(&["identify", p(&long), "--json", p(&json), "--quiet"]);
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("at most 1500") && err.contains("shorter"), "{err}");
-    assert!(!json.exists());
+    // 150 s: beyond what the dense solve of earlier versions took (1500 unknowns, 110 s).
+    ok(&furuta(&["identify", p(&long), "--json", p(&json), "--quiet"]));
+    let fit: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(fit["status"], "converged");
+    assert!((value(&fit, "I0") - 6e-4).abs() < 3e-3 * 6e-4, "{}", value(&fit, "I0"));
 }
 
 #[test]

@@ -25,7 +25,6 @@
 //! per segment).
 
 mod bounds;
-mod dequantise;
 mod initial;
 mod shooting;
 mod structured;
@@ -113,12 +112,12 @@ pub struct OutputErrorFit {
     pub iterations: u64,
     /// RMS of the θ0 and θ1 residuals of the last horizon [rad].
     pub rms: (f64, f64),
-    /// The last horizon [s].
+    /// Horizon of `predictions` [s]: [`PREDICTION_HORIZON`], or the last shooting horizon if longer.
     pub horizon: f64,
     /// Estimated state (θ0, θ̇0, θ1, θ̇1) at the first sample of each log.
     pub initial_states: Vec<State>,
-    /// Short-horizon prediction of every log: simulated (θ0, θ1) at every sample,
-    /// segment by segment from the estimated segment states.
+    /// Short-horizon prediction of every log: simulated (θ0, θ1) at every sample, each
+    /// stretch of `horizon` from the fitted state at its start, with no disturbance.
     pub predictions: Vec<Vec<(f64, f64)>>,
     /// The minimised objective [1]: ½ Σ of the squared residuals, each divided by its
     /// assumed standard deviation (measurements and continuity defects), at the optimum.
@@ -183,17 +182,21 @@ pub fn fit(
     if !(settings.max_step.is_finite() && settings.max_step > 0.0) {
         return Err(IdentError::InvalidOption { name: "max-step".into(), message: "must be > 0".into() });
     }
-    // Encoder readings become smooth angles (see `dequantise`); the residual
-    // scale stays Δ/√12, an upper bound of the reconstruction's error.
+    // An encoder reading θ = floor(θ_true/Δ)·Δ becomes the centre of its cell, θ + Δ/2, and its
+    // error is taken as white with σ = Δ/√12. A smoothing reconstruction from the edge times
+    // (as earlier versions did) is biased where the motion is fast against the sample rate and
+    // its errors are correlated, which the smoother here would trust: measured on 100 s
+    // multisine logs with 1 mN·m, I0 came out +0.08 % (13 σ) at 1 kHz and +0.78 % at 200 Hz with
+    // it, −0.001 % and −0.02 % with cell centres.
     let logs: Vec<RigLog> = logs
         .iter()
         .map(|l| {
             let mut l = l.clone();
             if let Some(d) = l.resolution0.filter(|_| !l.arm_locked) {
-                l.theta0 = dequantise::dequantise(&l.theta0, d);
+                l.theta0.iter_mut().for_each(|v| *v += 0.5 * d);
             }
             if let Some(d) = l.resolution1 {
-                l.theta1 = dequantise::dequantise(&l.theta1, d);
+                l.theta1.iter_mut().for_each(|v| *v += 0.5 * d);
             }
             l
         })
@@ -257,10 +260,16 @@ pub fn fit(
     let problem = Shooting::new(logs, weights.clone(), *init, free.clone(), segments.clone(), threads);
     let lm = Marquardt::new(&problem, pv.clone(), xs.clone(), settings, sigma_tau)?;
     let params = problem.parameters(&pv);
-    let final_step = lm.step(0.0, false).ok_or_else(|| IdentError::Solver {
-        stage: "output error",
-        message: "the states are not determined by the logs at the optimum".into(),
-    })?;
+    // The undamped matrix, or the least damping that makes it definite (round-off in
+    // directions the logs hardly determine, which the covariance then shows).
+    let final_step =
+        [0.0, 1e-12, 1e-9, 1e-6].into_iter().find_map(|l| lm.step(l, false)).ok_or_else(|| IdentError::Solver {
+            stage: "output error",
+            message: "the fit ends where the logs do not determine the segment states: the model does not follow \
+                      the logs as given (check --degrees, --cpr0/--cpr1, --tau-scale, the columns and the angle \
+                      directions, --reverse-theta0/1)"
+                .into(),
+        })?;
     let cost = lm.merit;
     let residuals = lm.residuals;
     let unknowns = np + segments.iter().map(Segment::nx).sum::<usize>();
@@ -286,8 +295,8 @@ pub fn fit(
                 .into(),
         };
     }
-    // Residual RMS and the short-horizon prediction, segment by segment.
-    let mut predictions: Vec<Vec<(f64, f64)>> = logs.iter().map(|l| Vec::with_capacity(l.t.len())).collect();
+    // Residual RMS of the smoothed states, segment by segment.
+    let mut smoothed: Vec<Vec<State>> = logs.iter().map(|l| Vec::with_capacity(l.t.len())).collect();
     let (mut s0, mut s1, mut m0, mut m1) = (0.0, 0.0, 0usize, 0usize);
     let mut initial_states = vec![[0.0; N_STATES]; logs.len()];
     for (s, x0) in segments.iter().zip(&xs) {
@@ -298,13 +307,30 @@ pub fn fit(
         let l = &logs[s.log];
         for (j, x) in states.iter().enumerate() {
             let k = s.start + j;
-            predictions[s.log].push((x[THETA0], x[THETA1]));
             s1 += (x[THETA1] - l.theta1[k]).powi(2);
             m1 += 1;
             if !s.locked {
                 s0 += (x[THETA0] - l.theta0[k]).powi(2);
                 m0 += 1;
             }
+            smoothed[s.log].push(*x);
+        }
+    }
+    // The prediction: every PREDICTION_HORIZON, a simulation without any defect from the
+    // smoothed state. Unlike the smoothed states (which the disturbance torque may bend
+    // towards any log), it shows whether the model itself follows the log.
+    let prediction_horizon = PREDICTION_HORIZON.max(horizon);
+    let mut predictions: Vec<Vec<(f64, f64)>> = logs.iter().map(|l| Vec::with_capacity(l.t.len())).collect();
+    for (i, l) in logs.iter().enumerate() {
+        let len = ((prediction_horizon / l.dt).round() as usize).max(2);
+        let mut start = 0;
+        while start < l.t.len() {
+            let this = len.min(l.t.len() - start);
+            let seg = Segment { log: i, start, len: this, locked: l.arm_locked, linked: false };
+            for x in problem.segment_states(&seg, &params, &smoothed[i][start]) {
+                predictions[i].push((x[THETA0], x[THETA1]));
+            }
+            start += this;
         }
     }
     let rms = ((s0 / m0.max(1) as f64).sqrt(), (s1 / m1.max(1) as f64).sqrt());
@@ -324,11 +350,15 @@ pub fn fit(
         status,
         iterations,
         rms,
-        horizon,
+        horizon: prediction_horizon,
         initial_states,
         predictions,
     })
 }
+
+/// Horizon of the reported prediction [s]: each stretch of this length is simulated from the
+/// fitted state at its start, with no disturbance (the segments' own horizon when longer).
+pub const PREDICTION_HORIZON: f64 = 0.3;
 
 /// Default segment length [s] (see [`OutputErrorSettings::horizons`]).
 pub const DEFAULT_HORIZON: f64 = 0.05;
@@ -697,11 +727,15 @@ impl<'a, 'b> Marquardt<'a, 'b> {
                 }
                 let rho = (self.merit - merit) / predicted;
                 if merit.is_finite() && predicted > 0.0 && rho > 1e-4 {
-                    self.pv = pv;
-                    self.xs = xs;
-                    lambda *= (1.0 - (2.0 * rho - 1.0).powi(3)).max(1.0 / 3.0);
-                    accepted = true;
-                    break;
+                    let old = (std::mem::replace(&mut self.pv, pv), std::mem::replace(&mut self.xs, xs));
+                    if self.linearise().is_ok() {
+                        lambda *= (1.0 - (2.0 * rho - 1.0).powi(3)).max(1.0 / 3.0);
+                        accepted = true;
+                        break;
+                    }
+                    // Finite in f64 but not in its sensitivities (they overflow): a step too far.
+                    (self.pv, self.xs) = old;
+                    self.linearise()?;
                 }
                 if !(predicted > 0.0) || predicted <= 1e-15 * self.merit.max(1.0) {
                     // The model predicts no decrease: the current point is a minimum.
@@ -724,7 +758,6 @@ impl<'a, 'b> Marquardt<'a, 'b> {
                 }
                 return Ok(Outcome { status: FitStatus::Converged, iterations });
             }
-            self.linearise()?;
             self.rescale();
             if auto && self.sigma_tau > 0.0 {
                 let s = self.sigma_tau;
