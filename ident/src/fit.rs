@@ -190,6 +190,9 @@ pub struct Fit {
     pub initial_states: Vec<State>,
     /// The noise found by the output-error stage; `None` for the least-squares stages.
     pub noise: Option<NoiseEstimate>,
+    /// Profile likelihoods and their 95 % intervals of the parameters asked for
+    /// ([`crate::profile::profile`]); empty unless asked for.
+    pub profiles: Vec<crate::profile::Profile>,
 }
 
 impl FitQuality {

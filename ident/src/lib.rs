@@ -19,6 +19,7 @@ pub mod log;
 pub mod lsq;
 pub mod oe;
 pub mod pipeline;
+pub mod profile;
 pub mod quality;
 pub mod quantisation;
 pub mod regressor;

@@ -86,10 +86,71 @@ pub fn table(fit: &Fit) -> String {
             rad(n.theta1)
         ));
     }
+    s.push_str(&profile_lines(fit));
     for n in &fit.notes {
         s.push_str(&format!("note: {n}\n"));
     }
     s
+}
+
+/// The table's lines of the profile likelihoods: one per profiled parameter with its 95 %
+/// interval (an open end as "open") beside p̂ ± 1.96·σ, then the profiles' notes.
+fn profile_lines(fit: &Fit) -> String {
+    let mut s = String::new();
+    let Some(first) = fit.profiles.first() else { return s };
+    s.push_str(&format!(
+        "profile likelihood: 95 % intervals where 2·Δcost/s² < {:.2} (χ²₁), s² = {:.4}\n",
+        first.threshold, first.variance_factor
+    ));
+    s.push_str(&format!("{:<10} {:>15} {:>15}  {:<10} {}\n", "parameter", "lower", "upper", "unit", "p̂ ± 1.96·stderr"));
+    let end = |v: Option<f64>| v.filter(|v| v.is_finite()).map_or("open".into(), fmt_num);
+    for p in &fit.profiles {
+        let z = p.threshold.sqrt();
+        s.push_str(&format!(
+            "{:<10} {:>15} {:>15}  {:<10} [{}, {}]\n",
+            p.parameter.name(),
+            end(p.interval95[0]),
+            end(p.interval95[1]),
+            p.parameter.info().unit,
+            fmt_num(p.estimate - z * p.stderr),
+            fmt_num(p.estimate + z * p.stderr)
+        ));
+    }
+    for p in &fit.profiles {
+        for n in &p.notes {
+            s.push_str(&format!("note: profile of {}: {n}\n", p.parameter.name()));
+        }
+    }
+    s
+}
+
+/// The profiles as JSON: `{"NAME": {"interval95": [lower, upper] (null for an open end),
+/// "estimate", "stderr", "threshold", "variance_factor", "refits", "points": [{"value", "lr"}, …],
+/// "notes"}}`.
+fn profiles_json(fit: &Fit) -> Value {
+    let mut out = Map::new();
+    for p in &fit.profiles {
+        out.insert(
+            p.parameter.name().into(),
+            js!({
+                "interval95": interval_json(p),
+                "estimate": num(Some(p.estimate)),
+                "stderr": num(Some(p.stderr)),
+                "unit": p.parameter.info().unit,
+                "threshold": num(Some(p.threshold)),
+                "variance_factor": num(Some(p.variance_factor)),
+                "refits": p.refits,
+                "points": p.points.iter().map(|q| js!({"value": num(Some(q.value)), "lr": num(Some(q.lr))})).collect::<Vec<_>>(),
+                "notes": p.notes,
+            }),
+        );
+    }
+    Value::Object(out)
+}
+
+/// `[lower, upper]` of a profile's 95 % interval, `null` for an open end.
+fn interval_json(p: &crate::profile::Profile) -> Value {
+    js!([num(p.interval95[0]), num(p.interval95[1])])
 }
 
 fn quality_json(q: &FitQuality) -> Value {
@@ -103,19 +164,27 @@ fn quality_json(q: &FitQuality) -> Value {
 }
 
 /// The fit as a JSON value: `{"parameters": {"I0": {"value", "stderr", "unit", "fixed"}, …},
+/// "profiles": {"NAME": {…}} (see below),
 /// "fit": {"nrmse_theta0", …}, "noise": {"process_torque_std" [N·m], "theta0" [rad], "theta1" [rad]} or null, "status", "status_detail", "method", "logs", "correlation", "notes"}`.
+///
+/// A parameter whose profile likelihood was computed (`--profile`) also has `"interval95":
+/// [lower, upper]`, its 95 % profile-likelihood interval, an end `null` where the data bound it
+/// from one side only; a parameter not profiled has no `interval95` key (absent means not
+/// computed, unlike `[null, null]`: computed, and bounded by the data on neither side).
+/// `"profiles"` holds each profile's points and notes (empty without `--profile`).
 pub fn json_value(fit: &Fit) -> Value {
     let mut params = Map::new();
     for e in &fit.estimates {
-        params.insert(
-            e.name.clone(),
-            js!({
-                "value": num(e.value),
-                "stderr": num(if e.value.is_some() { e.stderr } else { None }),
-                "unit": e.unit,
-                "fixed": e.fixed,
-            }),
-        );
+        let mut entry = js!({
+            "value": num(e.value),
+            "stderr": num(if e.value.is_some() { e.stderr } else { None }),
+            "unit": e.unit,
+            "fixed": e.fixed,
+        });
+        if let Some(p) = fit.profiles.iter().find(|p| p.parameter.name() == e.name) {
+            entry["interval95"] = interval_json(p);
+        }
+        params.insert(e.name.clone(), entry);
     }
     let mut corr = Map::new();
     for (i, a) in fit.correlation_names.iter().enumerate() {
@@ -143,6 +212,7 @@ pub fn json_value(fit: &Fit) -> Value {
         "logs": fit.logs,
         "correlation": Value::Object(corr),
         "notes": fit.notes,
+        "profiles": profiles_json(fit),
     })
 }
 
@@ -272,6 +342,7 @@ mod tests {
             notes: vec!["a note".into()],
             initial_states: Vec::new(),
             noise: None,
+            profiles: Vec::new(),
         }
     }
 

@@ -89,6 +89,7 @@ impl StageResult {
             notes: self.notes,
             initial_states: self.initial_states,
             noise: self.noise,
+            profiles: Vec::new(),
         }
     }
 }

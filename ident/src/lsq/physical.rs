@@ -276,6 +276,7 @@ impl LeastSquares {
             notes: result.notes,
             initial_states: Vec::new(),
             noise: None,
+            profiles: Vec::new(),
         }
     }
 }

@@ -8,4 +8,5 @@ mod support;
 
 mod log_malformed;
 mod lsq;
+mod profile;
 mod robust;

@@ -1,0 +1,568 @@
+//! Profile-likelihood intervals of single parameters of an output-error fit.
+//!
+//! For a parameter p the profile is the least cost over every other unknown with p held at a
+//! trial value v: each point of it is a whole output-error refit ([`crate::oe::fit`]) with p
+//! removed from the free set. Its statistic is the scaled deviance
+//!
+//! LR(v) = 2·(cost(v) − cost(p̂)) / s²,  s² = 2·cost(p̂) / (residuals − unknowns),
+//!
+//! the likelihood ratio with the variance factor s² estimated from the residuals rather than taken
+//! from the assumed encoder weights, so that the interval does not depend on whether those weights
+//! are right (the usual scaled deviance of quasi-likelihood; McCullagh & Nelder 1989, § 9.2).
+//! The 95 % interval is {v : LR(v) < χ²₁(0.95) = 3.84} (Venzon & Moolgavkar 1988;
+//! Raue et al. 2009 for ODE models). Where the model is linear in p near p̂ the profile is the
+//! parabola ((v − p̂)/σ)² with σ the classical standard error, and the interval is p̂ ± 1.96 σ;
+//! where it is not (friction near its bound 0, a parameter the logs barely excite) the interval
+//! is not symmetric, and an end is open (`None`) when the statistic stays below 3.84 out to the
+//! parameter's physical bound (friction ≥ 0, inertias and lengths > 0) or far beyond the estimate.
+
+use crate::oe::{self, OutputErrorFit, OutputErrorSettings, ProcessNoise};
+use crate::pipeline::IdentifySettings;
+use crate::regressor::FRICTION;
+use crate::{Fit, FitStatus, IdentError, Method, ParameterMask, RigLog};
+use furuta_model::{ParameterId, Parameters};
+
+/// χ²₁ quantile at 0.95 [1]: the likelihood-ratio threshold of a 95 % interval of one parameter.
+pub const CHI2_1_95: f64 = 3.841_458_820_694_124;
+
+/// One evaluated point of a profile.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ProfilePoint {
+    /// The trial value v of the profiled parameter [its unit].
+    pub value: f64,
+    /// The scaled likelihood-ratio statistic LR(v) [1] (0 at the estimate).
+    pub lr: f64,
+}
+
+/// The profile likelihood of one parameter and the 95 % interval it gives.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Profile {
+    /// The profiled parameter.
+    pub parameter: ParameterId,
+    /// Its estimate p̂ [its unit], where LR = 0.
+    pub estimate: f64,
+    /// The standard error σ the bracketing steps by [its unit] (the fit's reported one, or where
+    /// the fit gives none, e.g. a friction held at its bound, that of a fit with p free).
+    pub stderr: f64,
+    /// The 95 % interval [lower, upper] [its unit]: where LR crosses [`Profile::threshold`];
+    /// an end is `None` when the data do not bound the parameter on that side.
+    pub interval95: [Option<f64>; 2],
+    /// The likelihood-ratio threshold of the interval, χ²₁(0.95) = 3.84 [1].
+    pub threshold: f64,
+    /// The variance factor s² = 2·cost(p̂)/(residuals − unknowns) that scales the statistic [1].
+    pub variance_factor: f64,
+    /// Every evaluated point over the plotted range (a grid over the interval and a margin,
+    /// the crossings, the estimate), by increasing value.
+    pub points: Vec<ProfilePoint>,
+    /// The output-error refits the profile took.
+    pub refits: usize,
+    /// Why an end is open, or what went wrong on the way.
+    pub notes: Vec<String>,
+}
+
+/// How a profile is searched.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProfileSettings {
+    /// Likelihood-ratio threshold [1]. Default [`CHI2_1_95`].
+    pub threshold: f64,
+    /// Tolerance of each crossing relative to the interval's width [1]. Default 1e-3.
+    pub rtol: f64,
+    /// Brackets step out from the estimate by 1, 2, 4, … standard errors, this many times
+    /// before the end is called open. Default 6 (out to 32 σ).
+    pub max_doublings: u32,
+    /// Grid points sampled for the figure over the interval and a margin. Default 15.
+    pub grid: usize,
+    /// Margin of the grid beyond each end of the interval, relative to its width [1]. Default 0.15.
+    pub margin: f64,
+}
+
+impl Default for ProfileSettings {
+    fn default() -> Self {
+        Self { threshold: CHI2_1_95, rtol: 1e-3, max_doublings: 6, grid: 15, margin: 0.15 }
+    }
+}
+
+/// Checks, before a fit, that every parameter named in `names` can be profiled by an
+/// identification with `settings` of `logs`, and returns them (each once, in the order given).
+///
+/// # Errors
+/// [`IdentError::InvalidOption`] (option `profile`) naming the parameter and why: an unknown
+/// name, a method other than output error (the least-squares stages have no likelihood),
+/// a parameter that is fixed (known, or not among the free ones), or one an arm-locked log
+/// does not inform (only J1, b1 and fc1); also for an empty list.
+pub fn check(names: &[&str], settings: &IdentifySettings, logs: &[RigLog]) -> Result<Vec<ParameterId>, IdentError> {
+    let bad = |message: String| Err(IdentError::InvalidOption { name: "profile".into(), message });
+    if names.is_empty() {
+        return bad("no parameter named: give the parameters to profile, e.g. fc1,b1".into());
+    }
+    let mut ids: Vec<ParameterId> = Vec::new();
+    for &name in names {
+        let Some(id) = ParameterId::from_name(name) else {
+            let known: Vec<&str> = ParameterId::ALL.iter().map(|id| id.name()).collect();
+            return bad(format!("unknown parameter `{name}` (known: {})", known.join(", ")));
+        };
+        if settings.method != Method::OutputError {
+            return bad(format!(
+                "cannot profile {name} with --method {}: the profile likelihood refits the output-error stage \
+                 (--method oe, the default)",
+                settings.method.name()
+            ));
+        }
+        if !settings.mask.is_free(id) {
+            return bad(format!(
+                "{name} is not fitted (it is known or fixed; the fitted ones are {}): only a fitted parameter has a \
+                 profile",
+                settings.mask.free_names().join(", ")
+            ));
+        }
+        if !logs.is_empty() && logs.iter().all(|l| l.arm_locked) && !LOCKED_FREE.contains(&id) {
+            return bad(format!("{name} is not fitted: arm-locked logs inform only J1, b1 and fc1"));
+        }
+        if !ids.contains(&id) {
+            ids.push(id);
+        }
+    }
+    Ok(ids)
+}
+
+/// Parameters an arm-locked log can inform (as [`crate::pipeline::identify`] fits them).
+const LOCKED_FREE: [ParameterId; 3] = [ParameterId::J1, ParameterId::B1, ParameterId::Fc1];
+
+/// The profile likelihood of each parameter `ids` of `fit`, the output-error identification of
+/// `logs` with `settings` (as [`crate::pipeline::identify`] returned it), and its 95 % interval.
+///
+/// Every refit starts from the fitted parameters (or the nearest profile point's), frees what the
+/// fit freed, keeps friction non-negative as the fit does (an active set), and uses the fit's
+/// output-error settings with one change: a process-noise level the fit estimated is held fixed at
+/// that value ([`ProcessNoise::TorqueStd`], or [`ProcessNoise::None`] when it found none), so that
+/// every point of the profile has the same noise model. The estimate's cost is that of one refit
+/// with nothing held, so LR(p̂) = 0 exactly.
+///
+/// # Errors
+/// [`IdentError::InvalidOption`] (option `profile`) when the fit is not an output-error fit, a
+/// parameter was not fitted or has no value (the logs do not determine it); the errors of
+/// [`oe::fit`] for the refit at the estimate. A refit that fails further out ends that side's
+/// search with a note, not an error.
+pub fn profile(
+    logs: &[RigLog],
+    settings: &IdentifySettings,
+    fit: &Fit,
+    ids: &[ParameterId],
+    profile_settings: &ProfileSettings,
+) -> Result<Vec<Profile>, IdentError> {
+    let bad = |message: String| Err(IdentError::InvalidOption { name: "profile".into(), message });
+    let Some(noise) = fit.noise.filter(|_| fit.method == Method::OutputError) else {
+        return bad("the profile likelihood needs an output-error fit (--method oe)".into());
+    };
+    // The free set of the fit: every model parameter it reports as fitted.
+    let mut mask = ParameterMask::none();
+    for e in fit.estimates.iter().filter(|e| !e.fixed) {
+        if let Some(id) = ParameterId::from_name(&e.name) {
+            mask.set(id, true);
+        }
+    }
+    for &id in ids {
+        let e = fit.estimates.iter().find(|e| e.name == id.name());
+        if !mask.is_free(id) {
+            return bad(format!("{id} was not fitted: only a fitted parameter has a profile"));
+        }
+        if e.and_then(|e| e.value).is_none() {
+            return bad(format!("{id} has no estimate (the logs do not determine it): it has no profile"));
+        }
+    }
+    let logs = as_fitted(logs);
+    let mut oe_settings = settings.output_error.clone();
+    if logs.iter().all(|l| l.arm_locked) {
+        extend_locked_horizons(&logs, &mut oe_settings);
+    }
+    oe_settings.process_noise = if noise.process_torque_std > 0.0 {
+        ProcessNoise::TorqueStd(noise.process_torque_std)
+    } else {
+        ProcessNoise::None
+    };
+    let base = constrained_fit(&logs, fit.parameters, mask, &oe_settings)?;
+    let dof = base.residuals.saturating_sub(base.unknowns).max(1) as f64;
+    let s2 = 2.0 * base.cost / dof;
+    if !(s2.is_finite() && s2 > 0.0) {
+        return Err(IdentError::Solver {
+            stage: "profile likelihood",
+            message: "the refit at the estimate has no residual variance to scale the likelihood ratio by".into(),
+        });
+    }
+    // A friction the fit holds at its bound stays held in the refits (the logs push it below 0;
+    // a change of another parameter within its interval does not turn that around), unless it is
+    // the profiled one; one that a refit drives below 0 is held too (see `constrained_fit`).
+    let mut refit_mask = mask;
+    for id in FRICTION.into_iter().filter(|&id| mask.is_free(id) && base.parameters[id] == 0.0) {
+        refit_mask.set(id, false);
+    }
+    let mut out = Vec::new();
+    for &id in ids {
+        let mut refit_mask = refit_mask;
+        refit_mask.set(id, true);
+        let mut notes = Vec::new();
+        let mut p = Profiler {
+            logs: &logs,
+            settings: &oe_settings,
+            mask: refit_mask,
+            id,
+            cost0: base.cost,
+            s2,
+            points: vec![(base.parameters[id], 0.0, base.parameters)],
+            refits: 1,
+        };
+        let reported = fit.estimates.iter().find(|e| e.name == id.name()).and_then(|e| e.stderr);
+        let stderr = match reported.or_else(|| stderr_of(&base, id)).filter(|s| s.is_finite() && *s > 0.0) {
+            Some(s) => s,
+            None => {
+                // Held at a bound by the active set: the standard error of a fit with it free.
+                let free = oe::fit(&logs, &base.parameters, &refit_mask, &oe_settings)?;
+                p.refits += 1;
+                let se =
+                    stderr_of(&free, id).filter(|s| s.is_finite() && *s > 0.0).ok_or_else(|| IdentError::Solver {
+                        stage: "profile likelihood",
+                        message: format!("{id} has no standard error to scale the profile's steps by"),
+                    })?;
+                let v = free.parameters[id];
+                notes.push(format!(
+                    "{id} is held at its bound {:e} (without the bound the fit puts it at {v:.4e}, {:.1} standard \
+                     errors of {se:.4e} away): the profile starts at the bound",
+                    base.parameters[id],
+                    (v - base.parameters[id]) / se
+                ));
+                se
+            }
+        };
+        let mut profile = p.run(stderr, profile_settings);
+        notes.append(&mut profile.notes);
+        profile.notes = notes;
+        out.push(profile);
+    }
+    Ok(out)
+}
+
+/// The standard error of `id` in an output-error fit, if it was free.
+fn stderr_of(fit: &OutputErrorFit, id: ParameterId) -> Option<f64> {
+    fit.free.iter().position(|&f| f == id).map(|i| fit.stderr[i])
+}
+
+/// The logs as the pipeline fits them: an angle without a given resolution keeps the one its
+/// values show (see [`crate::quantisation::infer_resolution`]), so that the refits weight the
+/// residuals as the identification did.
+fn as_fitted(logs: &[RigLog]) -> Vec<RigLog> {
+    logs.iter()
+        .map(|l| {
+            let mut l = l.clone();
+            if l.resolution0.is_none() && !l.arm_locked {
+                l.resolution0 = crate::quantisation::infer_resolution(&l.theta0);
+            }
+            if l.resolution1.is_none() {
+                l.resolution1 = crate::quantisation::infer_resolution(&l.theta1);
+            }
+            l
+        })
+        .collect()
+}
+
+/// The horizons the pipeline adds for arm-locked logs (after the short ones, 1 s, 4 s and the
+/// whole log: a drop test is not chaotic), as in [`crate::pipeline::identify`].
+fn extend_locked_horizons(logs: &[RigLog], settings: &mut OutputErrorSettings) {
+    let longest = logs.iter().map(|l| l.duration()).fold(0.0, f64::max);
+    for h in [1.0, 4.0, longest] {
+        if h <= longest && settings.horizons.last().is_none_or(|&l| h > l) {
+            settings.horizons.push(h);
+        }
+    }
+}
+
+/// [`oe::fit`] of the free parameters of `mask` from `start`, with the friction held
+/// non-negative as the pipeline's output-error stage holds it: a friction coefficient driven
+/// below 0 is fixed at 0 and the rest refitted.
+///
+/// # Errors
+/// The errors of [`oe::fit`]; [`IdentError::Solver`] when an inertia or length is driven through 0.
+fn constrained_fit(
+    logs: &[RigLog],
+    mut start: Parameters,
+    mut mask: ParameterMask,
+    settings: &OutputErrorSettings,
+) -> Result<OutputErrorFit, IdentError> {
+    loop {
+        let fit = oe::fit(logs, &start, &mask, settings)?;
+        if let Some(&id) = fit.free.iter().find(|&&id| !FRICTION.contains(&id) && !(fit.parameters[id] > 0.0)) {
+            return Err(IdentError::Solver {
+                stage: "profile likelihood",
+                message: format!("the refit drove {id} to {:e}, which is not physical", fit.parameters[id]),
+            });
+        }
+        let below: Vec<ParameterId> =
+            fit.free.iter().copied().filter(|&id| FRICTION.contains(&id) && fit.parameters[id] < 0.0).collect();
+        if below.is_empty() {
+            return Ok(fit);
+        }
+        start = fit.parameters;
+        for id in below {
+            mask.set(id, false);
+            start[id] = 0.0;
+        }
+    }
+}
+
+/// The profile of one parameter under construction.
+struct Profiler<'a> {
+    /// The logs as fitted.
+    logs: &'a [RigLog],
+    /// The refits' settings.
+    settings: &'a OutputErrorSettings,
+    /// The fit's free set (the profiled parameter included).
+    mask: ParameterMask,
+    /// The profiled parameter.
+    id: ParameterId,
+    /// cost(p̂) [1].
+    cost0: f64,
+    /// The variance factor s² [1].
+    s2: f64,
+    /// Every evaluated (v, LR(v), the refit's parameters).
+    points: Vec<(f64, f64, Parameters)>,
+    /// Refits so far.
+    refits: usize,
+}
+
+/// Which way from the estimate a search goes.
+#[derive(Clone, Copy, PartialEq)]
+enum Side {
+    Lower,
+    Upper,
+}
+
+impl Profiler<'_> {
+    /// LR(v): a refit with the parameter held at `v`, started from the nearest point's parameters.
+    fn lr(&mut self, v: f64) -> Result<f64, IdentError> {
+        let near = self
+            .points
+            .iter()
+            .min_by(|a, b| (a.0 - v).abs().total_cmp(&(b.0 - v).abs()))
+            .map(|p| p.2)
+            .unwrap_or_default();
+        let mut start = near;
+        start[self.id] = v;
+        let mut mask = self.mask;
+        mask.set(self.id, false);
+        self.refits += 1;
+        let fit = constrained_fit(self.logs, start, mask, self.settings)?;
+        let lr = 2.0 * (fit.cost - self.cost0) / self.s2;
+        if !lr.is_finite() {
+            return Err(IdentError::Solver {
+                stage: "profile likelihood",
+                message: format!("the refit at {} = {v:e} has no finite cost", self.id),
+            });
+        }
+        self.points.push((v, lr, fit.parameters));
+        Ok(lr)
+    }
+
+    /// The lowest value a trial may take: the physical bound itself where it is allowed
+    /// (friction 0), 1 % of the way from it to the estimate where it is not (inertias, lengths).
+    fn floor(&self, estimate: f64) -> f64 {
+        let info = self.id.info();
+        if info.min_inclusive { info.min } else { info.min + 0.01 * (estimate - info.min) }
+    }
+
+    /// Searches both ends, samples the grid, and returns the profile.
+    fn run(mut self, stderr: f64, s: &ProfileSettings) -> Profile {
+        let estimate = self.points[0].0;
+        let mut notes = Vec::new();
+        let mut ends = [None, None];
+        let mut reach = [estimate, estimate];
+        for (k, side) in [Side::Lower, Side::Upper].into_iter().enumerate() {
+            let (end, farthest) = self.search(side, estimate, stderr, s, &mut notes);
+            ends[k] = end;
+            reach[k] = end.unwrap_or(farthest);
+        }
+        // The grid: over the interval (or as far as the search went) and a margin, within the bounds.
+        let width = if reach[1] > reach[0] { reach[1] - reach[0] } else { stderr };
+        let lo = if ends[0].is_some() { (reach[0] - s.margin * width).max(self.floor(estimate)) } else { reach[0] };
+        let hi = if ends[1].is_some() { reach[1] + s.margin * width } else { reach[1] };
+        let n = s.grid.max(2);
+        for i in 0..n {
+            let v = lo + (hi - lo) * i as f64 / (n - 1) as f64;
+            if self.points.iter().any(|p| (p.0 - v).abs() < 1e-3 * (hi - lo)) {
+                continue;
+            }
+            if let Err(e) = self.lr(v) {
+                notes.push(format!("the refit at {} = {v:.6e} failed ({e}): that point is left out", self.id));
+            }
+        }
+        let mut points: Vec<ProfilePoint> = self
+            .points
+            .iter()
+            .filter(|p| p.0 >= lo - 1e-12 * width && p.0 <= hi + 1e-12 * width)
+            .map(|p| ProfilePoint { value: p.0, lr: p.1 })
+            .collect();
+        points.sort_by(|a, b| a.value.total_cmp(&b.value));
+        if let [Some(a), Some(b)] = ends {
+            let sigma = 0.5 * (b - a) / s.threshold.sqrt();
+            if stderr > 1.5 * sigma {
+                notes.push(format!(
+                    "the reported standard error {stderr:.4e} is {:.1} times the profile's {sigma:.4e} (half the \
+                     interval over 1.96): it allows for residuals correlated within a segment (unlogged torque \
+                     noise, quantisation), which the likelihood ratio takes as independent, so the interval is \
+                     narrower than the reported uncertainty by about that factor",
+                    stderr / sigma
+                ));
+            }
+        }
+        let lowest = self.points.iter().map(|p| p.1).fold(0.0, f64::min);
+        if lowest < -0.5 {
+            notes.push(format!(
+                "a refit found a cost lower than the estimate's (LR {lowest:.2}): the fit's optimum is not the global one"
+            ));
+        }
+        Profile {
+            parameter: self.id,
+            estimate,
+            stderr,
+            interval95: ends,
+            threshold: s.threshold,
+            variance_factor: self.s2,
+            points,
+            refits: self.refits,
+            notes,
+        }
+    }
+
+    /// One end: steps out by 1, 2, 4, … σ until LR ≥ threshold, then narrows the crossing.
+    /// Returns the crossing (`None` for an open end) and the farthest value evaluated.
+    fn search(
+        &mut self,
+        side: Side,
+        estimate: f64,
+        stderr: f64,
+        s: &ProfileSettings,
+        notes: &mut Vec<String>,
+    ) -> (Option<f64>, f64) {
+        let name = self.id.name();
+        let sign = if side == Side::Lower { -1.0 } else { 1.0 };
+        let floor = self.floor(estimate);
+        let mut inner = (estimate, 0.0);
+        let mut k = 1.0;
+        for _ in 0..s.max_doublings {
+            let mut v = estimate + sign * k * stderr;
+            let at_bound = side == Side::Lower && v <= floor;
+            if at_bound {
+                v = floor;
+            }
+            if side == Side::Lower && !(v < estimate) {
+                // The estimate sits at its bound: nothing lies below.
+                notes.push(format!("{name} is at its bound {floor:e}: the interval is open below"));
+                return (None, estimate);
+            }
+            match self.lr(v) {
+                Err(e) => {
+                    notes.push(format!(
+                        "the refit at {name} = {v:.6e} failed ({e}): the interval is left open on that side"
+                    ));
+                    return (None, inner.0);
+                }
+                Ok(lr) if lr >= s.threshold => {
+                    let tol = s.rtol * 2.0 * (v - estimate).abs();
+                    return (Some(self.crossing(inner, (v, lr), tol, s.threshold, notes)), v);
+                }
+                Ok(lr) => {
+                    if at_bound {
+                        notes.push(format!(
+                            "LR stays below {:.2} down to the bound {name} = {floor:e} (LR {lr:.2} there): the data do \
+                             not bound {name} from below",
+                            s.threshold
+                        ));
+                        return (None, v);
+                    }
+                    inner = (v, lr);
+                    k *= 2.0;
+                }
+            }
+        }
+        notes.push(format!(
+            "LR stays below {:.2} out to {name} = {:.6e} ({} standard errors {}): the data do not bound {name} on \
+             that side",
+            s.threshold,
+            inner.0,
+            k / 2.0,
+            if side == Side::Lower { "below" } else { "above" }
+        ));
+        (None, inner.0)
+    }
+
+    /// The value between `inner` (LR below the threshold) and `outer` (at or above) where LR
+    /// crosses `threshold`, to within `tol`: the Illinois variant of regula falsi (Dowell & Jarratt
+    /// 1971) on √LR − √threshold, which is nearly linear in the value where the profile is
+    /// nearly quadratic.
+    fn crossing(
+        &mut self,
+        inner: (f64, f64),
+        outer: (f64, f64),
+        tol: f64,
+        threshold: f64,
+        notes: &mut Vec<String>,
+    ) -> f64 {
+        let h = |lr: f64| lr.max(0.0).sqrt() - threshold.sqrt();
+        let (mut a, mut fa) = (inner.0, h(inner.1));
+        let (mut b, mut fb) = (outer.0, h(outer.1));
+        let mut kept = 0i8;
+        for _ in 0..40 {
+            let c = if fb != fa { b - fb * (b - a) / (fb - fa) } else { 0.5 * (a + b) };
+            let c = if (c - a) * (c - b) < 0.0 { c } else { 0.5 * (a + b) };
+            let lr = match self.lr(c) {
+                Ok(lr) => lr,
+                Err(e) => {
+                    notes.push(format!(
+                        "the refit at {} = {c:.6e} failed ({e}): the crossing is interpolated between {a:.6e} and \
+                         {b:.6e}",
+                        self.id
+                    ));
+                    return c;
+                }
+            };
+            let fc = h(lr);
+            let slope = (fb - fa) / (b - a);
+            if fc == 0.0 || (slope != 0.0 && (fc / slope).abs() < tol) {
+                return c;
+            }
+            if (fc < 0.0) == (fa < 0.0) {
+                a = c;
+                fa = fc;
+                if kept == 1 {
+                    fb *= 0.5;
+                }
+                kept = 1;
+            } else {
+                b = c;
+                fb = fc;
+                if kept == -1 {
+                    fa *= 0.5;
+                }
+                kept = -1;
+            }
+            if (b - a).abs() < tol {
+                break;
+            }
+        }
+        if fb != fa { b - fb * (b - a) / (fb - fa) } else { 0.5 * (a + b) }
+    }
+}
+
+impl Profile {
+    /// The profile's own standard error [its unit]: the interval's half-width over 1.96
+    /// (the classical standard error where the profile is quadratic); `None` if an end is open.
+    pub fn half_width_sigma(&self) -> Option<f64> {
+        match self.interval95 {
+            [Some(lo), Some(hi)] => Some(0.5 * (hi - lo) / self.threshold.sqrt()),
+            _ => None,
+        }
+    }
+}
+
+/// Whether a fit's status lets its parameters be profiled (its logs determine them).
+pub fn profilable(fit: &Fit) -> bool {
+    !matches!(fit.status, FitStatus::NotIdentifiable { .. })
+}
