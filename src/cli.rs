@@ -189,6 +189,15 @@ pub struct IdentifyArgs {
     /// Plot measured and simulated angles and their errors (SVG, or PNG by extension; may be repeated).
     #[arg(long, value_name = "FILE")]
     pub plot: Vec<PathBuf>,
+    /// Profile likelihood of these fitted parameters (e.g. `fc1,b1`): each one's 95 % interval
+    /// from the likelihood ratio (χ²₁ = 3.84), in the table and the JSON (`interval95`). Each
+    /// point of a profile is a refit of the output-error stage (the default method).
+    #[arg(long, value_name = "NAMES")]
+    pub profile: Option<String>,
+    /// Plot the likelihood-ratio statistic of each --profile parameter against its value, with
+    /// the 3.84 line and the interval (SVG, or PNG by extension).
+    #[arg(long, value_name = "FILE")]
+    pub plot_profile: Option<PathBuf>,
     /// No progress display.
     #[arg(short, long)]
     pub quiet: bool,

@@ -46,24 +46,36 @@ pub fn check_extension(path: &Path) -> Result<()> {
 /// Writes the panels stacked over a shared time axis, as SVG or PNG (by the
 /// file's extension), whole or not at all (through [`furuta_ident::report::write_file_with`]).
 pub fn stacked(path: &Path, title: &str, panels: &[Panel]) -> Result<()> {
-    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
     let size = (1000, 260 * panels.len() as u32 + 60);
+    render(path, size, |root| draw(root, title, panels), |root| draw(root, title, panels))
+}
+
+/// Writes a figure of `size` pixels drawn by `svg` (on the SVG backend) or `png` (on the bitmap
+/// backend), by the file's extension, whole or not at all (through
+/// [`furuta_ident::report::write_file_with`]). The two closures are one drawing, once per backend type.
+fn render(
+    path: &Path,
+    size: (u32, u32),
+    svg: impl FnOnce(&DrawingArea<SVGBackend, Shift>) -> Result<()>,
+    png: impl FnOnce(&DrawingArea<BitMapBackend, Shift>) -> Result<()>,
+) -> Result<()> {
+    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
     match ext.as_deref() {
         Some("svg") => {
-            let mut svg = String::new();
+            let mut text = String::new();
             {
-                let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
-                draw(&root, title, panels)?;
+                let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
+                svg(&root)?;
                 root.present().map_err(|e| anyhow!("cannot draw {}: {e}", path.display()))?;
             }
-            crate::output::write_atomic(path, svg.as_bytes())
+            crate::output::write_atomic(path, text.as_bytes())
         }
         Some("png") => {
             // Drawn into the atomic writer's temporary file (named *.png, so the encoder picks PNG).
             let mut drawn = Ok(());
             let written = furuta_ident::report::write_file_with(path, |_, tmp| {
                 let root = BitMapBackend::new(tmp, size).into_drawing_area();
-                drawn = draw(&root, title, panels)
+                drawn = png(&root)
                     .and_then(|()| root.present().map_err(|e| anyhow!("cannot draw {}: {e}", path.display())));
                 drawn.as_ref().map(|_| ()).map_err(|e| std::io::Error::other(e.to_string()))
             });
@@ -173,6 +185,132 @@ pub fn fit_figure(logs: &[furuta_ident::RigLog], fit: &furuta_ident::Fit, path: 
     stacked(path, &format!("{}: measured and simulated (free run)", log.source), &panels)
 }
 
+/// The profile likelihoods of a fit ([`furuta_ident::Fit::profiles`]), one panel per profiled
+/// parameter: the likelihood-ratio statistic 2·Δcost/s² [1] against the parameter's value, the
+/// χ²₁ threshold 3.84, the 95 % interval (shaded, its ends as vertical lines), the estimate, and
+/// the parabola ((v − p̂)/σ)² of the reported standard error σ for comparison.
+pub fn profile_figure(fit: &furuta_ident::Fit, path: &Path) -> Result<()> {
+    if fit.profiles.is_empty() {
+        bail!("no profile to plot: give --profile NAMES");
+    }
+    let size = (900, 340 * fit.profiles.len() as u32 + 60);
+    let title = format!("profile likelihood: {}", fit.logs.join(", "));
+    render(path, size, |root| draw_profiles(root, &title, fit), |root| draw_profiles(root, &title, fit))
+}
+
+fn draw_profiles<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, title: &str, fit: &furuta_ident::Fit) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing failed: {e}");
+    root.fill(&WHITE).map_err(err)?;
+    let root = root.titled(title, ("sans-serif", 20)).map_err(err)?;
+    let areas = root.split_evenly((fit.profiles.len(), 1));
+    for (p, area) in fit.profiles.iter().zip(&areas) {
+        let info = p.parameter.info();
+        let xs = p.points.iter().map(|q| q.value).chain(std::iter::once(p.estimate)).filter(|v| v.is_finite());
+        let (x_lo, x_hi) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+        let (x_lo, x_hi) = if x_lo.is_finite() && x_hi > x_lo {
+            (x_lo, x_hi)
+        } else {
+            let w = if p.stderr.is_finite() && p.stderr > 0.0 { 3.0 * p.stderr } else { 1.0 };
+            (p.estimate - w, p.estimate + w)
+        };
+        let lr_max = p.points.iter().map(|q| q.lr).filter(|v| v.is_finite()).fold(0.0, f64::max);
+        let y_hi = lr_max.max(1.5 * p.threshold);
+        let interval = |v: Option<f64>| v.map_or("open".to_string(), |v| format!("{v:.4e}"));
+        let caption = format!(
+            "{} [{}]: 95 % interval [{}, {}], estimate {:.4e}",
+            info.name,
+            info.unit,
+            interval(p.interval95[0]),
+            interval(p.interval95[1]),
+            p.estimate
+        );
+        let mut chart = ChartBuilder::on(area)
+            .margin(10)
+            .caption(caption, ("sans-serif", 16))
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(x_lo..x_hi, 0.0..y_hi)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc(format!("{} [{}]", info.name, info.unit))
+            .y_desc("2·Δcost / s²")
+            .x_label_formatter(&|v| tick_label(*v, x_hi - x_lo))
+            .label_style(("sans-serif", 14))
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()
+            .map_err(err)?;
+        // The interval, shaded from end to end (to the plot's edge on an open side).
+        let (lo, hi) = (p.interval95[0].unwrap_or(x_lo).max(x_lo), p.interval95[1].unwrap_or(x_hi).min(x_hi));
+        if hi > lo {
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(lo, 0.0), (hi, p.threshold)],
+                    COLOURS[2].mix(0.15).filled(),
+                )))
+                .map_err(err)?
+                .label("95 % interval")
+                .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], COLOURS[2].mix(0.3).filled()));
+        }
+        for end in p.interval95.iter().flatten() {
+            chart.draw_series(LineSeries::new([(*end, 0.0), (*end, y_hi)], COLOURS[2].stroke_width(2))).map_err(err)?;
+        }
+        chart
+            .draw_series(DashedLineSeries::new([(x_lo, p.threshold), (x_hi, p.threshold)], 8, 5, BLACK.stroke_width(1)))
+            .map_err(err)?
+            .label(format!("χ²₁ 95 % = {:.2}", p.threshold))
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(1)));
+        if p.stderr.is_finite() && p.stderr > 0.0 {
+            let n = 200;
+            let parabola = (0..=n).map(|i| {
+                let v = x_lo + (x_hi - x_lo) * i as f64 / n as f64;
+                (v, ((v - p.estimate) / p.stderr).powi(2))
+            });
+            let parabola: Vec<(f64, f64)> = parabola.filter(|&(_, y)| y <= y_hi).collect();
+            chart
+                .draw_series(DashedLineSeries::new(parabola, 4, 4, COLOURS[1].stroke_width(1)))
+                .map_err(err)?
+                .label("((value − estimate) / stderr)²")
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], COLOURS[1].stroke_width(1)));
+        }
+        let points: Vec<(f64, f64)> =
+            p.points.iter().filter(|q| q.value.is_finite() && q.lr.is_finite()).map(|q| (q.value, q.lr)).collect();
+        chart
+            .draw_series(LineSeries::new(points.iter().copied(), COLOURS[0].stroke_width(2)))
+            .map_err(err)?
+            .label("profile (refits)")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], COLOURS[0].stroke_width(2)));
+        chart.draw_series(points.iter().map(|&(x, y)| Circle::new((x, y), 3, COLOURS[0].filled()))).map_err(err)?;
+        chart
+            .draw_series(std::iter::once(Cross::new((p.estimate, 0.0), 6, BLACK.stroke_width(2))))
+            .map_err(err)?
+            .label("estimate")
+            .legend(|(x, y)| Cross::new((x + 10, y), 5, BLACK.stroke_width(2)));
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 13))
+            .position(SeriesLabelPosition::UpperMiddle)
+            .draw()
+            .map_err(err)?;
+    }
+    Ok(())
+}
+
+/// A tick label of `v` with as many digits as an axis spanning `range` needs to tell ticks apart.
+fn tick_label(v: f64, range: f64) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
+    let digits =
+        if range > 0.0 && range.is_finite() { ((v.abs() / range).log10().ceil().max(0.0) as usize) + 1 } else { 3 };
+    format!("{v:.*e}", digits.min(9))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -183,6 +321,14 @@ mod tests {
         assert!((wrap(3.0 * PI) - PI).abs() < 1e-12);
         assert!((wrap(-0.5) + 0.5).abs() < 1e-12);
         assert!((wrap(2.0 * PI + 0.25) - 0.25).abs() < 1e-12);
+    }
+
+    #[test]
+    fn tick_labels_tell_close_ticks_apart() {
+        // Ticks 1e-8 apart on values near 2.755e-4 need five significant digits.
+        assert_ne!(tick_label(2.7546e-4, 1e-7), tick_label(2.7547e-4, 1e-7));
+        assert_eq!(tick_label(0.0, 1.0), "0");
+        assert_eq!(tick_label(2.0e-7, 4e-7), "2.0e-7");
     }
 
     #[test]

@@ -5,6 +5,7 @@ use anyhow::{Context, Result};
 use furuta_ident::log::{AngleUnit, Column, LogFormat, TimeBase, read_log};
 use furuta_ident::oe::ProcessNoise;
 use furuta_ident::pipeline::{IdentifySettings, identify};
+use furuta_ident::profile::{self, ProfileSettings};
 use furuta_ident::{FitStatus, Method, report};
 use std::io::IsTerminal;
 use std::process::ExitCode;
@@ -44,7 +45,25 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
         crate::output::check_writable(path, "--plot")?;
         crate::plot::check_extension(path)?;
     }
+    if let Some(path) = &a.plot_profile {
+        if a.profile.is_none() {
+            anyhow::bail!("--plot-profile needs --profile NAMES: the parameters whose profiles to plot");
+        }
+        crate::output::check_writable(path, "--plot-profile")?;
+        crate::plot::check_extension(path)?;
+    }
     let logs = a.logs.iter().map(|p| read_log(p, &format)).collect::<Result<Vec<_>, _>>()?;
+    // The parameters to profile are checked before the fit, so a bad name costs no fit.
+    let profiled = match &a.profile {
+        Some(list) => {
+            let names: Vec<&str> = list.split(',').map(str::trim).filter(|s| !s.is_empty()).collect();
+            profile::check(&names, &settings, &logs).map_err(|e| match e {
+                furuta_ident::IdentError::InvalidOption { message, .. } => anyhow::anyhow!("--profile: {message}"),
+                other => other.into(),
+            })?
+        }
+        None => Vec::new(),
+    };
 
     let progress = (!a.quiet && std::io::stderr().is_terminal()).then(|| {
         let bar = indicatif::ProgressBar::new_spinner();
@@ -56,7 +75,20 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
             bar.set_message(format!("identifying: {stage}"));
         }
     };
-    let fit = identify(&logs, &settings, &mut on_stage);
+    let fit = identify(&logs, &settings, &mut on_stage).and_then(|mut fit| {
+        if !profiled.is_empty() {
+            if profile::profilable(&fit) {
+                on_stage(&format!("profile likelihood of {}", names(&profiled)));
+                fit.profiles = profile::profile(&logs, &settings, &fit, &profiled, &ProfileSettings::default())?;
+            } else {
+                fit.notes.push(format!(
+                    "the profile likelihood of {} was not computed: the logs do not determine the parameters",
+                    names(&profiled)
+                ));
+            }
+        }
+        Ok(fit)
+    });
     if let Some(bar) = progress {
         bar.finish_and_clear();
     }
@@ -79,6 +111,14 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
     for path in &a.plot {
         crate::plot::fit_figure(&logs, &fit, path)?;
         eprintln!("wrote {}", path.display());
+    }
+    if let Some(path) = &a.plot_profile {
+        if fit.profiles.is_empty() {
+            eprintln!("not writing {}: no profile was computed (see above)", path.display());
+        } else {
+            crate::plot::profile_figure(&fit, path)?;
+            eprintln!("wrote {}", path.display());
+        }
     }
     Ok(if determined { ExitCode::SUCCESS } else { ExitCode::from(3) })
 }
@@ -130,4 +170,9 @@ fn parse_process_noise(text: &str) -> Result<ProcessNoise> {
             ),
         },
     }
+}
+
+/// The parameters' names, comma-separated.
+fn names(ids: &[furuta_model::ParameterId]) -> String {
+    ids.iter().map(|id| id.name()).collect::<Vec<_>>().join(", ")
 }

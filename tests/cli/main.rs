@@ -13,5 +13,6 @@ mod ident_robust;
 mod identify;
 mod linearize;
 mod params_malformed;
+mod profile;
 mod readme;
 mod simulate;
