@@ -234,6 +234,17 @@ pub fn profile(
             }
         };
         let mut profile = p.run(stderr, profile_settings);
+        let reported = fit.estimates.iter().find(|e| e.name == id.name()).and_then(|e| e.value);
+        if let Some(v) = reported {
+            let [lo, hi] = profile.interval95;
+            if lo.is_some_and(|lo| v < lo) || hi.is_some_and(|hi| v > hi) {
+                notes.push(format!(
+                    "the refit at the estimate moved {id} from the fit's {v:.6e} to {:.6e}, at a lower cost: the \
+                     interval is about the refit's value",
+                    profile.estimate
+                ));
+            }
+        }
         notes.append(&mut profile.notes);
         profile.notes = notes;
         out.push(profile);
