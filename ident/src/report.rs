@@ -377,6 +377,35 @@ mod tests {
     }
 
     #[test]
+    fn profile_intervals_are_in_the_table_and_the_json_with_open_ends_as_words_and_null() {
+        use crate::profile::{CHI2_1_95, Profile, ProfilePoint};
+        use furuta_model::ParameterId;
+        let mut f = fit(FitStatus::Converged);
+        f.profiles = vec![Profile {
+            parameter: ParameterId::B1,
+            estimate: 2e-5,
+            stderr: 1e-6,
+            interval95: [None, Some(2.5e-5)],
+            threshold: CHI2_1_95,
+            variance_factor: 0.5,
+            points: vec![ProfilePoint { value: 2e-5, lr: 0.0 }, ProfilePoint { value: 2.5e-5, lr: CHI2_1_95 }],
+            refits: 2,
+            notes: vec!["open below".into()],
+        }];
+        let t = table(&f);
+        let line = t.lines().find(|l| l.starts_with("b1") && l.contains("open")).unwrap_or_else(|| panic!("{t}"));
+        assert!(line.contains("2.500000e-5") && line.contains("N.m.s/rad"), "{line}");
+        assert!(t.contains("note: profile of b1: open below"), "{t}");
+        let v: Value = serde_json::from_str(&json(&f)).unwrap();
+        assert_eq!(v["parameters"]["b1"]["interval95"], js!([null, 2.5e-5]));
+        assert!(v["parameters"]["I0"].get("interval95").is_none(), "{v}");
+        assert_eq!(v["profiles"]["b1"]["points"][1]["lr"], js!(CHI2_1_95));
+        assert_eq!(v["profiles"]["b1"]["refits"], js!(2));
+        let plain: Value = serde_json::from_str(&json(&fit(FitStatus::Converged))).unwrap();
+        assert_eq!(plain["profiles"], js!({}));
+    }
+
+    #[test]
     fn table_lines_up_and_marks_fixed() {
         let t = table(&fit(FitStatus::Converged));
         let line = t.lines().find(|l| l.starts_with("L0")).unwrap();

@@ -79,7 +79,13 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
         if !profiled.is_empty() {
             if profile::profilable(&fit) {
                 on_stage(&format!("profile likelihood of {}", names(&profiled)));
-                fit.profiles = profile::profile(&logs, &settings, &fit, &profiled, &ProfileSettings::default())?;
+                // A profile that fails after the fit is a note: the fit itself stands and is written.
+                match profile::profile(&logs, &settings, &fit, &profiled, &ProfileSettings::default()) {
+                    Ok(profiles) => fit.profiles = profiles,
+                    Err(e) => fit
+                        .notes
+                        .push(format!("the profile likelihood of {} could not be computed: {e}", names(&profiled))),
+                }
             } else {
                 fit.notes.push(format!(
                     "the profile likelihood of {} was not computed: the logs do not determine the parameters",
