@@ -4,11 +4,14 @@
 //! trial value v: each point of it is a whole output-error refit ([`crate::oe::fit`]) with p
 //! removed from the free set. Its statistic is the scaled deviance
 //!
-//! LR(v) = 2·(cost(v) − cost(p̂)) / s²,  s² = 2·cost(p̂) / (residuals − unknowns),
+//! LR(v) = 2·(cost(v) − cost(p̂)) / s²,  s² = max(1, 2·cost(p̂) / (residuals − unknowns)),
 //!
 //! the likelihood ratio with the variance factor s² estimated from the residuals rather than taken
-//! from the assumed encoder weights, so that the interval does not depend on whether those weights
-//! are right (the usual scaled deviance of quasi-likelihood; McCullagh & Nelder 1989, § 9.2).
+//! from the assumed noise (encoder weights, disturbance torque), so that the interval does not
+//! shrink when that noise is assumed too small (the usual scaled deviance of quasi-likelihood;
+//! McCullagh & Nelder 1989, § 9.2). It is the factor the output-error stage scales its standard
+//! errors by, floored at 1 as there: residuals smaller than assumed (the encoder weight Δ/√12 is
+//! an upper bound of the dequantised angles' error) do not narrow the interval.
 //! The 95 % interval is {v : LR(v) < χ²₁(0.95) = 3.84} (Venzon & Moolgavkar 1988;
 //! Raue et al. 2009 for ODE models). Where the model is linear in p near p̂ the profile is the
 //! parabola ((v − p̂)/σ)² with σ the classical standard error, and the interval is p̂ ± 1.96 σ;
@@ -49,7 +52,7 @@ pub struct Profile {
     pub interval95: [Option<f64>; 2],
     /// The likelihood-ratio threshold of the interval, χ²₁(0.95) = 3.84 [1].
     pub threshold: f64,
-    /// The variance factor s² = 2·cost(p̂)/(residuals − unknowns) that scales the statistic [1].
+    /// The variance factor s² = max(1, 2·cost(p̂)/(residuals − unknowns)) that scales the statistic [1].
     pub variance_factor: f64,
     /// Every evaluated point over the plotted range (a grid over the interval and a margin,
     /// the crossings, the estimate), by increasing value.
@@ -182,8 +185,8 @@ pub fn profile(
     };
     let base = constrained_fit(&logs, fit.parameters, mask, &oe_settings)?;
     let dof = base.residuals.saturating_sub(base.unknowns).max(1) as f64;
-    let s2 = 2.0 * base.cost / dof;
-    if !(s2.is_finite() && s2 > 0.0) {
+    let s2 = (2.0 * base.cost / dof).max(1.0);
+    if !s2.is_finite() {
         return Err(IdentError::Solver {
             stage: "profile likelihood",
             message: "the refit at the estimate has no residual variance to scale the likelihood ratio by".into(),
@@ -413,13 +416,14 @@ impl Profiler<'_> {
         points.sort_by(|a, b| a.value.total_cmp(&b.value));
         if let [Some(a), Some(b)] = ends {
             let sigma = 0.5 * (b - a) / s.threshold.sqrt();
-            if stderr > 1.5 * sigma {
+            if !(stderr < 1.5 * sigma && sigma < 1.5 * stderr) {
                 notes.push(format!(
-                    "the reported standard error {stderr:.4e} is {:.1} times the profile's {sigma:.4e} (half the \
-                     interval over 1.96): it allows for residuals correlated within a segment (unlogged torque \
-                     noise, quantisation), which the likelihood ratio takes as independent, so the interval is \
-                     narrower than the reported uncertainty by about that factor",
-                    stderr / sigma
+                    "the reported standard error {stderr:.4e} is {:.2} times the profile's {sigma:.4e} (half the \
+                     interval over 1.96): the likelihood is far from quadratic in {} over the interval, which the \
+                     standard error (its curvature at the estimate) does not see; the profile interval is the \
+                     better statement",
+                    stderr / sigma,
+                    self.id
                 ));
             }
         }

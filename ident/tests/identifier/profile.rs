@@ -66,14 +66,14 @@ fn the_interval_of_a_well_determined_parameter_brackets_the_truth_and_is_1_96_st
         let (v, t) = (p.estimate, truth[id]);
         assert!(lo < t && t < hi, "{id}: the interval [{lo:e}, {hi:e}] misses the truth {t:e}");
         assert!(lo < v && v < hi, "{id}: the interval [{lo:e}, {hi:e}] misses the estimate {v:e}");
-        // Quadratic regime: each end is 1.96 σ from the estimate, to within 10 %.
+        // Quadratic regime: each end is 1.96 σ from the estimate, to within 5 %.
         let z = CHI2_1_95.sqrt();
         for (end, half) in [("lower", v - lo), ("upper", hi - v)] {
             let ratio = half / (z * se);
             eprintln!(
                 "{id}: {end} half-width {half:e} = {ratio:.4} × 1.96 σ (σ = {se:e}); truth {t:e}, estimate {v:e}"
             );
-            assert!((0.9..1.1).contains(&ratio), "{id}: {end} half-width {half:e} is {ratio:.3} × 1.96 σ = {se:e}");
+            assert!((0.95..1.05).contains(&ratio), "{id}: {end} half-width {half:e} is {ratio:.3} × 1.96 σ = {se:e}");
         }
         // The statistic is 0 at the estimate, the threshold at the ends, and rises away from the estimate.
         assert!(p.points.iter().any(|q| q.value == v && q.lr == 0.0), "{id}: {:?}", p.points);
@@ -83,7 +83,7 @@ fn the_interval_of_a_well_determined_parameter_brackets_the_truth_and_is_1_96_st
             assert!(rising, "{id}: the profile is not unimodal: {w:?}");
         }
         assert!(p.points.first().unwrap().lr > CHI2_1_95 && p.points.last().unwrap().lr > CHI2_1_95, "{id}");
-        assert!(p.variance_factor > 0.5 && p.variance_factor < 2.0, "{id}: s² = {}", p.variance_factor);
+        assert!(p.variance_factor >= 1.0 && p.variance_factor < 2.0, "{id}: s² = {}", p.variance_factor);
     }
 }
 
