@@ -228,9 +228,7 @@ pub fn profile(
                     })?;
                 let v = free.parameters[id];
                 notes.push(format!(
-                    "{id} is held at its bound {:e} (without the bound the fit puts it at {v:.4e}, {:.1} standard \
-                     errors of {se:.4e} away): the profile starts at the bound",
-                    base.parameters[id],
+                    "without its bound the fit puts {id} at {v:.4e}, {:.1} standard errors of {se:.4e} from the bound",
                     (v - base.parameters[id]) / se
                 ));
                 se
@@ -469,7 +467,7 @@ impl Profiler<'_> {
             }
             if side == Side::Lower && !(v < estimate) {
                 // The estimate sits at its bound: nothing lies below.
-                notes.push(format!("{name} is at its bound {floor:e}: the interval is open below"));
+                notes.push(format!("{name} is at its bound {}: the interval is open below", show(floor)));
                 return (None, estimate);
             }
             match self.lr(v) {
@@ -486,9 +484,10 @@ impl Profiler<'_> {
                 Ok(lr) => {
                     if at_bound {
                         notes.push(format!(
-                            "LR stays below {:.2} down to the bound {name} = {floor:e} (LR {lr:.2} there): the data do \
-                             not bound {name} from below",
-                            s.threshold
+                            "LR stays below {:.2} down to the bound {name} = {} (LR {lr:.2} there): the data do not \
+                             bound {name} from below",
+                            s.threshold,
+                            show(floor)
                         ));
                         return (None, v);
                     }
@@ -564,6 +563,11 @@ impl Profiler<'_> {
         }
         if fb != fa { b - fb * (b - a) / (fb - fa) } else { 0.5 * (a + b) }
     }
+}
+
+/// A bound for a note: `0`, or in exponent form.
+fn show(v: f64) -> String {
+    if v == 0.0 { "0".into() } else { format!("{v:.4e}") }
 }
 
 impl Profile {
