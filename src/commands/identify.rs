@@ -75,7 +75,7 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
             bar.set_message(format!("identifying: {stage}"));
         }
     };
-    let fit = identify(&logs, &settings, &mut on_stage).and_then(|mut fit| {
+    let fit = identify(&logs, &settings, &mut on_stage).map(|mut fit| {
         if !profiled.is_empty() {
             if profile::profilable(&fit) {
                 on_stage(&format!("profile likelihood of {}", names(&profiled)));
@@ -93,7 +93,7 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
                 ));
             }
         }
-        Ok(fit)
+        fit
     });
     if let Some(bar) = progress {
         bar.finish_and_clear();
