@@ -175,9 +175,6 @@ pub fn profile(
     }
     let logs = as_fitted(logs);
     let mut oe_settings = settings.output_error.clone();
-    if logs.iter().all(|l| l.arm_locked) {
-        extend_locked_horizons(&logs, &mut oe_settings);
-    }
     oe_settings.process_noise = if noise.process_torque_std > 0.0 {
         ProcessNoise::TorqueStd(noise.process_torque_std)
     } else {
@@ -274,17 +271,6 @@ fn as_fitted(logs: &[RigLog]) -> Vec<RigLog> {
             l
         })
         .collect()
-}
-
-/// The horizons the pipeline adds for arm-locked logs (after the short ones, 1 s, 4 s and the
-/// whole log: a drop test is not chaotic), as in [`crate::pipeline::identify`].
-fn extend_locked_horizons(logs: &[RigLog], settings: &mut OutputErrorSettings) {
-    let longest = logs.iter().map(|l| l.duration()).fold(0.0, f64::max);
-    for h in [1.0, 4.0, longest] {
-        if h <= longest && settings.horizons.last().is_none_or(|&l| h > l) {
-            settings.horizons.push(h);
-        }
-    }
 }
 
 /// [`oe::fit`] of the free parameters of `mask` from `start`, with the friction held

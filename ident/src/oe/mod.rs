@@ -100,9 +100,9 @@ pub struct OutputErrorFit {
     pub parameters: Parameters,
     /// The fitted parameters, in the order of `stderr` and `correlation`.
     pub free: Vec<ParameterId>,
-    /// Standard errors of the fitted parameters [their units]: the larger of the
-    /// classical σ²(JᵀJ)⁻¹ and the segment-clustered sandwich H⁻¹BH⁻¹, which stays
-    /// honest when residuals are correlated within a segment (quantisation, input noise).
+    /// Standard errors of the fitted parameters [their units]: √ of the diagonal of the
+    /// inverse reduced Gauss–Newton matrix (the states eliminated), times the variance factor
+    /// max(1, 2·cost/(residuals − unknowns)) when the residuals are larger than assumed.
     pub stderr: Vec<f64>,
     /// Correlation matrix of the fitted parameters.
     pub correlation: DMatrix<f64>,
