@@ -31,7 +31,15 @@ fn main() {
     let synth_s = t.elapsed().as_secs_f64();
     let rss_log = peak_rss_mib();
     let t = std::time::Instant::now();
-    let fit = identify(std::slice::from_ref(&log), &IdentifySettings::default(), &mut |_| {}).expect("fit");
+    let mut stages = Vec::new();
+    let fit = identify(std::slice::from_ref(&log), &IdentifySettings::default(), &mut |stage| {
+        stages.push(format!(
+            "{stage} from {:.1} s (peak RSS so far {:.0} MiB)",
+            t.elapsed().as_secs_f64(),
+            peak_rss_mib().unwrap_or(f64::NAN)
+        ))
+    })
+    .expect("fit");
     let fit_s = t.elapsed().as_secs_f64();
     println!(
         "long_log: {minutes} min at 1 kHz ({} samples): synthesised in {synth_s:.1} s (peak RSS {:.0} MiB); \
@@ -41,6 +49,9 @@ fn main() {
         fit.status.name(),
         peak_rss_mib().unwrap_or(f64::NAN)
     );
+    for s in &stages {
+        println!("  stage {s}");
+    }
     let truth = example_rig();
     for e in fit.estimates.iter().filter(|e| !e.fixed) {
         let t = truth.get(&e.name).unwrap_or(f64::NAN);

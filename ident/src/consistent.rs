@@ -124,7 +124,6 @@ pub fn solve(
         });
     }
     let (m1, l0, g) = (known.m1, known.l0, known.g);
-    let m = reg.rows();
     // Column scaling as in stage 1 (zero columns keep scale 1: they are constrained by consistency).
     let d: Vec<f64> = (0..BASE_COUNT)
         .map(|j| {
@@ -132,8 +131,9 @@ pub fn solve(
             if n > 0.0 && n.is_finite() { 1.0 / n } else { 1.0 }
         })
         .collect();
-    let a = DMatrix::from_fn(m, BASE_COUNT, |i, j| reg.phi[(i, j)] * d[j]);
-    let mut p_mat = a.transpose() * &a;
+    // ΦᵀΦ and Φᵀy without a scaled copy of Φ (m × 9: 130 MB for a 30-minute log at 1 kHz).
+    let gram = reg.phi.tr_mul(&reg.phi);
+    let mut p_mat = DMatrix::from_fn(BASE_COUNT, BASE_COUNT, |i, j| gram[(i, j)] * d[i] * d[j]);
     if ls.bias_compensated {
         let noise = reg.weighted_noise();
         let compensated = DMatrix::from_fn(BASE_COUNT, BASE_COUNT, |i, j| p_mat[(i, j)] - noise[(i, j)] * d[i] * d[j]);
@@ -141,7 +141,7 @@ pub fn solve(
             p_mat = compensated;
         }
     }
-    let q: Vec<f64> = (-(a.transpose() * &reg.y)).iter().copied().collect();
+    let q: Vec<f64> = reg.phi.tr_mul(&reg.y).iter().zip(&d).map(|(v, d)| -v * d).collect();
     let p_csc = dense_upper_csc(&p_mat);
 
     let l1_fixed = !mask.is_free(ParameterId::L1);
@@ -405,8 +405,8 @@ fn covariance(
     let pv = DVector::from_column_slice(base);
     let r = &reg.phi * &pv - &reg.y;
     let sigma2 = r.norm_squared() / reg.rows().saturating_sub(n).max(1) as f64;
-    let jphi = &reg.phi * &jac;
-    let mut info = jphi.transpose() * &jphi;
+    // JᵀΦᵀΦJ without the m × n product ΦJ.
+    let mut info = jac.transpose() * reg.phi.tr_mul(&reg.phi) * &jac;
     if ls.bias_compensated {
         let comp = &info - jac.transpose() * reg.weighted_noise() * &jac;
         if comp.clone().cholesky().is_some() {

@@ -204,7 +204,13 @@ impl Regression {
         let filter = LowPass::new(&settings.filter, dt)?;
         let edge = filter.edge_samples();
         let step = settings.decimate.max(1);
-        let mut rows: Vec<([f64; BASE_COUNT], f64, Equation, usize)> = Vec::new();
+        // The rows are written straight into the regression matrix (for a 30-minute log at
+        // 1 kHz a list of rows beside the matrix would take another 345 MB).
+        let m: usize = logs
+            .iter()
+            .map(|l| (edge..l.len().saturating_sub(edge)).step_by(step).len() * if l.arm_locked { 1 } else { 2 })
+            .sum();
+        let mut rows = Rows::with_capacity(m);
         let mut noise = [DMatrix::zeros(BASE_COUNT, BASE_COUNT), DMatrix::zeros(BASE_COUNT, BASE_COUNT)];
         let gain = derivative_noise_gain(&filter, dt);
         for (li, log) in logs.iter().enumerate() {
@@ -250,10 +256,10 @@ impl Regression {
                     Sample { theta1: th1[k], omega0: w0[k], omega1: w1[k], alpha0: a0[k], alpha1: a1[k], tau: tau[k] };
                 let (arm_g, pend_g) = row_sensitivities(&s);
                 if !log.arm_locked {
-                    rows.push((arm_row(&s, eps), s.tau, Equation::Arm, li));
+                    rows.push(arm_row(&s, eps), s.tau, Equation::Arm, li);
                     add_noise(&mut noise[0], &arm_g, &sigma);
                 }
-                rows.push((pendulum_row(&s, eps), 0.0, Equation::Pendulum, li));
+                rows.push(pendulum_row(&s, eps), 0.0, Equation::Pendulum, li);
                 add_noise(&mut noise[1], &pend_g, &sigma);
             }
         }
@@ -281,7 +287,7 @@ impl Regression {
         if samples.is_empty() {
             return Err(IdentError::InvalidOption { name: "samples".into(), message: "no samples".into() });
         }
-        let mut rows = Vec::with_capacity(2 * samples.len());
+        let mut rows = Rows::with_capacity((if arm_locked { 1 } else { 2 }) * samples.len());
         for (k, s) in samples.iter().enumerate() {
             if ![s.theta1, s.omega0, s.omega1, s.alpha0, s.alpha1, s.tau].iter().all(|v| v.is_finite()) {
                 return Err(IdentError::InvalidOption {
@@ -290,28 +296,26 @@ impl Regression {
                 });
             }
             if !arm_locked {
-                rows.push((arm_row(s, eps), s.tau, Equation::Arm, 0));
+                rows.push(arm_row(s, eps), s.tau, Equation::Arm, 0);
             }
-            rows.push((pendulum_row(s, eps), 0.0, Equation::Pendulum, 0));
+            rows.push(pendulum_row(s, eps), 0.0, Equation::Pendulum, 0);
         }
         Ok(Self::assemble(rows, eps, dt, vec![source.to_string()], arm_locked))
     }
 
-    fn assemble(
-        rows: Vec<([f64; BASE_COUNT], f64, Equation, usize)>,
-        eps: f64,
-        dt: f64,
-        logs: Vec<String>,
-        arm_locked_only: bool,
-    ) -> Self {
-        let m = rows.len();
-        let phi = DMatrix::from_fn(m, BASE_COUNT, |i, j| rows[i].0[j]);
-        let y = DVector::from_iterator(m, rows.iter().map(|r| r.1));
+    fn assemble(rows: Rows, eps: f64, dt: f64, logs: Vec<String>, arm_locked_only: bool) -> Self {
+        let m = rows.y.len();
+        let phi = if m == rows.m {
+            DMatrix::from_vec(m, BASE_COUNT, rows.phi)
+        } else {
+            // Fewer rows than counted (not expected): the filled part of each column.
+            DMatrix::from_fn(m, BASE_COUNT, |i, j| rows.phi[j * rows.m + i])
+        };
         Self {
             phi,
-            y,
-            equation: rows.iter().map(|r| r.2).collect(),
-            log_index: rows.iter().map(|r| r.3).collect(),
+            y: DVector::from_vec(rows.y),
+            equation: rows.equation,
+            log_index: rows.log_index,
             weights: [1.0, 1.0],
             eps,
             dt,
@@ -426,6 +430,42 @@ fn check_eps(eps: f64) -> Result<(), IdentError> {
             name: "eps".into(),
             message: format!("{eps} rad/s is not a positive velocity"),
         })
+    }
+}
+
+/// Rows of a regression as they are built, the matrix column-major in its final layout.
+struct Rows {
+    /// Column-major m × BASE_COUNT, filled column by column once `m` rows are pushed.
+    phi: Vec<f64>,
+    y: Vec<f64>,
+    equation: Vec<Equation>,
+    log_index: Vec<usize>,
+    /// Rows expected.
+    m: usize,
+}
+
+impl Rows {
+    /// Room for exactly `m` rows.
+    fn with_capacity(m: usize) -> Self {
+        Self {
+            phi: vec![0.0; m * BASE_COUNT],
+            y: Vec::with_capacity(m),
+            equation: Vec::with_capacity(m),
+            log_index: Vec::with_capacity(m),
+            m,
+        }
+    }
+
+    /// Appends one row: regressor, right-hand side [N·m], equation and log.
+    fn push(&mut self, row: [f64; BASE_COUNT], y: f64, equation: Equation, log: usize) {
+        let i = self.y.len();
+        debug_assert!(i < self.m, "more rows than counted");
+        for (j, v) in row.into_iter().enumerate() {
+            self.phi[j * self.m + i] = v;
+        }
+        self.y.push(y);
+        self.equation.push(equation);
+        self.log_index.push(log);
     }
 }
 

@@ -154,6 +154,44 @@ pub fn solve_with(
     solve_once(&weighted, fixed, settings)
 }
 
+/// The SVD of the column-scaled free columns A (A_ic = Φ_i,moving[c] / scale[c]) without
+/// forming A: A = QR by Householder QR of the rows in blocks, each block stacked under the R
+/// so far (Golub & Van Loan, "Matrix Computations", 4th ed., §5.2 and §5.3.8), then the SVD
+/// of the small R. Returns that SVD (its U is R's, so Uᵀ(Qᵀy) stands for Uᵀy of A's) and Qᵀy
+/// restricted to R's rows. A and its m × k factor U would take two more copies of the
+/// regression matrix (350 MB for a 30-minute log at 1 kHz).
+fn compressed_svd(
+    reg: &Regression,
+    moving: &[usize],
+    scale: &[f64],
+    y: &DVector<f64>,
+) -> (nalgebra::SVD<f64, nalgebra::Dyn, nalgebra::Dyn>, DVector<f64>) {
+    const BLOCK: usize = 4096;
+    let k = moving.len();
+    let m = reg.rows();
+    // The upper-triangular factor of [A | y] so far, (k + 1) × (k + 1).
+    let mut r = DMatrix::<f64>::zeros(0, k + 1);
+    let mut start = 0;
+    while start < m {
+        let rows = BLOCK.min(m - start);
+        let top = r.nrows();
+        let mut stack = DMatrix::<f64>::zeros(top + rows, k + 1);
+        stack.view_mut((0, 0), (top, k + 1)).copy_from(&r);
+        for i in 0..rows {
+            for (c, &j) in moving.iter().enumerate() {
+                stack[(top + i, c)] = reg.phi[(start + i, j)] / scale[c];
+            }
+            stack[(top + i, k)] = y[start + i];
+        }
+        r = stack.qr().r();
+        start += rows;
+    }
+    let n = r.nrows().min(k);
+    let rk = r.view((0, 0), (n, k)).into_owned();
+    let qty = r.view((0, k), (n, 1)).column(0).into_owned();
+    (rk.svd(true, true), qty)
+}
+
 fn solve_once(
     reg: &Regression,
     fixed: &[Option<f64>; BASE_COUNT],
@@ -207,8 +245,7 @@ fn solve_once(
     let mut compensated = false;
     if !moving.is_empty() && m > 0 {
         let scale: Vec<f64> = moving.iter().map(|&j| reg.phi.column(j).norm()).collect();
-        let a = DMatrix::from_fn(m, moving.len(), |i, c| reg.phi[(i, moving[c])] / scale[c]);
-        let svd = a.svd(true, true);
+        let (svd, qty) = compressed_svd(reg, &moving, &scale, &y);
         let (Some(u), Some(vt)) = (svd.u.as_ref(), svd.v_t.as_ref()) else {
             return Err(IdentError::Solver {
                 stage: "least squares",
@@ -223,7 +260,7 @@ fn solve_once(
         rank = keep.len();
         let smin = keep.iter().map(|&i| s[i]).fold(f64::INFINITY, f64::min);
         condition = if rank > 0 { smax / smin } else { f64::INFINITY };
-        let uty = u.transpose() * &y;
+        let uty = u.transpose() * &qty;
         let mut z = DVector::zeros(moving.len());
         let mut cov_z = DMatrix::zeros(moving.len(), moving.len());
         for &i in &keep {
