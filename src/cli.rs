@@ -178,7 +178,7 @@ pub struct IdentifyArgs {
     /// Unlogged disturbance torque on the arm that the fit allows between shooting segments:
     /// `none` (the segments join exactly), `auto` (estimated from the logs, the default) or
     /// its standard deviation per sample [N·m] (e.g. `5e-4`).
-    #[arg(long, value_name = "none|auto|N·m")]
+    #[arg(long, value_name = "none|auto|N·m", allow_hyphen_values = true)]
     pub process_noise: Option<String>,
     /// Write the fit as JSON.
     #[arg(long, value_name = "FILE")]

@@ -13,6 +13,7 @@ mod ident_robust;
 mod identify;
 mod linearize;
 mod params_malformed;
+mod process_noise;
 mod profile;
 mod readme;
 mod simulate;

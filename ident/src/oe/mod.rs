@@ -372,7 +372,7 @@ pub const DEFAULT_HORIZON: f64 = 0.05;
 /// problem: the information a defect passes from one segment to the previous is bounded
 /// by 1/q, where an exact constraint would let it grow exponentially along the log (the
 /// Riccati recursion then loses all precision, measured on a 60 s multisine log with 1e-9 rad).
-const STATE_NOISE: [f64; N_STATES] = [1e-6, 1e-4, 1e-6, 1e-4];
+const STATE_NOISE: [f64; N_STATES] = [1e-8, 1e-6, 1e-8, 1e-6];
 
 /// Search range of the disturbance torque's standard deviation [N·m] for `ProcessNoise::Auto`.
 const TORQUE_STD_RANGE: (f64, f64) = (1e-7, 1.0);

@@ -6,6 +6,7 @@
 #[path = "../support/mod.rs"]
 mod support;
 
+mod estimator;
 mod log_malformed;
 mod lsq;
 mod profile;
