@@ -2,7 +2,8 @@
 //!
 //! Exit codes: 0 success; 2 bad input or a failed command (the message says
 //! what and where); 3 an identification whose data do not determine the
-//! parameters asked for.
+//! parameters asked for (status `not_identifiable`, or `poor_fit`: the model
+//! explains too little of the logs).
 
 use clap::Parser;
 use std::process::ExitCode;

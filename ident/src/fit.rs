@@ -47,15 +47,22 @@ pub enum FitStatus {
         /// Why, in words.
         reason: String,
     },
+    /// The fit ended, but the model explains too little of the logs for its numbers to mean
+    /// anything (least squares: R² of the torque below [`crate::lsq::POOR_FIT_EXPLAINED`]).
+    PoorFit {
+        /// How poor, in words.
+        reason: String,
+    },
 }
 
 impl FitStatus {
-    /// A short machine-readable name: `converged`, `iteration_limit`, `not_identifiable`.
+    /// A short machine-readable name: `converged`, `iteration_limit`, `not_identifiable`, `poor_fit`.
     pub fn name(&self) -> &'static str {
         match self {
             FitStatus::Converged => "converged",
             FitStatus::IterationLimit => "iteration_limit",
             FitStatus::NotIdentifiable { .. } => "not_identifiable",
+            FitStatus::PoorFit { .. } => "poor_fit",
         }
     }
 }

@@ -33,6 +33,7 @@ pub fn status_line(status: &FitStatus) -> String {
         FitStatus::NotIdentifiable { parameters, reason } => {
             format!("not identifiable: {} ({reason})", parameters.join(", "))
         }
+        FitStatus::PoorFit { reason } => format!("poor fit: {reason}"),
     }
 }
 
@@ -127,6 +128,7 @@ pub fn json_value(fit: &Fit) -> Value {
     }
     let detail = match &fit.status {
         FitStatus::NotIdentifiable { parameters, reason } => js!({"parameters": parameters, "reason": reason}),
+        FitStatus::PoorFit { reason } => js!({"reason": reason}),
         _ => Value::Null,
     };
     js!({

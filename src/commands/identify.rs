@@ -67,13 +67,17 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
         report::write_file(path, report::json(&fit))?;
         eprintln!("wrote {}", path.display());
     }
-    let determined = !matches!(fit.status, FitStatus::NotIdentifiable { .. });
+    // A poor fit (the model explains too little of the logs) determines the parameters no better.
+    let determined = !matches!(fit.status, FitStatus::NotIdentifiable { .. } | FitStatus::PoorFit { .. });
     if let Some(path) = &a.params_out {
         if determined {
             report::write_file(path, report::parameter_file(&fit))?;
             eprintln!("wrote {}", path.display());
         } else {
-            eprintln!("not writing {}: the logs do not determine the parameters (see above)", path.display());
+            eprintln!(
+                "not writing {}: the logs do not determine the parameters (see the status above)",
+                path.display()
+            );
         }
     }
     for path in &a.plot {
@@ -91,7 +95,8 @@ fn column(s: &str) -> Column {
     }
 }
 
-fn log_format(f: &LogFormatArgs) -> Result<LogFormat> {
+/// The log format the options `f` describe (shared with `furuta validate`).
+pub(super) fn log_format(f: &LogFormatArgs) -> Result<LogFormat> {
     let unit = |cpr: Option<u32>| match cpr {
         Some(cpr) => AngleUnit::Counts { cpr },
         None if f.degrees => AngleUnit::Degrees,

@@ -12,6 +12,7 @@ mod ident_malformed;
 mod ident_robust;
 mod identify;
 mod linearize;
+mod ls_poor_fit;
 mod params_malformed;
 mod readme;
 mod simulate;

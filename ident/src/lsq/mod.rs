@@ -105,7 +105,25 @@ pub struct LeastSquares {
     /// Whether the quantisation bias was subtracted (it is not when the
     /// compensated normal matrix is not positive definite: the noise would dominate).
     pub bias_compensated: bool,
+    /// The fraction of the variance of the arm equation's torque that the fit explains,
+    /// R² = 1 − Σ r² / Σ (τ − τ̄)² over the arm rows [1]; NaN when the logs carry no varying torque.
+    /// Below [`POOR_FIT_EXPLAINED`] the fit is a poor one ([`crate::FitStatus::PoorFit`]).
+    pub explained: f64,
 }
+
+/// The fraction of the torque variance (R², [`LeastSquares::explained`]) below which a
+/// least-squares fit is reported as a poor fit [1].
+///
+/// Measured (`furuta identify --method ls`, 10 s at 1 kHz, ×4 encoders of 500 and 1024 lines,
+/// 1 mN·m of unlogged torque noise unless said): `furuta synth` default (0.05 N·m RMS multisine)
+/// R² = 0.886 (seed 1), 0.998 and 0.997 (seeds 2, 3); the same with 10 mN·m of torque noise
+/// 0.587 (seed 1), 0.989, 0.994; with 20 mN·m 0.989; the synthetic rig of the tests 0.996;
+/// a ±0.08 N·m pulse train 0.998, the same noise-free with exact angles 1.000; a chirp 0.995;
+/// the paper's 0.17 N·m pulse (6 s) 0.989. Logs of pure noise (5 s of uniform random angles in
+/// ±3 rad and torque in ±0.1 N·m, or Gaussian ones of 0.01 rad and 0.05 N·m) give R² from −0.01
+/// to 0.027; the multisine log read with θ0 and θ1 swapped 0.062. (The real drop test has no
+/// torque: it is not checked.) A fifth of the variance sits well between the two populations.
+pub const POOR_FIT_EXPLAINED: f64 = 0.2;
 
 /// Solves the regression with every base parameter free.
 ///
@@ -205,6 +223,7 @@ fn solve_once(
     let mut condition = f64::INFINITY;
     let mut sigma2 = y.norm_squared() / m.max(1) as f64;
     let mut compensated = false;
+    let mut explained = f64::NAN;
     if !moving.is_empty() && m > 0 {
         let scale: Vec<f64> = moving.iter().map(|&j| reg.phi.column(j).norm()).collect();
         let a = DMatrix::from_fn(m, moving.len(), |i, c| reg.phi[(i, moving[c])] / scale[c]);
@@ -258,6 +277,7 @@ fn solve_once(
             p[j] = z[c] / scale[c];
         }
         let r = &reg.phi * DVector::from_column_slice(&p) - &reg.y;
+        explained = explained_fraction(reg, &r);
         let dof = m.saturating_sub(rank).max(1);
         sigma2 = r.norm_squared() / dof as f64;
         for (c1, &j1) in moving.iter().enumerate() {
@@ -311,7 +331,21 @@ fn solve_once(
         no_torque,
         logs: reg.logs.clone(),
         bias_compensated: compensated,
+        explained,
     })
+}
+
+/// R² of the arm rows of `reg` for the residuals `r` (see [`LeastSquares::explained`]); NaN when
+/// the arm rows' torque does not vary.
+fn explained_fraction(reg: &Regression, r: &DVector<f64>) -> f64 {
+    let arm: Vec<usize> = (0..reg.rows()).filter(|&i| reg.equation[i] == Equation::Arm).collect();
+    if arm.is_empty() {
+        return f64::NAN;
+    }
+    let mean = arm.iter().map(|&i| reg.y[i]).sum::<f64>() / arm.len() as f64;
+    let total: f64 = arm.iter().map(|&i| (reg.y[i] - mean).powi(2)).sum();
+    let residual: f64 = arm.iter().map(|&i| r[i] * r[i]).sum();
+    if total > 0.0 && total.is_finite() { 1.0 - residual / total } else { f64::NAN }
 }
 
 fn describe(vector: [f64; BASE_COUNT], relative: f64) -> Direction {

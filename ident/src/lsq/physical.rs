@@ -130,6 +130,9 @@ impl LeastSquares {
             .map(|id| id.name().to_string())
             .collect();
         if missing.is_empty() {
+            if self.explained < super::POOR_FIT_EXPLAINED {
+                return FitStatus::PoorFit { reason: self.poor_fit_reason() };
+            }
             return FitStatus::Converged;
         }
         let reason = if self.no_torque {
@@ -140,6 +143,18 @@ impl LeastSquares {
             format!("the logs do not excite them: {}", r.join("; "))
         };
         FitStatus::NotIdentifiable { parameters: missing, reason }
+    }
+
+    /// Why the fit is a poor one, in words: how little of the torque variance it explains.
+    fn poor_fit_reason(&self) -> String {
+        format!(
+            "least squares explains {:.1} % of the variance of the logged torque (R² = {:.3} < {}): the model does \
+             not describe the logs as read; check the columns, the units (--degrees, --cpr0/--cpr1, --tau-scale) \
+             and the angle directions",
+            100.0 * self.explained.max(0.0),
+            self.explained,
+            super::POOR_FIT_EXPLAINED
+        )
     }
 
     /// Notes for the reader: rank, condition, unexcited directions, residuals and the p2/p3 checks.
@@ -159,6 +174,16 @@ impl LeastSquares {
         }
         for d in &self.unexcited {
             notes.push(format!("not excited: {}", d.description));
+        }
+        if self.explained.is_finite() {
+            notes.push(format!(
+                "least squares explains {:.2} % of the torque variance (R² = {:.4})",
+                100.0 * self.explained,
+                self.explained
+            ));
+        }
+        if self.explained < super::POOR_FIT_EXPLAINED {
+            notes.push(format!("poor fit: {}", self.poor_fit_reason()));
         }
         notes.push(format!(
             "residual RMS: arm equation {:.3e} N.m, pendulum equation {:.3e} N.m; row weights {:.3} / {:.3}",

@@ -1,0 +1,65 @@
+//! `furuta identify --method ls` on a log of pure noise: a poor fit (status `poor_fit`, exit 3,
+//! no parameter file), not "converged"; a log of the rig is not.
+
+use crate::support::noise;
+use serde_json::Value;
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn furuta(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_furuta")).args(args).output().unwrap()
+}
+
+fn p(path: &Path) -> &str {
+    path.to_str().unwrap()
+}
+
+fn text(out: &Output) -> String {
+    format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr))
+}
+
+/// 5 s at 1 kHz of seeded uniform noise: torque in ±0.1 N·m, angles in ±3 rad.
+fn noise_log(path: &Path, seed: u64) {
+    let mut csv = String::from("t,tau,theta0,theta1\n");
+    for k in 0..5000 {
+        let t = k as f64 * 1e-3;
+        let (tau, th0, th1) = (0.1 * noise(seed, 3 * k), 3.0 * noise(seed, 3 * k + 1), 3.0 * noise(seed, 3 * k + 2));
+        csv.push_str(&format!("{t},{tau},{th0},{th1}\n"));
+    }
+    std::fs::write(path, csv).unwrap();
+}
+
+#[test]
+fn least_squares_on_pure_noise_is_a_poor_fit() {
+    let dir = tempfile::tempdir().unwrap();
+    for seed in [1, 2] {
+        let log = dir.path().join(format!("noise{seed}.csv"));
+        noise_log(&log, seed);
+        let (json, params) = (dir.path().join("fit.json"), dir.path().join("fit.toml"));
+        let out =
+            furuta(&["identify", "--method", "ls", p(&log), "--json", p(&json), "--params-out", p(&params), "-q"]);
+        assert_eq!(out.status.code(), Some(3), "{}", text(&out));
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(stdout.contains("status: poor fit"), "{stdout}");
+        assert!(stdout.lines().any(|l| l.starts_with("note: poor fit")), "{stdout}");
+        let fit: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        assert_eq!(fit["status"], "poor_fit", "{fit}");
+        assert!(fit["status_detail"]["reason"].as_str().is_some_and(|r| r.contains("R²")), "{fit}");
+        assert!(!params.exists(), "no parameter file from a poor fit");
+    }
+}
+
+#[test]
+fn least_squares_on_a_log_of_the_rig_is_not_a_poor_fit() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("ms.csv");
+    assert!(furuta(&["synth", "-o", p(&log)]).status.success());
+    let json = dir.path().join("fit.json");
+    for method in ["ls", "cls"] {
+        let out = furuta(&["identify", "--method", method, p(&log), "--json", p(&json), "-q"]);
+        assert_eq!(out.status.code(), Some(0), "{}", text(&out));
+        let fit: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        assert_eq!(fit["status"], "converged", "{method}: {}", fit["notes"]);
+        assert!(!String::from_utf8_lossy(&out.stdout).contains("poor fit"), "{}", text(&out));
+    }
+}
