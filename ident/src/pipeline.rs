@@ -79,35 +79,8 @@ pub fn identify(
     settings.known.validate()?;
     let mut notes = Vec::new();
     // Angles recorded in radians from encoder counts keep their resolution.
-    let inferred: Vec<RigLog>;
-    let logs = if logs.iter().any(|l| l.resolution0.is_none() || l.resolution1.is_none()) {
-        inferred = logs
-            .iter()
-            .map(|l| {
-                let mut l = l.clone();
-                if l.resolution0.is_none() && !l.arm_locked {
-                    l.resolution0 = crate::quantisation::infer_resolution(&l.theta0);
-                }
-                if l.resolution1.is_none() {
-                    l.resolution1 = crate::quantisation::infer_resolution(&l.theta1);
-                }
-                for (name, r) in [("θ0", l.resolution0), ("θ1", l.resolution1)] {
-                    if let Some(q) = r {
-                        notes.push(format!(
-                            "{}: {name} is quantised in steps of {:.6e} rad (×4 decoding of a {:.0}-line encoder)",
-                            l.source,
-                            q,
-                            crate::quantisation::encoder_lines(q)
-                        ));
-                    }
-                }
-                l
-            })
-            .collect();
-        &inferred[..]
-    } else {
-        logs
-    };
+    let inferred = with_resolutions(logs, &mut notes);
+    let logs = &inferred[..];
     let all_locked = logs.iter().all(|l| l.arm_locked);
     if all_locked {
         return identify_arm_locked(logs, settings, on_stage, notes);
@@ -169,7 +142,12 @@ fn regression_stages(
     } else {
         notes.extend(ls.notes(known));
         on_stage("consistent least squares");
-        consistent::solve(&reg, &ls, known, &settings.mask, &ConsistentSettings::default())?.result()
+        let mut cls = consistent::solve(&reg, &ls, known, &settings.mask, &ConsistentSettings::default())?.result();
+        // The constrained solution explains no more of the torque than the free one.
+        if let (FitStatus::PoorFit { .. }, FitStatus::Converged) = (ls.status(&settings.mask), &cls.status) {
+            cls.status = ls.status(&settings.mask);
+        }
+        cls
     };
     notes.append(&mut result.notes);
     result.notes = notes;
@@ -195,6 +173,16 @@ fn finish(
 }
 
 /// Arm-locked logs only: the pendulum equation alone, fitted by output error.
+///
+/// A locked arm leaves θ̈1 = (m1·g·l1·sin θ1 − b1·θ̇1 − fc1·tanh(θ̇1/eps)) / M with M = J1 + m1·l1²:
+/// the log determines ω² = m1·g·l1/M, b1/M and fc1/M, and J1 = M − m1·l1² = m1·l1·(g/ω² − l1)
+/// follows for the given l1 only when l1 ≤ g/ω². So the fit runs in an equivalent surrogate
+/// pendulum ([`Surrogate`]) whose J1 stays positive for any frequency the samples resolve, and
+/// its result is mapped back to the given l1. When the given l1 is too long for the measured
+/// frequency (J1 would be ≤ 0), J1 and the absolute friction b1, fc1 (which scale with M, and
+/// so with the l1 that is wrong) are reported without a value; a note gives the reason, the
+/// bound l1 ≤ g/ω² and the friction's upper bounds, and ω², b1_rel, fc1_rel, l1_max and the
+/// fit quality are reported as always. The parameter set keeps the given J1, b1, fc1 then.
 fn identify_arm_locked(
     logs: &[RigLog],
     settings: &IdentifySettings,
@@ -223,62 +211,191 @@ fn identify_arm_locked(
         });
     }
     on_stage("output error (arm locked)");
-    let mut oe_settings = settings.output_error.clone();
-    // A drop test is not chaotic: after short horizons, fit the whole log in one piece.
+    let oe_settings = arm_locked_settings(logs, &settings.output_error);
+    let known = settings.known;
+    let dt = logs.iter().map(|l| l.dt).fold(f64::INFINITY, f64::min);
+    let surrogate = Surrogate::new(&known, dt)?;
+    let mut result = oe::stage(logs, &surrogate.start, &mask, &oe_settings)?;
+    // The surrogate simulates exactly the fitted pendulum: the fit quality comes from it.
+    result.quality = with_free_run(logs, &result.parameters, &result.initial_states, result.quality)?;
+    notes.append(&mut result.notes);
+    warn_if_poor(&result.quality, &mut notes);
+    let ps = result.parameters;
+    let se = |id: ParameterId| result.stderr_of(id).filter(|s| s.is_finite());
+    let (se_j1, se_b1, se_fc1) = (se(ParameterId::J1), se(ParameterId::B1), se(ParameterId::Fc1));
+    let rho = |a: ParameterId, b: ParameterId| {
+        let (i, j) = (result.free.iter().position(|&f| f == a)?, result.free.iter().position(|&f| f == b)?);
+        result.correlation.as_ref().map(|c| c[(i, j)]).filter(|r| r.is_finite())
+    };
+    let (rho_b1, rho_fc1) = (rho(ParameterId::J1, ParameterId::B1), rho(ParameterId::J1, ParameterId::Fc1));
+    // What the log determines, in the surrogate (M_s = J1_s + m1·l1_s²).
+    let ms = ps.j1 + ps.m1 * ps.l1 * ps.l1;
+    let w2 = ps.m1 * ps.g * ps.l1 / ms;
+    let (b1_rel, fc1_rel) = (ps.b1 / ms, ps.fc1 / ms);
+    // δ(f/M_s) = δf/M_s − (f/M_s)·δJ1_s/M_s, with the fit's correlation of f and J1_s.
+    let rel_se = |ratio: f64, se_f: Option<f64>, rho: Option<f64>| {
+        let sf = se_f? / ms;
+        let sj = se_j1.map_or(0.0, |s| ratio * s / ms);
+        Some((sf * sf + sj * sj - 2.0 * rho.unwrap_or(0.0) * sf * sj).max(0.0).sqrt())
+    };
+    let w2_se = se_j1.map(|s| w2 * s / ms);
+    // Back to the given l1: every fitted parameter is a linear map of the surrogate's.
+    let given = surrogate.to_given(&ps);
+    let consistent = given.j1 > 0.0;
+    let mut stderr = result.stderr.clone();
+    for (s, id) in stderr.iter_mut().zip(&result.free) {
+        *s = surrogate.stderr_to_given(*id, *s);
+    }
+    result.stderr = stderr;
+    result.parameters = if consistent { given } else { known };
+    if !consistent {
+        result.correlation = None;
+    }
+    let mut out = finish(result, notes, logs, &mask, Method::OutputError);
+    if !consistent {
+        let undetermined = [ParameterId::J1, ParameterId::B1, ParameterId::Fc1];
+        for e in out.estimates.iter_mut().filter(|e| undetermined.iter().any(|id| id.name() == e.name)) {
+            e.value = None;
+            e.stderr = None;
+        }
+        let l1_max = known.g / w2;
+        let m_max = known.m1 * known.g * l1_max / w2;
+        out.notes.push(format!(
+            "J1 not determined: for the given l1 = {} m it would be m1·l1·(g/ω² − l1) = {:.4e} kg·m² ≤ 0, \
+             but the pendulum swings at ω² = {w2:.4} rad²/s², which needs l1 ≤ g/ω² = {l1_max:.4} m (l1_max). The \
+             given l1 is too long for this pendulum: give its measured l1 with --known l1=… for J1, b1 and fc1. \
+             b1 and fc1 scale with J1 + m1·l1² = m1·g·l1/ω² and so with l1: they are not given either; what \
+             the log determines is b1_rel = b1/(J1 + m1·l1²) and fc1_rel = fc1/(J1 + m1·l1²), and for any \
+             l1 ≤ l1_max, b1 ≤ {:.4e} N·m·s/rad and fc1 ≤ {:.4e} N·m",
+            known.l1,
+            given.j1,
+            b1_rel * m_max,
+            fc1_rel * m_max
+        ));
+    }
+    let l1_max = known.g / w2;
+    out.estimates.push(Estimate {
+        name: "omega1_sq".into(),
+        unit: "rad2/s2".into(),
+        value: Some(w2),
+        stderr: w2_se,
+        fixed: false,
+    });
+    out.estimates.push(Estimate {
+        name: "b1_rel".into(),
+        unit: "1/s".into(),
+        value: Some(b1_rel),
+        stderr: rel_se(b1_rel, se_b1, rho_b1),
+        fixed: !mask.is_free(ParameterId::B1),
+    });
+    out.estimates.push(Estimate {
+        name: "fc1_rel".into(),
+        unit: "rad/s2".into(),
+        value: Some(fc1_rel),
+        stderr: rel_se(fc1_rel, se_fc1, rho_fc1),
+        fixed: !mask.is_free(ParameterId::Fc1),
+    });
+    out.estimates.push(Estimate {
+        name: "l1_max".into(),
+        unit: "m".into(),
+        value: Some(l1_max),
+        stderr: w2_se.map(|s| l1_max * s / w2),
+        fixed: false,
+    });
+    Ok(out)
+}
+
+/// `logs` with the angle resolution of every log that gives none inferred from its values
+/// (angles recorded in radians from encoder counts keep their steps), and a note in `notes`
+/// for each resolution found. Logs that give both resolutions are borrowed, not copied.
+pub(crate) fn with_resolutions<'a>(logs: &'a [RigLog], notes: &mut Vec<String>) -> std::borrow::Cow<'a, [RigLog]> {
+    if logs.iter().all(|l| l.resolution0.is_some() && l.resolution1.is_some()) {
+        return std::borrow::Cow::Borrowed(logs);
+    }
+    logs.iter()
+        .map(|l| {
+            let mut l = l.clone();
+            if l.resolution0.is_none() && !l.arm_locked {
+                l.resolution0 = crate::quantisation::infer_resolution(&l.theta0);
+            }
+            if l.resolution1.is_none() {
+                l.resolution1 = crate::quantisation::infer_resolution(&l.theta1);
+            }
+            for (name, r) in [("θ0", l.resolution0), ("θ1", l.resolution1)] {
+                if let Some(q) = r {
+                    notes.push(format!(
+                        "{}: {name} is quantised in steps of {:.6e} rad (×4 decoding of a {:.0}-line encoder)",
+                        l.source,
+                        q,
+                        crate::quantisation::encoder_lines(q)
+                    ));
+                }
+            }
+            l
+        })
+        .collect::<Vec<_>>()
+        .into()
+}
+
+/// The output-error settings for arm-locked `logs`: `settings` with the horizons extended by
+/// 1 s, 4 s and the longest log. A drop test is not chaotic: after short horizons, the whole
+/// log is fitted in one piece.
+pub(crate) fn arm_locked_settings(logs: &[RigLog], settings: &OutputErrorSettings) -> OutputErrorSettings {
+    let mut oe_settings = settings.clone();
     let longest = logs.iter().map(|l| l.duration()).fold(0.0, f64::max);
     for h in [1.0, 4.0, longest] {
         if h <= longest && oe_settings.horizons.last().is_none_or(|&l| h > l) {
             oe_settings.horizons.push(h);
         }
     }
-    let mut result = oe::stage(logs, &settings.known, &mask, &oe_settings)?;
-    result.quality = with_free_run(logs, &result.parameters, &result.initial_states, result.quality)?;
-    notes.append(&mut result.notes);
-    warn_if_poor(&result.quality, &mut notes);
-    let se = |id: ParameterId| result.stderr_of(id);
-    let (se_j1, se_b1, se_fc1) = (se(ParameterId::J1), se(ParameterId::B1), se(ParameterId::Fc1));
-    let p = result.parameters;
-    let mut out = finish(result, notes, logs, &mask, Method::OutputError);
-    // The combinations an arm-locked log determines whatever l1 is.
-    let m22 = p.j1 + p.m1 * p.l1 * p.l1;
-    if p.j1 <= 0.0 {
-        // ω² = m1 g l1 / (J1 + m1 l1²) ≤ g / l1 for J1 ≥ 0: the given l1 is too long for the measured frequency.
-        let w2 = p.m1 * p.g * p.l1 / m22;
-        if let Some(e) = out.estimates.iter_mut().find(|e| e.name == ParameterId::J1.name()) {
-            e.value = None;
-            e.stderr = None;
-        }
-        out.notes.push(format!(
-            "J1 would be {:.4e} kg·m² < 0 for l1 = {} m: a pendulum swinging at ω² = {:.4} rad²/s² has              l1 ≤ g/ω² = {:.4} m. Give the rig's measured l1 with --known l1=…",
-            p.j1,
-            p.l1,
-            w2,
-            p.g / w2
-        ));
+    oe_settings
+}
+
+/// An arm-locked pendulum equivalent to the given one, in which the fit cannot drive J1 through
+/// zero: l1_s = κ·l1, J1_s + m1·l1_s² = κ·(J1 + m1·l1²), b1_s = κ·b1, fc1_s = κ·fc1 [κ: 1] give
+/// the same θ̈1 for every state, and J1_s = M_s − m1·l1_s² > 0 for every ω² = m1·g·l1_s/M_s below
+/// g/l1_s = 2·(π/Δt)², twice the square of the Nyquist frequency of the samples (Δt [s]): any
+/// pendulum frequency the log resolves. Every fitted value maps back linearly ([`Surrogate::to_given`]).
+struct Surrogate {
+    /// κ = l1_s / l1 [1], at most 1.
+    kappa: f64,
+    /// The given parameters [SI units].
+    given: Parameters,
+    /// The given parameters as the surrogate: the starting point of the fit [SI units].
+    start: Parameters,
+}
+
+impl Surrogate {
+    /// The surrogate of `given` for logs sampled every `dt` [s].
+    ///
+    /// # Errors
+    /// [`IdentError::Model`] if the surrogate is not a valid parameter set (a non-positive sample period).
+    fn new(given: &Parameters, dt: f64) -> Result<Self, IdentError> {
+        let l1_s = (0.5 * given.g * (dt / std::f64::consts::PI).powi(2)).min(given.l1);
+        let kappa = l1_s / given.l1;
+        let mut start = *given;
+        start.set_id(ParameterId::L1, l1_s)?;
+        start.set_id(ParameterId::J1, kappa * (given.j1 + given.m1 * given.l1 * given.l1 * (1.0 - kappa)))?;
+        start.set_id(ParameterId::B1, kappa * given.b1)?;
+        start.set_id(ParameterId::Fc1, kappa * given.fc1)?;
+        Ok(Self { kappa, given: *given, start })
     }
-    let w2 = p.m1 * p.g * p.l1 / m22;
-    out.estimates.push(Estimate {
-        name: "omega1_sq".into(),
-        unit: "rad2/s2".into(),
-        value: Some(w2),
-        stderr: se_j1.map(|s| w2 * s / m22),
-        fixed: false,
-    });
-    out.estimates.push(Estimate {
-        name: "b1_rel".into(),
-        unit: "1/s".into(),
-        value: Some(p.b1 / m22),
-        stderr: se_b1.map(|s| s / m22),
-        fixed: false,
-    });
-    out.estimates.push(Estimate {
-        name: "fc1_rel".into(),
-        unit: "rad/s2".into(),
-        value: Some(p.fc1 / m22),
-        stderr: se_fc1.map(|s| s / m22),
-        fixed: false,
-    });
-    Ok(out)
+
+    /// The parameters at the given l1 of the surrogate's `s`: J1 = M_s/κ − m1·l1², b1 = b1_s/κ,
+    /// fc1 = fc1_s/κ. J1 may come out ≤ 0 (the given l1 is too long): the result is not validated.
+    fn to_given(&self, s: &Parameters) -> Parameters {
+        let g = self.given;
+        let ms = s.j1 + s.m1 * s.l1 * s.l1;
+        Parameters { j1: ms / self.kappa - g.m1 * g.l1 * g.l1, b1: s.b1 / self.kappa, fc1: s.fc1 / self.kappa, ..g }
+    }
+
+    /// The standard error `se` of the surrogate's `id` as one of the given parameter set [its unit].
+    fn stderr_to_given(&self, id: ParameterId, se: f64) -> f64 {
+        match id {
+            ParameterId::J1 | ParameterId::B1 | ParameterId::Fc1 => se / self.kappa,
+            _ => se,
+        }
+    }
 }
 
 /// The error for a regression whose result is not physical.

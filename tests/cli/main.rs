@@ -7,6 +7,7 @@ mod support;
 
 mod animate_browser;
 mod animate_cli;
+mod arm_locked_l1;
 mod examples_run;
 mod ident_malformed;
 mod ident_robust;

@@ -6,6 +6,7 @@
 #[path = "../support/mod.rs"]
 mod support;
 
+mod arm_locked;
 mod log_malformed;
 mod lsq;
 mod robust;
