@@ -34,6 +34,27 @@ pub enum Command {
     Animate(AnimateArgs),
     /// Linearize the model at an equilibrium or any state: A, B, C, D, eigenvalues, controllability.
     Linearize(LinearizeArgs),
+    /// How well given parameters predict rig logs they were not fitted on (prediction and
+    /// free-run NRMSE, with only the logs' states estimated): cross-validation of a fit.
+    Validate(ValidateArgs),
+}
+
+/// Options of `furuta validate`.
+#[derive(Debug, Args)]
+pub struct ValidateArgs {
+    /// Rig logs (CSV), read as `identify` reads them.
+    #[arg(required = true, value_name = "LOG")]
+    pub logs: Vec<PathBuf>,
+    /// The parameters to validate (TOML, e.g. written by `identify --params-out`).
+    #[arg(long, value_name = "FILE")]
+    pub params: PathBuf,
+    /// Write the fit quality as JSON: `{"fit": {…}, "logs": [{"path", "fit"}, …]}`, each `fit`
+    /// with the keys of `identify`'s.
+    #[arg(long, value_name = "OUT")]
+    pub json: Option<PathBuf>,
+    /// How the logs are laid out.
+    #[command(flatten)]
+    pub format: LogFormatArgs,
 }
 
 /// Options of `furuta linearize`.
@@ -101,7 +122,7 @@ pub struct AnimateArgs {
     pub max_frames: u32,
 }
 
-/// How a log file is laid out (shared by `identify`).
+/// How a log file is laid out (shared by `identify` and `validate`).
 #[derive(Debug, Args)]
 pub struct LogFormatArgs {
     /// The log has no header row: give columns by number (1-based).

@@ -25,6 +25,7 @@ pub mod regressor;
 pub mod report;
 pub mod stage;
 pub mod synth;
+pub mod validate;
 
 pub use error::IdentError;
 pub use fit::{Estimate, Fit, FitQuality, FitStatus, Method, NoiseEstimate, ParameterMask};

@@ -14,6 +14,7 @@ mod linearize;
 mod plot;
 mod simulate;
 mod synth;
+mod validate;
 
 /// Runs the chosen subcommand.
 pub fn run(cli: Cli) -> Result<ExitCode> {
@@ -26,6 +27,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Plot(a) => plot::run(&a),
         Command::Animate(a) => animate::run(&a),
         Command::Linearize(a) => linearize::run(&a),
+        Command::Validate(a) => validate::run(&a),
     }
 }
 

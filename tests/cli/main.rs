@@ -17,3 +17,4 @@ mod ls_poor_fit;
 mod params_malformed;
 mod readme;
 mod simulate;
+mod validate;

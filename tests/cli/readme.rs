@@ -22,7 +22,7 @@ fn the_variable_table_is_generated_from_the_code() {
 #[test]
 fn every_subcommand_the_readme_names_has_help() {
     let text = readme();
-    for sub in ["demo", "fmu", "simulate", "synth", "identify", "plot", "animate", "linearize"] {
+    for sub in ["demo", "fmu", "simulate", "synth", "identify", "plot", "animate", "linearize", "validate"] {
         assert!(text.contains(&format!("furuta {sub}")) || text.contains(&format!("-- {sub}")), "README names {sub}");
         let out = Command::new(env!("CARGO_BIN_EXE_furuta")).args([sub, "--help"]).output().unwrap();
         assert!(out.status.success(), "{sub} --help");

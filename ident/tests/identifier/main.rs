@@ -10,3 +10,4 @@ mod arm_locked;
 mod log_malformed;
 mod lsq;
 mod robust;
+mod validate;

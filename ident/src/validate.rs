@@ -1,0 +1,153 @@
+//! Validation: how well given parameters predict logs they were not fitted on.
+//!
+//! Only the segment states of each log are estimated (an output-error fit with no free
+//! parameter, [`ParameterMask::none`]); the parameters stay as given. The fit quality is the
+//! one `identify` reports: the short-horizon prediction NRMSE of the fitted segments (as the
+//! output-error stage computes it) and the free-run NRMSE over each whole log from its
+//! estimated initial state. A parameter set fitted on one log and validated on another is a
+//! cross-validation of the fit.
+
+use serde_json::{Value, json};
+
+use crate::oe::{self, OutputErrorSettings};
+use crate::quality::{clean, nrmse, with_free_run};
+use crate::{FitQuality, IdentError, ParameterMask, RigLog};
+use furuta_model::{Parameters, State};
+
+/// The fit quality of given parameters on one log.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogValidation {
+    /// The log (its `source`, the path it was read from).
+    pub source: String,
+    /// The prediction and free-run NRMSE on this log [1] and the prediction horizon [s].
+    pub quality: FitQuality,
+    /// Estimated state (θ0 [rad], θ̇0 [rad/s], θ1 [rad], θ̇1 [rad/s]) at the log's first sample,
+    /// from which the free run is simulated.
+    pub initial_state: State,
+}
+
+/// The fit quality of given parameters on every log and over all of them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Validation {
+    /// Over all logs together: each NRMSE is the RMS error over every sample of every log
+    /// divided by the range of the angle over all logs [1], as `identify` reports several logs.
+    pub quality: FitQuality,
+    /// One entry per log, in the order given.
+    pub logs: Vec<LogValidation>,
+    /// Notes for the reader (the angle resolutions inferred, as `identify` gives them).
+    pub notes: Vec<String>,
+}
+
+/// The fit quality of the parameters `params` on `logs` with only the segment states
+/// estimated, by the output-error fit with the settings `settings` (for arm-locked logs
+/// extended to the whole log, as `identify` fits them). Each log is fitted on its own: the
+/// segment states of one log do not depend on another's.
+///
+/// # Errors
+/// [`IdentError::InvalidOption`] for no logs or unusable settings, [`IdentError::Model`] for
+/// parameters out of range, [`IdentError::LogFile`] for an invalid log, and the errors of
+/// [`oe::fit`] and of the free-run simulation.
+pub fn validate(
+    logs: &[RigLog],
+    params: &Parameters,
+    settings: &OutputErrorSettings,
+) -> Result<Validation, IdentError> {
+    if logs.is_empty() {
+        return Err(IdentError::InvalidOption {
+            name: "logs".into(),
+            message: "no log given: pass at least one rig log".into(),
+        });
+    }
+    params.validate()?;
+    for l in logs {
+        l.validate()?;
+    }
+    let mut notes = Vec::new();
+    let logs = crate::pipeline::with_resolutions(logs, &mut notes);
+    let mut predictions = Vec::with_capacity(logs.len());
+    let mut initial = Vec::with_capacity(logs.len());
+    let mut horizon: f64 = 0.0;
+    let mut per_log = Vec::with_capacity(logs.len());
+    for log in logs.iter() {
+        let one = std::slice::from_ref(log);
+        let s = if log.arm_locked { crate::pipeline::arm_locked_settings(one, settings) } else { settings.clone() };
+        let fit = oe::fit(one, params, &ParameterMask::none(), &s)?;
+        let (p0, p1) = nrmse(one, &fit.predictions);
+        let partial = FitQuality {
+            nrmse_theta0_prediction: clean(p0),
+            nrmse_theta1_prediction: clean(p1),
+            prediction_horizon: fit.horizon,
+            ..FitQuality::not_computed()
+        };
+        let quality = with_free_run(one, params, &fit.initial_states, partial)?;
+        horizon = horizon.max(fit.horizon);
+        let initial_state = fit.initial_states.first().copied().unwrap_or_default();
+        per_log.push(LogValidation { source: log.source.clone(), quality, initial_state });
+        initial.push(initial_state);
+        predictions.extend(fit.predictions);
+    }
+    let (p0, p1) = nrmse(&logs, &predictions);
+    let partial = FitQuality {
+        nrmse_theta0_prediction: clean(p0),
+        nrmse_theta1_prediction: clean(p1),
+        prediction_horizon: horizon,
+        ..FitQuality::not_computed()
+    };
+    let quality = with_free_run(&logs, params, &initial, partial)?;
+    Ok(Validation { quality, logs: per_log, notes })
+}
+
+/// A number for JSON: `null` unless finite.
+fn num(v: f64) -> Value {
+    if v.is_finite() { json!(v) } else { Value::Null }
+}
+
+/// A fit quality as the `fit` object of `identify`'s JSON: the same keys, `null` for what is
+/// not computed.
+pub fn quality_json(q: &FitQuality) -> Value {
+    json!({
+        "nrmse_theta0": num(q.nrmse_theta0),
+        "nrmse_theta1": num(q.nrmse_theta1),
+        "nrmse_theta0_prediction": num(q.nrmse_theta0_prediction),
+        "nrmse_theta1_prediction": num(q.nrmse_theta1_prediction),
+        "prediction_horizon": num(q.prediction_horizon),
+    })
+}
+
+/// The validation as JSON: `{"fit": {…}, "logs": [{"path": …, "fit": {…}}, …]}`, each `fit`
+/// with the keys of `identify`'s (see [`quality_json`]); pretty-printed, with a final line end.
+pub fn json(v: &Validation) -> String {
+    let logs: Vec<Value> = v.logs.iter().map(|l| json!({"path": l.source, "fit": quality_json(&l.quality)})).collect();
+    let mut s = serde_json::to_string_pretty(&json!({"fit": quality_json(&v.quality), "logs": logs}))
+        .unwrap_or_else(|_| "{}".into());
+    s.push('\n');
+    s
+}
+
+/// One fit line as `identify`'s table prints it: `fit: NRMSE free run θ0 …, θ1 …; prediction θ0 …, θ1 …`.
+pub fn fit_line(q: &FitQuality) -> String {
+    let pct = |v: f64| if v.is_finite() { format!("{:.4} %", 100.0 * v) } else { "not computed".into() };
+    let horizon =
+        if q.prediction_horizon.is_finite() { format!(" ({} s)", q.prediction_horizon) } else { String::new() };
+    format!(
+        "fit: NRMSE free run θ0 {}, θ1 {}; prediction{horizon} θ0 {}, θ1 {}",
+        pct(q.nrmse_theta0),
+        pct(q.nrmse_theta1),
+        pct(q.nrmse_theta0_prediction),
+        pct(q.nrmse_theta1_prediction)
+    )
+}
+
+/// The validation as a table: one line per log (its path, then its fit line), one for all
+/// logs together, then the notes.
+pub fn table(v: &Validation) -> String {
+    let mut s = String::new();
+    for l in &v.logs {
+        s.push_str(&format!("{}: {}\n", l.source, fit_line(&l.quality)));
+    }
+    s.push_str(&format!("all logs: {}\n", fit_line(&v.quality)));
+    for n in &v.notes {
+        s.push_str(&format!("note: {n}\n"));
+    }
+    s
+}

@@ -1,0 +1,26 @@
+//! `furuta validate`: how well given parameters predict logs they were not fitted on.
+
+use crate::cli::ValidateArgs;
+use anyhow::Result;
+use furuta_ident::log::read_log;
+use furuta_ident::oe::OutputErrorSettings;
+use furuta_ident::{report, validate};
+use std::process::ExitCode;
+
+/// Runs `furuta validate`.
+pub fn run(a: &ValidateArgs) -> Result<ExitCode> {
+    let format = super::identify::log_format(&a.format)?;
+    let params = super::load_params(Some(&a.params))?;
+    // The output is checked before the fits, so a bad path costs no fit.
+    if let Some(path) = &a.json {
+        crate::output::check_writable(path, "--json")?;
+    }
+    let logs = a.logs.iter().map(|p| read_log(p, &format)).collect::<Result<Vec<_>, _>>()?;
+    let v = validate::validate(&logs, &params, &OutputErrorSettings::default())?;
+    print!("{}", validate::table(&v));
+    if let Some(path) = &a.json {
+        report::write_file(path, validate::json(&v))?;
+        eprintln!("wrote {}", path.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
