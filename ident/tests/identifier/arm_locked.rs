@@ -55,7 +55,7 @@ fn a_consistent_l1_gives_j1_from_the_same_frequency() {
     let mut settings = IdentifySettings::default();
     settings.known.l1 = 0.08;
     settings.mask.set(ParameterId::L1, false);
-    let fit = identify(&[log.clone()], &settings, &mut |_| {}).unwrap();
+    let fit = identify(std::slice::from_ref(&log), &settings, &mut |_| {}).unwrap();
     let w2 = value(&fit, "omega1_sq").unwrap();
     let (m1, g, l1) = (settings.known.m1, settings.known.g, 0.08);
     let j1 = value(&fit, "J1").unwrap();
