@@ -115,3 +115,27 @@ fn correlation_is_unit_on_the_diagonal_and_bounded() {
     assert_eq!(c[0][0], 1.0);
     assert!((c[0][1] - 0.5).abs() < 1e-15);
 }
+
+#[test]
+fn the_explained_torque_variance_separates_a_rig_from_noise() {
+    let p = rig();
+    let exact = Regression::from_samples(&exact_samples(&p), false, p.eps, 2e-3, "exact").unwrap();
+    let ls = solve(&exact, &LsqSettings::default()).unwrap();
+    assert!(ls.explained > 1.0 - 1e-9, "R² = {}", ls.explained);
+    assert_eq!(ls.status(&ParameterMask::default()), FitStatus::Converged);
+    // The same motion with the torque of another time: nothing explains it.
+    let mut samples = exact_samples(&p);
+    let tau: Vec<f64> = samples.iter().map(|s| s.tau).collect();
+    let n = samples.len();
+    for (k, s) in samples.iter_mut().enumerate() {
+        s.tau = tau[(k * 7919 + n / 3) % n];
+    }
+    let shuffled = Regression::from_samples(&samples, false, p.eps, 2e-3, "shuffled").unwrap();
+    let ls = solve(&shuffled, &LsqSettings::default()).unwrap();
+    assert!(ls.explained < POOR_FIT_EXPLAINED, "R² = {}", ls.explained);
+    let FitStatus::PoorFit { reason } = ls.status(&ParameterMask::default()) else {
+        panic!("{:?}", ls.status(&ParameterMask::default()))
+    };
+    assert!(reason.contains("R²"), "{reason}");
+    assert!(ls.notes(&p).iter().any(|n| n.starts_with("poor fit")), "{:?}", ls.notes(&p));
+}
