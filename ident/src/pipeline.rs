@@ -178,7 +178,8 @@ fn finish(
 /// the log determines ω² = m1·g·l1/M, b1/M and fc1/M, and J1 = M − m1·l1² = m1·l1·(g/ω² − l1)
 /// follows for the given l1 only when l1 ≤ g/ω². So the fit runs in an equivalent surrogate
 /// pendulum ([`Surrogate`]) whose J1 stays positive for any frequency the samples resolve, and
-/// its result is mapped back to the given l1. When the given l1 is too long for the measured
+/// its result is mapped back to the given l1; it starts at the frequency a regression of the
+/// log's second differences gives ([`omega_sq_estimate`]), not at the given J1's. When the given l1 is too long for the measured
 /// frequency (J1 would be ≤ 0), J1 and the absolute friction b1, fc1 (which scale with M, and
 /// so with the l1 that is wrong) are reported without a value; a note gives the reason, the
 /// bound l1 ≤ g/ω² and the friction's upper bounds, and ω², b1_rel, fc1_rel, l1_max and the
@@ -214,7 +215,8 @@ fn identify_arm_locked(
     let oe_settings = arm_locked_settings(logs, &settings.output_error);
     let known = settings.known;
     let dt = logs.iter().map(|l| l.dt).fold(f64::INFINITY, f64::min);
-    let surrogate = Surrogate::new(&known, dt)?;
+    let w2_start = mask.is_free(ParameterId::J1).then(|| omega_sq_estimate(logs)).flatten();
+    let surrogate = Surrogate::new(&known, dt, w2_start)?;
     let mut result = oe::stage(logs, &surrogate.start, &mask, &oe_settings)?;
     // The surrogate simulates exactly the fitted pendulum: the fit quality comes from it.
     result.quality = with_free_run(logs, &result.parameters, &result.initial_states, result.quality)?;
@@ -305,6 +307,24 @@ fn identify_arm_locked(
     Ok(out)
 }
 
+/// A starting value of ω² = m1·g·l1/(J1 + m1·l1²) [rad²/s²] from arm-locked `logs`: the least-squares
+/// fit of θ̈1 = ω²·sin θ1 (friction neglected) with θ̈1 from second differences over ±2 samples;
+/// `None` when the logs do not give a positive, finite one.
+fn omega_sq_estimate(logs: &[RigLog]) -> Option<f64> {
+    let (mut num, mut den) = (0.0, 0.0);
+    for l in logs.iter().filter(|l| l.arm_locked) {
+        let y = &l.theta1;
+        for k in 2..y.len().saturating_sub(2) {
+            let a = (y[k + 2] - 2.0 * y[k] + y[k - 2]) / (4.0 * l.dt * l.dt);
+            let s = y[k].sin();
+            num += a * s;
+            den += s * s;
+        }
+    }
+    let w2 = num / den;
+    (w2.is_finite() && w2 > 0.0).then_some(w2)
+}
+
 /// `logs` with the angle resolution of every log that gives none inferred from its values
 /// (angles recorded in radians from encoder counts keep their steps), and a note in `notes`
 /// for each resolution found. Logs that give both resolutions are borrowed, not copied.
@@ -366,16 +386,23 @@ struct Surrogate {
 }
 
 impl Surrogate {
-    /// The surrogate of `given` for logs sampled every `dt` [s].
+    /// The surrogate of `given` for logs sampled every `dt` [s], starting at the pendulum
+    /// frequency `w2_start` [rad²/s²] when one is given (J1 is then the surrogate's that gives it)
+    /// and at the given J1 otherwise.
     ///
     /// # Errors
     /// [`IdentError::Model`] if the surrogate is not a valid parameter set (a non-positive sample period).
-    fn new(given: &Parameters, dt: f64) -> Result<Self, IdentError> {
+    fn new(given: &Parameters, dt: f64, w2_start: Option<f64>) -> Result<Self, IdentError> {
         let l1_s = (0.5 * given.g * (dt / std::f64::consts::PI).powi(2)).min(given.l1);
         let kappa = l1_s / given.l1;
         let mut start = *given;
         start.set_id(ParameterId::L1, l1_s)?;
-        start.set_id(ParameterId::J1, kappa * (given.j1 + given.m1 * given.l1 * given.l1 * (1.0 - kappa)))?;
+        let j1_s = match w2_start {
+            // M_s = m1·g·l1_s/ω²; J1_s = M_s − m1·l1_s² > 0 below the frequency bound (else the given J1).
+            Some(w2) if given.g / w2 > 2.0 * l1_s => given.m1 * l1_s * (given.g / w2 - l1_s),
+            _ => kappa * (given.j1 + given.m1 * given.l1 * given.l1 * (1.0 - kappa)),
+        };
+        start.set_id(ParameterId::J1, j1_s)?;
         start.set_id(ParameterId::B1, kappa * given.b1)?;
         start.set_id(ParameterId::Fc1, kappa * given.fc1)?;
         Ok(Self { kappa, given: *given, start })

@@ -45,12 +45,15 @@ fn fitted_parameters_predict_another_log_and_wrong_ones_do_not() {
     let all = good.quality.nrmse_theta1_prediction;
     assert!(all >= 0.5 * a.min(b) && all <= 2.0 * a.max(b), "{all} vs {a}, {b}");
 
-    // Wrong inertias and friction predict the held-out log clearly worse.
+    // Wrong inertias and friction reproduce the held-out log clearly worse in free run (the
+    // short-horizon prediction, with its estimated disturbance torque, absorbs part of the error).
     let p = fit.parameters;
     let wrong = Parameters { i0: 1.3 * p.i0, j1: 0.7 * p.j1, b0: 3.0 * p.b0, fc1: 3.0 * p.fc1, ..p };
     let bad = validate(&[test], &wrong, &settings).unwrap();
-    let (w, g) = (worst_prediction(&bad.logs[0].quality), worst_prediction(held_out));
-    assert!(w > 3.0 * g, "wrong parameters: {w}, fitted ones: {g}");
+    let free = |q: &FitQuality| q.nrmse_theta0.max(q.nrmse_theta1);
+    let (w, g) = (free(&bad.logs[0].quality), free(held_out));
+    assert!(g < 0.02 && w > 5.0 * g, "free run: wrong parameters {w}, fitted ones {g}");
+    assert!(worst_prediction(&bad.logs[0].quality) > worst_prediction(held_out), "{bad:?}");
 }
 
 #[test]
