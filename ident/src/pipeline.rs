@@ -212,7 +212,9 @@ fn identify_arm_locked(
         });
     }
     on_stage("output error (arm locked)");
-    let oe_settings = arm_locked_settings(logs, &settings.output_error);
+    // The continuity defects make the default segments fit a drop test as one simulation: no
+    // longer horizons are needed.
+    let oe_settings = settings.output_error.clone();
     let known = settings.known;
     let dt = logs.iter().map(|l| l.dt).fold(f64::INFINITY, f64::min);
     let w2_start = mask.is_free(ParameterId::J1).then(|| omega_sq_estimate(logs)).flatten();
@@ -355,20 +357,6 @@ pub(crate) fn with_resolutions<'a>(logs: &'a [RigLog], notes: &mut Vec<String>) 
         })
         .collect::<Vec<_>>()
         .into()
-}
-
-/// The output-error settings for arm-locked `logs`: `settings` with the horizons extended by
-/// 1 s, 4 s and the longest log. A drop test is not chaotic: after short horizons, the whole
-/// log is fitted in one piece.
-pub(crate) fn arm_locked_settings(logs: &[RigLog], settings: &OutputErrorSettings) -> OutputErrorSettings {
-    let mut oe_settings = settings.clone();
-    let longest = logs.iter().map(|l| l.duration()).fold(0.0, f64::max);
-    for h in [1.0, 4.0, longest] {
-        if h <= longest && oe_settings.horizons.last().is_none_or(|&l| h > l) {
-            oe_settings.horizons.push(h);
-        }
-    }
-    oe_settings
 }
 
 /// An arm-locked pendulum equivalent to the given one, in which the fit cannot drive J1 through

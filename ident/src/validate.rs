@@ -39,8 +39,8 @@ pub struct Validation {
 }
 
 /// The fit quality of the parameters `params` on `logs` with only the segment states
-/// estimated, by the output-error fit with the settings `settings` (for arm-locked logs
-/// extended to the whole log, as `identify` fits them). Each log is fitted on its own: the
+/// estimated, by the output-error fit with the settings `settings`, as `identify` fits them.
+/// Each log is fitted on its own: the
 /// segment states of one log do not depend on another's.
 ///
 /// # Errors
@@ -70,8 +70,7 @@ pub fn validate(
     let mut per_log = Vec::with_capacity(logs.len());
     for log in logs.iter() {
         let one = std::slice::from_ref(log);
-        let s = if log.arm_locked { crate::pipeline::arm_locked_settings(one, settings) } else { settings.clone() };
-        let fit = oe::fit(one, params, &ParameterMask::none(), &s)?;
+        let fit = oe::fit(one, params, &ParameterMask::none(), settings)?;
         let (p0, p1) = nrmse(one, &fit.predictions);
         let partial = FitQuality {
             nrmse_theta0_prediction: clean(p0),

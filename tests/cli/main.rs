@@ -15,6 +15,7 @@ mod identify;
 mod linearize;
 mod ls_poor_fit;
 mod params_malformed;
+mod profile;
 mod readme;
 mod simulate;
 mod validate;

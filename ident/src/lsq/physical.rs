@@ -301,6 +301,7 @@ impl LeastSquares {
             notes: result.notes,
             initial_states: Vec::new(),
             noise: None,
+            profiles: Vec::new(),
         }
     }
 }

@@ -9,5 +9,6 @@ mod support;
 mod arm_locked;
 mod log_malformed;
 mod lsq;
+mod profile;
 mod robust;
 mod validate;
