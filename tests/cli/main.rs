@@ -7,13 +7,16 @@ mod support;
 
 mod animate_browser;
 mod animate_cli;
+mod arm_locked_l1;
 mod examples_run;
 mod ident_malformed;
 mod ident_robust;
 mod identify;
 mod linearize;
+mod ls_poor_fit;
 mod params_malformed;
 mod process_noise;
 mod profile;
 mod readme;
 mod simulate;
+mod validate;

@@ -6,8 +6,10 @@
 #[path = "../support/mod.rs"]
 mod support;
 
+mod arm_locked;
 mod estimator;
 mod log_malformed;
 mod lsq;
 mod profile;
 mod robust;
+mod validate;
