@@ -851,6 +851,10 @@ fn estimate_state(log: &RigLog, k: usize) -> State {
 /// parameters it does not determine (components of its near-null directions).
 fn parameter_covariance(s: &DMatrix<f64>) -> (Option<DMatrix<f64>>, Vec<usize>) {
     let np = s.nrows();
+    if np == 0 {
+        // A states-only fit (validation): nothing to invert.
+        return (Some(DMatrix::zeros(0, 0)), Vec::new());
+    }
     let eig = s.clone().symmetric_eigen();
     let max = eig.eigenvalues.iter().cloned().fold(0.0, f64::max);
     let mut undetermined = Vec::new();
