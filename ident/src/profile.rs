@@ -173,7 +173,8 @@ pub fn profile(
             return bad(format!("{id} has no estimate (the logs do not determine it): it has no profile"));
         }
     }
-    let logs = as_fitted(logs);
+    // The logs as the pipeline fitted them: the resolutions it inferred weight the refits too.
+    let logs = crate::pipeline::with_resolutions(logs, &mut Vec::new());
     let mut oe_settings = settings.output_error.clone();
     oe_settings.process_noise = if noise.process_torque_std > 0.0 {
         ProcessNoise::TorqueStd(noise.process_torque_std)
@@ -253,24 +254,6 @@ pub fn profile(
 /// The standard error of `id` in an output-error fit, if it was free.
 fn stderr_of(fit: &OutputErrorFit, id: ParameterId) -> Option<f64> {
     fit.free.iter().position(|&f| f == id).map(|i| fit.stderr[i])
-}
-
-/// The logs as the pipeline fits them: an angle without a given resolution keeps the one its
-/// values show (see [`crate::quantisation::infer_resolution`]), so that the refits weight the
-/// residuals as the identification did.
-fn as_fitted(logs: &[RigLog]) -> Vec<RigLog> {
-    logs.iter()
-        .map(|l| {
-            let mut l = l.clone();
-            if l.resolution0.is_none() && !l.arm_locked {
-                l.resolution0 = crate::quantisation::infer_resolution(&l.theta0);
-            }
-            if l.resolution1.is_none() {
-                l.resolution1 = crate::quantisation::infer_resolution(&l.theta1);
-            }
-            l
-        })
-        .collect()
 }
 
 /// [`oe::fit`] of the free parameters of `mask` from `start`, with the friction held

@@ -5,19 +5,7 @@
 use serde_json::Value;
 use std::process::{Command, Output};
 
-const DROP: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/resources/real/drop_test_data.csv");
-const FORMAT: [&str; 10] = [
-    "--arm-locked",
-    "--no-header",
-    "--time-column",
-    "1",
-    "--time-scale",
-    "0.01",
-    "--theta1-column",
-    "2",
-    "--degrees",
-    "--theta1-zero-hanging",
-];
+use crate::{DROP_TEST as DROP, DROP_TEST_FORMAT as FORMAT};
 
 fn identify(extra: &[&str], json: &std::path::Path) -> Output {
     let mut args = vec!["identify", DROP, "--json", json.to_str().unwrap(), "--quiet"];

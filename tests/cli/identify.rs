@@ -129,26 +129,10 @@ fn a_log_without_excitation_is_not_identifiable() {
 fn real_drop_test_fits_to_half_a_percent_in_free_run() {
     let dir = tempfile::tempdir().unwrap();
     let json = dir.path().join("drop.json");
-    let log = concat!(env!("CARGO_MANIFEST_DIR"), "/resources/real/drop_test_data.csv");
-    let out = furuta(&[
-        "identify",
-        "--arm-locked",
-        "--no-header",
-        "--time-column",
-        "1",
-        "--time-scale",
-        "0.01",
-        "--theta1-column",
-        "2",
-        "--degrees",
-        "--theta1-zero-hanging",
-        "--known",
-        "l1=0.08",
-        log,
-        "--json",
-        p(&json),
-        "--quiet",
-    ]);
+    let mut args = vec!["identify"];
+    args.extend(crate::DROP_TEST_FORMAT);
+    args.extend(["--known", "l1=0.08", crate::DROP_TEST, "--json", p(&json), "--quiet"]);
+    let out = furuta(&args);
     ok(&out);
     let fit: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     let nrmse = fit["fit"]["nrmse_theta1"].as_f64().unwrap();

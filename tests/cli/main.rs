@@ -20,3 +20,21 @@ mod profile;
 mod readme;
 mod simulate;
 mod validate;
+
+/// The real drop test of `resources/real/` (its README gives provenance and format).
+pub const DROP_TEST: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/resources/real/drop_test_data.csv");
+
+/// The log-format options that read [`DROP_TEST`]: arm held, no header, sample index × 0.01 s,
+/// the pendulum angle in degrees from hanging in column 2.
+pub const DROP_TEST_FORMAT: [&str; 10] = [
+    "--arm-locked",
+    "--no-header",
+    "--time-column",
+    "1",
+    "--time-scale",
+    "0.01",
+    "--theta1-column",
+    "2",
+    "--degrees",
+    "--theta1-zero-hanging",
+];

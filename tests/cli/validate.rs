@@ -96,26 +96,10 @@ fn validate_takes_an_arm_locked_log() {
     let dir = tempfile::tempdir().unwrap();
     let params = dir.path().join("rig.toml");
     std::fs::write(&params, "l1 = 0.08\nJ1 = 5.06e-5\nb1 = 3.64e-5\nfc1 = 3.89e-4\n").unwrap();
-    let log = concat!(env!("CARGO_MANIFEST_DIR"), "/resources/real/drop_test_data.csv");
     let json = dir.path().join("v.json");
-    let out = furuta(&[
-        "validate",
-        log,
-        "--params",
-        p(&params),
-        "--json",
-        p(&json),
-        "--arm-locked",
-        "--no-header",
-        "--time-column",
-        "1",
-        "--time-scale",
-        "0.01",
-        "--theta1-column",
-        "2",
-        "--degrees",
-        "--theta1-zero-hanging",
-    ]);
+    let mut args = vec!["validate", crate::DROP_TEST, "--params", p(&params), "--json", p(&json)];
+    args.extend(crate::DROP_TEST_FORMAT);
+    let out = furuta(&args);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out));
     let v: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert!(v["fit"]["nrmse_theta0"].is_null(), "no θ0 in a drop test: {v}");
