@@ -339,7 +339,8 @@ pub fn fit(
         residuals,
         unknowns,
         noise: NoiseEstimate {
-            process_torque_std: sigma_tau,
+            // An estimate at the bottom of the search range: no disturbance the logs show.
+            process_torque_std: if sigma_tau <= TORQUE_STD_RANGE.0 * 1.01 { 0.0 } else { sigma_tau },
             theta0: if m0 == 0 { f64::NAN } else { rms.0 },
             theta1: rms.1,
         },
@@ -364,17 +365,19 @@ pub const PREDICTION_HORIZON: f64 = 0.3;
 pub const DEFAULT_HORIZON: f64 = 0.05;
 
 /// Standard deviation of the state noise on every continuity defect, besides the
-/// disturbance torque: (θ0 [rad], θ̇0 [rad/s], θ1 [rad], θ̇1 [rad/s]). A thousandth of an
-/// encoder step of a 1000-line encoder (×4) and its rate over 0.01 s: so small that the
-/// defects are equality constraints for `ProcessNoise::None` as far as any log can tell
-/// (over 6 s of 0.05 s segments it lets the state wander by 1e-5 rad, a hundredth of an
-/// encoder step), and large enough that a long, nearly chaotic log stays a well-posed
-/// problem: the information a defect passes from one segment to the previous is bounded
-/// by 1/q, where an exact constraint would let it grow exponentially along the log (the
-/// Riccati recursion then loses all precision, measured on a 60 s multisine log with 1e-9 rad).
+/// disturbance torque: (θ0 [rad], θ̇0 [rad/s], θ1 [rad], θ̇1 [rad/s]). So small that the defects
+/// are equality constraints for `ProcessNoise::None` as far as a log can tell (over 6 s of
+/// 0.05 s segments it lets the state wander by about 1e-6 rad, a thousandth of an encoder
+/// step; with it the segments reach single shooting's optimum to a tenth of a standard error,
+/// where 1e-6 rad, 1e-4 rad/s moved I0 by 3.5 standard errors on a noise-free pulse log), and
+/// large enough that a long, nearly chaotic log stays a well-posed problem: the information a
+/// defect passes to the previous segment is bounded by 1/q, where an exact constraint lets it
+/// grow exponentially along the log (1e-9 rad made the Riccati recursion lose all precision on
+/// a 60 s multisine log).
 const STATE_NOISE: [f64; N_STATES] = [1e-8, 1e-6, 1e-8, 1e-6];
 
-/// Search range of the disturbance torque's standard deviation [N·m] for `ProcessNoise::Auto`.
+/// Search range of the disturbance torque's standard deviation [N·m] for `ProcessNoise::Auto`; an
+/// estimate at its lower end is reported as 0 (no disturbance the logs show).
 const TORQUE_STD_RANGE: (f64, f64) = (1e-7, 1.0);
 
 /// How one horizon's solve ended.
