@@ -48,10 +48,12 @@ pub struct OutputErrorSettings {
     /// Default empty: one horizon of [`DEFAULT_HORIZON`], or 10 samples of the most coarsely
     /// sampled log if that is longer. The continuity defects tie the segments together, so
     /// the length matters only for the disturbance torque inside a segment, which the fit
-    /// does not model: 0.05 s keeps its drift (≈ σ_τ T²√(n/3)/I, 2e-4 rad for 1 mN·m on
-    /// the example rig) below an encoder step. Measured on 10 s multisine logs with 1 mN·m:
-    /// σ_τ is estimated within 10 % and the friction within 2.5 % at 0.05 s; at 0.3 s σ_τ comes
-    /// out 2–3.5 × too large and fc1 up to 11 % off.
+    /// does not model (its drift grows as σ_τ T²√(n/3)/I: 2e-4 rad over 0.05 s for 1 mN·m on
+    /// the example rig). Measured with the accuracy example (20 seeds): at 0.3 s σ_τ comes out
+    /// 2–3.5 × too large and fc1 up to 11 % off; at 0.05 s the RMS error of fc1 is 1.55 × the
+    /// Cramér–Rao bound and its standard error 0.62 × its RMS error on the multisine logs; at
+    /// 0.03 s 1.47 × and 0.65 ×; at 0.02 s 1.42 × and 0.69 ×, for 25 % more time than 0.03 s
+    /// (the 12 s bench: 194, 217 and 269 ms).
     pub horizons: Vec<f64>,
     /// Largest RK4 step [s]; a log sampled more coarsely is integrated in substeps. Default 1e-3.
     pub max_step: f64,
@@ -362,7 +364,7 @@ pub fn fit(
 pub const PREDICTION_HORIZON: f64 = 0.3;
 
 /// Default segment length [s] (see [`OutputErrorSettings::horizons`]).
-pub const DEFAULT_HORIZON: f64 = 0.05;
+pub const DEFAULT_HORIZON: f64 = 0.03;
 
 /// Standard deviation of the state noise on every continuity defect, besides the
 /// disturbance torque: (θ0 [rad], θ̇0 [rad/s], θ1 [rad], θ̇1 [rad/s]). So small that the defects
@@ -627,7 +629,7 @@ impl<'a, 'b> Marquardt<'a, 'b> {
             return hi;
         }
         let (l, r) = (grid[best.saturating_sub(1)], grid[(best + 1).min(grid.len() - 1)]);
-        let solver = BrentOpt::new(l, r).set_tolerance(1e-6, 2e-3);
+        let solver = BrentOpt::new(l, r).set_tolerance(1e-6, 5e-3);
         let found = match Executor::new(objective, solver).configure(|s| s.max_iters(40)).run() {
             Ok(r) => r.state().get_best_param().copied().filter(|v| v.is_finite()),
             Err(_) => None,
@@ -704,6 +706,7 @@ impl<'a, 'b> Marquardt<'a, 'b> {
         let mut lambda = 1e-3;
         let mut iterations = 0;
         let auto = self.settings.process_noise == ProcessNoise::Auto;
+        let mut settled = false;
         loop {
             if iterations >= self.settings.max_iterations {
                 return Ok(Outcome { status: FitStatus::IterationLimit, iterations });
@@ -762,9 +765,9 @@ impl<'a, 'b> Marquardt<'a, 'b> {
                 return Ok(Outcome { status: FitStatus::Converged, iterations });
             }
             self.rescale();
-            if auto && self.sigma_tau > 0.0 {
+            if auto && self.sigma_tau > 0.0 && !settled {
                 let s = self.sigma_tau;
-                let (lo, hi) = (s / 4.0, s * 4.0);
+                let (lo, hi) = (s / 3.0, s * 3.0);
                 let found = self.search_noise(lo.max(TORQUE_STD_RANGE.0), hi.min(TORQUE_STD_RANGE.1));
                 // An estimate at the edge of the narrowed range searches the whole range again.
                 self.sigma_tau = if found <= lo * 1.01 || found >= hi * 0.99 {
@@ -772,6 +775,9 @@ impl<'a, 'b> Marquardt<'a, 'b> {
                 } else {
                     found
                 };
+                // Once the continuation is done and the level moves by less than 1 %, it is kept:
+                // the remaining steps change the linearisation too little to move it further.
+                settled = self.kappa <= 1.0 && (self.sigma_tau / s).ln().abs() < 0.01;
             }
             let tightened = self.kappa > 1.0;
             self.kappa = (self.kappa / 10.0).max(1.0);
