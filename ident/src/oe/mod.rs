@@ -21,7 +21,7 @@
 //! giving the forward sensitivities of the discrete simulation. Each iteration is a
 //! Levenberg–Marquardt step solved by a Riccati recursion along each log
 //! ([`structured`]): time and memory grow linearly with the length of the logs,
-//! and there is no limit on the number of unknowns other than memory (about 2 kB
+//! and there is no limit on the number of unknowns other than memory (about 4 kB
 //! per segment).
 
 mod bounds;
