@@ -38,3 +38,19 @@ pub fn check_writable(path: &Path, option: &str) -> Result<()> {
     }
     Ok(())
 }
+
+/// Checks, before anything is read, that no output (path, option) is one of `inputs`: the
+/// same file under any spelling or link. The atomic writer refuses it too (see
+/// [`furuta_ident::inputs`]); this check costs the user no work first.
+pub fn check_not_input(outputs: &[(&Path, &str)], inputs: &[&Path]) -> Result<()> {
+    for (out, option) in outputs {
+        if let Some(input) = inputs.iter().find(|i| furuta_ident::inputs::same_file(out, i)) {
+            bail!(
+                "{option} {}: is an input of this command ({}): refusing to overwrite it; give another output path",
+                out.display(),
+                input.display()
+            );
+        }
+    }
+    Ok(())
+}

@@ -16,6 +16,7 @@ pub mod csv_out;
 mod error;
 pub mod filter;
 pub mod fit;
+pub mod inputs;
 pub mod log;
 pub mod lsq;
 pub mod oe;

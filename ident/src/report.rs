@@ -261,12 +261,22 @@ pub fn write_file(path: &Path, contents: impl AsRef<[u8]>) -> Result<(), IdentEr
 /// On any failure the temporary file is removed and `path` is left as it was.
 ///
 /// # Errors
-/// [`IdentError::Io`] naming `path` if the folder is not writable, `fill` fails, or the rename fails.
+/// [`IdentError::Io`] naming `path` if it is one of this process's inputs
+/// ([`crate::inputs`]), the folder is not writable, `fill` fails, or the rename fails.
 pub fn write_file_with(
     path: &Path,
     fill: impl FnOnce(&mut std::fs::File, &Path) -> std::io::Result<()>,
 ) -> Result<(), IdentError> {
     let io = |error: std::io::Error| IdentError::Io { file: path.display().to_string(), error };
+    if let Some(input) = crate::inputs::same_as(path) {
+        return Err(io(std::io::Error::new(
+            std::io::ErrorKind::AlreadyExists,
+            format!(
+                "is an input of this command ({}): refusing to overwrite it; give another output path",
+                input.display()
+            ),
+        )));
+    }
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),

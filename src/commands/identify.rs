@@ -52,6 +52,17 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
         crate::output::check_writable(path, "--plot-profile")?;
         crate::plot::check_extension(path)?;
     }
+    // No output may replace an input (the logs, the parameter file).
+    let outputs: Vec<(&std::path::Path, &str)> = a
+        .json
+        .iter()
+        .map(|p| (p.as_path(), "--json"))
+        .chain(a.params_out.iter().map(|p| (p.as_path(), "--params-out")))
+        .chain(a.plot.iter().map(|p| (p.as_path(), "--plot")))
+        .chain(a.plot_profile.iter().map(|p| (p.as_path(), "--plot-profile")))
+        .collect();
+    let inputs: Vec<&std::path::Path> = a.logs.iter().map(|p| p.as_path()).chain(a.params.as_deref()).collect();
+    crate::output::check_not_input(&outputs, &inputs)?;
     let logs = a.logs.iter().map(|p| read_log(p, &format)).collect::<Result<Vec<_>, _>>()?;
     // The parameters to profile are checked before the fit, so a bad name costs no fit.
     let profiled = match &a.profile {

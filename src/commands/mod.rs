@@ -35,6 +35,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
 pub fn load_params(path: Option<&Path>) -> Result<Parameters> {
     let Some(path) = path else { return Ok(Parameters::default()) };
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    furuta_ident::inputs::note(path);
     Parameters::from_toml_str(&text).with_context(|| format!("{}", path.display()))
 }
 

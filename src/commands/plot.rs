@@ -29,6 +29,7 @@ pub fn read_trajectory(path: &Path) -> Result<TrajectoryColumns> {
         .comment(Some(b'#'))
         .from_path(path)
         .with_context(|| format!("cannot read {file}"))?;
+    furuta_ident::inputs::note(path);
     let header = reader.headers().with_context(|| format!("{file}: line 1: no readable header"))?.clone();
     let find = |name: &str| header.iter().position(|h| h.trim_start_matches('\u{feff}') == name);
     let Some(it) = find("t").or_else(|| find("time")) else {

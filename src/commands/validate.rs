@@ -14,6 +14,8 @@ pub fn run(a: &ValidateArgs) -> Result<ExitCode> {
     // The output is checked before the fits, so a bad path costs no fit.
     if let Some(path) = &a.json {
         crate::output::check_writable(path, "--json")?;
+        let inputs: Vec<&std::path::Path> = a.logs.iter().map(|p| p.as_path()).chain([a.params.as_path()]).collect();
+        crate::output::check_not_input(&[(path.as_path(), "--json")], &inputs)?;
     }
     let logs = a.logs.iter().map(|p| read_log(p, &format)).collect::<Result<Vec<_>, _>>()?;
     let v = validate::validate(&logs, &params, &OutputErrorSettings::default())?;

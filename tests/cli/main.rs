@@ -14,6 +14,7 @@ mod ident_robust;
 mod identify;
 mod linearize;
 mod ls_poor_fit;
+mod overwrite;
 mod params_malformed;
 mod process_noise;
 mod profile;
