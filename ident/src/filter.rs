@@ -58,12 +58,19 @@ impl Biquad {
     }
 }
 
+/// Largest cut-off as a fraction of the sample rate. Lab rigs log at 10–100 Hz, where a fixed
+/// 20 Hz cut-off reaches or passes the Nyquist frequency. A fifth keeps the filter well inside
+/// it, and the edges it drops (2·rate/cutoff samples) at 10 samples.
+pub const MAX_CUTOFF_FRACTION: f64 = 0.2;
+
 /// Settings of the zero-phase filter shared by both sides of the regression.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FilterSettings {
     /// Butterworth order, 2 or 4. Default 4.
     pub order: usize,
-    /// Cut-off frequency fc [Hz] of the one-way filter (−3 dB one way, −6 dB forward–backward). Default 20.
+    /// Cut-off frequency fc [Hz] of the one-way filter (−3 dB one way, −6 dB forward–backward),
+    /// at most a fifth of the log's sample rate ([`MAX_CUTOFF_FRACTION`]): a log at 50 Hz is
+    /// filtered at 10 Hz. Default 20.
     pub cutoff: f64,
 }
 
@@ -124,7 +131,8 @@ impl LowPass {
     /// # Errors
     /// As [`LowPass::butterworth`].
     pub fn new(settings: &FilterSettings, dt: f64) -> Result<Self, IdentError> {
-        Self::butterworth(settings.order, settings.cutoff, 1.0 / dt)
+        let rate = 1.0 / dt;
+        Self::butterworth(settings.order, settings.cutoff.min(MAX_CUTOFF_FRACTION * rate), rate)
     }
 
     /// Cut-off frequency fc [Hz].
