@@ -45,8 +45,8 @@ use structured::SegmentModel;
 pub struct OutputErrorSettings {
     /// Shooting horizons (segment lengths) [s], shortest first; each is rounded to a whole
     /// multiple of the previous one, and each solve starts from the previous one's states.
-    /// Default empty: one horizon of [`DEFAULT_HORIZON`], or 10 samples of the most coarsely
-    /// sampled log if that is longer. The continuity defects tie the segments together, so
+    /// Default empty: one horizon of [`DEFAULT_HORIZON`], or [`MIN_SEGMENT_SAMPLES`] samples of
+    /// the most coarsely sampled log if that is longer. The continuity defects tie the segments together, so
     /// the length matters only for the disturbance torque inside a segment, which the fit
     /// does not model (its drift grows as σ_τ T²√(n/3)/I: 2e-4 rad over 0.05 s for 1 mN·m on
     /// the example rig). Measured with the accuracy example (20 seeds): at 0.3 s σ_τ comes out
@@ -151,7 +151,7 @@ pub fn fit(
     let longest = logs.iter().map(RigLog::duration).fold(0.0, f64::max);
     let coarsest = logs.iter().map(|l| l.dt).fold(0.0, f64::max);
     let horizons = if settings.horizons.is_empty() {
-        vec![DEFAULT_HORIZON.max(10.0 * coarsest)]
+        vec![DEFAULT_HORIZON.max(MIN_SEGMENT_SAMPLES * coarsest)]
     } else {
         settings.horizons.clone()
     };
@@ -168,10 +168,12 @@ pub fn fit(
         });
     }
     for &h in &horizons {
-        if h < 10.0 * coarsest * (1.0 - 1e-9) {
+        if h < MIN_SEGMENT_SAMPLES * coarsest * (1.0 - 1e-9) {
             return Err(IdentError::InvalidOption {
                 name: "horizons".into(),
-                message: format!("a shooting horizon of {h} s spans fewer than 10 samples of {coarsest} s"),
+                message: format!(
+                    "a shooting horizon of {h} s spans fewer than {MIN_SEGMENT_SAMPLES} samples of {coarsest} s"
+                ),
             });
         }
         if h > longest * (1.0 + 1e-9) + coarsest {
@@ -362,6 +364,13 @@ pub fn fit(
 /// Horizon of the reported prediction [s]: each stretch of this length is simulated from the
 /// fitted state at its start, with no disturbance (the segments' own horizon when longer).
 pub const PREDICTION_HORIZON: f64 = 0.3;
+
+/// Fewest samples in a segment [1]. The continuity defects tie each segment's state to its
+/// neighbours', so a segment need not determine its state alone; shorter segments leave less
+/// of the disturbance torque unmodelled. Measured on 20 s multisine logs at 50 Hz (1 mN·m):
+/// with 10 samples (0.2 s) b1 came out +18 % (5 σ) and fc1 −34 % (4 σ); with 3 samples
+/// +6 % (2 σ) and −8 % (2 σ). The real 100 Hz drop test fits the same.
+pub const MIN_SEGMENT_SAMPLES: f64 = 3.0;
 
 /// Default segment length [s] (see [`OutputErrorSettings::horizons`]).
 pub const DEFAULT_HORIZON: f64 = 0.03;
