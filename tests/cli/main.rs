@@ -13,6 +13,7 @@ mod ident_malformed;
 mod ident_robust;
 mod identify;
 mod linearize;
+mod log_layouts;
 mod low_rate;
 mod ls_poor_fit;
 mod overwrite;

@@ -57,6 +57,8 @@ enum Time {
 /// [`parse_log`] on a byte stream (the byte-order mark already skipped).
 fn parse_reader(input: impl std::io::Read, source: &str, format: &LogFormat) -> Result<RigLog, IdentError> {
     format.check()?;
+    let (input, detected) = sniff(input, format).map_err(|error| IdentError::Io { file: source.to_string(), error })?;
+    let format = &detected;
     let at = |line: usize, column: usize, message: String| IdentError::Log {
         file: source.to_string(),
         line,
@@ -262,6 +264,69 @@ fn csv_error(source: &str, e: &csv::Error) -> IdentError {
             located(line, 1, format!("not readable as CSV: {e}"))
         }
     }
+}
+
+/// How much of a log's start [`sniff`] reads to see its layout [bytes].
+const SNIFF_BYTES: usize = 64 * 1024;
+
+/// Looks at the first lines of a log for the layouts labs and tools write, and returns the
+/// input (the bytes read put back in front) with the format adjusted:
+/// - a `;` or tab delimiter where the default `,` is not in the header (or first row) but that is;
+/// - numpy's `savetxt` header: a first line `# t,tau,theta0,theta1` (comment mark, then as many
+///   names as the first row has fields, not all numbers) is the header, not a comment.
+fn sniff<R: std::io::Read>(
+    mut input: R,
+    format: &LogFormat,
+) -> std::io::Result<(std::io::Chain<std::io::Cursor<Vec<u8>>, R>, LogFormat)> {
+    let mut prefix = Vec::new();
+    let mut chunk = [0u8; 8192];
+    // Enough for the first two lines that are not blank (or the whole of a short log).
+    while prefix.len() < SNIFF_BYTES && prefix.split(|&b| b == b'\n').filter(|l| !l.trim_ascii().is_empty()).count() < 3
+    {
+        let n = input.read(&mut chunk)?;
+        if n == 0 {
+            break;
+        }
+        prefix.extend_from_slice(&chunk[..n]);
+    }
+    let mut format = format.clone();
+    let text = String::from_utf8_lossy(&prefix).into_owned();
+    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
+    let first = lines.next();
+    let comment = format.comment.map(char::from);
+    // The first line that is not a comment.
+    let data = text.lines().find(|l| !l.trim().is_empty() && comment.is_none_or(|c| !l.trim_start().starts_with(c)));
+    if format.delimiter == b',' {
+        if let Some(line) = data.or(first.map(|(_, l)| l)) {
+            let probe = line.trim_start_matches(|c: char| comment == Some(c) || c.is_whitespace());
+            if !probe.contains(',') {
+                if probe.contains(';') {
+                    format.delimiter = b';';
+                } else if probe.contains('\t') {
+                    format.delimiter = b'\t';
+                }
+            }
+        }
+    }
+    if let (true, Some(c), Some((_, line)), Some(row)) = (format.header, comment, first, data) {
+        let names = line.trim_start();
+        if names.starts_with(c) && !std::ptr::eq(line, row) {
+            let d = char::from(format.delimiter);
+            let names: Vec<&str> = names[c.len_utf8()..].split(d).map(str::trim).collect();
+            let fields = row.split(d).count();
+            let words = names.iter().any(|n| !n.is_empty() && n.parse::<f64>().is_err());
+            if names.len() == fields && words && row.split(d).all(|f| f.trim().parse::<f64>().is_ok()) {
+                // Drop the comment mark of that line: it becomes the header.
+                // The first byte that is not white space starts that first line's text.
+                if let Some(start) = prefix.iter().position(|b| !b.is_ascii_whitespace()) {
+                    if prefix[start] == c as u8 {
+                        prefix[start] = b' ';
+                    }
+                }
+            }
+        }
+    }
+    Ok((std::io::Read::chain(std::io::Cursor::new(prefix), input), format))
 }
 
 /// A reader that fails at the first line longer than [`MAX_LINE_BYTES`], so
