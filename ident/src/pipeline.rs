@@ -85,6 +85,21 @@ pub fn identify(
     if all_locked {
         return identify_arm_locked(logs, settings, on_stage, notes);
     }
+    // An arm that never moves (within an encoder step) while the pendulum swings is a drop test.
+    for l in logs.iter().filter(|l| !l.arm_locked) {
+        let span = |y: &[f64]| {
+            y.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b)) - y.iter().fold(f64::INFINITY, |a, &b| a.min(b))
+        };
+        let step = l.resolution0.unwrap_or(0.0);
+        let torque = l.tau.iter().any(|&t| t != 0.0);
+        if span(&l.theta0) <= step && span(&l.theta1) > 0.0 && !torque {
+            notes.push(format!(
+                "{}: the arm angle θ0 never moves and no torque is logged: if the arm was held (a drop \
+                 test), give --arm-locked to fit the pendulum alone",
+                l.source
+            ));
+        }
+    }
     // Stages 1 and 2.
     on_stage("least squares");
     let mut result = regression_stages(logs, settings, on_stage).map_err(|e| match e {

@@ -42,7 +42,10 @@ pub fn status_line(status: &FitStatus) -> String {
 pub fn table(fit: &Fit) -> String {
     let mut s = String::new();
     s.push_str(&format!("method: {}    logs: {}\n", fit.method.name(), fit.logs.join(", ")));
-    s.push_str(&format!("{:<10} {:>15} {:>15}  {:<10} {}\n", "parameter", "value", "± stderr", "unit", ""));
+    s.push_str(&format!(
+        "{:<10} {:>15} {:>15}  {:<10} {}\n",
+        "parameter", "value", "± stderr", "unit", "        (stderr / |value|)"
+    ));
     for e in &fit.estimates {
         let value = match e.value {
             Some(v) if v.is_finite() => fmt_num(v),

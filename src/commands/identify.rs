@@ -23,9 +23,16 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
             settings.mask.set(id, false);
         }
     }
+    let mut freed = Vec::new();
     for (list, free, option) in [(&a.free, true, "--free"), (&a.fix, false, "--fix")] {
         for name in list.iter().flat_map(|l| l.split(',')).map(str::trim).filter(|s| !s.is_empty()) {
-            settings.mask.set(super::parameter_id(name, option)?, free);
+            let id = super::parameter_id(name, option)?;
+            if free {
+                freed.push(id);
+            } else if freed.contains(&id) {
+                anyhow::bail!("--fix {name}: {name} is also given to --free; a parameter is either fitted or fixed");
+            }
+            settings.mask.set(id, free);
         }
     }
     if let Some(h) = &a.horizons {

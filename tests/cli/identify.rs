@@ -301,3 +301,34 @@ fn a_bad_output_path_is_refused_before_the_fit_and_leaves_no_other_output() {
         assert!(!json.exists(), "{extra:?} left the JSON behind");
     }
 }
+
+#[test]
+fn a_parameter_both_freed_and_fixed_is_refused_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = synth(dir.path(), "log.csv", &["--duration", "2"]);
+    let json = dir.path().join("fit.json");
+    let out = furuta(&["identify", p(&log), "--free", "m1,J1", "--fix", "b1,J1", "--json", p(&json), "--quiet"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--fix J1") && err.contains("--free"), "{err}");
+    assert!(!json.exists(), "no fit was run");
+    // The table names its relative column.
+    let out = furuta(&["identify", p(&log), "--quiet"]);
+    ok(&out);
+    assert!(String::from_utf8_lossy(&out.stdout).lines().nth(1).unwrap().contains("(stderr / |value|)"));
+}
+
+#[test]
+fn a_drop_test_read_without_arm_locked_is_told_to_give_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("drop.csv");
+    ok(&furuta(&["synth", "--arm-locked", "--theta1", "1.6", "--duration", "4", "-o", p(&log)]));
+    let out = furuta(&["identify", p(&log), "--quiet"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(3), "{text}");
+    assert!(text.contains("never moves") && text.contains("--arm-locked"), "{text}");
+    // A log with a moving arm is not told so.
+    let moving = synth(dir.path(), "log.csv", &["--duration", "2"]);
+    let out = furuta(&["identify", p(&moving), "--quiet"]);
+    assert!(!String::from_utf8_lossy(&out.stdout).contains("never moves"));
+}
