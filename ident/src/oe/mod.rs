@@ -220,20 +220,16 @@ pub fn fit(
         settings.threads
     };
 
-    let np = free.len();
     let mut pv: Vec<f64> = free.iter().map(|&id| init[id]).collect();
     let mut iterations = 0;
     let mut lens: Vec<usize> = vec![0; logs.len()];
     let mut prev: Option<(Vec<Segment>, Vec<State>)> = None;
-    let mut status = FitStatus::Converged;
     let mut sigma_tau = match settings.process_noise {
         ProcessNoise::None => 0.0,
         ProcessNoise::TorqueStd(v) => v,
         ProcessNoise::Auto => f64::NAN,
     };
-    let mut horizon = 0.0;
-    for &h in &horizons {
-        horizon = h;
+    for (k, &h) in horizons.iter().enumerate() {
         for (i, l) in logs.iter().enumerate() {
             let want = ((h / l.dt).round() as usize).max(2);
             lens[i] = match want.checked_div(lens[i]) {
@@ -254,16 +250,34 @@ pub fn fit(
         let mut lm = Marquardt::new(&problem, pv.clone(), xs, settings, sigma_tau)?;
         let outcome = lm.run()?;
         iterations += outcome.iterations;
-        status = outcome.status;
+        if k + 1 == horizons.len() {
+            // The last horizon's linearisation is at the optimum: the uncertainty comes from it.
+            lm.conclude();
+            return summarise(&lm, free, outcome.status, iterations, h);
+        }
         sigma_tau = lm.sigma_tau;
         pv = lm.pv.clone();
         prev = Some((segments, lm.xs.clone()));
     }
-    let (segments, xs) =
-        prev.ok_or_else(|| IdentError::Solver { stage: "output error", message: "no horizon was run".into() })?;
-    let problem = Shooting::new(logs, weights.clone(), *init, free.clone(), segments.clone(), threads);
-    let lm = Marquardt::new(&problem, pv.clone(), xs.clone(), settings, sigma_tau)?;
-    let params = problem.parameters(&pv);
+    Err(IdentError::Solver { stage: "output error", message: "no horizon was run".into() })
+}
+
+/// The fit's outcome from the concluded last horizon `lm`: the covariance of the free
+/// parameters `free`, the residual RMS, the predictions and the noise found.
+fn summarise(
+    lm: &Marquardt<'_, '_>,
+    free: Vec<ParameterId>,
+    mut status: FitStatus,
+    iterations: u64,
+    horizon: f64,
+) -> Result<OutputErrorFit, IdentError> {
+    let problem = lm.problem;
+    let logs = problem.logs;
+    let segments = &problem.segments;
+    let xs = &lm.xs;
+    let np = free.len();
+    let sigma_tau = lm.sigma_tau;
+    let params = problem.parameters(&lm.pv);
     // The undamped matrix, or the least damping that makes it definite (round-off in
     // directions the logs hardly determine, which the covariance then shows).
     let final_step =
@@ -303,7 +317,7 @@ pub fn fit(
     let mut smoothed: Vec<Vec<State>> = logs.iter().map(|l| Vec::with_capacity(l.t.len())).collect();
     let (mut s0, mut s1, mut m0, mut m1) = (0.0, 0.0, 0usize, 0usize);
     let mut initial_states = vec![[0.0; N_STATES]; logs.len()];
-    for (s, x0) in segments.iter().zip(&xs) {
+    for (s, x0) in segments.iter().zip(xs) {
         let states = problem.segment_states(s, &params, x0);
         if s.start == 0 {
             initial_states[s.log] = *x0;
@@ -469,14 +483,7 @@ impl<'a, 'b> Marquardt<'a, 'b> {
             kappa: 1.0,
         };
         m.linearise()?;
-        let np = m.problem.free.len();
-        m.scale = (0..np)
-            .map(|i| {
-                let d: f64 = m.lins.iter().map(|l| l.h[i * (np + l.g.len() - np) + i]).sum();
-                let c = d.sqrt();
-                if c.is_finite() && c > 0.0 { 1.0 / c } else { 1.0 }
-            })
-            .collect();
+        m.set_scale();
         m.rescale();
         if m.sigma_tau.is_nan() {
             // Only torque-driven segments followed by another tell the disturbance torque
@@ -492,6 +499,28 @@ impl<'a, 'b> Marquardt<'a, 'b> {
             m.set_noise();
         }
         Ok(m)
+    }
+
+    /// The parameter scale from the current linearisation: 1/√ of each free parameter's
+    /// Gauss–Newton diagonal summed over the segments.
+    fn set_scale(&mut self) {
+        let np = self.problem.free.len();
+        self.scale = (0..np)
+            .map(|i| {
+                let d: f64 = self.lins.iter().map(|l| l.h[i * l.g.len() + i]).sum();
+                let c = d.sqrt();
+                if c.is_finite() && c > 0.0 { 1.0 / c } else { 1.0 }
+            })
+            .collect();
+    }
+
+    /// Prepares the final linearisation for the uncertainty: the scale of the optimum and the
+    /// state noise without continuation (κ = 1).
+    fn conclude(&mut self) {
+        self.set_scale();
+        self.rescale();
+        self.kappa = 1.0;
+        self.set_noise();
     }
 
     /// Linearises every segment at (pv, xs) and the defects.
