@@ -14,7 +14,8 @@ use crate::RigLog;
 use furuta_model::Dual;
 use furuta_model::state::{OMEGA0, OMEGA1, THETA0, THETA1};
 use furuta_model::{
-    N_PARAMETERS, N_STATES, ParameterId, Parameters, Real, State, arm_locked_derivative, rk4_step, state_derivative,
+    N_PARAMETERS, N_STATES, ParameterId, Parameters, Real, State, arm_locked_derivative, mass_matrix, rk4_step,
+    state_derivative,
 };
 
 /// Directions carried by the dual numbers: up to every model parameter and every initial state.
@@ -256,27 +257,17 @@ impl<'a> Shooting<'a> {
             if j + 1 == s.len && !s.linked {
                 break;
             }
-            let before = x.map(|v| v.re);
+            let theta1 = x[THETA1].re;
             x = self.step(s, &p, &x, k, h, w.substeps);
-            // G_k = ∂x_{k+1}/∂τ_k to second order in the sample period T: the accelerations'
-            // sensitivity a = ∂f/∂τ (τ enters linearly) gives rates T·a and angles T²/2·a. The
-            // disturbance acts on the arm; on the pendulum when the arm is held (a drop test).
+            // G_k = ∂x_{k+1}/∂τ_k to second order in the sample period T: the accelerations of a
+            // unit torque, a = M⁻¹(1, 0) (τ enters linearly), give rates T·a and angles T²/2·a.
+            // The disturbance acts on the arm; on the pendulum when the arm is held (a drop
+            // test), a = (0, 1/M22).
             let t = log.dt;
+            let m = mass_matrix(&pf, theta1);
+            let (a0, a1) = if s.locked { (0.0, 1.0 / m.m22) } else { m.solve(1.0, 0.0) };
             let mut gk = nalgebra::Vector4::zeros();
-            if s.locked {
-                let a1 = 1.0 / (pf.j1 + pf.m1 * pf.l1 * pf.l1);
-                gk[THETA1] = 0.5 * t * t * a1;
-                gk[OMEGA1] = t * a1;
-            } else {
-                let f1 = state_derivative(&pf, &before, 1.0);
-                let f0 = state_derivative(&pf, &before, 0.0);
-                let a0 = f1[OMEGA0] - f0[OMEGA0];
-                let a1 = f1[OMEGA1] - f0[OMEGA1];
-                gk[THETA0] = 0.5 * t * t * a0;
-                gk[OMEGA0] = t * a0;
-                gk[THETA1] = 0.5 * t * t * a1;
-                gk[OMEGA1] = t * a1;
-            }
+            (gk[THETA0], gk[OMEGA0], gk[THETA1], gk[OMEGA1]) = (0.5 * t * t * a0, t * a0, 0.5 * t * t * a1, t * a1);
             if let Some(inv) = transition(&x, idx, np).try_inverse() {
                 let v = inv * gk;
                 inner += v * v.transpose();
