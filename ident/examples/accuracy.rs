@@ -276,14 +276,7 @@ fn parse(args: &[String]) -> Result<Options, String> {
             }
             "--process-noise" => {
                 let v = value()?;
-                o.process_noise = Some(match v.as_str() {
-                    "none" => ProcessNoise::None,
-                    "auto" => ProcessNoise::Auto,
-                    _ => match v.parse::<f64>() {
-                        Ok(x) if x.is_finite() && x >= 0.0 => ProcessNoise::TorqueStd(x),
-                        _ => return Err(format!("--process-noise {v}: give none, auto or a torque [N·m] ≥ 0")),
-                    },
-                });
+                o.process_noise = Some(v.parse::<ProcessNoise>().map_err(|e| format!("--process-noise: {e}"))?);
             }
             "--json" => o.json = Some(value()?),
             _ => return Err(format!("unknown argument {a}")),

@@ -293,34 +293,16 @@ fn identify_arm_locked(
         ));
     }
     let l1_max = known.g / w2;
-    out.estimates.push(Estimate {
-        name: "omega1_sq".into(),
-        unit: "rad2/s2".into(),
-        value: Some(w2),
-        stderr: w2_se,
-        fixed: false,
-    });
-    out.estimates.push(Estimate {
-        name: "b1_rel".into(),
-        unit: "1/s".into(),
-        value: Some(b1_rel),
-        stderr: rel_se(b1_rel, se_b1, rho_b1),
-        fixed: !mask.is_free(ParameterId::B1),
-    });
-    out.estimates.push(Estimate {
-        name: "fc1_rel".into(),
-        unit: "rad/s2".into(),
-        value: Some(fc1_rel),
-        stderr: rel_se(fc1_rel, se_fc1, rho_fc1),
-        fixed: !mask.is_free(ParameterId::Fc1),
-    });
-    out.estimates.push(Estimate {
-        name: "l1_max".into(),
-        unit: "m".into(),
-        value: Some(l1_max),
-        stderr: w2_se.map(|s| l1_max * s / w2),
-        fixed: false,
-    });
+    // The combinations an arm-locked log determines whatever l1 is: (name, unit, value, stderr, fixed).
+    let combinations = [
+        ("omega1_sq", "rad2/s2", w2, w2_se, false),
+        ("b1_rel", "1/s", b1_rel, rel_se(b1_rel, se_b1, rho_b1), !mask.is_free(ParameterId::B1)),
+        ("fc1_rel", "rad/s2", fc1_rel, rel_se(fc1_rel, se_fc1, rho_fc1), !mask.is_free(ParameterId::Fc1)),
+        ("l1_max", "m", l1_max, w2_se.map(|s| l1_max * s / w2), false),
+    ];
+    for (name, unit, value, stderr, fixed) in combinations {
+        out.estimates.push(Estimate { name: name.into(), unit: unit.into(), value: Some(value), stderr, fixed });
+    }
     Ok(out)
 }
 

@@ -3,7 +3,6 @@
 use crate::cli::{IdentifyArgs, LogFormatArgs};
 use anyhow::{Context, Result};
 use furuta_ident::log::{AngleUnit, Column, LogFormat, TimeBase, read_log};
-use furuta_ident::oe::ProcessNoise;
 use furuta_ident::pipeline::{IdentifySettings, identify};
 use furuta_ident::profile::{self, ProfileSettings};
 use furuta_ident::{FitStatus, Method, report};
@@ -42,7 +41,7 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
             .collect::<Result<_>>()?;
     }
     if let Some(q) = &a.process_noise {
-        settings.output_error.process_noise = parse_process_noise(q)?;
+        settings.output_error.process_noise = q.parse().map_err(|e| anyhow::anyhow!("--process-noise: {e}"))?;
     }
     // Every output is checked before the fit, so a bad path costs no fit and leaves no other output behind.
     for (path, option) in a.json.iter().map(|p| (p, "--json")).chain(a.params_out.iter().map(|p| (p, "--params-out"))) {
@@ -184,21 +183,6 @@ pub(super) fn log_format(f: &LogFormatArgs) -> Result<LogFormat> {
         arm_locked: f.arm_locked,
         ..LogFormat::default()
     })
-}
-
-/// `--process-noise none|auto|VALUE` [N·m].
-fn parse_process_noise(text: &str) -> Result<ProcessNoise> {
-    match text.trim() {
-        "none" => Ok(ProcessNoise::None),
-        "auto" => Ok(ProcessNoise::Auto),
-        v => match v.parse::<f64>() {
-            Ok(x) if x.is_finite() && x > 0.0 => Ok(ProcessNoise::TorqueStd(x)),
-            Ok(0.0) => Ok(ProcessNoise::None),
-            _ => anyhow::bail!(
-                "--process-noise: `{v}` is not `none`, `auto` or a positive standard deviation in N·m (e.g. 5e-4)"
-            ),
-        },
-    }
 }
 
 /// The parameters' names, comma-separated.

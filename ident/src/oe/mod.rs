@@ -81,6 +81,24 @@ pub enum ProcessNoise {
     TorqueStd(f64),
 }
 
+impl std::str::FromStr for ProcessNoise {
+    type Err = String;
+
+    /// `none`, `auto`, or the disturbance torque's standard deviation per sample [N·m] (0 is
+    /// `none`); the error says what was given and what is taken.
+    fn from_str(text: &str) -> Result<Self, String> {
+        match text.trim() {
+            "none" => Ok(ProcessNoise::None),
+            "auto" => Ok(ProcessNoise::Auto),
+            v => match v.parse::<f64>() {
+                Ok(x) if x.is_finite() && x > 0.0 => Ok(ProcessNoise::TorqueStd(x)),
+                Ok(0.0) => Ok(ProcessNoise::None),
+                _ => Err(format!("`{v}` is not `none`, `auto` or a positive standard deviation in N·m (e.g. 5e-4)")),
+            },
+        }
+    }
+}
+
 impl Default for OutputErrorSettings {
     fn default() -> Self {
         Self {

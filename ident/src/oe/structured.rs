@@ -23,6 +23,7 @@
 //! for the Laplace approximation of the likelihood of Q (see `noise`).
 
 use nalgebra::{DMatrix, DVector};
+use std::ops::AddAssign as _;
 
 /// One segment's data for the step: its linearisation in the scaled parameters.
 pub(crate) struct SegmentModel<'a> {
@@ -60,11 +61,6 @@ pub(crate) struct Step {
 struct Gain {
     k_mat: DMatrix<f64>,
     k_vec: DVector<f64>,
-}
-
-/// A symmetric positive definite solve, or `None` when the matrix is not.
-fn cholesky(m: DMatrix<f64>) -> Option<nalgebra::Cholesky<f64, nalgebra::Dyn>> {
-    m.cholesky()
 }
 
 /// Solves the linearised problem for the segments `segs` (grouped by log in order,
@@ -128,7 +124,7 @@ pub(crate) fn solve(
             }
             gu.rows_mut(0, nl).add_assign(&lg);
             let hww = hu.view((nl, nl), (ny, ny)).into_owned();
-            let ch = cholesky(hww)?;
+            let ch = hww.cholesky()?;
             logdet += 2.0 * ch.l_dirty().diagonal().iter().take(ny).map(|v| v.ln()).sum::<f64>();
             let hwa = hu.view((nl, 0), (ny, nl)).into_owned();
             let gw = gu.rows(nl, ny).into_owned();
@@ -146,7 +142,7 @@ pub(crate) fn solve(
         // Eliminate the first segment's state.
         let nx = segs[range.start].nx;
         let hxx = vm.view((np, np), (nx, nx)).into_owned();
-        let ch = cholesky(hxx)?;
+        let ch = hxx.cholesky()?;
         logdet += 2.0 * ch.l_dirty().diagonal().iter().take(nx).map(|v| v.ln()).sum::<f64>();
         let hxp = vm.view((np, 0), (nx, np)).into_owned();
         let gx = vq.rows(np, nx).into_owned();
@@ -164,7 +160,7 @@ pub(crate) fn solve(
     let (dp, model) = if np == 0 {
         (DVector::zeros(0), constant)
     } else {
-        let ch = cholesky(damped)?;
+        let ch = damped.cholesky()?;
         let dp = -ch.solve(&reduced_gradient);
         let model = constant + 0.5 * reduced_gradient.dot(&dp);
         (dp, model)
@@ -220,8 +216,6 @@ fn local(np: usize, seg: &SegmentModel<'_>, lambda: f64) -> (DMatrix<f64>, DVect
     }
     (h, DVector::from_column_slice(seg.g), seg.cost)
 }
-
-use std::ops::AddAssign as _;
 
 #[cfg(test)]
 mod tests {
