@@ -3,19 +3,16 @@
 //! exit 0.
 
 use serde_json::Value;
-use std::process::{Command, Output};
 
 use crate::{DROP_TEST as DROP, DROP_TEST_FORMAT as FORMAT};
+use crate::{furuta, text};
+use std::process::Output;
 
 fn identify(extra: &[&str], json: &std::path::Path) -> Output {
     let mut args = vec!["identify", DROP, "--json", json.to_str().unwrap(), "--quiet"];
     args.extend_from_slice(&FORMAT);
     args.extend_from_slice(extra);
-    Command::new(env!("CARGO_BIN_EXE_furuta")).args(&args).output().unwrap()
-}
-
-fn text(out: &Output) -> String {
-    format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr))
+    furuta(&args)
 }
 
 #[test]

@@ -4,22 +4,10 @@
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn furuta(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_furuta")).args(args).output().unwrap()
-}
-
-fn ok(out: &Output) {
-    assert!(out.status.success(), "{}\n{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
-}
-
-fn p(path: &Path) -> &str {
-    path.to_str().unwrap()
-}
 
 // The simulated rig: not Table I.
 use crate::support::RIG_TRUTH as TRUTH;
+use crate::{furuta, ok, p};
 
 fn truth_list() -> String {
     TRUTH.iter().map(|(n, v)| format!("{n}={v}")).collect::<Vec<_>>().join(",")

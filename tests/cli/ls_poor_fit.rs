@@ -2,21 +2,9 @@
 //! no parameter file), not "converged"; a log of the rig is not.
 
 use crate::support::noise;
+use crate::{furuta, p, text};
 use serde_json::Value;
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn furuta(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_furuta")).args(args).output().unwrap()
-}
-
-fn p(path: &Path) -> &str {
-    path.to_str().unwrap()
-}
-
-fn text(out: &Output) -> String {
-    format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr))
-}
 
 /// 5 s at 1 kHz of seeded uniform noise: torque in ±0.1 N·m, angles in ±3 rad.
 fn noise_log(path: &Path, seed: u64) {

@@ -41,3 +41,23 @@ pub const DROP_TEST_FORMAT: [&str; 10] = [
     "--degrees",
     "--theta1-zero-hanging",
 ];
+
+/// Runs the `furuta` binary of this build with `args`.
+pub fn furuta(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_furuta")).args(args).output().unwrap()
+}
+
+/// Asserts that the command succeeded, showing what it printed when not.
+pub fn ok(out: &std::process::Output) {
+    assert!(out.status.success(), "{}", text(out));
+}
+
+/// Standard output, then standard error.
+pub fn text(out: &std::process::Output) -> String {
+    format!("{}\n{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr))
+}
+
+/// A path as a command-line argument.
+pub fn p(path: &std::path::Path) -> &str {
+    path.to_str().unwrap()
+}

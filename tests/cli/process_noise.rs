@@ -1,16 +1,8 @@
 //! `furuta identify --process-noise`: the disturbance torque the fit allows between its
 //! shooting segments, estimated, given or none, as the table and the JSON report it.
 
+use crate::{furuta, ok};
 use serde_json::Value;
-use std::process::{Command, Output};
-
-fn furuta(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_furuta")).args(args).output().unwrap()
-}
-
-fn ok(out: &Output) {
-    assert!(out.status.success(), "{}\n{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
-}
 
 #[test]
 fn the_disturbance_torque_is_estimated_given_or_none_and_reported() {

@@ -2,21 +2,9 @@
 //! profile-likelihood intervals in the table and the JSON (`parameters.NAME.interval95`),
 //! the figure (SVG or PNG), and the options refused before the fit.
 
+use crate::{furuta, p, text};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn furuta(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_furuta")).args(args).output().unwrap()
-}
-
-fn text(out: &Output) -> String {
-    format!("{}\n{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr))
-}
-
-fn p(path: &Path) -> &str {
-    path.to_str().unwrap()
-}
 
 /// A 4 s multisine log of the synthetic rig (quantised encoders, torque noise: `furuta synth`'s defaults).
 fn synth(dir: &Path) -> PathBuf {

@@ -1,21 +1,8 @@
 //! `furuta validate` as a process: the JSON's shape (the keys of `identify`'s fit, per log and
 //! overall), a table line per log, a bad parameter file named, a missing log named.
 
+use crate::{furuta, p, text};
 use serde_json::Value;
-use std::path::Path;
-use std::process::{Command, Output};
-
-fn furuta(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_furuta")).args(args).output().unwrap()
-}
-
-fn p(path: &Path) -> &str {
-    path.to_str().unwrap()
-}
-
-fn text(out: &Output) -> String {
-    format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr))
-}
 
 fn keys(v: &Value) -> Vec<String> {
     let mut k: Vec<String> = v.as_object().unwrap_or_else(|| panic!("not an object: {v}")).keys().cloned().collect();
