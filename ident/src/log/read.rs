@@ -291,13 +291,12 @@ fn sniff<R: std::io::Read>(
     }
     let mut format = format.clone();
     let text = String::from_utf8_lossy(&prefix).into_owned();
-    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
-    let first = lines.next();
+    let first = text.lines().find(|l| !l.trim().is_empty());
     let comment = format.comment.map(char::from);
     // The first line that is not a comment.
     let data = text.lines().find(|l| !l.trim().is_empty() && comment.is_none_or(|c| !l.trim_start().starts_with(c)));
     if format.delimiter == b',' {
-        if let Some(line) = data.or(first.map(|(_, l)| l)) {
+        if let Some(line) = data.or(first) {
             let probe = line.trim_start_matches(|c: char| comment == Some(c) || c.is_whitespace());
             if !probe.contains(',') {
                 if probe.contains(';') {
@@ -308,7 +307,7 @@ fn sniff<R: std::io::Read>(
             }
         }
     }
-    if let (true, Some(c), Some((_, line)), Some(row)) = (format.header, comment, first, data) {
+    if let (true, Some(c), Some(line), Some(row)) = (format.header, comment, first, data) {
         let names = line.trim_start();
         if names.starts_with(c) && !std::ptr::eq(line, row) {
             let d = char::from(format.delimiter);
