@@ -286,7 +286,7 @@ pub struct SynthArgs {
 /// Options of `furuta demo`.
 #[derive(Debug, Args)]
 pub struct DemoArgs {
-    /// Folder for everything the demo writes (created if missing).
+    /// Folder for everything the demo writes (created if missing; written whole or left as it was).
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
 }
@@ -297,10 +297,11 @@ pub struct FmuArgs {
     /// Where to write the FMU.
     #[arg(short, long, default_value = "Furuta.fmu")]
     pub output: PathBuf,
-    /// Parameter file (TOML) whose values become the FMU's start values and defaults.
+    /// Parameter file (TOML) whose values become the FMU's start values and defaults
+    /// (its `cpr0`/`cpr1`, encoder lines per revolution, those of the encoder outputs).
     #[arg(long, value_name = "FILE")]
     pub params: Option<PathBuf>,
-    /// The built FMU library (default: libfuruta_fmu.so beside this program, as cargo builds it).
+    /// Pack this FMU library instead of the one built into this program (a libfuruta_fmu.so of another build).
     #[arg(long, value_name = "FILE")]
     pub library: Option<PathBuf>,
     /// Print the FMU's variables as a Markdown table (from the variable table in the code) and exit.

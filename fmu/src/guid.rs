@@ -1,14 +1,21 @@
-//! The FMU's GUID, derived from the structural part of its description.
+//! The FMU's GUID: its structural part and its start values.
 //!
-//! The GUID ties a modelDescription.xml to the binary it came with. It is a hash
-//! of everything that fixes how an importer talks to the library — model
-//! identifier, FMI version, capabilities, and per variable its name, value
-//! reference, type, causality, variability, initial and unit — and of nothing
-//! else. Start values are left out on purpose: an FMU with baked-in parameters
-//! runs the same binary and keeps the same GUID.
+//! The GUID ties a modelDescription.xml to the binary it came with. Its first 64
+//! bits (`{xxxxxxxx-xxxx-8xxx`, the structural part) are a hash of everything that
+//! fixes how an importer talks to the library — model identifier, FMI version,
+//! capabilities, and per variable its name, value reference, type, causality,
+//! variability, initial and unit. Its last 64 bits also depend on the start
+//! values the FMU is packed with ([`Defaults`]), so two descriptions that differ
+//! in a start value carry different GUIDs. The library is the same binary in
+//! every FMU: fmi2Instantiate accepts any GUID whose structural part is its own
+//! ([`structure_matches`]) and refuses one of another interface.
+//!
+//! An FMU packed with the Table I defaults keeps the GUID of interface revision 2
+//! ([`guid`]): the start-value part is the difference between the hashes of the
+//! FMU's start values and of Table I's, zero for Table I.
 
 use crate::MODEL_IDENTIFIER;
-use crate::variables::{VARIABLES, Variable};
+use crate::variables::{Defaults, StartValue, VARIABLES, Variable};
 
 /// Bumped whenever the library's interpretation of the same table changes.
 /// Revision 2: Model Exchange beside Co-Simulation, the state derivatives
@@ -54,15 +61,65 @@ fn fnv1a_128(bytes: &[u8]) -> u128 {
     bytes.iter().fold(OFFSET, |h, &b| (h ^ u128::from(b)).wrapping_mul(PRIME))
 }
 
-/// The GUID `{xxxxxxxx-xxxx-8xxx-yxxx-xxxxxxxxxxxx}` of this FMU (an RFC 9562
-/// version-8, i.e. application-defined, UUID), as in modelDescription.xml.
-pub fn guid() -> String {
-    let mut h = fnv1a_128(structural_text().as_bytes());
-    // Version 8 in bits 48..52 (from the top), variant 0b10 in bits 64..66.
+/// The text the start-value part is a hash of: one line per variable with a start value,
+/// its name and the value's bits.
+fn start_text(defaults: &Defaults) -> String {
+    let mut s = String::new();
+    for v in &VARIABLES {
+        match v.start(defaults) {
+            Some(StartValue::Real(x)) => s.push_str(&format!("{} {:016x}\n", v.name, x.to_bits())),
+            Some(StartValue::Integer(n)) => s.push_str(&format!("{} {n}\n", v.name)),
+            None => {}
+        }
+    }
+    s
+}
+
+/// The structural hash with version 8 in bits 48..52 (from the top) and variant 0b10 in bits 64..66.
+fn structural_hash() -> u128 {
+    with_version_and_variant(fnv1a_128(structural_text().as_bytes()))
+}
+
+fn with_version_and_variant(mut h: u128) -> u128 {
     h = (h & !(0xf << 76)) | (0x8 << 76);
-    h = (h & !(0x3 << 62)) | (0x2 << 62);
+    (h & !(0x3 << 62)) | (0x2 << 62)
+}
+
+fn format_guid(h: u128) -> String {
     let hex = format!("{h:032x}");
     format!("{{{}-{}-{}-{}-{}}}", &hex[0..8], &hex[8..12], &hex[12..16], &hex[16..20], &hex[20..32])
+}
+
+/// The GUID `{xxxxxxxx-xxxx-8xxx-yxxx-xxxxxxxxxxxx}` of an FMU packed with the Table I
+/// defaults (an RFC 9562 version-8, i.e. application-defined, UUID): the structural hash
+/// alone, the GUID of interface revision 2.
+pub fn guid() -> String {
+    format_guid(structural_hash())
+}
+
+/// The GUID of an FMU packed with `defaults`, as in its modelDescription.xml: the
+/// structural part of [`guid`], and in the last 64 bits the structural hash's combined
+/// (exclusive or) with the hashes of the start values of `defaults` and of Table I.
+pub fn guid_for(defaults: &Defaults) -> String {
+    const LOW: u128 = u64::MAX as u128;
+    let starts = |d: &Defaults| fnv1a_128(start_text(d).as_bytes()) & LOW;
+    let h = structural_hash() ^ starts(defaults) ^ starts(&Defaults::table1());
+    format_guid(with_version_and_variant(h))
+}
+
+/// Whether `guid` is a well-formed GUID of this library's interface: 38 characters
+/// `{xxxxxxxx-xxxx-8xxx-yxxx-xxxxxxxxxxxx}` whose structural part (up to the third
+/// dash) is that of [`guid`], whatever the start values it was packed with.
+pub fn structure_matches(guid: &str) -> bool {
+    let own = self::guid();
+    let well_formed = guid.len() == own.len()
+        && guid.char_indices().all(|(i, c)| match i {
+            0 => c == '{',
+            37 => c == '}',
+            9 | 14 | 19 | 24 => c == '-',
+            _ => c.is_ascii_hexdigit(),
+        });
+    well_formed && guid[..19].eq_ignore_ascii_case(&own[..19]) && "89abAB".contains(&guid[20..21])
 }
 
 #[cfg(test)]
@@ -90,6 +147,43 @@ mod tests {
         assert!(structural_text().contains("\nb0 8 Real Parameter Tunable Some(Exact) N.m.s/rad\n"));
         assert!(structural_text().contains("\ntime 0 Real Independent Continuous None s\n"));
         assert!(structural_text().contains("\nder(omega1) 25 Real Local Continuous Some(Calculated) rad/s2\n"));
+    }
+
+    #[test]
+    fn start_values_change_the_guid_but_not_its_structural_part() {
+        assert_eq!(guid_for(&Defaults::table1()), guid(), "Table I keeps the GUID of revision 2");
+        let mut friction = Defaults::table1();
+        friction.parameters.b0 = 1e-4;
+        let mut encoder = Defaults::table1();
+        encoder.cpr[0] = 1000;
+        let guids = [guid(), guid_for(&friction), guid_for(&encoder)];
+        for (i, g) in guids.iter().enumerate() {
+            assert!(structure_matches(g), "{g}");
+            assert_eq!(&g[..19], &guid()[..19]);
+            assert!("89ab".contains(&g[20..21]), "variant of {g}");
+            for h in &guids[i + 1..] {
+                assert_ne!(g, h);
+            }
+        }
+        assert_eq!(guid_for(&friction), guid_for(&friction.clone()));
+    }
+
+    #[test]
+    fn a_guid_of_another_structure_or_malformed_is_refused() {
+        let g = guid();
+        assert!(structure_matches(&g.to_uppercase()));
+        for bad in [
+            "{00000000-0000-8000-8000-000000000000}".to_string(),
+            "{dae2f316-63ca-8f38-a83d-280ef83ce0a5}".to_string(),
+            format!("{}0{}", &g[..1], &g[2..]),
+            g[..37].to_string(),
+            format!("{}x{}", &g[..30], &g[31..]),
+            format!("{}-{}", &g[..24].replace('-', "_"), &g[25..]),
+            format!("{}c{}", &g[..20], &g[21..]),
+            String::new(),
+        ] {
+            assert!(!structure_matches(&bad), "{bad}");
+        }
     }
 
     #[test]

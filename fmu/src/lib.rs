@@ -29,11 +29,13 @@ mod variables;
 pub use error::FmiError;
 pub use fmi2::fmi2_c;
 pub use fmi2::types::Status;
-pub use guid::guid;
+pub use guid::{guid, guid_for, structure_matches};
 pub use instance::{Category, DEFAULT_TOLERANCE, EventInfo, Interface, Mode};
 pub use resources::PARAMETER_FILE;
 pub use state::{FORMAT_VERSION, SERIALIZED_SIZE, StateError};
-pub use variables::{Causality, Initial, Phase, Slot, StartValue, VarType, Variability, Variable, variables};
+pub use variables::{
+    Causality, DEFAULT_CPR, Defaults, Initial, Phase, Slot, StartValue, VarType, Variability, Variable, variables,
+};
 
 /// The FMI model identifier: the name of the binary inside the FMU (`Furuta.so`).
 pub const MODEL_IDENTIFIER: &str = "Furuta";

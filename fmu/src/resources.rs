@@ -1,6 +1,7 @@
 //! The FMU's resources folder: where it is, and the baked parameter file in it.
 
-use furuta_model::{Parameters, table1};
+use crate::variables::Defaults;
+use furuta_model::ParameterFile;
 use std::path::PathBuf;
 
 /// Name of the baked parameter file inside `resources/`.
@@ -53,15 +54,17 @@ fn percent_decode(s: &str) -> Option<String> {
     String::from_utf8(out).ok()
 }
 
-/// The parameters an instance starts from, given its `fmuResourceLocation`.
+/// The parameters and encoder resolutions an instance starts from, given its `fmuResourceLocation`.
 ///
 /// No location, a location that is not a local `file:` URI, or no parameter
-/// file there: Table I (with the reason in [`ParameterSource::Defaults`]).
+/// file there: Table I and the default encoders (with the reason in
+/// [`ParameterSource::Defaults`]). A file's `cpr0`/`cpr1` set the encoders.
 ///
 /// # Errors
 /// A message naming the file when a parameter file exists but cannot be read
 /// or is not a valid parameter file.
-pub fn load_parameters(resource_location: Option<&str>) -> Result<(Parameters, ParameterSource), String> {
+pub fn load_parameters(resource_location: Option<&str>) -> Result<(Defaults, ParameterSource), String> {
+    let table1 = Defaults::table1;
     let Some(uri) = resource_location.filter(|s| !s.is_empty()) else {
         return Ok((table1(), ParameterSource::Defaults("no fmuResourceLocation given".into())));
     };
@@ -73,8 +76,8 @@ pub fn load_parameters(resource_location: Option<&str>) -> Result<(Parameters, P
     };
     let file = dir.join(PARAMETER_FILE);
     match std::fs::read_to_string(&file) {
-        Ok(text) => match Parameters::from_toml_str(&text) {
-            Ok(p) => Ok((p, ParameterSource::File(file))),
+        Ok(text) => match ParameterFile::from_toml_str(&text) {
+            Ok(f) => Ok((Defaults::from_file(&f), ParameterSource::File(file))),
             Err(e) => Err(format!("{}: {e}", file.display())),
         },
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
@@ -103,12 +106,12 @@ mod tests {
     #[test]
     fn missing_location_or_file_gives_table1() {
         let (p, src) = load_parameters(None).unwrap();
-        assert_eq!(p, table1());
+        assert_eq!(p, Defaults::table1());
         assert!(matches!(src, ParameterSource::Defaults(_)));
         let dir = tempfile::tempdir().unwrap();
         let uri = format!("file://{}", dir.path().display());
         let (p, src) = load_parameters(Some(&uri)).unwrap();
-        assert_eq!(p, table1());
+        assert_eq!(p, Defaults::table1());
         assert!(matches!(src, ParameterSource::Defaults(ref m) if m.contains("parameters.toml")));
     }
 
@@ -116,9 +119,11 @@ mod tests {
     fn a_baked_file_is_read_and_a_bad_one_refused() {
         let dir = tempfile::tempdir().unwrap();
         let uri = format!("file://{}/", dir.path().display());
-        std::fs::write(dir.path().join(PARAMETER_FILE), "b0 = 2e-4\nm1 = 0.05\n").unwrap();
-        let (p, src) = load_parameters(Some(&uri)).unwrap();
-        assert_eq!((p.b0, p.m1, p.l1), (2e-4, 0.05, table1().l1));
+        std::fs::write(dir.path().join(PARAMETER_FILE), "b0 = 2e-4\nm1 = 0.05\ncpr1 = 2048\n").unwrap();
+        let (d, src) = load_parameters(Some(&uri)).unwrap();
+        let p = d.parameters;
+        assert_eq!((p.b0, p.m1, p.l1), (2e-4, 0.05, furuta_model::table1().l1));
+        assert_eq!(d.cpr, [500, 2048]);
         assert!(matches!(src, ParameterSource::File(_)));
         std::fs::write(dir.path().join(PARAMETER_FILE), "m1 = -1\n").unwrap();
         let e = load_parameters(Some(&uri)).unwrap_err();

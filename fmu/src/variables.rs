@@ -8,7 +8,7 @@
 //! the modelDescription.xml writer walks it, so the two cannot disagree.
 
 use furuta_model::state::{self, N_JOINTS, STATES};
-use furuta_model::{N_PARAMETERS, N_STATES, PARAMETERS, ParameterId, Parameters, State};
+use furuta_model::{N_PARAMETERS, N_STATES, PARAMETERS, ParameterFile, ParameterId, Parameters, State};
 
 /// FMI 2.0 base type of a variable.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -137,6 +137,49 @@ pub struct Variable {
 
 /// Default encoder resolutions [counts per revolution], one encoder per joint: 500 on the arm, 1024 on the pendulum.
 pub const DEFAULT_CPR: [i32; N_JOINTS] = [500, 1024];
+
+/// What an FMU is packed with and an instance starts from: the start values of the
+/// parameters and of the encoder resolutions (`cpr0`, `cpr1`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Defaults {
+    /// The model's parameters.
+    pub parameters: Parameters,
+    /// Encoder resolution of joint j (0 the arm, 1 the pendulum) [lines per revolution, before ×4 decoding].
+    pub cpr: [i32; N_JOINTS],
+}
+
+impl Defaults {
+    /// Table I with the default encoders ([`DEFAULT_CPR`]).
+    pub fn table1() -> Self {
+        Self::from(furuta_model::table1())
+    }
+
+    /// The defaults a parameter file gives: its parameters, and its `cpr0`/`cpr1` where it
+    /// names them ([`DEFAULT_CPR`] otherwise).
+    pub fn from_file(file: &ParameterFile) -> Self {
+        let cpr = core::array::from_fn(|j| file.cpr[j].unwrap_or(DEFAULT_CPR[j]));
+        Self { parameters: file.parameters, cpr }
+    }
+
+    /// As a parameter file that names every parameter and both encoder resolutions.
+    pub fn to_file(&self) -> ParameterFile {
+        ParameterFile { parameters: self.parameters, cpr: self.cpr.map(Some) }
+    }
+}
+
+impl From<Parameters> for Defaults {
+    /// `parameters` with the default encoders ([`DEFAULT_CPR`]).
+    fn from(parameters: Parameters) -> Self {
+        Self { parameters, cpr: DEFAULT_CPR }
+    }
+}
+
+impl From<&Parameters> for Defaults {
+    /// `parameters` with the default encoders ([`DEFAULT_CPR`]).
+    fn from(parameters: &Parameters) -> Self {
+        Self::from(*parameters)
+    }
+}
 
 /// Default initial state x = (θ0, θ̇0, θ1, θ̇1): at rest, hanging (θ1 = π).
 pub const DEFAULT_STATE: State = {
@@ -382,15 +425,15 @@ pub enum StartValue {
 }
 
 impl Variable {
-    /// The start value of this variable for an FMU with parameters `params`, or
+    /// The start value of this variable for an FMU packed with `defaults`, or
     /// `None` where FMI forbids one (time, calculated outputs).
-    pub fn start(&self, params: &Parameters) -> Option<StartValue> {
+    pub fn start(&self, defaults: &Defaults) -> Option<StartValue> {
         match self.slot {
             Slot::Time | Slot::Energy | Slot::Counts(_) | Slot::Derivative(_) => None,
             Slot::Tau => Some(StartValue::Real(0.0)),
-            Slot::Parameter(id) => Some(StartValue::Real(params[id])),
+            Slot::Parameter(id) => Some(StartValue::Real(defaults.parameters[id])),
             Slot::State(i) => Some(StartValue::Real(DEFAULT_STATE[i])),
-            Slot::Cpr(i) => Some(StartValue::Integer(DEFAULT_CPR[i])),
+            Slot::Cpr(i) => Some(StartValue::Integer(defaults.cpr[i])),
         }
     }
 
@@ -533,11 +576,15 @@ mod tests {
     fn start_values_follow_the_given_parameters() {
         let mut p = furuta_model::table1();
         p.b0 = 1.25e-4;
+        let mut d = Defaults::from(p);
+        d.cpr[1] = 2048;
         let b0 = VARIABLES.iter().find(|v| v.name == "b0").unwrap();
-        assert_eq!(b0.start(&p), Some(StartValue::Real(1.25e-4)));
+        assert_eq!(b0.start(&d), Some(StartValue::Real(1.25e-4)));
         let th1 = VARIABLES.iter().find(|v| v.name == "theta1").unwrap();
-        assert_eq!(th1.start(&p), Some(StartValue::Real(core::f64::consts::PI)));
-        assert_eq!(VARIABLES[0].start(&p), None);
+        assert_eq!(th1.start(&d), Some(StartValue::Real(core::f64::consts::PI)));
+        assert_eq!(VARIABLES[0].start(&d), None);
+        let cpr = |name| VARIABLES.iter().find(|v| v.name == name).unwrap().start(&d);
+        assert_eq!((cpr("cpr0"), cpr("cpr1")), (Some(StartValue::Integer(500)), Some(StartValue::Integer(2048))));
     }
 
     #[test]

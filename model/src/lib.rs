@@ -30,7 +30,9 @@ pub use dynamics::{
 pub use error::ModelError;
 pub use input::{Excitation, Pulse};
 pub use integrate::{DormandPrince, StepStats, Tolerances, rk4_step};
-pub use params::{N_PARAMETERS, PARAMETERS, ParameterId, ParameterInfo, Parameters, table1};
+pub use params::{
+    ENCODER_KEYS, N_PARAMETERS, PARAMETERS, ParameterFile, ParameterId, ParameterInfo, Parameters, table1,
+};
 pub use scalar::Real;
 pub use simulate::{MAX_SAMPLES, Trajectory, advance, simulate};
 

@@ -8,6 +8,7 @@
 
 use crate::ModelError;
 use crate::scalar::Real;
+use crate::state::N_JOINTS;
 use serde::Deserialize;
 use serde::de::{self, Deserializer, MapAccess, Visitor};
 
@@ -260,7 +261,9 @@ impl Parameters {
     }
 
     /// Reads a parameter file: TOML with top-level keys named as in
-    /// [`PARAMETERS`]; keys not given keep their Table I default.
+    /// [`PARAMETERS`]; keys not given keep their Table I default. The encoder keys
+    /// `cpr0`, `cpr1` ([`ENCODER_KEYS`]) are accepted and checked; the model has no
+    /// encoders, so they are read by [`ParameterFile::from_toml_str`] only.
     ///
     /// ```
     /// let p = furuta_model::Parameters::from_toml_str("I0 = 5e-4\nb0 = 1e-4\n").unwrap();
@@ -272,26 +275,91 @@ impl Parameters {
     /// [`ModelError::ParameterFile`] with line and column for a syntax error, an
     /// unknown key, a value that is not a number or a value outside its range.
     pub fn from_toml_str(text: &str) -> Result<Self, ModelError> {
-        let file: ParameterFile = toml::from_str(text).map_err(|e| {
+        ParameterFile::from_toml_str(text).map(|f| f.parameters)
+    }
+
+    /// Writes the parameters as a parameter file that [`Parameters::from_toml_str`] reads back.
+    pub fn to_toml_string(&self) -> String {
+        ParameterFile { parameters: *self, cpr: [None; N_JOINTS] }.to_toml_string()
+    }
+}
+
+/// The parameter-file keys of the encoder resolutions, one per joint (0 the arm, 1 the
+/// pendulum): the names of the FMU's variables for them.
+pub const ENCODER_KEYS: [&str; N_JOINTS] = ["cpr0", "cpr1"];
+
+/// Everything a parameter file gives: the model's parameters and, where the file names
+/// them, the encoder resolutions.
+///
+/// `cpr0`, `cpr1` are the resolutions of the arm's and the pendulum's encoder in lines
+/// (counts per revolution before ×4 quadrature decoding): an FMU packed from the file
+/// starts its `cpr0`/`cpr1` there, so its outputs `counts0`/`counts1` count
+/// ⌊θ·4·cpr/(2π)⌋. The model's dynamics do not depend on them.
+///
+/// ```
+/// let f = furuta_model::ParameterFile::from_toml_str("m1 = 0.04\ncpr1 = 2048\n").unwrap();
+/// assert_eq!((f.parameters.m1, f.cpr), (0.04, [None, Some(2048)]));
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ParameterFile {
+    /// The model's parameters (Table I where the file does not give one).
+    pub parameters: Parameters,
+    /// Encoder resolution of joint j [lines per revolution], `cpr0`/`cpr1`, if the file gives it.
+    pub cpr: [Option<i32>; N_JOINTS],
+}
+
+impl ParameterFile {
+    /// Reads a parameter file (see [`Parameters::from_toml_str`]) with its encoder resolutions.
+    ///
+    /// # Errors
+    /// [`ModelError::ParameterFile`] with line and column for a syntax error, an unknown
+    /// key, a value that is not a number, a parameter outside its range, or an encoder
+    /// resolution that is not a whole number from 1 to 2147483647.
+    pub fn from_toml_str(text: &str) -> Result<Self, ModelError> {
+        let file: FileEntries = toml::from_str(text).map_err(|e| {
             let (line, column) = e.span().map_or((1, 1), |s| line_column(text, s.start));
             ModelError::ParameterFile { line, column, message: e.message().trim().to_string() }
         })?;
         let mut p = table1();
-        for (id, entry) in ParameterId::ALL.into_iter().zip(file.0) {
+        for (id, entry) in ParameterId::ALL.into_iter().zip(file.parameters) {
             let Some(spanned) = entry else { continue };
             if let Err(e) = p.set_id(id, *spanned.get_ref()) {
                 let (line, column) = line_column(text, spanned.span().start);
                 return Err(ModelError::ParameterFile { line, column, message: e.to_string() });
             }
         }
-        Ok(p)
+        let mut cpr = [None; N_JOINTS];
+        for (j, entry) in file.cpr.into_iter().enumerate() {
+            let Some(spanned) = entry else { continue };
+            let v = *spanned.get_ref();
+            match i32::try_from(v) {
+                Ok(lines) if lines >= 1 => cpr[j] = Some(lines),
+                _ => {
+                    let (line, column) = line_column(text, spanned.span().start);
+                    let message = format!(
+                        "invalid {} = {v}: the encoder resolution in lines per revolution must be a whole number \
+                         from 1 to {}",
+                        ENCODER_KEYS[j],
+                        i32::MAX
+                    );
+                    return Err(ModelError::ParameterFile { line, column, message });
+                }
+            }
+        }
+        Ok(ParameterFile { parameters: p, cpr })
     }
 
-    /// Writes the parameters as a parameter file that [`Parameters::from_toml_str`] reads back.
+    /// Writes the file that [`ParameterFile::from_toml_str`] reads back: every parameter,
+    /// then the encoder resolutions given.
     pub fn to_toml_string(&self) -> String {
         let mut s = String::from("# Furuta pendulum parameters (SI units).\n");
-        for (info, v) in PARAMETERS.iter().zip(self.to_array()) {
+        for (info, v) in PARAMETERS.iter().zip(self.parameters.to_array()) {
             s.push_str(&format!("{} = {:e}  # [{}] {}\n", info.name, v, info.unit, info.description));
+        }
+        for (key, cpr) in ENCODER_KEYS.iter().zip(self.cpr) {
+            if let Some(lines) = cpr {
+                s.push_str(&format!("{key} = {lines}  # encoder lines per revolution (before x4 decoding)\n"));
+            }
         }
         s
     }
@@ -326,11 +394,28 @@ pub(crate) fn line_column(text: &str, at: usize) -> (usize, usize) {
     (line, column)
 }
 
-/// A parameter file as read: each parameter's value and where it stands, if given.
-struct ParameterFile([Option<toml::Spanned<f64>>; N_PARAMETERS]);
+/// A parameter file as read: each parameter's and encoder resolution's value and where it stands, if given.
+struct FileEntries {
+    parameters: [Option<toml::Spanned<f64>>; N_PARAMETERS],
+    cpr: [Option<toml::Spanned<i64>>; N_JOINTS],
+}
 
-/// A key of a parameter file: a parameter name, or an error naming the known ones.
-struct Key(ParameterId);
+/// Every key a parameter file may have: the parameters, then the encoder resolutions.
+const KEYS: [&str; N_PARAMETERS + N_JOINTS] = {
+    let mut keys = [""; N_PARAMETERS + N_JOINTS];
+    let mut i = 0;
+    while i < N_PARAMETERS + N_JOINTS {
+        keys[i] = if i < N_PARAMETERS { NAMES[i] } else { ENCODER_KEYS[i - N_PARAMETERS] };
+        i += 1;
+    }
+    keys
+};
+
+/// A key of a parameter file: a parameter name or an encoder key, or an error naming the known ones.
+enum Key {
+    Parameter(ParameterId),
+    Encoder(usize),
+}
 
 impl<'de> Deserialize<'de> for Key {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
@@ -341,30 +426,48 @@ impl<'de> Deserialize<'de> for Key {
                 f.write_str("a parameter name")
             }
             fn visit_str<E: de::Error>(self, name: &str) -> Result<Key, E> {
-                ParameterId::from_name(name).map(Key).ok_or_else(|| E::unknown_field(name, &NAMES))
+                if let Some(id) = ParameterId::from_name(name) {
+                    return Ok(Key::Parameter(id));
+                }
+                ENCODER_KEYS
+                    .iter()
+                    .position(|k| *k == name)
+                    .map(Key::Encoder)
+                    .ok_or_else(|| E::unknown_field(name, &KEYS))
             }
         }
         d.deserialize_identifier(KeyVisitor)
     }
 }
 
-impl<'de> Deserialize<'de> for ParameterFile {
+impl<'de> Deserialize<'de> for FileEntries {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         struct FileVisitor;
         impl<'de> Visitor<'de> for FileVisitor {
-            type Value = ParameterFile;
+            type Value = FileEntries;
             fn expecting(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
                 f.write_str("a table of parameters")
             }
-            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<ParameterFile, A::Error> {
-                let mut entries: [Option<toml::Spanned<f64>>; N_PARAMETERS] = core::array::from_fn(|_| None);
-                while let Some(Key(id)) = map.next_key()? {
-                    if entries[id.index()].is_some() {
-                        return Err(de::Error::duplicate_field(id.name()));
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<FileEntries, A::Error> {
+                let mut file =
+                    FileEntries { parameters: core::array::from_fn(|_| None), cpr: core::array::from_fn(|_| None) };
+                while let Some(key) = map.next_key()? {
+                    match key {
+                        Key::Parameter(id) => {
+                            if file.parameters[id.index()].is_some() {
+                                return Err(de::Error::duplicate_field(id.name()));
+                            }
+                            file.parameters[id.index()] = Some(map.next_value()?);
+                        }
+                        Key::Encoder(j) => {
+                            if file.cpr[j].is_some() {
+                                return Err(de::Error::duplicate_field(ENCODER_KEYS[j]));
+                            }
+                            file.cpr[j] = Some(map.next_value()?);
+                        }
                     }
-                    entries[id.index()] = Some(map.next_value()?);
                 }
-                Ok(ParameterFile(entries))
+                Ok(file)
             }
         }
         d.deserialize_map(FileVisitor)
@@ -482,6 +585,24 @@ x = 1
         )
         .unwrap_err();
         assert!(matches!(e, ModelError::ParameterFile { .. }), "{e:?}");
+    }
+
+    #[test]
+    fn encoder_resolutions_are_read_checked_and_written_back() {
+        let f = ParameterFile::from_toml_str("cpr0 = 250\nb0 = 1e-4\ncpr1 = 4096\n").unwrap();
+        assert_eq!(f.cpr, [Some(250), Some(4096)]);
+        assert_eq!(f.parameters.b0, 1e-4);
+        assert_eq!(ParameterFile::from_toml_str(&f.to_toml_string()).unwrap(), f);
+        assert_eq!(Parameters::from_toml_str("cpr0 = 250\n").unwrap(), table1());
+        assert_eq!(ParameterFile::from_toml_str("m1 = 0.04\n").unwrap().cpr, [None, None]);
+        for (text, line) in [("b0 = 0\ncpr1 = 0\n", 2), ("cpr0 = 500.5\n", 1), ("cpr0 = 3000000000\n", 1)] {
+            let e = ParameterFile::from_toml_str(text).unwrap_err();
+            assert!(matches!(e, ModelError::ParameterFile { line: l, .. } if l == line), "{text}: {e:?}");
+        }
+        let e = ParameterFile::from_toml_str("cpr0 = 1\ncpr0 = 2\n").unwrap_err();
+        assert!(matches!(e, ModelError::ParameterFile { line: 2, .. }), "{e:?}");
+        let e = Parameters::from_toml_str("cpr2 = 1\n").unwrap_err();
+        assert!(e.to_string().contains("`cpr0`") && e.to_string().contains("`cpr1`"), "{e}");
     }
 
     #[test]

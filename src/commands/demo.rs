@@ -1,28 +1,122 @@
 //! `furuta demo`: every part of the toolkit once, on built-in defaults.
+//!
+//! Whole or not at all: everything is written into a fresh staging folder beside the
+//! output folder and moved there only when all of it was written; a failure removes the
+//! staging folder and leaves the output folder as it was (missing, or with the user's files).
 
 use crate::cli::DemoArgs;
 use crate::plot::{Curve, Panel, stacked};
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use furuta_ident::pipeline::{IdentifySettings, identify};
 use furuta_ident::synth::{SynthSettings, synthesize};
 use furuta_ident::{FitStatus, report};
 use furuta_model::state::{THETA0, THETA1};
 use furuta_model::{Excitation, Pulse, Tolerances, simulate, table1};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
 /// Runs `furuta demo`.
 pub fn run(a: &DemoArgs) -> Result<ExitCode> {
-    std::fs::create_dir_all(&a.out).with_context(|| format!("cannot create {}", a.out.display()))?;
-    let path = |name: &str| -> PathBuf { a.out.join(name) };
-    let mut written: Vec<(PathBuf, &str)> = Vec::new();
+    let out = &a.out;
+    if out.exists() && !out.is_dir() {
+        bail!("--out {}: is a file, not a folder", out.display());
+    }
+    // The library first: without it there is nothing to stage.
+    let library = super::fmu::library(None)?;
+    let staging = Staging::create(out)?;
+    let (written, report) = match write_everything(staging.path(), &library) {
+        Ok(done) => done,
+        Err(e) => {
+            staging.discard();
+            return Err(e);
+        }
+    };
+    staging.commit(out, written.iter().map(|(name, _)| name.as_str()))?;
+    print!("{report}");
+    println!("Files:");
+    for (name, what) in &written {
+        println!("  {:<28} {what}", out.join(name).display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// A folder of this process's own, beside the output folder, that the demo writes into.
+struct Staging {
+    dir: PathBuf,
+}
+
+impl Staging {
+    /// Creates `.<name>.demo-<pid>` in the nearest existing folder above `out` (the same
+    /// file system, so the final moves are renames).
+    fn create(out: &Path) -> Result<Staging> {
+        let name = out.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
+        let mut base = out.parent().map(Path::to_path_buf).unwrap_or_default();
+        while !base.as_os_str().is_empty() && !base.exists() {
+            base = base.parent().map(Path::to_path_buf).unwrap_or_default();
+        }
+        let base = if base.as_os_str().is_empty() { PathBuf::from(".") } else { base };
+        if !base.is_dir() {
+            bail!("--out {}: {} is a file, not a folder", out.display(), base.display());
+        }
+        let dir = base.join(format!(".{name}.demo-{}", std::process::id()));
+        std::fs::create_dir(&dir)
+            .with_context(|| format!("--out {}: cannot create {}", out.display(), dir.display()))?;
+        Ok(Staging { dir })
+    }
+
+    fn path(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Removes the staging folder and everything the demo wrote into it.
+    fn discard(self) {
+        let _ = std::fs::remove_dir_all(&self.dir);
+    }
+
+    /// Moves the staged files into `out`: the whole folder when `out` does not exist, else
+    /// file by file after checking that none of their names is taken by a folder in `out`.
+    fn commit<'a>(self, out: &Path, names: impl Iterator<Item = &'a str>) -> Result<()> {
+        let result = (|| -> Result<()> {
+            if !out.exists() {
+                if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
+                    std::fs::create_dir_all(parent).with_context(|| format!("cannot create {}", parent.display()))?;
+                }
+                return std::fs::rename(&self.dir, out)
+                    .with_context(|| format!("--out {}: cannot move {} there", out.display(), self.dir.display()));
+            }
+            let names: Vec<&str> = names.collect();
+            if let Some(taken) = names.iter().map(|n| out.join(n)).find(|p| p.is_dir()) {
+                bail!("--out {}: {} is a folder; the demo writes a file of that name", out.display(), taken.display());
+            }
+            for name in names {
+                let target = out.join(name);
+                std::fs::rename(self.dir.join(name), &target)
+                    .with_context(|| format!("cannot write {}", target.display()))?;
+            }
+            std::fs::remove_dir(&self.dir).with_context(|| format!("cannot remove {}", self.dir.display()))
+        })();
+        if result.is_err() {
+            let _ = std::fs::remove_dir_all(&self.dir);
+        }
+        result
+    }
+}
+
+/// Writes every file of the demo into `dir`; returns the files (name, what it is) and
+/// the text to print.
+fn write_everything(dir: &Path, library: &super::fmu::Library) -> Result<(Vec<(String, &'static str)>, String)> {
+    use std::fmt::Write as _;
+    let path = |name: &str| -> PathBuf { dir.join(name) };
+    let mut written: Vec<(String, &'static str)> = Vec::new();
+    let mut report = String::new();
 
     // 1. The FMU, with Table I as its defaults.
-    let fmu = path("Furuta.fmu");
-    let library = super::fmu::find_library()?;
-    super::fmu::write_fmu(&library, &table1(), &fmu)?;
-    written.push((fmu, "the FMI 2.0 Co-Simulation and Model Exchange FMU (load it in FMPy, Simulink, OpenModelica)"));
+    super::fmu::write_fmu(library, &furuta_fmu::Defaults::table1(), &path("Furuta.fmu"))?;
+    written.push((
+        "Furuta.fmu".into(),
+        "the FMI 2.0 Co-Simulation and Model Exchange FMU (load it in FMPy, Simulink, OpenModelica)",
+    ));
 
     // 2. The paper's experiment: 0.17 N·m for 0.2 s from rest, hanging; 3 s.
     let start = Instant::now();
@@ -36,9 +130,8 @@ pub fn run(a: &DemoArgs) -> Result<ExitCode> {
     )?;
     let sim_time = start.elapsed();
     let csv = super::trajectory_csv(&tr);
-    let exp_csv = path("paper_experiment.csv");
-    crate::output::write_atomic(&exp_csv, csv.as_bytes())?;
-    written.push((exp_csv, "the paper's open-loop experiment (Table I, Fig. 4), simulated"));
+    crate::output::write_atomic(&path("paper_experiment.csv"), csv.as_bytes())?;
+    written.push(("paper_experiment.csv".into(), "the paper's open-loop experiment (Table I, Fig. 4), simulated"));
     let series = |f: &dyn Fn(usize) -> f64| -> Vec<f64> { (0..tr.t.len()).map(f).collect() };
     let panels = vec![
         Panel {
@@ -55,19 +148,18 @@ pub fn run(a: &DemoArgs) -> Result<ExitCode> {
         },
     ];
     for ext in ["svg", "png"] {
-        let fig = path(&format!("paper_experiment.{ext}"));
-        stacked(&fig, "The paper's experiment: 0.17 N·m for 0.2 s (Table I)", &panels)?;
+        let fig = format!("paper_experiment.{ext}");
+        stacked(&path(&fig), "The paper's experiment: 0.17 N·m for 0.2 s (Table I)", &panels)?;
         written.push((fig, "its figure, the layout of the paper's Fig. 4"));
     }
-    let page = path("pendulum.html");
     super::animate::write_simulation_page(
-        &page,
+        &path("pendulum.html"),
         "paper's experiment",
         &tr,
         &table1(),
         "The paper's experiment in 3-D (Table I)",
     )?;
-    written.push((page, "its 3-D animation: open it in a browser (no network needed)"));
+    written.push(("pendulum.html".into(), "its 3-D animation: open it in a browser (no network needed)"));
 
     // 3. A synthetic rig log: friction, ×4 encoders of 500 and 1024 CPR, 1 mN·m torque noise.
     let truth = furuta_ident::synth::example_rig();
@@ -79,45 +171,46 @@ pub fn run(a: &DemoArgs) -> Result<ExitCode> {
         ..SynthSettings::default()
     };
     let log = synthesize(&settings)?;
-    let log_csv = path("synthetic_log.csv");
-    crate::output::write_atomic(&log_csv, log.to_csv_string().as_bytes())?;
-    written.push((log_csv, "a 10 s, 1 kHz synthetic rig log (multisine torque, quantised encoders)"));
+    crate::output::write_atomic(&path("synthetic_log.csv"), log.to_csv_string().as_bytes())?;
+    written
+        .push(("synthetic_log.csv".into(), "a 10 s, 1 kHz synthetic rig log (multisine torque, quantised encoders)"));
 
     // 4. Its identification.
     let start = Instant::now();
     let fit = identify(std::slice::from_ref(&log), &IdentifySettings::default(), &mut |_| {})?;
     let fit_time = start.elapsed();
-    let json = path("fit.json");
-    report::write_file(&json, report::json(&fit))?;
-    written.push((json, "the fit as JSON"));
+    report::write_file(&path("fit.json"), report::json(&fit))?;
+    written.push(("fit.json".into(), "the fit as JSON"));
     if !matches!(fit.status, FitStatus::NotIdentifiable { .. }) {
-        let toml = path("fit.toml");
-        report::write_file(&toml, report::parameter_file(&fit))?;
-        written.push((toml, "the fitted parameters (furuta fmu --params out/fit.toml)"));
+        report::write_file(&path("fit.toml"), report::parameter_file(&fit))?;
+        written.push(("fit.toml".into(), "the fitted parameters (furuta fmu --params out/fit.toml)"));
         for ext in ["svg", "png"] {
-            let fig = path(&format!("fit.{ext}"));
-            crate::plot::fit_figure(std::slice::from_ref(&log), &fit, &fig)?;
+            let fig = format!("fit.{ext}");
+            crate::plot::fit_figure(std::slice::from_ref(&log), &fit, &path(&fig))?;
             written.push((fig, "measured vs simulated angles and their errors (Figs. 10, 11)"));
         }
     }
 
-    println!(
+    writeln!(
+        report,
         "The paper's experiment: θ0(3 s) = {:.6} rad, θ1(3 s) = {:.6} rad ({:.2} ms)",
         tr.x[3000][THETA0],
         tr.x[3000][THETA1],
         sim_time.as_secs_f64() * 1e3
-    );
-    println!();
-    println!(
+    )?;
+    writeln!(report)?;
+    writeln!(
+        report,
         "Identification of the synthetic log ({:.0} ms, status {}):",
         fit_time.as_secs_f64() * 1e3,
         fit.status.name()
-    );
-    println!("{:<5} {:>13} {:>13} {:>12} {:>9}  unit", "name", "true", "identified", "std. error", "error");
+    )?;
+    writeln!(report, "{:<5} {:>13} {:>13} {:>12} {:>9}  unit", "name", "true", "identified", "std. error", "error")?;
     for e in fit.estimates.iter().filter(|e| !e.fixed) {
         let Ok(t) = truth.get(&e.name) else { continue };
         match e.value {
-            Some(v) => println!(
+            Some(v) => writeln!(
+                report,
                 "{:<5} {:>13.6e} {:>13.6e} {:>12} {:>+8.3}%  {}",
                 e.name,
                 t,
@@ -125,25 +218,27 @@ pub fn run(a: &DemoArgs) -> Result<ExitCode> {
                 e.stderr.map_or("-".into(), |s| format!("{s:.2e}")),
                 100.0 * (v - t) / t,
                 e.unit
-            ),
-            None => println!("{:<5} {:>13.6e} {:>13} {:>12} {:>9}  {}", e.name, t, "not identified", "-", "-", e.unit),
+            )?,
+            None => writeln!(
+                report,
+                "{:<5} {:>13.6e} {:>13} {:>12} {:>9}  {}",
+                e.name, t, "not identified", "-", "-", e.unit
+            )?,
         }
     }
-    println!(
+    writeln!(
+        report,
         "NRMSE over the range: {:.3} s prediction θ0 {:.4} %, θ1 {:.4} %; free run over the whole log θ0 {:.2} %, θ1 {:.2} %",
         fit.quality.prediction_horizon,
         100.0 * fit.quality.nrmse_theta0_prediction,
         100.0 * fit.quality.nrmse_theta1_prediction,
         100.0 * fit.quality.nrmse_theta0,
         100.0 * fit.quality.nrmse_theta1
-    );
-    println!(
+    )?;
+    writeln!(
+        report,
         "(the free run drifts: the rig's motion is nearly chaotic and the log's torque noise is not in the model)"
-    );
-    println!();
-    println!("Files:");
-    for (p, what) in &written {
-        println!("  {:<28} {what}", p.display());
-    }
-    Ok(ExitCode::SUCCESS)
+    )?;
+    writeln!(report)?;
+    Ok((written, report))
 }

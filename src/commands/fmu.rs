@@ -1,13 +1,32 @@
-//! `furuta fmu`: pack the built library into an FMI 2.0 Co-Simulation and Model Exchange FMU.
+//! `furuta fmu`: pack the FMU library into an FMI 2.0 Co-Simulation and Model Exchange FMU.
+//!
+//! The library is the one built into this program (by build.rs), so a copied or
+//! installed `furuta` packs FMUs wherever it runs; `--library FILE` packs another build.
 
 use crate::cli::FmuArgs;
 use anyhow::{Context, Result, bail};
-use furuta_model::Parameters;
+use furuta_fmu::Defaults;
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// File name of the FMU library as cargo builds it.
 const LIBRARY: &str = "libfuruta_fmu.so";
+
+/// The FMU library built into this program, if the build could build it.
+#[cfg(furuta_embedded_fmu)]
+const EMBEDDED: Option<&[u8]> = Some(include_bytes!(env!("FURUTA_EMBEDDED_FMU")));
+/// The FMU library built into this program, if the build could build it.
+#[cfg(not(furuta_embedded_fmu))]
+const EMBEDDED: Option<&[u8]> = None;
+
+/// What `fmu` and `demo` pack: the library's bytes and where they came from.
+pub struct Library {
+    /// The bytes of `libfuruta_fmu.so`.
+    pub bytes: Cow<'static, [u8]>,
+    /// Where they came from, for messages.
+    pub source: String,
+}
 
 /// Runs `furuta fmu`.
 pub fn run(a: &FmuArgs) -> Result<ExitCode> {
@@ -15,39 +34,61 @@ pub fn run(a: &FmuArgs) -> Result<ExitCode> {
         print!("{}", variables_markdown());
         return Ok(ExitCode::SUCCESS);
     }
-    let params = super::load_params(a.params.as_deref())?;
-    let library = match &a.library {
-        Some(l) => l.clone(),
-        None => find_library()?,
-    };
-    write_fmu(&library, &params, &a.output)?;
-    eprintln!("wrote {} (library {})", a.output.display(), library.display());
+    let defaults = load_defaults(a.params.as_deref())?;
+    let library = library(a.library.as_deref())?;
+    write_fmu(&library, &defaults, &a.output)?;
+    eprintln!("wrote {} ({})", a.output.display(), library.source);
     Ok(ExitCode::SUCCESS)
 }
 
-/// Packs `library` with `params` baked in and writes the FMU to `out` (whole or not at all).
-pub fn write_fmu(library: &Path, params: &Parameters, out: &Path) -> Result<()> {
-    let fmu = furuta_fmu_pack::pack(library, params).with_context(|| format!("cannot write {}", out.display()))?;
+/// The FMU's defaults from a parameter file (its parameters and its `cpr0`/`cpr1`), or
+/// Table I and the default encoders when `path` is `None`.
+pub fn load_defaults(path: Option<&Path>) -> Result<Defaults> {
+    let Some(path) = path else { return Ok(Defaults::table1()) };
+    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    furuta_ident::inputs::note(path);
+    let file = furuta_model::ParameterFile::from_toml_str(&text).with_context(|| format!("{}", path.display()))?;
+    Ok(Defaults::from_file(&file))
+}
+
+/// Packs `library` with `defaults` baked in and writes the FMU to `out` (whole or not at all).
+pub fn write_fmu(library: &Library, defaults: &Defaults, out: &Path) -> Result<()> {
+    let fmu = furuta_fmu_pack::pack_library(&library.bytes, &library.source, defaults)
+        .with_context(|| format!("cannot write {}", out.display()))?;
     crate::output::write_atomic(out, &fmu)
 }
 
-/// The library cargo built with this program: `deps/libfuruta_fmu.so` beside it
-/// (it is a dependency of the `furuta` package), or beside it directly.
-pub fn find_library() -> Result<PathBuf> {
+/// The library to pack: the file `given` (`--library`), else the one built into this
+/// program, else `libfuruta_fmu.so` where cargo or an install puts it beside the program.
+pub fn library(given: Option<&Path>) -> Result<Library> {
+    let read = |path: &Path| -> Result<Library> {
+        let bytes = std::fs::read(path).with_context(|| format!("cannot read the FMU library {}", path.display()))?;
+        Ok(Library { bytes: Cow::Owned(bytes), source: format!("library {}", path.display()) })
+    };
+    if let Some(path) = given {
+        return read(path);
+    }
+    if let Some(bytes) = EMBEDDED {
+        return Ok(Library { bytes: Cow::Borrowed(bytes), source: "the FMU library built into this program".into() });
+    }
+    read(&find_library()?)
+}
+
+/// `libfuruta_fmu.so` beside this program: in `deps/` (cargo's layout), in its folder,
+/// or in `../lib` of it (an install's layout).
+fn find_library() -> Result<PathBuf> {
     let exe = std::env::current_exe().context("cannot locate this program")?;
     let dir = exe.parent().context("cannot locate this program's folder")?;
-    let candidates = [dir.join("deps").join(LIBRARY), dir.join(LIBRARY)];
-    for c in &candidates {
-        if c.is_file() {
-            return Ok(c.clone());
-        }
+    let candidates = [dir.join("deps").join(LIBRARY), dir.join(LIBRARY), dir.join("../lib").join(LIBRARY)];
+    if let Some(found) = candidates.iter().find(|c| c.is_file()) {
+        return Ok(found.clone());
     }
+    let looked: Vec<String> = candidates.iter().map(|c| c.display().to_string()).collect();
     bail!(
-        "the FMU library {LIBRARY} is not in {} (looked for {} and {}): build it with \
-         `cargo build --release`, or pass --library FILE",
-        dir.display(),
-        candidates[0].display(),
-        candidates[1].display()
+        "this program was built without the FMU library in it, and {LIBRARY} is not beside it (looked for {}): \
+         pass the built library with --library FILE (`cargo build --release -p furuta-fmu` writes \
+         target/release/{LIBRARY})",
+        looked.join(", ")
     )
 }
 
@@ -55,7 +96,7 @@ pub fn find_library() -> Result<PathBuf> {
 /// (start values those of an FMU packed with the Table I defaults).
 pub fn variables_markdown() -> String {
     use furuta_fmu::StartValue;
-    let defaults = furuta_model::table1();
+    let defaults = Defaults::table1();
     let mut s = String::from(
         "| name | value ref. | type | causality | variability | initial | start | unit | meaning |\n\
          |---|---|---|---|---|---|---|---|---|\n",

@@ -9,6 +9,7 @@ mod animate_browser;
 mod animate_cli;
 mod arm_locked_l1;
 mod examples_run;
+mod fmu_installed;
 mod ident_malformed;
 mod ident_robust;
 mod identify;

@@ -1,7 +1,8 @@
 //! The modelDescription.xml writer.
 //!
 //! Walks the FMU's variable table ([`furuta_fmu::variables`]); the only inputs are the
-//! parameters to write as start values. ModelStructure follows FMI 2.0 §2.2.8
+//! parameters and encoder resolutions to write as start values ([`Defaults`]), which the
+//! GUID also depends on ([`furuta_fmu::guid_for`]). ModelStructure follows FMI 2.0 §2.2.8
 //! and FMPy's validator: every output once under Outputs, every state
 //! derivative under Derivatives, and under InitialUnknowns exactly the outputs
 //! with `initial="calculated"` and the state derivatives (the states are
@@ -9,10 +10,9 @@
 //! its exact `dependencies` ([`Variable::dependencies`]).
 
 use furuta_fmu::{
-    Category, Causality, DEFAULT_TOLERANCE, Initial, MODEL_IDENTIFIER, Phase, Slot, StartValue, VarType, Variable,
-    guid, variables,
+    Category, Causality, DEFAULT_TOLERANCE, Defaults, Initial, MODEL_IDENTIFIER, Phase, Slot, StartValue, VarType,
+    Variable, guid_for, variables,
 };
-use furuta_model::Parameters;
 use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 use std::io;
@@ -53,17 +53,18 @@ pub(crate) fn xml_double(v: f64) -> String {
     if a == 0.0 || (1e-3..1e7).contains(&a) { format!("{v}") } else { format!("{v:e}") }
 }
 
-/// modelDescription.xml for an FMU whose parameters start at `params`.
-pub fn model_description(params: &Parameters) -> String {
-    let bytes = write(params).unwrap_or_default();
+/// modelDescription.xml for an FMU whose parameters and encoder resolutions start at
+/// `defaults` (a [`Defaults`], or `&Parameters` with the default encoders).
+pub fn model_description(defaults: impl Into<Defaults>) -> String {
+    let bytes = write(&defaults.into()).unwrap_or_default();
     // Everything written is UTF-8 text from Rust strings.
     String::from_utf8(bytes).unwrap_or_default()
 }
 
-fn write(params: &Parameters) -> io::Result<Vec<u8>> {
+fn write(params: &Defaults) -> io::Result<Vec<u8>> {
     let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
     w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
-    let guid = guid();
+    let guid = guid_for(params);
     let version = env!("CARGO_PKG_VERSION");
     let tool = format!("furuta-fmu {version}");
     let root = BytesStart::new("fmiModelDescription").with_attributes([
@@ -183,7 +184,7 @@ fn write_unknown(w: &mut Writer<Vec<u8>>, v: &Variable, phase: Phase) -> io::Res
     ))
 }
 
-fn write_variable(w: &mut Writer<Vec<u8>>, v: &Variable, params: &Parameters) -> io::Result<()> {
+fn write_variable(w: &mut Writer<Vec<u8>>, v: &Variable, params: &Defaults) -> io::Result<()> {
     let vr = v.value_reference.to_string();
     let mut sv = BytesStart::new("ScalarVariable").with_attributes([
         ("name", v.name),
@@ -240,7 +241,7 @@ mod tests {
         p.b1 = 7.5e-5;
         let xml = model_description(&p);
         assert!(xml.starts_with("<?xml version=\"1.0\" encoding=\"UTF-8\"?>"));
-        assert!(xml.contains(&format!("guid=\"{}\"", guid())));
+        assert!(xml.contains(&format!("guid=\"{}\"", guid_for(&Defaults::from(p)))));
         for v in variables() {
             assert!(
                 xml.contains(&format!("name=\"{}\" valueReference=\"{}\"", v.name, v.value_reference)),
@@ -286,13 +287,22 @@ mod tests {
     }
 
     #[test]
-    fn the_guid_ignores_start_values() {
+    fn descriptions_that_differ_in_a_start_value_differ_in_their_guid() {
+        // Before interface revision 2's GUID became the Table I FMU's only, every FMU carried it.
         let mut p = table1();
         p.m1 = 0.05;
+        let mut encoders = Defaults::table1();
+        encoders.cpr = [1000, 2048];
+        let g = |s: &str| s[s.find("guid=\"").unwrap()..][6..44].to_string();
         let a = model_description(&table1());
         let b = model_description(&p);
-        assert_ne!(a, b);
-        let g = |s: &str| s[s.find("guid=\"").unwrap()..][6..44].to_string();
-        assert_eq!(g(&a), g(&b));
+        let c = model_description(encoders);
+        assert!(a != b && b != c && a != c);
+        assert_eq!(g(&a), furuta_fmu::guid(), "the Table I FMU keeps the GUID of interface revision 2");
+        assert!(g(&a) != g(&b) && g(&b) != g(&c) && g(&a) != g(&c));
+        for x in [&a, &b, &c] {
+            assert!(furuta_fmu::structure_matches(&g(x)), "{}", g(x));
+        }
+        assert!(c.contains("name=\"cpr0\"") && c.contains("start=\"1000\"") && c.contains("start=\"2048\""));
     }
 }

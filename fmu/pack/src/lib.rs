@@ -20,4 +20,4 @@ mod description;
 mod package;
 
 pub use description::model_description;
-pub use package::{PackError, pack};
+pub use package::{PackError, pack, pack_library};

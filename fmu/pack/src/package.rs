@@ -11,8 +11,8 @@
 //! same bytes.
 
 use crate::description::{model_description, xml_double};
-use furuta_fmu::{Causality, MODEL_IDENTIFIER, PARAMETER_FILE, StartValue, Variability, variables};
-use furuta_model::{ModelError, Parameters};
+use furuta_fmu::{Causality, Defaults, MODEL_IDENTIFIER, PARAMETER_FILE, StartValue, Variability, variables};
+use furuta_model::ModelError;
 use std::io::{Cursor, Write};
 use std::path::{Path, PathBuf};
 use thiserror::Error;
@@ -31,11 +31,11 @@ pub enum PackError {
         /// The I/O error.
         source: std::io::Error,
     },
-    /// The file at the library path is not an ELF shared object exporting the FMI functions.
-    #[error("{path} is not the FMU library (no ELF header, or no fmi2Instantiate/fmi2DoStep in it)")]
+    /// The library given is not an ELF shared object exporting the FMI functions.
+    #[error("{source_name} is not the FMU library (no ELF header, or no fmi2Instantiate/fmi2DoStep in it)")]
     NotALibrary {
-        /// The path given.
-        path: PathBuf,
+        /// Where the library came from: the path given, or what [`pack_library`] was told.
+        source_name: String,
     },
     /// The parameters to bake in are invalid.
     #[error("invalid parameters: {0}")]
@@ -51,29 +51,47 @@ fn binary_path() -> String {
 }
 
 /// The FMU around the already-built shared library at `library`, as the bytes
-/// of a .fmu archive, with `params` as the start values in modelDescription.xml
-/// and as `resources/parameters.toml` (which the instance reads at fmi2Instantiate).
+/// of a .fmu archive, with `defaults` (a [`Defaults`], or `&Parameters` with the default
+/// encoders) as the start values in modelDescription.xml and as
+/// `resources/parameters.toml` (which the instance reads at fmi2Instantiate).
 ///
 /// # Errors
 /// [`PackError::ReadLibrary`] / [`PackError::NotALibrary`] for a missing or
 /// non-ELF library, [`PackError::Parameters`] for invalid parameters,
 /// [`PackError::Zip`] if the zip writer fails.
-pub fn pack(library: &Path, params: &Parameters) -> Result<Vec<u8>, PackError> {
-    params.validate()?;
+pub fn pack(library: &Path, defaults: impl Into<Defaults>) -> Result<Vec<u8>, PackError> {
     let so = std::fs::read(library).map_err(|source| PackError::ReadLibrary { path: library.into(), source })?;
+    pack_library(&so, &library.display().to_string(), &defaults.into())
+}
+
+/// [`pack`] for a library already in memory (`so`, the bytes of `libfuruta_fmu.so`);
+/// `source_name` says where it came from in the [`PackError::NotALibrary`] message.
+///
+/// # Errors
+/// [`PackError::NotALibrary`] for bytes that are not the FMU library,
+/// [`PackError::Parameters`] for invalid parameters, [`PackError::Zip`] if the zip writer fails.
+pub fn pack_library(so: &[u8], source_name: &str, defaults: &Defaults) -> Result<Vec<u8>, PackError> {
+    defaults.parameters.validate()?;
     // An ELF file that does not export the FMI entry points is some other library.
     let exports = |name: &[u8]| so.windows(name.len()).any(|w| w == name);
     if !so.starts_with(b"\x7fELF") || !exports(b"fmi2Instantiate") || !exports(b"fmi2DoStep") {
-        return Err(PackError::NotALibrary { path: library.into() });
+        return Err(PackError::NotALibrary { source_name: source_name.to_string() });
+    }
+    if let Some(j) = defaults.cpr.iter().position(|&c| c < 1) {
+        return Err(PackError::Parameters(ModelError::InvalidSetting {
+            name: furuta_model::ENCODER_KEYS[j],
+            value: f64::from(defaults.cpr[j]),
+            reason: "must be at least 1 line per revolution",
+        }));
     }
     let mut zip = ZipWriter::new(Cursor::new(Vec::new()));
     let text = SimpleFileOptions::default().compression_method(CompressionMethod::Deflated).unix_permissions(0o644);
     let binary = text.unix_permissions(0o755);
     let entries: [(String, Vec<u8>, SimpleFileOptions); 4] = [
-        ("modelDescription.xml".into(), model_description(params).into_bytes(), text),
-        (binary_path(), so, binary),
-        (format!("resources/{PARAMETER_FILE}"), params.to_toml_string().into_bytes(), text),
-        ("documentation/index.html".into(), documentation(params).into_bytes(), text),
+        ("modelDescription.xml".into(), model_description(*defaults).into_bytes(), text),
+        (binary_path(), so.to_vec(), binary),
+        (format!("resources/{PARAMETER_FILE}"), defaults.to_file().to_toml_string().into_bytes(), text),
+        ("documentation/index.html".into(), documentation(defaults).into_bytes(), text),
     ];
     for (name, bytes, options) in entries {
         zip.start_file(name, options)?;
@@ -87,7 +105,7 @@ fn escape(s: &str) -> String {
 }
 
 /// documentation/index.html: the variables, generated from the same table.
-fn documentation(params: &Parameters) -> String {
+fn documentation(params: &Defaults) -> String {
     let mut rows = String::new();
     for v in variables() {
         let start = match v.start(params) {
@@ -167,7 +185,8 @@ mod tests {
         );
         let mut toml = String::new();
         zip.by_name("resources/parameters.toml").unwrap().read_to_string(&mut toml).unwrap();
-        assert_eq!(Parameters::from_toml_str(&toml).unwrap(), p);
+        assert_eq!(furuta_model::Parameters::from_toml_str(&toml).unwrap(), p);
+        assert_eq!(furuta_model::ParameterFile::from_toml_str(&toml).unwrap().cpr, [Some(500), Some(1024)]);
         let mut xml = String::new();
         zip.by_name("modelDescription.xml").unwrap().read_to_string(&mut xml).unwrap();
         assert_eq!(xml, model_description(&p));

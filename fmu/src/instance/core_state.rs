@@ -124,6 +124,11 @@ impl Core {
         }
     }
 
+    /// A freshly instantiated core with the parameters and encoder resolutions of `defaults`.
+    pub fn with_defaults(defaults: &crate::variables::Defaults) -> Self {
+        Self { cpr: defaults.cpr, ..Self::new(defaults.parameters) }
+    }
+
     /// Checks the invariants every core must satisfy (used on deserialized bytes).
     ///
     /// # Errors

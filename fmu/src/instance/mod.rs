@@ -32,7 +32,8 @@ pub use stepping::DEFAULT_TOLERANCE;
 use crate::error::FmiError;
 use crate::fmi2::types::Status;
 use crate::resources::{self, ParameterSource};
-use furuta_model::{DormandPrince, Parameters, Tolerances};
+use crate::variables::Defaults;
+use furuta_model::{DormandPrince, Tolerances};
 
 /// One FMU instance.
 pub struct Instance {
@@ -41,8 +42,8 @@ pub struct Instance {
     logging_on: bool,
     /// Enabled categories when logging is on, bit i for `Category::ALL[i]`.
     categories: u8,
-    /// The parameters fmi2Reset returns to (the baked ones).
-    defaults: Parameters,
+    /// The parameters and encoder resolutions fmi2Reset returns to (the baked ones).
+    defaults: Defaults,
     /// The interface fmi2Instantiate was asked for.
     interface: Interface,
     core: Core,
@@ -83,11 +84,15 @@ impl Instance {
                 args.fmu_type
             ));
         };
-        let guid = crate::guid();
-        if args.guid != guid {
-            return fail(format!("fmuGUID {} does not match this FMU's {guid}", args.guid));
+        if !crate::structure_matches(args.guid) {
+            let own = crate::guid();
+            return fail(format!(
+                "fmuGUID {} is not a GUID of this FMU's interface (they begin {}, as {own} does)",
+                args.guid,
+                &own[..19]
+            ));
         }
-        let (params, source) = match resources::load_parameters(args.resource_location) {
+        let (defaults, source) = match resources::load_parameters(args.resource_location) {
             Ok(v) => v,
             Err(reason) => return fail(format!("bad parameter file: {reason}")),
         };
@@ -96,9 +101,9 @@ impl Instance {
             logger,
             logging_on: args.logging_on,
             categories: u8::MAX,
-            defaults: params,
+            defaults,
             interface,
-            core: Core::new(params),
+            core: Core::with_defaults(&defaults),
         };
         match source {
             ParameterSource::File(path) => inst.note(&format!("parameters read from {}", path.display())),
@@ -224,7 +229,7 @@ impl Instance {
     /// # Errors
     /// Never (a fatal instance is refused at the boundary).
     pub fn reset(&mut self) -> Result<(), FmiError> {
-        self.core = Core::new(self.defaults);
+        self.core = Core::with_defaults(&self.defaults);
         Ok(())
     }
 
