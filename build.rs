@@ -4,10 +4,11 @@
 //!
 //! A nested `cargo build -p furuta-fmu --lib` of this workspace, in the profile of this
 //! build, into a target folder of its own under OUT_DIR (the outer build holds the lock of
-//! its own target folder). It runs offline against the workspace's Cargo.lock (every crate
-//! it needs is one the outer build has already fetched). When it fails the build goes on
-//! without the library, with a warning: the program then looks for the library beside
-//! itself and takes `--library FILE`.
+//! its own target folder). It runs against the workspace's Cargo.lock, offline first (every
+//! crate it needs is one the outer build has already fetched), then once more allowed to
+//! fetch (`cargo install` without `--locked` may have resolved other versions). When it
+//! fails the build goes on without the library, with a warning: the program then looks for
+//! the library beside itself and takes `--library FILE`.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -41,6 +42,11 @@ fn main() {
 
 /// Builds the cdylib and returns the path of the built library.
 fn build_library(manifest_dir: &Path) -> Result<PathBuf, String> {
+    build_library_with(manifest_dir, true).or_else(|_| build_library_with(manifest_dir, false))
+}
+
+/// One nested build, `--offline` or not.
+fn build_library_with(manifest_dir: &Path, offline: bool) -> Result<PathBuf, String> {
     let var = |name: &str| std::env::var(name).map_err(|_| format!("cargo did not set {name}"));
     let out_dir = PathBuf::from(var("OUT_DIR")?);
     let cargo = var("CARGO")?;
@@ -52,9 +58,12 @@ fn build_library(manifest_dir: &Path) -> Result<PathBuf, String> {
     cmd.arg("build")
         .arg("--manifest-path")
         .arg(manifest_dir.join("Cargo.toml"))
-        .args(["-p", "furuta-fmu", "--lib", "--offline", "--quiet"])
+        .args(["-p", "furuta-fmu", "--lib", "--quiet"])
         .arg("--target-dir")
         .arg(&target_dir);
+    if offline {
+        cmd.arg("--offline");
+    }
     if manifest_dir.join("Cargo.lock").is_file() {
         cmd.arg("--locked");
     }

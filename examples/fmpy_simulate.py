@@ -4,9 +4,9 @@ friction started from another state; read the encoder outputs; plot.
     cargo run --release -- fmu -o Furuta.fmu
     python3 examples/fmpy_simulate.py Furuta.fmu [figure.png]
 
-Prints one line per run (the state and the encoder counts at the end) and, if
-matplotlib is installed, writes the figure (default fmpy_simulate.png);
-without matplotlib it says so and skips the plot.
+Prints one line per run (the state and the encoder counts at the end). Given a
+figure path, and if matplotlib is installed, writes the figure there; without
+matplotlib it says so and skips the plot. Without a figure path it writes no file.
 """
 
 import math
@@ -67,7 +67,7 @@ def main(argv):
     if len(argv) < 2:
         sys.exit(f"usage: {argv[0]} Furuta.fmu [figure.png]  (make it with: cargo run --release -- fmu -o Furuta.fmu)")
     fmu = argv[1]
-    figure = argv[2] if len(argv) > 2 else "fmpy_simulate.png"
+    figure = argv[2] if len(argv) > 2 else None
 
     # The paper's experiment on the FMU's defaults (Table I, hanging at rest).
     paper = run(fmu, {})
@@ -77,7 +77,8 @@ def main(argv):
     friction = run(fmu, {"b0": 2e-4, "theta1": math.pi - 0.3, "omega1": 0.0})
     report("friction", friction)
 
-    plot([("paper (Table I)", paper), ("b0 = 2e-4, θ1(0) = π − 0.3", friction)], figure)
+    if figure is not None:
+        plot([("paper (Table I)", paper), ("b0 = 2e-4, θ1(0) = π − 0.3", friction)], figure)
 
 
 if __name__ == "__main__":

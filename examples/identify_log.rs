@@ -1,15 +1,25 @@
 //! Identification of a rig log from Rust: synthesize a 10 s log of a rig with
 //! friction (multisine torque, ×4 encoders of 500 and 1024 lines, 1 mN·m
 //! torque noise), identify I0, J1, l1 and the joint friction from it, and
-//! print the estimates against the true values.
+//! print the estimates against the true values. Given a file name, also writes the
+//! figure of the logged angles and the fitted model's free run there (an SVG); it
+//! writes nothing else.
 //!
-//!     cargo run --release --example identify_log
+//!     cargo run --release --example identify_log [-- FIGURE.svg]
+
+#[path = "support/figure.rs"]
+mod figure;
 
 use furuta_ident::pipeline::{IdentifySettings, identify};
 use furuta_ident::synth::{SynthSettings, synthesize};
 use furuta_model::Excitation;
+use std::path::PathBuf;
 
-fn main() -> Result<(), furuta_ident::IdentError> {
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let figure: Option<PathBuf> = std::env::args_os().nth(1).map(PathBuf::from);
+    if let Some(path) = &figure {
+        figure::check(path)?;
+    }
     // A rig that is not Table I: heavier arm, lighter and shorter pendulum, friction on both joints.
     let truth = furuta_ident::synth::example_rig();
     let log = synthesize(&SynthSettings {
@@ -37,5 +47,21 @@ fn main() -> Result<(), furuta_ident::IdentError> {
         100.0 * fit.quality.nrmse_theta0,
         100.0 * fit.quality.nrmse_theta1
     );
+    if let (Some(path), Some(x0)) = (figure, fit.initial_states.first()) {
+        let run = furuta_ident::quality::free_run(&log, &fit.parameters, *x0)?;
+        let logged = |y: &[f64]| -> Vec<(f64, f64)> { log.t.iter().copied().zip(y.iter().copied()).collect() };
+        let simulated = |j: usize| -> Vec<(f64, f64)> {
+            log.t.iter().zip(&run).map(|(&t, r)| (t, if j == 0 { r.0 } else { r.1 })).collect()
+        };
+        figure::write_svg(
+            &path,
+            "Synthetic rig log and the identified model's free run",
+            &[
+                ("θ0 [rad]", vec![("logged", logged(&log.theta0)), ("identified model", simulated(0))]),
+                ("θ1 [rad]", vec![("logged", logged(&log.theta1)), ("identified model", simulated(1))]),
+            ],
+        )?;
+        println!("wrote {}", path.display());
+    }
     Ok(())
 }

@@ -318,6 +318,11 @@ pub struct SimulateArgs {
     /// Parameter file (TOML); Table I where absent.
     #[arg(long, value_name = "FILE")]
     pub params: Option<PathBuf>,
+    /// Replay the torque of this rig log (a CSV with columns t, tau, theta0, theta1, as
+    /// `identify` reads by default), held over each sample, on the log's time grid; the
+    /// initial angles are the log's first row unless --theta0/--theta1 are given.
+    #[arg(long, value_name = "LOG", conflicts_with_all = ["amplitude", "duration", "stop", "step"])]
+    pub input: Option<PathBuf>,
     /// Pulse torque τ [N·m].
     #[arg(long, default_value_t = 0.17, allow_negative_numbers = true)]
     pub amplitude: f64,
@@ -333,15 +338,15 @@ pub struct SimulateArgs {
     /// Integrator tolerance (relative and absolute).
     #[arg(long, default_value_t = 1e-8, allow_negative_numbers = true)]
     pub tolerance: f64,
-    /// Initial arm angle θ0 [rad].
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    pub theta0: f64,
+    /// Initial arm angle θ0 [rad] (default 0, or the first of an --input log).
+    #[arg(long, allow_negative_numbers = true)]
+    pub theta0: Option<f64>,
     /// Initial arm rate θ̇0 [rad/s].
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub omega0: f64,
-    /// Initial pendulum angle θ1 [rad], 0 upright (default π, hanging).
-    #[arg(long, default_value_t = std::f64::consts::PI, allow_negative_numbers = true)]
-    pub theta1: f64,
+    /// Initial pendulum angle θ1 [rad], 0 upright (default π, hanging, or the first of an --input log).
+    #[arg(long, allow_negative_numbers = true)]
+    pub theta1: Option<f64>,
     /// Initial pendulum rate θ̇1 [rad/s].
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub omega1: f64,

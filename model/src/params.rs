@@ -332,8 +332,8 @@ impl ParameterFile {
         for (j, entry) in file.cpr.into_iter().enumerate() {
             let Some(spanned) = entry else { continue };
             let v = *spanned.get_ref();
-            match i32::try_from(v) {
-                Ok(lines) if lines >= 1 => cpr[j] = Some(lines),
+            match v {
+                v if v.fract() == 0.0 && (1.0..=f64::from(i32::MAX)).contains(&v) => cpr[j] = Some(v as i32),
                 _ => {
                     let (line, column) = line_column(text, spanned.span().start);
                     let message = format!(
@@ -397,7 +397,7 @@ pub(crate) fn line_column(text: &str, at: usize) -> (usize, usize) {
 /// A parameter file as read: each parameter's and encoder resolution's value and where it stands, if given.
 struct FileEntries {
     parameters: [Option<toml::Spanned<f64>>; N_PARAMETERS],
-    cpr: [Option<toml::Spanned<i64>>; N_JOINTS],
+    cpr: [Option<toml::Spanned<f64>>; N_JOINTS],
 }
 
 /// Every key a parameter file may have: the parameters, then the encoder resolutions.

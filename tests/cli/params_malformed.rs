@@ -97,3 +97,46 @@ fn fuzz_parameter_file_reader_never_panics_and_locates_errors() {
     eprintln!("parameter file fuzz: {stats}");
     assert_eq!(stats.executions, 100_000);
 }
+
+#[test]
+fn the_fmus_encoder_keys_are_accepted_checked_and_become_the_fmus_start_values() {
+    use std::io::Read;
+    let dir = tempfile::tempdir().unwrap();
+    let run = |text: &str, args: &[&str]| {
+        let params = dir.path().join("p.toml");
+        std::fs::write(&params, text).unwrap();
+        Command::new(env!("CARGO_BIN_EXE_furuta")).args(args).arg("--params").arg(&params).output().unwrap()
+    };
+    // Every command that reads a parameter file takes them (the model has no encoders).
+    let out = run("b0 = 1e-4\ncpr0 = 250\ncpr1 = 4096\n", &["simulate", "--stop", "0.1"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    // `furuta fmu` writes them as the start values of cpr0/cpr1 and into the baked file.
+    let fmu = dir.path().join("F.fmu");
+    let out = run("b0 = 1e-4\ncpr0 = 250\ncpr1 = 4096\n", &["fmu", "-o", fmu.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
+    let mut xml = String::new();
+    zip.by_name("modelDescription.xml").unwrap().read_to_string(&mut xml).unwrap();
+    for (name, start) in [("cpr0", 250), ("cpr1", 4096)] {
+        let at = xml.find(&format!("name=\"{name}\"")).unwrap();
+        let element = &xml[at..at + xml[at..].find("</ScalarVariable>").unwrap()];
+        assert!(element.contains(&format!("start=\"{start}\"")), "{element}");
+    }
+    let mut baked = String::new();
+    zip.by_name("resources/parameters.toml").unwrap().read_to_string(&mut baked).unwrap();
+    let file = furuta_model::ParameterFile::from_toml_str(&baked).unwrap();
+    assert_eq!((file.cpr, file.parameters.b0), ([Some(250), Some(4096)], 1e-4));
+    // A resolution that is not a whole number of lines ≥ 1 is refused at its line and column.
+    for (text, line) in [("cpr0 = 0\n", 1), ("b0 = 0\ncpr1 = 512.5\n", 2), ("cpr1 = -4\n", 1)] {
+        let out = run(text, &["fmu", "-o", fmu.to_str().unwrap()]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{text:?}: {stderr}");
+        assert!(stderr.contains(&format!("line {line}")), "{text:?}: {stderr}");
+    }
+    let out = run("cpr0 = 0\n", &["simulate"]);
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("invalid cpr0 = 0"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}

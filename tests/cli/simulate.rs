@@ -88,3 +88,66 @@ fn an_unwritable_output_leaves_no_file() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("missing-dir"));
     assert!(!path.exists());
 }
+
+/// The rows of a CSV file with a header, as numbers.
+fn rows(path: &std::path::Path) -> Vec<Vec<f64>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    text.lines().skip(1).map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect()
+}
+
+#[test]
+fn input_replays_a_logs_torque_on_its_time_grid_from_its_first_state() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("log.csv");
+    // Exact angles, no torque noise: the log is the model's own response to its torque.
+    let out = furuta()
+        .args(["synth", "--duration", "2", "--rate", "200", "--cpr0", "0", "--cpr1", "0", "--torque-noise", "0"])
+        .args(["--set", "b0=2e-4", "-o"])
+        .arg(&log)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let params = dir.path().join("rig.toml");
+    std::fs::write(&params, "b0 = 2e-4\ncpr0 = 250\n").unwrap();
+    let sim = dir.path().join("sim.csv");
+    let run = |extra: &[&str]| {
+        furuta()
+            .args(["simulate", "--input"])
+            .arg(&log)
+            .arg("--params")
+            .arg(&params)
+            .args(extra)
+            .arg("-o")
+            .arg(&sim)
+            .output()
+            .unwrap()
+    };
+    let out = run(&[]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("θ1 = 3.141592653589793 rad (the log's first row)"), "{stderr}");
+    assert_eq!(std::fs::read_to_string(&sim).unwrap().lines().next(), Some("t,tau,theta0,omega0,theta1,omega1"));
+    let (logged, simulated) = (rows(&log), rows(&sim));
+    assert_eq!(logged.len(), 401);
+    assert_eq!(simulated.len(), logged.len(), "one row per log sample");
+    for (l, s) in logged.iter().zip(&simulated) {
+        assert_eq!((s[0], s[1]), (l[0], l[1]), "the log's time and torque");
+        assert!((s[2] - l[2]).abs() < 1e-6 && (s[4] - l[3]).abs() < 1e-6, "t = {}: {s:?} vs {l:?}", l[0]);
+    }
+    assert!(simulated.last().unwrap()[2].abs() > 1.0, "the torque moved the arm");
+
+    // --theta1 replaces the log's first pendulum angle.
+    let out = run(&["--theta1", "3.0"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(rows(&sim)[0][4], 3.0);
+
+    // Pulse options do not mix with a replayed log, and the log is never the output.
+    let out = run(&["--stop", "1"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("'--input <LOG>' cannot be used with '--stop <STOP>'"));
+    let before = std::fs::read(&log).unwrap();
+    let out = furuta().args(["simulate", "--input"]).arg(&log).arg("-o").arg(&log).output().unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("is an input of this command"));
+    assert_eq!(std::fs::read(&log).unwrap(), before);
+}

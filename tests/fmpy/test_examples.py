@@ -48,6 +48,15 @@ def test_fmpy_example_reproduces_the_paper_and_sets_start_values(fmu_path, tmp_p
         assert abs(r["counts1"] - r["theta1"] / (2 * math.pi) * 4096) <= 1.0
 
 
+def test_fmpy_example_writes_nothing_without_a_figure_path(fmu_path, tmp_path):
+    """Run in an empty working folder without a figure argument: it prints and writes no file."""
+    cwd = tmp_path / "cwd"
+    cwd.mkdir()
+    _, out = run_example(fmu_path, cwd=cwd)
+    assert list(cwd.iterdir()) == [], out
+    assert "wrote" not in out and "matplotlib" not in out
+
+
 def test_fmpy_example_plots_only_with_matplotlib(fmu_path, tmp_path):
     figure = tmp_path / "figure.png"
     _, out = run_example(fmu_path, str(figure), cwd=tmp_path)
