@@ -112,7 +112,9 @@ def test_baked_parameters_are_used_without_start_values(build_fmu, fmu_path):
     md = read_model_description(baked)
     starts = {v.name: v.start for v in md.modelVariables}
     assert (float(starts["m1"]), float(starts["b1"]), float(starts["fc0"]), float(starts["l1"])) == (0.05, 1e-4, 2e-3, 0.1475)
-    assert md.guid == read_model_description(fmu_path).guid, "same binary, same interface, same GUID"
+    table1 = read_model_description(fmu_path).guid
+    assert md.guid != table1, "another description, another GUID"
+    assert md.guid[:19] == table1[:19], "the same interface: the same structural part"
     r = simulate(baked, input=paper_pulse(), stop_time=1.0, output=["m1", "b1", "fc0", "theta0"])
     assert (r["m1"][0], r["b1"][0], r["fc0"][0]) == (0.05, 1e-4, 2e-3)
     default = simulate(fmu_path, input=paper_pulse(), stop_time=1.0, output=["theta0"])
@@ -161,3 +163,30 @@ def test_errors_reach_fmpys_logger_as_text(fmu_path, tmp_path, capsys):
     out = capsys.readouterr().out
     assert "[ERROR] fmi2DoStep: not allowed in mode Instantiated" in out, out
     fmu.freeInstance()
+
+
+def test_other_start_values_other_guids_all_instantiate_and_a_tampered_guid_is_refused(build_fmu, fmu_path, tmp_path):
+    """Two FMUs that differ only in start values (a parameter, the encoder lines) carry
+    different GUIDs; FMPy instantiates each; a GUID whose structural part was changed is
+    refused at fmi2Instantiate."""
+    friction = build_fmu("b0 = 1e-4\n")
+    encoders = build_fmu("b0 = 1e-4\ncpr0 = 250\ncpr1 = 2048\n")
+    guids = [read_model_description(f).guid for f in (fmu_path, friction, encoders)]
+    assert len(set(guids)) == 3, guids
+    assert validate_fmu(encoders) == []
+    starts = {v.name: v.start for v in read_model_description(encoders).modelVariables}
+    assert (int(starts["cpr0"]), int(starts["cpr1"])) == (250, 2048)
+    r = simulate(encoders, input=paper_pulse(), stop_time=1.0, output=["cpr0", "cpr1", "theta1", "counts1"])
+    assert (r["cpr0"][-1], r["cpr1"][-1]) == (250, 2048)
+    assert abs(r["counts1"][-1] - r["theta1"][-1] / (2 * math.pi) * 4 * 2048) <= 1.0
+    for i, path in enumerate((friction, encoders)):
+        md = read_model_description(path)
+        unzipdir = extract(path, unzipdir=str(tmp_path / f"unzipped{i}"))
+        fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir, modelIdentifier="Furuta", instanceName="g")
+        fmu.instantiate()
+        fmu.freeInstance()
+        flipped = "1" if md.guid[1] == "0" else "0"
+        tampered = FMU2Slave(guid="{" + flipped + md.guid[2:], unzipDirectory=unzipdir, modelIdentifier="Furuta",
+                             instanceName="t")
+        with pytest.raises(Exception):
+            tampered.instantiate()
