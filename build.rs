@@ -81,7 +81,7 @@ fn build_library_with(manifest_dir: &Path, offline: bool) -> Result<PathBuf, Str
     let out = cmd.output().map_err(|e| format!("cannot run {cargo}: {e}"))?;
     if !out.status.success() {
         let stderr = String::from_utf8_lossy(&out.stderr);
-        let last = stderr.lines().filter(|l| !l.trim().is_empty()).last().unwrap_or("no message");
+        let last = stderr.lines().rfind(|l| !l.trim().is_empty()).unwrap_or("no message");
         return Err(format!("`cargo build -p furuta-fmu` failed: {last}"));
     }
     let mut built = target_dir;

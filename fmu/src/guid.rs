@@ -108,8 +108,9 @@ pub fn guid_for(defaults: &Defaults) -> String {
 }
 
 /// Whether `guid` is a well-formed GUID of this library's interface: 38 characters
-/// `{xxxxxxxx-xxxx-8xxx-yxxx-xxxxxxxxxxxx}` whose structural part (up to the third
-/// dash) is that of [`guid`], whatever the start values it was packed with.
+/// `{xxxxxxxx-xxxx-8xxx-yxxx-xxxxxxxxxxxx}` in lower-case hex, as modelDescription.xml
+/// spells it, whose structural part (up to the third dash) is that of [`guid`], whatever
+/// the start values it was packed with.
 pub fn structure_matches(guid: &str) -> bool {
     let own = self::guid();
     let well_formed = guid.len() == own.len()
@@ -117,9 +118,9 @@ pub fn structure_matches(guid: &str) -> bool {
             0 => c == '{',
             37 => c == '}',
             9 | 14 | 19 | 24 => c == '-',
-            _ => c.is_ascii_hexdigit(),
+            _ => c.is_ascii_digit() || ('a'..='f').contains(&c),
         });
-    well_formed && guid[..19].eq_ignore_ascii_case(&own[..19]) && "89abAB".contains(&guid[20..21])
+    well_formed && guid[..19] == own[..19] && "89ab".contains(&guid[20..21])
 }
 
 #[cfg(test)]
@@ -171,8 +172,9 @@ mod tests {
     #[test]
     fn a_guid_of_another_structure_or_malformed_is_refused() {
         let g = guid();
-        assert!(structure_matches(&g.to_uppercase()));
+        assert!(structure_matches(&g));
         for bad in [
+            g.to_uppercase(),
             "{00000000-0000-8000-8000-000000000000}".to_string(),
             "{dae2f316-63ca-8f38-a83d-280ef83ce0a5}".to_string(),
             format!("{}0{}", &g[..1], &g[2..]),

@@ -5,8 +5,8 @@
 //! over the model of `furuta-model`, with exact directional derivatives from
 //! the model run in dual numbers. As an `rlib` it gives the packer (the `furuta-fmu-pack`
 //! crate, which writes modelDescription.xml and the .fmu archive) the variable
-//! table ([`variables()`]) and the [`guid()`] the binary checks, so the XML and
-//! the binary cannot disagree.
+//! table ([`variables()`]) and the GUID ([`guid_for`], whose structural part the binary
+//! checks with [`structure_matches`]), so the XML and the binary cannot disagree.
 //!
 //! The layers: the FMI 2.0 front end (`fmi2`: the C types, the exports one
 //! line each, and the boundary that null-checks, builds slices, catches

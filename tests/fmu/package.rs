@@ -24,7 +24,7 @@ fn the_packed_fmu_unpacks_and_runs_with_its_baked_parameters() {
     params.b0 = 3e-4;
     params.fc1 = 1.5e-4;
     let library = fmu::library_path();
-    let fmu = furuta_fmu_pack::pack(&library, &params).unwrap();
+    let fmu = furuta_fmu_pack::pack(&library, params).unwrap();
 
     let mut zip = zip::ZipArchive::new(Cursor::new(fmu)).unwrap();
     let mut so = Vec::new();
@@ -32,7 +32,11 @@ fn the_packed_fmu_unpacks_and_runs_with_its_baked_parameters() {
     assert_eq!(so, std::fs::read(&library).unwrap(), "the binary is the built library");
     let mut xml = String::new();
     zip.by_name("modelDescription.xml").unwrap().read_to_string(&mut xml).unwrap();
-    assert!(xml.contains(&format!("guid=\"{}\"", furuta_fmu::guid())));
+    // The GUID follows the start values: not the Table I FMU's, with its structural part.
+    let guid = furuta_fmu::guid_for(&furuta_fmu::Defaults::from(params));
+    assert!(xml.contains(&format!("guid=\"{guid}\"")));
+    assert_ne!(guid, furuta_fmu::guid());
+    assert!(furuta_fmu::structure_matches(&guid));
     let resources = dir.path().join("unpacked/resources");
     std::fs::create_dir_all(&resources).unwrap();
     let mut toml = String::new();
@@ -76,7 +80,7 @@ fn the_command_writes_the_packed_archive_readable_by_others_or_nothing() {
     };
     let done = run(&library);
     assert!(done.status.success(), "{}", String::from_utf8_lossy(&done.stderr));
-    assert_eq!(std::fs::read(&out).unwrap(), furuta_fmu_pack::pack(&library, &furuta_model::table1()).unwrap());
+    assert_eq!(std::fs::read(&out).unwrap(), furuta_fmu_pack::pack(&library, furuta_model::table1()).unwrap());
     // An ordinary file's mode (0644 before the umask), not a temporary file's private 0600.
     let mode = std::fs::metadata(&out).unwrap().permissions().mode() & 0o777;
     assert_eq!(mode & 0o044, 0o044, "mode {mode:o}");

@@ -239,7 +239,7 @@ mod tests {
     fn description_lists_every_variable_with_its_start() {
         let mut p = table1();
         p.b1 = 7.5e-5;
-        let xml = model_description(&p);
+        let xml = model_description(p);
         assert!(xml.starts_with("<?xml version=\"1.0\" encoding=\"UTF-8\"?>"));
         assert!(xml.contains(&format!("guid=\"{}\"", guid_for(&Defaults::from(p)))));
         for v in variables() {
@@ -257,7 +257,7 @@ mod tests {
 
     #[test]
     fn every_unit_used_is_defined() {
-        let xml = model_description(&table1());
+        let xml = model_description(table1());
         for v in variables() {
             if let Some(u) = v.unit {
                 assert!(xml.contains(&format!("<Unit name=\"{u}\">")), "{u}");
@@ -267,7 +267,7 @@ mod tests {
 
     #[test]
     fn model_structure_indices_point_at_the_outputs() {
-        let xml = model_description(&table1());
+        let xml = model_description(table1());
         let structure = &xml[xml.find("<ModelStructure>").unwrap()..];
         let outputs = &structure[..structure.find("</Outputs>").unwrap()];
         let initial = &structure[structure.find("<InitialUnknowns>").unwrap()..];
@@ -294,8 +294,8 @@ mod tests {
         let mut encoders = Defaults::table1();
         encoders.cpr = [1000, 2048];
         let g = |s: &str| s[s.find("guid=\"").unwrap()..][6..44].to_string();
-        let a = model_description(&table1());
-        let b = model_description(&p);
+        let a = model_description(table1());
+        let b = model_description(p);
         let c = model_description(encoders);
         assert!(a != b && b != c && a != c);
         assert_eq!(g(&a), furuta_fmu::guid(), "the Table I FMU keeps the GUID of interface revision 2");

@@ -158,7 +158,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let other = dir.path().join("libz.so");
         std::fs::write(&other, b"\x7fELF some other library").unwrap();
-        let e = pack(&other, &furuta_model::table1()).unwrap_err();
+        let e = pack(&other, furuta_model::table1()).unwrap_err();
         assert!(matches!(e, PackError::NotALibrary { .. }), "{e}");
         assert!(
             e.to_string().contains("is not the FMU library (no ELF header, or no fmi2Instantiate/fmi2DoStep in it)")
@@ -171,7 +171,7 @@ mod tests {
         let lib = fake_library(dir.path());
         let mut p = furuta_model::table1();
         p.fc0 = 2.5e-3;
-        let mut zip = zip::ZipArchive::new(Cursor::new(pack(&lib, &p).unwrap())).unwrap();
+        let mut zip = zip::ZipArchive::new(Cursor::new(pack(&lib, p).unwrap())).unwrap();
         let mut names: Vec<_> = zip.file_names().map(str::to_string).collect();
         names.sort();
         assert_eq!(
@@ -189,7 +189,7 @@ mod tests {
         assert_eq!(furuta_model::ParameterFile::from_toml_str(&toml).unwrap().cpr, [Some(500), Some(1024)]);
         let mut xml = String::new();
         zip.by_name("modelDescription.xml").unwrap().read_to_string(&mut xml).unwrap();
-        assert_eq!(xml, model_description(&p));
+        assert_eq!(xml, model_description(p));
         let mode = |zip: &mut zip::ZipArchive<_>, name| zip.by_name(name).unwrap().unix_mode().map(|m| m & 0o777);
         assert_eq!(mode(&mut zip, "binaries/linux64/Furuta.so"), Some(0o755));
         assert_eq!(mode(&mut zip, "documentation/index.html"), Some(0o644));
@@ -199,19 +199,19 @@ mod tests {
     fn bad_inputs_are_refused() {
         let dir = tempfile::tempdir().unwrap();
         let missing = dir.path().join("nope.so");
-        assert!(matches!(pack(&missing, &furuta_model::table1()), Err(PackError::ReadLibrary { .. })));
+        assert!(matches!(pack(&missing, furuta_model::table1()), Err(PackError::ReadLibrary { .. })));
         let text = dir.path().join("text.so");
         std::fs::write(&text, "not a library").unwrap();
-        assert!(matches!(pack(&text, &furuta_model::table1()), Err(PackError::NotALibrary { .. })));
+        assert!(matches!(pack(&text, furuta_model::table1()), Err(PackError::NotALibrary { .. })));
         let mut p = furuta_model::table1();
         p.l1 = -1.0;
-        assert!(matches!(pack(&fake_library(dir.path()), &p), Err(PackError::Parameters(_))));
+        assert!(matches!(pack(&fake_library(dir.path()), p), Err(PackError::Parameters(_))));
     }
 
     #[test]
     fn same_inputs_give_the_same_bytes() {
         let dir = tempfile::tempdir().unwrap();
         let lib = fake_library(dir.path());
-        assert_eq!(pack(&lib, &furuta_model::table1()).unwrap(), pack(&lib, &furuta_model::table1()).unwrap());
+        assert_eq!(pack(&lib, furuta_model::table1()).unwrap(), pack(&lib, furuta_model::table1()).unwrap());
     }
 }
