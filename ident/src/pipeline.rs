@@ -52,8 +52,8 @@ const LOCKED_FREE: [ParameterId; 3] = [ParameterId::J1, ParameterId::B1, Paramet
 /// stage as it starts (for a progress display).
 ///
 /// # Errors
-/// [`IdentError::InvalidOption`] for no logs, logs with different sample
-/// rates, or unusable settings; errors of the stages. Data that do not
+/// [`IdentError::InvalidOption`] for no logs or unusable settings,
+/// [`IdentError::LogFile`] for logs with different sample rates; errors of the stages. Data that do not
 /// determine the parameters give `Ok` with [`FitStatus::NotIdentifiable`].
 pub fn identify(
     logs: &[RigLog],
@@ -67,11 +67,11 @@ pub fn identify(
     for l in logs {
         l.validate()?;
         if (l.dt - first.dt).abs() > 1e-9 * first.dt {
-            return Err(IdentError::InvalidOption {
-                name: "logs".into(),
+            return Err(IdentError::LogFile {
+                file: l.source.clone(),
                 message: format!(
-                    "{} is sampled every {} s but {} every {} s: fit logs of one sample rate together",
-                    l.source, l.dt, first.source, first.dt
+                    "sampled every {} s, but {} every {} s: logs fitted together must share one sample rate",
+                    l.dt, first.source, first.dt
                 ),
             });
         }

@@ -168,8 +168,23 @@ pub fn fit(
     let free = mask.free_ids();
     let longest = logs.iter().map(RigLog::duration).fold(0.0, f64::max);
     let coarsest = logs.iter().map(|l| l.dt).fold(0.0, f64::max);
+    let shortest_segment = MIN_SEGMENT_SAMPLES * coarsest;
     let horizons = if settings.horizons.is_empty() {
-        vec![DEFAULT_HORIZON.max(MIN_SEGMENT_SAMPLES * coarsest)]
+        // No horizon given: the default, shortened to the longest log if that is shorter, so
+        // that an error about the horizon always names a horizon the user gave.
+        if longest < shortest_segment * (1.0 - 1e-9) {
+            let log = logs.iter().max_by(|a, b| a.duration().total_cmp(&b.duration()));
+            return Err(IdentError::LogFile {
+                file: log.map_or_else(String::new, |l| l.source.clone()),
+                message: format!(
+                    "the log lasts {longest} s ({} samples): the output-error stage needs at least {} samples \
+                     ({shortest_segment} s); record a longer experiment",
+                    log.map_or(0, RigLog::len),
+                    MIN_SEGMENT_SAMPLES as usize + 1
+                ),
+            });
+        }
+        vec![DEFAULT_HORIZON.max(shortest_segment).min(longest.max(shortest_segment))]
     } else {
         settings.horizons.clone()
     };
