@@ -289,6 +289,9 @@ pub struct DemoArgs {
     /// Folder for everything the demo writes (created if missing; written whole or left as it was).
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
+    /// Pack this FMU library instead of the one built into this program (a libfuruta_fmu.so of another build).
+    #[arg(long, value_name = "FILE")]
+    pub library: Option<PathBuf>,
 }
 
 /// Options of `furuta fmu`.

@@ -23,9 +23,9 @@ pub fn run(a: &DemoArgs) -> Result<ExitCode> {
         bail!("--out {}: is a file, not a folder", out.display());
     }
     // The library first: without it there is nothing to stage.
-    let library = super::fmu::library(None)?;
+    let library = super::fmu::library(a.library.as_deref())?;
     let staging = Staging::create(out)?;
-    let (written, report) = match write_everything(staging.path(), &library) {
+    let (written, report) = match write_everything(staging.path(), out, &library) {
         Ok(done) => done,
         Err(e) => {
             staging.discard();
@@ -103,19 +103,19 @@ impl Staging {
     }
 }
 
-/// Writes every file of the demo into `dir`; returns the files (name, what it is) and
-/// the text to print.
-fn write_everything(dir: &Path, library: &super::fmu::Library) -> Result<(Vec<(String, &'static str)>, String)> {
+/// Writes every file of the demo into `dir` (to be moved to `out`); returns the files
+/// (name, what it is) and the text to print.
+fn write_everything(dir: &Path, out: &Path, library: &super::fmu::Library) -> Result<(Vec<(String, String)>, String)> {
     use std::fmt::Write as _;
     let path = |name: &str| -> PathBuf { dir.join(name) };
-    let mut written: Vec<(String, &'static str)> = Vec::new();
+    let mut written: Vec<(String, String)> = Vec::new();
     let mut report = String::new();
 
     // 1. The FMU, with Table I as its defaults.
     super::fmu::write_fmu(library, &furuta_fmu::Defaults::table1(), &path("Furuta.fmu"))?;
     written.push((
         "Furuta.fmu".into(),
-        "the FMI 2.0 Co-Simulation and Model Exchange FMU (load it in FMPy, Simulink, OpenModelica)",
+        "the FMI 2.0 Co-Simulation and Model Exchange FMU (load it in FMPy, Simulink, OpenModelica)".into(),
     ));
 
     // 2. The paper's experiment: 0.17 N·m for 0.2 s from rest, hanging; 3 s.
@@ -131,7 +131,8 @@ fn write_everything(dir: &Path, library: &super::fmu::Library) -> Result<(Vec<(S
     let sim_time = start.elapsed();
     let csv = super::trajectory_csv(&tr);
     crate::output::write_atomic(&path("paper_experiment.csv"), csv.as_bytes())?;
-    written.push(("paper_experiment.csv".into(), "the paper's open-loop experiment (Table I, Fig. 4), simulated"));
+    written
+        .push(("paper_experiment.csv".into(), "the paper's open-loop experiment (Table I, Fig. 4), simulated".into()));
     let series = |f: &dyn Fn(usize) -> f64| -> Vec<f64> { (0..tr.t.len()).map(f).collect() };
     let panels = vec![
         Panel {
@@ -150,7 +151,7 @@ fn write_everything(dir: &Path, library: &super::fmu::Library) -> Result<(Vec<(S
     for ext in ["svg", "png"] {
         let fig = format!("paper_experiment.{ext}");
         stacked(&path(&fig), "The paper's experiment: 0.17 N·m for 0.2 s (Table I)", &panels)?;
-        written.push((fig, "its figure, the layout of the paper's Fig. 4"));
+        written.push((fig, "its figure, the layout of the paper's Fig. 4".into()));
     }
     super::animate::write_simulation_page(
         &path("pendulum.html"),
@@ -159,7 +160,7 @@ fn write_everything(dir: &Path, library: &super::fmu::Library) -> Result<(Vec<(S
         &table1(),
         "The paper's experiment in 3-D (Table I)",
     )?;
-    written.push(("pendulum.html".into(), "its 3-D animation: open it in a browser (no network needed)"));
+    written.push(("pendulum.html".into(), "its 3-D animation: open it in a browser (no network needed)".into()));
 
     // 3. A synthetic rig log: friction, ×4 encoders of 500 and 1024 CPR, 1 mN·m torque noise.
     let truth = furuta_ident::synth::example_rig();
@@ -172,22 +173,27 @@ fn write_everything(dir: &Path, library: &super::fmu::Library) -> Result<(Vec<(S
     };
     let log = synthesize(&settings)?;
     crate::output::write_atomic(&path("synthetic_log.csv"), log.to_csv_string().as_bytes())?;
-    written
-        .push(("synthetic_log.csv".into(), "a 10 s, 1 kHz synthetic rig log (multisine torque, quantised encoders)"));
+    written.push((
+        "synthetic_log.csv".into(),
+        "a 10 s, 1 kHz synthetic rig log (multisine torque, quantised encoders)".into(),
+    ));
 
     // 4. Its identification.
     let start = Instant::now();
     let fit = identify(std::slice::from_ref(&log), &IdentifySettings::default(), &mut |_| {})?;
     let fit_time = start.elapsed();
     report::write_file(&path("fit.json"), report::json(&fit))?;
-    written.push(("fit.json".into(), "the fit as JSON"));
+    written.push(("fit.json".into(), "the fit as JSON".into()));
     if !matches!(fit.status, FitStatus::NotIdentifiable { .. }) {
         report::write_file(&path("fit.toml"), report::parameter_file(&fit))?;
-        written.push(("fit.toml".into(), "the fitted parameters (furuta fmu --params out/fit.toml)"));
+        written.push((
+            "fit.toml".into(),
+            format!("the fitted parameters (furuta fmu --params {})", out.join("fit.toml").display()),
+        ));
         for ext in ["svg", "png"] {
             let fig = format!("fit.{ext}");
             crate::plot::fit_figure(std::slice::from_ref(&log), &fit, &path(&fig))?;
-            written.push((fig, "measured vs simulated angles and their errors (Figs. 10, 11)"));
+            written.push((fig, "measured vs simulated angles and their errors (Figs. 10, 11)".into()));
         }
     }
 

@@ -180,6 +180,14 @@ fn a_failing_demo_leaves_nothing_half_made() {
     assert!(text(&out).contains("notes.txt is a file, not a folder"), "{}", text(&out));
     assert_eq!(names(&cwd), ["notes.txt"]);
 
+    // A library that is not the FMU's fails the demo inside its staging folder: nothing is left.
+    std::fs::write(cwd.join("libz.so"), b"\x7fELF some other library").unwrap();
+    let out = run_in(&exe, &cwd, &["demo", "--out", "new/out", "--library", "libz.so"]);
+    assert!(!out.status.success());
+    assert!(text(&out).contains("libz.so is not the FMU library"), "{}", text(&out));
+    std::fs::remove_file(cwd.join("libz.so")).unwrap();
+    assert_eq!(names(&cwd), ["notes.txt"], "neither new/out nor a staging folder");
+
     // An existing folder whose name for one of the demo's files is taken by a folder:
     // the demo fails after its work, and the folder keeps exactly what it had.
     let mine = cwd.join("mine");
