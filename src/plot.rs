@@ -12,7 +12,8 @@ pub struct Curve {
     pub label: String,
     /// Times [s].
     pub t: Vec<f64>,
-    /// Values, in the panel's unit.
+    /// Values, in the panel's unit; a non-finite value breaks the line there (the runs on
+    /// either side are drawn unjoined).
     pub y: Vec<f64>,
 }
 
@@ -125,12 +126,17 @@ where
             .map_err(err)?;
         for (i, c) in panel.curves.iter().enumerate() {
             let colour = COLOURS[i % COLOURS.len()];
-            let points = c.t.iter().copied().zip(c.y.iter().copied()).filter(|(_, y)| y.is_finite());
+            // Each run of finite values is its own line: a break is never joined across.
+            let mut runs = runs(&c.t, &c.y).into_iter();
+            let first = runs.next().unwrap_or_default();
             chart
-                .draw_series(LineSeries::new(points, colour.stroke_width(2)))
+                .draw_series(LineSeries::new(first, colour.stroke_width(2)))
                 .map_err(err)?
                 .label(c.label.as_str())
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+            for run in runs {
+                chart.draw_series(LineSeries::new(run, colour.stroke_width(2))).map_err(err)?;
+            }
         }
         if panel.curves.len() > 1 || panel.curves.iter().any(|c| !c.label.is_empty()) {
             chart
@@ -146,10 +152,59 @@ where
     Ok(())
 }
 
+/// The runs of points (t [s], y) between non-finite values of `y`, each with at least one point.
+fn runs(t: &[f64], y: &[f64]) -> Vec<Vec<(f64, f64)>> {
+    let points: Vec<(f64, f64)> = t.iter().copied().zip(y.iter().copied()).collect();
+    points.split(|(_, v)| !v.is_finite()).filter(|run| !run.is_empty()).map(<[(f64, f64)]>::to_vec).collect()
+}
+
 /// Wraps an angle into (−π, π] [rad].
 pub fn wrap(a: f64) -> f64 {
     let w = (a + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI) - std::f64::consts::PI;
     if w == -std::f64::consts::PI { std::f64::consts::PI } else { w }
+}
+
+/// An angle trajectory `a` [rad] at times `t` [s] wrapped into [−π, π] for drawing, with a
+/// break (a NaN value) where it crosses ±π: each run ends on the boundary it leaves by and the
+/// next one starts on the opposite boundary, at the crossing time interpolated between the two
+/// samples. A step between samples is taken the short way round (|Δ| ≤ π), so angles that are
+/// already wrapped (by a logger) are drawn alike. Returns the times [s] and values [rad].
+pub fn wrapped_with_breaks(t: &[f64], a: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    use std::f64::consts::PI;
+    let mut out_t = Vec::with_capacity(t.len());
+    let mut out_y = Vec::with_capacity(a.len());
+    for (k, (&s, &v)) in t.iter().zip(a).enumerate() {
+        if k == 0 {
+            out_t.push(s);
+            out_y.push(wrap(v));
+            continue;
+        }
+        // The value drawn last (in [−π, π]), the step from it the short way round, and where it ends.
+        let prev = out_y.last().copied().unwrap_or_default();
+        let step = wrap(v - a[k - 1]);
+        let end = prev + step;
+        if end.abs() <= PI {
+            out_t.push(s);
+            out_y.push(end);
+            continue;
+        }
+        let edge = PI.copysign(end);
+        let f = ((edge - prev) / step).clamp(0.0, 1.0);
+        let crossing = t[k - 1] + f * (s - t[k - 1]);
+        out_t.extend([crossing, crossing, crossing, s]);
+        out_y.extend([edge, f64::NAN, -edge, end - 2.0 * edge]);
+    }
+    (out_t, out_y)
+}
+
+/// The unwrapped angle [rad]: `a` with each step between samples taken the short way round
+/// (|Δ| ≤ π), starting at `a[0]`, so a logger's wraps into (−π, π] or [0, 2π) are undone.
+pub fn unwrapped(a: &[f64]) -> Vec<f64> {
+    let mut out = Vec::with_capacity(a.len());
+    for (k, &v) in a.iter().enumerate() {
+        out.push(if k == 0 { v } else { out[k - 1] + wrap(v - a[k - 1]) });
+    }
+    out
 }
 
 /// The paper's Figs. 10 and 11 for a fit: measured and simulated (free-run)
@@ -321,6 +376,34 @@ mod tests {
         assert!((wrap(3.0 * PI) - PI).abs() < 1e-12);
         assert!((wrap(-0.5) + 0.5).abs() < 1e-12);
         assert!((wrap(2.0 * PI + 0.25) - 0.25).abs() < 1e-12);
+    }
+
+    #[test]
+    fn wrapped_lines_break_on_the_boundary_they_cross() {
+        use std::f64::consts::PI;
+        // A ramp over three turns, and the same ramp as a logger wraps it into [0, 2π).
+        let t: Vec<f64> = (0..=600).map(|k| k as f64 * 0.01).collect();
+        let ramp: Vec<f64> = t.iter().map(|s| 0.5 + PI * s).collect();
+        let logged: Vec<f64> = ramp.iter().map(|a| a.rem_euclid(2.0 * PI)).collect();
+        for a in [&ramp, &logged] {
+            let (tt, y) = wrapped_with_breaks(&t, a);
+            let runs = runs(&tt, &y);
+            assert_eq!(runs.len(), 1 + ((0.5 + 6.0 * PI + PI) / (2.0 * PI)).floor() as usize);
+            for (k, run) in runs.iter().enumerate() {
+                assert!(run.iter().all(|(_, v)| v.abs() <= PI + 1e-12));
+                assert!(run.windows(2).all(|w| (w[1].1 - w[0].1).abs() < 0.1), "run {k} has no jump");
+                if k + 1 < runs.len() {
+                    assert_eq!(run.last().map(|p| p.1), Some(PI), "run {k} ends on +π");
+                    assert_eq!(runs[k + 1][0].1, -PI, "run {} starts on −π", k + 1);
+                    assert_eq!(run.last().map(|p| p.0), Some(runs[k + 1][0].0), "at one crossing time");
+                }
+            }
+        }
+        // Reaching −π exactly from above is no crossing and is drawn at −π, not +π.
+        let (_, y) = wrapped_with_breaks(&[0.0, 1.0], &[-3.0, -PI]);
+        assert_eq!(y, vec![-3.0, -PI]);
+        let u = unwrapped(&logged);
+        assert!(u.iter().zip(&ramp).all(|(a, b)| (a - b).abs() < 1e-9));
     }
 
     #[test]
