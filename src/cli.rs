@@ -75,14 +75,16 @@ pub struct LinearizeArgs {
 /// Options of `furuta plot`.
 #[derive(Debug, Args)]
 pub struct PlotArgs {
-    /// Trajectory CSV files with a header naming `t` and any of `theta0`, `theta1`, `tau`
-    /// (what `furuta simulate`, `furuta synth` and FMPy write). Several are overlaid.
+    /// Trajectory CSV files with a header naming `t` (or `time`) and any of `theta0`, `theta1`,
+    /// `tau` (what `furuta simulate`, `furuta synth` and FMPy write), or rig logs as `identify`
+    /// reads them (with the same log-format options). Several are overlaid.
     #[arg(required = true, value_name = "CSV")]
     pub inputs: Vec<PathBuf>,
     /// The figure (SVG or PNG, by extension).
     #[arg(short, long, default_value = "trajectory.svg")]
     pub output: PathBuf,
-    /// Wrap the angles into (−π, π].
+    /// Wrap the angles into [−π, π], each line broken where it crosses ±π; the --errors panels
+    /// then show the error of the wrapped angles, the short way round (at most π).
     #[arg(long)]
     pub wrap: bool,
     /// Add panels of |θ − θ_first| of every other input against the first (the paper's Fig. 11).
@@ -91,13 +93,17 @@ pub struct PlotArgs {
     /// Figure title.
     #[arg(long, default_value = "Furuta pendulum")]
     pub title: String,
+    /// How the files are laid out (as for `identify`; a missing torque column is allowed).
+    #[command(flatten)]
+    pub format: LogFormatArgs,
 }
 
 /// Options of `furuta animate`.
 #[derive(Debug, Args)]
 pub struct AnimateArgs {
-    /// Trajectory CSV with a header naming `t`, `theta0`, `theta1` [rad] and optionally `tau` [N·m]
-    /// (what `furuta simulate`, `furuta synth` and FMPy write).
+    /// Trajectory CSV with a header naming `t` (or `time`), `theta0`, `theta1` [rad] and optionally
+    /// `tau` [N·m] (what `furuta simulate`, `furuta synth` and FMPy write), or a rig log as
+    /// `identify` reads it (with the same log-format options).
     #[arg(value_name = "TRAJ.csv")]
     pub input: PathBuf,
     /// A second trajectory (e.g. simulated, against a measured first one), on a rig beside the
@@ -120,6 +126,10 @@ pub struct AnimateArgs {
     /// Most frames embedded per trajectory; longer ones keep every k-th row (the page says so).
     #[arg(long, value_name = "N", default_value_t = 5000, value_parser = clap::value_parser!(u32).range(2..))]
     pub max_frames: u32,
+    /// How the files are laid out (as for `identify`; a missing torque column is allowed, and an
+    /// arm-locked log is drawn with the arm at rest).
+    #[command(flatten)]
+    pub format: LogFormatArgs,
 }
 
 /// How a log file is laid out (shared by `identify` and `validate`).

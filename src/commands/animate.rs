@@ -7,7 +7,7 @@
 //! for tests, and `?t=1.0` in its address shows that frame paused and writes
 //! the drawn poses into the element `#furuta-pose`.
 
-use super::plot::{TrajectoryColumns, read_trajectory};
+use super::plot::{TrajectoryColumns, TrajectoryReader};
 use crate::cli::AnimateArgs;
 use anyhow::{Context, Result, bail};
 use furuta_model::Parameters;
@@ -205,12 +205,16 @@ pub fn write_simulation_page(
     )
 }
 
-/// Reads a trajectory file that has `t`, `theta0` and `theta1` (and maybe `tau`).
-fn read_animatable(path: &Path) -> Result<TrajectoryColumns> {
-    let tr = read_trajectory(path)?;
-    for (column, present, what) in [
-        ("theta0", tr.theta0.is_some(), "the arm angle θ0 [rad]"),
-        ("theta1", tr.theta1.is_some(), "the pendulum angle θ1 [rad]"),
+/// Reads a trajectory file that has `t`, `theta0` and `theta1` (and maybe `tau`), or a log in
+/// the layout `reader` reads; an arm-locked log's arm is at rest, θ0 = 0.
+fn read_animatable(path: &Path, reader: &TrajectoryReader) -> Result<TrajectoryColumns> {
+    let mut tr = reader.read(path)?;
+    if reader.arm_locked() && tr.theta0.is_none() {
+        tr.theta0 = Some(vec![0.0; tr.t.len()]);
+    }
+    for (column, option, present, what) in [
+        ("theta0", "--theta0-column", tr.theta0.is_some(), "the arm angle θ0 [rad]"),
+        ("theta1", "--theta1-column", tr.theta1.is_some(), "the pendulum angle θ1 [rad]"),
     ] {
         if !present {
             let header = csv::ReaderBuilder::new()
@@ -221,7 +225,7 @@ fn read_animatable(path: &Path) -> Result<TrajectoryColumns> {
                 .unwrap_or_default();
             bail!(
                 "{}: line 1: no `{column}` column ({what}); the header has: {header}. \
-                 Animate a file that `furuta simulate` or `furuta synth` wrote, or rename the column",
+                 Give the column with {option}, or animate a file that `furuta simulate` or `furuta synth` wrote",
                 path.display()
             );
         }
@@ -240,9 +244,13 @@ fn read_animatable(path: &Path) -> Result<TrajectoryColumns> {
 
 /// Runs `furuta animate`.
 pub fn run(a: &AnimateArgs) -> Result<ExitCode> {
-    let mut trajs = vec![read_animatable(&a.input)?];
+    let inputs: Vec<&Path> =
+        std::iter::once(a.input.as_path()).chain(a.second.as_deref()).chain(a.params.as_deref()).collect();
+    crate::output::check_not_input(&[(a.output.as_path(), "--output")], &inputs)?;
+    let reader = TrajectoryReader::new(&a.format)?;
+    let mut trajs = vec![read_animatable(&a.input, &reader)?];
     if let Some(second) = &a.second {
-        trajs.push(read_animatable(second)?);
+        trajs.push(read_animatable(second, &reader)?);
         // Tell equal stems apart by their paths, and one file given twice by its position.
         if trajs[0].name == trajs[1].name {
             trajs[0].name = a.input.display().to_string();

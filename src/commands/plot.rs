@@ -1,8 +1,10 @@
-//! `furuta plot`: θ0, θ1 and τ over time from trajectory CSV files.
+//! `furuta plot`: θ0, θ1 and τ over time from trajectory CSV files and rig logs.
 
-use crate::cli::PlotArgs;
-use crate::plot::{Curve, Panel, stacked, wrap};
-use anyhow::{Context, Result, bail};
+use super::identify::log_format;
+use crate::cli::{LogFormatArgs, PlotArgs};
+use crate::plot::{Curve, Panel, stacked, unwrapped, wrap, wrapped_with_breaks};
+use anyhow::{Context, Result, anyhow};
+use furuta_ident::log::{Column, LogFormat, read_log};
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -21,42 +23,53 @@ pub struct TrajectoryColumns {
     pub tau: Option<Vec<f64>>,
 }
 
-/// Reads `t` and whichever of `theta0`, `theta1`, `tau` a CSV file has.
-pub fn read_trajectory(path: &Path) -> Result<TrajectoryColumns> {
+/// Why the trajectory reader did not read a file.
+enum Refused {
+    /// The header lacks the trajectory layout's columns: the file may still be a log that the
+    /// log reader reads (another delimiter, numpy's `# t,…` header line).
+    Layout,
+    /// The file has the layout but cannot be read (missing, a cell that is not a number, …).
+    Data(anyhow::Error),
+}
+
+/// Reads `t` (or `time`) and whichever of `theta0`, `theta1`, `tau` a comma-separated file
+/// with a header has, at the times it has them (not necessarily uniform). A header without `t`
+/// (or `time`) or without any of the others is [`Refused::Layout`].
+fn read_trajectory(path: &Path) -> Result<TrajectoryColumns, Refused> {
     let file = path.display().to_string();
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .comment(Some(b'#'))
         .from_path(path)
-        .with_context(|| format!("cannot read {file}"))?;
+        .with_context(|| format!("cannot read {file}"))
+        .map_err(Refused::Data)?;
     furuta_ident::inputs::note(path);
-    let header = reader.headers().with_context(|| format!("{file}: line 1: no readable header"))?.clone();
+    let header =
+        reader.headers().with_context(|| format!("{file}: line 1: no readable header")).map_err(Refused::Data)?.clone();
     let find = |name: &str| header.iter().position(|h| h.trim_start_matches('\u{feff}') == name);
     let Some(it) = find("t").or_else(|| find("time")) else {
-        bail!(
-            "{file}: line 1: no `t` (or `time`) column; the header has: {}",
-            header.iter().collect::<Vec<_>>().join(", ")
-        );
+        return Err(Refused::Layout);
     };
     let cols = [find("theta0"), find("theta1"), find("tau")];
     if cols.iter().all(Option::is_none) {
-        bail!("{file}: line 1: none of the columns `theta0`, `theta1`, `tau`");
+        return Err(Refused::Layout);
     }
-    let mut out = TrajectoryColumns {
-        name: path.file_stem().map_or("trajectory".into(), |s| s.to_string_lossy().into_owned()),
-        ..Default::default()
-    };
+    let mut out = TrajectoryColumns { name: stem(path), ..Default::default() };
     let mut data: [Vec<f64>; 3] = Default::default();
     for (i, record) in reader.records().enumerate() {
-        let record = record.with_context(|| format!("{file}: cannot read line {}", i + 2))?;
+        let record = record.with_context(|| format!("{file}: cannot read line {}", i + 2)).map_err(Refused::Data)?;
         let line = record.position().map_or(i as u64 + 2, |p| p.line());
-        let cell = |c: usize| -> Result<f64> {
-            let text = record.get(c).with_context(|| format!("{file}: line {line}: column {} is missing", c + 1))?;
+        let cell = |c: usize| -> Result<f64, Refused> {
+            let text = record
+                .get(c)
+                .with_context(|| format!("{file}: line {line}: column {} is missing", c + 1))
+                .map_err(Refused::Data)?;
             let v: f64 = text
                 .parse()
-                .with_context(|| format!("{file}: line {line}, column {}: `{text}` is not a number", c + 1))?;
+                .with_context(|| format!("{file}: line {line}, column {}: `{text}` is not a number", c + 1))
+                .map_err(Refused::Data)?;
             if !v.is_finite() {
-                bail!("{file}: line {line}, column {}: `{text}` is not finite", c + 1);
+                return Err(Refused::Data(anyhow!("{file}: line {line}, column {}: `{text}` is not finite", c + 1)));
             }
             Ok(v)
         };
@@ -68,13 +81,129 @@ pub fn read_trajectory(path: &Path) -> Result<TrajectoryColumns> {
         }
     }
     if out.t.len() < 2 {
-        bail!("{file}: fewer than two rows to plot");
+        return Err(Refused::Data(anyhow!("{file}: fewer than two rows to plot")));
     }
     let [a, b, c] = data;
     out.theta0 = cols[0].map(|_| a);
     out.theta1 = cols[1].map(|_| b);
     out.tau = cols[2].map(|_| c);
     Ok(out)
+}
+
+/// The legend name of a file: its stem.
+fn stem(path: &Path) -> String {
+    path.file_stem().map_or("trajectory".into(), |s| s.to_string_lossy().into_owned())
+}
+
+/// How `plot` and `animate` read their files: with the log-format options at their defaults, a
+/// trajectory (`t` or `time`, and any of `theta0`, `theta1`, `tau`, as `furuta simulate`,
+/// `furuta synth` and FMPy write), else (or where the file is not one) a log as `identify`
+/// reads it ([`furuta_ident::log::read_log`]), a missing torque column allowed.
+#[derive(Debug, Clone)]
+pub struct TrajectoryReader {
+    /// The log format the options describe.
+    format: LogFormat,
+    /// Whether the options are all at their defaults.
+    defaults: bool,
+    /// The torque column `identify` reads without a `--tau-column`.
+    default_tau: Column,
+}
+
+impl TrajectoryReader {
+    /// The reader of the log-format options `f` (those of `identify`).
+    ///
+    /// # Errors
+    /// Options that describe no usable format.
+    pub fn new(f: &LogFormatArgs) -> Result<Self> {
+        let format = log_format(f)?;
+        let default = default_format()?;
+        Ok(Self { defaults: format == default, default_tau: default.tau, format })
+    }
+
+    /// Whether the logs are read as arm-locked (θ0 and τ not recorded).
+    pub fn arm_locked(&self) -> bool {
+        self.format.arm_locked
+    }
+
+    /// Reads the file at `path`.
+    ///
+    /// # Errors
+    /// A file that cannot be read in either way, located (file, line, column).
+    pub fn read(&self, path: &Path) -> Result<TrajectoryColumns> {
+        if !self.defaults {
+            return self.read_log(path);
+        }
+        match read_trajectory(path) {
+            Ok(tr) => Ok(tr),
+            Err(Refused::Data(e)) => Err(e),
+            // Not the trajectory layout: a log in another layout `identify` reads without options?
+            Err(Refused::Layout) => self.read_log(path).map_err(|e| {
+                anyhow!(
+                    "{e}\n(read as `furuta identify` reads a log; for another layout give the log-format \
+                     options, e.g. --time-column, --theta0-column, --theta1-column, --no-header)"
+                )
+            }),
+        }
+    }
+
+    /// Reads `path` with the log reader: a torque column not given and not in the header is
+    /// absent (drawn without τ); an arm-locked log has neither θ0 nor τ.
+    fn read_log(&self, path: &Path) -> Result<TrajectoryColumns> {
+        let locked = self.format.arm_locked;
+        let tau_absent = !locked
+            && self.format.tau == self.default_tau
+            && match &self.format.tau {
+                Column::Name(name) => !self.format.header || !header_names(path, &self.format).contains(name),
+                Column::Index(_) => false,
+            };
+        let mut format = LogFormat { min_samples: 2, ..self.format.clone() };
+        if tau_absent {
+            // The reader reads a torque column: the pendulum's, dropped below.
+            format.tau = format.theta1.clone();
+            format.tau_scale = 1.0;
+        }
+        let log = read_log(path, &format)?;
+        Ok(TrajectoryColumns {
+            name: stem(path),
+            t: log.t,
+            theta0: (!locked).then_some(log.theta0),
+            theta1: Some(log.theta1),
+            tau: (!locked && !tau_absent).then_some(log.tau),
+        })
+    }
+}
+
+/// The format `identify` reads without options.
+fn default_format() -> Result<LogFormat> {
+    use clap::{Args, FromArgMatches};
+    let matches = LogFormatArgs::augment_args(clap::Command::new("furuta")).try_get_matches_from(["furuta"])?;
+    log_format(&LogFormatArgs::from_arg_matches(&matches)?)
+}
+
+/// The names in the header of the log at `path` as far as its first lines tell: the cells of
+/// the first line that is not blank (a numpy `# t,tau,…` line without its mark) and of the
+/// first that is not a comment either, split at any of `,`, `;`, tab and spaces. Empty for a
+/// file that cannot be read (the log reader then says why).
+fn header_names(path: &Path, format: &LogFormat) -> Vec<String> {
+    use std::io::Read;
+    let mut head = Vec::new();
+    let _ = std::fs::File::open(path).and_then(|f| f.take(64 * 1024).read_to_end(&mut head));
+    let text = String::from_utf8_lossy(&head);
+    let mut lines = text.lines().map(|l| l.trim_start_matches('\u{feff}').trim()).filter(|l| !l.is_empty());
+    let comment = format.comment.map(char::from);
+    let first = lines.clone().next();
+    let row = lines.find(|l| comment.is_none_or(|c| !l.starts_with(c)));
+    first
+        .into_iter()
+        .chain(row)
+        .flat_map(|l| {
+            l.trim_start_matches(|c| Some(c) == comment)
+                .split(|c: char| c == ',' || c == ';' || c.is_whitespace())
+                .map(str::to_string)
+                .collect::<Vec<_>>()
+        })
+        .filter(|s| !s.is_empty())
+        .collect()
 }
 
 /// Linear interpolation of (t, y) at time `s`, held at the ends.
@@ -90,9 +219,10 @@ fn interpolate(t: &[f64], y: &[f64], s: f64) -> f64 {
     if t1 > t0 { y[k - 1] + (y[k] - y[k - 1]) * (s - t0) / (t1 - t0) } else { y[k] }
 }
 
-/// Builds the panels θ0, θ1, τ (and errors against the first trajectory).
+/// Builds the panels θ0, θ1, τ (and errors against the first trajectory). With `wrap_angles`
+/// the angles are drawn in [−π, π], the line broken where it crosses ±π, and the errors are
+/// those of the wrapped angles, |wrap(θ − θref)| ≤ π.
 pub fn panels(trajs: &[TrajectoryColumns], wrap_angles: bool, errors: bool) -> Vec<Panel> {
-    let angle = |v: &Vec<f64>| if wrap_angles { v.iter().map(|&a| wrap(a)).collect() } else { v.clone() };
     type Pick = fn(&TrajectoryColumns) -> Option<&Vec<f64>>;
     let quantities: [(&str, Pick, bool); 3] = [
         ("θ0 [rad]", |t| t.theta0.as_ref(), true),
@@ -104,10 +234,10 @@ pub fn panels(trajs: &[TrajectoryColumns], wrap_angles: bool, errors: bool) -> V
         let curves: Vec<Curve> = trajs
             .iter()
             .filter_map(|tr| {
-                pick(tr).map(|y| Curve {
-                    label: tr.name.clone(),
-                    t: tr.t.clone(),
-                    y: if is_angle { angle(y) } else { y.clone() },
+                pick(tr).map(|y| {
+                    let (t, y) =
+                        if is_angle && wrap_angles { wrapped_with_breaks(&tr.t, y) } else { (tr.t.clone(), y.clone()) };
+                    Curve { label: tr.name.clone(), t, y }
                 })
             })
             .collect();
@@ -123,15 +253,19 @@ pub fn panels(trajs: &[TrajectoryColumns], wrap_angles: bool, errors: bool) -> V
             let curves: Vec<Curve> = trajs[1..]
                 .iter()
                 .filter_map(|tr| {
-                    pick(tr).map(|y| Curve {
-                        label: format!("{} vs {}", tr.name, trajs[0].name),
-                        t: trajs[0].t.clone(),
-                        y: trajs[0]
-                            .t
-                            .iter()
-                            .zip(reference)
-                            .map(|(&s, &r)| (interpolate(&tr.t, y, s) - r).abs())
-                            .collect(),
+                    pick(tr).map(|y| {
+                        // Wrapped, the other angle is interpolated along its unwrapped course
+                        // (never across a wrap) and the difference taken the short way round.
+                        let y = if wrap_angles { unwrapped(y) } else { y.clone() };
+                        let e = |s: f64, r: f64| {
+                            let d = interpolate(&tr.t, &y, s) - r;
+                            if wrap_angles { wrap(d).abs() } else { d.abs() }
+                        };
+                        Curve {
+                            label: format!("{} vs {}", tr.name, trajs[0].name),
+                            t: trajs[0].t.clone(),
+                            y: trajs[0].t.iter().zip(reference).map(|(&s, &r)| e(s, r)).collect(),
+                        }
                     })
                 })
                 .collect();
@@ -145,7 +279,11 @@ pub fn panels(trajs: &[TrajectoryColumns], wrap_angles: bool, errors: bool) -> V
 
 /// Runs `furuta plot`.
 pub fn run(a: &PlotArgs) -> Result<ExitCode> {
-    let trajs = a.inputs.iter().map(|p| read_trajectory(p)).collect::<Result<Vec<_>>>()?;
+    crate::plot::check_extension(&a.output)?;
+    let inputs: Vec<&Path> = a.inputs.iter().map(|p| p.as_path()).collect();
+    crate::output::check_not_input(&[(a.output.as_path(), "--output")], &inputs)?;
+    let reader = TrajectoryReader::new(&a.format)?;
+    let trajs = a.inputs.iter().map(|p| reader.read(p)).collect::<Result<Vec<_>>>()?;
     stacked(&a.output, &a.title, &panels(&trajs, a.wrap, a.errors))?;
     eprintln!("wrote {}", a.output.display());
     Ok(ExitCode::SUCCESS)

@@ -18,6 +18,8 @@ mod low_rate;
 mod ls_poor_fit;
 mod overwrite;
 mod params_malformed;
+mod plot_log_format;
+mod plot_wrap;
 mod process_noise;
 mod profile;
 mod readme;
