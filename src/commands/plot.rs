@@ -182,7 +182,8 @@ fn default_format() -> Result<LogFormat> {
 
 /// The names in the header of the log at `path` as far as its first lines tell: the cells of
 /// the first line that is not blank (a numpy `# t,tau,…` line without its mark) and of the
-/// first that is not a comment either, split at any of `,`, `;`, tab and spaces. Empty for a
+/// first that is not a comment either, split at any of `,`, `;`, tab and spaces, quotes
+/// removed. Empty for a
 /// file that cannot be read (the log reader then says why).
 fn header_names(path: &Path, format: &LogFormat) -> Vec<String> {
     use std::io::Read;
@@ -199,7 +200,7 @@ fn header_names(path: &Path, format: &LogFormat) -> Vec<String> {
         .flat_map(|l| {
             l.trim_start_matches(|c| Some(c) == comment)
                 .split(|c: char| c == ',' || c == ';' || c.is_whitespace())
-                .map(str::to_string)
+                .map(|cell| cell.trim_matches('"').to_string())
                 .collect::<Vec<_>>()
         })
         .filter(|s| !s.is_empty())
