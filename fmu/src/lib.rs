@@ -5,8 +5,8 @@
 //! over the model of `furuta-model`, with exact directional derivatives from
 //! the model run in dual numbers. As an `rlib` it gives the packer (the `furuta-fmu-pack`
 //! crate, which writes modelDescription.xml and the .fmu archive) the variable
-//! table ([`variables()`]) and the [`guid()`] the binary checks, so the XML and
-//! the binary cannot disagree.
+//! table ([`variables()`]) and the GUID ([`guid_for`], whose structural part the binary
+//! checks with [`structure_matches`]), so the XML and the binary cannot disagree.
 //!
 //! The layers: the FMI 2.0 front end (`fmi2`: the C types, the exports one
 //! line each, and the boundary that null-checks, builds slices, catches
@@ -29,11 +29,13 @@ mod variables;
 pub use error::FmiError;
 pub use fmi2::fmi2_c;
 pub use fmi2::types::Status;
-pub use guid::guid;
+pub use guid::{guid, guid_for, structure_matches};
 pub use instance::{Category, DEFAULT_TOLERANCE, EventInfo, Interface, Mode};
 pub use resources::PARAMETER_FILE;
 pub use state::{FORMAT_VERSION, SERIALIZED_SIZE, StateError};
-pub use variables::{Causality, Initial, Phase, Slot, StartValue, VarType, Variability, Variable, variables};
+pub use variables::{
+    Causality, DEFAULT_CPR, Defaults, Initial, Phase, Slot, StartValue, VarType, Variability, Variable, variables,
+};
 
 /// The FMI model identifier: the name of the binary inside the FMU (`Furuta.so`).
 pub const MODEL_IDENTIFIER: &str = "Furuta";

@@ -10,6 +10,7 @@ mod animate_cli;
 mod arm_locked_l1;
 mod error_names;
 mod examples_run;
+mod fmu_installed;
 mod ident_malformed;
 mod ident_robust;
 mod identify;
