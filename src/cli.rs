@@ -128,7 +128,13 @@ pub struct LogFormatArgs {
     /// The log has no header row: give columns by number (1-based).
     #[arg(long)]
     pub no_header: bool,
-    /// Time column: a header name, or a 1-based number.
+    /// Field delimiter: `,` `;` `tab` or `space` (one or more spaces or tabs; also `whitespace`).
+    /// Default: seen from the header (or first row): `,` where it has one, else `;`, else tabs,
+    /// else spaces.
+    #[arg(long, value_name = "D", value_parser = ["," , ";", "tab", "space", "whitespace"])]
+    pub delimiter: Option<String>,
+    /// Time column: a header name, or a 1-based number. Default `t`, or `time` in a log that has
+    /// no `t` (FMPy's result files).
     #[arg(long, value_name = "COLUMN", default_value = "t")]
     pub time_column: String,
     /// Seconds per unit of the time column (0.001 for milliseconds).
@@ -137,12 +143,29 @@ pub struct LogFormatArgs {
     /// No time column: samples are this many seconds apart.
     #[arg(long, value_name = "S", conflicts_with_all = ["time_column", "time_scale"], allow_negative_numbers = true)]
     pub sample_period: Option<f64>,
+    /// Largest deviation of a sample interval from the median period, as a fraction of the period.
+    /// An interval longer than 1.5 periods (and beyond this) is a gap: the log is read as
+    /// separate pieces on either side of it, each with its own initial state.
+    #[arg(long, value_name = "FRACTION", default_value_t = 0.02, allow_negative_numbers = true)]
+    pub jitter: f64,
+    /// Read only the rows at this time or later [s] (in seconds after --time-scale).
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub start: Option<f64>,
+    /// Read only the rows at this time or earlier [s].
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub stop: Option<f64>,
     /// Torque column (name or number).
     #[arg(long, value_name = "COLUMN", default_value = "tau")]
     pub tau_column: String,
     /// Newton-metres per unit of the torque column.
     #[arg(long, value_name = "N.m", default_value_t = 1.0, allow_negative_numbers = true)]
     pub tau_scale: f64,
+    /// Which sample interval the torque of a row acts on: `after` its time, [t_k, t_k+1) (a rig
+    /// logger's command, `furuta synth`), or `before` it, [t_k−1, t_k): FMPy's result files record
+    /// an input with the outputs at the end of the step it acted on, so read them with `before`
+    /// (the first row's torque is then unused and the last row dropped).
+    #[arg(long, value_name = "WHEN", default_value = "after", value_parser = ["after", "before"])]
+    pub tau_acts: String,
     /// Arm angle column (name or number).
     #[arg(long, value_name = "COLUMN", default_value = "theta0")]
     pub theta0_column: String,
@@ -152,11 +175,25 @@ pub struct LogFormatArgs {
     /// Angles are in degrees (instead of radians).
     #[arg(long)]
     pub degrees: bool,
-    /// The arm angle is in raw ×4 encoder counts of an encoder with this many lines (seed rig: 500).
-    #[arg(long, value_name = "CPR")]
+    /// The arm angle is in raw ×4 (quadrature) counts of an encoder with N lines: 4·N counts per
+    /// revolution (seed rig: 500 lines, 2000 counts/rev).
+    #[arg(long, value_name = "N", conflicts_with_all = ["counts0", "cpr0"])]
+    pub lines0: Option<u32>,
+    /// The pendulum angle is in raw ×4 counts of an encoder with N lines: 4·N counts per
+    /// revolution (seed rig: 1024 lines, 4096 counts/rev).
+    #[arg(long, value_name = "N", conflicts_with_all = ["counts1", "cpr1"])]
+    pub lines1: Option<u32>,
+    /// The arm angle is in raw counts, N per revolution (a ×4-decoded 500-line encoder: 2000).
+    #[arg(long, value_name = "N", conflicts_with = "cpr0")]
+    pub counts0: Option<u32>,
+    /// The pendulum angle is in raw counts, N per revolution (a ×4-decoded 1024-line encoder: 4096).
+    #[arg(long, value_name = "N", conflicts_with = "cpr1")]
+    pub counts1: Option<u32>,
+    /// Deprecated name of --lines0 (encoder lines, not counts per revolution).
+    #[arg(long, value_name = "N", hide = true)]
     pub cpr0: Option<u32>,
-    /// The pendulum angle is in raw ×4 encoder counts of an encoder with this many lines (seed rig: 1024).
-    #[arg(long, value_name = "CPR")]
+    /// Deprecated name of --lines1 (encoder lines, not counts per revolution).
+    #[arg(long, value_name = "N", hide = true)]
     pub cpr1: Option<u32>,
     /// The recorded pendulum angle is 0 hanging (θ1 = recorded + π).
     #[arg(long)]

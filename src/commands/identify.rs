@@ -2,7 +2,8 @@
 
 use crate::cli::{IdentifyArgs, LogFormatArgs};
 use anyhow::{Context, Result};
-use furuta_ident::log::{AngleUnit, Column, LogFormat, TimeBase, read_log};
+use furuta_ident::RigLog;
+use furuta_ident::log::{AngleUnit, Column, Delimiter, LogFormat, TauActs, TimeBase};
 use furuta_ident::pipeline::{IdentifySettings, identify};
 use furuta_ident::profile::{self, ProfileSettings};
 use furuta_ident::{FitStatus, Method, report};
@@ -69,7 +70,7 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
         .collect();
     let inputs: Vec<&std::path::Path> = a.logs.iter().map(|p| p.as_path()).chain(a.params.as_deref()).collect();
     crate::output::check_not_input(&outputs, &inputs)?;
-    let logs = a.logs.iter().map(|p| read_log(p, &format)).collect::<Result<Vec<_>, _>>()?;
+    let logs = read_logs(&a.logs, &format)?;
     // The parameters to profile are checked before the fit, so a bad name costs no fit.
     let profiled = match &a.profile {
         Some(list) => {
@@ -158,31 +159,73 @@ fn column(s: &str) -> Column {
     }
 }
 
-/// The log format the options `f` describe (shared with `furuta validate`).
-pub(super) fn log_format(f: &LogFormatArgs) -> Result<LogFormat> {
-    let unit = |cpr: Option<u32>| match cpr {
-        Some(cpr) => AngleUnit::Counts { cpr },
-        None if f.degrees => AngleUnit::Degrees,
-        None => AngleUnit::Radians,
+/// The log format the options `f` describe (shared with `furuta validate`, `plot` and
+/// `animate`). Prints a note on standard error for a deprecated option (`--cpr0`, `--cpr1`).
+///
+/// # Errors
+/// None today beyond clap's own checks; the format's values are checked when a log is read.
+pub(crate) fn log_format(f: &LogFormatArgs) -> Result<LogFormat> {
+    for (axis, cpr) in [(0, f.cpr0), (1, f.cpr1)] {
+        if let Some(n) = cpr {
+            eprintln!(
+                "note: --cpr{axis} {n} means an encoder of {n} lines, 4·{n} = {} raw ×4 counts per revolution: it is \
+                 --lines{axis} {n} (give --counts{axis} N for N counts per revolution)",
+                4 * u64::from(n)
+            );
+        }
+    }
+    let unit = |lines: Option<u32>, counts: Option<u32>| match (lines, counts) {
+        (Some(lines), _) => AngleUnit::Lines { lines },
+        (None, Some(per_rev)) => AngleUnit::Counts { per_rev },
+        (None, None) if f.degrees => AngleUnit::Degrees,
+        (None, None) => AngleUnit::Radians,
     };
     Ok(LogFormat {
         header: !f.no_header,
+        delimiter: match f.delimiter.as_deref() {
+            Some(",") => Delimiter::Byte(b','),
+            Some(";") => Delimiter::Byte(b';'),
+            Some("tab") => Delimiter::Byte(b'\t'),
+            Some(_) => Delimiter::Whitespace,
+            None => Delimiter::Detect,
+        },
         time: match f.sample_period {
             Some(period) => TimeBase::Period { period },
             None => TimeBase::Column { column: column(&f.time_column), scale: f.time_scale },
         },
         tau: column(&f.tau_column),
         tau_scale: f.tau_scale,
+        tau_acts: if f.tau_acts == "before" { TauActs::Before } else { TauActs::After },
         theta0: column(&f.theta0_column),
         theta1: column(&f.theta1_column),
-        angle0: unit(f.cpr0),
-        angle1: unit(f.cpr1),
+        angle0: unit(f.lines0.or(f.cpr0), f.counts0),
+        angle1: unit(f.lines1.or(f.cpr1), f.counts1),
         theta0_reversed: f.reverse_theta0,
         theta1_reversed: f.reverse_theta1,
         theta1_hanging_zero: f.theta1_zero_hanging,
         arm_locked: f.arm_locked,
+        jitter_tolerance: f.jitter,
+        start: f.start,
+        stop: f.stop,
         ..LogFormat::default()
     })
+}
+
+/// Reads every log at `paths` with `format`, splitting each at its gaps in time (every piece a
+/// log of its own), and prints the reader's notes on standard error.
+///
+/// # Errors
+/// The first log that cannot be read.
+pub(crate) fn read_logs(paths: &[std::path::PathBuf], format: &LogFormat) -> Result<Vec<RigLog>> {
+    let mut logs = Vec::new();
+    for path in paths {
+        let read = furuta_ident::log::read_logs(path, format)?;
+        for note in &read.notes {
+            eprintln!("note: {note}");
+        }
+        logs.extend(read.logs);
+    }
+    Ok(logs)
 }
 
 /// The parameters' names, comma-separated.

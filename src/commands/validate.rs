@@ -2,7 +2,6 @@
 
 use crate::cli::ValidateArgs;
 use anyhow::Result;
-use furuta_ident::log::read_log;
 use furuta_ident::oe::OutputErrorSettings;
 use furuta_ident::{report, validate};
 use std::process::ExitCode;
@@ -17,7 +16,7 @@ pub fn run(a: &ValidateArgs) -> Result<ExitCode> {
         let inputs: Vec<&std::path::Path> = a.logs.iter().map(|p| p.as_path()).chain([a.params.as_path()]).collect();
         crate::output::check_not_input(&[(path.as_path(), "--json")], &inputs)?;
     }
-    let logs = a.logs.iter().map(|p| read_log(p, &format)).collect::<Result<Vec<_>, _>>()?;
+    let logs = super::identify::read_logs(&a.logs, &format)?;
     let v = validate::validate(&logs, &params, &OutputErrorSettings::default())?;
     print!("{}", validate::table(&v));
     if let Some(path) = &a.json {

@@ -36,32 +36,73 @@ pub enum AngleUnit {
     Radians,
     /// Degrees.
     Degrees,
-    /// Raw counts of an incremental encoder with `cpr` lines per revolution,
-    /// decoded ×4 (quadrature): angle = counts·2π/(4·CPR), and the log's
-    /// resolution is set to 2π/(4·CPR).
+    /// Raw ×4 (quadrature) counts of an incremental encoder with `lines` lines
+    /// per revolution: 4·`lines` counts per revolution, angle = counts·2π/(4·lines)
+    /// (command line: `--lines0`, `--lines1`).
+    Lines {
+        /// Encoder lines per revolution N before ×4 decoding [1] (`furuta synth` defaults: 500 arm, 1024 pendulum).
+        lines: u32,
+    },
+    /// Raw counts, `per_rev` of them per revolution: angle = counts·2π/`per_rev`
+    /// (command line: `--counts0`, `--counts1`).
     Counts {
-        /// Encoder lines per revolution (CPR) before ×4 decoding (`furuta synth` defaults: 500 arm, 1024 pendulum).
-        cpr: u32,
+        /// Counts per revolution [1] (a ×4-decoded 500-line encoder: 2000).
+        per_rev: u32,
     },
 }
 
 impl AngleUnit {
     /// Radians per recorded unit.
     pub(super) fn scale(self) -> f64 {
-        match self {
-            AngleUnit::Radians => 1.0,
-            AngleUnit::Degrees => PI / 180.0,
-            AngleUnit::Counts { cpr } => crate::quantisation::encoder_resolution(f64::from(cpr)),
+        match self.counts_per_rev() {
+            Some(n) => 2.0 * PI / n,
+            None if self == AngleUnit::Degrees => PI / 180.0,
+            None => 1.0,
         }
     }
 
-    /// Quantisation step [rad], known only for encoder counts.
-    pub(super) fn resolution(self) -> Option<f64> {
+    /// Counts per revolution [1] of a unit of raw encoder counts; `None` for radians and degrees.
+    pub fn counts_per_rev(self) -> Option<f64> {
         match self {
-            AngleUnit::Counts { .. } => Some(self.scale()),
-            _ => None,
+            AngleUnit::Lines { lines } => Some(4.0 * f64::from(lines)),
+            AngleUnit::Counts { per_rev } => Some(f64::from(per_rev)),
+            AngleUnit::Radians | AngleUnit::Degrees => None,
         }
     }
+
+    /// The command-line option that declares this unit for angle `axis` (0 arm, 1 pendulum),
+    /// with its value (`--lines0 500`); `None` for radians and degrees.
+    pub fn option(self, axis: usize) -> Option<String> {
+        match self {
+            AngleUnit::Lines { lines } => Some(format!("--lines{axis} {lines}")),
+            AngleUnit::Counts { per_rev } => Some(format!("--counts{axis} {per_rev}")),
+            AngleUnit::Radians | AngleUnit::Degrees => None,
+        }
+    }
+}
+
+/// How the fields of a row are separated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Delimiter {
+    /// Seen from the first lines: `,` where the first row (or header) has one, else `;`, else
+    /// tabs, else runs of spaces and tabs.
+    Detect,
+    /// This one byte (`,`, `;`, a tab).
+    Byte(u8),
+    /// One or more spaces or tabs; leading and trailing ones are ignored.
+    Whitespace,
+}
+
+/// Which sample interval the torque recorded in row k acts on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TauActs {
+    /// On [t_k, t_k+1), from its row's time on (a zero-order hold, as `furuta synth` and rig
+    /// loggers that write the command they are about to apply record it). The default.
+    After,
+    /// On [t_k−1, t_k), up to its row's time (FMPy's result files: an input is recorded with the
+    /// outputs at the end of the step it acted on). Read as the torque of row k+1 applied from
+    /// t_k; the first row's torque is unused and the last row of each piece is dropped.
+    Before,
 }
 
 /// How time is recorded in a log.
@@ -104,16 +145,19 @@ pub enum TimeBase {
 pub struct LogFormat {
     /// The first record is a header naming the columns. Default true.
     pub header: bool,
-    /// Field delimiter. Default `b','`.
-    pub delimiter: u8,
+    /// Field delimiter. Default [`Delimiter::Detect`].
+    pub delimiter: Delimiter,
     /// Lines starting with this byte are comments and skipped. Default `Some(b'#')`.
     pub comment: Option<u8>,
-    /// Where the time comes from. Default: column `t` in seconds.
+    /// Where the time comes from. Default: column `t` in seconds (a header without `t` but
+    /// with `time`, as FMPy writes, has its `time` read instead).
     pub time: TimeBase,
     /// Motor torque column. Default `tau`. Not read for arm-locked logs.
     pub tau: Column,
     /// Newton-metres per recorded torque unit [N·m]. Default 1.
     pub tau_scale: f64,
+    /// Which interval a row's torque acts on. Default [`TauActs::After`].
+    pub tau_acts: TauActs,
     /// Arm angle column. Default `theta0`. Not read for arm-locked logs.
     pub theta0: Column,
     /// Pendulum angle column. Default `theta1`.
@@ -131,17 +175,28 @@ pub struct LogFormat {
     /// The arm was held still: only the time (if any) and pendulum columns are read; θ0 = 0 and τ = 0. Default false.
     pub arm_locked: bool,
     /// Largest allowed deviation of each sample interval from the median interval,
-    /// relative to h [1]. Default 0.02 (2 %): tighter than any real sampling
-    /// problem (a missed sample is 100 %), looser than timestamps rounded to
-    /// the logger's clock.
+    /// relative to h [1] (command line: `--jitter`). Default 0.02 (2 %): tighter than any real
+    /// sampling problem (a missed sample is 100 %), looser than timestamps rounded to the
+    /// logger's clock. An interval longer than [`GAP_PERIODS`] periods (and beyond the
+    /// tolerance) is a gap: the log is read as pieces on either side of it.
     pub jitter_tolerance: f64,
-    /// Fewest samples a log must have. Default 10.
+    /// Only the rows at this time or later are read [s] (after `time` scaling). Default none.
+    pub start: Option<f64>,
+    /// Only the rows at this time or earlier are read [s]. Default none.
+    pub stop: Option<f64>,
+    /// Fewest samples a log (or each piece of a log split at gaps) must have; shorter pieces
+    /// are dropped with a note. Default 10.
     pub min_samples: usize,
     /// Most samples a log may have; a longer log is refused at the first row
     /// beyond the limit, so reading stays bounded in time and memory. Default
     /// [`MAX_SAMPLES`].
     pub max_samples: usize,
 }
+
+/// An interval longer than this many median sample periods [1] (and beyond
+/// [`LogFormat::jitter_tolerance`]) is a gap in the log, not jitter: 1.5, half-way between one
+/// period and a missed sample.
+pub const GAP_PERIODS: f64 = 1.5;
 
 /// The default [`LogFormat::max_samples`]: 2 000 000 samples, 33 minutes at
 /// 1 kHz, far longer than an identification experiment needs.
@@ -164,11 +219,12 @@ impl Default for LogFormat {
     fn default() -> Self {
         Self {
             header: true,
-            delimiter: b',',
+            delimiter: Delimiter::Detect,
             comment: Some(b'#'),
             time: TimeBase::Column { column: Column::name("t"), scale: 1.0 },
             tau: Column::name("tau"),
             tau_scale: 1.0,
+            tau_acts: TauActs::After,
             theta0: Column::name("theta0"),
             theta1: Column::name("theta1"),
             angle0: AngleUnit::Radians,
@@ -178,6 +234,8 @@ impl Default for LogFormat {
             theta1_hanging_zero: false,
             arm_locked: false,
             jitter_tolerance: 0.02,
+            start: None,
+            stop: None,
             min_samples: 10,
             max_samples: MAX_SAMPLES,
         }
@@ -190,7 +248,9 @@ impl LogFormat {
         Self { arm_locked: true, ..Self::default() }
     }
 
-    /// Checks that the format can be used: positive scales and periods, CPR ≥ 1, columns that can be found.
+    /// Checks that the format can be used: positive scales and periods, at least one count per
+    /// revolution, a jitter tolerance in (0, 1), a time window that is not empty, columns that
+    /// can be found. Every error names the command-line option that sets the value.
     pub(super) fn check(&self) -> Result<(), IdentError> {
         let bad = |name: &str, message: String| Err(IdentError::InvalidOption { name: name.to_string(), message });
         match &self.time {
@@ -205,26 +265,53 @@ impl LogFormat {
         if !(self.tau_scale.is_finite() && self.tau_scale != 0.0) {
             return bad("tau-scale", format!("{} is not a usable scale", self.tau_scale));
         }
-        for (name, unit) in [("cpr0", self.angle0), ("cpr1", self.angle1)] {
-            if let AngleUnit::Counts { cpr: 0 } = unit {
-                return bad(name, "the encoder's CPR must be at least 1".to_string());
+        for (axis, unit) in [(0, self.angle0), (1, self.angle1)] {
+            match unit {
+                AngleUnit::Lines { lines: 0 } => {
+                    return bad(&format!("lines{axis}"), "an encoder has at least 1 line".to_string());
+                }
+                AngleUnit::Counts { per_rev: 0 } => {
+                    return bad(&format!("counts{axis}"), "a revolution has at least 1 count".to_string());
+                }
+                _ => {}
             }
         }
         if !(self.jitter_tolerance.is_finite() && self.jitter_tolerance > 0.0 && self.jitter_tolerance < 1.0) {
-            return bad("jitter-tolerance", format!("{} is not in (0, 1)", self.jitter_tolerance));
-        }
-        let columns =
-            [&self.tau, &self.theta0].into_iter().filter(|_| !self.arm_locked).chain(Some(&self.theta1)).chain(
-                match &self.time {
-                    TimeBase::Column { column, .. } => Some(column),
-                    TimeBase::Period { .. } => None,
-                },
+            return bad(
+                "jitter",
+                format!("{} is not a fraction of the sample period in (0, 1)", self.jitter_tolerance),
             );
-        for c in columns {
+        }
+        for (name, v) in [("start", self.start), ("stop", self.stop)] {
+            if let Some(v) = v.filter(|v| !v.is_finite()) {
+                return bad(name, format!("{v} is not a time in seconds"));
+            }
+        }
+        if let (Some(a), Some(b)) = (self.start, self.stop) {
+            if b <= a {
+                return bad("stop", format!("{b} s is not after --start {a} s: the window is empty"));
+            }
+        }
+        let time = match &self.time {
+            TimeBase::Column { column, .. } => Some((column, "time-column")),
+            TimeBase::Period { .. } => None,
+        };
+        let columns = [(&self.tau, "tau-column"), (&self.theta0, "theta0-column")]
+            .into_iter()
+            .filter(|_| !self.arm_locked)
+            .chain(Some((&self.theta1, "theta1-column")))
+            .chain(time);
+        for (c, option) in columns {
             match c {
-                Column::Index(0) => return bad("column", "column numbers start at 1".to_string()),
+                Column::Index(0) => return bad(option, "column numbers start at 1".to_string()),
                 Column::Name(n) if !self.header => {
-                    return bad("column", format!("column `{n}` is given by name, but the log has no header"));
+                    return bad(
+                        option,
+                        format!(
+                            "column `{n}` is given by name, but --no-header says the log has no header: give \
+                             --{option} the column's number (1-based), or drop --no-header"
+                        ),
+                    );
                 }
                 _ => {}
             }

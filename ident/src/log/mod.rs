@@ -24,8 +24,10 @@ use std::path::Path;
 
 use crate::IdentError;
 
-pub use format::{AngleUnit, Column, LogFormat, MAX_LINE_BYTES, MAX_SAMPLES, TimeBase};
-pub use read::{parse_log, read_log};
+pub use format::{
+    AngleUnit, Column, Delimiter, GAP_PERIODS, LogFormat, MAX_LINE_BYTES, MAX_SAMPLES, TauActs, TimeBase,
+};
+pub use read::{LogRead, parse_log, parse_logs, read_log, read_logs};
 
 /// One recorded open-loop experiment, in SI units, uniformly sampled.
 #[derive(Debug, Clone, PartialEq)]

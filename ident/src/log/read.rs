@@ -1,19 +1,93 @@
 //! Reading and parsing rig logs, streaming and with every problem located.
 
 use std::f64::consts::PI;
+use std::io::Read;
 use std::path::Path;
 
-use super::{Column, LogFormat, MAX_LINE_BYTES, RigLog, TimeBase};
+use super::{AngleUnit, Column, Delimiter, GAP_PERIODS, LogFormat, MAX_LINE_BYTES, RigLog, TauActs, TimeBase};
 use crate::IdentError;
+
+/// What reading one log file gives: the log (or its pieces between gaps in time) and what the
+/// reader noticed and did about it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogRead {
+    /// The log, or the pieces between its gaps in time order, each a log of its own (its own
+    /// initial state in a fit). A piece's [`RigLog::source`] is the file and the piece's time
+    /// span, e.g. `log.csv [t 0–4.2 s]`.
+    pub logs: Vec<RigLog>,
+    /// Sentences, each naming the file, on what the reader did that changes the data: angles
+    /// unwrapped, the log split at gaps, short pieces dropped, a resolution taken from the data.
+    pub notes: Vec<String>,
+}
 
 /// Reads a rig log from a file, streaming: memory stays bounded by
 /// [`LogFormat::max_samples`] and [`MAX_LINE_BYTES`] whatever the file's size.
+/// A gap in the time column splits the log into pieces (see [`parse_logs`]).
 ///
 /// # Errors
 /// [`IdentError::Io`] if the file cannot be opened or read, and every error of
-/// [`parse_log`]; bytes that are not UTF-8 (a binary file) are an
+/// [`parse_logs`]; bytes that are not UTF-8 (a binary file) are an
 /// [`IdentError::Log`] at their line and field.
+pub fn read_logs(path: &Path, format: &LogFormat) -> Result<LogRead, IdentError> {
+    read_file(path, format, true)
+}
+
+/// Reads a rig log from a file as one piece: [`read_logs`], with a gap in the time column an
+/// error at its line instead of a split. Notes are not returned (angles are still unwrapped).
+///
+/// # Errors
+/// Those of [`read_logs`], and [`IdentError::Log`] at a gap.
 pub fn read_log(path: &Path, format: &LogFormat) -> Result<RigLog, IdentError> {
+    read_file(path, format, false).map(one)
+}
+
+/// Parses a rig log from text; `source` names it in messages and in [`RigLog::source`].
+///
+/// Accepts CRLF line ends, a UTF-8 byte-order mark, blank lines and a missing or extra final
+/// line end; the delimiter is detected ([`Delimiter::Detect`]) unless given. Time must
+/// increase; within a piece it must be uniform within [`LogFormat::jitter_tolerance`], and an
+/// interval longer than [`GAP_PERIODS`] periods is a gap that starts a new piece (a note says
+/// so; pieces shorter than [`LogFormat::min_samples`] are dropped, with a note). Every piece's
+/// times are the uniform grid t₀ + k·h, with h the mean period of the intervals that are not
+/// gaps (one h for the whole file). Angles that the logger wrapped into one turn ([0, 2π) or
+/// (−π, π], or their degrees) are unwrapped, with a note. Raw encoder counts
+/// ([`AngleUnit::Lines`], [`AngleUnit::Counts`]) must be whole numbers; when they only take
+/// multiples of k > 1 counts, the resolution is k counts (a note says so) if k divides the
+/// declared counts per revolution, and the log is refused otherwise.
+///
+/// # Errors
+/// - [`IdentError::InvalidOption`] for a format that cannot be used (a zero line count, a
+///   column named without a header, …), naming the command-line option;
+/// - [`IdentError::Log`] with line and column, and the line quoted, for a missing column (line
+///   of the header), a column named twice, a short row, a cell that is not a number, NaN or
+///   infinite, a count that is not whole, time not increasing, an interval off the median
+///   period, the first row beyond [`LogFormat::max_samples`], a line longer than
+///   [`MAX_LINE_BYTES`];
+/// - [`IdentError::LogFile`] for a log with fewer than [`LogFormat::min_samples`] samples
+///   (or no piece that long), or counts whose step does not divide a revolution.
+pub fn parse_logs(text: &str, source: &str, format: &LogFormat) -> Result<LogRead, IdentError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let quote = |line: usize| text.lines().nth(line.checked_sub(1)?).map(str::to_string);
+    parse_reader(text.as_bytes(), source, format, &quote, true)
+}
+
+/// [`parse_logs`] as one piece: a gap in the time column is an error at its line.
+///
+/// # Errors
+/// Those of [`parse_logs`], and [`IdentError::Log`] at a gap.
+pub fn parse_log(text: &str, source: &str, format: &LogFormat) -> Result<RigLog, IdentError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let quote = |line: usize| text.lines().nth(line.checked_sub(1)?).map(str::to_string);
+    parse_reader(text.as_bytes(), source, format, &quote, false).map(one)
+}
+
+/// The one log of a read that was not split.
+fn one(read: LogRead) -> RigLog {
+    read.logs.into_iter().next().expect("a read that is not split gives exactly one log")
+}
+
+/// [`read_logs`] (`split`) or [`read_log`].
+fn read_file(path: &Path, format: &LogFormat, split: bool) -> Result<LogRead, IdentError> {
     let file = path.display().to_string();
     let io = |error| IdentError::Io { file: file.clone(), error };
     let mut reader = std::io::BufReader::new(std::fs::File::open(path).map_err(io)?);
@@ -22,27 +96,55 @@ pub fn read_log(path: &Path, format: &LogFormat) -> Result<RigLog, IdentError> {
     if bom {
         std::io::BufRead::consume(&mut reader, 3);
     }
-    parse_reader(reader, &file, format)
+    parse_reader(reader, &file, format, &|line| file_line(path, line), split)
 }
 
-/// Parses a rig log from text; `source` names it in messages and becomes [`RigLog::source`].
-///
-/// Accepts CRLF line ends, a UTF-8 byte-order mark, blank lines and a missing or
-/// extra final line end. Time must increase and be uniform within
-/// [`LogFormat::jitter_tolerance`]; the returned times are the uniform grid
-/// t[0] + k·h, with h the mean period.
-///
-/// # Errors
-/// - [`IdentError::InvalidOption`] for a format that cannot be used (a zero CPR, a column named without a header, …);
-/// - [`IdentError::Log`] with line and column for a missing column (line of the header), a short row,
-///   a cell that is not a number, NaN or infinite, time not increasing, an interval off the mean period;
-/// - [`IdentError::LogFile`] for a log with fewer than [`LogFormat::min_samples`] samples.
-/// - [`IdentError::Log`] at the first row beyond [`LogFormat::max_samples`], or
-///   a line longer than [`MAX_LINE_BYTES`];
-/// - [`IdentError::Log`] at the header for a column named twice.
-pub fn parse_log(text: &str, source: &str, format: &LogFormat) -> Result<RigLog, IdentError> {
-    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    parse_reader(text.as_bytes(), source, format)
+/// Line `line` (1-based) of the file at `path`, read again for an error message; at most
+/// [`MAX_LINE_BYTES`] of it.
+fn file_line(path: &Path, line: usize) -> Option<String> {
+    use std::io::BufRead;
+    let mut r = std::io::BufReader::new(std::fs::File::open(path).ok()?);
+    for _ in 1..line {
+        // Skip a line, however long, without buffering it.
+        loop {
+            let buf = r.fill_buf().ok()?;
+            if buf.is_empty() {
+                return None;
+            }
+            match buf.iter().position(|&b| b == b'\n') {
+                Some(i) => {
+                    r.consume(i + 1);
+                    break;
+                }
+                None => {
+                    let n = buf.len();
+                    r.consume(n);
+                }
+            }
+        }
+    }
+    let mut bytes = Vec::new();
+    r.take(MAX_LINE_BYTES as u64).read_until(b'\n', &mut bytes).ok()?;
+    let text = String::from_utf8_lossy(&bytes).into_owned();
+    Some(text.strip_prefix('\u{feff}').unwrap_or(&text).to_string())
+}
+
+/// Longest quotation of a line in an error message [characters].
+const QUOTE_CHARS: usize = 80;
+
+/// `message`, then line `line`'s text (trimmed, at most [`QUOTE_CHARS`] characters) under it.
+fn quoted(message: String, line: usize, text: Option<String>) -> String {
+    match text.as_deref().map(str::trim).filter(|t| !t.is_empty()) {
+        Some(t) => {
+            let shown: String = if t.chars().count() > QUOTE_CHARS {
+                t.chars().take(QUOTE_CHARS - 1).chain(['…']).collect()
+            } else {
+                t.to_string()
+            };
+            format!("{message}\n{line:>6} | {shown}")
+        }
+        None => message,
+    }
 }
 
 /// Where the time of a sample comes from, resolved against the header.
@@ -54,8 +156,163 @@ enum Time {
     Period(f64),
 }
 
-/// [`parse_log`] on a byte stream (the byte-order mark already skipped).
-fn parse_reader(input: impl std::io::Read, source: &str, format: &LogFormat) -> Result<RigLog, IdentError> {
+/// An angle column being read, in the unit the log records it in.
+struct Angle {
+    /// 0 for the arm, 1 for the pendulum.
+    axis: usize,
+    /// The recorded unit.
+    unit: AngleUnit,
+    /// Radians per recorded unit [rad].
+    scale: f64,
+    /// The previous sample's raw count (counts units only).
+    previous: Option<i64>,
+    /// Greatest common divisor of the nonzero differences of consecutive counts so far [counts].
+    step: u64,
+    /// How many consecutive counts differed.
+    moves: usize,
+}
+
+/// Fewest changes between consecutive counts before their common step is taken as the
+/// data's resolution: with 20, a step of 2 arising by chance is one in a million.
+const MIN_MOVES: usize = 20;
+
+/// Largest count (in magnitude) read exactly as a whole number: 2⁵³.
+const MAX_COUNT: f64 = 9_007_199_254_740_992.0;
+
+impl Angle {
+    fn new(axis: usize, unit: AngleUnit) -> Self {
+        Self { axis, unit, scale: unit.scale(), previous: None, step: 0, moves: 0 }
+    }
+
+    /// θ0 or θ1.
+    fn symbol(&self) -> &'static str {
+        if self.axis == 0 { "θ0" } else { "θ1" }
+    }
+
+    /// Takes a recorded value `v` [recorded unit]: for counts, checks that it is a whole number
+    /// and follows the step between counts. `Err` with the message if it is not whole.
+    fn take(&mut self, v: f64) -> Result<(), String> {
+        let Some(option) = self.unit.option(self.axis) else { return Ok(()) };
+        if v.fract() != 0.0 || v.abs() > MAX_COUNT {
+            return Err(format!(
+                "{} `{v}` is not a whole number of counts, but `{option}` declares raw encoder counts: if \
+                 the column holds radians, drop `{}`; if degrees, give --degrees instead",
+                self.symbol(),
+                option.split(' ').next().unwrap_or_default()
+            ));
+        }
+        let count = v as i64;
+        if let Some(p) = self.previous {
+            let d = count.abs_diff(p);
+            if d != 0 {
+                self.step = gcd(self.step, d);
+                self.moves += 1;
+            }
+        }
+        self.previous = Some(count);
+        Ok(())
+    }
+
+    /// The resolution [rad] of the counts read, with a note when the data step by more than one
+    /// count; `Err` with the message when their step does not divide a revolution.
+    fn resolution(&self, source: &str) -> Result<(Option<f64>, Option<String>), String> {
+        let (Some(per_rev), Some(option)) = (self.unit.counts_per_rev(), self.unit.option(self.axis)) else {
+            return Ok((None, None));
+        };
+        if self.moves < MIN_MOVES || self.step <= 1 {
+            return Ok((Some(self.scale), None));
+        }
+        let k = self.step as f64;
+        let lines = per_rev / (4.0 * k);
+        if per_rev % k != 0.0 {
+            let a = self.axis;
+            return Err(format!(
+                "`{option}` declares {per_rev} counts/rev, but {} only takes multiples of {k} counts, which do \
+                 not divide a revolution: the column does not hold counts of that encoder (raw ×4 counts of an \
+                 N-line encoder step by one count, 4·N of them per revolution: `--lines{a} N`, or `--counts{a} 4N`)",
+                self.symbol()
+            ));
+        }
+        let q = self.scale * k;
+        let encoder = if lines.fract() == 0.0 { format!(", a {lines}-line encoder's ×4 step") } else { String::new() };
+        Ok((
+            Some(q),
+            Some(format!(
+                "{} of {source} only takes multiples of {k} of the {per_rev} counts/rev that `{option}` declares: \
+                 read at {per_rev} counts/rev, with a resolution of {k} counts ({q:.6e} rad{encoder})",
+                self.symbol()
+            )),
+        ))
+    }
+}
+
+/// Greatest common divisor.
+fn gcd(mut a: u64, mut b: u64) -> u64 {
+    while b != 0 {
+        (a, b) = (b, a % b);
+    }
+    a
+}
+
+/// What [`unwrap`] found in an angle.
+enum Wrap {
+    /// No jump larger than π between samples.
+    None,
+    /// Wrapped into one turn and unwrapped: at this many points, the lowest value [rad].
+    Unwrapped(usize, f64),
+    /// A jump larger than π at this sample, but not a wrap (the data move fast, or span more than a turn).
+    Unclear(usize),
+}
+
+/// Largest motion between samples [rad] of an angle that is recognised as wrapped: a wrap is a
+/// jump larger than π where the data otherwise move less than π/4 per sample, and that is a
+/// whole turn to within π/4.
+const WRAP_MOTION: f64 = PI / 4.0;
+
+/// Unwraps `v` [rad] in place if a logger wrapped it into one turn.
+fn unwrap(v: &mut [f64]) -> Wrap {
+    let jumps: Vec<usize> = (1..v.len()).filter(|&k| (v[k] - v[k - 1]).abs() > PI).collect();
+    let Some(&first) = jumps.first() else { return Wrap::None };
+    let motion = (1..v.len()).map(|k| (v[k] - v[k - 1]).abs()).filter(|d| *d <= PI).fold(0.0, f64::max);
+    let turns = |d: f64| (d / (2.0 * PI)).round();
+    let whole = jumps.iter().all(|&k| {
+        let d = v[k] - v[k - 1];
+        (d - 2.0 * PI * turns(d)).abs() <= WRAP_MOTION
+    });
+    let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if motion > WRAP_MOTION || !whole || hi - lo > 2.0 * PI * (1.0 + 1e-9) {
+        return Wrap::Unclear(first);
+    }
+    let mut offset = 0.0;
+    let mut previous = v[0];
+    for x in v.iter_mut().skip(1) {
+        let d = *x - previous;
+        previous = *x;
+        if d.abs() > PI {
+            offset -= 2.0 * PI * turns(d);
+        }
+        *x += offset;
+    }
+    Wrap::Unwrapped(jumps.len(), lo)
+}
+
+/// A time [s] in a piece's name: to the millisecond, without trailing zeros.
+fn seconds(t: f64) -> String {
+    let s = format!("{t:.3}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".to_string() } else { s.to_string() }
+}
+
+/// [`parse_logs`] (`split`) or [`parse_log`] on a byte stream (the byte-order mark already
+/// skipped); `quote` gives a line's text for error messages.
+fn parse_reader(
+    input: impl Read,
+    source: &str,
+    format: &LogFormat,
+    quote: &dyn Fn(usize) -> Option<String>,
+    split: bool,
+) -> Result<LogRead, IdentError> {
     format.check()?;
     let (input, detected) = sniff(input, format).map_err(|error| IdentError::Io { file: source.to_string(), error })?;
     let format = &detected;
@@ -63,12 +320,18 @@ fn parse_reader(input: impl std::io::Read, source: &str, format: &LogFormat) -> 
         file: source.to_string(),
         line,
         column,
-        message,
+        message: quoted(message, line, quote(line)),
+    };
+    let file_error = |message: String| IdentError::LogFile { file: source.to_string(), message };
+    let (input, delimiter): (Box<dyn Read + '_>, u8) = match format.delimiter {
+        Delimiter::Whitespace => (Box::new(Spaces::new(input)), b','),
+        Delimiter::Byte(b) => (Box::new(input), b),
+        Delimiter::Detect => (Box::new(input), b','),
     };
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(false)
         .flexible(true)
-        .delimiter(format.delimiter)
+        .delimiter(delimiter)
         .comment(format.comment)
         .trim(csv::Trim::All)
         .from_reader(LineLimit { inner: input, line: 1, line_bytes: 0 });
@@ -82,79 +345,92 @@ fn parse_reader(input: impl std::io::Read, source: &str, format: &LogFormat) -> 
                 header_line = r.position().map_or(1, |p| p.line() as usize);
                 Some(r.iter().map(str::to_string).collect())
             }
-            Some(Err(e)) => return Err(csv_error(source, &e)),
-            None => return Err(IdentError::LogFile { file: source.to_string(), message: "the log is empty".into() }),
+            Some(Err(e)) => return Err(csv_error(source, &e, quote)),
+            None => return Err(file_error("the log is empty".into())),
         }
     } else {
         None
     };
-    let resolve = |c: &Column, what: &str| -> Result<usize, IdentError> {
+    let resolve = |c: &Column, what: &str, option: &str| -> Result<usize, IdentError> {
         match (c, &header) {
             (Column::Index(i), _) => Ok(i - 1),
             (Column::Name(n), Some(h)) => {
-                let mut found = h.iter().enumerate().filter(|(_, x)| *x == n).map(|(i, _)| i);
-                let first = found.next().ok_or_else(|| {
+                let position = |name: &str| {
+                    let mut found = h.iter().enumerate().filter(|(_, x)| *x == name).map(|(i, _)| i);
+                    (found.next(), found.next())
+                };
+                // FMPy's result files name the time `time`.
+                let (n, (first, second)) = match position(n) {
+                    (None, _) if n == "t" && option == "time-column" && position("time").0.is_some() => {
+                        ("time", position("time"))
+                    }
+                    found => (n.as_str(), found),
+                };
+                let first = first.ok_or_else(|| {
                     at(
                         header_line,
                         1,
                         format!(
-                            "no column `{n}` ({what}); the header has {}",
+                            "no column `{n}` ({what}); the header has {}: give --{option} the column's name or \
+                             number (1-based)",
                             h.iter().map(|x| format!("`{x}`")).collect::<Vec<_>>().join(", ")
                         ),
                     )
                 })?;
                 // Which of two equally named columns is meant cannot be guessed.
-                match found.next() {
+                match second {
                     Some(second) => Err(at(
                         header_line,
                         second + 1,
-                        format!("column `{n}` ({what}) appears twice, as fields {} and {}", first + 1, second + 1),
+                        format!(
+                            "column `{n}` ({what}) appears twice, as fields {} and {}: give --{option} the number \
+                             of the one meant",
+                            first + 1,
+                            second + 1
+                        ),
                     )),
                     None => Ok(first),
                 }
             }
             (Column::Name(n), None) => Err(IdentError::InvalidOption {
-                name: "column".into(),
-                message: format!("column `{n}` is given by name, but the log has no header"),
+                name: option.into(),
+                message: format!(
+                    "column `{n}` is given by name, but --no-header says the log has no header: give --{option} \
+                     the column's number (1-based), or drop --no-header"
+                ),
             }),
         }
     };
     let time_col = match &format.time {
-        TimeBase::Column { column, scale } => Time::Column(resolve(column, "time")?, *scale),
+        TimeBase::Column { column, scale } => Time::Column(resolve(column, "time", "time-column")?, *scale),
         TimeBase::Period { period } => Time::Period(*period),
     };
-    let th1_col = resolve(&format.theta1, "pendulum angle θ1")?;
+    let th1_col = resolve(&format.theta1, "pendulum angle θ1", "theta1-column")?;
     let (tau_col, th0_col) = if format.arm_locked {
         (None, None)
     } else {
-        (Some(resolve(&format.tau, "torque τ")?), Some(resolve(&format.theta0, "arm angle θ0")?))
+        (
+            Some(resolve(&format.tau, "torque τ", "tau-column")?),
+            Some(resolve(&format.theta0, "arm angle θ0", "theta0-column")?),
+        )
     };
 
     let mut raw_t = Vec::new();
     let mut lines = Vec::new();
     let mut tau = Vec::new();
+    // The angles in radians as recorded: not yet reversed, offset or unwrapped.
     let mut theta0 = Vec::new();
     let mut theta1 = Vec::new();
-    let s0 = format.angle0.scale() * if format.theta0_reversed { -1.0 } else { 1.0 };
-    let s1 = format.angle1.scale() * if format.theta1_reversed { -1.0 } else { 1.0 };
-    let off1 = if format.theta1_hanging_zero { PI } else { 0.0 };
+    let mut angle0 = Angle::new(0, format.angle0);
+    let mut angle1 = Angle::new(1, format.angle1);
+    let mut row = 0usize;
     for record in records {
-        let record = record.map_err(|e| csv_error(source, &e))?;
+        let record = record.map_err(|e| csv_error(source, &e, quote))?;
         let line = record.position().map_or(0, |p| p.line() as usize);
         if record.iter().all(str::is_empty) {
             continue;
         }
-        if theta1.len() == format.max_samples {
-            return Err(at(
-                line,
-                1,
-                format!(
-                    "the log has more than {} samples, the most a log may have: split or decimate it",
-                    format.max_samples
-                ),
-            ));
-        }
-        let cell = |i: usize, what: &str, scale: f64| -> Result<f64, IdentError> {
+        let cell = |i: usize, what: &str| -> Result<f64, IdentError> {
             let s = record
                 .get(i)
                 .ok_or_else(|| at(line, i + 1, format!("missing {what}: the row has only {} fields", record.len())))?;
@@ -162,88 +438,254 @@ fn parse_reader(input: impl std::io::Read, source: &str, format: &LogFormat) -> 
             if !v.is_finite() {
                 return Err(at(line, i + 1, format!("{what} is {s}: only finite numbers are allowed")));
             }
+            Ok(v)
+        };
+        let si = |i: usize, what: &str, v: f64, scale: f64| -> Result<f64, IdentError> {
             let scaled = v * scale;
             if !scaled.is_finite() {
-                return Err(at(line, i + 1, format!("{what} {s} is out of range once converted to SI units")));
+                return Err(at(line, i + 1, format!("{what} {v} is out of range once converted to SI units")));
             }
             Ok(scaled)
         };
-        if let Time::Column(c, scale) = time_col {
-            raw_t.push(cell(c, "time", scale)?);
+        let t = match time_col {
+            Time::Column(c, scale) => si(c, "time", cell(c, "time")?, scale)?,
+            Time::Period(period) => row as f64 * period,
+        };
+        row += 1;
+        if format.start.is_some_and(|s| t < s) || format.stop.is_some_and(|s| t > s) {
+            continue;
         }
-        theta1.push(cell(th1_col, "pendulum angle", s1)? + off1);
+        if theta1.len() == format.max_samples {
+            return Err(at(
+                line,
+                1,
+                format!(
+                    "the log has more than {} samples, the most a log may have: split or decimate it, or read a \
+                     window of it with --start and --stop",
+                    format.max_samples
+                ),
+            ));
+        }
+        let angle = |i: usize, what: &str, a: &mut Angle| -> Result<f64, IdentError> {
+            let v = cell(i, what)?;
+            a.take(v).map_err(|m| at(line, i + 1, m))?;
+            si(i, what, v, a.scale)
+        };
+        theta1.push(angle(th1_col, "pendulum angle", &mut angle1)?);
         if let (Some(ct), Some(c0)) = (tau_col, th0_col) {
-            tau.push(cell(ct, "torque", format.tau_scale)?);
-            theta0.push(cell(c0, "arm angle", s0)?);
+            tau.push(si(ct, "torque", cell(ct, "torque")?, format.tau_scale)?);
+            theta0.push(angle(c0, "arm angle", &mut angle0)?);
         } else {
             tau.push(0.0);
             theta0.push(0.0);
         }
+        raw_t.push(t);
         lines.push(line);
     }
     let n = theta1.len();
-    if n < format.min_samples.max(2) {
-        return Err(IdentError::LogFile {
-            file: source.to_string(),
-            message: format!("the log has {n} samples; at least {} are needed", format.min_samples.max(2)),
-        });
+    let min = format.min_samples.max(2);
+    let window = match (format.start, format.stop) {
+        (None, None) => String::new(),
+        (a, b) => format!(
+            " between --start {} s and --stop {} s",
+            a.map_or("-".into(), |a| a.to_string()),
+            b.map_or("-".into(), |b| b.to_string())
+        ),
+    };
+    if n < min {
+        return Err(file_error(format!("the log has {n} samples{window}; at least {min} are needed")));
+    }
+    let mut notes = Vec::new();
+    let mut resolutions = [None, None];
+    for a in [&angle0, &angle1] {
+        if a.axis == 0 && format.arm_locked {
+            continue;
+        }
+        let (q, note) = a.resolution(source).map_err(file_error)?;
+        resolutions[a.axis] = q;
+        notes.extend(note);
     }
 
-    let (t0, dt) = match time_col {
-        Time::Column(c, _) => {
-            for k in 1..n {
-                if raw_t[k] <= raw_t[k - 1] {
-                    return Err(at(
-                        lines[k],
-                        c + 1,
-                        format!("time does not increase: {} s after {} s on the line before", raw_t[k], raw_t[k - 1]),
-                    ));
-                }
+    // Pieces between gaps: [start, end) sample ranges.
+    let mut pieces = vec![(0, n)];
+    let mut dt = match time_col {
+        Time::Period(period) => period,
+        Time::Column(..) => 0.0,
+    };
+    if let Time::Column(c, _) = time_col {
+        for k in 1..n {
+            if raw_t[k] <= raw_t[k - 1] {
+                return Err(at(
+                    lines[k],
+                    c + 1,
+                    format!("time does not increase: {} s after {} s on the line before", raw_t[k], raw_t[k - 1]),
+                ));
             }
-            // Intervals are checked against their median, so that one missed
-            // sample is reported where it is; the grid uses the mean period.
-            let mut intervals: Vec<f64> = raw_t.windows(2).map(|w| w[1] - w[0]).collect();
-            intervals.sort_by(f64::total_cmp);
-            let h = intervals[intervals.len() / 2];
-            for k in 1..n {
-                let d = raw_t[k] - raw_t[k - 1];
-                if (d - h).abs() > format.jitter_tolerance * h {
+        }
+        // Intervals are checked against their median, so that one missed sample is reported
+        // where it is; the grid uses the mean period.
+        let mut intervals: Vec<f64> = raw_t.windows(2).map(|w| w[1] - w[0]).collect();
+        intervals.sort_by(f64::total_cmp);
+        let h = intervals[intervals.len() / 2];
+        let tolerance = format.jitter_tolerance;
+        let gap = h * GAP_PERIODS.max(1.0 + tolerance);
+        let (mut sum, mut count) = (0.0, 0usize);
+        pieces.clear();
+        let mut start = 0;
+        for k in 1..n {
+            let d = raw_t[k] - raw_t[k - 1];
+            if d > gap {
+                if !split {
                     return Err(at(
                         lines[k],
                         c + 1,
                         format!(
-                            "time is not uniform: interval {d} s against a median period of {h} s (tolerance {} %); \
-                             resample the log or check for missed samples",
-                            format.jitter_tolerance * 100.0
+                            "time jumps from {} s to {} s, a gap of {:.1} sample periods: a log read as one piece \
+                             must have none (`furuta identify` and `furuta validate` read the pieces on either \
+                             side of a gap as logs of their own)",
+                            raw_t[k - 1],
+                            raw_t[k],
+                            d / h
                         ),
                     ));
                 }
+                pieces.push((start, k));
+                start = k;
+            } else if (d - h).abs() > tolerance * h {
+                return Err(at(
+                    lines[k],
+                    c + 1,
+                    format!(
+                        "time is not uniform: interval {d} s against a median period of {h} s (tolerance {} %, \
+                         --jitter {tolerance}); resample the log, check for missed samples, or allow more jitter \
+                         with --jitter",
+                        tolerance * 100.0
+                    ),
+                ));
+            } else {
+                sum += d;
+                count += 1;
             }
-            (raw_t[0], (raw_t[n - 1] - raw_t[0]) / (n - 1) as f64)
         }
-        Time::Period(period) => (0.0, period),
-    };
-    let log = RigLog {
-        source: source.to_string(),
-        dt,
-        t: (0..n).map(|k| t0 + k as f64 * dt).collect(),
-        tau,
-        theta0,
-        theta1,
-        arm_locked: format.arm_locked,
-        resolution0: if format.arm_locked { None } else { format.angle0.resolution() },
-        resolution1: format.angle1.resolution(),
-    };
-    log.validate()?;
-    Ok(log)
+        pieces.push((start, n));
+        dt = if count > 0 { sum / count as f64 } else { h };
+        if pieces.len() > 1 {
+            let gaps: Vec<String> = pieces[1..]
+                .iter()
+                .map(|&(a, _)| format!("{} s to {} s (line {})", seconds(raw_t[a - 1]), seconds(raw_t[a]), lines[a]))
+                .collect();
+            notes.push(format!(
+                "{source}: time jumps by more than {GAP_PERIODS} sample periods from {}: read as {} pieces, each with \
+                 its own initial state",
+                gaps.join(", "),
+                pieces.len()
+            ));
+        }
+    }
+    let named = pieces.len() > 1;
+    let s0 = if format.theta0_reversed { -1.0 } else { 1.0 };
+    let s1 = if format.theta1_reversed { -1.0 } else { 1.0 };
+    let off1 = if format.theta1_hanging_zero { PI } else { 0.0 };
+    let mut logs = Vec::new();
+    let mut dropped = Vec::new();
+    // Per angle: points unwrapped, lowest value [rad], the line of a jump that is not a wrap.
+    let mut wraps = [(0usize, f64::INFINITY, None::<usize>); 2];
+    for (a, b) in pieces {
+        let name = if named {
+            format!("{source} [t {}–{} s]", seconds(raw_t[a]), seconds(raw_t[b - 1]))
+        } else {
+            source.to_string()
+        };
+        // The torque a row acts with: its own, or (FMPy) the next row's.
+        let (tau_p, b) = match format.tau_acts {
+            TauActs::After => (tau[a..b].to_vec(), b),
+            TauActs::Before => (tau[(a + 1).min(b)..b].to_vec(), b.saturating_sub(1).max(a)),
+        };
+        let len = b - a;
+        if len < min {
+            if !named {
+                return Err(file_error(format!(
+                    "the log has {len} samples{window} (the last row dropped by --tau-acts before); at least {min} \
+                     are needed"
+                )));
+            }
+            dropped.push(name);
+            continue;
+        }
+        let mut th = [theta0[a..b].to_vec(), theta1[a..b].to_vec()];
+        for (axis, v) in th.iter_mut().enumerate() {
+            if axis == 0 && format.arm_locked {
+                continue;
+            }
+            match unwrap(v) {
+                Wrap::None => {}
+                Wrap::Unwrapped(points, lo) => {
+                    wraps[axis].0 += points;
+                    wraps[axis].1 = wraps[axis].1.min(lo);
+                }
+                Wrap::Unclear(k) => {
+                    wraps[axis].2.get_or_insert(lines[a + k]);
+                }
+            }
+        }
+        let [th0, th1] = th;
+        let log = RigLog {
+            source: name,
+            dt,
+            t: (0..len).map(|k| raw_t[a] + k as f64 * dt).collect(),
+            tau: tau_p,
+            theta0: th0.into_iter().map(|x| s0 * x).collect(),
+            theta1: th1.into_iter().map(|x| s1 * x + off1).collect(),
+            arm_locked: format.arm_locked,
+            resolution0: resolutions[0],
+            resolution1: resolutions[1],
+        };
+        log.validate()?;
+        logs.push(log);
+    }
+    if !dropped.is_empty() {
+        notes.push(format!(
+            "{source}: {} dropped, shorter than {min} samples: {}",
+            if dropped.len() == 1 { "1 piece" } else { "pieces" },
+            dropped.join(", ")
+        ));
+    }
+    if logs.is_empty() {
+        return Err(file_error(format!(
+            "no piece between the gaps in time has {min} samples or more: the log is too broken to read"
+        )));
+    }
+    let degrees = |axis: usize| matches!([format.angle0, format.angle1][axis], AngleUnit::Degrees);
+    for (axis, (points, lo, unclear)) in wraps.into_iter().enumerate() {
+        let symbol = if axis == 0 { "θ0" } else { "θ1" };
+        if points > 0 {
+            let range = match (lo >= -1e-9, degrees(axis)) {
+                (true, false) => "[0, 2π)",
+                (true, true) => "[0°, 360°)",
+                (false, false) => "(−π, π]",
+                (false, true) => "(−180°, 180°]",
+            };
+            notes.push(format!(
+                "{symbol} of {source} was wrapped into {range} by the logger: unwrapped at {points} point{}",
+                if points == 1 { "" } else { "s" }
+            ));
+        }
+        if let Some(line) = unclear {
+            notes.push(format!(
+                "{symbol} of {source} jumps by more than π between two samples (line {line}) and is not unwrapped: \
+                 the angle moves too fast between samples to tell a logger's wrap from motion"
+            ));
+        }
+    }
+    Ok(LogRead { logs, notes })
 }
 
-fn csv_error(source: &str, e: &csv::Error) -> IdentError {
+fn csv_error(source: &str, e: &csv::Error, quote: &dyn Fn(usize) -> Option<String>) -> IdentError {
     let located = |line: u64, column: usize, message: String| IdentError::Log {
         file: source.to_string(),
         line: line as usize,
         column,
-        message,
+        message: quoted(message, line as usize, quote(line as usize)),
     };
     match e.kind() {
         csv::ErrorKind::Utf8 { pos, err } => located(
@@ -271,7 +713,8 @@ const SNIFF_BYTES: usize = 64 * 1024;
 
 /// Looks at the first lines of a log for the layouts labs and tools write, and returns the
 /// input (the bytes read put back in front) with the format adjusted:
-/// - a `;` or tab delimiter where the default `,` is not in the header (or first row) but that is;
+/// - with [`Delimiter::Detect`], the delimiter of the header (or first row): `,` if it has one,
+///   else `;`, else single tabs, else runs of spaces and tabs ([`Delimiter::Whitespace`]);
 /// - numpy's `savetxt` header: a first line `# t,tau,theta0,theta1` (comment mark, then as many
 ///   names as the first row has fields, not all numbers) is the header, not a comment.
 fn sniff<R: std::io::Read>(
@@ -295,26 +738,39 @@ fn sniff<R: std::io::Read>(
     let comment = format.comment.map(char::from);
     // The first line that is not a comment.
     let data = text.lines().find(|l| !l.trim().is_empty() && comment.is_none_or(|c| !l.trim_start().starts_with(c)));
-    if format.delimiter == b',' {
-        if let Some(line) = data.or(first) {
-            let probe = line.trim_start_matches(|c: char| comment == Some(c) || c.is_whitespace());
-            if !probe.contains(',') {
-                if probe.contains(';') {
-                    format.delimiter = b';';
-                } else if probe.contains('\t') {
-                    format.delimiter = b'\t';
+    if format.delimiter == Delimiter::Detect {
+        format.delimiter = match data.or(first) {
+            Some(line) => {
+                let probe = line.trim_matches(|c: char| comment == Some(c) || c.is_whitespace());
+                if probe.contains(',') {
+                    Delimiter::Byte(b',')
+                } else if probe.contains(';') {
+                    Delimiter::Byte(b';')
+                } else if probe.contains('\t') && !probe.contains(' ') && !probe.contains("\t\t") {
+                    Delimiter::Byte(b'\t')
+                } else if probe.contains([' ', '\t']) {
+                    Delimiter::Whitespace
+                } else {
+                    Delimiter::Byte(b',')
                 }
             }
-        }
+            None => Delimiter::Byte(b','),
+        };
     }
+    let split = |line: &'_ str| -> Vec<String> {
+        match format.delimiter {
+            Delimiter::Whitespace => line.split_whitespace().map(str::to_string).collect(),
+            Delimiter::Byte(b) => line.split(char::from(b)).map(|f| f.trim().to_string()).collect(),
+            Delimiter::Detect => vec![line.trim().to_string()],
+        }
+    };
     if let (true, Some(c), Some(line), Some(row)) = (format.header, comment, first, data) {
         let names = line.trim_start();
         if names.starts_with(c) && !std::ptr::eq(line, row) {
-            let d = char::from(format.delimiter);
-            let names: Vec<&str> = names[c.len_utf8()..].split(d).map(str::trim).collect();
-            let fields = row.split(d).count();
+            let names = split(&names[c.len_utf8()..]);
+            let fields = split(row);
             let words = names.iter().any(|n| !n.is_empty() && n.parse::<f64>().is_err());
-            if names.len() == fields && words && row.split(d).all(|f| f.trim().parse::<f64>().is_ok()) {
+            if names.len() == fields.len() && words && fields.iter().all(|f| f.parse::<f64>().is_ok()) {
                 // Drop the comment mark of that line: it becomes the header.
                 // The first byte that is not white space starts that first line's text.
                 if let Some(start) = prefix.iter().position(|b| !b.is_ascii_whitespace()) {
@@ -366,6 +822,63 @@ impl<R: std::io::Read> std::io::Read for LineLimit<R> {
                 }
             }
         }
+        Ok(n)
+    }
+}
+
+/// A reader that turns every run of spaces and tabs between fields into one `,`, and drops
+/// those at the start and end of a line: a whitespace-separated log read as comma-separated,
+/// with its lines and field numbers unchanged.
+struct Spaces<R> {
+    inner: R,
+    /// Bytes converted but not yet returned.
+    out: Vec<u8>,
+    /// How many of `out` were returned.
+    done: usize,
+    /// No field has started on the current line yet.
+    line_start: bool,
+    /// White space was seen after a field: a `,` goes before the next field.
+    pending: bool,
+}
+
+impl<R> Spaces<R> {
+    fn new(inner: R) -> Self {
+        Self { inner, out: Vec::new(), done: 0, line_start: true, pending: false }
+    }
+}
+
+impl<R: Read> Read for Spaces<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        while self.done == self.out.len() {
+            let mut chunk = [0u8; 8192];
+            let n = self.inner.read(&mut chunk)?;
+            if n == 0 {
+                return Ok(0);
+            }
+            self.out.clear();
+            self.done = 0;
+            for &b in &chunk[..n] {
+                match b {
+                    b' ' | b'\t' => self.pending = !self.line_start,
+                    b'\r' | b'\n' => {
+                        self.pending = false;
+                        self.line_start = b == b'\n';
+                        self.out.push(b);
+                    }
+                    _ => {
+                        if self.pending {
+                            self.out.push(b',');
+                            self.pending = false;
+                        }
+                        self.line_start = false;
+                        self.out.push(b);
+                    }
+                }
+            }
+        }
+        let n = buf.len().min(self.out.len() - self.done);
+        buf[..n].copy_from_slice(&self.out[self.done..self.done + n]);
+        self.done += n;
         Ok(n)
     }
 }

@@ -80,10 +80,96 @@ fn time_not_increasing_or_not_uniform_is_located() {
     assert_eq!((line, column), (9, 1));
     assert!(message.contains("does not increase"), "{message}");
     let mut lines: Vec<String> = default_text(20).lines().map(str::to_string).collect();
-    lines.remove(10); // a missed sample: line 11 now jumps two periods
+    lines[10] = "0.0093,0,0.1,3".into(); // 1.3 periods after the line before: neither jitter nor a gap
     let (line, column, message) = log_error(parse_log(&lines.join("\n"), "x", &LogFormat::default()).unwrap_err());
     assert_eq!((line, column), (11, 1));
-    assert!(message.contains("not uniform"), "{message}");
+    assert!(message.contains("not uniform") && message.contains("--jitter"), "{message}");
+    assert!(message.ends_with("    11 | 0.0093,0,0.1,3"), "the line is quoted: {message}");
+    // A missed sample: line 11 now jumps two periods. One piece cannot have it; pieces can.
+    let mut lines: Vec<String> = default_text(40).lines().map(str::to_string).collect();
+    lines.remove(10);
+    let (line, column, message) = log_error(parse_log(&lines.join("\n"), "x", &LogFormat::default()).unwrap_err());
+    assert_eq!((line, column), (11, 1));
+    assert!(message.contains("gap of 2.0 sample periods"), "{message}");
+    let read = parse_logs(&lines.join("\n"), "x", &LogFormat::default()).unwrap();
+    assert_eq!(read.logs.iter().map(RigLog::len).collect::<Vec<_>>(), [30]);
+    assert_eq!(read.logs[0].source, "x [t 0.01–0.039 s]");
+    assert!((read.logs[0].t[0] - 0.010).abs() < 1e-12 && (read.logs[0].dt - 0.001).abs() < 1e-12);
+    assert!(read.notes.iter().any(|n| n.contains("read as 2 pieces")), "{:?}", read.notes);
+    // A piece shorter than min_samples is dropped, with a note.
+    assert!(read.notes.iter().any(|n| n.contains("dropped") && n.contains("x [t 0–0.008 s]")), "{:?}", read.notes);
+}
+
+#[test]
+fn whitespace_a_given_delimiter_fmpy_time_and_a_window() {
+    let text = default_text(30);
+    let spaced = text.replace(',', "   ").replace('\n', " \n\t");
+    let reference = parse_log(&text, "a", &LogFormat::default()).unwrap();
+    assert_eq!(parse_log(&spaced, "a", &LogFormat::default()).unwrap(), reference);
+    let given = LogFormat { delimiter: Delimiter::Whitespace, ..LogFormat::default() };
+    assert_eq!(parse_log(&text.replace(',', "\t \t"), "a", &given).unwrap(), reference);
+    // A given delimiter overrides detection: `;` reads a comma file as one column.
+    let semicolon = LogFormat { delimiter: Delimiter::Byte(b';'), ..LogFormat::default() };
+    let (_, _, message) = log_error(parse_log(&text, "a", &semicolon).unwrap_err());
+    assert!(message.contains("no column `t`"), "{message}");
+    // FMPy's `time`.
+    assert_eq!(parse_log(&text.replacen("t,", "time,", 1), "a", &LogFormat::default()).unwrap(), reference);
+    let window = LogFormat { start: Some(0.0045), stop: Some(0.02), ..LogFormat::default() };
+    let log = parse_log(&text, "a", &window).unwrap();
+    assert_eq!(log.len(), 16); // 5 ms to 20 ms
+    assert!((log.t[0] - 0.005).abs() < 1e-12);
+}
+
+#[test]
+fn torque_recorded_after_its_step_is_moved_back_a_row() {
+    let format = LogFormat { tau_acts: TauActs::Before, ..LogFormat::default() };
+    let log = parse_log(&default_text(20), "f", &format).unwrap();
+    assert_eq!(log.len(), 19);
+    assert!((log.tau[0] - 0.01).abs() < 1e-15 && (log.tau[18] - 0.19).abs() < 1e-15);
+    assert!((log.t[18] - 0.018).abs() < 1e-12);
+}
+
+#[test]
+fn wrapped_angles_are_unwrapped_with_a_note() {
+    let mut s = String::from("t,tau,theta0,theta1\n");
+    let angle = |k: usize| 3.0 + 0.5 * (k as f64 * 0.05).sin() + 0.002 * k as f64;
+    let wrap = |x: f64| x - 2.0 * PI * ((x + PI) / (2.0 * PI)).ceil() + 2.0 * PI;
+    for k in 0..400 {
+        s.push_str(&format!("{},0,{},{}\n", k as f64 * 0.01, 0.01 * k as f64, wrap(angle(k))));
+    }
+    let read = parse_logs(&s, "w.csv", &LogFormat::default()).unwrap();
+    let log = &read.logs[0];
+    for k in 0..400 {
+        assert!((log.theta1[k] - angle(k)).abs() < 1e-9, "{k}: {}", log.theta1[k]);
+    }
+    assert_eq!(read.notes.len(), 1, "{:?}", read.notes);
+    assert!(
+        read.notes[0].starts_with("θ1 of w.csv was wrapped into (−π, π] by the logger: unwrapped at"),
+        "{:?}",
+        read.notes
+    );
+}
+
+#[test]
+fn counts_must_be_whole_and_a_coarser_step_is_the_resolution() {
+    let mut s = String::from("t,tau,theta0,theta1\n");
+    for k in 0..100 {
+        s.push_str(&format!("{},0,{},3\n", k as f64 * 0.01, 4 * (k % 7)));
+    }
+    let format = LogFormat { angle0: AngleUnit::Counts { per_rev: 8000 }, ..LogFormat::default() };
+    let read = parse_logs(&s, "c", &format).unwrap();
+    assert!((read.logs[0].resolution0.unwrap() - 2.0 * PI / 2000.0).abs() < 1e-15);
+    assert!(read.notes[0].contains("multiples of 4") && read.notes[0].contains("--counts0 8000"), "{:?}", read.notes);
+    let format = LogFormat { angle0: AngleUnit::Counts { per_rev: 8001 }, ..LogFormat::default() };
+    let e = parse_logs(&s, "c", &format).unwrap_err().to_string();
+    assert!(e.contains("do not divide a revolution"), "{e}");
+    let format = LogFormat { angle0: AngleUnit::Lines { lines: 500 }, ..LogFormat::default() };
+    let (line, column, message) = log_error(parse_log(&default_text(20), "r", &format).unwrap_err());
+    assert_eq!((line, column), (2, 3));
+    assert!(
+        message.contains("`0.1` is not a whole number of counts") && message.contains("drop `--lines0`"),
+        "{message}"
+    );
 }
 
 #[test]
@@ -121,7 +207,7 @@ fn encoder_counts_degrees_and_milliseconds() {
         time: TimeBase::Column { column: Column::name("ms"), scale: 1e-3 },
         theta0: Column::name("enc0"),
         theta1: Column::name("deg"),
-        angle0: AngleUnit::Counts { cpr: 500 },
+        angle0: AngleUnit::Lines { lines: 500 },
         angle1: AngleUnit::Degrees,
         ..LogFormat::default()
     };
@@ -162,8 +248,10 @@ fn headerless_period_hanging_zero_and_reversed() {
 #[test]
 fn column_by_name_without_header_is_an_option_error() {
     let format = LogFormat { header: false, ..LogFormat::default() };
-    assert!(matches!(parse_log("1,2,3,4\n", "x", &format), Err(IdentError::InvalidOption { .. })));
-    let format = LogFormat { angle1: AngleUnit::Counts { cpr: 0 }, ..LogFormat::default() };
+    let e = parse_log("1,2,3,4\n", "x", &format).unwrap_err();
+    assert!(matches!(&e, IdentError::InvalidOption { name, .. } if name == "tau-column"), "{e:?}");
+    assert!(e.to_string().contains("--no-header"), "{e}");
+    let format = LogFormat { angle1: AngleUnit::Lines { lines: 0 }, ..LogFormat::default() };
     assert!(matches!(parse_log(&default_text(20), "x", &format), Err(IdentError::InvalidOption { .. })));
 }
 
