@@ -32,9 +32,14 @@ fn whitespace_separated_logs_read_as_the_comma_separated_one() {
     });
     let (b, _) = fit(&[&tabs], &["--method", "ls", "--delimiter", "tab"]);
     assert_same_fit(&reference, &b, 1e-12, "--delimiter tab");
-    let out = furuta(&["identify", p(&tabs), "--delimiter", ";", "--quiet"]);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success() && err.contains("no column `t` (time)") && err.contains("--time-column"), "{err}");
+    for (path, d) in [(&tabs, ";"), (&log, "space")] {
+        let out = furuta(&["identify", p(path), "--delimiter", d, "--quiet"]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !out.status.success() && err.contains("no column `t` (time)") && err.contains("--time-column"),
+            "{err}"
+        );
+    }
 }
 
 #[test]

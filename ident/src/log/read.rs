@@ -324,7 +324,7 @@ fn parse_reader(
     };
     let file_error = |message: String| IdentError::LogFile { file: source.to_string(), message };
     let (input, delimiter): (Box<dyn Read + '_>, u8) = match format.delimiter {
-        Delimiter::Whitespace => (Box::new(Spaces::new(input)), b','),
+        Delimiter::Whitespace => (Box::new(Spaces::new(input)), SEPARATOR),
         Delimiter::Byte(b) => (Box::new(input), b),
         Delimiter::Detect => (Box::new(input), b','),
     };
@@ -486,11 +486,9 @@ fn parse_reader(
     let min = format.min_samples.max(2);
     let window = match (format.start, format.stop) {
         (None, None) => String::new(),
-        (a, b) => format!(
-            " between --start {} s and --stop {} s",
-            a.map_or("-".into(), |a| a.to_string()),
-            b.map_or("-".into(), |b| b.to_string())
-        ),
+        (Some(a), None) => format!(" from --start {a} s on"),
+        (None, Some(b)) => format!(" up to --stop {b} s"),
+        (Some(a), Some(b)) => format!(" between --start {a} s and --stop {b} s"),
     };
     if n < min {
         return Err(file_error(format!("the log has {n} samples{window}; at least {min} are needed")));
@@ -826,9 +824,13 @@ impl<R: std::io::Read> std::io::Read for LineLimit<R> {
     }
 }
 
-/// A reader that turns every run of spaces and tabs between fields into one `,`, and drops
-/// those at the start and end of a line: a whitespace-separated log read as comma-separated,
-/// with its lines and field numbers unchanged.
+/// The byte [`Spaces`] separates fields with: ASCII's unit separator, which no text log holds
+/// (so a `,` in a whitespace-separated log stays inside its field).
+const SEPARATOR: u8 = 0x1f;
+
+/// A reader that turns every run of spaces and tabs between fields into one [`SEPARATOR`], and
+/// drops those at the start and end of a line: a whitespace-separated log read as delimited by
+/// one byte, with its lines and field numbers unchanged.
 struct Spaces<R> {
     inner: R,
     /// Bytes converted but not yet returned.
@@ -867,7 +869,7 @@ impl<R: Read> Read for Spaces<R> {
                     }
                     _ => {
                         if self.pending {
-                            self.out.push(b',');
+                            self.out.push(SEPARATOR);
                             self.pending = false;
                         }
                         self.line_start = false;
