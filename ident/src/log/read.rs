@@ -38,7 +38,7 @@ pub fn read_logs(path: &Path, format: &LogFormat) -> Result<LogRead, IdentError>
 /// # Errors
 /// Those of [`read_logs`], and [`IdentError::Log`] at a gap.
 pub fn read_log(path: &Path, format: &LogFormat) -> Result<RigLog, IdentError> {
-    read_file(path, format, false).map(one)
+    read_file(path, format, false).and_then(|r| one(r, &path.display().to_string()))
 }
 
 /// Parses a rig log from text; `source` names it in messages and in [`RigLog::source`].
@@ -78,12 +78,15 @@ pub fn parse_logs(text: &str, source: &str, format: &LogFormat) -> Result<LogRea
 pub fn parse_log(text: &str, source: &str, format: &LogFormat) -> Result<RigLog, IdentError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let quote = |line: usize| text.lines().nth(line.checked_sub(1)?).map(str::to_string);
-    parse_reader(text.as_bytes(), source, format, &quote, false).map(one)
+    parse_reader(text.as_bytes(), source, format, &quote, false).and_then(|r| one(r, source))
 }
 
-/// The one log of a read that was not split.
-fn one(read: LogRead) -> RigLog {
-    read.logs.into_iter().next().expect("a read that is not split gives exactly one log")
+/// The one log of a read that was not split (which has exactly one, or fails).
+fn one(read: LogRead, source: &str) -> Result<RigLog, IdentError> {
+    read.logs
+        .into_iter()
+        .next()
+        .ok_or_else(|| IdentError::LogFile { file: source.to_string(), message: "the log has no samples".into() })
 }
 
 /// [`read_logs`] (`split`) or [`read_log`].
@@ -589,15 +592,15 @@ fn parse_reader(
     // Per angle: points unwrapped, lowest value [rad], the line of a jump that is not a wrap.
     let mut wraps = [(0usize, f64::INFINITY, None::<usize>); 2];
     for (a, b) in pieces {
-        let name = if named {
-            format!("{source} [t {}–{} s]", seconds(raw_t[a]), seconds(raw_t[b - 1]))
-        } else {
-            source.to_string()
-        };
         // The torque a row acts with: its own, or (FMPy) the next row's.
         let (tau_p, b) = match format.tau_acts {
             TauActs::After => (tau[a..b].to_vec(), b),
             TauActs::Before => (tau[(a + 1).min(b)..b].to_vec(), b.saturating_sub(1).max(a)),
+        };
+        let name = match (named, b > a) {
+            (true, true) => format!("{source} [t {}–{} s]", seconds(raw_t[a]), seconds(raw_t[b - 1])),
+            (true, false) => format!("{source} [t {} s]", seconds(raw_t[a])),
+            (false, _) => source.to_string(),
         };
         let len = b - a;
         if len < min {
@@ -706,6 +709,10 @@ fn csv_error(source: &str, e: &csv::Error, quote: &dyn Fn(usize) -> Option<Strin
     }
 }
 
+/// What [`sniff`] returns: the input with the bytes it read put back in front, and the format
+/// with what it saw.
+type Sniffed<R> = (std::io::Chain<std::io::Cursor<Vec<u8>>, R>, LogFormat);
+
 /// How much of a log's start [`sniff`] reads to see its layout [bytes].
 const SNIFF_BYTES: usize = 64 * 1024;
 
@@ -715,10 +722,7 @@ const SNIFF_BYTES: usize = 64 * 1024;
 ///   else `;`, else single tabs, else runs of spaces and tabs ([`Delimiter::Whitespace`]);
 /// - numpy's `savetxt` header: a first line `# t,tau,theta0,theta1` (comment mark, then as many
 ///   names as the first row has fields, not all numbers) is the header, not a comment.
-fn sniff<R: std::io::Read>(
-    mut input: R,
-    format: &LogFormat,
-) -> std::io::Result<(std::io::Chain<std::io::Cursor<Vec<u8>>, R>, LogFormat)> {
+fn sniff<R: std::io::Read>(mut input: R, format: &LogFormat) -> std::io::Result<Sniffed<R>> {
     let mut prefix = Vec::new();
     let mut chunk = [0u8; 8192];
     // Enough for the first two lines that are not blank (or the whole of a short log).
