@@ -129,9 +129,9 @@ pub struct LogFormatArgs {
     #[arg(long)]
     pub no_header: bool,
     /// Field delimiter: `,` `;` `tab` or `space` (one or more spaces or tabs; also `whitespace`).
-    /// Default: seen from the header (or first row): `,` where it has one, else `;`, else tabs,
+    /// Default: seen from the first row of numbers: `,` where it has one, else `;`, else tabs,
     /// else spaces.
-    #[arg(long, value_name = "D", value_parser = ["," , ";", "tab", "space", "whitespace"])]
+    #[arg(long, value_name = "D", value_parser = [",", ";", "tab", "space", "whitespace"])]
     pub delimiter: Option<String>,
     /// Time column: a header name, or a 1-based number. Default `t`, or `time` in a log that has
     /// no `t` (FMPy's result files).

@@ -84,8 +84,8 @@ impl AngleUnit {
 /// How the fields of a row are separated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Delimiter {
-    /// Seen from the first lines: `,` where the first row (or header) has one, else `;`, else
-    /// tabs, else runs of spaces and tabs.
+    /// Seen from the first row of numbers (or the header): `,` where it has one, else `;`,
+    /// else single tabs, else runs of spaces and tabs.
     Detect,
     /// This one byte (`,`, `;`, a tab).
     Byte(u8),

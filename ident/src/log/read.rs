@@ -718,8 +718,9 @@ const SNIFF_BYTES: usize = 64 * 1024;
 
 /// Looks at the first lines of a log for the layouts labs and tools write, and returns the
 /// input (the bytes read put back in front) with the format adjusted:
-/// - with [`Delimiter::Detect`], the delimiter of the header (or first row): `,` if it has one,
-///   else `;`, else single tabs, else runs of spaces and tabs ([`Delimiter::Whitespace`]);
+/// - with [`Delimiter::Detect`], the delimiter of the first row of numbers (or the header): `,`
+///   if it has one, else `;`, else single tabs, else runs of spaces and tabs
+///   ([`Delimiter::Whitespace`]);
 /// - numpy's `savetxt` header: a first line `# t,tau,theta0,theta1` (comment mark, then as many
 ///   names as the first row has fields, not all numbers) is the header, not a comment.
 fn sniff<R: std::io::Read>(mut input: R, format: &LogFormat) -> std::io::Result<Sniffed<R>> {
@@ -739,9 +740,14 @@ fn sniff<R: std::io::Read>(mut input: R, format: &LogFormat) -> std::io::Result<
     let first = text.lines().find(|l| !l.trim().is_empty());
     let comment = format.comment.map(char::from);
     // The first line that is not a comment.
-    let data = text.lines().find(|l| !l.trim().is_empty() && comment.is_none_or(|c| !l.trim_start().starts_with(c)));
+    let mut rows =
+        text.lines().filter(|l| !l.trim().is_empty() && comment.is_none_or(|c| !l.trim_start().starts_with(c)));
+    let data = rows.next();
+    // A row of numbers shows the delimiter best (a header's names may hold spaces): the line
+    // after the header if there is one.
+    let numbers = if format.header { rows.next().or(data) } else { data };
     if format.delimiter == Delimiter::Detect {
-        format.delimiter = match data.or(first) {
+        format.delimiter = match numbers.or(first) {
             Some(line) => {
                 let probe = line.trim_matches(|c: char| comment == Some(c) || c.is_whitespace());
                 if probe.contains(',') {

@@ -108,6 +108,11 @@ fn whitespace_a_given_delimiter_fmpy_time_and_a_window() {
     assert_eq!(parse_log(&spaced, "a", &LogFormat::default()).unwrap(), reference);
     let given = LogFormat { delimiter: Delimiter::Whitespace, ..LogFormat::default() };
     assert_eq!(parse_log(&text.replace(',', "\t \t"), "a", &given).unwrap(), reference);
+    // Names with spaces in a tab-separated header: the rows show the tabs.
+    let named =
+        LogFormat { time: TimeBase::Column { column: Column::name("t [s]"), scale: 1.0 }, ..LogFormat::default() };
+    let tabs = text.replace(',', "\t").replacen("t\t", "t [s]\t", 1);
+    assert_eq!(parse_log(&tabs, "a", &named).unwrap(), reference);
     // A given delimiter overrides detection: `;` reads a comma file as one column.
     let semicolon = LogFormat { delimiter: Delimiter::Byte(b';'), ..LogFormat::default() };
     let (_, _, message) = log_error(parse_log(&text, "a", &semicolon).unwrap_err());
