@@ -23,12 +23,19 @@ pub fn encoder_lines(resolution: f64) -> f64 {
     encoder_resolution(resolution)
 }
 
+/// Most encoder steps the smallest change between consecutive samples is taken to span
+/// (an arm turning fast moves two or more steps between samples) [1].
+const MAX_STEPS_PER_CHANGE: u32 = 8;
+
 /// The quantisation step [rad] of `theta`, if every value is a whole multiple
 /// (to 1e-9 of the step) of 2π/(4·CPR) for a whole CPR ≤ 2²⁰, and at least
-/// two distinct values occur.
+/// two distinct values occur. The step is the smallest change between
+/// consecutive samples divided by the fewest whole steps (1 to 8) that puts
+/// every value on the grid.
 pub fn infer_resolution(theta: &[f64]) -> Option<f64> {
     // The smallest non-zero difference between consecutive samples is a whole
-    // number of steps; a busy log contains single-step differences.
+    // number of steps; a busy log contains single-step differences, a fast one
+    // may not.
     let dmin = theta
         .windows(2)
         .map(|w| (w[1] - w[0]).abs())
@@ -37,16 +44,18 @@ pub fn infer_resolution(theta: &[f64]) -> Option<f64> {
     if !dmin.is_finite() {
         return None;
     }
-    let cpr = encoder_lines(dmin).round();
-    if !(1.0..=MAX_CPR).contains(&cpr) {
-        return None;
-    }
-    let q = encoder_resolution(cpr);
-    let on_grid = theta.iter().all(|v| {
-        let n = v / q;
-        (n - n.round()).abs() < 1e-9 * n.abs().max(1.0)
-    });
-    on_grid.then_some(q)
+    (1..=MAX_STEPS_PER_CHANGE).find_map(|m| {
+        let cpr = encoder_lines(dmin / f64::from(m)).round();
+        if !(1.0..=MAX_CPR).contains(&cpr) {
+            return None;
+        }
+        let q = encoder_resolution(cpr);
+        let on_grid = theta.iter().all(|v| {
+            let n = v / q;
+            (n - n.round()).abs() < 1e-9 * n.abs().max(1.0)
+        });
+        on_grid.then_some(q)
+    })
 }
 
 #[cfg(test)]
@@ -61,6 +70,15 @@ mod tests {
             let r = infer_resolution(&theta).unwrap();
             assert!((r - q).abs() < 1e-15, "cpr {cpr}");
         }
+    }
+
+    #[test]
+    fn recognises_an_encoder_that_never_moves_a_single_step_between_samples() {
+        // A fast arm: two or three steps between samples, never one.
+        let q = encoder_resolution(500.0);
+        let theta: Vec<f64> = (0..1000).map(|k| f64::from(5 * k / 2) * q).collect();
+        assert!(theta.windows(2).all(|w| w[1] - w[0] >= 2.0 * q - 1e-15));
+        assert!((infer_resolution(&theta).unwrap() - q).abs() < 1e-15);
     }
 
     #[test]

@@ -45,6 +45,12 @@ fn a_gap_splits_the_log_into_pieces_fitted_as_separate_logs() {
         printed.contains(&format!("{g} [t 0–2.499 s]")) && printed.contains(&format!("{g} [t 4.005–6 s]")),
         "{printed}"
     );
+    // Every piece keeps the encoder resolution, also one where the arm turns fast, never a
+    // single step between samples.
+    for piece in ["0–2.499", "2.8–3.999", "4.005–6"] {
+        let note = format!("{g} [t {piece} s]: θ0 is quantised in steps of 3.141593e-3 rad");
+        assert!(printed.contains(&note), "{note}: {printed}");
+    }
     // A sample missed twice, 1 ms apart, leaves a one-sample piece: dropped with a note.
     let mut holes = data.clone();
     holes.retain(|r| !(1.0..1.0015).contains(&r[0]) && !(1.0025..1.0035).contains(&r[0]));
