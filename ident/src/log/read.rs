@@ -160,13 +160,13 @@ enum Time {
 }
 
 /// An angle column being read, in the unit the log records it in.
-struct Angle {
+pub(super) struct Angle {
     /// 0 for the arm, 1 for the pendulum.
     axis: usize,
     /// The recorded unit.
     unit: AngleUnit,
     /// Radians per recorded unit [rad].
-    scale: f64,
+    pub(super) scale: f64,
     /// The previous sample's raw count (counts units only).
     previous: Option<i64>,
     /// Greatest common divisor of the nonzero differences of consecutive counts so far [counts].
@@ -183,7 +183,8 @@ const MIN_MOVES: usize = 20;
 const MAX_COUNT: f64 = 9_007_199_254_740_992.0;
 
 impl Angle {
-    fn new(axis: usize, unit: AngleUnit) -> Self {
+    /// The angle of `axis` (0 arm, 1 pendulum) recorded in `unit`.
+    pub(super) fn new(axis: usize, unit: AngleUnit) -> Self {
         Self { axis, unit, scale: unit.scale(), previous: None, step: 0, moves: 0 }
     }
 
@@ -194,7 +195,7 @@ impl Angle {
 
     /// Takes a recorded value `v` [recorded unit]: for counts, checks that it is a whole number
     /// and follows the step between counts. `Err` with the message if it is not whole.
-    fn take(&mut self, v: f64) -> Result<(), String> {
+    pub(super) fn take(&mut self, v: f64) -> Result<(), String> {
         let Some(option) = self.unit.option(self.axis) else { return Ok(()) };
         if v.fract() != 0.0 || v.abs() > MAX_COUNT {
             return Err(format!(
@@ -485,6 +486,53 @@ fn parse_reader(
         raw_t.push(t);
         lines.push(line);
     }
+    let period = match time_col {
+        Time::Column(..) => None,
+        Time::Period(period) => Some(period),
+    };
+    let time_column = match time_col {
+        Time::Column(c, _) => c + 1,
+        Time::Period(_) => 1,
+    };
+    let samples = Samples { t: raw_t, tau, theta0, theta1, angle0, angle1 };
+    finish(samples, source, format, period, split, &|k, message| at(lines[k], time_column, message), &|k| {
+        format!("line {}", lines[k])
+    })
+}
+
+/// The samples of a log as read, before the checks and the splitting that every log format
+/// shares ([`finish`]): times [s] and torques [N·m] in SI units, angles [rad] as recorded
+/// (not yet reversed, offset or unwrapped), and the angles' counts followed.
+pub(super) struct Samples {
+    /// Sample times [s], in the order read.
+    pub(super) t: Vec<f64>,
+    /// Torque τ [N·m] of each sample (0 for an arm-locked log).
+    pub(super) tau: Vec<f64>,
+    /// Arm angle θ0 [rad] as recorded (0 for an arm-locked log).
+    pub(super) theta0: Vec<f64>,
+    /// Pendulum angle θ1 [rad] as recorded.
+    pub(super) theta1: Vec<f64>,
+    /// The arm angle's unit and counts.
+    pub(super) angle0: Angle,
+    /// The pendulum angle's unit and counts.
+    pub(super) angle1: Angle,
+}
+
+/// The checks, pieces and notes that every log format shares: enough samples, resolutions of
+/// counts, time increasing and uniform (with `period` [s] none is read: t = k·period), gaps,
+/// `--tau-acts`, unwrapping, reversal and offsets. `at_time(k, message)` is the error at sample
+/// k's time (0-based, in the order read); `place(k)` names sample k in notes (`line 12`).
+pub(super) fn finish(
+    samples: Samples,
+    source: &str,
+    format: &LogFormat,
+    period: Option<f64>,
+    split: bool,
+    at_time: &dyn Fn(usize, String) -> IdentError,
+    place: &dyn Fn(usize) -> String,
+) -> Result<LogRead, IdentError> {
+    let Samples { t: raw_t, tau, theta0, theta1, angle0, angle1 } = samples;
+    let file_error = |message: String| IdentError::LogFile { file: source.to_string(), message };
     let n = theta1.len();
     let min = format.min_samples.max(2);
     let window = match (format.start, format.stop) {
@@ -509,16 +557,12 @@ fn parse_reader(
 
     // Pieces between gaps: [start, end) sample ranges.
     let mut pieces = vec![(0, n)];
-    let mut dt = match time_col {
-        Time::Period(period) => period,
-        Time::Column(..) => 0.0,
-    };
-    if let Time::Column(c, _) = time_col {
+    let mut dt = period.unwrap_or(0.0);
+    if period.is_none() {
         for k in 1..n {
             if raw_t[k] <= raw_t[k - 1] {
-                return Err(at(
-                    lines[k],
-                    c + 1,
+                return Err(at_time(
+                    k,
                     format!("time does not increase: {} s after {} s on the line before", raw_t[k], raw_t[k - 1]),
                 ));
             }
@@ -537,9 +581,8 @@ fn parse_reader(
             let d = raw_t[k] - raw_t[k - 1];
             if d > gap {
                 if !split {
-                    return Err(at(
-                        lines[k],
-                        c + 1,
+                    return Err(at_time(
+                        k,
                         format!(
                             "time jumps from {} s to {} s, a gap of {:.1} sample periods: a log read as one piece \
                              must have none (`furuta identify` and `furuta validate` read the pieces on either \
@@ -553,9 +596,8 @@ fn parse_reader(
                 pieces.push((start, k));
                 start = k;
             } else if (d - h).abs() > tolerance * h {
-                return Err(at(
-                    lines[k],
-                    c + 1,
+                return Err(at_time(
+                    k,
                     format!(
                         "time is not uniform: interval {d} s against a median period of {h} s (tolerance {} %, \
                          --jitter {tolerance}); resample the log, check for missed samples, or allow more jitter \
@@ -573,7 +615,7 @@ fn parse_reader(
         if pieces.len() > 1 {
             let gaps: Vec<String> = pieces[1..]
                 .iter()
-                .map(|&(a, _)| format!("{} s to {} s (line {})", seconds(raw_t[a - 1]), seconds(raw_t[a]), lines[a]))
+                .map(|&(a, _)| format!("{} s to {} s ({})", seconds(raw_t[a - 1]), seconds(raw_t[a]), place(a)))
                 .collect();
             notes.push(format!(
                 "{source}: time jumps by more than {GAP_PERIODS} sample periods from {}: read as {} pieces, each with \
@@ -589,7 +631,7 @@ fn parse_reader(
     let off1 = if format.theta1_hanging_zero { PI } else { 0.0 };
     let mut logs = Vec::new();
     let mut dropped = Vec::new();
-    // Per angle: points unwrapped, lowest value [rad], the line of a jump that is not a wrap.
+    // Per angle: points unwrapped, lowest value [rad], the sample of a jump that is not a wrap.
     let mut wraps = [(0usize, f64::INFINITY, None::<usize>); 2];
     for (a, b) in pieces {
         // The torque a row acts with: its own, or (FMPy) the next row's.
@@ -625,7 +667,7 @@ fn parse_reader(
                     wraps[axis].1 = wraps[axis].1.min(lo);
                 }
                 Wrap::Unclear(k) => {
-                    wraps[axis].2.get_or_insert(lines[a + k]);
+                    wraps[axis].2.get_or_insert(a + k);
                 }
             }
         }
@@ -671,10 +713,11 @@ fn parse_reader(
                 if points == 1 { "" } else { "s" }
             ));
         }
-        if let Some(line) = unclear {
+        if let Some(k) = unclear {
             notes.push(format!(
-                "{symbol} of {source} jumps by more than π between two samples (line {line}) and is not unwrapped: \
-                 the angle moves too fast between samples to tell a logger's wrap from motion"
+                "{symbol} of {source} jumps by more than π between two samples ({}) and is not unwrapped: \
+                 the angle moves too fast between samples to tell a logger's wrap from motion",
+                place(k)
             ));
         }
     }
