@@ -11,11 +11,13 @@
 //! 1-based line and the 1-based column (field number), or an
 //! [`IdentError::LogFile`] for the log as a whole.
 //!
-//! The module is in three parts: the layout of a file ([`format`]: columns,
-//! units, time base), reading and parsing ([`read`]), and the log type itself
+//! The module is in four parts: the layout of a file ([`format`]: columns,
+//! units, time base), reading and parsing ([`read`]), MATLAB Level 5 MAT-files
+//! ([`mat`]: which variable holds each channel), and the log type itself
 //! ([`RigLog`]: invariants and writing).
 
 mod format;
+mod mat;
 mod read;
 #[cfg(test)]
 mod tests;
@@ -26,6 +28,9 @@ use crate::IdentError;
 
 pub use format::{
     AngleUnit, Column, Delimiter, GAP_PERIODS, LogFormat, MAX_LINE_BYTES, MAX_SAMPLES, TauActs, TimeBase,
+};
+pub use mat::{
+    MAT_CHANNELS, MAX_MAT_BYTES, MatIndex, MatSelection, MatSelector, is_mat_path, read_mat_log, read_mat_logs,
 };
 pub use read::{LogRead, parse_log, parse_logs, read_log, read_logs};
 
