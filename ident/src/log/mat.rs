@@ -220,23 +220,42 @@ pub fn read_mat_log(path: &Path, format: &LogFormat, selection: &MatSelection) -
         .ok_or_else(|| IdentError::LogFile { file, message: "the log has no samples".into() })
 }
 
+/// The names of the variables of the MAT-file at `path`, in file order.
+///
+/// # Errors
+/// Those of [`read_mat_logs`] for a file that cannot be read or is not a Level 5 MAT-file.
+pub fn mat_variables(path: &Path) -> Result<Vec<String>, IdentError> {
+    let (file, bytes) = mat_bytes(path)?;
+    let contents = scan(&bytes).map_err(|message| IdentError::LogFile { file, message })?;
+    Ok(contents.variables.into_iter().map(|v| v.name).collect())
+}
+
+/// The file's name for messages and its bytes, at most [`MAX_MAT_BYTES`].
+fn mat_bytes(path: &Path) -> Result<(String, Vec<u8>), IdentError> {
+    let file = path.display().to_string();
+    let io = |error| IdentError::Io { file: file.clone(), error };
+    let f = std::fs::File::open(path).map_err(io)?;
+    let size = f.metadata().map_err(io)?.len();
+    if size > MAX_MAT_BYTES {
+        return Err(IdentError::LogFile {
+            file,
+            message: format!(
+                "the file has {size} bytes, more than the {MAX_MAT_BYTES} a MAT-file log may have: save a shorter log"
+            ),
+        });
+    }
+    let mut bytes = Vec::with_capacity(size as usize);
+    f.take(MAX_MAT_BYTES + 1).read_to_end(&mut bytes).map_err(io)?;
+    Ok((file, bytes))
+}
+
 /// [`read_mat_logs`] (`split`) or [`read_mat_log`].
 fn read_mat(path: &Path, format: &LogFormat, selection: &MatSelection, split: bool) -> Result<LogRead, IdentError> {
     // The CSV layout is not used: its checks (columns by name need a header) do not apply.
     LogFormat { header: true, ..format.clone() }.check()?;
-    let file = path.display().to_string();
-    let io = |error| IdentError::Io { file: file.clone(), error };
-    let f = std::fs::File::open(path).map_err(io)?;
+    let (file, bytes) = mat_bytes(path)?;
     crate::inputs::note(path);
-    let size = f.metadata().map_err(io)?.len();
     let fail = |message: String| IdentError::LogFile { file: file.clone(), message };
-    if size > MAX_MAT_BYTES {
-        return Err(fail(format!(
-            "the file has {size} bytes, more than the {MAX_MAT_BYTES} a MAT-file log may have: save a shorter log"
-        )));
-    }
-    let mut bytes = Vec::with_capacity(size as usize);
-    f.take(MAX_MAT_BYTES + 1).read_to_end(&mut bytes).map_err(io)?;
     let contents = scan(&bytes).map_err(fail)?;
     parse_mat(&contents, &file, format, selection, split)
 }
@@ -381,6 +400,9 @@ fn select(contents: &Contents, selector: &MatSelector) -> Result<Vec<f64>, Strin
     let Some(var) = contents.find(name) else {
         return Err(format!("no variable `{name}`; the file has {}", contents.listing()));
     };
+    if var.class == 5 {
+        return Err(format!("`{name}` is a sparse matrix, which is not read: store it as a full one (full({name}))"));
+    }
     if let Some(what) = non_numeric(var.class) {
         return Err(format!("`{name}` is {what}, not a numeric array: select a numeric variable"));
     }
@@ -476,7 +498,7 @@ fn non_numeric(class: u8) -> Option<&'static str> {
         2 => Some("a struct"),
         3 => Some("an object"),
         4 => Some("a char array (text)"),
-        5 => Some("a sparse matrix (store it full)"),
+        5 => Some("a sparse matrix"),
         16 => Some("a function handle"),
         17 => Some("an opaque object (a string, table or timeseries: store its numbers as a double array)"),
         _ => Some("of an unknown class"),
@@ -599,10 +621,13 @@ fn scan(bytes: &[u8]) -> Result<Contents, String> {
     let big_endian = match &bytes[126..128] {
         b"IM" => false,
         b"MI" => true,
+        _ if bytes[..128].iter().all(|b| b.is_ascii_graphic() || b.is_ascii_whitespace()) => {
+            return Err("not a MAT-file but text: a CSV log is read without --mat (and not named *.mat)".to_string());
+        }
         _ => {
             return Err(
                 "not a Level 5 MAT-file: its header has no byte-order mark (`IM` or `MI` at byte 126); a Level 4 \
-                 MAT-file, a text file or another format? (save it with `save(file, '-v7')`)"
+                 MAT-file or another format? (save it with `save(file, '-v7')`)"
                     .to_string(),
             );
         }
@@ -645,8 +670,11 @@ fn scan(bytes: &[u8]) -> Result<Contents, String> {
                 let limit = MAX_INFLATED_BYTES - inflated;
                 let mut out = Vec::new();
                 let result = libflate::zlib::Decoder::new(data).and_then(|d| d.take(limit + 1).read_to_end(&mut out));
-                if let Err(e) = result {
-                    return Err(format!("corrupt: the compressed variable at byte {at} does not inflate ({e})"));
+                if result.is_err() {
+                    return Err(format!(
+                        "corrupt: the compressed variable at byte {at} does not inflate (its zlib stream is damaged \
+                         or cut short)"
+                    ));
                 }
                 inflated += out.len() as u64;
                 if inflated > MAX_INFLATED_BYTES {
@@ -739,8 +767,16 @@ fn decode(contents: &Contents, var: &Variable) -> Result<Vec<f64>, String> {
     file.extend_from_slice(&tag(MI_MATRIX));
     let len = u32::try_from(var.body.len()).map_err(|_| "too large".to_string())?;
     file.extend_from_slice(&tag(len));
+    let start = file.len();
     file.extend_from_slice(&var.body);
     file.resize(128 + 8 + pad8(var.body.len()), 0);
+    if var.class == 12 {
+        // matfile 0.5 expects the elements of an int32 variable to be stored as uint32 and
+        // refuses the int32 ones MATLAB and scipy write: the variable is decoded as int64,
+        // which holds every int32 exactly. The class is the first byte (little-endian) or the
+        // fourth (big-endian) of the array flags' value, at byte 8 of the contents.
+        file[start + if contents.big_endian { 11 } else { 8 }] = 14;
+    }
     let bad = || {
         format!(
             "its data are corrupt: they do not match its class ({}) and shape ({})",

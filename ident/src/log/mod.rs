@@ -30,7 +30,8 @@ pub use format::{
     AngleUnit, Column, Delimiter, GAP_PERIODS, LogFormat, MAX_LINE_BYTES, MAX_SAMPLES, TauActs, TimeBase,
 };
 pub use mat::{
-    MAT_CHANNELS, MAX_MAT_BYTES, MatIndex, MatSelection, MatSelector, is_mat_path, read_mat_log, read_mat_logs,
+    MAT_CHANNELS, MAX_MAT_BYTES, MatIndex, MatSelection, MatSelector, is_mat_path, mat_variables, read_mat_log,
+    read_mat_logs,
 };
 pub use read::{LogRead, parse_log, parse_logs, read_log, read_logs};
 

@@ -563,7 +563,7 @@ pub(super) fn finish(
             if raw_t[k] <= raw_t[k - 1] {
                 return Err(at_time(
                     k,
-                    format!("time does not increase: {} s after {} s on the line before", raw_t[k], raw_t[k - 1]),
+                    format!("time does not increase: {} s after {} s ({})", raw_t[k], raw_t[k - 1], place(k - 1)),
                 ));
             }
         }
