@@ -133,7 +133,7 @@ pub struct AnimateArgs {
 }
 
 /// How a log file is laid out (shared by `identify` and `validate`).
-#[derive(Debug, Args)]
+#[derive(Debug, Clone, Args)]
 pub struct LogFormatArgs {
     /// The log has no header row: give columns by number (1-based).
     #[arg(long)]
@@ -217,6 +217,13 @@ pub struct LogFormatArgs {
     /// The arm was held still (a pendulum drop test): only time and pendulum angle are read.
     #[arg(long)]
     pub arm_locked: bool,
+    /// Read the logs as MATLAB Level 5 MAT-files (as a file named `*.mat` is read anyway), the
+    /// channels (t, tau, theta0, theta1) from these variables, MATLAB-style with 1-based
+    /// indices: `t=time,tau=u(1,:),theta0=y(1,:),theta1=y(2,:)`, a 3-D array as `y_all(2,1,:)`.
+    /// A channel not given is read from the variable of its name (`t` or `time`, `tau`,
+    /// `theta0`, `theta1`); with --sample-period there is no time to read.
+    #[arg(long, value_name = "CHANNEL=VARIABLE,…")]
+    pub mat: Option<String>,
 }
 
 /// Options of `furuta identify`.

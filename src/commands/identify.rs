@@ -3,7 +3,7 @@
 use crate::cli::{IdentifyArgs, LogFormatArgs};
 use anyhow::{Context, Result};
 use furuta_ident::RigLog;
-use furuta_ident::log::{AngleUnit, Column, Delimiter, LogFormat, TauActs, TimeBase};
+use furuta_ident::log::{AngleUnit, Column, Delimiter, LogFormat, MatSelection, TauActs, TimeBase};
 use furuta_ident::pipeline::{IdentifySettings, identify};
 use furuta_ident::profile::{self, ProfileSettings};
 use furuta_ident::{FitStatus, Method, report};
@@ -13,6 +13,7 @@ use std::process::ExitCode;
 /// Runs `furuta identify`.
 pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
     let format = log_format(&a.format)?;
+    mat_selection(&a.format)?;
     let mut settings = IdentifySettings {
         method: Method::from_name(&a.method).with_context(|| format!("--method: unknown method `{}`", a.method))?,
         known: super::load_params(a.params.as_deref())?,
@@ -70,7 +71,7 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
         .collect();
     let inputs: Vec<&std::path::Path> = a.logs.iter().map(|p| p.as_path()).chain(a.params.as_deref()).collect();
     crate::output::check_not_input(&outputs, &inputs)?;
-    let logs = read_logs(&a.logs, &format)?;
+    let logs = read_logs(&a.logs, &format, &a.format)?;
     // The parameters to profile are checked before the fit, so a bad name costs no fit.
     let profiled = match &a.profile {
         Some(list) => {
@@ -211,15 +212,65 @@ pub(crate) fn log_format(f: &LogFormatArgs) -> Result<LogFormat> {
     })
 }
 
-/// Reads every log at `paths` with `format`, splitting each at its gaps in time (every piece a
-/// log of its own), and prints the reader's notes on standard error.
+/// How the options `f` say MAT-file logs are read: `Some` with `--mat` (every log is then read
+/// as a MAT-file), `None` without (a log named `*.mat` is read as a MAT-file with the default
+/// selection, any other as CSV). Shared with `furuta validate`, `plot` and `animate`.
+///
+/// # Errors
+/// A `--mat` value that cannot be parsed (an unknown channel: the message lists the known ones).
+pub(crate) fn mat_selection(f: &LogFormatArgs) -> Result<Option<MatSelection>> {
+    f.mat.as_deref().map(MatSelection::parse).transpose().map_err(|e| match e {
+        furuta_ident::IdentError::InvalidOption { message, .. } => anyhow::anyhow!("--mat: {message}"),
+        other => other.into(),
+    })
+}
+
+/// The MAT-file selection to read the log at `path` with, if it is read as a MAT-file (see
+/// [`mat_selection`]); an option of the CSV layout given for it is an error that names the
+/// option and the file.
+///
+/// # Errors
+/// `--no-header`, `--delimiter` or a column option given for a MAT-file.
+pub(crate) fn mat_for(
+    path: &std::path::Path,
+    f: &LogFormatArgs,
+    mat: Option<&MatSelection>,
+) -> Result<Option<MatSelection>> {
+    if mat.is_none() && !furuta_ident::log::is_mat_path(path) {
+        return Ok(None);
+    }
+    let csv_only = [
+        ("--no-header", f.no_header),
+        ("--delimiter", f.delimiter.is_some()),
+        ("--time-column", f.time_column != "t"),
+        ("--tau-column", f.tau_column != "tau"),
+        ("--theta0-column", f.theta0_column != "theta0"),
+        ("--theta1-column", f.theta1_column != "theta1"),
+    ];
+    if let Some((option, _)) = csv_only.iter().find(|(_, given)| *given) {
+        anyhow::bail!(
+            "{}: {option} describes a CSV log, and this log is read as a MAT-file: name its variables with --mat, \
+             e.g. --mat t=time,tau=u(1,:),theta0=y(1,:),theta1=y(2,:)",
+            path.display()
+        );
+    }
+    Ok(Some(mat.cloned().unwrap_or_default()))
+}
+
+/// Reads every log at `paths` with `format` (a MAT-file as [`mat_for`] says), splitting each at
+/// its gaps in time (every piece a log of its own), and prints the reader's notes on standard
+/// error.
 ///
 /// # Errors
 /// The first log that cannot be read.
-pub(crate) fn read_logs(paths: &[std::path::PathBuf], format: &LogFormat) -> Result<Vec<RigLog>> {
+pub(crate) fn read_logs(paths: &[std::path::PathBuf], format: &LogFormat, f: &LogFormatArgs) -> Result<Vec<RigLog>> {
+    let mat = mat_selection(f)?;
     let mut logs = Vec::new();
     for path in paths {
-        let read = furuta_ident::log::read_logs(path, format)?;
+        let read = match mat_for(path, f, mat.as_ref())? {
+            Some(selection) => furuta_ident::log::read_mat_logs(path, format, &selection)?,
+            None => furuta_ident::log::read_logs(path, format)?,
+        };
         for note in &read.notes {
             eprintln!("note: {note}");
         }

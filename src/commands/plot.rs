@@ -107,6 +107,10 @@ pub struct TrajectoryReader {
     defaults: bool,
     /// The torque column `identify` reads without a `--tau-column`.
     default_tau: Column,
+    /// The log-format options, for MAT-files (`--mat`, or a file named `*.mat`).
+    args: LogFormatArgs,
+    /// The `--mat` selection, if given.
+    mat: Option<furuta_ident::log::MatSelection>,
 }
 
 impl TrajectoryReader {
@@ -117,7 +121,8 @@ impl TrajectoryReader {
     pub fn new(f: &LogFormatArgs) -> Result<Self> {
         let format = log_format(f)?;
         let default = default_format()?;
-        Ok(Self { defaults: format == default, default_tau: default.tau, format })
+        let mat = super::identify::mat_selection(f)?;
+        Ok(Self { defaults: format == default, default_tau: default.tau, format, args: f.clone(), mat })
     }
 
     /// Whether the logs are read as arm-locked (θ0 and τ not recorded).
@@ -130,6 +135,9 @@ impl TrajectoryReader {
     /// # Errors
     /// A file that cannot be read in either way, located (file, line, column).
     pub fn read(&self, path: &Path) -> Result<TrajectoryColumns> {
+        if let Some(selection) = super::identify::mat_for(path, &self.args, self.mat.as_ref())? {
+            return self.read_mat(path, selection);
+        }
         if !self.defaults {
             return self.read_log(path);
         }
@@ -144,6 +152,35 @@ impl TrajectoryReader {
                 )
             }),
         }
+    }
+
+    /// Reads the MAT-file at `path` as `identify` does: a torque not given in `--mat` and not in
+    /// the file is absent (drawn without τ); an arm-locked log has neither θ0 nor τ.
+    fn read_mat(&self, path: &Path, mut selection: furuta_ident::log::MatSelection) -> Result<TrajectoryColumns> {
+        let locked = self.format.arm_locked;
+        let tau_absent = !locked
+            && selection.get("tau").is_none()
+            && !furuta_ident::log::mat_variables(path)?.iter().any(|v| v == "tau");
+        if tau_absent {
+            // The reader reads a torque: the pendulum's, dropped below.
+            let theta1 = selection
+                .get("theta1")
+                .cloned()
+                .unwrap_or(furuta_ident::log::MatSelector { variable: "theta1".into(), indices: Vec::new() });
+            selection.channels.push(("tau".into(), theta1));
+        }
+        let mut format = LogFormat { min_samples: 2, ..self.format.clone() };
+        if tau_absent {
+            format.tau_scale = 1.0;
+        }
+        let log = furuta_ident::log::read_mat_log(path, &format, &selection)?;
+        Ok(TrajectoryColumns {
+            name: stem(path),
+            t: log.t,
+            theta0: (!locked).then_some(log.theta0),
+            theta1: Some(log.theta1),
+            tau: (!locked && !tau_absent).then_some(log.tau),
+        })
     }
 
     /// Reads `path` with the log reader: a torque column not given and not in the header is

@@ -9,6 +9,7 @@ use std::process::ExitCode;
 /// Runs `furuta validate`.
 pub fn run(a: &ValidateArgs) -> Result<ExitCode> {
     let format = super::identify::log_format(&a.format)?;
+    super::identify::mat_selection(&a.format)?;
     let params = super::load_params(Some(&a.params))?;
     // The output is checked before the fits, so a bad path costs no fit.
     if let Some(path) = &a.json {
@@ -16,7 +17,7 @@ pub fn run(a: &ValidateArgs) -> Result<ExitCode> {
         let inputs: Vec<&std::path::Path> = a.logs.iter().map(|p| p.as_path()).chain([a.params.as_path()]).collect();
         crate::output::check_not_input(&[(path.as_path(), "--json")], &inputs)?;
     }
-    let logs = super::identify::read_logs(&a.logs, &format)?;
+    let logs = super::identify::read_logs(&a.logs, &format, &a.format)?;
     let v = validate::validate(&logs, &params, &OutputErrorSettings::default())?;
     print!("{}", validate::table(&v));
     if let Some(path) = &a.json {
