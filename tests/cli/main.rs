@@ -21,6 +21,7 @@ mod log_delimiters;
 mod log_fmpy;
 mod log_gaps;
 mod log_layouts;
+mod log_mat;
 mod log_wrap;
 mod low_rate;
 mod ls_poor_fit;
