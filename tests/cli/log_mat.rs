@@ -177,6 +177,9 @@ fn malformed_variables_are_named_with_the_file() {
     // A CSV layout option for a MAT-file names itself and --mat.
     let stderr = refused(&["identify", p(&data("vectors_row.mat")), "--tau-column", "u"]);
     assert!(stderr.contains("--tau-column") && stderr.contains("--mat"), "{stderr}");
+    // A time vector and --sample-period both: which is meant cannot be guessed.
+    let stderr = refused(&["identify", p(&data("rows.mat")), "--mat", "t=time", "--sample-period", "0.005"]);
+    assert!(stderr.contains("--mat t=time") && stderr.contains("--sample-period"), "{stderr}");
     // The defaults missing: the time's variables are named, with --sample-period as the way out.
     let stderr = refused(&["identify", p(&data("columns.mat"))]);
     assert!(stderr.contains("`t` or `time`") && stderr.contains("--sample-period"), "{stderr}");

@@ -270,6 +270,12 @@ fn parse_mat(
 ) -> Result<LogRead, IdentError> {
     let fail = |message: String| IdentError::LogFile { file: file.to_string(), message };
     let timed = matches!(format.time, TimeBase::Column { .. });
+    if let (false, Some(t)) = (timed, selection.get("t")) {
+        return Err(IdentError::InvalidOption {
+            name: "sample-period".into(),
+            message: format!("--mat t={t} names a time vector, and --sample-period says the log has none: give one"),
+        });
+    }
     let wanted: Vec<&str> = MAT_CHANNELS
         .iter()
         .map(|(n, _)| *n)
