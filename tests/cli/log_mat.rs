@@ -1,7 +1,7 @@
 //! MAT-file logs (issue 10, item 4): Level 5 files written by `scipy.io.savemat`
 //! (tests/data/mat/make_fixtures.py, from the `furuta synth` log tests/data/mat/synth.csv) in
-//! every layout — vectors, rows, columns, a 3-D array, compressed and not, integer and single
-//! classes — read as the same log as the CSV, and malformed files refused with exit 2, the file
+//! every layout — vectors, rows, columns, a 3-D array, compressed and not, big-endian, integer
+//! and single classes — read as the same log as the CSV, and malformed files refused with exit 2, the file
 //! and the variable named.
 
 use super::{furuta, ok, p, text};
@@ -78,6 +78,8 @@ fn every_layout_and_class_reads_as_the_csv_log() {
         ("vectors_column.mat", &[]),
         ("rows.mat", &["--mat", "t=time,tau=u(1,:),theta0=y(1,:),theta1=y(2,:)"]),
         ("columns.mat", &["--mat", "t=Y(:,1),tau=Y(:,2),theta0=Y(:,3),theta1=Y(:,4)"]),
+        // The same, big-endian (as a big-endian machine writes it).
+        ("columns_be.mat", &["--mat", "t=Y(:,1),tau=Y(:,2),theta0=Y(:,3),theta1=Y(:,4)"]),
         ("array3d.mat", &["--mat", "t=tout,tau=y_all(1,1,:),theta0=y_all(2,1,:),theta1=y_all(3,1,:)"]),
         // Run 2 of the 3-D array is the log negated: the CSV reader's options undo it.
         (

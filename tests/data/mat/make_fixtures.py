@@ -62,6 +62,50 @@ save(
     {"t_ms": np.round(t * 1000).astype(np.int32), "tau": tau.astype(np.float32), "enc0": counts0, "enc1": counts1},
     False,
 )
+
+
+def big_endian(little):
+    """The uncompressed little-endian Level 5 file `little` (numeric variables only) with
+    every number byte-swapped and the header's byte-order mark `MI`: the file a big-endian
+    machine writes (savemat writes the machine's own byte order only)."""
+    import struct
+
+    size = {1: 1, 2: 1, 3: 2, 4: 2, 5: 4, 6: 4, 7: 4, 9: 8, 12: 8, 13: 8, 16: 1}
+
+    def swap(data, width):
+        return b"".join(data[k : k + width][::-1] for k in range(0, len(data), width))
+
+    def elements(body):
+        out, at = b"", 0
+        while at < len(body):
+            (word,) = struct.unpack_from("<I", body, at)
+            if word >> 16:
+                kind, n = word & 0xFFFF, word >> 16
+                out += struct.pack(">I", word) + swap(body[at + 4 : at + 4 + n], size[kind]).ljust(4, b"\0")
+                at += 8
+            else:
+                kind, n = struct.unpack_from("<II", body, at)
+                padded = (n + 7) // 8 * 8
+                out += struct.pack(">II", kind, n) + swap(body[at + 8 : at + 8 + n], size[kind]).ljust(padded, b"\0")
+                at += 8 + padded
+        return out
+
+    out, at = little[:124] + b"\x01\x00MI", 128
+    while at < len(little):
+        kind, n = struct.unpack_from("<II", little, at)
+        assert kind == 14, "uncompressed variables only"
+        padded = (n + 7) // 8 * 8
+        body = elements(little[at + 8 : at + 8 + n])
+        out += struct.pack(">II", kind, len(body)) + body
+        at += 8 + padded
+    return out
+
+
+with open(os.path.join(HERE, "columns.mat"), "rb") as f:
+    columns = f.read()
+with open(os.path.join(HERE, "columns_be.mat"), "wb") as f:
+    f.write(big_endian(columns))
+
 # Variables that are not channels: a struct, a cell, text, a complex vector, a sparse matrix,
 # a channel one sample short, a matrix, NaN in the pendulum angle; and a proper log beside them.
 import scipy.sparse
