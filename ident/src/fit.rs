@@ -47,8 +47,11 @@ pub enum FitStatus {
         /// Why, in words.
         reason: String,
     },
-    /// The fit ended, but the model explains too little of the logs for its numbers to mean
-    /// anything (least squares: R² of the torque below [`crate::lsq::POOR_FIT_EXPLAINED`]).
+    /// The fit ended, but its numbers mean nothing: the model explains too little of the logs
+    /// (least squares: R² of the torque below [`crate::lsq::POOR_FIT_EXPLAINED`]; output error: a
+    /// short-horizon prediction error above 2 % of the angles' range), or the estimate fails a
+    /// plausibility check (inconsistent or wrongly signed base parameters, an unphysical value:
+    /// [`crate::lsq::LeastSquares::plausibility`]). No fitted value is reported.
     PoorFit {
         /// How poor, in words.
         reason: String,
@@ -81,6 +84,16 @@ pub struct Estimate {
     pub stderr: Option<f64>,
     /// The value was given (known or fixed), not fitted.
     pub fixed: bool,
+    /// The settings asked to fit it, but the logs cannot inform it (an arm-locked log and I0, for
+    /// example): `fixed` is set, and the value is the given one, kept. Reports mark it "not identified".
+    pub kept: bool,
+}
+
+impl Estimate {
+    /// Whether the value shown is one the fit identified: fitted and given a number.
+    pub fn fitted(&self) -> bool {
+        !self.fixed && self.value.is_some()
+    }
 }
 
 /// How well the fitted model reproduces the logs. A field is NaN where it does not

@@ -102,15 +102,25 @@ pub fn identify(
     }
     // Stages 1 and 2.
     on_stage("least squares");
-    let mut result = regression_stages(logs, settings, on_stage).map_err(|e| match e {
-        IdentError::Model(m) => unphysical(m),
-        other => other,
-    })?;
+    let Regressed { mut result, failed_check, unphysical: unfitted } = regression_stages(logs, settings, on_stage)
+        .map_err(|e| match e {
+            IdentError::Model(m) => unphysical(m),
+            other => other,
+        })?;
     notes.append(&mut result.notes);
-    if let FitStatus::NotIdentifiable { .. } = result.status {
+    if failed_check || matches!(result.status, FitStatus::NotIdentifiable { .. }) {
+        // Numbers that fail the plausibility check, or that the logs do not determine, start nothing.
         result.parameters = settings.known;
         result.quality = FitQuality::not_computed();
         return Ok(finish(result, notes, logs, &settings.mask, settings.method));
+    }
+    if settings.method == Method::LeastSquares {
+        if let Some(reason) = not_physical(&unfitted) {
+            result.status = FitStatus::PoorFit { reason };
+            result.parameters = settings.known;
+            result.quality = FitQuality::not_computed();
+            return Ok(finish(result, notes, logs, &settings.mask, settings.method));
+        }
     }
     result.parameters.validate().map_err(unphysical)?;
     if matches!(settings.method, Method::LeastSquares | Method::Consistent) {
@@ -126,14 +136,47 @@ pub fn identify(
         let not_predicted = FitQuality { prediction_horizon: 0.0, ..FitQuality::not_computed() };
         result.quality = with_free_run(logs, &result.parameters, &x0s, not_predicted)?;
         result.initial_states = x0s;
-        return Ok(finish(result, notes, logs, &settings.mask, settings.method));
+        let mut fit = finish(result, notes, logs, &settings.mask, settings.method);
+        // Stage 1's unphysical friction is not a value of the fit: the parameter set keeps the given one.
+        for e in fit.estimates.iter_mut().filter(|e| unfitted.iter().any(|(id, _)| id.name() == e.name)) {
+            e.value = None;
+            e.stderr = None;
+        }
+        return Ok(fit);
     }
+    let rate = Sampling::of(logs, &settings.known);
     on_stage("output error");
-    let mut result = oe::stage(logs, &result.parameters, &settings.mask, &settings.output_error)?;
+    let mut result = match oe::stage(logs, &result.parameters, &settings.mask, &settings.output_error) {
+        Ok(r) => r,
+        // A fit that fails on a log sampled too coarsely for the pendulum fails for that reason.
+        Err(IdentError::Solver { message, .. }) if rate.too_coarse() => {
+            result.status =
+                FitStatus::PoorFit { reason: format!("{}; the output-error fit failed: {message}", rate.cause()) };
+            result.parameters = settings.known;
+            result.quality = FitQuality::not_computed();
+            return Ok(finish(result, notes, logs, &settings.mask, settings.method));
+        }
+        Err(e) => return Err(e),
+    };
     result.quality = with_free_run(logs, &result.parameters, &result.initial_states, result.quality)?;
     notes.append(&mut result.notes);
-    warn_if_poor(&result.quality, &mut notes);
+    if let Some(reason) = poor_prediction(&result.quality, Some(&rate)) {
+        result.status = FitStatus::PoorFit { reason };
+    } else if rate.too_coarse() {
+        notes.push(format!("{}: this fit converged, but check it (for example on a second log)", rate.cause()));
+    }
     Ok(finish(result, notes, logs, &settings.mask, Method::OutputError))
+}
+
+/// What stages 1 and 2 end in: the last stage's result, whether stage 1's plausibility check
+/// failed (its status then says why, and no later stage runs), and stage 1's unphysical values.
+struct Regressed {
+    /// The result of the last stage run.
+    result: StageResult,
+    /// Stage 1's base parameters failed [`lsq::LeastSquares::plausibility`].
+    failed_check: bool,
+    /// Stage 1's fitted values that are not physical ([`lsq::LeastSquares::unphysical`]) [SI units].
+    unphysical: Vec<(ParameterId, f64)>,
 }
 
 /// Stages 1 and 2: builds the regression from `logs` with `settings.regression`, runs
@@ -141,17 +184,51 @@ pub fn identify(
 /// least squares (announcing it to `on_stage`), whose result it returns. The notes
 /// are those of both stages.
 ///
+/// Stage 1's plausibility check ([`lsq::LeastSquares::plausibility`]) decides before stage 2:
+/// a failed check ends the stages with a [`FitStatus::PoorFit`] naming the likely slips. A wrong
+/// sign always does; disagreeing l1 estimates or no gravity torque do unless the logs are sampled
+/// too coarsely for the regression ([`Sampling::regression_biased`]) and the output-error stage,
+/// which needs no derivatives, is to follow: it decides then, and a note says why.
+///
 /// # Errors
 /// Errors of [`Regression::from_logs`], [`lsq::solve_with`] and [`consistent::solve`].
 fn regression_stages(
     logs: &[RigLog],
     settings: &IdentifySettings,
     on_stage: &mut dyn FnMut(&str),
-) -> Result<StageResult, IdentError> {
+) -> Result<Regressed, IdentError> {
     let known = &settings.known;
     let reg = Regression::from_logs(logs, known.eps, &settings.regression)?;
     let (fixed, mut notes) = lsq::fixed_base_parameters(&settings.mask, known);
     let ls = lsq::solve_with(&reg, &fixed, &LsqSettings::default())?;
+    let unphysical = ls.unphysical(known, &settings.mask);
+    let rate = Sampling::of(logs, known);
+    let undetermined = matches!(ls.status(&settings.mask), FitStatus::NotIdentifiable { .. });
+    if let Some(bad) = ls.plausibility(known).filter(|_| !undetermined) {
+        let deferred = bad.rate_may_explain && rate.regression_biased() && settings.method == Method::OutputError;
+        if deferred {
+            notes.push(format!(
+                "least squares: {}; {}: the output-error stage, which needs no derivatives, decides",
+                bad.finding,
+                rate.regression_cause()
+            ));
+        } else {
+            let mut reason = format!("not plausible: {}", bad.finding);
+            if bad.rate_may_explain && rate.regression_biased() {
+                reason.push_str(&format!(
+                    "; the likely cause: {} (the output-error stage, --method oe, needs no derivatives)",
+                    rate.regression_cause()
+                ));
+            }
+            reason.push_str(&format!("; check {}", bad.causes.join("; or ")));
+            let status = FitStatus::PoorFit { reason };
+            notes.extend(ls.notes(known));
+            let mut result = ls.result_with(known, &settings.mask, status);
+            notes.append(&mut result.notes);
+            result.notes = notes;
+            return Ok(Regressed { result, failed_check: true, unphysical });
+        }
+    }
     let mut result = if settings.method == Method::LeastSquares {
         ls.result(known, &settings.mask)
     } else {
@@ -166,7 +243,109 @@ fn regression_stages(
     };
     notes.append(&mut result.notes);
     result.notes = notes;
-    Ok(result)
+    Ok(Regressed { result, failed_check: false, unphysical })
+}
+
+/// The poor-fit reason of a least-squares fit (`--method ls`) whose `unphysical` values include an
+/// inertia or l1 ≤ 0 (a friction < 0 within the noise is only not reported); `None` otherwise.
+fn not_physical(unphysical: &[(ParameterId, f64)]) -> Option<String> {
+    use ParameterId::*;
+    let bad: Vec<String> = unphysical
+        .iter()
+        .filter(|(id, _)| [I0, L1, J1].contains(id))
+        .map(|(id, v)| format!("{id} = {v:.4e} {} ≤ 0", id.info().unit))
+        .collect();
+    (!bad.is_empty()).then(|| {
+        format!(
+            "not physical: {}; no pendulum has such values, so the log is not read as recorded: check --degrees, \
+             the encoder resolution (--lines0/--lines1 or --counts0/--counts1), --tau-scale, the columns and the \
+             angle directions (--reverse-theta0/1, --theta1-zero-hanging)",
+            bad.join(", ")
+        )
+    })
+}
+
+/// The sample rate of the logs against the pendulum's linearised frequency.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Sampling {
+    /// The logs' sample rate [Hz].
+    rate: f64,
+    /// The pendulum's frequency linearised about hanging with the arm free, of the given
+    /// parameters: f1 = √(m1·g·l1 / (M22 − M12²/M11)) / 2π with M at θ1 = π [Hz].
+    f1: f64,
+}
+
+/// Samples per period of the pendulum's linearised frequency below which the regression of
+/// stages 1 and 2 is biased by the sampling [1]. Its derivatives come through a low-pass at a
+/// fifth of the sample rate ([`crate::filter::MAX_CUTOFF_FRACTION`]), and a swinging pendulum
+/// carries harmonics of f1 well above it. Measured (`furuta synth`, seeds 1–6, the rig of the tests
+/// and Table I, f1 = 1.55 Hz): at 100 Hz and above the three l1 estimates of stage 1 agree within
+/// 8 %, at 50 Hz within a factor 1.5, at 20 Hz they differ by factors of 1.5 to 11.
+const REGRESSION_SAMPLES_PER_PERIOD: f64 = 30.0;
+
+/// Samples per period of the pendulum's linearised frequency below which the output-error fit
+/// is unreliable [1]: the sampling theorem asks for more than 2; the fit integrates the model
+/// between samples and compares the angles, which a swinging pendulum moves by up to a radian a
+/// sample at 10 Hz. Measured (`furuta synth --duration 30`): at 10 Hz (6.5 samples a period) two of
+/// three Table I logs fail and one converges; at 20 Hz (13) the logs of the tests converge to 0.5 %.
+const FIT_SAMPLES_PER_PERIOD: f64 = 10.0;
+
+impl Sampling {
+    /// The sampling of `logs` (one rate: [`identify`] checks it) for the pendulum of `known`.
+    fn of(logs: &[RigLog], known: &Parameters) -> Self {
+        let rate = logs.first().map_or(f64::INFINITY, |l| 1.0 / l.dt);
+        let (m1, l0, l1) = (known.m1, known.l0, known.l1);
+        let m11 = known.i0 + m1 * l0 * l0;
+        let m12 = m1 * l0 * l1;
+        let m22 = known.j1 + m1 * l1 * l1;
+        let f1 = (m1 * known.g * l1 / (m22 - m12 * m12 / m11)).sqrt() / (2.0 * std::f64::consts::PI);
+        Self { rate, f1 }
+    }
+
+    /// Samples per period of f1 [1].
+    fn per_period(&self) -> f64 {
+        self.rate / self.f1
+    }
+
+    /// Whether the regression's derivatives are biased by the sampling ([`REGRESSION_SAMPLES_PER_PERIOD`]).
+    fn regression_biased(&self) -> bool {
+        self.per_period() < REGRESSION_SAMPLES_PER_PERIOD
+    }
+
+    /// Whether the logs are sampled too coarsely for any fit ([`FIT_SAMPLES_PER_PERIOD`]).
+    fn too_coarse(&self) -> bool {
+        self.per_period() < FIT_SAMPLES_PER_PERIOD
+    }
+
+    /// Why the regression is biased, in words with the numbers.
+    fn regression_cause(&self) -> String {
+        format!(
+            "at {} Hz the log has {:.1} samples per period of the pendulum's linearised frequency {:.2} Hz, too few \
+             for the regression's derivatives (it needs {REGRESSION_SAMPLES_PER_PERIOD}: at least {:.0} Hz)",
+            fmt_rate(self.rate),
+            self.per_period(),
+            self.f1,
+            (REGRESSION_SAMPLES_PER_PERIOD * self.f1).ceil()
+        )
+    }
+
+    /// Why no fit can be trusted, in words with the numbers.
+    fn cause(&self) -> String {
+        format!(
+            "{} Hz is too coarse for a pendulum of linearised frequency {:.2} Hz: {:.1} samples per period, and the \
+             fit needs {FIT_SAMPLES_PER_PERIOD} (at least {:.1} Hz); log faster",
+            fmt_rate(self.rate),
+            self.f1,
+            self.per_period(),
+            FIT_SAMPLES_PER_PERIOD * self.f1
+        )
+    }
+}
+
+/// A sample rate [Hz] as a user writes it: `10`, `12.5`.
+fn fmt_rate(rate: f64) -> String {
+    let r = (rate * 1e3).round() / 1e3;
+    format!("{r}")
 }
 
 /// The identification's [`Fit`] from the last stage's result, with the pipeline's `notes`
@@ -238,7 +417,9 @@ fn identify_arm_locked(
     // The surrogate simulates exactly the fitted pendulum: the fit quality comes from it.
     result.quality = with_free_run(logs, &result.parameters, &result.initial_states, result.quality)?;
     notes.append(&mut result.notes);
-    warn_if_poor(&result.quality, &mut notes);
+    if let Some(reason) = poor_prediction(&result.quality, None) {
+        result.status = FitStatus::PoorFit { reason };
+    }
     let ps = result.parameters;
     let se = |id: ParameterId| result.stderr_of(id).filter(|s| s.is_finite());
     let (se_j1, se_b1, se_fc1) = (se(ParameterId::J1), se(ParameterId::B1), se(ParameterId::Fc1));
@@ -270,7 +451,12 @@ fn identify_arm_locked(
     if !consistent {
         result.correlation = None;
     }
+    let poor = matches!(result.status, FitStatus::PoorFit { .. });
     let mut out = finish(result, notes, logs, &mask, Method::OutputError);
+    // Asked for, but not in an arm-locked log: the given values are kept, not identified.
+    for e in out.estimates.iter_mut().filter(|e| dropped.contains(&e.name.as_str())) {
+        e.kept = true;
+    }
     if !consistent {
         let undetermined = [ParameterId::J1, ParameterId::B1, ParameterId::Fc1];
         for e in out.estimates.iter_mut().filter(|e| undetermined.iter().any(|id| id.name() == e.name)) {
@@ -301,7 +487,8 @@ fn identify_arm_locked(
         ("l1_max", "m", l1_max, w2_se.map(|s| l1_max * s / w2), false),
     ];
     for (name, unit, value, stderr, fixed) in combinations {
-        out.estimates.push(Estimate { name: name.into(), unit: unit.into(), value: Some(value), stderr, fixed });
+        let (value, stderr) = if poor { (None, None) } else { (Some(value), stderr) };
+        out.estimates.push(Estimate { name: name.into(), unit: unit.into(), value, stderr, fixed, kept: false });
     }
     Ok(out)
 }
@@ -416,7 +603,7 @@ fn unphysical(e: furuta_model::ModelError) -> IdentError {
         stage: "least squares",
         message: format!(
             "{e}: the regression gives no physical starting point, which usually means the logs are not in the \
-             units or layout given (check --degrees, --cpr0/--cpr1, --tau-scale, the columns and the angle directions)"
+             units or layout given (check --degrees, the encoder resolution --lines0/--lines1, --tau-scale, the columns and the angle directions)"
         ),
     }
 }
@@ -424,22 +611,30 @@ fn unphysical(e: furuta_model::ModelError) -> IdentError {
 /// Short-horizon prediction error above which the model is said not to fit the logs [1].
 const POOR_PREDICTION: f64 = 0.02;
 
-/// A note when even the short-horizon prediction misses the logs: the model cannot
-/// follow them, which usually means a wrong unit, column, sign or torque scale.
-fn warn_if_poor(q: &FitQuality, notes: &mut Vec<String>) {
+/// The poor-fit reason when even the short-horizon prediction misses the logs: the model cannot
+/// follow them, which usually means a wrong unit, column, sign or torque scale, or (`rate`, when
+/// the logs are sampled too coarsely) the sample rate; `None` for a fit that follows them.
+fn poor_prediction(q: &FitQuality, rate: Option<&Sampling>) -> Option<String> {
     let worst = [q.nrmse_theta0_prediction, q.nrmse_theta1_prediction]
         .into_iter()
         .filter(|v| v.is_finite())
         .fold(0.0, f64::max);
-    if worst > POOR_PREDICTION {
-        notes.push(format!(
-            "poor fit: over {} s the model misses the angles by {:.1} % of their range; check the log's units \
-             (--degrees, --cpr0/--cpr1, --tau-scale), its columns and the angle directions (--reverse-theta0/1), \
-             and that θ1 is 0 upright (--theta1-zero-hanging otherwise)",
+    (worst > POOR_PREDICTION).then(|| {
+        let cause = match rate.filter(|r| r.too_coarse()) {
+            Some(r) => format!("the likely cause: {}", r.cause()),
+            None => "check the log's units (--degrees, the encoder resolution --lines0/--lines1, --tau-scale), its \
+                     columns, the angle directions (--reverse-theta0/1) and the torque's sign (--tau-scale -1), and \
+                     that θ1 is 0 upright (--theta1-zero-hanging otherwise)"
+                .to_string(),
+        };
+        format!(
+            "over {} s the model misses the angles by {:.1} % of their range (above {} %): its numbers are not the \
+             rig's; {cause}",
             q.prediction_horizon,
-            100.0 * worst
-        ));
-    }
+            100.0 * worst,
+            100.0 * POOR_PREDICTION
+        )
+    })
 }
 
 /// State at the first sample from the measured angles (for the stages without output error):

@@ -37,6 +37,18 @@ pub fn status_line(status: &FitStatus) -> String {
     }
 }
 
+/// What a value of the table is: `fitted` (identified from the logs), `not fitted` (free, but the
+/// fit gives no number for it), `not identified` (asked for, but the logs cannot inform it: the
+/// given value, kept) or `fixed` (given).
+fn role(e: &crate::Estimate) -> &'static str {
+    match (e.fitted(), e.fixed, e.kept) {
+        (true, _, _) => "fitted",
+        (false, false, _) => "not fitted",
+        (false, true, true) => "not identified: given value kept",
+        (false, true, false) => "fixed",
+    }
+}
+
 /// A readable fixed-width table of the fit: one line per parameter (name,
 /// value, ± standard error, unit, fitted/fixed), then status, fit quality and notes.
 pub fn table(fit: &Fit) -> String {
@@ -55,21 +67,13 @@ pub fn table(fit: &Fit) -> String {
             Some(v) if v.is_finite() && e.value.is_some() => fmt_num(v),
             _ => "-".into(),
         };
-        let rel = match (e.value, e.stderr) {
+        let rel = match (e.value.filter(|_| e.fitted()), e.stderr) {
             (Some(v), Some(se)) if v != 0.0 && se.is_finite() && v.is_finite() => {
                 format!(" ({:.2} %)", 100.0 * se / v.abs())
             }
             _ => String::new(),
         };
-        s.push_str(&format!(
-            "{:<10} {:>15} {:>15}  {:<10} {}{}\n",
-            e.name,
-            value,
-            stderr,
-            e.unit,
-            if e.fixed { "fixed" } else { "fitted" },
-            rel
-        ));
+        s.push_str(&format!("{:<10} {:>15} {:>15}  {:<10} {}{}\n", e.name, value, stderr, e.unit, role(e), rel));
     }
     s.push_str(&format!("status: {}\n", status_line(&fit.status)));
     let q = &fit.quality;
@@ -167,7 +171,10 @@ fn quality_json(q: &FitQuality) -> Value {
     })
 }
 
-/// The fit as a JSON value: `{"parameters": {"I0": {"value", "stderr", "unit", "fixed"}, …},
+/// The fit as a JSON value: `{"parameters": {"I0": {"value", "stderr", "unit", "fixed", "fitted"}, …},
+/// (`"fitted"`: the value was identified from the logs; a free parameter without a number, as in a
+/// poor fit, has `"value": null, "fitted": false`; a given value an arm-locked fit keeps for a
+/// parameter asked for also has `"not_identified"`, in words),
 /// "profiles": {"NAME": {…}} (see below),
 /// "fit": {"nrmse_theta0", …}, "noise": {"process_torque_std" [N·m], "theta0" [rad], "theta1" [rad]} or null, "status", "status_detail", "method", "logs", "correlation", "notes"}`.
 ///
@@ -184,7 +191,11 @@ pub fn json_value(fit: &Fit) -> Value {
             "stderr": num(if e.value.is_some() { e.stderr } else { None }),
             "unit": e.unit,
             "fixed": e.fixed,
+            "fitted": e.fitted(),
         });
+        if e.kept {
+            entry["not_identified"] = js!("asked for, but the logs cannot inform it: the given value, kept");
+        }
         if let Some(p) = fit.profiles.iter().find(|p| p.parameter.name() == e.name) {
             entry["interval95"] = interval_json(p);
         }
@@ -231,18 +242,43 @@ pub fn json(fit: &Fit) -> String {
 /// A parameter file (TOML) of the fit's full parameter set that
 /// `Parameters::from_toml_str` (and so `furuta simulate --params`, `furuta fmu
 /// --params`) reads, headed by comments naming the method, status and logs.
-/// Parameters that were not identified keep their given values, and the header says so.
+///
+/// The values are in sections: those identified from the logs, those the fit was asked for but
+/// could not identify (the given values, kept; for an arm-locked log I0, l1 and the arm's
+/// friction), and the given ones (known or fixed); every line's comment says which it is, so a
+/// value that was not fitted never reads as fitted. A section without values is left out.
 pub fn parameter_file(fit: &Fit) -> String {
-    let mut s = String::from("# Identified by `furuta identify`\n");
+    let mut s =
+        String::from("# Identified by `furuta identify` (SI units); each value says whether it was identified\n");
     s.push_str(&format!("# method: {}; status: {}\n", fit.method.name(), fit.status.name()));
     if !fit.logs.is_empty() {
         s.push_str(&format!("# logs: {}\n", fit.logs.join(", ")));
     }
-    let missing: Vec<&str> = fit.estimates.iter().filter(|e| e.value.is_none()).map(|e| e.name.as_str()).collect();
-    if !missing.is_empty() {
-        s.push_str(&format!("# not identified (given values kept): {}\n", missing.join(", ")));
+    let sections: [(&str, &str, fn(&crate::Estimate) -> bool); 3] = [
+        ("identified from the logs", "identified", |e| e.fitted()),
+        (
+            "not identified: the logs cannot inform these; the given values, kept",
+            "not identified: given value kept",
+            |e| !e.fitted() && (e.kept || !e.fixed),
+        ),
+        ("given (known or fixed), not fitted", "given", |e| e.fixed && !e.kept),
+    ];
+    for (title, tag, member) in sections {
+        let lines: Vec<String> = furuta_model::PARAMETERS
+            .iter()
+            .filter(|info| fit.estimates.iter().any(|e| e.name == info.name && member(e)))
+            .map(|info| {
+                format!(
+                    "{} = {:e}  # {tag}; [{}] {}\n",
+                    info.name, fit.parameters[info.id], info.unit, info.description
+                )
+            })
+            .collect();
+        if !lines.is_empty() {
+            s.push_str(&format!("\n# {title}\n"));
+            s.extend(lines);
+        }
     }
-    s.push_str(&fit.parameters.to_toml_string());
     s
 }
 
@@ -338,14 +374,23 @@ mod tests {
                     value: (!not).then_some(6e-4),
                     stderr: Some(1e-6),
                     fixed: false,
+                    kept: false,
                 },
-                Estimate { name: "L0".into(), unit: "m".into(), value: Some(0.1414), stderr: None, fixed: true },
+                Estimate {
+                    name: "L0".into(),
+                    unit: "m".into(),
+                    value: Some(0.1414),
+                    stderr: None,
+                    fixed: true,
+                    kept: false,
+                },
                 Estimate {
                     name: "b1".into(),
                     unit: "N.m.s/rad".into(),
                     value: Some(2e-5),
                     stderr: Some(f64::NAN),
                     fixed: false,
+                    kept: false,
                 },
             ],
             correlation_names: vec!["I0".into(), "b1".into()],

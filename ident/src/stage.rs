@@ -47,11 +47,15 @@ impl StageResult {
 
     /// The result as the [`Fit`] of an identification by `method` of the logs named `logs`
     /// (their sources): an estimate for every model parameter (fixed where `mask` fixes it;
-    /// no number where the status says the data do not determine it; a standard error only
-    /// where finite), and the correlation of the fitted parameters where it is finite.
+    /// no number where the status says the data do not determine it, and none for any free
+    /// parameter of a [`FitStatus::PoorFit`]; a standard error only where finite), and the
+    /// correlation of the fitted parameters where it is finite (none for a poor fit).
     pub fn into_fit(self, logs: Vec<String>, mask: &ParameterMask, method: Method) -> Fit {
+        let poor = matches!(self.status, FitStatus::PoorFit { .. });
         let undetermined: Vec<String> = match &self.status {
             FitStatus::NotIdentifiable { parameters, .. } => parameters.clone(),
+            // A poor fit identifies nothing: its numbers are not the rig's.
+            FitStatus::PoorFit { .. } => mask.free_names().into_iter().map(String::from).collect(),
             _ => Vec::new(),
         };
         let estimates = ParameterId::ALL
@@ -67,11 +71,12 @@ impl StageResult {
                     value: known.then_some(self.parameters[id]),
                     stderr: if known { stderr } else { None },
                     fixed: !free,
+                    kept: false,
                 }
             })
             .collect();
         let (correlation_names, correlation) = match &self.correlation {
-            Some(c) if c.iter().all(|v| v.is_finite()) => (
+            Some(c) if !poor && c.iter().all(|v| v.is_finite()) => (
                 self.free.iter().map(|id| id.name().to_string()).collect(),
                 (0..self.free.len()).map(|i| (0..self.free.len()).map(|j| c[(i, j)]).collect()).collect(),
             ),

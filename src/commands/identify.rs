@@ -122,12 +122,20 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
         report::write_file(path, report::json(&fit))?;
         eprintln!("wrote {}", path.display());
     }
-    // A poor fit (the model explains too little of the logs) determines the parameters no better.
+    // A poor fit (the model explains too little of the logs, or its estimate fails a plausibility
+    // check) determines the parameters no better than no fit: no parameter file is written, since
+    // `simulate --params` and `fmu --params` would take whatever it held for the rig's values, and
+    // a file of the given values alone would read as a result. The status names the cause.
     let determined = !matches!(fit.status, FitStatus::NotIdentifiable { .. } | FitStatus::PoorFit { .. });
     if let Some(path) = &a.params_out {
         if determined {
             report::write_file(path, report::parameter_file(&fit))?;
             eprintln!("wrote {}", path.display());
+        } else if matches!(fit.status, FitStatus::PoorFit { .. }) {
+            eprintln!(
+                "not writing {}: a poor fit identifies no parameter (see the status above for the cause)",
+                path.display()
+            );
         } else {
             eprintln!(
                 "not writing {}: the logs do not determine the parameters (see the status above)",

@@ -22,7 +22,10 @@ mod physical;
 #[cfg(test)]
 mod tests;
 
-pub use physical::{PHYSICAL_FITTED, Physical, fixed_base_parameters};
+pub use physical::{
+    Implausible, L1_SPREAD_RATIO, L1_SPREAD_SIGMAS, L1Estimate, PHYSICAL_FITTED, Physical, SIGN_SIGMAS,
+    fixed_base_parameters,
+};
 
 use nalgebra::{DMatrix, DVector};
 

@@ -212,9 +212,14 @@ impl LeastSquares {
     /// Stage 1 may give unphysical values: the parameter set keeps the given value of such
     /// a parameter, and a note names it. Fit quality is not computed here (NaN).
     pub fn result(&self, known: &Parameters, mask: &ParameterMask) -> StageResult {
+        self.result_with(known, mask, self.status(mask))
+    }
+
+    /// [`LeastSquares::result`] with the status `status` (a failed plausibility check's poor fit);
+    /// a poor fit's unphysical values are not pointed to stage 2: the logs are what is wrong.
+    pub fn result_with(&self, known: &Parameters, mask: &ParameterMask, status: FitStatus) -> StageResult {
         let ph = self.physical(known);
-        let status = self.status(mask);
-        let determined = !matches!(status, FitStatus::NotIdentifiable { .. });
+        let determined = matches!(status, FitStatus::Converged | FitStatus::IterationLimit);
         let free: Vec<ParameterId> = PHYSICAL_FITTED.into_iter().filter(|&id| mask.is_free(id)).collect();
         let rows: Vec<usize> = free.iter().map(|&id| physical_row(id)).collect();
         let mut parameters = *known;
@@ -274,6 +279,7 @@ impl LeastSquares {
                             value: ok.then_some(ph.parameters[id]),
                             stderr: ok.then_some(se),
                             fixed: false,
+                            kept: false,
                         }
                     }
                     None => Estimate {
@@ -282,6 +288,7 @@ impl LeastSquares {
                         value: Some(known[id]),
                         stderr: None,
                         fixed: true,
+                        kept: false,
                     },
                 }
             })
@@ -303,6 +310,224 @@ impl LeastSquares {
             noise: None,
             profiles: Vec::new(),
         }
+    }
+}
+
+/// How many standard errors a base parameter must lie from zero for the sign of its estimate to
+/// count in [`LeastSquares::plausibility`] [1]. Three keep a sign that noise alone gives (0.3 % of
+/// the time for a Gaussian estimate) from naming a slip.
+pub const SIGN_SIGMAS: f64 = 3.0;
+
+/// The ratio of two estimates of l1 (largest over smallest) above which
+/// [`LeastSquares::plausibility`] calls them inconsistent [1], when they also differ by more
+/// than [`L1_SPREAD_SIGMAS`] combined standard errors.
+///
+/// The standard errors alone cannot decide: they take the filtered derivatives as exact, and
+/// the errors in variables that the quantisation and the prefilter put into them bias the three
+/// estimates by far more than their standard errors on logs of the rig as they should be read.
+/// Measured with `furuta identify --method ls` on `furuta synth` logs (seeds 1–6; the rig of the
+/// tests and Table I; multisine, pulse train, chirp, the paper's pulse; 0.02–0.08 N·m; 1 and 10 mN·m
+/// of torque noise; 20, 50, 100 and 1000 Hz): the largest ratio of the estimates that are
+/// significant is 1.6 (at 20 Hz; at most 1.2 at 1 kHz), while every good log lies within 5–100 of
+/// their combined standard errors. Slips scale them apart: a θ0 read 4× too small (a 500-line
+/// encoder read as 2000 lines) gives 0.032, 0.129 and 0.258 m (a ratio of 8); a torque scaled by c
+/// moves m1·g·l1 and m1·L0·l1 by c but m1·l1² by c, so l1 from it by √c (a ratio of √c). Two
+/// separates them with room on both sides: a torque scale wrong by 4 or more, or a resolution
+/// wrong by ×4 decoding, is caught.
+pub const L1_SPREAD_RATIO: f64 = 2.0;
+
+/// Combined standard errors by which two estimates of l1 must differ, besides
+/// [`L1_SPREAD_RATIO`], to be called inconsistent [1]: on a log too short or too quiet to fix
+/// them, a large ratio within its noise is no evidence of a slip.
+pub const L1_SPREAD_SIGMAS: f64 = 5.0;
+
+/// One estimate of the pendulum's l1 from one base parameter (see [`LeastSquares::l1_estimates`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct L1Estimate {
+    /// The base parameter, as the notes write it: `m1*g*l1`, `m1*L0*l1` or `m1*l1^2`.
+    pub base: &'static str,
+    /// The base parameter's estimate [its unit: N·m, kg·m², kg·m²].
+    pub p: f64,
+    /// Its standard error [same unit].
+    pub p_stderr: f64,
+    /// l1 from it [m]: p5/(m1·g), p3/(m1·L0), √(|p2|/m1) with the sign of p2.
+    pub l1: f64,
+    /// The standard error of `l1` [m] (first order).
+    pub l1_stderr: f64,
+}
+
+impl L1Estimate {
+    /// The sign of the estimate when it lies at least [`SIGN_SIGMAS`] standard errors from zero.
+    pub fn sign(&self) -> Option<f64> {
+        (self.p.is_finite() && self.p.abs() > SIGN_SIGMAS * self.p_stderr).then(|| self.p.signum())
+    }
+}
+
+/// A slip of the log's reading that flips the signs of (p5, p3, p2) = (m1·g·l1, m1·L0·l1, m1·l1²):
+/// what it is in words, the option that repairs it, and the flips. With θ1 + π for θ1 (its zero
+/// hanging) sin θ1 and cos θ1 change sign, so p5 and p3 do; with −θ1 only cos θ1·θ̈1 and the
+/// terms with it keep their sign, so p3 alone does; a torque of the opposite sign flips every
+/// base parameter (the pendulum equation is homogeneous); −θ0 flips the arm equation's
+/// terms in θ̈0 and θ̇0 against the torque: p5 and p2, and p3 twice (no change).
+const SLIPS: [(&str, &str, [f64; 3]); 4] = [
+    ("θ1 is measured from the hanging position", "--theta1-zero-hanging", [-1.0, -1.0, 1.0]),
+    ("θ1 turns the other way", "--reverse-theta1", [1.0, -1.0, 1.0]),
+    ("θ0 turns the other way", "--reverse-theta0", [-1.0, 1.0, -1.0]),
+    ("the torque has the opposite sign", "--tau-scale -1 (or the negative of the scale given)", [-1.0, -1.0, -1.0]),
+];
+
+/// A failed plausibility check of stage 1 (see [`LeastSquares::plausibility`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Implausible {
+    /// What the base parameters show, in words (with the numbers).
+    pub finding: String,
+    /// The likely causes, each with the option that repairs it.
+    pub causes: Vec<String>,
+    /// Whether the finding is one a too coarse sampling also gives (no gravity torque, l1
+    /// estimates that disagree), rather than a sign only a slip explains.
+    pub rate_may_explain: bool,
+}
+
+impl LeastSquares {
+    /// The three estimates of l1 the base parameters give, p5 = m1·g·l1, p3 = m1·L0·l1 and
+    /// p2 = m1·l1², with m1, L0 and g from `known`; only those the data determine and the
+    /// identification fits (not held at given values).
+    pub fn l1_estimates(&self, known: &Parameters) -> Vec<L1Estimate> {
+        let se = |j: usize| self.stderr[j].filter(|_| self.fixed[j].is_none() && self.identifiable[j]);
+        let mut out = Vec::new();
+        if let Some(s) = se(base::GRAVITY) {
+            let k = known.m1 * known.g;
+            let p = self.p[base::GRAVITY];
+            out.push(L1Estimate { base: "m1*g*l1", p, p_stderr: s, l1: p / k, l1_stderr: s / k });
+        }
+        if let Some(s) = se(base::COUPLING) {
+            let k = known.m1 * known.l0;
+            let p = self.p[base::COUPLING];
+            out.push(L1Estimate { base: "m1*L0*l1", p, p_stderr: s, l1: p / k, l1_stderr: s / k });
+        }
+        if let Some(s) = se(base::MASS_MOMENT) {
+            let p = self.p[base::MASS_MOMENT];
+            let l1 = p.signum() * (p.abs() / known.m1).sqrt();
+            // dl1/dp2 = 1/(2·m1·l1)
+            let l1_stderr = if l1 != 0.0 { s / (2.0 * known.m1 * l1.abs()) } else { f64::INFINITY };
+            out.push(L1Estimate { base: "m1*l1^2", p, p_stderr: s, l1, l1_stderr });
+        }
+        out
+    }
+
+    /// The plausibility check of stage 1: whether the base parameters can be those of a
+    /// pendulum whose log was read as the options say. `None` when they can, or when the check
+    /// does not apply (l1 given, no torque, too little determined).
+    ///
+    /// Three findings fail it, checked in order:
+    /// - a base parameter among p5 = m1·g·l1, p3 = m1·L0·l1, p2 = m1·l1² that is negative by at
+    ///   least [`SIGN_SIGMAS`] standard errors: the pattern of signs names the slip ([`SLIPS`]:
+    ///   θ1 zero hanging, θ1 or θ0 reversed, the torque negated, or two of them);
+    /// - p5 within [`SIGN_SIGMAS`] standard errors of zero: the pendulum equation finds no gravity
+    ///   torque, which the θ1 of a swinging pendulum read in its units always shows;
+    /// - two estimates of l1 from them in a ratio above [`L1_SPREAD_RATIO`] and apart by more than
+    ///   [`L1_SPREAD_SIGMAS`] combined standard errors.
+    pub fn plausibility(&self, known: &Parameters) -> Option<Implausible> {
+        if self.no_torque {
+            return None;
+        }
+        let est = self.l1_estimates(known);
+        let gravity = est.iter().find(|e| e.base == "m1*g*l1")?;
+        let list = |est: &[L1Estimate]| {
+            est.iter()
+                .map(|e| format!("{:.4} ± {:.1e} m from {}", e.l1, e.l1_stderr, e.base))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        // The signs of (p5, p3, p2); None where not determined or not estimated.
+        let sign_of = |base: &str| est.iter().find(|e| e.base == base).and_then(L1Estimate::sign);
+        let signs = [sign_of("m1*g*l1"), sign_of("m1*L0*l1"), sign_of("m1*l1^2")];
+        if signs.iter().flatten().any(|&s| s < 0.0) {
+            let matches = |flips: [f64; 3]| signs.iter().zip(flips).all(|(s, f)| s.is_none_or(|s| s == f));
+            let mut causes: Vec<String> = SLIPS
+                .iter()
+                .filter(|(_, _, f)| matches(*f))
+                .map(|(what, option, _)| format!("{what} (give {option})"))
+                .collect();
+            if causes.is_empty() {
+                for (i, a) in SLIPS.iter().enumerate() {
+                    for b in &SLIPS[i + 1..] {
+                        let both = std::array::from_fn(|k| a.2[k] * b.2[k]);
+                        if matches(both) {
+                            causes.push(format!("{} and {} (give {} and {})", a.0, b.0, a.1, b.1));
+                        }
+                    }
+                }
+            }
+            let shown: Vec<String> = est
+                .iter()
+                .map(|e| format!("{} {} 0", e.base, if e.sign() == Some(-1.0) { "<" } else { ">" }))
+                .collect();
+            return Some(Implausible {
+                finding: format!(
+                    "the base parameters have the signs of a log read with a slip ({}; l1 = {})",
+                    shown.join(", "),
+                    list(&est)
+                ),
+                causes,
+                rate_may_explain: false,
+            });
+        }
+        let resolution = "a wrong encoder resolution (--lines0/--lines1 count lines, --counts0/--counts1 counts \
+                          per revolution: a 500-line encoder's ×4 counts are 2000 per revolution)"
+            .to_string();
+        let degrees = "angles in degrees read as radians (give --degrees)".to_string();
+        let column = "a column that is not the angle it is read as (--theta0-column, --theta1-column)".to_string();
+        if gravity.sign().is_none() {
+            return Some(Implausible {
+                finding: format!(
+                    "the pendulum equation finds no gravity torque: m1*g*l1 = {:.3e} ± {:.1e} N.m (l1 = {}), \
+                     which a swinging pendulum read in its units always shows",
+                    gravity.p,
+                    gravity.p_stderr,
+                    list(&est)
+                ),
+                causes: vec![degrees, resolution, column],
+                rate_may_explain: true,
+            });
+        }
+        let significant: Vec<&L1Estimate> = est.iter().filter(|e| e.sign().is_some()).collect();
+        for (i, a) in significant.iter().enumerate() {
+            for b in &significant[i + 1..] {
+                let ratio = a.l1.max(b.l1) / a.l1.min(b.l1);
+                let sigmas = (a.l1 - b.l1).abs() / a.l1_stderr.hypot(b.l1_stderr);
+                if ratio > L1_SPREAD_RATIO && sigmas > L1_SPREAD_SIGMAS {
+                    return Some(Implausible {
+                        finding: format!(
+                            "the three estimates of l1 disagree ({}: {} and {} in a ratio of {ratio:.2}, above \
+                             {L1_SPREAD_RATIO}, and {sigmas:.0} standard errors apart)",
+                            list(&est),
+                            a.base,
+                            b.base
+                        ),
+                        causes: vec![
+                            resolution,
+                            degrees,
+                            "a torque in other units than N·m (give --tau-scale: the N·m per logged unit)".into(),
+                        ],
+                        rate_may_explain: true,
+                    });
+                }
+            }
+        }
+        None
+    }
+
+    /// The fitted parameters among `mask`'s free ones whose stage-1 value is not physical
+    /// (an inertia or l1 ≤ 0, a friction < 0), with the value [SI unit]; determined ones only.
+    pub fn unphysical(&self, known: &Parameters, mask: &ParameterMask) -> Vec<(ParameterId, f64)> {
+        let ph = self.physical(known);
+        PHYSICAL_FITTED
+            .into_iter()
+            .filter(|&id| mask.is_free(id) && self.physical_identifiable(id))
+            .map(|id| (id, ph.parameters[id]))
+            .filter(|&(id, v)| known.clone().set_id(id, v).is_err())
+            .collect()
     }
 }
 
