@@ -150,8 +150,10 @@ pub fn identify(
         Ok(r) => r,
         // A fit that fails on a log sampled too coarsely for the pendulum fails for that reason.
         Err(IdentError::Solver { message, .. }) if rate.too_coarse() => {
+            // Its own advice on units and signs would point away from the cause.
+            let failure = message.split(" (check").next().unwrap_or(&message);
             result.status =
-                FitStatus::PoorFit { reason: format!("{}; the output-error fit failed: {message}", rate.cause()) };
+                FitStatus::PoorFit { reason: format!("{}; the output-error fit failed: {failure}", rate.cause()) };
             result.parameters = settings.known;
             result.quality = FitQuality::not_computed();
             return Ok(finish(result, notes, logs, &settings.mask, settings.method));

@@ -230,7 +230,7 @@ fn raw_encoder_counts_read_like_the_angles_they_encode() {
 }
 
 #[test]
-fn a_reversed_arm_angle_is_refused_naming_reverse_theta0_which_repairs_it() {
+fn a_reversed_arm_angle_is_a_poor_fit_naming_reverse_theta0_which_repairs_it() {
     let dir = tempfile::tempdir().unwrap();
     let log = synth(dir.path(), "log.csv", &["--duration", "4", "--seed", "3"]);
     let text = std::fs::read_to_string(&log).unwrap();
@@ -242,11 +242,12 @@ fn a_reversed_arm_angle_is_refused_naming_reverse_theta0_which_repairs_it() {
     }
     let bad = dir.path().join("flipped.csv");
     std::fs::write(&bad, flipped).unwrap();
-    // The disturbance torque cannot bend a mirrored arm onto the model: the fit fails, naming the fix.
+    // The signs of the base parameters give the mirrored arm away: a poor fit, naming the fix.
     let out = furuta(&["identify", p(&bad), "--quiet"]);
-    let text = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{text}");
-    assert!(text.contains("not physical") && text.contains("--reverse-theta0"), "{text}");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(3), "{text}");
+    let status = text.lines().find(|l| l.starts_with("status:")).unwrap();
+    assert!(status.contains("poor fit") && status.contains("--reverse-theta0"), "{text}");
     let json = dir.path().join("fit.json");
     ok(&furuta(&["identify", p(&bad), "--reverse-theta0", "--json", p(&json), "--quiet"]));
     let fit: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
