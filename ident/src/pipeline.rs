@@ -215,16 +215,20 @@ fn regression_stages(
                 rate.regression_cause()
             ));
         } else {
-            let mut reason = format!("not plausible: {}", bad.finding);
+            // A regression that explains next to nothing of the torque says so first.
+            let mut reason = match ls.status(&settings.mask) {
+                FitStatus::PoorFit { reason } => format!("{reason}; and not plausible: {}", bad.finding),
+                _ => format!("not plausible: {}", bad.finding),
+            };
             if bad.rate_may_explain && rate.regression_biased() {
                 reason.push_str(&format!(
                     "; the likely cause: {} (the output-error stage, --method oe, needs no derivatives)",
                     rate.regression_cause()
                 ));
             }
-            reason.push_str(&format!("; check {}", bad.causes.join("; or ")));
+            let check = if reason.contains("the likely cause") { "otherwise check" } else { "check" };
+            reason.push_str(&format!("; {check}: {}", bad.causes.join("; or ")));
             let status = FitStatus::PoorFit { reason };
-            notes.extend(ls.notes(known));
             let mut result = ls.result_with(known, &settings.mask, status);
             notes.append(&mut result.notes);
             result.notes = notes;

@@ -94,7 +94,8 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
     };
     let fit = identify(&logs, &settings, &mut on_stage).map(|mut fit| {
         if !profiled.is_empty() {
-            if profile::profilable(&fit) {
+            // A poor fit's numbers are not the rig's: no interval around them means anything.
+            if profile::profilable(&fit) && !matches!(fit.status, FitStatus::PoorFit { .. }) {
                 on_stage(&format!("profile likelihood of {}", names(&profiled)));
                 // A profile that fails after the fit is a note: the fit itself stands and is written.
                 match profile::profile(&logs, &settings, &fit, &profiled, &ProfileSettings::default()) {

@@ -149,8 +149,8 @@ impl LeastSquares {
     fn poor_fit_reason(&self) -> String {
         format!(
             "least squares explains {:.1} % of the variance of the logged torque (R² = {:.3} < {}): the model does \
-             not describe the logs as read; check the columns, the units (--degrees, --cpr0/--cpr1, --tau-scale) \
-             and the angle directions",
+             not describe the logs as read; check the columns, the units (--degrees, the encoder resolution \
+             --lines0/--lines1, --tau-scale) and the angle directions",
             100.0 * self.explained.max(0.0),
             self.explained,
             super::POOR_FIT_EXPLAINED
@@ -373,7 +373,7 @@ const SLIPS: [(&str, &str, [f64; 3]); 4] = [
     ("θ1 is measured from the hanging position", "--theta1-zero-hanging", [-1.0, -1.0, 1.0]),
     ("θ1 turns the other way", "--reverse-theta1", [1.0, -1.0, 1.0]),
     ("θ0 turns the other way", "--reverse-theta0", [-1.0, 1.0, -1.0]),
-    ("the torque has the opposite sign", "--tau-scale -1 (or the negative of the scale given)", [-1.0, -1.0, -1.0]),
+    ("the torque has the opposite sign", "--tau-scale -1, or the negative of the scale given", [-1.0, -1.0, -1.0]),
 ];
 
 /// A failed plausibility check of stage 1 (see [`LeastSquares::plausibility`]).
