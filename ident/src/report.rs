@@ -239,6 +239,9 @@ pub fn json(fit: &Fit) -> String {
     s
 }
 
+/// A section of a parameter file: its title, each line's tag, and which estimates belong to it.
+type Section = (&'static str, &'static str, fn(&crate::Estimate) -> bool);
+
 /// A parameter file (TOML) of the fit's full parameter set that
 /// `Parameters::from_toml_str` (and so `furuta simulate --params`, `furuta fmu
 /// --params`) reads, headed by comments naming the method, status and logs.
@@ -254,7 +257,7 @@ pub fn parameter_file(fit: &Fit) -> String {
     if !fit.logs.is_empty() {
         s.push_str(&format!("# logs: {}\n", fit.logs.join(", ")));
     }
-    let sections: [(&str, &str, fn(&crate::Estimate) -> bool); 3] = [
+    let sections: [Section; 3] = [
         ("identified from the logs", "identified", |e| e.fitted()),
         (
             "not identified: the logs cannot inform these; the given values, kept",

@@ -492,30 +492,38 @@ impl LeastSquares {
             });
         }
         let significant: Vec<&L1Estimate> = est.iter().filter(|e| e.sign().is_some()).collect();
+        // The pair furthest apart in ratio among those apart beyond their noise.
+        let mut worst: Option<(f64, f64, &L1Estimate, &L1Estimate)> = None;
         for (i, a) in significant.iter().enumerate() {
             for b in &significant[i + 1..] {
                 let ratio = a.l1.max(b.l1) / a.l1.min(b.l1);
                 let sigmas = (a.l1 - b.l1).abs() / a.l1_stderr.hypot(b.l1_stderr);
-                if ratio > L1_SPREAD_RATIO && sigmas > L1_SPREAD_SIGMAS {
-                    return Some(Implausible {
-                        finding: format!(
-                            "the three estimates of l1 disagree ({}: {} and {} in a ratio of {ratio:.2}, above \
-                             {L1_SPREAD_RATIO}, and {sigmas:.0} standard errors apart)",
-                            list(&est),
-                            a.base,
-                            b.base
-                        ),
-                        causes: vec![
-                            resolution,
-                            degrees,
-                            "a torque in other units than N·m (give --tau-scale: the N·m per logged unit)".into(),
-                        ],
-                        rate_may_explain: true,
-                    });
+                if ratio > L1_SPREAD_RATIO && sigmas > L1_SPREAD_SIGMAS && worst.is_none_or(|w| ratio > w.0) {
+                    worst = Some((ratio, sigmas, a, b));
                 }
             }
         }
-        None
+        let (ratio, sigmas, a, b) = worst?;
+        let torque = "a torque in other units than N·m (give --tau-scale: the N·m per logged unit)".to_string();
+        // A torque scaled by c moves the l1 of m1*g*l1 and of m1*L0*l1 together (by c); an angle
+        // scaled by a wrong resolution parts them. Name the likelier cause first.
+        let by = |base: &str| est.iter().find(|e| e.base == base && e.sign().is_some()).map(|e| e.l1);
+        let together = match (by("m1*g*l1"), by("m1*L0*l1")) {
+            (Some(x), Some(y)) => x.max(y) / x.min(y) <= L1_SPREAD_RATIO,
+            _ => false,
+        };
+        let causes = if together { vec![torque, resolution, degrees] } else { vec![resolution, degrees, torque] };
+        Some(Implausible {
+            finding: format!(
+                "the estimates of l1 disagree ({}: {} and {} in a ratio of {ratio:.2}, above {L1_SPREAD_RATIO}, and \
+                 {sigmas:.0} standard errors apart)",
+                list(&est),
+                a.base,
+                b.base
+            ),
+            causes,
+            rate_may_explain: true,
+        })
     }
 
     /// The fitted parameters among `mask`'s free ones whose stage-1 value is not physical
