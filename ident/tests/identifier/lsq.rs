@@ -110,3 +110,41 @@ fn log_without_excitation_is_not_identifiable_and_names_the_parameters() {
         assert!(!json.contains("NaN"));
     }
 }
+
+/// Stage 1's plausibility check of `log` with the given parameters of the rig.
+fn plausibility(log: &furuta_ident::RigLog) -> Option<lsq::Implausible> {
+    let reg = Regression::from_logs(std::slice::from_ref(log), rig().eps, &RegressionSettings::default()).unwrap();
+    lsq::solve(&reg, &LsqSettings::default()).unwrap().plausibility(&rig())
+}
+
+#[test]
+fn the_signs_of_the_base_parameters_name_each_slip_and_a_log_read_right_passes() {
+    let clean = log(Excitation::Multisine { rms: 0.05, f_min: 0.2, f_max: 4.0, count: 12 }, 3);
+    for seed in [1, 2, 3] {
+        let good = log(Excitation::Multisine { rms: 0.05, f_min: 0.2, f_max: 4.0, count: 12 }, seed);
+        assert_eq!(plausibility(&good), None, "seed {seed}");
+    }
+    let pi = std::f64::consts::PI;
+    let slips: [(&str, fn(&mut furuta_ident::RigLog)); 4] = [
+        ("--theta1-zero-hanging", |l| l.theta1.iter_mut().for_each(|v| *v -= std::f64::consts::PI)),
+        ("--reverse-theta1", |l| l.theta1.iter_mut().for_each(|v| *v = -*v)),
+        ("--reverse-theta0", |l| l.theta0.iter_mut().for_each(|v| *v = -*v)),
+        ("--tau-scale -1", |l| l.tau.iter_mut().for_each(|v| *v = -*v)),
+    ];
+    for (option, damage) in slips {
+        let mut bad = clean.clone();
+        damage(&mut bad);
+        let found = plausibility(&bad).unwrap_or_else(|| panic!("{option}: passed"));
+        assert!(!found.rate_may_explain, "{option}");
+        assert_eq!(found.causes.len(), 1, "{option}: {:?}", found.causes);
+        assert!(found.causes[0].contains(option), "{option}: {:?}", found.causes);
+    }
+    // Two slips at once: θ1 from hanging and reversed.
+    let mut both = clean.clone();
+    both.theta1.iter_mut().for_each(|v| *v = pi - *v);
+    let found = plausibility(&both).unwrap();
+    assert!(
+        found.causes.iter().any(|c| c.contains("--theta1-zero-hanging") && c.contains("--reverse-theta1")),
+        "{found:?}"
+    );
+}
