@@ -54,7 +54,10 @@ const LOCKED_FREE: [ParameterId; 3] = [ParameterId::J1, ParameterId::B1, Paramet
 /// # Errors
 /// [`IdentError::InvalidOption`] for no logs or unusable settings,
 /// [`IdentError::LogFile`] for logs with different sample rates; errors of the stages. Data that do not
-/// determine the parameters give `Ok` with [`FitStatus::NotIdentifiable`].
+/// determine the parameters give `Ok` with [`FitStatus::NotIdentifiable`]; a fit whose numbers
+/// are not the rig's (stage 1's plausibility check fails, the model does not follow the logs, or
+/// the fit of a too coarsely sampled log fails) `Ok` with [`FitStatus::PoorFit`], naming the likely
+/// causes, and no fitted value.
 pub fn identify(
     logs: &[RigLog],
     settings: &IdentifySettings,
@@ -114,8 +117,8 @@ pub fn identify(
         result.quality = FitQuality::not_computed();
         return Ok(finish(result, notes, logs, &settings.mask, settings.method));
     }
-    if settings.method == Method::LeastSquares {
-        if let Some(reason) = not_physical(&unfitted) {
+    if settings.method == Method::LeastSquares && !matches!(result.status, FitStatus::PoorFit { .. }) {
+        if let Some(reason) = not_physical(&unfitted, &Sampling::of(logs, &settings.known)) {
             result.status = FitStatus::PoorFit { reason };
             result.parameters = settings.known;
             result.quality = FitQuality::not_computed();
@@ -165,7 +168,15 @@ pub fn identify(
     if let Some(reason) = poor_prediction(&result.quality, Some(&rate)) {
         result.status = FitStatus::PoorFit { reason };
     } else if rate.too_coarse() {
-        notes.push(format!("{}: this fit converged, but check it (for example on a second log)", rate.cause()));
+        notes.push(format!(
+            "this fit converged, but {} Hz gives {:.1} samples per period of the pendulum's linearised frequency \
+             {:.2} Hz, fewer than the {FIT_SAMPLES_PER_PERIOD} a fit needs to be reliable (at least {:.1} Hz): check it \
+             against a log sampled faster (furuta validate)",
+            fmt_rate(rate.rate),
+            rate.per_period(),
+            rate.f1,
+            FIT_SAMPLES_PER_PERIOD * rate.f1
+        ));
     }
     Ok(finish(result, notes, logs, &settings.mask, Method::OutputError))
 }
@@ -254,16 +265,25 @@ fn regression_stages(
 
 /// The poor-fit reason of a least-squares fit (`--method ls`) whose `unphysical` values include an
 /// inertia or l1 ≤ 0 (a friction < 0 within the noise is only not reported); `None` otherwise.
-fn not_physical(unphysical: &[(ParameterId, f64)]) -> Option<String> {
+/// The sampling `rate` is named first when it biases the regression.
+fn not_physical(unphysical: &[(ParameterId, f64)], rate: &Sampling) -> Option<String> {
     use ParameterId::*;
     let bad: Vec<String> = unphysical
         .iter()
         .filter(|(id, _)| [I0, L1, J1].contains(id))
         .map(|(id, v)| format!("{id} = {v:.4e} {} ≤ 0", id.info().unit))
         .collect();
+    let sampling = if rate.regression_biased() {
+        format!(
+            "; the likely cause: {} (the output-error stage, --method oe, needs no derivatives); otherwise",
+            rate.regression_cause()
+        )
+    } else {
+        String::new()
+    };
     (!bad.is_empty()).then(|| {
         format!(
-            "not physical: {}; no pendulum has such values, so the log is not read as recorded: check --degrees, \
+            "not physical: {}{sampling}; no pendulum has such values, so the log is not read as recorded: check --degrees, \
              the encoder resolution (--lines0/--lines1 or --counts0/--counts1), --tau-scale, the columns and the \
              angle directions (--reverse-theta0/1, --theta1-zero-hanging)",
             bad.join(", ")
