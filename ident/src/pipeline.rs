@@ -306,12 +306,13 @@ struct Sampling {
 /// fifth of the sample rate ([`crate::filter::MAX_CUTOFF_FRACTION`]), and a swinging pendulum
 /// carries harmonics of f1 well above it. Measured (`furuta synth`, seeds 1–6, the rig of the tests
 /// and Table I, f1 = 1.55 Hz): at 100 Hz and above the three l1 estimates of stage 1 agree within
-/// 8 %, at 50 Hz within a factor 1.5, at 20 Hz they differ by factors of 1.5 to 11.
+/// 13 %, at 50 Hz (32 samples a period) within a factor 1.53, at 20 Hz (13) they differ by factors
+/// of 1.5 to 11 and the output-error stage still converges from them.
 const REGRESSION_SAMPLES_PER_PERIOD: f64 = 30.0;
 
 /// Samples per period of the pendulum's linearised frequency below which the output-error fit
 /// is unreliable [1]: the sampling theorem asks for more than 2; the fit integrates the model
-/// between samples and compares the angles, which a swinging pendulum moves by up to a radian a
+/// between samples and compares the angles, which a swinging pendulum moves by more than a radian a
 /// sample at 10 Hz. Measured (`furuta synth --duration 30`): at 10 Hz (6.5 samples a period) two of
 /// three Table I logs fail and one converges; at 20 Hz (13) the logs of the tests converge to 0.5 %.
 const FIT_SAMPLES_PER_PERIOD: f64 = 10.0;

@@ -327,9 +327,10 @@ pub const SIGN_SIGMAS: f64 = 3.0;
 /// estimates by far more than their standard errors on logs of the rig as they should be read.
 /// Measured with `furuta identify --method ls` on `furuta synth` logs (seeds 1–6; the rig of the
 /// tests and Table I; multisine, pulse train, chirp, the paper's pulse; 0.02–0.08 N·m; 1 and 10 mN·m
-/// of torque noise; 20, 50, 100 and 1000 Hz): the largest ratio of the estimates that are
-/// significant is 1.6 (at 20 Hz; at most 1.2 at 1 kHz), while every good log lies within 5–100 of
-/// their combined standard errors. Slips scale them apart: a θ0 read 4× too small (a 500-line
+/// of torque noise; 50, 100 and 1000 Hz), the largest ratio of two of the three estimates is 1.13
+/// at 100 Hz and 1 kHz and 1.53 at 50 Hz, while they lie up to a hundred combined standard errors
+/// apart. (At 20 Hz it is 1.5 to 11: too coarse for the regression's derivatives, which the
+/// pipeline checks first and names.) Slips scale them apart: a θ0 read 4× too small (a 500-line
 /// encoder read as 2000 lines) gives 0.032, 0.129 and 0.258 m (a ratio of 8); a torque scaled by c
 /// moves m1·g·l1 and m1·L0·l1 by c but m1·l1² by c, so l1 from it by √c (a ratio of √c). Two
 /// separates them with room on both sides: a torque scale wrong by 4 or more, or a resolution
