@@ -269,7 +269,11 @@ pub fn parameter_file(fit: &Fit) -> String {
     for (title, tag, member) in sections {
         let lines: Vec<String> = furuta_model::PARAMETERS
             .iter()
-            .filter(|info| fit.estimates.iter().any(|e| e.name == info.name && member(e)))
+            .filter(|info| match fit.estimates.iter().find(|e| e.name == info.name) {
+                Some(e) => member(e),
+                // A parameter the fit does not report on is a given one.
+                None => tag == "given",
+            })
             .map(|info| {
                 format!(
                     "{} = {:e}  # {tag}; [{}] {}\n",
@@ -482,6 +486,31 @@ mod tests {
         f.parameters.i0 = 6.5e-4;
         let text = parameter_file(&f);
         assert!(text.starts_with("# Identified"));
+        let p = Parameters::from_toml_str(&text).unwrap();
+        assert_eq!(p.i0, 6.5e-4);
+    }
+
+    #[test]
+    fn parameter_file_sections_say_what_was_identified_and_read_back() {
+        let mut f = fit(FitStatus::Converged);
+        f.parameters.i0 = 6.5e-4;
+        // I0 asked for but not informed by the logs: the given value, kept; b1 free without a number.
+        f.estimates[0].fixed = true;
+        f.estimates[0].kept = true;
+        f.estimates[2].value = None;
+        let text = parameter_file(&f);
+        let line = |name: &str| text.lines().find(|l| l.starts_with(&format!("{name} = "))).unwrap().to_string();
+        assert!(line("I0").contains("# not identified: given value kept"), "{text}");
+        assert!(line("b1").contains("# not identified: given value kept"), "{text}");
+        assert!(line("L0").contains("# given;") && line("m1").contains("# given;"), "{text}");
+        assert!(!text.contains("# identified from the logs"), "no value was identified: {text}");
+        let t = table(&f);
+        let row = t.lines().find(|l| l.starts_with("I0")).unwrap();
+        assert!(row.contains("not identified: given value kept") && !row.contains("(0."), "{row}");
+        let v: Value = serde_json::from_str(&json(&f)).unwrap();
+        assert_eq!(v["parameters"]["I0"]["fitted"], false);
+        assert!(v["parameters"]["I0"]["not_identified"].is_string());
+        assert_eq!(v["parameters"]["b1"]["fitted"], false);
         let p = Parameters::from_toml_str(&text).unwrap();
         assert_eq!(p.i0, 6.5e-4);
     }
