@@ -432,6 +432,27 @@ fn identify_arm_locked(
             message: "an arm-locked log can fit only J1, b1 and fc1, and none of them is free".into(),
         });
     }
+    // A log that cannot be a pendulum's as read is not fitted: the fit would fail or mislead.
+    if let Some(reason) = locked_swing_check(logs) {
+        let free = mask.free_ids();
+        let result = StageResult {
+            method: Method::OutputError,
+            parameters: settings.known,
+            stderr: vec![f64::NAN; free.len()],
+            free,
+            correlation: None,
+            quality: FitQuality::not_computed(),
+            status: FitStatus::PoorFit { reason },
+            notes: Vec::new(),
+            initial_states: Vec::new(),
+            noise: None,
+        };
+        let mut out = finish(result, notes, logs, &mask, Method::OutputError);
+        for e in out.estimates.iter_mut().filter(|e| dropped.contains(&e.name.as_str())) {
+            e.kept = true;
+        }
+        return Ok(out);
+    }
     on_stage("output error (arm locked)");
     // The continuity defects make the default segments fit a drop test as one simulation: no
     // longer horizons are needed.
@@ -518,6 +539,68 @@ fn identify_arm_locked(
         out.estimates.push(Estimate { name: name.into(), unit: unit.into(), value, stderr, fixed, kept: false });
     }
     Ok(out)
+}
+
+/// Standard errors by which the ω² of [`locked_swing_check`] must lie from zero to count [1].
+/// On logs read right it lies 40–280 standard errors above zero (the real drop test 260; `furuta
+/// synth --arm-locked` at 100 Hz and 1 kHz, released at 1.6 and 3 rad, 43–280), and the same
+/// below zero with θ1 zero hanging read as upright; degrees read as radians give −0.7 to 6.5.
+const LOCKED_SWING_SIGMAS: f64 = 3.0;
+
+/// The poor-fit reason when arm-locked `logs` cannot be a pendulum's as read; `None` when they
+/// can (or the check cannot tell). The least-squares fit of θ̈1 = ω²·sin θ1 (friction neglected;
+/// θ̈1 from second differences over ±h samples, h·Δt ≈ 20 ms so that the encoder steps do not
+/// drown the acceleration, and its standard error counting one independent residual per h
+/// samples) must give an ω² at least [`LOCKED_SWING_SIGMAS`] standard errors above zero: a
+/// pendulum falls towards hanging. Significantly below zero, it swings about what the model takes
+/// as upright (θ1 measured from hanging); within the noise while θ1 moves by more than 0.1 rad,
+/// its acceleration does not follow sin θ1 at all (degrees read as radians, a wrong resolution
+/// or column).
+fn locked_swing_check(logs: &[RigLog]) -> Option<String> {
+    let (mut num, mut den, mut yy, mut n, mut h_max) = (0.0, 0.0, 0.0, 0usize, 1usize);
+    let mut span = 0.0f64;
+    for l in logs.iter().filter(|l| l.arm_locked) {
+        let y = &l.theta1;
+        let h = ((0.02 / l.dt).round() as usize).max(2);
+        h_max = h_max.max(h);
+        let dt2 = (h as f64 * l.dt).powi(2);
+        for k in h..y.len().saturating_sub(h) {
+            let a = (y[k + h] - 2.0 * y[k] + y[k - h]) / dt2;
+            let s = y[k].sin();
+            num += a * s;
+            den += s * s;
+            yy += a * a;
+            n += 1;
+        }
+        let (lo, hi) = y.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+        span = span.max(hi - lo);
+    }
+    if n < 2 || !(den > 0.0) {
+        return None;
+    }
+    let w2 = num / den;
+    let residual = ((yy - 2.0 * w2 * num + w2 * w2 * den) / (n - 1) as f64).max(0.0);
+    let se = (residual / den * h_max as f64).sqrt();
+    if !(se > 0.0 && se.is_finite() && w2.is_finite()) {
+        return None;
+    }
+    let sigmas = w2 / se;
+    if sigmas < -LOCKED_SWING_SIGMAS {
+        Some(format!(
+            "not plausible: the pendulum swings about θ1 = 0, which the model takes as upright (θ̈1 = ω²·sin θ1 \
+             gives ω² = {w2:.4} ± {se:.1e} rad²/s², below zero: a pendulum falls towards hanging); check: θ1 is \
+             measured from the hanging position (give --theta1-zero-hanging)"
+        ))
+    } else if sigmas.abs() < LOCKED_SWING_SIGMAS && span > 0.1 {
+        Some(format!(
+            "not plausible: the pendulum's acceleration does not follow sin θ1 (θ̈1 = ω²·sin θ1 gives ω² = {w2:.4} ± \
+             {se:.1e} rad²/s², within the noise of zero, while θ1 moves over {span:.3} rad); check: angles in \
+             degrees read as radians (give --degrees); or a wrong encoder resolution (--lines1 counts lines, \
+             --counts1 counts per revolution); or a θ1 column that is not the pendulum's angle (--theta1-column)"
+        ))
+    } else {
+        None
+    }
 }
 
 /// A starting value of ω² = m1·g·l1/(J1 + m1·l1²) [rad²/s²] from arm-locked `logs`: the least-squares

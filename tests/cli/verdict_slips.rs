@@ -162,3 +162,22 @@ fn least_squares_on_degrees_read_as_radians_reports_no_fitted_value() {
         }
     }
 }
+
+#[test]
+fn the_real_drop_test_read_without_theta1_zero_hanging_or_degrees_is_a_poor_fit_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("drop.json");
+    for (left_out, named) in [("--theta1-zero-hanging", "--theta1-zero-hanging"), ("--degrees", "give --degrees")] {
+        let mut args = vec!["identify", crate::DROP_TEST, "--known", "l1=0.08", "--json", p(&json), "--quiet"];
+        args.extend(crate::DROP_TEST_FORMAT.iter().copied().filter(|&a| a != left_out));
+        let out = furuta(&args);
+        assert_eq!(out.status.code(), Some(3), "without {left_out}: {}", text(&out));
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        let status = stdout.lines().find(|l| l.starts_with("status:")).unwrap();
+        assert!(status.starts_with("status: poor fit") && status.contains(named), "without {left_out}: {status}");
+        let fit: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        for name in ["J1", "b1", "fc1", "omega1_sq"] {
+            assert!(fit["parameters"][name]["value"].is_null(), "without {left_out}: {name}");
+        }
+    }
+}
