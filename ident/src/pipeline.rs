@@ -283,9 +283,10 @@ fn not_physical(unphysical: &[(ParameterId, f64)], rate: &Sampling) -> Option<St
     };
     (!bad.is_empty()).then(|| {
         format!(
-            "not physical: {}{sampling}; no pendulum has such values, so the log is not read as recorded: check --degrees, \
-             the encoder resolution (--lines0/--lines1 or --counts0/--counts1), --tau-scale, the columns and the \
-             angle directions (--reverse-theta0/1, --theta1-zero-hanging)",
+            "not physical: {}{sampling}; no pendulum has such values: either the log is not read as recorded \
+             (check --degrees, the encoder resolution --lines0/--lines1 or --counts0/--counts1, --tau-scale, the \
+             columns and the angle directions --reverse-theta0/1, --theta1-zero-hanging), or its torque excites the \
+             rig too little for least squares (the output-error stage, --method oe, or a larger torque)",
             bad.join(", ")
         )
     })
