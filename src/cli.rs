@@ -75,14 +75,16 @@ pub struct LinearizeArgs {
 /// Options of `furuta plot`.
 #[derive(Debug, Args)]
 pub struct PlotArgs {
-    /// Trajectory CSV files with a header naming `t` and any of `theta0`, `theta1`, `tau`
-    /// (what `furuta simulate`, `furuta synth` and FMPy write). Several are overlaid.
+    /// Trajectory CSV files with a header naming `t` (or `time`) and any of `theta0`, `theta1`,
+    /// `tau` (what `furuta simulate`, `furuta synth` and FMPy write), or rig logs as `identify`
+    /// reads them (with the same log-format options). Several are overlaid.
     #[arg(required = true, value_name = "CSV")]
     pub inputs: Vec<PathBuf>,
     /// The figure (SVG or PNG, by extension).
     #[arg(short, long, default_value = "trajectory.svg")]
     pub output: PathBuf,
-    /// Wrap the angles into (−π, π].
+    /// Wrap the angles into [−π, π], each line broken where it crosses ±π; the --errors panels
+    /// then show the error of the wrapped angles, the short way round (at most π).
     #[arg(long)]
     pub wrap: bool,
     /// Add panels of |θ − θ_first| of every other input against the first (the paper's Fig. 11).
@@ -91,13 +93,17 @@ pub struct PlotArgs {
     /// Figure title.
     #[arg(long, default_value = "Furuta pendulum")]
     pub title: String,
+    /// How the files are laid out (as for `identify`; a missing torque column is allowed).
+    #[command(flatten)]
+    pub format: LogFormatArgs,
 }
 
 /// Options of `furuta animate`.
 #[derive(Debug, Args)]
 pub struct AnimateArgs {
-    /// Trajectory CSV with a header naming `t`, `theta0`, `theta1` [rad] and optionally `tau` [N·m]
-    /// (what `furuta simulate`, `furuta synth` and FMPy write).
+    /// Trajectory CSV with a header naming `t` (or `time`), `theta0`, `theta1` [rad] and optionally
+    /// `tau` [N·m] (what `furuta simulate`, `furuta synth` and FMPy write), or a rig log as
+    /// `identify` reads it (with the same log-format options).
     #[arg(value_name = "TRAJ.csv")]
     pub input: PathBuf,
     /// A second trajectory (e.g. simulated, against a measured first one), on a rig beside the
@@ -120,6 +126,10 @@ pub struct AnimateArgs {
     /// Most frames embedded per trajectory; longer ones keep every k-th row (the page says so).
     #[arg(long, value_name = "N", default_value_t = 5000, value_parser = clap::value_parser!(u32).range(2..))]
     pub max_frames: u32,
+    /// How the files are laid out (as for `identify`; a missing torque column is allowed, and an
+    /// arm-locked log is drawn with the arm at rest).
+    #[command(flatten)]
+    pub format: LogFormatArgs,
 }
 
 /// How a log file is laid out (shared by `identify` and `validate`).
@@ -128,7 +138,13 @@ pub struct LogFormatArgs {
     /// The log has no header row: give columns by number (1-based).
     #[arg(long)]
     pub no_header: bool,
-    /// Time column: a header name, or a 1-based number.
+    /// Field delimiter: `,` `;` `tab` or `space` (one or more spaces or tabs; also `whitespace`).
+    /// Default: seen from the first row of numbers: `,` where it has one, else `;`, else tabs,
+    /// else spaces.
+    #[arg(long, value_name = "D", value_parser = [",", ";", "tab", "space", "whitespace"])]
+    pub delimiter: Option<String>,
+    /// Time column: a header name, or a 1-based number. Default `t`, or `time` in a log that has
+    /// no `t` (FMPy's result files).
     #[arg(long, value_name = "COLUMN", default_value = "t")]
     pub time_column: String,
     /// Seconds per unit of the time column (0.001 for milliseconds).
@@ -137,12 +153,29 @@ pub struct LogFormatArgs {
     /// No time column: samples are this many seconds apart.
     #[arg(long, value_name = "S", conflicts_with_all = ["time_column", "time_scale"], allow_negative_numbers = true)]
     pub sample_period: Option<f64>,
+    /// Largest deviation of a sample interval from the median period, as a fraction of the period.
+    /// An interval longer than 1.5 periods (and beyond this) is a gap: the log is read as
+    /// separate pieces on either side of it, each with its own initial state.
+    #[arg(long, value_name = "FRACTION", default_value_t = 0.02, allow_negative_numbers = true)]
+    pub jitter: f64,
+    /// Read only the rows at this time or later [s] (in seconds after --time-scale).
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub start: Option<f64>,
+    /// Read only the rows at this time or earlier [s].
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub stop: Option<f64>,
     /// Torque column (name or number).
     #[arg(long, value_name = "COLUMN", default_value = "tau")]
     pub tau_column: String,
     /// Newton-metres per unit of the torque column.
     #[arg(long, value_name = "N.m", default_value_t = 1.0, allow_negative_numbers = true)]
     pub tau_scale: f64,
+    /// Which sample interval the torque of a row acts on: `after` its time, [t_k, t_k+1) (a rig
+    /// logger's command, `furuta synth`), or `before` it, [t_k−1, t_k): FMPy's result files record
+    /// an input with the outputs at the end of the step it acted on, so read them with `before`
+    /// (the first row's torque is then unused and the last row dropped).
+    #[arg(long, value_name = "WHEN", default_value = "after", value_parser = ["after", "before"])]
+    pub tau_acts: String,
     /// Arm angle column (name or number).
     #[arg(long, value_name = "COLUMN", default_value = "theta0")]
     pub theta0_column: String,
@@ -152,11 +185,25 @@ pub struct LogFormatArgs {
     /// Angles are in degrees (instead of radians).
     #[arg(long)]
     pub degrees: bool,
-    /// The arm angle is in raw ×4 encoder counts of an encoder with this many lines (seed rig: 500).
-    #[arg(long, value_name = "CPR")]
+    /// The arm angle is in raw ×4 (quadrature) counts of an encoder with N lines: 4·N counts per
+    /// revolution (seed rig: 500 lines, 2000 counts/rev).
+    #[arg(long, value_name = "N", conflicts_with_all = ["counts0", "cpr0"])]
+    pub lines0: Option<u32>,
+    /// The pendulum angle is in raw ×4 counts of an encoder with N lines: 4·N counts per
+    /// revolution (seed rig: 1024 lines, 4096 counts/rev).
+    #[arg(long, value_name = "N", conflicts_with_all = ["counts1", "cpr1"])]
+    pub lines1: Option<u32>,
+    /// The arm angle is in raw counts, N per revolution (a ×4-decoded 500-line encoder: 2000).
+    #[arg(long, value_name = "N", conflicts_with = "cpr0")]
+    pub counts0: Option<u32>,
+    /// The pendulum angle is in raw counts, N per revolution (a ×4-decoded 1024-line encoder: 4096).
+    #[arg(long, value_name = "N", conflicts_with = "cpr1")]
+    pub counts1: Option<u32>,
+    /// Deprecated name of --lines0 (encoder lines, not counts per revolution).
+    #[arg(long, value_name = "N", hide = true)]
     pub cpr0: Option<u32>,
-    /// The pendulum angle is in raw ×4 encoder counts of an encoder with this many lines (seed rig: 1024).
-    #[arg(long, value_name = "CPR")]
+    /// Deprecated name of --lines1 (encoder lines, not counts per revolution).
+    #[arg(long, value_name = "N", hide = true)]
     pub cpr1: Option<u32>,
     /// The recorded pendulum angle is 0 hanging (θ1 = recorded + π).
     #[arg(long)]
@@ -286,9 +333,12 @@ pub struct SynthArgs {
 /// Options of `furuta demo`.
 #[derive(Debug, Args)]
 pub struct DemoArgs {
-    /// Folder for everything the demo writes (created if missing).
+    /// Folder for everything the demo writes (created if missing; written whole or left as it was).
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
+    /// Pack this FMU library instead of the one built into this program (a libfuruta_fmu.so of another build).
+    #[arg(long, value_name = "FILE")]
+    pub library: Option<PathBuf>,
 }
 
 /// Options of `furuta fmu`.
@@ -297,10 +347,11 @@ pub struct FmuArgs {
     /// Where to write the FMU.
     #[arg(short, long, default_value = "Furuta.fmu")]
     pub output: PathBuf,
-    /// Parameter file (TOML) whose values become the FMU's start values and defaults.
+    /// Parameter file (TOML) whose values become the FMU's start values and defaults
+    /// (its `cpr0`/`cpr1`, encoder lines per revolution, those of the encoder outputs).
     #[arg(long, value_name = "FILE")]
     pub params: Option<PathBuf>,
-    /// The built FMU library (default: libfuruta_fmu.so beside this program, as cargo builds it).
+    /// Pack this FMU library instead of the one built into this program (a libfuruta_fmu.so of another build).
     #[arg(long, value_name = "FILE")]
     pub library: Option<PathBuf>,
     /// Print the FMU's variables as a Markdown table (from the variable table in the code) and exit.
@@ -317,6 +368,11 @@ pub struct SimulateArgs {
     /// Parameter file (TOML); Table I where absent.
     #[arg(long, value_name = "FILE")]
     pub params: Option<PathBuf>,
+    /// Replay the torque of this rig log (a CSV with columns t, tau, theta0, theta1, as
+    /// `identify` reads by default), held over each sample, on the log's time grid; the
+    /// initial angles are the log's first row unless --theta0/--theta1 are given.
+    #[arg(long, value_name = "LOG", conflicts_with_all = ["amplitude", "duration", "stop", "step"])]
+    pub input: Option<PathBuf>,
     /// Pulse torque τ [N·m].
     #[arg(long, default_value_t = 0.17, allow_negative_numbers = true)]
     pub amplitude: f64,
@@ -332,15 +388,15 @@ pub struct SimulateArgs {
     /// Integrator tolerance (relative and absolute).
     #[arg(long, default_value_t = 1e-8, allow_negative_numbers = true)]
     pub tolerance: f64,
-    /// Initial arm angle θ0 [rad].
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    pub theta0: f64,
+    /// Initial arm angle θ0 [rad] (default 0, or the first of an --input log).
+    #[arg(long, allow_negative_numbers = true)]
+    pub theta0: Option<f64>,
     /// Initial arm rate θ̇0 [rad/s].
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub omega0: f64,
-    /// Initial pendulum angle θ1 [rad], 0 upright (default π, hanging).
-    #[arg(long, default_value_t = std::f64::consts::PI, allow_negative_numbers = true)]
-    pub theta1: f64,
+    /// Initial pendulum angle θ1 [rad], 0 upright (default π, hanging, or the first of an --input log).
+    #[arg(long, allow_negative_numbers = true)]
+    pub theta1: Option<f64>,
     /// Initial pendulum rate θ̇1 [rad/s].
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub omega1: f64,
