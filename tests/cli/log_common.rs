@@ -68,10 +68,18 @@ pub fn value(json: &Value, name: &str) -> f64 {
 /// The fitted parameters of the default set.
 pub const FITTED: [&str; 7] = ["I0", "J1", "l1", "b0", "fc0", "b1", "fc1"];
 
-/// Asserts that two fits agree on every parameter of [`FITTED`] to `rel` of their size.
+/// Asserts that two fits agree on every parameter of [`FITTED`] to `rel` of their size: both
+/// give it a value, or neither does (a least-squares friction below 0, which is not reported);
+/// the inertias and l1 have values in both.
 pub fn assert_same_fit(a: &Value, b: &Value, rel: f64, what: &str) {
     for name in FITTED {
-        let (x, y) = (value(a, name), value(b, name));
-        assert!((x - y).abs() <= rel * x.abs().max(y.abs()), "{what}: {name} {x:e} against {y:e}");
+        let (x, y) = (a["parameters"][name]["value"].as_f64(), b["parameters"][name]["value"].as_f64());
+        match (x, y) {
+            (Some(x), Some(y)) => {
+                assert!((x - y).abs() <= rel * x.abs().max(y.abs()), "{what}: {name} {x:e} against {y:e}")
+            }
+            (None, None) if !["I0", "J1", "l1"].contains(&name) => {}
+            _ => panic!("{what}: {name} {x:?} against {y:?}"),
+        }
     }
 }
