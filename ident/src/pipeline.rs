@@ -54,7 +54,10 @@ const LOCKED_FREE: [ParameterId; 3] = [ParameterId::J1, ParameterId::B1, Paramet
 /// # Errors
 /// [`IdentError::InvalidOption`] for no logs or unusable settings,
 /// [`IdentError::LogFile`] for logs with different sample rates; errors of the stages. Data that do not
-/// determine the parameters give `Ok` with [`FitStatus::NotIdentifiable`].
+/// determine the parameters give `Ok` with [`FitStatus::NotIdentifiable`]; a fit whose numbers
+/// are not the rig's (stage 1's plausibility check fails, the model does not follow the logs, or
+/// the fit of a too coarsely sampled log fails) `Ok` with [`FitStatus::PoorFit`], naming the likely
+/// causes, and no fitted value.
 pub fn identify(
     logs: &[RigLog],
     settings: &IdentifySettings,
@@ -102,15 +105,25 @@ pub fn identify(
     }
     // Stages 1 and 2.
     on_stage("least squares");
-    let mut result = regression_stages(logs, settings, on_stage).map_err(|e| match e {
-        IdentError::Model(m) => unphysical(m),
-        other => other,
-    })?;
+    let Regressed { mut result, failed_check, unphysical: unfitted } = regression_stages(logs, settings, on_stage)
+        .map_err(|e| match e {
+            IdentError::Model(m) => unphysical(m),
+            other => other,
+        })?;
     notes.append(&mut result.notes);
-    if let FitStatus::NotIdentifiable { .. } = result.status {
+    if failed_check || matches!(result.status, FitStatus::NotIdentifiable { .. }) {
+        // Numbers that fail the plausibility check, or that the logs do not determine, start nothing.
         result.parameters = settings.known;
         result.quality = FitQuality::not_computed();
         return Ok(finish(result, notes, logs, &settings.mask, settings.method));
+    }
+    if settings.method == Method::LeastSquares && !matches!(result.status, FitStatus::PoorFit { .. }) {
+        if let Some(reason) = not_physical(&unfitted, &Sampling::of(logs, &settings.known)) {
+            result.status = FitStatus::PoorFit { reason };
+            result.parameters = settings.known;
+            result.quality = FitQuality::not_computed();
+            return Ok(finish(result, notes, logs, &settings.mask, settings.method));
+        }
     }
     result.parameters.validate().map_err(unphysical)?;
     if matches!(settings.method, Method::LeastSquares | Method::Consistent) {
@@ -126,14 +139,57 @@ pub fn identify(
         let not_predicted = FitQuality { prediction_horizon: 0.0, ..FitQuality::not_computed() };
         result.quality = with_free_run(logs, &result.parameters, &x0s, not_predicted)?;
         result.initial_states = x0s;
-        return Ok(finish(result, notes, logs, &settings.mask, settings.method));
+        let mut fit = finish(result, notes, logs, &settings.mask, settings.method);
+        // Stage 1's unphysical friction is not a value of the fit: the parameter set keeps the given one.
+        for e in fit.estimates.iter_mut().filter(|e| unfitted.iter().any(|(id, _)| id.name() == e.name)) {
+            e.value = None;
+            e.stderr = None;
+        }
+        return Ok(fit);
     }
+    let rate = Sampling::of(logs, &settings.known);
     on_stage("output error");
-    let mut result = oe::stage(logs, &result.parameters, &settings.mask, &settings.output_error)?;
+    let mut result = match oe::stage(logs, &result.parameters, &settings.mask, &settings.output_error) {
+        Ok(r) => r,
+        // A fit that fails on a log sampled too coarsely for the pendulum fails for that reason.
+        Err(IdentError::Solver { message, .. }) if rate.too_coarse() => {
+            // Its own advice on units and signs would point away from the cause.
+            let failure = message.split(" (check").next().unwrap_or(&message);
+            result.status =
+                FitStatus::PoorFit { reason: format!("{}; the output-error fit failed: {failure}", rate.cause()) };
+            result.parameters = settings.known;
+            result.quality = FitQuality::not_computed();
+            return Ok(finish(result, notes, logs, &settings.mask, settings.method));
+        }
+        Err(e) => return Err(e),
+    };
     result.quality = with_free_run(logs, &result.parameters, &result.initial_states, result.quality)?;
     notes.append(&mut result.notes);
-    warn_if_poor(&result.quality, &mut notes);
+    if let Some(reason) = poor_prediction(&result.quality, Some(&rate)) {
+        result.status = FitStatus::PoorFit { reason };
+    } else if rate.too_coarse() {
+        notes.push(format!(
+            "this fit converged, but {} Hz gives {:.1} samples per period of the pendulum's linearised frequency \
+             {:.2} Hz, fewer than the {FIT_SAMPLES_PER_PERIOD} a fit needs to be reliable (at least {:.1} Hz): check it \
+             against a log sampled faster (furuta validate)",
+            fmt_rate(rate.rate),
+            rate.per_period(),
+            rate.f1,
+            FIT_SAMPLES_PER_PERIOD * rate.f1
+        ));
+    }
     Ok(finish(result, notes, logs, &settings.mask, Method::OutputError))
+}
+
+/// What stages 1 and 2 end in: the last stage's result, whether stage 1's plausibility check
+/// failed (its status then says why, and no later stage runs), and stage 1's unphysical values.
+struct Regressed {
+    /// The result of the last stage run.
+    result: StageResult,
+    /// Stage 1's base parameters failed [`lsq::LeastSquares::plausibility`].
+    failed_check: bool,
+    /// Stage 1's fitted values that are not physical ([`lsq::LeastSquares::unphysical`]) [SI units].
+    unphysical: Vec<(ParameterId, f64)>,
 }
 
 /// Stages 1 and 2: builds the regression from `logs` with `settings.regression`, runs
@@ -141,17 +197,55 @@ pub fn identify(
 /// least squares (announcing it to `on_stage`), whose result it returns. The notes
 /// are those of both stages.
 ///
+/// Stage 1's plausibility check ([`lsq::LeastSquares::plausibility`]) decides before stage 2:
+/// a failed check ends the stages with a [`FitStatus::PoorFit`] naming the likely slips. A wrong
+/// sign always does; disagreeing l1 estimates or no gravity torque do unless the logs are sampled
+/// too coarsely for the regression ([`Sampling::regression_biased`]) and the output-error stage,
+/// which needs no derivatives, is to follow: it decides then, and a note says why.
+///
 /// # Errors
 /// Errors of [`Regression::from_logs`], [`lsq::solve_with`] and [`consistent::solve`].
 fn regression_stages(
     logs: &[RigLog],
     settings: &IdentifySettings,
     on_stage: &mut dyn FnMut(&str),
-) -> Result<StageResult, IdentError> {
+) -> Result<Regressed, IdentError> {
     let known = &settings.known;
     let reg = Regression::from_logs(logs, known.eps, &settings.regression)?;
     let (fixed, mut notes) = lsq::fixed_base_parameters(&settings.mask, known);
     let ls = lsq::solve_with(&reg, &fixed, &LsqSettings::default())?;
+    let unphysical = ls.unphysical(known, &settings.mask);
+    let rate = Sampling::of(logs, known);
+    let undetermined = matches!(ls.status(&settings.mask), FitStatus::NotIdentifiable { .. });
+    if let Some(bad) = ls.plausibility(known).filter(|_| !undetermined) {
+        let deferred = bad.rate_may_explain && rate.regression_biased() && settings.method == Method::OutputError;
+        if deferred {
+            notes.push(format!(
+                "least squares: {}; {}: the output-error stage, which needs no derivatives, decides",
+                bad.finding,
+                rate.regression_cause()
+            ));
+        } else {
+            // A regression that explains next to nothing of the torque says so first.
+            let mut reason = match ls.status(&settings.mask) {
+                FitStatus::PoorFit { reason } => format!("{reason}; and not plausible: {}", bad.finding),
+                _ => format!("not plausible: {}", bad.finding),
+            };
+            if bad.rate_may_explain && rate.regression_biased() {
+                reason.push_str(&format!(
+                    "; the likely cause: {} (the output-error stage, --method oe, needs no derivatives)",
+                    rate.regression_cause()
+                ));
+            }
+            let check = if reason.contains("the likely cause") { "otherwise check" } else { "check" };
+            reason.push_str(&format!("; {check}: {}", bad.causes.join("; or ")));
+            let status = FitStatus::PoorFit { reason };
+            let mut result = ls.result_with(known, &settings.mask, status);
+            notes.append(&mut result.notes);
+            result.notes = notes;
+            return Ok(Regressed { result, failed_check: true, unphysical });
+        }
+    }
     let mut result = if settings.method == Method::LeastSquares {
         ls.result(known, &settings.mask)
     } else {
@@ -166,7 +260,120 @@ fn regression_stages(
     };
     notes.append(&mut result.notes);
     result.notes = notes;
-    Ok(result)
+    Ok(Regressed { result, failed_check: false, unphysical })
+}
+
+/// The poor-fit reason of a least-squares fit (`--method ls`) whose `unphysical` values include an
+/// inertia or l1 ≤ 0 (a friction < 0 within the noise is only not reported); `None` otherwise.
+/// The sampling `rate` is named first when it biases the regression.
+fn not_physical(unphysical: &[(ParameterId, f64)], rate: &Sampling) -> Option<String> {
+    use ParameterId::*;
+    let bad: Vec<String> = unphysical
+        .iter()
+        .filter(|(id, _)| [I0, L1, J1].contains(id))
+        .map(|(id, v)| format!("{id} = {v:.4e} {} ≤ 0", id.info().unit))
+        .collect();
+    let sampling = if rate.regression_biased() {
+        format!(
+            "; the likely cause: {} (the output-error stage, --method oe, needs no derivatives); otherwise",
+            rate.regression_cause()
+        )
+    } else {
+        String::new()
+    };
+    (!bad.is_empty()).then(|| {
+        format!(
+            "not physical: {}{sampling}; no pendulum has such values: either the log is not read as recorded \
+             (check --degrees, the encoder resolution --lines0/--lines1 or --counts0/--counts1, --tau-scale, the \
+             columns and the angle directions --reverse-theta0/1, --theta1-zero-hanging), or its torque excites the \
+             rig too little for least squares (the output-error stage, --method oe, or a larger torque)",
+            bad.join(", ")
+        )
+    })
+}
+
+/// The sample rate of the logs against the pendulum's linearised frequency.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Sampling {
+    /// The logs' sample rate [Hz].
+    rate: f64,
+    /// The pendulum's frequency linearised about hanging with the arm free, of the given
+    /// parameters: f1 = √(m1·g·l1 / (M22 − M12²/M11)) / 2π with M at θ1 = π [Hz].
+    f1: f64,
+}
+
+/// Samples per period of the pendulum's linearised frequency below which the regression of
+/// stages 1 and 2 is biased by the sampling [1]. Its derivatives come through a low-pass at a
+/// fifth of the sample rate ([`crate::filter::MAX_CUTOFF_FRACTION`]), and a swinging pendulum
+/// carries harmonics of f1 well above it. Measured (`furuta synth`, seeds 1–6, the rig of the tests
+/// and Table I, f1 = 1.55 Hz): at 100 Hz and above the three l1 estimates of stage 1 agree within
+/// 13 %, at 50 Hz (32 samples a period) within a factor 1.53, at 20 Hz (13) they differ by factors
+/// of 1.5 to 11 and the output-error stage still converges from them.
+const REGRESSION_SAMPLES_PER_PERIOD: f64 = 30.0;
+
+/// Samples per period of the pendulum's linearised frequency below which the output-error fit
+/// is unreliable [1]: the sampling theorem asks for more than 2; the fit integrates the model
+/// between samples and compares the angles, which a swinging pendulum moves by more than a radian a
+/// sample at 10 Hz. Measured (`furuta synth --duration 30`): at 10 Hz (6.5 samples a period) two of
+/// three Table I logs fail and one converges; at 20 Hz (13) the logs of the tests converge to 0.5 %.
+const FIT_SAMPLES_PER_PERIOD: f64 = 10.0;
+
+impl Sampling {
+    /// The sampling of `logs` (one rate: [`identify`] checks it) for the pendulum of `known`.
+    fn of(logs: &[RigLog], known: &Parameters) -> Self {
+        let rate = logs.first().map_or(f64::INFINITY, |l| 1.0 / l.dt);
+        let (m1, l0, l1) = (known.m1, known.l0, known.l1);
+        let m11 = known.i0 + m1 * l0 * l0;
+        let m12 = m1 * l0 * l1;
+        let m22 = known.j1 + m1 * l1 * l1;
+        let f1 = (m1 * known.g * l1 / (m22 - m12 * m12 / m11)).sqrt() / (2.0 * std::f64::consts::PI);
+        Self { rate, f1 }
+    }
+
+    /// Samples per period of f1 [1].
+    fn per_period(&self) -> f64 {
+        self.rate / self.f1
+    }
+
+    /// Whether the regression's derivatives are biased by the sampling ([`REGRESSION_SAMPLES_PER_PERIOD`]).
+    fn regression_biased(&self) -> bool {
+        self.per_period() < REGRESSION_SAMPLES_PER_PERIOD
+    }
+
+    /// Whether the logs are sampled too coarsely for any fit ([`FIT_SAMPLES_PER_PERIOD`]).
+    fn too_coarse(&self) -> bool {
+        self.per_period() < FIT_SAMPLES_PER_PERIOD
+    }
+
+    /// Why the regression is biased, in words with the numbers.
+    fn regression_cause(&self) -> String {
+        format!(
+            "at {} Hz the log has {:.1} samples per period of the pendulum's linearised frequency {:.2} Hz, too few \
+             for the regression's derivatives (it needs {REGRESSION_SAMPLES_PER_PERIOD}: at least {:.0} Hz)",
+            fmt_rate(self.rate),
+            self.per_period(),
+            self.f1,
+            (REGRESSION_SAMPLES_PER_PERIOD * self.f1).ceil()
+        )
+    }
+
+    /// Why no fit can be trusted, in words with the numbers.
+    fn cause(&self) -> String {
+        format!(
+            "{} Hz is too coarse for a pendulum of linearised frequency {:.2} Hz: {:.1} samples per period, and the \
+             fit needs {FIT_SAMPLES_PER_PERIOD} (at least {:.1} Hz); log faster",
+            fmt_rate(self.rate),
+            self.f1,
+            self.per_period(),
+            FIT_SAMPLES_PER_PERIOD * self.f1
+        )
+    }
+}
+
+/// A sample rate [Hz] as a user writes it: `10`, `12.5`.
+fn fmt_rate(rate: f64) -> String {
+    let r = (rate * 1e3).round() / 1e3;
+    format!("{r}")
 }
 
 /// The identification's [`Fit`] from the last stage's result, with the pipeline's `notes`
@@ -226,6 +433,27 @@ fn identify_arm_locked(
             message: "an arm-locked log can fit only J1, b1 and fc1, and none of them is free".into(),
         });
     }
+    // A log that cannot be a pendulum's as read is not fitted: the fit would fail or mislead.
+    if let Some(reason) = locked_swing_check(logs) {
+        let free = mask.free_ids();
+        let result = StageResult {
+            method: Method::OutputError,
+            parameters: settings.known,
+            stderr: vec![f64::NAN; free.len()],
+            free,
+            correlation: None,
+            quality: FitQuality::not_computed(),
+            status: FitStatus::PoorFit { reason },
+            notes: Vec::new(),
+            initial_states: Vec::new(),
+            noise: None,
+        };
+        let mut out = finish(result, notes, logs, &mask, Method::OutputError);
+        for e in out.estimates.iter_mut().filter(|e| dropped.contains(&e.name.as_str())) {
+            e.kept = true;
+        }
+        return Ok(out);
+    }
     on_stage("output error (arm locked)");
     // The continuity defects make the default segments fit a drop test as one simulation: no
     // longer horizons are needed.
@@ -238,7 +466,9 @@ fn identify_arm_locked(
     // The surrogate simulates exactly the fitted pendulum: the fit quality comes from it.
     result.quality = with_free_run(logs, &result.parameters, &result.initial_states, result.quality)?;
     notes.append(&mut result.notes);
-    warn_if_poor(&result.quality, &mut notes);
+    if let Some(reason) = poor_prediction(&result.quality, None) {
+        result.status = FitStatus::PoorFit { reason };
+    }
     let ps = result.parameters;
     let se = |id: ParameterId| result.stderr_of(id).filter(|s| s.is_finite());
     let (se_j1, se_b1, se_fc1) = (se(ParameterId::J1), se(ParameterId::B1), se(ParameterId::Fc1));
@@ -270,7 +500,12 @@ fn identify_arm_locked(
     if !consistent {
         result.correlation = None;
     }
+    let poor = matches!(result.status, FitStatus::PoorFit { .. });
     let mut out = finish(result, notes, logs, &mask, Method::OutputError);
+    // Asked for, but not in an arm-locked log: the given values are kept, not identified.
+    for e in out.estimates.iter_mut().filter(|e| dropped.contains(&e.name.as_str())) {
+        e.kept = true;
+    }
     if !consistent {
         let undetermined = [ParameterId::J1, ParameterId::B1, ParameterId::Fc1];
         for e in out.estimates.iter_mut().filter(|e| undetermined.iter().any(|id| id.name() == e.name)) {
@@ -301,9 +536,72 @@ fn identify_arm_locked(
         ("l1_max", "m", l1_max, w2_se.map(|s| l1_max * s / w2), false),
     ];
     for (name, unit, value, stderr, fixed) in combinations {
-        out.estimates.push(Estimate { name: name.into(), unit: unit.into(), value: Some(value), stderr, fixed });
+        let (value, stderr) = if poor { (None, None) } else { (Some(value), stderr) };
+        out.estimates.push(Estimate { name: name.into(), unit: unit.into(), value, stderr, fixed, kept: false });
     }
     Ok(out)
+}
+
+/// Standard errors by which the ω² of [`locked_swing_check`] must lie from zero to count [1].
+/// On logs read right it lies 40–280 standard errors above zero (the real drop test 260; `furuta
+/// synth --arm-locked` at 100 Hz and 1 kHz, released at 1.6 and 3 rad, 43–280), and the same
+/// below zero with θ1 zero hanging read as upright; degrees read as radians give −0.7 to 6.5.
+const LOCKED_SWING_SIGMAS: f64 = 3.0;
+
+/// The poor-fit reason when arm-locked `logs` cannot be a pendulum's as read; `None` when they
+/// can (or the check cannot tell). The least-squares fit of θ̈1 = ω²·sin θ1 (friction neglected;
+/// θ̈1 from second differences over ±h samples, h·Δt ≈ 20 ms so that the encoder steps do not
+/// drown the acceleration, and its standard error counting one independent residual per h
+/// samples) must give an ω² at least [`LOCKED_SWING_SIGMAS`] standard errors above zero: a
+/// pendulum falls towards hanging. Significantly below zero, it swings about what the model takes
+/// as upright (θ1 measured from hanging); within the noise while θ1 moves by more than 0.1 rad,
+/// its acceleration does not follow sin θ1 at all (degrees read as radians, a wrong resolution
+/// or column).
+fn locked_swing_check(logs: &[RigLog]) -> Option<String> {
+    let (mut num, mut den, mut yy, mut n, mut h_max) = (0.0, 0.0, 0.0, 0usize, 1usize);
+    let mut span = 0.0f64;
+    for l in logs.iter().filter(|l| l.arm_locked) {
+        let y = &l.theta1;
+        let h = ((0.02 / l.dt).round() as usize).max(2);
+        h_max = h_max.max(h);
+        let dt2 = (h as f64 * l.dt).powi(2);
+        for k in h..y.len().saturating_sub(h) {
+            let a = (y[k + h] - 2.0 * y[k] + y[k - h]) / dt2;
+            let s = y[k].sin();
+            num += a * s;
+            den += s * s;
+            yy += a * a;
+            n += 1;
+        }
+        let (lo, hi) = y.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+        span = span.max(hi - lo);
+    }
+    if n < 2 || !(den > 0.0) {
+        return None;
+    }
+    let w2 = num / den;
+    let residual = ((yy - 2.0 * w2 * num + w2 * w2 * den) / (n - 1) as f64).max(0.0);
+    let se = (residual / den * h_max as f64).sqrt();
+    if !(se > 0.0 && se.is_finite() && w2.is_finite()) {
+        return None;
+    }
+    let sigmas = w2 / se;
+    if sigmas < -LOCKED_SWING_SIGMAS {
+        Some(format!(
+            "not plausible: the pendulum swings about θ1 = 0, which the model takes as upright (θ̈1 = ω²·sin θ1 \
+             gives ω² = {w2:.4} ± {se:.1e} rad²/s², below zero: a pendulum falls towards hanging); check: θ1 is \
+             measured from the hanging position (give --theta1-zero-hanging)"
+        ))
+    } else if sigmas.abs() < LOCKED_SWING_SIGMAS && span > 0.1 {
+        Some(format!(
+            "not plausible: the pendulum's acceleration does not follow sin θ1 (θ̈1 = ω²·sin θ1 gives ω² = {w2:.4} ± \
+             {se:.1e} rad²/s², within the noise of zero, while θ1 moves over {span:.3} rad); check: angles in \
+             degrees read as radians (give --degrees); or a wrong encoder resolution (--lines1 counts lines, \
+             --counts1 counts per revolution); or a θ1 column that is not the pendulum's angle (--theta1-column)"
+        ))
+    } else {
+        None
+    }
 }
 
 /// A starting value of ω² = m1·g·l1/(J1 + m1·l1²) [rad²/s²] from arm-locked `logs`: the least-squares
@@ -416,7 +714,7 @@ fn unphysical(e: furuta_model::ModelError) -> IdentError {
         stage: "least squares",
         message: format!(
             "{e}: the regression gives no physical starting point, which usually means the logs are not in the \
-             units or layout given (check --degrees, --cpr0/--cpr1, --tau-scale, the columns and the angle directions)"
+             units or layout given (check --degrees, the encoder resolution --lines0/--lines1, --tau-scale, the columns and the angle directions)"
         ),
     }
 }
@@ -424,22 +722,30 @@ fn unphysical(e: furuta_model::ModelError) -> IdentError {
 /// Short-horizon prediction error above which the model is said not to fit the logs [1].
 const POOR_PREDICTION: f64 = 0.02;
 
-/// A note when even the short-horizon prediction misses the logs: the model cannot
-/// follow them, which usually means a wrong unit, column, sign or torque scale.
-fn warn_if_poor(q: &FitQuality, notes: &mut Vec<String>) {
+/// The poor-fit reason when even the short-horizon prediction misses the logs: the model cannot
+/// follow them, which usually means a wrong unit, column, sign or torque scale, or (`rate`, when
+/// the logs are sampled too coarsely) the sample rate; `None` for a fit that follows them.
+fn poor_prediction(q: &FitQuality, rate: Option<&Sampling>) -> Option<String> {
     let worst = [q.nrmse_theta0_prediction, q.nrmse_theta1_prediction]
         .into_iter()
         .filter(|v| v.is_finite())
         .fold(0.0, f64::max);
-    if worst > POOR_PREDICTION {
-        notes.push(format!(
-            "poor fit: over {} s the model misses the angles by {:.1} % of their range; check the log's units \
-             (--degrees, --cpr0/--cpr1, --tau-scale), its columns and the angle directions (--reverse-theta0/1), \
-             and that θ1 is 0 upright (--theta1-zero-hanging otherwise)",
+    (worst > POOR_PREDICTION).then(|| {
+        let cause = match rate.filter(|r| r.too_coarse()) {
+            Some(r) => format!("the likely cause: {}", r.cause()),
+            None => "check the log's units (--degrees, the encoder resolution --lines0/--lines1, --tau-scale), its \
+                     columns, the angle directions (--reverse-theta0/1) and the torque's sign (--tau-scale -1), and \
+                     that θ1 is 0 upright (--theta1-zero-hanging otherwise)"
+                .to_string(),
+        };
+        format!(
+            "over {} s the model misses the angles by {:.1} % of their range (above {} %): its numbers are not the \
+             rig's; {cause}",
             q.prediction_horizon,
-            100.0 * worst
-        ));
-    }
+            100.0 * worst,
+            100.0 * POOR_PREDICTION
+        )
+    })
 }
 
 /// State at the first sample from the measured angles (for the stages without output error):
