@@ -310,12 +310,14 @@ pub struct SynthArgs {
     /// Sample rate [Hz].
     #[arg(long, default_value_t = 1000.0, allow_negative_numbers = true)]
     pub rate: f64,
-    /// Arm encoder lines per revolution (×4 decoded); 0 for exact angles.
-    #[arg(long, default_value_t = 500)]
-    pub cpr0: u32,
-    /// Pendulum encoder lines per revolution (×4 decoded); 0 for exact angles.
-    #[arg(long, default_value_t = 1024)]
-    pub cpr1: u32,
+    /// Arm encoder lines per revolution, decoded ×4 (4·N steps per revolution); 0 for exact
+    /// angles. `--cpr0` is an old spelling of it.
+    #[arg(long, default_value_t = 500, alias = "cpr0", value_name = "N")]
+    pub lines0: u32,
+    /// Pendulum encoder lines per revolution, decoded ×4 (4·N steps per revolution); 0 for exact
+    /// angles. `--cpr1` is an old spelling of it.
+    #[arg(long, default_value_t = 1024, alias = "cpr1", value_name = "N")]
+    pub lines1: u32,
     /// Standard deviation of the unlogged torque noise [N·m].
     #[arg(long, default_value_t = 1e-3, allow_negative_numbers = true)]
     pub torque_noise: f64,

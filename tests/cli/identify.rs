@@ -216,9 +216,9 @@ fn raw_encoder_counts_read_like_the_angles_they_encode() {
         "enc0",
         "--theta1-column",
         "enc1",
-        "--cpr0",
+        "--lines0",
         "500",
-        "--cpr1",
+        "--lines1",
         "1024",
     ]));
     let a: Value = serde_json::from_str(&std::fs::read_to_string(&ja).unwrap()).unwrap();

@@ -101,7 +101,7 @@ fn input_replays_a_logs_torque_on_its_time_grid_from_its_first_state() {
     let log = dir.path().join("log.csv");
     // Exact angles, no torque noise: the log is the model's own response to its torque.
     let out = furuta()
-        .args(["synth", "--duration", "2", "--rate", "200", "--cpr0", "0", "--cpr1", "0", "--torque-noise", "0"])
+        .args(["synth", "--duration", "2", "--rate", "200", "--lines0", "0", "--lines1", "0", "--torque-noise", "0"])
         .args(["--set", "b0=2e-4", "-o"])
         .arg(&log)
         .output()

@@ -65,7 +65,7 @@ fn fit_within_bounds(
                     stage: "output error",
                     message: format!(
                         "the fit drove {id} to {v:e}, which is not physical: the model does not fit the logs as \
-                         given (check --degrees, --cpr0/--cpr1, --tau-scale, the columns and the angle directions: --reverse-theta0/1)"
+                         given (check --degrees, --lines0/--lines1, --tau-scale, the columns and the angle directions: --reverse-theta0/1)"
                     ),
                 });
             }

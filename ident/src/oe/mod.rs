@@ -317,7 +317,7 @@ fn summarise(
         [0.0, 1e-12, 1e-9, 1e-6].into_iter().find_map(|l| lm.step(l, false)).ok_or_else(|| IdentError::Solver {
             stage: "output error",
             message: "the fit ends where the logs do not determine the segment states: the model does not follow \
-                      the logs as given (check --degrees, --cpr0/--cpr1, --tau-scale, the columns and the angle \
+                      the logs as given (check --degrees, --lines0/--lines1, --tau-scale, the columns and the angle \
                       directions, --reverse-theta0/1)"
                 .into(),
         })?;
