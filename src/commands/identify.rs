@@ -266,7 +266,8 @@ pub(crate) fn mat_for(
     Ok(Some(mat.cloned().unwrap_or_default()))
 }
 
-/// Reads every log at `paths` with `format` (a MAT-file as [`mat_for`] says), splitting each at
+/// Reads every log at `paths` with `format`, the format of the options `f` (a MAT-file as
+/// [`mat_for`] says, with the `--mat` of `f`), splitting each at
 /// its gaps in time (every piece a log of its own), and prints the reader's notes on standard
 /// error.
 ///

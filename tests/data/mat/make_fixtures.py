@@ -7,8 +7,8 @@ independent of the reader under test.
 
 Every fixture holds the same log, the first samples of synth.csv (a `furuta synth` log, in
 the project's CSV format t,tau,theta0,theta1 in SI units), laid out as MATLAB users store
-logs: vectors, rows or columns of a matrix, a 3-D array, compressed or not, in double,
-single and integer classes. The tests read the committed files, so they need no scipy.
+logs: vectors, rows or columns of a matrix, a 3-D array, compressed or not, big-endian, in
+double, single and integer classes, and a file of variables that are no channels. The tests read the committed files, so they need no scipy.
 """
 
 import os
