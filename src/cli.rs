@@ -37,6 +37,25 @@ pub enum Command {
     /// How well given parameters predict rig logs they were not fitted on (prediction and
     /// free-run NRMSE, with only the logs' states estimated): cross-validation of a fit.
     Validate(ValidateArgs),
+    /// Derive a parameter file (I0, L0, m1, l1, J1) from the rig's geometry: the arm and the
+    /// pendulum as rods or tubes, hub and rotor inertias, point masses.
+    RigParams(RigParamsArgs),
+}
+
+/// Options of `furuta rig-params`.
+#[derive(Debug, Args)]
+pub struct RigParamsArgs {
+    /// Geometry file (TOML, SI units): `[arm]` and `[pendulum]` with `length` [m], `mass` [kg]
+    /// or `density` [kg/m³], optional `outer_diameter`/`inner_diameter` [m], `axis` ("end" or
+    /// "centre"), `[arm] pivot` [m] (L0); `[[arm.point_mass]]`/`[[pendulum.point_mass]]` with
+    /// `mass` [kg] and `distance` [m]; top-level `rotor_inertia`, `hub_inertia` [kg·m²] and `g`
+    /// [m/s²] (e.g. resources/rigs/table1-geometry.toml).
+    #[arg(value_name = "GEOMETRY.toml")]
+    pub geometry: PathBuf,
+    /// The parameter file to write (for `simulate`, `fmu`, `identify`, `validate` --params);
+    /// standard output if absent or `-`.
+    #[arg(short, long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
 }
 
 /// Options of `furuta validate`.

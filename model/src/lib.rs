@@ -15,6 +15,7 @@
 mod dual;
 mod dynamics;
 mod error;
+pub mod geometry;
 mod input;
 mod integrate;
 mod params;
@@ -28,6 +29,7 @@ pub use dynamics::{
     MassMatrix, accelerations, arm_locked_derivative, energy, friction_torque, mass_matrix, state_derivative,
 };
 pub use error::ModelError;
+pub use geometry::{Geometry, GeometryError};
 pub use input::{Excitation, Pulse};
 pub use integrate::{DormandPrince, StepStats, Tolerances, rk4_step};
 pub use params::{

@@ -537,7 +537,7 @@ mod tests {
 
     #[test]
     fn resources_table1_toml_is_table1() {
-        let text = include_str!("../../resources/table1.toml");
+        let text = include_str!("../../resources/rigs/table1.toml");
         assert_eq!(Parameters::from_toml_str(text).unwrap(), table1());
     }
 

@@ -12,6 +12,7 @@ mod fmu;
 mod identify;
 mod linearize;
 mod plot;
+mod rig_params;
 mod simulate;
 mod synth;
 mod validate;
@@ -28,6 +29,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Animate(a) => animate::run(&a),
         Command::Linearize(a) => linearize::run(&a),
         Command::Validate(a) => validate::run(&a),
+        Command::RigParams(a) => rig_params::run(&a),
     }
 }
 

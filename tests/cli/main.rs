@@ -31,6 +31,7 @@ mod plot_wrap;
 mod process_noise;
 mod profile;
 mod readme;
+mod rig_params;
 mod simulate;
 mod validate;
 
