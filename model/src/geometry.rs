@@ -48,6 +48,7 @@
 //! diameter, an inner diameter not below the outer one, …) is a [`GeometryError`] at its
 //! line and column.
 
+use crate::ModelError;
 use crate::params::{PARAMETERS, ParameterId, Parameters, line_column, table1};
 use crate::scalar::Real;
 use serde::Deserialize;
@@ -332,7 +333,16 @@ impl Geometry {
         let hub_inertia = top(&file.hub_inertia, "hub_inertia", "kg·m²")?.unwrap_or(0.0);
         let g = file.g.as_ref().map(|s| positive(s, "", "g", "m/s²", at)).transpose()?;
         let arm_pivot_given = arm_spec.get_ref().pivot.is_some();
-        Ok(Geometry { arm, pivot, arm_pivot_given, pendulum, rotor_inertia, hub_inertia, g })
+        let geometry = Geometry { arm, pivot, arm_pivot_given, pendulum, rotor_inertia, hub_inertia, g };
+        // Values each in range can still give an inertia that underflows to 0 or overflows.
+        if let Err(e) = geometry.parameters().validate() {
+            let span = match e {
+                ModelError::InvalidParameter { name: "I0" | "L0", .. } => arm_spec.span(),
+                _ => pendulum_spec.span(),
+            };
+            return Err(at.error(span, format!("the derived {e}")));
+        }
+        Ok(geometry)
     }
 
     /// The model's parameters (I0, L0, m1, l1, J1 and g; friction and eps keep their defaults).

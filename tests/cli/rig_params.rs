@@ -4,6 +4,9 @@
 //! geometry file is exit 2 naming file, line and column, with nothing written; an output that
 //! is the geometry file is refused.
 
+#[path = "../../fuzz/src/mutate.rs"]
+mod mutate;
+
 use super::{furuta, ok, p, text};
 use furuta_model::{ParameterFile, Parameters};
 use std::path::Path;
@@ -232,4 +235,40 @@ fn an_output_that_is_the_geometry_file_is_refused() {
     assert_eq!(missing.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&missing.stderr).contains("none.toml"), "{}", text(&missing));
     assert!(!dir.path().join("rig.toml").exists());
+}
+
+/// Random mutations of valid geometry files (seeded, a fixed count of executions): no panic;
+/// an accepted file gives valid parameters, and a rejected one a located error within the text.
+#[test]
+fn fuzz_geometry_reader_never_panics_and_locates_errors() {
+    use furuta_model::{Geometry, GeometryError};
+    let seeds = [
+        std::fs::read(repo("resources/rigs/table1-geometry.toml")).unwrap(),
+        std::fs::read(repo("resources/rigs/qube-servo-2-geometry.toml")).unwrap(),
+        b"rotor_inertia = 1e-6\n[arm]\nlength = 0.1\ndensity = 2700\nouter_diameter = 0.01\ninner_diameter = 0.006\n\
+          axis = \"centre\"\n[[arm.point_mass]]\nmass = 0.01\ndistance = -0.05\n[pendulum]\nlength = 0.2\nmass = 0.02\n\
+          [[pendulum.point_mass]]\nname = \"bob\"\nmass = 0.01\ndistance = 0.2\n"
+            .to_vec(),
+    ];
+    let stats = mutate::run(0x6e0_0010, 30_000, &seeds, |input, _| {
+        let text = String::from_utf8_lossy(input);
+        match Geometry::from_toml_str(&text) {
+            Ok(g) => {
+                let p = g.parameters();
+                assert!(p.validate().is_ok(), "accepted invalid parameters {p:?} from {text:?}");
+                let file = g.to_parameter_file("fuzz");
+                assert_eq!(Parameters::from_toml_str(&file).unwrap(), p, "{file}");
+                true
+            }
+            Err(GeometryError { line, column, message }) => {
+                let lines = text.split('\n').count();
+                assert!((1..=lines).contains(&line) && column >= 1, "line {line}, column {column}: {message}");
+                assert!(!message.is_empty());
+                false
+            }
+        }
+    });
+    eprintln!("geometry file fuzz: {stats}");
+    assert_eq!(stats.executions, 30_000);
+    assert!(stats.accepted > 0, "{stats}");
 }
