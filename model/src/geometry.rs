@@ -320,8 +320,8 @@ impl Geometry {
             return Err(at.error(
                 pendulum_spec.span(),
                 format!(
-                    "the pendulum's centre of mass is {} m from its pivot: the model needs it below the pivot \
-                     (l1 > 0), on the side of positive point-mass distances",
+                    "the pendulum's centre of mass is {} m from its pivot: the model needs it away from the pivot \
+                     along the pendulum (l1 > 0: towards the rod's far end, where point-mass distances are positive)",
                     val(l1)
                 ),
             ));
