@@ -95,7 +95,8 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
     };
     let fit = identify(&logs, &settings, &mut on_stage).map(|mut fit| {
         if !profiled.is_empty() {
-            if profile::profilable(&fit) {
+            // A poor fit's numbers are not the rig's: no interval around them means anything.
+            if profile::profilable(&fit) && !matches!(fit.status, FitStatus::PoorFit { .. }) {
                 on_stage(&format!("profile likelihood of {}", names(&profiled)));
                 // A profile that fails after the fit is a note: the fit itself stands and is written.
                 match profile::profile(&logs, &settings, &fit, &profiled, &ProfileSettings::default()) {
@@ -123,12 +124,20 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
         report::write_file(path, report::json(&fit))?;
         eprintln!("wrote {}", path.display());
     }
-    // A poor fit (the model explains too little of the logs) determines the parameters no better.
+    // A poor fit (the model explains too little of the logs, or its estimate fails a plausibility
+    // check) determines the parameters no better than no fit: no parameter file is written, since
+    // `simulate --params` and `fmu --params` would take whatever it held for the rig's values, and
+    // a file of the given values alone would read as a result. The status names the cause.
     let determined = !matches!(fit.status, FitStatus::NotIdentifiable { .. } | FitStatus::PoorFit { .. });
     if let Some(path) = &a.params_out {
         if determined {
             report::write_file(path, report::parameter_file(&fit))?;
             eprintln!("wrote {}", path.display());
+        } else if matches!(fit.status, FitStatus::PoorFit { .. }) {
+            eprintln!(
+                "not writing {}: a poor fit identifies no parameter (see the status above for the cause)",
+                path.display()
+            );
         } else {
             eprintln!(
                 "not writing {}: the logs do not determine the parameters (see the status above)",
