@@ -52,13 +52,33 @@ fn role(e: &crate::Estimate) -> &'static str {
 /// A readable fixed-width table of the fit: one line per parameter (name,
 /// value, ± standard error, unit, fitted/fixed), then status, fit quality and notes.
 pub fn table(fit: &Fit) -> String {
+    table_with_given(fit, None)
+}
+
+/// The table of [`table`], with a column `given` beside the values when `given` names a
+/// parameter file and its values (`source`, e.g. a file of `furuta rig-params`): what the fit
+/// started from, next to what it found.
+pub fn table_with_given(fit: &Fit, given: Option<(&str, &furuta_model::Parameters)>) -> String {
     let mut s = String::new();
     s.push_str(&format!("method: {}    logs: {}\n", fit.method.name(), fit.logs.join(", ")));
+    if let Some((source, _)) = given {
+        s.push_str(&format!("given: the values of {source}\n"));
+    }
+    let given_column = |text: &str| if given.is_some() { format!(" {text:>15}") } else { String::new() };
     s.push_str(&format!(
-        "{:<10} {:>15} {:>15}  {:<10} {}\n",
-        "parameter", "value", "± stderr", "unit", "        (stderr / |value|)"
+        "{:<10} {:>15} {:>15}{}  {:<10} {}\n",
+        "parameter",
+        "value",
+        "± stderr",
+        given_column("given"),
+        "unit",
+        "        (stderr / |value|)"
     ));
     for e in &fit.estimates {
+        let given_value = given.map(|(_, p)| match furuta_model::ParameterId::from_name(&e.name) {
+            Some(id) => fmt_num(p[id]),
+            None => "-".into(),
+        });
         let value = match e.value {
             Some(v) if v.is_finite() => fmt_num(v),
             _ => "not identified".into(),
@@ -73,7 +93,16 @@ pub fn table(fit: &Fit) -> String {
             }
             _ => String::new(),
         };
-        s.push_str(&format!("{:<10} {:>15} {:>15}  {:<10} {}{}\n", e.name, value, stderr, e.unit, role(e), rel));
+        s.push_str(&format!(
+            "{:<10} {:>15} {:>15}{}  {:<10} {}{}\n",
+            e.name,
+            value,
+            stderr,
+            given_value.map_or(String::new(), |g| given_column(&g)),
+            e.unit,
+            role(e),
+            rel
+        ));
     }
     s.push_str(&format!("status: {}\n", status_line(&fit.status)));
     let q = &fit.quality;

@@ -13,9 +13,11 @@ use std::process::ExitCode;
 /// Runs `furuta identify`.
 pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
     let format = log_format(&a.format)?;
+    // The parameter file's values: the fit's known values and starting point, shown beside the result.
+    let given = a.params.as_deref().map(|path| super::load_params(Some(path))).transpose()?;
     let mut settings = IdentifySettings {
         method: Method::from_name(&a.method).with_context(|| format!("--method: unknown method `{}`", a.method))?,
-        known: super::load_params(a.params.as_deref())?,
+        known: given.unwrap_or_default(),
         ..IdentifySettings::default()
     };
     if let Some(list) = &a.known {
@@ -119,7 +121,8 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
     }
     let fit = fit?;
 
-    print!("{}", report::table(&fit));
+    let source = a.params.as_ref().map(|path| path.display().to_string());
+    print!("{}", report::table_with_given(&fit, source.as_deref().zip(given.as_ref())));
     if let Some(path) = &a.json {
         report::write_file(path, report::json(&fit))?;
         eprintln!("wrote {}", path.display());

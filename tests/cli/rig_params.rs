@@ -135,6 +135,29 @@ fn the_file_written_is_read_by_simulate_fmu_and_identify() {
         assert_eq!(fit["parameters"][name]["value"].as_f64(), Some(value), "{name}: {}", text(&run));
         assert_eq!(fit["parameters"][name]["fixed"].as_bool(), Some(true), "{name}");
     }
+    // The table shows the geometric value beside the identified one.
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(stdout.contains(&format!("given: the values of {}", p(&rig))), "{stdout}");
+    let header = stdout.lines().find(|l| l.starts_with("parameter")).unwrap();
+    let given_at = header.find("given").unwrap_or_else(|| panic!("no given column: {header}"));
+    for (name, value) in [("I0", params.i0), ("J1", params.j1), ("l1", params.l1), ("m1", params.m1)] {
+        let row = stdout.lines().find(|l| l.split_whitespace().next() == Some(name)).unwrap();
+        let identified: f64 = fit["parameters"][name]["value"].as_f64().unwrap();
+        let cells: Vec<&str> = row.split_whitespace().collect();
+        assert_eq!(cells[1].parse::<f64>().unwrap(), identified_rounded(identified), "{row}");
+        let given: f64 = row[..given_at + "given".len()].split_whitespace().last().unwrap().parse().unwrap();
+        assert!((given - value).abs() <= 1e-6 * value, "{name}: given {given} vs {value} in {row}");
+    }
+    // Without --params there is no such column.
+    let run = furuta(&["identify", "-q", "--method", "ls", p(&log), "--known", "m1=0.024,L0=0.085"]);
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    let header = stdout.lines().find(|l| l.starts_with("parameter")).unwrap_or_else(|| panic!("{}", text(&run)));
+    assert!(!header.contains("given") && !stdout.contains("given: the values of"), "{stdout}");
+}
+
+/// A value as the table prints it (seven significant digits).
+fn identified_rounded(v: f64) -> f64 {
+    format!("{v:.6e}").parse().unwrap()
 }
 
 #[test]
