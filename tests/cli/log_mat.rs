@@ -14,7 +14,7 @@ fn data(name: &str) -> PathBuf {
 
 /// The parameter file the logs are validated against.
 fn table1() -> String {
-    concat!(env!("CARGO_MANIFEST_DIR"), "/resources/table1.toml").to_string()
+    concat!(env!("CARGO_MANIFEST_DIR"), "/resources/rigs/table1.toml").to_string()
 }
 
 /// The JSON that `args` (a command writing `--json json`) writes, with `log`'s path replaced by `LOG`.
