@@ -61,7 +61,7 @@ pub struct RigParamsArgs {
 /// Options of `furuta validate`.
 #[derive(Debug, Args)]
 pub struct ValidateArgs {
-    /// Rig logs (CSV), read as `identify` reads them.
+    /// Rig logs (CSV or MAT), read as `identify` reads them.
     #[arg(required = true, value_name = "LOG")]
     pub logs: Vec<PathBuf>,
     /// The parameters to validate (TOML, e.g. written by `identify --params-out`).
@@ -248,7 +248,7 @@ pub struct LogFormatArgs {
 /// Options of `furuta identify`.
 #[derive(Debug, Args)]
 pub struct IdentifyArgs {
-    /// Rig logs (CSV). Several logs share the physical parameters; each has its own initial state.
+    /// Rig logs (CSV, or Level 5 MAT files: `*.mat` or `--mat`). Several logs share the physical parameters; each has its own initial state.
     #[arg(required = true, value_name = "LOG")]
     pub logs: Vec<PathBuf>,
     /// Stages to run: `ls` (least squares), `cls` (+ consistent least squares), `oe` (+ output error).
