@@ -163,7 +163,7 @@ impl Defaults {
 
     /// As a parameter file that names every parameter and both encoder resolutions.
     pub fn to_file(&self) -> ParameterFile {
-        ParameterFile { parameters: self.parameters, cpr: self.cpr.map(Some) }
+        ParameterFile { parameters: self.parameters, cpr: self.cpr.map(Some), drive: furuta_model::Drive::TORQUE }
     }
 }
 

@@ -3,6 +3,7 @@
 //! M(θ1) q̈ + C(θ1, q̇) q̇ + G(θ1) + F(q̇) = (τ, 0), with q = (θ0, θ1) and
 //! F = (b0 θ̇0 + fc0 tanh(θ̇0/eps), b1 θ̇1 + fc1 tanh(θ̇1/eps)).
 
+use crate::drive::Drive;
 use crate::params::Parameters;
 use crate::scalar::Real;
 use crate::state::{OMEGA0, OMEGA1, THETA0, THETA1};
@@ -98,6 +99,15 @@ pub fn state_derivative<T: Real>(p: &Parameters<T>, x: &State<T>, tau: T) -> Sta
     dx[THETA1] = x[OMEGA1];
     dx[OMEGA1] = a1;
     dx
+}
+
+/// The state derivative ẋ = f(x, u) with the input `u` going through `drive`: the torque
+/// [N·m] of the torque drive, the current command [A] of a current drive or the voltage [V]
+/// of a voltage drive, turned into the torque by [`Drive::torque`] at the state's arm rate.
+/// For [`Drive::TORQUE`] this is [`state_derivative`] with τ = u, bit for bit.
+#[inline]
+pub fn driven_derivative<T: Real>(p: &Parameters<T>, drive: &Drive<T>, x: &State<T>, u: T) -> State<T> {
+    state_derivative(p, x, drive.torque(u, x[OMEGA0]))
 }
 
 /// The state derivative with the arm held still (θ̇0 ≡ 0), as in a pendulum drop test:

@@ -33,6 +33,15 @@ pub enum ModelError {
         /// What is wrong there.
         message: String,
     },
+    /// A parameter file chooses a drive that the code reading it does not take yet.
+    #[error(
+        "`drive = \"{drive}\"` is not supported here yet: only the torque drive is (no `drive` key, or \
+         `drive = \"torque\"`)"
+    )]
+    UnsupportedDrive {
+        /// The file's drive, as the `drive` key spells it.
+        drive: &'static str,
+    },
     /// The adaptive integrator could not keep the error below tolerance.
     #[error(
         "step size too small ({step:e} s) at t = {time} s: the solution may be singular or the tolerance too tight"

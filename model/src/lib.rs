@@ -3,7 +3,8 @@
 //! The equations are those of Antonio-Cruz et al. (2015), eqs. (10)–(11), with
 //! viscous and Coulomb friction added on both joints. The state is
 //! x = (θ0, θ̇0, θ1, θ̇1) with θ1 = 0 upright (rest at ±π), and the input is the
-//! motor torque τ on the arm, held constant over each integration step.
+//! motor torque τ on the arm, held constant over each integration step, or the command of
+//! a drive (a current loop or a DC motor on a voltage amplifier, [`Drive`]) that makes it.
 //!
 //! The dynamics are written once, generic over the scalar type ([`Real`]), so the
 //! same code runs in `f64` inside the FMU and with dual numbers ([`Dual`]) in the
@@ -12,6 +13,7 @@
 #![forbid(unsafe_code)]
 #![warn(clippy::unwrap_used, clippy::expect_used)]
 
+mod drive;
 mod dual;
 mod dynamics;
 mod error;
@@ -23,9 +25,13 @@ mod scalar;
 mod simulate;
 pub mod state;
 
+pub use drive::{
+    DRIVE_PARAMETERS, Drive, DriveKind, DriveParameterId, DriveParameterInfo, DriveParameters, N_DRIVE_PARAMETERS,
+};
 pub use dual::Dual;
 pub use dynamics::{
-    MassMatrix, accelerations, arm_locked_derivative, energy, friction_torque, mass_matrix, state_derivative,
+    MassMatrix, accelerations, arm_locked_derivative, driven_derivative, energy, friction_torque, mass_matrix,
+    state_derivative,
 };
 pub use error::ModelError;
 pub use input::{Excitation, Pulse};
@@ -34,7 +40,7 @@ pub use params::{
     ENCODER_KEYS, N_PARAMETERS, PARAMETERS, ParameterFile, ParameterId, ParameterInfo, Parameters, table1,
 };
 pub use scalar::Real;
-pub use simulate::{MAX_SAMPLES, Trajectory, advance, simulate};
+pub use simulate::{MAX_SAMPLES, Trajectory, advance, advance_with_drive, simulate, simulate_with_drive};
 
 pub use state::N as N_STATES;
 

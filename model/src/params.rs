@@ -7,6 +7,7 @@
 //! come from that row.
 
 use crate::ModelError;
+use crate::drive::{DRIVE_PARAMETERS, Drive, DriveKind, DriveParameterId, N_DRIVE_PARAMETERS};
 use crate::scalar::Real;
 use crate::state::N_JOINTS;
 use serde::Deserialize;
@@ -271,16 +272,25 @@ impl Parameters {
     /// assert_eq!(p.l1, 0.1475);
     /// ```
     ///
+    /// A file that chooses a drive other than the torque drive (`drive = "voltage"`, see
+    /// [`ParameterFile`]) is refused at its `drive` key: the parameters alone would not say
+    /// what the model's input is. [`ParameterFile::from_toml_str`] reads such files.
+    ///
     /// # Errors
     /// [`ModelError::ParameterFile`] with line and column for a syntax error, an
-    /// unknown key, a value that is not a number or a value outside its range.
+    /// unknown key, a value that is not a number, a value outside its range, or a
+    /// drive other than the torque drive.
     pub fn from_toml_str(text: &str) -> Result<Self, ModelError> {
-        ParameterFile::from_toml_str(text).map(|f| f.parameters)
+        let (file, drive_at) = ParameterFile::parse(text)?;
+        file.require_torque_drive().map_err(|e| {
+            let (line, column) = drive_at.unwrap_or((1, 1));
+            ModelError::ParameterFile { line, column, message: e.to_string() }
+        })
     }
 
     /// Writes the parameters as a parameter file that [`Parameters::from_toml_str`] reads back.
     pub fn to_toml_string(&self) -> String {
-        ParameterFile { parameters: *self, cpr: [None; N_JOINTS] }.to_toml_string()
+        ParameterFile { parameters: *self, cpr: [None; N_JOINTS], drive: Drive::TORQUE }.to_toml_string()
     }
 }
 
@@ -296,9 +306,17 @@ pub const ENCODER_KEYS: [&str; N_JOINTS] = ["cpr0", "cpr1"];
 /// starts its `cpr0`/`cpr1` there, so its outputs `counts0`/`counts1` count
 /// ⌊θ·4·cpr/(2π)⌋. The model's dynamics do not depend on them.
 ///
+/// The key `drive` chooses the drive ([`DriveKind`]: `"torque"`, the default, `"current"`
+/// or `"voltage"`) and the keys of [`DRIVE_PARAMETERS`] (`km`, `Rm`, `Lm`, `wc`, `i_max`,
+/// `v_max`) its parameters: a current drive needs `km`, a voltage drive `km` and `Rm`; a
+/// drive parameter the chosen drive does not use is refused, as a reminder of a missing or
+/// wrong `drive` key.
+///
 /// ```
 /// let f = furuta_model::ParameterFile::from_toml_str("m1 = 0.04\ncpr1 = 2048\n").unwrap();
 /// assert_eq!((f.parameters.m1, f.cpr), (0.04, [None, Some(2048)]));
+/// let f = furuta_model::ParameterFile::from_toml_str("drive = \"voltage\"\nkm = 0.042\nRm = 8.4\nv_max = 10\n").unwrap();
+/// assert_eq!((f.drive.kind, f.drive.parameters.rm), (furuta_model::DriveKind::Voltage, 8.4));
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ParameterFile {
@@ -306,6 +324,9 @@ pub struct ParameterFile {
     pub parameters: Parameters,
     /// Encoder resolution of joint j [lines per revolution], `cpr0`/`cpr1`, if the file gives it.
     pub cpr: [Option<i32>; N_JOINTS],
+    /// The drive and its parameters (`drive`, `km`, `Rm`, …); [`Drive::TORQUE`] where the
+    /// file has no `drive` key.
+    pub drive: Drive,
 }
 
 impl ParameterFile {
@@ -314,8 +335,27 @@ impl ParameterFile {
     /// # Errors
     /// [`ModelError::ParameterFile`] with line and column for a syntax error, an unknown
     /// key, a value that is not a number, a parameter outside its range, or an encoder
-    /// resolution that is not a whole number from 1 to 2147483647.
+    /// resolution that is not a whole number from 1 to 2147483647; for an unknown drive, a
+    /// drive parameter out of range or one the drive does not use (at the parameter), and a
+    /// drive parameter the drive needs but the file lacks (at the `drive` key).
     pub fn from_toml_str(text: &str) -> Result<Self, ModelError> {
+        Self::parse(text).map(|(file, _)| file)
+    }
+
+    /// The file's parameters, if its drive is the torque drive: for the commands that do not
+    /// take other drives yet.
+    ///
+    /// # Errors
+    /// [`ModelError::UnsupportedDrive`] naming the file's drive otherwise.
+    pub fn require_torque_drive(&self) -> Result<Parameters, ModelError> {
+        match self.drive.kind {
+            DriveKind::Torque => Ok(self.parameters),
+            kind => Err(ModelError::UnsupportedDrive { drive: kind.name() }),
+        }
+    }
+
+    /// The file, and the line and column of its `drive` key if it has one.
+    fn parse(text: &str) -> Result<(Self, Option<(usize, usize)>), ModelError> {
         let file: FileEntries = toml::from_str(text).map_err(|e| {
             let (line, column) = e.span().map_or((1, 1), |s| line_column(text, s.start));
             ModelError::ParameterFile { line, column, message: e.message().trim().to_string() }
@@ -346,7 +386,71 @@ impl ParameterFile {
                 }
             }
         }
-        Ok(ParameterFile { parameters: p, cpr })
+        let at = |span: core::ops::Range<usize>| line_column(text, span.start);
+        let fail = |span: core::ops::Range<usize>, message: String| {
+            let (line, column) = at(span);
+            Err(ModelError::ParameterFile { line, column, message })
+        };
+        let (kind, drive_span) = match &file.drive {
+            None => (DriveKind::Torque, None),
+            Some(spanned) => match DriveKind::from_name(spanned.get_ref()) {
+                Some(kind) => (kind, Some(spanned.span())),
+                None => {
+                    let names: Vec<String> = DriveKind::NAMES.iter().map(|n| format!("\"{n}\"")).collect();
+                    return fail(
+                        spanned.span(),
+                        format!(
+                            "unknown drive `{}`: `{}` is one of {}",
+                            spanned.get_ref(),
+                            DriveKind::KEY,
+                            names.join(", ")
+                        ),
+                    );
+                }
+            },
+        };
+        let mut drive = Drive { kind, ..Drive::TORQUE };
+        for (id, entry) in DriveParameterId::ALL.into_iter().zip(&file.drive_parameters) {
+            let info = id.info();
+            let Some(spanned) = entry else {
+                if info.default.is_none() && info.drives.contains(&kind) {
+                    let (span, which) = match &drive_span {
+                        Some(s) => (s.clone(), format!("drive = \"{kind}\"")),
+                        None => (0..0, format!("the {kind} drive")),
+                    };
+                    let needed: Vec<String> = DRIVE_PARAMETERS
+                        .iter()
+                        .filter(|i| i.default.is_none() && i.drives.contains(&kind))
+                        .map(|i| format!("`{}` [{}] ({})", i.name, i.unit, i.description))
+                        .collect();
+                    return fail(span, format!("{which} needs {}: `{}` is missing", needed.join(" and "), info.name));
+                }
+                continue;
+            };
+            let v = *spanned.get_ref();
+            if !info.drives.contains(&kind) {
+                let users: Vec<String> = info.drives.iter().map(|k| format!("\"{k}\"")).collect();
+                let here = match drive_span {
+                    Some(_) => format!("this file's drive is \"{kind}\""),
+                    None => "this file has no `drive` key (the torque drive)".to_string(),
+                };
+                return fail(
+                    spanned.span(),
+                    format!(
+                        "`{}` is a parameter of drive = {} only, and {here}: set `drive` or remove `{}`",
+                        info.name,
+                        users.join(" or "),
+                        info.name
+                    ),
+                );
+            }
+            if let Err(e) = crate::drive::check(info, v) {
+                return fail(spanned.span(), e.to_string());
+            }
+            drive.parameters[id] = v;
+        }
+        let drive_at = drive_span.map(at);
+        Ok((ParameterFile { parameters: p, cpr, drive }, drive_at))
     }
 
     /// Writes the file that [`ParameterFile::from_toml_str`] reads back: every parameter,
@@ -359,6 +463,20 @@ impl ParameterFile {
         for (key, cpr) in ENCODER_KEYS.iter().zip(self.cpr) {
             if let Some(lines) = cpr {
                 s.push_str(&format!("{key} = {lines}  # encoder lines per revolution (before x4 decoding)\n"));
+            }
+        }
+        let kind = self.drive.kind;
+        if kind != DriveKind::Torque {
+            s.push_str(&format!(
+                "{} = \"{kind}\"  # the model's input is the {} [{}]\n",
+                DriveKind::KEY,
+                kind.input_name().replace('_', " "),
+                kind.input_unit()
+            ));
+            for (info, v) in DRIVE_PARAMETERS.iter().zip(self.drive.parameters.to_array()) {
+                if info.drives.contains(&kind) && v.is_finite() && info.default != Some(v) {
+                    s.push_str(&format!("{} = {:e}  # [{}] {}\n", info.name, v, info.unit, info.description));
+                }
             }
         }
         s
@@ -398,14 +516,28 @@ pub(crate) fn line_column(text: &str, at: usize) -> (usize, usize) {
 struct FileEntries {
     parameters: [Option<toml::Spanned<f64>>; N_PARAMETERS],
     cpr: [Option<toml::Spanned<f64>>; N_JOINTS],
+    drive: Option<toml::Spanned<String>>,
+    drive_parameters: [Option<toml::Spanned<f64>>; N_DRIVE_PARAMETERS],
 }
 
-/// Every key a parameter file may have: the parameters, then the encoder resolutions.
-const KEYS: [&str; N_PARAMETERS + N_JOINTS] = {
-    let mut keys = [""; N_PARAMETERS + N_JOINTS];
+/// How many keys a parameter file may have.
+const N_KEYS: usize = N_PARAMETERS + N_JOINTS + 1 + N_DRIVE_PARAMETERS;
+
+/// Every key a parameter file may have: the parameters, the encoder resolutions, the drive
+/// and the drive's parameters.
+const KEYS: [&str; N_KEYS] = {
+    let mut keys = [""; N_KEYS];
     let mut i = 0;
-    while i < N_PARAMETERS + N_JOINTS {
-        keys[i] = if i < N_PARAMETERS { NAMES[i] } else { ENCODER_KEYS[i - N_PARAMETERS] };
+    while i < N_KEYS {
+        keys[i] = if i < N_PARAMETERS {
+            NAMES[i]
+        } else if i < N_PARAMETERS + N_JOINTS {
+            ENCODER_KEYS[i - N_PARAMETERS]
+        } else if i == N_PARAMETERS + N_JOINTS {
+            DriveKind::KEY
+        } else {
+            DRIVE_PARAMETERS[i - N_PARAMETERS - N_JOINTS - 1].name
+        };
         i += 1;
     }
     keys
@@ -415,6 +547,8 @@ const KEYS: [&str; N_PARAMETERS + N_JOINTS] = {
 enum Key {
     Parameter(ParameterId),
     Encoder(usize),
+    Drive,
+    DriveParameter(DriveParameterId),
 }
 
 impl<'de> Deserialize<'de> for Key {
@@ -428,6 +562,12 @@ impl<'de> Deserialize<'de> for Key {
             fn visit_str<E: de::Error>(self, name: &str) -> Result<Key, E> {
                 if let Some(id) = ParameterId::from_name(name) {
                     return Ok(Key::Parameter(id));
+                }
+                if name == DriveKind::KEY {
+                    return Ok(Key::Drive);
+                }
+                if let Some(id) = DriveParameterId::from_name(name) {
+                    return Ok(Key::DriveParameter(id));
                 }
                 ENCODER_KEYS
                     .iter()
@@ -449,8 +589,12 @@ impl<'de> Deserialize<'de> for FileEntries {
                 f.write_str("a table of parameters")
             }
             fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<FileEntries, A::Error> {
-                let mut file =
-                    FileEntries { parameters: core::array::from_fn(|_| None), cpr: core::array::from_fn(|_| None) };
+                let mut file = FileEntries {
+                    parameters: core::array::from_fn(|_| None),
+                    cpr: core::array::from_fn(|_| None),
+                    drive: None,
+                    drive_parameters: core::array::from_fn(|_| None),
+                };
                 while let Some(key) = map.next_key()? {
                     match key {
                         Key::Parameter(id) => {
@@ -464,6 +608,19 @@ impl<'de> Deserialize<'de> for FileEntries {
                                 return Err(de::Error::duplicate_field(ENCODER_KEYS[j]));
                             }
                             file.cpr[j] = Some(map.next_value()?);
+                        }
+                        Key::Drive => {
+                            if file.drive.is_some() {
+                                return Err(de::Error::duplicate_field(DriveKind::KEY));
+                            }
+                            file.drive = Some(map.next_value()?);
+                        }
+                        Key::DriveParameter(id) => {
+                            let slot = &mut file.drive_parameters[id as usize];
+                            if slot.is_some() {
+                                return Err(de::Error::duplicate_field(id.name()));
+                            }
+                            *slot = Some(map.next_value()?);
                         }
                     }
                 }

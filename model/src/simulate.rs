@@ -1,6 +1,7 @@
 //! Simulation of the model over a time grid, with the adaptive integrator.
 
-use crate::dynamics::{arm_locked_derivative, state_derivative};
+use crate::drive::Drive;
+use crate::dynamics::{arm_locked_derivative, driven_derivative, state_derivative};
 use crate::input::Excitation;
 use crate::integrate::{DormandPrince, Tolerances};
 use crate::params::Parameters;
@@ -11,7 +12,8 @@ use crate::{ModelError, State};
 pub struct Trajectory {
     /// Sample times [s].
     pub t: Vec<f64>,
-    /// Torque applied from each sample time to the next [N·m].
+    /// Input held from each sample time to the next: the torque [N·m] for the torque drive,
+    /// the drive's command otherwise (current command [A], voltage [V]; see [`Drive`]).
     pub tau: Vec<f64>,
     /// States (θ0 [rad], θ̇0 [rad/s], θ1 [rad], θ̇1 [rad/s]) at the sample times.
     pub x: Vec<State>,
@@ -40,6 +42,30 @@ pub fn advance(
     }
 }
 
+/// [`advance`] with the input `u` going through `drive` (see [`driven_derivative`]): `u` is
+/// the torque [N·m], the current command [A] or the voltage [V], held from `t0` to `t1` [s].
+/// With the arm held still the input is unused.
+///
+/// # Errors
+/// Those of [`DormandPrince::integrate`].
+#[allow(clippy::too_many_arguments)]
+pub fn advance_with_drive(
+    dp: &mut DormandPrince,
+    p: &Parameters,
+    drive: &Drive,
+    x: &mut State,
+    t0: f64,
+    t1: f64,
+    u: f64,
+    arm_locked: bool,
+) -> Result<(), ModelError> {
+    if arm_locked {
+        dp.integrate(|x| arm_locked_derivative(p, x), x, t0, t1)
+    } else {
+        dp.integrate(|x| driven_derivative(p, drive, x, u), x, t0, t1)
+    }
+}
+
 /// Most samples one simulation returns (5 million: 240 MB of states).
 pub const MAX_SAMPLES: usize = 5_000_000;
 
@@ -62,7 +88,26 @@ pub fn simulate(
     step: f64,
     tol: Tolerances,
 ) -> Result<Trajectory, ModelError> {
+    simulate_with_drive(p, &Drive::TORQUE, x0, input, stop, step, tol)
+}
+
+/// [`simulate`] with the excitation going through `drive`: `input` is then the drive's
+/// command (current command [A] or voltage [V]; the torque [N·m] for [`Drive::TORQUE`],
+/// which is [`simulate`] bit for bit), and the trajectory's `tau` holds that command.
+///
+/// # Errors
+/// Those of [`simulate`], and [`ModelError::InvalidParameter`] for invalid drive parameters.
+pub fn simulate_with_drive(
+    p: &Parameters,
+    drive: &Drive,
+    x0: State,
+    input: &Excitation,
+    stop: f64,
+    step: f64,
+    tol: Tolerances,
+) -> Result<Trajectory, ModelError> {
     p.validate()?;
+    drive.validate()?;
     if !(step.is_finite() && step > 0.0) {
         return Err(ModelError::InvalidSetting { name: "step", value: step, reason: "must be > 0" });
     }
@@ -103,13 +148,13 @@ pub fn simulate(
             while a < t1 {
                 let b = input.next_edge(a, t1).unwrap_or(t1);
                 let tau = input.torque(0.5 * (a + b));
-                advance(&mut dp, p, &mut x, a, b, tau, false)?;
+                advance_with_drive(&mut dp, p, drive, &mut x, a, b, tau, false)?;
                 a = b;
             }
         } else {
             let tau = input.torque(t0);
             out.tau.push(tau);
-            advance(&mut dp, p, &mut x, t0, t1, tau, false)?;
+            advance_with_drive(&mut dp, p, drive, &mut x, t0, t1, tau, false)?;
         }
     }
     Ok(out)

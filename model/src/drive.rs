@@ -1,0 +1,517 @@
+//! The motor and its drive: what turns the model's input u into the torque τ on the arm.
+//!
+//! Three drives, chosen in the parameter file by `drive = "torque" | "current" | "voltage"`:
+//!
+//! - **torque** (the default): u is the torque τ [N·m] itself. This is the model without a
+//!   drive, unchanged bit for bit: [`Drive::torque`] returns u.
+//! - **current**: a servo drive with an internal current loop. u is the current command [A];
+//!   the motor current is i = clamp(u, ±i_max) [A] and τ = km·i. Only the ideal loop
+//!   (bandwidth wc = 0, meaning infinitely fast) is modelled so far.
+//! - **voltage**: a DC motor on an amplifier. u is the applied voltage v [V], clamped at
+//!   ±v_max; Lm di/dt = v − Rm·i − km·θ̇0 with Lm = 0 (the quasi-static motor, the usual
+//!   model at millisecond sampling since Lm/Rm is a fraction of a millisecond), so
+//!   i = (clamp(v, ±v_max) − km·θ̇0)/Rm and τ = km·i. The back-EMF acts as a viscous
+//!   damping km²/Rm on the arm, beside b0.
+//!
+//! The rotor's inertia is not a drive parameter: it stays inside the arm inertia I0 (the
+//! parameter table's I0 is "arm and rotor"), and the motor's own friction inside b0, fc0.
+//!
+//! The drive parameters ([`DriveParameters`], [`DRIVE_PARAMETERS`]) are generic over the
+//! scalar like the model's [`Parameters`](crate::Parameters), so that the identification
+//! can carry derivatives with respect to km and Rm through [`Drive::torque`]. They are a
+//! table of their own, not rows of the model's parameter table: the torque drive's
+//! parameters, its FMU variables and its identification unknowns stay what they were.
+//!
+//! # The dynamic drives (not modelled yet)
+//!
+//! A current loop of finite bandwidth (wc > 0: di/dt = wc·(clamp(u, ±i_max) − i)) and a motor
+//! with inductance (Lm > 0: Lm di/dt = clamp(v, ±v_max) − Rm·i − km·θ̇0) need the motor current
+//! i [A] as a fifth state; the parameter file refuses wc > 0 and Lm > 0 until then. Today the
+//! state dimension [`N_STATES`](crate::N_STATES) = 4 is a compile-time constant: the model, the
+//! FMU (its state serialisation, Model Exchange states and derivatives, variable table), the
+//! identifier (dual-number directions `N_PARAMETERS + N_STATES`, shooting segments' initial
+//! states, Cramér–Rao bounds) and the command line all hold states as `[T; N_STATES]` arrays.
+//! The design intended for it: the state type becomes const-generic, `State<T, const N>`, with
+//! the dynamics written for `N = 4` (no current) and `N = 5` (current as the last component,
+//! `CURRENT = 4`), chosen once per run by the drive. The integrators are already generic over
+//! N ([`rk4_step`](crate::rk4_step)); the torque FMU keeps its 4 states and its serialisation
+//! version; a dynamic-drive FMU is a second instantiation with 5. Carrying a fifth, frozen
+//! state for every drive instead would be simpler to write but would change the torque FMU's
+//! interface and every consumer's arrays and slow the identifier's dual numbers for all logs.
+
+use crate::ModelError;
+use crate::scalar::Real;
+
+/// Which drive turns the model's input into the torque on the arm.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum DriveKind {
+    /// The input is the torque τ [N·m] (no drive modelled).
+    #[default]
+    Torque,
+    /// The input is a current command [A] to a servo drive with a current loop.
+    Current,
+    /// The input is the voltage [V] applied to a DC motor.
+    Voltage,
+}
+
+impl DriveKind {
+    /// Every drive, in the order of their names in [`DriveKind::NAMES`].
+    pub const ALL: [DriveKind; 3] = [DriveKind::Torque, DriveKind::Current, DriveKind::Voltage];
+
+    /// The values of the parameter file's `drive` key.
+    pub const NAMES: [&'static str; 3] = ["torque", "current", "voltage"];
+
+    /// The drive's name as the parameter file's `drive` key spells it.
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+
+    /// The drive called `name` (`"torque"`, `"current"`, `"voltage"`; case-sensitive).
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::NAMES.iter().position(|n| *n == name).map(|i| Self::ALL[i])
+    }
+
+    /// What the model's input u is for this drive: its name (`tau`, `current_command`, `voltage`).
+    pub fn input_name(self) -> &'static str {
+        match self {
+            DriveKind::Torque => "tau",
+            DriveKind::Current => "current_command",
+            DriveKind::Voltage => "voltage",
+        }
+    }
+
+    /// The unit of the model's input u for this drive, in the FMI spelling (`N.m`, `A`, `V`).
+    pub fn input_unit(self) -> &'static str {
+        match self {
+            DriveKind::Torque => "N.m",
+            DriveKind::Current => "A",
+            DriveKind::Voltage => "V",
+        }
+    }
+
+    /// The parameter-file key that sets this drive.
+    pub const KEY: &'static str = "drive";
+}
+
+impl core::fmt::Display for DriveKind {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The parameters of the motor and its drive (SI units).
+///
+/// Generic over the scalar like [`Parameters`](crate::Parameters); names in parameter files
+/// are those of [`DRIVE_PARAMETERS`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DriveParameters<T = f64> {
+    /// Motor torque constant km [N·m/A], equal to its back-EMF constant [V·s/rad].
+    pub km: T,
+    /// Motor winding resistance Rm [Ω] (voltage drive).
+    pub rm: T,
+    /// Motor winding inductance Lm [H] (voltage drive); only 0, the quasi-static motor, so far.
+    pub lm: T,
+    /// Bandwidth wc [rad/s] of the current loop (current drive); only 0, the ideal loop, so far.
+    pub wc: T,
+    /// Current limit i_max [A] of the current drive: the command is clamped to ±i_max.
+    pub i_max: T,
+    /// Voltage limit v_max [V] of the voltage drive: the applied voltage is clamped to ±v_max.
+    pub v_max: T,
+}
+
+/// How many drive parameters there are: the length of [`DRIVE_PARAMETERS`].
+pub const N_DRIVE_PARAMETERS: usize = 6;
+
+/// Names a drive parameter; the order is that of [`DRIVE_PARAMETERS`] and [`DriveParameters::to_array`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum DriveParameterId {
+    /// Motor torque constant km [N·m/A].
+    Km,
+    /// Winding resistance Rm [Ω].
+    Rm,
+    /// Winding inductance Lm [H].
+    Lm,
+    /// Current-loop bandwidth wc [rad/s].
+    Wc,
+    /// Current limit i_max [A].
+    IMax,
+    /// Voltage limit v_max [V].
+    VMax,
+}
+
+/// What is known of one drive parameter: name, symbol, unit, meaning, default, range and
+/// the drives it belongs to.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DriveParameterInfo {
+    /// Which parameter this row describes.
+    pub id: DriveParameterId,
+    /// Name in parameter files (`km`, `Rm`, …).
+    pub name: &'static str,
+    /// Symbol in reports and documents (`kₘ`, `Rₘ`, …).
+    pub symbol: &'static str,
+    /// Unit, in the FMI spelling (`N.m/A`, `Ohm`, …).
+    pub unit: &'static str,
+    /// One-line meaning.
+    pub description: &'static str,
+    /// Value when the file does not give it; `None` where a drive that uses it needs it given.
+    pub default: Option<f64>,
+    /// Whether 0 is allowed (bandwidth and inductance may be 0; a torque constant may not).
+    pub min_inclusive: bool,
+    /// The drives that use the parameter; a file giving it for another drive is refused.
+    pub drives: &'static [DriveKind],
+}
+
+/// Every drive parameter, in the order of the fields of [`DriveParameters`].
+pub const DRIVE_PARAMETERS: [DriveParameterInfo; N_DRIVE_PARAMETERS] = [
+    DriveParameterInfo {
+        id: DriveParameterId::Km,
+        name: "km",
+        symbol: "kₘ",
+        unit: "N.m/A",
+        description: "Motor torque constant (= back-EMF constant in V.s/rad)",
+        default: None,
+        min_inclusive: false,
+        drives: &[DriveKind::Current, DriveKind::Voltage],
+    },
+    DriveParameterInfo {
+        id: DriveParameterId::Rm,
+        name: "Rm",
+        symbol: "Rₘ",
+        unit: "Ohm",
+        description: "Motor winding resistance",
+        default: None,
+        min_inclusive: false,
+        drives: &[DriveKind::Voltage],
+    },
+    DriveParameterInfo {
+        id: DriveParameterId::Lm,
+        name: "Lm",
+        symbol: "Lₘ",
+        unit: "H",
+        description: "Motor winding inductance (0: quasi-static motor)",
+        default: Some(0.0),
+        min_inclusive: true,
+        drives: &[DriveKind::Voltage],
+    },
+    DriveParameterInfo {
+        id: DriveParameterId::Wc,
+        name: "wc",
+        symbol: "ω_c",
+        unit: "rad/s",
+        description: "Current-loop bandwidth (0: ideal loop)",
+        default: Some(0.0),
+        min_inclusive: true,
+        drives: &[DriveKind::Current],
+    },
+    DriveParameterInfo {
+        id: DriveParameterId::IMax,
+        name: "i_max",
+        symbol: "i_max",
+        unit: "A",
+        description: "Current limit of the drive (command clamped to +-i_max)",
+        default: Some(f64::INFINITY),
+        min_inclusive: false,
+        drives: &[DriveKind::Current],
+    },
+    DriveParameterInfo {
+        id: DriveParameterId::VMax,
+        name: "v_max",
+        symbol: "v_max",
+        unit: "V",
+        description: "Voltage limit of the amplifier (voltage clamped to +-v_max)",
+        default: Some(f64::INFINITY),
+        min_inclusive: false,
+        drives: &[DriveKind::Voltage],
+    },
+];
+
+impl DriveParameterId {
+    /// Every drive parameter, in table order.
+    pub const ALL: [DriveParameterId; N_DRIVE_PARAMETERS] = [
+        DriveParameterId::Km,
+        DriveParameterId::Rm,
+        DriveParameterId::Lm,
+        DriveParameterId::Wc,
+        DriveParameterId::IMax,
+        DriveParameterId::VMax,
+    ];
+
+    /// The parameter's row of [`DRIVE_PARAMETERS`].
+    pub fn info(self) -> &'static DriveParameterInfo {
+        &DRIVE_PARAMETERS[self as usize]
+    }
+
+    /// The parameter's name in parameter files (`"km"`, `"Rm"`, …).
+    pub fn name(self) -> &'static str {
+        self.info().name
+    }
+
+    /// The drive parameter called `name`, if there is one (case-sensitive).
+    pub fn from_name(name: &str) -> Option<Self> {
+        DRIVE_PARAMETERS.iter().find(|p| p.name == name).map(|p| p.id)
+    }
+}
+
+impl<T: Copy> DriveParameters<T> {
+    /// The parameters as an array, in the order of [`DRIVE_PARAMETERS`].
+    pub fn to_array(&self) -> [T; N_DRIVE_PARAMETERS] {
+        [self.km, self.rm, self.lm, self.wc, self.i_max, self.v_max]
+    }
+
+    /// Parameters from an array in the order of [`DRIVE_PARAMETERS`].
+    pub fn from_array(a: [T; N_DRIVE_PARAMETERS]) -> Self {
+        let [km, rm, lm, wc, i_max, v_max] = a;
+        Self { km, rm, lm, wc, i_max, v_max }
+    }
+
+    /// Applies `f` to every parameter (for example to lift them into dual numbers).
+    pub fn map<U: Copy>(&self, f: impl FnMut(T) -> U) -> DriveParameters<U> {
+        DriveParameters::from_array(self.to_array().map(f))
+    }
+}
+
+impl<T> core::ops::Index<DriveParameterId> for DriveParameters<T> {
+    type Output = T;
+    fn index(&self, id: DriveParameterId) -> &T {
+        match id {
+            DriveParameterId::Km => &self.km,
+            DriveParameterId::Rm => &self.rm,
+            DriveParameterId::Lm => &self.lm,
+            DriveParameterId::Wc => &self.wc,
+            DriveParameterId::IMax => &self.i_max,
+            DriveParameterId::VMax => &self.v_max,
+        }
+    }
+}
+
+impl<T> core::ops::IndexMut<DriveParameterId> for DriveParameters<T> {
+    fn index_mut(&mut self, id: DriveParameterId) -> &mut T {
+        match id {
+            DriveParameterId::Km => &mut self.km,
+            DriveParameterId::Rm => &mut self.rm,
+            DriveParameterId::Lm => &mut self.lm,
+            DriveParameterId::Wc => &mut self.wc,
+            DriveParameterId::IMax => &mut self.i_max,
+            DriveParameterId::VMax => &mut self.v_max,
+        }
+    }
+}
+
+impl DriveParameters {
+    /// The defaults of [`DRIVE_PARAMETERS`]; km and Rm, which have none, are 1 (a drive that
+    /// uses them must be given them: the parameter file requires it).
+    pub const DEFAULT: DriveParameters =
+        DriveParameters { km: 1.0, rm: 1.0, lm: 0.0, wc: 0.0, i_max: f64::INFINITY, v_max: f64::INFINITY };
+}
+
+impl Default for DriveParameters {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// The drive of a rig: which one, and its parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Drive<T = f64> {
+    /// Which drive.
+    pub kind: DriveKind,
+    /// Its parameters; those the drive does not use are ignored.
+    pub parameters: DriveParameters<T>,
+}
+
+impl Drive {
+    /// The torque drive: the input is the torque, as in the model without a drive.
+    pub const TORQUE: Drive = Drive { kind: DriveKind::Torque, parameters: DriveParameters::DEFAULT };
+
+    /// An ideal current drive (wc = 0) with torque constant `km` [N·m/A] and current limit
+    /// `i_max` [A] (`f64::INFINITY` for none).
+    pub fn current_drive(km: f64, i_max: f64) -> Drive {
+        Drive { kind: DriveKind::Current, parameters: DriveParameters { km, i_max, ..DriveParameters::DEFAULT } }
+    }
+
+    /// A quasi-static voltage drive (Lm = 0) with torque constant `km` [N·m/A], resistance
+    /// `rm` [Ω] and voltage limit `v_max` [V] (`f64::INFINITY` for none).
+    pub fn voltage_drive(km: f64, rm: f64, v_max: f64) -> Drive {
+        Drive { kind: DriveKind::Voltage, parameters: DriveParameters { km, rm, v_max, ..DriveParameters::DEFAULT } }
+    }
+
+    /// Checks the parameters the drive uses against their ranges, and that the drive is one
+    /// the model has (no current state: wc = 0 and Lm = 0).
+    ///
+    /// # Errors
+    /// [`ModelError::InvalidParameter`] naming the first parameter that is out of range or
+    /// asks for a drive the model does not have yet.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        for info in DRIVE_PARAMETERS.iter().filter(|i| i.drives.contains(&self.kind)) {
+            check(info, self.parameters[info.id])?;
+        }
+        Ok(())
+    }
+}
+
+impl Default for Drive {
+    fn default() -> Self {
+        Self::TORQUE
+    }
+}
+
+/// Checks one drive parameter's value against its range and against what the model has.
+pub(crate) fn check(info: &DriveParameterInfo, v: f64) -> Result<(), ModelError> {
+    let err = |reason| Err(ModelError::InvalidParameter { name: info.name, value: v, reason });
+    let is_limit = matches!(info.id, DriveParameterId::IMax | DriveParameterId::VMax);
+    if v.is_nan() || (v.is_infinite() && !(is_limit && v > 0.0)) {
+        return err("not a finite number");
+    }
+    if info.min_inclusive && v < 0.0 {
+        return err("must be >= 0");
+    }
+    if !info.min_inclusive && v <= 0.0 {
+        return err("must be > 0");
+    }
+    match info.id {
+        DriveParameterId::Wc if v > 0.0 => {
+            err("a current loop of finite bandwidth needs the motor current as a state, which the model does not have \
+             yet: only wc = 0 (the ideal loop) is supported")
+        }
+        DriveParameterId::Lm if v > 0.0 => {
+            err("a motor inductance needs the motor current as a state, which the model does not have yet: only \
+             Lm = 0 (the quasi-static motor) is supported")
+        }
+        _ => Ok(()),
+    }
+}
+
+/// `u` clamped to ±`limit`; outside the limits the result is the limit itself (no
+/// derivative with respect to `u`). A NaN `u` stays NaN.
+#[inline]
+fn clamp<T: Real>(u: T, limit: T) -> T {
+    if u.re() > limit.re() {
+        limit
+    } else if u.re() < -limit.re() {
+        -limit
+    } else {
+        u
+    }
+}
+
+impl<T: Real> Drive<T> {
+    /// The motor current i [A] at input `u` (A or V) and arm rate `omega0` [rad/s]; `None`
+    /// for the torque drive, which has no motor current.
+    ///
+    /// Current drive: i = clamp(u, ±i_max). Voltage drive: i = (clamp(u, ±v_max) − km·θ̇0)/Rm.
+    #[inline]
+    pub fn current(&self, u: T, omega0: T) -> Option<T> {
+        let d = &self.parameters;
+        match self.kind {
+            DriveKind::Torque => None,
+            DriveKind::Current => Some(clamp(u, d.i_max)),
+            DriveKind::Voltage => Some((clamp(u, d.v_max) - d.km * omega0) / d.rm),
+        }
+    }
+
+    /// The torque τ [N·m] on the arm at input `u` and arm rate `omega0` [rad/s].
+    ///
+    /// Torque drive: τ = u (exactly). Current drive: τ = km·clamp(u, ±i_max). Voltage drive:
+    /// τ = km·(clamp(u, ±v_max) − km·θ̇0)/Rm.
+    #[inline]
+    pub fn torque(&self, u: T, omega0: T) -> T {
+        let d = &self.parameters;
+        match self.kind {
+            DriveKind::Torque => u,
+            DriveKind::Current => d.km * clamp(u, d.i_max),
+            DriveKind::Voltage => d.km * (clamp(u, d.v_max) - d.km * omega0) / d.rm,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Dual;
+
+    #[test]
+    fn names_and_table_agree() {
+        for k in DriveKind::ALL {
+            assert_eq!(DriveKind::from_name(k.name()), Some(k));
+        }
+        assert_eq!(DriveKind::from_name("Voltage"), None);
+        for (i, id) in DriveParameterId::ALL.into_iter().enumerate() {
+            assert_eq!(DRIVE_PARAMETERS[i].id, id);
+            assert_eq!(DriveParameterId::from_name(id.name()), Some(id));
+            let mut d = DriveParameters::DEFAULT;
+            d[id] = 100.0 + i as f64;
+            assert_eq!(d.to_array()[i], 100.0 + i as f64);
+            assert_eq!(DriveParameters::from_array(d.to_array()), d);
+        }
+    }
+
+    #[test]
+    fn torque_drive_passes_the_input_through() {
+        for u in [0.0, 0.17, -3.5e-3, 1e9] {
+            assert_eq!(Drive::TORQUE.torque(u, 12.0).to_bits(), u.to_bits());
+            assert_eq!(Drive::TORQUE.current(u, 12.0), None);
+        }
+    }
+
+    #[test]
+    fn current_and_voltage_drives_and_their_clamps() {
+        let c = Drive::current_drive(0.05, 2.0);
+        assert_eq!(c.torque(1.5, 30.0), 0.05 * 1.5);
+        assert_eq!(c.torque(3.0, 0.0), 0.05 * 2.0);
+        assert_eq!(c.torque(-3.0, 0.0), -0.05 * 2.0);
+        let v = Drive::voltage_drive(0.042, 8.4, 10.0);
+        let w = 20.0;
+        assert!((v.torque(5.0, w) - 0.042 * (5.0 - 0.042 * w) / 8.4).abs() < 1e-15);
+        assert_eq!(v.torque(15.0, w), v.torque(10.0, w));
+        assert_eq!(v.torque(-15.0, w), v.torque(-10.0, w));
+        assert!(v.torque(0.0, w) < 0.0, "the back-EMF brakes the arm");
+        assert!((v.torque(5.0, w) - 0.042 * v.current(5.0, w).unwrap()).abs() < 1e-15);
+        assert_eq!(c.current(3.0, 0.0), Some(2.0));
+    }
+
+    #[test]
+    fn derivatives_with_respect_to_km_and_rm_are_exact() {
+        let (km, rm, u, w) = (0.042, 8.4, 4.0, 15.0);
+        let d = Drive::voltage_drive(km, rm, f64::INFINITY);
+        let lifted = Drive {
+            kind: d.kind,
+            parameters: DriveParameters {
+                km: Dual::<2>::variable(km, 0),
+                rm: Dual::<2>::variable(rm, 1),
+                ..d.parameters.map(Dual::<2>::constant)
+            },
+        };
+        let tau = lifted.torque(Dual::constant(u), Dual::constant(w));
+        // τ = km u/Rm − km² w/Rm: ∂τ/∂km = (u − 2 km w)/Rm, ∂τ/∂Rm = −τ/Rm.
+        assert!((tau.re - d.torque(u, w)).abs() < 1e-15);
+        assert!((tau.du[0] - (u - 2.0 * km * w) / rm).abs() < 1e-14);
+        assert!((tau.du[1] + d.torque(u, w) / rm).abs() < 1e-14);
+    }
+
+    #[test]
+    fn validation_names_the_parameter() {
+        let bad = [
+            (Drive::voltage_drive(0.042, 0.0, 10.0), "Rm"),
+            (Drive::voltage_drive(0.042, -1.0, 10.0), "Rm"),
+            (Drive::current_drive(0.0, 1.0), "km"),
+            (Drive::current_drive(0.05, f64::NAN), "i_max"),
+            (Drive::voltage_drive(0.042, 8.4, -1.0), "v_max"),
+        ];
+        for (d, name) in bad {
+            let e = d.validate().unwrap_err();
+            assert!(matches!(e, ModelError::InvalidParameter { name: n, .. } if n == name), "{e:?}");
+        }
+        let mut d = Drive::voltage_drive(0.042, 8.4, 10.0);
+        d.validate().unwrap();
+        d.parameters.lm = 1.16e-3;
+        assert!(d.validate().unwrap_err().to_string().contains("Lm"));
+        // Parameters another drive uses are not checked.
+        Drive {
+            kind: DriveKind::Current,
+            parameters: DriveParameters { rm: -1.0, ..Drive::current_drive(1.0, 1.0).parameters },
+        }
+        .validate()
+        .unwrap();
+        Drive::TORQUE.validate().unwrap();
+    }
+}

@@ -1,0 +1,222 @@
+//! The drives against the torque model: the quasi-static voltage drive is the torque model
+//! driven by km(v − km θ̇0)/Rm, the ideal current drive the torque model driven by km·u, the
+//! clamps act, the torque drive is the model without a drive bit for bit, and parameter
+//! files choose drives and refuse invalid ones at the key and line.
+
+use core::f64::consts::PI;
+use furuta_model::{
+    DormandPrince, Drive, DriveKind, Excitation, ModelError, ParameterFile, Parameters, Pulse, Tolerances, Trajectory,
+    simulate, simulate_with_drive, state::OMEGA0, state_derivative, table1,
+};
+
+/// The paper's experiment: from hanging at rest, 3 s sampled every 1 ms, tolerance 1e-10.
+const STOP: f64 = 3.0;
+/// Output step of the paper's experiment [s].
+const STEP: f64 = 1e-3;
+/// Hanging at rest.
+const X0: [f64; 4] = [0.0, 0.0, PI, 0.0];
+
+fn tol() -> Tolerances {
+    Tolerances::uniform(1e-10).unwrap()
+}
+
+/// A pulse of `amplitude` on the paper's [0, 0.2) s.
+fn pulse(amplitude: f64) -> Excitation {
+    Excitation::Pulse(Pulse { amplitude, ..Pulse::PAPER })
+}
+
+/// Largest difference between two trajectories' states on the same grid.
+fn max_difference(a: &Trajectory, b: &Trajectory) -> f64 {
+    assert_eq!(a.t, b.t);
+    a.x.iter().zip(&b.x).flat_map(|(x, y)| x.iter().zip(y).map(|(p, q)| (p - q).abs())).fold(0.0, f64::max)
+}
+
+/// The torque model driven by τ = km(v − km θ̇0)/Rm for the voltage pulse `v` [V], integrated
+/// here on the grid of [`simulate`] with the pulse's edge as a step boundary, without the
+/// model's drive code.
+fn torque_model_with_back_emf(p: &Parameters, km: f64, rm: f64, v: f64) -> Trajectory {
+    let mut dp = DormandPrince::new(tol());
+    let mut x = X0;
+    let n = (STOP / STEP).round() as usize;
+    let mut out = Trajectory::default();
+    let edge = Pulse::PAPER.start + Pulse::PAPER.duration;
+    for k in 0..=n {
+        let t0 = k as f64 * STEP;
+        out.t.push(t0);
+        out.x.push(x);
+        if k == n {
+            break;
+        }
+        let t1 = (k + 1) as f64 * STEP;
+        let mut pieces = vec![(t0, t1)];
+        if t0 < edge - 1e-12 && edge < t1 - 1e-12 {
+            pieces = vec![(t0, edge), (edge, t1)];
+        }
+        for (a, b) in pieces {
+            let volts = if 0.5 * (a + b) < edge { v } else { 0.0 };
+            dp.integrate(|x| state_derivative(p, x, km * (volts - km * x[OMEGA0]) / rm), &mut x, a, b).unwrap();
+        }
+    }
+    out
+}
+
+#[test]
+fn the_torque_drive_is_the_model_without_a_drive_bit_for_bit() {
+    let p = table1();
+    let plain = simulate(&p, X0, &Excitation::Pulse(Pulse::PAPER), STOP, STEP, tol()).unwrap();
+    let driven =
+        simulate_with_drive(&p, &Drive::TORQUE, X0, &Excitation::Pulse(Pulse::PAPER), STOP, STEP, tol()).unwrap();
+    assert_eq!(plain.t, driven.t);
+    assert_eq!(plain.tau, driven.tau);
+    for (a, b) in plain.x.iter().zip(&driven.x) {
+        assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits));
+    }
+    // and the pulse did move the rig
+    assert!(plain.x.last().unwrap()[0].abs() > 0.1);
+}
+
+#[test]
+fn the_quasi_static_voltage_drive_is_the_torque_model_driven_by_the_back_emf_law() {
+    let mut p = table1();
+    p.b0 = 2e-5;
+    let (km, rm, volts) = (0.042, 8.4, 34.0);
+    let drive = Drive::voltage_drive(km, rm, f64::INFINITY);
+    let tr = simulate_with_drive(&p, &drive, X0, &pulse(volts), STOP, STEP, tol()).unwrap();
+    let reference = torque_model_with_back_emf(&p, km, rm, volts);
+    let d = max_difference(&tr, &reference);
+    assert!(d < 1e-12, "largest difference {d:e}");
+    assert_eq!(tr.tau[0], volts, "the trajectory holds the drive's command");
+    // The back-EMF is felt: a torque pulse of the same initial size km·v/Rm without it ends elsewhere.
+    let no_emf = simulate(&p, X0, &pulse(km * volts / rm), STOP, STEP, tol()).unwrap();
+    assert!(max_difference(&tr, &no_emf) > 1e-3);
+    // The same law read as extra arm damping km²/Rm and a torque km·v/Rm, through the plain model.
+    let mut damped = p;
+    damped.b0 += km * km / rm;
+    let as_damping = simulate(&damped, X0, &pulse(km * volts / rm), STOP, STEP, tol()).unwrap();
+    let d = max_difference(&tr, &as_damping);
+    assert!(d < 1e-8, "as damping: largest difference {d:e}");
+}
+
+#[test]
+fn the_ideal_current_drive_is_the_torque_model_driven_by_km_times_the_command() {
+    let p = table1();
+    let (km, amps) = (0.085, 2.0);
+    let tr =
+        simulate_with_drive(&p, &Drive::current_drive(km, f64::INFINITY), X0, &pulse(amps), STOP, STEP, tol()).unwrap();
+    let torque = simulate(&p, X0, &pulse(km * amps), STOP, STEP, tol()).unwrap();
+    let d = max_difference(&tr, &torque);
+    assert!(d < 1e-12, "largest difference {d:e}");
+}
+
+#[test]
+fn the_clamps_act() {
+    let p = table1();
+    // current: a 2 A command through a 1.5 A limit is a 1.5 A command
+    let km = 0.085;
+    let limited = simulate_with_drive(&p, &Drive::current_drive(km, 1.5), X0, &pulse(2.0), STOP, STEP, tol()).unwrap();
+    let at_limit = simulate(&p, X0, &pulse(km * 1.5), STOP, STEP, tol()).unwrap();
+    assert!(max_difference(&limited, &at_limit) < 1e-12);
+    let unlimited = simulate(&p, X0, &pulse(km * 2.0), STOP, STEP, tol()).unwrap();
+    assert!(max_difference(&limited, &unlimited) > 1e-3);
+    // negative commands clamp at −i_max
+    let negative =
+        simulate_with_drive(&p, &Drive::current_drive(km, 1.5), X0, &pulse(-2.0), STOP, STEP, tol()).unwrap();
+    let at_minus = simulate(&p, X0, &pulse(-km * 1.5), STOP, STEP, tol()).unwrap();
+    assert!(max_difference(&negative, &at_minus) < 1e-12);
+    // voltage: 34 V through a ±10 V amplifier is 10 V
+    let (km, rm) = (0.042, 8.4);
+    let clamped =
+        simulate_with_drive(&p, &Drive::voltage_drive(km, rm, 10.0), X0, &pulse(34.0), STOP, STEP, tol()).unwrap();
+    let ten =
+        simulate_with_drive(&p, &Drive::voltage_drive(km, rm, f64::INFINITY), X0, &pulse(10.0), STOP, STEP, tol())
+            .unwrap();
+    assert!(max_difference(&clamped, &ten) < 1e-12);
+    let free =
+        simulate_with_drive(&p, &Drive::voltage_drive(km, rm, f64::INFINITY), X0, &pulse(34.0), STOP, STEP, tol())
+            .unwrap();
+    assert!(max_difference(&clamped, &free) > 1e-3);
+}
+
+#[test]
+fn simulate_refuses_invalid_drive_parameters() {
+    let e = simulate_with_drive(&table1(), &Drive::voltage_drive(0.042, 0.0, 10.0), X0, &pulse(1.0), 1.0, 0.1, tol())
+        .unwrap_err();
+    assert!(matches!(e, ModelError::InvalidParameter { name: "Rm", .. }), "{e:?}");
+}
+
+#[test]
+fn a_parameter_file_chooses_the_drive_and_writes_it_back() {
+    let text = "m1 = 0.024\ndrive = \"voltage\"\nkm = 0.042\nRm = 8.4\nv_max = 10\ncpr0 = 512\n";
+    let f = ParameterFile::from_toml_str(text).unwrap();
+    assert_eq!(f.drive, Drive::voltage_drive(0.042, 8.4, 10.0));
+    assert_eq!(f.parameters.m1, 0.024);
+    let back = ParameterFile::from_toml_str(&f.to_toml_string()).unwrap();
+    assert_eq!(back, f);
+    let f = ParameterFile::from_toml_str("drive = \"current\"\nkm = 0.085\ni_max = 2.5\nwc = 0\n").unwrap();
+    assert_eq!(f.drive, Drive::current_drive(0.085, 2.5));
+    assert_eq!(ParameterFile::from_toml_str(&f.to_toml_string()).unwrap(), f);
+    // no drive key and drive = "torque" are the same file
+    let a = ParameterFile::from_toml_str("b0 = 1e-4\n").unwrap();
+    let b = ParameterFile::from_toml_str("b0 = 1e-4\ndrive = \"torque\"\n").unwrap();
+    assert_eq!(a, b);
+    assert_eq!(a.drive, Drive::TORQUE);
+    assert_eq!(a.require_torque_drive().unwrap().b0, 1e-4);
+    assert!(!a.to_toml_string().contains("drive"));
+}
+
+/// The error of reading `text`, as (line, column, message).
+fn file_error(text: &str) -> (usize, usize, String) {
+    match ParameterFile::from_toml_str(text) {
+        Err(ModelError::ParameterFile { line, column, message }) => (line, column, message),
+        other => panic!("{text:?}: {other:?}"),
+    }
+}
+
+#[test]
+fn invalid_drive_settings_name_the_key_and_its_line() {
+    let cases: [(&str, usize, &[&str]); 9] = [
+        ("b0 = 0\ndrive = \"servo\"\n", 2, &["servo", "\"torque\"", "\"current\"", "\"voltage\""]),
+        ("drive = \"voltage\"\nkm = 0.042\nRm = 0\n", 3, &["Rm", "> 0"]),
+        ("drive = \"voltage\"\nkm = 0.042\nRm = -8.4\n", 3, &["Rm", "> 0"]),
+        ("drive = \"current\"\nkm = 0\n", 2, &["km", "> 0"]),
+        ("drive = \"voltage\"\nRm = 8.4\nkm = -0.04\n", 3, &["km", "> 0"]),
+        ("drive = \"voltage\"\nkm = 0.042\n", 1, &["Rm", "missing"]),
+        ("\nkm = 0.042\n", 2, &["km", "drive"]),
+        ("drive = \"current\"\nkm = 0.042\nv_max = 10\n", 3, &["v_max", "voltage"]),
+        ("drive = \"current\"\nkm = 0.042\ni_max = -1\n", 3, &["i_max", "> 0"]),
+    ];
+    for (text, line, words) in cases {
+        let (l, _, message) = file_error(text);
+        assert_eq!(l, line, "{text:?}: {message}");
+        for w in words {
+            assert!(message.contains(w), "{text:?}: {message} lacks {w}");
+        }
+    }
+    // the dynamic drives need a current state the model does not have yet
+    for (text, key, line) in [
+        ("drive = \"current\"\nkm = 0.04\nwc = 500\n", "wc", 3),
+        ("drive = \"voltage\"\nkm = 0.04\nRm = 8\nLm = 1e-3\n", "Lm", 4),
+    ] {
+        let (l, _, message) = file_error(text);
+        assert_eq!(l, line, "{message}");
+        assert!(message.contains(key) && message.contains("state"), "{message}");
+    }
+    let (l, c, message) = file_error("drive = \"voltage\"\ndrive = \"current\"\n");
+    assert_eq!((l, c), (2, 1), "{message}");
+    let (l, _, message) = file_error("drive = 3\n");
+    assert_eq!(l, 1, "{message}");
+    assert!(ParameterFile::from_toml_str("drive = \"Voltage\"\nkm = 1\nRm = 1\n").is_err(), "names are case-sensitive");
+}
+
+#[test]
+fn torque_only_readers_refuse_a_drive_at_its_key() {
+    let text = "b0 = 1e-4\n\ndrive = \"current\"\nkm = 0.085\n";
+    let e = Parameters::from_toml_str(text).unwrap_err();
+    let ModelError::ParameterFile { line, column, message } = e else { panic!("{e:?}") };
+    assert_eq!((line, column), (3, 9));
+    assert!(message.contains("drive = \"current\"") && message.contains("torque"), "{message}");
+    let f = ParameterFile::from_toml_str(text).unwrap();
+    assert_eq!(f.drive.kind, DriveKind::Current);
+    let e = f.require_torque_drive().unwrap_err();
+    assert_eq!(e, ModelError::UnsupportedDrive { drive: "current" });
+}
