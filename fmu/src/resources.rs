@@ -76,11 +76,8 @@ pub fn load_parameters(resource_location: Option<&str>) -> Result<(Defaults, Par
     };
     let file = dir.join(PARAMETER_FILE);
     match std::fs::read_to_string(&file) {
-        Ok(text) => match ParameterFile::from_toml_str(&text) {
-            Ok(f) => match f.require_torque_drive() {
-                Ok(_) => Ok((Defaults::from_file(&f), ParameterSource::File(file))),
-                Err(e) => Err(format!("{}: {e}", file.display())),
-            },
+        Ok(text) => match ParameterFile::torque_from_toml_str(&text) {
+            Ok(f) => Ok((Defaults::from_file(&f), ParameterSource::File(file))),
             Err(e) => Err(format!("{}: {e}", file.display())),
         },
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {

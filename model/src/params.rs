@@ -281,16 +281,12 @@ impl Parameters {
     /// unknown key, a value that is not a number, a value outside its range, or a
     /// drive other than the torque drive.
     pub fn from_toml_str(text: &str) -> Result<Self, ModelError> {
-        let (file, drive_at) = ParameterFile::parse(text)?;
-        file.require_torque_drive().map_err(|e| {
-            let (line, column) = drive_at.unwrap_or((1, 1));
-            ModelError::ParameterFile { line, column, message: e.to_string() }
-        })
+        ParameterFile::torque_from_toml_str(text).map(|f| f.parameters)
     }
 
     /// Writes the parameters as a parameter file that [`Parameters::from_toml_str`] reads back.
     pub fn to_toml_string(&self) -> String {
-        ParameterFile { parameters: *self, cpr: [None; N_JOINTS], drive: Drive::TORQUE }.to_toml_string()
+        ParameterFile::from(*self).to_toml_string()
     }
 }
 
@@ -329,6 +325,13 @@ pub struct ParameterFile {
     pub drive: Drive,
 }
 
+impl From<Parameters> for ParameterFile {
+    /// `parameters` with the torque drive and no encoder resolutions.
+    fn from(parameters: Parameters) -> Self {
+        ParameterFile { parameters, cpr: [None; N_JOINTS], drive: Drive::TORQUE }
+    }
+}
+
 impl ParameterFile {
     /// Reads a parameter file (see [`Parameters::from_toml_str`]) with its encoder resolutions.
     ///
@@ -340,6 +343,23 @@ impl ParameterFile {
     /// drive parameter the drive needs but the file lacks (at the `drive` key).
     pub fn from_toml_str(text: &str) -> Result<Self, ModelError> {
         Self::parse(text).map(|(file, _)| file)
+    }
+
+    /// Reads a parameter file whose drive must be the torque drive: for the readers that do
+    /// not take other drives yet (the FMU, the identifier).
+    ///
+    /// # Errors
+    /// Those of [`ParameterFile::from_toml_str`], and [`ModelError::ParameterFile`] at the
+    /// `drive` key for a drive other than the torque drive.
+    pub fn torque_from_toml_str(text: &str) -> Result<Self, ModelError> {
+        let (file, drive_at) = ParameterFile::parse(text)?;
+        match file.require_torque_drive() {
+            Ok(_) => Ok(file),
+            Err(e) => {
+                let (line, column) = drive_at.unwrap_or((1, 1));
+                Err(ModelError::ParameterFile { line, column, message: e.to_string() })
+            }
+        }
     }
 
     /// The file's parameters, if its drive is the torque drive: for the commands that do not
