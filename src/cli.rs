@@ -362,10 +362,12 @@ pub struct FmuArgs {
 /// Options of `furuta simulate`.
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
-    /// Output CSV file (t,tau,theta0,omega0,theta1,omega1); standard output if absent or `-`.
+    /// Output CSV file (t,tau,theta0,omega0,theta1,omega1; with a drive, `voltage` or
+    /// `current_command` in place of tau); standard output if absent or `-`.
     #[arg(short, long)]
     pub output: Option<PathBuf>,
-    /// Parameter file (TOML); Table I where absent.
+    /// Parameter file (TOML); Table I where absent. Its `drive` (torque, current, voltage)
+    /// says what --amplitude is.
     #[arg(long, value_name = "FILE")]
     pub params: Option<PathBuf>,
     /// Replay the torque of this rig log (a CSV with columns t, tau, theta0, theta1, as
@@ -373,7 +375,8 @@ pub struct SimulateArgs {
     /// initial angles are the log's first row unless --theta0/--theta1 are given.
     #[arg(long, value_name = "LOG", conflicts_with_all = ["amplitude", "duration", "stop", "step"])]
     pub input: Option<PathBuf>,
-    /// Pulse torque τ [N·m].
+    /// Pulse torque τ [N·m]; with a drive in --params, the pulse's current command [A]
+    /// (drive = "current") or voltage [V] (drive = "voltage").
     #[arg(long, default_value_t = 0.17, allow_negative_numbers = true)]
     pub amplitude: f64,
     /// Pulse length [s]; the pulse acts on [0, duration).

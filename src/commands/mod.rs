@@ -31,7 +31,17 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
     }
 }
 
-/// Reads a parameter file, or Table I when `path` is `None`.
+/// Reads a parameter file with its drive and encoders, or Table I with the torque drive when
+/// `path` is `None`.
+pub fn load_parameter_file(path: Option<&Path>) -> Result<furuta_model::ParameterFile> {
+    let Some(path) = path else { return Ok(Parameters::default().into()) };
+    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    furuta_ident::inputs::note(path);
+    furuta_model::ParameterFile::from_toml_str(&text).with_context(|| format!("{}", path.display()))
+}
+
+/// Reads a parameter file, or Table I when `path` is `None`; a file choosing a drive other
+/// than the torque drive is refused at its `drive` key.
 pub fn load_params(path: Option<&Path>) -> Result<Parameters> {
     let Some(path) = path else { return Ok(Parameters::default()) };
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
@@ -80,8 +90,13 @@ pub fn parameter_id(name: &str, option: &str) -> Result<ParameterId> {
 /// A simulated trajectory as CSV (`t,tau,` then every state by its name: `theta0,omega0,theta1,omega1`, SI units), through the
 /// identification crate's one CSV writer: times to the nanosecond, values exact.
 pub fn trajectory_csv(tr: &furuta_model::Trajectory) -> String {
+    trajectory_csv_with_input(tr, "tau")
+}
+
+/// [`trajectory_csv`] with the input column called `input` (`voltage`, `current_command` for a drive's command).
+pub fn trajectory_csv_with_input(tr: &furuta_model::Trajectory, input: &str) -> String {
     use furuta_model::{N_STATES, state::STATES};
-    let header: Vec<&str> = ["t", "tau"].into_iter().chain(STATES.iter().map(|s| s.name)).collect();
+    let header: Vec<&str> = ["t", input].into_iter().chain(STATES.iter().map(|s| s.name)).collect();
     let rows = tr.t.iter().zip(&tr.tau).zip(&tr.x).map(|((&t, &tau), x)| {
         let mut row = [0.0; 2 + N_STATES];
         row[0] = t;

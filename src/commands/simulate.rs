@@ -1,23 +1,35 @@
 //! `furuta simulate`: the paper's open-loop experiment (or another pulse) as CSV, or the
-//! torque of a rig log replayed on the log's time grid.
+//! torque of a rig log replayed on the log's time grid. A parameter file with a drive makes
+//! the pulse the drive's command (a current command [A] or a voltage [V]).
 
 use crate::cli::SimulateArgs;
 use crate::output::write_or_stdout;
 use anyhow::{Context, Result, bail};
 use furuta_ident::log::LogFormat;
-use furuta_model::{DormandPrince, Excitation, Parameters, Pulse, Tolerances, Trajectory, advance, simulate};
+use furuta_model::{
+    DormandPrince, DriveKind, Excitation, Parameters, Pulse, Tolerances, Trajectory, advance, simulate_with_drive,
+};
 use std::path::Path;
 use std::process::ExitCode;
 
 /// Runs `furuta simulate`.
 pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
-    let p = super::load_params(a.params.as_deref())?;
+    let file = super::load_parameter_file(a.params.as_deref())?;
+    let (p, drive) = (file.parameters, file.drive);
     for (name, v) in [("--theta0", a.theta0), ("--theta1", a.theta1)] {
         if let Some(v) = v.filter(|v| !v.is_finite()) {
             bail!("{name} must be a finite number, not {v}");
         }
     }
     if let Some(log) = &a.input {
+        if drive.kind != DriveKind::Torque {
+            bail!(
+                "--input replays the torque column of a log, but {} sets `drive = \"{}\"`: replaying a drive's \
+                 command is not supported yet (simulate a pulse of it with --amplitude, or use a torque-drive file)",
+                a.params.as_deref().map_or_else(String::new, |p| p.display().to_string()),
+                drive.kind
+            );
+        }
         return replay(a, &p, log);
     }
     for (name, v) in [("--amplitude", a.amplitude), ("--duration", a.duration)] {
@@ -46,8 +58,20 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
     let tol = Tolerances::uniform(a.tolerance).map_err(|e| anyhow::anyhow!("--tolerance: {e}"))?;
     let input = Excitation::Pulse(Pulse { amplitude: a.amplitude, start: 0.0, duration: a.duration });
     let x0 = [a.theta0.unwrap_or(0.0), a.omega0, a.theta1.unwrap_or(std::f64::consts::PI), a.omega1];
-    let tr = simulate(&p, x0, &input, a.stop, a.step, tol).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let csv = super::trajectory_csv(&tr);
+    if drive.kind != DriveKind::Torque {
+        eprintln!(
+            "drive = \"{}\" ({}): the pulse is the {} {} {} for {} s; the column `{}` holds it",
+            drive.kind,
+            a.params.as_deref().map_or_else(String::new, |p| p.display().to_string()),
+            drive.kind.input_name().replace('_', " "),
+            a.amplitude,
+            drive.kind.input_unit(),
+            a.duration,
+            drive.kind.input_name()
+        );
+    }
+    let tr = simulate_with_drive(&p, &drive, x0, &input, a.stop, a.step, tol).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let csv = super::trajectory_csv_with_input(&tr, drive.kind.input_name());
     write_or_stdout(a.output.as_deref(), csv.as_bytes())?;
     Ok(ExitCode::SUCCESS)
 }
