@@ -30,7 +30,10 @@
 //! state dimension [`N_STATES`](crate::N_STATES) = 4 is a compile-time constant: the model, the
 //! FMU (its state serialisation, Model Exchange states and derivatives, variable table), the
 //! identifier (dual-number directions `N_PARAMETERS + N_STATES`, shooting segments' initial
-//! states, Cramér–Rao bounds) and the command line all hold states as `[T; N_STATES]` arrays.
+//! states, Cramér–Rao bounds) and the command line all hold states as `[T; N_STATES]` arrays:
+//! `N_STATES` appears 68 times in 20 files outside the model's state table (8 in the FMU,
+//! 9 in the identifier, 2 in the command line, 1 in the FMU tests), the `State` type 86 times,
+//! and the FMU tests and log tests spell 4-state arrays `[f64; 4]` some 40 times.
 //! The design intended for it: the state type becomes const-generic, `State<T, const N>`, with
 //! the dynamics written for `N = 4` (no current) and `N = 5` (current as the last component,
 //! `CURRENT = 4`), chosen once per run by the drive. The integrators are already generic over

@@ -1,4 +1,6 @@
-//! Excitation signals for the motor torque τ [N·m].
+//! Excitation signals for the model's input: the motor torque τ [N·m], or with a drive
+//! ([`Drive`](crate::Drive)) the drive's command, a current [A] or a voltage [V]; the
+//! signals' amplitudes are then in that unit.
 
 use core::f64::consts::PI;
 

@@ -127,7 +127,7 @@ macro_rules! parameters {
 }
 
 parameters! {
-    /// Arm (plus rotor) inertia about the motor axis, I0 [kg·m²]. Table I: 0.4592e-3.
+    /// Arm (plus motor rotor and hub) inertia about the motor axis, I0 [kg·m²]; a drive ([`Drive`]) has no inertia of its own. Table I: 0.4592e-3.
     i0, I0, "I0", "I₀", "kg.m2", "Arm and rotor inertia about the motor axis", 0.4592e-3, POSITIVE, FIXED;
     /// Arm length, from the motor axis to the pendulum pivot, L0 [m]. Table I: 0.1414.
     l0, L0, "L0", "L₀", "m", "Arm length, motor axis to pendulum pivot", 0.1414, POSITIVE, FIXED;
