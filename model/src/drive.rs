@@ -22,11 +22,15 @@
 //! table of their own, not rows of the model's parameter table: the torque drive's
 //! parameters, its FMU variables and its identification unknowns stay what they were.
 //!
-//! # The dynamic drives (not modelled yet)
+//! # The dynamic drives (in the model only, so far)
 //!
 //! A current loop of finite bandwidth (wc > 0: di/dt = wc·(clamp(u, ±i_max) − i)) and a motor
 //! with inductance (Lm > 0: Lm di/dt = clamp(v, ±v_max) − Rm·i − km·θ̇0) need the motor current
-//! i [A] as a fifth state; the parameter file refuses wc > 0 and Lm > 0 until then. Today the
+//! i [A] as a fifth state, τ = km·i. The model has them on a state of its own,
+//! [`StateWithCurrent`] = (θ0, θ̇0, θ1, θ̇1, i), in [`derivative_with_current`] and
+//! [`simulate_with_current`](crate::simulate_with_current); nothing else uses that state yet,
+//! so the parameter file refuses wc > 0 and Lm > 0 and [`Drive::validate`] (the check of the
+//! four-state path) does too. Today the
 //! state dimension [`N_STATES`](crate::N_STATES) = 4 is a compile-time constant: the model, the
 //! FMU (its state serialisation, Model Exchange states and derivatives, variable table), the
 //! identifier (dual-number directions `N_PARAMETERS + N_STATES`, shooting segments' initial
@@ -42,8 +46,21 @@
 //! state for every drive instead would be simpler to write but would change the torque FMU's
 //! interface and every consumer's arrays and slow the identifier's dual numbers for all logs.
 
-use crate::ModelError;
+use crate::dynamics::state_derivative;
+use crate::params::Parameters;
 use crate::scalar::Real;
+use crate::state::OMEGA0;
+use crate::{ModelError, N_STATES};
+
+/// Index of the motor current i [A] in a [`StateWithCurrent`].
+pub const CURRENT: usize = N_STATES;
+
+/// Number of components of a [`StateWithCurrent`].
+pub const N_WITH_CURRENT: usize = N_STATES + 1;
+
+/// The state with the motor current: (θ0 [rad], θ̇0 [rad/s], θ1 [rad], θ̇1 [rad/s], i [A]),
+/// the first four as in [`State`](crate::State), i at [`CURRENT`].
+pub type StateWithCurrent<T = f64> = [T; N_WITH_CURRENT];
 
 /// Which drive turns the model's input into the torque on the arm.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -112,9 +129,11 @@ pub struct DriveParameters<T = f64> {
     pub km: T,
     /// Motor winding resistance Rm [Ω] (voltage drive).
     pub rm: T,
-    /// Motor winding inductance Lm [H] (voltage drive); only 0, the quasi-static motor, so far.
+    /// Motor winding inductance Lm [H] (voltage drive); 0 is the quasi-static motor, Lm > 0
+    /// needs the current as a state ([`derivative_with_current`]).
     pub lm: T,
-    /// Bandwidth wc [rad/s] of the current loop (current drive); only 0, the ideal loop, so far.
+    /// Bandwidth wc [rad/s] of the current loop (current drive); 0 is the ideal loop, wc > 0
+    /// needs the current as a state ([`derivative_with_current`]).
     pub wc: T,
     /// Current limit i_max [A] of the current drive: the command is clamped to ±i_max.
     pub i_max: T,
@@ -350,6 +369,18 @@ impl Drive {
         }
         Ok(())
     }
+
+    /// [`Drive::validate`] for the model with the motor current as a state
+    /// ([`derivative_with_current`]): wc > 0 and Lm > 0 are allowed there.
+    ///
+    /// # Errors
+    /// [`ModelError::InvalidParameter`] naming the first parameter that is out of range.
+    pub fn validate_with_current(&self) -> Result<(), ModelError> {
+        for info in DRIVE_PARAMETERS.iter().filter(|i| i.drives.contains(&self.kind)) {
+            check_range(info, self.parameters[info.id])?;
+        }
+        Ok(())
+    }
 }
 
 impl Default for Drive {
@@ -358,8 +389,26 @@ impl Default for Drive {
     }
 }
 
-/// Checks one drive parameter's value against its range and against what the model has.
+/// Checks one drive parameter's value against its range and against what the four-state
+/// model has (no current state: wc = 0, Lm = 0).
 pub(crate) fn check(info: &DriveParameterInfo, v: f64) -> Result<(), ModelError> {
+    check_range(info, v)?;
+    let err = |reason| Err(ModelError::InvalidParameter { name: info.name, value: v, reason });
+    match info.id {
+        DriveParameterId::Wc if v > 0.0 => {
+            err("a current loop of finite bandwidth needs the motor current as a state, which the commands do not \
+             support yet: use wc = 0 (the ideal loop)")
+        }
+        DriveParameterId::Lm if v > 0.0 => {
+            err("a motor inductance needs the motor current as a state, which the commands do not support yet: \
+             use Lm = 0 (the quasi-static motor)")
+        }
+        _ => Ok(()),
+    }
+}
+
+/// Checks one drive parameter's value against its range.
+fn check_range(info: &DriveParameterInfo, v: f64) -> Result<(), ModelError> {
     let err = |reason| Err(ModelError::InvalidParameter { name: info.name, value: v, reason });
     let is_limit = matches!(info.id, DriveParameterId::IMax | DriveParameterId::VMax);
     if v.is_nan() || (v.is_infinite() && !(is_limit && v > 0.0)) {
@@ -371,17 +420,7 @@ pub(crate) fn check(info: &DriveParameterInfo, v: f64) -> Result<(), ModelError>
     if !info.min_inclusive && v <= 0.0 {
         return err("must be > 0");
     }
-    match info.id {
-        DriveParameterId::Wc if v > 0.0 => {
-            err("a current loop of finite bandwidth needs the motor current as a state, which the model does not have \
-             yet: only wc = 0 (the ideal loop) is supported")
-        }
-        DriveParameterId::Lm if v > 0.0 => {
-            err("a motor inductance needs the motor current as a state, which the model does not have yet: only \
-             Lm = 0 (the quasi-static motor) is supported")
-        }
-        _ => Ok(()),
-    }
+    Ok(())
 }
 
 /// `u` clamped to ±`limit`; outside the limits the result is the limit itself (no
@@ -425,6 +464,56 @@ impl<T: Real> Drive<T> {
             DriveKind::Voltage => d.km * (clamp(u, d.v_max) - d.km * omega0) / d.rm,
         }
     }
+
+    /// Whether the motor current is a state of this drive: a current loop of finite
+    /// bandwidth (wc > 0) or a motor with inductance (Lm > 0).
+    #[inline]
+    pub fn has_current_state(&self) -> bool {
+        match self.kind {
+            DriveKind::Torque => false,
+            DriveKind::Current => self.parameters.wc.re() > 0.0,
+            DriveKind::Voltage => self.parameters.lm.re() > 0.0,
+        }
+    }
+
+    /// The rate di/dt [A/s] of the motor current `i` [A] at input `u` and arm rate `omega0`
+    /// [rad/s]: wc·(clamp(u, ±i_max) − i) for a current loop of bandwidth wc > 0,
+    /// (clamp(u, ±v_max) − Rm·i − km·θ̇0)/Lm for a motor with inductance Lm > 0, and 0 for a
+    /// drive without a current state.
+    #[inline]
+    pub fn current_rate(&self, u: T, omega0: T, i: T) -> T {
+        let d = &self.parameters;
+        if !self.has_current_state() {
+            return T::cst(0.0);
+        }
+        match self.kind {
+            DriveKind::Torque => T::cst(0.0),
+            DriveKind::Current => d.wc * (clamp(u, d.i_max) - i),
+            DriveKind::Voltage => (clamp(u, d.v_max) - d.rm * i - d.km * omega0) / d.lm,
+        }
+    }
+}
+
+/// The derivative of the state with the motor current, at input `u` (N·m, A or V).
+///
+/// For a drive with a current state ([`Drive::has_current_state`]) the torque is km·i and i
+/// follows [`Drive::current_rate`]; otherwise the torque is [`Drive::torque`] and i is frozen
+/// (its rate is 0). The first four components are [`state_derivative`]'s.
+#[inline]
+pub fn derivative_with_current<T: Real>(
+    p: &Parameters<T>,
+    drive: &Drive<T>,
+    x: &StateWithCurrent<T>,
+    u: T,
+) -> StateWithCurrent<T> {
+    let mechanical: [T; N_STATES] = core::array::from_fn(|k| x[k]);
+    let (tau, di) = if drive.has_current_state() {
+        (drive.parameters.km * x[CURRENT], drive.current_rate(u, x[OMEGA0], x[CURRENT]))
+    } else {
+        (drive.torque(u, x[OMEGA0]), T::cst(0.0))
+    };
+    let d = state_derivative(p, &mechanical, tau);
+    core::array::from_fn(|k| if k == CURRENT { di } else { d[k] })
 }
 
 #[cfg(test)]
@@ -489,6 +578,26 @@ mod tests {
         assert!((tau.re - d.torque(u, w)).abs() < 1e-15);
         assert!((tau.du[0] - (u - 2.0 * km * w) / rm).abs() < 1e-14);
         assert!((tau.du[1] + d.torque(u, w) / rm).abs() < 1e-14);
+    }
+
+    #[test]
+    fn the_current_state_derivative_carries_exact_derivatives() {
+        // ∂(di/dt)/∂Lm = −(v − Rm i − km θ̇0)/Lm², through the generic code in dual numbers.
+        let p = crate::table1();
+        let mut d = Drive::voltage_drive(0.042, 8.4, 10.0);
+        d.parameters.lm = 1e-3;
+        let x = [0.1, 3.0, 2.0, -1.0, 0.2];
+        let lifted = Drive {
+            kind: d.kind,
+            parameters: DriveParameters { lm: Dual::<1>::variable(1e-3, 0), ..d.parameters.map(Dual::<1>::constant) },
+        };
+        let dx = derivative_with_current(&p.map(Dual::constant), &lifted, &x.map(Dual::constant), Dual::constant(5.0));
+        let plain = derivative_with_current(&p, &d, &x, 5.0);
+        let drive_voltage = 5.0 - 8.4 * 0.2 - 0.042 * 3.0;
+        assert_eq!(dx.map(|v| v.re), plain);
+        assert!((plain[CURRENT] - drive_voltage / 1e-3).abs() < 1e-9);
+        assert!((dx[CURRENT].du[0] + drive_voltage / 1e-6).abs() < 1e-6);
+        assert_eq!(dx[crate::state::OMEGA0].du[0], 0.0, "the torque km·i does not depend on Lm directly");
     }
 
     #[test]

@@ -26,7 +26,8 @@ mod simulate;
 pub mod state;
 
 pub use drive::{
-    DRIVE_PARAMETERS, Drive, DriveKind, DriveParameterId, DriveParameterInfo, DriveParameters, N_DRIVE_PARAMETERS,
+    CURRENT, DRIVE_PARAMETERS, Drive, DriveKind, DriveParameterId, DriveParameterInfo, DriveParameters,
+    N_DRIVE_PARAMETERS, N_WITH_CURRENT, StateWithCurrent, derivative_with_current,
 };
 pub use dual::Dual;
 pub use dynamics::{
@@ -40,7 +41,9 @@ pub use params::{
     ENCODER_KEYS, N_PARAMETERS, PARAMETERS, ParameterFile, ParameterId, ParameterInfo, Parameters, table1,
 };
 pub use scalar::Real;
-pub use simulate::{MAX_SAMPLES, Trajectory, advance, advance_with_drive, simulate, simulate_with_drive};
+pub use simulate::{
+    MAX_SAMPLES, Trajectory, advance, advance_with_drive, simulate, simulate_with_current, simulate_with_drive,
+};
 
 pub use state::N as N_STATES;
 

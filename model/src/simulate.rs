@@ -1,6 +1,6 @@
 //! Simulation of the model over a time grid, with the adaptive integrator.
 
-use crate::drive::Drive;
+use crate::drive::{CURRENT, Drive, StateWithCurrent, derivative_with_current};
 use crate::dynamics::{arm_locked_derivative, driven_derivative, state_derivative};
 use crate::input::Excitation;
 use crate::integrate::{DormandPrince, Tolerances};
@@ -108,6 +108,51 @@ pub fn simulate_with_drive(
 ) -> Result<Trajectory, ModelError> {
     p.validate()?;
     drive.validate()?;
+    let (t, tau, x) =
+        grid(x0, input, stop, step, tol, |dp, x, a, b, u| advance_with_drive(dp, p, drive, x, a, b, u, false))?;
+    Ok(Trajectory { t, tau, x })
+}
+
+/// [`simulate_with_drive`] with the motor current as a fifth state, for the drives that have
+/// one (a current loop of bandwidth wc > 0, a motor with inductance Lm > 0; see
+/// [`derivative_with_current`]): from `x0` = (θ0, θ̇0, θ1, θ̇1, i), it returns the trajectory
+/// of the first four and the motor current i [A] at each sample time. For a drive without a
+/// current state i stays at its initial value.
+///
+/// # Errors
+/// Those of [`simulate_with_drive`], with wc > 0 and Lm > 0 allowed.
+pub fn simulate_with_current(
+    p: &Parameters,
+    drive: &Drive,
+    x0: StateWithCurrent,
+    input: &Excitation,
+    stop: f64,
+    step: f64,
+    tol: Tolerances,
+) -> Result<(Trajectory, Vec<f64>), ModelError> {
+    p.validate()?;
+    drive.validate_with_current()?;
+    let (t, tau, x) = grid(x0, input, stop, step, tol, |dp, x, a, b, u| {
+        dp.integrate(|x| derivative_with_current(p, drive, x, u), x, a, b)
+    })?;
+    let current = x.iter().map(|x| x[CURRENT]).collect();
+    let x = x.iter().map(|x| core::array::from_fn(|k| x[k])).collect();
+    Ok((Trajectory { t, tau, x }, current))
+}
+
+/// Sample times [s], the input held from each, and the states there.
+type Samples<const N: usize> = (Vec<f64>, Vec<f64>, Vec<[f64; N]>);
+
+/// The sample grid of [`simulate`] (times, input held from each sample, states), with
+/// `advance(dp, x, a, b, u)` integrating the state over [a, b] [s] with the input `u` held.
+fn grid<const N: usize>(
+    x0: [f64; N],
+    input: &Excitation,
+    stop: f64,
+    step: f64,
+    tol: Tolerances,
+    mut advance: impl FnMut(&mut DormandPrince, &mut [f64; N], f64, f64, f64) -> Result<(), ModelError>,
+) -> Result<Samples<N>, ModelError> {
     if !(step.is_finite() && step > 0.0) {
         return Err(ModelError::InvalidSetting { name: "step", value: step, reason: "must be > 0" });
     }
@@ -130,34 +175,34 @@ pub fn simulate_with_drive(
     let partial = stop - whole as f64 * step > 1e-9 * step;
     let n = whole + usize::from(partial);
     let time = |k: usize| if k > whole { stop } else { k as f64 * step };
-    let mut out = Trajectory::default();
+    let (mut ts, mut us, mut xs) = (Vec::new(), Vec::new(), Vec::new());
     let mut dp = DormandPrince::new(tol);
     let mut x = x0;
     for k in 0..=n {
         let t0 = time(k);
-        out.t.push(t0);
-        out.x.push(x);
+        ts.push(t0);
+        xs.push(x);
         if k == n {
-            out.tau.push(input.torque(t0));
+            us.push(input.torque(t0));
             break;
         }
         let t1 = time(k + 1).min(stop);
         if input.is_rectangular() {
-            out.tau.push(input.torque(t0));
+            us.push(input.torque(t0));
             let mut a = t0;
             while a < t1 {
                 let b = input.next_edge(a, t1).unwrap_or(t1);
                 let tau = input.torque(0.5 * (a + b));
-                advance_with_drive(&mut dp, p, drive, &mut x, a, b, tau, false)?;
+                advance(&mut dp, &mut x, a, b, tau)?;
                 a = b;
             }
         } else {
             let tau = input.torque(t0);
-            out.tau.push(tau);
-            advance_with_drive(&mut dp, p, drive, &mut x, t0, t1, tau, false)?;
+            us.push(tau);
+            advance(&mut dp, &mut x, t0, t1, tau)?;
         }
     }
-    Ok(out)
+    Ok((ts, us, xs))
 }
 
 #[cfg(test)]

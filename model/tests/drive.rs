@@ -6,7 +6,7 @@
 use core::f64::consts::PI;
 use furuta_model::{
     DormandPrince, Drive, DriveKind, Excitation, ModelError, ParameterFile, Parameters, Pulse, Tolerances, Trajectory,
-    simulate, simulate_with_drive, state::OMEGA0, state_derivative, table1,
+    simulate, simulate_with_current, simulate_with_drive, state::OMEGA0, state_derivative, table1,
 };
 
 /// The paper's experiment: from hanging at rest, 3 s sampled every 1 ms, tolerance 1e-10.
@@ -219,4 +219,69 @@ fn torque_only_readers_refuse_a_drive_at_its_key() {
     assert_eq!(f.drive.kind, DriveKind::Current);
     let e = f.require_torque_drive().unwrap_err();
     assert_eq!(e, ModelError::UnsupportedDrive { drive: "current" });
+}
+
+/// The model with the motor current as a fifth state: 1 s of the paper's experiment from
+/// hanging at rest with no current, sampled every 10 ms, and the largest difference of the
+/// mechanical states from `reference`.
+fn with_current_difference(drive: &Drive, input: f64, reference: &Trajectory) -> (f64, Vec<f64>) {
+    let x0 = [X0[0], X0[1], X0[2], X0[3], 0.0];
+    let (tr, current) = simulate_with_current(&table1(), drive, x0, &pulse(input), 1.0, 0.01, tol()).unwrap();
+    assert_eq!(tr.x[0], X0);
+    (max_difference(&tr, reference), current)
+}
+
+#[test]
+fn the_current_loop_converges_to_the_ideal_drive_as_its_bandwidth_grows() {
+    let (km, amps, i_max) = (0.085, 2.0, 1.5);
+    let ideal = Drive::current_drive(km, i_max);
+    let reference = simulate_with_drive(&table1(), &ideal, X0, &pulse(amps), 1.0, 0.01, tol()).unwrap();
+    let mut last = f64::INFINITY;
+    for wc in [1e2, 1e3, 1e4, 1e5] {
+        let mut drive = ideal;
+        drive.parameters.wc = wc;
+        let (d, current) = with_current_difference(&drive, amps, &reference);
+        // a first-order lag of 1/wc
+        // first-order convergence: a tenth of the difference per decade
+        assert!(last.is_infinite() || (last / d - 10.0).abs() < 1.0, "wc = {wc}: {d:e} after {last:e}");
+        last = d;
+        // the loop follows the clamped command: at 0.19 s it has settled at i_max
+        assert!((current[19] - i_max).abs() < 1e-6, "wc = {wc}: i = {}", current[19]);
+    }
+    assert!(last < 5e-3, "{last:e}");
+    // the ideal loop on the five-state path: i frozen at its start, the same motion up to the
+    // integrator (its error norm averages over five components instead of four)
+    let (d, current) = with_current_difference(&ideal, amps, &reference);
+    assert!(d < 1e-7 && current.iter().all(|&i| i == 0.0), "{d:e}");
+}
+
+#[test]
+fn the_motor_with_inductance_converges_to_the_quasi_static_one_as_lm_vanishes() {
+    let (km, rm, volts) = (0.042, 8.4, 34.0);
+    let quasi_static = Drive::voltage_drive(km, rm, f64::INFINITY);
+    let reference = simulate_with_drive(&table1(), &quasi_static, X0, &pulse(volts), 1.0, 0.01, tol()).unwrap();
+    let mut last = f64::INFINITY;
+    for lm in [1e-2, 1e-3, 1e-4, 1e-5] {
+        let mut drive = quasi_static;
+        drive.parameters.lm = lm;
+        let (d, current) = with_current_difference(&drive, volts, &reference);
+        // first-order convergence: a tenth of the difference per decade
+        assert!(last.is_infinite() || (last / d - 10.0).abs() < 1.0, "Lm = {lm}: {d:e} after {last:e}");
+        last = d;
+        // after the pulse (t = 0.5 s) the current is the back-EMF's, −km θ̇0/Rm, to O(Lm)
+        let reference_current = -km * reference.x[50][1] / rm;
+        assert!((current[50] - reference_current).abs() < 1e-3, "Lm = {lm}: {} vs {reference_current}", current[50]);
+    }
+    assert!(last < 1e-3, "{last:e}");
+}
+
+#[test]
+fn the_four_state_path_and_parameter_files_refuse_a_current_state() {
+    let mut drive = Drive::voltage_drive(0.042, 8.4, 10.0);
+    drive.parameters.lm = 1.16e-3;
+    drive.validate_with_current().unwrap();
+    let e = simulate_with_drive(&table1(), &drive, X0, &pulse(1.0), 1.0, 0.1, tol()).unwrap_err();
+    assert!(matches!(e, ModelError::InvalidParameter { name: "Lm", .. }), "{e:?}");
+    drive.parameters.lm = -1.0;
+    assert!(drive.validate_with_current().is_err());
 }
