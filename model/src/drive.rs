@@ -5,11 +5,11 @@
 //! - **torque** (the default): u is the torque τ [N·m] itself. This is the model without a
 //!   drive, unchanged bit for bit: [`Drive::torque`] returns u.
 //! - **current**: a servo drive with an internal current loop. u is the current command [A];
-//!   the motor current is i = clamp(u, ±i_max) [A] and τ = km·i. Only the ideal loop
-//!   (bandwidth wc = 0, meaning infinitely fast) is modelled so far.
+//!   with the ideal loop (bandwidth wc = 0, meaning infinitely fast) the motor current is
+//!   i = clamp(u, ±i_max) [A] and τ = km·i; a loop of finite bandwidth is below.
 //! - **voltage**: a DC motor on an amplifier. u is the applied voltage v [V], clamped at
-//!   ±v_max; Lm di/dt = v − Rm·i − km·θ̇0 with Lm = 0 (the quasi-static motor, the usual
-//!   model at millisecond sampling since Lm/Rm is a fraction of a millisecond), so
+//!   ±v_max; Lm di/dt = v − Rm·i − km·θ̇0, with Lm = 0 (the quasi-static motor, the usual
+//!   model at millisecond sampling since Lm/Rm is a fraction of a millisecond; Lm > 0 below)
 //!   i = (clamp(v, ±v_max) − km·θ̇0)/Rm and τ = km·i. The back-EMF acts as a viscous
 //!   damping km²/Rm on the arm, beside b0.
 //!
@@ -30,14 +30,15 @@
 //! [`StateWithCurrent`] = (θ0, θ̇0, θ1, θ̇1, i), in [`derivative_with_current`] and
 //! [`simulate_with_current`](crate::simulate_with_current); nothing else uses that state yet,
 //! so the parameter file refuses wc > 0 and Lm > 0 and [`Drive::validate`] (the check of the
-//! four-state path) does too. Today the
-//! state dimension [`N_STATES`](crate::N_STATES) = 4 is a compile-time constant: the model, the
-//! FMU (its state serialisation, Model Exchange states and derivatives, variable table), the
-//! identifier (dual-number directions `N_PARAMETERS + N_STATES`, shooting segments' initial
-//! states, Cramér–Rao bounds) and the command line all hold states as `[T; N_STATES]` arrays:
-//! `N_STATES` appears 68 times in 20 files outside the model's state table (8 in the FMU,
-//! 9 in the identifier, 2 in the command line, 1 in the FMU tests), the `State` type 86 times,
-//! and the FMU tests and log tests spell 4-state arrays `[f64; 4]` some 40 times.
+//! four-state path) does too.
+//!
+//! Wiring it further is a matter of the state dimension: [`N_STATES`](crate::N_STATES) = 4 is
+//! a compile-time constant, and the FMU (its state serialisation, Model Exchange states and
+//! derivatives, variable table), the identifier (dual-number directions
+//! `N_PARAMETERS + N_STATES`, shooting segments' initial states, Cramér–Rao bounds) and the
+//! command line hold states as `[T; N_STATES]` arrays: outside the model `N_STATES` stands on
+//! 63 lines of 12 files (24 in the FMU, 18 in the identifier, 19 in the command line, 2 in the
+//! tests), the `State` type on 86 lines of 17 files, and 27 lines spell `[f64; 4]`.
 //! The design intended for it: the state type becomes const-generic, `State<T, const N>`, with
 //! the dynamics written for `N = 4` (no current) and `N = 5` (current as the last component,
 //! `CURRENT = 4`), chosen once per run by the drive. The integrators are already generic over
