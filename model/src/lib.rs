@@ -17,6 +17,7 @@ mod drive;
 mod dual;
 mod dynamics;
 mod error;
+pub mod geometry;
 mod input;
 mod integrate;
 mod params;
@@ -35,6 +36,7 @@ pub use dynamics::{
     state_derivative,
 };
 pub use error::ModelError;
+pub use geometry::{Geometry, GeometryError};
 pub use input::{Excitation, Pulse};
 pub use integrate::{DormandPrince, StepStats, Tolerances, rk4_step};
 pub use params::{
