@@ -1,6 +1,7 @@
 //! Simulation of the model over a time grid, with the adaptive integrator.
 
-use crate::dynamics::{arm_locked_derivative, state_derivative};
+use crate::drive::{CURRENT, Drive, StateWithCurrent, derivative_with_current};
+use crate::dynamics::{arm_locked_derivative, driven_derivative, state_derivative};
 use crate::input::Excitation;
 use crate::integrate::{DormandPrince, Tolerances};
 use crate::params::Parameters;
@@ -11,7 +12,8 @@ use crate::{ModelError, State};
 pub struct Trajectory {
     /// Sample times [s].
     pub t: Vec<f64>,
-    /// Torque applied from each sample time to the next [N·m].
+    /// Input held from each sample time to the next: the torque [N·m] for the torque drive,
+    /// the drive's command otherwise (current command [A], voltage [V]; see [`Drive`]).
     pub tau: Vec<f64>,
     /// States (θ0 [rad], θ̇0 [rad/s], θ1 [rad], θ̇1 [rad/s]) at the sample times.
     pub x: Vec<State>,
@@ -40,6 +42,30 @@ pub fn advance(
     }
 }
 
+/// [`advance`] with the input `u` going through `drive` (see [`driven_derivative`]): `u` is
+/// the torque [N·m], the current command [A] or the voltage [V], held from `t0` to `t1` [s].
+/// With the arm held still the input is unused.
+///
+/// # Errors
+/// Those of [`DormandPrince::integrate`].
+#[allow(clippy::too_many_arguments)]
+pub fn advance_with_drive(
+    dp: &mut DormandPrince,
+    p: &Parameters,
+    drive: &Drive,
+    x: &mut State,
+    t0: f64,
+    t1: f64,
+    u: f64,
+    arm_locked: bool,
+) -> Result<(), ModelError> {
+    if arm_locked {
+        dp.integrate(|x| arm_locked_derivative(p, x), x, t0, t1)
+    } else {
+        dp.integrate(|x| driven_derivative(p, drive, x, u), x, t0, t1)
+    }
+}
+
 /// Most samples one simulation returns (5 million: 240 MB of states).
 pub const MAX_SAMPLES: usize = 5_000_000;
 
@@ -62,7 +88,71 @@ pub fn simulate(
     step: f64,
     tol: Tolerances,
 ) -> Result<Trajectory, ModelError> {
+    simulate_with_drive(p, &Drive::TORQUE, x0, input, stop, step, tol)
+}
+
+/// [`simulate`] with the excitation going through `drive`: `input` is then the drive's
+/// command (current command [A] or voltage [V]; the torque [N·m] for [`Drive::TORQUE`],
+/// which is [`simulate`] bit for bit), and the trajectory's `tau` holds that command.
+///
+/// # Errors
+/// Those of [`simulate`], and [`ModelError::InvalidParameter`] for invalid drive parameters.
+pub fn simulate_with_drive(
+    p: &Parameters,
+    drive: &Drive,
+    x0: State,
+    input: &Excitation,
+    stop: f64,
+    step: f64,
+    tol: Tolerances,
+) -> Result<Trajectory, ModelError> {
     p.validate()?;
+    drive.validate()?;
+    let (t, tau, x) =
+        grid(x0, input, stop, step, tol, |dp, x, a, b, u| advance_with_drive(dp, p, drive, x, a, b, u, false))?;
+    Ok(Trajectory { t, tau, x })
+}
+
+/// [`simulate_with_drive`] with the motor current as a fifth state, for the drives that have
+/// one (a current loop of bandwidth wc > 0, a motor with inductance Lm > 0; see
+/// [`derivative_with_current`]): from `x0` = (θ0, θ̇0, θ1, θ̇1, i), it returns the trajectory
+/// of the first four and the motor current i [A] at each sample time. For a drive without a
+/// current state i stays at its initial value.
+///
+/// # Errors
+/// Those of [`simulate_with_drive`], with wc > 0 and Lm > 0 allowed.
+pub fn simulate_with_current(
+    p: &Parameters,
+    drive: &Drive,
+    x0: StateWithCurrent,
+    input: &Excitation,
+    stop: f64,
+    step: f64,
+    tol: Tolerances,
+) -> Result<(Trajectory, Vec<f64>), ModelError> {
+    p.validate()?;
+    drive.validate_with_current()?;
+    let (t, tau, x) = grid(x0, input, stop, step, tol, |dp, x, a, b, u| {
+        dp.integrate(|x| derivative_with_current(p, drive, x, u), x, a, b)
+    })?;
+    let current = x.iter().map(|x| x[CURRENT]).collect();
+    let x = x.iter().map(|x| core::array::from_fn(|k| x[k])).collect();
+    Ok((Trajectory { t, tau, x }, current))
+}
+
+/// Sample times [s], the input held from each, and the states there.
+type Samples<const N: usize> = (Vec<f64>, Vec<f64>, Vec<[f64; N]>);
+
+/// The sample grid of [`simulate`] (times, input held from each sample, states), with
+/// `advance(dp, x, a, b, u)` integrating the state over [a, b] [s] with the input `u` held.
+fn grid<const N: usize>(
+    x0: [f64; N],
+    input: &Excitation,
+    stop: f64,
+    step: f64,
+    tol: Tolerances,
+    mut advance: impl FnMut(&mut DormandPrince, &mut [f64; N], f64, f64, f64) -> Result<(), ModelError>,
+) -> Result<Samples<N>, ModelError> {
     if !(step.is_finite() && step > 0.0) {
         return Err(ModelError::InvalidSetting { name: "step", value: step, reason: "must be > 0" });
     }
@@ -85,34 +175,34 @@ pub fn simulate(
     let partial = stop - whole as f64 * step > 1e-9 * step;
     let n = whole + usize::from(partial);
     let time = |k: usize| if k > whole { stop } else { k as f64 * step };
-    let mut out = Trajectory::default();
+    let (mut ts, mut us, mut xs) = (Vec::new(), Vec::new(), Vec::new());
     let mut dp = DormandPrince::new(tol);
     let mut x = x0;
     for k in 0..=n {
         let t0 = time(k);
-        out.t.push(t0);
-        out.x.push(x);
+        ts.push(t0);
+        xs.push(x);
         if k == n {
-            out.tau.push(input.torque(t0));
+            us.push(input.torque(t0));
             break;
         }
         let t1 = time(k + 1).min(stop);
         if input.is_rectangular() {
-            out.tau.push(input.torque(t0));
+            us.push(input.torque(t0));
             let mut a = t0;
             while a < t1 {
                 let b = input.next_edge(a, t1).unwrap_or(t1);
                 let tau = input.torque(0.5 * (a + b));
-                advance(&mut dp, p, &mut x, a, b, tau, false)?;
+                advance(&mut dp, &mut x, a, b, tau)?;
                 a = b;
             }
         } else {
             let tau = input.torque(t0);
-            out.tau.push(tau);
-            advance(&mut dp, p, &mut x, t0, t1, tau, false)?;
+            us.push(tau);
+            advance(&mut dp, &mut x, t0, t1, tau)?;
         }
     }
-    Ok(out)
+    Ok((ts, us, xs))
 }
 
 #[cfg(test)]
