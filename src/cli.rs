@@ -303,10 +303,15 @@ pub struct IdentifyArgs {
 /// Options of `furuta synth`.
 #[derive(Debug, Args)]
 pub struct SynthArgs {
-    /// Output CSV (t,tau,theta0,theta1); standard output if absent or `-`.
+    /// Output CSV: t,tau,theta0,theta1 (torque drive), t,voltage,theta0,theta1 (voltage drive),
+    /// t,current_command,theta0,theta1 (current drive), with --current-column a `current` column
+    /// [A] after them; standard output if absent or `-`.
     #[arg(short, long)]
     pub output: Option<PathBuf>,
-    /// Parameter file (TOML) of the simulated rig; Table I where absent.
+    /// Parameter file (TOML) of the simulated rig; Table I where absent. Its `drive` sets what
+    /// the excitation is: the torque [N·m], the current command [A] or the voltage [V]
+    /// (clamped at ±i_max / ±v_max by the model; the log holds the command before the clamp).
+    /// E.g. resources/rigs/qube-servo-2.toml (a voltage drive).
     #[arg(long, value_name = "FILE")]
     pub params: Option<PathBuf>,
     /// Parameter values overriding the file, e.g. `I0=6e-4,b0=4e-4`.
@@ -315,7 +320,8 @@ pub struct SynthArgs {
     /// Excitation: `pulse`, `pulse-train`, `multisine`, `chirp`, or `none`.
     #[arg(long, default_value = "multisine", value_parser = ["pulse", "pulse-train", "multisine", "chirp", "none"])]
     pub excitation: String,
-    /// Torque amplitude [N·m] (RMS for a multisine, peak otherwise).
+    /// Amplitude of the excitation in the drive's unit: torque [N·m], voltage [V] or current
+    /// command [A] (RMS for a multisine, peak otherwise).
     #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
     pub amplitude: f64,
     /// Pulse length [s] (pulse), pulse width [s] (pulse train).
@@ -337,16 +343,31 @@ pub struct SynthArgs {
     #[arg(long, default_value_t = 1000.0, allow_negative_numbers = true)]
     pub rate: f64,
     /// Arm encoder lines per revolution, decoded ×4 (4·N steps per revolution); 0 for exact
-    /// angles. `--cpr0` is an old spelling of it.
-    #[arg(long, default_value_t = 500, alias = "cpr0", value_name = "N")]
-    pub lines0: u32,
+    /// angles. Default: the parameter file's `cpr0`, else 500. `--cpr0` is an old spelling of it.
+    #[arg(long, alias = "cpr0", value_name = "N")]
+    pub lines0: Option<u32>,
     /// Pendulum encoder lines per revolution, decoded ×4 (4·N steps per revolution); 0 for exact
-    /// angles. `--cpr1` is an old spelling of it.
-    #[arg(long, default_value_t = 1024, alias = "cpr1", value_name = "N")]
-    pub lines1: u32,
-    /// Standard deviation of the unlogged torque noise [N·m].
+    /// angles. Default: the parameter file's `cpr1`, else 1024. `--cpr1` is an old spelling of it.
+    #[arg(long, alias = "cpr1", value_name = "N")]
+    pub lines1: Option<u32>,
+    /// Standard deviation of the unlogged torque noise [N·m] (a disturbance torque on the arm,
+    /// with any drive).
     #[arg(long, default_value_t = 1e-3, allow_negative_numbers = true)]
     pub torque_noise: f64,
+    /// Add a `current` column (current or voltage drive): the motor current i [A], for a
+    /// voltage drive i = (clamp(v, ±v_max) − km·θ̇0)/Rm, for a current drive clamp(u, ±i_max),
+    /// with white noise of --current-noise.
+    #[arg(long)]
+    pub current_column: bool,
+    /// Standard deviation of the white noise on the logged current [A] (with --current-column).
+    #[arg(long, default_value_t = 3e-3, allow_negative_numbers = true, value_name = "A")]
+    pub current_noise: f64,
+    /// Integer sample delays (0 to 3) of a drive log, NAME=SAMPLES,…: `voltage` (or
+    /// `current_command`, the drive's input) = d: the command logged at row k is applied from
+    /// t_(k+d) on (0 before t_d); `current` = d: row k logs the motor current of row k − d,
+    /// sampled d samples earlier (the first d rows log row 0's). E.g. `voltage=1,current=1`.
+    #[arg(long, value_name = "NAME=SAMPLES,…")]
+    pub delay: Option<String>,
     /// Seed of the noise.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,

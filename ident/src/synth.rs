@@ -11,7 +11,9 @@
 use std::f64::consts::PI;
 
 use furuta_model::state::{OMEGA0, THETA0, THETA1};
-use furuta_model::{DormandPrince, Excitation, Parameters, State, Tolerances, advance};
+use furuta_model::{
+    DormandPrince, Drive, DriveKind, Excitation, Parameters, State, Tolerances, advance, state_derivative,
+};
 
 use crate::quantisation::encoder_resolution;
 use crate::{IdentError, RigLog};
@@ -109,41 +111,9 @@ pub fn synthesize_with_truth(settings: &SynthSettings) -> Result<(RigLog, Truth)
 /// The simulation behind [`synthesize`], recording the states and applied torques
 /// into `truth` when one is given.
 fn simulate_rig(settings: &SynthSettings, mut truth: Option<&mut Truth>) -> Result<RigLog, IdentError> {
-    let bad = |name: &str, message: String| Err(IdentError::InvalidOption { name: name.into(), message });
     let s = settings;
-    s.parameters.validate()?;
-    if !(s.duration.is_finite() && s.duration > 0.0) {
-        return bad("duration", format!("{} s is not a positive duration", s.duration));
-    }
-    if !(s.sample_rate.is_finite() && s.sample_rate > 0.0) {
-        return bad("rate", format!("{} Hz is not a positive sample rate", s.sample_rate));
-    }
-    if !(s.torque_noise.is_finite() && s.torque_noise >= 0.0) {
-        return bad("torque-noise", format!("{} N·m is not a standard deviation", s.torque_noise));
-    }
-    if s.cpr0 == Some(0) || s.cpr1 == Some(0) {
-        return bad("cpr", "an encoder needs at least 1 line per revolution".into());
-    }
-    if !s.initial_state.iter().all(|v| v.is_finite()) {
-        return bad("initial-state", "the initial state must be finite".into());
-    }
+    let n = checked_samples(s)?;
     let h = 1.0 / s.sample_rate;
-    let samples = s.duration * s.sample_rate;
-    if samples > crate::log::MAX_SAMPLES as f64 {
-        return bad(
-            "duration",
-            format!(
-                "{} s at {} Hz would be {samples:.0} samples; a log holds at most {} (the limit the log reader keeps)",
-                s.duration,
-                s.sample_rate,
-                crate::log::MAX_SAMPLES
-            ),
-        );
-    }
-    let n = (samples * (1.0 + 1e-12)).floor() as usize + 1;
-    if n < 2 {
-        return bad("duration", format!("{} s at {} Hz gives fewer than two samples", s.duration, s.sample_rate));
-    }
     let p = s.parameters;
     let mut rng = Gaussian::new(s.seed);
     let mut dp = DormandPrince::new(Tolerances::uniform(TOLERANCE)?);
@@ -196,6 +166,170 @@ fn simulate_rig(settings: &SynthSettings, mut truth: Option<&mut Truth>) -> Resu
         advance(&mut dp, &p, &mut x, t0, t1, tau, s.arm_locked)?;
     }
     Ok(log)
+}
+
+/// What a drive log adds to [`SynthSettings`]: the drive, the logged motor current and the
+/// channels' sample delays.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DriveSynthSettings {
+    /// The rig's drive (a current drive with wc = 0 or a voltage drive with Lm = 0); the
+    /// excitation of [`SynthSettings`] is its command u (current command [A] or voltage [V]).
+    pub drive: Drive,
+    /// Whether the log has a `current` column: the motor current i [A] plus noise.
+    pub log_current: bool,
+    /// Standard deviation σ_i of the white noise on the logged current [A].
+    pub current_noise: f64,
+    /// Input delay d_u [samples]: the command logged at row k is applied over
+    /// [t_{k+d_u}, t_{k+d_u+1}); before t_{d_u} the applied command is 0.
+    pub input_delay: usize,
+    /// Current delay d_i [samples]: row k logs the motor current of row k − d_i (sampled d_i
+    /// samples earlier); the first d_i rows log that of row 0.
+    pub current_delay: usize,
+}
+
+/// A synthetic log of a rig with a current or voltage drive.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DriveLog {
+    /// Which drive; the input column is named by [`DriveKind::input_name`].
+    pub kind: DriveKind,
+    /// Sample times t_k [s].
+    pub t: Vec<f64>,
+    /// The logged command u_k (current command [A] or voltage [V], before the clamp).
+    pub u: Vec<f64>,
+    /// Arm angle θ0 [rad], quantised.
+    pub theta0: Vec<f64>,
+    /// Pendulum angle θ1 [rad], quantised.
+    pub theta1: Vec<f64>,
+    /// Logged motor current i [A] with its noise, when asked for.
+    pub current: Option<Vec<f64>>,
+}
+
+impl DriveLog {
+    /// The log as CSV: `t,<input>,theta0,theta1[,current]`.
+    pub fn to_csv_string(&self) -> String {
+        let input = self.kind.input_name();
+        match &self.current {
+            Some(i) => crate::csv_out::time_series(
+                &["t", input, "theta0", "theta1", "current"],
+                (0..self.t.len()).map(|k| [self.t[k], self.u[k], self.theta0[k], self.theta1[k], i[k]]),
+            ),
+            None => crate::csv_out::time_series(
+                &["t", input, "theta0", "theta1"],
+                (0..self.t.len()).map(|k| [self.t[k], self.u[k], self.theta0[k], self.theta1[k]]),
+            ),
+        }
+    }
+}
+
+/// Longest channel delay [samples] [`synthesize_drive`] takes.
+pub const MAX_DELAY: usize = 3;
+
+/// Simulates the log of a rig with a current or voltage drive: the excitation of `settings`
+/// is the drive's command u, held over each sample interval; the torque on the arm is
+/// [`Drive::torque`] (the clamp at ±i_max or ±v_max included) plus the unlogged torque noise
+/// [N·m] of `settings`; the motor current at row k is [`Drive::current`] of the command
+/// applied over [t_k, t_k+1) at θ̇0(t_k).
+///
+/// # Errors
+/// Those of [`synthesize`]; [`IdentError::InvalidOption`] for the torque drive, a drive with
+/// a current state (wc > 0, Lm > 0), an arm-locked log, a negative current noise or a delay
+/// above [`MAX_DELAY`]; [`IdentError::Model`] for invalid drive parameters.
+pub fn synthesize_drive(settings: &SynthSettings, d: &DriveSynthSettings) -> Result<DriveLog, IdentError> {
+    let bad = |name: &str, message: String| Err(IdentError::InvalidOption { name: name.into(), message });
+    let s = settings;
+    if d.drive.kind == DriveKind::Torque {
+        return bad("drive", "a drive log needs a current or voltage drive".into());
+    }
+    d.drive.validate()?;
+    if s.arm_locked {
+        return bad("arm-locked", "a drop test has no drive input: use a torque-drive parameter file".into());
+    }
+    if !(d.current_noise.is_finite() && d.current_noise >= 0.0) {
+        return bad("current-noise", format!("{} A is not a standard deviation", d.current_noise));
+    }
+    if d.input_delay > MAX_DELAY || d.current_delay > MAX_DELAY {
+        return bad("delay", format!("a delay is 0 to {MAX_DELAY} samples"));
+    }
+    // The checks and the sample count of the torque log.
+    let n = checked_samples(s)?;
+    let p = s.parameters;
+    let h = 1.0 / s.sample_rate;
+    let mut rng = Gaussian::new(s.seed);
+    let mut current_rng = Gaussian::new(s.seed ^ 0xC0FF_EE00_D15E_A5E5);
+    let mut dp = DormandPrince::new(Tolerances::uniform(TOLERANCE)?);
+    let mut x = s.initial_state;
+    let q0 = s.cpr0.map(|c| encoder_resolution(f64::from(c)));
+    let q1 = s.cpr1.map(|c| encoder_resolution(f64::from(c)));
+    let quantise = |v: f64, q: Option<f64>| q.map_or(v, |q| (v / q).floor() * q);
+    let mut log = DriveLog {
+        kind: d.drive.kind,
+        t: Vec::with_capacity(n),
+        u: Vec::with_capacity(n),
+        theta0: Vec::with_capacity(n),
+        theta1: Vec::with_capacity(n),
+        current: None,
+    };
+    let mut current = Vec::with_capacity(n);
+    for k in 0..n {
+        let t0 = k as f64 * h;
+        log.t.push(t0);
+        log.u.push(s.excitation.torque(t0));
+        log.theta0.push(quantise(x[THETA0], q0));
+        log.theta1.push(quantise(x[THETA1], q1));
+        // The command applied over [t_k, t_k+1): the one logged d_u rows earlier.
+        let u = if k >= d.input_delay { log.u[k - d.input_delay] } else { 0.0 };
+        current.push(d.drive.current(u, x[OMEGA0]).unwrap_or(0.0));
+        if k + 1 == n {
+            break;
+        }
+        let w = s.torque_noise * rng.next();
+        let drive = d.drive;
+        dp.integrate(|x| state_derivative(&p, x, drive.torque(u, x[OMEGA0]) + w), &mut x, t0, (k + 1) as f64 * h)?;
+    }
+    if d.log_current {
+        log.current = Some(
+            (0..n).map(|k| current[k.saturating_sub(d.current_delay)] + d.current_noise * current_rng.next()).collect(),
+        );
+    }
+    Ok(log)
+}
+
+/// Checks the settings every synthetic log shares and returns its number of samples.
+fn checked_samples(s: &SynthSettings) -> Result<usize, IdentError> {
+    let bad = |name: &str, message: String| Err(IdentError::InvalidOption { name: name.into(), message });
+    s.parameters.validate()?;
+    if !(s.duration.is_finite() && s.duration > 0.0) {
+        return bad("duration", format!("{} s is not a positive duration", s.duration));
+    }
+    if !(s.sample_rate.is_finite() && s.sample_rate > 0.0) {
+        return bad("rate", format!("{} Hz is not a positive sample rate", s.sample_rate));
+    }
+    if !(s.torque_noise.is_finite() && s.torque_noise >= 0.0) {
+        return bad("torque-noise", format!("{} N·m is not a standard deviation", s.torque_noise));
+    }
+    if s.cpr0 == Some(0) || s.cpr1 == Some(0) {
+        return bad("cpr", "an encoder needs at least 1 line per revolution".into());
+    }
+    if !s.initial_state.iter().all(|v| v.is_finite()) {
+        return bad("initial-state", "the initial state must be finite".into());
+    }
+    let samples = s.duration * s.sample_rate;
+    if samples > crate::log::MAX_SAMPLES as f64 {
+        return bad(
+            "duration",
+            format!(
+                "{} s at {} Hz would be {samples:.0} samples; a log holds at most {} (the limit the log reader keeps)",
+                s.duration,
+                s.sample_rate,
+                crate::log::MAX_SAMPLES
+            ),
+        );
+    }
+    let n = (samples * (1.0 + 1e-12)).floor() as usize + 1;
+    if n < 2 {
+        return bad("duration", format!("{} s at {} Hz gives fewer than two samples", s.duration, s.sample_rate));
+    }
+    Ok(n)
 }
 
 /// Standard normal numbers from SplitMix64 (Steele, Lea & Flood, "Fast

@@ -1,17 +1,39 @@
 //! `furuta synth`: a synthetic rig log, as a rig with the given parameters would record it.
+//! A parameter file with a current or voltage drive makes the excitation the drive's command
+//! and the log a drive log (`t,voltage,theta0,theta1[,current]`).
 
 use crate::cli::SynthArgs;
 use anyhow::{Result, bail};
-use furuta_ident::synth::{SynthSettings, synthesize};
-use furuta_model::{Excitation, Pulse};
+use furuta_ident::synth::{DriveSynthSettings, MAX_DELAY, SynthSettings, synthesize, synthesize_drive};
+use furuta_model::{DriveKind, Excitation, Pulse};
 use std::process::ExitCode;
 
 /// Runs `furuta synth`.
 pub fn run(a: &SynthArgs) -> Result<ExitCode> {
-    let mut params = super::load_params(a.params.as_deref())?;
+    let file = super::load_parameter_file(a.params.as_deref())?;
+    let (mut params, drive) = (file.parameters, file.drive);
     if let Some(list) = &a.set {
         super::apply_assignments(&mut params, list, "--set")?;
     }
+    let kind = drive.kind;
+    // Encoder lines: the option, else the file's cpr0/cpr1 (whole numbers from 1 up), else 500 and 1024.
+    let file_lines = |j: usize| file.cpr[j].and_then(|c| u32::try_from(c).ok());
+    let lines0 = a.lines0.or(file_lines(0)).unwrap_or(500);
+    let lines1 = a.lines1.or(file_lines(1)).unwrap_or(1024);
+    if kind == DriveKind::Torque {
+        for (given, name) in [(a.current_column, "--current-column"), (a.delay.is_some(), "--delay")] {
+            if given {
+                bail!("{name} needs a parameter file with `drive = \"current\"` or `drive = \"voltage\"` (--params)");
+            }
+        }
+    }
+    if !(a.current_noise.is_finite() && a.current_noise >= 0.0) {
+        bail!("--current-noise must be a non-negative number [A], not {}", a.current_noise);
+    }
+    let (input_delay, current_delay) = match &a.delay {
+        Some(list) => parse_delays(list, kind)?,
+        None => (0, 0),
+    };
     for (name, v) in [
         ("--amplitude", a.amplitude),
         ("--width", a.width),
@@ -60,14 +82,70 @@ pub fn run(a: &SynthArgs) -> Result<ExitCode> {
         excitation,
         duration: a.duration,
         sample_rate: a.rate,
-        cpr0: (a.lines0 > 0).then_some(a.lines0),
-        cpr1: (a.lines1 > 0).then_some(a.lines1),
+        cpr0: Some(lines0).filter(|&n| n > 0),
+        cpr1: Some(lines1).filter(|&n| n > 0),
         torque_noise: a.torque_noise,
         seed: a.seed,
         initial_state: [0.0, 0.0, a.theta1, 0.0],
         arm_locked: a.arm_locked,
     };
-    let log = synthesize(&settings)?;
+    if kind == DriveKind::Torque {
+        let log = synthesize(&settings)?;
+        crate::output::write_or_stdout(a.output.as_deref(), log.to_csv_string().as_bytes())?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    if a.arm_locked {
+        bail!(
+            "--arm-locked is a drop test with no drive input: use a torque-drive parameter file (drive = \"{kind}\" here)"
+        );
+    }
+    let limit = match kind {
+        DriveKind::Voltage => format!("the model clamps it at ±v_max = {} V", drive.parameters.v_max),
+        _ => format!("the model clamps it at ±i_max = {} A", drive.parameters.i_max),
+    };
+    eprintln!(
+        "drive = \"{kind}\": the excitation is the {} [{}], amplitude {} {}; {limit}; the column `{}` holds it{}",
+        kind.input_name().replace('_', " "),
+        kind.input_unit(),
+        a.amplitude,
+        kind.input_unit(),
+        kind.input_name(),
+        if a.current_column {
+            format!(", `current` the motor current [A] (noise {} A)", a.current_noise)
+        } else {
+            String::new()
+        }
+    );
+    let d = DriveSynthSettings {
+        drive,
+        log_current: a.current_column,
+        current_noise: a.current_noise,
+        input_delay,
+        current_delay,
+    };
+    let log = synthesize_drive(&settings, &d)?;
     crate::output::write_or_stdout(a.output.as_deref(), log.to_csv_string().as_bytes())?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// Parses `--delay NAME=SAMPLES,…` for a drive of kind `kind`: the input's delay (named by
+/// the drive's input, `voltage` or `current_command`) and the current's (`current`) [samples].
+fn parse_delays(list: &str, kind: DriveKind) -> Result<(usize, usize)> {
+    let (mut input, mut current) = (0, 0);
+    let input_name = kind.input_name();
+    for (name, value, v) in super::name_values(list, "--delay", |item| {
+        format!("--delay: `{item}` is not NAME=SAMPLES (e.g. {input_name}=1)")
+    })? {
+        if !(v.fract() == 0.0 && (0.0..=MAX_DELAY as f64).contains(&v)) {
+            bail!("--delay: `{name}={value}`: a delay is a whole number of samples from 0 to {MAX_DELAY}");
+        }
+        if name == input_name {
+            input = v as usize;
+        } else if name == "current" {
+            current = v as usize;
+        } else {
+            bail!("--delay: no channel `{name}` in a {kind}-drive log (its delays: {input_name}, current)");
+        }
+    }
+    Ok((input, current))
 }
