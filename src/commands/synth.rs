@@ -99,9 +99,14 @@ pub fn run(a: &SynthArgs) -> Result<ExitCode> {
             "--arm-locked is a drop test with no drive input: use a torque-drive parameter file (drive = \"{kind}\" here)"
         );
     }
-    let limit = match kind {
-        DriveKind::Voltage => format!("the model clamps it at ±v_max = {} V", drive.parameters.v_max),
-        _ => format!("the model clamps it at ±i_max = {} A", drive.parameters.i_max),
+    let (limit_name, limit) = match kind {
+        DriveKind::Voltage => ("v_max", drive.parameters.v_max),
+        _ => ("i_max", drive.parameters.i_max),
+    };
+    let limit = if limit.is_finite() {
+        format!("the model clamps it at ±{limit_name} = {limit} {}", kind.input_unit())
+    } else {
+        format!("no clamp (the file gives no {limit_name})")
     };
     eprintln!(
         "drive = \"{kind}\": the excitation is the {} [{}], amplitude {} {}; {limit}; the column `{}` holds it{}",

@@ -35,6 +35,7 @@ mod profile;
 mod readme;
 mod rig_params;
 mod simulate;
+mod synth_drive;
 mod validate;
 mod verdict_params;
 mod verdict_rate;
