@@ -99,11 +99,11 @@ fn commands_that_take_torque_drives_only_refuse_a_drive_at_its_key() {
     ok(&furuta(&["synth", "--duration", "1", "-o", p(&log)]));
     let fmu = dir.path().join("rig.fmu");
     let html = dir.path().join("rig.html");
-    let commands: [Vec<&str>; 6] = [
+    // `synth` takes drives (tests/cli/synth_drive.rs).
+    let commands: [Vec<&str>; 5] = [
         vec!["fmu", "-o", p(&fmu)],
         vec!["identify", p(&log)],
         vec!["validate", p(&log)],
-        vec!["synth", "--duration", "1"],
         vec!["linearize"],
         vec!["animate", p(&log), "-o", p(&html)],
     ];
