@@ -22,7 +22,15 @@ fn the_variable_table_is_generated_from_the_code() {
 #[test]
 fn every_subcommand_the_readme_names_has_help() {
     let text = readme();
-    for sub in ["demo", "fmu", "simulate", "synth", "identify", "plot", "animate", "linearize", "validate"] {
+    // The subcommands as the program lists them, so that a new one the README leaves out fails.
+    let help = Command::new(env!("CARGO_BIN_EXE_furuta")).arg("--help").output().unwrap();
+    let help = String::from_utf8_lossy(&help.stdout).into_owned();
+    let commands =
+        help.split("Commands:").nth(1).and_then(|rest| rest.split("\n\n").next()).expect("a Commands: section");
+    let subs: Vec<&str> =
+        commands.lines().filter_map(|l| l.split_whitespace().next()).filter(|name| *name != "help").collect();
+    assert!(subs.len() >= 10 && subs.contains(&"identify") && subs.contains(&"rig-params"), "{subs:?}");
+    for sub in subs {
         assert!(text.contains(&format!("furuta {sub}")) || text.contains(&format!("-- {sub}")), "README names {sub}");
         let out = Command::new(env!("CARGO_BIN_EXE_furuta")).args([sub, "--help"]).output().unwrap();
         assert!(out.status.success(), "{sub} --help");
