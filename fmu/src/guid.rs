@@ -15,21 +15,34 @@
 //! FMU's start values and of Table I's, zero for Table I.
 
 use crate::MODEL_IDENTIFIER;
-use crate::variables::{Defaults, StartValue, VARIABLES, Variable};
+#[cfg(test)]
+use crate::variables::VARIABLES;
+use crate::variables::{Defaults, StartValue, Variable, variables_for};
+use furuta_model::DriveKind;
 
 /// Bumped whenever the library's interpretation of the same table changes.
 /// Revision 2: Model Exchange beside Co-Simulation, the state derivatives
 /// `der(...)` appended to the variables, exact directional derivatives.
 const INTERFACE_REVISION: u32 = 2;
 
-/// The text the GUID is a hash of: one line per structural item.
+/// The text the torque FMU's GUID is a hash of: one line per structural item.
+#[cfg(test)]
 pub(crate) fn structural_text() -> String {
+    structural_text_for(DriveKind::Torque)
+}
+
+/// The text the GUID of the FMU of drive `kind` is a hash of: one line per structural item
+/// (for a drive FMU also a line `drive <name>` and its state format's version).
+pub(crate) fn structural_text_for(kind: DriveKind) -> String {
     let mut s = format!(
         "fmi 2.0\nmodelIdentifier {MODEL_IDENTIFIER}\nrevision {INTERFACE_REVISION}\n\
          coSimulation variableStep getSetState serializeState\n\
          modelExchange eventIndicators 0 directionalDerivative\n"
     );
-    for v in &VARIABLES {
+    if kind != DriveKind::Torque {
+        s.push_str(&format!("drive {} stateFormat {}\n", kind.name(), crate::state::DRIVE_FORMAT_VERSION));
+    }
+    for v in variables_for(kind) {
         let Variable { name, value_reference, ty, causality, variability, initial, unit, .. } = v;
         let initial = match initial {
             Some(i) => format!("Some({})", capitalized(i.as_str())),
@@ -65,7 +78,7 @@ fn fnv1a_128(bytes: &[u8]) -> u128 {
 /// its name and the value's bits.
 fn start_text(defaults: &Defaults) -> String {
     let mut s = String::new();
-    for v in &VARIABLES {
+    for v in variables_for(defaults.drive.kind) {
         match v.start(defaults) {
             Some(StartValue::Real(x)) => s.push_str(&format!("{} {:016x}\n", v.name, x.to_bits())),
             Some(StartValue::Integer(n)) => s.push_str(&format!("{} {n}\n", v.name)),
@@ -76,8 +89,8 @@ fn start_text(defaults: &Defaults) -> String {
 }
 
 /// The structural hash with version 8 in bits 48..52 (from the top) and variant 0b10 in bits 64..66.
-fn structural_hash() -> u128 {
-    with_version_and_variant(fnv1a_128(structural_text().as_bytes()))
+fn structural_hash(kind: DriveKind) -> u128 {
+    with_version_and_variant(fnv1a_128(structural_text_for(kind).as_bytes()))
 }
 
 fn with_version_and_variant(mut h: u128) -> u128 {
@@ -94,7 +107,14 @@ fn format_guid(h: u128) -> String {
 /// defaults (an RFC 9562 version-8, i.e. application-defined, UUID): the structural hash
 /// alone, the GUID of interface revision 2.
 pub fn guid() -> String {
-    format_guid(structural_hash())
+    guid_of(DriveKind::Torque)
+}
+
+/// The GUID of the FMU of drive `kind` packed with the defaults of Table I and that drive's
+/// parameters at Table I's start values: its structural hash alone. Its structural part
+/// (up to the third dash) differs between drives.
+pub fn guid_of(kind: DriveKind) -> String {
+    format_guid(structural_hash(kind))
 }
 
 /// The GUID of an FMU packed with `defaults`, as in its modelDescription.xml: the
@@ -103,7 +123,8 @@ pub fn guid() -> String {
 pub fn guid_for(defaults: &Defaults) -> String {
     const LOW: u128 = u64::MAX as u128;
     let starts = |d: &Defaults| fnv1a_128(start_text(d).as_bytes()) & LOW;
-    let h = structural_hash() ^ starts(defaults) ^ starts(&Defaults::table1());
+    let reference = Defaults { drive: defaults.drive, ..Defaults::table1() };
+    let h = structural_hash(defaults.drive.kind) ^ starts(defaults) ^ starts(&reference);
     format_guid(with_version_and_variant(h))
 }
 
@@ -112,7 +133,17 @@ pub fn guid_for(defaults: &Defaults) -> String {
 /// spells it, whose structural part (up to the third dash) is that of [`guid`], whatever
 /// the start values it was packed with.
 pub fn structure_matches(guid: &str) -> bool {
-    let own = self::guid();
+    structure_matches_for(DriveKind::Torque, guid)
+}
+
+/// The drive whose FMU interface `guid` is a GUID of ([`structure_matches_for`]), if any.
+pub fn drive_of_guid(guid: &str) -> Option<DriveKind> {
+    DriveKind::ALL.into_iter().find(|&k| structure_matches_for(k, guid))
+}
+
+/// [`structure_matches`] for the FMU of drive `kind`.
+pub fn structure_matches_for(kind: DriveKind, guid: &str) -> bool {
+    let own = guid_of(kind);
     let well_formed = guid.len() == own.len()
         && guid.char_indices().all(|(i, c)| match i {
             0 => c == '{',

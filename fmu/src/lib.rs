@@ -29,12 +29,13 @@ mod variables;
 pub use error::FmiError;
 pub use fmi2::fmi2_c;
 pub use fmi2::types::Status;
-pub use guid::{guid, guid_for, structure_matches};
+pub use guid::{drive_of_guid, guid, guid_for, guid_of, structure_matches, structure_matches_for};
 pub use instance::{Category, DEFAULT_TOLERANCE, EventInfo, Interface, Mode};
 pub use resources::PARAMETER_FILE;
-pub use state::{FORMAT_VERSION, SERIALIZED_SIZE, StateError};
+pub use state::{DRIVE_FORMAT_VERSION, FORMAT_VERSION, SERIALIZED_SIZE, StateError, serialized_size};
 pub use variables::{
-    Causality, DEFAULT_CPR, Defaults, Initial, Phase, Slot, StartValue, VarType, Variability, Variable, variables,
+    Causality, DEFAULT_CPR, Defaults, Initial, Phase, Slot, StartValue, VarType, Variability, Variable,
+    drive_parameter_ids, lookup_for, variables, variables_for,
 };
 
 /// The FMI model identifier: the name of the binary inside the FMU (`Furuta.so`).

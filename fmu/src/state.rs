@@ -7,10 +7,10 @@
 //! | offset | size | content |
 //! |---|---|---|
 //! | 0 | 8 | magic `FURUTA\0S` |
-//! | 8 | 2 | format version, little-endian ([`FORMAT_VERSION`]) |
+//! | 8 | 2 | format version, little-endian ([`FORMAT_VERSION`], [`DRIVE_FORMAT_VERSION`] for a drive FMU) |
 //! | 10 | 2 | reserved, 0 |
 //! | 12 | 4 | payload length n, little-endian |
-//! | 16 | n | payload: the [`Core`] fields, little-endian, in declaration order |
+//! | 16 | n | payload: the [`Core`] fields, little-endian, in declaration order (version 2: then the drive, one byte 1 current or 2 voltage, and its six parameters km, Rm, Lm, wc, i_max, v_max) |
 //! | 16+n | 8 | FNV-1a 64 checksum of bytes 0..16+n, little-endian |
 //!
 //! Reading checks every one of these, then the invariants of the core
@@ -19,21 +19,50 @@
 
 use crate::instance::{Core, Mode};
 use furuta_model::state::N_JOINTS;
-use furuta_model::{DormandPrince, N_PARAMETERS, N_STATES, Parameters, Tolerances};
+use furuta_model::{
+    DormandPrince, Drive, DriveKind, DriveParameters, N_DRIVE_PARAMETERS, N_PARAMETERS, N_STATES, Parameters,
+    Tolerances,
+};
 use thiserror::Error;
 
 /// Magic number at the start of a serialized state.
 pub const MAGIC: [u8; 8] = *b"FURUTA\0S";
 /// Version of the byte format written by this library.
 pub const FORMAT_VERSION: u16 = 1;
+/// Version of the byte format of a drive FMU's state (a current or voltage drive): version
+/// 1's payload followed by the drive and its parameters.
+pub const DRIVE_FORMAT_VERSION: u16 = 2;
+/// The drive's bytes of a version-2 payload: its kind and its parameters.
+const DRIVE_PAYLOAD: usize = 1 + N_DRIVE_PARAMETERS * 8;
 const HEADER: usize = 16;
 /// The [`Core`] fields in bytes: the mode, the parameters, one encoder resolution per
 /// joint, the state, τ, time and start time, stop time and tolerance (a flag byte and
 /// a value each), the integrator's tolerances and step size, and the step grid with
 /// the last successful time.
 const PAYLOAD: usize = 1 + N_PARAMETERS * 8 + N_JOINTS * 4 + N_STATES * 8 + 3 * 8 + 2 * 9 + 3 * 8 + 4 * 8;
-/// Size of a serialized state in bytes.
+/// Size of a serialized state of the torque FMU in bytes.
 pub const SERIALIZED_SIZE: usize = HEADER + PAYLOAD + 8;
+
+/// The format version and payload length of a state of a core with drive `kind`.
+fn layout(kind: DriveKind) -> (u16, usize) {
+    match kind {
+        DriveKind::Torque => (FORMAT_VERSION, PAYLOAD),
+        _ => (DRIVE_FORMAT_VERSION, PAYLOAD + DRIVE_PAYLOAD),
+    }
+}
+
+/// Size in bytes of a serialized state of an FMU with drive `kind`.
+pub fn serialized_size(kind: DriveKind) -> usize {
+    HEADER + layout(kind).1 + 8
+}
+
+fn drive_code(kind: DriveKind) -> u8 {
+    match kind {
+        DriveKind::Torque => 0,
+        DriveKind::Current => 1,
+        DriveKind::Voltage => 2,
+    }
+}
 
 /// Tag of a live [`Snapshot`], to catch a stale or foreign fmi2FMUstate pointer.
 const SNAPSHOT_TAG: u64 = 0x4655_5255_5441_5354;
@@ -79,16 +108,33 @@ pub enum StateError {
     #[error("serialized FMU state has no Furuta magic number")]
     BadMagic,
     /// Written by another version of the format.
-    #[error("serialized FMU state has format version {found}, this FMU reads version {FORMAT_VERSION}")]
+    #[error(
+        "serialized FMU state has format version {found}, this FMU reads version {FORMAT_VERSION} (torque FMU) \
+         or {DRIVE_FORMAT_VERSION} (drive FMU)"
+    )]
     Version {
         /// Version found.
         found: u16,
     },
+    /// A state of an FMU of another drive.
+    #[error("serialized FMU state is one of a {found} FMU, this is a {own} FMU: states of another drive are refused")]
+    Drive {
+        /// The drive of the state (its input: torque, current or voltage).
+        found: &'static str,
+        /// The drive of this instance.
+        own: &'static str,
+    },
     /// A payload length other than this version's.
-    #[error("serialized FMU state payload is {found} bytes, version {FORMAT_VERSION} has {PAYLOAD}")]
+    #[error(
+        "serialized FMU state of format version {version} has a payload of {found} bytes, that version has {expected}"
+    )]
     Length {
+        /// Format version found.
+        version: u16,
         /// Length found.
         found: u32,
+        /// Length of that version's payload.
+        expected: usize,
     },
     /// The bytes were altered.
     #[error("serialized FMU state checksum mismatch: the bytes are corrupted")]
@@ -97,10 +143,12 @@ pub enum StateError {
     #[error("serialized FMU state is inconsistent: {0}")]
     Invalid(&'static str),
     /// A buffer too small to serialize into.
-    #[error("buffer of {len} bytes is too small for the serialized FMU state ({SERIALIZED_SIZE} bytes)")]
+    #[error("buffer of {len} bytes is too small for the serialized FMU state ({size} bytes)")]
     BufferTooSmall {
         /// Bytes given.
         len: usize,
+        /// Bytes needed.
+        size: usize,
     },
 }
 
@@ -185,14 +233,16 @@ impl Reader<'_> {
 /// # Errors
 /// [`StateError::BufferTooSmall`].
 pub fn serialize(core: &Core, out: &mut [u8]) -> Result<(), StateError> {
-    if out.len() < SERIALIZED_SIZE {
-        return Err(StateError::BufferTooSmall { len: out.len() });
+    let (version, payload) = layout(core.drive.kind);
+    let size = HEADER + payload + 8;
+    if out.len() < size {
+        return Err(StateError::BufferTooSmall { len: out.len(), size });
     }
-    let mut w = Writer { buf: &mut out[..SERIALIZED_SIZE], at: 0 };
+    let mut w = Writer { buf: &mut out[..size], at: 0 };
     w.bytes(&MAGIC);
-    w.bytes(&FORMAT_VERSION.to_le_bytes());
+    w.bytes(&version.to_le_bytes());
     w.bytes(&[0, 0]);
-    w.bytes(&(PAYLOAD as u32).to_le_bytes());
+    w.bytes(&(payload as u32).to_le_bytes());
     w.bytes(&[mode_code(core.mode)]);
     for v in core.params.to_array() {
         w.f64(v);
@@ -216,8 +266,14 @@ pub fn serialize(core: &Core, out: &mut [u8]) -> Result<(), StateError> {
     w.bytes(&core.grid_steps.to_le_bytes());
     w.f64(core.grid_step);
     w.f64(core.last_successful_time);
-    debug_assert_eq!(w.at, HEADER + PAYLOAD);
-    let sum = fnv1a_64(&w.buf[..HEADER + PAYLOAD]);
+    if core.drive.kind != DriveKind::Torque {
+        w.bytes(&[drive_code(core.drive.kind)]);
+        for v in core.drive.parameters.to_array() {
+            w.f64(v);
+        }
+    }
+    debug_assert_eq!(w.at, HEADER + payload);
+    let sum = fnv1a_64(&w.buf[..HEADER + payload]);
     w.bytes(&sum.to_le_bytes());
     Ok(())
 }
@@ -234,19 +290,21 @@ pub fn deserialize(bytes: &[u8]) -> Result<Core, StateError> {
         return Err(StateError::BadMagic);
     }
     let version = u16::from_le_bytes([bytes[8], bytes[9]]);
-    if version != FORMAT_VERSION {
-        return Err(StateError::Version { found: version });
-    }
+    let payload = match version {
+        FORMAT_VERSION => PAYLOAD,
+        DRIVE_FORMAT_VERSION => PAYLOAD + DRIVE_PAYLOAD,
+        _ => return Err(StateError::Version { found: version }),
+    };
+    let size = HEADER + payload + 8;
     let len = u32::from_le_bytes([bytes[12], bytes[13], bytes[14], bytes[15]]);
-    if len as usize != PAYLOAD || bytes[10..12] != [0, 0] {
-        return Err(StateError::Length { found: len });
+    if len as usize != payload || bytes[10..12] != [0, 0] {
+        return Err(StateError::Length { version, found: len, expected: payload });
     }
-    if bytes.len() < SERIALIZED_SIZE {
-        return Err(StateError::Truncated { len: bytes.len(), needed: SERIALIZED_SIZE });
+    if bytes.len() < size {
+        return Err(StateError::Truncated { len: bytes.len(), needed: size });
     }
-    let body = &bytes[..HEADER + PAYLOAD];
-    let sum =
-        u64::from_le_bytes(bytes[HEADER + PAYLOAD..SERIALIZED_SIZE].try_into().map_err(|_| StateError::Checksum)?);
+    let body = &bytes[..HEADER + payload];
+    let sum = u64::from_le_bytes(bytes[HEADER + payload..size].try_into().map_err(|_| StateError::Checksum)?);
     if fnv1a_64(body) != sum {
         return Err(StateError::Checksum);
     }
@@ -272,7 +330,19 @@ pub fn deserialize(bytes: &[u8]) -> Result<Core, StateError> {
     let grid_steps = u64::from_le_bytes(r.take());
     let grid_step = r.f64();
     let last_successful_time = r.f64();
+    let drive = if version == DRIVE_FORMAT_VERSION {
+        let [code] = r.take();
+        let kind = match code {
+            1 => DriveKind::Current,
+            2 => DriveKind::Voltage,
+            _ => return Err(StateError::Invalid("drive")),
+        };
+        Drive { kind, parameters: DriveParameters::from_array(core::array::from_fn(|_| r.f64())) }
+    } else {
+        Drive::TORQUE
+    };
     let core = Core {
+        drive,
         mode,
         params,
         cpr,
@@ -329,8 +399,13 @@ mod tests {
         assert!(matches!(deserialize(&b[..3]), Err(StateError::Truncated { .. })));
         assert!(matches!(deserialize(&[0x55; SERIALIZED_SIZE]), Err(StateError::BadMagic)));
         let mut v = b.clone();
+        v[8] = 3;
+        assert_eq!(deserialize(&v), Err(StateError::Version { found: 3 }));
+        // Version 2 is the drive FMUs' format: a version-1 payload under its number is too short.
         v[8] = 2;
-        assert_eq!(deserialize(&v), Err(StateError::Version { found: 2 }));
+        assert!(
+            matches!(deserialize(&v), Err(StateError::Length { version: 2, found, .. }) if found as usize == PAYLOAD)
+        );
         let mut v = b.clone();
         v[12] = 1;
         assert!(matches!(deserialize(&v), Err(StateError::Length { .. })));

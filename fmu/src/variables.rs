@@ -8,7 +8,10 @@
 //! the modelDescription.xml writer walks it, so the two cannot disagree.
 
 use furuta_model::state::{self, N_JOINTS, STATES};
-use furuta_model::{N_PARAMETERS, N_STATES, PARAMETERS, ParameterFile, ParameterId, Parameters, State};
+use furuta_model::{
+    DRIVE_PARAMETERS, Drive, DriveKind, DriveParameterId, N_PARAMETERS, N_STATES, PARAMETERS, ParameterFile,
+    ParameterId, Parameters, State,
+};
 
 /// FMI 2.0 base type of a variable.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -92,8 +95,15 @@ fmi_names!(Initial { Exact => "exact", Calculated => "calculated" });
 pub enum Slot {
     /// Simulation time t \[s\].
     Time,
-    /// Motor torque τ [N·m].
+    /// The input u: the motor torque τ [N·m] of the torque FMU, the current command [A] of a
+    /// current-drive FMU, the voltage [V] of a voltage-drive FMU.
     Tau,
+    /// Drive parameter (km, Rm, i_max, v_max) of a drive FMU.
+    DriveParameter(DriveParameterId),
+    /// Motor current i [A] of a drive FMU (an output).
+    Current,
+    /// Torque τ [N·m] the drive puts on the arm (an output of a drive FMU).
+    Torque,
     /// Model parameter.
     Parameter(ParameterId),
     /// State component, index into x = (θ0, θ̇0, θ1, θ̇1) ([`STATES`]).
@@ -146,6 +156,8 @@ pub struct Defaults {
     pub parameters: Parameters,
     /// Encoder resolution of joint j (0 the arm, 1 the pendulum) [lines per revolution, before ×4 decoding].
     pub cpr: [i32; N_JOINTS],
+    /// The drive between the FMU's input and the arm ([`Drive::TORQUE`]: the input is the torque).
+    pub drive: Drive,
 }
 
 impl Defaults {
@@ -158,19 +170,19 @@ impl Defaults {
     /// names them ([`DEFAULT_CPR`] otherwise).
     pub fn from_file(file: &ParameterFile) -> Self {
         let cpr = core::array::from_fn(|j| file.cpr[j].unwrap_or(DEFAULT_CPR[j]));
-        Self { parameters: file.parameters, cpr }
+        Self { parameters: file.parameters, cpr, drive: file.drive }
     }
 
     /// As a parameter file that names every parameter and both encoder resolutions.
     pub fn to_file(&self) -> ParameterFile {
-        ParameterFile { parameters: self.parameters, cpr: self.cpr.map(Some), drive: furuta_model::Drive::TORQUE }
+        ParameterFile { parameters: self.parameters, cpr: self.cpr.map(Some), drive: self.drive }
     }
 }
 
 impl From<Parameters> for Defaults {
     /// `parameters` with the default encoders ([`DEFAULT_CPR`]).
     fn from(parameters: Parameters) -> Self {
-        Self { parameters, cpr: DEFAULT_CPR }
+        Self { parameters, cpr: DEFAULT_CPR, drive: Drive::TORQUE }
     }
 }
 
@@ -404,15 +416,136 @@ pub(crate) const VARIABLES: [Variable; N_VARIABLES] = {
     v
 };
 
-/// Every variable of the FMU, in the order of modelDescription.xml.
+/// The drive parameters a drive FMU of `kind` has as variables, in table order: those the
+/// four-state model uses (km, Rm, v_max for the voltage drive; km, i_max for the current
+/// drive). Lm and wc are 0 in these FMUs (no current state).
+pub const fn drive_parameter_ids(kind: DriveKind) -> &'static [DriveParameterId] {
+    match kind {
+        DriveKind::Torque => &[],
+        DriveKind::Current => &[DriveParameterId::Km, DriveParameterId::IMax],
+        DriveKind::Voltage => &[DriveParameterId::Km, DriveParameterId::Rm, DriveParameterId::VMax],
+    }
+}
+
+const fn drive_input(vr: u32, kind: DriveKind) -> Variable {
+    let (name, unit, description) = match kind {
+        DriveKind::Voltage => (
+            "voltage",
+            "V",
+            "Voltage applied to the motor (clamped at +-v_max), held constant over each communication step",
+        ),
+        _ => (
+            "current_command",
+            "A",
+            "Current command of the servo drive (clamped at +-i_max), held constant over each communication step",
+        ),
+    };
+    Variable { name, unit: Some(unit), description, ..tau(vr) }
+}
+
+const fn drive_param(vr: u32, id: DriveParameterId) -> Variable {
+    let p = &DRIVE_PARAMETERS[id as usize];
+    Variable {
+        name: p.name,
+        value_reference: vr,
+        ty: VarType::Real,
+        causality: Causality::Parameter,
+        variability: Variability::Tunable,
+        initial: Some(Initial::Exact),
+        unit: Some(p.unit),
+        min: Some(0.0),
+        min_exclusive: !p.min_inclusive,
+        description: p.description,
+        slot: Slot::DriveParameter(id),
+    }
+}
+
+const fn drive_output(vr: u32, slot: Slot) -> Variable {
+    let (name, unit, description) = match slot {
+        Slot::Current => ("current", "A", "Motor current i"),
+        _ => ("tau", "N.m", "Motor torque on the arm, km*i"),
+    };
+    Variable {
+        name,
+        value_reference: vr,
+        ty: VarType::Real,
+        causality: Causality::Output,
+        variability: Variability::Continuous,
+        initial: Some(Initial::Calculated),
+        unit: Some(unit),
+        min: None,
+        min_exclusive: false,
+        description,
+        slot,
+    }
+}
+
+/// Number of variables of a drive FMU of `kind`: those of the torque FMU, its drive
+/// parameters, the motor current and the torque.
+const fn n_drive_variables(kind: DriveKind) -> usize {
+    N_VARIABLES + drive_parameter_ids(kind).len() + 2
+}
+
+/// The variables of a drive FMU: the torque FMU's with the input (value reference 1)
+/// renamed to the drive's command, then the drive parameters, `current` and `tau` (outputs).
+const fn drive_table<const N: usize>(kind: DriveKind) -> [Variable; N] {
+    let mut v = [TIME; N];
+    let mut k = 0;
+    while k < N_VARIABLES {
+        v[k] = VARIABLES[k];
+        k += 1;
+    }
+    v[1] = drive_input(1, kind);
+    let ids = drive_parameter_ids(kind);
+    let mut i = 0;
+    while i < ids.len() {
+        v[k] = drive_param(k as u32, ids[i]);
+        (k, i) = (k + 1, i + 1);
+    }
+    v[k] = drive_output(k as u32, Slot::Current);
+    v[k + 1] = drive_output(k as u32 + 1, Slot::Torque);
+    assert!(k + 2 == N);
+    v
+}
+
+/// The variables of the current-drive FMU.
+pub(crate) const CURRENT_VARIABLES: [Variable; n_drive_variables(DriveKind::Current)] = drive_table(DriveKind::Current);
+
+/// The variables of the voltage-drive FMU.
+pub(crate) const VOLTAGE_VARIABLES: [Variable; n_drive_variables(DriveKind::Voltage)] = drive_table(DriveKind::Voltage);
+
+/// Every variable of the torque FMU, in the order of modelDescription.xml.
 pub fn variables() -> &'static [Variable] {
     &VARIABLES
 }
 
-/// The variable of type `ty` with value reference `vr`, if there is one.
-#[inline]
+/// Every variable of the FMU of drive `kind` (input u the torque, the current command or the voltage).
+pub fn variables_for(kind: DriveKind) -> &'static [Variable] {
+    match kind {
+        DriveKind::Torque => &VARIABLES,
+        DriveKind::Current => &CURRENT_VARIABLES,
+        DriveKind::Voltage => &VOLTAGE_VARIABLES,
+    }
+}
+
+/// The variable of type `ty` with value reference `vr` of the torque FMU, if there is one.
+#[cfg(test)]
 pub fn lookup(ty: VarType, vr: u32) -> Option<&'static Variable> {
-    VARIABLES.get(vr as usize).filter(|v| v.ty == ty && v.value_reference == vr)
+    lookup_for(DriveKind::Torque, ty, vr)
+}
+
+/// The variable of type `ty` with value reference `vr` of the FMU of drive `kind`, if there is one.
+#[inline]
+pub fn lookup_for(kind: DriveKind, ty: VarType, vr: u32) -> Option<&'static Variable> {
+    variables_for(kind).get(vr as usize).filter(|v| v.ty == ty && v.value_reference == vr)
+}
+
+/// The table `v` belongs to (the torque FMU's for a variable of none of them).
+fn table_of(v: &Variable) -> &'static [Variable] {
+    let tables = DriveKind::ALL.map(variables_for);
+    let at = |t: &'static [Variable]| t.get(v.value_reference as usize);
+    let same = tables.iter().copied().find(|&t| at(t).is_some_and(|w| core::ptr::eq(w, v)));
+    same.or_else(|| tables.iter().copied().find(|&t| at(t) == Some(v))).unwrap_or(&VARIABLES)
 }
 
 /// A start value as written into the XML.
@@ -431,6 +564,8 @@ impl Variable {
         match self.slot {
             Slot::Time | Slot::Energy | Slot::Counts(_) | Slot::Derivative(_) => None,
             Slot::Tau => Some(StartValue::Real(0.0)),
+            Slot::Current | Slot::Torque => None,
+            Slot::DriveParameter(id) => Some(StartValue::Real(defaults.drive.parameters[id])),
             Slot::Parameter(id) => Some(StartValue::Real(defaults.parameters[id])),
             Slot::State(i) => Some(StartValue::Real(DEFAULT_STATE[i])),
             Slot::Cpr(i) => Some(StartValue::Integer(defaults.cpr[i])),
@@ -446,7 +581,7 @@ impl Variable {
     /// (the XML's `derivative` attribute names that variable's index).
     pub fn derivative_of(&self) -> Option<&'static Variable> {
         match self.slot {
-            Slot::Derivative(i) => VARIABLES.iter().find(|v| v.slot == Slot::State(i)),
+            Slot::Derivative(i) => table_of(self).iter().find(|v| v.slot == Slot::State(i)),
             _ => None,
         }
     }
@@ -471,8 +606,22 @@ impl Variable {
         let init = phase == Phase::Initialization;
         let states = |ids: &[usize]| ids.iter().map(|&i| Slot::State(i)).collect::<Vec<_>>();
         let params = |ids: &[P]| ids.iter().map(|&id| Slot::Parameter(id)).collect::<Vec<_>>();
+        let table = table_of(self);
+        let drive_params = || table.iter().filter(|v| matches!(v.slot, Slot::DriveParameter(_))).map(|v| v.slot);
+        let back_emf = table.iter().any(|v| v.slot == Slot::DriveParameter(DriveParameterId::Rm));
         let mut slots: Vec<Slot> = match self.slot {
             Slot::State(_) if self.causality == Causality::Output => Vec::new(),
+            // i = clamp(u)  or  i = (clamp(u) - km*omega0)/Rm, and tau = km*i.
+            Slot::Current | Slot::Torque => {
+                let mut d = vec![Slot::Tau];
+                if back_emf {
+                    d.push(Slot::State(OMEGA0));
+                }
+                if init {
+                    d.extend(drive_params());
+                }
+                d
+            }
             Slot::Energy => {
                 let mut d = states(&[OMEGA0, THETA1, OMEGA1]);
                 if init {
@@ -497,13 +646,14 @@ impl Variable {
                 d.push(Slot::Tau);
                 if init {
                     d.extend(PARAMETERS.iter().map(|p| Slot::Parameter(p.id)));
+                    d.extend(drive_params());
                 }
                 d
             }
             _ => return None,
         };
-        slots.sort_by_key(|s| VARIABLES.iter().position(|v| v.slot == *s));
-        Some(slots.iter().filter_map(|s| VARIABLES.iter().find(|v| v.slot == *s)).collect())
+        slots.sort_by_key(|s| table.iter().position(|v| v.slot == *s));
+        Some(slots.iter().filter_map(|s| table.iter().find(|v| v.slot == *s)).collect())
     }
 }
 

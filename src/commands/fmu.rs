@@ -47,8 +47,14 @@ pub fn load_defaults(path: Option<&Path>) -> Result<Defaults> {
     let Some(path) = path else { return Ok(Defaults::table1()) };
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     furuta_ident::inputs::note(path);
-    let file =
-        furuta_model::ParameterFile::torque_from_toml_str(&text).with_context(|| format!("{}", path.display()))?;
+    let file = furuta_model::ParameterFile::from_toml_str(&text).with_context(|| format!("{}", path.display()))?;
+    if let Err(e) = file.drive.validate() {
+        bail!(
+            "{}: {e}; the FMU has the {} drive without a current state only (wc = 0, Lm = 0)",
+            path.display(),
+            file.drive.kind
+        );
+    }
     Ok(Defaults::from_file(&file))
 }
 

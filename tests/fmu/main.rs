@@ -10,6 +10,7 @@
 mod support;
 
 mod bad_input;
+mod drive;
 mod fuzz;
 mod instantiate;
 mod lifecycle;

@@ -11,7 +11,7 @@
 
 use furuta_fmu::{
     Category, Causality, DEFAULT_TOLERANCE, Defaults, Initial, MODEL_IDENTIFIER, Phase, Slot, StartValue, VarType,
-    Variable, guid_for, variables,
+    Variable, guid_for, variables_for,
 };
 use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
@@ -24,31 +24,39 @@ const DEFAULT_STOP_TIME: f64 = 3.0;
 /// DefaultExperiment: communication step \[s\].
 const DEFAULT_STEP_SIZE: f64 = 1e-3;
 
-/// SI base-unit exponents of a unit: (kg, m, s, rad).
+/// SI base-unit exponents of a unit: (kg, m, s, A, rad).
 struct UnitDef {
     name: &'static str,
     kg: i32,
     m: i32,
     s: i32,
+    a: i32,
     rad: i32,
 }
 
-const UNITS: [UnitDef; 11] = [
-    UnitDef { name: "s", kg: 0, m: 0, s: 1, rad: 0 },
-    UnitDef { name: "rad", kg: 0, m: 0, s: 0, rad: 1 },
-    UnitDef { name: "rad/s", kg: 0, m: 0, s: -1, rad: 1 },
-    UnitDef { name: "rad/s2", kg: 0, m: 0, s: -2, rad: 1 },
-    UnitDef { name: "N.m", kg: 1, m: 2, s: -2, rad: 0 },
-    UnitDef { name: "N.m.s/rad", kg: 1, m: 2, s: -1, rad: -1 },
-    UnitDef { name: "kg.m2", kg: 1, m: 2, s: 0, rad: 0 },
-    UnitDef { name: "kg", kg: 1, m: 0, s: 0, rad: 0 },
-    UnitDef { name: "m", kg: 0, m: 1, s: 0, rad: 0 },
-    UnitDef { name: "m/s2", kg: 0, m: 1, s: -2, rad: 0 },
-    UnitDef { name: "J", kg: 1, m: 2, s: -2, rad: 0 },
+const UNITS: [UnitDef; 15] = [
+    UnitDef { name: "s", kg: 0, m: 0, s: 1, a: 0, rad: 0 },
+    UnitDef { name: "rad", kg: 0, m: 0, s: 0, a: 0, rad: 1 },
+    UnitDef { name: "rad/s", kg: 0, m: 0, s: -1, a: 0, rad: 1 },
+    UnitDef { name: "rad/s2", kg: 0, m: 0, s: -2, a: 0, rad: 1 },
+    UnitDef { name: "N.m", kg: 1, m: 2, s: -2, a: 0, rad: 0 },
+    UnitDef { name: "N.m.s/rad", kg: 1, m: 2, s: -1, a: 0, rad: -1 },
+    UnitDef { name: "kg.m2", kg: 1, m: 2, s: 0, a: 0, rad: 0 },
+    UnitDef { name: "kg", kg: 1, m: 0, s: 0, a: 0, rad: 0 },
+    UnitDef { name: "m", kg: 0, m: 1, s: 0, a: 0, rad: 0 },
+    UnitDef { name: "m/s2", kg: 0, m: 1, s: -2, a: 0, rad: 0 },
+    UnitDef { name: "J", kg: 1, m: 2, s: -2, a: 0, rad: 0 },
+    UnitDef { name: "A", kg: 0, m: 0, s: 0, a: 1, rad: 0 },
+    UnitDef { name: "V", kg: 1, m: 2, s: -3, a: -1, rad: 0 },
+    UnitDef { name: "Ohm", kg: 1, m: 2, s: -3, a: -2, rad: 0 },
+    UnitDef { name: "N.m/A", kg: 1, m: 2, s: -2, a: -1, rad: 0 },
 ];
 
 /// Shortest decimal that reads back as the same `f64`, in xs:double syntax.
 pub(crate) fn xml_double(v: f64) -> String {
+    if v.is_infinite() {
+        return if v > 0.0 { "INF".into() } else { "-INF".into() };
+    }
     let a = v.abs();
     if a == 0.0 || (1e-3..1e7).contains(&a) { format!("{v}") } else { format!("{v:e}") }
 }
@@ -108,10 +116,11 @@ fn write(params: &Defaults) -> io::Result<Vec<u8>> {
     )))?;
 
     w.write_event(Event::Start(BytesStart::new("UnitDefinitions")))?;
-    for u in &UNITS {
+    let table = variables_for(params.drive.kind);
+    for u in UNITS.iter().filter(|u| table.iter().any(|v| v.unit == Some(u.name))) {
         w.write_event(Event::Start(BytesStart::new("Unit").with_attributes([("name", u.name)])))?;
         let mut base = BytesStart::new("BaseUnit");
-        for (name, e) in [("kg", u.kg), ("m", u.m), ("s", u.s), ("rad", u.rad)] {
+        for (name, e) in [("kg", u.kg), ("m", u.m), ("s", u.s), ("A", u.a), ("rad", u.rad)] {
             if e != 0 {
                 base.push_attribute((name, e.to_string().as_str()));
             }
@@ -143,15 +152,15 @@ fn write(params: &Defaults) -> io::Result<Vec<u8>> {
     ])))?;
 
     w.write_event(Event::Start(BytesStart::new("ModelVariables")))?;
-    for v in variables() {
+    for v in table {
         write_variable(&mut w, v, params)?;
     }
     w.write_event(Event::End(BytesEnd::new("ModelVariables")))?;
 
     w.write_event(Event::Start(BytesStart::new("ModelStructure")))?;
-    let outputs = variables().iter().filter(|v| v.causality == Causality::Output);
-    let derivatives = variables().iter().filter(|v| matches!(v.slot, Slot::Derivative(_)));
-    let initial = variables().iter().filter(|v| {
+    let outputs = table.iter().filter(|v| v.causality == Causality::Output);
+    let derivatives = table.iter().filter(|v| matches!(v.slot, Slot::Derivative(_)));
+    let initial = table.iter().filter(|v| {
         v.initial == Some(Initial::Calculated)
             && (v.causality == Causality::Output || matches!(v.slot, Slot::Derivative(_)))
     });
@@ -223,6 +232,7 @@ fn write_variable(w: &mut Writer<Vec<u8>>, v: &Variable, params: &Defaults) -> i
 #[cfg(test)]
 mod tests {
     use super::*;
+    use furuta_fmu::variables;
     use furuta_model::table1;
 
     #[test]

@@ -11,7 +11,7 @@
 //! same bytes.
 
 use crate::description::{model_description, xml_double};
-use furuta_fmu::{Causality, Defaults, MODEL_IDENTIFIER, PARAMETER_FILE, StartValue, Variability, variables};
+use furuta_fmu::{Causality, Defaults, MODEL_IDENTIFIER, PARAMETER_FILE, StartValue, Variability, variables_for};
 use furuta_model::ModelError;
 use std::io::{Cursor, Write};
 use std::path::{Path, PathBuf};
@@ -107,7 +107,7 @@ fn escape(s: &str) -> String {
 /// documentation/index.html: the variables, generated from the same table.
 fn documentation(params: &Defaults) -> String {
     let mut rows = String::new();
-    for v in variables() {
+    for v in variables_for(params.drive.kind) {
         let start = match v.start(params) {
             Some(StartValue::Real(s)) => xml_double(s),
             Some(StartValue::Integer(s)) => s.to_string(),

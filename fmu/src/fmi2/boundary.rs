@@ -508,8 +508,8 @@ pub(crate) unsafe fn serialized_size(c: Fmi2Component, state: Fmi2FMUstate, size
     // SAFETY: forwarded from the caller.
     unsafe {
         call(c, F, |_| {
-            snapshot(state, F)?;
-            *out(size, F, "size")? = state::SERIALIZED_SIZE;
+            let kind = snapshot(state, F)?.core.drive.kind;
+            *out(size, F, "size")? = state::serialized_size(kind);
             Ok(())
         })
     }
@@ -544,10 +544,15 @@ pub(crate) unsafe fn deserialize(
     const F: &str = "fmi2DeSerializeFMUstate";
     // SAFETY: forwarded from the caller.
     unsafe {
-        call(c, F, |_| {
+        call(c, F, |inst| {
             let slot = out(state, F, "FMUstate")?;
             let buf = slice(bytes.cast::<u8>(), size, F, "serializedState")?;
             let core = state::deserialize(buf)?;
+            let own = inst.drive_kind();
+            if core.drive.kind != own {
+                let input = |k: furuta_model::DriveKind| k.input_name();
+                return Err(state::StateError::Drive { found: input(core.drive.kind), own: input(own) }.into());
+            }
             *slot = Box::into_raw(Box::new(Snapshot::new(core))).cast::<c_void>();
             Ok(())
         })

@@ -4,7 +4,7 @@
 use crate::error::FmiError;
 use crate::variables::{DEFAULT_CPR, DEFAULT_STATE, ENCODERS};
 use furuta_model::state::N_JOINTS;
-use furuta_model::{DormandPrince, Parameters, State, Tolerances};
+use furuta_model::{DormandPrince, Drive, Parameters, State, Tolerances};
 
 /// The interface an instance was created for (fmi2Instantiate's fmuType).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -81,8 +81,10 @@ pub struct Core {
     pub cpr: [i32; N_JOINTS],
     /// State x = (θ0 \[rad\], θ̇0 [rad/s], θ1 \[rad\], θ̇1 [rad/s]).
     pub x: State,
-    /// Motor torque τ [N·m].
+    /// The input u: motor torque τ [N·m] (torque FMU), current command [A] or voltage [V] (drive FMUs).
     pub tau: f64,
+    /// The drive between the input and the arm, with its parameters (km, Rm, i_max, v_max).
+    pub drive: Drive,
     /// Current time \[s\].
     pub time: f64,
     /// Start time from fmi2SetupExperiment \[s\].
@@ -112,6 +114,7 @@ impl Core {
             cpr: DEFAULT_CPR,
             x: DEFAULT_STATE,
             tau: 0.0,
+            drive: Drive::TORQUE,
             time: 0.0,
             start_time: 0.0,
             stop_time: None,
@@ -126,7 +129,7 @@ impl Core {
 
     /// A freshly instantiated core with the parameters and encoder resolutions of `defaults`.
     pub fn with_defaults(defaults: &crate::variables::Defaults) -> Self {
-        Self { cpr: defaults.cpr, ..Self::new(defaults.parameters) }
+        Self { cpr: defaults.cpr, drive: defaults.drive, ..Self::new(defaults.parameters) }
     }
 
     /// Checks the invariants every core must satisfy (used on deserialized bytes).
@@ -135,6 +138,7 @@ impl Core {
     /// The first violated invariant.
     pub fn validate(&self) -> Result<(), FmiError> {
         self.params.validate()?;
+        self.drive.validate()?;
         for (i, &c) in self.cpr.iter().enumerate() {
             if c <= 0 {
                 return Err(FmiError::InvalidCpr { name: ENCODERS[i].cpr, value: c });

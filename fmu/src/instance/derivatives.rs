@@ -15,7 +15,8 @@ use furuta_model::Dual as DualN;
 type Dual = DualN<1>;
 use crate::error::FmiError;
 use crate::variables::{self, Causality, Slot, VarType};
-use furuta_model::{N_STATES, Real, energy, state_derivative};
+use furuta_model::state::OMEGA0;
+use furuta_model::{Drive, N_STATES, Real, driven_derivative, energy};
 
 impl Instance {
     /// fmi2GetDirectionalDerivative: `dv_unknown[i]` = Σ_j ∂unknown_i/∂known_j · `dv_known[j]`.
@@ -49,7 +50,7 @@ impl Instance {
         let mut seed_x = [0.0; N_STATES];
         let mut seed_tau = 0.0;
         for (&vr, &dv) in knowns.iter().zip(dv_known) {
-            let v = variables::lookup(VarType::Real, vr)
+            let v = variables::lookup_for(c.drive.kind, VarType::Real, vr)
                 .ok_or(FmiError::UnknownValueReference { vr, ty: VarType::Real })?;
             if !dv.is_finite() {
                 return Err(FmiError::NonFinite { name: v.name, value: dv });
@@ -61,15 +62,18 @@ impl Instance {
             }
         }
         let p = c.params.map(Dual::cst);
+        let drive = Drive { kind: c.drive.kind, parameters: c.drive.parameters.map(Dual::cst) };
         let x: [Dual; N_STATES] = core::array::from_fn(|i| Dual { re: c.x[i], du: [seed_x[i]] });
         let tau = Dual { re: c.tau, du: [seed_tau] };
         let mut dx: Option<[Dual; N_STATES]> = None;
         let mut e: Option<Dual> = None;
         for (&vr, out) in unknowns.iter().zip(dv_unknown.iter_mut()) {
-            let v = variables::lookup(VarType::Real, vr)
+            let v = variables::lookup_for(c.drive.kind, VarType::Real, vr)
                 .ok_or(FmiError::UnknownValueReference { vr, ty: VarType::Real })?;
             let d = match v.slot {
-                Slot::Derivative(i) => dx.get_or_insert_with(|| state_derivative(&p, &x, tau))[i].du[0],
+                Slot::Derivative(i) => dx.get_or_insert_with(|| driven_derivative(&p, &drive, &x, tau))[i].du[0],
+                Slot::Torque => drive.torque(tau, x[OMEGA0]).du[0],
+                Slot::Current => drive.current(tau, x[OMEGA0]).map_or(f64::NAN, |i| i.du[0]),
                 Slot::State(i) if v.causality == Causality::Output => x[i].du[0],
                 Slot::Energy => e.get_or_insert_with(|| energy(&p, &x)).du[0],
                 _ => return Err(FmiError::NotDifferentiable { name: v.name, role: "an unknown" }),

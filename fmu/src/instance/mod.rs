@@ -84,18 +84,32 @@ impl Instance {
                 args.fmu_type
             ));
         };
-        if !crate::structure_matches(args.guid) {
+        let Some(guid_drive) = crate::guid::drive_of_guid(args.guid) else {
             let own = crate::guid();
             return fail(format!(
                 "fmuGUID {} is not a GUID of this FMU's interface (they begin {}, as {own} does)",
                 args.guid,
                 &own[..19]
             ));
-        }
+        };
         let (defaults, source) = match resources::load_parameters(args.resource_location) {
             Ok(v) => v,
             Err(reason) => return fail(format!("bad parameter file: {reason}")),
         };
+        let kind = defaults.drive.kind;
+        if guid_drive != kind {
+            let own = crate::guid::guid_of(kind);
+            return fail(format!(
+                "fmuGUID {} is the GUID of a {guid_drive}-drive FMU, but the parameters ({}) give a {kind} drive, \
+                 whose GUIDs begin {}",
+                args.guid,
+                match &source {
+                    ParameterSource::File(path) => path.display().to_string(),
+                    ParameterSource::Defaults(why) => why.clone(),
+                },
+                &own[..19]
+            ));
+        }
         let inst = Instance {
             name: args.name.to_string(),
             logger,
@@ -110,6 +124,11 @@ impl Instance {
             ParameterSource::Defaults(why) => inst.note(&format!("{why}: using the Table I defaults")),
         }
         Ok(inst)
+    }
+
+    /// The drive of this instance's FMU (its input: torque, current command or voltage).
+    pub fn drive_kind(&self) -> furuta_model::DriveKind {
+        self.core.drive.kind
     }
 
     /// The current mode.
@@ -252,6 +271,13 @@ impl Instance {
                 name: "FMU state",
                 value: f64::NAN,
                 reason: "was taken from an unusable instance",
+            });
+        }
+        if core.drive.kind != self.core.drive.kind {
+            return Err(FmiError::InvalidSetting {
+                name: "FMU state",
+                value: f64::NAN,
+                reason: "was taken from an FMU of another drive (torque, current or voltage input)",
             });
         }
         if core.mode.interface().is_some_and(|i| i != self.interface) {

@@ -10,7 +10,7 @@
 use super::Instance;
 use super::core_state::{Interface, Mode};
 use crate::error::FmiError;
-use furuta_model::{N_STATES, State, state_derivative};
+use furuta_model::{N_STATES, State, driven_derivative};
 
 /// What fmi2NewDiscreteStates reports (fmi2EventInfo).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -49,7 +49,7 @@ impl Instance {
     /// A component that is not finite (states or a torque so large that the
     /// accelerations overflow): never NaN or infinity handed out with fmi2OK.
     pub(super) fn derivatives(&self) -> Result<State, FmiError> {
-        let dx = state_derivative(&self.core.params, &self.core.x, self.core.tau);
+        let dx = driven_derivative(&self.core.params, &self.core.drive, &self.core.x, self.core.tau);
         match dx.iter().position(|d| !d.is_finite()) {
             Some(i) => Err(FmiError::NonFinite { name: crate::variables::derivative_name(i), value: dx[i] }),
             None => Ok(dx),
@@ -222,7 +222,7 @@ mod tests {
         inst.set_real(&[vr("tau")], &[0.17]).unwrap();
         let mut dx = [0.0; N_STATES];
         inst.get_derivatives(&mut dx).unwrap();
-        assert_eq!(dx, state_derivative(&furuta_model::table1(), &x, 0.17));
+        assert_eq!(dx, furuta_model::state_derivative(&furuta_model::table1(), &x, 0.17));
         let mut via_vr = [0.0; 2];
         inst.get_real(&[vr("der(omega0)"), vr("der(theta1)")], &mut via_vr).unwrap();
         assert_eq!(via_vr, [dx[OMEGA0], dx[THETA1]]);

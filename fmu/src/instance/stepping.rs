@@ -5,7 +5,7 @@ use super::Instance;
 use super::core_state::{Interface, Mode, TIME_EPS, time_close};
 use crate::error::FmiError;
 use crate::fmi2::types::Status;
-use furuta_model::state_derivative;
+use furuta_model::driven_derivative;
 
 /// Integrator tolerance when fmi2SetupExperiment does not define one (the DefaultExperiment's).
 pub const DEFAULT_TOLERANCE: f64 = 1e-8;
@@ -49,9 +49,9 @@ impl Instance {
             }
             end = end.min(stop);
         }
-        let (p, tau) = (c.params, c.tau);
+        let (p, drive, u) = (c.params, c.drive, c.tau);
         let mut x = c.x;
-        match c.integrator.integrate(|x| state_derivative(&p, x, tau), &mut x, c.time, end) {
+        match c.integrator.integrate(|x| driven_derivative(&p, &drive, x, u), &mut x, c.time, end) {
             Ok(()) => {
                 c.x = x;
                 c.time = end;

@@ -5,7 +5,7 @@ use super::Instance;
 use super::core_state::Mode;
 use crate::error::FmiError;
 use crate::variables::{self, Causality, Initial, Slot, VarType, Variability, Variable};
-use furuta_model::{energy, state};
+use furuta_model::{DriveKind, energy, state};
 
 impl Instance {
     /// fmi2GetReal.
@@ -16,7 +16,7 @@ impl Instance {
         self.require_get("fmi2GetReal")?;
         let c = &self.core;
         for (&vr, out) in vrs.iter().zip(values.iter_mut()) {
-            let v = lookup(VarType::Real, vr)?;
+            let v = lookup(c.drive.kind, VarType::Real, vr)?;
             *out = match v.slot {
                 Slot::Time => c.time,
                 Slot::Tau => c.tau,
@@ -28,6 +28,12 @@ impl Instance {
                     e => return Err(FmiError::NonFinite { name: v.name, value: e }),
                 },
                 Slot::Derivative(i) => self.derivatives()?[i],
+                Slot::DriveParameter(id) => c.drive.parameters[id],
+                Slot::Current => {
+                    let i = c.drive.current(c.tau, c.x[state::OMEGA0]).unwrap_or(f64::NAN);
+                    finite(v.name, i)?
+                }
+                Slot::Torque => finite(v.name, c.drive.torque(c.tau, c.x[state::OMEGA0]))?,
                 Slot::Cpr(_) | Slot::Counts(_) => {
                     return Err(FmiError::UnknownValueReference { vr, ty: VarType::Real });
                 }
@@ -44,7 +50,7 @@ impl Instance {
         self.require_get("fmi2GetInteger")?;
         let c = &self.core;
         for (&vr, out) in vrs.iter().zip(values.iter_mut()) {
-            let v = lookup(VarType::Integer, vr)?;
+            let v = lookup(c.drive.kind, VarType::Integer, vr)?;
             *out = match v.slot {
                 Slot::Cpr(i) => c.cpr[i],
                 Slot::Counts(i) => variables::quadrature_count(c.x[state::angle(i)], c.cpr[i])
@@ -109,7 +115,7 @@ impl Instance {
         self.require_set("fmi2SetReal")?;
         let mut next = self.core;
         for (&vr, &value) in vrs.iter().zip(values) {
-            let v = lookup(VarType::Real, vr)?;
+            let v = lookup(next.drive.kind, VarType::Real, vr)?;
             self.settable(v)?;
             if !value.is_finite() {
                 return Err(FmiError::NonFinite { name: v.name, value });
@@ -118,6 +124,10 @@ impl Instance {
                 Slot::Tau => next.tau = value,
                 Slot::Parameter(id) => next.params.set_id(id, value)?,
                 Slot::State(i) => next.x[i] = value,
+                Slot::DriveParameter(id) => {
+                    next.drive.parameters[id] = value;
+                    next.drive.validate()?;
+                }
                 _ => return Err(FmiError::NotSettable { name: v.name, mode: self.core.mode }),
             }
         }
@@ -133,7 +143,7 @@ impl Instance {
         self.require_set("fmi2SetInteger")?;
         let mut next = self.core;
         for (&vr, &value) in vrs.iter().zip(values) {
-            let v = lookup(VarType::Integer, vr)?;
+            let v = lookup(next.drive.kind, VarType::Integer, vr)?;
             self.settable(v)?;
             match v.slot {
                 Slot::Cpr(i) if value > 0 => next.cpr[i] = value,
@@ -163,8 +173,13 @@ impl Instance {
     }
 }
 
-fn lookup(ty: VarType, vr: u32) -> Result<&'static Variable, FmiError> {
-    variables::lookup(ty, vr).ok_or(FmiError::UnknownValueReference { vr, ty })
+fn lookup(kind: DriveKind, ty: VarType, vr: u32) -> Result<&'static Variable, FmiError> {
+    variables::lookup_for(kind, ty, vr).ok_or(FmiError::UnknownValueReference { vr, ty })
+}
+
+/// `value` if finite, else the error naming the output `name`: never inf or NaN with fmi2OK.
+fn finite(name: &'static str, value: f64) -> Result<f64, FmiError> {
+    if value.is_finite() { Ok(value) } else { Err(FmiError::NonFinite { name, value }) }
 }
 
 #[cfg(test)]
