@@ -99,8 +99,8 @@ fn commands_that_take_torque_drives_only_refuse_a_drive_at_its_key() {
     ok(&furuta(&["synth", "--duration", "1", "-o", p(&log)]));
     let fmu = dir.path().join("rig.fmu");
     let html = dir.path().join("rig.html");
-    let commands: [Vec<&str>; 6] = [
-        vec!["fmu", "-o", p(&fmu)],
+    // `furuta fmu` exports drive FMUs (tests/cli/fmu_drive.rs).
+    let commands: [Vec<&str>; 5] = [
         vec!["identify", p(&log)],
         vec!["validate", p(&log)],
         vec!["synth", "--duration", "1"],

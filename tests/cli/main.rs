@@ -11,6 +11,7 @@ mod arm_locked_l1;
 mod drive;
 mod error_names;
 mod examples_run;
+mod fmu_drive;
 mod fmu_installed;
 mod ident_malformed;
 mod ident_robust;

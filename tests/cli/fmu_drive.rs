@@ -1,0 +1,95 @@
+//! `furuta fmu --params rig.toml` with a drive: the FMU's input is the drive's command
+//! (`voltage` [V] or `current_command` [A]), the drive's parameters are variables with the
+//! file's values as start values, the motor current and the torque are outputs, and the
+//! GUID's structural part is the drive's own; the torque FMU keeps its interface.
+#![allow(clippy::unwrap_used)] // a test fails loudly on purpose
+use crate::{furuta, ok, p, text};
+use std::io::Read;
+
+/// Packs an FMU with the parameter file `toml` (none: Table I) and returns its
+/// modelDescription.xml and resources/parameters.toml.
+fn pack(dir: &std::path::Path, name: &str, toml: Option<&str>) -> (String, String) {
+    let fmu = dir.join(format!("{name}.fmu"));
+    let mut args = vec!["fmu", "-o", p(&fmu)];
+    let rig = dir.join(format!("{name}.toml"));
+    if let Some(toml) = toml {
+        std::fs::write(&rig, toml).unwrap();
+        args.extend(["--params", p(&rig)]);
+    }
+    ok(&furuta(&args));
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
+    let mut xml = String::new();
+    zip.by_name("modelDescription.xml").unwrap().read_to_string(&mut xml).unwrap();
+    let mut baked = String::new();
+    zip.by_name("resources/parameters.toml").unwrap().read_to_string(&mut baked).unwrap();
+    (xml, baked)
+}
+
+/// The ScalarVariable element named `name`, if there is one.
+fn element<'a>(xml: &'a str, name: &str) -> Option<&'a str> {
+    let at = xml.find(&format!("<ScalarVariable name=\"{name}\""))?;
+    Some(&xml[at..at + xml[at..].find("</ScalarVariable>")?])
+}
+
+fn guid(xml: &str) -> &str {
+    let at = xml.find("guid=\"").unwrap() + 6;
+    &xml[at..at + 38]
+}
+
+#[test]
+fn a_voltage_rig_exports_an_fmu_driven_by_the_voltage() {
+    let dir = tempfile::tempdir().unwrap();
+    let (torque, _) = pack(dir.path(), "torque", None);
+    let rig = "b0 = 1e-4\ndrive = \"voltage\"\nkm = 0.042\nRm = 8.4\nv_max = 10.0\n";
+    let (xml, baked) = pack(dir.path(), "qube", Some(rig));
+    let input = element(&xml, "voltage").unwrap();
+    assert!(input.contains("valueReference=\"1\"") && input.contains("causality=\"input\""), "{input}");
+    assert!(input.contains("unit=\"V\""), "{input}");
+    for (name, start, unit) in [("km", "0.042", "N.m/A"), ("Rm", "8.4", "Ohm"), ("v_max", "10", "V")] {
+        let e = element(&xml, name).unwrap_or_else(|| panic!("no {name}"));
+        assert!(e.contains("causality=\"parameter\""), "{e}");
+        assert!(e.contains(&format!("start=\"{start}\"")) && e.contains(&format!("unit=\"{unit}\"")), "{e}");
+    }
+    for (name, unit) in [("current", "A"), ("tau", "N.m")] {
+        let e = element(&xml, name).unwrap();
+        assert!(e.contains("causality=\"output\"") && e.contains(&format!("unit=\"{unit}\"")), "{e}");
+    }
+    assert!(element(&xml, "Lm").is_none() && element(&xml, "current_command").is_none());
+    assert!(xml.contains("<Unit name=\"Ohm\">") && !torque.contains("<Unit name=\"Ohm\">"));
+    // The torque FMU keeps its input and its GUID; the voltage FMU's structure is its own.
+    let tau = element(&torque, "tau").unwrap();
+    assert!(tau.contains("causality=\"input\"") && element(&torque, "current").is_none(), "{tau}");
+    assert_eq!(guid(&torque), "{7127dd63-798b-8f4b-816b-beeac1bcedff}");
+    assert_ne!(&guid(&xml)[..19], &guid(&torque)[..19]);
+    // The baked file carries the drive the instance reads at fmi2Instantiate.
+    let file = furuta_model::ParameterFile::from_toml_str(&baked).unwrap();
+    assert_eq!(file.drive, furuta_model::Drive::voltage_drive(0.042, 8.4, 10.0));
+    assert_eq!(file.parameters.b0, 1e-4);
+}
+
+#[test]
+fn a_current_rig_exports_an_fmu_driven_by_the_current_command() {
+    let dir = tempfile::tempdir().unwrap();
+    let (xml, _) = pack(dir.path(), "servo", Some("drive = \"current\"\nkm = 0.05\ni_max = 3\n"));
+    let input = element(&xml, "current_command").unwrap();
+    assert!(input.contains("causality=\"input\"") && input.contains("unit=\"A\""), "{input}");
+    assert!(element(&xml, "i_max").unwrap().contains("start=\"3\""));
+    assert!(element(&xml, "Rm").is_none() && element(&xml, "voltage").is_none());
+    let (voltage, _) = pack(dir.path(), "motor", Some("drive = \"voltage\"\nkm = 0.05\nRm = 2\n"));
+    assert_ne!(&guid(&xml)[..19], &guid(&voltage)[..19], "each drive has its own interface");
+    // Without v_max the amplifier has no limit: the start value is xs:double's INF.
+    assert!(element(&voltage, "v_max").unwrap().contains("start=\"INF\""));
+}
+
+#[test]
+fn a_drive_the_fmu_does_not_have_is_refused_naming_the_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let rig = dir.path().join("rig.toml");
+    std::fs::write(&rig, "drive = \"voltage\"\nkm = 0.042\nRm = 8.4\nLm = 1.16e-3\n").unwrap();
+    let fmu = dir.path().join("rig.fmu");
+    let out = furuta(&["fmu", "--params", p(&rig), "-o", p(&fmu)]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("rig.toml") && stderr.contains("line 4") && stderr.contains("`Lm`"), "{stderr}");
+    assert!(!fmu.exists());
+}
