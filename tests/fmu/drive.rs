@@ -5,7 +5,7 @@
 //! version 2, which an FMU of another drive refuses.
 
 #![allow(clippy::unwrap_used)] // a test fails loudly on purpose
-use crate::support::fmu::{CO_SIMULATION, ERROR, Instance, InstantiateOptions, MODEL_EXCHANGE, OK};
+use crate::support::fmu::{CO_SIMULATION, DISCARD, ERROR, Instance, InstantiateOptions, MODEL_EXCHANGE, OK};
 use furuta_fmu::{Defaults, VarType, lookup_for, variables_for};
 use furuta_model::{DriveKind, Excitation, ParameterFile, Pulse, Tolerances, simulate_with_drive};
 
@@ -256,4 +256,99 @@ fn drive_states_serialize_in_version_2_and_another_drive_refuses_them() {
     assert!(volt.log.last().text.contains("version 9"), "{:?}", volt.log.last());
     assert_eq!(volt.free_fmu_state(&mut snap), OK);
     assert_eq!(volt.free_fmu_state(&mut back), OK);
+}
+
+/// xorshift64* (Vigna, 2016), seeded: the same sequence on every machine.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n.max(1) as u64) as usize
+    }
+    /// A value to set: ordinary, huge, zero, negative, non-finite.
+    fn value(&mut self) -> f64 {
+        const SPECIAL: [f64; 8] = [0.0, -1.0, 1e300, -1e300, f64::NAN, f64::INFINITY, 1e-300, 12.0];
+        match self.below(3) {
+            0 => SPECIAL[self.below(SPECIAL.len())],
+            _ => (self.next() as f64 / u64::MAX as f64 - 0.5) * 40.0,
+        }
+    }
+}
+
+#[test]
+fn fuzzed_calls_on_the_drive_variables_never_break_an_instance() {
+    let mut rng = Rng(0x5eed_d81e_f00d_cafe);
+    for (toml, kind) in [(VOLTAGE_RIG, DriveKind::Voltage), (CURRENT_RIG, DriveKind::Current)] {
+        let n = variables_for(kind).len() as u32;
+        let (_dir, inst) = drive_instance(toml, CO_SIMULATION, 1e-8);
+        let (mut t, mut oks, mut refusals) = (0.0, 0, 0);
+        for _ in 0..3000 {
+            match rng.below(4) {
+                // Any value reference, the drive's included, and some past the table's end.
+                0 | 1 => {
+                    let vr = rng.below(n as usize + 3) as u32;
+                    let before = inst.get_real_vr(&(0..n).collect::<Vec<_>>()).1;
+                    let s = inst.set_real_vr(&[vr], &[rng.value()]);
+                    assert!(s == OK || s == ERROR, "fmi2SetReal({vr}) = {s}");
+                    if s == ERROR {
+                        refusals += 1;
+                        // All or nothing: a refused set changes no value (NaN compares by bits).
+                        let after = inst.get_real_vr(&(0..n).collect::<Vec<_>>()).1;
+                        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                        assert_eq!(bits(&before), bits(&after), "refused set of {vr} changed a value");
+                    }
+                }
+                2 => {
+                    let h = [1e-3, 0.05, 0.5][rng.below(3)];
+                    let s = inst.do_step(t, h);
+                    assert!(s == OK || s == DISCARD || s == ERROR, "fmi2DoStep = {s}");
+                    if s == OK {
+                        t += h;
+                        oks += 1;
+                    } else {
+                        // A failed step leaves the instance usable after a reset to a fresh start.
+                        assert_eq!(inst.reset(), OK);
+                        assert_eq!(inst.setup(Some(1e-8), 0.0, None), OK);
+                        assert_eq!(inst.enter_init(), OK);
+                        assert_eq!(inst.exit_init(), OK);
+                        t = 0.0;
+                    }
+                }
+                _ => {
+                    // Every Real the table has: fmi2OK with finite values, or an error naming one.
+                    for v in variables_for(kind).iter().filter(|v| v.ty == VarType::Real) {
+                        let (s, x) = inst.get_real_vr(&[v.value_reference]);
+                        assert!(s == OK || s == ERROR, "fmi2GetReal({}) = {s}", v.name);
+                        assert!(s != OK || x[0].is_finite() || v.name == "time", "{} = {} with fmi2OK", v.name, x[0]);
+                    }
+                }
+            }
+        }
+        assert!(oks > 10 && refusals > 10, "{kind}: both outcomes occur ({oks} steps, {refusals} refusals)");
+    }
+}
+
+#[test]
+fn any_single_bit_flip_of_a_drive_state_is_refused() {
+    let (_dir, inst) = drive_instance(VOLTAGE_RIG, CO_SIMULATION, 1e-10);
+    assert_eq!(inst.set_real_vr(&[dvr(DriveKind::Voltage, "voltage")], &[5.0]), OK);
+    assert_eq!(inst.do_step(0.0, 0.1), OK);
+    let (_, mut snap) = inst.get_fmu_state();
+    let (_, bytes) = inst.serialize(snap);
+    for bit in 0..bytes.len() * 8 {
+        let mut b = bytes.clone();
+        b[bit / 8] ^= 1 << (bit % 8);
+        let (s, st) = inst.deserialize(&b);
+        assert_eq!((s, st.is_null()), (ERROR, true), "bit {bit} flipped was read");
+    }
+    for len in 0..bytes.len() {
+        assert_eq!(inst.deserialize(&bytes[..len]).0, ERROR, "truncated to {len}");
+    }
+    assert_eq!(inst.free_fmu_state(&mut snap), OK);
 }
