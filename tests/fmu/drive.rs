@@ -352,3 +352,46 @@ fn any_single_bit_flip_of_a_drive_state_is_refused() {
     }
     assert_eq!(inst.free_fmu_state(&mut snap), OK);
 }
+
+#[test]
+fn directional_derivatives_carry_the_drive() {
+    let (_dir, inst) = drive_instance(VOLTAGE_RIG, CO_SIMULATION, 1e-10);
+    let k = DriveKind::Voltage;
+    let (km, rm, v0) = (0.05, 2.0, 4.0);
+    assert_eq!(inst.set_real_vr(&[dvr(k, "voltage")], &[v0]), OK);
+    assert_eq!(inst.do_step(0.0, 0.1), OK, "the arm turns: omega0 is not 0");
+    let unknowns: Vec<u32> = ["current", "tau", "der(omega0)", "der(omega1)"].iter().map(|n| dvr(k, n)).collect();
+    let derivative = |known: &str| {
+        let mut d = [f64::NAN; 4];
+        // SAFETY: live instance; arrays of the lengths given.
+        let s = unsafe {
+            (crate::support::fmu::api().get_directional_derivative)(
+                inst.c,
+                unknowns.as_ptr(),
+                4,
+                &dvr(k, known),
+                1,
+                &1.0,
+                d.as_mut_ptr(),
+            )
+        };
+        assert_eq!(s, OK, "{:?}", inst.log.last());
+        d
+    };
+    let by_v = derivative("voltage");
+    let by_w = derivative("omega0");
+    assert!((by_v[0] - 1.0 / rm).abs() < 1e-15 && (by_v[1] - km / rm).abs() < 1e-15, "{by_v:?}");
+    assert!((by_w[0] + km / rm).abs() < 1e-15 && (by_w[1] + km * km / rm).abs() < 1e-15, "{by_w:?}");
+    // d der(...)/d voltage against central differences of fmi2GetReal.
+    let h = 1e-4;
+    let at = |v: f64| {
+        assert_eq!(inst.set_real_vr(&[dvr(k, "voltage")], &[v]), OK);
+        reals(&inst, k, &["der(omega0)", "der(omega1)"])
+    };
+    let (p, m) = (at(v0 + h), at(v0 - h));
+    for i in 0..2 {
+        let fd = (p[i] - m[i]) / (2.0 * h);
+        assert!((by_v[2 + i] - fd).abs() <= 1e-6 * fd.abs().max(1e-3), "der[{i}]: {} vs {fd}", by_v[2 + i]);
+        assert!(fd.abs() > 1e-3, "the voltage moves the accelerations");
+    }
+}
