@@ -99,9 +99,9 @@ fn commands_that_take_torque_drives_only_refuse_a_drive_at_its_key() {
     ok(&furuta(&["synth", "--duration", "1", "-o", p(&log)]));
     let fmu = dir.path().join("rig.fmu");
     let html = dir.path().join("rig.html");
-    // `synth` takes drives (tests/cli/synth_drive.rs).
-    let commands: [Vec<&str>; 5] = [
-        vec!["fmu", "-o", p(&fmu)],
+    // `furuta fmu` exports drive FMUs (tests/cli/fmu_drive.rs); `synth` writes drive logs
+    // (tests/cli/synth_drive.rs).
+    let commands: [Vec<&str>; 4] = [
         vec!["identify", p(&log)],
         vec!["validate", p(&log)],
         vec!["linearize"],
