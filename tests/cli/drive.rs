@@ -99,11 +99,11 @@ fn commands_that_take_torque_drives_only_refuse_a_drive_at_its_key() {
     ok(&furuta(&["synth", "--duration", "1", "-o", p(&log)]));
     let fmu = dir.path().join("rig.fmu");
     let html = dir.path().join("rig.html");
-    // `furuta fmu` exports drive FMUs (tests/cli/fmu_drive.rs).
-    let commands: [Vec<&str>; 5] = [
+    // `furuta fmu` exports drive FMUs (tests/cli/fmu_drive.rs); `synth` writes drive logs
+    // (tests/cli/synth_drive.rs).
+    let commands: [Vec<&str>; 4] = [
         vec!["identify", p(&log)],
         vec!["validate", p(&log)],
-        vec!["synth", "--duration", "1"],
         vec!["linearize"],
         vec!["animate", p(&log), "-o", p(&html)],
     ];

@@ -36,6 +36,7 @@ mod profile;
 mod readme;
 mod rig_params;
 mod simulate;
+mod synth_drive;
 mod validate;
 mod verdict_params;
 mod verdict_rate;
