@@ -229,4 +229,14 @@ fn identify_refuses_a_voltage_log_for_lack_of_a_torque() {
     assert_eq!(out.status.code(), Some(2), "{}", text(&out));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("no column `tau`") && stderr.contains("`voltage`"), "{stderr}");
+    // Named as a drive log, not a torque column under another name to point --tau-column at.
+    assert!(stderr.contains("the command [V] of a voltage drive") && !stderr.contains("give --tau-column"), "{stderr}");
+    let current = dir.path().join("servo.csv");
+    let servo = dir.path().join("servo.toml");
+    std::fs::write(&servo, "drive = \"current\"\nkm = 0.05\n").unwrap();
+    ok(&furuta(&["synth", "--params", p(&servo), "--duration", "1", "--amplitude", "0.5", "-o", p(&current)]));
+    let out = furuta(&["identify", p(&current)]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("the command [A] of a current drive"), "{stderr}");
 }

@@ -371,15 +371,31 @@ fn parse_reader(
                     found => (n.as_str(), found),
                 };
                 let first = first.ok_or_else(|| {
-                    at(
-                        header_line,
-                        1,
-                        format!(
-                            "no column `{n}` ({what}); the header has {}: give --{option} the column's name or \
-                             number (1-based)",
-                            h.iter().map(|x| format!("`{x}`")).collect::<Vec<_>>().join(", ")
+                    let columns = h.iter().map(|x| format!("`{x}`")).collect::<Vec<_>>().join(", ");
+                    // A drive's command where the torque should be: a log of another drive, not a
+                    // torque column under another name.
+                    let drive = (option == "tau-column")
+                        .then(|| {
+                            furuta_model::DriveKind::ALL
+                                .into_iter()
+                                .filter(|d| *d != furuta_model::DriveKind::Torque)
+                                .find(|d| h.iter().any(|x| x == d.input_name()))
+                        })
+                        .flatten();
+                    let message = match drive {
+                        Some(d) => format!(
+                            "no column `{n}` ({what}): the header has {columns}, and `{}` is the command [{}] of a \
+                             {d} drive; `furuta identify` fits logs of the torque on the arm only so far (a drive's \
+                             km and Rm are not identified yet), so a drive log is not read as a torque log",
+                            d.input_name(),
+                            d.input_unit()
                         ),
-                    )
+                        None => format!(
+                            "no column `{n}` ({what}); the header has {columns}: give --{option} the column's name or \
+                             number (1-based)"
+                        ),
+                    };
+                    at(header_line, 1, message)
                 })?;
                 // Which of two equally named columns is meant cannot be guessed.
                 match second {
