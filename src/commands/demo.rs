@@ -38,6 +38,10 @@ pub fn run(a: &DemoArgs) -> Result<ExitCode> {
     for (name, what) in &written {
         println!("  {:<28} {what}", out.join(name).display());
     }
+    println!(
+        "Rigs driven by a current or a voltage (drive = \"current\" | \"voltage\" in a parameter file, \
+         e.g. Quanser's QUBE-Servo 2): the README's \"Parameter files\" and resources/rigs/ in the source tree."
+    );
     Ok(ExitCode::SUCCESS)
 }
 

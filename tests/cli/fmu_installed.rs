@@ -204,6 +204,8 @@ fn a_failing_demo_leaves_nothing_half_made() {
     std::fs::remove_dir(mine.join("fit.json")).unwrap();
     let out = run_in(&exe, &cwd, &["demo", "--out", "mine"]);
     assert!(out.status.success(), "{}", text(&out));
+    let shown = String::from_utf8_lossy(&out.stdout);
+    assert!(shown.contains("drive = \"current\" | \"voltage\"") && shown.contains("resources/rigs/"), "{shown}");
     let written = names(&mine);
     for f in ["Furuta.fmu", "data.csv", "fit.json", "paper_experiment.csv", "synthetic_log.csv"] {
         assert!(written.contains(&f.to_string()), "{f} in {written:?}");
