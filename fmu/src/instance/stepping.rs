@@ -5,7 +5,7 @@ use super::Instance;
 use super::core_state::{Interface, Mode, TIME_EPS, time_close};
 use crate::error::FmiError;
 use crate::fmi2::types::Status;
-use furuta_model::driven_derivative;
+use furuta_model::{DriveKind, driven_derivative, state_derivative};
 
 /// Integrator tolerance when fmi2SetupExperiment does not define one (the DefaultExperiment's).
 pub const DEFAULT_TOLERANCE: f64 = 1e-8;
@@ -49,9 +49,19 @@ impl Instance {
             }
             end = end.min(stop);
         }
-        let (p, drive, u) = (c.params, c.drive, c.tau);
+        let (p, u) = (c.params, c.tau);
         let mut x = c.x;
-        match c.integrator.integrate(|x| driven_derivative(&p, &drive, x, u), &mut x, c.time, end) {
+        // The torque drive's right-hand side without the drive in it: the step of a torque FMU
+        // stays the model's own (through the drive, criterion's `fmi2DoStep 1 ms` took 376 ns
+        // instead of 257 ns).
+        let stepped = match c.drive.kind {
+            DriveKind::Torque => c.integrator.integrate(|x| state_derivative(&p, x, u), &mut x, c.time, end),
+            _ => {
+                let drive = c.drive;
+                c.integrator.integrate(|x| driven_derivative(&p, &drive, x, u), &mut x, c.time, end)
+            }
+        };
+        match stepped {
             Ok(()) => {
                 c.x = x;
                 c.time = end;
