@@ -403,7 +403,8 @@ pub struct FmuArgs {
     /// Pack this FMU library instead of the one built into this program (a libfuruta_fmu.so of another build).
     #[arg(long, value_name = "FILE")]
     pub library: Option<PathBuf>,
-    /// Print the FMU's variables as a Markdown table (from the variable table in the code) and exit.
+    /// Print the FMU's variables as a Markdown table (from the variable table in the code) and
+    /// exit; with `--params`, those of the FMU that file gives (its drive, its start values).
     #[arg(long)]
     pub variables: bool,
 }

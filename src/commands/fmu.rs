@@ -30,11 +30,11 @@ pub struct Library {
 
 /// Runs `furuta fmu`.
 pub fn run(a: &FmuArgs) -> Result<ExitCode> {
+    let defaults = load_defaults(a.params.as_deref())?;
     if a.variables {
-        print!("{}", variables_markdown());
+        print!("{}", variables_markdown(&defaults));
         return Ok(ExitCode::SUCCESS);
     }
-    let defaults = load_defaults(a.params.as_deref())?;
     let library = library(a.library.as_deref())?;
     write_fmu(&library, &defaults, &a.output)?;
     eprintln!("wrote {} ({})", a.output.display(), library.source);
@@ -99,17 +99,16 @@ fn find_library() -> Result<PathBuf> {
     )
 }
 
-/// The FMU's variables as a Markdown table, from the variable table the FMU itself uses
-/// (start values those of an FMU packed with the Table I defaults).
-pub fn variables_markdown() -> String {
+/// The variables of the FMU that `defaults` give (its drive's table, its start values) as a
+/// Markdown table, from the variable table the FMU itself uses.
+pub fn variables_markdown(defaults: &Defaults) -> String {
     use furuta_fmu::StartValue;
-    let defaults = Defaults::table1();
     let mut s = String::from(
         "| name | value ref. | type | causality | variability | initial | start | unit | meaning |\n\
          |---|---|---|---|---|---|---|---|---|\n",
     );
-    for v in furuta_fmu::variables() {
-        let start = match v.start(&defaults) {
+    for v in furuta_fmu::variables_for(defaults.drive.kind) {
+        let start = match v.start(defaults) {
             Some(StartValue::Real(x)) if x == std::f64::consts::PI => "π".into(),
             Some(StartValue::Real(x)) => format!("{x}"),
             Some(StartValue::Integer(n)) => format!("{n}"),

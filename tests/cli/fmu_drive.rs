@@ -93,3 +93,28 @@ fn a_drive_the_fmu_does_not_have_is_refused_naming_the_key() {
     assert!(stderr.contains("rig.toml") && stderr.contains("line 4") && stderr.contains("`Lm`"), "{stderr}");
     assert!(!fmu.exists());
 }
+
+#[test]
+fn variables_with_a_drive_file_lists_the_variables_of_the_fmu_it_packs() {
+    let dir = tempfile::tempdir().unwrap();
+    let rig = "drive = \"voltage\"\nkm = 0.05\nRm = 2.0\nv_max = 12.0\n";
+    let (xml, _) = pack(dir.path(), "v", Some(rig));
+    let out = furuta(&["fmu", "--variables", "--params", p(&dir.path().join("v.toml"))]);
+    ok(&out);
+    let table = String::from_utf8_lossy(&out.stdout);
+    let listed: Vec<&str> = table.lines().skip(2).filter_map(|l| l.split('`').nth(1)).collect();
+    let mut packed = Vec::new();
+    let mut rest = xml.as_str();
+    while let Some(at) = rest.find("<ScalarVariable name=\"") {
+        rest = &rest[at + 22..];
+        packed.push(&rest[..rest.find('"').unwrap()]);
+    }
+    assert_eq!(listed, packed, "{table}");
+    assert!(listed.contains(&"voltage") && !listed.contains(&"current_command"), "{listed:?}");
+    assert!(table.contains("| `Rm` | ") && table.contains("| 2 | Ohm |"), "{table}");
+    // Without a file: the torque FMU's table, `tau` the input.
+    let out = furuta(&["fmu", "--variables"]);
+    ok(&out);
+    let table = String::from_utf8_lossy(&out.stdout);
+    assert!(table.contains("| `tau` | 1 | Real | input |") && !table.contains("`voltage`"), "{}", text(&out));
+}
