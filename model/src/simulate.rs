@@ -1,6 +1,6 @@
 //! Simulation of the model over a time grid, with the adaptive integrator.
 
-use crate::drive::{CURRENT, Drive, StateWithCurrent, derivative_with_current};
+use crate::drive::{CURRENT, Drive, DriveKind, StateWithCurrent, derivative_with_current};
 use crate::dynamics::{arm_locked_derivative, driven_derivative, state_derivative};
 use crate::input::Excitation;
 use crate::integrate::{DormandPrince, Tolerances};
@@ -59,8 +59,9 @@ pub fn advance_with_drive(
     u: f64,
     arm_locked: bool,
 ) -> Result<(), ModelError> {
-    if arm_locked {
-        dp.integrate(|x| arm_locked_derivative(p, x), x, t0, t1)
+    if arm_locked || drive.kind == DriveKind::Torque {
+        // The model's own right-hand side, without the drive's dispatch in each evaluation.
+        advance(dp, p, x, t0, t1, u, arm_locked)
     } else {
         dp.integrate(|x| driven_derivative(p, drive, x, u), x, t0, t1)
     }

@@ -174,13 +174,7 @@ impl TrajectoryReader {
             format.tau_scale = 1.0;
         }
         let log = furuta_ident::log::read_mat_log(path, &format, &selection)?;
-        Ok(TrajectoryColumns {
-            name: stem(path),
-            t: log.t,
-            theta0: (!locked).then_some(log.theta0),
-            theta1: Some(log.theta1),
-            tau: (!locked && !tau_absent).then_some(log.tau),
-        })
+        Ok(drawn(path, log, locked, tau_absent))
     }
 
     /// Reads `path` with the log reader: a torque column not given and not in the header is
@@ -200,13 +194,19 @@ impl TrajectoryReader {
             format.tau_scale = 1.0;
         }
         let log = read_log(path, &format)?;
-        Ok(TrajectoryColumns {
-            name: stem(path),
-            t: log.t,
-            theta0: (!locked).then_some(log.theta0),
-            theta1: Some(log.theta1),
-            tau: (!locked && !tau_absent).then_some(log.tau),
-        })
+        Ok(drawn(path, log, locked, tau_absent))
+    }
+}
+
+/// The columns drawn of a `log` read from `path`: no θ0 or τ if the arm was `locked`, no τ if
+/// the file has none (`tau_absent`).
+fn drawn(path: &Path, log: furuta_ident::RigLog, locked: bool, tau_absent: bool) -> TrajectoryColumns {
+    TrajectoryColumns {
+        name: stem(path),
+        t: log.t,
+        theta0: (!locked).then_some(log.theta0),
+        theta1: Some(log.theta1),
+        tau: (!locked && !tau_absent).then_some(log.tau),
     }
 }
 
