@@ -5,6 +5,7 @@
 //! version 2, which an FMU of another drive refuses.
 
 #![allow(clippy::unwrap_used)] // a test fails loudly on purpose
+use crate::support::Rng;
 use crate::support::fmu::{CO_SIMULATION, DISCARD, ERROR, Instance, InstantiateOptions, MODEL_EXCHANGE, OK};
 use furuta_fmu::{Defaults, VarType, lookup_for, variables_for};
 use furuta_model::{DriveKind, Excitation, ParameterFile, Pulse, Tolerances, simulate_with_drive};
@@ -258,26 +259,12 @@ fn drive_states_serialize_in_version_2_and_another_drive_refuses_them() {
     assert_eq!(volt.free_fmu_state(&mut back), OK);
 }
 
-/// xorshift64* (Vigna, 2016), seeded: the same sequence on every machine.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
-    /// A value to set: ordinary, huge, zero, negative, non-finite.
-    fn value(&mut self) -> f64 {
-        const SPECIAL: [f64; 8] = [0.0, -1.0, 1e300, -1e300, f64::NAN, f64::INFINITY, 1e-300, 12.0];
-        match self.below(3) {
-            0 => SPECIAL[self.below(SPECIAL.len())],
-            _ => (self.next() as f64 / u64::MAX as f64 - 0.5) * 40.0,
-        }
+/// A value for the fuzz to set: ordinary, huge, zero, negative, non-finite.
+fn value(rng: &mut Rng) -> f64 {
+    const SPECIAL: [f64; 8] = [0.0, -1.0, 1e300, -1e300, f64::NAN, f64::INFINITY, 1e-300, 12.0];
+    match rng.below(3) {
+        0 => SPECIAL[rng.below(SPECIAL.len())],
+        _ => (rng.next() as f64 / u64::MAX as f64 - 0.5) * 40.0,
     }
 }
 
@@ -294,7 +281,7 @@ fn fuzzed_calls_on_the_drive_variables_never_break_an_instance() {
                 0 | 1 => {
                     let vr = rng.below(n as usize + 3) as u32;
                     let before = inst.get_real_vr(&(0..n).collect::<Vec<_>>()).1;
-                    let s = inst.set_real_vr(&[vr], &[rng.value()]);
+                    let s = inst.set_real_vr(&[vr], &[value(&mut rng)]);
                     assert!(s == OK || s == ERROR, "fmi2SetReal({vr}) = {s}");
                     if s == ERROR {
                         refusals += 1;

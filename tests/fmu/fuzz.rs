@@ -9,23 +9,8 @@
 
 #![allow(clippy::unwrap_used)] // a test fails loudly on purpose
 
-use crate::support::fuzz_ops;
+use crate::support::{Rng, fuzz_ops};
 use std::time::{Duration, Instant};
-
-/// xorshift64* (Vigna, 2016): small, fast, and the same on every machine.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
-}
 
 fn budget() -> Duration {
     let s = std::env::var("FURUTA_FUZZ_SECONDS").ok().and_then(|s| s.parse().ok()).unwrap_or(10.0);
