@@ -76,7 +76,7 @@ pub fn load_parameters(resource_location: Option<&str>) -> Result<(Defaults, Par
     };
     let file = dir.join(PARAMETER_FILE);
     match std::fs::read_to_string(&file) {
-        Ok(text) => match ParameterFile::from_toml_str(&text).and_then(|f| f.drive.validate().map(|()| f)) {
+        Ok(text) => match ParameterFile::from_toml_str(&text) {
             Ok(f) => Ok((Defaults::from_file(&f), ParameterSource::File(file))),
             Err(e) => Err(format!("{}: {e}", file.display())),
         },

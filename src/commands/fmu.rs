@@ -48,13 +48,7 @@ pub fn load_defaults(path: Option<&Path>) -> Result<Defaults> {
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     furuta_ident::inputs::note(path);
     let file = furuta_model::ParameterFile::from_toml_str(&text).with_context(|| format!("{}", path.display()))?;
-    if let Err(e) = file.drive.validate() {
-        bail!(
-            "{}: {e}; the FMU has the {} drive without a current state only (wc = 0, Lm = 0)",
-            path.display(),
-            file.drive.kind
-        );
-    }
+    // The file's drive is checked where it is read, at its keys (wc = 0, Lm = 0 included).
     Ok(Defaults::from_file(&file))
 }
 
