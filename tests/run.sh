@@ -1,15 +1,18 @@
 #!/usr/bin/env bash
 # Runs every test of the project: the Rust workspace (unit tests, doctests, the
 # FMU through its C ABI, the command line as a process) and the FMPy tests of
-# the packed FMU. Installs FMPy and pytest into .venv on first use.
+# the packed FMU and of the FMU in other importers (libcosim, Ecos,
+# fmu-manipulation-toolbox). Installs them and pytest into .venv on first use.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 # System tools the tests drive: headless Chromium (the animation page's browser
-# test) and valgrind (memcheck of the FMU). Installed with apt-get when missing.
+# test), valgrind (memcheck of the FMU) and oneTBB's runtime libtbb.so.12, which
+# Ecos's native library links to. Installed with apt-get when missing.
 missing=()
 command -v chromium >/dev/null || missing+=(chromium)
 command -v valgrind >/dev/null || missing+=(valgrind)
+/sbin/ldconfig -p 2>/dev/null | grep -q 'libtbb\.so\.12 ' || missing+=(libtbb12)
 if [ ${#missing[@]} -gt 0 ]; then
     if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
         echo "== installing ${missing[*]}"
@@ -20,13 +23,16 @@ if [ ${#missing[@]} -gt 0 ]; then
     fi
 fi
 
-# FMPy and pytest install in the background while cargo builds and tests.
+# The importers (FMPy, libcosim's libcosimpy, Ecos's ecospy,
+# fmu-manipulation-toolbox) and pytest install in the background while cargo
+# builds and tests.
 venv="${FURUTA_VENV:-.venv}"
 install_pid=
-if ! "$venv/bin/python" -c 'import fmpy, pytest' 2>/dev/null; then
-    echo "== installing FMPy and pytest into $venv (in the background)"
+if ! "$venv/bin/python" -c 'import fmpy, pytest, libcosimpy, ecospy, fmu_manipulation_toolbox' 2>/dev/null; then
+    echo "== installing FMPy, libcosimpy, ecospy, fmu-manipulation-toolbox and pytest into $venv (in the background)"
     (python3 -m venv "$venv" &&
-        "$venv/bin/pip" install --quiet --disable-pip-version-check 'fmpy==0.3.32' 'pytest>=8') &
+        "$venv/bin/pip" install --quiet --disable-pip-version-check 'fmpy==0.3.32' 'libcosimpy==0.0.6' \
+            'ecospy==0.7.2' 'fmu-manipulation-toolbox==2.0' 'pytest>=8') &
     install_pid=$!
 fi
 
@@ -35,11 +41,11 @@ cargo_status=0
 cargo test --release --workspace --no-fail-fast || cargo_status=$?
 
 if [ -n "$install_pid" ]; then
-    wait "$install_pid" || { echo "installing FMPy and pytest into $venv failed" >&2; exit 1; }
+    wait "$install_pid" || { echo "installing the importers and pytest into $venv failed" >&2; exit 1; }
 fi
 [ "$cargo_status" = 0 ] || exit "$cargo_status"
 
-echo "== FMPy tests"
+echo "== FMPy and importer tests"
 mkdir -p target/fmpy
 # The program and FMU library that `cargo test` built and tested (`cargo run`
 # would build them again with the features of the program alone).

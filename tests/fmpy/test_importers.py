@@ -1,11 +1,13 @@
 """The Furuta FMU (FMI 2.0 Co-Simulation) in importers of other ecosystems than FMPy:
 libcosim (the Open Simulation Platform's co-simulation engine, through `libcosimpy`),
-Ecos (through `ecospy`) and fmu-manipulation-toolbox's FMI checker (`fmutool -check`).
+Ecos (through `ecospy`) and fmu-manipulation-toolbox (its FMI checker `fmutool -check`,
+and its FMU container, an FMU that runs other FMUs, here run by FMPy).
 
 Each simulator runs the paper's experiment (0.17 N.m on [0, 0.2 s), 1 ms steps, to 3 s)
 and meets the reference table of test_fmpy.py to 1e-6 rad, agrees with FMPy's run of the
-same FMU at every step, and runs two instances of the FMU side by side in one simulation,
-each matching its own single-instance run.
+same FMU at every step to 1e-12, and runs two instances of the FMU side by side in one
+simulation (another input and another pendulum mass on the second), each matching its own
+single-instance run exactly. The checker reports the FMUs compliant and broken copies not.
 
 How each importer feeds an input (measured here, step by step):
 - FMPy (`simulate_fmu` with an input table): fmi2SetReal at the step's start with the
@@ -23,6 +25,14 @@ How each importer feeds an input (measured here, step by step):
   the source carries the pulse one step earlier, on [-1 ms, 0.199 s): its start value is
   the pulse's amplitude (the output the plant gets in its first step) and its command
   falls to 0 one step before 0.2 s.
+- fmu-manipulation-toolbox's container: FMPy sets the container's inputs at the step's
+  start and the container passes them to its FMUs before their step, like FMPy. A link
+  between two of its FMUs lags one step in the default (parallel) mode: the plant gets
+  the source's output of the previous step, in the first step the source's output after
+  initialization (where FMPy has set the input's value at t = 0), so the paper's command
+  gives the plant the pulse on [0, 0.201 s); the command falling to 0 one step earlier,
+  at 0.199 s, meets the reference. In sequential mode the source steps first and the plant
+  gets its output of the same step: no lag.
 The source in those tests is a current-drive FMU with km = 1 N.m/A and an ideal current
 loop, whose output `tau` is the command it was stepped with (a relay).
 
@@ -35,6 +45,7 @@ later FMI Library releases); the variable is read all the same.
 import re
 import shutil
 import subprocess
+import sys
 import zipfile
 from pathlib import Path
 
@@ -46,6 +57,7 @@ from fmpy.validation import validate_fmu
 from test_fmpy import REFERENCE, STATES
 
 from ecospy import EcosLib, EcosSimulation, EcosSimulationStructure
+from fmu_manipulation_toolbox.assembly import AssemblyNode
 from libcosimpy.CosimExecution import CosimExecution
 from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
 from libcosimpy.CosimManipulator import CosimManipulator
@@ -229,3 +241,150 @@ def test_ecos_feeds_a_connected_input_the_output_of_the_previous_step(fmu_path, 
                       "plant": (fmu_path, {}, {})}, link)
     check_reference(early["plant"][:, :4], "Ecos, connected input")
     assert np.max(np.abs(early["plant"][:, :4] - fmpy_run(fmu_path))) < 1e-12
+
+
+# fmu-manipulation-toolbox: its FMI checker and its FMU container ----------------------
+
+FMUTOOL = Path(sys.executable).with_name("fmutool")
+
+
+def fmutool_check(path):
+    """`fmutool -input PATH -check` as a user types it: (exit status, what it printed)."""
+    proc = subprocess.run([str(FMUTOOL), "-input", str(path), "-check"], capture_output=True, text=True,
+                          timeout=120)
+    return proc.returncode, proc.stdout + proc.stderr
+
+
+def edited_copy(fmu, out, edit):
+    """A copy of `fmu` at `out` whose modelDescription.xml is `edit(text)`; `edit` must change it."""
+    with zipfile.ZipFile(fmu) as zin, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as zout:
+        for item in zin.infolist():
+            data = zin.read(item)
+            if item.filename == "modelDescription.xml":
+                text = data.decode()
+                data = edit(text).encode()
+                assert data != text.encode(), "the edit changed nothing"
+            zout.writestr(item, data)
+    return str(out)
+
+
+def test_fmutool_check_reports_the_fmus_compliant(fmu_path, build_fmu):
+    fmus = [fmu_path, build_fmu('drive = "voltage"\nkm = 0.05\nRm = 2.0\nv_max = 12.0\n'), build_fmu(RELAY_RIG)]
+    for path in fmus:
+        status, out = fmutool_check(path)
+        assert status == 0, out
+        assert "This FMU seems to be compliant with FMI-2.0." in out, out
+        assert "No semantic error against the FMI-2 standard." in out, out
+        assert not re.search(r"^(ERROR|WARNING)", out, re.M), out
+
+
+def test_fmutool_check_reports_broken_copies_not_compliant(fmu_path, tmp_path):
+    # Against the schema: a variability FMI 2.0 does not have.
+    schema = edited_copy(fmu_path, tmp_path / "schema.fmu",
+                         lambda xml: xml.replace('variability="tunable"', 'variability="sometimes"', 1))
+    status, out = fmutool_check(schema)
+    assert status != 0 and "This FMU does not validate with FMI standard." in out, out
+    assert "variability='sometimes'" in out, out
+    # Valid for the schema, against the standard's rules: an input without a start value.
+    no_start = edited_copy(fmu_path, tmp_path / "no_start.fmu",
+                           lambda xml: xml.replace('<Real unit="N.m" start="0"/>', '<Real unit="N.m"/>', 1))
+    status, out = fmutool_check(no_start)
+    assert status != 0 and "This FMU seems to be compliant with FMI-2.0." in out, out
+    assert "Variable 'tau': a start value is required" in out, out
+    assert "1 semantic error(s) against the FMI-2 standard." in out, out
+
+
+def container(directory, name, fmus, inputs=(), outputs=(), links=(), starts=(), sequential=False):
+    """An FMU container of fmu-manipulation-toolbox built in `directory` (which holds the
+    FMU files) as `name` with 1 ms internal steps: `fmus` are (instance, FMU file) pairs;
+    `inputs` (container input, instance, input), `outputs` (instance, output, container
+    output), `links` (instance, output, instance, input), `starts` (instance, variable,
+    value). Returns its path."""
+    node = AssemblyNode(name, step_size=H, sequential=sequential, auto_link=False, auto_input=False,
+                        auto_output=False)
+    for instance, file in fmus:
+        node.add_fmu(instance, file)
+    for args in inputs:
+        node.add_input(*args)
+    for args in outputs:
+        node.add_output(*args)
+    for args in links:
+        node.add_link(*args)
+    for instance, var, value in starts:
+        node.add_start_value(instance, var, repr(value))
+    node.make_fmu(Path(directory))
+    return str(Path(directory) / name)
+
+
+def container_run(path, inputs, outputs):
+    """FMPy's run of a container with the input table `inputs` (rows of time and the
+    container's inputs); the values of `outputs` after each 1 ms step (N rows)."""
+    r = simulate_fmu(path, fmi_type="CoSimulation", input=inputs, output_interval=H, stop_time=N * H,
+                     output=outputs)
+    assert len(r) == N + 1
+    return np.array([[row[o] for o in outputs] for row in r[1:]])
+
+
+def table(names, rows):
+    """An input table with the columns time and `names`."""
+    return np.array(rows, dtype=[("time", np.double)] + [(n, np.double) for n in names])
+
+
+@pytest.fixture()
+def fmu_dir(fmu_path, build_fmu, tmp_path):
+    """A folder holding the FMU as Furuta.fmu and the relay as Relay.fmu."""
+    shutil.copy(fmu_path, tmp_path / "Furuta.fmu")
+    shutil.copy(build_fmu(RELAY_RIG), tmp_path / "Relay.fmu")
+    return tmp_path
+
+
+def test_fmu_container_runs_two_instances_side_by_side(fmu_path, fmu_dir):
+    """The container takes its inputs at the step's start from FMPy and passes them to the
+    instances before their step."""
+    a, b = ("a.fmu", "Furuta.fmu"), ("b.fmu", "Furuta.fmu")
+    outs = [(i, s, f"{s}_{i[0]}") for i in ("a.fmu", "b.fmu") for s in STATES]
+    starts = [("b.fmu", "m1", OTHER_M1)]
+    pair = container(fmu_dir, "Pair.fmu", [a, b], inputs=[("tau_a", "a.fmu", "tau"), ("tau_b", "b.fmu", "tau")],
+                     outputs=outs, starts=starts)
+    t_a, t_b = PULSE_STEPS * H, OTHER_STEPS * H
+    inputs = table(["tau_a", "tau_b"], [(0.0, AMPLITUDE, OTHER_AMPLITUDE), (t_a, AMPLITUDE, OTHER_AMPLITUDE),
+                                        (t_a, 0.0, OTHER_AMPLITUDE), (t_b, 0.0, OTHER_AMPLITUDE),
+                                        (t_b, 0.0, 0.0), (N * H, 0.0, 0.0)])
+    names_a, names_b = [f"{s}_a" for s in STATES], [f"{s}_b" for s in STATES]
+    both = container_run(pair, inputs, names_a + names_b)
+    only_a = container(fmu_dir, "A.fmu", [a], inputs=[("tau_a", "a.fmu", "tau")], outputs=outs[:4])
+    only_b = container(fmu_dir, "B.fmu", [b], inputs=[("tau_b", "b.fmu", "tau")], outputs=outs[4:], starts=starts)
+    alone_a = container_run(only_a, inputs[["time", "tau_a"]], names_a)
+    alone_b = container_run(only_b, inputs[["time", "tau_b"]], names_b)
+    assert np.array_equal(both[:, :4], alone_a) and np.array_equal(both[:, 4:], alone_b)
+    check_reference(both[:, :4], "FMU container, instance a")
+    assert np.max(np.abs(both[:, :4] - fmpy_run(fmu_path))) < 1e-12, "FMPy's run, step by step"
+    other = fmpy_run(fmu_path, OTHER_AMPLITUDE, OTHER_STEPS, start_values={"m1": OTHER_M1})
+    assert np.max(np.abs(both[:, 4:] - other)) < 1e-12
+
+
+def test_fmu_container_links_lag_one_step_in_parallel_mode_and_none_in_sequential_mode(fmu_path, fmu_dir):
+    """A link in the container's default (parallel) mode gives the plant the relay's output
+    of the previous step; the relay's output at the first step is the one it has after
+    initialization, where FMPy has set the input's value at t = 0. In sequential mode the
+    relay steps first and the plant gets its output of the same step."""
+    fmus = [("relay.fmu", "Relay.fmu"), ("plant.fmu", "Furuta.fmu")]
+    wiring = dict(inputs=[("u", "relay.fmu", "current_command")], links=[("relay.fmu", "tau", "plant.fmu", "tau")],
+                  outputs=[("plant.fmu", s, s) for s in STATES])
+    t_off = PULSE_STEPS * H
+    paper = table(["u"], [(0.0, AMPLITUDE), (t_off, AMPLITUDE), (t_off, 0.0), (N * H, 0.0)])
+    # One step earlier: 0.17 at the initialization and up to 0.199 s.
+    early = table(["u"], [(0.0, AMPLITUDE), (t_off - H, AMPLITUDE), (t_off - H, 0.0), (N * H, 0.0)])
+    parallel = container(fmu_dir, "Parallel.fmu", fmus, **wiring)
+    sequential = container(fmu_dir, "Sequential.fmu", fmus, sequential=True, **wiring)
+    reference = fmpy_run(fmu_path)
+    # The paper's command in parallel mode: the plant has the pulse on [0, 0.201 s).
+    longer = container_run(parallel, paper, STATES)
+    assert np.max(np.abs(longer - fmpy_run(fmu_path, steps=PULSE_STEPS + 1))) < 1e-12
+    assert abs(longer[-1, 0] - REFERENCE[-1][1]) > 1e-2
+    adjusted = container_run(parallel, early, STATES)
+    check_reference(adjusted, "FMU container, parallel link, the command one step earlier")
+    assert np.max(np.abs(adjusted - reference)) < 1e-12
+    same_step = container_run(sequential, paper, STATES)
+    check_reference(same_step, "FMU container, sequential link")
+    assert np.max(np.abs(same_step - reference)) < 1e-12
