@@ -1,5 +1,6 @@
 //! The misuse catalogue of `tests/fmu/support/misuse.rs`, one test per group, through
-//! the real C ABI of the built library. Each test prints how many cases it ran
+//! the real C ABI of the built library, on the torque FMU and on the FMUs of a current
+//! and of a voltage drive. Each test prints how many cases it ran, in all and on each FMU
 //! (`cargo test --test fmu misuse:: -- --nocapture`).
 //!
 //! Already covered elsewhere and not repeated here: the standard sequence,
@@ -13,66 +14,70 @@
 #![allow(clippy::unwrap_used)] // a test fails loudly on purpose
 
 use crate::support::misuse;
-use misuse::Scale;
+use misuse::{Rig, Scale, per_rig};
 
-fn report(group: &str, cases: usize) {
-    println!("misuse catalogue: {group}: {cases} cases");
-    assert!(cases > 0);
+/// Prints the cases `group` ran on each FMU, and their total; each FMU ran some.
+fn report(group: &str, cases: Vec<(furuta_model::DriveKind, usize)>) {
+    let each: Vec<String> = cases.iter().map(|(kind, n)| format!("{kind} {n}")).collect();
+    let total: usize = cases.iter().map(|(_, n)| n).sum();
+    println!("misuse catalogue: {group}: {total} cases ({})", each.join(", "));
+    assert_eq!(cases.len(), 3, "the torque, current and voltage FMUs");
+    assert!(cases.iter().all(|&(_, n)| n > 0), "{cases:?}");
 }
 
 #[test]
 fn every_function_in_every_state() {
-    report("state table", misuse::state_table());
+    report("state table", per_rig(misuse::state_table_on));
 }
 
 #[test]
 fn after_an_error_the_instance_is_still_usable() {
-    report("after fmi2Error", misuse::after_error());
+    report("after fmi2Error", per_rig(misuse::after_error_on));
 }
 
 #[test]
 fn null_and_foreign_pointers() {
-    report("NULL and foreign pointers", misuse::null_arguments());
+    report("NULL and foreign pointers", per_rig(misuse::null_arguments_on));
 }
 
 #[test]
 fn instantiate_with_wrong_arguments() {
-    report("fmi2Instantiate arguments", misuse::instantiate_arguments());
+    report("fmi2Instantiate arguments", per_rig(misuse::instantiate_arguments_on));
 }
 
 #[test]
 fn odd_resource_locations() {
-    report("resource locations", misuse::resource_locations());
+    report("resource locations", per_rig(misuse::resource_locations_on));
 }
 
 #[test]
 fn tiny_and_huge_communication_steps() {
-    report("extreme steps", misuse::extreme_steps(Scale::FULL));
+    report("extreme steps", per_rig(|r: &Rig| misuse::extreme_steps_on(r, Scale::FULL)));
 }
 
 #[test]
 fn steps_ending_on_the_pulse_edge() {
-    report("pulse edge", misuse::pulse_edge());
+    report("pulse edge", per_rig(misuse::pulse_edge_on));
 }
 
 #[test]
 fn non_finite_and_out_of_range_values() {
-    report("bad values", misuse::bad_values());
+    report("bad values", per_rig(misuse::bad_values_on));
 }
 
 #[test]
 fn eight_threads_each_with_its_own_instance() {
-    report("threads", misuse::threads(Scale::FULL));
+    report("threads", per_rig(|r: &Rig| misuse::threads_on(r, Scale::FULL)));
 }
 
 #[test]
 fn corrupted_serialized_states() {
-    report("corrupted states", misuse::corrupted_states());
+    report("corrupted states", per_rig(misuse::corrupted_states_on));
 }
 
 #[test]
 fn regression_grid_counter_overflow_from_a_crafted_state() {
-    report("grid counter overflow", misuse::grid_counter_overflow());
+    report("grid counter overflow", per_rig(misuse::grid_counter_overflow_on));
 }
 
 /// Set by [`serialized_state_from_another_process`] for the child it spawns.
@@ -87,7 +92,8 @@ fn serialized_state_from_another_process() {
             .status()
             .unwrap()
     });
-    report("state from another process", cases);
+    println!("misuse catalogue: state from another process: {cases} cases (one per FMU)");
+    assert_eq!(cases, 3);
 }
 
 /// The child process of [`serialized_state_from_another_process`]; does nothing on its own.

@@ -1,5 +1,5 @@
-//! 10 000 fmi2Instantiate/fmi2FreeInstance cycles leave the resident set where
-//! it was. Measured in a child process of the test executable that runs this
+//! 10 000 fmi2Instantiate/fmi2FreeInstance cycles of each FMU (torque, current
+//! drive, voltage drive) leave the resident set where it was. Measured in a child process of the test executable that runs this
 //! one test alone, so that no other test's allocations move the figure.
 
 #![allow(clippy::unwrap_used)] // a test fails loudly on purpose
@@ -36,7 +36,7 @@ fn measured_alone() {
     assert!(seen > 4 << 20, "/proc/self/statm saw {seen} bytes of an 8 MB allocation");
     drop(control);
     let growth = misuse::instantiate_free_cycles(10_000);
-    println!("misuse catalogue: 10000 instantiate/free cycles: resident set grew by {growth} bytes");
+    println!("misuse catalogue: 10000 instantiate/free cycles of each FMU: resident set grew by {growth} bytes");
     // One leaked instance per cycle would be several megabytes; allow for allocator noise.
     assert!(growth < 512 * 1024, "resident set grew by {growth} bytes over 10 000 cycles");
 }

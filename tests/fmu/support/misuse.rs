@@ -2,9 +2,11 @@
 //!
 //! Shared by `tests/fmu/misuse.rs` (one test per group), `tests/fmu/valgrind.rs`
 //! (the whole catalogue under memcheck) and `tests/fmu/misuse_memory.rs`; needs
-//! the module `fmu` beside it. Every group function runs its cases, asserts the documented status
+//! the module `fmu` beside it. Every group function runs its cases on each FMU of
+//! [`Rig::all`] (the torque FMU and the FMUs of a current and of a voltage drive, whose
+//! input at value reference 1 is the drive's command), asserts the documented status
 //! of each and that the instance is still usable where the standard allows, and
-//! returns the number of cases it ran.
+//! returns the number of cases it ran; its `_on` variant runs them on one FMU.
 //!
 //! The states are those of the FMI 2.0 Co-Simulation state machine (FMI 2.0.4
 //! §4.2.4, the table of allowed calls per state; the masks of the reference
@@ -18,7 +20,145 @@
 #![allow(dead_code, clippy::unwrap_used)]
 
 use super::fmu::{self, Callbacks, DISCARD, ERROR, Instance, InstantiateOptions, OK, api, vr};
+use furuta_fmu::{Defaults, VarType, Variable, serialized_size, variables_for};
+use furuta_model::{DriveKind, DriveParameterId, Excitation, ParameterFile, Pulse, Tolerances, simulate_with_drive};
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
+
+/// The value reference of the input in every FMU of this library: the torque `tau`
+/// [N·m], the current command `current_command` [A] or the voltage `voltage` [V].
+pub const INPUT: u32 = 1;
+
+/// The parameter file of the current-drive FMU: Table I on a servo drive with
+/// km = 0.05 N·m/A and i_max = 2.5 A.
+pub const CURRENT_RIG: &str = "drive = \"current\"\nkm = 0.05\ni_max = 2.5\n";
+/// The parameter file of the voltage-drive FMU: Table I on a DC motor with
+/// km = 0.05 N·m/A, Rm = 2 Ω and v_max = 12 V.
+pub const VOLTAGE_RIG: &str = "drive = \"voltage\"\nkm = 0.05\nRm = 2.0\nv_max = 12.0\n";
+
+/// An FMU the catalogue runs on: the torque FMU (no resources: Table I), or an FMU packed
+/// with a parameter file that names a drive, whose resources folder this owns.
+pub struct Rig {
+    /// The drive, which sets the FMU's input, variables and state format.
+    pub kind: DriveKind,
+    /// The parameter file's text (empty for the torque FMU).
+    pub toml: &'static str,
+    /// The fmuResourceLocation (a file URI of the folder with parameters.toml), if any.
+    pub uri: Option<String>,
+    /// The FMU's GUID.
+    pub guid: String,
+    /// The folder `uri` names, removed on drop.
+    _dir: Option<tempfile::TempDir>,
+}
+
+impl Rig {
+    /// The torque FMU with the Table I defaults.
+    pub fn torque() -> Rig {
+        Rig { kind: DriveKind::Torque, toml: "", uri: None, guid: furuta_fmu::guid(), _dir: None }
+    }
+
+    /// The FMU packed with the parameter file `toml`.
+    pub fn packed(toml: &'static str) -> Rig {
+        let file = ParameterFile::from_toml_str(toml).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join(furuta_fmu::PARAMETER_FILE), toml).unwrap();
+        let uri = format!("file://{}/", dir.path().display());
+        let guid = furuta_fmu::guid_for(&Defaults::from_file(&file));
+        Rig { kind: file.drive.kind, toml, uri: Some(uri), guid, _dir: Some(dir) }
+    }
+
+    /// The three FMUs of the catalogue: torque, [`CURRENT_RIG`], [`VOLTAGE_RIG`].
+    pub fn all() -> [Rig; 3] {
+        [Rig::torque(), Rig::packed(CURRENT_RIG), Rig::packed(VOLTAGE_RIG)]
+    }
+
+    /// The instantiation options of this FMU (Co-Simulation, logging on).
+    pub fn options(&self) -> InstantiateOptions<'static> {
+        InstantiateOptions { resource_location: self.uri.clone(), guid: self.guid.clone(), ..Default::default() }
+    }
+
+    /// A new Co-Simulation instance of this FMU.
+    pub fn instance(&self) -> Instance {
+        Instance::with(self.options()).map_err(|log| log.messages()).expect("fmi2Instantiate")
+    }
+
+    /// An instance set up (tolerance if given, start 0, stop if given) and initialized.
+    pub fn initialized(&self, tolerance: Option<f64>, stop: Option<f64>) -> Instance {
+        let inst = self.instance();
+        assert_eq!(inst.setup(tolerance, 0.0, stop), OK);
+        assert_eq!(inst.enter_init(), OK);
+        assert_eq!(inst.exit_init(), OK);
+        inst
+    }
+
+    /// Every variable of this FMU.
+    pub fn variables(&self) -> &'static [Variable] {
+        variables_for(self.kind)
+    }
+
+    /// The value reference of the variable `name` of this FMU.
+    pub fn vr(&self, name: &str) -> u32 {
+        let v = self.variables().iter().find(|v| v.name == name);
+        v.unwrap_or_else(|| panic!("the {} FMU has no variable {name}", self.kind)).value_reference
+    }
+
+    /// Sets the Real variables `names` of `inst` (an instance of this FMU) to `values`.
+    pub fn set(&self, inst: &Instance, names: &[&str], values: &[f64]) -> c_int {
+        let vrs: Vec<u32> = names.iter().map(|n| self.vr(n)).collect();
+        inst.set_real_vr(&vrs, values)
+    }
+
+    /// The length of this FMU's serialized state [bytes].
+    pub fn size(&self) -> usize {
+        serialized_size(self.kind)
+    }
+
+    /// An input that moves the arm about as the paper's pulse does: 0.17 N·m, or the
+    /// command that gives about 0.1 N·m through the drive (2 A, 6 V).
+    pub fn amplitude(&self) -> f64 {
+        match self.kind {
+            DriveKind::Torque => 0.17,
+            DriveKind::Current => 2.0,
+            DriveKind::Voltage => 6.0,
+        }
+    }
+
+    /// Makes the next step of `inst` (an instance of this FMU, before initialization)
+    /// fail: an absurd input of 1e300 (for a drive with its limit raised to 1e300, so
+    /// that the drive passes it on), so that the integrator gives up.
+    pub fn absurd_input(&self, inst: &Instance) {
+        let limit = match self.kind {
+            DriveKind::Torque => None,
+            DriveKind::Current => Some("i_max"),
+            DriveKind::Voltage => Some("v_max"),
+        };
+        if let Some(limit) = limit {
+            assert_eq!(self.set(inst, &[limit], &[1e300]), OK);
+        }
+        assert_eq!(inst.set_real_vr(&[INPUT], &[1e300]), OK);
+    }
+
+    /// The model's own solution (furuta-model, tolerance 1e-12) of this FMU's rig driven by
+    /// `amplitude` on [0, 0.2 s), then 0, from hanging at rest: the state (θ0, θ̇0, θ1, θ̇1)
+    /// at `t` [s].
+    pub fn simulated(&self, amplitude: f64, t: f64) -> [f64; 4] {
+        let file = ParameterFile::from_toml_str(self.toml).unwrap();
+        let pulse = Excitation::Pulse(Pulse { amplitude, start: 0.0, duration: 0.2 });
+        let tol = Tolerances::uniform(1e-12).unwrap();
+        let x0 = [0.0, 0.0, std::f64::consts::PI, 0.0];
+        let traj = simulate_with_drive(&file.parameters, &file.drive, x0, &pulse, t, t, tol).unwrap();
+        *traj.x.last().unwrap()
+    }
+}
+
+/// Runs `group` on each FMU of [`Rig::all`]; returns (drive, cases) for each.
+pub fn per_rig(group: impl Fn(&Rig) -> usize) -> Vec<(DriveKind, usize)> {
+    Rig::all().iter().map(|rig| (rig.kind, group(rig))).collect()
+}
+
+/// The total of [`per_rig`].
+fn on_all(group: impl Fn(&Rig) -> usize) -> usize {
+    per_rig(group).iter().map(|(_, n)| n).sum()
+}
 
 /// The states a Co-Simulation instance of this FMU can be in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -56,15 +196,15 @@ impl Scale {
     pub const LIGHT: Scale = Scale { cycles: 300, long_steps: false, threads: 8, thread_steps: 100 };
 }
 
-/// An instance brought into `state` by the standard calls, and its time.
-pub fn reach(state: State) -> (Instance, f64) {
-    let inst = Instance::new();
+/// An instance of `rig` brought into `state` by the standard calls, and its time.
+pub fn reach(rig: &Rig, state: State) -> (Instance, f64) {
+    let inst = rig.instance();
     if state == Inst {
         return (inst, 0.0);
     }
     if state == Sf {
-        // An absurd torque: the integrator gives up, fmi2Discard, stepFailed.
-        assert_eq!(inst.set_real(&["tau"], &[1e300]), OK);
+        // An absurd input: the integrator gives up, fmi2Discard, stepFailed.
+        rig.absurd_input(&inst);
     }
     assert_eq!(inst.setup(None, 0.0, None), OK);
     assert_eq!(inst.enter_init(), OK);
@@ -111,7 +251,8 @@ pub struct Call {
     pub status: c_int,
     /// The state it leads to when allowed, if it changes it.
     pub leads_to: Option<State>,
-    pub call: fn(&Instance, f64) -> c_int,
+    /// The call on an instance of the rig at its time.
+    pub call: fn(&Rig, &Instance, f64) -> c_int,
 }
 
 const ALL: &[State] = &STATES;
@@ -125,9 +266,9 @@ fn get_state(inst: &Instance) -> *mut c_void {
     state
 }
 
-/// A valid serialized state (of a stepped instance).
-pub fn valid_bytes() -> Vec<u8> {
-    let (inst, _) = reach(Sc);
+/// A valid serialized state (of a stepped instance of `rig`).
+pub fn valid_bytes(rig: &Rig) -> Vec<u8> {
+    let (inst, _) = reach(rig, Sc);
     let mut s = get_state(&inst);
     let (st, bytes) = inst.serialize(s);
     assert_eq!(st, OK);
@@ -140,93 +281,95 @@ pub fn calls() -> Vec<Call> {
     let c = |name, allowed, status, leads_to, call| Call { name, allowed, status, leads_to, call };
     // SAFETY (all closures): the component is live and every pointer passed is valid for its length.
     vec![
-        c("fmi2SetDebugLogging", ALL, OK, None, |i, _| unsafe {
+        c("fmi2SetDebugLogging", ALL, OK, None, |_, i, _| unsafe {
             (api().set_debug_logging)(i.c, 1, 0, std::ptr::null())
         }),
-        c("fmi2SetupExperiment", &[Inst], OK, None, |i, _| i.setup(None, 0.0, None)),
-        c("fmi2EnterInitializationMode", &[Inst], OK, Some(Init), |i, _| i.enter_init()),
-        c("fmi2ExitInitializationMode", &[Init], OK, Some(Sc), |i, _| i.exit_init()),
-        c("fmi2Terminate", &[Sc, Sf], OK, Some(Term), |i, _| i.terminate()),
-        c("fmi2Reset", ALL, OK, Some(Inst), |i, _| i.reset()),
-        c("fmi2GetReal", GET, OK, None, |i, _| i.get_real_vr(&[vr("time"), vr("energy")]).0),
-        c("fmi2GetInteger", GET, OK, None, |i, _| i.get_integer_vr(&[vr("cpr0"), vr("counts1")]).0),
-        c("fmi2GetBoolean", GET, OK, None, |i, _| unsafe {
+        c("fmi2SetupExperiment", &[Inst], OK, None, |_, i, _| i.setup(None, 0.0, None)),
+        c("fmi2EnterInitializationMode", &[Inst], OK, Some(Init), |_, i, _| i.enter_init()),
+        c("fmi2ExitInitializationMode", &[Init], OK, Some(Sc), |_, i, _| i.exit_init()),
+        c("fmi2Terminate", &[Sc, Sf], OK, Some(Term), |_, i, _| i.terminate()),
+        c("fmi2Reset", ALL, OK, Some(Inst), |_, i, _| i.reset()),
+        c("fmi2GetReal", GET, OK, None, |_, i, _| i.get_real_vr(&[vr("time"), vr("energy")]).0),
+        c("fmi2GetInteger", GET, OK, None, |_, i, _| i.get_integer_vr(&[vr("cpr0"), vr("counts1")]).0),
+        c("fmi2GetBoolean", GET, OK, None, |_, i, _| unsafe {
             (api().get_boolean)(i.c, std::ptr::null(), 0, std::ptr::null_mut())
         }),
-        c("fmi2GetString", GET, OK, None, |i, _| unsafe {
+        c("fmi2GetString", GET, OK, None, |_, i, _| unsafe {
             (api().get_string)(i.c, std::ptr::null(), 0, std::ptr::null_mut())
         }),
-        c("fmi2SetReal", SET, OK, None, |i, _| i.set_real(&["tau"], &[0.0])),
-        c("fmi2SetInteger", SET, OK, None, |i, _| unsafe {
+        c("fmi2SetReal", SET, OK, None, |_, i, _| i.set_real_vr(&[INPUT], &[0.0])),
+        c("fmi2SetInteger", SET, OK, None, |_, i, _| unsafe {
             (api().set_integer)(i.c, std::ptr::null(), 0, std::ptr::null())
         }),
-        c("fmi2SetBoolean", SET, OK, None, |i, _| unsafe {
+        c("fmi2SetBoolean", SET, OK, None, |_, i, _| unsafe {
             (api().set_boolean)(i.c, std::ptr::null(), 0, std::ptr::null())
         }),
-        c("fmi2SetString", SET, OK, None, |i, _| unsafe {
+        c("fmi2SetString", SET, OK, None, |_, i, _| unsafe {
             (api().set_string)(i.c, std::ptr::null(), 0, std::ptr::null())
         }),
-        c("fmi2GetFMUstate", ALL, OK, None, |i, _| {
+        c("fmi2GetFMUstate", ALL, OK, None, |_, i, _| {
             let (s, mut state) = i.get_fmu_state();
             if !state.is_null() {
                 assert_eq!(i.free_fmu_state(&mut state), OK);
             }
             s
         }),
-        c("fmi2SetFMUstate", ALL, OK, None, |i, _| {
+        c("fmi2SetFMUstate", ALL, OK, None, |_, i, _| {
             let mut state = get_state(i);
             let s = i.set_fmu_state(state);
             assert_eq!(i.free_fmu_state(&mut state), OK);
             s
         }),
-        c("fmi2FreeFMUstate", ALL, OK, None, |i, _| {
+        c("fmi2FreeFMUstate", ALL, OK, None, |_, i, _| {
             let mut state = get_state(i);
             i.free_fmu_state(&mut state)
         }),
-        c("fmi2SerializedFMUstateSize", ALL, OK, None, |i, _| {
+        c("fmi2SerializedFMUstateSize", ALL, OK, None, |_, i, _| {
             let mut state = get_state(i);
             let mut size = 0;
             let s = unsafe { (api().serialized_size)(i.c, state, &mut size) };
             assert_eq!(i.free_fmu_state(&mut state), OK);
             s
         }),
-        c("fmi2SerializeFMUstate", ALL, OK, None, |i, _| {
+        c("fmi2SerializeFMUstate", ALL, OK, None, |r, i, _| {
             let mut state = get_state(i);
-            let mut bytes = vec![0u8; furuta_fmu::SERIALIZED_SIZE];
+            let mut bytes = vec![0u8; r.size()];
             let s = unsafe { (api().serialize)(i.c, state, bytes.as_mut_ptr().cast(), bytes.len()) };
             assert_eq!(i.free_fmu_state(&mut state), OK);
             s
         }),
-        c("fmi2DeSerializeFMUstate", ALL, OK, None, |i, _| {
-            let (s, mut state) = i.deserialize(&valid_bytes());
+        c("fmi2DeSerializeFMUstate", ALL, OK, None, |r, i, _| {
+            let (s, mut state) = i.deserialize(&valid_bytes(r));
             if !state.is_null() {
                 assert_eq!(i.free_fmu_state(&mut state), OK);
             }
             s
         }),
-        c("fmi2GetDirectionalDerivative", GET, OK, None, |i, _| {
-            let (u, k, dv, mut out) = ([vr("theta0")], [vr("tau")], [1.0], [0.0]);
+        c("fmi2GetDirectionalDerivative", GET, OK, None, |_, i, _| {
+            let (u, k, dv, mut out) = ([vr("theta0")], [INPUT], [1.0], [0.0]);
             unsafe {
                 (api().get_directional_derivative)(i.c, u.as_ptr(), 1, k.as_ptr(), 1, dv.as_ptr(), out.as_mut_ptr())
             }
         }),
-        c("fmi2SetRealInputDerivatives", SET, ERROR, None, |i, _| {
-            let (v, order, value) = ([vr("tau")], [1], [0.0]);
+        c("fmi2SetRealInputDerivatives", SET, ERROR, None, |_, i, _| {
+            let (v, order, value) = ([INPUT], [1], [0.0]);
             unsafe { (api().set_real_input_derivatives)(i.c, v.as_ptr(), 1, order.as_ptr(), value.as_ptr()) }
         }),
-        c("fmi2GetRealOutputDerivatives", STATUS, ERROR, None, |i, _| {
+        c("fmi2GetRealOutputDerivatives", STATUS, ERROR, None, |_, i, _| {
             let (v, order, mut value) = ([vr("theta0")], [1], [0.0]);
             unsafe { (api().get_real_output_derivatives)(i.c, v.as_ptr(), 1, order.as_ptr(), value.as_mut_ptr()) }
         }),
-        c("fmi2DoStep", &[Sc], OK, None, |i, t| i.do_step(t, 1e-3)),
+        c("fmi2DoStep", &[Sc], OK, None, |_, i, t| i.do_step(t, 1e-3)),
         // Allowed only in stepInProgress, which a synchronous FMU never enters.
-        c("fmi2CancelStep", &[], ERROR, None, |i, _| unsafe { (api().cancel_step)(i.c) }),
+        c("fmi2CancelStep", &[], ERROR, None, |_, i, _| unsafe { (api().cancel_step)(i.c) }),
         // fmi2DoStepStatus and fmi2PendingStatus exist only after fmi2Pending: fmi2Discard.
-        c("fmi2GetStatus", STATUS, DISCARD, None, |i, _| unsafe { (api().get_status)(i.c, 0, &mut 0) }),
-        c("fmi2GetRealStatus", STATUS, OK, None, |i, _| unsafe { (api().get_real_status)(i.c, 2, &mut 0.0) }),
-        c("fmi2GetIntegerStatus", STATUS, DISCARD, None, |i, _| unsafe { (api().get_integer_status)(i.c, 0, &mut 0) }),
-        c("fmi2GetBooleanStatus", STATUS, OK, None, |i, _| unsafe { (api().get_boolean_status)(i.c, 3, &mut 0) }),
-        c("fmi2GetStringStatus", STATUS, DISCARD, None, |i, _| {
+        c("fmi2GetStatus", STATUS, DISCARD, None, |_, i, _| unsafe { (api().get_status)(i.c, 0, &mut 0) }),
+        c("fmi2GetRealStatus", STATUS, OK, None, |_, i, _| unsafe { (api().get_real_status)(i.c, 2, &mut 0.0) }),
+        c("fmi2GetIntegerStatus", STATUS, DISCARD, None, |_, i, _| unsafe {
+            (api().get_integer_status)(i.c, 0, &mut 0)
+        }),
+        c("fmi2GetBooleanStatus", STATUS, OK, None, |_, i, _| unsafe { (api().get_boolean_status)(i.c, 3, &mut 0) }),
+        c("fmi2GetStringStatus", STATUS, DISCARD, None, |_, i, _| {
             let mut s: *const c_char = std::ptr::null();
             unsafe { (api().get_string_status)(i.c, 1, &mut s) }
         }),
@@ -236,12 +379,17 @@ pub fn calls() -> Vec<Call> {
 /// Every function in every state: refused with fmi2Error (and nothing changed)
 /// where the standard does not allow it, its documented status where it does.
 pub fn state_table() -> usize {
+    on_all(state_table_on)
+}
+
+/// [`state_table`] on `rig`.
+pub fn state_table_on(rig: &Rig) -> usize {
     let mut cases = 0;
     for call in calls() {
         for state in STATES {
-            let (inst, t) = reach(state);
+            let (inst, t) = reach(rig, state);
             inst.log.clear();
-            let s = (call.call)(&inst, t);
+            let s = (call.call)(rig, &inst, t);
             let context = format!("{} in {state:?}", call.name);
             if call.allowed.contains(&state) {
                 assert_eq!(s, call.status, "{context}: {:?}", inst.log.messages());
@@ -258,7 +406,7 @@ pub fn state_table() -> usize {
     }
     // The functions without a component, and fmi2FreeInstance, in every state.
     for state in STATES {
-        let (inst, _) = reach(state);
+        let (inst, _) = reach(rig, state);
         // SAFETY: static strings returned by the library.
         unsafe {
             assert_eq!(CStr::from_ptr((api().get_types_platform)()).to_bytes(), b"default");
@@ -279,7 +427,7 @@ fn error_provokers() -> Vec<NamedCall> {
         ("unknown value reference", |i| i.get_real_vr(&[9999]).0 | i.set_real_vr(&[9999], &[0.0])),
         // SAFETY: a NULL array with n = 1 is what is being refused; nothing is read.
         ("NULL array", |i| unsafe { (api().get_real)(i.c, std::ptr::null(), 1, std::ptr::null_mut()) }),
-        ("NaN value", |i| i.set_real(&["tau"], &[f64::NAN])),
+        ("NaN value", |i| i.set_real_vr(&[INPUT], &[f64::NAN])),
         ("bad step", |i| i.do_step(-1.0, -1.0)),
         // SAFETY: the component is live.
         ("call in the wrong state", |i| unsafe { (api().cancel_step)(i.c) }),
@@ -295,17 +443,22 @@ fn error_provokers() -> Vec<NamedCall> {
 /// calls FMI 2.0 allows in its error state (get values and FMU states, reset,
 /// free) work, and after fmi2Reset a whole run works again.
 pub fn after_error() -> usize {
+    on_all(after_error_on)
+}
+
+/// [`after_error`] on `rig`.
+pub fn after_error_on(rig: &Rig) -> usize {
     let mut cases = 0;
     for state in STATES {
         for (what, provoke) in error_provokers() {
-            let (inst, _) = reach(state);
+            let (inst, _) = reach(rig, state);
             let context = format!("{what} in {state:?}");
             let s = provoke(&inst);
             assert_eq!(s, ERROR, "{context}");
             probe(&inst, state, &context);
             let mut saved = get_state(&inst);
             let (st, bytes) = inst.serialize(saved);
-            assert_eq!((st, bytes.len()), (OK, furuta_fmu::SERIALIZED_SIZE), "{context}");
+            assert_eq!((st, bytes.len()), (OK, rig.size()), "{context}");
             if state != Inst {
                 assert_eq!(inst.get_real_vr(&[vr("theta1")]).0, OK, "{context}");
             }
@@ -337,6 +490,11 @@ fn foreign() -> Box<[u64; 256]> {
 /// pointers that are not this library's instances or states. fmi2Error every
 /// time, and the instance stays usable.
 pub fn null_arguments() -> usize {
+    on_all(null_arguments_on)
+}
+
+/// [`null_arguments`] on `rig`.
+pub fn null_arguments_on(rig: &Rig) -> usize {
     let mut cases = 0;
     let null = std::ptr::null_mut::<c_void>();
     let a = api();
@@ -346,8 +504,8 @@ pub fn null_arguments() -> usize {
     let mut p: *mut c_void = std::ptr::null_mut();
     let mut size = 0usize;
     let mut text: *const c_char = std::ptr::null();
-    let bytes = valid_bytes();
-    let mut buf = vec![0u8; furuta_fmu::SERIALIZED_SIZE];
+    let bytes = valid_bytes(rig);
+    let mut buf = vec![0u8; rig.size()];
     let null_component_calls = |c: *mut c_void, p: *mut c_void| -> Vec<(&str, c_int)> {
         let (mut v, mut n, mut pp, mut size, mut text, mut buf) =
             ([0.0], [0], std::ptr::null_mut(), 0usize, std::ptr::null(), vec![0u8; 300]);
@@ -396,7 +554,7 @@ pub fn null_arguments() -> usize {
             ]
         }
     };
-    let (inst, _) = reach(Sc);
+    let (inst, _) = reach(rig, Sc);
     let mut state = get_state(&inst);
     let mut not_a_component = foreign();
     let misaligned = (&raw mut not_a_component[1]).cast::<u8>().wrapping_add(1).cast::<c_void>();
@@ -430,7 +588,7 @@ pub fn null_arguments() -> usize {
             ("fmi2GetString vr", (a.get_string)(c, std::ptr::null(), 1, &mut text)),
             ("fmi2GetString value", (a.get_string)(c, vrs.as_ptr(), 1, std::ptr::null_mut())),
             ("fmi2SetReal vr", (a.set_real)(c, std::ptr::null(), 1, v.as_ptr())),
-            ("fmi2SetReal value", (a.set_real)(c, [vr("tau")].as_ptr(), 1, std::ptr::null())),
+            ("fmi2SetReal value", (a.set_real)(c, [INPUT].as_ptr(), 1, std::ptr::null())),
             ("fmi2SetInteger vr", (a.set_integer)(c, std::ptr::null(), 1, n.as_ptr())),
             ("fmi2SetInteger value", (a.set_integer)(c, [vr("cpr0")].as_ptr(), 1, std::ptr::null())),
             ("fmi2SetBoolean vr", (a.set_boolean)(c, std::ptr::null(), 1, n.as_ptr())),
@@ -547,8 +705,15 @@ fn exercise_and_free(c: *mut c_void, context: &str) {
 /// fmi2Instantiate with wrong arguments: refused (NULL, with a logged reason
 /// where a logger exists) or, where the standard lets the FMU cope, a usable instance.
 pub fn instantiate_arguments() -> usize {
+    on_all(instantiate_arguments_on)
+}
+
+/// [`instantiate_arguments`] on `rig`, and the GUIDs of the other FMUs with `rig`'s resources.
+pub fn instantiate_arguments_on(rig: &Rig) -> usize {
     let mut cases = 0;
-    let guid = CString::new(furuta_fmu::guid()).unwrap();
+    let guid = CString::new(rig.guid.as_str()).unwrap();
+    let location = rig.uri.as_deref().map(|u| CString::new(u).unwrap());
+    let loc = location.as_ref().map_or(std::ptr::null(), |l| l.as_ptr());
     let log = Box::new(fmu::Log::default());
     let env = (&raw const *log).cast_mut().cast::<c_void>();
     let full = Callbacks {
@@ -558,6 +723,16 @@ pub fn instantiate_arguments() -> usize {
         step_finished: None,
         component_environment: env,
     };
+    // Refused: the GUID of another FMU of this library (another drive's interface) with these resources.
+    for other in Rig::all().iter().filter(|o| o.kind != rig.kind) {
+        let g = CString::new(other.guid.as_str()).unwrap();
+        log.clear();
+        // SAFETY: valid strings and callbacks.
+        let c = unsafe { instantiate_raw(c"a".as_ptr(), 1, g.as_ptr(), loc, &full) };
+        assert!(c.is_null(), "the {} FMU's GUID with the {} FMU's resources", other.kind, rig.kind);
+        assert!(log.last().text.contains("fmuGUID"), "{:?}", log.last());
+        cases += 1;
+    }
     // Refused: another GUID in every spelling an importer could get wrong, another type.
     let upper = guid.to_str().unwrap().to_uppercase();
     let bare = guid.to_str().unwrap().trim_matches(['{', '}']).to_string();
@@ -567,14 +742,14 @@ pub fn instantiate_arguments() -> usize {
         let g = CString::new(g).unwrap();
         log.clear();
         // SAFETY: valid strings and callbacks.
-        let c = unsafe { instantiate_raw(c"a".as_ptr(), 1, g.as_ptr(), std::ptr::null(), &full) };
+        let c = unsafe { instantiate_raw(c"a".as_ptr(), 1, g.as_ptr(), loc, &full) };
         assert!(c.is_null(), "GUID {g:?}");
         assert!(log.last().text.contains("fmuGUID"), "{:?}", log.last());
         cases += 1;
     }
     for t in [-1, 2, c_int::MAX, c_int::MIN] {
         // SAFETY: as above.
-        let c = unsafe { instantiate_raw(c"a".as_ptr(), t, guid.as_ptr(), std::ptr::null(), &full) };
+        let c = unsafe { instantiate_raw(c"a".as_ptr(), t, guid.as_ptr(), loc, &full) };
         assert!(c.is_null(), "fmuType {t}");
         assert!(log.last().text.contains("fmuType"));
         cases += 1;
@@ -588,7 +763,7 @@ pub fn instantiate_arguments() -> usize {
         (c"".as_ptr(), &raw const full),
     ] {
         // SAFETY: NULL or valid strings and callbacks.
-        let c = unsafe { instantiate_raw(name, 1, guid.as_ptr(), std::ptr::null(), callbacks) };
+        let c = unsafe { instantiate_raw(name, 1, guid.as_ptr(), loc, callbacks) };
         assert!(c.is_null());
         cases += 1;
     }
@@ -624,14 +799,14 @@ pub fn instantiate_arguments() -> usize {
         ),
     ] {
         // SAFETY: as above.
-        let c = unsafe { instantiate_raw(c"raw".as_ptr(), 1, guid.as_ptr(), std::ptr::null(), callbacks) };
+        let c = unsafe { instantiate_raw(c"raw".as_ptr(), 1, guid.as_ptr(), loc, callbacks) };
         exercise_and_free(c, what);
         cases += 1;
     }
     // The callbacks struct is copied: the caller may drop it right after fmi2Instantiate.
     let temporary = Box::new(Callbacks { logger: Some(fmu::logger), ..full });
     // SAFETY: as above; the struct is freed before the component is used.
-    let c = unsafe { instantiate_raw(c"copied".as_ptr(), 1, guid.as_ptr(), std::ptr::null(), &*temporary) };
+    let c = unsafe { instantiate_raw(c"copied".as_ptr(), 1, guid.as_ptr(), loc, &*temporary) };
     drop(temporary);
     log.clear();
     exercise_and_free(c, "callbacks freed after fmi2Instantiate");
@@ -640,7 +815,7 @@ pub fn instantiate_arguments() -> usize {
     // The name is copied too.
     let name = CString::new("short-lived").unwrap();
     // SAFETY: as above; the name is freed before the component is used.
-    let c = unsafe { instantiate_raw(name.as_ptr(), 1, guid.as_ptr(), std::ptr::null(), &full) };
+    let c = unsafe { instantiate_raw(name.as_ptr(), 1, guid.as_ptr(), loc, &full) };
     drop(name);
     log.clear();
     exercise_and_free(c, "name freed after fmi2Instantiate");
@@ -650,14 +825,22 @@ pub fn instantiate_arguments() -> usize {
 }
 
 /// Odd fmuResourceLocation values: every spelling of a local file URI finds the
-/// parameter file; anything else falls back to Table I with a note; a location
-/// whose file cannot be read is refused with the reason. Never a crash.
+/// parameter file; anything else falls back to Table I with a note (which a drive
+/// FMU's GUID then refuses: Table I is the torque FMU); a location whose file cannot
+/// be read is refused with the reason. Never a crash.
 pub fn resource_locations() -> usize {
+    on_all(resource_locations_on)
+}
+
+/// [`resource_locations`] for the FMU of `rig`'s drive, packed with `rig`'s file and m1 = 0.05 kg.
+pub fn resource_locations_on(rig: &Rig) -> usize {
     let mut cases = 0;
     let dir = tempfile::tempdir().unwrap();
     let res = dir.path().join("res dir ü");
     std::fs::create_dir(&res).unwrap();
-    std::fs::write(res.join("parameters.toml"), "m1 = 0.05\n").unwrap();
+    let toml = format!("{}m1 = 0.05\n", rig.toml);
+    std::fs::write(res.join("parameters.toml"), &toml).unwrap();
+    let guid = furuta_fmu::guid_for(&Defaults::from_file(&ParameterFile::from_toml_str(&toml).unwrap()));
     let path = res.to_str().unwrap().to_string();
     let encode_all = |s: &str, upper: bool| -> String {
         // Every byte but the slashes, which would otherwise read as part of a host name.
@@ -671,7 +854,8 @@ pub fn resource_locations() -> usize {
     };
     let encode_some = |s: &str| s.replace(' ', "%20").replace('ü', "%C3%BC");
     let m1 = |loc: Option<&str>| -> Result<f64, String> {
-        let opts = InstantiateOptions { resource_location: loc.map(str::to_string), ..Default::default() };
+        let opts =
+            InstantiateOptions { resource_location: loc.map(str::to_string), guid: guid.clone(), ..Default::default() };
         match Instance::with(opts) {
             Ok(inst) => {
                 assert_eq!(inst.setup(None, 0.0, None), OK);
@@ -720,7 +904,13 @@ pub fn resource_locations() -> usize {
         Some("\u{1F600}".into()),
     ];
     for loc in &defaults {
-        assert_eq!(m1(loc.as_deref()), Ok(0.038), "{loc:?}: Table I");
+        match rig.kind {
+            DriveKind::Torque => assert_eq!(m1(loc.as_deref()), Ok(0.038), "{loc:?}: Table I"),
+            _ => {
+                let e = m1(loc.as_deref()).expect_err("Table I is not a drive FMU");
+                assert!(e.starts_with("fmi2Instantiate") && e.contains("fmuGUID"), "{loc:?}: {e}");
+            }
+        }
         cases += 1;
     }
     // A location the file system cannot read: refused, naming it.
@@ -738,6 +928,11 @@ pub fn resource_locations() -> usize {
 
 /// Communication steps of 1e-12 s and 1e6 s, with and without a stop time.
 pub fn extreme_steps(scale: Scale) -> usize {
+    on_all(|rig| extreme_steps_on(rig, scale))
+}
+
+/// [`extreme_steps`] on `rig`.
+pub fn extreme_steps_on(rig: &Rig, scale: Scale) -> usize {
     let mut cases = 0;
     let finite = |inst: &Instance, context: &str| {
         let v = inst.real(&["time", "theta0", "omega0", "theta1", "omega1", "energy"]);
@@ -745,15 +940,15 @@ pub fn extreme_steps(scale: Scale) -> usize {
         v
     };
     // 1e-12 s steps, no stop time: the time is origin + n·h, no drift.
-    let inst = Instance::initialized(None, None);
-    assert_eq!(inst.set_real(&["tau"], &[0.17]), OK);
+    let inst = rig.initialized(None, None);
+    assert_eq!(inst.set_real_vr(&[INPUT], &[rig.amplitude()]), OK);
     for k in 0..1000 {
         assert_eq!(inst.do_step(f64::from(k) * 1e-12, 1e-12), OK, "step {k}");
     }
     assert_eq!(finite(&inst, "1e-12")[0], 1000.0 * 1e-12);
     cases += 1;
     // 1e-12 s steps up to a stop time of 5e-12 s: the fifth lands on it, the sixth is refused.
-    let inst = Instance::initialized(None, Some(5e-12));
+    let inst = rig.initialized(None, Some(5e-12));
     for k in 0..5 {
         assert_eq!(inst.do_step(f64::from(k) * 1e-12, 1e-12), OK);
     }
@@ -761,7 +956,7 @@ pub fn extreme_steps(scale: Scale) -> usize {
     assert_eq!(inst.real(&["time"]), [5e-12]);
     cases += 2;
     // A subnormal step.
-    let inst = Instance::initialized(None, None);
+    let inst = rig.initialized(None, None);
     assert_eq!(inst.do_step(0.0, f64::from_bits(1)), OK);
     assert!(finite(&inst, "subnormal")[0] <= 1e-300);
     cases += 1;
@@ -775,8 +970,8 @@ pub fn extreme_steps(scale: Scale) -> usize {
             continue;
         }
         let context = format!("1e6 s, stop {stop:?}, moving {moving}");
-        let inst = Instance::initialized(None, stop);
-        assert_eq!(inst.set_real(&["tau"], &[if moving { 0.17 } else { 0.0 }]), OK);
+        let inst = rig.initialized(None, stop);
+        assert_eq!(inst.set_real_vr(&[INPUT], &[if moving { rig.amplitude() } else { 0.0 }]), OK);
         let before = inst.state();
         let (saved_status, mut saved) = inst.get_fmu_state();
         assert_eq!(saved_status, OK);
@@ -796,13 +991,13 @@ pub fn extreme_steps(scale: Scale) -> usize {
         cases += 1;
     }
     // 1e6 s with a stop time before it: refused, nothing changed.
-    let inst = Instance::initialized(None, Some(3.0));
+    let inst = rig.initialized(None, Some(3.0));
     assert_eq!(inst.do_step(0.0, 1e6), ERROR);
     assert_eq!(inst.real(&["time"]), [0.0]);
     cases += 1;
     // 1e-12 s steps at t = 1e6 s, below the resolution of the time there: the time
     // stays representable (t + h rounds to t), nothing is refused, nothing drifts.
-    let inst = Instance::new();
+    let inst = rig.instance();
     assert_eq!(inst.setup(None, 1e6, Some(1e6 + 1.0)), OK);
     assert_eq!(inst.enter_init(), OK);
     assert_eq!(inst.exit_init(), OK);
@@ -816,11 +1011,20 @@ pub fn extreme_steps(scale: Scale) -> usize {
     cases
 }
 
-/// Communication steps that end exactly on the pulse edge (τ = 0.17 N·m on [0, 0.2 s)):
-/// the state at 1 s matches the reference whatever the step sizes up to the edge.
+/// Communication steps that end exactly on the pulse edge (τ = 0.17 N·m on [0, 0.2 s),
+/// for a drive [`Rig::amplitude`] on its input): the state at 1 s matches the reference
+/// (for a drive the model's own solution) whatever the step sizes up to the edge.
 pub fn pulse_edge() -> usize {
+    on_all(pulse_edge_on)
+}
+
+/// [`pulse_edge`] on `rig`.
+pub fn pulse_edge_on(rig: &Rig) -> usize {
     let mut cases = 0;
-    let (_, x_ref) = fmu::REFERENCE[2];
+    let x_ref = match rig.kind {
+        DriveKind::Torque => fmu::REFERENCE[2].1,
+        _ => rig.simulated(rig.amplitude(), 1.0),
+    };
     let check = |inst: &Instance, context: &str| {
         let t = inst.real(&["time"])[0];
         let mut k = 0;
@@ -832,7 +1036,7 @@ pub fn pulse_edge() -> usize {
         assert!((time - 1.0).abs() < 1e-9, "{context}: {time}");
         let x = inst.state();
         for i in 0..4 {
-            assert!((x[i] - x_ref[i]).abs() < 2e-5, "{context}: x[{i}] = {} vs {}", x[i], x_ref[i]);
+            assert!((x[i] - x_ref[i]).abs() < 2e-5, "{} FMU, {context}: x[{i}] = {} vs {}", rig.kind, x[i], x_ref[i]);
         }
     };
     for (what, steps) in [
@@ -843,21 +1047,21 @@ pub fn pulse_edge() -> usize {
         ("0.15 s then 0.05 s", vec![0.15, 0.05]),
         ("1e-12 s then the rest", vec![1e-12, 0.2 - 1e-12]),
     ] {
-        let inst = Instance::initialized(Some(1e-10), None);
-        assert_eq!(inst.set_real(&["tau"], &[0.17]), OK);
+        let inst = rig.initialized(Some(1e-10), None);
+        assert_eq!(inst.set_real_vr(&[INPUT], &[rig.amplitude()]), OK);
         let mut t = 0.0;
         for h in steps {
             assert_eq!(inst.do_step(t, h), OK, "{what}");
             t = inst.real(&["time"])[0];
         }
         assert!((t - 0.2).abs() <= 1e-15, "{what}: ends at {t:e}");
-        assert_eq!(inst.set_real(&["tau"], &[0.0]), OK);
+        assert_eq!(inst.set_real_vr(&[INPUT], &[0.0]), OK);
         check(&inst, what);
         cases += 1;
     }
     // A stop time on the edge: the last step lands on it exactly (not 0.2 + an ulp) and the next is refused.
-    let inst = Instance::initialized(Some(1e-10), Some(0.2));
-    assert_eq!(inst.set_real(&["tau"], &[0.17]), OK);
+    let inst = rig.initialized(Some(1e-10), Some(0.2));
+    assert_eq!(inst.set_real_vr(&[INPUT], &[rig.amplitude()]), OK);
     for k in 0..3 {
         assert_eq!(inst.do_step(f64::from(k) * (0.2 / 3.0), 0.2 / 3.0), OK);
     }
@@ -867,18 +1071,32 @@ pub fn pulse_edge() -> usize {
     cases
 }
 
-/// Every Real variable set to NaN and ±inf, in every state where it could be set;
-/// out-of-range and extreme parameters, inputs, states and settings.
+/// Whether `name` is a drive's limit (i_max [A], v_max [V]), which may be +inf: no limit.
+fn is_limit(name: &str) -> bool {
+    matches!(DriveParameterId::from_name(name), Some(DriveParameterId::IMax | DriveParameterId::VMax))
+}
+
+/// Every Real variable set to NaN and ±inf, in every state where it could be set (but
+/// +inf on a drive's limit, which is legal); out-of-range and extreme parameters
+/// (the drive's among them), inputs, states and settings.
 pub fn bad_values() -> usize {
+    on_all(bad_values_on)
+}
+
+/// [`bad_values`] on `rig`.
+pub fn bad_values_on(rig: &Rig) -> usize {
     let mut cases = 0;
-    let reals: Vec<_> = furuta_fmu::variables().iter().filter(|v| v.ty == furuta_fmu::VarType::Real).collect();
+    let reals: Vec<_> = rig.variables().iter().filter(|v| v.ty == VarType::Real).collect();
     for state in [Inst, Init, Sc] {
-        let (inst, _) = reach(state);
+        let (inst, _) = reach(rig, state);
         let mut saved = get_state(&inst);
         let before = inst.serialize(saved).1;
         assert_eq!(inst.free_fmu_state(&mut saved), OK);
         for v in &reals {
             for x in [f64::NAN, -f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                if x == f64::INFINITY && is_limit(v.name) {
+                    continue;
+                }
                 assert_eq!(inst.set_real_vr(&[v.value_reference], &[x]), ERROR, "{} = {x} in {state:?}", v.name);
                 cases += 1;
             }
@@ -888,17 +1106,24 @@ pub fn bad_values() -> usize {
         assert_eq!(inst.free_fmu_state(&mut now), OK);
         probe(&inst, state, "after non-finite values");
     }
-    // Parameters out of their range (each must be > 0, or >= 0 for the frictions).
-    let positive = ["I0", "L0", "m1", "l1", "J1", "g", "eps"];
-    let nonnegative = ["b0", "fc0", "b1", "fc1"];
-    let inst = Instance::new();
+    // Parameters out of their range (each must be > 0, or >= 0 for the frictions; the
+    // drive's as its parameter table says).
+    let drive: Vec<&str> =
+        rig.variables().iter().filter_map(|v| DriveParameterId::from_name(v.name)).map(|d| d.name()).collect();
+    let mut positive = vec!["I0", "L0", "m1", "l1", "J1", "g", "eps"];
+    let mut nonnegative = vec!["b0", "fc0", "b1", "fc1"];
+    for name in &drive {
+        let min_inclusive = DriveParameterId::from_name(name).unwrap().info().min_inclusive;
+        if min_inclusive { nonnegative.push(name) } else { positive.push(name) }
+    }
+    let inst = rig.instance();
     for name in positive.iter().chain(&nonnegative) {
         let mut bad = vec![-1.0, -5e-324, f64::MIN];
         if positive.contains(name) {
             bad.extend([0.0, -0.0]);
         }
         for x in bad {
-            assert_eq!(inst.set_real(&[name], &[x]), ERROR, "{name} = {x}");
+            assert_eq!(rig.set(&inst, &[name], &[x]), ERROR, "{name} = {x}");
             cases += 1;
         }
     }
@@ -920,9 +1145,10 @@ pub fn bad_values() -> usize {
         .iter()
         .chain(&nonnegative)
         .flat_map(|n| [(*n, 1e300), (*n, 5e-324), (*n, f64::MAX)])
+        .chain(drive.iter().filter(|n| is_limit(n)).map(|n| (*n, f64::INFINITY)))
         .chain([
-            ("tau", 1e308),
-            ("tau", -f64::MAX),
+            (rig.kind.input_name(), 1e308),
+            (rig.kind.input_name(), -f64::MAX),
             ("theta0", 1e300),
             ("omega0", -1e200),
             ("theta1", f64::MAX),
@@ -930,10 +1156,10 @@ pub fn bad_values() -> usize {
         ])
         .collect();
     for (name, x) in extremes {
-        let inst = Instance::new();
+        let inst = rig.instance();
         let context = format!("{name} = {x:e}");
         // Legal by the variable's range; the model may still refuse a combination it cannot compute with.
-        let s = inst.set_real(&[name], &[x]);
+        let s = rig.set(&inst, &[name], &[x]);
         cases += 1;
         if s == ERROR {
             probe(&inst, Inst, &context);
@@ -951,7 +1177,7 @@ pub fn bad_values() -> usize {
         }
         step_outcome(&inst, &context);
     }
-    let inst = Instance::new();
+    let inst = rig.instance();
     assert_eq!(inst.set_integer(&["cpr0", "cpr1"], &[c_int::MAX, 1]), OK);
     assert_eq!(inst.set_real(&["theta0"], &[1e3]), OK);
     assert_eq!(inst.setup(None, 0.0, None), OK);
@@ -974,7 +1200,7 @@ pub fn bad_values() -> usize {
         (None, -1e300, None, OK),
         (None, 1e300, Some(f64::MAX), OK),
     ] {
-        let inst = Instance::new();
+        let inst = rig.instance();
         let context = format!("tolerance {tol:?}, start {start}, stop {stop:?}");
         assert_eq!(inst.setup(tol, start, stop), expected, "{context}");
         if expected == OK {
@@ -996,10 +1222,16 @@ pub fn bad_values() -> usize {
 /// one-thread run bit for bit (each thread has its own parameters, and saves,
 /// serializes, deserializes and restores its state on the way).
 pub fn threads(scale: Scale) -> usize {
+    on_all(|rig| threads_on(rig, scale))
+}
+
+/// [`threads`] on `rig`.
+pub fn threads_on(rig: &Rig, scale: Scale) -> usize {
     let run = |i: usize| -> (Vec<u8>, [f64; 4]) {
-        let inst = Instance::new();
+        let inst = rig.instance();
         let theta1 = 3.0 - 0.05 * i as f64;
-        assert_eq!(inst.set_real(&["theta1", "b1", "tau"], &[theta1, 1e-5 * i as f64, 0.02 * i as f64]), OK);
+        let u = 0.1 * rig.amplitude() * i as f64;
+        assert_eq!(rig.set(&inst, &["theta1", "b1", rig.kind.input_name()], &[theta1, 1e-5 * i as f64, u]), OK);
         assert_eq!(inst.setup(None, 0.0, None), OK);
         assert_eq!(inst.enter_init(), OK);
         assert_eq!(inst.exit_init(), OK);
@@ -1051,16 +1283,17 @@ pub fn fnv1a_64(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3))
 }
 
-/// Recomputes the checksum of serialized bytes, so that a test can alter the content.
+/// Recomputes the checksum (the last 8 bytes) of serialized bytes, so that a test can alter the content.
 pub fn reseal(bytes: &mut [u8]) {
-    let n = furuta_fmu::SERIALIZED_SIZE - 8;
+    let n = bytes.len() - 8;
     let sum = fnv1a_64(&bytes[..n]);
     bytes[n..n + 8].copy_from_slice(&sum.to_le_bytes());
 }
 
-/// Byte offsets of fields in the version-1 serialized state: a 17-byte header
-/// and mode, then the parameters (8 bytes each), the encoder resolutions (4 bytes
-/// per joint), the state (8 bytes per component) and the fixed-size run data.
+/// Byte offsets of fields in the serialized state: a 17-byte header and mode, then
+/// the parameters (8 bytes each), the encoder resolutions (4 bytes per joint), the
+/// state (8 bytes per component) and the fixed-size run data; version 2 (a drive FMU's)
+/// then has the drive's kind (1 current, 2 voltage) and its six parameters.
 pub mod offset {
     use furuta_model::{N_PARAMETERS, N_STATES, state::N_JOINTS};
     pub const VERSION: usize = 8;
@@ -1081,17 +1314,29 @@ pub mod offset {
     pub const GRID_STEPS: usize = GRID_ORIGIN + 8;
     pub const GRID_STEP: usize = GRID_STEPS + 8;
     pub const LAST_TIME: usize = GRID_STEP + 8;
+    /// Version 2: the drive's kind, one byte.
+    pub const DRIVE: usize = LAST_TIME + 8;
+    /// Version 2: km, Rm, Lm, wc, i_max, v_max, 8 bytes each.
+    pub const DRIVE_PARAMS: usize = DRIVE + 1;
 }
 
 /// Serialized states fed back truncated (every length), with every single bit
-/// flipped, from other format versions, with a valid checksum but impossible
-/// content, with trailing bytes: refused with fmi2Error and no state handed out
-/// (or, for trailing bytes, read), the instance usable throughout.
+/// flipped, from other format versions, from the FMUs of the other drives, with a
+/// valid checksum but impossible content, with trailing bytes: refused with fmi2Error
+/// and no state handed out (or, for trailing bytes, read), the instance usable throughout.
 pub fn corrupted_states() -> usize {
+    on_all(corrupted_states_on)
+}
+
+/// [`corrupted_states`] on `rig`.
+pub fn corrupted_states_on(rig: &Rig) -> usize {
     let mut cases = 0;
-    let bytes = valid_bytes();
+    let bytes = valid_bytes(rig);
     let n = bytes.len();
-    let (inst, _) = reach(Sc);
+    assert_eq!(n, rig.size());
+    let own_version = if rig.kind == DriveKind::Torque { 1u16 } else { 2 };
+    assert_eq!(u16::from_le_bytes([bytes[offset::VERSION], bytes[offset::VERSION + 1]]), own_version);
+    let (inst, _) = reach(rig, Sc);
     let refused = |b: &[u8], context: &str| {
         let (s, state) = inst.deserialize(b);
         assert_eq!(s, ERROR, "{context}");
@@ -1108,7 +1353,7 @@ pub fn corrupted_states() -> usize {
         cases += 1;
     }
     // Other versions of the format, with a checksum that matches: the version check refuses them.
-    for version in [0u16, 2, 3, 0x0100, u16::MAX] {
+    for version in [0u16, 1, 2, 3, 0x0100, u16::MAX].into_iter().filter(|&v| v != own_version) {
         let mut b = bytes.clone();
         b[offset::VERSION..offset::VERSION + 2].copy_from_slice(&version.to_le_bytes());
         reseal(&mut b);
@@ -1119,13 +1364,20 @@ pub fn corrupted_states() -> usize {
     }
     // A later version with a longer payload.
     let mut longer = bytes[..n - 8].to_vec();
-    longer[offset::VERSION] = 2;
+    longer[offset::VERSION] = own_version as u8 + 1;
     longer[offset::LENGTH..offset::LENGTH + 4].copy_from_slice(&((n - 24 + 16) as u32).to_le_bytes());
     longer.extend([0u8; 16]);
     let sum = fnv1a_64(&longer);
     longer.extend(sum.to_le_bytes());
-    refused(&longer, "a longer version-2 state");
+    refused(&longer, "a longer state of the next version");
     cases += 1;
+    // The states of the FMUs of the other drives, each valid in its own FMU.
+    for other in Rig::all().iter().filter(|o| o.kind != rig.kind) {
+        inst.log.clear();
+        refused(&valid_bytes(other), &format!("a state of the {} FMU", other.kind));
+        assert!(inst.log.last().text.starts_with("fmi2DeSerializeFMUstate"), "{}", inst.log.last().text);
+        cases += 1;
+    }
     // Consistent bytes whose content no instance can have.
     fn f64_at(at: usize, v: f64) -> impl Fn(&mut Vec<u8>) {
         move |b: &mut Vec<u8>| b[at..at + 8].copy_from_slice(&v.to_le_bytes())
@@ -1168,7 +1420,41 @@ pub fn corrupted_states() -> usize {
             }),
         ),
     ];
-    for (what, edit) in &edits {
+    // The drive's byte and the parameters its drive uses (km and i_max for a current
+    // drive, km, Rm and v_max for a voltage drive; wc and Lm must be 0).
+    let p = |k: usize| offset::DRIVE_PARAMS + 8 * k;
+    let (km, rm, lm, wc, i_max, v_max) = (p(0), p(1), p(2), p(3), p(4), p(5));
+    let drive_edits: Vec<(&str, Edit)> = match rig.kind {
+        DriveKind::Torque => vec![],
+        DriveKind::Current => vec![
+            ("negative km", Box::new(f64_at(km, -0.05))),
+            ("NaN km", Box::new(f64_at(km, f64::NAN))),
+            ("wc > 0 (a current state this FMU does not have)", Box::new(f64_at(wc, 100.0))),
+            ("negative i_max", Box::new(f64_at(i_max, -1.0))),
+            ("NaN i_max", Box::new(f64_at(i_max, f64::NAN))),
+        ],
+        DriveKind::Voltage => vec![
+            ("zero km", Box::new(f64_at(km, 0.0))),
+            ("zero Rm", Box::new(f64_at(rm, 0.0))),
+            ("NaN Rm", Box::new(f64_at(rm, f64::NAN))),
+            ("Lm > 0 (a current state this FMU does not have)", Box::new(f64_at(lm, 1e-3))),
+            ("negative v_max", Box::new(f64_at(v_max, -1.0))),
+            ("NaN v_max", Box::new(f64_at(v_max, f64::NAN))),
+        ],
+    };
+    let kind_edits: Vec<(&str, Edit)> = match rig.kind {
+        DriveKind::Torque => vec![],
+        kind => vec![
+            ("drive kind 0 (torque) in a version-2 state", Box::new(|b: &mut Vec<u8>| b[offset::DRIVE] = 0)),
+            ("drive kind 3", Box::new(|b: &mut Vec<u8>| b[offset::DRIVE] = 3)),
+            ("drive kind 255", Box::new(|b: &mut Vec<u8>| b[offset::DRIVE] = 255)),
+            (
+                "the other drive's kind",
+                Box::new(move |b: &mut Vec<u8>| b[offset::DRIVE] = if kind == DriveKind::Current { 2 } else { 1 }),
+            ),
+        ],
+    };
+    for (what, edit) in edits.iter().chain(&kind_edits).chain(&drive_edits) {
         let mut b = bytes.clone();
         edit(&mut b);
         reseal(&mut b);
@@ -1194,10 +1480,15 @@ pub fn corrupted_states() -> usize {
 /// end time before the start, so fmi2Discard, without). Now refused when read, and
 /// a run of equal steps that long starts a new one instead of overflowing.
 pub fn grid_counter_overflow() -> usize {
-    let mut b = valid_bytes();
+    on_all(grid_counter_overflow_on)
+}
+
+/// [`grid_counter_overflow`] on `rig`.
+pub fn grid_counter_overflow_on(rig: &Rig) -> usize {
+    let mut b = valid_bytes(rig);
     b[offset::GRID_STEPS..offset::GRID_STEPS + 8].copy_from_slice(&u64::MAX.to_le_bytes());
     reseal(&mut b);
-    let (inst, _) = reach(Sc);
+    let (inst, _) = reach(rig, Sc);
     let (s, state) = inst.deserialize(&b);
     assert_eq!(s, ERROR, "an inconsistent step grid is refused: {:?}", inst.log.messages().last());
     assert!(state.is_null());
@@ -1206,42 +1497,52 @@ pub fn grid_counter_overflow() -> usize {
     1
 }
 
+/// The file the child of [`from_another_process`] writes `rig`'s state into, beside `file`.
+fn state_file(file: &std::path::Path, rig: &Rig) -> std::path::PathBuf {
+    file.with_extension(rig.kind.name())
+}
+
 /// A state serialized by another process (`child` runs in it) restores here and
-/// continues exactly like this process's own run.
+/// continues exactly like this process's own run, for each FMU of [`Rig::all`].
 pub fn from_another_process(child: impl FnOnce(&std::path::Path) -> std::process::ExitStatus) -> usize {
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("state.bin");
     let status = child(&file);
     assert!(status.success(), "the child process failed: {status}");
-    let bytes = std::fs::read(&file).unwrap();
-    let ours = Instance::new();
-    run_to(&ours, 250);
-    let (_, mut mine) = ours.get_fmu_state();
-    assert_eq!(ours.serialize(mine).1, bytes, "the other process wrote the same bytes");
-    assert_eq!(ours.free_fmu_state(&mut mine), OK);
-    let expected = continue_to(&ours, 250, 600);
-    let fresh = Instance::new();
-    let (s, mut state) = fresh.deserialize(&bytes);
-    assert_eq!(s, OK, "{:?}", fresh.log.messages());
-    assert_eq!(fresh.set_fmu_state(state), OK);
-    assert_eq!(continue_to(&fresh, 250, 600), expected);
-    assert_eq!(fresh.free_fmu_state(&mut state), OK);
-    1
+    on_all(|rig| {
+        let bytes = std::fs::read(state_file(&file, rig)).unwrap();
+        let ours = rig.instance();
+        run_to(rig, &ours, 250);
+        let (_, mut mine) = ours.get_fmu_state();
+        assert_eq!(ours.serialize(mine).1, bytes, "the other process wrote the same bytes ({} FMU)", rig.kind);
+        assert_eq!(ours.free_fmu_state(&mut mine), OK);
+        let expected = continue_to(&ours, 250, 600);
+        let fresh = rig.instance();
+        let (s, mut state) = fresh.deserialize(&bytes);
+        assert_eq!(s, OK, "{:?}", fresh.log.messages());
+        assert_eq!(fresh.set_fmu_state(state), OK);
+        assert_eq!(continue_to(&fresh, 250, 600), expected, "{} FMU", rig.kind);
+        assert_eq!(fresh.free_fmu_state(&mut state), OK);
+        1
+    })
 }
 
-/// The child's half of [`from_another_process`]: 250 steps of 1 ms, then the serialized state into `file`.
+/// The child's half of [`from_another_process`]: for each FMU of [`Rig::all`], 250 steps
+/// of 1 ms, then the serialized state into a file beside `file` named for the drive.
 pub fn serialize_for_another_process(file: &std::path::Path) {
-    let inst = Instance::new();
-    run_to(&inst, 250);
-    let (_, mut state) = inst.get_fmu_state();
-    let (s, bytes) = inst.serialize(state);
-    assert_eq!(s, OK);
-    assert_eq!(inst.free_fmu_state(&mut state), OK);
-    std::fs::write(file, bytes).unwrap();
+    for rig in Rig::all() {
+        let inst = rig.instance();
+        run_to(&rig, &inst, 250);
+        let (_, mut state) = inst.get_fmu_state();
+        let (s, bytes) = inst.serialize(state);
+        assert_eq!(s, OK);
+        assert_eq!(inst.free_fmu_state(&mut state), OK);
+        std::fs::write(state_file(file, &rig), bytes).unwrap();
+    }
 }
 
-fn run_to(inst: &Instance, steps: u32) {
-    assert_eq!(inst.set_real(&["tau", "b0"], &[0.17, 1e-4]), OK);
+fn run_to(rig: &Rig, inst: &Instance, steps: u32) {
+    assert_eq!(rig.set(inst, &[rig.kind.input_name(), "b0"], &[rig.amplitude(), 1e-4]), OK);
     assert_eq!(inst.setup(Some(1e-9), 0.0, Some(1.0)), OK);
     assert_eq!(inst.enter_init(), OK);
     assert_eq!(inst.exit_init(), OK);
@@ -1255,16 +1556,19 @@ fn continue_to(inst: &Instance, from: u32, to: u32) -> [f64; 4] {
     inst.state()
 }
 
-/// `cycles` fmi2Instantiate/fmi2FreeInstance pairs (with logging on and an
-/// FMU state taken and freed each time); returns the growth of the resident
-/// set in bytes (from /proc/self/statm) over them, after a warm-up.
+/// `cycles` cycles of fmi2Instantiate/fmi2FreeInstance of each FMU of [`Rig::all`] (with
+/// logging on and an FMU state taken and freed each time); returns the growth of the
+/// resident set in bytes (from /proc/self/statm) over them, after a warm-up.
 pub fn instantiate_free_cycles(cycles: u32) -> i64 {
+    let rigs = Rig::all();
     let cycle = || {
-        let inst = Instance::new();
-        assert_eq!(inst.set_real(&["tau"], &[0.1]), OK);
-        let (_, mut s) = inst.get_fmu_state();
-        assert_eq!(inst.free_fmu_state(&mut s), OK);
-        assert_eq!(inst.get_real_vr(&[9999]).0, ERROR, "an error, so a logged message");
+        for rig in &rigs {
+            let inst = rig.instance();
+            assert_eq!(inst.set_real_vr(&[INPUT], &[0.1]), OK);
+            let (_, mut s) = inst.get_fmu_state();
+            assert_eq!(inst.free_fmu_state(&mut s), OK);
+            assert_eq!(inst.get_real_vr(&[9999]).0, ERROR, "an error, so a logged message");
+        }
     };
     for _ in 0..cycles / 10 {
         cycle();
