@@ -1,5 +1,7 @@
 //! cargo fuzz target: `tests/fmu/support/fuzz_ops.rs`'s `run_calls` on the FMU's exported
-//! functions, linked into this executable so that the coverage of the FMU's code guides the fuzzer.
+//! functions, linked into this executable so that the coverage of the FMU's code guides the fuzzer:
+//! instances of the torque FMU and of the FMUs of a current and of a voltage drive (their
+//! parameter files written into temporary resources folders on the first input).
 #![no_main]
 
 #[allow(dead_code, clippy::all)]

@@ -1,7 +1,8 @@
 //! Seeded random fuzzing of the FMU through its C ABI, bounded so that it runs
 //! in `cargo test`: FMI call sequences and serialized states decoded from
 //! random and mutated byte strings (`tests/fmu/support/fuzz_ops.rs` has the decoder
-//! and the invariants). Starts from inputs that replay the misuse catalogue.
+//! and the invariants), on the torque FMU and on the FMUs of a current and of a
+//! voltage drive. Starts from inputs that replay the misuse catalogue.
 //!
 //! `FURUTA_FUZZ_SECONDS` (default 10, per target) and `FURUTA_FUZZ_SEED` set the
 //! run; a failing input is printed in hex so that it can be kept below as a
@@ -87,19 +88,49 @@ fn fuzz(name: &str, seeds: Vec<Vec<u8>>, mut target: impl FnMut(&[u8])) -> usize
 
 #[test]
 fn fuzz_fmi_call_sequences() {
-    let mut calls = 0;
-    let n = fuzz("FMI call sequences", fuzz_ops::seeds(), |input| calls += fuzz_ops::run_calls(input));
-    println!("fuzz FMI call sequences: {calls} FMI calls");
-    assert!(n > 100 && calls > 1000, "the fuzzer ran: {n} executions, {calls} calls");
+    let mut stats = fuzz_ops::Stats::default();
+    let n = fuzz("FMI call sequences", fuzz_ops::seeds(), |input| stats += fuzz_ops::run_calls(input));
+    let [torque, current, voltage] = stats.instances;
+    println!(
+        "fuzz FMI call sequences: {} FMI calls; instances: torque {torque}, current {current}, voltage {voltage}; \
+         {} states of another drive's FMU refused",
+        stats.calls, stats.other_drive_refused
+    );
+    assert!(n > 100 && stats.calls > 1000, "the fuzzer ran: {n} executions, {stats:?}");
+    assert!(stats.instances.iter().all(|&k| k > 0), "instances of every FMU: {stats:?}");
+}
+
+/// The seeds alone: instances of each FMU, and an FMU state of the current-drive FMU
+/// set into a torque FMU's instance (refused).
+#[test]
+fn the_seeds_run_every_fmu_and_cross_the_drives() {
+    let mut stats = fuzz_ops::Stats::default();
+    for s in fuzz_ops::seeds() {
+        stats += fuzz_ops::run_calls(&s);
+    }
+    assert!(stats.instances.iter().all(|&k| k > 0), "{stats:?}");
+    assert!(stats.other_drive_refused > 0, "{stats:?}");
 }
 
 #[test]
 fn fuzz_state_deserializer() {
-    let mut read = 0;
+    let mut read = [0usize; 3];
+    let mut fed = [0usize; 3];
     let seeds = (0..=5u8).map(|k| vec![k, 0, 1]).chain(fuzz_ops::seeds()).collect();
-    let n = fuzz("serialized states", seeds, |input| read += usize::from(fuzz_ops::run_state(input)));
-    println!("fuzz serialized states: {read} of {n} inputs read back");
-    assert!(read > 0 && read < n, "both outcomes occur: {read} of {n} read");
+    let n = fuzz("serialized states", seeds, |input| {
+        let (kind, was_read) = fuzz_ops::run_state_of(input);
+        let k = furuta_model::DriveKind::ALL.iter().position(|&d| d == kind).unwrap();
+        fed[k] += 1;
+        read[k] += usize::from(was_read);
+    });
+    let total: usize = read.iter().sum();
+    println!(
+        "fuzz serialized states: {total} of {n} inputs read back (torque {} of {}, current {} of {}, voltage {} of {})",
+        read[0], fed[0], read[1], fed[1], read[2], fed[2]
+    );
+    for k in 0..3 {
+        assert!(read[k] > 0 && read[k] < fed[k], "both outcomes occur on every FMU: {read:?} of {fed:?} read");
+    }
 }
 
 fn hex(s: &str) -> Vec<u8> {

@@ -4,15 +4,109 @@
 //! inputs, bounded, part of `cargo test`) and `fuzz-fmu/` (cargo fuzz,
 //! coverage-guided, by hand); needs the module `fmu` beside it.
 //!
+//! The instances are of the torque FMU and of the FMUs of a current and of a voltage
+//! drive ([`DRIVE_RIGS`], packed into a resources folder of the run), whose input at
+//! value reference 1 is the drive's command.
+//!
 //! The oracle: no call returns fmi2Fatal (this FMU only returns it for a caught
 //! panic, which is a bug) or a status outside 0..=4; a call the FMI 2.0 state
 //! machine forbids in the instance's state (tracked here from the statuses seen)
 //! is fmi2Error; fmi2GetReal never answers fmi2OK with a NaN; after fmi2OK from
-//! fmi2DoStep the time has not passed the stop time and the state is finite.
+//! fmi2DoStep the time has not passed the stop time and the state is finite; a
+//! non-finite value is refused (but +inf on a drive's limit, which means no limit);
+//! a serialized state is only read by an FMU of the drive that wrote it.
 #![allow(dead_code, clippy::unwrap_used)]
 
-use super::fmu::{self, Callbacks, DISCARD, ERROR, FATAL, OK, api};
+use super::fmu::{self, Callbacks, DISCARD, ERROR, FATAL, InstantiateOptions, OK, api};
+use furuta_fmu::{Defaults, serialized_size, variables_for};
+use furuta_model::{DriveKind, ParameterFile};
 use std::ffi::{CString, c_char, c_int, c_void};
+
+/// The parameter files of the drive FMUs besides the torque FMU: Table I on a servo drive
+/// (km = 0.05 N·m/A, i_max = 2.5 A) and on a DC motor (km = 0.05 N·m/A, Rm = 2 Ω, v_max = 12 V).
+pub const DRIVE_RIGS: [&str; 2] =
+    ["drive = \"current\"\nkm = 0.05\ni_max = 2.5\n", "drive = \"voltage\"\nkm = 0.05\nRm = 2.0\nv_max = 12.0\n"];
+
+/// The FMUs an instance can be of: the torque FMU, then those of [`DRIVE_RIGS`].
+pub struct Fmus {
+    /// (drive, fmuResourceLocation, GUID) of each.
+    fmus: Vec<(DriveKind, Option<CString>, CString)>,
+    /// The resources folders of the drive FMUs, removed on drop.
+    _dirs: Vec<tempfile::TempDir>,
+}
+
+impl Fmus {
+    /// The torque FMU (no resources) and the drive FMUs, each drive's parameters.toml
+    /// written into a new folder.
+    pub fn new() -> Fmus {
+        let mut fmus = vec![(DriveKind::Torque, None, CString::new(furuta_fmu::guid()).unwrap())];
+        let mut dirs = Vec::new();
+        for toml in DRIVE_RIGS {
+            let file = ParameterFile::from_toml_str(toml).unwrap();
+            let dir = tempfile::tempdir().unwrap();
+            std::fs::write(dir.path().join(furuta_fmu::PARAMETER_FILE), toml).unwrap();
+            let uri = CString::new(format!("file://{}/", dir.path().display())).unwrap();
+            let guid = CString::new(furuta_fmu::guid_for(&Defaults::from_file(&file))).unwrap();
+            fmus.push((file.drive.kind, Some(uri), guid));
+            dirs.push(dir);
+        }
+        Fmus { fmus, _dirs: dirs }
+    }
+
+    /// The drive of FMU `k` (0 torque, 1 current, 2 voltage).
+    fn kind(&self, k: usize) -> DriveKind {
+        self.fmus[k].0
+    }
+
+    /// The fmuResourceLocation of FMU `k`, or NULL.
+    fn location(&self, k: usize) -> *const c_char {
+        self.fmus[k].1.as_ref().map_or(std::ptr::null(), |u| u.as_ptr())
+    }
+
+    /// The GUID of FMU `k`.
+    fn guid(&self, k: usize) -> &CString {
+        &self.fmus[k].2
+    }
+
+    /// A Co-Simulation instance of FMU `k`, with a logger.
+    fn instance(&self, k: usize) -> fmu::Instance {
+        let (_, uri, guid) = &self.fmus[k];
+        let opts = InstantiateOptions {
+            resource_location: uri.as_ref().map(|u| u.to_str().unwrap().to_string()),
+            guid: guid.to_str().unwrap().to_string(),
+            ..Default::default()
+        };
+        fmu::Instance::with(opts).map_err(|log| log.messages()).expect("fmi2Instantiate")
+    }
+}
+
+impl Default for Fmus {
+    fn default() -> Self {
+        Fmus::new()
+    }
+}
+
+/// The number of variables of the FMU of drive `kind` (value references 0 up to it).
+fn n_variables(kind: DriveKind) -> u8 {
+    variables_for(kind).len() as u8
+}
+
+/// Whether value reference `vr` of the FMU of drive `kind` is a drive's limit (i_max, v_max),
+/// for which +inf is legal.
+fn is_limit(kind: DriveKind, vr: u32) -> bool {
+    variables_for(kind).get(vr as usize).is_some_and(|v| matches!(v.name, "i_max" | "v_max"))
+}
+
+/// The drive of the FMU that serialized `b` (a state that was read): version 1 is the
+/// torque FMU's, version 2 names its drive after the core's fields.
+fn kind_of_bytes(b: &[u8]) -> DriveKind {
+    match (b[8], b.get(PAYLOAD_END)) {
+        (1, _) => DriveKind::Torque,
+        (_, Some(1)) => DriveKind::Current,
+        (_, Some(2)) => DriveKind::Voltage,
+        other => panic!("a state that was read has version and drive bytes {other:?}"),
+    }
+}
 
 /// Reads the fuzz input; past its end every read is 0.
 pub struct Input<'a> {
@@ -91,6 +185,8 @@ enum Mode {
 struct Known {
     mode: Mode,
     stop: Option<f64>,
+    /// The drive of the FMU it is a state of.
+    kind: DriveKind,
 }
 
 fn mode_of_code(code: u8) -> Option<Mode> {
@@ -99,7 +195,8 @@ fn mode_of_code(code: u8) -> Option<Mode> {
         .copied()
 }
 
-/// End of the serialized state's payload: the 8-byte checksum follows.
+/// End of the torque FMU's serialized payload (the core's fields): its 8-byte checksum
+/// follows; a drive FMU's state (version 2) has its drive there, then the checksum.
 const PAYLOAD_END: usize = furuta_fmu::SERIALIZED_SIZE - 8;
 /// Offset of the stop-time flag: the run data after the parameters and the state
 /// have a fixed size (stop flag 1, stop 8, tolerance flag and value 9 + 16,
@@ -109,22 +206,46 @@ const STOP_FLAG: usize = PAYLOAD_END - (1 + 8 + 9 + 16 + 8 + 3 * 8 + 8);
 /// What the serialized bytes say (valid ones only reach here).
 fn known_of_bytes(b: &[u8]) -> Known {
     let stop = (b[STOP_FLAG] == 1).then(|| f64::from_le_bytes(b[STOP_FLAG + 1..STOP_FLAG + 9].try_into().unwrap()));
-    Known { mode: mode_of_code(b[16]).unwrap(), stop }
+    Known { mode: mode_of_code(b[16]).unwrap(), stop, kind: kind_of_bytes(b) }
 }
 
 struct Slot {
     c: *mut c_void,
+    /// The drive of the FMU the instance is of.
+    kind: DriveKind,
     known: Known,
     _log: Box<fmu::Log>,
     _callbacks: Box<Callbacks>,
 }
 
-/// The driver's world: instances, FMU states, serialized bytes.
-struct World {
+/// The driver's world: the FMUs, instances, FMU states, serialized bytes.
+struct World<'f> {
+    fmus: &'f Fmus,
     slots: Vec<Slot>,
     states: Vec<(*mut c_void, Known)>,
     bytes: Vec<Vec<u8>>,
-    calls: usize,
+    stats: Stats,
+}
+
+/// What one run of [`run_calls`] did.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Stats {
+    /// FMI calls on instances.
+    pub calls: usize,
+    /// Instances made, of the torque, current-drive and voltage-drive FMU.
+    pub instances: [usize; 3],
+    /// FMU states of one drive's FMU that fmi2SetFMUstate of an instance of another drive's refused.
+    pub other_drive_refused: usize,
+}
+
+impl std::ops::AddAssign for Stats {
+    fn add_assign(&mut self, o: Stats) {
+        self.calls += o.calls;
+        self.other_drive_refused += o.other_drive_refused;
+        for (a, b) in self.instances.iter_mut().zip(o.instances) {
+            *a += b;
+        }
+    }
 }
 
 fn check(s: c_int, what: &str) -> c_int {
@@ -151,19 +272,21 @@ fn state_vrs() -> Vec<u32> {
     ["theta0", "omega0", "theta1", "omega1"].into_iter().map(fmu::vr).collect()
 }
 
-impl World {
-    fn new() -> Self {
-        Self { slots: Vec::new(), states: Vec::new(), bytes: Vec::new(), calls: 0 }
+impl<'f> World<'f> {
+    fn new(fmus: &'f Fmus) -> Self {
+        Self { fmus, slots: Vec::new(), states: Vec::new(), bytes: Vec::new(), stats: Stats::default() }
     }
 
+    /// fmi2Instantiate with flags from the input: bits 6-7 the FMU (0 or 3 torque, 1 current,
+    /// 2 voltage), bit 0 a wrong GUID (the torque FMU: a made-up one; a drive FMU: the next FMU's).
     fn instantiate(&mut self, input: &mut Input<'_>) {
         let flags = input.u8();
-        let guid = CString::new(if flags & 1 == 0 {
-            furuta_fmu::guid()
-        } else {
-            "{00000000-0000-8000-8000-000000000000}".into()
-        })
-        .unwrap();
+        let k = usize::from(flags >> 6) % 3;
+        let guid = match (flags & 1, k) {
+            (0, _) => self.fmus.guid(k).clone(),
+            (_, 0) => CString::new("{00000000-0000-8000-8000-000000000000}").unwrap(),
+            (_, k) => self.fmus.guid((k + 1) % 3).clone(),
+        };
         let fmu_type = if flags & 2 == 0 { 1 } else { c_int::from(input.u8()) - 1 };
         let name = if flags & 4 == 0 { c"fuzz" } else { c"" };
         let log = Box::new(fmu::Log::default());
@@ -181,7 +304,7 @@ impl World {
                 name.as_ptr(),
                 fmu_type,
                 guid.as_ptr(),
-                std::ptr::null(),
+                self.fmus.location(k),
                 cb,
                 0,
                 c_int::from(flags & 32 != 0),
@@ -194,9 +317,11 @@ impl World {
             // SAFETY: live instance, freed once.
             unsafe { (api().free_instance)(c) };
         } else if !c.is_null() {
+            self.stats.instances[k] += 1;
             self.slots.push(Slot {
                 c,
-                known: Known { mode: Mode::Instantiated, stop: None },
+                kind: self.fmus.kind(k),
+                known: Known { mode: Mode::Instantiated, stop: None, kind: self.fmus.kind(k) },
                 _log: log,
                 _callbacks: callbacks,
             });
@@ -221,8 +346,10 @@ impl World {
         use Mode::*;
         let a = api();
         let c = self.slots[i].c;
+        let kind = self.slots[i].kind;
+        let n_vars = n_variables(kind);
         let mode = self.slots[i].known.mode;
-        self.calls += 1;
+        self.stats.calls += 1;
         // SAFETY (every call below): `c` is a live instance of this library; every
         // array passed is valid for the length passed with it.
         unsafe {
@@ -282,7 +409,7 @@ impl World {
                 }
                 6 => {
                     let n = usize::from(input.u8() % 5);
-                    let vrs: Vec<u32> = (0..n).map(|_| u32::from(input.u8() % 26)).collect();
+                    let vrs: Vec<u32> = (0..n).map(|_| u32::from(input.u8() % n_vars)).collect();
                     let got = get_reals(c, &vrs);
                     if mode == Instantiated {
                         assert!(got.is_none() || n == 0, "fmi2GetReal in Instantiated");
@@ -290,22 +417,24 @@ impl World {
                 }
                 7 => {
                     let n = usize::from(input.u8() % 4);
-                    let vrs: Vec<u32> = (0..n).map(|_| u32::from(input.u8() % 26)).collect();
+                    let vrs: Vec<u32> = (0..n).map(|_| u32::from(input.u8() % n_vars)).collect();
                     let values: Vec<f64> = (0..n).map(|_| input.real()).collect();
                     let s = check((a.set_real)(c, vrs.as_ptr(), n, values.as_ptr()), "fmi2SetReal");
-                    if values.iter().any(|v| !v.is_finite()) || matches!(mode, StepFailed | Terminated) && n > 0 {
+                    let refused =
+                        |(v, &vr): (&f64, &u32)| !v.is_finite() && !(*v == f64::INFINITY && is_limit(kind, vr));
+                    if values.iter().zip(&vrs).any(refused) || matches!(mode, StepFailed | Terminated) && n > 0 {
                         assert_eq!(s, ERROR, "fmi2SetReal {vrs:?} = {values:?} in {mode:?}");
                     }
                 }
                 8 => {
                     let n = usize::from(input.u8() % 4);
-                    let vrs: Vec<u32> = (0..n).map(|_| u32::from(input.u8() % 26)).collect();
+                    let vrs: Vec<u32> = (0..n).map(|_| u32::from(input.u8() % n_vars)).collect();
                     let mut v = vec![0; n];
                     check((a.get_integer)(c, vrs.as_ptr(), n, v.as_mut_ptr()), "fmi2GetInteger");
                 }
                 9 => {
                     let n = usize::from(input.u8() % 3);
-                    let vrs: Vec<u32> = (0..n).map(|_| u32::from(input.u8() % 26)).collect();
+                    let vrs: Vec<u32> = (0..n).map(|_| u32::from(input.u8() % n_vars)).collect();
                     let v: Vec<c_int> = (0..n).map(|_| input.u32() as c_int).collect();
                     check((a.set_integer)(c, vrs.as_ptr(), n, v.as_ptr()), "fmi2SetInteger");
                 }
@@ -331,7 +460,9 @@ impl World {
                     let k = usize::from(input.u8()) % self.states.len();
                     let (state, known) = self.states[k];
                     let s = check((a.set_fmu_state)(c, state), "fmi2SetFMUstate");
-                    assert_eq!(s == OK, !state.is_null(), "fmi2SetFMUstate of a live state");
+                    let own = !state.is_null() && known.kind == kind;
+                    assert_eq!(s == OK, own, "fmi2SetFMUstate of a live state of the {} FMU", known.kind);
+                    self.stats.other_drive_refused += usize::from(!state.is_null() && known.kind != kind);
                     if s == OK {
                         self.slots[i].known = known;
                     }
@@ -374,6 +505,7 @@ impl World {
                         check((a.deserialize)(c, b.as_ptr().cast(), b.len(), &mut state), "fmi2DeSerializeFMUstate");
                     assert_eq!(s == OK, !state.is_null());
                     if s == OK {
+                        assert_eq!(kind_of_bytes(&b), kind, "a state of another drive was read");
                         // A Model Exchange mode (6, 7): a state no Co-Simulation instance accepts.
                         if mode_of_code(b[16]).is_none() {
                             assert_eq!(check((a.set_fmu_state)(c, state), "fmi2SetFMUstate"), ERROR);
@@ -387,7 +519,7 @@ impl World {
                 }
                 15 => {
                     assert_eq!(check((a.reset)(c), "fmi2Reset"), OK);
-                    self.slots[i].known = Known { mode: Instantiated, stop: None };
+                    self.slots[i].known = Known { mode: Instantiated, stop: None, kind };
                 }
                 16 => {
                     let s = check((a.terminate)(c), "fmi2Terminate");
@@ -413,7 +545,7 @@ impl World {
                     }
                 }
                 18 => {
-                    let vr = [u32::from(input.u8() % 26)];
+                    let vr = [u32::from(input.u8() % n_vars)];
                     let (order, mut v) = ([1], [0.0]);
                     assert_eq!(check((a.cancel_step)(c), "fmi2CancelStep"), ERROR);
                     assert_eq!(
@@ -465,8 +597,20 @@ impl World {
     }
 }
 
+/// The length of a drive FMU's serialized state (format version 2) [bytes].
+fn drive_size() -> usize {
+    serialized_size(DriveKind::Current)
+}
+
+/// Where the checksum of `b` is, by its version field (2: a drive FMU's state), if `b` is long enough.
+fn checksum_at(b: &[u8]) -> Option<usize> {
+    let size = if b.get(8) == Some(&2) { drive_size() } else { furuta_fmu::SERIALIZED_SIZE };
+    (b.len() >= size).then_some(size - 8)
+}
+
 /// Mutations of serialized bytes decoded from the input: flips, overwrites,
-/// truncation, extension, a field set to a chosen real, a resealed checksum.
+/// truncation, extension, a field set to a chosen real (a drive's parameter in a
+/// drive FMU's state), a resealed checksum.
 pub fn mutate(b: &mut Vec<u8>, input: &mut Input<'_>) {
     let n = input.u8() % 4;
     for _ in 0..n {
@@ -492,11 +636,15 @@ pub fn mutate(b: &mut Vec<u8>, input: &mut Input<'_>) {
                     b[at..at + 8].copy_from_slice(&v.to_le_bytes());
                 }
             }
+            5 if b.len() >= drive_size() => {
+                // One of the six drive parameters (km, Rm, Lm, wc, i_max, v_max) after the drive's byte.
+                let at = PAYLOAD_END + 1 + 8 * usize::from(input.u8() % 6);
+                b[at..at + 8].copy_from_slice(&input.real().to_le_bytes());
+            }
             _ => {}
         }
     }
-    if input.u8() % 2 == 0 && b.len() >= furuta_fmu::SERIALIZED_SIZE {
-        let k = furuta_fmu::SERIALIZED_SIZE - 8;
+    if let Some(k) = checksum_at(b).filter(|_| input.u8() % 2 == 0) {
         let sum = b[..k]
             .iter()
             .fold(0xcbf2_9ce4_8422_2325u64, |h, &x| (h ^ u64::from(x)).wrapping_mul(0x0000_0100_0000_01b3));
@@ -504,10 +652,20 @@ pub fn mutate(b: &mut Vec<u8>, input: &mut Input<'_>) {
     }
 }
 
-/// Decodes `data` into FMI calls on up to three instances and runs them; returns how many calls ran.
-pub fn run_calls(data: &[u8]) -> usize {
+thread_local! {
+    /// The FMUs of this thread's runs, their resources folders removed when the thread ends.
+    static FMUS: Fmus = Fmus::new();
+}
+
+/// Decodes `data` into FMI calls on up to three instances and runs them; returns what ran.
+pub fn run_calls(data: &[u8]) -> Stats {
+    FMUS.with(|fmus| run_calls_on(fmus, data))
+}
+
+/// [`run_calls`] with the FMUs `fmus`.
+fn run_calls_on(fmus: &Fmus, data: &[u8]) -> Stats {
     let mut input = Input::new(data);
-    let mut world = World::new();
+    let mut world = World::new(fmus);
     let mut guard = 0;
     while !input.done() && guard < 400 {
         guard += 1;
@@ -537,17 +695,19 @@ pub fn run_calls(data: &[u8]) -> usize {
             }
         }
     }
-    let calls = world.calls;
+    let stats = world.stats;
     world.free_all();
-    calls
+    stats
 }
 
-/// Serialized states of an instance in each state, for [`run_state`] to mutate.
-fn state_seeds() -> Vec<Vec<u8>> {
+/// Serialized states of an instance of each FMU of `fmus` in each state, for
+/// [`run_state`] to mutate, with the index of the FMU.
+fn state_seeds(fmus: &Fmus) -> Vec<(usize, Vec<u8>)> {
     let mut seeds = Vec::new();
     let script: [&[u8]; 5] = [&[], &[0, 1], &[0, 1, 2, 3], &[0, 1, 2, 3, 16], &[7, 0, 1, 2, 4]];
-    for ops in script {
-        let inst = fmu::Instance::new();
+    for (k, ops) in (0..3).flat_map(|k| script.map(|ops| (k, ops))) {
+        let inst = fmus.instance(k);
+        let kind = fmus.kind(k);
         for &op in ops {
             match op {
                 0 => assert_eq!(inst.setup(None, 0.0, Some(10.0)), OK),
@@ -555,50 +715,71 @@ fn state_seeds() -> Vec<Vec<u8>> {
                 2 => assert_eq!(inst.exit_init(), OK),
                 3 => assert_eq!(inst.do_step(0.0, 0.25), OK),
                 4 => assert_eq!(inst.do_step(0.0, 1.0), DISCARD),
-                7 => assert_eq!(inst.set_real(&["tau"], &[1e300]), OK),
+                7 => {
+                    // An absurd input (through a drive with its limit raised), for a failed step.
+                    let limits = (0..u32::from(n_variables(kind))).filter(|&vr| is_limit(kind, vr));
+                    for vr in limits.chain([1]) {
+                        assert_eq!(inst.set_real_vr(&[vr], &[1e300]), OK);
+                    }
+                }
                 16 => assert_eq!(inst.terminate(), OK),
                 _ => {}
             }
         }
         let (_, mut s) = inst.get_fmu_state();
-        seeds.push(inst.serialize(s).1);
+        seeds.push((k, inst.serialize(s).1));
         assert_eq!(inst.free_fmu_state(&mut s), OK);
     }
     seeds
 }
 
-/// Mutates a serialized state chosen by `data` and feeds it to fmi2DeSerializeFMUstate;
-/// a state that is read is then set and stepped. Returns whether it was read.
+/// Mutates a serialized state chosen by `data` and feeds it to fmi2DeSerializeFMUstate of
+/// an instance of the FMU that wrote it (one time in four of the next FMU, which must
+/// refuse it); a state that is read is then set and stepped. Returns whether it was read.
 pub fn run_state(data: &[u8]) -> bool {
-    use std::sync::OnceLock;
-    static SEEDS: OnceLock<Vec<Vec<u8>>> = OnceLock::new();
-    let seeds = SEEDS.get_or_init(state_seeds);
+    run_state_of(data).1
+}
+
+/// [`run_state`], and the drive of the FMU whose instance the state was fed to.
+pub fn run_state_of(data: &[u8]) -> (DriveKind, bool) {
+    FMUS.with(|fmus| run_state_on(fmus, data))
+}
+
+/// [`run_state_of`] with the FMUs `fmus`.
+fn run_state_on(fmus: &Fmus, data: &[u8]) -> (DriveKind, bool) {
+    thread_local! {
+        static SEEDS: Vec<(usize, Vec<u8>)> = FMUS.with(state_seeds);
+    }
     let mut input = Input::new(data);
-    let mut b = match input.u8() {
-        k @ 0..=249 => seeds[usize::from(k) % seeds.len()].clone(),
-        _ => data.to_vec(),
+    let (own, mut b) = match input.u8() {
+        k @ 0..=249 => SEEDS.with(|seeds| seeds[usize::from(k) % seeds.len()].clone()),
+        k => (usize::from(k) % 3, data.to_vec()),
     };
+    let k = if input.u8() % 4 == 3 { (own + 1) % 3 } else { own };
+    let kind = fmus.kind(k);
     mutate(&mut b, &mut input);
-    let inst = fmu::Instance::new();
+    let inst = fmus.instance(k);
     let (s, mut state) = inst.deserialize(&b);
     check(s, "fmi2DeSerializeFMUstate");
     assert_eq!(s == OK, !state.is_null());
     if s != OK {
         assert_eq!(s, ERROR);
-        return false;
+        return (kind, false);
     }
+    assert_eq!(kind_of_bytes(&b), kind, "a state of another drive was read");
     if mode_of_code(b[16]).is_none() {
         // A Model Exchange mode (6, 7): a state no Co-Simulation instance accepts.
         assert_eq!(check(inst.set_fmu_state(state), "fmi2SetFMUstate"), ERROR);
         assert_eq!(inst.free_fmu_state(&mut state), OK);
-        return true;
+        return (kind, true);
     }
     let known = known_of_bytes(&b);
     assert_eq!(check(inst.set_fmu_state(state), "fmi2SetFMUstate"), OK);
     assert_eq!(inst.free_fmu_state(&mut state), OK);
-    let mut world = World::new();
+    let mut world = World::new(fmus);
     world.slots.push(Slot {
         c: inst.c,
+        kind,
         known,
         _log: Box::new(fmu::Log::default()),
         _callbacks: Box::new(Callbacks {
@@ -627,7 +808,7 @@ pub fn run_state(data: &[u8]) -> bool {
     for (s, _) in world.states.iter_mut() {
         assert_eq!(inst.free_fmu_state(s), OK);
     }
-    true
+    (kind, true)
 }
 
 /// Inputs that replay the misuse catalogue's sequences, to start the fuzzers from.
@@ -644,6 +825,9 @@ pub fn seeds() -> Vec<Vec<u8>> {
     const DESERIALIZE: u8 = 14;
     const TERMINATE: u8 = 16;
     const RESET: u8 = 15;
+    // fmi2Instantiate's flags for the FMUs of the drives.
+    const CURRENT: u8 = 64;
+    const VOLTAGE: u8 = 128;
     vec![
         // The standard sequence: setup (stop 3 s), enter, exit, steps of 1 ms at the instance's time, terminate.
         vec![30, 0, SETUP, 0, 0, 9, 2, ENTER, EXIT, STEP, 1, 3, STEP, 1, 3, STEP, 1, 3, TERMINATE, 31, 0],
@@ -734,5 +918,45 @@ pub fn seeds() -> Vec<Vec<u8>> {
         ],
         // Refused instantiations.
         vec![30, 1, 30, 2, 0, 30, 4, 30, 8, 30, 16, 30, 32],
+        // The standard sequence on the current-drive FMU (flags 64) and on the voltage-drive FMU (128).
+        vec![30, CURRENT, SETUP, 0, 0, 9, 2, ENTER, EXIT, STEP, 1, 3, STEP, 1, 3, STEP, 1, 3, TERMINATE, 31, 0],
+        vec![30, VOLTAGE, SETUP, 0, 0, 9, 2, ENTER, EXIT, STEP, 1, 3, STEP, 1, 3, STEP, 1, 3, TERMINATE, 31, 0],
+        // A drive FMU's command (0.17, then 1e300), its limit set to +inf (legal) and NaN (refused).
+        vec![
+            30, VOLTAGE, SET, 1, 1, 6, SETUP, 0, 0, 0, 0, ENTER, EXIT, STEP, 1, 5, SET, 1, 28, 18, SET, 1, 28, 17, SET,
+            1, 1, 13, STEP, 1, 9,
+        ],
+        vec![30, CURRENT, SET, 1, 27, 18, SET, 1, 1, 13, SETUP, 0, 0, 0, 0, ENTER, EXIT, STEP, 1, 9, STEP, 1, 12],
+        // The GUID of another drive's FMU (refused); states across the FMUs of two drives (refused).
+        vec![30, CURRENT | 1, 30, VOLTAGE | 1],
+        vec![
+            30,
+            0,
+            30,
+            CURRENT,
+            SETUP | 32,
+            0,
+            0,
+            0,
+            0,
+            ENTER | 32,
+            EXIT | 32,
+            STEP | 32,
+            1,
+            5,
+            GET_STATE | 32,
+            0,
+            SET_STATE,
+            0,
+            SERIALIZE | 32,
+            0,
+            0,
+            DESERIALIZE,
+            0,
+            0,
+            1,
+            SET_STATE | 32,
+            1,
+        ],
     ]
 }
