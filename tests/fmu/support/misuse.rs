@@ -182,8 +182,8 @@ pub struct Scale {
     /// fmi2Instantiate/fmi2FreeInstance cycles.
     pub cycles: u32,
     /// Whether to run all three 1e6 s steps (each about a million integrator steps
-    /// before the step budget gives up); without, only the one at rest with its
-    /// stop time on it, which reaches the same fmi2Discard.
+    /// before the step budget gives up) on every FMU; without, only the one at rest
+    /// with its stop time on it, which reaches the same fmi2Discard, on the torque FMU.
     pub long_steps: bool,
     /// Threads in the concurrency case.
     pub threads: usize,
@@ -966,7 +966,7 @@ pub fn extreme_steps_on(rig: &Rig, scale: Scale) -> usize {
     // stepFailed (from where fmi2SetFMUstate or fmi2Reset go on). Never a hang, never NaN.
     let moving = [false, true];
     for (stop, moving) in [(None, moving[0]), (Some(1e6), moving[0]), (None, moving[1])] {
-        if !scale.long_steps && (moving || stop.is_none()) {
+        if !scale.long_steps && (moving || stop.is_none() || rig.kind != DriveKind::Torque) {
             continue;
         }
         let context = format!("1e6 s, stop {stop:?}, moving {moving}");
