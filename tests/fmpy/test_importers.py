@@ -52,7 +52,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 from fmpy import simulate_fmu
-from fmpy.validation import validate_fmu
 
 from test_fmpy import REFERENCE, STATES
 
