@@ -13,6 +13,7 @@
 #![forbid(unsafe_code)]
 #![warn(clippy::unwrap_used, clippy::expect_used)]
 
+pub mod control;
 mod drive;
 mod dual;
 mod dynamics;
@@ -20,12 +21,16 @@ mod error;
 pub mod geometry;
 mod input;
 mod integrate;
+mod linearize;
 mod params;
 pub mod reference;
 mod scalar;
 mod simulate;
 pub mod state;
 
+pub use control::{
+    Balance, ClosedLoopRun, Controller, Lqr, LqrWeights, SwingUp, SwingUpSettings, simulate_closed_loop,
+};
 pub use drive::{
     CURRENT, DRIVE_PARAMETERS, Drive, DriveKind, DriveParameterId, DriveParameterInfo, DriveParameters,
     N_DRIVE_PARAMETERS, N_WITH_CURRENT, StateWithCurrent, derivative_with_current,
@@ -39,6 +44,7 @@ pub use error::ModelError;
 pub use geometry::{Geometry, GeometryError};
 pub use input::{Excitation, Pulse};
 pub use integrate::{DormandPrince, StepStats, Tolerances, rk4_step};
+pub use linearize::{Linearization, N_INPUTS, N_OUTPUTS, OUTPUTS};
 pub use params::{
     ENCODER_KEYS, N_PARAMETERS, PARAMETERS, ParameterFile, ParameterId, ParameterInfo, Parameters, table1,
 };
