@@ -22,7 +22,8 @@ pub enum Command {
     Demo(DemoArgs),
     /// Write the FMI 2.0 Co-Simulation and Model Exchange FMU (modelDescription.xml + binaries/linux64/Furuta.so).
     Fmu(FmuArgs),
-    /// Simulate an open-loop torque pulse (the paper's experiment by default) and write CSV.
+    /// Simulate an open-loop torque pulse (the paper's experiment by default), or the rig under a
+    /// controller (LQR, swing-up), and write CSV.
     Simulate(SimulateArgs),
     /// Identify I0, J1, l1 and the joint friction from rig logs.
     Identify(IdentifyArgs),
@@ -432,9 +433,9 @@ pub struct SimulateArgs {
     /// Pulse length [s]; the pulse acts on [0, duration).
     #[arg(long, default_value_t = 0.2, allow_negative_numbers = true)]
     pub duration: f64,
-    /// Stop time [s].
-    #[arg(long, default_value_t = 3.0, allow_negative_numbers = true)]
-    pub stop: f64,
+    /// Stop time [s] (default 3 s; 10 s with --controller swing-up).
+    #[arg(long, allow_negative_numbers = true)]
+    pub stop: Option<f64>,
     /// Output step [s].
     #[arg(long, default_value_t = 1e-3, allow_negative_numbers = true)]
     pub step: f64,
@@ -447,12 +448,33 @@ pub struct SimulateArgs {
     /// Initial arm rate θ̇0 [rad/s].
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub omega0: f64,
-    /// Initial pendulum angle θ1 [rad], 0 upright (default π, hanging, or the first of an --input log).
+    /// Initial pendulum angle θ1 [rad], 0 upright (default π, hanging, or the first of an --input log;
+    /// 0.1 rad off upright with --controller lqr).
     #[arg(long, allow_negative_numbers = true)]
     pub theta1: Option<f64>,
     /// Initial pendulum rate θ̇1 [rad/s].
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub omega1: f64,
+    /// Close the loop: `lqr` balances the pendulum upright (a discrete-time LQR on the
+    /// linearisation at upright; starts 0.1 rad off upright unless --theta1 is given),
+    /// `swing-up` swings it up from hanging by Åström and Furuta's energy control and hands
+    /// over to the LQR within 0.35 rad of upright (back to swinging beyond 0.7 rad). The
+    /// controller is sampled at --controller-rate, its torque held between samples; a summary
+    /// goes to standard error. Needs a torque-drive parameter file; not with --input,
+    /// --amplitude or --duration.
+    #[arg(
+        long,
+        value_name = "CONTROLLER",
+        value_parser = clap::builder::PossibleValuesParser::new(["lqr", "swing-up"]),
+        conflicts_with_all = ["input", "amplitude", "duration"]
+    )]
+    pub controller: Option<String>,
+    /// The controller's torque limit τ_max [N·m]: |tau| <= this everywhere.
+    #[arg(long, default_value_t = 0.2, allow_negative_numbers = true, requires = "controller")]
+    pub max_torque: f64,
+    /// The controller's sample rate [Hz] (the LQR is designed for it).
+    #[arg(long, default_value_t = 1000.0, allow_negative_numbers = true, requires = "controller")]
+    pub controller_rate: f64,
 }
 
 /// The values of `--method`: the identification's method names.

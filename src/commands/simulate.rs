@@ -1,16 +1,47 @@
-//! `furuta simulate`: the paper's open-loop experiment (or another pulse) as CSV, or the
-//! torque of a rig log replayed on the log's time grid. A parameter file with a drive makes
+//! `furuta simulate`: the paper's open-loop experiment (or another pulse) as CSV, the
+//! torque of a rig log replayed on the log's time grid, or the rig under a controller
+//! (`--controller lqr|swing-up`). A parameter file with a drive makes
 //! the pulse the drive's command (a current command [A] or a voltage [V]).
 
 use crate::cli::SimulateArgs;
 use crate::output::write_or_stdout;
 use anyhow::{Context, Result, bail};
 use furuta_ident::log::LogFormat;
+use furuta_model::control::{MAX_CONTROL_SAMPLES, wrap_angle};
+use furuta_model::state::THETA1;
 use furuta_model::{
-    DormandPrince, DriveKind, Excitation, Parameters, Pulse, Tolerances, Trajectory, advance, simulate_with_drive,
+    Balance, ClosedLoopRun, DormandPrince, DriveKind, Excitation, Lqr, LqrWeights, Parameters, Pulse, SwingUp,
+    SwingUpSettings, Tolerances, Trajectory, advance, simulate_closed_loop, simulate_with_drive,
 };
 use std::path::Path;
 use std::process::ExitCode;
+
+/// The stop time of the pulse and of `--controller lqr` [s] when --stop is not given.
+const PULSE_STOP: f64 = 3.0;
+/// The stop time of `--controller swing-up` [s] when --stop is not given.
+const SWING_UP_STOP: f64 = 10.0;
+/// The initial pendulum angle of `--controller lqr` [rad] when --theta1 is not given.
+const LQR_THETA1: f64 = 0.1;
+/// Half-width of the band around upright that the summary counts as upright [rad].
+const UPRIGHT_BAND: f64 = 0.1;
+
+/// Checks the output step `step` [s] and the stop time `stop` [s] (--step, --stop).
+fn check_grid(step: f64, stop: f64) -> Result<()> {
+    if !(step.is_finite() && step > 0.0) {
+        bail!("--step must be a positive number of seconds, not {step}");
+    }
+    if !(stop.is_finite() && stop >= 0.0) {
+        bail!("--stop must be a time >= 0 s, not {stop}");
+    }
+    if stop / step >= furuta_model::MAX_SAMPLES as f64 {
+        bail!(
+            "--stop {stop:e} s with --step {step:e} s would be {:.3e} rows; one run writes at most {} (raise --step)",
+            stop / step,
+            furuta_model::MAX_SAMPLES
+        );
+    }
+    Ok(())
+}
 
 /// Runs `furuta simulate`.
 pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
@@ -32,6 +63,9 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
         }
         return replay(a, &p, log);
     }
+    if let Some(controller) = a.controller.as_deref() {
+        return closed_loop(a, controller, &file);
+    }
     for (name, v) in [("--amplitude", a.amplitude), ("--duration", a.duration)] {
         if !v.is_finite() {
             bail!("{name} must be a finite number, not {v}");
@@ -40,21 +74,8 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
     if a.duration < 0.0 {
         bail!("--duration must be >= 0 s, not {}", a.duration);
     }
-    if !(a.step.is_finite() && a.step > 0.0) {
-        bail!("--step must be a positive number of seconds, not {}", a.step);
-    }
-    if !(a.stop.is_finite() && a.stop >= 0.0) {
-        bail!("--stop must be a time >= 0 s, not {}", a.stop);
-    }
-    if a.stop / a.step >= furuta_model::MAX_SAMPLES as f64 {
-        bail!(
-            "--stop {:e} s with --step {:e} s would be {:.3e} rows; one run writes at most {} (raise --step)",
-            a.stop,
-            a.step,
-            a.stop / a.step,
-            furuta_model::MAX_SAMPLES
-        );
-    }
+    let stop = a.stop.unwrap_or(PULSE_STOP);
+    check_grid(a.step, stop)?;
     let tol = Tolerances::uniform(a.tolerance).map_err(|e| anyhow::anyhow!("--tolerance: {e}"))?;
     let input = Excitation::Pulse(Pulse { amplitude: a.amplitude, start: 0.0, duration: a.duration });
     let x0 = [a.theta0.unwrap_or(0.0), a.omega0, a.theta1.unwrap_or(std::f64::consts::PI), a.omega1];
@@ -70,7 +91,7 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
             drive.kind.input_name()
         );
     }
-    let tr = simulate_with_drive(&p, &drive, x0, &input, a.stop, a.step, tol).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let tr = simulate_with_drive(&p, &drive, x0, &input, stop, a.step, tol).map_err(|e| anyhow::anyhow!("{e}"))?;
     let csv = super::trajectory_csv_with_input(&tr, drive.kind.input_name());
     write_or_stdout(a.output.as_deref(), csv.as_bytes())?;
     Ok(ExitCode::SUCCESS)
@@ -112,4 +133,110 @@ fn replay(a: &SimulateArgs, p: &Parameters, path: &Path) -> Result<ExitCode> {
     let csv = super::trajectory_csv(&tr);
     write_or_stdout(a.output.as_deref(), csv.as_bytes())?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// `simulate --controller lqr|swing-up`: the closed loop, the controller sampled at
+/// --controller-rate with its torque held between samples, written as CSV on the --step grid,
+/// and a summary on standard error.
+fn closed_loop(a: &SimulateArgs, controller: &str, file: &furuta_model::ParameterFile) -> Result<ExitCode> {
+    let p = &file.parameters;
+    if file.drive.kind != DriveKind::Torque {
+        bail!(
+            "--controller computes a torque, but {} sets `drive = \"{}\"`: closing the loop through a drive \
+             is not supported yet (use a torque-drive parameter file: no `drive` key)",
+            a.params.as_deref().map_or_else(String::new, |p| p.display().to_string()),
+            file.drive.kind
+        );
+    }
+    if !(a.max_torque.is_finite() && a.max_torque > 0.0) {
+        bail!("--max-torque must be a positive torque in N.m, not {}", a.max_torque);
+    }
+    if !(a.controller_rate.is_finite() && a.controller_rate > 0.0) {
+        bail!("--controller-rate must be a positive rate in Hz, not {}", a.controller_rate);
+    }
+    let swing_up = controller == "swing-up";
+    let stop = a.stop.unwrap_or(if swing_up { SWING_UP_STOP } else { PULSE_STOP });
+    check_grid(a.step, stop)?;
+    if stop * a.controller_rate >= MAX_CONTROL_SAMPLES {
+        bail!(
+            "--stop {stop} s at --controller-rate {} Hz would be {:.3e} controller samples; one run takes at most \
+             {MAX_CONTROL_SAMPLES:e} (lower --controller-rate)",
+            a.controller_rate,
+            stop * a.controller_rate
+        );
+    }
+    let tol = Tolerances::uniform(a.tolerance).map_err(|e| anyhow::anyhow!("--tolerance: {e}"))?;
+    let theta1 = a.theta1.unwrap_or(if swing_up { std::f64::consts::PI } else { LQR_THETA1 });
+    let x0 = [a.theta0.unwrap_or(0.0), a.omega0, theta1, a.omega1];
+    let period = 1.0 / a.controller_rate;
+    let weights = LqrWeights::default();
+    let lqr = Lqr::design(p, &weights, period).map_err(|e| anyhow::anyhow!("--controller {controller}: {e}"))?;
+    let fmt = |v: &[f64]| v.iter().map(|x| format!("{x}")).collect::<Vec<_>>().join(", ");
+    eprintln!(
+        "controller: {} at {} Hz, |tau| <= {} N.m",
+        if swing_up { "energy swing-up (Astrom and Furuta) handing over to the LQR" } else { "LQR" },
+        a.controller_rate,
+        a.max_torque
+    );
+    eprintln!(
+        "LQR: discrete-time, h = {period} s, Q = diag({}), R = {}, on the linearisation at upright without \
+         Coulomb friction; tau = -K x with K = [{}] (x = theta0, omega0, theta1, omega1, angles wrapped)",
+        fmt(&weights.q),
+        weights.r,
+        fmt(&lqr.k)
+    );
+    let run = if swing_up {
+        let settings = SwingUpSettings::for_rig(p, a.max_torque);
+        eprintln!(
+            "swing-up: a_max = {:.4} rad/s2, k = {:.4} rad/(s2.J), arm term {} theta0 + {} omega0; LQR within {} rad \
+             of upright, swinging again beyond {} rad",
+            settings.max_acceleration,
+            settings.energy_gain,
+            settings.arm_position_gain,
+            settings.arm_rate_gain,
+            settings.catch_angle,
+            settings.release_angle
+        );
+        let mut c = SwingUp::new(p, settings, lqr).map_err(|e| anyhow::anyhow!("--controller swing-up: {e}"))?;
+        simulate_closed_loop(p, &mut c, x0, stop, a.step, period, tol)
+    } else {
+        let mut c = Balance { lqr, max_torque: a.max_torque };
+        simulate_closed_loop(p, &mut c, x0, stop, a.step, period, tol)
+    }
+    .map_err(|e| anyhow::anyhow!("--controller {controller}: {e}"))?;
+    let csv = super::trajectory_csv(&run.trajectory);
+    write_or_stdout(a.output.as_deref(), csv.as_bytes())?;
+    eprint!("{}", summary(&run, stop));
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The closed loop's figures: when the LQR caught the pendulum, how long it was upright
+/// (within [`UPRIGHT_BAND`]), the peak torque and the final angle.
+fn summary(run: &ClosedLoopRun, stop: f64) -> String {
+    let tr = &run.trajectory;
+    let n = tr.t.len();
+    let off = |k: usize| wrap_angle(tr.x[k][THETA1]).abs();
+    let mut s = String::new();
+    let caught = run.balancing.iter().rposition(|b| !b).map_or(Some(0), |k| (k + 1 < n).then_some(k + 1));
+    match caught {
+        Some(k) => s.push_str(&format!("caught: the LQR acts from t = {} s to the end\n", tr.t[k])),
+        None => s.push_str("not caught: the LQR is not acting at the end\n"),
+    }
+    // Each output interval [t_k, t_k+1) counts as upright when its start is.
+    let upright: f64 =
+        (0..n.saturating_sub(1)).filter(|&k| off(k) <= UPRIGHT_BAND).map(|k| tr.t[k + 1] - tr.t[k]).sum();
+    match (0..n).rposition(|k| off(k) > UPRIGHT_BAND).map_or(Some(0), |k| (k + 1 < n).then_some(k + 1)) {
+        Some(k) => s.push_str(&format!(
+            "upright (|theta1| <= {UPRIGHT_BAND} rad) from t = {} s to the end ({} s of {stop} s); {:.3} s upright in all\n",
+            tr.t[k],
+            stop - tr.t[k],
+            upright
+        )),
+        None => s.push_str(&format!(
+            "not upright at the end (|theta1| > {UPRIGHT_BAND} rad); {upright:.3} s upright in all\n"
+        )),
+    }
+    let peak = tr.tau.iter().fold(0.0f64, |m, t| m.max(t.abs()));
+    s.push_str(&format!("peak |tau| = {peak} N.m; final |theta1| = {:e} rad\n", off(n - 1)));
+    s
 }
