@@ -107,6 +107,25 @@ impl Staging {
     }
 }
 
+/// The torque limit of the demo's swing-up [N·m].
+const SWING_UP_MAX_TORQUE: f64 = 0.2;
+/// The controller rate of the demo's swing-up [Hz].
+const SWING_UP_RATE: f64 = 1000.0;
+/// The length of the demo's swing-up [s].
+const SWING_UP_STOP: f64 = 10.0;
+
+/// Table I under the energy swing-up with the LQR catch (as `furuta simulate --controller
+/// swing-up` runs it), from hanging at rest, 1 ms output.
+fn swing_up_run() -> Result<furuta_model::Trajectory> {
+    use furuta_model::{Lqr, LqrWeights, SwingUp, SwingUpSettings, simulate_closed_loop};
+    let p = table1();
+    let period = 1.0 / SWING_UP_RATE;
+    let lqr = Lqr::design(&p, &LqrWeights::default(), period)?;
+    let mut c = SwingUp::new(&p, SwingUpSettings::for_rig(&p, SWING_UP_MAX_TORQUE), lqr)?;
+    let x0 = [0.0, 0.0, std::f64::consts::PI, 0.0];
+    Ok(simulate_closed_loop(&p, &mut c, x0, SWING_UP_STOP, 1e-3, period, Tolerances::default())?.trajectory)
+}
+
 /// Writes every file of the demo into `dir` (to be moved to `out`); returns the files
 /// (name, what it is) and the text to print.
 fn write_everything(dir: &Path, out: &Path, library: &super::fmu::Library) -> Result<(Vec<(String, String)>, String)> {
@@ -165,6 +184,20 @@ fn write_everything(dir: &Path, out: &Path, library: &super::fmu::Library) -> Re
         "The paper's experiment in 3-D (Table I)",
     )?;
     written.push(("pendulum.html".into(), "its 3-D animation: open it in a browser (no network needed)".into()));
+
+    // 2b. A controller in the loop: the energy swing-up from hanging at rest and the LQR's catch.
+    let swing_up = swing_up_run()?;
+    super::animate::write_simulation_page(
+        &path("swing_up.html"),
+        "swing-up",
+        &swing_up,
+        &table1(),
+        "Energy swing-up and LQR catch, |τ| ≤ 0.2 N·m (Table I)",
+    )?;
+    written.push((
+        "swing_up.html".into(),
+        "the swing-up from hanging at rest and its catch upright in 3-D (furuta simulate --controller swing-up)".into(),
+    ));
 
     // 3. A synthetic rig log: friction, ×4 encoders of 500 and 1024 CPR, 1 mN·m torque noise.
     let truth = furuta_ident::synth::example_rig();
