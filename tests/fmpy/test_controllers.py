@@ -1,0 +1,67 @@
+"""The controller examples run and keep their promises, and agree with the command line:
+examples/fmpy_lqr_balance.py (numpy LQR on `furuta linearize --json`, the FMU of a rig with
+friction as the plant at 1 ms) holds |theta1| <= 1e-3 rad after 2 s from 0.1 rad off upright,
+with the gain that `furuta simulate --controller lqr` computes in Rust; examples/fmpy_swing_up.py
+(the energy swing-up written in Python, the torque from the FMU's own der(omega0)) is upright
+within 10 s with |tau| <= 0.2 N.m, when and as `furuta simulate --controller swing-up` is."""
+
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+from conftest import REPO, run_cli
+
+RIG = REPO / "resources" / "rigs" / "table1-friction.toml"
+NUMBER = r"(-?[0-9.]+(?:e[-+]?[0-9]+)?)"
+
+
+def run_example(name, cwd):
+    """Runs examples/NAME with the command line of the tests; returns what it printed."""
+    env = dict(os.environ)
+    proc = subprocess.run([sys.executable, str(REPO / "examples" / name)], cwd=cwd, env=env,
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, f"{name} failed:\n{proc.stdout}\n{proc.stderr}"
+    return proc.stdout
+
+
+def figure(text, before):
+    m = re.search(re.escape(before) + NUMBER, text)
+    assert m, f"no `{before}` in {text}"
+    return float(m[1])
+
+
+def gain(text):
+    m = re.search(r"K = \[([^\]]*)\]", text)
+    assert m, text
+    return [float(v) for v in m[1].split(",")]
+
+
+def test_lqr_example_holds_the_pendulum_with_the_command_lines_gain(tmp_path):
+    out = run_example("fmpy_lqr_balance.py", tmp_path)
+    assert "holds: |theta1| <= 1e-3 rad after 2 s" in out, out
+    assert figure(out, "max |theta1| after 2 s = ") <= 1e-3
+    assert figure(out, "peak |tau| = ") <= 0.2
+    assert list(tmp_path.iterdir()) == [], "the example leaves no file behind"
+    # numpy's Riccati iteration and the command line's doubling algorithm give one gain.
+    cli = run_cli("simulate", "--controller", "lqr", "--params", RIG, "-o", tmp_path / "lqr.csv").stderr
+    k_numpy, k_rust = gain(out), gain(cli)
+    assert len(k_numpy) == len(k_rust) == 4
+    for a, b in zip(k_numpy, k_rust):
+        assert abs(a - b) <= 1e-7 * abs(b), (k_numpy, k_rust)
+
+
+def test_swing_up_example_is_upright_within_10_s_as_the_command_line(tmp_path):
+    out = run_example("fmpy_swing_up.py", tmp_path)
+    assert "upright within 10 s with |tau| <= 0.2 N.m" in out, out
+    upright_from = figure(out, "upright (|theta1| <= 0.1 rad) from t = ")
+    assert upright_from <= 10.0
+    assert figure(out, "peak |tau| = ") <= 0.2
+    assert abs(figure(out, "theta1(12 s) = ")) <= 1e-3
+    # The same law and rig closed in Rust: caught at the same time, to a few samples.
+    csv = tmp_path / "swing_up.csv"
+    cli = run_cli("simulate", "--controller", "swing-up", "--params", RIG, "--stop", "12", "-o", csv).stderr
+    assert abs(figure(out, "caught by the LQR at t = ") - figure(cli, "caught: the LQR acts from t = ")) <= 0.01, \
+        (out, cli)
+    assert abs(upright_from - figure(cli, "upright (|theta1| <= 0.1 rad) from t = ")) <= 0.01, (out, cli)
