@@ -651,6 +651,28 @@ mod tests {
         }
     }
 
+    /// The arm term keeps the arm within half a turn of its start through the swing-up and
+    /// the catch; without it the arm wanders off further.
+    #[test]
+    fn the_arm_term_keeps_the_arm_from_drifting() {
+        let p = with_friction();
+        let lqr = Lqr::design(&p, &LqrWeights::default(), 1e-3).unwrap();
+        let x0 = [0.0, 0.0, core::f64::consts::PI, 0.0];
+        let arm_travel = |settings: SwingUpSettings| {
+            let mut c = SwingUp::new(&p, settings, lqr.clone()).unwrap();
+            let run = simulate_closed_loop(&p, &mut c, x0, 10.0, 1e-3, 1e-3, Tolerances::default()).unwrap();
+            run.trajectory.x.iter().fold(0.0f64, |m, x| m.max(x[THETA0].abs()))
+        };
+        let with = arm_travel(SwingUpSettings::for_rig(&p, 0.2));
+        let without = arm_travel(SwingUpSettings {
+            arm_position_gain: 0.0,
+            arm_rate_gain: 0.0,
+            ..SwingUpSettings::for_rig(&p, 0.2)
+        });
+        assert!(with < core::f64::consts::PI, "the arm went {with} rad from its start");
+        assert!(without > 1.5 * with, "without the arm term: {without} rad, with it {with} rad");
+    }
+
     #[test]
     fn swing_up_from_rest_is_caught() {
         let p = with_friction();
