@@ -396,7 +396,6 @@ pub struct ClosedLoopRun {
 /// more than [`MAX_SAMPLES`] output samples or [`MAX_CONTROL_SAMPLES`] controller samples,
 /// or a controller torque that is not finite; [`ModelError::InvalidParameter`] for invalid
 /// parameters; any error of the integrator.
-#[allow(clippy::too_many_arguments)]
 pub fn simulate_closed_loop(
     p: &Parameters,
     controller: &mut dyn Controller,
