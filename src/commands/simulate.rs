@@ -217,14 +217,20 @@ fn summary(run: &ClosedLoopRun, stop: f64) -> String {
     let n = tr.t.len();
     let off = |k: usize| wrap_angle(tr.x[k][THETA1]).abs();
     let mut s = String::new();
-    let caught = run.balancing.iter().rposition(|b| !b).map_or(Some(0), |k| (k + 1 < n).then_some(k + 1));
-    match caught {
-        Some(k) => s.push_str(&format!("caught: the LQR acts from t = {} s to the end\n", tr.t[k])),
+    let lqr_from = run.balancing.iter().rposition(|b| !b).map_or(Some(0), |k| (k + 1 < n).then_some(k + 1));
+    match lqr_from {
+        Some(k) if off(n - 1) <= UPRIGHT_BAND => {
+            s.push_str(&format!("caught: the LQR acts from t = {} s to the end\n", tr.t[k]))
+        }
+        Some(k) => s.push_str(&format!(
+            "not caught: the pendulum is not upright at the end (the LQR acts from t = {} s)\n",
+            tr.t[k]
+        )),
         None => s.push_str("not caught: the LQR is not acting at the end\n"),
     }
     // Each output interval [t_k, t_k+1) counts as upright when its start is.
-    let upright: f64 =
-        (0..n.saturating_sub(1)).filter(|&k| off(k) <= UPRIGHT_BAND).map(|k| tr.t[k + 1] - tr.t[k]).sum();
+    let upright =
+        (0..n.saturating_sub(1)).filter(|&k| off(k) <= UPRIGHT_BAND).fold(0.0, |sum, k| sum + tr.t[k + 1] - tr.t[k]);
     match (0..n).rposition(|k| off(k) > UPRIGHT_BAND).map_or(Some(0), |k| (k + 1 < n).then_some(k + 1)) {
         Some(k) => s.push_str(&format!(
             "upright (|theta1| <= {UPRIGHT_BAND} rad) from t = {} s to the end ({} s of {stop} s); {:.3} s upright in all\n",

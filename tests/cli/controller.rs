@@ -84,6 +84,17 @@ fn lqr_from_a_tenth_of_a_radian_holds_within_a_milliradian_after_2_s() {
     }
 }
 
+/// A start the torque limit cannot recover: the summary says so, as the CSV shows.
+#[test]
+fn a_pendulum_the_lqr_cannot_hold_is_reported_not_caught() {
+    let dir = tempfile::tempdir().unwrap();
+    let (rows, summary) = simulate(dir.path(), "fall.csv", &["--controller", "lqr", "--theta1", "0.5"]);
+    let last = rows.last().unwrap();
+    assert!(wrapped(last[4]).abs() > 0.1, "the pendulum fell: {last:?}");
+    assert!(summary.contains("not caught: the pendulum is not upright at the end"), "{summary}");
+    assert!(summary.contains("not upright at the end"), "{summary}");
+}
+
 /// e^{M} by its Taylor series (‖M‖ is below 1 here: 40 terms are exact in f64).
 fn exp_series<const N: usize>(m: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
     let mut sum = SMatrix::<f64, N, N>::identity();
