@@ -4,7 +4,8 @@
 //!
 //! The LQR is designed in discrete time: the controller runs on a sampled rig (a DAC that
 //! holds the torque between samples), so the plant it sees is the zero-order-hold
-//! discretisation (Ad, Bd) of the model's linearisation at upright ([`Linearization`]), and
+//! discretisation (Ad, Bd) of the model's linearisation at upright ([`Linearization`], of the
+//! parameters without Coulomb friction: [`design_parameters`]), and
 //! the discrete Riccati equation of (Ad, Bd, Q, R) gives the gain that is optimal for that
 //! sampled plant at any rate, not only at rates fast enough for a continuous design to carry
 //! over. The Riccati equation is solved by the structure-preserving doubling algorithm
@@ -248,9 +249,9 @@ pub struct SwingUpSettings {
 
 impl SwingUpSettings {
     /// The defaults for the rig with parameters `p` and the torque limit `max_torque` [N·m]:
-    /// a_max = 0.3 g / L0 (a few swings, the arm within a turn), k such that the law saturates until the energy error is 10 % of
-    /// the hanging pendulum's 2 m1 g l1, arm gains k_θ = 2 s⁻², k_ω = 2 s⁻¹, catch at
-    /// 0.35 rad, release at 0.7 rad.
+    /// a_max = 0.3 g / L0 (a few swings, the arm within half a turn), k such that the law
+    /// saturates until the energy error is 10 % of the hanging pendulum's 2 m1 g l1, arm gains
+    /// k_θ = 2 s⁻², k_ω = 2 s⁻¹, catch at 0.35 rad, release at 0.7 rad.
     pub fn for_rig(p: &Parameters, max_torque: f64) -> SwingUpSettings {
         let max_acceleration = 0.3 * p.g / p.l0;
         let depth = -energy(p, &[0.0, 0.0, core::f64::consts::PI, 0.0]);
