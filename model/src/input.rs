@@ -60,9 +60,70 @@ pub enum Excitation {
         /// Sweep length T [s].
         duration: f64,
     },
+    /// A table of samples held from each time to the next (zero-order hold, as a rig's DAC
+    /// and the logs hold them): `values[i]` on [times[i], times[i+1]), the last value from
+    /// the last time on, 0 before the first. Built by [`Excitation::from_table`].
+    Table {
+        /// Sample times t_i [s], strictly increasing, more than 2·[`TABLE_TIME_TOLERANCE`] apart.
+        times: Vec<f64>,
+        /// Input u_i held from t_i [N·m, or the drive's command unit].
+        values: Vec<f64>,
+    },
+}
+
+/// Times of a table [`Excitation`] closer than this to a query time count as reached [s]:
+/// tables written with times to the nanosecond then hold the same samples as the sample grid
+/// k/rate they were written from.
+pub const TABLE_TIME_TOLERANCE: f64 = 1e-9;
+
+/// Why a table of samples is not an [`Excitation`]: the row (0-based, in the order given) and
+/// what is wrong there.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TableError {
+    /// The 0-based index of the offending sample.
+    pub row: usize,
+    /// What is wrong with it.
+    pub message: String,
+}
+
+impl core::fmt::Display for TableError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(f, "sample {}: {}", self.row, self.message)
+    }
 }
 
 impl Excitation {
+    /// The zero-order-hold table of `values` [N·m, or the drive's unit] at `times` [s] (see
+    /// [`Excitation::Table`]).
+    ///
+    /// # Errors
+    /// [`TableError`] at the first sample whose time or value is not finite, or whose time is
+    /// not more than 2·[`TABLE_TIME_TOLERANCE`] after the one before; at sample 0 for an empty
+    /// table or one with fewer values than times (or more).
+    pub fn from_table(times: Vec<f64>, values: Vec<f64>) -> Result<Self, TableError> {
+        if times.is_empty() {
+            return Err(TableError { row: 0, message: "an input table needs at least one sample".into() });
+        }
+        if times.len() != values.len() {
+            return Err(TableError { row: 0, message: format!("{} times but {} values", times.len(), values.len()) });
+        }
+        for (i, (&t, &u)) in times.iter().zip(&values).enumerate() {
+            if !t.is_finite() {
+                return Err(TableError { row: i, message: format!("the time {t} is not a finite number") });
+            }
+            if !u.is_finite() {
+                return Err(TableError { row: i, message: format!("the value {u} is not a finite number") });
+            }
+            if i > 0 && !(t - times[i - 1] > 2.0 * TABLE_TIME_TOLERANCE) {
+                return Err(TableError {
+                    row: i,
+                    message: format!("the time {t} s does not follow the one before ({} s)", times[i - 1]),
+                });
+            }
+        }
+        Ok(Excitation::Table { times, values })
+    }
+
     /// The torque at time `t` [s]. Rectangular signals take the value of the
     /// interval [edge, next edge) that `t` falls in.
     pub fn torque(&self, t: f64) -> f64 {
@@ -100,6 +161,10 @@ impl Excitation {
                 let tt = t.rem_euclid(duration);
                 amplitude * (2.0 * PI * (f0 * tt + (f1 - f0) * tt * tt / (2.0 * duration))).sin()
             }
+            Excitation::Table { ref times, ref values } => {
+                let reached = times.partition_point(|&ti| ti <= t + TABLE_TIME_TOLERANCE);
+                if reached == 0 { 0.0 } else { values[reached - 1] }
+            }
         }
     }
 
@@ -118,13 +183,20 @@ impl Excitation {
                 }
                 edges.into_iter().filter_map(inside).reduce(f64::min)
             }
+            Excitation::Table { ref times, .. } => {
+                let i = times.partition_point(|&ti| ti <= t0 + TABLE_TIME_TOLERANCE);
+                times.get(i).copied().filter(|&e| e < t1 - TABLE_TIME_TOLERANCE)
+            }
             _ => None,
         }
     }
 
     /// Whether the signal is piecewise constant (exact edges) rather than continuous.
     pub fn is_rectangular(&self) -> bool {
-        matches!(self, Excitation::Zero | Excitation::Pulse(_) | Excitation::PulseTrain { .. })
+        matches!(
+            self,
+            Excitation::Zero | Excitation::Pulse(_) | Excitation::PulseTrain { .. } | Excitation::Table { .. }
+        )
     }
 }
 
@@ -150,6 +222,27 @@ mod tests {
         assert_eq!(e.torque(0.55), -0.1);
         assert_eq!(e.next_edge(0.05, 0.6), Some(0.1));
         assert_eq!(e.next_edge(0.11, 0.6), Some(0.5));
+    }
+
+    #[test]
+    fn a_table_holds_each_sample_until_the_next() {
+        let e = Excitation::from_table(vec![0.0, 0.001, 0.002], vec![1.0, -2.0, 3.0]).unwrap();
+        assert_eq!(e.torque(-0.5), 0.0);
+        assert_eq!(e.torque(0.0), 1.0);
+        assert_eq!(e.torque(0.0009), 1.0);
+        // The grid time k·h reaches the sample written at it, up to rounding.
+        assert_eq!(e.torque(0.001 - 1e-12), -2.0);
+        assert_eq!(e.torque(0.0015), -2.0);
+        assert_eq!(e.torque(7.0), 3.0);
+        assert_eq!(e.next_edge(0.0, 0.0015), Some(0.001));
+        assert_eq!(e.next_edge(0.001, 0.002), None);
+        assert_eq!(e.next_edge(0.0015, 1.0), Some(0.002));
+        assert!(e.is_rectangular());
+        let err = Excitation::from_table(vec![0.0, 0.1, 0.1], vec![0.0; 3]).unwrap_err();
+        assert_eq!(err.row, 2);
+        assert!(Excitation::from_table(vec![0.0], vec![f64::NAN]).unwrap_err().message.contains("value"));
+        assert!(Excitation::from_table(vec![], vec![]).is_err());
+        assert!(Excitation::from_table(vec![0.0], vec![]).is_err());
     }
 
     #[test]

@@ -37,7 +37,7 @@ pub use dynamics::{
 };
 pub use error::ModelError;
 pub use geometry::{Geometry, GeometryError};
-pub use input::{Excitation, Pulse};
+pub use input::{Excitation, Pulse, TABLE_TIME_TOLERANCE, TableError};
 pub use integrate::{DormandPrince, StepStats, Tolerances, rk4_step};
 pub use params::{
     ENCODER_KEYS, N_PARAMETERS, PARAMETERS, ParameterFile, ParameterId, ParameterInfo, Parameters, table1,
