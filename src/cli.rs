@@ -28,6 +28,9 @@ pub enum Command {
     Identify(IdentifyArgs),
     /// Write a synthetic rig log: chosen parameters, excitation, encoders, noise.
     Synth(SynthArgs),
+    /// Design the excitation that identifies chosen parameters best within the rig's limits
+    /// (from the Cramér–Rao bound) and write it as a `t,tau` table.
+    Design(DesignArgs),
     /// Plot trajectories (θ0, θ1, τ over time) from CSV files, as SVG or PNG.
     Plot(PlotArgs),
     /// Write a self-contained HTML page that shows the rig moving in 3-D (one or two trajectories).
@@ -300,6 +303,75 @@ pub struct IdentifyArgs {
     pub format: LogFormatArgs,
 }
 
+/// Options of `furuta design`.
+#[derive(Debug, Args)]
+pub struct DesignArgs {
+    /// The excitation table to write: `t,tau`, each row's torque [N·m] held until the next
+    /// (for `simulate --input`, `synth --input` and an FMPy input table).
+    #[arg(short, long, value_name = "CSV")]
+    pub output: PathBuf,
+    /// Also write the report as JSON (predicted standard errors, limits reached).
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+    /// The rig's parameter file (TOML; torque drive), its `cpr0`/`cpr1` the encoder lines;
+    /// Table I with 500 and 1024 lines where absent.
+    #[arg(long, value_name = "FILE", conflicts_with = "from_fit")]
+    pub params: Option<PathBuf>,
+    /// Design at a fit's parameters and noise estimates (the JSON of `identify --json`).
+    #[arg(long, value_name = "FIT.json")]
+    pub from_fit: Option<PathBuf>,
+    /// Log length [s].
+    #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
+    pub duration: f64,
+    /// Sample rate [Hz] of the log, and of the table.
+    #[arg(long, default_value_t = 1000.0, allow_negative_numbers = true)]
+    pub rate: f64,
+    /// Largest torque |τ| [N·m].
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
+    pub max_torque: f64,
+    /// Largest arm speed |θ̇0| [rad/s] of the simulated response.
+    #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
+    pub max_arm_speed: f64,
+    /// The arm's range MIN,MAX [rad] (the arm starts at 0), e.g. where cables or end stops limit it.
+    #[arg(long, default_value = "-3,3", value_name = "MIN,MAX", allow_hyphen_values = true)]
+    pub arm_range: String,
+    /// Keep the pendulum from swinging over the top.
+    #[arg(long)]
+    pub keep_hanging: bool,
+    /// Parameters to learn best (the others of I0,J1,l1,b0,fc0,b1,fc1 are nuisance), or `all`.
+    #[arg(long, default_value = "b1,fc1", value_name = "NAMES|all")]
+    pub target: String,
+    /// `d`: minimise log det of the targets' covariance; `a`: the sum of their relative variances.
+    #[arg(long, default_value = "d", value_parser = ["d", "a"])]
+    pub criterion: String,
+    /// `multisine` (amplitudes and phases of the band's sines) or `steps` (piecewise constant
+    /// at --hold).
+    #[arg(long, default_value = "multisine", value_parser = ["multisine", "steps"])]
+    pub signal: String,
+    /// Hold period [s] of `--signal steps`.
+    #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
+    pub hold: f64,
+    /// Lowest frequency [Hz] of the signal's band.
+    #[arg(long, default_value_t = 0.2, allow_negative_numbers = true)]
+    pub f_min: f64,
+    /// Highest frequency [Hz] of the signal's band.
+    #[arg(long, default_value_t = 4.0, allow_negative_numbers = true)]
+    pub f_max: f64,
+    /// Number of sines in the band.
+    #[arg(long, default_value_t = 20)]
+    pub count: usize,
+    /// Standard deviation of the unlogged torque noise [N·m]. Default: the fit's estimate
+    /// (--from-fit), else 1e-3.
+    #[arg(long, value_name = "N·m", allow_negative_numbers = true)]
+    pub torque_noise: Option<f64>,
+    /// Evaluations of the criterion the optimiser may spend.
+    #[arg(long, default_value_t = 150)]
+    pub evaluations: usize,
+    /// Seed of the optimiser.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+}
+
 /// Options of `furuta synth`.
 #[derive(Debug, Args)]
 pub struct SynthArgs {
@@ -317,6 +389,11 @@ pub struct SynthArgs {
     /// Parameter values overriding the file, e.g. `I0=6e-4,b0=4e-4`.
     #[arg(long, value_name = "NAME=VALUE,…")]
     pub set: Option<String>,
+    /// Play this input table instead of an --excitation: `t,tau` (`t,voltage` or
+    /// `t,current_command` for a drive's command), each row's value held until the next, as
+    /// `furuta design` writes it; sampled at the log's times.
+    #[arg(long, value_name = "CSV", conflicts_with_all = ["excitation", "amplitude", "width", "period", "f_min", "f_max"])]
+    pub input: Option<PathBuf>,
     /// Excitation: `pulse`, `pulse-train`, `multisine`, `chirp`, or `none`.
     #[arg(long, default_value = "multisine", value_parser = ["pulse", "pulse-train", "multisine", "chirp", "none"])]
     pub excitation: String,
@@ -336,9 +413,9 @@ pub struct SynthArgs {
     /// Highest frequency [Hz] of a multisine or chirp.
     #[arg(long, default_value_t = 4.0, allow_negative_numbers = true)]
     pub f_max: f64,
-    /// Log length [s].
-    #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
-    pub duration: f64,
+    /// Log length [s]. Default 10, or the last time of the --input table.
+    #[arg(long, allow_negative_numbers = true)]
+    pub duration: Option<f64>,
     /// Sample rate [Hz].
     #[arg(long, default_value_t = 1000.0, allow_negative_numbers = true)]
     pub rate: f64,

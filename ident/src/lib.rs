@@ -13,6 +13,7 @@
 pub mod consistent;
 pub mod crb;
 pub mod csv_out;
+pub mod design;
 mod error;
 pub mod filter;
 pub mod fit;

@@ -8,8 +8,10 @@ use std::process::ExitCode;
 
 mod animate;
 mod demo;
+mod design;
 mod fmu;
 mod identify;
+mod input_table;
 mod linearize;
 mod plot;
 mod rig_params;
@@ -25,6 +27,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Simulate(a) => simulate::run(&a),
         Command::Identify(a) => identify::run(&a),
         Command::Synth(a) => synth::run(&a),
+        Command::Design(a) => design::run(&a),
         Command::Plot(a) => plot::run(&a),
         Command::Animate(a) => animate::run(&a),
         Command::Linearize(a) => linearize::run(&a),

@@ -5,7 +5,6 @@
 use crate::cli::SimulateArgs;
 use crate::output::write_or_stdout;
 use anyhow::{Context, Result, bail};
-use furuta_ident::log::LogFormat;
 use furuta_model::{
     DormandPrince, DriveKind, Excitation, Parameters, Pulse, Tolerances, Trajectory, advance, simulate_with_drive,
 };
@@ -85,7 +84,7 @@ fn replay(a: &SimulateArgs, p: &Parameters, path: &Path) -> Result<ExitCode> {
         crate::output::check_not_input(&[(out, "--output")], &[path])?;
     }
     let tol = Tolerances::uniform(a.tolerance).map_err(|e| anyhow::anyhow!("--tolerance: {e}"))?;
-    let log = furuta_ident::log::read_log(path, &LogFormat::default()).map_err(|e| anyhow::anyhow!("--input: {e}"))?;
+    let log = super::input_table::read_log_or_table(path)?;
     let theta0 = a.theta0.unwrap_or(log.theta0[0]);
     let theta1 = a.theta1.unwrap_or(log.theta1[0]);
     let mut x = [theta0, a.omega0, theta1, a.omega1];

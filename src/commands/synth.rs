@@ -1,12 +1,16 @@
 //! `furuta synth`: a synthetic rig log, as a rig with the given parameters would record it.
 //! A parameter file with a current or voltage drive makes the excitation the drive's command
-//! and the log a drive log (`t,voltage,theta0,theta1[,current]`).
+//! and the log a drive log (`t,voltage,theta0,theta1[,current]`). `--input` plays an input
+//! table (`t,tau`, `t,voltage`, `t,current_command`; see [`super::input_table`]).
 
 use crate::cli::SynthArgs;
 use anyhow::{Result, bail};
 use furuta_ident::synth::{DriveSynthSettings, MAX_DELAY, SynthSettings, synthesize, synthesize_drive};
 use furuta_model::{DriveKind, Excitation, Pulse};
 use std::process::ExitCode;
+
+/// Log length without --duration or --input [s].
+const DEFAULT_DURATION: f64 = 10.0;
 
 /// Runs `furuta synth`.
 pub fn run(a: &SynthArgs) -> Result<ExitCode> {
@@ -60,7 +64,19 @@ pub fn run(a: &SynthArgs) -> Result<ExitCode> {
     if a.arm_locked && a.excitation != "none" && a.excitation != "multisine" {
         bail!("--arm-locked holds the arm, so it takes no torque: leave out --excitation {}", a.excitation);
     }
+    let table = match &a.input {
+        Some(path) => {
+            if a.arm_locked {
+                bail!("--arm-locked holds the arm, so it takes no input: leave out --input {}", path.display());
+            }
+            let table = super::input_table::read(path, kind.input_name())?;
+            Some((table.excitation(path)?, table.t[table.t.len() - 1]))
+        }
+        None => None,
+    };
+    let duration = a.duration.or(table.as_ref().map(|t| t.1)).unwrap_or(DEFAULT_DURATION);
     let excitation = match a.excitation.as_str() {
+        _ if table.is_some() => table.map(|t| t.0).unwrap_or(Excitation::Zero),
         "none" => Excitation::Zero,
         "pulse" => Excitation::Pulse(Pulse { amplitude: a.amplitude, start: 0.0, duration: a.width }),
         "pulse-train" => {
@@ -80,7 +96,7 @@ pub fn run(a: &SynthArgs) -> Result<ExitCode> {
     let settings = SynthSettings {
         parameters: params,
         excitation,
-        duration: a.duration,
+        duration,
         sample_rate: a.rate,
         cpr0: Some(lines0).filter(|&n| n > 0),
         cpr1: Some(lines1).filter(|&n| n > 0),
@@ -109,11 +125,13 @@ pub fn run(a: &SynthArgs) -> Result<ExitCode> {
         format!("no clamp (the file gives no {limit_name})")
     };
     eprintln!(
-        "drive = \"{kind}\": the excitation is the {} [{}], amplitude {} {}; {limit}; the column `{}` holds it{}",
+        "drive = \"{kind}\": the excitation is the {} [{}], {}; {limit}; the column `{}` holds it{}",
         kind.input_name().replace('_', " "),
         kind.input_unit(),
-        a.amplitude,
-        kind.input_unit(),
+        match &a.input {
+            Some(path) => format!("the table {}", path.display()),
+            None => format!("amplitude {} {}", a.amplitude, kind.input_unit()),
+        },
         kind.input_name(),
         if a.current_column {
             format!(", `current` the motor current [A] (noise {} A)", a.current_noise)

@@ -1,0 +1,745 @@
+//! Experiment design: the input signal that identifies a rig's chosen parameters best
+//! within the rig's limits.
+//!
+//! # Criterion
+//! At a design point (the rig's parameters, its encoders and its torque noise) the
+//! Cramér–Rao bound of the free parameters ([`crate::crb`]) for a candidate signal is the
+//! covariance C an efficient estimator reaches on a log driven by it. The other free
+//! parameters and the log's initial state are nuisance: the criterion is computed from the
+//! targets' block C_TT of the whole inverse information, so it is the information on the
+//! targets that is left once the nuisance parameters are estimated too:
+//!
+//! - D-optimal ([`Criterion::D`]): log det of C_TT in relative units, C_ij/(θ_i θ_j) (a
+//!   parameter at 0 in its own unit), the log volume of the targets' confidence ellipsoid;
+//! - A-optimal ([`Criterion::A`]): Σ C_ii/θ_i², the sum of the targets' relative variances.
+//!
+//! # Signal
+//! A multisine Σ a_k sin(2π f_k t + φ_k) over `count` frequencies evenly spaced in a band
+//! (those of [`Excitation::Multisine`]), its amplitudes a_k and phases φ_k free, or
+//! ([`SignalKind::Steps`]) the same sum sampled at the start of each hold period and held
+//! there: a piecewise-constant signal at that period. The signal's overall scale is not a
+//! free parameter: each candidate shape is scaled to the largest amplitude within the
+//! limits.
+//!
+//! # Limits
+//! The limits hold on the simulated response (the noise-free simulation of the design
+//! point, from rest hanging): peak input ≤ `max_input`, |θ̇0| ≤ `max_arm_speed`, θ0 in
+//! `arm_range`, and with `keep_hanging` the pendulum short of the upright (|θ1 − π| < π).
+//! The response limits are met with the margin [`LIMIT_MARGIN`], so that the unlogged torque
+//! noise of a real or synthetic log does not carry the response over them. A candidate is
+//! simulated at the peak input allowed, then scaled down (and back up, bisecting) until the
+//! response keeps the limits.
+//!
+//! # Optimiser
+//! A seeded (1+1) evolution strategy on the log-amplitudes and phases (Rechenberg's 1/5
+//! success rule for its step), from the best of the Schroeder-phased flat multisine of the
+//! band and one probe per frequency (most of the power on it), so the design is never worse
+//! than the flat multisine at the limits. Each evaluation is one to a few simulations and
+//! one Cramér–Rao bound, so it is derivative-free on a modest number (2·count) of signal
+//! parameters.
+
+mod report;
+
+pub use report::{json, table};
+
+use crate::IdentError;
+use crate::crb::{CramerRao, bound_from_truth};
+use crate::synth::{Gaussian, SynthSettings, Truth};
+use core::f64::consts::PI;
+use furuta_model::state::{OMEGA0, THETA0, THETA1};
+use furuta_model::{Excitation, ParameterId, Parameters, Pulse, State, Tolerances, simulate};
+
+/// Fraction of the response limits (arm speed, arm range, pendulum swing) a design uses [1].
+pub const LIMIT_MARGIN: f64 = 0.9;
+
+/// Integrator tolerance of the responses a design simulates (relative and absolute).
+pub const RESPONSE_TOLERANCE: f64 = 1e-9;
+
+/// A scale within this factor of the largest that keeps the limits is taken [1].
+const SCALE_ROOM: f64 = 1.05;
+
+/// Most simulations spent on scaling one candidate to the limits [1].
+const SCALE_STEPS: usize = 6;
+
+/// Log-amplitude of the one frequency a probe of the optimiser's start stresses (the others
+/// at 0): ln 10, most of the power on it when the band has up to 20 sines [1].
+const PROBE_LOG_AMPLITUDE: f64 = core::f64::consts::LN_10;
+
+/// The parameters `furuta identify` fits by default, the free parameters of a design.
+pub const DEFAULT_FREE: [ParameterId; 7] = {
+    use ParameterId::*;
+    [I0, J1, L1, B0, Fc0, B1, Fc1]
+};
+
+/// The rig a design is for: its parameters and noise levels.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DesignPoint {
+    /// The rig's parameters (an estimate).
+    pub parameters: Parameters,
+    /// Arm encoder lines per revolution (×4 decoded) [1].
+    pub lines0: u32,
+    /// Pendulum encoder lines per revolution (×4 decoded) [1].
+    pub lines1: u32,
+    /// Standard deviation σ_τ of the unlogged torque noise per sample [N·m].
+    pub torque_noise: f64,
+}
+
+/// The rig's limits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    /// Largest input magnitude |τ| [N·m].
+    pub max_input: f64,
+    /// Largest arm speed |θ̇0| [rad/s].
+    pub max_arm_speed: f64,
+    /// The arm's range [θ0 min, θ0 max] [rad], around its start at 0.
+    pub arm_range: [f64; 2],
+    /// Keep the pendulum from swinging over the top (|θ1 − π| < π).
+    pub keep_hanging: bool,
+}
+
+/// What a design minimises.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Criterion {
+    /// log det of the targets' relative covariance.
+    D,
+    /// Sum of the targets' relative variances.
+    A,
+}
+
+impl Criterion {
+    /// Its name on the command line and in the JSON: `d` or `a`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Criterion::D => "d",
+            Criterion::A => "a",
+        }
+    }
+}
+
+/// The form of the designed signal.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SignalKind {
+    /// A multisine, sampled at the log's rate.
+    Multisine,
+    /// The multisine sampled at the start of each hold period and held over it.
+    Steps {
+        /// Hold period [s].
+        hold: f64,
+    },
+}
+
+/// Everything a design depends on.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DesignSettings {
+    /// The rig.
+    pub point: DesignPoint,
+    /// Length of the log [s].
+    pub duration: f64,
+    /// Sample rate of the log [Hz].
+    pub sample_rate: f64,
+    /// The rig's limits.
+    pub limits: Limits,
+    /// The parameters to learn best; the other [`DesignSettings::free`] ones are nuisance.
+    pub targets: Vec<ParameterId>,
+    /// The parameters the log will be fitted for (the targets among them).
+    pub free: Vec<ParameterId>,
+    /// What is minimised.
+    pub criterion: Criterion,
+    /// Form of the signal.
+    pub signal: SignalKind,
+    /// Lowest frequency f_min of the signal's band [Hz].
+    pub f_min: f64,
+    /// Highest frequency f_max of the band [Hz].
+    pub f_max: f64,
+    /// Number of sines in the band [1].
+    pub count: usize,
+    /// Seed of the optimiser.
+    pub seed: u64,
+    /// Evaluations of the criterion the optimiser may spend [1].
+    pub evaluations: usize,
+}
+
+impl DesignSettings {
+    /// The design of `duration` [s] at `sample_rate` [Hz] at `point` within `limits`: targets
+    /// b1 and fc1, D-optimal, a multisine of 20 sines in 0.2–4 Hz (the band and count of
+    /// `furuta synth`'s default multisine), seed 1, 150 evaluations.
+    pub fn new(point: DesignPoint, duration: f64, sample_rate: f64, limits: Limits) -> Self {
+        Self {
+            point,
+            duration,
+            sample_rate,
+            limits,
+            targets: vec![ParameterId::B1, ParameterId::Fc1],
+            free: DEFAULT_FREE.to_vec(),
+            criterion: Criterion::D,
+            signal: SignalKind::Multisine,
+            f_min: 0.2,
+            f_max: 4.0,
+            count: 20,
+            seed: 1,
+            evaluations: 150,
+        }
+    }
+
+    /// The synthetic log of the design point driven by `excitation` (seed `seed`, the
+    /// design point's encoders and torque noise).
+    pub fn synth(&self, excitation: Excitation, seed: u64) -> SynthSettings {
+        SynthSettings {
+            parameters: self.point.parameters,
+            excitation,
+            duration: self.duration,
+            sample_rate: self.sample_rate,
+            cpr0: Some(self.point.lines0),
+            cpr1: Some(self.point.lines1),
+            torque_noise: self.point.torque_noise,
+            seed,
+            initial_state: [0.0, 0.0, PI, 0.0],
+            arm_locked: false,
+        }
+    }
+}
+
+/// The extremes of a simulated response.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Reached {
+    /// Largest input magnitude [N·m].
+    pub peak_input: f64,
+    /// Root-mean-square input over the log's samples [N·m].
+    pub rms_input: f64,
+    /// Largest arm speed |θ̇0| [rad/s].
+    pub peak_arm_speed: f64,
+    /// Smallest and largest arm angle θ0 [rad].
+    pub arm: [f64; 2],
+    /// Largest swing of the pendulum from hanging, |θ1 − π| [rad].
+    pub peak_swing: f64,
+    /// Whether the pendulum went over the top (|θ1 − π| ≥ π at a sample).
+    pub over_the_top: bool,
+}
+
+impl Reached {
+    /// The extremes of the states `x` and the inputs `u` [N·m] (one per sample, or one fewer).
+    pub fn of(x: &[State], u: &[f64]) -> Self {
+        let peak_input = u.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let rms_input = if u.is_empty() { 0.0 } else { (u.iter().map(|v| v * v).sum::<f64>() / u.len() as f64).sqrt() };
+        let mut r = Reached {
+            peak_input,
+            rms_input,
+            peak_arm_speed: 0.0,
+            arm: [f64::INFINITY, f64::NEG_INFINITY],
+            peak_swing: 0.0,
+            over_the_top: false,
+        };
+        for s in x {
+            r.peak_arm_speed = r.peak_arm_speed.max(s[OMEGA0].abs());
+            r.arm = [r.arm[0].min(s[THETA0]), r.arm[1].max(s[THETA0])];
+            r.peak_swing = r.peak_swing.max((s[THETA1] - PI).abs());
+        }
+        r.over_the_top = r.peak_swing >= PI;
+        r
+    }
+
+    /// The limits `limits` this response breaks, in words (none: it keeps them all).
+    pub fn violations(&self, limits: &Limits) -> Vec<String> {
+        let mut v = Vec::new();
+        if self.peak_input > limits.max_input * (1.0 + 1e-12) {
+            v.push(format!("peak input {:.4} N·m above --max-torque {}", self.peak_input, limits.max_input));
+        }
+        if self.peak_arm_speed > limits.max_arm_speed {
+            v.push(format!(
+                "arm speed {:.3} rad/s above --max-arm-speed {}",
+                self.peak_arm_speed, limits.max_arm_speed
+            ));
+        }
+        if self.arm[0] < limits.arm_range[0] || self.arm[1] > limits.arm_range[1] {
+            v.push(format!(
+                "arm angle [{:.3}, {:.3}] rad outside --arm-range {},{}",
+                self.arm[0], self.arm[1], limits.arm_range[0], limits.arm_range[1]
+            ));
+        }
+        if limits.keep_hanging && self.over_the_top {
+            v.push("the pendulum went over the top (--keep-hanging)".into());
+        }
+        v
+    }
+
+    /// min over the response limits of limit·margin / reached: ≥ 1 when the response keeps
+    /// `margin` [1] of every limit.
+    fn room(&self, limits: &Limits, margin: f64) -> f64 {
+        let ratio = |limit: f64, reached: f64| if reached > 0.0 { margin * limit / reached } else { f64::INFINITY };
+        let mut r = ratio(limits.max_arm_speed, self.peak_arm_speed);
+        r = r.min(ratio(limits.arm_range[1], self.arm[1].max(0.0)));
+        r = r.min(ratio(-limits.arm_range[0], (-self.arm[0]).max(0.0)));
+        if limits.keep_hanging {
+            r = r.min(ratio(PI, self.peak_swing));
+        }
+        r
+    }
+}
+
+/// One signal's predicted accuracy at the design point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Prediction {
+    /// What the signal is, in words.
+    pub name: String,
+    /// The signal.
+    pub excitation: Excitation,
+    /// The extremes of its noise-free response.
+    pub reached: Reached,
+    /// The Cramér–Rao bound of the free parameters ([`DesignSettings::free`] order) [their
+    /// units], or why the log does not determine them.
+    pub std: Result<Vec<f64>, String>,
+    /// The criterion's value (lower is better), when the bound exists.
+    pub criterion: Option<f64>,
+}
+
+/// A designed signal and its comparison.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Design {
+    /// The settings it was designed with.
+    pub settings: DesignSettings,
+    /// The signal's sample times t_k = k/rate [s].
+    pub t: Vec<f64>,
+    /// The signal u_k [N·m] held over [t_k, t_k+1).
+    pub u: Vec<f64>,
+    /// The designed signal.
+    pub designed: Prediction,
+    /// The Schroeder-phased flat multisine of the band at the designed signal's RMS.
+    pub default_multisine: Prediction,
+    /// The paper's pulse (0.17 N·m for 0.2 s) over a log of the same length.
+    pub paper_pulse: Prediction,
+    /// The designed multisine (for steps: the one sampled at each hold), one (f_k [Hz],
+    /// amplitude a_k [N·m], phase φ_k [rad]) per sine: Σ a_k sin(2π f_k t + φ_k).
+    pub sines: Vec<[f64; 3]>,
+    /// Evaluations of the criterion spent [1].
+    pub evaluations: usize,
+    /// Remarks on the design (limits that bound it, fallbacks).
+    pub notes: Vec<String>,
+}
+
+impl Design {
+    /// The signal as CSV, `t,tau`: each row's torque held until the next row (the logs'
+    /// zero-order-hold convention).
+    pub fn to_csv_string(&self) -> String {
+        crate::csv_out::time_series(&["t", "tau"], self.t.iter().zip(&self.u).map(|(&t, &u)| [t, u]))
+    }
+}
+
+/// Checks the settings, naming the command-line option of a bad one.
+fn check(s: &DesignSettings) -> Result<(), IdentError> {
+    let bad = |name: &str, message: String| Err(IdentError::InvalidOption { name: name.into(), message });
+    s.point.parameters.validate()?;
+    let l = &s.limits;
+    if !(l.max_input.is_finite() && l.max_input > 0.0) {
+        return bad("max-torque", format!("{} N·m is not a positive torque", l.max_input));
+    }
+    if !(l.max_arm_speed.is_finite() && l.max_arm_speed > 0.0) {
+        return bad("max-arm-speed", format!("{} rad/s is not a positive speed", l.max_arm_speed));
+    }
+    if !(l.arm_range[0].is_finite() && l.arm_range[1].is_finite() && l.arm_range[0] < 0.0 && l.arm_range[1] > 0.0) {
+        return bad(
+            "arm-range",
+            format!(
+                "{},{} rad must be MIN,MAX with MIN < 0 < MAX (the arm starts at 0)",
+                l.arm_range[0], l.arm_range[1]
+            ),
+        );
+    }
+    if !(s.point.torque_noise.is_finite() && s.point.torque_noise >= 0.0) {
+        return bad("torque-noise", format!("{} N·m is not a standard deviation", s.point.torque_noise));
+    }
+    if s.point.lines0 == 0 || s.point.lines1 == 0 {
+        return bad("lines", "a design needs the encoders' quantisation: at least 1 line per revolution".into());
+    }
+    if !(s.f_min.is_finite() && s.f_min > 0.0) {
+        return bad("f-min", format!("{} Hz is not a positive frequency", s.f_min));
+    }
+    if !(s.f_max.is_finite() && s.f_max > s.f_min) {
+        return bad("f-max", format!("{} Hz must be above f-min ({} Hz)", s.f_max, s.f_min));
+    }
+    if s.f_max > 0.5 * s.sample_rate {
+        return bad("f-max", format!("{} Hz is above half the sample rate ({} Hz)", s.f_max, s.sample_rate));
+    }
+    if s.count == 0 || s.count > 200 {
+        return bad("count", format!("{} sines: a design takes 1 to 200", s.count));
+    }
+    if let SignalKind::Steps { hold } = s.signal {
+        if !(hold.is_finite() && hold * s.sample_rate >= 1.0 - 1e-9 && hold < s.duration) {
+            return bad(
+                "hold",
+                format!("{hold} s is not a hold period from one sample (1/{} s) to the log's length", s.sample_rate),
+            );
+        }
+    }
+    if s.evaluations == 0 {
+        return bad("evaluations", "a design needs at least one evaluation".into());
+    }
+    if s.targets.is_empty() {
+        return bad("target", "a design needs at least one target parameter".into());
+    }
+    for (i, id) in s.targets.iter().enumerate() {
+        if s.targets[..i].contains(id) {
+            return bad("target", format!("{id} is named twice"));
+        }
+        if !s.free.contains(id) {
+            return bad("target", format!("{id} is not among the free parameters"));
+        }
+        if s.criterion == Criterion::A && s.point.parameters[*id] == 0.0 {
+            return bad(
+                "target",
+                format!(
+                    "{id} = 0 at the design point: the A-optimal criterion sums relative variances (use \
+                     --criterion d, or a design point with {id} > 0)"
+                ),
+            );
+        }
+    }
+    Ok(())
+}
+
+/// The candidate signals: unit-RMS shapes from log-amplitudes and phases.
+struct Shapes {
+    /// The frequencies f_k [Hz].
+    f: Vec<f64>,
+    /// The sample times [s].
+    t: Vec<f64>,
+    /// Hold period in samples (1 for a multisine).
+    hold: usize,
+}
+
+impl Shapes {
+    /// The sines (f_k [Hz], a_k [N·m], φ_k in [0, 2π) [rad]) of the parameters `z` at `scale` [N·m].
+    fn sines(&self, z: &[f64], scale: f64) -> Vec<[f64; 3]> {
+        let k = self.f.len();
+        let n = self.t.len();
+        let u: Vec<f64> = (0..n - 1)
+            .map(|i| (0..k).map(|j| z[j].exp() * (2.0 * PI * self.f[j] * self.t[i] + z[k + j]).sin()).sum::<f64>())
+            .collect();
+        let rms = (u.iter().map(|v| v * v).sum::<f64>() / u.len() as f64).sqrt();
+        let gain = if rms > 0.0 { scale / rms } else { 0.0 };
+        (0..k).map(|j| [self.f[j], gain * z[j].exp(), z[k + j].rem_euclid(2.0 * PI)]).collect()
+    }
+
+    /// The shape of the parameters `z` (2·count: log-amplitudes, then phases) at the
+    /// samples, scaled to unit RMS over the samples the log applies (all but the last).
+    fn shape(&self, z: &[f64]) -> Vec<f64> {
+        let k = self.f.len();
+        let n = self.t.len();
+        let mut u = vec![0.0; n];
+        for i in (0..n).step_by(self.hold) {
+            let t = self.t[i];
+            let v: f64 = (0..k).map(|j| z[j].exp() * (2.0 * PI * self.f[j] * t + z[k + j]).sin()).sum();
+            for slot in u.iter_mut().skip(i).take(self.hold) {
+                *slot = v;
+            }
+        }
+        let applied = &u[..n - 1];
+        let rms = (applied.iter().map(|v| v * v).sum::<f64>() / applied.len() as f64).sqrt();
+        if rms > 0.0 {
+            u.iter_mut().for_each(|v| *v /= rms);
+        }
+        u
+    }
+}
+
+/// A candidate evaluated: its samples, response, bound and criterion.
+struct Candidate {
+    u: Vec<f64>,
+    reached: Reached,
+    bound: Result<CramerRao, IdentError>,
+    criterion: f64,
+}
+
+/// The design's machinery bound to its settings.
+struct Evaluator<'a> {
+    s: &'a DesignSettings,
+    simulations: core::cell::Cell<usize>,
+    times: Vec<f64>,
+    targets: Vec<usize>,
+}
+
+impl Evaluator<'_> {
+    fn table(&self, u: &[f64]) -> Result<Excitation, IdentError> {
+        Excitation::from_table(self.times.clone(), u.to_vec())
+            .map_err(|e| IdentError::InvalidOption { name: "signal".into(), message: e.to_string() })
+    }
+
+    /// The noise-free response of the design point to `excitation`, from rest hanging, on the
+    /// log's sample grid (integrated at tolerance [`RESPONSE_TOLERANCE`]).
+    fn respond(&self, excitation: &Excitation) -> Result<(Reached, Truth), IdentError> {
+        self.simulations.set(self.simulations.get() + 1);
+        let n = self.times.len();
+        let h = 1.0 / self.s.sample_rate;
+        let tol = Tolerances::uniform(RESPONSE_TOLERANCE)?;
+        let tr = simulate(&self.s.point.parameters, [0.0, 0.0, PI, 0.0], excitation, (n - 1) as f64 * h, h, tol)?;
+        if tr.x.len() != n {
+            return Err(IdentError::Solver {
+                stage: "design",
+                message: format!("the response has {} samples, the log {n}", tr.x.len()),
+            });
+        }
+        let tau = tr.tau[..n - 1].to_vec();
+        Ok((Reached::of(&tr.x, &tau), Truth { x: tr.x, tau }))
+    }
+
+    /// The bound and criterion of a response to `excitation`.
+    fn predict(&self, excitation: &Excitation, truth: &Truth) -> (Result<CramerRao, IdentError>, f64) {
+        let settings = self.s.synth(excitation.clone(), 1);
+        let bound = bound_from_truth(&[(&settings, truth)], &self.s.free);
+        let c = bound.as_ref().map_or(f64::INFINITY, |b| self.criterion(b));
+        (bound, c)
+    }
+
+    /// The criterion of a bound (lower is better; +∞ where it cannot be evaluated).
+    fn criterion(&self, b: &CramerRao) -> f64 {
+        let p = &self.s.point.parameters;
+        let scale = |i: usize| {
+            let v = p[self.s.free[i]].abs();
+            if v > 0.0 { v } else { 1.0 }
+        };
+        let t = &self.targets;
+        let value = match self.s.criterion {
+            Criterion::A => t.iter().map(|&i| b.covariance[(i, i)] / scale(i).powi(2)).sum(),
+            Criterion::D => {
+                let block = nalgebra::DMatrix::from_fn(t.len(), t.len(), |a, c| {
+                    b.covariance[(t[a], t[c])] / (scale(t[a]) * scale(t[c]))
+                });
+                match block.cholesky() {
+                    Some(ch) => 2.0 * ch.l().diagonal().iter().map(|d| d.ln()).sum::<f64>(),
+                    None => f64::INFINITY,
+                }
+            }
+        };
+        if value.is_finite() { value } else { f64::INFINITY }
+    }
+
+    /// The unit shape `shape` scaled to the largest amplitude within the limits (first tried
+    /// at `guess` [N·m RMS], at most the peak input allowed), and its bound.
+    fn fit_to_limits(&self, shape: &[f64], guess: f64) -> Result<Option<(f64, Candidate)>, IdentError> {
+        let peak = shape[..shape.len() - 1].iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        if peak == 0.0 {
+            return Ok(None);
+        }
+        let s_max = self.s.limits.max_input / peak;
+        let mut s = guess.min(s_max);
+        let mut good: Option<(f64, Reached, Truth)> = None;
+        let mut bad: Option<f64> = None;
+        // The response grows about in proportion to the scale: proportional steps, then
+        // bisection between the largest scale that keeps the limits and the smallest that
+        // does not, to within SCALE_ROOM.
+        for _ in 0..SCALE_STEPS {
+            let u: Vec<f64> = shape.iter().map(|v| v * s).collect();
+            let (reached, truth) = self.respond(&self.table(&u)?)?;
+            let room = reached.room(&self.s.limits, LIMIT_MARGIN);
+            if room >= 1.0 {
+                let at_peak = s >= s_max * (1.0 - 1e-9);
+                good = Some((s, reached, truth));
+                if at_peak || room < SCALE_ROOM || bad.is_some_and(|b| b < s * SCALE_ROOM) {
+                    break;
+                }
+            } else {
+                bad = Some(s);
+                if good.as_ref().is_some_and(|g| s < g.0 * SCALE_ROOM) {
+                    break;
+                }
+            }
+            let proportional = s * room / SCALE_ROOM.sqrt();
+            s = match (good.as_ref().map(|g| g.0), bad) {
+                (Some(lo), Some(hi)) => (lo * hi).sqrt(),
+                _ => proportional.min(s_max),
+            };
+        }
+        let Some((s, reached, truth)) = good else { return Ok(None) };
+        let u: Vec<f64> = shape.iter().map(|v| v * s).collect();
+        let (bound, criterion) = self.predict(&self.table(&u)?, &truth);
+        Ok(Some((s, Candidate { u, reached, bound, criterion })))
+    }
+}
+
+/// The sample times k/rate [s] of a log of `duration` [s] at `rate` [Hz], as many as the
+/// synthetic rig records (t_k ≤ duration).
+fn sample_times(s: &DesignSettings) -> Result<Vec<f64>, IdentError> {
+    let bad = |name: &str, message: String| Err(IdentError::InvalidOption { name: name.into(), message });
+    if !(s.duration.is_finite() && s.duration > 0.0) {
+        return bad("duration", format!("{} s is not a positive duration", s.duration));
+    }
+    if !(s.sample_rate.is_finite() && s.sample_rate > 0.0) {
+        return bad("rate", format!("{} Hz is not a positive sample rate", s.sample_rate));
+    }
+    let samples = s.duration * s.sample_rate;
+    if samples > crate::log::MAX_SAMPLES as f64 {
+        return bad("duration", format!("{} s at {} Hz: more samples than a log holds", s.duration, s.sample_rate));
+    }
+    let n = (samples * (1.0 + 1e-12)).floor() as usize + 1;
+    if n < 3 {
+        return bad("duration", format!("{} s at {} Hz gives fewer than three samples", s.duration, s.sample_rate));
+    }
+    let h = 1.0 / s.sample_rate;
+    Ok((0..n).map(|k| k as f64 * h).collect())
+}
+
+/// Designs the signal `settings` asks for and compares it with the band's flat multisine of
+/// the same RMS and the paper's pulse.
+///
+/// # Errors
+/// [`IdentError::InvalidOption`] naming the setting (as its command-line option) for bad
+/// settings, or when no scale of the starting signal keeps the limits; those of the
+/// simulation and [`crate::crb::bound_from_truth`] for the starting signal.
+pub fn design(settings: &DesignSettings) -> Result<Design, IdentError> {
+    let s = settings;
+    let t = sample_times(s)?;
+    check(s)?;
+    let hold = match s.signal {
+        SignalKind::Multisine => 1,
+        SignalKind::Steps { hold } => ((hold * s.sample_rate).round() as usize).max(1),
+    };
+    let k = s.count;
+    let f: Vec<f64> = (0..k)
+        .map(|j| if k == 1 { s.f_min } else { s.f_min + (s.f_max - s.f_min) * j as f64 / (k - 1) as f64 })
+        .collect();
+    let shapes = Shapes { f, t: t.clone(), hold };
+    let targets = s.targets.iter().map(|id| s.free.iter().position(|f| f == id).unwrap_or(0)).collect();
+    let ev = Evaluator { s, simulations: core::cell::Cell::new(0), times: t.clone(), targets };
+    // The start: the flat multisine with Schroeder phases, as `Excitation::Multisine`.
+    let mut z: Vec<f64> =
+        (0..2 * k).map(|j| if j < k { 0.0 } else { -PI * ((j - k) * (j - k + 1)) as f64 / k as f64 }).collect();
+    let mut notes = Vec::new();
+    let mut guess = f64::INFINITY;
+    let (mut scale, mut best) =
+        ev.fit_to_limits(&shapes.shape(&z), guess)?.ok_or_else(|| IdentError::InvalidOption {
+            name: "max-torque".into(),
+            message: "no amplitude of the starting multisine keeps the response within the limits".into(),
+        })?;
+    if let Err(e) = &best.bound {
+        return Err(IdentError::Solver { stage: "design", message: format!("the starting multisine: {e}") });
+    }
+    guess = scale;
+    let mut evaluations = 1;
+    // Probes: most of the power on one frequency of the band each; the best start wins.
+    for j in 0..k {
+        if evaluations >= s.evaluations || k == 1 {
+            break;
+        }
+        let mut trial = z.clone();
+        trial[j] = PROBE_LOG_AMPLITUDE;
+        evaluations += 1;
+        if let Some((sc, c)) = ev.fit_to_limits(&shapes.shape(&trial), guess)? {
+            if c.criterion < best.criterion {
+                (z, best, scale, guess) = (trial, c, sc, sc);
+            }
+        }
+    }
+    let mut rng = Gaussian::new(s.seed);
+    let mut step = 0.3;
+    while evaluations < s.evaluations {
+        let trial: Vec<f64> =
+            z.iter().enumerate().map(|(j, v)| v + step * if j < k { 1.0 } else { PI / 2.0 } * rng.next()).collect();
+        evaluations += 1;
+        let candidate = ev.fit_to_limits(&shapes.shape(&trial), guess)?;
+        match candidate {
+            Some((sc, c)) if c.criterion < best.criterion => {
+                z = trial;
+                best = c;
+                scale = sc;
+                guess = sc;
+                step = (step * 1.5_f64).min(1.0);
+            }
+            _ => step = (step * 0.5_f64.powf(0.25)).max(0.01),
+        }
+    }
+    let sines = shapes.sines(&z, scale);
+    notes.push(format!("{} simulations of the response for {evaluations} evaluations", ev.simulations.get()));
+    let designed_excitation = ev.table(&best.u)?;
+    let room = best.reached.room(&s.limits, 1.0);
+    if best.reached.peak_input >= s.limits.max_input * 0.999 {
+        notes.push(format!("the peak input bounds the design (--max-torque {})", s.limits.max_input));
+    }
+    if room < 1.0 / LIMIT_MARGIN * 1.03 {
+        notes.push(format!(
+            "the response bounds the design: it uses {:.0} % of its tightest limit (a design keeps {:.0} %)",
+            100.0 / room,
+            100.0 * LIMIT_MARGIN
+        ));
+    }
+    let std_of = |b: &Result<CramerRao, IdentError>| b.as_ref().map(|b| b.std.clone()).map_err(|e| e.to_string());
+    let designed = Prediction {
+        name: match s.signal {
+            SignalKind::Multisine => format!("designed multisine, {k} sines in {}–{} Hz", s.f_min, s.f_max),
+            SignalKind::Steps { hold } => format!("designed steps, held {hold} s"),
+        },
+        excitation: designed_excitation,
+        reached: best.reached,
+        std: std_of(&best.bound),
+        criterion: best.bound.is_ok().then_some(best.criterion),
+    };
+    let compare = |name: String, excitation: Excitation| -> Result<Prediction, IdentError> {
+        let (reached, truth) = ev.respond(&excitation)?;
+        let (bound, c) = ev.predict(&excitation, &truth);
+        Ok(Prediction { name, excitation, reached, std: std_of(&bound), criterion: bound.is_ok().then_some(c) })
+    };
+    let rms = best.reached.rms_input;
+    let default_multisine = compare(
+        format!("flat multisine, {k} sines in {}–{} Hz, same RMS", s.f_min, s.f_max),
+        Excitation::Multisine { rms, f_min: s.f_min, f_max: s.f_max, count: k },
+    )?;
+    let paper_pulse = compare("paper's pulse, 0.17 N·m × 0.2 s".into(), Excitation::Pulse(Pulse::PAPER))?;
+    Ok(Design {
+        settings: s.clone(),
+        t,
+        u: best.u,
+        designed,
+        default_multisine,
+        paper_pulse,
+        sines,
+        evaluations,
+        notes,
+    })
+}
+
+/// A design point from the JSON `furuta identify --json` writes: Table I where the fit has no
+/// value, the fitted (and fixed) parameter values, the torque noise from the fit's
+/// `noise.process_torque_std`, and encoder lines whose quantisation Δ/√12 is the fit's
+/// measurement residual (`noise.theta0`, `noise.theta1`). A fit without noise estimates
+/// keeps `fallback`'s noise levels (and says so in the second element).
+///
+/// # Errors
+/// [`IdentError::InvalidOption`] (name `from-fit`) for text that is not JSON, has no
+/// `parameters` object, names an unknown parameter or holds a value out of its range.
+pub fn point_from_fit(text: &str, fallback: &DesignPoint) -> Result<(DesignPoint, Vec<String>), IdentError> {
+    let bad = |message: String| IdentError::InvalidOption { name: "from-fit".into(), message };
+    let v: serde_json::Value = serde_json::from_str(text).map_err(|e| bad(format!("not JSON: {e}")))?;
+    let params = v
+        .get("parameters")
+        .and_then(|p| p.as_object())
+        .ok_or_else(|| bad("no `parameters` object: not a fit written by `furuta identify --json`".into()))?;
+    let mut p = furuta_model::table1();
+    for (name, entry) in params {
+        let Some(value) = entry.get("value").and_then(serde_json::Value::as_f64) else { continue };
+        p.set(name, value).map_err(|e| bad(format!("parameters.{name}: {e}")))?;
+    }
+    let mut notes = Vec::new();
+    let mut point = DesignPoint { parameters: p, ..fallback.clone() };
+    let noise = v.get("noise").filter(|n| n.is_object());
+    let field = |key: &str| noise.and_then(|n| n.get(key)).and_then(serde_json::Value::as_f64);
+    match (field("process_torque_std"), field("theta0"), field("theta1")) {
+        (Some(tau), Some(s0), Some(s1)) => {
+            if !(tau.is_finite() && tau >= 0.0 && s0.is_finite() && s0 > 0.0 && s1.is_finite() && s1 > 0.0) {
+                return Err(bad(format!("noise estimates {tau} N·m, {s0} rad, {s1} rad are not standard deviations")));
+            }
+            let lines =
+                |sigma: f64| (2.0 * PI / (4.0 * sigma * 12f64.sqrt())).round().clamp(1.0, f64::from(u32::MAX)) as u32;
+            point.torque_noise = tau;
+            point.lines0 = lines(s0);
+            point.lines1 = lines(s1);
+            notes.push(format!(
+                "design point from the fit: torque noise {tau:.3e} N·m; measurement residuals θ0 {s0:.3e} rad, θ1 \
+                 {s1:.3e} rad, as the quantisation of {} and {} lines",
+                point.lines0, point.lines1
+            ));
+        }
+        _ => notes.push(format!(
+            "the fit has no noise estimates: torque noise {} N·m, encoders of {} and {} lines",
+            point.torque_noise, point.lines0, point.lines1
+        )),
+    }
+    Ok((point, notes))
+}

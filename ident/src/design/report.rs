@@ -1,0 +1,212 @@
+//! Reports of a design: a table for the terminal ([`table`]) and JSON ([`json`]).
+
+use super::{Design, Prediction, Reached};
+use serde_json::{Map, Value, json as js};
+use std::fmt::Write as _;
+
+/// A finite number, or JSON null.
+fn num(v: f64) -> Value {
+    if v.is_finite() { js!(v) } else { Value::Null }
+}
+
+/// The predicted standard error of free parameter `i` of `p` [its unit], if the bound exists.
+fn std_at(p: &Prediction, i: usize) -> Option<f64> {
+    p.std.as_ref().ok().and_then(|s| s.get(i).copied())
+}
+
+/// The three signals in report order, with their JSON keys.
+fn signals(d: &Design) -> [(&'static str, &Prediction); 3] {
+    [("designed", &d.designed), ("default_multisine", &d.default_multisine), ("paper_pulse", &d.paper_pulse)]
+}
+
+/// The design as a table: the signal, the predicted standard error of every free parameter
+/// for the three signals (absolute and in % of the design point's value), the limits each
+/// response reached, and the notes.
+pub fn table(d: &Design) -> String {
+    let s = &d.settings;
+    let p = &s.point.parameters;
+    let mut out = String::new();
+    let targets: Vec<&str> = s.targets.iter().map(|id| id.name()).collect();
+    let _ = writeln!(
+        out,
+        "design: {} for {} s at {} Hz, {}-optimal on {} ({} evaluations); RMS input {:.4} N·m, peak {:.4} N·m",
+        d.designed.name,
+        s.duration,
+        s.sample_rate,
+        s.criterion.name().to_uppercase(),
+        targets.join(", "),
+        d.evaluations,
+        d.designed.reached.rms_input,
+        d.designed.reached.peak_input
+    );
+    let _ = writeln!(
+        out,
+        "design point: encoders of {} and {} lines, torque noise {:e} N·m\n",
+        s.point.lines0, s.point.lines1, s.point.torque_noise
+    );
+    let _ = writeln!(out, "predicted standard error (Cramér–Rao bound; % of the value):");
+    let _ = writeln!(
+        out,
+        "{:<7} {:>11}  {:>21}  {:>21}  {:>21}",
+        "param", "value", "designed", "flat multisine", "paper's pulse"
+    );
+    for (i, id) in s.free.iter().enumerate() {
+        let v = p[*id];
+        let cell = |pred: &Prediction| match std_at(pred, i) {
+            Some(sd) if v != 0.0 => format!("{sd:.3e} ({:.2} %)", 100.0 * sd / v.abs()),
+            Some(sd) => format!("{sd:.3e}"),
+            None => "undetermined".to_string(),
+        };
+        let mark = if s.targets.contains(id) { "*" } else { " " };
+        let _ = writeln!(
+            out,
+            "{:<7} {:>11.4e}  {:>21}  {:>21}  {:>21}",
+            format!("{}{mark}", id.name()),
+            v,
+            cell(&d.designed),
+            cell(&d.default_multisine),
+            cell(&d.paper_pulse)
+        );
+    }
+    let _ = writeln!(out, "(* target)\n\nlimits reached (noise-free response):");
+    let _ = writeln!(
+        out,
+        "{:<16} {:>10} {:>10} {:>16} {:>10} {:>13}",
+        "signal", "peak τ", "RMS τ", "arm θ0 [rad]", "|θ̇0| max", "over the top"
+    );
+    let row = |name: &str, r: &Reached| {
+        format!(
+            "{:<16} {:>10.4} {:>10.4} {:>16} {:>10.3} {:>13}\n",
+            name,
+            r.peak_input,
+            r.rms_input,
+            format!("[{:.3}, {:.3}]", r.arm[0], r.arm[1]),
+            r.peak_arm_speed,
+            if r.over_the_top { "yes" } else { "no" }
+        )
+    };
+    let l = &s.limits;
+    let _ = writeln!(
+        out,
+        "{:<16} {:>10} {:>10} {:>16} {:>10} {:>13}",
+        "limit",
+        l.max_input,
+        "",
+        format!("[{}, {}]", l.arm_range[0], l.arm_range[1]),
+        l.max_arm_speed,
+        if l.keep_hanging { "not allowed" } else { "allowed" }
+    );
+    for (name, pred) in
+        [("designed", &d.designed), ("flat multisine", &d.default_multisine), ("paper's pulse", &d.paper_pulse)]
+    {
+        out.push_str(&row(name, &pred.reached));
+    }
+    for (name, pred) in
+        [("designed", &d.designed), ("flat multisine", &d.default_multisine), ("paper's pulse", &d.paper_pulse)]
+    {
+        let broken = pred.reached.violations(l);
+        if !broken.is_empty() {
+            let _ = writeln!(out, "{name} breaks: {}", broken.join("; "));
+        }
+        if let Err(e) = &pred.std {
+            let _ = writeln!(out, "{name}: {e}");
+        }
+    }
+    let mut strongest: Vec<&[f64; 3]> = d.sines.iter().collect();
+    strongest.sort_by(|a, b| b[1].total_cmp(&a[1]));
+    let top: Vec<String> = strongest.iter().take(3).map(|s| format!("{:.2} Hz {:.4} N·m", s[0], s[1])).collect();
+    let _ = writeln!(out, "strongest sines: {}", top.join(", "));
+    for n in &d.notes {
+        let _ = writeln!(out, "note: {n}");
+    }
+    out
+}
+
+/// The JSON of a reached response.
+fn reached_json(r: &Reached, limits: &super::Limits) -> Value {
+    js!({
+        "peak_input": num(r.peak_input),
+        "rms_input": num(r.rms_input),
+        "peak_arm_speed": num(r.peak_arm_speed),
+        "arm_range": [num(r.arm[0]), num(r.arm[1])],
+        "peak_swing": num(r.peak_swing),
+        "over_the_top": r.over_the_top,
+        "violations": r.violations(limits),
+    })
+}
+
+/// The design as JSON: `{"duration" [s], "rate" [Hz], "criterion": "d"|"a", "targets": [names],
+/// "free": [names], "signal", "evaluations", "sines": [{"f" [Hz], "amplitude" [N·m], "phase"
+/// [rad]}] (the designed Σ a sin(2π f t + φ), for steps the one held), "design_point": {"parameters": {NAME: value},
+/// "lines0", "lines1", "torque_noise" [N·m]}, "limits": {"max_torque" [N·m], "max_arm_speed"
+/// [rad/s], "arm_range" [rad, rad], "keep_hanging"}, "signals": {"designed" | "default_multisine"
+/// | "paper_pulse": {"name", "criterion" (or null), "std": {NAME: σ [unit] or null},
+/// "relative_std": {NAME: σ/|value| or null}, "undetermined": reason or null, "reached":
+/// {"peak_input" [N·m], "rms_input" [N·m], "peak_arm_speed" [rad/s], "arm_range" [rad, rad],
+/// "peak_swing" [rad], "over_the_top", "violations": [words]}}}, "notes": [words]}`.
+pub fn json(d: &Design) -> String {
+    let s = &d.settings;
+    let p = &s.point.parameters;
+    let mut point = Map::new();
+    for id in furuta_model::ParameterId::ALL {
+        point.insert(id.name().into(), num(p[id]));
+    }
+    let mut sig = Map::new();
+    for (key, pred) in signals(d) {
+        let mut std = Map::new();
+        let mut rel = Map::new();
+        for (i, id) in s.free.iter().enumerate() {
+            let sd = std_at(pred, i);
+            std.insert(id.name().into(), sd.map_or(Value::Null, num));
+            let v = p[*id].abs();
+            rel.insert(id.name().into(), sd.filter(|_| v > 0.0).map_or(Value::Null, |sd| num(sd / v)));
+        }
+        sig.insert(
+            key.into(),
+            js!({
+                "name": pred.name,
+                "criterion": pred.criterion.map_or(Value::Null, num),
+                "std": Value::Object(std),
+                "relative_std": Value::Object(rel),
+                "undetermined": pred.std.as_ref().err(),
+                "reached": reached_json(&pred.reached, &s.limits),
+            }),
+        );
+    }
+    let signal = match s.signal {
+        super::SignalKind::Multisine => {
+            js!({"kind": "multisine", "f_min": s.f_min, "f_max": s.f_max, "count": s.count})
+        }
+        super::SignalKind::Steps { hold } => {
+            js!({"kind": "steps", "hold": hold, "f_min": s.f_min, "f_max": s.f_max, "count": s.count})
+        }
+    };
+    let v = js!({
+        "duration": s.duration,
+        "rate": s.sample_rate,
+        "criterion": s.criterion.name(),
+        "targets": s.targets.iter().map(|id| id.name()).collect::<Vec<_>>(),
+        "free": s.free.iter().map(|id| id.name()).collect::<Vec<_>>(),
+        "signal": signal,
+        "evaluations": d.evaluations,
+        "sines": d.sines.iter().map(|[f, a, phi]| js!({"f": f, "amplitude": a, "phase": phi})).collect::<Vec<_>>(),
+        "design_point": {
+            "parameters": Value::Object(point),
+            "lines0": s.point.lines0,
+            "lines1": s.point.lines1,
+            "torque_noise": s.point.torque_noise,
+        },
+        "limits": {
+            "max_torque": s.limits.max_input,
+            "max_arm_speed": s.limits.max_arm_speed,
+            "arm_range": s.limits.arm_range,
+            "keep_hanging": s.limits.keep_hanging,
+            "margin": super::LIMIT_MARGIN,
+        },
+        "signals": Value::Object(sig),
+        "notes": d.notes,
+    });
+    let mut text = serde_json::to_string_pretty(&v).unwrap_or_else(|_| "{}".into());
+    text.push('\n');
+    text
+}

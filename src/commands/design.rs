@@ -1,0 +1,116 @@
+//! `furuta design`: the excitation that identifies chosen parameters of a rig best within its
+//! limits, from the Cramér–Rao bound at the rig's parameters and noise levels
+//! ([`furuta_ident::design`]); a table of the prediction on standard output, the signal as a
+//! `t,tau` table.
+
+use crate::cli::DesignArgs;
+use anyhow::{Context, Result, bail};
+use furuta_ident::IdentError;
+use furuta_ident::design::{
+    Criterion, DEFAULT_FREE, DesignPoint, DesignSettings, Limits, SignalKind, design, json, point_from_fit, table,
+};
+use std::process::ExitCode;
+
+/// Encoder lines of a rig whose parameter file gives none (arm, pendulum).
+const DEFAULT_LINES: [u32; 2] = [500, 1024];
+
+/// Torque noise of a design point nothing else gives [N·m] (`furuta synth`'s default).
+const DEFAULT_TORQUE_NOISE: f64 = 1e-3;
+
+/// Runs `furuta design`.
+pub fn run(a: &DesignArgs) -> Result<ExitCode> {
+    let outputs: Vec<(&std::path::Path, &str)> = std::iter::once((a.output.as_path(), "--output"))
+        .chain(a.json.iter().map(|p| (p.as_path(), "--json")))
+        .collect();
+    for (path, option) in &outputs {
+        crate::output::check_writable(path, option)?;
+    }
+    let inputs: Vec<&std::path::Path> = a.params.iter().chain(&a.from_fit).map(|p| p.as_path()).collect();
+    crate::output::check_not_input(&outputs, &inputs)?;
+    if a.output == a.json.clone().unwrap_or_default() {
+        bail!("--output and --json name the same file ({})", a.output.display());
+    }
+    let fallback = DesignPoint {
+        parameters: furuta_model::table1(),
+        lines0: DEFAULT_LINES[0],
+        lines1: DEFAULT_LINES[1],
+        torque_noise: DEFAULT_TORQUE_NOISE,
+    };
+    let (mut point, mut notes) = match (&a.params, &a.from_fit) {
+        (Some(path), _) => {
+            let file = super::load_parameter_file(Some(path))?;
+            let parameters = file.require_torque_drive().with_context(|| {
+                format!(
+                    "{}: `drive = \"{}\"`: `furuta design` designs a torque input; use a torque-drive parameter file",
+                    path.display(),
+                    file.drive.kind
+                )
+            })?;
+            let lines = |j: usize| file.cpr[j].and_then(|c| u32::try_from(c).ok()).unwrap_or(DEFAULT_LINES[j]);
+            (DesignPoint { parameters, lines0: lines(0), lines1: lines(1), ..fallback }, Vec::new())
+        }
+        (None, Some(path)) => {
+            let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+            furuta_ident::inputs::note(path);
+            point_from_fit(&text, &fallback)
+                .map_err(|e| anyhow::anyhow!("--from-fit {}: {}", path.display(), message(&e)))?
+        }
+        (None, None) => (fallback, Vec::new()),
+    };
+    if let Some(noise) = a.torque_noise {
+        point.torque_noise = noise;
+    }
+    let arm_range = parse_range(&a.arm_range)?;
+    let limits =
+        Limits { max_input: a.max_torque, max_arm_speed: a.max_arm_speed, arm_range, keep_hanging: a.keep_hanging };
+    let mut s = DesignSettings::new(point, a.duration, a.rate, limits);
+    let mut free = DEFAULT_FREE.to_vec();
+    s.targets = if a.target.trim() == "all" {
+        free.clone()
+    } else {
+        let mut ids = Vec::new();
+        for name in a.target.split(',').map(str::trim).filter(|n| !n.is_empty()) {
+            let id = super::parameter_id(name, "--target")?;
+            if ids.contains(&id) {
+                bail!("--target: `{name}` is named twice");
+            }
+            if !free.contains(&id) {
+                free.push(id);
+            }
+            ids.push(id);
+        }
+        if ids.is_empty() {
+            bail!("--target: give parameter names (e.g. b1,fc1) or `all`");
+        }
+        ids
+    };
+    s.free = free;
+    s.criterion = if a.criterion == "a" { Criterion::A } else { Criterion::D };
+    s.signal = if a.signal == "steps" { SignalKind::Steps { hold: a.hold } } else { SignalKind::Multisine };
+    (s.f_min, s.f_max, s.count, s.seed, s.evaluations) = (a.f_min, a.f_max, a.count, a.seed, a.evaluations);
+    let mut d = design(&s).map_err(|e| anyhow::anyhow!("{}", message(&e)))?;
+    notes.append(&mut d.notes);
+    d.notes = notes;
+    print!("{}", table(&d));
+    crate::output::write_atomic(&a.output, d.to_csv_string().as_bytes())?;
+    if let Some(path) = &a.json {
+        crate::output::write_atomic(path, json(&d).as_bytes())?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// An error of the design, an invalid setting named as its command-line option.
+fn message(e: &IdentError) -> String {
+    match e {
+        IdentError::InvalidOption { name, message } => format!("--{name}: {message}"),
+        e => e.to_string(),
+    }
+}
+
+/// Parses `--arm-range MIN,MAX` [rad].
+fn parse_range(text: &str) -> Result<[f64; 2]> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let [lo, hi] = parts[..] else { bail!("--arm-range: `{text}` is not MIN,MAX (e.g. -3,3)") };
+    let num = |v: &str| v.parse::<f64>().with_context(|| format!("--arm-range: `{v}` is not a number"));
+    Ok([num(lo)?, num(hi)?])
+}

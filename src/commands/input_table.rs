@@ -1,0 +1,155 @@
+//! Input tables: a CSV of sample times and one input, `t,tau` (or `t,voltage`,
+//! `t,current_command` for a drive's command), each row's value held until the next row, as
+//! `furuta design` writes them and the logs hold their input. A header row names the columns:
+//! the time `t` (or `time`, as FMPy names it) and the input; other columns are ignored; empty
+//! lines and lines starting with `#` are skipped.
+
+use anyhow::{Context, Result, bail};
+use furuta_ident::RigLog;
+use furuta_ident::log::LogFormat;
+use furuta_model::Excitation;
+use std::path::Path;
+
+/// The input names a table may have, the drive's input column names.
+const INPUT_NAMES: [&str; 3] = ["tau", "voltage", "current_command"];
+
+/// An input table read from a file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InputTable {
+    /// Sample times [s].
+    pub t: Vec<f64>,
+    /// The input held from each time [N·m, A or V].
+    pub u: Vec<f64>,
+    /// The input column's name.
+    pub input: String,
+}
+
+impl InputTable {
+    /// The table as a zero-order-hold excitation.
+    pub fn excitation(&self, path: &Path) -> Result<Excitation> {
+        Excitation::from_table(self.t.clone(), self.u.clone()).map_err(|e| {
+            // Row r of the table is the r-th data row; say which line of the file it is in the message.
+            anyhow::anyhow!("{}: data row {}: {}", path.display(), e.row + 1, e.message)
+        })
+    }
+}
+
+/// The header's column names of the CSV text, and the 1-based line they are on.
+fn header(text: &str) -> Option<(usize, Vec<String>)> {
+    text.lines()
+        .enumerate()
+        .find(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
+        .map(|(i, l)| (i + 1, l.split(',').map(|c| c.trim().trim_matches('"').to_string()).collect()))
+}
+
+/// Reads the input table at `path` whose input column is `input` (`tau`, `voltage` or
+/// `current_command`); a table with another of those names is refused naming both.
+///
+/// # Errors
+/// A file that cannot be read; no header, no time column, no input column; a field that is
+/// not a number (file, line and column given); times that do not increase; fewer than two rows.
+pub fn read(path: &Path, input: &str) -> Result<InputTable> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    furuta_ident::inputs::note(path);
+    let (line, names) =
+        header(&text).with_context(|| format!("{}: no header row (e.g. `t,{input}`)", path.display()))?;
+    let time = names.iter().position(|n| n == "t").or_else(|| names.iter().position(|n| n == "time"));
+    let Some(time) = time else {
+        bail!("{}, line {line}: no time column `t` (or `time`) in the header `{}`", path.display(), names.join(","));
+    };
+    let Some(col) = names.iter().position(|n| n == input) else {
+        if let Some(other) = names.iter().find(|n| INPUT_NAMES.contains(&n.as_str())) {
+            bail!(
+                "{}, line {line}: the table's input is `{other}`, but this rig's input is `{input}` (its parameter \
+                 file's drive sets it)",
+                path.display()
+            );
+        }
+        bail!("{}, line {line}: no input column `{input}` in the header `{}`", path.display(), names.join(","));
+    };
+    let (mut t, mut u) = (Vec::new(), Vec::new());
+    for (i, l) in text.lines().enumerate().skip(line) {
+        if l.trim().is_empty() || l.trim_start().starts_with('#') {
+            continue;
+        }
+        let fields: Vec<&str> = l.split(',').map(str::trim).collect();
+        let field = |c: usize| -> Result<f64> {
+            let v = fields.get(c).with_context(|| {
+                format!(
+                    "{}, line {}: {} fields, no column {} (`{}`)",
+                    path.display(),
+                    i + 1,
+                    fields.len(),
+                    c + 1,
+                    names[c]
+                )
+            })?;
+            v.parse::<f64>().ok().filter(|x| x.is_finite()).with_context(|| {
+                format!(
+                    "{}, line {}, column {} (`{}`): `{v}` is not a finite number",
+                    path.display(),
+                    i + 1,
+                    c + 1,
+                    names[c]
+                )
+            })
+        };
+        let (ti, ui) = (field(time)?, field(col)?);
+        if let Some(&last) = t.last() {
+            if !(ti > last) {
+                bail!("{}, line {}: the time {ti} s does not follow the row before ({last} s)", path.display(), i + 1);
+            }
+        }
+        t.push(ti);
+        u.push(ui);
+    }
+    if t.len() < 2 {
+        bail!("{}: an input table needs at least two rows, it has {}", path.display(), t.len());
+    }
+    Ok(InputTable { t, u, input: input.to_string() })
+}
+
+/// Reads `path` for `simulate --input`: a rig log (with `theta0` and `theta1` columns) as
+/// `identify` reads it by default, or an input table `t,tau`, returned as a log of its times
+/// and torques starting hanging at rest (θ0 = 0, θ1 = π; --theta0/--theta1 override them).
+///
+/// # Errors
+/// Those of the log reader (prefixed `--input`) and of [`read`].
+pub fn read_log_or_table(path: &Path) -> Result<RigLog> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let is_table = header(&text).is_some_and(|(_, names)| {
+        !names.iter().any(|n| n == "theta0" || n == "theta1") && names.iter().any(|n| INPUT_NAMES.contains(&n.as_str()))
+    });
+    if !is_table {
+        return furuta_ident::log::read_log(path, &LogFormat::default()).map_err(|e| anyhow::anyhow!("--input: {e}"));
+    }
+    let table = read(path, "tau").with_context(|| "--input".to_string())?;
+    let n = table.t.len();
+    let dt = (table.t[n - 1] - table.t[0]) / (n - 1) as f64;
+    for k in 1..n {
+        let step = table.t[k] - table.t[k - 1];
+        if (step - dt).abs() > 1e-6 * dt + 1e-9 {
+            bail!(
+                "--input {}: data row {}: the rows are not evenly spaced ({step} s after the row before, {dt} s on \
+                 average); `simulate --input` writes on the table's grid",
+                path.display(),
+                k + 1
+            );
+        }
+    }
+    eprintln!(
+        "{} is an input table (`t,tau`, no angle columns): starting hanging at rest, θ0 = 0, θ1 = π",
+        path.display()
+    );
+    Ok(RigLog {
+        source: path.display().to_string(),
+        dt,
+        theta0: vec![0.0; n],
+        theta1: vec![std::f64::consts::PI; n],
+        t: table.t,
+        tau: table.u,
+        arm_locked: false,
+        resolution0: None,
+        resolution1: None,
+    })
+}
