@@ -55,6 +55,10 @@ pub const LIMIT_MARGIN: f64 = 0.9;
 /// Integrator tolerance of the responses a design simulates (relative and absolute).
 pub const RESPONSE_TOLERANCE: f64 = 1e-9;
 
+/// Length of the raised-cosine fade-in of a designed signal [s]: the arm then starts
+/// without the drift an abrupt start gives it.
+const FADE_IN: f64 = 1.0;
+
 /// A scale within this factor of the largest that keeps the limits is taken [1].
 const SCALE_ROOM: f64 = 1.05;
 
@@ -308,7 +312,8 @@ pub struct Design {
     /// The paper's pulse (0.17 N·m for 0.2 s) over a log of the same length.
     pub paper_pulse: Prediction,
     /// The designed multisine (for steps: the one sampled at each hold), one (f_k [Hz],
-    /// amplitude a_k [N·m], phase φ_k [rad]) per sine: Σ a_k sin(2π f_k t + φ_k).
+    /// amplitude a_k [N·m], phase φ_k [rad]) per sine: Σ a_k sin(2π f_k t + φ_k), faded in over
+    /// the first second by a raised cosine.
     pub sines: Vec<[f64; 3]>,
     /// Evaluations of the criterion spent [1].
     pub evaluations: usize,
@@ -427,7 +432,8 @@ impl Shapes {
         let mut u = vec![0.0; n];
         for i in (0..n).step_by(self.hold) {
             let t = self.t[i];
-            let v: f64 = (0..k).map(|j| z[j].exp() * (2.0 * PI * self.f[j] * t + z[k + j]).sin()).sum();
+            let fade = if t < FADE_IN { 0.5 * (1.0 - (PI * t / FADE_IN).cos()) } else { 1.0 };
+            let v: f64 = fade * (0..k).map(|j| z[j].exp() * (2.0 * PI * self.f[j] * t + z[k + j]).sin()).sum::<f64>();
             for slot in u.iter_mut().skip(i).take(self.hold) {
                 *slot = v;
             }
