@@ -38,22 +38,25 @@ pub fn run(a: &DesignArgs) -> Result<ExitCode> {
     };
     let (mut point, mut notes) = match (&a.params, &a.from_fit) {
         (Some(path), _) => {
-            let file = super::load_parameter_file(Some(path))?;
-            let parameters = file.require_torque_drive().with_context(|| {
-                format!(
-                    "{}: `drive = \"{}\"`: `furuta design` designs a torque input; use a torque-drive parameter file",
-                    path.display(),
-                    file.drive.kind
-                )
+            // A drive's command is not designed: the file is refused at its `drive` key.
+            let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+            furuta_ident::inputs::note(path);
+            let file = furuta_model::ParameterFile::torque_from_toml_str(&text).with_context(|| {
+                format!("{} (`furuta design` designs the torque of a torque-drive rig)", path.display())
             })?;
             let lines = |j: usize| file.cpr[j].and_then(|c| u32::try_from(c).ok()).unwrap_or(DEFAULT_LINES[j]);
-            (DesignPoint { parameters, lines0: lines(0), lines1: lines(1), ..fallback }, Vec::new())
+            (DesignPoint { parameters: file.parameters, lines0: lines(0), lines1: lines(1), ..fallback }, Vec::new())
         }
         (None, Some(path)) => {
             let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
             furuta_ident::inputs::note(path);
-            point_from_fit(&text, &fallback)
-                .map_err(|e| anyhow::anyhow!("--from-fit {}: {}", path.display(), message(&e)))?
+            point_from_fit(&text, &fallback).map_err(|e| {
+                let why = match e {
+                    IdentError::InvalidOption { message, .. } => message,
+                    e => e.to_string(),
+                };
+                anyhow::anyhow!("--from-fit {}: {why}", path.display())
+            })?
         }
         (None, None) => (fallback, Vec::new()),
     };

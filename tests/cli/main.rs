@@ -8,6 +8,7 @@ mod support;
 mod animate_browser;
 mod animate_cli;
 mod arm_locked_l1;
+mod design;
 mod drive;
 mod error_names;
 mod examples_run;

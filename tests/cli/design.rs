@@ -1,0 +1,248 @@
+//! `furuta design` through the command line: a designed excitation, played by `furuta synth
+//! --input` on seeded logs and identified by `furuta identify`, against the flat multisine of
+//! the same RMS torque; the table played sample by sample by `synth --input` and `simulate
+//! --input`; `--from-fit`; the limits in the simulated logs; refusals and bad input named by
+//! file and option.
+
+use crate::{furuta, ok, p, text};
+use std::f64::consts::PI;
+use std::path::{Path, PathBuf};
+
+/// The example rig of the synthetic logs (`furuta_ident::synth::example_rig`) as a parameter file.
+const RIG: &str = "I0 = 6e-4\nJ1 = 2.2e-4\nl1 = 0.13\nb0 = 4e-4\nfc0 = 3e-3\nb1 = 2e-5\nfc1 = 1e-4\n";
+
+/// The QUBE-Servo 2 parameter file (a voltage drive).
+const QUBE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/resources/rigs/qube-servo-2.toml");
+
+/// A CSV's header and rows of numbers.
+fn table(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let s = std::fs::read_to_string(path).unwrap();
+    let mut lines = s.lines();
+    let header = lines.next().unwrap().split(',').map(str::to_string).collect();
+    let rows = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    (header, rows)
+}
+
+/// Column `name` of a CSV.
+fn column(path: &Path, name: &str) -> Vec<f64> {
+    let (header, rows) = table(path);
+    let j = header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name} in {header:?}"));
+    rows.iter().map(|r| r[j]).collect()
+}
+
+/// A JSON file.
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// The example rig's parameter file in `dir`.
+fn rig(dir: &Path) -> PathBuf {
+    let path = dir.join("rig.toml");
+    std::fs::write(&path, RIG).unwrap();
+    path
+}
+
+/// `identify LOG --json`: the fitted values of `names`.
+fn identify(dir: &Path, log: &Path, names: &[&str]) -> Vec<f64> {
+    let out = dir.join("fit.json");
+    ok(&furuta(&["identify", p(log), "--json", p(&out), "-q"]));
+    let v = json(&out);
+    names.iter().map(|n| v["parameters"][n]["value"].as_f64().unwrap()).collect()
+}
+
+/// RMS of `v`.
+fn rms(v: &[f64]) -> f64 {
+    (v.iter().map(|e| e * e).sum::<f64>() / v.len() as f64).sqrt()
+}
+
+#[test]
+fn the_designed_signal_identifies_b1_and_fc1_better_than_the_flat_multisine_of_its_rms() {
+    let dir = tempfile::tempdir().unwrap();
+    let rig = rig(dir.path());
+    let exc = dir.path().join("excitation.csv");
+    let report = dir.path().join("design.json");
+    let out = furuta(&["design", "--params", p(&rig), "--duration", "20", "-o", p(&exc), "--json", p(&report)]);
+    ok(&out);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("predicted standard error") && stdout.contains("limits reached"), "{stdout}");
+    let d = json(&report);
+    let designed = &d["signals"]["designed"];
+    let rms_tau = designed["reached"]["rms_input"].as_f64().unwrap();
+    // The table's own RMS (all rows but the last, which acts on no interval) is the reported one.
+    let tau = column(&exc, "tau");
+    assert!((rms(&tau[..tau.len() - 1]) - rms_tau).abs() < 1e-9 * rms_tau);
+    let names = ["b1", "fc1"];
+    let truth = [2e-5, 1e-4];
+    let seeds = 10;
+    let (mut err_designed, mut err_flat) = (vec![Vec::new(); 2], vec![Vec::new(); 2]);
+    for seed in 1..=seeds {
+        let s = seed.to_string();
+        let log = dir.path().join(format!("designed{seed}.csv"));
+        ok(&furuta(&["synth", "--params", p(&rig), "--input", p(&exc), "--seed", &s, "-o", p(&log)]));
+        // Every limit holds in the simulated log: the commanded torque, the arm's range and its
+        // speed (differences over 10 ms, where the arm encoder's step makes at most 0.32 rad/s).
+        let (tau, theta0) = (column(&log, "tau"), column(&log, "theta0"));
+        assert_eq!(tau.len(), 20001);
+        assert!(tau.iter().all(|v| v.abs() <= 0.1), "seed {seed}: torque above 0.1 N·m");
+        assert!(theta0.iter().all(|v| v.abs() <= 3.0), "seed {seed}: arm outside ±3 rad");
+        let speed = theta0.windows(11).map(|w| ((w[10] - w[0]) / 0.01).abs()).fold(0.0, f64::max);
+        assert!(speed <= 20.0, "seed {seed}: arm speed {speed} rad/s");
+        for (j, v) in identify(dir.path(), &log, &names).into_iter().enumerate() {
+            err_designed[j].push((v - truth[j]) / truth[j]);
+        }
+        let flat = dir.path().join(format!("flat{seed}.csv"));
+        let amplitude = rms_tau.to_string();
+        ok(&furuta(&[
+            "synth",
+            "--params",
+            p(&rig),
+            "--excitation",
+            "multisine",
+            "--amplitude",
+            &amplitude,
+            "--duration",
+            "20",
+            "--seed",
+            &s,
+            "-o",
+            p(&flat),
+        ]));
+        for (j, v) in identify(dir.path(), &flat, &names).into_iter().enumerate() {
+            err_flat[j].push((v - truth[j]) / truth[j]);
+        }
+    }
+    for (j, name) in names.iter().enumerate() {
+        let (a, b) = (rms(&err_designed[j]), rms(&err_flat[j]));
+        let predicted = designed["relative_std"][name].as_f64().unwrap();
+        // Ten seeds: the RMS of ten errors is within about ±25 % of the standard deviation.
+        assert!(b / a >= 1.5, "{name}: RMS error designed {a}, flat {b}");
+        assert!((0.6..=1.7).contains(&(predicted / a)), "{name}: predicted {predicted}, RMS error {a}");
+    }
+}
+
+#[test]
+fn synth_and_simulate_play_the_table_sample_by_sample_as_steps_held_over_the_hold() {
+    let dir = tempfile::tempdir().unwrap();
+    let rig = rig(dir.path());
+    let exc = dir.path().join("excitation.csv");
+    let args = ["design", "--params", p(&rig), "--duration", "3", "--evaluations", "4", "--signal", "steps"];
+    ok(&furuta(&[&args[..], &["--hold", "0.05", "-o", p(&exc)]].concat()));
+    let (header, rows) = table(&exc);
+    assert_eq!(header, ["t", "tau"]);
+    assert_eq!(rows.len(), 3001);
+    // Piecewise constant: one value per 50 samples.
+    for (k, r) in rows.iter().enumerate() {
+        assert!((r[0] - k as f64 * 1e-3).abs() < 1e-12);
+        assert_eq!(r[1], rows[k - k % 50][1], "row {k}");
+    }
+    assert!(rows.iter().any(|r| r[1] != rows[0][1]));
+    // synth --input: the log's torque is the table's, row for row, and the log as long as the table.
+    let log = dir.path().join("log.csv");
+    let exact = ["--torque-noise", "0", "--lines0", "0", "--lines1", "0"];
+    ok(&furuta(&[&["synth", "--params", p(&rig), "--input", p(&exc), "-o", p(&log)][..], &exact[..]].concat()));
+    assert_eq!(column(&log, "tau"), column(&exc, "tau"));
+    // simulate --input of the input-only table: the angles of the synthetic rig's own
+    // (independent, tolerance 1e-11) simulation, and those of replaying the whole log.
+    let sim = dir.path().join("sim.csv");
+    let out = furuta(&["simulate", "--params", p(&rig), "--input", p(&exc), "--tolerance", "1e-10", "-o", p(&sim)]);
+    ok(&out);
+    assert!(text(&out).contains("input table"), "{}", text(&out));
+    let replay = dir.path().join("replay.csv");
+    ok(&furuta(&["simulate", "--params", p(&rig), "--input", p(&log), "--tolerance", "1e-10", "-o", p(&replay)]));
+    for name in ["theta0", "theta1"] {
+        let (a, b, c) = (column(&sim, name), column(&log, name), column(&replay, name));
+        assert_eq!(a.len(), b.len());
+        let max = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(u, v)| (u - v).abs()).fold(0.0, f64::max);
+        assert!(max(&a, &b) < 1e-6, "{name}: simulate vs synth {}", max(&a, &b));
+        assert!(max(&a, &c) < 1e-9, "{name}: the table and the log it drove replay alike: {}", max(&a, &c));
+    }
+}
+
+#[test]
+fn keep_hanging_keeps_the_pendulum_below_the_top_in_every_seeded_log() {
+    let dir = tempfile::tempdir().unwrap();
+    let rig = rig(dir.path());
+    let (exc, report) = (dir.path().join("excitation.csv"), dir.path().join("design.json"));
+    let args = ["design", "--params", p(&rig), "--duration", "8", "--evaluations", "20", "--keep-hanging"];
+    ok(&furuta(&[&args[..], &["--max-torque", "0.1", "-o", p(&exc), "--json", p(&report)]].concat()));
+    let d = json(&report);
+    let reached = &d["signals"]["designed"]["reached"];
+    assert_eq!(reached["over_the_top"], false);
+    assert!(reached["peak_swing"].as_f64().unwrap() < PI);
+    assert_eq!(d["limits"]["keep_hanging"], true);
+    for seed in ["1", "2", "3"] {
+        let log = dir.path().join(format!("log{seed}.csv"));
+        ok(&furuta(&["synth", "--params", p(&rig), "--input", p(&exc), "--seed", seed, "-o", p(&log)]));
+        let theta1 = column(&log, "theta1");
+        assert!(theta1.iter().all(|v| *v > 0.0 && *v < 2.0 * PI), "seed {seed}: the pendulum went over the top");
+    }
+}
+
+#[test]
+fn from_fit_designs_at_the_fits_parameters_and_noise_estimates() {
+    let dir = tempfile::tempdir().unwrap();
+    let rig = rig(dir.path());
+    let log = dir.path().join("first.csv");
+    ok(&furuta(&["synth", "--params", p(&rig), "--duration", "10", "-o", p(&log)]));
+    let fit = dir.path().join("fit.json");
+    ok(&furuta(&["identify", p(&log), "--json", p(&fit), "-q"]));
+    let report = dir.path().join("design.json");
+    let exc = dir.path().join("second.csv");
+    let args = ["design", "--from-fit", p(&fit), "--duration", "3", "--evaluations", "3"];
+    let out = furuta(&[&args[..], &["-o", p(&exc), "--json", p(&report)]].concat());
+    ok(&out);
+    assert!(text(&out).contains("design point from the fit"), "{}", text(&out));
+    let (f, d) = (json(&fit), json(&report));
+    for name in ["I0", "J1", "l1", "b0", "fc0", "b1", "fc1"] {
+        assert_eq!(d["design_point"]["parameters"][name], f["parameters"][name]["value"], "{name}");
+    }
+    assert_eq!(d["design_point"]["torque_noise"], f["noise"]["process_torque_std"]);
+    for (j, key) in ["theta0", "theta1"].iter().enumerate() {
+        let sigma = f["noise"][key].as_f64().unwrap();
+        let lines = d["design_point"][format!("lines{j}")].as_f64().unwrap();
+        // Quantisation Δ/√12 with Δ = 2π/(4·lines) is the fit's residual, to the rounding of lines.
+        let exact = 2.0 * PI / (4.0 * sigma * 12f64.sqrt());
+        assert!((lines - exact).abs() <= 0.5, "{key}: {lines} lines for a residual of {sigma} rad");
+    }
+}
+
+#[test]
+fn refusals_and_bad_input_name_the_file_or_option_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let exc = dir.path().join("excitation.csv");
+    let fails = |args: &[&str], words: &[&str]| {
+        let out = furuta(args);
+        assert!(!out.status.success(), "{args:?} succeeded");
+        let t = text(&out);
+        for w in words {
+            assert!(t.contains(w), "{args:?}: no `{w}` in\n{t}");
+        }
+        assert!(!exc.exists(), "{args:?} wrote {}", exc.display());
+    };
+    let o = p(&exc);
+    // A drive rig: refused at the file's `drive` key.
+    fails(&["design", "--params", QUBE, "-o", o], &["qube-servo-2.toml", "line", "drive = \"voltage\""]);
+    fails(&["design", "--arm-range", "3,-3", "-o", o], &["--arm-range", "MIN < 0 < MAX"]);
+    fails(&["design", "--arm-range", "x", "-o", o], &["--arm-range", "MIN,MAX"]);
+    fails(&["design", "--target", "b1,zz", "-o", o], &["--target", "`zz`"]);
+    fails(&["design", "--criterion", "a", "-o", o], &["--target", "b1 = 0", "--criterion d"]);
+    fails(&["design", "--signal", "steps", "--hold", "0", "-o", o], &["--hold"]);
+    fails(&["design", "--max-torque", "-1", "-o", o], &["--max-torque"]);
+    fails(&["design", "--f-max", "600", "-o", o], &["--f-max", "half the sample rate"]);
+    let bad = dir.path().join("bad.json");
+    std::fs::write(&bad, "{\"a\": 1}").unwrap();
+    fails(&["design", "--from-fit", p(&bad), "-o", o], &["--from-fit", "bad.json", "parameters"]);
+    fails(&["design", "--from-fit", p(&bad), "--params", QUBE, "-o", o], &["--from-fit", "--params"]);
+    let missing = dir.path().join("no/such/dir/x.csv");
+    fails(&["design", "-o", p(&missing)], &["--output"]);
+    // Bad tables for simulate --input and synth --input: file, line and column.
+    let table = dir.path().join("table.csv");
+    std::fs::write(&table, "t,tau\n0,0.01\n0.001,abc\n").unwrap();
+    fails(&["simulate", "--input", p(&table), "-o", o], &["table.csv", "line 3", "column 2", "`abc`"]);
+    fails(&["synth", "--input", p(&table), "-o", o], &["table.csv", "line 3", "column 2"]);
+    std::fs::write(&table, "t,tau\n0,0.01\n0.002,0\n0.001,0\n").unwrap();
+    fails(&["synth", "--input", p(&table), "-o", o], &["table.csv", "line 4", "does not follow"]);
+    std::fs::write(&table, "t,voltage\n0,1\n0.001,0\n").unwrap();
+    fails(&["synth", "--input", p(&table), "-o", o], &["table.csv", "`voltage`", "`tau`"]);
+    fails(&["synth", "--input", p(&table), "--excitation", "pulse", "-o", o], &["--excitation"]);
+}

@@ -1,0 +1,44 @@
+"""A `furuta design` excitation table drives the FMU through FMPy
+(examples/fmpy_design_input.py): the FMU's angles on the table's grid are those of
+`furuta simulate --input excitation.csv` (the model integrated by the command line), and
+the limits the design reported hold in the FMU's response too."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from conftest import run_cli
+
+REPO = Path(__file__).resolve().parents[2]
+EXAMPLE = REPO / "examples" / "fmpy_design_input.py"
+
+
+def test_the_design_table_drives_the_fmu_as_simulate_replays_it(fmu_path, tmp_path):
+    exc, report = tmp_path / "excitation.csv", tmp_path / "design.json"
+    run_cli("design", "--duration", "4", "--evaluations", "4", "-o", exc, "--json", report)
+    result = tmp_path / "fmu.csv"
+    proc = subprocess.run([sys.executable, str(EXAMPLE), fmu_path, str(exc), str(result)],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, f"{EXAMPLE.name} failed:\n{proc.stdout}\n{proc.stderr}"
+    assert "design input: rows=4001 t_end=4.000" in proc.stdout, proc.stdout
+    sim = tmp_path / "sim.csv"
+    run_cli("simulate", "--input", exc, "--tolerance", "1e-10", "-o", sim)
+    fmu = np.genfromtxt(result, delimiter=",", names=True)
+    ref = np.genfromtxt(sim, delimiter=",", names=True)
+    assert len(fmu) == len(ref) == 4001
+    assert np.max(np.abs(fmu["t"] - ref["t"])) < 1e-9
+    assert np.array_equal(fmu["tau"], ref["tau"])
+    for name in ("theta0", "theta1", "omega0"):
+        err = np.max(np.abs(fmu[name] - ref[name]))
+        assert err < 1e-5, f"{name}: FMU and simulate differ by {err}"
+    d = json.loads(report.read_text())
+    limits = d["limits"]
+    assert np.max(np.abs(fmu["tau"])) <= limits["max_torque"]
+    assert np.max(np.abs(fmu["omega0"])) <= limits["max_arm_speed"]
+    lo, hi = limits["arm_range"]
+    assert lo <= np.min(fmu["theta0"]) and np.max(fmu["theta0"]) <= hi
+    reached = d["signals"]["designed"]["reached"]
+    assert abs(np.max(np.abs(fmu["omega0"])) - reached["peak_arm_speed"]) < 1e-3 * reached["peak_arm_speed"] + 1e-6
