@@ -749,3 +749,102 @@ pub fn point_from_fit(text: &str, fallback: &DesignPoint) -> Result<(DesignPoint
     }
     Ok((point, notes))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::synth::{example_rig, synthesize_with_truth};
+    use ParameterId::*;
+
+    fn settings(duration: f64, limits: Limits) -> DesignSettings {
+        let point = DesignPoint { parameters: example_rig(), lines0: 500, lines1: 1024, torque_noise: 1e-3 };
+        DesignSettings { evaluations: 12, ..DesignSettings::new(point, duration, 1000.0, limits) }
+    }
+
+    const LIMITS: Limits = Limits { max_input: 0.1, max_arm_speed: 20.0, arm_range: [-3.0, 3.0], keep_hanging: true };
+
+    #[test]
+    fn the_design_keeps_the_limits_in_the_synthetic_rigs_own_simulation_and_beats_its_start() {
+        let s = settings(4.0, Limits { arm_range: [-0.5, 1.0], ..LIMITS });
+        let d = design(&s).unwrap();
+        // The synthetic rig's own integrator (tolerance 1e-11), without noise: the limits hold.
+        let exact =
+            SynthSettings { cpr0: None, cpr1: None, torque_noise: 0.0, ..s.synth(d.designed.excitation.clone(), 1) };
+        let (log, truth) = synthesize_with_truth(&exact).unwrap();
+        assert_eq!(log.tau, d.u);
+        let r = Reached::of(&truth.x, &log.tau[..log.tau.len() - 1]);
+        assert!(r.violations(&s.limits).is_empty(), "{:?}", r.violations(&s.limits));
+        assert!(r.arm[0] >= -0.5 * LIMIT_MARGIN - 1e-3 && r.arm[1] <= LIMIT_MARGIN + 1e-3, "{:?}", r.arm);
+        assert!(r.peak_input <= 0.1);
+        // The criterion, recomputed from the reported bound: log det of the targets' relative covariance.
+        let std = d.designed.std.clone().unwrap();
+        let b1 = s.free.iter().position(|&id| id == B1).unwrap();
+        let fc1 = s.free.iter().position(|&id| id == Fc1).unwrap();
+        let bound =
+            crate::crb::bound_from_truth(&[(&s.synth(d.designed.excitation.clone(), 1), &truth)], &s.free).unwrap();
+        let c = &bound.covariance;
+        let (p1, p2) = (s.point.parameters.b1, s.point.parameters.fc1);
+        let det = c[(b1, b1)] * c[(fc1, fc1)] / (p1 * p1 * p2 * p2) - (c[(b1, fc1)] / (p1 * p2)).powi(2);
+        assert!((det.ln() - d.designed.criterion.unwrap()).abs() < 1e-3, "{} vs {:?}", det.ln(), d.designed.criterion);
+        assert!((bound.std[b1] / std[b1] - 1.0).abs() < 1e-3);
+        // No worse than the flat multisine it starts from, scaled to the limits (the first evaluation).
+        let mut flat = s.clone();
+        flat.evaluations = 1;
+        let start = design(&flat).unwrap();
+        assert!(d.designed.criterion.unwrap() <= start.designed.criterion.unwrap());
+        assert_eq!(d.sines.len(), s.count);
+    }
+
+    #[test]
+    fn reached_and_violations_follow_the_states() {
+        let x = [[0.0, 1.0, PI, 0.0], [-0.4, -21.0, PI + 3.2, 0.0], [2.0, 0.0, PI, 0.0]];
+        let r = Reached::of(&x, &[0.05, -0.2]);
+        assert_eq!((r.peak_input, r.peak_arm_speed, r.arm), (0.2, 21.0, [-0.4, 2.0]));
+        assert!(r.over_the_top && (r.peak_swing - 3.2).abs() < 1e-12);
+        let v = r.violations(&Limits { arm_range: [-0.3, 3.0], ..LIMITS });
+        assert_eq!(v.len(), 4, "{v:?}");
+        assert!(Reached::of(&x[..1], &[0.0]).violations(&LIMITS).is_empty());
+    }
+
+    #[test]
+    fn bad_settings_are_named_as_their_options() {
+        let name = |s: DesignSettings| match design(&s) {
+            Err(IdentError::InvalidOption { name, .. }) => name,
+            other => panic!("{other:?}"),
+        };
+        let s = settings(2.0, LIMITS);
+        assert_eq!(name(DesignSettings { limits: Limits { max_input: 0.0, ..LIMITS }, ..s.clone() }), "max-torque");
+        assert_eq!(
+            name(DesignSettings { limits: Limits { arm_range: [0.0, 1.0], ..LIMITS }, ..s.clone() }),
+            "arm-range"
+        );
+        assert_eq!(name(DesignSettings { duration: -1.0, ..s.clone() }), "duration");
+        assert_eq!(name(DesignSettings { f_max: 0.1, ..s.clone() }), "f-max");
+        assert_eq!(name(DesignSettings { signal: SignalKind::Steps { hold: 1e-4 }, ..s.clone() }), "hold");
+        assert_eq!(name(DesignSettings { targets: vec![B1, B1], ..s.clone() }), "target");
+        let mut zero = s.clone();
+        zero.point.parameters.b1 = 0.0;
+        zero.criterion = Criterion::A;
+        assert_eq!(name(zero), "target");
+    }
+
+    #[test]
+    fn a_fits_json_gives_the_design_point() {
+        let fallback = DesignPoint { parameters: Parameters::default(), lines0: 500, lines1: 1024, torque_noise: 1e-3 };
+        let q = |lines: f64| 2.0 * PI / (4.0 * lines) / 12f64.sqrt();
+        let text = format!(
+            r#"{{"parameters": {{"b1": {{"value": 3e-5}}, "I0": {{"value": null}}}}, "noise": {{"process_torque_std": 2e-4, "theta0": {}, "theta1": {}}}}}"#,
+            q(1000.0),
+            q(2048.0)
+        );
+        let (p, notes) = point_from_fit(&text, &fallback).unwrap();
+        assert_eq!((p.parameters.b1, p.parameters.i0), (3e-5, furuta_model::table1().i0));
+        assert_eq!((p.lines0, p.lines1, p.torque_noise), (1000, 2048, 2e-4));
+        assert!(notes[0].contains("design point from the fit"));
+        let (p, notes) = point_from_fit(r#"{"parameters": {}, "noise": null}"#, &fallback).unwrap();
+        assert_eq!(p, fallback);
+        assert!(notes[0].contains("no noise estimates"));
+        assert!(point_from_fit("[1]", &fallback).is_err());
+        assert!(point_from_fit(r#"{"parameters": {"zz": {"value": 1}}}"#, &fallback).is_err());
+    }
+}
