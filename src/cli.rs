@@ -344,8 +344,8 @@ pub struct DesignArgs {
     /// `d`: minimise log det of the targets' covariance; `a`: the sum of their relative variances.
     #[arg(long, default_value = "d", value_parser = ["d", "a"])]
     pub criterion: String,
-    /// `multisine` (amplitudes and phases of the band's sines) or `steps` (piecewise constant
-    /// at --hold).
+    /// `multisine` (amplitudes and phases of the band's sines) or `steps` (that sum held over
+    /// each --hold: piecewise constant); either faded in over the first second.
     #[arg(long, default_value = "multisine", value_parser = ["multisine", "steps"])]
     pub signal: String,
     /// Hold period [s] of `--signal steps`.
