@@ -246,3 +246,26 @@ fn refusals_and_bad_input_name_the_file_or_option_and_write_nothing() {
     fails(&["synth", "--input", p(&table), "-o", o], &["table.csv", "`voltage`", "`tau`"]);
     fails(&["synth", "--input", p(&table), "--excitation", "pulse", "-o", o], &["--excitation"]);
 }
+
+#[test]
+fn synth_input_plays_a_drive_command_table_on_a_drive_rig() {
+    let dir = tempfile::tempdir().unwrap();
+    let volts = dir.path().join("volts.csv");
+    let rows: String =
+        (0..=500).map(|k| format!("{},{}\n", k as f64 * 1e-3, if k % 100 < 50 { 2.0 } else { -1.5 })).collect();
+    std::fs::write(&volts, format!("t,voltage\n{rows}")).unwrap();
+    let log = dir.path().join("log.csv");
+    ok(&furuta(&["synth", "--params", QUBE, "--input", p(&volts), "-o", p(&log)]));
+    let (header, _) = table(&log);
+    assert_eq!(header[..2], ["t", "voltage"]);
+    assert_eq!(column(&log, "voltage"), column(&volts, "voltage"));
+    // A torque table on the voltage rig is refused, naming both inputs.
+    let torque = dir.path().join("torque.csv");
+    std::fs::write(&torque, "t,tau\n0,0.01\n0.001,0\n").unwrap();
+    let out = furuta(&["synth", "--params", QUBE, "--input", p(&torque), "-o", p(&log)]);
+    assert!(
+        !out.status.success() && text(&out).contains("`tau`") && text(&out).contains("`voltage`"),
+        "{}",
+        text(&out)
+    );
+}
