@@ -9,7 +9,7 @@
 //! designed signal's RMS torque are synthesised (the seed drives their torque noise) and
 //! identified with `IdentifySettings::default()`, as `furuta identify` does.
 //!
-//! Per parameter it prints the RMS error of each signal's fits, the ratio of the two, and
+//! Per parameter it prints the RMS error of each signal's fits (and the designed fits' mean error), the ratio of the two, and
 //! the design's predicted standard error (the Cramér–Rao bound at the design point) against
 //! the designed logs' RMS error; then the limits every designed log reached (its true states
 //! and commanded torque). The output is Markdown; `--json FILE` writes the figures too.
@@ -165,10 +165,10 @@ fn main() -> ExitCode {
     let predicted: Vec<f64> = d.designed.std.clone().unwrap_or_else(|_| vec![f64::NAN; free.len()]);
     let predicted_flat: Vec<f64> = d.default_multisine.std.clone().unwrap_or_else(|_| vec![f64::NAN; free.len()]);
     println!(
-        "| param | RMS error designed [%] | RMS error flat [%] | flat / designed | predicted σ designed [%] | \
-         predicted / RMS designed | predicted σ flat [%] | predicted / RMS flat |"
+        "| param | RMS error designed [%] | mean error designed [%] | RMS error flat [%] | flat / designed | predicted σ \
+         designed [%] | predicted / RMS designed | predicted σ flat [%] | predicted / RMS flat |"
     );
-    println!("|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|");
     let mut rows = Vec::new();
     for (j, &id) in free.iter().enumerate() {
         let (a, b) = (rms(&errors[0][j]), rms(&errors[1][j]));
@@ -177,9 +177,10 @@ fn main() -> ExitCode {
         let target = settings.targets.contains(&id);
         let mark = |ok: bool| if target && !ok { " ✗" } else { "" };
         println!(
-            "| {}{} | {a:.3} | {b:.3} | {:.2}{} | {pd:.3} | {:.2}{} | {pf:.3} | {:.2} |",
+            "| {}{} | {a:.3} | {:.3} | {b:.3} | {:.2}{} | {pd:.3} | {:.2}{} | {pf:.3} | {:.2} |",
             id.name(),
             if target { " *" } else { "" },
+            errors[0][j].iter().sum::<f64>() / errors[0][j].len().max(1) as f64,
             b / a,
             mark(b / a >= 1.5),
             pd / a,
@@ -189,6 +190,7 @@ fn main() -> ExitCode {
         rows.push(json!({
             "name": id.name(), "target": target,
             "rms_error_designed_pct": a, "rms_error_flat_pct": b,
+            "mean_error_designed_pct": errors[0][j].iter().sum::<f64>() / errors[0][j].len().max(1) as f64,
             "predicted_std_designed_pct": pd, "predicted_std_flat_pct": pf,
         }));
     }
