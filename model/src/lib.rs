@@ -42,7 +42,7 @@ pub use dynamics::{
 };
 pub use error::ModelError;
 pub use geometry::{Geometry, GeometryError};
-pub use input::{Excitation, Pulse};
+pub use input::{Excitation, Pulse, TABLE_TIME_TOLERANCE, TableError};
 pub use integrate::{DormandPrince, StepStats, Tolerances, rk4_step};
 pub use linearize::{Linearization, N_INPUTS, N_OUTPUTS, OUTPUTS};
 pub use params::{
