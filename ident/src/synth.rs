@@ -129,6 +129,8 @@ fn simulate_rig(settings: &SynthSettings, mut truth: Option<&mut Truth>) -> Resu
         dt: h,
         t: Vec::with_capacity(n),
         tau: Vec::with_capacity(n),
+        drive: DriveKind::Torque,
+        current: None,
         theta0: Vec::with_capacity(n),
         theta1: Vec::with_capacity(n),
         arm_locked: s.arm_locked,

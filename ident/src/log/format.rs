@@ -156,6 +156,15 @@ pub struct LogFormat {
     pub tau: Column,
     /// Newton-metres per recorded torque unit [N·m]. Default 1.
     pub tau_scale: f64,
+    /// Voltage column of a voltage drive's log (`--voltage-column`); without it a header with
+    /// no `tau` but a `voltage` (or `current_command`) column is read as a drive's log.
+    /// Default none.
+    pub voltage: Option<Column>,
+    /// Volts per recorded voltage unit [V] (`--voltage-scale`). Default 1.
+    pub voltage_scale: f64,
+    /// Column of the logged motor current [A] of a drive log (`--current-column`); without it a
+    /// drive log's `current` column is read if there is one. Default none.
+    pub current: Option<Column>,
     /// Which interval a row's torque acts on. Default [`TauActs::After`].
     pub tau_acts: TauActs,
     /// Arm angle column. Default `theta0`. Not read for arm-locked logs.
@@ -224,6 +233,9 @@ impl Default for LogFormat {
             time: TimeBase::Column { column: Column::name("t"), scale: 1.0 },
             tau: Column::name("tau"),
             tau_scale: 1.0,
+            voltage: None,
+            voltage_scale: 1.0,
+            current: None,
             tau_acts: TauActs::After,
             theta0: Column::name("theta0"),
             theta1: Column::name("theta1"),
@@ -265,6 +277,9 @@ impl LogFormat {
         if !(self.tau_scale.is_finite() && self.tau_scale != 0.0) {
             return bad("tau-scale", format!("{} is not a usable scale", self.tau_scale));
         }
+        if !(self.voltage_scale.is_finite() && self.voltage_scale != 0.0) {
+            return bad("voltage-scale", format!("{} is not a usable scale", self.voltage_scale));
+        }
         for (axis, unit) in [(0, self.angle0), (1, self.angle1)] {
             match unit {
                 AngleUnit::Lines { lines: 0 } => {
@@ -298,6 +313,8 @@ impl LogFormat {
         };
         let columns = [(&self.tau, "tau-column"), (&self.theta0, "theta0-column")]
             .into_iter()
+            .chain(self.voltage.as_ref().map(|c| (c, "voltage-column")))
+            .chain(self.current.as_ref().map(|c| (c, "current-column")))
             .filter(|_| !self.arm_locked)
             .chain(Some((&self.theta1, "theta1-column")))
             .chain(time);

@@ -19,15 +19,23 @@ use std::path::Path;
 use super::read::{Angle, LogRead, Samples, finish};
 use super::{LogFormat, RigLog, TimeBase};
 use crate::IdentError;
+use furuta_model::DriveKind;
 
 /// The channels a MAT-file log can hold: the name in a `--mat` selection and what it is.
 /// A channel's default variable is its name (and `time` for `t`).
 pub const MAT_CHANNELS: &[(&str, &str)] = &[
     ("t", "time [s]"),
     ("tau", "torque τ [N·m]"),
+    ("voltage", "voltage of a voltage drive [V]"),
+    ("current_command", "current command of a current drive [A]"),
+    ("current", "motor current of a drive log [A]"),
     ("theta0", "arm angle θ0 [rad]"),
     ("theta1", "pendulum angle θ1 [rad]"),
 ];
+
+/// The input channels of [`MAT_CHANNELS`] and their drives: a log has one of them.
+const INPUTS: [(&str, DriveKind); 3] =
+    [("tau", DriveKind::Torque), ("voltage", DriveKind::Voltage), ("current_command", DriveKind::Current)];
 
 /// Largest MAT-file read [bytes]: 2 GiB, far more than [`super::MAX_SAMPLES`] samples of a log.
 pub const MAX_MAT_BYTES: u64 = 2 << 30;
@@ -276,12 +284,41 @@ fn parse_mat(
             message: format!("--mat t={t} names a time vector, and --sample-period says the log has none: give one"),
         });
     }
+    // The input: the one selected, else `tau` if the file has it, else a drive's command it has.
+    let has = |name: &str| selection.get(name).is_some() || contents.find(name).is_some();
+    let drive = if format.arm_locked {
+        DriveKind::Torque
+    } else {
+        let selected: Vec<&(&str, DriveKind)> = INPUTS.iter().filter(|(n, _)| selection.get(n).is_some()).collect();
+        if selected.len() > 1 {
+            let names: Vec<&str> = selected.iter().map(|(n, _)| *n).collect();
+            return Err(IdentError::InvalidOption {
+                name: "mat".into(),
+                message: format!("--mat names {}: a log has one input (the torque, a voltage or a current command)", names.join(" and ")),
+            });
+        }
+        match selected.first() {
+            Some((_, d)) => *d,
+            None => INPUTS.iter().find(|(n, _)| contents.find(n).is_some()).map_or(DriveKind::Torque, |(_, d)| *d),
+        }
+    };
+    let input = INPUTS.iter().find(|(_, d)| *d == drive).map_or("tau", |(n, _)| *n);
+    if drive == DriveKind::Torque && selection.get("current").is_some() {
+        return Err(IdentError::InvalidOption {
+            name: "mat".into(),
+            message: "--mat current=…: a motor current is read with the log of a voltage or current drive only (a \
+                      `voltage` or `current_command` channel)"
+                .into(),
+        });
+    }
     let wanted: Vec<&str> = MAT_CHANNELS
         .iter()
         .map(|(n, _)| *n)
         .filter(|n| match *n {
             "t" => timed,
-            "tau" | "theta0" => !format.arm_locked,
+            "theta0" => !format.arm_locked,
+            "tau" | "voltage" | "current_command" => !format.arm_locked && *n == input,
+            "current" => drive != DriveKind::Torque && has("current"),
             _ => true,
         })
         .collect();
@@ -338,6 +375,8 @@ fn parse_mat(
     let mut samples = Samples {
         t: Vec::new(),
         tau: Vec::new(),
+        drive,
+        current: get("current").map(|_| Vec::new()),
         theta0: Vec::new(),
         theta1: Vec::new(),
         angle0: Angle::new(0, format.angle0),
@@ -383,7 +422,15 @@ fn parse_mat(
             samples.tau.push(0.0);
         } else {
             samples.theta0.push(angle("theta0", &mut samples.angle0)?);
-            samples.tau.push(value("tau", k, format.tau_scale)?);
+            let scale = match drive {
+                DriveKind::Torque => format.tau_scale,
+                DriveKind::Voltage => format.voltage_scale,
+                DriveKind::Current => 1.0,
+            };
+            samples.tau.push(value(input, k, scale)?);
+            if let Some(i) = samples.current.as_mut() {
+                i.push(value("current", k, 1.0)?);
+            }
         }
         samples.t.push(t);
         index.push(k);

@@ -25,6 +25,7 @@ mod tests;
 use std::path::Path;
 
 use crate::IdentError;
+use furuta_model::DriveKind;
 
 pub use format::{
     AngleUnit, Column, Delimiter, GAP_PERIODS, LogFormat, MAX_LINE_BYTES, MAX_SAMPLES, TauActs, TimeBase,
@@ -44,8 +45,13 @@ pub struct RigLog {
     pub dt: f64,
     /// Sample times [s], t[k] = t[0] + k·h.
     pub t: Vec<f64>,
-    /// Motor torque τ [N·m] applied on [t_k, t_k+1) (zero-order hold).
+    /// The model's input applied on [t_k, t_k+1) (zero-order hold): the motor torque τ [N·m]
+    /// of a torque log, the current command [A] or the voltage [V] of a drive log (`drive`).
     pub tau: Vec<f64>,
+    /// The drive whose input `tau` holds ([`DriveKind::Torque`] for a torque log).
+    pub drive: DriveKind,
+    /// The logged motor current i [A] at each sample time, if the log has one.
+    pub current: Option<Vec<f64>>,
     /// Arm angle θ0 [rad].
     pub theta0: Vec<f64>,
     /// Pendulum angle θ1 [rad], 0 upright, rest at ±π.
@@ -100,6 +106,14 @@ impl RigLog {
         if !(self.dt.is_finite() && self.dt > 0.0) {
             return fail(format!("sample period {} s is not positive", self.dt));
         }
+        if let Some(i) = &self.current {
+            if i.len() != n {
+                return fail(format!("columns of different lengths: t {n}, current {}", i.len()));
+            }
+            if let Some(k) = i.iter().position(|x| !x.is_finite()) {
+                return fail(format!("current is not finite at sample {k}"));
+            }
+        }
         for (name, v) in [("t", &self.t), ("tau", &self.tau), ("theta0", &self.theta0), ("theta1", &self.theta1)] {
             if let Some(k) = v.iter().position(|x| !x.is_finite()) {
                 return fail(format!("{name} is not finite at sample {k}"));
@@ -122,6 +136,24 @@ impl RigLog {
             }
         }
         Ok(())
+    }
+
+    /// A torque log (no drive, no current) of these samples: time `t` [s] on the uniform grid of
+    /// period `dt` [s], torque `tau` [N·m], angles `theta0`, `theta1` [rad], named `source`.
+    pub fn torque_log(source: &str, dt: f64, t: Vec<f64>, tau: Vec<f64>, theta0: Vec<f64>, theta1: Vec<f64>) -> Self {
+        RigLog {
+            source: source.into(),
+            dt,
+            t,
+            tau,
+            drive: DriveKind::Torque,
+            current: None,
+            theta0,
+            theta1,
+            arm_locked: false,
+            resolution0: None,
+            resolution1: None,
+        }
     }
 
     /// The log as text in the default format (`t,tau,theta0,theta1`, SI units), through the

@@ -6,6 +6,7 @@ use std::path::Path;
 
 use super::{AngleUnit, Column, Delimiter, GAP_PERIODS, LogFormat, MAX_LINE_BYTES, RigLog, TauActs, TimeBase};
 use crate::IdentError;
+use furuta_model::DriveKind;
 
 /// What reading one log file gives: the log (or its pieces between gaps in time) and what the
 /// reader noticed and did about it.
@@ -385,8 +386,8 @@ fn parse_reader(
                     let message = match drive {
                         Some(d) => format!(
                             "no column `{n}` ({what}): the header has {columns}, and `{}` is the command [{}] of a \
-                             {d} drive; `furuta identify` fits logs of the torque on the arm only so far (a drive's \
-                             km and Rm are not identified yet), so a drive log is not read as a torque log",
+                             {d} drive: without --tau-column the log is read as a {d} drive's log, so drop \
+                             --tau-column (or give --voltage-column for a voltage of another name)",
                             d.input_name(),
                             d.input_unit()
                         ),
@@ -426,14 +427,49 @@ fn parse_reader(
         TimeBase::Period { period } => Time::Period(*period),
     };
     let th1_col = resolve(&format.theta1, "pendulum angle θ1", "theta1-column")?;
-    let (tau_col, th0_col) = if format.arm_locked {
-        (None, None)
+    let has = |name: &str| header.as_ref().is_some_and(|h| h.iter().any(|x| x == name));
+    // The input and its drive: the voltage of --voltage-column; else, where the header has no
+    // torque column of the default name, the command a drive's header names; else the torque.
+    let drive_input = if format.voltage.is_some() {
+        Some(DriveKind::Voltage)
+    } else if format.tau == Column::name("tau") && !has("tau") {
+        [DriveKind::Voltage, DriveKind::Current].into_iter().find(|d| has(d.input_name()))
     } else {
-        (
-            Some(resolve(&format.tau, "torque τ", "tau-column")?),
-            Some(resolve(&format.theta0, "arm angle θ0", "theta0-column")?),
-        )
+        None
     };
+    let drive = if format.arm_locked { DriveKind::Torque } else { drive_input.unwrap_or(DriveKind::Torque) };
+    let (tau_col, th0_col, input_scale) = if format.arm_locked {
+        (None, None, 1.0)
+    } else {
+        let (col, scale) = match (drive, &format.voltage) {
+            (DriveKind::Voltage, Some(c)) => (resolve(c, "voltage [V]", "voltage-column")?, format.voltage_scale),
+            (DriveKind::Torque, _) => (resolve(&format.tau, "torque τ", "tau-column")?, format.tau_scale),
+            (d, _) => {
+                let scale = if d == DriveKind::Voltage { format.voltage_scale } else { 1.0 };
+                (resolve(&Column::name(d.input_name()), d.input_name(), "tau-column")?, scale)
+            }
+        };
+        (Some(col), Some(resolve(&format.theta0, "arm angle θ0", "theta0-column")?), scale)
+    };
+    // The logged motor current: --current-column, or a drive log's `current` column.
+    let current_col = match &format.current {
+        Some(_) if drive == DriveKind::Torque => {
+            return Err(IdentError::InvalidOption {
+                name: "current-column".into(),
+                message: format!(
+                    "{source} is read as a torque log (its input is the torque column): a motor current is read with \
+                     the log of a voltage or current drive only (a `voltage` or `current_command` column, or \
+                     --voltage-column)"
+                ),
+            });
+        }
+        Some(c) => Some(resolve(c, "motor current [A]", "current-column")?),
+        None if drive != DriveKind::Torque && has("current") => {
+            Some(resolve(&Column::name("current"), "motor current [A]", "current-column")?)
+        }
+        None => None,
+    };
+    let mut current = Vec::new();
 
     let mut raw_t = Vec::new();
     let mut lines = Vec::new();
@@ -492,8 +528,12 @@ fn parse_reader(
             si(i, what, v, a.scale)
         };
         theta1.push(angle(th1_col, "pendulum angle", &mut angle1)?);
+        if let Some(c) = current_col {
+            current.push(cell(c, "current")?);
+        }
         if let (Some(ct), Some(c0)) = (tau_col, th0_col) {
-            tau.push(si(ct, "torque", cell(ct, "torque")?, format.tau_scale)?);
+            let what = if drive == DriveKind::Torque { "torque" } else { drive.input_name() };
+            tau.push(si(ct, what, cell(ct, what)?, input_scale)?);
             theta0.push(angle(c0, "arm angle", &mut angle0)?);
         } else {
             tau.push(0.0);
@@ -510,7 +550,8 @@ fn parse_reader(
         Time::Column(c, _) => c + 1,
         Time::Period(_) => 1,
     };
-    let samples = Samples { t: raw_t, tau, theta0, theta1, angle0, angle1 };
+    let current = current_col.map(|_| current);
+    let samples = Samples { t: raw_t, tau, drive, current, theta0, theta1, angle0, angle1 };
     finish(samples, source, format, period, split, &|k, message| at(lines[k], time_column, message), &|k| {
         format!("line {}", lines[k])
     })
@@ -522,8 +563,12 @@ fn parse_reader(
 pub(super) struct Samples {
     /// Sample times [s], in the order read.
     pub(super) t: Vec<f64>,
-    /// Torque τ [N·m] of each sample (0 for an arm-locked log).
+    /// Torque τ [N·m], or the drive's command (A or V), of each sample (0 for an arm-locked log).
     pub(super) tau: Vec<f64>,
+    /// The drive whose input `tau` is.
+    pub(super) drive: DriveKind,
+    /// The logged motor current [A] of each sample, if the log has one.
+    pub(super) current: Option<Vec<f64>>,
     /// Arm angle θ0 [rad] as recorded (0 for an arm-locked log).
     pub(super) theta0: Vec<f64>,
     /// Pendulum angle θ1 [rad] as recorded.
@@ -547,7 +592,7 @@ pub(super) fn finish(
     at_time: &dyn Fn(usize, String) -> IdentError,
     place: &dyn Fn(usize) -> String,
 ) -> Result<LogRead, IdentError> {
-    let Samples { t: raw_t, tau, theta0, theta1, angle0, angle1 } = samples;
+    let Samples { t: raw_t, tau, drive, current, theta0, theta1, angle0, angle1 } = samples;
     let file_error = |message: String| IdentError::LogFile { file: source.to_string(), message };
     let n = theta1.len();
     let min = format.min_samples.max(2);
@@ -693,6 +738,8 @@ pub(super) fn finish(
             dt,
             t: (0..len).map(|k| raw_t[a] + k as f64 * dt).collect(),
             tau: tau_p,
+            drive,
+            current: current.as_ref().map(|i| i[a..b].to_vec()),
             theta0: th0.into_iter().map(|x| s0 * x).collect(),
             theta1: th1.into_iter().map(|x| s1 * x + off1).collect(),
             arm_locked: format.arm_locked,

@@ -35,9 +35,9 @@ use crate::{FitStatus, IdentError, NoiseEstimate, ParameterMask, RigLog};
 use argmin::core::{CostFunction, Executor, State as _};
 use argmin::solver::brent::BrentOpt;
 use furuta_model::state::{OMEGA0, OMEGA1, THETA0, THETA1};
-use furuta_model::{N_STATES, ParameterId, Parameters, State};
+use furuta_model::{DriveParameterId, DriveParameters, N_STATES, ParameterId, Parameters, State};
 use nalgebra::{DMatrix, DVector};
-use shooting::{LogWeights, Segment, SegmentLin, Shooting};
+use shooting::{LogWeights, MAX_FREE, Point, Segment, SegmentLin, Shooting};
 use structured::SegmentModel;
 
 /// Settings of the output-error stage.
@@ -68,7 +68,19 @@ pub struct OutputErrorSettings {
     /// The unlogged disturbance torque on the arm that the continuity between segments allows.
     /// Default [`ProcessNoise::Auto`].
     pub process_noise: ProcessNoise,
+    /// The drive's parameters (the values of the fixed ones and the start of the free ones)
+    /// and which of them are fitted, for logs of a current or voltage drive
+    /// ([`RigLog::drive`]). Default: [`DriveParameters::DEFAULT`], none fitted.
+    pub drive: DriveParameters,
+    /// The drive parameters fitted, in unknown order after the model's. Default none.
+    pub drive_free: Vec<DriveParameterId>,
+    /// Residual scale of each log's logged motor current [A], in log order (NaN or absent:
+    /// [`DEFAULT_CURRENT_SIGMA`]). Default empty.
+    pub current_sigma: Vec<f64>,
 }
+
+/// Residual scale of a logged motor current whose noise is not given [A].
+pub const DEFAULT_CURRENT_SIGMA: f64 = 1e-2;
 
 /// How the output-error stage treats the torque a log does not record.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -109,6 +121,9 @@ impl Default for OutputErrorSettings {
             threads: 0,
             default_sigma: 1e-3,
             process_noise: ProcessNoise::Auto,
+            drive: DriveParameters::DEFAULT,
+            drive_free: Vec::new(),
+            current_sigma: Vec::new(),
         }
     }
 }
@@ -120,7 +135,13 @@ pub struct OutputErrorFit {
     pub parameters: Parameters,
     /// The fitted parameters, in the order of `stderr` and `correlation`.
     pub free: Vec<ParameterId>,
-    /// Standard errors of the fitted parameters [their units]: √ of the diagonal of the
+    /// The drive's parameters: fitted where in `drive_free`, as given elsewhere.
+    pub drive: DriveParameters,
+    /// The fitted drive parameters, after `free` in the order of `stderr` and `correlation`.
+    pub drive_free: Vec<DriveParameterId>,
+    /// RMS of the logged motor current's residuals [A] (NaN where no log has a current the fit compares).
+    pub rms_current: f64,
+    /// Standard errors of the fitted parameters (`free`, then `drive_free`) [their units]: √ of the diagonal of the
     /// inverse reduced Gauss–Newton matrix (the states eliminated), times the variance factor
     /// max(1, 2·cost/(residuals − unknowns)) when the residuals are larger than assumed.
     pub stderr: Vec<f64>,
@@ -166,6 +187,17 @@ pub fn fit(
     init.validate()?;
     // An empty free set estimates the segment states only (to validate given parameters).
     let free = mask.free_ids();
+    let drive_free = settings.drive_free.clone();
+    if free.len() + drive_free.len() > MAX_FREE {
+        return Err(IdentError::InvalidOption {
+            name: "free".into(),
+            message: format!(
+                "{} parameters of the model and {} of the drive are free: one fit takes at most {MAX_FREE}; fix some                  (--fix or --known)",
+                free.len(),
+                drive_free.len()
+            ),
+        });
+    }
     let longest = logs.iter().map(RigLog::duration).fold(0.0, f64::max);
     let coarsest = logs.iter().map(|l| l.dt).fold(0.0, f64::max);
     let shortest_segment = MIN_SEGMENT_SAMPLES * coarsest;
@@ -244,16 +276,23 @@ pub fn fit(
         .map(|l| LogWeights {
             sigma0: l.resolution0.map_or(settings.default_sigma, |r| r / 12f64.sqrt()),
             sigma1: l.resolution1.map_or(settings.default_sigma, |r| r / 12f64.sqrt()),
+            sigma_current: DEFAULT_CURRENT_SIGMA,
             substeps: (l.dt / settings.max_step).ceil().max(1.0) as usize,
         })
         .collect();
+    let mut weights = weights;
+    for (w, s) in weights.iter_mut().zip(&settings.current_sigma) {
+        if s.is_finite() && *s > 0.0 {
+            w.sigma_current = *s;
+        }
+    }
     let threads = if settings.threads == 0 {
         std::thread::available_parallelism().map_or(1, |n| n.get())
     } else {
         settings.threads
     };
 
-    let mut pv: Vec<f64> = free.iter().map(|&id| init[id]).collect();
+    let mut pv: Vec<f64> = free.iter().map(|&id| init[id]).chain(drive_free.iter().map(|&id| settings.drive[id])).collect();
     let mut iterations = 0;
     let mut lens: Vec<usize> = vec![0; logs.len()];
     let mut prev: Option<(Vec<Segment>, Vec<State>)> = None;
@@ -271,7 +310,16 @@ pub fn fit(
             };
         }
         let segments = make_segments(logs, &lens)?;
-        let problem = Shooting::new(logs, weights.clone(), *init, free.clone(), segments.clone(), threads);
+        let problem = Shooting::new(
+            logs,
+            weights.clone(),
+            *init,
+            free.clone(),
+            settings.drive,
+            drive_free.clone(),
+            segments.clone(),
+            threads,
+        );
         let p = problem.parameters(&pv);
         let xs: Vec<State> = segments
             .iter()
@@ -308,9 +356,10 @@ fn summarise(
     let logs = problem.logs;
     let segments = &problem.segments;
     let xs = &lm.xs;
-    let np = free.len();
+    let np = problem.np();
     let sigma_tau = lm.sigma_tau;
-    let params = problem.parameters(&lm.pv);
+    let point = problem.parameters(&lm.pv);
+    let params = point.p;
     // The undamped matrix, or the least damping that makes it definite (round-off in
     // directions the logs hardly determine, which the covariance then shows).
     let final_step =
@@ -341,7 +390,13 @@ fn summarise(
     }
     if !undetermined.is_empty() {
         status = FitStatus::NotIdentifiable {
-            parameters: undetermined.iter().map(|&j| free[j].name().to_string()).collect(),
+            parameters: undetermined
+                .iter()
+                .map(|&j| match free.get(j) {
+                    Some(id) => id.name().to_string(),
+                    None => problem.drive_free[j - free.len()].name().to_string(),
+                })
+                .collect(),
             reason: "the output-error Gauss–Newton matrix is singular in these parameters: the logs do not excite them"
                 .into(),
         };
@@ -349,9 +404,10 @@ fn summarise(
     // Residual RMS of the smoothed states, segment by segment.
     let mut smoothed: Vec<Vec<State>> = logs.iter().map(|l| Vec::with_capacity(l.t.len())).collect();
     let (mut s0, mut s1, mut m0, mut m1) = (0.0, 0.0, 0usize, 0usize);
+    let (mut si, mut mi) = (0.0, 0usize);
     let mut initial_states = vec![[0.0; N_STATES]; logs.len()];
     for (s, x0) in segments.iter().zip(xs) {
-        let states = problem.segment_states(s, &params, x0);
+        let states = problem.segment_states(s, &point, x0);
         if s.start == 0 {
             initial_states[s.log] = *x0;
         }
@@ -363,6 +419,10 @@ fn summarise(
             if !s.locked {
                 s0 += (x[THETA0] - l.theta0[k]).powi(2);
                 m0 += 1;
+                if let Some((i, measured)) = problem.current(s.log, &point, x, k) {
+                    si += (i - measured).powi(2);
+                    mi += 1;
+                }
             }
             smoothed[s.log].push(*x);
         }
@@ -378,7 +438,7 @@ fn summarise(
         while start < l.t.len() {
             let this = len.min(l.t.len() - start);
             let seg = Segment { log: i, start, len: this, locked: l.arm_locked, linked: false };
-            for x in problem.segment_states(&seg, &params, &smoothed[i][start]) {
+            for x in problem.segment_states(&seg, &point, &smoothed[i][start]) {
                 predictions[i].push((x[THETA0], x[THETA1]));
             }
             start += this;
@@ -397,6 +457,9 @@ fn summarise(
         },
         parameters: params,
         free,
+        drive: point.d,
+        drive_free: problem.drive_free.clone(),
+        rms_current: if mi == 0 { f64::NAN } else { (si / mi as f64).sqrt() },
         stderr,
         correlation,
         status,
@@ -537,7 +600,7 @@ impl<'a, 'b> Marquardt<'a, 'b> {
     /// The parameter scale from the current linearisation: 1/√ of each free parameter's
     /// Gauss–Newton diagonal summed over the segments.
     fn set_scale(&mut self) {
-        let np = self.problem.free.len();
+        let np = self.problem.np();
         self.scale = (0..np)
             .map(|i| {
                 let d: f64 = self.lins.iter().map(|l| l.h[i * l.g.len() + i]).sum();
@@ -585,7 +648,7 @@ impl<'a, 'b> Marquardt<'a, 'b> {
 
     /// The local models in the scaled parameters.
     fn rescale(&mut self) {
-        let np = self.problem.free.len();
+        let np = self.problem.np();
         let sc = &self.scale;
         let f = |a: usize| if a < np { sc[a] } else { 1.0 };
         self.scaled = self
@@ -664,7 +727,7 @@ impl<'a, 'b> Marquardt<'a, 'b> {
                 link: l.end.as_ref().map(|_| (&self.defects[i][..], &self.scaled[i].2[..], &chol[i])),
             })
             .collect();
-        structured::solve(self.problem.free.len(), &models, &self.ranges, lambda, &self.p_damping, want_step)
+        structured::solve(self.problem.np(), &models, &self.ranges, lambda, &self.p_damping, want_step)
     }
 
     fn step(&self, lambda: f64, want_step: bool) -> Option<structured::Step> {
@@ -769,7 +832,7 @@ impl<'a, 'b> Marquardt<'a, 'b> {
                 link: l.end.as_ref().map(|_| (&defects[i][..], &self.scaled[i].2[..], &self.chol[i])),
             })
             .collect();
-        structured::solve(self.problem.free.len(), &models, &self.ranges, lambda, &self.p_damping, true)
+        structured::solve(self.problem.np(), &models, &self.ranges, lambda, &self.p_damping, true)
     }
 
     /// Iterates to convergence or the iteration limit.
@@ -902,7 +965,7 @@ fn make_segments(logs: &[RigLog], lens: &[usize]) -> Result<Vec<Segment>, IdentE
 }
 
 /// State at the start of `s` from the previous horizon's segments and their states.
-fn state_at(problem: &Shooting, p: &Parameters, old: &[Segment], xs: &[State], s: &Segment) -> State {
+fn state_at(problem: &Shooting, p: &Point, old: &[Segment], xs: &[State], s: &Segment) -> State {
     for (o, x0) in old.iter().zip(xs).filter(|(o, _)| o.log == s.log) {
         if o.start == s.start {
             return *x0;

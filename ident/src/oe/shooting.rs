@@ -14,12 +14,16 @@ use crate::RigLog;
 use furuta_model::Dual;
 use furuta_model::state::{OMEGA0, OMEGA1, THETA0, THETA1};
 use furuta_model::{
-    N_PARAMETERS, N_STATES, ParameterId, Parameters, Real, State, arm_locked_derivative, mass_matrix, rk4_step,
-    state_derivative,
+    Drive, DriveKind, DriveParameterId, DriveParameters, N_PARAMETERS, N_STATES, ParameterId, Parameters, Real, State,
+    arm_locked_derivative, mass_matrix, rk4_step, state_derivative,
 };
 
-/// Directions carried by the dual numbers: up to every model parameter and every initial state.
+/// Directions carried by the dual numbers: as many free parameters (of the model and of the
+/// drive together) as the model has parameters, and every initial state.
 pub(crate) const DIRS: usize = N_PARAMETERS + N_STATES;
+
+/// Most free parameters (model and drive together) one fit can carry in its dual numbers.
+pub(crate) const MAX_FREE: usize = N_PARAMETERS;
 
 /// The initial-state unknowns of an arm-locked segment: the pendulum's angle and rate (the arm
 /// stays at its logged angle, at rest).
@@ -70,6 +74,8 @@ pub(crate) struct LogWeights {
     pub sigma0: f64,
     /// Residual scale of θ1 [rad].
     pub sigma1: f64,
+    /// Residual scale of the logged motor current [A] (used where a log has one).
+    pub sigma_current: f64,
     /// RK4 steps per sample.
     pub substeps: usize,
 }
@@ -113,29 +119,55 @@ pub(crate) struct Shooting<'a> {
     pub base: Parameters,
     /// The free parameters, in unknown order.
     pub free: Vec<ParameterId>,
+    /// The drive parameters not fitted, and the starting point of the fitted ones.
+    pub drive: DriveParameters,
+    /// The free drive parameters, in unknown order after `free`.
+    pub drive_free: Vec<DriveParameterId>,
     pub segments: Vec<Segment>,
     threads: usize,
 }
 
+/// The model's and the drive's parameters at one point of the fit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Point<T = f64> {
+    /// The model's parameters.
+    pub p: Parameters<T>,
+    /// The drive's parameters (those of each log's drive act on its input).
+    pub d: DriveParameters<T>,
+}
+
 impl<'a> Shooting<'a> {
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         logs: &'a [RigLog],
         weights: Vec<LogWeights>,
         base: Parameters,
         free: Vec<ParameterId>,
+        drive: DriveParameters,
+        drive_free: Vec<DriveParameterId>,
         segments: Vec<Segment>,
         threads: usize,
     ) -> Self {
-        Self { logs, weights, base, free, segments, threads: threads.max(1) }
+        Self { logs, weights, base, free, drive, drive_free, segments, threads: threads.max(1) }
     }
 
-    /// The model parameters for the free parameters' values `p`.
-    pub fn parameters(&self, p: &[f64]) -> Parameters {
+    /// Number of free parameters: the model's, then the drive's.
+    pub fn np(&self) -> usize {
+        self.free.len() + self.drive_free.len()
+    }
+
+    /// The model's and the drive's parameters for the free parameters' values `p` (the
+    /// model's free ones first, then the drive's).
+    pub fn parameters(&self, p: &[f64]) -> Point {
         let mut out = self.base;
         for (j, &id) in self.free.iter().enumerate() {
             out[id] = p[j];
         }
-        out
+        let mut d = self.drive;
+        for (j, &id) in self.drive_free.iter().enumerate() {
+            d[id] = p[self.free.len() + j];
+        }
+        Point { p: out, d }
     }
 
     /// Simulates segment `s` from `x0`, calling `visit(k, &x)` with the state at every
@@ -143,7 +175,7 @@ impl<'a> Shooting<'a> {
     fn run_segment<T: Real>(
         &self,
         s: &Segment,
-        p: &Parameters<T>,
+        p: &Point<T>,
         x0: State<T>,
         mut visit: impl FnMut(usize, &State<T>),
     ) -> Option<State<T>> {
@@ -163,31 +195,43 @@ impl<'a> Shooting<'a> {
     }
 
     /// One sample interval from sample `k`: `substeps` RK4 steps of `h` [s], the torque held.
-    fn step<T: Real>(
-        &self,
-        s: &Segment,
-        p: &Parameters<T>,
-        x: &State<T>,
-        k: usize,
-        h: f64,
-        substeps: usize,
-    ) -> State<T> {
+    fn step<T: Real>(&self, s: &Segment, p: &Point<T>, x: &State<T>, k: usize, h: f64, substeps: usize) -> State<T> {
         let mut x = *x;
+        let log = &self.logs[s.log];
+        let (q, u) = (&p.p, T::cst(log.tau[k]));
         if s.locked {
             for _ in 0..substeps {
-                x = rk4_step(|x| arm_locked_derivative(p, x), &x, h);
+                x = rk4_step(|x| arm_locked_derivative(q, x), &x, h);
+            }
+        } else if log.drive == DriveKind::Torque {
+            // The model's own right-hand side, without the drive's dispatch in each evaluation.
+            for _ in 0..substeps {
+                x = rk4_step(|x| state_derivative(q, x, u), &x, h);
             }
         } else {
-            let tau = T::cst(self.logs[s.log].tau[k]);
+            let drive = Drive { kind: log.drive, parameters: p.d };
             for _ in 0..substeps {
-                x = rk4_step(|x| state_derivative(p, x, tau), &x, h);
+                x = rk4_step(|x| state_derivative(q, x, drive.torque(u, x[OMEGA0])), &x, h);
             }
         }
         x
     }
 
+    /// The motor current [A] the drive of log `log` gives at sample `k` in state `x`, if the log
+    /// has a logged current to compare it with and its drive determines it from the state.
+    #[inline]
+    pub(crate) fn current<T: Real>(&self, log: usize, p: &Point<T>, x: &State<T>, k: usize) -> Option<(T, f64)> {
+        let l = &self.logs[log];
+        let measured = l.current.as_ref()?[k];
+        if l.drive != DriveKind::Voltage {
+            return None;
+        }
+        let drive = Drive { kind: l.drive, parameters: p.d };
+        Some((drive.current(T::cst(l.tau[k]), x[OMEGA0])?, measured))
+    }
+
     /// ½ Σ r² of segment `s` from `x0` and, when linked, its end state (all in f64).
-    pub fn segment_cost(&self, s: &Segment, p: &Parameters, x0: &State) -> (f64, Option<State>) {
+    pub fn segment_cost(&self, s: &Segment, p: &Point, x0: &State) -> (f64, Option<State>) {
         let log = &self.logs[s.log];
         let w = self.weights[s.log];
         let mut sum = 0.0;
@@ -197,13 +241,17 @@ impl<'a> Shooting<'a> {
             if !s.locked {
                 let r0 = (x[THETA0] - log.theta0[k]) / w.sigma0;
                 sum += r0 * r0;
+                if let Some((i, measured)) = self.current(s.log, p, x, k) {
+                    let ri = (i - measured) / w.sigma_current;
+                    sum += ri * ri;
+                }
             }
         });
         (0.5 * sum, end)
     }
 
     /// The simulated states of segment `s` from `x0` at its samples, in f64.
-    pub fn segment_states(&self, s: &Segment, p: &Parameters, x0: &State) -> Vec<State> {
+    pub fn segment_states(&self, s: &Segment, p: &Point, x0: &State) -> Vec<State> {
         let mut out = Vec::with_capacity(s.len);
         self.run_segment(s, p, *x0, |_, x| out.push(*x));
         out
@@ -211,13 +259,17 @@ impl<'a> Shooting<'a> {
 
     /// The linearisation of segment `s` at the free parameters `pv` and initial state `x0`.
     pub fn linearise(&self, s: &Segment, pv: &[f64], x0: &State) -> SegmentLin {
-        let np = self.free.len();
+        let np = self.np();
         let nx = s.nx();
         let n = np + nx;
-        let pf = self.parameters(pv);
-        let mut p: Parameters<D> = pf.map(D::constant);
+        let point = self.parameters(pv);
+        let pf = point.p;
+        let mut p: Point<D> = Point { p: pf.map(D::constant), d: point.d.map(D::constant) };
         for (j, &id) in self.free.iter().enumerate() {
-            p[id] = D::variable(pf[id], j);
+            p.p[id] = D::variable(pf[id], j);
+        }
+        for (j, &id) in self.drive_free.iter().enumerate() {
+            p.d[id] = D::variable(point.d[id], self.free.len() + j);
         }
         let mut xd = x0.map(D::constant);
         for (j, &i) in s.state_indices().iter().enumerate() {
@@ -253,6 +305,11 @@ impl<'a> Shooting<'a> {
                 let inv0 = 1.0 / w.sigma0;
                 add((x[THETA0].re - log.theta0[k]) * inv0, &x[THETA0].du.map(|d| d * inv0));
                 m += 1;
+                if let Some((i, measured)) = self.current(s.log, &p, &x, k) {
+                    let inv = 1.0 / w.sigma_current;
+                    add((i.re - measured) * inv, &i.du.map(|d| d * inv));
+                    m += 1;
+                }
             }
             if j + 1 == s.len && !s.linked {
                 break;

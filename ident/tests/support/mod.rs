@@ -39,6 +39,8 @@ pub fn log_from(
         dt: 1e-3,
         t: (0..n).map(|k| k as f64 * 1e-3).collect(),
         tau: (0..n).map(&tau).collect(),
+        drive: furuta_model::DriveKind::Torque,
+        current: None,
         theta0: (0..n).map(&th0).collect(),
         theta1: (0..n).map(&th1).collect(),
         arm_locked: false,
