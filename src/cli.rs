@@ -195,6 +195,18 @@ pub struct LogFormatArgs {
     /// (the first row's torque is then unused and the last row dropped).
     #[arg(long, value_name = "WHEN", default_value = "after", value_parser = ["after", "before"])]
     pub tau_acts: String,
+    /// Voltage column (name or number) of a voltage drive's log: the log's input is then this
+    /// voltage [V]. Without it, a log whose header has no `tau` but `voltage` (or
+    /// `current_command`) is read as a voltage (current) drive's log.
+    #[arg(long, value_name = "COLUMN", conflicts_with = "tau_column")]
+    pub voltage_column: Option<String>,
+    /// Volts per unit of the voltage column.
+    #[arg(long, value_name = "V", default_value_t = 1.0, allow_negative_numbers = true)]
+    pub voltage_scale: f64,
+    /// Column (name or number) of the logged motor current [A] of a drive log; without it, a
+    /// drive log's `current` column is read if it has one.
+    #[arg(long, value_name = "COLUMN")]
+    pub current_column: Option<String>,
     /// Arm angle column (name or number).
     #[arg(long, value_name = "COLUMN", default_value = "theta0")]
     pub theta0_column: String,
@@ -237,10 +249,12 @@ pub struct LogFormatArgs {
     #[arg(long)]
     pub arm_locked: bool,
     /// Read the logs as MATLAB Level 5 MAT-files (as a file named `*.mat` is read anyway), the
-    /// channels (t, tau, theta0, theta1) from these variables, MATLAB-style with 1-based
-    /// indices: `t=time,tau=u(1,:),theta0=y(1,:),theta1=y(2,:)`, a 3-D array as `y_all(2,1,:)`.
+    /// channels (t, tau or voltage or current_command, current, theta0, theta1) from these
+    /// variables, MATLAB-style with 1-based indices: `t=time,tau=u(1,:),theta0=y(1,:),theta1=y(2,:)`,
+    /// `voltage=u(1,:),current=y(3,:)` for a voltage drive's log, a 3-D array as `y_all(2,1,:)`.
     /// A channel not given is read from the variable of its name (`t` or `time`, `tau`,
-    /// `theta0`, `theta1`); with --sample-period there is no time to read.
+    /// `voltage`, `current_command`, `current`, `theta0`, `theta1`); with --sample-period there
+    /// is no time to read.
     #[arg(long, value_name = "CHANNEL=VARIABLE,…")]
     pub mat: Option<String>,
 }
@@ -254,10 +268,20 @@ pub struct IdentifyArgs {
     /// Stages to run: `ls` (least squares), `cls` (+ consistent least squares), `oe` (+ output error).
     #[arg(long, default_value = "oe", value_parser = method_names())]
     pub method: String,
-    /// Known values, e.g. `m1=0.038,L0=0.1414` (these are also fixed).
+    /// Known values, e.g. `m1=0.038,L0=0.1414` (these are also fixed); for drive logs also the
+    /// drive's `km`, `Rm`.
     #[arg(long, value_name = "NAME=VALUE,…")]
     pub known: Option<String>,
-    /// Parameter file (TOML) with known values and the starting point.
+    /// Integer sample delays (0 to 3) of drive logs, NAME=SAMPLES,…: `voltage` (or
+    /// `current_command`) = d: the command logged at row k is applied from t_(k+d) on;
+    /// `current` = d: row k logs the motor current of row k − d. E.g. `voltage=1,current=1`.
+    /// Default: estimated from the current equation of voltage logs with a current (0
+    /// without one).
+    #[arg(long, value_name = "NAME=SAMPLES,…")]
+    pub delay: Option<String>,
+    /// Parameter file (TOML) with known values and the starting point; for logs of a current or
+    /// voltage drive, one of that drive (its km, Rm start the fit, its i_max, v_max are the rig's
+    /// limits), e.g. resources/rigs/qube-servo-2.toml.
     #[arg(long, value_name = "FILE")]
     pub params: Option<PathBuf>,
     /// Parameters to fit besides the default I0,J1,l1,b0,fc0,b1,fc1 (e.g. `m1`).

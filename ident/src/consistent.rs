@@ -487,6 +487,7 @@ impl Consistent {
             notes: self.notes.clone(),
             initial_states: Vec::new(),
             noise: None,
+            drive: None,
         }
     }
 

@@ -213,6 +213,25 @@ pub struct Fit {
     /// Profile likelihoods and their 95 % intervals of the parameters asked for
     /// ([`crate::profile::profile`]); empty unless asked for.
     pub profiles: Vec<crate::profile::Profile>,
+    /// The drive of the logs of a current or voltage drive, as fitted; `None` for torque logs.
+    pub drive: Option<DriveReport>,
+}
+
+/// What a fit of drive logs found of the drive.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DriveReport {
+    /// The drive of the logs.
+    pub kind: furuta_model::DriveKind,
+    /// Its parameters: fitted where the estimates say so, as given elsewhere.
+    pub parameters: furuta_model::DriveParameters,
+    /// The channels' sample delays the fit used.
+    pub delays: crate::drive_fit::Delays,
+    /// Whether the delays were estimated from the logs (otherwise given).
+    pub delays_estimated: bool,
+    /// Whether a log has a logged motor current the fit compared.
+    pub current_logged: bool,
+    /// RMS of the logged current's residuals [A] (NaN without a current).
+    pub current_rms: f64,
 }
 
 impl FitQuality {

@@ -13,6 +13,7 @@
 pub mod consistent;
 pub mod crb;
 pub mod csv_out;
+pub mod drive_fit;
 mod error;
 pub mod filter;
 pub mod fit;
@@ -31,5 +32,5 @@ pub mod synth;
 pub mod validate;
 
 pub use error::IdentError;
-pub use fit::{Estimate, Fit, FitQuality, FitStatus, Method, NoiseEstimate, ParameterMask};
+pub use fit::{DriveReport, Estimate, Fit, FitQuality, FitStatus, Method, NoiseEstimate, ParameterMask};
 pub use log::RigLog;

@@ -6,14 +6,17 @@
 //! free-run simulation, becomes the [`Fit`] ([`StageResult::into_fit`]).
 
 use crate::consistent::{self, ConsistentSettings};
+use crate::drive_fit::{self, Delays};
 use crate::lsq::{self, LsqSettings};
 use crate::oe::{self, OutputErrorSettings};
 use crate::quality::with_free_run;
 use crate::regressor::Regression;
+use crate::stage::StageDrive;
 use crate::stage::StageResult;
+use crate::{DriveReport, quality::with_free_run_driven};
 use crate::{Estimate, Fit, FitQuality, FitStatus, IdentError, Method, ParameterMask, RigLog};
 use furuta_model::state::{OMEGA0, OMEGA1, THETA0, THETA1};
-use furuta_model::{N_STATES, ParameterId, Parameters, State};
+use furuta_model::{Drive, DriveKind, DriveParameterId, N_STATES, ParameterId, Parameters, State};
 
 pub use crate::quality::free_run;
 
@@ -31,6 +34,14 @@ pub struct IdentifySettings {
     pub output_error: OutputErrorSettings,
     /// Settings of the regression of stages 1 and 2.
     pub regression: crate::regressor::RegressionSettings,
+    /// The drive of the logs of a current or voltage drive (from the parameter file): its
+    /// kind must be theirs; its parameters are the starting point of the fitted ones and the
+    /// values of the others (the limits i_max, v_max). Default [`Drive::TORQUE`].
+    pub drive: Drive,
+    /// Drive parameters given as known: they are not fitted. Default none.
+    pub drive_known: Vec<DriveParameterId>,
+    /// The channels' sample delays of drive logs; `None` (the default) estimates them.
+    pub delays: Option<Delays>,
 }
 
 impl Default for IdentifySettings {
@@ -41,6 +52,9 @@ impl Default for IdentifySettings {
             mask: ParameterMask::default(),
             output_error: OutputErrorSettings::default(),
             regression: crate::regressor::RegressionSettings::default(),
+            drive: Drive::TORQUE,
+            drive_known: Vec::new(),
+            delays: None,
         }
     }
 }
@@ -80,6 +94,9 @@ pub fn identify(
         }
     }
     settings.known.validate()?;
+    if logs.iter().any(|l| l.drive != DriveKind::Torque) {
+        return identify_driven(logs, settings, on_stage);
+    }
     let mut notes = Vec::new();
     // Angles recorded in radians from encoder counts keep their resolution.
     let inferred = with_resolutions(logs, &mut notes);
@@ -447,6 +464,7 @@ fn identify_arm_locked(
             notes: Vec::new(),
             initial_states: Vec::new(),
             noise: None,
+            drive: None,
         };
         let mut out = finish(result, notes, logs, &mask, Method::OutputError);
         for e in out.estimates.iter_mut().filter(|e| dropped.contains(&e.name.as_str())) {
@@ -760,4 +778,306 @@ fn estimate_initial(log: &RigLog) -> State {
         x[OMEGA0] = d(&log.theta0);
     }
     x
+}
+
+/// [`identify`] of logs of which some are of a current or voltage drive (all of the drive of
+/// `settings.drive`; torque logs may join them, sharing the mechanical parameters).
+///
+/// The delays (given, or estimated from the current equation of voltage logs with a current,
+/// [`drive_fit::estimate_delays`]) are removed first. Stages 1 and 2 regress on the torque the
+/// starting drive gives ([`drive_fit::torque_equivalent`]); the start of km and Rm is the
+/// current equation's least squares where a voltage log has a current
+/// ([`drive_fit::fit_current`]), else the parameter file's. The output-error stage then fits
+/// the drive's parameters with the mechanical ones on the logs themselves, each input through
+/// its drive, the logged current a third measured output:
+/// - voltage drive with a logged current: km and Rm;
+/// - voltage drive without: Rm with km held at its given value, since the log determines only
+///   km/Rm (the torque per volt) and b0 + km²/Rm (the arm's damping with the back-EMF): these
+///   two are reported, and Rm and b0 are not presented as fitted;
+/// - current drive (ideal loop): km.
+///
+/// # Errors
+/// [`IdentError::LogFile`] for a drive log of another drive than `settings.drive` (a parameter
+/// file of that drive is needed); those of [`identify`].
+fn identify_driven(
+    logs: &[RigLog],
+    settings: &IdentifySettings,
+    on_stage: &mut dyn FnMut(&str),
+) -> Result<Fit, IdentError> {
+    let kind = settings.drive.kind;
+    for l in logs.iter().filter(|l| l.drive != DriveKind::Torque) {
+        if l.drive != kind {
+            let given = match kind {
+                DriveKind::Torque => "no parameter file of a drive is given (--params)".to_string(),
+                k => format!("the parameter file's drive is \"{k}\""),
+            };
+            return Err(IdentError::LogFile {
+                file: l.source.clone(),
+                message: format!(
+                    "a {d} drive's log (its input is `{input}` [{unit}]), and {given}: a drive log is fitted with the \
+                     drive's parameters as the rig has them, so give --params FILE with drive = \"{d}\" and {needs} \
+                     (e.g. resources/rigs/{example}): the limit is the rig's, not the log's, and km{rm} are where \
+                     the fit starts",
+                    d = l.drive,
+                    input = l.drive.input_name(),
+                    unit = l.drive.input_unit(),
+                    needs = if l.drive == DriveKind::Voltage { "km, Rm and v_max" } else { "km and i_max" },
+                    example = if l.drive == DriveKind::Voltage { "qube-servo-2.toml" } else { "table1-current.toml" },
+                    rm = if l.drive == DriveKind::Voltage { ", Rm" } else { "" },
+                ),
+            });
+        }
+    }
+    settings.drive.validate()?;
+    let mut notes = Vec::new();
+    // Angles recorded in radians from encoder counts keep their resolution (the notes on it
+    // come from the stages' own run on the torque logs below).
+    let logs = &with_resolutions(logs, &mut Vec::new())[..];
+    let start = settings.drive.parameters;
+    let with_current = kind == DriveKind::Voltage && logs.iter().any(|l| l.drive == kind && l.current.is_some());
+    // The delays: the current equation tells their sum d_u + d_i sharply (the voltage steps
+    // show in the current at once), and hardly how it splits (only through the slow back-EMF);
+    // the arm's equation of stage 1 tells the input delay d_u (the torque steps with the voltage).
+    let (delays, estimated) = match settings.delays {
+        Some(d) => (d, false),
+        None => {
+            let total = drive_fit::estimate_delays(logs, start.v_max).filter(|_| with_current);
+            let candidates: Vec<Delays> = match total {
+                Some((d, _, _)) => {
+                    let sum = d.input + d.current;
+                    (0..=sum.min(drive_fit::MAX_DELAY))
+                        .filter(|i| sum - i <= drive_fit::MAX_DELAY)
+                        .map(|input| Delays { input, current: sum - input })
+                        .collect()
+                }
+                None => (0..=drive_fit::MAX_DELAY).map(|input| Delays { input, current: 0 }).collect(),
+            };
+            let mut scored: Vec<(Delays, f64)> = candidates
+                .into_iter()
+                .filter_map(|d| {
+                    let shifted: Vec<RigLog> = logs.iter().map(|l| drive_fit::undelayed(l, d)).collect();
+                    let mut p = start;
+                    if let Some(c) = drive_fit::fit_current(&shifted, start.v_max, Delays::default()) {
+                        (p.km, p.rm) = (c.km, c.rm);
+                    }
+                    arm_residual(&shifted, &p, settings).map(|r| (d, r))
+                })
+                .collect();
+            scored.sort_by(|a, b| a.1.total_cmp(&b.1));
+            match scored.first() {
+                Some(&(d, r)) => {
+                    let by_current = match total {
+                        Some((_, rms, next)) => format!(
+                            "their sum {} from the current equation i = (v − km·θ̇0)/Rm (residual {rms:.3e} A; the \
+                             next best {next:.3e} A), ",
+                            d.input + d.current
+                        ),
+                        None => "without a logged current, ".to_string(),
+                    };
+                    let next = scored
+                        .get(1)
+                        .map_or(String::new(), |(n, rn)| format!("; input delay {} leaves {rn:.3e} N·m", n.input));
+                    notes.push(format!(
+                        "delays estimated over 0–{} samples: input {}, current {} ({by_current}the input delay from \
+                         the arm equation of stage 1, residual {r:.3e} N·m{next})",
+                        drive_fit::MAX_DELAY,
+                        d.input,
+                        d.current
+                    ));
+                    (d, true)
+                }
+                None => (Delays::default(), false),
+            }
+        }
+    };
+    let logs: Vec<RigLog> = logs.iter().map(|l| drive_fit::undelayed(l, delays)).collect();
+    // The start of the drive's parameters.
+    let mut drive = start;
+    let known = |id: DriveParameterId| settings.drive_known.contains(&id);
+    let current_fit = if with_current { drive_fit::fit_current(&logs, start.v_max, Delays::default()) } else { None };
+    if let Some(c) = current_fit {
+        if !known(DriveParameterId::Km) {
+            drive.km = c.km;
+        }
+        if !known(DriveParameterId::Rm) {
+            drive.rm = c.rm;
+        }
+        notes.push(format!(
+            "the current equation's least squares over {} samples starts the fit at km = {:.5e} N·m/A, Rm = {:.5e} \
+             Ohm; its residual {:.3e} A weighs the current in the output-error fit",
+            c.samples, c.km, c.rm, c.rms
+        ));
+    }
+    let drive_free: Vec<DriveParameterId> = match kind {
+        DriveKind::Voltage if with_current => vec![DriveParameterId::Km, DriveParameterId::Rm],
+        DriveKind::Voltage => vec![DriveParameterId::Rm],
+        DriveKind::Current => vec![DriveParameterId::Km],
+        DriveKind::Torque => Vec::new(),
+    }
+    .into_iter()
+    .filter(|&id| !known(id))
+    .collect();
+    if kind == DriveKind::Voltage {
+        notes.push(
+            "Lm is held at 0 (the quasi-static motor): at millisecond sampling Lm/Rm, a fraction of a millisecond, is \
+             not resolved by the logs"
+                .into(),
+        );
+    }
+    // Stages 1 and 2 on the torque of the starting drive.
+    let torque_logs: Vec<RigLog> =
+        logs.iter().map(|l| drive_fit::torque_equivalent(l, &drive)).collect::<Result<_, _>>()?;
+    let regression_method = if settings.method == Method::OutputError { Method::Consistent } else { settings.method };
+    let pre = IdentifySettings { method: regression_method, drive: Drive::TORQUE, ..settings.clone() };
+    let mut first = identify(&torque_logs, &pre, on_stage)?;
+    let report = |parameters, current_rms| DriveReport {
+        kind,
+        parameters,
+        delays,
+        delays_estimated: estimated,
+        current_logged: with_current,
+        current_rms,
+    };
+    let stopped = matches!(first.status, FitStatus::NotIdentifiable { .. } | FitStatus::PoorFit { .. });
+    if settings.method != Method::OutputError || stopped {
+        notes.push(format!(
+            "stages 1 and 2 regress on the torque of the {kind} drive at its starting parameters; the drive's own \
+             parameters are fitted by the output-error stage (--method oe, the default) only"
+        ));
+        notes.append(&mut first.notes);
+        first.notes = notes;
+        first.drive = Some(report(drive, current_fit.map_or(f64::NAN, |c| c.rms)));
+        return Ok(first);
+    }
+    let mut oe_settings = settings.output_error.clone();
+    oe_settings.drive = drive;
+    oe_settings.drive_free = drive_free;
+    oe_settings.current_sigma = logs.iter().map(|_| current_fit.map_or(f64::NAN, |c| c.rms)).collect();
+    notes.append(&mut first.notes);
+    on_stage("output error");
+    let mut result = oe::stage(&logs, &first.parameters, &settings.mask, &oe_settings)?;
+    let fitted_drive = result.drive.as_ref().map_or(drive, |d| d.parameters);
+    result.quality =
+        with_free_run_driven(&logs, &result.parameters, &fitted_drive, &result.initial_states, result.quality)?;
+    notes.append(&mut result.notes);
+    let rate = Sampling::of(&logs, &settings.known);
+    if let Some(reason) = poor_prediction(&result.quality, Some(&rate)) {
+        result.status = FitStatus::PoorFit { reason };
+    }
+    let stage_drive = result.drive.clone();
+    let correlation = result.correlation.clone();
+    let free = result.free.clone();
+    let poor = matches!(result.status, FitStatus::PoorFit { .. });
+    let undetermined: Vec<String> = match &result.status {
+        FitStatus::NotIdentifiable { parameters, .. } => parameters.clone(),
+        _ => Vec::new(),
+    };
+    let mut fit = finish(result, notes, &logs, &settings.mask, Method::OutputError);
+    let Some(sd) = stage_drive else {
+        fit.drive = Some(report(drive, f64::NAN));
+        return Ok(fit);
+    };
+    push_drive_estimates(&mut fit, &sd, kind, with_current, &free, correlation.as_ref(), poor, &undetermined);
+    fit.drive = Some(report(sd.parameters, sd.current_rms));
+    Ok(fit)
+}
+
+/// The drive's estimates of a fit of drive logs, after the model's: km, Rm (voltage) or km
+/// (current) with their standard errors from `sd`; for a voltage drive without a logged
+/// current, km as given, Rm and b0 without a number, and the combinations the logs determine:
+/// `km/Rm` [N·m/V] and `b0+km2/Rm` [N·m·s/rad], their standard errors from the `correlation`
+/// of the fitted `free` model parameters and the drive's.
+#[allow(clippy::too_many_arguments)]
+fn push_drive_estimates(
+    fit: &mut Fit,
+    sd: &StageDrive,
+    kind: DriveKind,
+    with_current: bool,
+    free: &[ParameterId],
+    correlation: Option<&nalgebra::DMatrix<f64>>,
+    poor: bool,
+    undetermined: &[String],
+) {
+    let d = &sd.parameters;
+    let se =
+        |id: DriveParameterId| sd.free.iter().position(|&f| f == id).map(|i| sd.stderr[i]).filter(|s| s.is_finite());
+    let ids: &[DriveParameterId] = match kind {
+        DriveKind::Voltage => &[DriveParameterId::Km, DriveParameterId::Rm],
+        _ => &[DriveParameterId::Km],
+    };
+    let combined = kind == DriveKind::Voltage && !with_current;
+    for &id in ids {
+        let info = id.info();
+        let fitted = sd.free.contains(&id);
+        let known = !(poor || undetermined.iter().any(|u| u == info.name) || (combined && fitted));
+        fit.estimates.push(Estimate {
+            name: info.name.into(),
+            unit: info.unit.into(),
+            value: known.then_some(d[id]),
+            stderr: if known && fitted { se(id) } else { None },
+            fixed: !fitted,
+            kept: false,
+        });
+    }
+    if !combined {
+        return;
+    }
+    // What a voltage log without a current determines.
+    let b0 = fit.parameters.b0;
+    let (km, rm) = (d.km, d.rm);
+    let gain = km / rm;
+    let damping = b0 + km * km / rm;
+    let se_rm = se(DriveParameterId::Rm);
+    let b0_index = free.iter().position(|&f| f == ParameterId::B0);
+    let se_b0 = fit.estimates.iter().find(|e| e.name == "b0").and_then(|e| e.stderr);
+    let rm_index = free.len() + sd.free.iter().position(|&f| f == DriveParameterId::Rm).unwrap_or(0);
+    let rho = match (correlation, b0_index) {
+        (Some(c), Some(i)) if rm_index < c.nrows() => c[(i, rm_index)],
+        _ => 0.0,
+    };
+    let gain_se = se_rm.map(|s| gain / rm * s);
+    let damping_se = se_rm.map(|s| {
+        let a = km * km / (rm * rm) * s;
+        let b = se_b0.unwrap_or(0.0);
+        (a * a + b * b - 2.0 * rho * a * b).max(0.0).sqrt()
+    });
+    let b0_free = free.contains(&ParameterId::B0);
+    for e in fit.estimates.iter_mut().filter(|e| e.name == "b0" && b0_free) {
+        e.value = None;
+        e.stderr = None;
+    }
+    let value = |v: f64| (!poor).then_some(v);
+    fit.estimates.push(Estimate {
+        name: "km/Rm".into(),
+        unit: "N.m/V".into(),
+        value: value(gain),
+        stderr: gain_se,
+        fixed: false,
+        kept: false,
+    });
+    fit.estimates.push(Estimate {
+        name: "b0+km2/Rm".into(),
+        unit: "N.m.s/rad".into(),
+        value: value(damping).filter(|_| b0_free),
+        stderr: damping_se.filter(|_| b0_free),
+        fixed: !b0_free,
+        kept: false,
+    });
+    fit.notes.push(format!(
+        "without a logged current a voltage log determines the torque per volt km/Rm and the arm's damping with the \
+         back-EMF b0 + km²/Rm, not km, Rm and b0 apart: km is held at its given {km:.5e} N·m/A, and Rm and b0 (which \
+         follow from it) are not presented as fitted; log the current (a `current` column) for km and Rm"
+    ));
+}
+
+/// RMS residual of the arm equation [N·m] of stage 1's least squares on the torque that the
+/// drive of parameters `drive` gives on `logs` ([`drive_fit::torque_equivalent`]); `None` if
+/// the regression cannot be built or solved.
+fn arm_residual(logs: &[RigLog], drive: &furuta_model::DriveParameters, settings: &IdentifySettings) -> Option<f64> {
+    let torque: Vec<RigLog> =
+        logs.iter().map(|l| drive_fit::torque_equivalent(l, drive)).collect::<Result<_, _>>().ok()?;
+    let reg = Regression::from_logs(&torque, settings.known.eps, &settings.regression).ok()?;
+    let (fixed, _) = lsq::fixed_base_parameters(&settings.mask, &settings.known);
+    let ls = lsq::solve_with(&reg, &fixed, &LsqSettings::default()).ok()?;
+    Some(ls.residual_rms[0]).filter(|r| r.is_finite())
 }

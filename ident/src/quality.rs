@@ -2,7 +2,7 @@
 //! and (for the output-error stage) in short-horizon prediction.
 
 use furuta_model::state::{THETA0, THETA1};
-use furuta_model::{DormandPrince, Parameters, State, Tolerances, advance};
+use furuta_model::{DormandPrince, Drive, DriveParameters, Parameters, State, Tolerances, advance_with_drive};
 
 use crate::{FitQuality, IdentError, RigLog};
 
@@ -12,6 +12,21 @@ use crate::{FitQuality, IdentError, RigLog};
 /// # Errors
 /// Integration failures of the model.
 pub fn free_run(log: &RigLog, p: &Parameters, x0: State) -> Result<Vec<(f64, f64)>, IdentError> {
+    free_run_driven(log, p, &DriveParameters::DEFAULT, x0)
+}
+
+/// [`free_run`] of a log of any drive: its input goes through its drive ([`RigLog::drive`])
+/// with the parameters `drive` (unused for a torque log).
+///
+/// # Errors
+/// Integration failures of the model.
+pub fn free_run_driven(
+    log: &RigLog,
+    p: &Parameters,
+    drive: &DriveParameters,
+    x0: State,
+) -> Result<Vec<(f64, f64)>, IdentError> {
+    let drive = Drive { kind: log.drive, parameters: *drive };
     let mut dp = DormandPrince::new(Tolerances::uniform(1e-10)?);
     let mut x = x0;
     let mut out = Vec::with_capacity(log.t.len());
@@ -20,7 +35,7 @@ pub fn free_run(log: &RigLog, p: &Parameters, x0: State) -> Result<Vec<(f64, f64
         if k + 1 == log.t.len() {
             break;
         }
-        advance(&mut dp, p, &mut x, log.t[k], log.t[k + 1], log.tau[k], log.arm_locked)?;
+        advance_with_drive(&mut dp, p, &drive, &mut x, log.t[k], log.t[k + 1], log.tau[k], log.arm_locked)?;
     }
     Ok(out)
 }
@@ -36,9 +51,24 @@ pub fn with_free_run(
     x0s: &[State],
     partial: FitQuality,
 ) -> Result<FitQuality, IdentError> {
+    with_free_run_driven(logs, p, &DriveParameters::DEFAULT, x0s, partial)
+}
+
+/// [`with_free_run`] of logs of any drive, the drive's parameters `drive` acting on the input
+/// of each drive log.
+///
+/// # Errors
+/// Integration failures of the model.
+pub fn with_free_run_driven(
+    logs: &[RigLog],
+    p: &Parameters,
+    drive: &DriveParameters,
+    x0s: &[State],
+    partial: FitQuality,
+) -> Result<FitQuality, IdentError> {
     let mut free = Vec::new();
     for (l, x0) in logs.iter().zip(x0s) {
-        free.push(free_run(l, p, *x0)?);
+        free.push(free_run_driven(l, p, drive, *x0)?);
     }
     let (f0, f1) = nrmse(logs, &free);
     Ok(FitQuality { nrmse_theta0: clean(f0), nrmse_theta1: clean(f1), ..partial })

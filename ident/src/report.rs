@@ -439,6 +439,7 @@ mod tests {
             initial_states: Vec::new(),
             noise: None,
             profiles: Vec::new(),
+            drive: None,
         }
     }
 

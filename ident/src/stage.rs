@@ -5,7 +5,7 @@
 //! them (the result of one stage starts the next) and turns the last one into
 //! the [`Fit`] a user sees ([`StageResult::into_fit`]).
 
-use furuta_model::{ParameterId, Parameters, State};
+use furuta_model::{DriveParameterId, DriveParameters, ParameterId, Parameters, State};
 use nalgebra::DMatrix;
 
 use crate::{Estimate, Fit, FitQuality, FitStatus, Method, NoiseEstimate, ParameterMask};
@@ -37,6 +37,23 @@ pub struct StageResult {
     pub initial_states: Vec<State>,
     /// The noise the stage found (output error only).
     pub noise: Option<NoiseEstimate>,
+    /// The drive's parameters where the stage fitted drive logs (output error only): their
+    /// values, the fitted ones (after `free` in the order of `correlation`) and their
+    /// standard errors [their units].
+    pub drive: Option<StageDrive>,
+}
+
+/// The drive's part of a [`StageResult`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct StageDrive {
+    /// The drive's parameters: fitted where in `free`, as given elsewhere.
+    pub parameters: DriveParameters,
+    /// The fitted drive parameters, after the model's in the order of the correlation.
+    pub free: Vec<DriveParameterId>,
+    /// One standard error of each of `free` [its unit]; NaN where undetermined.
+    pub stderr: Vec<f64>,
+    /// RMS of the logged current's residuals [A] (NaN without one).
+    pub current_rms: f64,
 }
 
 impl StageResult {
@@ -75,11 +92,17 @@ impl StageResult {
                 }
             })
             .collect();
+        let names: Vec<String> = self
+            .free
+            .iter()
+            .map(|id| id.name().to_string())
+            .chain(self.drive.iter().flat_map(|d| d.free.iter().map(|id| id.name().to_string())))
+            .collect();
         let (correlation_names, correlation) = match &self.correlation {
-            Some(c) if !poor && c.iter().all(|v| v.is_finite()) => (
-                self.free.iter().map(|id| id.name().to_string()).collect(),
-                (0..self.free.len()).map(|i| (0..self.free.len()).map(|j| c[(i, j)]).collect()).collect(),
-            ),
+            Some(c) if !poor && c.nrows() == names.len() && c.iter().all(|v| v.is_finite()) => {
+                let n = names.len();
+                (names, (0..n).map(|i| (0..n).map(|j| c[(i, j)]).collect()).collect())
+            }
             _ => (Vec::new(), Vec::new()),
         };
         Fit {
@@ -95,6 +118,7 @@ impl StageResult {
             initial_states: self.initial_states,
             noise: self.noise,
             profiles: Vec::new(),
+            drive: None,
         }
     }
 }

@@ -15,20 +15,48 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
     let format = log_format(&a.format)?;
     mat_selection(&a.format)?;
     // The parameter file's values: the fit's known values and starting point, shown beside the result.
-    let given = a.params.as_deref().map(|path| super::load_params(Some(path))).transpose()?;
+    let file = a.params.as_deref().map(|path| super::load_parameter_file(Some(path))).transpose()?;
+    let given = file.as_ref().map(|f| f.parameters);
     let mut settings = IdentifySettings {
         method: Method::from_name(&a.method).with_context(|| format!("--method: unknown method `{}`", a.method))?,
         known: given.unwrap_or_default(),
+        drive: file.as_ref().map_or(furuta_model::Drive::TORQUE, |f| f.drive),
         ..IdentifySettings::default()
     };
+    if let Some(d) = &a.delay {
+        settings.delays = Some(furuta_ident::drive_fit::Delays::parse(d).map_err(|e| match e {
+            furuta_ident::IdentError::InvalidOption { message, .. } => anyhow::anyhow!("--delay: {message}"),
+            other => other.into(),
+        })?);
+    }
     if let Some(list) = &a.known {
-        for id in super::apply_assignments(&mut settings.known, list, "--known")? {
+        let (drive, model) = split_drive_items(list);
+        for id in super::apply_assignments(&mut settings.known, &model, "--known")? {
             settings.mask.set(id, false);
+        }
+        for (name, _, value) in
+            super::name_values(&drive, "--known", |item| format!("--known: `{item}` is not NAME=VALUE"))?
+        {
+            let id = furuta_model::DriveParameterId::from_name(name).with_context(|| format!("--known: {name}"))?;
+            settings.drive.parameters[id] = value;
+            settings.drive.validate().with_context(|| format!("--known {name}={value}"))?;
+            settings.drive_known.push(id);
         }
     }
     let mut freed = Vec::new();
     for (list, free, option) in [(&a.free, true, "--free"), (&a.fix, false, "--fix")] {
         for name in list.iter().flat_map(|l| l.split(',')).map(str::trim).filter(|s| !s.is_empty()) {
+            if let Some(id) = furuta_model::DriveParameterId::from_name(name) {
+                if free {
+                    anyhow::bail!(
+                        "{option} {name}: the drive's parameters are fitted where the logs determine them (km and Rm \
+                         of a voltage drive with a logged current, Rm of one without, km of a current drive); --fix \
+                         or --known holds one"
+                    );
+                }
+                settings.drive_known.push(id);
+                continue;
+            }
             let id = super::parameter_id(name, option)?;
             if free {
                 freed.push(id);
@@ -208,6 +236,9 @@ pub(crate) fn log_format(f: &LogFormatArgs) -> Result<LogFormat> {
         },
         tau: column(&f.tau_column),
         tau_scale: f.tau_scale,
+        voltage: f.voltage_column.as_deref().map(column),
+        voltage_scale: f.voltage_scale,
+        current: f.current_column.as_deref().map(column),
         tau_acts: if f.tau_acts == "before" { TauActs::Before } else { TauActs::After },
         theta0: column(&f.theta0_column),
         theta1: column(&f.theta1_column),
@@ -256,6 +287,8 @@ pub(crate) fn mat_for(
         ("--delimiter", f.delimiter.is_some()),
         ("--time-column", f.time_column != "t"),
         ("--tau-column", f.tau_column != "tau"),
+        ("--voltage-column", f.voltage_column.is_some()),
+        ("--current-column", f.current_column.is_some()),
         ("--theta0-column", f.theta0_column != "theta0"),
         ("--theta1-column", f.theta1_column != "theta1"),
     ];
@@ -290,6 +323,16 @@ pub(crate) fn read_logs(paths: &[std::path::PathBuf], format: &LogFormat, f: &Lo
         logs.extend(read.logs);
     }
     Ok(logs)
+}
+
+/// `list` (`NAME=VALUE,…`) split into the items that name a drive parameter (`km`, `Rm`, …)
+/// and the others, each part as a list again.
+fn split_drive_items(list: &str) -> (String, String) {
+    let (drive, model): (Vec<&str>, Vec<&str>) =
+        list.split(',').map(str::trim).filter(|s| !s.is_empty()).partition(|item| {
+            furuta_model::DriveParameterId::from_name(item.split('=').next().unwrap_or("").trim()).is_some()
+        });
+    (drive.join(","), model.join(","))
 }
 
 /// The parameters' names, comma-separated.

@@ -294,7 +294,10 @@ fn parse_mat(
             let names: Vec<&str> = selected.iter().map(|(n, _)| *n).collect();
             return Err(IdentError::InvalidOption {
                 name: "mat".into(),
-                message: format!("--mat names {}: a log has one input (the torque, a voltage or a current command)", names.join(" and ")),
+                message: format!(
+                    "--mat names {}: a log has one input (the torque, a voltage or a current command)",
+                    names.join(" and ")
+                ),
             });
         }
         match selected.first() {

@@ -255,6 +255,7 @@ impl LeastSquares {
             notes,
             initial_states: Vec::new(),
             noise: None,
+            drive: None,
         }
     }
 
@@ -309,6 +310,7 @@ impl LeastSquares {
             initial_states: Vec::new(),
             noise: None,
             profiles: Vec::new(),
+            drive: None,
         }
     }
 }

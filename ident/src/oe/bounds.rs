@@ -33,14 +33,25 @@ pub fn stage(
     Ok(StageResult {
         method: Method::OutputError,
         parameters: fit.parameters,
-        free: fit.free,
-        stderr: fit.stderr,
+        free: fit.free.clone(),
+        stderr: fit.stderr[..fit.free.len()].to_vec(),
         correlation: Some(fit.correlation),
         quality,
         status: fit.status,
         notes,
         initial_states: fit.initial_states,
         noise: Some(fit.noise),
+        drive: (!fit.drive_free.is_empty() || logs.iter().any(|l| l.drive != furuta_model::DriveKind::Torque)).then(
+            || {
+                let np = fit.free.len();
+                crate::stage::StageDrive {
+                    parameters: fit.drive,
+                    free: fit.drive_free.clone(),
+                    stderr: fit.stderr[np..].to_vec(),
+                    current_rms: fit.rms_current,
+                }
+            },
+        ),
     })
 }
 
@@ -66,6 +77,20 @@ fn fit_within_bounds(
                     message: format!(
                         "the fit drove {id} to {v:e}, which is not physical: the model does not fit the logs as \
                          given (check --degrees, --lines0/--lines1, --tau-scale, the columns and the angle directions: --reverse-theta0/1)"
+                    ),
+                });
+            }
+        }
+        for &id in &fit.drive_free {
+            let v = fit.drive[id];
+            if !(v > 0.0) {
+                return Err(IdentError::Solver {
+                    stage: "output error",
+                    message: format!(
+                        "the fit drove the drive's {} to {v:e}, which is not physical: the model does not fit the logs \
+                         as given (check --voltage-scale, the input's sign, the columns and the angle directions: \
+                         --reverse-theta0/1)",
+                        id.name()
                     ),
                 });
             }

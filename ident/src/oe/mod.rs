@@ -292,7 +292,8 @@ pub fn fit(
         settings.threads
     };
 
-    let mut pv: Vec<f64> = free.iter().map(|&id| init[id]).chain(drive_free.iter().map(|&id| settings.drive[id])).collect();
+    let mut pv: Vec<f64> =
+        free.iter().map(|&id| init[id]).chain(drive_free.iter().map(|&id| settings.drive[id])).collect();
     let mut iterations = 0;
     let mut lens: Vec<usize> = vec![0; logs.len()];
     let mut prev: Option<(Vec<Segment>, Vec<State>)> = None;

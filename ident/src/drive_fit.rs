@@ -1,0 +1,244 @@
+//! What the identification does before the stages for logs of a current or voltage drive:
+//! the channels' sample delays, a linear start of the motor's km and Rm from a logged current,
+//! and the torque logs that stages 1 and 2 regress on.
+//!
+//! A log of a voltage drive (Lm = 0) holds the voltage v [V], the angles and perhaps the motor
+//! current i [A], with i = (clamp(v, ±v_max) − km·θ̇0)/Rm at every sample time. This current
+//! equation is linear in 1/Rm and km/Rm: with θ̇0 from the smoothed arm angle (the derivative of
+//! the zero-phase low-pass stage 1 uses), least squares on it gives Rm and km almost directly,
+//! and its residual gives the current's noise level, the weight of the current as a measured
+//! output of the output-error stage.
+//!
+//! Delays ([`Delays`]): the command logged at row k is applied d_u samples later, and row k
+//! logs the current of row k − d_i. Shifting the input by d_u and the current by −d_i (the last
+//! d_i rows, which have no current, are dropped) gives a log without delays.
+
+use furuta_model::{Drive, DriveKind, DriveParameters};
+
+use crate::filter::{FilterSettings, LowPass, derivative};
+use crate::{IdentError, RigLog};
+
+/// Longest delay the identification considers [samples].
+pub const MAX_DELAY: usize = 3;
+
+/// The integer sample delays of a drive log's channels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Delays {
+    /// Input delay d_u [samples]: the command logged at row k acts over [t_{k+d_u}, t_{k+d_u+1})
+    /// (0 before t_{d_u}).
+    pub input: usize,
+    /// Current delay d_i [samples]: row k logs the motor current at t_{k−d_i}.
+    pub current: usize,
+}
+
+impl Delays {
+    /// Parses `voltage=1,current=1` (the input also as `current_command` or `input`); a
+    /// channel not named has no delay.
+    ///
+    /// # Errors
+    /// [`IdentError::InvalidOption`] (`delay`) for an unknown channel, a malformed item or a
+    /// delay that is not a whole number from 0 to [`MAX_DELAY`].
+    pub fn parse(text: &str) -> Result<Self, IdentError> {
+        let bad = |message: String| IdentError::InvalidOption { name: "delay".into(), message };
+        let mut d = Delays::default();
+        for item in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+            let (name, value) = item
+                .split_once('=')
+                .ok_or_else(|| bad(format!("`{item}` is not NAME=SAMPLES (e.g. voltage=1,current=1)")))?;
+            let v: usize =
+                value.trim().parse().ok().filter(|v| *v <= MAX_DELAY).ok_or_else(|| {
+                    bad(format!("{item}: a delay is a whole number of samples from 0 to {MAX_DELAY}"))
+                })?;
+            match name.trim() {
+                "voltage" | "current_command" | "input" => d.input = v,
+                "current" => d.current = v,
+                other => {
+                    return Err(bad(format!(
+                        "unknown channel `{other}`: the delays are of `voltage` (or `current_command`, the drive's \
+                         input) and `current`"
+                    )));
+                }
+            }
+        }
+        Ok(d)
+    }
+}
+
+/// `log` with its channels' delays removed: the input shifted later by `d.input` samples (0
+/// before), the current earlier by `d.current` samples, and the last `d.current` samples
+/// dropped (their current was not logged). A log of the torque drive is returned unchanged.
+pub fn undelayed(log: &RigLog, d: Delays) -> RigLog {
+    if log.drive == DriveKind::Torque || (d.input == 0 && d.current == 0) {
+        return log.clone();
+    }
+    let n = log.len();
+    let keep = n.saturating_sub(if log.current.is_some() { d.current } else { 0 });
+    let mut out = log.clone();
+    out.tau = (0..keep).map(|k| if k >= d.input { log.tau[k - d.input] } else { 0.0 }).collect();
+    out.current = log.current.as_ref().map(|i| (0..keep).map(|k| i[k + d.current]).collect());
+    out.t.truncate(keep);
+    out.theta0.truncate(keep);
+    out.theta1.truncate(keep);
+    out
+}
+
+/// The arm rate θ̇0 [rad/s] at every sample: the derivative of the arm angle smoothed by the
+/// zero-phase low-pass of stage 1 ([`FilterSettings::default`]).
+///
+/// # Errors
+/// Those of [`LowPass::new`] (a log sampled too slowly for the filter).
+pub fn arm_rate(log: &RigLog) -> Result<Vec<f64>, IdentError> {
+    let filter = LowPass::new(&FilterSettings::default(), log.dt)?;
+    Ok(derivative(&filter.filtfilt(&log.theta0), log.dt))
+}
+
+/// The least-squares fit of the current equation i = (clamp(v, ±v_max) − km·θ̇0)/Rm of
+/// voltage-drive logs with a logged current.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CurrentFit {
+    /// Torque constant km [N·m/A].
+    pub km: f64,
+    /// Winding resistance Rm [Ω].
+    pub rm: f64,
+    /// RMS of the current's residuals [A]: its noise level.
+    pub rms: f64,
+    /// Number of samples fitted.
+    pub samples: usize,
+}
+
+/// Fits the current equation over `logs` (voltage drive, with a current; others are skipped)
+/// with the voltage limit `v_max` [V], each log with the delays `delays` removed, its rate from
+/// [`arm_rate`] and the filter's edges left out. `None` when no log has a current or the fit
+/// is degenerate (no voltage, or 1/Rm ≤ 0).
+pub fn fit_current(logs: &[RigLog], v_max: f64, delays: Delays) -> Option<CurrentFit> {
+    let (mut a11, mut a12, mut a22, mut b1, mut b2, mut ii, mut n) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0usize);
+    for log in logs.iter().filter(|l| l.drive == DriveKind::Voltage && l.current.is_some()) {
+        let l = undelayed(log, delays);
+        let Some(i) = &l.current else { continue };
+        let Ok(w) = arm_rate(&l) else { continue };
+        let edge = LowPass::new(&FilterSettings::default(), l.dt).map_or(0, |f| f.edge_samples()).min(l.len() / 4);
+        for k in edge.max(delays.input)..l.len().saturating_sub(edge) {
+            // i = a·v − b·θ̇0 with a = 1/Rm, b = km/Rm.
+            let v = l.tau[k].clamp(-v_max, v_max);
+            let (x1, x2) = (v, -w[k]);
+            a11 += x1 * x1;
+            a12 += x1 * x2;
+            a22 += x2 * x2;
+            b1 += x1 * i[k];
+            b2 += x2 * i[k];
+            ii += i[k] * i[k];
+            n += 1;
+        }
+    }
+    let det = a11 * a22 - a12 * a12;
+    if n < 3 || !(det > 1e-12 * a11 * a22) {
+        return None;
+    }
+    let a = (a22 * b1 - a12 * b2) / det;
+    let b = (a11 * b2 - a12 * b1) / det;
+    let ss = (ii - a * b1 - b * b2).max(0.0);
+    (a > 0.0 && a.is_finite() && b.is_finite()).then(|| CurrentFit {
+        km: b / a,
+        rm: 1.0 / a,
+        rms: (ss / (n - 2) as f64).sqrt(),
+        samples: n,
+    })
+}
+
+/// The delays of voltage-drive `logs` with a current: the pair (d_u, d_i) in 0..=[`MAX_DELAY`]
+/// whose current equation ([`fit_current`]) leaves the least residual, with that residual [A],
+/// and the least residual of a pair of another sum d_u + d_i [A] (the sum is what the current
+/// equation tells sharply). `None` when no log has a current.
+pub fn estimate_delays(logs: &[RigLog], v_max: f64) -> Option<(Delays, f64, f64)> {
+    let mut found: Vec<(Delays, f64)> = Vec::new();
+    for input in 0..=MAX_DELAY {
+        for current in 0..=MAX_DELAY {
+            let d = Delays { input, current };
+            if let Some(f) = fit_current(logs, v_max, d) {
+                found.push((d, f.rms));
+            }
+        }
+    }
+    found.sort_by(|a, b| a.1.total_cmp(&b.1));
+    let best = *found.first()?;
+    let sum = |d: &Delays| d.input + d.current;
+    let next = found.iter().find(|(d, _)| sum(d) != sum(&best.0)).map_or(f64::NAN, |s| s.1);
+    Some((best.0, best.1, next))
+}
+
+/// The torque log stages 1 and 2 regress on for a drive log: the torque [`Drive::torque`] of
+/// the drive `drive` at the logged input and the arm rate of [`arm_rate`]. A torque log is
+/// returned unchanged.
+///
+/// # Errors
+/// Those of [`arm_rate`].
+pub fn torque_equivalent(log: &RigLog, drive: &DriveParameters) -> Result<RigLog, IdentError> {
+    if log.drive == DriveKind::Torque {
+        return Ok(log.clone());
+    }
+    let w = arm_rate(log)?;
+    let d = Drive { kind: log.drive, parameters: *drive };
+    let mut out = log.clone();
+    out.tau = log.tau.iter().zip(&w).map(|(&u, &w)| d.torque(u, w)).collect();
+    out.drive = DriveKind::Torque;
+    out.current = None;
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn log(n: usize) -> RigLog {
+        let mut l = RigLog::torque_log(
+            "x",
+            0.002,
+            (0..n).map(|k| k as f64 * 0.002).collect(),
+            (0..n).map(|k| (k as f64 * 0.37).sin()).collect(),
+            (0..n).map(|k| (k as f64 * 0.01).sin()).collect(),
+            vec![0.0; n],
+        );
+        l.drive = DriveKind::Voltage;
+        l
+    }
+
+    #[test]
+    fn delays_parse_and_refuse() {
+        assert_eq!(Delays::parse("voltage=1,current=2").unwrap(), Delays { input: 1, current: 2 });
+        assert_eq!(Delays::parse("current_command=3").unwrap(), Delays { input: 3, current: 0 });
+        for bad in ["voltage=4", "volts=1", "voltage", "current=-1"] {
+            let e = Delays::parse(bad).unwrap_err().to_string();
+            assert!(e.contains("delay"), "{bad}: {e}");
+        }
+    }
+
+    #[test]
+    fn undelayed_shifts_each_channel() {
+        let mut l = log(50);
+        l.current = Some((0..50).map(|k| k as f64).collect());
+        let u = undelayed(&l, Delays { input: 2, current: 1 });
+        assert_eq!(u.len(), 49);
+        assert_eq!(&u.tau[..2], &[0.0, 0.0]);
+        assert_eq!(u.tau[5], l.tau[3]);
+        assert_eq!(u.current.as_ref().unwrap()[5], 6.0);
+        assert_eq!(u.theta0[7], l.theta0[7]);
+    }
+
+    #[test]
+    fn the_current_equation_gives_km_and_rm_and_the_delays() {
+        // i = (v − km·θ̇0)/Rm with θ̇0 the derivative of the smooth θ0 (the filter passes it).
+        let (km, rm) = (0.042, 8.4);
+        let mut l = log(3000);
+        l.theta0 = (0..3000).map(|k| 2.0 * (k as f64 * 0.002 * 3.0).sin()).collect();
+        let w: Vec<f64> = (0..3000).map(|k| 6.0 * (k as f64 * 0.002 * 3.0).cos()).collect();
+        let truth = Delays { input: 1, current: 2 };
+        let applied: Vec<f64> = (0..3000).map(|k| if k >= 1 { l.tau[k - 1] } else { 0.0 }).collect();
+        let true_i: Vec<f64> = (0..3000).map(|k| (applied[k] - km * w[k]) / rm).collect();
+        l.current = Some((0..3000).map(|k| true_i[k.saturating_sub(2)]).collect());
+        let (d, rms, next) = estimate_delays(&[l.clone()], f64::INFINITY).unwrap();
+        assert_eq!(d, truth);
+        assert!(rms < 0.1 * next, "{rms} {next}");
+        let f = fit_current(&[l], f64::INFINITY, d).unwrap();
+        assert!((f.km / km - 1.0).abs() < 1e-3 && (f.rm / rm - 1.0).abs() < 1e-3, "{f:?}");
+    }
+}
