@@ -64,9 +64,14 @@ pub struct ValidateArgs {
     /// Rig logs (CSV or MAT), read as `identify` reads them.
     #[arg(required = true, value_name = "LOG")]
     pub logs: Vec<PathBuf>,
-    /// The parameters to validate (TOML, e.g. written by `identify --params-out`).
+    /// The parameters to validate (TOML, e.g. written by `identify --params-out`); for logs of a
+    /// current or voltage drive, a file of that drive (its km, Rm, limits).
     #[arg(long, value_name = "FILE")]
     pub params: PathBuf,
+    /// Integer sample delays (0 to 3) of drive logs, as `identify --delay` takes them (e.g.
+    /// `voltage=1,current=1`, the delays `identify` found); default none.
+    #[arg(long, value_name = "NAME=SAMPLES,…")]
+    pub delay: Option<String>,
     /// Write the fit quality as JSON: `{"fit": {…}, "logs": [{"path", "fit"}, …]}`, each `fit`
     /// with the keys of `identify`'s.
     #[arg(long, value_name = "OUT")]

@@ -185,6 +185,41 @@ pub fn torque_equivalent(log: &RigLog, drive: &DriveParameters) -> Result<RigLog
     Ok(out)
 }
 
+/// Checks that every drive log of `logs` is of the drive `drive` (torque logs may join them)
+/// and that its parameters are valid.
+///
+/// # Errors
+/// [`IdentError::LogFile`] for a drive log of another drive, saying which parameter file it
+/// needs; [`IdentError::Model`] for drive parameters out of range.
+pub fn check_drive(logs: &[RigLog], drive: &Drive) -> Result<(), IdentError> {
+    let kind = drive.kind;
+    for l in logs.iter().filter(|l| l.drive != DriveKind::Torque) {
+        if l.drive != kind {
+            let given = match kind {
+                DriveKind::Torque => "no parameter file of a drive is given (--params)".to_string(),
+                k => format!("the parameter file's drive is \"{k}\""),
+            };
+            return Err(IdentError::LogFile {
+                file: l.source.clone(),
+                message: format!(
+                    "a {d} drive's log (its input is `{input}` [{unit}]), and {given}: a drive log is fitted with the \
+                     drive's parameters as the rig has them, so give --params FILE with drive = \"{d}\" and {needs} \
+                     (e.g. resources/rigs/{example}): the limit is the rig's, not the log's, and km{rm} are where \
+                     the fit starts",
+                    d = l.drive,
+                    input = l.drive.input_name(),
+                    unit = l.drive.input_unit(),
+                    needs = if l.drive == DriveKind::Voltage { "km, Rm and v_max" } else { "km and i_max" },
+                    example = if l.drive == DriveKind::Voltage { "qube-servo-2.toml" } else { "table1-current.toml" },
+                    rm = if l.drive == DriveKind::Voltage { ", Rm" } else { "" },
+                ),
+            });
+        }
+    }
+    drive.validate()?;
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

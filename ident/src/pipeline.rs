@@ -98,6 +98,12 @@ pub fn identify(
         return identify_driven(logs, settings, on_stage);
     }
     let mut notes = Vec::new();
+    if settings.drive.kind != DriveKind::Torque {
+        notes.push(format!(
+            "the {} drive of the parameters given is not used: every log is a log of the torque on the arm",
+            settings.drive.kind
+        ));
+    }
     // Angles recorded in radians from encoder counts keep their resolution.
     let inferred = with_resolutions(logs, &mut notes);
     let logs = &inferred[..];
@@ -805,29 +811,7 @@ fn identify_driven(
     on_stage: &mut dyn FnMut(&str),
 ) -> Result<Fit, IdentError> {
     let kind = settings.drive.kind;
-    for l in logs.iter().filter(|l| l.drive != DriveKind::Torque) {
-        if l.drive != kind {
-            let given = match kind {
-                DriveKind::Torque => "no parameter file of a drive is given (--params)".to_string(),
-                k => format!("the parameter file's drive is \"{k}\""),
-            };
-            return Err(IdentError::LogFile {
-                file: l.source.clone(),
-                message: format!(
-                    "a {d} drive's log (its input is `{input}` [{unit}]), and {given}: a drive log is fitted with the \
-                     drive's parameters as the rig has them, so give --params FILE with drive = \"{d}\" and {needs} \
-                     (e.g. resources/rigs/{example}): the limit is the rig's, not the log's, and km{rm} are where \
-                     the fit starts",
-                    d = l.drive,
-                    input = l.drive.input_name(),
-                    unit = l.drive.input_unit(),
-                    needs = if l.drive == DriveKind::Voltage { "km, Rm and v_max" } else { "km and i_max" },
-                    example = if l.drive == DriveKind::Voltage { "qube-servo-2.toml" } else { "table1-current.toml" },
-                    rm = if l.drive == DriveKind::Voltage { ", Rm" } else { "" },
-                ),
-            });
-        }
-    }
+    drive_fit::check_drive(logs, &settings.drive)?;
     settings.drive.validate()?;
     let mut notes = Vec::new();
     // Angles recorded in radians from encoder counts keep their resolution (the notes on it

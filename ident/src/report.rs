@@ -123,11 +123,43 @@ pub fn table_with_given(fit: &Fit, given: Option<(&str, &furuta_model::Parameter
             rad(n.theta1)
         ));
     }
+    if let Some(d) = &fit.drive {
+        s.push_str(&format!("{}\n", drive_line(d)));
+    }
     s.push_str(&profile_lines(fit));
     for n in &fit.notes {
         s.push_str(&format!("note: {n}\n"));
     }
     s
+}
+
+/// The table's line on the drive of drive logs: which, the delays and whether they were
+/// estimated, and the logged current's residual.
+fn drive_line(d: &crate::DriveReport) -> String {
+    let samples = |n: usize| if n == 1 { "1 sample".to_string() } else { format!("{n} samples") };
+    let current = if d.current_logged {
+        let rms = if d.current_rms.is_finite() { format!("{:.3e} A", d.current_rms) } else { "not computed".into() };
+        format!(", current {}; current residual {rms}", samples(d.delays.current))
+    } else {
+        String::new()
+    };
+    format!(
+        "drive: {}; delays ({}): input {}{current}",
+        d.kind,
+        if d.delays_estimated { "estimated" } else { "given" },
+        samples(d.delays.input)
+    )
+}
+
+/// The drive of drive logs as JSON: `{"kind", "delays": {"input", "current", "estimated"},
+/// "current_logged", "current_rms" [A]}`.
+fn drive_json(d: &crate::DriveReport) -> Value {
+    js!({
+        "kind": d.kind.name(),
+        "delays": {"input": d.delays.input, "current": d.delays.current, "estimated": d.delays_estimated},
+        "current_logged": d.current_logged,
+        "current_rms": num(Some(d.current_rms)),
+    })
 }
 
 /// The table's lines of the profile likelihoods: one per profiled parameter with its 95 %
@@ -205,7 +237,7 @@ fn quality_json(q: &FitQuality) -> Value {
 /// poor fit, has `"value": null, "fitted": false`; a given value an arm-locked fit keeps for a
 /// parameter asked for also has `"not_identified"`, in words),
 /// "profiles": {"NAME": {…}} (see below),
-/// "fit": {"nrmse_theta0", …}, "noise": {"process_torque_std" [N·m], "theta0" [rad], "theta1" [rad]} or null, "status", "status_detail", "method", "logs", "correlation", "notes"}`.
+/// "fit": {"nrmse_theta0", …}, "noise": {"process_torque_std" [N·m], "theta0" [rad], "theta1" [rad]} or null, "status", "status_detail", "method", "logs", "correlation", "notes", "drive": {"kind", "delays": {"input", "current", "estimated"}, "current_logged", "current_rms" [A]} (drive logs) or null}`.
 ///
 /// A parameter whose profile likelihood was computed (`--profile`) also has `"interval95":
 /// [lower, upper]`, its 95 % profile-likelihood interval, an end `null` where the data bound it
@@ -258,6 +290,7 @@ pub fn json_value(fit: &Fit) -> Value {
         "correlation": Value::Object(corr),
         "notes": fit.notes,
         "profiles": profiles_json(fit),
+        "drive": fit.drive.as_ref().map_or(Value::Null, drive_json),
     })
 }
 
@@ -313,6 +346,21 @@ pub fn parameter_file(fit: &Fit) -> String {
         if !lines.is_empty() {
             s.push_str(&format!("\n# {title}\n"));
             s.extend(lines);
+        }
+    }
+    if let Some(d) = &fit.drive {
+        s.push_str(&format!("\n# the drive of the logs\ndrive = \"{}\"\n", d.kind));
+        for info in furuta_model::DRIVE_PARAMETERS.iter().filter(|i| i.drives.contains(&d.kind)) {
+            let v = d.parameters[info.id];
+            if !v.is_finite() {
+                continue;
+            }
+            let tag = match fit.estimates.iter().find(|e| e.name == info.name) {
+                Some(e) if e.fitted() => "identified",
+                Some(e) if !e.fixed => "not identified: given value kept",
+                _ => "given",
+            };
+            s.push_str(&format!("{} = {v:e}  # {tag}; [{}] {}\n", info.name, info.unit, info.description));
         }
     }
     s

@@ -9,10 +9,11 @@
 
 use serde_json::{Value, json};
 
+use crate::drive_fit::{self, Delays};
 use crate::oe::{self, OutputErrorSettings};
-use crate::quality::{clean, nrmse, with_free_run};
+use crate::quality::{clean, nrmse, with_free_run_driven};
 use crate::{FitQuality, IdentError, ParameterMask, RigLog};
-use furuta_model::{Parameters, State};
+use furuta_model::{Drive, DriveKind, Parameters, State};
 
 /// The fit quality of given parameters on one log.
 #[derive(Debug, Clone, PartialEq)]
@@ -52,6 +53,24 @@ pub fn validate(
     params: &Parameters,
     settings: &OutputErrorSettings,
 ) -> Result<Validation, IdentError> {
+    validate_driven(logs, params, &Drive::TORQUE, None, settings)
+}
+
+/// [`validate`] of logs of which some may be of a current or voltage drive: the input of each
+/// drive log goes through `drive` (its kind must be theirs, [`drive_fit::check_drive`]), after
+/// the channels' `delays` are removed ([`drive_fit::undelayed`]; `None`: no delay, with a note
+/// where a log is a drive's). A logged current is compared as a measured output, weighted by
+/// the residual of the current equation ([`drive_fit::fit_current`]).
+///
+/// # Errors
+/// Those of [`validate`] and of [`drive_fit::check_drive`].
+pub fn validate_driven(
+    logs: &[RigLog],
+    params: &Parameters,
+    drive: &Drive,
+    delays: Option<Delays>,
+    settings: &OutputErrorSettings,
+) -> Result<Validation, IdentError> {
     if logs.is_empty() {
         return Err(IdentError::InvalidOption {
             name: "logs".into(),
@@ -63,7 +82,25 @@ pub fn validate(
         l.validate()?;
     }
     let mut notes = Vec::new();
-    let logs = crate::pipeline::with_resolutions(logs, &mut notes);
+    drive_fit::check_drive(logs, drive)?;
+    let driven = logs.iter().any(|l| l.drive != DriveKind::Torque);
+    if drive.kind != DriveKind::Torque && !driven {
+        notes.push(format!(
+            "the {} drive of the parameters given is not used: every log is a log of the torque on the arm",
+            drive.kind
+        ));
+    }
+    if driven && delays.is_none() {
+        notes.push("no delay removed from the drive logs (give --delay voltage=N,current=M if they have any)".into());
+    }
+    let undelayed: Vec<RigLog> = logs.iter().map(|l| drive_fit::undelayed(l, delays.unwrap_or_default())).collect();
+    let logs = crate::pipeline::with_resolutions(&undelayed, &mut notes).into_owned();
+    let mut settings = settings.clone();
+    settings.drive = drive.parameters;
+    settings.drive_free = Vec::new();
+    let sigma = drive_fit::fit_current(&logs, drive.parameters.v_max, Delays::default()).map_or(f64::NAN, |c| c.rms);
+    settings.current_sigma = vec![sigma; logs.len()];
+    let settings = &settings;
     let mut predictions = Vec::with_capacity(logs.len());
     let mut initial = Vec::with_capacity(logs.len());
     let mut horizon: f64 = 0.0;
@@ -78,7 +115,7 @@ pub fn validate(
             prediction_horizon: fit.horizon,
             ..FitQuality::not_computed()
         };
-        let quality = with_free_run(one, params, &fit.initial_states, partial)?;
+        let quality = with_free_run_driven(one, params, &drive.parameters, &fit.initial_states, partial)?;
         horizon = horizon.max(fit.horizon);
         let initial_state = fit.initial_states.first().copied().unwrap_or_default();
         per_log.push(LogValidation { source: log.source.clone(), quality, initial_state });
@@ -92,7 +129,7 @@ pub fn validate(
         prediction_horizon: horizon,
         ..FitQuality::not_computed()
     };
-    let quality = with_free_run(&logs, params, &initial, partial)?;
+    let quality = with_free_run_driven(&logs, params, &drive.parameters, &initial, partial)?;
     Ok(Validation { quality, logs: per_log, notes })
 }
 

@@ -10,7 +10,11 @@ use std::process::ExitCode;
 pub fn run(a: &ValidateArgs) -> Result<ExitCode> {
     let format = super::identify::log_format(&a.format)?;
     super::identify::mat_selection(&a.format)?;
-    let params = super::load_params(Some(&a.params))?;
+    let file = super::load_parameter_file(Some(&a.params))?;
+    let delays = a.delay.as_deref().map(furuta_ident::drive_fit::Delays::parse).transpose().map_err(|e| match e {
+        furuta_ident::IdentError::InvalidOption { message, .. } => anyhow::anyhow!("--delay: {message}"),
+        other => other.into(),
+    })?;
     // The output is checked before the fits, so a bad path costs no fit.
     if let Some(path) = &a.json {
         crate::output::check_writable(path, "--json")?;
@@ -18,7 +22,7 @@ pub fn run(a: &ValidateArgs) -> Result<ExitCode> {
         crate::output::check_not_input(&[(path.as_path(), "--json")], &inputs)?;
     }
     let logs = super::identify::read_logs(&a.logs, &format, &a.format)?;
-    let v = validate::validate(&logs, &params, &OutputErrorSettings::default())?;
+    let v = validate::validate_driven(&logs, &file.parameters, &file.drive, delays, &OutputErrorSettings::default())?;
     print!("{}", validate::table(&v));
     if let Some(path) = &a.json {
         report::write_file(path, validate::json(&v))?;

@@ -100,13 +100,14 @@ fn commands_that_take_torque_drives_only_refuse_a_drive_at_its_key() {
     let fmu = dir.path().join("rig.fmu");
     let html = dir.path().join("rig.html");
     // `furuta fmu` exports drive FMUs (tests/cli/fmu_drive.rs); `synth` writes drive logs
-    // (tests/cli/synth_drive.rs).
-    let commands: [Vec<&str>; 4] = [
-        vec!["identify", p(&log)],
-        vec!["validate", p(&log)],
-        vec!["linearize"],
-        vec!["animate", p(&log), "-o", p(&html)],
-    ];
+    // (tests/cli/synth_drive.rs); `identify` and `validate` fit drive logs with it
+    // (tests/cli/drive_ident.rs) and say that a torque log does not use it.
+    for args in [vec!["identify", p(&log), "--method", "ls"], vec!["validate", p(&log)]] {
+        let out = furuta(&[&args[..], &["--params", p(&rig)]].concat());
+        ok(&out);
+        assert!(text(&out).contains("voltage drive of the parameters given is not used"), "{args:?}: {}", text(&out));
+    }
+    let commands: [Vec<&str>; 2] = [vec!["linearize"], vec!["animate", p(&log), "-o", p(&html)]];
     for args in commands {
         let out = furuta(&[&args[..], &["--params", p(&rig)]].concat());
         let stderr = String::from_utf8_lossy(&out.stderr);

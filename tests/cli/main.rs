@@ -9,6 +9,7 @@ mod animate_browser;
 mod animate_cli;
 mod arm_locked_l1;
 mod drive;
+mod drive_ident;
 mod error_names;
 mod examples_run;
 mod fmu_drive;

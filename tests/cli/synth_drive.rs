@@ -2,7 +2,7 @@
 //! (resources/rigs/qube-servo-2.toml) gives voltage logs `t,voltage,theta0,theta1[,current]`
 //! whose angles are those of `furuta simulate` driven by the same voltage, whose current is
 //! (clamp(v) − km·θ̇0)/Rm, whose delays shift the columns by whole samples and whose voltage
-//! the model clamps at ±v_max; `furuta identify` refuses such a log for lack of a torque.
+//! the model clamps at ±v_max; `furuta identify` reads such a log as a drive's log.
 
 use crate::{furuta, ok, p, text};
 use std::path::{Path, PathBuf};
@@ -221,16 +221,18 @@ fn a_current_drive_logs_its_command_and_torque_files_refuse_the_drive_options() 
 }
 
 #[test]
-fn identify_refuses_a_voltage_log_for_lack_of_a_torque() {
+fn identify_reads_a_drive_log_as_one_and_asks_for_the_drives_parameter_file() {
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("qube.csv");
     ok(&furuta(&["synth", "--params", QUBE, "--duration", "1", "--amplitude", "3", "-o", p(&log)]));
     let out = furuta(&["identify", p(&log)]);
     assert_eq!(out.status.code(), Some(2), "{}", text(&out));
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("no column `tau`") && stderr.contains("`voltage`"), "{stderr}");
-    // Named as a drive log, not a torque column under another name to point --tau-column at.
-    assert!(stderr.contains("the command [V] of a voltage drive") && !stderr.contains("give --tau-column"), "{stderr}");
+    // Read as a voltage drive's log, not as a torque column under another name to point --tau-column at.
+    assert!(
+        stderr.contains("a voltage drive's log (its input is `voltage` [V])") && !stderr.contains("give --tau-column"),
+        "{stderr}"
+    );
     let current = dir.path().join("servo.csv");
     let servo = dir.path().join("servo.toml");
     std::fs::write(&servo, "drive = \"current\"\nkm = 0.05\n").unwrap();
@@ -238,5 +240,5 @@ fn identify_refuses_a_voltage_log_for_lack_of_a_torque() {
     let out = furuta(&["identify", p(&current)]);
     assert_eq!(out.status.code(), Some(2), "{}", text(&out));
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("the command [A] of a current drive"), "{stderr}");
+    assert!(stderr.contains("a current drive's log (its input is `current_command` [A])"), "{stderr}");
 }
