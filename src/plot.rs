@@ -213,7 +213,8 @@ pub fn fit_figure(logs: &[furuta_ident::RigLog], fit: &furuta_ident::Fit, path: 
     let (Some(log), Some(x0)) = (logs.first(), fit.initial_states.first()) else {
         bail!("no fitted trajectory to plot (the fit estimated no initial state)");
     };
-    let sim = furuta_ident::pipeline::free_run(log, &fit.parameters, *x0)?;
+    let drive = fit.drive.as_ref().map_or(furuta_model::DriveParameters::DEFAULT, |d| d.parameters);
+    let sim = furuta_ident::quality::free_run_driven(log, &fit.parameters, &drive, *x0)?;
     let t = log.t.clone();
     let curve = |label: &str, y: Vec<f64>| Curve { label: label.into(), t: t.clone(), y };
     let mut panels = Vec::new();

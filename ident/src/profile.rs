@@ -99,6 +99,12 @@ pub fn check(names: &[&str], settings: &IdentifySettings, logs: &[RigLog]) -> Re
         return bad("no parameter named: give the parameters to profile, e.g. fc1,b1".into());
     }
     let mut ids: Vec<ParameterId> = Vec::new();
+    if let Some(l) = logs.iter().find(|l| l.drive != furuta_model::DriveKind::Torque) {
+        return bad(format!(
+            "{} is a {} drive's log: the profile likelihood refits logs of the torque on the arm only so far",
+            l.source, l.drive
+        ));
+    }
     for &name in names {
         let Some(id) = ParameterId::from_name(name) else {
             let known: Vec<&str> = ParameterId::ALL.iter().map(|id| id.name()).collect();

@@ -178,7 +178,12 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
         }
     }
     for path in &a.plot {
-        crate::plot::fit_figure(&logs, &fit, path)?;
+        // The logs as fitted: a drive log's delays removed.
+        let fitted: Vec<RigLog> = match &fit.drive {
+            Some(d) => logs.iter().map(|l| furuta_ident::drive_fit::undelayed(l, d.delays)).collect(),
+            None => logs.clone(),
+        };
+        crate::plot::fit_figure(&fitted, &fit, path)?;
         eprintln!("wrote {}", path.display());
     }
     if let Some(path) = &a.plot_profile {

@@ -116,7 +116,8 @@ fn qube_voltage_logs_with_a_current_give_the_mechanics_the_motor_and_the_delays(
 #[test]
 fn a_voltage_log_without_a_current_determines_km_over_rm_and_the_damping_with_the_back_emf() {
     let dir = tempfile::tempdir().unwrap();
-    let logs: Vec<PathBuf> = (4..=5).map(|s| qube_log(dir.path(), s, "200", &[])).collect();
+    // Sampled every 5 ms, the voltage applied two samples late.
+    let logs: Vec<PathBuf> = (4..=5).map(|s| qube_log(dir.path(), s, "200", &["--delay", "voltage=2"])).collect();
     let paths: Vec<&str> = logs.iter().map(|l| p(l)).collect();
     let (v, printed) = identify(dir.path(), &[&paths[..], &["--params", QUBE, "--known", KNOWN]].concat());
     let (km, rm, b0) = (truth("km"), truth("Rm"), truth("b0"));
@@ -131,6 +132,9 @@ fn a_voltage_log_without_a_current_determines_km_over_rm_and_the_damping_with_th
     }
     assert!(printed.contains("km/Rm") && printed.contains("log the current"), "{printed}");
     assert_eq!(v["drive"]["current_logged"], false);
+    // The input delay from the arm equation of stage 1.
+    assert_eq!(v["drive"]["delays"]["input"].as_u64(), Some(2), "{printed}");
+    assert_eq!(v["drive"]["delays"]["estimated"], true);
 }
 
 #[test]
@@ -267,4 +271,30 @@ fn validate_takes_drive_logs_through_the_drive_of_the_parameter_file() {
     let out = furuta(&["validate", p(&held_out), "--params", table1]);
     assert_eq!(out.status.code(), Some(2), "{}", text(&out));
     assert!(text(&out).contains("a voltage drive's log"), "{}", text(&out));
+}
+
+#[test]
+fn mat_files_hold_the_voltage_and_the_current_as_channels() {
+    // Fixtures written by scipy.io.savemat from qube_voltage.csv (tests/data/mat/make_drive_fixtures.py).
+    let data = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/mat/");
+    let file = |name: &str| format!("{data}{name}");
+    let dir = tempfile::tempdir().unwrap();
+    let fit = |args: &[&str]| {
+        let (v, printed) = identify(dir.path(), &[args, &["--params", QUBE, "--known", KNOWN]].concat());
+        assert_eq!(v["drive"]["current_logged"], true, "{printed}");
+        v
+    };
+    let csv = fit(&[&file("qube_voltage.csv")]);
+    let rows =
+        fit(&[&file("qube_rows.mat"), "--mat", "t=time,voltage=u(1,:),theta0=y(1,:),theta1=y(2,:),current=y(3,:)"]);
+    let vectors = fit(&[&file("qube_vectors.mat")]);
+    for v in [&rows, &vectors] {
+        assert_eq!(v["parameters"], csv["parameters"]);
+        assert_eq!(v["drive"], csv["drive"]);
+    }
+    assert!(error(&csv, "km", truth("km")) < 0.02 && error(&csv, "Rm", truth("Rm")) < 0.02);
+    // One input per log.
+    let out = furuta(&["identify", &file("qube_rows.mat"), "--mat", "tau=u(1,:),voltage=u(1,:)", "--params", QUBE]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    assert!(text(&out).contains("--mat names tau and voltage"), "{}", text(&out));
 }
