@@ -269,7 +269,7 @@ mod tests {
         let truth = Delays { input: 1, current: 2 };
         let applied: Vec<f64> = (0..3000).map(|k| if k >= 1 { l.tau[k - 1] } else { 0.0 }).collect();
         let true_i: Vec<f64> = (0..3000).map(|k| (applied[k] - km * w[k]) / rm).collect();
-        l.current = Some((0..3000).map(|k| true_i[k.saturating_sub(2)]).collect());
+        l.current = Some((0..3000usize).map(|k| true_i[k.saturating_sub(2)]).collect());
         let (d, rms, next) = estimate_delays(&[l.clone()], f64::INFINITY).unwrap();
         assert_eq!(d, truth);
         assert!(rms < 0.1 * next, "{rms} {next}");
