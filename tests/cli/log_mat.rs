@@ -172,8 +172,16 @@ fn malformed_variables_are_named_with_the_file() {
         }
     }
     // A channel the reader does not know: the known ones are listed.
-    let stderr = refused(&["identify", p(&file), "--mat", "voltage=Y(:,1)"]);
-    for e in ["--mat", "unknown channel `voltage`", "t (time", "tau (torque", "theta0 (arm", "theta1 (pendulum"] {
+    let stderr = refused(&["identify", p(&file), "--mat", "omega0=Y(:,1)"]);
+    for e in [
+        "--mat",
+        "unknown channel `omega0`",
+        "t (time",
+        "tau (torque",
+        "voltage (voltage",
+        "theta0 (arm",
+        "theta1 (pendulum",
+    ] {
         assert!(stderr.contains(e), "`{e}` not in {stderr}");
     }
     // A CSV layout option for a MAT-file names itself and --mat.

@@ -873,7 +873,7 @@ mod tests {
         let s = MatSelection::parse("t=time, tau=u(1,:),theta0=y(1,:),theta1=y_all(2,1,:)").unwrap();
         let shown: Vec<String> = s.channels.iter().map(|(n, s)| format!("{n}={s}")).collect();
         assert_eq!(shown.join(","), "t=time,tau=u(1,:),theta0=y(1,:),theta1=y_all(2,1,:)");
-        for bad in ["voltage=u", "t", "t=y(0,:)", "t=y(1,:", "t=a,t=b", "t=y(x,:)", ""] {
+        for bad in ["omega0=u", "t", "t=y(0,:)", "t=y(1,:", "t=a,t=b", "t=y(x,:)", ""] {
             assert!(matches!(MatSelection::parse(bad), Err(IdentError::InvalidOption { .. })), "{bad}");
         }
     }
