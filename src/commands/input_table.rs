@@ -148,6 +148,8 @@ pub fn read_log_or_table(path: &Path) -> Result<RigLog> {
         theta1: vec![std::f64::consts::PI; n],
         t: table.t,
         tau: table.u,
+        drive: furuta_model::DriveKind::Torque,
+        current: None,
         arm_locked: false,
         resolution0: None,
         resolution1: None,
