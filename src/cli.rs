@@ -527,9 +527,11 @@ pub struct SimulateArgs {
     /// says what --amplitude is.
     #[arg(long, value_name = "FILE")]
     pub params: Option<PathBuf>,
-    /// Replay the torque of this rig log (a CSV with columns t, tau, theta0, theta1, as
-    /// `identify` reads by default), held over each sample, on the log's time grid; the
-    /// initial angles are the log's first row unless --theta0/--theta1 are given.
+    /// Replay the input of this rig log, held over each sample, on the log's time grid: its
+    /// torque `tau` (t, tau, theta0, theta1, as `identify` reads by default), or the `voltage`
+    /// / `current_command` of a drive log, which needs --params of that drive; or an input
+    /// table `t,tau` (as `furuta design` writes, from hanging at rest). The initial angles
+    /// are the log's first row unless --theta0/--theta1 are given.
     #[arg(long, value_name = "LOG", conflicts_with_all = ["amplitude", "duration", "stop", "step"])]
     pub input: Option<PathBuf>,
     /// Pulse torque τ [N·m]; with a drive in --params, the pulse's current command [A]

@@ -10,7 +10,7 @@ use furuta_model::control::{MAX_CONTROL_SAMPLES, wrap_angle};
 use furuta_model::state::THETA1;
 use furuta_model::{
     Balance, ClosedLoopRun, DormandPrince, DriveKind, Excitation, Lqr, LqrWeights, Parameters, Pulse, SwingUp,
-    SwingUpSettings, Tolerances, Trajectory, advance, simulate_closed_loop, simulate_with_drive,
+    SwingUpSettings, Tolerances, Trajectory, advance_with_drive, simulate_closed_loop, simulate_with_drive,
 };
 use std::path::Path;
 use std::process::ExitCode;
@@ -52,15 +52,7 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
         }
     }
     if let Some(log) = &a.input {
-        if drive.kind != DriveKind::Torque {
-            bail!(
-                "--input replays the torque column of a log, but {} sets `drive = \"{}\"`: replaying a drive's \
-                 command is not supported yet (simulate a pulse of it with --amplitude, or use a torque-drive file)",
-                a.params.as_deref().map_or_else(String::new, |p| p.display().to_string()),
-                drive.kind
-            );
-        }
-        return replay(a, &p, log);
+        return replay(a, &p, &drive, log);
     }
     if let Some(controller) = a.controller.as_deref() {
         return closed_loop(a, controller, &file);
@@ -96,22 +88,43 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// `simulate --input LOG`: the log's torque held over each of its samples (as the rig's
+/// `simulate --input LOG`: the log's input held over each of its samples (as the rig's
 /// DAC holds it), from the log's first angles (or --theta0/--theta1) and --omega0/--omega1,
-/// written on the log's time grid.
-fn replay(a: &SimulateArgs, p: &Parameters, path: &Path) -> Result<ExitCode> {
+/// written on the log's time grid. The input is the torque τ [N·m] of a torque log, or the
+/// voltage [V] / current command [A] of a drive log, which needs a parameter file of that
+/// drive (`drive`): a log's volts are never read as newton-metres.
+fn replay(a: &SimulateArgs, p: &Parameters, drive: &furuta_model::Drive, path: &Path) -> Result<ExitCode> {
     if let Some(out) = a.output.as_deref().filter(|o| *o != Path::new("-")) {
         crate::output::check_writable(out, "--output")?;
         crate::output::check_not_input(&[(out, "--output")], &[path])?;
     }
     let tol = Tolerances::uniform(a.tolerance).map_err(|e| anyhow::anyhow!("--tolerance: {e}"))?;
     let log = super::input_table::read_log_or_table(path)?;
+    if log.drive != drive.kind {
+        let file = a.params.as_deref().map_or_else(|| "Table I (no --params)".to_string(), |f| f.display().to_string());
+        let example = match log.drive {
+            DriveKind::Voltage => " such as resources/rigs/qube-servo-2.toml",
+            DriveKind::Torque => " such as resources/rigs/table1.toml",
+            DriveKind::Current => "",
+        };
+        bail!(
+            "--input {}: the log's column `{}` holds the input [{}] of a {} drive, but {file} describes a rig with \
+             a {} drive: give --params a parameter file with `drive = \"{}\"`{example}",
+            path.display(),
+            log.drive.input_name(),
+            log.drive.input_unit(),
+            log.drive,
+            drive.kind,
+            log.drive
+        );
+    }
     let theta0 = a.theta0.unwrap_or(log.theta0[0]);
     let theta1 = a.theta1.unwrap_or(log.theta1[0]);
     let mut x = [theta0, a.omega0, theta1, a.omega1];
     eprintln!(
-        "replaying the torque of {} ({} samples, {} s); initial state θ0 = {theta0} rad{}, θ1 = {theta1} rad{}, \
+        "replaying the {} of {} ({} samples, {} s); initial state θ0 = {theta0} rad{}, θ1 = {theta1} rad{}, \
          θ̇0 = {} rad/s, θ̇1 = {} rad/s",
+        log.drive.input_name().replace('_', " "),
         path.display(),
         log.len(),
         log.duration(),
@@ -125,11 +138,11 @@ fn replay(a: &SimulateArgs, p: &Parameters, path: &Path) -> Result<ExitCode> {
     for k in 0..log.len() {
         tr.x.push(x);
         if k + 1 < log.len() {
-            advance(&mut dp, p, &mut x, log.t[k], log.t[k + 1], log.tau[k], false)
+            advance_with_drive(&mut dp, p, drive, &mut x, log.t[k], log.t[k + 1], log.tau[k], false)
                 .with_context(|| format!("simulating {} from t = {} s", path.display(), log.t[k]))?;
         }
     }
-    let csv = super::trajectory_csv(&tr);
+    let csv = super::trajectory_csv_with_input(&tr, log.drive.input_name());
     write_or_stdout(a.output.as_deref(), csv.as_bytes())?;
     Ok(ExitCode::SUCCESS)
 }

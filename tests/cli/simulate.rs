@@ -151,3 +151,54 @@ fn input_replays_a_logs_torque_on_its_time_grid_from_its_first_state() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("is an input of this command"));
     assert_eq!(std::fs::read(&log).unwrap(), before);
 }
+
+#[test]
+fn input_replays_a_voltage_log_through_the_drive_of_its_parameter_file_and_never_as_torque() {
+    let dir = tempfile::tempdir().unwrap();
+    let qube = concat!(env!("CARGO_MANIFEST_DIR"), "/resources/rigs/qube-servo-2.toml");
+    let log = dir.path().join("qube.csv");
+    // Exact angles, no torque noise: the log is the model's own response to its voltage.
+    let out = furuta()
+        .args(["synth", "--params", qube, "--amplitude", "4", "--duration", "2", "--rate", "500"])
+        .args(["--lines0", "0", "--lines1", "0", "--torque-noise", "0", "-o"])
+        .arg(&log)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let sim = dir.path().join("sim.csv");
+    let out = furuta().args(["simulate", "--params", qube, "--input"]).arg(&log).arg("-o").arg(&sim).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(std::fs::read_to_string(&sim).unwrap().lines().next(), Some("t,voltage,theta0,omega0,theta1,omega1"));
+    let (logged, simulated) = (rows(&log), rows(&sim));
+    assert_eq!(simulated.len(), logged.len(), "one row per log sample");
+    for (l, s) in logged.iter().zip(&simulated) {
+        assert_eq!((s[0], s[1]), (l[0], l[1]), "the log's time and voltage");
+        assert!((s[2] - l[2]).abs() < 1e-6 && (s[4] - l[3]).abs() < 1e-6, "t = {}: {s:?} vs {l:?}", l[0]);
+    }
+    assert!(simulated.iter().any(|s| s[2].abs() > 0.5), "the voltage moved the arm");
+
+    // Without the drive's parameter file the volts are not replayed as newton-metres, and a
+    // torque log is not replayed as volts; nothing is written either way.
+    let fresh = dir.path().join("fresh.csv");
+    let out = furuta().args(["simulate", "--input"]).arg(&log).arg("-o").arg(&fresh).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("column `voltage` holds the input [V] of a voltage drive"), "{stderr}");
+    assert!(stderr.contains("drive = \"voltage\""), "{stderr}");
+    let torque_log = dir.path().join("torque.csv");
+    let out = furuta().args(["synth", "--duration", "1", "-o"]).arg(&torque_log).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = furuta()
+        .args(["simulate", "--params", qube, "--input"])
+        .arg(&torque_log)
+        .arg("-o")
+        .arg(&fresh)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&out.stderr)
+            .contains("a voltage drive: give --params a parameter file with `drive = \"torque\"`")
+    );
+    assert!(!fresh.exists());
+}
