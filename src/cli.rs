@@ -32,7 +32,7 @@ pub enum Command {
     /// Design the excitation that identifies chosen parameters best within the rig's limits
     /// (from the Cramér–Rao bound) and write it as a `t,tau` table.
     Design(DesignArgs),
-    /// Plot trajectories (θ0, θ1, τ over time) from CSV files, as SVG or PNG.
+    /// Plot trajectories (θ0, θ1, τ or a drive's input and current over time) from CSV files, as SVG or PNG.
     Plot(PlotArgs),
     /// Write a self-contained HTML page that shows the rig moving in 3-D (one or two trajectories).
     Animate(AnimateArgs),
@@ -104,8 +104,9 @@ pub struct LinearizeArgs {
 #[derive(Debug, Args)]
 pub struct PlotArgs {
     /// Trajectory CSV files with a header naming `t` (or `time`) and any of `theta0`, `theta1`,
-    /// `tau` (what `furuta simulate`, `furuta synth` and FMPy write), or rig logs as `identify`
-    /// reads them (with the same log-format options). Several are overlaid.
+    /// `tau` (what `furuta simulate`, `furuta synth` and FMPy write; a drive log's `voltage` or
+    /// `current_command` and its `current` in panels of their own units), or rig logs as
+    /// `identify` reads them (with the same log-format options). Several are overlaid.
     #[arg(required = true, value_name = "CSV")]
     pub inputs: Vec<PathBuf>,
     /// The figure (SVG or PNG, by extension).

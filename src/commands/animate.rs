@@ -181,6 +181,7 @@ pub fn simulated(name: &str, tr: &furuta_model::Trajectory) -> TrajectoryColumns
         theta0: Some(tr.x.iter().map(|x| x[THETA0]).collect()),
         theta1: Some(tr.x.iter().map(|x| x[THETA1]).collect()),
         tau: Some(tr.tau.clone()),
+        ..Default::default()
     }
 }
 
@@ -282,6 +283,7 @@ mod tests {
             theta1: Some(t.iter().map(|s| std::f64::consts::PI - s).collect()),
             tau: None,
             t,
+            ..Default::default()
         }
     }
 

@@ -21,6 +21,52 @@ pub struct TrajectoryColumns {
     pub theta1: Option<Vec<f64>>,
     /// Torque τ [N·m], if present.
     pub tau: Option<Vec<f64>>,
+    /// Voltage v [V] of a voltage-drive log, if present.
+    pub voltage: Option<Vec<f64>>,
+    /// Current command u [A] of a current-drive log, if present.
+    pub current_command: Option<Vec<f64>>,
+    /// Logged motor current i [A], if present.
+    pub current: Option<Vec<f64>>,
+}
+
+/// The columns a figure draws, by the name a trajectory CSV or log gives them, with the label of
+/// their panel and whether they are angles (wrapped by --wrap).
+const DRAWN: [(&str, &str, bool); 6] = [
+    ("theta0", "θ0 [rad]", true),
+    ("theta1", "θ1 [rad]", true),
+    ("tau", "τ [N·m]", false),
+    ("voltage", "voltage v [V]", false),
+    ("current_command", "current command u [A]", false),
+    ("current", "current i [A]", false),
+];
+
+impl TrajectoryColumns {
+    /// The column named `name` in [`DRAWN`], if this trajectory has it.
+    fn column(&self, name: &str) -> Option<&Vec<f64>> {
+        match name {
+            "theta0" => self.theta0.as_ref(),
+            "theta1" => self.theta1.as_ref(),
+            "tau" => self.tau.as_ref(),
+            "voltage" => self.voltage.as_ref(),
+            "current_command" => self.current_command.as_ref(),
+            "current" => self.current.as_ref(),
+            _ => None,
+        }
+    }
+
+    /// Sets the column named `name` in [`DRAWN`].
+    fn set_column(&mut self, name: &str, v: Vec<f64>) {
+        let slot = match name {
+            "theta0" => &mut self.theta0,
+            "theta1" => &mut self.theta1,
+            "tau" => &mut self.tau,
+            "voltage" => &mut self.voltage,
+            "current_command" => &mut self.current_command,
+            "current" => &mut self.current,
+            _ => return,
+        };
+        *slot = Some(v);
+    }
 }
 
 /// Why the trajectory reader did not read a file.
@@ -32,7 +78,8 @@ enum Refused {
     Data(anyhow::Error),
 }
 
-/// Reads `t` (or `time`) and whichever of `theta0`, `theta1`, `tau` a comma-separated file
+/// Reads `t` (or `time`) and whichever of the [`DRAWN`] columns (`theta0`, `theta1`, `tau`, a
+/// drive's `voltage` or `current_command`, the `current`) a comma-separated file
 /// with a header has, at the times it has them (not necessarily uniform). A header without `t`
 /// (or `time`) or without any of the others is [`Refused::Layout`].
 fn read_trajectory(path: &Path) -> Result<TrajectoryColumns, Refused> {
@@ -50,12 +97,12 @@ fn read_trajectory(path: &Path) -> Result<TrajectoryColumns, Refused> {
     let Some(it) = find("t").or_else(|| find("time")) else {
         return Err(Refused::Layout);
     };
-    let cols = [find("theta0"), find("theta1"), find("tau")];
-    if cols.iter().all(Option::is_none) {
+    let cols: Vec<(&str, usize)> = DRAWN.iter().filter_map(|&(name, ..)| find(name).map(|c| (name, c))).collect();
+    if !cols.iter().any(|(name, _)| ["theta0", "theta1", "tau"].contains(name)) {
         return Err(Refused::Layout);
     }
     let mut out = TrajectoryColumns { name: stem(path), ..Default::default() };
-    let mut data: [Vec<f64>; 3] = Default::default();
+    let mut data: Vec<Vec<f64>> = vec![Vec::new(); cols.len()];
     for (i, record) in reader.records().enumerate() {
         let record = record.with_context(|| format!("{file}: cannot read line {}", i + 2)).map_err(Refused::Data)?;
         let line = record.position().map_or(i as u64 + 2, |p| p.line());
@@ -74,19 +121,16 @@ fn read_trajectory(path: &Path) -> Result<TrajectoryColumns, Refused> {
             Ok(v)
         };
         out.t.push(cell(it)?);
-        for (k, c) in cols.iter().enumerate() {
-            if let Some(c) = c {
-                data[k].push(cell(*c)?);
-            }
+        for (d, &(_, c)) in data.iter_mut().zip(&cols) {
+            d.push(cell(c)?);
         }
     }
     if out.t.len() < 2 {
         return Err(Refused::Data(anyhow!("{file}: fewer than two rows to plot")));
     }
-    let [a, b, c] = data;
-    out.theta0 = cols[0].map(|_| a);
-    out.theta1 = cols[1].map(|_| b);
-    out.tau = cols[2].map(|_| c);
+    for ((name, _), d) in cols.into_iter().zip(data) {
+        out.set_column(name, d);
+    }
     Ok(out)
 }
 
@@ -158,9 +202,10 @@ impl TrajectoryReader {
     /// the file is absent (drawn without τ); an arm-locked log has neither θ0 nor τ.
     fn read_mat(&self, path: &Path, mut selection: furuta_ident::log::MatSelection) -> Result<TrajectoryColumns> {
         let locked = self.format.arm_locked;
+        let inputs = ["tau", "voltage", "current_command"];
         let tau_absent = !locked
-            && selection.get("tau").is_none()
-            && !furuta_ident::log::mat_variables(path)?.iter().any(|v| v == "tau");
+            && inputs.iter().all(|n| selection.get(n).is_none())
+            && !furuta_ident::log::mat_variables(path)?.iter().any(|v| inputs.contains(&v.as_str()));
         if tau_absent {
             // The reader reads a torque: the pendulum's, dropped below.
             let theta1 = selection
@@ -181,10 +226,18 @@ impl TrajectoryReader {
     /// absent (drawn without τ); an arm-locked log has neither θ0 nor τ.
     fn read_log(&self, path: &Path) -> Result<TrajectoryColumns> {
         let locked = self.format.arm_locked;
+        // The input is absent where no column holds it: neither the torque nor (as the reader
+        // takes it from the header) a drive's voltage or current command.
         let tau_absent = !locked
             && self.format.tau == self.default_tau
+            && self.format.voltage.is_none()
             && match &self.format.tau {
-                Column::Name(name) => !self.format.header || !header_names(path, &self.format).contains(name),
+                Column::Name(name) => {
+                    !self.format.header || {
+                        let names = header_names(path, &self.format);
+                        ![name.as_str(), "voltage", "current_command"].iter().any(|n| names.iter().any(|h| h == n))
+                    }
+                }
                 Column::Index(_) => false,
             };
         let mut format = LogFormat { min_samples: 2, ..self.format.clone() };
@@ -198,16 +251,22 @@ impl TrajectoryReader {
     }
 }
 
-/// The columns drawn of a `log` read from `path`: no θ0 or τ if the arm was `locked`, no τ if
-/// the file has none (`tau_absent`).
+/// The columns drawn of a `log` read from `path`: no θ0 or input if the arm was `locked`, no
+/// input if the file has none (`tau_absent`); a drive log's input under its own name and unit
+/// (voltage [V], current command [A]), never as a torque, and its logged current.
 fn drawn(path: &Path, log: furuta_ident::RigLog, locked: bool, tau_absent: bool) -> TrajectoryColumns {
-    TrajectoryColumns {
+    let mut out = TrajectoryColumns {
         name: stem(path),
-        t: log.t,
         theta0: (!locked).then_some(log.theta0),
         theta1: Some(log.theta1),
-        tau: (!locked && !tau_absent).then_some(log.tau),
+        current: log.current,
+        ..Default::default()
+    };
+    if !locked && !tau_absent {
+        out.set_column(log.drive.input_name(), log.tau);
     }
+    out.t = log.t;
+    out
 }
 
 /// The format `identify` reads without options.
@@ -261,18 +320,12 @@ fn interpolate(t: &[f64], y: &[f64], s: f64) -> f64 {
 /// the angles are drawn in [−π, π], the line broken where it crosses ±π, and the errors are
 /// those of the wrapped angles, |wrap(θ − θref)| ≤ π.
 pub fn panels(trajs: &[TrajectoryColumns], wrap_angles: bool, errors: bool) -> Vec<Panel> {
-    type Pick = fn(&TrajectoryColumns) -> Option<&Vec<f64>>;
-    let quantities: [(&str, Pick, bool); 3] = [
-        ("θ0 [rad]", |t| t.theta0.as_ref(), true),
-        ("θ1 [rad]", |t| t.theta1.as_ref(), true),
-        ("τ [N·m]", |t| t.tau.as_ref(), false),
-    ];
     let mut out = Vec::new();
-    for (label, pick, is_angle) in quantities {
+    for (name, label, is_angle) in DRAWN {
         let curves: Vec<Curve> = trajs
             .iter()
             .filter_map(|tr| {
-                pick(tr).map(|y| {
+                tr.column(name).map(|y| {
                     let (t, y) =
                         if is_angle && wrap_angles { wrapped_with_breaks(&tr.t, y) } else { (tr.t.clone(), y.clone()) };
                     Curve { label: tr.name.clone(), t, y }
@@ -284,14 +337,12 @@ pub fn panels(trajs: &[TrajectoryColumns], wrap_angles: bool, errors: bool) -> V
         }
     }
     if errors && trajs.len() > 1 {
-        for (label, pick) in
-            [("e0 = |θ0 − θ0ref| [rad]", quantities[0].1), ("e1 = |θ1 − θ1ref| [rad]", quantities[1].1)]
-        {
-            let Some(reference) = pick(&trajs[0]) else { continue };
+        for (label, name) in [("e0 = |θ0 − θ0ref| [rad]", "theta0"), ("e1 = |θ1 − θ1ref| [rad]", "theta1")] {
+            let Some(reference) = trajs[0].column(name) else { continue };
             let curves: Vec<Curve> = trajs[1..]
                 .iter()
                 .filter_map(|tr| {
-                    pick(tr).map(|y| {
+                    tr.column(name).map(|y| {
                         // Wrapped, the other angle is interpolated along its unwrapped course
                         // (never across a wrap) and the difference taken the short way round.
                         let y = if wrap_angles { unwrapped(y) } else { y.clone() };

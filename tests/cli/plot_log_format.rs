@@ -178,3 +178,22 @@ fn the_drop_test_and_logs_identify_reads_without_options_are_drawn() {
     ok(&furuta(&["animate", p(&fmpy), "-o", p(&page)]));
     assert_eq!(series(&embedded(&page), "theta1"), vec![3.0, 3.1, 3.2]);
 }
+
+#[test]
+fn a_drive_log_draws_its_voltage_and_current_in_their_own_units_never_as_a_torque() {
+    let dir = tempfile::tempdir().unwrap();
+    let qube = concat!(env!("CARGO_MANIFEST_DIR"), "/resources/rigs/qube-servo-2.toml");
+    let log = dir.path().join("qube.csv");
+    ok(&furuta(&["synth", "--params", qube, "--amplitude", "3", "--duration", "1", "--current-column", "-o", p(&log)]));
+    let semicolon = dir.path().join("semicolon.csv");
+    std::fs::write(&semicolon, std::fs::read_to_string(&log).unwrap().replace(',', ";")).unwrap();
+    // The trajectory reader (comma, header) and the log reader (`;`) draw the same panels.
+    for file in [&log, &semicolon] {
+        let fig = dir.path().join("fig.svg");
+        ok(&furuta(&["plot", p(file), "-o", p(&fig)]));
+        let svg = std::fs::read_to_string(&fig).unwrap();
+        assert!(svg.contains("voltage v [V]") && svg.contains("current i [A]"), "{}", file.display());
+        assert!(!svg.contains("τ [N·m]"), "{}: a voltage drawn as a torque", file.display());
+        assert_eq!(curve_points(&fig).len(), 8, "{}: θ0, θ1, v, i, each a curve and its legend sample", file.display());
+    }
+}
