@@ -404,9 +404,14 @@ pub struct FmuArgs {
     #[arg(long, value_name = "FILE")]
     pub library: Option<PathBuf>,
     /// Print the FMU's variables as a Markdown table (from the variable table in the code) and
-    /// exit; with `--params`, those of the FMU that file gives (its drive, its start values).
+    /// exit; with `--params`, those of the FMU that file gives (its drive, its start values);
+    /// with `--fmi-version 3`, with FMI 3.0's type names (Float64, Int32).
     #[arg(long)]
     pub variables: bool,
+    /// FMI version of the FMU: 2 (FMI 2.0) or 3 (FMI 3.0), both with Co-Simulation and Model
+    /// Exchange and the same library.
+    #[arg(long, value_name = "VERSION", default_value = "2", value_parser = ["2", "3"])]
+    pub fmi_version: String,
 }
 
 /// Options of `furuta simulate`.

@@ -42,7 +42,9 @@ pub enum FmiError {
     /// A variable that is not a known (fmi2GetDirectionalDerivative's vKnown_ref:
     /// the input and the states) or not an unknown (vUnknown_ref: the Real outputs
     /// and the state derivatives).
-    #[error("variable `{name}` is not {role} of fmi2GetDirectionalDerivative")]
+    #[error(
+        "variable `{name}` is not {role} of the directional derivative (the input and the states are the knowns; the state derivatives and the Real outputs the unknowns)"
+    )]
     NotDifferentiable {
         /// The variable's name.
         name: &'static str,
@@ -56,6 +58,14 @@ pub enum FmiError {
         vr: u32,
         /// The type of the getter or setter called.
         ty: VarType,
+    },
+    /// A value reference given to a getter or setter of a type this FMU has no variables of.
+    #[error("value reference {vr}: this FMU has no variables of type {type_name}")]
+    NoVariableOfType {
+        /// The value reference given.
+        vr: u32,
+        /// The FMI type of the getter or setter called.
+        type_name: &'static str,
     },
     /// A variable that may not be set in the current mode.
     #[error("variable `{name}` cannot be set in mode {mode:?}")]

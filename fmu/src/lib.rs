@@ -20,6 +20,7 @@
 
 mod error;
 mod fmi2;
+mod fmi3;
 mod guid;
 mod instance;
 mod resources;
@@ -29,8 +30,9 @@ mod variables;
 pub use error::FmiError;
 pub use fmi2::fmi2_c;
 pub use fmi2::types::Status;
+pub use fmi3::fmi3_c;
 pub use guid::{drive_of_guid, guid, guid_for, guid_of, structure_matches, structure_matches_for};
-pub use instance::{Category, DEFAULT_TOLERANCE, EventInfo, Interface, Mode};
+pub use instance::{Category, DEFAULT_TOLERANCE, EventInfo, Interface, Mode, StepOutcome};
 pub use resources::PARAMETER_FILE;
 pub use state::{DRIVE_FORMAT_VERSION, FORMAT_VERSION, SERIALIZED_SIZE, StateError, serialized_size};
 pub use variables::{

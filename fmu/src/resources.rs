@@ -74,6 +74,27 @@ pub fn load_parameters(resource_location: Option<&str>) -> Result<(Defaults, Par
             ParameterSource::Defaults(format!("fmuResourceLocation `{uri}` is not a local file URI")),
         ));
     };
+    load_from(&dir)
+}
+
+/// The parameters and encoder resolutions an instance starts from, given FMI 3.0's
+/// `resourcePath`: the native path of the resources folder (FMI 3.0 §2.3.1), not a URI.
+///
+/// No path, or no parameter file there: Table I and the default encoders (with the reason
+/// in [`ParameterSource::Defaults`]).
+///
+/// # Errors
+/// As [`load_parameters`].
+pub fn load_parameters_from_dir(resource_path: Option<&str>) -> Result<(Defaults, ParameterSource), String> {
+    match resource_path.filter(|s| !s.is_empty()) {
+        Some(dir) => load_from(std::path::Path::new(dir)),
+        None => Ok((Defaults::table1(), ParameterSource::Defaults("no resourcePath given".into()))),
+    }
+}
+
+/// The parameter file in the resources folder `dir`, or Table I where it has none.
+fn load_from(dir: &std::path::Path) -> Result<(Defaults, ParameterSource), String> {
+    let table1 = Defaults::table1;
     let file = dir.join(PARAMETER_FILE);
     match std::fs::read_to_string(&file) {
         Ok(text) => match ParameterFile::from_toml_str(&text) {
@@ -128,5 +149,18 @@ mod tests {
         std::fs::write(dir.path().join(PARAMETER_FILE), "m1 = -1\n").unwrap();
         let e = load_parameters(Some(&uri)).unwrap_err();
         assert!(e.contains("m1") && e.contains("parameters.toml"), "{e}");
+    }
+
+    #[test]
+    fn an_fmi3_resource_path_is_a_plain_folder() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join(PARAMETER_FILE), "b1 = 3e-5\n").unwrap();
+        let path = format!("{}/", dir.path().display());
+        let (d, src) = load_parameters_from_dir(Some(&path)).unwrap();
+        assert_eq!(d.parameters.b1, 3e-5);
+        assert!(matches!(src, ParameterSource::File(_)));
+        let (d, src) = load_parameters_from_dir(None).unwrap();
+        assert_eq!(d, Defaults::table1());
+        assert!(matches!(src, ParameterSource::Defaults(ref m) if m.contains("resourcePath")));
     }
 }

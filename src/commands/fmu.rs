@@ -1,4 +1,5 @@
-//! `furuta fmu`: pack the FMU library into an FMI 2.0 Co-Simulation and Model Exchange FMU.
+//! `furuta fmu`: pack the FMU library into an FMI 2.0 (or, `--fmi-version 3`, FMI 3.0)
+//! Co-Simulation and Model Exchange FMU.
 //!
 //! The library is the one built into this program (by build.rs), so a copied or
 //! installed `furuta` packs FMUs wherever it runs; `--library FILE` packs another build.
@@ -6,6 +7,7 @@
 use crate::cli::FmuArgs;
 use anyhow::{Context, Result, bail};
 use furuta_fmu::Defaults;
+use furuta_fmu_pack::FmiVersion;
 use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -30,13 +32,16 @@ pub struct Library {
 
 /// Runs `furuta fmu`.
 pub fn run(a: &FmuArgs) -> Result<ExitCode> {
+    let Some(version) = FmiVersion::from_major(&a.fmi_version) else {
+        bail!("--fmi-version {} is not an FMI version this program writes: give 2 or 3", a.fmi_version)
+    };
     let defaults = load_defaults(a.params.as_deref())?;
     if a.variables {
-        print!("{}", variables_markdown(&defaults));
+        print!("{}", variables_markdown_version(&defaults, version));
         return Ok(ExitCode::SUCCESS);
     }
     let library = library(a.library.as_deref())?;
-    write_fmu(&library, &defaults, &a.output)?;
+    write_fmu_version(&library, &defaults, &a.output, version)?;
     eprintln!("wrote {} ({})", a.output.display(), library.source);
     Ok(ExitCode::SUCCESS)
 }
@@ -52,9 +57,14 @@ pub fn load_defaults(path: Option<&Path>) -> Result<Defaults> {
     Ok(Defaults::from_file(&file))
 }
 
-/// Packs `library` with `defaults` baked in and writes the FMU to `out` (whole or not at all).
+/// Packs `library` with `defaults` baked in and writes the FMI 2.0 FMU to `out` (whole or not at all).
 pub fn write_fmu(library: &Library, defaults: &Defaults, out: &Path) -> Result<()> {
-    let fmu = furuta_fmu_pack::pack_library(&library.bytes, &library.source, defaults)
+    write_fmu_version(library, defaults, out, FmiVersion::V2)
+}
+
+/// [`write_fmu`] for an FMU of FMI version `version`.
+pub fn write_fmu_version(library: &Library, defaults: &Defaults, out: &Path, version: FmiVersion) -> Result<()> {
+    let fmu = furuta_fmu_pack::pack_library_version(&library.bytes, &library.source, defaults, version)
         .with_context(|| format!("cannot write {}", out.display()))?;
     crate::output::write_atomic(out, &fmu)
 }
@@ -94,8 +104,9 @@ fn find_library() -> Result<PathBuf> {
 }
 
 /// The variables of the FMU that `defaults` give (its drive's table, its start values) as a
-/// Markdown table, from the variable table the FMU itself uses.
-pub fn variables_markdown(defaults: &Defaults) -> String {
+/// Markdown table, from the variable table the FMU itself uses, with the type names of FMI
+/// version `version` (Real/Integer, or Float64/Int32).
+pub fn variables_markdown_version(defaults: &Defaults, version: FmiVersion) -> String {
     use furuta_fmu::StartValue;
     let mut s = String::from(
         "| name | value ref. | type | causality | variability | initial | start | unit | meaning |\n\
@@ -112,7 +123,10 @@ pub fn variables_markdown(defaults: &Defaults) -> String {
             "| `{}` | {} | {} | {} | {} | {} | {start} | {} | {} |\n",
             v.name,
             v.value_reference,
-            v.ty,
+            match version {
+                FmiVersion::V2 => v.ty.as_str(),
+                FmiVersion::V3 => furuta_fmu_pack::fmi3_type_name(v.ty),
+            },
             v.causality,
             v.variability,
             v.initial.map_or("", |i| i.as_str()),

@@ -18,23 +18,29 @@ use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 use std::io;
 
 /// DefaultExperiment: start time \[s\].
-const DEFAULT_START_TIME: f64 = 0.0;
+pub(crate) const DEFAULT_START_TIME: f64 = 0.0;
 /// DefaultExperiment: stop time \[s\] (the paper's 3 s experiment).
-const DEFAULT_STOP_TIME: f64 = 3.0;
+pub(crate) const DEFAULT_STOP_TIME: f64 = 3.0;
 /// DefaultExperiment: communication step \[s\].
-const DEFAULT_STEP_SIZE: f64 = 1e-3;
+pub(crate) const DEFAULT_STEP_SIZE: f64 = 1e-3;
 
 /// SI base-unit exponents of a unit: (kg, m, s, A, rad).
-struct UnitDef {
-    name: &'static str,
-    kg: i32,
-    m: i32,
-    s: i32,
-    a: i32,
-    rad: i32,
+pub(crate) struct UnitDef {
+    /// The unit's name, as the variables' `unit` attributes spell it.
+    pub(crate) name: &'static str,
+    /// Exponent of kg.
+    pub(crate) kg: i32,
+    /// Exponent of m.
+    pub(crate) m: i32,
+    /// Exponent of s.
+    pub(crate) s: i32,
+    /// Exponent of A.
+    pub(crate) a: i32,
+    /// Exponent of rad.
+    pub(crate) rad: i32,
 }
 
-const UNITS: [UnitDef; 15] = [
+pub(crate) const UNITS: [UnitDef; 15] = [
     UnitDef { name: "s", kg: 0, m: 0, s: 1, a: 0, rad: 0 },
     UnitDef { name: "rad", kg: 0, m: 0, s: 0, a: 0, rad: 1 },
     UnitDef { name: "rad/s", kg: 0, m: 0, s: -1, a: 0, rad: 1 },

@@ -1,16 +1,18 @@
-//! The .fmu packer: a zip archive laid out as FMI 2.0 §2.4 prescribes.
+//! The .fmu packer: a zip archive laid out as FMI 2.0 §2.4 (or FMI 3.0 §2.5) prescribes.
 //!
 //! ```text
 //! modelDescription.xml
-//! binaries/linux64/Furuta.so
+//! binaries/linux64/Furuta.so        (FMI 3.0: binaries/x86_64-linux/Furuta.so)
 //! resources/parameters.toml
 //! documentation/index.html
 //! ```
+//! The binary is the same library in both: it exports the fmi2 and the fmi3 functions.
 //! The archive is built in memory; the caller writes it out (whole or not at
 //! all). Entries carry the zip epoch as their date, so the same inputs give the
 //! same bytes.
 
 use crate::description::{model_description, xml_double};
+use crate::description3::model_description_fmi3;
 use furuta_fmu::{Causality, Defaults, MODEL_IDENTIFIER, PARAMETER_FILE, StartValue, Variability, variables_for};
 use furuta_model::ModelError;
 use std::io::{Cursor, Write};
@@ -32,10 +34,12 @@ pub enum PackError {
         source: std::io::Error,
     },
     /// The library given is not an ELF shared object exporting the FMI functions.
-    #[error("{source_name} is not the FMU library (no ELF header, or no fmi2Instantiate/fmi2DoStep in it)")]
+    #[error("{source_name} is not the FMU library (no ELF header, or no {entry_points} in it)")]
     NotALibrary {
         /// Where the library came from: the path given, or what [`pack_library`] was told.
         source_name: String,
+        /// The entry points looked for (`fmi2Instantiate/fmi2DoStep`, or FMI 3.0's).
+        entry_points: String,
     },
     /// The parameters to bake in are invalid.
     #[error("invalid parameters: {0}")]
@@ -45,9 +49,49 @@ pub enum PackError {
     Zip(#[from] ZipError),
 }
 
-/// Path of the shared library inside the archive.
-fn binary_path() -> String {
-    format!("binaries/linux64/{MODEL_IDENTIFIER}.so")
+/// The FMI version of an FMU archive.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FmiVersion {
+    /// FMI 2.0 (Co-Simulation and Model Exchange).
+    #[default]
+    V2,
+    /// FMI 3.0 (Co-Simulation and Model Exchange).
+    V3,
+}
+
+impl FmiVersion {
+    /// The version as modelDescription.xml's `fmiVersion` spells it.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            FmiVersion::V2 => "2.0",
+            FmiVersion::V3 => "3.0",
+        }
+    }
+
+    /// The version of a `--fmi-version` argument (2 or 3), if it names one.
+    pub fn from_major(major: &str) -> Option<FmiVersion> {
+        match major {
+            "2" => Some(FmiVersion::V2),
+            "3" => Some(FmiVersion::V3),
+            _ => None,
+        }
+    }
+
+    /// The symbols the library must export for this version.
+    fn entry_points(self) -> [&'static [u8]; 2] {
+        match self {
+            FmiVersion::V2 => [b"fmi2Instantiate", b"fmi2DoStep"],
+            FmiVersion::V3 => [b"fmi3InstantiateCoSimulation", b"fmi3DoStep"],
+        }
+    }
+
+    /// Path of the shared library inside the archive (the platform folder of x86_64 Linux).
+    pub fn binary_path(self) -> String {
+        match self {
+            FmiVersion::V2 => format!("binaries/linux64/{MODEL_IDENTIFIER}.so"),
+            FmiVersion::V3 => format!("binaries/x86_64-linux/{MODEL_IDENTIFIER}.so"),
+        }
+    }
 }
 
 /// The FMU around the already-built shared library at `library`, as the bytes
@@ -71,11 +115,28 @@ pub fn pack(library: &Path, defaults: impl Into<Defaults>) -> Result<Vec<u8>, Pa
 /// [`PackError::NotALibrary`] for bytes that are not the FMU library,
 /// [`PackError::Parameters`] for invalid parameters, [`PackError::Zip`] if the zip writer fails.
 pub fn pack_library(so: &[u8], source_name: &str, defaults: &Defaults) -> Result<Vec<u8>, PackError> {
+    pack_library_version(so, source_name, defaults, FmiVersion::V2)
+}
+
+/// [`pack_library`] as an FMU of FMI version `version`: its modelDescription.xml and its
+/// binaries folder (the library is the same).
+///
+/// # Errors
+/// As [`pack_library`]; [`PackError::NotALibrary`] also for a library without the entry points
+/// of `version`.
+pub fn pack_library_version(
+    so: &[u8],
+    source_name: &str,
+    defaults: &Defaults,
+    version: FmiVersion,
+) -> Result<Vec<u8>, PackError> {
     defaults.parameters.validate()?;
     // An ELF file that does not export the FMI entry points is some other library.
     let exports = |name: &[u8]| so.windows(name.len()).any(|w| w == name);
-    if !so.starts_with(b"\x7fELF") || !exports(b"fmi2Instantiate") || !exports(b"fmi2DoStep") {
-        return Err(PackError::NotALibrary { source_name: source_name.to_string() });
+    let entry = version.entry_points();
+    if !so.starts_with(b"\x7fELF") || !entry.iter().all(|e| exports(e)) {
+        let names: Vec<String> = entry.iter().map(|e| String::from_utf8_lossy(e).into_owned()).collect();
+        return Err(PackError::NotALibrary { source_name: source_name.to_string(), entry_points: names.join("/") });
     }
     if let Some(j) = defaults.cpr.iter().position(|&c| c < 1) {
         return Err(PackError::Parameters(ModelError::InvalidSetting {
@@ -84,14 +145,18 @@ pub fn pack_library(so: &[u8], source_name: &str, defaults: &Defaults) -> Result
             reason: "must be at least 1 line per revolution",
         }));
     }
+    let description = match version {
+        FmiVersion::V2 => model_description(*defaults),
+        FmiVersion::V3 => model_description_fmi3(*defaults),
+    };
     let mut zip = ZipWriter::new(Cursor::new(Vec::new()));
     let text = SimpleFileOptions::default().compression_method(CompressionMethod::Deflated).unix_permissions(0o644);
     let binary = text.unix_permissions(0o755);
     let entries: [(String, Vec<u8>, SimpleFileOptions); 4] = [
-        ("modelDescription.xml".into(), model_description(*defaults).into_bytes(), text),
-        (binary_path(), so.to_vec(), binary),
+        ("modelDescription.xml".into(), description.into_bytes(), text),
+        (version.binary_path(), so.to_vec(), binary),
         (format!("resources/{PARAMETER_FILE}"), defaults.to_file().to_toml_string().into_bytes(), text),
-        ("documentation/index.html".into(), documentation(defaults).into_bytes(), text),
+        ("documentation/index.html".into(), documentation(defaults, version).into_bytes(), text),
     ];
     for (name, bytes, options) in entries {
         zip.start_file(name, options)?;
@@ -105,7 +170,7 @@ fn escape(s: &str) -> String {
 }
 
 /// documentation/index.html: the variables, generated from the same table.
-fn documentation(params: &Defaults) -> String {
+fn documentation(params: &Defaults, version: FmiVersion) -> String {
     let mut rows = String::new();
     for v in variables_for(params.drive.kind) {
         let start = match v.start(params) {
@@ -125,20 +190,24 @@ fn documentation(params: &Defaults) -> String {
             "<tr><td><code>{}</code></td><td>{}</td><td>{kind}</td><td>{}</td><td>{}</td><td>{start}</td><td>{}</td></tr>\n",
             v.name,
             v.value_reference,
-            v.ty,
+            match version {
+                FmiVersion::V2 => v.ty.as_str(),
+                FmiVersion::V3 => crate::fmi3_type_name(v.ty),
+            },
             escape(v.unit.unwrap_or("")),
             escape(v.description)
         ));
     }
     format!(
         "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>Furuta pendulum FMU</title></head><body>\n\
-         <h1>Furuta pendulum (FMI 2.0 Co-Simulation and Model Exchange)</h1>\n\
+         <h1>Furuta pendulum (FMI {} Co-Simulation and Model Exchange)</h1>\n\
          <p>Rotary inverted pendulum after Antonio-Cruz et al. (2015), eqs. (10)&ndash;(11), with viscous and \
          Coulomb friction on both joints. Input: motor torque <code>tau</code>, held constant over each \
          communication step in Co-Simulation. The initial state is set through the start values of the state \
          outputs, which are the continuous states of Model Exchange. Directional derivatives are exact.</p>\n\
          <table border=\"1\"><tr><th>name</th><th>vr</th><th>kind</th><th>type</th><th>unit</th><th>start</th>\
-         <th>description</th></tr>\n{rows}</table>\n</body></html>\n"
+         <th>description</th></tr>\n{rows}</table>\n</body></html>\n",
+        version.as_str()
     )
 }
 

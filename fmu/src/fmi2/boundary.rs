@@ -17,6 +17,11 @@ use crate::variables::VarType;
 use std::ffi::{CStr, CString, c_char, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
+/// The handle (fmi2Component, fmi3Instance) of a new instance: its box, tagged live.
+pub(crate) fn into_handle(instance: Instance) -> *mut c_void {
+    Box::into_raw(Box::new(InstanceBox { tag: INSTANCE_TAG, instance })).cast::<c_void>()
+}
+
 /// Tag at the start of a live instance allocation.
 const INSTANCE_TAG: u64 = 0x4655_5255_5441_4649;
 
@@ -40,7 +45,7 @@ pub(crate) struct CLogger {
 }
 
 /// A C string for the logger: interior NULs would cut the message short, so they become spaces.
-fn c_string(s: &str) -> CString {
+pub(crate) fn c_string(s: &str) -> CString {
     CString::new(s.replace('\0', " ")).unwrap_or_default()
 }
 
@@ -192,7 +197,7 @@ pub(crate) unsafe fn out<'a, T>(
 ///
 /// # Safety
 /// A non-NULL `s` must point to a NUL-terminated string valid for `'a`.
-unsafe fn c_str<'a>(s: Fmi2String) -> Option<std::borrow::Cow<'a, str>> {
+pub(crate) unsafe fn c_str<'a>(s: Fmi2String) -> Option<std::borrow::Cow<'a, str>> {
     if s.is_null() {
         return None;
     }
@@ -242,7 +247,7 @@ pub(crate) unsafe fn instantiate(
             logging_on: logging_on != 0,
         };
         match Instance::instantiate(&args, Box::new(logger)) {
-            Ok(instance) => Box::into_raw(Box::new(InstanceBox { tag: INSTANCE_TAG, instance })).cast::<c_void>(),
+            Ok(instance) => into_handle(instance),
             Err(_) => std::ptr::null_mut(),
         }
     }));
@@ -267,13 +272,14 @@ pub(crate) unsafe fn free_instance(c: Fmi2Component) {
 ///
 /// # Safety
 /// As [`call`]; `categories` must point to `n` NUL-terminated strings (or NULL when `n` is 0).
+#[allow(non_snake_case)] // `F`, the FMI function's name, as the other helpers' constant
 pub(crate) unsafe fn set_debug_logging(
+    F: &'static str,
     c: Fmi2Component,
     on: Fmi2Boolean,
     n: usize,
     categories: *const Fmi2String,
 ) -> Fmi2Status {
-    const F: &str = "fmi2SetDebugLogging";
     // SAFETY: forwarded from the caller.
     unsafe {
         call(c, F, |inst| {
@@ -450,8 +456,8 @@ unsafe fn snapshot<'a>(s: Fmi2FMUstate, function: &'static str) -> Result<&'a mu
 /// # Safety
 /// As [`call`]; `state` must be valid for reads and writes of one pointer, and
 /// `*state` NULL or a live FMU state of this library.
-pub(crate) unsafe fn get_fmu_state(c: Fmi2Component, state: *mut Fmi2FMUstate) -> Fmi2Status {
-    const F: &str = "fmi2GetFMUstate";
+#[allow(non_snake_case)] // `F`, the FMI function's name, as the other helpers' constant
+pub(crate) unsafe fn get_fmu_state(F: &'static str, c: Fmi2Component, state: *mut Fmi2FMUstate) -> Fmi2Status {
     // SAFETY: forwarded from the caller.
     unsafe {
         call(c, F, |inst| {
@@ -471,8 +477,8 @@ pub(crate) unsafe fn get_fmu_state(c: Fmi2Component, state: *mut Fmi2FMUstate) -
 ///
 /// # Safety
 /// As [`call`]; `state` as in [`snapshot`].
-pub(crate) unsafe fn set_fmu_state(c: Fmi2Component, state: Fmi2FMUstate) -> Fmi2Status {
-    const F: &str = "fmi2SetFMUstate";
+#[allow(non_snake_case)] // `F`, the FMI function's name, as the other helpers' constant
+pub(crate) unsafe fn set_fmu_state(F: &'static str, c: Fmi2Component, state: Fmi2FMUstate) -> Fmi2Status {
     // SAFETY: forwarded from the caller.
     unsafe { call(c, F, |inst| inst.set_state(&snapshot(state, F)?.core)) }
 }
@@ -481,8 +487,8 @@ pub(crate) unsafe fn set_fmu_state(c: Fmi2Component, state: Fmi2FMUstate) -> Fmi
 ///
 /// # Safety
 /// As [`call`]; `state` must be NULL or valid for reads and writes of one pointer.
-pub(crate) unsafe fn free_fmu_state(c: Fmi2Component, state: *mut Fmi2FMUstate) -> Fmi2Status {
-    const F: &str = "fmi2FreeFMUstate";
+#[allow(non_snake_case)] // `F`, the FMI function's name, as the other helpers' constant
+pub(crate) unsafe fn free_fmu_state(F: &'static str, c: Fmi2Component, state: *mut Fmi2FMUstate) -> Fmi2Status {
     // SAFETY: forwarded from the caller.
     unsafe {
         call(c, F, |_| {
@@ -503,8 +509,13 @@ pub(crate) unsafe fn free_fmu_state(c: Fmi2Component, state: *mut Fmi2FMUstate) 
 ///
 /// # Safety
 /// As [`call`]; `state` as in [`snapshot`]; `size` valid for one write.
-pub(crate) unsafe fn serialized_size(c: Fmi2Component, state: Fmi2FMUstate, size: *mut usize) -> Fmi2Status {
-    const F: &str = "fmi2SerializedFMUstateSize";
+#[allow(non_snake_case)] // `F`, the FMI function's name, as the other helpers' constant
+pub(crate) unsafe fn serialized_size(
+    F: &'static str,
+    c: Fmi2Component,
+    state: Fmi2FMUstate,
+    size: *mut usize,
+) -> Fmi2Status {
     // SAFETY: forwarded from the caller.
     unsafe {
         call(c, F, |_| {
@@ -519,8 +530,14 @@ pub(crate) unsafe fn serialized_size(c: Fmi2Component, state: Fmi2FMUstate, size
 ///
 /// # Safety
 /// As [`call`]; `state` as in [`snapshot`]; `bytes` valid for `size` writes.
-pub(crate) unsafe fn serialize(c: Fmi2Component, state: Fmi2FMUstate, bytes: *mut c_char, size: usize) -> Fmi2Status {
-    const F: &str = "fmi2SerializeFMUstate";
+#[allow(non_snake_case)] // `F`, the FMI function's name, as the other helpers' constant
+pub(crate) unsafe fn serialize(
+    F: &'static str,
+    c: Fmi2Component,
+    state: Fmi2FMUstate,
+    bytes: *mut c_char,
+    size: usize,
+) -> Fmi2Status {
     // SAFETY: forwarded from the caller.
     unsafe {
         call(c, F, |_| {
@@ -535,13 +552,14 @@ pub(crate) unsafe fn serialize(c: Fmi2Component, state: Fmi2FMUstate, bytes: *mu
 ///
 /// # Safety
 /// As [`call`]; `bytes` valid for `size` reads; `state` valid for one write.
+#[allow(non_snake_case)] // `F`, the FMI function's name, as the other helpers' constant
 pub(crate) unsafe fn deserialize(
+    F: &'static str,
     c: Fmi2Component,
     bytes: *const c_char,
     size: usize,
     state: *mut Fmi2FMUstate,
 ) -> Fmi2Status {
-    const F: &str = "fmi2DeSerializeFMUstate";
     // SAFETY: forwarded from the caller.
     unsafe {
         call(c, F, |inst| {

@@ -40,7 +40,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     categories: *const Fmi2String,
 ) -> Fmi2Status {
     // SAFETY: the caller's contract is the helper's.
-    unsafe { boundary::set_debug_logging(c, loggingOn, nCategories, categories) }
+    unsafe { boundary::set_debug_logging("fmi2SetDebugLogging", c, loggingOn, nCategories, categories) }
 }
 
 /// `fmi2Instantiate`: a Model Exchange or Co-Simulation instance, or NULL (reason
@@ -265,7 +265,7 @@ pub unsafe extern "C" fn fmi2SetString(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, FMUstate: *mut Fmi2FMUstate) -> Fmi2Status {
     // SAFETY: the caller's contract is the helper's.
-    unsafe { boundary::get_fmu_state(c, FMUstate) }
+    unsafe { boundary::get_fmu_state("fmi2GetFMUstate", c, FMUstate) }
 }
 
 /// `fmi2SetFMUstate`.
@@ -275,7 +275,7 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, FMUstate: *mut Fmi2FM
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, FMUstate: Fmi2FMUstate) -> Fmi2Status {
     // SAFETY: the caller's contract is the helper's.
-    unsafe { boundary::set_fmu_state(c, FMUstate) }
+    unsafe { boundary::set_fmu_state("fmi2SetFMUstate", c, FMUstate) }
 }
 
 /// `fmi2FreeFMUstate`: frees `*FMUstate` and sets it to NULL (NULL is fine).
@@ -285,7 +285,7 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, FMUstate: Fmi2FMUstat
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, FMUstate: *mut Fmi2FMUstate) -> Fmi2Status {
     // SAFETY: the caller's contract is the helper's.
-    unsafe { boundary::free_fmu_state(c, FMUstate) }
+    unsafe { boundary::free_fmu_state("fmi2FreeFMUstate", c, FMUstate) }
 }
 
 /// `fmi2SerializedFMUstateSize`.
@@ -299,7 +299,7 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     size: *mut usize,
 ) -> Fmi2Status {
     // SAFETY: the caller's contract is the helper's.
-    unsafe { boundary::serialized_size(c, FMUstate, size) }
+    unsafe { boundary::serialized_size("fmi2SerializedFMUstateSize", c, FMUstate, size) }
 }
 
 /// `fmi2SerializeFMUstate`.
@@ -314,7 +314,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     size: usize,
 ) -> Fmi2Status {
     // SAFETY: the caller's contract is the helper's.
-    unsafe { boundary::serialize(c, FMUstate, serializedState, size) }
+    unsafe { boundary::serialize("fmi2SerializeFMUstate", c, FMUstate, serializedState, size) }
 }
 
 /// `fmi2DeSerializeFMUstate`: bytes this FMU did not write give fmi2Error.
@@ -329,7 +329,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     FMUstate: *mut Fmi2FMUstate,
 ) -> Fmi2Status {
     // SAFETY: the caller's contract is the helper's.
-    unsafe { boundary::deserialize(c, serializedState, size, FMUstate) }
+    unsafe { boundary::deserialize("fmi2DeSerializeFMUstate", c, serializedState, size, FMUstate) }
 }
 
 /// `fmi2GetDirectionalDerivative`: exact, by the model's dual numbers, for the

@@ -19,12 +19,14 @@
 
 mod core_state;
 mod derivatives;
+mod fmi3_calls;
 mod logging;
 mod model_exchange;
 mod stepping;
 mod values;
 
 pub use core_state::{Core, Interface, Mode};
+pub use fmi3_calls::StepOutcome;
 pub use logging::{Category, Logger};
 pub use model_exchange::EventInfo;
 pub use stepping::DEFAULT_TOLERANCE;
@@ -70,29 +72,70 @@ impl Instance {
     /// [`FmiError::Instantiate`] for an empty name, another fmuType or GUID, or
     /// a parameter file in the resources that cannot be used.
     pub fn instantiate(args: &InstantiateArgs<'_>, logger: Box<dyn Logger>) -> Result<Instance, FmiError> {
+        let Some(interface) = Interface::from_fmu_type(args.fmu_type) else {
+            let e = FmiError::Instantiate {
+                reason: format!("fmuType {} is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)", args.fmu_type),
+            };
+            if !args.name.is_empty() {
+                logger.log(args.name, Status::Error, Category::Error, &format!("fmi2Instantiate: {e}"));
+                return Err(e);
+            }
+            let e = FmiError::Instantiate { reason: "instanceName is empty".into() };
+            logger.log(args.name, Status::Error, Category::Error, &format!("fmi2Instantiate: {e}"));
+            return Err(e);
+        };
+        let loaded = resources::load_parameters(args.resource_location);
+        Self::create("fmi2Instantiate", args.name, interface, args.guid, "fmuGUID", loaded, args.logging_on, logger)
+    }
+
+    /// Creates an instance for FMI 3.0's fmi3InstantiateModelExchange / fmi3InstantiateCoSimulation
+    /// (`function`), or logs why not and returns the reason. `token` is the instantiationToken,
+    /// `resource_path` the native path of the FMU's resources folder (FMI 3.0 §2.3.1), if given.
+    ///
+    /// # Errors
+    /// [`FmiError::Instantiate`] for an empty name, another instantiationToken, or a parameter file
+    /// in the resources that cannot be used.
+    pub fn instantiate_fmi3(
+        function: &'static str,
+        name: &str,
+        interface: Interface,
+        token: &str,
+        resource_path: Option<&str>,
+        logging_on: bool,
+        logger: Box<dyn Logger>,
+    ) -> Result<Instance, FmiError> {
+        let loaded = resources::load_parameters_from_dir(resource_path);
+        Self::create(function, name, interface, token, "instantiationToken", loaded, logging_on, logger)
+    }
+
+    /// The checks and the construction both FMI versions' instantiation functions share.
+    #[allow(clippy::too_many_arguments)]
+    fn create(
+        function: &'static str,
+        name: &str,
+        interface: Interface,
+        guid: &str,
+        guid_argument: &str,
+        loaded: Result<(Defaults, ParameterSource), String>,
+        logging_on: bool,
+        logger: Box<dyn Logger>,
+    ) -> Result<Instance, FmiError> {
         let fail = |reason: String| {
             let e = FmiError::Instantiate { reason };
-            logger.log(args.name, Status::Error, Category::Error, &format!("fmi2Instantiate: {e}"));
+            logger.log(name, Status::Error, Category::Error, &format!("{function}: {e}"));
             Err(e)
         };
-        if args.name.is_empty() {
+        if name.is_empty() {
             return fail("instanceName is empty".into());
         }
-        let Some(interface) = Interface::from_fmu_type(args.fmu_type) else {
-            return fail(format!(
-                "fmuType {} is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)",
-                args.fmu_type
-            ));
-        };
-        let Some(guid_drive) = crate::guid::drive_of_guid(args.guid) else {
+        let Some(guid_drive) = crate::guid::drive_of_guid(guid) else {
             let own = crate::guid();
             return fail(format!(
-                "fmuGUID {} is not a GUID of this FMU's interface (they begin {}, as {own} does)",
-                args.guid,
+                "{guid_argument} {guid} is not a GUID of this FMU's interface (they begin {}, as {own} does)",
                 &own[..19]
             ));
         };
-        let (defaults, source) = match resources::load_parameters(args.resource_location) {
+        let (defaults, source) = match loaded {
             Ok(v) => v,
             Err(reason) => return fail(format!("bad parameter file: {reason}")),
         };
@@ -100,9 +143,8 @@ impl Instance {
         if guid_drive != kind {
             let own = crate::guid::guid_of(kind);
             return fail(format!(
-                "fmuGUID {} is the GUID of a {guid_drive}-drive FMU, but the parameters ({}) give a {kind} drive, \
+                "{guid_argument} {guid} is the GUID of a {guid_drive}-drive FMU, but the parameters ({}) give a {kind} drive, \
                  whose GUIDs begin {}",
-                args.guid,
                 match &source {
                     ParameterSource::File(path) => path.display().to_string(),
                     ParameterSource::Defaults(why) => why.clone(),
@@ -111,9 +153,9 @@ impl Instance {
             ));
         }
         let inst = Instance {
-            name: args.name.to_string(),
+            name: name.to_string(),
             logger,
-            logging_on: args.logging_on,
+            logging_on,
             categories: u8::MAX,
             defaults,
             interface,
