@@ -1,11 +1,12 @@
 //! Benchmarks of the FMU through its C functions (called directly, as an
-//! importer would after dlopen): one 1 ms fmi2DoStep, and the paper's whole
-//! 3 s experiment with 1 ms communication steps at the default tolerance.
+//! importer would after dlopen): one 1 ms fmi2DoStep, one 1 ms fmi3DoStep, and the
+//! paper's whole 3 s experiment with 1 ms communication steps at the default tolerance.
 
 #![allow(missing_docs)] // criterion_group! generates an undocumented function.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use furuta_fmu::fmi2_c::{self, Fmi2CallbackFunctions, Fmi2Component};
+use furuta_fmu::fmi3_c::{self, Fmi3Instance};
 use std::hint::black_box;
 
 const CALLBACKS: Fmi2CallbackFunctions = Fmi2CallbackFunctions {
@@ -61,6 +62,54 @@ fn benches(cr: &mut Criterion) {
     });
     // SAFETY: c is live and not used afterwards.
     unsafe { fmi2_c::fmi2FreeInstance(c) };
+
+    // The same step through FMI 3.0, with its out-arguments.
+    let guid3 = guid.clone();
+    // SAFETY: the standard FMI 3.0 call sequence with valid arguments.
+    let c3: Fmi3Instance = unsafe {
+        let c = fmi3_c::fmi3InstantiateCoSimulation(
+            c"bench3".as_ptr(),
+            guid3.as_ptr(),
+            std::ptr::null(),
+            false,
+            false,
+            false,
+            false,
+            std::ptr::null(),
+            0,
+            std::ptr::null_mut(),
+            None,
+            None,
+        );
+        assert!(!c.is_null());
+        assert_eq!(fmi3_c::fmi3EnterInitializationMode(c, false, 0.0, 0.0, false, 0.0), 0);
+        assert_eq!(fmi3_c::fmi3ExitInitializationMode(c), 0);
+        c
+    };
+    let (mut event, mut terminate, mut early, mut last) = (false, false, false, 0.0);
+    let mut k = 0u64;
+    // SAFETY: live instance, valid buffers.
+    unsafe {
+        assert_eq!(fmi3_c::fmi3SetFloat64(c3, tau.as_ptr(), 1, [0.17].as_ptr(), 1), 0);
+        while k < 200 {
+            let s = fmi3_c::fmi3DoStep(c3, k as f64 * h, h, true, &mut event, &mut terminate, &mut early, &mut last);
+            assert_eq!(s, 0);
+            k += 1;
+        }
+        assert_eq!(fmi3_c::fmi3SetFloat64(c3, tau.as_ptr(), 1, [0.0].as_ptr(), 1), 0);
+    }
+    cr.bench_function("fmi3DoStep 1 ms", |b| {
+        b.iter(|| {
+            // SAFETY: live instance and out-pointers; the time follows the instance's.
+            let s = unsafe {
+                fmi3_c::fmi3DoStep(c3, k as f64 * h, h, true, &mut event, &mut terminate, &mut early, &mut last)
+            };
+            k += 1;
+            black_box(s)
+        })
+    });
+    // SAFETY: c3 is live and not used afterwards.
+    unsafe { fmi3_c::fmi3FreeInstance(c3) };
 
     cr.bench_function("paper experiment 3 s, 3000 steps of 1 ms", |b| {
         b.iter(|| {

@@ -11,6 +11,7 @@ mod support;
 
 mod bad_input;
 mod drive;
+mod fmi3;
 mod fuzz;
 mod instantiate;
 mod lifecycle;
