@@ -12,6 +12,7 @@ mod support;
 mod bad_input;
 mod drive;
 mod fmi3;
+mod fmi3_fuzz;
 mod fmi3_misuse;
 mod fuzz;
 mod instantiate;

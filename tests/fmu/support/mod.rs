@@ -5,6 +5,7 @@
 #![allow(dead_code)] // each test binary uses part of the helpers
 
 pub mod fmi3;
+pub mod fmi3_fuzz;
 pub mod fmi3_misuse;
 pub mod fmu;
 pub mod fuzz_ops;
