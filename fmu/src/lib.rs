@@ -1,18 +1,20 @@
-//! The Furuta pendulum as an FMI 2.0 Co-Simulation and Model Exchange FMU.
+//! The Furuta pendulum as an FMI 2.0 and FMI 3.0 Co-Simulation and Model Exchange FMU.
 //!
 //! Built as a `cdylib`, this crate is the FMU's binary: the 44 functions of
-//! FMI 2.0's common, Co-Simulation and Model Exchange interfaces ([`fmi2_c`])
-//! over the model of `furuta-model`, with exact directional derivatives from
+//! FMI 2.0's common, Co-Simulation and Model Exchange interfaces ([`fmi2_c`]) and the
+//! 75 functions of FMI 3.0 ([`fmi3_c`]), from the same library, over the model of
+//! `furuta-model`, with exact directional (and, in FMI 3.0, adjoint) derivatives from
 //! the model run in dual numbers. As an `rlib` it gives the packer (the `furuta-fmu-pack`
-//! crate, which writes modelDescription.xml and the .fmu archive) the variable
-//! table ([`variables()`]) and the GUID ([`guid_for`], whose structural part the binary
-//! checks with [`structure_matches`]), so the XML and the binary cannot disagree.
+//! crate, which writes modelDescription.xml and the .fmu archive of either version) the
+//! variable table ([`variables()`]) and the GUID ([`guid_for`], whose structural part the
+//! binary checks with [`structure_matches`]; FMI 3.0's instantiationToken is the same GUID),
+//! so the XML and the binary cannot disagree.
 //!
-//! The layers: the FMI 2.0 front end (`fmi2`: the C types, the exports one
+//! The layers: the FMI front ends (`fmi2` and `fmi3`: the C types, the exports one
 //! line each, and the boundary that null-checks, builds slices, catches
-//! panics and maps `Result` to `fmi2Status`) → `instance` (the safe state
-//! machine: core state, logging, value access, stepping) → the model. There
-//! is no global state: every instance owns everything it uses, so instances
+//! panics and maps `Result` to the status, shared by both versions) → `instance` (the
+//! safe, version-free state machine: core state, logging, value access, stepping) → the
+//! model. There is no global state: every instance owns everything it uses, so instances
 //! may run on different threads at once.
 
 #![warn(clippy::unwrap_used, clippy::expect_used)]

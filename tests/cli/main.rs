@@ -12,6 +12,7 @@ mod drive;
 mod error_names;
 mod examples_run;
 mod fmu_drive;
+mod fmu_fmi3;
 mod fmu_installed;
 mod ident_malformed;
 mod ident_robust;

@@ -1,6 +1,7 @@
 //! valgrind memcheck of the FMU driven through its C ABI: the paper's
 //! experiment, the misuse catalogue (at a lighter scale: fewer cycles, no
-//! million-step integrations) and the fuzz seeds, in a child process of this
+//! million-step integrations) and the fuzz seeds, through the FMI 2.0 and the
+//! FMI 3.0 functions, in a child process of this
 //! test executable run under `valgrind --leak-check=full --error-exitcode=1`.
 //! No invalid read or write, no use of uninitialised memory, no leak.
 //!
@@ -9,7 +10,7 @@
 
 #![allow(clippy::unwrap_used)] // a test fails loudly on purpose
 
-use crate::support::{fmu, fuzz_ops, misuse};
+use crate::support::{fmi3, fmi3_fuzz, fmi3_misuse, fmu, fuzz_ops, misuse};
 use std::process::Command;
 
 /// Set for the child process that valgrind runs.
@@ -114,5 +115,47 @@ fn driver() {
         fuzz_ops::run_state(s);
     }
     println!("driver: {cases} misuse cases, {} fuzz seeds", 2 * seeds.len());
+    fmi3_driver();
     println!("driver: done");
+}
+
+/// The FMI 3.0 part of [`driver`]: the paper's experiment in Co-Simulation, a Model Exchange
+/// run with directional and adjoint derivatives and FMU states, the FMI 3.0 misuse catalogue
+/// and its fuzz seeds.
+fn fmi3_driver() {
+    let inst = fmi3::Instance3::initialized(fmi3::Kind::CoSimulation, Some(3.0));
+    let (rows, _) = fmi3::paper_experiment3(&inst);
+    let (_, x_ref) = fmu::REFERENCE[4];
+    assert!((rows[4].1[0] - x_ref[0]).abs() < 1e-6, "the paper's experiment through FMI 3.0 under valgrind");
+    let bytes = inst.serialized();
+    assert_eq!(inst.restore(&bytes), fmu::OK);
+    drop(inst);
+    let me = fmi3::Instance3::continuous_time();
+    for k in 0..100 {
+        assert_eq!(me.set_time(f64::from(k) * 1e-3), fmu::OK);
+        assert_eq!(me.derivatives().0, fmu::OK);
+        assert_eq!(me.completed_integrator_step().0, fmu::OK);
+    }
+    assert_eq!(me.directional(&["der(omega1)"], &["theta1", "tau"], &[1.0, 0.5]).0, fmu::OK);
+    assert_eq!(me.adjoint(&["der(omega1)", "energy"], &["theta1", "tau"], &[1.0, 0.5]).0, fmu::OK);
+    drop(me);
+    println!("driver: FMI 3.0 paper experiment, 3000 steps; Model Exchange, 100 evaluations");
+    let mut cases = 0;
+    for (group, run) in [
+        ("state table", fmi3_misuse::state_table as fn() -> usize),
+        ("after fmi3Error", fmi3_misuse::after_error),
+        ("NULL and foreign pointers", fmi3_misuse::null_arguments),
+        ("bad values and lengths", fmi3_misuse::bad_values),
+        ("fmi3Instantiate arguments", fmi3_misuse::instantiate_arguments),
+    ] {
+        let n = run();
+        println!("driver: FMI 3.0 {group}: {n} cases");
+        cases += n;
+    }
+    fmi3_misuse::instantiate_free_cycles(misuse::Scale::LIGHT.cycles as usize);
+    let seeds = fmi3_fuzz::seeds3();
+    for s in &seeds {
+        fmi3_fuzz::run_calls3(s);
+    }
+    println!("driver: {cases} FMI 3.0 misuse cases, {} fmi3 fuzz seeds", seeds.len());
 }

@@ -265,6 +265,43 @@ mod tests {
     }
 
     #[test]
+    fn an_fmi3_archive_has_the_fmi3_layout_and_description() {
+        let so = b"\x7fELF fake with fmi2Instantiate fmi2DoStep fmi3InstantiateCoSimulation fmi3DoStep";
+        let defaults = Defaults::table1();
+        let bytes = pack_library_version(so, "fake", &defaults, FmiVersion::V3).unwrap();
+        let mut zip = zip::ZipArchive::new(Cursor::new(bytes)).unwrap();
+        let mut names: Vec<_> = zip.file_names().map(str::to_string).collect();
+        names.sort();
+        assert_eq!(
+            names,
+            [
+                "binaries/x86_64-linux/Furuta.so",
+                "documentation/index.html",
+                "modelDescription.xml",
+                "resources/parameters.toml"
+            ]
+        );
+        let mut xml = String::new();
+        zip.by_name("modelDescription.xml").unwrap().read_to_string(&mut xml).unwrap();
+        assert_eq!(xml, crate::model_description_fmi3(defaults));
+        // A library of FMI 2.0 only is not packed as an FMI 3.0 FMU.
+        let old = pack_library_version(b"\x7fELF fmi2Instantiate fmi2DoStep", "old.so", &defaults, FmiVersion::V3);
+        let e = old.unwrap_err();
+        assert!(
+            e.to_string().contains("old.so") && e.to_string().contains("fmi3InstantiateCoSimulation/fmi3DoStep"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn versions_read_from_their_major_number() {
+        assert_eq!(FmiVersion::from_major("2"), Some(FmiVersion::V2));
+        assert_eq!(FmiVersion::from_major("3"), Some(FmiVersion::V3));
+        assert_eq!(FmiVersion::from_major("3.0"), None);
+        assert_eq!(FmiVersion::default(), FmiVersion::V2);
+    }
+
+    #[test]
     fn bad_inputs_are_refused() {
         let dir = tempfile::tempdir().unwrap();
         let missing = dir.path().join("nope.so");

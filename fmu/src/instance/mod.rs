@@ -1,8 +1,12 @@
-//! One FMU instance: the FMI 2.0 Co-Simulation and Model Exchange state machines over the model.
+//! One FMU instance: the Co-Simulation and Model Exchange state machines over the model,
+//! for both FMI versions.
 //!
-//! Safe code only. The FMI 2.0 front end ([`crate::fmi2`]) turns pointers into
-//! slices and calls the methods here; every method returns
-//! `Result<_, FmiError>` and the boundary maps that to an `fmi2Status`.
+//! Safe code only. The FMI 2.0 and FMI 3.0 front ends ([`crate::fmi2`], [`crate::fmi3`])
+//! turn pointers into slices and call the methods here; every method returns
+//! `Result<_, FmiError>` and the boundary maps that to an `fmi2Status` / `fmi3Status`
+//! (the same codes). FMI 3.0's step mode is [`Mode::StepComplete`]; the calls FMI 3.0
+//! shapes otherwise (initialization with the experiment, the step's out-arguments, the
+//! adjoint derivative) are in `fmi3_calls`.
 //!
 //! Error policy: a call rejected for its arguments or the mode (fmi2Error)
 //! changes nothing, so the instance stays usable; a step whose integration

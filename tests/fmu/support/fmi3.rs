@@ -96,7 +96,8 @@ pub const FUNCTIONS: [&str; 75] = [
 
 /// The FMI 3.0 functions the tests call, resolved by name.
 pub struct Api3 {
-    _lib: Library,
+    /// The loaded library (`None` when the functions are the ones linked into this executable).
+    _lib: Option<Library>,
     pub get_version: unsafe extern "C" fn() -> *const c_char,
     pub set_debug_logging: unsafe extern "C" fn(Inst, bool, usize, *const *const c_char) -> c_int,
     pub instantiate_me: unsafe extern "C" fn(
@@ -252,9 +253,78 @@ pub fn api3() -> &'static Api3 {
             get_output_derivatives: f!("fmi3GetOutputDerivatives"),
             do_step: f!("fmi3DoStep"),
             activate_model_partition: f!("fmi3ActivateModelPartition"),
-            _lib: lib,
+            _lib: Some(lib),
         }
     })
+}
+
+/// Makes [`api3`] use the fmi3 functions of the `furuta-fmu` crate linked into this executable
+/// instead of loading the library (for a coverage-guided fuzzer). Returns `false` if [`api3`]
+/// was already initialised with the loaded library.
+pub fn use_linked_api3() -> bool {
+    use furuta_fmu::fmi3_c as f;
+    // SAFETY: the callbacks' types differ only in the parameters of a function pointer the
+    // FMU never calls (intermediateUpdate, the Scheduled Execution callbacks); the ABI is the same.
+    let (instantiate_cs, instantiate_se) = unsafe {
+        (
+            std::mem::transmute::<*const (), _>(f::fmi3InstantiateCoSimulation as *const ()),
+            std::mem::transmute::<*const (), _>(f::fmi3InstantiateScheduledExecution as *const ()),
+        )
+    };
+    let linked = Api3 {
+        _lib: None,
+        get_version: f::fmi3GetVersion,
+        set_debug_logging: f::fmi3SetDebugLogging,
+        instantiate_me: f::fmi3InstantiateModelExchange,
+        instantiate_cs,
+        instantiate_se,
+        free_instance: f::fmi3FreeInstance,
+        enter_initialization_mode: f::fmi3EnterInitializationMode,
+        exit_initialization_mode: f::fmi3ExitInitializationMode,
+        enter_event_mode: f::fmi3EnterEventMode,
+        terminate: f::fmi3Terminate,
+        reset: f::fmi3Reset,
+        get_float64: f::fmi3GetFloat64,
+        set_float64: f::fmi3SetFloat64,
+        get_int32: f::fmi3GetInt32,
+        set_int32: f::fmi3SetInt32,
+        get_boolean: f::fmi3GetBoolean,
+        set_boolean: f::fmi3SetBoolean,
+        get_float32: f::fmi3GetFloat32,
+        set_uint64: f::fmi3SetUInt64,
+        get_string: f::fmi3GetString,
+        get_binary: f::fmi3GetBinary,
+        get_clock: f::fmi3GetClock,
+        get_number_of_variable_dependencies: f::fmi3GetNumberOfVariableDependencies,
+        get_fmu_state: f::fmi3GetFMUState,
+        set_fmu_state: f::fmi3SetFMUState,
+        free_fmu_state: f::fmi3FreeFMUState,
+        serialized_size: f::fmi3SerializedFMUStateSize,
+        serialize: f::fmi3SerializeFMUState,
+        deserialize: f::fmi3DeserializeFMUState,
+        get_directional_derivative: f::fmi3GetDirectionalDerivative,
+        get_adjoint_derivative: f::fmi3GetAdjointDerivative,
+        enter_configuration_mode: f::fmi3EnterConfigurationMode,
+        exit_configuration_mode: f::fmi3ExitConfigurationMode,
+        get_interval_decimal: f::fmi3GetIntervalDecimal,
+        evaluate_discrete_states: f::fmi3EvaluateDiscreteStates,
+        update_discrete_states: f::fmi3UpdateDiscreteStates,
+        enter_continuous_time_mode: f::fmi3EnterContinuousTimeMode,
+        completed_integrator_step: f::fmi3CompletedIntegratorStep,
+        set_time: f::fmi3SetTime,
+        set_continuous_states: f::fmi3SetContinuousStates,
+        get_continuous_state_derivatives: f::fmi3GetContinuousStateDerivatives,
+        get_event_indicators: f::fmi3GetEventIndicators,
+        get_continuous_states: f::fmi3GetContinuousStates,
+        get_nominals_of_continuous_states: f::fmi3GetNominalsOfContinuousStates,
+        get_number_of_event_indicators: f::fmi3GetNumberOfEventIndicators,
+        get_number_of_continuous_states: f::fmi3GetNumberOfContinuousStates,
+        enter_step_mode: f::fmi3EnterStepMode,
+        get_output_derivatives: f::fmi3GetOutputDerivatives,
+        do_step: f::fmi3DoStep,
+        activate_model_partition: f::fmi3ActivateModelPartition,
+    };
+    API3.set(linked).is_ok()
 }
 
 /// One logged message.

@@ -571,9 +571,8 @@ pub fn null_arguments() -> usize {
             assert_eq!((call.call)(&fake), ERROR, "{} with instance {c:?}", call.name);
             cases += 1;
         }
-        // SAFETY: `fake` holds no live instance; fmi3FreeInstance refuses NULL and foreign pointers.
-        unsafe { (a.free_instance)(c) };
-        std::mem::forget(fake);
+        // Dropping `fake` calls fmi3FreeInstance, which refuses NULL and foreign pointers.
+        drop(fake);
         cases += 1;
     }
     assert!(other.iter().all(|&w| w == 0x5a5a_5a5a_5a5a_5a5a), "a foreign buffer was written");
