@@ -109,7 +109,7 @@ fn model_exchange_derivatives_are_fmi2s() {
         assert_eq!((m.enter_continuous_time_mode)(inst2.c), OK);
     }
     let inst3 = Instance3::continuous_time();
-    let mut rng = crate::support::Rng(0x5eed_f3);
+    let mut rng = crate::support::Rng(0x005e_edf3);
     for case in 0..200 {
         let mut x = [0.0; 4];
         for v in &mut x {

@@ -94,6 +94,36 @@ pub const FUNCTIONS: [&str; 75] = [
     "fmi3ActivateModelPartition",
 ];
 
+/// `fmi3InstantiateCoSimulation` (the intermediate-update callback, never set here, as `fn()`).
+pub type InstantiateCs = unsafe extern "C" fn(
+    *const c_char,
+    *const c_char,
+    *const c_char,
+    bool,
+    bool,
+    bool,
+    bool,
+    Vr,
+    usize,
+    *mut c_void,
+    Option<Log3Fn>,
+    Option<unsafe extern "C" fn()>,
+) -> Inst;
+
+/// `fmi3InstantiateScheduledExecution`.
+pub type InstantiateSe = unsafe extern "C" fn(
+    *const c_char,
+    *const c_char,
+    *const c_char,
+    bool,
+    bool,
+    *mut c_void,
+    Option<Log3Fn>,
+    Option<unsafe extern "C" fn(*mut c_void)>,
+    Option<unsafe extern "C" fn()>,
+    Option<unsafe extern "C" fn()>,
+) -> Inst;
+
 /// The FMI 3.0 functions the tests call, resolved by name.
 pub struct Api3 {
     /// The loaded library (`None` when the functions are the ones linked into this executable).
@@ -109,34 +139,8 @@ pub struct Api3 {
         *mut c_void,
         Option<Log3Fn>,
     ) -> Inst,
-    #[allow(clippy::type_complexity)]
-    pub instantiate_cs: unsafe extern "C" fn(
-        *const c_char,
-        *const c_char,
-        *const c_char,
-        bool,
-        bool,
-        bool,
-        bool,
-        Vr,
-        usize,
-        *mut c_void,
-        Option<Log3Fn>,
-        Option<unsafe extern "C" fn()>,
-    ) -> Inst,
-    #[allow(clippy::type_complexity)]
-    pub instantiate_se: unsafe extern "C" fn(
-        *const c_char,
-        *const c_char,
-        *const c_char,
-        bool,
-        bool,
-        *mut c_void,
-        Option<Log3Fn>,
-        Option<unsafe extern "C" fn(*mut c_void)>,
-        Option<unsafe extern "C" fn()>,
-        Option<unsafe extern "C" fn()>,
-    ) -> Inst,
+    pub instantiate_cs: InstantiateCs,
+    pub instantiate_se: InstantiateSe,
     pub free_instance: unsafe extern "C" fn(Inst),
     pub enter_initialization_mode: unsafe extern "C" fn(Inst, bool, f64, f64, bool, f64) -> c_int,
     pub exit_initialization_mode: unsafe extern "C" fn(Inst) -> c_int,
@@ -267,8 +271,8 @@ pub fn use_linked_api3() -> bool {
     // FMU never calls (intermediateUpdate, the Scheduled Execution callbacks); the ABI is the same.
     let (instantiate_cs, instantiate_se) = unsafe {
         (
-            std::mem::transmute::<*const (), _>(f::fmi3InstantiateCoSimulation as *const ()),
-            std::mem::transmute::<*const (), _>(f::fmi3InstantiateScheduledExecution as *const ()),
+            std::mem::transmute::<*const (), InstantiateCs>(f::fmi3InstantiateCoSimulation as *const ()),
+            std::mem::transmute::<*const (), InstantiateSe>(f::fmi3InstantiateScheduledExecution as *const ()),
         )
     };
     let linked = Api3 {
