@@ -71,12 +71,20 @@ fn a_failed_step_reports_its_start_and_asks_to_terminate() {
     assert_eq!(inst.terminate(), OK);
 }
 
+/// `fmi2EventInfo`: five fmi2Booleans and the next event time.
+#[repr(C)]
+#[derive(Default)]
+struct EventInfo2 {
+    flags: [c_int; 5],
+    next_event_time: f64,
+}
+
 /// fmi2GetDerivatives of an FMI 2.0 Model Exchange instance, loaded beside the fmi3 functions.
 struct Me2 {
     _lib: Library,
     set_continuous_states: unsafe extern "C" fn(*mut c_void, *const f64, usize) -> c_int,
     get_derivatives: unsafe extern "C" fn(*mut c_void, *mut f64, usize) -> c_int,
-    new_discrete_states: unsafe extern "C" fn(*mut c_void, *mut [c_int; 6]) -> c_int,
+    new_discrete_states: unsafe extern "C" fn(*mut c_void, *mut EventInfo2) -> c_int,
     enter_continuous_time_mode: unsafe extern "C" fn(*mut c_void) -> c_int,
 }
 
@@ -102,10 +110,11 @@ fn model_exchange_derivatives_are_fmi2s() {
     assert_eq!(inst2.setup(None, 0.0, None), OK);
     assert_eq!(inst2.enter_init(), OK);
     assert_eq!(inst2.exit_init(), OK);
-    let mut info = [0; 6];
-    // SAFETY: live instance; fmi2EventInfo is five fmi2Booleans and a double (48 bytes with padding).
+    let mut info = EventInfo2::default();
+    // SAFETY: live instance; `info` is laid out as fmi2EventInfo.
     unsafe {
         assert_eq!((m.new_discrete_states)(inst2.c, &mut info), OK);
+        assert_eq!((info.flags, info.next_event_time), ([0; 5], 0.0));
         assert_eq!((m.enter_continuous_time_mode)(inst2.c), OK);
     }
     let inst3 = Instance3::continuous_time();
