@@ -5,6 +5,9 @@
 //! the `Result<(), FmiError>` into an `fmi2Status` and logs the error — the one
 //! place where that happens. A panic is caught, logged, makes the instance
 //! `Fatal` and returns fmi2Fatal; it never unwinds into the importer.
+//!
+//! The FMI 3.0 front end ([`crate::fmi3`]) calls the same helpers with its functions'
+//! names: its handles are the same boxes, and its status codes those of FMI 2.0.
 
 use super::types::{
     Fmi2Boolean, Fmi2CallbackFunctions, Fmi2CallbackLogger, Fmi2Component, Fmi2ComponentEnvironment, Fmi2FMUstate,
