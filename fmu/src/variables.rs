@@ -95,12 +95,12 @@ fmi_names!(Initial { Exact => "exact", Calculated => "calculated" });
 pub enum Slot {
     /// Simulation time t \[s\].
     Time,
-    /// The input u: the motor torque τ [N·m] of the torque FMU, the current command [A] of a
-    /// current-drive FMU, the voltage [V] of a voltage-drive FMU.
+    /// The input u: the motor torque τ [N·m] of the torque FMU, the current command \[A\] of a
+    /// current-drive FMU, the voltage \[V\] of a voltage-drive FMU.
     Tau,
     /// Drive parameter (km, Rm, i_max, v_max) of a drive FMU.
     DriveParameter(DriveParameterId),
-    /// Motor current i [A] of a drive FMU (an output).
+    /// Motor current i \[A\] of a drive FMU (an output).
     Current,
     /// Torque τ [N·m] the drive puts on the arm (an output of a drive FMU).
     Torque,
