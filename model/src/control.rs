@@ -142,10 +142,18 @@ impl Lqr {
 }
 
 /// The parameters the LQR is designed with: `p` without its Coulomb friction (fc0 = fc1 = 0),
-/// the viscous friction kept. The smooth Coulomb law fc·tanh(θ̇/eps) has the slope fc/eps at
-/// rest, a damping (0.3 N·m·s/rad for fc = 3 mN·m, eps = 0.01 rad/s) that holds only while
-/// |θ̇| < eps; a gain designed on it counts on damping that a moving arm does not have and
-/// loses the pendulum it catches from a swing.
+/// the viscous friction (b0, b1 [N·m·s/rad]) kept.
+///
+/// The smooth Coulomb law fc·tanh(θ̇/eps) has the slope fc/eps at rest, so the linearisation
+/// at upright with it sees a damping fc/eps [N·m·s/rad] (0.3 N·m·s/rad for fc0 = 3 mN·m,
+/// eps = 0.01 rad/s, 750 times b0 = 4e-4) that holds only while |θ̇| < eps [rad/s]; eps is the
+/// law's regularisation, not a property of the rig (Coulomb friction proper has no slope at
+/// rest), so that damping is an artefact. Beyond eps the law is a bounded torque ±fc [N·m]
+/// with no slope at all. A gain designed on the slope counts on damping that a moving arm
+/// does not have and loses the pendulum it catches from a swing (the test
+/// `a_gain_designed_on_the_coulomb_slope_loses_the_catch` shows it); designed without it,
+/// the gain sees the Coulomb torque as a bounded disturbance that the loop rejects (at rest
+/// it can hold the arm a little off θ0 = 0, where |K e| < fc0).
 pub fn design_parameters(p: &Parameters) -> Parameters {
     Parameters { fc0: 0.0, fc1: 0.0, ..*p }
 }
@@ -686,5 +694,34 @@ mod tests {
         assert!(run.balancing[tr.t.len() - 1]);
         assert!(tr.tau.iter().all(|tau| tau.abs() <= 0.2));
         assert!(tr.tau[0] != 0.0, "from exact rest the law starts the pendulum itself");
+    }
+    /// Why the design drops the Coulomb friction: the gain designed on the linearisation
+    /// with the tanh law's slope fc/eps at rest (a damping the moving rig does not have)
+    /// loses the pendulum the swing-up hands over, where the gain of [`design_parameters`]
+    /// catches it.
+    #[test]
+    fn a_gain_designed_on_the_coulomb_slope_loses_the_catch() {
+        let p = with_friction();
+        let w = LqrWeights::default();
+        let h = 1e-3;
+        let (ad, bd) = Linearization::upright(&p).discretize(h);
+        let q = StateMatrix::from_diagonal(&SVector::from(w.q));
+        let r = SMatrix::<f64, N_INPUTS, N_INPUTS>::from_element(w.r);
+        let pm = dare(&ad, &bd, &q, &r).unwrap();
+        let gain = (r + bd.transpose() * pm * bd).try_inverse().unwrap() * bd.transpose() * pm * ad;
+        let on_slope = Lqr { weights: w, period: h, ad, bd, p: pm, k: core::array::from_fn(|j| gain[(0, j)]) };
+        let designed = Lqr::design(&p, &w, h).unwrap();
+        assert!(on_slope.closed_loop_spectral_radius() < 1.0, "stable on its own linear model");
+        let x0 = [0.0, 0.0, core::f64::consts::PI, 0.0];
+        let upright_at_end = |lqr: Lqr| {
+            let mut c = SwingUp::new(&p, SwingUpSettings::for_rig(&p, 0.2), lqr).unwrap();
+            let run = simulate_closed_loop(&p, &mut c, x0, 14.0, 1e-3, h, Tolerances::default()).unwrap();
+            wrap_angle(run.trajectory.x.last().unwrap()[THETA1]).abs() < 0.1
+        };
+        assert!(upright_at_end(designed), "the design without the Coulomb slope catches the pendulum");
+        assert!(
+            !upright_at_end(on_slope),
+            "the design on the Coulomb slope catches it too ([`design_parameters`]' reason no longer holds)"
+        );
     }
 }
