@@ -119,7 +119,7 @@ impl Lqr {
         let lqr = Lqr { weights: *weights, period, ad, bd, p: pm, k };
         if lqr.closed_loop_spectral_radius() >= 1.0 {
             return Err(ModelError::InvalidSetting {
-                name: "Q",
+                name: "LQR",
                 value: lqr.closed_loop_spectral_radius(),
                 reason: "the Riccati solution does not stabilise the sampled plant (spectral radius of Ad − Bd K)",
             });
