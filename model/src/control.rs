@@ -460,6 +460,10 @@ pub fn simulate_closed_loop(
     };
     let mut dp = DormandPrince::new(tol);
     let mut run = ClosedLoopRun::default();
+    run.trajectory.t.reserve(n + 1);
+    run.trajectory.tau.reserve(n + 1);
+    run.trajectory.x.reserve(n + 1);
+    run.balancing.reserve(n + 1);
     let mut x = x0;
     let mut tau = sample(controller, &x, 0.0)?;
     let mut t = 0.0;
