@@ -582,7 +582,14 @@ mod tests {
             let h = 1e-6;
             let e = |s: f64| pendulum_energy(&p, &core::array::from_fn(|i| x[i] + s * d[i]));
             let rate = (e(h) - e(-h)) / (2.0 * h);
-            assert!(rate > 0.0 || x[OMEGA1] == 0.0, "{x:?}: dE/dt = {rate}");
+            if x[OMEGA1] == 0.0 {
+                // At rest dE/dt = 0 whatever the torque: the law kicks with the full push.
+                let a = c.arm_acceleration(&x);
+                assert!((a.abs() - settings.max_acceleration).abs() <= 1e-12 * a.abs(), "{x:?}: kick {a}");
+                assert!(tau != 0.0, "{x:?}");
+            } else {
+                assert!(rate > 0.0, "{x:?}: dE/dt = {rate}");
+            }
             assert!(!c.balancing());
         }
     }
