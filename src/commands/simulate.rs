@@ -170,7 +170,13 @@ fn closed_loop(a: &SimulateArgs, controller: &str, file: &furuta_model::Paramete
     let x0 = [a.theta0.unwrap_or(0.0), a.omega0, theta1, a.omega1];
     let period = 1.0 / a.controller_rate;
     let weights = LqrWeights::default();
-    let lqr = Lqr::design(p, &weights, period).map_err(|e| anyhow::anyhow!("--controller {controller}: {e}"))?;
+    let lqr = Lqr::design(p, &weights, period).map_err(|e| {
+        anyhow::anyhow!(
+            "--controller {controller}: no LQR for a sample period of {period} s (--controller-rate {} Hz) with \
+             these parameters: {e} (a faster --controller-rate samples the unstable pendulum often enough)",
+            a.controller_rate
+        )
+    })?;
     let fmt = |v: &[f64]| v.iter().map(|x| format!("{x}")).collect::<Vec<_>>().join(", ");
     eprintln!(
         "controller: {} at {} Hz, |tau| <= {} N.m",

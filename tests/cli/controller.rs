@@ -213,6 +213,7 @@ fn bad_combinations_are_refused_naming_the_options() {
         (vec!["--controller", "pid"], vec!["pid", "lqr", "swing-up"]),
         (vec!["--controller", "lqr", "--max-torque", "0"], vec!["--max-torque", "0"]),
         (vec!["--controller", "lqr", "--controller-rate", "-5"], vec!["--controller-rate", "-5"]),
+        (vec!["--controller", "lqr", "--controller-rate", "0.1"], vec!["--controller-rate 0.1 Hz", "10 s"]),
         (vec!["--controller", "lqr", "--stop", "1e3", "--controller-rate", "1e6"], vec!["--stop", "--controller-rate"]),
         (
             vec!["--controller", "swing-up", "--params", voltage],
