@@ -191,8 +191,16 @@ fn closed_loop(a: &SimulateArgs, controller: &str, file: &furuta_model::Paramete
         weights.r,
         fmt(&lqr.k)
     );
+    let settings = SwingUpSettings::for_rig(p, a.max_torque);
+    if !swing_up && wrap_angle(theta1).abs() > settings.release_angle {
+        eprintln!(
+            "note: --theta1 {theta1} rad is {:.3} rad from upright; the LQR balances near upright (the swing-up \
+             hands over to it within {} rad): --controller swing-up swings the pendulum up from farther off",
+            wrap_angle(theta1).abs(),
+            settings.catch_angle
+        );
+    }
     let run = if swing_up {
-        let settings = SwingUpSettings::for_rig(p, a.max_torque);
         eprintln!(
             "swing-up: a_max = {:.4} rad/s2, k = {:.4} rad/(s2.J), arm term {} theta0 + {} omega0; LQR within {} rad \
              of upright, swinging again beyond {} rad",

@@ -93,6 +93,11 @@ fn a_pendulum_the_lqr_cannot_hold_is_reported_not_caught() {
     assert!(wrapped(last[4]).abs() > 0.1, "the pendulum fell: {last:?}");
     assert!(summary.contains("not caught: the pendulum is not upright at the end"), "{summary}");
     assert!(summary.contains("not upright at the end"), "{summary}");
+    assert!(!summary.contains("note: --theta1"), "0.5 rad is within the swing-up's release angle: {summary}");
+    // Far from upright (beyond the swing-up's release angle) the command points to the swing-up.
+    let (rows, summary) = simulate(dir.path(), "far.csv", &["--controller", "lqr", "--theta1", "3"]);
+    assert_eq!(rows[0][4], 3.0);
+    assert!(summary.contains("note: --theta1 3 rad") && summary.contains("--controller swing-up"), "{summary}");
 }
 
 /// e^{M} by its Taylor series (‖M‖ is below 1 here: 40 terms are exact in f64).
