@@ -247,7 +247,7 @@ fn summary(run: &ClosedLoopRun, stop: f64) -> String {
         (0..n.saturating_sub(1)).filter(|&k| off(k) <= UPRIGHT_BAND).fold(0.0, |sum, k| sum + tr.t[k + 1] - tr.t[k]);
     match (0..n).rposition(|k| off(k) > UPRIGHT_BAND).map_or(Some(0), |k| (k + 1 < n).then_some(k + 1)) {
         Some(k) => s.push_str(&format!(
-            "upright (|theta1| <= {UPRIGHT_BAND} rad) from t = {} s to the end ({} s of {stop} s); {:.3} s upright in all\n",
+            "upright (|theta1| <= {UPRIGHT_BAND} rad) from t = {} s to the end ({:.3} s of {stop} s); {:.3} s upright in all\n",
             tr.t[k],
             stop - tr.t[k],
             upright
