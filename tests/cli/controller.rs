@@ -114,16 +114,24 @@ fn exp_series<const N: usize>(m: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
 #[test]
 fn the_printed_gain_is_the_discrete_riccati_gain_of_the_sampled_linearisation() {
     let dir = tempfile::tempdir().unwrap();
-    // The design linearises without the Coulomb friction, viscous friction kept.
+    // The design linearises without the Coulomb friction, viscous friction kept: the rig's
+    // file without its fc0 and fc1 lines.
+    let rig = friction_rig();
     let design = dir.path().join("design.toml");
-    std::fs::write(&design, "b0 = 4e-4\nb1 = 2e-5\n").unwrap();
+    let without_coulomb: String = std::fs::read_to_string(&rig)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with("fc0") && !l.starts_with("fc1"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    assert!(without_coulomb.contains("b0 =") && !without_coulomb.contains("fc0"), "{without_coulomb}");
+    std::fs::write(&design, without_coulomb).unwrap();
     let json = dir.path().join("lin.json");
     ok(&furuta(&["linearize", "--params", p(&design), "--json", p(&json)]));
     let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     let entry = |m: &str, i: usize, j: usize| v[m][i][j].as_f64().unwrap();
     let a = SMatrix::<f64, 4, 4>::from_fn(|i, j| entry("A", i, j));
     let b = SVector::<f64, 4>::from_fn(|i, _| entry("B", i, 0));
-    let rig = friction_rig();
     for rate in ["1000", "200"] {
         let (_, summary) =
             simulate(dir.path(), "lqr.csv", &["--controller", "lqr", "--params", &rig, "--controller-rate", rate]);
