@@ -140,6 +140,10 @@ fn replay(a: &SimulateArgs, p: &Parameters, path: &Path) -> Result<ExitCode> {
 /// and a summary on standard error.
 fn closed_loop(a: &SimulateArgs, controller: &str, file: &furuta_model::ParameterFile) -> Result<ExitCode> {
     let p = &file.parameters;
+    if let Some(out) = a.output.as_deref().filter(|o| *o != Path::new("-")) {
+        crate::output::check_writable(out, "--output")?;
+        crate::output::check_not_input(&[(out, "--output")], a.params.as_deref().as_slice())?;
+    }
     if file.drive.kind != DriveKind::Torque {
         bail!(
             "--controller computes a torque, but {} sets `drive = \"{}\"`: closing the loop through a drive \

@@ -243,6 +243,29 @@ fn bad_combinations_are_refused_naming_the_options() {
     }
 }
 
+/// An output the command cannot write, or its own parameter file, is refused before the
+/// controller is designed or run, naming --output.
+#[test]
+fn an_unwritable_output_is_refused_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let rig = dir.path().join("rig.toml");
+    std::fs::copy(friction_rig(), &rig).unwrap();
+    let before = std::fs::read_to_string(&rig).unwrap();
+    let missing = dir.path().join("no_such_folder").join("run.csv");
+    for (out, words) in [(p(&missing), vec!["--output", "does not exist"]), (p(&rig), vec!["--output", "is an input"])]
+    {
+        let run = furuta(&["simulate", "--controller", "swing-up", "--params", p(&rig), "-o", out]);
+        assert!(!run.status.success(), "{out} accepted");
+        let shown = text(&run);
+        for w in words {
+            assert!(shown.contains(w), "{out}: `{w}` not in {shown}");
+        }
+        assert!(!shown.contains("LQR:"), "{out}: the controller was designed first: {shown}");
+    }
+    assert_eq!(std::fs::read_to_string(&rig).unwrap(), before);
+    assert!(!missing.parent().unwrap().exists());
+}
+
 /// The page's embedded data.
 fn embedded(page: &Path) -> serde_json::Value {
     let html = std::fs::read_to_string(page).unwrap();
