@@ -111,8 +111,8 @@ impl Staging {
 const SWING_UP_MAX_TORQUE: f64 = 0.2;
 /// The controller rate of the demo's swing-up [Hz].
 const SWING_UP_RATE: f64 = 1000.0;
-/// The length of the demo's swing-up [s].
-const SWING_UP_STOP: f64 = 10.0;
+/// The length of the demo's swing-up [s]: that of `furuta simulate --controller swing-up`.
+const SWING_UP_STOP: f64 = super::simulate::SWING_UP_STOP;
 
 /// Table I under the energy swing-up with the LQR catch (as `furuta simulate --controller
 /// swing-up` runs it), from hanging at rest, 1 ms output.
@@ -192,7 +192,7 @@ fn write_everything(dir: &Path, out: &Path, library: &super::fmu::Library) -> Re
         "swing-up",
         &swing_up,
         &table1(),
-        "Energy swing-up and LQR catch, |τ| ≤ 0.2 N·m (Table I)",
+        &format!("Energy swing-up and LQR catch, |τ| ≤ {SWING_UP_MAX_TORQUE} N·m (Table I)"),
     )?;
     written.push((
         "swing_up.html".into(),

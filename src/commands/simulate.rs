@@ -18,8 +18,8 @@ use std::process::ExitCode;
 
 /// The stop time of the pulse and of `--controller lqr` [s] when --stop is not given.
 const PULSE_STOP: f64 = 3.0;
-/// The stop time of `--controller swing-up` [s] when --stop is not given.
-const SWING_UP_STOP: f64 = 10.0;
+/// The stop time of `--controller swing-up` [s] when --stop is not given (and of the demo's swing-up).
+pub(crate) const SWING_UP_STOP: f64 = 10.0;
 /// The initial pendulum angle of `--controller lqr` [rad] when --theta1 is not given.
 const LQR_THETA1: f64 = 0.1;
 /// Half-width of the band around upright that the summary counts as upright [rad].
