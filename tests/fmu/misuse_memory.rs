@@ -1,6 +1,7 @@
 //! 10 000 fmi2Instantiate/fmi2FreeInstance cycles of each FMU (torque, current
-//! drive, voltage drive) leave the resident set where it was. Measured in a child process of the test executable that runs this
-//! one test alone, so that no other test's allocations move the figure.
+//! drive, voltage drive) leave the resident set where it was. Measured in a child
+//! process of the test executable that runs this one test alone, so that no other
+//! test's allocations move the figure.
 
 #![allow(clippy::unwrap_used)] // a test fails loudly on purpose
 
