@@ -52,9 +52,22 @@ def cli(*args):
     return proc
 
 
+def load_rig(rig):
+    """The parameters of the rig file `rig`; exits with a message naming it when it cannot be
+    read or its drive is not the torque drive (these controllers compute a torque)."""
+    try:
+        params = tomllib.loads(Path(rig).read_text())
+    except (OSError, tomllib.TOMLDecodeError) as e:
+        sys.exit(f"{rig}: cannot read the rig's parameter file: {e}")
+    if params.get("drive", "torque") != "torque":
+        sys.exit(f"{rig}: sets drive = \"{params['drive']}\"; this example computes a torque: give a parameter "
+                 "file of a torque-driven rig (no `drive` key)")
+    return params
+
+
 def design_parameter_file(rig, folder):
     """The rig's parameter file without its Coulomb friction, written into `folder`."""
-    params = tomllib.loads(Path(rig).read_text())
+    params = load_rig(rig)
     params["fc0"] = params["fc1"] = 0.0
     path = Path(folder) / "design.toml"
     path.write_text("".join(f"{k} = {v!r}\n" if not isinstance(v, str) else f'{k} = "{v}"\n'
@@ -143,6 +156,11 @@ class Plant:
         self.fmu.exitInitializationMode()
         self.t = 0.0
         self.steps = 0
+
+    def parameter(self, name):
+        """The start value of the FMU's parameter `name`: the rig file's value, or Table I's
+        where the file does not give it (`furuta fmu --params` makes them the defaults)."""
+        return next(float(v.start) for v in self.md.modelVariables if v.name == name)
 
     def state(self):
         """(theta0, omega0, theta1, omega1) now."""

@@ -22,12 +22,11 @@ pendulum is upright (|theta1| <= 0.1 rad) from some time within 10 s to the end.
 import math
 import sys
 import tempfile
-import tomllib
 from pathlib import Path
 
 import numpy as np
 
-from fmpy_lqr_balance import DEFAULT_RIG, MAX_TORQUE, PERIOD, Plant, build_fmu, lqr_gain, wrap
+from fmpy_lqr_balance import DEFAULT_RIG, MAX_TORQUE, PERIOD, Plant, build_fmu, load_rig, lqr_gain, wrap
 
 CATCH, RELEASE = 0.35, 0.7  # [rad] the LQR takes over below CATCH and lets go above RELEASE
 ARM_POSITION_GAIN, ARM_RATE_GAIN = 2.0, 2.0  # [1/s2], [1/s] the term that keeps the arm from drifting
@@ -37,15 +36,15 @@ UPRIGHT = 0.1  # [rad]
 
 def main(argv):
     rig = Path(argv[1]) if len(argv) > 1 else DEFAULT_RIG
-    p = tomllib.loads(rig.read_text())
-    m1, l1, j1, g, l0 = p["m1"], p["l1"], p["J1"], p["g"], p["L0"]
-    mgl = m1 * g * l1
-    a_max = 0.3 * g / l0
-    k_energy = a_max / (0.1 * 2.0 * mgl)
+    load_rig(rig)
     with tempfile.TemporaryDirectory() as folder:
         k = lqr_gain(rig, folder)
         plant = Plant(build_fmu(rig, folder), folder,
                       {"theta0": 0.0, "omega0": 0.0, "theta1": math.pi, "omega1": 0.0})
+        m1, l1, j1, g, l0 = (plant.parameter(n) for n in ("m1", "l1", "J1", "g", "L0"))
+        mgl = m1 * g * l1
+        a_max = 0.3 * g / l0
+        k_energy = a_max / (0.1 * 2.0 * mgl)
         balancing, caught_at, last_off, peak = False, math.nan, 0.0, 0.0
         while plant.t < STOP - PERIOD / 2:
             th0, w0, th1, w1 = plant.state()

@@ -17,13 +17,14 @@ RIG = REPO / "resources" / "rigs" / "table1-friction.toml"
 NUMBER = r"(-?[0-9.]+(?:e[-+]?[0-9]+)?)"
 
 
-def run_example(name, cwd):
-    """Runs examples/NAME with the command line of the tests; returns what it printed."""
+def run_example(name, cwd, *args, status=0):
+    """Runs examples/NAME [ARGS] with the command line of the tests; returns what it printed
+    (stdout, or stderr when it is expected to fail with `status`)."""
     env = dict(os.environ)
-    proc = subprocess.run([sys.executable, str(REPO / "examples" / name)], cwd=cwd, env=env,
+    proc = subprocess.run([sys.executable, str(REPO / "examples" / name), *map(str, args)], cwd=cwd, env=env,
                           capture_output=True, text=True, timeout=600)
-    assert proc.returncode == 0, f"{name} failed:\n{proc.stdout}\n{proc.stderr}"
-    return proc.stdout
+    assert proc.returncode == status, f"{name} exited {proc.returncode}:\n{proc.stdout}\n{proc.stderr}"
+    return proc.stdout if status == 0 else proc.stderr
 
 
 def figure(text, before):
@@ -65,3 +66,26 @@ def test_swing_up_example_is_upright_within_10_s_as_the_command_line(tmp_path):
     assert abs(figure(out, "caught by the LQR at t = ") - figure(cli, "caught: the LQR acts from t = ")) <= 0.01, \
         (out, cli)
     assert abs(upright_from - figure(cli, "upright (|theta1| <= 0.1 rad) from t = ")) <= 0.01, (out, cli)
+
+
+def test_swing_up_example_takes_a_rig_file_that_gives_only_some_keys(tmp_path):
+    # Keys a parameter file does not give keep their Table I value, in the example as in the
+    # command line: a file with the friction alone runs as the command line runs it.
+    partial = tmp_path / "friction_only.toml"
+    partial.write_text("b0 = 4e-4\nfc0 = 3e-3\nb1 = 2e-5\nfc1 = 1e-4\n")
+    out = run_example("fmpy_swing_up.py", tmp_path, partial)
+    assert "upright within 10 s" in out, out
+    cli = run_cli("simulate", "--controller", "swing-up", "--params", partial, "--stop", "12",
+                  "-o", tmp_path / "swing_up.csv").stderr
+    assert abs(figure(out, "caught by the LQR at t = ") - figure(cli, "caught: the LQR acts from t = ")) <= 0.01, \
+        (out, cli)
+
+
+def test_examples_refuse_a_drive_rig_and_a_missing_file_naming_it(tmp_path):
+    voltage = REPO / "resources" / "rigs" / "qube-servo-2.toml"
+    for name in ["fmpy_lqr_balance.py", "fmpy_swing_up.py"]:
+        err = run_example(name, tmp_path, voltage, status=1)
+        assert str(voltage) in err and 'drive = "voltage"' in err and "Traceback" not in err, err
+        missing = tmp_path / "no_such_rig.toml"
+        err = run_example(name, tmp_path, missing, status=1)
+        assert str(missing) in err and "Traceback" not in err, err
