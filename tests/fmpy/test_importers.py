@@ -139,44 +139,6 @@ def cosim_run(models, connections=()):
     return out
 
 
-def test_libcosim_runs_the_papers_experiment(fmu_path):
-    r = cosim_run({"a": (fmu_path, {}, {"tau": pulse(AMPLITUDE, PULSE_STEPS)})})["a"]
-    check_reference(r[:, :4], "libcosim")
-    # The input was set at each step's start: tau after step k is the one step k took.
-    assert (r[PULSE_STEPS - 1, 4], r[PULSE_STEPS, 4]) == (AMPLITUDE, 0.0)
-    assert np.max(np.abs(r[:, :4] - fmpy_run(fmu_path))) < 1e-12, "FMPy's run, step by step"
-
-
-def test_libcosim_runs_two_instances_side_by_side(fmu_path):
-    a = (fmu_path, {}, {"tau": pulse(AMPLITUDE, PULSE_STEPS)})
-    b = (fmu_path, {"m1": OTHER_M1}, {"tau": pulse(OTHER_AMPLITUDE, OTHER_STEPS)})
-    both = cosim_run({"a": a, "b": b})
-    alone_a, alone_b = cosim_run({"a": a})["a"], cosim_run({"b": b})["b"]
-    assert np.array_equal(both["a"], alone_a) and np.array_equal(both["b"], alone_b)
-    check_reference(both["a"][:, :4], "libcosim, instance a")
-    other = fmpy_run(fmu_path, OTHER_AMPLITUDE, OTHER_STEPS, start_values={"m1": OTHER_M1})
-    assert np.max(np.abs(both["b"][:, :4] - other)) < 1e-12
-    assert abs(both["b"][-1, 0] - both["a"][-1, 0]) > 1.0, "another input and mass, another motion"
-
-
-def test_libcosim_feeds_a_connected_input_the_output_of_the_previous_step(fmu_path, build_fmu):
-    relay = build_fmu(RELAY_RIG)
-    link = [("src", "tau", "plant", "tau")]
-    # The pulse on the source's command over [0, 0.2 s): the plant gets it one step late.
-    late = cosim_run({"src": (relay, {}, {"current_command": pulse(AMPLITUDE, PULSE_STEPS)}),
-                      "plant": (fmu_path, {}, {})}, link)
-    assert np.array_equal(late["src"][:, 4], [pulse(AMPLITUDE, PULSE_STEPS)(k) for k in range(N)])
-    assert abs(late["plant"][0, 0]) < 1e-18, "the first step of the plant had no torque"
-    assert np.max(np.abs(late["plant"][:, :4] - fmpy_run(fmu_path, delay=1))) < 1e-12
-    assert abs(late["plant"][-1, 0] - REFERENCE[-1][1]) > 1e-2
-    # The pulse one step earlier on the source: its start value, then the command to 0.199 s.
-    early = cosim_run({"src": (relay, {"current_command": AMPLITUDE},
-                               {"current_command": pulse(AMPLITUDE, PULSE_STEPS, shift=1)}),
-                       "plant": (fmu_path, {}, {})}, link)
-    check_reference(early["plant"][:, :4], "libcosim, connected input")
-    assert np.max(np.abs(early["plant"][:, :4] - fmpy_run(fmu_path))) < 1e-12
-
-
 # Ecos ----------------------------------------------------------------------------------
 
 def ecos_run(models, connections=()):
@@ -208,37 +170,49 @@ def ecos_run(models, connections=()):
     return out
 
 
-def test_ecos_runs_the_papers_experiment(fmu_path):
-    r = ecos_run({"a": (fmu_path, {}, {"tau": pulse(AMPLITUDE, PULSE_STEPS)})})["a"]
-    check_reference(r[:, :4], "Ecos")
+# libcosim and Ecos: the same tests through each one's runner ---------------------------
+
+RUNNERS = pytest.mark.parametrize("label, run", [("libcosim", cosim_run), ("Ecos", ecos_run)])
+
+
+@RUNNERS
+def test_runs_the_papers_experiment(label, run, fmu_path):
+    r = run({"a": (fmu_path, {}, {"tau": pulse(AMPLITUDE, PULSE_STEPS)})})["a"]
+    check_reference(r[:, :4], label)
+    # The input was set at each step's start: tau after step k is the one step k took.
     assert (r[PULSE_STEPS - 1, 4], r[PULSE_STEPS, 4]) == (AMPLITUDE, 0.0)
     assert np.max(np.abs(r[:, :4] - fmpy_run(fmu_path))) < 1e-12, "FMPy's run, step by step"
 
 
-def test_ecos_runs_two_instances_side_by_side(fmu_path):
+@RUNNERS
+def test_runs_two_instances_side_by_side(label, run, fmu_path):
     a = (fmu_path, {}, {"tau": pulse(AMPLITUDE, PULSE_STEPS)})
     b = (fmu_path, {"m1": OTHER_M1}, {"tau": pulse(OTHER_AMPLITUDE, OTHER_STEPS)})
-    both = ecos_run({"a": a, "b": b})
-    alone_a, alone_b = ecos_run({"a": a})["a"], ecos_run({"b": b})["b"]
+    both = run({"a": a, "b": b})
+    alone_a, alone_b = run({"a": a})["a"], run({"b": b})["b"]
     assert np.array_equal(both["a"], alone_a) and np.array_equal(both["b"], alone_b)
-    check_reference(both["a"][:, :4], "Ecos, instance a")
+    check_reference(both["a"][:, :4], f"{label}, instance a")
     other = fmpy_run(fmu_path, OTHER_AMPLITUDE, OTHER_STEPS, start_values={"m1": OTHER_M1})
     assert np.max(np.abs(both["b"][:, :4] - other)) < 1e-12
     assert abs(both["b"][-1, 0] - both["a"][-1, 0]) > 1.0, "another input and mass, another motion"
 
 
-def test_ecos_feeds_a_connected_input_the_output_of_the_previous_step(fmu_path, build_fmu):
+@RUNNERS
+def test_feeds_a_connected_input_the_output_of_the_previous_step(label, run, fmu_path, build_fmu):
     relay = build_fmu(RELAY_RIG)
     link = [("src", "tau", "plant", "tau")]
-    late = ecos_run({"src": (relay, {}, {"current_command": pulse(AMPLITUDE, PULSE_STEPS)}),
-                     "plant": (fmu_path, {}, {})}, link)
+    # The pulse on the source's command over [0, 0.2 s): the plant gets it one step late.
+    late = run({"src": (relay, {}, {"current_command": pulse(AMPLITUDE, PULSE_STEPS)}),
+                "plant": (fmu_path, {}, {})}, link)
+    assert np.array_equal(late["src"][:, 4], [pulse(AMPLITUDE, PULSE_STEPS)(k) for k in range(N)])
     assert abs(late["plant"][0, 0]) < 1e-18, "the first step of the plant had no torque"
     assert np.max(np.abs(late["plant"][:, :4] - fmpy_run(fmu_path, delay=1))) < 1e-12
     assert abs(late["plant"][-1, 0] - REFERENCE[-1][1]) > 1e-2
-    early = ecos_run({"src": (relay, {"current_command": AMPLITUDE},
-                              {"current_command": pulse(AMPLITUDE, PULSE_STEPS, shift=1)}),
-                      "plant": (fmu_path, {}, {})}, link)
-    check_reference(early["plant"][:, :4], "Ecos, connected input")
+    # The pulse one step earlier on the source: its start value, then the command to 0.199 s.
+    early = run({"src": (relay, {"current_command": AMPLITUDE},
+                         {"current_command": pulse(AMPLITUDE, PULSE_STEPS, shift=1)}),
+                 "plant": (fmu_path, {}, {})}, link)
+    check_reference(early["plant"][:, :4], f"{label}, connected input")
     assert np.max(np.abs(early["plant"][:, :4] - fmpy_run(fmu_path))) < 1e-12
 
 
