@@ -420,8 +420,9 @@ impl<'f> World<'f> {
                     let vrs: Vec<u32> = (0..n).map(|_| u32::from(input.u8() % n_vars)).collect();
                     let values: Vec<f64> = (0..n).map(|_| input.real()).collect();
                     let s = check((a.set_real)(c, vrs.as_ptr(), n, values.as_ptr()), "fmi2SetReal");
-                    let refused =
-                        |(v, &vr): (&f64, &u32)| !v.is_finite() && !(*v == f64::INFINITY && is_limit(kind, vr));
+                    // Refused: a value that is not finite, except +inf on a drive's limit (no limit).
+                    let legal = |v: f64, vr: u32| v.is_finite() || v == f64::INFINITY && is_limit(kind, vr);
+                    let refused = |(v, &vr): (&f64, &u32)| !legal(*v, vr);
                     if values.iter().zip(&vrs).any(refused) || matches!(mode, StepFailed | Terminated) && n > 0 {
                         assert_eq!(s, ERROR, "fmi2SetReal {vrs:?} = {values:?} in {mode:?}");
                     }
