@@ -9,6 +9,7 @@ mod animate_browser;
 mod animate_cli;
 mod arm_locked_l1;
 mod controller;
+mod design;
 mod drive;
 mod error_names;
 mod examples_run;
