@@ -17,8 +17,8 @@ use std::process::ExitCode;
 
 /// The stop time of the pulse and of `--controller lqr` [s] when --stop is not given.
 const PULSE_STOP: f64 = 3.0;
-/// The stop time of `--controller swing-up` [s] when --stop is not given.
-const SWING_UP_STOP: f64 = 10.0;
+/// The stop time of `--controller swing-up` [s] when --stop is not given (and of the demo's swing-up).
+pub(crate) const SWING_UP_STOP: f64 = 10.0;
 /// The initial pendulum angle of `--controller lqr` [rad] when --theta1 is not given.
 const LQR_THETA1: f64 = 0.1;
 /// Half-width of the band around upright that the summary counts as upright [rad].
@@ -152,6 +152,10 @@ fn replay(a: &SimulateArgs, p: &Parameters, drive: &furuta_model::Drive, path: &
 /// and a summary on standard error.
 fn closed_loop(a: &SimulateArgs, controller: &str, file: &furuta_model::ParameterFile) -> Result<ExitCode> {
     let p = &file.parameters;
+    if let Some(out) = a.output.as_deref().filter(|o| *o != Path::new("-")) {
+        crate::output::check_writable(out, "--output")?;
+        crate::output::check_not_input(&[(out, "--output")], a.params.as_deref().as_slice())?;
+    }
     if file.drive.kind != DriveKind::Torque {
         bail!(
             "--controller computes a torque, but {} sets `drive = \"{}\"`: closing the loop through a drive \
@@ -182,7 +186,13 @@ fn closed_loop(a: &SimulateArgs, controller: &str, file: &furuta_model::Paramete
     let x0 = [a.theta0.unwrap_or(0.0), a.omega0, theta1, a.omega1];
     let period = 1.0 / a.controller_rate;
     let weights = LqrWeights::default();
-    let lqr = Lqr::design(p, &weights, period).map_err(|e| anyhow::anyhow!("--controller {controller}: {e}"))?;
+    let lqr = Lqr::design(p, &weights, period).map_err(|e| {
+        anyhow::anyhow!(
+            "--controller {controller}: no LQR for a sample period of {period} s (--controller-rate {} Hz) with \
+             these parameters: {e} (a faster --controller-rate samples the unstable pendulum often enough)",
+            a.controller_rate
+        )
+    })?;
     let fmt = |v: &[f64]| v.iter().map(|x| format!("{x}")).collect::<Vec<_>>().join(", ");
     eprintln!(
         "controller: {} at {} Hz, |tau| <= {} N.m",
@@ -197,8 +207,16 @@ fn closed_loop(a: &SimulateArgs, controller: &str, file: &furuta_model::Paramete
         weights.r,
         fmt(&lqr.k)
     );
+    let settings = SwingUpSettings::for_rig(p, a.max_torque);
+    if !swing_up && wrap_angle(theta1).abs() > settings.release_angle {
+        eprintln!(
+            "note: --theta1 {theta1} rad is {:.3} rad from upright; the LQR balances near upright (the swing-up \
+             hands over to it within {} rad): --controller swing-up swings the pendulum up from farther off",
+            wrap_angle(theta1).abs(),
+            settings.catch_angle
+        );
+    }
     let run = if swing_up {
-        let settings = SwingUpSettings::for_rig(p, a.max_torque);
         eprintln!(
             "swing-up: a_max = {:.4} rad/s2, k = {:.4} rad/(s2.J), arm term {} theta0 + {} omega0; LQR within {} rad \
              of upright, swinging again beyond {} rad",
@@ -245,7 +263,7 @@ fn summary(run: &ClosedLoopRun, stop: f64) -> String {
         (0..n.saturating_sub(1)).filter(|&k| off(k) <= UPRIGHT_BAND).fold(0.0, |sum, k| sum + tr.t[k + 1] - tr.t[k]);
     match (0..n).rposition(|k| off(k) > UPRIGHT_BAND).map_or(Some(0), |k| (k + 1 < n).then_some(k + 1)) {
         Some(k) => s.push_str(&format!(
-            "upright (|theta1| <= {UPRIGHT_BAND} rad) from t = {} s to the end ({} s of {stop} s); {:.3} s upright in all\n",
+            "upright (|theta1| <= {UPRIGHT_BAND} rad) from t = {} s to the end ({:.3} s of {stop} s); {:.3} s upright in all\n",
             tr.t[k],
             stop - tr.t[k],
             upright
