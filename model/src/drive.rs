@@ -22,36 +22,52 @@
 //! table of their own, not rows of the model's parameter table: the torque drive's
 //! parameters, its FMU variables and its identification unknowns stay what they were.
 //!
-//! # The dynamic drives (in the model only, so far)
+//! # The current loop of finite bandwidth (wc > 0)
 //!
-//! A current loop of finite bandwidth (wc > 0: di/dt = wc·(clamp(u, ±i_max) − i)) and a motor
-//! with inductance (Lm > 0: Lm di/dt = clamp(v, ±v_max) − Rm·i − km·θ̇0) need the motor current
-//! i [A] as a fifth state, τ = km·i. The model has them on a state of its own,
+//! The loop di/dt = wc·(clamp(u, ±i_max) − i) does not depend on the mechanics: its current
+//! is a linear filter of the command alone. Under the zero-order hold (u = u_k on
+//! [t_k, t_k+1)) it is exact in closed form,
+//! i(t) = u_c + (i_k − u_c)·e^{−wc·(t − t_k)} with u_c = clamp(u_k, ±i_max),
+//! so the loop needs no fifth state in the mechanical ODE: the torque inside each
+//! integration stage is km·i(t) from that closed form ([`Drive::loop_current`],
+//! [`loop_rk4_step`], [`advance_with_current`](crate::advance_with_current)), and the
+//! current is carried from one sample to the next. A log starts with the loop at rest,
+//! i = 0 at its first sample ([`LOOP_INITIAL_CURRENT`]): a drive enabled with a zero command
+//! before the log starts. Over one sample the current obeys the linear recursion
+//! i_{k+1} = a·i_k + (1 − a)·u_c,k with a = e^{−wc·h}. The derivatives with respect to wc and
+//! km come from the dual numbers like every other parameter's.
+//!
+//! The FMU's state has no motor current and the FMU refuses wc > 0 ([`Drive::validate`]);
+//! [`Drive::validate_with_loop`] is the check of the commands that carry the current.
+//!
+//! # The motor with inductance (Lm > 0, in the model only, so far)
+//!
+//! A motor with inductance (Lm > 0: Lm di/dt = clamp(v, ±v_max) − Rm·i − km·θ̇0) couples the
+//! current to θ̇0: it is a real fifth state. The model has it on a state of its own,
 //! [`StateWithCurrent`] = (θ0, θ̇0, θ1, θ̇1, i), in [`derivative_with_current`] and
-//! [`simulate_with_current`](crate::simulate_with_current); nothing else uses that state yet,
-//! so the parameter file refuses wc > 0 and Lm > 0 and [`Drive::validate`] (the check of the
-//! four-state path) does too.
+//! [`simulate_with_current`](crate::simulate_with_current) (which also take the current loop
+//! as an integrated state, an independent check of the closed form); nothing else uses that
+//! state yet, so parameter files refuse Lm > 0.
 //!
 //! Wiring it further is a matter of the state dimension: [`N_STATES`](crate::N_STATES) = 4 is
 //! a compile-time constant, and the FMU (its state serialisation, Model Exchange states and
 //! derivatives, variable table), the identifier (dual-number directions
 //! `N_PARAMETERS + N_STATES`, shooting segments' initial states, Cramér–Rao bounds) and the
-//! command line hold states as `[T; N_STATES]` arrays: outside the model `N_STATES` stands on
-//! 63 lines of 12 files (24 in the FMU, 18 in the identifier, 19 in the command line, 2 in the
-//! tests), the `State` type on 86 lines of 17 files, and 27 lines spell `[f64; 4]`.
+//! command line hold states as `[T; N_STATES]` arrays.
 //! The design intended for it: the state type becomes const-generic, `State<T, const N>`, with
 //! the dynamics written for `N = 4` (no current) and `N = 5` (current as the last component,
 //! `CURRENT = 4`), chosen once per run by the drive. The integrators are already generic over
 //! N ([`rk4_step`](crate::rk4_step)); the torque FMU keeps its 4 states and its serialisation
-//! version; a dynamic-drive FMU is a second instantiation with 5. Carrying a fifth, frozen
-//! state for every drive instead would be simpler to write but would change the torque FMU's
-//! interface and every consumer's arrays and slow the identifier's dual numbers for all logs.
+//! version; a dynamic-drive FMU is a second instantiation with 5.
 
 use crate::dynamics::state_derivative;
 use crate::params::Parameters;
 use crate::scalar::Real;
 use crate::state::OMEGA0;
-use crate::{ModelError, N_STATES};
+use crate::{ModelError, N_STATES, State};
+
+/// The current i [A] of a current loop at a log's first sample: the loop at rest.
+pub const LOOP_INITIAL_CURRENT: f64 = 0.0;
 
 /// Index of the motor current i [A] in a [`StateWithCurrent`].
 pub const CURRENT: usize = N_STATES;
@@ -134,7 +150,7 @@ pub struct DriveParameters<T = f64> {
     /// needs the current as a state ([`derivative_with_current`]).
     pub lm: T,
     /// Bandwidth wc [rad/s] of the current loop (current drive); 0 is the ideal loop, wc > 0
-    /// needs the current as a state ([`derivative_with_current`]).
+    /// a first-order loop whose current is carried across samples ([`Drive::loop_current`]).
     pub wc: T,
     /// Current limit i_max [A] of the current drive: the command is clamped to ±i_max.
     pub i_max: T,
@@ -358,17 +374,26 @@ impl Drive {
         Drive { kind: DriveKind::Voltage, parameters: DriveParameters { km, rm, v_max, ..DriveParameters::DEFAULT } }
     }
 
-    /// Checks the parameters the drive uses against their ranges, and that the drive is one
-    /// the model has (no current state: wc = 0 and Lm = 0).
+    /// Checks the parameters the drive uses against their ranges, and that the drive's current
+    /// is a function of the input and the state (wc = 0 and Lm = 0): the check of the paths that
+    /// carry no motor current from one sample to the next (the FMU).
     ///
     /// # Errors
     /// [`ModelError::InvalidParameter`] naming the first parameter that is out of range or
-    /// asks for a drive the model does not have yet.
+    /// asks for a current those paths do not carry.
     pub fn validate(&self) -> Result<(), ModelError> {
-        for info in DRIVE_PARAMETERS.iter().filter(|i| i.drives.contains(&self.kind)) {
-            check(info, self.parameters[info.id])?;
-        }
-        Ok(())
+        self.validate_with(Support::Static)
+    }
+
+    /// [`Drive::validate`] for the paths that carry the current loop's current across samples
+    /// ([`simulate_with_drive`](crate::simulate_with_drive),
+    /// [`advance_with_current`](crate::advance_with_current), the identifier): wc > 0 is
+    /// allowed there, Lm > 0 is not.
+    ///
+    /// # Errors
+    /// [`ModelError::InvalidParameter`] naming the first parameter that is out of range or Lm.
+    pub fn validate_with_loop(&self) -> Result<(), ModelError> {
+        self.validate_with(Support::Loop)
     }
 
     /// [`Drive::validate`] for the model with the motor current as a state
@@ -377,11 +402,26 @@ impl Drive {
     /// # Errors
     /// [`ModelError::InvalidParameter`] naming the first parameter that is out of range.
     pub fn validate_with_current(&self) -> Result<(), ModelError> {
+        self.validate_with(Support::CurrentState)
+    }
+
+    fn validate_with(&self, support: Support) -> Result<(), ModelError> {
         for info in DRIVE_PARAMETERS.iter().filter(|i| i.drives.contains(&self.kind)) {
-            check_range(info, self.parameters[info.id])?;
+            check(info, self.parameters[info.id], support)?;
         }
         Ok(())
     }
+}
+
+/// Which dynamic drives a path of the model supports.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Support {
+    /// Neither (wc = 0, Lm = 0).
+    Static,
+    /// The current loop (wc ≥ 0), not the inductance (Lm = 0).
+    Loop,
+    /// Both, on the five-state path.
+    CurrentState,
 }
 
 impl Default for Drive {
@@ -390,17 +430,17 @@ impl Default for Drive {
     }
 }
 
-/// Checks one drive parameter's value against its range and against what the four-state
-/// model has (no current state: wc = 0, Lm = 0).
-pub(crate) fn check(info: &DriveParameterInfo, v: f64) -> Result<(), ModelError> {
+/// Checks one drive parameter's value against its range and against what the path `support`
+/// has.
+pub(crate) fn check(info: &DriveParameterInfo, v: f64, support: Support) -> Result<(), ModelError> {
     check_range(info, v)?;
     let err = |reason| Err(ModelError::InvalidParameter { name: info.name, value: v, reason });
     match info.id {
-        DriveParameterId::Wc if v > 0.0 => {
-            err("a current loop of finite bandwidth needs the motor current as a state, which the commands do not \
-             support yet: use wc = 0 (the ideal loop)")
+        DriveParameterId::Wc if v > 0.0 && support == Support::Static => {
+            err("a current loop of finite bandwidth is not supported here: the FMU's state has no motor current; use \
+             wc = 0 (the ideal loop)")
         }
-        DriveParameterId::Lm if v > 0.0 => {
+        DriveParameterId::Lm if v > 0.0 && support != Support::CurrentState => {
             err("a motor inductance needs the motor current as a state, which the commands do not support yet: \
              use Lm = 0 (the quasi-static motor)")
         }
@@ -477,6 +517,38 @@ impl<T: Real> Drive<T> {
         }
     }
 
+    /// Whether this is a current drive whose loop has a finite bandwidth (wc > 0): its current
+    /// must be carried across samples ([`Drive::loop_current`]).
+    #[inline]
+    pub fn has_current_loop(&self) -> bool {
+        self.kind == DriveKind::Current && self.parameters.wc.re() > 0.0
+    }
+
+    /// e^{−wc·τ} for the elapsed time `tau` [s] ≥ 0: the loop's decay over τ, 0 for the ideal
+    /// loop (wc = 0). In dual numbers its derivative is exact, −τ·e^{−wc·τ} per unit of wc.
+    #[inline]
+    pub fn loop_decay(&self, tau: f64) -> T {
+        let wc = self.parameters.wc;
+        if wc.re() <= 0.0 {
+            return T::cst(0.0);
+        }
+        let e = (-wc.re() * tau).exp();
+        // First order in wc − wc.re (0 in value): the value e, the derivative −τ·e·dwc.
+        T::cst(e) * (T::cst(1.0) - (wc - T::cst(wc.re())).scale(tau))
+    }
+
+    /// The current loop's current [A] a time `tau` [s] after it was `i` [A], the command `u`
+    /// [A] held: u_c + (i − u_c)·e^{−wc·τ} with u_c = clamp(u, ±i_max) (u_c itself for the
+    /// ideal loop, wc = 0). The exact solution of di/dt = wc·(u_c − i).
+    #[inline]
+    pub fn loop_current(&self, i: T, u: T, tau: f64) -> T {
+        let uc = clamp(u, self.parameters.i_max);
+        if self.parameters.wc.re() <= 0.0 {
+            return uc;
+        }
+        uc + (i - uc) * self.loop_decay(tau)
+    }
+
     /// The rate di/dt [A/s] of the motor current `i` [A] at input `u` and arm rate `omega0`
     /// [rad/s]: wc·(clamp(u, ±i_max) − i) for a current loop of bandwidth wc > 0,
     /// (clamp(u, ±v_max) − Rm·i − km·θ̇0)/Lm for a motor with inductance Lm > 0, and 0 for a
@@ -515,6 +587,23 @@ pub fn derivative_with_current<T: Real>(
     };
     let d = state_derivative(p, &mechanical, tau);
     core::array::from_fn(|k| if k == CURRENT { di } else { d[k] })
+}
+
+/// One RK4 step of `h` [s] of the mechanics driven by a current drive's loop, the command
+/// `u` [A] held: the torque in each stage is km·i(t) from [`Drive::loop_current`] at the
+/// stage's time, from the current `i` [A] at the step's start. Returns the state and the
+/// current after the step.
+#[inline]
+pub fn loop_rk4_step<T: Real>(p: &Parameters<T>, drive: &Drive<T>, x: &State<T>, i: T, u: T, h: f64) -> (State<T>, T) {
+    let km = drive.parameters.km;
+    let f = |x: &State<T>, tau: f64| state_derivative(p, x, km * drive.loop_current(i, u, tau));
+    let stage = |k: &State<T>, c: f64| -> State<T> { core::array::from_fn(|j| x[j] + k[j].scale(c)) };
+    let k1 = f(x, 0.0);
+    let k2 = f(&stage(&k1, 0.5 * h), 0.5 * h);
+    let k3 = f(&stage(&k2, 0.5 * h), 0.5 * h);
+    let k4 = f(&stage(&k3, h), h);
+    let out = core::array::from_fn(|j| x[j] + (k1[j] + (k2[j] + k3[j]).scale(2.0) + k4[j]).scale(h / 6.0));
+    (out, drive.loop_current(i, u, h))
 }
 
 #[cfg(test)]

@@ -33,7 +33,7 @@ pub use control::{
 };
 pub use drive::{
     CURRENT, DRIVE_PARAMETERS, Drive, DriveKind, DriveParameterId, DriveParameterInfo, DriveParameters,
-    N_DRIVE_PARAMETERS, N_WITH_CURRENT, StateWithCurrent, derivative_with_current,
+    LOOP_INITIAL_CURRENT, N_DRIVE_PARAMETERS, N_WITH_CURRENT, StateWithCurrent, derivative_with_current, loop_rk4_step,
 };
 pub use dual::Dual;
 pub use dynamics::{
@@ -50,7 +50,8 @@ pub use params::{
 };
 pub use scalar::Real;
 pub use simulate::{
-    MAX_SAMPLES, Trajectory, advance, advance_with_drive, simulate, simulate_with_current, simulate_with_drive,
+    MAX_SAMPLES, Trajectory, advance, advance_with_current, advance_with_drive, simulate, simulate_with_current,
+    simulate_with_drive,
 };
 
 pub use state::N as N_STATES;

@@ -464,7 +464,7 @@ impl ParameterFile {
                     ),
                 );
             }
-            if let Err(e) = crate::drive::check(info, v) {
+            if let Err(e) = crate::drive::check(info, v, crate::drive::Support::Loop) {
                 return fail(spanned.span(), e.to_string());
             }
             drive.parameters[id] = v;

@@ -1,6 +1,6 @@
 //! Simulation of the model over a time grid, with the adaptive integrator.
 
-use crate::drive::{CURRENT, Drive, DriveKind, StateWithCurrent, derivative_with_current};
+use crate::drive::{CURRENT, Drive, DriveKind, LOOP_INITIAL_CURRENT, StateWithCurrent, derivative_with_current};
 use crate::dynamics::{arm_locked_derivative, driven_derivative, state_derivative};
 use crate::input::Excitation;
 use crate::integrate::{DormandPrince, Tolerances};
@@ -47,7 +47,9 @@ pub fn advance(
 /// With the arm held still the input is unused.
 ///
 /// # Errors
-/// Those of [`DormandPrince::integrate`].
+/// Those of [`DormandPrince::integrate`]; [`ModelError::InvalidParameter`] (`wc`) for a
+/// current loop of finite bandwidth, whose current this function does not carry (use
+/// [`advance_with_current`]).
 #[allow(clippy::too_many_arguments)]
 pub fn advance_with_drive(
     dp: &mut DormandPrince,
@@ -62,9 +64,58 @@ pub fn advance_with_drive(
     if arm_locked || drive.kind == DriveKind::Torque {
         // The model's own right-hand side, without the drive's dispatch in each evaluation.
         advance(dp, p, x, t0, t1, u, arm_locked)
+    } else if drive.has_current_loop() {
+        Err(ModelError::InvalidParameter {
+            name: "wc",
+            value: drive.parameters.wc,
+            reason: "a current loop of finite bandwidth is not supported here: this path does not carry the \
+                     loop's current from one sample to the next; use wc = 0 (the ideal loop)",
+        })
     } else {
         dp.integrate(|x| driven_derivative(p, drive, x, u), x, t0, t1)
     }
+}
+
+/// [`advance_with_drive`] carrying the motor current `i` [A] of a current loop of finite
+/// bandwidth (wc > 0) from `t0` to `t1` [s]: the torque at time t is km·i(t) from the closed
+/// form [`Drive::loop_current`] (the elapsed time t − t0 is integrated beside the state, so the
+/// adaptive integrator sees an autonomous system), and `i` becomes the loop's current at `t1`.
+/// For other drives this is [`advance_with_drive`], and `i` becomes the drive's current at the
+/// input and the arm rate at `t1` ([`Drive::current`]; 0 for the torque drive).
+///
+/// # Errors
+/// Those of [`DormandPrince::integrate`].
+#[allow(clippy::too_many_arguments)]
+pub fn advance_with_current(
+    dp: &mut DormandPrince,
+    p: &Parameters,
+    drive: &Drive,
+    x: &mut State,
+    i: &mut f64,
+    t0: f64,
+    t1: f64,
+    u: f64,
+) -> Result<(), ModelError> {
+    if !drive.has_current_loop() {
+        advance_with_drive(dp, p, drive, x, t0, t1, u, false)?;
+        *i = drive.current(u, x[crate::state::OMEGA0]).unwrap_or(0.0);
+        return Ok(());
+    }
+    let (i0, km) = (*i, drive.parameters.km);
+    let mut y = [x[0], x[1], x[2], x[3], 0.0];
+    dp.integrate(
+        |y| {
+            let m = [y[0], y[1], y[2], y[3]];
+            let d = state_derivative(p, &m, km * drive.loop_current(i0, u, y[4]));
+            [d[0], d[1], d[2], d[3], 1.0]
+        },
+        &mut y,
+        t0,
+        t1,
+    )?;
+    *x = [y[0], y[1], y[2], y[3]];
+    *i = drive.loop_current(i0, u, t1 - t0);
+    Ok(())
 }
 
 /// Most samples one simulation returns (5 million: 240 MB of states).
@@ -94,10 +145,13 @@ pub fn simulate(
 
 /// [`simulate`] with the excitation going through `drive`: `input` is then the drive's
 /// command (current command [A] or voltage [V]; the torque [N·m] for [`Drive::TORQUE`],
-/// which is [`simulate`] bit for bit), and the trajectory's `tau` holds that command.
+/// which is [`simulate`] bit for bit), and the trajectory's `tau` holds that command. A current
+/// loop of finite bandwidth (wc > 0) starts at rest ([`LOOP_INITIAL_CURRENT`]) and its current
+/// is carried across samples ([`advance_with_current`]).
 ///
 /// # Errors
-/// Those of [`simulate`], and [`ModelError::InvalidParameter`] for invalid drive parameters.
+/// Those of [`simulate`], and [`ModelError::InvalidParameter`] for invalid drive parameters
+/// (Lm > 0 among them).
 pub fn simulate_with_drive(
     p: &Parameters,
     drive: &Drive,
@@ -108,9 +162,10 @@ pub fn simulate_with_drive(
     tol: Tolerances,
 ) -> Result<Trajectory, ModelError> {
     p.validate()?;
-    drive.validate()?;
+    drive.validate_with_loop()?;
+    let mut i = LOOP_INITIAL_CURRENT;
     let (t, tau, x) =
-        grid(x0, input, stop, step, tol, |dp, x, a, b, u| advance_with_drive(dp, p, drive, x, a, b, u, false))?;
+        grid(x0, input, stop, step, tol, |dp, x, a, b, u| advance_with_current(dp, p, drive, x, &mut i, a, b, u))?;
     Ok(Trajectory { t, tau, x })
 }
 

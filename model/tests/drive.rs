@@ -192,11 +192,9 @@ fn invalid_drive_settings_name_the_key_and_its_line() {
             assert!(message.contains(w), "{text:?}: {message} lacks {w}");
         }
     }
-    // the dynamic drives need a current state the model does not have yet
-    for (text, key, line) in [
-        ("drive = \"current\"\nkm = 0.04\nwc = 500\n", "wc", 3),
-        ("drive = \"voltage\"\nkm = 0.04\nRm = 8\nLm = 1e-3\n", "Lm", 4),
-    ] {
+    // a motor inductance needs a current state the commands do not have yet (a current loop
+    // of finite bandwidth is read: see the wc tests below)
+    for (text, key, line) in [("drive = \"voltage\"\nkm = 0.04\nRm = 8\nLm = 1e-3\n", "Lm", 4)] {
         let (l, _, message) = file_error(text);
         assert_eq!(l, line, "{message}");
         assert!(message.contains(key) && message.contains("state"), "{message}");
@@ -284,4 +282,90 @@ fn the_four_state_path_and_parameter_files_refuse_a_current_state() {
     assert!(matches!(e, ModelError::InvalidParameter { name: "Lm", .. }), "{e:?}");
     drive.parameters.lm = -1.0;
     assert!(drive.validate_with_current().is_err());
+}
+
+/// A current drive of the paper's rig: km = 0.05 N·m/A, i_max = 1.5 A, loop bandwidth `wc` [rad/s].
+fn current_loop(wc: f64) -> Drive {
+    let mut d = Drive::current_drive(0.05, 1.5);
+    d.parameters.wc = wc;
+    d
+}
+
+#[test]
+fn the_closed_form_current_loop_equals_the_loop_integrated_as_a_fifth_state() {
+    // The command pulse 2 A is clamped at 1.5 A; the loop starts at rest, as simulate_with_drive's.
+    for wc in [20.0, 200.0, 2000.0] {
+        let drive = current_loop(wc);
+        let closed = simulate_with_drive(&table1(), &drive, X0, &pulse(2.0), 1.0, 0.01, tol()).unwrap();
+        let (d, current) = with_current_difference(&drive, 2.0, &closed);
+        assert!(d < 1e-7, "wc = {wc}: {d:e}");
+        // and the integrated current follows the exact recursion i_{k+1} = a·i_k + (1 − a)·u_c
+        let a = (-wc * 0.01f64).exp();
+        let mut i = 0.0;
+        for k in 0..current.len() {
+            assert!((current[k] - i).abs() < 1e-7, "wc = {wc}, k = {k}: {} vs {i}", current[k]);
+            let uc = if closed.tau[k] > 0.0 { 1.5 } else { 0.0 };
+            i = a * i + (1.0 - a) * uc;
+        }
+    }
+}
+
+#[test]
+fn the_current_loop_on_the_carried_path_converges_to_the_ideal_drive_as_wc_grows() {
+    let ideal = Drive::current_drive(0.05, 1.5);
+    let reference = simulate_with_drive(&table1(), &ideal, X0, &pulse(2.0), 1.0, 0.01, tol()).unwrap();
+    let mut last = f64::INFINITY;
+    for wc in [1e2, 1e3, 1e4, 1e5] {
+        let tr = simulate_with_drive(&table1(), &current_loop(wc), X0, &pulse(2.0), 1.0, 0.01, tol()).unwrap();
+        let d = max_difference(&tr, &reference);
+        // a lag of 1/wc: a tenth of the difference per decade
+        assert!(last.is_infinite() || (last / d - 10.0).abs() < 1.0, "wc = {wc}: {d:e} after {last:e}");
+        last = d;
+    }
+    assert!(last < 5e-3, "{last:e}");
+}
+
+#[test]
+fn the_loop_current_has_exact_derivatives_in_wc_and_its_rk4_step_converges() {
+    use furuta_model::{DriveParameters, Dual, loop_rk4_step};
+    let d = current_loop(200.0);
+    let lifted = Drive {
+        kind: d.kind,
+        parameters: DriveParameters { wc: Dual::<1>::variable(200.0, 0), ..d.parameters.map(Dual::<1>::constant) },
+    };
+    let (i0, u, tau) = (0.3, 1.0, 2e-3);
+    let i = lifted.loop_current(Dual::constant(i0), Dual::constant(u), tau);
+    let e = (-200.0 * tau).exp();
+    assert!((i.re - (u + (i0 - u) * e)).abs() < 1e-15);
+    // ∂i/∂wc = −τ·(i0 − u)·e^{−wc τ}
+    assert!((i.du[0] + tau * (i0 - u) * e).abs() < 1e-15, "{}", i.du[0]);
+    // RK4 with the closed-form torque against the adaptive integration of the same 10 ms
+    let p = table1();
+    let x = [0.1, 2.0, 3.0, -1.0];
+    let mut dp = DormandPrince::new(tol());
+    let (mut reference, mut ir) = (x, i0);
+    furuta_model::advance_with_current(&mut dp, &p, &d, &mut reference, &mut ir, 0.0, 0.01, u).unwrap();
+    let mut err = Vec::new();
+    for n in [10, 20] {
+        let (mut y, mut iy) = (x, i0);
+        for _ in 0..n {
+            (y, iy) = loop_rk4_step(&p, &d, &y, iy, u, 0.01 / n as f64);
+        }
+        assert!((iy - ir).abs() < 1e-12);
+        err.push(y.iter().zip(&reference).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max));
+    }
+    // fourth order: halving the step divides the error by about 16
+    assert!(err[0] / err[1] > 12.0 && err[1] < 1e-7, "{err:?}");
+}
+
+#[test]
+fn a_parameter_file_takes_a_current_loop_of_finite_bandwidth_and_the_fmu_path_refuses_it() {
+    let f = ParameterFile::from_toml_str("drive = \"current\"\nkm = 0.05\ni_max = 2\nwc = 200\n").unwrap();
+    assert_eq!(f.drive.parameters.wc, 200.0);
+    f.drive.validate_with_loop().unwrap();
+    let e = f.drive.validate().unwrap_err();
+    assert!(matches!(e, ModelError::InvalidParameter { name: "wc", .. }), "{e:?}");
+    assert!(e.to_string().contains("FMU"), "{e}");
+    let e = ParameterFile::from_toml_str("drive = \"current\"\nkm = 0.05\nwc = -1\n").unwrap_err();
+    assert!(matches!(e, ModelError::ParameterFile { line: 3, .. }), "{e:?}");
 }
