@@ -417,7 +417,7 @@ pub struct SynthArgs {
     /// E.g. resources/rigs/qube-servo-2.toml (a voltage drive).
     #[arg(long, value_name = "FILE")]
     pub params: Option<PathBuf>,
-    /// Parameter values overriding the file, e.g. `I0=6e-4,b0=4e-4`.
+    /// Parameter values overriding the file, e.g. `I0=6e-4,b0=4e-4`; the drive's too (`km=0.05,wc=200`).
     #[arg(long, value_name = "NAME=VALUE,…")]
     pub set: Option<String>,
     /// Play this input table instead of an --excitation: `t,tau` (`t,voltage` or

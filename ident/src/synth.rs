@@ -12,7 +12,8 @@ use std::f64::consts::PI;
 
 use furuta_model::state::{OMEGA0, THETA0, THETA1};
 use furuta_model::{
-    DormandPrince, Drive, DriveKind, Excitation, Parameters, State, Tolerances, advance, state_derivative,
+    DormandPrince, Drive, DriveKind, Excitation, LOOP_INITIAL_CURRENT, Parameters, State, Tolerances, advance,
+    state_derivative,
 };
 
 use crate::quantisation::encoder_resolution;
@@ -230,19 +231,21 @@ pub const MAX_DELAY: usize = 3;
 /// is the drive's command u, held over each sample interval; the torque on the arm is
 /// [`Drive::torque`] (the clamp at ±i_max or ±v_max included) plus the unlogged torque noise
 /// [N·m] of `settings`; the motor current at row k is [`Drive::current`] of the command
-/// applied over [t_k, t_k+1) at θ̇0(t_k).
+/// applied over [t_k, t_k+1) at θ̇0(t_k). A current loop of finite bandwidth (wc > 0) starts
+/// at rest ([`LOOP_INITIAL_CURRENT`]); its current, carried across samples in closed form
+/// ([`Drive::loop_current`]), drives the arm through km·i(t), and row k logs i(t_k).
 ///
 /// # Errors
-/// Those of [`synthesize`]; [`IdentError::InvalidOption`] for the torque drive, a drive with
-/// a current state (wc > 0, Lm > 0), an arm-locked log, a negative current noise or a delay
-/// above [`MAX_DELAY`]; [`IdentError::Model`] for invalid drive parameters.
+/// Those of [`synthesize`]; [`IdentError::InvalidOption`] for the torque drive, an
+/// arm-locked log, a negative current noise or a delay above [`MAX_DELAY`];
+/// [`IdentError::Model`] for invalid drive parameters (Lm > 0 among them).
 pub fn synthesize_drive(settings: &SynthSettings, d: &DriveSynthSettings) -> Result<DriveLog, IdentError> {
     let bad = |name: &str, message: String| Err(IdentError::InvalidOption { name: name.into(), message });
     let s = settings;
     if d.drive.kind == DriveKind::Torque {
         return bad("drive", "a drive log needs a current or voltage drive".into());
     }
-    d.drive.validate()?;
+    d.drive.validate_with_loop()?;
     if s.arm_locked {
         return bad("arm-locked", "a drop test has no drive input: use a torque-drive parameter file".into());
     }
@@ -272,6 +275,7 @@ pub fn synthesize_drive(settings: &SynthSettings, d: &DriveSynthSettings) -> Res
         current: None,
     };
     let mut current = Vec::with_capacity(n);
+    let mut i = LOOP_INITIAL_CURRENT;
     for k in 0..n {
         let t0 = k as f64 * h;
         log.t.push(t0);
@@ -280,13 +284,31 @@ pub fn synthesize_drive(settings: &SynthSettings, d: &DriveSynthSettings) -> Res
         log.theta1.push(quantise(x[THETA1], q1));
         // The command applied over [t_k, t_k+1): the one logged d_u rows earlier.
         let u = if k >= d.input_delay { log.u[k - d.input_delay] } else { 0.0 };
-        current.push(d.drive.current(u, x[OMEGA0]).unwrap_or(0.0));
+        let drive = d.drive;
+        current.push(if drive.has_current_loop() { i } else { drive.current(u, x[OMEGA0]).unwrap_or(0.0) });
         if k + 1 == n {
             break;
         }
         let w = s.torque_noise * rng.next();
-        let drive = d.drive;
-        dp.integrate(|x| state_derivative(&p, x, drive.torque(u, x[OMEGA0]) + w), &mut x, t0, (k + 1) as f64 * h)?;
+        let t1 = (k + 1) as f64 * h;
+        if drive.has_current_loop() {
+            // The elapsed time τ beside the state: the closed-form torque km·i(t0 + τ) + w.
+            let (i0, km) = (i, drive.parameters.km);
+            let mut y = [x[0], x[1], x[2], x[3], 0.0];
+            dp.integrate(
+                |y| {
+                    let dx = state_derivative(&p, &[y[0], y[1], y[2], y[3]], km * drive.loop_current(i0, u, y[4]) + w);
+                    [dx[0], dx[1], dx[2], dx[3], 1.0]
+                },
+                &mut y,
+                t0,
+                t1,
+            )?;
+            x = [y[0], y[1], y[2], y[3]];
+            i = drive.loop_current(i0, u, t1 - t0);
+        } else {
+            dp.integrate(|x| state_derivative(&p, x, drive.torque(u, x[OMEGA0]) + w), &mut x, t0, t1)?;
+        }
     }
     if d.log_current {
         log.current = Some(

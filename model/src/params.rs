@@ -342,7 +342,17 @@ impl ParameterFile {
     /// drive parameter out of range or one the drive does not use (at the parameter), and a
     /// drive parameter the drive needs but the file lacks (at the `drive` key).
     pub fn from_toml_str(text: &str) -> Result<Self, ModelError> {
-        Self::parse(text).map(|(file, _)| file)
+        Self::parse_with(text, crate::drive::Support::Loop).map(|(file, _)| file)
+    }
+
+    /// Reads a parameter file for the FMU, whose state has no motor current: a current loop
+    /// of finite bandwidth (wc > 0) is refused at its `wc` key ([`Drive::validate`]).
+    ///
+    /// # Errors
+    /// Those of [`ParameterFile::from_toml_str`], and [`ModelError::ParameterFile`] at the
+    /// `wc` key for wc > 0.
+    pub fn fmu_from_toml_str(text: &str) -> Result<Self, ModelError> {
+        Self::parse_with(text, crate::drive::Support::Static).map(|(file, _)| file)
     }
 
     /// Reads a parameter file whose drive must be the torque drive: for the readers that do
@@ -376,6 +386,11 @@ impl ParameterFile {
 
     /// The file, and the line and column of its `drive` key if it has one.
     fn parse(text: &str) -> Result<(Self, Option<(usize, usize)>), ModelError> {
+        Self::parse_with(text, crate::drive::Support::Loop)
+    }
+
+    /// [`ParameterFile::parse`] with the dynamic drives the reader supports.
+    fn parse_with(text: &str, support: crate::drive::Support) -> Result<(Self, Option<(usize, usize)>), ModelError> {
         let file: FileEntries = toml::from_str(text).map_err(|e| {
             let (line, column) = e.span().map_or((1, 1), |s| line_column(text, s.start));
             ModelError::ParameterFile { line, column, message: e.message().trim().to_string() }
@@ -464,7 +479,7 @@ impl ParameterFile {
                     ),
                 );
             }
-            if let Err(e) = crate::drive::check(info, v, crate::drive::Support::Loop) {
+            if let Err(e) = crate::drive::check(info, v, support) {
                 return fail(spanned.span(), e.to_string());
             }
             drive.parameters[id] = v;

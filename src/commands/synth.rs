@@ -6,7 +6,7 @@
 use crate::cli::SynthArgs;
 use anyhow::{Result, bail};
 use furuta_ident::synth::{DriveSynthSettings, MAX_DELAY, SynthSettings, synthesize, synthesize_drive};
-use furuta_model::{DriveKind, Excitation, Pulse};
+use furuta_model::{DRIVE_PARAMETERS, Drive, DriveKind, DriveParameterId, Excitation, ParameterId, Parameters, Pulse};
 use std::process::ExitCode;
 
 /// Log length without --duration or --input [s].
@@ -15,9 +15,9 @@ const DEFAULT_DURATION: f64 = 10.0;
 /// Runs `furuta synth`.
 pub fn run(a: &SynthArgs) -> Result<ExitCode> {
     let file = super::load_parameter_file(a.params.as_deref())?;
-    let (mut params, drive) = (file.parameters, file.drive);
+    let (mut params, mut drive) = (file.parameters, file.drive);
     if let Some(list) = &a.set {
-        super::apply_assignments(&mut params, list, "--set")?;
+        apply_set(&mut params, &mut drive, list)?;
     }
     let kind = drive.kind;
     // Encoder lines: the option, else the file's cpr0/cpr1 (whole numbers from 1 up), else 500 and 1024.
@@ -171,4 +171,36 @@ fn parse_delays(list: &str, kind: DriveKind) -> Result<(usize, usize)> {
         }
     }
     Ok((input, current))
+}
+
+/// Applies `--set NAME=VALUE,…` to the model's parameters `params` and the drive's `drive`
+/// (`km`, `Rm`, `wc`, `i_max`, `v_max`, … of the drive the parameter file chose), each value
+/// checked against its range and the drive's parameters together ([`Drive::validate_with_loop`]).
+fn apply_set(params: &mut Parameters, drive: &mut Drive, list: &str) -> Result<()> {
+    let pairs = super::name_values(list, "--set", |item| format!("--set: `{item}` is not NAME=VALUE (e.g. m1=0.038)"))?;
+    let mut model = Vec::new();
+    for (name, value, v) in pairs {
+        if let Some(id) = DriveParameterId::from_name(name) {
+            let info = id.info();
+            if !info.drives.contains(&drive.kind) {
+                let users: Vec<String> = info.drives.iter().map(|k| format!("\"{k}\"")).collect();
+                bail!(
+                    "--set: `{name}` is a parameter of drive = {} only, and this run's drive is \"{}\"{}",
+                    users.join(" or "),
+                    drive.kind,
+                    if drive.kind == DriveKind::Torque { " (give --params FILE with a `drive` key)" } else { "" }
+                );
+            }
+            drive.parameters[id] = v;
+            drive.validate_with_loop().map_err(|e| anyhow::anyhow!("--set {name}={value}: {e}"))?;
+        } else if ParameterId::from_name(name).is_some() {
+            model.push(format!("{name}={value}"));
+        } else {
+            let mut known: Vec<&str> = ParameterId::ALL.iter().map(|id| id.name()).collect();
+            known.extend(DRIVE_PARAMETERS.iter().filter(|i| i.drives.contains(&drive.kind)).map(|i| i.name));
+            bail!("--set: unknown parameter `{name}` (known: {})", known.join(", "));
+        }
+    }
+    super::apply_assignments(params, &model.join(","), "--set")?;
+    Ok(())
 }
