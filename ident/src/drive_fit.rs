@@ -166,9 +166,49 @@ pub fn estimate_delays(logs: &[RigLog], v_max: f64) -> Option<(Delays, f64, f64)
     Some((best.0, best.1, next))
 }
 
+/// The least-squares fit of a current loop's recursion on current-drive logs with a logged
+/// current: i_{k+1} − u_c,k = a·(i_k − u_c,k) with u_c,k = clamp(u_k, ±i_max), a = e^{−wc·T}.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoopFit {
+    /// Loop bandwidth wc = −ln(a)/T [rad/s].
+    pub wc: f64,
+    /// RMS of the recursion's residuals [A]: the current's noise level (√2 of it, about: the
+    /// recursion holds two noisy samples).
+    pub rms: f64,
+    /// Number of sample pairs fitted.
+    pub samples: usize,
+}
+
+/// Fits the current loop's recursion over `logs` (current drive, with a current; others are
+/// skipped) with the current limit `i_max` [A], each log with the delays `delays` removed.
+/// `None` when no log has a current or the fit gives no decay 0 < a < 1.
+pub fn fit_loop(logs: &[RigLog], i_max: f64, delays: Delays) -> Option<LoopFit> {
+    let (mut xx, mut xy, mut yy, mut n, mut dt) = (0.0, 0.0, 0.0, 0usize, f64::NAN);
+    for log in logs.iter().filter(|l| l.drive == DriveKind::Current && l.current.is_some()) {
+        let l = undelayed(log, delays);
+        let Some(i) = &l.current else { continue };
+        dt = l.dt;
+        for k in delays.input..l.len().saturating_sub(1) {
+            let uc = l.tau[k].clamp(-i_max, i_max);
+            let (x, y) = (i[k] - uc, i[k + 1] - uc);
+            xx += x * x;
+            xy += x * y;
+            yy += y * y;
+            n += 1;
+        }
+    }
+    if n < 3 || !(xx > 0.0) {
+        return None;
+    }
+    let a = xy / xx;
+    let ss = (yy - a * xy).max(0.0);
+    (a > 0.0 && a < 1.0).then(|| LoopFit { wc: -a.ln() / dt, rms: (ss / (n - 1) as f64).sqrt(), samples: n })
+}
+
 /// The torque log stages 1 and 2 regress on for a drive log: the torque [`Drive::torque`] of
-/// the drive `drive` at the logged input and the arm rate of [`arm_rate`]. A torque log is
-/// returned unchanged.
+/// the drive `drive` at the logged input and the arm rate of [`arm_rate`]; for a current loop
+/// of finite bandwidth, km times the loop's current averaged over each sample interval (from
+/// the loop at rest at the log's start). A torque log is returned unchanged.
 ///
 /// # Errors
 /// Those of [`arm_rate`].
@@ -179,7 +219,23 @@ pub fn torque_equivalent(log: &RigLog, drive: &DriveParameters) -> Result<RigLog
     let w = arm_rate(log)?;
     let d = Drive { kind: log.drive, parameters: *drive };
     let mut out = log.clone();
-    out.tau = log.tau.iter().zip(&w).map(|(&u, &w)| d.torque(u, w)).collect();
+    if d.has_current_loop() && !log.arm_locked {
+        // the mean of u_c + (i_k − u_c)·e^{−wc·t} over [0, T): u_c + (i_k − u_c)·(1 − a)/(wc·T)
+        let (wc, a) = (drive.wc, d.loop_decay(log.dt));
+        let mut i = furuta_model::LOOP_INITIAL_CURRENT;
+        out.tau = log
+            .tau
+            .iter()
+            .map(|&u| {
+                let uc = u.clamp(-drive.i_max, drive.i_max);
+                let mean = uc + (i - uc) * (1.0 - a) / (wc * log.dt);
+                i = d.loop_current(i, u, log.dt);
+                drive.km * mean
+            })
+            .collect();
+    } else {
+        out.tau = log.tau.iter().zip(&w).map(|(&u, &w)| d.torque(u, w)).collect();
+    }
     out.drive = DriveKind::Torque;
     out.current = None;
     Ok(out)
@@ -216,7 +272,7 @@ pub fn check_drive(logs: &[RigLog], drive: &Drive) -> Result<(), IdentError> {
             });
         }
     }
-    drive.validate()?;
+    drive.validate_with_loop()?;
     Ok(())
 }
 
@@ -275,5 +331,33 @@ mod tests {
         assert!(rms < 0.1 * next, "{rms} {next}");
         let f = fit_current(&[l], f64::INFINITY, d).unwrap();
         assert!((f.km / km - 1.0).abs() < 1e-3 && (f.rm / rm - 1.0).abs() < 1e-3, "{f:?}");
+    }
+}
+
+#[cfg(test)]
+mod loop_tests {
+    use super::*;
+
+    #[test]
+    fn the_loop_recursion_gives_wc() {
+        // the loop's exact current for a square-wave command, with 1 mA of noise
+        let (wc, dt, n) = (200.0, 1e-3, 4000);
+        let d = Drive { kind: DriveKind::Current, parameters: DriveParameters { wc, ..DriveParameters::DEFAULT } };
+        let u: Vec<f64> = (0..n).map(|k| if (k / 50) % 2 == 0 { 1.0 } else { -0.5 }).collect();
+        let mut i = vec![0.0; n];
+        for k in 1..n {
+            i[k] = d.loop_current(i[k - 1], u[k - 1], dt);
+        }
+        let mut seed = 1u64;
+        let mut noise = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 2e-3 * 3f64.sqrt()
+        };
+        let mut l = RigLog::torque_log("x", dt, (0..n).map(|k| k as f64 * dt).collect(), u, vec![0.0; n], vec![0.0; n]);
+        l.drive = DriveKind::Current;
+        l.current = Some(i.iter().map(|v| v + noise()).collect());
+        let f = fit_loop(&[l], f64::INFINITY, Delays::default()).unwrap();
+        assert!((f.wc / wc - 1.0).abs() < 0.02, "{f:?}");
+        assert!(f.rms > 1e-3 && f.rms < 2e-3, "{f:?}");
     }
 }

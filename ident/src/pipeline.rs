@@ -812,7 +812,7 @@ fn identify_driven(
 ) -> Result<Fit, IdentError> {
     let kind = settings.drive.kind;
     drive_fit::check_drive(logs, &settings.drive)?;
-    settings.drive.validate()?;
+    settings.drive.validate_with_loop()?;
     let mut notes = Vec::new();
     // Angles recorded in radians from encoder counts keep their resolution (the notes on it
     // come from the stages' own run on the torque logs below).
@@ -892,9 +892,24 @@ fn identify_driven(
             c.samples, c.km, c.rm, c.rms
         ));
     }
+    // A current loop of finite bandwidth (the file's wc > 0): wc joins km, started from the
+    // logged current's recursion where there is one; the file's ideal loop (wc = 0) stays ideal.
+    let has_loop = kind == DriveKind::Current && start.wc > 0.0;
+    let loop_fit = if has_loop { drive_fit::fit_loop(&logs, start.i_max, Delays::default()) } else { None };
+    if let Some(f) = loop_fit {
+        if !known(DriveParameterId::Wc) {
+            drive.wc = f.wc;
+        }
+        notes.push(format!(
+            "the current loop's recursion i_(k+1) = a·i_k + (1 − a)·u_k over {} samples starts the fit at wc = {:.5e} \
+             rad/s; its residual {:.3e} A weighs the current in the output-error fit",
+            f.samples, f.wc, f.rms
+        ));
+    }
     let drive_free: Vec<DriveParameterId> = match kind {
         DriveKind::Voltage if with_current => vec![DriveParameterId::Km, DriveParameterId::Rm],
         DriveKind::Voltage => vec![DriveParameterId::Rm],
+        DriveKind::Current if has_loop => vec![DriveParameterId::Km, DriveParameterId::Wc],
         DriveKind::Current => vec![DriveParameterId::Km],
         DriveKind::Torque => Vec::new(),
     }
@@ -936,7 +951,8 @@ fn identify_driven(
     let mut oe_settings = settings.output_error.clone();
     oe_settings.drive = drive;
     oe_settings.drive_free = drive_free;
-    oe_settings.current_sigma = logs.iter().map(|_| current_fit.map_or(f64::NAN, |c| c.rms)).collect();
+    let current_rms = current_fit.map(|c| c.rms).or(loop_fit.map(|f| f.rms / std::f64::consts::SQRT_2));
+    oe_settings.current_sigma = logs.iter().map(|_| current_rms.unwrap_or(f64::NAN)).collect();
     notes.append(&mut first.notes);
     on_stage("output error");
     let mut result = oe::stage(&logs, &first.parameters, &settings.mask, &oe_settings)?;
@@ -987,6 +1003,7 @@ fn push_drive_estimates(
         |id: DriveParameterId| sd.free.iter().position(|&f| f == id).map(|i| sd.stderr[i]).filter(|s| s.is_finite());
     let ids: &[DriveParameterId] = match kind {
         DriveKind::Voltage => &[DriveParameterId::Km, DriveParameterId::Rm],
+        DriveKind::Current if d.wc > 0.0 => &[DriveParameterId::Km, DriveParameterId::Wc],
         _ => &[DriveParameterId::Km],
     };
     let combined = kind == DriveKind::Voltage && !with_current;

@@ -28,14 +28,19 @@ pub fn free_run_driven(
 ) -> Result<Vec<(f64, f64)>, IdentError> {
     let drive = Drive { kind: log.drive, parameters: *drive };
     let mut dp = DormandPrince::new(Tolerances::uniform(1e-10)?);
-    let mut x = x0;
+    let (mut x, mut i) = (x0, furuta_model::LOOP_INITIAL_CURRENT);
     let mut out = Vec::with_capacity(log.t.len());
     for k in 0..log.t.len() {
         out.push((x[THETA0], x[THETA1]));
         if k + 1 == log.t.len() {
             break;
         }
-        advance_with_drive(&mut dp, p, &drive, &mut x, log.t[k], log.t[k + 1], log.tau[k], log.arm_locked)?;
+        if log.arm_locked {
+            advance_with_drive(&mut dp, p, &drive, &mut x, log.t[k], log.t[k + 1], log.tau[k], true)?;
+        } else {
+            // carries a current loop's current (wc > 0) from the log's start
+            furuta_model::advance_with_current(&mut dp, p, &drive, &mut x, &mut i, log.t[k], log.t[k + 1], log.tau[k])?;
+        }
     }
     Ok(out)
 }

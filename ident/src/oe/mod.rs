@@ -413,14 +413,19 @@ fn summarise(
             initial_states[s.log] = *x0;
         }
         let l = &logs[s.log];
+        let drive = furuta_model::Drive { kind: l.drive, parameters: point.d };
+        let mut loop_i = problem.loop_current_at(s.log, &point, s.start);
         for (j, x) in states.iter().enumerate() {
             let k = s.start + j;
+            if j > 0 {
+                loop_i = drive.loop_current(loop_i, l.tau[k - 1], l.dt);
+            }
             s1 += (x[THETA1] - l.theta1[k]).powi(2);
             m1 += 1;
             if !s.locked {
                 s0 += (x[THETA0] - l.theta0[k]).powi(2);
                 m0 += 1;
-                if let Some((i, measured)) = problem.current(s.log, &point, x, k) {
+                if let Some((i, measured)) = problem.current(s.log, &point, x, loop_i, k) {
                     si += (i - measured).powi(2);
                     mi += 1;
                 }

@@ -15,7 +15,7 @@ use furuta_model::Dual;
 use furuta_model::state::{OMEGA0, OMEGA1, THETA0, THETA1};
 use furuta_model::{
     Drive, DriveKind, DriveParameterId, DriveParameters, N_PARAMETERS, N_STATES, ParameterId, Parameters, Real, State,
-    arm_locked_derivative, mass_matrix, rk4_step, state_derivative,
+    arm_locked_derivative, loop_rk4_step, mass_matrix, rk4_step, state_derivative,
 };
 
 /// Directions carried by the dual numbers: as many free parameters (of the model and of the
@@ -177,25 +177,53 @@ impl<'a> Shooting<'a> {
         s: &Segment,
         p: &Point<T>,
         x0: State<T>,
-        mut visit: impl FnMut(usize, &State<T>),
+        mut visit: impl FnMut(usize, &State<T>, T),
     ) -> Option<State<T>> {
         let log = &self.logs[s.log];
         let w = self.weights[s.log];
         let h = log.dt / w.substeps as f64;
         let mut x = x0;
+        let mut i = self.loop_current_at(s.log, p, s.start);
         for j in 0..s.len {
             let k = s.start + j;
-            visit(k, &x);
+            visit(k, &x, i);
             if j + 1 == s.len && !s.linked {
                 return None;
             }
-            x = self.step(s, p, &x, k, h, w.substeps);
+            x = self.step(s, p, &x, &mut i, k, h, w.substeps);
         }
         Some(x)
     }
 
-    /// One sample interval from sample `k`: `substeps` RK4 steps of `h` [s], the torque held.
-    fn step<T: Real>(&self, s: &Segment, p: &Point<T>, x: &State<T>, k: usize, h: f64, substeps: usize) -> State<T> {
+    /// The current [A] of the current loop of log `log` (wc > 0) at sample `k`: the exact
+    /// recursion i_{j+1} = [`Drive::loop_current`](i_j, u_j, T) from the loop at rest at the
+    /// log's start; 0 for a log without a current loop.
+    pub(crate) fn loop_current_at<T: Real>(&self, log: usize, p: &Point<T>, k: usize) -> T {
+        let l = &self.logs[log];
+        let drive = Drive { kind: l.drive, parameters: p.d };
+        let mut i = T::cst(furuta_model::LOOP_INITIAL_CURRENT);
+        if l.arm_locked || !drive.has_current_loop() {
+            return i;
+        }
+        for &u in &l.tau[..k] {
+            i = drive.loop_current(i, T::cst(u), l.dt);
+        }
+        i
+    }
+
+    /// One sample interval from sample `k`: `substeps` RK4 steps of `h` [s], the input held; a
+    /// current loop's current `i` [A] (wc > 0) is carried in closed form ([`loop_rk4_step`]).
+    #[allow(clippy::too_many_arguments)]
+    fn step<T: Real>(
+        &self,
+        s: &Segment,
+        p: &Point<T>,
+        x: &State<T>,
+        i: &mut T,
+        k: usize,
+        h: f64,
+        substeps: usize,
+    ) -> State<T> {
         let mut x = *x;
         let log = &self.logs[s.log];
         let (q, u) = (&p.p, T::cst(log.tau[k]));
@@ -210,24 +238,33 @@ impl<'a> Shooting<'a> {
             }
         } else {
             let drive = Drive { kind: log.drive, parameters: p.d };
-            for _ in 0..substeps {
-                x = rk4_step(|x| state_derivative(q, x, drive.torque(u, x[OMEGA0])), &x, h);
+            if drive.has_current_loop() {
+                for _ in 0..substeps {
+                    (x, *i) = loop_rk4_step(q, &drive, &x, *i, u, h);
+                }
+            } else {
+                for _ in 0..substeps {
+                    x = rk4_step(|x| state_derivative(q, x, drive.torque(u, x[OMEGA0])), &x, h);
+                }
             }
         }
         x
     }
 
-    /// The motor current [A] the drive of log `log` gives at sample `k` in state `x`, if the log
-    /// has a logged current to compare it with and its drive determines it from the state.
+    /// The motor current [A] the drive of log `log` gives at sample `k` in state `x` (the
+    /// carried current `i` [A] of a current loop of finite bandwidth), if the log has a logged
+    /// current to compare it with and its drive determines it: a voltage drive, or a current
+    /// loop with wc > 0.
     #[inline]
-    pub(crate) fn current<T: Real>(&self, log: usize, p: &Point<T>, x: &State<T>, k: usize) -> Option<(T, f64)> {
+    pub(crate) fn current<T: Real>(&self, log: usize, p: &Point<T>, x: &State<T>, i: T, k: usize) -> Option<(T, f64)> {
         let l = &self.logs[log];
         let measured = l.current.as_ref()?[k];
-        if l.drive != DriveKind::Voltage {
-            return None;
-        }
         let drive = Drive { kind: l.drive, parameters: p.d };
-        Some((drive.current(T::cst(l.tau[k]), x[OMEGA0])?, measured))
+        match l.drive {
+            DriveKind::Voltage => Some((drive.current(T::cst(l.tau[k]), x[OMEGA0])?, measured)),
+            DriveKind::Current if drive.has_current_loop() => Some((i, measured)),
+            _ => None,
+        }
     }
 
     /// ½ Σ r² of segment `s` from `x0` and, when linked, its end state (all in f64).
@@ -235,13 +272,13 @@ impl<'a> Shooting<'a> {
         let log = &self.logs[s.log];
         let w = self.weights[s.log];
         let mut sum = 0.0;
-        let end = self.run_segment(s, p, *x0, |k, x| {
+        let end = self.run_segment(s, p, *x0, |k, x, i| {
             let r1 = (x[THETA1] - log.theta1[k]) / w.sigma1;
             sum += r1 * r1;
             if !s.locked {
                 let r0 = (x[THETA0] - log.theta0[k]) / w.sigma0;
                 sum += r0 * r0;
-                if let Some((i, measured)) = self.current(s.log, p, x, k) {
+                if let Some((i, measured)) = self.current(s.log, p, x, i, k) {
                     let ri = (i - measured) / w.sigma_current;
                     sum += ri * ri;
                 }
@@ -253,7 +290,7 @@ impl<'a> Shooting<'a> {
     /// The simulated states of segment `s` from `x0` at its samples, in f64.
     pub fn segment_states(&self, s: &Segment, p: &Point, x0: &State) -> Vec<State> {
         let mut out = Vec::with_capacity(s.len);
-        self.run_segment(s, p, *x0, |_, x| out.push(*x));
+        self.run_segment(s, p, *x0, |_, x, _| out.push(*x));
         out
     }
 
@@ -296,6 +333,7 @@ impl<'a> Shooting<'a> {
         let idx = s.state_indices();
         let h = log.dt / w.substeps as f64;
         let mut x = xd;
+        let mut loop_i = self.loop_current_at(s.log, &p, s.start);
         for j in 0..s.len {
             let k = s.start + j;
             let inv1 = 1.0 / w.sigma1;
@@ -305,7 +343,7 @@ impl<'a> Shooting<'a> {
                 let inv0 = 1.0 / w.sigma0;
                 add((x[THETA0].re - log.theta0[k]) * inv0, &x[THETA0].du.map(|d| d * inv0));
                 m += 1;
-                if let Some((i, measured)) = self.current(s.log, &p, &x, k) {
+                if let Some((i, measured)) = self.current(s.log, &p, &x, loop_i, k) {
                     let inv = 1.0 / w.sigma_current;
                     add((i.re - measured) * inv, &i.du.map(|d| d * inv));
                     m += 1;
@@ -315,7 +353,7 @@ impl<'a> Shooting<'a> {
                 break;
             }
             let theta1 = x[THETA1].re;
-            x = self.step(s, &p, &x, k, h, w.substeps);
+            x = self.step(s, &p, &x, &mut loop_i, k, h, w.substeps);
             // G_k = ∂x_{k+1}/∂τ_k to second order in the sample period T: the accelerations of a
             // unit torque, a = M⁻¹(1, 0) (τ enters linearly), give rates T·a and angles T²/2·a.
             // The disturbance acts on the arm; on the pendulum when the arm is held (a drop
