@@ -856,6 +856,7 @@ fn identify_driven(
                              next best {next:.3e} A), ",
                             d.input + d.current
                         ),
+                        None if logs.iter().any(|l| l.current.is_some()) => String::new(),
                         None => "without a logged current, ".to_string(),
                     };
                     let next = scored
@@ -934,7 +935,7 @@ fn identify_driven(
         parameters,
         delays,
         delays_estimated: estimated,
-        current_logged: with_current,
+        current_logged: with_current || loop_fit.is_some(),
         current_rms,
     };
     let stopped = matches!(first.status, FitStatus::NotIdentifiable { .. } | FitStatus::PoorFit { .. });

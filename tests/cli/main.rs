@@ -11,6 +11,7 @@ mod arm_locked_l1;
 mod controller;
 mod design;
 mod drive;
+mod drive_current_loop;
 mod drive_ident;
 mod error_names;
 mod examples_run;
