@@ -39,7 +39,7 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
         {
             let id = furuta_model::DriveParameterId::from_name(name).with_context(|| format!("--known: {name}"))?;
             settings.drive.parameters[id] = value;
-            settings.drive.validate().with_context(|| format!("--known {name}={value}"))?;
+            settings.drive.validate_with_loop().with_context(|| format!("--known {name}={value}"))?;
             settings.drive_known.push(id);
         }
     }

@@ -142,7 +142,9 @@ fn invalid_drive_settings_are_refused_naming_the_key_and_its_line() {
     for (contents, line, words) in cases {
         let rig = write(dir.path(), "rig.toml", contents);
         let fmu = dir.path().join("rig.fmu");
-        for command in [vec!["simulate"], vec!["fmu", "-o", p(&fmu)]] {
+        // `simulate` carries a current loop's current (wc > 0); the FMU does not
+        let simulate = if contents.contains("wc =") { None } else { Some(vec!["simulate"]) };
+        for command in simulate.into_iter().chain([vec!["fmu", "-o", p(&fmu)]]) {
             let out = furuta(&[&command[..], &["--params", p(&rig)]].concat());
             let stderr = String::from_utf8_lossy(&out.stderr);
             assert_eq!(out.status.code(), Some(2), "{contents:?} {command:?}: {}", text(&out));
