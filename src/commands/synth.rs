@@ -74,6 +74,15 @@ pub fn run(a: &SynthArgs) -> Result<ExitCode> {
         }
         None => None,
     };
+    if let (Some(d), Some((_, end)), Some(path)) = (a.duration, &table, &a.input) {
+        if d > end * (1.0 + 1e-12) {
+            bail!(
+                "--duration {d} s is longer than the input table {} (its last row is at {end} s): the log would hold \
+                 its last value for the rest; give --duration {end} or less",
+                path.display()
+            );
+        }
+    }
     let duration = a.duration.or(table.as_ref().map(|t| t.1)).unwrap_or(DEFAULT_DURATION);
     let excitation = match a.excitation.as_str() {
         _ if table.is_some() => table.map(|t| t.0).unwrap_or(Excitation::Zero),

@@ -245,6 +245,9 @@ fn refusals_and_bad_input_name_the_file_or_option_and_write_nothing() {
     std::fs::write(&table, "t,voltage\n0,1\n0.001,0\n").unwrap();
     fails(&["synth", "--input", p(&table), "-o", o], &["table.csv", "`voltage`", "`tau`"]);
     fails(&["synth", "--input", p(&table), "--excitation", "pulse", "-o", o], &["--excitation"]);
+    // A log longer than the table would hold its last row: refused, naming both lengths.
+    std::fs::write(&table, "t,tau\n0,0.01\n0.001,0\n0.002,0.01\n").unwrap();
+    fails(&["synth", "--input", p(&table), "--duration", "1", "-o", o], &["--duration 1 s", "table.csv", "0.002 s"]);
 }
 
 #[test]
