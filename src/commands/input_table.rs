@@ -111,17 +111,20 @@ pub fn read(path: &Path, input: &str) -> Result<InputTable> {
 
 /// Reads `path` for `simulate --input`: a rig log (with `theta0` and `theta1` columns) as
 /// `identify` reads it by default, or an input table `t,tau`, returned as a log of its times
-/// and torques starting hanging at rest (θ0 = 0, θ1 = π; --theta0/--theta1 override them).
+/// and torques starting hanging at rest (θ0 = 0, θ1 = π; --theta0/--theta1 override them),
+/// with `true` for an input table.
 ///
 /// # Errors
 /// Those of the log reader (prefixed `--input`) and of [`read`].
-pub fn read_log_or_table(path: &Path) -> Result<RigLog> {
+pub fn read_log_or_table(path: &Path) -> Result<(RigLog, bool)> {
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     let is_table = header(&text).is_some_and(|(_, names)| {
         !names.iter().any(|n| n == "theta0" || n == "theta1") && names.iter().any(|n| INPUT_NAMES.contains(&n.as_str()))
     });
     if !is_table {
-        return furuta_ident::log::read_log(path, &LogFormat::default()).map_err(|e| anyhow::anyhow!("--input: {e}"));
+        let log =
+            furuta_ident::log::read_log(path, &LogFormat::default()).map_err(|e| anyhow::anyhow!("--input: {e}"))?;
+        return Ok((log, false));
     }
     let table = read(path, "tau").with_context(|| "--input".to_string())?;
     let n = table.t.len();
@@ -137,11 +140,7 @@ pub fn read_log_or_table(path: &Path) -> Result<RigLog> {
             );
         }
     }
-    eprintln!(
-        "{} is an input table (`t,tau`, no angle columns): starting hanging at rest, θ0 = 0, θ1 = π",
-        path.display()
-    );
-    Ok(RigLog {
+    let log = RigLog {
         source: path.display().to_string(),
         dt,
         theta0: vec![0.0; n],
@@ -151,5 +150,6 @@ pub fn read_log_or_table(path: &Path) -> Result<RigLog> {
         arm_locked: false,
         resolution0: None,
         resolution1: None,
-    })
+    };
+    Ok((log, true))
 }

@@ -105,18 +105,20 @@ fn replay(a: &SimulateArgs, p: &Parameters, path: &Path) -> Result<ExitCode> {
         crate::output::check_not_input(&[(out, "--output")], &[path])?;
     }
     let tol = Tolerances::uniform(a.tolerance).map_err(|e| anyhow::anyhow!("--tolerance: {e}"))?;
-    let log = super::input_table::read_log_or_table(path)?;
+    let (log, is_table) = super::input_table::read_log_or_table(path)?;
+    let start = if is_table { " (an input table has no angles: hanging at rest)" } else { " (the log's first row)" };
     let theta0 = a.theta0.unwrap_or(log.theta0[0]);
     let theta1 = a.theta1.unwrap_or(log.theta1[0]);
     let mut x = [theta0, a.omega0, theta1, a.omega1];
     eprintln!(
-        "replaying the torque of {} ({} samples, {} s); initial state θ0 = {theta0} rad{}, θ1 = {theta1} rad{}, \
+        "replaying the torque of {}{} ({} samples, {} s); initial state θ0 = {theta0} rad{}, θ1 = {theta1} rad{}, \
          θ̇0 = {} rad/s, θ̇1 = {} rad/s",
         path.display(),
+        if is_table { ", an input table" } else { "" },
         log.len(),
         log.duration(),
-        if a.theta0.is_some() { " (--theta0)" } else { " (the log's first row)" },
-        if a.theta1.is_some() { " (--theta1)" } else { " (the log's first row)" },
+        if a.theta0.is_some() { " (--theta0)" } else { start },
+        if a.theta1.is_some() { " (--theta1)" } else { start },
         a.omega0,
         a.omega1
     );

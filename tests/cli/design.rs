@@ -146,7 +146,8 @@ fn synth_and_simulate_play_the_table_sample_by_sample_as_steps_held_over_the_hol
     let sim = dir.path().join("sim.csv");
     let out = furuta(&["simulate", "--params", p(&rig), "--input", p(&exc), "--tolerance", "1e-10", "-o", p(&sim)]);
     ok(&out);
-    assert!(text(&out).contains("input table"), "{}", text(&out));
+    assert!(text(&out).contains("input table") && text(&out).contains("hanging at rest"), "{}", text(&out));
+    assert!(!text(&out).contains("first row"), "{}", text(&out));
     let replay = dir.path().join("replay.csv");
     ok(&furuta(&["simulate", "--params", p(&rig), "--input", p(&log), "--tolerance", "1e-10", "-o", p(&replay)]));
     for name in ["theta0", "theta1"] {
