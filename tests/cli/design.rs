@@ -229,6 +229,12 @@ fn refusals_and_bad_input_name_the_file_or_option_and_write_nothing() {
     fails(&["design", "--criterion", "a", "-o", o], &["--target", "b1 = 0", "--criterion d"]);
     fails(&["design", "--signal", "steps", "--hold", "0", "-o", o], &["--hold"]);
     fails(&["design", "--max-torque", "-1", "-o", o], &["--max-torque"]);
+    // A torque far below the arm's friction moves nothing: named as the limit, with what it reached.
+    let friction = concat!(env!("CARGO_MANIFEST_DIR"), "/resources/rigs/table1-friction.toml");
+    fails(
+        &["design", "--params", friction, "--duration", "2", "--max-torque", "1e-6", "-o", o],
+        &["--max-torque", "1.000e-6 N·m peak", "loosen"],
+    );
     fails(&["design", "--f-max", "600", "-o", o], &["--f-max", "half the sample rate"]);
     let bad = dir.path().join("bad.json");
     std::fs::write(&bad, "{\"a\": 1}").unwrap();

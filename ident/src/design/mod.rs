@@ -616,7 +616,26 @@ pub fn design(settings: &DesignSettings) -> Result<Design, IdentError> {
             message: "no amplitude of the starting multisine keeps the response within the limits".into(),
         })?;
     if let Err(e) = &best.bound {
-        return Err(IdentError::Solver { stage: "design", message: format!("the starting multisine: {e}") });
+        return Err(IdentError::InvalidOption {
+            name: {
+                let r = &best.reached;
+                let arm = (r.arm[1] / s.limits.arm_range[1]).max(r.arm[0] / s.limits.arm_range[0]);
+                if r.peak_input >= s.limits.max_input * 0.999 {
+                    "max-torque"
+                } else if arm >= r.peak_arm_speed / s.limits.max_arm_speed {
+                    "arm-range"
+                } else {
+                    "max-arm-speed"
+                }
+            }
+            .into(),
+            message: format!(
+                "within the limits the starting multisine reaches only {:.3e} N·m peak, arm θ0 in [{:.3e}, {:.3e}] \
+                 rad, |θ̇0| ≤ {:.3e} rad/s: too little motion to determine the parameters ({e}); loosen \
+                 --max-torque, --arm-range or --max-arm-speed",
+                best.reached.peak_input, best.reached.arm[0], best.reached.arm[1], best.reached.peak_arm_speed
+            ),
+        });
     }
     guess = scale;
     let mut evaluations = 1;
