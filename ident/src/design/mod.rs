@@ -353,7 +353,14 @@ fn check(s: &DesignSettings) -> Result<(), IdentError> {
         return bad("torque-noise", format!("{} N·m is not a standard deviation", s.point.torque_noise));
     }
     if s.point.lines0 == 0 || s.point.lines1 == 0 {
-        return bad("lines", "a design needs the encoders' quantisation: at least 1 line per revolution".into());
+        return bad(
+            "params",
+            format!(
+                "encoders of {} and {} lines: a design needs the encoders' quantisation, at least 1 line per \
+                 revolution (cpr0, cpr1)",
+                s.point.lines0, s.point.lines1
+            ),
+        );
     }
     if !(s.f_min.is_finite() && s.f_min > 0.0) {
         return bad("f-min", format!("{} Hz is not a positive frequency", s.f_min));
@@ -680,7 +687,7 @@ pub fn design(settings: &DesignSettings) -> Result<Design, IdentError> {
     }
     if room < 1.0 / LIMIT_MARGIN * 1.03 {
         notes.push(format!(
-            "the response bounds the design: it uses {:.0} % of its tightest limit (a design keeps {:.0} %)",
+            "the response bounds the design: it uses {:.0} % of its tightest limit (a design uses at most {:.0} %)",
             100.0 / room,
             100.0 * LIMIT_MARGIN
         ));
