@@ -346,7 +346,7 @@ pub struct DesignArgs {
     #[arg(long, default_value = "d", value_parser = ["d", "a"])]
     pub criterion: String,
     /// `multisine` (amplitudes and phases of the band's sines) or `steps` (that sum held over
-    /// each --hold: piecewise constant); either faded in over the first second.
+    /// each --hold: piecewise constant); either faded in over the first second (a quarter of a shorter log).
     #[arg(long, default_value = "multisine", value_parser = ["multisine", "steps"])]
     pub signal: String,
     /// Hold period [s] of `--signal steps`.

@@ -279,3 +279,32 @@ fn synth_input_plays_a_drive_command_table_on_a_drive_rig() {
         text(&out)
     );
 }
+
+#[test]
+fn a_short_log_is_noted_and_its_table_is_the_reported_sines_faded_in_over_a_quarter_of_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let rig = rig(dir.path());
+    let (exc, report) = (dir.path().join("excitation.csv"), dir.path().join("design.json"));
+    let args = ["design", "--params", p(&rig), "--duration", "0.4", "--evaluations", "5"];
+    let out = furuta(&[&args[..], &["-o", p(&exc), "--json", p(&report)]].concat());
+    ok(&out);
+    assert!(text(&out).contains("shorter than the period of the band's lowest sine"), "{}", text(&out));
+    // Every applied row is Σ a_k sin(2π f_k t + φ_k) of the JSON's sines, times a raised
+    // cosine over the first 0.1 s (a quarter of the log).
+    let sines = json(&report)["sines"].as_array().unwrap().clone();
+    let (_, rows) = table(&exc);
+    assert_eq!(rows.len(), 401);
+    for r in &rows[..rows.len() - 1] {
+        let t = r[0];
+        let fade = if t < 0.1 { 0.5 * (1.0 - (PI * t / 0.1).cos()) } else { 1.0 };
+        let sum: f64 = sines
+            .iter()
+            .map(|s| {
+                let (f, a, phi) =
+                    (s["f"].as_f64().unwrap(), s["amplitude"].as_f64().unwrap(), s["phase"].as_f64().unwrap());
+                a * (2.0 * PI * f * t + phi).sin()
+            })
+            .sum();
+        assert!((r[1] - fade * sum).abs() < 1e-9, "t = {t}: table {} vs sines {}", r[1], fade * sum);
+    }
+}

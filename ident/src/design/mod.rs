@@ -55,8 +55,8 @@ pub const LIMIT_MARGIN: f64 = 0.9;
 /// Integrator tolerance of the responses a design simulates (relative and absolute).
 pub const RESPONSE_TOLERANCE: f64 = 1e-9;
 
-/// Length of the raised-cosine fade-in of a designed signal [s]: the arm then starts
-/// without the drift an abrupt start gives it.
+/// Length of the raised-cosine fade-in of a designed signal [s] (a quarter of a shorter
+/// log): the arm then starts without the drift an abrupt start gives it.
 const FADE_IN: f64 = 1.0;
 
 /// A scale within this factor of the largest that keeps the limits is taken [1].
@@ -313,7 +313,7 @@ pub struct Design {
     pub paper_pulse: Prediction,
     /// The designed multisine (for steps: the one sampled at each hold), one (f_k [Hz],
     /// amplitude a_k [N·m], phase φ_k [rad]) per sine: Σ a_k sin(2π f_k t + φ_k), faded in over
-    /// the first second by a raised cosine.
+    /// the first second (a quarter of a shorter log) by a raised cosine.
     pub sines: Vec<[f64; 3]>,
     /// Evaluations of the criterion spent [1].
     pub evaluations: usize,
@@ -416,30 +416,29 @@ struct Shapes {
     t: Vec<f64>,
     /// Hold period in samples (1 for a multisine).
     hold: usize,
+    /// Length of the fade-in [s]: [`FADE_IN`], or a quarter of a shorter log.
+    fade: f64,
 }
 
 impl Shapes {
-    /// The sines (f_k [Hz], a_k [N·m], φ_k in [0, 2π) [rad]) of the parameters `z` at `scale` [N·m].
+    /// The sines (f_k [Hz], a_k [N·m], φ_k in [0, 2π) [rad]) of the parameters `z` at `scale`
+    /// [N·m RMS]: the signal `scale`·[`Shapes::shape`] is their sum, faded in and held.
     fn sines(&self, z: &[f64], scale: f64) -> Vec<[f64; 3]> {
         let k = self.f.len();
-        let n = self.t.len();
-        let u: Vec<f64> = (0..n - 1)
-            .map(|i| (0..k).map(|j| z[j].exp() * (2.0 * PI * self.f[j] * self.t[i] + z[k + j]).sin()).sum::<f64>())
-            .collect();
-        let rms = (u.iter().map(|v| v * v).sum::<f64>() / u.len() as f64).sqrt();
+        let (_, rms) = self.raw(z);
         let gain = if rms > 0.0 { scale / rms } else { 0.0 };
         (0..k).map(|j| [self.f[j], gain * z[j].exp(), z[k + j].rem_euclid(2.0 * PI)]).collect()
     }
 
-    /// The shape of the parameters `z` (2·count: log-amplitudes, then phases) at the
-    /// samples, scaled to unit RMS over the samples the log applies (all but the last).
-    fn shape(&self, z: &[f64]) -> Vec<f64> {
+    /// The sum of sines of the parameters `z` (2·count: log-amplitudes, then phases), faded in
+    /// and held, at the samples, and its RMS over the samples the log applies (all but the last).
+    fn raw(&self, z: &[f64]) -> (Vec<f64>, f64) {
         let k = self.f.len();
         let n = self.t.len();
         let mut u = vec![0.0; n];
         for i in (0..n).step_by(self.hold) {
             let t = self.t[i];
-            let fade = if t < FADE_IN { 0.5 * (1.0 - (PI * t / FADE_IN).cos()) } else { 1.0 };
+            let fade = if t < self.fade { 0.5 * (1.0 - (PI * t / self.fade).cos()) } else { 1.0 };
             let v: f64 = fade * (0..k).map(|j| z[j].exp() * (2.0 * PI * self.f[j] * t + z[k + j]).sin()).sum::<f64>();
             for slot in u.iter_mut().skip(i).take(self.hold) {
                 *slot = v;
@@ -447,6 +446,13 @@ impl Shapes {
         }
         let applied = &u[..n - 1];
         let rms = (applied.iter().map(|v| v * v).sum::<f64>() / applied.len() as f64).sqrt();
+        (u, rms)
+    }
+
+    /// The shape of the parameters `z` at the samples, scaled to unit RMS over the samples
+    /// the log applies.
+    fn shape(&self, z: &[f64]) -> Vec<f64> {
+        let (mut u, rms) = self.raw(z);
         if rms > 0.0 {
             u.iter_mut().for_each(|v| *v /= rms);
         }
@@ -609,13 +615,21 @@ pub fn design(settings: &DesignSettings) -> Result<Design, IdentError> {
     let f: Vec<f64> = (0..k)
         .map(|j| if k == 1 { s.f_min } else { s.f_min + (s.f_max - s.f_min) * j as f64 / (k - 1) as f64 })
         .collect();
-    let shapes = Shapes { f, t: t.clone(), hold };
+    let shapes = Shapes { f, t: t.clone(), hold, fade: FADE_IN.min(0.25 * s.duration) };
     let targets = s.targets.iter().map(|id| s.free.iter().position(|f| f == id).unwrap_or(0)).collect();
     let ev = Evaluator { s, simulations: core::cell::Cell::new(0), times: t.clone(), targets };
     // The start: the flat multisine with Schroeder phases, as `Excitation::Multisine`.
     let mut z: Vec<f64> =
         (0..2 * k).map(|j| if j < k { 0.0 } else { -PI * ((j - k) * (j - k + 1)) as f64 / k as f64 }).collect();
     let mut notes = Vec::new();
+    if s.duration < 1.0 / s.f_min {
+        notes.push(format!(
+            "the log ({} s) is shorter than the period of the band's lowest sine (1/f-min = {} s): the sines are \
+             not resolved; a longer --duration or a higher --f-min gives a sounder design",
+            s.duration,
+            1.0 / s.f_min
+        ));
+    }
     let mut guess = f64::INFINITY;
     let (mut scale, mut best) =
         ev.fit_to_limits(&shapes.shape(&z), guess)?.ok_or_else(|| IdentError::InvalidOption {
