@@ -330,7 +330,8 @@ pub struct DesignArgs {
     /// Largest torque |τ| [N·m].
     #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
     pub max_torque: f64,
-    /// Largest arm speed |θ̇0| [rad/s] of the simulated response.
+    /// Largest arm speed |θ̇0| [rad/s] of the simulated response (a design keeps within 90 % of
+    /// it, of --arm-range and of the swing --keep-hanging allows, for the torque noise).
     #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
     pub max_arm_speed: f64,
     /// The arm's range MIN,MAX [rad] (the arm starts at 0), e.g. where cables or end stops limit it.
@@ -339,7 +340,8 @@ pub struct DesignArgs {
     /// Keep the pendulum from swinging over the top.
     #[arg(long)]
     pub keep_hanging: bool,
-    /// Parameters to learn best (the others of I0,J1,l1,b0,fc0,b1,fc1 are nuisance), or `all`.
+    /// Parameters to learn best, or `all` (of I0,J1,l1,b0,fc0,b1,fc1): those of I0,J1,l1,b0,fc0,b1,fc1
+    /// not named, fitted too, are nuisance; a named parameter outside them is fitted as well.
     #[arg(long, default_value = "b1,fc1", value_name = "NAMES|all")]
     pub target: String,
     /// `d`: minimise log det of the targets' covariance; `a`: the sum of their relative variances.

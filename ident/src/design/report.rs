@@ -41,7 +41,7 @@ pub fn table(d: &Design) -> String {
     );
     let _ = writeln!(
         out,
-        "design point: encoders of {} and {} lines, torque noise {:e} N·m\n",
+        "design point: encoders of {} and {} lines, torque noise {:.3e} N·m\n",
         s.point.lines0, s.point.lines1, s.point.torque_noise
     );
     let _ = writeln!(out, "predicted standard error (Cramér–Rao bound; % of the value):");
