@@ -11,6 +11,7 @@ mod arm_locked_l1;
 mod controller;
 mod design;
 mod drive;
+mod drive_ident;
 mod error_names;
 mod examples_run;
 mod fmu_drive;
