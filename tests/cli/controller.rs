@@ -93,6 +93,11 @@ fn a_pendulum_the_lqr_cannot_hold_is_reported_not_caught() {
     assert!(wrapped(last[4]).abs() > 0.1, "the pendulum fell: {last:?}");
     assert!(summary.contains("not caught: the pendulum is not upright at the end"), "{summary}");
     assert!(summary.contains("not upright at the end"), "{summary}");
+    assert!(!summary.contains("note: --theta1"), "0.5 rad is within the swing-up's release angle: {summary}");
+    // Far from upright (beyond the swing-up's release angle) the command points to the swing-up.
+    let (rows, summary) = simulate(dir.path(), "far.csv", &["--controller", "lqr", "--theta1", "3"]);
+    assert_eq!(rows[0][4], 3.0);
+    assert!(summary.contains("note: --theta1 3 rad") && summary.contains("--controller swing-up"), "{summary}");
 }
 
 /// e^{M} by its Taylor series (‖M‖ is below 1 here: 40 terms are exact in f64).
@@ -109,16 +114,24 @@ fn exp_series<const N: usize>(m: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
 #[test]
 fn the_printed_gain_is_the_discrete_riccati_gain_of_the_sampled_linearisation() {
     let dir = tempfile::tempdir().unwrap();
-    // The design linearises without the Coulomb friction, viscous friction kept.
+    // The design linearises without the Coulomb friction, viscous friction kept: the rig's
+    // file without its fc0 and fc1 lines.
+    let rig = friction_rig();
     let design = dir.path().join("design.toml");
-    std::fs::write(&design, "b0 = 4e-4\nb1 = 2e-5\n").unwrap();
+    let without_coulomb: String = std::fs::read_to_string(&rig)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with("fc0") && !l.starts_with("fc1"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    assert!(without_coulomb.contains("b0 =") && !without_coulomb.contains("fc0"), "{without_coulomb}");
+    std::fs::write(&design, without_coulomb).unwrap();
     let json = dir.path().join("lin.json");
     ok(&furuta(&["linearize", "--params", p(&design), "--json", p(&json)]));
     let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     let entry = |m: &str, i: usize, j: usize| v[m][i][j].as_f64().unwrap();
     let a = SMatrix::<f64, 4, 4>::from_fn(|i, j| entry("A", i, j));
     let b = SVector::<f64, 4>::from_fn(|i, _| entry("B", i, 0));
-    let rig = friction_rig();
     for rate in ["1000", "200"] {
         let (_, summary) =
             simulate(dir.path(), "lqr.csv", &["--controller", "lqr", "--params", &rig, "--controller-rate", rate]);
@@ -213,6 +226,7 @@ fn bad_combinations_are_refused_naming_the_options() {
         (vec!["--controller", "pid"], vec!["pid", "lqr", "swing-up"]),
         (vec!["--controller", "lqr", "--max-torque", "0"], vec!["--max-torque", "0"]),
         (vec!["--controller", "lqr", "--controller-rate", "-5"], vec!["--controller-rate", "-5"]),
+        (vec!["--controller", "lqr", "--controller-rate", "0.1"], vec!["--controller-rate 0.1 Hz", "10 s"]),
         (vec!["--controller", "lqr", "--stop", "1e3", "--controller-rate", "1e6"], vec!["--stop", "--controller-rate"]),
         (
             vec!["--controller", "swing-up", "--params", voltage],
@@ -227,6 +241,29 @@ fn bad_combinations_are_refused_naming_the_options() {
         }
         assert!(!csv.exists(), "{args:?}: wrote {}", csv.display());
     }
+}
+
+/// An output the command cannot write, or its own parameter file, is refused before the
+/// controller is designed or run, naming --output.
+#[test]
+fn an_unwritable_output_is_refused_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let rig = dir.path().join("rig.toml");
+    std::fs::copy(friction_rig(), &rig).unwrap();
+    let before = std::fs::read_to_string(&rig).unwrap();
+    let missing = dir.path().join("no_such_folder").join("run.csv");
+    for (out, words) in [(p(&missing), vec!["--output", "does not exist"]), (p(&rig), vec!["--output", "is an input"])]
+    {
+        let run = furuta(&["simulate", "--controller", "swing-up", "--params", p(&rig), "-o", out]);
+        assert!(!run.status.success(), "{out} accepted");
+        let shown = text(&run);
+        for w in words {
+            assert!(shown.contains(w), "{out}: `{w}` not in {shown}");
+        }
+        assert!(!shown.contains("LQR:"), "{out}: the controller was designed first: {shown}");
+    }
+    assert_eq!(std::fs::read_to_string(&rig).unwrap(), before);
+    assert!(!missing.parent().unwrap().exists());
 }
 
 /// The page's embedded data.

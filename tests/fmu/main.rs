@@ -11,6 +11,9 @@ mod support;
 
 mod bad_input;
 mod drive;
+mod fmi3;
+mod fmi3_fuzz;
+mod fmi3_misuse;
 mod fuzz;
 mod instantiate;
 mod lifecycle;
