@@ -110,11 +110,12 @@ fn replay(a: &SimulateArgs, p: &Parameters, drive: &furuta_model::Drive, path: &
         };
         bail!(
             "--input {}: the log's column `{}` holds the input [{}] of a {} drive, but {file} describes a rig with \
-             a {} drive: give --params a parameter file with `drive = \"{}\"`{example}",
+             a {} drive (`drive = \"{}\"`): give --params a parameter file with `drive = \"{}\"`{example}",
             path.display(),
             log.drive.input_name(),
             log.drive.input_unit(),
             log.drive,
+            drive.kind,
             drive.kind,
             log.drive
         );
