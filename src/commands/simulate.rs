@@ -110,14 +110,14 @@ fn replay(a: &SimulateArgs, p: &Parameters, drive: &furuta_model::Drive, path: &
         };
         bail!(
             "--input {}: the log's column `{}` holds the input [{}] of a {} drive, but {file} describes a rig with \
-             a {} drive (`drive = \"{}\"`): give --params a parameter file with `drive = \"{}\"`{example}",
+             a {} drive: give --params a parameter file with `drive = \"{}\"`{example}, not `drive = \"{}\"`",
             path.display(),
             log.drive.input_name(),
             log.drive.input_unit(),
             log.drive,
             drive.kind,
-            drive.kind,
-            log.drive
+            log.drive,
+            drive.kind
         );
     }
     let theta0 = a.theta0.unwrap_or(log.theta0[0]);
