@@ -146,7 +146,8 @@ fn synth_and_simulate_play_the_table_sample_by_sample_as_steps_held_over_the_hol
     let sim = dir.path().join("sim.csv");
     let out = furuta(&["simulate", "--params", p(&rig), "--input", p(&exc), "--tolerance", "1e-10", "-o", p(&sim)]);
     ok(&out);
-    assert!(text(&out).contains("input table"), "{}", text(&out));
+    assert!(text(&out).contains("input table") && text(&out).contains("hanging at rest"), "{}", text(&out));
+    assert!(!text(&out).contains("first row"), "{}", text(&out));
     let replay = dir.path().join("replay.csv");
     ok(&furuta(&["simulate", "--params", p(&rig), "--input", p(&log), "--tolerance", "1e-10", "-o", p(&replay)]));
     for name in ["theta0", "theta1"] {
@@ -228,6 +229,12 @@ fn refusals_and_bad_input_name_the_file_or_option_and_write_nothing() {
     fails(&["design", "--criterion", "a", "-o", o], &["--target", "b1 = 0", "--criterion d"]);
     fails(&["design", "--signal", "steps", "--hold", "0", "-o", o], &["--hold"]);
     fails(&["design", "--max-torque", "-1", "-o", o], &["--max-torque"]);
+    // A torque far below the arm's friction moves nothing: named as the limit, with what it reached.
+    let friction = concat!(env!("CARGO_MANIFEST_DIR"), "/resources/rigs/table1-friction.toml");
+    fails(
+        &["design", "--params", friction, "--duration", "2", "--max-torque", "1e-6", "-o", o],
+        &["--max-torque", "1.000e-6 N·m peak", "loosen"],
+    );
     fails(&["design", "--f-max", "600", "-o", o], &["--f-max", "half the sample rate"]);
     let bad = dir.path().join("bad.json");
     std::fs::write(&bad, "{\"a\": 1}").unwrap();
@@ -245,6 +252,9 @@ fn refusals_and_bad_input_name_the_file_or_option_and_write_nothing() {
     std::fs::write(&table, "t,voltage\n0,1\n0.001,0\n").unwrap();
     fails(&["synth", "--input", p(&table), "-o", o], &["table.csv", "`voltage`", "`tau`"]);
     fails(&["synth", "--input", p(&table), "--excitation", "pulse", "-o", o], &["--excitation"]);
+    // A log longer than the table would hold its last row: refused, naming both lengths.
+    std::fs::write(&table, "t,tau\n0,0.01\n0.001,0\n0.002,0.01\n").unwrap();
+    fails(&["synth", "--input", p(&table), "--duration", "1", "-o", o], &["--duration 1 s", "table.csv", "0.002 s"]);
 }
 
 #[test]
@@ -268,4 +278,33 @@ fn synth_input_plays_a_drive_command_table_on_a_drive_rig() {
         "{}",
         text(&out)
     );
+}
+
+#[test]
+fn a_short_log_is_noted_and_its_table_is_the_reported_sines_faded_in_over_a_quarter_of_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let rig = rig(dir.path());
+    let (exc, report) = (dir.path().join("excitation.csv"), dir.path().join("design.json"));
+    let args = ["design", "--params", p(&rig), "--duration", "0.4", "--evaluations", "5"];
+    let out = furuta(&[&args[..], &["-o", p(&exc), "--json", p(&report)]].concat());
+    ok(&out);
+    assert!(text(&out).contains("shorter than the period of the band's lowest sine"), "{}", text(&out));
+    // Every applied row is Σ a_k sin(2π f_k t + φ_k) of the JSON's sines, times a raised
+    // cosine over the first 0.1 s (a quarter of the log).
+    let sines = json(&report)["sines"].as_array().unwrap().clone();
+    let (_, rows) = table(&exc);
+    assert_eq!(rows.len(), 401);
+    for r in &rows[..rows.len() - 1] {
+        let t = r[0];
+        let fade = if t < 0.1 { 0.5 * (1.0 - (PI * t / 0.1).cos()) } else { 1.0 };
+        let sum: f64 = sines
+            .iter()
+            .map(|s| {
+                let (f, a, phi) =
+                    (s["f"].as_f64().unwrap(), s["amplitude"].as_f64().unwrap(), s["phase"].as_f64().unwrap());
+                a * (2.0 * PI * f * t + phi).sin()
+            })
+            .sum();
+        assert!((r[1] - fade * sum).abs() < 1e-9, "t = {t}: table {} vs sines {}", r[1], fade * sum);
+    }
 }
