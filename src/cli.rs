@@ -210,13 +210,18 @@ pub struct LogFormatArgs {
     /// `current_command`) is read as a voltage (current) drive's log.
     #[arg(long, value_name = "COLUMN", conflicts_with = "tau_column")]
     pub voltage_column: Option<String>,
-    /// Volts per unit of the voltage column.
+    /// Volts per unit of the voltage column: 1e-3 for a voltage logged in mV, −1 for a voltage
+    /// of the opposite sign to the arm angle θ0.
     #[arg(long, value_name = "V", default_value_t = 1.0, allow_negative_numbers = true)]
     pub voltage_scale: f64,
     /// Column (name or number) of the logged motor current [A] of a drive log; without it, a
     /// drive log's `current` column is read if it has one.
     #[arg(long, value_name = "COLUMN")]
     pub current_column: Option<String>,
+    /// Amperes per unit of the logged motor current column: 1e-3 for a current logged in mA,
+    /// −1 for a current of the opposite sign to the voltage.
+    #[arg(long, value_name = "A", default_value_t = 1.0, allow_negative_numbers = true)]
+    pub current_scale: f64,
     /// Arm angle column (name or number).
     #[arg(long, value_name = "COLUMN", default_value = "theta0")]
     pub theta0_column: String,

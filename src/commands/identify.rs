@@ -244,6 +244,7 @@ pub(crate) fn log_format(f: &LogFormatArgs) -> Result<LogFormat> {
         voltage: f.voltage_column.as_deref().map(column),
         voltage_scale: f.voltage_scale,
         current: f.current_column.as_deref().map(column),
+        current_scale: f.current_scale,
         tau_acts: if f.tau_acts == "before" { TauActs::Before } else { TauActs::After },
         theta0: column(&f.theta0_column),
         theta1: column(&f.theta1_column),

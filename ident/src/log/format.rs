@@ -165,6 +165,9 @@ pub struct LogFormat {
     /// Column of the logged motor current [A] of a drive log (`--current-column`); without it a
     /// drive log's `current` column is read if there is one. Default none.
     pub current: Option<Column>,
+    /// Amperes per recorded unit of the logged motor current [A] (`--current-scale`: 1e-3 for
+    /// a current logged in mA, −1 for one of the opposite sign). Default 1.
+    pub current_scale: f64,
     /// Which interval a row's torque acts on. Default [`TauActs::After`].
     pub tau_acts: TauActs,
     /// Arm angle column. Default `theta0`. Not read for arm-locked logs.
@@ -236,6 +239,7 @@ impl Default for LogFormat {
             voltage: None,
             voltage_scale: 1.0,
             current: None,
+            current_scale: 1.0,
             tau_acts: TauActs::After,
             theta0: Column::name("theta0"),
             theta1: Column::name("theta1"),
@@ -279,6 +283,9 @@ impl LogFormat {
         }
         if !(self.voltage_scale.is_finite() && self.voltage_scale != 0.0) {
             return bad("voltage-scale", format!("{} is not a usable scale", self.voltage_scale));
+        }
+        if !(self.current_scale.is_finite() && self.current_scale != 0.0) {
+            return bad("current-scale", format!("{} is not a usable scale", self.current_scale));
         }
         for (axis, unit) in [(0, self.angle0), (1, self.angle1)] {
             match unit {

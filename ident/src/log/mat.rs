@@ -432,7 +432,7 @@ fn parse_mat(
             };
             samples.tau.push(value(input, k, scale)?);
             if let Some(i) = samples.current.as_mut() {
-                i.push(value("current", k, 1.0)?);
+                i.push(value("current", k, format.current_scale)?);
             }
         }
         samples.t.push(t);

@@ -529,7 +529,7 @@ fn parse_reader(
         };
         theta1.push(angle(th1_col, "pendulum angle", &mut angle1)?);
         if let Some(c) = current_col {
-            current.push(cell(c, "current")?);
+            current.push(si(c, "current", cell(c, "current")?, format.current_scale)?);
         }
         if let (Some(ct), Some(c0)) = (tau_col, th0_col) {
             let what = if drive == DriveKind::Torque { "torque" } else { drive.input_name() };
