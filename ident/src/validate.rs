@@ -63,7 +63,8 @@ pub fn validate(
 /// the residual of the current equation ([`drive_fit::fit_current`]).
 ///
 /// # Errors
-/// Those of [`validate`] and of [`drive_fit::check_drive`].
+/// Those of [`validate`], of [`drive_fit::check_drive`] and of
+/// [`check_drive_units`](crate::log::check_drive_units).
 pub fn validate_driven(
     logs: &[RigLog],
     params: &Parameters,
@@ -83,6 +84,9 @@ pub fn validate_driven(
     }
     let mut notes = Vec::new();
     drive_fit::check_drive(logs, drive)?;
+    for log in logs {
+        crate::log::check_drive_units(log, drive)?;
+    }
     let driven = logs.iter().any(|l| l.drive != DriveKind::Torque);
     if drive.kind != DriveKind::Torque && !driven {
         notes.push(format!(

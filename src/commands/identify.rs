@@ -102,6 +102,11 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
     let inputs: Vec<&std::path::Path> = a.logs.iter().map(|p| p.as_path()).chain(a.params.as_deref()).collect();
     crate::output::check_not_input(&outputs, &inputs)?;
     let logs = read_logs(&a.logs, &format, &a.format)?;
+    // A drive log in other units than its reader was told (mV, mA, a reversed sign, swapped
+    // columns) is refused before the fit, which would report absurd parameters as the rig's.
+    for log in &logs {
+        furuta_ident::log::check_drive_units(log, &settings.drive)?;
+    }
     // The parameters to profile are checked before the fit, so a bad name costs no fit.
     let profiled = match &a.profile {
         Some(list) => {

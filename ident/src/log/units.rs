@@ -1,0 +1,86 @@
+//! Checks of a drive log's units against the parameter file of its drive, before any fit: a
+//! voltage logged in mV, a current logged in mA, a current or voltage of the reversed sign, or
+//! the voltage and current columns swapped give logs the model can fit only with absurd
+//! parameters, and the fit would report those as the rig's.
+
+use furuta_model::{Drive, DriveKind};
+
+use super::RigLog;
+use crate::IdentError;
+use crate::drive_fit::{Delays, MAX_DELAY, fit_current};
+
+/// Factor by which the winding resistance Rm [Ω] that a log's current equation gives may differ
+/// from the parameter file's before the log's units are taken for wrong (a current in mA gives
+/// 1000, swapped voltage and current columns about 100 for the QUBE-Servo 2).
+pub const RM_FACTOR: f64 = 20.0;
+
+/// Checks the voltage log `log` (other logs pass) against the voltage drive `drive` of the
+/// parameter file:
+/// - the voltage v [V] lies within ±v_max in at least half the samples (a log in mV does not);
+/// - with a logged current i [A], the current equation i = (clamp(v, ±v_max) − km·θ̇0)/Rm holds
+///   with 1/Rm > 0 (the current follows the voltage's sign) for some delays d_u + d_i ≤
+///   2·[`MAX_DELAY`], km > 0 (the back-EMF opposes the arm's turning) and an Rm within
+///   [`RM_FACTOR`] of the file's.
+///
+/// # Errors
+/// [`IdentError::LogFile`] naming the log, the column, what it holds against what the parameter
+/// file implies, and the option that reads it right (`--voltage-scale`, `--current-scale`,
+/// `--reverse-theta0`, the column options).
+pub fn check_drive_units(log: &RigLog, drive: &Drive) -> Result<(), IdentError> {
+    if log.drive != DriveKind::Voltage || drive.kind != DriveKind::Voltage || log.is_empty() {
+        return Ok(());
+    }
+    let fail = |message: String| Err(IdentError::LogFile { file: log.source.clone(), message });
+    let v_max = drive.parameters.v_max;
+    let mut magnitudes: Vec<f64> = log.tau.iter().map(|v| v.abs()).collect();
+    magnitudes.sort_by(f64::total_cmp);
+    let median = magnitudes[magnitudes.len() / 2];
+    if v_max.is_finite() && median > v_max {
+        return fail(format!(
+            "the voltage column lies beyond the parameter file's limit ±v_max = {v_max} V in more than half its \
+             samples (median |v| = {median:.4e} V, largest {:.4e} V): a voltage logged in mV needs --voltage-scale \
+             1e-3; otherwise v_max is not the rig's",
+            magnitudes[magnitudes.len() - 1]
+        ));
+    }
+    let Some(current) = &log.current else { return Ok(()) };
+    let one = std::slice::from_ref(log);
+    let fits: Vec<_> = (0..=MAX_DELAY)
+        .flat_map(|input| (0..=MAX_DELAY).map(move |current| Delays { input, current }))
+        .filter_map(|d| fit_current(one, v_max, d))
+        .collect();
+    let Some(best) = fits.iter().min_by(|a, b| a.rms.total_cmp(&b.rms)) else {
+        let power: f64 = log.tau.iter().zip(current).map(|(v, i)| v.clamp(-v_max, v_max) * i).sum();
+        let hint = if power < 0.0 {
+            "the current has the opposite sign to the voltage (a motor draws power: v·i is positive on average, here \
+             negative): one of them is reversed, the current (--current-scale -1) or the voltage (--voltage-scale \
+             -1; a positive voltage turns the arm the way θ0 counts)"
+        } else {
+            "check that --current-column names the motor current and --voltage-column the applied voltage"
+        };
+        return fail(format!(
+            "the current column does not follow the voltage: the current equation i = (v − km·θ̇0)/Rm gives no \
+             positive resistance Rm for any delays up to {MAX_DELAY} samples; {hint}"
+        ));
+    };
+    let rm = drive.parameters.rm;
+    let ratio = rm / best.rm;
+    if !(1.0 / RM_FACTOR..=RM_FACTOR).contains(&ratio) {
+        return fail(format!(
+            "the current column is {ratio:.3e} times the current the voltage drives through the parameter file's \
+             Rm = {rm} Ohm (the log's current equation i = (v − km·θ̇0)/Rm gives Rm = {:.4e} Ohm): a current logged \
+             in mA needs --current-scale 1e-3; check also that the voltage and current columns are not swapped \
+             (--voltage-column, --current-column)",
+            best.rm
+        ));
+    }
+    if best.km <= 0.0 {
+        return fail(format!(
+            "the current equation i = (v − km·θ̇0)/Rm of the log gives km = {:.4e} N·m/A ≤ 0: the back-EMF would \
+             drive the arm on, so θ0 counts the other way to the voltage (--reverse-theta0, or --voltage-scale -1 \
+             with --current-scale -1)",
+            best.km
+        ));
+    }
+    Ok(())
+}
