@@ -56,12 +56,16 @@ pub fn table(fit: &Fit) -> String {
 }
 
 /// The table of [`table`], with a column `given` beside the values when `given` names a
-/// parameter file and its values (`source`, e.g. a file of `furuta rig-params`): what the fit
-/// started from, next to what it found.
-pub fn table_with_given(fit: &Fit, given: Option<(&str, &furuta_model::Parameters)>) -> String {
+/// parameter file and its values (`source`, e.g. a file of `furuta rig-params`, its model
+/// parameters and its drive's km [N·m/A], Rm [Ω], …): what the fit started from, next to what
+/// it found.
+pub fn table_with_given(
+    fit: &Fit,
+    given: Option<(&str, &furuta_model::Parameters, &furuta_model::DriveParameters)>,
+) -> String {
     let mut s = String::new();
     s.push_str(&format!("method: {}    logs: {}\n", fit.method.name(), fit.logs.join(", ")));
-    if let Some((source, _)) = given {
+    if let Some((source, _, _)) = given {
         s.push_str(&format!("given: the values of {source}\n"));
     }
     let given_column = |text: &str| if given.is_some() { format!(" {text:>15}") } else { String::new() };
@@ -75,10 +79,7 @@ pub fn table_with_given(fit: &Fit, given: Option<(&str, &furuta_model::Parameter
         "        (stderr / |value|)"
     ));
     for e in &fit.estimates {
-        let given_value = given.map(|(_, p)| match furuta_model::ParameterId::from_name(&e.name) {
-            Some(id) => fmt_num(p[id]),
-            None => "-".into(),
-        });
+        let given_value = given.map(|(_, p, d)| given_value(&e.name, p, d).map_or("-".into(), fmt_num));
         let value = match e.value {
             Some(v) if v.is_finite() => fmt_num(v),
             _ => "not identified".into(),
@@ -133,6 +134,23 @@ pub fn table_with_given(fit: &Fit, given: Option<(&str, &furuta_model::Parameter
     s
 }
 
+/// The given value of the estimate `name`: a model parameter of `p`, a drive parameter of `d`,
+/// or one of the combinations a voltage log without a current determines (`km/Rm` [N·m/V],
+/// `b0+km2/Rm` [N·m·s/rad]); `None` for another name.
+fn given_value(name: &str, p: &furuta_model::Parameters, d: &furuta_model::DriveParameters) -> Option<f64> {
+    if let Some(id) = furuta_model::ParameterId::from_name(name) {
+        return Some(p[id]);
+    }
+    if let Some(id) = furuta_model::DriveParameterId::from_name(name) {
+        return Some(d[id]);
+    }
+    match name {
+        "km/Rm" => Some(d.km / d.rm),
+        "b0+km2/Rm" => Some(p[furuta_model::ParameterId::B0] + d.km * d.km / d.rm),
+        _ => None,
+    }
+}
+
 /// The table's line on the drive of drive logs: which, the delays and whether they were
 /// estimated, and the logged current's residual.
 fn drive_line(d: &crate::DriveReport) -> String {
@@ -151,14 +169,20 @@ fn drive_line(d: &crate::DriveReport) -> String {
     )
 }
 
-/// The drive of drive logs as JSON: `{"kind", "delays": {"input", "current", "estimated"},
-/// "current_logged", "current_rms" [A]}`.
+/// The drive of drive logs as JSON: `{"kind", "delays": {"input", "current", "estimated",
+/// "unit": "samples"}, "current_logged", "current_rms" [A], "current_rms_unit": "A"}`.
 fn drive_json(d: &crate::DriveReport) -> Value {
     js!({
         "kind": d.kind.name(),
-        "delays": {"input": d.delays.input, "current": d.delays.current, "estimated": d.delays_estimated},
+        "delays": {
+            "input": d.delays.input,
+            "current": d.delays.current,
+            "estimated": d.delays_estimated,
+            "unit": "samples",
+        },
         "current_logged": d.current_logged,
         "current_rms": num(Some(d.current_rms)),
+        "current_rms_unit": "A",
     })
 }
 
@@ -350,6 +374,17 @@ pub fn parameter_file(fit: &Fit) -> String {
     }
     if let Some(d) = &fit.drive {
         s.push_str(&format!("\n# the drive of the logs\ndrive = \"{}\"\n", d.kind));
+        // The delays are the logger's, not the model's: a replay or a validation of these logs
+        // takes them as an option.
+        let current = if d.current_logged { format!(",current={}", d.delays.current) } else { String::new() };
+        s.push_str(&format!(
+            "# the logs' sample delays, {} (not part of the model): `furuta validate --delay {}={}{current}` \
+             removes them; `furuta simulate --input` replays a log's {} as logged, without its delay\n",
+            if d.delays_estimated { "estimated" } else { "given" },
+            d.kind.input_name(),
+            d.delays.input,
+            d.kind.input_name()
+        ));
         for info in furuta_model::DRIVE_PARAMETERS.iter().filter(|i| i.drives.contains(&d.kind)) {
             let v = d.parameters[info.id];
             if !v.is_finite() {

@@ -16,10 +16,10 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
     mat_selection(&a.format)?;
     // The parameter file's values: the fit's known values and starting point, shown beside the result.
     let file = a.params.as_deref().map(|path| super::load_parameter_file(Some(path))).transpose()?;
-    let given = file.as_ref().map(|f| f.parameters);
+    let given = file.as_ref().map(|f| (f.parameters, f.drive.parameters));
     let mut settings = IdentifySettings {
         method: Method::from_name(&a.method).with_context(|| format!("--method: unknown method `{}`", a.method))?,
-        known: given.unwrap_or_default(),
+        known: given.map(|g| g.0).unwrap_or_default(),
         drive: file.as_ref().map_or(furuta_model::Drive::TORQUE, |f| f.drive),
         ..IdentifySettings::default()
     };
@@ -156,7 +156,8 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
     let fit = fit?;
 
     let source = a.params.as_ref().map(|path| path.display().to_string());
-    print!("{}", report::table_with_given(&fit, source.as_deref().zip(given.as_ref())));
+    let given_values = source.as_deref().zip(given.as_ref()).map(|(s, (p, d))| (s, p, d));
+    print!("{}", report::table_with_given(&fit, given_values));
     if let Some(path) = &a.json {
         report::write_file(path, report::json(&fit))?;
         eprintln!("wrote {}", path.display());
