@@ -12,6 +12,7 @@ mod controller;
 mod design;
 mod drive;
 mod drive_ident;
+mod drive_mistakes;
 mod error_names;
 mod examples_run;
 mod fmu_drive;
