@@ -299,10 +299,13 @@ pub struct IdentifyArgs {
     /// limits), e.g. resources/rigs/qube-servo-2.toml.
     #[arg(long, value_name = "FILE")]
     pub params: Option<PathBuf>,
-    /// Parameters to fit besides the default I0,J1,l1,b0,fc0,b1,fc1 (e.g. `m1`).
+    /// Parameters to fit besides the default I0,J1,l1,b0,fc0,b1,fc1 (e.g. `m1`). Drive logs add
+    /// the drive's own: km [N·m/A] and Rm [Ω] of a voltage drive with a logged current (Rm alone
+    /// without one), km of a current drive.
     #[arg(long, value_name = "NAMES")]
     pub free: Option<String>,
-    /// Parameters to keep fixed at their given values (e.g. `fc1,b1`).
+    /// Parameters to keep fixed at their given values (e.g. `fc1,b1`); for drive logs also the
+    /// drive's `km` or `Rm`, held at the parameter file's value.
     #[arg(long, value_name = "NAMES")]
     pub fix: Option<String>,
     /// Shooting horizons of the output-error stage [s], shortest first (e.g. `0.3,1`).

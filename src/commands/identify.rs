@@ -38,6 +38,7 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
             super::name_values(&drive, "--known", |item| format!("--known: `{item}` is not NAME=VALUE"))?
         {
             let id = furuta_model::DriveParameterId::from_name(name).with_context(|| format!("--known: {name}"))?;
+            check_drive_parameter(id, settings.drive.kind, "--known")?;
             settings.drive.parameters[id] = value;
             settings.drive.validate().with_context(|| format!("--known {name}={value}"))?;
             settings.drive_known.push(id);
@@ -47,6 +48,7 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
     for (list, free, option) in [(&a.free, true, "--free"), (&a.fix, false, "--fix")] {
         for name in list.iter().flat_map(|l| l.split(',')).map(str::trim).filter(|s| !s.is_empty()) {
             if let Some(id) = furuta_model::DriveParameterId::from_name(name) {
+                check_drive_parameter(id, settings.drive.kind, option)?;
                 if free {
                     anyhow::bail!(
                         "{option} {name}: the drive's parameters are fitted where the logs determine them (km and Rm \
@@ -345,6 +347,35 @@ fn split_drive_items(list: &str) -> (String, String) {
             furuta_model::DriveParameterId::from_name(item.split('=').next().unwrap_or("").trim()).is_some()
         });
     (drive.join(","), model.join(","))
+}
+
+/// Checks that the drive parameter `id`, given to `option`, belongs to the drive `kind` of the
+/// parameter file (`wc` is a current drive's, `Rm` a voltage drive's, the torque drive has none).
+///
+/// # Errors
+/// A parameter of another drive: the message names the option and the drive's own parameters.
+fn check_drive_parameter(
+    id: furuta_model::DriveParameterId,
+    kind: furuta_model::DriveKind,
+    option: &str,
+) -> Result<()> {
+    if id.info().drives.contains(&kind) {
+        return Ok(());
+    }
+    let own: Vec<&str> =
+        furuta_model::DRIVE_PARAMETERS.iter().filter(|i| i.drives.contains(&kind)).map(|i| i.name).collect();
+    if own.is_empty() {
+        anyhow::bail!(
+            "{option} {}: a drive's parameter, and the fit has the torque drive, which has none: give --params FILE \
+             with drive = \"voltage\" or \"current\"",
+            id.name()
+        );
+    }
+    anyhow::bail!(
+        "{option} {}: not a parameter of the {kind} drive of the parameter file; that drive's parameters are {}",
+        id.name(),
+        own.join(", ")
+    )
 }
 
 /// The parameters' names, comma-separated.

@@ -165,3 +165,22 @@ fn the_drive_report_shows_the_given_motor_its_units_and_the_delays_validate_need
     ok(&out);
     assert!(!text(&out).contains("no delay removed"), "{}", text(&out));
 }
+
+#[test]
+fn a_drive_parameter_of_another_drive_is_refused_by_known_and_fix() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("short.csv");
+    ok(&furuta(&["synth", "--params", QUBE, "--duration", "1", "--amplitude", "3", "-o", p(&log)]));
+    let torque = dir.path().join("torque.csv");
+    ok(&furuta(&["synth", "--duration", "1", "-o", p(&torque)]));
+    // wc is a current drive's bandwidth, and a torque fit has no drive parameter at all.
+    for (args, words) in [
+        (vec![p(&log), "--params", QUBE, "--fix", "wc"], "--fix wc: not a parameter of the voltage drive"),
+        (vec![p(&log), "--params", QUBE, "--known", "wc=100"], "--known wc: not a parameter of the voltage drive"),
+        (vec![p(&torque), "--known", "km=0.05"], "--known km: a drive's parameter, and the fit has the torque drive"),
+    ] {
+        let out = furuta(&[&["identify"][..], &args].concat());
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", text(&out));
+        assert!(text(&out).contains(words), "{args:?}: {}", text(&out));
+    }
+}
