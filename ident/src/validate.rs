@@ -25,6 +25,9 @@ pub struct LogValidation {
     /// Estimated state (θ0 [rad], θ̇0 [rad/s], θ1 [rad], θ̇1 [rad/s]) at the log's first sample,
     /// from which the free run is simulated.
     pub initial_state: State,
+    /// RMS of the logged motor current's residuals i − (clamp(v, ±v_max) − km·θ̇0)/Rm [A] under
+    /// the given drive (NaN for a log without a current).
+    pub current_rms: f64,
 }
 
 /// The fit quality of given parameters on every log and over all of them.
@@ -122,7 +125,8 @@ pub fn validate_driven(
         let quality = with_free_run_driven(one, params, &drive.parameters, &fit.initial_states, partial)?;
         horizon = horizon.max(fit.horizon);
         let initial_state = fit.initial_states.first().copied().unwrap_or_default();
-        per_log.push(LogValidation { source: log.source.clone(), quality, initial_state });
+        let current_rms = if log.current.is_some() { fit.rms_current } else { f64::NAN };
+        per_log.push(LogValidation { source: log.source.clone(), quality, initial_state, current_rms });
         initial.push(initial_state);
         predictions.extend(fit.predictions);
     }
@@ -155,9 +159,21 @@ pub fn quality_json(q: &FitQuality) -> Value {
 }
 
 /// The validation as JSON: `{"fit": {…}, "logs": [{"path": …, "fit": {…}}, …]}`, each `fit`
-/// with the keys of `identify`'s (see [`quality_json`]); pretty-printed, with a final line end.
+/// with the keys of `identify`'s (see [`quality_json`]), a log with a current also with
+/// `"current_rms"` [A] and `"current_rms_unit": "A"`; pretty-printed, with a final line end.
 pub fn json(v: &Validation) -> String {
-    let logs: Vec<Value> = v.logs.iter().map(|l| json!({"path": l.source, "fit": quality_json(&l.quality)})).collect();
+    let logs: Vec<Value> = v
+        .logs
+        .iter()
+        .map(|l| {
+            let mut entry = json!({"path": l.source, "fit": quality_json(&l.quality)});
+            if l.current_rms.is_finite() {
+                entry["current_rms"] = json!(l.current_rms);
+                entry["current_rms_unit"] = json!("A");
+            }
+            entry
+        })
+        .collect();
     let mut s = serde_json::to_string_pretty(&json!({"fit": quality_json(&v.quality), "logs": logs}))
         .unwrap_or_else(|_| "{}".into());
     s.push('\n');
@@ -183,7 +199,12 @@ pub fn fit_line(q: &FitQuality) -> String {
 pub fn table(v: &Validation) -> String {
     let mut s = String::new();
     for l in &v.logs {
-        s.push_str(&format!("{}: {}\n", l.source, fit_line(&l.quality)));
+        let current = if l.current_rms.is_finite() {
+            format!("; current residual {:.3e} A", l.current_rms)
+        } else {
+            String::new()
+        };
+        s.push_str(&format!("{}: {}{current}\n", l.source, fit_line(&l.quality)));
     }
     s.push_str(&format!("all logs: {}\n", fit_line(&v.quality)));
     for n in &v.notes {

@@ -164,6 +164,28 @@ fn the_drive_report_shows_the_given_motor_its_units_and_the_delays_validate_need
     let out = furuta(&["validate", p(&log), "--params", p(&params), "--delay", &delay]);
     ok(&out);
     assert!(!text(&out).contains("no delay removed"), "{}", text(&out));
+    // validate reports the current's residual [A]: the synthetic noise (3 mA, `synth
+    // --current-noise`'s default) with the fitted km, far more with a km ten times off.
+    let current_rms = |params: &Path| {
+        let json = dir.path().join("validation.json");
+        let out = furuta(&["validate", p(&log), "--params", p(params), "--delay", &delay, "--json", p(&json)]);
+        ok(&out);
+        let v: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        assert_eq!(v["logs"][0]["current_rms_unit"], "A");
+        assert!(text(&out).contains("current residual"), "{}", text(&out));
+        v["logs"][0]["current_rms"].as_f64().unwrap()
+    };
+    let fitted = current_rms(&params);
+    assert!((fitted / 3e-3 - 1.0).abs() < 0.2, "current residual {fitted} A");
+    let km = v["parameters"]["km"]["value"].as_f64().unwrap();
+    let off = dir.path().join("km_off.toml");
+    let lines: Vec<String> = written
+        .lines()
+        .map(|l| if l.starts_with("km =") { format!("km = {:e}", 10.0 * km) } else { l.to_string() })
+        .collect();
+    std::fs::write(&off, lines.join("\n")).unwrap();
+    let wrong = current_rms(&off);
+    assert!(wrong > 10.0 * fitted, "km ten times off: current residual {wrong} A, fitted {fitted} A");
 }
 
 #[test]
