@@ -210,13 +210,18 @@ pub struct LogFormatArgs {
     /// `current_command`) is read as a voltage (current) drive's log.
     #[arg(long, value_name = "COLUMN", conflicts_with = "tau_column")]
     pub voltage_column: Option<String>,
-    /// Volts per unit of the voltage column.
+    /// Volts per unit of the voltage column: 1e-3 for a voltage logged in mV, −1 for a voltage
+    /// of the opposite sign to the arm angle θ0.
     #[arg(long, value_name = "V", default_value_t = 1.0, allow_negative_numbers = true)]
     pub voltage_scale: f64,
     /// Column (name or number) of the logged motor current [A] of a drive log; without it, a
     /// drive log's `current` column is read if it has one.
     #[arg(long, value_name = "COLUMN")]
     pub current_column: Option<String>,
+    /// Amperes per unit of the logged motor current column: 1e-3 for a current logged in mA,
+    /// −1 for a current of the opposite sign to the voltage.
+    #[arg(long, value_name = "A", default_value_t = 1.0, allow_negative_numbers = true)]
+    pub current_scale: f64,
     /// Arm angle column (name or number).
     #[arg(long, value_name = "COLUMN", default_value = "theta0")]
     pub theta0_column: String,
@@ -294,10 +299,13 @@ pub struct IdentifyArgs {
     /// limits), e.g. resources/rigs/qube-servo-2.toml.
     #[arg(long, value_name = "FILE")]
     pub params: Option<PathBuf>,
-    /// Parameters to fit besides the default I0,J1,l1,b0,fc0,b1,fc1 (e.g. `m1`).
+    /// Parameters to fit besides the default I0,J1,l1,b0,fc0,b1,fc1 (e.g. `m1`). Drive logs add
+    /// the drive's own: km [N·m/A] and Rm [Ω] of a voltage drive with a logged current (Rm alone
+    /// without one), km of a current drive.
     #[arg(long, value_name = "NAMES")]
     pub free: Option<String>,
-    /// Parameters to keep fixed at their given values (e.g. `fc1,b1`).
+    /// Parameters to keep fixed at their given values (e.g. `fc1,b1`); for drive logs also the
+    /// drive's `km` or `Rm`, held at the parameter file's value.
     #[arg(long, value_name = "NAMES")]
     pub fix: Option<String>,
     /// Shooting horizons of the output-error stage [s], shortest first (e.g. `0.3,1`).

@@ -16,10 +16,10 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
     mat_selection(&a.format)?;
     // The parameter file's values: the fit's known values and starting point, shown beside the result.
     let file = a.params.as_deref().map(|path| super::load_parameter_file(Some(path))).transpose()?;
-    let given = file.as_ref().map(|f| f.parameters);
+    let given = file.as_ref().map(|f| (f.parameters, f.drive.parameters));
     let mut settings = IdentifySettings {
         method: Method::from_name(&a.method).with_context(|| format!("--method: unknown method `{}`", a.method))?,
-        known: given.unwrap_or_default(),
+        known: given.map(|g| g.0).unwrap_or_default(),
         drive: file.as_ref().map_or(furuta_model::Drive::TORQUE, |f| f.drive),
         ..IdentifySettings::default()
     };
@@ -38,6 +38,7 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
             super::name_values(&drive, "--known", |item| format!("--known: `{item}` is not NAME=VALUE"))?
         {
             let id = furuta_model::DriveParameterId::from_name(name).with_context(|| format!("--known: {name}"))?;
+            check_drive_parameter(id, settings.drive.kind, "--known")?;
             settings.drive.parameters[id] = value;
             settings.drive.validate().with_context(|| format!("--known {name}={value}"))?;
             settings.drive_known.push(id);
@@ -47,6 +48,7 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
     for (list, free, option) in [(&a.free, true, "--free"), (&a.fix, false, "--fix")] {
         for name in list.iter().flat_map(|l| l.split(',')).map(str::trim).filter(|s| !s.is_empty()) {
             if let Some(id) = furuta_model::DriveParameterId::from_name(name) {
+                check_drive_parameter(id, settings.drive.kind, option)?;
                 if free {
                     anyhow::bail!(
                         "{option} {name}: the drive's parameters are fitted where the logs determine them (km and Rm \
@@ -102,6 +104,11 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
     let inputs: Vec<&std::path::Path> = a.logs.iter().map(|p| p.as_path()).chain(a.params.as_deref()).collect();
     crate::output::check_not_input(&outputs, &inputs)?;
     let logs = read_logs(&a.logs, &format, &a.format)?;
+    // A drive log in other units than its reader was told (mV, mA, a reversed sign, swapped
+    // columns) is refused before the fit, which would report absurd parameters as the rig's.
+    for log in &logs {
+        furuta_ident::log::check_drive_units(log, &settings.drive)?;
+    }
     // The parameters to profile are checked before the fit, so a bad name costs no fit.
     let profiled = match &a.profile {
         Some(list) => {
@@ -151,7 +158,8 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
     let fit = fit?;
 
     let source = a.params.as_ref().map(|path| path.display().to_string());
-    print!("{}", report::table_with_given(&fit, source.as_deref().zip(given.as_ref())));
+    let given_values = source.as_deref().zip(given.as_ref()).map(|(s, (p, d))| (s, p, d));
+    print!("{}", report::table_with_given(&fit, given_values));
     if let Some(path) = &a.json {
         report::write_file(path, report::json(&fit))?;
         eprintln!("wrote {}", path.display());
@@ -244,6 +252,7 @@ pub(crate) fn log_format(f: &LogFormatArgs) -> Result<LogFormat> {
         voltage: f.voltage_column.as_deref().map(column),
         voltage_scale: f.voltage_scale,
         current: f.current_column.as_deref().map(column),
+        current_scale: f.current_scale,
         tau_acts: if f.tau_acts == "before" { TauActs::Before } else { TauActs::After },
         theta0: column(&f.theta0_column),
         theta1: column(&f.theta1_column),
@@ -338,6 +347,35 @@ fn split_drive_items(list: &str) -> (String, String) {
             furuta_model::DriveParameterId::from_name(item.split('=').next().unwrap_or("").trim()).is_some()
         });
     (drive.join(","), model.join(","))
+}
+
+/// Checks that the drive parameter `id`, given to `option`, belongs to the drive `kind` of the
+/// parameter file (`wc` is a current drive's, `Rm` a voltage drive's, the torque drive has none).
+///
+/// # Errors
+/// A parameter of another drive: the message names the option and the drive's own parameters.
+fn check_drive_parameter(
+    id: furuta_model::DriveParameterId,
+    kind: furuta_model::DriveKind,
+    option: &str,
+) -> Result<()> {
+    if id.info().drives.contains(&kind) {
+        return Ok(());
+    }
+    let own: Vec<&str> =
+        furuta_model::DRIVE_PARAMETERS.iter().filter(|i| i.drives.contains(&kind)).map(|i| i.name).collect();
+    if own.is_empty() {
+        anyhow::bail!(
+            "{option} {}: a drive's parameter, and the fit has the torque drive, which has none: give --params FILE \
+             with drive = \"voltage\" or \"current\"",
+            id.name()
+        );
+    }
+    anyhow::bail!(
+        "{option} {}: not a parameter of the {kind} drive of the parameter file; that drive's parameters are {}",
+        id.name(),
+        own.join(", ")
+    )
 }
 
 /// The parameters' names, comma-separated.
