@@ -1,11 +1,13 @@
-//! fmi2DoStep (and fmi2SetReal of the input, which an importer calls every
-//! step) allocate nothing on the heap. The FMU's exports are linked in as a
+//! fmi2DoStep and fmi3DoStep (and fmi2SetReal / fmi3SetFloat64 of the input
+//! and the getters of the states, which an importer calls every step)
+//! allocate nothing on the heap. The FMU's exports are linked in as a
 //! Rust library here, so this test's counting global allocator sees every
 //! allocation they make; a dlopen'ed copy would use its own allocator.
 
 #![allow(clippy::unwrap_used)] // a test fails loudly on purpose
 
 use furuta_fmu::fmi2_c::{self, Fmi2CallbackFunctions};
+use furuta_fmu::fmi3_c;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
@@ -94,5 +96,50 @@ fn do_step_allocates_nothing() {
         assert_eq!(n, 0, "heap allocations during 3000 steps");
         assert!((x[0] - 56.438953137).abs() < 1e-6, "and the run is the paper's: θ0(3 s) = {}", x[0]);
         fmi2_c::fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn fmi3_do_step_allocates_nothing() {
+    let token = std::ffi::CString::new(furuta_fmu::guid()).unwrap();
+    let tau = [vr("tau")];
+    let states = [vr("theta0"), vr("omega0"), vr("theta1"), vr("omega1"), vr("energy")];
+    let mut x = [0.0; 5];
+    let (mut event, mut terminate, mut early, mut last) = (true, true, true, f64::NAN);
+    // SAFETY: the standard call sequence on a live instance with valid buffers.
+    unsafe {
+        let c = fmi3_c::fmi3InstantiateCoSimulation(
+            c"noalloc3".as_ptr(),
+            token.as_ptr(),
+            std::ptr::null(),
+            false,
+            false,
+            false,
+            false,
+            std::ptr::null(),
+            0,
+            std::ptr::null_mut(),
+            None,
+            None,
+        );
+        assert!(!c.is_null());
+        assert_eq!(fmi3_c::fmi3EnterInitializationMode(c, false, 0.0, 0.0, true, 3.0), 0);
+        assert_eq!(fmi3_c::fmi3ExitInitializationMode(c), 0);
+        let h = 1e-3;
+        let n = allocations_in(|| {
+            for k in 0..3000u32 {
+                let u = [if k < 200 { 0.17 } else { 0.0 }];
+                assert_eq!(fmi3_c::fmi3SetFloat64(c, tau.as_ptr(), 1, u.as_ptr(), 1), 0);
+                let t = f64::from(k) * h;
+                let status = fmi3_c::fmi3DoStep(c, t, h, true, &mut event, &mut terminate, &mut early, &mut last);
+                assert_eq!(status, 0);
+                assert!(!event && !terminate && !early && (last - (t + h)).abs() < 1e-12, "out-arguments of step {k}");
+                assert_eq!(fmi3_c::fmi3GetFloat64(c, states.as_ptr(), states.len(), x.as_mut_ptr(), states.len()), 0);
+            }
+        });
+        assert_eq!(n, 0, "heap allocations during 3000 fmi3DoStep calls");
+        assert!((x[0] - 56.438953137).abs() < 1e-6, "and the run is the paper's: θ0(3 s) = {}", x[0]);
+        assert!((x[2] - 4.296623577).abs() < 1e-6, "and the run is the paper's: θ1(3 s) = {}", x[2]);
+        fmi3_c::fmi3FreeInstance(c);
     }
 }
