@@ -3,6 +3,14 @@ libcosim (the Open Simulation Platform's co-simulation engine, through `libcosim
 Ecos (through `ecospy`) and fmu-manipulation-toolbox (its FMI checker `fmutool -check`,
 and its FMU container, an FMU that runs other FMUs, here run by FMPy).
 
+The FMI 3.0 FMU (`furuta fmu --fmi-version 3`, Co-Simulation) runs in Ecos (ecospy 0.7.2
+reads FMI 3.0, "partial support" in its description, and runs the same tests as for the
+FMI 2.0 FMU) and passes `fmutool -check` (fmu-manipulation-toolbox 2.0 checks FMI 3.0
+against fmi3ModelDescription.xsd and the standard's rules). libcosimpy 0.0.6 does not
+take FMI 3.0: its library looks up only fmiGetVersion and fmi2GetVersion, libcosim's
+issue #741 ("Implement partial FMI 3.0 support") is open, and `add_local_slave` of the
+FMI 3.0 FMU ends the Python process with a segmentation fault (tried), so it has no test.
+
 Each simulator runs the paper's experiment (0.17 N.m on [0, 0.2 s), 1 ms steps, to 3 s)
 and meets the reference table of test_fmpy.py to 1e-6 rad, agrees with FMPy's run of the
 same FMU at every step to 1e-12, and runs two instances of the FMU side by side in one
@@ -53,6 +61,7 @@ import numpy as np
 import pytest
 from fmpy import simulate_fmu
 
+from conftest import run_cli
 from test_fmpy import REFERENCE, STATES
 
 from ecospy import EcosLib, EcosSimulation, EcosSimulationStructure
@@ -172,48 +181,81 @@ def ecos_run(models, connections=()):
 
 # libcosim and Ecos: the same tests through each one's runner ---------------------------
 
-RUNNERS = pytest.mark.parametrize("label, run", [("libcosim", cosim_run), ("Ecos", ecos_run)])
+@pytest.fixture(scope="module")
+def build_fmu3(tmp_path_factory):
+    """A function that builds an FMI 3.0 FMU (`furuta fmu --fmi-version 3`) with the given
+    parameter file text baked in (None: the Table I defaults)."""
+
+    def build(params_toml=None):
+        d = tmp_path_factory.mktemp("fmi3")
+        out = d / "Furuta3.fmu"
+        args = ["fmu", "--fmi-version", "3", "-o", out]
+        if params_toml is not None:
+            (d / "rig.toml").write_text(params_toml)
+            args += ["--params", d / "rig.toml"]
+        run_cli(*args)
+        return str(out)
+
+    return build
+
+
+@pytest.fixture(scope="module")
+def fmu3_path(build_fmu3):
+    """Path of the FMI 3.0 FMU with the Table I defaults."""
+    return build_fmu3()
+
+
+@pytest.fixture()
+def plant(fmi, fmu_path, fmu3_path):
+    """The FMU of FMI version `fmi` (2 or 3) with the Table I defaults."""
+    return fmu_path if fmi == 2 else fmu3_path
+
+
+# libcosim takes FMI 2.0 only; Ecos FMI 2.0 and 3.0.
+RUNNERS = pytest.mark.parametrize(
+    "label, run, fmi", [("libcosim", cosim_run, 2), ("Ecos", ecos_run, 2), ("Ecos, FMI 3.0", ecos_run, 3)]
+)
 
 
 @RUNNERS
-def test_runs_the_papers_experiment(label, run, fmu_path):
-    r = run({"a": (fmu_path, {}, {"tau": pulse(AMPLITUDE, PULSE_STEPS)})})["a"]
+def test_runs_the_papers_experiment(label, run, plant):
+    r = run({"a": (plant, {}, {"tau": pulse(AMPLITUDE, PULSE_STEPS)})})["a"]
     check_reference(r[:, :4], label)
     # The input was set at each step's start: tau after step k is the one step k took.
     assert (r[PULSE_STEPS - 1, 4], r[PULSE_STEPS, 4]) == (AMPLITUDE, 0.0)
-    assert np.max(np.abs(r[:, :4] - fmpy_run(fmu_path))) < 1e-12, "FMPy's run, step by step"
+    assert np.max(np.abs(r[:, :4] - fmpy_run(plant))) < 1e-12, "FMPy's run, step by step"
 
 
 @RUNNERS
-def test_runs_two_instances_side_by_side(label, run, fmu_path):
-    a = (fmu_path, {}, {"tau": pulse(AMPLITUDE, PULSE_STEPS)})
-    b = (fmu_path, {"m1": OTHER_M1}, {"tau": pulse(OTHER_AMPLITUDE, OTHER_STEPS)})
+def test_runs_two_instances_side_by_side(label, run, plant):
+    a = (plant, {}, {"tau": pulse(AMPLITUDE, PULSE_STEPS)})
+    b = (plant, {"m1": OTHER_M1}, {"tau": pulse(OTHER_AMPLITUDE, OTHER_STEPS)})
     both = run({"a": a, "b": b})
     alone_a, alone_b = run({"a": a})["a"], run({"b": b})["b"]
     assert np.array_equal(both["a"], alone_a) and np.array_equal(both["b"], alone_b)
     check_reference(both["a"][:, :4], f"{label}, instance a")
-    other = fmpy_run(fmu_path, OTHER_AMPLITUDE, OTHER_STEPS, start_values={"m1": OTHER_M1})
+    other = fmpy_run(plant, OTHER_AMPLITUDE, OTHER_STEPS, start_values={"m1": OTHER_M1})
     assert np.max(np.abs(both["b"][:, :4] - other)) < 1e-12
     assert abs(both["b"][-1, 0] - both["a"][-1, 0]) > 1.0, "another input and mass, another motion"
 
 
 @RUNNERS
-def test_feeds_a_connected_input_the_output_of_the_previous_step(label, run, fmu_path, build_fmu):
-    relay = build_fmu(RELAY_RIG)
+def test_feeds_a_connected_input_the_output_of_the_previous_step(label, run, fmi, plant, build_fmu, build_fmu3):
+    relay = (build_fmu if fmi == 2 else build_fmu3)(RELAY_RIG)
     link = [("src", "tau", "plant", "tau")]
     # The pulse on the source's command over [0, 0.2 s): the plant gets it one step late.
     late = run({"src": (relay, {}, {"current_command": pulse(AMPLITUDE, PULSE_STEPS)}),
-                "plant": (fmu_path, {}, {})}, link)
+                "plant": (plant, {}, {})}, link)
     assert np.array_equal(late["src"][:, 4], [pulse(AMPLITUDE, PULSE_STEPS)(k) for k in range(N)])
     assert abs(late["plant"][0, 0]) < 1e-18, "the first step of the plant had no torque"
-    assert np.max(np.abs(late["plant"][:, :4] - fmpy_run(fmu_path, delay=1))) < 1e-12
+    assert np.max(np.abs(late["plant"][:, :4] - fmpy_run(plant, delay=1))) < 1e-12
     assert abs(late["plant"][-1, 0] - REFERENCE[-1][1]) > 1e-2
     # The pulse one step earlier on the source: its start value, then the command to 0.199 s.
     early = run({"src": (relay, {"current_command": AMPLITUDE},
                          {"current_command": pulse(AMPLITUDE, PULSE_STEPS, shift=1)}),
-                 "plant": (fmu_path, {}, {})}, link)
+                 "plant": (plant, {}, {})}, link)
     check_reference(early["plant"][:, :4], f"{label}, connected input")
-    assert np.max(np.abs(early["plant"][:, :4] - fmpy_run(fmu_path))) < 1e-12
+    assert np.max(np.abs(early["plant"][:, :4] - fmpy_run(plant))) < 1e-12
 
 
 # fmu-manipulation-toolbox: its FMI checker and its FMU container ----------------------
@@ -241,30 +283,39 @@ def edited_copy(fmu, out, edit):
     return str(out)
 
 
-def test_fmutool_check_reports_the_fmus_compliant(fmu_path, build_fmu):
-    fmus = [fmu_path, build_fmu('drive = "voltage"\nkm = 0.05\nRm = 2.0\nv_max = 12.0\n'), build_fmu(RELAY_RIG)]
-    for path in fmus:
+VOLTAGE_RIG = 'drive = "voltage"\nkm = 0.05\nRm = 2.0\nv_max = 12.0\n'
+# The input's declaration in each version's modelDescription.xml.
+TAU = {2: '<Real unit="N.m" start="0"/>',
+       3: 'causality="input" variability="continuous" unit="N.m" start="0"/>'}
+CHECKS = pytest.mark.parametrize("fmi", [2, 3])
+
+
+@CHECKS
+def test_fmutool_check_reports_the_fmus_compliant(fmi, plant, build_fmu, build_fmu3):
+    build = build_fmu if fmi == 2 else build_fmu3
+    for path in [plant, build(VOLTAGE_RIG), build(RELAY_RIG)]:
         status, out = fmutool_check(path)
         assert status == 0, out
-        assert "This FMU seems to be compliant with FMI-2.0." in out, out
-        assert "No semantic error against the FMI-2 standard." in out, out
+        assert f"This FMU seems to be compliant with FMI-{fmi}.0." in out, out
+        assert f"No semantic error against the FMI-{fmi} standard." in out, out
         assert not re.search(r"^(ERROR|WARNING)", out, re.M), out
 
 
-def test_fmutool_check_reports_broken_copies_not_compliant(fmu_path, tmp_path):
-    # Against the schema: a variability FMI 2.0 does not have.
-    schema = edited_copy(fmu_path, tmp_path / "schema.fmu",
+@CHECKS
+def test_fmutool_check_reports_broken_copies_not_compliant(fmi, plant, tmp_path):
+    # Against the schema: a variability FMI has not.
+    schema = edited_copy(plant, tmp_path / "schema.fmu",
                          lambda xml: xml.replace('variability="tunable"', 'variability="sometimes"', 1))
     status, out = fmutool_check(schema)
     assert status != 0 and "This FMU does not validate with FMI standard." in out, out
     assert "variability='sometimes'" in out, out
     # Valid for the schema, against the standard's rules: an input without a start value.
-    no_start = edited_copy(fmu_path, tmp_path / "no_start.fmu",
-                           lambda xml: xml.replace('<Real unit="N.m" start="0"/>', '<Real unit="N.m"/>', 1))
+    no_start = edited_copy(plant, tmp_path / "no_start.fmu",
+                           lambda xml: xml.replace(TAU[fmi], TAU[fmi].replace(' start="0"', ""), 1))
     status, out = fmutool_check(no_start)
-    assert status != 0 and "This FMU seems to be compliant with FMI-2.0." in out, out
+    assert status != 0 and f"This FMU seems to be compliant with FMI-{fmi}.0." in out, out
     assert "Variable 'tau': a start value is required" in out, out
-    assert "1 semantic error(s) against the FMI-2 standard." in out, out
+    assert f"1 semantic error(s) against the FMI-{fmi} standard." in out, out
 
 
 def container(directory, name, fmus, inputs=(), outputs=(), links=(), starts=(), sequential=False):
