@@ -61,7 +61,7 @@ import numpy as np
 import pytest
 from fmpy import simulate_fmu
 
-from conftest import run_cli
+from test_fmi3 import build3
 from test_fmpy import REFERENCE, STATES
 
 from ecospy import EcosLib, EcosSimulation, EcosSimulationStructure
@@ -185,18 +185,7 @@ def ecos_run(models, connections=()):
 def build_fmu3(tmp_path_factory):
     """A function that builds an FMI 3.0 FMU (`furuta fmu --fmi-version 3`) with the given
     parameter file text baked in (None: the Table I defaults)."""
-
-    def build(params_toml=None):
-        d = tmp_path_factory.mktemp("fmi3")
-        out = d / "Furuta3.fmu"
-        args = ["fmu", "--fmi-version", "3", "-o", out]
-        if params_toml is not None:
-            (d / "rig.toml").write_text(params_toml)
-            args += ["--params", d / "rig.toml"]
-        run_cli(*args)
-        return str(out)
-
-    return build
+    return lambda params_toml=None: build3(tmp_path_factory, params_toml)
 
 
 @pytest.fixture(scope="module")
