@@ -67,6 +67,45 @@ pub(crate) fn xml_double(v: f64) -> String {
     if a == 0.0 || (1e-3..1e7).contains(&a) { format!("{v}") } else { format!("{v:e}") }
 }
 
+/// The `description` attribute of fmiModelDescription (FMI 2.0 and 3.0).
+pub(crate) const MODEL_DESCRIPTION: &str =
+    "Furuta (rotary inverted) pendulum of Antonio-Cruz et al. (2015), eqs. (10)-(11), with joint friction";
+
+/// `<UnitDefinitions>` (the same element in FMI 2.0 and 3.0): each unit of [`UNITS`] a
+/// variable of `table` uses, with its exponents of the SI base units kg, m, s, A and rad.
+pub(crate) fn write_unit_definitions(w: &mut Writer<Vec<u8>>, table: &[Variable]) -> io::Result<()> {
+    w.write_event(Event::Start(BytesStart::new("UnitDefinitions")))?;
+    for u in UNITS.iter().filter(|u| table.iter().any(|v| v.unit == Some(u.name))) {
+        w.write_event(Event::Start(BytesStart::new("Unit").with_attributes([("name", u.name)])))?;
+        let mut base = BytesStart::new("BaseUnit");
+        for (name, e) in [("kg", u.kg), ("m", u.m), ("s", u.s), ("A", u.a), ("rad", u.rad)] {
+            if e != 0 {
+                base.push_attribute((name, e.to_string().as_str()));
+            }
+        }
+        w.write_event(Event::Empty(base))?;
+        w.write_event(Event::End(BytesEnd::new("Unit")))?;
+    }
+    w.write_event(Event::End(BytesEnd::new("UnitDefinitions")))
+}
+
+/// `<DefaultExperiment>` (FMI 2.0 and 3.0): start time, stop time \[s\], relative tolerance
+/// and communication step size \[s\] of the paper's experiment.
+pub(crate) fn write_default_experiment(w: &mut Writer<Vec<u8>>) -> io::Result<()> {
+    let (start, stop, step, tol) = (
+        xml_double(DEFAULT_START_TIME),
+        xml_double(DEFAULT_STOP_TIME),
+        xml_double(DEFAULT_STEP_SIZE),
+        xml_double(DEFAULT_TOLERANCE),
+    );
+    w.write_event(Event::Empty(BytesStart::new("DefaultExperiment").with_attributes([
+        ("startTime", start.as_str()),
+        ("stopTime", stop.as_str()),
+        ("tolerance", tol.as_str()),
+        ("stepSize", step.as_str()),
+    ])))
+}
+
 /// modelDescription.xml for an FMU whose parameters and encoder resolutions start at
 /// `defaults` (a [`Defaults`], or `&Parameters` with the default encoders).
 pub fn model_description(defaults: impl Into<Defaults>) -> String {
@@ -85,10 +124,7 @@ fn write(params: &Defaults) -> io::Result<Vec<u8>> {
         ("fmiVersion", "2.0"),
         ("modelName", MODEL_IDENTIFIER),
         ("guid", guid.as_str()),
-        (
-            "description",
-            "Furuta (rotary inverted) pendulum of Antonio-Cruz et al. (2015), eqs. (10)-(11), with joint friction",
-        ),
+        ("description", MODEL_DESCRIPTION),
         ("version", version),
         ("generationTool", tool.as_str()),
         ("variableNamingConvention", "flat"),
@@ -121,20 +157,8 @@ fn write(params: &Defaults) -> io::Result<Vec<u8>> {
         ],
     )))?;
 
-    w.write_event(Event::Start(BytesStart::new("UnitDefinitions")))?;
     let table = variables_for(params.drive.kind);
-    for u in UNITS.iter().filter(|u| table.iter().any(|v| v.unit == Some(u.name))) {
-        w.write_event(Event::Start(BytesStart::new("Unit").with_attributes([("name", u.name)])))?;
-        let mut base = BytesStart::new("BaseUnit");
-        for (name, e) in [("kg", u.kg), ("m", u.m), ("s", u.s), ("A", u.a), ("rad", u.rad)] {
-            if e != 0 {
-                base.push_attribute((name, e.to_string().as_str()));
-            }
-        }
-        w.write_event(Event::Empty(base))?;
-        w.write_event(Event::End(BytesEnd::new("Unit")))?;
-    }
-    w.write_event(Event::End(BytesEnd::new("UnitDefinitions")))?;
+    write_unit_definitions(&mut w, table)?;
 
     w.write_event(Event::Start(BytesStart::new("LogCategories")))?;
     for c in Category::ALL {
@@ -144,18 +168,7 @@ fn write(params: &Defaults) -> io::Result<Vec<u8>> {
     }
     w.write_event(Event::End(BytesEnd::new("LogCategories")))?;
 
-    let (start, stop, step, tol) = (
-        xml_double(DEFAULT_START_TIME),
-        xml_double(DEFAULT_STOP_TIME),
-        xml_double(DEFAULT_STEP_SIZE),
-        xml_double(DEFAULT_TOLERANCE),
-    );
-    w.write_event(Event::Empty(BytesStart::new("DefaultExperiment").with_attributes([
-        ("startTime", start.as_str()),
-        ("stopTime", stop.as_str()),
-        ("tolerance", tol.as_str()),
-        ("stepSize", step.as_str()),
-    ])))?;
+    write_default_experiment(&mut w)?;
 
     w.write_event(Event::Start(BytesStart::new("ModelVariables")))?;
     for v in table {

@@ -7,10 +7,10 @@
 //! `dependencies` are value references (FMI 3.0 §2.4.8). Which unknowns are listed, and their
 //! dependencies, are those of the FMI 2.0 description ([`Variable::dependencies`]).
 
-use crate::description::{DEFAULT_START_TIME, DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME, UNITS, xml_double};
+use crate::description::{MODEL_DESCRIPTION, write_default_experiment, write_unit_definitions, xml_double};
 use furuta_fmu::{
-    Category, Causality, DEFAULT_TOLERANCE, Defaults, Initial, MODEL_IDENTIFIER, Phase, Slot, StartValue, VarType,
-    Variable, guid_for, variables_for,
+    Category, Causality, Defaults, Initial, MODEL_IDENTIFIER, Phase, Slot, StartValue, VarType, Variable, guid_for,
+    variables_for,
 };
 use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
@@ -44,10 +44,7 @@ fn write(params: &Defaults) -> io::Result<Vec<u8>> {
         ("fmiVersion", "3.0"),
         ("modelName", MODEL_IDENTIFIER),
         ("instantiationToken", token.as_str()),
-        (
-            "description",
-            "Furuta (rotary inverted) pendulum of Antonio-Cruz et al. (2015), eqs. (10)-(11), with joint friction",
-        ),
+        ("description", MODEL_DESCRIPTION),
         ("version", version),
         ("generationTool", tool.as_str()),
         ("variableNamingConvention", "flat"),
@@ -83,19 +80,7 @@ fn write(params: &Defaults) -> io::Result<Vec<u8>> {
     )))?;
 
     let table = variables_for(params.drive.kind);
-    w.write_event(Event::Start(BytesStart::new("UnitDefinitions")))?;
-    for u in UNITS.iter().filter(|u| table.iter().any(|v| v.unit == Some(u.name))) {
-        w.write_event(Event::Start(BytesStart::new("Unit").with_attributes([("name", u.name)])))?;
-        let mut base = BytesStart::new("BaseUnit");
-        for (name, e) in [("kg", u.kg), ("m", u.m), ("s", u.s), ("A", u.a), ("rad", u.rad)] {
-            if e != 0 {
-                base.push_attribute((name, e.to_string().as_str()));
-            }
-        }
-        w.write_event(Event::Empty(base))?;
-        w.write_event(Event::End(BytesEnd::new("Unit")))?;
-    }
-    w.write_event(Event::End(BytesEnd::new("UnitDefinitions")))?;
+    write_unit_definitions(&mut w, table)?;
 
     w.write_event(Event::Start(BytesStart::new("LogCategories")))?;
     for c in Category::ALL {
@@ -106,18 +91,7 @@ fn write(params: &Defaults) -> io::Result<Vec<u8>> {
     }
     w.write_event(Event::End(BytesEnd::new("LogCategories")))?;
 
-    let (start, stop, step, tol) = (
-        xml_double(DEFAULT_START_TIME),
-        xml_double(DEFAULT_STOP_TIME),
-        xml_double(DEFAULT_STEP_SIZE),
-        xml_double(DEFAULT_TOLERANCE),
-    );
-    w.write_event(Event::Empty(BytesStart::new("DefaultExperiment").with_attributes([
-        ("startTime", start.as_str()),
-        ("stopTime", stop.as_str()),
-        ("tolerance", tol.as_str()),
-        ("stepSize", step.as_str()),
-    ])))?;
+    write_default_experiment(&mut w)?;
 
     w.write_event(Event::Start(BytesStart::new("ModelVariables")))?;
     for v in table {
