@@ -147,8 +147,9 @@ pub unsafe extern "C" fn fmi3FreeInstance(instance: Fmi3Instance) {
     unsafe { b2::free_instance(instance) }
 }
 
-/// `fmi3EnterInitializationMode`: the tolerance, if defined, is the integrator's (default 1e-8);
-/// start and stop time \[s\] as fmi2SetupExperiment's.
+/// `fmi3EnterInitializationMode`: `tolerance`, if `toleranceDefined`, is the integrator's
+/// relative tolerance (dimensionless, in (0, 1); default 1e-8); `startTime` t0 \[s\] and, if
+/// `stopTimeDefined`, `stopTime` t_end ≥ t0 \[s\] as fmi2SetupExperiment's. All or nothing.
 ///
 /// # Safety
 /// `instance` from an fmi3Instantiate function.
@@ -213,7 +214,9 @@ pub unsafe extern "C" fn fmi3Reset(instance: Fmi3Instance) -> Fmi3Status {
     unsafe { b2::call(instance, "fmi3Reset", |i| i.reset()) }
 }
 
-/// `fmi3GetFloat64`: `nValues` must equal `nValueReferences` (every variable is a scalar).
+/// `fmi3GetFloat64`: the values of the Float64 variables `valueReferences`, each in the unit
+/// modelDescription.xml gives it (θ \[rad\], ω \[rad/s\], τ \[N·m\], energy \[J\], …);
+/// `nValues` must equal `nValueReferences` (every variable is a scalar).
 ///
 /// # Safety
 /// `instance` from an fmi3Instantiate function; `valueReferences` valid for
@@ -254,8 +257,10 @@ pub unsafe extern "C" fn fmi3GetInt32(
     }
 }
 
-/// `fmi3SetFloat64`: all values or none; NaN, infinity, out-of-range parameters and
-/// variables not settable in the current mode are refused with fmi3Error.
+/// `fmi3SetFloat64`: sets the Float64 variables `valueReferences` (the input τ \[N·m\] or
+/// a drive's command, parameters in their modelDescription.xml units), all values or none;
+/// NaN, infinity, out-of-range parameters and variables not settable in the current mode are
+/// refused with fmi3Error.
 ///
 /// # Safety
 /// As [`fmi3GetFloat64`], with `values` read.
@@ -544,8 +549,10 @@ pub unsafe extern "C" fn fmi3DeserializeFMUState(
     unsafe { b2::deserialize("fmi3DeserializeFMUState", instance, serializedState.cast::<c_char>(), size, FMUState) }
 }
 
-/// `fmi3GetDirectionalDerivative`: exact, by the model's dual numbers; knowns the input and
-/// the states, unknowns der(...) and the Float64 outputs. `nSeed` = `nKnowns`, `nSensitivity` = `nUnknowns`.
+/// `fmi3GetDirectionalDerivative`: `sensitivity[i]` = Σ_j ∂unknown_i/∂known_j · `seed[j]`,
+/// exact, by the model's dual numbers; knowns the input τ \[N·m\] and the states
+/// (θ \[rad\], ω \[rad/s\]), unknowns der(...) and the Float64 outputs, each sensitivity in
+/// the unknown's unit per the seed's known unit. `nSeed` = `nKnowns`, `nSensitivity` = `nUnknowns`.
 ///
 /// # Safety
 /// `instance` from an fmi3Instantiate function; each array valid for its length.
@@ -833,7 +840,8 @@ pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(
     }
 }
 
-/// `fmi3DoStep`: one communication step with the input held constant. On success
+/// `fmi3DoStep`: one communication step from `currentCommunicationPoint` t_c \[s\] (the
+/// instance's time) over `communicationStepSize` h > 0 \[s\] with the input held constant. On success
 /// eventHandlingNeeded, terminateSimulation and earlyReturn are false and lastSuccessfulTime
 /// is the step's end \[s\]; a failed integration (fmi3Discard) keeps the step's start, which
 /// lastSuccessfulTime then is, and sets terminateSimulation. Allocates nothing on success.
