@@ -24,7 +24,7 @@ How each importer feeds an input (measured here, step by step):
 - libcosim, a value given by the override manipulator (`slave_real_values`) before
   `step()`: set at the start of that step, like FMPy.
 - Ecos, a value given by `set_real` before `step()`: set at the start of that step, like
-  FMPy.
+  FMPy (the FMI 2.0 and the FMI 3.0 FMU alike).
 - libcosim and Ecos, an input fed by a connection from another FMU's output: the output
   the source had at the end of the previous step, so the input lags the source by one
   step. A source holding the pulse on [0, 0.2 s) gives the plant the pulse on
@@ -48,6 +48,9 @@ The libcosim wheel's FMI Library logs "Start attribute is required for this caus
 variability and initial combination" while it reads the model description: its parser
 demands a start value for the independent variable `time`, which FMI 2.0 forbids (fixed in
 later FMI Library releases); the variable is read all the same.
+Ecos prints "Function "fmi3GetVersion" is not provided by this FMU." for the FMI 3.0 FMU
+before its "Loading FMI version 3...": its fmi4c calls the stand-in it keeps for a function
+before it has loaded the library; the FMU exports fmi3GetVersion, and the run is right.
 """
 
 import re
