@@ -128,8 +128,8 @@ pub enum FmiError {
         /// What the integrator reported.
         source: ModelError,
     },
-    /// An encoder count that does not fit an fmi2Integer.
-    #[error("`{name}` does not fit an fmi2Integer at the current angle")]
+    /// An encoder count that does not fit a 32-bit integer (fmi2Integer, fmi3Int32).
+    #[error("`{name}` does not fit a 32-bit integer (fmi2Integer, fmi3Int32) at the current angle")]
     CountOverflow {
         /// The variable's name.
         name: &'static str,
