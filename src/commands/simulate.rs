@@ -99,7 +99,8 @@ fn replay(a: &SimulateArgs, p: &Parameters, drive: &furuta_model::Drive, path: &
         crate::output::check_not_input(&[(out, "--output")], &[path])?;
     }
     let tol = Tolerances::uniform(a.tolerance).map_err(|e| anyhow::anyhow!("--tolerance: {e}"))?;
-    let log = super::input_table::read_log_or_table(path)?;
+    let (log, is_table) = super::input_table::read_log_or_table(path)?;
+    let start = if is_table { " (an input table has no angles: hanging at rest)" } else { " (the log's first row)" };
     if log.drive != drive.kind {
         let file = a.params.as_deref().map_or_else(|| "Table I (no --params)".to_string(), |f| f.display().to_string());
         let example = match log.drive {
@@ -109,27 +110,29 @@ fn replay(a: &SimulateArgs, p: &Parameters, drive: &furuta_model::Drive, path: &
         };
         bail!(
             "--input {}: the log's column `{}` holds the input [{}] of a {} drive, but {file} describes a rig with \
-             a {} drive: give --params a parameter file with `drive = \"{}\"`{example}",
+             a {} drive: give --params a parameter file with `drive = \"{}\"`{example}, not `drive = \"{}\"`",
             path.display(),
             log.drive.input_name(),
             log.drive.input_unit(),
             log.drive,
             drive.kind,
-            log.drive
+            log.drive,
+            drive.kind
         );
     }
     let theta0 = a.theta0.unwrap_or(log.theta0[0]);
     let theta1 = a.theta1.unwrap_or(log.theta1[0]);
     let mut x = [theta0, a.omega0, theta1, a.omega1];
     eprintln!(
-        "replaying the {} of {} ({} samples, {} s); initial state θ0 = {theta0} rad{}, θ1 = {theta1} rad{}, \
+        "replaying the {} of {}{} ({} samples, {} s); initial state θ0 = {theta0} rad{}, θ1 = {theta1} rad{}, \
          θ̇0 = {} rad/s, θ̇1 = {} rad/s",
         log.drive.input_name().replace('_', " "),
         path.display(),
+        if is_table { ", an input table" } else { "" },
         log.len(),
         log.duration(),
-        if a.theta0.is_some() { " (--theta0)" } else { " (the log's first row)" },
-        if a.theta1.is_some() { " (--theta1)" } else { " (the log's first row)" },
+        if a.theta0.is_some() { " (--theta0)" } else { start },
+        if a.theta1.is_some() { " (--theta1)" } else { start },
         a.omega0,
         a.omega1
     );
