@@ -210,13 +210,18 @@ pub struct LogFormatArgs {
     /// `current_command`) is read as a voltage (current) drive's log.
     #[arg(long, value_name = "COLUMN", conflicts_with = "tau_column")]
     pub voltage_column: Option<String>,
-    /// Volts per unit of the voltage column.
+    /// Volts per unit of the voltage column: 1e-3 for a voltage logged in mV, −1 for a voltage
+    /// of the opposite sign to the arm angle θ0.
     #[arg(long, value_name = "V", default_value_t = 1.0, allow_negative_numbers = true)]
     pub voltage_scale: f64,
     /// Column (name or number) of the logged motor current [A] of a drive log; without it, a
     /// drive log's `current` column is read if it has one.
     #[arg(long, value_name = "COLUMN")]
     pub current_column: Option<String>,
+    /// Amperes per unit of the logged motor current column: 1e-3 for a current logged in mA,
+    /// −1 for a current of the opposite sign to the voltage.
+    #[arg(long, value_name = "A", default_value_t = 1.0, allow_negative_numbers = true)]
+    pub current_scale: f64,
     /// Arm angle column (name or number).
     #[arg(long, value_name = "COLUMN", default_value = "theta0")]
     pub theta0_column: String,
@@ -294,10 +299,13 @@ pub struct IdentifyArgs {
     /// limits), e.g. resources/rigs/qube-servo-2.toml.
     #[arg(long, value_name = "FILE")]
     pub params: Option<PathBuf>,
-    /// Parameters to fit besides the default I0,J1,l1,b0,fc0,b1,fc1 (e.g. `m1`).
+    /// Parameters to fit besides the default I0,J1,l1,b0,fc0,b1,fc1 (e.g. `m1`). Drive logs add
+    /// the drive's own: km [N·m/A] and Rm [Ω] of a voltage drive with a logged current (Rm alone
+    /// without one), km of a current drive.
     #[arg(long, value_name = "NAMES")]
     pub free: Option<String>,
-    /// Parameters to keep fixed at their given values (e.g. `fc1,b1`).
+    /// Parameters to keep fixed at their given values (e.g. `fc1,b1`); for drive logs also the
+    /// drive's `km` or `Rm`, held at the parameter file's value.
     #[arg(long, value_name = "NAMES")]
     pub fix: Option<String>,
     /// Shooting horizons of the output-error stage [s], shortest first (e.g. `0.3,1`).
@@ -360,7 +368,8 @@ pub struct DesignArgs {
     /// Largest torque |τ| [N·m].
     #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
     pub max_torque: f64,
-    /// Largest arm speed |θ̇0| [rad/s] of the simulated response.
+    /// Largest arm speed |θ̇0| [rad/s] of the simulated response (a design keeps within 90 % of
+    /// it, of --arm-range and of the swing --keep-hanging allows, for the torque noise).
     #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
     pub max_arm_speed: f64,
     /// The arm's range MIN,MAX [rad] (the arm starts at 0), e.g. where cables or end stops limit it.
@@ -369,14 +378,15 @@ pub struct DesignArgs {
     /// Keep the pendulum from swinging over the top.
     #[arg(long)]
     pub keep_hanging: bool,
-    /// Parameters to learn best (the others of I0,J1,l1,b0,fc0,b1,fc1 are nuisance), or `all`.
+    /// Parameters to learn best, or `all` (of I0,J1,l1,b0,fc0,b1,fc1): those of I0,J1,l1,b0,fc0,b1,fc1
+    /// not named, fitted too, are nuisance; a named parameter outside them is fitted as well.
     #[arg(long, default_value = "b1,fc1", value_name = "NAMES|all")]
     pub target: String,
     /// `d`: minimise log det of the targets' covariance; `a`: the sum of their relative variances.
     #[arg(long, default_value = "d", value_parser = ["d", "a"])]
     pub criterion: String,
     /// `multisine` (amplitudes and phases of the band's sines) or `steps` (that sum held over
-    /// each --hold: piecewise constant); either faded in over the first second.
+    /// each --hold: piecewise constant); either faded in over the first second (a quarter of a shorter log).
     #[arg(long, default_value = "multisine", value_parser = ["multisine", "steps"])]
     pub signal: String,
     /// Hold period [s] of `--signal steps`.
