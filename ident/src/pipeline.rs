@@ -978,7 +978,16 @@ fn identify_driven(
         fit.drive = Some(report(drive, f64::NAN));
         return Ok(fit);
     };
-    push_drive_estimates(&mut fit, &sd, kind, with_current, &free, correlation.as_ref(), poor, &undetermined);
+    push_drive_estimates(
+        &mut fit,
+        &sd,
+        kind,
+        with_current,
+        (&free, settings.mask.is_free(ParameterId::B0)),
+        correlation.as_ref(),
+        poor,
+        &undetermined,
+    );
     fit.drive = Some(report(sd.parameters, sd.current_rms));
     Ok(fit)
 }
@@ -987,14 +996,16 @@ fn identify_driven(
 /// (current) with their standard errors from `sd`; for a voltage drive without a logged
 /// current, km as given, Rm and b0 without a number, and the combinations the logs determine:
 /// `km/Rm` [N·m/V] and `b0+km2/Rm` [N·m·s/rad], their standard errors from the `correlation`
-/// of the fitted `free` model parameters and the drive's.
+/// of the fitted `free` model parameters and the drive's. `b0_asked`: whether b0 was to be
+/// fitted (the mask's b0, even where the fit then held it at its bound 0 and `free` lacks it):
+/// then b0 alone is not what the log determines, and the combination is presented as fitted.
 #[allow(clippy::too_many_arguments)]
 fn push_drive_estimates(
     fit: &mut Fit,
     sd: &StageDrive,
     kind: DriveKind,
     with_current: bool,
-    free: &[ParameterId],
+    (free, b0_asked): (&[ParameterId], bool),
     correlation: Option<&nalgebra::DMatrix<f64>>,
     poor: bool,
     undetermined: &[String],
@@ -1043,7 +1054,7 @@ fn push_drive_estimates(
         let b = se_b0.unwrap_or(0.0);
         (a * a + b * b - 2.0 * rho * a * b).max(0.0).sqrt()
     });
-    let b0_free = free.contains(&ParameterId::B0);
+    let b0_free = b0_asked;
     for e in fit.estimates.iter_mut().filter(|e| e.name == "b0" && b0_free) {
         e.value = None;
         e.stderr = None;

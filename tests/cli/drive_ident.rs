@@ -298,3 +298,18 @@ fn mat_files_hold_the_voltage_and_the_current_as_channels() {
     assert_eq!(out.status.code(), Some(2), "{}", text(&out));
     assert!(text(&out).contains("--mat names tau and voltage"), "{}", text(&out));
 }
+
+#[test]
+fn a_voltage_log_of_a_rig_without_arm_damping_presents_the_combination_as_fitted_and_b0_without_a_value() {
+    // The rig file's own b0 = 0: the fit holds b0 at its bound 0, and b0 + km²/Rm is still
+    // what the log determines (it is km²/Rm), while b0 alone is not shown as a fitted 0.
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("qube.csv");
+    ok(&furuta(&["synth", "--params", QUBE, "--amplitude", "8", "--duration", "5", "--seed", "3", "-o", p(&log)]));
+    let (v, printed) = identify(dir.path(), &[p(&log), "--params", QUBE, "--known", KNOWN]);
+    let b0 = &v["parameters"]["b0"];
+    assert!(b0["value"].is_null() && b0["fitted"] == false, "{printed}");
+    let combination = &v["parameters"]["b0+km2/Rm"];
+    assert_eq!(combination["fitted"], true, "{printed}");
+    assert!(error(&v, "b0+km2/Rm", truth("km") * truth("km") / truth("Rm")) < 0.02, "{printed}");
+}
