@@ -965,6 +965,11 @@ fn identify_driven(
     if let Some(reason) = poor_prediction(&result.quality, Some(&rate)) {
         result.status = FitStatus::PoorFit { reason };
     }
+    if let (Some(c), Some(sd)) = (current_fit, result.drive.as_ref()) {
+        if let Some(reason) = given_motor_disagrees(&c, sd, &settings.drive_known) {
+            result.status = FitStatus::PoorFit { reason };
+        }
+    }
     let stage_drive = result.drive.clone();
     let correlation = result.correlation.clone();
     let free = result.free.clone();
@@ -990,6 +995,39 @@ fn identify_driven(
     );
     fit.drive = Some(report(sd.parameters, sd.current_rms));
     Ok(fit)
+}
+
+/// How much larger than the free current equation's residual [A] the fit's current residual may
+/// be before a motor constant held at its given value counts as disagreeing with the logged
+/// current: the output-error fit meets the free equation's residual to a few per cent when the
+/// given km and Rm are right (tests/cli/drive_ident.rs), and a km 19 % off leaves 5.6 times it.
+const GIVEN_MOTOR_RESIDUAL_RATIO: f64 = 2.0;
+
+/// Why the fit of a voltage log with a current is poor when km or Rm is held at a given value
+/// (`--known`, `--fix`; `known`) that the logged current contradicts: the fit's current
+/// residual `sd.current_rms` [A] is more than [`GIVEN_MOTOR_RESIDUAL_RATIO`] times that of the
+/// current equation fitted freely (`free`), whose km and Rm the message names. `None` when
+/// nothing is held or the residuals agree.
+fn given_motor_disagrees(free: &drive_fit::CurrentFit, sd: &StageDrive, known: &[DriveParameterId]) -> Option<String> {
+    let held: Vec<String> = [DriveParameterId::Km, DriveParameterId::Rm]
+        .into_iter()
+        .filter(|id| known.contains(id))
+        .map(|id| format!("{} = {:.5e} {}", id.name(), sd.parameters[id], id.info().unit))
+        .collect();
+    let ratio = sd.current_rms / free.rms;
+    if held.is_empty() || !(free.rms > 0.0) || !(ratio > GIVEN_MOTOR_RESIDUAL_RATIO) {
+        return None;
+    }
+    Some(format!(
+        "the logged current contradicts the given {}: with it the current's residual is {:.3e} A, {ratio:.1} times \
+         the {:.3e} A of the current equation fitted freely (km = {:.5e} N.m/A, Rm = {:.5e} Ohm); check the \
+         motor's values in the parameter file or --known, or let the log fit them",
+        held.join(", "),
+        sd.current_rms,
+        free.rms,
+        free.km,
+        free.rm
+    ))
 }
 
 /// The drive's estimates of a fit of drive logs, after the model's: km, Rm (voltage) or km

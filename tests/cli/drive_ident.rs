@@ -313,3 +313,22 @@ fn a_voltage_log_of_a_rig_without_arm_damping_presents_the_combination_as_fitted
     assert_eq!(combination["fitted"], true, "{printed}");
     assert!(error(&v, "b0+km2/Rm", truth("km") * truth("km") / truth("Rm")) < 0.02, "{printed}");
 }
+
+#[test]
+fn a_given_km_that_the_logged_current_contradicts_is_a_poor_fit_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = qube_log(dir.path(), 7, "500", &["--current-column"]);
+    // The true km held: the fit converges and meets the current equation's residual.
+    let right = format!("{KNOWN},km={}", truth("km"));
+    let (v, printed) = identify(dir.path(), &[p(&log), "--params", QUBE, "--known", &right]);
+    assert_eq!(v["status"], "converged", "{printed}");
+    // A km 19 % off held: exit 3, no fitted values, the reason names km and the free fit's.
+    let wrong = format!("{KNOWN},km={}", truth("km") * 1.19);
+    let json = dir.path().join("wrong.json");
+    let out = furuta(&["identify", p(&log), "--params", QUBE, "--known", &wrong, "--json", p(&json)]);
+    assert_eq!(out.status.code(), Some(3), "{}", text(&out));
+    let printed = text(&out);
+    assert!(printed.contains("the logged current contradicts the given km = "), "{printed}");
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert!(v["parameters"]["I0"]["value"].is_null(), "{printed}");
+}
