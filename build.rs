@@ -80,9 +80,15 @@ fn build_library_with(manifest_dir: &Path, offline: bool) -> Result<PathBuf, Str
     }
     let out = cmd.output().map_err(|e| format!("cannot run {cargo}: {e}"))?;
     if !out.status.success() {
+        // The first error says what went wrong (the last line only counts the errors).
         let stderr = String::from_utf8_lossy(&out.stderr);
-        let last = stderr.lines().rfind(|l| !l.trim().is_empty()).unwrap_or("no message");
-        return Err(format!("`cargo build -p furuta-fmu` failed: {last}"));
+        let lines: Vec<&str> = stderr.lines().filter(|l| !l.trim().is_empty()).collect();
+        let first = lines.iter().position(|l| l.trim_start().starts_with("error"));
+        let shown = match first {
+            Some(i) => lines[i..].iter().take(4).copied().collect::<Vec<_>>().join(" | "),
+            None => lines.last().copied().unwrap_or("no message").to_string(),
+        };
+        return Err(format!("`cargo build -p furuta-fmu` failed: {shown}"));
     }
     let mut built = target_dir;
     if target != host {
