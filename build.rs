@@ -42,7 +42,10 @@ fn main() {
 
 /// Builds the cdylib and returns the path of the built library.
 fn build_library(manifest_dir: &Path) -> Result<PathBuf, String> {
-    build_library_with(manifest_dir, true).or_else(|_| build_library_with(manifest_dir, false))
+    // Offline twice (a failure that does not repeat is not the sources'), then allowed to fetch.
+    build_library_with(manifest_dir, true)
+        .or_else(|_| build_library_with(manifest_dir, true))
+        .or_else(|_| build_library_with(manifest_dir, false))
 }
 
 /// One nested build, `--offline` or not.
@@ -75,7 +78,17 @@ fn build_library_with(manifest_dir: &Path, offline: bool) -> Result<PathBuf, Str
     }
     // A wrapper of the outer build (clippy-driver under `cargo clippy`) is not for this build;
     // the outer build's target folder is not this one's.
-    for name in ["RUSTC_WORKSPACE_WRAPPER", "CARGO_TARGET_DIR", "CARGO_BUILD_TARGET_DIR", "CARGO_BUILD_TARGET"] {
+    // Nor is the outer build's jobserver: its pipe, inherited through CARGO_MAKEFLAGS, made the
+    // nested cargo's first rustc call fail now and then (exit status 1, seen in fresh-clone runs).
+    for name in [
+        "RUSTC_WORKSPACE_WRAPPER",
+        "CARGO_TARGET_DIR",
+        "CARGO_BUILD_TARGET_DIR",
+        "CARGO_BUILD_TARGET",
+        "CARGO_MAKEFLAGS",
+        "MAKEFLAGS",
+        "MFLAGS",
+    ] {
         cmd.env_remove(name);
     }
     let out = cmd.output().map_err(|e| format!("cannot run {cargo}: {e}"))?;
