@@ -42,9 +42,15 @@ fn main() {
 
 /// Builds the cdylib and returns the path of the built library.
 fn build_library(manifest_dir: &Path) -> Result<PathBuf, String> {
-    // Offline twice (a failure that does not repeat is not the sources'), then allowed to fetch.
+    // Offline, again after pauses (a failure that does not repeat is not the sources'), then
+    // allowed to fetch.
+    let again = |pause: u64| {
+        std::thread::sleep(std::time::Duration::from_secs(pause));
+        build_library_with(manifest_dir, true)
+    };
     build_library_with(manifest_dir, true)
-        .or_else(|_| build_library_with(manifest_dir, true))
+        .or_else(|_| again(3))
+        .or_else(|_| again(10))
         .or_else(|_| build_library_with(manifest_dir, false))
 }
 
@@ -78,8 +84,9 @@ fn build_library_with(manifest_dir: &Path, offline: bool) -> Result<PathBuf, Str
     }
     // A wrapper of the outer build (clippy-driver under `cargo clippy`) is not for this build;
     // the outer build's target folder is not this one's.
-    // Nor is the outer build's jobserver: its pipe, inherited through CARGO_MAKEFLAGS, made the
-    // nested cargo's first rustc call fail now and then (exit status 1, seen in fresh-clone runs).
+    // Nor are the outer build's jobserver (CARGO_MAKEFLAGS) and the library path it gives build
+    // scripts: in fresh-clone runs the nested cargo's first rustc call failed now and then
+    // (exit status 1), and these are what it inherits of the outer build's running state.
     for name in [
         "RUSTC_WORKSPACE_WRAPPER",
         "CARGO_TARGET_DIR",
@@ -88,6 +95,7 @@ fn build_library_with(manifest_dir: &Path, offline: bool) -> Result<PathBuf, Str
         "CARGO_MAKEFLAGS",
         "MAKEFLAGS",
         "MFLAGS",
+        "LD_LIBRARY_PATH",
     ] {
         cmd.env_remove(name);
     }
