@@ -1,17 +1,22 @@
-//! Builds the FMU library (the `furuta-fmu` cdylib) for the `furuta` program to carry
-//! inside itself, so that `furuta fmu` and `furuta demo` pack an FMU wherever the program
-//! is copied or installed.
+//! Tells the `furuta` program where cargo puts the FMU library (the `furuta-fmu` cdylib) in
+//! this very build, so that the program carries it inside itself and `furuta fmu` and
+//! `furuta demo` pack an FMU wherever the program is copied or installed.
 //!
-//! A nested `cargo build -p furuta-fmu --lib` of this workspace, in the profile of this
-//! build, into a target folder of its own under OUT_DIR (the outer build holds the lock of
-//! its own target folder). It runs against the workspace's Cargo.lock, offline first (every
-//! crate it needs is one the outer build has already fetched), then once more allowed to
-//! fetch (`cargo install` without `--locked` may have resolved other versions). When it
-//! fails the build goes on without the library, with a warning: the program then looks for
-//! the library beside itself and takes `--library FILE`.
+//! The program depends on `furuta-fmu`, whose `[lib]` is a cdylib as well as an rlib, so cargo
+//! links `libfuruta_fmu.so` into the build's `deps/` folder as part of building that
+//! dependency, and the program (a binary: cargo starts linking it only once its dependencies
+//! are complete) is compiled after it. The library is the same unit, profile and features as
+//! the code the program links. src/commands/fmu.rs takes the file in with the assembler's
+//! `.incbin`, read when the program's code is generated: `cargo check` and clippy, which
+//! generate no code, never read it.
+//!
+//! No cargo is run from here (an earlier nested `cargo build -p furuta-fmu` failed now and then
+//! at its first rustc call in fresh-clone builds). Where the folder layout is not cargo's
+//! `<profile>/build/<package>/out` beside `<profile>/deps`, or the target is not Linux, the
+//! program is built without the library, with a warning, and looks for it beside itself or
+//! takes `--library FILE`.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 /// File name of the FMU library as cargo builds it on Linux.
 const LIBRARY: &str = "libfuruta_fmu.so";
@@ -19,16 +24,12 @@ const LIBRARY: &str = "libfuruta_fmu.so";
 fn main() {
     println!("cargo::rustc-check-cfg=cfg(furuta_embedded_fmu)");
     println!("cargo::rerun-if-changed=build.rs");
-    let manifest_dir = PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").unwrap_or_default());
-    for source in ["fmu/src", "fmu/Cargo.toml", "model/src", "model/Cargo.toml", "Cargo.toml", "Cargo.lock"] {
-        println!("cargo::rerun-if-changed={}", manifest_dir.join(source).display());
-    }
     println!("cargo::rerun-if-env-changed=FURUTA_NO_EMBEDDED_FMU");
     if std::env::var_os("FURUTA_NO_EMBEDDED_FMU").is_some() {
         println!("cargo::warning=FURUTA_NO_EMBEDDED_FMU is set: the program will not carry the FMU library");
         return;
     }
-    match build_library(&manifest_dir) {
+    match library_path() {
         Ok(library) => {
             println!("cargo::rustc-cfg=furuta_embedded_fmu");
             println!("cargo::rustc-env=FURUTA_EMBEDDED_FMU={}", library.display());
@@ -40,82 +41,28 @@ fn main() {
     }
 }
 
-/// Builds the cdylib and returns the path of the built library.
-fn build_library(manifest_dir: &Path) -> Result<PathBuf, String> {
-    // Offline, again after pauses (a failure that does not repeat is not the sources'), then
-    // allowed to fetch.
-    let again = |pause: u64| {
-        std::thread::sleep(std::time::Duration::from_secs(pause));
-        build_library_with(manifest_dir, true)
-    };
-    build_library_with(manifest_dir, true)
-        .or_else(|_| again(3))
-        .or_else(|_| again(10))
-        .or_else(|_| build_library_with(manifest_dir, false))
-}
-
-/// One nested build, `--offline` or not.
-fn build_library_with(manifest_dir: &Path, offline: bool) -> Result<PathBuf, String> {
-    let var = |name: &str| std::env::var(name).map_err(|_| format!("cargo did not set {name}"));
-    let out_dir = PathBuf::from(var("OUT_DIR")?);
-    let cargo = var("CARGO")?;
-    let (target, host) = (var("TARGET")?, var("HOST")?);
-    // PROFILE is `release` for the release profile and those inheriting from it, `debug` otherwise.
-    let release = var("PROFILE")? == "release";
-    let target_dir = out_dir.join("fmu-target");
-    let mut cmd = Command::new(&cargo);
-    cmd.arg("build")
-        .arg("--manifest-path")
-        .arg(manifest_dir.join("Cargo.toml"))
-        .args(["-p", "furuta-fmu", "--lib", "--quiet"])
-        .arg("--target-dir")
-        .arg(&target_dir);
-    if offline {
-        cmd.arg("--offline");
+/// Where cargo writes the dependency's cdylib in this build: `<profile>/deps/` of
+/// `OUT_DIR = <profile>/build/furuta-<hash>/out`. The file itself does not exist yet when
+/// this script runs on a clean build; it does when the program is compiled.
+fn library_path() -> Result<PathBuf, String> {
+    let os = std::env::var("CARGO_CFG_TARGET_OS").unwrap_or_default();
+    if os != "linux" {
+        return Err(format!("the target OS is {os:?}, and only Linux's {LIBRARY} is packed"));
     }
-    if manifest_dir.join("Cargo.lock").is_file() {
-        cmd.arg("--locked");
+    let out_dir = PathBuf::from(std::env::var_os("OUT_DIR").ok_or("cargo did not set OUT_DIR")?);
+    let build = out_dir.parent().and_then(Path::parent).ok_or("OUT_DIR has no grandparent")?;
+    if build.file_name().is_none_or(|n| n != "build") {
+        return Err(format!("OUT_DIR {} is not in cargo's <profile>/build folder", out_dir.display()));
     }
-    if release {
-        cmd.arg("--release");
+    let deps = build.parent().ok_or("the build folder has no parent")?.join("deps");
+    if !deps.is_dir() {
+        return Err(format!("{} is not a folder", deps.display()));
     }
-    if target != host {
-        cmd.args(["--target", &target]);
+    let library = deps.join(LIBRARY);
+    // The path goes inside an assembler string.
+    let text = library.to_str().ok_or("the path of the deps folder is not UTF-8")?;
+    if text.contains(['"', '\\', '\n']) {
+        return Err(format!("the path {text} has a quote, backslash or newline"));
     }
-    // A wrapper of the outer build (clippy-driver under `cargo clippy`) is not for this build;
-    // the outer build's target folder is not this one's.
-    // Nor are the outer build's jobserver (CARGO_MAKEFLAGS) and the library path it gives build
-    // scripts: in fresh-clone runs the nested cargo's first rustc call failed now and then
-    // (exit status 1), and these are what it inherits of the outer build's running state.
-    for name in [
-        "RUSTC_WORKSPACE_WRAPPER",
-        "CARGO_TARGET_DIR",
-        "CARGO_BUILD_TARGET_DIR",
-        "CARGO_BUILD_TARGET",
-        "CARGO_MAKEFLAGS",
-        "MAKEFLAGS",
-        "MFLAGS",
-        "LD_LIBRARY_PATH",
-    ] {
-        cmd.env_remove(name);
-    }
-    let out = cmd.output().map_err(|e| format!("cannot run {cargo}: {e}"))?;
-    if !out.status.success() {
-        // The first error says what went wrong (the last line only counts the errors).
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        let lines: Vec<&str> = stderr.lines().filter(|l| !l.trim().is_empty()).collect();
-        let first = lines.iter().position(|l| l.trim_start().starts_with("error"));
-        let shown = match first {
-            Some(i) => lines[i..].iter().take(4).copied().collect::<Vec<_>>().join(" | "),
-            None => lines.last().copied().unwrap_or("no message").to_string(),
-        };
-        return Err(format!("`cargo build -p furuta-fmu` failed: {shown}"));
-    }
-    let mut built = target_dir;
-    if target != host {
-        built.push(&target);
-    }
-    built.push(if release { "release" } else { "debug" });
-    built.push(LIBRARY);
-    if built.is_file() { Ok(built) } else { Err(format!("{} was not built", built.display())) }
+    Ok(library)
 }

@@ -20,8 +20,21 @@ fn install(dir: &Path) -> PathBuf {
 }
 
 /// Runs the installed program with `args` in the folder `cwd`.
+///
+/// A process that another test thread forks while [`install`] still holds the copy open for
+/// writing keeps that descriptor until it execs, and for that moment the copy cannot be run
+/// ("Text file busy"): such a start is tried again.
 fn run_in(exe: &Path, cwd: &Path, args: &[&str]) -> Output {
-    Command::new(exe).args(args).current_dir(cwd).output().unwrap()
+    let mut tries = 0;
+    loop {
+        match Command::new(exe).args(args).current_dir(cwd).output() {
+            Err(e) if e.kind() == std::io::ErrorKind::ExecutableFileBusy && tries < 50 => {
+                tries += 1;
+                std::thread::sleep(std::time::Duration::from_millis(20));
+            }
+            result => return result.unwrap(),
+        }
+    }
 }
 
 /// An unpacked FMU: its description, its binary and its resources folder.
