@@ -17,7 +17,7 @@
 use crate::MODEL_IDENTIFIER;
 #[cfg(test)]
 use crate::variables::VARIABLES;
-use crate::variables::{Defaults, StartValue, Variable, variables_for};
+use crate::variables::{Defaults, StartValue, Structure, Variable, variables_for};
 use furuta_model::DriveKind;
 
 /// Bumped whenever the library's interpretation of the same table changes.
@@ -31,18 +31,27 @@ pub(crate) fn structural_text() -> String {
     structural_text_for(DriveKind::Torque)
 }
 
-/// The text the GUID of the FMU of drive `kind` is a hash of: one line per structural item
-/// (for a drive FMU also a line `drive <name>` and its state format's version).
-pub(crate) fn structural_text_for(kind: DriveKind) -> String {
+/// The text the GUID of the FMU of `structure` is a hash of: one line per structural item
+/// (for a drive FMU also a line `drive <name>` and its state format's version, and for one
+/// with the motor current as a state `currentState`).
+pub(crate) fn structural_text_for(structure: impl Into<Structure>) -> String {
+    let structure = structure.into();
+    let kind = structure.drive;
     let mut s = format!(
         "fmi 2.0\nmodelIdentifier {MODEL_IDENTIFIER}\nrevision {INTERFACE_REVISION}\n\
          coSimulation variableStep getSetState serializeState\n\
          modelExchange eventIndicators 0 directionalDerivative\n"
     );
-    if kind != DriveKind::Torque {
+    if structure.current_state {
+        s.push_str(&format!(
+            "drive {} currentState stateFormat {}\n",
+            kind.name(),
+            crate::state::CURRENT_STATE_FORMAT_VERSION
+        ));
+    } else if kind != DriveKind::Torque {
         s.push_str(&format!("drive {} stateFormat {}\n", kind.name(), crate::state::DRIVE_FORMAT_VERSION));
     }
-    for v in variables_for(kind) {
+    for v in variables_for(structure) {
         let Variable { name, value_reference, ty, causality, variability, initial, unit, .. } = v;
         let initial = match initial {
             Some(i) => format!("Some({})", capitalized(i.as_str())),
@@ -78,7 +87,7 @@ fn fnv1a_128(bytes: &[u8]) -> u128 {
 /// its name and the value's bits.
 fn start_text(defaults: &Defaults) -> String {
     let mut s = String::new();
-    for v in variables_for(defaults.drive.kind) {
+    for v in variables_for(&defaults.drive) {
         match v.start(defaults) {
             Some(StartValue::Real(x)) => s.push_str(&format!("{} {:016x}\n", v.name, x.to_bits())),
             Some(StartValue::Integer(n)) => s.push_str(&format!("{} {n}\n", v.name)),
@@ -89,8 +98,8 @@ fn start_text(defaults: &Defaults) -> String {
 }
 
 /// The structural hash with version 8 in bits 48..52 (from the top) and variant 0b10 in bits 64..66.
-fn structural_hash(kind: DriveKind) -> u128 {
-    with_version_and_variant(fnv1a_128(structural_text_for(kind).as_bytes()))
+fn structural_hash(structure: Structure) -> u128 {
+    with_version_and_variant(fnv1a_128(structural_text_for(structure).as_bytes()))
 }
 
 fn with_version_and_variant(mut h: u128) -> u128 {
@@ -110,11 +119,12 @@ pub fn guid() -> String {
     guid_of(DriveKind::Torque)
 }
 
-/// The GUID of the FMU of drive `kind` packed with the defaults of Table I and that drive's
-/// parameters at Table I's start values: its structural hash alone. Its structural part
-/// (up to the third dash) differs between drives.
-pub fn guid_of(kind: DriveKind) -> String {
-    format_guid(structural_hash(kind))
+/// The GUID of the FMU of `structure` (a [`DriveKind`], or a [`Structure`] with the motor
+/// current as a state) packed with the defaults of Table I and that drive's parameters at
+/// Table I's start values: its structural hash alone. Its structural part (up to the third
+/// dash) differs between structures.
+pub fn guid_of(structure: impl Into<Structure>) -> String {
+    format_guid(structural_hash(structure.into()))
 }
 
 /// The GUID of an FMU packed with `defaults`, as in its modelDescription.xml: the
@@ -124,7 +134,7 @@ pub fn guid_for(defaults: &Defaults) -> String {
     const LOW: u128 = u64::MAX as u128;
     let starts = |d: &Defaults| fnv1a_128(start_text(d).as_bytes()) & LOW;
     let reference = Defaults { drive: defaults.drive, ..Defaults::table1() };
-    let h = structural_hash(defaults.drive.kind) ^ starts(defaults) ^ starts(&reference);
+    let h = structural_hash(Structure::from(&defaults.drive)) ^ starts(defaults) ^ starts(&reference);
     format_guid(with_version_and_variant(h))
 }
 
@@ -136,14 +146,15 @@ pub fn structure_matches(guid: &str) -> bool {
     structure_matches_for(DriveKind::Torque, guid)
 }
 
-/// The drive whose FMU interface `guid` is a GUID of ([`structure_matches_for`]), if any.
-pub fn drive_of_guid(guid: &str) -> Option<DriveKind> {
-    DriveKind::ALL.into_iter().find(|&k| structure_matches_for(k, guid))
+/// The structure (drive, current state) whose FMU interface `guid` is a GUID of
+/// ([`structure_matches_for`]), if any.
+pub fn drive_of_guid(guid: &str) -> Option<Structure> {
+    Structure::ALL.into_iter().find(|&k| structure_matches_for(k, guid))
 }
 
-/// [`structure_matches`] for the FMU of drive `kind`.
-pub fn structure_matches_for(kind: DriveKind, guid: &str) -> bool {
-    let own = guid_of(kind);
+/// [`structure_matches`] for the FMU of `structure`.
+pub fn structure_matches_for(structure: impl Into<Structure>, guid: &str) -> bool {
+    let own = guid_of(structure);
     let well_formed = guid.len() == own.len()
         && guid.char_indices().all(|(i, c)| match i {
             0 => c == '{',

@@ -36,10 +36,12 @@ pub use fmi3::fmi3_c;
 pub use guid::{drive_of_guid, guid, guid_for, guid_of, structure_matches, structure_matches_for};
 pub use instance::{Category, DEFAULT_TOLERANCE, EventInfo, Interface, Mode, StepOutcome};
 pub use resources::PARAMETER_FILE;
-pub use state::{DRIVE_FORMAT_VERSION, FORMAT_VERSION, SERIALIZED_SIZE, StateError, serialized_size};
+pub use state::{
+    CURRENT_STATE_FORMAT_VERSION, DRIVE_FORMAT_VERSION, FORMAT_VERSION, SERIALIZED_SIZE, StateError, serialized_size,
+};
 pub use variables::{
-    Causality, DEFAULT_CPR, Defaults, Initial, Phase, Slot, StartValue, VarType, Variability, Variable,
-    drive_parameter_ids, lookup_for, variables, variables_for,
+    Causality, DEFAULT_CPR, Defaults, Initial, Phase, Slot, StartValue, Structure, VarType, Variability, Variable,
+    drive_parameter_ids, drive_parameter_ids_of, lookup_for, variables, variables_for,
 };
 
 /// The FMI model identifier: the name of the binary inside the FMU (`Furuta.so`).

@@ -7,10 +7,10 @@
 //! | offset | size | content |
 //! |---|---|---|
 //! | 0 | 8 | magic `FURUTA\0S` |
-//! | 8 | 2 | format version, little-endian ([`FORMAT_VERSION`], [`DRIVE_FORMAT_VERSION`] for a drive FMU) |
+//! | 8 | 2 | format version, little-endian ([`FORMAT_VERSION`], [`DRIVE_FORMAT_VERSION`] for a drive FMU, [`CURRENT_STATE_FORMAT_VERSION`] for a drive FMU with the motor current as a state) |
 //! | 10 | 2 | reserved, 0 |
 //! | 12 | 4 | payload length n, little-endian |
-//! | 16 | n | payload: the [`Core`] fields, little-endian, in declaration order (version 2: then the drive, one byte 1 current or 2 voltage, and its six parameters km, Rm, Lm, wc, i_max, v_max) |
+//! | 16 | n | payload: the [`Core`] fields, little-endian, in declaration order (version 2: then the drive, one byte 1 current or 2 voltage, and its six parameters km, Rm, Lm, wc, i_max, v_max; version 3: then the motor current i \[A\]) |
 //! | 16+n | 8 | FNV-1a 64 checksum of bytes 0..16+n, little-endian |
 //!
 //! Reading checks every one of these, then the invariants of the core
@@ -18,6 +18,7 @@
 //! an error, never undefined behaviour.
 
 use crate::instance::{Core, Mode};
+use crate::variables::Structure;
 use furuta_model::state::N_JOINTS;
 use furuta_model::{
     DormandPrince, Drive, DriveKind, DriveParameters, N_DRIVE_PARAMETERS, N_PARAMETERS, N_STATES, Parameters,
@@ -32,8 +33,14 @@ pub const FORMAT_VERSION: u16 = 1;
 /// Version of the byte format of a drive FMU's state (a current or voltage drive): version
 /// 1's payload followed by the drive and its parameters.
 pub const DRIVE_FORMAT_VERSION: u16 = 2;
+/// Version of the byte format of the state of a drive FMU whose motor current is a state (a
+/// current loop with wc > 0, a motor with Lm > 0): version 2's payload followed by the motor
+/// current i \[A\].
+pub const CURRENT_STATE_FORMAT_VERSION: u16 = 3;
 /// The drive's bytes of a version-2 payload: its kind and its parameters.
 const DRIVE_PAYLOAD: usize = 1 + N_DRIVE_PARAMETERS * 8;
+/// The motor current's bytes of a version-3 payload.
+const CURRENT_PAYLOAD: usize = 8;
 const HEADER: usize = 16;
 /// The [`Core`] fields in bytes: the mode, the parameters, one encoder resolution per
 /// joint, the state, τ, time and start time, stop time and tolerance (a flag byte and
@@ -43,17 +50,29 @@ const PAYLOAD: usize = 1 + N_PARAMETERS * 8 + N_JOINTS * 4 + N_STATES * 8 + 3 * 
 /// Size of a serialized state of the torque FMU in bytes.
 pub const SERIALIZED_SIZE: usize = HEADER + PAYLOAD + 8;
 
-/// The format version and payload length of a state of a core with drive `kind`.
-fn layout(kind: DriveKind) -> (u16, usize) {
-    match kind {
-        DriveKind::Torque => (FORMAT_VERSION, PAYLOAD),
-        _ => (DRIVE_FORMAT_VERSION, PAYLOAD + DRIVE_PAYLOAD),
+/// The format version and payload length of a state of an FMU of `structure`.
+fn layout(structure: Structure) -> (u16, usize) {
+    match (structure.drive, structure.current_state) {
+        (DriveKind::Torque, _) => (FORMAT_VERSION, PAYLOAD),
+        (_, false) => (DRIVE_FORMAT_VERSION, PAYLOAD + DRIVE_PAYLOAD),
+        (_, true) => (CURRENT_STATE_FORMAT_VERSION, PAYLOAD + DRIVE_PAYLOAD + CURRENT_PAYLOAD),
     }
 }
 
-/// Size in bytes of a serialized state of an FMU with drive `kind`.
-pub fn serialized_size(kind: DriveKind) -> usize {
-    HEADER + layout(kind).1 + 8
+/// The payload length of format version `version`, if this library reads it.
+fn payload_of(version: u16) -> Option<usize> {
+    match version {
+        FORMAT_VERSION => Some(PAYLOAD),
+        DRIVE_FORMAT_VERSION => Some(PAYLOAD + DRIVE_PAYLOAD),
+        CURRENT_STATE_FORMAT_VERSION => Some(PAYLOAD + DRIVE_PAYLOAD + CURRENT_PAYLOAD),
+        _ => None,
+    }
+}
+
+/// Size in bytes of a serialized state of an FMU of `structure` (a [`DriveKind`] for the FMUs
+/// without a current state).
+pub fn serialized_size(structure: impl Into<Structure>) -> usize {
+    HEADER + layout(structure.into()).1 + 8
 }
 
 fn drive_code(kind: DriveKind) -> u8 {
@@ -109,8 +128,9 @@ pub enum StateError {
     BadMagic,
     /// Written by another version of the format.
     #[error(
-        "serialized FMU state has format version {found}, this FMU reads version {FORMAT_VERSION} (torque FMU) \
-         or {DRIVE_FORMAT_VERSION} (drive FMU)"
+        "serialized FMU state has format version {found}, this FMU reads version {FORMAT_VERSION} (torque FMU), \
+         {DRIVE_FORMAT_VERSION} (drive FMU) or {CURRENT_STATE_FORMAT_VERSION} (drive FMU with the motor current as a \
+         state)"
     )]
     Version {
         /// Version found.
@@ -123,6 +143,18 @@ pub enum StateError {
         found: &'static str,
         /// The drive of this instance.
         own: &'static str,
+    },
+    /// A state of an FMU of the same drive but another structure (with or without the motor
+    /// current as a state).
+    #[error(
+        "serialized FMU state is one of an FMU of the {found}, this is an FMU of the {own}: states of another \
+         structure (motor current a state or not) are refused"
+    )]
+    Structure {
+        /// The structure of the state's FMU.
+        found: Structure,
+        /// The structure of this instance's FMU.
+        own: Structure,
     },
     /// A payload length other than this version's.
     #[error(
@@ -233,7 +265,7 @@ impl Reader<'_> {
 /// # Errors
 /// [`StateError::BufferTooSmall`].
 pub fn serialize(core: &Core, out: &mut [u8]) -> Result<(), StateError> {
-    let (version, payload) = layout(core.drive.kind);
+    let (version, payload) = layout(core.structure());
     let size = HEADER + payload + 8;
     if out.len() < size {
         return Err(StateError::BufferTooSmall { len: out.len(), size });
@@ -272,6 +304,9 @@ pub fn serialize(core: &Core, out: &mut [u8]) -> Result<(), StateError> {
             w.f64(v);
         }
     }
+    if version == CURRENT_STATE_FORMAT_VERSION {
+        w.f64(core.current);
+    }
     debug_assert_eq!(w.at, HEADER + payload);
     let sum = fnv1a_64(&w.buf[..HEADER + payload]);
     w.bytes(&sum.to_le_bytes());
@@ -290,10 +325,8 @@ pub fn deserialize(bytes: &[u8]) -> Result<Core, StateError> {
         return Err(StateError::BadMagic);
     }
     let version = u16::from_le_bytes([bytes[8], bytes[9]]);
-    let payload = match version {
-        FORMAT_VERSION => PAYLOAD,
-        DRIVE_FORMAT_VERSION => PAYLOAD + DRIVE_PAYLOAD,
-        _ => return Err(StateError::Version { found: version }),
+    let Some(payload) = payload_of(version) else {
+        return Err(StateError::Version { found: version });
     };
     let size = HEADER + payload + 8;
     let len = u32::from_le_bytes([bytes[12], bytes[13], bytes[14], bytes[15]]);
@@ -330,7 +363,7 @@ pub fn deserialize(bytes: &[u8]) -> Result<Core, StateError> {
     let grid_steps = u64::from_le_bytes(r.take());
     let grid_step = r.f64();
     let last_successful_time = r.f64();
-    let drive = if version == DRIVE_FORMAT_VERSION {
+    let drive = if version != FORMAT_VERSION {
         let [code] = r.take();
         let kind = match code {
             1 => DriveKind::Current,
@@ -341,8 +374,10 @@ pub fn deserialize(bytes: &[u8]) -> Result<Core, StateError> {
     } else {
         Drive::TORQUE
     };
+    let current = if version == CURRENT_STATE_FORMAT_VERSION { r.f64() } else { furuta_model::LOOP_INITIAL_CURRENT };
     let core = Core {
         drive,
+        current,
         mode,
         params,
         cpr,
@@ -359,6 +394,10 @@ pub fn deserialize(bytes: &[u8]) -> Result<Core, StateError> {
         last_successful_time,
     };
     core.validate().map_err(|_| StateError::Invalid("parameters or values out of range"))?;
+    if layout(core.structure()).0 != version {
+        // A drive whose current is a state (wc > 0, Lm > 0) under version 2, or one without under version 3.
+        return Err(StateError::Invalid("the drive's parameters do not match the format version"));
+    }
     Ok(core)
 }
 
@@ -399,13 +438,17 @@ mod tests {
         assert!(matches!(deserialize(&b[..3]), Err(StateError::Truncated { .. })));
         assert!(matches!(deserialize(&[0x55; SERIALIZED_SIZE]), Err(StateError::BadMagic)));
         let mut v = b.clone();
-        v[8] = 3;
-        assert_eq!(deserialize(&v), Err(StateError::Version { found: 3 }));
-        // Version 2 is the drive FMUs' format: a version-1 payload under its number is too short.
-        v[8] = 2;
-        assert!(
-            matches!(deserialize(&v), Err(StateError::Length { version: 2, found, .. }) if found as usize == PAYLOAD)
-        );
+        v[8] = 4;
+        assert_eq!(deserialize(&v), Err(StateError::Version { found: 4 }));
+        // Versions 2 and 3 are the drive FMUs' formats: a version-1 payload under their number is too short.
+        for version in [2, 3] {
+            v[8] = version;
+            assert!(
+                matches!(deserialize(&v), Err(StateError::Length { version: w, found, .. })
+                    if w == u16::from(version) && found as usize == PAYLOAD),
+                "version {version}"
+            );
+        }
         let mut v = b.clone();
         v[12] = 1;
         assert!(matches!(deserialize(&v), Err(StateError::Length { .. })));

@@ -9,9 +9,68 @@
 
 use furuta_model::state::{self, N_JOINTS, STATES};
 use furuta_model::{
-    DRIVE_PARAMETERS, Drive, DriveKind, DriveParameterId, N_PARAMETERS, N_STATES, PARAMETERS, ParameterFile,
-    ParameterId, Parameters, State,
+    CURRENT, DRIVE_PARAMETERS, Drive, DriveKind, DriveParameterId, LOOP_INITIAL_CURRENT, N_PARAMETERS, N_STATES,
+    N_WITH_CURRENT, PARAMETERS, ParameterFile, ParameterId, Parameters, State,
 };
+
+/// The structure of an FMU: its drive (what its input is), and whether the motor current i
+/// is a fifth continuous state (a current loop of bandwidth wc > 0, a motor with inductance
+/// Lm > 0). Each structure has its own variable table, GUID and state format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Structure {
+    /// The drive between the input and the arm.
+    pub drive: DriveKind,
+    /// Whether the motor current i \[A\] is a continuous state (`current`, `der(current)`).
+    pub current_state: bool,
+}
+
+impl Structure {
+    /// Every structure: the torque FMU, the current and voltage FMUs without and with the
+    /// motor current as a state.
+    pub const ALL: [Structure; 5] = [
+        Structure { drive: DriveKind::Torque, current_state: false },
+        Structure { drive: DriveKind::Current, current_state: false },
+        Structure { drive: DriveKind::Voltage, current_state: false },
+        Structure { drive: DriveKind::Current, current_state: true },
+        Structure { drive: DriveKind::Voltage, current_state: true },
+    ];
+
+    /// Number of continuous states: 4 (θ0, θ̇0, θ1, θ̇1), 5 with the motor current i.
+    pub const fn n_states(self) -> usize {
+        if self.current_state { N_WITH_CURRENT } else { N_STATES }
+    }
+}
+
+impl From<DriveKind> for Structure {
+    /// The FMU of drive `kind` without a current state (wc = 0, Lm = 0).
+    fn from(drive: DriveKind) -> Self {
+        Structure { drive, current_state: false }
+    }
+}
+
+impl From<&Drive> for Structure {
+    /// The FMU of `drive`: with the motor current as a state where the drive has one.
+    fn from(drive: &Drive) -> Self {
+        Structure { drive: drive.kind, current_state: drive.has_current_state() }
+    }
+}
+
+impl From<Drive> for Structure {
+    fn from(drive: Drive) -> Self {
+        Structure::from(&drive)
+    }
+}
+
+impl core::fmt::Display for Structure {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match (self.drive, self.current_state) {
+            (DriveKind::Current, true) => f.write_str("current drive with a current loop (wc > 0)"),
+            (DriveKind::Voltage, true) => f.write_str("voltage drive with a motor inductance (Lm > 0)"),
+            (DriveKind::Torque, _) => f.write_str("torque"),
+            (d, false) => write!(f, "{d} drive"),
+        }
+    }
+}
 
 /// FMI 2.0 base type of a variable.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -100,7 +159,8 @@ pub enum Slot {
     Tau,
     /// Drive parameter (km, Rm, i_max, v_max) of a drive FMU.
     DriveParameter(DriveParameterId),
-    /// Motor current i \[A\] of a drive FMU (an output).
+    /// Motor current i \[A\] of a drive FMU (an output; in an FMU whose structure has a
+    /// current state, the fifth continuous state).
     Current,
     /// Torque τ [N·m] the drive puts on the arm (an output of a drive FMU).
     Torque,
@@ -114,7 +174,8 @@ pub enum Slot {
     Cpr(usize),
     /// ×4 quadrature count of an encoder (0: arm, 1: pendulum).
     Counts(usize),
-    /// Time derivative of state component i, ẋ\[i\] = f(x, τ)\[i\] (Model Exchange's `der(...)`).
+    /// Time derivative of state component i, ẋ\[i\] = f(x, τ)\[i\] (Model Exchange's `der(...)`);
+    /// i = [`CURRENT`] (4) is `der(current)` [A/s] of an FMU with the motor current as a state.
     Derivative(usize),
 }
 
@@ -351,11 +412,18 @@ const DERIVATIVES: [(&str, &str, &str); N_STATES] = [
 
 /// The name of the derivative of state component `i` (`der(theta0)`, …).
 pub(crate) fn derivative_name(i: usize) -> &'static str {
+    if i == CURRENT {
+        return CURRENT_DERIVATIVE.0;
+    }
     DERIVATIVES.get(i).map_or("der(?)", |d| d.0)
 }
 
+/// The motor current's derivative: name, unit, meaning.
+const CURRENT_DERIVATIVE: (&str, &str, &str) =
+    ("der(current)", "A/s", "Time derivative of the motor current (Model Exchange state derivative)");
+
 const fn derivative(vr: u32, i: usize) -> Variable {
-    let (name, unit, description) = DERIVATIVES[i];
+    let (name, unit, description) = if i == CURRENT { CURRENT_DERIVATIVE } else { DERIVATIVES[i] };
     Variable {
         name,
         value_reference: vr,
@@ -427,6 +495,19 @@ pub const fn drive_parameter_ids(kind: DriveKind) -> &'static [DriveParameterId]
     }
 }
 
+/// The drive parameters the FMU of `structure` has as variables, in table order: those of
+/// [`drive_parameter_ids`], and with the motor current as a state also the one that makes it
+/// a state (wc for the current drive, Lm for the voltage drive; > 0 there).
+pub const fn drive_parameter_ids_of(structure: Structure) -> &'static [DriveParameterId] {
+    match (structure.drive, structure.current_state) {
+        (DriveKind::Current, true) => &[DriveParameterId::Km, DriveParameterId::Wc, DriveParameterId::IMax],
+        (DriveKind::Voltage, true) => {
+            &[DriveParameterId::Km, DriveParameterId::Rm, DriveParameterId::Lm, DriveParameterId::VMax]
+        }
+        (kind, _) => drive_parameter_ids(kind),
+    }
+}
+
 const fn drive_input(vr: u32, kind: DriveKind) -> Variable {
     let (name, unit, description) = match kind {
         DriveKind::Voltage => (
@@ -443,8 +524,11 @@ const fn drive_input(vr: u32, kind: DriveKind) -> Variable {
     Variable { name, unit: Some(unit), description, ..tau(vr) }
 }
 
+/// The variable of drive parameter `id`. Those that may be 0 (wc, Lm) are > 0 in an FMU
+/// where they make the current a state, the only FMU that has them as variables.
 const fn drive_param(vr: u32, id: DriveParameterId) -> Variable {
     let p = &DRIVE_PARAMETERS[id as usize];
+    let makes_state = matches!(id, DriveParameterId::Wc | DriveParameterId::Lm);
     Variable {
         name: p.name,
         value_reference: vr,
@@ -454,7 +538,7 @@ const fn drive_param(vr: u32, id: DriveParameterId) -> Variable {
         initial: Some(Initial::Exact),
         unit: Some(p.unit),
         min: Some(0.0),
-        min_exclusive: !p.min_inclusive,
+        min_exclusive: !p.min_inclusive || makes_state,
         description: p.description,
         slot: Slot::DriveParameter(id),
     }
@@ -482,13 +566,24 @@ const fn drive_output(vr: u32, slot: Slot) -> Variable {
 
 /// Number of variables of a drive FMU of `kind`: those of the torque FMU, its drive
 /// parameters, the motor current and the torque.
-const fn n_drive_variables(kind: DriveKind) -> usize {
-    N_VARIABLES + drive_parameter_ids(kind).len() + 2
+const fn n_drive_variables(structure: Structure) -> usize {
+    N_VARIABLES + drive_parameter_ids_of(structure).len() + 2 + if structure.current_state { 1 } else { 0 }
+}
+
+/// The motor current as the fifth continuous state: an output with a start value.
+const fn current_state(vr: u32) -> Variable {
+    Variable {
+        initial: Some(Initial::Exact),
+        description: "Motor current i, the fifth continuous state",
+        ..drive_output(vr, Slot::Current)
+    }
 }
 
 /// The variables of a drive FMU: the torque FMU's with the input (value reference 1)
-/// renamed to the drive's command, then the drive parameters, `current` and `tau` (outputs).
-const fn drive_table<const N: usize>(kind: DriveKind) -> [Variable; N] {
+/// renamed to the drive's command, then the drive parameters, `current` and `tau` (outputs),
+/// and with the motor current as a state `der(current)` last.
+const fn drive_table<const N: usize>(structure: Structure) -> [Variable; N] {
+    let kind = structure.drive;
     let mut v = [TIME; N];
     let mut k = 0;
     while k < N_VARIABLES {
@@ -496,35 +591,58 @@ const fn drive_table<const N: usize>(kind: DriveKind) -> [Variable; N] {
         k += 1;
     }
     v[1] = drive_input(1, kind);
-    let ids = drive_parameter_ids(kind);
+    let ids = drive_parameter_ids_of(structure);
     let mut i = 0;
     while i < ids.len() {
         v[k] = drive_param(k as u32, ids[i]);
         (k, i) = (k + 1, i + 1);
     }
-    v[k] = drive_output(k as u32, Slot::Current);
+    v[k] = if structure.current_state { current_state(k as u32) } else { drive_output(k as u32, Slot::Current) };
     v[k + 1] = drive_output(k as u32 + 1, Slot::Torque);
-    assert!(k + 2 == N);
+    k += 2;
+    if structure.current_state {
+        v[k] = derivative(k as u32, CURRENT);
+        k += 1;
+    }
+    assert!(k == N);
     v
 }
 
+const CURRENT_DRIVE: Structure = Structure { drive: DriveKind::Current, current_state: false };
+const VOLTAGE_DRIVE: Structure = Structure { drive: DriveKind::Voltage, current_state: false };
+const CURRENT_LOOP: Structure = Structure { drive: DriveKind::Current, current_state: true };
+const VOLTAGE_INDUCTANCE: Structure = Structure { drive: DriveKind::Voltage, current_state: true };
+
 /// The variables of the current-drive FMU.
-pub(crate) const CURRENT_VARIABLES: [Variable; n_drive_variables(DriveKind::Current)] = drive_table(DriveKind::Current);
+pub(crate) const CURRENT_VARIABLES: [Variable; n_drive_variables(CURRENT_DRIVE)] = drive_table(CURRENT_DRIVE);
 
 /// The variables of the voltage-drive FMU.
-pub(crate) const VOLTAGE_VARIABLES: [Variable; n_drive_variables(DriveKind::Voltage)] = drive_table(DriveKind::Voltage);
+pub(crate) const VOLTAGE_VARIABLES: [Variable; n_drive_variables(VOLTAGE_DRIVE)] = drive_table(VOLTAGE_DRIVE);
+
+/// The variables of the current-drive FMU whose loop has a finite bandwidth (current as a state).
+pub(crate) const CURRENT_LOOP_VARIABLES: [Variable; n_drive_variables(CURRENT_LOOP)] = drive_table(CURRENT_LOOP);
+
+/// The variables of the voltage-drive FMU whose motor has an inductance (current as a state).
+pub(crate) const VOLTAGE_INDUCTANCE_VARIABLES: [Variable; n_drive_variables(VOLTAGE_INDUCTANCE)] =
+    drive_table(VOLTAGE_INDUCTANCE);
 
 /// Every variable of the torque FMU, in the order of modelDescription.xml.
 pub fn variables() -> &'static [Variable] {
     &VARIABLES
 }
 
-/// Every variable of the FMU of drive `kind` (input u the torque, the current command or the voltage).
-pub fn variables_for(kind: DriveKind) -> &'static [Variable] {
-    match kind {
-        DriveKind::Torque => &VARIABLES,
-        DriveKind::Current => &CURRENT_VARIABLES,
-        DriveKind::Voltage => &VOLTAGE_VARIABLES,
+/// Every variable of the FMU of `structure` (a [`DriveKind`] for the FMUs without a current
+/// state, a [`Drive`] for the FMU of that drive): input u the torque, the current command or
+/// the voltage.
+#[inline]
+pub fn variables_for(structure: impl Into<Structure>) -> &'static [Variable] {
+    let s = structure.into();
+    match (s.drive, s.current_state) {
+        (DriveKind::Torque, _) => &VARIABLES,
+        (DriveKind::Current, false) => &CURRENT_VARIABLES,
+        (DriveKind::Voltage, false) => &VOLTAGE_VARIABLES,
+        (DriveKind::Current, true) => &CURRENT_LOOP_VARIABLES,
+        (DriveKind::Voltage, true) => &VOLTAGE_INDUCTANCE_VARIABLES,
     }
 }
 
@@ -534,15 +652,15 @@ pub fn lookup(ty: VarType, vr: u32) -> Option<&'static Variable> {
     lookup_for(DriveKind::Torque, ty, vr)
 }
 
-/// The variable of type `ty` with value reference `vr` of the FMU of drive `kind`, if there is one.
+/// The variable of type `ty` with value reference `vr` of the FMU of `structure`, if there is one.
 #[inline]
-pub fn lookup_for(kind: DriveKind, ty: VarType, vr: u32) -> Option<&'static Variable> {
-    variables_for(kind).get(vr as usize).filter(|v| v.ty == ty && v.value_reference == vr)
+pub fn lookup_for(structure: impl Into<Structure>, ty: VarType, vr: u32) -> Option<&'static Variable> {
+    variables_for(structure).get(vr as usize).filter(|v| v.ty == ty && v.value_reference == vr)
 }
 
 /// The table `v` belongs to (the torque FMU's for a variable of none of them).
 fn table_of(v: &Variable) -> &'static [Variable] {
-    let tables = DriveKind::ALL.map(variables_for);
+    let tables = Structure::ALL.map(variables_for);
     let at = |t: &'static [Variable]| t.get(v.value_reference as usize);
     let same = tables.iter().copied().find(|&t| at(t).is_some_and(|w| core::ptr::eq(w, v)));
     same.or_else(|| tables.iter().copied().find(|&t| at(t) == Some(v))).unwrap_or(&VARIABLES)
@@ -564,6 +682,8 @@ impl Variable {
         match self.slot {
             Slot::Time | Slot::Energy | Slot::Counts(_) | Slot::Derivative(_) => None,
             Slot::Tau => Some(StartValue::Real(0.0)),
+            // The motor current as a state starts where the model's drive starts it (at rest).
+            Slot::Current if self.initial == Some(Initial::Exact) => Some(StartValue::Real(LOOP_INITIAL_CURRENT)),
             Slot::Current | Slot::Torque => None,
             Slot::DriveParameter(id) => Some(StartValue::Real(defaults.drive.parameters[id])),
             Slot::Parameter(id) => Some(StartValue::Real(defaults.parameters[id])),
@@ -581,6 +701,7 @@ impl Variable {
     /// (the XML's `derivative` attribute names that variable's index).
     pub fn derivative_of(&self) -> Option<&'static Variable> {
         match self.slot {
+            Slot::Derivative(CURRENT) => table_of(self).iter().find(|v| v.slot == Slot::Current),
             Slot::Derivative(i) => table_of(self).iter().find(|v| v.slot == Slot::State(i)),
             _ => None,
         }
@@ -609,8 +730,41 @@ impl Variable {
         let table = table_of(self);
         let drive_params = || table.iter().filter(|v| matches!(v.slot, Slot::DriveParameter(_))).map(|v| v.slot);
         let back_emf = table.iter().any(|v| v.slot == Slot::DriveParameter(DriveParameterId::Rm));
+        let current_state = table.iter().any(|v| v.slot == Slot::Derivative(CURRENT));
+        let km = Slot::DriveParameter(DriveParameterId::Km);
         let mut slots: Vec<Slot> = match self.slot {
             Slot::State(_) if self.causality == Causality::Output => Vec::new(),
+            // With the motor current as a state, the output `current` is that state.
+            Slot::Current if current_state => Vec::new(),
+            // tau = km*i with i the state.
+            Slot::Torque if current_state => {
+                let mut d = vec![Slot::Current];
+                if init {
+                    d.push(km);
+                }
+                d
+            }
+            // di/dt = wc*(clamp(u) - i)  or  (clamp(v) - Rm*i - km*omega0)/Lm.
+            Slot::Derivative(CURRENT) => {
+                let mut d = vec![Slot::Tau, Slot::Current];
+                if back_emf {
+                    d.push(Slot::State(OMEGA0));
+                }
+                if init {
+                    d.extend(drive_params());
+                }
+                d
+            }
+            // The accelerations with the torque km*i: the current instead of the input.
+            Slot::Derivative(i) if current_state && joint_of_angle(i).is_none() => {
+                let mut d = states(&[OMEGA0, THETA1, OMEGA1]);
+                d.push(Slot::Current);
+                if init {
+                    d.extend(PARAMETERS.iter().map(|p| Slot::Parameter(p.id)));
+                    d.push(km);
+                }
+                d
+            }
             // i = clamp(u)  or  i = (clamp(u) - km*omega0)/Rm, and tau = km*i.
             Slot::Current | Slot::Torque => {
                 let mut d = vec![Slot::Tau];

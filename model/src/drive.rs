@@ -420,7 +420,7 @@ pub(crate) enum Support {
     Static,
     /// The current loop (wc ≥ 0), not the inductance (Lm = 0).
     Loop,
-    /// Both, on the five-state path.
+    /// Both, on the five-state paths (the model's, the FMU's).
     CurrentState,
 }
 
@@ -437,8 +437,8 @@ pub(crate) fn check(info: &DriveParameterInfo, v: f64, support: Support) -> Resu
     let err = |reason| Err(ModelError::InvalidParameter { name: info.name, value: v, reason });
     match info.id {
         DriveParameterId::Wc if v > 0.0 && support == Support::Static => {
-            err("a current loop of finite bandwidth is not supported here: the FMU's state has no motor current; use \
-             wc = 0 (the ideal loop)")
+            err("a current loop of finite bandwidth is not supported here: this path's state has no motor current \
+             (the FMU and the five-state simulation carry it); use wc = 0 (the ideal loop)")
         }
         DriveParameterId::Lm if v > 0.0 && support != Support::CurrentState => {
             err("a motor inductance needs the motor current as a state, which the commands do not support yet: \

@@ -345,14 +345,14 @@ impl ParameterFile {
         Self::parse_with(text, crate::drive::Support::Loop).map(|(file, _)| file)
     }
 
-    /// Reads a parameter file for the FMU, whose state has no motor current: a current loop
-    /// of finite bandwidth (wc > 0) is refused at its `wc` key ([`Drive::validate`]).
+    /// Reads a parameter file for the FMU, which takes the motor current as a fifth state where
+    /// the drive has one: a current loop of finite bandwidth (wc > 0) and a motor with
+    /// inductance (Lm > 0) are both allowed ([`Drive::validate_with_current`]).
     ///
     /// # Errors
-    /// Those of [`ParameterFile::from_toml_str`], and [`ModelError::ParameterFile`] at the
-    /// `wc` key for wc > 0.
+    /// Those of [`ParameterFile::from_toml_str`].
     pub fn fmu_from_toml_str(text: &str) -> Result<Self, ModelError> {
-        Self::parse_with(text, crate::drive::Support::Static).map(|(file, _)| file)
+        Self::parse_with(text, crate::drive::Support::CurrentState).map(|(file, _)| file)
     }
 
     /// Reads a parameter file whose drive must be the torque drive: for the readers that do

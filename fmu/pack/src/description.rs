@@ -40,7 +40,7 @@ pub(crate) struct UnitDef {
     pub(crate) rad: i32,
 }
 
-pub(crate) const UNITS: [UnitDef; 15] = [
+pub(crate) const UNITS: [UnitDef; 17] = [
     UnitDef { name: "s", kg: 0, m: 0, s: 1, a: 0, rad: 0 },
     UnitDef { name: "rad", kg: 0, m: 0, s: 0, a: 0, rad: 1 },
     UnitDef { name: "rad/s", kg: 0, m: 0, s: -1, a: 0, rad: 1 },
@@ -56,6 +56,8 @@ pub(crate) const UNITS: [UnitDef; 15] = [
     UnitDef { name: "V", kg: 1, m: 2, s: -3, a: -1, rad: 0 },
     UnitDef { name: "Ohm", kg: 1, m: 2, s: -3, a: -2, rad: 0 },
     UnitDef { name: "N.m/A", kg: 1, m: 2, s: -2, a: -1, rad: 0 },
+    UnitDef { name: "H", kg: 1, m: 2, s: -2, a: -2, rad: 0 },
+    UnitDef { name: "A/s", kg: 0, m: 0, s: -1, a: 1, rad: 0 },
 ];
 
 /// Shortest decimal that reads back as the same `f64`, in xs:double syntax.
@@ -157,7 +159,7 @@ fn write(params: &Defaults) -> io::Result<Vec<u8>> {
         ],
     )))?;
 
-    let table = variables_for(params.drive.kind);
+    let table = variables_for(&params.drive);
     write_unit_definitions(&mut w, table)?;
 
     w.write_event(Event::Start(BytesStart::new("LogCategories")))?;

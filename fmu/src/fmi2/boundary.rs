@@ -522,8 +522,8 @@ pub(crate) unsafe fn serialized_size(
     // SAFETY: forwarded from the caller.
     unsafe {
         call(c, F, |_| {
-            let kind = snapshot(state, F)?.core.drive.kind;
-            *out(size, F, "size")? = state::serialized_size(kind);
+            let structure = snapshot(state, F)?.core.structure();
+            *out(size, F, "size")? = state::serialized_size(structure);
             Ok(())
         })
     }
@@ -573,6 +573,9 @@ pub(crate) unsafe fn deserialize(
             if core.drive.kind != own {
                 let input = |k: furuta_model::DriveKind| k.input_name();
                 return Err(state::StateError::Drive { found: input(core.drive.kind), own: input(own) }.into());
+            }
+            if core.structure() != inst.structure() {
+                return Err(state::StateError::Structure { found: core.structure(), own: inst.structure() }.into());
             }
             *slot = Box::into_raw(Box::new(Snapshot::new(core))).cast::<c_void>();
             Ok(())

@@ -4,7 +4,8 @@
 use crate::error::FmiError;
 use crate::variables::{DEFAULT_CPR, DEFAULT_STATE, ENCODERS};
 use furuta_model::state::N_JOINTS;
-use furuta_model::{DormandPrince, Drive, Parameters, State, Tolerances};
+use crate::variables::Structure;
+use furuta_model::{DormandPrince, Drive, LOOP_INITIAL_CURRENT, Parameters, State, Tolerances};
 
 /// The interface an instance was created for (fmi2Instantiate's fmuType).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -83,8 +84,11 @@ pub struct Core {
     pub x: State,
     /// The input u: motor torque τ [N·m] (torque FMU), current command [A] or voltage [V] (drive FMUs).
     pub tau: f64,
-    /// The drive between the input and the arm, with its parameters (km, Rm, i_max, v_max).
+    /// The drive between the input and the arm, with its parameters (km, Rm, Lm, wc, i_max, v_max).
     pub drive: Drive,
+    /// Motor current i \[A\]: the fifth continuous state of an FMU whose drive has one (wc > 0
+    /// or Lm > 0, [`Core::structure`]); [`LOOP_INITIAL_CURRENT`] and unused in the others.
+    pub current: f64,
     /// Current time \[s\].
     pub time: f64,
     /// Start time from fmi2SetupExperiment \[s\].
@@ -115,6 +119,7 @@ impl Core {
             x: DEFAULT_STATE,
             tau: 0.0,
             drive: Drive::TORQUE,
+            current: LOOP_INITIAL_CURRENT,
             time: 0.0,
             start_time: 0.0,
             stop_time: None,
@@ -132,19 +137,41 @@ impl Core {
         Self { cpr: defaults.cpr, drive: defaults.drive, ..Self::new(defaults.parameters) }
     }
 
+    /// The structure of the FMU this core belongs to: its drive, and whether the motor current
+    /// is a state.
+    #[inline]
+    pub fn structure(&self) -> Structure {
+        Structure::from(&self.drive)
+    }
+
+    /// The state with the motor current, (θ0, θ̇0, θ1, θ̇1, i).
+    #[inline]
+    pub fn state_with_current(&self) -> furuta_model::StateWithCurrent {
+        let [a, b, c, d] = self.x;
+        [a, b, c, d, self.current]
+    }
+
     /// Checks the invariants every core must satisfy (used on deserialized bytes).
     ///
     /// # Errors
     /// The first violated invariant.
     pub fn validate(&self) -> Result<(), FmiError> {
         self.params.validate()?;
-        self.drive.validate()?;
+        self.drive.validate_with_current()?;
         for (i, &c) in self.cpr.iter().enumerate() {
             if c <= 0 {
                 return Err(FmiError::InvalidCpr { name: ENCODERS[i].cpr, value: c });
             }
         }
-        let reals = [self.tau, self.time, self.start_time, self.grid_origin, self.grid_step, self.last_successful_time];
+        let reals = [
+            self.tau,
+            self.current,
+            self.time,
+            self.start_time,
+            self.grid_origin,
+            self.grid_step,
+            self.last_successful_time,
+        ];
         if !self.x.iter().chain(&reals).all(|v| v.is_finite()) {
             return Err(FmiError::InvalidSetting {
                 name: "FMU state",

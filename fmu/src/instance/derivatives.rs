@@ -16,14 +16,15 @@ type Dual = DualN<1>;
 use crate::error::FmiError;
 use crate::variables::{self, Causality, Slot, VarType};
 use furuta_model::state::OMEGA0;
-use furuta_model::{Drive, N_STATES, Real, driven_derivative, energy};
+use furuta_model::{CURRENT, Drive, N_STATES, N_WITH_CURRENT, Real, derivative_with_current, energy};
 
 impl Instance {
     /// fmi2GetDirectionalDerivative: `dv_unknown[i]` = Σ_j ∂unknown_i/∂known_j · `dv_known[j]`.
     ///
-    /// Knowns are τ [N·m] and the states θ0 \[rad\], θ̇0 [rad/s], θ1 \[rad\], θ̇1 [rad/s];
-    /// unknowns the state derivatives `der(...)` and the Real outputs (the
-    /// states, whose derivative is their own seed, and the energy \[J\]).
+    /// Knowns are the input u (τ [N·m], current command \[A\] or voltage \[V\]) and the states
+    /// θ0 \[rad\], θ̇0 [rad/s], θ1 \[rad\], θ̇1 [rad/s] (and the motor current i \[A\] where it
+    /// is a state); unknowns the state derivatives `der(...)` and the Real outputs (the
+    /// states, whose derivative is their own seed, the energy \[J\], the drive's current and torque).
     /// As with fmi2GetReal, `dv_unknown` may be partly written when an error is returned.
     ///
     /// # Errors
@@ -47,32 +48,42 @@ impl Instance {
         };
         self.require(F, modes)?;
         let c = &self.core;
-        let mut seed_x = [0.0; N_STATES];
+        let structure = c.structure();
+        // (θ0, θ̇0, θ1, θ̇1) and the motor current i, a known only where it is a state.
+        let mut seed_x = [0.0; N_WITH_CURRENT];
         let mut seed_tau = 0.0;
         for (&vr, &dv) in knowns.iter().zip(dv_known) {
-            let v = variables::lookup_for(c.drive.kind, VarType::Real, vr)
+            let v = variables::lookup_for(structure, VarType::Real, vr)
                 .ok_or(FmiError::UnknownValueReference { vr, ty: VarType::Real })?;
             if !dv.is_finite() {
                 return Err(FmiError::NonFinite { name: v.name, value: dv });
             }
             match v.slot {
                 Slot::State(i) => seed_x[i] += dv,
+                Slot::Current if structure.current_state => seed_x[CURRENT] += dv,
                 Slot::Tau => seed_tau += dv,
                 _ => return Err(FmiError::NotDifferentiable { name: v.name, role: "a known" }),
             }
         }
         let p = c.params.map(Dual::cst);
         let drive = Drive { kind: c.drive.kind, parameters: c.drive.parameters.map(Dual::cst) };
-        let x: [Dual; N_STATES] = core::array::from_fn(|i| Dual { re: c.x[i], du: [seed_x[i]] });
+        let y = c.state_with_current();
+        let x5: [Dual; N_WITH_CURRENT] = core::array::from_fn(|i| Dual { re: y[i], du: [seed_x[i]] });
+        let x: [Dual; N_STATES] = core::array::from_fn(|i| x5[i]);
         let tau = Dual { re: c.tau, du: [seed_tau] };
-        let mut dx: Option<[Dual; N_STATES]> = None;
+        let mut dx: Option<[Dual; N_WITH_CURRENT]> = None;
         let mut e: Option<Dual> = None;
         for (&vr, out) in unknowns.iter().zip(dv_unknown.iter_mut()) {
-            let v = variables::lookup_for(c.drive.kind, VarType::Real, vr)
+            let v = variables::lookup_for(structure, VarType::Real, vr)
                 .ok_or(FmiError::UnknownValueReference { vr, ty: VarType::Real })?;
             let d = match v.slot {
-                Slot::Derivative(i) => dx.get_or_insert_with(|| driven_derivative(&p, &drive, &x, tau))[i].du[0],
+                Slot::Derivative(i) => {
+                    dx.get_or_insert_with(|| derivative_with_current(&p, &drive, &x5, tau))[i].du[0]
+                }
+                // τ = km·i with the current a state; the drive's static torque otherwise.
+                Slot::Torque if structure.current_state => (drive.parameters.km * x5[CURRENT]).du[0],
                 Slot::Torque => drive.torque(tau, x[OMEGA0]).du[0],
+                Slot::Current if structure.current_state => x5[CURRENT].du[0],
                 Slot::Current => drive.current(tau, x[OMEGA0]).map_or(f64::NAN, |i| i.du[0]),
                 Slot::State(i) if v.causality == Causality::Output => x[i].du[0],
                 Slot::Energy => e.get_or_insert_with(|| energy(&p, &x)).du[0],

@@ -6,7 +6,6 @@
 use super::Instance;
 use super::core_state::{Interface, Mode};
 use crate::error::FmiError;
-use furuta_model::N_STATES;
 
 /// What fmi3DoStep reports besides its status.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -85,13 +84,13 @@ impl Instance {
         Ok(())
     }
 
-    /// fmi3GetNumberOfContinuousStates: nx = 4 (θ0, θ̇0, θ1, θ̇1).
+    /// fmi3GetNumberOfContinuousStates: nx = 4 (θ0, θ̇0, θ1, θ̇1), 5 with the motor current i.
     ///
     /// # Errors
     /// A Co-Simulation instance.
     pub fn number_of_continuous_states(&self) -> Result<usize, FmiError> {
         self.require_interface("fmi3GetNumberOfContinuousStates", Interface::ModelExchange)?;
-        Ok(N_STATES)
+        Ok(self.n_states())
     }
 
     /// fmi3GetNumberOfEventIndicators: nz = 0 (the model is smooth).

@@ -143,11 +143,11 @@ impl Instance {
             Ok(v) => v,
             Err(reason) => return fail(format!("bad parameter file: {reason}")),
         };
-        let kind = defaults.drive.kind;
+        let kind = crate::variables::Structure::from(&defaults.drive);
         if guid_drive != kind {
             let own = crate::guid::guid_of(kind);
             return fail(format!(
-                "{guid_argument} {guid} is the GUID of a {guid_drive}-drive FMU, but the parameters ({}) give a {kind} drive, \
+                "{guid_argument} {guid} is the GUID of an FMU of the {guid_drive}, but the parameters ({}) give the {kind}, \
                  whose GUIDs begin {}",
                 match &source {
                     ParameterSource::File(path) => path.display().to_string(),
@@ -175,6 +175,11 @@ impl Instance {
     /// The drive of this instance's FMU (its input: torque, current command or voltage).
     pub fn drive_kind(&self) -> furuta_model::DriveKind {
         self.core.drive.kind
+    }
+
+    /// The structure of this instance's FMU (its drive, and whether the motor current is a state).
+    pub fn structure(&self) -> crate::variables::Structure {
+        self.core.structure()
     }
 
     /// The current mode.
@@ -324,6 +329,13 @@ impl Instance {
                 name: "FMU state",
                 value: f64::NAN,
                 reason: "was taken from an FMU of another drive (torque, current or voltage input)",
+            });
+        }
+        if core.structure() != self.core.structure() {
+            return Err(FmiError::InvalidSetting {
+                name: "FMU state",
+                value: f64::NAN,
+                reason: "was taken from an FMU of another structure (the motor current a state or not)",
             });
         }
         if core.mode.interface().is_some_and(|i| i != self.interface) {

@@ -5,12 +5,14 @@
 //! mode only hands over new inputs and tunable parameters, fmi2NewDiscreteStates
 //! never asks for another iteration, and fmi2CompletedIntegratorStep never asks
 //! for event mode. The continuous states are x = (θ0, θ̇0, θ1, θ̇1), the state
-//! outputs of the variable table, in the order of the model's state table.
+//! outputs of the variable table, in the order of the model's state table, and for a
+//! drive whose motor current is a state (wc > 0, Lm > 0) the current i \[A\] fifth
+//! (the model's [`derivative_with_current`]).
 
 use super::Instance;
 use super::core_state::{Interface, Mode};
 use crate::error::FmiError;
-use furuta_model::{N_STATES, State, driven_derivative};
+use furuta_model::{CURRENT, N_STATES, StateWithCurrent, derivative_with_current};
 
 /// What fmi2NewDiscreteStates reports (fmi2EventInfo).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -33,6 +35,10 @@ pub struct EventInfo {
 /// rates of the paper's experiment are of order 1 to 60.
 pub const STATE_NOMINAL: f64 = 1.0;
 
+/// Nominal magnitude of the motor current i as a state, 1 A: the currents of the reference
+/// rigs' drives are a fraction of an ampere to about one (i_max = 1.5 A, 10 V/8.4 Ω = 1.2 A).
+pub const CURRENT_NOMINAL: f64 = 1.0;
+
 /// Modes in which the continuous states and their derivatives can be read.
 const READ: [Mode; 4] = [Mode::InitializationMode, Mode::EventMode, Mode::ContinuousTimeMode, Mode::Terminated];
 
@@ -42,18 +48,26 @@ impl Instance {
         self.require(function, allowed)
     }
 
-    /// The state derivative ẋ = f(x, τ) at the instance's state and input, from
-    /// the model (eqs. (10)–(11) of the paper with friction).
+    /// The state derivative ẋ = f(x, u) at the instance's state and input, from the model
+    /// (eqs. (10)–(11) of the paper with friction, through the drive; with the motor current
+    /// as a state its rate di/dt \[A/s\] fifth, 0 and unused in an FMU without).
     ///
     /// # Errors
     /// A component that is not finite (states or a torque so large that the
     /// accelerations overflow): never NaN or infinity handed out with fmi2OK.
-    pub(super) fn derivatives(&self) -> Result<State, FmiError> {
-        let dx = driven_derivative(&self.core.params, &self.core.drive, &self.core.x, self.core.tau);
-        match dx.iter().position(|d| !d.is_finite()) {
+    pub(super) fn derivatives(&self) -> Result<StateWithCurrent, FmiError> {
+        let c = &self.core;
+        let dx = derivative_with_current(&c.params, &c.drive, &c.state_with_current(), c.tau);
+        match dx[..self.n_states()].iter().position(|d| !d.is_finite()) {
             Some(i) => Err(FmiError::NonFinite { name: crate::variables::derivative_name(i), value: dx[i] }),
             None => Ok(dx),
         }
+    }
+
+    /// The number of continuous states nx: 4, or 5 with the motor current as a state.
+    #[inline]
+    pub(super) fn n_states(&self) -> usize {
+        self.core.structure().n_states()
     }
 
     /// fmi2SetTime: the time t \[s\] at which the importer evaluates the model next.
@@ -69,41 +83,48 @@ impl Instance {
         Ok(())
     }
 
-    /// fmi2SetContinuousStates: x = (θ0 \[rad\], θ̇0 [rad/s], θ1 \[rad\], θ̇1 [rad/s]). All or nothing.
+    /// fmi2SetContinuousStates: x = (θ0 \[rad\], θ̇0 [rad/s], θ1 \[rad\], θ̇1 [rad/s]), and the
+    /// motor current i \[A\] fifth where it is a state. All or nothing.
     ///
     /// # Errors
-    /// Another interface or mode; `x` not of length nx = 4; a non-finite component.
+    /// Another interface or mode; `x` not of length nx (4 or 5); a non-finite component.
     pub fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), FmiError> {
         const F: &str = "fmi2SetContinuousStates";
         self.require_me(F, &[Mode::ContinuousTimeMode])?;
-        let x = states(F, "x", x)?;
+        let x = states(F, "x", x, self.n_states())?;
         if let Some(i) = x.iter().position(|v| !v.is_finite()) {
-            return Err(FmiError::NonFinite { name: furuta_model::state::STATES[i].name, value: x[i] });
+            let name = if i == CURRENT { "current" } else { furuta_model::state::STATES[i].name };
+            return Err(FmiError::NonFinite { name, value: x[i] });
         }
-        self.core.x.copy_from_slice(x);
+        self.core.x.copy_from_slice(&x[..N_STATES]);
+        if let Some(&i) = x.get(CURRENT) {
+            self.core.current = i;
+        }
         Ok(())
     }
 
     /// fmi2GetContinuousStates.
     ///
     /// # Errors
-    /// Another interface or mode; `x` not of length nx = 4.
+    /// Another interface or mode; `x` not of length nx (4 or 5).
     pub fn get_continuous_states(&self, x: &mut [f64]) -> Result<(), FmiError> {
         const F: &str = "fmi2GetContinuousStates";
         self.require_me(F, &READ)?;
-        states_mut(F, "x", x)?.copy_from_slice(&self.core.x);
+        let n = self.n_states();
+        states_mut(F, "x", x, n)?.copy_from_slice(&self.core.state_with_current()[..n]);
         Ok(())
     }
 
-    /// fmi2GetDerivatives: ẋ = f(x, τ) [rad/s, rad/s², rad/s, rad/s²].
+    /// fmi2GetDerivatives: ẋ = f(x, u) [rad/s, rad/s², rad/s, rad/s², and A/s for the current].
     ///
     /// # Errors
-    /// Another interface or mode; `dx` not of length nx = 4; a derivative that is not finite.
+    /// Another interface or mode; `dx` not of length nx (4 or 5); a derivative that is not finite.
     pub fn get_derivatives(&self, dx: &mut [f64]) -> Result<(), FmiError> {
         const F: &str = "fmi2GetDerivatives";
         self.require_me(F, &READ)?;
-        let out = states_mut(F, "derivatives", dx)?;
-        out.copy_from_slice(&self.derivatives()?);
+        let n = self.n_states();
+        let out = states_mut(F, "derivatives", dx, n)?;
+        out.copy_from_slice(&self.derivatives()?[..n]);
         Ok(())
     }
 
@@ -120,10 +141,11 @@ impl Instance {
         Ok(())
     }
 
-    /// fmi2GetNominalsOfContinuousStates: [`STATE_NOMINAL`] for every state.
+    /// fmi2GetNominalsOfContinuousStates: [`STATE_NOMINAL`] for the mechanical states,
+    /// [`CURRENT_NOMINAL`] for the motor current.
     ///
     /// # Errors
-    /// Another interface or mode (fatal only); `nominals` not of length nx = 4.
+    /// Another interface or mode (fatal only); `nominals` not of length nx (4 or 5).
     pub fn get_nominals_of_continuous_states(&self, nominals: &mut [f64]) -> Result<(), FmiError> {
         const F: &str = "fmi2GetNominalsOfContinuousStates";
         self.require_me(
@@ -136,7 +158,11 @@ impl Instance {
                 Mode::Terminated,
             ],
         )?;
-        states_mut(F, "x_nominal", nominals)?.fill(STATE_NOMINAL);
+        let out = states_mut(F, "x_nominal", nominals, self.n_states())?;
+        out.fill(STATE_NOMINAL);
+        if let Some(i) = out.get_mut(CURRENT) {
+            *i = CURRENT_NOMINAL;
+        }
         Ok(())
     }
 
@@ -180,20 +206,17 @@ impl Instance {
     }
 }
 
-fn states<'a>(function: &'static str, argument: &'static str, x: &'a [f64]) -> Result<&'a [f64], FmiError> {
-    if x.len() == N_STATES {
-        Ok(x)
-    } else {
-        Err(FmiError::WrongLength { function, argument, expected: N_STATES, got: x.len() })
-    }
+fn states<'a>(function: &'static str, argument: &'static str, x: &'a [f64], n: usize) -> Result<&'a [f64], FmiError> {
+    if x.len() == n { Ok(x) } else { Err(FmiError::WrongLength { function, argument, expected: n, got: x.len() }) }
 }
 
-fn states_mut<'a>(function: &'static str, argument: &'static str, x: &'a mut [f64]) -> Result<&'a mut [f64], FmiError> {
-    if x.len() == N_STATES {
-        Ok(x)
-    } else {
-        Err(FmiError::WrongLength { function, argument, expected: N_STATES, got: x.len() })
-    }
+fn states_mut<'a>(
+    function: &'static str,
+    argument: &'static str,
+    x: &'a mut [f64],
+    n: usize,
+) -> Result<&'a mut [f64], FmiError> {
+    if x.len() == n { Ok(x) } else { Err(FmiError::WrongLength { function, argument, expected: n, got: x.len() }) }
 }
 
 #[cfg(test)]

@@ -5,14 +5,15 @@ use super::Instance;
 use super::core_state::{Interface, Mode, TIME_EPS, time_close};
 use crate::error::FmiError;
 use crate::fmi2::types::Status;
-use furuta_model::{DriveKind, driven_derivative, state_derivative};
+use furuta_model::{DriveKind, advance_with_current, derivative_with_current, driven_derivative, state_derivative};
 
 /// Integrator tolerance when fmi2SetupExperiment does not define one (the DefaultExperiment's).
 pub const DEFAULT_TOLERANCE: f64 = 1e-8;
 
 impl Instance {
     /// fmi2DoStep: integrates from the current time over one communication step
-    /// of `h` \[s\] with τ held constant. Allocates nothing on success.
+    /// of `h` \[s\] with the input held constant, the motor current with the mechanics where it
+    /// is a state. Allocates nothing on success.
     ///
     /// The end time is computed as origin + n·h over a run of equal steps, so
     /// that a long run of 1 ms steps lands on k·1 ms without accumulating
@@ -51,19 +52,35 @@ impl Instance {
         }
         let (p, u) = (c.params, c.tau);
         let mut x = c.x;
+        let mut current = c.current;
         // The torque drive's right-hand side without the drive in it: the step of a torque FMU
         // stays the model's own (through the drive, criterion's `fmi2DoStep 1 ms` took 376 ns
         // instead of 257 ns).
         let stepped = match c.drive.kind {
             DriveKind::Torque => c.integrator.integrate(|x| state_derivative(&p, x, u), &mut x, c.time, end),
-            _ => {
+            _ if !c.drive.has_current_state() => {
                 let drive = c.drive;
                 c.integrator.integrate(|x| driven_derivative(&p, &drive, x, u), &mut x, c.time, end)
+            }
+            // A current loop of bandwidth wc > 0: the model's closed form of the loop's current
+            // (exact under the held command) drives the mechanics.
+            _ if c.drive.has_current_loop() => {
+                let drive = c.drive;
+                advance_with_current(&mut c.integrator, &p, &drive, &mut x, &mut current, c.time, end, u)
+            }
+            // A motor with inductance Lm > 0: the five states (θ0, θ̇0, θ1, θ̇1, i) together.
+            _ => {
+                let drive = c.drive;
+                let mut y = c.state_with_current();
+                let r = c.integrator.integrate(|y| derivative_with_current(&p, &drive, y, u), &mut y, c.time, end);
+                [x[0], x[1], x[2], x[3], current] = y;
+                r
             }
         };
         match stepped {
             Ok(()) => {
                 c.x = x;
+                c.current = current;
                 c.time = end;
                 (c.grid_origin, c.grid_steps, c.grid_step) = (origin, steps, step);
                 c.last_successful_time = end;

@@ -4,8 +4,8 @@
 use super::Instance;
 use super::core_state::Mode;
 use crate::error::FmiError;
-use crate::variables::{self, Causality, Initial, Slot, VarType, Variability, Variable};
-use furuta_model::{DriveKind, energy, state};
+use crate::variables::{self, Causality, Initial, Slot, Structure, VarType, Variability, Variable};
+use furuta_model::{energy, state};
 
 impl Instance {
     /// fmi2GetReal.
@@ -15,8 +15,10 @@ impl Instance {
     pub fn get_real(&self, vrs: &[u32], values: &mut [f64]) -> Result<(), FmiError> {
         self.require_get("fmi2GetReal")?;
         let c = &self.core;
+        let structure = c.structure();
+        let current_state = structure.current_state;
         for (&vr, out) in vrs.iter().zip(values.iter_mut()) {
-            let v = lookup(c.drive.kind, VarType::Real, vr)?;
+            let v = lookup(structure, VarType::Real, vr)?;
             *out = match v.slot {
                 Slot::Time => c.time,
                 Slot::Tau => c.tau,
@@ -29,10 +31,12 @@ impl Instance {
                 },
                 Slot::Derivative(i) => self.derivatives()?[i],
                 Slot::DriveParameter(id) => c.drive.parameters[id],
+                Slot::Current if current_state => c.current,
                 Slot::Current => {
                     let i = c.drive.current(c.tau, c.x[state::OMEGA0]).unwrap_or(f64::NAN);
                     finite(v.name, i)?
                 }
+                Slot::Torque if current_state => finite(v.name, c.drive.parameters.km * c.current)?,
                 Slot::Torque => finite(v.name, c.drive.torque(c.tau, c.x[state::OMEGA0]))?,
                 Slot::Cpr(_) | Slot::Counts(_) => {
                     return Err(FmiError::UnknownValueReference { vr, ty: VarType::Real });
@@ -50,7 +54,7 @@ impl Instance {
         self.require_get("fmi2GetInteger")?;
         let c = &self.core;
         for (&vr, out) in vrs.iter().zip(values.iter_mut()) {
-            let v = lookup(c.drive.kind, VarType::Integer, vr)?;
+            let v = lookup(c.structure(), VarType::Integer, vr)?;
             *out = match v.slot {
                 Slot::Cpr(i) => c.cpr[i],
                 Slot::Counts(i) => variables::quadrature_count(c.x[state::angle(i)], c.cpr[i])
@@ -114,8 +118,9 @@ impl Instance {
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmiError> {
         self.require_set("fmi2SetReal")?;
         let mut next = self.core;
+        let structure = next.structure();
         for (&vr, &value) in vrs.iter().zip(values) {
-            let v = lookup(next.drive.kind, VarType::Real, vr)?;
+            let v = lookup(structure, VarType::Real, vr)?;
             self.settable(v)?;
             if !value.is_finite() {
                 return Err(FmiError::NonFinite { name: v.name, value });
@@ -124,9 +129,19 @@ impl Instance {
                 Slot::Tau => next.tau = value,
                 Slot::Parameter(id) => next.params.set_id(id, value)?,
                 Slot::State(i) => next.x[i] = value,
+                // The motor current as a state (initial="exact": settable before initialization).
+                Slot::Current if structure.current_state => next.current = value,
                 Slot::DriveParameter(id) => {
                     next.drive.parameters[id] = value;
-                    next.drive.validate()?;
+                    next.drive.validate_with_current()?;
+                    if next.structure() != structure {
+                        // wc or Lm set to 0 would take the current out of the FMU's states.
+                        return Err(FmiError::InvalidSetting {
+                            name: v.name,
+                            value,
+                            reason: "must be > 0 in this FMU, whose motor current is a state",
+                        });
+                    }
                 }
                 _ => return Err(FmiError::NotSettable { name: v.name, mode: self.core.mode }),
             }
@@ -143,7 +158,7 @@ impl Instance {
         self.require_set("fmi2SetInteger")?;
         let mut next = self.core;
         for (&vr, &value) in vrs.iter().zip(values) {
-            let v = lookup(next.drive.kind, VarType::Integer, vr)?;
+            let v = lookup(next.structure(), VarType::Integer, vr)?;
             self.settable(v)?;
             match v.slot {
                 Slot::Cpr(i) if value > 0 => next.cpr[i] = value,
@@ -173,8 +188,8 @@ impl Instance {
     }
 }
 
-fn lookup(kind: DriveKind, ty: VarType, vr: u32) -> Result<&'static Variable, FmiError> {
-    variables::lookup_for(kind, ty, vr).ok_or(FmiError::UnknownValueReference { vr, ty })
+fn lookup(structure: Structure, ty: VarType, vr: u32) -> Result<&'static Variable, FmiError> {
+    variables::lookup_for(structure, ty, vr).ok_or(FmiError::UnknownValueReference { vr, ty })
 }
 
 /// `value` if finite, else the error naming the output `name`: never inf or NaN with fmi2OK.
