@@ -1,6 +1,10 @@
 //! Benchmarks of the FMU through its C functions (called directly, as an
 //! importer would after dlopen): one 1 ms fmi2DoStep, one 1 ms fmi3DoStep, and the
-//! paper's whole 3 s experiment with 1 ms communication steps at the default tolerance.
+//! paper's whole 3 s experiment with 1 ms communication steps at the default tolerance;
+//! one 1 ms fmi2DoStep of drive FMUs (their parameter file in the resources): the QUBE-Servo 2
+//! on its quasi-static voltage drive (four states) and with its winding inductance
+//! Lm = 1.16 mH (five states, the current's time constant Lm/Rm = 0.14 ms), and the paper's
+//! rig on a current loop of 200 rad/s (five states).
 
 #![allow(missing_docs)] // criterion_group! generates an undocumented function.
 
@@ -34,7 +38,72 @@ fn initialized(guid: &std::ffi::CString) -> Fmi2Component {
     }
 }
 
+/// An initialized Co-Simulation instance of the FMU that the parameter file `toml` gives, its
+/// resources in `dir`; `None` where the library does not take that file.
+fn drive_instance(toml: &str, dir: &std::path::Path) -> Option<Fmi2Component> {
+    let file = furuta_model::ParameterFile::fmu_from_toml_str(toml).ok()?;
+    let guid = std::ffi::CString::new(furuta_fmu::guid_for(&furuta_fmu::Defaults::from_file(&file))).ok()?;
+    std::fs::write(dir.join(furuta_fmu::PARAMETER_FILE), toml).ok()?;
+    let uri = std::ffi::CString::new(format!("file://{}", dir.display())).ok()?;
+    // SAFETY: the standard call sequence with valid arguments.
+    unsafe {
+        let c = fmi2_c::fmi2Instantiate(c"bench".as_ptr(), 1, guid.as_ptr(), uri.as_ptr(), &CALLBACKS, 0, 0);
+        if c.is_null() {
+            return None;
+        }
+        assert_eq!(fmi2_c::fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), 0);
+        assert_eq!(fmi2_c::fmi2EnterInitializationMode(c), 0);
+        assert_eq!(fmi2_c::fmi2ExitInitializationMode(c), 0);
+        Some(c)
+    }
+}
+
+/// The QUBE-Servo 2 of resources/rigs/qube-servo-2.toml (km, Rm, v_max published by Quanser)
+/// on its voltage drive with winding inductance `lm` \[H\].
+fn qube(lm: f64) -> String {
+    format!(
+        "I0 = 2.3339166666666672e-4\nL0 = 0.085\nm1 = 0.024\nl1 = 0.0645\nJ1 = 3.3282e-5\nb0 = 0\nfc0 = 0\n\
+         b1 = 0\nfc1 = 0\ndrive = \"voltage\"\nkm = 0.042\nRm = 8.4\nLm = {lm:e}\nv_max = 10\n"
+    )
+}
+
+/// Benchmarks one 1 ms fmi2DoStep of the drive FMU of `toml` named `name`, in the swing after
+/// 0.2 s of the input `u` (V or A); skipped where the library does not take the file.
+fn drive_step(cr: &mut Criterion, name: &str, toml: &str, u: f64) {
+    let Ok(dir) = tempfile::tempdir() else { return };
+    let Some(c) = drive_instance(toml, dir.path()) else {
+        eprintln!("{name}: this FMU library does not take the parameter file, skipped");
+        return;
+    };
+    let input = [1u32];
+    let (h, mut k) = (1e-3, 0u64);
+    // SAFETY: live instance, valid buffers.
+    unsafe {
+        assert_eq!(fmi2_c::fmi2SetReal(c, input.as_ptr(), 1, [u].as_ptr()), 0);
+        while k < 200 {
+            assert_eq!(fmi2_c::fmi2DoStep(c, k as f64 * h, h, 1), 0);
+            k += 1;
+        }
+        assert_eq!(fmi2_c::fmi2SetReal(c, input.as_ptr(), 1, [0.0].as_ptr()), 0);
+    }
+    cr.bench_function(name, |b| {
+        b.iter(|| {
+            // SAFETY: live instance; the time follows the instance's.
+            let s = unsafe { fmi2_c::fmi2DoStep(c, k as f64 * h, h, 1) };
+            k += 1;
+            black_box(s)
+        })
+    });
+    // SAFETY: c is live and not used afterwards.
+    unsafe { fmi2_c::fmi2FreeInstance(c) };
+}
+
 fn benches(cr: &mut Criterion) {
+    drive_step(cr, "fmi2DoStep 1 ms, voltage drive (QUBE, Lm = 0)", &qube(0.0), 5.0);
+    drive_step(cr, "fmi2DoStep 1 ms, voltage drive with Lm = 1.16 mH (QUBE, 5 states)", &qube(1.16e-3), 5.0);
+    let current_loop = "b0 = 4e-4\nfc0 = 3e-3\nb1 = 2e-5\nfc1 = 1e-4\ndrive = \"current\"\nkm = 0.05\ni_max = 2\nwc = 200\n";
+    drive_step(cr, "fmi2DoStep 1 ms, current loop wc = 200 rad/s (5 states)", current_loop, 1.0);
+
     let guid = std::ffi::CString::new(furuta_fmu::guid()).unwrap_or_default();
     let tau = [vr("tau")];
     let outputs = furuta_model::state::STATES.map(|s| vr(s.name));

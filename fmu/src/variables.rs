@@ -66,7 +66,7 @@ impl core::fmt::Display for Structure {
         match (self.drive, self.current_state) {
             (DriveKind::Current, true) => f.write_str("current drive with a current loop (wc > 0)"),
             (DriveKind::Voltage, true) => f.write_str("voltage drive with a motor inductance (Lm > 0)"),
-            (DriveKind::Torque, _) => f.write_str("torque"),
+            (DriveKind::Torque, _) => f.write_str("torque drive"),
             (d, false) => write!(f, "{d} drive"),
         }
     }
@@ -448,7 +448,7 @@ const N_VARIABLES: usize = 2 + N_PARAMETERS + N_JOINTS + N_STATES + 1 + N_JOINTS
 /// states (in the order of [`STATES`]), the energy, the encoder counts, the
 /// state derivatives (appended last, so that the value references of interface
 /// revision 1 stay as they were). The value reference of each is its position.
-pub(crate) const VARIABLES: [Variable; N_VARIABLES] = {
+const TORQUE_TABLE: [Variable; N_VARIABLES] = {
     let mut v = [TIME; N_VARIABLES];
     let mut k = 1;
     v[k] = tau(k as u32);
@@ -483,6 +483,9 @@ pub(crate) const VARIABLES: [Variable; N_VARIABLES] = {
     assert!(k == N_VARIABLES);
     v
 };
+
+/// The torque FMU's variables (as a static: one address for every lookup).
+pub(crate) static VARIABLES: [Variable; N_VARIABLES] = TORQUE_TABLE;
 
 /// The drive parameters a drive FMU of `kind` has as variables, in table order: those the
 /// four-state model uses (km, Rm, v_max for the voltage drive; km, i_max for the current
@@ -587,7 +590,7 @@ const fn drive_table<const N: usize>(structure: Structure) -> [Variable; N] {
     let mut v = [TIME; N];
     let mut k = 0;
     while k < N_VARIABLES {
-        v[k] = VARIABLES[k];
+        v[k] = TORQUE_TABLE[k];
         k += 1;
     }
     v[1] = drive_input(1, kind);
@@ -614,16 +617,16 @@ const CURRENT_LOOP: Structure = Structure { drive: DriveKind::Current, current_s
 const VOLTAGE_INDUCTANCE: Structure = Structure { drive: DriveKind::Voltage, current_state: true };
 
 /// The variables of the current-drive FMU.
-pub(crate) const CURRENT_VARIABLES: [Variable; n_drive_variables(CURRENT_DRIVE)] = drive_table(CURRENT_DRIVE);
+pub(crate) static CURRENT_VARIABLES: [Variable; n_drive_variables(CURRENT_DRIVE)] = drive_table(CURRENT_DRIVE);
 
 /// The variables of the voltage-drive FMU.
-pub(crate) const VOLTAGE_VARIABLES: [Variable; n_drive_variables(VOLTAGE_DRIVE)] = drive_table(VOLTAGE_DRIVE);
+pub(crate) static VOLTAGE_VARIABLES: [Variable; n_drive_variables(VOLTAGE_DRIVE)] = drive_table(VOLTAGE_DRIVE);
 
 /// The variables of the current-drive FMU whose loop has a finite bandwidth (current as a state).
-pub(crate) const CURRENT_LOOP_VARIABLES: [Variable; n_drive_variables(CURRENT_LOOP)] = drive_table(CURRENT_LOOP);
+pub(crate) static CURRENT_LOOP_VARIABLES: [Variable; n_drive_variables(CURRENT_LOOP)] = drive_table(CURRENT_LOOP);
 
 /// The variables of the voltage-drive FMU whose motor has an inductance (current as a state).
-pub(crate) const VOLTAGE_INDUCTANCE_VARIABLES: [Variable; n_drive_variables(VOLTAGE_INDUCTANCE)] =
+pub(crate) static VOLTAGE_INDUCTANCE_VARIABLES: [Variable; n_drive_variables(VOLTAGE_INDUCTANCE)] =
     drive_table(VOLTAGE_INDUCTANCE);
 
 /// Every variable of the torque FMU, in the order of modelDescription.xml.
@@ -658,7 +661,8 @@ pub fn lookup_for(structure: impl Into<Structure>, ty: VarType, vr: u32) -> Opti
     variables_for(structure).get(vr as usize).filter(|v| v.ty == ty && v.value_reference == vr)
 }
 
-/// The table `v` belongs to (the torque FMU's for a variable of none of them).
+/// The table `v` belongs to (the torque FMU's for a variable of none of them). The tables
+/// are statics, so that a variable of one is at one address wherever it was looked up.
 fn table_of(v: &Variable) -> &'static [Variable] {
     let tables = Structure::ALL.map(variables_for);
     let at = |t: &'static [Variable]| t.get(v.value_reference as usize);

@@ -194,10 +194,29 @@ fn guids_differ_between_drives_and_an_instance_refuses_another_drives_guid() {
 }
 
 #[test]
-fn a_drive_with_a_current_state_is_refused_at_instantiation() {
+fn a_negative_inductance_or_bandwidth_is_refused_at_instantiation() {
     for (toml, key, kind) in [
-        ("drive = \"voltage\"\nkm = 0.05\nRm = 2.0\nLm = 1e-3\n", "Lm", DriveKind::Voltage),
-        ("drive = \"current\"\nkm = 0.05\nwc = 100.0\n", "wc", DriveKind::Current),
+        ("drive = \"voltage\"\nkm = 0.05\nRm = 2.0\nLm = -1e-3\n", "Lm", DriveKind::Voltage),
+        ("drive = \"current\"\nkm = 0.05\nwc = -100.0\n", "wc", DriveKind::Current),
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("parameters.toml"), toml).unwrap();
+        let uri = format!("file://{}/", dir.path().display());
+        let guid = furuta_fmu::guid_of(kind);
+        let log = Instance::with(InstantiateOptions { resource_location: Some(uri), guid, ..Default::default() })
+            .err()
+            .expect("refused");
+        let text = log.last().text;
+        assert!(text.contains(key) && text.contains("parameters.toml") && text.contains(">= 0"), "{text}");
+    }
+}
+
+#[test]
+fn a_four_state_guid_with_a_five_state_parameter_file_is_refused() {
+    // Lm > 0 and wc > 0 make the current a state: the FMU of the four-state GUID is another one.
+    for (toml, key, kind) in [
+        ("drive = \"voltage\"\nkm = 0.05\nRm = 2.0\nLm = 1e-3\n", "Lm > 0", DriveKind::Voltage),
+        ("drive = \"current\"\nkm = 0.05\nwc = 100.0\n", "wc > 0", DriveKind::Current),
     ] {
         let dir = tempfile::tempdir().unwrap();
         std::fs::write(dir.path().join("parameters.toml"), toml).unwrap();

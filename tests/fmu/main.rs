@@ -11,6 +11,7 @@ mod support;
 
 mod bad_input;
 mod drive;
+mod drive_current_state;
 mod fmi3;
 mod fmi3_fuzz;
 mod fmi3_misuse;

@@ -20,7 +20,7 @@ type Comp = *mut c_void;
 /// fmi2EventInfo.
 #[repr(C)]
 #[derive(Debug, Default, Clone, Copy)]
-struct EventInfo {
+pub(crate) struct EventInfo {
     new_discrete_states_needed: c_int,
     terminate_simulation: c_int,
     nominals_of_continuous_states_changed: c_int,
@@ -30,22 +30,22 @@ struct EventInfo {
 }
 
 /// The Model Exchange functions of fmi2Functions.h.
-struct Me {
-    enter_event_mode: unsafe extern "C" fn(Comp) -> c_int,
-    new_discrete_states: unsafe extern "C" fn(Comp, *mut EventInfo) -> c_int,
-    enter_continuous_time_mode: unsafe extern "C" fn(Comp) -> c_int,
-    completed_integrator_step: unsafe extern "C" fn(Comp, c_int, *mut c_int, *mut c_int) -> c_int,
-    set_time: unsafe extern "C" fn(Comp, f64) -> c_int,
-    set_continuous_states: unsafe extern "C" fn(Comp, *const f64, usize) -> c_int,
-    get_derivatives: unsafe extern "C" fn(Comp, *mut f64, usize) -> c_int,
-    get_event_indicators: unsafe extern "C" fn(Comp, *mut f64, usize) -> c_int,
-    get_continuous_states: unsafe extern "C" fn(Comp, *mut f64, usize) -> c_int,
-    get_nominals: unsafe extern "C" fn(Comp, *mut f64, usize) -> c_int,
-    get_directional_derivative:
+pub(crate) struct Me {
+    pub(crate) enter_event_mode: unsafe extern "C" fn(Comp) -> c_int,
+    pub(crate) new_discrete_states: unsafe extern "C" fn(Comp, *mut EventInfo) -> c_int,
+    pub(crate) enter_continuous_time_mode: unsafe extern "C" fn(Comp) -> c_int,
+    pub(crate) completed_integrator_step: unsafe extern "C" fn(Comp, c_int, *mut c_int, *mut c_int) -> c_int,
+    pub(crate) set_time: unsafe extern "C" fn(Comp, f64) -> c_int,
+    pub(crate) set_continuous_states: unsafe extern "C" fn(Comp, *const f64, usize) -> c_int,
+    pub(crate) get_derivatives: unsafe extern "C" fn(Comp, *mut f64, usize) -> c_int,
+    pub(crate) get_event_indicators: unsafe extern "C" fn(Comp, *mut f64, usize) -> c_int,
+    pub(crate) get_continuous_states: unsafe extern "C" fn(Comp, *mut f64, usize) -> c_int,
+    pub(crate) get_nominals: unsafe extern "C" fn(Comp, *mut f64, usize) -> c_int,
+    pub(crate) get_directional_derivative:
         unsafe extern "C" fn(Comp, *const u32, usize, *const u32, usize, *const f64, *mut f64) -> c_int,
 }
 
-fn me() -> &'static Me {
+pub(crate) fn me() -> &'static Me {
     static ME: OnceLock<(Library, Me)> = OnceLock::new();
     &ME.get_or_init(|| {
         let path = library_path();
