@@ -1,7 +1,9 @@
 //! `furuta fmu --params rig.toml` with a drive: the FMU's input is the drive's command
 //! (`voltage` [V] or `current_command` [A]), the drive's parameters are variables with the
 //! file's values as start values, the motor current and the torque are outputs, and the
-//! GUID's structural part is the drive's own; the torque FMU keeps its interface.
+//! GUID's structural part is the drive's own; the torque FMU keeps its interface. A motor
+//! inductance (Lm > 0) or a current loop of finite bandwidth (wc > 0) makes the motor current
+//! the fifth continuous state; a file the FMU cannot use is refused naming the file and key.
 #![allow(clippy::unwrap_used)] // a test fails loudly on purpose
 use crate::{furuta, ok, p, text};
 use std::io::Read;
@@ -81,17 +83,64 @@ fn a_current_rig_exports_an_fmu_driven_by_the_current_command() {
     assert!(element(&voltage, "v_max").unwrap().contains("start=\"INF\""));
 }
 
+/// The names of the state variables of a modelDescription.xml's Derivatives, in order.
+fn states_of(xml: &str) -> Vec<String> {
+    let names: Vec<&str> = xml.split("<ScalarVariable name=\"").skip(1).map(|s| &s[..s.find('"').unwrap()]).collect();
+    let mut states = Vec::new();
+    for e in xml.split("<ScalarVariable ").skip(1) {
+        if let Some(at) = e.find("derivative=\"") {
+            let index: usize = e[at + 12..].split('"').next().unwrap().parse().unwrap();
+            states.push(names[index - 1].to_string());
+        }
+    }
+    states
+}
+
 #[test]
-fn a_drive_the_fmu_does_not_have_is_refused_naming_the_key() {
+fn a_motor_inductance_or_a_current_loop_exports_an_fmu_with_the_current_as_fifth_state() {
     let dir = tempfile::tempdir().unwrap();
-    let rig = dir.path().join("rig.toml");
-    std::fs::write(&rig, "drive = \"voltage\"\nkm = 0.042\nRm = 8.4\nLm = 1.16e-3\n").unwrap();
-    let fmu = dir.path().join("rig.fmu");
-    let out = furuta(&["fmu", "--params", p(&rig), "-o", p(&fmu)]);
-    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("rig.toml") && stderr.contains("line 4") && stderr.contains("`Lm`"), "{stderr}");
-    assert!(!fmu.exists());
+    let (quasi, _) = pack(dir.path(), "quasi", Some("drive = \"voltage\"\nkm = 0.042\nRm = 8.4\nv_max = 10\n"));
+    assert_eq!(states_of(&quasi), ["theta0", "omega0", "theta1", "omega1"]);
+    let rig = "drive = \"voltage\"\nkm = 0.042\nRm = 8.4\nLm = 1.16e-3\nv_max = 10\n";
+    let (xml, baked) = pack(dir.path(), "qube", Some(rig));
+    assert_eq!(states_of(&xml), ["theta0", "omega0", "theta1", "omega1", "current"]);
+    let lm = element(&xml, "Lm").unwrap();
+    assert!(lm.contains("start=\"0.00116\"") && lm.contains("unit=\"H\""), "{lm}");
+    let current = element(&xml, "current").unwrap();
+    assert!(current.contains("initial=\"exact\"") && current.contains("start=\"0\""), "{current}");
+    assert!(element(&xml, "der(current)").unwrap().contains("unit=\"A/s\""));
+    assert_ne!(&guid(&xml)[..19], &guid(&quasi)[..19], "the five-state FMU is another interface");
+    assert_eq!(furuta_model::ParameterFile::fmu_from_toml_str(&baked).unwrap().drive.parameters.lm, 1.16e-3);
+    let (servo, _) = pack(dir.path(), "servo", Some("drive = \"current\"\nkm = 0.05\ni_max = 2\nwc = 200\n"));
+    assert_eq!(states_of(&servo), ["theta0", "omega0", "theta1", "omega1", "current"]);
+    assert!(element(&servo, "wc").unwrap().contains("start=\"200\""));
+    // The shipped QUBE file with its published inductance, in FMI 3.0 too.
+    let fmu = dir.path().join("q3.fmu");
+    ok(&furuta(&["fmu", "--fmi-version", "3", "--params", "resources/rigs/qube-servo-2-inductance.toml", "-o", p(&fmu)]));
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
+    let mut xml3 = String::new();
+    zip.by_name("modelDescription.xml").unwrap().read_to_string(&mut xml3).unwrap();
+    assert_eq!(xml3.matches("<ContinuousStateDerivative ").count(), 5, "{xml3}");
+    assert!(xml3.contains("name=\"der(current)\""));
+}
+
+#[test]
+fn a_drive_file_the_fmu_cannot_export_is_refused_naming_the_file_and_key() {
+    let dir = tempfile::tempdir().unwrap();
+    for (toml, key, line) in [
+        ("drive = \"voltage\"\nkm = 0.042\nRm = 8.4\nLm = -1.16e-3\n", "Lm", "line 4"),
+        ("drive = \"voltage\"\nkm = 0.042\nRm = 8.4\nwc = 200\n", "wc", "line 4"),
+        ("drive = \"current\"\nkm = 0.05\nwc = nan\n", "wc", "line 3"),
+    ] {
+        let rig = dir.path().join("rig.toml");
+        std::fs::write(&rig, toml).unwrap();
+        let fmu = dir.path().join("rig.fmu");
+        let out = furuta(&["fmu", "--params", p(&rig), "-o", p(&fmu)]);
+        assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains("rig.toml") && stderr.contains(line) && stderr.contains(key), "{toml}: {stderr}");
+        assert!(!fmu.exists());
+    }
 }
 
 #[test]
@@ -112,6 +161,13 @@ fn variables_with_a_drive_file_lists_the_variables_of_the_fmu_it_packs() {
     assert_eq!(listed, packed, "{table}");
     assert!(listed.contains(&"voltage") && !listed.contains(&"current_command"), "{listed:?}");
     assert!(table.contains("| `Rm` | ") && table.contains("| 2 | Ohm |"), "{table}");
+    // A motor with inductance: the five-state FMU's table, with Lm and der(current).
+    let lm = dir.path().join("lm.toml");
+    std::fs::write(&lm, "drive = \"voltage\"\nkm = 0.05\nRm = 2.0\nLm = 1e-3\n").unwrap();
+    let out = furuta(&["fmu", "--variables", "--params", p(&lm)]);
+    ok(&out);
+    let table = String::from_utf8_lossy(&out.stdout);
+    assert!(table.contains("| `Lm` | ") && table.contains("| `der(current)` | "), "{table}");
     // Without a file: the torque FMU's table, `tau` the input.
     let out = furuta(&["fmu", "--variables"]);
     ok(&out);
