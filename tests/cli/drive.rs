@@ -130,21 +130,20 @@ fn commands_that_take_torque_drives_only_refuse_a_drive_at_its_key() {
 #[test]
 fn invalid_drive_settings_are_refused_naming_the_key_and_its_line() {
     let dir = tempfile::tempdir().unwrap();
-    let cases: [(&str, &str, &[&str]); 7] = [
+    let cases: [(&str, &str, &[&str]); 6] = [
         ("b0 = 0\ndrive = \"servo\"\n", "line 2", &["servo", "\"voltage\""]),
         ("drive = \"voltage\"\nkm = 0.042\nRm = 0\n", "line 3", &["`Rm` = 0", "> 0"]),
         ("drive = \"current\"\nkm = -0.1\n", "line 2", &["`km` = -0.1", "> 0"]),
         ("drive = \"voltage\"\nRm = 8.4\n", "line 1", &["`km`", "missing"]),
         ("m1 = 0.04\nkm = 0.042\n", "line 2", &["`km`", "`drive`"]),
         ("drive = \"voltage\"\nkm = 0.04\nRm = 8\nLm = 1.16e-3\n", "line 4", &["`Lm`", "state"]),
-        ("drive = \"current\"\nkm = 0.04\nwc = 300\n", "line 3", &["`wc`", "state"]),
     ];
     for (contents, line, words) in cases {
         let rig = write(dir.path(), "rig.toml", contents);
         let fmu = dir.path().join("rig.fmu");
-        // `simulate` carries a current loop's current (wc > 0); the FMU does not
-        let simulate = if contents.contains("wc =") { None } else { Some(vec!["simulate"]) };
-        for command in simulate.into_iter().chain([vec!["fmu", "-o", p(&fmu)]]) {
+        // The FMU takes a motor inductance (the current as a fifth state); `simulate` does not
+        let fmu_command = if contents.contains("Lm =") { None } else { Some(vec!["fmu", "-o", p(&fmu)]) };
+        for command in [vec!["simulate"]].into_iter().chain(fmu_command) {
             let out = furuta(&[&command[..], &["--params", p(&rig)]].concat());
             let stderr = String::from_utf8_lossy(&out.stderr);
             assert_eq!(out.status.code(), Some(2), "{contents:?} {command:?}: {}", text(&out));

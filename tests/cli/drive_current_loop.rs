@@ -79,15 +79,15 @@ fn set_takes_the_drives_parameters_and_refuses_those_of_another_drive() {
 }
 
 #[test]
-fn the_fmu_refuses_a_current_loop_of_finite_bandwidth_at_its_key() {
+fn the_fmu_takes_a_current_loop_of_finite_bandwidth_as_a_fifth_state() {
     let dir = tempfile::tempdir().unwrap();
     let fmu = dir.path().join("rig.fmu");
     let out = furuta(&["fmu", "--params", RIG, "-o", p(&fmu)]);
-    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
-    let line = std::fs::read_to_string(RIG).unwrap().lines().position(|l| l.starts_with("wc =")).unwrap() + 1;
-    let t = text(&out);
-    assert!(t.contains(&format!("line {line}, column 6")) && t.contains("`wc`") && t.contains("FMU"), "{t}");
-    assert!(!fmu.exists());
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out));
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
+    let mut xml = String::new();
+    std::io::Read::read_to_string(&mut zip.by_name("modelDescription.xml").unwrap(), &mut xml).unwrap();
+    assert!(xml.contains("name=\"der(current)\"") && xml.contains("name=\"wc\""), "{xml}");
 }
 
 /// Three 4 s logs of the rig at 1 kHz, multisine command of 0.6 A RMS, 500/1024-line encoders,
