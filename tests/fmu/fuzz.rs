@@ -90,10 +90,10 @@ fn fuzz(name: &str, seeds: Vec<Vec<u8>>, mut target: impl FnMut(&[u8])) -> usize
 fn fuzz_fmi_call_sequences() {
     let mut stats = fuzz_ops::Stats::default();
     let n = fuzz("FMI call sequences", fuzz_ops::seeds(), |input| stats += fuzz_ops::run_calls(input));
-    let [torque, current, voltage] = stats.instances;
+    let [torque, current, voltage, current_loop, inductance] = stats.instances;
     println!(
-        "fuzz FMI call sequences: {} FMI calls; instances: torque {torque}, current {current}, voltage {voltage}; \
-         {} states of another drive's FMU refused",
+        "fuzz FMI call sequences: {} FMI calls; instances: torque {torque}, current {current}, voltage {voltage}, \
+         current loop {current_loop}, inductance {inductance}; {} states of another FMU refused",
         stats.calls, stats.other_drive_refused
     );
     assert!(n > 100 && stats.calls > 1000, "the fuzzer ran: {n} executions, {stats:?}");
@@ -114,21 +114,22 @@ fn the_seeds_run_every_fmu_and_cross_the_drives() {
 
 #[test]
 fn fuzz_state_deserializer() {
-    let mut read = [0usize; 3];
-    let mut fed = [0usize; 3];
-    let seeds = (0..=5u8).map(|k| vec![k, 0, 1]).chain(fuzz_ops::seeds()).collect();
+    let mut read = [0usize; fuzz_ops::N_FMUS];
+    let mut fed = [0usize; fuzz_ops::N_FMUS];
+    let seeds = (0..=9u8).map(|k| vec![k, 0, 1]).chain(fuzz_ops::seeds()).collect();
     let n = fuzz("serialized states", seeds, |input| {
         let (kind, was_read) = fuzz_ops::run_state_of(input);
-        let k = furuta_model::DriveKind::ALL.iter().position(|&d| d == kind).unwrap();
+        let k = furuta_fmu::Structure::ALL.iter().position(|&d| d == kind).unwrap();
         fed[k] += 1;
         read[k] += usize::from(was_read);
     });
     let total: usize = read.iter().sum();
     println!(
-        "fuzz serialized states: {total} of {n} inputs read back (torque {} of {}, current {} of {}, voltage {} of {})",
-        read[0], fed[0], read[1], fed[1], read[2], fed[2]
+        "fuzz serialized states: {total} of {n} inputs read back (torque {} of {}, current {} of {}, voltage {} of {}, \
+         current loop {} of {}, inductance {} of {})",
+        read[0], fed[0], read[1], fed[1], read[2], fed[2], read[3], fed[3], read[4], fed[4]
     );
-    for k in 0..3 {
+    for k in 0..fuzz_ops::N_FMUS {
         assert!(read[k] > 0 && read[k] < fed[k], "both outcomes occur on every FMU: {read:?} of {fed:?} read");
     }
 }
@@ -158,7 +159,7 @@ fn write_seed_corpus() {
             std::fs::write(root.join(target).join(format!("seed-{i}")), s).unwrap();
         }
     }
-    for k in 0..=5u8 {
+    for k in 0..=9u8 {
         std::fs::write(root.join("state_bytes").join(format!("seed-state-{k}")), [k, 0, 1]).unwrap();
     }
 }

@@ -1,6 +1,7 @@
 //! The misuse catalogue of `tests/fmu/support/misuse.rs`, one test per group, through
 //! the real C ABI of the built library, on the torque FMU and on the FMUs of a current
-//! and of a voltage drive. Each test prints how many cases it ran, in all and on each FMU
+//! and of a voltage drive, each also with the motor current as a fifth state (a current
+//! loop wc > 0, a motor inductance Lm > 0). Each test prints how many cases it ran, in all and on each FMU
 //! (`cargo test --test fmu misuse:: -- --nocapture`).
 //!
 //! Already covered elsewhere and not repeated here: the standard sequence,
@@ -17,11 +18,11 @@ use crate::support::misuse;
 use misuse::{Rig, Scale, per_rig};
 
 /// Prints the cases `group` ran on each FMU, and their total; each FMU ran some.
-fn report(group: &str, cases: Vec<(furuta_model::DriveKind, usize)>) {
+fn report(group: &str, cases: Vec<(furuta_fmu::Structure, usize)>) {
     let each: Vec<String> = cases.iter().map(|(kind, n)| format!("{kind} {n}")).collect();
     let total: usize = cases.iter().map(|(_, n)| n).sum();
     println!("misuse catalogue: {group}: {total} cases ({})", each.join(", "));
-    assert_eq!(cases.len(), 3, "the torque, current and voltage FMUs");
+    assert_eq!(cases.len(), 5, "the torque, current and voltage FMUs, the last two also with a current state");
     assert!(cases.iter().all(|&(_, n)| n > 0), "{cases:?}");
 }
 
@@ -93,7 +94,7 @@ fn serialized_state_from_another_process() {
             .unwrap()
     });
     println!("misuse catalogue: state from another process: {cases} cases (one per FMU)");
-    assert_eq!(cases, 3);
+    assert_eq!(cases, 5);
 }
 
 /// The child process of [`serialized_state_from_another_process`]; does nothing on its own.

@@ -5,8 +5,8 @@
 //! coverage-guided, by hand); needs the module `fmu` beside it.
 //!
 //! The instances are of the torque FMU and of the FMUs of a current and of a voltage
-//! drive ([`DRIVE_RIGS`], packed into a resources folder of the run), whose input at
-//! value reference 1 is the drive's command.
+//! drive, each also with the motor current as a fifth state ([`DRIVE_RIGS`], packed into a
+//! resources folder of the run), whose input at value reference 1 is the drive's command.
 //!
 //! The oracle: no call returns fmi2Fatal (this FMU only returns it for a caught
 //! panic, which is a bug) or a status outside 0..=4; a call the FMI 2.0 state
@@ -18,19 +18,29 @@
 #![allow(dead_code, clippy::unwrap_used)]
 
 use super::fmu::{self, Callbacks, DISCARD, ERROR, FATAL, InstantiateOptions, OK, api};
-use furuta_fmu::{Defaults, serialized_size, variables_for};
+use furuta_fmu::{Defaults, Structure, serialized_size, variables_for};
 use furuta_model::{DriveKind, ParameterFile};
 use std::ffi::{CString, c_char, c_int, c_void};
 
 /// The parameter files of the drive FMUs besides the torque FMU: Table I on a servo drive
-/// (km = 0.05 N·m/A, i_max = 2.5 A) and on a DC motor (km = 0.05 N·m/A, Rm = 2 Ω, v_max = 12 V).
-pub const DRIVE_RIGS: [&str; 2] =
-    ["drive = \"current\"\nkm = 0.05\ni_max = 2.5\n", "drive = \"voltage\"\nkm = 0.05\nRm = 2.0\nv_max = 12.0\n"];
+/// (km = 0.05 N·m/A, i_max = 2.5 A) and on a DC motor (km = 0.05 N·m/A, Rm = 2 Ω, v_max = 12 V),
+/// then the same with the motor current as a state: a current loop of wc = 200 rad/s and a
+/// winding inductance Lm = 1 mH.
+pub const DRIVE_RIGS: [&str; 4] = [
+    "drive = \"current\"\nkm = 0.05\ni_max = 2.5\n",
+    "drive = \"voltage\"\nkm = 0.05\nRm = 2.0\nv_max = 12.0\n",
+    "drive = \"current\"\nkm = 0.05\ni_max = 2.5\nwc = 200.0\n",
+    "drive = \"voltage\"\nkm = 0.05\nRm = 2.0\nLm = 1e-3\nv_max = 12.0\n",
+];
+
+/// How many FMUs an instance can be of: the torque FMU and those of [`DRIVE_RIGS`], in the
+/// order of [`Structure::ALL`].
+pub const N_FMUS: usize = 1 + DRIVE_RIGS.len();
 
 /// The FMUs an instance can be of: the torque FMU, then those of [`DRIVE_RIGS`].
 pub struct Fmus {
-    /// (drive, fmuResourceLocation, GUID) of each.
-    fmus: Vec<(DriveKind, Option<CString>, CString)>,
+    /// (structure, fmuResourceLocation, GUID) of each.
+    fmus: Vec<(Structure, Option<CString>, CString)>,
     /// The resources folders of the drive FMUs, removed on drop.
     _dirs: Vec<tempfile::TempDir>,
 }
@@ -39,22 +49,22 @@ impl Fmus {
     /// The torque FMU (no resources) and the drive FMUs, each drive's parameters.toml
     /// written into a new folder.
     pub fn new() -> Fmus {
-        let mut fmus = vec![(DriveKind::Torque, None, CString::new(furuta_fmu::guid()).unwrap())];
+        let mut fmus = vec![(Structure::from(DriveKind::Torque), None, CString::new(furuta_fmu::guid()).unwrap())];
         let mut dirs = Vec::new();
         for toml in DRIVE_RIGS {
-            let file = ParameterFile::from_toml_str(toml).unwrap();
+            let file = ParameterFile::fmu_from_toml_str(toml).unwrap();
             let dir = tempfile::tempdir().unwrap();
             std::fs::write(dir.path().join(furuta_fmu::PARAMETER_FILE), toml).unwrap();
             let uri = CString::new(format!("file://{}/", dir.path().display())).unwrap();
             let guid = CString::new(furuta_fmu::guid_for(&Defaults::from_file(&file))).unwrap();
-            fmus.push((file.drive.kind, Some(uri), guid));
+            fmus.push((Structure::from(&file.drive), Some(uri), guid));
             dirs.push(dir);
         }
         Fmus { fmus, _dirs: dirs }
     }
 
-    /// The drive of FMU `k` (0 torque, 1 current, 2 voltage).
-    fn kind(&self, k: usize) -> DriveKind {
+    /// The structure of FMU `k` (0 torque, 1 current, 2 voltage, 3 current loop, 4 inductance).
+    fn kind(&self, k: usize) -> Structure {
         self.fmus[k].0
     }
 
@@ -86,26 +96,28 @@ impl Default for Fmus {
     }
 }
 
-/// The number of variables of the FMU of drive `kind` (value references 0 up to it).
-fn n_variables(kind: DriveKind) -> u8 {
+/// The number of variables of the FMU of `kind` (value references 0 up to it).
+fn n_variables(kind: Structure) -> u8 {
     variables_for(kind).len() as u8
 }
 
 /// Whether value reference `vr` of the FMU of drive `kind` is a drive's limit (i_max, v_max),
 /// for which +inf is legal.
-fn is_limit(kind: DriveKind, vr: u32) -> bool {
+fn is_limit(kind: Structure, vr: u32) -> bool {
     variables_for(kind).get(vr as usize).is_some_and(|v| matches!(v.name, "i_max" | "v_max"))
 }
 
-/// The drive of the FMU that serialized `b` (a state that was read): version 1 is the
-/// torque FMU's, version 2 names its drive after the core's fields.
-fn kind_of_bytes(b: &[u8]) -> DriveKind {
-    match (b[8], b.get(PAYLOAD_END)) {
-        (1, _) => DriveKind::Torque,
+/// The structure of the FMU that serialized `b` (a state that was read): version 1 is the
+/// torque FMU's, version 2 (four states) and 3 (the motor current a state) name the drive
+/// after the core's fields.
+fn kind_of_bytes(b: &[u8]) -> Structure {
+    let drive = match (b[8], b.get(PAYLOAD_END)) {
+        (1, _) => return Structure::from(DriveKind::Torque),
         (_, Some(1)) => DriveKind::Current,
         (_, Some(2)) => DriveKind::Voltage,
         other => panic!("a state that was read has version and drive bytes {other:?}"),
-    }
+    };
+    Structure { drive, current_state: b[8] == 3 }
 }
 
 /// Reads the fuzz input; past its end every read is 0.
@@ -185,8 +197,8 @@ enum Mode {
 struct Known {
     mode: Mode,
     stop: Option<f64>,
-    /// The drive of the FMU it is a state of.
-    kind: DriveKind,
+    /// The structure of the FMU it is a state of.
+    kind: Structure,
 }
 
 fn mode_of_code(code: u8) -> Option<Mode> {
@@ -211,8 +223,8 @@ fn known_of_bytes(b: &[u8]) -> Known {
 
 struct Slot {
     c: *mut c_void,
-    /// The drive of the FMU the instance is of.
-    kind: DriveKind,
+    /// The structure of the FMU the instance is of.
+    kind: Structure,
     known: Known,
     _log: Box<fmu::Log>,
     _callbacks: Box<Callbacks>,
@@ -232,8 +244,9 @@ struct World<'f> {
 pub struct Stats {
     /// FMI calls on instances.
     pub calls: usize,
-    /// Instances made, of the torque, current-drive and voltage-drive FMU.
-    pub instances: [usize; 3],
+    /// Instances made, of the torque, current-drive and voltage-drive FMU, and of the
+    /// current-loop and inductance FMUs (the motor current a state).
+    pub instances: [usize; N_FMUS],
     /// FMU states of one drive's FMU that fmi2SetFMUstate of an instance of another drive's refused.
     pub other_drive_refused: usize,
 }
@@ -277,15 +290,20 @@ impl<'f> World<'f> {
         Self { fmus, slots: Vec::new(), states: Vec::new(), bytes: Vec::new(), stats: Stats::default() }
     }
 
-    /// fmi2Instantiate with flags from the input: bits 6-7 the FMU (0 or 3 torque, 1 current,
-    /// 2 voltage), bit 0 a wrong GUID (the torque FMU: a made-up one; a drive FMU: the next FMU's).
+    /// fmi2Instantiate with flags from the input: bits 6-7 the FMU (0 torque, 1 current,
+    /// 2 voltage, 3 one with the motor current a state: the next byte's bit 0 picks the current
+    /// loop (0) or the inductance (1)), bit 0 a wrong GUID (the torque FMU: a made-up one; a
+    /// drive FMU: the next FMU's).
     fn instantiate(&mut self, input: &mut Input<'_>) {
         let flags = input.u8();
-        let k = usize::from(flags >> 6) % 3;
+        let k = match usize::from(flags >> 6) {
+            3 => 3 + usize::from(input.u8() & 1),
+            k => k,
+        };
         let guid = match (flags & 1, k) {
             (0, _) => self.fmus.guid(k).clone(),
             (_, 0) => CString::new("{00000000-0000-8000-8000-000000000000}").unwrap(),
-            (_, k) => self.fmus.guid((k + 1) % 3).clone(),
+            (_, k) => self.fmus.guid(1 + k % (N_FMUS - 1)).clone(),
         };
         let fmu_type = if flags & 2 == 0 { 1 } else { c_int::from(input.u8()) - 1 };
         let name = if flags & 4 == 0 { c"fuzz" } else { c"" };
@@ -603,9 +621,14 @@ fn drive_size() -> usize {
     serialized_size(DriveKind::Current)
 }
 
-/// Where the checksum of `b` is, by its version field (2: a drive FMU's state), if `b` is long enough.
+/// Where the checksum of `b` is, by its version field (2: a drive FMU's state, 3: with the
+/// motor current), if `b` is long enough.
 fn checksum_at(b: &[u8]) -> Option<usize> {
-    let size = if b.get(8) == Some(&2) { drive_size() } else { furuta_fmu::SERIALIZED_SIZE };
+    let size = match b.get(8) {
+        Some(&2) => drive_size(),
+        Some(&3) => serialized_size(Structure { drive: DriveKind::Current, current_state: true }),
+        _ => furuta_fmu::SERIALIZED_SIZE,
+    };
     (b.len() >= size).then_some(size - 8)
 }
 
@@ -706,7 +729,7 @@ fn run_calls_on(fmus: &Fmus, data: &[u8]) -> Stats {
 fn state_seeds(fmus: &Fmus) -> Vec<(usize, Vec<u8>)> {
     let mut seeds = Vec::new();
     let script: [&[u8]; 5] = [&[], &[0, 1], &[0, 1, 2, 3], &[0, 1, 2, 3, 16], &[7, 0, 1, 2, 4]];
-    for (k, ops) in (0..3).flat_map(|k| script.map(|ops| (k, ops))) {
+    for (k, ops) in (0..N_FMUS).flat_map(|k| script.map(|ops| (k, ops))) {
         let inst = fmus.instance(k);
         let kind = fmus.kind(k);
         for &op in ops {
@@ -741,22 +764,22 @@ pub fn run_state(data: &[u8]) -> bool {
     run_state_of(data).1
 }
 
-/// [`run_state`], and the drive of the FMU whose instance the state was fed to.
-pub fn run_state_of(data: &[u8]) -> (DriveKind, bool) {
+/// [`run_state`], and the structure of the FMU whose instance the state was fed to.
+pub fn run_state_of(data: &[u8]) -> (Structure, bool) {
     FMUS.with(|fmus| run_state_on(fmus, data))
 }
 
 /// [`run_state_of`] with the FMUs `fmus`.
-fn run_state_on(fmus: &Fmus, data: &[u8]) -> (DriveKind, bool) {
+fn run_state_on(fmus: &Fmus, data: &[u8]) -> (Structure, bool) {
     thread_local! {
         static SEEDS: Vec<(usize, Vec<u8>)> = FMUS.with(state_seeds);
     }
     let mut input = Input::new(data);
     let (own, mut b) = match input.u8() {
         k @ 0..=249 => SEEDS.with(|seeds| seeds[usize::from(k) % seeds.len()].clone()),
-        k => (usize::from(k) % 3, data.to_vec()),
+        k => (usize::from(k) % N_FMUS, data.to_vec()),
     };
-    let k = if input.u8() % 4 == 3 { (own + 1) % 3 } else { own };
+    let k = if input.u8() % 4 == 3 { (own + 1) % N_FMUS } else { own };
     let kind = fmus.kind(k);
     mutate(&mut b, &mut input);
     let inst = fmus.instance(k);
@@ -829,6 +852,7 @@ pub fn seeds() -> Vec<Vec<u8>> {
     // fmi2Instantiate's flags for the FMUs of the drives.
     const CURRENT: u8 = 64;
     const VOLTAGE: u8 = 128;
+    const FIVE: u8 = 192;
     vec![
         // The standard sequence: setup (stop 3 s), enter, exit, steps of 1 ms at the instance's time, terminate.
         vec![30, 0, SETUP, 0, 0, 9, 2, ENTER, EXIT, STEP, 1, 3, STEP, 1, 3, STEP, 1, 3, TERMINATE, 31, 0],
@@ -922,6 +946,13 @@ pub fn seeds() -> Vec<Vec<u8>> {
         // The standard sequence on the current-drive FMU (flags 64) and on the voltage-drive FMU (128).
         vec![30, CURRENT, SETUP, 0, 0, 9, 2, ENTER, EXIT, STEP, 1, 3, STEP, 1, 3, STEP, 1, 3, TERMINATE, 31, 0],
         vec![30, VOLTAGE, SETUP, 0, 0, 9, 2, ENTER, EXIT, STEP, 1, 3, STEP, 1, 3, STEP, 1, 3, TERMINATE, 31, 0],
+        // The same on the FMUs with the motor current as a state (flags 192, then 0 the loop, 1 the inductance).
+        vec![30, FIVE, 0, SETUP, 0, 0, 9, 2, ENTER, EXIT, STEP, 1, 3, STEP, 1, 3, STEP, 1, 3, TERMINATE, 31, 0],
+        vec![30, FIVE, 1, SETUP, 0, 0, 9, 2, ENTER, EXIT, STEP, 1, 3, STEP, 1, 3, STEP, 1, 3, TERMINATE, 31, 0],
+        // A state of the inductance FMU set into the quasi-static voltage FMU's instance (refused).
+        vec![
+            30, FIVE, 1, 30, VOLTAGE, SETUP, 0, 0, 0, 0, ENTER, EXIT, STEP, 1, 5, GET_STATE, 0, SET_STATE | 32, 0,
+        ],
         // A drive FMU's command (0.17, then 1e300), its limit set to +inf (legal) and NaN (refused).
         vec![
             30, VOLTAGE, SET, 1, 1, 6, SETUP, 0, 0, 0, 0, ENTER, EXIT, STEP, 1, 5, SET, 1, 28, 18, SET, 1, 28, 17, SET,

@@ -4,7 +4,8 @@
 //! (the whole catalogue under memcheck) and `tests/fmu/misuse_memory.rs`; needs
 //! the module `fmu` beside it. Every group function runs its cases on each FMU of
 //! [`Rig::all`] (the torque FMU and the FMUs of a current and of a voltage drive, whose
-//! input at value reference 1 is the drive's command), asserts the documented status
+//! input at value reference 1 is the drive's command, each without and with the motor
+//! current as a fifth state: wc > 0, Lm > 0), asserts the documented status
 //! of each and that the instance is still usable where the standard allows, and
 //! returns the number of cases it ran; its `_on` variant runs them on one FMU.
 //!
@@ -20,8 +21,11 @@
 #![allow(dead_code, clippy::unwrap_used)]
 
 use super::fmu::{self, Callbacks, DISCARD, ERROR, Instance, InstantiateOptions, OK, api, vr};
-use furuta_fmu::{Defaults, VarType, Variable, serialized_size, variables_for};
-use furuta_model::{DriveKind, DriveParameterId, Excitation, ParameterFile, Pulse, Tolerances, simulate_with_drive};
+use furuta_fmu::{Defaults, Structure, VarType, Variable, serialized_size, variables_for};
+use furuta_model::{
+    DriveKind, DriveParameterId, Excitation, ParameterFile, Pulse, Tolerances, simulate_with_current,
+    simulate_with_drive,
+};
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 
 /// The value reference of the input in every FMU of this library: the torque `tau`
@@ -34,12 +38,21 @@ pub const CURRENT_RIG: &str = "drive = \"current\"\nkm = 0.05\ni_max = 2.5\n";
 /// The parameter file of the voltage-drive FMU: Table I on a DC motor with
 /// km = 0.05 N·m/A, Rm = 2 Ω and v_max = 12 V.
 pub const VOLTAGE_RIG: &str = "drive = \"voltage\"\nkm = 0.05\nRm = 2.0\nv_max = 12.0\n";
+/// The parameter file of the current-loop FMU (the motor current a state): [`CURRENT_RIG`]
+/// with a loop bandwidth wc = 200 rad/s.
+pub const CURRENT_LOOP_RIG: &str = "drive = \"current\"\nkm = 0.05\ni_max = 2.5\nwc = 200.0\n";
+/// The parameter file of the FMU of a motor with inductance (the motor current a state):
+/// [`VOLTAGE_RIG`] with Lm = 1 mH (Lm/Rm = 0.5 ms).
+pub const INDUCTANCE_RIG: &str = "drive = \"voltage\"\nkm = 0.05\nRm = 2.0\nLm = 1e-3\nv_max = 12.0\n";
 
 /// An FMU the catalogue runs on: the torque FMU (no resources: Table I), or an FMU packed
 /// with a parameter file that names a drive, whose resources folder this owns.
 pub struct Rig {
     /// The drive, which sets the FMU's input, variables and state format.
     pub kind: DriveKind,
+    /// The drive and whether the motor current is a state: the FMU's variable table, GUID
+    /// and state format.
+    pub structure: Structure,
     /// The parameter file's text (empty for the torque FMU).
     pub toml: &'static str,
     /// The fmuResourceLocation (a file URI of the folder with parameters.toml), if any.
@@ -53,22 +66,31 @@ pub struct Rig {
 impl Rig {
     /// The torque FMU with the Table I defaults.
     pub fn torque() -> Rig {
-        Rig { kind: DriveKind::Torque, toml: "", uri: None, guid: furuta_fmu::guid(), _dir: None }
+        let structure = Structure::from(DriveKind::Torque);
+        Rig { kind: DriveKind::Torque, structure, toml: "", uri: None, guid: furuta_fmu::guid(), _dir: None }
     }
 
     /// The FMU packed with the parameter file `toml`.
     pub fn packed(toml: &'static str) -> Rig {
-        let file = ParameterFile::from_toml_str(toml).unwrap();
+        let file = ParameterFile::fmu_from_toml_str(toml).unwrap();
         let dir = tempfile::tempdir().unwrap();
         std::fs::write(dir.path().join(furuta_fmu::PARAMETER_FILE), toml).unwrap();
         let uri = format!("file://{}/", dir.path().display());
         let guid = furuta_fmu::guid_for(&Defaults::from_file(&file));
-        Rig { kind: file.drive.kind, toml, uri: Some(uri), guid, _dir: Some(dir) }
+        let structure = Structure::from(&file.drive);
+        Rig { kind: file.drive.kind, structure, toml, uri: Some(uri), guid, _dir: Some(dir) }
     }
 
-    /// The three FMUs of the catalogue: torque, [`CURRENT_RIG`], [`VOLTAGE_RIG`].
-    pub fn all() -> [Rig; 3] {
-        [Rig::torque(), Rig::packed(CURRENT_RIG), Rig::packed(VOLTAGE_RIG)]
+    /// The five FMUs of the catalogue: torque, [`CURRENT_RIG`], [`VOLTAGE_RIG`], and with the
+    /// motor current as a state [`CURRENT_LOOP_RIG`], [`INDUCTANCE_RIG`].
+    pub fn all() -> [Rig; 5] {
+        [
+            Rig::torque(),
+            Rig::packed(CURRENT_RIG),
+            Rig::packed(VOLTAGE_RIG),
+            Rig::packed(CURRENT_LOOP_RIG),
+            Rig::packed(INDUCTANCE_RIG),
+        ]
     }
 
     /// The instantiation options of this FMU (Co-Simulation, logging on).
@@ -92,13 +114,13 @@ impl Rig {
 
     /// Every variable of this FMU.
     pub fn variables(&self) -> &'static [Variable] {
-        variables_for(self.kind)
+        variables_for(self.structure)
     }
 
     /// The value reference of the variable `name` of this FMU.
     pub fn vr(&self, name: &str) -> u32 {
         let v = self.variables().iter().find(|v| v.name == name);
-        v.unwrap_or_else(|| panic!("the {} FMU has no variable {name}", self.kind)).value_reference
+        v.unwrap_or_else(|| panic!("the {} FMU has no variable {name}", self.structure)).value_reference
     }
 
     /// Sets the Real variables `names` of `inst` (an instance of this FMU) to `values`.
@@ -109,7 +131,7 @@ impl Rig {
 
     /// The length of this FMU's serialized state [bytes].
     pub fn size(&self) -> usize {
-        serialized_size(self.kind)
+        serialized_size(self.structure)
     }
 
     /// An input that moves the arm about as the paper's pulse does: 0.17 N·m, or the
@@ -141,18 +163,24 @@ impl Rig {
     /// `amplitude` on [0, 0.2 s), then 0, from hanging at rest: the state (θ0, θ̇0, θ1, θ̇1)
     /// at `t` [s].
     pub fn simulated(&self, amplitude: f64, t: f64) -> [f64; 4] {
-        let file = ParameterFile::from_toml_str(self.toml).unwrap();
+        let file = ParameterFile::fmu_from_toml_str(self.toml).unwrap();
         let pulse = Excitation::Pulse(Pulse { amplitude, start: 0.0, duration: 0.2 });
         let tol = Tolerances::uniform(1e-12).unwrap();
         let x0 = [0.0, 0.0, std::f64::consts::PI, 0.0];
+        if self.structure.current_state {
+            // The five-state model, from the motor current at rest.
+            let y0 = [x0[0], x0[1], x0[2], x0[3], furuta_model::LOOP_INITIAL_CURRENT];
+            let (traj, _) = simulate_with_current(&file.parameters, &file.drive, y0, &pulse, t, t, tol).unwrap();
+            return *traj.x.last().unwrap();
+        }
         let traj = simulate_with_drive(&file.parameters, &file.drive, x0, &pulse, t, t, tol).unwrap();
         *traj.x.last().unwrap()
     }
 }
 
-/// Runs `group` on each FMU of [`Rig::all`]; returns (drive, cases) for each.
-pub fn per_rig(group: impl Fn(&Rig) -> usize) -> Vec<(DriveKind, usize)> {
-    Rig::all().iter().map(|rig| (rig.kind, group(rig))).collect()
+/// Runs `group` on each FMU of [`Rig::all`]; returns (structure, cases) for each.
+pub fn per_rig(group: impl Fn(&Rig) -> usize) -> Vec<(Structure, usize)> {
+    Rig::all().iter().map(|rig| (rig.structure, group(rig))).collect()
 }
 
 /// The total of [`per_rig`].
@@ -724,12 +752,12 @@ pub fn instantiate_arguments_on(rig: &Rig) -> usize {
         component_environment: env,
     };
     // Refused: the GUID of another FMU of this library (another drive's interface) with these resources.
-    for other in Rig::all().iter().filter(|o| o.kind != rig.kind) {
+    for other in Rig::all().iter().filter(|o| o.structure != rig.structure) {
         let g = CString::new(other.guid.as_str()).unwrap();
         log.clear();
         // SAFETY: valid strings and callbacks.
         let c = unsafe { instantiate_raw(c"a".as_ptr(), 1, g.as_ptr(), loc, &full) };
-        assert!(c.is_null(), "the {} FMU's GUID with the {} FMU's resources", other.kind, rig.kind);
+        assert!(c.is_null(), "the {} FMU's GUID with the {} FMU's resources", other.structure, rig.structure);
         assert!(log.last().text.contains("fmuGUID"), "{:?}", log.last());
         cases += 1;
     }
@@ -840,7 +868,7 @@ pub fn resource_locations_on(rig: &Rig) -> usize {
     std::fs::create_dir(&res).unwrap();
     let toml = format!("{}m1 = 0.05\n", rig.toml);
     std::fs::write(res.join("parameters.toml"), &toml).unwrap();
-    let guid = furuta_fmu::guid_for(&Defaults::from_file(&ParameterFile::from_toml_str(&toml).unwrap()));
+    let guid = furuta_fmu::guid_for(&Defaults::from_file(&ParameterFile::fmu_from_toml_str(&toml).unwrap()));
     let path = res.to_str().unwrap().to_string();
     let encode_all = |s: &str, upper: bool| -> String {
         // Every byte but the slashes, which would otherwise read as part of a host name.
@@ -1293,7 +1321,8 @@ pub fn reseal(bytes: &mut [u8]) {
 /// Byte offsets of fields in the serialized state: a 17-byte header and mode, then
 /// the parameters (8 bytes each), the encoder resolutions (4 bytes per joint), the
 /// state (8 bytes per component) and the fixed-size run data; version 2 (a drive FMU's)
-/// then has the drive's kind (1 current, 2 voltage) and its six parameters.
+/// then has the drive's kind (1 current, 2 voltage) and its six parameters, and version 3
+/// (a drive FMU whose motor current is a state) then the current.
 pub mod offset {
     use furuta_model::{N_PARAMETERS, N_STATES, state::N_JOINTS};
     pub const VERSION: usize = 8;
@@ -1318,6 +1347,8 @@ pub mod offset {
     pub const DRIVE: usize = LAST_TIME + 8;
     /// Version 2: km, Rm, Lm, wc, i_max, v_max, 8 bytes each.
     pub const DRIVE_PARAMS: usize = DRIVE + 1;
+    /// Version 3: the motor current i [A], 8 bytes.
+    pub const CURRENT: usize = DRIVE_PARAMS + 6 * 8;
 }
 
 /// Serialized states fed back truncated (every length), with every single bit
@@ -1334,7 +1365,11 @@ pub fn corrupted_states_on(rig: &Rig) -> usize {
     let bytes = valid_bytes(rig);
     let n = bytes.len();
     assert_eq!(n, rig.size());
-    let own_version = if rig.kind == DriveKind::Torque { 1u16 } else { 2 };
+    let own_version = match (rig.kind, rig.structure.current_state) {
+        (DriveKind::Torque, _) => 1u16,
+        (_, false) => 2,
+        (_, true) => 3,
+    };
     assert_eq!(u16::from_le_bytes([bytes[offset::VERSION], bytes[offset::VERSION + 1]]), own_version);
     let (inst, _) = reach(rig, Sc);
     let refused = |b: &[u8], context: &str| {
@@ -1353,7 +1388,7 @@ pub fn corrupted_states_on(rig: &Rig) -> usize {
         cases += 1;
     }
     // Other versions of the format, with a checksum that matches: the version check refuses them.
-    for version in [0u16, 1, 2, 3, 0x0100, u16::MAX].into_iter().filter(|&v| v != own_version) {
+    for version in [0u16, 1, 2, 3, 4, 0x0100, u16::MAX].into_iter().filter(|&v| v != own_version) {
         let mut b = bytes.clone();
         b[offset::VERSION..offset::VERSION + 2].copy_from_slice(&version.to_le_bytes());
         reseal(&mut b);
@@ -1371,10 +1406,10 @@ pub fn corrupted_states_on(rig: &Rig) -> usize {
     longer.extend(sum.to_le_bytes());
     refused(&longer, "a longer state of the next version");
     cases += 1;
-    // The states of the FMUs of the other drives, each valid in its own FMU.
-    for other in Rig::all().iter().filter(|o| o.kind != rig.kind) {
+    // The states of the FMUs of the other drives or structures, each valid in its own FMU.
+    for other in Rig::all().iter().filter(|o| o.structure != rig.structure) {
         inst.log.clear();
-        refused(&valid_bytes(other), &format!("a state of the {} FMU", other.kind));
+        refused(&valid_bytes(other), &format!("a state of the {} FMU", other.structure));
         assert!(inst.log.last().text.starts_with("fmi2DeSerializeFMUstate"), "{}", inst.log.last().text);
         cases += 1;
     }
@@ -1424,16 +1459,32 @@ pub fn corrupted_states_on(rig: &Rig) -> usize {
     // drive, km, Rm and v_max for a voltage drive; wc and Lm must be 0).
     let p = |k: usize| offset::DRIVE_PARAMS + 8 * k;
     let (km, rm, lm, wc, i_max, v_max) = (p(0), p(1), p(2), p(3), p(4), p(5));
-    let drive_edits: Vec<(&str, Edit)> = match rig.kind {
-        DriveKind::Torque => vec![],
-        DriveKind::Current => vec![
+    let drive_edits: Vec<(&str, Edit)> = match (rig.kind, rig.structure.current_state) {
+        (DriveKind::Torque, _) => vec![],
+        // With the motor current a state (version 3): wc or Lm must stay > 0, the current finite.
+        (DriveKind::Current, true) => vec![
+            ("negative km", Box::new(f64_at(km, -0.05))),
+            ("wc = 0 (no current state) in a version-3 state", Box::new(f64_at(wc, 0.0))),
+            ("negative wc", Box::new(f64_at(wc, -200.0))),
+            ("NaN wc", Box::new(f64_at(wc, f64::NAN))),
+            ("NaN current", Box::new(f64_at(offset::CURRENT, f64::NAN))),
+            ("infinite current", Box::new(f64_at(offset::CURRENT, f64::INFINITY))),
+        ],
+        (DriveKind::Voltage, true) => vec![
+            ("zero Rm", Box::new(f64_at(rm, 0.0))),
+            ("Lm = 0 (no current state) in a version-3 state", Box::new(f64_at(lm, 0.0))),
+            ("negative Lm", Box::new(f64_at(lm, -1e-3))),
+            ("infinite Lm", Box::new(f64_at(lm, f64::INFINITY))),
+            ("NaN current", Box::new(f64_at(offset::CURRENT, f64::NAN))),
+        ],
+        (DriveKind::Current, false) => vec![
             ("negative km", Box::new(f64_at(km, -0.05))),
             ("NaN km", Box::new(f64_at(km, f64::NAN))),
             ("wc > 0 (a current state this FMU does not have)", Box::new(f64_at(wc, 100.0))),
             ("negative i_max", Box::new(f64_at(i_max, -1.0))),
             ("NaN i_max", Box::new(f64_at(i_max, f64::NAN))),
         ],
-        DriveKind::Voltage => vec![
+        (DriveKind::Voltage, false) => vec![
             ("zero km", Box::new(f64_at(km, 0.0))),
             ("zero Rm", Box::new(f64_at(rm, 0.0))),
             ("NaN Rm", Box::new(f64_at(rm, f64::NAN))),
@@ -1499,7 +1550,8 @@ pub fn grid_counter_overflow_on(rig: &Rig) -> usize {
 
 /// The file the child of [`from_another_process`] writes `rig`'s state into, beside `file`.
 fn state_file(file: &std::path::Path, rig: &Rig) -> std::path::PathBuf {
-    file.with_extension(rig.kind.name())
+    let suffix = if rig.structure.current_state { "5" } else { "" };
+    file.with_extension(format!("{}{suffix}", rig.kind.name()))
 }
 
 /// A state serialized by another process (`child` runs in it) restores here and
