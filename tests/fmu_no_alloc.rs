@@ -165,7 +165,7 @@ fn five_state_do_steps_allocate_nothing() {
         let dir = tempfile::tempdir().unwrap();
         std::fs::write(dir.path().join(furuta_fmu::PARAMETER_FILE), toml).unwrap();
         let file = furuta_model::ParameterFile::fmu_from_toml_str(toml).unwrap();
-        let table = furuta_fmu::variables_for(&file.drive);
+        let table = furuta_fmu::variables_for(file.drive);
         assert!(table.iter().any(|v| v.name == "der(current)"), "a five-state FMU");
         let id = |name: &str| table.iter().find(|v| v.name == name).unwrap().value_reference;
         let guid = std::ffi::CString::new(furuta_fmu::guid_for(&furuta_fmu::Defaults::from_file(&file))).unwrap();

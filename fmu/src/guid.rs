@@ -87,7 +87,7 @@ fn fnv1a_128(bytes: &[u8]) -> u128 {
 /// its name and the value's bits.
 fn start_text(defaults: &Defaults) -> String {
     let mut s = String::new();
-    for v in variables_for(&defaults.drive) {
+    for v in variables_for(defaults.drive) {
         match v.start(defaults) {
             Some(StartValue::Real(x)) => s.push_str(&format!("{} {:016x}\n", v.name, x.to_bits())),
             Some(StartValue::Integer(n)) => s.push_str(&format!("{} {n}\n", v.name)),

@@ -150,7 +150,7 @@ pub fn variables_markdown_version(defaults: &Defaults, version: FmiVersion) -> S
         "| name | value ref. | type | causality | variability | initial | start | unit | meaning |\n\
          |---|---|---|---|---|---|---|---|---|\n",
     );
-    for v in furuta_fmu::variables_for(&defaults.drive) {
+    for v in furuta_fmu::variables_for(defaults.drive) {
         let start = match v.start(defaults) {
             Some(StartValue::Real(x)) if x == std::f64::consts::PI => "π".into(),
             Some(StartValue::Real(x)) => format!("{x}"),

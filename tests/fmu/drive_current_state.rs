@@ -179,11 +179,11 @@ fn the_shipped_qube_file_has_the_published_inductance_and_exports_five_states() 
     assert_eq!((file.drive.parameters.km, file.drive.parameters.rm, file.drive.parameters.v_max), (0.042, 8.4, 10.0));
     let s = Structure::from(&file.drive);
     assert_eq!((s.n_states(), s.current_state), (5, true));
-    let d = variables_for(&file.drive).iter().find(|v| v.name == "der(current)").unwrap();
+    let d = variables_for(file.drive).iter().find(|v| v.name == "der(current)").unwrap();
     assert_eq!(d.derivative_of().map(|v| v.name), Some("current"));
     // The four-state file's FMU keeps its four states and no der(current).
     let quasi = ParameterFile::fmu_from_toml_str(&qube(0.0)).unwrap();
-    assert!(variables_for(&quasi.drive).iter().all(|v| v.name != "der(current)" && v.name != "Lm"));
+    assert!(variables_for(quasi.drive).iter().all(|v| v.name != "der(current)" && v.name != "Lm"));
 }
 
 #[test]
@@ -400,7 +400,7 @@ fn the_dependencies_of_the_five_state_fmus_are_the_nonzero_partial_derivatives()
         let drive = file.drive;
         assert_eq!(inst.set_real_vr(&[vr(&drive, drive.kind.input_name())], &[1.5]), OK);
         assert_eq!(inst.do_step(0.0, 0.05), OK, "away from rest: every rate and the current non-zero");
-        let table = variables_for(&drive);
+        let table = variables_for(drive);
         let knowns = ["theta0", "omega0", "theta1", "omega1", "current", drive.kind.input_name()];
         for v in table.iter().filter(|v| v.ty == furuta_fmu::VarType::Real) {
             let Some(deps) = v.dependencies(furuta_fmu::Phase::Continuous) else { continue };
@@ -431,7 +431,7 @@ fn five_state_states_serialize_in_version_3_and_other_structures_refuse_them() {
     let (s, bytes) = inst.serialize(snap);
     assert_eq!(s, OK);
     assert_eq!(u16::from_le_bytes([bytes[8], bytes[9]]), furuta_fmu::CURRENT_STATE_FORMAT_VERSION);
-    assert_eq!(bytes.len(), furuta_fmu::serialized_size(&drive));
+    assert_eq!(bytes.len(), furuta_fmu::serialized_size(drive));
     assert_eq!(bytes.len(), furuta_fmu::serialized_size(DriveKind::Voltage) + 8, "the motor current's 8 bytes");
     let names = ["theta0", "omega0", "theta1", "omega1", "current"];
     let after = reals(&inst, &drive, &names);

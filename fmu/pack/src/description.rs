@@ -159,7 +159,7 @@ fn write(params: &Defaults) -> io::Result<Vec<u8>> {
         ],
     )))?;
 
-    let table = variables_for(&params.drive);
+    let table = variables_for(params.drive);
     write_unit_definitions(&mut w, table)?;
 
     w.write_event(Event::Start(BytesStart::new("LogCategories")))?;

@@ -172,7 +172,7 @@ fn escape(s: &str) -> String {
 /// documentation/index.html: the variables, generated from the same table.
 fn documentation(params: &Defaults, version: FmiVersion) -> String {
     let mut rows = String::new();
-    for v in variables_for(&params.drive) {
+    for v in variables_for(params.drive) {
         let start = match v.start(params) {
             Some(StartValue::Real(s)) => xml_double(s),
             Some(StartValue::Integer(s)) => s.to_string(),
