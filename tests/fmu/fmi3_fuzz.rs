@@ -1,5 +1,6 @@
 //! Seeded random fuzzing of the FMU's FMI 3.0 functions through the C ABI, bounded so that
-//! it runs in `cargo test`: call sequences on Co-Simulation and Model Exchange instances
+//! it runs in `cargo test`: call sequences on Co-Simulation and Model Exchange instances (of
+//! the torque FMU and of the drive FMUs, the five-state ones among them)
 //! decoded from random and mutated byte strings (`tests/fmu/support/fmi3_fuzz.rs` has the
 //! decoder and the oracle). `FURUTA_FUZZ_SEED` picks the seed; `FURUTA_FMI3_FUZZ_INPUTS`
 //! the number of inputs (default 3000). A failing input is printed in hex. The
@@ -8,7 +9,7 @@
 #![allow(clippy::unwrap_used)] // a test fails loudly on purpose
 
 use crate::support::Rng;
-use crate::support::fmi3_fuzz::{run_calls3, seeds3};
+use crate::support::fmi3_fuzz::{DRIVE_RIGS3, run_calls3_of, seeds3};
 
 #[test]
 fn fuzz_fmi3_call_sequences() {
@@ -17,6 +18,7 @@ fn fuzz_fmi3_call_sequences() {
     let mut rng = Rng(seed | 1);
     let mut pool = seeds3();
     let (mut executions, mut calls) = (0, 0);
+    let mut per_fmu = [0usize; 1 + DRIVE_RIGS3.len()];
     let start = std::time::Instant::now();
     for k in 0..inputs + pool.len() {
         let input = if k < seeds3().len() {
@@ -38,9 +40,12 @@ fn fuzz_fmi3_call_sequences() {
             }
             b
         };
-        let r = std::panic::catch_unwind(|| run_calls3(&input));
+        let r = std::panic::catch_unwind(|| run_calls3_of(&input));
         match r {
-            Ok(n) => calls += n,
+            Ok((fmu, n)) => {
+                calls += n;
+                per_fmu[fmu] += n;
+            }
             Err(e) => {
                 let hex: String = input.iter().map(|b| format!("{b:02x}")).collect();
                 eprintln!("fmi3 call sequences: failing input ({} bytes): {hex}", input.len());
@@ -53,8 +58,10 @@ fn fuzz_fmi3_call_sequences() {
         }
     }
     println!(
-        "fuzz FMI 3.0 call sequences: {executions} inputs, {calls} fmi3 calls in {:.1} s, seed {seed:#x}",
+        "fuzz FMI 3.0 call sequences: {executions} inputs, {calls} fmi3 calls in {:.1} s, seed {seed:#x}; calls on \
+         the torque, current, voltage, current-loop and inductance FMUs: {per_fmu:?}",
         start.elapsed().as_secs_f64()
     );
     assert!(calls > 10 * executions, "the fuzzer ran: {executions} inputs, {calls} calls");
+    assert!(per_fmu.iter().all(|&n| n > 0), "calls on every FMU: {per_fmu:?}");
 }

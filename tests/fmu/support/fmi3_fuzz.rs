@@ -1,5 +1,6 @@
 //! Fuzz driver of the FMU's FMI 3.0 functions: bytes → a sequence of fmi3 calls on
-//! Co-Simulation and Model Exchange instances. Shared by `tests/fmu/fmi3_fuzz.rs` (seeded
+//! Co-Simulation and Model Exchange instances of the torque FMU and of the drive FMUs (a
+//! current and a voltage drive, each also with the motor current as a fifth state). Shared by `tests/fmu/fmi3_fuzz.rs` (seeded
 //! random inputs, bounded, part of `cargo test`) and `fuzz-fmu/fuzz_targets/fmi3_calls.rs`
 //! (cargo fuzz, coverage-guided); needs the modules `fmu` and `fmi3` beside it.
 //!
@@ -65,10 +66,10 @@ impl<'a> Bytes<'a> {
     pub fn step(&mut self) -> f64 {
         self.real().min(10.0)
     }
-    /// A value reference: mostly one of the table's (0..=30), sometimes any.
+    /// A value reference: mostly one of the tables' (0..=34), sometimes any.
     pub fn vr(&mut self) -> u32 {
         match self.u8() {
-            b @ 0..=223 => u32::from(b) % 31,
+            b @ 0..=223 => u32::from(b) % 35,
             b => u32::from(b) << 20,
         }
     }
@@ -89,6 +90,10 @@ enum Mode {
 
 struct World {
     inst: Instance3,
+    /// Which FMU of [`DRIVE_RIGS3`] the instances are of (0 the torque FMU).
+    fmu: usize,
+    /// Its number of continuous states (4, or 5 with the motor current).
+    n_states: usize,
     mode: Option<Mode>,
     states: Vec<(*mut std::ffi::c_void, Option<Mode>)>,
     calls: usize,
@@ -100,8 +105,50 @@ fn check(s: i32, what: &str) -> i32 {
     s
 }
 
-fn new_instance(kind: Kind) -> Instance3 {
-    Instance3::with(Options3 { logging_on: false, ..Options3::new(kind) }).map_err(|l| l.messages()).unwrap()
+/// The parameter files of the drive FMUs the driver instantiates besides the torque FMU: Table I
+/// on a servo drive (km = 0.05 N·m/A, i_max = 2.5 A), on a DC motor (km = 0.05 N·m/A,
+/// Rm = 2 Ω, v_max = 12 V), and the same with the motor current as a state (a current loop of
+/// wc = 200 rad/s, an inductance Lm = 1 mH).
+pub const DRIVE_RIGS3: [&str; 4] = [
+    "drive = \"current\"\nkm = 0.05\ni_max = 2.5\n",
+    "drive = \"voltage\"\nkm = 0.05\nRm = 2.0\nv_max = 12.0\n",
+    "drive = \"current\"\nkm = 0.05\ni_max = 2.5\nwc = 200.0\n",
+    "drive = \"voltage\"\nkm = 0.05\nRm = 2.0\nLm = 1e-3\nv_max = 12.0\n",
+];
+
+/// A drive FMU's resources folder (removed with it), instantiation token and number of states.
+struct Packed3 {
+    dir: tempfile::TempDir,
+    token: String,
+    n_states: usize,
+}
+
+thread_local! {
+    static PACKED3: Vec<Packed3> = DRIVE_RIGS3
+        .iter()
+        .map(|toml| {
+            let dir = tempfile::tempdir().unwrap();
+            std::fs::write(dir.path().join(furuta_fmu::PARAMETER_FILE), toml).unwrap();
+            let file = furuta_model::ParameterFile::fmu_from_toml_str(toml).unwrap();
+            let token = furuta_fmu::guid_for(&furuta_fmu::Defaults::from_file(&file));
+            Packed3 { dir, token, n_states: furuta_fmu::Structure::from(&file.drive).n_states() }
+        })
+        .collect();
+}
+
+/// A new instance of `kind` of FMU `fmu` (0 the torque FMU, k > 0 that of `DRIVE_RIGS3[k - 1]`)
+/// and its number of continuous states.
+fn new_instance(kind: Kind, fmu: usize) -> (Instance3, usize) {
+    let base = Options3 { logging_on: false, ..Options3::new(kind) };
+    let (options, n) = match fmu {
+        0 => (base, furuta_model::N_STATES),
+        k => PACKED3.with(|p| {
+            let p = &p[k - 1];
+            let path = Some(p.dir.path().display().to_string());
+            (Options3 { token: Some(p.token.clone()), resource_path: path, ..base }, p.n_states)
+        }),
+    };
+    (Instance3::with(options).map_err(|l| l.messages()).unwrap(), n)
 }
 
 impl World {
@@ -248,12 +295,16 @@ impl World {
                 self.call("fmi3SetTime", |i| i.set_time(t));
             }
             15 => {
-                let x: Vec<f64> = (0..if b.u8() < 240 { 4 } else { b.u8() % 6 }).map(|_| b.real()).collect();
+                let n = self.n_states;
+                let x: Vec<f64> = (0..if b.u8() < 240 { n } else { usize::from(b.u8() % 7) }).map(|_| b.real()).collect();
                 self.call("fmi3SetContinuousStates", |i| i.set_states(&x));
             }
             16 => {
+                let n = self.n_states;
                 self.call("fmi3GetContinuousStateDerivatives", |i| {
-                    let (s, dx) = i.derivatives();
+                    let mut dx = vec![f64::NAN; n];
+                    // SAFETY: live instance, `dx` of n elements.
+                    let s = unsafe { (api3().get_continuous_state_derivatives)(i.c, dx.as_mut_ptr(), n) };
                     if s == OK {
                         assert!(dx.iter().all(|d| d.is_finite()), "{dx:?}");
                     }
@@ -294,7 +345,7 @@ impl World {
             _ => {
                 self.free_states();
                 let kind = if b.u8() & 1 == 0 { Kind::CoSimulation } else { Kind::ModelExchange };
-                self.inst = new_instance(kind);
+                (self.inst, self.n_states) = new_instance(kind, self.fmu);
                 self.mode = Some(Mode::Instantiated);
             }
         }
@@ -307,19 +358,28 @@ impl World {
     }
 }
 
-/// Decodes `data` into fmi3 calls (the first byte picks the interface) and runs them with the
-/// oracle of the module doc; returns the number of calls made.
+/// Decodes `data` into fmi3 calls (the first byte picks the interface with bit 0 and the FMU
+/// with the rest: 0 the torque FMU, k = 1..=4 that of `DRIVE_RIGS3[k - 1]`, modulo 5) and runs
+/// them with the oracle of the module doc; returns the number of calls made.
 pub fn run_calls3(data: &[u8]) -> usize {
+    run_calls3_of(data).1
+}
+
+/// [`run_calls3`], and the FMU its instances were of (0 torque, 1..=4 those of `DRIVE_RIGS3`).
+pub fn run_calls3_of(data: &[u8]) -> (usize, usize) {
     let mut b = Bytes::new(data);
-    let kind = if b.u8() & 1 == 0 { Kind::CoSimulation } else { Kind::ModelExchange };
-    let mut w = World { inst: new_instance(kind), mode: Some(Mode::Instantiated), states: Vec::new(), calls: 0 };
+    let first = b.u8();
+    let kind = if first & 1 == 0 { Kind::CoSimulation } else { Kind::ModelExchange };
+    let fmu = usize::from(first >> 1) % (1 + DRIVE_RIGS3.len());
+    let (inst, n_states) = new_instance(kind, fmu);
+    let mut w = World { inst, fmu, n_states, mode: Some(Mode::Instantiated), states: Vec::new(), calls: 0 };
     let mut ops = 0;
     while !b.done() && ops < 400 {
         w.op(&mut b);
         ops += 1;
     }
     w.free_states();
-    w.calls
+    (fmu, w.calls)
 }
 
 /// Inputs that walk the standard sequences: a Co-Simulation run, a Model Exchange run with an
@@ -335,4 +395,14 @@ pub fn seeds3() -> Vec<Vec<u8>> {
         // CS: a huge input, then a step that fails, and what follows.
         vec![0, 3, 1, 13, 0, 3, 0, 0, 0, 0, 1, 2, 0, 7, 2, 0, 3, 6, 7, 21, 1],
     ]
+    .into_iter()
+    // The same on each drive FMU (first byte + 2k: FMU k).
+    .flat_map(|s| {
+        (0..=DRIVE_RIGS3.len() as u8).map(move |k| {
+            let mut t = s.clone();
+            t[0] += 2 * k;
+            t
+        })
+    })
+    .collect()
 }

@@ -285,6 +285,13 @@ fn state_vrs() -> Vec<u32> {
     ["theta0", "omega0", "theta1", "omega1"].into_iter().map(fmu::vr).collect()
 }
 
+/// Whether `vr` is a state output of the FMU of `kind`: a mechanical state, or the motor
+/// current where it is a state.
+fn is_state_output(kind: Structure, vr: u32) -> bool {
+    state_vrs().contains(&vr)
+        || kind.current_state && variables_for(kind).get(vr as usize).is_some_and(|v| v.name == "current")
+}
+
 impl<'f> World<'f> {
     fn new(fmus: &'f Fmus) -> Self {
         Self { fmus, slots: Vec::new(), states: Vec::new(), bytes: Vec::new(), stats: Stats::default() }
@@ -582,7 +589,7 @@ impl<'f> World<'f> {
                         ),
                         // A state output with respect to itself: defined in these modes (providesDirectionalDerivative).
                         if matches!(mode, Mode::Init | Mode::StepComplete | Mode::StepFailed | Mode::Terminated)
-                            && state_vrs().contains(&vr[0])
+                            && is_state_output(kind, vr[0])
                         {
                             OK
                         } else {
