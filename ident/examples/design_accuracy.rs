@@ -7,12 +7,14 @@
 //! pendulum kept below the top). The design targets b1 and fc1 (D-optimal). For each seed
 //! a log driven by the designed signal and one driven by the flat multisine of the band at the
 //! designed signal's RMS torque are synthesised (the seed drives their torque noise) and
-//! identified with `IdentifySettings::default()`, as `furuta identify` does.
+//! identified with `IdentifySettings::default()`, as `furuta identify` does; so is a log driven
+//! by a pulse train (0.08 N·m, 0.15 s, period 2 s) for the honesty of the reported errors.
 //!
 //! Per parameter it prints the RMS error of each signal's fits (and the designed fits' mean error), the ratio of the two, and
 //! the design's predicted standard error (the Cramér–Rao bound at the design point) against
 //! the designed logs' RMS error; then the limits every designed log reached (its true states
-//! and commanded torque). The output is Markdown; `--json FILE` writes the figures too.
+//! and commanded torque); then, per signal, the RMS of the fits' reported standard errors
+//! against their RMS errors. The output is Markdown; `--json FILE` writes the figures too.
 //!
 //! `cargo run --release -p furuta-ident --example design_accuracy [--seeds N] [--duration S]
 //! [--evaluations N] [--keep-hanging] [--json FILE]`
@@ -110,11 +112,14 @@ fn main() -> ExitCode {
             "flat multisine",
             Excitation::Multisine { rms: rms_tau, f_min: settings.f_min, f_max: settings.f_max, count: settings.count },
         ),
+        ("pulse train", Excitation::PulseTrain { amplitude: 0.08, period: 2.0, width: 0.15 }),
     ];
     let free = &settings.free;
     let truth_p = settings.point.parameters;
     // errors[signal][parameter] over the seeds [% of the true value].
-    let mut errors = vec![vec![Vec::new(); free.len()]; 2];
+    let mut errors = vec![vec![Vec::new(); free.len()]; signals.len()];
+    // reported[signal][parameter]: the fits' reported standard errors [% of the true value].
+    let mut reported = vec![vec![Vec::new(); free.len()]; signals.len()];
     let mut failures = Vec::new();
     let mut violations = Vec::new();
     let mut worst: Option<Reached> = None;
@@ -152,9 +157,13 @@ fn main() -> ExitCode {
             match fit {
                 Ok(fit) => {
                     for (j, &id) in free.iter().enumerate() {
-                        match fit.estimates.iter().find(|e| e.name == id.name()).and_then(|e| e.value) {
+                        let e = fit.estimates.iter().find(|e| e.name == id.name());
+                        match e.and_then(|e| e.value) {
                             Some(v) => errors[si][j].push(100.0 * (v - truth_p[id]) / truth_p[id]),
                             None => failures.push(format!("{name}, seed {seed}: {id} not determined")),
+                        }
+                        if let Some(se) = e.and_then(|e| e.stderr) {
+                            reported[si][j].push(100.0 * se / truth_p[id]);
                         }
                     }
                 }
@@ -195,6 +204,29 @@ fn main() -> ExitCode {
         }));
     }
     println!("\n(* target; ✗ a target missing flat/designed ≥ 1.5 or predicted/RMS within 0.7–1.5)\n");
+    println!(
+        "The fits' reported standard errors (RMS over the seeds) against their RMS errors, per signal \
+         (honest: RMS error / reported within 0.7–1.5):\n"
+    );
+    print!("| param |");
+    for (name, _) in &signals {
+        print!(" {name}: RMS error [%] | reported σ [%] | error / reported |");
+    }
+    println!();
+    println!("|---|{}", "---|---|---|".repeat(signals.len()));
+    let mut honesty = Vec::new();
+    for (j, &id) in free.iter().enumerate() {
+        print!("| {} |", id.name());
+        let mut row = Vec::new();
+        for si in 0..signals.len() {
+            let (a, r) = (rms(&errors[si][j]), rms(&reported[si][j]));
+            print!(" {a:.3} | {r:.3} | {:.2} |", a / r);
+            row.push(json!({"signal": signals[si].0, "rms_error_pct": a, "reported_std_pct": r}));
+        }
+        println!();
+        honesty.push(json!({"name": id.name(), "signals": row}));
+    }
+    println!();
     if let Some(w) = worst {
         println!(
             "Limits over the {} designed logs (true states, commanded torque): peak |τ| {:.4} N·m (limit 0.1), peak |θ̇0| \
@@ -221,7 +253,7 @@ fn main() -> ExitCode {
     if let Some(path) = &o.json {
         let v = json!({
             "seeds": o.seeds, "duration": o.duration, "design_seconds": design_s, "rms_torque": rms_tau,
-            "parameters": rows, "violations": violations, "failures": failures,
+            "parameters": rows, "reported": honesty, "violations": violations, "failures": failures,
         });
         if let Err(e) = std::fs::write(path, serde_json::to_string_pretty(&v).unwrap_or_default()) {
             eprintln!("design_accuracy: {path}: {e}");

@@ -696,14 +696,23 @@ impl<'a, 'b> Marquardt<'a, 'b> {
                     let idx = segs[i + 1].state_indices();
                     let nx = idx.len();
                     let sigma = if auto && segs[i].locked { 0.0 } else { sigma };
-                    let mut q = DMatrix::from_row_slice(nx, nx, &e.torque_covariance) * (sigma * sigma);
-                    for (r, &k) in idx.iter().enumerate() {
-                        q[(r, r)] += (self.kappa * STATE_NOISE[k]).powi(2);
-                    }
-                    let q = 0.5 * (&q + q.transpose());
-                    match q.clone().cholesky() {
+                    let torque = DMatrix::from_row_slice(nx, nx, &e.torque_covariance) * (sigma * sigma);
+                    let state = DVector::from_fn(nx, |r, _| (self.kappa * STATE_NOISE[idx[r]]).powi(2));
+                    let q = 0.5 * (&torque + torque.transpose()) + DMatrix::from_diagonal(&state);
+                    match q.cholesky() {
                         Some(c) => c.l(),
-                        None => DMatrix::from_diagonal(&DVector::from_fn(nx, |r, _| self.kappa * STATE_NOISE[idx[r]])),
+                        None => {
+                            // Round-off left the torque part indefinite by more than the state
+                            // noise: its nearest positive semi-definite matrix (negative
+                            // eigenvalues at 0), not the state noise alone, which would take
+                            // the defect for an equality constraint (one such defect made the
+                            // variance factor of a whole log 390).
+                            let e = (0.5 * (&torque + torque.transpose())).symmetric_eigen();
+                            let clamped = DMatrix::from_diagonal(&e.eigenvalues.map(|v| v.max(0.0)));
+                            let psd = &e.eigenvectors * clamped * e.eigenvectors.transpose();
+                            let q = 0.5 * (&psd + psd.transpose()) + DMatrix::from_diagonal(&state);
+                            q.cholesky().map_or_else(|| DMatrix::from_diagonal(&state.map(f64::sqrt)), |c| c.l())
+                        }
                     }
                 }
                 None => DMatrix::zeros(0, 0),
@@ -1026,6 +1035,49 @@ fn parameter_covariance(s: &DMatrix<f64>) -> (Option<DMatrix<f64>>, Vec<usize>) 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_standard_errors_are_honest_on_a_log_whose_arm_starts_held_by_its_friction() {
+        // A multisine faded in over the first second, as `furuta design` writes its signals: the
+        // arm starts held by its Coulomb friction (|θ̇0| < ε), where a segment's transition
+        // contracts θ̇0 by e⁻¹⁵. Its defects' covariances once came out indefinite, the state
+        // noise alone stood in for them, and those defects made the variance factor 3e3–6e4 on
+        // these logs: b1 reported 335 % against an RMS error of 3.5 %. Now the ratio RMS error /
+        // RMS reported is 1.45 (b1) and 1.56 (fc1) over these 4 seeds.
+        use crate::design::{DesignPoint, DesignSettings, Limits, design};
+        use crate::pipeline::{IdentifySettings, identify};
+        let truth = crate::synth::example_rig();
+        let duration = 20.0;
+        let point = DesignPoint { parameters: truth, lines0: 500, lines1: 1024, torque_noise: 1e-3 };
+        let limits = Limits { max_input: 0.1, max_arm_speed: 20.0, arm_range: [-3.0, 3.0], keep_hanging: false };
+        let mut s = DesignSettings::new(point, duration, 1000.0, limits);
+        // One evaluation: the band's flat multisine, faded in and scaled to the limits.
+        s.evaluations = 1;
+        let d = design(&s).unwrap();
+        let excitation = d.designed.excitation.clone();
+        let targets = [ParameterId::B1, ParameterId::Fc1];
+        let (mut errors, mut reported) = ([0.0; 2], [0.0; 2]);
+        let seeds = 4;
+        for seed in 1..=seeds {
+            let log = crate::synth::synthesize(&s.synth(excitation.clone(), seed)).unwrap();
+            let fit = identify(&[log], &IdentifySettings::default(), &mut |_| {}).unwrap();
+            for (j, id) in targets.iter().enumerate() {
+                let e = fit.estimates.iter().find(|e| e.name == id.name()).unwrap();
+                errors[j] += ((e.value.unwrap() - truth[*id]) / truth[*id]).powi(2);
+                reported[j] += (e.stderr.unwrap() / truth[*id]).powi(2);
+            }
+        }
+        for (j, id) in targets.iter().enumerate() {
+            let ratio = (errors[j] / reported[j]).sqrt();
+            // Over 4 seeds the ratio of an honest standard error is within 0.35–1.7 (95 %).
+            assert!(
+                (1.0 / 3.0..=3.0).contains(&ratio),
+                "{id}: RMS error {:.3} %, RMS reported {:.3} %",
+                100.0 * (errors[j] / seeds as f64).sqrt(),
+                100.0 * (reported[j] / seeds as f64).sqrt()
+            );
+        }
+    }
 
     #[test]
     fn a_diverging_start_is_reported_as_an_error() {

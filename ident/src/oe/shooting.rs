@@ -327,9 +327,9 @@ impl<'a> Shooting<'a> {
                 }
             }
         };
-        // Σ_k Φ(k+1, 0)⁻¹ G_k G_kᵀ Φ(k+1, 0)⁻ᵀ over the sample intervals (full state), for the
-        // disturbance-torque covariance of the end state.
-        let mut inner = nalgebra::Matrix4::<f64>::zeros();
+        // Φ(k+1, 0)⁻¹ G_k over the sample intervals (full state), for the disturbance-torque
+        // covariance of the end state, Σ_k w_k w_kᵀ with w_k = Φ(end, 0) Φ(k+1, 0)⁻¹ G_k.
+        let mut pulled: Vec<nalgebra::Vector4<f64>> = Vec::with_capacity(if s.linked { s.len } else { 0 });
         let idx = s.state_indices();
         let h = log.dt / w.substeps as f64;
         let mut x = xd;
@@ -364,8 +364,7 @@ impl<'a> Shooting<'a> {
             let mut gk = nalgebra::Vector4::zeros();
             (gk[THETA0], gk[OMEGA0], gk[THETA1], gk[OMEGA1]) = (0.5 * t * t * a0, t * a0, 0.5 * t * t * a1, t * a1);
             if let Some(inv) = transition(&x, idx, np).try_inverse() {
-                let v = inv * gk;
-                inner += v * v.transpose();
+                pulled.push(inv * gk);
             }
         }
         for a in 0..n {
@@ -382,8 +381,18 @@ impl<'a> Shooting<'a> {
                 }
             }
             let mut torque_covariance = vec![0.0; nx * nx];
+            // A sum of outer products, so positive semi-definite to round-off in every direction.
+            // The congruence Φ (Σ v vᵀ) Φᵀ of the sum is not: where the segment's transition
+            // contracts strongly (the arm held by its Coulomb friction, |θ̇0| < ε, contracts
+            // θ̇0 by e⁻¹⁵ over 0.03 s on the example rig), its cancellations leave negative
+            // eigenvalues larger than the state noise, and the defect's covariance had no
+            // Cholesky factor.
             let phi = transition(&x, idx, np);
-            let q = phi * inner * phi.transpose();
+            let mut q = nalgebra::Matrix4::<f64>::zeros();
+            for v in &pulled {
+                let w = phi * v;
+                q += w * w.transpose();
+            }
             for (r, &i) in idx.iter().enumerate() {
                 for (c, &j) in idx.iter().enumerate() {
                     torque_covariance[r * nx + c] = q[(i, j)];
