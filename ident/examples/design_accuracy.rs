@@ -17,11 +17,16 @@
 //! against their RMS errors. The output is Markdown; `--json FILE` writes the figures too.
 //!
 //! `cargo run --release -p furuta-ident --example design_accuracy [--seeds N] [--duration S]
-//! [--evaluations N] [--keep-hanging] [--json FILE]`
+//! [--evaluations N] [--keep-hanging] [--params RIG.toml] [--hold S] [--band F_MIN,F_MAX,COUNT] [--horizon S] [--json FILE]`
+//!
+//! `--params` designs for a rig's parameter file (its encoder lines where it gives them)
+//! instead of the example rig; `--hold` designs steps held that long instead of a multisine;
+//! `--band` sets the multisine's band and number of sines; `--horizon` fits with that shooting
+//! horizon instead of the default.
 use std::process::ExitCode;
 use std::time::Instant;
 
-use furuta_ident::design::{DesignPoint, DesignSettings, Limits, Reached, design};
+use furuta_ident::design::{DesignPoint, DesignSettings, Limits, Reached, SignalKind, design};
 use furuta_ident::pipeline::{IdentifySettings, identify};
 use furuta_ident::synth::{example_rig, synthesize_with_truth};
 use furuta_model::Excitation;
@@ -39,11 +44,29 @@ struct Options {
     keep_hanging: bool,
     /// Where to write the JSON, if anywhere.
     json: Option<String>,
+    /// The rig's parameter file (TOML), if not the example rig.
+    params: Option<String>,
+    /// Hold period of a piecewise-constant design [s], if not a multisine.
+    hold: Option<f64>,
+    /// The band [Hz] and the number of its sines, if not 0.2–4 Hz and 20.
+    band: Option<(f64, f64, usize)>,
+    /// Shooting horizon of the fits [s], if not the default.
+    horizon: Option<f64>,
 }
 
 /// Parses the arguments after the program name; the error says which one is wrong.
 fn parse(args: &[String]) -> Result<Options, String> {
-    let mut o = Options { seeds: 10, duration: 20.0, evaluations: 150, keep_hanging: false, json: None };
+    let mut o = Options {
+        seeds: 10,
+        duration: 20.0,
+        evaluations: 150,
+        keep_hanging: false,
+        json: None,
+        params: None,
+        hold: None,
+        band: None,
+        horizon: None,
+    };
     let mut it = args.iter();
     while let Some(a) = it.next() {
         let mut value = || it.next().cloned().ok_or_else(|| format!("{a} needs a value"));
@@ -64,6 +87,29 @@ fn parse(args: &[String]) -> Result<Options, String> {
             }
             "--keep-hanging" => o.keep_hanging = true,
             "--json" => o.json = Some(value()?),
+            "--params" => o.params = Some(value()?),
+            "--horizon" => {
+                let v = value()?;
+                o.horizon =
+                    Some(v.parse().ok().filter(|&h: &f64| h > 0.0).ok_or(format!("--horizon {v}: give seconds > 0"))?);
+            }
+            "--hold" => {
+                let v = value()?;
+                o.hold = Some(v.parse().ok().filter(|&h: &f64| h > 0.0).ok_or(format!("--hold {v}: give seconds > 0"))?);
+            }
+            "--band" => {
+                let v = value()?;
+                let parts: Vec<&str> = v.split(',').collect();
+                let bad = || format!("--band {v}: give F_MIN,F_MAX,COUNT (Hz, Hz, sines)");
+                if parts.len() != 3 {
+                    return Err(bad());
+                }
+                o.band = Some((
+                    parts[0].parse().map_err(|_| bad())?,
+                    parts[1].parse().map_err(|_| bad())?,
+                    parts[2].parse().map_err(|_| bad())?,
+                ));
+            }
             _ => return Err(format!("unknown argument {a}")),
         }
     }
@@ -82,15 +128,36 @@ fn main() -> ExitCode {
         Err(e) => {
             eprintln!(
                 "design_accuracy: {e}\nusage: design_accuracy [--seeds N] [--duration S] [--evaluations N] \
-                 [--keep-hanging] [--json FILE]"
+                 [--keep-hanging] [--params RIG.toml] [--hold S] [--band F_MIN,F_MAX,COUNT] [--horizon S] [--json FILE]"
             );
             return ExitCode::from(2);
         }
     };
-    let point = DesignPoint { parameters: example_rig(), lines0: 500, lines1: 1024, torque_noise: 1e-3 };
+    let mut point = DesignPoint { parameters: example_rig(), lines0: 500, lines1: 1024, torque_noise: 1e-3 };
+    if let Some(path) = &o.params {
+        let file = match std::fs::read_to_string(path)
+            .map_err(|e| e.to_string())
+            .and_then(|t| furuta_model::ParameterFile::torque_from_toml_str(&t).map_err(|e| e.to_string()))
+        {
+            Ok(f) => f,
+            Err(e) => {
+                eprintln!("design_accuracy: {path}: {e}");
+                return ExitCode::from(2);
+            }
+        };
+        point.parameters = file.parameters;
+        let lines = |j: usize, default: u32| file.cpr[j].and_then(|c| u32::try_from(c).ok()).unwrap_or(default);
+        (point.lines0, point.lines1) = (lines(0, 500), lines(1, 1024));
+    }
     let limits = Limits { max_input: 0.1, max_arm_speed: 20.0, arm_range: [-3.0, 3.0], keep_hanging: o.keep_hanging };
     let mut settings = DesignSettings::new(point, o.duration, 1000.0, limits);
     settings.evaluations = o.evaluations;
+    if let Some(hold) = o.hold {
+        settings.signal = SignalKind::Steps { hold };
+    }
+    if let Some((f_min, f_max, count)) = o.band {
+        (settings.f_min, settings.f_max, settings.count) = (f_min, f_max, count);
+    }
     let start = Instant::now();
     let d = match design(&settings) {
         Ok(d) => d,
@@ -102,8 +169,9 @@ fn main() -> ExitCode {
     let design_s = start.elapsed().as_secs_f64();
     let rms_tau = d.designed.reached.rms_input;
     println!(
-        "Design for {} s at 1 kHz, targets b1, fc1 (D-optimal), {} evaluations in {design_s:.1} s; RMS torque {rms_tau:.4} \
+        "{}: design for {} s at 1 kHz, targets b1, fc1 (D-optimal), {} evaluations in {design_s:.1} s; RMS torque {rms_tau:.4} \
          N·m, peak {:.4} N·m; {} seeds per signal, each fitted with `IdentifySettings::default()`.\n",
+        d.designed.name,
         o.duration, d.evaluations, d.designed.reached.peak_input, o.seeds
     );
     let signals = [
@@ -120,6 +188,11 @@ fn main() -> ExitCode {
     let mut errors = vec![vec![Vec::new(); free.len()]; signals.len()];
     // reported[signal][parameter]: the fits' reported standard errors [% of the true value].
     let mut reported = vec![vec![Vec::new(); free.len()]; signals.len()];
+    // Per signal: the fits' disturbance torque estimates [N·m] and the fraction of samples at
+    // which the true arm speed is below the Coulomb law's velocity scale ε (the arm held by
+    // its friction).
+    let mut sigma_tau = vec![Vec::new(); signals.len()];
+    let mut held = vec![Vec::new(); signals.len()];
     let mut failures = Vec::new();
     let mut violations = Vec::new();
     let mut worst: Option<Reached> = None;
@@ -134,6 +207,8 @@ fn main() -> ExitCode {
                     continue;
                 }
             };
+            let slow = truth.x.iter().filter(|x| x[1].abs() < truth_p.eps).count();
+            held[si].push(slow as f64 / truth.x.len() as f64);
             if si == 0 {
                 let r = Reached::of(&truth.x, &log.tau[..log.tau.len() - 1]);
                 for v in r.violations(&limits) {
@@ -152,10 +227,17 @@ fn main() -> ExitCode {
                 });
             }
             let t0 = Instant::now();
-            let fit = identify(&[log], &IdentifySettings::default(), &mut |_| {});
+            let mut fit_settings = IdentifySettings::default();
+            if let Some(h) = o.horizon {
+                fit_settings.output_error.horizons = vec![h];
+            }
+            let fit = identify(&[log], &fit_settings, &mut |_| {});
             fit_seconds.push(t0.elapsed().as_secs_f64());
             match fit {
                 Ok(fit) => {
+                    if let Some(n) = &fit.noise {
+                        sigma_tau[si].push(n.process_torque_std);
+                    }
                     for (j, &id) in free.iter().enumerate() {
                         let e = fit.estimates.iter().find(|e| e.name == id.name());
                         match e.and_then(|e| e.value) {
@@ -225,6 +307,19 @@ fn main() -> ExitCode {
         }
         println!();
         honesty.push(json!({"name": id.name(), "signals": row}));
+    }
+    println!();
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+    for (si, (name, _)) in signals.iter().enumerate() {
+        let (lo, hi) = sigma_tau[si].iter().fold((f64::INFINITY, 0.0_f64), |(a, b), &v| (a.min(v), b.max(v)));
+        println!(
+            "{name}: disturbance torque found {:.3e} N·m mean, {lo:.3e}–{hi:.3e} (true {:.1e}); the arm slower than ε \
+             = {} rad/s at {:.1} % of the samples",
+            mean(&sigma_tau[si]),
+            settings.point.torque_noise,
+            truth_p.eps,
+            100.0 * mean(&held[si])
+        );
     }
     println!();
     if let Some(w) = worst {
