@@ -73,7 +73,9 @@ fn the_designed_signal_identifies_b1_and_fc1_better_than_the_flat_multisine_of_i
     assert!((rms(&tau[..tau.len() - 1]) - rms_tau).abs() < 1e-9 * rms_tau);
     let names = ["b1", "fc1"];
     let truth = [2e-5, 1e-4];
-    let seeds = 10;
+    // Twenty designed logs for the predicted standard errors, the first ten of them against ten
+    // flat-multisine logs for the gain.
+    let (seeds, flat_seeds) = (20, 10);
     let (mut err_designed, mut err_flat) = (vec![Vec::new(); 2], vec![Vec::new(); 2]);
     for seed in 1..=seeds {
         let s = seed.to_string();
@@ -89,6 +91,9 @@ fn the_designed_signal_identifies_b1_and_fc1_better_than_the_flat_multisine_of_i
         assert!(speed <= 20.0, "seed {seed}: arm speed {speed} rad/s");
         for (j, v) in identify(dir.path(), &log, &names).into_iter().enumerate() {
             err_designed[j].push((v - truth[j]) / truth[j]);
+        }
+        if seed > flat_seeds {
+            continue;
         }
         let flat = dir.path().join(format!("flat{seed}.csv"));
         let amplitude = rms_tau.to_string();
@@ -114,9 +119,12 @@ fn the_designed_signal_identifies_b1_and_fc1_better_than_the_flat_multisine_of_i
     for (j, name) in names.iter().enumerate() {
         let (a, b) = (rms(&err_designed[j]), rms(&err_flat[j]));
         let predicted = designed["relative_std"][name].as_f64().unwrap();
-        // Ten seeds: the RMS of ten errors is within about ±25 % of the standard deviation.
+        // The RMS of n errors is within about ±1.4/√n of their standard deviation (95 %): ±44 % for
+        // ten, which the gain of about 2.2 leaves room for; ±31 % for twenty, within the issue's
+        // band 0.7–1.5 for predicted / measured (`design_accuracy --seeds 20` measured 1.20 for
+        // b1 and 0.77 for fc1; ten seeds gave fc1 0.70).
         assert!(b / a >= 1.5, "{name}: RMS error designed {a}, flat {b}");
-        assert!((0.6..=1.7).contains(&(predicted / a)), "{name}: predicted {predicted}, RMS error {a}");
+        assert!((0.7..=1.5).contains(&(predicted / a)), "{name}: predicted {predicted}, RMS error {a}");
     }
 }
 
