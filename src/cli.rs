@@ -536,7 +536,9 @@ pub struct FmuArgs {
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
     /// Output CSV file (t,tau,theta0,omega0,theta1,omega1; with a drive, `voltage` or
-    /// `current_command` in place of tau); standard output if absent or `-`.
+    /// `current_command` in place of tau, and a last column `current` [A] where the motor
+    /// current is a state: a current loop with wc > 0, a motor with Lm > 0); standard output
+    /// if absent or `-`.
     #[arg(short, long)]
     pub output: Option<PathBuf>,
     /// Parameter file (TOML); Table I where absent. Its `drive` (torque, current, voltage)

@@ -50,8 +50,8 @@ pub use params::{
 };
 pub use scalar::Real;
 pub use simulate::{
-    MAX_SAMPLES, Trajectory, advance, advance_with_current, advance_with_drive, simulate, simulate_with_current,
-    simulate_with_drive,
+    MAX_SAMPLES, Trajectory, advance, advance_state_with_current, advance_with_current, advance_with_drive, simulate,
+    simulate_with_current, simulate_with_drive,
 };
 
 pub use state::N as N_STATES;

@@ -345,6 +345,17 @@ impl ParameterFile {
         Self::parse_with(text, crate::drive::Support::Loop).map(|(file, _)| file)
     }
 
+    /// Reads a parameter file for the paths with the motor current as a fifth state
+    /// ([`simulate_with_current`](crate::simulate_with_current)): a current loop of finite
+    /// bandwidth (wc > 0) and a motor inductance (Lm > 0) are both read
+    /// ([`Drive::validate_with_current`]).
+    ///
+    /// # Errors
+    /// Those of [`ParameterFile::from_toml_str`], with wc > 0 and Lm > 0 allowed.
+    pub fn with_current_from_toml_str(text: &str) -> Result<Self, ModelError> {
+        Self::parse_with(text, crate::drive::Support::CurrentState).map(|(file, _)| file)
+    }
+
     /// Reads a parameter file for the FMU, whose state has no motor current: a current loop
     /// of finite bandwidth (wc > 0) is refused at its `wc` key ([`Drive::validate`]).
     ///

@@ -118,6 +118,25 @@ pub fn advance_with_current(
     Ok(())
 }
 
+/// Advances the state with the motor current `x` = (θ0, θ̇0, θ1, θ̇1, i) from `t0` to `t1` [s]
+/// with the drive's input `u` (N·m, A or V) held: one sample interval of the five-state model
+/// ([`derivative_with_current`]), as [`simulate_with_current`] and the replay of a drive log
+/// integrate it. The caller checks the drive with [`Drive::validate_with_current`].
+///
+/// # Errors
+/// Those of [`DormandPrince::integrate`].
+pub fn advance_state_with_current(
+    dp: &mut DormandPrince,
+    p: &Parameters,
+    drive: &Drive,
+    x: &mut StateWithCurrent,
+    t0: f64,
+    t1: f64,
+    u: f64,
+) -> Result<(), ModelError> {
+    dp.integrate(|x| derivative_with_current(p, drive, x, u), x, t0, t1)
+}
+
 /// Most samples one simulation returns (5 million: 240 MB of states).
 pub const MAX_SAMPLES: usize = 5_000_000;
 
@@ -188,9 +207,8 @@ pub fn simulate_with_current(
 ) -> Result<(Trajectory, Vec<f64>), ModelError> {
     p.validate()?;
     drive.validate_with_current()?;
-    let (t, tau, x) = grid(x0, input, stop, step, tol, |dp, x, a, b, u| {
-        dp.integrate(|x| derivative_with_current(p, drive, x, u), x, a, b)
-    })?;
+    let (t, tau, x) =
+        grid(x0, input, stop, step, tol, |dp, x, a, b, u| advance_state_with_current(dp, p, drive, x, a, b, u))?;
     let current = x.iter().map(|x| x[CURRENT]).collect();
     let x = x.iter().map(|x| core::array::from_fn(|k| x[k])).collect();
     Ok((Trajectory { t, tau, x }, current))

@@ -1,7 +1,9 @@
 //! `furuta simulate`: the paper's open-loop experiment (or another pulse) as CSV, the
 //! torque of a rig log replayed on the log's time grid, or the rig under a controller
 //! (`--controller lqr|swing-up`). A parameter file with a drive makes
-//! the pulse the drive's command (a current command [A] or a voltage [V]).
+//! the pulse the drive's command (a current command [A] or a voltage [V]); a drive whose motor
+//! current is a state (a current loop of bandwidth wc > 0, a motor with inductance Lm > 0) runs
+//! on the model's five-state path and its output gains the column `current` [A].
 
 use crate::cli::SimulateArgs;
 use crate::output::write_or_stdout;
@@ -9,8 +11,9 @@ use anyhow::{Context, Result, bail};
 use furuta_model::control::{MAX_CONTROL_SAMPLES, wrap_angle};
 use furuta_model::state::THETA1;
 use furuta_model::{
-    Balance, ClosedLoopRun, DormandPrince, DriveKind, Excitation, Lqr, LqrWeights, Parameters, Pulse, SwingUp,
-    SwingUpSettings, Tolerances, Trajectory, advance_with_drive, simulate_closed_loop, simulate_with_drive,
+    Balance, ClosedLoopRun, DormandPrince, Drive, DriveKind, Excitation, LOOP_INITIAL_CURRENT, Lqr, LqrWeights,
+    ParameterFile, Parameters, Pulse, StateWithCurrent, SwingUp, SwingUpSettings, Tolerances, Trajectory,
+    advance_state_with_current, advance_with_drive, simulate_closed_loop, simulate_with_current, simulate_with_drive,
 };
 use std::path::Path;
 use std::process::ExitCode;
@@ -42,9 +45,37 @@ fn check_grid(step: f64, stop: f64) -> Result<()> {
     Ok(())
 }
 
+/// Reads a parameter file with its drive and encoders, a motor current state among them (a
+/// current loop with wc > 0, a motor inductance Lm > 0), or Table I with the torque drive when
+/// `path` is `None`: the reader of the commands that run the five-state model.
+pub(super) fn load_parameter_file_with_current(path: Option<&Path>) -> Result<ParameterFile> {
+    let Some(path) = path else { return Ok(Parameters::default().into()) };
+    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    furuta_ident::inputs::note(path);
+    ParameterFile::with_current_from_toml_str(&text).with_context(|| format!("{}", path.display()))
+}
+
+/// A simulated trajectory as CSV with the input column called `input` (see
+/// [`super::trajectory_csv_with_input`]), and the motor current `current` [A] at each sample
+/// as a last column `current` when given.
+fn trajectory_csv(tr: &Trajectory, input: &str, current: Option<&[f64]>) -> String {
+    use furuta_model::{N_STATES, state::STATES};
+    let Some(current) = current else { return super::trajectory_csv_with_input(tr, input) };
+    let header: Vec<&str> = ["t", input].into_iter().chain(STATES.iter().map(|s| s.name)).chain(["current"]).collect();
+    let rows = tr.t.iter().zip(&tr.tau).zip(&tr.x).zip(current).map(|(((&t, &u), x), &i)| {
+        let mut row = [0.0; 3 + N_STATES];
+        row[0] = t;
+        row[1] = u;
+        row[2..2 + N_STATES].copy_from_slice(x);
+        row[2 + N_STATES] = i;
+        row
+    });
+    furuta_ident::csv_out::time_series(&header, rows)
+}
+
 /// Runs `furuta simulate`.
 pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
-    let file = super::load_parameter_file(a.params.as_deref())?;
+    let file = load_parameter_file_with_current(a.params.as_deref())?;
     let (p, drive) = (file.parameters, file.drive);
     for (name, v) in [("--theta0", a.theta0), ("--theta1", a.theta1)] {
         if let Some(v) = v.filter(|v| !v.is_finite()) {
@@ -82,8 +113,15 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
             drive.kind.input_name()
         );
     }
-    let tr = simulate_with_drive(&p, &drive, x0, &input, stop, a.step, tol).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let csv = super::trajectory_csv_with_input(&tr, drive.kind.input_name());
+    let csv = if drive.has_current_state() {
+        let x0 = [x0[0], x0[1], x0[2], x0[3], LOOP_INITIAL_CURRENT];
+        let (tr, current) =
+            simulate_with_current(&p, &drive, x0, &input, stop, a.step, tol).map_err(|e| anyhow::anyhow!("{e}"))?;
+        trajectory_csv(&tr, drive.kind.input_name(), Some(&current))
+    } else {
+        let tr = simulate_with_drive(&p, &drive, x0, &input, stop, a.step, tol).map_err(|e| anyhow::anyhow!("{e}"))?;
+        trajectory_csv(&tr, drive.kind.input_name(), None)
+    };
     write_or_stdout(a.output.as_deref(), csv.as_bytes())?;
     Ok(ExitCode::SUCCESS)
 }
@@ -92,8 +130,10 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
 /// DAC holds it), from the log's first angles (or --theta0/--theta1) and --omega0/--omega1,
 /// written on the log's time grid. The input is the torque τ [N·m] of a torque log, or the
 /// voltage [V] / current command [A] of a drive log, which needs a parameter file of that
-/// drive (`drive`): a log's volts are never read as newton-metres.
-fn replay(a: &SimulateArgs, p: &Parameters, drive: &furuta_model::Drive, path: &Path) -> Result<ExitCode> {
+/// drive (`drive`): a log's volts are never read as newton-metres. A drive whose motor current
+/// is a state (wc > 0, Lm > 0) starts from the log's first logged current, or from rest
+/// ([`LOOP_INITIAL_CURRENT`]) where the log has none, and the output gains the column `current`.
+fn replay(a: &SimulateArgs, p: &Parameters, drive: &Drive, path: &Path) -> Result<ExitCode> {
     if let Some(out) = a.output.as_deref().filter(|o| *o != Path::new("-")) {
         crate::output::check_writable(out, "--output")?;
         crate::output::check_not_input(&[(out, "--output")], &[path])?;
@@ -138,6 +178,28 @@ fn replay(a: &SimulateArgs, p: &Parameters, drive: &furuta_model::Drive, path: &
     );
     let mut dp = DormandPrince::new(tol);
     let mut tr = Trajectory { t: log.t.clone(), tau: log.tau.clone(), x: Vec::with_capacity(log.len()) };
+    if drive.has_current_state() {
+        p.validate().and_then(|()| drive.validate_with_current()).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let i0 = log.current.as_ref().map_or(LOOP_INITIAL_CURRENT, |c| c[0]);
+        eprintln!(
+            "the motor current is a state of this drive ({}): it starts at {i0} A ({})",
+            if drive.kind == DriveKind::Current { "wc > 0" } else { "Lm > 0" },
+            if log.current.is_some() { "the log's first current" } else { "at rest: the log has no current" }
+        );
+        let mut y: StateWithCurrent = [x[0], x[1], x[2], x[3], i0];
+        let mut current = Vec::with_capacity(log.len());
+        for k in 0..log.len() {
+            tr.x.push(core::array::from_fn(|j| y[j]));
+            current.push(y[furuta_model::CURRENT]);
+            if k + 1 < log.len() {
+                advance_state_with_current(&mut dp, p, drive, &mut y, log.t[k], log.t[k + 1], log.tau[k])
+                    .with_context(|| format!("simulating {} from t = {} s", path.display(), log.t[k]))?;
+            }
+        }
+        let csv = trajectory_csv(&tr, log.drive.input_name(), Some(&current));
+        write_or_stdout(a.output.as_deref(), csv.as_bytes())?;
+        return Ok(ExitCode::SUCCESS);
+    }
     for k in 0..log.len() {
         tr.x.push(x);
         if k + 1 < log.len() {
@@ -145,7 +207,7 @@ fn replay(a: &SimulateArgs, p: &Parameters, drive: &furuta_model::Drive, path: &
                 .with_context(|| format!("simulating {} from t = {} s", path.display(), log.t[k]))?;
         }
     }
-    let csv = super::trajectory_csv_with_input(&tr, log.drive.input_name());
+    let csv = trajectory_csv(&tr, log.drive.input_name(), None);
     write_or_stdout(a.output.as_deref(), csv.as_bytes())?;
     Ok(ExitCode::SUCCESS)
 }
@@ -153,7 +215,7 @@ fn replay(a: &SimulateArgs, p: &Parameters, drive: &furuta_model::Drive, path: &
 /// `simulate --controller lqr|swing-up`: the closed loop, the controller sampled at
 /// --controller-rate with its torque held between samples, written as CSV on the --step grid,
 /// and a summary on standard error.
-fn closed_loop(a: &SimulateArgs, controller: &str, file: &furuta_model::ParameterFile) -> Result<ExitCode> {
+fn closed_loop(a: &SimulateArgs, controller: &str, file: &ParameterFile) -> Result<ExitCode> {
     let p = &file.parameters;
     if let Some(out) = a.output.as_deref().filter(|o| *o != Path::new("-")) {
         crate::output::check_writable(out, "--output")?;

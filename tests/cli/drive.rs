@@ -142,8 +142,10 @@ fn invalid_drive_settings_are_refused_naming_the_key_and_its_line() {
     for (contents, line, words) in cases {
         let rig = write(dir.path(), "rig.toml", contents);
         let fmu = dir.path().join("rig.fmu");
-        // `simulate` carries a current loop's current (wc > 0); the FMU does not
-        let simulate = if contents.contains("wc =") { None } else { Some(vec!["simulate"]) };
+        // `simulate` carries the motor current of a current loop (wc > 0) and of a motor with
+        // inductance (Lm > 0) as a state; the FMU does not
+        let dynamic = contents.contains("wc =") || contents.contains("Lm =");
+        let simulate = if dynamic { None } else { Some(vec!["simulate"]) };
         for command in simulate.into_iter().chain([vec!["fmu", "-o", p(&fmu)]]) {
             let out = furuta(&[&command[..], &["--params", p(&rig)]].concat());
             let stderr = String::from_utf8_lossy(&out.stderr);

@@ -42,6 +42,7 @@ mod profile;
 mod readme;
 mod rig_params;
 mod simulate;
+mod simulate_current;
 mod synth_drive;
 mod validate;
 mod verdict_params;
