@@ -473,8 +473,10 @@ pub struct SynthArgs {
     #[arg(long, default_value_t = 1e-3, allow_negative_numbers = true)]
     pub torque_noise: f64,
     /// Add a `current` column (current or voltage drive): the motor current i [A], for a
-    /// voltage drive i = (clamp(v, ±v_max) − km·θ̇0)/Rm, for a current drive clamp(u, ±i_max),
-    /// with white noise of --current-noise.
+    /// voltage drive i = (clamp(v, ±v_max) − km·θ̇0)/Rm (with Lm > 0 the state of
+    /// Lm di/dt = clamp(v, ±v_max) − Rm·i − km·θ̇0 from rest), for a current drive
+    /// clamp(u, ±i_max) (with wc > 0 the loop's current from rest), with white noise of
+    /// --current-noise.
     #[arg(long)]
     pub current_column: bool,
     /// Standard deviation of the white noise on the logged current [A] (with --current-column).

@@ -811,6 +811,17 @@ fn identify_driven(
     on_stage: &mut dyn FnMut(&str),
 ) -> Result<Fit, IdentError> {
     let kind = settings.drive.kind;
+    // The fit's motor is quasi-static: a given inductance (Lm > 0) is held at 0 (see the note).
+    let given_lm = settings.drive.parameters.lm;
+    let held;
+    let settings = if given_lm > 0.0 {
+        let mut s = settings.clone();
+        s.drive.parameters.lm = 0.0;
+        held = s;
+        &held
+    } else {
+        settings
+    };
     drive_fit::check_drive(logs, &settings.drive)?;
     settings.drive.validate_with_loop()?;
     let mut notes = Vec::new();
@@ -918,11 +929,21 @@ fn identify_driven(
     .filter(|&id| !known(id))
     .collect();
     if kind == DriveKind::Voltage {
-        notes.push(
+        let h = logs.iter().map(|l| l.dt).fold(f64::INFINITY, f64::min);
+        notes.push(if given_lm > 0.0 {
+            format!(
+                "Lm is held at 0 (the quasi-static motor), not at the given {given_lm:e} H: its time constant Lm/Rm = \
+                 {:.3e} s is {:.1} % of the sample period {h:e} s, so the current settles within a sample and the logs \
+                 do not resolve Lm; a current sampled at t_k is then that of the voltage held before t_k, which the \
+                 quasi-static model counts as one sample of current delay",
+                given_lm / drive.rm,
+                100.0 * given_lm / drive.rm / h
+            )
+        } else {
             "Lm is held at 0 (the quasi-static motor): at millisecond sampling Lm/Rm, a fraction of a millisecond, is \
              not resolved by the logs"
-                .into(),
-        );
+                .into()
+        });
     }
     // Stages 1 and 2 on the torque of the starting drive.
     let torque_logs: Vec<RigLog> =

@@ -12,7 +12,7 @@ use std::f64::consts::PI;
 
 use furuta_model::state::{OMEGA0, THETA0, THETA1};
 use furuta_model::{
-    DormandPrince, Drive, DriveKind, Excitation, LOOP_INITIAL_CURRENT, Parameters, State, Tolerances, advance,
+    CURRENT, DormandPrince, Drive, DriveKind, Excitation, LOOP_INITIAL_CURRENT, Parameters, State, Tolerances, advance,
     state_derivative,
 };
 
@@ -175,8 +175,9 @@ fn simulate_rig(settings: &SynthSettings, mut truth: Option<&mut Truth>) -> Resu
 /// channels' sample delays.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DriveSynthSettings {
-    /// The rig's drive (a current drive with wc = 0 or a voltage drive with Lm = 0); the
-    /// excitation of [`SynthSettings`] is its command u (current command [A] or voltage [V]).
+    /// The rig's drive (a current drive, its loop of bandwidth wc ≥ 0, or a voltage drive, its
+    /// motor's inductance Lm ≥ 0); the excitation of [`SynthSettings`] is its command u
+    /// (current command [A] or voltage [V]).
     pub drive: Drive,
     /// Whether the log has a `current` column: the motor current i [A] plus noise.
     pub log_current: bool,
@@ -233,19 +234,22 @@ pub const MAX_DELAY: usize = 3;
 /// [N·m] of `settings`; the motor current at row k is [`Drive::current`] of the command
 /// applied over [t_k, t_k+1) at θ̇0(t_k). A current loop of finite bandwidth (wc > 0) starts
 /// at rest ([`LOOP_INITIAL_CURRENT`]); its current, carried across samples in closed form
-/// ([`Drive::loop_current`]), drives the arm through km·i(t), and row k logs i(t_k).
+/// ([`Drive::loop_current`]), drives the arm through km·i(t), and row k logs i(t_k). A motor
+/// with inductance (Lm > 0) carries its current as a fifth state from rest
+/// ([`furuta_model::derivative_with_current`]: Lm di/dt = clamp(v, ±v_max) − Rm·i − km·θ̇0, torque km·i), and
+/// row k logs i(t_k).
 ///
 /// # Errors
 /// Those of [`synthesize`]; [`IdentError::InvalidOption`] for the torque drive, an
 /// arm-locked log, a negative current noise or a delay above [`MAX_DELAY`];
-/// [`IdentError::Model`] for invalid drive parameters (Lm > 0 among them).
+/// [`IdentError::Model`] for invalid drive parameters.
 pub fn synthesize_drive(settings: &SynthSettings, d: &DriveSynthSettings) -> Result<DriveLog, IdentError> {
     let bad = |name: &str, message: String| Err(IdentError::InvalidOption { name: name.into(), message });
     let s = settings;
     if d.drive.kind == DriveKind::Torque {
         return bad("drive", "a drive log needs a current or voltage drive".into());
     }
-    d.drive.validate_with_loop()?;
+    d.drive.validate_with_current()?;
     if s.arm_locked {
         return bad("arm-locked", "a drop test has no drive input: use a torque-drive parameter file".into());
     }
@@ -285,7 +289,7 @@ pub fn synthesize_drive(settings: &SynthSettings, d: &DriveSynthSettings) -> Res
         // The command applied over [t_k, t_k+1): the one logged d_u rows earlier.
         let u = if k >= d.input_delay { log.u[k - d.input_delay] } else { 0.0 };
         let drive = d.drive;
-        current.push(if drive.has_current_loop() { i } else { drive.current(u, x[OMEGA0]).unwrap_or(0.0) });
+        current.push(if drive.has_current_state() { i } else { drive.current(u, x[OMEGA0]).unwrap_or(0.0) });
         if k + 1 == n {
             break;
         }
@@ -306,6 +310,22 @@ pub fn synthesize_drive(settings: &SynthSettings, d: &DriveSynthSettings) -> Res
             )?;
             x = [y[0], y[1], y[2], y[3]];
             i = drive.loop_current(i0, u, t1 - t0);
+        } else if drive.has_current_state() {
+            // The motor current as a fifth state; the noise w is a torque on the arm beside km·i.
+            // (derivative_with_current's, with w added to the torque).
+            let km = drive.parameters.km;
+            let mut y = [x[0], x[1], x[2], x[3], i];
+            dp.integrate(
+                |y| {
+                    let dx = state_derivative(&p, &[y[0], y[1], y[2], y[3]], km * y[CURRENT] + w);
+                    [dx[0], dx[1], dx[2], dx[3], drive.current_rate(u, y[OMEGA0], y[CURRENT])]
+                },
+                &mut y,
+                t0,
+                t1,
+            )?;
+            x = [y[0], y[1], y[2], y[3]];
+            i = y[CURRENT];
         } else {
             dp.integrate(|x| state_derivative(&p, x, drive.torque(u, x[OMEGA0]) + w), &mut x, t0, t1)?;
         }

@@ -15,7 +15,7 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
     let format = log_format(&a.format)?;
     mat_selection(&a.format)?;
     // The parameter file's values: the fit's known values and starting point, shown beside the result.
-    let file = a.params.as_deref().map(|path| super::load_parameter_file(Some(path))).transpose()?;
+    let file = a.params.as_deref().map(|path| super::simulate::load_parameter_file_with_current(Some(path))).transpose()?;
     let given = file.as_ref().map(|f| (f.parameters, f.drive.parameters));
     let mut settings = IdentifySettings {
         method: Method::from_name(&a.method).with_context(|| format!("--method: unknown method `{}`", a.method))?,
@@ -40,7 +40,7 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
             let id = furuta_model::DriveParameterId::from_name(name).with_context(|| format!("--known: {name}"))?;
             check_drive_parameter(id, settings.drive.kind, "--known")?;
             settings.drive.parameters[id] = value;
-            settings.drive.validate_with_loop().with_context(|| format!("--known {name}={value}"))?;
+            settings.drive.validate_with_current().with_context(|| format!("--known {name}={value}"))?;
             settings.drive_known.push(id);
         }
     }

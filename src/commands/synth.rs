@@ -14,7 +14,7 @@ const DEFAULT_DURATION: f64 = 10.0;
 
 /// Runs `furuta synth`.
 pub fn run(a: &SynthArgs) -> Result<ExitCode> {
-    let file = super::load_parameter_file(a.params.as_deref())?;
+    let file = super::simulate::load_parameter_file_with_current(a.params.as_deref())?;
     let (mut params, mut drive) = (file.parameters, file.drive);
     if let Some(list) = &a.set {
         apply_set(&mut params, &mut drive, list)?;
@@ -184,7 +184,7 @@ fn parse_delays(list: &str, kind: DriveKind) -> Result<(usize, usize)> {
 
 /// Applies `--set NAME=VALUE,…` to the model's parameters `params` and the drive's `drive`
 /// (`km`, `Rm`, `wc`, `i_max`, `v_max`, … of the drive the parameter file chose), each value
-/// checked against its range and the drive's parameters together ([`Drive::validate_with_loop`]).
+/// checked against its range and the drive's parameters together ([`Drive::validate_with_current`]: wc > 0 and Lm > 0 taken).
 fn apply_set(params: &mut Parameters, drive: &mut Drive, list: &str) -> Result<()> {
     let pairs = super::name_values(list, "--set", |item| format!("--set: `{item}` is not NAME=VALUE (e.g. m1=0.038)"))?;
     let mut model = Vec::new();
@@ -201,7 +201,7 @@ fn apply_set(params: &mut Parameters, drive: &mut Drive, list: &str) -> Result<(
                 );
             }
             drive.parameters[id] = v;
-            drive.validate_with_loop().map_err(|e| anyhow::anyhow!("--set {name}={value}: {e}"))?;
+            drive.validate_with_current().map_err(|e| anyhow::anyhow!("--set {name}={value}: {e}"))?;
         } else if ParameterId::from_name(name).is_some() {
             model.push(format!("{name}={value}"));
         } else {

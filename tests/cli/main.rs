@@ -44,6 +44,7 @@ mod rig_params;
 mod simulate;
 mod simulate_current;
 mod synth_drive;
+mod synth_inductance;
 mod validate;
 mod verdict_params;
 mod verdict_rate;

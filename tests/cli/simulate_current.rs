@@ -16,7 +16,7 @@ const KM: f64 = 0.042;
 const RM: f64 = 8.4;
 
 /// The QUBE-Servo 2's parameter file with Lm = `lm` [H], written into `dir`.
-pub fn qube_with_inductance(dir: &Path, lm: f64) -> PathBuf {
+pub(crate) fn qube_with_inductance(dir: &Path, lm: f64) -> PathBuf {
     let text: String = std::fs::read_to_string(QUBE)
         .unwrap()
         .lines()
