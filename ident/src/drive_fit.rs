@@ -205,6 +205,106 @@ pub fn fit_loop(logs: &[RigLog], i_max: f64, delays: Delays) -> Option<LoopFit> 
     (a > 0.0 && a < 1.0).then(|| LoopFit { wc: -a.ln() / dt, rms: (ss / (n - 1) as f64).sqrt(), samples: n })
 }
 
+/// The RMS [A] of a current drive's logged current against the loop's current simulated from
+/// the commands of `logs` (current drive, with a current; others are skipped), each log with
+/// the delays `delays` removed, and the number of samples: the loop of bandwidth `wc` [rad/s]
+/// from rest (i_(k+1) = a·i_k + (1 − a)·clamp(u_k, ±i_max), a = e^{−wc·T},
+/// [`furuta_model::LOOP_INITIAL_CURRENT`] at the log's start), or the ideal loop
+/// i_k = clamp(u_k, ±i_max) for wc = 0. The simulated current carries no noise, so the
+/// residual is the current's noise at the right delays and wc, unlike that of [`fit_loop`]'s
+/// recursion, whose regressor is the noisy logged current. `None` when no log has a current.
+pub fn loop_residual(logs: &[RigLog], i_max: f64, wc: f64, delays: Delays) -> Option<(f64, usize)> {
+    let (mut ss, mut n) = (0.0, 0usize);
+    for log in logs.iter().filter(|l| l.drive == DriveKind::Current && l.current.is_some()) {
+        let l = undelayed(log, delays);
+        let Some(i) = &l.current else { continue };
+        let a = if wc > 0.0 { (-wc * l.dt).exp() } else { 0.0 };
+        let mut sim = furuta_model::LOOP_INITIAL_CURRENT;
+        for k in 0..l.len() {
+            let uc = l.tau[k].clamp(-i_max, i_max);
+            let now = if wc > 0.0 { sim } else { uc };
+            if k >= delays.input {
+                let r = i[k] - now;
+                ss += r * r;
+                n += 1;
+            }
+            sim = a * sim + (1.0 - a) * uc;
+        }
+    }
+    (n >= 3).then(|| ((ss / n as f64).sqrt(), n))
+}
+
+/// [`loop_residual`] at the bandwidth that makes it least, found by golden-section search on
+/// ln wc from `wc0`/30 to 30·`wc0` [rad/s] (`wc0` > 0): the residual [A], the number of samples
+/// and that bandwidth [rad/s]; the ideal loop's residual and 0 for `wc0` = 0.
+pub fn loop_residual_best(logs: &[RigLog], i_max: f64, wc0: f64, delays: Delays) -> Option<(f64, usize, f64)> {
+    if !(wc0 > 0.0) {
+        return loop_residual(logs, i_max, 0.0, delays).map(|(r, n)| (r, n, 0.0));
+    }
+    let f = |x: f64| loop_residual(logs, i_max, x.exp(), delays).map_or(f64::INFINITY, |r| r.0);
+    let (mut lo, mut hi) = ((wc0 / 30.0).ln(), (wc0 * 30.0).ln());
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+    let (mut f1, mut f2) = (f(x1), f(x2));
+    for _ in 0..60 {
+        if f1 < f2 {
+            (hi, x2, f2) = (x2, x1, f1);
+            x1 = hi - g * (hi - lo);
+            f1 = f(x1);
+        } else {
+            (lo, x1, f1) = (x1, x2, f2);
+            x2 = lo + g * (hi - lo);
+            f2 = f(x2);
+        }
+    }
+    let wc = (0.5 * (lo + hi)).exp();
+    loop_residual(logs, i_max, wc, delays).map(|(r, n)| (r, n, wc))
+}
+
+/// Least rise of the current's sum of squared residuals, in units of its noise variance, that
+/// a larger delay must buy over a smaller one to be taken (a likelihood-ratio test at
+/// χ²₁ ≈ 10, p ≈ 0.0016): where the excitation is too smooth to tell a delay from the loop's
+/// lag 1/wc, the smaller delay stands.
+const DELAY_EVIDENCE: f64 = 10.0;
+
+/// The delays of current-drive `logs` with a logged current, as [`estimate_delays`] finds them
+/// for a voltage drive: the pair (d_u, d_i) in 0..=[`MAX_DELAY`] whose loop current, simulated
+/// from the commands with the current limit `i_max` [A] and its best bandwidth near `wc0`
+/// [rad/s] (the ideal loop for `wc0` = 0; [`loop_residual`]), leaves the least residual, of
+/// the least sum d_u + d_i whose sum of squares is within [`DELAY_EVIDENCE`] noise variances
+/// of the best; that residual [A]; and the least residual of a pair of another sum [A]. The
+/// loop tells only the sum: its current follows the command d_u + d_i samples after its row.
+/// `None` when no log has a current.
+pub fn estimate_loop_delays(logs: &[RigLog], i_max: f64, wc0: f64) -> Option<(Delays, f64, f64)> {
+    let mut found: Vec<(Delays, f64, usize)> = Vec::new();
+    for input in 0..=MAX_DELAY {
+        for current in 0..=MAX_DELAY {
+            let d = Delays { input, current };
+            if let Some((rms, n, _)) = loop_residual_best(logs, i_max, wc0, d) {
+                found.push((d, rms, n));
+            }
+        }
+    }
+    let sum = |d: &Delays| d.input + d.current;
+    let (_, best_rms, _) = *found.iter().min_by(|a, b| a.1.total_cmp(&b.1))?;
+    let variance = best_rms * best_rms;
+    // Each sum's best pair, and of those the least sum whose fit is as good as the best's.
+    let mut by_sum: Vec<(Delays, f64, usize)> = Vec::new();
+    for &(d, rms, n) in &found {
+        match by_sum.iter_mut().find(|b| sum(&b.0) == sum(&d)) {
+            Some(b) if rms < b.1 => *b = (d, rms, n),
+            Some(_) => {}
+            None => by_sum.push((d, rms, n)),
+        }
+    }
+    by_sum.sort_by_key(|b| sum(&b.0));
+    let ss = |rms: f64, n: usize| rms * rms * n as f64;
+    let best_ss = by_sum.iter().map(|b| ss(b.1, b.2)).fold(f64::INFINITY, f64::min);
+    let chosen = *by_sum.iter().find(|b| ss(b.1, b.2) <= best_ss + DELAY_EVIDENCE * variance)?;
+    let next = by_sum.iter().filter(|b| sum(&b.0) != sum(&chosen.0)).map(|b| b.1).fold(f64::NAN, f64::min);
+    Some((chosen.0, chosen.1, next))
+}
+
 /// The torque log stages 1 and 2 regress on for a drive log: the torque [`Drive::torque`] of
 /// the drive `drive` at the logged input and the arm rate of [`arm_rate`]; for a current loop
 /// of finite bandwidth, km times the loop's current averaged over each sample interval (from

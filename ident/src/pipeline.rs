@@ -836,7 +836,16 @@ fn identify_driven(
     let (delays, estimated) = match settings.delays {
         Some(d) => (d, false),
         None => {
-            let total = drive_fit::estimate_delays(logs, start.v_max).filter(|_| with_current);
+            // A current drive's logged current: its loop's recursion (or the ideal loop's
+            // i = clamp(u)) tells the sum as the current equation does for a voltage drive.
+            let current_logged = logs.iter().any(|l| l.drive == kind && l.current.is_some());
+            let total = match kind {
+                DriveKind::Voltage => drive_fit::estimate_delays(logs, start.v_max).filter(|_| with_current),
+                DriveKind::Current if current_logged => {
+                    drive_fit::estimate_loop_delays(logs, start.i_max, start.wc)
+                }
+                _ => None,
+            };
             let candidates: Vec<Delays> = match total {
                 Some((d, _, _)) => {
                     let sum = d.input + d.current;
@@ -855,6 +864,15 @@ fn identify_driven(
                     if let Some(c) = drive_fit::fit_current(&shifted, start.v_max, Delays::default()) {
                         (p.km, p.rm) = (c.km, c.rm);
                     }
+                    // A current loop's torque lags by 1/wc: the candidate's own bandwidth, so that
+                    // the start's wc is not taken for an input delay.
+                    if kind == DriveKind::Current && start.wc > 0.0 && current_logged {
+                        if let Some((_, _, wc)) =
+                            drive_fit::loop_residual_best(&shifted, start.i_max, start.wc, Delays::default())
+                        {
+                            p.wc = wc;
+                        }
+                    }
                     arm_residual(&shifted, &p, settings).map(|r| (d, r))
                 })
                 .collect();
@@ -863,9 +881,15 @@ fn identify_driven(
                 Some(&(d, r)) => {
                     let by_current = match total {
                         Some((_, rms, next)) => format!(
-                            "their sum {} from the current equation i = (v − km·θ̇0)/Rm (residual {rms:.3e} A; the \
-                             next best {next:.3e} A), ",
-                            d.input + d.current
+                            "their sum {} from {} (residual {rms:.3e} A; the next best {next:.3e} A), ",
+                            d.input + d.current,
+                            match kind {
+                                DriveKind::Voltage => "the current equation i = (v − km·θ̇0)/Rm",
+                                _ if start.wc > 0.0 => {
+                                    "the current loop's recursion i_(k+1) = a·i_k + (1 − a)·u_k run from the commands"
+                                }
+                                _ => "the ideal current loop's i = clamp(u, ±i_max)",
+                            }
                         ),
                         None if logs.iter().any(|l| l.current.is_some()) => String::new(),
                         None => "without a logged current, ".to_string(),

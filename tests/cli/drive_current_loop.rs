@@ -150,3 +150,39 @@ fn identify_fits_km_within_1_percent_and_wc_within_10_percent_with_and_without_a
         worst[0][0], worst[0][1], worst[1][0], worst[1][1]
     );
 }
+
+#[test]
+fn identify_finds_a_one_sample_current_delay_from_the_loops_recursion_run_from_the_commands() {
+    let dir = tempfile::tempdir().unwrap();
+    // The fit starts from wc = 100 rad/s: a delay of T = 1 ms and the loop's lag 1/wc = 5 ms
+    // both delay the current; the recursion run from the commands tells them apart.
+    let start = dir.path().join("start.toml");
+    let off = std::fs::read_to_string(RIG).unwrap().replace("wc = 200.0", "wc = 100.0");
+    assert!(off.contains("wc = 100.0"));
+    std::fs::write(&start, off).unwrap();
+    for (delay, expected) in [("current=1", (0, 1)), ("current_command=1,current=1", (1, 1)), ("current=0", (0, 0))] {
+        let files: Vec<PathBuf> = (0..3)
+            .map(|j| {
+                let out = dir.path().join(format!("d{j}.csv"));
+                let s = (40 + j).to_string();
+                let mut args = vec!["synth", "--params", RIG, "--excitation", "multisine", "--amplitude", "0.6"];
+                args.extend(["--duration", "4", "--seed", &s, "--current-column", "--current-noise", "0.003"]);
+                args.extend(["--delay", delay, "-o", p(&out)]);
+                ok(&furuta(&args));
+                out
+            })
+            .collect();
+        let json = dir.path().join("fit.json");
+        let paths: Vec<&str> = files.iter().map(|f| p(f)).collect();
+        let out = furuta(&[&["identify"][..], &paths, &["--params", p(&start), "--json", p(&json)]].concat());
+        ok(&out);
+        let v: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        let d = &v["drive"]["delays"];
+        assert_eq!(d["estimated"], true);
+        let found = (d["input"].as_u64().unwrap(), d["current"].as_u64().unwrap());
+        assert_eq!(found, expected, "--delay {delay}: {}", text(&out));
+        assert!(text(&out).contains("from the current loop's recursion"), "{}", text(&out));
+        let got = |n: &str| v["parameters"][n]["value"].as_f64().unwrap();
+        assert!((got("km") / KM - 1.0).abs() < 0.01 && (got("wc") / WC - 1.0).abs() < 0.1, "{delay}: {}", text(&out));
+    }
+}
