@@ -810,6 +810,81 @@ fn identify_driven(
     settings: &IdentifySettings,
     on_stage: &mut dyn FnMut(&str),
 ) -> Result<Fit, IdentError> {
+    // The stages' hints on the logs' units name the torque's option: on drive logs, the drive's.
+    let hints = InputHints::of(logs);
+    match identify_driven_logs(logs, settings, on_stage) {
+        Ok(mut fit) => {
+            if let FitStatus::PoorFit { reason } | FitStatus::NotIdentifiable { reason, .. } = &mut fit.status {
+                *reason = hints.rewrite(reason);
+            }
+            for note in &mut fit.notes {
+                *note = hints.rewrite(note);
+            }
+            Ok(fit)
+        }
+        Err(IdentError::Solver { stage, message }) => Err(IdentError::Solver { stage, message: hints.rewrite(&message) }),
+        Err(IdentError::LogFile { file, message }) => Err(IdentError::LogFile { file, message: hints.rewrite(&message) }),
+        Err(e) => Err(e),
+    }
+}
+
+/// The options that scale the input of the logs of one fit, for the hints of a fit that went
+/// wrong: the stages word them for a torque log (`--tau-scale`), and a drive log's input is a
+/// voltage (`--voltage-scale`) or a current command, its current scaled by `--current-scale`.
+struct InputHints {
+    /// Whether some logs are torque logs.
+    torque: bool,
+    /// The drive of the drive logs, if any.
+    drive: Option<DriveKind>,
+    /// Whether a drive log has a current.
+    current: bool,
+}
+
+impl InputHints {
+    fn of(logs: &[RigLog]) -> Self {
+        InputHints {
+            torque: logs.iter().any(|l| l.drive == DriveKind::Torque),
+            drive: logs.iter().map(|l| l.drive).find(|&d| d != DriveKind::Torque),
+            current: logs.iter().any(|l| l.drive != DriveKind::Torque && l.current.is_some()),
+        }
+    }
+
+    /// `text` with its hints on the torque's scale and sign worded for these logs' inputs.
+    fn rewrite(&self, text: &str) -> String {
+        let Some(drive) = self.drive else { return text.to_string() };
+        let torque = if self.torque { "--tau-scale of a torque log, " } else { "" };
+        let current = if self.current { ", --current-scale the amperes per unit of the logged current" } else { "" };
+        let (noun, sign, scale) = match drive {
+            DriveKind::Voltage => (
+                "voltage",
+                "give --voltage-scale -1, or the negative of the scale given".to_string(),
+                format!("{torque}--voltage-scale: the volts per logged unit{current}"),
+            ),
+            _ => (
+                "current command",
+                "negate the log's current_command column: no option scales it".to_string(),
+                format!("{torque}the current command in A as logged{current}"),
+            ),
+        };
+        let (opposite, units) = if self.torque {
+            (format!("the torque or the {noun} has the opposite sign"), format!("a torque in other units than N·m or a {noun} in other units"))
+        } else {
+            (format!("the {noun} has the opposite sign"), format!("a {noun} in other units than {}", if drive == DriveKind::Voltage { "V" } else { "A" }))
+        };
+        text.replace("the torque has the opposite sign", &opposite)
+            .replace("the torque's sign (--tau-scale -1)", &format!("the {noun}'s sign ({})", sign.trim_start_matches("give ")))
+            .replace("give --tau-scale -1, or the negative of the scale given", &sign)
+            .replace("a torque in other units than N·m (give --tau-scale: the N·m per logged unit)", &format!("{units} ({scale})"))
+            .replace("--tau-scale", &scale)
+    }
+}
+
+/// [`identify_driven`] before its hints are worded for the logs' inputs.
+fn identify_driven_logs(
+    logs: &[RigLog],
+    settings: &IdentifySettings,
+    on_stage: &mut dyn FnMut(&str),
+) -> Result<Fit, IdentError> {
     let kind = settings.drive.kind;
     // The fit's motor is quasi-static: a given inductance (Lm > 0) is held at 0 (see the note).
     let given_lm = settings.drive.parameters.lm;
