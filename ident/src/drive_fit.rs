@@ -345,10 +345,33 @@ pub fn torque_equivalent(log: &RigLog, drive: &DriveParameters) -> Result<RigLog
 /// and that its parameters are valid.
 ///
 /// # Errors
-/// [`IdentError::LogFile`] for a drive log of another drive, saying which parameter file it
-/// needs; [`IdentError::Model`] for drive parameters out of range.
+/// [`IdentError::LogFile`] for logs of two different drives (one parameter file describes one
+/// drive), naming a file of each and its drive; for a drive log of another drive than
+/// `drive`, saying which parameter file it needs; [`IdentError::Model`] for drive parameters
+/// out of range.
 pub fn check_drive(logs: &[RigLog], drive: &Drive) -> Result<(), IdentError> {
     let kind = drive.kind;
+    let mut driven = logs.iter().filter(|l| l.drive != DriveKind::Torque);
+    if let Some(first) = driven.next() {
+        if let Some(other) = driven.find(|l| l.drive != first.drive) {
+            let what = |l: &RigLog| {
+                format!("{} drive's log (its input is `{}` [{}])", l.drive, l.drive.input_name(), l.drive.input_unit())
+            };
+            return Err(IdentError::LogFile {
+                file: other.source.clone(),
+                message: format!(
+                    "a {}, but {} is a {}: one fit takes the logs of one drive, whose parameters the one parameter file \
+                     (--params) gives, with torque logs beside them sharing the mechanical parameters; identify the \
+                     {} logs and the {} logs in separate runs (the same mechanics in both parameter files)",
+                    what(other),
+                    first.source,
+                    what(first),
+                    first.drive,
+                    other.drive
+                ),
+            });
+        }
+    }
     for l in logs.iter().filter(|l| l.drive != DriveKind::Torque) {
         if l.drive != kind {
             let given = match kind {

@@ -822,8 +822,12 @@ fn identify_driven(
             }
             Ok(fit)
         }
-        Err(IdentError::Solver { stage, message }) => Err(IdentError::Solver { stage, message: hints.rewrite(&message) }),
-        Err(IdentError::LogFile { file, message }) => Err(IdentError::LogFile { file, message: hints.rewrite(&message) }),
+        Err(IdentError::Solver { stage, message }) => {
+            Err(IdentError::Solver { stage, message: hints.rewrite(&message) })
+        }
+        Err(IdentError::LogFile { file, message }) => {
+            Err(IdentError::LogFile { file, message: hints.rewrite(&message) })
+        }
         Err(e) => Err(e),
     }
 }
@@ -866,15 +870,23 @@ impl InputHints {
                 format!("{torque}the current command in A as logged{current}"),
             ),
         };
+        let unit = if drive == DriveKind::Voltage { "V" } else { "A" };
         let (opposite, units) = if self.torque {
-            (format!("the torque or the {noun} has the opposite sign"), format!("a torque in other units than N·m or a {noun} in other units"))
+            (
+                format!("the torque or the {noun} has the opposite sign"),
+                format!("a torque in other units than N·m or a {noun} in other units than {unit}"),
+            )
         } else {
-            (format!("the {noun} has the opposite sign"), format!("a {noun} in other units than {}", if drive == DriveKind::Voltage { "V" } else { "A" }))
+            (format!("the {noun} has the opposite sign"), format!("a {noun} in other units than {unit}"))
         };
+        let repair_sign = format!("the {noun}'s sign ({})", sign.trim_start_matches("give "));
         text.replace("the torque has the opposite sign", &opposite)
-            .replace("the torque's sign (--tau-scale -1)", &format!("the {noun}'s sign ({})", sign.trim_start_matches("give ")))
+            .replace("the torque's sign (--tau-scale -1)", &repair_sign)
             .replace("give --tau-scale -1, or the negative of the scale given", &sign)
-            .replace("a torque in other units than N·m (give --tau-scale: the N·m per logged unit)", &format!("{units} ({scale})"))
+            .replace(
+                "a torque in other units than N·m (give --tau-scale: the N·m per logged unit)",
+                &format!("{units} ({scale})"),
+            )
             .replace("--tau-scale", &scale)
     }
 }

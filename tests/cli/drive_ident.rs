@@ -332,3 +332,28 @@ fn a_given_km_that_the_logged_current_contradicts_is_a_poor_fit_naming_it() {
     let v: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert!(v["parameters"]["I0"]["value"].is_null(), "{printed}");
 }
+
+#[test]
+fn a_current_log_and_a_voltage_log_in_one_fit_are_refused_naming_both_files_and_drives() {
+    let dir = tempfile::tempdir().unwrap();
+    let voltage = qube_log(dir.path(), 11, "500", &[]);
+    let current_rig = concat!(env!("CARGO_MANIFEST_DIR"), "/resources/rigs/table1-current.toml");
+    let current = dir.path().join("current.csv");
+    let args = ["synth", "--params", current_rig, "--amplitude", "0.5", "--duration", "2", "--rate", "500"];
+    ok(&furuta(&[&args[..], &["-o", p(&current)]].concat()));
+    let torque = dir.path().join("torque.csv");
+    ok(&furuta(&["synth", "--duration", "2", "--rate", "500", "-o", p(&torque)]));
+    let params = dir.path().join("fit.toml");
+    // Whichever drive the parameter file has, and with a torque log beside them.
+    for rig in [QUBE, current_rig] {
+        for files in [vec![p(&current), p(&voltage)], vec![p(&torque), p(&voltage), p(&current)]] {
+            let out = furuta(&[&["identify"][..], &files, &["--params", rig, "--params-out", p(&params)]].concat());
+            assert_eq!(out.status.code(), Some(2), "{files:?}: {}", text(&out));
+            let t = text(&out);
+            for w in [p(&current), "current drive's log", p(&voltage), "voltage drive's log", "separate runs"] {
+                assert!(t.contains(w), "{files:?} with {rig}: lacks {w}: {t}");
+            }
+            assert!(!params.exists(), "no parameter file written");
+        }
+    }
+}
