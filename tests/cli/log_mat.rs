@@ -160,7 +160,8 @@ fn malformed_variables_are_named_with_the_file() {
         ("theta1=Y(:,5)", &["theta1 = Y(:,5)", "index 5 of dimension 2 is out of range", "200×4"]),
         ("theta1=Y(201,1)", &["index 201 of dimension 1 is out of range"]),
         ("theta1=Y(:,:)", &["not a vector"]),
-        ("theta1=Y(1)", &["1 index for its 2 dimensions"]),
+        ("theta1=Y(1)", &["theta1 = Y(1)", "linear indexing", "one index per dimension", "Y(:,1)"]),
+        ("theta1=Y(205)", &["theta1 = Y(205)", "linear indexing", "200×4"]),
         ("theta1=short", &["different numbers of samples", "theta1 = short has 199", "t = t has 200"]),
         ("theta1=nan_theta1", &["theta1 = nan_theta1, sample 37", "NaN"]),
     ];
@@ -281,4 +282,32 @@ fn plot_draws_a_mat_log() {
     ok(&out);
     let svg = std::fs::read_to_string(&figure).unwrap();
     assert!(svg.contains("θ1") && !svg.contains("τ"), "drawn without the torque");
+}
+
+#[test]
+fn a_matlab_7_3_file_is_refused_naming_it_and_the_save_that_writes_a_readable_one() {
+    let dir = tempfile::tempdir().unwrap();
+    // The 128-byte header MATLAB writes before the HDF5 superblock at byte 512.
+    let mut hdf5 =
+        b"MATLAB 7.3 MAT-file, Platform: GLNXA64, Created on: Mon Jan  5 10:00:00 2026 HDF5 schema 1.00 .".to_vec();
+    hdf5.resize(124, b' ');
+    hdf5.extend_from_slice(&[0, 2, b'I', b'M']);
+    hdf5.resize(512, 0);
+    hdf5.extend_from_slice(b"\x89HDF\r\n\x1a\n");
+    hdf5.resize(4096, 0);
+    let path = dir.path().join("run_v73.mat");
+    std::fs::write(&path, &hdf5).unwrap();
+    let selection = "t=time,tau=u(1,:),theta0=y(1,:),theta1=y(2,:)";
+    let (params, figure) = (table1(), dir.path().join("unused.svg"));
+    for args in [
+        vec!["identify", p(&path), "--mat", selection],
+        vec!["validate", "--params", &params, p(&path), "--mat", selection],
+        vec!["plot", p(&path), "--mat", selection, "-o", p(&figure)],
+    ] {
+        let stderr = refused(&args);
+        for w in ["run_v73.mat", "MATLAB 7.3", "-v7"] {
+            assert!(stderr.contains(w), "{args:?}: lacks {w}: {stderr}");
+        }
+    }
+    assert!(!figure.exists(), "no figure drawn");
 }

@@ -481,6 +481,13 @@ fn select(contents: &Contents, selector: &MatSelector) -> Result<Vec<f64>, Strin
         picks = vec![None; dims.len()];
     } else {
         let m = selector.indices.len();
+        if m == 1 && dims.iter().filter(|&&d| d > 1).count() > 1 {
+            return Err(format!(
+                "`{name}` is {shape}: {selector} is MATLAB's linear indexing (one index counting down the columns), \
+                 which a selection does not take: give one index per dimension, e.g. {}",
+                example(name, dims)
+            ));
+        }
         if m < dims.len() && dims[m..].iter().any(|&d| d != 1) {
             return Err(format!(
                 "`{name}` is {shape}: {selector} gives {m} ind{} for its {} dimensions; give one per dimension, e.g. {}",
