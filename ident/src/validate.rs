@@ -86,6 +86,21 @@ pub fn validate_driven(
         l.validate()?;
     }
     let mut notes = Vec::new();
+    // The prediction's motor is quasi-static: a given inductance (Lm > 0) is held at 0.
+    let mut quasi_static = *drive;
+    if drive.kind == DriveKind::Voltage && drive.parameters.lm > 0.0 {
+        quasi_static.parameters.lm = 0.0;
+        let h = logs.iter().map(|l| l.dt).fold(f64::INFINITY, f64::min);
+        let tau = drive.parameters.lm / drive.parameters.rm;
+        notes.push(format!(
+            "Lm is held at 0 (the quasi-static motor), not at the given {:e} H: its time constant Lm/Rm = {tau:.3e} s \
+             is {:.1} % of the sample period {h:e} s; a current sampled at t_k is then that of the voltage held before \
+             t_k, one sample of current delay (--delay current=1 more than the logger's own)",
+            drive.parameters.lm,
+            100.0 * tau / h
+        ));
+    }
+    let drive = &quasi_static;
     drive_fit::check_drive(logs, drive)?;
     for log in logs {
         crate::log::check_drive_units(log, drive)?;

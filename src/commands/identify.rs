@@ -15,7 +15,7 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
     let format = log_format(&a.format)?;
     mat_selection(&a.format)?;
     // The parameter file's values: the fit's known values and starting point, shown beside the result.
-    let file = a.params.as_deref().map(|path| super::simulate::load_parameter_file_with_current(Some(path))).transpose()?;
+    let file = a.params.as_deref().map(|path| super::load_parameter_file(Some(path))).transpose()?;
     let given = file.as_ref().map(|f| (f.parameters, f.drive.parameters));
     let mut settings = IdentifySettings {
         method: Method::from_name(&a.method).with_context(|| format!("--method: unknown method `{}`", a.method))?,

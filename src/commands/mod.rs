@@ -36,13 +36,14 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
     }
 }
 
-/// Reads a parameter file with its drive and encoders, or Table I with the torque drive when
+/// Reads a parameter file with its drive and encoders, a motor current state among them (a
+/// current loop with wc > 0, a motor inductance Lm > 0), or Table I with the torque drive when
 /// `path` is `None`.
 pub fn load_parameter_file(path: Option<&Path>) -> Result<furuta_model::ParameterFile> {
     let Some(path) = path else { return Ok(Parameters::default().into()) };
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     furuta_ident::inputs::note(path);
-    furuta_model::ParameterFile::from_toml_str(&text).with_context(|| format!("{}", path.display()))
+    furuta_model::ParameterFile::with_current_from_toml_str(&text).with_context(|| format!("{}", path.display()))
 }
 
 /// Reads a parameter file, or Table I when `path` is `None`; a file choosing a drive other

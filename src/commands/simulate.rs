@@ -45,16 +45,6 @@ fn check_grid(step: f64, stop: f64) -> Result<()> {
     Ok(())
 }
 
-/// Reads a parameter file with its drive and encoders, a motor current state among them (a
-/// current loop with wc > 0, a motor inductance Lm > 0), or Table I with the torque drive when
-/// `path` is `None`: the reader of the commands that run the five-state model.
-pub(super) fn load_parameter_file_with_current(path: Option<&Path>) -> Result<ParameterFile> {
-    let Some(path) = path else { return Ok(Parameters::default().into()) };
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    furuta_ident::inputs::note(path);
-    ParameterFile::with_current_from_toml_str(&text).with_context(|| format!("{}", path.display()))
-}
-
 /// A simulated trajectory as CSV with the input column called `input` (see
 /// [`super::trajectory_csv_with_input`]), and the motor current `current` [A] at each sample
 /// as a last column `current` when given.
@@ -75,7 +65,7 @@ fn trajectory_csv(tr: &Trajectory, input: &str, current: Option<&[f64]>) -> Stri
 
 /// Runs `furuta simulate`.
 pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
-    let file = load_parameter_file_with_current(a.params.as_deref())?;
+    let file = super::load_parameter_file(a.params.as_deref())?;
     let (p, drive) = (file.parameters, file.drive);
     for (name, v) in [("--theta0", a.theta0), ("--theta1", a.theta1)] {
         if let Some(v) = v.filter(|v| !v.is_finite()) {

@@ -14,7 +14,7 @@ const DEFAULT_DURATION: f64 = 10.0;
 
 /// Runs `furuta synth`.
 pub fn run(a: &SynthArgs) -> Result<ExitCode> {
-    let file = super::simulate::load_parameter_file_with_current(a.params.as_deref())?;
+    let file = super::load_parameter_file(a.params.as_deref())?;
     let (mut params, mut drive) = (file.parameters, file.drive);
     if let Some(list) = &a.set {
         apply_set(&mut params, &mut drive, list)?;

@@ -109,4 +109,17 @@ fn identify_holds_lm_at_zero_with_a_note_and_finds_the_qube_within_the_acceptanc
     assert_eq!((d["input"].as_u64(), d["current"].as_u64()), (Some(1), Some(1)), "{printed}");
     assert!(printed.contains("Lm is held at 0 (the quasi-static motor), not at the given 1.16e-3 H"), "{printed}");
     assert!(printed.contains("one sample of current delay"), "{printed}");
+
+    // validate takes the file too, with the same note; the current residual is the noise's
+    // with the sample of delay the note names, and far above it without.
+    let residual = |delay: &str| {
+        let out = furuta(&["validate", "--params", p(&rig), p(&logs[0]), "--delay", delay]);
+        ok(&out);
+        let t = text(&out);
+        assert!(t.contains("Lm is held at 0 (the quasi-static motor), not at the given 1.16e-3 H"), "{t}");
+        let at = t.find("current residual ").unwrap_or_else(|| panic!("{t}")) + "current residual ".len();
+        t[at..].split_whitespace().next().unwrap().parse::<f64>().unwrap()
+    };
+    let (with, without) = (residual("voltage=1,current=1"), residual("voltage=1,current=0"));
+    assert!(with < 4e-3 && without > 5.0 * with, "current residual {with} A with the delay, {without} A without");
 }
