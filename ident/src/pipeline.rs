@@ -814,6 +814,11 @@ fn identify_driven(
     let hints = InputHints::of(logs);
     match identify_driven_logs(logs, settings, on_stage) {
         Ok(mut fit) => {
+            // A given inductance, held at 0 by the quasi-static fit, stays the rig's in the result
+            // (and the parameter file written from it), as given.
+            if let Some(d) = fit.drive.as_mut().filter(|_| settings.drive.parameters.lm > 0.0) {
+                d.parameters.lm = settings.drive.parameters.lm;
+            }
             if let FitStatus::PoorFit { reason } | FitStatus::NotIdentifiable { reason, .. } = &mut fit.status {
                 *reason = hints.rewrite(reason);
             }

@@ -92,7 +92,9 @@ fn identify_holds_lm_at_zero_with_a_note_and_finds_the_qube_within_the_acceptanc
     assert!(theta1.iter().any(|t| !(0.0..=2.0 * std::f64::consts::PI).contains(t)), "over the top");
     let json = dir.path().join("fit.json");
     let paths: Vec<&str> = logs.iter().map(|l| p(l)).collect();
+    let written = dir.path().join("identified.toml");
     let known = ["--params", p(&rig), "--known", "L0=0.085,m1=0.024,l1=0.0645", "--json", p(&json)];
+    let known = [&known[..], &["--params-out", p(&written)]].concat();
     let out = furuta(&[&["identify"][..], &paths, &known].concat());
     ok(&out);
     let printed = text(&out);
@@ -109,6 +111,11 @@ fn identify_holds_lm_at_zero_with_a_note_and_finds_the_qube_within_the_acceptanc
     assert_eq!((d["input"].as_u64(), d["current"].as_u64()), (Some(1), Some(1)), "{printed}");
     assert!(printed.contains("Lm is held at 0 (the quasi-static motor), not at the given 1.16e-3 H"), "{printed}");
     assert!(printed.contains("one sample of current delay"), "{printed}");
+    // The parameter file written keeps the rig's inductance as given, and simulate runs it.
+    let file = std::fs::read_to_string(&written).unwrap();
+    assert!(file.lines().any(|l| l.starts_with("Lm = 1.16e-3") && l.contains("given")), "{file}");
+    let out = furuta(&["simulate", "--params", p(&written), "--stop", "0.1", "-o", p(&dir.path().join("s.csv"))]);
+    ok(&out);
 
     // validate takes the file too, with the same note; the current residual is the noise's
     // with the sample of delay the note names, and far above it without.
