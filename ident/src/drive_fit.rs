@@ -483,4 +483,34 @@ mod loop_tests {
         assert!((f.wc / wc - 1.0).abs() < 0.02, "{f:?}");
         assert!(f.rms > 1e-3 && f.rms < 2e-3, "{f:?}");
     }
+
+    #[test]
+    fn the_loop_run_from_the_commands_finds_a_current_delay_and_the_bandwidth() {
+        // A loop of wc = 200 rad/s under square steps, its current logged one sample late with
+        // 1 mA of uniform noise; the search starts from wc = 100 rad/s.
+        let (wc, dt, n) = (200.0, 1e-3, 4000);
+        let d = Drive { kind: DriveKind::Current, parameters: DriveParameters { wc, ..DriveParameters::DEFAULT } };
+        let u: Vec<f64> = (0..n).map(|k| if (k / 37) % 2 == 0 { 0.8 } else { -0.3 }).collect();
+        let mut i = vec![0.0; n];
+        for k in 1..n {
+            i[k] = d.loop_current(i[k - 1], u[k - 1], dt);
+        }
+        let mut seed = 7u64;
+        let mut noise = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 1e-3 * 12f64.sqrt()
+        };
+        let mut l = RigLog::torque_log("x", dt, (0..n).map(|k| k as f64 * dt).collect(), u, vec![0.0; n], vec![0.0; n]);
+        l.drive = DriveKind::Current;
+        l.current = Some((0..n).map(|k| i[k.saturating_sub(1)] + noise()).collect());
+        let logs = [l];
+        let (found, rms, next) = estimate_loop_delays(&logs, 2.0, 100.0).unwrap();
+        assert_eq!(found.input + found.current, 1, "{found:?}");
+        assert!((rms / 1e-3 - 1.0).abs() < 0.1 && next > 3.0 * rms, "{rms} A, next {next} A");
+        let (_, _, best) = loop_residual_best(&logs, 2.0, 100.0, Delays { input: 0, current: 1 }).unwrap();
+        assert!((best / wc - 1.0).abs() < 0.01, "wc {best}");
+        // Without the delay the residual is the steps' misfit, far above the noise.
+        let (r0, _) = loop_residual(&logs, 2.0, wc, Delays::default()).unwrap();
+        assert!(r0 > 10.0 * rms, "{r0} A");
+    }
 }
