@@ -473,8 +473,10 @@ pub struct SynthArgs {
     #[arg(long, default_value_t = 1e-3, allow_negative_numbers = true)]
     pub torque_noise: f64,
     /// Add a `current` column (current or voltage drive): the motor current i [A], for a
-    /// voltage drive i = (clamp(v, ±v_max) − km·θ̇0)/Rm, for a current drive clamp(u, ±i_max),
-    /// with white noise of --current-noise.
+    /// voltage drive i = (clamp(v, ±v_max) − km·θ̇0)/Rm (with Lm > 0 the state of
+    /// Lm di/dt = clamp(v, ±v_max) − Rm·i − km·θ̇0 from rest), for a current drive
+    /// clamp(u, ±i_max) (with wc > 0 the loop's current from rest), with white noise of
+    /// --current-noise.
     #[arg(long)]
     pub current_column: bool,
     /// Standard deviation of the white noise on the logged current [A] (with --current-column).
@@ -536,7 +538,9 @@ pub struct FmuArgs {
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
     /// Output CSV file (t,tau,theta0,omega0,theta1,omega1; with a drive, `voltage` or
-    /// `current_command` in place of tau); standard output if absent or `-`.
+    /// `current_command` in place of tau, and a last column `current` [A] where the motor
+    /// current is a state: a current loop with wc > 0, a motor with Lm > 0); standard output
+    /// if absent or `-`.
     #[arg(short, long)]
     pub output: Option<PathBuf>,
     /// Parameter file (TOML); Table I where absent. Its `drive` (torque, current, voltage)

@@ -810,7 +810,110 @@ fn identify_driven(
     settings: &IdentifySettings,
     on_stage: &mut dyn FnMut(&str),
 ) -> Result<Fit, IdentError> {
+    // The stages' hints on the logs' units name the torque's option: on drive logs, the drive's.
+    let hints = InputHints::of(logs);
+    match identify_driven_logs(logs, settings, on_stage) {
+        Ok(mut fit) => {
+            // A given inductance, held at 0 by the quasi-static fit, stays the rig's in the result
+            // (and the parameter file written from it), as given.
+            if let Some(d) = fit.drive.as_mut().filter(|_| settings.drive.parameters.lm > 0.0) {
+                d.parameters.lm = settings.drive.parameters.lm;
+            }
+            if let FitStatus::PoorFit { reason } | FitStatus::NotIdentifiable { reason, .. } = &mut fit.status {
+                *reason = hints.rewrite(reason);
+            }
+            for note in &mut fit.notes {
+                *note = hints.rewrite(note);
+            }
+            Ok(fit)
+        }
+        Err(IdentError::Solver { stage, message }) => {
+            Err(IdentError::Solver { stage, message: hints.rewrite(&message) })
+        }
+        Err(IdentError::LogFile { file, message }) => {
+            Err(IdentError::LogFile { file, message: hints.rewrite(&message) })
+        }
+        Err(e) => Err(e),
+    }
+}
+
+/// The options that scale the input of the logs of one fit, for the hints of a fit that went
+/// wrong: the stages word them for a torque log (`--tau-scale`), and a drive log's input is a
+/// voltage (`--voltage-scale`) or a current command, its current scaled by `--current-scale`.
+struct InputHints {
+    /// Whether some logs are torque logs.
+    torque: bool,
+    /// The drive of the drive logs, if any.
+    drive: Option<DriveKind>,
+    /// Whether a drive log has a current.
+    current: bool,
+}
+
+impl InputHints {
+    fn of(logs: &[RigLog]) -> Self {
+        InputHints {
+            torque: logs.iter().any(|l| l.drive == DriveKind::Torque),
+            drive: logs.iter().map(|l| l.drive).find(|&d| d != DriveKind::Torque),
+            current: logs.iter().any(|l| l.drive != DriveKind::Torque && l.current.is_some()),
+        }
+    }
+
+    /// `text` with its hints on the torque's scale and sign worded for these logs' inputs.
+    fn rewrite(&self, text: &str) -> String {
+        let Some(drive) = self.drive else { return text.to_string() };
+        let torque = if self.torque { "--tau-scale of a torque log, " } else { "" };
+        let current = if self.current { ", --current-scale the amperes per unit of the logged current" } else { "" };
+        let (noun, sign, scale) = match drive {
+            DriveKind::Voltage => (
+                "voltage",
+                "give --voltage-scale -1, or the negative of the scale given".to_string(),
+                format!("{torque}--voltage-scale: the volts per logged unit{current}"),
+            ),
+            _ => (
+                "current command",
+                "negate the log's current_command column: no option scales it".to_string(),
+                format!("{torque}the current command in A as logged{current}"),
+            ),
+        };
+        let unit = if drive == DriveKind::Voltage { "V" } else { "A" };
+        let (opposite, units) = if self.torque {
+            (
+                format!("the torque or the {noun} has the opposite sign"),
+                format!("a torque in other units than N·m or a {noun} in other units than {unit}"),
+            )
+        } else {
+            (format!("the {noun} has the opposite sign"), format!("a {noun} in other units than {unit}"))
+        };
+        let repair_sign = format!("the {noun}'s sign ({})", sign.trim_start_matches("give "));
+        text.replace("the torque has the opposite sign", &opposite)
+            .replace("the torque's sign (--tau-scale -1)", &repair_sign)
+            .replace("give --tau-scale -1, or the negative of the scale given", &sign)
+            .replace(
+                "a torque in other units than N·m (give --tau-scale: the N·m per logged unit)",
+                &format!("{units} ({scale})"),
+            )
+            .replace("--tau-scale", &scale)
+    }
+}
+
+/// [`identify_driven`] before its hints are worded for the logs' inputs.
+fn identify_driven_logs(
+    logs: &[RigLog],
+    settings: &IdentifySettings,
+    on_stage: &mut dyn FnMut(&str),
+) -> Result<Fit, IdentError> {
     let kind = settings.drive.kind;
+    // The fit's motor is quasi-static: a given inductance (Lm > 0) is held at 0 (see the note).
+    let given_lm = settings.drive.parameters.lm;
+    let held;
+    let settings = if given_lm > 0.0 {
+        let mut s = settings.clone();
+        s.drive.parameters.lm = 0.0;
+        held = s;
+        &held
+    } else {
+        settings
+    };
     drive_fit::check_drive(logs, &settings.drive)?;
     settings.drive.validate_with_loop()?;
     let mut notes = Vec::new();
@@ -825,7 +928,16 @@ fn identify_driven(
     let (delays, estimated) = match settings.delays {
         Some(d) => (d, false),
         None => {
-            let total = drive_fit::estimate_delays(logs, start.v_max).filter(|_| with_current);
+            // A current drive's logged current: its loop's recursion (or the ideal loop's
+            // i = clamp(u)) tells the sum as the current equation does for a voltage drive.
+            let current_logged = logs.iter().any(|l| l.drive == kind && l.current.is_some());
+            let total = match kind {
+                DriveKind::Voltage => drive_fit::estimate_delays(logs, start.v_max).filter(|_| with_current),
+                DriveKind::Current if current_logged => {
+                    drive_fit::estimate_loop_delays(logs, start.i_max, start.wc)
+                }
+                _ => None,
+            };
             let candidates: Vec<Delays> = match total {
                 Some((d, _, _)) => {
                     let sum = d.input + d.current;
@@ -844,6 +956,15 @@ fn identify_driven(
                     if let Some(c) = drive_fit::fit_current(&shifted, start.v_max, Delays::default()) {
                         (p.km, p.rm) = (c.km, c.rm);
                     }
+                    // A current loop's torque lags by 1/wc: the candidate's own bandwidth, so that
+                    // the start's wc is not taken for an input delay.
+                    if kind == DriveKind::Current && start.wc > 0.0 && current_logged {
+                        if let Some((_, _, wc)) =
+                            drive_fit::loop_residual_best(&shifted, start.i_max, start.wc, Delays::default())
+                        {
+                            p.wc = wc;
+                        }
+                    }
                     arm_residual(&shifted, &p, settings).map(|r| (d, r))
                 })
                 .collect();
@@ -852,9 +973,15 @@ fn identify_driven(
                 Some(&(d, r)) => {
                     let by_current = match total {
                         Some((_, rms, next)) => format!(
-                            "their sum {} from the current equation i = (v − km·θ̇0)/Rm (residual {rms:.3e} A; the \
-                             next best {next:.3e} A), ",
-                            d.input + d.current
+                            "their sum {} from {} (residual {rms:.3e} A; the next best {next:.3e} A), ",
+                            d.input + d.current,
+                            match kind {
+                                DriveKind::Voltage => "the current equation i = (v − km·θ̇0)/Rm",
+                                _ if start.wc > 0.0 => {
+                                    "the current loop's recursion i_(k+1) = a·i_k + (1 − a)·u_k run from the commands"
+                                }
+                                _ => "the ideal current loop's i = clamp(u, ±i_max)",
+                            }
                         ),
                         None if logs.iter().any(|l| l.current.is_some()) => String::new(),
                         None => "without a logged current, ".to_string(),
@@ -918,11 +1045,21 @@ fn identify_driven(
     .filter(|&id| !known(id))
     .collect();
     if kind == DriveKind::Voltage {
-        notes.push(
+        let h = logs.iter().map(|l| l.dt).fold(f64::INFINITY, f64::min);
+        notes.push(if given_lm > 0.0 {
+            format!(
+                "Lm is held at 0 (the quasi-static motor), not at the given {given_lm:e} H: its time constant Lm/Rm = \
+                 {:.3e} s is {:.1} % of the sample period {h:e} s, so the current settles within a sample and the logs \
+                 do not resolve Lm; a current sampled at t_k is then that of the voltage held before t_k, which the \
+                 quasi-static model counts as one sample of current delay",
+                given_lm / drive.rm,
+                100.0 * given_lm / drive.rm / h
+            )
+        } else {
             "Lm is held at 0 (the quasi-static motor): at millisecond sampling Lm/Rm, a fraction of a millisecond, is \
              not resolved by the logs"
-                .into(),
-        );
+                .into()
+        });
     }
     // Stages 1 and 2 on the torque of the starting drive.
     let torque_logs: Vec<RigLog> =
