@@ -388,6 +388,9 @@ pub struct Options3 {
     pub with_logger: bool,
     pub logging_on: bool,
     pub event_mode_used: bool,
+    /// The number of continuous states of the FMU the token names (4, or 5 with the motor
+    /// current as a state): the length the instance's state and derivative arrays have.
+    pub n_states: usize,
 }
 
 impl Options3 {
@@ -401,6 +404,7 @@ impl Options3 {
             with_logger: true,
             logging_on: true,
             event_mode_used: false,
+            n_states: furuta_model::N_STATES,
         }
     }
 }
@@ -420,6 +424,8 @@ pub struct Instance3 {
     pub c: *mut c_void,
     pub kind: Kind,
     pub log: Box<Log3>,
+    /// Its FMU's number of continuous states ([`Options3::n_states`]).
+    pub n_states: usize,
 }
 
 // The instance is only ever used by one thread at a time.
@@ -463,7 +469,7 @@ impl Instance3 {
                 ),
             }
         };
-        if c.is_null() { Err(log) } else { Ok(Instance3 { c, kind: o.kind, log }) }
+        if c.is_null() { Err(log) } else { Ok(Instance3 { c, kind: o.kind, log, n_states: o.n_states }) }
     }
 
     /// A new instance of `kind` with the default options.
@@ -561,6 +567,22 @@ impl Instance3 {
         (s, x)
     }
 
+    /// fmi3GetContinuousStates of this instance's [`Instance3::n_states`] states.
+    pub fn states_n(&self) -> (c_int, Vec<f64>) {
+        let mut x = vec![0.0; self.n_states];
+        // SAFETY: live instance, n_states elements.
+        let s = unsafe { (api3().get_continuous_states)(self.c, x.as_mut_ptr(), x.len()) };
+        (s, x)
+    }
+
+    /// fmi3GetContinuousStateDerivatives of this instance's [`Instance3::n_states`] states.
+    pub fn derivatives_n(&self) -> (c_int, Vec<f64>) {
+        let mut dx = vec![0.0; self.n_states];
+        // SAFETY: live instance, n_states elements.
+        let s = unsafe { (api3().get_continuous_state_derivatives)(self.c, dx.as_mut_ptr(), dx.len()) };
+        (s, dx)
+    }
+
     pub fn derivatives(&self) -> (c_int, [f64; 4]) {
         let mut dx = [0.0; 4];
         // SAFETY: live instance, 4 elements.
@@ -610,6 +632,11 @@ impl Instance3 {
 
     pub fn set_f64(&self, names: &[&str], values: &[f64]) -> c_int {
         let vrs: Vec<u32> = names.iter().map(|n| vr(n)).collect();
+        self.set_f64_vr(&vrs, values)
+    }
+
+    /// fmi3SetFloat64 of the value references `vrs`.
+    pub fn set_f64_vr(&self, vrs: &[u32], values: &[f64]) -> c_int {
         // SAFETY: live instance, arrays of their lengths.
         unsafe { (api3().set_float64)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr(), values.len()) }
     }
@@ -632,6 +659,11 @@ impl Instance3 {
     pub fn directional(&self, unknowns: &[&str], knowns: &[&str], seed: &[f64]) -> (c_int, Vec<f64>) {
         let u: Vec<u32> = unknowns.iter().map(|n| vr(n)).collect();
         let k: Vec<u32> = knowns.iter().map(|n| vr(n)).collect();
+        self.directional_vr(&u, &k, seed)
+    }
+
+    /// [`Instance3::directional`] by value references.
+    pub fn directional_vr(&self, u: &[u32], k: &[u32], seed: &[f64]) -> (c_int, Vec<f64>) {
         let mut out = vec![0.0; u.len()];
         // SAFETY: live instance, arrays of their lengths.
         let s = unsafe {
@@ -654,6 +686,11 @@ impl Instance3 {
     pub fn adjoint(&self, unknowns: &[&str], knowns: &[&str], seed: &[f64]) -> (c_int, Vec<f64>) {
         let u: Vec<u32> = unknowns.iter().map(|n| vr(n)).collect();
         let k: Vec<u32> = knowns.iter().map(|n| vr(n)).collect();
+        self.adjoint_vr(&u, &k, seed)
+    }
+
+    /// [`Instance3::adjoint`] by value references.
+    pub fn adjoint_vr(&self, u: &[u32], k: &[u32], seed: &[f64]) -> (c_int, Vec<f64>) {
         let mut out = vec![0.0; k.len()];
         // SAFETY: live instance, arrays of their lengths.
         let s = unsafe {

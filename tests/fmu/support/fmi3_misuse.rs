@@ -1,6 +1,9 @@
 //! The FMI 3.0 misuse catalogue: every fmi3 function in every state of both interfaces, NULL
-//! and foreign pointers, calls after an error, bad values and lengths. Each function returns
-//! the number of cases it ran; `tests/fmu/fmi3_misuse.rs` runs them one test per group and
+//! and foreign pointers, calls after an error, bad values and lengths. Each group function
+//! runs its cases on each FMU of [`Rig::all`] (the torque FMU, the current- and voltage-drive
+//! FMUs, and those two with the motor current as a fifth state: a current loop wc > 0, a
+//! motor inductance Lm > 0) and returns the number of cases it ran; its `_on` variant runs
+//! them on one FMU. `tests/fmu/fmi3_misuse.rs` runs them one test per group and
 //! `tests/fmu/valgrind.rs` under valgrind.
 //!
 //! A refused call must return fmi3Error, log an error that names the function, and leave the
@@ -11,6 +14,7 @@
 
 use super::fmi3::{Instance3, Kind, Options3, api3};
 use super::fmu::{ERROR, OK, vr};
+use super::misuse::{INPUT, Rig, per_rig};
 use std::ffi::{c_char, c_int, c_void};
 
 /// The states of the FMI 3.0 state machines this FMU has (Co-Simulation without event mode).
@@ -72,12 +76,42 @@ impl State {
     }
 }
 
-/// A new instance in `state` (at t = 0).
-pub fn reach(state: State) -> Instance3 {
+/// The fmi3 instantiation options of the FMU `rig` (its token and resources, logging on).
+pub fn options(rig: &Rig, kind: Kind) -> Options3 {
+    Options3 {
+        token: Some(rig.guid.clone()),
+        resource_path: rig.resource_path(),
+        n_states: rig.structure.n_states(),
+        ..Options3::new(kind)
+    }
+}
+
+/// The cases `group` ran on all the FMUs of [`Rig::all`].
+fn on_all(group: impl Fn(&Rig) -> usize) -> usize {
+    per_rig(group).iter().map(|(_, n)| n).sum()
+}
+
+/// A new instance of the FMU `rig`.
+pub fn instance(rig: &Rig, kind: Kind) -> Instance3 {
+    Instance3::with(options(rig, kind)).map_err(|l| l.messages()).expect("fmi3 instantiation")
+}
+
+/// A new instance of the FMU `rig` in `state` (at t = 0).
+pub fn reach(rig: &Rig, state: State) -> Instance3 {
     let kind = if state.is_cs() { Kind::CoSimulation } else { Kind::ModelExchange };
-    let inst = Instance3::new(kind);
+    let inst = instance(rig, kind);
     if state == CsStepFailed {
-        assert_eq!(inst.set_f64(&["tau"], &[1e300]), OK);
+        // An absurd input (through a drive whose limit is raised to pass it on): the
+        // integrator gives up.
+        let limit = match rig.kind {
+            furuta_model::DriveKind::Torque => None,
+            furuta_model::DriveKind::Current => Some("i_max"),
+            furuta_model::DriveKind::Voltage => Some("v_max"),
+        };
+        if let Some(limit) = limit {
+            assert_eq!(inst.set_f64_vr(&[rig.vr(limit)], &[1e300]), OK);
+        }
+        assert_eq!(inst.set_f64_vr(&[INPUT], &[1e300]), OK);
     }
     if state.instantiated() {
         return inst;
@@ -186,7 +220,12 @@ pub fn calls() -> Vec<Call> {
             allowed: State::get,
             leads_to: stays,
         },
-        Call { name: "fmi3SetFloat64", call: |i| i.set_f64(&["tau"], &[0.01]), allowed: State::set, leads_to: stays },
+        Call {
+            name: "fmi3SetFloat64",
+            call: |i| i.set_f64_vr(&[INPUT], &[0.01]),
+            allowed: State::set,
+            leads_to: stays,
+        },
         Call { name: "fmi3GetInt32", call: |i| i.get_i32(&["cpr0"]).0, allowed: State::get, leads_to: stays },
         Call {
             name: "fmi3SetInt32",
@@ -282,13 +321,13 @@ pub fn calls() -> Vec<Call> {
         Call { name: "fmi3SerializeFMUState", call: roundtrip, allowed: always, leads_to: stays },
         Call {
             name: "fmi3GetDirectionalDerivative",
-            call: |i| i.directional(&["energy"], &["omega1", "tau"], &[1.0, 1.0]).0,
+            call: |i| i.directional_vr(&[vr("energy")], &[vr("omega1"), INPUT], &[1.0, 1.0]).0,
             allowed: State::get,
             leads_to: stays,
         },
         Call {
             name: "fmi3GetAdjointDerivative",
-            call: |i| i.adjoint(&["energy"], &["omega1", "tau"], &[1.0]).0,
+            call: |i| i.adjoint_vr(&[vr("energy")], &[vr("omega1"), INPUT], &[1.0]).0,
             allowed: State::get,
             leads_to: stays,
         },
@@ -325,13 +364,13 @@ pub fn calls() -> Vec<Call> {
         },
         Call {
             name: "fmi3SetContinuousStates",
-            call: |i| i.set_states(&furuta_fmu_default_state()),
+            call: |i| i.set_states(&default_state(i.n_states)),
             allowed: |s| s == MeContinuousTime,
             leads_to: stays,
         },
         Call {
             name: "fmi3GetContinuousStateDerivatives",
-            call: |i| i.derivatives().0,
+            call: |i| i.derivatives_n().0,
             allowed: State::me_read,
             leads_to: stays,
         },
@@ -342,13 +381,13 @@ pub fn calls() -> Vec<Call> {
             allowed: State::me_read,
             leads_to: stays,
         },
-        Call { name: "fmi3GetContinuousStates", call: |i| i.states().0, allowed: State::me_read, leads_to: stays },
+        Call { name: "fmi3GetContinuousStates", call: |i| i.states_n().0, allowed: State::me_read, leads_to: stays },
         Call {
             name: "fmi3GetNominalsOfContinuousStates",
             call: |i| {
-                let mut x = [0.0; 4];
-                // SAFETY: live instance, 4 elements.
-                unsafe { (api3().get_nominals_of_continuous_states)(i.c, x.as_mut_ptr(), 4) }
+                let mut x = vec![0.0; i.n_states];
+                // SAFETY: live instance, n_states elements.
+                unsafe { (api3().get_nominals_of_continuous_states)(i.c, x.as_mut_ptr(), x.len()) }
             },
             allowed: |s| !s.is_cs(),
             leads_to: stays,
@@ -428,9 +467,12 @@ pub fn calls() -> Vec<Call> {
     ]
 }
 
-/// x = (θ0, θ̇0, θ1, θ̇1) of a fresh instance: hanging at rest.
-fn furuta_fmu_default_state() -> [f64; 4] {
-    [0.0, 0.0, std::f64::consts::PI, 0.0]
+/// The continuous states of a fresh instance with `n` states: (θ0, θ̇0, θ1, θ̇1) hanging at
+/// rest, and with n = 5 the motor current i at rest.
+fn default_state(n: usize) -> Vec<f64> {
+    let mut x = vec![0.0, 0.0, std::f64::consts::PI, 0.0];
+    x.resize(n, furuta_model::LOOP_INITIAL_CURRENT);
+    x
 }
 
 /// The calls whose acceptance tells the states apart (each is undone through an FMU state).
@@ -464,13 +506,18 @@ pub fn probe(inst: &Instance3, state: State, context: &str) {
     assert_eq!(inst.serialized(), before, "{context}: probing changed the state");
 }
 
+/// [`state_table_on`] on every FMU of [`Rig::all`]: (structure, cases) for each.
+pub fn state_table() -> usize {
+    on_all(state_table_on)
+}
+
 /// Every function in every state: fmi3OK and the next state where allowed, otherwise fmi3Error,
 /// a logged reason naming the function, and nothing changed.
-pub fn state_table() -> usize {
+pub fn state_table_on(rig: &Rig) -> usize {
     let mut cases = 0;
     for call in calls() {
         for state in STATES {
-            let inst = reach(state);
+            let inst = reach(rig, state);
             let before = inst.serialized();
             inst.log.clear();
             let s = (call.call)(&inst);
@@ -491,7 +538,7 @@ pub fn state_table() -> usize {
     }
     // fmi3FreeInstance in every state.
     for state in STATES {
-        drop(reach(state));
+        drop(reach(rig, state));
         cases += 1;
     }
     cases
@@ -511,7 +558,7 @@ fn error_provokers() -> Vec<NamedCall> {
             // SAFETY: live instance; the arrays hold one element, two are never read.
             unsafe { (api3().set_float64)(i.c, v.as_ptr(), 1, [0.0].as_ptr(), 2) }
         }),
-        ("NaN value", |i| i.set_f64(&["tau"], &[f64::NAN])),
+        ("NaN value", |i| i.set_f64_vr(&[INPUT], &[f64::NAN])),
         ("bad step", |i| i.do_step(-1.0, -1.0).status),
         ("unsupported function", |i| {
             // SAFETY: live instance.
@@ -520,13 +567,18 @@ fn error_provokers() -> Vec<NamedCall> {
     ]
 }
 
+/// [`after_error_on`] on every FMU of [`Rig::all`].
+pub fn after_error() -> usize {
+    on_all(after_error_on)
+}
+
 /// After an fmi3Error in each state: the state is as it was (byte for byte), the instance
 /// still answers as in that state, and after fmi3Reset a whole run works again.
-pub fn after_error() -> usize {
+pub fn after_error_on(rig: &Rig) -> usize {
     let mut cases = 0;
     for state in STATES {
         for (what, provoke) in error_provokers() {
-            let inst = reach(state);
+            let inst = reach(rig, state);
             let context = format!("{what} in {state:?}");
             let before = inst.serialized();
             assert_eq!(provoke(&inst), ERROR, "{context}");
@@ -543,7 +595,7 @@ pub fn after_error() -> usize {
             } else {
                 assert_eq!(inst.enter_continuous_time_mode(), OK, "{context}");
                 assert_eq!(inst.set_time(0.01), OK, "{context}");
-                assert_eq!(inst.derivatives().0, OK, "{context}");
+                assert_eq!(inst.derivatives_n().0, OK, "{context}");
             }
             cases += 1;
         }
@@ -556,17 +608,23 @@ fn foreign() -> Box<[u64; 256]> {
     Box::new([0x5a5a_5a5a_5a5a_5a5a; 256])
 }
 
+/// [`null_arguments_on`] on every FMU of [`Rig::all`].
+pub fn null_arguments() -> usize {
+    on_all(null_arguments_on)
+}
+
 /// Every function given a NULL or a foreign instance (fmi3Error, nothing touched), and NULL
 /// arrays with n > 0 or NULL out-pointers on a live instance (fmi3Error, logged); also FMU
 /// state handles that are not this library's.
-pub fn null_arguments() -> usize {
+pub fn null_arguments_on(rig: &Rig) -> usize {
     let a = api3();
+    let n = rig.structure.n_states();
     let mut cases = 0;
     let mut other = foreign();
     let foreign_ptr = other.as_mut_ptr().cast::<c_void>();
     // Every function that takes an instance, with valid other arguments.
     for c in [std::ptr::null_mut(), foreign_ptr] {
-        let fake = Instance3 { c, kind: Kind::CoSimulation, log: Box::default() };
+        let fake = Instance3 { c, kind: Kind::CoSimulation, log: Box::default(), n_states: n };
         for call in calls() {
             assert_eq!((call.call)(&fake), ERROR, "{} with instance {c:?}", call.name);
             cases += 1;
@@ -577,8 +635,8 @@ pub fn null_arguments() -> usize {
     }
     assert!(other.iter().all(|&w| w == 0x5a5a_5a5a_5a5a_5a5a), "a foreign buffer was written");
     // NULL arrays and out-pointers on live instances of both interfaces.
-    let cs = reach(CsStep);
-    let me = reach(MeContinuousTime);
+    let cs = reach(rig, CsStep);
+    let me = reach(rig, MeContinuousTime);
     let null_f64 = std::ptr::null_mut::<f64>();
     let null_b = std::ptr::null_mut::<bool>();
     let v = [vr("theta0")];
@@ -644,10 +702,10 @@ pub fn null_arguments() -> usize {
         case!("fmi3DoStep", &cs, (a.do_step)(cs.c, 0.0, 1e-3, false, &mut b1, &mut b2, &mut b3, null_f64));
         case!("fmi3SetDebugLogging", &cs, (a.set_debug_logging)(cs.c, true, 1, [std::ptr::null::<c_char>()].as_ptr()),);
         case!("fmi3SetDebugLogging", &cs, (a.set_debug_logging)(cs.c, true, 2, std::ptr::null()));
-        case!("fmi3SetContinuousStates", &me, (a.set_continuous_states)(me.c, std::ptr::null(), 4));
-        case!("fmi3GetContinuousStates", &me, (a.get_continuous_states)(me.c, null_f64, 4));
-        case!("fmi3GetContinuousStateDerivatives", &me, (a.get_continuous_state_derivatives)(me.c, null_f64, 4));
-        case!("fmi3GetNominalsOfContinuousStates", &me, (a.get_nominals_of_continuous_states)(me.c, null_f64, 4));
+        case!("fmi3SetContinuousStates", &me, (a.set_continuous_states)(me.c, std::ptr::null(), n));
+        case!("fmi3GetContinuousStates", &me, (a.get_continuous_states)(me.c, null_f64, n));
+        case!("fmi3GetContinuousStateDerivatives", &me, (a.get_continuous_state_derivatives)(me.c, null_f64, n));
+        case!("fmi3GetNominalsOfContinuousStates", &me, (a.get_nominals_of_continuous_states)(me.c, null_f64, n));
         case!("fmi3GetEventIndicators", &me, (a.get_event_indicators)(me.c, null_f64, 1));
         case!("fmi3GetNumberOfContinuousStates", &me, (a.get_number_of_continuous_states)(me.c, std::ptr::null_mut()));
         case!("fmi3GetNumberOfEventIndicators", &me, (a.get_number_of_event_indicators)(me.c, std::ptr::null_mut()));
@@ -656,7 +714,7 @@ pub fn null_arguments() -> usize {
     }
     cases += checked;
     // fmi3UpdateDiscreteStates with each of its six out-pointers NULL in turn.
-    let ev = reach(MeEvent);
+    let ev = reach(rig, MeEvent);
     for k in 0..6 {
         let p = |j: usize, b: &mut bool| if j == k { null_b } else { b as *mut bool };
         // SAFETY: live instance; every out-pointer valid but the NULL one refused.
@@ -680,91 +738,150 @@ pub fn null_arguments() -> usize {
     cases
 }
 
-/// Values and lengths the FMU refuses, each with fmi3Error, a logged reason and nothing changed.
+/// [`bad_values_on`] on every FMU of [`Rig::all`].
 pub fn bad_values() -> usize {
-    type Bad = (&'static str, State, fn(&Instance3) -> c_int);
-    let cases: Vec<Bad> = vec![
-        ("fmi3SetFloat64", CsStep, |i| i.set_f64(&["tau"], &[f64::INFINITY])),
-        ("fmi3SetFloat64", CsInstantiated, |i| i.set_f64(&["m1"], &[-1.0])),
-        ("fmi3SetFloat64", CsInstantiated, |i| i.set_f64(&["b0", "l1"], &[1e-4, 0.0])),
-        ("fmi3SetFloat64", CsStep, |i| i.set_f64(&["theta0"], &[1.0])),
-        ("fmi3SetFloat64", CsStep, |i| i.set_f64(&["energy"], &[1.0])),
-        ("fmi3SetInt32", CsInstantiated, |i| i.set_i32(&["cpr0"], &[-5])),
-        ("fmi3EnterInitializationMode", CsInstantiated, |i| i.enter_init(Some(0.0), 0.0, None)),
-        ("fmi3EnterInitializationMode", CsInstantiated, |i| i.enter_init(Some(2.0), 0.0, None)),
-        ("fmi3EnterInitializationMode", MeInstantiated, |i| i.enter_init(None, f64::NAN, None)),
-        ("fmi3EnterInitializationMode", MeInstantiated, |i| i.enter_init(None, 1.0, Some(0.5))),
-        ("fmi3DoStep", CsStep, |i| i.do_step(0.0, 0.0).status),
-        ("fmi3DoStep", CsStep, |i| i.do_step(0.0, f64::NAN).status),
-        ("fmi3DoStep", CsStep, |i| i.do_step(0.5, 1e-3).status),
-        ("fmi3DoStep", CsStep, |i| i.do_step(f64::INFINITY, 1e-3).status),
-        ("fmi3SetTime", MeContinuousTime, |i| i.set_time(f64::NAN)),
-        ("fmi3SetContinuousStates", MeContinuousTime, |i| i.set_states(&[0.0, f64::NAN, 0.0, 0.0])),
-        ("fmi3SetContinuousStates", MeContinuousTime, |i| i.set_states(&[0.0; 3])),
-        ("fmi3SetContinuousStates", MeContinuousTime, |i| i.set_states(&[0.0; 5])),
-        ("fmi3GetContinuousStates", MeContinuousTime, |i| {
-            let mut x = [0.0; 5];
-            // SAFETY: live instance, 5 elements.
-            unsafe { (api3().get_continuous_states)(i.c, x.as_mut_ptr(), 5) }
+    on_all(bad_values_on)
+}
+
+/// The drive parameter that makes the motor current a state of the FMU `rig` (wc for the
+/// current loop, Lm for the motor with inductance; > 0 there).
+fn state_parameter(rig: &Rig) -> &'static str {
+    if rig.kind == furuta_model::DriveKind::Current { "wc" } else { "Lm" }
+}
+
+/// Values and lengths the FMU refuses, each with fmi3Error, a logged reason and nothing
+/// changed; on an FMU with the motor current as a state also the refusals of its current and
+/// of the parameter that makes it a state; on every FMU the serialized states of the others.
+pub fn bad_values_on(rig: &Rig) -> usize {
+    type Bad = (&'static str, State, fn(&Rig, &Instance3) -> c_int);
+    let mut cases: Vec<Bad> = vec![
+        ("fmi3SetFloat64", CsStep, |_, i| i.set_f64_vr(&[INPUT], &[f64::INFINITY])),
+        ("fmi3SetFloat64", CsInstantiated, |_, i| i.set_f64(&["m1"], &[-1.0])),
+        ("fmi3SetFloat64", CsInstantiated, |_, i| i.set_f64(&["b0", "l1"], &[1e-4, 0.0])),
+        ("fmi3SetFloat64", CsStep, |_, i| i.set_f64(&["theta0"], &[1.0])),
+        ("fmi3SetFloat64", CsStep, |_, i| i.set_f64(&["energy"], &[1.0])),
+        ("fmi3SetInt32", CsInstantiated, |_, i| i.set_i32(&["cpr0"], &[-5])),
+        ("fmi3EnterInitializationMode", CsInstantiated, |_, i| i.enter_init(Some(0.0), 0.0, None)),
+        ("fmi3EnterInitializationMode", CsInstantiated, |_, i| i.enter_init(Some(2.0), 0.0, None)),
+        ("fmi3EnterInitializationMode", MeInstantiated, |_, i| i.enter_init(None, f64::NAN, None)),
+        ("fmi3EnterInitializationMode", MeInstantiated, |_, i| i.enter_init(None, 1.0, Some(0.5))),
+        ("fmi3DoStep", CsStep, |_, i| i.do_step(0.0, 0.0).status),
+        ("fmi3DoStep", CsStep, |_, i| i.do_step(0.0, f64::NAN).status),
+        ("fmi3DoStep", CsStep, |_, i| i.do_step(0.5, 1e-3).status),
+        ("fmi3DoStep", CsStep, |_, i| i.do_step(f64::INFINITY, 1e-3).status),
+        ("fmi3SetTime", MeContinuousTime, |_, i| i.set_time(f64::NAN)),
+        ("fmi3SetContinuousStates", MeContinuousTime, |_, i| {
+            let mut x = default_state(i.n_states);
+            x[1] = f64::NAN;
+            i.set_states(&x)
         }),
-        ("fmi3GetEventIndicators", MeContinuousTime, |i| {
+        ("fmi3SetContinuousStates", MeContinuousTime, |_, i| i.set_states(&vec![0.0; i.n_states - 1])),
+        ("fmi3SetContinuousStates", MeContinuousTime, |_, i| i.set_states(&vec![0.0; i.n_states + 1])),
+        ("fmi3GetContinuousStates", MeContinuousTime, |_, i| {
+            let mut x = vec![0.0; i.n_states + 1];
+            // SAFETY: live instance, n_states + 1 elements.
+            unsafe { (api3().get_continuous_states)(i.c, x.as_mut_ptr(), x.len()) }
+        }),
+        ("fmi3GetEventIndicators", MeContinuousTime, |_, i| {
             let mut z = [0.0; 1];
             // SAFETY: live instance, 1 element.
             unsafe { (api3().get_event_indicators)(i.c, z.as_mut_ptr(), 1) }
         }),
-        ("fmi3GetFloat64", CsStep, |i| {
+        ("fmi3GetFloat64", CsStep, |_, i| {
             let v = [vr("theta0"), vr("theta1")];
             let mut out = [0.0; 2];
             // SAFETY: live instance; two elements each, one given as nValues.
             unsafe { (api3().get_float64)(i.c, v.as_ptr(), 2, out.as_mut_ptr(), 1) }
         }),
-        ("fmi3GetInt32", CsStep, |i| {
+        ("fmi3GetInt32", CsStep, |_, i| {
             let v = [vr("theta0")];
             let mut out = [0];
             // SAFETY: live instance, one element.
             unsafe { (api3().get_int32)(i.c, v.as_ptr(), 1, out.as_mut_ptr(), 1) }
         }),
-        ("fmi3GetDirectionalDerivative", CsStep, |i| i.directional(&["energy"], &["omega1"], &[f64::NAN]).0),
-        ("fmi3GetAdjointDerivative", CsStep, |i| i.adjoint(&["energy"], &["omega1"], &[f64::INFINITY]).0),
-        ("fmi3GetDirectionalDerivative", CsStep, |i| i.directional(&["tau"], &["omega1"], &[1.0]).0),
-        ("fmi3DeserializeFMUState", CsStep, |i| i.restore(&[0u8; 64])),
-        ("fmi3DeserializeFMUState", CsStep, |i| {
+        ("fmi3GetDirectionalDerivative", CsStep, |_, i| i.directional(&["energy"], &["omega1"], &[f64::NAN]).0),
+        ("fmi3GetAdjointDerivative", CsStep, |_, i| i.adjoint(&["energy"], &["omega1"], &[f64::INFINITY]).0),
+        ("fmi3GetDirectionalDerivative", CsStep, |_, i| i.directional_vr(&[INPUT], &[vr("omega1")], &[1.0]).0),
+        ("fmi3DeserializeFMUState", CsStep, |_, i| i.restore(&[0u8; 64])),
+        ("fmi3DeserializeFMUState", CsStep, |_, i| {
             let mut b = i.serialized();
             b.truncate(b.len() - 1);
             i.restore(&b)
         }),
     ];
-    let n = cases.len();
+    if rig.structure.current_state {
+        let five: Vec<Bad> = vec![
+            ("fmi3SetFloat64", CsInstantiated, |r, i| i.set_f64_vr(&[r.vr(state_parameter(r))], &[0.0])),
+            ("fmi3SetFloat64", MeInstantiated, |r, i| i.set_f64_vr(&[r.vr(state_parameter(r))], &[0.0])),
+            ("fmi3SetFloat64", CsInstantiated, |r, i| i.set_f64_vr(&[r.vr(state_parameter(r))], &[-1.0])),
+            ("fmi3SetFloat64", CsInstantiated, |r, i| i.set_f64_vr(&[r.vr(state_parameter(r))], &[f64::NAN])),
+            ("fmi3SetFloat64", CsStep, |r, i| i.set_f64_vr(&[r.vr(state_parameter(r))], &[0.0])),
+            ("fmi3SetFloat64", CsInstantiated, |r, i| i.set_f64_vr(&[r.vr("current")], &[f64::NAN])),
+            ("fmi3SetFloat64", CsStep, |r, i| i.set_f64_vr(&[r.vr("current")], &[0.5])),
+            ("fmi3SetFloat64", MeContinuousTime, |r, i| i.set_f64_vr(&[r.vr("current")], &[0.5])),
+            ("fmi3SetFloat64", CsStep, |r, i| i.set_f64_vr(&[r.vr("der(current)")], &[1.0])),
+            ("fmi3SetContinuousStates", MeContinuousTime, |_, i| {
+                let mut x = default_state(i.n_states);
+                x[furuta_model::CURRENT] = f64::INFINITY;
+                i.set_states(&x)
+            }),
+            ("fmi3GetDirectionalDerivative", CsStep, |r, i| {
+                i.directional_vr(&[r.vr("der(current)")], &[r.vr("current")], &[f64::NAN]).0
+            }),
+        ];
+        cases.extend(five);
+    }
+    let mut n = cases.len();
     for (name, state, call) in cases {
-        let inst = reach(state);
+        let inst = reach(rig, state);
         let before = inst.serialized();
-        let s = call(&inst);
+        let s = call(rig, &inst);
         super::fmi3::assert_logged_error(&inst, s, name);
         assert_eq!(inst.serialized(), before, "{name} in {state:?}");
+    }
+    // The serialized states of every other FMU of this library (another drive, or the motor
+    // current a state in one and not in the other): refused, naming what they are.
+    let inst = reach(rig, CsStep);
+    let before = inst.serialized();
+    for other in Rig::all().iter().filter(|o| o.structure != rig.structure) {
+        let bytes = reach(other, CsStep).serialized();
+        super::fmi3::assert_logged_error(&inst, inst.restore(&bytes), "fmi3DeserializeFMUState");
+        assert_eq!(inst.serialized(), before, "the {} FMU's state in the {} FMU", other.structure, rig.structure);
+        n += 1;
     }
     n
 }
 
 /// fmi3InstantiateCoSimulation / ModelExchange with each argument wrong (NULL, empty, another
-/// token, a token of another drive, eventModeUsed, a resource path with a bad parameter file):
-/// NULL and a logged reason; and fmi3InstantiateScheduledExecution, never provided.
+/// token, the token of another FMU of this library, eventModeUsed, a resource path with a bad
+/// parameter file): NULL and a logged reason; [`instantiate_arguments_on`] on every FMU of
+/// [`Rig::all`].
 pub fn instantiate_arguments() -> usize {
+    on_all(instantiate_arguments_on)
+}
+
+/// [`instantiate_arguments`] on the FMU `rig`: its token and resources with one argument wrong;
+/// the token of every other FMU of this library with these resources; without resources the
+/// torque FMU is Table I's and every other FMU's token is refused.
+pub fn instantiate_arguments_on(rig: &Rig) -> usize {
     let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join(furuta_fmu::PARAMETER_FILE), "m1 = -1\n").unwrap();
+    std::fs::write(dir.path().join(furuta_fmu::PARAMETER_FILE), format!("{}m1 = -1\n", rig.toml)).unwrap();
     let bad_dir = format!("{}/", dir.path().display());
     let mut cases = 0;
     for kind in [Kind::CoSimulation, Kind::ModelExchange] {
-        let base = || Options3::new(kind);
-        let wrong: Vec<Options3> = vec![
+        let base = || options(rig, kind);
+        let mut wrong: Vec<Options3> = vec![
             Options3 { name: None, ..base() },
             Options3 { name: Some(String::new()), ..base() },
             Options3 { token: None, ..base() },
             Options3 { token: Some(String::new()), ..base() },
-            Options3 { token: Some(furuta_fmu::guid().to_uppercase()), ..base() },
-            Options3 { token: Some(furuta_fmu::guid_of(furuta_model::DriveKind::Current)), ..base() },
+            Options3 { token: Some(rig.guid.to_uppercase()), ..base() },
             Options3 { resource_path: Some(bad_dir.clone()), ..base() },
             Options3 { event_mode_used: kind == Kind::CoSimulation, token: None, ..base() },
         ];
+        for other in Rig::all().iter().filter(|o| o.structure != rig.structure) {
+            wrong.push(Options3 { token: Some(other.guid.clone()), ..base() });
+        }
         for o in wrong {
             let log = Instance3::with(o).err().expect("refused");
             let m = log.last();
@@ -774,11 +891,18 @@ pub fn instantiate_arguments() -> usize {
         }
         // Without a logger the refusal is silent, and nothing crashes.
         assert!(Instance3::with(Options3 { with_logger: false, token: None, ..base() }).is_err());
-        // A missing or empty resource path and an unreadable URI-like one give Table I.
+        // A missing or empty resource path and an unreadable URI-like one: Table I for the
+        // torque FMU; the token of an FMU packed with a drive names parameters not found there.
         for path in [None, Some(String::new()), Some("file:///nonexistent/".to_string())] {
-            let inst = Instance3::with(Options3 { resource_path: path, ..base() }).unwrap();
-            assert_eq!(inst.enter_init(None, 0.0, None), OK);
-            assert_eq!(inst.f64s(&["m1"]), [furuta_model::table1().m1]);
+            let made = Instance3::with(Options3 { resource_path: path.clone(), ..base() });
+            if rig.toml.is_empty() {
+                let inst = made.map_err(|l| l.messages()).unwrap();
+                assert_eq!(inst.enter_init(None, 0.0, None), OK);
+                assert_eq!(inst.f64s(&["m1"]), [furuta_model::table1().m1]);
+            } else {
+                let log = made.err().unwrap_or_else(|| panic!("the {} FMU without its resources {path:?}", rig.structure));
+                assert!(log.last().text.starts_with("fmi3Instantiate"), "{:?}", log.last());
+            }
             cases += 1;
         }
         cases += 1;
@@ -786,15 +910,19 @@ pub fn instantiate_arguments() -> usize {
     cases
 }
 
-/// Instances created and freed `cycles` times in both interfaces, each stepped or evaluated once.
+/// Instances created and freed `cycles` times in both interfaces, each stepped or evaluated
+/// once, taking the FMUs of [`Rig::all`] in turn.
 pub fn instantiate_free_cycles(cycles: usize) {
+    let rigs = Rig::all();
     for k in 0..cycles {
         let kind = if k % 2 == 0 { Kind::CoSimulation } else { Kind::ModelExchange };
-        let inst = Instance3::initialized(kind, None);
+        let inst = instance(&rigs[(k / 2) % rigs.len()], kind);
+        assert_eq!(inst.enter_init(None, 0.0, None), OK);
+        assert_eq!(inst.exit_init(), OK);
         if kind == Kind::CoSimulation {
             assert_eq!(inst.do_step(0.0, 1e-3).status, OK);
         } else {
-            assert_eq!(inst.derivatives().0, OK);
+            assert_eq!(inst.derivatives_n().0, OK);
         }
     }
 }

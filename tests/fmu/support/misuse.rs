@@ -93,6 +93,12 @@ impl Rig {
         ]
     }
 
+    /// The folder with this FMU's parameters.toml as a plain path (FMI 3.0's resourcePath),
+    /// if it has one.
+    pub fn resource_path(&self) -> Option<String> {
+        self._dir.as_ref().map(|d| format!("{}/", d.path().display()))
+    }
+
     /// The instantiation options of this FMU (Co-Simulation, logging on).
     pub fn options(&self) -> InstantiateOptions<'static> {
         InstantiateOptions { resource_location: self.uri.clone(), guid: self.guid.clone(), ..Default::default() }
