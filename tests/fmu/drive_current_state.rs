@@ -512,6 +512,19 @@ fn the_motor_current_is_a_state_to_set_before_initialization_and_wc_or_lm_stay_p
 }
 
 #[test]
+fn the_initialization_note_shows_all_five_states() {
+    let (_dir, uri, guid, file) = resources(&qube(1.16e-3));
+    let inst = Instance::with(InstantiateOptions { resource_location: Some(uri), guid, ..Default::default() }).unwrap();
+    assert_eq!(inst.set_real_vr(&[vr(&file.drive, "current")], &[0.375]), OK);
+    assert_eq!(inst.setup(None, 0.0, None), OK);
+    assert_eq!(inst.enter_init(), OK);
+    assert_eq!(inst.exit_init(), OK);
+    let note = inst.log.last().text;
+    assert!(note.starts_with("initialized at t = 0 s"), "{note}");
+    assert!(note.contains(", 0.375]") && note.contains("current"), "the motor current is missing: {note}");
+}
+
+#[test]
 fn guids_differ_from_the_four_state_fmus_of_the_same_drive() {
     let (_d, uri, guid, _) = resources(&qube(1.16e-3));
     let quasi = furuta_fmu::guid_of(DriveKind::Voltage);

@@ -277,7 +277,13 @@ impl Instance {
             Interface::CoSimulation => Mode::StepComplete,
             Interface::ModelExchange => Mode::EventMode,
         };
-        self.note(&format!("initialized at t = {} s, x = {:?}", self.core.time, self.core.x));
+        if self.core.structure().current_state {
+            let x = self.core.state_with_current();
+            let t = self.core.time;
+            self.note(&format!("initialized at t = {t} s, x = {x:?} (theta0, omega0, theta1, omega1, current)"));
+        } else {
+            self.note(&format!("initialized at t = {} s, x = {:?}", self.core.time, self.core.x));
+        }
         Ok(())
     }
 
