@@ -509,6 +509,15 @@ fn the_motor_current_is_a_state_to_set_before_initialization_and_wc_or_lm_stay_p
     assert_eq!(q.set_real_vr(&[vr(&file.drive, "Lm")], &[0.0]), ERROR);
     assert_eq!(q.set_real_vr(&[vr(&file.drive, "Lm")], &[-1e-3]), ERROR);
     assert_eq!(q.set_real_vr(&[vr(&file.drive, "Lm")], &[2e-3]), OK);
+    // A negative wc or Lm is told the range of this FMU (> 0), not that of the others (>= 0).
+    for (inst, name) in [(&q, "Lm"), (&inst, "wc")] {
+        let d = if name == "Lm" { &file.drive } else { &drive };
+        assert_eq!(inst.set_real_vr(&[vr(d, name)], &[-1.0]), ERROR);
+        let text = inst.log.last().text;
+        assert!(text.contains(name) && text.contains("must be > 0 in this FMU"), "{text}");
+    }
+    assert_eq!(q.set_real_vr(&[vr(&file.drive, "km")], &[-1.0]), ERROR);
+    assert!(!q.log.last().text.contains("motor current is a state"), "{:?}", q.log.last());
 }
 
 #[test]

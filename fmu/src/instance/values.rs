@@ -5,7 +5,7 @@ use super::Instance;
 use super::core_state::Mode;
 use crate::error::FmiError;
 use crate::variables::{self, Causality, Initial, Slot, Structure, VarType, Variability, Variable};
-use furuta_model::{energy, state};
+use furuta_model::{DriveParameterId, energy, state};
 
 impl Instance {
     /// fmi2GetReal.
@@ -133,6 +133,16 @@ impl Instance {
                 Slot::Current if structure.current_state => next.current = value,
                 Slot::DriveParameter(id) => {
                     next.drive.parameters[id] = value;
+                    // wc or Lm at or below 0 would take the current out of the FMU's states:
+                    // say so before the range (>= 0) of the four-state FMUs is checked.
+                    let makes_state = matches!(id, DriveParameterId::Wc | DriveParameterId::Lm);
+                    if structure.current_state && makes_state && value <= 0.0 {
+                        return Err(FmiError::InvalidSetting {
+                            name: v.name,
+                            value,
+                            reason: "must be > 0 in this FMU, whose motor current is a state",
+                        });
+                    }
                     next.drive.validate_with_current()?;
                     if next.structure() != structure {
                         // wc or Lm set to 0 would take the current out of the FMU's states.
