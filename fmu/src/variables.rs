@@ -528,10 +528,16 @@ const fn drive_input(vr: u32, kind: DriveKind) -> Variable {
 }
 
 /// The variable of drive parameter `id`. Those that may be 0 (wc, Lm) are > 0 in an FMU
-/// where they make the current a state, the only FMU that has them as variables.
+/// where they make the current a state, the only FMU that has them as variables: their
+/// descriptions say so instead of the parameter file's meaning of 0.
 const fn drive_param(vr: u32, id: DriveParameterId) -> Variable {
     let p = &DRIVE_PARAMETERS[id as usize];
     let makes_state = matches!(id, DriveParameterId::Wc | DriveParameterId::Lm);
+    let description = match id {
+        DriveParameterId::Wc => "Current-loop bandwidth (> 0: the motor current is a state of this FMU)",
+        DriveParameterId::Lm => "Motor winding inductance (> 0: the motor current is a state of this FMU)",
+        _ => p.description,
+    };
     Variable {
         name: p.name,
         value_reference: vr,
@@ -542,7 +548,7 @@ const fn drive_param(vr: u32, id: DriveParameterId) -> Variable {
         unit: Some(p.unit),
         min: Some(0.0),
         min_exclusive: !p.min_inclusive || makes_state,
-        description: p.description,
+        description,
         slot: Slot::DriveParameter(id),
     }
 }
@@ -893,6 +899,15 @@ mod tests {
         assert_eq!(VARIABLES[0].start(&d), None);
         let cpr = |name| VARIABLES.iter().find(|v| v.name == name).unwrap().start(&d);
         assert_eq!((cpr("cpr0"), cpr("cpr1")), (Some(StartValue::Integer(500)), Some(StartValue::Integer(2048))));
+    }
+
+    #[test]
+    fn the_parameters_that_make_the_current_a_state_say_they_are_positive() {
+        for (s, name) in [(CURRENT_LOOP, "wc"), (VOLTAGE_INDUCTANCE, "Lm")] {
+            let v = variables_for(s).iter().find(|v| v.name == name).unwrap();
+            assert!(v.min_exclusive && v.min == Some(0.0), "{name}");
+            assert!(v.description.contains("> 0") && !v.description.contains("(0:"), "{name}: {}", v.description);
+        }
     }
 
     #[test]

@@ -61,6 +61,10 @@ def test_five_state_fmus_validate_without_problems(qube_fmu, loop_fmu):
         assert (v["der(current)"].unit,) == ("A/s",)
     v = {sv.name: sv for sv in read_model_description(qube_fmu).modelVariables}
     assert float(v["Lm"].start) == 1.16e-3 and v["Lm"].unit == "H"
+    # Lm must be > 0 in this FMU: its description does not offer 0 (the quasi-static motor).
+    assert "> 0" in v["Lm"].description and "quasi-static" not in v["Lm"].description
+    w = {sv.name: sv for sv in read_model_description(loop_fmu).modelVariables}
+    assert "> 0" in w["wc"].description and "ideal" not in w["wc"].description
     assert (float(v["km"].start), float(v["Rm"].start), float(v["v_max"].start)) == (0.042, 8.4, 10.0)
 
 
