@@ -37,28 +37,27 @@
 //! i_{k+1} = a·i_k + (1 − a)·u_c,k with a = e^{−wc·h}. The derivatives with respect to wc and
 //! km come from the dual numbers like every other parameter's.
 //!
-//! The FMU's state has no motor current and the FMU refuses wc > 0 ([`Drive::validate`]);
-//! [`Drive::validate_with_loop`] is the check of the commands that carry the current.
+//! The FMU carries the loop's current as a fifth state instead (an FMU whose drive has
+//! wc > 0 has the states θ0, θ̇0, θ1, θ̇1, i; its Co-Simulation steps with the same closed
+//! form). [`Drive::validate_with_loop`] is the check of the paths that carry the current
+//! from one sample to the next, [`Drive::validate_with_current`] that of the five-state paths
+//! (the FMU's among them), and [`Drive::validate`] that of a path whose state has no motor
+//! current at all (it refuses wc > 0 and Lm > 0).
 //!
-//! # The motor with inductance (Lm > 0, in the model only, so far)
+//! # The motor with inductance (Lm > 0)
 //!
 //! A motor with inductance (Lm > 0: Lm di/dt = clamp(v, ±v_max) − Rm·i − km·θ̇0) couples the
 //! current to θ̇0: it is a real fifth state. The model has it on a state of its own,
 //! [`StateWithCurrent`] = (θ0, θ̇0, θ1, θ̇1, i), in [`derivative_with_current`] and
 //! [`simulate_with_current`](crate::simulate_with_current) (which also take the current loop
-//! as an integrated state, an independent check of the closed form); nothing else uses that
-//! state yet, so parameter files refuse Lm > 0.
-//!
-//! Wiring it further is a matter of the state dimension: [`N_STATES`](crate::N_STATES) = 4 is
-//! a compile-time constant, and the FMU (its state serialisation, Model Exchange states and
-//! derivatives, variable table), the identifier (dual-number directions
-//! `N_PARAMETERS + N_STATES`, shooting segments' initial states, Cramér–Rao bounds) and the
-//! command line hold states as `[T; N_STATES]` arrays.
-//! The design intended for it: the state type becomes const-generic, `State<T, const N>`, with
-//! the dynamics written for `N = 4` (no current) and `N = 5` (current as the last component,
-//! `CURRENT = 4`), chosen once per run by the drive. The integrators are already generic over
-//! N ([`rk4_step`](crate::rk4_step)); the torque FMU keeps its 4 states and its serialisation
-//! version; a dynamic-drive FMU is a second instantiation with 5.
+//! as an integrated state, an independent check of the closed form). The FMU uses it: a
+//! parameter file with Lm > 0 or wc > 0 read by
+//! [`ParameterFile::fmu_from_toml_str`](crate::ParameterFile::fmu_from_toml_str) exports an
+//! FMU with the motor current `current` \[A\] as its fifth continuous state and `der(current)`
+//! \[A/s\] as its derivative (FMI 2.0 and 3.0, Co-Simulation and Model Exchange), in which wc
+//! or Lm must stay > 0. The mechanical model itself keeps its four states
+//! ([`N_STATES`](crate::N_STATES) = 4): the fifth is appended at [`CURRENT`] = 4 by the
+//! paths that need it.
 
 use crate::dynamics::state_derivative;
 use crate::params::Parameters;
@@ -375,8 +374,9 @@ impl Drive {
     }
 
     /// Checks the parameters the drive uses against their ranges, and that the drive's current
-    /// is a function of the input and the state (wc = 0 and Lm = 0): the check of the paths that
-    /// carry no motor current from one sample to the next (the FMU).
+    /// is a function of the input and the state (wc = 0 and Lm = 0): the check of a path whose
+    /// state has no motor current and that carries none from one sample to the next (the
+    /// FMU, whose state takes the current, checks [`Drive::validate_with_current`]).
     ///
     /// # Errors
     /// [`ModelError::InvalidParameter`] naming the first parameter that is out of range or

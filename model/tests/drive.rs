@@ -359,13 +359,19 @@ fn the_loop_current_has_exact_derivatives_in_wc_and_its_rk4_step_converges() {
 }
 
 #[test]
-fn a_parameter_file_takes_a_current_loop_of_finite_bandwidth_and_the_fmu_path_refuses_it() {
-    let f = ParameterFile::from_toml_str("drive = \"current\"\nkm = 0.05\ni_max = 2\nwc = 200\n").unwrap();
+fn a_current_loop_of_finite_bandwidth_is_the_fmu_current_state_and_a_stateless_check_refuses_it() {
+    let text = "drive = \"current\"\nkm = 0.05\ni_max = 2\nwc = 200\n";
+    let f = ParameterFile::from_toml_str(text).unwrap();
     assert_eq!(f.drive.parameters.wc, 200.0);
     f.drive.validate_with_loop().unwrap();
+    // The FMU's reading of the file: the loop's current is a state there.
+    let fmu = ParameterFile::fmu_from_toml_str(text).unwrap();
+    assert!(fmu.drive.has_current_state() && fmu.drive.has_current_loop());
+    fmu.drive.validate_with_current().unwrap();
+    // The check of a path whose state has no motor current refuses it, naming wc.
     let e = f.drive.validate().unwrap_err();
     assert!(matches!(e, ModelError::InvalidParameter { name: "wc", .. }), "{e:?}");
-    assert!(e.to_string().contains("FMU"), "{e}");
+    assert!(e.to_string().contains("no motor current"), "{e}");
     let e = ParameterFile::from_toml_str("drive = \"current\"\nkm = 0.05\nwc = -1\n").unwrap_err();
     assert!(matches!(e, ModelError::ParameterFile { line: 3, .. }), "{e:?}");
 }
