@@ -107,3 +107,82 @@ def agree(path, which, name, amplitude):
             worst[s] = max(worst.get(s, 0.0), abs(a[s] - b[s]))
     print(f"{which}: CS vs CVode, max |difference| at 0.1-3 s:", worst)
     assert max(worst.values()) <= 1e-6, worst
+
+
+def qube_rhs(y, v):
+    """The five-state QUBE (qube-servo-2-inductance.toml, no friction) written out here from the
+    paper's eqs. (10)-(11) and Lm di/dt = clamp(v, +-v_max) - Rm i - km dtheta0/dt, independently
+    of the FMU's code: the derivative of (theta0, omega0, theta1, omega1, i)."""
+    I0, L0, m1, l1, J1, g = 2.3339166666666672e-4, 0.085, 0.024, 0.0645, 3.3282e-5, 9.81
+    km, Rm, Lm, v_max = 0.042, 8.4, 1.16e-3, 10.0
+    _, w0, th1, w1, i = y
+    s, c = np.sin(th1), np.cos(th1)
+    M = np.array([[I0 + m1 * L0**2 + m1 * l1**2 * s * s, m1 * L0 * l1 * c], [m1 * L0 * l1 * c, J1 + m1 * l1**2]])
+    rhs = np.array([km * i - 2 * m1 * l1**2 * s * c * w1 * w0 + m1 * L0 * l1 * s * w1**2,
+                    m1 * l1**2 * s * c * w0**2 + m1 * g * l1 * s])
+    a0, a1 = np.linalg.solve(M, rhs)
+    return [w0, a0, w1, a1, (min(max(v, -v_max), v_max) - Rm * i - km * w0) / Lm]
+
+
+# A voltage that changes at multiples of 0.1 s only, beyond the +-10 V limit on [0.5, 0.6).
+VOLTAGE_STEPS = [(0.0, 8.0), (0.2, -6.0), (0.5, 12.0), (0.6, 0.0)]
+
+
+def voltage_at(t):
+    return [v for (t0, v) in VOLTAGE_STEPS if t0 <= t + 1e-12][-1]
+
+
+TIMES = [0.5, 1.0, 2.0, 3.0]
+
+
+@pytest.fixture(scope="module")
+def qube_reference():
+    """scipy's DOP853 (rtol 1e-13) of `qube_rhs` under VOLTAGE_STEPS from hanging at rest: the
+    five states at each of TIMES."""
+    from scipy.integrate import solve_ivp
+    ref, y = {}, [0.0, 0.0, np.pi, 0.0, 0.0]
+    edges = [t for t, _ in VOLTAGE_STEPS] + [3.0]
+    for a, b, (_, v) in zip(edges[:-1], edges[1:], VOLTAGE_STEPS):
+        r = solve_ivp(lambda t, y: qube_rhs(y, v), (a, b), y, method="DOP853", rtol=1e-13, atol=1e-14,
+                      dense_output=True)
+        ref.update({t: r.sol(t) for t in TIMES if a < t <= b})
+        y = r.y[:, -1]
+    return ref
+
+
+@pytest.mark.parametrize("h", [1e-4, 1e-3, 1e-2, 0.1])
+def test_co_simulation_of_the_stiff_qube_motor_is_exact_at_every_communication_step(qube_fmu, qube_reference, h):
+    """fmi2DoStep / fmi3DoStep of the QUBE with Lm/Rm = 0.138 ms, communication steps of 0.1 ms to
+    0.1 s, against scipy's DOP853 (rtol 1e-13) of the model written out above: the step size does
+    not limit the accuracy (the FMU's error-controlled integrator subdivides)."""
+    from fmpy import extract
+    from fmpy.fmi2 import FMU2Slave
+    from fmpy.fmi3 import FMU3Slave
+    times, ref = TIMES, qube_reference
+    md = read_model_description(qube_fmu)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    three = md.fmiVersion.startswith("3")
+    slave = (FMU3Slave if three else FMU2Slave)(guid=md.guid, unzipDirectory=extract(qube_fmu),
+                                                 modelIdentifier=md.coSimulation.modelIdentifier, instanceName="q")
+    slave.instantiate()
+    if three:
+        slave.enterInitializationMode(startTime=0.0)
+    else:
+        slave.setupExperiment(startTime=0.0)
+        slave.enterInitializationMode()
+    slave.exitInitializationMode()
+    set_real, get_real = (slave.setFloat64, slave.getFloat64) if three else (slave.setReal, slave.getReal)
+    worst = np.zeros(5)
+    n = int(round(3.0 / h))
+    for k in range(n):
+        set_real([vr["voltage"]], [voltage_at(k * h)])
+        slave.doStep(k * h, h)
+        for t in times:
+            if abs((k + 1) * h - t) < 1e-9:
+                x = np.array(get_real([vr[s] for s in STATES]))
+                worst = np.maximum(worst, np.abs(x - ref[t]))
+    slave.terminate()
+    slave.freeInstance()
+    print(f"h = {h:g} s: max |FMU - DOP853| at 0.5-3 s:", dict(zip(STATES, worst)))
+    assert max(abs(ref[t][1]) for t in times) > 1.0, "the arm turns"
+    assert worst[[0, 2]].max() <= 1e-9 and worst[[1, 3]].max() <= 1e-8 and worst[4] <= 1e-6, worst
