@@ -192,13 +192,12 @@ fn invalid_drive_settings_name_the_key_and_its_line() {
             assert!(message.contains(w), "{text:?}: {message} lacks {w}");
         }
     }
-    // a motor inductance needs a current state the commands do not have yet (a current loop
-    // of finite bandwidth is read: see the wc tests below)
-    for (text, key, line) in [("drive = \"voltage\"\nkm = 0.04\nRm = 8\nLm = 1e-3\n", "Lm", 4)] {
-        let (l, _, message) = file_error(text);
-        assert_eq!(l, line, "{message}");
-        assert!(message.contains(key) && message.contains("state"), "{message}");
-    }
+    // the commands' reading of a file refuses a motor inductance: their state has no motor
+    // current (the FMU's reading takes it; a current loop of finite bandwidth is read: see the
+    // wc tests below)
+    let (l, _, message) = file_error("drive = \"voltage\"\nkm = 0.04\nRm = 8\nLm = 1e-3\n");
+    assert_eq!(l, 4, "{message}");
+    assert!(message.contains("Lm") && message.contains("state"), "{message}");
     let (l, c, message) = file_error("drive = \"voltage\"\ndrive = \"current\"\n");
     assert_eq!((l, c), (2, 1), "{message}");
     let (l, _, message) = file_error("drive = 3\n");
