@@ -13,7 +13,10 @@
 
 use crate::description::{model_description, xml_double};
 use crate::description3::model_description_fmi3;
-use furuta_fmu::{Causality, Defaults, MODEL_IDENTIFIER, PARAMETER_FILE, StartValue, Variability, variables_for};
+use furuta_fmu::{
+    Causality, Defaults, MODEL_IDENTIFIER, PARAMETER_FILE, StartValue, Structure, Variability, variables_for,
+};
+use furuta_model::DriveKind;
 use furuta_model::ModelError;
 use std::io::{Cursor, Write};
 use std::path::{Path, PathBuf};
@@ -198,13 +201,31 @@ fn documentation(params: &Defaults, version: FmiVersion) -> String {
             escape(v.description)
         ));
     }
+    let structure = Structure::from(&params.drive);
+    let input = match structure.drive {
+        DriveKind::Torque => "motor torque <code>tau</code> [N.m]",
+        DriveKind::Current => {
+            "current command <code>current_command</code> [A] of a servo drive (outputs: the motor current \
+             <code>current</code> and the torque <code>tau</code> = km&middot;i on the arm)"
+        }
+        DriveKind::Voltage => {
+            "voltage <code>voltage</code> [V] applied to a DC motor (outputs: the motor current \
+             <code>current</code> and the torque <code>tau</code> = km&middot;i on the arm)"
+        }
+    };
+    let states = if structure.current_state {
+        "the five continuous states of Model Exchange: theta0, omega0, theta1, omega1 and the motor current \
+         <code>current</code>"
+    } else {
+        "the continuous states of Model Exchange"
+    };
     format!(
         "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>Furuta pendulum FMU</title></head><body>\n\
          <h1>Furuta pendulum (FMI {} Co-Simulation and Model Exchange)</h1>\n\
          <p>Rotary inverted pendulum after Antonio-Cruz et al. (2015), eqs. (10)&ndash;(11), with viscous and \
-         Coulomb friction on both joints. Input: motor torque <code>tau</code>, held constant over each \
+         Coulomb friction on both joints. Input: {input}, held constant over each \
          communication step in Co-Simulation. The initial state is set through the start values of the state \
-         outputs, which are the continuous states of Model Exchange. Directional derivatives are exact.</p>\n\
+         outputs, which are {states}. Directional derivatives are exact.</p>\n\
          <table border=\"1\"><tr><th>name</th><th>vr</th><th>kind</th><th>type</th><th>unit</th><th>start</th>\
          <th>description</th></tr>\n{rows}</table>\n</body></html>\n",
         version.as_str()
@@ -220,6 +241,20 @@ mod tests {
         let lib = dir.join("libfuruta_fmu.so");
         std::fs::write(&lib, b"\x7fELF fake shared object with fmi2Instantiate and fmi2DoStep").unwrap();
         lib
+    }
+
+    #[test]
+    fn the_documentation_names_the_input_and_the_states_of_the_fmu() {
+        let torque = documentation(&Defaults::table1(), FmiVersion::V2);
+        assert!(torque.contains("Input: motor torque <code>tau</code>"), "{torque}");
+        let file = furuta_model::ParameterFile::fmu_from_toml_str(
+            "drive = \"voltage\"\nkm = 0.042\nRm = 8.4\nLm = 1.16e-3\nv_max = 10\n",
+        )
+        .unwrap();
+        let qube = documentation(&Defaults::from_file(&file), FmiVersion::V3);
+        assert!(qube.contains("Input: voltage <code>voltage</code> [V]"), "{qube}");
+        assert!(!qube.contains("motor torque <code>tau</code>"), "{qube}");
+        assert!(qube.contains("five continuous states") && qube.contains("motor current <code>current</code>"));
     }
 
     #[test]
