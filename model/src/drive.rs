@@ -50,7 +50,7 @@
 //! current to θ̇0: it is a real fifth state. The model has it on a state of its own,
 //! [`StateWithCurrent`] = (θ0, θ̇0, θ1, θ̇1, i), in [`derivative_with_current`] and
 //! [`simulate_with_current`](crate::simulate_with_current) (which also take the current loop
-//! as an integrated state, an independent check of the closed form). The FMU uses it: a
+//! as an integrated state, an independent check of the closed form). The FMU uses it too: a
 //! parameter file with Lm > 0 or wc > 0 read by
 //! [`ParameterFile::fmu_from_toml_str`](crate::ParameterFile::fmu_from_toml_str) exports an
 //! FMU with the motor current `current` \[A\] as its fifth continuous state and `der(current)`
@@ -441,7 +441,7 @@ pub(crate) fn check(info: &DriveParameterInfo, v: f64, support: Support) -> Resu
              (the FMU and the five-state simulation carry it); use wc = 0 (the ideal loop)")
         }
         DriveParameterId::Lm if v > 0.0 && support != Support::CurrentState => {
-            err("a motor inductance needs the motor current as a state, which the commands do not support yet: \
+            err("a motor inductance needs the motor current as a state, which this path does not carry: \
              use Lm = 0 (the quasi-static motor)")
         }
         _ => Ok(()),

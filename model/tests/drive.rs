@@ -192,9 +192,9 @@ fn invalid_drive_settings_name_the_key_and_its_line() {
             assert!(message.contains(w), "{text:?}: {message} lacks {w}");
         }
     }
-    // the commands' reading of a file refuses a motor inductance: their state has no motor
-    // current (the FMU's reading takes it; a current loop of finite bandwidth is read: see the
-    // wc tests below)
+    // the four-state reading of a file refuses a motor inductance: its state has no motor
+    // current (the five-state readers take it; a current loop of finite bandwidth is read: see
+    // the wc tests below)
     let (l, _, message) = file_error("drive = \"voltage\"\nkm = 0.04\nRm = 8\nLm = 1e-3\n");
     assert_eq!(l, 4, "{message}");
     assert!(message.contains("Lm") && message.contains("state"), "{message}");
