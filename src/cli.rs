@@ -411,6 +411,12 @@ pub struct DesignArgs {
     /// Seed of the optimiser.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Largest fraction [0–1] of the samples at which the simulated arm may be held by its
+    /// Coulomb friction (|θ̇0| < 2ε), where the estimator's errors exceed the bound the design
+    /// optimises; candidates above it are penalised. Default: 0.05 when fc0 > 0, else none;
+    /// 1 turns it off.
+    #[arg(long, value_name = "FRACTION", allow_negative_numbers = true)]
+    pub max_held: Option<f64>,
 }
 
 /// Options of `furuta synth`.

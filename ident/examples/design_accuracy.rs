@@ -17,12 +17,14 @@
 //! against their RMS errors. The output is Markdown; `--json FILE` writes the figures too.
 //!
 //! `cargo run --release -p furuta-ident --example design_accuracy [--seeds N] [--duration S]
-//! [--evaluations N] [--keep-hanging] [--params RIG.toml] [--hold S] [--band F_MIN,F_MAX,COUNT] [--horizon S] [--json FILE]`
+//! [--evaluations N] [--keep-hanging] [--params RIG.toml] [--hold S] [--band F_MIN,F_MAX,COUNT] [--horizon S] [--max-held F] [--json FILE]`
 //!
 //! `--params` designs for a rig's parameter file (its encoder lines where it gives them)
 //! instead of the example rig; `--hold` designs steps held that long instead of a multisine;
 //! `--band` sets the multisine's band and number of sines; `--horizon` fits with that shooting
-//! horizon instead of the default.
+//! horizon instead of the default; `--max-held` gives the design that held-arm limit (the
+//! largest fraction of the samples with |θ̇0| < 2ε; 1 turns it off) instead of the default
+//! (5 % for an arm with Coulomb friction).
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -52,6 +54,8 @@ struct Options {
     band: Option<(f64, f64, usize)>,
     /// Shooting horizon of the fits [s], if not the default.
     horizon: Option<f64>,
+    /// The design's held-arm limit (fraction of the samples), if any.
+    max_held: Option<f64>,
 }
 
 /// Parses the arguments after the program name; the error says which one is wrong.
@@ -66,6 +70,7 @@ fn parse(args: &[String]) -> Result<Options, String> {
         hold: None,
         band: None,
         horizon: None,
+        max_held: None,
     };
     let mut it = args.iter();
     while let Some(a) = it.next() {
@@ -92,6 +97,12 @@ fn parse(args: &[String]) -> Result<Options, String> {
                 let v = value()?;
                 o.horizon =
                     Some(v.parse().ok().filter(|&h: &f64| h > 0.0).ok_or(format!("--horizon {v}: give seconds > 0"))?);
+            }
+            "--max-held" => {
+                let v = value()?;
+                o.max_held = Some(
+                    v.parse().ok().filter(|f: &f64| (0.0..=1.0).contains(f)).ok_or(format!("--max-held {v}: give a fraction 0 to 1"))?,
+                );
             }
             "--hold" => {
                 let v = value()?;
@@ -128,7 +139,8 @@ fn main() -> ExitCode {
         Err(e) => {
             eprintln!(
                 "design_accuracy: {e}\nusage: design_accuracy [--seeds N] [--duration S] [--evaluations N] \
-                 [--keep-hanging] [--params RIG.toml] [--hold S] [--band F_MIN,F_MAX,COUNT] [--horizon S] [--json FILE]"
+                 [--keep-hanging] [--params RIG.toml] [--hold S] [--band F_MIN,F_MAX,COUNT] [--horizon S] [--max-held F] \
+                 [--json FILE]"
             );
             return ExitCode::from(2);
         }
@@ -152,6 +164,9 @@ fn main() -> ExitCode {
     let limits = Limits { max_input: 0.1, max_arm_speed: 20.0, arm_range: [-3.0, 3.0], keep_hanging: o.keep_hanging };
     let mut settings = DesignSettings::new(point, o.duration, 1000.0, limits);
     settings.evaluations = o.evaluations;
+    if o.max_held.is_some() {
+        settings.max_held = o.max_held;
+    }
     if let Some(hold) = o.hold {
         settings.signal = SignalKind::Steps { hold };
     }
@@ -193,6 +208,7 @@ fn main() -> ExitCode {
     // its friction).
     let mut sigma_tau = vec![Vec::new(); signals.len()];
     let mut held = vec![Vec::new(); signals.len()];
+    let mut held2 = vec![Vec::new(); signals.len()];
     let mut failures = Vec::new();
     let mut violations = Vec::new();
     let mut worst: Option<Reached> = None;
@@ -209,8 +225,14 @@ fn main() -> ExitCode {
             };
             let slow = truth.x.iter().filter(|x| x[1].abs() < truth_p.eps).count();
             held[si].push(slow as f64 / truth.x.len() as f64);
+            let slow2 = truth.x.iter().filter(|x| x[1].abs() < furuta_ident::design::HELD_SPEED * truth_p.eps).count();
+            held2[si].push(slow2 as f64 / truth.x.len() as f64);
             if si == 0 {
-                let r = Reached::of(&truth.x, &log.tau[..log.tau.len() - 1]);
+                let r = Reached::of(
+                    &truth.x,
+                    &log.tau[..log.tau.len() - 1],
+                    furuta_ident::design::HELD_SPEED * truth_p.eps,
+                );
                 for v in r.violations(&limits) {
                     violations.push(format!("seed {seed}: {v}"));
                 }
@@ -223,6 +245,7 @@ fn main() -> ExitCode {
                         arm: [w.arm[0].min(r.arm[0]), w.arm[1].max(r.arm[1])],
                         peak_swing: w.peak_swing.max(r.peak_swing),
                         over_the_top: w.over_the_top || r.over_the_top,
+                        held: w.held.max(r.held),
                     },
                 });
             }
@@ -314,11 +337,12 @@ fn main() -> ExitCode {
         let (lo, hi) = sigma_tau[si].iter().fold((f64::INFINITY, 0.0_f64), |(a, b), &v| (a.min(v), b.max(v)));
         println!(
             "{name}: disturbance torque found {:.3e} N·m mean, {lo:.3e}–{hi:.3e} (true {:.1e}); the arm slower than ε \
-             = {} rad/s at {:.1} % of the samples",
+             = {} rad/s at {:.1} % of the samples, slower than 2ε at {:.1} %",
             mean(&sigma_tau[si]),
             settings.point.torque_noise,
             truth_p.eps,
-            100.0 * mean(&held[si])
+            100.0 * mean(&held[si]),
+            100.0 * mean(&held2[si])
         );
     }
     println!();

@@ -52,6 +52,21 @@ use furuta_model::{Excitation, ParameterId, Parameters, Pulse, State, Tolerances
 /// Fraction of the response limits (arm speed, arm range, pendulum swing) a design uses [1].
 pub const LIMIT_MARGIN: f64 = 0.9;
 
+/// The arm counts as held by its Coulomb friction below this multiple of the friction law's
+/// velocity scale ε, |θ̇0| < `HELD_SPEED`·ε [1]: there fc0·tanh(θ̇0/ε) is far from its
+/// saturation, the arm sticks and slips, and an estimator's linearisation of the disturbance
+/// torque (that the Cramér–Rao bound assumes) breaks.
+pub const HELD_SPEED: f64 = 2.0;
+
+/// Weight of the held-arm limit's penalty in the criterion [1 per unit of relative excess]:
+/// a candidate held at 10 % more samples than `max_held` scores as if its targets' covariance
+/// volume were e^1 larger, so the optimiser leaves a start that breaks the limit.
+const HELD_PENALTY: f64 = 10.0;
+
+/// The held-arm limit of [`DesignSettings::new`] for a rig whose arm has Coulomb friction
+/// (fc0 > 0): the arm held at no more than 5 % of the samples [1].
+pub const DEFAULT_MAX_HELD: f64 = 0.05;
+
 /// Integrator tolerance of the responses a design simulates (relative and absolute).
 pub const RESPONSE_TOLERANCE: f64 = 1e-9;
 
@@ -161,15 +176,20 @@ pub struct DesignSettings {
     pub seed: u64,
     /// Evaluations of the criterion the optimiser may spend [1].
     pub evaluations: usize,
+    /// Largest fraction of the samples at which the simulated arm may be held by its friction
+    /// (|θ̇0| < [`HELD_SPEED`]·ε) [1], or none. A candidate above it is penalised in the
+    /// optimiser's score (by [`HELD_PENALTY`] per unit of relative excess), so the design keeps
+    /// the arm moving where the estimator can use it.
+    pub max_held: Option<f64>,
 }
 
 impl DesignSettings {
     /// The design of `duration` [s] at `sample_rate` [Hz] at `point` within `limits`: targets
     /// b1 and fc1, D-optimal, a multisine of 20 sines in 0.2–4 Hz (the band and count of
-    /// `furuta synth`'s default multisine), seed 1, 150 evaluations.
+    /// `furuta synth`'s default multisine), seed 1, 150 evaluations, and for an arm with
+    /// Coulomb friction (fc0 > 0) the held-arm limit [`DEFAULT_MAX_HELD`].
     pub fn new(point: DesignPoint, duration: f64, sample_rate: f64, limits: Limits) -> Self {
         Self {
-            point,
             duration,
             sample_rate,
             limits,
@@ -182,6 +202,8 @@ impl DesignSettings {
             count: 20,
             seed: 1,
             evaluations: 150,
+            max_held: (point.parameters.fc0 > 0.0).then_some(DEFAULT_MAX_HELD),
+            point,
         }
     }
 
@@ -218,11 +240,15 @@ pub struct Reached {
     pub peak_swing: f64,
     /// Whether the pendulum went over the top (|θ1 − π| ≥ π at a sample).
     pub over_the_top: bool,
+    /// Fraction of the samples at which the arm is held by its friction, |θ̇0| below the
+    /// speed given to [`Reached::of`] [1].
+    pub held: f64,
 }
 
 impl Reached {
-    /// The extremes of the states `x` and the inputs `u` [N·m] (one per sample, or one fewer).
-    pub fn of(x: &[State], u: &[f64]) -> Self {
+    /// The extremes of the states `x` and the inputs `u` [N·m] (one per sample, or one fewer),
+    /// the arm counted as held below `held_speed` [rad/s].
+    pub fn of(x: &[State], u: &[f64], held_speed: f64) -> Self {
         let peak_input = u.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
         let rms_input = if u.is_empty() { 0.0 } else { (u.iter().map(|v| v * v).sum::<f64>() / u.len() as f64).sqrt() };
         let mut r = Reached {
@@ -232,13 +258,17 @@ impl Reached {
             arm: [f64::INFINITY, f64::NEG_INFINITY],
             peak_swing: 0.0,
             over_the_top: false,
+            held: 0.0,
         };
+        let mut held = 0usize;
         for s in x {
+            held += usize::from(s[OMEGA0].abs() < held_speed);
             r.peak_arm_speed = r.peak_arm_speed.max(s[OMEGA0].abs());
             r.arm = [r.arm[0].min(s[THETA0]), r.arm[1].max(s[THETA0])];
             r.peak_swing = r.peak_swing.max((s[THETA1] - PI).abs());
         }
         r.over_the_top = r.peak_swing >= PI;
+        r.held = if x.is_empty() { 0.0 } else { held as f64 / x.len() as f64 };
         r
     }
 
@@ -264,6 +294,16 @@ impl Reached {
             v.push("the pendulum went over the top (--keep-hanging)".into());
         }
         v
+    }
+
+    /// The held-arm limit `max_held` [1] this response breaks, in words (none: it keeps it).
+    pub fn held_violation(&self, max_held: Option<f64>) -> Option<String> {
+        max_held.filter(|&m| self.held > m).map(|m| {
+            format!(
+                "arm held (|θ̇0| < {HELD_SPEED} ε) at {:.1} % of the samples, above --max-held {m}",
+                100.0 * self.held
+            )
+        })
     }
 
     /// min over the response limits of limit·margin / reached: ≥ 1 when the response keeps
@@ -382,6 +422,11 @@ fn check(s: &DesignSettings) -> Result<(), IdentError> {
             );
         }
     }
+    if let Some(m) = s.max_held {
+        if !(m.is_finite() && (0.0..=1.0).contains(&m)) {
+            return bad("max-held", format!("{m} is not a fraction of the samples (0 to 1)"));
+        }
+    }
     if s.evaluations == 0 {
         return bad("evaluations", "a design needs at least one evaluation".into());
     }
@@ -466,6 +511,8 @@ struct Candidate {
     reached: Reached,
     bound: Result<CramerRao, IdentError>,
     criterion: f64,
+    /// The criterion with the held-arm limit's penalty: what the optimiser minimises.
+    score: f64,
 }
 
 /// The design's machinery bound to its settings.
@@ -497,7 +544,8 @@ impl Evaluator<'_> {
             });
         }
         let tau = tr.tau[..n - 1].to_vec();
-        Ok((Reached::of(&tr.x, &tau), Truth { x: tr.x, tau }))
+        let held_speed = HELD_SPEED * self.s.point.parameters.eps;
+        Ok((Reached::of(&tr.x, &tau, held_speed), Truth { x: tr.x, tau }))
     }
 
     /// The bound and criterion of a response to `excitation`.
@@ -570,7 +618,16 @@ impl Evaluator<'_> {
         let Some((s, reached, truth)) = good else { return Ok(None) };
         let u: Vec<f64> = shape.iter().map(|v| v * s).collect();
         let (bound, criterion) = self.predict(&self.table(&u)?, &truth);
-        Ok(Some((s, Candidate { u, reached, bound, criterion })))
+        let score = criterion + self.held_penalty(&reached);
+        Ok(Some((s, Candidate { u, reached, bound, criterion, score })))
+    }
+
+    /// The held-arm limit's penalty of a response [criterion units]: 0 within the limit.
+    fn held_penalty(&self, r: &Reached) -> f64 {
+        match self.s.max_held {
+            Some(m) if r.held > m => HELD_PENALTY * (r.held - m) / m.max(1e-3),
+            _ => 0.0,
+        }
     }
 }
 
@@ -669,7 +726,7 @@ pub fn design(settings: &DesignSettings) -> Result<Design, IdentError> {
         trial[j] = PROBE_LOG_AMPLITUDE;
         evaluations += 1;
         if let Some((sc, c)) = ev.fit_to_limits(&shapes.shape(&trial), guess)? {
-            if c.criterion < best.criterion {
+            if c.score < best.score {
                 (z, best, scale, guess) = (trial, c, sc, sc);
             }
         }
@@ -682,7 +739,7 @@ pub fn design(settings: &DesignSettings) -> Result<Design, IdentError> {
         evaluations += 1;
         let candidate = ev.fit_to_limits(&shapes.shape(&trial), guess)?;
         match candidate {
-            Some((sc, c)) if c.criterion < best.criterion => {
+            Some((sc, c)) if c.score < best.score => {
                 z = trial;
                 best = c;
                 scale = sc;
@@ -705,6 +762,9 @@ pub fn design(settings: &DesignSettings) -> Result<Design, IdentError> {
             100.0 / room,
             100.0 * LIMIT_MARGIN
         ));
+    }
+    if let Some(v) = best.reached.held_violation(s.max_held) {
+        notes.push(format!("the design could not keep the held-arm limit: {v}"));
     }
     let std_of = |b: &Result<CramerRao, IdentError>| b.as_ref().map(|b| b.std.clone()).map_err(|e| e.to_string());
     let designed = Prediction {
@@ -812,7 +872,7 @@ mod tests {
             SynthSettings { cpr0: None, cpr1: None, torque_noise: 0.0, ..s.synth(d.designed.excitation.clone(), 1) };
         let (log, truth) = synthesize_with_truth(&exact).unwrap();
         assert_eq!(log.tau, d.u);
-        let r = Reached::of(&truth.x, &log.tau[..log.tau.len() - 1]);
+        let r = Reached::of(&truth.x, &log.tau[..log.tau.len() - 1], HELD_SPEED * s.point.parameters.eps);
         assert!(r.violations(&s.limits).is_empty(), "{:?}", r.violations(&s.limits));
         assert!(r.arm[0] >= -0.5 * LIMIT_MARGIN - 1e-3 && r.arm[1] <= LIMIT_MARGIN + 1e-3, "{:?}", r.arm);
         assert!(r.peak_input <= 0.1);
@@ -838,12 +898,13 @@ mod tests {
     #[test]
     fn reached_and_violations_follow_the_states() {
         let x = [[0.0, 1.0, PI, 0.0], [-0.4, -21.0, PI + 3.2, 0.0], [2.0, 0.0, PI, 0.0]];
-        let r = Reached::of(&x, &[0.05, -0.2]);
+        let r = Reached::of(&x, &[0.05, -0.2], 0.5);
+        assert!((r.held - 1.0 / 3.0).abs() < 1e-12, "{}", r.held);
         assert_eq!((r.peak_input, r.peak_arm_speed, r.arm), (0.2, 21.0, [-0.4, 2.0]));
         assert!(r.over_the_top && (r.peak_swing - 3.2).abs() < 1e-12);
         let v = r.violations(&Limits { arm_range: [-0.3, 3.0], ..LIMITS });
         assert_eq!(v.len(), 4, "{v:?}");
-        assert!(Reached::of(&x[..1], &[0.0]).violations(&LIMITS).is_empty());
+        assert!(Reached::of(&x[..1], &[0.0], 0.5).violations(&LIMITS).is_empty());
     }
 
     #[test]

@@ -71,30 +71,32 @@ pub fn table(d: &Design) -> String {
     let _ = writeln!(out, "(* target)\n\nlimits reached (noise-free response):");
     let _ = writeln!(
         out,
-        "{:<16} {:>10} {:>10} {:>16} {:>10} {:>13}",
-        "signal", "peak τ", "RMS τ", "arm θ0 [rad]", "|θ̇0| max", "over the top"
+        "{:<16} {:>10} {:>10} {:>16} {:>10} {:>13} {:>9}",
+        "signal", "peak τ", "RMS τ", "arm θ0 [rad]", "|θ̇0| max", "over the top", "held [%]"
     );
     let row = |name: &str, r: &Reached| {
         format!(
-            "{:<16} {:>10.4} {:>10.4} {:>16} {:>10.3} {:>13}\n",
+            "{:<16} {:>10.4} {:>10.4} {:>16} {:>10.3} {:>13} {:>9.1}\n",
             name,
             r.peak_input,
             r.rms_input,
             format!("[{:.3}, {:.3}]", r.arm[0], r.arm[1]),
             r.peak_arm_speed,
-            if r.over_the_top { "yes" } else { "no" }
+            if r.over_the_top { "yes" } else { "no" },
+            100.0 * r.held
         )
     };
     let l = &s.limits;
     let _ = writeln!(
         out,
-        "{:<16} {:>10} {:>10} {:>16} {:>10} {:>13}",
+        "{:<16} {:>10} {:>10} {:>16} {:>10} {:>13} {:>9}",
         "limit",
         l.max_input,
         "",
         format!("[{}, {}]", l.arm_range[0], l.arm_range[1]),
         l.max_arm_speed,
-        if l.keep_hanging { "not allowed" } else { "allowed" }
+        if l.keep_hanging { "not allowed" } else { "allowed" },
+        s.max_held.map_or("none".to_string(), |m| format!("{:.1}", 100.0 * m))
     );
     for (name, pred) in
         [("designed", &d.designed), ("flat multisine", &d.default_multisine), ("paper's pulse", &d.paper_pulse)]
@@ -104,7 +106,8 @@ pub fn table(d: &Design) -> String {
     for (name, pred) in
         [("designed", &d.designed), ("flat multisine", &d.default_multisine), ("paper's pulse", &d.paper_pulse)]
     {
-        let broken = pred.reached.violations(l);
+        let mut broken = pred.reached.violations(l);
+        broken.extend(pred.reached.held_violation(s.max_held));
         if !broken.is_empty() {
             let _ = writeln!(out, "{name} breaks: {}", broken.join("; "));
         }
@@ -123,7 +126,9 @@ pub fn table(d: &Design) -> String {
 }
 
 /// The JSON of a reached response.
-fn reached_json(r: &Reached, limits: &super::Limits) -> Value {
+fn reached_json(r: &Reached, limits: &super::Limits, max_held: Option<f64>) -> Value {
+    let mut violations = r.violations(limits);
+    violations.extend(r.held_violation(max_held));
     js!({
         "peak_input": num(r.peak_input),
         "rms_input": num(r.rms_input),
@@ -131,7 +136,8 @@ fn reached_json(r: &Reached, limits: &super::Limits) -> Value {
         "arm_range": [num(r.arm[0]), num(r.arm[1])],
         "peak_swing": num(r.peak_swing),
         "over_the_top": r.over_the_top,
-        "violations": r.violations(limits),
+        "held": num(r.held),
+        "violations": violations,
     })
 }
 
@@ -139,11 +145,12 @@ fn reached_json(r: &Reached, limits: &super::Limits) -> Value {
 /// "free": [names], "signal", "evaluations", "sines": [{"f" [Hz], "amplitude" [N·m], "phase"
 /// [rad]}] (the designed Σ a sin(2π f t + φ), for steps the one held), "design_point": {"parameters": {NAME: value},
 /// "lines0", "lines1", "torque_noise" [N·m]}, "limits": {"max_torque" [N·m], "max_arm_speed"
-/// [rad/s], "arm_range" [rad, rad], "keep_hanging"}, "signals": {"designed" | "default_multisine"
+/// [rad/s], "arm_range" [rad, rad], "keep_hanging", "max_held" [1] or null, "margin" [1]}, "signals": {"designed" | "default_multisine"
 /// | "paper_pulse": {"name", "criterion" (or null), "std": {NAME: σ [unit] or null},
 /// "relative_std": {NAME: σ/|value| or null}, "undetermined": reason or null, "reached":
 /// {"peak_input" [N·m], "rms_input" [N·m], "peak_arm_speed" [rad/s], "arm_range" [rad, rad],
-/// "peak_swing" [rad], "over_the_top", "violations": [words]}}}, "notes": [words]}`.
+/// "peak_swing" [rad], "over_the_top", "held" (fraction of the samples with |θ̇0| < 2ε [1]),
+/// "violations": [words]}}}, "notes": [words]}`.
 pub fn json(d: &Design) -> String {
     let s = &d.settings;
     let p = &s.point.parameters;
@@ -169,7 +176,7 @@ pub fn json(d: &Design) -> String {
                 "std": Value::Object(std),
                 "relative_std": Value::Object(rel),
                 "undetermined": pred.std.as_ref().err(),
-                "reached": reached_json(&pred.reached, &s.limits),
+                "reached": reached_json(&pred.reached, &s.limits, s.max_held),
             }),
         );
     }
@@ -201,6 +208,7 @@ pub fn json(d: &Design) -> String {
             "max_arm_speed": s.limits.max_arm_speed,
             "arm_range": s.limits.arm_range,
             "keep_hanging": s.limits.keep_hanging,
+            "max_held": s.max_held,
             "margin": super::LIMIT_MARGIN,
         },
         "signals": Value::Object(sig),
