@@ -23,8 +23,7 @@
 //! instead of the example rig; `--hold` designs steps held that long instead of a multisine;
 //! `--band` sets the multisine's band and number of sines; `--horizon` fits with that shooting
 //! horizon instead of the default; `--max-held` gives the design that held-arm limit (the
-//! largest fraction of the samples with |θ̇0| < 2ε; 1 turns it off) instead of the default
-//! (5 % for an arm with Coulomb friction).
+//! largest fraction of the samples with |θ̇0| < 2ε; none by default).
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -164,9 +163,7 @@ fn main() -> ExitCode {
     let limits = Limits { max_input: 0.1, max_arm_speed: 20.0, arm_range: [-3.0, 3.0], keep_hanging: o.keep_hanging };
     let mut settings = DesignSettings::new(point, o.duration, 1000.0, limits);
     settings.evaluations = o.evaluations;
-    if o.max_held.is_some() {
-        settings.max_held = o.max_held;
-    }
+    settings.max_held = o.max_held;
     if let Some(hold) = o.hold {
         settings.signal = SignalKind::Steps { hold };
     }

@@ -91,9 +91,7 @@ pub fn run(a: &DesignArgs) -> Result<ExitCode> {
     s.criterion = if a.criterion == "a" { Criterion::A } else { Criterion::D };
     s.signal = if a.signal == "steps" { SignalKind::Steps { hold: a.hold } } else { SignalKind::Multisine };
     (s.f_min, s.f_max, s.count, s.seed, s.evaluations) = (a.f_min, a.f_max, a.count, a.seed, a.evaluations);
-    if let Some(m) = a.max_held {
-        s.max_held = Some(m);
-    }
+    s.max_held = a.max_held;
     let mut d = design(&s).map_err(|e| anyhow::anyhow!("{}", message(&e)))?;
     notes.append(&mut d.notes);
     d.notes = notes;

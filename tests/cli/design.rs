@@ -316,3 +316,45 @@ fn a_short_log_is_noted_and_its_table_is_the_reported_sines_faded_in_over_a_quar
         assert!((r[1] - fade * sum).abs() < 1e-9, "t = {t}: table {} vs sines {}", r[1], fade * sum);
     }
 }
+
+#[test]
+fn the_held_arm_limit_keeps_the_simulated_arm_moving_and_is_reported() {
+    // Steps on the friction rig stop the arm often (there the estimator's errors exceed the
+    // bound the design optimises); `--max-held` limits how often the simulated arm is slower
+    // than 2ε, in the response `furuta simulate --input` plays from the table.
+    let dir = tempfile::tempdir().unwrap();
+    let friction = concat!(env!("CARGO_MANIFEST_DIR"), "/resources/rigs/table1-friction.toml");
+    let eps = 0.01;
+    let mut held = Vec::new();
+    for max_held in ["0.05", "1"] {
+        let exc = dir.path().join(format!("excitation{max_held}.csv"));
+        let report = dir.path().join(format!("design{max_held}.json"));
+        let args = ["design", "--params", friction, "--signal", "steps", "--hold", "0.05", "--duration", "10"];
+        let out = furuta(
+            &[&args[..], &["--evaluations", "30", "--max-held", max_held, "-o", p(&exc), "--json", p(&report)]]
+                .concat(),
+        );
+        ok(&out);
+        assert!(String::from_utf8_lossy(&out.stdout).contains("held [%]"));
+        let d = json(&report);
+        assert_eq!(d["limits"]["max_held"].as_f64(), Some(max_held.parse().unwrap()));
+        let reported = d["signals"]["designed"]["reached"]["held"].as_f64().unwrap();
+        // The response simulated from the table, hanging at rest: the arm's speed below 2ε at
+        // the reported fraction of the samples.
+        let sim = dir.path().join(format!("sim{max_held}.csv"));
+        ok(&furuta(&["simulate", "--params", friction, "--input", p(&exc), "--theta1", &PI.to_string(), "-o", p(&sim)]));
+        let omega0 = column(&sim, "omega0");
+        assert_eq!(omega0.len(), 10001);
+        let slow = omega0.iter().filter(|w| w.abs() < 2.0 * eps).count() as f64 / omega0.len() as f64;
+        assert!((slow - reported).abs() < 2e-3, "{max_held}: simulated {slow}, reported {reported}");
+        held.push(slow);
+    }
+    // Limited, the arm is held at no more than 5 % of the samples; unlimited, the design holds it
+    // more than twice as often (11.9 % against 3.9 % when written).
+    assert!(held[0] <= 0.05, "held at {:.3} of the samples with --max-held 0.05", held[0]);
+    assert!(held[1] > 2.0 * held[0], "held {held:?}");
+    let o = dir.path().join("bad.csv");
+    let out = furuta(&["design", "--max-held", "2", "-o", p(&o)]);
+    assert!(!out.status.success() && text(&out).contains("--max-held"), "{}", text(&out));
+    assert!(!o.exists());
+}

@@ -63,10 +63,6 @@ pub const HELD_SPEED: f64 = 2.0;
 /// volume were e^1 larger, so the optimiser leaves a start that breaks the limit.
 const HELD_PENALTY: f64 = 10.0;
 
-/// The held-arm limit of [`DesignSettings::new`] for a rig whose arm has Coulomb friction
-/// (fc0 > 0): the arm held at no more than 5 % of the samples [1].
-pub const DEFAULT_MAX_HELD: f64 = 0.05;
-
 /// Integrator tolerance of the responses a design simulates (relative and absolute).
 pub const RESPONSE_TOLERANCE: f64 = 1e-9;
 
@@ -186,8 +182,7 @@ pub struct DesignSettings {
 impl DesignSettings {
     /// The design of `duration` [s] at `sample_rate` [Hz] at `point` within `limits`: targets
     /// b1 and fc1, D-optimal, a multisine of 20 sines in 0.2–4 Hz (the band and count of
-    /// `furuta synth`'s default multisine), seed 1, 150 evaluations, and for an arm with
-    /// Coulomb friction (fc0 > 0) the held-arm limit [`DEFAULT_MAX_HELD`].
+    /// `furuta synth`'s default multisine), seed 1, 150 evaluations, no held-arm limit.
     pub fn new(point: DesignPoint, duration: f64, sample_rate: f64, limits: Limits) -> Self {
         Self {
             duration,
@@ -202,7 +197,7 @@ impl DesignSettings {
             count: 20,
             seed: 1,
             evaluations: 150,
-            max_held: (point.parameters.fc0 > 0.0).then_some(DEFAULT_MAX_HELD),
+            max_held: None,
             point,
         }
     }
