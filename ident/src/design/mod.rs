@@ -918,6 +918,7 @@ mod tests {
         assert_eq!(name(DesignSettings { f_max: 0.1, ..s.clone() }), "f-max");
         assert_eq!(name(DesignSettings { signal: SignalKind::Steps { hold: 1e-4 }, ..s.clone() }), "hold");
         assert_eq!(name(DesignSettings { targets: vec![B1, B1], ..s.clone() }), "target");
+        assert_eq!(name(DesignSettings { max_held: Some(1.5), ..s.clone() }), "max-held");
         let mut zero = s.clone();
         zero.point.parameters.b1 = 0.0;
         zero.criterion = Criterion::A;
