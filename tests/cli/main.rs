@@ -13,6 +13,7 @@ mod design;
 mod drive;
 mod drive_current_loop;
 mod drive_ident;
+mod current_drive_mistakes;
 mod drive_mistakes;
 mod error_names;
 mod examples_run;

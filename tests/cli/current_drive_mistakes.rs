@@ -1,0 +1,140 @@
+//! The mistakes a lab user makes reading a current drive's log, through the command line: a
+//! current logged in mA or of the reversed sign, a current command in mA or of the reversed
+//! sign. Each is refused before the fit, naming the file, the column and what reads it right
+//! (not the hints of a torque log's slips, which blamed the command for a current in mA); read
+//! with the option it names, the log fits exactly as the log `furuta synth` wrote. And a drive
+//! log too short for the filter is refused as too short, not as a log whose arm turns the other
+//! way.
+
+use crate::{furuta, ok, p, text};
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+
+/// The paper's rig on a current loop (wc = 200 rad/s, i_max = 2 A).
+const CURRENT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/resources/rigs/table1-current.toml");
+
+/// The QUBE-Servo 2 with its motor's inductance (a voltage drive).
+const QUBE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/resources/rigs/qube-servo-2-inductance.toml");
+
+/// The known values of the fits.
+const KNOWN: &str = "L0=0.1414,m1=0.038";
+
+/// A 4 s current-drive log at 500 Hz with its current (`t,current_command,theta0,theta1,current`),
+/// the current sampled one sample late.
+fn current_log(dir: &Path) -> PathBuf {
+    let out = dir.join("loop.csv");
+    ok(&furuta(&[
+        "synth", "--params", CURRENT, "--amplitude", "0.5", "--duration", "4", "--rate", "500", "--current-column",
+        "--delay", "current=1", "--seed", "5", "-o", p(&out),
+    ]));
+    out
+}
+
+/// `log` rewritten as `name` with its five columns mapped by `f`.
+fn damaged(log: &Path, name: &str, f: impl Fn(&[f64]) -> [f64; 5]) -> PathBuf {
+    let text = std::fs::read_to_string(log).unwrap();
+    let mut lines = text.lines();
+    let mut out = format!("{}\n", lines.next().unwrap());
+    for l in lines {
+        let row: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+        out.push_str(&f(&row).map(|x| format!("{x:e}")).join(","));
+        out.push('\n');
+    }
+    let path = log.with_file_name(name);
+    std::fs::write(&path, out).unwrap();
+    path
+}
+
+/// `furuta identify` of `log` with the current-drive file, the known values and `extra`; its JSON.
+fn fit(log: &Path, extra: &[&str]) -> Value {
+    let json = log.with_extension("json");
+    let out =
+        furuta(&[&["identify", p(log), "--params", CURRENT, "--known", KNOWN, "--json", p(&json)][..], extra].concat());
+    ok(&out);
+    serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap()
+}
+
+#[test]
+fn a_current_drive_log_in_other_units_is_refused_with_what_reads_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = current_log(dir.path());
+    let reference = fit(&log, &[]);
+    assert_eq!(reference["status"], "converged");
+    // (file, its columns, the words of the refusal, the options that read it as the original)
+    let cases: [(&str, fn(&[f64]) -> [f64; 5], &str, Option<&[&str]>); 4] = [
+        (
+            "milliamps.csv",
+            |r| [r[0], r[1], r[2], r[3], 1e3 * r[4]],
+            "--current-scale 1e-3",
+            Some(&["--current-scale", "1e-3"]),
+        ),
+        (
+            "reversed_current.csv",
+            |r| [r[0], r[1], r[2], r[3], -r[4]],
+            "--current-scale -1",
+            Some(&["--current-scale", "-1"]),
+        ),
+        ("command_milliamps.csv", |r| [r[0], 1e3 * r[1], r[2], r[3], r[4]], "converted to A", None),
+        ("reversed_command.csv", |r| [r[0], -r[1], r[2], r[3], r[4]], "of the opposite sign", None),
+    ];
+    for (name, f, hint, options) in cases {
+        let path = damaged(&log, name, f);
+        let json = dir.path().join("refused.json");
+        let out = furuta(&["identify", p(&path), "--params", CURRENT, "--known", KNOWN, "--json", p(&json)]);
+        assert_eq!(out.status.code(), Some(2), "{name}: {}", text(&out));
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains(name) && stderr.contains(hint), "{name}: {stderr}");
+        assert!(!json.exists(), "{name}: nothing written");
+        let out = furuta(&["validate", p(&path), "--params", CURRENT]);
+        assert_eq!(out.status.code(), Some(2), "{name}: {}", text(&out));
+        assert!(String::from_utf8_lossy(&out.stderr).contains(hint), "{name}: {}", text(&out));
+        let Some(options) = options else { continue };
+        let read = fit(&path, options);
+        for p in ["I0", "J1", "km", "wc"] {
+            let (a, b) = (
+                reference["parameters"][p]["value"].as_f64().unwrap(),
+                read["parameters"][p]["value"].as_f64().unwrap(),
+            );
+            assert!((a / b - 1.0).abs() < 1e-6, "{name} {p}: {a} and {b}");
+        }
+    }
+    // Without a current, a command in mA is refused by its size against i_max.
+    let text_log = std::fs::read_to_string(&log).unwrap();
+    let no_current: String = text_log
+        .lines()
+        .enumerate()
+        .map(|(k, l)| {
+            let f: Vec<&str> = l.split(',').take(4).collect();
+            if k == 0 {
+                format!("{}\n", f.join(","))
+            } else {
+                let u: f64 = f[1].parse().unwrap();
+                format!("{},{:e},{},{}\n", f[0], 1e3 * u, f[2], f[3])
+            }
+        })
+        .collect();
+    let path = dir.path().join("command_milliamps_alone.csv");
+    std::fs::write(&path, no_current).unwrap();
+    let out = furuta(&["identify", p(&path), "--params", CURRENT, "--known", KNOWN]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("±i_max = 2 A") && stderr.contains("converted to A"), "{stderr}");
+}
+
+#[test]
+fn a_drive_log_too_short_for_the_filter_is_refused_as_too_short() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("qube.csv");
+    ok(&furuta(&[
+        "synth", "--params", QUBE, "--amplitude", "4", "--duration", "1", "--rate", "500", "--current-column",
+        "-o", p(&log),
+    ]));
+    let text_log = std::fs::read_to_string(&log).unwrap();
+    let short = dir.path().join("short.csv");
+    std::fs::write(&short, text_log.lines().take(11).map(|l| format!("{l}\n")).collect::<String>()).unwrap();
+    let out = furuta(&["identify", p(&short), "--params", QUBE, "--known", "L0=0.085,m1=0.024"]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("short.csv") && stderr.contains("10 samples are too few"), "{stderr}");
+    assert!(!stderr.contains("reverse-theta0"), "{stderr}");
+}
