@@ -171,8 +171,10 @@ fn replay(a: &SimulateArgs, p: &Parameters, drive: &Drive, path: &Path) -> Resul
     if drive.has_current_state() {
         p.validate().and_then(|()| drive.validate_with_current()).map_err(|e| anyhow::anyhow!("{e}"))?;
         let i0 = log.current.as_ref().map_or(LOOP_INITIAL_CURRENT, |c| c[0]);
+        let mut shown = String::new();
+        furuta_ident::csv_out::number(i0, &mut shown);
         eprintln!(
-            "the motor current is a state of this drive ({}): it starts at {i0} A ({})",
+            "the motor current is a state of this drive ({}): it starts at {shown} A ({})",
             if drive.kind == DriveKind::Current { "wc > 0" } else { "Lm > 0" },
             if log.current.is_some() { "the log's first current" } else { "at rest: the log has no current" }
         );

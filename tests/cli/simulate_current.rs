@@ -131,3 +131,36 @@ fn input_replays_a_current_loop_log_carrying_the_loop_current_from_the_logs_firs
     ok(&out);
     assert!(text(&out).contains("it starts at 0 A (at rest: the log has no current)"), "{}", text(&out));
 }
+
+#[test]
+fn a_decayed_loop_current_is_printed_compactly_and_replays_bit_for_bit() {
+    // After the 0.2 s pulse the loop's current decays as e^(−wc·t): about 1e-243 A at 3 s,
+    // which positional form prints as 250 characters.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("loop.csv");
+    ok(&furuta(&["simulate", "--params", CURRENT_RIG, "--amplitude", "1", "-o", p(&out)]));
+    let csv = std::fs::read_to_string(&out).unwrap();
+    let last = csv.lines().last().unwrap();
+    let current: f64 = last.rsplit(',').next().unwrap().parse().unwrap();
+    assert!(current.abs() < 1e-200 && current != 0.0, "{last}");
+    let longest = csv.lines().flat_map(|l| l.split(',')).map(str::len).max().unwrap();
+    assert!(longest <= 24, "a field of {longest} characters: {last}");
+    // Replayed as a log, its first current is read to the bit: the replay from row 2000 on
+    // (t = 2 s, a decayed current) starts from the current printed there.
+    let tail: String = csv
+        .lines()
+        .enumerate()
+        .filter(|(k, _)| *k == 0 || *k > 2000)
+        .map(|(_, l)| format!("{l}\n"))
+        .collect();
+    let log = dir.path().join("tail.csv");
+    std::fs::write(&log, tail).unwrap();
+    let first: f64 = csv.lines().nth(2001).unwrap().rsplit(',').next().unwrap().parse().unwrap();
+    let replay = dir.path().join("replay.csv");
+    let run = furuta(&["simulate", "--params", CURRENT_RIG, "--input", p(&log), "-o", p(&replay)]);
+    ok(&run);
+    assert!(text(&run).contains(&format!("it starts at {first:e} A")), "{}", text(&run));
+    let again: f64 =
+        std::fs::read_to_string(&replay).unwrap().lines().nth(1).unwrap().rsplit(',').next().unwrap().parse().unwrap();
+    assert_eq!(again.to_bits(), first.to_bits(), "{again:e} against {first:e}");
+}

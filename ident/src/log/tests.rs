@@ -378,3 +378,22 @@ fn read_log_skips_a_bom_and_reads_crlf_and_a_last_line_without_end() {
     assert_eq!(log.len(), 20);
     assert_eq!(log.theta1[19], 3.0);
 }
+
+#[test]
+fn the_csv_writer_numbers_read_back_bit_for_bit() {
+    // A current drive's log as the one CSV writer prints it: a loop current decayed to 1e-243 A
+    // and the like, in exponent form, read back to the same bits.
+    let n = 20;
+    let current: Vec<f64> = (0..n).map(|k| 7.620414258763055e-244 * (k as f64 + 1.0).powi(7) - 1e-300).collect();
+    let rows: Vec<[f64; 5]> = (0..n)
+        .map(|k| [k as f64 * 0.001, -3.2e-17 * k as f64, 1e-7 * k as f64, PI + 1e-9 * k as f64, current[k]])
+        .collect();
+    let text = crate::csv_out::time_series(&["t", "current_command", "theta0", "theta1", "current"], rows.iter());
+    assert!(text.lines().all(|l| l.len() < 120), "{text}");
+    let log = parse_log(&text, "loop.csv", &LogFormat::default()).unwrap();
+    let read = log.current.as_ref().unwrap();
+    for k in 0..n {
+        assert_eq!(read[k].to_bits(), current[k].to_bits(), "row {k}");
+        assert_eq!(log.tau[k].to_bits(), rows[k][1].to_bits(), "row {k}");
+    }
+}
