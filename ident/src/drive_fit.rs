@@ -383,14 +383,14 @@ pub fn check_drive(logs: &[RigLog], drive: &Drive) -> Result<(), IdentError> {
                 message: format!(
                     "a {d} drive's log (its input is `{input}` [{unit}]), and {given}: a drive log is fitted with the \
                      drive's parameters as the rig has them, so give --params FILE with drive = \"{d}\" and {needs} \
-                     (e.g. resources/rigs/{example}): the limit is the rig's, not the log's, and km{rm} are where \
-                     the fit starts",
+                     (e.g. resources/rigs/{example}): the limit is the rig's, not the log's, and {start} where the \
+                     fit starts",
                     d = l.drive,
                     input = l.drive.input_name(),
                     unit = l.drive.input_unit(),
                     needs = if l.drive == DriveKind::Voltage { "km, Rm and v_max" } else { "km and i_max" },
                     example = if l.drive == DriveKind::Voltage { "qube-servo-2.toml" } else { "table1-current.toml" },
-                    rm = if l.drive == DriveKind::Voltage { ", Rm" } else { "" },
+                    start = if l.drive == DriveKind::Voltage { "km, Rm are" } else { "km is" },
                 ),
             });
         }

@@ -884,6 +884,16 @@ impl InputHints {
         } else {
             (format!("the {noun} has the opposite sign"), format!("a {noun} in other units than {unit}"))
         };
+        // The output-error stage's own advice on a drive parameter driven through zero.
+        let check = match drive {
+            DriveKind::Voltage => "check --voltage-scale, the input's sign,".to_string(),
+            _ => format!(
+                "check that the current command is in A (no option scales it) and of the arm's sign, that \
+                 --current-column names the motor current{}{},",
+                if self.current { " and --current-scale its amperes per unit" } else { "" },
+                if self.torque { ", --tau-scale of a torque log" } else { "" }
+            ),
+        };
         let repair_sign = format!("the {noun}'s sign ({})", sign.trim_start_matches("give "));
         text.replace("the torque has the opposite sign", &opposite)
             .replace("the torque's sign (--tau-scale -1)", &repair_sign)
@@ -893,6 +903,7 @@ impl InputHints {
                 &format!("{units} ({scale})"),
             )
             .replace("--tau-scale", &scale)
+            .replace("check --voltage-scale, the input's sign,", &check)
     }
 }
 

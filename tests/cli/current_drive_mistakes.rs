@@ -138,3 +138,21 @@ fn a_drive_log_too_short_for_the_filter_is_refused_as_too_short() {
     assert!(stderr.contains("short.csv") && stderr.contains("10 samples are too few"), "{stderr}");
     assert!(!stderr.contains("reverse-theta0"), "{stderr}");
 }
+
+#[test]
+fn a_current_drive_fit_that_fails_names_the_current_drives_options() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = current_log(dir.path());
+    // The command column read as the motor current: the loop's bandwidth runs away.
+    let out = furuta(&["identify", p(&log), "--params", CURRENT, "--known", KNOWN, "--current-column", "current_command"]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("wc") && stderr.contains("--current-column names the motor current"), "{stderr}");
+    assert!(!stderr.contains("--voltage-scale"), "a current drive has no voltage: {stderr}");
+    // A current drive's log with a voltage drive's file: what the file needs, in words that parse.
+    let qube = concat!(env!("CARGO_MANIFEST_DIR"), "/resources/rigs/qube-servo-2.toml");
+    let out = furuta(&["identify", p(&log), "--params", qube]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("drive = \"current\" and km and i_max") && stderr.contains("km is where the fit starts"), "{stderr}");
+}
