@@ -25,7 +25,8 @@ pub enum Command {
     /// Simulate an open-loop torque pulse (the paper's experiment by default), or the rig under a
     /// controller (LQR, swing-up), and write CSV.
     Simulate(SimulateArgs),
-    /// Identify I0, J1, l1 and the joint friction from rig logs.
+    /// Identify I0, J1, l1 and the joint friction from rig logs, and a drive's km, Rm (voltage)
+    /// or km, wc (current loop) from drive logs.
     Identify(IdentifyArgs),
     /// Write a synthetic rig log: chosen parameters, excitation, encoders, noise.
     Synth(SynthArgs),
@@ -290,18 +291,22 @@ pub struct IdentifyArgs {
     /// Integer sample delays (0 to 3) of drive logs, NAME=SAMPLES,…: `voltage` (or
     /// `current_command`) = d: the command logged at row k is applied from t_(k+d) on;
     /// `current` = d: row k logs the motor current of row k − d. E.g. `voltage=1,current=1`.
-    /// Default: estimated from the current equation of voltage logs with a current (0
-    /// without one).
+    /// Default: estimated over 0 to 3 samples: their sum from a logged current (the current
+    /// equation of a voltage drive, the loop's current run from the commands of a current
+    /// drive), the input delay from the arm equation (the input delay alone without a current).
     #[arg(long, value_name = "NAME=SAMPLES,…")]
     pub delay: Option<String>,
     /// Parameter file (TOML) with known values and the starting point; for logs of a current or
-    /// voltage drive, one of that drive (its km, Rm start the fit, its i_max, v_max are the rig's
-    /// limits), e.g. resources/rigs/qube-servo-2.toml.
+    /// voltage drive, one of that drive (its km, Rm, wc start the fit, its i_max, v_max are the
+    /// rig's limits), e.g. resources/rigs/qube-servo-2.toml, resources/rigs/table1-current.toml.
+    /// A given Lm > 0 is held at 0 by the fit (the quasi-static motor, with a note on the sample
+    /// of current delay it shows as) and kept in the result and --params-out.
     #[arg(long, value_name = "FILE")]
     pub params: Option<PathBuf>,
     /// Parameters to fit besides the default I0,J1,l1,b0,fc0,b1,fc1 (e.g. `m1`). Drive logs add
     /// the drive's own: km [N·m/A] and Rm [Ω] of a voltage drive with a logged current (Rm alone
-    /// without one), km of a current drive.
+    /// without one), km of a current drive, and its loop bandwidth wc [rad/s] where the file's
+    /// wc > 0 (wc = 0, the ideal loop, stays ideal).
     #[arg(long, value_name = "NAMES")]
     pub free: Option<String>,
     /// Parameters to keep fixed at their given values (e.g. `fc1,b1`); for drive logs also the

@@ -1025,9 +1025,19 @@ fn identify_driven_logs(
         if !known(DriveParameterId::Rm) {
             drive.rm = c.rm;
         }
+        let held: Vec<String> = [(DriveParameterId::Km, "km", start.km, "N·m/A"), (DriveParameterId::Rm, "Rm", start.rm, "Ohm")]
+            .into_iter()
+            .filter(|(id, ..)| known(*id))
+            .map(|(_, name, v, unit)| format!("{name} at the given {v:e} {unit}"))
+            .collect();
+        let verb = if held.is_empty() {
+            "starts the fit at".to_string()
+        } else {
+            format!("gives (the fit holds {})", held.join(" and "))
+        };
         notes.push(format!(
-            "the current equation's least squares over {} samples starts the fit at km = {:.5e} N·m/A, Rm = {:.5e} \
-             Ohm; its residual {:.3e} A weighs the current in the output-error fit",
+            "the current equation's least squares over {} samples {verb} km = {:.5e} N·m/A, Rm = {:.5e} Ohm; its \
+             residual {:.3e} A weighs the current in the output-error fit",
             c.samples, c.km, c.rm, c.rms
         ));
     }
@@ -1039,10 +1049,15 @@ fn identify_driven_logs(
         if !known(DriveParameterId::Wc) {
             drive.wc = f.wc;
         }
+        let start_wc = if known(DriveParameterId::Wc) {
+            format!("gives wc = {:.5e} rad/s (the fit holds the given {:e} rad/s)", f.wc, start.wc)
+        } else {
+            format!("starts the fit at wc = {:.5e} rad/s", f.wc)
+        };
         notes.push(format!(
-            "the current loop's recursion i_(k+1) = a·i_k + (1 − a)·u_k over {} samples starts the fit at wc = {:.5e} \
-             rad/s; its residual {:.3e} A weighs the current in the output-error fit",
-            f.samples, f.wc, f.rms
+            "the current loop's recursion i_(k+1) = a·i_k + (1 − a)·u_k over {} samples {start_wc}; its residual \
+             {:.3e} A weighs the current in the output-error fit",
+            f.samples, f.rms
         ));
     }
     let drive_free: Vec<DriveParameterId> = match kind {

@@ -156,3 +156,21 @@ fn a_current_drive_fit_that_fails_names_the_current_drives_options() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("drive = \"current\" and km and i_max") && stderr.contains("km is where the fit starts"), "{stderr}");
 }
+
+#[test]
+fn a_known_bandwidth_is_held_and_the_note_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = current_log(dir.path());
+    let json = dir.path().join("held.json");
+    ok(&furuta(&["identify", p(&log), "--params", CURRENT, "--known", "L0=0.1414,m1=0.038,wc=150", "--json", p(&json)]));
+    let held: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(held["parameters"]["wc"]["value"].as_f64(), Some(150.0), "{held}");
+    let notes = held["notes"].to_string();
+    assert!(notes.contains("gives wc = ") && notes.contains("(the fit holds the given 1.5e2 rad/s)"), "{notes}");
+    assert!(!notes.contains("starts the fit at wc"), "{notes}");
+    // identify's help says what the default delays and the drive's free parameters are.
+    let help = text(&furuta(&["identify", "--help"]));
+    assert!(help.contains("the loop's current run from the commands of a current drive"), "{help}");
+    assert!(help.contains("loop bandwidth wc [rad/s] where the file's wc > 0"), "{help}");
+    assert!(!help.contains("(0 without one)"), "{help}");
+}
