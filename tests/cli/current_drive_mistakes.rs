@@ -174,3 +174,17 @@ fn a_known_bandwidth_is_held_and_the_note_says_so() {
     assert!(help.contains("loop bandwidth wc [rad/s] where the file's wc > 0"), "{help}");
     assert!(!help.contains("(0 without one)"), "{help}");
 }
+
+#[test]
+fn an_angle_read_as_the_current_is_refused_as_not_the_motor_current() {
+    // The pendulum angle read as the current: not "reversed", but not a current at all.
+    let dir = tempfile::tempdir().unwrap();
+    let log = current_log(dir.path());
+    for column in ["theta1", "theta0"] {
+        let out = furuta(&["identify", p(&log), "--params", CURRENT, "--known", KNOWN, "--current-column", column]);
+        assert_eq!(out.status.code(), Some(2), "{column}: {}", text(&out));
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains("names the motor current") && stderr.contains("% of its variation"), "{column}: {stderr}");
+        assert!(!stderr.contains("reversed"), "{column}: {stderr}");
+    }
+}

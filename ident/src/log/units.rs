@@ -21,6 +21,14 @@ pub const RM_FACTOR: f64 = 20.0;
 /// and a current logged in mA gives 1000.
 pub const CURRENT_GAIN_FACTOR: f64 = 3.0;
 
+/// Least fraction of a current drive's logged current (its squares' sum about zero) that the
+/// loop's current from the commands explains, scaled by least squares, before the column is
+/// taken for another quantity than the motor current: a current follows its command to within
+/// its noise: 99.996 % in `furuta synth --params resources/rigs/table1-current.toml --amplitude
+/// 0.5 --current-column` (3 mA of noise), where its arm angle read as the current gives 2 % and
+/// its pendulum angle 0.05 %.
+pub const MIN_EXPLAINED: f64 = 0.5;
+
 /// Whether `log` is long enough for the equations the checks fit: the zero-phase low-pass of
 /// stage 1 that gives the arm rate leaves `2·edge + 3` samples, as the regression needs them.
 /// A shorter log is refused by the regression itself, which says why.
@@ -112,7 +120,8 @@ pub fn check_drive_units(log: &RigLog, drive: &Drive) -> Result<(), IdentError> 
 ///   [`CURRENT_GAIN_FACTOR`] times the current the loop drives from the commands (bandwidth wc,
 ///   the ideal loop i = clamp(u, ±i_max) for wc = 0, from rest), at the delay d_u + d_i ≤
 ///   2·[`MAX_DELAY`] that fits it best: positive (the current follows the command's sign) and of
-///   the command's size.
+///   the command's size, and following it: the scaled loop current explains at least
+///   [`MIN_EXPLAINED`] of it.
 fn check_current_drive_units(log: &RigLog, drive: &Drive) -> Result<(), IdentError> {
     let fail = |message: String| Err(IdentError::LogFile { file: log.source.clone(), message });
     let i_max = drive.parameters.i_max;
@@ -133,7 +142,7 @@ fn check_current_drive_units(log: &RigLog, drive: &Drive) -> Result<(), IdentErr
     }
     // The loop's current from rest, the command applied `s` samples after its row: gain and
     // residual of the logged current against it, at the delay that leaves the least residual.
-    let mut best: Option<(f64, f64, usize)> = None;
+    let mut best: Option<(f64, f64, usize, f64)> = None;
     for s in 0..=2 * MAX_DELAY {
         let mut sim = furuta_model::LOOP_INITIAL_CURRENT;
         let (mut xx, mut xy, mut yy) = (0.0, 0.0, 0.0);
@@ -151,11 +160,20 @@ fn check_current_drive_units(log: &RigLog, drive: &Drive) -> Result<(), IdentErr
         let gain = xy / xx;
         let ss = (yy - gain * xy).max(0.0);
         if best.is_none_or(|b| ss < b.1) {
-            best = Some((gain, ss, s));
+            best = Some((gain, ss, s, if yy > 0.0 { xy * xy / (xx * yy) } else { 0.0 }));
         }
     }
-    let Some((gain, _, s)) = best else { return Ok(()) };
+    let Some((gain, _, s, explained)) = best else { return Ok(()) };
     let plural = if s == 1 { "" } else { "s" };
+    if explained < MIN_EXPLAINED {
+        return fail(format!(
+            "the current column does not follow the current command: the current the loop drives from the commands \
+             explains {:.1} % of its variation (by least squares, best at a delay of {s} sample{plural}; a motor \
+             current follows its command to within its noise): check that --current-column (or the --mat selection) \
+             names the motor current",
+            100.0 * explained
+        ));
+    }
     if gain <= 0.0 {
         return fail(format!(
             "the current column does not follow the current command: by least squares it is {gain:.3e} times the \
