@@ -240,6 +240,27 @@ fn regression_stages(
     let unphysical = ls.unphysical(known, &settings.mask);
     let rate = Sampling::of(logs, known);
     let undetermined = matches!(ls.status(&settings.mask), FitStatus::NotIdentifiable { .. });
+    // Rows spanning less than one swing tell the inertias from gravity by chance: any sign, which
+    // the plausibility check would take for a slip in reading the log.
+    let dt = logs.first().map_or(f64::NAN, |l| l.dt);
+    let span = (ls.rows / 2) as f64 * dt;
+    let swing = 0.5 / rate.f1;
+    if span < swing {
+        let status = FitStatus::PoorFit {
+            reason: format!(
+                "the logs are too short for stage 1: after the filter's edges its regression covers {span:.3} s ({} \
+                 samples), less than one swing of the pendulum (half the period of its linearised frequency {:.2} \
+                 Hz, {swing:.3} s), which does not tell the inertias from gravity; log longer (at least {:.2} s more)",
+                ls.rows / 2,
+                rate.f1,
+                swing - span
+            ),
+        };
+        let mut result = ls.result_with(known, &settings.mask, status);
+        notes.append(&mut result.notes);
+        result.notes = notes;
+        return Ok(Regressed { result, failed_check: true, unphysical });
+    }
     if let Some(bad) = ls.plausibility(known).filter(|_| !undetermined) {
         let deferred = bad.rate_may_explain && rate.regression_biased() && settings.method == Method::OutputError;
         if deferred {

@@ -188,3 +188,28 @@ fn an_angle_read_as_the_current_is_refused_as_not_the_motor_current() {
         assert!(!stderr.contains("reversed"), "{column}: {stderr}");
     }
 }
+
+#[test]
+fn a_log_shorter_than_a_swing_is_a_poor_fit_for_its_length_not_a_slip() {
+    // 0.21 s at 500 Hz: after the filter's edges stage 1 has 5 samples, and its exact fit of
+    // any sign was reported as a log read with a slip (θ1 from hanging, θ0 reversed).
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("short.csv");
+    ok(&furuta(&["synth", "--duration", "0.21", "--rate", "500", "-o", p(&log)]));
+    let current = dir.path().join("short_loop.csv");
+    ok(&furuta(&[
+        "synth", "--params", CURRENT, "--amplitude", "0.5", "--duration", "0.21", "--rate", "500",
+        "--current-column", "-o", p(&current),
+    ]));
+    for (path, params) in [(&log, None), (&current, Some(CURRENT))] {
+        let mut args = vec!["identify", p(path), "--known", KNOWN];
+        if let Some(f) = params {
+            args.extend_from_slice(&["--params", f]);
+        }
+        let out = furuta(&args);
+        assert_eq!(out.status.code(), Some(3), "{}", text(&out));
+        let printed = text(&out);
+        assert!(printed.contains("too short for stage 1") && printed.contains("less than one swing"), "{printed}");
+        assert!(!printed.contains("slip"), "{printed}");
+    }
+}
