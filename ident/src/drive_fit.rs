@@ -172,8 +172,8 @@ pub fn estimate_delays(logs: &[RigLog], v_max: f64) -> Option<(Delays, f64, f64)
 pub struct LoopFit {
     /// Loop bandwidth wc = −ln(a)/T [rad/s].
     pub wc: f64,
-    /// RMS of the recursion's residuals [A]: the current's noise level (√2 of it, about: the
-    /// recursion holds two noisy samples).
+    /// RMS of the recursion's residuals [A]: √(1 + a²) times the current's noise level (the
+    /// recursion holds two noisy samples); [`loop_residual`] gives the noise itself.
     pub rms: f64,
     /// Number of sample pairs fitted.
     pub samples: usize,

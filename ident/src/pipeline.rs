@@ -1066,6 +1066,10 @@ fn identify_driven_logs(
     // logged current's recursion where there is one; the file's ideal loop (wc = 0) stays ideal.
     let has_loop = kind == DriveKind::Current && start.wc > 0.0;
     let loop_fit = if has_loop { drive_fit::fit_loop(&logs, start.i_max, Delays::default()) } else { None };
+    // The current's noise level: the residual of the loop's current run from the commands at the
+    // starting wc (its regressor carries no noise, unlike the recursion's, whose residual is
+    // √(1 + a²) times the noise).
+    let mut loop_sigma = None;
     if let Some(f) = loop_fit {
         if !known(DriveParameterId::Wc) {
             drive.wc = f.wc;
@@ -1075,10 +1079,17 @@ fn identify_driven_logs(
         } else {
             format!("starts the fit at wc = {:.5e} rad/s", f.wc)
         };
+        loop_sigma = drive_fit::loop_residual(&logs, start.i_max, drive.wc, Delays::default()).map(|r| r.0);
+        let weight = match loop_sigma {
+            Some(sigma) => format!(
+                "; the loop's current run from the commands at that wc leaves {sigma:.3e} A of the logged current, \
+                 which weighs the current in the output-error fit"
+            ),
+            None => String::new(),
+        };
         notes.push(format!(
-            "the current loop's recursion i_(k+1) = a·i_k + (1 − a)·u_k over {} samples {start_wc}; its residual \
-             {:.3e} A weighs the current in the output-error fit",
-            f.samples, f.rms
+            "the current loop's recursion i_(k+1) = a·i_k + (1 − a)·u_k over {} samples {start_wc}{weight}",
+            f.samples
         ));
     }
     let drive_free: Vec<DriveParameterId> = match kind {
@@ -1136,7 +1147,7 @@ fn identify_driven_logs(
     let mut oe_settings = settings.output_error.clone();
     oe_settings.drive = drive;
     oe_settings.drive_free = drive_free;
-    let current_rms = current_fit.map(|c| c.rms).or(loop_fit.map(|f| f.rms / std::f64::consts::SQRT_2));
+    let current_rms = current_fit.map(|c| c.rms).or(loop_sigma);
     oe_settings.current_sigma = logs.iter().map(|_| current_rms.unwrap_or(f64::NAN)).collect();
     notes.append(&mut first.notes);
     on_stage("output error");

@@ -186,3 +186,22 @@ fn identify_finds_a_one_sample_current_delay_from_the_loops_recursion_run_from_t
         assert!((got("km") / KM - 1.0).abs() < 0.01 && (got("wc") / WC - 1.0).abs() < 0.1, "{delay}: {}", text(&out));
     }
 }
+
+#[test]
+fn the_current_is_weighed_by_its_noise_at_a_10_ms_sample() {
+    // 3 mA of current noise at 100 Hz, where the loop's recursion i_(k+1) = a·i_k + (1 − a)·u_k
+    // (a = e^(−2)) leaves √(1 + a²) of the noise and the weight it gave was that over √2: 2.1 mA.
+    let rig = concat!(env!("CARGO_MANIFEST_DIR"), "/resources/rigs/table1-current.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("loop10ms.csv");
+    crate::ok(&crate::furuta(&[
+        "synth", "--params", rig, "--amplitude", "0.5", "--duration", "8", "--rate", "100", "--current-column",
+        "--current-noise", "0.003", "-o", crate::p(&log),
+    ]));
+    let out = crate::furuta(&["identify", "-q", crate::p(&log), "--params", rig, "--known", "L0=0.1414,m1=0.038"]);
+    crate::ok(&out);
+    let printed = crate::text(&out);
+    let note = printed.lines().find(|l| l.contains("at that wc leaves")).unwrap_or_else(|| panic!("{printed}"));
+    let sigma: f64 = note.split("at that wc leaves ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
+    assert!((sigma / 3e-3 - 1.0).abs() < 0.1, "{sigma} A: {note}");
+}
