@@ -95,7 +95,9 @@ fn a_current_drive_log_in_other_units_is_refused_with_what_reads_it() {
                 reference["parameters"][p]["value"].as_f64().unwrap(),
                 read["parameters"][p]["value"].as_f64().unwrap(),
             );
-            assert!((a / b - 1.0).abs() < 1e-6, "{name} {p}: {a} and {b}");
+            // The rescaled log differs from the original in the last bits (x·1e3·1e-3), which the
+            // fit's convergence tolerance carries to about 1e-6 of wc.
+            assert!((a / b - 1.0).abs() < 1e-5, "{name} {p}: {a} and {b}");
         }
     }
     // Without a current, a command in mA is refused by its size against i_max.
