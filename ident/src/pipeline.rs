@@ -240,6 +240,27 @@ fn regression_stages(
     let unphysical = ls.unphysical(known, &settings.mask);
     let rate = Sampling::of(logs, known);
     let undetermined = matches!(ls.status(&settings.mask), FitStatus::NotIdentifiable { .. });
+    // Rows spanning less than one swing tell the inertias from gravity by chance: any sign, which
+    // the plausibility check would take for a slip in reading the log.
+    let dt = logs.first().map_or(f64::NAN, |l| l.dt);
+    let span = (ls.rows / 2) as f64 * dt;
+    let swing = 0.5 / rate.f1;
+    if span < swing {
+        let status = FitStatus::PoorFit {
+            reason: format!(
+                "the logs are too short for stage 1: after the filter's edges its regression covers {span:.3} s ({} \
+                 samples), less than one swing of the pendulum (half the period of its linearised frequency {:.2} \
+                 Hz, {swing:.3} s), which does not tell the inertias from gravity; log longer (at least {:.2} s more)",
+                ls.rows / 2,
+                rate.f1,
+                swing - span
+            ),
+        };
+        let mut result = ls.result_with(known, &settings.mask, status);
+        notes.append(&mut result.notes);
+        result.notes = notes;
+        return Ok(Regressed { result, failed_check: true, unphysical });
+    }
     if let Some(bad) = ls.plausibility(known).filter(|_| !undetermined) {
         let deferred = bad.rate_may_explain && rate.regression_biased() && settings.method == Method::OutputError;
         if deferred {
@@ -884,6 +905,16 @@ impl InputHints {
         } else {
             (format!("the {noun} has the opposite sign"), format!("a {noun} in other units than {unit}"))
         };
+        // The output-error stage's own advice on a drive parameter driven through zero.
+        let check = match drive {
+            DriveKind::Voltage => "check --voltage-scale, the input's sign,".to_string(),
+            _ => format!(
+                "check that the current command is in A (no option scales it) and of the arm's sign, that \
+                 --current-column names the motor current{}{},",
+                if self.current { " and --current-scale its amperes per unit" } else { "" },
+                if self.torque { ", --tau-scale of a torque log" } else { "" }
+            ),
+        };
         let repair_sign = format!("the {noun}'s sign ({})", sign.trim_start_matches("give "));
         text.replace("the torque has the opposite sign", &opposite)
             .replace("the torque's sign (--tau-scale -1)", &repair_sign)
@@ -893,6 +924,7 @@ impl InputHints {
                 &format!("{units} ({scale})"),
             )
             .replace("--tau-scale", &scale)
+            .replace("check --voltage-scale, the input's sign,", &check)
     }
 }
 
@@ -1014,9 +1046,19 @@ fn identify_driven_logs(
         if !known(DriveParameterId::Rm) {
             drive.rm = c.rm;
         }
+        let held: Vec<String> = [(DriveParameterId::Km, "km", start.km, "N·m/A"), (DriveParameterId::Rm, "Rm", start.rm, "Ohm")]
+            .into_iter()
+            .filter(|(id, ..)| known(*id))
+            .map(|(_, name, v, unit)| format!("{name} at the given {v:e} {unit}"))
+            .collect();
+        let verb = if held.is_empty() {
+            "starts the fit at".to_string()
+        } else {
+            format!("gives (the fit holds {})", held.join(" and "))
+        };
         notes.push(format!(
-            "the current equation's least squares over {} samples starts the fit at km = {:.5e} N·m/A, Rm = {:.5e} \
-             Ohm; its residual {:.3e} A weighs the current in the output-error fit",
+            "the current equation's least squares over {} samples {verb} km = {:.5e} N·m/A, Rm = {:.5e} Ohm; its \
+             residual {:.3e} A weighs the current in the output-error fit",
             c.samples, c.km, c.rm, c.rms
         ));
     }
@@ -1024,14 +1066,30 @@ fn identify_driven_logs(
     // logged current's recursion where there is one; the file's ideal loop (wc = 0) stays ideal.
     let has_loop = kind == DriveKind::Current && start.wc > 0.0;
     let loop_fit = if has_loop { drive_fit::fit_loop(&logs, start.i_max, Delays::default()) } else { None };
+    // The current's noise level: the residual of the loop's current run from the commands at the
+    // starting wc (its regressor carries no noise, unlike the recursion's, whose residual is
+    // √(1 + a²) times the noise).
+    let mut loop_sigma = None;
     if let Some(f) = loop_fit {
         if !known(DriveParameterId::Wc) {
             drive.wc = f.wc;
         }
+        let start_wc = if known(DriveParameterId::Wc) {
+            format!("gives wc = {:.5e} rad/s (the fit holds the given {:e} rad/s)", f.wc, start.wc)
+        } else {
+            format!("starts the fit at wc = {:.5e} rad/s", f.wc)
+        };
+        loop_sigma = drive_fit::loop_residual(&logs, start.i_max, drive.wc, Delays::default()).map(|r| r.0);
+        let weight = match loop_sigma {
+            Some(sigma) => format!(
+                "; the loop's current run from the commands at that wc leaves {sigma:.3e} A of the logged current, \
+                 which weighs the current in the output-error fit"
+            ),
+            None => String::new(),
+        };
         notes.push(format!(
-            "the current loop's recursion i_(k+1) = a·i_k + (1 − a)·u_k over {} samples starts the fit at wc = {:.5e} \
-             rad/s; its residual {:.3e} A weighs the current in the output-error fit",
-            f.samples, f.wc, f.rms
+            "the current loop's recursion i_(k+1) = a·i_k + (1 − a)·u_k over {} samples {start_wc}{weight}",
+            f.samples
         ));
     }
     let drive_free: Vec<DriveParameterId> = match kind {
@@ -1089,7 +1147,7 @@ fn identify_driven_logs(
     let mut oe_settings = settings.output_error.clone();
     oe_settings.drive = drive;
     oe_settings.drive_free = drive_free;
-    let current_rms = current_fit.map(|c| c.rms).or(loop_fit.map(|f| f.rms / std::f64::consts::SQRT_2));
+    let current_rms = current_fit.map(|c| c.rms).or(loop_sigma);
     oe_settings.current_sigma = logs.iter().map(|_| current_rms.unwrap_or(f64::NAN)).collect();
     notes.append(&mut first.notes);
     on_stage("output error");
