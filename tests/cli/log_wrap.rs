@@ -33,7 +33,10 @@ fn a_wrapped_log_identifies_as_the_unwrapped_one_and_the_reader_says_so() {
     });
     let (reference, _) = fit(&[&log], &[]);
     let (unwrapped, printed) = fit(&[&wrapped], &[]);
-    assert_same_fit(&reference, &unwrapped, 1e-6, "wrapped into (−π, π]");
+    // The unwrapped angles differ from the originals in their last bits (whole turns taken off
+    // and put back), and the output-error fit stops at a relative step small against its
+    // standard errors but not at round-off: 1.7e-6 of I0 here, as for the pieces in log_gaps.rs.
+    assert_same_fit(&reference, &unwrapped, 1e-5, "wrapped into (−π, π]");
     assert_eq!(unwrapped["status"], "converged", "{printed}");
     let note = format!("θ1 of {} was wrapped into (−π, π] by the logger: unwrapped at {n1} points", p(&wrapped));
     assert!(printed.contains(&note), "{printed}");
