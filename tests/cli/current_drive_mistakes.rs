@@ -6,6 +6,7 @@
 //! log too short for the filter is refused as too short, not as a log whose arm turns the other
 //! way.
 
+use crate::drive_mistakes::damaged;
 use crate::{furuta, ok, p, text};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -28,21 +29,6 @@ fn current_log(dir: &Path) -> PathBuf {
         "--delay", "current=1", "--seed", "5", "-o", p(&out),
     ]));
     out
-}
-
-/// `log` rewritten as `name` with its five columns mapped by `f`.
-fn damaged(log: &Path, name: &str, f: impl Fn(&[f64]) -> [f64; 5]) -> PathBuf {
-    let text = std::fs::read_to_string(log).unwrap();
-    let mut lines = text.lines();
-    let mut out = format!("{}\n", lines.next().unwrap());
-    for l in lines {
-        let row: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
-        out.push_str(&f(&row).map(|x| format!("{x:e}")).join(","));
-        out.push('\n');
-    }
-    let path = log.with_file_name(name);
-    std::fs::write(&path, out).unwrap();
-    path
 }
 
 /// `furuta identify` of `log` with the current-drive file, the known values and `extra`; its JSON.

@@ -39,8 +39,9 @@ fn qube_log(dir: &Path) -> PathBuf {
     out
 }
 
-/// `log` rewritten as `name` with its columns (t, voltage, theta0, theta1, current) mapped by `f`.
-fn damaged(log: &Path, name: &str, f: impl Fn(&[f64]) -> [f64; 5]) -> PathBuf {
+/// `log` rewritten as `name` with its five columns (t, voltage or current_command, theta0,
+/// theta1, current) mapped by `f`.
+pub(crate) fn damaged(log: &Path, name: &str, f: impl Fn(&[f64]) -> [f64; 5]) -> PathBuf {
     let text = std::fs::read_to_string(log).unwrap();
     let mut lines = text.lines();
     let mut out = format!("{}\n", lines.next().unwrap());
