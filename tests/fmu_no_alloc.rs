@@ -216,7 +216,10 @@ fn five_state_do_steps_allocate_nothing() {
             });
             assert_eq!(n, 0, "heap allocations during 3000 steps of each version");
             assert_eq!(x2, x3, "FMI 2.0 and 3.0 step alike");
-            assert!((x2[2] - std::f64::consts::PI).abs() > 1e-3 && x2[4] != 0.0, "the pulse moved the pendulum: {x2:?}");
+            assert!(
+                (x2[2] - std::f64::consts::PI).abs() > 1e-3 && x2[4] != 0.0,
+                "the pulse moved the pendulum: {x2:?}"
+            );
             fmi2_c::fmi2FreeInstance(c);
             fmi3_c::fmi3FreeInstance(c3);
         }

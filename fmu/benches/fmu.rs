@@ -101,7 +101,8 @@ fn drive_step(cr: &mut Criterion, name: &str, toml: &str, u: f64) {
 fn benches(cr: &mut Criterion) {
     drive_step(cr, "fmi2DoStep 1 ms, voltage drive (QUBE, Lm = 0)", &qube(0.0), 5.0);
     drive_step(cr, "fmi2DoStep 1 ms, voltage drive with Lm = 1.16 mH (QUBE, 5 states)", &qube(1.16e-3), 5.0);
-    let current_loop = "b0 = 4e-4\nfc0 = 3e-3\nb1 = 2e-5\nfc1 = 1e-4\ndrive = \"current\"\nkm = 0.05\ni_max = 2\nwc = 200\n";
+    let current_loop =
+        "b0 = 4e-4\nfc0 = 3e-3\nb1 = 2e-5\nfc1 = 1e-4\ndrive = \"current\"\nkm = 0.05\ni_max = 2\nwc = 200\n";
     drive_step(cr, "fmi2DoStep 1 ms, current loop wc = 200 rad/s (5 states)", current_loop, 1.0);
 
     let guid = std::ffi::CString::new(furuta_fmu::guid()).unwrap_or_default();

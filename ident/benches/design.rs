@@ -24,7 +24,8 @@ fn main() {
     let mut worst: f64 = 0.0;
     for seed in 1..=runs + 1 {
         let steps = seed > runs;
-        let mut s = DesignSettings::new(if steps { friction_point.clone() } else { point.clone() }, 20.0, 1000.0, limits);
+        let mut s =
+            DesignSettings::new(if steps { friction_point.clone() } else { point.clone() }, 20.0, 1000.0, limits);
         s.seed = if steps { 1 } else { seed };
         if steps {
             s.signal = SignalKind::Steps { hold: 0.05 };

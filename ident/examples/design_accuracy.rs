@@ -100,12 +100,16 @@ fn parse(args: &[String]) -> Result<Options, String> {
             "--max-held" => {
                 let v = value()?;
                 o.max_held = Some(
-                    v.parse().ok().filter(|f: &f64| (0.0..=1.0).contains(f)).ok_or(format!("--max-held {v}: give a fraction 0 to 1"))?,
+                    v.parse()
+                        .ok()
+                        .filter(|f: &f64| (0.0..=1.0).contains(f))
+                        .ok_or(format!("--max-held {v}: give a fraction 0 to 1"))?,
                 );
             }
             "--hold" => {
                 let v = value()?;
-                o.hold = Some(v.parse().ok().filter(|&h: &f64| h > 0.0).ok_or(format!("--hold {v}: give seconds > 0"))?);
+                o.hold =
+                    Some(v.parse().ok().filter(|&h: &f64| h > 0.0).ok_or(format!("--hold {v}: give seconds > 0"))?);
             }
             "--band" => {
                 let v = value()?;
@@ -183,8 +187,7 @@ fn main() -> ExitCode {
     println!(
         "{}: design for {} s at 1 kHz, targets b1, fc1 (D-optimal), {} evaluations in {design_s:.1} s; RMS torque {rms_tau:.4} \
          N·m, peak {:.4} N·m; {} seeds per signal, each fitted with `IdentifySettings::default()`.\n",
-        d.designed.name,
-        o.duration, d.evaluations, d.designed.reached.peak_input, o.seeds
+        d.designed.name, o.duration, d.evaluations, d.designed.reached.peak_input, o.seeds
     );
     let signals = [
         ("designed", d.designed.excitation.clone()),

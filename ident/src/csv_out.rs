@@ -19,7 +19,8 @@ pub fn time_to_nanosecond(t: f64) -> f64 {
 /// reader reads a number): positional for 1e-5 ≤ |v| < 1e16 and 0, exponent form otherwise.
 pub fn number(v: f64, out: &mut String) {
     let a = v.abs();
-    let _ = if v != 0.0 && a.is_finite() && !(1e-5..1e16).contains(&a) { write!(out, "{v:e}") } else { write!(out, "{v}") };
+    let _ =
+        if v != 0.0 && a.is_finite() && !(1e-5..1e16).contains(&a) { write!(out, "{v:e}") } else { write!(out, "{v}") };
 }
 
 /// The table as CSV text: `header`, then one line per row of `rows`, whose first value is the

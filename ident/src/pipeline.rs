@@ -965,9 +965,7 @@ fn identify_driven_logs(
             let current_logged = logs.iter().any(|l| l.drive == kind && l.current.is_some());
             let total = match kind {
                 DriveKind::Voltage => drive_fit::estimate_delays(logs, start.v_max).filter(|_| with_current),
-                DriveKind::Current if current_logged => {
-                    drive_fit::estimate_loop_delays(logs, start.i_max, start.wc)
-                }
+                DriveKind::Current if current_logged => drive_fit::estimate_loop_delays(logs, start.i_max, start.wc),
                 _ => None,
             };
             let candidates: Vec<Delays> = match total {
@@ -1046,11 +1044,12 @@ fn identify_driven_logs(
         if !known(DriveParameterId::Rm) {
             drive.rm = c.rm;
         }
-        let held: Vec<String> = [(DriveParameterId::Km, "km", start.km, "N·m/A"), (DriveParameterId::Rm, "Rm", start.rm, "Ohm")]
-            .into_iter()
-            .filter(|(id, ..)| known(*id))
-            .map(|(_, name, v, unit)| format!("{name} at the given {v:e} {unit}"))
-            .collect();
+        let held: Vec<String> =
+            [(DriveParameterId::Km, "km", start.km, "N·m/A"), (DriveParameterId::Rm, "Rm", start.rm, "Ohm")]
+                .into_iter()
+                .filter(|(id, ..)| known(*id))
+                .map(|(_, name, v, unit)| format!("{name} at the given {v:e} {unit}"))
+                .collect();
         let verb = if held.is_empty() {
             "starts the fit at".to_string()
         } else {

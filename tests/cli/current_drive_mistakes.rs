@@ -25,8 +25,22 @@ const KNOWN: &str = "L0=0.1414,m1=0.038";
 fn current_log(dir: &Path) -> PathBuf {
     let out = dir.join("loop.csv");
     ok(&furuta(&[
-        "synth", "--params", CURRENT, "--amplitude", "0.5", "--duration", "4", "--rate", "500", "--current-column",
-        "--delay", "current=1", "--seed", "5", "-o", p(&out),
+        "synth",
+        "--params",
+        CURRENT,
+        "--amplitude",
+        "0.5",
+        "--duration",
+        "4",
+        "--rate",
+        "500",
+        "--current-column",
+        "--delay",
+        "current=1",
+        "--seed",
+        "5",
+        "-o",
+        p(&out),
     ]));
     out
 }
@@ -114,8 +128,18 @@ fn a_drive_log_too_short_for_the_filter_is_refused_as_too_short() {
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("qube.csv");
     ok(&furuta(&[
-        "synth", "--params", QUBE, "--amplitude", "4", "--duration", "1", "--rate", "500", "--current-column",
-        "-o", p(&log),
+        "synth",
+        "--params",
+        QUBE,
+        "--amplitude",
+        "4",
+        "--duration",
+        "1",
+        "--rate",
+        "500",
+        "--current-column",
+        "-o",
+        p(&log),
     ]));
     let text_log = std::fs::read_to_string(&log).unwrap();
     let short = dir.path().join("short.csv");
@@ -132,7 +156,8 @@ fn a_current_drive_fit_that_fails_names_the_current_drives_options() {
     let dir = tempfile::tempdir().unwrap();
     let log = current_log(dir.path());
     // The command column read as the motor current: the loop's bandwidth runs away.
-    let out = furuta(&["identify", p(&log), "--params", CURRENT, "--known", KNOWN, "--current-column", "current_command"]);
+    let out =
+        furuta(&["identify", p(&log), "--params", CURRENT, "--known", KNOWN, "--current-column", "current_command"]);
     assert_eq!(out.status.code(), Some(2), "{}", text(&out));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("wc") && stderr.contains("--current-column names the motor current"), "{stderr}");
@@ -142,7 +167,10 @@ fn a_current_drive_fit_that_fails_names_the_current_drives_options() {
     let out = furuta(&["identify", p(&log), "--params", qube]);
     assert_eq!(out.status.code(), Some(2), "{}", text(&out));
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("drive = \"current\" and km and i_max") && stderr.contains("km is where the fit starts"), "{stderr}");
+    assert!(
+        stderr.contains("drive = \"current\" and km and i_max") && stderr.contains("km is where the fit starts"),
+        "{stderr}"
+    );
 }
 
 #[test]
@@ -150,7 +178,16 @@ fn a_known_bandwidth_is_held_and_the_note_says_so() {
     let dir = tempfile::tempdir().unwrap();
     let log = current_log(dir.path());
     let json = dir.path().join("held.json");
-    ok(&furuta(&["identify", p(&log), "--params", CURRENT, "--known", "L0=0.1414,m1=0.038,wc=150", "--json", p(&json)]));
+    ok(&furuta(&[
+        "identify",
+        p(&log),
+        "--params",
+        CURRENT,
+        "--known",
+        "L0=0.1414,m1=0.038,wc=150",
+        "--json",
+        p(&json),
+    ]));
     let held: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert_eq!(held["parameters"]["wc"]["value"].as_f64(), Some(150.0), "{held}");
     let notes = held["notes"].to_string();
@@ -172,7 +209,10 @@ fn an_angle_read_as_the_current_is_refused_as_not_the_motor_current() {
         let out = furuta(&["identify", p(&log), "--params", CURRENT, "--known", KNOWN, "--current-column", column]);
         assert_eq!(out.status.code(), Some(2), "{column}: {}", text(&out));
         let stderr = String::from_utf8_lossy(&out.stderr);
-        assert!(stderr.contains("names the motor current") && stderr.contains("% of its variation"), "{column}: {stderr}");
+        assert!(
+            stderr.contains("names the motor current") && stderr.contains("% of its variation"),
+            "{column}: {stderr}"
+        );
         assert!(!stderr.contains("reversed"), "{column}: {stderr}");
     }
 }
@@ -186,8 +226,18 @@ fn a_log_shorter_than_a_swing_is_a_poor_fit_for_its_length_not_a_slip() {
     ok(&furuta(&["synth", "--duration", "0.21", "--rate", "500", "-o", p(&log)]));
     let current = dir.path().join("short_loop.csv");
     ok(&furuta(&[
-        "synth", "--params", CURRENT, "--amplitude", "0.5", "--duration", "0.21", "--rate", "500",
-        "--current-column", "-o", p(&current),
+        "synth",
+        "--params",
+        CURRENT,
+        "--amplitude",
+        "0.5",
+        "--duration",
+        "0.21",
+        "--rate",
+        "500",
+        "--current-column",
+        "-o",
+        p(&current),
     ]));
     for (path, params) in [(&log, None), (&current, Some(CURRENT))] {
         let mut args = vec!["identify", p(path), "--known", KNOWN];

@@ -342,7 +342,17 @@ fn the_held_arm_limit_keeps_the_simulated_arm_moving_and_is_reported() {
         // The response simulated from the table, hanging at rest: the arm's speed below 2ε at
         // the reported fraction of the samples.
         let sim = dir.path().join(format!("sim{max_held}.csv"));
-        ok(&furuta(&["simulate", "--params", friction, "--input", p(&exc), "--theta1", &PI.to_string(), "-o", p(&sim)]));
+        ok(&furuta(&[
+            "simulate",
+            "--params",
+            friction,
+            "--input",
+            p(&exc),
+            "--theta1",
+            &PI.to_string(),
+            "-o",
+            p(&sim),
+        ]));
         let omega0 = column(&sim, "omega0");
         assert_eq!(omega0.len(), 10001);
         let slow = omega0.iter().filter(|w| w.abs() < 2.0 * eps).count() as f64 / omega0.len() as f64;

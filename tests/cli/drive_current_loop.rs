@@ -195,8 +195,20 @@ fn the_current_is_weighed_by_its_noise_at_a_10_ms_sample() {
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("loop10ms.csv");
     crate::ok(&crate::furuta(&[
-        "synth", "--params", rig, "--amplitude", "0.5", "--duration", "8", "--rate", "100", "--current-column",
-        "--current-noise", "0.003", "-o", crate::p(&log),
+        "synth",
+        "--params",
+        rig,
+        "--amplitude",
+        "0.5",
+        "--duration",
+        "8",
+        "--rate",
+        "100",
+        "--current-column",
+        "--current-noise",
+        "0.003",
+        "-o",
+        crate::p(&log),
     ]));
     let out = crate::furuta(&["identify", "-q", crate::p(&log), "--params", rig, "--known", "L0=0.1414,m1=0.038"]);
     crate::ok(&out);

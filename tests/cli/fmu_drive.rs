@@ -116,7 +116,15 @@ fn a_motor_inductance_or_a_current_loop_exports_an_fmu_with_the_current_as_fifth
     assert!(element(&servo, "wc").unwrap().contains("start=\"200\""));
     // The shipped QUBE file with its published inductance, in FMI 3.0 too.
     let fmu = dir.path().join("q3.fmu");
-    ok(&furuta(&["fmu", "--fmi-version", "3", "--params", "resources/rigs/qube-servo-2-inductance.toml", "-o", p(&fmu)]));
+    ok(&furuta(&[
+        "fmu",
+        "--fmi-version",
+        "3",
+        "--params",
+        "resources/rigs/qube-servo-2-inductance.toml",
+        "-o",
+        p(&fmu),
+    ]));
     let mut zip = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
     let mut xml3 = String::new();
     zip.by_name("modelDescription.xml").unwrap().read_to_string(&mut xml3).unwrap();

@@ -74,8 +74,19 @@ fn the_default_pulse_through_a_motor_with_inductance_runs_on_the_five_state_mode
         let rig = qube_with_inductance(dir.path(), lm);
         let out_csv = dir.path().join(format!("pulse-{lm:e}.csv"));
         let out = furuta(&[
-            "simulate", "--params", p(&rig), "--amplitude", "5", "--duration", "0.2", "--stop", "1", "--tolerance",
-            "1e-10", "-o", p(&out_csv),
+            "simulate",
+            "--params",
+            p(&rig),
+            "--amplitude",
+            "5",
+            "--duration",
+            "0.2",
+            "--stop",
+            "1",
+            "--tolerance",
+            "1e-10",
+            "-o",
+            p(&out_csv),
         ]);
         ok(&out);
         runs.push(csv(&out_csv));
@@ -124,8 +135,11 @@ fn input_replays_a_current_loop_log_carrying_the_loop_current_from_the_logs_firs
     assert!(replayed.iter().any(|s| s[2].abs() > 0.1), "the command moved the arm");
     // A log without a current column starts the loop at rest and says so.
     let bare = dir.path().join("bare.csv");
-    let text_of_log: String =
-        std::fs::read_to_string(&log).unwrap().lines().map(|l| format!("{}\n", l.rsplit_once(',').unwrap().0)).collect();
+    let text_of_log: String = std::fs::read_to_string(&log)
+        .unwrap()
+        .lines()
+        .map(|l| format!("{}\n", l.rsplit_once(',').unwrap().0))
+        .collect();
     std::fs::write(&bare, text_of_log).unwrap();
     let out = furuta(&["simulate", "--params", CURRENT_RIG, "--input", p(&bare), "-o", p(&sim)]);
     ok(&out);
@@ -147,12 +161,8 @@ fn a_decayed_loop_current_is_printed_compactly_and_replays_bit_for_bit() {
     assert!(longest <= 24, "a field of {longest} characters: {last}");
     // Replayed as a log, its first current is read to the bit: the replay from row 2000 on
     // (t = 2 s, a decayed current) starts from the current printed there.
-    let tail: String = csv
-        .lines()
-        .enumerate()
-        .filter(|(k, _)| *k == 0 || *k > 2000)
-        .map(|(_, l)| format!("{l}\n"))
-        .collect();
+    let tail: String =
+        csv.lines().enumerate().filter(|(k, _)| *k == 0 || *k > 2000).map(|(_, l)| format!("{l}\n")).collect();
     let log = dir.path().join("tail.csv");
     std::fs::write(&log, tail).unwrap();
     let first: f64 = csv.lines().nth(2001).unwrap().rsplit(',').next().unwrap().parse().unwrap();

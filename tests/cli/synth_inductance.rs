@@ -70,7 +70,8 @@ fn synth_logs_the_motor_current_state_which_lags_the_quasi_static_one_by_a_sampl
 }
 
 /// Synthetic truth of the fit below; km and Rm are the file's.
-const TRUTH: [(&str, f64); 6] = [("I0", 2.3339e-4), ("J1", 3.3282e-5), ("b0", 1e-4), ("b1", 1e-5), ("km", KM), ("Rm", RM)];
+const TRUTH: [(&str, f64); 6] =
+    [("I0", 2.3339e-4), ("J1", 3.3282e-5), ("b0", 1e-4), ("b1", 1e-5), ("km", KM), ("Rm", RM)];
 
 #[test]
 fn identify_holds_lm_at_zero_with_a_note_and_finds_the_qube_within_the_acceptance() {

@@ -275,7 +275,8 @@ fn fmi3_co_simulation_and_model_exchange_of_the_qube_follow_the_model() {
     let a = api3();
     let reference = rk4(&file.parameters, &drive, 8.0, 1000, 100);
     let resource_path = Some(dir.path().display().to_string());
-    let options = |kind| Options3 { token: Some(guid.clone()), resource_path: resource_path.clone(), ..Options3::new(kind) };
+    let options =
+        |kind| Options3 { token: Some(guid.clone()), resource_path: resource_path.clone(), ..Options3::new(kind) };
     let u = vr(&drive, "voltage");
     let outputs: Vec<u32> = ["theta0", "omega0", "theta1", "omega1", "current"].iter().map(|n| vr(&drive, n)).collect();
     // Co-Simulation.
@@ -320,13 +321,25 @@ fn fmi3_co_simulation_and_model_exchange_of_the_qube_follow_the_model() {
     }
     assert_eq!(d, derivative_with_current(&file.parameters, &drive, &y, 8.0));
     // The adjoint over the five states is the transposed directional derivative.
-    let knowns: Vec<u32> = ["theta0", "omega0", "theta1", "omega1", "current", "voltage"].iter().map(|s| vr(&drive, s)).collect();
-    let unknowns: Vec<u32> = ["der(omega0)", "der(omega1)", "der(current)", "tau"].iter().map(|s| vr(&drive, s)).collect();
+    let knowns: Vec<u32> =
+        ["theta0", "omega0", "theta1", "omega1", "current", "voltage"].iter().map(|s| vr(&drive, s)).collect();
+    let unknowns: Vec<u32> =
+        ["der(omega0)", "der(omega1)", "der(current)", "tau"].iter().map(|s| vr(&drive, s)).collect();
     let seed = [0.5, -1.0, 2.0, 3.0];
     let mut adjoint = [0.0; 6];
     // SAFETY: as above.
     let s = unsafe {
-        (a.get_adjoint_derivative)(me.c, unknowns.as_ptr(), 4, knowns.as_ptr(), 6, seed.as_ptr(), 4, adjoint.as_mut_ptr(), 6)
+        (a.get_adjoint_derivative)(
+            me.c,
+            unknowns.as_ptr(),
+            4,
+            knowns.as_ptr(),
+            6,
+            seed.as_ptr(),
+            4,
+            adjoint.as_mut_ptr(),
+            6,
+        )
     };
     assert_eq!(s, OK);
     for (j, known) in knowns.iter().enumerate() {
@@ -357,7 +370,8 @@ fn directional_derivatives_over_the_five_states_match_central_differences() {
         let y = [0.3, 1.7, 2.1, -3.2, 0.4];
         // SAFETY: live instance, five states.
         let set = |y: &[f64; 5]| unsafe { assert_eq!((m.set_continuous_states)(inst.c, y.as_ptr(), 5), OK) };
-        let unknown_names = ["der(theta0)", "der(omega0)", "der(theta1)", "der(omega1)", "der(current)", "current", "tau"];
+        let unknown_names =
+            ["der(theta0)", "der(omega0)", "der(theta1)", "der(omega1)", "der(current)", "current", "tau"];
         let unknowns: Vec<u32> = unknown_names.iter().map(|n| vr(&drive, n)).collect();
         let knowns = ["theta0", "omega0", "theta1", "omega1", "current"];
         for (j, known) in knowns.iter().enumerate() {
@@ -365,7 +379,15 @@ fn directional_derivatives_over_the_five_states_match_central_differences() {
             let mut exact = [f64::NAN; 7];
             // SAFETY: as above.
             let s = unsafe {
-                (api().get_directional_derivative)(inst.c, unknowns.as_ptr(), 7, &vr(&drive, known), 1, &1.0, exact.as_mut_ptr())
+                (api().get_directional_derivative)(
+                    inst.c,
+                    unknowns.as_ptr(),
+                    7,
+                    &vr(&drive, known),
+                    1,
+                    &1.0,
+                    exact.as_mut_ptr(),
+                )
             };
             assert_eq!(s, OK, "{:?}", inst.log.last());
             let h = 1e-6;
@@ -387,7 +409,15 @@ fn directional_derivatives_over_the_five_states_match_central_differences() {
         let mut d = [0.0];
         // SAFETY: as above.
         let s = unsafe {
-            (api().get_directional_derivative)(inst.c, &vr(&drive, "current"), 1, &vr(&drive, "current"), 1, &1.0, d.as_mut_ptr())
+            (api().get_directional_derivative)(
+                inst.c,
+                &vr(&drive, "current"),
+                1,
+                &vr(&drive, "current"),
+                1,
+                &1.0,
+                d.as_mut_ptr(),
+            )
         };
         assert_eq!((s, d[0]), (OK, 1.0));
     }
@@ -408,7 +438,15 @@ fn the_dependencies_of_the_five_state_fmus_are_the_nonzero_partial_derivatives()
                 let mut d = [0.0];
                 // SAFETY: live instance, arrays of the lengths given.
                 let s = unsafe {
-                    (api().get_directional_derivative)(inst.c, &v.value_reference, 1, &vr(&drive, known), 1, &1.0, d.as_mut_ptr())
+                    (api().get_directional_derivative)(
+                        inst.c,
+                        &v.value_reference,
+                        1,
+                        &vr(&drive, known),
+                        1,
+                        &1.0,
+                        d.as_mut_ptr(),
+                    )
                 };
                 assert_eq!(s, OK, "{} on {known}", v.name);
                 let own = v.name == known;

@@ -2,9 +2,9 @@
 //! captures and fmi2SetFMUstate / fmi2DeSerializeFMUstate must check.
 
 use crate::error::FmiError;
+use crate::variables::Structure;
 use crate::variables::{DEFAULT_CPR, DEFAULT_STATE, ENCODERS};
 use furuta_model::state::N_JOINTS;
-use crate::variables::Structure;
 use furuta_model::{DormandPrince, Drive, LOOP_INITIAL_CURRENT, Parameters, State, Tolerances};
 
 /// The interface an instance was created for (fmi2Instantiate's fmuType).

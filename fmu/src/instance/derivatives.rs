@@ -77,9 +77,7 @@ impl Instance {
             let v = variables::lookup_for(structure, VarType::Real, vr)
                 .ok_or(FmiError::UnknownValueReference { vr, ty: VarType::Real })?;
             let d = match v.slot {
-                Slot::Derivative(i) => {
-                    dx.get_or_insert_with(|| derivative_with_current(&p, &drive, &x5, tau))[i].du[0]
-                }
+                Slot::Derivative(i) => dx.get_or_insert_with(|| derivative_with_current(&p, &drive, &x5, tau))[i].du[0],
                 // τ = km·i with the current a state; the drive's static torque otherwise.
                 Slot::Torque if structure.current_state => (drive.parameters.km * x5[CURRENT]).du[0],
                 Slot::Torque => drive.torque(tau, x[OMEGA0]).du[0],

@@ -296,7 +296,8 @@ impl World {
             }
             15 => {
                 let n = self.n_states;
-                let x: Vec<f64> = (0..if b.u8() < 240 { n } else { usize::from(b.u8() % 7) }).map(|_| b.real()).collect();
+                let x: Vec<f64> =
+                    (0..if b.u8() < 240 { n } else { usize::from(b.u8() % 7) }).map(|_| b.real()).collect();
                 self.call("fmi3SetContinuousStates", |i| i.set_states(&x));
             }
             16 => {

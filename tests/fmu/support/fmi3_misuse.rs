@@ -900,7 +900,8 @@ pub fn instantiate_arguments_on(rig: &Rig) -> usize {
                 assert_eq!(inst.enter_init(None, 0.0, None), OK);
                 assert_eq!(inst.f64s(&["m1"]), [furuta_model::table1().m1]);
             } else {
-                let log = made.err().unwrap_or_else(|| panic!("the {} FMU without its resources {path:?}", rig.structure));
+                let log =
+                    made.err().unwrap_or_else(|| panic!("the {} FMU without its resources {path:?}", rig.structure));
                 assert!(log.last().text.starts_with("fmi3Instantiate"), "{:?}", log.last());
             }
             cases += 1;

@@ -957,9 +957,7 @@ pub fn seeds() -> Vec<Vec<u8>> {
         vec![30, FIVE, 0, SETUP, 0, 0, 9, 2, ENTER, EXIT, STEP, 1, 3, STEP, 1, 3, STEP, 1, 3, TERMINATE, 31, 0],
         vec![30, FIVE, 1, SETUP, 0, 0, 9, 2, ENTER, EXIT, STEP, 1, 3, STEP, 1, 3, STEP, 1, 3, TERMINATE, 31, 0],
         // A state of the inductance FMU set into the quasi-static voltage FMU's instance (refused).
-        vec![
-            30, FIVE, 1, 30, VOLTAGE, SETUP, 0, 0, 0, 0, ENTER, EXIT, STEP, 1, 5, GET_STATE, 0, SET_STATE | 32, 0,
-        ],
+        vec![30, FIVE, 1, 30, VOLTAGE, SETUP, 0, 0, 0, 0, ENTER, EXIT, STEP, 1, 5, GET_STATE, 0, SET_STATE | 32, 0],
         // A drive FMU's command (0.17, then 1e300), its limit set to +inf (legal) and NaN (refused).
         vec![
             30, VOLTAGE, SET, 1, 1, 6, SETUP, 0, 0, 0, 0, ENTER, EXIT, STEP, 1, 5, SET, 1, 28, 18, SET, 1, 28, 17, SET,
