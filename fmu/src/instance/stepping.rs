@@ -5,7 +5,7 @@ use super::Instance;
 use super::core_state::{Interface, Mode, TIME_EPS, time_close};
 use crate::error::FmiError;
 use crate::fmi2::types::Status;
-use furuta_model::{DriveKind, advance_with_current, derivative_with_current, driven_derivative, state_derivative};
+use furuta_model::{DriveKind, advance_state_with_current, advance_with_current, driven_derivative, state_derivative};
 
 /// Integrator tolerance when fmi2SetupExperiment does not define one (the DefaultExperiment's).
 pub const DEFAULT_TOLERANCE: f64 = 1e-8;
@@ -72,7 +72,7 @@ impl Instance {
             _ => {
                 let drive = c.drive;
                 let mut y = c.state_with_current();
-                let r = c.integrator.integrate(|y| derivative_with_current(&p, &drive, y, u), &mut y, c.time, end);
+                let r = advance_state_with_current(&mut c.integrator, &p, &drive, &mut y, c.time, end, u);
                 [x[0], x[1], x[2], x[3], current] = y;
                 r
             }
