@@ -461,24 +461,42 @@ mod tests {
 mod loop_tests {
     use super::*;
 
-    #[test]
-    fn the_loop_recursion_gives_wc() {
-        // the loop's exact current for a square-wave command, with 1 mA of noise
-        let (wc, dt, n) = (200.0, 1e-3, 4000);
+    /// A current-drive log of a loop of bandwidth `wc` [rad/s] sampled every `dt` [s] for `n`
+    /// samples under a square command (`hi` / `lo` [A], `half` samples each), its exact current
+    /// logged `late` samples late with uniform noise of RMS `noise` [A] (seeded by `seed`).
+    #[allow(clippy::too_many_arguments)]
+    fn square_loop_log(
+        wc: f64,
+        dt: f64,
+        n: usize,
+        half: usize,
+        (hi, lo): (f64, f64),
+        noise: f64,
+        seed: u64,
+        late: usize,
+    ) -> RigLog {
         let d = Drive { kind: DriveKind::Current, parameters: DriveParameters { wc, ..DriveParameters::DEFAULT } };
-        let u: Vec<f64> = (0..n).map(|k| if (k / 50) % 2 == 0 { 1.0 } else { -0.5 }).collect();
+        let u: Vec<f64> = (0..n).map(|k| if (k / half) % 2 == 0 { hi } else { lo }).collect();
         let mut i = vec![0.0; n];
         for k in 1..n {
             i[k] = d.loop_current(i[k - 1], u[k - 1], dt);
         }
-        let mut seed = 1u64;
+        let mut seed = seed;
         let mut noise = || {
             seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 2e-3 * 3f64.sqrt()
+            ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * noise * 12f64.sqrt()
         };
         let mut l = RigLog::torque_log("x", dt, (0..n).map(|k| k as f64 * dt).collect(), u, vec![0.0; n], vec![0.0; n]);
         l.drive = DriveKind::Current;
-        l.current = Some(i.iter().map(|v| v + noise()).collect());
+        l.current = Some((0..n).map(|k| i[k.saturating_sub(late)] + noise()).collect());
+        l
+    }
+
+    #[test]
+    fn the_loop_recursion_gives_wc() {
+        // the loop's exact current for a square-wave command, with 1 mA of noise
+        let wc = 200.0;
+        let l = square_loop_log(wc, 1e-3, 4000, 50, (1.0, -0.5), 1e-3, 1, 0);
         let f = fit_loop(&[l], f64::INFINITY, Delays::default()).unwrap();
         assert!((f.wc / wc - 1.0).abs() < 0.02, "{f:?}");
         assert!(f.rms > 1e-3 && f.rms < 2e-3, "{f:?}");
@@ -488,21 +506,8 @@ mod loop_tests {
     fn the_loop_run_from_the_commands_finds_a_current_delay_and_the_bandwidth() {
         // A loop of wc = 200 rad/s under square steps, its current logged one sample late with
         // 1 mA of uniform noise; the search starts from wc = 100 rad/s.
-        let (wc, dt, n) = (200.0, 1e-3, 4000);
-        let d = Drive { kind: DriveKind::Current, parameters: DriveParameters { wc, ..DriveParameters::DEFAULT } };
-        let u: Vec<f64> = (0..n).map(|k| if (k / 37) % 2 == 0 { 0.8 } else { -0.3 }).collect();
-        let mut i = vec![0.0; n];
-        for k in 1..n {
-            i[k] = d.loop_current(i[k - 1], u[k - 1], dt);
-        }
-        let mut seed = 7u64;
-        let mut noise = || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 1e-3 * 12f64.sqrt()
-        };
-        let mut l = RigLog::torque_log("x", dt, (0..n).map(|k| k as f64 * dt).collect(), u, vec![0.0; n], vec![0.0; n]);
-        l.drive = DriveKind::Current;
-        l.current = Some((0..n).map(|k| i[k.saturating_sub(1)] + noise()).collect());
+        let wc = 200.0;
+        let l = square_loop_log(wc, 1e-3, 4000, 37, (0.8, -0.3), 1e-3, 7, 1);
         let logs = [l];
         let (found, rms, next) = estimate_loop_delays(&logs, 2.0, 100.0).unwrap();
         assert_eq!(found.input + found.current, 1, "{found:?}");
