@@ -164,7 +164,7 @@ fn five_state_do_steps_allocate_nothing() {
     for (toml, amplitude) in FIVE_STATE_RIGS {
         let dir = tempfile::tempdir().unwrap();
         std::fs::write(dir.path().join(furuta_fmu::PARAMETER_FILE), toml).unwrap();
-        let file = furuta_model::ParameterFile::fmu_from_toml_str(toml).unwrap();
+        let file = furuta_model::ParameterFile::with_current_from_toml_str(toml).unwrap();
         let table = furuta_fmu::variables_for(file.drive);
         assert!(table.iter().any(|v| v.name == "der(current)"), "a five-state FMU");
         let id = |name: &str| table.iter().find(|v| v.name == name).unwrap().value_reference;

@@ -41,7 +41,7 @@ fn initialized(guid: &std::ffi::CString) -> Fmi2Component {
 /// An initialized Co-Simulation instance of the FMU that the parameter file `toml` gives, its
 /// resources in `dir`; `None` where the library does not take that file.
 fn drive_instance(toml: &str, dir: &std::path::Path) -> Option<Fmi2Component> {
-    let file = furuta_model::ParameterFile::fmu_from_toml_str(toml).ok()?;
+    let file = furuta_model::ParameterFile::with_current_from_toml_str(toml).ok()?;
     let guid = std::ffi::CString::new(furuta_fmu::guid_for(&furuta_fmu::Defaults::from_file(&file))).ok()?;
     std::fs::write(dir.join(furuta_fmu::PARAMETER_FILE), toml).ok()?;
     let uri = std::ffi::CString::new(format!("file://{}", dir.display())).ok()?;

@@ -97,7 +97,7 @@ fn load_from(dir: &std::path::Path) -> Result<(Defaults, ParameterSource), Strin
     let table1 = Defaults::table1;
     let file = dir.join(PARAMETER_FILE);
     match std::fs::read_to_string(&file) {
-        Ok(text) => match ParameterFile::fmu_from_toml_str(&text) {
+        Ok(text) => match ParameterFile::with_current_from_toml_str(&text) {
             Ok(f) => Ok((Defaults::from_file(&f), ParameterSource::File(file))),
             Err(e) => Err(format!("{}: {e}", file.display())),
         },

@@ -52,7 +52,7 @@
 //! [`simulate_with_current`](crate::simulate_with_current) (which also take the current loop
 //! as an integrated state, an independent check of the closed form). The FMU uses it too: a
 //! parameter file with Lm > 0 or wc > 0 read by
-//! [`ParameterFile::fmu_from_toml_str`](crate::ParameterFile::fmu_from_toml_str) exports an
+//! [`ParameterFile::with_current_from_toml_str`](crate::ParameterFile::with_current_from_toml_str) exports an
 //! FMU with the motor current `current` \[A\] as its fifth continuous state and `der(current)`
 //! \[A/s\] as its derivative (FMI 2.0 and 3.0, Co-Simulation and Model Exchange), in which wc
 //! or Lm must stay > 0. The mechanical model itself keeps its four states

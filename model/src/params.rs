@@ -346,7 +346,7 @@ impl ParameterFile {
     }
 
     /// Reads a parameter file for the paths with the motor current as a fifth state
-    /// ([`simulate_with_current`](crate::simulate_with_current)): a current loop of finite
+    /// ([`simulate_with_current`](crate::simulate_with_current), the FMU): a current loop of finite
     /// bandwidth (wc > 0) and a motor inductance (Lm > 0) are both read
     /// ([`Drive::validate_with_current`]).
     ///
@@ -354,16 +354,6 @@ impl ParameterFile {
     /// Those of [`ParameterFile::from_toml_str`], with wc > 0 and Lm > 0 allowed.
     pub fn with_current_from_toml_str(text: &str) -> Result<Self, ModelError> {
         Self::parse_with(text, crate::drive::Support::CurrentState).map(|(file, _)| file)
-    }
-
-    /// Reads a parameter file for the FMU: the reader of the five-state paths
-    /// ([`ParameterFile::with_current_from_toml_str`]), since the FMU takes the motor current as
-    /// a fifth state where the drive has one.
-    ///
-    /// # Errors
-    /// Those of [`ParameterFile::with_current_from_toml_str`].
-    pub fn fmu_from_toml_str(text: &str) -> Result<Self, ModelError> {
-        Self::with_current_from_toml_str(text)
     }
 
     /// Reads a parameter file whose drive must be the torque drive: for the readers that do

@@ -364,7 +364,7 @@ fn a_current_loop_of_finite_bandwidth_is_the_fmu_current_state_and_a_stateless_c
     assert_eq!(f.drive.parameters.wc, 200.0);
     f.drive.validate_with_loop().unwrap();
     // The FMU's reading of the file: the loop's current is a state there.
-    let fmu = ParameterFile::fmu_from_toml_str(text).unwrap();
+    let fmu = ParameterFile::with_current_from_toml_str(text).unwrap();
     assert!(fmu.drive.has_current_state() && fmu.drive.has_current_loop());
     fmu.drive.validate_with_current().unwrap();
     // The check of a path whose state has no motor current refuses it, naming wc.

@@ -90,7 +90,8 @@ pub fn load_defaults(path: Option<&Path>) -> Result<Defaults> {
     let Some(path) = path else { return Ok(Defaults::table1()) };
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     furuta_ident::inputs::note(path);
-    let file = furuta_model::ParameterFile::fmu_from_toml_str(&text).with_context(|| format!("{}", path.display()))?;
+    let file = furuta_model::ParameterFile::with_current_from_toml_str(&text)
+        .with_context(|| format!("{}", path.display()))?;
     // The file's drive is checked where it is read, at its keys; wc > 0 or Lm > 0 makes the
     // motor current the FMU's fifth state.
     Ok(Defaults::from_file(&file))

@@ -110,7 +110,7 @@ fn a_motor_inductance_or_a_current_loop_exports_an_fmu_with_the_current_as_fifth
     assert!(current.contains("initial=\"exact\"") && current.contains("start=\"0\""), "{current}");
     assert!(element(&xml, "der(current)").unwrap().contains("unit=\"A/s\""));
     assert_ne!(&guid(&xml)[..19], &guid(&quasi)[..19], "the five-state FMU is another interface");
-    assert_eq!(furuta_model::ParameterFile::fmu_from_toml_str(&baked).unwrap().drive.parameters.lm, 1.16e-3);
+    assert_eq!(furuta_model::ParameterFile::with_current_from_toml_str(&baked).unwrap().drive.parameters.lm, 1.16e-3);
     let (servo, _) = pack(dir.path(), "servo", Some("drive = \"current\"\nkm = 0.05\ni_max = 2\nwc = 200\n"));
     assert_eq!(states_of(&servo), ["theta0", "omega0", "theta1", "omega1", "current"]);
     assert!(element(&servo, "wc").unwrap().contains("start=\"200\""));

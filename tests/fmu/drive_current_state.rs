@@ -36,7 +36,7 @@ const QUBE_RIG_FILE: &str = include_str!("../../resources/rigs/qube-servo-2-indu
 fn resources(toml: &str) -> (tempfile::TempDir, String, String, ParameterFile) {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join(furuta_fmu::PARAMETER_FILE), toml).unwrap();
-    let file = ParameterFile::fmu_from_toml_str(toml).unwrap();
+    let file = ParameterFile::with_current_from_toml_str(toml).unwrap();
     let guid = furuta_fmu::guid_for(&Defaults::from_file(&file));
     let uri = format!("file://{}/", dir.path().display());
     (dir, uri, guid, file)
@@ -174,7 +174,7 @@ fn difference(a: &Run, b: &Run) -> (f64, f64) {
 
 #[test]
 fn the_shipped_qube_file_has_the_published_inductance_and_exports_five_states() {
-    let file = ParameterFile::fmu_from_toml_str(QUBE_RIG_FILE).unwrap();
+    let file = ParameterFile::with_current_from_toml_str(QUBE_RIG_FILE).unwrap();
     assert_eq!((file.drive.kind, file.drive.parameters.lm), (DriveKind::Voltage, 1.16e-3));
     assert_eq!((file.drive.parameters.km, file.drive.parameters.rm, file.drive.parameters.v_max), (0.042, 8.4, 10.0));
     let s = Structure::from(&file.drive);
@@ -182,7 +182,7 @@ fn the_shipped_qube_file_has_the_published_inductance_and_exports_five_states() 
     let d = variables_for(file.drive).iter().find(|v| v.name == "der(current)").unwrap();
     assert_eq!(d.derivative_of().map(|v| v.name), Some("current"));
     // The four-state file's FMU keeps its four states and no der(current).
-    let quasi = ParameterFile::fmu_from_toml_str(&qube(0.0)).unwrap();
+    let quasi = ParameterFile::with_current_from_toml_str(&qube(0.0)).unwrap();
     assert!(variables_for(quasi.drive).iter().all(|v| v.name != "der(current)" && v.name != "Lm"));
 }
 

@@ -247,7 +247,7 @@ mod tests {
     fn the_documentation_names_the_input_and_the_states_of_the_fmu() {
         let torque = documentation(&Defaults::table1(), FmiVersion::V2);
         assert!(torque.contains("Input: motor torque <code>tau</code>"), "{torque}");
-        let file = furuta_model::ParameterFile::fmu_from_toml_str(
+        let file = furuta_model::ParameterFile::with_current_from_toml_str(
             "drive = \"voltage\"\nkm = 0.042\nRm = 8.4\nLm = 1.16e-3\nv_max = 10\n",
         )
         .unwrap();

@@ -129,7 +129,7 @@ thread_local! {
         .map(|toml| {
             let dir = tempfile::tempdir().unwrap();
             std::fs::write(dir.path().join(furuta_fmu::PARAMETER_FILE), toml).unwrap();
-            let file = furuta_model::ParameterFile::fmu_from_toml_str(toml).unwrap();
+            let file = furuta_model::ParameterFile::with_current_from_toml_str(toml).unwrap();
             let token = furuta_fmu::guid_for(&furuta_fmu::Defaults::from_file(&file));
             Packed3 { dir, token, n_states: furuta_fmu::Structure::from(&file.drive).n_states() }
         })

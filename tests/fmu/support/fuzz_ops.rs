@@ -52,7 +52,7 @@ impl Fmus {
         let mut fmus = vec![(Structure::from(DriveKind::Torque), None, CString::new(furuta_fmu::guid()).unwrap())];
         let mut dirs = Vec::new();
         for toml in DRIVE_RIGS {
-            let file = ParameterFile::fmu_from_toml_str(toml).unwrap();
+            let file = ParameterFile::with_current_from_toml_str(toml).unwrap();
             let dir = tempfile::tempdir().unwrap();
             std::fs::write(dir.path().join(furuta_fmu::PARAMETER_FILE), toml).unwrap();
             let uri = CString::new(format!("file://{}/", dir.path().display())).unwrap();

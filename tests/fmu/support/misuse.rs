@@ -72,7 +72,7 @@ impl Rig {
 
     /// The FMU packed with the parameter file `toml`.
     pub fn packed(toml: &'static str) -> Rig {
-        let file = ParameterFile::fmu_from_toml_str(toml).unwrap();
+        let file = ParameterFile::with_current_from_toml_str(toml).unwrap();
         let dir = tempfile::tempdir().unwrap();
         std::fs::write(dir.path().join(furuta_fmu::PARAMETER_FILE), toml).unwrap();
         let uri = format!("file://{}/", dir.path().display());
@@ -169,7 +169,7 @@ impl Rig {
     /// `amplitude` on [0, 0.2 s), then 0, from hanging at rest: the state (θ0, θ̇0, θ1, θ̇1)
     /// at `t` [s].
     pub fn simulated(&self, amplitude: f64, t: f64) -> [f64; 4] {
-        let file = ParameterFile::fmu_from_toml_str(self.toml).unwrap();
+        let file = ParameterFile::with_current_from_toml_str(self.toml).unwrap();
         let pulse = Excitation::Pulse(Pulse { amplitude, start: 0.0, duration: 0.2 });
         let tol = Tolerances::uniform(1e-12).unwrap();
         let x0 = [0.0, 0.0, std::f64::consts::PI, 0.0];
@@ -874,7 +874,7 @@ pub fn resource_locations_on(rig: &Rig) -> usize {
     std::fs::create_dir(&res).unwrap();
     let toml = format!("{}m1 = 0.05\n", rig.toml);
     std::fs::write(res.join("parameters.toml"), &toml).unwrap();
-    let guid = furuta_fmu::guid_for(&Defaults::from_file(&ParameterFile::fmu_from_toml_str(&toml).unwrap()));
+    let guid = furuta_fmu::guid_for(&Defaults::from_file(&ParameterFile::with_current_from_toml_str(&toml).unwrap()));
     let path = res.to_str().unwrap().to_string();
     let encode_all = |s: &str, upper: bool| -> String {
         // Every byte but the slashes, which would otherwise read as part of a host name.
