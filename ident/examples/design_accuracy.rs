@@ -7,8 +7,10 @@
 //! pendulum kept below the top). The design targets b1 and fc1 (D-optimal). For each seed
 //! a log driven by the designed signal and one driven by the flat multisine of the band at the
 //! designed signal's RMS torque are synthesised (the seed drives their torque noise) and
-//! identified with `IdentifySettings::default()`, as `furuta identify` does; so is a log driven
-//! by a pulse train (0.08 N·m, 0.15 s, period 2 s) for the honesty of the reported errors.
+//! identified with `IdentifySettings::default()`, as `furuta identify` does; so are a log driven
+//! by a pulse train (0.08 N·m, 0.15 s, period 2 s) for the honesty of the reported errors, and
+//! one driven by the flat multisine at the largest RMS that keeps the limits (the design's
+//! `limited_multisine`), the signal the rig could play without a design.
 //!
 //! Per parameter it prints the RMS error of each signal's fits (and the designed fits' mean error), the ratio of the two, and
 //! the design's predicted standard error (the Cramér–Rao bound at the design point) against
@@ -189,7 +191,7 @@ fn main() -> ExitCode {
          N·m, peak {:.4} N·m; {} seeds per signal, each fitted with `IdentifySettings::default()`.\n",
         d.designed.name, o.duration, d.evaluations, d.designed.reached.peak_input, o.seeds
     );
-    let signals = [
+    let mut signals = vec![
         ("designed", d.designed.excitation.clone()),
         (
             "flat multisine",
@@ -197,6 +199,13 @@ fn main() -> ExitCode {
         ),
         ("pulse train", Excitation::PulseTrain { amplitude: 0.08, period: 2.0, width: 0.15 }),
     ];
+    // The flat multisine at the limits, when one keeps them: index 3.
+    if let Some(l) = &d.limited_multisine {
+        signals.push(("flat at limits", l.excitation.clone()));
+    }
+    let limited = signals.len() > 3;
+    // Limits broken by the flat multisine at the limits' own logs.
+    let mut limited_violations = Vec::new();
     let free = &settings.free;
     let truth_p = settings.point.parameters;
     // errors[signal][parameter] over the seeds [% of the true value].
@@ -227,6 +236,10 @@ fn main() -> ExitCode {
             held[si].push(slow as f64 / truth.x.len() as f64);
             let slow2 = truth.x.iter().filter(|x| x[1].abs() < furuta_ident::design::HELD_SPEED * truth_p.eps).count();
             held2[si].push(slow2 as f64 / truth.x.len() as f64);
+            if si == 3 {
+                let r = Reached::of(&truth.x, &log.tau[..log.tau.len() - 1], 0.0);
+                limited_violations.extend(r.violations(&limits).into_iter().map(|v| format!("seed {seed}: {v}")));
+            }
             if si == 0 {
                 let r = Reached::of(
                     &truth.x,
@@ -278,11 +291,14 @@ fn main() -> ExitCode {
     }
     let predicted: Vec<f64> = d.designed.std.clone().unwrap_or_else(|_| vec![f64::NAN; free.len()]);
     let predicted_flat: Vec<f64> = d.default_multisine.std.clone().unwrap_or_else(|_| vec![f64::NAN; free.len()]);
+    let predicted_limited: Vec<f64> =
+        d.limited_multisine.as_ref().and_then(|l| l.std.clone().ok()).unwrap_or_else(|| vec![f64::NAN; free.len()]);
     println!(
         "| param | RMS error designed [%] | mean error designed [%] | RMS error flat [%] | flat / designed | predicted σ \
-         designed [%] | predicted / RMS designed | predicted σ flat [%] | predicted / RMS flat |"
+         designed [%] | predicted / RMS designed | predicted σ flat [%] | predicted / RMS flat | RMS error flat at \
+         limits [%] | at limits / designed | predicted / RMS at limits |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     let mut rows = Vec::new();
     for (j, &id) in free.iter().enumerate() {
         let (a, b) = (rms(&errors[0][j]), rms(&errors[1][j]));
@@ -290,8 +306,10 @@ fn main() -> ExitCode {
         let pf = 100.0 * predicted_flat[j] / truth_p[id];
         let target = settings.targets.contains(&id);
         let mark = |ok: bool| if target && !ok { " ✗" } else { "" };
+        let c = if limited { rms(&errors[3][j]) } else { f64::NAN };
+        let pl = 100.0 * predicted_limited[j] / truth_p[id];
         println!(
-            "| {}{} | {a:.3} | {:.3} | {b:.3} | {:.2}{} | {pd:.3} | {:.2}{} | {pf:.3} | {:.2} |",
+            "| {}{} | {a:.3} | {:.3} | {b:.3} | {:.2}{} | {pd:.3} | {:.2}{} | {pf:.3} | {:.2} | {c:.3} | {:.2} | {:.2} |",
             id.name(),
             if target { " *" } else { "" },
             errors[0][j].iter().sum::<f64>() / errors[0][j].len().max(1) as f64,
@@ -299,13 +317,15 @@ fn main() -> ExitCode {
             mark(b / a >= 1.5),
             pd / a,
             mark((0.7..=1.5).contains(&(pd / a))),
-            pf / b
+            pf / b,
+            c / a,
+            pl / c
         );
         rows.push(json!({
             "name": id.name(), "target": target,
-            "rms_error_designed_pct": a, "rms_error_flat_pct": b,
+            "rms_error_designed_pct": a, "rms_error_flat_pct": b, "rms_error_limited_pct": c,
             "mean_error_designed_pct": errors[0][j].iter().sum::<f64>() / errors[0][j].len().max(1) as f64,
-            "predicted_std_designed_pct": pd, "predicted_std_flat_pct": pf,
+            "predicted_std_designed_pct": pd, "predicted_std_flat_pct": pf, "predicted_std_limited_pct": pl,
         }));
     }
     println!("\n(* target; ✗ a target missing flat/designed ≥ 1.5 or predicted/RMS within 0.7–1.5)\n");
@@ -364,6 +384,17 @@ fn main() -> ExitCode {
     for v in &violations {
         println!("- violation: {v}");
     }
+    if let Some(l) = &d.limited_multisine {
+        println!(
+            "The flat multisine at the limits: RMS {:.4} N·m; {} violations in its {} logs",
+            l.reached.rms_input,
+            limited_violations.len(),
+            o.seeds
+        );
+    }
+    for v in &limited_violations {
+        println!("- flat at limits, violation: {v}");
+    }
     for f in &failures {
         println!("- failure: {f}");
     }
@@ -373,6 +404,7 @@ fn main() -> ExitCode {
         let v = json!({
             "seeds": o.seeds, "duration": o.duration, "design_seconds": design_s, "rms_torque": rms_tau,
             "parameters": rows, "reported": honesty, "violations": violations, "failures": failures,
+            "limited_violations": limited_violations,
         });
         if let Err(e) = std::fs::write(path, serde_json::to_string_pretty(&v).unwrap_or_default()) {
             eprintln!("design_accuracy: {path}: {e}");

@@ -368,3 +368,54 @@ fn the_held_arm_limit_keeps_the_simulated_arm_moving_and_is_reported() {
     assert!(!out.status.success() && text(&out).contains("--max-held"), "{}", text(&out));
     assert!(!o.exists());
 }
+
+#[test]
+fn the_flat_multisine_at_the_limits_is_reported_and_synth_plays_it_within_them() {
+    // On the friction rig in ±3 rad the flat multisine of the designed signal's RMS runs the arm
+    // past the range; the report adds the flat multisine at the largest RMS that keeps the limits,
+    // which `synth --excitation multisine --amplitude RMS` plays.
+    let dir = tempfile::tempdir().unwrap();
+    let friction = concat!(env!("CARGO_MANIFEST_DIR"), "/resources/rigs/table1-friction.toml");
+    let (exc, report) = (dir.path().join("excitation.csv"), dir.path().join("design.json"));
+    let args = ["design", "--params", friction, "--duration", "10", "--evaluations", "5"];
+    let out = furuta(&[&args[..], &["-o", p(&exc), "--json", p(&report)]].concat());
+    ok(&out);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("flat at limits"), "{stdout}");
+    let d = json(&report);
+    let same_rms = &d["signals"]["default_multisine"]["reached"];
+    assert!(same_rms["arm_range"][1].as_f64().unwrap() > 3.0, "the same-RMS multisine keeps the range: {same_rms}");
+    assert!(stdout.contains("flat multisine breaks: arm angle"), "{stdout}");
+    let limited = &d["signals"]["limited_multisine"];
+    assert_eq!(limited["reached"]["violations"].as_array().map(Vec::len), Some(0), "{limited}");
+    assert!(limited["relative_std"]["b1"].as_f64().unwrap() > 0.0);
+    let rms_limited = limited["reached"]["rms_input"].as_f64().unwrap();
+    let rms_designed = d["signals"]["designed"]["reached"]["rms_input"].as_f64().unwrap();
+    assert!(rms_limited < rms_designed, "at the limits {rms_limited} N·m, designed {rms_designed} N·m");
+    // Its arm uses the range to within the design's margin (0.9 of 3 rad) and 2 % of it.
+    let arm = limited["reached"]["arm_range"].as_array().unwrap();
+    let used = arm.iter().map(|v| v.as_f64().unwrap().abs()).fold(0.0, f64::max) / 3.0;
+    assert!((0.88..=0.9).contains(&used), "the arm uses {used} of its range");
+    for seed in ["1", "2", "3"] {
+        let log = dir.path().join(format!("flat{seed}.csv"));
+        let amplitude = rms_limited.to_string();
+        ok(&furuta(&[
+            "synth",
+            "--params",
+            friction,
+            "--excitation",
+            "multisine",
+            "--amplitude",
+            &amplitude,
+            "--duration",
+            "10",
+            "--seed",
+            seed,
+            "-o",
+            p(&log),
+        ]));
+        let (tau, theta0) = (column(&log, "tau"), column(&log, "theta0"));
+        assert!(tau.iter().all(|v| v.abs() <= 0.1), "seed {seed}: torque above 0.1 N·m");
+        assert!(theta0.iter().all(|v| v.abs() <= 3.0), "seed {seed}: arm outside ±3 rad");
+    }
+}

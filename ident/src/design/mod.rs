@@ -37,6 +37,13 @@
 //! than the flat multisine at the limits. Each evaluation is one to a few simulations and
 //! one Cramér–Rao bound, so it is derivative-free on a modest number (2·count) of signal
 //! parameters.
+//!
+//! # Comparisons
+//! The design is reported beside three signals of the same log length at the same design point:
+//! the band's flat multisine at the designed signal's RMS (shapes compared at equal power; where
+//! the limits bind, its response may break them, and the report says which), the same flat
+//! multisine at the largest RMS whose response keeps the limits (what the rig can play without a
+//! design), and the paper's pulse.
 
 mod report;
 
@@ -344,6 +351,11 @@ pub struct Design {
     pub designed: Prediction,
     /// The Schroeder-phased flat multisine of the band at the designed signal's RMS.
     pub default_multisine: Prediction,
+    /// The same flat multisine at the largest RMS whose response keeps the limits (with the
+    /// margin [`LIMIT_MARGIN`]): what the rig can play without a design, where the limits bind
+    /// the flat multisine of the designed signal's RMS may break them. None when no amplitude
+    /// of it keeps them.
+    pub limited_multisine: Option<Prediction>,
     /// The paper's pulse (0.17 N·m for 0.2 s) over a log of the same length.
     pub paper_pulse: Prediction,
     /// The designed multisine (for steps: the one sampled at each hold), one (f_k [Hz],
@@ -783,17 +795,83 @@ pub fn design(settings: &DesignSettings) -> Result<Design, IdentError> {
         Excitation::Multisine { rms, f_min: s.f_min, f_max: s.f_max, count: k },
     )?;
     let paper_pulse = compare("paper's pulse, 0.17 N·m × 0.2 s".into(), Excitation::Pulse(Pulse::PAPER))?;
+    let limited_multisine = limited_multisine(&ev, &t)?;
+    if let (Some(l), Ok(ds)) = (&limited_multisine, &designed.std) {
+        // The criterion weighs the targets together, so a design may gain on one target and
+        // lose on another against the flat multisine the rig can play: say so, per target.
+        for (&id, &i) in s.targets.iter().zip(&ev.targets) {
+            if let Some(ls) = l.std.as_ref().ok().and_then(|v| v.get(i)) {
+                if *ls < ds[i] {
+                    notes.push(format!(
+                        "the flat multisine at the limits predicts {id} better than the design ({ls:.3e} against \
+                         {:.3e}): the {}-optimal criterion traded it for the other targets; --target {id} designs \
+                         for it alone",
+                        ds[i],
+                        s.criterion.name().to_uppercase()
+                    ));
+                }
+            }
+        }
+    }
     Ok(Design {
         settings: s.clone(),
         t,
         u: best.u,
         designed,
         default_multisine,
+        limited_multisine,
         paper_pulse,
         sines,
         evaluations,
         notes,
     })
+}
+
+/// The band's flat multisine ([`Excitation::Multisine`], as `furuta synth --excitation
+/// multisine` plays it: sampled at the log's times and held) at the largest RMS whose response
+/// keeps the limits, and its prediction; none when no RMS keeps them.
+fn limited_multisine(ev: &Evaluator, t: &[f64]) -> Result<Option<Prediction>, IdentError> {
+    let s = ev.s;
+    let unit = |rms: f64| Excitation::Multisine { rms, f_min: s.f_min, f_max: s.f_max, count: s.count };
+    let shape: Vec<f64> = t.iter().map(|&ti| unit(1.0).torque(ti)).collect();
+    let Some((mut rms, mut c)) = ev.fit_to_limits(&shape, f64::INFINITY)? else { return Ok(None) };
+    // The optimiser's scaling stops within SCALE_ROOM or after SCALE_STEPS simulations, and where
+    // the arm sticks and slips the response is far from proportional to the scale: the comparison
+    // is scaled further, by bisecting ln scale between the scale found and the peak input allowed,
+    // to within 1 %, so that it is not a weaker signal than the rig can play.
+    let peak = shape[..shape.len() - 1].iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let (mut lo, mut hi) = (rms, s.limits.max_input / peak);
+    let keeps = |scale: f64| -> Result<Option<(Reached, Truth)>, IdentError> {
+        let u: Vec<f64> = shape.iter().map(|v| v * scale).collect();
+        let (reached, truth) = ev.respond(&ev.table(&u)?)?;
+        Ok((reached.room(&s.limits, LIMIT_MARGIN) >= 1.0).then_some((reached, truth)))
+    };
+    let mut found = None;
+    if hi > lo * 1.01 {
+        if let Some(top) = keeps(hi)? {
+            (lo, found) = (hi, Some(top));
+        }
+        while hi > lo * 1.01 {
+            let mid = (lo * hi).sqrt();
+            match keeps(mid)? {
+                Some(r) => (lo, found) = (mid, Some(r)),
+                None => hi = mid,
+            }
+        }
+    }
+    if let Some((reached, truth)) = found {
+        rms = lo;
+        let u: Vec<f64> = shape.iter().map(|v| v * rms).collect();
+        let (bound, criterion) = ev.predict(&ev.table(&u)?, &truth);
+        c = Candidate { u, reached, bound, criterion, score: criterion };
+    }
+    Ok(Some(Prediction {
+        name: format!("flat multisine, {} sines in {}–{} Hz, at the limits", s.count, s.f_min, s.f_max),
+        excitation: unit(rms),
+        reached: c.reached,
+        std: c.bound.as_ref().map(|b| b.std.clone()).map_err(|e| e.to_string()),
+        criterion: c.bound.is_ok().then_some(c.criterion),
+    }))
 }
 
 /// A design point from the JSON `furuta identify --json` writes: Table I where the fit has no
@@ -888,6 +966,35 @@ mod tests {
         let start = design(&flat).unwrap();
         assert!(d.designed.criterion.unwrap() <= start.designed.criterion.unwrap());
         assert_eq!(d.sines.len(), s.count);
+    }
+
+    #[test]
+    fn the_flat_multisine_at_the_limits_keeps_them_as_the_synthetic_rig_plays_it_and_uses_them() {
+        let limits = Limits { arm_range: [-0.5, 1.0], keep_hanging: false, ..LIMITS };
+        let s = DesignSettings { evaluations: 2, ..settings(4.0, limits) };
+        let d = design(&s).unwrap();
+        let l = d.limited_multisine.clone().unwrap();
+        let Excitation::Multisine { rms, f_min, f_max, count } = l.excitation else { panic!("{:?}", l.excitation) };
+        assert_eq!((f_min, f_max, count), (s.f_min, s.f_max, s.count));
+        // `furuta synth --excitation multisine --amplitude RMS` without noise: the same response,
+        // within the limits.
+        let exact = SynthSettings { cpr0: None, cpr1: None, torque_noise: 0.0, ..s.synth(l.excitation.clone(), 1) };
+        let (log, truth) = synthesize_with_truth(&exact).unwrap();
+        let r = Reached::of(&truth.x, &log.tau[..log.tau.len() - 1], HELD_SPEED * s.point.parameters.eps);
+        assert!(r.violations(&limits).is_empty(), "{:?}", r.violations(&limits));
+        assert!((r.rms_input - l.reached.rms_input).abs() < 1e-12 && (r.arm[1] - l.reached.arm[1]).abs() < 1e-6);
+        // At the limits: its tightest response limit used to within 2 % of the margin, or the
+        // peak torque at its limit.
+        let used = 1.0 / l.reached.room(&limits, LIMIT_MARGIN);
+        assert!(
+            used > 0.98 || l.reached.peak_input > 0.99 * limits.max_input,
+            "uses {used} of the margin, {rms} N·m RMS"
+        );
+        assert!(l.std.is_ok() && l.criterion.is_some());
+        // The report shows it beside the others, and the JSON under its key.
+        assert!(table(&d).contains("flat at limits"));
+        let v: serde_json::Value = serde_json::from_str(&json(&d)).unwrap();
+        assert_eq!(v["signals"]["limited_multisine"]["reached"]["rms_input"].as_f64(), Some(l.reached.rms_input));
     }
 
     #[test]

@@ -14,9 +14,17 @@ fn std_at(p: &Prediction, i: usize) -> Option<f64> {
     p.std.as_ref().ok().and_then(|s| s.get(i).copied())
 }
 
-/// The three signals in report order, with their JSON keys.
-fn signals(d: &Design) -> [(&'static str, &Prediction); 3] {
-    [("designed", &d.designed), ("default_multisine", &d.default_multisine), ("paper_pulse", &d.paper_pulse)]
+/// The signals in report order, with their JSON keys and their names in the table: the designed
+/// one, the flat multisine of its RMS, the flat multisine at the limits (when one keeps them)
+/// and the paper's pulse.
+fn signals(d: &Design) -> Vec<(&'static str, &'static str, &Prediction)> {
+    let mut v =
+        vec![("designed", "designed", &d.designed), ("default_multisine", "flat multisine", &d.default_multisine)];
+    if let Some(l) = &d.limited_multisine {
+        v.push(("limited_multisine", "flat at limits", l));
+    }
+    v.push(("paper_pulse", "paper's pulse", &d.paper_pulse));
+    v
 }
 
 /// The design as a table: the signal, the predicted standard error of every free parameter
@@ -45,11 +53,12 @@ pub fn table(d: &Design) -> String {
         s.point.lines0, s.point.lines1, s.point.torque_noise
     );
     let _ = writeln!(out, "predicted standard error (Cramér–Rao bound; % of the value):");
-    let _ = writeln!(
-        out,
-        "{:<7} {:>11}  {:>21}  {:>21}  {:>21}",
-        "param", "value", "designed", "flat multisine", "paper's pulse"
-    );
+    let all = signals(d);
+    let mut head = format!("{:<7} {:>11}", "param", "value");
+    for (_, name, _) in &all {
+        let _ = write!(head, "  {name:>21}");
+    }
+    let _ = writeln!(out, "{head}");
     for (i, id) in s.free.iter().enumerate() {
         let v = p[*id];
         let cell = |pred: &Prediction| match std_at(pred, i) {
@@ -58,15 +67,11 @@ pub fn table(d: &Design) -> String {
             None => "undetermined".to_string(),
         };
         let mark = if s.targets.contains(id) { "*" } else { " " };
-        let _ = writeln!(
-            out,
-            "{:<7} {:>11.4e}  {:>21}  {:>21}  {:>21}",
-            format!("{}{mark}", id.name()),
-            v,
-            cell(&d.designed),
-            cell(&d.default_multisine),
-            cell(&d.paper_pulse)
-        );
+        let mut line = format!("{:<7} {:>11.4e}", format!("{}{mark}", id.name()), v);
+        for (_, _, pred) in &all {
+            let _ = write!(line, "  {:>21}", cell(pred));
+        }
+        let _ = writeln!(out, "{line}");
     }
     let _ = writeln!(out, "(* target)\n\nlimits reached (noise-free response):");
     let _ = writeln!(
@@ -98,14 +103,13 @@ pub fn table(d: &Design) -> String {
         if l.keep_hanging { "not allowed" } else { "allowed" },
         s.max_held.map_or("none".to_string(), |m| format!("{:.1}", 100.0 * m))
     );
-    for (name, pred) in
-        [("designed", &d.designed), ("flat multisine", &d.default_multisine), ("paper's pulse", &d.paper_pulse)]
-    {
+    for (_, name, pred) in &all {
         out.push_str(&row(name, &pred.reached));
     }
-    for (name, pred) in
-        [("designed", &d.designed), ("flat multisine", &d.default_multisine), ("paper's pulse", &d.paper_pulse)]
-    {
+    if d.limited_multisine.is_none() {
+        let _ = writeln!(out, "flat at limits: no amplitude of the flat multisine keeps the limits");
+    }
+    for &(_, name, pred) in &all {
         let mut broken = pred.reached.violations(l);
         broken.extend(pred.reached.held_violation(s.max_held));
         if !broken.is_empty() {
@@ -146,7 +150,8 @@ fn reached_json(r: &Reached, limits: &super::Limits, max_held: Option<f64>) -> V
 /// [rad]}] (the designed Σ a sin(2π f t + φ), for steps the one held), "design_point": {"parameters": {NAME: value},
 /// "lines0", "lines1", "torque_noise" [N·m]}, "limits": {"max_torque" [N·m], "max_arm_speed"
 /// [rad/s], "arm_range" [rad, rad], "keep_hanging", "max_held" [1] or null, "margin" [1]}, "signals": {"designed" | "default_multisine"
-/// | "paper_pulse": {"name", "criterion" (or null), "std": {NAME: σ [unit] or null},
+/// | "limited_multisine" (the flat multisine at the limits; absent when none keeps them) |
+/// "paper_pulse": {"name", "criterion" (or null), "std": {NAME: σ [unit] or null},
 /// "relative_std": {NAME: σ/|value| or null}, "undetermined": reason or null, "reached":
 /// {"peak_input" [N·m], "rms_input" [N·m], "peak_arm_speed" [rad/s], "arm_range" [rad, rad],
 /// "peak_swing" [rad], "over_the_top", "held" (fraction of the samples with |θ̇0| < 2ε [1]),
@@ -159,7 +164,7 @@ pub fn json(d: &Design) -> String {
         point.insert(id.name().into(), num(p[id]));
     }
     let mut sig = Map::new();
-    for (key, pred) in signals(d) {
+    for (key, _, pred) in signals(d) {
         let mut std = Map::new();
         let mut rel = Map::new();
         for (i, id) in s.free.iter().enumerate() {
