@@ -61,7 +61,8 @@ fn a_current_drive_log_in_other_units_is_refused_with_what_reads_it() {
     let reference = fit(&log, &[]);
     assert_eq!(reference["status"], "converged");
     // (file, its columns, the words of the refusal, the options that read it as the original)
-    let cases: [(&str, fn(&[f64]) -> [f64; 5], &str, Option<&[&str]>); 4] = [
+    type Case = (&'static str, fn(&[f64]) -> [f64; 5], &'static str, Option<&'static [&'static str]>);
+    let cases: [Case; 4] = [
         (
             "milliamps.csv",
             |r| [r[0], r[1], r[2], r[3], 1e3 * r[4]],

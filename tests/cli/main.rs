@@ -2,6 +2,9 @@
 //! subcommand's outputs and exit codes, malformed inputs, the animation page
 //! in a headless browser, the cargo examples and the README's claims.
 
+/// The fuzzers' seeded mutator, shared by the malformed-input tests of parameter and geometry files.
+#[path = "../../fuzz/src/mutate.rs"]
+mod mutate;
 #[path = "../../ident/tests/support/mod.rs"]
 mod support;
 

@@ -3,9 +3,7 @@
 //! --params` exits 2 naming the file, and a bounded random-mutation fuzz finds
 //! no input that panics.
 
-#[path = "../../fuzz/src/mutate.rs"]
-mod mutate;
-
+use super::mutate;
 use furuta_model::{ModelError, Parameters, table1};
 use std::process::Command;
 

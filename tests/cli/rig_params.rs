@@ -4,10 +4,7 @@
 //! geometry file is exit 2 naming file, line and column, with nothing written; an output that
 //! is the geometry file is refused.
 
-#[path = "../../fuzz/src/mutate.rs"]
-mod mutate;
-
-use super::{furuta, ok, p, text};
+use super::{furuta, mutate, ok, p, text};
 use furuta_model::{ParameterFile, Parameters};
 use std::path::Path;
 

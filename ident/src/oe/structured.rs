@@ -285,6 +285,8 @@ mod tests {
     }
 
     #[test]
+    // `&[0..count]` is one chain of all the segments, a slice of one range, as `solve` takes it.
+    #[allow(clippy::single_range_in_vec_init)]
     fn the_recursion_gives_the_dense_solution() {
         let (np, nx, count) = (2, 3, 5);
         let n = np + nx;

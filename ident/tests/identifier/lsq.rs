@@ -125,7 +125,8 @@ fn the_signs_of_the_base_parameters_name_each_slip_and_a_log_read_right_passes()
         assert_eq!(plausibility(&good), None, "seed {seed}");
     }
     let pi = std::f64::consts::PI;
-    let slips: [(&str, fn(&mut furuta_ident::RigLog)); 4] = [
+    type Slip = (&'static str, fn(&mut furuta_ident::RigLog));
+    let slips: [Slip; 4] = [
         ("--theta1-zero-hanging", |l| l.theta1.iter_mut().for_each(|v| *v -= std::f64::consts::PI)),
         ("--reverse-theta1", |l| l.theta1.iter_mut().for_each(|v| *v = -*v)),
         ("--reverse-theta0", |l| l.theta0.iter_mut().for_each(|v| *v = -*v)),
