@@ -418,7 +418,8 @@ pub struct DesignArgs {
     pub seed: u64,
     /// Largest fraction [0–1] of the samples at which the simulated arm may be held by its
     /// Coulomb friction (|θ̇0| < 2ε), where the estimator's errors exceed the bound the design
-    /// optimises; candidates above it are penalised. Default: none. On a rig with arm friction
+    /// optimises (the arm encoder's count stays put, and its quantisation error with it, which the
+    /// bound counts as a new error at every sample); candidates above it are penalised. Default: none. On a rig with arm friction
     /// (fc0 > 0), steps at `--max-held 0.05` keep the arm moving and identify b1, fc1 better.
     #[arg(long, value_name = "FRACTION", allow_negative_numbers = true)]
     pub max_held: Option<f64>,

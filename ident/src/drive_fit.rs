@@ -271,7 +271,7 @@ const DELAY_EVIDENCE: f64 = 10.0;
 /// for a voltage drive: the pair (d_u, d_i) in 0..=[`MAX_DELAY`] whose loop current, simulated
 /// from the commands with the current limit `i_max` [A] and its best bandwidth near `wc0`
 /// [rad/s] (the ideal loop for `wc0` = 0; [`loop_residual`]), leaves the least residual, of
-/// the least sum d_u + d_i whose sum of squares is within [`DELAY_EVIDENCE`] noise variances
+/// the least sum d_u + d_i whose sum of squares is within `DELAY_EVIDENCE` noise variances
 /// of the best; that residual [A]; and the least residual of a pair of another sum [A]. The
 /// loop tells only the sum: its current follows the command d_u + d_i samples after its row.
 /// `None` when no log has a current.

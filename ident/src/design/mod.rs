@@ -61,8 +61,11 @@ pub const LIMIT_MARGIN: f64 = 0.9;
 
 /// The arm counts as held by its Coulomb friction below this multiple of the friction law's
 /// velocity scale ε, |θ̇0| < `HELD_SPEED`·ε [1]: there fc0·tanh(θ̇0/ε) is far from its
-/// saturation, the arm sticks and slips, and an estimator's linearisation of the disturbance
-/// torque (that the Cramér–Rao bound assumes) breaks.
+/// saturation and the arm sticks and slips. Its encoder then shows the same count over many
+/// samples (at 2ε = 0.02 rad/s a 500-line encoder's step of 3.1 mrad takes 157 ms), so the
+/// quantisation error is one error held over them, where the bound, and the estimator's
+/// weights, count a new error of variance Δ²/12 at every sample: both overstate what those
+/// samples tell, and the estimator's errors exceed the bound.
 pub const HELD_SPEED: f64 = 2.0;
 
 /// Weight of the held-arm limit's penalty in the criterion [1 per unit of relative excess]:
@@ -181,7 +184,7 @@ pub struct DesignSettings {
     pub evaluations: usize,
     /// Largest fraction of the samples at which the simulated arm may be held by its friction
     /// (|θ̇0| < [`HELD_SPEED`]·ε) [1], or none. A candidate above it is penalised in the
-    /// optimiser's score (by [`HELD_PENALTY`] per unit of relative excess), so the design keeps
+    /// optimiser's score (by `HELD_PENALTY` per unit of relative excess), so the design keeps
     /// the arm moving where the estimator can use it.
     pub max_held: Option<f64>,
 }

@@ -12,8 +12,8 @@
 //! [`IdentError::LogFile`] for the log as a whole.
 //!
 //! The module is in four parts: the layout of a file ([`format`]: columns,
-//! units, time base), reading and parsing ([`read`]), MATLAB Level 5 MAT-files
-//! ([`mat`]: which variable holds each channel), and the log type itself
+//! units, time base), reading and parsing (`read`), MATLAB Level 5 MAT-files
+//! (`mat`: which variable holds each channel), and the log type itself
 //! ([`RigLog`]: invariants and writing).
 
 mod format;

@@ -15,7 +15,7 @@
 //! reported as consistency checks.
 //!
 //! The module is in two parts: the solve itself (here) and the physical
-//! reading of its base parameters with its checks ([`physical`]: physical
+//! reading of its base parameters with its checks (`physical`: physical
 //! values, identifiability, status, the p2/p3 consistency checks).
 
 mod physical;

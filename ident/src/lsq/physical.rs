@@ -424,7 +424,7 @@ impl LeastSquares {
     ///
     /// Three findings fail it, checked in order:
     /// - a base parameter among p5 = m1·g·l1, p3 = m1·L0·l1, p2 = m1·l1² that is negative by at
-    ///   least [`SIGN_SIGMAS`] standard errors: the pattern of signs names the slip ([`SLIPS`]:
+    ///   least [`SIGN_SIGMAS`] standard errors: the pattern of signs names the slip (`SLIPS`:
     ///   θ1 zero hanging, θ1 or θ0 reversed, the torque negated, or two of them);
     /// - p5 within [`SIGN_SIGMAS`] standard errors of zero: the pendulum equation finds no gravity
     ///   torque, which the θ1 of a swinging pendulum read in its units always shows;

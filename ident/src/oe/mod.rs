@@ -12,7 +12,7 @@
 //! The torque a log does not record enters as a disturbance torque on the arm, white
 //! with standard deviation σ_τ per sample; the defects are weighted by the covariance
 //! it gives them (plus a state noise far below an encoder's resolution,
-//! [`STATE_NOISE`]). This is the maximum-likelihood smoothing formulation: with
+//! `STATE_NOISE`). This is the maximum-likelihood smoothing formulation: with
 //! σ_τ = 0 the defects are equality constraints and the optimum is single shooting's
 //! over the whole log; a large σ_τ frees the segments. σ_τ is estimated from the logs
 //! by maximising the Laplace approximation of its likelihood ([`ProcessNoise::Auto`]).
@@ -20,7 +20,7 @@
 //! The Jacobian is exact: the RK4 map is run in dual numbers ([`furuta_model::Dual`]),
 //! giving the forward sensitivities of the discrete simulation. Each iteration is a
 //! Levenberg–Marquardt step solved by a Riccati recursion along each log
-//! ([`structured`]): time and memory grow linearly with the length of the logs,
+//! (`structured`): time and memory grow linearly with the length of the logs,
 //! and there is no limit on the number of unknowns other than memory (about 4 kB
 //! per segment).
 
