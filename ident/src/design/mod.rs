@@ -592,6 +592,17 @@ impl Evaluator<'_> {
     /// The unit shape `shape` scaled to the largest amplitude within the limits (first tried
     /// at `guess` [N·m RMS], at most the peak input allowed), and its bound.
     fn fit_to_limits(&self, shape: &[f64], guess: f64) -> Result<Option<(f64, Candidate)>, IdentError> {
+        let Some((s, reached, truth)) = self.scale_to_limits(shape, guess)? else { return Ok(None) };
+        let u: Vec<f64> = shape.iter().map(|v| v * s).collect();
+        let (bound, criterion) = self.predict(&self.table(&u)?, &truth);
+        let score = criterion + self.held_penalty(&reached);
+        Ok(Some((s, Candidate { u, reached, bound, criterion, score })))
+    }
+
+    /// The largest scale of the unit shape `shape` found to keep the limits (first tried at
+    /// `guess` [N·m RMS], at most the peak input allowed), with its response; none when no
+    /// scale tried keeps them.
+    fn scale_to_limits(&self, shape: &[f64], guess: f64) -> Result<Option<(f64, Reached, Truth)>, IdentError> {
         let peak = shape[..shape.len() - 1].iter().fold(0.0_f64, |m, v| m.max(v.abs()));
         if peak == 0.0 {
             return Ok(None);
@@ -625,11 +636,13 @@ impl Evaluator<'_> {
                 _ => proportional.min(s_max),
             };
         }
-        let Some((s, reached, truth)) = good else { return Ok(None) };
-        let u: Vec<f64> = shape.iter().map(|v| v * s).collect();
-        let (bound, criterion) = self.predict(&self.table(&u)?, &truth);
-        let score = criterion + self.held_penalty(&reached);
-        Ok(Some((s, Candidate { u, reached, bound, criterion, score })))
+        Ok(good)
+    }
+
+    /// The prediction of `excitation`, whose response is `reached` and `truth`.
+    fn prediction(&self, name: String, excitation: Excitation, reached: Reached, truth: &Truth) -> Prediction {
+        let (bound, c) = self.predict(&excitation, truth);
+        Prediction { name, excitation, reached, std: std_of(&bound), criterion: bound.is_ok().then_some(c) }
     }
 
     /// The held-arm limit's penalty of a response [criterion units]: 0 within the limit.
@@ -639,6 +652,11 @@ impl Evaluator<'_> {
             _ => 0.0,
         }
     }
+}
+
+/// The bound's standard errors [their units], or why it does not exist.
+fn std_of(b: &Result<CramerRao, IdentError>) -> Result<Vec<f64>, String> {
+    b.as_ref().map(|b| b.std.clone()).map_err(|e| e.to_string())
 }
 
 /// The sample times k/rate [s] of a log of `duration` [s] at `rate` [Hz], as many as the
@@ -776,7 +794,6 @@ pub fn design(settings: &DesignSettings) -> Result<Design, IdentError> {
     if let Some(v) = best.reached.held_violation(s.max_held) {
         notes.push(format!("the design could not keep the held-arm limit: {v}"));
     }
-    let std_of = |b: &Result<CramerRao, IdentError>| b.as_ref().map(|b| b.std.clone()).map_err(|e| e.to_string());
     let designed = Prediction {
         name: match s.signal {
             SignalKind::Multisine => format!("designed multisine, {k} sines in {}–{} Hz", s.f_min, s.f_max),
@@ -789,8 +806,7 @@ pub fn design(settings: &DesignSettings) -> Result<Design, IdentError> {
     };
     let compare = |name: String, excitation: Excitation| -> Result<Prediction, IdentError> {
         let (reached, truth) = ev.respond(&excitation)?;
-        let (bound, c) = ev.predict(&excitation, &truth);
-        Ok(Prediction { name, excitation, reached, std: std_of(&bound), criterion: bound.is_ok().then_some(c) })
+        Ok(ev.prediction(name, excitation, reached, &truth))
     };
     let rms = best.reached.rms_input;
     let default_multisine = compare(
@@ -837,44 +853,26 @@ fn limited_multisine(ev: &Evaluator, t: &[f64]) -> Result<Option<Prediction>, Id
     let s = ev.s;
     let unit = |rms: f64| Excitation::Multisine { rms, f_min: s.f_min, f_max: s.f_max, count: s.count };
     let shape: Vec<f64> = t.iter().map(|&ti| unit(1.0).torque(ti)).collect();
-    let Some((mut rms, mut c)) = ev.fit_to_limits(&shape, f64::INFINITY)? else { return Ok(None) };
+    let Some((mut lo, mut reached, mut truth)) = ev.scale_to_limits(&shape, f64::INFINITY)? else { return Ok(None) };
     // The optimiser's scaling stops within SCALE_ROOM or after SCALE_STEPS simulations, and where
     // the arm sticks and slips the response is far from proportional to the scale: the comparison
     // is scaled further, by bisecting ln scale between the scale found and the peak input allowed,
     // to within 1 %, so that it is not a weaker signal than the rig can play.
     let peak = shape[..shape.len() - 1].iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-    let (mut lo, mut hi) = (rms, s.limits.max_input / peak);
-    let keeps = |scale: f64| -> Result<Option<(Reached, Truth)>, IdentError> {
-        let u: Vec<f64> = shape.iter().map(|v| v * scale).collect();
-        let (reached, truth) = ev.respond(&ev.table(&u)?)?;
-        Ok((reached.room(&s.limits, LIMIT_MARGIN) >= 1.0).then_some((reached, truth)))
-    };
-    let mut found = None;
-    if hi > lo * 1.01 {
-        if let Some(top) = keeps(hi)? {
-            (lo, found) = (hi, Some(top));
+    let mut hi = s.limits.max_input / peak;
+    let mut trial = hi;
+    while hi > lo * 1.01 {
+        let u: Vec<f64> = shape.iter().map(|v| v * trial).collect();
+        let (r, tr) = ev.respond(&ev.table(&u)?)?;
+        if r.room(&s.limits, LIMIT_MARGIN) >= 1.0 {
+            (lo, reached, truth) = (trial, r, tr);
+        } else {
+            hi = trial;
         }
-        while hi > lo * 1.01 {
-            let mid = (lo * hi).sqrt();
-            match keeps(mid)? {
-                Some(r) => (lo, found) = (mid, Some(r)),
-                None => hi = mid,
-            }
-        }
+        trial = (lo * hi).sqrt();
     }
-    if let Some((reached, truth)) = found {
-        rms = lo;
-        let u: Vec<f64> = shape.iter().map(|v| v * rms).collect();
-        let (bound, criterion) = ev.predict(&ev.table(&u)?, &truth);
-        c = Candidate { u, reached, bound, criterion, score: criterion };
-    }
-    Ok(Some(Prediction {
-        name: format!("flat multisine, {} sines in {}–{} Hz, at the limits", s.count, s.f_min, s.f_max),
-        excitation: unit(rms),
-        reached: c.reached,
-        std: c.bound.as_ref().map(|b| b.std.clone()).map_err(|e| e.to_string()),
-        criterion: c.bound.is_ok().then_some(c.criterion),
-    }))
+    let name = format!("flat multisine, {} sines in {}–{} Hz, at the limits", s.count, s.f_min, s.f_max);
+    Ok(Some(ev.prediction(name, unit(lo), reached, &truth)))
 }
 
 /// A design point from the JSON `furuta identify --json` writes: Table I where the fit has no
