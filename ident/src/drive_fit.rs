@@ -214,16 +214,27 @@ pub fn fit_loop(logs: &[RigLog], i_max: f64, delays: Delays) -> Option<LoopFit> 
 /// residual is the current's noise at the right delays and wc, unlike that of [`fit_loop`]'s
 /// recursion, whose regressor is the noisy logged current. `None` when no log has a current.
 pub fn loop_residual(logs: &[RigLog], i_max: f64, wc: f64, delays: Delays) -> Option<(f64, usize)> {
+    shifted_loop_residual(&shifted_current_logs(logs, delays), i_max, wc, delays.input)
+}
+
+/// The current-drive logs of `logs` with a logged current, shifted by `delays` ([`undelayed`]):
+/// what [`shifted_loop_residual`] reads, made once for a search over the bandwidth.
+fn shifted_current_logs(logs: &[RigLog], delays: Delays) -> Vec<RigLog> {
+    logs.iter().filter(|l| l.drive == DriveKind::Current && l.current.is_some()).map(|l| undelayed(l, delays)).collect()
+}
+
+/// [`loop_residual`] of logs already shifted by their delays, the first `input_delay` samples of
+/// each left out.
+fn shifted_loop_residual(shifted: &[RigLog], i_max: f64, wc: f64, input_delay: usize) -> Option<(f64, usize)> {
     let (mut ss, mut n) = (0.0, 0usize);
-    for log in logs.iter().filter(|l| l.drive == DriveKind::Current && l.current.is_some()) {
-        let l = undelayed(log, delays);
+    for l in shifted {
         let Some(i) = &l.current else { continue };
         let a = if wc > 0.0 { (-wc * l.dt).exp() } else { 0.0 };
         let mut sim = furuta_model::LOOP_INITIAL_CURRENT;
         for k in 0..l.len() {
             let uc = l.tau[k].clamp(-i_max, i_max);
             let now = if wc > 0.0 { sim } else { uc };
-            if k >= delays.input {
+            if k >= input_delay {
                 let r = i[k] - now;
                 ss += r * r;
                 n += 1;
@@ -241,7 +252,8 @@ pub fn loop_residual_best(logs: &[RigLog], i_max: f64, wc0: f64, delays: Delays)
     if !(wc0 > 0.0) {
         return loop_residual(logs, i_max, 0.0, delays).map(|(r, n)| (r, n, 0.0));
     }
-    let f = |x: f64| loop_residual(logs, i_max, x.exp(), delays).map_or(f64::INFINITY, |r| r.0);
+    let shifted = shifted_current_logs(logs, delays);
+    let f = |x: f64| shifted_loop_residual(&shifted, i_max, x.exp(), delays.input).map_or(f64::INFINITY, |r| r.0);
     let (mut lo, mut hi) = ((wc0 / 30.0).ln(), (wc0 * 30.0).ln());
     let g = 0.5 * (5f64.sqrt() - 1.0);
     let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
@@ -258,7 +270,7 @@ pub fn loop_residual_best(logs: &[RigLog], i_max: f64, wc0: f64, delays: Delays)
         }
     }
     let wc = (0.5 * (lo + hi)).exp();
-    loop_residual(logs, i_max, wc, delays).map(|(r, n)| (r, n, wc))
+    shifted_loop_residual(&shifted, i_max, wc, delays.input).map(|(r, n)| (r, n, wc))
 }
 
 /// Least rise of the current's sum of squared residuals, in units of its noise variance, that
