@@ -45,24 +45,6 @@ fn check_grid(step: f64, stop: f64) -> Result<()> {
     Ok(())
 }
 
-/// A simulated trajectory as CSV with the input column called `input` (see
-/// [`super::trajectory_csv_with_input`]), and the motor current `current` [A] at each sample
-/// as a last column `current` when given.
-fn trajectory_csv(tr: &Trajectory, input: &str, current: Option<&[f64]>) -> String {
-    use furuta_model::{N_STATES, state::STATES};
-    let Some(current) = current else { return super::trajectory_csv_with_input(tr, input) };
-    let header: Vec<&str> = ["t", input].into_iter().chain(STATES.iter().map(|s| s.name)).chain(["current"]).collect();
-    let rows = tr.t.iter().zip(&tr.tau).zip(&tr.x).zip(current).map(|(((&t, &u), x), &i)| {
-        let mut row = [0.0; 3 + N_STATES];
-        row[0] = t;
-        row[1] = u;
-        row[2..2 + N_STATES].copy_from_slice(x);
-        row[2 + N_STATES] = i;
-        row
-    });
-    furuta_ident::csv_out::time_series(&header, rows)
-}
-
 /// Runs `furuta simulate`.
 pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
     let file = super::load_parameter_file(a.params.as_deref())?;
@@ -107,10 +89,10 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
         let x0 = [x0[0], x0[1], x0[2], x0[3], LOOP_INITIAL_CURRENT];
         let (tr, current) =
             simulate_with_current(&p, &drive, x0, &input, stop, a.step, tol).map_err(|e| anyhow::anyhow!("{e}"))?;
-        trajectory_csv(&tr, drive.kind.input_name(), Some(&current))
+        super::trajectory_csv_with_input(&tr, drive.kind.input_name(), Some(&current))
     } else {
         let tr = simulate_with_drive(&p, &drive, x0, &input, stop, a.step, tol).map_err(|e| anyhow::anyhow!("{e}"))?;
-        trajectory_csv(&tr, drive.kind.input_name(), None)
+        super::trajectory_csv_with_input(&tr, drive.kind.input_name(), None)
     };
     write_or_stdout(a.output.as_deref(), csv.as_bytes())?;
     Ok(ExitCode::SUCCESS)
@@ -168,7 +150,7 @@ fn replay(a: &SimulateArgs, p: &Parameters, drive: &Drive, path: &Path) -> Resul
     );
     let mut dp = DormandPrince::new(tol);
     let mut tr = Trajectory { t: log.t.clone(), tau: log.tau.clone(), x: Vec::with_capacity(log.len()) };
-    if drive.has_current_state() {
+    let current = if drive.has_current_state() {
         p.validate().and_then(|()| drive.validate_with_current()).map_err(|e| anyhow::anyhow!("{e}"))?;
         let i0 = log.current.as_ref().map_or(LOOP_INITIAL_CURRENT, |c| c[0]);
         let mut shown = String::new();
@@ -188,18 +170,18 @@ fn replay(a: &SimulateArgs, p: &Parameters, drive: &Drive, path: &Path) -> Resul
                     .with_context(|| format!("simulating {} from t = {} s", path.display(), log.t[k]))?;
             }
         }
-        let csv = trajectory_csv(&tr, log.drive.input_name(), Some(&current));
-        write_or_stdout(a.output.as_deref(), csv.as_bytes())?;
-        return Ok(ExitCode::SUCCESS);
-    }
-    for k in 0..log.len() {
-        tr.x.push(x);
-        if k + 1 < log.len() {
-            advance_with_drive(&mut dp, p, drive, &mut x, log.t[k], log.t[k + 1], log.tau[k], false)
-                .with_context(|| format!("simulating {} from t = {} s", path.display(), log.t[k]))?;
+        Some(current)
+    } else {
+        for k in 0..log.len() {
+            tr.x.push(x);
+            if k + 1 < log.len() {
+                advance_with_drive(&mut dp, p, drive, &mut x, log.t[k], log.t[k + 1], log.tau[k], false)
+                    .with_context(|| format!("simulating {} from t = {} s", path.display(), log.t[k]))?;
+            }
         }
-    }
-    let csv = trajectory_csv(&tr, log.drive.input_name(), None);
+        None
+    };
+    let csv = super::trajectory_csv_with_input(&tr, log.drive.input_name(), current.as_deref());
     write_or_stdout(a.output.as_deref(), csv.as_bytes())?;
     Ok(ExitCode::SUCCESS)
 }
