@@ -61,12 +61,7 @@ fn layout(structure: Structure) -> (u16, usize) {
 
 /// The payload length of format version `version`, if this library reads it.
 fn payload_of(version: u16) -> Option<usize> {
-    match version {
-        FORMAT_VERSION => Some(PAYLOAD),
-        DRIVE_FORMAT_VERSION => Some(PAYLOAD + DRIVE_PAYLOAD),
-        CURRENT_STATE_FORMAT_VERSION => Some(PAYLOAD + DRIVE_PAYLOAD + CURRENT_PAYLOAD),
-        _ => None,
-    }
+    Structure::ALL.into_iter().map(layout).find(|&(v, _)| v == version).map(|(_, n)| n)
 }
 
 /// Size in bytes of a serialized state of an FMU of `structure` (a [`DriveKind`] for the FMUs

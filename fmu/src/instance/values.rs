@@ -5,7 +5,7 @@ use super::Instance;
 use super::core_state::Mode;
 use crate::error::FmiError;
 use crate::variables::{self, Causality, Initial, Slot, Structure, VarType, Variability, Variable};
-use furuta_model::{DriveParameterId, energy, state};
+use furuta_model::{energy, state};
 
 impl Instance {
     /// fmi2GetReal.
@@ -133,10 +133,9 @@ impl Instance {
                 Slot::Current if structure.current_state => next.current = value,
                 Slot::DriveParameter(id) => {
                     next.drive.parameters[id] = value;
-                    // wc or Lm at or below 0 would take the current out of the FMU's states:
-                    // say so before the range (>= 0) of the four-state FMUs is checked.
-                    let makes_state = matches!(id, DriveParameterId::Wc | DriveParameterId::Lm);
-                    if structure.current_state && makes_state && value <= 0.0 {
+                    if next.structure() != structure {
+                        // wc or Lm at or below 0 would take the current out of the FMU's states:
+                        // said before the range (>= 0) of the drive's parameters is checked.
                         return Err(FmiError::InvalidSetting {
                             name: v.name,
                             value,
@@ -144,14 +143,6 @@ impl Instance {
                         });
                     }
                     next.drive.validate_with_current()?;
-                    if next.structure() != structure {
-                        // wc or Lm set to 0 would take the current out of the FMU's states.
-                        return Err(FmiError::InvalidSetting {
-                            name: v.name,
-                            value,
-                            reason: "must be > 0 in this FMU, whose motor current is a state",
-                        });
-                    }
                 }
                 _ => return Err(FmiError::NotSettable { name: v.name, mode: self.core.mode }),
             }
