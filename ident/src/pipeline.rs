@@ -953,7 +953,8 @@ fn identify_driven_logs(
     // come from the stages' own run on the torque logs below).
     let logs = &with_resolutions(logs, &mut Vec::new())[..];
     let start = settings.drive.parameters;
-    let with_current = kind == DriveKind::Voltage && logs.iter().any(|l| l.drive == kind && l.current.is_some());
+    let current_logged = logs.iter().any(|l| l.drive == kind && l.current.is_some());
+    let with_current = kind == DriveKind::Voltage && current_logged;
     // The delays: the current equation tells their sum d_u + d_i sharply (the voltage steps
     // show in the current at once), and hardly how it splits (only through the slow back-EMF);
     // the arm's equation of stage 1 tells the input delay d_u (the torque steps with the voltage).
@@ -962,9 +963,8 @@ fn identify_driven_logs(
         None => {
             // A current drive's logged current: its loop's recursion (or the ideal loop's
             // i = clamp(u)) tells the sum as the current equation does for a voltage drive.
-            let current_logged = logs.iter().any(|l| l.drive == kind && l.current.is_some());
             let total = match kind {
-                DriveKind::Voltage => drive_fit::estimate_delays(logs, start.v_max).filter(|_| with_current),
+                DriveKind::Voltage if current_logged => drive_fit::estimate_delays(logs, start.v_max),
                 DriveKind::Current if current_logged => drive_fit::estimate_loop_delays(logs, start.i_max, start.wc),
                 _ => None,
             };
