@@ -417,8 +417,8 @@ pub struct DesignArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Largest fraction [0–1] of the samples at which the simulated arm may be held by its
-    /// Coulomb friction (|θ̇0| < 2ε), where the estimator's errors exceed the bound the design
-    /// optimises (the arm encoder's count stays put, and its quantisation error with it, which the
+    /// Coulomb friction (|θ̇0| < 2ε), where the bound the design optimises overstates what the log
+    /// tells (the arm encoder's count stays put, and its quantisation error with it, which the
     /// bound counts as a new error at every sample); candidates above it are penalised. Default: none. On a rig with arm friction
     /// (fc0 > 0), steps at `--max-held 0.05` keep the arm moving and identify b1, fc1 better.
     #[arg(long, value_name = "FRACTION", allow_negative_numbers = true)]

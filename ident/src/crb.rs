@@ -41,6 +41,7 @@
 //! sample where a joint rate crosses the band |θ̇| ≲ eps of the smooth Coulomb law.
 
 use crate::IdentError;
+use crate::oe::band_substeps;
 use crate::quantisation::encoder_resolution;
 use crate::synth::{SynthSettings, Truth, synthesize_with_truth};
 use furuta_model::state::{OMEGA0, OMEGA1, THETA0, THETA1};
@@ -57,12 +58,9 @@ type D = Dual<DIRS>;
 
 /// Largest RK4 step of the linearised sample map [s].
 const MAX_STEP: f64 = 1e-3;
-/// Largest change of a joint rate per RK4 step inside the Coulomb band, in units of eps [1].
+/// Largest change of a joint rate per RK4 step of the linearisation inside the Coulomb band, in
+/// units of eps [1].
 const BAND_STEP: f64 = 0.25;
-/// Half-width of the Coulomb band in units of eps [1]: tanh(5) = 0.9999.
-const BAND: f64 = 5.0;
-/// Most RK4 steps per sample.
-const MAX_SUBSTEPS: usize = 400;
 /// Smallest eigenvalue of the scaled parameter information, relative to the largest,
 /// for the parameters to count as determined [1].
 const SINGULAR: f64 = 1e-13;
@@ -228,14 +226,9 @@ fn linearise(
     free: &[ParameterId],
 ) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
     let mut substeps = (dt / MAX_STEP).ceil().max(1.0) as usize;
-    for joint in [OMEGA0, OMEGA1] {
-        if locked && joint == OMEGA0 {
-            continue;
-        }
-        let (lo, hi) = (x0[joint].min(x1[joint]), x0[joint].max(x1[joint]));
-        if hi > -BAND * p.eps && lo < BAND * p.eps {
-            let need = ((hi - lo) / (BAND_STEP * p.eps)).ceil() as usize;
-            substeps = substeps.max(need.min(MAX_SUBSTEPS));
+    for (joint, fc) in [(OMEGA0, p.fc0), (OMEGA1, p.fc1)] {
+        if !(locked && joint == OMEGA0) {
+            substeps = band_substeps(p.eps, fc, (x0[joint], x1[joint]), dt, substeps, BAND_STEP);
         }
     }
     let h = dt / substeps as f64;

@@ -419,3 +419,28 @@ fn the_flat_multisine_at_the_limits_is_reported_and_synth_plays_it_within_them()
         assert!(theta0.iter().all(|v| v.abs() <= 3.0), "seed {seed}: arm outside ±3 rad");
     }
 }
+
+#[test]
+fn a_designed_log_of_the_friction_rig_fits_from_its_encoder_counts_near_the_truth() {
+    // The design for the friction rig holds the arm by its friction at times: there its encoder
+    // shows one count over a long run of samples, one quantisation error held, which the fit
+    // weighs as a few samples only. Counting them as independent errors made this noise-free
+    // log fit b1 +1.70 % and fc1 −1.68 % from the truth (now +0.12 % and −0.07 %, with the RK4
+    // steps refined where a joint rate crosses the Coulomb band).
+    let dir = tempfile::tempdir().unwrap();
+    let friction = concat!(env!("CARGO_MANIFEST_DIR"), "/resources/rigs/table1-friction.toml");
+    let exc = dir.path().join("excitation.csv");
+    ok(&furuta(&["design", "--params", friction, "-o", p(&exc)]));
+    let log = dir.path().join("log.csv");
+    ok(&furuta(&["synth", "--params", friction, "--input", p(&exc), "--torque-noise", "0", "-o", p(&log)]));
+    let names = ["b1", "fc1", "b0", "fc0"];
+    let fit = identify(dir.path(), &log, &names);
+    // b1 and fc1 within a third of the bound of a noisy log of this design (0.90 % and 0.61 %
+    // with 1 mN·m), b0 and fc0 within 0.1 %.
+    for (j, (name, truth, within)) in
+        [("b1", 2e-5, 0.3), ("fc1", 1e-4, 0.3), ("b0", 4e-4, 0.1), ("fc0", 3e-3, 0.1)].into_iter().enumerate()
+    {
+        let error = (fit[j] / truth - 1.0) * 100.0;
+        assert!(error.abs() < within, "{name}: {error:+.3} % from the truth");
+    }
+}

@@ -321,3 +321,32 @@ fn a_drop_test_read_without_arm_locked_is_told_to_give_it() {
     let out = furuta(&["identify", p(&moving), "--quiet"]);
     assert!(!String::from_utf8_lossy(&out.stdout).contains("never moves"));
 }
+
+#[test]
+fn a_noise_free_pulse_train_with_exact_angles_fits_the_friction_rig_to_its_truth() {
+    // With one RK4 step per sample through the band where a joint rate crosses zero, the Coulomb
+    // law's sign change is placed wrong in time: this log fitted b1 −0.79 % and fc1 +1.21 % from
+    // the truth. The fit now cuts those samples into steps of at most eps in the rate.
+    let dir = tempfile::tempdir().unwrap();
+    let friction = concat!(env!("CARGO_MANIFEST_DIR"), "/resources/rigs/table1-friction.toml");
+    let log = dir.path().join("pulses.csv");
+    let args = ["--excitation", "pulse-train", "--amplitude", "0.08", "--width", "0.15"];
+    let exact = ["--lines0", "0", "--lines1", "0", "--torque-noise", "0"];
+    ok(&furuta(&[&["synth", "--params", friction, "-o", p(&log)][..], &args, &exact].concat()));
+    let out = dir.path().join("fit.json");
+    ok(&furuta(&["identify", p(&log), "--json", p(&out), "-q"]));
+    let fit: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let truth = [
+        ("I0", 0.4592e-3),
+        ("J1", 0.2755e-3),
+        ("l1", 0.1475),
+        ("b0", 4e-4),
+        ("fc0", 3e-3),
+        ("b1", 2e-5),
+        ("fc1", 1e-4),
+    ];
+    for (name, t) in truth {
+        let error = (value(&fit, name) / t - 1.0) * 100.0;
+        assert!(error.abs() < 0.005, "{name}: {error:+.5} % from the truth");
+    }
+}

@@ -63,9 +63,9 @@ pub const LIMIT_MARGIN: f64 = 0.9;
 /// velocity scale ε, |θ̇0| < `HELD_SPEED`·ε [1]: there fc0·tanh(θ̇0/ε) is far from its
 /// saturation and the arm sticks and slips. Its encoder then shows the same count over many
 /// samples (at 2ε = 0.02 rad/s a 500-line encoder's step of 3.1 mrad takes 157 ms), so the
-/// quantisation error is one error held over them, where the bound, and the estimator's
-/// weights, count a new error of variance Δ²/12 at every sample: both overstate what those
-/// samples tell, and the estimator's errors exceed the bound.
+/// quantisation error is one error held over them, where the bound counts a new error of
+/// variance Δ²/12 at every sample and so overstates what those samples tell (the estimator
+/// weighs such a run as at most [`crate::oe::RUN_SAMPLES`] samples).
 pub const HELD_SPEED: f64 = 2.0;
 
 /// Weight of the held-arm limit's penalty in the criterion [1 per unit of relative excess]:

@@ -30,6 +30,8 @@ mod shooting;
 mod structured;
 
 pub use bounds::stage;
+pub use shooting::RUN_SAMPLES;
+pub(crate) use shooting::band_substeps;
 
 use crate::{FitStatus, IdentError, NoiseEstimate, ParameterMask, RigLog};
 use argmin::core::{CostFunction, Executor, State as _};
@@ -252,7 +254,13 @@ pub fn fit(
         return Err(IdentError::InvalidOption { name: "max-step".into(), message: "must be > 0".into() });
     }
     // An encoder reading θ = floor(θ_true/Δ)·Δ becomes the centre of its cell, θ + Δ/2, and its
-    // error is taken as white with σ = Δ/√12. A smoothing reconstruction from the edge times
+    // error is taken as white with σ = Δ/√12; but a long run of m equal counts (an encoder at
+    // rest: the arm held by its friction, the pendulum still) holds one error, so it weighs as
+    // `shooting::RUN_SAMPLES` samples, not m. Counting all m made a noise-free designed log of
+    // table1-friction.toml (20 s at 1 kHz, 500 and 1024 lines) fit b1 +1.70 % and fc1 −1.68 %
+    // from the truth, 1.9 and 2.8 times the bound of the noisy log; weighted so (and with the
+    // RK4 steps refined in the Coulomb band, `shooting::band_substeps`), +0.12 % and −0.07 %.
+    // A smoothing reconstruction from the edge times
     // (as earlier versions did) is biased where the motion is fast against the sample rate and
     // its errors are correlated, which the smoother here would trust: measured on 100 s
     // multisine logs with 1 mN·m, I0 came out +0.08 % (13 σ) at 1 kHz and +0.78 % at 200 Hz with

@@ -5,7 +5,8 @@
 //! state per segment (θ0, θ̇0, θ1, θ̇1, or (θ1, θ̇1) for an arm-locked log).
 //! Each segment is simulated from its own initial state with RK4 at the log's
 //! sample period (or a fraction of it), the torque held over each sample, and
-//! compared with the measured angles at every sample, weighted by 1/σ. A segment
+//! compared with the measured angles at every sample, weighted by 1/σ (and less where
+//! the sample is one of a long run of equal encoder counts, see [`RUN_SAMPLES`]). A segment
 //! followed by another of the same log is also simulated one sample further, to
 //! the next segment's first sample: the difference between the next segment's
 //! initial state and this end state is the continuity defect.
@@ -125,6 +126,42 @@ pub(crate) struct Shooting<'a> {
     pub drive_free: Vec<DriveParameterId>,
     pub segments: Vec<Segment>,
     threads: usize,
+    /// Per log, the factor of each sample's θ0 and θ1 residual: 1/√m where the sample is one of
+    /// a run of m equal encoder counts (see [`run_weights`]); empty where every factor is 1.
+    pub runs: Vec<[Vec<f64>; 2]>,
+}
+
+/// Most samples a run of equal encoder counts weighs as [1].
+///
+/// Over a run the quantisation error is one error held, not a new one per sample. A short run
+/// is mostly an encoder crossing its cell, whose error ramps across ±Δ/2 as the white model's
+/// errors spread; a long one is an encoder at rest (the arm held by its friction, the pendulum
+/// still), whose one error the white model would count hundreds of times. Measured with
+/// `cargo run --release -p furuta-ident --example accuracy -- --seeds 20`: weighing every run as
+/// one sample raised RMS error / Cramér–Rao bound by up to 0.1 on the five standard logs (the
+/// multisine's fc1 from 1.47 to 1.56); at 30 samples they stay within 0.08 of their figures with
+/// every sample counted, and a noise-free designed log of table1-friction.toml fits b1 and fc1
+/// −0.21 % and +0.16 % from the truth (+1.70 % and −1.68 % counting every sample).
+pub const RUN_SAMPLES: f64 = 30.0;
+
+/// The residual factors of the samples of `angle` [rad]: 1/√(m/[`RUN_SAMPLES`]) for a sample
+/// of a run of m > `RUN_SAMPLES` equal values (equal encoder counts), so that the run weighs
+/// as `RUN_SAMPLES` samples, and 1 for shorter runs. Empty for an angle that is not quantised
+/// (`quantised` false).
+pub(crate) fn run_weights(angle: &[f64], quantised: bool) -> Vec<f64> {
+    if !quantised {
+        return Vec::new();
+    }
+    let mut w = vec![1.0; angle.len()];
+    let mut start = 0;
+    for k in 1..=angle.len() {
+        if k == angle.len() || angle[k] != angle[start] {
+            let f = 1.0 / ((k - start) as f64 / RUN_SAMPLES).max(1.0).sqrt();
+            w[start..k].iter_mut().for_each(|v| *v = f);
+            start = k;
+        }
+    }
+    w
 }
 
 /// The model's and the drive's parameters at one point of the fit.
@@ -148,7 +185,11 @@ impl<'a> Shooting<'a> {
         segments: Vec<Segment>,
         threads: usize,
     ) -> Self {
-        Self { logs, weights, base, free, drive, drive_free, segments, threads: threads.max(1) }
+        let runs = logs
+            .iter()
+            .map(|l| [run_weights(&l.theta0, l.resolution0.is_some()), run_weights(&l.theta1, l.resolution1.is_some())])
+            .collect();
+        Self { logs, weights, base, free, drive, drive_free, segments, threads: threads.max(1), runs }
     }
 
     /// Number of free parameters: the model's, then the drive's.
@@ -211,10 +252,42 @@ impl<'a> Shooting<'a> {
         i
     }
 
-    /// One sample interval from sample `k`: `substeps` RK4 steps of `h` [s], the input held; a
-    /// current loop's current `i` [A] (wc > 0) is carried in closed form ([`loop_rk4_step`]).
+    /// One sample interval from sample `k`: `substeps` RK4 steps of `h` [s], the input held, or
+    /// more where a joint rate passes through the Coulomb band over the sample
+    /// ([`band_substeps`]); a current loop's current `i` [A] (wc > 0) is carried in closed form
+    /// ([`loop_rk4_step`]).
     #[allow(clippy::too_many_arguments)]
     fn step<T: Real>(
+        &self,
+        s: &Segment,
+        p: &Point<T>,
+        x: &State<T>,
+        i: &mut T,
+        k: usize,
+        h: f64,
+        substeps: usize,
+    ) -> State<T> {
+        let i0 = *i;
+        let end = self.step_fixed(s, p, x, i, k, h, substeps);
+        let dt = h * substeps as f64;
+        let eps = p.p.eps.re();
+        let rate = |joint: usize| (x[joint].re(), end[joint].re());
+        let mut need = band_substeps(eps, p.p.fc1.re(), rate(OMEGA1), dt, substeps, BAND_STEP);
+        if !s.locked {
+            need = need.max(band_substeps(eps, p.p.fc0.re(), rate(OMEGA0), dt, substeps, BAND_STEP));
+        }
+        if need <= substeps {
+            return end;
+        }
+
+        *i = i0;
+        self.step_fixed(s, p, x, i, k, dt / need as f64, need)
+    }
+
+    /// One sample interval from sample `k` in `substeps` RK4 steps of `h` [s], the input held; a
+    /// current loop's current `i` [A] (wc > 0) is carried in closed form ([`loop_rk4_step`]).
+    #[allow(clippy::too_many_arguments)]
+    fn step_fixed<T: Real>(
         &self,
         s: &Segment,
         p: &Point<T>,
@@ -272,11 +345,13 @@ impl<'a> Shooting<'a> {
         let log = &self.logs[s.log];
         let w = self.weights[s.log];
         let mut sum = 0.0;
+        let [run0, run1] = &self.runs[s.log];
+        let factor = |run: &Vec<f64>, k: usize| run.get(k).copied().unwrap_or(1.0);
         let end = self.run_segment(s, p, *x0, |k, x, i| {
-            let r1 = (x[THETA1] - log.theta1[k]) / w.sigma1;
+            let r1 = (x[THETA1] - log.theta1[k]) / w.sigma1 * factor(run1, k);
             sum += r1 * r1;
             if !s.locked {
-                let r0 = (x[THETA0] - log.theta0[k]) / w.sigma0;
+                let r0 = (x[THETA0] - log.theta0[k]) / w.sigma0 * factor(run0, k);
                 sum += r0 * r0;
                 if let Some((i, measured)) = self.current(s.log, p, x, i, k) {
                     let ri = (i - measured) / w.sigma_current;
@@ -334,13 +409,15 @@ impl<'a> Shooting<'a> {
         let h = log.dt / w.substeps as f64;
         let mut x = xd;
         let mut loop_i = self.loop_current_at(s.log, &p, s.start);
+        let [run0, run1] = &self.runs[s.log];
+        let factor = |run: &Vec<f64>, k: usize| run.get(k).copied().unwrap_or(1.0);
         for j in 0..s.len {
             let k = s.start + j;
-            let inv1 = 1.0 / w.sigma1;
+            let inv1 = factor(run1, k) / w.sigma1;
             add((x[THETA1].re - log.theta1[k]) * inv1, &x[THETA1].du.map(|d| d * inv1));
             m += 1;
             if !s.locked {
-                let inv0 = 1.0 / w.sigma0;
+                let inv0 = factor(run0, k) / w.sigma0;
                 add((x[THETA0].re - log.theta0[k]) * inv0, &x[THETA0].du.map(|d| d * inv0));
                 m += 1;
                 if let Some((i, measured)) = self.current(s.log, &p, &x, loop_i, k) {
@@ -432,6 +509,39 @@ impl<'a> Shooting<'a> {
     }
 }
 
+/// Largest change of a joint rate per RK4 step of the fit inside the Coulomb band, in units of
+/// eps [1]. Measured on table1-friction.toml: a noise-free 10 s pulse train at 1 kHz (`furuta
+/// synth --excitation pulse-train --amplitude 0.08 --width 0.15 --lines0 0 --lines1 0
+/// --torque-noise 0`) fits every parameter within 0.0001 % of the truth at 1, as at 0.25 (0.005 %
+/// at 2; b1 −0.79 % and fc1 +1.21 % with one step per sample); on the 12 s multisine of the
+/// identify bench, 1.4 % of the samples are refined and the fit's RK4 steps grow by 10 % (34 % at
+/// 0.25).
+pub(crate) const BAND_STEP: f64 = 1.0;
+/// Half-width of the Coulomb band in units of eps [1]: tanh(5) = 0.9999.
+const BAND: f64 = 5.0;
+/// Most RK4 steps per sample.
+const MAX_SUBSTEPS: usize = 400;
+
+/// The RK4 steps a sample of `dt` [s] needs (at least `substeps`) where a joint rate goes from
+/// `rate.0` to `rate.1` [rad/s] through the band |θ̇| ≲ 5·`eps` of the smooth Coulomb law
+/// `fc`·tanh(θ̇/eps) [N·m]: steps of at most `per_step`·eps in the rate, at most
+/// [`MAX_SUBSTEPS`]; none more for a joint without Coulomb friction (fc = 0).
+///
+/// There the friction torque changes by up to 2·fc over a rate change of a few eps, and the
+/// arm held by its friction is stiff (rate −fc/(eps·I)): at one RK4 step of 1 ms per sample a
+/// noise-free designed log of `table1-friction.toml` (20 s, exact angles) fitted b1 −0.44 % and
+/// fc1 +0.34 % from the truth, the exact-angle error floor of the estimator; refined here, within
+/// 0.001 % (and the same log with its encoders' counts, +0.12 % and −0.07 %, from −0.21 % and
+/// +0.16 %).
+pub(crate) fn band_substeps(eps: f64, fc: f64, rate: (f64, f64), dt: f64, substeps: usize, per_step: f64) -> usize {
+    let (lo, hi) = (rate.0.min(rate.1), rate.0.max(rate.1));
+    if !(fc != 0.0 && eps > 0.0 && hi > -BAND * eps && lo < BAND * eps && dt > 0.0) {
+        return substeps;
+    }
+    let need = ((hi - lo) / (per_step * eps)).ceil();
+    if need.is_finite() { substeps.max((need as usize).min(MAX_SUBSTEPS)) } else { substeps }
+}
+
 /// The state transition matrix Φ = ∂x/∂x_0 of the unknown components `idx` (state
 /// directions from `np` on), the identity in the others (held at their logged values).
 fn transition(x: &State<D>, idx: &[usize], np: usize) -> nalgebra::Matrix4<f64> {
@@ -442,4 +552,47 @@ fn transition(x: &State<D>, idx: &[usize], np: usize) -> nalgebra::Matrix4<f64> 
         }
     }
     phi
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{BAND_STEP, MAX_SUBSTEPS, band_substeps, run_weights};
+
+    #[test]
+    fn a_sample_whose_rate_crosses_the_coulomb_band_is_cut_into_steps_of_a_fraction_of_eps() {
+        let (eps, fc, dt) = (0.01, 3e-3, 1e-3);
+        // Far from the band, or without Coulomb friction: the steps given.
+        assert_eq!(band_substeps(eps, fc, (1.0, 0.9), dt, 1, BAND_STEP), 1);
+        assert_eq!(band_substeps(eps, fc, (-1.0, -0.06), dt, 2, BAND_STEP), 2);
+        assert_eq!(band_substeps(eps, 0.0, (0.05, -0.05), dt, 1, BAND_STEP), 1);
+        // Through it: one step per BAND_STEP·eps of the rate's change, either way.
+        assert_eq!(band_substeps(eps, fc, (0.05, -0.05), dt, 1, 1.0), 10);
+        assert_eq!(band_substeps(eps, -fc, (-0.05, 0.05), dt, 1, 0.25), 40);
+        // Into it from outside (the rate ends in the band), and never fewer than given.
+        assert_eq!(band_substeps(eps, fc, (0.2, 0.04), dt, 1, 1.0), 16);
+        assert_eq!(band_substeps(eps, fc, (0.001, 0.002), dt, 4, 1.0), 4);
+        // A fast reversal: at most MAX_SUBSTEPS.
+        assert_eq!(band_substeps(eps, fc, (30.0, -30.0), dt, 1, 1.0), MAX_SUBSTEPS);
+        // No sample length or no band: untouched.
+        assert_eq!(band_substeps(0.0, fc, (0.05, -0.05), dt, 3, 1.0), 3);
+        assert_eq!(band_substeps(eps, fc, (f64::NAN, 0.0), dt, 3, 1.0), 3);
+    }
+
+    #[test]
+    fn a_long_run_of_equal_counts_weighs_as_run_samples_samples() {
+        // A run of 120 equal counts, one of 30 and single samples.
+        let mut angle = vec![0.0; 120];
+        angle.extend([0.1; 30]);
+        angle.extend([0.2, 0.1]);
+        let w = run_weights(&angle, true);
+        assert_eq!(w.len(), angle.len());
+        assert!(w[..120].iter().all(|&v| (v - 0.5).abs() < 1e-15), "{:?}", &w[..3]);
+        assert!(w[120..].iter().all(|&v| v == 1.0));
+        // The long run's squared weights sum to RUN_SAMPLES: that many samples' worth.
+        assert!((w[..120].iter().map(|v| v * v).sum::<f64>() - super::RUN_SAMPLES).abs() < 1e-12);
+        // An angle that is not quantised keeps the weight 1 at every sample (none stored).
+        assert!(run_weights(&angle, false).is_empty());
+        assert!(run_weights(&[], true).is_empty());
+        assert_eq!(run_weights(&[3.0], true), [1.0]);
+    }
 }
