@@ -509,6 +509,10 @@ pub struct SynthArgs {
     /// Initial pendulum angle θ1 [rad] (0 upright, π hanging).
     #[arg(long, default_value_t = std::f64::consts::PI, allow_negative_numbers = true)]
     pub theta1: f64,
+    /// Initial arm angle θ0 [rad]. Where it and --theta1 sit within an encoder count decides
+    /// what the first motion reads: the defaults, 0 and π, sit on the edge of a count.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub theta0: f64,
 }
 
 /// Options of `furuta demo`.

@@ -37,9 +37,7 @@ use furuta_ident::ParameterMask;
 use furuta_ident::crb::bound_from_truth;
 use furuta_ident::oe::ProcessNoise;
 use furuta_ident::pipeline::{IdentifySettings, identify};
-use furuta_ident::quantisation::encoder_resolution;
 use furuta_ident::synth::{SynthSettings, example_rig, synthesize_with_truth};
-use furuta_model::state::{THETA0, THETA1};
 use furuta_model::{Excitation, ParameterId, Parameters, Pulse};
 use serde_json::json;
 
@@ -150,29 +148,11 @@ fn cases(identify: &IdentifySettings) -> Vec<Case> {
     ]
 }
 
-/// Uniform numbers in [0, 1) from SplitMix64 (Steele, Lea & Flood 2014), for the encoder offsets.
-fn uniform(state: &mut u64) -> f64 {
-    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-}
-
 /// The log of `case` for `seed`: the seed drives the torque noise, or, without torque
 /// noise, places the encoders' zeros within one count.
 fn seeded(case: &Case, seed: u64) -> SynthSettings {
-    let mut s = SynthSettings { seed, ..case.synth.clone() };
-    if s.torque_noise == 0.0 {
-        let mut state = seed ^ 0x5EED_0FF5_E7C0_DE00;
-        if let Some(c) = s.cpr0 {
-            s.initial_state[THETA0] += uniform(&mut state) * encoder_resolution(f64::from(c));
-        }
-        if let Some(c) = s.cpr1 {
-            s.initial_state[THETA1] += (uniform(&mut state) - 0.5) * encoder_resolution(f64::from(c));
-        }
-    }
-    s
+    let s = SynthSettings { seed, ..case.synth.clone() };
+    if s.torque_noise == 0.0 { s.with_encoder_zeros(seed) } else { s }
 }
 
 /// What was measured of one parameter over the seeds [% of the true value].

@@ -6,7 +6,8 @@
 //! `furuta design`'s defaults (0.1 N·m, 20 rad/s, arm in ±3 rad; `--keep-hanging` adds the
 //! pendulum kept below the top). The design targets b1 and fc1 (D-optimal). For each seed
 //! a log driven by the designed signal and one driven by the flat multisine of the band at the
-//! designed signal's RMS torque are synthesised (the seed drives their torque noise) and
+//! designed signal's RMS torque are synthesised (the seed drives their torque noise and places
+//! each encoder's zero within one count, [`furuta_ident::synth::SynthSettings::with_encoder_zeros`]) and
 //! identified with `IdentifySettings::default()`, as `furuta identify` does; so are a log driven
 //! by a pulse train (0.08 N·m, 0.15 s, period 2 s) for the honesty of the reported errors, and
 //! one driven by the flat multisine at the largest RMS that keeps the limits (the design's
@@ -224,7 +225,7 @@ fn main() -> ExitCode {
     let mut fit_seconds = Vec::new();
     for seed in 1..=o.seeds {
         for (si, (name, excitation)) in signals.iter().enumerate() {
-            let s = settings.synth(excitation.clone(), seed);
+            let s = settings.synth(excitation.clone(), seed).with_encoder_zeros(seed);
             let (log, truth) = match synthesize_with_truth(&s) {
                 Ok(v) => v,
                 Err(e) => {

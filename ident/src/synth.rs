@@ -64,6 +64,40 @@ impl Default for SynthSettings {
     }
 }
 
+impl SynthSettings {
+    /// These settings with each encoder's zero placed within one count of the truth by
+    /// `phase` (θ0(0) moved by [0, Δ0), θ1(0) by [−Δ1/2, Δ1/2)), as repeating an experiment
+    /// would; the seed of the noise is left as it is.
+    ///
+    /// The default start, hanging at rest at (0, 0, π, 0), sits exactly on an edge of both
+    /// encoders' counts, the same in every log: there the first motion either way changes the
+    /// count, so the rest of the start is read as precisely as a zero crossing, where a rig at
+    /// rest within a count reads nothing of it. Measured with `cargo run --release -p
+    /// furuta-ident --example design_accuracy -- --seeds 20` (the design for [`example_rig`],
+    /// 20 s with 1 mN·m): the designed logs' b1 came out with an RMS error of 0.39 % started on
+    /// the edges and 0.52 % with the zeros placed so, against a Cramér–Rao bound of 0.59 %.
+    pub fn with_encoder_zeros(&self, phase: u64) -> SynthSettings {
+        let mut s = self.clone();
+        let mut state = phase ^ 0x5EED_0FF5_E7C0_DE00;
+        if let Some(c) = s.cpr0 {
+            s.initial_state[THETA0] += uniform(&mut state) * encoder_resolution(f64::from(c));
+        }
+        if let Some(c) = s.cpr1 {
+            s.initial_state[THETA1] += (uniform(&mut state) - 0.5) * encoder_resolution(f64::from(c));
+        }
+        s
+    }
+}
+
+/// Uniform numbers in [0, 1) from SplitMix64 (Steele, Lea & Flood 2014).
+fn uniform(state: &mut u64) -> f64 {
+    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+}
+
 /// The synthetic rig of the demo, the examples, the benchmarks and the tests:
 /// Table I with a heavier arm and a shorter, lighter-inertia pendulum
 /// (I0 = 6e-4 kg·m², J1 = 2.2e-4 kg·m², l1 = 0.13 m) and friction on both joints

@@ -111,7 +111,7 @@ pub fn run(a: &SynthArgs) -> Result<ExitCode> {
         cpr1: Some(lines1).filter(|&n| n > 0),
         torque_noise: a.torque_noise,
         seed: a.seed,
-        initial_state: [0.0, 0.0, a.theta1, 0.0],
+        initial_state: [a.theta0, 0.0, a.theta1, 0.0],
         arm_locked: a.arm_locked,
     };
     if kind == DriveKind::Torque {

@@ -55,13 +55,26 @@ fn rms(v: &[f64]) -> f64 {
     (v.iter().map(|e| e * e).sum::<f64>() / v.len() as f64).sqrt()
 }
 
-#[test]
-fn the_designed_signal_identifies_b1_and_fc1_better_than_the_flat_multisine_of_its_rms() {
+/// `synth --theta0 --theta1` for `seed`: each encoder's zero placed within one count of the start
+/// as `furuta_ident::synth::SynthSettings::with_encoder_zeros` places it (500 and 1024 lines),
+/// as repeating an experiment would. The default start sits on the edge of both encoders'
+/// counts in every log, which reads the rest of the start as precisely as a zero crossing.
+fn encoder_zeros(seed: u64) -> [String; 4] {
+    let s = furuta_ident::synth::SynthSettings { cpr0: Some(500), cpr1: Some(1024), ..Default::default() };
+    let x = s.with_encoder_zeros(seed).initial_state;
+    ["--theta0".into(), x[0].to_string(), "--theta1".into(), x[2].to_string()]
+}
+
+/// The acceptance on the rig of the parameter file `rig` whose b1 and fc1 are `truth`
+/// [N·m·s/rad, N·m]: its design for 20 s played on twenty seeded logs and the flat multisine of
+/// the designed RMS on ten, each identified by `furuta identify`. The designed logs keep every
+/// limit; their RMS errors on b1 and fc1 are at least 1.5 times below the flat multisine's and
+/// within 0.7–1.5 of the design's predicted standard errors.
+fn designed_signal_beats_the_flat_multisine_of_its_rms(rig: &Path, truth: [f64; 2]) {
     let dir = tempfile::tempdir().unwrap();
-    let rig = rig(dir.path());
     let exc = dir.path().join("excitation.csv");
     let report = dir.path().join("design.json");
-    let out = furuta(&["design", "--params", p(&rig), "--duration", "20", "-o", p(&exc), "--json", p(&report)]);
+    let out = furuta(&["design", "--params", p(rig), "--duration", "20", "-o", p(&exc), "--json", p(&report)]);
     ok(&out);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(stdout.contains("predicted standard error") && stdout.contains("limits reached"), "{stdout}");
@@ -72,15 +85,18 @@ fn the_designed_signal_identifies_b1_and_fc1_better_than_the_flat_multisine_of_i
     let tau = column(&exc, "tau");
     assert!((rms(&tau[..tau.len() - 1]) - rms_tau).abs() < 1e-9 * rms_tau);
     let names = ["b1", "fc1"];
-    let truth = [2e-5, 1e-4];
     // Twenty designed logs for the predicted standard errors, the first ten of them against ten
     // flat-multisine logs for the gain.
     let (seeds, flat_seeds) = (20, 10);
     let (mut err_designed, mut err_flat) = (vec![Vec::new(); 2], vec![Vec::new(); 2]);
     for seed in 1..=seeds {
         let s = seed.to_string();
+        let zeros = encoder_zeros(seed);
+        let zeros: Vec<&str> = zeros.iter().map(String::as_str).collect();
         let log = dir.path().join(format!("designed{seed}.csv"));
-        ok(&furuta(&["synth", "--params", p(&rig), "--input", p(&exc), "--seed", &s, "-o", p(&log)]));
+        let mut args = vec!["synth", "--params", p(rig), "--input", p(&exc), "--seed", &s, "-o", p(&log)];
+        args.extend(&zeros);
+        ok(&furuta(&args));
         // Every limit holds in the simulated log: the commanded torque, the arm's range and its
         // speed (differences over 10 ms, where the arm encoder's step makes at most 0.32 rad/s).
         let (tau, theta0) = (column(&log, "tau"), column(&log, "theta0"));
@@ -97,10 +113,10 @@ fn the_designed_signal_identifies_b1_and_fc1_better_than_the_flat_multisine_of_i
         }
         let flat = dir.path().join(format!("flat{seed}.csv"));
         let amplitude = rms_tau.to_string();
-        ok(&furuta(&[
+        let mut args = vec![
             "synth",
             "--params",
-            p(&rig),
+            p(rig),
             "--excitation",
             "multisine",
             "--amplitude",
@@ -111,7 +127,9 @@ fn the_designed_signal_identifies_b1_and_fc1_better_than_the_flat_multisine_of_i
             &s,
             "-o",
             p(&flat),
-        ]));
+        ];
+        args.extend(&zeros);
+        ok(&furuta(&args));
         for (j, v) in identify(dir.path(), &flat, &names).into_iter().enumerate() {
             err_flat[j].push((v - truth[j]) / truth[j]);
         }
@@ -120,12 +138,27 @@ fn the_designed_signal_identifies_b1_and_fc1_better_than_the_flat_multisine_of_i
         let (a, b) = (rms(&err_designed[j]), rms(&err_flat[j]));
         let predicted = designed["relative_std"][name].as_f64().unwrap();
         // The RMS of n errors is within about ±1.4/√n of their standard deviation (95 %): ±44 % for
-        // ten, which the gain of about 2.2 leaves room for; ±31 % for twenty, within the issue's
-        // band 0.7–1.5 for predicted / measured (`design_accuracy --seeds 20` measured 1.20 for
-        // b1 and 0.77 for fc1; ten seeds gave fc1 0.70).
+        // ten, ±31 % for twenty. `design_accuracy --seeds 20` measured, as gain and predicted /
+        // measured, b1 2.14 and 1.13, fc1 3.07 and 1.01 on the example rig; b1 1.64 and 1.00,
+        // fc1 1.55 and 1.00 on table1-friction.toml.
         assert!(b / a >= 1.5, "{name}: RMS error designed {a}, flat {b}");
         assert!((0.7..=1.5).contains(&(predicted / a)), "{name}: predicted {predicted}, RMS error {a}");
     }
+}
+
+#[test]
+fn the_designed_signal_identifies_b1_and_fc1_better_than_the_flat_multisine_of_its_rms() {
+    let dir = tempfile::tempdir().unwrap();
+    designed_signal_beats_the_flat_multisine_of_its_rms(&rig(dir.path()), [2e-5, 1e-4]);
+}
+
+#[test]
+fn on_the_friction_rig_too_the_designed_signal_beats_the_flat_multisine_of_its_rms() {
+    // Table I's inertias with the example rig's friction: the arm is held by its friction more
+    // often, where the fit weighs a run of equal counts as few samples (`design_accuracy --seeds
+    // 20` without that weighting: gains 1.42 and 1.28).
+    let friction = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/resources/rigs/table1-friction.toml"));
+    designed_signal_beats_the_flat_multisine_of_its_rms(friction, [2e-5, 1e-4]);
 }
 
 #[test]
