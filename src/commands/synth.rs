@@ -102,6 +102,11 @@ pub fn run(a: &SynthArgs) -> Result<ExitCode> {
         }
         _ => Excitation::Multisine { rms: a.amplitude, f_min: a.f_min, f_max: a.f_max, count: 20 },
     };
+    for (name, v) in [("--theta0", a.theta0), ("--theta1", a.theta1)] {
+        if !v.is_finite() {
+            bail!("{name} must be a finite angle in rad, not {v}");
+        }
+    }
     let settings = SynthSettings {
         parameters: params,
         excitation,

@@ -28,3 +28,17 @@ fn a_horizon_longer_than_the_log_names_the_option_given() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("`horizons`") && err.contains("longer than the longest log"), "{err}");
 }
+
+#[test]
+fn a_starting_angle_that_is_not_a_number_names_its_option_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("log.csv");
+    for (option, value) in [("--theta0", "nan"), ("--theta1", "inf")] {
+        let out = furuta(&["synth", option, value, "-o", p(&log)]);
+        assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(option) && err.contains("finite angle"), "{err}");
+        assert!(!err.contains("initial-state"), "{err}");
+        assert!(!log.exists(), "{option} {value}: a log was written");
+    }
+}
