@@ -420,7 +420,8 @@ pub struct DesignArgs {
     /// Coulomb friction (|θ̇0| < 2ε), where the bound the design optimises overstates what the log
     /// tells (the arm encoder's count stays put, and its quantisation error with it, which the
     /// bound counts as a new error at every sample); candidates above it are penalised. Default: none. On a rig with arm friction
-    /// (fc0 > 0), steps at `--max-held 0.05` keep the arm moving and identify b1, fc1 better.
+    /// (fc0 > 0), steps at `--max-held 0.05` keep the arm moving: on table1-friction.toml, steps
+    /// held 0.05 s identify fc1 to 0.29 % RMS with it and 0.40 % without, b1 to 0.94 % and 0.96 %.
     #[arg(long, value_name = "FRACTION", allow_negative_numbers = true)]
     pub max_held: Option<f64>,
 }
