@@ -39,6 +39,14 @@
 //!
 //! The RK4 steps of the linearisation are at most 1 ms, and fine enough within a
 //! sample where a joint rate crosses the band |θ̇| ≲ eps of the smooth Coulomb law.
+//!
+//! # Drive logs
+//! A rig with a current or voltage drive ([`bound_with_drive`]): the log's input is the drive's
+//! command u (the truth's `tau`), the torque on the arm is the drive's torque at u and the arm
+//! rate plus the unlogged torque noise w_k, as [`crate::synth::synthesize_drive`] simulates it.
+//! A current loop of finite bandwidth (wc > 0) adds its current to the linearised state, known
+//! at the log's start ([`LOOP_INITIAL_CURRENT`]); the drive's parameters fitted with the
+//! model's are nuisance, eliminated like the initial state.
 
 use crate::IdentError;
 use crate::oe::band_substeps;
@@ -46,7 +54,8 @@ use crate::quantisation::encoder_resolution;
 use crate::synth::{SynthSettings, Truth, synthesize_with_truth};
 use furuta_model::state::{OMEGA0, OMEGA1, THETA0, THETA1};
 use furuta_model::{
-    Dual, N_PARAMETERS, N_STATES, ParameterId, Parameters, State, arm_locked_derivative, rk4_step, state_derivative,
+    Drive, DriveKind, DriveParameterId, Dual, LOOP_INITIAL_CURRENT, N_DRIVE_PARAMETERS, N_PARAMETERS, N_STATES,
+    ParameterId, Parameters, State, arm_locked_derivative, disturbed_loop_rk4_step, rk4_step, state_derivative,
 };
 use nalgebra::DMatrix;
 
@@ -55,6 +64,12 @@ const DIRS: usize = N_STATES + N_PARAMETERS + 1;
 /// Direction of the torque.
 const TAU: usize = N_STATES + N_PARAMETERS;
 type D = Dual<DIRS>;
+/// Directions of the dual numbers of a drive log: the four states and the loop's current, every
+/// model parameter, every drive parameter, the torque noise.
+const DRIVE_DIRS: usize = N_STATES + 1 + N_PARAMETERS + N_DRIVE_PARAMETERS + 1;
+/// Direction of a drive log's torque noise.
+const NOISE: usize = DRIVE_DIRS - 1;
+type DD = Dual<DRIVE_DIRS>;
 
 /// Largest RK4 step of the linearised sample map [s].
 const MAX_STEP: f64 = 1e-3;
@@ -109,6 +124,61 @@ pub fn bound(settings: &[SynthSettings], free: &[ParameterId]) -> Result<CramerR
 /// `Cramér–Rao bound`) when the logs do not determine the free parameters (their
 /// information is singular) or the linearisation is not finite.
 pub fn bound_from_truth(logs: &[(&SynthSettings, &Truth)], free: &[ParameterId]) -> Result<CramerRao, IdentError> {
+    bound_of(logs, free, None)
+}
+
+/// The drive of a drive log's bound ([`bound_with_drive`]): the drive, and its parameters
+/// fitted with the model's (nuisance, like the log's initial state).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DriveBound {
+    /// The rig's drive; its command is the log's input. A motor's inductance must be 0 (the
+    /// estimator's quasi-static motor).
+    pub drive: Drive,
+    /// The drive parameters fitted too, each estimated per log and eliminated.
+    pub free: Vec<DriveParameterId>,
+}
+
+/// [`bound_from_truth`] for logs of a rig with the drive `drive`: each truth's `tau` is the
+/// drive's command [A or V] held over the sample, and the free drive parameters are estimated
+/// with each log and eliminated (per log: for several logs sharing one drive this understates
+/// their joint information on the model's parameters a little). The torque drive with no free
+/// drive parameter is [`bound_from_truth`] exactly.
+///
+/// # Errors
+/// Those of [`bound_from_truth`]; [`IdentError::InvalidOption`] (`drive`) for a drop test, a
+/// motor with inductance or a drive parameter named twice.
+pub fn bound_with_drive(
+    logs: &[(&SynthSettings, &Truth)],
+    free: &[ParameterId],
+    drive: &DriveBound,
+) -> Result<CramerRao, IdentError> {
+    if drive.drive.kind == DriveKind::Torque && drive.free.is_empty() {
+        return bound_from_truth(logs, free);
+    }
+    let bad = |message: String| Err(IdentError::InvalidOption { name: "drive".into(), message });
+    if drive.drive.kind == DriveKind::Torque {
+        return bad("the torque drive has no drive parameters to fit".into());
+    }
+    if drive.drive.has_current_state() && !drive.drive.has_current_loop() {
+        return bad("the bound takes the quasi-static motor (Lm = 0), as the estimator fits it".into());
+    }
+    for (i, id) in drive.free.iter().enumerate() {
+        if drive.free[..i].contains(id) {
+            return bad(format!("{} is named twice", id.name()));
+        }
+    }
+    if logs.iter().any(|(s, _)| s.arm_locked) {
+        return bad("a drop test has no drive input".into());
+    }
+    bound_of(logs, free, Some(drive))
+}
+
+/// [`bound_from_truth`], of drive logs when `drive` is given.
+fn bound_of(
+    logs: &[(&SynthSettings, &Truth)],
+    free: &[ParameterId],
+    drive: Option<&DriveBound>,
+) -> Result<CramerRao, IdentError> {
     let bad = |name: &str, message: String| IdentError::InvalidOption { name: name.into(), message };
     if logs.is_empty() {
         return Err(bad("logs", "the Cramér–Rao bound needs at least one log".into()));
@@ -124,16 +194,22 @@ pub fn bound_from_truth(logs: &[(&SynthSettings, &Truth)], free: &[ParameterId])
     let p = free.len();
     let mut total = DMatrix::zeros(p, p);
     for (s, truth) in logs {
-        let info = log_information(s, truth, free)?;
-        total += eliminate_states(&info, p, free)?;
+        let info = log_information(s, truth, free, drive)?;
+        let nuisance: Vec<&str> = drive.map_or(&[][..], |d| &d.free[..]).iter().map(|id| id.name()).collect();
+        total += eliminate_states(&info, p, free, &nuisance)?;
     }
     let (covariance, std) = invert(&total, free)?;
     Ok(CramerRao { free: free.to_vec(), information: total, covariance, std })
 }
 
-/// The information of one log in the free parameters followed by its initial-state
-/// unknowns (all four states, or (θ1, θ̇1) for a drop test).
-fn log_information(s: &SynthSettings, truth: &Truth, free: &[ParameterId]) -> Result<DMatrix<f64>, IdentError> {
+/// The information of one log in the free parameters, then the free drive parameters of
+/// `drive`, then its initial-state unknowns (all four states, or (θ1, θ̇1) for a drop test).
+fn log_information(
+    s: &SynthSettings,
+    truth: &Truth,
+    free: &[ParameterId],
+    drive: Option<&DriveBound>,
+) -> Result<DMatrix<f64>, IdentError> {
     let bad = |name: &str, message: String| IdentError::InvalidOption { name: name.into(), message };
     let n = truth.x.len();
     if n < 2 || truth.tau.len() + 1 != n {
@@ -160,18 +236,23 @@ fn log_information(s: &SynthSettings, truth: &Truth, free: &[ParameterId]) -> Re
         outputs.push((0, variance(s.cpr0, "cpr0")?));
     }
     outputs.push((if locked { 0 } else { 2 }, variance(s.cpr1, "cpr1")?));
-    let nx = states.len();
+    // The filter's state: the joints', and a current loop's current after them; the initial
+    // state's unknowns are the joints' (the loop starts at rest).
+    let with_loop = drive.is_some_and(|d| d.drive.has_current_loop());
+    let n0 = states.len();
+    let nx = n0 + usize::from(with_loop);
     let ny = outputs.len();
     let p = free.len();
-    let m = p + nx;
+    let q = drive.map_or(0, |d| d.free.len());
+    let m = p + q + n0;
     let sigma_tau2 = if locked { 0.0 } else { s.torque_noise * s.torque_noise };
     let dt = 1.0 / s.sample_rate;
     let c = DMatrix::from_fn(ny, nx, |i, j| if outputs[i].0 == j { 1.0 } else { 0.0 });
     let r = DMatrix::from_fn(ny, ny, |i, j| if i == j { outputs[i].1 } else { 0.0 });
-    // ψ: sensitivity of the filter's predicted state to (θ, x0); P: its error covariance.
+    // ψ: sensitivity of the filter's predicted state to (θ, drive, x0); P: its error covariance.
     let mut psi = DMatrix::<f64>::zeros(nx, m);
-    for j in 0..nx {
-        psi[(j, p + j)] = 1.0;
+    for j in 0..n0 {
+        psi[(j, p + q + j)] = 1.0;
     }
     let mut cov = DMatrix::<f64>::zeros(nx, nx);
     let mut info = DMatrix::<f64>::zeros(m, m);
@@ -179,6 +260,8 @@ fn log_information(s: &SynthSettings, truth: &Truth, free: &[ParameterId]) -> Re
         stage: "Cramér–Rao bound",
         message: format!("the linearised model is not finite at sample {k}"),
     };
+    // The loop's current at the sample (its true value: it follows the commands alone).
+    let mut current = LOOP_INITIAL_CURRENT;
     for k in 0..n {
         let eps = &c * &psi;
         let innovation = &c * &cov * c.transpose() + &r;
@@ -191,10 +274,18 @@ fn log_information(s: &SynthSettings, truth: &Truth, free: &[ParameterId]) -> Re
         let psi_upd = &psi - &gain * &eps;
         let ikc = DMatrix::identity(nx, nx) - &gain * &c;
         let cov_upd = &ikc * &cov * ikc.transpose() + &gain * &r * gain.transpose();
-        let (a, fp, g) = linearise(&s.parameters, &truth.x[k], &truth.x[k + 1], truth.tau[k], dt, locked, states, free);
+        let sample = (&truth.x[k], &truth.x[k + 1], truth.tau[k], dt);
+        let (a, fp, g) = match drive {
+            None => linearise(&s.parameters, sample, locked, states, free),
+            Some(d) => {
+                let lin = linearise_drive(&s.parameters, d, sample, current, free);
+                current = d.drive.loop_current(current, truth.tau[k], dt);
+                lin
+            }
+        };
         let mut next = &a * psi_upd;
         for i in 0..nx {
-            for j in 0..p {
+            for j in 0..p + q {
                 next[(i, j)] += fp[(i, j)];
             }
         }
@@ -210,27 +301,75 @@ fn log_information(s: &SynthSettings, truth: &Truth, free: &[ParameterId]) -> Re
     Ok(info)
 }
 
-/// The Jacobians of the sample map from the true state `x0` over one sample of `dt` [s]
-/// with the torque `tau` [N·m] held: ∂F/∂x (over `states`), ∂F/∂θ (over `free`), ∂F/∂τ.
-/// `x1` is the true state at the end of the sample; the RK4 steps are refined where a
-/// joint rate passes through the Coulomb band between the two.
-#[allow(clippy::too_many_arguments)]
-fn linearise(
-    p: &Parameters,
-    x0: &State,
-    x1: &State,
-    tau: f64,
-    dt: f64,
-    locked: bool,
-    states: &[usize],
-    free: &[ParameterId],
-) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+/// RK4 steps of `dt` [s] from `x0` to `x1`: at most [`MAX_STEP`] each, and refined where a
+/// joint rate passes through the Coulomb band between the two (the arm's but for a drop test).
+fn substeps(p: &Parameters, x0: &State, x1: &State, dt: f64, locked: bool) -> usize {
     let mut substeps = (dt / MAX_STEP).ceil().max(1.0) as usize;
     for (joint, fc) in [(OMEGA0, p.fc0), (OMEGA1, p.fc1)] {
         if !(locked && joint == OMEGA0) {
             substeps = band_substeps(p.eps, fc, (x0[joint], x1[joint]), dt, substeps, BAND_STEP);
         }
     }
+    substeps
+}
+
+/// The Jacobians of a drive log's sample map from the true state `x0` over one sample of `dt`
+/// [s] with the command `u` held and the loop's current at `current` [A] (a loop of finite
+/// bandwidth only): ∂F/∂x (over the joints' states and the loop's current), ∂F/∂(θ, drive) (over
+/// `free` and the drive's free parameters), ∂F/∂w of the torque noise w [N·m] on the arm.
+fn linearise_drive(
+    p: &Parameters,
+    drive: &DriveBound,
+    (x0, x1, u, dt): (&State, &State, f64, f64),
+    current: f64,
+    free: &[ParameterId],
+) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+    let steps = substeps(p, x0, x1, dt, false);
+    let h = dt / steps as f64;
+    let mut pd: Parameters<DD> = p.map(DD::constant);
+    for id in ParameterId::ALL {
+        pd[id] = DD::variable(p[id], N_STATES + 1 + id.index());
+    }
+    let mut dd = Drive { kind: drive.drive.kind, parameters: drive.drive.parameters.map(DD::constant) };
+    for (k, id) in DriveParameterId::ALL.into_iter().enumerate() {
+        dd.parameters[id] = DD::variable(drive.drive.parameters[id], N_STATES + 1 + N_PARAMETERS + k);
+    }
+    let mut x: State<DD> = core::array::from_fn(|i| DD::variable(x0[i], i));
+    let mut i = DD::variable(current, N_STATES);
+    let (u, w) = (DD::constant(u), DD::variable(0.0, NOISE));
+    let with_loop = drive.drive.has_current_loop();
+    for _ in 0..steps {
+        if with_loop {
+            (x, i) = disturbed_loop_rk4_step(&pd, &dd, &x, i, u, w, h);
+        } else {
+            x = rk4_step(|x| state_derivative(&pd, x, dd.torque(u, x[OMEGA0]) + w), &x, h);
+        }
+    }
+    let nx = N_STATES + usize::from(with_loop);
+    let value = |r: usize| if r < N_STATES { x[r] } else { i };
+    let a = DMatrix::from_fn(nx, nx, |r, c| value(r).du[c]);
+    let columns: Vec<usize> = free
+        .iter()
+        .map(|id| N_STATES + 1 + id.index())
+        .chain(drive.free.iter().map(|id| N_STATES + 1 + N_PARAMETERS + *id as usize))
+        .collect();
+    let fp = DMatrix::from_fn(nx, columns.len(), |r, c| value(r).du[columns[c]]);
+    let g = DMatrix::from_fn(nx, 1, |r, _| value(r).du[NOISE]);
+    (a, fp, g)
+}
+
+/// The Jacobians of the sample map from the true state `x0` over one sample of `dt` [s]
+/// with the torque `tau` [N·m] held: ∂F/∂x (over `states`), ∂F/∂θ (over `free`), ∂F/∂τ.
+/// `x1` is the true state at the end of the sample; the RK4 steps are refined where a
+/// joint rate passes through the Coulomb band between the two.
+fn linearise(
+    p: &Parameters,
+    (x0, x1, tau, dt): (&State, &State, f64, f64),
+    locked: bool,
+    states: &[usize],
+    free: &[ParameterId],
+) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+    let substeps = substeps(p, x0, x1, dt, locked);
     let h = dt / substeps as f64;
     let mut pd: Parameters<D> = p.map(D::constant);
     for id in ParameterId::ALL {
@@ -273,12 +412,22 @@ fn scaling(info: &DMatrix<f64>, name: impl Fn(usize) -> String) -> Result<Vec<f6
         .collect()
 }
 
-/// The information on the first `p` unknowns with the others (a log's initial state)
-/// eliminated: the Schur complement I_pp − I_px I_xx⁻¹ I_xp, computed in the scaling
-/// that gives the whole matrix a unit diagonal.
-fn eliminate_states(info: &DMatrix<f64>, p: usize, free: &[ParameterId]) -> Result<DMatrix<f64>, IdentError> {
+/// The information on the first `p` unknowns with the others (the drive parameters named
+/// `nuisance`, then a log's initial state) eliminated: the Schur complement
+/// I_pp − I_px I_xx⁻¹ I_xp, computed in the scaling that gives the whole matrix a unit diagonal.
+fn eliminate_states(
+    info: &DMatrix<f64>,
+    p: usize,
+    free: &[ParameterId],
+    nuisance: &[&str],
+) -> Result<DMatrix<f64>, IdentError> {
     let m = info.nrows();
-    let d = scaling(info, |i| if i < p { free[i].name().to_string() } else { "the initial state".into() })?;
+    let name = |i: usize| match i.checked_sub(p) {
+        None => free[i].name().to_string(),
+        Some(j) if j < nuisance.len() => format!("the drive's {}", nuisance[j]),
+        Some(_) => "the initial state".into(),
+    };
+    let d = scaling(info, name)?;
     let scaled = DMatrix::from_fn(m, m, |i, j| info[(i, j)] * d[i] * d[j]);
     let spp = scaled.view((0, 0), (p, p)).into_owned();
     let spx = scaled.view((0, p), (p, m - p)).into_owned();
@@ -288,7 +437,11 @@ fn eliminate_states(info: &DMatrix<f64>, p: usize, free: &[ParameterId]) -> Resu
         None => {
             return Err(IdentError::Solver {
                 stage: "Cramér–Rao bound",
-                message: "the log does not determine its own initial state".into(),
+                message: if nuisance.is_empty() {
+                    "the log does not determine its own initial state".into()
+                } else {
+                    format!("the log does not determine its own initial state and the drive's {}", nuisance.join(", "))
+                },
             });
         }
     };
@@ -391,7 +544,7 @@ mod tests {
         let rows = columns[0].0.len();
         let j = DMatrix::from_fn(rows, columns.len(), |r, c| (columns[c].0[r] - columns[c].1[r]) / columns[c].2);
         let info = j.transpose() * &j;
-        let schur = eliminate_states(&info, free.len(), free).unwrap();
+        let schur = eliminate_states(&info, free.len(), free, &[]).unwrap();
         invert(&schur, free).unwrap().1
     }
 
@@ -463,6 +616,70 @@ mod tests {
         }
         // Much more so for the friction, which shows over long stretches of free motion.
         assert!(sigmas[2][6] / sigmas[0][6] > 2.0, "fc1: {} → {}", sigmas[0][6], sigmas[2][6]);
+    }
+
+    /// The noise-free response of `p` to the torque `tau` [N·m] held over each sample, as a
+    /// truth, from rest hanging; and the log's settings (1 kHz, 3 s).
+    fn response(p: &Parameters, tau: impl Fn(f64) -> f64) -> (SynthSettings, Truth) {
+        let n = 3001;
+        let t: Vec<f64> = (0..n).map(|k| k as f64 * 1e-3).collect();
+        let u: Vec<f64> = t.iter().map(|&t| tau(t)).collect();
+        let ex = Excitation::from_table(t, u).unwrap();
+        let tol = furuta_model::Tolerances::uniform(1e-10).unwrap();
+        let tr = furuta_model::simulate(p, [0.0, 0.0, PI, 0.0], &ex, 3.0, 1e-3, tol).unwrap();
+        let s = SynthSettings { parameters: *p, duration: 3.0, torque_noise: 1e-3, ..SynthSettings::default() };
+        (s, Truth { tau: tr.tau[..n - 1].to_vec(), x: tr.x })
+    }
+
+    #[test]
+    fn a_drive_log_is_bounded_as_the_torque_log_of_the_same_motion() {
+        let free = [I0, J1, L1, B0, Fc0, B1, Fc1];
+        let torque = |t: f64| 0.03 * (2.0 * PI * 0.7 * t).sin() + 0.02 * (2.0 * PI * 2.3 * t).sin();
+        let (s, truth) = response(&rig(), torque);
+        let reference = bound_from_truth(&[(&s, &truth)], &free).unwrap().std;
+        // An ideal current loop (τ = km·u) whose commands give the same torques.
+        let km = 0.05;
+        let current = Truth { tau: truth.tau.iter().map(|t| t / km).collect(), x: truth.x.clone() };
+        let drive = DriveBound { drive: Drive::current_drive(km, f64::INFINITY), free: vec![] };
+        let got = bound_with_drive(&[(&s, &current)], &free, &drive).unwrap().std;
+        assert!(close(&got, &reference, 1e-9), "current drive {got:?}\ntorque {reference:?}");
+        // km fitted too: never more information on the model's parameters.
+        let with_km = DriveBound { free: vec![DriveParameterId::Km], ..drive };
+        let got = bound_with_drive(&[(&s, &current)], &free, &with_km).unwrap().std;
+        assert!(got.iter().zip(&reference).all(|(a, b)| *a >= b * (1.0 - 1e-9)), "{got:?}\n{reference:?}");
+        assert!(got.iter().zip(&reference).any(|(a, b)| *a > b * 1.01), "km adds no uncertainty: {got:?}");
+        // A quasi-static voltage drive, τ = (km/Rm)·v − (km²/Rm)·θ̇0: the torque rig whose arm damping
+        // is b0 + km²/Rm, driven by (km/Rm)·v, moves alike, with the same sensitivities.
+        let rm = 8.4;
+        let back_emf = Parameters { b0: rig().b0 + km * km / rm, ..rig() };
+        let (sv, truth_v) = response(&back_emf, torque);
+        let reference = bound_from_truth(&[(&sv, &truth_v)], &free).unwrap().std;
+        let volts = Truth { tau: truth_v.tau.iter().map(|t| t * rm / km).collect(), x: truth_v.x.clone() };
+        let drive = DriveBound { drive: Drive::voltage_drive(km, rm, f64::INFINITY), free: vec![] };
+        let s_rig = SynthSettings { parameters: rig(), ..sv.clone() };
+        let got = bound_with_drive(&[(&s_rig, &volts)], &free, &drive).unwrap().std;
+        assert!(close(&got, &reference, 1e-7), "voltage drive {got:?}\ntorque {reference:?}");
+        // A current loop of a bandwidth far above the motion's is the ideal loop.
+        let fast = Drive {
+            parameters: furuta_model::DriveParameters { wc: 1e5, ..Drive::current_drive(km, f64::INFINITY).parameters },
+            ..Drive::current_drive(km, f64::INFINITY)
+        };
+        let drive = DriveBound { drive: fast, free: vec![] };
+        let reference = bound_from_truth(&[(&s, &truth)], &free).unwrap().std;
+        let got = bound_with_drive(&[(&s, &current)], &free, &drive).unwrap().std;
+        assert!(close(&got, &reference, 1e-3), "fast loop {got:?}\nideal {reference:?}");
+        // What a drive bound refuses.
+        let drop = SynthSettings { arm_locked: true, ..s.clone() };
+        let e = bound_with_drive(&[(&drop, &current)], &free, &with_km).unwrap_err();
+        assert!(e.to_string().contains("drop test"), "{e}");
+        let twice = DriveBound { free: vec![DriveParameterId::Km, DriveParameterId::Km], ..with_km.clone() };
+        assert!(bound_with_drive(&[(&s, &current)], &free, &twice).unwrap_err().to_string().contains("twice"));
+        let inductive = Drive {
+            parameters: furuta_model::DriveParameters { lm: 1e-3, ..Drive::voltage_drive(km, rm, 10.0).parameters },
+            ..Drive::voltage_drive(km, rm, 10.0)
+        };
+        let e = bound_with_drive(&[(&s, &volts)], &free, &DriveBound { drive: inductive, free: vec![] }).unwrap_err();
+        assert!(e.to_string().contains("Lm = 0"), "{e}");
     }
 
     #[test]

@@ -13,10 +13,23 @@
 //! logs the current of row k − d_i. Shifting the input by d_u and the current by −d_i (the last
 //! d_i rows, which have no current, are dropped) gives a log without delays.
 
-use furuta_model::{Drive, DriveKind, DriveParameters};
+use furuta_model::{Drive, DriveKind, DriveParameterId, DriveParameters};
 
 use crate::filter::{FilterSettings, LowPass, derivative};
 use crate::{IdentError, RigLog};
+
+/// The drive parameters the output-error fit of drive logs of `kind` frees by default: km and Rm
+/// of a voltage drive with a logged current (Rm alone without one, km as given), km of a current
+/// drive and its loop's wc where the loop has a finite bandwidth (`has_loop`).
+pub fn default_free(kind: DriveKind, with_current: bool, has_loop: bool) -> Vec<DriveParameterId> {
+    match kind {
+        DriveKind::Voltage if with_current => vec![DriveParameterId::Km, DriveParameterId::Rm],
+        DriveKind::Voltage => vec![DriveParameterId::Rm],
+        DriveKind::Current if has_loop => vec![DriveParameterId::Km, DriveParameterId::Wc],
+        DriveKind::Current => vec![DriveParameterId::Km],
+        DriveKind::Torque => Vec::new(),
+    }
+}
 
 /// Longest delay the identification considers [samples].
 pub const MAX_DELAY: usize = 3;

@@ -1091,16 +1091,8 @@ fn identify_driven_logs(
             f.samples
         ));
     }
-    let drive_free: Vec<DriveParameterId> = match kind {
-        DriveKind::Voltage if with_current => vec![DriveParameterId::Km, DriveParameterId::Rm],
-        DriveKind::Voltage => vec![DriveParameterId::Rm],
-        DriveKind::Current if has_loop => vec![DriveParameterId::Km, DriveParameterId::Wc],
-        DriveKind::Current => vec![DriveParameterId::Km],
-        DriveKind::Torque => Vec::new(),
-    }
-    .into_iter()
-    .filter(|&id| !known(id))
-    .collect();
+    let drive_free: Vec<DriveParameterId> =
+        drive_fit::default_free(kind, with_current, has_loop).into_iter().filter(|&id| !known(id)).collect();
     if kind == DriveKind::Voltage {
         let h = logs.iter().map(|l| l.dt).fold(f64::INFINITY, f64::min);
         notes.push(if given_lm > 0.0 {
@@ -1224,6 +1216,14 @@ fn given_motor_disagrees(free: &drive_fit::CurrentFit, sd: &StageDrive, known: &
     ))
 }
 
+/// The name of a voltage fit's estimate km/Rm [N·m/V], which a voltage log without a current
+/// determines where Rm alone rests on the given km.
+pub const VOLTAGE_GAIN: &str = "km/Rm";
+
+/// The name of a voltage fit's estimate b0 + km²/Rm [N·m·s/rad], the arm's damping a voltage log
+/// without a current determines (viscous friction and back-EMF together).
+pub const ARM_DAMPING: &str = "b0+km2/Rm";
+
 /// The drive's estimates of a fit of drive logs, after the model's: km, Rm (voltage) or km
 /// (current) with their standard errors from `sd`; for a voltage drive without a logged
 /// current, km as given, Rm and b0 without a number, and the combinations the logs determine:
@@ -1293,7 +1293,7 @@ fn push_drive_estimates(
     }
     let value = |v: f64| (!poor).then_some(v);
     fit.estimates.push(Estimate {
-        name: "km/Rm".into(),
+        name: VOLTAGE_GAIN.into(),
         unit: "N.m/V".into(),
         value: value(gain),
         stderr: gain_se,
@@ -1301,7 +1301,7 @@ fn push_drive_estimates(
         kept: false,
     });
     fit.estimates.push(Estimate {
-        name: "b0+km2/Rm".into(),
+        name: ARM_DAMPING.into(),
         unit: "N.m.s/rad".into(),
         value: value(damping).filter(|_| b0_free),
         stderr: damping_se.filter(|_| b0_free),

@@ -145,8 +145,8 @@ fn given_value(name: &str, p: &furuta_model::Parameters, d: &furuta_model::Drive
         return Some(d[id]);
     }
     match name {
-        "km/Rm" => Some(d.km / d.rm),
-        "b0+km2/Rm" => Some(p[furuta_model::ParameterId::B0] + d.km * d.km / d.rm),
+        crate::pipeline::VOLTAGE_GAIN => Some(d.km / d.rm),
+        crate::pipeline::ARM_DAMPING => Some(p[furuta_model::ParameterId::B0] + d.km * d.km / d.rm),
         _ => None,
     }
 }

@@ -595,8 +595,23 @@ pub fn derivative_with_current<T: Real>(
 /// current after the step.
 #[inline]
 pub fn loop_rk4_step<T: Real>(p: &Parameters<T>, drive: &Drive<T>, x: &State<T>, i: T, u: T, h: f64) -> (State<T>, T) {
+    disturbed_loop_rk4_step(p, drive, x, i, u, T::cst(0.0), h)
+}
+
+/// [`loop_rk4_step`] with a disturbance torque `w` [N·m] held on the arm beside the loop's
+/// km·i(t): the step the Cramér–Rao bound of a drive log differentiates in the torque noise.
+#[inline]
+pub fn disturbed_loop_rk4_step<T: Real>(
+    p: &Parameters<T>,
+    drive: &Drive<T>,
+    x: &State<T>,
+    i: T,
+    u: T,
+    w: T,
+    h: f64,
+) -> (State<T>, T) {
     let km = drive.parameters.km;
-    let f = |x: &State<T>, tau: f64| state_derivative(p, x, km * drive.loop_current(i, u, tau));
+    let f = |x: &State<T>, tau: f64| state_derivative(p, x, km * drive.loop_current(i, u, tau) + w);
     let stage = |k: &State<T>, c: f64| -> State<T> { core::array::from_fn(|j| x[j] + k[j].scale(c)) };
     let k1 = f(x, 0.0);
     let k2 = f(&stage(&k1, 0.5 * h), 0.5 * h);

@@ -33,7 +33,8 @@ pub use control::{
 };
 pub use drive::{
     CURRENT, DRIVE_PARAMETERS, Drive, DriveKind, DriveParameterId, DriveParameterInfo, DriveParameters,
-    LOOP_INITIAL_CURRENT, N_DRIVE_PARAMETERS, N_WITH_CURRENT, StateWithCurrent, derivative_with_current, loop_rk4_step,
+    LOOP_INITIAL_CURRENT, N_DRIVE_PARAMETERS, N_WITH_CURRENT, StateWithCurrent, derivative_with_current,
+    disturbed_loop_rk4_step, loop_rk4_step,
 };
 pub use dual::Dual;
 pub use dynamics::{
