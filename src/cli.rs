@@ -351,14 +351,16 @@ pub struct IdentifyArgs {
 #[derive(Debug, Args)]
 pub struct DesignArgs {
     /// The excitation table to write: `t,tau`, each row's torque [N·m] held until the next
-    /// (for `simulate --input`, `synth --input` and an FMPy input table).
+    /// (`t,voltage` [V] or `t,current_command` [A] for a drive rig; for `simulate --input`,
+    /// `synth --input` and an FMPy input table).
     #[arg(short, long, value_name = "CSV")]
     pub output: PathBuf,
     /// Also write the report as JSON (predicted standard errors, limits reached).
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
-    /// The rig's parameter file (TOML; torque drive), its `cpr0`/`cpr1` the encoder lines;
-    /// Table I with 500 and 1024 lines where absent.
+    /// The rig's parameter file (TOML), its `cpr0`/`cpr1` the encoder lines; Table I with 500
+    /// and 1024 lines where absent. With a current or voltage `drive` the design is the drive's
+    /// command (limited by --max-command), its km, Rm or wc fitted too as identify fits them.
     #[arg(long, value_name = "FILE", conflicts_with = "from_fit")]
     pub params: Option<PathBuf>,
     /// Design at a fit's parameters and noise estimates (the JSON of `identify --json`).
@@ -370,9 +372,13 @@ pub struct DesignArgs {
     /// Sample rate [Hz] of the log, and of the table.
     #[arg(long, default_value_t = 1000.0, allow_negative_numbers = true)]
     pub rate: f64,
-    /// Largest torque |τ| [N·m].
-    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
-    pub max_torque: f64,
+    /// Largest torque |τ| [N·m] (default 0.1), of a torque-drive rig.
+    #[arg(long, allow_negative_numbers = true, conflicts_with = "max_command")]
+    pub max_torque: Option<f64>,
+    /// Largest command of a drive rig (--params with a `drive`): current command [A] or
+    /// voltage [V]. Default: the drive's i_max or v_max, where the file gives one.
+    #[arg(long, value_name = "A|V", allow_negative_numbers = true)]
+    pub max_command: Option<f64>,
     /// Largest arm speed |θ̇0| [rad/s] of the simulated response (a design keeps within 90 % of
     /// it, of --arm-range and of the swing --keep-hanging allows, for the torque noise).
     #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]

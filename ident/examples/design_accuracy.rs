@@ -151,7 +151,13 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let mut point = DesignPoint { parameters: example_rig(), lines0: 500, lines1: 1024, torque_noise: 1e-3 };
+    let mut point = DesignPoint {
+        parameters: example_rig(),
+        lines0: 500,
+        lines1: 1024,
+        torque_noise: 1e-3,
+        drive: furuta_model::Drive::TORQUE,
+    };
     if let Some(path) = &o.params {
         let file = match std::fs::read_to_string(path)
             .map_err(|e| e.to_string())
@@ -239,7 +245,11 @@ fn main() -> ExitCode {
             held2[si].push(slow2 as f64 / truth.x.len() as f64);
             if si == 3 {
                 let r = Reached::of(&truth.x, &log.tau[..log.tau.len() - 1], 0.0);
-                limited_violations.extend(r.violations(&limits).into_iter().map(|v| format!("seed {seed}: {v}")));
+                limited_violations.extend(
+                    r.violations(&limits, furuta_model::DriveKind::Torque)
+                        .into_iter()
+                        .map(|v| format!("seed {seed}: {v}")),
+                );
             }
             if si == 0 {
                 let r = Reached::of(
@@ -247,7 +257,7 @@ fn main() -> ExitCode {
                     &log.tau[..log.tau.len() - 1],
                     furuta_ident::design::HELD_SPEED * truth_p.eps,
                 );
-                for v in r.violations(&limits) {
+                for v in r.violations(&limits, furuta_model::DriveKind::Torque) {
                     violations.push(format!("seed {seed}: {v}"));
                 }
                 worst = Some(match worst {

@@ -1,7 +1,7 @@
 //! `furuta design`: the excitation that identifies chosen parameters of a rig best within its
 //! limits, from the Cramér–Rao bound at the rig's parameters and noise levels
 //! ([`furuta_ident::design`]); a table of the prediction on standard output, the signal as a
-//! `t,tau` table.
+//! `t,tau` table (`t,voltage` or `t,current_command` for a drive rig).
 
 use crate::cli::DesignArgs;
 use anyhow::{Context, Result, bail};
@@ -16,6 +16,9 @@ const DEFAULT_LINES: [u32; 2] = [500, 1024];
 
 /// Torque noise of a design point nothing else gives [N·m] (`furuta synth`'s default).
 const DEFAULT_TORQUE_NOISE: f64 = 1e-3;
+
+/// Largest torque of a torque-drive design without --max-torque [N·m].
+const DEFAULT_MAX_TORQUE: f64 = 0.1;
 
 /// Runs `furuta design`.
 pub fn run(a: &DesignArgs) -> Result<ExitCode> {
@@ -35,17 +38,29 @@ pub fn run(a: &DesignArgs) -> Result<ExitCode> {
         lines0: DEFAULT_LINES[0],
         lines1: DEFAULT_LINES[1],
         torque_noise: DEFAULT_TORQUE_NOISE,
+        drive: furuta_model::Drive::TORQUE,
     };
     let (mut point, mut notes) = match (&a.params, &a.from_fit) {
         (Some(path), _) => {
-            // A drive's command is not designed: the file is refused at its `drive` key.
             let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
             furuta_ident::inputs::note(path);
-            let file = furuta_model::ParameterFile::torque_from_toml_str(&text).with_context(|| {
-                format!("{} (`furuta design` designs the torque of a torque-drive rig)", path.display())
-            })?;
+            let file = furuta_model::ParameterFile::with_current_from_toml_str(&text)
+                .with_context(|| format!("{}", path.display()))?;
             let lines = |j: usize| file.cpr[j].and_then(|c| u32::try_from(c).ok()).unwrap_or(DEFAULT_LINES[j]);
-            (DesignPoint { parameters: file.parameters, lines0: lines(0), lines1: lines(1), ..fallback }, Vec::new())
+            let mut drive = file.drive;
+            let mut notes = Vec::new();
+            if drive.parameters.lm > 0.0 && drive.kind == furuta_model::DriveKind::Voltage {
+                // As `furuta identify` fits the motor: the design's bound is the estimator's.
+                notes.push(format!(
+                    "Lm is held at 0 (the quasi-static motor, as identify fits it), not at the given {:e} H of {}",
+                    drive.parameters.lm,
+                    path.display()
+                ));
+                drive.parameters.lm = 0.0;
+            }
+            let point =
+                DesignPoint { parameters: file.parameters, lines0: lines(0), lines1: lines(1), drive, ..fallback };
+            (point, notes)
         }
         (None, Some(path)) => {
             let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
@@ -64,8 +79,8 @@ pub fn run(a: &DesignArgs) -> Result<ExitCode> {
         point.torque_noise = noise;
     }
     let arm_range = parse_range(&a.arm_range)?;
-    let limits =
-        Limits { max_input: a.max_torque, max_arm_speed: a.max_arm_speed, arm_range, keep_hanging: a.keep_hanging };
+    let max_input = input_limit(a, &point.drive)?;
+    let limits = Limits { max_input, max_arm_speed: a.max_arm_speed, arm_range, keep_hanging: a.keep_hanging };
     let mut s = DesignSettings::new(point, a.duration, a.rate, limits);
     let mut free = DEFAULT_FREE.to_vec();
     s.targets = if a.target.trim() == "all" {
@@ -101,6 +116,44 @@ pub fn run(a: &DesignArgs) -> Result<ExitCode> {
         crate::output::write_atomic(path, json(&d).as_bytes())?;
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The input limit of the design: --max-torque for a torque-drive rig, --max-command (or the
+/// drive's own clamp) for a drive rig; the other option is refused, naming the rig's drive.
+fn input_limit(a: &DesignArgs, drive: &furuta_model::Drive) -> Result<f64> {
+    use furuta_model::DriveKind;
+    let clamp = match drive.kind {
+        DriveKind::Torque => {
+            if let Some(c) = a.max_command {
+                bail!(
+                    "--max-command {c}: the rig has no drive (its input is the torque): give --max-torque [N·m], or \
+                     --params with a current or voltage drive"
+                );
+            }
+            return Ok(a.max_torque.unwrap_or(DEFAULT_MAX_TORQUE));
+        }
+        DriveKind::Current => ("i_max", drive.parameters.i_max, "A"),
+        DriveKind::Voltage => ("v_max", drive.parameters.v_max, "V"),
+    };
+    if let Some(t) = a.max_torque {
+        bail!(
+            "--max-torque {t}: the rig's input is its {} drive's {} [{}]: give --max-command",
+            drive.kind,
+            drive.kind.input_name().replace('_', " "),
+            clamp.2
+        );
+    }
+    match a.max_command {
+        Some(c) => Ok(c),
+        None if clamp.1.is_finite() => Ok(clamp.1),
+        None => bail!(
+            "--max-command: the {} drive's parameter file gives no {} to limit its {} by: give --max-command [{}]",
+            drive.kind,
+            clamp.0,
+            drive.kind.input_name().replace('_', " "),
+            clamp.2
+        ),
+    }
 }
 
 /// An error of the design, an invalid setting named as its command-line option.

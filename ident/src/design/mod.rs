@@ -38,6 +38,14 @@
 //! one Cramér–Rao bound, so it is derivative-free on a modest number (2·count) of signal
 //! parameters.
 //!
+//! # Drive rigs
+//! For a rig with a current or voltage drive ([`DesignPoint::drive`]) the signal is the drive's
+//! command (current command [A] or voltage [V]) and `max_input` limits it; the torque on the
+//! arm is the drive's at the command and the arm rate, plus the unlogged torque noise. The bound
+//! is that of the drive log (`crate::crb::bound_with_drive`), with the drive parameters
+//! `furuta identify` fits on a log without a current column ([`crate::drive_fit::default_free`])
+//! as nuisance.
+//!
 //! # Comparisons
 //! The design is reported beside three signals of the same log length at the same design point:
 //! the band's flat multisine at the designed signal's RMS (shapes compared at equal power; where
@@ -50,11 +58,13 @@ mod report;
 pub use report::{json, table};
 
 use crate::IdentError;
-use crate::crb::{CramerRao, bound_from_truth};
+use crate::crb::{CramerRao, DriveBound, bound_with_drive};
 use crate::synth::{Gaussian, SynthSettings, Truth};
 use core::f64::consts::PI;
 use furuta_model::state::{OMEGA0, THETA0, THETA1};
-use furuta_model::{Excitation, ParameterId, Parameters, Pulse, State, Tolerances, simulate};
+use furuta_model::{
+    Drive, DriveKind, Excitation, ParameterId, Parameters, Pulse, State, Tolerances, simulate_with_drive,
+};
 
 /// Fraction of the response limits (arm speed, arm range, pendulum swing) a design uses [1].
 pub const LIMIT_MARGIN: f64 = 0.9;
@@ -107,12 +117,41 @@ pub struct DesignPoint {
     pub lines1: u32,
     /// Standard deviation σ_τ of the unlogged torque noise per sample [N·m].
     pub torque_noise: f64,
+    /// The rig's drive: [`Drive::TORQUE`], or a current or voltage drive whose command the
+    /// design is (a motor's inductance Lm must be 0: the estimator's quasi-static motor).
+    pub drive: Drive,
+}
+
+/// The unit of the input of a rig with a drive of `kind`, for reports: N·m, A or V.
+pub fn input_unit(kind: DriveKind) -> &'static str {
+    match kind {
+        DriveKind::Torque => "N·m",
+        DriveKind::Current => "A",
+        DriveKind::Voltage => "V",
+    }
+}
+
+/// The drive parameters a rig with a drive of `kind` uses (none for the torque drive) but the
+/// inductance (a design holds the motor quasi-static), in table order.
+pub fn drive_parameter_ids(kind: DriveKind) -> Vec<furuta_model::DriveParameterId> {
+    furuta_model::DRIVE_PARAMETERS
+        .iter()
+        .filter(|i| i.drives.contains(&kind) && i.id != furuta_model::DriveParameterId::Lm)
+        .map(|i| i.id)
+        .collect()
+}
+
+/// The command-line option that limits the input of a rig with a drive of `kind`:
+/// `max-torque` (the torque drive) or `max-command` (a drive's current command or voltage).
+pub fn input_limit_option(kind: DriveKind) -> &'static str {
+    if kind == DriveKind::Torque { "max-torque" } else { "max-command" }
 }
 
 /// The rig's limits.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Limits {
-    /// Largest input magnitude |τ| [N·m].
+    /// Largest input magnitude |u|: the torque [N·m], or a drive's current command [A] or
+    /// voltage [V].
     pub max_input: f64,
     /// Largest arm speed |θ̇0| [rad/s].
     pub max_arm_speed: f64,
@@ -228,14 +267,33 @@ impl DesignSettings {
             arm_locked: false,
         }
     }
+
+    /// The drive of the design point's bound: its drive and the drive parameters a fit of its
+    /// log frees (a log without a current column).
+    pub fn drive_bound(&self) -> DriveBound {
+        let d = self.point.drive;
+        DriveBound { drive: d, free: crate::drive_fit::default_free(d.kind, false, d.has_current_loop()) }
+    }
+
+    /// The paper's pulse on this rig: 0.17 N·m for 0.2 s, for a drive the command that gives
+    /// that torque at rest (0.17/km A, or 0.17·Rm/km V).
+    pub fn paper_pulse(&self) -> Pulse {
+        let d = &self.point.drive.parameters;
+        let amplitude = match self.point.drive.kind {
+            DriveKind::Torque => Pulse::PAPER.amplitude,
+            DriveKind::Current => Pulse::PAPER.amplitude / d.km,
+            DriveKind::Voltage => Pulse::PAPER.amplitude * d.rm / d.km,
+        };
+        Pulse { amplitude, ..Pulse::PAPER }
+    }
 }
 
 /// The extremes of a simulated response.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Reached {
-    /// Largest input magnitude [N·m].
+    /// Largest input magnitude [N·m, or the drive's A or V].
     pub peak_input: f64,
-    /// Root-mean-square input over the log's samples [N·m].
+    /// Root-mean-square input over the log's samples [N·m, or the drive's A or V].
     pub rms_input: f64,
     /// Largest arm speed |θ̇0| [rad/s].
     pub peak_arm_speed: f64,
@@ -251,7 +309,7 @@ pub struct Reached {
 }
 
 impl Reached {
-    /// The extremes of the states `x` and the inputs `u` [N·m] (one per sample, or one fewer),
+    /// The extremes of the states `x` and the inputs `u` [N·m, A or V] (one per sample, or one fewer),
     /// the arm counted as held below `held_speed` [rad/s].
     pub fn of(x: &[State], u: &[f64], held_speed: f64) -> Self {
         let peak_input = u.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
@@ -277,11 +335,18 @@ impl Reached {
         r
     }
 
-    /// The limits `limits` this response breaks, in words (none: it keeps them all).
-    pub fn violations(&self, limits: &Limits) -> Vec<String> {
+    /// The limits `limits` of a rig with a drive of `kind` this response breaks, in words
+    /// (none: it keeps them all).
+    pub fn violations(&self, limits: &Limits, kind: DriveKind) -> Vec<String> {
         let mut v = Vec::new();
         if self.peak_input > limits.max_input * (1.0 + 1e-12) {
-            v.push(format!("peak input {:.4} N·m above --max-torque {}", self.peak_input, limits.max_input));
+            v.push(format!(
+                "peak input {:.4} {} above --{} {}",
+                self.peak_input,
+                input_unit(kind),
+                input_limit_option(kind),
+                limits.max_input
+            ));
         }
         if self.peak_arm_speed > limits.max_arm_speed {
             v.push(format!(
@@ -348,7 +413,7 @@ pub struct Design {
     pub settings: DesignSettings,
     /// The signal's sample times t_k = k/rate [s].
     pub t: Vec<f64>,
-    /// The signal u_k [N·m] held over [t_k, t_k+1).
+    /// The signal u_k [N·m, or the drive's A or V] held over [t_k, t_k+1).
     pub u: Vec<f64>,
     /// The designed signal.
     pub designed: Prediction,
@@ -359,10 +424,11 @@ pub struct Design {
     /// the flat multisine of the designed signal's RMS may break them. None when no amplitude
     /// of it keeps them.
     pub limited_multisine: Option<Prediction>,
-    /// The paper's pulse (0.17 N·m for 0.2 s) over a log of the same length.
+    /// The paper's pulse (0.17 N·m for 0.2 s, [`DesignSettings::paper_pulse`]) over a log of
+    /// the same length.
     pub paper_pulse: Prediction,
     /// The designed multisine (for steps: the one sampled at each hold), one (f_k [Hz],
-    /// amplitude a_k [N·m], phase φ_k [rad]) per sine: Σ a_k sin(2π f_k t + φ_k), faded in over
+    /// amplitude a_k [N·m, A or V], phase φ_k [rad]) per sine: Σ a_k sin(2π f_k t + φ_k), faded in over
     /// the first second (a quarter of a shorter log) by a raised cosine.
     pub sines: Vec<[f64; 3]>,
     /// Evaluations of the criterion spent [1].
@@ -372,10 +438,11 @@ pub struct Design {
 }
 
 impl Design {
-    /// The signal as CSV, `t,tau`: each row's torque held until the next row (the logs'
-    /// zero-order-hold convention).
+    /// The signal as CSV, `t,tau` (`t,current_command`, `t,voltage` for a drive): each row's
+    /// input held until the next row (the logs' zero-order-hold convention).
     pub fn to_csv_string(&self) -> String {
-        crate::csv_out::time_series(&["t", "tau"], self.t.iter().zip(&self.u).map(|(&t, &u)| [t, u]))
+        let name = self.settings.point.drive.kind.input_name();
+        crate::csv_out::time_series(&["t", name], self.t.iter().zip(&self.u).map(|(&t, &u)| [t, u]))
     }
 }
 
@@ -383,9 +450,15 @@ impl Design {
 fn check(s: &DesignSettings) -> Result<(), IdentError> {
     let bad = |name: &str, message: String| Err(IdentError::InvalidOption { name: name.into(), message });
     s.point.parameters.validate()?;
+    let drive = &s.point.drive;
+    drive.validate_with_loop()?;
+    let kind = drive.kind;
     let l = &s.limits;
     if !(l.max_input.is_finite() && l.max_input > 0.0) {
-        return bad("max-torque", format!("{} N·m is not a positive torque", l.max_input));
+        return bad(
+            input_limit_option(kind),
+            format!("{} {} is not a positive {}", l.max_input, input_unit(kind), kind.input_name().replace('_', " ")),
+        );
     }
     if !(l.max_arm_speed.is_finite() && l.max_arm_speed > 0.0) {
         return bad("max-arm-speed", format!("{} rad/s is not a positive speed", l.max_arm_speed));
@@ -528,6 +601,8 @@ struct Candidate {
 /// The design's machinery bound to its settings.
 struct Evaluator<'a> {
     s: &'a DesignSettings,
+    /// The drive of the bound ([`DesignSettings::drive_bound`]).
+    drive: DriveBound,
     simulations: core::cell::Cell<usize>,
     times: Vec<f64>,
     targets: Vec<usize>,
@@ -546,7 +621,9 @@ impl Evaluator<'_> {
         let n = self.times.len();
         let h = 1.0 / self.s.sample_rate;
         let tol = Tolerances::uniform(RESPONSE_TOLERANCE)?;
-        let tr = simulate(&self.s.point.parameters, [0.0, 0.0, PI, 0.0], excitation, (n - 1) as f64 * h, h, tol)?;
+        let p = &self.s.point.parameters;
+        let tr =
+            simulate_with_drive(p, &self.s.point.drive, [0.0, 0.0, PI, 0.0], excitation, (n - 1) as f64 * h, h, tol)?;
         if tr.x.len() != n {
             return Err(IdentError::Solver {
                 stage: "design",
@@ -561,7 +638,7 @@ impl Evaluator<'_> {
     /// The bound and criterion of a response to `excitation`.
     fn predict(&self, excitation: &Excitation, truth: &Truth) -> (Result<CramerRao, IdentError>, f64) {
         let settings = self.s.synth(excitation.clone(), 1);
-        let bound = bound_from_truth(&[(&settings, truth)], &self.s.free);
+        let bound = bound_with_drive(&[(&settings, truth)], &self.s.free, &self.drive);
         let c = bound.as_ref().map_or(f64::INFINITY, |b| self.criterion(b));
         (bound, c)
     }
@@ -702,7 +779,8 @@ pub fn design(settings: &DesignSettings) -> Result<Design, IdentError> {
         .collect();
     let shapes = Shapes { f, t: t.clone(), hold, fade: FADE_IN.min(0.25 * s.duration) };
     let targets = s.targets.iter().map(|id| s.free.iter().position(|f| f == id).unwrap_or(0)).collect();
-    let ev = Evaluator { s, simulations: core::cell::Cell::new(0), times: t.clone(), targets };
+    let ev = Evaluator { s, drive: s.drive_bound(), simulations: core::cell::Cell::new(0), times: t.clone(), targets };
+    let unit = input_unit(s.point.drive.kind);
     // The start: the flat multisine with Schroeder phases, as `Excitation::Multisine`.
     let mut z: Vec<f64> =
         (0..2 * k).map(|j| if j < k { 0.0 } else { -PI * ((j - k) * (j - k + 1)) as f64 / k as f64 }).collect();
@@ -718,7 +796,7 @@ pub fn design(settings: &DesignSettings) -> Result<Design, IdentError> {
     let mut guess = f64::INFINITY;
     let (mut scale, mut best) =
         ev.fit_to_limits(&shapes.shape(&z), guess)?.ok_or_else(|| IdentError::InvalidOption {
-            name: "max-torque".into(),
+            name: input_limit_option(s.point.drive.kind).into(),
             message: "no amplitude of the starting multisine keeps the response within the limits".into(),
         })?;
     if let Err(e) = &best.bound {
@@ -727,7 +805,7 @@ pub fn design(settings: &DesignSettings) -> Result<Design, IdentError> {
                 let r = &best.reached;
                 let arm = (r.arm[1] / s.limits.arm_range[1]).max(r.arm[0] / s.limits.arm_range[0]);
                 if r.peak_input >= s.limits.max_input * 0.999 {
-                    "max-torque"
+                    input_limit_option(s.point.drive.kind)
                 } else if arm >= r.peak_arm_speed / s.limits.max_arm_speed {
                     "arm-range"
                 } else {
@@ -736,10 +814,14 @@ pub fn design(settings: &DesignSettings) -> Result<Design, IdentError> {
             }
             .into(),
             message: format!(
-                "within the limits the starting multisine reaches only {:.3e} N·m peak, arm θ0 in [{:.3e}, {:.3e}] \
-                 rad, |θ̇0| ≤ {:.3e} rad/s: too little motion to determine the parameters ({e}); loosen \
-                 --max-torque, --arm-range or --max-arm-speed",
-                best.reached.peak_input, best.reached.arm[0], best.reached.arm[1], best.reached.peak_arm_speed
+                "within the limits the starting multisine reaches only {:.3e} {unit} peak, arm θ0 in [{:.3e}, \
+                 {:.3e}] rad, |θ̇0| ≤ {:.3e} rad/s: too little motion to determine the parameters ({e}); loosen \
+                 --{}, --arm-range or --max-arm-speed",
+                best.reached.peak_input,
+                best.reached.arm[0],
+                best.reached.arm[1],
+                best.reached.peak_arm_speed,
+                input_limit_option(s.point.drive.kind)
             ),
         });
     }
@@ -782,7 +864,11 @@ pub fn design(settings: &DesignSettings) -> Result<Design, IdentError> {
     let designed_excitation = ev.table(&best.u)?;
     let room = best.reached.room(&s.limits, 1.0);
     if best.reached.peak_input >= s.limits.max_input * 0.999 {
-        notes.push(format!("the peak input bounds the design (--max-torque {})", s.limits.max_input));
+        notes.push(format!(
+            "the peak input bounds the design (--{} {})",
+            input_limit_option(s.point.drive.kind),
+            s.limits.max_input
+        ));
     }
     if room < 1.0 / LIMIT_MARGIN * 1.03 {
         notes.push(format!(
@@ -813,7 +899,12 @@ pub fn design(settings: &DesignSettings) -> Result<Design, IdentError> {
         format!("flat multisine, {k} sines in {}–{} Hz, same RMS", s.f_min, s.f_max),
         Excitation::Multisine { rms, f_min: s.f_min, f_max: s.f_max, count: k },
     )?;
-    let paper_pulse = compare("paper's pulse, 0.17 N·m × 0.2 s".into(), Excitation::Pulse(Pulse::PAPER))?;
+    let pulse = s.paper_pulse();
+    let pulse_name = match s.point.drive.kind {
+        DriveKind::Torque => "paper's pulse, 0.17 N·m × 0.2 s".to_string(),
+        _ => format!("paper's pulse, {:.4} {unit} × 0.2 s (0.17 N·m at rest)", pulse.amplitude),
+    };
+    let paper_pulse = compare(pulse_name, Excitation::Pulse(pulse))?;
     let limited_multisine = limited_multisine(&ev, &t)?;
     if let (Some(l), Ok(ds)) = (&limited_multisine, &designed.std) {
         // The criterion weighs the targets together, so a design may gain on one target and
@@ -891,13 +982,62 @@ pub fn point_from_fit(text: &str, fallback: &DesignPoint) -> Result<(DesignPoint
         .get("parameters")
         .and_then(|p| p.as_object())
         .ok_or_else(|| bad("no `parameters` object: not a fit written by `furuta identify --json`".into()))?;
+    // A drive fit (`drive.kind` current or voltage) holds the drive's km, Rm or wc beside the
+    // model's parameters; its command limit is not in the fit.
+    let kind_name = v.get("drive").and_then(|d| d.get("kind")).and_then(serde_json::Value::as_str);
+    let mut drive = match kind_name.map(|k| (k, DriveKind::from_name(k))) {
+        None | Some((_, Some(DriveKind::Torque))) => Drive::TORQUE,
+        Some((_, Some(kind))) => Drive { kind, parameters: furuta_model::DriveParameters::DEFAULT },
+        Some((k, None)) => return Err(bad(format!("drive.kind `{k}` is not a drive (torque, current or voltage)"))),
+    };
     let mut p = furuta_model::table1();
     for (name, entry) in params {
         let Some(value) = entry.get("value").and_then(serde_json::Value::as_f64) else { continue };
-        p.set(name, value).map_err(|e| bad(format!("parameters.{name}: {e}")))?;
+        if [crate::pipeline::VOLTAGE_GAIN, crate::pipeline::ARM_DAMPING].contains(&name.as_str()) {
+            continue;
+        }
+        match furuta_model::DriveParameterId::from_name(name) {
+            Some(id) if drive.kind != DriveKind::Torque => {
+                if !(value.is_finite() && value > 0.0 || id.info().min_inclusive && value == 0.0) {
+                    return Err(bad(format!("parameters.{name}: {value} {} is out of its range", id.info().unit)));
+                }
+                drive.parameters[id] = value;
+            }
+            _ => p.set(name, value).map_err(|e| bad(format!("parameters.{name}: {e}")))?,
+        }
+    }
+    let value_of = |name: &str| params.get(name).and_then(|e| e.get("value")).and_then(serde_json::Value::as_f64);
+    // A voltage log without a current determines km/Rm and b0 + km²/Rm, not Rm and b0 apart: its
+    // fit gives those two, with km the given one.
+    let mut derived = Vec::new();
+    if drive.kind == DriveKind::Voltage && value_of("Rm").is_none() {
+        if let (Some(km), Some(gain)) = (value_of("km"), value_of(crate::pipeline::VOLTAGE_GAIN)) {
+            if km > 0.0 && gain > 0.0 {
+                drive.parameters.rm = km / gain;
+                derived.push(furuta_model::DriveParameterId::Rm);
+                if let (None, Some(damping)) = (value_of("b0"), value_of(crate::pipeline::ARM_DAMPING)) {
+                    p.b0 = (damping - km * gain).max(0.0);
+                }
+            }
+        }
+    }
+    for id in drive_parameter_ids(drive.kind) {
+        if value_of(id.name()).is_some() || derived.contains(&id) {
+            continue;
+        }
+        match id.info().default {
+            Some(d) => drive.parameters[id] = d,
+            None => {
+                return Err(bad(format!(
+                    "a {} drive's fit without a value of {}: not a fit written by `furuta identify --json`",
+                    drive.kind,
+                    id.name()
+                )));
+            }
+        }
     }
     let mut notes = Vec::new();
-    let mut point = DesignPoint { parameters: p, ..fallback.clone() };
+    let mut point = DesignPoint { parameters: p, drive, ..fallback.clone() };
     let noise = v.get("noise").filter(|n| n.is_object());
     let field = |key: &str| noise.and_then(|n| n.get(key)).and_then(serde_json::Value::as_f64);
     match (field("process_torque_std"), field("theta0"), field("theta1")) {
@@ -931,7 +1071,13 @@ mod tests {
     use ParameterId::*;
 
     fn settings(duration: f64, limits: Limits) -> DesignSettings {
-        let point = DesignPoint { parameters: example_rig(), lines0: 500, lines1: 1024, torque_noise: 1e-3 };
+        let point = DesignPoint {
+            parameters: example_rig(),
+            lines0: 500,
+            lines1: 1024,
+            torque_noise: 1e-3,
+            drive: furuta_model::Drive::TORQUE,
+        };
         DesignSettings { evaluations: 12, ..DesignSettings::new(point, duration, 1000.0, limits) }
     }
 
@@ -947,7 +1093,11 @@ mod tests {
         let (log, truth) = synthesize_with_truth(&exact).unwrap();
         assert_eq!(log.tau, d.u);
         let r = Reached::of(&truth.x, &log.tau[..log.tau.len() - 1], HELD_SPEED * s.point.parameters.eps);
-        assert!(r.violations(&s.limits).is_empty(), "{:?}", r.violations(&s.limits));
+        assert!(
+            r.violations(&s.limits, DriveKind::Torque).is_empty(),
+            "{:?}",
+            r.violations(&s.limits, DriveKind::Torque)
+        );
         assert!(r.arm[0] >= -0.5 * LIMIT_MARGIN - 1e-3 && r.arm[1] <= LIMIT_MARGIN + 1e-3, "{:?}", r.arm);
         assert!(r.peak_input <= 0.1);
         // The criterion, recomputed from the reported bound: log det of the targets' relative covariance.
@@ -982,7 +1132,7 @@ mod tests {
         let exact = SynthSettings { cpr0: None, cpr1: None, torque_noise: 0.0, ..s.synth(l.excitation.clone(), 1) };
         let (log, truth) = synthesize_with_truth(&exact).unwrap();
         let r = Reached::of(&truth.x, &log.tau[..log.tau.len() - 1], HELD_SPEED * s.point.parameters.eps);
-        assert!(r.violations(&limits).is_empty(), "{:?}", r.violations(&limits));
+        assert!(r.violations(&limits, DriveKind::Torque).is_empty(), "{:?}", r.violations(&limits, DriveKind::Torque));
         assert!((r.rms_input - l.reached.rms_input).abs() < 1e-12 && (r.arm[1] - l.reached.arm[1]).abs() < 1e-6);
         // At the limits: its tightest response limit used to within 2 % of the margin, or the
         // peak torque at its limit.
@@ -1005,9 +1155,9 @@ mod tests {
         assert!((r.held - 1.0 / 3.0).abs() < 1e-12, "{}", r.held);
         assert_eq!((r.peak_input, r.peak_arm_speed, r.arm), (0.2, 21.0, [-0.4, 2.0]));
         assert!(r.over_the_top && (r.peak_swing - 3.2).abs() < 1e-12);
-        let v = r.violations(&Limits { arm_range: [-0.3, 3.0], ..LIMITS });
+        let v = r.violations(&Limits { arm_range: [-0.3, 3.0], ..LIMITS }, DriveKind::Torque);
         assert_eq!(v.len(), 4, "{v:?}");
-        assert!(Reached::of(&x[..1], &[0.0], 0.5).violations(&LIMITS).is_empty());
+        assert!(Reached::of(&x[..1], &[0.0], 0.5).violations(&LIMITS, DriveKind::Torque).is_empty());
     }
 
     #[test]
@@ -1035,7 +1185,13 @@ mod tests {
 
     #[test]
     fn a_fits_json_gives_the_design_point() {
-        let fallback = DesignPoint { parameters: Parameters::default(), lines0: 500, lines1: 1024, torque_noise: 1e-3 };
+        let fallback = DesignPoint {
+            parameters: Parameters::default(),
+            lines0: 500,
+            lines1: 1024,
+            torque_noise: 1e-3,
+            drive: furuta_model::Drive::TORQUE,
+        };
         let q = |lines: f64| 2.0 * PI / (4.0 * lines) / 12f64.sqrt();
         let text = format!(
             r#"{{"parameters": {{"b1": {{"value": 3e-5}}, "I0": {{"value": null}}}}, "noise": {{"process_torque_std": 2e-4, "theta0": {}, "theta1": {}}}}}"#,

@@ -33,11 +33,13 @@ fn signals(d: &Design) -> Vec<(&'static str, &'static str, &Prediction)> {
 pub fn table(d: &Design) -> String {
     let s = &d.settings;
     let p = &s.point.parameters;
+    let kind = s.point.drive.kind;
+    let unit = super::input_unit(kind);
     let mut out = String::new();
     let targets: Vec<&str> = s.targets.iter().map(|id| id.name()).collect();
     let _ = writeln!(
         out,
-        "design: {} for {} s at {} Hz, {}-optimal on {} ({} evaluations); RMS input {:.4} N·m, peak {:.4} N·m",
+        "design: {} for {} s at {} Hz, {}-optimal on {} ({} evaluations); RMS input {:.4} {unit}, peak {:.4} {unit}",
         d.designed.name,
         s.duration,
         s.sample_rate,
@@ -47,9 +49,27 @@ pub fn table(d: &Design) -> String {
         d.designed.reached.rms_input,
         d.designed.reached.peak_input
     );
+    let drive = match kind {
+        furuta_model::DriveKind::Torque => String::new(),
+        _ => {
+            let b = s.drive_bound();
+            let dp = &s.point.drive.parameters;
+            let given: Vec<String> = super::drive_parameter_ids(kind)
+                .iter()
+                .map(|id| format!("{} = {:e} {}", id.name(), dp[*id], id.info().unit))
+                .collect();
+            let fitted: Vec<&str> = b.free.iter().map(|id| id.name()).collect();
+            format!(
+                "; {kind} drive ({}; {} fitted too, nuisance), the signal its {}",
+                given.join(", "),
+                fitted.join(", "),
+                kind.input_name().replace('_', " ")
+            )
+        }
+    };
     let _ = writeln!(
         out,
-        "design point: encoders of {} and {} lines, torque noise {:.3e} N·m\n",
+        "design point: encoders of {} and {} lines, torque noise {:.3e} N·m{drive}\n",
         s.point.lines0, s.point.lines1, s.point.torque_noise
     );
     let _ = writeln!(out, "predicted standard error (Cramér–Rao bound; % of the value):");
@@ -77,7 +97,13 @@ pub fn table(d: &Design) -> String {
     let _ = writeln!(
         out,
         "{:<16} {:>10} {:>10} {:>16} {:>10} {:>13} {:>9}",
-        "signal", "peak τ", "RMS τ", "arm θ0 [rad]", "|θ̇0| max", "over the top", "held [%]"
+        "signal",
+        format!("peak [{unit}]"),
+        format!("RMS [{unit}]"),
+        "arm θ0 [rad]",
+        "|θ̇0| max",
+        "over the top",
+        "held [%]"
     );
     let row = |name: &str, r: &Reached| {
         format!(
@@ -110,7 +136,7 @@ pub fn table(d: &Design) -> String {
         let _ = writeln!(out, "flat at limits: no amplitude of the flat multisine keeps the limits");
     }
     for &(_, name, pred) in &all {
-        let mut broken = pred.reached.violations(l);
+        let mut broken = pred.reached.violations(l, kind);
         broken.extend(pred.reached.held_violation(s.max_held));
         if !broken.is_empty() {
             let _ = writeln!(out, "{name} breaks: {}", broken.join("; "));
@@ -121,7 +147,7 @@ pub fn table(d: &Design) -> String {
     }
     let mut strongest: Vec<&[f64; 3]> = d.sines.iter().collect();
     strongest.sort_by(|a, b| b[1].total_cmp(&a[1]));
-    let top: Vec<String> = strongest.iter().take(3).map(|s| format!("{:.2} Hz {:.4} N·m", s[0], s[1])).collect();
+    let top: Vec<String> = strongest.iter().take(3).map(|s| format!("{:.2} Hz {:.4} {unit}", s[0], s[1])).collect();
     let _ = writeln!(out, "strongest sines: {}", top.join(", "));
     for n in &d.notes {
         let _ = writeln!(out, "note: {n}");
@@ -130,8 +156,8 @@ pub fn table(d: &Design) -> String {
 }
 
 /// The JSON of a reached response.
-fn reached_json(r: &Reached, limits: &super::Limits, max_held: Option<f64>) -> Value {
-    let mut violations = r.violations(limits);
+fn reached_json(r: &Reached, limits: &super::Limits, max_held: Option<f64>, kind: furuta_model::DriveKind) -> Value {
+    let mut violations = r.violations(limits, kind);
     violations.extend(r.held_violation(max_held));
     js!({
         "peak_input": num(r.peak_input),
@@ -145,20 +171,24 @@ fn reached_json(r: &Reached, limits: &super::Limits, max_held: Option<f64>) -> V
     })
 }
 
-/// The design as JSON: `{"duration" [s], "rate" [Hz], "criterion": "d"|"a", "targets": [names],
-/// "free": [names], "signal", "evaluations", "sines": [{"f" [Hz], "amplitude" [N·m], "phase"
+/// The design as JSON: `{"input": {"name": "tau" | "current_command" | "voltage", "unit": "N.m" |
+/// "A" | "V"}, "duration" [s], "rate" [Hz], "criterion": "d"|"a", "targets": [names],
+/// "free": [names], "signal", "evaluations", "sines": [{"f" [Hz], "amplitude" [input unit], "phase"
 /// [rad]}] (the designed Σ a sin(2π f t + φ), for steps the one held), "design_point": {"parameters": {NAME: value},
-/// "lines0", "lines1", "torque_noise" [N·m]}, "limits": {"max_torque" [N·m], "max_arm_speed"
+/// "lines0", "lines1", "torque_noise" [N·m], "drive": {"kind", the drive's parameters NAME: value,
+/// "fitted": [names of the drive parameters fitted too]}}, "limits": {"max_torque" [N·m] (a
+/// drive's "max_command" [A or V] instead), "max_arm_speed"
 /// [rad/s], "arm_range" [rad, rad], "keep_hanging", "max_held" [1] or null, "margin" [1]}, "signals": {"designed" | "default_multisine"
 /// | "limited_multisine" (the flat multisine at the limits; absent when none keeps them) |
 /// "paper_pulse": {"name", "criterion" (or null), "std": {NAME: σ [unit] or null},
 /// "relative_std": {NAME: σ/|value| or null}, "undetermined": reason or null, "reached":
-/// {"peak_input" [N·m], "rms_input" [N·m], "peak_arm_speed" [rad/s], "arm_range" [rad, rad],
+/// {"peak_input" [input unit], "rms_input" [input unit], "peak_arm_speed" [rad/s], "arm_range" [rad, rad],
 /// "peak_swing" [rad], "over_the_top", "held" (fraction of the samples with |θ̇0| < 2ε [1]),
 /// "violations": [words]}}}, "notes": [words]}`.
 pub fn json(d: &Design) -> String {
     let s = &d.settings;
     let p = &s.point.parameters;
+    let kind = s.point.drive.kind;
     let mut point = Map::new();
     for id in furuta_model::ParameterId::ALL {
         point.insert(id.name().into(), num(p[id]));
@@ -181,7 +211,7 @@ pub fn json(d: &Design) -> String {
                 "std": Value::Object(std),
                 "relative_std": Value::Object(rel),
                 "undetermined": pred.std.as_ref().err(),
-                "reached": reached_json(&pred.reached, &s.limits, s.max_held),
+                "reached": reached_json(&pred.reached, &s.limits, s.max_held, kind),
             }),
         );
     }
@@ -193,7 +223,26 @@ pub fn json(d: &Design) -> String {
             js!({"kind": "steps", "hold": hold, "f_min": s.f_min, "f_max": s.f_max, "count": s.count})
         }
     };
+    let mut limits = Map::new();
+    let limit_key = if kind == furuta_model::DriveKind::Torque { "max_torque" } else { "max_command" };
+    limits.insert(limit_key.into(), js!(s.limits.max_input));
+    for (key, value) in [
+        ("max_arm_speed", js!(s.limits.max_arm_speed)),
+        ("arm_range", js!(s.limits.arm_range)),
+        ("keep_hanging", js!(s.limits.keep_hanging)),
+        ("max_held", js!(s.max_held)),
+        ("margin", js!(super::LIMIT_MARGIN)),
+    ] {
+        limits.insert(key.into(), value);
+    }
+    let mut drive = Map::new();
+    drive.insert("kind".into(), js!(kind.name()));
+    for id in super::drive_parameter_ids(kind) {
+        drive.insert(id.name().into(), num(s.point.drive.parameters[id]));
+    }
+    drive.insert("fitted".into(), js!(s.drive_bound().free.iter().map(|id| id.name()).collect::<Vec<_>>()));
     let v = js!({
+        "input": {"name": kind.input_name(), "unit": kind.input_unit()},
         "duration": s.duration,
         "rate": s.sample_rate,
         "criterion": s.criterion.name(),
@@ -207,15 +256,9 @@ pub fn json(d: &Design) -> String {
             "lines0": s.point.lines0,
             "lines1": s.point.lines1,
             "torque_noise": s.point.torque_noise,
+            "drive": Value::Object(drive),
         },
-        "limits": {
-            "max_torque": s.limits.max_input,
-            "max_arm_speed": s.limits.max_arm_speed,
-            "arm_range": s.limits.arm_range,
-            "keep_hanging": s.limits.keep_hanging,
-            "max_held": s.max_held,
-            "margin": super::LIMIT_MARGIN,
-        },
+        "limits": Value::Object(limits),
         "signals": Value::Object(sig),
         "notes": d.notes,
     });
