@@ -10,9 +10,6 @@ use furuta_ident::log::LogFormat;
 use furuta_model::Excitation;
 use std::path::Path;
 
-/// The input names a table may have, the drive's input column names.
-const INPUT_NAMES: [&str; 3] = ["tau", "voltage", "current_command"];
-
 /// An input table read from a file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct InputTable {
@@ -58,7 +55,8 @@ pub fn read(path: &Path, input: &str) -> Result<InputTable> {
         bail!("{}, line {line}: no time column `t` (or `time`) in the header `{}`", path.display(), names.join(","));
     };
     let Some(col) = names.iter().position(|n| n == input) else {
-        if let Some(other) = names.iter().find(|n| INPUT_NAMES.contains(&n.as_str())) {
+        let inputs = furuta_model::DriveKind::ALL.map(furuta_model::DriveKind::input_name);
+        if let Some(other) = names.iter().find(|n| inputs.contains(&n.as_str())) {
             bail!(
                 "{}, line {line}: the table's input is `{other}`, but this rig's input is `{input}` (its parameter \
                  file's drive sets it)",
@@ -110,23 +108,28 @@ pub fn read(path: &Path, input: &str) -> Result<InputTable> {
 }
 
 /// Reads `path` for `simulate --input`: a rig log (with `theta0` and `theta1` columns) as
-/// `identify` reads it by default, or an input table `t,tau`, returned as a log of its times
-/// and torques starting hanging at rest (θ0 = 0, θ1 = π; --theta0/--theta1 override them),
+/// `identify` reads it by default, or an input table `t,tau` (`t,voltage`, `t,current_command`:
+/// a drive's command, as `furuta design` writes it for a drive rig), returned as a log of its
+/// times and inputs starting hanging at rest (θ0 = 0, θ1 = π; --theta0/--theta1 override them),
 /// with `true` for an input table.
 ///
 /// # Errors
 /// Those of the log reader (prefixed `--input`) and of [`read`].
 pub fn read_log_or_table(path: &Path) -> Result<(RigLog, bool)> {
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let is_table = header(&text).is_some_and(|(_, names)| {
-        !names.iter().any(|n| n == "theta0" || n == "theta1") && names.iter().any(|n| INPUT_NAMES.contains(&n.as_str()))
+    // An input table: no angle columns, one drive's input column (the first found names the drive).
+    let drive = header(&text).and_then(|(_, names)| {
+        if names.iter().any(|n| n == "theta0" || n == "theta1") {
+            return None;
+        }
+        furuta_model::DriveKind::ALL.into_iter().find(|k| names.iter().any(|n| n == k.input_name()))
     });
-    if !is_table {
+    let Some(drive) = drive else {
         let log =
             furuta_ident::log::read_log(path, &LogFormat::default()).map_err(|e| anyhow::anyhow!("--input: {e}"))?;
         return Ok((log, false));
-    }
-    let table = read(path, "tau").with_context(|| "--input".to_string())?;
+    };
+    let table = read(path, drive.input_name()).with_context(|| "--input".to_string())?;
     let n = table.t.len();
     let dt = (table.t[n - 1] - table.t[0]) / (n - 1) as f64;
     for k in 1..n {
@@ -147,7 +150,7 @@ pub fn read_log_or_table(path: &Path) -> Result<(RigLog, bool)> {
         theta1: vec![std::f64::consts::PI; n],
         t: table.t,
         tau: table.u,
-        drive: furuta_model::DriveKind::Torque,
+        drive,
         current: None,
         arm_locked: false,
         resolution0: None,
