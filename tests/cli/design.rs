@@ -1,8 +1,8 @@
 //! `furuta design` through the command line: a designed excitation, played by `furuta synth
 //! --input` on seeded logs and identified by `furuta identify`, against the flat multisine of
 //! the same RMS torque; the table played sample by sample by `synth --input` and `simulate
-//! --input`; `--from-fit`; the limits in the simulated logs; refusals and bad input named by
-//! file and option.
+//! --input`; `--from-fit`; the limits in the simulated logs; the command of a drive rig;
+//! refusals and bad input named by file and option.
 
 use crate::{furuta, ok, p, text};
 use std::f64::consts::PI;
@@ -262,8 +262,14 @@ fn refusals_and_bad_input_name_the_file_or_option_and_write_nothing() {
         assert!(!exc.exists(), "{args:?} wrote {}", exc.display());
     };
     let o = p(&exc);
-    // A drive rig: refused at the file's `drive` key.
-    fails(&["design", "--params", QUBE, "-o", o], &["qube-servo-2.toml", "line", "drive = \"voltage\""]);
+    // The input limit of the rig's drive: a voltage rig is limited by --max-command [V], a torque
+    // rig by --max-torque; a drive file without its clamp needs --max-command.
+    fails(&["design", "--params", QUBE, "--max-torque", "0.1", "-o", o], &["--max-torque", "voltage", "--max-command"]);
+    fails(&["design", "--max-command", "5", "-o", o], &["--max-command", "no drive", "--max-torque"]);
+    fails(&["design", "--params", QUBE, "--max-command", "0", "-o", o], &["--max-command", "0 V"]);
+    let unclamped = dir.path().join("unclamped.toml");
+    std::fs::write(&unclamped, "drive = \"current\"\nkm = 0.05\n").unwrap();
+    fails(&["design", "--params", p(&unclamped), "-o", o], &["--max-command", "i_max", "[A]"]);
     fails(&["design", "--arm-range", "3,-3", "-o", o], &["--arm-range", "MIN < 0 < MAX"]);
     fails(&["design", "--arm-range", "x", "-o", o], &["--arm-range", "MIN,MAX"]);
     fails(&["design", "--target", "b1,zz", "-o", o], &["--target", "`zz`"]);
@@ -310,6 +316,21 @@ fn synth_input_plays_a_drive_command_table_on_a_drive_rig() {
     let (header, _) = table(&log);
     assert_eq!(header[..2], ["t", "voltage"]);
     assert_eq!(column(&log, "voltage"), column(&volts, "voltage"));
+    // simulate --input replays the voltage table on the voltage rig as synth plays it without
+    // noise: the same motion, within one count of the QUBE's 512-line encoders.
+    let quiet = dir.path().join("quiet.csv");
+    ok(&furuta(&["synth", "--params", QUBE, "--input", p(&volts), "--torque-noise", "0", "-o", p(&quiet)]));
+    let replay = dir.path().join("replay.csv");
+    ok(&furuta(&["simulate", "--params", QUBE, "--input", p(&volts), "--tolerance", "1e-10", "-o", p(&replay)]));
+    assert_eq!(column(&replay, "voltage"), column(&volts, "voltage"));
+    let count = 2.0 * PI / (4.0 * 512.0);
+    for name in ["theta0", "theta1"] {
+        let (a, b) = (column(&replay, name), column(&quiet, name));
+        assert_eq!(a.len(), b.len());
+        let worst = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+        assert!(worst <= count, "{name}: simulate and synth differ by {worst} rad");
+    }
+    assert!(column(&replay, "theta0").iter().any(|v| v.abs() > 10.0 * count), "the arm did not move");
     // A torque table on the voltage rig is refused, naming both inputs.
     let torque = dir.path().join("torque.csv");
     std::fs::write(&torque, "t,tau\n0,0.01\n0.001,0\n").unwrap();
@@ -476,4 +497,139 @@ fn a_designed_log_of_the_friction_rig_fits_from_its_encoder_counts_near_the_trut
         let error = (fit[j] / truth - 1.0) * 100.0;
         assert!(error.abs() < within, "{name}: {error:+.3} % from the truth");
     }
+}
+
+/// Table I with the example rig's friction on an ideal current loop (km = 0.05 N·m/A, ±2 A).
+const CURRENT_RIG: &str = "b0 = 4e-4\nfc0 = 3e-3\nb1 = 2e-5\nfc1 = 1e-4\ncpr0 = 500\ncpr1 = 1024\n\
+                           drive = \"current\"\nkm = 0.05\ni_max = 2.0\n";
+
+/// A drive rig's design through the command line: `design --params RIG` writes the drive's
+/// command (`t,NAME`) within `max` [A or V]; `synth --input` plays it on `seeds` seeded logs,
+/// which keep the limits; `identify` fits each, and its reported standard errors of b1 and fc1
+/// (the estimator's own linearisation) agree with the design's prediction (the Cramér–Rao bound of
+/// the drive log, its drive parameters `fitted` as nuisance), and the fit's estimates `drive`
+/// of the drive have standard errors. Returns the design's JSON.
+fn drive_design_is_played_and_fitted_as_predicted(
+    dir: &Path,
+    rig: &Path,
+    (name, max): (&str, f64),
+    (fitted, drive): (&[&str], &[&str]),
+    seeds: u64,
+) -> serde_json::Value {
+    let exc = dir.join("excitation.csv");
+    let report = dir.join("design.json");
+    let limit = max.to_string();
+    let out = furuta(&[
+        "design",
+        "--params",
+        p(rig),
+        "--max-command",
+        &limit,
+        "--evaluations",
+        "40",
+        "-o",
+        p(&exc),
+        "--json",
+        p(&report),
+    ]);
+    ok(&out);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("the signal its") && stdout.contains("nuisance"), "{stdout}");
+    let (header, rows) = table(&exc);
+    assert_eq!(header, ["t", name]);
+    assert!(rows.iter().all(|r| r[1].abs() <= max), "a command above {max}");
+    let d = json(&report);
+    assert_eq!(d["input"]["name"], name);
+    assert_eq!(d["limits"]["max_command"].as_f64(), Some(max));
+    assert_eq!(d["design_point"]["drive"]["fitted"], serde_json::json!(fitted));
+    let designed = &d["signals"]["designed"];
+    assert_eq!(designed["reached"]["violations"].as_array().map(Vec::len), Some(0), "{designed}");
+    for target in ["b1", "fc1"] {
+        // The design predicts its targets better than the flat multisine of its RMS.
+        let (a, b) = (&designed["relative_std"][target], &d["signals"]["default_multisine"]["relative_std"][target]);
+        assert!(a.as_f64().unwrap() < b.as_f64().unwrap(), "{target}: designed {a}, flat {b}");
+    }
+    for seed in 1..=seeds {
+        let log = dir.join(format!("log{seed}.csv"));
+        let s = seed.to_string();
+        ok(&furuta(&["synth", "--params", p(rig), "--input", p(&exc), "--seed", &s, "-o", p(&log)]));
+        assert_eq!(column(&log, name), column(&exc, name), "seed {seed}: the log's command is the table");
+        let theta0 = column(&log, "theta0");
+        assert!(theta0.iter().all(|v| v.abs() <= 3.0), "seed {seed}: arm outside ±3 rad");
+        let fit = dir.join("fit.json");
+        ok(&furuta(&["identify", p(&log), "--params", p(rig), "--json", p(&fit), "-q"]));
+        let f = json(&fit);
+        for target in ["b1", "fc1"] {
+            let reported = f["parameters"][target]["stderr"].as_f64().unwrap();
+            let predicted = designed["std"][target].as_f64().unwrap();
+            // Measured: 0.93–1.17 on these rigs (seeds 1–20).
+            assert!((0.8..1.25).contains(&(reported / predicted)), "seed {seed} {target}: {reported} vs {predicted}");
+        }
+        for drive in drive {
+            assert!(f["parameters"][drive]["stderr"].as_f64().is_some_and(|v| v > 0.0), "{drive} not fitted: {f}");
+        }
+    }
+    d
+}
+
+#[test]
+fn a_current_drive_rigs_design_is_its_current_command_and_fits_as_predicted() {
+    let dir = tempfile::tempdir().unwrap();
+    let rig = dir.path().join("current.toml");
+    std::fs::write(&rig, CURRENT_RIG).unwrap();
+    let d = drive_design_is_played_and_fitted_as_predicted(
+        dir.path(),
+        &rig,
+        ("current_command", 1.0),
+        (&["km"], &["km"]),
+        3,
+    );
+    // The paper's pulse on this rig is the command of 0.17 N·m at rest, 3.4 A, above ±1 A.
+    let pulse = &d["signals"]["paper_pulse"];
+    assert!(pulse["name"].as_str().unwrap().contains("3.4000 A"), "{pulse}");
+    assert!(pulse["reached"]["violations"][0].as_str().unwrap().contains("--max-command 1"), "{pulse}");
+}
+
+#[test]
+fn a_voltage_drive_rigs_design_is_its_voltage_and_fits_as_predicted() {
+    // QUBE-Servo 2 (its v_max = 10 V by default) with friction to learn.
+    let dir = tempfile::tempdir().unwrap();
+    let qube = std::fs::read_to_string(QUBE).unwrap();
+    let friction: String = qube
+        .lines()
+        .map(|l| match l.split_whitespace().next() {
+            Some("b0") => "b0 = 5e-5".to_string(),
+            Some("fc0") => "fc0 = 1e-3".to_string(),
+            Some("b1") => "b1 = 5e-6".to_string(),
+            Some("fc1") => "fc1 = 2e-5".to_string(),
+            _ => l.to_string(),
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let rig = dir.path().join("qube-friction.toml");
+    std::fs::write(&rig, friction).unwrap();
+    // Without a logged current the fit gives km/Rm (km the given one).
+    drive_design_is_played_and_fitted_as_predicted(dir.path(), &rig, ("voltage", 10.0), (&["Rm"], &["km/Rm"]), 2);
+    // A voltage drive's fit leads to its next design: the fit's Rm, the drive's limit given again.
+    let log = dir.path().join("log1.csv");
+    let fit = dir.path().join("fit.json");
+    ok(&furuta(&["identify", p(&log), "--params", p(&rig), "--json", p(&fit), "-q"]));
+    let next = dir.path().join("next.csv");
+    let out = furuta(&["design", "--from-fit", p(&fit), "--evaluations", "2", "-o", p(&next)]);
+    assert!(!out.status.success() && text(&out).contains("--max-command"), "{}", text(&out));
+    assert!(!next.exists());
+    let report = dir.path().join("next.json");
+    let args = ["design", "--from-fit", p(&fit), "--max-command", "10", "--evaluations", "2", "-o", p(&next)];
+    ok(&furuta(&[&args[..], &["--json", p(&report)]].concat()));
+    let (d, f) = (json(&report), json(&fit));
+    assert_eq!(d["design_point"]["drive"]["kind"], "voltage");
+    // Without a logged current the fit determines km/Rm and b0 + km²/Rm, km the given one.
+    let value = |name: &str| f["parameters"][name]["value"].as_f64().unwrap();
+    let (km, gain) = (value("km"), value("km/Rm"));
+    let rm = d["design_point"]["drive"]["Rm"].as_f64().unwrap();
+    assert!((rm - km / gain).abs() <= 1e-12 * rm, "Rm {rm} from km {km} and km/Rm {gain}");
+    let b0 = d["design_point"]["parameters"]["b0"].as_f64().unwrap();
+    assert!((b0 - (value("b0+km2/Rm") - km * gain).max(0.0)).abs() <= 1e-12, "b0 {b0}");
+    assert_eq!(d["design_point"]["parameters"]["b1"], f["parameters"]["b1"]["value"]);
+    assert_eq!(table(&next).0, ["t", "voltage"]);
 }
