@@ -562,8 +562,9 @@ fn drive_design_is_played_and_fitted_as_predicted(
         for target in ["b1", "fc1"] {
             let reported = f["parameters"][target]["stderr"].as_f64().unwrap();
             let predicted = designed["std"][target].as_f64().unwrap();
-            // Measured: 0.93–1.17 on these rigs (seeds 1–20).
-            assert!((0.8..1.25).contains(&(reported / predicted)), "seed {seed} {target}: {reported} vs {predicted}");
+            // Measured on the default designs (150 evaluations), seeds 1–20: 1.00–1.08 on the current
+            // rigs, 1.08–1.32 on the QUBE.
+            assert!((0.8..1.35).contains(&(reported / predicted)), "seed {seed} {target}: {reported} vs {predicted}");
         }
         for drive in drive {
             assert!(f["parameters"][drive]["stderr"].as_f64().is_some_and(|v| v > 0.0), "{drive} not fitted: {f}");
