@@ -13,13 +13,7 @@ use furuta_ident::synth::example_rig;
 fn main() {
     // `cargo bench` passes `--bench`; the first number on the command line is the number of runs.
     let runs: u64 = std::env::args().skip(1).find_map(|a| a.parse().ok()).unwrap_or(3);
-    let point = DesignPoint {
-        parameters: example_rig(),
-        lines0: 500,
-        lines1: 1024,
-        torque_noise: 1e-3,
-        drive: furuta_model::Drive::TORQUE,
-    };
+    let point = DesignPoint::torque_rig(example_rig());
     let limits = Limits { max_input: 0.1, max_arm_speed: 20.0, arm_range: [-3.0, 3.0], keep_hanging: false };
     let friction = furuta_model::ParameterFile::torque_from_toml_str(include_str!(concat!(
         env!("CARGO_MANIFEST_DIR"),

@@ -151,13 +151,7 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let mut point = DesignPoint {
-        parameters: example_rig(),
-        lines0: 500,
-        lines1: 1024,
-        torque_noise: 1e-3,
-        drive: furuta_model::Drive::TORQUE,
-    };
+    let mut point = DesignPoint::torque_rig(example_rig());
     if let Some(path) = &o.params {
         let file = match std::fs::read_to_string(path)
             .map_err(|e| e.to_string())

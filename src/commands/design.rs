@@ -11,12 +11,6 @@ use furuta_ident::design::{
 };
 use std::process::ExitCode;
 
-/// Encoder lines of a rig whose parameter file gives none (arm, pendulum).
-const DEFAULT_LINES: [u32; 2] = [500, 1024];
-
-/// Torque noise of a design point nothing else gives [N·m] (`furuta synth`'s default).
-const DEFAULT_TORQUE_NOISE: f64 = 1e-3;
-
 /// Largest torque of a torque-drive design without --max-torque [N·m].
 const DEFAULT_MAX_TORQUE: f64 = 0.1;
 
@@ -33,20 +27,16 @@ pub fn run(a: &DesignArgs) -> Result<ExitCode> {
     if a.output == a.json.clone().unwrap_or_default() {
         bail!("--output and --json name the same file ({})", a.output.display());
     }
-    let fallback = DesignPoint {
-        parameters: furuta_model::table1(),
-        lines0: DEFAULT_LINES[0],
-        lines1: DEFAULT_LINES[1],
-        torque_noise: DEFAULT_TORQUE_NOISE,
-        drive: furuta_model::Drive::TORQUE,
-    };
+    let fallback = DesignPoint::torque_rig(furuta_model::table1());
     let (mut point, mut notes) = match (&a.params, &a.from_fit) {
         (Some(path), _) => {
             let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
             furuta_ident::inputs::note(path);
             let file = furuta_model::ParameterFile::with_current_from_toml_str(&text)
                 .with_context(|| format!("{}", path.display()))?;
-            let lines = |j: usize| file.cpr[j].and_then(|c| u32::try_from(c).ok()).unwrap_or(DEFAULT_LINES[j]);
+            // Encoder lines where the file gives none: the fallback's.
+            let default = [fallback.lines0, fallback.lines1];
+            let lines = |j: usize| file.cpr[j].and_then(|c| u32::try_from(c).ok()).unwrap_or(default[j]);
             let mut drive = file.drive;
             let mut notes = Vec::new();
             if drive.parameters.lm > 0.0 && drive.kind == furuta_model::DriveKind::Voltage {

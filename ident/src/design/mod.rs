@@ -122,6 +122,15 @@ pub struct DesignPoint {
     pub drive: Drive,
 }
 
+impl DesignPoint {
+    /// A torque-drive rig of `parameters` with ×4 encoders of 500 and 1024 lines (`furuta
+    /// synth`'s) and 1 mN·m of torque noise: `furuta design`'s design point where nothing else is
+    /// given.
+    pub fn torque_rig(parameters: Parameters) -> Self {
+        DesignPoint { parameters, lines0: 500, lines1: 1024, torque_noise: 1e-3, drive: Drive::TORQUE }
+    }
+}
+
 /// The unit of the input of a rig with a drive of `kind`, for reports: N·m, A or V.
 pub fn input_unit(kind: DriveKind) -> &'static str {
     match kind {
@@ -1071,13 +1080,7 @@ mod tests {
     use ParameterId::*;
 
     fn settings(duration: f64, limits: Limits) -> DesignSettings {
-        let point = DesignPoint {
-            parameters: example_rig(),
-            lines0: 500,
-            lines1: 1024,
-            torque_noise: 1e-3,
-            drive: furuta_model::Drive::TORQUE,
-        };
+        let point = DesignPoint::torque_rig(example_rig());
         DesignSettings { evaluations: 12, ..DesignSettings::new(point, duration, 1000.0, limits) }
     }
 

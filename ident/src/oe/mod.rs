@@ -1056,13 +1056,7 @@ mod tests {
         use crate::pipeline::{IdentifySettings, identify};
         let truth = crate::synth::example_rig();
         let duration = 20.0;
-        let point = DesignPoint {
-            parameters: truth,
-            lines0: 500,
-            lines1: 1024,
-            torque_noise: 1e-3,
-            drive: furuta_model::Drive::TORQUE,
-        };
+        let point = DesignPoint::torque_rig(truth);
         let limits = Limits { max_input: 0.1, max_arm_speed: 20.0, arm_range: [-3.0, 3.0], keep_hanging: false };
         let mut s = DesignSettings::new(point, duration, 1000.0, limits);
         // One evaluation: the band's flat multisine, faded in and scaled to the limits.
