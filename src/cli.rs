@@ -31,7 +31,7 @@ pub enum Command {
     /// Write a synthetic rig log: chosen parameters, excitation, encoders, noise.
     Synth(SynthArgs),
     /// Design the excitation that identifies chosen parameters best within the rig's limits
-    /// (from the Cramér–Rao bound) and write it as a `t,tau` table.
+    /// (from the Cramér–Rao bound) and write it as a `t,tau` table (a drive rig's command as `t,voltage` or `t,current_command`).
     Design(DesignArgs),
     /// Plot trajectories (θ0, θ1, τ or a drive's input and current over time) from CSV files, as SVG or PNG.
     Plot(PlotArgs),
@@ -363,7 +363,8 @@ pub struct DesignArgs {
     /// command (limited by --max-command), its km, Rm or wc fitted too as identify fits them.
     #[arg(long, value_name = "FILE", conflicts_with = "from_fit")]
     pub params: Option<PathBuf>,
-    /// Design at a fit's parameters and noise estimates (the JSON of `identify --json`).
+    /// Design at a fit's parameters and noise estimates (the JSON of `identify --json`); a drive
+    /// fit's drive too, its command limited by --max-command.
     #[arg(long, value_name = "FIT.json")]
     pub from_fit: Option<PathBuf>,
     /// Log length [s].
