@@ -31,7 +31,8 @@ pub enum Command {
     /// Write a synthetic rig log: chosen parameters, excitation, encoders, noise.
     Synth(SynthArgs),
     /// Design the excitation that identifies chosen parameters best within the rig's limits
-    /// (from the Cramér–Rao bound) and write it as a `t,tau` table (a drive rig's command as `t,voltage` or `t,current_command`).
+    /// (from the Cramér–Rao bound) and write it as a `t,tau` table (a drive rig's command as
+    /// `t,voltage` or `t,current_command`).
     Design(DesignArgs),
     /// Plot trajectories (θ0, θ1, τ or a drive's input and current over time) from CSV files, as SVG or PNG.
     Plot(PlotArgs),
