@@ -49,7 +49,7 @@
 //! model's are nuisance, eliminated like the initial state.
 
 use crate::IdentError;
-use crate::oe::band_substeps;
+use crate::oe::sample_substeps;
 use crate::quantisation::encoder_resolution;
 use crate::synth::{SynthSettings, Truth, synthesize_with_truth};
 use furuta_model::state::{OMEGA0, OMEGA1, THETA0, THETA1};
@@ -304,13 +304,9 @@ fn log_information(
 /// RK4 steps of `dt` [s] from `x0` to `x1`: at most [`MAX_STEP`] each, and refined where a
 /// joint rate passes through the Coulomb band between the two (the arm's but for a drop test).
 fn substeps(p: &Parameters, x0: &State, x1: &State, dt: f64, locked: bool) -> usize {
-    let mut substeps = (dt / MAX_STEP).ceil().max(1.0) as usize;
-    for (joint, fc) in [(OMEGA0, p.fc0), (OMEGA1, p.fc1)] {
-        if !(locked && joint == OMEGA0) {
-            substeps = band_substeps(p.eps, fc, (x0[joint], x1[joint]), dt, substeps, BAND_STEP);
-        }
-    }
-    substeps
+    let at_most = (dt / MAX_STEP).ceil().max(1.0) as usize;
+    let rates = [(x0[OMEGA0], x1[OMEGA0]), (x0[OMEGA1], x1[OMEGA1])];
+    sample_substeps(p.eps, [p.fc0, p.fc1], rates, dt, at_most, BAND_STEP, locked)
 }
 
 /// The Jacobians of a drive log's sample map from the true state `x0` over one sample of `dt`

@@ -31,7 +31,7 @@ mod structured;
 
 pub use bounds::stage;
 pub use shooting::RUN_SAMPLES;
-pub(crate) use shooting::band_substeps;
+pub(crate) use shooting::sample_substeps;
 
 use crate::{FitStatus, IdentError, NoiseEstimate, ParameterMask, RigLog};
 use argmin::core::{CostFunction, Executor, State as _};

@@ -126,8 +126,9 @@ pub(crate) struct Shooting<'a> {
     pub drive_free: Vec<DriveParameterId>,
     pub segments: Vec<Segment>,
     threads: usize,
-    /// Per log, the factor of each sample's θ0 and θ1 residual: 1/√m where the sample is one of
-    /// a run of m equal encoder counts (see [`run_weights`]); empty where every factor is 1.
+    /// Per log, the factor of each sample's θ0 and θ1 residual: 1/√(m/[`RUN_SAMPLES`]) where the
+    /// sample is one of a run of m > `RUN_SAMPLES` equal encoder counts (see [`run_weights`]);
+    /// empty where every factor is 1 (read through [`Shooting::run_factor`]).
     pub runs: Vec<[Vec<f64>; 2]>,
 }
 
@@ -190,6 +191,13 @@ impl<'a> Shooting<'a> {
             .map(|l| [run_weights(&l.theta0, l.resolution0.is_some()), run_weights(&l.theta1, l.resolution1.is_some())])
             .collect();
         Self { logs, weights, base, free, drive, drive_free, segments, threads: threads.max(1), runs }
+    }
+
+    /// The factor of the residual of joint `joint` (0: θ0, 1: θ1) of log `log` at sample `k`
+    /// ([`Shooting::runs`]): below 1 in a long run of equal encoder counts.
+    #[inline]
+    fn run_factor(&self, log: usize, joint: usize, k: usize) -> f64 {
+        self.runs[log][joint].get(k).copied().unwrap_or(1.0)
     }
 
     /// Number of free parameters: the model's, then the drive's.
@@ -270,16 +278,12 @@ impl<'a> Shooting<'a> {
         let i0 = *i;
         let end = self.step_fixed(s, p, x, i, k, h, substeps);
         let dt = h * substeps as f64;
-        let eps = p.p.eps.re();
         let rate = |joint: usize| (x[joint].re(), end[joint].re());
-        let mut need = band_substeps(eps, p.p.fc1.re(), rate(OMEGA1), dt, substeps, BAND_STEP);
-        if !s.locked {
-            need = need.max(band_substeps(eps, p.p.fc0.re(), rate(OMEGA0), dt, substeps, BAND_STEP));
-        }
+        let fc = [p.p.fc0.re(), p.p.fc1.re()];
+        let need = sample_substeps(p.p.eps.re(), fc, [rate(OMEGA0), rate(OMEGA1)], dt, substeps, BAND_STEP, s.locked);
         if need <= substeps {
             return end;
         }
-
         *i = i0;
         self.step_fixed(s, p, x, i, k, dt / need as f64, need)
     }
@@ -345,13 +349,11 @@ impl<'a> Shooting<'a> {
         let log = &self.logs[s.log];
         let w = self.weights[s.log];
         let mut sum = 0.0;
-        let [run0, run1] = &self.runs[s.log];
-        let factor = |run: &Vec<f64>, k: usize| run.get(k).copied().unwrap_or(1.0);
         let end = self.run_segment(s, p, *x0, |k, x, i| {
-            let r1 = (x[THETA1] - log.theta1[k]) / w.sigma1 * factor(run1, k);
+            let r1 = (x[THETA1] - log.theta1[k]) / w.sigma1 * self.run_factor(s.log, 1, k);
             sum += r1 * r1;
             if !s.locked {
-                let r0 = (x[THETA0] - log.theta0[k]) / w.sigma0 * factor(run0, k);
+                let r0 = (x[THETA0] - log.theta0[k]) / w.sigma0 * self.run_factor(s.log, 0, k);
                 sum += r0 * r0;
                 if let Some((i, measured)) = self.current(s.log, p, x, i, k) {
                     let ri = (i - measured) / w.sigma_current;
@@ -409,15 +411,13 @@ impl<'a> Shooting<'a> {
         let h = log.dt / w.substeps as f64;
         let mut x = xd;
         let mut loop_i = self.loop_current_at(s.log, &p, s.start);
-        let [run0, run1] = &self.runs[s.log];
-        let factor = |run: &Vec<f64>, k: usize| run.get(k).copied().unwrap_or(1.0);
         for j in 0..s.len {
             let k = s.start + j;
-            let inv1 = factor(run1, k) / w.sigma1;
+            let inv1 = self.run_factor(s.log, 1, k) / w.sigma1;
             add((x[THETA1].re - log.theta1[k]) * inv1, &x[THETA1].du.map(|d| d * inv1));
             m += 1;
             if !s.locked {
-                let inv0 = factor(run0, k) / w.sigma0;
+                let inv0 = self.run_factor(s.log, 0, k) / w.sigma0;
                 add((x[THETA0].re - log.theta0[k]) * inv0, &x[THETA0].du.map(|d| d * inv0));
                 m += 1;
                 if let Some((i, measured)) = self.current(s.log, &p, &x, loop_i, k) {
@@ -522,6 +522,23 @@ const BAND: f64 = 5.0;
 /// Most RK4 steps per sample.
 const MAX_SUBSTEPS: usize = 400;
 
+/// The RK4 steps a sample of `dt` [s] needs (at least `substeps`) where the rates of the arm and
+/// the pendulum go from `rates[j].0` to `rates[j].1` [rad/s], their Coulomb friction `fc` [N·m]:
+/// [`band_substeps`] of each joint, the arm's but for a drop test (`locked`). The one rule of the
+/// fit's steps and of the Cramér–Rao bound's linearisation (with their own `per_step`).
+pub(crate) fn sample_substeps(
+    eps: f64,
+    fc: [f64; 2],
+    rates: [(f64, f64); 2],
+    dt: f64,
+    substeps: usize,
+    per_step: f64,
+    locked: bool,
+) -> usize {
+    let pendulum = band_substeps(eps, fc[1], rates[1], dt, substeps, per_step);
+    if locked { pendulum } else { pendulum.max(band_substeps(eps, fc[0], rates[0], dt, substeps, per_step)) }
+}
+
 /// The RK4 steps a sample of `dt` [s] needs (at least `substeps`) where a joint rate goes from
 /// `rate.0` to `rate.1` [rad/s] through the band |θ̇| ≲ 5·`eps` of the smooth Coulomb law
 /// `fc`·tanh(θ̇/eps) [N·m]: steps of at most `per_step`·eps in the rate, at most
@@ -533,7 +550,7 @@ const MAX_SUBSTEPS: usize = 400;
 /// fc1 +0.34 % from the truth, the exact-angle error floor of the estimator; refined here, within
 /// 0.001 % (and the same log with its encoders' counts, +0.12 % and −0.07 %, from −0.21 % and
 /// +0.16 %).
-pub(crate) fn band_substeps(eps: f64, fc: f64, rate: (f64, f64), dt: f64, substeps: usize, per_step: f64) -> usize {
+fn band_substeps(eps: f64, fc: f64, rate: (f64, f64), dt: f64, substeps: usize, per_step: f64) -> usize {
     let (lo, hi) = (rate.0.min(rate.1), rate.0.max(rate.1));
     if !(fc != 0.0 && eps > 0.0 && hi > -BAND * eps && lo < BAND * eps && dt > 0.0) {
         return substeps;
