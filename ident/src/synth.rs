@@ -78,24 +78,15 @@ impl SynthSettings {
     /// the edges and 0.52 % with the zeros placed so, against a Cramér–Rao bound of 0.59 %.
     pub fn with_encoder_zeros(&self, phase: u64) -> SynthSettings {
         let mut s = self.clone();
-        let mut state = phase ^ 0x5EED_0FF5_E7C0_DE00;
+        let mut rng = Gaussian::new(phase ^ 0x5EED_0FF5_E7C0_DE00);
         if let Some(c) = s.cpr0 {
-            s.initial_state[THETA0] += uniform(&mut state) * encoder_resolution(f64::from(c));
+            s.initial_state[THETA0] += rng.below_one() * encoder_resolution(f64::from(c));
         }
         if let Some(c) = s.cpr1 {
-            s.initial_state[THETA1] += (uniform(&mut state) - 0.5) * encoder_resolution(f64::from(c));
+            s.initial_state[THETA1] += (rng.below_one() - 0.5) * encoder_resolution(f64::from(c));
         }
         s
     }
-}
-
-/// Uniform numbers in [0, 1) from SplitMix64 (Steele, Lea & Flood 2014).
-fn uniform(state: &mut u64) -> f64 {
-    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
 }
 
 /// The synthetic rig of the demo, the examples, the benchmarks and the tests:
@@ -412,7 +403,8 @@ fn checked_samples(s: &SynthSettings) -> Result<usize, IdentError> {
 
 /// Standard normal numbers from SplitMix64 (Steele, Lea & Flood, "Fast
 /// splittable pseudorandom number generators", OOPSLA 2014) and the Box–Muller
-/// transform: small, seeded and the same on every platform.
+/// transform, and uniform ones from the same stream: small, seeded and the same on every
+/// platform.
 #[derive(Debug, Clone)]
 pub(crate) struct Gaussian {
     state: u64,
@@ -436,6 +428,11 @@ impl Gaussian {
     /// Uniform in (0, 1].
     fn uniform(&mut self) -> f64 {
         ((self.next_u64() >> 11) as f64 + 1.0) / (1u64 << 53) as f64
+    }
+
+    /// Uniform in [0, 1).
+    fn below_one(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
     }
 
     /// The next standard normal number.
