@@ -111,7 +111,7 @@ pub fn run(a: &DesignArgs) -> Result<ExitCode> {
 /// The input limit of the design: --max-torque for a torque-drive rig, --max-command (or the
 /// drive's own clamp) for a drive rig; the other option is refused, naming the rig's drive.
 fn input_limit(a: &DesignArgs, drive: &furuta_model::Drive) -> Result<f64> {
-    use furuta_model::DriveKind;
+    use furuta_model::{DriveKind, DriveParameterId};
     let clamp = match drive.kind {
         DriveKind::Torque => {
             if let Some(c) = a.max_command {
@@ -122,26 +122,21 @@ fn input_limit(a: &DesignArgs, drive: &furuta_model::Drive) -> Result<f64> {
             }
             return Ok(a.max_torque.unwrap_or(DEFAULT_MAX_TORQUE));
         }
-        DriveKind::Current => ("i_max", drive.parameters.i_max, "A"),
-        DriveKind::Voltage => ("v_max", drive.parameters.v_max, "V"),
+        DriveKind::Current => DriveParameterId::IMax,
+        DriveKind::Voltage => DriveParameterId::VMax,
     };
+    let (input, unit) = (drive.kind.input_name().replace('_', " "), drive.kind.input_unit());
     if let Some(t) = a.max_torque {
-        bail!(
-            "--max-torque {t}: the rig's input is its {} drive's {} [{}]: give --max-command",
-            drive.kind,
-            drive.kind.input_name().replace('_', " "),
-            clamp.2
-        );
+        bail!("--max-torque {t}: the rig's input is its {} drive's {input} [{unit}]: give --max-command", drive.kind);
     }
     match a.max_command {
         Some(c) => Ok(c),
-        None if clamp.1.is_finite() => Ok(clamp.1),
+        None if drive.parameters[clamp].is_finite() => Ok(drive.parameters[clamp]),
         None => bail!(
-            "--max-command: the {} drive's parameter file gives no {} to limit its {} by: give --max-command [{}]",
+            "--max-command: the {} drive's parameter file gives no {} to limit its {input} by: give --max-command \
+             [{unit}]",
             drive.kind,
-            clamp.0,
-            drive.kind.input_name().replace('_', " "),
-            clamp.2
+            clamp.name()
         ),
     }
 }

@@ -131,13 +131,10 @@ impl DesignPoint {
     }
 }
 
-/// The unit of the input of a rig with a drive of `kind`, for reports: N·m, A or V.
+/// The unit of the input of a rig with a drive of `kind`, for reports: N·m (where
+/// [`DriveKind::input_unit`] spells FMI's N.m), A or V.
 pub fn input_unit(kind: DriveKind) -> &'static str {
-    match kind {
-        DriveKind::Torque => "N·m",
-        DriveKind::Current => "A",
-        DriveKind::Voltage => "V",
-    }
+    if kind == DriveKind::Torque { "N·m" } else { kind.input_unit() }
 }
 
 /// The drive parameters a rig with a drive of `kind` uses (none for the torque drive) but the
