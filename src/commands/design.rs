@@ -133,8 +133,8 @@ fn input_limit(a: &DesignArgs, drive: &furuta_model::Drive) -> Result<f64> {
         Some(c) => Ok(c),
         None if drive.parameters[clamp].is_finite() => Ok(drive.parameters[clamp]),
         None => bail!(
-            "--max-command: the {} drive's parameter file gives no {} to limit its {input} by: give --max-command \
-             [{unit}]",
+            "--max-command: the {} drive (of --params or --from-fit) gives no {} to limit its {input} by: give \
+             --max-command [{unit}]",
             drive.kind,
             clamp.name()
         ),

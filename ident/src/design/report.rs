@@ -56,7 +56,7 @@ pub fn table(d: &Design) -> String {
             let dp = &s.point.drive.parameters;
             let given: Vec<String> = super::drive_parameter_ids(kind)
                 .iter()
-                .map(|id| format!("{} = {:e} {}", id.name(), dp[*id], id.info().unit))
+                .map(|id| format!("{} = {:.4e} {}", id.name(), dp[*id], id.info().unit))
                 .collect();
             let fitted: Vec<&str> = b.free.iter().map(|id| id.name()).collect();
             format!(
