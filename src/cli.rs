@@ -322,6 +322,13 @@ pub struct IdentifyArgs {
     /// its standard deviation per sample [N·m] (e.g. `5e-4`).
     #[arg(long, value_name = "none|auto|N·m", allow_hyphen_values = true)]
     pub process_noise: Option<String>,
+    /// Each log's pendulum zero offset c1 [rad], θ1 as logged = θ1 + c1: `auto` (estimated per
+    /// log in every stage, the default: an encoder counts from wherever it was zeroed, so its
+    /// count edges sit at any phase to the hanging rest), `none` (the log's zero is exact) or a
+    /// value in rad given for every log (e.g. `0.0087`, half a degree). The arm needs none: θ0
+    /// enters no torque.
+    #[arg(long, value_name = "auto|none|RAD", allow_hyphen_values = true, value_parser = parse_theta1_offset)]
+    pub theta1_offset: Option<furuta_ident::Theta1OffsetMode>,
     /// Write the fit as JSON.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
@@ -633,4 +640,9 @@ pub struct SimulateArgs {
 /// The values of `--method`: the identification's method names.
 fn method_names() -> clap::builder::PossibleValuesParser {
     clap::builder::PossibleValuesParser::new(furuta_ident::Method::ALL.map(furuta_ident::Method::name))
+}
+
+/// `--theta1-offset`: `auto`, `none` or a value in rad.
+fn parse_theta1_offset(text: &str) -> Result<furuta_ident::Theta1OffsetMode, String> {
+    text.parse()
 }

@@ -488,6 +488,7 @@ impl Consistent {
             initial_states: Vec::new(),
             noise: None,
             drive: None,
+            theta1_offsets: Vec::new(),
         }
     }
 

@@ -125,6 +125,61 @@ pub struct NoiseEstimate {
     pub theta1: f64,
 }
 
+/// A log's pendulum zero offset c1 [rad]: θ1 as logged = θ1 + c1 (+ quantisation), where θ1 is
+/// the physical angle (0 upright, the rest at ±π).
+///
+/// An incremental encoder counts from wherever it was powered up or zeroed: its count edges sit
+/// at an unknown phase to the hanging rest, and a pendulum zeroed by hand is off by a fraction of
+/// a degree. The arm needs no such offset: θ0 enters neither the mass matrix nor a torque, so a
+/// constant added to it is absorbed by the initial state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Theta1Offset {
+    /// c1 [rad].
+    pub value: f64,
+    /// One standard error of c1 [rad]; `None` where it was given, not estimated.
+    pub stderr: Option<f64>,
+    /// Whether c1 was estimated from the log (otherwise given: `--theta1-offset`).
+    pub estimated: bool,
+}
+
+impl Theta1Offset {
+    /// An offset given, not estimated: `value` [rad].
+    pub fn given(value: f64) -> Self {
+        Self { value, stderr: None, estimated: false }
+    }
+}
+
+/// How the identification treats each log's pendulum zero offset ([`Theta1Offset`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Theta1OffsetMode {
+    /// Estimated for every log, in every stage. The default.
+    Estimated,
+    /// Given for every log [rad] (0: the logs' θ1 zero is the physical one).
+    Given(f64),
+}
+
+impl Default for Theta1OffsetMode {
+    fn default() -> Self {
+        Theta1OffsetMode::Estimated
+    }
+}
+
+impl std::str::FromStr for Theta1OffsetMode {
+    type Err = String;
+
+    /// `auto` (estimated), `none` (0) or a value in rad.
+    fn from_str(text: &str) -> Result<Self, String> {
+        match text.trim() {
+            "auto" => Ok(Theta1OffsetMode::Estimated),
+            "none" => Ok(Theta1OffsetMode::Given(0.0)),
+            v => match v.parse::<f64>() {
+                Ok(x) if x.is_finite() => Ok(Theta1OffsetMode::Given(x)),
+                _ => Err(format!("`{v}` is not `auto`, `none` or a pendulum zero offset in rad (e.g. 0.0087)")),
+            },
+        }
+    }
+}
+
 /// Which of the model's parameters a fit may change, indexed by [`ParameterId`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct ParameterMask {
@@ -215,6 +270,8 @@ pub struct Fit {
     pub profiles: Vec<crate::profile::Profile>,
     /// The drive of the logs of a current or voltage drive, as fitted; `None` for torque logs.
     pub drive: Option<DriveReport>,
+    /// Each log's pendulum zero offset, in the order of `logs` (empty where the stages gave none).
+    pub theta1_offsets: Vec<Theta1Offset>,
 }
 
 /// What a fit of drive logs found of the drive.

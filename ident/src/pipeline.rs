@@ -15,6 +15,7 @@ use crate::stage::StageDrive;
 use crate::stage::StageResult;
 use crate::{DriveReport, quality::with_free_run_driven};
 use crate::{Estimate, Fit, FitQuality, FitStatus, IdentError, Method, ParameterMask, RigLog};
+use crate::{Theta1Offset, Theta1OffsetMode};
 use furuta_model::state::{OMEGA0, OMEGA1, THETA0, THETA1};
 use furuta_model::{Drive, DriveKind, DriveParameterId, N_STATES, ParameterId, Parameters, State};
 
@@ -42,6 +43,9 @@ pub struct IdentifySettings {
     pub drive_known: Vec<DriveParameterId>,
     /// The channels' sample delays of drive logs; `None` (the default) estimates them.
     pub delays: Option<Delays>,
+    /// Each log's pendulum zero offset c1 [rad] (θ1 as logged = θ1 + c1): estimated in every
+    /// stage (the default), or given. See [`crate::Theta1Offset`].
+    pub theta1_offset: Theta1OffsetMode,
 }
 
 impl Default for IdentifySettings {
@@ -55,6 +59,7 @@ impl Default for IdentifySettings {
             drive: Drive::TORQUE,
             drive_known: Vec::new(),
             delays: None,
+            theta1_offset: Theta1OffsetMode::Estimated,
         }
     }
 }
@@ -109,7 +114,19 @@ pub fn identify(
     let logs = &inferred[..];
     let all_locked = logs.iter().all(|l| l.arm_locked);
     if all_locked {
-        return identify_arm_locked(logs, settings, on_stage, notes);
+        // No stage 1 on a drop test: its offset is the output-error stage's alone.
+        let start: Vec<Theta1Offset> = match settings.theta1_offset {
+            Theta1OffsetMode::Given(v) => vec![Theta1Offset::given(v); logs.len()],
+            Theta1OffsetMode::Estimated => {
+                vec![Theta1Offset { value: 0.0, stderr: None, estimated: true }; logs.len()]
+            }
+        };
+        let shifted = shift_theta1(logs, &start);
+        let mut s = settings.clone();
+        s.output_error.estimate_theta1_offset &= s.theta1_offset == Theta1OffsetMode::Estimated;
+        let mut fit = identify_arm_locked(&shifted, &s, on_stage, notes)?;
+        fit.theta1_offsets = combine_offsets(&start, &fit.theta1_offsets);
+        return Ok(fit);
     }
     // An arm that never moves (within an encoder step) while the pendulum swings is a drop test.
     for l in logs.iter().filter(|l| !l.arm_locked) {
@@ -126,6 +143,26 @@ pub fn identify(
             ));
         }
     }
+    // Each log's pendulum zero offset: given, or stage 1's estimate, refined by output error.
+    let start = start_offsets(logs, settings, &mut notes);
+    let shifted = shift_theta1(logs, &start);
+    let logs = &shifted[..];
+    let mut settings = settings.clone();
+    settings.output_error.estimate_theta1_offset &= settings.theta1_offset == Theta1OffsetMode::Estimated;
+    let mut fit = identify_from(logs, &settings, on_stage, notes)?;
+    fit.theta1_offsets = combine_offsets(&start, &fit.theta1_offsets);
+    Ok(fit)
+}
+
+/// [`identify`] of torque logs, not all arm-locked, whose θ1 is shifted by the offsets of
+/// stage 1 (or the given ones): the stages in order. The fit's offsets are those the
+/// output-error stage adds to them (none for the least-squares methods).
+fn identify_from(
+    logs: &[RigLog],
+    settings: &IdentifySettings,
+    on_stage: &mut dyn FnMut(&str),
+    mut notes: Vec<String>,
+) -> Result<Fit, IdentError> {
     // Stages 1 and 2.
     on_stage("least squares");
     let Regressed { mut result, failed_check, unphysical: unfitted } = regression_stages(logs, settings, on_stage)
@@ -186,7 +223,8 @@ pub fn identify(
         }
         Err(e) => return Err(e),
     };
-    result.quality = with_free_run(logs, &result.parameters, &result.initial_states, result.quality)?;
+    let refined = shift_theta1(logs, &result.theta1_offsets);
+    result.quality = with_free_run(&refined, &result.parameters, &result.initial_states, result.quality)?;
     notes.append(&mut result.notes);
     if let Some(reason) = poor_prediction(&result.quality, Some(&rate)) {
         result.status = FitStatus::PoorFit { reason };
@@ -492,6 +530,7 @@ fn identify_arm_locked(
             initial_states: Vec::new(),
             noise: None,
             drive: None,
+            theta1_offsets: Vec::new(),
         };
         let mut out = finish(result, notes, logs, &mask, Method::OutputError);
         for e in out.estimates.iter_mut().filter(|e| dropped.contains(&e.name.as_str())) {
@@ -509,7 +548,8 @@ fn identify_arm_locked(
     let surrogate = Surrogate::new(&known, dt, w2_start)?;
     let mut result = oe::stage(logs, &surrogate.start, &mask, &oe_settings)?;
     // The surrogate simulates exactly the fitted pendulum: the fit quality comes from it.
-    result.quality = with_free_run(logs, &result.parameters, &result.initial_states, result.quality)?;
+    let refined = shift_theta1(logs, &result.theta1_offsets);
+    result.quality = with_free_run(&refined, &result.parameters, &result.initial_states, result.quality)?;
     notes.append(&mut result.notes);
     if let Some(reason) = poor_prediction(&result.quality, None) {
         result.status = FitStatus::PoorFit { reason };
@@ -1135,7 +1175,11 @@ fn identify_driven_logs(
         first.drive = Some(report(drive, current_fit.map_or(f64::NAN, |c| c.rms)));
         return Ok(first);
     }
+    // The pendulum zero offsets of stage 1 (or the given ones), refined by output error.
+    let start_offsets = first.theta1_offsets.clone();
+    let logs = shift_theta1(&logs, &start_offsets);
     let mut oe_settings = settings.output_error.clone();
+    oe_settings.estimate_theta1_offset &= settings.theta1_offset == Theta1OffsetMode::Estimated;
     oe_settings.drive = drive;
     oe_settings.drive_free = drive_free;
     let current_rms = current_fit.map(|c| c.rms).or(loop_sigma);
@@ -1144,8 +1188,10 @@ fn identify_driven_logs(
     on_stage("output error");
     let mut result = oe::stage(&logs, &first.parameters, &settings.mask, &oe_settings)?;
     let fitted_drive = result.drive.as_ref().map_or(drive, |d| d.parameters);
+    let refined = shift_theta1(&logs, &result.theta1_offsets);
     result.quality =
-        with_free_run_driven(&logs, &result.parameters, &fitted_drive, &result.initial_states, result.quality)?;
+        with_free_run_driven(&refined, &result.parameters, &fitted_drive, &result.initial_states, result.quality)?;
+    result.theta1_offsets = combine_offsets(&start_offsets, &result.theta1_offsets);
     notes.append(&mut result.notes);
     let rate = Sampling::of(&logs, &settings.known);
     if let Some(reason) = poor_prediction(&result.quality, Some(&rate)) {
@@ -1325,4 +1371,72 @@ fn arm_residual(logs: &[RigLog], drive: &furuta_model::DriveParameters, settings
     let (fixed, _) = lsq::fixed_base_parameters(&settings.mask, &settings.known);
     let ls = lsq::solve_with(&reg, &fixed, &LsqSettings::default()).ok()?;
     Some(ls.residual_rms[0]).filter(|r| r.is_finite())
+}
+
+/// Largest pendulum zero offset stage 1 applies [rad]: a quarter turn. Beyond it the log's θ1
+/// zero is nearer the hanging rest than upright, which is a log read with the wrong zero (θ1
+/// measured from hanging: `--theta1-zero-hanging`), not an encoder's phase or a zero set by
+/// hand; that log is left to the checks that say so.
+pub const MAX_START_OFFSET: f64 = std::f64::consts::FRAC_PI_2;
+
+/// Each log's starting pendulum zero offset: the given one, or stage 1's estimate
+/// ([`lsq::theta1_offsets`]) where it can be had and is within [`MAX_START_OFFSET`]; 0 (still
+/// to be estimated) otherwise, with a note in `notes` saying why.
+fn start_offsets(logs: &[RigLog], settings: &IdentifySettings, notes: &mut Vec<String>) -> Vec<Theta1Offset> {
+    if let Theta1OffsetMode::Given(v) = settings.theta1_offset {
+        return vec![Theta1Offset::given(v); logs.len()];
+    }
+    let zero = vec![Theta1Offset { value: 0.0, stderr: None, estimated: true }; logs.len()];
+    match lsq::refined_theta1_offsets(logs, settings.known.eps, &settings.regression) {
+        Ok(found) => found
+            .iter()
+            .zip(logs)
+            .map(|(o, l)| {
+                if o.value.is_finite() && o.value.abs() <= MAX_START_OFFSET {
+                    Theta1Offset { value: o.value, stderr: Some(o.stderr).filter(|s| s.is_finite()), estimated: true }
+                } else {
+                    notes.push(format!(
+                        "{}: least squares puts the pendulum's zero {:.3} rad from the model's (θ1 = 0 upright): \
+                         not applied as an offset (more than a quarter turn: is θ1 measured from hanging? give \
+                         --theta1-zero-hanging)",
+                        l.source, o.value
+                    ));
+                    Theta1Offset { value: 0.0, stderr: None, estimated: true }
+                }
+            })
+            .collect(),
+        Err(_) => zero,
+    }
+}
+
+/// `logs` with each one's θ1 less its offset `offsets[i].value` [rad] (the physical angle as
+/// the model takes it); the logs as they are where `offsets` is empty.
+pub(crate) fn shift_theta1(logs: &[RigLog], offsets: &[Theta1Offset]) -> Vec<RigLog> {
+    logs.iter()
+        .enumerate()
+        .map(|(i, l)| {
+            let mut l = l.clone();
+            if let Some(c) = offsets.get(i).map(|o| o.value).filter(|&c| c != 0.0) {
+                l.theta1.iter_mut().for_each(|v| *v -= c);
+            }
+            l
+        })
+        .collect()
+}
+
+/// The offsets of a stage started from `start`, which added `refined` (empty: none): their
+/// sums, with the later stage's standard error.
+fn combine_offsets(start: &[Theta1Offset], refined: &[Theta1Offset]) -> Vec<Theta1Offset> {
+    if refined.is_empty() {
+        return start.to_vec();
+    }
+    start
+        .iter()
+        .zip(refined)
+        .map(|(a, b)| Theta1Offset {
+            value: a.value + b.value,
+            stderr: if b.estimated { b.stderr } else { a.stderr },
+            estimated: a.estimated || b.estimated,
+        })
+        .collect()
 }

@@ -124,6 +124,7 @@ pub fn table_with_given(
             rad(n.theta1)
         ));
     }
+    s.push_str(&offset_lines(fit));
     if let Some(d) = &fit.drive {
         s.push_str(&format!("{}\n", drive_line(d)));
     }
@@ -261,7 +262,7 @@ fn quality_json(q: &FitQuality) -> Value {
 /// poor fit, has `"value": null, "fitted": false`; a given value an arm-locked fit keeps for a
 /// parameter asked for also has `"not_identified"`, in words),
 /// "profiles": {"NAME": {…}} (see below),
-/// "fit": {"nrmse_theta0", …}, "noise": {"process_torque_std" [N·m], "theta0" [rad], "theta1" [rad]} or null, "status", "status_detail", "method", "logs", "correlation", "notes", "drive": {"kind", "delays": {"input", "current", "estimated"}, "current_logged", "current_rms" [A]} (drive logs) or null}`.
+/// "fit": {"nrmse_theta0", …}, "noise": {"process_torque_std" [N·m], "theta0" [rad], "theta1" [rad]} or null, "status", "status_detail", "method", "logs": [{"path", "theta1_offset": {"value" [rad], "stderr" [rad], "unit", "estimated"} or null}], "correlation", "notes", "drive": {"kind", "delays": {"input", "current", "estimated"}, "current_logged", "current_rms" [A]} (drive logs) or null}`.
 ///
 /// A parameter whose profile likelihood was computed (`--profile`) also has `"interval95":
 /// [lower, upper]`, its 95 % profile-likelihood interval, an end `null` where the data bound it
@@ -310,12 +311,52 @@ pub fn json_value(fit: &Fit) -> Value {
         "status": fit.status.name(),
         "status_detail": detail,
         "method": fit.method.name(),
-        "logs": fit.logs,
+        "logs": logs_json(fit),
         "correlation": Value::Object(corr),
         "notes": fit.notes,
         "profiles": profiles_json(fit),
         "drive": fit.drive.as_ref().map_or(Value::Null, drive_json),
     })
+}
+
+/// The logs of the fit as JSON: `[{"path", "theta1_offset": {"value" [rad], "stderr" [rad],
+/// "unit", "estimated"} or null}, …]`, in the order the fit took them.
+fn logs_json(fit: &Fit) -> Value {
+    let entries: Vec<Value> = fit
+        .logs
+        .iter()
+        .enumerate()
+        .map(|(i, path)| {
+            let offset = fit.theta1_offsets.get(i).map_or(Value::Null, |o| {
+                js!({
+                    "value": num(Some(o.value)),
+                    "stderr": num(o.stderr),
+                    "unit": "rad",
+                    "estimated": o.estimated,
+                })
+            });
+            js!({"path": path, "theta1_offset": offset})
+        })
+        .collect();
+    Value::Array(entries)
+}
+
+/// The table's lines on the logs' pendulum zero offsets (none where the fit has none).
+fn offset_lines(fit: &Fit) -> String {
+    let mut s = String::new();
+    for (path, o) in fit.logs.iter().zip(&fit.theta1_offsets) {
+        let how = match (o.estimated, o.stderr) {
+            (true, Some(se)) => format!("± {} rad (estimated)", fmt_num(se)),
+            (true, None) => "rad (estimated)".to_string(),
+            (false, _) => "rad (given)".to_string(),
+        };
+        s.push_str(&format!(
+            "θ1 offset of {path}: {} {how} = {:.4}°\n",
+            fmt_num(o.value),
+            o.value.to_degrees()
+        ));
+    }
+    s
 }
 
 /// The fit as pretty-printed JSON text (see [`json_value`]), with a final line end.
@@ -523,6 +564,7 @@ mod tests {
             noise: None,
             profiles: Vec::new(),
             drive: None,
+            theta1_offsets: Vec::new(),
         }
     }
 
@@ -538,7 +580,8 @@ mod tests {
         assert_eq!(v["fit"]["nrmse_theta0"], Value::Null);
         assert_eq!(v["status"], "converged");
         assert_eq!(v["method"], "cls");
-        assert_eq!(v["logs"][0], "a.csv");
+        assert_eq!(v["logs"][0]["path"], "a.csv");
+        assert!(v["logs"][0]["theta1_offset"].is_null(), "{}", v["logs"]);
         assert_eq!(v["correlation"]["I0"]["b1"], js!(0.3));
         assert_eq!(v["notes"][0], "a note");
     }

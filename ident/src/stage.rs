@@ -41,6 +41,9 @@ pub struct StageResult {
     /// values, the fitted ones (after `free` in the order of `correlation`) and their
     /// standard errors [their units].
     pub drive: Option<StageDrive>,
+    /// Each log's pendulum zero offset the stage used (estimated or given), in log order; empty
+    /// where the stage gives none.
+    pub theta1_offsets: Vec<crate::Theta1Offset>,
 }
 
 /// The drive's part of a [`StageResult`].
@@ -119,6 +122,7 @@ impl StageResult {
             noise: self.noise,
             profiles: Vec::new(),
             drive: None,
+            theta1_offsets: self.theta1_offsets,
         }
     }
 }

@@ -77,6 +77,9 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
     if let Some(q) = &a.process_noise {
         settings.output_error.process_noise = q.parse().map_err(|e| anyhow::anyhow!("--process-noise: {e}"))?;
     }
+    if let Some(mode) = a.theta1_offset {
+        settings.theta1_offset = mode;
+    }
     // Every output is checked before the fit, so a bad path costs no fit and leaves no other output behind.
     for (path, option) in a.json.iter().map(|p| (p, "--json")).chain(a.params_out.iter().map(|p| (p, "--params-out"))) {
         crate::output::check_writable(path, option)?;

@@ -18,10 +18,12 @@
 //! reading of its base parameters with its checks (`physical`: physical
 //! values, identifiability, status, the p2/p3 consistency checks).
 
+mod offset;
 mod physical;
 #[cfg(test)]
 mod tests;
 
+pub use offset::{OffsetEstimate, refined_theta1_offsets, theta1_offsets};
 pub use physical::{
     Implausible, L1_SPREAD_RATIO, L1_SPREAD_SIGMAS, L1Estimate, PHYSICAL_FITTED, Physical, SIGN_SIGMAS,
     fixed_base_parameters,

@@ -256,6 +256,7 @@ impl LeastSquares {
             initial_states: Vec::new(),
             noise: None,
             drive: None,
+            theta1_offsets: Vec::new(),
         }
     }
 
@@ -311,6 +312,7 @@ impl LeastSquares {
             noise: None,
             profiles: Vec::new(),
             drive: None,
+            theta1_offsets: Vec::new(),
         }
     }
 }

@@ -41,6 +41,7 @@ pub fn stage(
         notes,
         initial_states: fit.initial_states,
         noise: Some(fit.noise),
+        theta1_offsets: fit.theta1_offsets.clone(),
         drive: (!fit.drive_free.is_empty() || logs.iter().any(|l| l.drive != furuta_model::DriveKind::Torque)).then(
             || {
                 let np = fit.free.len();

@@ -79,6 +79,10 @@ pub struct OutputErrorSettings {
     /// Residual scale of each log's logged motor current [A], in log order (NaN or absent:
     /// [`DEFAULT_CURRENT_SIGMA`]). Default empty.
     pub current_sigma: Vec<f64>,
+    /// Estimate each log's pendulum zero offset c1 [rad] (θ1 as logged = θ1 + c1), a measurement
+    /// offset started at 0 ([`crate::Theta1Offset`]); otherwise the logs' θ1 zero is taken as the
+    /// physical one. Default true.
+    pub estimate_theta1_offset: bool,
 }
 
 /// Residual scale of a logged motor current whose noise is not given [A].
@@ -126,6 +130,7 @@ impl Default for OutputErrorSettings {
             drive: DriveParameters::DEFAULT,
             drive_free: Vec::new(),
             current_sigma: Vec::new(),
+            estimate_theta1_offset: true,
         }
     }
 }
@@ -141,6 +146,9 @@ pub struct OutputErrorFit {
     pub drive: DriveParameters,
     /// The fitted drive parameters, after `free` in the order of `stderr` and `correlation`.
     pub drive_free: Vec<DriveParameterId>,
+    /// Each log's pendulum zero offset, estimated (with its standard error, the same variance
+    /// factor as `stderr`) or 0 as given, in log order.
+    pub theta1_offsets: Vec<crate::Theta1Offset>,
     /// RMS of the logged motor current's residuals [A] (NaN where no log has a current the fit compares).
     pub rms_current: f64,
     /// Standard errors of the fitted parameters (`free`, then `drive_free`) [their units]: √ of the diagonal of the
@@ -160,7 +168,8 @@ pub struct OutputErrorFit {
     /// Estimated state (θ0, θ̇0, θ1, θ̇1) at the first sample of each log.
     pub initial_states: Vec<State>,
     /// Short-horizon prediction of every log: simulated (θ0, θ1) at every sample, each
-    /// stretch of `horizon` from the fitted state at its start, with no disturbance.
+    /// stretch of `horizon` from the fitted state at its start, with no disturbance; θ1 as the
+    /// log holds it (with the log's offset c1 added).
     pub predictions: Vec<Vec<(f64, f64)>>,
     /// The minimised objective [1]: ½ Σ of the squared residuals, each divided by its
     /// assumed standard deviation (measurements and continuity defects), at the optimum.
@@ -300,8 +309,13 @@ pub fn fit(
         settings.threads
     };
 
-    let mut pv: Vec<f64> =
-        free.iter().map(|&id| init[id]).chain(drive_free.iter().map(|&id| settings.drive[id])).collect();
+    let offsets = if settings.estimate_theta1_offset { logs.len() } else { 0 };
+    let mut pv: Vec<f64> = free
+        .iter()
+        .map(|&id| init[id])
+        .chain(drive_free.iter().map(|&id| settings.drive[id]))
+        .chain(std::iter::repeat_n(0.0, offsets))
+        .collect();
     let mut iterations = 0;
     let mut lens: Vec<usize> = vec![0; logs.len()];
     let mut prev: Option<(Vec<Segment>, Vec<State>)> = None;
@@ -328,7 +342,8 @@ pub fn fit(
             drive_free.clone(),
             segments.clone(),
             threads,
-        );
+        )
+        .with_offsets(settings.estimate_theta1_offset);
         let p = problem.parameters(&pv);
         let xs: Vec<State> = segments
             .iter()
@@ -388,22 +403,39 @@ fn summarise(
     let factor = (2.0 * cost / dof).max(1.0);
     let (cov, undetermined) = parameter_covariance(&final_step.reduced);
     let mut stderr = vec![f64::NAN; np];
-    let mut correlation = DMatrix::from_element(np, np, f64::NAN);
+    // The correlation of the model's and the drive's parameters: the offsets are nuisance
+    // parameters, marginalised (the block of the inverse).
+    let nd = problem.np_dual();
+    let mut correlation = DMatrix::from_element(nd, nd, f64::NAN);
     if let Some(c) = &cov {
         for i in 0..np {
             stderr[i] = (factor * c[(i, i)]).sqrt() * lm.scale[i];
-            for j in 0..np {
+        }
+        for i in 0..nd {
+            for j in 0..nd {
                 correlation[(i, j)] = c[(i, j)] / (c[(i, i)] * c[(j, j)]).sqrt();
             }
         }
     }
+    let theta1_offsets: Vec<crate::Theta1Offset> = (0..logs.len())
+        .map(|i| match problem.offset_of[i] {
+            Some(o) => crate::Theta1Offset {
+                value: lm.pv[nd + o],
+                stderr: Some(stderr[nd + o]).filter(|s| s.is_finite()),
+                estimated: true,
+            },
+            None => crate::Theta1Offset::given(0.0),
+        })
+        .collect();
+    stderr.truncate(nd);
     if !undetermined.is_empty() {
         status = FitStatus::NotIdentifiable {
             parameters: undetermined
                 .iter()
                 .map(|&j| match free.get(j) {
                     Some(id) => id.name().to_string(),
-                    None => problem.drive_free[j - free.len()].name().to_string(),
+                    None if j < nd => problem.drive_free[j - free.len()].name().to_string(),
+                    None => format!("theta1_offset of {}", logs[problem.offset_of.iter().position(|o| *o == Some(j - nd)).unwrap_or(0)].source),
                 })
                 .collect(),
             reason: "the output-error Gauss–Newton matrix is singular in these parameters: the logs do not excite them"
@@ -421,6 +453,7 @@ fn summarise(
             initial_states[s.log] = *x0;
         }
         let l = &logs[s.log];
+        let c1 = theta1_offsets[s.log].value;
         let drive = furuta_model::Drive { kind: l.drive, parameters: point.d };
         let mut loop_i = problem.loop_current_at(s.log, &point, s.start);
         for (j, x) in states.iter().enumerate() {
@@ -428,7 +461,7 @@ fn summarise(
             if j > 0 {
                 loop_i = drive.loop_current(loop_i, l.tau[k - 1], l.dt);
             }
-            s1 += (x[THETA1] - l.theta1[k]).powi(2);
+            s1 += (x[THETA1] + c1 - l.theta1[k]).powi(2);
             m1 += 1;
             if !s.locked {
                 s0 += (x[THETA0] - l.theta0[k]).powi(2);
@@ -453,7 +486,7 @@ fn summarise(
             let this = len.min(l.t.len() - start);
             let seg = Segment { log: i, start, len: this, locked: l.arm_locked, linked: false };
             for x in problem.segment_states(&seg, &point, &smoothed[i][start]) {
-                predictions[i].push((x[THETA0], x[THETA1]));
+                predictions[i].push((x[THETA0], x[THETA1] + theta1_offsets[i].value));
             }
             start += this;
         }
@@ -473,6 +506,7 @@ fn summarise(
         free,
         drive: point.d,
         drive_free: problem.drive_free.clone(),
+        theta1_offsets,
         rms_current: if mi == 0 { f64::NAN } else { (si / mi as f64).sqrt() },
         stderr,
         correlation,
@@ -802,7 +836,7 @@ impl<'a, 'b> Marquardt<'a, 'b> {
     fn trial_merit(&self, pv: &[f64], xs: &[State]) -> (f64, Vec<Vec<f64>>) {
         let problem = self.problem;
         let p = problem.parameters(pv);
-        let parts = problem.map_segments(|i, s| problem.segment_cost(s, &p, &xs[i]));
+        let parts = problem.map_segments(|i, s| problem.segment_cost(s, &p, problem.offset(s.log, pv), &xs[i]));
         let mut total = 0.0;
         let mut defects = Vec::with_capacity(parts.len());
         for (i, (c, end)) in parts.iter().enumerate() {

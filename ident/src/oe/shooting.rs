@@ -1,8 +1,17 @@
 //! The multiple-shooting segments: simulation of one segment from its initial
 //! state, its measurement residuals, and its linearisation.
 //!
-//! Unknowns: the free model parameters (shared by all logs), then one initial
-//! state per segment (θ0, θ̇0, θ1, θ̇1, or (θ1, θ̇1) for an arm-locked log).
+//! Unknowns: the free model parameters (shared by all logs), the free drive parameters,
+//! each log's pendulum zero offset c1 [rad] (θ1 as logged = θ1 + c1, where estimated), then
+//! one initial state per segment (θ0, θ̇0, θ1, θ̇1, or (θ1, θ̇1) for an arm-locked log).
+//!
+//! The offset is a measurement offset: the dynamics see the physical angle θ1, whose gravity
+//! torque m1·g·l1·sin θ1 vanishes at the hanging rest, and the log holds θ1 + c1. An
+//! incremental encoder counts from wherever it was powered up or zeroed, so its count edges sit
+//! at an unknown phase to the rest and a zero set by hand is off by a fraction of a degree; Δ1/2
+//! of hanging-angle error is a gravity torque of the order of the pendulum's Coulomb friction.
+//! The arm needs no offset: θ0 enters neither the mass matrix nor any torque, so a constant
+//! added to it is absorbed by the initial states.
 //! Each segment is simulated from its own initial state with RK4 at the log's
 //! sample period (or a fraction of it), the torque held over each sample, and
 //! compared with the measured angles at every sample, weighted by 1/σ (and less where
@@ -126,6 +135,11 @@ pub(crate) struct Shooting<'a> {
     pub drive_free: Vec<DriveParameterId>,
     pub segments: Vec<Segment>,
     threads: usize,
+    /// Per log, the index of its θ1 offset among the offset unknowns (after the free model
+    /// and drive parameters), or `None` where the offset is not estimated (held at 0).
+    pub offset_of: Vec<Option<usize>>,
+    /// Number of θ1 offset unknowns [1].
+    pub n_offsets: usize,
     /// Per log, the factor of each sample's θ0 and θ1 residual: 1/√(m/[`RUN_SAMPLES`]) where the
     /// sample is one of a run of m > `RUN_SAMPLES` equal encoder counts (see [`run_weights`]);
     /// empty where every factor is 1 (read through [`Shooting::run_factor`]).
@@ -190,7 +204,38 @@ impl<'a> Shooting<'a> {
             .iter()
             .map(|l| [run_weights(&l.theta0, l.resolution0.is_some()), run_weights(&l.theta1, l.resolution1.is_some())])
             .collect();
-        Self { logs, weights, base, free, drive, drive_free, segments, threads: threads.max(1), runs }
+        let offset_of = vec![None; logs.len()];
+        Self {
+            logs,
+            weights,
+            base,
+            free,
+            drive,
+            drive_free,
+            segments,
+            threads: threads.max(1),
+            runs,
+            offset_of,
+            n_offsets: 0,
+        }
+    }
+
+    /// The problem with every log's θ1 offset an unknown (`estimate`), or none.
+    pub fn with_offsets(mut self, estimate: bool) -> Self {
+        self.n_offsets = if estimate { self.logs.len() } else { 0 };
+        self.offset_of = (0..self.logs.len()).map(|i| estimate.then_some(i)).collect();
+        self
+    }
+
+    /// The θ1 offset [rad] of log `log` at the unknowns `pv` (0 where not estimated).
+    #[inline]
+    pub fn offset(&self, log: usize, pv: &[f64]) -> f64 {
+        self.offset_of[log].map_or(0.0, |o| pv[self.np_dual() + o])
+    }
+
+    /// Number of free model and drive parameters: the directions the dual numbers carry.
+    pub fn np_dual(&self) -> usize {
+        self.free.len() + self.drive_free.len()
     }
 
     /// The factor of the residual of joint `joint` (0: θ0, 1: θ1) of log `log` at sample `k`
@@ -200,9 +245,9 @@ impl<'a> Shooting<'a> {
         self.runs[log][joint].get(k).copied().unwrap_or(1.0)
     }
 
-    /// Number of free parameters: the model's, then the drive's.
+    /// Number of parameter unknowns: the model's free ones, the drive's, then the θ1 offsets.
     pub fn np(&self) -> usize {
-        self.free.len() + self.drive_free.len()
+        self.np_dual() + self.n_offsets
     }
 
     /// The model's and the drive's parameters for the free parameters' values `p` (the
@@ -344,13 +389,14 @@ impl<'a> Shooting<'a> {
         }
     }
 
-    /// ½ Σ r² of segment `s` from `x0` and, when linked, its end state (all in f64).
-    pub fn segment_cost(&self, s: &Segment, p: &Point, x0: &State) -> (f64, Option<State>) {
+    /// ½ Σ r² of segment `s` from `x0` and, when linked, its end state (all in f64); `c1` is
+    /// the log's θ1 offset [rad].
+    pub fn segment_cost(&self, s: &Segment, p: &Point, c1: f64, x0: &State) -> (f64, Option<State>) {
         let log = &self.logs[s.log];
         let w = self.weights[s.log];
         let mut sum = 0.0;
         let end = self.run_segment(s, p, *x0, |k, x, i| {
-            let r1 = (x[THETA1] - log.theta1[k]) / w.sigma1 * self.run_factor(s.log, 1, k);
+            let r1 = (x[THETA1] + c1 - log.theta1[k]) / w.sigma1 * self.run_factor(s.log, 1, k);
             sum += r1 * r1;
             if !s.locked {
                 let r0 = (x[THETA0] - log.theta0[k]) / w.sigma0 * self.run_factor(s.log, 0, k);
@@ -372,10 +418,19 @@ impl<'a> Shooting<'a> {
     }
 
     /// The linearisation of segment `s` at the free parameters `pv` and initial state `x0`.
+    ///
+    /// The dual numbers carry the free model and drive parameters and the initial state; the
+    /// log's θ1 offset enters the θ1 residuals alone, with the constant derivative 1/σ1, and is
+    /// added to the local model here. The local directions are all parameter unknowns
+    /// ([`Shooting::np`]), then the segment's initial-state unknowns.
     pub fn linearise(&self, s: &Segment, pv: &[f64], x0: &State) -> SegmentLin {
-        let np = self.np();
+        let np = self.np_dual();
         let nx = s.nx();
         let n = np + nx;
+        let c1 = self.offset(s.log, pv);
+        // The offset's column: its gradient, its own Gauss–Newton entry and its products with the
+        // dual directions.
+        let (mut gc, mut hcc, mut hc) = (0.0, 0.0, [0.0; DIRS]);
         let point = self.parameters(pv);
         let pf = point.p;
         let mut p: Point<D> = Point { p: pf.map(D::constant), d: point.d.map(D::constant) };
@@ -414,7 +469,14 @@ impl<'a> Shooting<'a> {
         for j in 0..s.len {
             let k = s.start + j;
             let inv1 = self.run_factor(s.log, 1, k) / w.sigma1;
-            add((x[THETA1].re - log.theta1[k]) * inv1, &x[THETA1].du.map(|d| d * inv1));
+            let r1 = (x[THETA1].re + c1 - log.theta1[k]) * inv1;
+            let e1 = x[THETA1].du.map(|d| d * inv1);
+            add(r1, &e1);
+            gc += inv1 * r1;
+            hcc += inv1 * inv1;
+            for a in 0..n {
+                hc[a] += inv1 * e1[a];
+            }
             m += 1;
             if !s.locked {
                 let inv0 = self.run_factor(s.log, 0, k) / w.sigma0;
@@ -449,12 +511,16 @@ impl<'a> Shooting<'a> {
                 hm[b][a] = hm[a][b];
             }
         }
+        // From the dual directions to the local ones: the parameters, the offsets, the states.
+        let offsets = self.n_offsets;
+        let nl = n + offsets;
+        let at = |a: usize| if a < np { a } else { a + offsets };
         let end = s.linked.then(|| {
             let value: Vec<f64> = idx.iter().map(|&i| x[i].re).collect();
-            let mut jacobian = vec![0.0; nx * n];
+            let mut jacobian = vec![0.0; nx * nl];
             for (r, &i) in idx.iter().enumerate() {
                 for c in 0..n {
-                    jacobian[r * n + c] = x[i].du[c];
+                    jacobian[r * nl + at(c)] = x[i].du[c];
                 }
             }
             let mut torque_covariance = vec![0.0; nx * nx];
@@ -477,13 +543,24 @@ impl<'a> Shooting<'a> {
             }
             SegmentEnd { value, jacobian, torque_covariance }
         });
-        let mut hv = vec![0.0; n * n];
+        let mut hv = vec![0.0; nl * nl];
+        let mut gv = vec![0.0; nl];
         for a in 0..n {
+            gv[at(a)] = g[a];
             for b in 0..n {
-                hv[a * n + b] = hm[a][b];
+                hv[at(a) * nl + at(b)] = hm[a][b];
             }
         }
-        SegmentLin { cost, g: g[..n].to_vec(), h: hv, residuals: m, end }
+        if let Some(o) = self.offset_of[s.log] {
+            let c = np + o;
+            gv[c] = gc;
+            hv[c * nl + c] = hcc;
+            for a in 0..n {
+                hv[c * nl + at(a)] = hc[a];
+                hv[at(a) * nl + c] = hc[a];
+            }
+        }
+        SegmentLin { cost, g: gv, h: hv, residuals: m, end }
     }
 
     /// Runs `f` over the segments (with their index) on the worker threads and collects the results in order.
