@@ -295,7 +295,11 @@ pub struct IdentifyArgs {
     /// Default: estimated over 0 to 3 samples: their sum from a logged current (the current
     /// equation of a voltage drive, the loop's current run from the commands of a current
     /// drive), the input delay from the arm equation (the input delay alone without a current).
-    #[arg(long, value_name = "NAME=SAMPLES,…")]
+    /// For torque logs `tau` = d, −1 to 3: the torque logged at row k acts from t_(k+d) on (−1:
+    /// it acted on [t_(k−1), t_k), as FMPy's result files record an input); default estimated
+    /// over −1 to 3 from the arm equation of stage 1, the logged alignment (0) kept unless
+    /// another leaves 1 % less residual.
+    #[arg(long, value_name = "NAME=SAMPLES,…", allow_hyphen_values = true)]
     pub delay: Option<String>,
     /// Parameter file (TOML) with known values and the starting point; for logs of a current or
     /// voltage drive, one of that drive (its km, Rm, wc start the fit, its i_max, v_max are the
@@ -329,6 +333,11 @@ pub struct IdentifyArgs {
     /// enters no torque.
     #[arg(long, value_name = "auto|none|RAD", allow_hyphen_values = true, value_parser = parse_theta1_offset)]
     pub theta1_offset: Option<furuta_ident::Theta1OffsetMode>,
+    /// Iteration limit of each horizon's Levenberg–Marquardt solve of the output-error stage. A
+    /// fit that reaches it has not converged: its status says so, it exits 3 and writes no
+    /// --params-out.
+    #[arg(long, value_name = "N", default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..))]
+    pub max_iterations: u64,
     /// Write the fit as JSON.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
@@ -529,6 +538,21 @@ pub struct SynthArgs {
     /// what the first motion reads: the defaults, 0 and π, sit on the edge of a count.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub theta0: f64,
+    /// Phase of the arm encoder's count edges, a fraction of a count in [0, 1): the edges sit at
+    /// (k + F)·Δ0 from the arm's zero. Default: drawn from --seed, as a real incremental
+    /// encoder counts from wherever it was powered up.
+    #[arg(long, value_name = "F", allow_negative_numbers = true)]
+    pub encoder_phase0: Option<f64>,
+    /// Phase of the pendulum encoder's count edges, a fraction of a count in [0, 1), from its
+    /// zero. Default: drawn from --seed. 0 puts an edge on the hanging rest (as every log of
+    /// earlier versions).
+    #[arg(long, value_name = "F", allow_negative_numbers = true)]
+    pub encoder_phase1: Option<f64>,
+    /// The pendulum zeroed this far off hanging [deg]: the logger takes θ1 = π + DEG for
+    /// hanging, so the log holds θ1 − DEG (what `identify` estimates as the log's θ1 offset,
+    /// with the encoder's phase). Default 0.
+    #[arg(long, value_name = "DEG", default_value_t = 0.0, allow_negative_numbers = true)]
+    pub theta1_zero: f64,
 }
 
 /// Options of `furuta demo`.

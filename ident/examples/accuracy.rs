@@ -25,7 +25,14 @@
 //! bound above that accuracy target. The output is Markdown.
 //!
 //! `cargo run --release -p furuta-ident --example accuracy [--seeds N] [--cases a,b,c,d,e]
-//! [--process-noise none|auto|VALUE] [--json FILE]`
+//! [--process-noise none|auto|VALUE] [--encoders LIST] [--theta1-offset auto|none] [--json FILE]`
+//!
+//! `--encoders` runs every case once per item of LIST, each `PHASE` or `PHASE@DEG`: the pendulum
+//! encoder's count edges at that fraction of a count from its zero, and with `@DEG` its zero set
+//! that many degrees off hanging (`SynthSettings::encoder_phase`, `theta1_zero_error`); the arm
+//! encoder's phase is drawn from the seed. E.g. `--encoders 0,0.25,0.5,0.75,0.25@0.5`. Without it
+//! the logs are those of earlier versions: both encoders' edges on the rest. `--theta1-offset
+//! none` fits without the pendulum zero offset (the estimator of earlier versions).
 //!
 //! `--process-noise` sets `IdentifySettings.output_error.process_noise` (VALUE: the
 //! disturbance torque's standard deviation per sample [N·m]).
@@ -149,10 +156,26 @@ fn cases(identify: &IdentifySettings) -> Vec<Case> {
 }
 
 /// The log of `case` for `seed`: the seed drives the torque noise, or, without torque
-/// noise, places the encoders' zeros within one count.
-fn seeded(case: &Case, seed: u64) -> SynthSettings {
+/// noise, places the encoders' zeros within one count; with an `encoder` variant (the
+/// pendulum's edge phase [1] and zero error [deg]) the arm's phase is drawn from the seed too.
+fn seeded(case: &Case, seed: u64, encoder: Option<(f64, f64)>) -> SynthSettings {
     let s = SynthSettings { seed, ..case.synth.clone() };
-    if s.torque_noise == 0.0 { s.with_encoder_zeros(seed) } else { s }
+    let mut s = if s.torque_noise == 0.0 { s.with_encoder_zeros(seed) } else { s };
+    if let Some((phase, zero)) = encoder {
+        s = s.with_drawn_encoder_phases(seed);
+        s.encoder_phase[1] = phase;
+        s.theta1_zero_error = zero.to_radians();
+    }
+    s
+}
+
+/// An `--encoders` item in words.
+fn encoder_label(encoder: Option<(f64, f64)>) -> String {
+    match encoder {
+        None => "edges on the rest".into(),
+        Some((p, z)) if z == 0.0 => format!("φ1 = {p}"),
+        Some((p, z)) => format!("φ1 = {p}, zero {z}° off"),
+    }
 }
 
 /// What was measured of one parameter over the seeds [% of the true value].
@@ -229,6 +252,11 @@ struct Options {
     process_noise: Option<ProcessNoise>,
     /// Where to write the JSON, if anywhere.
     json: Option<String>,
+    /// The encoder variants (`--encoders`): the pendulum's edge phase [1] and zero error [deg];
+    /// `None` for the logs of earlier versions.
+    encoders: Vec<Option<(f64, f64)>>,
+    /// The identification's pendulum zero offset (`--theta1-offset`).
+    offset: furuta_ident::Theta1OffsetMode,
 }
 
 /// Parses the arguments after the program name; the error says which one is wrong.
@@ -238,6 +266,8 @@ fn parse(args: &[String]) -> Result<Options, String> {
         cases: ["a", "b", "c", "d", "e"].map(String::from).to_vec(),
         process_noise: None,
         json: None,
+        encoders: vec![None],
+        offset: furuta_ident::Theta1OffsetMode::Estimated,
     };
     let mut it = args.iter();
     while let Some(a) = it.next() {
@@ -259,6 +289,26 @@ fn parse(args: &[String]) -> Result<Options, String> {
                 o.process_noise = Some(v.parse::<ProcessNoise>().map_err(|e| format!("--process-noise: {e}"))?);
             }
             "--json" => o.json = Some(value()?),
+            "--theta1-offset" => {
+                let v = value()?;
+                o.offset = v.parse().map_err(|e| format!("--theta1-offset: {e}"))?;
+            }
+            "--encoders" => {
+                let v = value()?;
+                o.encoders = v
+                    .split(',')
+                    .map(|item| {
+                        let (p, z) = item.split_once('@').unwrap_or((item, "0"));
+                        let phase: f64 = p.trim().parse().ok().filter(|f| (0.0..1.0).contains(f)).ok_or(format!(
+                            "--encoders {v}: `{p}` is not a phase in [0, 1)"
+                        ))?;
+                        let zero: f64 = z.trim().parse().ok().filter(|f: &f64| f.is_finite()).ok_or(format!(
+                            "--encoders {v}: `{z}` is not a zero error in degrees"
+                        ))?;
+                        Ok(Some((phase, zero)))
+                    })
+                    .collect::<Result<_, String>>()?;
+            }
             _ => return Err(format!("unknown argument {a}")),
         }
     }
@@ -271,12 +321,12 @@ fn main() -> ExitCode {
         Ok(o) => o,
         Err(e) => {
             eprintln!(
-                "accuracy: {e}\nusage: accuracy [--seeds N] [--cases a,b,c,d,e] [--process-noise none|auto|VALUE] [--json FILE]"
+                "accuracy: {e}\nusage: accuracy [--seeds N] [--cases a,b,c,d,e] [--process-noise none|auto|VALUE] [--encoders LIST] [--theta1-offset auto|none] [--json FILE]"
             );
             return ExitCode::from(2);
         }
     };
-    let mut settings = IdentifySettings::default();
+    let mut settings = IdentifySettings { theta1_offset: options.offset, ..IdentifySettings::default() };
     if let Some(q) = options.process_noise {
         settings.output_error.process_noise = q;
     }
@@ -294,12 +344,14 @@ fn main() -> ExitCode {
     let mut summary = Vec::new();
     let mut table = Vec::new();
     let mut out = Vec::new();
-    for case in cases(&settings).into_iter().filter(|c| options.cases.iter().any(|k| k == c.key)) {
+    let selected: Vec<Case> = cases(&settings).into_iter().filter(|c| options.cases.iter().any(|k| k == c.key)).collect();
+    for (case, &encoder) in selected.iter().flat_map(|c| options.encoders.iter().map(move |e| (c, e))) {
+        let label = encoder_label(encoder);
         let mut columns: Vec<Column> = case.free.iter().map(|_| Column::default()).collect();
         let mut seconds = Vec::new();
         let mut failures = Vec::new();
         for seed in 1..=seeds {
-            let s = seeded(&case, seed);
+            let s = seeded(case, seed, encoder);
             let (log, truth) = match synthesize_with_truth(&s) {
                 Ok(v) => v,
                 Err(e) => {
@@ -318,6 +370,11 @@ fn main() -> ExitCode {
             let start = Instant::now();
             let fit = identify(&[log], &case.identify, &mut |_| {});
             seconds.push(start.elapsed().as_secs_f64());
+            if std::env::var_os("FURUTA_ACC_DEBUG").is_some() {
+                if let Ok(f) = &fit {
+                    eprintln!("seed {seed}: {}", furuta_ident::report::table(f));
+                }
+            }
             let fit = match fit {
                 Ok(f) => f,
                 Err(e) => {
@@ -342,9 +399,10 @@ fn main() -> ExitCode {
         let max_s = seconds.iter().copied().fold(0.0, f64::max);
         let free: Vec<&str> = case.free.iter().map(|id| id.name()).collect();
         summary.push(format!(
-            "| ({}) | {} | {} | {} | {} | {:.2} | {:.2} |",
+            "| ({}) | {} | {} | {} | {} | {} | {:.2} | {:.2} |",
             case.key,
             case.title,
+            label,
             free.join(", "),
             seeds,
             failures.len(),
@@ -361,8 +419,9 @@ fn main() -> ExitCode {
             };
             let dagger = if case.accuracy_targets && r.crb > r.target { " †" } else { "" };
             table.push(format!(
-                "| ({}) | {} | {} | {} | {} | {}{} | {} | {} | {} | {} |",
+                "| ({}) | {} | {} | {} | {} | {} | {}{} | {} | {} | {} | {} |",
                 case.key,
+                label,
                 r.name,
                 num(r.rms, 3),
                 num(r.mean, 3),
@@ -395,6 +454,7 @@ fn main() -> ExitCode {
         out.push(json!({
             "case": case.key,
             "title": case.title,
+            "encoders": label,
             "seeds": seeds,
             "accuracy_targets": case.accuracy_targets,
             "failures": failures,
@@ -403,16 +463,16 @@ fn main() -> ExitCode {
             "parameters": rows_json,
         }));
     }
-    println!("| case | log | free | seeds | failures | fit time mean [s] | max [s] |");
-    println!("|---|---|---|---|---|---|---|");
+    println!("| case | log | encoders | free | seeds | failures | fit time mean [s] | max [s] |");
+    println!("|---|---|---|---|---|---|---|---|");
     for l in &summary {
         println!("{l}");
     }
     println!();
     println!(
-        "| case | parameter | RMS error [%] | mean error [%] | mean stderr [%] | CRB [%] | RMS/CRB | \\|mean\\|/RMS | stderr/RMS | within target |"
+        "| case | encoders | parameter | RMS error [%] | mean error [%] | mean stderr [%] | CRB [%] | RMS/CRB | \\|mean\\|/RMS | stderr/RMS | within target |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
     for l in &table {
         println!("{l}");
     }

@@ -272,6 +272,8 @@ pub struct Fit {
     pub drive: Option<DriveReport>,
     /// Each log's pendulum zero offset, in the order of `logs` (empty where the stages gave none).
     pub theta1_offsets: Vec<Theta1Offset>,
+    /// The torque logs' delay (given or estimated); `None` for drive logs and drop tests.
+    pub tau_delay: Option<crate::pipeline::TauDelay>,
 }
 
 /// What a fit of drive logs found of the drive.

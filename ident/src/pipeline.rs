@@ -46,6 +46,10 @@ pub struct IdentifySettings {
     /// Each log's pendulum zero offset c1 [rad] (θ1 as logged = θ1 + c1): estimated in every
     /// stage (the default), or given. See [`crate::Theta1Offset`].
     pub theta1_offset: Theta1OffsetMode,
+    /// The torque logs' delay [samples]: the torque logged at row k acts from t_(k+d) on (−1:
+    /// the row's torque acted on [t_(k−1), t_k), as FMPy's result files record an input); `None`
+    /// (the default) estimates it over [`TAU_DELAYS`].
+    pub tau_delay: Option<i32>,
 }
 
 impl Default for IdentifySettings {
@@ -60,6 +64,7 @@ impl Default for IdentifySettings {
             drive_known: Vec::new(),
             delays: None,
             theta1_offset: Theta1OffsetMode::Estimated,
+            tau_delay: None,
         }
     }
 }
@@ -143,15 +148,58 @@ pub fn identify(
             ));
         }
     }
-    // Each log's pendulum zero offset: given, or stage 1's estimate, refined by output error.
-    let start = start_offsets(logs, settings, &mut notes);
-    let shifted = shift_theta1(logs, &start);
-    let logs = &shifted[..];
+    // The torque's alignment with the angles: given, or the best of the arm equation's fits.
+    let (candidates, estimated) = torque_delays(logs, settings, &mut notes);
     let mut settings = settings.clone();
     settings.output_error.estimate_theta1_offset &= settings.theta1_offset == Theta1OffsetMode::Estimated;
-    let mut fit = identify_from(logs, &settings, on_stage, notes)?;
-    fit.theta1_offsets = combine_offsets(&start, &fit.theta1_offsets);
+    // Stage 1's best delay, and the logged alignment where that is another: the output-error fit
+    // decides between them (a torque out of step is a disturbance it has to explain).
+    let mut best: Option<Fit> = None;
+    let tried = candidates.len();
+    for d in candidates {
+        let aligned: Vec<RigLog> = logs.iter().map(|l| delayed_torque(l, d)).collect();
+        let mut notes = notes.clone();
+        // Each log's pendulum zero offset: given, or stage 1's estimate, refined by output error.
+        let start = start_offsets(&aligned, &settings, &mut notes);
+        let shifted = shift_theta1(&aligned, &start);
+        let mut fit = identify_from(&shifted, &settings, on_stage, notes)?;
+        fit.theta1_offsets = combine_offsets(&start, &fit.theta1_offsets);
+        fit.tau_delay = Some(TauDelay { samples: d, estimated });
+        best = match best {
+            Some(b) if !aligns_better(&fit, &b) => Some(b),
+            _ => Some(fit),
+        };
+    }
+    let mut fit = best.ok_or_else(|| IdentError::InvalidOption { name: "delay".into(), message: "no delay".into() })?;
+    if tried > 1 {
+        let d = fit.tau_delay.map_or(0, |t| t.samples);
+        fit.notes.push(format!(
+            "the output-error fit took the torque delay {d}: of the delays stage 1 found best and 0, the one whose \
+             fit needs the smaller disturbance torque (then the better prediction)"
+        ));
+    }
     Ok(fit)
+}
+
+/// Whether fit `a` of one torque alignment explains the logs better than fit `b` of another: a
+/// fit that stands over one that does not, then the smaller disturbance torque (by more than
+/// 10 %), then the smaller short-horizon prediction error.
+fn aligns_better(a: &Fit, b: &Fit) -> bool {
+    let stands = |f: &Fit| matches!(f.status, FitStatus::Converged | FitStatus::NotIdentifiable { .. });
+    if stands(a) != stands(b) {
+        return stands(a);
+    }
+    let sigma = |f: &Fit| f.noise.map_or(f64::INFINITY, |n| n.process_torque_std);
+    let (sa, sb) = (sigma(a), sigma(b));
+    if (sa - sb).abs() > 0.1 * sa.max(sb) {
+        return sa < sb;
+    }
+    let prediction = |f: &Fit| {
+        let q = f.quality;
+        let v = q.nrmse_theta0_prediction.max(0.0) + q.nrmse_theta1_prediction.max(0.0);
+        if v.is_finite() { v } else { f64::INFINITY }
+    };
+    prediction(a) < prediction(b)
 }
 
 /// [`identify`] of torque logs, not all arm-locked, whose θ1 is shifted by the offsets of
@@ -226,7 +274,10 @@ fn identify_from(
     let refined = shift_theta1(logs, &result.theta1_offsets);
     result.quality = with_free_run(&refined, &result.parameters, &result.initial_states, result.quality)?;
     notes.append(&mut result.notes);
+    let input = input_rms(logs);
     if let Some(reason) = poor_prediction(&result.quality, Some(&rate)) {
+        result.status = FitStatus::PoorFit { reason };
+    } else if let Some(reason) = judge_disturbance(&result, input, None, "torque", &mut notes) {
         result.status = FitStatus::PoorFit { reason };
     } else if rate.too_coarse() {
         notes.push(format!(
@@ -1194,7 +1245,15 @@ fn identify_driven_logs(
     result.theta1_offsets = combine_offsets(&start_offsets, &result.theta1_offsets);
     notes.append(&mut result.notes);
     let rate = Sampling::of(&logs, &settings.known);
+    let fitted = Drive { kind, parameters: fitted_drive };
+    let input = logs
+        .iter()
+        .map(|l| drive_fit::torque_equivalent(l, &fitted.parameters))
+        .collect::<Result<Vec<_>, _>>()
+        .map_or(f64::NAN, |t| input_rms(&t));
     if let Some(reason) = poor_prediction(&result.quality, Some(&rate)) {
+        result.status = FitStatus::PoorFit { reason };
+    } else if let Some(reason) = judge_disturbance(&result, input, torque_limit(&fitted), "drive's torque", &mut notes) {
         result.status = FitStatus::PoorFit { reason };
     }
     if let (Some(c), Some(sd)) = (current_fit, result.drive.as_ref()) {
@@ -1379,6 +1438,12 @@ fn arm_residual(logs: &[RigLog], drive: &furuta_model::DriveParameters, settings
 /// hand; that log is left to the checks that say so.
 pub const MAX_START_OFFSET: f64 = std::f64::consts::FRAC_PI_2;
 
+/// Largest standard error [rad] of stage 1's pendulum zero offset for it to start the later
+/// stages: measured, 1.1e-3 rad on a 50 mN·m multisine of the example rig, 0.17 rad on the
+/// paper's pulse (0.2 s of torque in 6 s), whose estimate, 0.46 rad, then started the
+/// regression so far off that it failed.
+const START_OFFSET_STDERR: f64 = 0.01;
+
 /// Each log's starting pendulum zero offset: the given one, or stage 1's estimate
 /// ([`lsq::theta1_offsets`]) where it can be had and is within [`MAX_START_OFFSET`]; 0 (still
 /// to be estimated) otherwise, with a note in `notes` saying why.
@@ -1392,7 +1457,11 @@ fn start_offsets(logs: &[RigLog], settings: &IdentifySettings, notes: &mut Vec<S
             .iter()
             .zip(logs)
             .map(|(o, l)| {
-                if o.value.is_finite() && o.value.abs() <= MAX_START_OFFSET {
+                if !(o.stderr <= START_OFFSET_STDERR) {
+                    // Stage 1 hardly sees it (a short pulse, then free motion): the output-error
+                    // stage, which sees it in the whole model, estimates it from 0.
+                    Theta1Offset { value: 0.0, stderr: None, estimated: true }
+                } else if o.value.is_finite() && o.value.abs() <= MAX_START_OFFSET {
                     Theta1Offset { value: o.value, stderr: Some(o.stderr).filter(|s| s.is_finite()), estimated: true }
                 } else {
                     notes.push(format!(
@@ -1439,4 +1508,181 @@ fn combine_offsets(start: &[Theta1Offset], refined: &[Theta1Offset]) -> Vec<Thet
             estimated: a.estimated || b.estimated,
         })
         .collect()
+}
+
+/// The torque delays [samples] the identification of torque logs tries: −1 (the row's torque
+/// acted before it, as FMPy's result files record an input) to 3.
+pub const TAU_DELAYS: std::ops::RangeInclusive<i32> = -1..=3;
+
+/// How much smaller [1] than the aligned log's arm-equation residual another delay's must be
+/// to be taken: a log that hardly tells the delays apart keeps the zero-order hold as logged.
+/// Measured on a 12 s multisine of the example rig (no torque noise): the residuals by delay were
+/// 2.904e-3 (−1), 2.794e-3 (0), 2.836e-3 N·m (1), a 1.5 % step from the true delay to the next.
+const TAU_DELAY_GAIN: f64 = 0.002;
+
+/// Most rows of the regressions that compare the torque delays: a longer log is decimated.
+const DELAY_ROWS: usize = 50_000;
+
+/// `log` with its torque moved `d` samples later (the torque logged at row k acts from row
+/// k + d on; 0 before the first), or one earlier for d = −1 (the last row's torque held).
+pub fn delayed_torque(log: &RigLog, d: i32) -> RigLog {
+    let mut out = log.clone();
+    let n = log.tau.len();
+    out.tau = (0..n)
+        .map(|k| {
+            let j = k as i64 - i64::from(d);
+            if j < 0 { 0.0 } else { log.tau[(j as usize).min(n - 1)] }
+        })
+        .collect();
+    out
+}
+
+/// What the identification of torque logs did with their torque's timing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TauDelay {
+    /// The delay [samples]: the torque logged at row k acted from t_(k+d) on.
+    pub samples: i32,
+    /// Whether it was estimated (otherwise given, or no torque to align).
+    pub estimated: bool,
+}
+
+/// The torque delays to fit, and whether they are estimated: the given one; or the delay of
+/// [`TAU_DELAYS`] whose stage-1 fit of the arm equation leaves the least residual and, where
+/// that is not 0 and the method runs the output-error stage, 0 too (that stage decides: the
+/// arm equation's residual, through the filter of stage 1, tells a pulse's delays apart by a
+/// few per cent only, and took −1 for 0 on one of ten seeds of the paper's pulse). A log
+/// without torque has none to align. A note in `notes` gives the residuals.
+fn torque_delays(logs: &[RigLog], settings: &IdentifySettings, notes: &mut Vec<String>) -> (Vec<i32>, bool) {
+    if let Some(d) = settings.tau_delay {
+        return (vec![d], false);
+    }
+    let torque = logs.iter().any(|l| !l.arm_locked && l.tau.iter().any(|&t| t != 0.0));
+    if !torque {
+        return (vec![0], false);
+    }
+    let samples: usize = logs.iter().map(RigLog::len).sum();
+    let regression = crate::regressor::RegressionSettings {
+        decimate: settings.regression.decimate.max(samples.div_ceil(DELAY_ROWS)),
+        ..settings.regression
+    };
+    let residual = |shifted: &[RigLog]| -> Option<f64> {
+        let reg = Regression::from_logs(shifted, settings.known.eps, &regression).ok()?;
+        let (fixed, _) = lsq::fixed_base_parameters(&settings.mask, &settings.known);
+        let ls = lsq::solve_with(&reg, &fixed, &LsqSettings::default()).ok()?;
+        Some(ls.residual_rms[0]).filter(|r| r.is_finite())
+    };
+    let scored: Vec<(i32, f64)> = TAU_DELAYS
+        .filter_map(|d| {
+            let shifted: Vec<RigLog> = logs.iter().map(|l| delayed_torque(l, d)).collect();
+            residual(&shifted).map(|r| (d, r))
+        })
+        .collect();
+    let Some(&(zero, r0)) = scored.iter().find(|(d, _)| *d == 0) else {
+        return (vec![0], false);
+    };
+    let &(best, rb) = scored.iter().min_by(|a, b| a.1.total_cmp(&b.1)).unwrap_or(&(zero, r0));
+    let d = if rb < (1.0 - TAU_DELAY_GAIN) * r0 { best } else { 0 };
+    let others: Vec<String> = scored.iter().map(|(d, r)| format!("{d}: {r:.3e}")).collect();
+    notes.push(format!(
+        "torque delay of stage 1 over {}…{} samples: {d} (the arm equation's residual of stage 1 in N·m by delay: {}; \
+         a delay other than 0 is taken when it leaves {} % less); --delay tau=N gives it",
+        TAU_DELAYS.start(),
+        TAU_DELAYS.end(),
+        others.join(", "),
+        100.0 * TAU_DELAY_GAIN
+    ));
+    let candidates = if d != 0 && settings.method == Method::OutputError { vec![d, 0] } else { vec![d] };
+    (candidates, true)
+}
+
+/// RMS of the input torque [N·m] over the samples of the logs that are not arm-locked (NaN without any).
+fn input_rms(logs: &[RigLog]) -> f64 {
+    let (mut ss, mut n) = (0.0, 0usize);
+    for l in logs.iter().filter(|l| !l.arm_locked) {
+        ss += l.tau.iter().map(|t| t * t).sum::<f64>();
+        n += l.tau.len();
+    }
+    if n == 0 { f64::NAN } else { (ss / n as f64).sqrt() }
+}
+
+/// The largest torque [N·m] the drive `d` can put on the arm at rest: km·i_max (current) or
+/// km·v_max/Rm (voltage); `None` for the torque drive or an unbounded drive.
+fn torque_limit(d: &Drive) -> Option<f64> {
+    let p = &d.parameters;
+    let limit = match d.kind {
+        DriveKind::Current => p.km * p.i_max,
+        DriveKind::Voltage => p.km * p.v_max / p.rm,
+        DriveKind::Torque => return None,
+    };
+    (limit.is_finite() && limit > 0.0).then_some(limit)
+}
+
+/// Fraction of the logged input's RMS torque above which the disturbance torque a fit needs
+/// makes it a poor fit [1]: the model then explains the motion no better than a random torque
+/// of the input's size.
+pub const DISTURBANCE_POOR: f64 = 0.5;
+
+/// Fraction of the logged input's RMS torque above which the disturbance torque gets a note [1].
+pub const DISTURBANCE_NOTE: f64 = 0.1;
+
+/// Whether the unlogged disturbance torque the output-error fit `result` needed is physical
+/// against the logs' input torque RMS `input` [N·m] (the `what` it is, for the message) and
+/// the drive's torque limit [N·m]: the reason of a poor fit when it is above
+/// [`DISTURBANCE_POOR`] of the input, above the drive's limit, or at the search's end; a note
+/// in `notes` above [`DISTURBANCE_NOTE`]; and a note when the fit stopped at its iteration limit.
+fn judge_disturbance(
+    result: &StageResult,
+    input: f64,
+    limit: Option<f64>,
+    what: &str,
+    notes: &mut Vec<String>,
+) -> Option<String> {
+    if result.status == FitStatus::IterationLimit {
+        notes.push(
+            "the output-error fit stopped at its iteration limit before converging: its numbers are the last \
+             iterate, not a result (no parameter file is written); check the pendulum's zero (--theta1-offset auto), \
+             the torque's timing (--delay tau=N), the log's units, or fit a longer first horizon (--horizons 0.03,0.3)"
+                .into(),
+        );
+    }
+    let sigma = result.noise.map(|n| n.process_torque_std)?;
+    if !(sigma > 0.0) {
+        return None;
+    }
+    let checks = "check the pendulum's zero (--theta1-offset, estimated by default), an input delay (--delay tau=N), \
+                  the friction law, and the torque's scale (--tau-scale)";
+    if sigma >= oe::TORQUE_STD_MAX * 0.99 {
+        return Some(format!(
+            "the fit needs an unlogged disturbance torque of {sigma:.3e} N·m per sample, the end of its search \
+             range ({} N·m): the model does not explain the logs; {checks}",
+            oe::TORQUE_STD_MAX
+        ));
+    }
+    if let Some(l) = limit.filter(|&l| sigma > l) {
+        return Some(format!(
+            "the fit needs an unlogged disturbance torque of {sigma:.3e} N·m per sample, more than the drive can put \
+             on the arm ({l:.3e} N·m): the model does not explain the logs; {checks}"
+        ));
+    }
+    if !(input > 0.0 && input.is_finite()) {
+        return None;
+    }
+    let ratio = sigma / input;
+    if ratio > DISTURBANCE_POOR {
+        return Some(format!(
+            "the fit needs an unlogged disturbance torque of {sigma:.3e} N·m per sample, {:.0} % of the logged \
+             {what}'s RMS {input:.3e} N·m (above {:.0} %): the model does not explain the logs; {checks}",
+            100.0 * ratio,
+            100.0 * DISTURBANCE_POOR
+        ));
+    }
+    if ratio > DISTURBANCE_NOTE {
+        notes.push(format!(
+            "the fit leaves an unlogged disturbance torque of {sigma:.3e} N·m per sample, {:.0} % of the logged \
+             {what}'s RMS {input:.3e} N·m: that much of the motion the model does not explain (a real rig's cable or \
+             friction law can need a few mN·m; otherwise {checks})",
+            100.0 * ratio
+        ));
+    }
+    None
 }

@@ -29,7 +29,7 @@ fn fmt_num(v: f64) -> String {
 pub fn status_line(status: &FitStatus) -> String {
     match status {
         FitStatus::Converged => "converged".into(),
-        FitStatus::IterationLimit => "iteration limit reached: the values are the last iterate".into(),
+        FitStatus::IterationLimit => "not converged: the iteration limit was reached, and the values are the last iterate, not a result".into(),
         FitStatus::NotIdentifiable { parameters, reason } => {
             format!("not identifiable: {} ({reason})", parameters.join(", "))
         }
@@ -125,6 +125,18 @@ pub fn table_with_given(
         ));
     }
     s.push_str(&offset_lines(fit));
+    if let Some(d) = fit.tau_delay.filter(|d| d.estimated || d.samples != 0) {
+        let how = if d.estimated { "estimated" } else { "given" };
+        let row = match d.samples {
+            0 => "k".to_string(),
+            n if n < 0 => format!("k − {}", -n),
+            n => format!("k + {n}"),
+        };
+        s.push_str(&format!(
+            "torque delay: {} samples ({how}): the torque logged at row k acted from row {row}\n",
+            d.samples
+        ));
+    }
     if let Some(d) = &fit.drive {
         s.push_str(&format!("{}\n", drive_line(d)));
     }
@@ -262,7 +274,7 @@ fn quality_json(q: &FitQuality) -> Value {
 /// poor fit, has `"value": null, "fitted": false`; a given value an arm-locked fit keeps for a
 /// parameter asked for also has `"not_identified"`, in words),
 /// "profiles": {"NAME": {…}} (see below),
-/// "fit": {"nrmse_theta0", …}, "noise": {"process_torque_std" [N·m], "theta0" [rad], "theta1" [rad]} or null, "status", "status_detail", "method", "logs": [{"path", "theta1_offset": {"value" [rad], "stderr" [rad], "unit", "estimated"} or null}], "correlation", "notes", "drive": {"kind", "delays": {"input", "current", "estimated"}, "current_logged", "current_rms" [A]} (drive logs) or null}`.
+/// "fit": {"nrmse_theta0", …}, "noise": {"process_torque_std" [N·m], "theta0" [rad], "theta1" [rad]} or null, "status", "status_detail", "method", "logs": [{"path", "theta1_offset": {"value" [rad], "stderr" [rad], "unit", "estimated"} or null}], "tau_delay": {"samples", "estimated"} (torque logs) or null, "correlation", "notes", "drive": {"kind", "delays": {"input", "current", "estimated"}, "current_logged", "current_rms" [A]} (drive logs) or null}`.
 ///
 /// A parameter whose profile likelihood was computed (`--profile`) also has `"interval95":
 /// [lower, upper]`, its 95 % profile-likelihood interval, an end `null` where the data bound it
@@ -312,6 +324,7 @@ pub fn json_value(fit: &Fit) -> Value {
         "status_detail": detail,
         "method": fit.method.name(),
         "logs": logs_json(fit),
+        "tau_delay": fit.tau_delay.map_or(Value::Null, |d| js!({"samples": d.samples, "estimated": d.estimated})),
         "correlation": Value::Object(corr),
         "notes": fit.notes,
         "profiles": profiles_json(fit),
@@ -565,6 +578,7 @@ mod tests {
             profiles: Vec::new(),
             drive: None,
             theta1_offsets: Vec::new(),
+            tau_delay: None,
         }
     }
 

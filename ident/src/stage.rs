@@ -123,6 +123,7 @@ impl StageResult {
             profiles: Vec::new(),
             drive: None,
             theta1_offsets: self.theta1_offsets,
+            tau_delay: None,
         }
     }
 }

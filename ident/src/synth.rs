@@ -45,6 +45,13 @@ pub struct SynthSettings {
     pub initial_state: State,
     /// Simulate a drop test: the arm held still, τ = 0 (no excitation, no torque noise). Default false.
     pub arm_locked: bool,
+    /// Phase φ of each encoder's count edges, (arm, pendulum), in fractions of a count [1]: the
+    /// edges sit at zero + (k + φ)·Δ, where an incremental encoder's zero is wherever it was
+    /// powered up or zeroed, not the rest. Default (0, 0): edges on θ0 = 0 and on the hanging rest.
+    pub encoder_phase: [f64; 2],
+    /// How far the pendulum's zero was set off hanging [rad]: the logger takes θ1 = π + this
+    /// for hanging, so the log holds θ1 − this (plus the quantisation). Default 0.
+    pub theta1_zero_error: f64,
 }
 
 impl Default for SynthSettings {
@@ -60,11 +67,23 @@ impl Default for SynthSettings {
             seed: 1,
             initial_state: [0.0, 0.0, PI, 0.0],
             arm_locked: false,
+            encoder_phase: [0.0; 2],
+            theta1_zero_error: 0.0,
         }
     }
 }
 
 impl SynthSettings {
+    /// These settings with each encoder's edge phase ([`SynthSettings::encoder_phase`]) drawn
+    /// uniformly in [0, 1) from `seed`, as a real incremental encoder counts from wherever it
+    /// was powered up; the seed of the noise is left as it is.
+    pub fn with_drawn_encoder_phases(&self, seed: u64) -> SynthSettings {
+        let mut s = self.clone();
+        let mut rng = Gaussian::new(seed ^ 0x0E4C_0DE5_F1A5_E000);
+        s.encoder_phase = [rng.below_one(), rng.below_one()];
+        s
+    }
+
     /// These settings with each encoder's zero placed within one count of the truth by
     /// `phase` (θ0(0) moved by [0, Δ0), θ1(0) by [−Δ1/2, Δ1/2)), as repeating an experiment
     /// would; the seed of the noise is left as it is.
@@ -87,6 +106,41 @@ impl SynthSettings {
         }
         s
     }
+}
+
+/// The angles as a ×4-decoded incremental encoder of step `q` [rad] (none: exact) records them,
+/// its edges at `zero` + (k + `phase`)·q and its counts read as `zero` + count·q.
+#[derive(Debug, Clone, Copy)]
+struct Encoder {
+    q: Option<f64>,
+    zero: f64,
+    phase: f64,
+    /// Subtracted from the reading: the logger's zero error [rad].
+    error: f64,
+}
+
+impl Encoder {
+    /// The reading of the angle `v` [rad].
+    fn read(&self, v: f64) -> f64 {
+        match self.q {
+            None => v - self.error,
+            // Edges on the grid of 0 (as every earlier log was written, to the bit).
+            Some(q) if self.phase == 0.0 && self.error == 0.0 => (v / q).floor() * q,
+            Some(q) => {
+                let origin = self.zero + self.error;
+                origin + ((v - origin) / q - self.phase).floor() * q - self.error
+            }
+        }
+    }
+}
+
+/// The arm's and the pendulum's encoders of `s`.
+fn encoders(s: &SynthSettings) -> [Encoder; 2] {
+    let q = |c: Option<u32>| c.map(|c| encoder_resolution(f64::from(c)));
+    [
+        Encoder { q: q(s.cpr0), zero: 0.0, phase: s.encoder_phase[0], error: 0.0 },
+        Encoder { q: q(s.cpr1), zero: PI, phase: s.encoder_phase[1], error: s.theta1_zero_error },
+    ]
 }
 
 /// The synthetic rig of the demo, the examples, the benchmarks and the tests:
@@ -147,9 +201,8 @@ fn simulate_rig(settings: &SynthSettings, mut truth: Option<&mut Truth>) -> Resu
     if s.arm_locked {
         x[OMEGA0] = 0.0;
     }
-    let q0 = s.cpr0.map(|c| encoder_resolution(f64::from(c)));
-    let q1 = s.cpr1.map(|c| encoder_resolution(f64::from(c)));
-    let quantise = |v: f64, q: Option<f64>| q.map_or(v, |q| (v / q).floor() * q);
+    let [enc0, enc1] = encoders(s);
+    let (q0, q1) = (enc0.q, enc1.q);
     let mut log = RigLog {
         source: "synthetic".into(),
         dt: h,
@@ -163,7 +216,7 @@ fn simulate_rig(settings: &SynthSettings, mut truth: Option<&mut Truth>) -> Resu
         resolution0: if s.arm_locked { None } else { q0 },
         resolution1: q1,
     };
-    let theta0_locked = quantise(x[THETA0], q0);
+    let theta0_locked = enc0.read(x[THETA0]);
     if let Some(tr) = truth.as_deref_mut() {
         tr.x = Vec::with_capacity(n);
         tr.tau = Vec::with_capacity(n - 1);
@@ -174,13 +227,13 @@ fn simulate_rig(settings: &SynthSettings, mut truth: Option<&mut Truth>) -> Resu
             tr.x.push(x);
         }
         log.t.push(t0);
-        log.theta1.push(quantise(x[THETA1], q1));
+        log.theta1.push(enc1.read(x[THETA1]));
         if s.arm_locked {
             log.tau.push(0.0);
             log.theta0.push(theta0_locked);
         } else {
             log.tau.push(s.excitation.torque(t0));
-            log.theta0.push(quantise(x[THETA0], q0));
+            log.theta0.push(enc0.read(x[THETA0]));
         }
         if k + 1 == n {
             break;
@@ -292,9 +345,7 @@ pub fn synthesize_drive(settings: &SynthSettings, d: &DriveSynthSettings) -> Res
     let mut current_rng = Gaussian::new(s.seed ^ 0xC0FF_EE00_D15E_A5E5);
     let mut dp = DormandPrince::new(Tolerances::uniform(TOLERANCE)?);
     let mut x = s.initial_state;
-    let q0 = s.cpr0.map(|c| encoder_resolution(f64::from(c)));
-    let q1 = s.cpr1.map(|c| encoder_resolution(f64::from(c)));
-    let quantise = |v: f64, q: Option<f64>| q.map_or(v, |q| (v / q).floor() * q);
+    let [enc0, enc1] = encoders(s);
     let mut log = DriveLog {
         kind: d.drive.kind,
         t: Vec::with_capacity(n),
@@ -309,8 +360,8 @@ pub fn synthesize_drive(settings: &SynthSettings, d: &DriveSynthSettings) -> Res
         let t0 = k as f64 * h;
         log.t.push(t0);
         log.u.push(s.excitation.torque(t0));
-        log.theta0.push(quantise(x[THETA0], q0));
-        log.theta1.push(quantise(x[THETA1], q1));
+        log.theta0.push(enc0.read(x[THETA0]));
+        log.theta1.push(enc1.read(x[THETA1]));
         // The command applied over [t_k, t_k+1): the one logged d_u rows earlier.
         let u = if k >= d.input_delay { log.u[k - d.input_delay] } else { 0.0 };
         let drive = d.drive;
@@ -381,6 +432,17 @@ fn checked_samples(s: &SynthSettings) -> Result<usize, IdentError> {
     }
     if !s.initial_state.iter().all(|v| v.is_finite()) {
         return bad("initial-state", "the initial state must be finite".into());
+    }
+    for (j, &phase) in s.encoder_phase.iter().enumerate() {
+        if !(phase.is_finite() && (0.0..1.0).contains(&phase)) {
+            return bad(
+                &format!("encoder-phase{j}"),
+                format!("{phase} is not a fraction of a count in [0, 1)"),
+            );
+        }
+    }
+    if !s.theta1_zero_error.is_finite() {
+        return bad("theta1-zero", format!("{} rad is not a finite angle", s.theta1_zero_error));
     }
     let samples = s.duration * s.sample_rate;
     if samples > crate::log::MAX_SAMPLES as f64 {

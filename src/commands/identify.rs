@@ -24,10 +24,33 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
         ..IdentifySettings::default()
     };
     if let Some(d) = &a.delay {
-        settings.delays = Some(furuta_ident::drive_fit::Delays::parse(d).map_err(|e| match e {
-            furuta_ident::IdentError::InvalidOption { message, .. } => anyhow::anyhow!("--delay: {message}"),
-            other => other.into(),
-        })?);
+        // `tau=N` is the torque logs' delay (−1 to 3); the other channels are a drive log's.
+        let (tau, drive): (Vec<&str>, Vec<&str>) =
+            d.split(',').map(str::trim).filter(|s| !s.is_empty()).partition(|item| {
+                item.split_once('=').is_some_and(|(name, _)| name.trim() == "tau")
+            });
+        for item in tau {
+            let value = item.split_once('=').map_or("", |(_, v)| v.trim());
+            let samples: i32 = value
+                .parse()
+                .ok()
+                .filter(|v| furuta_ident::pipeline::TAU_DELAYS.contains(v))
+                .with_context(|| {
+                    format!(
+                        "--delay: `{item}`: the torque's delay is a whole number of samples from {} to {} (−1: the \
+                         row's torque acted before it, as FMPy's result files record an input)",
+                        furuta_ident::pipeline::TAU_DELAYS.start(),
+                        furuta_ident::pipeline::TAU_DELAYS.end()
+                    )
+                })?;
+            settings.tau_delay = Some(samples);
+        }
+        if !drive.is_empty() {
+            settings.delays = Some(furuta_ident::drive_fit::Delays::parse(&drive.join(",")).map_err(|e| match e {
+                furuta_ident::IdentError::InvalidOption { message, .. } => anyhow::anyhow!("--delay: {message}"),
+                other => other.into(),
+            })?);
+        }
     }
     if let Some(list) = &a.known {
         let (drive, model) = split_drive_items(list);
@@ -80,6 +103,7 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
     if let Some(mode) = a.theta1_offset {
         settings.theta1_offset = mode;
     }
+    settings.output_error.max_iterations = a.max_iterations;
     // Every output is checked before the fit, so a bad path costs no fit and leaves no other output behind.
     for (path, option) in a.json.iter().map(|p| (p, "--json")).chain(a.params_out.iter().map(|p| (p, "--params-out"))) {
         crate::output::check_writable(path, option)?;
@@ -171,7 +195,8 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
     // check) determines the parameters no better than no fit: no parameter file is written, since
     // `simulate --params` and `fmu --params` would take whatever it held for the rig's values, and
     // a file of the given values alone would read as a result. The status names the cause.
-    let determined = !matches!(fit.status, FitStatus::NotIdentifiable { .. } | FitStatus::PoorFit { .. });
+    let determined =
+        !matches!(fit.status, FitStatus::NotIdentifiable { .. } | FitStatus::PoorFit { .. } | FitStatus::IterationLimit);
     if let Some(path) = &a.params_out {
         if determined {
             report::write_file(path, report::parameter_file(&fit))?;
@@ -179,6 +204,12 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
         } else if matches!(fit.status, FitStatus::PoorFit { .. }) {
             eprintln!(
                 "not writing {}: a poor fit identifies no parameter (see the status above for the cause)",
+                path.display()
+            );
+        } else if fit.status == FitStatus::IterationLimit {
+            eprintln!(
+                "not writing {}: the fit did not converge (it stopped at its iteration limit; see the notes for what \
+                 to try)",
                 path.display()
             );
         } else {

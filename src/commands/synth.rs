@@ -118,7 +118,22 @@ pub fn run(a: &SynthArgs) -> Result<ExitCode> {
         seed: a.seed,
         initial_state: [a.theta0, 0.0, a.theta1, 0.0],
         arm_locked: a.arm_locked,
+        encoder_phase: [0.0; 2],
+        theta1_zero_error: a.theta1_zero.to_radians(),
     };
+    // Each encoder's phase: given, or drawn from the seed.
+    let drawn = settings.with_drawn_encoder_phases(a.seed).encoder_phase;
+    let mut settings = settings;
+    for (j, (given, name)) in [(a.encoder_phase0, "--encoder-phase0"), (a.encoder_phase1, "--encoder-phase1")].into_iter().enumerate() {
+        settings.encoder_phase[j] = match given {
+            Some(f) if f.is_finite() && (0.0..1.0).contains(&f) => f,
+            Some(f) => bail!("{name} must be a fraction of a count in [0, 1), not {f}"),
+            None => drawn[j],
+        };
+    }
+    if !a.theta1_zero.is_finite() {
+        bail!("--theta1-zero must be a finite angle in degrees, not {}", a.theta1_zero);
+    }
     if kind == DriveKind::Torque {
         let log = synthesize(&settings)?;
         crate::output::write_or_stdout(a.output.as_deref(), log.to_csv_string().as_bytes())?;

@@ -44,6 +44,7 @@ mod plot_wrap;
 mod process_noise;
 mod profile;
 mod readme;
+mod real_encoders;
 mod rig_params;
 mod simulate;
 mod simulate_current;

@@ -271,6 +271,7 @@ impl DesignSettings {
             seed,
             initial_state: [0.0, 0.0, PI, 0.0],
             arm_locked: false,
+            ..SynthSettings::default()
         }
     }
 

@@ -313,6 +313,7 @@ impl LeastSquares {
             profiles: Vec::new(),
             drive: None,
             theta1_offsets: Vec::new(),
+            tau_delay: None,
         }
     }
 }

@@ -149,6 +149,9 @@ pub struct OutputErrorFit {
     /// Each log's pendulum zero offset, estimated (with its standard error, the same variance
     /// factor as `stderr`) or 0 as given, in log order.
     pub theta1_offsets: Vec<crate::Theta1Offset>,
+    /// Integrated autocorrelation time of the weighted angle residuals [samples]: 1 for white
+    /// residuals; the standard errors are widened by its square root (see `summarise`).
+    pub correlation_time: f64,
     /// RMS of the logged motor current's residuals [A] (NaN where no log has a current the fit compares).
     pub rms_current: f64,
     /// Standard errors of the fitted parameters (`free`, then `drive_free`) [their units]: √ of the diagonal of the
@@ -417,17 +420,7 @@ fn summarise(
             }
         }
     }
-    let theta1_offsets: Vec<crate::Theta1Offset> = (0..logs.len())
-        .map(|i| match problem.offset_of[i] {
-            Some(o) => crate::Theta1Offset {
-                value: lm.pv[nd + o],
-                stderr: Some(stderr[nd + o]).filter(|s| s.is_finite()),
-                estimated: true,
-            },
-            None => crate::Theta1Offset::given(0.0),
-        })
-        .collect();
-    stderr.truncate(nd);
+    let offset_values: Vec<f64> = (0..logs.len()).map(|i| problem.offset(i, &lm.pv)).collect();
     if !undetermined.is_empty() {
         status = FitStatus::NotIdentifiable {
             parameters: undetermined
@@ -447,13 +440,15 @@ fn summarise(
     let (mut s0, mut s1, mut m0, mut m1) = (0.0, 0.0, 0usize, 0usize);
     let (mut si, mut mi) = (0.0, 0usize);
     let mut initial_states = vec![[0.0; N_STATES]; logs.len()];
+    // The weighted measurement residuals of each log's θ0 and θ1, in sample order.
+    let mut weighted: Vec<[Vec<f64>; 2]> = logs.iter().map(|_| [Vec::new(), Vec::new()]).collect();
     for (s, x0) in segments.iter().zip(xs) {
         let states = problem.segment_states(s, &point, x0);
         if s.start == 0 {
             initial_states[s.log] = *x0;
         }
         let l = &logs[s.log];
-        let c1 = theta1_offsets[s.log].value;
+        let c1 = offset_values[s.log];
         let drive = furuta_model::Drive { kind: l.drive, parameters: point.d };
         let mut loop_i = problem.loop_current_at(s.log, &point, s.start);
         for (j, x) in states.iter().enumerate() {
@@ -461,11 +456,15 @@ fn summarise(
             if j > 0 {
                 loop_i = drive.loop_current(loop_i, l.tau[k - 1], l.dt);
             }
-            s1 += (x[THETA1] + c1 - l.theta1[k]).powi(2);
+            let r1 = x[THETA1] + c1 - l.theta1[k];
+            s1 += r1 * r1;
             m1 += 1;
+            weighted[s.log][1].push(r1 * problem.residual_weight(s.log, 1, k));
             if !s.locked {
-                s0 += (x[THETA0] - l.theta0[k]).powi(2);
+                let r0 = x[THETA0] - l.theta0[k];
+                s0 += r0 * r0;
                 m0 += 1;
+                weighted[s.log][0].push(r0 * problem.residual_weight(s.log, 0, k));
                 if let Some((i, measured)) = problem.current(s.log, &point, x, loop_i, k) {
                     si += (i - measured).powi(2);
                     mi += 1;
@@ -474,6 +473,25 @@ fn summarise(
             smoothed[s.log].push(*x);
         }
     }
+    // Residuals correlated from sample to sample (an encoder's steps while it moves slowly, a
+    // model error) carry less information than as many white ones: the covariance is widened by
+    // their integrated autocorrelation time (Newey & West 1987).
+    let correlation_time = integrated_autocorrelation(&weighted);
+    let widen = correlation_time.max(1.0).sqrt();
+    for v in &mut stderr {
+        *v *= widen;
+    }
+    let theta1_offsets: Vec<crate::Theta1Offset> = (0..logs.len())
+        .map(|i| match problem.offset_of[i] {
+            Some(o) => crate::Theta1Offset {
+                value: offset_values[i],
+                stderr: Some(stderr[nd + o]).filter(|s| s.is_finite()),
+                estimated: true,
+            },
+            None => crate::Theta1Offset::given(0.0),
+        })
+        .collect();
+    stderr.truncate(nd);
     // The prediction: every PREDICTION_HORIZON, a simulation without any defect from the
     // smoothed state. Unlike the smoothed states (which the disturbance torque may bend
     // towards any log), it shows whether the model itself follows the log.
@@ -486,7 +504,7 @@ fn summarise(
             let this = len.min(l.t.len() - start);
             let seg = Segment { log: i, start, len: this, locked: l.arm_locked, linked: false };
             for x in problem.segment_states(&seg, &point, &smoothed[i][start]) {
-                predictions[i].push((x[THETA0], x[THETA1] + theta1_offsets[i].value));
+                predictions[i].push((x[THETA0], x[THETA1] + offset_values[i]));
             }
             start += this;
         }
@@ -507,6 +525,7 @@ fn summarise(
         drive: point.d,
         drive_free: problem.drive_free.clone(),
         theta1_offsets,
+        correlation_time,
         rms_current: if mi == 0 { f64::NAN } else { (si / mi as f64).sqrt() },
         stderr,
         correlation,
@@ -547,7 +566,11 @@ const STATE_NOISE: [f64; N_STATES] = [1e-8, 1e-6, 1e-8, 1e-6];
 
 /// Search range of the disturbance torque's standard deviation [N·m] for `ProcessNoise::Auto`; an
 /// estimate at its lower end is reported as 0 (no disturbance the logs show).
-const TORQUE_STD_RANGE: (f64, f64) = (1e-7, 1.0);
+const TORQUE_STD_RANGE: (f64, f64) = (1e-7, TORQUE_STD_MAX);
+
+/// The upper end of the disturbance torque's search range [N·m]: a fit whose estimate ends
+/// there has not found a disturbance the logs show, and the pipeline says so.
+pub const TORQUE_STD_MAX: f64 = 1.0;
 
 /// How one horizon's solve ended.
 struct Outcome {
@@ -1140,4 +1163,40 @@ mod tests {
         let e = fit(&[log], &p, &mask, &settings).unwrap_err();
         assert!(e.to_string().contains("not finite"), "{e}");
     }
+}
+
+/// Largest lag [samples] of [`integrated_autocorrelation`].
+const MAX_CORRELATION_LAG: usize = 100;
+
+/// The integrated autocorrelation time [samples] of residual series (per log, θ0 and θ1),
+/// 1 + 2 Σ_k (1 − k/(K+1))·ρ(k) over lags 1…K (Bartlett's window, K = [`MAX_CORRELATION_LAG`]
+/// or a tenth of the shortest series), ρ pooled over the series; the larger of θ0's and θ1's.
+/// 1 for white residuals.
+fn integrated_autocorrelation(series: &[[Vec<f64>; 2]]) -> f64 {
+    let mut worst = 1.0f64;
+    for joint in 0..2 {
+        let chosen: Vec<&Vec<f64>> = series.iter().map(|s| &s[joint]).filter(|v| v.len() >= 20).collect();
+        let Some(shortest) = chosen.iter().map(|v| v.len()).min() else { continue };
+        let lags = MAX_CORRELATION_LAG.min(shortest / 10).max(1);
+        let (mut c0, mut n0) = (0.0, 0usize);
+        let mut c = vec![0.0; lags + 1];
+        for v in &chosen {
+            let mean = v.iter().sum::<f64>() / v.len() as f64;
+            let d: Vec<f64> = v.iter().map(|x| x - mean).collect();
+            c0 += d.iter().map(|x| x * x).sum::<f64>();
+            n0 += d.len();
+            for k in 1..=lags {
+                c[k] += d.windows(k + 1).map(|w| w[0] * w[k]).sum::<f64>();
+            }
+        }
+        if !(c0 > 0.0) || n0 == 0 {
+            continue;
+        }
+        let tau = 1.0
+            + 2.0 * (1..=lags).map(|k| (1.0 - k as f64 / (lags + 1) as f64) * c[k] / c0).sum::<f64>();
+        if tau.is_finite() {
+            worst = worst.max(tau);
+        }
+    }
+    worst
 }

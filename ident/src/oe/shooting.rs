@@ -238,6 +238,13 @@ impl<'a> Shooting<'a> {
         self.free.len() + self.drive_free.len()
     }
 
+    /// The weight [1/rad] of the residual of joint `joint` (0: θ0, 1: θ1) of log `log` at sample
+    /// `k` in the merit: its run factor over its σ.
+    pub fn residual_weight(&self, log: usize, joint: usize, k: usize) -> f64 {
+        let w = self.weights[log];
+        self.run_factor(log, joint, k) / if joint == 0 { w.sigma0 } else { w.sigma1 }
+    }
+
     /// The factor of the residual of joint `joint` (0: θ0, 1: θ1) of log `log` at sample `k`
     /// ([`Shooting::runs`]): below 1 in a long run of equal encoder counts.
     #[inline]
