@@ -29,7 +29,10 @@ const DELTA1: f64 = 2.0 * std::f64::consts::PI / 4096.0;
 /// A 12 s multisine log of the example rig written by `furuta synth` with `extra` options.
 fn synth(dir: &Path, name: &str, extra: &[&str]) -> PathBuf {
     let path = dir.join(name);
-    let mut args = vec!["synth", "--set", RIG, "--duration", "12", "-o", p(&path)];
+    let mut args = vec!["synth", "--set", RIG, "-o", p(&path)];
+    if !extra.contains(&"--duration") {
+        args.extend_from_slice(&["--duration", "12"]);
+    }
     args.extend_from_slice(extra);
     ok(&furuta(&args));
     path
@@ -126,7 +129,7 @@ fn the_torque_logged_out_of_step_with_the_angles_is_found_and_can_be_given() {
         let n = rows.len() as i64;
         let mut out = String::from("t,tau,theta0,theta1\n");
         for (k, r) in rows.iter().enumerate() {
-            let j = k as i64 - d;
+            let j = k as i64 + d;
             let tau = if (0..n).contains(&j) { rows[j as usize][1] } else { "0" };
             out.push_str(&format!("{},{tau},{},{}\n", r[0], r[2], r[3]));
         }
@@ -184,14 +187,14 @@ fn synth_draws_each_encoders_phase_from_the_seed_unless_given() {
     let read = theta1(&zeroed)[0];
     // Zeroed 1° past the rest: the rest reads 1° below π, to within a count.
     assert!((read - (std::f64::consts::PI - 1f64.to_radians())).abs() <= DELTA1, "{read}");
-    // Drawn from the seed: two seeds, two phases, each the same again.
-    let draw = |seed: &str, name: &str| {
-        let path = synth(dir.path(), name, &[&quiet[..], &["--seed", seed]].concat());
-        std::fs::read_to_string(path).unwrap()
+    // Drawn from the seed: the same again for the seed, and not the edges on the rest (the same
+    // motion and noise, read with both phases 0, differs).
+    let moving = ["--duration", "1", "--seed", "3"];
+    let read = |extra: &[&str], name: &str| {
+        std::fs::read_to_string(synth(dir.path(), name, &[&moving[..], extra].concat())).unwrap()
     };
-    assert_eq!(draw("3", "a.csv"), draw("3", "b.csv"));
-    let (s3, s4) = (draw("3", "c.csv"), draw("4", "d.csv"));
-    assert_ne!(s3, s4, "the phase is drawn from the seed");
+    assert_eq!(read(&[], "a.csv"), read(&[], "b.csv"));
+    assert_ne!(read(&[], "c.csv"), read(&["--encoder-phase0", "0", "--encoder-phase1", "0"], "d.csv"));
     // A phase outside a count is refused, naming the option.
     let out = furuta(&["synth", "--encoder-phase1", "1.5"]);
     assert_ne!(out.status.code(), Some(0));
