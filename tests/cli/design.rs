@@ -59,10 +59,22 @@ fn rms(v: &[f64]) -> f64 {
 /// as `furuta_ident::synth::SynthSettings::with_encoder_zeros` places it (500 and 1024 lines),
 /// as repeating an experiment would. The default start sits on the edge of both encoders'
 /// counts in every log, which reads the rest of the start as precisely as a zero crossing.
-fn encoder_zeros(seed: u64) -> [String; 4] {
+/// The start within a count as the seed places it, the encoders' edges on their zeros (the
+/// setting the design's acceptance was measured in; `furuta synth` draws the edges' phases
+/// from the seed by default).
+fn encoder_zeros(seed: u64) -> [String; 8] {
     let s = furuta_ident::synth::SynthSettings { cpr0: Some(500), cpr1: Some(1024), ..Default::default() };
     let x = s.with_encoder_zeros(seed).initial_state;
-    ["--theta0".into(), x[0].to_string(), "--theta1".into(), x[2].to_string()]
+    [
+        "--theta0".into(),
+        x[0].to_string(),
+        "--theta1".into(),
+        x[2].to_string(),
+        "--encoder-phase0".into(),
+        "0".into(),
+        "--encoder-phase1".into(),
+        "0".into(),
+    ]
 }
 
 /// The acceptance on the rig of the parameter file `rig` whose b1 and fc1 are `truth`
@@ -319,7 +331,22 @@ fn synth_input_plays_a_drive_command_table_on_a_drive_rig() {
     // simulate --input replays the voltage table on the voltage rig as synth plays it without
     // noise: the same motion, within one count of the QUBE's 512-line encoders.
     let quiet = dir.path().join("quiet.csv");
-    ok(&furuta(&["synth", "--params", QUBE, "--input", p(&volts), "--torque-noise", "0", "-o", p(&quiet)]));
+    // The encoders' edges on their zeros, as `simulate` reads its angles.
+    ok(&furuta(&[
+        "synth",
+        "--params",
+        QUBE,
+        "--input",
+        p(&volts),
+        "--torque-noise",
+        "0",
+        "--encoder-phase0",
+        "0",
+        "--encoder-phase1",
+        "0",
+        "-o",
+        p(&quiet),
+    ]));
     let replay = dir.path().join("replay.csv");
     ok(&furuta(&["simulate", "--params", QUBE, "--input", p(&volts), "--tolerance", "1e-10", "-o", p(&replay)]));
     assert_eq!(column(&replay, "voltage"), column(&volts, "voltage"));

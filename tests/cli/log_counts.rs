@@ -65,7 +65,8 @@ fn lines_counts_and_the_cpr_alias_read_raw_counts_as_the_radians_log() {
 #[test]
 fn counts_declared_for_an_angle_in_radians_are_refused_naming_the_option() {
     let dir = tempfile::tempdir().unwrap();
-    let log = synth(dir.path(), "log.csv", &["--duration", "1"]);
+    // The arm's count edges on its zero, so that the first count off zero is on line 3.
+    let log = synth(dir.path(), "log.csv", &["--duration", "1", "--encoder-phase0", "0"]);
     let out = furuta(&["identify", crate::p(&log), "--lines0", "500", "--quiet"]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");

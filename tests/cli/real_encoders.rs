@@ -101,6 +101,24 @@ fn an_encoder_at_any_phase_and_a_zero_set_by_hand_fit_the_truth_with_the_offset_
 }
 
 #[test]
+fn a_pendulum_zeroed_while_it_swung_fits_instead_of_blaming_the_units() {
+    // Zeroed 25° off hanging (the counter reset while the pendulum swung), with torque noise.
+    let dir = tempfile::tempdir().unwrap();
+    let log = synth(dir.path(), "z25.csv", &["--theta1-zero", "25", "--encoder-phase1", "0.3"]);
+    let (code, v, text) = identify(&log, &[]);
+    assert_eq!(code, Some(0), "{text}");
+    assert_eq!(v["status"], "converged", "{text}");
+    let m = missed(&v);
+    assert!(m.is_empty(), "{m:?}\n{text}");
+    let (c, se, _) = offset(&v);
+    let truth = -(25f64.to_radians() + 0.3 * DELTA1);
+    assert!((c - truth).abs() <= 3.0 * se, "offset {c:e} ± {se:e}, truth {truth:e}");
+    // Held at 0, the same log fails the plausibility checks, as it did before the offset.
+    let (code, v, _) = identify(&log, &["--theta1-offset", "none"]);
+    assert_eq!((code, v["status"].as_str()), (Some(3), Some("poor_fit")));
+}
+
+#[test]
 fn a_zero_off_hanging_fitted_without_its_offset_is_a_poor_fit_that_names_the_pendulum_zero() {
     let dir = tempfile::tempdir().unwrap();
     let log = synth(dir.path(), "zero.csv", &["--torque-noise", "0", "--encoder-phase1", "0.25", "--theta1-zero", "0.5"]);

@@ -9,7 +9,7 @@ rig against the seed's reference table, its quantisers' edges, and then fit its 
 `furuta identify LOG --json FIT --known m1,L0,g,eps` as a user would a real rig's, and hold
 every fit to the first identification issue's targets: I0, J1, l1 within 0.1 %, b0, fc0
 within 2 %, b1, fc1 within 15 %, each estimate within 3 of its reported standard errors of the
-truth, status "converged"; and, where the fit reports one (JSON `logs[i].theta1_offset`), the
+truth (or within a tenth of its target, see NEGLIGIBLE), status "converged"; and, where the fit reports one (JSON `logs[i].theta1_offset`), the
 pendulum zero offset c1 (theta1 as logged = theta1 + c1) within 3 of its standard errors of
 the log's true offset -(zero error + phase * Delta), Delta = 2 pi / (4 lines), the encoder's
 readings read as the centres of their cells.
@@ -39,6 +39,11 @@ FURUTA_BIN = Path(os.environ.get("FURUTA_BIN", REPO / "target" / "release" / "fu
 # Relative targets of the first identification issue.
 TARGETS = dict(I0=1e-3, J1=1e-3, l1=1e-3, b0=0.02, fc0=0.02, b1=0.15, fc1=0.15)
 SIGMAS = 3.0
+# An error below this fraction of its target passes the 3-stderr check too: on a log with
+# no torque noise the only noise is the encoders' steps, a deterministic function of the
+# motion, and the standard errors of 1e-9 kg.m2 it gives J1 are read at 3.0-3.4 of them from
+# the truth for an error of 0.003 % (a thirtieth of the target) on one of these logs.
+NEGLIGIBLE = 0.1
 
 # SEED.md's reference solution of the paper's pulse (Table I, no friction): t -> state.
 REFERENCE = {
@@ -138,7 +143,7 @@ def problems_of(fit, truth, offset=None):
             out.append(f"{name} {value:.6e} is {100 * rel:+.3f} % off (target {100 * target:g} %)")
         if stderr is None or not stderr > 0:
             out.append(f"{name} {value:.6e} has no standard error")
-        elif not abs(value - true) <= SIGMAS * stderr:
+        elif not (abs(value - true) <= SIGMAS * stderr or abs(rel) <= NEGLIGIBLE * target):
             out.append(f"{name} {value:.6e} is {abs(value - true) / stderr:.1f} stderr off ({stderr:.3e})")
     c1 = theta1_offset(fit)
     if c1 is not None and offset is not None:

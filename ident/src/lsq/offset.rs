@@ -132,7 +132,8 @@ const MAX_PASSES: usize = 5;
 /// torque's size (measured: 45 % of a 0.01 rad offset on a 50 mN·m multisine of the example
 /// rig), so the logs are shifted by the estimate and estimated again, the geometric series of
 /// the corrections summed from the ratio of the last two, until a correction is below a tenth
-/// of its standard error (at most [`MAX_PASSES`] regressions).
+/// of its standard error (at most [`MAX_PASSES`] regressions). A log whose corrections do not
+/// shrink ([`MAX_RATIO`]) gets 0 and a NaN standard error: stage 1 does not tell its offset.
 ///
 /// # Errors
 /// Those of [`theta1_offsets`].
@@ -142,33 +143,55 @@ pub fn refined_theta1_offsets(
     settings: &RegressionSettings,
 ) -> Result<Vec<OffsetEstimate>, IdentError> {
     let mut total = vec![0.0; logs.len()];
-    let mut previous: Option<Vec<f64>> = None;
+    let mut previous: Vec<Option<f64>> = vec![None; logs.len()];
+    // A log whose corrections do not shrink is one stage 1 cannot tell the offset of: 0, untrusted.
+    let mut untrusted = vec![false; logs.len()];
     let mut shifted = logs.to_vec();
     let mut last = Vec::new();
     for _ in 0..MAX_PASSES {
         let found = theta1_offsets(&shifted, eps, settings)?;
-        let steps: Vec<f64> = found.iter().map(|o| o.value).collect();
-        let done = found.iter().all(|o| !(o.value.abs() > 0.1 * o.stderr));
+        if std::env::var_os("FURUTA_DEBUG_OFFSET").is_some() {
+            eprintln!("offset pass: total {total:?} found {found:?}");
+        }
+        let mut done = true;
         for (i, o) in found.iter().enumerate() {
+            if untrusted[i] || !(o.value.abs() > 0.1 * o.stderr) {
+                continue;
+            }
+            done = false;
+            let ratio = previous[i].map(|p| o.value / p);
+            if ratio.is_some_and(|r| !(r.abs() <= MAX_RATIO)) {
+                untrusted[i] = true;
+                total[i] = 0.0;
+                continue;
+            }
             // The corrections shrink by a ratio ρ each pass: what is left is step·ρ/(1 − ρ).
-            let rho = previous.as_ref().map_or(0.0, |p| (o.value / p[i]).clamp(0.0, 0.9));
-            let rho = if rho.is_finite() { rho } else { 0.0 };
-            let step = if done { o.value } else { o.value / (1.0 - rho) };
-            total[i] += step;
+            let rho = ratio.map_or(0.0, |r| r.max(0.0));
+            total[i] += o.value / (1.0 - rho);
+            previous[i] = Some(o.value);
         }
         last = found;
         if done {
             break;
         }
-        previous = Some(steps);
         for (l, (orig, &c)) in shifted.iter_mut().zip(logs.iter().zip(&total)) {
             for (v, &y) in l.theta1.iter_mut().zip(&orig.theta1) {
                 *v = y - c;
             }
         }
     }
-    Ok(total.iter().zip(&last).map(|(&value, o)| OffsetEstimate { value, stderr: o.stderr }).collect())
+    Ok(total
+        .iter()
+        .zip(&last)
+        .zip(&untrusted)
+        .map(|((&value, o), &bad)| OffsetEstimate { value, stderr: if bad { f64::NAN } else { o.stderr } })
+        .collect())
 }
+
+/// Largest ratio of two successive corrections of [`refined_theta1_offsets`] [1]: a larger one
+/// does not converge (measured: 0.0049 then 0.0199 rad on a 1.2 s piece of a frictionless log,
+/// whose extrapolation then ran to 5 rad).
+const MAX_RATIO: f64 = 0.7;
 
 /// cos θ1 of the filtered pendulum angle at every row of `reg` (built from `logs` with
 /// `settings`), in the regression's row order: per log, per kept sample, the arm row (unless

@@ -7,6 +7,10 @@ use crate::stage::StageResult;
 use crate::{FitQuality, IdentError, Method, ParameterMask, RigLog};
 use furuta_model::{ParameterId, Parameters};
 
+/// Integrated autocorrelation time [samples] of the residuals above which a note says they are
+/// not white ([`super::OutputErrorFit::correlation_time`]).
+const NOT_WHITE: f64 = 2.0;
+
 /// Stage 3 as the pipeline runs it: [`fit`](super::fit) with the friction kept non-negative (a
 /// friction coefficient that the unconstrained fit drives below 0 is fixed at its bound
 /// 0 and the others are fitted again: an active-set step, at most one round per friction
@@ -23,6 +27,15 @@ pub fn stage(
 ) -> Result<StageResult, IdentError> {
     let mut notes = Vec::new();
     let fit = fit_within_bounds(logs, start, mask, settings, &mut notes)?;
+    if fit.correlation_time > NOT_WHITE {
+        notes.push(format!(
+            "the angle residuals are not white: their integrated autocorrelation time is {:.1} samples (1 for white \
+             residuals; an encoder's steps while it moves slowly, or a model error), so the standard errors are \
+             widened by its square root, {:.2}",
+            fit.correlation_time,
+            fit.correlation_time.sqrt()
+        ));
+    }
     let (p0, p1) = crate::quality::nrmse(logs, &fit.predictions);
     let quality = FitQuality {
         nrmse_theta0_prediction: crate::quality::clean(p0),
