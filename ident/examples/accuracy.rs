@@ -34,6 +34,8 @@
 //! the logs are those of earlier versions: both encoders' edges on the rest. `--theta1-offset
 //! none` fits without the pendulum zero offset (the estimator of earlier versions).
 //!
+//! With the environment variable FURUTA_ACC_DEBUG set, each fit's table goes to standard error.
+//!
 //! `--process-noise` sets `IdentifySettings.output_error.process_noise` (VALUE: the
 //! disturbance torque's standard deviation per sample [N·m]).
 use std::f64::consts::PI;

@@ -1452,7 +1452,13 @@ fn start_offsets(logs: &[RigLog], settings: &IdentifySettings, notes: &mut Vec<S
         return vec![Theta1Offset::given(v); logs.len()];
     }
     let zero = vec![Theta1Offset { value: 0.0, stderr: None, estimated: true }; logs.len()];
-    match lsq::refined_theta1_offsets(logs, settings.known.eps, &settings.regression) {
+    // A start for the output-error stage: a long log's rows decimated (as the delays' search).
+    let samples: usize = logs.iter().map(RigLog::len).sum();
+    let regression = crate::regressor::RegressionSettings {
+        decimate: settings.regression.decimate.max(samples.div_ceil(DELAY_ROWS)),
+        ..settings.regression
+    };
+    match lsq::refined_theta1_offsets(logs, settings.known.eps, &regression) {
         Ok(found) => found
             .iter()
             .zip(logs)
@@ -1520,8 +1526,9 @@ pub const TAU_DELAYS: std::ops::RangeInclusive<i32> = -1..=3;
 /// 2.904e-3 (−1), 2.794e-3 (0), 2.836e-3 N·m (1), a 1.5 % step from the true delay to the next.
 const TAU_DELAY_GAIN: f64 = 0.002;
 
-/// Most rows of the regressions that compare the torque delays: a longer log is decimated.
-const DELAY_ROWS: usize = 50_000;
+/// Most rows of the regressions that compare the torque delays and start the pendulum zero
+/// offsets: a longer log is decimated.
+const DELAY_ROWS: usize = 6_000;
 
 /// `log` with its torque moved `d` samples later (the torque logged at row k acts from row
 /// k + d on; 0 before the first), or one earlier for d = −1 (the last row's torque held).
