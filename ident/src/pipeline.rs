@@ -155,6 +155,7 @@ pub fn identify(
     // Stage 1's best delay, and the logged alignment where that is another: the output-error fit
     // decides between them (a torque out of step is a disturbance it has to explain).
     let mut best: Option<Fit> = None;
+    let mut failed: Option<IdentError> = None;
     let tried = candidates.len();
     for d in candidates {
         let aligned: Vec<RigLog> = logs.iter().map(|l| delayed_torque(l, d)).collect();
@@ -162,7 +163,15 @@ pub fn identify(
         // Each log's pendulum zero offset: given, or stage 1's estimate, refined by output error.
         let start = start_offsets(&aligned, &settings, &mut notes);
         let shifted = shift_theta1(&aligned, &start);
-        let mut fit = identify_from(&shifted, &settings, on_stage, notes)?;
+        let mut fit = match identify_from(&shifted, &settings, on_stage, notes) {
+            Ok(f) => f,
+            // A trial delay whose fit fails is not the logs' delay, if another one fits.
+            Err(e) if tried > 1 && d != 0 => {
+                failed = Some(e);
+                continue;
+            }
+            Err(e) => return Err(e),
+        };
         fit.theta1_offsets = combine_offsets(&start, &fit.theta1_offsets);
         fit.tau_delay = Some(TauDelay { samples: d, estimated });
         best = match best {
@@ -170,7 +179,13 @@ pub fn identify(
             _ => Some(fit),
         };
     }
-    let mut fit = best.ok_or_else(|| IdentError::InvalidOption { name: "delay".into(), message: "no delay".into() })?;
+    let mut fit = match (best, failed) {
+        (Some(f), _) => f,
+        (None, Some(e)) => return Err(e),
+        (None, None) => {
+            return Err(IdentError::InvalidOption { name: "delay".into(), message: "no delay to fit".into() });
+        }
+    };
     if tried > 1 {
         let d = fit.tau_delay.map_or(0, |t| t.samples);
         fit.notes.push(format!(
@@ -277,7 +292,7 @@ fn identify_from(
     let input = input_rms(logs);
     if let Some(reason) = poor_prediction(&result.quality, Some(&rate)) {
         result.status = FitStatus::PoorFit { reason };
-    } else if let Some(reason) = judge_disturbance(&result, input, None, "torque", &mut notes) {
+    } else if let Some(reason) = judge_disturbance(&result, auto_noise(settings), input, None, "torque", &mut notes) {
         result.status = FitStatus::PoorFit { reason };
     } else if rate.too_coarse() {
         notes.push(format!(
@@ -1205,8 +1220,11 @@ fn identify_driven_logs(
     let torque_logs: Vec<RigLog> =
         logs.iter().map(|l| drive_fit::torque_equivalent(l, &drive)).collect::<Result<_, _>>()?;
     let regression_method = if settings.method == Method::OutputError { Method::Consistent } else { settings.method };
-    let pre = IdentifySettings { method: regression_method, drive: Drive::TORQUE, ..settings.clone() };
+    // The drive logs' input delay is the drive path's own (above): no torque delay on top.
+    let pre =
+        IdentifySettings { method: regression_method, drive: Drive::TORQUE, tau_delay: Some(0), ..settings.clone() };
     let mut first = identify(&torque_logs, &pre, on_stage)?;
+    first.tau_delay = None;
     let report = |parameters, current_rms| DriveReport {
         kind,
         parameters,
@@ -1253,7 +1271,7 @@ fn identify_driven_logs(
         .map_or(f64::NAN, |t| input_rms(&t));
     if let Some(reason) = poor_prediction(&result.quality, Some(&rate)) {
         result.status = FitStatus::PoorFit { reason };
-    } else if let Some(reason) = judge_disturbance(&result, input, torque_limit(&fitted), "drive's torque", &mut notes) {
+    } else if let Some(reason) = judge_disturbance(&result, auto_noise(settings), input, torque_limit(&fitted), "drive's torque", &mut notes) {
         result.status = FitStatus::PoorFit { reason };
     }
     if let (Some(c), Some(sd)) = (current_fit, result.drive.as_ref()) {
@@ -1486,7 +1504,7 @@ fn start_offsets(logs: &[RigLog], settings: &IdentifySettings, notes: &mut Vec<S
 
 /// `logs` with each one's θ1 less its offset `offsets[i].value` [rad] (the physical angle as
 /// the model takes it); the logs as they are where `offsets` is empty.
-pub(crate) fn shift_theta1(logs: &[RigLog], offsets: &[Theta1Offset]) -> Vec<RigLog> {
+pub fn shift_theta1(logs: &[RigLog], offsets: &[Theta1Offset]) -> Vec<RigLog> {
     logs.iter()
         .enumerate()
         .map(|(i, l)| {
@@ -1639,6 +1657,7 @@ pub const DISTURBANCE_NOTE: f64 = 0.1;
 /// in `notes` above [`DISTURBANCE_NOTE`]; and a note when the fit stopped at its iteration limit.
 fn judge_disturbance(
     result: &StageResult,
+    estimated_noise: bool,
     input: f64,
     limit: Option<f64>,
     what: &str,
@@ -1653,7 +1672,8 @@ fn judge_disturbance(
         );
     }
     let sigma = result.noise.map(|n| n.process_torque_std)?;
-    if !(sigma > 0.0) {
+    // A level the user gave (--process-noise) is not the fit's finding.
+    if !(sigma > 0.0) || !estimated_noise {
         return None;
     }
     let checks = "check the pendulum's zero (--theta1-offset, estimated by default), an input delay (--delay tau=N), \
@@ -1692,4 +1712,24 @@ fn judge_disturbance(
         ));
     }
     None
+}
+
+/// Whether the output-error stage estimates the disturbance torque's level ([`oe::ProcessNoise::Auto`]).
+fn auto_noise(settings: &IdentifySettings) -> bool {
+    settings.output_error.process_noise == oe::ProcessNoise::Auto
+}
+
+/// `logs` as `fit` fitted them: a drive log's delays removed, a torque log's torque delay
+/// applied, and each log's θ1 less its pendulum zero offset (the physical angle the fit's
+/// initial states and simulations are in). For plots, profiles and replays of a fit.
+pub fn as_fitted(logs: &[RigLog], fit: &Fit) -> Vec<RigLog> {
+    let aligned: Vec<RigLog> = logs
+        .iter()
+        .map(|l| match (&fit.drive, fit.tau_delay) {
+            (Some(d), _) if l.drive != DriveKind::Torque => drive_fit::undelayed(l, d.delays),
+            (_, Some(t)) if l.drive == DriveKind::Torque && t.samples != 0 => delayed_torque(l, t.samples),
+            _ => l.clone(),
+        })
+        .collect();
+    shift_theta1(&aligned, &fit.theta1_offsets)
 }

@@ -179,9 +179,12 @@ pub fn profile(
             return bad(format!("{id} has no estimate (the logs do not determine it): it has no profile"));
         }
     }
-    // The logs as the pipeline fitted them: the resolutions it inferred weight the refits too.
-    let logs = crate::pipeline::with_resolutions(logs, &mut Vec::new());
+    // The logs as the pipeline fitted them: the resolutions it inferred weight the refits too,
+    // its torque delay and pendulum zero offsets applied (each refit re-estimates the offsets
+    // from there, as nuisance parameters, where the fit estimated them).
+    let logs = crate::pipeline::as_fitted(&crate::pipeline::with_resolutions(logs, &mut Vec::new()), fit);
     let mut oe_settings = settings.output_error.clone();
+    oe_settings.estimate_theta1_offset = fit.theta1_offsets.iter().any(|o| o.estimated);
     oe_settings.process_noise = if noise.process_torque_std > 0.0 {
         ProcessNoise::TorqueStd(noise.process_torque_std)
     } else {

@@ -127,6 +127,7 @@ pub fn validate_driven(
     let mut initial = Vec::with_capacity(logs.len());
     let mut horizon: f64 = 0.0;
     let mut per_log = Vec::with_capacity(logs.len());
+    let mut shifted = Vec::with_capacity(logs.len());
     for log in logs.iter() {
         let one = std::slice::from_ref(log);
         let fit = oe::fit(one, params, &ParameterMask::none(), settings)?;
@@ -137,7 +138,10 @@ pub fn validate_driven(
             prediction_horizon: fit.horizon,
             ..FitQuality::not_computed()
         };
-        let quality = with_free_run_driven(one, params, &drive.parameters, &fit.initial_states, partial)?;
+        // The free run is in the physical angle: the log's θ1 less the offset the fit found.
+        let physical = crate::pipeline::shift_theta1(one, &fit.theta1_offsets);
+        let quality = with_free_run_driven(&physical, params, &drive.parameters, &fit.initial_states, partial)?;
+        shifted.extend(physical);
         horizon = horizon.max(fit.horizon);
         let initial_state = fit.initial_states.first().copied().unwrap_or_default();
         let current_rms = if log.current.is_some() { fit.rms_current } else { f64::NAN };
@@ -152,7 +156,7 @@ pub fn validate_driven(
         prediction_horizon: horizon,
         ..FitQuality::not_computed()
     };
-    let quality = with_free_run_driven(&logs, params, &drive.parameters, &initial, partial)?;
+    let quality = with_free_run_driven(&shifted, params, &drive.parameters, &initial, partial)?;
     Ok(Validation { quality, logs: per_log, notes })
 }
 

@@ -220,11 +220,9 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
         }
     }
     for path in &a.plot {
-        // The logs as fitted: a drive log's delays removed.
-        let fitted: Vec<RigLog> = match &fit.drive {
-            Some(d) => logs.iter().map(|l| furuta_ident::drive_fit::undelayed(l, d.delays)).collect(),
-            None => logs.clone(),
-        };
+        // The logs as fitted: a drive log's delays removed, a torque log's delay applied, θ1 less
+        // its pendulum zero offset.
+        let fitted: Vec<RigLog> = furuta_ident::pipeline::as_fitted(&logs, &fit);
         crate::plot::fit_figure(&fitted, &fit, path)?;
         eprintln!("wrote {}", path.display());
     }

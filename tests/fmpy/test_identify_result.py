@@ -1,6 +1,6 @@
 """An FMPy result file of the FMU, as fmpy.util.write_csv writes it, identifies without
-editing: `time` is read as the time column, and `--tau-acts before` reads the input FMPy
-records at the end of the step it acted on."""
+editing: `time` is read as the time column, and the input FMPy records at the end of the step
+it acted on is found one sample early (the torque delay -1), or read so by `--tau-acts before`."""
 
 import json
 
@@ -11,10 +11,12 @@ from fmpy.util import write_csv
 from conftest import run_cli
 
 
-def identify(path, tmp_path, *args):
+def identify(path, tmp_path, *args, delay=None):
     out = tmp_path / "fit.json"
     run_cli("identify", path, "--quiet", "--json", out, *args)
     fit = json.loads(out.read_text())
+    if delay is not None:
+        assert fit["tau_delay"]["samples"] == delay, fit["tau_delay"]
     return {name: p["value"] for name, p in fit["parameters"].items()}, fit["status"]
 
 
@@ -36,6 +38,11 @@ def test_an_fmpy_result_identifies_the_fmus_parameters_with_tau_acts_before(fmu_
     assert status == "converged"
     errors = {name: abs(fitted[name] / truth[name] - 1) for name in truth}
     assert all(e < 1e-5 for e in errors.values()), errors
-    # Read as acting after its row, the torque is a step late: the fit is visibly off.
-    late, _ = identify(path, tmp_path)
+    # Without the option the torque's delay is found, one sample early: the same fit.
+    found, status = identify(path, tmp_path, delay=-1)
+    assert status == "converged"
+    assert all(abs(found[name] / truth[name] - 1) < 1e-5 for name in truth), found
+    # Read as acting after its row (the delay held at 0), the torque is a step late: the fit is
+    # visibly off.
+    late, _ = identify(path, tmp_path, "--delay", "tau=0", delay=0)
     assert abs(late["I0"] / truth["I0"] - 1) > 100 * errors["I0"]
