@@ -301,12 +301,18 @@ fn parse(args: &[String]) -> Result<Options, String> {
                     .split(',')
                     .map(|item| {
                         let (p, z) = item.split_once('@').unwrap_or((item, "0"));
-                        let phase: f64 = p.trim().parse().ok().filter(|f| (0.0..1.0).contains(f)).ok_or(format!(
-                            "--encoders {v}: `{p}` is not a phase in [0, 1)"
-                        ))?;
-                        let zero: f64 = z.trim().parse().ok().filter(|f: &f64| f.is_finite()).ok_or(format!(
-                            "--encoders {v}: `{z}` is not a zero error in degrees"
-                        ))?;
+                        let phase: f64 = p
+                            .trim()
+                            .parse()
+                            .ok()
+                            .filter(|f| (0.0..1.0).contains(f))
+                            .ok_or(format!("--encoders {v}: `{p}` is not a phase in [0, 1)"))?;
+                        let zero: f64 = z
+                            .trim()
+                            .parse()
+                            .ok()
+                            .filter(|f: &f64| f.is_finite())
+                            .ok_or(format!("--encoders {v}: `{z}` is not a zero error in degrees"))?;
                         Ok(Some((phase, zero)))
                     })
                     .collect::<Result<_, String>>()?;
@@ -346,7 +352,8 @@ fn main() -> ExitCode {
     let mut summary = Vec::new();
     let mut table = Vec::new();
     let mut out = Vec::new();
-    let selected: Vec<Case> = cases(&settings).into_iter().filter(|c| options.cases.iter().any(|k| k == c.key)).collect();
+    let selected: Vec<Case> =
+        cases(&settings).into_iter().filter(|c| options.cases.iter().any(|k| k == c.key)).collect();
     for (case, &encoder) in selected.iter().flat_map(|c| options.encoders.iter().map(move |e| (c, e))) {
         let label = encoder_label(encoder);
         let mut columns: Vec<Column> = case.free.iter().map(|_| Column::default()).collect();

@@ -33,5 +33,8 @@ pub mod synth;
 pub mod validate;
 
 pub use error::IdentError;
-pub use fit::{DriveReport, Estimate, Fit, FitQuality, FitStatus, Method, NoiseEstimate, ParameterMask, Theta1Offset, Theta1OffsetMode};
+pub use fit::{
+    DriveReport, Estimate, Fit, FitQuality, FitStatus, Method, NoiseEstimate, ParameterMask, Theta1Offset,
+    Theta1OffsetMode,
+};
 pub use log::RigLog;

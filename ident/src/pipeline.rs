@@ -1271,7 +1271,9 @@ fn identify_driven_logs(
         .map_or(f64::NAN, |t| input_rms(&t));
     if let Some(reason) = poor_prediction(&result.quality, Some(&rate)) {
         result.status = FitStatus::PoorFit { reason };
-    } else if let Some(reason) = judge_disturbance(&result, auto_noise(settings), input, torque_limit(&fitted), "drive's torque", &mut notes) {
+    } else if let Some(reason) =
+        judge_disturbance(&result, auto_noise(settings), input, torque_limit(&fitted), "drive's torque", &mut notes)
+    {
         result.status = FitStatus::PoorFit { reason };
     }
     if let (Some(c), Some(sd)) = (current_fit, result.drive.as_ref()) {

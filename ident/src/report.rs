@@ -29,7 +29,9 @@ fn fmt_num(v: f64) -> String {
 pub fn status_line(status: &FitStatus) -> String {
     match status {
         FitStatus::Converged => "converged".into(),
-        FitStatus::IterationLimit => "not converged: the iteration limit was reached, and the values are the last iterate, not a result".into(),
+        FitStatus::IterationLimit => {
+            "not converged: the iteration limit was reached, and the values are the last iterate, not a result".into()
+        }
         FitStatus::NotIdentifiable { parameters, reason } => {
             format!("not identifiable: {} ({reason})", parameters.join(", "))
         }
@@ -363,11 +365,7 @@ fn offset_lines(fit: &Fit) -> String {
             (true, None) => "rad (estimated)".to_string(),
             (false, _) => "rad (given)".to_string(),
         };
-        s.push_str(&format!(
-            "θ1 offset of {path}: {} {how} = {:.4}°\n",
-            fmt_num(o.value),
-            o.value.to_degrees()
-        ));
+        s.push_str(&format!("θ1 offset of {path}: {} {how} = {:.4}°\n", fmt_num(o.value), o.value.to_degrees()));
     }
     s
 }

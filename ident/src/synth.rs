@@ -435,10 +435,7 @@ fn checked_samples(s: &SynthSettings) -> Result<usize, IdentError> {
     }
     for (j, &phase) in s.encoder_phase.iter().enumerate() {
         if !(phase.is_finite() && (0.0..1.0).contains(&phase)) {
-            return bad(
-                &format!("encoder-phase{j}"),
-                format!("{phase} is not a fraction of a count in [0, 1)"),
-            );
+            return bad(&format!("encoder-phase{j}"), format!("{phase} is not a fraction of a count in [0, 1)"));
         }
     }
     if !s.theta1_zero_error.is_finite() {

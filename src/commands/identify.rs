@@ -25,17 +25,15 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
     };
     if let Some(d) = &a.delay {
         // `tau=N` is the torque logs' delay (−1 to 3); the other channels are a drive log's.
-        let (tau, drive): (Vec<&str>, Vec<&str>) =
-            d.split(',').map(str::trim).filter(|s| !s.is_empty()).partition(|item| {
-                item.split_once('=').is_some_and(|(name, _)| name.trim() == "tau")
-            });
+        let (tau, drive): (Vec<&str>, Vec<&str>) = d
+            .split(',')
+            .map(str::trim)
+            .filter(|s| !s.is_empty())
+            .partition(|item| item.split_once('=').is_some_and(|(name, _)| name.trim() == "tau"));
         for item in tau {
             let value = item.split_once('=').map_or("", |(_, v)| v.trim());
-            let samples: i32 = value
-                .parse()
-                .ok()
-                .filter(|v| furuta_ident::pipeline::TAU_DELAYS.contains(v))
-                .with_context(|| {
+            let samples: i32 =
+                value.parse().ok().filter(|v| furuta_ident::pipeline::TAU_DELAYS.contains(v)).with_context(|| {
                     format!(
                         "--delay: `{item}`: the torque's delay is a whole number of samples from {} to {} (−1: the \
                          row's torque acted before it, as FMPy's result files record an input)",
@@ -195,8 +193,10 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
     // check) determines the parameters no better than no fit: no parameter file is written, since
     // `simulate --params` and `fmu --params` would take whatever it held for the rig's values, and
     // a file of the given values alone would read as a result. The status names the cause.
-    let determined =
-        !matches!(fit.status, FitStatus::NotIdentifiable { .. } | FitStatus::PoorFit { .. } | FitStatus::IterationLimit);
+    let determined = !matches!(
+        fit.status,
+        FitStatus::NotIdentifiable { .. } | FitStatus::PoorFit { .. } | FitStatus::IterationLimit
+    );
     if let Some(path) = &a.params_out {
         if determined {
             report::write_file(path, report::parameter_file(&fit))?;

@@ -124,7 +124,9 @@ pub fn run(a: &SynthArgs) -> Result<ExitCode> {
     // Each encoder's phase: given, or drawn from the seed.
     let drawn = settings.with_drawn_encoder_phases(a.seed).encoder_phase;
     let mut settings = settings;
-    for (j, (given, name)) in [(a.encoder_phase0, "--encoder-phase0"), (a.encoder_phase1, "--encoder-phase1")].into_iter().enumerate() {
+    for (j, (given, name)) in
+        [(a.encoder_phase0, "--encoder-phase0"), (a.encoder_phase1, "--encoder-phase1")].into_iter().enumerate()
+    {
         settings.encoder_phase[j] = match given {
             Some(f) if f.is_finite() && (0.0..1.0).contains(&f) => f,
             Some(f) => bail!("{name} must be a fraction of a count in [0, 1), not {f}"),

@@ -121,7 +121,8 @@ fn a_pendulum_zeroed_while_it_swung_fits_instead_of_blaming_the_units() {
 #[test]
 fn a_zero_off_hanging_fitted_without_its_offset_is_a_poor_fit_that_names_the_pendulum_zero() {
     let dir = tempfile::tempdir().unwrap();
-    let log = synth(dir.path(), "zero.csv", &["--torque-noise", "0", "--encoder-phase1", "0.25", "--theta1-zero", "0.5"]);
+    let log =
+        synth(dir.path(), "zero.csv", &["--torque-noise", "0", "--encoder-phase1", "0.25", "--theta1-zero", "0.5"]);
     let params = dir.path().join("r.toml");
     let (code, v, text) = identify(&log, &["--theta1-offset", "none", "--params-out", p(&params)]);
     // The offset held at 0 as told, reported as given.
@@ -186,22 +187,36 @@ fn a_fit_that_stops_at_its_iteration_limit_is_not_a_result() {
     assert_eq!(code, Some(3), "{text}");
     assert!(!params.exists(), "{text}");
     assert!(text.contains("not converged") && text.contains("did not converge"), "{text}");
-    assert!(v["notes"].as_array().unwrap().iter().any(|n| n.as_str().unwrap().contains("iteration limit")), "{}", v["notes"]);
+    assert!(
+        v["notes"].as_array().unwrap().iter().any(|n| n.as_str().unwrap().contains("iteration limit")),
+        "{}",
+        v["notes"]
+    );
 }
 
 #[test]
 fn synth_draws_each_encoders_phase_from_the_seed_unless_given() {
     let dir = tempfile::tempdir().unwrap();
     let theta1 = |path: &Path| -> Vec<f64> {
-        std::fs::read_to_string(path).unwrap().lines().skip(1).map(|l| l.split(',').nth(3).unwrap().parse().unwrap()).collect()
+        std::fs::read_to_string(path)
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(3).unwrap().parse().unwrap())
+            .collect()
     };
     // The pendulum hangs still without torque: its reading is the rest's count.
     let quiet = ["--excitation", "none", "--torque-noise", "0", "--duration", "0.01"];
     let on_edge = synth(dir.path(), "edge.csv", &[&quiet[..], &["--encoder-phase1", "0"]].concat());
     assert!(theta1(&on_edge).iter().all(|&v| v == std::f64::consts::PI), "edges on the rest");
     let half = synth(dir.path(), "half.csv", &[&quiet[..], &["--encoder-phase1", "0.5"]].concat());
-    assert!(theta1(&half).iter().all(|&v| (v - (std::f64::consts::PI - DELTA1)).abs() < 1e-12), "{:?}", &theta1(&half)[..2]);
-    let zeroed = synth(dir.path(), "zeroed.csv", &[&quiet[..], &["--encoder-phase1", "0", "--theta1-zero", "1"]].concat());
+    assert!(
+        theta1(&half).iter().all(|&v| (v - (std::f64::consts::PI - DELTA1)).abs() < 1e-12),
+        "{:?}",
+        &theta1(&half)[..2]
+    );
+    let zeroed =
+        synth(dir.path(), "zeroed.csv", &[&quiet[..], &["--encoder-phase1", "0", "--theta1-zero", "1"]].concat());
     let read = theta1(&zeroed)[0];
     // Zeroed 1° past the rest: the rest reads 1° below π, to within a count.
     assert!((read - (std::f64::consts::PI - 1f64.to_radians())).abs() <= DELTA1, "{read}");

@@ -246,7 +246,12 @@ mod tests {
             let e = refined_theta1_offsets(&[l], example_rig().eps, &RegressionSettings::default()).unwrap();
             // The gravity columns alone give a part of it; refined over the whole regression, all.
             eprintln!("{c}: {:?} {:?}", e[0], one[0]);
-            assert!((e[0].value - c).abs() < 0.02 * c.abs() + e[0].stderr, "offset {c}: {:?} (one pass {:?})", e[0], one[0]);
+            assert!(
+                (e[0].value - c).abs() < 0.02 * c.abs() + e[0].stderr,
+                "offset {c}: {:?} (one pass {:?})",
+                e[0],
+                one[0]
+            );
             assert!(e[0].stderr.is_finite() && e[0].stderr > 0.0, "{:?}", e[0]);
         }
     }

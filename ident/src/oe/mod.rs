@@ -428,7 +428,10 @@ fn summarise(
                 .map(|&j| match free.get(j) {
                     Some(id) => id.name().to_string(),
                     None if j < nd => problem.drive_free[j - free.len()].name().to_string(),
-                    None => format!("theta1_offset of {}", logs[problem.offset_of.iter().position(|o| *o == Some(j - nd)).unwrap_or(0)].source),
+                    None => format!(
+                        "theta1_offset of {}",
+                        logs[problem.offset_of.iter().position(|o| *o == Some(j - nd)).unwrap_or(0)].source
+                    ),
                 })
                 .collect(),
             reason: "the output-error Gauss–Newton matrix is singular in these parameters: the logs do not excite them"
@@ -1192,8 +1195,7 @@ fn integrated_autocorrelation(series: &[[Vec<f64>; 2]]) -> f64 {
         if !(c0 > 0.0) || n0 == 0 {
             continue;
         }
-        let tau = 1.0
-            + 2.0 * (1..=lags).map(|k| (1.0 - k as f64 / (lags + 1) as f64) * c[k] / c0).sum::<f64>();
+        let tau = 1.0 + 2.0 * (1..=lags).map(|k| (1.0 - k as f64 / (lags + 1) as f64) * c[k] / c0).sum::<f64>();
         if tau.is_finite() {
             worst = worst.max(tau);
         }
