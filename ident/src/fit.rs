@@ -147,6 +147,11 @@ impl Theta1Offset {
     pub fn given(value: f64) -> Self {
         Self { value, stderr: None, estimated: false }
     }
+
+    /// An offset still to be estimated, started at 0.
+    pub fn unknown() -> Self {
+        Self { value: 0.0, stderr: None, estimated: true }
+    }
 }
 
 /// How the identification treats each log's pendulum zero offset ([`Theta1Offset`]).

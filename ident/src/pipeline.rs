@@ -123,7 +123,7 @@ pub fn identify(
         let start: Vec<Theta1Offset> = match settings.theta1_offset {
             Theta1OffsetMode::Given(v) => vec![Theta1Offset::given(v); logs.len()],
             Theta1OffsetMode::Estimated => {
-                vec![Theta1Offset { value: 0.0, stderr: None, estimated: true }; logs.len()]
+                vec![Theta1Offset::unknown(); logs.len()]
             }
         };
         let shifted = shift_theta1(logs, &start);
@@ -1471,14 +1471,8 @@ fn start_offsets(logs: &[RigLog], settings: &IdentifySettings, notes: &mut Vec<S
     if let Theta1OffsetMode::Given(v) = settings.theta1_offset {
         return vec![Theta1Offset::given(v); logs.len()];
     }
-    let zero = vec![Theta1Offset { value: 0.0, stderr: None, estimated: true }; logs.len()];
     // A start for the output-error stage: a long log's rows decimated (as the delays' search).
-    let samples: usize = logs.iter().map(RigLog::len).sum();
-    let regression = crate::regressor::RegressionSettings {
-        decimate: settings.regression.decimate.max(samples.div_ceil(DELAY_ROWS)),
-        ..settings.regression
-    };
-    match lsq::refined_theta1_offsets(logs, settings.known.eps, &regression) {
+    match lsq::refined_theta1_offsets(logs, settings.known.eps, &decimated(settings, logs).regression) {
         Ok(found) => found
             .iter()
             .zip(logs)
@@ -1486,7 +1480,7 @@ fn start_offsets(logs: &[RigLog], settings: &IdentifySettings, notes: &mut Vec<S
                 if !(o.stderr <= START_OFFSET_STDERR) {
                     // Stage 1 hardly sees it (a short pulse, then free motion): the output-error
                     // stage, which sees it in the whole model, estimates it from 0.
-                    Theta1Offset { value: 0.0, stderr: None, estimated: true }
+                    Theta1Offset::unknown()
                 } else if o.value.is_finite() && o.value.abs() <= MAX_START_OFFSET {
                     Theta1Offset { value: o.value, stderr: Some(o.stderr).filter(|s| s.is_finite()), estimated: true }
                 } else {
@@ -1496,12 +1490,21 @@ fn start_offsets(logs: &[RigLog], settings: &IdentifySettings, notes: &mut Vec<S
                          --theta1-zero-hanging)",
                         l.source, o.value
                     ));
-                    Theta1Offset { value: 0.0, stderr: None, estimated: true }
+                    Theta1Offset::unknown()
                 }
             })
             .collect(),
-        Err(_) => zero,
+        Err(_) => vec![Theta1Offset::unknown(); logs.len()],
     }
+}
+
+/// `settings` with the regression of stage 1 decimated to at most [`DELAY_ROWS`] rows over
+/// `logs`: for the searches that only compare or start (the torque delays, the offsets' start).
+fn decimated(settings: &IdentifySettings, logs: &[RigLog]) -> IdentifySettings {
+    let samples: usize = logs.iter().map(RigLog::len).sum();
+    let mut out = settings.clone();
+    out.regression.decimate = settings.regression.decimate.max(samples.div_ceil(DELAY_ROWS));
+    out
 }
 
 /// `logs` with each one's θ1 less its offset `offsets[i].value` [rad] (the physical angle as
@@ -1587,21 +1590,11 @@ fn torque_delays(logs: &[RigLog], settings: &IdentifySettings, notes: &mut Vec<S
     if !torque {
         return (vec![0], false);
     }
-    let samples: usize = logs.iter().map(RigLog::len).sum();
-    let regression = crate::regressor::RegressionSettings {
-        decimate: settings.regression.decimate.max(samples.div_ceil(DELAY_ROWS)),
-        ..settings.regression
-    };
-    let residual = |shifted: &[RigLog]| -> Option<f64> {
-        let reg = Regression::from_logs(shifted, settings.known.eps, &regression).ok()?;
-        let (fixed, _) = lsq::fixed_base_parameters(&settings.mask, &settings.known);
-        let ls = lsq::solve_with(&reg, &fixed, &LsqSettings::default()).ok()?;
-        Some(ls.residual_rms[0]).filter(|r| r.is_finite())
-    };
+    let coarse = decimated(settings, logs);
     let scored: Vec<(i32, f64)> = TAU_DELAYS
         .filter_map(|d| {
             let shifted: Vec<RigLog> = logs.iter().map(|l| delayed_torque(l, d)).collect();
-            residual(&shifted).map(|r| (d, r))
+            arm_residual(&shifted, &coarse.drive.parameters, &coarse).map(|r| (d, r))
         })
         .collect();
     let Some(&(zero, r0)) = scored.iter().find(|(d, _)| *d == 0) else {
