@@ -53,6 +53,23 @@ pub const STATES: [StateInfo; 4] = [
     StateInfo { name: "omega1", symbol: "θ̇1", unit: "rad/s", description: "Pendulum angular velocity" },
 ];
 
+/// The mechanical state x (θ0 [rad], θ̇0 [rad/s], θ1 [rad], θ̇1 [rad/s]) with one more
+/// component `extra` after it: a motor current i [A], or a quadrature weight. The inverse of
+/// [`split`].
+pub fn join<T: Copy>(x: &[T; N], extra: T) -> [T; N + 1] {
+    let mut y = [extra; N + 1];
+    y[..N].copy_from_slice(x);
+    y
+}
+
+/// The mechanical state x and the component after it of a state with one more component
+/// (a motor current i [A]): the inverse of [`join`].
+pub fn split<T: Copy>(y: &[T; N + 1]) -> ([T; N], T) {
+    let mut x = [y[N]; N];
+    x.copy_from_slice(&y[..N]);
+    (x, y[N])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -70,5 +87,13 @@ mod tests {
             assert_eq!(STATES[angle(j)].unit, "rad");
             assert_eq!(STATES[rate(j)].unit, "rad/s");
         }
+    }
+
+    #[test]
+    fn join_and_split_are_inverse() {
+        let x = [1.0, 2.0, 3.0, 4.0];
+        let y = join(&x, 5.0);
+        assert_eq!(y, [1.0, 2.0, 3.0, 4.0, 5.0]);
+        assert_eq!(split(&y), (x, 5.0));
     }
 }
