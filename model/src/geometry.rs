@@ -49,7 +49,8 @@
 //! line and column.
 
 use crate::ModelError;
-use crate::params::{PARAMETERS, ParameterId, Parameters, line_column, table1};
+use crate::parameter_file::line_column;
+use crate::params::{PARAMETERS, ParameterId, Parameters, table1};
 use crate::scalar::Real;
 use serde::Deserialize;
 use toml::Spanned;

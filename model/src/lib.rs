@@ -22,6 +22,7 @@ pub mod geometry;
 mod input;
 mod integrate;
 mod linearize;
+mod parameter_file;
 mod params;
 pub mod reference;
 mod scalar;
@@ -46,9 +47,8 @@ pub use geometry::{Geometry, GeometryError};
 pub use input::{Excitation, Pulse, TABLE_TIME_TOLERANCE, TableError};
 pub use integrate::{DormandPrince, StepStats, Tolerances, rk4_step};
 pub use linearize::{Linearization, N_INPUTS, N_OUTPUTS, OUTPUTS};
-pub use params::{
-    ENCODER_KEYS, N_PARAMETERS, PARAMETERS, ParameterFile, ParameterId, ParameterInfo, Parameters, table1,
-};
+pub use parameter_file::{ENCODER_KEYS, ParameterFile};
+pub use params::{N_PARAMETERS, PARAMETERS, ParameterId, ParameterInfo, Parameters, table1};
 pub use scalar::Real;
 pub use simulate::{
     MAX_SAMPLES, Trajectory, advance, advance_state_with_current, advance_with_current, advance_with_drive, simulate,
