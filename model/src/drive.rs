@@ -30,7 +30,7 @@
 //! i(t) = u_c + (i_k − u_c)·e^{−wc·(t − t_k)} with u_c = clamp(u_k, ±i_max),
 //! so the loop needs no fifth state in the mechanical ODE: the torque inside each
 //! integration stage is km·i(t) from that closed form ([`Drive::loop_current`],
-//! [`loop_rk4_step`], [`advance_with_current`](crate::advance_with_current)), and the
+//! [`loop_rk4_step`](crate::loop_rk4_step), [`advance_with_current`](crate::advance_with_current)), and the
 //! current is carried from one sample to the next. A log starts with the loop at rest,
 //! i = 0 at its first sample ([`LOOP_INITIAL_CURRENT`]): a drive enabled with a zero command
 //! before the log starts. Over one sample the current obeys the linear recursion
@@ -48,7 +48,8 @@
 //!
 //! A motor with inductance (Lm > 0: Lm di/dt = clamp(v, ±v_max) − Rm·i − km·θ̇0) couples the
 //! current to θ̇0: it is a real fifth state. The model has it on a state of its own,
-//! [`StateWithCurrent`] = (θ0, θ̇0, θ1, θ̇1, i), in [`derivative_with_current`] and
+//! [`StateWithCurrent`](crate::StateWithCurrent) = (θ0, θ̇0, θ1, θ̇1, i), in
+//! [`derivative_with_current`](crate::derivative_with_current) and
 //! [`simulate_with_current`](crate::simulate_with_current) (which also take the current loop
 //! as an integrated state, an independent check of the closed form). The FMU uses it too: a
 //! parameter file with Lm > 0 or wc > 0 read by
@@ -56,27 +57,14 @@
 //! FMU with the motor current `current` \[A\] as its fifth continuous state and `der(current)`
 //! \[A/s\] as its derivative (FMI 2.0 and 3.0, Co-Simulation and Model Exchange), in which wc
 //! or Lm must stay > 0. The mechanical model itself keeps its four states
-//! ([`N_STATES`](crate::N_STATES) = 4): the fifth is appended at [`CURRENT`] = 4 by the
+//! ([`N_STATES`](crate::N_STATES) = 4): the fifth is appended at [`CURRENT`](crate::CURRENT) = 4 by the
 //! paths that need it.
 
-use crate::dynamics::state_derivative;
-use crate::params::Parameters;
+use crate::error::ModelError;
 use crate::scalar::Real;
-use crate::state::OMEGA0;
-use crate::{ModelError, N_STATES, State};
 
 /// The current i [A] of a current loop at a log's first sample: the loop at rest.
 pub const LOOP_INITIAL_CURRENT: f64 = 0.0;
-
-/// Index of the motor current i [A] in a [`StateWithCurrent`].
-pub const CURRENT: usize = N_STATES;
-
-/// Number of components of a [`StateWithCurrent`].
-pub const N_WITH_CURRENT: usize = N_STATES + 1;
-
-/// The state with the motor current: (θ0 [rad], θ̇0 [rad/s], θ1 [rad], θ̇1 [rad/s], i [A]),
-/// the first four as in [`State`](crate::State), i at [`CURRENT`].
-pub type StateWithCurrent<T = f64> = [T; N_WITH_CURRENT];
 
 /// Which drive turns the model's input into the torque on the arm.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -146,7 +134,7 @@ pub struct DriveParameters<T = f64> {
     /// Motor winding resistance Rm [Ω] (voltage drive).
     pub rm: T,
     /// Motor winding inductance Lm [H] (voltage drive); 0 is the quasi-static motor, Lm > 0
-    /// needs the current as a state ([`derivative_with_current`]).
+    /// needs the current as a state ([`derivative_with_current`](crate::derivative_with_current)).
     pub lm: T,
     /// Bandwidth wc [rad/s] of the current loop (current drive); 0 is the ideal loop, wc > 0
     /// a first-order loop whose current is carried across samples ([`Drive::loop_current`]).
@@ -397,7 +385,7 @@ impl Drive {
     }
 
     /// [`Drive::validate`] for the model with the motor current as a state
-    /// ([`derivative_with_current`]): wc > 0 and Lm > 0 are allowed there.
+    /// ([`derivative_with_current`](crate::derivative_with_current)): wc > 0 and Lm > 0 are allowed there.
     ///
     /// # Errors
     /// [`ModelError::InvalidParameter`] naming the first parameter that is out of range.
@@ -567,64 +555,10 @@ impl<T: Real> Drive<T> {
     }
 }
 
-/// The derivative of the state with the motor current, at input `u` (N·m, A or V).
-///
-/// For a drive with a current state ([`Drive::has_current_state`]) the torque is km·i and i
-/// follows [`Drive::current_rate`]; otherwise the torque is [`Drive::torque`] and i is frozen
-/// (its rate is 0). The first four components are [`state_derivative`]'s.
-#[inline]
-pub fn derivative_with_current<T: Real>(
-    p: &Parameters<T>,
-    drive: &Drive<T>,
-    x: &StateWithCurrent<T>,
-    u: T,
-) -> StateWithCurrent<T> {
-    let mechanical: [T; N_STATES] = core::array::from_fn(|k| x[k]);
-    let (tau, di) = if drive.has_current_state() {
-        (drive.parameters.km * x[CURRENT], drive.current_rate(u, x[OMEGA0], x[CURRENT]))
-    } else {
-        (drive.torque(u, x[OMEGA0]), T::cst(0.0))
-    };
-    let d = state_derivative(p, &mechanical, tau);
-    core::array::from_fn(|k| if k == CURRENT { di } else { d[k] })
-}
-
-/// One RK4 step of `h` [s] of the mechanics driven by a current drive's loop, the command
-/// `u` [A] held: the torque in each stage is km·i(t) from [`Drive::loop_current`] at the
-/// stage's time, from the current `i` [A] at the step's start. Returns the state and the
-/// current after the step.
-#[inline]
-pub fn loop_rk4_step<T: Real>(p: &Parameters<T>, drive: &Drive<T>, x: &State<T>, i: T, u: T, h: f64) -> (State<T>, T) {
-    disturbed_loop_rk4_step(p, drive, x, i, u, T::cst(0.0), h)
-}
-
-/// [`loop_rk4_step`] with a disturbance torque `w` [N·m] held on the arm beside the loop's
-/// km·i(t): the step the Cramér–Rao bound of a drive log differentiates in the torque noise.
-#[inline]
-pub fn disturbed_loop_rk4_step<T: Real>(
-    p: &Parameters<T>,
-    drive: &Drive<T>,
-    x: &State<T>,
-    i: T,
-    u: T,
-    w: T,
-    h: f64,
-) -> (State<T>, T) {
-    let km = drive.parameters.km;
-    let f = |x: &State<T>, tau: f64| state_derivative(p, x, km * drive.loop_current(i, u, tau) + w);
-    let stage = |k: &State<T>, c: f64| -> State<T> { core::array::from_fn(|j| x[j] + k[j].scale(c)) };
-    let k1 = f(x, 0.0);
-    let k2 = f(&stage(&k1, 0.5 * h), 0.5 * h);
-    let k3 = f(&stage(&k2, 0.5 * h), 0.5 * h);
-    let k4 = f(&stage(&k3, h), h);
-    let out = core::array::from_fn(|j| x[j] + (k1[j] + (k2[j] + k3[j]).scale(2.0) + k4[j]).scale(h / 6.0));
-    (out, drive.loop_current(i, u, h))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::Dual;
+    use crate::dual::Dual;
 
     #[test]
     fn names_and_table_agree() {
@@ -683,26 +617,6 @@ mod tests {
         assert!((tau.re - d.torque(u, w)).abs() < 1e-15);
         assert!((tau.du[0] - (u - 2.0 * km * w) / rm).abs() < 1e-14);
         assert!((tau.du[1] + d.torque(u, w) / rm).abs() < 1e-14);
-    }
-
-    #[test]
-    fn the_current_state_derivative_carries_exact_derivatives() {
-        // ∂(di/dt)/∂Lm = −(v − Rm i − km θ̇0)/Lm², through the generic code in dual numbers.
-        let p = crate::table1();
-        let mut d = Drive::voltage_drive(0.042, 8.4, 10.0);
-        d.parameters.lm = 1e-3;
-        let x = [0.1, 3.0, 2.0, -1.0, 0.2];
-        let lifted = Drive {
-            kind: d.kind,
-            parameters: DriveParameters { lm: Dual::<1>::variable(1e-3, 0), ..d.parameters.map(Dual::<1>::constant) },
-        };
-        let dx = derivative_with_current(&p.map(Dual::constant), &lifted, &x.map(Dual::constant), Dual::constant(5.0));
-        let plain = derivative_with_current(&p, &d, &x, 5.0);
-        let drive_voltage = 5.0 - 8.4 * 0.2 - 0.042 * 3.0;
-        assert_eq!(dx.map(|v| v.re), plain);
-        assert!((plain[CURRENT] - drive_voltage / 1e-3).abs() < 1e-9);
-        assert!((dx[CURRENT].du[0] + drive_voltage / 1e-6).abs() < 1e-6);
-        assert_eq!(dx[crate::state::OMEGA0].du[0], 0.0, "the torque km·i does not depend on Lm directly");
     }
 
     #[test]

@@ -1,13 +1,18 @@
-//! The equations of motion, eqs. (10)–(11) of the paper, plus joint friction.
+//! The equations of motion, eqs. (10)–(11) of the paper, plus joint friction, and the
+//! mechanics driven through a drive ([`Drive`]).
 //!
 //! M(θ1) q̈ + C(θ1, q̇) q̇ + G(θ1) + F(q̇) = (τ, 0), with q = (θ0, θ1) and
 //! F = (b0 θ̇0 + fc0 tanh(θ̇0/eps), b1 θ̇1 + fc1 tanh(θ̇1/eps)).
+//!
+//! The driven mechanics take the drive's input u (N·m, A or V) instead of τ: with the drive's
+//! torque at the state's arm rate ([`driven_derivative`]), with the motor current i [A] as a
+//! fifth state ([`derivative_with_current`]), or with a current loop's current in closed form
+//! over one RK4 step ([`loop_rk4_step`]).
 
 use crate::drive::Drive;
 use crate::params::Parameters;
 use crate::scalar::Real;
-use crate::state::{OMEGA0, OMEGA1, THETA0, THETA1};
-use crate::{N_STATES, State};
+use crate::state::{self, N as N_STATES, OMEGA0, OMEGA1, State, StateWithCurrent, THETA0, THETA1};
 
 /// The symmetric 2×2 mass matrix M(θ1) [kg·m²].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -110,6 +115,73 @@ pub fn driven_derivative<T: Real>(p: &Parameters<T>, drive: &Drive<T>, x: &State
     state_derivative(p, x, drive.torque(u, x[OMEGA0]))
 }
 
+/// The derivative of the state with the motor current, at input `u` (N·m, A or V).
+///
+/// For a drive with a current state ([`Drive::has_current_state`]) the torque is km·i and i
+/// follows [`Drive::current_rate`]; otherwise the torque is [`Drive::torque`] and i is frozen
+/// (its rate is 0). The first four components are [`state_derivative`]'s.
+#[inline]
+pub fn derivative_with_current<T: Real>(
+    p: &Parameters<T>,
+    drive: &Drive<T>,
+    x: &StateWithCurrent<T>,
+    u: T,
+) -> StateWithCurrent<T> {
+    derivative_with_current_and(p, drive, x, u, |tau| tau)
+}
+
+/// [`derivative_with_current`] with the torque on the arm `disturb(τ)` [N·m] for the drive's
+/// torque τ: the one body of the undisturbed (τ itself) and the disturbed (τ + w) derivative.
+#[inline]
+fn derivative_with_current_and<T: Real>(
+    p: &Parameters<T>,
+    drive: &Drive<T>,
+    x: &StateWithCurrent<T>,
+    u: T,
+    disturb: impl Fn(T) -> T,
+) -> StateWithCurrent<T> {
+    let (mechanical, current) = state::split(x);
+    let (tau, di) = if drive.has_current_state() {
+        (drive.parameters.km * current, drive.current_rate(u, x[OMEGA0], current))
+    } else {
+        (drive.torque(u, x[OMEGA0]), T::cst(0.0))
+    };
+    let d = state_derivative(p, &mechanical, disturb(tau));
+    state::join(&d, di)
+}
+
+/// One RK4 step of `h` [s] of the mechanics driven by a current drive's loop, the command
+/// `u` [A] held: the torque in each stage is km·i(t) from [`Drive::loop_current`] at the
+/// stage's time, from the current `i` [A] at the step's start. Returns the state and the
+/// current after the step.
+#[inline]
+pub fn loop_rk4_step<T: Real>(p: &Parameters<T>, drive: &Drive<T>, x: &State<T>, i: T, u: T, h: f64) -> (State<T>, T) {
+    disturbed_loop_rk4_step(p, drive, x, i, u, T::cst(0.0), h)
+}
+
+/// [`loop_rk4_step`] with a disturbance torque `w` [N·m] held on the arm beside the loop's
+/// km·i(t): the step the Cramér–Rao bound of a drive log differentiates in the torque noise.
+#[inline]
+pub fn disturbed_loop_rk4_step<T: Real>(
+    p: &Parameters<T>,
+    drive: &Drive<T>,
+    x: &State<T>,
+    i: T,
+    u: T,
+    w: T,
+    h: f64,
+) -> (State<T>, T) {
+    let km = drive.parameters.km;
+    let f = |x: &State<T>, tau: f64| state_derivative(p, x, km * drive.loop_current(i, u, tau) + w);
+    let stage = |k: &State<T>, c: f64| -> State<T> { core::array::from_fn(|j| x[j] + k[j].scale(c)) };
+    let k1 = f(x, 0.0);
+    let k2 = f(&stage(&k1, 0.5 * h), 0.5 * h);
+    let k3 = f(&stage(&k2, 0.5 * h), 0.5 * h);
+    let k4 = f(&stage(&k3, h), h);
+    let out = core::array::from_fn(|j| x[j] + (k1[j] + (k2[j] + k3[j]).scale(2.0) + k4[j]).scale(h / 6.0));
+    (out, drive.loop_current(i, u, h))
+}
+
 /// The state derivative with the arm held still (θ̇0 ≡ 0), as in a pendulum drop test:
 /// (J1 + m1 l1²) θ̈1 = m1 g l1 sin θ1 − b1 θ̇1 − fc1 tanh(θ̇1/eps). θ0 and θ̇0 stay constant.
 #[inline]
@@ -142,7 +214,10 @@ pub fn energy<T: Real>(p: &Parameters<T>, x: &State<T>) -> T {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::table1;
+    use crate::drive::DriveParameters;
+    use crate::dual::Dual;
+    use crate::params::table1;
+    use crate::state::CURRENT;
 
     /// The paper's own form (Table III): M q̈ = (τ,0) − C q̇ − G, solved with a generic 2×2 inverse.
     fn paper_form(p: &Parameters, x: &[f64; 4], tau: f64) -> (f64, f64) {
@@ -209,6 +284,26 @@ mod tests {
             - friction_torque(p.b0, p.fc0, p.eps, x[1]) * x[1]
             - friction_torque(p.b1, p.fc1, p.eps, x[3]) * x[3];
         assert!((de - power).abs() < 1e-7, "{de} vs {power}");
+    }
+
+    #[test]
+    fn the_current_state_derivative_carries_exact_derivatives() {
+        // ∂(di/dt)/∂Lm = −(v − Rm i − km θ̇0)/Lm², through the generic code in dual numbers.
+        let p = table1();
+        let mut d = Drive::voltage_drive(0.042, 8.4, 10.0);
+        d.parameters.lm = 1e-3;
+        let x = [0.1, 3.0, 2.0, -1.0, 0.2];
+        let lifted = Drive {
+            kind: d.kind,
+            parameters: DriveParameters { lm: Dual::<1>::variable(1e-3, 0), ..d.parameters.map(Dual::<1>::constant) },
+        };
+        let dx = derivative_with_current(&p.map(Dual::constant), &lifted, &x.map(Dual::constant), Dual::constant(5.0));
+        let plain = derivative_with_current(&p, &d, &x, 5.0);
+        let drive_voltage = 5.0 - 8.4 * 0.2 - 0.042 * 3.0;
+        assert_eq!(dx.map(|v| v.re), plain);
+        assert!((plain[CURRENT] - drive_voltage / 1e-3).abs() < 1e-9);
+        assert!((dx[CURRENT].du[0] + drive_voltage / 1e-6).abs() < 1e-6);
+        assert_eq!(dx[OMEGA0].du[0], 0.0, "the torque km·i does not depend on Lm directly");
     }
 
     #[test]

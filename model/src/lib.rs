@@ -33,14 +33,13 @@ pub use control::{
     Balance, ClosedLoopRun, Controller, Lqr, LqrWeights, SwingUp, SwingUpSettings, simulate_closed_loop,
 };
 pub use drive::{
-    CURRENT, DRIVE_PARAMETERS, Drive, DriveKind, DriveParameterId, DriveParameterInfo, DriveParameters,
-    LOOP_INITIAL_CURRENT, N_DRIVE_PARAMETERS, N_WITH_CURRENT, StateWithCurrent, derivative_with_current,
-    disturbed_loop_rk4_step, loop_rk4_step,
+    DRIVE_PARAMETERS, Drive, DriveKind, DriveParameterId, DriveParameterInfo, DriveParameters, LOOP_INITIAL_CURRENT,
+    N_DRIVE_PARAMETERS,
 };
 pub use dual::Dual;
 pub use dynamics::{
-    MassMatrix, accelerations, arm_locked_derivative, driven_derivative, energy, friction_torque, mass_matrix,
-    state_derivative,
+    MassMatrix, accelerations, arm_locked_derivative, derivative_with_current, disturbed_loop_rk4_step,
+    driven_derivative, energy, friction_torque, loop_rk4_step, mass_matrix, state_derivative,
 };
 pub use error::ModelError;
 pub use geometry::{Geometry, GeometryError};
@@ -56,7 +55,4 @@ pub use simulate::{
 };
 
 pub use state::N as N_STATES;
-
-/// State vector x = (θ0 [rad], θ̇0 [rad/s], θ1 [rad], θ̇1 [rad/s]), indexed by the
-/// constants of [`state`].
-pub type State<T = f64> = [T; N_STATES];
+pub use state::{CURRENT, N_WITH_CURRENT, State, StateWithCurrent};

@@ -1,10 +1,11 @@
 //! Simulation of the model over a time grid, with the adaptive integrator.
 
-use crate::drive::{CURRENT, Drive, DriveKind, LOOP_INITIAL_CURRENT, StateWithCurrent, derivative_with_current};
-use crate::dynamics::{arm_locked_derivative, driven_derivative, state_derivative};
+use crate::drive::{Drive, DriveKind, LOOP_INITIAL_CURRENT};
+use crate::dynamics::{arm_locked_derivative, derivative_with_current, driven_derivative, state_derivative};
 use crate::input::Excitation;
 use crate::integrate::{DormandPrince, Tolerances};
 use crate::params::Parameters;
+use crate::state::{CURRENT, StateWithCurrent};
 use crate::{ModelError, State};
 
 /// A simulated trajectory sampled on a uniform grid.

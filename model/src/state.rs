@@ -20,6 +20,20 @@ pub const THETA1: usize = angle(1);
 /// Index of the pendulum rate θ̇1 [rad/s].
 pub const OMEGA1: usize = rate(1);
 
+/// Index of the motor current i [A] in a [`StateWithCurrent`]: after the mechanical state.
+pub const CURRENT: usize = N;
+
+/// Number of components of a [`StateWithCurrent`].
+pub const N_WITH_CURRENT: usize = N + 1;
+
+/// State vector x = (θ0 [rad], θ̇0 [rad/s], θ1 [rad], θ̇1 [rad/s]), indexed by the
+/// constants of this module.
+pub type State<T = f64> = [T; N];
+
+/// The state with the motor current: (θ0 [rad], θ̇0 [rad/s], θ1 [rad], θ̇1 [rad/s], i [A]),
+/// the first four as in [`State`], i at [`CURRENT`].
+pub type StateWithCurrent<T = f64> = [T; N_WITH_CURRENT];
+
 /// Index of the angle of joint `joint` (0 the arm, 1 the pendulum) [rad].
 pub const fn angle(joint: usize) -> usize {
     2 * joint
