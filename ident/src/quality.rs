@@ -36,10 +36,12 @@ pub fn free_run_driven(
             break;
         }
         if log.arm_locked {
-            advance_with_drive(&mut dp, p, &drive, &mut x, log.t[k], log.t[k + 1], log.tau[k], true)?;
+            let hold = furuta_model::Hold { t0: log.t[k], t1: log.t[k + 1], u: log.tau[k] };
+            advance_with_drive(&mut dp, p, &drive, &mut x, hold, true)?;
         } else {
             // carries a current loop's current (wc > 0) from the log's start
-            furuta_model::advance_with_current(&mut dp, p, &drive, &mut x, &mut i, log.t[k], log.t[k + 1], log.tau[k])?;
+            let hold = furuta_model::Hold { t0: log.t[k], t1: log.t[k + 1], u: log.tau[k] };
+            furuta_model::advance_with_current(&mut dp, p, &drive, &mut x, &mut i, hold)?;
         }
     }
     Ok(out)

@@ -10,10 +10,10 @@
 
 use std::f64::consts::PI;
 
-use furuta_model::state::{OMEGA0, THETA0, THETA1};
+use furuta_model::state::{self, N_JOINTS, OMEGA0, THETA0, THETA1};
 use furuta_model::{
-    CURRENT, DormandPrince, Drive, DriveKind, Excitation, LOOP_INITIAL_CURRENT, Parameters, State, Tolerances, advance,
-    state_derivative,
+    DormandPrince, Drive, DriveKind, Excitation, Hold, LOOP_INITIAL_CURRENT, Parameters, State, Tolerances, advance,
+    advance_state_with_current_disturbed, advance_with_current_disturbed,
 };
 
 use crate::quantisation::encoder_resolution;
@@ -48,7 +48,7 @@ pub struct SynthSettings {
     /// Phase φ of each encoder's count edges, (arm, pendulum), in fractions of a count [1]: the
     /// edges sit at zero + (k + φ)·Δ, where an incremental encoder's zero is wherever it was
     /// powered up or zeroed, not the rest. Default (0, 0): edges on θ0 = 0 and on the hanging rest.
-    pub encoder_phase: [f64; 2],
+    pub encoder_phase: [f64; N_JOINTS],
     /// How far the pendulum's zero was set off hanging [rad]: the logger takes θ1 = π + this
     /// for hanging, so the log holds θ1 − this (plus the quantisation). Default 0.
     pub theta1_zero_error: f64,
@@ -67,7 +67,7 @@ impl Default for SynthSettings {
             seed: 1,
             initial_state: [0.0, 0.0, PI, 0.0],
             arm_locked: false,
-            encoder_phase: [0.0; 2],
+            encoder_phase: [0.0; N_JOINTS],
             theta1_zero_error: 0.0,
         }
     }
@@ -135,7 +135,7 @@ impl Encoder {
 }
 
 /// The arm's and the pendulum's encoders of `s`.
-fn encoders(s: &SynthSettings) -> [Encoder; 2] {
+fn encoders(s: &SynthSettings) -> [Encoder; N_JOINTS] {
     let q = |c: Option<u32>| c.map(|c| encoder_resolution(f64::from(c)));
     [
         Encoder { q: q(s.cpr0), zero: 0.0, phase: s.encoder_phase[0], error: 0.0 },
@@ -244,7 +244,7 @@ fn simulate_rig(settings: &SynthSettings, mut truth: Option<&mut Truth>) -> Resu
         if let Some(tr) = truth.as_deref_mut() {
             tr.tau.push(tau);
         }
-        advance(&mut dp, &p, &mut x, t0, t1, tau, s.arm_locked)?;
+        advance(&mut dp, &p, &mut x, Hold { t0, t1, u: tau }, s.arm_locked)?;
     }
     Ok(log)
 }
@@ -371,39 +371,15 @@ pub fn synthesize_drive(settings: &SynthSettings, d: &DriveSynthSettings) -> Res
         }
         let w = s.torque_noise * rng.next();
         let t1 = (k + 1) as f64 * h;
-        if drive.has_current_loop() {
-            // The elapsed time τ beside the state: the closed-form torque km·i(t0 + τ) + w.
-            let (i0, km) = (i, drive.parameters.km);
-            let mut y = [x[0], x[1], x[2], x[3], 0.0];
-            dp.integrate(
-                |y| {
-                    let dx = state_derivative(&p, &[y[0], y[1], y[2], y[3]], km * drive.loop_current(i0, u, y[4]) + w);
-                    [dx[0], dx[1], dx[2], dx[3], 1.0]
-                },
-                &mut y,
-                t0,
-                t1,
-            )?;
-            x = [y[0], y[1], y[2], y[3]];
-            i = drive.loop_current(i0, u, t1 - t0);
-        } else if drive.has_current_state() {
+        let hold = Hold { t0, t1, u };
+        if drive.has_current_state() && !drive.has_current_loop() {
             // The motor current as a fifth state; the noise w is a torque on the arm beside km·i.
-            // (derivative_with_current's, with w added to the torque).
-            let km = drive.parameters.km;
-            let mut y = [x[0], x[1], x[2], x[3], i];
-            dp.integrate(
-                |y| {
-                    let dx = state_derivative(&p, &[y[0], y[1], y[2], y[3]], km * y[CURRENT] + w);
-                    [dx[0], dx[1], dx[2], dx[3], drive.current_rate(u, y[OMEGA0], y[CURRENT])]
-                },
-                &mut y,
-                t0,
-                t1,
-            )?;
-            x = [y[0], y[1], y[2], y[3]];
-            i = y[CURRENT];
+            let mut y = state::join(&x, i);
+            advance_state_with_current_disturbed(&mut dp, &p, &drive, &mut y, hold, w)?;
+            (x, i) = state::split(&y);
         } else {
-            dp.integrate(|x| state_derivative(&p, x, drive.torque(u, x[OMEGA0]) + w), &mut x, t0, t1)?;
+            // A current loop's closed-form torque km·i(t) + w, or the drive's torque + w.
+            advance_with_current_disturbed(&mut dp, &p, &drive, &mut x, &mut i, hold, w)?;
         }
     }
     if d.log_current {

@@ -21,7 +21,7 @@ use crate::dynamics::{accelerations, energy, mass_matrix};
 use crate::integrate::{DormandPrince, Tolerances};
 use crate::linearize::{Linearization, N_INPUTS};
 use crate::params::Parameters;
-use crate::simulate::{MAX_SAMPLES, Trajectory, advance};
+use crate::simulate::{Hold, MAX_SAMPLES, Trajectory, advance};
 use crate::state::{OMEGA0, OMEGA1, THETA0, THETA1};
 use crate::{ModelError, N_STATES, State};
 use nalgebra::{SMatrix, SVector};
@@ -480,12 +480,12 @@ pub fn simulate_closed_loop(
         let t_out = out_time(k);
         let t_ctl = j as f64 * period;
         if t_ctl < t_out - same {
-            advance(&mut dp, p, &mut x, t, t_ctl, tau, false)?;
+            advance(&mut dp, p, &mut x, Hold { t0: t, t1: t_ctl, u: tau }, false)?;
             t = t_ctl;
             tau = sample(controller, &x, t)?;
             j += 1;
         } else {
-            advance(&mut dp, p, &mut x, t, t_out, tau, false)?;
+            advance(&mut dp, p, &mut x, Hold { t0: t, t1: t_out, u: tau }, false)?;
             t = t_out;
             if (t_ctl - t_out).abs() <= same {
                 tau = sample(controller, &x, t)?;
@@ -663,7 +663,8 @@ mod tests {
         let mut dp = DormandPrince::new(tol);
         let mut x = x0;
         for k in 0..50 {
-            advance(&mut dp, &p, &mut x, k as f64 * 1e-2, (k + 1) as f64 * 1e-2, tr.tau[10 * k], false).unwrap();
+            let hold = Hold { t0: k as f64 * 1e-2, t1: (k + 1) as f64 * 1e-2, u: tr.tau[10 * k] };
+            advance(&mut dp, &p, &mut x, hold, false).unwrap();
         }
         for i in 0..N_STATES {
             assert!((x[i] - tr.x[500][i]).abs() < 1e-9, "{i}: {} vs {}", x[i], tr.x[500][i]);

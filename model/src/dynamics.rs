@@ -130,6 +130,19 @@ pub fn derivative_with_current<T: Real>(
     derivative_with_current_and(p, drive, x, u, |tau| tau)
 }
 
+/// [`derivative_with_current`] with a disturbance torque `w` [N·m] on the arm beside the
+/// drive's: the five-state model of a rig log whose torque has an unlogged noise.
+#[inline]
+pub fn disturbed_derivative_with_current<T: Real>(
+    p: &Parameters<T>,
+    drive: &Drive<T>,
+    x: &StateWithCurrent<T>,
+    u: T,
+    w: T,
+) -> StateWithCurrent<T> {
+    derivative_with_current_and(p, drive, x, u, |tau| tau + w)
+}
+
 /// [`derivative_with_current`] with the torque on the arm `disturb(τ)` [N·m] for the drive's
 /// torque τ: the one body of the undisturbed (τ itself) and the disturbed (τ + w) derivative.
 #[inline]

@@ -38,8 +38,8 @@ pub use drive::{
 };
 pub use dual::Dual;
 pub use dynamics::{
-    MassMatrix, accelerations, arm_locked_derivative, derivative_with_current, disturbed_loop_rk4_step,
-    driven_derivative, energy, friction_torque, loop_rk4_step, mass_matrix, state_derivative,
+    MassMatrix, accelerations, arm_locked_derivative, derivative_with_current, disturbed_derivative_with_current,
+    disturbed_loop_rk4_step, driven_derivative, energy, friction_torque, loop_rk4_step, mass_matrix, state_derivative,
 };
 pub use error::ModelError;
 pub use geometry::{Geometry, GeometryError};
@@ -50,8 +50,9 @@ pub use parameter_file::{ENCODER_KEYS, ParameterFile};
 pub use params::{N_PARAMETERS, PARAMETERS, ParameterId, ParameterInfo, Parameters, table1};
 pub use scalar::Real;
 pub use simulate::{
-    MAX_SAMPLES, Trajectory, advance, advance_state_with_current, advance_with_current, advance_with_drive, simulate,
-    simulate_with_current, simulate_with_drive,
+    Hold, MAX_SAMPLES, Trajectory, advance, advance_state_with_current, advance_state_with_current_disturbed,
+    advance_with_current, advance_with_current_disturbed, advance_with_drive, simulate, simulate_with_current,
+    simulate_with_drive,
 };
 
 pub use state::N as N_STATES;

@@ -1,12 +1,16 @@
-//! Simulation of the model over a time grid, with the adaptive integrator.
+//! Simulation of the model over a time grid, with the adaptive integrator: one sample
+//! interval ([`Hold`]) at a time, or a whole excitation on a uniform grid.
 
 use crate::drive::{Drive, DriveKind, LOOP_INITIAL_CURRENT};
-use crate::dynamics::{arm_locked_derivative, derivative_with_current, driven_derivative, state_derivative};
+use crate::dynamics::{
+    arm_locked_derivative, derivative_with_current, disturbed_derivative_with_current, driven_derivative,
+    state_derivative,
+};
+use crate::error::ModelError;
 use crate::input::Excitation;
 use crate::integrate::{DormandPrince, Tolerances};
 use crate::params::Parameters;
-use crate::state::{CURRENT, StateWithCurrent};
-use crate::{ModelError, State};
+use crate::state::{self, OMEGA0, State, StateWithCurrent};
 
 /// A simulated trajectory sampled on a uniform grid.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -20,10 +24,22 @@ pub struct Trajectory {
     pub x: Vec<State>,
 }
 
-/// Advances `x` from `t0` to `t1` [s] with the motor torque `tau` [N·m] held, or
-/// with the arm held still (a drop test; `tau` is then unused): one sample
-/// interval of a rig log, as the simulator, the log synthesizer and the
-/// identification's free run all integrate it.
+/// One sample interval of a zero-order hold: the model's input `u` held from `t0` to `t1`
+/// [s], as a DAC holds it between two samples of a rig log.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hold {
+    /// Start of the interval t0 [s].
+    pub t0: f64,
+    /// End of the interval t1 [s].
+    pub t1: f64,
+    /// The input held over it: the torque τ [N·m] for the torque drive, the drive's command
+    /// otherwise (current command [A], voltage [V]).
+    pub u: f64,
+}
+
+/// Advances `x` over `hold` with the motor torque τ = `hold.u` [N·m] held, or with the arm
+/// held still (a drop test; the torque is then unused): one sample interval of a rig log, as
+/// the simulator, the log synthesizer and the identification's free run all integrate it.
 ///
 /// # Errors
 /// Those of [`DormandPrince::integrate`].
@@ -31,11 +47,10 @@ pub fn advance(
     dp: &mut DormandPrince,
     p: &Parameters,
     x: &mut State,
-    t0: f64,
-    t1: f64,
-    tau: f64,
+    hold: Hold,
     arm_locked: bool,
 ) -> Result<(), ModelError> {
+    let Hold { t0, t1, u: tau } = hold;
     if arm_locked {
         dp.integrate(|x| arm_locked_derivative(p, x), x, t0, t1)
     } else {
@@ -43,28 +58,25 @@ pub fn advance(
     }
 }
 
-/// [`advance`] with the input `u` going through `drive` (see [`driven_derivative`]): `u` is
-/// the torque [N·m], the current command [A] or the voltage [V], held from `t0` to `t1` [s].
-/// With the arm held still the input is unused.
+/// [`advance`] with the input `hold.u` going through `drive` (see [`driven_derivative`]): the
+/// torque [N·m], the current command [A] or the voltage [V], held over `hold`. With the arm
+/// held still the input is unused.
 ///
 /// # Errors
 /// Those of [`DormandPrince::integrate`]; [`ModelError::InvalidParameter`] (`wc`) for a
 /// current loop of finite bandwidth, whose current this function does not carry (use
 /// [`advance_with_current`]).
-#[allow(clippy::too_many_arguments)]
 pub fn advance_with_drive(
     dp: &mut DormandPrince,
     p: &Parameters,
     drive: &Drive,
     x: &mut State,
-    t0: f64,
-    t1: f64,
-    u: f64,
+    hold: Hold,
     arm_locked: bool,
 ) -> Result<(), ModelError> {
     if arm_locked || drive.kind == DriveKind::Torque {
         // The model's own right-hand side, without the drive's dispatch in each evaluation.
-        advance(dp, p, x, t0, t1, u, arm_locked)
+        advance(dp, p, x, hold, arm_locked)
     } else if drive.has_current_loop() {
         Err(ModelError::InvalidParameter {
             name: "wc",
@@ -73,54 +85,94 @@ pub fn advance_with_drive(
                      loop's current from one sample to the next; use wc = 0 (the ideal loop)",
         })
     } else {
+        let Hold { t0, t1, u } = hold;
         dp.integrate(|x| driven_derivative(p, drive, x, u), x, t0, t1)
     }
 }
 
 /// [`advance_with_drive`] carrying the motor current `i` [A] of a current loop of finite
-/// bandwidth (wc > 0) from `t0` to `t1` [s]: the torque at time t is km·i(t) from the closed
-/// form [`Drive::loop_current`] (the elapsed time t − t0 is integrated beside the state, so the
-/// adaptive integrator sees an autonomous system), and `i` becomes the loop's current at `t1`.
+/// bandwidth (wc > 0) over `hold`: the torque at time t is km·i(t) from the closed form
+/// [`Drive::loop_current`] (the elapsed time t − t0 is integrated beside the state, so the
+/// adaptive integrator sees an autonomous system), and `i` becomes the loop's current at t1.
 /// For other drives this is [`advance_with_drive`], and `i` becomes the drive's current at the
-/// input and the arm rate at `t1` ([`Drive::current`]; 0 for the torque drive).
+/// input and the arm rate at t1 ([`Drive::current`]; 0 for the torque drive).
 ///
 /// # Errors
 /// Those of [`DormandPrince::integrate`].
-#[allow(clippy::too_many_arguments)]
 pub fn advance_with_current(
     dp: &mut DormandPrince,
     p: &Parameters,
     drive: &Drive,
     x: &mut State,
     i: &mut f64,
-    t0: f64,
-    t1: f64,
-    u: f64,
+    hold: Hold,
 ) -> Result<(), ModelError> {
     if !drive.has_current_loop() {
-        advance_with_drive(dp, p, drive, x, t0, t1, u, false)?;
-        *i = drive.current(u, x[crate::state::OMEGA0]).unwrap_or(0.0);
+        advance_with_drive(dp, p, drive, x, hold, false)?;
+        *i = drive.current(hold.u, x[OMEGA0]).unwrap_or(0.0);
         return Ok(());
     }
+    advance_loop(dp, p, drive, x, i, hold, |tau| tau)
+}
+
+/// [`advance_with_current`] with a disturbance torque `w` [N·m] held on the arm beside the
+/// drive's: one sample interval of a synthetic drive log whose torque has an unlogged noise.
+/// The torque drive's torque is then u + w, a current or voltage drive's
+/// [`Drive::torque`] + w, a current loop's km·i(t) + w.
+///
+/// # Errors
+/// Those of [`DormandPrince::integrate`].
+pub fn advance_with_current_disturbed(
+    dp: &mut DormandPrince,
+    p: &Parameters,
+    drive: &Drive,
+    x: &mut State,
+    i: &mut f64,
+    hold: Hold,
+    w: f64,
+) -> Result<(), ModelError> {
+    if !drive.has_current_loop() {
+        let Hold { t0, t1, u } = hold;
+        dp.integrate(|x| state_derivative(p, x, drive.torque(u, x[OMEGA0]) + w), x, t0, t1)?;
+        *i = drive.current(u, x[OMEGA0]).unwrap_or(0.0);
+        return Ok(());
+    }
+    advance_loop(dp, p, drive, x, i, hold, |tau| tau + w)
+}
+
+/// The current loop's step of [`advance_with_current`] and [`advance_with_current_disturbed`]:
+/// the torque on the arm is `disturb(km·i(t))` [N·m], with the loop's current i(t) [A] from
+/// [`Drive::loop_current`] at the elapsed time t − t0 integrated beside the state.
+fn advance_loop(
+    dp: &mut DormandPrince,
+    p: &Parameters,
+    drive: &Drive,
+    x: &mut State,
+    i: &mut f64,
+    hold: Hold,
+    disturb: impl Fn(f64) -> f64,
+) -> Result<(), ModelError> {
+    let Hold { t0, t1, u } = hold;
     let (i0, km) = (*i, drive.parameters.km);
-    let mut y = [x[0], x[1], x[2], x[3], 0.0];
+    // (θ0, θ̇0, θ1, θ̇1, t − t0)
+    let mut y = state::join(x, 0.0);
     dp.integrate(
         |y| {
-            let m = [y[0], y[1], y[2], y[3]];
-            let d = state_derivative(p, &m, km * drive.loop_current(i0, u, y[4]));
-            [d[0], d[1], d[2], d[3], 1.0]
+            let (m, elapsed) = state::split(y);
+            let d = state_derivative(p, &m, disturb(km * drive.loop_current(i0, u, elapsed)));
+            state::join(&d, 1.0)
         },
         &mut y,
         t0,
         t1,
     )?;
-    *x = [y[0], y[1], y[2], y[3]];
+    (*x, _) = state::split(&y);
     *i = drive.loop_current(i0, u, t1 - t0);
     Ok(())
 }
 
-/// Advances the state with the motor current `x` = (θ0, θ̇0, θ1, θ̇1, i) from `t0` to `t1` [s]
-/// with the drive's input `u` (N·m, A or V) held: one sample interval of the five-state model
+/// Advances the state with the motor current `x` = (θ0, θ̇0, θ1, θ̇1, i) over `hold`, the
+/// drive's input u (N·m, A or V) held: one sample interval of the five-state model
 /// ([`derivative_with_current`]), as [`simulate_with_current`] and the replay of a drive log
 /// integrate it. The caller checks the drive with [`Drive::validate_with_current`].
 ///
@@ -131,11 +183,28 @@ pub fn advance_state_with_current(
     p: &Parameters,
     drive: &Drive,
     x: &mut StateWithCurrent,
-    t0: f64,
-    t1: f64,
-    u: f64,
+    hold: Hold,
 ) -> Result<(), ModelError> {
+    let Hold { t0, t1, u } = hold;
     dp.integrate(|x| derivative_with_current(p, drive, x, u), x, t0, t1)
+}
+
+/// [`advance_state_with_current`] with a disturbance torque `w` [N·m] held on the arm beside
+/// the drive's km·i ([`disturbed_derivative_with_current`]): one sample interval of a synthetic
+/// log of a motor with inductance whose torque has an unlogged noise.
+///
+/// # Errors
+/// Those of [`DormandPrince::integrate`].
+pub fn advance_state_with_current_disturbed(
+    dp: &mut DormandPrince,
+    p: &Parameters,
+    drive: &Drive,
+    x: &mut StateWithCurrent,
+    hold: Hold,
+    w: f64,
+) -> Result<(), ModelError> {
+    let Hold { t0, t1, u } = hold;
+    dp.integrate(|x| disturbed_derivative_with_current(p, drive, x, u, w), x, t0, t1)
 }
 
 /// Most samples one simulation returns (5 million: 240 MB of states).
@@ -185,7 +254,7 @@ pub fn simulate_with_drive(
     drive.validate_with_loop()?;
     let mut i = LOOP_INITIAL_CURRENT;
     let (t, tau, x) =
-        grid(x0, input, stop, step, tol, |dp, x, a, b, u| advance_with_current(dp, p, drive, x, &mut i, a, b, u))?;
+        grid(x0, input, stop, step, tol, |dp, x, hold| advance_with_current(dp, p, drive, x, &mut i, hold))?;
     Ok(Trajectory { t, tau, x })
 }
 
@@ -209,9 +278,8 @@ pub fn simulate_with_current(
     p.validate()?;
     drive.validate_with_current()?;
     let (t, tau, x) =
-        grid(x0, input, stop, step, tol, |dp, x, a, b, u| advance_state_with_current(dp, p, drive, x, a, b, u))?;
-    let current = x.iter().map(|x| x[CURRENT]).collect();
-    let x = x.iter().map(|x| core::array::from_fn(|k| x[k])).collect();
+        grid(x0, input, stop, step, tol, |dp, x, hold| advance_state_with_current(dp, p, drive, x, hold))?;
+    let (x, current) = x.iter().map(state::split).unzip();
     Ok((Trajectory { t, tau, x }, current))
 }
 
@@ -219,14 +287,14 @@ pub fn simulate_with_current(
 type Samples<const N: usize> = (Vec<f64>, Vec<f64>, Vec<[f64; N]>);
 
 /// The sample grid of [`simulate`] (times, input held from each sample, states), with
-/// `advance(dp, x, a, b, u)` integrating the state over [a, b] [s] with the input `u` held.
+/// `advance(dp, x, hold)` integrating the state over one interval with its input held ([`Hold`]).
 fn grid<const N: usize>(
     x0: [f64; N],
     input: &Excitation,
     stop: f64,
     step: f64,
     tol: Tolerances,
-    mut advance: impl FnMut(&mut DormandPrince, &mut [f64; N], f64, f64, f64) -> Result<(), ModelError>,
+    mut advance: impl FnMut(&mut DormandPrince, &mut [f64; N], Hold) -> Result<(), ModelError>,
 ) -> Result<Samples<N>, ModelError> {
     if !(step.is_finite() && step > 0.0) {
         return Err(ModelError::InvalidSetting { name: "step", value: step, reason: "must be > 0" });
@@ -268,13 +336,13 @@ fn grid<const N: usize>(
             while a < t1 {
                 let b = input.next_edge(a, t1).unwrap_or(t1);
                 let tau = input.torque(0.5 * (a + b));
-                advance(&mut dp, &mut x, a, b, tau)?;
+                advance(&mut dp, &mut x, Hold { t0: a, t1: b, u: tau })?;
                 a = b;
             }
         } else {
             let tau = input.torque(t0);
             us.push(tau);
-            advance(&mut dp, &mut x, t0, t1, tau)?;
+            advance(&mut dp, &mut x, Hold { t0, t1, u: tau })?;
         }
     }
     Ok((ts, us, xs))

@@ -343,7 +343,8 @@ fn the_loop_current_has_exact_derivatives_in_wc_and_its_rk4_step_converges() {
     let x = [0.1, 2.0, 3.0, -1.0];
     let mut dp = DormandPrince::new(tol());
     let (mut reference, mut ir) = (x, i0);
-    furuta_model::advance_with_current(&mut dp, &p, &d, &mut reference, &mut ir, 0.0, 0.01, u).unwrap();
+    let hold = furuta_model::Hold { t0: 0.0, t1: 0.01, u };
+    furuta_model::advance_with_current(&mut dp, &p, &d, &mut reference, &mut ir, hold).unwrap();
     let mut err = Vec::new();
     for n in [10, 20] {
         let (mut y, mut iy) = (x, i0);

@@ -166,7 +166,8 @@ fn replay(a: &SimulateArgs, p: &Parameters, drive: &Drive, path: &Path) -> Resul
             tr.x.push(core::array::from_fn(|j| y[j]));
             current.push(y[furuta_model::CURRENT]);
             if k + 1 < log.len() {
-                advance_state_with_current(&mut dp, p, drive, &mut y, log.t[k], log.t[k + 1], log.tau[k])
+                let hold = furuta_model::Hold { t0: log.t[k], t1: log.t[k + 1], u: log.tau[k] };
+                advance_state_with_current(&mut dp, p, drive, &mut y, hold)
                     .with_context(|| format!("simulating {} from t = {} s", path.display(), log.t[k]))?;
             }
         }
@@ -175,7 +176,8 @@ fn replay(a: &SimulateArgs, p: &Parameters, drive: &Drive, path: &Path) -> Resul
         for k in 0..log.len() {
             tr.x.push(x);
             if k + 1 < log.len() {
-                advance_with_drive(&mut dp, p, drive, &mut x, log.t[k], log.t[k + 1], log.tau[k], false)
+                let hold = furuta_model::Hold { t0: log.t[k], t1: log.t[k + 1], u: log.tau[k] };
+                advance_with_drive(&mut dp, p, drive, &mut x, hold, false)
                     .with_context(|| format!("simulating {} from t = {} s", path.display(), log.t[k]))?;
             }
         }

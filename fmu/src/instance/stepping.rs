@@ -66,13 +66,15 @@ impl Instance {
             // (exact under the held command) drives the mechanics.
             _ if c.drive.has_current_loop() => {
                 let drive = c.drive;
-                advance_with_current(&mut c.integrator, &p, &drive, &mut x, &mut current, c.time, end, u)
+                let hold = furuta_model::Hold { t0: c.time, t1: end, u };
+                advance_with_current(&mut c.integrator, &p, &drive, &mut x, &mut current, hold)
             }
             // A motor with inductance Lm > 0: the five states (θ0, θ̇0, θ1, θ̇1, i) together.
             _ => {
                 let drive = c.drive;
                 let mut y = c.state_with_current();
-                let r = advance_state_with_current(&mut c.integrator, &p, &drive, &mut y, c.time, end, u);
+                let hold = furuta_model::Hold { t0: c.time, t1: end, u };
+                let r = advance_state_with_current(&mut c.integrator, &p, &drive, &mut y, hold);
                 [x[0], x[1], x[2], x[3], current] = y;
                 r
             }
