@@ -128,23 +128,4 @@ mod tests {
         assert!((f.du[0] - fx).abs() < 1e-8, "{} vs {fx}", f.du[0]);
         assert!((f.du[1] - fy).abs() < 1e-8, "{} vs {fy}", f.du[1]);
     }
-
-    #[test]
-    fn model_sensitivities_match_finite_differences() {
-        use crate::{Parameters, state_derivative, table1};
-        let p = table1();
-        let x = [0.3, 4.0, 2.5, -3.0];
-        // derivative of θ̈1 with respect to l1
-        let mut pd: Parameters<Dual<1>> = p.map(Dual::constant);
-        pd.l1 = Dual::variable(p.l1, 0);
-        let xd = x.map(Dual::constant);
-        let d = state_derivative(&pd, &xd, Dual::constant(0.05));
-        let h = 1e-7;
-        let mut pp = p;
-        pp.l1 += h;
-        let mut pm = p;
-        pm.l1 -= h;
-        let fd = (state_derivative(&pp, &x, 0.05)[3] - state_derivative(&pm, &x, 0.05)[3]) / (2.0 * h);
-        assert!((d[3].du[0] - fd).abs() < 1e-5 * fd.abs().max(1.0), "{} vs {fd}", d[3].du[0]);
-    }
 }

@@ -48,7 +48,7 @@
 //! diameter, an inner diameter not below the outer one, …) is a [`GeometryError`] at its
 //! line and column.
 
-use crate::ModelError;
+use crate::error::ModelError;
 use crate::parameter_file::line_column;
 use crate::params::{PARAMETERS, ParameterId, Parameters, table1};
 use crate::scalar::Real;

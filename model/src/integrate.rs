@@ -3,7 +3,7 @@
 //! The input is held constant over a call (zero-order hold): the right-hand
 //! side passed in is autonomous over the interval.
 
-use crate::ModelError;
+use crate::error::ModelError;
 use crate::scalar::Real;
 
 /// One classical fourth-order Runge–Kutta step of size `h` [s] for ẋ = f(x).

@@ -9,8 +9,7 @@
 use crate::dual::Dual;
 use crate::dynamics::state_derivative;
 use crate::params::Parameters;
-use crate::state::{THETA0, THETA1};
-use crate::{N_STATES, State};
+use crate::state::{N as N_STATES, N_JOINTS, State, THETA0, THETA1};
 use nalgebra::{SMatrix, SVector};
 
 /// Number of inputs of the linearization (τ).
@@ -18,7 +17,7 @@ pub const N_INPUTS: usize = 1;
 /// Number of outputs of the linearization (θ0, θ1).
 pub const N_OUTPUTS: usize = OUTPUTS.len();
 /// The outputs y = (θ0, θ1) [rad], by state index.
-pub const OUTPUTS: [usize; 2] = [THETA0, THETA1];
+pub const OUTPUTS: [usize; N_JOINTS] = [THETA0, THETA1];
 /// Singular values below this fraction of the largest count as zero in the controllability rank.
 const RANK_TOLERANCE: f64 = 1e-10;
 
@@ -94,7 +93,7 @@ impl Linearization {
 mod tests {
     use super::*;
     use crate::integrate::rk4_step;
-    use crate::table1;
+    use crate::params::table1;
 
     #[test]
     fn a_and_b_match_central_differences() {

@@ -1,6 +1,6 @@
 //! Reference solutions shared by the tests and benchmarks of every crate.
 
-use crate::State;
+use crate::state::State;
 
 /// The paper's open-loop experiment (Table I parameters, no friction; τ = 0.17 N·m on
 /// [0, 0.2 s), then 0; from rest with θ0 = 0, θ1 = π), solved independently with the

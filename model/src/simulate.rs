@@ -351,8 +351,10 @@ fn grid<const N: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::dynamics::energy;
+    use crate::input::Pulse;
+    use crate::params::table1;
     use crate::reference::PAPER_EXPERIMENT;
-    use crate::{Pulse, energy, table1};
     use core::f64::consts::PI;
 
     #[test]
