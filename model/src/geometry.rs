@@ -48,8 +48,9 @@
 //! diameter, an inner diameter not below the outer one, …) is a [`GeometryError`] at its
 //! line and column.
 
-use crate::ModelError;
-use crate::params::{PARAMETERS, ParameterId, Parameters, line_column, table1};
+use crate::error::ModelError;
+use crate::parameter_file::line_column;
+use crate::params::{PARAMETERS, ParameterId, Parameters, table1};
 use crate::scalar::Real;
 use serde::Deserialize;
 use toml::Spanned;

@@ -22,6 +22,7 @@ pub mod geometry;
 mod input;
 mod integrate;
 mod linearize;
+mod parameter_file;
 mod params;
 pub mod reference;
 mod scalar;
@@ -32,31 +33,27 @@ pub use control::{
     Balance, ClosedLoopRun, Controller, Lqr, LqrWeights, SwingUp, SwingUpSettings, simulate_closed_loop,
 };
 pub use drive::{
-    CURRENT, DRIVE_PARAMETERS, Drive, DriveKind, DriveParameterId, DriveParameterInfo, DriveParameters,
-    LOOP_INITIAL_CURRENT, N_DRIVE_PARAMETERS, N_WITH_CURRENT, StateWithCurrent, derivative_with_current,
-    disturbed_loop_rk4_step, loop_rk4_step,
+    DRIVE_PARAMETERS, Drive, DriveKind, DriveParameterId, DriveParameterInfo, DriveParameters, LOOP_INITIAL_CURRENT,
+    N_DRIVE_PARAMETERS,
 };
 pub use dual::Dual;
 pub use dynamics::{
-    MassMatrix, accelerations, arm_locked_derivative, driven_derivative, energy, friction_torque, mass_matrix,
-    state_derivative,
+    MassMatrix, accelerations, arm_locked_derivative, derivative_with_current, disturbed_derivative_with_current,
+    disturbed_loop_rk4_step, driven_derivative, energy, friction_torque, loop_rk4_step, mass_matrix, state_derivative,
 };
 pub use error::ModelError;
 pub use geometry::{Geometry, GeometryError};
 pub use input::{Excitation, Pulse, TABLE_TIME_TOLERANCE, TableError};
 pub use integrate::{DormandPrince, StepStats, Tolerances, rk4_step};
 pub use linearize::{Linearization, N_INPUTS, N_OUTPUTS, OUTPUTS};
-pub use params::{
-    ENCODER_KEYS, N_PARAMETERS, PARAMETERS, ParameterFile, ParameterId, ParameterInfo, Parameters, table1,
-};
+pub use parameter_file::{ENCODER_KEYS, ParameterFile};
+pub use params::{N_PARAMETERS, PARAMETERS, ParameterId, ParameterInfo, Parameters, table1};
 pub use scalar::Real;
 pub use simulate::{
-    MAX_SAMPLES, Trajectory, advance, advance_state_with_current, advance_with_current, advance_with_drive, simulate,
-    simulate_with_current, simulate_with_drive,
+    Hold, MAX_SAMPLES, Trajectory, advance, advance_state_with_current, advance_state_with_current_disturbed,
+    advance_with_current, advance_with_current_disturbed, advance_with_drive, simulate, simulate_with_current,
+    simulate_with_drive,
 };
 
 pub use state::N as N_STATES;
-
-/// State vector x = (θ0 [rad], θ̇0 [rad/s], θ1 [rad], θ̇1 [rad/s]), indexed by the
-/// constants of [`state`].
-pub type State<T = f64> = [T; N_STATES];
+pub use state::{CURRENT, N_WITH_CURRENT, State, StateWithCurrent};
