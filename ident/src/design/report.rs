@@ -1,6 +1,9 @@
 //! Reports of a design: a table for the terminal ([`table`]) and JSON ([`json`]).
 
-use super::{Design, Prediction, Reached};
+use super::evaluate::Prediction;
+use super::limits::{LIMIT_MARGIN, Limits, Reached, input_unit};
+use super::search::Design;
+use super::settings::{SignalKind, drive_parameter_ids};
 use serde_json::{Map, Value, json as js};
 use std::fmt::Write as _;
 
@@ -34,7 +37,7 @@ pub fn table(d: &Design) -> String {
     let s = &d.settings;
     let p = &s.point.parameters;
     let kind = s.point.drive.kind;
-    let unit = super::input_unit(kind);
+    let unit = input_unit(kind);
     let mut out = String::new();
     let targets: Vec<&str> = s.targets.iter().map(|id| id.name()).collect();
     let _ = writeln!(
@@ -54,7 +57,7 @@ pub fn table(d: &Design) -> String {
         _ => {
             let b = s.drive_bound();
             let dp = &s.point.drive.parameters;
-            let given: Vec<String> = super::drive_parameter_ids(kind)
+            let given: Vec<String> = drive_parameter_ids(kind)
                 .iter()
                 .map(|id| format!("{} = {:.4e} {}", id.name(), dp[*id], id.info().unit))
                 .collect();
@@ -156,7 +159,7 @@ pub fn table(d: &Design) -> String {
 }
 
 /// The JSON of a reached response.
-fn reached_json(r: &Reached, limits: &super::Limits, max_held: Option<f64>, kind: furuta_model::DriveKind) -> Value {
+fn reached_json(r: &Reached, limits: &Limits, max_held: Option<f64>, kind: furuta_model::DriveKind) -> Value {
     let mut violations = r.violations(limits, kind);
     violations.extend(r.held_violation(max_held));
     js!({
@@ -216,10 +219,10 @@ pub fn json(d: &Design) -> String {
         );
     }
     let signal = match s.signal {
-        super::SignalKind::Multisine => {
+        SignalKind::Multisine => {
             js!({"kind": "multisine", "f_min": s.f_min, "f_max": s.f_max, "count": s.count})
         }
-        super::SignalKind::Steps { hold } => {
+        SignalKind::Steps { hold } => {
             js!({"kind": "steps", "hold": hold, "f_min": s.f_min, "f_max": s.f_max, "count": s.count})
         }
     };
@@ -231,13 +234,13 @@ pub fn json(d: &Design) -> String {
         ("arm_range", js!(s.limits.arm_range)),
         ("keep_hanging", js!(s.limits.keep_hanging)),
         ("max_held", js!(s.max_held)),
-        ("margin", js!(super::LIMIT_MARGIN)),
+        ("margin", js!(LIMIT_MARGIN)),
     ] {
         limits.insert(key.into(), value);
     }
     let mut drive = Map::new();
     drive.insert("kind".into(), js!(kind.name()));
-    for id in super::drive_parameter_ids(kind) {
+    for id in drive_parameter_ids(kind) {
         drive.insert(id.name().into(), num(s.point.drive.parameters[id]));
     }
     drive.insert("fitted".into(), js!(s.drive_bound().free.iter().map(|id| id.name()).collect::<Vec<_>>()));
