@@ -209,4 +209,48 @@ mod tests {
         assert!(point_from_fit("[1]", &fallback).is_err());
         assert!(point_from_fit(r#"{"parameters": {"zz": {"value": 1}}}"#, &fallback).is_err());
     }
+
+    #[test]
+    fn the_standard_errors_are_honest_on_a_log_whose_arm_starts_held_by_its_friction() {
+        // The output-error stage's standard errors on a designed log (a test of the design's module,
+        // which is above the output-error stage and the pipeline).
+        // A multisine faded in over the first second, as `furuta design` writes its signals: the
+        // arm starts held by its Coulomb friction (|θ̇0| < ε), where a segment's transition
+        // contracts θ̇0 by e⁻¹⁵. Its defects' covariances once came out indefinite, the state
+        // noise alone stood in for them, and those defects made the variance factor 3e3–6e4 on
+        // these logs: b1 reported 335 % against an RMS error of 3.5 %. Now the ratio RMS error /
+        // RMS reported is 1.45 (b1) and 1.56 (fc1) over these 4 seeds.
+        use crate::pipeline::{IdentifySettings, identify};
+        let truth = crate::synth::example_rig();
+        let duration = 20.0;
+        let point = DesignPoint::torque_rig(truth);
+        let limits = Limits { max_input: 0.1, max_arm_speed: 20.0, arm_range: [-3.0, 3.0], keep_hanging: false };
+        let mut s = DesignSettings::new(point, duration, 1000.0, limits);
+        // One evaluation: the band's flat multisine, faded in and scaled to the limits.
+        s.evaluations = 1;
+        let d = design(&s).unwrap();
+        let excitation = d.designed.excitation.clone();
+        let targets = [ParameterId::B1, ParameterId::Fc1];
+        let (mut errors, mut reported) = ([0.0; 2], [0.0; 2]);
+        let seeds = 4;
+        for seed in 1..=seeds {
+            let log = crate::synth::synthesize(&s.synth(excitation.clone(), seed)).unwrap();
+            let fit = identify(&[log], &IdentifySettings::default(), &mut |_| {}).unwrap();
+            for (j, id) in targets.iter().enumerate() {
+                let e = fit.estimates.iter().find(|e| e.name == id.name()).unwrap();
+                errors[j] += ((e.value.unwrap() - truth[*id]) / truth[*id]).powi(2);
+                reported[j] += (e.stderr.unwrap() / truth[*id]).powi(2);
+            }
+        }
+        for (j, id) in targets.iter().enumerate() {
+            let ratio = (errors[j] / reported[j]).sqrt();
+            // Over 4 seeds the ratio of an honest standard error is within 0.35–1.7 (95 %).
+            assert!(
+                (1.0 / 3.0..=3.0).contains(&ratio),
+                "{id}: RMS error {:.3} %, RMS reported {:.3} %",
+                100.0 * (errors[j] / seeds as f64).sqrt(),
+                100.0 * (reported[j] / seeds as f64).sqrt()
+            );
+        }
+    }
 }

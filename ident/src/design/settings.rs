@@ -111,9 +111,9 @@ pub struct DesignSettings {
     /// Evaluations of the criterion the optimiser may spend [1].
     pub evaluations: usize,
     /// Largest fraction of the samples at which the simulated arm may be held by its friction
-    /// (|θ̇0| < [`HELD_SPEED`](super::HELD_SPEED)·ε) [1], or none. A candidate above it is penalised in the
-    /// optimiser's score (by `HELD_PENALTY` per unit of relative excess), so the design keeps
-    /// the arm moving where the estimator can use it.
+    /// (|θ̇0| < [`HELD_SPEED`](super::limits::HELD_SPEED)·ε) [1], or none. A candidate above it
+    /// is penalised in the optimiser's score (by `HELD_PENALTY` per unit of relative excess), so
+    /// the design keeps the arm moving where the estimator can use it.
     pub max_held: Option<f64>,
 }
 

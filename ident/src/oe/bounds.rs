@@ -1,23 +1,25 @@
 //! Stage 3 as the pipeline runs it: the output-error fit with the friction held
 //! non-negative (an active-set step), as a [`StageResult`].
 
-use super::{OutputErrorFit, OutputErrorSettings, fit};
+use super::fit::fit;
+use super::settings::OutputErrorSettings;
+use super::summary::OutputErrorFit;
 use crate::regressor::FRICTION;
 use crate::stage::StageResult;
 use crate::{FitQuality, IdentError, Method, ParameterMask, RigLog};
 use furuta_model::{ParameterId, Parameters};
 
 /// Integrated autocorrelation time [samples] of the residuals above which a note says they are
-/// not white ([`super::OutputErrorFit::correlation_time`]).
+/// not white ([`OutputErrorFit::correlation_time`]).
 const NOT_WHITE: f64 = 2.0;
 
-/// Stage 3 as the pipeline runs it: [`fit`](super::fit) with the friction kept non-negative (a
+/// Stage 3 as the pipeline runs it: [`fit`](super::fit::fit) with the friction kept non-negative (a
 /// friction coefficient that the unconstrained fit drives below 0 is fixed at its bound
 /// 0 and the others are fitted again: an active-set step, at most one round per friction
 /// coefficient), and the short-horizon prediction error of the result on `logs`.
 ///
 /// # Errors
-/// The errors of [`fit`](super::fit); [`IdentError::Solver`] when the fit drives an inertia,
+/// The errors of [`fit`](super::fit::fit); [`IdentError::Solver`] when the fit drives an inertia,
 /// length or mass through zero (the model does not fit the logs as given).
 pub fn stage(
     logs: &[RigLog],
@@ -69,7 +71,7 @@ pub fn stage(
     })
 }
 
-/// [`fit`](super::fit) with the friction held at its bound 0 where the fit drives it below (see [`stage`]).
+/// [`fit`](super::fit::fit) with the friction held at its bound 0 where the fit drives it below (see [`stage`]).
 fn fit_within_bounds(
     logs: &[RigLog],
     start: &Parameters,
