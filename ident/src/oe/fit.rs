@@ -5,7 +5,7 @@
 use super::initial;
 use super::marquardt::Marquardt;
 use super::settings::{DEFAULT_CURRENT_SIGMA, DEFAULT_HORIZON, MIN_SEGMENT_SAMPLES, OutputErrorSettings, ProcessNoise};
-use super::shooting::{LogWeights, MAX_FREE, Point, Segment, Shooting};
+use super::shooting::{FreeParameters, LogWeights, MAX_FREE, Point, Segment, Shooting};
 use super::summary::{OutputErrorFit, summarise};
 use crate::{IdentError, ParameterMask, RigLog};
 use furuta_model::state::{OMEGA0, OMEGA1, THETA0, THETA1};
@@ -161,17 +161,10 @@ pub fn fit(
             };
         }
         let segments = make_segments(logs, &lens)?;
-        let problem = Shooting::new(
-            logs,
-            weights.clone(),
-            *init,
-            free.clone(),
-            settings.drive,
-            drive_free.clone(),
-            segments.clone(),
-            threads,
-        )
-        .with_offsets(settings.estimate_theta1_offset);
+        let parameters =
+            FreeParameters { base: *init, free: free.clone(), drive: settings.drive, drive_free: drive_free.clone() };
+        let problem = Shooting::new(logs, weights.clone(), parameters, segments.clone(), threads)
+            .with_offsets(settings.estimate_theta1_offset);
         let p = problem.parameters(&pv);
         let xs: Vec<State> = segments
             .iter()

@@ -31,6 +31,7 @@ mod marquardt;
 mod settings;
 mod shooting;
 mod structured;
+mod substeps;
 mod summary;
 
 pub use bounds::stage;
@@ -40,7 +41,7 @@ pub use settings::{
     TORQUE_STD_MAX,
 };
 pub use shooting::RUN_SAMPLES;
-pub(crate) use shooting::sample_substeps;
+pub(crate) use substeps::sample_substeps;
 pub use summary::OutputErrorFit;
 
 #[cfg(test)]

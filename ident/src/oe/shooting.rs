@@ -20,6 +20,7 @@
 //! the next segment's first sample: the difference between the next segment's
 //! initial state and this end state is the continuity defect.
 
+use super::substeps::{BAND_STEP, sample_substeps};
 use crate::RigLog;
 use furuta_model::Dual;
 use furuta_model::state::{OMEGA0, OMEGA1, THETA0, THETA1};
@@ -188,18 +189,43 @@ pub(crate) struct Point<T = f64> {
     pub d: DriveParameters<T>,
 }
 
+/// The parameters of a shooting problem: the model's and the drive's, and which of them are
+/// fitted.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct FreeParameters {
+    /// The model's parameters not fitted, and the starting point of the fitted ones.
+    pub base: Parameters,
+    /// The free model parameters, in unknown order.
+    pub free: Vec<ParameterId>,
+    /// The drive parameters not fitted, and the starting point of the fitted ones.
+    pub drive: DriveParameters,
+    /// The free drive parameters, in unknown order after `free`.
+    pub drive_free: Vec<DriveParameterId>,
+}
+
+/// One sample interval of a segment's simulation: from sample `k`, `substeps` RK4 steps of `h`
+/// [s], the input held.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Interval {
+    /// The sample the interval starts at.
+    k: usize,
+    /// The RK4 step [s].
+    h: f64,
+    /// Number of RK4 steps.
+    substeps: usize,
+}
+
 impl<'a> Shooting<'a> {
-    #[allow(clippy::too_many_arguments)]
+    /// The problem of the `segments` of `logs` weighted by `weights` over the parameters
+    /// `parameters`, its segments simulated on `threads` worker threads (at least one).
     pub fn new(
         logs: &'a [RigLog],
         weights: Vec<LogWeights>,
-        base: Parameters,
-        free: Vec<ParameterId>,
-        drive: DriveParameters,
-        drive_free: Vec<DriveParameterId>,
+        parameters: FreeParameters,
         segments: Vec<Segment>,
         threads: usize,
     ) -> Self {
+        let FreeParameters { base, free, drive, drive_free } = parameters;
         let runs = logs
             .iter()
             .map(|l| [run_weights(&l.theta0, l.resolution0.is_some()), run_weights(&l.theta1, l.resolution1.is_some())])
@@ -291,7 +317,7 @@ impl<'a> Shooting<'a> {
             if j + 1 == s.len && !s.linked {
                 return None;
             }
-            x = self.step(s, p, &x, &mut i, k, h, w.substeps);
+            x = self.step(s, p, &x, &mut i, Interval { k, h, substeps: w.substeps });
         }
         Some(x)
     }
@@ -312,23 +338,14 @@ impl<'a> Shooting<'a> {
         i
     }
 
-    /// One sample interval from sample `k`: `substeps` RK4 steps of `h` [s], the input held, or
-    /// more where a joint rate passes through the Coulomb band over the sample
-    /// ([`band_substeps`]); a current loop's current `i` [A] (wc > 0) is carried in closed form
-    /// ([`loop_rk4_step`]).
-    #[allow(clippy::too_many_arguments)]
-    fn step<T: Real>(
-        &self,
-        s: &Segment,
-        p: &Point<T>,
-        x: &State<T>,
-        i: &mut T,
-        k: usize,
-        h: f64,
-        substeps: usize,
-    ) -> State<T> {
+    /// One sample interval `interval` (from sample k: `substeps` RK4 steps of h [s], the input
+    /// held), or more steps where a joint rate passes through the Coulomb band over the sample
+    /// ([`band_substeps`](super::substeps::band_substeps)); a current loop's current `i` [A]
+    /// (wc > 0) is carried in closed form ([`loop_rk4_step`]).
+    fn step<T: Real>(&self, s: &Segment, p: &Point<T>, x: &State<T>, i: &mut T, interval: Interval) -> State<T> {
+        let Interval { k, h, substeps } = interval;
         let i0 = *i;
-        let end = self.step_fixed(s, p, x, i, k, h, substeps);
+        let end = self.step_fixed(s, p, x, i, interval);
         let dt = h * substeps as f64;
         let rate = |joint: usize| (x[joint].re(), end[joint].re());
         let fc = [p.p.fc0.re(), p.p.fc1.re()];
@@ -337,22 +354,14 @@ impl<'a> Shooting<'a> {
             return end;
         }
         *i = i0;
-        self.step_fixed(s, p, x, i, k, dt / need as f64, need)
+        self.step_fixed(s, p, x, i, Interval { k, h: dt / need as f64, substeps: need })
     }
 
-    /// One sample interval from sample `k` in `substeps` RK4 steps of `h` [s], the input held; a
-    /// current loop's current `i` [A] (wc > 0) is carried in closed form ([`loop_rk4_step`]).
-    #[allow(clippy::too_many_arguments)]
-    fn step_fixed<T: Real>(
-        &self,
-        s: &Segment,
-        p: &Point<T>,
-        x: &State<T>,
-        i: &mut T,
-        k: usize,
-        h: f64,
-        substeps: usize,
-    ) -> State<T> {
+    /// One sample interval `interval` (from sample k in `substeps` RK4 steps of h [s]), the input
+    /// held; a current loop's current `i` [A] (wc > 0) is carried in closed form
+    /// ([`loop_rk4_step`]).
+    fn step_fixed<T: Real>(&self, s: &Segment, p: &Point<T>, x: &State<T>, i: &mut T, interval: Interval) -> State<T> {
+        let Interval { k, h, substeps } = interval;
         let mut x = *x;
         let log = &self.logs[s.log];
         let (q, u) = (&p.p, T::cst(log.tau[k]));
@@ -499,7 +508,7 @@ impl<'a> Shooting<'a> {
                 break;
             }
             let theta1 = x[THETA1].re;
-            x = self.step(s, &p, &x, &mut loop_i, k, h, w.substeps);
+            x = self.step(s, &p, &x, &mut loop_i, Interval { k, h, substeps: w.substeps });
             // G_k = ∂x_{k+1}/∂τ_k to second order in the sample period T: the accelerations of a
             // unit torque, a = M⁻¹(1, 0) (τ enters linearly), give rates T·a and angles T²/2·a.
             // The disturbance acts on the arm; on the pendulum when the arm is held (a drop
@@ -593,56 +602,6 @@ impl<'a> Shooting<'a> {
     }
 }
 
-/// Largest change of a joint rate per RK4 step of the fit inside the Coulomb band, in units of
-/// eps [1]. Measured on table1-friction.toml: a noise-free 10 s pulse train at 1 kHz (`furuta
-/// synth --excitation pulse-train --amplitude 0.08 --width 0.15 --lines0 0 --lines1 0
-/// --torque-noise 0`) fits every parameter within 0.0001 % of the truth at 1, as at 0.25 (0.005 %
-/// at 2; b1 −0.79 % and fc1 +1.21 % with one step per sample); on the 12 s multisine of the
-/// identify bench, 1.4 % of the samples are refined and the fit's RK4 steps grow by 10 % (34 % at
-/// 0.25).
-pub(crate) const BAND_STEP: f64 = 1.0;
-/// Half-width of the Coulomb band in units of eps [1]: tanh(5) = 0.9999.
-const BAND: f64 = 5.0;
-/// Most RK4 steps per sample.
-const MAX_SUBSTEPS: usize = 400;
-
-/// The RK4 steps a sample of `dt` [s] needs (at least `substeps`) where the rates of the arm and
-/// the pendulum go from `rates[j].0` to `rates[j].1` [rad/s], their Coulomb friction `fc` [N·m]:
-/// [`band_substeps`] of each joint, the arm's but for a drop test (`locked`). The one rule of the
-/// fit's steps and of the Cramér–Rao bound's linearisation (with their own `per_step`).
-pub(crate) fn sample_substeps(
-    eps: f64,
-    fc: [f64; 2],
-    rates: [(f64, f64); 2],
-    dt: f64,
-    substeps: usize,
-    per_step: f64,
-    locked: bool,
-) -> usize {
-    let pendulum = band_substeps(eps, fc[1], rates[1], dt, substeps, per_step);
-    if locked { pendulum } else { pendulum.max(band_substeps(eps, fc[0], rates[0], dt, substeps, per_step)) }
-}
-
-/// The RK4 steps a sample of `dt` [s] needs (at least `substeps`) where a joint rate goes from
-/// `rate.0` to `rate.1` [rad/s] through the band |θ̇| ≲ 5·`eps` of the smooth Coulomb law
-/// `fc`·tanh(θ̇/eps) [N·m]: steps of at most `per_step`·eps in the rate, at most
-/// [`MAX_SUBSTEPS`]; none more for a joint without Coulomb friction (fc = 0).
-///
-/// There the friction torque changes by up to 2·fc over a rate change of a few eps, and the
-/// arm held by its friction is stiff (rate −fc/(eps·I)): at one RK4 step of 1 ms per sample a
-/// noise-free designed log of `table1-friction.toml` (20 s, exact angles) fitted b1 −0.44 % and
-/// fc1 +0.34 % from the truth, the exact-angle error floor of the estimator; refined here, within
-/// 0.001 % (and the same log with its encoders' counts, +0.12 % and −0.07 %, from −0.21 % and
-/// +0.16 %).
-fn band_substeps(eps: f64, fc: f64, rate: (f64, f64), dt: f64, substeps: usize, per_step: f64) -> usize {
-    let (lo, hi) = (rate.0.min(rate.1), rate.0.max(rate.1));
-    if !(fc != 0.0 && eps > 0.0 && hi > -BAND * eps && lo < BAND * eps && dt > 0.0) {
-        return substeps;
-    }
-    let need = ((hi - lo) / (per_step * eps)).ceil();
-    if need.is_finite() { substeps.max((need as usize).min(MAX_SUBSTEPS)) } else { substeps }
-}
-
 /// The state transition matrix Φ = ∂x/∂x_0 of the unknown components `idx` (state
 /// directions from `np` on), the identity in the others (held at their logged values).
 fn transition(x: &State<D>, idx: &[usize], np: usize) -> nalgebra::Matrix4<f64> {
@@ -657,27 +616,7 @@ fn transition(x: &State<D>, idx: &[usize], np: usize) -> nalgebra::Matrix4<f64> 
 
 #[cfg(test)]
 mod tests {
-    use super::{BAND_STEP, MAX_SUBSTEPS, band_substeps, run_weights};
-
-    #[test]
-    fn a_sample_whose_rate_crosses_the_coulomb_band_is_cut_into_steps_of_a_fraction_of_eps() {
-        let (eps, fc, dt) = (0.01, 3e-3, 1e-3);
-        // Far from the band, or without Coulomb friction: the steps given.
-        assert_eq!(band_substeps(eps, fc, (1.0, 0.9), dt, 1, BAND_STEP), 1);
-        assert_eq!(band_substeps(eps, fc, (-1.0, -0.06), dt, 2, BAND_STEP), 2);
-        assert_eq!(band_substeps(eps, 0.0, (0.05, -0.05), dt, 1, BAND_STEP), 1);
-        // Through it: one step per BAND_STEP·eps of the rate's change, either way.
-        assert_eq!(band_substeps(eps, fc, (0.05, -0.05), dt, 1, 1.0), 10);
-        assert_eq!(band_substeps(eps, -fc, (-0.05, 0.05), dt, 1, 0.25), 40);
-        // Into it from outside (the rate ends in the band), and never fewer than given.
-        assert_eq!(band_substeps(eps, fc, (0.2, 0.04), dt, 1, 1.0), 16);
-        assert_eq!(band_substeps(eps, fc, (0.001, 0.002), dt, 4, 1.0), 4);
-        // A fast reversal: at most MAX_SUBSTEPS.
-        assert_eq!(band_substeps(eps, fc, (30.0, -30.0), dt, 1, 1.0), MAX_SUBSTEPS);
-        // No sample length or no band: untouched.
-        assert_eq!(band_substeps(0.0, fc, (0.05, -0.05), dt, 3, 1.0), 3);
-        assert_eq!(band_substeps(eps, fc, (f64::NAN, 0.0), dt, 3, 1.0), 3);
-    }
+    use super::run_weights;
 
     #[test]
     fn a_long_run_of_equal_counts_weighs_as_run_samples_samples() {
