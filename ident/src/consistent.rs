@@ -299,11 +299,11 @@ fn constraints(
         b.push(v);
         n_eq += 1;
     };
-    let mut r = e(2, 1.0);
-    r[4] = -l0 / g;
+    let mut r = e(base::COUPLING, 1.0);
+    r[base::GRAVITY] = -l0 / g;
     eq(r, 0.0, &mut rows, &mut b);
-    let mut r = e(1, 1.0);
-    r[4] = -l1_k / g;
+    let mut r = e(base::MASS_MOMENT, 1.0);
+    r[base::GRAVITY] = -l1_k / g;
     eq(r, 0.0, &mut rows, &mut b);
     if !mask.is_free(ParameterId::I0) {
         eq(e(base::ARM_INERTIA, 1.0), base_known[base::ARM_INERTIA], &mut rows, &mut b);
@@ -312,8 +312,8 @@ fn constraints(
         eq(e(base::GRAVITY, 1.0), base_known[base::GRAVITY], &mut rows, &mut b);
     }
     if !mask.is_free(ParameterId::J1) {
-        let mut r = e(3, 1.0);
-        r[4] = -l1_k / g;
+        let mut r = e(base::PENDULUM_INERTIA, 1.0);
+        r[base::GRAVITY] = -l1_k / g;
         eq(r, known.j1, &mut rows, &mut b);
     }
     for id in FRICTION {
@@ -331,9 +331,9 @@ fn constraints(
             n_nn += 1;
         }
     }
-    rows.push(e(0, -1.0));
+    rows.push(e(base::ARM_INERTIA, -1.0));
     b.push(-(m1 * l0 * l0) * (1.0 + margin));
-    rows.push(e(4, -1.0));
+    rows.push(e(base::GRAVITY, -1.0));
     b.push(-m1 * g * known.l1 * margin);
     n_nn += 2;
     cones.push(NonnegativeConeT(n_nn));
@@ -341,22 +341,22 @@ fn constraints(
     let c = sc.p5;
     let a = m1 * g * g / (c * c);
     let delta = margin * m1 * l1_k * l1_k;
-    rows.push(e(3, -a / 4.0));
+    rows.push(e(base::PENDULUM_INERTIA, -a / 4.0));
     b.push(1.0 - a * delta / 4.0);
-    rows.push(e(3, -a / 4.0));
+    rows.push(e(base::PENDULUM_INERTIA, -a / 4.0));
     b.push(-1.0 - a * delta / 4.0);
-    rows.push(e(4, -1.0 / c));
+    rows.push(e(base::GRAVITY, -1.0 / c));
     b.push(0.0);
     cones.push(SecondOrderConeT(3));
     // M(θ1) ≻ 0: p1 p4 ≥ p3², as ((p1 + p4)/r, (p1 − p4)/r, 2 p3/r) ∈ SOC.
     let r = sc.p3;
-    let mut s1 = e(0, -1.0 / r);
-    s1[3] = -1.0 / r;
-    let mut s2 = e(0, -1.0 / r);
-    s2[3] = 1.0 / r;
+    let mut s1 = e(base::ARM_INERTIA, -1.0 / r);
+    s1[base::PENDULUM_INERTIA] = -1.0 / r;
+    let mut s2 = e(base::ARM_INERTIA, -1.0 / r);
+    s2[base::PENDULUM_INERTIA] = 1.0 / r;
     rows.push(s1);
     rows.push(s2);
-    rows.push(e(2, -2.0 / r));
+    rows.push(e(base::COUPLING, -2.0 / r));
     b.extend([0.0, 0.0, 0.0]);
     cones.push(SecondOrderConeT(3));
     // To the scaled variables.
