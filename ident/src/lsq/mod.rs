@@ -29,6 +29,7 @@ pub use physical::{
     fixed_base_parameters,
 };
 
+use furuta_model::state::N_JOINTS;
 use nalgebra::{DMatrix, DVector};
 
 use crate::IdentError;
@@ -98,9 +99,9 @@ pub struct LeastSquares {
     /// Rows of the regression.
     pub rows: usize,
     /// Residual RMS of the (arm, pendulum) equation [N·m], unweighted.
-    pub residual_rms: [f64; 2],
+    pub residual_rms: [f64; N_JOINTS],
     /// Row weights of the final solve (arm, pendulum).
-    pub weights: [f64; 2],
+    pub weights: [f64; N_JOINTS],
     /// Base parameters held at given values.
     pub fixed: [Option<f64>; BASE_COUNT],
     /// The logs carry no torque, so nothing sets the scale of the parameters.

@@ -8,6 +8,7 @@
 //! (sin²θ1, cos θ1 of the coupling), but with a far smaller weight near the hanging rest; the
 //! output-error stage then estimates the offset in the whole model, started from this one.
 
+use furuta_model::state::N_JOINTS;
 use nalgebra::{DMatrix, DVector};
 
 use crate::filter::LowPass;
@@ -80,8 +81,8 @@ pub fn theta1_offsets(
         })?;
         let x = DVector::from_fn(n, |c, _| z[c] / norms[c]);
         // Residuals of each equation, unweighted, for the next pass's weights.
-        let mut ss = [0.0; 2];
-        let mut count = [0usize; 2];
+        let mut ss = [0.0; N_JOINTS];
+        let mut count = [0usize; N_JOINTS];
         for r in 0..m {
             let e = if reg.equation[r] == Equation::Arm { 0 } else { 1 };
             ss[e] += (reg.y[r] - row(r).dot(&x)).powi(2);
@@ -95,7 +96,7 @@ pub fn theta1_offsets(
             // Arm-locked logs only: nothing to weigh against.
             break;
         }
-        for e in 0..2 {
+        for e in 0..N_JOINTS {
             let rms = (ss[e] / count[e].max(1) as f64).sqrt();
             if rms > 0.0 && rms.is_finite() {
                 weights[e] = 1.0 / rms;

@@ -23,7 +23,7 @@
 use super::substeps::{BAND_STEP, sample_substeps};
 use crate::RigLog;
 use furuta_model::Dual;
-use furuta_model::state::{OMEGA0, OMEGA1, THETA0, THETA1};
+use furuta_model::state::{N_JOINTS, OMEGA0, OMEGA1, THETA0, THETA1};
 use furuta_model::{
     Drive, DriveKind, DriveParameterId, DriveParameters, N_PARAMETERS, N_STATES, ParameterId, Parameters, Real, State,
     arm_locked_derivative, loop_rk4_step, mass_matrix, rk4_step, state_derivative,
@@ -144,7 +144,7 @@ pub(crate) struct Shooting<'a> {
     /// Per log, the factor of each sample's θ0 and θ1 residual: 1/√(m/[`RUN_SAMPLES`]) where the
     /// sample is one of a run of m > `RUN_SAMPLES` equal encoder counts (see [`run_weights`]);
     /// empty where every factor is 1 (read through [`Shooting::run_factor`]).
-    pub runs: Vec<[Vec<f64>; 2]>,
+    pub runs: Vec<[Vec<f64>; N_JOINTS]>,
 }
 
 /// Most samples a run of equal encoder counts weighs as [1].

@@ -6,7 +6,7 @@ use super::marquardt::{Marquardt, TORQUE_STD_RANGE};
 use super::settings::PREDICTION_HORIZON;
 use super::shooting::Segment;
 use crate::{FitStatus, IdentError, NoiseEstimate};
-use furuta_model::state::{THETA0, THETA1};
+use furuta_model::state::{N_JOINTS, THETA0, THETA1};
 use furuta_model::{DriveParameterId, DriveParameters, N_STATES, ParameterId, Parameters, State};
 use nalgebra::DMatrix;
 
@@ -135,7 +135,7 @@ pub(super) fn summarise(
     let (mut si, mut mi) = (0.0, 0usize);
     let mut initial_states = vec![[0.0; N_STATES]; logs.len()];
     // The weighted measurement residuals of each log's θ0 and θ1, in sample order.
-    let mut weighted: Vec<[Vec<f64>; 2]> = logs.iter().map(|_| [Vec::new(), Vec::new()]).collect();
+    let mut weighted: Vec<[Vec<f64>; N_JOINTS]> = logs.iter().map(|_| [Vec::new(), Vec::new()]).collect();
     for (s, x0) in segments.iter().zip(xs) {
         let states = problem.segment_states(s, &point, x0);
         if s.start == 0 {
@@ -266,9 +266,9 @@ const MAX_CORRELATION_LAG: usize = 100;
 /// 1 + 2 Σ_k (1 − k/(K+1))·ρ(k) over lags 1…K (Bartlett's window, K = [`MAX_CORRELATION_LAG`]
 /// or a tenth of the shortest series), ρ pooled over the series; the larger of θ0's and θ1's.
 /// 1 for white residuals.
-fn integrated_autocorrelation(series: &[[Vec<f64>; 2]]) -> f64 {
+fn integrated_autocorrelation(series: &[[Vec<f64>; N_JOINTS]]) -> f64 {
     let mut worst = 1.0f64;
-    for joint in 0..2 {
+    for joint in 0..N_JOINTS {
         let chosen: Vec<&Vec<f64>> = series.iter().map(|s| &s[joint]).filter(|v| v.len() >= 20).collect();
         let Some(shortest) = chosen.iter().map(|v| v.len()).min() else { continue };
         let lags = MAX_CORRELATION_LAG.min(shortest / 10).max(1);
