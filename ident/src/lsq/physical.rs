@@ -5,7 +5,7 @@
 use furuta_model::{ParameterId, Parameters};
 use nalgebra::DMatrix;
 
-use super::{LeastSquares, correlation};
+use super::solve::{LeastSquares, POOR_FIT_EXPLAINED, correlation};
 use crate::regressor::{BASE_COUNT, FRICTION, base, base_parameters, friction_column};
 use crate::stage::StageResult;
 use crate::{Estimate, Fit, FitQuality, FitStatus, Method, ParameterMask};
@@ -130,7 +130,7 @@ impl LeastSquares {
             .map(|id| id.name().to_string())
             .collect();
         if missing.is_empty() {
-            if self.explained < super::POOR_FIT_EXPLAINED {
+            if self.explained < POOR_FIT_EXPLAINED {
                 return FitStatus::PoorFit { reason: self.poor_fit_reason() };
             }
             return FitStatus::Converged;
@@ -153,7 +153,7 @@ impl LeastSquares {
              --lines0/--lines1, --tau-scale) and the angle directions",
             100.0 * self.explained.max(0.0),
             self.explained,
-            super::POOR_FIT_EXPLAINED
+            POOR_FIT_EXPLAINED
         )
     }
 
@@ -182,7 +182,7 @@ impl LeastSquares {
                 self.explained
             ));
         }
-        if self.explained < super::POOR_FIT_EXPLAINED {
+        if self.explained < POOR_FIT_EXPLAINED {
             notes.push(format!("poor fit: {}", self.poor_fit_reason()));
         }
         notes.push(format!(

@@ -1,11 +1,12 @@
 //! Tests of stage 1: the solve and its physical reading.
 
 use super::*;
-use crate::regressor::{RegressionSettings, Sample, base_parameters};
+use crate::regressor::{BASE_NAMES, Regression, RegressionSettings, Sample, base_parameters};
 use crate::synth::{SynthSettings, synthesize};
 use crate::{FitStatus, ParameterMask};
 use furuta_model::{Excitation, Tolerances, accelerations, simulate, table1};
 use furuta_model::{ParameterId, Parameters};
+use nalgebra::DMatrix;
 
 use crate::synth::example_rig as rig;
 
