@@ -42,6 +42,7 @@ use std::f64::consts::PI;
 use std::process::ExitCode;
 use std::time::Instant;
 
+use clap::Parser;
 use furuta_ident::ParameterMask;
 use furuta_ident::crb::bound_from_truth;
 use furuta_ident::oe::ProcessNoise;
@@ -244,96 +245,80 @@ fn ratio(v: f64, ok: impl Fn(f64) -> bool) -> String {
     format!("{v:.2}{}", if ok(v) { "" } else { " ✗" })
 }
 
+/// The encoder variants of `--encoders`: per item the pendulum's edge phase [1] and zero error
+/// [deg].
+#[derive(Debug, Clone)]
+struct Encoders(Vec<Option<(f64, f64)>>);
+
 /// The command line, parsed.
+#[derive(Debug, Parser)]
+#[command(
+    name = "accuracy",
+    about = "Accuracy of `furuta identify` against the Cramér–Rao bound",
+    args_override_self = true
+)]
 struct Options {
     /// Seeds per case (1 ..= seeds).
+    #[arg(long, value_name = "N", default_value_t = 10, value_parser = seeds)]
     seeds: u64,
     /// The cases to run, by letter.
+    #[arg(long, value_name = "a,b,c,d,e", value_delimiter = ',', default_value = "a,b,c,d,e", value_parser = case)]
     cases: Vec<String>,
-    /// The output-error stage's process noise; `None` for its default.
+    /// The output-error stage's process noise (none, auto or VALUE [N·m]); its default where not given.
+    #[arg(long, value_name = "none|auto|VALUE")]
     process_noise: Option<ProcessNoise>,
     /// Where to write the JSON, if anywhere.
+    #[arg(long, value_name = "FILE")]
     json: Option<String>,
-    /// The encoder variants (`--encoders`): the pendulum's edge phase [1] and zero error [deg];
-    /// `None` for the logs of earlier versions.
-    encoders: Vec<Option<(f64, f64)>>,
-    /// The identification's pendulum zero offset (`--theta1-offset`).
+    /// The encoder variants (LIST of `PHASE` or `PHASE@DEG`: the pendulum's edge phase [1] and
+    /// zero error [deg]); the logs of earlier versions where not given.
+    #[arg(long, value_name = "LIST", value_parser = encoders, allow_hyphen_values = true)]
+    encoders: Option<Encoders>,
+    /// The identification's pendulum zero offset (auto, none or VALUE [rad]).
+    #[arg(long = "theta1-offset", value_name = "auto|none", default_value = "auto", allow_negative_numbers = true)]
     offset: furuta_ident::Theta1OffsetMode,
 }
 
-/// Parses the arguments after the program name; the error says which one is wrong.
-fn parse(args: &[String]) -> Result<Options, String> {
-    let mut o = Options {
-        seeds: 10,
-        cases: ["a", "b", "c", "d", "e"].map(String::from).to_vec(),
-        process_noise: None,
-        json: None,
-        encoders: vec![None],
-        offset: furuta_ident::Theta1OffsetMode::Estimated,
-    };
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        let mut value = || it.next().cloned().ok_or_else(|| format!("{a} needs a value"));
-        match a.as_str() {
-            "--seeds" => {
-                let v = value()?;
-                o.seeds = v.parse().ok().filter(|&n| n > 0).ok_or(format!("--seeds {v}: give a whole number ≥ 1"))?;
-            }
-            "--cases" => {
-                let v = value()?;
-                o.cases = v.split(',').map(|c| c.trim().to_string()).collect();
-                if let Some(c) = o.cases.iter().find(|c| !["a", "b", "c", "d", "e"].contains(&c.as_str())) {
-                    return Err(format!("--cases {v}: `{c}` is not one of a, b, c, d, e"));
-                }
-            }
-            "--process-noise" => {
-                let v = value()?;
-                o.process_noise = Some(v.parse::<ProcessNoise>().map_err(|e| format!("--process-noise: {e}"))?);
-            }
-            "--json" => o.json = Some(value()?),
-            "--theta1-offset" => {
-                let v = value()?;
-                o.offset = v.parse().map_err(|e| format!("--theta1-offset: {e}"))?;
-            }
-            "--encoders" => {
-                let v = value()?;
-                o.encoders = v
-                    .split(',')
-                    .map(|item| {
-                        let (p, z) = item.split_once('@').unwrap_or((item, "0"));
-                        let phase: f64 = p
-                            .trim()
-                            .parse()
-                            .ok()
-                            .filter(|f| (0.0..1.0).contains(f))
-                            .ok_or(format!("--encoders {v}: `{p}` is not a phase in [0, 1)"))?;
-                        let zero: f64 = z
-                            .trim()
-                            .parse()
-                            .ok()
-                            .filter(|f: &f64| f.is_finite())
-                            .ok_or(format!("--encoders {v}: `{z}` is not a zero error in degrees"))?;
-                        Ok(Some((phase, zero)))
-                    })
-                    .collect::<Result<_, String>>()?;
-            }
-            _ => return Err(format!("unknown argument {a}")),
-        }
+/// `--seeds`: a whole number ≥ 1.
+fn seeds(v: &str) -> Result<u64, String> {
+    v.parse().ok().filter(|&n| n > 0).ok_or(format!("--seeds {v}: give a whole number ≥ 1"))
+}
+
+/// An item of `--cases`: one of a, b, c, d, e.
+fn case(c: &str) -> Result<String, String> {
+    let c = c.trim();
+    if ["a", "b", "c", "d", "e"].contains(&c) {
+        Ok(c.to_string())
+    } else {
+        Err(format!("`{c}` is not one of a, b, c, d, e"))
     }
-    Ok(o)
+}
+
+/// `--encoders`: LIST of `PHASE` or `PHASE@DEG`.
+fn encoders(v: &str) -> Result<Encoders, String> {
+    v.split(',')
+        .map(|item| {
+            let (p, z) = item.split_once('@').unwrap_or((item, "0"));
+            let phase: f64 = p
+                .trim()
+                .parse()
+                .ok()
+                .filter(|f| (0.0..1.0).contains(f))
+                .ok_or(format!("--encoders {v}: `{p}` is not a phase in [0, 1)"))?;
+            let zero: f64 = z
+                .trim()
+                .parse()
+                .ok()
+                .filter(|f: &f64| f.is_finite())
+                .ok_or(format!("--encoders {v}: `{z}` is not a zero error in degrees"))?;
+            Ok(Some((phase, zero)))
+        })
+        .collect::<Result<_, String>>()
+        .map(Encoders)
 }
 
 fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let options = match parse(&args) {
-        Ok(o) => o,
-        Err(e) => {
-            eprintln!(
-                "accuracy: {e}\nusage: accuracy [--seeds N] [--cases a,b,c,d,e] [--process-noise none|auto|VALUE] [--encoders LIST] [--theta1-offset auto|none] [--json FILE]"
-            );
-            return ExitCode::from(2);
-        }
-    };
+    let options = Options::parse();
     let mut settings = IdentifySettings { theta1_offset: options.offset, ..IdentifySettings::default() };
     if let Some(q) = options.process_noise {
         settings.output_error.process_noise = q;
@@ -352,9 +337,11 @@ fn main() -> ExitCode {
     let mut summary = Vec::new();
     let mut table = Vec::new();
     let mut out = Vec::new();
+    // Without --encoders: the logs of earlier versions, both encoders' edges on the rest.
+    let encoders = options.encoders.clone().map_or(vec![None], |e| e.0);
     let selected: Vec<Case> =
         cases(&settings).into_iter().filter(|c| options.cases.iter().any(|k| k == c.key)).collect();
-    for (case, &encoder) in selected.iter().flat_map(|c| options.encoders.iter().map(move |e| (c, e))) {
+    for (case, &encoder) in selected.iter().flat_map(|c| encoders.iter().map(move |e| (c, e))) {
         let label = encoder_label(encoder);
         let mut columns: Vec<Column> = case.free.iter().map(|_| Column::default()).collect();
         let mut seconds = Vec::new();

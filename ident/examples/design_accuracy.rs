@@ -30,6 +30,7 @@
 use std::process::ExitCode;
 use std::time::Instant;
 
+use clap::Parser;
 use furuta_ident::design::{DesignPoint, DesignSettings, Limits, Reached, SignalKind, design};
 use furuta_ident::pipeline::{IdentifySettings, identify};
 use furuta_ident::synth::{example_rig, synthesize_with_truth};
@@ -37,100 +38,74 @@ use furuta_model::Excitation;
 use serde_json::json;
 
 /// The command line, parsed.
+#[derive(Debug, Parser)]
+#[command(
+    name = "design_accuracy",
+    about = "The designed excitation against the flat multisine of the same RMS torque",
+    args_override_self = true
+)]
 struct Options {
     /// Seeds per signal (1 ..= seeds).
+    #[arg(long, value_name = "N", default_value_t = 10, value_parser = whole::<u64>("seeds"))]
     seeds: u64,
     /// Log length [s].
+    #[arg(long, value_name = "S", default_value_t = 20.0, value_parser = seconds("duration"))]
     duration: f64,
     /// Evaluations of the design's criterion.
+    #[arg(long, value_name = "N", default_value_t = 150, value_parser = whole::<usize>("evaluations"))]
     evaluations: usize,
     /// Keep the pendulum below the top.
+    #[arg(long)]
     keep_hanging: bool,
     /// Where to write the JSON, if anywhere.
+    #[arg(long, value_name = "FILE")]
     json: Option<String>,
     /// The rig's parameter file (TOML), if not the example rig.
+    #[arg(long, value_name = "RIG.toml")]
     params: Option<String>,
     /// Hold period of a piecewise-constant design [s], if not a multisine.
+    #[arg(long, value_name = "S", value_parser = seconds("hold"))]
     hold: Option<f64>,
     /// The band [Hz] and the number of its sines, if not 0.2–4 Hz and 20.
+    #[arg(long, value_name = "F_MIN,F_MAX,COUNT", value_parser = band)]
     band: Option<(f64, f64, usize)>,
     /// Shooting horizon of the fits [s], if not the default.
+    #[arg(long, value_name = "S", value_parser = seconds("horizon"))]
     horizon: Option<f64>,
     /// The design's held-arm limit (fraction of the samples), if any.
+    #[arg(long, value_name = "F", value_parser = fraction)]
     max_held: Option<f64>,
 }
 
-/// Parses the arguments after the program name; the error says which one is wrong.
-fn parse(args: &[String]) -> Result<Options, String> {
-    let mut o = Options {
-        seeds: 10,
-        duration: 20.0,
-        evaluations: 150,
-        keep_hanging: false,
-        json: None,
-        params: None,
-        hold: None,
-        band: None,
-        horizon: None,
-        max_held: None,
-    };
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        let mut value = || it.next().cloned().ok_or_else(|| format!("{a} needs a value"));
-        match a.as_str() {
-            "--seeds" => {
-                let v = value()?;
-                o.seeds = v.parse().ok().filter(|&n| n > 0).ok_or(format!("--seeds {v}: give a whole number ≥ 1"))?;
-            }
-            "--duration" => {
-                let v = value()?;
-                o.duration =
-                    v.parse().ok().filter(|&d: &f64| d > 0.0).ok_or(format!("--duration {v}: give seconds > 0"))?;
-            }
-            "--evaluations" => {
-                let v = value()?;
-                o.evaluations =
-                    v.parse().ok().filter(|&n| n > 0).ok_or(format!("--evaluations {v}: give a whole number ≥ 1"))?;
-            }
-            "--keep-hanging" => o.keep_hanging = true,
-            "--json" => o.json = Some(value()?),
-            "--params" => o.params = Some(value()?),
-            "--horizon" => {
-                let v = value()?;
-                o.horizon =
-                    Some(v.parse().ok().filter(|&h: &f64| h > 0.0).ok_or(format!("--horizon {v}: give seconds > 0"))?);
-            }
-            "--max-held" => {
-                let v = value()?;
-                o.max_held = Some(
-                    v.parse()
-                        .ok()
-                        .filter(|f: &f64| (0.0..=1.0).contains(f))
-                        .ok_or(format!("--max-held {v}: give a fraction 0 to 1"))?,
-                );
-            }
-            "--hold" => {
-                let v = value()?;
-                o.hold =
-                    Some(v.parse().ok().filter(|&h: &f64| h > 0.0).ok_or(format!("--hold {v}: give seconds > 0"))?);
-            }
-            "--band" => {
-                let v = value()?;
-                let parts: Vec<&str> = v.split(',').collect();
-                let bad = || format!("--band {v}: give F_MIN,F_MAX,COUNT (Hz, Hz, sines)");
-                if parts.len() != 3 {
-                    return Err(bad());
-                }
-                o.band = Some((
-                    parts[0].parse().map_err(|_| bad())?,
-                    parts[1].parse().map_err(|_| bad())?,
-                    parts[2].parse().map_err(|_| bad())?,
-                ));
-            }
-            _ => return Err(format!("unknown argument {a}")),
-        }
+/// The parser of option `--name`: a whole number ≥ 1.
+fn whole<T: std::str::FromStr + PartialOrd + From<u8>>(
+    name: &'static str,
+) -> impl Fn(&str) -> Result<T, String> + Clone {
+    move |v| v.parse().ok().filter(|n| *n > T::from(0)).ok_or(format!("--{name} {v}: give a whole number ≥ 1"))
+}
+
+/// The parser of option `--name`: seconds > 0.
+fn seconds(name: &'static str) -> impl Fn(&str) -> Result<f64, String> + Clone {
+    move |v| v.parse().ok().filter(|&d: &f64| d > 0.0).ok_or(format!("--{name} {v}: give seconds > 0"))
+}
+
+/// `--max-held`: a fraction 0 to 1.
+fn fraction(v: &str) -> Result<f64, String> {
+    v.parse().ok().filter(|f: &f64| (0.0..=1.0).contains(f)).ok_or(format!("--max-held {v}: give a fraction 0 to 1"))
+}
+
+/// `--band`: F_MIN,F_MAX,COUNT (Hz, Hz, sines).
+fn band(v: &str) -> Result<(f64, f64, usize), String> {
+    let parts: Vec<&str> = v.split(',').collect();
+    let bad = || format!("--band {v}: give F_MIN,F_MAX,COUNT (Hz, Hz, sines)");
+    if parts.len() != 3 {
+        return Err(bad());
     }
-    Ok(o)
+    Ok((
+        parts[0].parse().map_err(|_| bad())?,
+        parts[1].parse().map_err(|_| bad())?,
+        parts[2].parse().map_err(|_| bad())?,
+    ))
 }
 
 /// RMS of `v`.
@@ -139,18 +114,7 @@ fn rms(v: &[f64]) -> f64 {
 }
 
 fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let o = match parse(&args) {
-        Ok(o) => o,
-        Err(e) => {
-            eprintln!(
-                "design_accuracy: {e}\nusage: design_accuracy [--seeds N] [--duration S] [--evaluations N] \
-                 [--keep-hanging] [--params RIG.toml] [--hold S] [--band F_MIN,F_MAX,COUNT] [--horizon S] [--max-held F] \
-                 [--json FILE]"
-            );
-            return ExitCode::from(2);
-        }
-    };
+    let o = Options::parse();
     let mut point = DesignPoint::torque_rig(example_rig());
     if let Some(path) = &o.params {
         let file = match std::fs::read_to_string(path)
