@@ -176,7 +176,7 @@ fn seeded(case: &Case, seed: u64, encoder: Option<(f64, f64)>) -> SynthSettings 
 fn encoder_label(encoder: Option<(f64, f64)>) -> String {
     match encoder {
         None => "edges on the rest".into(),
-        Some((p, z)) if z == 0.0 => format!("φ1 = {p}"),
+        Some((p, 0.0)) => format!("φ1 = {p}"),
         Some((p, z)) => format!("φ1 = {p}, zero {z}° off"),
     }
 }
