@@ -1,7 +1,5 @@
 //! Initial states of shooting segments from the measured angles.
 
-use nalgebra::{Matrix3, Vector3};
-
 /// Value and slope at sample `k` of a least-squares quadratic through the samples
 /// `k − w ..= k + w` (clipped to the log), with sample period `dt` [s].
 /// Returns (y [unit], ẏ [unit/s]).
@@ -27,14 +25,24 @@ pub(crate) fn local_quadratic(y: &[f64], k: usize, w: usize, dt: f64) -> (f64, f
     }
 }
 
-/// The solution of the 3×3 system `m`·x = `v` (LU with partial pivoting), or none where `m` is
-/// singular: its determinant not above 1e-300 in magnitude (or not finite).
 fn solve3(m: [[f64; 3]; 3], v: [f64; 3]) -> Option<[f64; 3]> {
-    let m = Matrix3::from_fn(|r, c| m[r][c]);
-    if !(m.determinant().abs() > 1e-300) {
+    let det = |m: &[[f64; 3]; 3]| {
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    };
+    let d = det(&m);
+    if !(d.abs() > 1e-300) {
         return None;
     }
-    m.lu().solve(&Vector3::from(v)).map(Into::into)
+    let mut out = [0.0; 3];
+    for (c, o) in out.iter_mut().enumerate() {
+        let mut mc = m;
+        for r in 0..3 {
+            mc[r][c] = v[r];
+        }
+        *o = det(&mc) / d;
+    }
+    Some(out)
 }
 
 #[cfg(test)]
