@@ -1,9 +1,8 @@
-//! Why an FMI call fails, and the status it returns then.
+//! Why an FMI call fails, and the status it returns then; why serialized FMU state bytes are refused.
 
-use crate::fmi2::types::Status;
-use crate::instance::{Interface, Mode};
-use crate::state::StateError;
-use crate::variables::VarType;
+use crate::status::Status;
+use crate::mode::{Interface, Mode};
+use crate::variables::{CURRENT_STATE_FORMAT_VERSION, DRIVE_FORMAT_VERSION, FORMAT_VERSION, Structure, VarType};
 use furuta_model::ModelError;
 use thiserror::Error;
 
@@ -208,6 +207,78 @@ impl FmiError {
             _ => Status::Error,
         }
     }
+}
+
+/// Why serialized bytes were refused.
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+pub enum StateError {
+    /// Fewer bytes than the format needs.
+    #[error("serialized FMU state is truncated: {len} bytes, {needed} needed")]
+    Truncated {
+        /// Bytes given.
+        len: usize,
+        /// Bytes needed.
+        needed: usize,
+    },
+    /// Not written by this FMU.
+    #[error("serialized FMU state has no Furuta magic number")]
+    BadMagic,
+    /// Written by another version of the format.
+    #[error(
+        "serialized FMU state has format version {found}, this FMU reads version {FORMAT_VERSION} (torque FMU), \
+         {DRIVE_FORMAT_VERSION} (drive FMU) or {CURRENT_STATE_FORMAT_VERSION} (drive FMU with the motor current as a \
+         state)"
+    )]
+    Version {
+        /// Version found.
+        found: u16,
+    },
+    /// A state of an FMU of another drive.
+    #[error("serialized FMU state is one of a {found} FMU, this is a {own} FMU: states of another drive are refused")]
+    Drive {
+        /// The drive of the state (its input: torque, current or voltage).
+        found: &'static str,
+        /// The drive of this instance.
+        own: &'static str,
+    },
+    /// A state of an FMU of the same drive but another structure (with or without the motor
+    /// current as a state).
+    #[error(
+        "serialized FMU state is one of an FMU of the {found}, this is an FMU of the {own}: states of another \
+         structure (motor current a state or not) are refused"
+    )]
+    Structure {
+        /// The structure of the state's FMU.
+        found: Structure,
+        /// The structure of this instance's FMU.
+        own: Structure,
+    },
+    /// A payload length other than this version's.
+    #[error(
+        "serialized FMU state of format version {version} has a payload of {found} bytes, that version has {expected}"
+    )]
+    Length {
+        /// Format version found.
+        version: u16,
+        /// Length found.
+        found: u32,
+        /// Length of that version's payload.
+        expected: usize,
+    },
+    /// The bytes were altered.
+    #[error("serialized FMU state checksum mismatch: the bytes are corrupted")]
+    Checksum,
+    /// The content is not a state this FMU can be in.
+    #[error("serialized FMU state is inconsistent: {0}")]
+    Invalid(&'static str),
+    /// A buffer too small to serialize into.
+    #[error("buffer of {len} bytes is too small for the serialized FMU state ({size} bytes)")]
+    BufferTooSmall {
+        /// Bytes given.
+        len: usize,
+        /// Bytes needed.
+        size: usize,
+    },
 }
 
 #[cfg(test)]

@@ -1,4 +1,5 @@
-//! The FMU's GUID: its structural part and its start values.
+//! The FMU's identity: its model identifier and its GUID, with the GUID's structural part and its
+//! start values.
 //!
 //! The GUID ties a modelDescription.xml to the binary it came with. Its first 64
 //! bits (`{xxxxxxxx-xxxx-8xxx`, the structural part) are a hash of everything that
@@ -14,11 +15,13 @@
 //! ([`guid`]): the start-value part is the difference between the hashes of the
 //! FMU's start values and of Table I's, zero for Table I.
 
-use crate::MODEL_IDENTIFIER;
 #[cfg(test)]
 use crate::variables::VARIABLES;
 use crate::variables::{Defaults, StartValue, Structure, Variable, variables_for};
 use furuta_model::DriveKind;
+
+/// The FMI model identifier: the name of the binary inside the FMU (`Furuta.so`).
+pub const MODEL_IDENTIFIER: &str = "Furuta";
 
 /// Bumped whenever the library's interpretation of the same table changes.
 /// Revision 2: Model Exchange beside Co-Simulation, the state derivatives
@@ -42,14 +45,11 @@ pub(crate) fn structural_text_for(structure: impl Into<Structure>) -> String {
          coSimulation variableStep getSetState serializeState\n\
          modelExchange eventIndicators 0 directionalDerivative\n"
     );
+    let format = structure.state_format_version();
     if structure.current_state {
-        s.push_str(&format!(
-            "drive {} currentState stateFormat {}\n",
-            kind.name(),
-            crate::state::CURRENT_STATE_FORMAT_VERSION
-        ));
+        s.push_str(&format!("drive {} currentState stateFormat {format}\n", kind.name()));
     } else if kind != DriveKind::Torque {
-        s.push_str(&format!("drive {} stateFormat {}\n", kind.name(), crate::state::DRIVE_FORMAT_VERSION));
+        s.push_str(&format!("drive {} stateFormat {format}\n", kind.name()));
     }
     for v in variables_for(structure) {
         let Variable { name, value_reference, ty, causality, variability, initial, unit, .. } = v;

@@ -25,24 +25,21 @@ mod fmi2;
 mod fmi3;
 mod guid;
 mod instance;
+mod mode;
 mod resources;
-mod state;
+mod status;
 mod variables;
 
-pub use error::FmiError;
+pub use error::{FmiError, StateError};
 pub use fmi2::fmi2_c;
-pub use fmi2::types::Status;
 pub use fmi3::fmi3_c;
-pub use guid::{drive_of_guid, guid, guid_for, guid_of, structure_matches, structure_matches_for};
-pub use instance::{Category, DEFAULT_TOLERANCE, EventInfo, Interface, Mode, StepOutcome};
+pub use guid::{MODEL_IDENTIFIER, drive_of_guid, guid, guid_for, guid_of, structure_matches, structure_matches_for};
+pub use instance::{Category, DEFAULT_TOLERANCE, EventInfo, SERIALIZED_SIZE, StepOutcome, serialized_size};
+pub use mode::{Interface, Mode};
 pub use resources::PARAMETER_FILE;
-pub use state::{
-    CURRENT_STATE_FORMAT_VERSION, DRIVE_FORMAT_VERSION, FORMAT_VERSION, SERIALIZED_SIZE, StateError, serialized_size,
-};
+pub use status::Status;
 pub use variables::{
-    Causality, DEFAULT_CPR, Defaults, Initial, Phase, Slot, StartValue, Structure, VarType, Variability, Variable,
-    drive_parameter_ids, drive_parameter_ids_of, lookup_for, variables, variables_for,
+    CURRENT_STATE_FORMAT_VERSION, Causality, DEFAULT_CPR, DRIVE_FORMAT_VERSION, Defaults, FORMAT_VERSION, Initial,
+    Phase, Slot, StartValue, Structure, VarType, Variability, Variable, drive_parameter_ids, drive_parameter_ids_of,
+    lookup_for, variables, variables_for,
 };
-
-/// The FMI model identifier: the name of the binary inside the FMU (`Furuta.so`).
-pub const MODEL_IDENTIFIER: &str = "Furuta";

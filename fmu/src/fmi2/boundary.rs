@@ -6,18 +6,19 @@
 //! place where that happens. A panic is caught, logged, makes the instance
 //! `Fatal` and returns fmi2Fatal; it never unwinds into the importer.
 //!
+//! The FMU state functions' helpers are in [`super::fmu_state`], over these.
 //! The FMI 3.0 front end ([`crate::fmi3`]) calls the same helpers with its functions'
 //! names: its handles are the same boxes, and its status codes those of FMI 2.0.
 
 use super::types::{
-    Fmi2Boolean, Fmi2CallbackFunctions, Fmi2CallbackLogger, Fmi2Component, Fmi2ComponentEnvironment, Fmi2FMUstate,
-    Fmi2Status, Fmi2String, Status,
+    Fmi2Boolean, Fmi2CallbackFunctions, Fmi2CallbackLogger, Fmi2Component, Fmi2ComponentEnvironment, Fmi2Status,
+    Fmi2String, Status,
 };
 use crate::error::FmiError;
-use crate::instance::{Category, Instance, InstantiateArgs, Logger, Mode};
-use crate::state::{self, Snapshot};
+use crate::instance::{Category, Instance, InstantiateArgs, Logger};
+use crate::mode::Mode;
 use crate::variables::VarType;
-use std::ffi::{CStr, CString, c_char, c_void};
+use std::ffi::{CStr, CString, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 /// The handle (fmi2Component, fmi3Instance) of a new instance: its box, tagged live.
@@ -441,154 +442,13 @@ pub(crate) unsafe fn status_of<T>(
     }
 }
 
-/// The snapshot behind an fmi2FMUstate, if it looks like one of ours.
-///
-/// # Safety
-/// `s` must be NULL or a pointer from fmi2GetFMUstate / fmi2DeSerializeFMUstate not yet freed.
-unsafe fn snapshot<'a>(s: Fmi2FMUstate, function: &'static str) -> Result<&'a mut Snapshot, FmiError> {
-    if s.is_null() || !s.cast::<Snapshot>().is_aligned() {
-        return Err(FmiError::NullArgument { function, argument: "FMUstate" });
-    }
-    // SAFETY: by the caller's contract `s` is a live Box<Snapshot>; the tag catches some misuse.
-    let snap = unsafe { &mut *s.cast::<Snapshot>() };
-    if snap.is_live() { Ok(snap) } else { Err(FmiError::InvalidHandle { function, argument: "FMUstate" }) }
-}
-
-/// fmi2GetFMUstate: a new snapshot, or the given one overwritten.
-///
-/// # Safety
-/// As [`call`]; `state` must be valid for reads and writes of one pointer, and
-/// `*state` NULL or a live FMU state of this library.
-#[allow(non_snake_case)] // `F`, the FMI function's name, as the other helpers' constant
-pub(crate) unsafe fn get_fmu_state(F: &'static str, c: Fmi2Component, state: *mut Fmi2FMUstate) -> Fmi2Status {
-    // SAFETY: forwarded from the caller.
-    unsafe {
-        call(c, F, |inst| {
-            let slot = out(state, F, "FMUstate")?;
-            let core = inst.get_state()?;
-            if slot.is_null() {
-                *slot = Box::into_raw(Box::new(Snapshot::new(core))).cast::<c_void>();
-            } else {
-                snapshot(*slot, F)?.core = core;
-            }
-            Ok(())
-        })
-    }
-}
-
-/// fmi2SetFMUstate.
-///
-/// # Safety
-/// As [`call`]; `state` as in [`snapshot`].
-#[allow(non_snake_case)] // `F`, the FMI function's name, as the other helpers' constant
-pub(crate) unsafe fn set_fmu_state(F: &'static str, c: Fmi2Component, state: Fmi2FMUstate) -> Fmi2Status {
-    // SAFETY: forwarded from the caller.
-    unsafe { call(c, F, |inst| inst.set_state(&snapshot(state, F)?.core)) }
-}
-
-/// fmi2FreeFMUstate: frees `*state` and sets it to NULL (NULL is fine).
-///
-/// # Safety
-/// As [`call`]; `state` must be NULL or valid for reads and writes of one pointer.
-#[allow(non_snake_case)] // `F`, the FMI function's name, as the other helpers' constant
-pub(crate) unsafe fn free_fmu_state(F: &'static str, c: Fmi2Component, state: *mut Fmi2FMUstate) -> Fmi2Status {
-    // SAFETY: forwarded from the caller.
-    unsafe {
-        call(c, F, |_| {
-            let Some(slot) = state.as_mut() else { return Ok(()) };
-            if slot.is_null() {
-                return Ok(());
-            }
-            snapshot(*slot, F)?;
-            // SAFETY: checked above to be a live Box<Snapshot> of this library.
-            drop(Box::from_raw(slot.cast::<Snapshot>()));
-            *slot = std::ptr::null_mut();
-            Ok(())
-        })
-    }
-}
-
-/// fmi2SerializedFMUstateSize.
-///
-/// # Safety
-/// As [`call`]; `state` as in [`snapshot`]; `size` valid for one write.
-#[allow(non_snake_case)] // `F`, the FMI function's name, as the other helpers' constant
-pub(crate) unsafe fn serialized_size(
-    F: &'static str,
-    c: Fmi2Component,
-    state: Fmi2FMUstate,
-    size: *mut usize,
-) -> Fmi2Status {
-    // SAFETY: forwarded from the caller.
-    unsafe {
-        call(c, F, |_| {
-            let structure = snapshot(state, F)?.core.structure();
-            *out(size, F, "size")? = state::serialized_size(structure);
-            Ok(())
-        })
-    }
-}
-
-/// fmi2SerializeFMUstate.
-///
-/// # Safety
-/// As [`call`]; `state` as in [`snapshot`]; `bytes` valid for `size` writes.
-#[allow(non_snake_case)] // `F`, the FMI function's name, as the other helpers' constant
-pub(crate) unsafe fn serialize(
-    F: &'static str,
-    c: Fmi2Component,
-    state: Fmi2FMUstate,
-    bytes: *mut c_char,
-    size: usize,
-) -> Fmi2Status {
-    // SAFETY: forwarded from the caller.
-    unsafe {
-        call(c, F, |_| {
-            let core = snapshot(state, F)?.core;
-            let buf = slice_mut(bytes.cast::<u8>(), size, F, "serializedState")?;
-            Ok(state::serialize(&core, buf)?)
-        })
-    }
-}
-
-/// fmi2DeSerializeFMUstate: always allocates a new FMU state.
-///
-/// # Safety
-/// As [`call`]; `bytes` valid for `size` reads; `state` valid for one write.
-#[allow(non_snake_case)] // `F`, the FMI function's name, as the other helpers' constant
-pub(crate) unsafe fn deserialize(
-    F: &'static str,
-    c: Fmi2Component,
-    bytes: *const c_char,
-    size: usize,
-    state: *mut Fmi2FMUstate,
-) -> Fmi2Status {
-    // SAFETY: forwarded from the caller.
-    unsafe {
-        call(c, F, |inst| {
-            let slot = out(state, F, "FMUstate")?;
-            let buf = slice(bytes.cast::<u8>(), size, F, "serializedState")?;
-            let core = state::deserialize(buf)?;
-            let own = inst.drive_kind();
-            if core.drive.kind != own {
-                let input = |k: furuta_model::DriveKind| k.input_name();
-                return Err(state::StateError::Drive { found: input(core.drive.kind), own: input(own) }.into());
-            }
-            if core.structure() != inst.structure() {
-                return Err(state::StateError::Structure { found: core.structure(), own: inst.structure() }.into());
-            }
-            *slot = Box::into_raw(Box::new(Snapshot::new(core))).cast::<c_void>();
-            Ok(())
-        })
-    }
-}
-
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    fn new_component() -> Fmi2Component {
-        let guid = CString::new(crate::guid()).unwrap_or_default();
+    /// A Co-Simulation instance of the torque FMU, instantiated through the boundary.
+    pub(crate) fn new_component() -> Fmi2Component {
+        let guid = CString::new(crate::guid::guid()).unwrap_or_default();
         // SAFETY: valid strings, no callbacks.
         let c = unsafe { instantiate(c"t".as_ptr(), 1, guid.as_ptr(), std::ptr::null(), std::ptr::null(), 0) };
         assert!(!c.is_null());
@@ -606,73 +466,6 @@ mod tests {
             let s = call(c, "fmi2Reset", |i| i.reset());
             assert_eq!(s, Status::Fatal as Fmi2Status, "nothing but fmi2FreeInstance after a panic");
             free_instance(c);
-        }
-    }
-
-    #[test]
-    fn every_export_after_a_panic_returns_fatal() {
-        use crate::fmi2::fmi2_c::*;
-        let c = new_component();
-        let other = new_component();
-        let null = std::ptr::null_mut();
-        // SAFETY: `c` and `other` are live instances until freed at the end; every
-        // array is valid for its length.
-        unsafe {
-            assert_eq!(call(c, "fmi2Test", |_| panic!("boom")), Status::Fatal as Fmi2Status);
-            let (vr, mut v, mut n, mut t) = ([0u32], [0.0], [0], std::ptr::null());
-            let mut state: Fmi2FMUstate = null;
-            let mut buf = [0 as c_char; crate::SERIALIZED_SIZE];
-            let mut x = [0.0; 4];
-            let statuses = [
-                fmi2SetDebugLogging(c, 1, 0, std::ptr::null()),
-                fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0),
-                fmi2EnterInitializationMode(c),
-                fmi2ExitInitializationMode(c),
-                fmi2Terminate(c),
-                fmi2Reset(c),
-                fmi2GetReal(c, vr.as_ptr(), 1, v.as_mut_ptr()),
-                fmi2GetInteger(c, vr.as_ptr(), 1, n.as_mut_ptr()),
-                fmi2GetBoolean(c, vr.as_ptr(), 0, n.as_mut_ptr()),
-                fmi2GetString(c, vr.as_ptr(), 0, &mut t),
-                fmi2SetReal(c, vr.as_ptr(), 1, v.as_ptr()),
-                fmi2SetInteger(c, vr.as_ptr(), 0, n.as_ptr()),
-                fmi2SetBoolean(c, vr.as_ptr(), 0, n.as_ptr()),
-                fmi2SetString(c, vr.as_ptr(), 0, &t),
-                fmi2GetFMUstate(c, &mut state),
-                fmi2SetFMUstate(c, state),
-                fmi2FreeFMUstate(c, &mut state),
-                fmi2SerializedFMUstateSize(c, state, &mut 0),
-                fmi2SerializeFMUstate(c, state, buf.as_mut_ptr(), buf.len()),
-                fmi2DeSerializeFMUstate(c, buf.as_ptr(), buf.len(), &mut state),
-                fmi2GetDirectionalDerivative(c, vr.as_ptr(), 1, vr.as_ptr(), 1, v.as_ptr(), v.as_mut_ptr()),
-                fmi2SetRealInputDerivatives(c, vr.as_ptr(), 1, n.as_ptr(), v.as_ptr()),
-                fmi2GetRealOutputDerivatives(c, vr.as_ptr(), 1, n.as_ptr(), v.as_mut_ptr()),
-                fmi2DoStep(c, 0.0, 1e-3, 0),
-                fmi2CancelStep(c),
-                fmi2GetStatus(c, 0, &mut n[0]),
-                fmi2GetRealStatus(c, 2, &mut v[0]),
-                fmi2GetIntegerStatus(c, 0, &mut n[0]),
-                fmi2GetBooleanStatus(c, 3, &mut n[0]),
-                fmi2GetStringStatus(c, 1, &mut t),
-                fmi2EnterEventMode(c),
-                fmi2NewDiscreteStates(c, &mut Fmi2EventInfo::default()),
-                fmi2EnterContinuousTimeMode(c),
-                fmi2CompletedIntegratorStep(c, 1, &mut n[0], &mut 0),
-                fmi2SetTime(c, 0.0),
-                fmi2SetContinuousStates(c, x.as_ptr(), 4),
-                fmi2GetDerivatives(c, x.as_mut_ptr(), 4),
-                fmi2GetEventIndicators(c, x.as_mut_ptr(), 0),
-                fmi2GetContinuousStates(c, x.as_mut_ptr(), 4),
-                fmi2GetNominalsOfContinuousStates(c, x.as_mut_ptr(), 4),
-            ];
-            for (i, s) in statuses.iter().enumerate() {
-                assert_eq!(*s, Status::Fatal as Fmi2Status, "export {i} after a panic");
-            }
-            assert!(state.is_null(), "no FMU state handed out by a fatal instance");
-            assert_eq!(CStr::from_ptr(fmi2GetVersion()).to_bytes(), b"2.0");
-            assert_eq!(fmi2Reset(other), Status::Ok as Fmi2Status, "other instances are unaffected");
-            fmi2FreeInstance(c);
-            fmi2FreeInstance(other);
         }
     }
 

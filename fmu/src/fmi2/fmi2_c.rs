@@ -6,6 +6,7 @@
 #![allow(non_snake_case)]
 
 use super::boundary;
+use super::fmu_state;
 pub use super::types::*;
 use crate::variables::VarType;
 use std::ffi::c_char;
@@ -265,7 +266,7 @@ pub unsafe extern "C" fn fmi2SetString(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, FMUstate: *mut Fmi2FMUstate) -> Fmi2Status {
     // SAFETY: the caller's contract is the helper's.
-    unsafe { boundary::get_fmu_state("fmi2GetFMUstate", c, FMUstate) }
+    unsafe { fmu_state::get_fmu_state("fmi2GetFMUstate", c, FMUstate) }
 }
 
 /// `fmi2SetFMUstate`.
@@ -275,7 +276,7 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, FMUstate: *mut Fmi2FM
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, FMUstate: Fmi2FMUstate) -> Fmi2Status {
     // SAFETY: the caller's contract is the helper's.
-    unsafe { boundary::set_fmu_state("fmi2SetFMUstate", c, FMUstate) }
+    unsafe { fmu_state::set_fmu_state("fmi2SetFMUstate", c, FMUstate) }
 }
 
 /// `fmi2FreeFMUstate`: frees `*FMUstate` and sets it to NULL (NULL is fine).
@@ -285,7 +286,7 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, FMUstate: Fmi2FMUstat
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, FMUstate: *mut Fmi2FMUstate) -> Fmi2Status {
     // SAFETY: the caller's contract is the helper's.
-    unsafe { boundary::free_fmu_state("fmi2FreeFMUstate", c, FMUstate) }
+    unsafe { fmu_state::free_fmu_state("fmi2FreeFMUstate", c, FMUstate) }
 }
 
 /// `fmi2SerializedFMUstateSize`.
@@ -299,7 +300,7 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     size: *mut usize,
 ) -> Fmi2Status {
     // SAFETY: the caller's contract is the helper's.
-    unsafe { boundary::serialized_size("fmi2SerializedFMUstateSize", c, FMUstate, size) }
+    unsafe { fmu_state::serialized_size("fmi2SerializedFMUstateSize", c, FMUstate, size) }
 }
 
 /// `fmi2SerializeFMUstate`.
@@ -314,7 +315,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     size: usize,
 ) -> Fmi2Status {
     // SAFETY: the caller's contract is the helper's.
-    unsafe { boundary::serialize("fmi2SerializeFMUstate", c, FMUstate, serializedState, size) }
+    unsafe { fmu_state::serialize("fmi2SerializeFMUstate", c, FMUstate, serializedState, size) }
 }
 
 /// `fmi2DeSerializeFMUstate`: bytes this FMU did not write give fmi2Error.
@@ -329,7 +330,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     FMUstate: *mut Fmi2FMUstate,
 ) -> Fmi2Status {
     // SAFETY: the caller's contract is the helper's.
-    unsafe { boundary::deserialize("fmi2DeSerializeFMUstate", c, serializedState, size, FMUstate) }
+    unsafe { fmu_state::deserialize("fmi2DeSerializeFMUstate", c, serializedState, size, FMUstate) }
 }
 
 /// `fmi2GetDirectionalDerivative`: exact, by the model's dual numbers, for the

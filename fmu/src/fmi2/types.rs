@@ -1,5 +1,7 @@
-//! The C types of FMI 2.0 (fmi2TypesPlatform.h, fmi2FunctionTypes.h) and the status codes.
+//! The C types of FMI 2.0 (fmi2TypesPlatform.h, fmi2FunctionTypes.h), and the status codes
+//! ([`Status`], re-exported from the crate's leaf `status`).
 
+pub use crate::status::Status;
 use std::ffi::{c_char, c_int, c_uint, c_void};
 
 /// `fmi2Component`: an instance handle.
@@ -64,24 +66,6 @@ pub struct Fmi2EventInfo {
     pub next_event_time_defined: Fmi2Boolean,
     /// Time of the next time event \[s\].
     pub next_event_time: Fmi2Real,
-}
-
-/// `fmi2Status`, the result of every FMI function.
-#[repr(i32)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Status {
-    /// All well.
-    Ok = 0,
-    /// Something is questionable; the call did its job.
-    Warning = 1,
-    /// The call could not be completed as asked (a step that failed part-way, a status not available).
-    Discard = 2,
-    /// The call failed; the instance is left as it was before it.
-    Error = 3,
-    /// The instance is unusable (a panic was caught).
-    Fatal = 4,
-    /// An asynchronous step is running (never returned by this FMU).
-    Pending = 5,
 }
 
 #[cfg(test)]

@@ -6,8 +6,9 @@
 use super::types::{Fmi3Instance, Fmi3InstanceEnvironment, Fmi3LogMessageCallback, Fmi3Status, Fmi3String};
 use crate::error::FmiError;
 use crate::fmi2::boundary::{self as b2, c_str, c_string, call, slice, slice_mut};
-use crate::fmi2::types::Status;
-use crate::instance::{Category, Instance, Interface, Logger};
+use crate::status::Status;
+use crate::instance::{Category, Instance, Logger};
+use crate::mode::Interface;
 use std::ffi::CString;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 

@@ -10,7 +10,8 @@
 use super::boundary::{self, Instantiate3};
 pub use super::types::*;
 use crate::fmi2::boundary as b2;
-use crate::instance::Interface;
+use crate::fmi2::fmu_state;
+use crate::mode::Interface;
 use std::ffi::c_char;
 
 /// `fmi3GetVersion`: `"3.0"`.
@@ -127,7 +128,7 @@ pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
         unsafe {
             log(
                 instanceEnvironment,
-                crate::Status::Error as Fmi3Status,
+                crate::status::Status::Error as Fmi3Status,
                 c"logStatusError".as_ptr(),
                 c"fmi3InstantiateScheduledExecution: not supported: this FMU provides Co-Simulation and Model Exchange only"
                     .as_ptr(),
@@ -482,7 +483,7 @@ unsupported! {
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetFMUState(instance: Fmi3Instance, FMUState: *mut Fmi3FMUState) -> Fmi3Status {
     // SAFETY: the caller's contract is the helper's.
-    unsafe { b2::get_fmu_state("fmi3GetFMUState", instance, FMUState) }
+    unsafe { fmu_state::get_fmu_state("fmi3GetFMUState", instance, FMUState) }
 }
 
 /// `fmi3SetFMUState`.
@@ -492,7 +493,7 @@ pub unsafe extern "C" fn fmi3GetFMUState(instance: Fmi3Instance, FMUState: *mut 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3SetFMUState(instance: Fmi3Instance, FMUState: Fmi3FMUState) -> Fmi3Status {
     // SAFETY: the caller's contract is the helper's.
-    unsafe { b2::set_fmu_state("fmi3SetFMUState", instance, FMUState) }
+    unsafe { fmu_state::set_fmu_state("fmi3SetFMUState", instance, FMUState) }
 }
 
 /// `fmi3FreeFMUState`: frees `*FMUState` and sets it to NULL (NULL is fine).
@@ -502,7 +503,7 @@ pub unsafe extern "C" fn fmi3SetFMUState(instance: Fmi3Instance, FMUState: Fmi3F
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3FreeFMUState(instance: Fmi3Instance, FMUState: *mut Fmi3FMUState) -> Fmi3Status {
     // SAFETY: the caller's contract is the helper's.
-    unsafe { b2::free_fmu_state("fmi3FreeFMUState", instance, FMUState) }
+    unsafe { fmu_state::free_fmu_state("fmi3FreeFMUState", instance, FMUState) }
 }
 
 /// `fmi3SerializedFMUStateSize`.
@@ -516,7 +517,7 @@ pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
     size: *mut usize,
 ) -> Fmi3Status {
     // SAFETY: the caller's contract is the helper's.
-    unsafe { b2::serialized_size("fmi3SerializedFMUStateSize", instance, FMUState, size) }
+    unsafe { fmu_state::serialized_size("fmi3SerializedFMUStateSize", instance, FMUState, size) }
 }
 
 /// `fmi3SerializeFMUState`: the bytes of fmi2SerializeFMUstate (one format for both versions).
@@ -531,7 +532,7 @@ pub unsafe extern "C" fn fmi3SerializeFMUState(
     size: usize,
 ) -> Fmi3Status {
     // SAFETY: the caller's contract is the helper's; bytes are bytes whatever their signedness.
-    unsafe { b2::serialize("fmi3SerializeFMUState", instance, FMUState, serializedState.cast::<c_char>(), size) }
+    unsafe { fmu_state::serialize("fmi3SerializeFMUState", instance, FMUState, serializedState.cast::<c_char>(), size) }
 }
 
 /// `fmi3DeserializeFMUState`: bytes this FMU did not write give fmi3Error.
@@ -546,7 +547,7 @@ pub unsafe extern "C" fn fmi3DeserializeFMUState(
     FMUState: *mut Fmi3FMUState,
 ) -> Fmi3Status {
     // SAFETY: the caller's contract is the helper's; bytes are bytes whatever their signedness.
-    unsafe { b2::deserialize("fmi3DeserializeFMUState", instance, serializedState.cast::<c_char>(), size, FMUState) }
+    unsafe { fmu_state::deserialize("fmi3DeserializeFMUState", instance, serializedState.cast::<c_char>(), size, FMUState) }
 }
 
 /// `fmi3GetDirectionalDerivative`: `sensitivity[i]` = Σ_j ∂unknown_i/∂known_j · `seed[j]`,

@@ -51,7 +51,7 @@ pub type Fmi3PreemptionCallback = Option<unsafe extern "C" fn()>;
 
 #[cfg(test)]
 mod tests {
-    use crate::Status;
+    use crate::status::Status;
 
     #[test]
     fn statuses_have_the_fmi3_values() {

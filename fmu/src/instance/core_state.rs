@@ -2,64 +2,11 @@
 //! captures and fmi2SetFMUstate / fmi2DeSerializeFMUstate must check.
 
 use crate::error::FmiError;
+use crate::mode::{Interface, Mode};
 use crate::variables::Structure;
 use crate::variables::{DEFAULT_CPR, DEFAULT_STATE, ENCODERS};
 use furuta_model::state::N_JOINTS;
 use furuta_model::{DormandPrince, Drive, LOOP_INITIAL_CURRENT, Parameters, State, Tolerances};
-
-/// The interface an instance was created for (fmi2Instantiate's fmuType).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Interface {
-    /// fmi2ModelExchange (0): the importer integrates fmi2GetDerivatives.
-    ModelExchange,
-    /// fmi2CoSimulation (1): fmi2DoStep integrates.
-    CoSimulation,
-}
-
-impl Interface {
-    /// The interface of fmi2Instantiate's `fmuType`, if it names one.
-    pub fn from_fmu_type(fmu_type: i32) -> Option<Interface> {
-        match fmu_type {
-            0 => Some(Interface::ModelExchange),
-            1 => Some(Interface::CoSimulation),
-            _ => None,
-        }
-    }
-}
-
-/// The mode of an instance in the FMI 2.0 state machines (Co-Simulation §4.2.4,
-/// Model Exchange §3.2.3).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Mode {
-    /// After fmi2Instantiate or fmi2Reset.
-    Instantiated,
-    /// Between fmi2EnterInitializationMode and fmi2ExitInitializationMode.
-    InitializationMode,
-    /// Initialized, ready for fmi2DoStep ("stepComplete").
-    StepComplete,
-    /// The last fmi2DoStep returned fmi2Discard ("stepFailed").
-    StepFailed,
-    /// Model Exchange: after fmi2ExitInitializationMode or fmi2EnterEventMode.
-    EventMode,
-    /// Model Exchange: after fmi2EnterContinuousTimeMode, while the importer integrates.
-    ContinuousTimeMode,
-    /// After fmi2Terminate.
-    Terminated,
-    /// A panic was caught: only fmi2FreeInstance is allowed.
-    Fatal,
-}
-
-impl Mode {
-    /// The interface whose state machine alone has this mode, or `None` for the
-    /// modes both share (instantiated, initialization, terminated, fatal).
-    pub fn interface(self) -> Option<Interface> {
-        match self {
-            Mode::StepComplete | Mode::StepFailed => Some(Interface::CoSimulation),
-            Mode::EventMode | Mode::ContinuousTimeMode => Some(Interface::ModelExchange),
-            Mode::Instantiated | Mode::InitializationMode | Mode::Terminated | Mode::Fatal => None,
-        }
-    }
-}
 
 /// Relative tolerance for comparing times: a communication point within
 /// 1e-9·|t| s of the instance's time is that time. Relative only: an absolute

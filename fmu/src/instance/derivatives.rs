@@ -7,8 +7,8 @@
 //! the importer's Δknowns, so J·Δknowns comes out exactly, for any seed, in one
 //! evaluation of the dynamics and one of the energy.
 
-use super::Instance;
-use super::core_state::{Interface, Mode};
+use super::lifecycle::Instance;
+use crate::mode::{Interface, Mode};
 use furuta_model::Dual as DualN;
 
 /// One seeded direction: the derivative along the importer's seed vector.
@@ -99,7 +99,7 @@ impl Instance {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::instance::tests::{Collect, initialized, vr};
+    use crate::instance::lifecycle::tests::{Collect, initialized, vr};
     use crate::variables::{Phase, VARIABLES};
 
     const KNOWNS: [&str; 5] = ["theta0", "omega0", "theta1", "omega1", "tau"];
@@ -108,7 +108,7 @@ mod tests {
 
     /// An instance at an off-equilibrium point with friction, so that no derivative vanishes by accident.
     fn at_point(log: &Collect) -> Instance {
-        let mut inst = crate::instance::tests::new_instance(log);
+        let mut inst = crate::instance::lifecycle::tests::new_instance(log);
         inst.set_real(
             &[
                 vr("theta0"),
@@ -216,7 +216,7 @@ mod tests {
         assert!(matches!(nan, Err(FmiError::NonFinite { .. })));
         call("theta1", "theta1", &mut d).unwrap();
         assert_eq!(d[0], 1.0);
-        let fresh = crate::instance::tests::new_instance(&log);
+        let fresh = crate::instance::lifecycle::tests::new_instance(&log);
         assert!(matches!(
             fresh.get_directional_derivative(&[vr("energy")], &[vr("omega0")], &[1.0], &mut d),
             Err(FmiError::WrongState { .. })
@@ -252,8 +252,8 @@ mod initial_unknowns {
 
 #[cfg(test)]
 mod tests_support {
-    use crate::instance::Instance;
-    use crate::instance::tests::{Collect, new_instance, vr};
+    use crate::instance::lifecycle::Instance;
+    use crate::instance::lifecycle::tests::{Collect, new_instance, vr};
     use crate::variables::{VarType, Variable};
 
     /// The value of `unknown` in initialization mode at an off-equilibrium point with

@@ -3,8 +3,8 @@
 //! the sizes an importer asks for, and getters and setters of the types this FMU has no
 //! variables of.
 
-use super::Instance;
-use super::core_state::{Interface, Mode};
+use super::lifecycle::Instance;
+use crate::mode::{Interface, Mode};
 use crate::error::FmiError;
 
 /// What fmi3DoStep reports besides its status.
@@ -143,7 +143,7 @@ impl Instance {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::instance::tests::{Collect, initialized, new_instance, vr};
+    use crate::instance::lifecycle::tests::{Collect, initialized, new_instance, vr};
 
     #[test]
     fn adjoint_is_the_transpose_of_the_directional_derivative() {

@@ -9,8 +9,8 @@
 //! drive whose motor current is a state (wc > 0, Lm > 0) the current i \[A\] fifth
 //! (the model's [`derivative_with_current`]).
 
-use super::Instance;
-use super::core_state::{Interface, Mode};
+use super::lifecycle::Instance;
+use crate::mode::{Interface, Mode};
 use crate::error::FmiError;
 use furuta_model::{CURRENT, N_STATES, StateWithCurrent, derivative_with_current};
 
@@ -222,7 +222,7 @@ fn states_mut<'a>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::instance::tests::{Collect, initialized, new_me_instance, vr};
+    use crate::instance::lifecycle::tests::{Collect, initialized, new_me_instance, vr};
     use furuta_model::state::{OMEGA0, THETA1};
 
     fn me_running(log: &Collect) -> Instance {

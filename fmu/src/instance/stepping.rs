@@ -1,14 +1,12 @@
 //! Stepping: fmi2DoStep over the model's integrator, and the Co-Simulation
 //! status inquiries about the last step.
 
-use super::Instance;
-use super::core_state::{Interface, Mode, TIME_EPS, time_close};
+use super::lifecycle::Instance;
+use super::core_state::{TIME_EPS, time_close};
+use crate::mode::{Interface, Mode};
 use crate::error::FmiError;
-use crate::fmi2::types::Status;
+use crate::status::Status;
 use furuta_model::{DriveKind, advance_state_with_current, advance_with_current, driven_derivative, state_derivative};
-
-/// Integrator tolerance when fmi2SetupExperiment does not define one (the DefaultExperiment's).
-pub const DEFAULT_TOLERANCE: f64 = 1e-8;
 
 impl Instance {
     /// fmi2DoStep: integrates from the current time over one communication step
@@ -182,7 +180,8 @@ impl Instance {
 mod tests {
     use super::*;
     use crate::instance::core_state::Core;
-    use crate::instance::tests::{Collect, initialized, new_instance, vr};
+    use crate::instance::lifecycle::DEFAULT_TOLERANCE;
+    use crate::instance::lifecycle::tests::{Collect, initialized, new_instance, vr};
     use furuta_model::Tolerances;
 
     #[test]

@@ -1,8 +1,8 @@
 //! Value access: fmi2Get*/fmi2Set* by value reference, resolved through the
 //! variable table ([`crate::variables()`]).
 
-use super::Instance;
-use super::core_state::Mode;
+use super::lifecycle::Instance;
+use crate::mode::Mode;
 use crate::error::FmiError;
 use crate::variables::{self, Causality, Initial, Slot, Structure, VarType, Variability, Variable};
 use furuta_model::{energy, state};
@@ -201,7 +201,7 @@ fn finite(name: &'static str, value: f64) -> Result<f64, FmiError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::instance::tests::{Collect, initialized, new_instance, vr};
+    use crate::instance::lifecycle::tests::{Collect, initialized, new_instance, vr};
 
     #[test]
     fn set_is_all_or_nothing_and_checks_values() {

@@ -17,26 +17,20 @@
 //! (valid parameters, finite values, a legal mode): bytes it did not write are
 //! an error, never undefined behaviour.
 
-use crate::instance::{Core, Mode};
-use crate::variables::Structure;
+use super::core_state::Core;
+use crate::error::StateError;
+use crate::mode::Mode;
+use crate::variables::{CURRENT_STATE_FORMAT_VERSION, FORMAT_VERSION, Structure};
+#[cfg(doc)]
+use crate::variables::DRIVE_FORMAT_VERSION;
 use furuta_model::state::N_JOINTS;
 use furuta_model::{
     DormandPrince, Drive, DriveKind, DriveParameters, N_DRIVE_PARAMETERS, N_PARAMETERS, N_STATES, Parameters,
     Tolerances,
 };
-use thiserror::Error;
 
 /// Magic number at the start of a serialized state.
 pub const MAGIC: [u8; 8] = *b"FURUTA\0S";
-/// Version of the byte format written by this library.
-pub const FORMAT_VERSION: u16 = 1;
-/// Version of the byte format of a drive FMU's state (a current or voltage drive): version
-/// 1's payload followed by the drive and its parameters.
-pub const DRIVE_FORMAT_VERSION: u16 = 2;
-/// Version of the byte format of the state of a drive FMU whose motor current is a state (a
-/// current loop with wc > 0, a motor with Lm > 0): version 2's payload followed by the motor
-/// current i \[A\].
-pub const CURRENT_STATE_FORMAT_VERSION: u16 = 3;
 /// The drive's bytes of a version-2 payload: its kind and its parameters.
 const DRIVE_PAYLOAD: usize = 1 + N_DRIVE_PARAMETERS * 8;
 /// The motor current's bytes of a version-3 payload.
@@ -52,11 +46,12 @@ pub const SERIALIZED_SIZE: usize = HEADER + PAYLOAD + 8;
 
 /// The format version and payload length of a state of an FMU of `structure`.
 fn layout(structure: Structure) -> (u16, usize) {
-    match (structure.drive, structure.current_state) {
-        (DriveKind::Torque, _) => (FORMAT_VERSION, PAYLOAD),
-        (_, false) => (DRIVE_FORMAT_VERSION, PAYLOAD + DRIVE_PAYLOAD),
-        (_, true) => (CURRENT_STATE_FORMAT_VERSION, PAYLOAD + DRIVE_PAYLOAD + CURRENT_PAYLOAD),
-    }
+    let payload = match (structure.drive, structure.current_state) {
+        (DriveKind::Torque, _) => PAYLOAD,
+        (_, false) => PAYLOAD + DRIVE_PAYLOAD,
+        (_, true) => PAYLOAD + DRIVE_PAYLOAD + CURRENT_PAYLOAD,
+    };
+    (structure.state_format_version(), payload)
 }
 
 /// The payload length of format version `version`, if this library reads it.
@@ -105,78 +100,6 @@ impl Drop for Snapshot {
     fn drop(&mut self) {
         self.tag = 0;
     }
-}
-
-/// Why serialized bytes were refused.
-#[derive(Debug, Clone, PartialEq, Eq, Error)]
-pub enum StateError {
-    /// Fewer bytes than the format needs.
-    #[error("serialized FMU state is truncated: {len} bytes, {needed} needed")]
-    Truncated {
-        /// Bytes given.
-        len: usize,
-        /// Bytes needed.
-        needed: usize,
-    },
-    /// Not written by this FMU.
-    #[error("serialized FMU state has no Furuta magic number")]
-    BadMagic,
-    /// Written by another version of the format.
-    #[error(
-        "serialized FMU state has format version {found}, this FMU reads version {FORMAT_VERSION} (torque FMU), \
-         {DRIVE_FORMAT_VERSION} (drive FMU) or {CURRENT_STATE_FORMAT_VERSION} (drive FMU with the motor current as a \
-         state)"
-    )]
-    Version {
-        /// Version found.
-        found: u16,
-    },
-    /// A state of an FMU of another drive.
-    #[error("serialized FMU state is one of a {found} FMU, this is a {own} FMU: states of another drive are refused")]
-    Drive {
-        /// The drive of the state (its input: torque, current or voltage).
-        found: &'static str,
-        /// The drive of this instance.
-        own: &'static str,
-    },
-    /// A state of an FMU of the same drive but another structure (with or without the motor
-    /// current as a state).
-    #[error(
-        "serialized FMU state is one of an FMU of the {found}, this is an FMU of the {own}: states of another \
-         structure (motor current a state or not) are refused"
-    )]
-    Structure {
-        /// The structure of the state's FMU.
-        found: Structure,
-        /// The structure of this instance's FMU.
-        own: Structure,
-    },
-    /// A payload length other than this version's.
-    #[error(
-        "serialized FMU state of format version {version} has a payload of {found} bytes, that version has {expected}"
-    )]
-    Length {
-        /// Format version found.
-        version: u16,
-        /// Length found.
-        found: u32,
-        /// Length of that version's payload.
-        expected: usize,
-    },
-    /// The bytes were altered.
-    #[error("serialized FMU state checksum mismatch: the bytes are corrupted")]
-    Checksum,
-    /// The content is not a state this FMU can be in.
-    #[error("serialized FMU state is inconsistent: {0}")]
-    Invalid(&'static str),
-    /// A buffer too small to serialize into.
-    #[error("buffer of {len} bytes is too small for the serialized FMU state ({size} bytes)")]
-    BufferTooSmall {
-        /// Bytes given.
-        len: usize,
-        /// Bytes needed.
-        size: usize,
-    },
 }
 
 /// 64-bit FNV-1a (Fowler, Noll, Vo).
@@ -399,7 +322,7 @@ pub fn deserialize(bytes: &[u8]) -> Result<Core, StateError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::instance::tests::{Collect, initialized};
+    use crate::instance::lifecycle::tests::{Collect, initialized};
 
     fn stepped_core() -> Core {
         let log = Collect::default();
