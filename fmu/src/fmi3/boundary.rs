@@ -168,23 +168,37 @@ pub(crate) unsafe fn absent(
     }
 }
 
-/// fmi3GetDirectionalDerivative (`adjoint` false) or fmi3GetAdjointDerivative (`adjoint` true).
+/// What fmi3GetDirectionalDerivative and fmi3GetAdjointDerivative pass, still as C arrays,
+/// each with its own length.
+pub(crate) struct Derivative3 {
+    /// false: the directional derivative (seed the knowns, sense the unknowns); true: the
+    /// adjoint derivative (seed the unknowns, sense the knowns).
+    pub adjoint: bool,
+    /// unknowns, the value references of the unknowns.
+    pub unknowns: *const u32,
+    /// nUnknowns.
+    pub n_unknowns: usize,
+    /// knowns, the value references of the knowns.
+    pub knowns: *const u32,
+    /// nKnowns.
+    pub n_knowns: usize,
+    /// seed.
+    pub seed: *const f64,
+    /// nSeed.
+    pub n_seed: usize,
+    /// sensitivity, written.
+    pub sensitivity: *mut f64,
+    /// nSensitivity.
+    pub n_sensitivity: usize,
+}
+
+/// fmi3GetDirectionalDerivative (`a.adjoint` false) or fmi3GetAdjointDerivative (`a.adjoint` true).
 ///
 /// # Safety
-/// As [`call`]; each array valid for its length.
-#[allow(clippy::too_many_arguments)]
-pub(crate) unsafe fn derivative(
-    c: Fmi3Instance,
-    adjoint: bool,
-    unknowns: *const u32,
-    n_unknowns: usize,
-    knowns: *const u32,
-    n_knowns: usize,
-    seed: *const f64,
-    n_seed: usize,
-    sensitivity: *mut f64,
-    n_sensitivity: usize,
-) -> Fmi3Status {
+/// As [`call`]; each array of `a` valid for its length.
+pub(crate) unsafe fn derivative(c: Fmi3Instance, a: &Derivative3) -> Fmi3Status {
+    let Derivative3 { adjoint, unknowns, n_unknowns, knowns, n_knowns, seed, n_seed, sensitivity, n_sensitivity } =
+        *a;
     let function = if adjoint { "fmi3GetAdjointDerivative" } else { "fmi3GetDirectionalDerivative" };
     // The directional derivative seeds the knowns and senses the unknowns; the adjoint the reverse.
     let (n_in, n_out) = if adjoint { (n_unknowns, n_knowns) } else { (n_knowns, n_unknowns) };
