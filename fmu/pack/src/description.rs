@@ -9,209 +9,47 @@
 //! `initial="exact"`: they are set by the importer, not computed); each with
 //! its exact `dependencies` ([`Variable::dependencies`]).
 
-use furuta_fmu::{
-    Category, Causality, DEFAULT_TOLERANCE, Defaults, Initial, MODEL_IDENTIFIER, Phase, Slot, StartValue, VarType,
-    Variable, guid_for, variables_for,
-};
+use crate::walk::{self, Spelling, min_attribute, start_attribute};
+use furuta_fmu::{Defaults, Variable};
 use quick_xml::Writer;
-use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
+use quick_xml::events::{BytesEnd, BytesStart, Event};
+use std::borrow::Cow;
 use std::io;
 
-/// DefaultExperiment: start time \[s\].
-pub(crate) const DEFAULT_START_TIME: f64 = 0.0;
-/// DefaultExperiment: stop time \[s\] (the paper's 3 s experiment).
-pub(crate) const DEFAULT_STOP_TIME: f64 = 3.0;
-/// DefaultExperiment: communication step \[s\].
-pub(crate) const DEFAULT_STEP_SIZE: f64 = 1e-3;
-
-/// SI base-unit exponents of a unit: (kg, m, s, A, rad).
-pub(crate) struct UnitDef {
-    /// The unit's name, as the variables' `unit` attributes spell it.
-    pub(crate) name: &'static str,
-    /// Exponent of kg.
-    pub(crate) kg: i32,
-    /// Exponent of m.
-    pub(crate) m: i32,
-    /// Exponent of s.
-    pub(crate) s: i32,
-    /// Exponent of A.
-    pub(crate) a: i32,
-    /// Exponent of rad.
-    pub(crate) rad: i32,
-}
-
-pub(crate) const UNITS: [UnitDef; 17] = [
-    UnitDef { name: "s", kg: 0, m: 0, s: 1, a: 0, rad: 0 },
-    UnitDef { name: "rad", kg: 0, m: 0, s: 0, a: 0, rad: 1 },
-    UnitDef { name: "rad/s", kg: 0, m: 0, s: -1, a: 0, rad: 1 },
-    UnitDef { name: "rad/s2", kg: 0, m: 0, s: -2, a: 0, rad: 1 },
-    UnitDef { name: "N.m", kg: 1, m: 2, s: -2, a: 0, rad: 0 },
-    UnitDef { name: "N.m.s/rad", kg: 1, m: 2, s: -1, a: 0, rad: -1 },
-    UnitDef { name: "kg.m2", kg: 1, m: 2, s: 0, a: 0, rad: 0 },
-    UnitDef { name: "kg", kg: 1, m: 0, s: 0, a: 0, rad: 0 },
-    UnitDef { name: "m", kg: 0, m: 1, s: 0, a: 0, rad: 0 },
-    UnitDef { name: "m/s2", kg: 0, m: 1, s: -2, a: 0, rad: 0 },
-    UnitDef { name: "J", kg: 1, m: 2, s: -2, a: 0, rad: 0 },
-    UnitDef { name: "A", kg: 0, m: 0, s: 0, a: 1, rad: 0 },
-    UnitDef { name: "V", kg: 1, m: 2, s: -3, a: -1, rad: 0 },
-    UnitDef { name: "Ohm", kg: 1, m: 2, s: -3, a: -2, rad: 0 },
-    UnitDef { name: "N.m/A", kg: 1, m: 2, s: -2, a: -1, rad: 0 },
-    UnitDef { name: "H", kg: 1, m: 2, s: -2, a: -2, rad: 0 },
-    UnitDef { name: "A/s", kg: 0, m: 0, s: -1, a: 1, rad: 0 },
-];
-
-/// Shortest decimal that reads back as the same `f64`, in xs:double syntax.
-pub(crate) fn xml_double(v: f64) -> String {
-    if v.is_infinite() {
-        return if v > 0.0 { "INF".into() } else { "-INF".into() };
-    }
-    let a = v.abs();
-    if a == 0.0 || (1e-3..1e7).contains(&a) { format!("{v}") } else { format!("{v:e}") }
-}
-
-/// The `description` attribute of fmiModelDescription (FMI 2.0 and 3.0).
-pub(crate) const MODEL_DESCRIPTION: &str =
-    "Furuta (rotary inverted) pendulum of Antonio-Cruz et al. (2015), eqs. (10)-(11), with joint friction";
-
-/// `<UnitDefinitions>` (the same element in FMI 2.0 and 3.0): each unit of [`UNITS`] a
-/// variable of `table` uses, with its exponents of the SI base units kg, m, s, A and rad.
-pub(crate) fn write_unit_definitions(w: &mut Writer<Vec<u8>>, table: &[Variable]) -> io::Result<()> {
-    w.write_event(Event::Start(BytesStart::new("UnitDefinitions")))?;
-    for u in UNITS.iter().filter(|u| table.iter().any(|v| v.unit == Some(u.name))) {
-        w.write_event(Event::Start(BytesStart::new("Unit").with_attributes([("name", u.name)])))?;
-        let mut base = BytesStart::new("BaseUnit");
-        for (name, e) in [("kg", u.kg), ("m", u.m), ("s", u.s), ("A", u.a), ("rad", u.rad)] {
-            if e != 0 {
-                base.push_attribute((name, e.to_string().as_str()));
-            }
-        }
-        w.write_event(Event::Empty(base))?;
-        w.write_event(Event::End(BytesEnd::new("Unit")))?;
-    }
-    w.write_event(Event::End(BytesEnd::new("UnitDefinitions")))
-}
-
-/// `<DefaultExperiment>` (FMI 2.0 and 3.0): start time, stop time \[s\], relative tolerance
-/// and communication step size \[s\] of the paper's experiment.
-pub(crate) fn write_default_experiment(w: &mut Writer<Vec<u8>>) -> io::Result<()> {
-    let (start, stop, step, tol) = (
-        xml_double(DEFAULT_START_TIME),
-        xml_double(DEFAULT_STOP_TIME),
-        xml_double(DEFAULT_STEP_SIZE),
-        xml_double(DEFAULT_TOLERANCE),
-    );
-    w.write_event(Event::Empty(BytesStart::new("DefaultExperiment").with_attributes([
-        ("startTime", start.as_str()),
-        ("stopTime", stop.as_str()),
-        ("tolerance", tol.as_str()),
-        ("stepSize", step.as_str()),
-    ])))
-}
-
-/// modelDescription.xml for an FMU whose parameters and encoder resolutions start at
-/// `defaults` (a [`Defaults`], or `&Parameters` with the default encoders).
-pub fn model_description(defaults: impl Into<Defaults>) -> String {
-    let bytes = write(&defaults.into()).unwrap_or_default();
-    // Everything written is UTF-8 text from Rust strings.
-    String::from_utf8(bytes).unwrap_or_default()
-}
-
-fn write(params: &Defaults) -> io::Result<Vec<u8>> {
-    let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
-    w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
-    let guid = guid_for(params);
-    let version = env!("CARGO_PKG_VERSION");
-    let tool = format!("furuta-fmu {version}");
-    let root = BytesStart::new("fmiModelDescription").with_attributes([
-        ("fmiVersion", "2.0"),
-        ("modelName", MODEL_IDENTIFIER),
-        ("guid", guid.as_str()),
-        ("description", MODEL_DESCRIPTION),
-        ("version", version),
-        ("generationTool", tool.as_str()),
-        ("variableNamingConvention", "flat"),
-        ("numberOfEventIndicators", "0"),
-    ]);
-    w.write_event(Event::Start(root))?;
-
-    // The capabilities both interfaces share, in the order of the FMI 2.0 schema
-    // (after each interface's own attributes).
-    let shared = [
+/// How FMI 2.0 spells the description: `guid`, the capabilities after each interface's own
+/// (the schema's order), ScalarVariable elements, and ModelStructure's Outputs, Derivatives and
+/// InitialUnknowns of `Unknown` elements naming variables by their 1-based index.
+const FMI2: Spelling = Spelling {
+    fmi_version: "2.0",
+    token_attribute: "guid",
+    root_tail: &[("numberOfEventIndicators", "0")],
+    shared: &[
         ("canBeInstantiatedOnlyOncePerProcess", "false"),
         ("canNotUseMemoryManagementFunctions", "true"),
         ("canGetAndSetFMUstate", "true"),
         ("canSerializeFMUstate", "true"),
         ("providesDirectionalDerivative", "true"),
-    ];
-    let interface = |name, own: &[(&'static str, &'static str)]| {
-        let head = [("modelIdentifier", MODEL_IDENTIFIER), ("needsExecutionTool", "false")];
-        BytesStart::new(name).with_attributes(head.into_iter().chain(own.iter().copied()).chain(shared))
-    };
-    w.write_event(Event::Empty(interface("ModelExchange", &[("completedIntegratorStepNotNeeded", "true")])))?;
+    ],
+    shared_first: false,
+    model_exchange: &[("completedIntegratorStepNotNeeded", "true")],
+    co_simulation: &[
+        ("canHandleVariableCommunicationStepSize", "true"),
+        ("canInterpolateInputs", "false"),
+        ("maxOutputDerivativeOrder", "0"),
+        ("canRunAsynchronuously", "false"),
+    ],
+    category_description: |c| Cow::Borrowed(c.description()),
+    write_variable,
+    lists: [(Some("Outputs"), "Unknown"), (Some("Derivatives"), "Unknown"), (Some("InitialUnknowns"), "Unknown")],
+    reference: ("index", Variable::index),
+};
 
-    w.write_event(Event::Empty(interface(
-        "CoSimulation",
-        &[
-            ("canHandleVariableCommunicationStepSize", "true"),
-            ("canInterpolateInputs", "false"),
-            ("maxOutputDerivativeOrder", "0"),
-            ("canRunAsynchronuously", "false"),
-        ],
-    )))?;
-
-    let table = variables_for(params.drive);
-    write_unit_definitions(&mut w, table)?;
-
-    w.write_event(Event::Start(BytesStart::new("LogCategories")))?;
-    for c in Category::ALL {
-        w.write_event(Event::Empty(
-            BytesStart::new("Category").with_attributes([("name", c.name()), ("description", c.description())]),
-        ))?;
-    }
-    w.write_event(Event::End(BytesEnd::new("LogCategories")))?;
-
-    write_default_experiment(&mut w)?;
-
-    w.write_event(Event::Start(BytesStart::new("ModelVariables")))?;
-    for v in table {
-        write_variable(&mut w, v, params)?;
-    }
-    w.write_event(Event::End(BytesEnd::new("ModelVariables")))?;
-
-    w.write_event(Event::Start(BytesStart::new("ModelStructure")))?;
-    let outputs = table.iter().filter(|v| v.causality == Causality::Output);
-    let derivatives = table.iter().filter(|v| matches!(v.slot, Slot::Derivative(_)));
-    let initial = table.iter().filter(|v| {
-        v.initial == Some(Initial::Calculated)
-            && (v.causality == Causality::Output || matches!(v.slot, Slot::Derivative(_)))
-    });
-    for (list, unknowns, phase) in [
-        ("Outputs", outputs.collect::<Vec<_>>(), Phase::Continuous),
-        ("Derivatives", derivatives.collect(), Phase::Continuous),
-        ("InitialUnknowns", initial.collect(), Phase::Initialization),
-    ] {
-        w.write_event(Event::Start(BytesStart::new(list)))?;
-        for v in unknowns {
-            write_unknown(&mut w, v, phase)?;
-        }
-        w.write_event(Event::End(BytesEnd::new(list)))?;
-    }
-    w.write_event(Event::End(BytesEnd::new("ModelStructure")))?;
-
-    w.write_event(Event::End(BytesEnd::new("fmiModelDescription")))?;
-    let mut out = w.into_inner();
-    out.push(b'\n');
-    Ok(out)
-}
-
-fn write_unknown(w: &mut Writer<Vec<u8>>, v: &Variable, phase: Phase) -> io::Result<()> {
-    let index = v.index().to_string();
-    let dependencies =
-        v.dependencies(phase).unwrap_or_default().iter().map(|k| k.index().to_string()).collect::<Vec<_>>().join(" ");
-    w.write_event(Event::Empty(
-        BytesStart::new("Unknown")
-            .with_attributes([("index", index.as_str()), ("dependencies", dependencies.as_str())]),
-    ))
+/// modelDescription.xml for an FMU whose parameters and encoder resolutions start at
+/// `defaults` (a [`Defaults`], or `&Parameters` with the default encoders).
+pub fn model_description(defaults: impl Into<Defaults>) -> String {
+    let bytes = walk::write(&FMI2, &defaults.into()).unwrap_or_default();
+    // Everything written is UTF-8 text from Rust strings.
+    String::from_utf8(bytes).unwrap_or_default()
 }
 
 fn write_variable(w: &mut Writer<Vec<u8>>, v: &Variable, params: &Defaults) -> io::Result<()> {
@@ -234,17 +72,11 @@ fn write_variable(w: &mut Writer<Vec<u8>>, v: &Variable, params: &Defaults) -> i
     if let Some(state) = v.derivative_of() {
         ty.push_attribute(("derivative", state.index().to_string().as_str()));
     }
-    if let Some(min) = v.min {
-        let min = match v.ty {
-            VarType::Real => xml_double(min),
-            _ => format!("{}", min as i64),
-        };
+    if let Some(min) = min_attribute(v) {
         ty.push_attribute(("min", min.as_str()));
     }
-    match v.start(params) {
-        Some(StartValue::Real(s)) => ty.push_attribute(("start", xml_double(s).as_str())),
-        Some(StartValue::Integer(s)) => ty.push_attribute(("start", s.to_string().as_str())),
-        None => {}
+    if let Some(start) = start_attribute(v, params) {
+        ty.push_attribute(("start", start.as_str()));
     }
     w.write_event(Event::Empty(ty))?;
     w.write_event(Event::End(BytesEnd::new("ScalarVariable")))
@@ -253,7 +85,8 @@ fn write_variable(w: &mut Writer<Vec<u8>>, v: &Variable, params: &Defaults) -> i
 #[cfg(test)]
 mod tests {
     use super::*;
-    use furuta_fmu::variables;
+    use crate::walk::xml_double;
+    use furuta_fmu::{guid_for, variables};
     use furuta_model::table1;
 
     #[test]

@@ -4,7 +4,8 @@
 //! crate holds what only the packer needs: [`model_description`] and
 //! [`model_description_fmi3`] (the FMI 2.0 and FMI 3.0 XML, generated from the variable
 //! table and with the GUID the binary checks) and [`pack`] / [`pack_library_version`] (the
-//! .fmu archive of either version, built in memory, with parameters baked in).
+//! .fmu archive of either version, built in memory, with parameters baked in). Both
+//! descriptions are one walk over the variable table (`walk`), each version spelling it its own way.
 //! Writing the archive to disk is the caller's (atomically, e.g. through
 //! `furuta_ident::report::write_file`).
 //!
@@ -20,6 +21,7 @@
 mod description;
 mod description3;
 mod package;
+mod walk;
 
 pub use description::model_description;
 pub use description3::{fmi3_type_name, model_description_fmi3};

@@ -11,8 +11,9 @@
 //! all). Entries carry the zip epoch as their date, so the same inputs give the
 //! same bytes.
 
-use crate::description::{model_description, xml_double};
-use crate::description3::model_description_fmi3;
+use crate::description::model_description;
+use crate::description3::{fmi3_type_name, model_description_fmi3};
+use crate::walk::xml_double;
 use furuta_fmu::{
     Causality, Defaults, MODEL_IDENTIFIER, PARAMETER_FILE, StartValue, Structure, Variability, variables_for,
 };
@@ -195,7 +196,7 @@ fn documentation(params: &Defaults, version: FmiVersion) -> String {
             v.value_reference,
             match version {
                 FmiVersion::V2 => v.ty.as_str(),
-                FmiVersion::V3 => crate::fmi3_type_name(v.ty),
+                FmiVersion::V3 => fmi3_type_name(v.ty),
             },
             escape(v.unit.unwrap_or("")),
             escape(v.description)
@@ -318,7 +319,7 @@ mod tests {
         );
         let mut xml = String::new();
         zip.by_name("modelDescription.xml").unwrap().read_to_string(&mut xml).unwrap();
-        assert_eq!(xml, crate::model_description_fmi3(defaults));
+        assert_eq!(xml, model_description_fmi3(defaults));
         // A library of FMI 2.0 only is not packed as an FMI 3.0 FMU.
         let old = pack_library_version(b"\x7fELF fmi2Instantiate fmi2DoStep", "old.so", &defaults, FmiVersion::V3);
         let e = old.unwrap_err();

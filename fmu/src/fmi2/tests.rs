@@ -19,7 +19,7 @@ fn every_export_after_a_panic_returns_fatal() {
         let (vr, mut v, mut n, mut t) = ([0u32], [0.0], [0], std::ptr::null());
         let mut state: Fmi2FMUstate = null;
         let mut buf = [0 as c_char; SERIALIZED_SIZE];
-        let mut x = [0.0; 4];
+        let mut x = [0.0; furuta_model::N_STATES];
         let statuses = [
             fmi2SetDebugLogging(c, 1, 0, std::ptr::null()),
             fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0),

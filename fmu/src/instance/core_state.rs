@@ -94,8 +94,7 @@ impl Core {
     /// The state with the motor current, (θ0, θ̇0, θ1, θ̇1, i).
     #[inline]
     pub fn state_with_current(&self) -> furuta_model::StateWithCurrent {
-        let [a, b, c, d] = self.x;
-        [a, b, c, d, self.current]
+        furuta_model::state::join(&self.x, self.current)
     }
 
     /// Checks the invariants every core must satisfy (used on deserialized bytes).

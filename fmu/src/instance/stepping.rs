@@ -6,6 +6,7 @@ use super::core_state::{TIME_EPS, time_close};
 use crate::mode::{Interface, Mode};
 use crate::error::FmiError;
 use crate::status::Status;
+use furuta_model::state;
 use furuta_model::{DriveKind, advance_state_with_current, advance_with_current, driven_derivative, state_derivative};
 
 impl Instance {
@@ -71,7 +72,7 @@ impl Instance {
                 let drive = c.drive;
                 let mut y = c.state_with_current();
                 let r = advance_state_with_current(&mut c.integrator, &p, &drive, &mut y, c.time, end, u);
-                [x[0], x[1], x[2], x[3], current] = y;
+                (x, current) = state::split(&y);
                 r
             }
         };

@@ -239,7 +239,7 @@ mod tests {
         inst.set_real(&[vr("theta0"), vr("theta1")], &[core::f64::consts::TAU, core::f64::consts::PI]).unwrap();
         inst.setup_experiment(None, 0.0, None).unwrap();
         inst.enter_initialization_mode().unwrap();
-        let mut n = [0; 2];
+        let mut n = [0; furuta_model::state::N_JOINTS];
         inst.get_integer(&[vr("counts0"), vr("counts1")], &mut n).unwrap();
         assert_eq!(n, [2000, 2048]);
         let mut e = [0.0];
