@@ -1,7 +1,7 @@
 //! Why an FMI call fails, and the status it returns then; why serialized FMU state bytes are refused.
 
-use crate::status::Status;
 use crate::mode::{Interface, Mode};
+use crate::status::Status;
 use crate::variables::{CURRENT_STATE_FORMAT_VERSION, DRIVE_FORMAT_VERSION, FORMAT_VERSION, Structure, VarType};
 use furuta_model::ModelError;
 use thiserror::Error;

@@ -10,11 +10,16 @@
 //! binary checks with [`structure_matches`]; FMI 3.0's instantiationToken is the same GUID),
 //! so the XML and the binary cannot disagree.
 //!
-//! The layers: the FMI front ends (`fmi2` and `fmi3`: the C types, the exports one
-//! line each, and the boundary that null-checks, builds slices, catches
-//! panics and maps `Result` to the status, shared by both versions) → `instance` (the
-//! safe, version-free state machine: core state, logging, value access, stepping) → the
-//! model. There is no global state: every instance owns everything it uses, so instances
+//! The layers, each file using only files of the layers below it (no file circle): the FMI
+//! front ends (`fmi2` and `fmi3`: the exports one line each, by function group in FMI 3.0's
+//! case → the boundary that null-checks, builds slices, catches panics and maps `Result` to
+//! the status, shared by both versions, with the FMU state handles in `fmi2::fmu_state` → the
+//! C types) → `instance` (the safe, version-free state machine: the instance and its
+//! lifecycle, logging, value access, stepping, Model Exchange, derivatives, over the core state
+//! and its serialized form) → `guid` and `resources` → `error` → `variables` (the FMI types,
+//! the structure with its state format's version, the defaults, the const tables, the
+//! dependencies) and the leaves `mode` (the interface and the mode) and `status` → the model.
+//! There is no global state: every instance owns everything it uses, so instances
 //! may run on different threads at once.
 
 #![warn(clippy::unwrap_used, clippy::expect_used)]

@@ -162,7 +162,8 @@ pub(crate) fn write(spelling: &Spelling, params: &Defaults) -> io::Result<Vec<u8
     let interface = |name, own: Attributes| {
         let head = [("modelIdentifier", MODEL_IDENTIFIER), ("needsExecutionTool", "false")];
         let (first, second) = if spelling.shared_first { (spelling.shared, own) } else { (own, spelling.shared) };
-        BytesStart::new(name).with_attributes(head.into_iter().chain(first.iter().copied()).chain(second.iter().copied()))
+        BytesStart::new(name)
+            .with_attributes(head.into_iter().chain(first.iter().copied()).chain(second.iter().copied()))
     };
     w.write_event(Event::Empty(interface("ModelExchange", spelling.model_exchange)))?;
     w.write_event(Event::Empty(interface("CoSimulation", spelling.co_simulation)))?;

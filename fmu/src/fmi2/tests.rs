@@ -1,8 +1,8 @@
 //! The FMI 2.0 exports' test that spans the front end: after a caught panic, every export
 //! of an instance returns fmi2Fatal and other instances go on.
 
-use super::boundary::tests::new_component;
 use super::boundary::call;
+use super::boundary::tests::new_component;
 use super::fmi2_c::*;
 use crate::instance::SERIALIZED_SIZE;
 use std::ffi::{CStr, c_char};

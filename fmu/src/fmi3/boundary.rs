@@ -6,9 +6,9 @@
 use super::types::{Fmi3Instance, Fmi3InstanceEnvironment, Fmi3LogMessageCallback, Fmi3Status, Fmi3String};
 use crate::error::FmiError;
 use crate::fmi2::boundary::{self as b2, c_str, c_string, call, slice, slice_mut};
-use crate::status::Status;
 use crate::instance::{Category, Instance, Logger};
 use crate::mode::Interface;
+use crate::status::Status;
 use std::ffi::CString;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
@@ -197,8 +197,7 @@ pub(crate) struct Derivative3 {
 /// # Safety
 /// As [`call`]; each array of `a` valid for its length.
 pub(crate) unsafe fn derivative(c: Fmi3Instance, a: &Derivative3) -> Fmi3Status {
-    let Derivative3 { adjoint, unknowns, n_unknowns, knowns, n_knowns, seed, n_seed, sensitivity, n_sensitivity } =
-        *a;
+    let Derivative3 { adjoint, unknowns, n_unknowns, knowns, n_knowns, seed, n_seed, sensitivity, n_sensitivity } = *a;
     let function = if adjoint { "fmi3GetAdjointDerivative" } else { "fmi3GetDirectionalDerivative" };
     // The directional derivative seeds the knowns and senses the unknowns; the adjoint the reverse.
     let (n_in, n_out) = if adjoint { (n_unknowns, n_knowns) } else { (n_knowns, n_unknowns) };

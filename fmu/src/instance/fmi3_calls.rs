@@ -4,8 +4,8 @@
 //! variables of.
 
 use super::lifecycle::Instance;
-use crate::mode::{Interface, Mode};
 use crate::error::FmiError;
+use crate::mode::{Interface, Mode};
 
 /// What fmi3DoStep reports besides its status.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -108,7 +108,8 @@ impl Instance {
         logger: Box<dyn Logger>,
     ) -> Result<Instance, FmiError> {
         let loaded = resources::load_parameters_from_dir(resource_path);
-        let request = Request { function, name, interface, guid: token, guid_argument: "instantiationToken", logging_on };
+        let request =
+            Request { function, name, interface, guid: token, guid_argument: "instantiationToken", logging_on };
         Self::create(&request, loaded, logger)
     }
 
@@ -395,7 +396,6 @@ pub(crate) mod tests {
         let args = InstantiateArgs { name: "me", fmu_type: 0, guid: &guid, resource_location: None, logging_on: true };
         Instance::instantiate(&args, Box::new(log.clone())).unwrap()
     }
-
 
     #[test]
     fn instantiate_checks_guid_type_and_name() {

@@ -10,8 +10,8 @@
 //! (the model's [`derivative_with_current`]).
 
 use super::lifecycle::Instance;
-use crate::mode::{Interface, Mode};
 use crate::error::FmiError;
+use crate::mode::{Interface, Mode};
 use furuta_model::{CURRENT, N_STATES, StateWithCurrent, derivative_with_current};
 
 /// What fmi2NewDiscreteStates reports (fmi2EventInfo).

@@ -20,9 +20,9 @@
 use super::core_state::Core;
 use crate::error::StateError;
 use crate::mode::Mode;
-use crate::variables::{CURRENT_STATE_FORMAT_VERSION, FORMAT_VERSION, Structure};
 #[cfg(doc)]
 use crate::variables::DRIVE_FORMAT_VERSION;
+use crate::variables::{CURRENT_STATE_FORMAT_VERSION, FORMAT_VERSION, Structure};
 use furuta_model::state::N_JOINTS;
 use furuta_model::{
     DormandPrince, Drive, DriveKind, DriveParameters, N_DRIVE_PARAMETERS, N_PARAMETERS, N_STATES, Parameters,

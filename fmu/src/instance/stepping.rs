@@ -1,10 +1,10 @@
 //! Stepping: fmi2DoStep over the model's integrator, and the Co-Simulation
 //! status inquiries about the last step.
 
-use super::lifecycle::Instance;
 use super::core_state::{TIME_EPS, time_close};
-use crate::mode::{Interface, Mode};
+use super::lifecycle::Instance;
 use crate::error::FmiError;
+use crate::mode::{Interface, Mode};
 use crate::status::Status;
 use furuta_model::state;
 use furuta_model::{DriveKind, advance_state_with_current, advance_with_current, driven_derivative, state_derivative};

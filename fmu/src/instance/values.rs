@@ -2,8 +2,8 @@
 //! variable table ([`crate::variables()`]).
 
 use super::lifecycle::Instance;
-use crate::mode::Mode;
 use crate::error::FmiError;
+use crate::mode::Mode;
 use crate::variables::{self, Causality, Initial, Slot, Structure, VarType, Variability, Variable};
 use furuta_model::{energy, state};
 

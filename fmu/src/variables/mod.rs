@@ -23,9 +23,9 @@ mod types;
 
 pub use defaults::{DEFAULT_CPR, DEFAULT_STATE, Defaults};
 pub use structure::{CURRENT_STATE_FORMAT_VERSION, DRIVE_FORMAT_VERSION, FORMAT_VERSION, Structure};
+pub(crate) use tables::{ENCODERS, derivative_name};
 #[cfg(test)]
 pub(crate) use tables::{VARIABLES, lookup};
-pub(crate) use tables::{ENCODERS, derivative_name};
 pub use tables::{drive_parameter_ids, drive_parameter_ids_of, lookup_for, variables, variables_for};
 pub use types::{Causality, Initial, Phase, Slot, StartValue, VarType, Variability, Variable};
 

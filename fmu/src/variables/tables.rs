@@ -4,10 +4,10 @@
 
 use super::structure::Structure;
 use super::types::{Causality, Initial, Slot, VarType, Variability, Variable};
-use furuta_model::state::{N_JOINTS, STATES};
-use furuta_model::{CURRENT, DRIVE_PARAMETERS, DriveKind, DriveParameterId, N_PARAMETERS, N_STATES, PARAMETERS};
 #[cfg(doc)]
 use furuta_model::Drive;
+use furuta_model::state::{N_JOINTS, STATES};
+use furuta_model::{CURRENT, DRIVE_PARAMETERS, DriveKind, DriveParameterId, N_PARAMETERS, N_STATES, PARAMETERS};
 
 /// The variables of one joint's encoder: its resolution (a parameter) and its count (an output).
 pub(crate) struct Encoder {

@@ -2,9 +2,9 @@
 //! with the names modelDescription.xml spells them), where its value lives in an instance
 //! ([`Slot`]), the row of the table itself ([`Variable`]) and its start value.
 
-use furuta_model::{DriveParameterId, ParameterId};
 #[cfg(doc)]
 use furuta_model::{CURRENT, state::STATES};
+use furuta_model::{DriveParameterId, ParameterId};
 
 /// FMI 2.0 base type of a variable.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

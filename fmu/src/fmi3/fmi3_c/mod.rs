@@ -27,4 +27,3 @@ pub use model_exchange::*;
 pub use states::*;
 pub use unsupported::*;
 pub use values::*;
-

@@ -76,5 +76,7 @@ pub unsafe extern "C" fn fmi3DeserializeFMUState(
     FMUState: *mut Fmi3FMUState,
 ) -> Fmi3Status {
     // SAFETY: the caller's contract is the helper's; bytes are bytes whatever their signedness.
-    unsafe { fmu_state::deserialize("fmi3DeserializeFMUState", instance, serializedState.cast::<c_char>(), size, FMUState) }
+    unsafe {
+        fmu_state::deserialize("fmi3DeserializeFMUState", instance, serializedState.cast::<c_char>(), size, FMUState)
+    }
 }
