@@ -1,14 +1,13 @@
 //! Stepping: fmi2DoStep over the model's integrator, and the Co-Simulation
 //! status inquiries about the last step.
 
-use super::Instance;
-use super::core_state::{Interface, Mode, TIME_EPS, time_close};
+use super::core_state::{TIME_EPS, time_close};
+use super::lifecycle::Instance;
 use crate::error::FmiError;
-use crate::fmi2::types::Status;
+use crate::mode::{Interface, Mode};
+use crate::status::Status;
+use furuta_model::state;
 use furuta_model::{DriveKind, advance_state_with_current, advance_with_current, driven_derivative, state_derivative};
-
-/// Integrator tolerance when fmi2SetupExperiment does not define one (the DefaultExperiment's).
-pub const DEFAULT_TOLERANCE: f64 = 1e-8;
 
 impl Instance {
     /// fmi2DoStep: integrates from the current time over one communication step
@@ -75,7 +74,7 @@ impl Instance {
                 let mut y = c.state_with_current();
                 let hold = furuta_model::Hold { t0: c.time, t1: end, u };
                 let r = advance_state_with_current(&mut c.integrator, &p, &drive, &mut y, hold);
-                [x[0], x[1], x[2], x[3], current] = y;
+                (x, current) = state::split(&y);
                 r
             }
         };
@@ -184,7 +183,8 @@ impl Instance {
 mod tests {
     use super::*;
     use crate::instance::core_state::Core;
-    use crate::instance::tests::{Collect, initialized, new_instance, vr};
+    use crate::instance::lifecycle::DEFAULT_TOLERANCE;
+    use crate::instance::lifecycle::tests::{Collect, initialized, new_instance, vr};
     use furuta_model::Tolerances;
 
     #[test]

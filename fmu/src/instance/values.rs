@@ -1,9 +1,9 @@
 //! Value access: fmi2Get*/fmi2Set* by value reference, resolved through the
 //! variable table ([`crate::variables()`]).
 
-use super::Instance;
-use super::core_state::Mode;
+use super::lifecycle::Instance;
 use crate::error::FmiError;
+use crate::mode::Mode;
 use crate::variables::{self, Causality, Initial, Slot, Structure, VarType, Variability, Variable};
 use furuta_model::{energy, state};
 
@@ -201,7 +201,7 @@ fn finite(name: &'static str, value: f64) -> Result<f64, FmiError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::instance::tests::{Collect, initialized, new_instance, vr};
+    use crate::instance::lifecycle::tests::{Collect, initialized, new_instance, vr};
 
     #[test]
     fn set_is_all_or_nothing_and_checks_values() {
@@ -239,7 +239,7 @@ mod tests {
         inst.set_real(&[vr("theta0"), vr("theta1")], &[core::f64::consts::TAU, core::f64::consts::PI]).unwrap();
         inst.setup_experiment(None, 0.0, None).unwrap();
         inst.enter_initialization_mode().unwrap();
-        let mut n = [0; 2];
+        let mut n = [0; furuta_model::state::N_JOINTS];
         inst.get_integer(&[vr("counts0"), vr("counts1")], &mut n).unwrap();
         assert_eq!(n, [2000, 2048]);
         let mut e = [0.0];
