@@ -1,20 +1,26 @@
-//! Writing output files whole or not at all.
+//! Writing output files whole or not at all, never over one of the command's inputs.
+//!
+//! Each command owns the [`Inputs`] it has read (it notes every log, parameter file and table
+//! it reads) and passes them to the writers here, which refuse an output path that is one of
+//! them (by any spelling, or through a link).
 
 use anyhow::{Context, Result, bail};
+use furuta_ident::inputs::Inputs;
 use std::io::Write;
 use std::path::Path;
 
 /// Writes `bytes` to `path` whole or not at all, through the one atomic writer
-/// [`furuta_ident::report::write_file`] (a `tempfile` temporary file in the same
-/// folder, persisted over `path`).
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    Ok(furuta_ident::report::write_file(path, bytes)?)
+/// [`furuta_ident::io::write_file`] (a `tempfile` temporary file in the same
+/// folder, persisted over `path`), unless `path` is one of `inputs`.
+pub fn write_atomic(path: &Path, bytes: &[u8], inputs: &Inputs) -> Result<()> {
+    Ok(inputs.write_file(path, bytes)?)
 }
 
-/// Writes to `path`, or to standard output when `path` is `None` or `-`.
-pub fn write_or_stdout(path: Option<&Path>, bytes: &[u8]) -> Result<()> {
+/// Writes to `path` (unless it is one of `inputs`), or to standard output when `path` is
+/// `None` or `-`.
+pub fn write_or_stdout(path: Option<&Path>, bytes: &[u8], inputs: &Inputs) -> Result<()> {
     match path {
-        Some(p) if p != Path::new("-") => write_atomic(p, bytes),
+        Some(p) if p != Path::new("-") => write_atomic(p, bytes, inputs),
         _ => {
             let mut out = std::io::stdout().lock();
             out.write_all(bytes).context("cannot write to standard output")?;
@@ -40,8 +46,8 @@ pub fn check_writable(path: &Path, option: &str) -> Result<()> {
 }
 
 /// Checks, before anything is read, that no output (path, option) is one of `inputs`: the
-/// same file under any spelling or link. The atomic writer refuses it too (see
-/// [`furuta_ident::inputs`]); this check costs the user no work first.
+/// same file under any spelling or link. The writers refuse it too (given the [`Inputs`] read);
+/// this check costs the user no work first.
 pub fn check_not_input(outputs: &[(&Path, &str)], inputs: &[&Path]) -> Result<()> {
     for (out, option) in outputs {
         if let Some(input) = inputs.iter().find(|i| furuta_ident::inputs::same_file(out, i)) {

@@ -1,6 +1,7 @@
 //! Figures with plotters: stacked time plots in the layout of the paper's Figs. 4, 6, 10 and 11.
 
 use anyhow::{Result, anyhow, bail};
+use furuta_ident::inputs::Inputs;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -45,18 +46,20 @@ pub fn check_extension(path: &Path) -> Result<()> {
 }
 
 /// Writes the panels stacked over a shared time axis, as SVG or PNG (by the
-/// file's extension), whole or not at all (through [`furuta_ident::report::write_file_with`]).
-pub fn stacked(path: &Path, title: &str, panels: &[Panel]) -> Result<()> {
+/// file's extension), whole or not at all, and not over one of `inputs` (through
+/// [`Inputs::write_file_with`]).
+pub fn stacked(path: &Path, title: &str, panels: &[Panel], inputs: &Inputs) -> Result<()> {
     let size = (1000, 260 * panels.len() as u32 + 60);
-    render(path, size, |root| draw(root, title, panels), |root| draw(root, title, panels))
+    render(path, size, inputs, |root| draw(root, title, panels), |root| draw(root, title, panels))
 }
 
 /// Writes a figure of `size` pixels drawn by `svg` (on the SVG backend) or `png` (on the bitmap
-/// backend), by the file's extension, whole or not at all (through
-/// [`furuta_ident::report::write_file_with`]). The two closures are one drawing, once per backend type.
+/// backend), by the file's extension, whole or not at all and not over one of `inputs` (through
+/// [`Inputs::write_file_with`]). The two closures are one drawing, once per backend type.
 fn render(
     path: &Path,
     size: (u32, u32),
+    inputs: &Inputs,
     svg: impl FnOnce(&DrawingArea<SVGBackend, Shift>) -> Result<()>,
     png: impl FnOnce(&DrawingArea<BitMapBackend, Shift>) -> Result<()>,
 ) -> Result<()> {
@@ -69,12 +72,12 @@ fn render(
                 svg(&root)?;
                 root.present().map_err(|e| anyhow!("cannot draw {}: {e}", path.display()))?;
             }
-            crate::output::write_atomic(path, text.as_bytes())
+            crate::output::write_atomic(path, text.as_bytes(), inputs)
         }
         Some("png") => {
             // Drawn into the atomic writer's temporary file (named *.png, so the encoder picks PNG).
             let mut drawn = Ok(());
-            let written = furuta_ident::report::write_file_with(path, |_, tmp| {
+            let written = inputs.write_file_with(path, |_, tmp| {
                 let root = BitMapBackend::new(tmp, size).into_drawing_area();
                 drawn = png(&root)
                     .and_then(|()| root.present().map_err(|e| anyhow!("cannot draw {}: {e}", path.display())));
@@ -208,8 +211,9 @@ pub fn unwrapped(a: &[f64]) -> Vec<f64> {
 }
 
 /// The paper's Figs. 10 and 11 for a fit: measured and simulated (free-run)
-/// θ0, θ1 of the first log, and their errors e0 = |θ0e − θ0sm|, e1 = |θ1e − θ1sm|.
-pub fn fit_figure(logs: &[furuta_ident::RigLog], fit: &furuta_ident::Fit, path: &Path) -> Result<()> {
+/// θ0, θ1 of the first log, and their errors e0 = |θ0e − θ0sm|, e1 = |θ1e − θ1sm|; written to
+/// `path` unless it is one of `inputs`.
+pub fn fit_figure(logs: &[furuta_ident::RigLog], fit: &furuta_ident::Fit, path: &Path, inputs: &Inputs) -> Result<()> {
     let (Some(log), Some(x0)) = (logs.first(), fit.initial_states.first()) else {
         bail!("no fitted trajectory to plot (the fit estimated no initial state)");
     };
@@ -238,20 +242,21 @@ pub fn fit_figure(logs: &[furuta_ident::RigLog], fit: &furuta_ident::Fit, path: 
         y_label: "e1 [rad]".into(),
         curves: vec![curve("|θ1e − θ1sm|", log.theta1.iter().zip(&sim).map(|(m, s)| (m - s.1).abs()).collect())],
     });
-    stacked(path, &format!("{}: measured and simulated (free run)", log.source), &panels)
+    stacked(path, &format!("{}: measured and simulated (free run)", log.source), &panels, inputs)
 }
 
 /// The profile likelihoods of a fit ([`furuta_ident::Fit::profiles`]), one panel per profiled
 /// parameter: the likelihood-ratio statistic 2·Δcost/s² [1] against the parameter's value, the
 /// χ²₁ threshold 3.84, the 95 % interval (shaded, its ends as vertical lines), the estimate, and
-/// the parabola ((v − p̂)/σ)² of the reported standard error σ for comparison.
-pub fn profile_figure(fit: &furuta_ident::Fit, path: &Path) -> Result<()> {
+/// the parabola ((v − p̂)/σ)² of the reported standard error σ for comparison; written to `path`
+/// unless it is one of `inputs`.
+pub fn profile_figure(fit: &furuta_ident::Fit, path: &Path, inputs: &Inputs) -> Result<()> {
     if fit.profiles.is_empty() {
         bail!("no profile to plot: give --profile NAMES");
     }
     let size = (900, 340 * fit.profiles.len() as u32 + 60);
     let title = format!("profile likelihood: {}", fit.logs.join(", "));
-    render(path, size, |root| draw_profiles(root, &title, fit), |root| draw_profiles(root, &title, fit))
+    render(path, size, inputs, |root| draw_profiles(root, &title, fit), |root| draw_profiles(root, &title, fit))
 }
 
 fn draw_profiles<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, title: &str, fit: &furuta_ident::Fit) -> Result<()>
@@ -424,12 +429,12 @@ mod tests {
         };
         for name in ["f.svg", "f.png"] {
             let path = dir.path().join(name);
-            stacked(&path, "test", std::slice::from_ref(&panel)).unwrap();
+            stacked(&path, "test", std::slice::from_ref(&panel), &Inputs::new()).unwrap();
             assert!(std::fs::metadata(&path).unwrap().len() > 1000, "{name}");
         }
         let svg = std::fs::read_to_string(dir.path().join("f.svg")).unwrap();
         assert!(svg.contains("θ0 [rad]"));
-        assert!(stacked(&dir.path().join("f.pdf"), "x", &[panel]).is_err());
+        assert!(stacked(&dir.path().join("f.pdf"), "x", &[panel], &Inputs::new()).is_err());
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2, "no temporary files left");
     }
 }

@@ -19,6 +19,7 @@ mod error;
 pub mod filter;
 pub mod fit;
 pub mod inputs;
+pub mod io;
 pub mod log;
 pub mod lsq;
 pub mod oe;

@@ -10,6 +10,7 @@
 use super::plot::{TrajectoryColumns, TrajectoryReader};
 use crate::cli::AnimateArgs;
 use anyhow::{Context, Result, bail};
+use furuta_ident::inputs::Inputs;
 use furuta_model::Parameters;
 use furuta_model::state::{THETA0, THETA1};
 use serde::Serialize;
@@ -158,7 +159,7 @@ pub fn page(
     Ok(TEMPLATE.replacen(DATA_MARK, &json, 1))
 }
 
-/// Writes the page to `path` atomically.
+/// Writes the page to `path` atomically, unless it is one of `inputs`.
 ///
 /// # Errors
 /// Those of [`page`], and a file that cannot be written.
@@ -169,8 +170,9 @@ pub fn write_page(
     layout: Layout,
     title: &str,
     max_frames: usize,
+    inputs: &Inputs,
 ) -> Result<()> {
-    crate::output::write_atomic(path, page(trajs, rig, layout, title, max_frames)?.as_bytes())
+    crate::output::write_atomic(path, page(trajs, rig, layout, title, max_frames)?.as_bytes(), inputs)
 }
 
 /// The columns of a simulated trajectory, as the page takes them.
@@ -185,7 +187,7 @@ pub fn simulated(name: &str, tr: &furuta_model::Trajectory) -> TrajectoryColumns
     }
 }
 
-/// Writes the page of one simulated trajectory on the geometry of `params`.
+/// Writes the page of one simulated trajectory on the geometry of `params` (not over one of `inputs`).
 ///
 /// # Errors
 /// Those of [`write_page`].
@@ -195,6 +197,7 @@ pub fn write_simulation_page(
     tr: &furuta_model::Trajectory,
     params: &Parameters,
     title: &str,
+    inputs: &Inputs,
 ) -> Result<()> {
     write_page(
         path,
@@ -203,13 +206,15 @@ pub fn write_simulation_page(
         Layout::SideBySide,
         title,
         DEFAULT_MAX_FRAMES,
+        inputs,
     )
 }
 
 /// Reads a trajectory file that has `t`, `theta0` and `theta1` (and maybe `tau`), or a log in
-/// the layout `reader` reads; an arm-locked log's arm is at rest, θ0 = 0.
-fn read_animatable(path: &Path, reader: &TrajectoryReader) -> Result<TrajectoryColumns> {
-    let mut tr = reader.read(path)?;
+/// the layout `reader` reads; an arm-locked log's arm is at rest, θ0 = 0. The file read is noted in
+/// `inputs`.
+fn read_animatable(path: &Path, reader: &TrajectoryReader, inputs: &mut Inputs) -> Result<TrajectoryColumns> {
+    let mut tr = reader.read(path, inputs)?;
     if reader.arm_locked() && tr.theta0.is_none() {
         tr.theta0 = Some(vec![0.0; tr.t.len()]);
     }
@@ -245,13 +250,14 @@ fn read_animatable(path: &Path, reader: &TrajectoryReader) -> Result<TrajectoryC
 
 /// Runs `furuta animate`.
 pub fn run(a: &AnimateArgs) -> Result<ExitCode> {
-    let inputs: Vec<&Path> =
+    let given: Vec<&Path> =
         std::iter::once(a.input.as_path()).chain(a.second.as_deref()).chain(a.params.as_deref()).collect();
-    crate::output::check_not_input(&[(a.output.as_path(), "--output")], &inputs)?;
+    crate::output::check_not_input(&[(a.output.as_path(), "--output")], &given)?;
     let reader = TrajectoryReader::new(&a.format)?;
-    let mut trajs = vec![read_animatable(&a.input, &reader)?];
+    let mut inputs = Inputs::new();
+    let mut trajs = vec![read_animatable(&a.input, &reader, &mut inputs)?];
     if let Some(second) = &a.second {
-        trajs.push(read_animatable(second, &reader)?);
+        trajs.push(read_animatable(second, &reader, &mut inputs)?);
         // Tell equal stems apart by their paths, and one file given twice by its position.
         if trajs[0].name == trajs[1].name {
             trajs[0].name = a.input.display().to_string();
@@ -262,9 +268,10 @@ pub fn run(a: &AnimateArgs) -> Result<ExitCode> {
             trajs[1].name.push_str(" (second)");
         }
     }
-    let params = super::load_params(a.params.as_deref())?;
+    let params = super::load_params(a.params.as_deref(), &mut inputs)?;
     let layout = if a.ghost { Layout::Ghost } else { Layout::SideBySide };
-    write_page(&a.output, &trajs, RigGeometry::from_parameters(&params), layout, &a.title, a.max_frames as usize)?;
+    let rig = RigGeometry::from_parameters(&params);
+    write_page(&a.output, &trajs, rig, layout, &a.title, a.max_frames as usize, &inputs)?;
     let frames: Vec<String> =
         trajs.iter().map(|t| decimation(t.t.len(), a.max_frames as usize).1.len().to_string()).collect();
     eprintln!("wrote {} ({} frames; open it in a browser)", a.output.display(), frames.join(" + "));

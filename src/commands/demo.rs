@@ -7,6 +7,7 @@
 use crate::cli::DemoArgs;
 use crate::plot::{Curve, Panel, stacked};
 use anyhow::{Context, Result, bail};
+use furuta_ident::inputs::Inputs;
 use furuta_ident::pipeline::{IdentifySettings, identify};
 use furuta_ident::synth::{SynthSettings, synthesize};
 use furuta_ident::{FitStatus, report};
@@ -131,11 +132,13 @@ fn swing_up_run() -> Result<furuta_model::Trajectory> {
 fn write_everything(dir: &Path, out: &Path, library: &super::fmu::Library) -> Result<(Vec<(String, String)>, String)> {
     use std::fmt::Write as _;
     let path = |name: &str| -> PathBuf { dir.join(name) };
+    // The demo reads no file: no output can be one of its inputs.
+    let none = Inputs::new();
     let mut written: Vec<(String, String)> = Vec::new();
     let mut report = String::new();
 
     // 1. The FMU, with Table I as its defaults.
-    super::fmu::write_fmu(library, &furuta_fmu::Defaults::table1(), &path("Furuta.fmu"))?;
+    super::fmu::write_fmu(library, &furuta_fmu::Defaults::table1(), &path("Furuta.fmu"), &none)?;
     written.push((
         "Furuta.fmu".into(),
         "the FMI 2.0 Co-Simulation and Model Exchange FMU (load it in FMPy, Simulink, OpenModelica)".into(),
@@ -153,7 +156,7 @@ fn write_everything(dir: &Path, out: &Path, library: &super::fmu::Library) -> Re
     )?;
     let sim_time = start.elapsed();
     let csv = super::trajectory_csv(&tr);
-    crate::output::write_atomic(&path("paper_experiment.csv"), csv.as_bytes())?;
+    crate::output::write_atomic(&path("paper_experiment.csv"), csv.as_bytes(), &none)?;
     written
         .push(("paper_experiment.csv".into(), "the paper's open-loop experiment (Table I, Fig. 4), simulated".into()));
     let series = |f: &dyn Fn(usize) -> f64| -> Vec<f64> { (0..tr.t.len()).map(f).collect() };
@@ -173,7 +176,7 @@ fn write_everything(dir: &Path, out: &Path, library: &super::fmu::Library) -> Re
     ];
     for ext in ["svg", "png"] {
         let fig = format!("paper_experiment.{ext}");
-        stacked(&path(&fig), "The paper's experiment: 0.17 N·m for 0.2 s (Table I)", &panels)?;
+        stacked(&path(&fig), "The paper's experiment: 0.17 N·m for 0.2 s (Table I)", &panels, &none)?;
         written.push((fig, "its figure, the layout of the paper's Fig. 4".into()));
     }
     super::animate::write_simulation_page(
@@ -182,6 +185,7 @@ fn write_everything(dir: &Path, out: &Path, library: &super::fmu::Library) -> Re
         &tr,
         &table1(),
         "The paper's experiment in 3-D (Table I)",
+        &none,
     )?;
     written.push(("pendulum.html".into(), "its 3-D animation: open it in a browser (no network needed)".into()));
 
@@ -193,6 +197,7 @@ fn write_everything(dir: &Path, out: &Path, library: &super::fmu::Library) -> Re
         &swing_up,
         &table1(),
         &format!("Energy swing-up and LQR catch, |τ| ≤ {SWING_UP_MAX_TORQUE} N·m (Table I)"),
+        &none,
     )?;
     written.push((
         "swing_up.html".into(),
@@ -209,7 +214,7 @@ fn write_everything(dir: &Path, out: &Path, library: &super::fmu::Library) -> Re
         ..SynthSettings::default()
     };
     let log = synthesize(&settings)?;
-    crate::output::write_atomic(&path("synthetic_log.csv"), log.to_csv_string().as_bytes())?;
+    crate::output::write_atomic(&path("synthetic_log.csv"), log.to_csv_string().as_bytes(), &none)?;
     written.push((
         "synthetic_log.csv".into(),
         "a 10 s, 1 kHz synthetic rig log (multisine torque, quantised encoders)".into(),
@@ -219,17 +224,17 @@ fn write_everything(dir: &Path, out: &Path, library: &super::fmu::Library) -> Re
     let start = Instant::now();
     let fit = identify(std::slice::from_ref(&log), &IdentifySettings::default(), &mut |_| {})?;
     let fit_time = start.elapsed();
-    report::write_file(&path("fit.json"), report::json(&fit))?;
+    none.write_file(&path("fit.json"), report::json(&fit))?;
     written.push(("fit.json".into(), "the fit as JSON".into()));
     if !matches!(fit.status, FitStatus::NotIdentifiable { .. }) {
-        report::write_file(&path("fit.toml"), report::parameter_file(&fit))?;
+        none.write_file(&path("fit.toml"), report::parameter_file(&fit))?;
         written.push((
             "fit.toml".into(),
             format!("the fitted parameters (furuta fmu --params {})", out.join("fit.toml").display()),
         ));
         for ext in ["svg", "png"] {
             let fig = format!("fit.{ext}");
-            crate::plot::fit_figure(std::slice::from_ref(&log), &fit, &path(&fig))?;
+            crate::plot::fit_figure(std::slice::from_ref(&log), &fit, &path(&fig), &none)?;
             written.push((fig, "measured vs simulated angles and their errors (Figs. 10, 11)".into()));
         }
     }

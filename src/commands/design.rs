@@ -9,6 +9,7 @@ use furuta_ident::IdentError;
 use furuta_ident::design::{
     Criterion, DEFAULT_FREE, DesignPoint, DesignSettings, Limits, SignalKind, design, json, point_from_fit, table,
 };
+use furuta_ident::inputs::Inputs;
 use std::process::ExitCode;
 
 /// Largest torque of a torque-drive design without --max-torque [N·m].
@@ -22,8 +23,9 @@ pub fn run(a: &DesignArgs) -> Result<ExitCode> {
     for (path, option) in &outputs {
         crate::output::check_writable(path, option)?;
     }
-    let inputs: Vec<&std::path::Path> = a.params.iter().chain(&a.from_fit).map(|p| p.as_path()).collect();
-    crate::output::check_not_input(&outputs, &inputs)?;
+    let given: Vec<&std::path::Path> = a.params.iter().chain(&a.from_fit).map(|p| p.as_path()).collect();
+    crate::output::check_not_input(&outputs, &given)?;
+    let mut inputs = Inputs::new();
     if a.output == a.json.clone().unwrap_or_default() {
         bail!("--output and --json name the same file ({})", a.output.display());
     }
@@ -31,7 +33,7 @@ pub fn run(a: &DesignArgs) -> Result<ExitCode> {
     let (mut point, mut notes) = match (&a.params, &a.from_fit) {
         (Some(path), _) => {
             let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-            furuta_ident::inputs::note(path);
+            inputs.note(path);
             let file = furuta_model::ParameterFile::with_current_from_toml_str(&text)
                 .with_context(|| format!("{}", path.display()))?;
             // Encoder lines where the file gives none: the fallback's.
@@ -54,7 +56,7 @@ pub fn run(a: &DesignArgs) -> Result<ExitCode> {
         }
         (None, Some(path)) => {
             let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-            furuta_ident::inputs::note(path);
+            inputs.note(path);
             point_from_fit(&text, &fallback).map_err(|e| {
                 let why = match e {
                     IdentError::InvalidOption { message, .. } => message,
@@ -101,9 +103,9 @@ pub fn run(a: &DesignArgs) -> Result<ExitCode> {
     notes.append(&mut d.notes);
     d.notes = notes;
     print!("{}", table(&d));
-    crate::output::write_atomic(&a.output, d.to_csv_string().as_bytes())?;
+    crate::output::write_atomic(&a.output, d.to_csv_string().as_bytes(), &inputs)?;
     if let Some(path) = &a.json {
-        crate::output::write_atomic(path, json(&d).as_bytes())?;
+        crate::output::write_atomic(path, json(&d).as_bytes(), &inputs)?;
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -8,6 +8,7 @@ use crate::cli::FmuArgs;
 use anyhow::{Context, Result, bail};
 use furuta_fmu::Defaults;
 use furuta_fmu_pack::FmiVersion;
+use furuta_ident::inputs::Inputs;
 use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -73,23 +74,24 @@ pub fn run(a: &FmuArgs) -> Result<ExitCode> {
     let Some(version) = FmiVersion::from_major(&a.fmi_version) else {
         bail!("--fmi-version {} is not an FMI version this program writes: give 2 or 3", a.fmi_version)
     };
-    let defaults = load_defaults(a.params.as_deref())?;
+    let mut inputs = Inputs::new();
+    let defaults = load_defaults(a.params.as_deref(), &mut inputs)?;
     if a.variables {
         print!("{}", variables_markdown_version(&defaults, version));
         return Ok(ExitCode::SUCCESS);
     }
     let library = library(a.library.as_deref())?;
-    write_fmu_version(&library, &defaults, &a.output, version)?;
+    write_fmu_version(&library, &defaults, &a.output, version, &inputs)?;
     eprintln!("wrote {} ({})", a.output.display(), library.source);
     Ok(ExitCode::SUCCESS)
 }
 
 /// The FMU's defaults from a parameter file (its parameters and its `cpr0`/`cpr1`), or
-/// Table I and the default encoders when `path` is `None`.
-pub fn load_defaults(path: Option<&Path>) -> Result<Defaults> {
+/// Table I and the default encoders when `path` is `None`; the file read is noted in `inputs`.
+pub fn load_defaults(path: Option<&Path>, inputs: &mut Inputs) -> Result<Defaults> {
     let Some(path) = path else { return Ok(Defaults::table1()) };
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    furuta_ident::inputs::note(path);
+    inputs.note(path);
     let file = furuta_model::ParameterFile::with_current_from_toml_str(&text)
         .with_context(|| format!("{}", path.display()))?;
     // The file's drive is checked where it is read, at its keys; wc > 0 or Lm > 0 makes the
@@ -97,16 +99,23 @@ pub fn load_defaults(path: Option<&Path>) -> Result<Defaults> {
     Ok(Defaults::from_file(&file))
 }
 
-/// Packs `library` with `defaults` baked in and writes the FMI 2.0 FMU to `out` (whole or not at all).
-pub fn write_fmu(library: &Library, defaults: &Defaults, out: &Path) -> Result<()> {
-    write_fmu_version(library, defaults, out, FmiVersion::V2)
+/// Packs `library` with `defaults` baked in and writes the FMI 2.0 FMU to `out` (whole or not at
+/// all, and not if `out` is one of `inputs`).
+pub fn write_fmu(library: &Library, defaults: &Defaults, out: &Path, inputs: &Inputs) -> Result<()> {
+    write_fmu_version(library, defaults, out, FmiVersion::V2, inputs)
 }
 
 /// [`write_fmu`] for an FMU of FMI version `version`.
-pub fn write_fmu_version(library: &Library, defaults: &Defaults, out: &Path, version: FmiVersion) -> Result<()> {
+pub fn write_fmu_version(
+    library: &Library,
+    defaults: &Defaults,
+    out: &Path,
+    version: FmiVersion,
+    inputs: &Inputs,
+) -> Result<()> {
     let fmu = furuta_fmu_pack::pack_library_version(&library.bytes, &library.source, defaults, version)
         .with_context(|| format!("cannot write {}", out.display()))?;
-    crate::output::write_atomic(out, &fmu)
+    crate::output::write_atomic(out, &fmu, inputs)
 }
 
 /// The library to pack: the file `given` (`--library`), else the one built into this

@@ -3,6 +3,7 @@
 use crate::cli::{IdentifyArgs, LogFormatArgs};
 use anyhow::{Context, Result};
 use furuta_ident::RigLog;
+use furuta_ident::inputs::Inputs;
 use furuta_ident::log::{AngleUnit, Column, Delimiter, LogFormat, MatSelection, TauActs, TimeBase};
 use furuta_ident::pipeline::{IdentifySettings, identify};
 use furuta_ident::profile::{self, ProfileSettings};
@@ -15,7 +16,8 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
     let format = log_format(&a.format)?;
     mat_selection(&a.format)?;
     // The parameter file's values: the fit's known values and starting point, shown beside the result.
-    let file = a.params.as_deref().map(|path| super::load_parameter_file(Some(path))).transpose()?;
+    let mut inputs = Inputs::new();
+    let file = a.params.as_deref().map(|path| super::load_parameter_file(Some(path), &mut inputs)).transpose()?;
     let given = file.as_ref().map(|f| (f.parameters, f.drive.parameters));
     let mut settings = IdentifySettings {
         method: Method::from_name(&a.method).with_context(|| format!("--method: unknown method `{}`", a.method))?,
@@ -126,9 +128,9 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
         .chain(a.plot.iter().map(|p| (p.as_path(), "--plot")))
         .chain(a.plot_profile.iter().map(|p| (p.as_path(), "--plot-profile")))
         .collect();
-    let inputs: Vec<&std::path::Path> = a.logs.iter().map(|p| p.as_path()).chain(a.params.as_deref()).collect();
-    crate::output::check_not_input(&outputs, &inputs)?;
-    let logs = read_logs(&a.logs, &format, &a.format)?;
+    let given_inputs: Vec<&std::path::Path> = a.logs.iter().map(|p| p.as_path()).chain(a.params.as_deref()).collect();
+    crate::output::check_not_input(&outputs, &given_inputs)?;
+    let logs = read_logs(&a.logs, &format, &a.format, &mut inputs)?;
     // A drive log in other units than its reader was told (mV, mA, a reversed sign, swapped
     // columns) is refused before the fit, which would report absurd parameters as the rig's.
     for log in &logs {
@@ -186,7 +188,7 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
     let given_values = source.as_deref().zip(given.as_ref()).map(|(s, (p, d))| (s, p, d));
     print!("{}", report::table_with_given(&fit, given_values));
     if let Some(path) = &a.json {
-        report::write_file(path, report::json(&fit))?;
+        inputs.write_file(path, report::json(&fit))?;
         eprintln!("wrote {}", path.display());
     }
     // A poor fit (the model explains too little of the logs, or its estimate fails a plausibility
@@ -199,7 +201,7 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
     );
     if let Some(path) = &a.params_out {
         if determined {
-            report::write_file(path, report::parameter_file(&fit))?;
+            inputs.write_file(path, report::parameter_file(&fit))?;
             eprintln!("wrote {}", path.display());
         } else if matches!(fit.status, FitStatus::PoorFit { .. }) {
             eprintln!(
@@ -223,14 +225,14 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
         // The logs as fitted: a drive log's delays removed, a torque log's delay applied, θ1 less
         // its pendulum zero offset.
         let fitted: Vec<RigLog> = furuta_ident::pipeline::as_fitted(&logs, &fit);
-        crate::plot::fit_figure(&fitted, &fit, path)?;
+        crate::plot::fit_figure(&fitted, &fit, path, &inputs)?;
         eprintln!("wrote {}", path.display());
     }
     if let Some(path) = &a.plot_profile {
         if fit.profiles.is_empty() {
             eprintln!("not writing {}: no profile was computed (see above)", path.display());
         } else {
-            crate::plot::profile_figure(&fit, path)?;
+            crate::plot::profile_figure(&fit, path, &inputs)?;
             eprintln!("wrote {}", path.display());
         }
     }
@@ -351,11 +353,16 @@ pub(crate) fn mat_for(
 /// Reads every log at `paths` with `format`, the format of the options `f` (a MAT-file as
 /// [`mat_for`] says, with the `--mat` of `f`), splitting each at
 /// its gaps in time (every piece a log of its own), and prints the reader's notes on standard
-/// error.
+/// error; each file read is noted in `inputs`.
 ///
 /// # Errors
 /// The first log that cannot be read.
-pub(crate) fn read_logs(paths: &[std::path::PathBuf], format: &LogFormat, f: &LogFormatArgs) -> Result<Vec<RigLog>> {
+pub(crate) fn read_logs(
+    paths: &[std::path::PathBuf],
+    format: &LogFormat,
+    f: &LogFormatArgs,
+    inputs: &mut Inputs,
+) -> Result<Vec<RigLog>> {
     let mat = mat_selection(f)?;
     let mut logs = Vec::new();
     for path in paths {
@@ -363,6 +370,7 @@ pub(crate) fn read_logs(paths: &[std::path::PathBuf], format: &LogFormat, f: &Lo
             Some(selection) => furuta_ident::log::read_mat_logs(path, format, &selection)?,
             None => furuta_ident::log::read_logs(path, format)?,
         };
+        inputs.note(path);
         for note in &read.notes {
             eprintln!("note: {note}");
         }

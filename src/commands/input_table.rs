@@ -6,6 +6,7 @@
 
 use anyhow::{Context, Result, bail};
 use furuta_ident::RigLog;
+use furuta_ident::inputs::Inputs;
 use furuta_ident::log::LogFormat;
 use furuta_model::Excitation;
 use std::path::Path;
@@ -45,9 +46,9 @@ fn header(text: &str) -> Option<(usize, Vec<String>)> {
 /// # Errors
 /// A file that cannot be read; no header, no time column, no input column; a field that is
 /// not a number (file, line and column given); times that do not increase; fewer than two rows.
-pub fn read(path: &Path, input: &str) -> Result<InputTable> {
+pub fn read(path: &Path, input: &str, inputs: &mut Inputs) -> Result<InputTable> {
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    furuta_ident::inputs::note(path);
+    inputs.note(path);
     let (line, names) =
         header(&text).with_context(|| format!("{}: no header row (e.g. `t,{input}`)", path.display()))?;
     let time = names.iter().position(|n| n == "t").or_else(|| names.iter().position(|n| n == "time"));
@@ -111,11 +112,11 @@ pub fn read(path: &Path, input: &str) -> Result<InputTable> {
 /// `identify` reads it by default, or an input table `t,tau` (`t,voltage`, `t,current_command`:
 /// a drive's command, as `furuta design` writes it for a drive rig), returned as a log of its
 /// times and inputs starting hanging at rest (θ0 = 0, θ1 = π; --theta0/--theta1 override them),
-/// with `true` for an input table.
+/// with `true` for an input table. The file read is noted in `inputs`.
 ///
 /// # Errors
 /// Those of the log reader (prefixed `--input`) and of [`read`].
-pub fn read_log_or_table(path: &Path) -> Result<(RigLog, bool)> {
+pub fn read_log_or_table(path: &Path, inputs: &mut Inputs) -> Result<(RigLog, bool)> {
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     // An input table: no angle columns, one drive's input column (the first found names the drive).
     let drive = header(&text).and_then(|(_, names)| {
@@ -127,9 +128,10 @@ pub fn read_log_or_table(path: &Path) -> Result<(RigLog, bool)> {
     let Some(drive) = drive else {
         let log =
             furuta_ident::log::read_log(path, &LogFormat::default()).map_err(|e| anyhow::anyhow!("--input: {e}"))?;
+        inputs.note(path);
         return Ok((log, false));
     };
-    let table = read(path, drive.input_name()).with_context(|| "--input".to_string())?;
+    let table = read(path, drive.input_name(), inputs).with_context(|| "--input".to_string())?;
     let n = table.t.len();
     let dt = (table.t[n - 1] - table.t[0]) / (n - 1) as f64;
     for k in 1..n {

@@ -4,6 +4,7 @@
 
 use crate::cli::LinearizeArgs;
 use anyhow::{Result, bail};
+use furuta_ident::inputs::Inputs;
 use furuta_model::state::{STATES, THETA1};
 use furuta_model::{Linearization, N_STATES, OUTPUTS, State, state_derivative};
 use nalgebra::SMatrix;
@@ -41,7 +42,8 @@ pub fn parse_at(spec: &str) -> Result<(State, f64)> {
 
 /// Runs `furuta linearize`.
 pub fn run(a: &LinearizeArgs) -> Result<ExitCode> {
-    let p = super::load_params(a.params.as_deref())?;
+    let mut inputs = Inputs::new();
+    let p = super::load_params(a.params.as_deref(), &mut inputs)?;
     let (x, tau) = parse_at(&a.at)?;
     let lin = Linearization::at(&p, &x, tau);
     let dx = state_derivative(&p, &x, tau);
@@ -49,7 +51,7 @@ pub fn run(a: &LinearizeArgs) -> Result<ExitCode> {
     if let Some(out) = &a.json {
         let mut text = serde_json::to_string_pretty(&json(&lin))?;
         text.push('\n');
-        crate::output::write_atomic(out, text.as_bytes())?;
+        crate::output::write_atomic(out, text.as_bytes(), &inputs)?;
         eprintln!("wrote {}", out.display());
     }
     Ok(ExitCode::SUCCESS)

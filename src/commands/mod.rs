@@ -2,6 +2,7 @@
 
 use crate::cli::{Cli, Command};
 use anyhow::{Context, Result};
+use furuta_ident::inputs::Inputs;
 use furuta_model::{ParameterId, Parameters};
 use std::path::Path;
 use std::process::ExitCode;
@@ -38,20 +39,20 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
 
 /// Reads a parameter file with its drive and encoders, a motor current state among them (a
 /// current loop with wc > 0, a motor inductance Lm > 0), or Table I with the torque drive when
-/// `path` is `None`.
-pub fn load_parameter_file(path: Option<&Path>) -> Result<furuta_model::ParameterFile> {
+/// `path` is `None`; the file read is noted in `inputs`.
+pub fn load_parameter_file(path: Option<&Path>, inputs: &mut Inputs) -> Result<furuta_model::ParameterFile> {
     let Some(path) = path else { return Ok(Parameters::default().into()) };
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    furuta_ident::inputs::note(path);
+    inputs.note(path);
     furuta_model::ParameterFile::with_current_from_toml_str(&text).with_context(|| format!("{}", path.display()))
 }
 
 /// Reads a parameter file, or Table I when `path` is `None`; a file choosing a drive other
-/// than the torque drive is refused at its `drive` key.
-pub fn load_params(path: Option<&Path>) -> Result<Parameters> {
+/// than the torque drive is refused at its `drive` key; the file read is noted in `inputs`.
+pub fn load_params(path: Option<&Path>, inputs: &mut Inputs) -> Result<Parameters> {
     let Some(path) = path else { return Ok(Parameters::default()) };
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    furuta_ident::inputs::note(path);
+    inputs.note(path);
     Parameters::from_toml_str(&text).with_context(|| format!("{}", path.display()))
 }
 

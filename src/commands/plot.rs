@@ -4,6 +4,7 @@ use super::identify::log_format;
 use crate::cli::{LogFormatArgs, PlotArgs};
 use crate::plot::{Curve, Panel, stacked, unwrapped, wrap, wrapped_with_breaks};
 use anyhow::{Context, Result, anyhow};
+use furuta_ident::inputs::Inputs;
 use furuta_ident::log::{Column, LogFormat, read_log};
 use std::path::Path;
 use std::process::ExitCode;
@@ -90,7 +91,6 @@ fn read_trajectory(path: &Path) -> Result<TrajectoryColumns, Refused> {
         .from_path(path)
         .with_context(|| format!("cannot read {file}"))
         .map_err(Refused::Data)?;
-    furuta_ident::inputs::note(path);
     let header =
         reader.headers().with_context(|| format!("{file}: line 1: no readable header")).map_err(Refused::Data)?.clone();
     let find = |name: &str| header.iter().position(|h| h.trim_start_matches('\u{feff}') == name);
@@ -174,11 +174,20 @@ impl TrajectoryReader {
         self.format.arm_locked
     }
 
-    /// Reads the file at `path`.
+    /// Reads the file at `path`, and notes it in `inputs` once read.
     ///
     /// # Errors
     /// A file that cannot be read in either way, located (file, line, column).
-    pub fn read(&self, path: &Path) -> Result<TrajectoryColumns> {
+    pub fn read(&self, path: &Path, inputs: &mut Inputs) -> Result<TrajectoryColumns> {
+        let read = self.read_any(path);
+        if read.is_ok() {
+            inputs.note(path);
+        }
+        read
+    }
+
+    /// [`TrajectoryReader::read`] without noting the file.
+    fn read_any(&self, path: &Path) -> Result<TrajectoryColumns> {
         if let Some(selection) = super::identify::mat_for(path, &self.args, self.mat.as_ref())? {
             return self.read_mat(path, selection);
         }
@@ -369,11 +378,12 @@ pub fn panels(trajs: &[TrajectoryColumns], wrap_angles: bool, errors: bool) -> V
 /// Runs `furuta plot`.
 pub fn run(a: &PlotArgs) -> Result<ExitCode> {
     crate::plot::check_extension(&a.output)?;
-    let inputs: Vec<&Path> = a.inputs.iter().map(|p| p.as_path()).collect();
-    crate::output::check_not_input(&[(a.output.as_path(), "--output")], &inputs)?;
+    let given: Vec<&Path> = a.inputs.iter().map(|p| p.as_path()).collect();
+    crate::output::check_not_input(&[(a.output.as_path(), "--output")], &given)?;
     let reader = TrajectoryReader::new(&a.format)?;
-    let trajs = a.inputs.iter().map(|p| reader.read(p)).collect::<Result<Vec<_>>>()?;
-    stacked(&a.output, &a.title, &panels(&trajs, a.wrap, a.errors))?;
+    let mut inputs = Inputs::new();
+    let trajs = a.inputs.iter().map(|p| reader.read(p, &mut inputs)).collect::<Result<Vec<_>>>()?;
+    stacked(&a.output, &a.title, &panels(&trajs, a.wrap, a.errors), &inputs)?;
     eprintln!("wrote {}", a.output.display());
     Ok(ExitCode::SUCCESS)
 }

@@ -5,6 +5,7 @@
 use crate::cli::RigParamsArgs;
 use crate::output::{check_not_input, check_writable, write_or_stdout};
 use anyhow::{Context, Result};
+use furuta_ident::inputs::Inputs;
 use furuta_model::Geometry;
 use std::path::Path;
 use std::process::ExitCode;
@@ -18,12 +19,13 @@ pub fn run(a: &RigParamsArgs) -> Result<ExitCode> {
     }
     let text = std::fs::read_to_string(&a.geometry)
         .with_context(|| format!("cannot read the geometry file {}", a.geometry.display()))?;
-    furuta_ident::inputs::note(&a.geometry);
+    let mut inputs = Inputs::new();
+    inputs.note(&a.geometry);
     let geometry = Geometry::from_toml_str(&text).with_context(|| format!("{}", a.geometry.display()))?;
     let derived = geometry.derive();
     derived.parameters.validate().with_context(|| format!("{}: the derived parameters", a.geometry.display()))?;
     let file = geometry.to_parameter_file(&a.geometry.display().to_string());
-    write_or_stdout(out, file.as_bytes())?;
+    write_or_stdout(out, file.as_bytes(), &inputs)?;
     let p = &derived.parameters;
     eprintln!(
         "{}: I0 = {:.5e} kg·m², L0 = {:.5e} m, m1 = {:.5e} kg, l1 = {:.5e} m, J1 = {:.5e} kg·m²{}",

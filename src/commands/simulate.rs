@@ -8,6 +8,7 @@
 use crate::cli::SimulateArgs;
 use crate::output::write_or_stdout;
 use anyhow::{Context, Result, bail};
+use furuta_ident::inputs::Inputs;
 use furuta_model::control::{MAX_CONTROL_SAMPLES, wrap_angle};
 use furuta_model::state::THETA1;
 use furuta_model::{
@@ -47,7 +48,8 @@ fn check_grid(step: f64, stop: f64) -> Result<()> {
 
 /// Runs `furuta simulate`.
 pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
-    let file = super::load_parameter_file(a.params.as_deref())?;
+    let mut inputs = Inputs::new();
+    let file = super::load_parameter_file(a.params.as_deref(), &mut inputs)?;
     let (p, drive) = (file.parameters, file.drive);
     for (name, v) in [("--theta0", a.theta0), ("--theta1", a.theta1)] {
         if let Some(v) = v.filter(|v| !v.is_finite()) {
@@ -55,10 +57,10 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
         }
     }
     if let Some(log) = &a.input {
-        return replay(a, &p, &drive, log);
+        return replay(a, &p, &drive, log, inputs);
     }
     if let Some(controller) = a.controller.as_deref() {
-        return closed_loop(a, controller, &file);
+        return closed_loop(a, controller, &file, &inputs);
     }
     for (name, v) in [("--amplitude", a.amplitude), ("--duration", a.duration)] {
         if !v.is_finite() {
@@ -86,7 +88,7 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
         );
     }
     let csv = if drive.has_current_state() {
-        let x0 = [x0[0], x0[1], x0[2], x0[3], LOOP_INITIAL_CURRENT];
+        let x0 = furuta_model::state::join(&x0, LOOP_INITIAL_CURRENT);
         let (tr, current) =
             simulate_with_current(&p, &drive, x0, &input, stop, a.step, tol).map_err(|e| anyhow::anyhow!("{e}"))?;
         super::trajectory_csv_with_input(&tr, drive.kind.input_name(), Some(&current))
@@ -94,7 +96,7 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
         let tr = simulate_with_drive(&p, &drive, x0, &input, stop, a.step, tol).map_err(|e| anyhow::anyhow!("{e}"))?;
         super::trajectory_csv_with_input(&tr, drive.kind.input_name(), None)
     };
-    write_or_stdout(a.output.as_deref(), csv.as_bytes())?;
+    write_or_stdout(a.output.as_deref(), csv.as_bytes(), &inputs)?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -105,13 +107,14 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
 /// drive (`drive`): a log's volts are never read as newton-metres. A drive whose motor current
 /// is a state (wc > 0, Lm > 0) starts from the log's first logged current, or from rest
 /// ([`LOOP_INITIAL_CURRENT`]) where the log has none, and the output gains the column `current`.
-fn replay(a: &SimulateArgs, p: &Parameters, drive: &Drive, path: &Path) -> Result<ExitCode> {
+/// `inputs` are the files read so far (the parameter file); the log joins them.
+fn replay(a: &SimulateArgs, p: &Parameters, drive: &Drive, path: &Path, mut inputs: Inputs) -> Result<ExitCode> {
     if let Some(out) = a.output.as_deref().filter(|o| *o != Path::new("-")) {
         crate::output::check_writable(out, "--output")?;
         crate::output::check_not_input(&[(out, "--output")], &[path])?;
     }
     let tol = Tolerances::uniform(a.tolerance).map_err(|e| anyhow::anyhow!("--tolerance: {e}"))?;
-    let (log, is_table) = super::input_table::read_log_or_table(path)?;
+    let (log, is_table) = super::input_table::read_log_or_table(path, &mut inputs)?;
     let start = if is_table { " (an input table has no angles: hanging at rest)" } else { " (the log's first row)" };
     if log.drive != drive.kind {
         let file = a.params.as_deref().map_or_else(|| "Table I (no --params)".to_string(), |f| f.display().to_string());
@@ -160,7 +163,7 @@ fn replay(a: &SimulateArgs, p: &Parameters, drive: &Drive, path: &Path) -> Resul
             if drive.kind == DriveKind::Current { "wc > 0" } else { "Lm > 0" },
             if log.current.is_some() { "the log's first current" } else { "at rest: the log has no current" }
         );
-        let mut y: StateWithCurrent = [x[0], x[1], x[2], x[3], i0];
+        let mut y: StateWithCurrent = furuta_model::state::join(&x, i0);
         let mut current = Vec::with_capacity(log.len());
         for k in 0..log.len() {
             tr.x.push(core::array::from_fn(|j| y[j]));
@@ -182,14 +185,14 @@ fn replay(a: &SimulateArgs, p: &Parameters, drive: &Drive, path: &Path) -> Resul
         None
     };
     let csv = super::trajectory_csv_with_input(&tr, log.drive.input_name(), current.as_deref());
-    write_or_stdout(a.output.as_deref(), csv.as_bytes())?;
+    write_or_stdout(a.output.as_deref(), csv.as_bytes(), &inputs)?;
     Ok(ExitCode::SUCCESS)
 }
 
 /// `simulate --controller lqr|swing-up`: the closed loop, the controller sampled at
 /// --controller-rate with its torque held between samples, written as CSV on the --step grid,
-/// and a summary on standard error.
-fn closed_loop(a: &SimulateArgs, controller: &str, file: &ParameterFile) -> Result<ExitCode> {
+/// and a summary on standard error; `inputs` are the files read (the parameter file).
+fn closed_loop(a: &SimulateArgs, controller: &str, file: &ParameterFile, inputs: &Inputs) -> Result<ExitCode> {
     let p = &file.parameters;
     if let Some(out) = a.output.as_deref().filter(|o| *o != Path::new("-")) {
         crate::output::check_writable(out, "--output")?;
@@ -274,7 +277,7 @@ fn closed_loop(a: &SimulateArgs, controller: &str, file: &ParameterFile) -> Resu
     }
     .map_err(|e| anyhow::anyhow!("--controller {controller}: {e}"))?;
     let csv = super::trajectory_csv(&run.trajectory);
-    write_or_stdout(a.output.as_deref(), csv.as_bytes())?;
+    write_or_stdout(a.output.as_deref(), csv.as_bytes(), inputs)?;
     eprint!("{}", summary(&run, stop));
     Ok(ExitCode::SUCCESS)
 }

@@ -5,6 +5,7 @@
 
 use crate::cli::SynthArgs;
 use anyhow::{Result, bail};
+use furuta_ident::inputs::Inputs;
 use furuta_ident::synth::{DriveSynthSettings, MAX_DELAY, SynthSettings, synthesize, synthesize_drive};
 use furuta_model::{DRIVE_PARAMETERS, Drive, DriveKind, DriveParameterId, Excitation, ParameterId, Parameters, Pulse};
 use std::process::ExitCode;
@@ -14,7 +15,8 @@ const DEFAULT_DURATION: f64 = 10.0;
 
 /// Runs `furuta synth`.
 pub fn run(a: &SynthArgs) -> Result<ExitCode> {
-    let file = super::load_parameter_file(a.params.as_deref())?;
+    let mut inputs = Inputs::new();
+    let file = super::load_parameter_file(a.params.as_deref(), &mut inputs)?;
     let (mut params, mut drive) = (file.parameters, file.drive);
     if let Some(list) = &a.set {
         apply_set(&mut params, &mut drive, list)?;
@@ -69,7 +71,7 @@ pub fn run(a: &SynthArgs) -> Result<ExitCode> {
             if a.arm_locked {
                 bail!("--arm-locked holds the arm, so it takes no input: leave out --input {}", path.display());
             }
-            let table = super::input_table::read(path, kind.input_name())?;
+            let table = super::input_table::read(path, kind.input_name(), &mut inputs)?;
             Some((table.excitation(path)?, table.t[table.t.len() - 1]))
         }
         None => None,
@@ -138,7 +140,7 @@ pub fn run(a: &SynthArgs) -> Result<ExitCode> {
     }
     if kind == DriveKind::Torque {
         let log = synthesize(&settings)?;
-        crate::output::write_or_stdout(a.output.as_deref(), log.to_csv_string().as_bytes())?;
+        crate::output::write_or_stdout(a.output.as_deref(), log.to_csv_string().as_bytes(), &inputs)?;
         return Ok(ExitCode::SUCCESS);
     }
     if a.arm_locked {
@@ -178,7 +180,7 @@ pub fn run(a: &SynthArgs) -> Result<ExitCode> {
         current_delay,
     };
     let log = synthesize_drive(&settings, &d)?;
-    crate::output::write_or_stdout(a.output.as_deref(), log.to_csv_string().as_bytes())?;
+    crate::output::write_or_stdout(a.output.as_deref(), log.to_csv_string().as_bytes(), &inputs)?;
     Ok(ExitCode::SUCCESS)
 }
 

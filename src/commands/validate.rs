@@ -2,15 +2,17 @@
 
 use crate::cli::ValidateArgs;
 use anyhow::Result;
+use furuta_ident::inputs::Inputs;
 use furuta_ident::oe::OutputErrorSettings;
-use furuta_ident::{report, validate};
+use furuta_ident::validate;
 use std::process::ExitCode;
 
 /// Runs `furuta validate`.
 pub fn run(a: &ValidateArgs) -> Result<ExitCode> {
     let format = super::identify::log_format(&a.format)?;
     super::identify::mat_selection(&a.format)?;
-    let file = super::load_parameter_file(Some(&a.params))?;
+    let mut inputs = Inputs::new();
+    let file = super::load_parameter_file(Some(&a.params), &mut inputs)?;
     let delays = a.delay.as_deref().map(furuta_ident::drive_fit::Delays::parse).transpose().map_err(|e| match e {
         furuta_ident::IdentError::InvalidOption { message, .. } => anyhow::anyhow!("--delay: {message}"),
         other => other.into(),
@@ -18,14 +20,14 @@ pub fn run(a: &ValidateArgs) -> Result<ExitCode> {
     // The output is checked before the fits, so a bad path costs no fit.
     if let Some(path) = &a.json {
         crate::output::check_writable(path, "--json")?;
-        let inputs: Vec<&std::path::Path> = a.logs.iter().map(|p| p.as_path()).chain([a.params.as_path()]).collect();
-        crate::output::check_not_input(&[(path.as_path(), "--json")], &inputs)?;
+        let given: Vec<&std::path::Path> = a.logs.iter().map(|p| p.as_path()).chain([a.params.as_path()]).collect();
+        crate::output::check_not_input(&[(path.as_path(), "--json")], &given)?;
     }
-    let logs = super::identify::read_logs(&a.logs, &format, &a.format)?;
+    let logs = super::identify::read_logs(&a.logs, &format, &a.format, &mut inputs)?;
     let v = validate::validate_driven(&logs, &file.parameters, &file.drive, delays, &OutputErrorSettings::default())?;
     print!("{}", validate::table(&v));
     if let Some(path) = &a.json {
-        report::write_file(path, validate::json(&v))?;
+        inputs.write_file(path, validate::json(&v))?;
         eprintln!("wrote {}", path.display());
     }
     Ok(ExitCode::SUCCESS)

@@ -262,7 +262,6 @@ fn read_mat(path: &Path, format: &LogFormat, selection: &MatSelection, split: bo
     // The CSV layout is not used: its checks (columns by name need a header) do not apply.
     LogFormat { header: true, ..format.clone() }.check()?;
     let (file, bytes) = mat_bytes(path)?;
-    crate::inputs::note(path);
     let fail = |message: String| IdentError::LogFile { file: file.clone(), message };
     let contents = scan(&bytes).map_err(fail)?;
     parse_mat(&contents, &file, format, selection, split)

@@ -167,7 +167,8 @@ impl RigLog {
     }
 
     /// Writes the log in the default format, atomically (a temporary file in the
-    /// same directory, then a rename): a failed write leaves no partial file.
+    /// same directory, then a rename, [`crate::io::write_file`]): a failed write leaves no
+    /// partial file. `path` is not checked against the files read ([`crate::inputs::Inputs`]).
     /// Resolutions are not stored; an arm-locked log is written with its zero
     /// θ0 and τ and reads back with [`LogFormat::arm_locked`].
     ///
@@ -176,6 +177,6 @@ impl RigLog {
     /// [`IdentError::Io`] if the file cannot be written.
     pub fn write_csv(&self, path: &Path) -> Result<(), IdentError> {
         self.validate()?;
-        crate::report::write_file(path, self.to_csv_string())
+        crate::io::write_file(path, self.to_csv_string())
     }
 }

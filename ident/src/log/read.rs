@@ -95,7 +95,6 @@ fn read_file(path: &Path, format: &LogFormat, split: bool) -> Result<LogRead, Id
     let file = path.display().to_string();
     let io = |error| IdentError::Io { file: file.clone(), error };
     let mut reader = std::io::BufReader::new(std::fs::File::open(path).map_err(io)?);
-    crate::inputs::note(path);
     let bom = std::io::BufRead::fill_buf(&mut reader).map_err(io)?.starts_with(b"\xef\xbb\xbf");
     if bom {
         std::io::BufRead::consume(&mut reader, 3);
