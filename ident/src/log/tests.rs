@@ -1,7 +1,9 @@
 //! Tests of reading, validating and writing rig logs.
 
 use super::*;
+use crate::IdentError;
 use std::f64::consts::PI;
+use std::path::Path;
 
 fn default_text(n: usize) -> String {
     let mut s = String::from("t,tau,theta0,theta1\n");

@@ -1,0 +1,392 @@
+//! Rig logs in MATLAB Level 5 MAT-files (as `save` writes them by default, compressed or not,
+//! and as Simulink, ControlDesk and `scipy.io.savemat` write them).
+//!
+//! A [`MatSelection`] says which variable, or which row, column or line of a matrix or 3-D
+//! array, holds each channel of the log, in MATLAB's 1-based notation:
+//! `t=time,tau=u(1,:),theta0=y(1,:),theta1=y(2,:)`, `theta1=y_all(2,1,:)`. The channels read
+//! are then checked, converted and split exactly as the columns of a CSV log are (the shared
+//! part of [`super::samples`]), so every option of [`LogFormat`] but those of the CSV layout
+//! (header, delimiter, comment, columns) applies.
+//!
+//! In three parts: the selection syntax ([`selection`]), the container walk (`container`: the
+//! file's header, each variable's element, compressed ones inflated, each variable's class,
+//! shape and name, so that every problem names the file, the byte where it is and the variable;
+//! the numbers of the variables selected are decoded by the `matfile` crate), and here the
+//! assembly of a log from the variables selected.
+
+mod container;
+mod selection;
+
+use std::io::Read;
+use std::path::Path;
+
+use super::format::{LogFormat, TimeBase};
+use super::rig_log::RigLog;
+use super::samples::{Angle, LogRead, Samples, finish};
+use crate::IdentError;
+use container::{Contents, decode, non_numeric, scan, shape};
+use furuta_model::DriveKind;
+pub use selection::{MAT_CHANNELS, MatIndex, MatSelection, MatSelector};
+
+/// The input channels of [`MAT_CHANNELS`] and their drives: a log has one of them.
+const INPUTS: [(&str, DriveKind); 3] =
+    [("tau", DriveKind::Torque), ("voltage", DriveKind::Voltage), ("current_command", DriveKind::Current)];
+
+/// Largest MAT-file read [bytes]: 2 GiB, far more than [`MAX_SAMPLES`](super::format::MAX_SAMPLES) samples of a log.
+pub const MAX_MAT_BYTES: u64 = 2 << 30;
+
+/// Whether `path` names a MAT-file (extension `.mat`, in any case).
+pub fn is_mat_path(path: &Path) -> bool {
+    path.extension().is_some_and(|e| e.eq_ignore_ascii_case("mat"))
+}
+
+/// Reads a rig log from a Level 5 MAT-file: the channels `selection` names (or the variables
+/// of the channels' names), then everything [`read_logs`](super::csv::read_logs) does after parsing: `format`'s
+/// time scale or sample period, torque scale, angle units (degrees, encoder counts), reversal,
+/// hanging zero, arm lock, time window, jitter, gaps (pieces), `--tau-acts` and unwrapping.
+/// The CSV layout of `format` (header, delimiter, comment, columns) is not used.
+///
+/// # Errors
+/// Every error names the file; [`IdentError::LogFile`] for a file that is not a Level 5
+/// MAT-file (a 7.3 HDF5 file, a Level 4 file, text) or is truncated or corrupt (with the byte
+/// where), a variable that is missing (the message lists those present), not numeric (a
+/// struct, cell, char or sparse array), complex, of a shape the selection does not fit, an
+/// index out of range, channels of different lengths, a value that is not finite, and the
+/// errors of the checks shared with CSV logs (too few samples, time not increasing or not
+/// uniform, counts not whole); [`IdentError::Io`] if the file cannot be read;
+/// [`IdentError::InvalidOption`] for a format that cannot be used.
+pub fn read_mat_logs(path: &Path, format: &LogFormat, selection: &MatSelection) -> Result<LogRead, IdentError> {
+    read_mat(path, format, selection, true)
+}
+
+/// [`read_mat_logs`] as one piece: a gap in time is an error, and notes are not returned.
+///
+/// # Errors
+/// Those of [`read_mat_logs`], and [`IdentError::LogFile`] at a gap.
+pub fn read_mat_log(path: &Path, format: &LogFormat, selection: &MatSelection) -> Result<RigLog, IdentError> {
+    let file = path.display().to_string();
+    read_mat(path, format, selection, false)?
+        .logs
+        .into_iter()
+        .next()
+        .ok_or_else(|| IdentError::LogFile { file, message: "the log has no samples".into() })
+}
+
+/// The names of the variables of the MAT-file at `path`, in file order.
+///
+/// # Errors
+/// Those of [`read_mat_logs`] for a file that cannot be read or is not a Level 5 MAT-file.
+pub fn mat_variables(path: &Path) -> Result<Vec<String>, IdentError> {
+    let (file, bytes) = mat_bytes(path)?;
+    let contents = scan(&bytes).map_err(|message| IdentError::LogFile { file, message })?;
+    Ok(contents.variables.into_iter().map(|v| v.name).collect())
+}
+
+/// The file's name for messages and its bytes, at most [`MAX_MAT_BYTES`].
+fn mat_bytes(path: &Path) -> Result<(String, Vec<u8>), IdentError> {
+    let file = path.display().to_string();
+    let io = |error| IdentError::Io { file: file.clone(), error };
+    let f = std::fs::File::open(path).map_err(io)?;
+    let size = f.metadata().map_err(io)?.len();
+    if size > MAX_MAT_BYTES {
+        return Err(IdentError::LogFile {
+            file,
+            message: format!(
+                "the file has {size} bytes, more than the {MAX_MAT_BYTES} a MAT-file log may have: save a shorter log"
+            ),
+        });
+    }
+    let mut bytes = Vec::with_capacity(size as usize);
+    f.take(MAX_MAT_BYTES + 1).read_to_end(&mut bytes).map_err(io)?;
+    Ok((file, bytes))
+}
+
+/// [`read_mat_logs`] (`split`) or [`read_mat_log`].
+fn read_mat(path: &Path, format: &LogFormat, selection: &MatSelection, split: bool) -> Result<LogRead, IdentError> {
+    // The CSV layout is not used: its checks (columns by name need a header) do not apply.
+    LogFormat { header: true, ..format.clone() }.check()?;
+    let (file, bytes) = mat_bytes(path)?;
+    let fail = |message: String| IdentError::LogFile { file: file.clone(), message };
+    let contents = scan(&bytes).map_err(fail)?;
+    parse_mat(&contents, &file, format, selection, split)
+}
+
+/// Takes the channels out of the scanned file and reads them as a log.
+fn parse_mat(
+    contents: &Contents,
+    file: &str,
+    format: &LogFormat,
+    selection: &MatSelection,
+    split: bool,
+) -> Result<LogRead, IdentError> {
+    let fail = |message: String| IdentError::LogFile { file: file.to_string(), message };
+    let timed = matches!(format.time, TimeBase::Column { .. });
+    if let (false, Some(t)) = (timed, selection.get("t")) {
+        return Err(IdentError::InvalidOption {
+            name: "sample-period".into(),
+            message: format!("--mat t={t} names a time vector, and --sample-period says the log has none: give one"),
+        });
+    }
+    // The input: the one selected, else `tau` if the file has it, else a drive's command it has.
+    let has = |name: &str| selection.get(name).is_some() || contents.find(name).is_some();
+    let drive = if format.arm_locked {
+        DriveKind::Torque
+    } else {
+        let selected: Vec<&(&str, DriveKind)> = INPUTS.iter().filter(|(n, _)| selection.get(n).is_some()).collect();
+        if selected.len() > 1 {
+            let names: Vec<&str> = selected.iter().map(|(n, _)| *n).collect();
+            return Err(IdentError::InvalidOption {
+                name: "mat".into(),
+                message: format!(
+                    "--mat names {}: a log has one input (the torque, a voltage or a current command)",
+                    names.join(" and ")
+                ),
+            });
+        }
+        match selected.first() {
+            Some((_, d)) => *d,
+            None => INPUTS.iter().find(|(n, _)| contents.find(n).is_some()).map_or(DriveKind::Torque, |(_, d)| *d),
+        }
+    };
+    let input = INPUTS.iter().find(|(_, d)| *d == drive).map_or("tau", |(n, _)| *n);
+    if drive == DriveKind::Torque && selection.get("current").is_some() {
+        return Err(IdentError::InvalidOption {
+            name: "mat".into(),
+            message: "--mat current=…: a motor current is read with the log of a voltage or current drive only (a \
+                      `voltage` or `current_command` channel)"
+                .into(),
+        });
+    }
+    let wanted: Vec<&str> = MAT_CHANNELS
+        .iter()
+        .map(|(n, _)| *n)
+        .filter(|n| match *n {
+            "t" => timed,
+            "theta0" => !format.arm_locked,
+            "tau" | "voltage" | "current_command" => !format.arm_locked && *n == input,
+            "current" => drive != DriveKind::Torque && has("current"),
+            _ => true,
+        })
+        .collect();
+    // Each channel's selector: as given, or the variable of its name.
+    let mut channels: Vec<(&str, MatSelector)> = Vec::new();
+    for name in wanted {
+        let selector = match selection.get(name) {
+            Some(s) => s.clone(),
+            None => {
+                let defaults: &[&str] = if name == "t" { &["t", "time"] } else { &[name] };
+                match defaults.iter().find(|d| contents.find(d).is_some()) {
+                    Some(d) => MatSelector { variable: d.to_string(), indices: Vec::new() },
+                    None => {
+                        let hint = if name == "t" {
+                            "name the time vector with --mat t=VARIABLE, or give --sample-period if the log has none"
+                                .to_string()
+                        } else {
+                            format!("name the variable with --mat {name}=VARIABLE (e.g. {name}=y(1,:))")
+                        };
+                        return Err(fail(format!(
+                            "no variable {} for the {}: {hint}; the file has {}",
+                            defaults.iter().map(|d| format!("`{d}`")).collect::<Vec<_>>().join(" or "),
+                            channel_what(name),
+                            contents.listing()
+                        )));
+                    }
+                }
+            }
+        };
+        channels.push((name, selector));
+    }
+    let mut values: Vec<(&str, String, Vec<f64>)> = Vec::new();
+    for (name, selector) in &channels {
+        let label = format!("{name} = {selector}");
+        let v = select(contents, selector).map_err(|m| fail(format!("{label}: {m}")))?;
+        values.push((name, label, v));
+    }
+    if let Some((_, _, first)) = values.first() {
+        if values.iter().any(|(_, _, v)| v.len() != first.len()) {
+            let list: Vec<String> = values.iter().map(|(_, l, v)| format!("{l} has {}", v.len())).collect();
+            return Err(fail(format!(
+                "the channels have different numbers of samples: {}; every channel needs one value per sample",
+                list.join(", ")
+            )));
+        }
+    }
+    let get = |name: &str| values.iter().find(|(n, _, _)| *n == name);
+    let n = values.first().map_or(0, |(_, _, v)| v.len());
+    let at = |label: &str, k: usize, message: String| fail(format!("{label}, sample {}: {message}", k + 1));
+    let (scale, period) = match format.time {
+        TimeBase::Column { scale, .. } => (scale, None),
+        TimeBase::Period { period } => (1.0, Some(period)),
+    };
+    let mut samples = Samples {
+        t: Vec::new(),
+        tau: Vec::new(),
+        drive,
+        current: get("current").map(|_| Vec::new()),
+        theta0: Vec::new(),
+        theta1: Vec::new(),
+        angle0: Angle::new(0, format.angle0),
+        angle1: Angle::new(1, format.angle1),
+    };
+    // 0-based index in the file of each sample kept.
+    let mut index = Vec::new();
+    let value = |name: &str, k: usize, scale: f64| -> Result<f64, IdentError> {
+        let Some((_, label, v)) = get(name) else { return Ok(0.0) };
+        let x = v[k];
+        if !x.is_finite() {
+            return Err(at(label, k, format!("the value is {x}: only finite numbers are allowed")));
+        }
+        let si = x * scale;
+        if !si.is_finite() {
+            return Err(at(label, k, format!("{x} is out of range once converted to SI units")));
+        }
+        Ok(si)
+    };
+    for k in 0..n {
+        let t = match period {
+            None => value("t", k, scale)?,
+            Some(h) => k as f64 * h,
+        };
+        if format.start.is_some_and(|s| t < s) || format.stop.is_some_and(|s| t > s) {
+            continue;
+        }
+        if samples.theta1.len() == format.max_samples {
+            return Err(fail(format!(
+                "the log has more than {} samples, the most a log may have: split or decimate it, or read a window \
+                 of it with --start and --stop",
+                format.max_samples
+            )));
+        }
+        let angle = |name: &str, a: &mut Angle| -> Result<f64, IdentError> {
+            let Some((_, label, v)) = get(name) else { return Ok(0.0) };
+            a.take(v[k]).map_err(|m| at(label, k, m))?;
+            value(name, k, a.scale)
+        };
+        samples.theta1.push(angle("theta1", &mut samples.angle1)?);
+        if format.arm_locked {
+            samples.theta0.push(0.0);
+            samples.tau.push(0.0);
+        } else {
+            samples.theta0.push(angle("theta0", &mut samples.angle0)?);
+            let scale = match drive {
+                DriveKind::Torque => format.tau_scale,
+                DriveKind::Voltage => format.voltage_scale,
+                DriveKind::Current => 1.0,
+            };
+            samples.tau.push(value(input, k, scale)?);
+            if let Some(i) = samples.current.as_mut() {
+                i.push(value("current", k, format.current_scale)?);
+            }
+        }
+        samples.t.push(t);
+        index.push(k);
+    }
+    let time_label = get("t").map_or_else(|| "t".to_string(), |(_, l, _)| l.clone());
+    finish(samples, file, format, period, split, &|k, message| at(&time_label, index[k], message), &|k| {
+        format!("sample {} of {time_label}", index[k] + 1)
+    })
+}
+
+/// What a channel is, for messages.
+fn channel_what(name: &str) -> &'static str {
+    MAT_CHANNELS.iter().find(|(n, _)| *n == name).map_or("channel", |(_, w)| w)
+}
+
+/// The values `selector` picks from its variable, in order along the selected dimension; `Err`
+/// with the message (without the file or channel) otherwise.
+fn select(contents: &Contents, selector: &MatSelector) -> Result<Vec<f64>, String> {
+    let name = &selector.variable;
+    let Some(var) = contents.find(name) else {
+        return Err(format!("no variable `{name}`; the file has {}", contents.listing()));
+    };
+    if var.class == 5 {
+        return Err(format!("`{name}` is a sparse matrix, which is not read: store it as a full one (full({name}))"));
+    }
+    if let Some(what) = non_numeric(var.class) {
+        return Err(format!("`{name}` is {what}, not a numeric array: select a numeric variable"));
+    }
+    if var.complex {
+        return Err(format!("`{name}` is complex: a log's channels are real numbers"));
+    }
+    let shape = shape(&var.dims);
+    let dims = &var.dims;
+    // The index along each dimension (None: all of it), dimensions beyond the variable's
+    // being of extent 1.
+    let mut picks: Vec<Option<usize>> = Vec::new();
+    let mut extents: Vec<usize> = dims.clone();
+    if selector.indices.is_empty() {
+        if dims.iter().filter(|&&d| d > 1).count() > 1 {
+            return Err(format!(
+                "`{name}` is a {shape} array, not a vector: select one line of it, e.g. {}",
+                example(name, dims)
+            ));
+        }
+        picks = vec![None; dims.len()];
+    } else {
+        let m = selector.indices.len();
+        if m == 1 && dims.iter().filter(|&&d| d > 1).count() > 1 {
+            return Err(format!(
+                "`{name}` is {shape}: {selector} is MATLAB's linear indexing (one index counting down the columns), \
+                 which a selection does not take: give one index per dimension, e.g. {}",
+                example(name, dims)
+            ));
+        }
+        if m < dims.len() && dims[m..].iter().any(|&d| d != 1) {
+            return Err(format!(
+                "`{name}` is {shape}: {selector} gives {m} ind{} for its {} dimensions; give one per dimension, e.g. {}",
+                if m == 1 { "ex" } else { "ices" },
+                dims.len(),
+                example(name, dims)
+            ));
+        }
+        extents.resize(m.max(dims.len()), 1);
+        for (axis, index) in selector.indices.iter().enumerate() {
+            match index {
+                MatIndex::All => picks.push(None),
+                MatIndex::At(i) => {
+                    if *i > extents[axis] {
+                        return Err(format!(
+                            "index {i} of dimension {} is out of range: `{name}` is {shape}",
+                            axis + 1
+                        ));
+                    }
+                    picks.push(Some(i - 1));
+                }
+            }
+        }
+        picks.resize(extents.len(), Some(0));
+        let open: Vec<usize> = (0..extents.len()).filter(|&a| picks[a].is_none() && extents[a] > 1).collect();
+        if open.len() > 1 {
+            return Err(format!(
+                "{selector} selects a block of `{name}` ({shape}) with {} dimensions, not a vector: put `:` in one \
+                 dimension only, e.g. {}",
+                open.len(),
+                example(name, dims)
+            ));
+        }
+    }
+    let data = decode(contents, var).map_err(|m| format!("`{name}`: {m}"))?;
+    // Column-major strides.
+    let mut strides = vec![1usize; extents.len()];
+    for a in 1..extents.len() {
+        strides[a] = strides[a - 1].saturating_mul(extents[a - 1]);
+    }
+    let base: usize = picks.iter().zip(&strides).map(|(p, s)| p.unwrap_or(0) * s).sum();
+    let along = (0..extents.len()).find(|&a| picks[a].is_none() && extents[a] > 1);
+    let count = along.map_or(if extents.contains(&0) { 0 } else { 1 }, |a| extents[a]);
+    let stride = along.map_or(0, |a| strides[a]);
+    (0..count)
+        .map(|k| {
+            data.get(base + k * stride)
+                .copied()
+                .ok_or_else(|| format!("`{name}` holds fewer values than its shape {shape}"))
+        })
+        .collect()
+}
+
+/// A selection of one line of an array of dimensions `dims`: `:` along the longest, 1 elsewhere.
+fn example(name: &str, dims: &[usize]) -> String {
+    let longest = (0..dims.len()).max_by_key(|&a| dims[a]).unwrap_or(0);
+    let parts: Vec<&str> = (0..dims.len()).map(|a| if a == longest { ":" } else { "1" }).collect();
+    format!("{name}({})", parts.join(","))
+}
