@@ -284,7 +284,7 @@ pub struct IdentifyArgs {
     pub logs: Vec<PathBuf>,
     /// Stages to run: `ls` (least squares), `cls` (+ consistent least squares), `oe` (+ output error).
     #[arg(long, default_value = "oe", value_parser = method_names())]
-    pub method: String,
+    pub method: furuta_ident::Method,
     /// Known values, e.g. `m1=0.038,L0=0.1414` (these are also fixed); for drive logs also the
     /// drive's `km`, `Rm`.
     #[arg(long, value_name = "NAME=VALUE,…")]
@@ -324,8 +324,8 @@ pub struct IdentifyArgs {
     /// Unlogged disturbance torque on the arm that the fit allows between shooting segments:
     /// `none` (the segments join exactly), `auto` (estimated from the logs, the default) or
     /// its standard deviation per sample [N·m] (e.g. `5e-4`).
-    #[arg(long, value_name = "none|auto|N·m", allow_hyphen_values = true)]
-    pub process_noise: Option<String>,
+    #[arg(long, value_name = "none|auto|N·m", allow_hyphen_values = true, value_parser = ProcessNoiseParser)]
+    pub process_noise: Option<furuta_ident::oe::ProcessNoise>,
     /// Each log's pendulum zero offset c1 [rad], θ1 as logged = θ1 + c1: `auto` (estimated per
     /// log in every stage, the default: an encoder counts from wherever it was zeroed, so its
     /// count edges sit at any phase to the hanging rest), `none` (the log's zero is exact) or a
@@ -661,9 +661,33 @@ pub struct SimulateArgs {
     pub controller_rate: f64,
 }
 
-/// The values of `--method`: the identification's method names.
-fn method_names() -> clap::builder::PossibleValuesParser {
-    clap::builder::PossibleValuesParser::new(furuta_ident::Method::ALL.map(furuta_ident::Method::name))
+/// The values of `--method`: the identification's method names, each read as its [`furuta_ident::Method`].
+fn method_names() -> impl clap::builder::TypedValueParser<Value = furuta_ident::Method> {
+    use clap::builder::TypedValueParser;
+    use furuta_ident::Method;
+    clap::builder::PossibleValuesParser::new(Method::ALL.map(Method::name))
+        .try_map(|name| Method::from_name(&name).ok_or("not a method name"))
+}
+
+/// `--process-noise`: `none`, `auto` or a standard deviation [N·m], read by
+/// [`furuta_ident::oe::ProcessNoise`]'s `FromStr`; a bad value is the program's own error line
+/// (`error: --process-noise: …`), not clap's `invalid value` wording.
+#[derive(Clone)]
+struct ProcessNoiseParser;
+
+impl clap::builder::TypedValueParser for ProcessNoiseParser {
+    type Value = furuta_ident::oe::ProcessNoise;
+
+    fn parse_ref(
+        &self,
+        cmd: &clap::Command,
+        arg: Option<&clap::Arg>,
+        value: &std::ffi::OsStr,
+    ) -> Result<Self::Value, clap::Error> {
+        let text = clap::builder::StringValueParser::new().parse_ref(cmd, arg, value)?;
+        text.parse()
+            .map_err(|e| clap::Error::raw(clap::error::ErrorKind::ValueValidation, format!("--process-noise: {e}\n")))
+    }
 }
 
 /// `--theta1-offset`: `auto`, `none` or a value in rad.

@@ -7,7 +7,7 @@ use furuta_ident::inputs::Inputs;
 use furuta_ident::log::{AngleUnit, Column, Delimiter, LogFormat, MatSelection, TauActs, TimeBase};
 use furuta_ident::pipeline::{IdentifySettings, identify};
 use furuta_ident::profile::{self, ProfileSettings};
-use furuta_ident::{FitStatus, Method, report};
+use furuta_ident::{FitStatus, report};
 use std::io::IsTerminal;
 use std::process::ExitCode;
 
@@ -20,7 +20,7 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
     let file = a.params.as_deref().map(|path| super::load_parameter_file(Some(path), &mut inputs)).transpose()?;
     let given = file.as_ref().map(|f| (f.parameters, f.drive.parameters));
     let mut settings = IdentifySettings {
-        method: Method::from_name(&a.method).with_context(|| format!("--method: unknown method `{}`", a.method))?,
+        method: a.method,
         known: given.map(|g| g.0).unwrap_or_default(),
         drive: file.as_ref().map_or(furuta_model::Drive::TORQUE, |f| f.drive),
         ..IdentifySettings::default()
@@ -97,8 +97,8 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
             .map(|s| s.trim().parse::<f64>().with_context(|| format!("--horizons: `{s}` is not a number of seconds")))
             .collect::<Result<_>>()?;
     }
-    if let Some(q) = &a.process_noise {
-        settings.output_error.process_noise = q.parse().map_err(|e| anyhow::anyhow!("--process-noise: {e}"))?;
+    if let Some(q) = a.process_noise {
+        settings.output_error.process_noise = q;
     }
     if let Some(mode) = a.theta1_offset {
         settings.theta1_offset = mode;
