@@ -1,4 +1,4 @@
-//! The one CSV writer of time series: rig logs (`furuta synth`, [`crate::RigLog::to_csv_string`])
+//! The one CSV writer of time series: rig logs (`furuta synth`, `RigLog::to_csv_string`)
 //! and simulated trajectories (`furuta simulate`, `furuta demo`).
 //!
 //! A header row, then one row per sample. The first column is the time [s], printed rounded to

@@ -6,7 +6,7 @@ use thiserror::Error;
 /// Everything that can go wrong while reading logs or fitting parameters.
 ///
 /// How a fit *ended* (converged, iteration limit, not identifiable) is a
-/// [`crate::FitStatus`], not an error.
+/// `FitStatus`, not an error.
 #[derive(Debug, Error)]
 pub enum IdentError {
     /// A problem at a place in a log file.

@@ -1,7 +1,7 @@
 //! Writing files whole or not at all: the one atomic writer ([`write_file_with`]) and its
-//! shorthand for contents in memory ([`write_file`]), beside the CSV text of [`crate::csv_out`].
-//! The log type ([`crate::RigLog::write_csv`]), the reports ([`crate::report`]) and the program
-//! write through them.
+//! shorthand for contents in memory ([`write_file`]), a leaf beside the CSV text of
+//! `csv_out`. The log type (`RigLog::write_csv`), the reports (`report`) and the program write
+//! through them.
 
 use std::io::Write;
 use std::path::Path;
@@ -27,9 +27,8 @@ pub fn write_file(path: &Path, contents: impl AsRef<[u8]>) -> Result<(), IdentEr
 /// On any failure the temporary file is removed and `path` is left as it was.
 ///
 /// Nothing here knows which files the caller has read: `path` is replaced whatever it is. A
-/// caller that must never replace one of its inputs checks first with
-/// [`crate::inputs::Inputs::refuse`], or writes through [`crate::inputs::Inputs::write_file_with`]
-/// (as the `furuta` program does).
+/// caller that must never replace one of its inputs checks first with `inputs::Inputs::refuse`,
+/// or writes through `inputs::Inputs::write_file_with` (as the `furuta` program does).
 ///
 /// # Errors
 /// [`IdentError::Io`] naming `path` if the folder is not writable, `fill` fails, or the rename

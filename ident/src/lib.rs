@@ -7,6 +7,10 @@
 //!
 //! Each stage ends in a [`stage::StageResult`]; [`pipeline::identify`] composes them in
 //! order and returns a [`Fit`].
+//!
+//! The ground floor, importing no module above it: the error type, the file writers
+//! ([`io`], [`csv_out`]), the files a caller has read ([`inputs`]: the caller's own value, passed
+//! to its writer; no global state) and the rig logs with their readers ([`log`], [`RigLog`]).
 #![forbid(unsafe_code)]
 #![warn(clippy::unwrap_used, clippy::expect_used)]
 
