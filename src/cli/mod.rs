@@ -1,7 +1,15 @@
-//! Command-line options (clap derive).
+//! Command-line options (clap derive): the program and its subcommands here, the options of
+//! `identify` in [`identify`] and the log layout every log-reading command shares in
+//! [`log_format`].
+
+mod identify;
+mod log_format;
 
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
+
+pub use identify::IdentifyArgs;
+pub use log_format::LogFormatArgs;
 
 /// The Furuta pendulum test-bed: an FMI 2.0 Co-Simulation and Model Exchange FMU of the rig, its
 /// simulation, and the identification of its parameters from logs.
@@ -159,207 +167,6 @@ pub struct AnimateArgs {
     pub max_frames: u32,
     /// How the files are laid out (as for `identify`; a missing torque column is allowed, and an
     /// arm-locked log is drawn with the arm at rest).
-    #[command(flatten)]
-    pub format: LogFormatArgs,
-}
-
-/// How a log file is laid out (shared by `identify` and `validate`).
-#[derive(Debug, Clone, Args)]
-pub struct LogFormatArgs {
-    /// The log has no header row: give columns by number (1-based).
-    #[arg(long)]
-    pub no_header: bool,
-    /// Field delimiter: `,` `;` `tab` or `space` (one or more spaces or tabs; also `whitespace`).
-    /// Default: seen from the first row of numbers: `,` where it has one, else `;`, else tabs,
-    /// else spaces.
-    #[arg(long, value_name = "D", value_parser = [",", ";", "tab", "space", "whitespace"])]
-    pub delimiter: Option<String>,
-    /// Time column: a header name, or a 1-based number. Default `t`, or `time` in a log that has
-    /// no `t` (FMPy's result files).
-    #[arg(long, value_name = "COLUMN", default_value = "t")]
-    pub time_column: String,
-    /// Seconds per unit of the time column (0.001 for milliseconds).
-    #[arg(long, value_name = "S", default_value_t = 1.0, allow_negative_numbers = true)]
-    pub time_scale: f64,
-    /// No time column: samples are this many seconds apart.
-    #[arg(long, value_name = "S", conflicts_with_all = ["time_column", "time_scale"], allow_negative_numbers = true)]
-    pub sample_period: Option<f64>,
-    /// Largest deviation of a sample interval from the median period, as a fraction of the period.
-    /// An interval longer than 1.5 periods (and beyond this) is a gap: the log is read as
-    /// separate pieces on either side of it, each with its own initial state.
-    #[arg(long, value_name = "FRACTION", default_value_t = 0.02, allow_negative_numbers = true)]
-    pub jitter: f64,
-    /// Read only the rows at this time or later [s] (in seconds after --time-scale).
-    #[arg(long, value_name = "S", allow_negative_numbers = true)]
-    pub start: Option<f64>,
-    /// Read only the rows at this time or earlier [s].
-    #[arg(long, value_name = "S", allow_negative_numbers = true)]
-    pub stop: Option<f64>,
-    /// Torque column (name or number).
-    #[arg(long, value_name = "COLUMN", default_value = "tau")]
-    pub tau_column: String,
-    /// Newton-metres per unit of the torque column.
-    #[arg(long, value_name = "N.m", default_value_t = 1.0, allow_negative_numbers = true)]
-    pub tau_scale: f64,
-    /// Which sample interval the torque of a row acts on: `after` its time, [t_k, t_k+1) (a rig
-    /// logger's command, `furuta synth`), or `before` it, [t_k−1, t_k): FMPy's result files record
-    /// an input with the outputs at the end of the step it acted on, so read them with `before`
-    /// (the first row's torque is then unused and the last row dropped).
-    #[arg(long, value_name = "WHEN", default_value = "after", value_parser = ["after", "before"])]
-    pub tau_acts: String,
-    /// Voltage column (name or number) of a voltage drive's log: the log's input is then this
-    /// voltage [V]. Without it, a log whose header has no `tau` but `voltage` (or
-    /// `current_command`) is read as a voltage (current) drive's log.
-    #[arg(long, value_name = "COLUMN", conflicts_with = "tau_column")]
-    pub voltage_column: Option<String>,
-    /// Volts per unit of the voltage column: 1e-3 for a voltage logged in mV, −1 for a voltage
-    /// of the opposite sign to the arm angle θ0.
-    #[arg(long, value_name = "V", default_value_t = 1.0, allow_negative_numbers = true)]
-    pub voltage_scale: f64,
-    /// Column (name or number) of the logged motor current [A] of a drive log; without it, a
-    /// drive log's `current` column is read if it has one.
-    #[arg(long, value_name = "COLUMN")]
-    pub current_column: Option<String>,
-    /// Amperes per unit of the logged motor current column: 1e-3 for a current logged in mA,
-    /// −1 for a current of the opposite sign to the voltage.
-    #[arg(long, value_name = "A", default_value_t = 1.0, allow_negative_numbers = true)]
-    pub current_scale: f64,
-    /// Arm angle column (name or number).
-    #[arg(long, value_name = "COLUMN", default_value = "theta0")]
-    pub theta0_column: String,
-    /// Pendulum angle column (name or number).
-    #[arg(long, value_name = "COLUMN", default_value = "theta1")]
-    pub theta1_column: String,
-    /// Angles are in degrees (instead of radians).
-    #[arg(long)]
-    pub degrees: bool,
-    /// The arm angle is in raw ×4 (quadrature) counts of an encoder with N lines: 4·N counts per
-    /// revolution (seed rig: 500 lines, 2000 counts/rev).
-    #[arg(long, value_name = "N", conflicts_with_all = ["counts0", "cpr0"])]
-    pub lines0: Option<u32>,
-    /// The pendulum angle is in raw ×4 counts of an encoder with N lines: 4·N counts per
-    /// revolution (seed rig: 1024 lines, 4096 counts/rev).
-    #[arg(long, value_name = "N", conflicts_with_all = ["counts1", "cpr1"])]
-    pub lines1: Option<u32>,
-    /// The arm angle is in raw counts, N per revolution (a ×4-decoded 500-line encoder: 2000).
-    #[arg(long, value_name = "N", conflicts_with = "cpr0")]
-    pub counts0: Option<u32>,
-    /// The pendulum angle is in raw counts, N per revolution (a ×4-decoded 1024-line encoder: 4096).
-    #[arg(long, value_name = "N", conflicts_with = "cpr1")]
-    pub counts1: Option<u32>,
-    /// Deprecated name of --lines0 (encoder lines, not counts per revolution).
-    #[arg(long, value_name = "N", hide = true)]
-    pub cpr0: Option<u32>,
-    /// Deprecated name of --lines1 (encoder lines, not counts per revolution).
-    #[arg(long, value_name = "N", hide = true)]
-    pub cpr1: Option<u32>,
-    /// The recorded pendulum angle is 0 hanging (θ1 = recorded + π).
-    #[arg(long)]
-    pub theta1_zero_hanging: bool,
-    /// The arm angle counts the other way round.
-    #[arg(long)]
-    pub reverse_theta0: bool,
-    /// The pendulum angle counts the other way round.
-    #[arg(long)]
-    pub reverse_theta1: bool,
-    /// The arm was held still (a pendulum drop test): only time and pendulum angle are read.
-    #[arg(long)]
-    pub arm_locked: bool,
-    /// Read the logs as MATLAB Level 5 MAT-files (as a file named `*.mat` is read anyway), the
-    /// channels (t, tau or voltage or current_command, current, theta0, theta1) from these
-    /// variables, MATLAB-style with 1-based indices: `t=time,tau=u(1,:),theta0=y(1,:),theta1=y(2,:)`,
-    /// `voltage=u(1,:),current=y(3,:)` for a voltage drive's log, a 3-D array as `y_all(2,1,:)`.
-    /// A channel not given is read from the variable of its name (`t` or `time`, `tau`,
-    /// `voltage`, `current_command`, `current`, `theta0`, `theta1`); with --sample-period there
-    /// is no time to read.
-    #[arg(long, value_name = "CHANNEL=VARIABLE,…")]
-    pub mat: Option<String>,
-}
-
-/// Options of `furuta identify`.
-#[derive(Debug, Args)]
-pub struct IdentifyArgs {
-    /// Rig logs (CSV, or Level 5 MAT files: `*.mat` or `--mat`). Several logs share the physical parameters; each has its own initial state.
-    #[arg(required = true, value_name = "LOG")]
-    pub logs: Vec<PathBuf>,
-    /// Stages to run: `ls` (least squares), `cls` (+ consistent least squares), `oe` (+ output error).
-    #[arg(long, default_value = "oe", value_parser = method_names())]
-    pub method: furuta_ident::Method,
-    /// Known values, e.g. `m1=0.038,L0=0.1414` (these are also fixed); for drive logs also the
-    /// drive's `km`, `Rm`.
-    #[arg(long, value_name = "NAME=VALUE,…")]
-    pub known: Option<String>,
-    /// Integer sample delays (0 to 3) of drive logs, NAME=SAMPLES,…: `voltage` (or
-    /// `current_command`) = d: the command logged at row k is applied from t_(k+d) on;
-    /// `current` = d: row k logs the motor current of row k − d. E.g. `voltage=1,current=1`.
-    /// Default: estimated over 0 to 3 samples: their sum from a logged current (the current
-    /// equation of a voltage drive, the loop's current run from the commands of a current
-    /// drive), the input delay from the arm equation (the input delay alone without a current).
-    /// For torque logs `tau` = d, −1 to 3: the torque logged at row k acts from t_(k+d) on (−1:
-    /// it acted on [t_(k−1), t_k), as FMPy's result files record an input); default estimated
-    /// over −1 to 3 from the arm equation of stage 1, the logged alignment (0) kept unless
-    /// another leaves 1 % less residual.
-    #[arg(long, value_name = "NAME=SAMPLES,…", allow_hyphen_values = true)]
-    pub delay: Option<String>,
-    /// Parameter file (TOML) with known values and the starting point; for logs of a current or
-    /// voltage drive, one of that drive (its km, Rm, wc start the fit, its i_max, v_max are the
-    /// rig's limits), e.g. resources/rigs/qube-servo-2.toml, resources/rigs/table1-current.toml.
-    /// A given Lm > 0 is held at 0 by the fit (the quasi-static motor, with a note on the sample
-    /// of current delay it shows as) and kept in the result and --params-out.
-    #[arg(long, value_name = "FILE")]
-    pub params: Option<PathBuf>,
-    /// Parameters to fit besides the default I0,J1,l1,b0,fc0,b1,fc1 (e.g. `m1`). Drive logs add
-    /// the drive's own: km [N·m/A] and Rm [Ω] of a voltage drive with a logged current (Rm alone
-    /// without one), km of a current drive, and its loop bandwidth wc [rad/s] where the file's
-    /// wc > 0 (wc = 0, the ideal loop, stays ideal).
-    #[arg(long, value_name = "NAMES")]
-    pub free: Option<String>,
-    /// Parameters to keep fixed at their given values (e.g. `fc1,b1`); for drive logs also the
-    /// drive's `km` or `Rm`, held at the parameter file's value.
-    #[arg(long, value_name = "NAMES")]
-    pub fix: Option<String>,
-    /// Shooting horizons of the output-error stage [s], shortest first (e.g. `0.3,1`).
-    #[arg(long, value_name = "S,…", allow_hyphen_values = true)]
-    pub horizons: Option<String>,
-    /// Unlogged disturbance torque on the arm that the fit allows between shooting segments:
-    /// `none` (the segments join exactly), `auto` (estimated from the logs, the default) or
-    /// its standard deviation per sample [N·m] (e.g. `5e-4`).
-    #[arg(long, value_name = "none|auto|N·m", allow_hyphen_values = true, value_parser = ProcessNoiseParser)]
-    pub process_noise: Option<furuta_ident::oe::ProcessNoise>,
-    /// Each log's pendulum zero offset c1 [rad], θ1 as logged = θ1 + c1: `auto` (estimated per
-    /// log in every stage, the default: an encoder counts from wherever it was zeroed, so its
-    /// count edges sit at any phase to the hanging rest), `none` (the log's zero is exact) or a
-    /// value in rad given for every log (e.g. `0.0087`, half a degree). The arm needs none: θ0
-    /// enters no torque.
-    #[arg(long, value_name = "auto|none|RAD", allow_hyphen_values = true, value_parser = parse_theta1_offset)]
-    pub theta1_offset: Option<furuta_ident::Theta1OffsetMode>,
-    /// Iteration limit of each horizon's Levenberg–Marquardt solve of the output-error stage. A
-    /// fit that reaches it has not converged: its status says so, it exits 3 and writes no
-    /// --params-out.
-    #[arg(long, value_name = "N", default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..))]
-    pub max_iterations: u64,
-    /// Write the fit as JSON.
-    #[arg(long, value_name = "FILE")]
-    pub json: Option<PathBuf>,
-    /// Write the fitted parameters as a parameter file for `simulate --params` and `fmu --params`.
-    #[arg(long, value_name = "FILE")]
-    pub params_out: Option<PathBuf>,
-    /// Plot measured and simulated angles and their errors (SVG, or PNG by extension; may be repeated).
-    #[arg(long, value_name = "FILE")]
-    pub plot: Vec<PathBuf>,
-    /// Profile likelihood of these fitted parameters (e.g. `fc1,b1`): each one's 95 % interval
-    /// from the likelihood ratio (χ²₁ = 3.84), in the table and the JSON (`interval95`). Each
-    /// point of a profile is a refit of the output-error stage (the default method).
-    #[arg(long, value_name = "NAMES")]
-    pub profile: Option<String>,
-    /// Plot the likelihood-ratio statistic of each --profile parameter against its value, with
-    /// the 3.84 line and the interval (SVG, or PNG by extension).
-    #[arg(long, value_name = "FILE")]
-    pub plot_profile: Option<PathBuf>,
-    /// No progress display.
-    #[arg(short, long)]
-    pub quiet: bool,
-    /// How the logs are laid out.
     #[command(flatten)]
     pub format: LogFormatArgs,
 }
@@ -659,38 +466,4 @@ pub struct SimulateArgs {
     /// The controller's sample rate [Hz] (the LQR is designed for it).
     #[arg(long, default_value_t = 1000.0, allow_negative_numbers = true, requires = "controller")]
     pub controller_rate: f64,
-}
-
-/// The values of `--method`: the identification's method names, each read as its [`furuta_ident::Method`].
-fn method_names() -> impl clap::builder::TypedValueParser<Value = furuta_ident::Method> {
-    use clap::builder::TypedValueParser;
-    use furuta_ident::Method;
-    clap::builder::PossibleValuesParser::new(Method::ALL.map(Method::name))
-        .try_map(|name| Method::from_name(&name).ok_or("not a method name"))
-}
-
-/// `--process-noise`: `none`, `auto` or a standard deviation [N·m], read by
-/// [`furuta_ident::oe::ProcessNoise`]'s `FromStr`; a bad value is the program's own error line
-/// (`error: --process-noise: …`), not clap's `invalid value` wording.
-#[derive(Clone)]
-struct ProcessNoiseParser;
-
-impl clap::builder::TypedValueParser for ProcessNoiseParser {
-    type Value = furuta_ident::oe::ProcessNoise;
-
-    fn parse_ref(
-        &self,
-        cmd: &clap::Command,
-        arg: Option<&clap::Arg>,
-        value: &std::ffi::OsStr,
-    ) -> Result<Self::Value, clap::Error> {
-        let text = clap::builder::StringValueParser::new().parse_ref(cmd, arg, value)?;
-        text.parse()
-            .map_err(|e| clap::Error::raw(clap::error::ErrorKind::ValueValidation, format!("--process-noise: {e}\n")))
-    }
-}
-
-/// `--theta1-offset`: `auto`, `none` or a value in rad.
-fn parse_theta1_offset(text: &str) -> Result<furuta_ident::Theta1OffsetMode, String> {
-    text.parse()
 }
