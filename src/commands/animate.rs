@@ -268,7 +268,7 @@ pub fn run(a: &AnimateArgs) -> Result<ExitCode> {
             trajs[1].name.push_str(" (second)");
         }
     }
-    let params = super::load_params(a.params.as_deref(), &mut inputs)?;
+    let params = super::params::load_params(a.params.as_deref(), &mut inputs)?;
     let layout = if a.ghost { Layout::Ghost } else { Layout::SideBySide };
     let rig = RigGeometry::from_parameters(&params);
     write_page(&a.output, &trajs, rig, layout, &a.title, a.max_frames as usize, &inputs)?;

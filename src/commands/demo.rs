@@ -155,7 +155,7 @@ fn write_everything(dir: &Path, out: &Path, library: &super::fmu::Library) -> Re
         Tolerances::default(),
     )?;
     let sim_time = start.elapsed();
-    let csv = super::trajectory_csv(&tr);
+    let csv = super::trajectory::trajectory_csv(&tr);
     crate::output::write_atomic(&path("paper_experiment.csv"), csv.as_bytes(), &none)?;
     written
         .push(("paper_experiment.csv".into(), "the paper's open-loop experiment (Table I, Fig. 4), simulated".into()));

@@ -80,7 +80,7 @@ pub fn run(a: &DesignArgs) -> Result<ExitCode> {
     } else {
         let mut ids = Vec::new();
         for name in a.target.split(',').map(str::trim).filter(|n| !n.is_empty()) {
-            let id = super::parameter_id(name, "--target")?;
+            let id = super::params::parameter_id(name, "--target")?;
             if ids.contains(&id) {
                 bail!("--target: `{name}` is named twice");
             }

@@ -17,7 +17,8 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
     mat_selection(&a.format)?;
     // The parameter file's values: the fit's known values and starting point, shown beside the result.
     let mut inputs = Inputs::new();
-    let file = a.params.as_deref().map(|path| super::load_parameter_file(Some(path), &mut inputs)).transpose()?;
+    let file =
+        a.params.as_deref().map(|path| super::params::load_parameter_file(Some(path), &mut inputs)).transpose()?;
     let given = file.as_ref().map(|f| (f.parameters, f.drive.parameters));
     let mut settings = IdentifySettings {
         method: a.method,
@@ -54,11 +55,11 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
     }
     if let Some(list) = &a.known {
         let (drive, model) = split_drive_items(list);
-        for id in super::apply_assignments(&mut settings.known, &model, "--known")? {
+        for id in super::params::apply_assignments(&mut settings.known, &model, "--known")? {
             settings.mask.set(id, false);
         }
         for (name, _, value) in
-            super::name_values(&drive, "--known", |item| format!("--known: `{item}` is not NAME=VALUE"))?
+            super::params::name_values(&drive, "--known", |item| format!("--known: `{item}` is not NAME=VALUE"))?
         {
             let id = furuta_model::DriveParameterId::from_name(name).with_context(|| format!("--known: {name}"))?;
             check_drive_parameter(id, settings.drive.kind, "--known")?;
@@ -82,7 +83,7 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
                 settings.drive_known.push(id);
                 continue;
             }
-            let id = super::parameter_id(name, option)?;
+            let id = super::params::parameter_id(name, option)?;
             if free {
                 freed.push(id);
             } else if freed.contains(&id) {

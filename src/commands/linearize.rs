@@ -22,7 +22,7 @@ pub fn parse_at(spec: &str) -> Result<(State, f64)> {
         list => {
             let malformed =
                 |item: &str| format!("--at: `{item}` is neither upright, hanging nor NAME=VALUE (e.g. theta1=0.1)");
-            for (name, value, v) in super::name_values(list, "--at", malformed)? {
+            for (name, value, v) in super::params::name_values(list, "--at", malformed)? {
                 if !v.is_finite() {
                     bail!("--at: the value of `{name}` is not finite: `{value}`");
                 }
@@ -43,7 +43,7 @@ pub fn parse_at(spec: &str) -> Result<(State, f64)> {
 /// Runs `furuta linearize`.
 pub fn run(a: &LinearizeArgs) -> Result<ExitCode> {
     let mut inputs = Inputs::new();
-    let p = super::load_params(a.params.as_deref(), &mut inputs)?;
+    let p = super::params::load_params(a.params.as_deref(), &mut inputs)?;
     let (x, tau) = parse_at(&a.at)?;
     let lin = Linearization::at(&p, &x, tau);
     let dx = state_derivative(&p, &x, tau);

@@ -49,7 +49,7 @@ fn check_grid(step: f64, stop: f64) -> Result<()> {
 /// Runs `furuta simulate`.
 pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
     let mut inputs = Inputs::new();
-    let file = super::load_parameter_file(a.params.as_deref(), &mut inputs)?;
+    let file = super::params::load_parameter_file(a.params.as_deref(), &mut inputs)?;
     let (p, drive) = (file.parameters, file.drive);
     for (name, v) in [("--theta0", a.theta0), ("--theta1", a.theta1)] {
         if let Some(v) = v.filter(|v| !v.is_finite()) {
@@ -91,10 +91,10 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
         let x0 = furuta_model::state::join(&x0, LOOP_INITIAL_CURRENT);
         let (tr, current) =
             simulate_with_current(&p, &drive, x0, &input, stop, a.step, tol).map_err(|e| anyhow::anyhow!("{e}"))?;
-        super::trajectory_csv_with_input(&tr, drive.kind.input_name(), Some(&current))
+        super::trajectory::trajectory_csv_with_input(&tr, drive.kind.input_name(), Some(&current))
     } else {
         let tr = simulate_with_drive(&p, &drive, x0, &input, stop, a.step, tol).map_err(|e| anyhow::anyhow!("{e}"))?;
-        super::trajectory_csv_with_input(&tr, drive.kind.input_name(), None)
+        super::trajectory::trajectory_csv_with_input(&tr, drive.kind.input_name(), None)
     };
     write_or_stdout(a.output.as_deref(), csv.as_bytes(), &inputs)?;
     Ok(ExitCode::SUCCESS)
@@ -186,7 +186,7 @@ fn replay(a: &SimulateArgs, p: &Parameters, drive: &Drive, path: &Path, mut inpu
         }
         None
     };
-    let csv = super::trajectory_csv_with_input(&tr, log.drive.input_name(), current.as_deref());
+    let csv = super::trajectory::trajectory_csv_with_input(&tr, log.drive.input_name(), current.as_deref());
     write_or_stdout(a.output.as_deref(), csv.as_bytes(), &inputs)?;
     Ok(ExitCode::SUCCESS)
 }
@@ -278,7 +278,7 @@ fn closed_loop(a: &SimulateArgs, controller: &str, file: &ParameterFile, inputs:
         simulate_closed_loop(p, &mut c, x0, stop, a.step, period, tol)
     }
     .map_err(|e| anyhow::anyhow!("--controller {controller}: {e}"))?;
-    let csv = super::trajectory_csv(&run.trajectory);
+    let csv = super::trajectory::trajectory_csv(&run.trajectory);
     write_or_stdout(a.output.as_deref(), csv.as_bytes(), inputs)?;
     eprint!("{}", summary(&run, stop));
     Ok(ExitCode::SUCCESS)

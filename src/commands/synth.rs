@@ -16,7 +16,7 @@ const DEFAULT_DURATION: f64 = 10.0;
 /// Runs `furuta synth`.
 pub fn run(a: &SynthArgs) -> Result<ExitCode> {
     let mut inputs = Inputs::new();
-    let file = super::load_parameter_file(a.params.as_deref(), &mut inputs)?;
+    let file = super::params::load_parameter_file(a.params.as_deref(), &mut inputs)?;
     let (mut params, mut drive) = (file.parameters, file.drive);
     if let Some(list) = &a.set {
         apply_set(&mut params, &mut drive, list)?;
@@ -189,7 +189,7 @@ pub fn run(a: &SynthArgs) -> Result<ExitCode> {
 fn parse_delays(list: &str, kind: DriveKind) -> Result<(usize, usize)> {
     let (mut input, mut current) = (0, 0);
     let input_name = kind.input_name();
-    for (name, value, v) in super::name_values(list, "--delay", |item| {
+    for (name, value, v) in super::params::name_values(list, "--delay", |item| {
         format!("--delay: `{item}` is not NAME=SAMPLES (e.g. {input_name}=1)")
     })? {
         if !(v.fract() == 0.0 && (0.0..=MAX_DELAY as f64).contains(&v)) {
@@ -210,7 +210,8 @@ fn parse_delays(list: &str, kind: DriveKind) -> Result<(usize, usize)> {
 /// (`km`, `Rm`, `wc`, `i_max`, `v_max`, … of the drive the parameter file chose), each value
 /// checked against its range and the drive's parameters together ([`Drive::validate_with_current`]: wc > 0 and Lm > 0 taken).
 fn apply_set(params: &mut Parameters, drive: &mut Drive, list: &str) -> Result<()> {
-    let pairs = super::name_values(list, "--set", |item| format!("--set: `{item}` is not NAME=VALUE (e.g. m1=0.038)"))?;
+    let pairs =
+        super::params::name_values(list, "--set", |item| format!("--set: `{item}` is not NAME=VALUE (e.g. m1=0.038)"))?;
     let mut model = Vec::new();
     for (name, value, v) in pairs {
         if let Some(id) = DriveParameterId::from_name(name) {
@@ -234,6 +235,6 @@ fn apply_set(params: &mut Parameters, drive: &mut Drive, list: &str) -> Result<(
             bail!("--set: unknown parameter `{name}` (known: {})", known.join(", "));
         }
     }
-    super::apply_assignments(params, &model.join(","), "--set")?;
+    super::params::apply_assignments(params, &model.join(","), "--set")?;
     Ok(())
 }

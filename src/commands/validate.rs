@@ -12,7 +12,7 @@ pub fn run(a: &ValidateArgs) -> Result<ExitCode> {
     let format = super::identify::log_format(&a.format)?;
     super::identify::mat_selection(&a.format)?;
     let mut inputs = Inputs::new();
-    let file = super::load_parameter_file(Some(&a.params), &mut inputs)?;
+    let file = super::params::load_parameter_file(Some(&a.params), &mut inputs)?;
     let delays = a.delay.as_deref().map(furuta_ident::drive_fit::Delays::parse).transpose().map_err(|e| match e {
         furuta_ident::IdentError::InvalidOption { message, .. } => anyhow::anyhow!("--delay: {message}"),
         other => other.into(),
