@@ -67,7 +67,7 @@ pub fn validate(
 ///
 /// # Errors
 /// Those of [`validate`], of [`drive_fit::check_drive`] and of
-/// [`check_drive_units`](crate::log::check_drive_units).
+/// [`check_drive_units`](crate::drive_fit::check_drive_units).
 pub fn validate_driven(
     logs: &[RigLog],
     params: &Parameters,
@@ -103,7 +103,7 @@ pub fn validate_driven(
     let drive = &quasi_static;
     drive_fit::check_drive(logs, drive)?;
     for log in logs {
-        crate::log::check_drive_units(log, drive)?;
+        drive_fit::check_drive_units(log, drive)?;
     }
     let driven = logs.iter().any(|l| l.drive != DriveKind::Torque);
     if drive.kind != DriveKind::Torque && !driven {

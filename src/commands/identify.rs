@@ -132,7 +132,7 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
     // A drive log in other units than its reader was told (mV, mA, a reversed sign, swapped
     // columns) is refused before the fit, which would report absurd parameters as the rig's.
     for log in &logs {
-        furuta_ident::log::check_drive_units(log, &settings.drive)?;
+        furuta_ident::drive_fit::check_drive_units(log, &settings.drive)?;
     }
     // The parameters to profile are checked before the fit, so a bad name costs no fit.
     let profiled = match &a.profile {

@@ -21,7 +21,6 @@ mod mat;
 mod read;
 #[cfg(test)]
 mod tests;
-mod units;
 
 use std::path::Path;
 
@@ -36,7 +35,6 @@ pub use mat::{
     read_mat_logs,
 };
 pub use read::{LogRead, parse_log, parse_logs, read_log, read_logs};
-pub use units::{RM_FACTOR, check_drive_units};
 
 /// One recorded open-loop experiment, in SI units, uniformly sampled.
 #[derive(Debug, Clone, PartialEq)]

@@ -5,10 +5,9 @@
 
 use furuta_model::{Drive, DriveKind};
 
-use super::RigLog;
-use crate::IdentError;
-use crate::drive_fit::{Delays, MAX_DELAY, fit_current};
+use super::current::{Delays, MAX_DELAY, fit_current};
 use crate::filter::{FilterSettings, LowPass};
+use crate::{IdentError, RigLog};
 
 /// Factor by which the winding resistance Rm [Ω] that a log's current equation gives may differ
 /// from the parameter file's before the log's units are taken for wrong (a current in mA gives

@@ -1,35 +1,16 @@
-//! What the identification does before the stages for logs of a current or voltage drive:
-//! the channels' sample delays, a linear start of the motor's km and Rm from a logged current,
-//! and the torque logs that stages 1 and 2 regress on.
+//! The current equation of a voltage drive and the recursion of a current drive's loop: the
+//! channels' sample delays ([`Delays`]), the least-squares fits of km and Rm ([`fit_current`])
+//! and of the loop's bandwidth wc ([`fit_loop`]), and the delays they tell ([`estimate_delays`],
+//! [`estimate_loop_delays`]).
 //!
-//! A log of a voltage drive (Lm = 0) holds the voltage v [V], the angles and perhaps the motor
-//! current i [A], with i = (clamp(v, ±v_max) − km·θ̇0)/Rm at every sample time. This current
-//! equation is linear in 1/Rm and km/Rm: with θ̇0 from the smoothed arm angle (the derivative of
-//! the zero-phase low-pass stage 1 uses), least squares on it gives Rm and km almost directly,
-//! and its residual gives the current's noise level, the weight of the current as a measured
-//! output of the output-error stage.
-//!
-//! Delays ([`Delays`]): the command logged at row k is applied d_u samples later, and row k
-//! logs the current of row k − d_i. Shifting the input by d_u and the current by −d_i (the last
-//! d_i rows, which have no current, are dropped) gives a log without delays.
+//! Delays: the command logged at row k is applied d_u samples later, and row k logs the current
+//! of row k − d_i. Shifting the input by d_u and the current by −d_i (the last d_i rows, which
+//! have no current, are dropped) gives a log without delays.
 
-use furuta_model::{Drive, DriveKind, DriveParameterId, DriveParameters};
+use furuta_model::DriveKind;
 
 use crate::filter::{FilterSettings, LowPass, derivative};
 use crate::{IdentError, RigLog};
-
-/// The drive parameters the output-error fit of drive logs of `kind` frees by default: km and Rm
-/// of a voltage drive with a logged current (Rm alone without one, km as given), km of a current
-/// drive and its loop's wc where the loop has a finite bandwidth (`has_loop`).
-pub fn default_free(kind: DriveKind, with_current: bool, has_loop: bool) -> Vec<DriveParameterId> {
-    match kind {
-        DriveKind::Voltage if with_current => vec![DriveParameterId::Km, DriveParameterId::Rm],
-        DriveKind::Voltage => vec![DriveParameterId::Rm],
-        DriveKind::Current if has_loop => vec![DriveParameterId::Km, DriveParameterId::Wc],
-        DriveKind::Current => vec![DriveParameterId::Km],
-        DriveKind::Torque => Vec::new(),
-    }
-}
 
 /// Longest delay the identification considers [samples].
 pub const MAX_DELAY: usize = 3;
@@ -330,100 +311,6 @@ pub fn estimate_loop_delays(logs: &[RigLog], i_max: f64, wc0: f64) -> Option<(De
     Some((chosen.0, chosen.1, next))
 }
 
-/// The torque log stages 1 and 2 regress on for a drive log: the torque [`Drive::torque`] of
-/// the drive `drive` at the logged input and the arm rate of [`arm_rate`]; for a current loop
-/// of finite bandwidth, km times the loop's current averaged over each sample interval (from
-/// the loop at rest at the log's start). A torque log is returned unchanged.
-///
-/// # Errors
-/// Those of [`arm_rate`].
-pub fn torque_equivalent(log: &RigLog, drive: &DriveParameters) -> Result<RigLog, IdentError> {
-    if log.drive == DriveKind::Torque {
-        return Ok(log.clone());
-    }
-    let w = arm_rate(log)?;
-    let d = Drive { kind: log.drive, parameters: *drive };
-    let mut out = log.clone();
-    if d.has_current_loop() && !log.arm_locked {
-        // the mean of u_c + (i_k − u_c)·e^{−wc·t} over [0, T): u_c + (i_k − u_c)·(1 − a)/(wc·T)
-        let (wc, a) = (drive.wc, d.loop_decay(log.dt));
-        let mut i = furuta_model::LOOP_INITIAL_CURRENT;
-        out.tau = log
-            .tau
-            .iter()
-            .map(|&u| {
-                let uc = u.clamp(-drive.i_max, drive.i_max);
-                let mean = uc + (i - uc) * (1.0 - a) / (wc * log.dt);
-                i = d.loop_current(i, u, log.dt);
-                drive.km * mean
-            })
-            .collect();
-    } else {
-        out.tau = log.tau.iter().zip(&w).map(|(&u, &w)| d.torque(u, w)).collect();
-    }
-    out.drive = DriveKind::Torque;
-    out.current = None;
-    Ok(out)
-}
-
-/// Checks that every drive log of `logs` is of the drive `drive` (torque logs may join them)
-/// and that its parameters are valid.
-///
-/// # Errors
-/// [`IdentError::LogFile`] for logs of two different drives (one parameter file describes one
-/// drive), naming a file of each and its drive; for a drive log of another drive than
-/// `drive`, saying which parameter file it needs; [`IdentError::Model`] for drive parameters
-/// out of range.
-pub fn check_drive(logs: &[RigLog], drive: &Drive) -> Result<(), IdentError> {
-    let kind = drive.kind;
-    let mut driven = logs.iter().filter(|l| l.drive != DriveKind::Torque);
-    if let Some(first) = driven.next() {
-        if let Some(other) = driven.find(|l| l.drive != first.drive) {
-            let what = |l: &RigLog| {
-                format!("{} drive's log (its input is `{}` [{}])", l.drive, l.drive.input_name(), l.drive.input_unit())
-            };
-            return Err(IdentError::LogFile {
-                file: other.source.clone(),
-                message: format!(
-                    "a {}, but {} is a {}: one fit takes the logs of one drive, whose parameters the one parameter file \
-                     (--params) gives, with torque logs beside them sharing the mechanical parameters; identify the \
-                     {} logs and the {} logs in separate runs (the same mechanics in both parameter files)",
-                    what(other),
-                    first.source,
-                    what(first),
-                    first.drive,
-                    other.drive
-                ),
-            });
-        }
-    }
-    for l in logs.iter().filter(|l| l.drive != DriveKind::Torque) {
-        if l.drive != kind {
-            let given = match kind {
-                DriveKind::Torque => "no parameter file of a drive is given (--params)".to_string(),
-                k => format!("the parameter file's drive is \"{k}\""),
-            };
-            return Err(IdentError::LogFile {
-                file: l.source.clone(),
-                message: format!(
-                    "a {d} drive's log (its input is `{input}` [{unit}]), and {given}: a drive log is fitted with the \
-                     drive's parameters as the rig has them, so give --params FILE with drive = \"{d}\" and {needs} \
-                     (e.g. resources/rigs/{example}): the limit is the rig's, not the log's, and {start} where the \
-                     fit starts",
-                    d = l.drive,
-                    input = l.drive.input_name(),
-                    unit = l.drive.input_unit(),
-                    needs = if l.drive == DriveKind::Voltage { "km, Rm and v_max" } else { "km and i_max" },
-                    example = if l.drive == DriveKind::Voltage { "qube-servo-2.toml" } else { "table1-current.toml" },
-                    start = if l.drive == DriveKind::Voltage { "km, Rm are" } else { "km is" },
-                ),
-            });
-        }
-    }
-    drive.validate_with_loop()?;
-    Ok(())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -485,21 +372,33 @@ mod tests {
 #[cfg(test)]
 mod loop_tests {
     use super::*;
+    use furuta_model::{Drive, DriveParameters};
+
+    /// A square command's current loop and its logging, for [`square_loop_log`].
+    struct SquareLoop {
+        /// The loop's bandwidth [rad/s].
+        wc: f64,
+        /// The sample period [s].
+        dt: f64,
+        /// The number of samples.
+        n: usize,
+        /// The samples of each half period of the command.
+        half: usize,
+        /// The command's two levels (high, low) [A].
+        levels: (f64, f64),
+        /// The RMS of the current's uniform noise [A].
+        noise: f64,
+        /// The noise's seed.
+        seed: u64,
+        /// The samples the current is logged late.
+        late: usize,
+    }
 
     /// A current-drive log of a loop of bandwidth `wc` [rad/s] sampled every `dt` [s] for `n`
     /// samples under a square command (`hi` / `lo` [A], `half` samples each), its exact current
     /// logged `late` samples late with uniform noise of RMS `noise` [A] (seeded by `seed`).
-    #[allow(clippy::too_many_arguments)]
-    fn square_loop_log(
-        wc: f64,
-        dt: f64,
-        n: usize,
-        half: usize,
-        (hi, lo): (f64, f64),
-        noise: f64,
-        seed: u64,
-        late: usize,
-    ) -> RigLog {
+    fn square_loop_log(s: SquareLoop) -> RigLog {
+        let SquareLoop { wc, dt, n, half, levels: (hi, lo), noise, seed, late } = s;
         let d = Drive { kind: DriveKind::Current, parameters: DriveParameters { wc, ..DriveParameters::DEFAULT } };
         let u: Vec<f64> = (0..n).map(|k| if (k / half) % 2 == 0 { hi } else { lo }).collect();
         let mut i = vec![0.0; n];
@@ -521,7 +420,16 @@ mod loop_tests {
     fn the_loop_recursion_gives_wc() {
         // the loop's exact current for a square-wave command, with 1 mA of noise
         let wc = 200.0;
-        let l = square_loop_log(wc, 1e-3, 4000, 50, (1.0, -0.5), 1e-3, 1, 0);
+        let l = square_loop_log(SquareLoop {
+            wc,
+            dt: 1e-3,
+            n: 4000,
+            half: 50,
+            levels: (1.0, -0.5),
+            noise: 1e-3,
+            seed: 1,
+            late: 0,
+        });
         let f = fit_loop(&[l], f64::INFINITY, Delays::default()).unwrap();
         assert!((f.wc / wc - 1.0).abs() < 0.02, "{f:?}");
         assert!(f.rms > 1e-3 && f.rms < 2e-3, "{f:?}");
@@ -532,7 +440,16 @@ mod loop_tests {
         // A loop of wc = 200 rad/s under square steps, its current logged one sample late with
         // 1 mA of uniform noise; the search starts from wc = 100 rad/s.
         let wc = 200.0;
-        let l = square_loop_log(wc, 1e-3, 4000, 37, (0.8, -0.3), 1e-3, 7, 1);
+        let l = square_loop_log(SquareLoop {
+            wc,
+            dt: 1e-3,
+            n: 4000,
+            half: 37,
+            levels: (0.8, -0.3),
+            noise: 1e-3,
+            seed: 7,
+            late: 1,
+        });
         let logs = [l];
         let (found, rms, next) = estimate_loop_delays(&logs, 2.0, 100.0).unwrap();
         assert_eq!(found.input + found.current, 1, "{found:?}");
