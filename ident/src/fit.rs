@@ -271,14 +271,58 @@ pub struct Fit {
     /// The noise found by the output-error stage; `None` for the least-squares stages.
     pub noise: Option<NoiseEstimate>,
     /// Profile likelihoods and their 95 % intervals of the parameters asked for
-    /// ([`crate::profile::profile`]); empty unless asked for.
-    pub profiles: Vec<crate::profile::Profile>,
+    /// (the profile likelihood's refits); empty unless asked for.
+    pub profiles: Vec<Profile>,
     /// The drive of the logs of a current or voltage drive, as fitted; `None` for torque logs.
     pub drive: Option<DriveReport>,
     /// Each log's pendulum zero offset, in the order of `logs` (empty where the stages gave none).
     pub theta1_offsets: Vec<Theta1Offset>,
     /// The torque logs' delay (given or estimated); `None` for drive logs and drop tests.
-    pub tau_delay: Option<crate::pipeline::TauDelay>,
+    pub tau_delay: Option<TauDelay>,
+}
+
+/// What the identification of torque logs did with their torque's timing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TauDelay {
+    /// The delay [samples]: the torque logged at row k acted from t_(k+d) on.
+    pub samples: i32,
+    /// Whether it was estimated (otherwise given, or no torque to align).
+    pub estimated: bool,
+}
+
+/// One evaluated point of a profile.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ProfilePoint {
+    /// The trial value v of the profiled parameter [its unit].
+    pub value: f64,
+    /// The scaled likelihood-ratio statistic LR(v) [1] (0 at the estimate).
+    pub lr: f64,
+}
+
+/// The profile likelihood of one parameter and the 95 % interval it gives.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Profile {
+    /// The profiled parameter.
+    pub parameter: ParameterId,
+    /// Its estimate p̂ [its unit], where LR = 0.
+    pub estimate: f64,
+    /// The standard error σ the bracketing steps by [its unit] (the fit's reported one, or where
+    /// the fit gives none, e.g. a friction held at its bound, that of a fit with p free).
+    pub stderr: f64,
+    /// The 95 % interval [lower, upper] [its unit]: where LR crosses [`Profile::threshold`];
+    /// an end is `None` when the data do not bound the parameter on that side.
+    pub interval95: [Option<f64>; 2],
+    /// The likelihood-ratio threshold of the interval, χ²₁(0.95) = 3.84 [1].
+    pub threshold: f64,
+    /// The variance factor s² = max(1, 2·cost(p̂)/(residuals − unknowns)) that scales the statistic [1].
+    pub variance_factor: f64,
+    /// Every evaluated point over the plotted range (a grid over the interval and a margin,
+    /// the crossings, the estimate), by increasing value.
+    pub points: Vec<ProfilePoint>,
+    /// The output-error refits the profile took.
+    pub refits: usize,
+    /// Why an end is open, or what went wrong on the way.
+    pub notes: Vec<String>,
 }
 
 /// What a fit of drive logs found of the drive.

@@ -23,45 +23,12 @@ use crate::oe::{self, OutputErrorFit, OutputErrorSettings, ProcessNoise};
 use crate::pipeline::IdentifySettings;
 use crate::regressor::FRICTION;
 use crate::{Fit, FitStatus, IdentError, Method, ParameterMask, RigLog};
+
+pub use crate::fit::{Profile, ProfilePoint};
 use furuta_model::{ParameterId, Parameters};
 
 /// χ²₁ quantile at 0.95 [1]: the likelihood-ratio threshold of a 95 % interval of one parameter.
 pub const CHI2_1_95: f64 = 3.841_458_820_694_124;
-
-/// One evaluated point of a profile.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ProfilePoint {
-    /// The trial value v of the profiled parameter [its unit].
-    pub value: f64,
-    /// The scaled likelihood-ratio statistic LR(v) [1] (0 at the estimate).
-    pub lr: f64,
-}
-
-/// The profile likelihood of one parameter and the 95 % interval it gives.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Profile {
-    /// The profiled parameter.
-    pub parameter: ParameterId,
-    /// Its estimate p̂ [its unit], where LR = 0.
-    pub estimate: f64,
-    /// The standard error σ the bracketing steps by [its unit] (the fit's reported one, or where
-    /// the fit gives none, e.g. a friction held at its bound, that of a fit with p free).
-    pub stderr: f64,
-    /// The 95 % interval [lower, upper] [its unit]: where LR crosses [`Profile::threshold`];
-    /// an end is `None` when the data do not bound the parameter on that side.
-    pub interval95: [Option<f64>; 2],
-    /// The likelihood-ratio threshold of the interval, χ²₁(0.95) = 3.84 [1].
-    pub threshold: f64,
-    /// The variance factor s² = max(1, 2·cost(p̂)/(residuals − unknowns)) that scales the statistic [1].
-    pub variance_factor: f64,
-    /// Every evaluated point over the plotted range (a grid over the interval and a margin,
-    /// the crossings, the estimate), by increasing value.
-    pub points: Vec<ProfilePoint>,
-    /// The output-error refits the profile took.
-    pub refits: usize,
-    /// Why an end is open, or what went wrong on the way.
-    pub notes: Vec<String>,
-}
 
 /// How a profile is searched.
 #[derive(Debug, Clone, PartialEq)]
