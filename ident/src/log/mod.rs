@@ -25,7 +25,6 @@ mod rig_log;
 mod samples;
 #[cfg(test)]
 mod tests;
-mod units;
 
 pub use csv::{parse_log, parse_logs, read_log, read_logs};
 pub use format::{
@@ -37,4 +36,3 @@ pub use mat::{
 };
 pub use rig_log::RigLog;
 pub use samples::LogRead;
-pub use units::{RM_FACTOR, check_drive_units};
