@@ -155,18 +155,13 @@ impl Theta1Offset {
 }
 
 /// How the identification treats each log's pendulum zero offset ([`Theta1Offset`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum Theta1OffsetMode {
     /// Estimated for every log, in every stage. The default.
+    #[default]
     Estimated,
     /// Given for every log [rad] (0: the logs' θ1 zero is the physical one).
     Given(f64),
-}
-
-impl Default for Theta1OffsetMode {
-    fn default() -> Self {
-        Theta1OffsetMode::Estimated
-    }
 }
 
 impl std::str::FromStr for Theta1OffsetMode {

@@ -72,9 +72,9 @@ struct LeastSquared {
 /// Stage 1's outcome: passed on to stage 2, or stopped by a failed check.
 enum Stage1 {
     /// The checks passed.
-    Passed(LeastSquared),
+    Passed(Box<LeastSquared>),
     /// A check failed: the result says why, and no later stage runs.
-    Stopped(Regressed),
+    Stopped(Box<Regressed>),
 }
 
 /// What stages 1 and 2 end in: the last stage's result, whether stage 1's plausibility check
@@ -273,8 +273,8 @@ fn regression_stages(
     on_stage: &mut dyn FnMut(&str),
 ) -> Result<Regressed, IdentError> {
     match least_squares(logs, settings)? {
-        Stage1::Stopped(r) => Ok(r),
-        Stage1::Passed(s) => consistent_stage(s, settings, on_stage),
+        Stage1::Stopped(r) => Ok(*r),
+        Stage1::Passed(s) => consistent_stage(*s, settings, on_stage),
     }
 }
 
@@ -314,7 +314,7 @@ fn least_squares(logs: &[RigLog], settings: &IdentifySettings) -> Result<Stage1,
         let mut result = ls.result_with(known, &settings.mask, status);
         notes.append(&mut result.notes);
         result.notes = notes;
-        return Ok(Stage1::Stopped(Regressed { result, failed_check: true, unphysical }));
+        return Ok(Stage1::Stopped(Box::new(Regressed { result, failed_check: true, unphysical })));
     }
     if let Some(bad) = ls.plausibility(known).filter(|_| !undetermined) {
         let deferred = bad.rate_may_explain && rate.regression_biased() && settings.method == Method::OutputError;
@@ -342,10 +342,10 @@ fn least_squares(logs: &[RigLog], settings: &IdentifySettings) -> Result<Stage1,
             let mut result = ls.result_with(known, &settings.mask, status);
             notes.append(&mut result.notes);
             result.notes = notes;
-            return Ok(Stage1::Stopped(Regressed { result, failed_check: true, unphysical }));
+            return Ok(Stage1::Stopped(Box::new(Regressed { result, failed_check: true, unphysical })));
         }
     }
-    Ok(Stage1::Passed(LeastSquared { reg, ls, unphysical, notes }))
+    Ok(Stage1::Passed(Box::new(LeastSquared { reg, ls, unphysical, notes })))
 }
 
 /// Stage 2 on stage 1's result: consistent least squares, announced to `on_stage` (stage 1's
