@@ -48,10 +48,10 @@ pub enum FitStatus {
         reason: String,
     },
     /// The fit ended, but its numbers mean nothing: the model explains too little of the logs
-    /// (least squares: R² of the torque below [`crate::lsq::POOR_FIT_EXPLAINED`]; output error: a
+    /// (least squares: R² of the torque below `lsq::POOR_FIT_EXPLAINED`; output error: a
     /// short-horizon prediction error above 2 % of the angles' range), or the estimate fails a
     /// plausibility check (inconsistent or wrongly signed base parameters, an unphysical value:
-    /// [`crate::lsq::LeastSquares::plausibility`]). No fitted value is reported.
+    /// `lsq::LeastSquares::plausibility`). No fitted value is reported.
     PoorFit {
         /// How poor, in words.
         reason: String,

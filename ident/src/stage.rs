@@ -1,7 +1,7 @@
 //! What every stage of the identification returns: one [`StageResult`].
 //!
-//! Stage 1 ([`crate::lsq`]), stage 2 ([`crate::consistent`]) and stage 3
-//! ([`crate::oe`]) each end in a `StageResult`; [`crate::pipeline`] composes
+//! Stage 1 (`lsq`), stage 2 (`consistent`) and stage 3
+//! (`oe`) each end in a `StageResult`; `pipeline` composes
 //! them (the result of one stage starts the next) and turns the last one into
 //! the [`Fit`] a user sees ([`StageResult::into_fit`]).
 

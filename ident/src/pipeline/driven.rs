@@ -102,7 +102,7 @@ struct OutputErrored {
 ///
 /// # Errors
 /// [`IdentError::LogFile`] for a drive log of another drive than `settings.drive` (a parameter
-/// file of that drive is needed); those of [`identify`](super::identify).
+/// file of that drive is needed); those of the identification (`pipeline::identify`).
 pub(super) fn identify_driven(
     logs: &[RigLog],
     settings: &IdentifySettings,

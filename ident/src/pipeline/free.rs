@@ -108,7 +108,7 @@ struct OutputErrored {
 
 /// The identification of torque logs (checked: one sample rate, valid): the stages in order,
 /// each on the previous one's result; arm-locked logs only through
-/// [`identify_locked`]. Errors as of [`identify`](super::identify).
+/// [`identify_locked`]. Errors as of `pipeline::identify`.
 pub(super) fn identify_torque(
     logs: &[RigLog],
     settings: &IdentifySettings,

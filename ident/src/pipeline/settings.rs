@@ -1,4 +1,4 @@
-//! What [`identify`](super::identify) is told: the stages to run, the known and free
+//! What `pipeline::identify` is told: the stages to run, the known and free
 //! parameters, the settings of each stage, the drive of drive logs and the channels' delays.
 
 use furuta_model::{Drive, DriveParameterId, Parameters};
