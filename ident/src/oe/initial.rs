@@ -1,5 +1,7 @@
 //! Initial states of shooting segments from the measured angles.
 
+use nalgebra::{Matrix3, Vector3};
+
 /// Value and slope at sample `k` of a least-squares quadratic through the samples
 /// `k − w ..= k + w` (clipped to the log), with sample period `dt` [s].
 /// Returns (y [unit], ẏ [unit/s]).
@@ -25,22 +27,21 @@ pub(crate) fn local_quadratic(y: &[f64], k: usize, w: usize, dt: f64) -> (f64, f
     }
 }
 
+/// The solution of m·x = v by Cramer's rule with nalgebra's closed-form 3×3 determinant, or
+/// `None` when m is singular. Not an LU solve: LU's rounding moves the segments' starting
+/// states, and with them every output-error fit, by about 1e-5 relative (the demo's fc1
+/// 1.006025e-4 → 1.006036e-4 N·m), where Cramer's rule keeps the fits as they were.
 fn solve3(m: [[f64; 3]; 3], v: [f64; 3]) -> Option<[f64; 3]> {
-    let det = |m: &[[f64; 3]; 3]| {
-        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
-            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
-    };
-    let d = det(&m);
+    let m = Matrix3::from_fn(|r, c| m[r][c]);
+    let d = m.determinant();
     if !(d.abs() > 1e-300) {
         return None;
     }
     let mut out = [0.0; 3];
     for (c, o) in out.iter_mut().enumerate() {
         let mut mc = m;
-        for r in 0..3 {
-            mc[r][c] = v[r];
-        }
-        *o = det(&mc) / d;
+        mc.set_column(c, &Vector3::from(v));
+        *o = mc.determinant() / d;
     }
     Some(out)
 }
