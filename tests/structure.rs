@@ -82,51 +82,56 @@ fn code(text: &str) -> String {
     out
 }
 
-/// Every `use` statement of `code` (the text between `use` and `;`, braces expanded into one
-/// path each), with whether it is a re-export (`pub use`, `pub(crate) use`, …).
-fn use_statements(code: &str) -> Vec<(bool, Vec<String>)> {
+/// Whether the byte before `at` ends a word (so that `reuse` is not `use`, nor `a::crate::`
+/// a path from the crate root).
+fn starts_word(code: &str, at: usize) -> bool {
+    at == 0 || !matches!(code.as_bytes()[at - 1], b'a'..=b'z' | b'A'..=b'Z' | b'0'..=b'9' | b'_' | b':')
+}
+
+/// Each `use` statement of `code`: the span from its line's start (a `pub` prefix included) to
+/// its `;`, whether it is a re-export (`pub use`, `pub(crate) use`, …) and the text after `use`.
+fn use_spans(code: &str) -> Vec<(std::ops::Range<usize>, bool, &str)> {
     let mut found = Vec::new();
-    let bytes = code.as_bytes();
     let mut i = 0;
     while let Some(at) = code[i..].find("use ") {
         let start = i + at;
         i = start + 4;
-        if start > 0 && (bytes[start - 1].is_ascii_alphanumeric() || bytes[start - 1] == b'_') {
-            continue;
-        }
         let line_start = code[..start].rfind('\n').map_or(0, |n| n + 1);
         let prefix = code[line_start..start].trim();
-        if !(prefix.is_empty() || prefix.starts_with("pub")) {
+        if !starts_word(code, start) || !(prefix.is_empty() || prefix.starts_with("pub")) {
             continue;
         }
         let Some(len) = code[i..].find(';') else { break };
-        let body = code[i..i + len].split_whitespace().collect::<Vec<_>>().join(" ");
-        let body =
-            ["::", "{", "}", ","].iter().fold(body, |b, t| b.replace(&format!(" {t}"), t).replace(&format!("{t} "), t));
-        found.push((prefix.starts_with("pub"), expand(&body)));
+        found.push((line_start..i + len + 1, prefix.starts_with("pub"), &code[i..i + len]));
         i += len;
     }
     found
 }
 
-/// `code` with its `use` statements blanked out (what is left names items inline).
+/// Every `use` statement of `code`, braces expanded into one path each, with whether it is a
+/// re-export.
+fn use_statements(code: &str) -> Vec<(bool, Vec<String>)> {
+    use_spans(code)
+        .into_iter()
+        .map(|(_, public, body)| {
+            let body = body.split_whitespace().collect::<Vec<_>>().join(" ");
+            let body = ["::", "{", "}", ","]
+                .iter()
+                .fold(body, |b, t| b.replace(&format!(" {t}"), t).replace(&format!("{t} "), t));
+            (public, expand(&body))
+        })
+        .collect()
+}
+
+/// `code` with its `use` statements cut out (what is left names items inline).
 fn without_uses(code: &str) -> String {
     let mut out = String::with_capacity(code.len());
-    let mut rest = code;
-    while let Some(at) = rest.find("use ") {
-        let before = &rest[..at];
-        let line = before.rsplit('\n').next().unwrap_or("").trim();
-        let boundary = at == 0 || !rest.as_bytes()[at - 1].is_ascii_alphanumeric() && rest.as_bytes()[at - 1] != b'_';
-        let Some(len) = rest[at..].find(';') else { break };
-        if boundary && (line.is_empty() || line.starts_with("pub")) {
-            out.push_str(&before[..before.rfind('\n').map_or(0, |n| n + 1)]);
-            rest = &rest[at + len + 1..];
-        } else {
-            out.push_str(&rest[..at + 4]);
-            rest = &rest[at + 4..];
-        }
+    let mut from = 0;
+    for (span, _, _) in use_spans(code) {
+        out.push_str(&code[from..span.start]);
+        from = span.end;
     }
-    out.push_str(rest);
+    out.push_str(&code[from..]);
     out
 }
 
@@ -159,47 +164,25 @@ fn expand(tree: &str) -> Vec<String> {
         .collect()
 }
 
+/// Every path in `code` that starts with `word` at the start of a word (`crate::a::b` for
+/// `crate::`), as written.
+fn paths_from<'a>(code: &'a str, word: &'a str) -> impl Iterator<Item = &'a str> + 'a {
+    code.match_indices(word).filter(|&(at, _)| starts_word(code, at)).map(move |(at, _)| {
+        let end =
+            code[at..].find(|c: char| !(c.is_alphanumeric() || c == '_' || c == ':')).map_or(code.len(), |e| at + e);
+        code[at..end].trim_end_matches(':')
+    })
+}
+
 /// Paths that start with `crate::`, `super::` or `self::` anywhere in `code` (inline uses).
 fn inline_paths(code: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    for start_word in ["crate::", "super::", "self::"] {
-        let mut i = 0;
-        while let Some(at) = code[i..].find(start_word) {
-            let start = i + at;
-            i = start + start_word.len();
-            let b = code.as_bytes();
-            if start > 0 && (b[start - 1].is_ascii_alphanumeric() || b[start - 1] == b'_' || b[start - 1] == b':') {
-                continue;
-            }
-            let end = code[start..]
-                .find(|c: char| !(c.is_alphanumeric() || c == '_' || c == ':'))
-                .map_or(code.len(), |e| start + e);
-            out.push(code[start..end].trim_end_matches(':').to_owned());
-        }
-    }
-    out
+    ["crate::", "super::", "self::"].iter().flat_map(|w| paths_from(code, w)).map(str::to_owned).collect()
 }
 
 /// Paths into the file's child modules written without `self::` (`child::f()`), as `self::` paths.
 fn child_paths(code: &str, children: &[&String]) -> Vec<String> {
-    let mut out = Vec::new();
-    for child in children {
-        let word = format!("{child}::");
-        let mut i = 0;
-        while let Some(at) = code[i..].find(&word) {
-            let start = i + at;
-            i = start + word.len();
-            let b = code.as_bytes();
-            if start > 0 && (b[start - 1].is_ascii_alphanumeric() || b[start - 1] == b'_' || b[start - 1] == b':') {
-                continue;
-            }
-            let end = code[start..]
-                .find(|c: char| !(c.is_alphanumeric() || c == '_' || c == ':'))
-                .map_or(code.len(), |e| start + e);
-            out.push(format!("self::{}", code[start..end].trim_end_matches(':')));
-        }
-    }
-    out
+    let words: Vec<String> = children.iter().map(|c| format!("{c}::")).collect();
+    words.iter().flat_map(|w| paths_from(code, w)).map(|p| format!("self::{p}")).collect()
 }
 
 /// A `use` path that starts with a child module's name (`use child::X`) as a `self::` path.
