@@ -274,6 +274,57 @@ pub struct Fit {
     pub theta1_offsets: Vec<Theta1Offset>,
     /// The torque logs' delay (given or estimated); `None` for drive logs and drop tests.
     pub tau_delay: Option<TauDelay>,
+    /// What the fit was told of the rig besides its parameters (encoders, the drive's limits
+    /// and settings): carried into `--params-out` and the JSON so that the rig's file
+    /// round-trips. Filled in by the caller that read the rig's file and logs
+    /// ([`RigRecord::default`], nothing known, otherwise).
+    pub rig: RigRecord,
+}
+
+/// Where an encoder's resolution came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LinesSource {
+    /// The rig's parameter file (`cpr0`, `cpr1`).
+    ParameterFile,
+    /// The logs themselves (an angle logged in counts of a stated encoder, or a counts column).
+    Log,
+    /// The quantisation step of the logged angles (the logs' values lie on a grid).
+    Quantisation,
+}
+
+impl LinesSource {
+    /// The name in the JSON and the parameter file's comments.
+    pub fn name(self) -> &'static str {
+        match self {
+            LinesSource::ParameterFile => "parameter file",
+            LinesSource::Log => "log",
+            LinesSource::Quantisation => "quantisation of the logged angles",
+        }
+    }
+
+    /// The source of that name.
+    pub fn from_name(name: &str) -> Option<Self> {
+        [LinesSource::ParameterFile, LinesSource::Log, LinesSource::Quantisation].into_iter().find(|s| s.name() == name)
+    }
+}
+
+/// An encoder's resolution and where it came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct EncoderLines {
+    /// Lines per revolution (counts before ×4 decoding).
+    pub lines: u32,
+    /// Where the value came from.
+    pub source: LinesSource,
+}
+
+/// The rig as far as it is not the model's parameters: its encoders and the drive as given.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RigRecord {
+    /// Encoder of joint j (0 the arm, 1 the pendulum), where known.
+    pub encoders: [Option<EncoderLines>; furuta_model::state::N_JOINTS],
+    /// The drive as the rig's file gave it (limits i_max [A], v_max [V], inductance Lm [H],
+    /// loop bandwidth wc [rad/s]): the values a fit does not estimate.
+    pub given_drive: Option<furuta_model::Drive>,
 }
 
 /// What the identification of torque logs did with their torque's timing.

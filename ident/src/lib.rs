@@ -39,7 +39,7 @@ pub mod validate;
 
 pub use error::IdentError;
 pub use fit::{
-    DriveReport, Estimate, Fit, FitQuality, FitStatus, Method, NoiseEstimate, ParameterMask, Theta1Offset,
-    Theta1OffsetMode,
+    DriveReport, EncoderLines, Estimate, Fit, FitQuality, FitStatus, LinesSource, Method, NoiseEstimate, ParameterMask,
+    RigRecord, Theta1Offset, Theta1OffsetMode,
 };
 pub use log::RigLog;

@@ -13,6 +13,8 @@ use crate::{Fit, FitQuality, FitStatus};
 
 pub use crate::io::{write_file, write_file_with};
 
+mod rig;
+
 /// A number for JSON: `null` unless finite.
 fn num(v: Option<f64>) -> Value {
     match v {
@@ -184,11 +186,13 @@ fn drive_line(d: &crate::DriveReport) -> String {
     )
 }
 
-/// The drive of drive logs as JSON: `{"kind", "delays": {"input", "current", "estimated",
-/// "unit": "samples"}, "current_logged", "current_rms" [A], "current_rms_unit": "A"}`.
-fn drive_json(d: &crate::DriveReport) -> Value {
+/// The drive of drive logs as JSON: `{"kind", "parameters": {NAME: {"value", "unit",
+/// "fitted"}} (every parameter of the drive, limits included), "delays": {"input", "current",
+/// "estimated", "unit": "samples"}, "current_logged", "current_rms" [A], "current_rms_unit": "A"}`.
+fn drive_json(fit: &Fit, d: &crate::DriveReport) -> Value {
     js!({
         "kind": d.kind.name(),
+        "parameters": rig::drive_parameters_json(fit, d),
         "delays": {
             "input": d.delays.input,
             "current": d.delays.current,
@@ -276,7 +280,7 @@ fn quality_json(q: &FitQuality) -> Value {
 /// poor fit, has `"value": null, "fitted": false`; a given value an arm-locked fit keeps for a
 /// parameter asked for also has `"not_identified"`, in words),
 /// "profiles": {"NAME": {…}} (see below),
-/// "fit": {"nrmse_theta0", …}, "noise": {"process_torque_std" [N·m], "theta0" [rad], "theta1" [rad]} or null, "status", "status_detail", "method", "logs": [{"path", "theta1_offset": {"value" [rad], "stderr" [rad], "unit", "estimated"} or null}], "tau_delay": {"samples", "estimated"} (torque logs) or null, "correlation", "notes", "drive": {"kind", "delays": {"input", "current", "estimated"}, "current_logged", "current_rms" [A]} (drive logs) or null}`.
+/// "fit": {"nrmse_theta0", …}, "noise": {"process_torque_std" [N·m], "theta0" [rad], "theta1" [rad]} or null, "status", "status_detail", "method", "logs": [{"path", "theta1_offset": {"value" [rad], "stderr" [rad], "unit", "estimated"} or null}], "tau_delay": {"samples", "estimated"} (torque logs) or null, "correlation", "notes", "drive": {"kind", "delays": {"input", "current", "estimated"}, "current_logged", "current_rms" [A]} (drive logs) or null, "encoders": {"lines0", "lines1" [lines/rev] or null, "source0", "source1"}}`.
 ///
 /// A parameter whose profile likelihood was computed (`--profile`) also has `"interval95":
 /// [lower, upper]`, its 95 % profile-likelihood interval, an end `null` where the data bound it
@@ -330,7 +334,8 @@ pub fn json_value(fit: &Fit) -> Value {
         "correlation": Value::Object(corr),
         "notes": fit.notes,
         "profiles": profiles_json(fit),
-        "drive": fit.drive.as_ref().map_or(Value::Null, drive_json),
+        "drive": fit.drive.as_ref().map_or(Value::Null, |d| drive_json(fit, d)),
+        "encoders": rig::encoders_json(fit),
     })
 }
 
@@ -424,31 +429,30 @@ pub fn parameter_file(fit: &Fit) -> String {
             s.extend(lines);
         }
     }
+    let encoders = rig::encoder_keys(fit);
+    if !encoders.is_empty() {
+        s.push_str("\n# the encoders\n");
+        s.push_str(&encoders);
+    }
     if let Some(d) = &fit.drive {
         s.push_str(&format!("\n# the drive of the logs\ndrive = \"{}\"\n", d.kind));
-        // The delays are the logger's, not the model's: a replay or a validation of these logs
-        // takes them as an option.
-        let current = if d.current_logged { format!(",current={}", d.delays.current) } else { String::new() };
-        s.push_str(&format!(
-            "# the logs' sample delays, {} (not part of the model): `furuta validate --delay {}={}{current}` \
-             removes them; `furuta simulate --input` replays a log's {} as logged, without its delay\n",
-            if d.delays_estimated { "estimated" } else { "given" },
-            d.kind.input_name(),
-            d.delays.input,
-            d.kind.input_name()
-        ));
         for info in furuta_model::DRIVE_PARAMETERS.iter().filter(|i| i.drives.contains(&d.kind)) {
-            let v = d.parameters[info.id];
+            let v = rig::drive_value(fit, d, info.id);
             if !v.is_finite() {
                 continue;
             }
             let tag = match fit.estimates.iter().find(|e| e.name == info.name) {
                 Some(e) if e.fitted() => "identified",
                 Some(e) if !e.fixed => "not identified: given value kept",
+                _ if v != d.parameters[info.id] => "given; the fit held it at its quasi-static value",
                 _ => "given",
             };
             s.push_str(&format!("{} = {v:e}  # {tag}; [{}] {}\n", info.name, info.unit, info.description));
         }
+        // The logger's delays are the rig's logs', not the model's: `validate` and `simulate
+        // --input` remove them from logs of this rig, an FMU of it has none.
+        s.push_str(&format!("# the logs' sample delays, {}\n", if d.delays_estimated { "estimated" } else { "given" }));
+        s.push_str(&rig::delay_keys(d));
     }
     s
 }
@@ -502,6 +506,7 @@ mod tests {
             drive: None,
             theta1_offsets: Vec::new(),
             tau_delay: None,
+            rig: Default::default(),
         }
     }
 

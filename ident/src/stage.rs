@@ -124,6 +124,7 @@ impl StageResult {
             drive: None,
             theta1_offsets: self.theta1_offsets,
             tau_delay: None,
+            rig: Default::default(),
         }
     }
 }

@@ -113,7 +113,11 @@ pub fn validate_driven(
         ));
     }
     if driven && delays.is_none() {
-        notes.push("no delay removed from the drive logs (give --delay voltage=N,current=M if they have any)".into());
+        notes.push(
+            "no delay removed from the drive logs (give --delay voltage=N,current=M, or the parameter file's \
+                     `input_delay` and `current_delay`, if they have any)"
+                .into(),
+        );
     }
     let undelayed: Vec<RigLog> = logs.iter().map(|l| drive_fit::undelayed(l, delays.unwrap_or_default())).collect();
     let logs = crate::pipeline::with_resolutions(&undelayed, &mut notes).into_owned();

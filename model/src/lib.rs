@@ -46,7 +46,7 @@ pub use geometry::{Geometry, GeometryError};
 pub use input::{Excitation, Pulse, TABLE_TIME_TOLERANCE, TableError};
 pub use integrate::{DormandPrince, StepStats, Tolerances, rk4_step};
 pub use linearize::{Linearization, N_INPUTS, N_OUTPUTS, OUTPUTS};
-pub use parameter_file::{ENCODER_KEYS, ParameterFile};
+pub use parameter_file::{DELAY_KEYS, ENCODER_KEYS, MAX_SAMPLE_DELAY, ParameterFile, SampleDelays};
 pub use params::{N_PARAMETERS, PARAMETERS, ParameterId, ParameterInfo, Parameters, table1};
 pub use scalar::Real;
 pub use simulate::{

@@ -43,6 +43,33 @@ impl Parameters {
 /// pendulum): the names of the FMU's variables for them.
 pub const ENCODER_KEYS: [&str; N_JOINTS] = ["cpr0", "cpr1"];
 
+/// The parameter-file keys of a drive rig's logger delays [samples]: the command channel's
+/// ([`SampleDelays::input`]) and the logged motor current's ([`SampleDelays::current`]).
+pub const DELAY_KEYS: [&str; 2] = ["input_delay", "current_delay"];
+
+/// Largest logger delay a parameter file gives [samples].
+pub const MAX_SAMPLE_DELAY: u32 = 3;
+
+/// The sample delays of a drive rig's logger, as `furuta identify` estimates them and
+/// `furuta validate` and `simulate --input` remove them: properties of how the rig's logs are
+/// recorded, not of the model (an FMU of the rig has no delay).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct SampleDelays {
+    /// Input delay d_u [samples], key `input_delay`: the command (voltage [V] or current
+    /// command [A]) logged at row k acted over [t_(k+d_u), t_(k+d_u+1)).
+    pub input: Option<u32>,
+    /// Current delay d_i [samples], key `current_delay`: row k logs the motor current [A] of
+    /// t_(k−d_i).
+    pub current: Option<u32>,
+}
+
+impl SampleDelays {
+    /// Whether the file gives either delay.
+    pub fn is_given(&self) -> bool {
+        self.input.is_some() || self.current.is_some()
+    }
+}
+
 /// Everything a parameter file gives: the model's parameters and, where the file names
 /// them, the encoder resolutions.
 ///
@@ -72,12 +99,15 @@ pub struct ParameterFile {
     /// The drive and its parameters (`drive`, `km`, `Rm`, …); [`Drive::TORQUE`] where the
     /// file has no `drive` key.
     pub drive: Drive,
+    /// A drive rig's logger delays (`input_delay`, `current_delay`) [samples], where the file
+    /// gives them.
+    pub delays: SampleDelays,
 }
 
 impl From<Parameters> for ParameterFile {
     /// `parameters` with the torque drive and no encoder resolutions.
     fn from(parameters: Parameters) -> Self {
-        ParameterFile { parameters, cpr: [None; N_JOINTS], drive: Drive::TORQUE }
+        ParameterFile { parameters, cpr: [None; N_JOINTS], drive: Drive::TORQUE, delays: SampleDelays::default() }
     }
 }
 
@@ -234,8 +264,34 @@ impl ParameterFile {
             }
             drive.parameters[id] = v;
         }
+        let mut delays = SampleDelays::default();
+        for (j, entry) in file.delays.into_iter().enumerate() {
+            let Some(spanned) = entry else { continue };
+            let v = *spanned.get_ref();
+            if kind == DriveKind::Torque {
+                return fail(
+                    spanned.span(),
+                    format!(
+                        "`{}` is a delay of a drive rig's logs (drive = \"current\" or \"voltage\"), and this file \
+                         has no drive: set `drive` or remove `{}`",
+                        DELAY_KEYS[j], DELAY_KEYS[j]
+                    ),
+                );
+            }
+            if !(v.fract() == 0.0 && (0.0..=f64::from(MAX_SAMPLE_DELAY)).contains(&v)) {
+                return fail(
+                    spanned.span(),
+                    format!(
+                        "invalid {} = {v}: a logger delay is a whole number of samples from 0 to {MAX_SAMPLE_DELAY}",
+                        DELAY_KEYS[j]
+                    ),
+                );
+            }
+            let slot = if j == 0 { &mut delays.input } else { &mut delays.current };
+            *slot = Some(v as u32);
+        }
         let drive_at = drive_span.map(at);
-        Ok((ParameterFile { parameters: p, cpr, drive }, drive_at))
+        Ok((ParameterFile { parameters: p, cpr, drive, delays }, drive_at))
     }
 
     /// Writes the file that [`ParameterFile::from_toml_str`] reads back: every parameter,
@@ -263,6 +319,27 @@ impl ParameterFile {
                     s.push_str(&format!("{} = {:e}  # [{}] {}\n", info.name, v, info.unit, info.description));
                 }
             }
+            s.push_str(&self.delays.to_toml_lines());
+        }
+        s
+    }
+}
+
+impl SampleDelays {
+    /// The keys of the delays given, one line each with its meaning; empty when none is given.
+    pub fn to_toml_lines(&self) -> String {
+        let mut s = String::new();
+        if let Some(d) = self.input {
+            s.push_str(&format!(
+                "{} = {d}  # [samples] the logged command acted from d rows later (the logger's delay)\n",
+                DELAY_KEYS[0]
+            ));
+        }
+        if let Some(d) = self.current {
+            s.push_str(&format!(
+                "{} = {d}  # [samples] the logged current is that of d rows earlier (the logger's delay)\n",
+                DELAY_KEYS[1]
+            ));
         }
         s
     }
@@ -282,13 +359,14 @@ struct FileEntries {
     cpr: [Option<toml::Spanned<f64>>; N_JOINTS],
     drive: Option<toml::Spanned<String>>,
     drive_parameters: [Option<toml::Spanned<f64>>; N_DRIVE_PARAMETERS],
+    delays: [Option<toml::Spanned<f64>>; 2],
 }
 
 /// How many keys a parameter file may have.
-const N_KEYS: usize = N_PARAMETERS + N_JOINTS + 1 + N_DRIVE_PARAMETERS;
+const N_KEYS: usize = N_PARAMETERS + N_JOINTS + 1 + N_DRIVE_PARAMETERS + DELAY_KEYS.len();
 
-/// Every key a parameter file may have: the parameters, the encoder resolutions, the drive
-/// and the drive's parameters.
+/// Every key a parameter file may have: the parameters, the encoder resolutions, the drive,
+/// the drive's parameters and its logger's delays.
 const KEYS: [&str; N_KEYS] = {
     let mut keys = [""; N_KEYS];
     let mut i = 0;
@@ -299,8 +377,10 @@ const KEYS: [&str; N_KEYS] = {
             ENCODER_KEYS[i - N_PARAMETERS]
         } else if i == N_PARAMETERS + N_JOINTS {
             DriveKind::KEY
-        } else {
+        } else if i < N_PARAMETERS + N_JOINTS + 1 + N_DRIVE_PARAMETERS {
             DRIVE_PARAMETERS[i - N_PARAMETERS - N_JOINTS - 1].name
+        } else {
+            DELAY_KEYS[i - N_PARAMETERS - N_JOINTS - 1 - N_DRIVE_PARAMETERS]
         };
         i += 1;
     }
@@ -313,6 +393,7 @@ enum Key {
     Encoder(usize),
     Drive,
     DriveParameter(DriveParameterId),
+    Delay(usize),
 }
 
 impl<'de> Deserialize<'de> for Key {
@@ -332,6 +413,9 @@ impl<'de> Deserialize<'de> for Key {
                 }
                 if let Some(id) = DriveParameterId::from_name(name) {
                     return Ok(Key::DriveParameter(id));
+                }
+                if let Some(j) = DELAY_KEYS.iter().position(|k| *k == name) {
+                    return Ok(Key::Delay(j));
                 }
                 ENCODER_KEYS
                     .iter()
@@ -358,6 +442,7 @@ impl<'de> Deserialize<'de> for FileEntries {
                     cpr: core::array::from_fn(|_| None),
                     drive: None,
                     drive_parameters: core::array::from_fn(|_| None),
+                    delays: [None, None],
                 };
                 while let Some(key) = map.next_key()? {
                     match key {
@@ -385,6 +470,12 @@ impl<'de> Deserialize<'de> for FileEntries {
                                 return Err(de::Error::duplicate_field(id.name()));
                             }
                             *slot = Some(map.next_value()?);
+                        }
+                        Key::Delay(j) => {
+                            if file.delays[j].is_some() {
+                                return Err(de::Error::duplicate_field(DELAY_KEYS[j]));
+                            }
+                            file.delays[j] = Some(map.next_value()?);
                         }
                     }
                 }
@@ -476,6 +567,26 @@ x = 1
         assert!(matches!(e, ModelError::ParameterFile { line: 2, .. }), "{e:?}");
         let e = Parameters::from_toml_str("cpr2 = 1\n").unwrap_err();
         assert!(e.to_string().contains("`cpr0`") && e.to_string().contains("`cpr1`"), "{e}");
+    }
+
+    #[test]
+    fn logger_delays_are_read_checked_and_written_back() {
+        let rig = "drive = \"voltage\"\nkm = 0.042\nRm = 8.4\n";
+        let f = ParameterFile::from_toml_str(&format!("{rig}input_delay = 0\ncurrent_delay = 1\n")).unwrap();
+        assert_eq!(f.delays, SampleDelays { input: Some(0), current: Some(1) });
+        assert_eq!(ParameterFile::from_toml_str(&f.to_toml_string()).unwrap(), f);
+        assert!(!ParameterFile::from_toml_str(rig).unwrap().delays.is_given());
+        for (text, line) in [
+            (format!("{rig}input_delay = 4\n"), 4),
+            (format!("{rig}current_delay = 0.5\n"), 4),
+            (format!("{rig}current_delay = -1\n"), 4),
+            ("b0 = 0\ninput_delay = 1\n".to_string(), 2),
+            (format!("{rig}input_delay = 1\ninput_delay = 2\n"), 5),
+        ] {
+            let e = ParameterFile::from_toml_str(&text).unwrap_err();
+            assert!(matches!(e, ModelError::ParameterFile { line: l, .. } if l == line), "{text}: {e:?}");
+            assert!(e.to_string().contains("delay") || e.to_string().contains("duplicate"), "{e}");
+        }
     }
 
     #[test]

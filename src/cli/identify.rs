@@ -22,8 +22,9 @@ pub struct IdentifyArgs {
     /// `current` = d: row k logs the motor current of row k − d. E.g. `voltage=1,current=1`.
     /// Default: estimated over 0 to 3 samples: their sum from a logged current (the current
     /// equation of a voltage drive, the loop's current run from the commands of a current
-    /// drive), the input delay from the arm equation (the input delay alone without a current).
-    /// For torque logs `tau` = d, −1 to 3: the torque logged at row k acts from t_(k+d) on (−1:
+    /// drive), the input delay from the arm equation (the input delay alone without a current);
+    /// or the --params file's `input_delay`, `current_delay` where it gives them (as
+    /// --params-out writes them). For torque logs `tau` = d, −1 to 3: the torque logged at row k acts from t_(k+d) on (−1:
     /// it acted on [t_(k−1), t_k), as FMPy's result files record an input); default estimated
     /// over −1 to 3 from the arm equation of stage 1, the logged alignment (0) kept unless
     /// another leaves 1 % less residual.
@@ -33,7 +34,8 @@ pub struct IdentifyArgs {
     /// voltage drive, one of that drive (its km, Rm, wc start the fit, its i_max, v_max are the
     /// rig's limits), e.g. resources/rigs/qube-servo-2.toml, resources/rigs/table1-current.toml.
     /// A given Lm > 0 is held at 0 by the fit (the quasi-static motor, with a note on the sample
-    /// of current delay it shows as) and kept in the result and --params-out.
+    /// of current delay it shows as) and kept in the result and --params-out. Its encoders
+    /// (`cpr0`, `cpr1` [lines]) are the logs' resolution where the logs state none.
     #[arg(long, value_name = "FILE")]
     pub params: Option<PathBuf>,
     /// Parameters to fit besides the default I0,J1,l1,b0,fc0,b1,fc1 (e.g. `m1`). Drive logs add
@@ -69,7 +71,9 @@ pub struct IdentifyArgs {
     /// Write the fit as JSON.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
-    /// Write the fitted parameters as a parameter file for `simulate --params` and `fmu --params`.
+    /// Write the fitted parameters as a parameter file for `simulate --params` and `fmu --params`:
+    /// the whole rig, every key of --params the fit did not estimate kept (encoders, the drive,
+    /// its limits and Lm, eps), the drive logs' delays as `input_delay`, `current_delay` [samples].
     #[arg(long, value_name = "FILE")]
     pub params_out: Option<PathBuf>,
     /// Plot measured and simulated angles and their errors (SVG, or PNG by extension; may be repeated).

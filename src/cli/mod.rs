@@ -83,7 +83,8 @@ pub struct ValidateArgs {
     #[arg(long, value_name = "FILE")]
     pub params: PathBuf,
     /// Integer sample delays (0 to 3) of drive logs, as `identify --delay` takes them (e.g.
-    /// `voltage=1,current=1`, the delays `identify` found); default none.
+    /// `voltage=1,current=1`); default the --params file's `input_delay`, `current_delay` (the
+    /// delays `identify --params-out` found), else none.
     #[arg(long, value_name = "NAME=SAMPLES,…")]
     pub delay: Option<String>,
     /// Write the fit quality as JSON: `{"fit": {…}, "logs": [{"path", "fit"}, …]}`, each `fit`
@@ -414,7 +415,8 @@ pub struct SimulateArgs {
     /// torque `tau` (t, tau, theta0, theta1, as `identify` reads by default), or the `voltage`
     /// / `current_command` of a drive log, which needs --params of that drive; or an input
     /// table `t,tau` (as `furuta design` writes, from hanging at rest). The initial angles
-    /// are the log's first row unless --theta0/--theta1 are given.
+    /// are the log's first row unless --theta0/--theta1 are given. A drive log's command acts
+    /// the --params file's `input_delay` samples after its row (the logger's delay).
     #[arg(long, value_name = "LOG", conflicts_with_all = ["amplitude", "duration", "stop", "step"])]
     pub input: Option<PathBuf>,
     /// Pulse torque τ [N·m]; with a drive in --params, the pulse's current command [A]

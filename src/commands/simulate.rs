@@ -57,7 +57,7 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
         }
     }
     if let Some(log) = &a.input {
-        return replay(a, &p, &drive, log, inputs);
+        return replay(a, &p, &drive, file.delays, log, inputs);
     }
     if let Some(controller) = a.controller.as_deref() {
         return closed_loop(a, controller, &file, &inputs);
@@ -107,14 +107,34 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
 /// drive (`drive`): a log's volts are never read as newton-metres. A drive whose motor current
 /// is a state (wc > 0, Lm > 0) starts from the log's first logged current, or from rest
 /// ([`LOOP_INITIAL_CURRENT`]) where the log has none, and the output gains the column `current`.
+/// A drive log's command acts `delays.input` samples after the row that logs it (the rig
+/// file's `input_delay`, the logger's delay `identify` estimated); the output's command column
+/// holds the command as it acted. An input table (`furuta design`'s) is played as written.
 /// `inputs` are the files read so far (the parameter file); the log joins them.
-fn replay(a: &SimulateArgs, p: &Parameters, drive: &Drive, path: &Path, mut inputs: Inputs) -> Result<ExitCode> {
+fn replay(
+    a: &SimulateArgs,
+    p: &Parameters,
+    drive: &Drive,
+    delays: furuta_model::SampleDelays,
+    path: &Path,
+    mut inputs: Inputs,
+) -> Result<ExitCode> {
     if let Some(out) = a.output.as_deref().filter(|o| *o != Path::new("-")) {
         crate::output::check_writable(out, "--output")?;
         crate::output::check_not_input(&[(out, "--output")], &[path])?;
     }
     let tol = Tolerances::uniform(a.tolerance).map_err(|e| anyhow::anyhow!("--tolerance: {e}"))?;
-    let (log, is_table) = super::input_table::read_log_or_table(path, &mut inputs)?;
+    let (mut log, is_table) = super::input_table::read_log_or_table(path, &mut inputs)?;
+    if let Some(d) = delays.input.filter(|&d| d > 0 && !is_table && log.drive != DriveKind::Torque) {
+        log =
+            furuta_ident::drive_fit::undelayed(&log, furuta_ident::drive_fit::Delays { input: d as usize, current: 0 });
+        eprintln!(
+            "the {} acts {d} sample(s) after the row that logs it (input_delay = {d} of {}): zero before t = {} s",
+            log.drive.input_name().replace('_', " "),
+            a.params.as_deref().map_or_else(String::new, |p| p.display().to_string()),
+            log.t[(d as usize).min(log.len() - 1)]
+        );
+    }
     let start = if is_table { " (an input table has no angles: hanging at rest)" } else { " (the log's first row)" };
     if log.drive != drive.kind {
         let file = a.params.as_deref().map_or_else(|| "Table I (no --params)".to_string(), |f| f.display().to_string());

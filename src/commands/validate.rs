@@ -17,14 +17,27 @@ pub fn run(a: &ValidateArgs) -> Result<ExitCode> {
         furuta_ident::IdentError::InvalidOption { message, .. } => anyhow::anyhow!("--delay: {message}"),
         other => other.into(),
     })?;
+    // The rig's file gives its logger's delays when --delay does not.
+    let from_file = delays.is_none() && file.delays.is_given();
+    let delays = delays.or_else(|| from_file.then(|| furuta_ident::drive_fit::Delays::from(file.delays)));
     // The output is checked before the fits, so a bad path costs no fit.
     if let Some(path) = &a.json {
         crate::output::check_writable(path, "--json")?;
         let given: Vec<&std::path::Path> = a.logs.iter().map(|p| p.as_path()).chain([a.params.as_path()]).collect();
         crate::output::check_not_input(&[(path.as_path(), "--json")], &given)?;
     }
-    let logs = super::identify::read_logs(&a.logs, &format, &a.format, &mut inputs)?;
-    let v = validate::validate_driven(&logs, &file.parameters, &file.drive, delays, &OutputErrorSettings::default())?;
+    let mut logs = super::identify::read_logs(&a.logs, &format, &a.format, &mut inputs)?;
+    super::identify::with_file_encoders(&file, &mut logs);
+    let mut v =
+        validate::validate_driven(&logs, &file.parameters, &file.drive, delays, &OutputErrorSettings::default())?;
+    if let (true, Some(d)) = (from_file, delays) {
+        v.notes.push(format!(
+            "the logs' delays are {}'s: input {} and current {} samples removed (--delay sets others)",
+            a.params.display(),
+            d.input,
+            d.current
+        ));
+    }
     print!("{}", validate::table(&v));
     if let Some(path) = &a.json {
         inputs.write_file(path, validate::json(&v))?;

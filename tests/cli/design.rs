@@ -251,13 +251,13 @@ fn from_fit_designs_at_the_fits_parameters_and_noise_estimates() {
         assert_eq!(d["design_point"]["parameters"][name], f["parameters"][name]["value"], "{name}");
     }
     assert_eq!(d["design_point"]["torque_noise"], f["noise"]["process_torque_std"]);
-    for (j, key) in ["theta0", "theta1"].iter().enumerate() {
-        let sigma = f["noise"][key].as_f64().unwrap();
-        let lines = d["design_point"][format!("lines{j}")].as_f64().unwrap();
-        // Quantisation Δ/√12 with Δ = 2π/(4·lines) is the fit's residual, to the rounding of lines.
-        let exact = 2.0 * PI / (4.0 * sigma * 12f64.sqrt());
-        assert!((lines - exact).abs() <= 0.5, "{key}: {lines} lines for a residual of {sigma} rad");
+    // The encoders are the ones the fit recorded (here read from the log's quantisation, the
+    // rig's 500 and 1024 lines), not guessed from the residuals.
+    for j in 0..2 {
+        assert_eq!(f["encoders"][format!("source{j}")], "quantisation of the logged angles");
+        assert_eq!(d["design_point"][format!("lines{j}")], f["encoders"][format!("lines{j}")]);
     }
+    assert_eq!((d["design_point"]["lines0"].as_u64(), d["design_point"]["lines1"].as_u64()), (Some(500), Some(1024)));
 }
 
 #[test]
@@ -643,13 +643,13 @@ fn a_voltage_drive_rigs_design_is_its_voltage_and_fits_as_predicted() {
     let fit = dir.path().join("fit.json");
     ok(&furuta(&["identify", p(&log), "--params", p(&rig), "--json", p(&fit), "-q"]));
     let next = dir.path().join("next.csv");
-    let out = furuta(&["design", "--from-fit", p(&fit), "--evaluations", "2", "-o", p(&next)]);
-    assert!(!out.status.success() && text(&out).contains("--max-command"), "{}", text(&out));
-    assert!(!next.exists());
     let report = dir.path().join("next.json");
-    let args = ["design", "--from-fit", p(&fit), "--max-command", "10", "--evaluations", "2", "-o", p(&next)];
+    // The fit carries the rig's limit (v_max = 10 V of the rig's file): no option retyped.
+    let args = ["design", "--from-fit", p(&fit), "--evaluations", "2", "-o", p(&next)];
     ok(&furuta(&[&args[..], &["--json", p(&report)]].concat()));
     let (d, f) = (json(&report), json(&fit));
+    assert_eq!(f["drive"]["parameters"]["v_max"]["value"].as_f64(), Some(10.0));
+    assert_eq!(d["limits"]["max_command"].as_f64(), Some(10.0), "{}", d["limits"]);
     assert_eq!(d["design_point"]["drive"]["kind"], "voltage");
     // Without a logged current the fit determines km/Rm and b0 + km²/Rm, km the given one.
     let value = |name: &str| f["parameters"][name]["value"].as_f64().unwrap();

@@ -262,9 +262,14 @@ fn validate_takes_drive_logs_through_the_drive_of_the_parameter_file() {
     let (fitted, printed) = prediction(p(&params), &given);
     // The parameter file without friction and the log read without its delays predict worse.
     let (unfitted, _) = prediction(QUBE, &given);
-    let (undelayed, printed_undelayed) = prediction(p(&params), &[]);
+    let (undelayed, _) = prediction(p(&params), &["--delay", "voltage=0,current=0"]);
     assert!(fitted < 5e-4, "{printed}");
     assert!(unfitted > 3.0 * fitted && undelayed > 3.0 * fitted, "{fitted} {unfitted} {undelayed}");
+    // The written file carries the delays the fit found: validate removes them unasked.
+    let (from_file, printed_from_file) = prediction(p(&params), &[]);
+    assert_eq!(from_file, fitted, "{printed_from_file}");
+    assert!(printed_from_file.contains("the logs' delays are"), "{printed_from_file}");
+    let (_, printed_undelayed) = prediction(QUBE, &[]);
     assert!(printed_undelayed.contains("no delay removed"), "{printed_undelayed}");
     // A drive log with a parameter file of the torque drive is refused as identify refuses it.
     let table1 = concat!(env!("CARGO_MANIFEST_DIR"), "/resources/rigs/table1.toml");

@@ -157,12 +157,13 @@ fn the_drive_report_shows_the_given_motor_its_units_and_the_delays_validate_need
     assert_eq!(v["drive"]["delays"]["unit"], "samples");
     assert_eq!(v["drive"]["current_rms_unit"], "A");
     assert_eq!(v["parameters"]["km"]["unit"], "N.m/A");
-    // The parameter file records the delays found, as the --delay validate takes.
+    // The parameter file records the delays found as its keys, the --delay validate takes.
     let written = std::fs::read_to_string(&params).unwrap();
     let (d_u, d_i) =
         (v["drive"]["delays"]["input"].as_u64().unwrap(), v["drive"]["delays"]["current"].as_u64().unwrap());
     let delay = format!("voltage={d_u},current={d_i}");
-    assert!(written.contains(&format!("--delay {delay}")), "{written}");
+    assert!(written.contains(&format!("\ninput_delay = {d_u}  #")), "{written}");
+    assert!(written.contains(&format!("\ncurrent_delay = {d_i}  #")), "{written}");
     let out = furuta(&["validate", p(&log), "--params", p(&params), "--delay", &delay]);
     ok(&out);
     assert!(!text(&out).contains("no delay removed"), "{}", text(&out));

@@ -45,6 +45,7 @@ mod process_noise;
 mod profile;
 mod readme;
 mod real_encoders;
+mod rig_file;
 mod rig_params;
 mod simulate;
 mod simulate_current;

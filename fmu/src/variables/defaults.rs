@@ -36,7 +36,13 @@ impl Defaults {
 
     /// As a parameter file that names every parameter and both encoder resolutions.
     pub fn to_file(&self) -> ParameterFile {
-        ParameterFile { parameters: self.parameters, cpr: self.cpr.map(Some), drive: self.drive }
+        // An FMU has no logger: its file gives no delays.
+        ParameterFile {
+            parameters: self.parameters,
+            cpr: self.cpr.map(Some),
+            drive: self.drive,
+            delays: Default::default(),
+        }
     }
 }
 

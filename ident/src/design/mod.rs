@@ -193,19 +193,21 @@ mod tests {
             torque_noise: 1e-3,
             drive: furuta_model::Drive::TORQUE,
         };
-        let q = |lines: f64| 2.0 * PI / (4.0 * lines) / 12f64.sqrt();
-        let text = format!(
-            r#"{{"parameters": {{"b1": {{"value": 3e-5}}, "I0": {{"value": null}}}}, "noise": {{"process_torque_std": 2e-4, "theta0": {}, "theta1": {}}}}}"#,
-            q(1000.0),
-            q(2048.0)
-        );
-        let (p, notes) = point_from_fit(&text, &fallback).unwrap();
+        // The encoders are the fit's record of them, never the residuals' quantisation.
+        let text = r#"{"parameters": {"b1": {"value": 3e-5}, "I0": {"value": null}},
+            "noise": {"process_torque_std": 2e-4, "theta0": 0.5, "theta1": 0.5},
+            "encoders": {"lines0": 1000, "lines1": 2048, "source0": "log", "source1": "parameter file"}}"#;
+        let (p, notes) = point_from_fit(text, &fallback).unwrap();
         assert_eq!((p.parameters.b1, p.parameters.i0), (3e-5, furuta_model::table1().i0));
         assert_eq!((p.lines0, p.lines1, p.torque_noise), (1000, 2048, 2e-4));
-        assert!(notes[0].contains("design point from the fit"));
+        assert!(notes[0].contains("design point from the fit"), "{notes:?}");
+        assert!(notes[1].contains("2048 lines (from the parameter file)"), "{notes:?}");
         let (p, notes) = point_from_fit(r#"{"parameters": {}, "noise": null}"#, &fallback).unwrap();
         assert_eq!(p, fallback);
         assert!(notes[0].contains("no noise estimates"));
+        assert!(notes[1].contains("assumed: the fit records no encoder"), "{notes:?}");
+        let bad = r#"{"parameters": {}, "encoders": {"lines0": 0}}"#;
+        assert!(point_from_fit(bad, &fallback).unwrap_err().to_string().contains("encoders.lines0"));
         assert!(point_from_fit("[1]", &fallback).is_err());
         assert!(point_from_fit(r#"{"parameters": {"zz": {"value": 1}}}"#, &fallback).is_err());
     }

@@ -57,8 +57,11 @@ pub fn table(d: &Design) -> String {
         _ => {
             let b = s.drive_bound();
             let dp = &s.point.drive.parameters;
+            // A limit the rig does not give (infinite) is no value of the drive: the design's
+            // limit is --max-command's, in the limits' row.
             let given: Vec<String> = drive_parameter_ids(kind)
                 .iter()
+                .filter(|id| dp[**id].is_finite())
                 .map(|id| format!("{} = {:.4e} {}", id.name(), dp[*id], id.info().unit))
                 .collect();
             let fitted: Vec<&str> = b.free.iter().map(|id| id.name()).collect();

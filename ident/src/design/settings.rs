@@ -291,10 +291,13 @@ pub(super) fn sample_times(s: &DesignSettings) -> Result<Vec<f64>, IdentError> {
 }
 
 /// A design point from the JSON `furuta identify --json` writes: Table I where the fit has no
-/// value, the fitted (and fixed) parameter values, the torque noise from the fit's
-/// `noise.process_torque_std`, and encoder lines whose quantisation Δ/√12 is the fit's
-/// measurement residual (`noise.theta0`, `noise.theta1`). A fit without noise estimates
-/// keeps `fallback`'s noise levels (and says so in the second element).
+/// value, the fitted (and fixed) parameter values, the drive's given values (its limits i_max
+/// [A], v_max [V], wc [rad/s]) from `drive.parameters`, the torque noise from the fit's
+/// `noise.process_torque_std`, and the rig's encoders as the fit recorded them (`encoders`:
+/// from the rig's file, the logs' counts or their quantisation). Encoder lines are never
+/// guessed from the fit's residuals, which hold more than quantisation: a fit without
+/// recorded encoders, or without noise estimates, keeps `fallback`'s (and says so in the
+/// second element).
 ///
 /// # Errors
 /// [`IdentError::InvalidOption`] (name `from-fit`) for text that is not JSON, has no
@@ -345,8 +348,28 @@ pub fn point_from_fit(text: &str, fallback: &DesignPoint) -> Result<(DesignPoint
             }
         }
     }
+    // The drive's values the fit did not estimate (its limits, the loop's bandwidth) as the
+    // rig's file gave them to the fit.
+    let given = |name: &str| {
+        v.get("drive")
+            .and_then(|d| d.get("parameters"))
+            .and_then(|p| p.get(name))
+            .and_then(|e| e.get("value"))
+            .and_then(serde_json::Value::as_f64)
+    };
     for id in drive_parameter_ids(drive.kind) {
         if value_of(id.name()).is_some() || derived.contains(&id) {
+            continue;
+        }
+        if let Some(value) = given(id.name()) {
+            if !(value > 0.0 || id.info().min_inclusive && value == 0.0) {
+                return Err(bad(format!(
+                    "drive.parameters.{}: {value} {} is out of its range",
+                    id.name(),
+                    id.info().unit
+                )));
+            }
+            drive.parameters[id] = value;
             continue;
         }
         match id.info().default {
@@ -364,26 +387,33 @@ pub fn point_from_fit(text: &str, fallback: &DesignPoint) -> Result<(DesignPoint
     let mut point = DesignPoint { parameters: p, drive, ..fallback.clone() };
     let noise = v.get("noise").filter(|n| n.is_object());
     let field = |key: &str| noise.and_then(|n| n.get(key)).and_then(serde_json::Value::as_f64);
-    match (field("process_torque_std"), field("theta0"), field("theta1")) {
-        (Some(tau), Some(s0), Some(s1)) => {
-            if !(tau.is_finite() && tau >= 0.0 && s0.is_finite() && s0 > 0.0 && s1.is_finite() && s1 > 0.0) {
-                return Err(bad(format!("noise estimates {tau} N·m, {s0} rad, {s1} rad are not standard deviations")));
-            }
-            let lines =
-                |sigma: f64| (2.0 * PI / (4.0 * sigma * 12f64.sqrt())).round().clamp(1.0, f64::from(u32::MAX)) as u32;
+    match field("process_torque_std") {
+        Some(tau) if tau.is_finite() && tau >= 0.0 => {
             point.torque_noise = tau;
-            point.lines0 = lines(s0);
-            point.lines1 = lines(s1);
-            notes.push(format!(
-                "design point from the fit: torque noise {tau:.3e} N·m; measurement residuals θ0 {s0:.3e} rad, θ1 \
-                 {s1:.3e} rad, as the quantisation of {} and {} lines",
-                point.lines0, point.lines1
-            ));
+            notes.push(format!("design point from the fit: torque noise {tau:.3e} N·m"));
         }
-        _ => notes.push(format!(
-            "the fit has no noise estimates: torque noise {} N·m, encoders of {} and {} lines",
-            point.torque_noise, point.lines0, point.lines1
-        )),
+        Some(tau) => return Err(bad(format!("noise.process_torque_std {tau} N·m is not a standard deviation"))),
+        None => notes.push(format!("the fit has no noise estimates: torque noise {} N·m", point.torque_noise)),
     }
+    let encoders = v.get("encoders").filter(|e| e.is_object());
+    let mut told = Vec::new();
+    for j in 0..2 {
+        let lines = encoders.and_then(|e| e.get(format!("lines{j}"))).and_then(serde_json::Value::as_u64);
+        let source = encoders.and_then(|e| e.get(format!("source{j}"))).and_then(serde_json::Value::as_str);
+        let slot = if j == 0 { &mut point.lines0 } else { &mut point.lines1 };
+        match lines {
+            Some(n) if (1..=u64::from(u32::MAX)).contains(&n) => {
+                *slot = n as u32;
+                told.push(format!("{} {n} lines (from the {})", ["arm", "pendulum"][j], source.unwrap_or("fit")));
+            }
+            Some(n) => return Err(bad(format!("encoders.lines{j}: {n} is not an encoder's line count"))),
+            None => told.push(format!(
+                "{} {} lines (assumed: the fit records no encoder; give --params with cpr{j})",
+                ["arm", "pendulum"][j],
+                *slot
+            )),
+        }
+    }
+    notes.push(format!("encoders: {}", told.join(", ")));
     Ok((point, notes))
 }

@@ -12,8 +12,8 @@ use furuta_model::DriveKind;
 use crate::filter::{FilterSettings, LowPass, derivative};
 use crate::{IdentError, RigLog};
 
-/// Longest delay the identification considers [samples].
-pub const MAX_DELAY: usize = 3;
+/// Longest delay the identification considers [samples]: the longest a parameter file gives.
+pub const MAX_DELAY: usize = furuta_model::MAX_SAMPLE_DELAY as usize;
 
 /// The integer sample delays of a drive log's channels.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -23,6 +23,13 @@ pub struct Delays {
     pub input: usize,
     /// Current delay d_i [samples]: row k logs the motor current at t_{k−d_i}.
     pub current: usize,
+}
+
+impl From<furuta_model::SampleDelays> for Delays {
+    /// A parameter file's delays, a channel it does not give undelayed.
+    fn from(d: furuta_model::SampleDelays) -> Self {
+        Delays { input: d.input.unwrap_or(0) as usize, current: d.current.unwrap_or(0) as usize }
+    }
 }
 
 impl Delays {

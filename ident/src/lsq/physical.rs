@@ -314,6 +314,7 @@ impl LeastSquares {
             drive: None,
             theta1_offsets: Vec::new(),
             tau_delay: None,
+            rig: Default::default(),
         }
     }
 }
