@@ -494,6 +494,39 @@ impl<T: Real> Drive<T> {
         }
     }
 
+    /// The command u (N·m, A or V) that makes the torque `tau` [N·m] at arm rate `omega0`
+    /// [rad/s] with the drive's current at its quasi-static value, before any clamp: the
+    /// inverse of [`Drive::torque`] within the limits. Torque: u = τ; current: u = τ/km;
+    /// voltage: u = Rm·τ/km + km·θ̇0 (the back-EMF made up).
+    #[inline]
+    pub fn command_for_torque(&self, tau: T, omega0: T) -> T {
+        let d = &self.parameters;
+        match self.kind {
+            DriveKind::Torque => tau,
+            DriveKind::Current => tau / d.km,
+            DriveKind::Voltage => d.rm * tau / d.km + d.km * omega0,
+        }
+    }
+
+    /// The largest |u| the drive passes on: i_max [A], v_max [V], or infinity for the torque drive.
+    #[inline]
+    pub fn command_limit(&self) -> f64 {
+        match self.kind {
+            DriveKind::Torque => f64::INFINITY,
+            DriveKind::Current => self.parameters.i_max.re(),
+            DriveKind::Voltage => self.parameters.v_max.re(),
+        }
+    }
+
+    /// The drive with its current at its quasi-static value: Lm = 0 and wc = 0 (the same drive
+    /// when it has no current state).
+    #[inline]
+    pub fn quasi_static(&self) -> Drive<T> {
+        let mut d = *self;
+        (d.parameters.lm, d.parameters.wc) = (T::cst(0.0), T::cst(0.0));
+        d
+    }
+
     /// Whether the motor current is a state of this drive: a current loop of finite
     /// bandwidth (wc > 0) or a motor with inductance (Lm > 0).
     #[inline]
@@ -598,6 +631,10 @@ mod tests {
         assert!(v.torque(0.0, w) < 0.0, "the back-EMF brakes the arm");
         assert!((v.torque(5.0, w) - 0.042 * v.current(5.0, w).unwrap()).abs() < 1e-15);
         assert_eq!(c.current(3.0, 0.0), Some(2.0));
+        for (d, u) in [(c, 1.5), (v, 5.0), (Drive::TORQUE, 0.3)] {
+            assert!((d.command_for_torque(d.torque(u, w), w) - u).abs() < 1e-12, "{:?}", d.kind);
+        }
+        assert_eq!((c.command_limit(), v.command_limit(), Drive::TORQUE.command_limit()), (2.0, 10.0, f64::INFINITY));
     }
 
     #[test]

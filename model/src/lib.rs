@@ -30,7 +30,8 @@ mod simulate;
 pub mod state;
 
 pub use control::{
-    Balance, ClosedLoopRun, Controller, Lqr, LqrWeights, SwingUp, SwingUpSettings, simulate_closed_loop,
+    Balance, ClosedLoopRun, Controller, Lqr, LqrWeights, SwingUp, SwingUpSettings, ThroughCurrentLoop,
+    simulate_closed_loop, simulate_closed_loop_with_drive,
 };
 pub use drive::{
     DRIVE_PARAMETERS, Drive, DriveKind, DriveParameterId, DriveParameterInfo, DriveParameters, LOOP_INITIAL_CURRENT,
@@ -45,7 +46,7 @@ pub use error::ModelError;
 pub use geometry::{Geometry, GeometryError};
 pub use input::{Excitation, Pulse, TABLE_TIME_TOLERANCE, TableError};
 pub use integrate::{DormandPrince, StepStats, Tolerances, rk4_step};
-pub use linearize::{Linearization, N_INPUTS, N_OUTPUTS, OUTPUTS};
+pub use linearize::{Coulomb, Linearization, N_INPUTS, N_OUTPUTS, OUTPUTS, RANK_RULE};
 pub use parameter_file::{ENCODER_KEYS, ParameterFile};
 pub use params::{N_PARAMETERS, PARAMETERS, ParameterId, ParameterInfo, Parameters, table1};
 pub use scalar::Real;

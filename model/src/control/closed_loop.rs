@@ -1,36 +1,46 @@
-//! The closed loop: the model under a [`Controller`] sampled at its own rate, its torque held
-//! between samples, written on an output grid.
+//! The closed loop: the model under a [`Controller`] sampled at its own rate, its input held
+//! between samples, written on an output grid; through a drive, the controller's input is the
+//! drive's command and the model integrates the drive (the motor current as a fifth state
+//! where the drive has one).
 
 use super::controller::Controller;
+use crate::drive::{Drive, LOOP_INITIAL_CURRENT};
 use crate::error::ModelError;
 use crate::integrate::{DormandPrince, Tolerances};
 use crate::params::Parameters;
-use crate::simulate::{Hold, MAX_SAMPLES, Trajectory, advance};
-use crate::state::State;
+use crate::simulate::{Hold, MAX_SAMPLES, Trajectory, advance_state_with_current, advance_with_drive};
+use crate::state::{self, OMEGA0, State, StateWithCurrent};
 
 /// Most controller samples one closed-loop simulation takes (10⁸).
 pub const MAX_CONTROL_SAMPLES: f64 = 1e8;
 
-/// A closed-loop run: the trajectory on the output grid and the controller's mode there.
+/// A closed-loop run: the trajectory on the output grid, the controller's mode there, and what
+/// the controller's input did.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct ClosedLoopRun {
-    /// Times [s], the torque [N·m] held from each output sample, and the states there.
+    /// Times [s], the input held from each output sample (the torque [N·m] on a torque rig, the
+    /// drive's command [A] or [V] through a drive), and the states there.
     pub trajectory: Trajectory,
+    /// The torque τ [N·m] on the arm at each output sample (through a drive, the drive's
+    /// torque at the sample's state and current).
+    pub torque: Vec<f64>,
+    /// The motor current i [A] at each output sample, for a drive whose current is a state.
+    pub current: Option<Vec<f64>>,
     /// Whether the LQR was acting at each output sample ([`Controller::balancing`] after the
     /// controller's latest sample).
     pub balancing: Vec<bool>,
+    /// How many times the controller was sampled.
+    pub controller_samples: usize,
+    /// How many of those samples held the input at the controller's limit ([`Controller::limit`]).
+    pub samples_at_limit: usize,
+    /// The largest |u| the controller held (u's unit).
+    pub peak_input: f64,
 }
 
-/// Simulates the model with parameters `p` under `controller` from `x0` at t = 0 to `stop`
-/// [s]: the controller is sampled every `period` [s] (from t = 0) and its torque held
-/// between samples (zero-order hold), the model integrated by [`advance`] across every
-/// sample; the output is sampled every `step` [s] and at `stop`.
+/// [`simulate_closed_loop_with_drive`] on the torque-driven model: the controller's input is the torque [N·m].
 ///
 /// # Errors
-/// [`ModelError::InvalidSetting`] for a step or period not positive, a stop time not ≥ 0,
-/// more than [`MAX_SAMPLES`] output samples or [`MAX_CONTROL_SAMPLES`] controller samples,
-/// or a controller torque that is not finite; [`ModelError::InvalidParameter`] for invalid
-/// parameters; any error of the integrator.
+/// Those of [`simulate_closed_loop_with_drive`].
 pub fn simulate_closed_loop(
     p: &Parameters,
     controller: &mut dyn Controller,
@@ -40,7 +50,34 @@ pub fn simulate_closed_loop(
     period: f64,
     tol: Tolerances,
 ) -> Result<ClosedLoopRun, ModelError> {
+    simulate_closed_loop_with_drive(p, &Drive::TORQUE, controller, x0, stop, step, period, tol)
+}
+
+/// Simulates the model with parameters `p` driven by `drive` under `controller` from `x0` at
+/// t = 0 to `stop` [s]: the controller is sampled every `period` [s] (from t = 0) and its input
+/// (the drive's command) held between samples (zero-order hold), the model integrated across
+/// every sample ([`advance_with_drive`], or [`advance_state_with_current`] with the motor
+/// current from rest, [`LOOP_INITIAL_CURRENT`], for a drive with a current state); the output
+/// is sampled every `step` [s] and at `stop`.
+///
+/// # Errors
+/// [`ModelError::InvalidSetting`] for a step or period not positive, a stop time not ≥ 0,
+/// more than [`MAX_SAMPLES`] output samples or [`MAX_CONTROL_SAMPLES`] controller samples,
+/// or a controller input that is not finite; [`ModelError::InvalidParameter`] for invalid
+/// parameters; any error of the integrator.
+#[allow(clippy::too_many_arguments)]
+pub fn simulate_closed_loop_with_drive(
+    p: &Parameters,
+    drive: &Drive,
+    controller: &mut dyn Controller,
+    x0: State,
+    stop: f64,
+    step: f64,
+    period: f64,
+    tol: Tolerances,
+) -> Result<ClosedLoopRun, ModelError> {
     p.validate()?;
+    drive.validate_with_current()?;
     for (name, v) in [("step", step), ("period", period)] {
         if !(v.is_finite() && v > 0.0) {
             return Err(ModelError::InvalidSetting { name, value: v, reason: "must be > 0" });
@@ -72,52 +109,75 @@ pub fn simulate_closed_loop(
     let out_time = |k: usize| if k > whole { stop } else { (k as f64 * step).min(stop) };
     // Two instants closer than this are one (an output sample that is also a controller sample).
     let same = 1e-9 * step.min(period);
-    let sample = |controller: &mut dyn Controller, x: &State, t: f64| -> Result<f64, ModelError> {
-        let tau = controller.torque(x);
-        if tau.is_finite() {
-            Ok(tau)
-        } else {
-            Err(ModelError::InvalidSetting {
-                name: "controller torque",
+    let mut run = ClosedLoopRun::default();
+    let sample = |controller: &mut dyn Controller, run: &mut ClosedLoopRun, x: &State, t: f64| {
+        let u = controller.input(x);
+        if !u.is_finite() {
+            return Err(ModelError::InvalidSetting {
+                name: "controller input",
                 value: t,
                 reason: "is not finite at this time",
-            })
+            });
         }
+        run.controller_samples += 1;
+        run.samples_at_limit += usize::from(u.abs() >= controller.limit());
+        run.peak_input = run.peak_input.max(u.abs());
+        Ok(u)
     };
+    let with_current = drive.has_current_state();
     let mut dp = DormandPrince::new(tol);
-    let mut run = ClosedLoopRun::default();
     run.trajectory.t.reserve(n + 1);
     run.trajectory.tau.reserve(n + 1);
     run.trajectory.x.reserve(n + 1);
+    run.torque.reserve(n + 1);
     run.balancing.reserve(n + 1);
-    let mut x = x0;
-    let mut tau = sample(controller, &x, 0.0)?;
-    let mut t = 0.0;
-    let mut j = 1usize; // the next controller sample, at j·period
-    let push = |run: &mut ClosedLoopRun, t: f64, tau: f64, x: State, balancing: bool| {
+    if with_current {
+        run.current = Some(Vec::with_capacity(n + 1));
+    }
+    // The state with the motor current (frozen at 0 and unused for a drive without one).
+    let mut y = state::join(&x0, LOOP_INITIAL_CURRENT);
+    let advance = |dp: &mut DormandPrince, y: &mut StateWithCurrent, hold: Hold| -> Result<(), ModelError> {
+        if with_current {
+            advance_state_with_current(dp, p, drive, y, hold)
+        } else {
+            let (mut x, i) = state::split(y);
+            advance_with_drive(dp, p, drive, &mut x, hold, false)?;
+            *y = state::join(&x, i);
+            Ok(())
+        }
+    };
+    let push = |run: &mut ClosedLoopRun, t: f64, u: f64, y: &StateWithCurrent, balancing: bool| {
+        let (x, i) = state::split(y);
         run.trajectory.t.push(t);
-        run.trajectory.tau.push(tau);
+        run.trajectory.tau.push(u);
         run.trajectory.x.push(x);
+        run.torque.push(if with_current { drive.parameters.km * i } else { drive.torque(u, x[OMEGA0]) });
+        if let Some(c) = run.current.as_mut() {
+            c.push(i);
+        }
         run.balancing.push(balancing);
     };
-    push(&mut run, 0.0, tau, x, controller.balancing());
+    let mut u = sample(controller, &mut run, &x0, 0.0)?;
+    let mut t = 0.0;
+    let mut j = 1usize; // the next controller sample, at j·period
+    push(&mut run, 0.0, u, &y, controller.balancing());
     let mut k = 1usize;
     while k <= n {
         let t_out = out_time(k);
         let t_ctl = j as f64 * period;
         if t_ctl < t_out - same {
-            advance(&mut dp, p, &mut x, Hold { t0: t, t1: t_ctl, u: tau }, false)?;
+            advance(&mut dp, &mut y, Hold { t0: t, t1: t_ctl, u })?;
             t = t_ctl;
-            tau = sample(controller, &x, t)?;
+            u = sample(controller, &mut run, &state::split(&y).0, t)?;
             j += 1;
         } else {
-            advance(&mut dp, p, &mut x, Hold { t0: t, t1: t_out, u: tau }, false)?;
+            advance(&mut dp, &mut y, Hold { t0: t, t1: t_out, u })?;
             t = t_out;
             if (t_ctl - t_out).abs() <= same {
-                tau = sample(controller, &x, t)?;
+                u = sample(controller, &mut run, &state::split(&y).0, t)?;
                 j += 1;
             }
-            push(&mut run, t, tau, x, controller.balancing());
+            push(&mut run, t, u, &y, controller.balancing());
             k += 1;
         }
     }
@@ -131,6 +191,7 @@ mod tests {
     use crate::control::lqr::{Balance, Lqr, LqrWeights, StateMatrix, dare, wrap_angle};
     use crate::control::swing_up::{SwingUp, SwingUpSettings};
     use crate::linearize::{Linearization, N_INPUTS};
+    use crate::simulate::advance;
     use crate::state::{N as N_STATES, THETA0, THETA1};
     use nalgebra::{SMatrix, SVector};
 
@@ -140,7 +201,7 @@ mod tests {
     fn lqr_balances_the_nonlinear_model() {
         let p = with_friction();
         let lqr = Lqr::design(&p, &LqrWeights::default(), 1e-3).unwrap();
-        let mut c = Balance { lqr, max_torque: 0.2 };
+        let mut c = Balance { lqr, limit: 0.2 };
         let run =
             simulate_closed_loop(&p, &mut c, [0.0, 0.0, 0.1, 0.0], 3.0, 2e-3, 1e-3, Tolerances::default()).unwrap();
         let tr = &run.trajectory;
@@ -161,7 +222,7 @@ mod tests {
     fn the_torque_is_held_between_controller_samples() {
         let p = with_friction();
         let lqr = Lqr::design(&p, &LqrWeights::default(), 1e-2).unwrap();
-        let mut c = Balance { lqr, max_torque: 0.2 };
+        let mut c = Balance { lqr, limit: 0.2 };
         let x0 = [0.0, 0.0, 0.05, 0.0];
         let tol = Tolerances::uniform(1e-12).unwrap();
         let run = simulate_closed_loop(&p, &mut c, x0, 0.5, 1e-3, 1e-2, tol).unwrap();
@@ -229,11 +290,13 @@ mod tests {
         let w = LqrWeights::default();
         let h = 1e-3;
         let (ad, bd) = Linearization::upright(&p).discretize(h);
+        let (ad, bd) = (StateMatrix::from_fn(|i, j| ad[(i, j)]), SMatrix::from_fn(|i, j| bd[(i, j)]));
         let q = StateMatrix::from_diagonal(&SVector::from(w.q));
         let r = SMatrix::<f64, N_INPUTS, N_INPUTS>::from_element(w.r);
         let pm = dare(&ad, &bd, &q, &r).unwrap();
         let gain = (r + bd.transpose() * pm * bd).try_inverse().unwrap() * bd.transpose() * pm * ad;
-        let on_slope = Lqr { weights: w, period: h, ad, bd, p: pm, k: core::array::from_fn(|j| gain[(0, j)]) };
+        let k = core::array::from_fn(|j| gain[(0, j)]);
+        let on_slope = Lqr { weights: w, period: h, drive: Drive::TORQUE, input_weight: w.r, ad, bd, p: pm, k };
         let designed = Lqr::design(&p, &w, h).unwrap();
         assert!(on_slope.closed_loop_spectral_radius() < 1.0, "stable on its own linear model");
         let x0 = [0.0, 0.0, core::f64::consts::PI, 0.0];

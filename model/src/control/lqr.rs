@@ -2,10 +2,21 @@
 //! zero-order-hold discretisation of the linearisation at upright (the discrete Riccati
 //! equation by the structure-preserving doubling algorithm), and [`Balance`], the LQR alone
 //! as a controller.
+//!
+//! On a rig with a drive the LQR's input is the drive's command (current command [A] or
+//! voltage [V]): it is designed on the linearisation through the drive's quasi-static model
+//! (the ideal current loop, the motor without inductance: 4 states, the voltage drive's
+//! back-EMF damping km²/Rm in A), even where the rig's drive has a current state (wc > 0,
+//! Lm > 0): the QUBE-Servo 2's Lm/Rm = 0.14 ms is far below a 1 ms sample, so the current
+//! settles within each sample and the quasi-static design holds; the closed loop itself
+//! integrates the full drive. The input weight is R·(∂τ/∂u)² ([`Lqr::input_weight`]), so
+//! the cost weighs the torque the command makes as the torque design weighs the torque.
 
 use super::controller::{Controller, saturate};
+use crate::drive::Drive;
+use crate::dual::Dual;
 use crate::error::ModelError;
-use crate::linearize::{Linearization, N_INPUTS};
+use crate::linearize::{Coulomb, Linearization, N_INPUTS};
 use crate::params::Parameters;
 use crate::state::{N as N_STATES, State, THETA0, THETA1};
 use nalgebra::{SMatrix, SVector};
@@ -31,7 +42,8 @@ pub fn upright_error(x: &State) -> State {
     e
 }
 
-/// The weights of the LQR cost Σ x_kᵀ Q x_k + R τ_k².
+/// The weights of the LQR cost Σ x_kᵀ Q x_k + R τ_k² (on a drive rig τ_k is the torque the
+/// command u_k makes at rest, (∂τ/∂u)·u_k).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LqrWeights {
     /// The diagonal of Q, per state: θ0 [1/rad²], θ̇0 [s²/rad²], θ1 [1/rad²], θ̇1 [s²/rad²].
@@ -49,13 +61,19 @@ impl Default for LqrWeights {
     }
 }
 
-/// A discrete-time LQR for the linearisation at upright: τ_k = −K x_k.
+/// A discrete-time LQR for the linearisation at upright: u_k = −K x_k, u the torque τ [N·m]
+/// or a drive's command (current command [A], voltage [V]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Lqr {
     /// The weights it was designed with.
     pub weights: LqrWeights,
     /// The sample period h [s].
     pub period: f64,
+    /// The drive it was designed through, quasi-static ([`Drive::quasi_static`]); [`Drive::TORQUE`] for a torque rig.
+    pub drive: Drive,
+    /// The weight R_u = R·(∂τ/∂u)² of the input in the cost [1/(N·m)², 1/A², 1/V²]:
+    /// ∂τ/∂u = 1 for the torque, km [N·m/A] for a current command, km/Rm [N·m/V] for a voltage.
+    pub input_weight: f64,
     /// The zero-order-hold discretisation of A at `period`, Ad = e^{A h}.
     pub ad: StateMatrix,
     /// The zero-order-hold discretisation of B at `period`, Bd = ∫₀ʰ e^{A s} ds B [s/(kg·m²)].
@@ -63,14 +81,15 @@ pub struct Lqr {
     /// The stabilising solution P of the discrete Riccati equation
     /// P = Q + Adᵀ P Ad − Adᵀ P Bd (R + Bdᵀ P Bd)⁻¹ Bdᵀ P Ad.
     pub p: StateMatrix,
-    /// The gain K = (R + Bdᵀ P Bd)⁻¹ Bdᵀ P Ad, per state: [N·m/rad, N·m·s/rad, N·m/rad, N·m·s/rad].
+    /// The gain K = (R_u + Bdᵀ P Bd)⁻¹ Bdᵀ P Ad, per state: [N·m/rad, N·m·s/rad, N·m/rad,
+    /// N·m·s/rad] (A/… or V/… through a drive).
     pub k: [f64; N_STATES],
 }
 
 impl Lqr {
-    /// Designs the LQR for the model with parameters `p` linearized at upright
-    /// ([`Linearization::upright`] of [`design_parameters`]), sampled every `period` [s]
-    /// with the torque held.
+    /// Designs the LQR for the torque-driven model with parameters `p` linearized at upright
+    /// without the Coulomb slope ([`Coulomb::SlopeDropped`]; the same as [`design_parameters`]
+    /// at rest), sampled every `period` [s] with the torque held.
     ///
     /// # Errors
     /// [`ModelError::InvalidSetting`] for a period that is not positive and finite, a
@@ -78,7 +97,19 @@ impl Lqr {
     /// Riccati equation has no stabilising solution; [`ModelError::InvalidParameter`] for
     /// invalid parameters.
     pub fn design(p: &Parameters, weights: &LqrWeights, period: f64) -> Result<Lqr, ModelError> {
+        Lqr::design_through(p, &Drive::TORQUE, weights, period)
+    }
+
+    /// [`Lqr::design`] through `drive`: the input is the drive's command, held over each
+    /// sample, the design on the quasi-static drive (see the module's doc) with the input
+    /// weight R·(∂τ/∂u)².
+    ///
+    /// # Errors
+    /// Those of [`Lqr::design`], and [`ModelError::InvalidParameter`] for invalid drive parameters.
+    pub fn design_through(p: &Parameters, drive: &Drive, weights: &LqrWeights, period: f64) -> Result<Lqr, ModelError> {
         p.validate()?;
+        drive.validate_with_current()?;
+        let drive = drive.quasi_static();
         if !(period.is_finite() && period > 0.0) {
             return Err(ModelError::InvalidSetting { name: "period", value: period, reason: "must be > 0" });
         }
@@ -88,16 +119,21 @@ impl Lqr {
         if !(weights.r.is_finite() && weights.r > 0.0) {
             return Err(ModelError::InvalidSetting { name: "R", value: weights.r, reason: "must be > 0" });
         }
-        let (ad, bd) = Linearization::upright(&design_parameters(p)).discretize(period);
+        let lin = Linearization::with_drive(p, &drive, &[0.0; N_STATES], 0.0, Coulomb::SlopeDropped);
+        let (ad, bd) = lin.discretize(period);
+        let (ad, bd) = (StateMatrix::from_fn(|i, j| ad[(i, j)]), InputMatrix::from_fn(|i, j| bd[(i, j)]));
+        let lifted = Drive { kind: drive.kind, parameters: drive.parameters.map(Dual::<1>::constant) };
+        let per_input = lifted.torque(Dual::variable(0.0, 0), Dual::constant(0.0)).du[0];
+        let input_weight = weights.r * per_input * per_input;
         let q = StateMatrix::from_diagonal(&SVector::from(weights.q));
-        let r = SMatrix::<f64, N_INPUTS, N_INPUTS>::from_element(weights.r);
+        let r = SMatrix::<f64, N_INPUTS, N_INPUTS>::from_element(input_weight);
         let pm = dare(&ad, &bd, &q, &r)?;
         let gain = (r + bd.transpose() * pm * bd)
             .try_inverse()
             .map(|s| s * bd.transpose() * pm * ad)
             .ok_or(ModelError::InvalidSetting { name: "R", value: weights.r, reason: "R + Bdᵀ P Bd is singular" })?;
         let k = core::array::from_fn(|j| gain[(0, j)]);
-        let lqr = Lqr { weights: *weights, period, ad, bd, p: pm, k };
+        let lqr = Lqr { weights: *weights, period, drive, input_weight, ad, bd, p: pm, k };
         if lqr.closed_loop_spectral_radius() >= 1.0 {
             return Err(ModelError::InvalidSetting {
                 name: "LQR",
@@ -108,9 +144,9 @@ impl Lqr {
         Ok(lqr)
     }
 
-    /// The unsaturated torque −K e [N·m] for the state `x`, with e its deviation from
-    /// upright ([`upright_error`]).
-    pub fn torque(&self, x: &State) -> f64 {
+    /// The unsaturated input −K e (τ [N·m], or the drive's command [A] or [V]) for the state
+    /// `x`, with e its deviation from upright ([`upright_error`]).
+    pub fn input(&self, x: &State) -> f64 {
         let e = upright_error(x);
         -self.k.iter().zip(e).map(|(k, e)| k * e).sum::<f64>()
     }
@@ -122,8 +158,9 @@ impl Lqr {
     }
 }
 
-/// The parameters the LQR is designed with: `p` without its Coulomb friction (fc0 = fc1 = 0),
-/// the viscous friction (b0, b1 [N·m·s/rad]) kept.
+/// `p` without its Coulomb friction (fc0 = fc1 = 0), the viscous friction (b0, b1 [N·m·s/rad])
+/// kept: at rest its linearisation is the one with the Coulomb slope dropped
+/// ([`Coulomb::SlopeDropped`]), which the LQR is designed on.
 ///
 /// The smooth Coulomb law fc·tanh(θ̇/eps) has the slope fc/eps at rest, so the linearisation
 /// at upright with it sees a damping fc/eps [N·m·s/rad] (0.3 N·m·s/rad for fc0 = 3 mN·m,
@@ -178,18 +215,23 @@ pub fn dare(
     Err(not_converged((ak).norm()))
 }
 
-/// The LQR alone, its torque saturated at ±`max_torque`.
+/// The LQR alone, its input saturated at ±`limit`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Balance {
     /// The regulator.
     pub lqr: Lqr,
-    /// The torque limit τ_max [N·m].
-    pub max_torque: f64,
+    /// The input limit: τ_max [N·m] on a torque rig, the command limit (i_max [A], v_max [V],
+    /// [`Drive::command_limit`]) through a drive.
+    pub limit: f64,
 }
 
 impl Controller for Balance {
-    fn torque(&mut self, x: &State) -> f64 {
-        saturate(self.lqr.torque(x), self.max_torque)
+    fn input(&mut self, x: &State) -> f64 {
+        saturate(self.lqr.input(x), self.limit)
+    }
+
+    fn limit(&self) -> f64 {
+        self.limit
     }
 
     fn balancing(&self) -> bool {

@@ -17,6 +17,11 @@
 //! own dynamics turn the acceleration into the torque that makes it, and the torque is
 //! saturated at ±τ_max. Near upright it hands over to the LQR.
 //!
+//! Through a drive (a current command or a voltage) the controllers' input is the drive's
+//! command: the LQR is designed on the command ([`Lqr::design_through`]), the swing-up's
+//! torque is turned into the command the drive needs for it, and the closed loop
+//! ([`simulate_closed_loop_with_drive`]) integrates the drive itself.
+//!
 //! The files, from the bottom up: [`Controller`] (what the loop samples), the LQR
 //! (`lqr.rs`: its design and [`Balance`]), the swing-up (`swing_up.rs`) and the closed-loop
 //! simulation (`closed_loop.rs`).
@@ -26,7 +31,7 @@ mod controller;
 mod lqr;
 mod swing_up;
 
-pub use closed_loop::{ClosedLoopRun, MAX_CONTROL_SAMPLES, simulate_closed_loop};
-pub use controller::Controller;
+pub use closed_loop::{ClosedLoopRun, MAX_CONTROL_SAMPLES, simulate_closed_loop, simulate_closed_loop_with_drive};
+pub use controller::{Controller, ThroughCurrentLoop};
 pub use lqr::{Balance, InputMatrix, Lqr, LqrWeights, StateMatrix, dare, design_parameters, upright_error, wrap_angle};
 pub use swing_up::{SwingUp, SwingUpSettings, arm_torque, pendulum_energy};

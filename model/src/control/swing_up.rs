@@ -1,8 +1,16 @@
 //! The energy-based swing-up of Åström and Furuta ("Swinging up a pendulum by energy
 //! control", Automatica 36, 2000), handing over to the LQR near upright with hysteresis.
+//!
+//! Through a drive (the LQR's [`Lqr::drive`]) the swing-up's torque τ, limited to ±τ_max, is
+//! turned into the drive's command by [`Drive::command_for_torque`](crate::Drive::command_for_torque)
+//! (i = τ/km for a current command, v = Rm·τ/km + km·θ̇0 for a voltage) and the command, the
+//! swing-up's and the LQR's alike, limited to the drive's ±i_max or ±v_max
+//! ([`Drive::command_limit`](crate::Drive::command_limit)); τ_max limits the LQR's torque on
+//! a torque rig only.
 
 use super::controller::{Controller, saturate};
 use super::lqr::{Lqr, wrap_angle};
+use crate::drive::DriveKind;
 use crate::dynamics::{accelerations, energy, mass_matrix};
 use crate::error::ModelError;
 use crate::params::Parameters;
@@ -11,7 +19,8 @@ use crate::state::{N as N_STATES, OMEGA0, OMEGA1, State, THETA0, THETA1};
 /// The settings of the energy-based swing-up and its hand-over to the LQR.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SwingUpSettings {
-    /// The torque limit τ_max [N·m], on the swing-up and the LQR alike.
+    /// The torque limit τ_max [N·m]: on the swing-up's torque, and on a torque rig on the LQR's
+    /// too (through a drive the LQR's command is limited by the drive's command limit).
     pub max_torque: f64,
     /// The arm acceleration limit of the energy law, a_max [rad/s²] (Åström and Furuta's
     /// n·g at the pivot, divided by L0).
@@ -144,17 +153,35 @@ impl SwingUp {
     }
 }
 
+impl SwingUp {
+    /// The limit of the input: τ_max [N·m] on a torque rig, the drive's command limit through a drive.
+    fn input_limit(&self) -> f64 {
+        match self.lqr.drive.kind {
+            DriveKind::Torque => self.settings.max_torque,
+            _ => self.lqr.drive.command_limit(),
+        }
+    }
+}
+
 impl Controller for SwingUp {
-    fn torque(&mut self, x: &State) -> f64 {
+    fn input(&mut self, x: &State) -> f64 {
         let off = wrap_angle(x[THETA1]).abs();
         if self.balancing && off > self.settings.release_angle {
             self.balancing = false;
         } else if !self.balancing && off < self.settings.catch_angle {
             self.balancing = true;
         }
-        let tau =
-            if self.balancing { self.lqr.torque(x) } else { arm_torque(&self.params, x, self.arm_acceleration(x)) };
-        saturate(tau, self.settings.max_torque)
+        let u = if self.balancing {
+            self.lqr.input(x)
+        } else {
+            let tau = saturate(arm_torque(&self.params, x, self.arm_acceleration(x)), self.settings.max_torque);
+            self.lqr.drive.command_for_torque(tau, x[OMEGA0])
+        };
+        saturate(u, self.input_limit())
+    }
+
+    fn limit(&self) -> f64 {
+        self.input_limit()
     }
 
     fn balancing(&self) -> bool {
@@ -194,7 +221,7 @@ mod tests {
             SwingUpSettings { arm_position_gain: 0.0, arm_rate_gain: 0.0, ..SwingUpSettings::for_rig(&p, 10.0) };
         let mut c = SwingUp::new(&p, settings, lqr).unwrap();
         for x in [[0.0, 0.0, 2.5, 1.0], [0.0, 0.0, 2.5, -1.0], [0.0, 0.0, -2.0, 3.0], [0.0, 0.0, 3.0, 0.0]] {
-            let tau = c.torque(&x);
+            let tau = c.input(&x);
             let d = state_derivative(&p, &x, tau);
             let h = 1e-6;
             let e = |s: f64| pendulum_energy(&p, &core::array::from_fn(|i| x[i] + s * d[i]));
@@ -218,13 +245,13 @@ mod tests {
         let s = SwingUpSettings::for_rig(&p, 0.2);
         let mut c = SwingUp::new(&p, s, lqr).unwrap();
         let at = |theta1: f64| [0.0, 0.0, theta1, 0.0];
-        c.torque(&at(0.5 * (s.catch_angle + s.release_angle)));
+        c.input(&at(0.5 * (s.catch_angle + s.release_angle)));
         assert!(!c.balancing(), "between the angles, swinging up stays swinging up");
-        c.torque(&at(2.0 * core::f64::consts::PI - 0.5 * s.catch_angle));
+        c.input(&at(2.0 * core::f64::consts::PI - 0.5 * s.catch_angle));
         assert!(c.balancing(), "within the catch angle (one turn on) the LQR takes over");
-        c.torque(&at(0.5 * (s.catch_angle + s.release_angle)));
+        c.input(&at(0.5 * (s.catch_angle + s.release_angle)));
         assert!(c.balancing(), "between the angles, balancing stays balancing");
-        c.torque(&at(-1.1 * s.release_angle));
+        c.input(&at(-1.1 * s.release_angle));
         assert!(!c.balancing(), "beyond the release angle the swing-up takes over again");
     }
 
@@ -233,10 +260,10 @@ mod tests {
         let p = with_friction();
         let lqr = Lqr::design(&p, &LqrWeights::default(), 1e-3).unwrap();
         let mut c = SwingUp::new(&p, SwingUpSettings::for_rig(&p, 0.05), lqr.clone()).unwrap();
-        let mut b = Balance { lqr, max_torque: 0.05 };
+        let mut b = Balance { lqr, limit: 0.05 };
         for x in [[0.0, 0.0, core::f64::consts::PI, 0.0], [0.0, 30.0, 0.2, 5.0], [2.0, -30.0, 1.0, -9.0]] {
-            assert!(c.torque(&x).abs() <= 0.05);
-            assert!(b.torque(&x).abs() <= 0.05);
+            assert!(c.input(&x).abs() <= 0.05);
+            assert!(b.input(&x).abs() <= 0.05);
         }
     }
 }
