@@ -46,7 +46,8 @@ pub enum Command {
     Plot(PlotArgs),
     /// Write a self-contained HTML page that shows the rig moving in 3-D (one or two trajectories).
     Animate(AnimateArgs),
-    /// Linearize the model at an equilibrium or any state: A, B, C, D, eigenvalues, controllability.
+    /// Linearize the model at an equilibrium or any state: A, B, C, D, eigenvalues, controllability;
+    /// the input is the rig's drive command (torque, current command or voltage).
     Linearize(LinearizeArgs),
     /// How well given parameters predict rig logs they were not fitted on (prediction and
     /// free-run NRMSE, with only the logs' states estimated): cross-validation of a fit.
@@ -102,10 +103,17 @@ pub struct LinearizeArgs {
     #[arg(long, value_name = "FILE")]
     pub params: Option<PathBuf>,
     /// Where: `upright` (all zero), `hanging` (theta1 = pi), or NAME=VALUE,… over
-    /// theta0, omega0, theta1, omega1 and tau (the rest as upright).
+    /// theta0, omega0, theta1, omega1 and the input (tau, or the drive's voltage /
+    /// current_command; the rest as upright). A drive's motor current, where it is a state
+    /// (wc > 0, Lm > 0), is at its equilibrium for that state and input.
     #[arg(long, default_value = "upright", value_name = "STATE")]
     pub at: String,
-    /// Also write the linearization as JSON (names, A, B, C, D, eigenvalues as [re, im]).
+    /// Keep the smooth Coulomb law's slope fc/eps (d/dω of fc·tanh(ω/eps)) in A. By default it
+    /// is dropped, as in the LQR's design: it is the regularisation eps, not the rig.
+    #[arg(long)]
+    pub coulomb_slope: bool,
+    /// Also write the linearization as JSON (names, input, A, B, C, D, eigenvalues as [re, im],
+    /// controllability rank).
     #[arg(long, value_name = "OUT")]
     pub json: Option<PathBuf>,
 }
@@ -450,9 +458,12 @@ pub struct SimulateArgs {
     /// linearisation at upright; starts 0.1 rad off upright unless --theta1 is given),
     /// `swing-up` swings it up from hanging by Åström and Furuta's energy control and hands
     /// over to the LQR within 0.35 rad of upright (back to swinging beyond 0.7 rad). The
-    /// controller is sampled at --controller-rate, its torque held between samples; a summary
-    /// goes to standard error. Needs a torque-drive parameter file; not with --input,
-    /// --amplitude or --duration.
+    /// controller is sampled at --controller-rate, its input held between samples; a summary
+    /// goes to standard error. On a drive rig (--params with `drive = "current"|"voltage"`) the
+    /// input is the drive's command: the LQR is designed on it, the swing-up's torque turned
+    /// into it (i = tau/km; v = Rm tau/km + km omega0), every command limited to the drive's
+    /// i_max or v_max, the summary giving the peak command and the share of samples at that
+    /// limit. Not with --input, --amplitude or --duration.
     #[arg(
         long,
         value_name = "CONTROLLER",
@@ -460,7 +471,9 @@ pub struct SimulateArgs {
         conflicts_with_all = ["input", "amplitude", "duration"]
     )]
     pub controller: Option<String>,
-    /// The controller's torque limit τ_max [N·m]: |tau| <= this everywhere.
+    /// The controller's torque limit τ_max [N·m]: |tau| <= this everywhere on a torque rig; on a
+    /// drive rig it limits the torque the swing-up asks for (the command limit is the drive's
+    /// i_max or v_max).
     #[arg(long, default_value_t = 0.2, allow_negative_numbers = true, requires = "controller")]
     pub max_torque: f64,
     /// The controller's sample rate [Hz] (the LQR is designed for it).

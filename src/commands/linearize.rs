@@ -1,21 +1,29 @@
 //! `furuta linearize`: the model linearized at an equilibrium or any state
-//! ([`Linearization`]: A, B exact by dual numbers, C selecting θ0 and θ1, D = 0), printed
-//! with the eigenvalues of A and the rank of the controllability matrix [B, AB, A²B, A³B].
+//! ([`Linearization`]: A, B exact by dual numbers through the rig's drive, C selecting θ0
+//! and θ1, D = 0), printed with the eigenvalues of A and the rank of the controllability
+//! matrix [B, AB, …] ([`RANK_RULE`]). The input is the drive's: the torque τ [N·m], the
+//! current command \[A\] or the voltage \[V\]; a drive with a current state (wc > 0, Lm > 0)
+//! adds the motor current `current` \[A\] as a fifth state. By default the smooth Coulomb
+//! law's slope fc/eps is dropped from A (as the LQR's design drops it); `--coulomb-slope`
+//! keeps it.
 
 use crate::cli::LinearizeArgs;
 use anyhow::{Result, bail};
 use furuta_ident::inputs::Inputs;
 use furuta_model::state::{STATES, THETA1};
-use furuta_model::{Linearization, N_STATES, OUTPUTS, State, state_derivative};
-use nalgebra::SMatrix;
+use furuta_model::{
+    Coulomb, Drive, DriveKind, Dual, Linearization, N_STATES, OUTPUTS, RANK_RULE, State, driven_derivative,
+};
+use nalgebra::DMatrix;
 use std::fmt::Write as _;
 use std::process::ExitCode;
 
 /// The state an `--at` option names: `upright` (all zero), `hanging` (θ1 = π), or
-/// `NAME=VALUE,…` over the state names and `tau`, the others as upright. Returns (x, τ).
-pub fn parse_at(spec: &str) -> Result<(State, f64)> {
+/// `NAME=VALUE,…` over the state names and the input `input` (`tau`, `voltage`,
+/// `current_command`), the others as upright. Returns (x, u).
+pub fn parse_at(spec: &str, input: &str) -> Result<(State, f64)> {
     let mut x = [0.0; N_STATES];
-    let mut tau = 0.0;
+    let mut u = 0.0;
     match spec.trim() {
         "upright" => {}
         "hanging" => x[THETA1] = std::f64::consts::PI,
@@ -28,26 +36,28 @@ pub fn parse_at(spec: &str) -> Result<(State, f64)> {
                 }
                 match STATES.iter().position(|s| s.name == name) {
                     Some(i) => x[i] = v,
-                    None if name == "tau" => tau = v,
+                    None if name == input => u = v,
                     None => {
-                        let known: Vec<&str> = STATES.iter().map(|s| s.name).chain(["tau"]).collect();
-                        bail!("--at: unknown state `{name}` (known: {})", known.join(", "))
+                        let known: Vec<&str> = STATES.iter().map(|s| s.name).chain([input]).collect();
+                        bail!("--at: unknown state or input `{name}` (known: {})", known.join(", "))
                     }
                 }
             }
         }
     }
-    Ok((x, tau))
+    Ok((x, u))
 }
 
 /// Runs `furuta linearize`.
 pub fn run(a: &LinearizeArgs) -> Result<ExitCode> {
     let mut inputs = Inputs::new();
-    let p = super::params::load_params(a.params.as_deref(), &mut inputs)?;
-    let (x, tau) = parse_at(&a.at)?;
-    let lin = Linearization::at(&p, &x, tau);
-    let dx = state_derivative(&p, &x, tau);
-    print!("{}", report(&lin, &dx));
+    let file = super::params::load_parameter_file(a.params.as_deref(), &mut inputs)?;
+    let (p, drive) = (file.parameters, file.drive);
+    let (x, u) = parse_at(&a.at, drive.kind.input_name())?;
+    let coulomb = if a.coulomb_slope { Coulomb::SlopeKept } else { Coulomb::SlopeDropped };
+    let lin = Linearization::with_drive(&p, &drive, &x, u, coulomb);
+    let dx = driven_derivative(&p, &drive.quasi_static(), &x, u);
+    print!("{}", report(&lin, &dx, &p));
     if let Some(out) = &a.json {
         let mut text = serde_json::to_string_pretty(&json(&lin))?;
         text.push('\n');
@@ -57,40 +67,116 @@ pub fn run(a: &LinearizeArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn rows<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> Vec<Vec<f64>> {
-    (0..R).map(|i| (0..C).map(|j| m[(i, j)]).collect()).collect()
+fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
+    (0..m.nrows()).map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect()).collect()
 }
 
-/// The JSON document: names, the four matrices, the eigenvalues as [re, im] pairs and the controllability rank.
+/// The state names of `lin`: the four mechanical states, and `current` when the motor current is the fifth.
+fn state_names(lin: &Linearization) -> Vec<&'static str> {
+    let mut names: Vec<&str> = STATES.iter().map(|s| s.name).collect();
+    if lin.has_current_state() {
+        names.push("current");
+    }
+    names
+}
+
+/// ∂τ/∂u [N·m per unit of u] of the drive with its current at its quasi-static value, at the
+/// linearisation's input and arm rate: 1 for the torque, km for a current command, km/Rm for a voltage.
+pub fn torque_per_input(drive: &Drive, u: f64, omega0: f64) -> f64 {
+    let d = drive.quasi_static();
+    let lifted = Drive { kind: d.kind, parameters: d.parameters.map(Dual::<1>::constant) };
+    lifted.torque(Dual::variable(u, 0), Dual::constant(omega0)).du[0]
+}
+
+/// The JSON document: names, the drive, the four matrices, the eigenvalues as [re, im] pairs,
+/// the controllability rank and its rule.
 pub fn json(lin: &Linearization) -> serde_json::Value {
-    let state: Vec<&str> = STATES.iter().map(|s| s.name).collect();
     let output: Vec<&str> = OUTPUTS.iter().map(|&i| STATES[i].name).collect();
     let eig: Vec<[f64; 2]> = lin.eigenvalues().iter().map(|&(re, im)| [re, im]).collect();
     serde_json::json!({
-        "state": state,
-        "input": ["tau"],
+        "state": state_names(lin),
+        "input": [lin.drive.kind.input_name()],
+        "input_unit": [lin.drive.kind.input_unit()],
+        "drive": lin.drive.kind.name(),
+        "torque_per_input": torque_per_input(&lin.drive, lin.u, lin.x[furuta_model::state::OMEGA0]),
+        "coulomb_slope": lin.coulomb == Coulomb::SlopeKept,
         "output": output,
         "x": lin.x,
-        "u": [lin.tau],
+        "u": [lin.u],
         "A": rows(&lin.a),
         "B": rows(&lin.b),
         "C": rows(&lin.c),
         "D": rows(&lin.d),
         "eigenvalues": eig,
         "controllability_rank": lin.controllability_rank(),
+        "controllability_rank_rule": RANK_RULE,
     })
 }
 
-fn report(lin: &Linearization, dx: &State) -> String {
+fn report(lin: &Linearization, dx: &State, p: &furuta_model::Parameters) -> String {
     let mut s = String::new();
-    let at: Vec<String> = STATES.iter().zip(&lin.x).map(|(st, v)| format!("{} = {v} {}", st.name, st.unit)).collect();
-    let _ = writeln!(s, "linearized at {}, tau = {} N.m", at.join(", "), lin.tau);
+    let kind = lin.drive.kind;
+    let (input, unit) = (kind.input_name(), kind.input_unit());
+    let mut at: Vec<String> =
+        STATES.iter().zip(&lin.x).map(|(st, v)| format!("{} = {v} {}", st.name, st.unit)).collect();
+    if lin.has_current_state() {
+        at.push(format!("current = {} A (its equilibrium for this state and input)", lin.x[N_STATES]));
+    }
+    let _ = writeln!(s, "linearized at {}, {input} = {} {unit}", at.join(", "), lin.u);
     let residual = dx.iter().fold(0.0f64, |m, d| m.max(d.abs()));
     if residual > 1e-12 {
         let _ = writeln!(s, "(not an equilibrium: |dx/dt| up to {residual:.3e})");
     }
-    let names: Vec<&str> = STATES.iter().map(|st| st.name).collect();
-    let _ = writeln!(s, "x = ({}), u = (tau), y = (theta0, theta1)", names.join(", "));
+    let d = &lin.drive.parameters;
+    match kind {
+        DriveKind::Torque => {}
+        DriveKind::Current => {
+            let _ = writeln!(
+                s,
+                "drive = \"current\": the input is the current command [A], torque km*i with km = {} N.m/A{}",
+                d.km,
+                if lin.has_current_state() {
+                    format!("; the loop's current is the fifth state (wc = {} rad/s)", d.wc)
+                } else {
+                    " (the ideal loop, wc = 0)".to_string()
+                }
+            );
+        }
+        DriveKind::Voltage => {
+            let _ = writeln!(
+                s,
+                "drive = \"voltage\": the input is the motor voltage [V] (km = {} N.m/A, Rm = {} Ohm); the back-EMF \
+                 damping km^2/Rm = {:.6e} N.m.s/rad is in A{}",
+                d.km,
+                d.rm,
+                d.km * d.km / d.rm,
+                if lin.has_current_state() {
+                    format!("; the motor current is the fifth state (Lm = {} H)", d.lm)
+                } else {
+                    " (the quasi-static motor, Lm = 0)".to_string()
+                }
+            );
+        }
+    }
+    if p.fc0 != 0.0 || p.fc1 != 0.0 {
+        let _ = writeln!(
+            s,
+            "{}",
+            match lin.coulomb {
+                Coulomb::SlopeDropped => format!(
+                    "Coulomb slope dropped: the derivative of fc*tanh(omega/eps) (fc/eps = {:.4e}, {:.4e} N.m.s/rad \
+                     at rest, a regularisation) is not in A, as in the LQR's design; --coulomb-slope keeps it",
+                    p.fc0 / p.eps,
+                    p.fc1 / p.eps
+                ),
+                Coulomb::SlopeKept => "Coulomb slope kept (--coulomb-slope): A holds the derivative of \
+                                       fc*tanh(omega/eps), fc/eps at rest"
+                    .to_string(),
+            }
+        );
+    }
+    let names = state_names(lin);
+    let _ = writeln!(s, "x = ({}), u = ({input}) [{unit}], y = (theta0, theta1)", names.join(", "));
     let matrix = |s: &mut String, name: &str, m: Vec<Vec<f64>>| {
         let _ = writeln!(s, "{name} =");
         for row in m {
@@ -106,7 +192,7 @@ fn report(lin: &Linearization, dx: &State) -> String {
     for (re, im) in lin.eigenvalues() {
         let _ = writeln!(s, "  {re:>14.6e} {:+.6e}i", im);
     }
-    let _ = writeln!(s, "controllability rank: {} of {N_STATES}", lin.controllability_rank());
+    let _ = writeln!(s, "controllability rank: {} of {} ({RANK_RULE})", lin.controllability_rank(), lin.n_states());
     s
 }
 
@@ -116,12 +202,13 @@ mod tests {
 
     #[test]
     fn at_names_upright_hanging_or_states() {
-        assert_eq!(parse_at("upright").unwrap(), ([0.0; 4], 0.0));
-        assert_eq!(parse_at("hanging").unwrap().0[THETA1], std::f64::consts::PI);
-        let (x, tau) = parse_at("theta1=0.1, omega0=2,tau=0.01").unwrap();
+        assert_eq!(parse_at("upright", "tau").unwrap(), ([0.0; 4], 0.0));
+        assert_eq!(parse_at("hanging", "tau").unwrap().0[THETA1], std::f64::consts::PI);
+        let (x, tau) = parse_at("theta1=0.1, omega0=2,tau=0.01", "tau").unwrap();
         assert_eq!((x, tau), ([0.0, 2.0, 0.1, 0.0], 0.01));
-        for bad in ["sideways", "theta2=1", "theta1=x", "theta1=inf"] {
-            assert!(parse_at(bad).is_err(), "{bad}");
+        assert_eq!(parse_at("voltage=2", "voltage").unwrap().1, 2.0);
+        for bad in ["sideways", "theta2=1", "theta1=x", "theta1=inf", "voltage=1"] {
+            assert!(parse_at(bad, "tau").is_err(), "{bad}");
         }
     }
 }

@@ -12,9 +12,10 @@ use furuta_ident::inputs::Inputs;
 use furuta_model::control::{MAX_CONTROL_SAMPLES, wrap_angle};
 use furuta_model::state::THETA1;
 use furuta_model::{
-    Balance, ClosedLoopRun, DormandPrince, Drive, DriveKind, Excitation, LOOP_INITIAL_CURRENT, Lqr, LqrWeights,
-    ParameterFile, Parameters, Pulse, StateWithCurrent, SwingUp, SwingUpSettings, Tolerances, Trajectory,
-    advance_state_with_current, advance_with_drive, simulate_closed_loop, simulate_with_current, simulate_with_drive,
+    Balance, ClosedLoopRun, Controller, DormandPrince, Drive, DriveKind, Excitation, LOOP_INITIAL_CURRENT, Lqr,
+    LqrWeights, ParameterFile, Parameters, Pulse, StateWithCurrent, SwingUp, SwingUpSettings, ThroughCurrentLoop,
+    Tolerances, Trajectory, advance_state_with_current, advance_with_drive, simulate_closed_loop_with_drive,
+    simulate_with_current, simulate_with_drive,
 };
 use std::path::Path;
 use std::process::ExitCode;
@@ -192,21 +193,20 @@ fn replay(a: &SimulateArgs, p: &Parameters, drive: &Drive, path: &Path, mut inpu
 }
 
 /// `simulate --controller lqr|swing-up`: the closed loop, the controller sampled at
-/// --controller-rate with its torque held between samples, written as CSV on the --step grid,
+/// --controller-rate with its input held between samples, written as CSV on the --step grid,
 /// and a summary on standard error; `inputs` are the files read (the parameter file).
+///
+/// On a drive rig the controller's input is the drive's command: the LQR is designed on the
+/// command (through the quasi-static drive, with R scaled by (∂τ/∂u)²), the swing-up's torque,
+/// limited to --max-torque, is turned into the command that makes it, and every command is
+/// limited to the drive's i_max or v_max; the model integrates the full drive (the motor
+/// current as a fifth state where wc > 0 or Lm > 0). The CSV then has the command column
+/// (`voltage` or `current_command`), the `current` where it is a state, and the torque `tau`.
 fn closed_loop(a: &SimulateArgs, controller: &str, file: &ParameterFile, inputs: &Inputs) -> Result<ExitCode> {
-    let p = &file.parameters;
+    let (p, drive) = (&file.parameters, &file.drive);
     if let Some(out) = a.output.as_deref().filter(|o| *o != Path::new("-")) {
         crate::output::check_writable(out, "--output")?;
         crate::output::check_not_input(&[(out, "--output")], a.params.as_deref().as_slice())?;
-    }
-    if file.drive.kind != DriveKind::Torque {
-        bail!(
-            "--controller computes a torque, but {} sets `drive = \"{}\"`: closing the loop through a drive \
-             is not supported yet (use a torque-drive parameter file: no `drive` key)",
-            a.params.as_deref().map_or_else(String::new, |p| p.display().to_string()),
-            file.drive.kind
-        );
     }
     if !(a.max_torque.is_finite() && a.max_torque > 0.0) {
         bail!("--max-torque must be a positive torque in N.m, not {}", a.max_torque);
@@ -230,25 +230,61 @@ fn closed_loop(a: &SimulateArgs, controller: &str, file: &ParameterFile, inputs:
     let x0 = [a.theta0.unwrap_or(0.0), a.omega0, theta1, a.omega1];
     let period = 1.0 / a.controller_rate;
     let weights = LqrWeights::default();
-    let lqr = Lqr::design(p, &weights, period).map_err(|e| {
+    let lqr = Lqr::design_through(p, drive, &weights, period).map_err(|e| {
         anyhow::anyhow!(
             "--controller {controller}: no LQR for a sample period of {period} s (--controller-rate {} Hz) with \
              these parameters: {e} (a faster --controller-rate samples the unstable pendulum often enough)",
             a.controller_rate
         )
     })?;
+    let (input, unit) = (drive.kind.input_name(), drive.kind.input_unit());
     let fmt = |v: &[f64]| v.iter().map(|x| format!("{x}")).collect::<Vec<_>>().join(", ");
+    let torque_rig = drive.kind == DriveKind::Torque;
+    let limit = drive.command_limit();
     eprintln!(
-        "controller: {} at {} Hz, |tau| <= {} N.m",
+        "controller: {} at {} Hz, {}",
         if swing_up { "energy swing-up (Astrom and Furuta) handing over to the LQR" } else { "LQR" },
         a.controller_rate,
-        a.max_torque
+        if torque_rig {
+            format!("|tau| <= {} N.m", a.max_torque)
+        } else {
+            format!(
+                "through drive = \"{}\": the {} [{unit}] limited to +-{limit} {unit} (the drive's {}){}",
+                drive.kind,
+                input.replace('_', " "),
+                if drive.kind == DriveKind::Voltage { "v_max" } else { "i_max" },
+                if swing_up {
+                    format!(", the swing-up's torque to +-{} N.m (--max-torque) before the drive", a.max_torque)
+                } else {
+                    " (--max-torque limits the swing-up's torque only)".to_string()
+                }
+            )
+        }
     );
     eprintln!(
-        "LQR: discrete-time, h = {period} s, Q = diag({}), R = {}, on the linearisation at upright without \
-         Coulomb friction; tau = -K x with K = [{}] (x = theta0, omega0, theta1, omega1, angles wrapped)",
+        "LQR: discrete-time, h = {period} s, Q = diag({}), R = {}{}, on the linearisation at upright without the \
+         Coulomb slope{}; {input} = -K x with K = [{}] (x = theta0, omega0, theta1, omega1, angles wrapped)",
         fmt(&weights.q),
         weights.r,
+        if torque_rig {
+            String::new()
+        } else {
+            format!(
+                " per (N.m)^2, scaled by (dtau/du)^2 to R_u = {:e} per {unit}^2 (the same torque weight)",
+                lqr.input_weight
+            )
+        },
+        if torque_rig {
+            String::new()
+        } else if drive.has_current_state() {
+            format!(
+                " through the quasi-static drive ({} = 0: 4 states; the simulation integrates the motor current \
+                 as a fifth state)",
+                if drive.kind == DriveKind::Voltage { "Lm" } else { "wc" }
+            )
+        } else {
+            " through the drive".to_string()
+        },
         fmt(&lqr.k)
     );
     let settings = SwingUpSettings::for_rig(p, a.max_torque);
@@ -271,22 +307,53 @@ fn closed_loop(a: &SimulateArgs, controller: &str, file: &ParameterFile, inputs:
             settings.catch_angle,
             settings.release_angle
         );
-        let mut c = SwingUp::new(p, settings, lqr).map_err(|e| anyhow::anyhow!("--controller swing-up: {e}"))?;
-        simulate_closed_loop(p, &mut c, x0, stop, a.step, period, tol)
+        let c = SwingUp::new(p, settings, lqr).map_err(|e| anyhow::anyhow!("--controller swing-up: {e}"))?;
+        through_drive(p, drive, c, x0, stop, a.step, period, tol)
     } else {
-        let mut c = Balance { lqr, max_torque: a.max_torque };
-        simulate_closed_loop(p, &mut c, x0, stop, a.step, period, tol)
+        let c = Balance { lqr, limit: if torque_rig { a.max_torque } else { limit } };
+        through_drive(p, drive, c, x0, stop, a.step, period, tol)
     }
     .map_err(|e| anyhow::anyhow!("--controller {controller}: {e}"))?;
-    let csv = super::trajectory::trajectory_csv(&run.trajectory);
+    let csv = if torque_rig {
+        super::trajectory::trajectory_csv(&run.trajectory)
+    } else {
+        super::trajectory::trajectory_csv_with_torque(&run.trajectory, input, run.current.as_deref(), &run.torque)
+    };
     write_or_stdout(a.output.as_deref(), csv.as_bytes(), inputs)?;
-    eprint!("{}", summary(&run, stop));
+    eprint!("{}", summary(&run, stop, drive));
     Ok(ExitCode::SUCCESS)
+}
+
+/// The closed loop of `controller` on the rig `p`, `drive` (see [`closed_loop`]): in front of a
+/// current loop of finite bandwidth the controller's current goes through [`ThroughCurrentLoop`].
+#[allow(clippy::too_many_arguments)]
+fn through_drive<C: Controller>(
+    p: &Parameters,
+    drive: &Drive,
+    controller: C,
+    x0: furuta_model::State,
+    stop: f64,
+    step: f64,
+    period: f64,
+    tol: Tolerances,
+) -> Result<ClosedLoopRun, furuta_model::ModelError> {
+    if drive.has_current_loop() {
+        eprintln!(
+            "current loop: wc = {} rad/s; each sample's command brings the loop's predicted current to the one the \
+             controller asks for by the next sample (the loop's closed form inverted over h), within +-i_max",
+            drive.parameters.wc
+        );
+        let mut c = ThroughCurrentLoop::new(controller, *drive, period);
+        simulate_closed_loop_with_drive(p, drive, &mut c, x0, stop, step, period, tol)
+    } else {
+        let mut c = controller;
+        simulate_closed_loop_with_drive(p, drive, &mut c, x0, stop, step, period, tol)
+    }
 }
 
 /// The closed loop's figures: when the LQR caught the pendulum, how long it was upright
 /// (within [`UPRIGHT_BAND`]), the peak torque and the final angle.
-fn summary(run: &ClosedLoopRun, stop: f64) -> String {
+fn summary(run: &ClosedLoopRun, stop: f64, drive: &Drive) -> String {
     let tr = &run.trajectory;
     let n = tr.t.len();
     let off = |k: usize| wrap_angle(tr.x[k][THETA1]).abs();
@@ -316,7 +383,19 @@ fn summary(run: &ClosedLoopRun, stop: f64) -> String {
             "not upright at the end (|theta1| > {UPRIGHT_BAND} rad); {upright:.3} s upright in all\n"
         )),
     }
-    let peak = tr.tau.iter().fold(0.0f64, |m, t| m.max(t.abs()));
+    let peak = run.torque.iter().fold(0.0f64, |m, t| m.max(t.abs()));
     s.push_str(&format!("peak |tau| = {peak} N.m; final |theta1| = {:e} rad\n", off(n - 1)));
+    let at_limit = 100.0 * run.samples_at_limit as f64 / run.controller_samples.max(1) as f64;
+    if drive.kind == DriveKind::Torque {
+        s.push_str(&format!("at the torque limit: {at_limit:.2} % of {} controller samples\n", run.controller_samples));
+    } else {
+        let (input, unit) = (drive.kind.input_name(), drive.kind.input_unit());
+        s.push_str(&format!(
+            "peak |{input}| = {} {unit}; at the command limit +-{} {unit}: {at_limit:.2} % of {} controller samples\n",
+            run.peak_input,
+            drive.command_limit(),
+            run.controller_samples
+        ));
+    }
     s
 }
