@@ -228,10 +228,7 @@ fn bad_combinations_are_refused_naming_the_options() {
         (vec!["--controller", "lqr", "--controller-rate", "-5"], vec!["--controller-rate", "-5"]),
         (vec!["--controller", "lqr", "--controller-rate", "0.1"], vec!["--controller-rate 0.1 Hz", "10 s"]),
         (vec!["--controller", "lqr", "--stop", "1e3", "--controller-rate", "1e6"], vec!["--stop", "--controller-rate"]),
-        (
-            vec!["--controller", "swing-up", "--params", voltage],
-            vec!["--controller", "drive = \"voltage\"", "qube-servo-2.toml"],
-        ),
+        (vec!["--controller", "swing-up", "--params", voltage, "--max-torque", "-1"], vec!["--max-torque", "-1"]),
     ] {
         let out = furuta(&[&["simulate"], &args[..], &["-o", p(&csv)]].concat());
         assert!(!out.status.success(), "{args:?} accepted");

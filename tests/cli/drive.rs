@@ -107,7 +107,8 @@ fn commands_that_take_torque_drives_only_refuse_a_drive_at_its_key() {
         ok(&out);
         assert!(text(&out).contains("voltage drive of the parameters given is not used"), "{args:?}: {}", text(&out));
     }
-    let commands: [Vec<&str>; 2] = [vec!["linearize"], vec!["animate", p(&log), "-o", p(&html)]];
+    // `linearize` takes the drive's command as its input (tests/cli/linearize_drive.rs).
+    let commands: [Vec<&str>; 1] = [vec!["animate", p(&log), "-o", p(&html)]];
     for args in commands {
         let out = furuta(&[&args[..], &["--params", p(&rig)]].concat());
         let stderr = String::from_utf8_lossy(&out.stderr);
