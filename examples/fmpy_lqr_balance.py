@@ -2,19 +2,23 @@
 
     python3 examples/fmpy_lqr_balance.py [rig.toml]
 
-The rig is a parameter file with friction (default resources/rigs/table1-friction.toml).
-The `furuta` command line (FURUTA_CLI, a command prefix; default `cargo run --release -q --`
-from the repository) writes the FMU of that rig (`furuta fmu --params`) and the model's
-linearisation at upright (`furuta linearize --json`). The gain is computed here in numpy
-alone: the zero-order-hold discretisation of (A, B) at the 1 ms sample period (a matrix
-exponential by scaled Taylor series) and the discrete Riccati equation, iterated to its
-fixed point. The design linearises the rig without its Coulomb friction (fc0 = fc1 = 0; the
-smooth Coulomb law's slope at rest is a damping that a moving arm does not have), as
-`furuta simulate --controller lqr` does.
+The rig is a parameter file (default resources/rigs/table1-friction.toml, a torque-driven rig
+with friction; resources/rigs/qube-servo-2.toml is the QUBE-Servo 2 driven by its motor
+voltage). The `furuta` command line (FURUTA_CLI, a command prefix; default
+`cargo run --release -q --` from the repository) writes the FMU of that rig
+(`furuta fmu --params`) and the model's linearisation at upright through the rig's drive
+(`furuta linearize --json`: the input u is the torque `tau` [N.m] or the motor `voltage` [V],
+the smooth Coulomb law's slope dropped, as `furuta simulate --controller lqr` designs). The
+gain is computed here in numpy alone: the zero-order-hold discretisation of (A, B) at the 1 ms
+sample period (a matrix exponential by scaled Taylor series) and the discrete Riccati equation,
+iterated to its fixed point, with Q = diag(1, 0.001, 100, 0.01) and R = 0.1 per (N.m)^2 scaled
+by the linearisation's torque_per_input^2 (km/Rm for a voltage), as the command line does.
 
 The FMU runs in Co-Simulation, 1 ms steps, from 0.1 rad off upright; each step reads the
-state (fmi2GetReal), sets tau = -K x, saturated at 0.2 N.m (fmi2SetReal), and steps. Prints
-the gain and the figures, and exits with status 1 unless |theta1| <= 1e-3 rad after 2 s.
+state (fmi2GetReal), sets u = -K x (fmi2SetReal), saturated at 0.2 N.m for a torque or at the
+FMU's v_max for a voltage, and steps. Prints the gain and the figures, and exits with status 1
+unless |theta1| <= 1e-3 rad after 2 s. A drive whose motor current is a state (a current loop,
+a motor with inductance) is refused: its FMU's input acts through that current.
 """
 
 import json
@@ -54,34 +58,27 @@ def cli(*args):
 
 def load_rig(rig):
     """The parameters of the rig file `rig`; exits with a message naming it when it cannot be
-    read or its drive is not the torque drive (these controllers compute a torque)."""
+    read or its drive is neither the torque nor a voltage without inductance (Lm = 0)."""
     try:
         params = tomllib.loads(Path(rig).read_text())
     except (OSError, tomllib.TOMLDecodeError) as e:
         sys.exit(f"{rig}: cannot read the rig's parameter file: {e}")
-    if params.get("drive", "torque") != "torque":
-        sys.exit(f"{rig}: sets drive = \"{params['drive']}\"; this example computes a torque: give a parameter "
-                 "file of a torque-driven rig (no `drive` key)")
+    drive = params.get("drive", "torque")
+    if drive not in ("torque", "voltage") or params.get("Lm", 0.0) != 0.0:
+        sys.exit(f"{rig}: sets drive = \"{drive}\"{' with Lm > 0' if drive == 'voltage' else ''}; this example "
+                 "drives the FMU's torque or the voltage of a motor without inductance, whose FMU has the four "
+                 "mechanical states: give a torque-driven rig or one like resources/rigs/qube-servo-2.toml")
     return params
 
 
-def design_parameter_file(rig, folder):
-    """The rig's parameter file without its Coulomb friction, written into `folder`."""
-    params = load_rig(rig)
-    params["fc0"] = params["fc1"] = 0.0
-    path = Path(folder) / "design.toml"
-    path.write_text("".join(f"{k} = {v!r}\n" if not isinstance(v, str) else f'{k} = "{v}"\n'
-                            for k, v in params.items()))
-    return path
-
-
-def linearization(params, folder):
-    """A, B of `furuta linearize --params PARAMS --json` at upright."""
+def linearization(rig, folder):
+    """`furuta linearize --params RIG --json` at upright: A, B, the input's name (`tau` or
+    `voltage`) and the torque per unit of input (1, or km/Rm [N.m/V])."""
     out = Path(folder) / "lin.json"
-    cli("linearize", "--params", params, "--json", out)
+    cli("linearize", "--params", rig, "--json", out)
     lin = json.loads(out.read_text())
-    assert lin["state"] == STATES and lin["input"] == ["tau"], lin
-    return np.array(lin["A"]), np.array(lin["B"])
+    assert lin["state"] == STATES and lin["input"][0] in ("tau", "voltage") and not lin["coulomb_slope"], lin
+    return np.array(lin["A"]), np.array(lin["B"]), lin["input"][0], lin["torque_per_input"]
 
 
 def expm(m):
@@ -126,13 +123,15 @@ def dlqr(ad, bd, q, r):
 
 
 def lqr_gain(rig, folder):
-    """The LQR gain for the rig's linearisation at upright (without Coulomb friction), 1 ms."""
-    a, b = linearization(design_parameter_file(rig, folder), folder)
+    """The LQR gain for the rig's linearisation at upright (without the Coulomb slope), 1 ms,
+    and the input's name: R weighs the torque the input makes, R (dtau/du)^2 per unit of u^2."""
+    load_rig(rig)
+    a, b, name, per_input = linearization(rig, folder)
     ad, bd = discretize(a, b, PERIOD)
-    k, _ = dlqr(ad, bd, Q, np.array([[R]]))
+    k, _ = dlqr(ad, bd, Q, np.array([[R * per_input ** 2]]))
     radius = max(abs(np.linalg.eigvals(ad - bd @ k[None, :])))
     assert radius < 1.0, f"the loop is unstable: spectral radius {radius}"
-    return k
+    return k, name
 
 
 def wrap(theta):
@@ -166,12 +165,24 @@ class Plant:
         """(theta0, omega0, theta1, omega1) now."""
         return np.array(self.fmu.getReal([self.vr[n] for n in STATES]))
 
-    def set_torque(self, tau):
-        self.fmu.setReal([self.vr["tau"]], [tau])
+    def input_name(self):
+        """The FMU's input: `tau` [N.m], or `voltage` [V] for a voltage drive."""
+        return "voltage" if "voltage" in self.vr else "tau"
 
-    def arm_acceleration(self, tau):
-        """The arm's acceleration der(omega0) [rad/s2] the FMU's model gives for the torque tau now."""
-        self.set_torque(tau)
+    def input_limit(self):
+        """The limit of the input: MAX_TORQUE [N.m], or the FMU's v_max [V]."""
+        return self.parameter("v_max") if self.input_name() == "voltage" else MAX_TORQUE
+
+    def set_input(self, u):
+        self.fmu.setReal([self.vr[self.input_name()]], [u])
+
+    def torque(self):
+        """The torque on the arm [N.m] now (the FMU's output `tau` of a drive, or its input)."""
+        return self.fmu.getReal([self.vr["tau"]])[0]
+
+    def arm_acceleration(self, u):
+        """The arm's acceleration der(omega0) [rad/s2] the FMU's model gives for the input u now."""
+        self.set_input(u)
         return self.fmu.getReal([self.vr["der(omega0)"]])[0]
 
     def step(self):
@@ -193,26 +204,29 @@ def build_fmu(rig, folder):
 
 
 def main(argv):
-    rig = Path(argv[1]) if len(argv) > 1 else DEFAULT_RIG
+    rig = Path(argv[1]).resolve() if len(argv) > 1 else DEFAULT_RIG
     with tempfile.TemporaryDirectory() as folder:
-        k = lqr_gain(rig, folder)
+        k, name = lqr_gain(rig, folder)
         print("K = [" + ", ".join(repr(float(v)) for v in k) + "]")
         plant = Plant(build_fmu(rig, folder), folder, {"theta0": 0.0, "omega0": 0.0, "theta1": 0.1, "omega1": 0.0})
-        worst_after_2s, peak, stop = 0.0, 0.0, 3.0
+        assert plant.input_name() == name, (plant.input_name(), name)
+        limit = plant.input_limit()
+        worst_after_2s, peak, peak_u, stop = 0.0, 0.0, 0.0, 3.0
         while plant.t < stop - PERIOD / 2:
             x = plant.state()
             e = np.array([wrap(x[0]), x[1], wrap(x[2]), x[3]])
-            tau = float(np.clip(-k @ e, -MAX_TORQUE, MAX_TORQUE))
-            plant.set_torque(tau)
-            peak = max(peak, abs(tau))
+            u = float(np.clip(-k @ e, -limit, limit))
+            plant.set_input(u)
+            peak, peak_u = max(peak, abs(plant.torque())), max(peak_u, abs(u))
             plant.step()
             if plant.t >= 2.0 - PERIOD / 2:
                 worst_after_2s = max(worst_after_2s, abs(wrap(plant.state()[2])))
         final = plant.state()
         plant.close()
     print(f"rig: {rig}")
-    print(f"from theta1 = 0.1 rad: max |theta1| after 2 s = {worst_after_2s:.3e} rad, peak |tau| = {peak:.4f} N.m, "
-          f"theta1({stop:g} s) = {final[2]:.3e} rad")
+    command = f", peak |voltage| = {peak_u:.4f} V (limit {limit:g} V)" if name == "voltage" else ""
+    print(f"from theta1 = 0.1 rad: max |theta1| after 2 s = {worst_after_2s:.3e} rad, peak |tau| = {peak:.4f} N.m"
+          f"{command}, theta1({stop:g} s) = {final[2]:.3e} rad")
     if worst_after_2s <= 1e-3:
         print("holds: |theta1| <= 1e-3 rad after 2 s")
     else:

@@ -3,7 +3,8 @@ examples/fmpy_lqr_balance.py (numpy LQR on `furuta linearize --json`, the FMU of
 friction as the plant at 1 ms) holds |theta1| <= 1e-3 rad after 2 s from 0.1 rad off upright,
 with the gain that `furuta simulate --controller lqr` computes in Rust; examples/fmpy_swing_up.py
 (the energy swing-up written in Python, the torque from the FMU's own der(omega0)) is upright
-within 10 s with |tau| <= 0.2 N.m, when and as `furuta simulate --controller swing-up` is."""
+within 10 s with |tau| <= 0.2 N.m, when and as `furuta simulate --controller swing-up` is; both
+drive the QUBE-Servo 2's voltage FMU (qube-servo-2.toml) as the command line does, with its gain."""
 
 import os
 import re
@@ -81,11 +82,40 @@ def test_swing_up_example_takes_a_rig_file_that_gives_only_some_keys(tmp_path):
         (out, cli)
 
 
-def test_examples_refuse_a_drive_rig_and_a_missing_file_naming_it(tmp_path):
-    voltage = REPO / "resources" / "rigs" / "qube-servo-2.toml"
+QUBE = REPO / "resources" / "rigs" / "qube-servo-2.toml"
+
+
+def test_lqr_example_balances_the_qubes_voltage_fmu_with_the_command_lines_gain(tmp_path):
+    out = run_example("fmpy_lqr_balance.py", tmp_path, QUBE)
+    assert "holds: |theta1| <= 1e-3 rad after 2 s" in out, out
+    assert figure(out, "peak |voltage| = ") <= 10.0
+    cli = run_cli("simulate", "--controller", "lqr", "--params", QUBE, "-o", tmp_path / "lqr.csv").stderr
+    k_numpy, k_rust = gain(out), gain(cli)
+    assert len(k_numpy) == len(k_rust) == 4
+    for a, b in zip(k_numpy, k_rust):
+        assert abs(a - b) <= 1e-7 * abs(b), (k_numpy, k_rust)
+    assert abs(figure(out, "peak |voltage| = ") - figure(cli, "peak |voltage| = ")) <= 1e-6, (out, cli)
+
+
+def test_swing_up_example_swings_the_qube_up_through_its_voltage_as_the_command_line(tmp_path):
+    out = run_example("fmpy_swing_up.py", tmp_path, QUBE)
+    assert "upright within 10 s with |voltage| <= 10 V" in out, out
+    assert abs(figure(out, "theta1(12 s) = ")) <= 1e-3
+    cli = run_cli("simulate", "--controller", "swing-up", "--params", QUBE, "--stop", "12",
+                  "-o", tmp_path / "swing_up.csv").stderr
+    assert abs(figure(out, "caught by the LQR at t = ") - figure(cli, "caught: the LQR acts from t = ")) <= 0.01, \
+        (out, cli)
+    assert abs(figure(out, "upright (|theta1| <= 0.1 rad) from t = ")
+               - figure(cli, "upright (|theta1| <= 0.1 rad) from t = ")) <= 0.01, (out, cli)
+
+
+def test_examples_refuse_a_drive_with_a_current_state_and_a_missing_file_naming_it(tmp_path):
+    rigs = REPO / "resources" / "rigs"
     for name in ["fmpy_lqr_balance.py", "fmpy_swing_up.py"]:
-        err = run_example(name, tmp_path, voltage, status=1)
-        assert str(voltage) in err and 'drive = "voltage"' in err and "Traceback" not in err, err
+        for rig, words in [(rigs / "table1-current.toml", 'drive = "current"'),
+                           (rigs / "qube-servo-2-inductance.toml", "Lm > 0")]:
+            err = run_example(name, tmp_path, rig, status=1)
+            assert str(rig) in err and words in err and "Traceback" not in err, err
         missing = tmp_path / "no_such_rig.toml"
         err = run_example(name, tmp_path, missing, status=1)
         assert str(missing) in err and "Traceback" not in err, err
