@@ -4,11 +4,11 @@
 //! ẋ = f(x, u) of eqs. (10)–(11) of the paper (with the joint friction) is run in dual
 //! numbers seeded along the states and the input: one evaluation gives A = ∂f/∂x and
 //! B = ∂f/∂u exactly. The input u is the drive's ([`Drive`]): the torque τ [N·m], the current
-//! command [A] or the voltage [V]; the drive's own functions turn it into the torque, so the
+//! command \[A\] or the voltage \[V\]; the drive's own functions turn it into the torque, so the
 //! voltage drive's back-EMF damping km²/Rm appears in A and its km/Rm in B. With the
 //! quasi-static drives (the torque drive, the ideal current loop wc = 0, the motor without
 //! inductance Lm = 0) the state is x = (θ0, θ̇0, θ1, θ̇1); with a current loop of finite
-//! bandwidth (wc > 0) or a motor with inductance (Lm > 0) the motor current i [A] is a fifth
+//! bandwidth (wc > 0) or a motor with inductance (Lm > 0) the motor current i \[A\] is a fifth
 //! state ([`derivative_with_current`]), linearized at its equilibrium value for (x, u)
 //! ([`Drive::current`]). The outputs are the measured angles y = (θ0, θ1), so C selects
 //! them and D = 0.
@@ -45,7 +45,7 @@ use nalgebra::DMatrix;
 pub const N_INPUTS: usize = 1;
 /// Number of outputs of the linearization (θ0, θ1).
 pub const N_OUTPUTS: usize = OUTPUTS.len();
-/// The outputs y = (θ0, θ1) [rad], by state index.
+/// The outputs y = (θ0, θ1) \[rad\], by state index.
 pub const OUTPUTS: [usize; N_JOINTS] = [THETA0, THETA1];
 /// How [`Linearization::controllability_rank`] counts, in words for reports.
 pub const RANK_RULE: &str = "singular values of [B, AB, ...] with each column scaled to unit length, counted \
@@ -62,7 +62,7 @@ pub enum Coulomb {
 }
 
 /// A linearization ẋ ≈ A δx + B δu, y ≈ C δx + D δu at (x, u), with 4 states or, for a drive
-/// with a current state, 5 (the motor current i [A] last).
+/// with a current state, 5 (the motor current i \[A\] last).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Linearization {
     /// The drive whose command is the input u.
@@ -195,7 +195,7 @@ impl Linearization {
         sv.iter().filter(|&&s| s > tol).count()
     }
 
-    /// The zero-order-hold discretisation at sample period `h` [s]: x_{k+1} = Ad x_k + Bd u_k
+    /// The zero-order-hold discretisation at sample period `h` \[s\]: x_{k+1} = Ad x_k + Bd u_k
     /// with Ad = e^{A h} and Bd = ∫₀ʰ e^{A s} ds B, both read from the exponential of the
     /// block matrix [[A, B], [0, 0]] h.
     pub fn discretize(&self, h: f64) -> (DMatrix<f64>, DMatrix<f64>) {

@@ -18,13 +18,13 @@ pub const MAX_CONTROL_SAMPLES: f64 = 1e8;
 /// the controller's input did.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct ClosedLoopRun {
-    /// Times [s], the input held from each output sample (the torque [N·m] on a torque rig, the
-    /// drive's command [A] or [V] through a drive), and the states there.
+    /// Times \[s\], the input held from each output sample (the torque [N·m] on a torque rig, the
+    /// drive's command \[A\] or \[V\] through a drive), and the states there.
     pub trajectory: Trajectory,
     /// The torque τ [N·m] on the arm at each output sample (through a drive, the drive's
     /// torque at the sample's state and current).
     pub torque: Vec<f64>,
-    /// The motor current i [A] at each output sample, for a drive whose current is a state.
+    /// The motor current i \[A\] at each output sample, for a drive whose current is a state.
     pub current: Option<Vec<f64>>,
     /// Whether the LQR was acting at each output sample ([`Controller::balancing`] after the
     /// controller's latest sample).
@@ -54,11 +54,11 @@ pub fn simulate_closed_loop(
 }
 
 /// Simulates the model with parameters `p` driven by `drive` under `controller` from `x0` at
-/// t = 0 to `stop` [s]: the controller is sampled every `period` [s] (from t = 0) and its input
+/// t = 0 to `stop` \[s\]: the controller is sampled every `period` \[s\] (from t = 0) and its input
 /// (the drive's command) held between samples (zero-order hold), the model integrated across
 /// every sample ([`advance_with_drive`], or [`advance_state_with_current`] with the motor
 /// current from rest, [`LOOP_INITIAL_CURRENT`], for a drive with a current state); the output
-/// is sampled every `step` [s] and at `stop`.
+/// is sampled every `step` \[s\] and at `stop`.
 ///
 /// # Errors
 /// [`ModelError::InvalidSetting`] for a step or period not positive, a stop time not ≥ 0,

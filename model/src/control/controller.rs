@@ -32,18 +32,18 @@ pub(super) fn saturate(u: f64, max: f64) -> f64 {
 /// which loses the balance of Table I's pendulum.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ThroughCurrentLoop<C> {
-    /// The controller asking for the current [A] (designed on the ideal loop).
+    /// The controller asking for the current \[A\] (designed on the ideal loop).
     pub inner: C,
-    /// The current drive with its loop (wc [rad/s] > 0, i_max [A]).
+    /// The current drive with its loop (wc [rad/s] > 0, i_max \[A\]).
     pub drive: Drive,
-    /// The controller's sample period h [s].
+    /// The controller's sample period h \[s\].
     pub period: f64,
-    /// The loop's predicted current i [A] now.
+    /// The loop's predicted current i \[A\] now.
     current: f64,
 }
 
 impl<C> ThroughCurrentLoop<C> {
-    /// `inner` in front of `drive`'s current loop, sampled every `period` [s], the loop at rest.
+    /// `inner` in front of `drive`'s current loop, sampled every `period` \[s\], the loop at rest.
     pub fn new(inner: C, drive: Drive, period: f64) -> Self {
         ThroughCurrentLoop { inner, drive, period, current: LOOP_INITIAL_CURRENT }
     }

@@ -3,8 +3,8 @@
 //! equation by the structure-preserving doubling algorithm), and [`Balance`], the LQR alone
 //! as a controller.
 //!
-//! On a rig with a drive the LQR's input is the drive's command (current command [A] or
-//! voltage [V]): it is designed on the linearisation through the drive's quasi-static model
+//! On a rig with a drive the LQR's input is the drive's command (current command \[A\] or
+//! voltage \[V\]): it is designed on the linearisation through the drive's quasi-static model
 //! (the ideal current loop, the motor without inductance: 4 states, the voltage drive's
 //! back-EMF damping km²/Rm in A), even where the rig's drive has a current state (wc > 0,
 //! Lm > 0): the QUBE-Servo 2's Lm/Rm = 0.14 ms is far below a 1 ms sample, so the current
@@ -26,7 +26,7 @@ pub type StateMatrix = SMatrix<f64, N_STATES, N_STATES>;
 /// A 4×1 matrix: the input column of the state equation.
 pub type InputMatrix = SMatrix<f64, N_STATES, N_INPUTS>;
 
-/// The angle `theta` [rad] wrapped into (−π, π]: the distance from 0 the short way round.
+/// The angle `theta` \[rad\] wrapped into (−π, π]: the distance from 0 the short way round.
 pub fn wrap_angle(theta: f64) -> f64 {
     let tau = 2.0 * core::f64::consts::PI;
     let w = theta - tau * (theta / tau).round();
@@ -62,12 +62,12 @@ impl Default for LqrWeights {
 }
 
 /// A discrete-time LQR for the linearisation at upright: u_k = −K x_k, u the torque τ [N·m]
-/// or a drive's command (current command [A], voltage [V]).
+/// or a drive's command (current command \[A\], voltage \[V\]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Lqr {
     /// The weights it was designed with.
     pub weights: LqrWeights,
-    /// The sample period h [s].
+    /// The sample period h \[s\].
     pub period: f64,
     /// The drive it was designed through, quasi-static ([`Drive::quasi_static`]); [`Drive::TORQUE`] for a torque rig.
     pub drive: Drive,
@@ -89,7 +89,7 @@ pub struct Lqr {
 impl Lqr {
     /// Designs the LQR for the torque-driven model with parameters `p` linearized at upright
     /// without the Coulomb slope ([`Coulomb::SlopeDropped`]; the same as [`design_parameters`]
-    /// at rest), sampled every `period` [s] with the torque held.
+    /// at rest), sampled every `period` \[s\] with the torque held.
     ///
     /// # Errors
     /// [`ModelError::InvalidSetting`] for a period that is not positive and finite, a
@@ -144,7 +144,7 @@ impl Lqr {
         Ok(lqr)
     }
 
-    /// The unsaturated input −K e (τ [N·m], or the drive's command [A] or [V]) for the state
+    /// The unsaturated input −K e (τ [N·m], or the drive's command \[A\] or \[V\]) for the state
     /// `x`, with e its deviation from upright ([`upright_error`]).
     pub fn input(&self, x: &State) -> f64 {
         let e = upright_error(x);
@@ -220,7 +220,7 @@ pub fn dare(
 pub struct Balance {
     /// The regulator.
     pub lqr: Lqr,
-    /// The input limit: τ_max [N·m] on a torque rig, the command limit (i_max [A], v_max [V],
+    /// The input limit: τ_max [N·m] on a torque rig, the command limit (i_max \[A\], v_max \[V\],
     /// [`Drive::command_limit`]) through a drive.
     pub limit: f64,
 }

@@ -27,16 +27,16 @@ pub struct SwingUpSettings {
     pub max_acceleration: f64,
     /// The energy gain k [rad/(s²·J)]: a = sat(k (E − E0) sign(θ̇1 cos θ1)).
     pub energy_gain: f64,
-    /// The energy target E0 [J] (0: upright at rest).
+    /// The energy target E0 \[J\] (0: upright at rest).
     pub target_energy: f64,
     /// The arm's position gain k_θ [1/s²] of the term −k_θ θ0 − k_ω θ̇0 that keeps the arm
     /// from drifting (θ0 wrapped to the nearest turn).
     pub arm_position_gain: f64,
     /// The arm's rate gain k_ω [1/s] of that term.
     pub arm_rate_gain: f64,
-    /// The LQR takes over when |θ1| (wrapped) falls below this angle [rad].
+    /// The LQR takes over when |θ1| (wrapped) falls below this angle \[rad\].
     pub catch_angle: f64,
-    /// The swing-up takes over again when |θ1| (wrapped) exceeds this angle [rad]
+    /// The swing-up takes over again when |θ1| (wrapped) exceeds this angle \[rad\]
     /// (above `catch_angle`: the hysteresis).
     pub release_angle: f64,
 }
@@ -96,7 +96,7 @@ impl SwingUpSettings {
     }
 }
 
-/// The pendulum's energy E = ½ (J1 + m1 l1²) θ̇1² + m1 g l1 (cos θ1 − 1) [J] in the state
+/// The pendulum's energy E = ½ (J1 + m1 l1²) θ̇1² + m1 g l1 (cos θ1 − 1) \[J\] in the state
 /// `x`: the model's [`energy`] with the arm at rest (zero upright at rest, −2 m1 g l1 hanging).
 pub fn pendulum_energy(p: &Parameters, x: &State) -> f64 {
     let mut pendulum = [0.0; N_STATES];
