@@ -311,4 +311,38 @@ mod tests {
             "the design on the Coulomb slope catches it too ([`design_parameters`]' reason no longer holds)"
         );
     }
+
+    /// In front of a current loop of finite bandwidth the compensation's predicted current is
+    /// the simulated loop's: the current at each controller sample is the one asked for at the
+    /// sample before, wherever the command was within ±i_max.
+    #[test]
+    fn the_current_loop_compensation_reaches_the_asked_current_by_the_next_sample() {
+        use crate::control::controller::ThroughCurrentLoop;
+        let p = with_friction();
+        let mut drive = Drive::current_drive(0.05, 2.0);
+        drive.parameters.wc = 200.0;
+        let h = 1e-3;
+        let lqr = Lqr::design_through(&p, &drive, &LqrWeights::default(), h).unwrap();
+        assert_eq!(lqr.drive.parameters.wc, 0.0, "designed on the ideal loop");
+        assert!((lqr.input_weight - 0.1 * 0.05 * 0.05).abs() < 1e-15, "R scaled by km²");
+        let asked = lqr.clone();
+        let mut c = ThroughCurrentLoop::new(Balance { lqr, limit: 2.0 }, drive, h);
+        let tol = Tolerances::uniform(1e-10).unwrap();
+        let run = simulate_closed_loop_with_drive(&p, &drive, &mut c, [0.0, 0.0, 0.05, 0.0], 2.0, h, h, tol).unwrap();
+        let current = run.current.as_ref().unwrap();
+        let mut checked = 0;
+        for k in 0..current.len() - 1 {
+            let want = asked.input(&run.trajectory.x[k]);
+            if run.trajectory.tau[k].abs() < 2.0 {
+                assert!(
+                    (current[k + 1] - want).abs() <= 1e-6 * want.abs().max(1e-3),
+                    "{k}: {} vs {want}",
+                    current[k + 1]
+                );
+                checked += 1;
+            }
+        }
+        assert!(checked > current.len() / 2, "{checked} of {}", current.len());
+        assert!(run.trajectory.x.last().unwrap()[THETA1].abs() < 1e-3);
+    }
 }
