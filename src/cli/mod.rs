@@ -410,7 +410,8 @@ pub struct FmuArgs {
 pub struct SimulateArgs {
     /// Output CSV file (t,tau,theta0,omega0,theta1,omega1; with a drive, `voltage` or
     /// `current_command` in place of tau, and a last column `current` [A] where the motor
-    /// current is a state: a current loop with wc > 0, a motor with Lm > 0); standard output
+    /// current is a state: a current loop with wc > 0, a motor with Lm > 0, and with
+    /// --controller a last column `tau`, the torque [N·m] the drive makes); standard output
     /// if absent or `-`.
     #[arg(short, long)]
     pub output: Option<PathBuf>,
