@@ -107,8 +107,11 @@ pub struct LogFormatArgs {
     /// Read the logs as MATLAB Level 5 MAT-files (as a file named `*.mat` is read anyway), the
     /// channels (t, tau or voltage or current_command, current, theta0, theta1) from these
     /// variables, MATLAB-style with 1-based indices: `t=time,tau=u(1,:),theta0=y(1,:),theta1=y(2,:)`,
-    /// `voltage=u(1,:),current=y(3,:)` for a voltage drive's log, a 3-D array as `y_all(2,1,:)`.
-    /// A channel not given is read from the variable of its name (`t` or `time`, `tau`,
+    /// `voltage=u(1,:),current=y(3,:)` for a voltage drive's log, a 3-D array as `y_all(2,1,:)`,
+    /// a field of a struct by its path as Simulink's To Workspace saves "Structure With Time"
+    /// (`t=simout.time,theta1=simout.signals.values(:,3)`, nested to any depth), an element of
+    /// a struct array by its index (`ScopeData.signals(2).values(:,1)`). Objects (timeseries)
+    /// and MATLAB 7.3 files are not read. A channel not given is read from the variable of its name (`t` or `time`, `tau`,
     /// `voltage`, `current_command`, `current`, `theta0`, `theta1`); with --sample-period there
     /// is no time to read.
     #[arg(long, value_name = "CHANNEL=VARIABLE,…")]

@@ -13,13 +13,15 @@ use std::process::ExitCode;
 
 /// Runs `furuta identify`.
 pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
-    let format = log_format(&a.format)?;
+    let mut format = log_format(&a.format)?;
     mat_selection(&a.format)?;
     // The parameter file's values: the fit's known values and starting point, shown beside the result.
     let mut inputs = Inputs::new();
     let file =
         a.params.as_deref().map(|path| super::params::load_parameter_file(Some(path), &mut inputs)).transpose()?;
     let given = file.as_ref().map(|f| (f.parameters, f.drive.parameters));
+    // A log without an input by name is read as the rig's drive's (the error names its input).
+    format.rig_drive = file.as_ref().map(|f| f.drive.kind);
     let mut settings = IdentifySettings {
         method: a.method,
         known: given.map(|g| g.0).unwrap_or_default(),

@@ -9,10 +9,12 @@ use std::process::ExitCode;
 
 /// Runs `furuta validate`.
 pub fn run(a: &ValidateArgs) -> Result<ExitCode> {
-    let format = super::identify::log_format(&a.format)?;
+    let mut format = super::identify::log_format(&a.format)?;
     super::identify::mat_selection(&a.format)?;
     let mut inputs = Inputs::new();
     let file = super::params::load_parameter_file(Some(&a.params), &mut inputs)?;
+    // A log without an input by name is read as the rig's drive's (the error names its input).
+    format.rig_drive = Some(file.drive.kind);
     let delays = a.delay.as_deref().map(furuta_ident::drive_fit::Delays::parse).transpose().map_err(|e| match e {
         furuta_ident::IdentError::InvalidOption { message, .. } => anyhow::anyhow!("--delay: {message}"),
         other => other.into(),

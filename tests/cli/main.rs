@@ -34,6 +34,7 @@ mod log_fmpy;
 mod log_gaps;
 mod log_layouts;
 mod log_mat;
+mod log_mat_struct;
 mod log_wrap;
 mod low_rate;
 mod ls_poor_fit;

@@ -274,7 +274,11 @@ fn parse_reader(
     let drive_input = if format.voltage.is_some() {
         Some(DriveKind::Voltage)
     } else if format.tau == Column::name("tau") && !has("tau") {
-        [DriveKind::Voltage, DriveKind::Current].into_iter().find(|d| has(d.input_name()))
+        // No input by name: the rig's drive, whose input the error then asks for.
+        [DriveKind::Voltage, DriveKind::Current]
+            .into_iter()
+            .find(|d| has(d.input_name()))
+            .or(format.rig_drive.filter(|d| *d != DriveKind::Torque))
     } else {
         None
     };
@@ -287,7 +291,33 @@ fn parse_reader(
             (DriveKind::Torque, _) => (resolve(&format.tau, "torque τ", "tau-column")?, format.tau_scale),
             (d, _) => {
                 let scale = if d == DriveKind::Voltage { format.voltage_scale } else { 1.0 };
-                (resolve(&Column::name(d.input_name()), d.input_name(), "tau-column")?, scale)
+                let option = if d == DriveKind::Voltage { "voltage-column" } else { "tau-column" };
+                let what = format!("{} [{}] of the {d} drive", d.input_name(), d.input_unit());
+                let column = resolve(&Column::name(d.input_name()), &what, option);
+                if column.is_err() && format.rig_drive == Some(d) {
+                    // The parameter file's drive: its input and its current, by name or option.
+                    let columns = header.iter().flatten().map(|x| format!("`{x}`")).collect::<Vec<_>>().join(", ");
+                    let how = if d == DriveKind::Voltage {
+                        "give --voltage-column the voltage's column (name or 1-based number), and --current-column \
+                         the logged motor current's, if any"
+                    } else {
+                        // No option names a current command's column: it goes by its name.
+                        "name the command's column `current_command` (no option selects it), and give \
+                         --current-column the logged motor current's, if any"
+                    };
+                    return Err(at(
+                        header_line,
+                        1,
+                        format!(
+                            "no column `{}` (the {} [{}] of the {d} drive of the parameter file); the header has \
+                             {columns}: {how}",
+                            d.input_name(),
+                            if d == DriveKind::Voltage { "voltage" } else { "current command" },
+                            d.input_unit()
+                        ),
+                    ));
+                }
+                (column?, scale)
             }
         };
         (Some(col), Some(resolve(&format.theta0, "arm angle θ0", "theta0-column")?), scale)

@@ -168,6 +168,12 @@ pub struct LogFormat {
     /// Amperes per recorded unit of the logged motor current [A] (`--current-scale`: 1e-3 for
     /// a current logged in mA, −1 for one of the opposite sign). Default 1.
     pub current_scale: f64,
+    /// The drive of the rig's parameter file (its `drive = …`), where known: a log that has
+    /// none of the inputs by their default names (`tau`, `voltage`, `current_command`) is then
+    /// read as that drive's log, so that the error asks for that drive's input (a voltage [V]
+    /// with `--voltage-column` or `--mat voltage=…`, a current command [A]) and not for a
+    /// torque [N·m]. Default none (the torque).
+    pub rig_drive: Option<furuta_model::DriveKind>,
     /// Which interval a row's torque acts on. Default [`TauActs::After`].
     pub tau_acts: TauActs,
     /// Arm angle column. Default `theta0`. Not read for arm-locked logs.
@@ -240,6 +246,7 @@ impl Default for LogFormat {
             voltage_scale: 1.0,
             current: None,
             current_scale: 1.0,
+            rig_drive: None,
             tau_acts: TauActs::After,
             theta0: Column::name("theta0"),
             theta1: Column::name("theta1"),

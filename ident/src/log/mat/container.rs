@@ -53,7 +53,7 @@ pub(super) fn class_name(class: u8) -> &'static str {
 }
 
 /// One variable of a MAT-file as walked: its element's header fields and its contents.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub(super) struct Variable {
     /// The variable's name.
     pub(super) name: String,
@@ -65,6 +65,12 @@ pub(super) struct Variable {
     pub(super) dims: Vec<usize>,
     /// Its `miMATRIX` element's contents, inflated if it was compressed.
     pub(super) body: Vec<u8>,
+    /// The class name of an object (`mxOBJECT_CLASS` 3, `mxOPAQUE_CLASS` 17: `timeseries`,
+    /// `string`, …); `None` for the other classes.
+    pub(super) class_name: Option<String>,
+    /// The byte of `body` where its data begin, after the name (and an object's class name):
+    /// a struct's field names and fields.
+    pub(super) data_at: usize,
 }
 
 /// A MAT-file as walked: its 128-byte header and its variables.
@@ -89,24 +95,36 @@ impl Contents {
         if self.variables.is_empty() {
             return "no variables".to_string();
         }
-        let mut shown: Vec<String> = self
-            .variables
-            .iter()
-            .take(20)
-            .map(|v| {
-                let complex = if v.complex { " complex" } else { "" };
-                format!("`{}` ({} {}{complex})", v.name, shape(&v.dims), class_name(v.class))
-            })
-            .collect();
-        if self.variables.len() > 20 {
-            shown.push(format!("and {} more", self.variables.len() - 20));
-        }
-        shown.join(", ")
+        list(self.variables.iter().filter(|v| !v.name.is_empty()))
     }
 
     /// The 32-bit word at `bytes[at..at + 4]` in the file's byte order; `None` past the end.
     pub(super) fn u32(&self, bytes: &[u8], at: usize) -> Option<u32> {
         word(bytes, at, self.big_endian)
+    }
+}
+
+/// Variables (or a struct's fields) with shape and class, for messages: the first 20.
+pub(super) fn list<'a>(variables: impl Iterator<Item = &'a Variable>) -> String {
+    let all: Vec<&Variable> = variables.collect();
+    if all.is_empty() {
+        return "no variables".to_string();
+    }
+    let mut shown: Vec<String> = all.iter().take(20).map(|v| format!("`{}` ({})", v.name, v.what())).collect();
+    if all.len() > 20 {
+        shown.push(format!("and {} more", all.len() - 20));
+    }
+    shown.join(", ")
+}
+
+impl Variable {
+    /// Its shape and class for listings: `1000×1 double`, `1×1 struct`, `1×1 timeseries object`.
+    pub(super) fn what(&self) -> String {
+        let complex = if self.complex { " complex" } else { "" };
+        match &self.class_name {
+            Some(c) => format!("{} {c} object", shape(&self.dims)),
+            None => format!("{} {}{complex}", shape(&self.dims), class_name(self.class)),
+        }
     }
 }
 
@@ -237,7 +255,8 @@ pub(super) fn scan(bytes: &[u8]) -> Result<Contents, String> {
     Ok(contents)
 }
 
-/// The flags, dimensions and name at the start of a variable's contents `body`.
+/// The flags, dimensions and name at the start of a variable's contents `body` (and the class
+/// name of an object; an opaque object, `mxOPAQUE_CLASS`, has no dimensions of its own: 1×1).
 pub(super) fn variable(contents: &Contents, body: Vec<u8>) -> Result<Variable, String> {
     let u32_at = |at: usize| contents.u32(&body, at).ok_or_else(|| "its contents end early".to_string());
     // Array flags: miUINT32, 8 bytes: flags and class, nzmax.
@@ -247,6 +266,21 @@ pub(super) fn variable(contents: &Contents, body: Vec<u8>) -> Result<Variable, S
     let flags = u32_at(8)?;
     let class = (flags & 0xff) as u8;
     let complex = flags & 0x0800 != 0;
+    if class == 17 {
+        // Its name, type system (`MCOS`) and class name, then the object's data.
+        let (name, at) = int8_string(contents, &body, 16).map_err(|m| format!("its name {m}"))?;
+        let (_, at) = int8_string(contents, &body, at).map_err(|m| format!("its type system {m}"))?;
+        let (class_name, at) = int8_string(contents, &body, at).map_err(|m| format!("its class name {m}"))?;
+        return Ok(Variable {
+            name,
+            class,
+            complex,
+            dims: vec![1, 1],
+            body,
+            class_name: Some(class_name),
+            data_at: at,
+        });
+    }
     // Dimensions: miINT32, at least two.
     if u32_at(16)? != 5 {
         return Err("its dimensions are missing".into());
@@ -263,37 +297,135 @@ pub(super) fn variable(contents: &Contents, body: Vec<u8>) -> Result<Variable, S
         total = total.checked_mul(d).filter(|&t| t <= body.len()).ok_or("its dimensions exceed its data")?;
         dims.push(d);
     }
-    // Name: miINT8, in the small element format when at most 4 bytes.
-    let at = 24 + pad8(n);
-    let tag = u32_at(at)?;
-    let (name, _) = if tag >> 16 != 0 {
+    let (name, mut data_at) = int8_string(contents, &body, 24 + pad8(n)).map_err(|m| format!("its name {m}"))?;
+    let mut class_name = None;
+    if class == 3 {
+        let (c, at) = int8_string(contents, &body, data_at).map_err(|m| format!("its class name {m}"))?;
+        class_name = Some(c);
+        data_at = at;
+    }
+    Ok(Variable { name, class, complex, dims, body, class_name, data_at })
+}
+
+/// The `miINT8` text element at `body[at..]` (a name), in the small element format when at most
+/// 4 bytes, and the byte after it; `Err` with what is wrong with it.
+fn int8_string(contents: &Contents, body: &[u8], at: usize) -> Result<(String, usize), String> {
+    let tag = contents.u32(body, at).ok_or("is cut short")?;
+    let (text, next) = if tag >> 16 != 0 {
         let len = (tag >> 16) as usize;
         if tag & 0xffff != 1 || len > 4 {
-            return Err("its name is malformed".into());
+            return Err("is malformed".into());
         }
-        (body.get(at + 4..at + 4 + len).ok_or("its name is cut short")?, at + 8)
+        (body.get(at + 4..at + 4 + len).ok_or("is cut short")?, at + 8)
     } else {
         if tag != 1 {
-            return Err("its name is malformed".into());
+            return Err("is malformed".into());
         }
-        let len = u32_at(at + 4)? as usize;
-        (body.get(at + 8..at + 8 + len).ok_or("its name is cut short")?, at + 8 + pad8(len))
+        let len = contents.u32(body, at + 4).ok_or("is cut short")? as usize;
+        let end = (at + 8).checked_add(len).ok_or("is malformed")?;
+        (body.get(at + 8..end).ok_or("is cut short")?, at + 8 + pad8(len))
     };
-    let name = String::from_utf8_lossy(name).into_owned();
-    Ok(Variable { name, class, complex, dims, body })
+    Ok((String::from_utf8_lossy(text).into_owned(), next))
+}
+
+/// The fields of a struct (or a MATLAB object of class `mxOBJECT_CLASS`) `var`: their names,
+/// and for each element of the struct array (column-major), one variable per field named as
+/// the field. `Err` with what is wrong (without the file or the variable).
+pub(super) fn fields(contents: &Contents, var: &Variable) -> Result<(Vec<String>, Vec<Vec<Variable>>), String> {
+    let body = &var.body;
+    let u32_at = |at: usize| contents.u32(body, at).ok_or_else(|| "its fields are cut short".to_string());
+    // The longest field name's length: miINT32, in the small element format as MATLAB writes it.
+    let mut at = var.data_at;
+    let tag = u32_at(at)?;
+    let width = if tag == (4 << 16) | 5 {
+        at += 8;
+        u32_at(at - 4)? as usize
+    } else if tag == 5 && u32_at(at + 4)? == 4 {
+        at += 16;
+        u32_at(at - 8)? as usize
+    } else {
+        return Err("its field names' length is missing".into());
+    };
+    // The names, each `width` bytes padded with NUL.
+    if u32_at(at)? != 1 && u32_at(at)? & 0xffff != 1 {
+        return Err("its field names are missing".into());
+    }
+    let (names, next) = if u32_at(at)? >> 16 != 0 {
+        let len = (u32_at(at)? >> 16) as usize;
+        (body.get(at + 4..at + 4 + len).ok_or("its field names are cut short")?, at + 8)
+    } else {
+        let len = u32_at(at + 4)? as usize;
+        let end = (at + 8).checked_add(len).ok_or("its field names are malformed")?;
+        (body.get(at + 8..end).ok_or("its field names are cut short")?, at + 8 + pad8(len))
+    };
+    let names: Vec<String> = if width == 0 {
+        Vec::new()
+    } else {
+        names
+            .chunks(width)
+            .map(|c| String::from_utf8_lossy(c.split(|&b| b == 0).next().unwrap_or_default()).into_owned())
+            .collect()
+    };
+    at = next;
+    let count: usize = var.dims.iter().product();
+    let mut elements = Vec::new();
+    for _ in 0..count {
+        let mut element = Vec::new();
+        for name in &names {
+            if u32_at(at)? != MI_MATRIX {
+                return Err(format!("its field `{name}` is not a MATLAB array"));
+            }
+            let n = u32_at(at + 4)? as usize;
+            let end = (at + 8).checked_add(n).ok_or("its fields are malformed")?;
+            let sub = body.get(at + 8..end).ok_or_else(|| format!("its field `{name}` is cut short"))?;
+            let mut field = if n == 0 {
+                // An empty field ([]): MATLAB writes no array at all.
+                Variable {
+                    name: String::new(),
+                    class: 6,
+                    complex: false,
+                    dims: vec![0, 0],
+                    body: Vec::new(),
+                    class_name: None,
+                    data_at: 0,
+                }
+            } else {
+                variable(contents, sub.to_vec()).map_err(|m| format!("its field `{name}`: {m}"))?
+            };
+            field.name.clone_from(name);
+            element.push(field);
+            at = end.div_ceil(8) * 8;
+        }
+        elements.push(element);
+    }
+    Ok((names, elements))
 }
 
 /// The numbers of a numeric variable, decoded by the `matfile` crate from a MAT-file made of
 /// the original header and this one variable, uncompressed. `Err` with the message.
 pub(super) fn decode(contents: &Contents, var: &Variable) -> Result<Vec<f64>, String> {
     let mut file = contents.header.clone();
+    // A struct's field has an empty name, which the crate refuses: it is decoded as `v`.
+    let named;
+    let body = if var.class_name.is_none() && var.data_at > 0 {
+        let name_at = 24 + pad8(4 * var.dims.len());
+        let tag = if contents.big_endian { (1u32 << 16 | 1).to_be_bytes() } else { (1u32 << 16 | 1).to_le_bytes() };
+        let mut b = var.body.get(..name_at).ok_or("its contents end early")?.to_vec();
+        b.extend_from_slice(&tag);
+        b.extend_from_slice(b"v\0\0\0");
+        b.extend_from_slice(var.body.get(var.data_at..).ok_or("its contents end early")?);
+        named = b;
+        &named
+    } else {
+        &var.body
+    };
     let tag = |v: u32| if contents.big_endian { v.to_be_bytes() } else { v.to_le_bytes() };
     file.extend_from_slice(&tag(MI_MATRIX));
-    let len = u32::try_from(var.body.len()).map_err(|_| "too large".to_string())?;
+    let len = u32::try_from(body.len()).map_err(|_| "too large".to_string())?;
     file.extend_from_slice(&tag(len));
     let start = file.len();
-    file.extend_from_slice(&var.body);
-    file.resize(128 + 8 + pad8(var.body.len()), 0);
+    file.extend_from_slice(body);
+    file.resize(128 + 8 + pad8(body.len()), 0);
     if var.class == 12 {
         // matfile 0.5 expects the elements of an int32 variable to be stored as uint32 and
         // refuses the int32 ones MATLAB and scipy write: the variable is decoded as int64,
@@ -354,6 +486,12 @@ mod tests {
             if let Ok(c) = scan(&bytes) {
                 for v in &c.variables {
                     let _ = decode(&c, v);
+                    if let Ok((_, elements)) = fields(&c, v) {
+                        for f in elements.iter().flatten() {
+                            let _ = decode(&c, f);
+                            let _ = fields(&c, f);
+                        }
+                    }
                 }
             }
         }

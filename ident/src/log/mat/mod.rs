@@ -3,7 +3,13 @@
 //!
 //! A [`MatSelection`] says which variable, or which row, column or line of a matrix or 3-D
 //! array, holds each channel of the log, in MATLAB's 1-based notation:
-//! `t=time,tau=u(1,:),theta0=y(1,:),theta1=y(2,:)`, `theta1=y_all(2,1,:)`. The channels read
+//! `t=time,tau=u(1,:),theta0=y(1,:),theta1=y(2,:)`, `theta1=y_all(2,1,:)`; the variable may be a
+//! field of a struct, nested to any depth, as Simulink's To Workspace block saves its "Structure
+//! With Time" and "Structure" formats (`t=simout.time,theta1=simout.signals.values(:,3)`), a
+//! struct array's element picked by a 1-based index (`ScopeData.signals(2).values`; a struct
+//! array of more than one element without an index is an error). MATLAB objects (a
+//! `timeseries`, saved as an opaque MCOS object or an old-style class object; a Simulink
+//! `Dataset`) are refused with how to save their numbers instead. The channels read
 //! are then checked, converted and split exactly as the columns of a CSV log are (the shared
 //! part of [`super::samples`]), so every option of [`LogFormat`] but those of the CSV layout
 //! (header, delimiter, comment, columns) applies.
@@ -17,6 +23,7 @@
 mod container;
 mod selection;
 
+use std::borrow::Cow;
 use std::io::Read;
 use std::path::Path;
 
@@ -24,8 +31,9 @@ use super::format::{LogFormat, TimeBase};
 use super::rig_log::RigLog;
 use super::samples::{Angle, LogRead, Samples, finish};
 use crate::IdentError;
-use container::{Contents, decode, non_numeric, scan, shape};
+use container::{Contents, Variable, decode, fields, list, non_numeric, scan, shape};
 use furuta_model::DriveKind;
+use selection::path_steps;
 pub use selection::{MAT_CHANNELS, MatIndex, MatSelection, MatSelector};
 
 /// The input channels of [`MAT_CHANNELS`] and their drives: a log has one of them.
@@ -49,8 +57,10 @@ pub fn is_mat_path(path: &Path) -> bool {
 /// # Errors
 /// Every error names the file; [`IdentError::LogFile`] for a file that is not a Level 5
 /// MAT-file (a 7.3 HDF5 file, a Level 4 file, text) or is truncated or corrupt (with the byte
-/// where), a variable that is missing (the message lists those present), not numeric (a
-/// struct, cell, char or sparse array), complex, of a shape the selection does not fit, an
+/// where), a variable or struct field that is missing (the message lists those present, or
+/// the struct's fields), not numeric (a struct, cell, char or sparse array, an object such as
+/// a timeseries: the message says how to save it), empty, a struct array without an element's
+/// index, complex, of a shape the selection does not fit, an
 /// index out of range, channels of different lengths, a value that is not finite, and the
 /// errors of the checks shared with CSV logs (too few samples, time not increasing or not
 /// uniform, counts not whole); [`IdentError::Io`] if the file cannot be read;
@@ -145,7 +155,11 @@ fn parse_mat(
         }
         match selected.first() {
             Some((_, d)) => *d,
-            None => INPUTS.iter().find(|(n, _)| contents.find(n).is_some()).map_or(DriveKind::Torque, |(_, d)| *d),
+            // A file with no input by name: the rig's drive, whose input the error then asks for.
+            None => INPUTS
+                .iter()
+                .find(|(n, _)| contents.find(n).is_some())
+                .map_or(format.rig_drive.unwrap_or(DriveKind::Torque), |(_, d)| *d),
         }
     };
     let input = INPUTS.iter().find(|(_, d)| *d == drive).map_or("tau", |(n, _)| *n);
@@ -181,14 +195,24 @@ fn parse_mat(
                         let hint = if name == "t" {
                             "name the time vector with --mat t=VARIABLE, or give --sample-period if the log has none"
                                 .to_string()
+                        } else if matches!(name, "voltage" | "current_command") {
+                            // A drive's log: its input by its own name, and the current beside it.
+                            let rig =
+                                if format.rig_drive == Some(drive) { " (the parameter file's drive)" } else { "" };
+                            format!(
+                                "the log is read as a {drive} drive's{rig}: name its input with --mat \
+                                 {name}=VARIABLE (e.g. {name}=y(1,:)), and its logged motor current, if any, with \
+                                 current=VARIABLE"
+                            )
                         } else {
                             format!("name the variable with --mat {name}=VARIABLE (e.g. {name}=y(1,:))")
                         };
                         return Err(fail(format!(
-                            "no variable {} for the {}: {hint}; the file has {}",
+                            "no variable {} for the {}: {hint}; the file has {}{}",
                             defaults.iter().map(|d| format!("`{d}`")).collect::<Vec<_>>().join(" or "),
                             channel_what(name),
-                            contents.listing()
+                            contents.listing(),
+                            struct_hint(contents)
                         )));
                     }
                 }
@@ -292,13 +316,105 @@ fn channel_what(name: &str) -> &'static str {
     MAT_CHANNELS.iter().find(|(n, _)| *n == name).map_or("channel", |(_, w)| w)
 }
 
+/// How a field of a struct is selected, for the messages on a variable that is missing: `""`
+/// when the file has no struct.
+fn struct_hint(contents: &Contents) -> String {
+    match contents.variables.iter().find(|v| v.class == 2 && !v.name.is_empty()) {
+        Some(v) => format!(" (a field of a struct is selected as STRUCT.FIELD, e.g. {}.FIELD)", v.name),
+        None => String::new(),
+    }
+}
+
+/// Why an object (a `timeseries`, a Simulink `Dataset`, a `string`, …) `var`, selected as
+/// `shown`, is not read, and how to save its numbers so that they are; `None` for a variable
+/// that is no object.
+fn object_refusal(var: &Variable, shown: &str) -> Option<String> {
+    let class = var.class_name.as_deref().filter(|_| matches!(var.class, 3 | 17))?;
+    let top = shown.split(['.', '(']).next().unwrap_or(shown);
+    Some(match class {
+        "timeseries" => format!(
+            "`{shown}` is a timeseries object, which is not read: save its Time and Data as arrays, e.g. `t = \
+             {top}.Time; y = {top}.Data; save(f, 't', 'y')` (then --mat t=t,theta1=y(:,2),…), or log with To \
+             Workspace in Structure With Time format (then --mat t=simout.time,theta1=simout.signals.values(:,2),…)"
+        ),
+        c if c.ends_with("Dataset") => format!(
+            "`{shown}` is a {c} object (Simulink's signal logging), which is not read: log the signals with To \
+             Workspace in Structure With Time format, or save each signal's Values.Time and Values.Data as arrays"
+        ),
+        "string" => format!("`{shown}` is a string object (text), not a numeric array: select a numeric variable"),
+        c => format!(
+            "`{shown}` is an object of class `{c}`, which is not read: save the numbers it holds as double arrays \
+             (or as the fields of a struct)"
+        ),
+    })
+}
+
+/// The variable, or field of a struct variable, that the path `path` names (see
+/// [`MatSelector::variable`]), and the path as shown in messages; `Err` with the message.
+fn resolve<'a>(contents: &'a Contents, path: &str) -> Result<(Cow<'a, Variable>, String), String> {
+    let steps = path_steps(path)?;
+    let top = steps[0].name;
+    let Some(var) = contents.find(top) else {
+        return Err(format!("no variable `{top}`; the file has {}{}", contents.listing(), struct_hint(contents)));
+    };
+    let mut var = Cow::Borrowed(var);
+    let mut shown = top.to_string();
+    for w in steps.windows(2) {
+        let (step, next) = (&w[0], &w[1]);
+        if let Some(m) = object_refusal(&var, &shown) {
+            return Err(m);
+        }
+        if var.class != 2 {
+            return Err(format!("`{shown}` is a {}, not a struct: it has no field `{}`", var.what(), next.name));
+        }
+        let count: usize = var.dims.iter().product();
+        let element = match step.element {
+            None if count == 1 => 0,
+            None => {
+                return Err(format!(
+                    "`{shown}` is a {} struct array, not one struct: pick one of its elements, e.g. {shown}(1).{}",
+                    shape(&var.dims),
+                    next.name
+                ));
+            }
+            Some(e) if e > count => {
+                return Err(format!("element {e} is out of range: `{shown}` is a {} struct array", shape(&var.dims)));
+            }
+            Some(e) => e - 1,
+        };
+        let (names, mut elements) = fields(contents, &var).map_err(|m| format!("`{shown}`: {m}"))?;
+        if step.element.is_some() {
+            shown = format!("{shown}({})", element + 1);
+        }
+        let Some(i) = names.iter().position(|n| n == next.name) else {
+            let have = if names.is_empty() { "none".to_string() } else { list(elements[element].iter()) };
+            return Err(format!("`{shown}` has no field `{}`; its fields are {have}", next.name));
+        };
+        let field = elements.swap_remove(element).swap_remove(i);
+        shown = format!("{shown}.{}", next.name);
+        var = Cow::Owned(field);
+    }
+    Ok((var, shown))
+}
+
 /// The values `selector` picks from its variable, in order along the selected dimension; `Err`
 /// with the message (without the file or channel) otherwise.
 fn select(contents: &Contents, selector: &MatSelector) -> Result<Vec<f64>, String> {
-    let name = &selector.variable;
-    let Some(var) = contents.find(name) else {
-        return Err(format!("no variable `{name}`; the file has {}", contents.listing()));
-    };
+    let (var, name) = resolve(contents, &selector.variable)?;
+    let name = name.as_str();
+    if let Some(m) = object_refusal(&var, name) {
+        return Err(m);
+    }
+    if var.class == 2 {
+        let fields = fields(contents, &var).ok().filter(|(_, e)| e.len() == 1).map(|(_, e)| list(e[0].iter()));
+        return Err(match fields {
+            Some(f) => format!(
+                "`{name}` is a struct, not a numeric array: select one of its fields, e.g. {name}.FIELD; its fields \
+                 are {f}"
+            ),
+            None => format!("`{name}` is a {} struct, not a numeric array: select a field of one element", var.what()),
+        });
+    }
     if var.class == 5 {
         return Err(format!("`{name}` is a sparse matrix, which is not read: store it as a full one (full({name}))"));
     }
@@ -307,6 +423,15 @@ fn select(contents: &Contents, selector: &MatSelector) -> Result<Vec<f64>, Strin
     }
     if var.complex {
         return Err(format!("`{name}` is complex: a log's channels are real numbers"));
+    }
+    if var.dims.contains(&0) {
+        let time = if name.ends_with(".time") {
+            ": a To Workspace block saving in Structure format logs no time; give --sample-period (the block's \
+             sample time), or log in Structure With Time format"
+        } else {
+            ""
+        };
+        return Err(format!("`{name}` is empty ({}){time}", shape(&var.dims)));
     }
     let shape = shape(&var.dims);
     let dims = &var.dims;
@@ -365,7 +490,7 @@ fn select(contents: &Contents, selector: &MatSelector) -> Result<Vec<f64>, Strin
             ));
         }
     }
-    let data = decode(contents, var).map_err(|m| format!("`{name}`: {m}"))?;
+    let data = decode(contents, &var).map_err(|m| format!("`{name}`: {m}"))?;
     // Column-major strides.
     let mut strides = vec![1usize; extents.len()];
     for a in 1..extents.len() {

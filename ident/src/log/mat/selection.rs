@@ -1,6 +1,9 @@
 //! The `--mat` selection syntax: which variable, or which row, column or line of a matrix or
 //! 3-D array, holds each channel of a MAT-file log, in MATLAB's 1-based notation
-//! (`t=time,tau=u(1,:),theta0=y(1,:),theta1=y_all(2,1,:)`), parsed and printed back.
+//! (`t=time,tau=u(1,:),theta0=y(1,:),theta1=y_all(2,1,:)`), the variable possibly a field of a
+//! struct, nested to any depth, as MATLAB writes it (`t=simout.time`,
+//! `theta1=simout.signals.values(:,2)`, an element of a struct array as `sc.signals(2).values`),
+//! parsed and printed back.
 
 use crate::IdentError;
 
@@ -25,11 +28,14 @@ pub enum MatIndex {
     At(usize),
 }
 
-/// Where one channel is in a MAT-file: a variable, and optionally one index per dimension
-/// (MATLAB's `y(2,:)`), of which at most one may select more than one element.
+/// Where one channel is in a MAT-file: a variable (or a field of a struct variable), and
+/// optionally one index per dimension (MATLAB's `y(2,:)`), of which at most one may select more
+/// than one element.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct MatSelector {
-    /// The variable's name.
+    /// The variable's name, or the path to a field of a struct as MATLAB writes it: names joined
+    /// by `.`, a name before a `.` with one 1-based index for an element of a struct array
+    /// (`simout.signals.values`, `sc.signals(2).values`).
     pub variable: String,
     /// The indices, one per dimension; empty for the whole variable (which must be a vector).
     pub indices: Vec<MatIndex>,
@@ -130,20 +136,76 @@ impl MatSelection {
     }
 }
 
-/// Parses `name` or `name(i,j,…)` (`item` is the whole `channel=…` for messages).
-fn parse_selector(s: &str, item: &str) -> Result<MatSelector, IdentError> {
-    let (variable, indices) = match s.find('(') {
-        None => (s, None),
-        Some(open) => {
-            let Some(inner) = s[open + 1..].strip_suffix(')') else {
-                return Err(option_error(format!("`{item}`: the indices must end with `)`, as in y(2,:)")));
+/// One step of a selector's path: a variable's or field's name, and the 1-based element of a
+/// struct array to go on from (`None`: the struct must be 1×1).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(super) struct PathStep<'a> {
+    /// The name.
+    pub(super) name: &'a str,
+    /// The element, `signals(2)`: 1-based, counting down the columns.
+    pub(super) element: Option<usize>,
+}
+
+/// The steps of a selector's `variable` (`simout.signals(2).values`); `Err` with what is wrong.
+pub(super) fn path_steps(path: &str) -> Result<Vec<PathStep<'_>>, String> {
+    let parts: Vec<&str> = path.split('.').collect();
+    let last = parts.len() - 1;
+    parts
+        .iter()
+        .enumerate()
+        .map(|(k, part)| {
+            let (name, element) = match part.split_once('(') {
+                None => (*part, None),
+                Some((name, rest)) => {
+                    let Some(inner) = rest.strip_suffix(')') else {
+                        return Err(format!(
+                            "`{part}`: an element's index is one number in parentheses, as in signals(2)"
+                        ));
+                    };
+                    if k == last {
+                        return Err(format!("`{part}`: the indices of a channel come last, after the field's name"));
+                    }
+                    match inner.trim().parse::<usize>() {
+                        Ok(i) if i >= 1 => (name, Some(i)),
+                        _ => {
+                            return Err(format!(
+                                "`{part}`: an element of a struct array is one whole number from 1, as in signals(2)"
+                            ));
+                        }
+                    }
+                }
             };
-            (s[..open].trim(), Some(inner))
-        }
+            let name = name.trim();
+            if name.is_empty() || name.contains([')', '(', '=', ' ', ':', ',']) {
+                return Err(if parts.len() > 1 {
+                    format!("`{path}`: `{name}` is not a field or variable name (a path is NAME.FIELD.FIELD…)")
+                } else {
+                    format!("`{name}` is not a variable name")
+                });
+            }
+            Ok(PathStep { name, element })
+        })
+        .collect()
+}
+
+/// Parses `name` or `name(i,j,…)`, the name possibly a path into a struct
+/// (`simout.signals.values(:,2)`; `item` is the whole `channel=…` for messages).
+fn parse_selector(s: &str, item: &str) -> Result<MatSelector, IdentError> {
+    if s.matches('(').count() != s.matches(')').count() {
+        return Err(option_error(format!("`{item}`: the indices must end with `)`, as in y(2,:)")));
+    }
+    // The channel's indices: the parentheses at the end, after the path's last `.`.
+    let (variable, indices) = match s.strip_suffix(')') {
+        Some(head) => match head.rfind('(') {
+            Some(open) if !head[open..].contains('.') => (s[..open].trim(), Some(&head[open + 1..])),
+            _ => return Err(option_error(format!("`{item}`: the indices must end with `)`, as in y(2,:)"))),
+        },
+        None => (s, None),
     };
-    if variable.is_empty() || variable.contains([')', '(', '=', ' ', ':']) {
+    if variable.is_empty() {
         return Err(option_error(format!("`{item}`: `{variable}` is not a variable name")));
     }
+    path_steps(variable).map_err(|m| option_error(format!("`{item}`: {m}")))?;
     let indices = match indices {
         None => Vec::new(),
         Some(inner) => inner
@@ -173,7 +235,29 @@ mod tests {
         let s = MatSelection::parse("t=time, tau=u(1,:),theta0=y(1,:),theta1=y_all(2,1,:)").unwrap();
         let shown: Vec<String> = s.channels.iter().map(|(n, s)| format!("{n}={s}")).collect();
         assert_eq!(shown.join(","), "t=time,tau=u(1,:),theta0=y(1,:),theta1=y_all(2,1,:)");
-        for bad in ["omega0=u", "t", "t=y(0,:)", "t=y(1,:", "t=a,t=b", "t=y(x,:)", ""] {
+        // Paths into structs, an element of a struct array on the way.
+        let s = MatSelection::parse("t=simout.time,theta1=sc.signals(2).values(:,1),theta0=a.b.c.d").unwrap();
+        let shown: Vec<String> = s.channels.iter().map(|(n, s)| format!("{n}={s}")).collect();
+        assert_eq!(shown.join(","), "t=simout.time,theta1=sc.signals(2).values(:,1),theta0=a.b.c.d");
+        let steps = path_steps(&s.channels[1].1.variable).unwrap();
+        assert_eq!(steps[1], PathStep { name: "signals", element: Some(2) });
+        assert_eq!(steps[2], PathStep { name: "values", element: None });
+        for bad in [
+            "omega0=u",
+            "t",
+            "t=y(0,:)",
+            "t=y(1,:",
+            "t=a,t=b",
+            "t=y(x,:)",
+            "",
+            "t=simout..time",
+            "t=.time",
+            "t=simout.",
+            "t=s(0).time",
+            "t=s(:).time",
+            "t=s(1,2).time",
+            "t=s.time(1).x(2",
+        ] {
             assert!(matches!(MatSelection::parse(bad), Err(IdentError::InvalidOption { .. })), "{bad}");
         }
     }
