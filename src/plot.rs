@@ -97,7 +97,37 @@ where
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing failed: {e}");
     root.fill(&WHITE).map_err(err)?;
     let root = root.titled(title, ("sans-serif", 22)).map_err(err)?;
-    let areas = root.split_evenly((panels.len().max(1), 1));
+    draw_panels(&root, panels, 1)
+}
+
+/// Blocks of panels, one under the other, each titled (a log's path) and its panels in two
+/// columns over a time axis of its own, under the figure's `title`.
+fn draw_blocks<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    blocks: &[(String, Vec<Panel>)],
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing failed: {e}");
+    root.fill(&WHITE).map_err(err)?;
+    let root = root.titled(title, ("sans-serif", 22)).map_err(err)?;
+    for ((name, panels), area) in blocks.iter().zip(root.split_evenly((blocks.len().max(1), 1))) {
+        let area = area.titled(name, ("sans-serif", 18)).map_err(err)?;
+        draw_panels(&area, panels, 2)?;
+    }
+    Ok(())
+}
+
+/// The panels in `columns` columns, row by row, over one time axis (that of all their curves).
+fn draw_panels<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, panels: &[Panel], columns: usize) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing failed: {e}");
+    let columns = columns.clamp(1, panels.len().max(1));
+    let areas = root.split_evenly((panels.len().div_ceil(columns).max(1), columns));
     let t_min =
         panels.iter().flat_map(|p| p.curves.iter().flat_map(|c| c.t.first().copied())).fold(f64::INFINITY, f64::min);
     let t_max =
@@ -210,15 +240,74 @@ pub fn unwrapped(a: &[f64]) -> Vec<f64> {
     out
 }
 
-/// The paper's Figs. 10 and 11 for a fit: measured and simulated (free-run)
-/// θ0, θ1 of the first log, and their errors e0 = |θ0e − θ0sm|, e1 = |θ1e − θ1sm|; written to
-/// `path` unless it is one of `inputs`.
-pub fn fit_figure(logs: &[furuta_ident::RigLog], fit: &furuta_ident::Fit, path: &Path, inputs: &Inputs) -> Result<()> {
-    let (Some(log), Some(x0)) = (logs.first(), fit.initial_states.first()) else {
-        bail!("no fitted trajectory to plot (the fit estimated no initial state)");
-    };
+/// Most logs drawn in one fit figure: one more, and each log has a figure of its own
+/// ([`fit_figure`]).
+pub const MAX_LOGS_PER_FIGURE: usize = 4;
+
+/// The paper's Figs. 10 and 11 for a fit, for every log: measured and simulated (free-run)
+/// θ0, θ1 and their errors e0 = |θ0e − θ0sm|, e1 = |θ1e − θ1sm|, each log's panels titled with
+/// its path. Up to [`MAX_LOGS_PER_FIGURE`] logs are drawn one under the other in one figure at
+/// `path`; more are drawn one figure each, at `path` with `-K-NAME` before its extension (K the
+/// log's number from 1, NAME its file's stem: `fit.png` → `fit-1-run_a.png`, …). Each file is
+/// written whole, unless it is one of `inputs`; the files written are returned.
+///
+/// # Errors
+/// A fit without a trajectory (no initial state of a log), a free run that fails, a file that
+/// cannot be written.
+pub fn fit_figure(
+    logs: &[furuta_ident::RigLog],
+    fit: &furuta_ident::Fit,
+    path: &Path,
+    inputs: &Inputs,
+) -> Result<Vec<std::path::PathBuf>> {
+    if logs.is_empty() || fit.initial_states.len() < logs.len() {
+        bail!("no fitted trajectory to plot (the fit estimated no initial state of a log)");
+    }
+    let blocks: Vec<(String, Vec<Panel>)> = logs
+        .iter()
+        .zip(&fit.initial_states)
+        .map(|(log, x0)| Ok((log.source.clone(), fit_panels(log, fit, *x0)?)))
+        .collect::<Result<_>>()?;
+    let subtitle = "measured and simulated (free run)";
+    if blocks.len() == 1 {
+        let (name, panels) = &blocks[0];
+        stacked(path, &format!("{name}: {subtitle}"), panels, inputs)?;
+        return Ok(vec![path.to_path_buf()]);
+    }
+    if blocks.len() <= MAX_LOGS_PER_FIGURE {
+        let height = blocks.iter().map(|(_, p)| 250 * p.len().div_ceil(2) as u32 + 40).sum::<u32>() + 60;
+        let title = format!("{} logs: {subtitle}", blocks.len());
+        let draw_svg = |root: &DrawingArea<SVGBackend, Shift>| draw_blocks(root, &title, &blocks);
+        let draw_png = |root: &DrawingArea<BitMapBackend, Shift>| draw_blocks(root, &title, &blocks);
+        render(path, (1400, height), inputs, draw_svg, draw_png)?;
+        return Ok(vec![path.to_path_buf()]);
+    }
+    let mut written = Vec::new();
+    for (k, (name, panels)) in blocks.iter().enumerate() {
+        let file = numbered(path, k + 1, name);
+        let title = format!("{name} (log {} of {}): {subtitle}", k + 1, blocks.len());
+        stacked(&file, &title, panels, inputs)?;
+        written.push(file);
+    }
+    Ok(written)
+}
+
+/// `path` with `-K-NAME` before its extension, NAME the stem of the log file `source` with
+/// every character but letters, digits, `-` and `_` replaced by `_`.
+fn numbered(path: &Path, k: usize, source: &str) -> std::path::PathBuf {
+    let stem = Path::new(source).file_stem().map_or_else(|| "log".into(), |s| s.to_string_lossy().into_owned());
+    let name: String =
+        stem.chars().map(|c| if c.is_alphanumeric() || c == '-' || c == '_' { c } else { '_' }).collect();
+    let own = path.file_stem().map_or_else(|| "fit".into(), |s| s.to_string_lossy().into_owned());
+    let ext = path.extension().map_or_else(String::new, |e| format!(".{}", e.to_string_lossy()));
+    path.with_file_name(format!("{own}-{k}-{name}{ext}"))
+}
+
+/// One log's panels of the fit figure: θ0 (not of an arm-locked log), θ1 measured and
+/// simulated from its fitted initial state `x0`, and their errors.
+fn fit_panels(log: &furuta_ident::RigLog, fit: &furuta_ident::Fit, x0: furuta_model::State) -> Result<Vec<Panel>> {
     let drive = fit.drive.as_ref().map_or(furuta_model::DriveParameters::DEFAULT, |d| d.parameters);
-    let sim = furuta_ident::quality::free_run_driven(log, &fit.parameters, &drive, *x0)?;
+    let sim = furuta_ident::quality::free_run_driven(log, &fit.parameters, &drive, x0)?;
     let t = log.t.clone();
     let curve = |label: &str, y: Vec<f64>| Curve { label: label.into(), t: t.clone(), y };
     let mut panels = Vec::new();
@@ -242,7 +331,7 @@ pub fn fit_figure(logs: &[furuta_ident::RigLog], fit: &furuta_ident::Fit, path: 
         y_label: "e1 [rad]".into(),
         curves: vec![curve("|θ1e − θ1sm|", log.theta1.iter().zip(&sim).map(|(m, s)| (m - s.1).abs()).collect())],
     });
-    stacked(path, &format!("{}: measured and simulated (free run)", log.source), &panels, inputs)
+    Ok(panels)
 }
 
 /// The profile likelihoods of a fit ([`furuta_ident::Fit::profiles`]), one panel per profiled

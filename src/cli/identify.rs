@@ -72,7 +72,10 @@ pub struct IdentifyArgs {
     /// Write the fitted parameters as a parameter file for `simulate --params` and `fmu --params`.
     #[arg(long, value_name = "FILE")]
     pub params_out: Option<PathBuf>,
-    /// Plot measured and simulated angles and their errors (SVG, or PNG by extension; may be repeated).
+    /// Plot measured and simulated angles and their errors of every log, each log's panels
+    /// titled with its path (SVG, or PNG by extension; may be repeated). Up to 4 logs share one
+    /// figure, one under the other; more get a figure each, named after FILE with the log's
+    /// number and name (fit.png → fit-1-run_a.png, fit-2-run_b.png, …).
     #[arg(long, value_name = "FILE")]
     pub plot: Vec<PathBuf>,
     /// Profile likelihood of these fitted parameters (e.g. `fc1,b1`): each one's 95 % interval

@@ -228,8 +228,9 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
         // The logs as fitted: a drive log's delays removed, a torque log's delay applied, θ1 less
         // its pendulum zero offset.
         let fitted: Vec<RigLog> = furuta_ident::pipeline::as_fitted(&logs, &fit);
-        crate::plot::fit_figure(&fitted, &fit, path, &inputs)?;
-        eprintln!("wrote {}", path.display());
+        for file in crate::plot::fit_figure(&fitted, &fit, path, &inputs)? {
+            eprintln!("wrote {}", file.display());
+        }
     }
     if let Some(path) = &a.plot_profile {
         if fit.profiles.is_empty() {

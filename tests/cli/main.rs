@@ -40,6 +40,7 @@ mod low_rate;
 mod ls_poor_fit;
 mod overwrite;
 mod params_malformed;
+mod plot_fit_logs;
 mod plot_log_format;
 mod plot_wrap;
 mod process_noise;
