@@ -357,7 +357,6 @@ where
     let root = root.titled(title, ("sans-serif", 20)).map_err(err)?;
     let areas = root.split_evenly((fit.profiles.len(), 1));
     for (p, area) in fit.profiles.iter().zip(&areas) {
-        let info = p.parameter.info();
         let xs = p.points.iter().map(|q| q.value).chain(std::iter::once(p.estimate)).filter(|v| v.is_finite());
         let (x_lo, x_hi) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
         let (x_lo, x_hi) = if x_lo.is_finite() && x_hi > x_lo {
@@ -371,8 +370,8 @@ where
         let interval = |v: Option<f64>| v.map_or("open".to_string(), |v| format!("{v:.4e}"));
         let caption = format!(
             "{} [{}]: 95 % interval [{}, {}], estimate {:.4e}",
-            info.name,
-            info.unit,
+            p.parameter.name(),
+            p.parameter.unit(),
             interval(p.interval95[0]),
             interval(p.interval95[1]),
             p.estimate
@@ -386,7 +385,7 @@ where
             .map_err(err)?;
         chart
             .configure_mesh()
-            .x_desc(format!("{} [{}]", info.name, info.unit))
+            .x_desc(format!("{} [{}]", p.parameter.name(), p.parameter.unit()))
             .y_desc("2·Δcost / s²")
             .x_label_formatter(&|v| tick_label(*v, x_hi - x_lo))
             .label_style(("sans-serif", 14))

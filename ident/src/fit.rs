@@ -294,11 +294,64 @@ pub struct ProfilePoint {
     pub lr: f64,
 }
 
+/// A parameter whose profile likelihood is computed: one of the model's, or one of a drive's
+/// that the fit of drive logs estimates (km, Rm, wc).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Profiled {
+    /// A parameter of the model.
+    Model(ParameterId),
+    /// A parameter of the drive.
+    Drive(furuta_model::DriveParameterId),
+}
+
+impl Profiled {
+    /// The parameter of this name (`b1`, `km`, …), if there is one.
+    pub fn from_name(name: &str) -> Option<Self> {
+        ParameterId::from_name(name)
+            .map(Self::Model)
+            .or_else(|| furuta_model::DriveParameterId::from_name(name).map(Self::Drive))
+    }
+
+    /// Its name in parameter files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Model(id) => id.name(),
+            Self::Drive(id) => id.name(),
+        }
+    }
+
+    /// Its unit, in the FMI spelling (`N.m.s/rad`, `N.m/A`, …).
+    pub fn unit(self) -> &'static str {
+        match self {
+            Self::Model(id) => id.info().unit,
+            Self::Drive(id) => id.info().unit,
+        }
+    }
+}
+
+impl std::fmt::Display for Profiled {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl PartialEq<ParameterId> for Profiled {
+    fn eq(&self, other: &ParameterId) -> bool {
+        *self == Self::Model(*other)
+    }
+}
+
+impl From<ParameterId> for Profiled {
+    fn from(id: ParameterId) -> Self {
+        Self::Model(id)
+    }
+}
+
 /// The profile likelihood of one parameter and the 95 % interval it gives.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Profile {
     /// The profiled parameter.
-    pub parameter: ParameterId,
+    pub parameter: Profiled,
     /// Its estimate p̂ [its unit], where LR = 0.
     pub estimate: f64,
     /// The standard error σ the bracketing steps by [its unit] (the fit's reported one, or where

@@ -39,7 +39,7 @@ pub mod validate;
 
 pub use error::IdentError;
 pub use fit::{
-    DriveReport, Estimate, Fit, FitQuality, FitStatus, Method, NoiseEstimate, ParameterMask, Theta1Offset,
+    DriveReport, Estimate, Fit, FitQuality, FitStatus, Method, NoiseEstimate, ParameterMask, Profiled, Theta1Offset,
     Theta1OffsetMode,
 };
 pub use log::RigLog;

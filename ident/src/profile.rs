@@ -18,14 +18,20 @@
 //! where it is not (friction near its bound 0, a parameter the logs barely excite) the interval
 //! is not symmetric, and an end is open (`None`) when the statistic stays below 3.84 out to the
 //! parameter's physical bound (friction ≥ 0, inertias and lengths > 0) or far beyond the estimate.
+//!
+//! Logs of a voltage or current drive are profiled as the pipeline fits them
+//! ([`crate::pipeline::identify`]): each refit is the output-error fit of the drive logs with
+//! the drive's parameters that the fit estimated (km and Rm of a voltage drive with a logged
+//! current, Rm of one without, km and wc of a current drive) free beside the model's, and a
+//! drive parameter the fit estimated has a profile of its own (`km`, `Rm`, `wc`).
 
 use crate::oe::{self, OutputErrorFit, OutputErrorSettings, ProcessNoise};
 use crate::pipeline::IdentifySettings;
 use crate::regressor::FRICTION;
-use crate::{Fit, FitStatus, IdentError, Method, ParameterMask, RigLog};
+use crate::{Estimate, Fit, FitStatus, IdentError, Method, ParameterMask, RigLog};
 
-pub use crate::fit::{Profile, ProfilePoint};
-use furuta_model::{ParameterId, Parameters};
+pub use crate::fit::{Profile, ProfilePoint, Profiled};
+use furuta_model::{DriveParameters, ParameterId, Parameters};
 
 /// χ²₁ quantile at 0.95 [1]: the likelihood-ratio threshold of a 95 % interval of one parameter.
 pub const CHI2_1_95: f64 = 3.841_458_820_694_124;
@@ -54,28 +60,29 @@ impl Default for ProfileSettings {
 
 /// Checks, before a fit, that every parameter named in `names` can be profiled by an
 /// identification with `settings` of `logs`, and returns them (each once, in the order given).
+/// A drive parameter (`km`, `Rm`, `wc`) is one of the drive of `settings` that is not known;
+/// whether the fit then estimates it (km is held where a voltage log has no current) is told by
+/// [`unprofilable`] after the fit.
 ///
 /// # Errors
 /// [`IdentError::InvalidOption`] (option `profile`) naming the parameter and why: an unknown
 /// name, a method other than output error (the least-squares stages have no likelihood),
-/// a parameter that is fixed (known, or not among the free ones), or one an arm-locked log
-/// does not inform (only J1, b1 and fc1); also for an empty list.
-pub fn check(names: &[&str], settings: &IdentifySettings, logs: &[RigLog]) -> Result<Vec<ParameterId>, IdentError> {
+/// a parameter that is fixed (known, or not among the free ones), one an arm-locked log
+/// does not inform (only J1, b1 and fc1), a drive parameter of another drive than the
+/// parameter file's or of logs that are no drive's; also for an empty list.
+pub fn check(names: &[&str], settings: &IdentifySettings, logs: &[RigLog]) -> Result<Vec<Profiled>, IdentError> {
     let bad = |message: String| Err(IdentError::InvalidOption { name: "profile".into(), message });
     if names.is_empty() {
         return bad("no parameter named: give the parameters to profile, e.g. fc1,b1".into());
     }
-    let mut ids: Vec<ParameterId> = Vec::new();
-    if let Some(l) = logs.iter().find(|l| l.drive != furuta_model::DriveKind::Torque) {
-        return bad(format!(
-            "{} is a {} drive's log: the profile likelihood refits logs of the torque on the arm only so far",
-            l.source, l.drive
-        ));
-    }
+    let mut ids: Vec<Profiled> = Vec::new();
     for &name in names {
-        let Some(id) = ParameterId::from_name(name) else {
+        let Some(id) = Profiled::from_name(name) else {
             let known: Vec<&str> = ParameterId::ALL.iter().map(|id| id.name()).collect();
-            return bad(format!("unknown parameter `{name}` (known: {})", known.join(", ")));
+            return bad(format!(
+                "unknown parameter `{name}` (known: {}, and a drive's km, Rm or wc)",
+                known.join(", ")
+            ));
         };
         if settings.method != Method::OutputError {
             return bad(format!(
@@ -84,21 +91,70 @@ pub fn check(names: &[&str], settings: &IdentifySettings, logs: &[RigLog]) -> Re
                 settings.method.name()
             ));
         }
-        if !settings.mask.is_free(id) {
-            return bad(format!(
-                "{name} is not fitted (it is known or fixed; the fitted ones are {}): only a fitted parameter has a \
-                 profile",
-                settings.mask.free_names().join(", ")
-            ));
-        }
-        if !logs.is_empty() && logs.iter().all(|l| l.arm_locked) && !LOCKED_FREE.contains(&id) {
-            return bad(format!("{name} is not fitted: arm-locked logs inform only J1, b1 and fc1"));
+        match id {
+            Profiled::Model(id) => {
+                if !settings.mask.is_free(id) {
+                    return bad(format!(
+                        "{name} is not fitted (it is known or fixed; the fitted ones are {}): only a fitted \
+                         parameter has a profile",
+                        settings.mask.free_names().join(", ")
+                    ));
+                }
+                if !logs.is_empty() && logs.iter().all(|l| l.arm_locked) && !LOCKED_FREE.contains(&id) {
+                    return bad(format!("{name} is not fitted: arm-locked logs inform only J1, b1 and fc1"));
+                }
+            }
+            Profiled::Drive(d) => {
+                let kind = settings.drive.kind;
+                let fitted = crate::drive_fit::default_free(kind, true, true);
+                if !fitted.contains(&d) {
+                    let own: Vec<&str> = fitted.iter().map(|d| d.name()).collect();
+                    return bad(if own.is_empty() {
+                        format!(
+                            "{name} is a drive's parameter, and the fit has the torque drive: give --params FILE with \
+                             drive = \"voltage\" or \"current\" for the logs of a drive"
+                        )
+                    } else {
+                        format!("{name} is not a parameter the {kind} drive's fit estimates ({})", own.join(", "))
+                    });
+                }
+                if settings.drive_known.contains(&d) {
+                    return bad(format!(
+                        "{name} is not fitted (it is known or fixed): only a fitted parameter has a profile"
+                    ));
+                }
+                if logs.iter().all(|l| l.drive != kind) {
+                    return bad(format!("{name} is not fitted: none of the logs is the {kind} drive's"));
+                }
+            }
         }
         if !ids.contains(&id) {
             ids.push(id);
         }
     }
     Ok(ids)
+}
+
+/// Why the parameter `id` of `fit` has no profile (it was not fitted, or has no value of its
+/// own: a voltage log without a current determines km/Rm, not Rm alone), or `None` if it has one.
+pub fn unprofilable(fit: &Fit, id: Profiled) -> Option<String> {
+    // A voltage fit without a logged current: km held, Rm and b0 not apart from it.
+    let combined = fit.estimates.iter().any(|e| e.name == crate::pipeline::VOLTAGE_GAIN);
+    let why = if combined && (matches!(id, Profiled::Drive(_)) || id == ParameterId::B0) {
+        "; a voltage log without a logged current determines km/Rm and b0 + km²/Rm only, km held at its given \
+         value: log the current for km and Rm"
+    } else {
+        ""
+    };
+    match fit.estimates.iter().find(|e| e.name == id.name()) {
+        None | Some(Estimate { fixed: true, .. }) => Some(format!(
+            "{id} was not fitted (the fit held it at its given value{why}): only a fitted parameter has a profile"
+        )),
+        Some(Estimate { value: None, .. }) => {
+            Some(format!("{id} has no estimate of its own (the logs do not determine it{why}): it has no profile"))
+        }
+        _ => None,
+    }
 }
 
 /// Parameters an arm-locked log can inform (as [`crate::pipeline::identify`] fits them).
@@ -108,47 +164,46 @@ const LOCKED_FREE: [ParameterId; 3] = [ParameterId::J1, ParameterId::B1, Paramet
 /// `logs` with `settings` (as [`crate::pipeline::identify`] returned it), and its 95 % interval.
 ///
 /// Every refit starts from the fitted parameters (or the nearest profile point's), frees what the
-/// fit freed, keeps friction non-negative as the fit does (an active set), and uses the fit's
-/// output-error settings with one change: a process-noise level the fit estimated is held fixed at
-/// that value ([`ProcessNoise::TorqueStd`], or [`ProcessNoise::None`] when it found none), so that
-/// every point of the profile has the same noise model. The estimate's cost is that of one refit
-/// with nothing held, so LR(p̂) = 0 exactly.
+/// fit freed (the drive's parameters it estimated among them), keeps friction non-negative as the
+/// fit does (an active set), and uses the fit's output-error settings with one change: a
+/// process-noise level the fit estimated is held fixed at that value ([`ProcessNoise::TorqueStd`],
+/// or [`ProcessNoise::None`] when it found none), so that every point of the profile has the same
+/// noise model. Drive logs are refitted with the fit's delays removed, the motor quasi-static
+/// (Lm = 0, as the fit holds it) and the logged current weighted by the fit's current residual.
+/// The estimate's cost is that of one refit with nothing held, so LR(p̂) = 0 exactly.
 ///
 /// # Errors
 /// [`IdentError::InvalidOption`] (option `profile`) when the fit is not an output-error fit, a
-/// parameter was not fitted or has no value (the logs do not determine it); the errors of
-/// [`oe::fit`] for the refit at the estimate. A refit that fails further out ends that side's
-/// search with a note, not an error.
+/// parameter was not fitted or has no value (the logs do not determine it: [`unprofilable`]);
+/// the errors of [`oe::fit`] for the refit at the estimate. A refit that fails further out ends
+/// that side's search with a note, not an error.
 pub fn profile(
     logs: &[RigLog],
     settings: &IdentifySettings,
     fit: &Fit,
-    ids: &[ParameterId],
+    ids: &[Profiled],
     profile_settings: &ProfileSettings,
 ) -> Result<Vec<Profile>, IdentError> {
     let bad = |message: String| Err(IdentError::InvalidOption { name: "profile".into(), message });
     let Some(noise) = fit.noise.filter(|_| fit.method == Method::OutputError) else {
         return bad("the profile likelihood needs an output-error fit (--method oe)".into());
     };
-    // The free set of the fit: every model parameter it reports as fitted.
+    // The free set of the fit: every model parameter it reports as fitted, and the drive's.
     let mut mask = ParameterMask::none();
+    let mut drive_free = Vec::new();
     for e in fit.estimates.iter().filter(|e| !e.fixed) {
-        if let Some(id) = ParameterId::from_name(&e.name) {
-            mask.set(id, true);
+        match Profiled::from_name(&e.name) {
+            Some(Profiled::Model(id)) => mask.set(id, true),
+            Some(Profiled::Drive(id)) => drive_free.push(id),
+            None => {}
         }
     }
-    for &id in ids {
-        let e = fit.estimates.iter().find(|e| e.name == id.name());
-        if !mask.is_free(id) {
-            return bad(format!("{id} was not fitted: only a fitted parameter has a profile"));
-        }
-        if e.and_then(|e| e.value).is_none() {
-            return bad(format!("{id} has no estimate (the logs do not determine it): it has no profile"));
-        }
+    if let Some(reason) = ids.iter().find_map(|&id| unprofilable(fit, id)) {
+        return bad(reason);
     }
     // The logs as the pipeline fitted them: the resolutions it inferred weight the refits too,
-    // its torque delay and pendulum zero offsets applied (each refit re-estimates the offsets
-    // from there, as nuisance parameters, where the fit estimated them).
+    // its torque delay (or a drive log's delays) and pendulum zero offsets applied (each refit
+    // re-estimates the offsets from there, as nuisance parameters, where the fit estimated them).
     let logs = crate::pipeline::as_fitted(&crate::pipeline::with_resolutions(logs, &mut Vec::new()), fit);
     let mut oe_settings = settings.output_error.clone();
     oe_settings.estimate_theta1_offset = fit.theta1_offsets.iter().any(|o| o.estimated);
@@ -157,7 +212,13 @@ pub fn profile(
     } else {
         ProcessNoise::None
     };
-    let base = constrained_fit(&logs, fit.parameters, mask, &oe_settings)?;
+    if let Some(d) = &fit.drive {
+        // The fit's motor is quasi-static: a given inductance is held at 0 (see the pipeline).
+        oe_settings.drive = DriveParameters { lm: 0.0, ..d.parameters };
+        oe_settings.drive_free = drive_free;
+        oe_settings.current_sigma = logs.iter().map(|_| d.current_rms).collect();
+    }
+    let base = constrained_fit(&logs, (fit.parameters, oe_settings.drive), mask, &oe_settings)?;
     let dof = base.residuals.saturating_sub(base.unknowns).max(1) as f64;
     let s2 = (2.0 * base.cost / dof).max(1.0);
     if !s2.is_finite() {
@@ -176,8 +237,11 @@ pub fn profile(
     let mut out = Vec::new();
     for &id in ids {
         let mut refit_mask = refit_mask;
-        refit_mask.set(id, true);
+        if let Profiled::Model(m) = id {
+            refit_mask.set(m, true);
+        }
         let mut notes = Vec::new();
+        let start = (base.parameters, base.drive);
         let mut p = Profiler {
             logs: &logs,
             settings: &oe_settings,
@@ -185,7 +249,7 @@ pub fn profile(
             id,
             cost0: base.cost,
             s2,
-            points: vec![(base.parameters[id], 0.0, base.parameters)],
+            points: vec![(value_of(start, id), 0.0, start)],
             refits: 1,
         };
         let reported = fit.estimates.iter().find(|e| e.name == id.name()).and_then(|e| e.stderr);
@@ -200,10 +264,10 @@ pub fn profile(
                         stage: "profile likelihood",
                         message: format!("{id} has no standard error to scale the profile's steps by"),
                     })?;
-                let v = free.parameters[id];
+                let v = value_of((free.parameters, free.drive), id);
                 notes.push(format!(
                     "without its bound the fit puts {id} at {v:.4e}, {:.1} standard errors of {se:.4e} from the bound",
-                    (v - base.parameters[id]) / se
+                    (v - value_of(start, id)) / se
                 ));
                 se
             }
@@ -228,28 +292,54 @@ pub fn profile(
 }
 
 /// The standard error of `id` in an output-error fit, if it was free.
-fn stderr_of(fit: &OutputErrorFit, id: ParameterId) -> Option<f64> {
-    fit.free.iter().position(|&f| f == id).map(|i| fit.stderr[i])
+fn stderr_of(fit: &OutputErrorFit, id: Profiled) -> Option<f64> {
+    match id {
+        Profiled::Model(id) => fit.free.iter().position(|&f| f == id).map(|i| fit.stderr[i]),
+        Profiled::Drive(id) => {
+            fit.drive_free.iter().position(|&f| f == id).and_then(|i| fit.stderr.get(fit.free.len() + i).copied())
+        }
+    }
 }
 
-/// [`oe::fit`] of the free parameters of `mask` from `start`, with the friction held
-/// non-negative as the pipeline's output-error stage holds it: a friction coefficient driven
-/// below 0 is fixed at 0 and the rest refitted.
+/// The model's and the drive's parameters of a refit.
+type Point = (Parameters, DriveParameters);
+
+/// The value of `id` among the parameters `p`.
+fn value_of(p: Point, id: Profiled) -> f64 {
+    match id {
+        Profiled::Model(id) => p.0[id],
+        Profiled::Drive(id) => p.1[id],
+    }
+}
+
+/// [`oe::fit`] of the free parameters of `mask` and `settings.drive_free` from `start` (the
+/// model's and the drive's), with the friction held non-negative as the pipeline's
+/// output-error stage holds it: a friction coefficient driven below 0 is fixed at 0 and the
+/// rest refitted.
 ///
 /// # Errors
-/// The errors of [`oe::fit`]; [`IdentError::Solver`] when an inertia or length is driven through 0.
+/// The errors of [`oe::fit`]; [`IdentError::Solver`] when an inertia, a length or a drive's
+/// parameter is driven through 0.
 fn constrained_fit(
     logs: &[RigLog],
-    mut start: Parameters,
+    start: Point,
     mut mask: ParameterMask,
     settings: &OutputErrorSettings,
 ) -> Result<OutputErrorFit, IdentError> {
+    let (mut start, drive) = start;
+    let settings = OutputErrorSettings { drive, ..settings.clone() };
     loop {
-        let fit = oe::fit(logs, &start, &mask, settings)?;
+        let fit = oe::fit(logs, &start, &mask, &settings)?;
         if let Some(&id) = fit.free.iter().find(|&&id| !FRICTION.contains(&id) && !(fit.parameters[id] > 0.0)) {
             return Err(IdentError::Solver {
                 stage: "profile likelihood",
                 message: format!("the refit drove {id} to {:e}, which is not physical", fit.parameters[id]),
+            });
+        }
+        if let Some(&id) = fit.drive_free.iter().find(|&&id| !(fit.drive[id] > 0.0)) {
+            return Err(IdentError::Solver {
+                stage: "profile likelihood",
+                message: format!("the refit drove {} to {:e}, which is not physical", id.name(), fit.drive[id]),
             });
         }
         let below: Vec<ParameterId> =
@@ -271,16 +361,17 @@ struct Profiler<'a> {
     logs: &'a [RigLog],
     /// The refits' settings.
     settings: &'a OutputErrorSettings,
-    /// The fit's free set (the profiled parameter included).
+    /// The fit's free set of the model (the profiled parameter included); the drive's is the
+    /// settings' `drive_free`.
     mask: ParameterMask,
     /// The profiled parameter.
-    id: ParameterId,
+    id: Profiled,
     /// cost(p̂) [1].
     cost0: f64,
     /// The variance factor s² [1].
     s2: f64,
     /// Every evaluated (v, LR(v), the refit's parameters).
-    points: Vec<(f64, f64, Parameters)>,
+    points: Vec<(f64, f64, Point)>,
     /// Refits so far.
     refits: usize,
 }
@@ -302,11 +393,20 @@ impl Profiler<'_> {
             .map(|p| p.2)
             .unwrap_or_default();
         let mut start = near;
-        start[self.id] = v;
         let mut mask = self.mask;
-        mask.set(self.id, false);
+        let mut settings = self.settings.clone();
+        match self.id {
+            Profiled::Model(id) => {
+                start.0[id] = v;
+                mask.set(id, false);
+            }
+            Profiled::Drive(id) => {
+                start.1[id] = v;
+                settings.drive_free.retain(|&d| d != id);
+            }
+        }
         self.refits += 1;
-        let fit = constrained_fit(self.logs, start, mask, self.settings)?;
+        let fit = constrained_fit(self.logs, start, mask, &settings)?;
         let lr = 2.0 * (fit.cost - self.cost0) / self.s2;
         if !lr.is_finite() {
             return Err(IdentError::Solver {
@@ -314,15 +414,21 @@ impl Profiler<'_> {
                 message: format!("the refit at {} = {v:e} has no finite cost", self.id),
             });
         }
-        self.points.push((v, lr, fit.parameters));
+        self.points.push((v, lr, (fit.parameters, fit.drive)));
         Ok(lr)
     }
 
     /// The lowest value a trial may take: the physical bound itself where it is allowed
     /// (friction 0), 1 % of the way from it to the estimate where it is not (inertias, lengths).
     fn floor(&self, estimate: f64) -> f64 {
-        let info = self.id.info();
-        if info.min_inclusive { info.min } else { info.min + 0.01 * (estimate - info.min) }
+        match self.id {
+            Profiled::Model(id) => {
+                let info = id.info();
+                if info.min_inclusive { info.min } else { info.min + 0.01 * (estimate - info.min) }
+            }
+            // A drive's km, Rm and wc are positive (wc = 0 would be another model, the ideal loop).
+            Profiled::Drive(_) => 0.01 * estimate,
+        }
     }
 
     /// Searches both ends, samples the grid, and returns the profile.

@@ -219,7 +219,7 @@ fn profile_lines(fit: &Fit) -> String {
             p.parameter.name(),
             end(p.interval95[0]),
             end(p.interval95[1]),
-            p.parameter.info().unit,
+            p.parameter.unit(),
             fmt_num(p.estimate - z * p.stderr),
             fmt_num(p.estimate + z * p.stderr)
         ));
@@ -244,7 +244,7 @@ fn profiles_json(fit: &Fit) -> Value {
                 "interval95": interval_json(p),
                 "estimate": num(Some(p.estimate)),
                 "stderr": num(Some(p.stderr)),
-                "unit": p.parameter.info().unit,
+                "unit": p.parameter.unit(),
                 "threshold": num(Some(p.threshold)),
                 "variance_factor": num(Some(p.variance_factor)),
                 "refits": p.refits,
@@ -542,7 +542,7 @@ mod tests {
         use furuta_model::ParameterId;
         let mut f = fit(FitStatus::Converged);
         f.profiles = vec![Profile {
-            parameter: ParameterId::B1,
+            parameter: ParameterId::B1.into(),
             estimate: 2e-5,
             stderr: 1e-6,
             interval95: [None, Some(2.5e-5)],

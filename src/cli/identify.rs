@@ -78,9 +78,12 @@ pub struct IdentifyArgs {
     /// number and name (fit.png → fit-1-run_a.png, fit-2-run_b.png, …).
     #[arg(long, value_name = "FILE")]
     pub plot: Vec<PathBuf>,
-    /// Profile likelihood of these fitted parameters (e.g. `fc1,b1`): each one's 95 % interval
-    /// from the likelihood ratio (χ²₁ = 3.84), in the table and the JSON (`interval95`). Each
-    /// point of a profile is a refit of the output-error stage (the default method).
+    /// Profile likelihood of these fitted parameters (e.g. `fc1,b1`), a drive's km, Rm or wc
+    /// among them where the fit of drive logs estimates them: each one's 95 % interval from the
+    /// likelihood ratio (χ²₁ = 3.84), in the table and the JSON (`interval95`). Each point of a
+    /// profile is a refit of the output-error stage (the default method), through the drive for
+    /// drive logs. A parameter the fit does not estimate on its own (km of a voltage log without
+    /// a logged current) is skipped with a note; the fit and its outputs are written.
     #[arg(long, value_name = "NAMES")]
     pub profile: Option<String>,
     /// Plot the likelihood-ratio statistic of each --profile parameter against its value, with

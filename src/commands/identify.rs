@@ -165,13 +165,23 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
         if !profiled.is_empty() {
             // A poor fit's numbers are not the rig's: no interval around them means anything.
             if profile::profilable(&fit) && !matches!(fit.status, FitStatus::PoorFit { .. }) {
-                on_stage(&format!("profile likelihood of {}", names(&profiled)));
-                // A profile that fails after the fit is a note: the fit itself stands and is written.
-                match profile::profile(&logs, &settings, &fit, &profiled, &ProfileSettings::default()) {
-                    Ok(profiles) => fit.profiles = profiles,
-                    Err(e) => fit
-                        .notes
-                        .push(format!("the profile likelihood of {} could not be computed: {e}", names(&profiled))),
+                // A parameter the fit did not estimate on its own (km of a voltage log without a
+                // current) is skipped with a note, the others profiled.
+                let (ids, skipped): (Vec<_>, Vec<_>) =
+                    profiled.iter().partition(|&&id| profile::unprofilable(&fit, id).is_none());
+                for id in skipped {
+                    let why = profile::unprofilable(&fit, id).unwrap_or_default();
+                    fit.notes.push(format!("the profile likelihood of {id} was not computed: {why}"));
+                }
+                if !ids.is_empty() {
+                    on_stage(&format!("profile likelihood of {}", names(&ids)));
+                    // A profile that fails after the fit is a note: the fit itself stands and is written.
+                    match profile::profile(&logs, &settings, &fit, &ids, &ProfileSettings::default()) {
+                        Ok(profiles) => fit.profiles = profiles,
+                        Err(e) => fit
+                            .notes
+                            .push(format!("the profile likelihood of {} could not be computed: {e}", names(&ids))),
+                    }
                 }
             } else {
                 fit.notes.push(format!(
@@ -423,6 +433,6 @@ fn check_drive_parameter(
 }
 
 /// The parameters' names, comma-separated.
-fn names(ids: &[furuta_model::ParameterId]) -> String {
+fn names(ids: &[furuta_ident::Profiled]) -> String {
     ids.iter().map(|id| id.name()).collect::<Vec<_>>().join(", ")
 }

@@ -45,6 +45,7 @@ mod plot_log_format;
 mod plot_wrap;
 mod process_noise;
 mod profile;
+mod profile_drive;
 mod readme;
 mod real_encoders;
 mod rig_params;

@@ -45,7 +45,7 @@ fn fit_and_profile(log: &RigLog, ids: &[ParameterId]) -> (Fit, Vec<Profile>) {
     assert_eq!(checked, ids);
     let fit = identify(std::slice::from_ref(log), &settings, &mut |_| {}).unwrap();
     let profiles =
-        profile::profile(std::slice::from_ref(log), &settings, &fit, ids, &ProfileSettings::default()).unwrap();
+        profile::profile(std::slice::from_ref(log), &settings, &fit, &checked, &ProfileSettings::default()).unwrap();
     (fit, profiles)
 }
 
