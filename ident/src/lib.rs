@@ -40,6 +40,6 @@ pub mod validate;
 pub use error::IdentError;
 pub use fit::{
     DriveReport, EncoderLines, Estimate, Fit, FitQuality, FitStatus, LinesSource, Method, NoiseEstimate, ParameterMask,
-    RigRecord, Theta1Offset, Theta1OffsetMode,
+    Profiled, RigRecord, Theta1Offset, Theta1OffsetMode,
 };
 pub use log::RigLog;

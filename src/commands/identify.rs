@@ -13,13 +13,15 @@ use std::process::ExitCode;
 
 /// Runs `furuta identify`.
 pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
-    let format = log_format(&a.format)?;
+    let mut format = log_format(&a.format)?;
     mat_selection(&a.format)?;
     // The parameter file's values: the fit's known values and starting point, shown beside the result.
     let mut inputs = Inputs::new();
     let file =
         a.params.as_deref().map(|path| super::params::load_parameter_file(Some(path), &mut inputs)).transpose()?;
     let given = file.as_ref().map(|f| (f.parameters, f.drive.parameters));
+    // A log without an input by name is read as the rig's drive's (the error names its input).
+    format.rig_drive = file.as_ref().map(|f| f.drive.kind);
     let mut settings = IdentifySettings {
         method: a.method,
         known: given.map(|g| g.0).unwrap_or_default(),
@@ -168,13 +170,23 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
         if !profiled.is_empty() {
             // A poor fit's numbers are not the rig's: no interval around them means anything.
             if profile::profilable(&fit) && !matches!(fit.status, FitStatus::PoorFit { .. }) {
-                on_stage(&format!("profile likelihood of {}", names(&profiled)));
-                // A profile that fails after the fit is a note: the fit itself stands and is written.
-                match profile::profile(&logs, &settings, &fit, &profiled, &ProfileSettings::default()) {
-                    Ok(profiles) => fit.profiles = profiles,
-                    Err(e) => fit
-                        .notes
-                        .push(format!("the profile likelihood of {} could not be computed: {e}", names(&profiled))),
+                // A parameter the fit did not estimate on its own (km of a voltage log without a
+                // current) is skipped with a note, the others profiled.
+                let (ids, skipped): (Vec<_>, Vec<_>) =
+                    profiled.iter().partition(|&&id| profile::unprofilable(&fit, id).is_none());
+                for id in skipped {
+                    let why = profile::unprofilable(&fit, id).unwrap_or_default();
+                    fit.notes.push(format!("the profile likelihood of {id} was not computed: {why}"));
+                }
+                if !ids.is_empty() {
+                    on_stage(&format!("profile likelihood of {}", names(&ids)));
+                    // A profile that fails after the fit is a note: the fit itself stands and is written.
+                    match profile::profile(&logs, &settings, &fit, &ids, &ProfileSettings::default()) {
+                        Ok(profiles) => fit.profiles = profiles,
+                        Err(e) => fit
+                            .notes
+                            .push(format!("the profile likelihood of {} could not be computed: {e}", names(&ids))),
+                    }
                 }
             } else {
                 fit.notes.push(format!(
@@ -240,8 +252,9 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
         // The logs as fitted: a drive log's delays removed, a torque log's delay applied, θ1 less
         // its pendulum zero offset.
         let fitted: Vec<RigLog> = furuta_ident::pipeline::as_fitted(&logs, &fit);
-        crate::plot::fit_figure(&fitted, &fit, path, &inputs)?;
-        eprintln!("wrote {}", path.display());
+        for file in crate::plot::fit_figure(&fitted, &fit, path, &inputs)? {
+            eprintln!("wrote {}", file.display());
+        }
     }
     if let Some(path) = &a.plot_profile {
         if fit.profiles.is_empty() {
@@ -482,6 +495,6 @@ fn check_drive_parameter(
 }
 
 /// The parameters' names, comma-separated.
-fn names(ids: &[furuta_model::ParameterId]) -> String {
+fn names(ids: &[furuta_ident::Profiled]) -> String {
     ids.iter().map(|id| id.name()).collect::<Vec<_>>().join(", ")
 }
