@@ -111,6 +111,17 @@ pub enum FmiError {
         /// The communication point given \[s\].
         got: f64,
     },
+    /// fmi2SetTime / fmi3SetTime to a time before the start time, the second-last completed
+    /// integrator step or the last event mode (FMI 3.0 §3.2.1: time only moves forward).
+    #[error("time = {time} s lies before {bound}, {earliest} s: the time of Model Exchange only moves forward")]
+    TimeBackwards {
+        /// The time given \[s\].
+        time: f64,
+        /// The earliest time allowed \[s\].
+        earliest: f64,
+        /// What bounds it.
+        bound: &'static str,
+    },
     /// A step that would end after the stop time given to fmi2SetupExperiment.
     #[error("the step would end at {end} s, past the stop time {stop} s")]
     PastStopTime {

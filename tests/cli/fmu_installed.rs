@@ -129,7 +129,7 @@ fn a_copied_program_run_elsewhere_packs_an_fmu_that_instantiates() {
 
     let fmu = unpack(&cwd.join("x.fmu"), &dir.path().join("unpacked"));
     let guid = guid_of(&fmu.xml);
-    assert_eq!(guid, furuta_fmu::guid(), "the Table I FMU keeps the GUID of interface revision 2");
+    assert_eq!(guid, furuta_fmu::guid(), "the Table I FMU keeps the GUID of interface revision 3");
     assert_eq!(instantiate(&fmu, &guid), Some([500, 1024]));
 
     // `--library FILE` still packs the file given, and names it.

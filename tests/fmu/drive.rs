@@ -154,8 +154,11 @@ fn a_drive_fmu_names_its_input_and_has_no_torque_input() {
         assert_eq!(table.iter().filter(|v| v.causality == furuta_fmu::Causality::Input).count(), 1);
         let tau = table.iter().find(|v| v.name == "tau").unwrap();
         assert_eq!(tau.causality, furuta_fmu::Causality::Output);
-        // The torque FMU's value references stay those of the torque FMU.
-        for (a, b) in furuta_fmu::variables().iter().zip(table).skip(2) {
+        // The torque FMU's value references stay those of the torque FMU (but the last, the
+        // encoders' period, which every FMU has last).
+        let torque = furuta_fmu::variables();
+        assert_eq!((torque.last().unwrap().name, table.last().unwrap().name), ("encoder_period", "encoder_period"));
+        for (a, b) in torque[..torque.len() - 1].iter().zip(table).skip(2) {
             assert_eq!((a.name, a.value_reference), (b.name, b.value_reference));
         }
     }
@@ -231,7 +234,7 @@ fn a_four_state_guid_with_a_five_state_parameter_file_is_refused() {
 }
 
 #[test]
-fn drive_states_serialize_in_version_2_and_another_drive_refuses_them() {
+fn drive_states_serialize_in_version_5_and_another_drive_refuses_them() {
     let (_dir, volt) = drive_instance(VOLTAGE_RIG, CO_SIMULATION, 1e-10);
     assert_eq!(volt.set_real_vr(&[dvr(DriveKind::Voltage, "voltage")], &[3.0]), OK);
     assert_eq!(volt.do_step(0.0, 0.01), OK);

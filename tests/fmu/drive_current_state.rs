@@ -3,7 +3,7 @@
 //! published 1.16 mH). Co-Simulation (FMI 2.0 and 3.0) and Model Exchange against an
 //! independent fine fixed-step RK4 integration of the model's five-state derivative
 //! (`derivative_with_current`); wc → ∞ gives the ideal-loop FMU and Lm → 0 the quasi-static
-//! FMU; the serialized state (format version 3) round-trips and states of another structure,
+//! FMU; the serialized state (format version 6) round-trips and states of another structure,
 //! drive or version are refused with a message; directional derivatives over the five states
 //! agree with central differences.
 
@@ -449,16 +449,16 @@ fn the_dependencies_of_the_five_state_fmus_are_the_nonzero_partial_derivatives()
                     )
                 };
                 assert_eq!(s, OK, "{} on {known}", v.name);
-                let own = v.name == known;
+                // A state output lists its own state (d theta0/d theta0 = 1).
                 let declared = deps.iter().any(|k| k.name == known);
-                assert_eq!(d[0] != 0.0 && !own, declared, "{} on {known}: {}", v.name, d[0]);
+                assert_eq!(d[0] != 0.0, declared, "{} on {known}: {}", v.name, d[0]);
             }
         }
     }
 }
 
 #[test]
-fn five_state_states_serialize_in_version_3_and_other_structures_refuse_them() {
+fn five_state_states_serialize_in_version_6_and_other_structures_refuse_them() {
     let toml = qube(1.16e-3);
     let (_d, inst, file) = instance(&toml, CO_SIMULATION, 1e-10);
     let drive = file.drive;
@@ -502,8 +502,9 @@ fn five_state_states_serialize_in_version_3_and_other_structures_refuse_them() {
     let (s, _) = lp.deserialize(&bytes);
     assert_eq!(s, ERROR);
     assert!(lp.log.last().text.contains("voltage FMU"), "{:?}", lp.log.last());
-    // Version 3 relabelled as 2 (its length is not version 2's), or as an unknown version.
-    for (version, says) in [(2u8, "payload"), (7, "version 7")] {
+    // Version 6 relabelled as 5 (its length is not version 5's), as version 3 (the format
+    // before the encoders' samples), or as an unknown version.
+    for (version, says) in [(5u8, "payload"), (3, "version 3"), (7, "version 7")] {
         let mut b = bytes.clone();
         b[8] = version;
         let (s, _) = inst.deserialize(&b);

@@ -10,6 +10,7 @@
 use crate::support::fmi3::{FUNCTIONS, Instance3, Kind, Options3, api3, assert_logged_error, paper_experiment3};
 use crate::support::fmu::{self, DISCARD, ERROR, OK, REFERENCE, library_path, paper_experiment};
 use libloading::Library;
+use std::f64::consts::TAU;
 use std::ffi::{CStr, c_int, c_void};
 
 const STATES: [&str; 4] = ["theta0", "omega0", "theta1", "omega1"];
@@ -114,7 +115,8 @@ fn model_exchange_derivatives_are_fmi2s() {
     // SAFETY: live instance; `info` is laid out as fmi2EventInfo.
     unsafe {
         assert_eq!((m.new_discrete_states)(inst2.c, &mut info), OK);
-        assert_eq!((info.flags, info.next_event_time), ([0; 5], 0.0));
+        // The encoders' first sample after initialization's is the next time event.
+        assert_eq!((info.flags, info.next_event_time), ([0, 0, 0, 0, 1], 1e-3));
         assert_eq!((m.enter_continuous_time_mode)(inst2.c), OK);
     }
     let inst3 = Instance3::continuous_time();
@@ -145,7 +147,9 @@ fn model_exchange_derivatives_are_fmi2s() {
 #[test]
 fn an_integration_of_the_fmi3_derivatives_meets_the_reference() {
     // Classical RK4 by the test at 0.1 ms over fmi3SetTime/SetContinuousStates/GetContinuousStateDerivatives,
-    // with the pulse's edge at 0.2 s handed over in event mode.
+    // with the encoders' time events every 1 ms handled in event mode (the pulse's edge at 0.2 s
+    // handed over at one of them): the counts are the angles' at the last event, and change
+    // only there.
     let inst = Instance3::continuous_time();
     let (mut x, mut t) = (inst.states().1, 0.0);
     let h = 1e-4;
@@ -156,12 +160,21 @@ fn an_integration_of_the_fmi3_derivatives_meets_the_reference() {
     };
     let mut rows = Vec::new();
     assert_eq!(inst.set_f64(&["tau"], &[0.17]), OK);
+    let counts = |x: &[f64; 4]| [(x[0] / TAU * 2000.0).floor() as i32, (x[2] / TAU * 4096.0).floor() as i32];
+    let mut sample = counts(&x);
     for k in 0..30000u32 {
-        if k == 2000 {
+        assert_eq!(inst.get_i32(&["counts0", "counts1"]), (OK, sample.to_vec()), "t = {t}");
+        if k % 10 == 0 && k > 0 {
+            assert_eq!(inst.set_time(t), OK);
             assert_eq!(inst.enter_event_mode(), OK);
-            assert_eq!(inst.set_f64(&["tau"], &[0.0]), OK);
-            let (s, flags, _) = inst.update_discrete_states();
-            assert_eq!((s, flags), (OK, [false; 5]));
+            if k == 2000 {
+                assert_eq!(inst.set_f64(&["tau"], &[0.0]), OK);
+            }
+            let (s, flags, next) = inst.update_discrete_states();
+            assert_eq!((s, flags), (OK, [false, false, false, false, true]));
+            assert!((next - f64::from(k / 10 + 1) * 1e-3).abs() < 1e-12, "{next} at t = {t}");
+            sample = counts(&x);
+            assert_eq!(inst.get_i32(&["counts0", "counts1"]), (OK, sample.to_vec()), "sampled at t = {t}");
             assert_eq!(inst.enter_continuous_time_mode(), OK);
         }
         let add = |a: &[f64; 4], b: &[f64; 4], s: f64| std::array::from_fn::<f64, 4, _>(|i| a[i] + s * b[i]);

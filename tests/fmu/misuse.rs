@@ -72,6 +72,11 @@ fn eight_threads_each_with_its_own_instance() {
 }
 
 #[test]
+fn model_exchange_time_only_moves_forward() {
+    report("Model Exchange time", per_rig(misuse::backward_times_on));
+}
+
+#[test]
 fn corrupted_serialized_states() {
     report("corrupted states", per_rig(misuse::corrupted_states_on));
 }

@@ -98,6 +98,7 @@ fn driver() {
         ("resource locations", misuse::resource_locations),
         ("pulse edge", misuse::pulse_edge),
         ("bad values", misuse::bad_values),
+        ("Model Exchange time", misuse::backward_times),
         ("corrupted states", misuse::corrupted_states),
         ("grid counter overflow", misuse::grid_counter_overflow),
     ] {

@@ -4,7 +4,7 @@
 use crate::error::FmiError;
 use crate::mode::{Interface, Mode};
 use crate::variables::Structure;
-use crate::variables::{DEFAULT_CPR, DEFAULT_STATE, ENCODERS};
+use crate::variables::{DEFAULT_CPR, DEFAULT_ENCODER_PERIOD, DEFAULT_STATE, ENCODERS};
 use furuta_model::state::N_JOINTS;
 use furuta_model::{DormandPrince, Drive, LOOP_INITIAL_CURRENT, Parameters, State, Tolerances};
 
@@ -16,6 +16,14 @@ pub(super) const TIME_EPS: f64 = 1e-9;
 
 pub(super) fn time_close(a: f64, b: f64) -> bool {
     (a - b).abs() <= TIME_EPS * a.abs().max(b.abs())
+}
+
+/// The first encoder sample k·T (k an integer) strictly after time `t` \[s\], for the sampling
+/// period `period` T \[s\] (> 0); a sample within [`TIME_EPS`]·|t| of `t` is `t`'s own. `None` where
+/// k·T no longer grows past `t` (|t|/T beyond 2⁵³).
+pub(super) fn next_sample_after(t: f64, period: f64) -> Option<f64> {
+    let k = (t / period).floor();
+    [k + 1.0, k + 2.0].into_iter().map(|k| k * period).find(|&s| s.is_finite() && s > t && !time_close(s, t))
 }
 
 /// The dynamic state of an instance: everything fmi2GetFMUstate captures.
@@ -54,6 +62,21 @@ pub struct Core {
     pub grid_step: f64,
     /// End of the last successfully completed communication step \[s\].
     pub last_successful_time: f64,
+    /// Sampling period of the encoders in Model Exchange T_enc \[s\] (> 0): the counts are
+    /// sampled at the time events t = k·T_enc.
+    pub encoder_period: f64,
+    /// The angles (θ0, θ1) \[rad\] at the last encoder sample in Model Exchange: the counts
+    /// read between events are ⌊θ·4·cpr/(2π)⌋ of these.
+    pub sampled: [f64; N_JOINTS],
+    /// The next encoder sample, the next time event of Model Exchange \[s\] (`None` before
+    /// initialization, or where k·T_enc no longer grows past the time).
+    pub next_sample: Option<f64>,
+    /// Time of the last entry into event mode, initialization's included \[s\]: Model
+    /// Exchange's time may not go back before it (FMI 3.0 fmi3SetTime).
+    pub event_time: f64,
+    /// Times of the second-last and the last fmi2CompletedIntegratorStep \[s\] (the start
+    /// time before there are any): Model Exchange's time may not go back before the first.
+    pub step_times: [f64; 2],
 }
 
 impl Core {
@@ -76,12 +99,24 @@ impl Core {
             grid_steps: 0,
             grid_step: 0.0,
             last_successful_time: 0.0,
+            encoder_period: DEFAULT_ENCODER_PERIOD,
+            sampled: [0.0; N_JOINTS],
+            next_sample: None,
+            event_time: 0.0,
+            step_times: [0.0; 2],
         }
     }
 
     /// A freshly instantiated core with the parameters and encoder resolutions of `defaults`.
     pub fn with_defaults(defaults: &crate::variables::Defaults) -> Self {
         Self { cpr: defaults.cpr, drive: defaults.drive, ..Self::new(defaults.parameters) }
+    }
+
+    /// Samples the encoders (Model Exchange, at a time event or at initialization): the angles
+    /// now become the counts' until the next sample, and the next sample time follows.
+    pub(super) fn sample_encoders(&mut self) {
+        self.sampled = core::array::from_fn(|j| self.x[furuta_model::state::angle(j)]);
+        self.next_sample = next_sample_after(self.time, self.encoder_period);
     }
 
     /// The structure of the FMU this core belongs to: its drive, and whether the motor current
@@ -117,12 +152,24 @@ impl Core {
             self.grid_origin,
             self.grid_step,
             self.last_successful_time,
+            self.encoder_period,
+            self.event_time,
+            self.step_times[0],
+            self.step_times[1],
+            self.next_sample.unwrap_or(0.0),
         ];
-        if !self.x.iter().chain(&reals).all(|v| v.is_finite()) {
+        if !self.x.iter().chain(&reals).chain(&self.sampled).all(|v| v.is_finite()) {
             return Err(FmiError::InvalidSetting {
                 name: "FMU state",
                 value: f64::NAN,
                 reason: "holds a non-finite value",
+            });
+        }
+        if !(self.encoder_period > 0.0) {
+            return Err(FmiError::InvalidSetting {
+                name: "encoder_period",
+                value: self.encoder_period,
+                reason: "must be > 0",
             });
         }
         if let Some(tol) = self.tolerance {

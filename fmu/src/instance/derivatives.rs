@@ -196,9 +196,9 @@ mod tests {
             for known in KNOWNS {
                 let mut d = [0.0];
                 inst.get_directional_derivative(&[v.value_reference], &[vr(known)], &[1.0], &mut d).unwrap();
-                let own = matches!(v.slot, Slot::State(_)) && v.name == known;
+                // A state output lists its own state: d theta1 / d theta1 = 1.
                 let declared = deps.iter().any(|k| k.name == known);
-                assert_eq!(d[0] != 0.0 && !own, declared, "{} on {known}: {}", v.name, d[0]);
+                assert_eq!(d[0] != 0.0, declared, "{} on {known}: {}", v.name, d[0]);
             }
         }
     }

@@ -199,6 +199,13 @@ impl Instance {
         }
     }
 
+    /// Whether fmi2GetInteger reads the encoders' last sample (Model Exchange after
+    /// initialization) rather than the angles now (Co-Simulation, initialization mode).
+    pub(super) fn reads_sampled_counts(&self) -> bool {
+        self.interface == Interface::ModelExchange
+            && !matches!(self.core.mode, Mode::Instantiated | Mode::InitializationMode)
+    }
+
     /// The dynamic state.
     #[cfg(test)]
     pub fn core(&self) -> &Core {
@@ -274,6 +281,13 @@ impl Instance {
             Interface::CoSimulation => Mode::StepComplete,
             Interface::ModelExchange => Mode::EventMode,
         };
+        if self.interface == Interface::ModelExchange {
+            // Initialization is the first event: the encoders' first sample, and the earliest
+            // time fmi2SetTime may go back to.
+            c.event_time = c.time;
+            c.step_times = [c.time; 2];
+            c.sample_encoders();
+        }
         if self.core.structure().current_state {
             let x = self.core.state_with_current();
             let t = self.core.time;

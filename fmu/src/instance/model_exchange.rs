@@ -1,14 +1,20 @@
 //! Model Exchange (FMI 2.0 §3): the importer's solver integrates the state
 //! derivatives this instance evaluates with the model's `state_derivative`.
 //!
-//! The model is smooth and has no events (numberOfEventIndicators = 0): event
-//! mode only hands over new inputs and tunable parameters, fmi2NewDiscreteStates
-//! never asks for another iteration, and fmi2CompletedIntegratorStep never asks
-//! for event mode. The continuous states are x = (θ0, θ̇0, θ1, θ̇1), the state
+//! The model is smooth and has no state events (numberOfEventIndicators = 0). Its time events
+//! are the encoders' samples at t = k·T_enc (`encoder_period`, 1 ms by default): as the rig's
+//! data acquisition reads them, the counts are those of the angles at the last sample, taken at
+//! initialization and in fmi2NewDiscreteStates at or after the announced nextEventTime (so
+//! `counts0`, `counts1` change only at events, as variability="discrete" says). Event mode
+//! also hands over new inputs and tunable parameters; fmi2NewDiscreteStates never asks for
+//! another iteration, and fmi2CompletedIntegratorStep never asks for event mode. Time only
+//! moves forward: fmi2SetTime refuses a time before the start time, the second-last completed
+//! integrator step or the last event mode (FMI 3.0 §3.2.1 bounds fmi3SetTime so). The continuous states are x = (θ0, θ̇0, θ1, θ̇1), the state
 //! outputs of the variable table, in the order of the model's state table, and for a
 //! drive whose motor current is a state (wc > 0, Lm > 0) the current i \[A\] fifth
 //! (the model's [`derivative_with_current`]).
 
+use super::core_state::time_close;
 use super::lifecycle::Instance;
 use crate::error::FmiError;
 use crate::mode::{Interface, Mode};
@@ -25,9 +31,9 @@ pub struct EventInfo {
     pub nominals_of_continuous_states_changed: bool,
     /// The values of the states changed at the event (never: no reinitialisation).
     pub values_of_continuous_states_changed: bool,
-    /// `next_event_time` holds the time of the next time event (never: there is none).
+    /// `next_event_time` holds the time of the next time event: the next encoder sample.
     pub next_event_time_defined: bool,
-    /// Time of the next time event \[s\] (0: none defined).
+    /// Time of the next time event \[s\], the next k·T_enc (0: none defined).
     pub next_event_time: f64,
 }
 
@@ -73,11 +79,21 @@ impl Instance {
     /// fmi2SetTime: the time t \[s\] at which the importer evaluates the model next.
     ///
     /// # Errors
-    /// Another interface or mode; a non-finite time.
+    /// Another interface or mode; a non-finite time; a time before the start time, the
+    /// second-last completed integrator step or the last event mode (by more than 1e-9·|t|).
     pub fn set_time(&mut self, time: f64) -> Result<(), FmiError> {
         self.require_me("fmi2SetTime", &[Mode::EventMode, Mode::ContinuousTimeMode])?;
         if !time.is_finite() {
             return Err(FmiError::InvalidSetting { name: "time", value: time, reason: "must be finite" });
+        }
+        let c = &self.core;
+        let bounds = [
+            (c.start_time, "the start time"),
+            (c.step_times[0], "the second-last completed integrator step"),
+            (c.event_time, "the last event mode"),
+        ];
+        if let Some(&(earliest, bound)) = bounds.iter().find(|&&(t, _)| time < t && !time_close(time, t)) {
+            return Err(FmiError::TimeBackwards { time, earliest, bound });
         }
         self.core.time = time;
         Ok(())
@@ -173,16 +189,27 @@ impl Instance {
     pub fn enter_event_mode(&mut self) -> Result<(), FmiError> {
         self.require_me("fmi2EnterEventMode", &[Mode::ContinuousTimeMode])?;
         self.core.mode = Mode::EventMode;
+        self.core.event_time = self.core.time;
         Ok(())
     }
 
-    /// fmi2NewDiscreteStates: there are no discrete states, so one iteration settles the event.
+    /// fmi2NewDiscreteStates: at or after the announced sample time the encoders are sampled
+    /// (the counts become those of the angles now); one iteration settles the event. The next
+    /// sample k·T_enc is announced as the next time event.
     ///
     /// # Errors
     /// Another interface or mode.
     pub fn new_discrete_states(&mut self) -> Result<EventInfo, FmiError> {
         self.require_me("fmi2NewDiscreteStates", &[Mode::EventMode])?;
-        Ok(EventInfo::default())
+        let c = &mut self.core;
+        if c.next_sample.is_some_and(|s| c.time >= s || time_close(c.time, s)) {
+            c.sample_encoders();
+        }
+        Ok(EventInfo {
+            next_event_time_defined: c.next_sample.is_some(),
+            next_event_time: c.next_sample.unwrap_or(0.0),
+            ..EventInfo::default()
+        })
     }
 
     /// fmi2EnterContinuousTimeMode.
@@ -202,6 +229,8 @@ impl Instance {
     /// Another interface or mode.
     pub fn completed_integrator_step(&mut self) -> Result<(bool, bool), FmiError> {
         self.require_me("fmi2CompletedIntegratorStep", &[Mode::ContinuousTimeMode])?;
+        let c = &mut self.core;
+        c.step_times = [c.step_times[1], c.time];
         Ok((false, false))
     }
 }
@@ -222,7 +251,9 @@ fn states_mut<'a>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::instance::core_state::next_sample_after;
     use crate::instance::lifecycle::tests::{Collect, initialized, new_me_instance, vr};
+    use core::f64::consts::TAU;
     use furuta_model::state::{OMEGA0, THETA1};
 
     fn me_running(log: &Collect) -> Instance {
@@ -231,9 +262,94 @@ mod tests {
         inst.enter_initialization_mode().unwrap();
         inst.exit_initialization_mode().unwrap();
         assert_eq!(inst.mode(), Mode::EventMode);
-        assert_eq!(inst.new_discrete_states().unwrap(), EventInfo::default());
+        let first = EventInfo { next_event_time_defined: true, next_event_time: 1e-3, ..EventInfo::default() };
+        assert_eq!(inst.new_discrete_states().unwrap(), first);
         inst.enter_continuous_time_mode().unwrap();
         inst
+    }
+
+    fn counts(inst: &Instance) -> [i32; 2] {
+        let mut c = [0; 2];
+        inst.get_integer(&[vr("counts0"), vr("counts1")], &mut c).unwrap();
+        c
+    }
+
+    #[test]
+    fn counts_change_only_at_the_encoders_time_events() {
+        let log = Collect::default();
+        let mut inst = me_running(&log);
+        let at_init = counts(&inst);
+        assert_eq!(at_init, [0, 2048], "sampled at initialization: theta = (0, pi)");
+        // Between events the counts keep their sample, whatever the states.
+        inst.set_time(0.5e-3).unwrap();
+        inst.set_continuous_states(&[0.1, 0.0, 3.0, 0.0]).unwrap();
+        assert_eq!(counts(&inst), at_init);
+        inst.completed_integrator_step().unwrap();
+        inst.set_time(1e-3).unwrap();
+        assert_eq!(counts(&inst), at_init, "at the event time, before event mode");
+        inst.enter_event_mode().unwrap();
+        let e = inst.new_discrete_states().unwrap();
+        let sample = [(0.1 / TAU * 2000.0).floor() as i32, (3.0 / TAU * 4096.0).floor() as i32];
+        assert_eq!(counts(&inst), sample);
+        assert!(e.next_event_time_defined && (e.next_event_time - 2e-3).abs() < 1e-15, "{e:?}");
+        // A second iteration, or an event that is no sample (an input's step), changes nothing.
+        assert_eq!(inst.new_discrete_states().unwrap(), e);
+        inst.enter_continuous_time_mode().unwrap();
+        inst.set_time(1.5e-3).unwrap();
+        inst.set_continuous_states(&[0.2, 0.0, 3.1, 0.0]).unwrap();
+        inst.enter_event_mode().unwrap();
+        assert_eq!(inst.new_discrete_states().unwrap(), e);
+        assert_eq!(counts(&inst), sample);
+        // The saved state carries the sample and the next event.
+        let saved = inst.get_state().unwrap();
+        let mut bytes = vec![0; crate::instance::SERIALIZED_SIZE];
+        crate::instance::serialize(&saved, &mut bytes).unwrap();
+        let back = crate::instance::deserialize(&bytes).unwrap();
+        assert_eq!((back.sampled, back.next_sample, back.event_time), (saved.sampled, Some(e.next_event_time), 1.5e-3));
+        let mut other = new_me_instance(&log);
+        other.set_state(&back).unwrap();
+        assert_eq!(counts(&other), sample);
+        assert_eq!(other.new_discrete_states().unwrap(), e);
+    }
+
+    #[test]
+    fn the_encoder_period_is_a_fixed_positive_parameter() {
+        let log = Collect::default();
+        let mut inst = new_me_instance(&log);
+        for bad in [0.0, -1e-3, f64::INFINITY] {
+            assert!(inst.set_real(&[vr("encoder_period")], &[bad]).is_err(), "{bad}");
+        }
+        inst.set_real(&[vr("encoder_period")], &[0.25]).unwrap();
+        inst.setup_experiment(None, 0.1, None).unwrap();
+        inst.enter_initialization_mode().unwrap();
+        inst.exit_initialization_mode().unwrap();
+        let e = inst.new_discrete_states().unwrap();
+        assert_eq!((e.next_event_time_defined, e.next_event_time), (true, 0.25), "k*T after the start time");
+        assert!(matches!(inst.set_real(&[vr("encoder_period")], &[1e-3]), Err(FmiError::NotSettable { .. })));
+        assert_eq!(next_sample_after(1.0, 0.25), Some(1.25), "a sample at t is t's own");
+        assert_eq!(next_sample_after(0.3 - 1e-17, 0.1), Some(0.4));
+        assert_eq!(next_sample_after(-0.05, 0.1), Some(0.0));
+        assert_eq!(next_sample_after(1e300, 1e-3), None);
+    }
+
+    #[test]
+    fn time_only_moves_forward() {
+        let log = Collect::default();
+        let mut inst = me_running(&log);
+        let back = |inst: &mut Instance, t| matches!(inst.set_time(t), Err(FmiError::TimeBackwards { .. }));
+        assert!(back(&mut inst, -1.0), "before the start time");
+        for t in [0.1, 0.2, 0.3] {
+            inst.set_time(t).unwrap();
+            inst.completed_integrator_step().unwrap();
+        }
+        assert!(back(&mut inst, 0.15), "before the second-last completed step 0.2");
+        inst.set_time(0.25).unwrap();
+        inst.set_time(0.2).unwrap();
+        inst.set_time(0.4).unwrap();
+        inst.enter_event_mode().unwrap();
+        assert!(back(&mut inst, 0.35), "before the last event mode 0.4");
+        inst.set_time(0.4).unwrap();
+        assert_eq!(inst.core().time, 0.4, "a refused time changes nothing");
     }
 
     #[test]

@@ -10,7 +10,7 @@
 //! | 8 | 2 | format version, little-endian ([`FORMAT_VERSION`], [`DRIVE_FORMAT_VERSION`] for a drive FMU, [`CURRENT_STATE_FORMAT_VERSION`] for a drive FMU with the motor current as a state) |
 //! | 10 | 2 | reserved, 0 |
 //! | 12 | 4 | payload length n, little-endian |
-//! | 16 | n | payload: the [`Core`] fields, little-endian, in declaration order (version 2: then the drive, one byte 1 current or 2 voltage, and its six parameters km, Rm, Lm, wc, i_max, v_max; version 3: then the motor current i \[A\]) |
+//! | 16 | n | payload: the [`Core`] fields up to the Model Exchange events' (encoder period, sampled angles, next sample, last event, last two integrator steps), little-endian, in declaration order (version 2: then the drive, one byte 1 current or 2 voltage, and its six parameters km, Rm, Lm, wc, i_max, v_max; version 3: then the motor current i \[A\]) |
 //! | 16+n | 8 | FNV-1a 64 checksum of bytes 0..16+n, little-endian |
 //!
 //! Reading checks every one of these, then the invariants of the core
@@ -38,9 +38,12 @@ const CURRENT_PAYLOAD: usize = 8;
 const HEADER: usize = 16;
 /// The [`Core`] fields in bytes: the mode, the parameters, one encoder resolution per
 /// joint, the state, τ, time and start time, stop time and tolerance (a flag byte and
-/// a value each), the integrator's tolerances and step size, and the step grid with
-/// the last successful time.
-const PAYLOAD: usize = 1 + N_PARAMETERS * 8 + N_JOINTS * 4 + N_STATES * 8 + 3 * 8 + 2 * 9 + 3 * 8 + 4 * 8;
+/// a value each), the integrator's tolerances and step size, the step grid with
+/// the last successful time, and Model Exchange's events: the encoders' period, their
+/// sampled angles, the next sample (a flag byte and a value), the last event's time and
+/// the last two completed integrator steps' times.
+const PAYLOAD: usize =
+    1 + N_PARAMETERS * 8 + N_JOINTS * 4 + N_STATES * 8 + 3 * 8 + 2 * 9 + 3 * 8 + 4 * 8 + 8 + N_JOINTS * 8 + 9 + 3 * 8;
 /// Size of a serialized state of the torque FMU in bytes.
 pub const SERIALIZED_SIZE: usize = HEADER + PAYLOAD + 8;
 
@@ -216,6 +219,15 @@ pub fn serialize(core: &Core, out: &mut [u8]) -> Result<(), StateError> {
     w.bytes(&core.grid_steps.to_le_bytes());
     w.f64(core.grid_step);
     w.f64(core.last_successful_time);
+    w.f64(core.encoder_period);
+    for v in core.sampled {
+        w.f64(v);
+    }
+    w.opt(core.next_sample);
+    w.f64(core.event_time);
+    for v in core.step_times {
+        w.f64(v);
+    }
     if core.drive.kind != DriveKind::Torque {
         w.bytes(&[drive_code(core.drive.kind)]);
         for v in core.drive.parameters.to_array() {
@@ -281,6 +293,11 @@ pub fn deserialize(bytes: &[u8]) -> Result<Core, StateError> {
     let grid_steps = u64::from_le_bytes(r.take());
     let grid_step = r.f64();
     let last_successful_time = r.f64();
+    let encoder_period = r.f64();
+    let sampled = core::array::from_fn(|_| r.f64());
+    let next_sample = r.opt()?;
+    let event_time = r.f64();
+    let step_times = core::array::from_fn(|_| r.f64());
     let drive = if version != FORMAT_VERSION {
         let [code] = r.take();
         let kind = match code {
@@ -310,6 +327,11 @@ pub fn deserialize(bytes: &[u8]) -> Result<Core, StateError> {
         grid_steps,
         grid_step,
         last_successful_time,
+        encoder_period,
+        sampled,
+        next_sample,
+        event_time,
+        step_times,
     };
     core.validate().map_err(|_| StateError::Invalid("parameters or values out of range"))?;
     if layout(core.structure()).0 != version {
@@ -356,10 +378,15 @@ mod tests {
         assert!(matches!(deserialize(&b[..3]), Err(StateError::Truncated { .. })));
         assert!(matches!(deserialize(&[0x55; SERIALIZED_SIZE]), Err(StateError::BadMagic)));
         let mut v = b.clone();
-        v[8] = 4;
-        assert_eq!(deserialize(&v), Err(StateError::Version { found: 4 }));
-        // Versions 2 and 3 are the drive FMUs' formats: a version-1 payload under their number is too short.
-        for version in [2, 3] {
+        // Versions 1 to 3 were the formats before the encoders were sampled in Model Exchange.
+        for old in 1..=3 {
+            v[8] = old;
+            assert_eq!(deserialize(&v), Err(StateError::Version { found: u16::from(old) }));
+        }
+        v[8] = 7;
+        assert_eq!(deserialize(&v), Err(StateError::Version { found: 7 }));
+        // Versions 5 and 6 are the drive FMUs' formats: a version-4 payload under their number is too short.
+        for version in [5, 6] {
             v[8] = version;
             assert!(
                 matches!(deserialize(&v), Err(StateError::Length { version: w, found, .. })

@@ -38,6 +38,7 @@ impl Instance {
                 }
                 Slot::Torque if current_state => finite(v.name, c.drive.parameters.km * c.current)?,
                 Slot::Torque => finite(v.name, c.drive.torque(c.tau, c.x[state::OMEGA0]))?,
+                Slot::EncoderPeriod => c.encoder_period,
                 Slot::Cpr(_) | Slot::Counts(_) => {
                     return Err(FmiError::UnknownValueReference { vr, ty: VarType::Real });
                 }
@@ -46,19 +47,24 @@ impl Instance {
         Ok(())
     }
 
-    /// fmi2GetInteger.
+    /// fmi2GetInteger. The encoder counts are those of the angles now in Co-Simulation and in
+    /// initialization mode, and in Model Exchange after initialization those of the last sample
+    /// (the time events at k·T_enc): discrete variables change only at events there.
     ///
     /// # Errors
     /// Wrong mode; an unknown value reference; a count that does not fit an fmi2Integer.
     pub fn get_integer(&self, vrs: &[u32], values: &mut [i32]) -> Result<(), FmiError> {
         self.require_get("fmi2GetInteger")?;
         let c = &self.core;
+        let sampled = self.reads_sampled_counts();
         for (&vr, out) in vrs.iter().zip(values.iter_mut()) {
             let v = lookup(c.structure(), VarType::Integer, vr)?;
             *out = match v.slot {
                 Slot::Cpr(i) => c.cpr[i],
-                Slot::Counts(i) => variables::quadrature_count(c.x[state::angle(i)], c.cpr[i])
-                    .ok_or(FmiError::CountOverflow { name: v.name })?,
+                Slot::Counts(i) => {
+                    let theta = if sampled { c.sampled[i] } else { c.x[state::angle(i)] };
+                    variables::quadrature_count(theta, c.cpr[i]).ok_or(FmiError::CountOverflow { name: v.name })?
+                }
                 _ => return Err(FmiError::UnknownValueReference { vr, ty: VarType::Integer }),
             };
         }
@@ -128,6 +134,10 @@ impl Instance {
             match v.slot {
                 Slot::Tau => next.tau = value,
                 Slot::Parameter(id) => next.params.set_id(id, value)?,
+                Slot::EncoderPeriod if value > 0.0 => next.encoder_period = value,
+                Slot::EncoderPeriod => {
+                    return Err(FmiError::InvalidSetting { name: v.name, value, reason: "must be > 0" });
+                }
                 Slot::State(i) => next.x[i] = value,
                 // The motor current as a state (initial="exact": settable before initialization).
                 Slot::Current if structure.current_state => next.current = value,

@@ -9,6 +9,10 @@ use furuta_model::{Drive, LOOP_INITIAL_CURRENT, N_STATES, ParameterFile, Paramet
 /// Default encoder resolutions [counts per revolution], one encoder per joint: 500 on the arm, 1024 on the pendulum.
 pub const DEFAULT_CPR: [i32; N_JOINTS] = [500, 1024];
 
+/// Default sampling period of the encoders in Model Exchange T_enc \[s\]: 1 ms, the data
+/// acquisition's rate on the rig.
+pub const DEFAULT_ENCODER_PERIOD: f64 = 1e-3;
+
 /// What an FMU is packed with and an instance starts from: the start values of the
 /// parameters and of the encoder resolutions (`cpr0`, `cpr1`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -81,6 +85,7 @@ impl Variable {
             Slot::Parameter(id) => Some(StartValue::Real(defaults.parameters[id])),
             Slot::State(i) => Some(StartValue::Real(DEFAULT_STATE[i])),
             Slot::Cpr(i) => Some(StartValue::Integer(defaults.cpr[i])),
+            Slot::EncoderPeriod => Some(StartValue::Real(DEFAULT_ENCODER_PERIOD)),
         }
     }
 }

@@ -18,8 +18,12 @@ impl Variable {
     /// no output or derivative depends on θ0 (the model is invariant under a
     /// rotation of the arm), only the accelerations depend on τ, the energy's
     /// kinetic and potential parts on θ1, θ̇0, θ̇1. An output that is itself a
-    /// state depends on none of the knowns (as in the Modelica Association's
-    /// reference FMUs: its value is the known itself).
+    /// continuous state (θ0, θ̇0, θ1, θ̇1, the motor current of a five-state FMU)
+    /// depends on that state, a known of Outputs (FMI 2.0.4 §2.2.8: "If present as
+    /// empty list, the Unknown depends on none of the Knowns", and the knowns
+    /// include the continuous states; FMI 3.0 §2.4.8 the same): it lists its own
+    /// index. The encoder counts depend on their angle at the events that sample
+    /// them (Model Exchange) or at the communication points (Co-Simulation).
     pub fn dependencies(&self, phase: Phase) -> Option<Vec<&'static Variable>> {
         use furuta_model::ParameterId as P;
         use state::{OMEGA0, OMEGA1, THETA1};
@@ -33,8 +37,11 @@ impl Variable {
         let current_state = table.iter().any(|v| v.slot == Slot::Derivative(CURRENT));
         let km = Slot::DriveParameter(DriveParameterId::Km);
         let mut slots: Vec<Slot> = match self.slot {
+            // The output is the continuous state itself, one of the knowns.
+            Slot::State(i) if self.causality == Causality::Output && !init => vec![Slot::State(i)],
             Slot::State(_) if self.causality == Causality::Output => Vec::new(),
             // With the motor current as a state, the output `current` is that state.
+            Slot::Current if current_state && !init => vec![Slot::Current],
             Slot::Current if current_state => Vec::new(),
             // tau = km*i with i the state.
             Slot::Torque if current_state => {

@@ -21,7 +21,7 @@ mod structure;
 mod tables;
 mod types;
 
-pub use defaults::{DEFAULT_CPR, DEFAULT_STATE, Defaults};
+pub use defaults::{DEFAULT_CPR, DEFAULT_ENCODER_PERIOD, DEFAULT_STATE, Defaults};
 pub use structure::{CURRENT_STATE_FORMAT_VERSION, DRIVE_FORMAT_VERSION, FORMAT_VERSION, Structure};
 pub(crate) use tables::{ENCODERS, derivative_name};
 #[cfg(test)]
@@ -83,9 +83,13 @@ mod tests {
             assert_eq!(d.name, format!("der({})", x.name));
             assert_eq!(d.unit.unwrap(), format!("{}/s", x.unit).replace("/s/s", "/s2"));
             assert_eq!(d.derivative_of().map(|v| v.slot), Some(Slot::State(i)));
-            assert!(d.value_reference as usize >= N_VARIABLES - N_STATES);
+            assert!(d.value_reference as usize >= N_VARIABLES - N_STATES - 1);
         }
-        assert_eq!(VARIABLES[N_VARIABLES - N_STATES - 1].name, "counts1", "revision 1's last variable");
+        assert_eq!(VARIABLES[N_VARIABLES - N_STATES - 2].name, "counts1", "revision 1's last variable");
+        for s in Structure::ALL {
+            let table = variables_for(s);
+            assert_eq!(table.last().map(|v| v.slot), Some(Slot::EncoderPeriod), "{s}");
+        }
     }
 
     #[test]

@@ -27,13 +27,13 @@ pub(crate) const ENCODERS: [Encoder; N_JOINTS] = [
         cpr: "cpr0",
         cpr_description: "Arm encoder resolution, counts per revolution before x4 decoding",
         counts: "counts0",
-        counts_description: "Arm encoder x4 quadrature count, floor(theta0*4*cpr0/(2*pi))",
+        counts_description: "Arm encoder x4 quadrature count, floor(theta0*4*cpr0/(2*pi)); in Model Exchange sampled at the time events k*encoder_period",
     },
     Encoder {
         cpr: "cpr1",
         cpr_description: "Pendulum encoder resolution, counts per revolution before x4 decoding",
         counts: "counts1",
-        counts_description: "Pendulum encoder x4 quadrature count, floor(theta1*4*cpr1/(2*pi))",
+        counts_description: "Pendulum encoder x4 quadrature count, floor(theta1*4*cpr1/(2*pi)); in Model Exchange sampled at the time events k*encoder_period",
     },
 ];
 
@@ -149,6 +149,23 @@ const fn counts(vr: u32, joint: usize) -> Variable {
     }
 }
 
+/// The encoders' sampling period in Model Exchange: a fixed parameter (> 0).
+const fn encoder_period(vr: u32) -> Variable {
+    Variable {
+        name: "encoder_period",
+        value_reference: vr,
+        ty: VarType::Real,
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        initial: Some(Initial::Exact),
+        unit: Some("s"),
+        min: Some(0.0),
+        min_exclusive: true,
+        description: "Sampling period of counts0 and counts1 in Model Exchange (time events at k*encoder_period); Co-Simulation reads them at communication points",
+        slot: Slot::EncoderPeriod,
+    }
+}
+
 /// The state derivatives' names, units and meanings, in the order of [`STATES`]
 /// (a test checks each against its state's name and unit).
 const DERIVATIVES: [(&str, &str, &str); N_STATES] = [
@@ -188,14 +205,16 @@ const fn derivative(vr: u32, i: usize) -> Variable {
 }
 
 /// Number of variables: time, τ, the parameters, the encoder resolutions, the
-/// states, the energy, the encoder counts and the state derivatives.
-pub(super) const N_VARIABLES: usize = 2 + N_PARAMETERS + N_JOINTS + N_STATES + 1 + N_JOINTS + N_STATES;
+/// states, the energy, the encoder counts, the state derivatives and the encoders'
+/// sampling period.
+pub(super) const N_VARIABLES: usize = 2 + N_PARAMETERS + N_JOINTS + N_STATES + 1 + N_JOINTS + N_STATES + 1;
 
 /// Every variable, in the order of the XML's ModelVariables: time, τ, the
 /// parameters (in the order of [`PARAMETERS`]), the encoder resolutions, the
 /// states (in the order of [`STATES`]), the energy, the encoder counts, the
-/// state derivatives (appended last, so that the value references of interface
-/// revision 1 stay as they were). The value reference of each is its position.
+/// state derivatives (appended after them, so that the value references of interface
+/// revision 1 stay as they were), the encoders' sampling period last (appended, for the
+/// same reason). The value reference of each is its position.
 const TORQUE_TABLE: [Variable; N_VARIABLES] = {
     let mut v = [TIME; N_VARIABLES];
     let mut k = 1;
@@ -228,6 +247,8 @@ const TORQUE_TABLE: [Variable; N_VARIABLES] = {
         v[k] = derivative(k as u32, i);
         (k, i) = (k + 1, i + 1);
     }
+    v[k] = encoder_period(k as u32);
+    k += 1;
     assert!(k == N_VARIABLES);
     v
 };
@@ -337,13 +358,15 @@ const fn current_state(vr: u32) -> Variable {
 }
 
 /// The variables of a drive FMU: the torque FMU's with the input (value reference 1)
-/// renamed to the drive's command, then the drive parameters, `current` and `tau` (outputs),
-/// and with the motor current as a state `der(current)` last.
+/// renamed to the drive's command (without its last, the encoders' period), then the drive
+/// parameters, `current` and `tau` (outputs), with the motor current as a state
+/// `der(current)`, and `encoder_period` last (so that the drive variables keep the value
+/// references they had before it).
 const fn drive_table<const N: usize>(structure: Structure) -> [Variable; N] {
     let kind = structure.drive;
     let mut v = [TIME; N];
     let mut k = 0;
-    while k < N_VARIABLES {
+    while k < N_VARIABLES - 1 {
         v[k] = TORQUE_TABLE[k];
         k += 1;
     }
@@ -361,6 +384,8 @@ const fn drive_table<const N: usize>(structure: Structure) -> [Variable; N] {
         v[k] = derivative(k as u32, CURRENT);
         k += 1;
     }
+    v[k] = encoder_period(k as u32);
+    k += 1;
     assert!(k == N);
     v
 }

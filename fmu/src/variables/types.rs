@@ -41,7 +41,8 @@ pub enum Variability {
     Fixed,
     /// May be changed by the importer at communication points.
     Tunable,
-    /// Changes only at communication points (the Integer outputs).
+    /// Changes only at communication points (Co-Simulation) or events (Model Exchange): the
+    /// Integer outputs.
     Discrete,
     /// Changes continuously in time.
     Continuous,
@@ -108,6 +109,8 @@ pub enum Slot {
     Cpr(usize),
     /// ×4 quadrature count of an encoder (0: arm, 1: pendulum).
     Counts(usize),
+    /// Sampling period of the encoders in Model Exchange T_enc \[s\].
+    EncoderPeriod,
     /// Time derivative of state component i, ẋ\[i\] = f(x, τ)\[i\] (Model Exchange's `der(...)`);
     /// i = [`CURRENT`] (4) is `der(current)` [A/s] of an FMU with the motor current as a state.
     Derivative(usize),

@@ -9,7 +9,11 @@
 //! machine (tracked here from the statuses seen) forbids is fmi3Error; an fmi3Error leaves the
 //! serialized state byte for byte as it was; fmi3GetFloat64 never answers fmi3OK with a NaN;
 //! fmi3DoStep's out-arguments are those of a step without events (and after fmi3OK
-//! lastSuccessfulTime is the instance's time).
+//! lastSuccessfulTime is the instance's time); fmi3UpdateDiscreteStates asks for nothing but
+//! announces the encoders' next sample, after the instance's time; Model Exchange's
+//! fmi3SetTime to a finite time is refused exactly when it lies before the start time, the
+//! second-last fmi3CompletedIntegratorStep or the last event mode ([`TimeBounds`], tracked
+//! from the calls that succeeded).
 #![allow(dead_code, clippy::unwrap_used)]
 
 use super::fmi3::{Instance3, Kind, Options3, api3};
@@ -88,8 +92,39 @@ enum Mode {
     Terminated,
 }
 
+/// What bounds Model Exchange's time from below (FMI 3.0 §3.2.1), as the driver saw it.
+#[derive(Debug, Clone, Copy)]
+struct TimeBounds {
+    /// The start time of fmi3EnterInitializationMode [s].
+    start: f64,
+    /// The second-last and last fmi3CompletedIntegratorStep's times [s].
+    steps: [f64; 2],
+    /// The last event mode's time, initialization's included [s].
+    event: f64,
+    /// The instance's time [s].
+    time: f64,
+}
+
+impl TimeBounds {
+    fn at_start(start: f64) -> Self {
+        TimeBounds { start, steps: [start; 2], event: start, time: start }
+    }
+
+    /// Whether the FMU must refuse the finite time `t`: before a bound by more than
+    /// 1e-9·|t| (the FMU's tolerance for equal times).
+    fn refuses(&self, t: f64) -> bool {
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs());
+        [self.start, self.steps[0], self.event].iter().any(|&b| t < b && !close(t, b))
+    }
+}
+
 struct World {
     inst: Instance3,
+    /// Model Exchange's time bounds (`None`: not known, before initialization or after a
+    /// state was restored).
+    time: Option<TimeBounds>,
+    /// The start time of the last fmi3EnterInitializationMode that succeeded [s].
+    start: f64,
     /// Which FMU of [`DRIVE_RIGS3`] the instances are of (0 the torque FMU).
     fmu: usize,
     /// Its number of continuous states (4, or 5 with the motor current).
@@ -184,13 +219,21 @@ impl World {
             0 => {
                 let (tol, start, stop) = (b.real(), b.real(), b.real());
                 let (t, s) = (b.u8() & 1 == 1, b.u8() & 1 == 1);
+                let was = self.mode;
                 self.transition("fmi3EnterInitializationMode", &[Instantiated], Init, |i| {
                     i.enter_init(t.then_some(tol), start, s.then_some(stop))
-                })
+                });
+                if was != self.mode {
+                    self.start = start;
+                }
             }
             1 => {
                 let to = if self.cs() { Step } else { Event };
-                self.transition("fmi3ExitInitializationMode", &[Init], to, Instance3::exit_init)
+                let was = self.mode;
+                self.transition("fmi3ExitInitializationMode", &[Init], to, Instance3::exit_init);
+                if was == Some(Init) && self.mode == Some(Event) {
+                    self.time = Some(TimeBounds::at_start(self.start));
+                }
             }
             2 => {
                 let t = if b.u8() < 224 { self.inst.get_f64_vr(&[0]).1[0] } else { b.real() };
@@ -245,6 +288,7 @@ impl World {
                 let s = self.call("fmi3Reset", Instance3::reset);
                 assert_eq!(s, OK, "fmi3Reset");
                 self.mode = Some(Instantiated);
+                self.time = None;
             }
             8 => {
                 let (s, p) = self.inst.get_state();
@@ -258,6 +302,7 @@ impl World {
                 let s = self.call("fmi3SetFMUState", |i| i.set_state(p));
                 if s == OK {
                     self.mode = mode;
+                    self.time = None;
                 }
             }
             10 => {
@@ -269,14 +314,24 @@ impl World {
                 let s = self.call("fmi3DeserializeFMUState", |i| i.restore(&bytes));
                 if s == OK {
                     self.mode = None;
+                    self.time = None;
                 }
             }
-            11 => self.transition("fmi3EnterEventMode", &[ContinuousTime], Event, Instance3::enter_event_mode),
+            11 => {
+                let was = self.mode;
+                self.transition("fmi3EnterEventMode", &[ContinuousTime], Event, Instance3::enter_event_mode);
+                if let (Some(ContinuousTime), Some(Event), Some(tb)) = (was, self.mode, self.time.as_mut()) {
+                    tb.event = tb.time;
+                }
+            }
             12 => {
                 let s = self.call("fmi3UpdateDiscreteStates", |i| {
-                    let (s, flags, _) = i.update_discrete_states();
+                    let (s, flags, next) = i.update_discrete_states();
                     if s == OK {
-                        assert_eq!(flags, [false; 5]);
+                        assert_eq!(flags[..4], [false; 4], "{flags:?}");
+                        // The encoders' next sample, strictly after the instance's time.
+                        let t = i.get_f64_vr(&[0]).1[0];
+                        assert!(!flags[4] || (next.is_finite() && next > t), "next event {next} at t = {t}");
                     }
                     s
                 });
@@ -292,7 +347,15 @@ impl World {
             ),
             14 => {
                 let t = b.real();
-                self.call("fmi3SetTime", |i| i.set_time(t));
+                let s = self.call("fmi3SetTime", |i| i.set_time(t));
+                let running = matches!(self.mode, Some(Event | ContinuousTime));
+                if let (true, true, Some(tb)) = (running, t.is_finite(), self.time.as_mut()) {
+                    let expected = if tb.refuses(t) { ERROR } else { OK };
+                    assert_eq!(s, expected, "fmi3SetTime({t}) with {tb:?}");
+                    if s == OK {
+                        tb.time = t;
+                    }
+                }
             }
             15 => {
                 let n = self.n_states;
@@ -311,7 +374,10 @@ impl World {
                     }
                     s
                 });
-                self.call("fmi3CompletedIntegratorStep", |i| i.completed_integrator_step().0);
+                let s = self.call("fmi3CompletedIntegratorStep", |i| i.completed_integrator_step().0);
+                if let (OK, Some(ContinuousTime), Some(tb)) = (s, self.mode, self.time.as_mut()) {
+                    tb.steps = [tb.steps[1], tb.time];
+                }
             }
             17 | 18 => {
                 let adjoint = b.u8() & 1 == 1;
@@ -348,6 +414,7 @@ impl World {
                 let kind = if b.u8() & 1 == 0 { Kind::CoSimulation } else { Kind::ModelExchange };
                 (self.inst, self.n_states) = new_instance(kind, self.fmu);
                 self.mode = Some(Mode::Instantiated);
+                self.time = None;
             }
         }
     }
@@ -373,7 +440,16 @@ pub fn run_calls3_of(data: &[u8]) -> (usize, usize) {
     let kind = if first & 1 == 0 { Kind::CoSimulation } else { Kind::ModelExchange };
     let fmu = usize::from(first >> 1) % (1 + DRIVE_RIGS3.len());
     let (inst, n_states) = new_instance(kind, fmu);
-    let mut w = World { inst, fmu, n_states, mode: Some(Mode::Instantiated), states: Vec::new(), calls: 0 };
+    let mut w = World {
+        inst,
+        time: None,
+        start: 0.0,
+        fmu,
+        n_states,
+        mode: Some(Mode::Instantiated),
+        states: Vec::new(),
+        calls: 0,
+    };
     let mut ops = 0;
     while !b.done() && ops < 400 {
         w.op(&mut b);
@@ -384,13 +460,16 @@ pub fn run_calls3_of(data: &[u8]) -> (usize, usize) {
 }
 
 /// Inputs that walk the standard sequences: a Co-Simulation run, a Model Exchange run with an
-/// event, states saved and restored, and a failed step.
+/// event, one with times that go back, states saved and restored, and a failed step.
 pub fn seeds3() -> Vec<Vec<u8>> {
     vec![
         // CS: init, exit, set tau, steps, get, terminate, reset.
         vec![0, 0, 3, 0, 0, 0, 0, 1, 3, 1, 5, 2, 0, 3, 2, 0, 3, 4, 3, 18, 20, 0, 6, 7],
         // ME: init, exit, update, continuous time, set time and states, derivatives, event, terminate.
         vec![1, 0, 3, 0, 0, 0, 0, 1, 12, 13, 14, 7, 15, 0, 0, 9, 0, 16, 11, 12, 13, 17, 0, 1, 2, 1, 6],
+        // ME: steps completed at 1, 0.2 and 3 s, then times before the start, the second-last
+        // step and the last event mode (all refused), an event, terminate.
+        vec![1, 0, 3, 0, 0, 0, 0, 1, 12, 13, 14, 7, 16, 14, 6, 16, 14, 8, 16, 14, 10, 14, 4, 11, 12, 14, 7, 13, 6],
         // CS with a state saved, steps, restored, serialized and mutated.
         vec![0, 0, 3, 0, 0, 0, 0, 1, 8, 2, 0, 3, 2, 0, 3, 9, 0, 10, 5, 3, 1, 10, 0, 0, 0],
         // CS: a huge input, then a step that fails, and what follows.

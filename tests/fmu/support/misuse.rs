@@ -24,11 +24,14 @@
 //! call in every state and after an error, [`pointers`] NULL and foreign pointers,
 //! [`instantiate`] fmi2Instantiate's arguments, resource locations and instantiate/free
 //! cycles, [`steps`] extreme and pulse-edge steps and threads, [`values`] bad values,
-//! [`serialized`] corrupted and foreign serialized states.
+//! [`serialized`] corrupted and foreign serialized states, [`me_time`] Model Exchange's times
+//! before the bounds fmi2SetTime keeps (the one group of Model Exchange calls: the state table
+//! is Co-Simulation's).
 #![allow(dead_code, clippy::unwrap_used)]
 
 mod instantiate;
 mod machine;
+mod me_time;
 mod pointers;
 mod rig;
 mod serialized;
@@ -44,6 +47,7 @@ pub use {
         resource_locations, resource_locations_on,
     },
     machine::{STATES, State, probe, reach, valid_bytes},
+    me_time::{backward_times, backward_times_on},
     pointers::{null_arguments, null_arguments_on},
     rig::{CURRENT_LOOP_RIG, CURRENT_RIG, INDUCTANCE_RIG, INPUT, Rig, Scale, VOLTAGE_RIG, per_rig},
     serialized::{

@@ -2,7 +2,7 @@
 //! nothing changed; also the serialized states of the other FMUs of this library.
 
 use super::super::fmi3::{Instance3, api3, assert_logged_error};
-use super::super::fmu::vr;
+use super::super::fmu::{OK, vr};
 use super::super::misuse::{INPUT, Rig};
 use super::functions::default_state;
 use super::machine::State::{self, *};
@@ -110,6 +110,27 @@ pub fn bad_values_on(rig: &Rig) -> usize {
         assert_logged_error(&inst, s, name);
         assert_eq!(inst.serialized(), before, "{name} in {state:?}");
     }
+    // Time that only moves forward (FMI 3.0 §3.2.1): fmi3SetTime before the start time, the
+    // second-last fmi3CompletedIntegratorStep or the last event mode is refused.
+    let backward = |inst: &Instance3, t: f64, bound: &str| {
+        let before = inst.serialized();
+        assert_logged_error(inst, inst.set_time(t), "fmi3SetTime");
+        assert!(inst.log.last().text.contains(bound), "fmi3SetTime({t}): {}", inst.log.last().text);
+        assert_eq!(inst.serialized(), before, "fmi3SetTime({t})");
+    };
+    backward(&reach(rig, MeEvent), -1.0, "the start time");
+    let inst = reach(rig, MeContinuousTime);
+    backward(&inst, -1.0, "the start time");
+    for t in [0.1, 0.2, 0.3] {
+        assert_eq!(inst.set_time(t), OK);
+        assert_eq!(inst.completed_integrator_step().0, OK);
+    }
+    backward(&inst, 0.15, "the second-last completed integrator step");
+    assert_eq!(inst.set_time(0.4), OK);
+    assert_eq!(inst.enter_event_mode(), OK);
+    backward(&inst, 0.35, "the last event mode");
+    assert_eq!(inst.set_time(0.4), OK, "the last event's time itself");
+    n += 4;
     // The serialized states of every other FMU of this library (another drive, or the motor
     // current a state in one and not in the other): refused, naming what they are.
     let inst = reach(rig, CsStep);

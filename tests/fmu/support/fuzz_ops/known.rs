@@ -31,12 +31,14 @@ pub(super) fn mode_of_code(code: u8) -> Option<Mode> {
 }
 
 /// End of the torque FMU's serialized payload (the core's fields): its 8-byte checksum
-/// follows; a drive FMU's state (version 2) has its drive there, then the checksum.
+/// follows; a drive FMU's state (version 5) has its drive there, then the checksum.
 pub(super) const PAYLOAD_END: usize = furuta_fmu::SERIALIZED_SIZE - 8;
 /// Offset of the stop-time flag: the run data after the parameters and the state
 /// have a fixed size (stop flag 1, stop 8, tolerance flag and value 9 + 16,
-/// step hint 8, grid origin, steps and step 3 · 8, last time 8 bytes).
-const STOP_FLAG: usize = PAYLOAD_END - (1 + 8 + 9 + 16 + 8 + 3 * 8 + 8);
+/// step hint 8, grid origin, steps and step 3 · 8, last time 8 bytes, then Model
+/// Exchange's events: encoder period 8, sampled angles 2 · 8, next-sample flag and value
+/// 9, last event 8, last two integrator steps 2 · 8 bytes).
+const STOP_FLAG: usize = PAYLOAD_END - (1 + 8 + 9 + 16 + 8 + 3 * 8 + 8) - (8 + 2 * 8 + 9 + 8 + 2 * 8);
 
 /// What the serialized bytes say (valid ones only reach here).
 pub(super) fn known_of_bytes(b: &[u8]) -> Known {
@@ -44,15 +46,16 @@ pub(super) fn known_of_bytes(b: &[u8]) -> Known {
     Known { mode: mode_of_code(b[16]).unwrap(), stop, kind: kind_of_bytes(b) }
 }
 
-/// The structure of the FMU that serialized `b` (a state that was read): version 1 is the
-/// torque FMU's, version 2 (four states) and 3 (the motor current a state) name the drive
+/// The structure of the FMU that serialized `b` (a state that was read): version 4 is the
+/// torque FMU's, version 5 (four states) and 6 (the motor current a state) name the drive
 /// after the core's fields.
 pub(super) fn kind_of_bytes(b: &[u8]) -> Structure {
-    let drive = match (b[8], b.get(PAYLOAD_END)) {
-        (1, _) => return Structure::from(DriveKind::Torque),
+    let version = u16::from(b[8]);
+    let drive = match (version, b.get(PAYLOAD_END)) {
+        (furuta_fmu::FORMAT_VERSION, _) => return Structure::from(DriveKind::Torque),
         (_, Some(1)) => DriveKind::Current,
         (_, Some(2)) => DriveKind::Voltage,
         other => panic!("a state that was read has version and drive bytes {other:?}"),
     };
-    Structure { drive, current_state: b[8] == 3 }
+    Structure { drive, current_state: version == furuta_fmu::CURRENT_STATE_FORMAT_VERSION }
 }

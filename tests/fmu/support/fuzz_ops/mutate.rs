@@ -6,17 +6,19 @@ use super::known::PAYLOAD_END;
 use furuta_fmu::{Structure, serialized_size};
 use furuta_model::DriveKind;
 
-/// The length of a drive FMU's serialized state (format version 2) [bytes].
+/// The length of a drive FMU's serialized state (format version 5) [bytes].
 fn drive_size() -> usize {
     serialized_size(DriveKind::Current)
 }
 
-/// Where the checksum of `b` is, by its version field (2: a drive FMU's state, 3: with the
+/// Where the checksum of `b` is, by its version field (5: a drive FMU's state, 6: with the
 /// motor current), if `b` is long enough.
 fn checksum_at(b: &[u8]) -> Option<usize> {
-    let size = match b.get(8) {
-        Some(&2) => drive_size(),
-        Some(&3) => serialized_size(Structure { drive: DriveKind::Current, current_state: true }),
+    let size = match b.get(8).map(|&v| u16::from(v)) {
+        Some(furuta_fmu::DRIVE_FORMAT_VERSION) => drive_size(),
+        Some(furuta_fmu::CURRENT_STATE_FORMAT_VERSION) => {
+            serialized_size(Structure { drive: DriveKind::Current, current_state: true })
+        }
         _ => furuta_fmu::SERIALIZED_SIZE,
     };
     (b.len() >= size).then_some(size - 8)

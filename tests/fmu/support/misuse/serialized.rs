@@ -24,9 +24,9 @@ pub fn reseal(bytes: &mut [u8]) {
 
 /// Byte offsets of fields in the serialized state: a 17-byte header and mode, then
 /// the parameters (8 bytes each), the encoder resolutions (4 bytes per joint), the
-/// state (8 bytes per component) and the fixed-size run data; version 2 (a drive FMU's)
-/// then has the drive's kind (1 current, 2 voltage) and its six parameters, and version 3
-/// (a drive FMU whose motor current is a state) then the current.
+/// state (8 bytes per component), the fixed-size run data and Model Exchange's events;
+/// version 5 (a drive FMU's) then has the drive's kind (1 current, 2 voltage) and its six
+/// parameters, and version 6 (a drive FMU whose motor current is a state) then the current.
 pub mod offset {
     use furuta_model::{N_PARAMETERS, N_STATES, state::N_JOINTS};
     pub const VERSION: usize = 8;
@@ -47,11 +47,22 @@ pub mod offset {
     pub const GRID_STEPS: usize = GRID_ORIGIN + 8;
     pub const GRID_STEP: usize = GRID_STEPS + 8;
     pub const LAST_TIME: usize = GRID_STEP + 8;
-    /// Version 2: the drive's kind, one byte.
-    pub const DRIVE: usize = LAST_TIME + 8;
-    /// Version 2: km, Rm, Lm, wc, i_max, v_max, 8 bytes each.
+    /// The encoders' sampling period T_enc [s].
+    pub const ENCODER_PERIOD: usize = LAST_TIME + 8;
+    /// The sampled angles (theta0, theta1) [rad], 8 bytes each.
+    pub const SAMPLED: usize = ENCODER_PERIOD + 8;
+    /// The next sample: a flag byte and the time [s].
+    pub const NEXT_FLAG: usize = SAMPLED + 8 * N_JOINTS;
+    pub const NEXT: usize = NEXT_FLAG + 1;
+    /// The last event mode's time [s].
+    pub const EVENT_TIME: usize = NEXT + 8;
+    /// The second-last and last completed integrator steps' times [s].
+    pub const STEP_TIMES: usize = EVENT_TIME + 8;
+    /// Version 5: the drive's kind, one byte.
+    pub const DRIVE: usize = STEP_TIMES + 16;
+    /// Version 5: km, Rm, Lm, wc, i_max, v_max, 8 bytes each.
     pub const DRIVE_PARAMS: usize = DRIVE + 1;
-    /// Version 3: the motor current i [A], 8 bytes.
+    /// Version 6: the motor current i [A], 8 bytes.
     pub const CURRENT: usize = DRIVE_PARAMS + 6 * 8;
 }
 
@@ -70,9 +81,9 @@ pub fn corrupted_states_on(rig: &Rig) -> usize {
     let n = bytes.len();
     assert_eq!(n, rig.size());
     let own_version = match (rig.kind, rig.structure.current_state) {
-        (DriveKind::Torque, _) => 1u16,
-        (_, false) => 2,
-        (_, true) => 3,
+        (DriveKind::Torque, _) => furuta_fmu::FORMAT_VERSION,
+        (_, false) => furuta_fmu::DRIVE_FORMAT_VERSION,
+        (_, true) => furuta_fmu::CURRENT_STATE_FORMAT_VERSION,
     };
     assert_eq!(u16::from_le_bytes([bytes[offset::VERSION], bytes[offset::VERSION + 1]]), own_version);
     let (inst, _) = reach(rig, Sc);
@@ -92,7 +103,7 @@ pub fn corrupted_states_on(rig: &Rig) -> usize {
         cases += 1;
     }
     // Other versions of the format, with a checksum that matches: the version check refuses them.
-    for version in [0u16, 1, 2, 3, 4, 0x0100, u16::MAX].into_iter().filter(|&v| v != own_version) {
+    for version in [0u16, 1, 2, 3, 4, 5, 6, 7, 0x0100, u16::MAX].into_iter().filter(|&v| v != own_version) {
         let mut b = bytes.clone();
         b[offset::VERSION..offset::VERSION + 2].copy_from_slice(&version.to_le_bytes());
         reseal(&mut b);
@@ -143,6 +154,20 @@ pub fn corrupted_states_on(rig: &Rig) -> usize {
         ("zero rtol", Box::new(f64_at(offset::RTOL, 0.0))),
         ("negative step hint", Box::new(f64_at(offset::HINT, -1.0))),
         ("NaN grid step", Box::new(f64_at(offset::GRID_STEP, f64::NAN))),
+        ("zero encoder period", Box::new(f64_at(offset::ENCODER_PERIOD, 0.0))),
+        ("negative encoder period", Box::new(f64_at(offset::ENCODER_PERIOD, -1e-3))),
+        ("infinite encoder period", Box::new(f64_at(offset::ENCODER_PERIOD, f64::INFINITY))),
+        ("NaN sampled angle", Box::new(f64_at(offset::SAMPLED + 8, f64::NAN))),
+        ("next-sample flag 2", Box::new(|b: &mut Vec<u8>| b[offset::NEXT_FLAG] = 2)),
+        (
+            "infinite next sample",
+            Box::new(|b: &mut Vec<u8>| {
+                b[offset::NEXT_FLAG] = 1;
+                f64_at(offset::NEXT, f64::INFINITY)(b);
+            }),
+        ),
+        ("NaN event time", Box::new(f64_at(offset::EVENT_TIME, f64::NAN))),
+        ("infinite integrator step time", Box::new(f64_at(offset::STEP_TIMES + 8, f64::INFINITY))),
         (
             "time past the stop time",
             Box::new(|b: &mut Vec<u8>| {
@@ -165,10 +190,10 @@ pub fn corrupted_states_on(rig: &Rig) -> usize {
     let (km, rm, lm, wc, i_max, v_max) = (p(0), p(1), p(2), p(3), p(4), p(5));
     let drive_edits: Vec<(&str, Edit)> = match (rig.kind, rig.structure.current_state) {
         (DriveKind::Torque, _) => vec![],
-        // With the motor current a state (version 3): wc or Lm must stay > 0, the current finite.
+        // With the motor current a state (version 6): wc or Lm must stay > 0, the current finite.
         (DriveKind::Current, true) => vec![
             ("negative km", Box::new(f64_at(km, -0.05))),
-            ("wc = 0 (no current state) in a version-3 state", Box::new(f64_at(wc, 0.0))),
+            ("wc = 0 (no current state) in a version-6 state", Box::new(f64_at(wc, 0.0))),
             ("negative wc", Box::new(f64_at(wc, -200.0))),
             ("NaN wc", Box::new(f64_at(wc, f64::NAN))),
             ("NaN current", Box::new(f64_at(offset::CURRENT, f64::NAN))),
@@ -176,7 +201,7 @@ pub fn corrupted_states_on(rig: &Rig) -> usize {
         ],
         (DriveKind::Voltage, true) => vec![
             ("zero Rm", Box::new(f64_at(rm, 0.0))),
-            ("Lm = 0 (no current state) in a version-3 state", Box::new(f64_at(lm, 0.0))),
+            ("Lm = 0 (no current state) in a version-6 state", Box::new(f64_at(lm, 0.0))),
             ("negative Lm", Box::new(f64_at(lm, -1e-3))),
             ("infinite Lm", Box::new(f64_at(lm, f64::INFINITY))),
             ("NaN current", Box::new(f64_at(offset::CURRENT, f64::NAN))),
@@ -200,7 +225,7 @@ pub fn corrupted_states_on(rig: &Rig) -> usize {
     let kind_edits: Vec<(&str, Edit)> = match rig.kind {
         DriveKind::Torque => vec![],
         kind => vec![
-            ("drive kind 0 (torque) in a version-2 state", Box::new(|b: &mut Vec<u8>| b[offset::DRIVE] = 0)),
+            ("drive kind 0 (torque) in a version-5 state", Box::new(|b: &mut Vec<u8>| b[offset::DRIVE] = 0)),
             ("drive kind 3", Box::new(|b: &mut Vec<u8>| b[offset::DRIVE] = 3)),
             ("drive kind 255", Box::new(|b: &mut Vec<u8>| b[offset::DRIVE] = 255)),
             (
