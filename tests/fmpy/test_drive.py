@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
+from test_fmpy import SPARSE_SAMPLES
 
 STATES = ["theta0", "omega0", "theta1", "omega1"]
 KM, RM, V_MAX = 0.05, 2.0, 12.0
@@ -55,7 +56,7 @@ def test_co_simulation_and_cvode_agree_and_the_current_follows_the_back_emf(volt
     cs = simulate_fmu(voltage_fmu, fmi_type="CoSimulation", input=pulse("voltage", 6.0), output_interval=1e-3,
                       relative_tolerance=1e-10, output=out)
     me = simulate_fmu(voltage_fmu, fmi_type="ModelExchange", solver="CVode", relative_tolerance=1e-10,
-                      input=pulse("voltage", 6.0), output_interval=1e-3, output=out)
+                      input=pulse("voltage", 6.0), output_interval=1e-3, output=out, start_values=SPARSE_SAMPLES)
     assert cs["time"][-1] == pytest.approx(3.0, abs=1e-12)
     assert at(cs, 0.1)["voltage"] == 6.0 and at(cs, 0.3)["voltage"] == 0.0
     assert np.max(np.abs(cs["omega0"])) > 1.0, "the pulse moves the arm"

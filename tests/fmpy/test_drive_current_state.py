@@ -9,6 +9,7 @@ import pytest
 from conftest import REPO, run_cli
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
+from test_fmpy import SPARSE_SAMPLES
 
 QUBE = REPO / "resources" / "rigs" / "qube-servo-2-inductance.toml"
 LOOP_RIG = 'b0 = 4e-4\nfc0 = 3e-3\nb1 = 2e-5\nfc1 = 1e-4\ndrive = "current"\nkm = 0.05\ni_max = 2\nwc = 200\n'
@@ -72,7 +73,7 @@ def test_the_torque_depends_on_the_current_state_only(qube_fmu):
     md = read_model_description(qube_fmu)
     outputs = {u.variable.name: sorted(d.name for d in u.dependencies) for u in md.outputs}
     assert outputs["tau"] == ["current"]
-    assert outputs["current"] == []
+    assert outputs["current"] == ["current"], "the output is the continuous state itself, a known"
     ders = {u.variable.name: sorted(d.name for d in u.dependencies) for u in md.derivatives}
     assert ders["der(current)"] == ["current", "omega0", "voltage"]
     assert ders["der(omega0)"] == ["current", "omega0", "omega1", "theta1"]
@@ -93,7 +94,7 @@ def agree(path, which, name, amplitude):
     cs = simulate_fmu(path, fmi_type="CoSimulation", input=pulse(name, amplitude), output_interval=1e-3,
                       relative_tolerance=1e-10, output=out)
     me = simulate_fmu(path, fmi_type="ModelExchange", solver="CVode", relative_tolerance=1e-10,
-                      input=pulse(name, amplitude), output_interval=1e-3, output=out)
+                      input=pulse(name, amplitude), output_interval=1e-3, output=out, start_values=SPARSE_SAMPLES)
     assert cs["time"][-1] == pytest.approx(3.0, abs=1e-12)
     assert np.max(np.abs(cs["theta1"] - np.pi)) > 0.3, "the pulse swings the pendulum"
     assert np.max(np.abs(cs["current"])) > 0.3, "a current flows"

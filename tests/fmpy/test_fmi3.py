@@ -14,7 +14,7 @@ from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi3 import FMU3Model, FMU3Slave
 from fmpy.validation import validate_fmu
 
-from test_fmpy import REFERENCE, STATES, at, paper_pulse
+from test_fmpy import REFERENCE, SPARSE_SAMPLES, STATES, at, paper_pulse
 
 DERIVATIVES = [f"der({s})" for s in STATES]
 VOLTAGE_RIG = 'drive = "voltage"\nkm = 0.05\nRm = 2\nv_max = 12\n'
@@ -96,7 +96,7 @@ def test_co_simulation_reproduces_the_papers_experiment_as_fmi2_does(fmu3, fmu_p
 
 def test_cvode_reproduces_the_papers_experiment_through_fmi3(fmu3):
     r = simulate_fmu(fmu3, fmi_type="ModelExchange", solver="CVode", relative_tolerance=1e-10,
-                     input=paper_pulse(), output_interval=1e-3, output=STATES + ["tau"])
+                     input=paper_pulse(), output_interval=1e-3, output=STATES + ["tau"], start_values=SPARSE_SAMPLES)
     assert r["time"][-1] == pytest.approx(3.0, abs=1e-12)
     assert check_reference(r, "Model Exchange (CVode, rtol 1e-10)") <= 1e-6
 
@@ -107,7 +107,7 @@ def test_the_voltage_fmu_runs_in_both_interfaces(voltage3):
     pulse = np.array([(0.0, 6.0), (0.2, 6.0), (0.2, 0.0), (3.0, 0.0)], dtype=dtype)
     cs = simulate_fmu(voltage3, fmi_type="CoSimulation", input=pulse, output_interval=1e-3, output=out)
     me = simulate_fmu(voltage3, fmi_type="ModelExchange", solver="CVode", relative_tolerance=1e-10,
-                      input=pulse, output_interval=1e-3, output=out)
+                      input=pulse, output_interval=1e-3, output=out, start_values=SPARSE_SAMPLES)
     assert np.max(np.abs(cs["omega0"])) > 1.0, "the pulse moves the arm"
     assert np.max(np.abs(cs["current"] - (cs["voltage"] - 0.05 * cs["omega0"]) / 2.0)) < 1e-12
     for t in [0.5, 1.0, 3.0]:

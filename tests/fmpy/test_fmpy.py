@@ -22,6 +22,12 @@ REFERENCE = [
 ]
 STATES = ["theta0", "omega0", "theta1", "omega1"]
 
+# Model Exchange runs that check the integration against a reference sample the encoders every
+# 10 ms instead of the default 1 ms: FMPy re-initialises CVode at every time event, and 3000 of
+# them in the paper's 3 s add 3.9e-6 rad to the angles at rtol 1e-10 (3.9e-7 rad at 10 ms).
+# test_model_exchange.py runs the default samples and checks the counts.
+SPARSE_SAMPLES = {"encoder_period": 0.01}
+
 
 def paper_pulse():
     """tau = 0.17 N.m on [0, 0.2 s), then 0. Two rows at t = 0.2 make a step:
@@ -59,7 +65,7 @@ def test_model_description_as_fmpy_reads_it(fmu_path):
     v = {sv.name: sv for sv in md.modelVariables}
     assert {"time", "tau", "I0", "L0", "m1", "l1", "J1", "g", "b0", "fc0", "b1", "fc1", "eps", "cpr0", "cpr1",
             "theta0", "omega0", "theta1", "omega1", "energy", "counts0", "counts1",
-            "der(theta0)", "der(omega0)", "der(theta1)", "der(omega1)"} == set(v)
+            "der(theta0)", "der(omega0)", "der(theta1)", "der(omega1)", "encoder_period"} == set(v)
     assert (v["tau"].causality, v["tau"].unit, float(v["tau"].start)) == ("input", "N.m", 0.0)
     assert (v["theta1"].causality, v["theta1"].initial, float(v["theta1"].start)) == ("output", "exact", math.pi)
     assert v["b0"].variability == "tunable" and v["I0"].variability == "fixed"

@@ -12,7 +12,7 @@ from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Model, FMU2Slave
 from fmpy.validation import validate_fmu
 
-from test_fmpy import REFERENCE, STATES, at, paper_pulse
+from test_fmpy import REFERENCE, SPARSE_SAMPLES, STATES, at, paper_pulse
 
 DERIVATIVES = [f"der({s})" for s in STATES]
 
@@ -37,8 +37,12 @@ def test_model_exchange_is_declared_beside_co_simulation(fmu_path):
 
 
 def test_cvode_reproduces_the_papers_experiment(fmu_path):
+    # The encoders sampled every 10 ms (SPARSE_SAMPLES): FMPy re-initialises CVode at every
+    # event, and the default samples every 1 ms (the test of the counts below) add the restarts'
+    # errors.
     r = simulate_fmu(fmu_path, fmi_type="ModelExchange", solver="CVode", relative_tolerance=1e-10,
-                     input=paper_pulse(), output_interval=1e-3, output=STATES + ["tau"])
+                     input=paper_pulse(), output_interval=1e-3, output=STATES + ["tau"],
+                     start_values=SPARSE_SAMPLES)
     assert r["time"][-1] == pytest.approx(3.0, abs=1e-12)
     assert at(r, 0.1)["tau"] == 0.17 and at(r, 0.3)["tau"] == 0.0
     worst = 0.0
@@ -137,5 +141,101 @@ def test_fmu_state_round_trip_in_model_exchange(fmu_path, tmp_path):
     fmu.freeFMUstate(restored)
     assert fmu.getReal([vr[n] for n in STATES + DERIVATIVES + ["time"]]) == before
     fmu.enterEventMode()
+    fmu.terminate()
+    fmu.freeInstance()
+
+
+def build(version, params, tmp_path_factory, name):
+    """An FMU of FMI `version` (2 or 3) built with the parameter file text `params`."""
+    from conftest import run_cli
+
+    d = tmp_path_factory.mktemp(name)
+    args = ["fmu", "--fmi-version", str(version), "-o", d / "Furuta.fmu"]
+    if params:
+        (d / "params.toml").write_text(params)
+        args[3:3] = ["--params", d / "params.toml"]
+    run_cli(*args)
+    return str(d / "Furuta.fmu")
+
+
+RIGS = {
+    "torque": "",
+    "current": 'drive = "current"\nkm = 0.05\ni_max = 2.5\n',
+    "voltage": 'drive = "voltage"\nkm = 0.05\nRm = 2.0\nv_max = 12.0\n',
+    "current_loop": 'drive = "current"\nkm = 0.05\ni_max = 2.5\nwc = 200.0\n',
+    "inductance": 'drive = "voltage"\nkm = 0.05\nRm = 2.0\nLm = 1e-3\nv_max = 12.0\n',
+}
+
+
+@pytest.mark.parametrize("version", [2, 3], ids=["fmi2", "fmi3"])
+@pytest.mark.parametrize("rig", list(RIGS))
+def test_every_fmu_validates_and_state_outputs_depend_on_their_states(version, rig, tmp_path_factory):
+    path = build(version, RIGS[rig], tmp_path_factory, f"{rig}{version}")
+    problems = validate_fmu(path)
+    print(f"validate_fmu {rig} FMI {version}.0:", problems)
+    assert problems == []
+    md = read_model_description(path, validate=True)
+    states = {d.variable.derivative.name for d in md.derivatives}
+    assert states >= set(STATES) and len(states) == md.numberOfContinuousStates
+    # An output that is a continuous state depends on that state, a known of Outputs (FMI 2.0.4
+    # §2.2.8, FMI 3.0 §2.4.8): never the empty list, which says "on none of the knowns".
+    deps = {u.variable.name: [v.name for v in u.dependencies] for u in md.outputs}
+    for s in states:
+        assert deps[s] == [s], f"{s}: {deps[s]}"
+    assert deps["counts0"] == ["theta0"] and deps["counts1"] == ["theta1"]
+    period = next(v for v in md.modelVariables if v.name == "encoder_period")
+    assert (period.causality, period.variability, float(period.start), period.unit) == ("parameter", "fixed", 1e-3, "s")
+
+
+def test_model_exchange_counts_change_only_at_the_encoders_time_events(fmu_path):
+    md = read_model_description(fmu_path)
+    cpr = {v.name: int(v.start) for v in md.modelVariables if v.name in ("cpr0", "cpr1")}
+    period = 1e-3
+    r = simulate_fmu(fmu_path, fmi_type="ModelExchange", solver="CVode", relative_tolerance=1e-10,
+                     input=paper_pulse(), output_interval=2.5e-4, output=STATES + ["counts0", "counts1"])
+    t = r["time"]
+    changes = 0
+    for name, angle, lines in [("counts0", "theta0", cpr["cpr0"]), ("counts1", "theta1", cpr["cpr1"])]:
+        c = r[name]
+        for i in np.nonzero(np.diff(c))[0] + 1:
+            # A change is recorded between the rows FMPy records before and after an event, at
+            # one of the time events k * encoder_period.
+            k = round(t[i] / period)
+            assert t[i] == t[i - 1] and abs(t[i] - k * period) < 1e-12, f"{name} changed at t = {t[i]!r}"
+            assert c[i] == np.floor(r[angle][i] / (2 * np.pi) * 4 * lines), f"{name} at t = {t[i]}"
+            changes += 1
+        # Between events (the output points 0.25, 0.5, 0.75 ms past each) the count is the last sample's.
+        off_grid = np.abs(t / period - np.round(t / period)) > 1e-6
+        assert off_grid.sum() > 5000
+        for i in np.nonzero(off_grid)[0]:
+            assert c[i] == c[i - 1], f"{name} between events at t = {t[i]}"
+    assert changes > 1000, changes
+    worst = 0.0
+    for t_ref, *x_ref in REFERENCE:
+        row = at(r, t_ref)
+        for name, ref in zip(STATES[::2], x_ref[::2]):
+            worst = max(worst, abs(row[name] - ref))
+    print(f"Model Exchange with the encoders' time events (CVode, rtol 1e-10): max angle error {worst:.1e} rad")
+    # 3.9e-6 rad measured: FMPy re-initialises CVode at each of the 3000 events (and returns
+    # there from an interpolation past the event); with samples every 10 ms it is 3.9e-7 rad,
+    # at rtol 1e-11 every 1 ms 7.5e-7 rad.
+    assert worst < 5e-6
+
+
+def test_model_exchange_time_only_moves_forward(fmu_path, tmp_path):
+    md, fmu, vr = instantiate(FMU2Model, fmu_path, tmp_path, "time")
+    info = fmu.newDiscreteStates()
+    assert info[4] and info[5] == 1e-3, info
+    fmu.enterContinuousTimeMode()
+    for t in (0.1, 0.2, 0.3):
+        fmu.setTime(t)
+        fmu.completedIntegratorStep()
+    from fmpy.fmi1 import FMICallException
+
+    for t in (-1.0, 0.15):
+        with pytest.raises(FMICallException):
+            fmu.setTime(t)
+    assert fmu.getReal([vr["time"]]) == [0.3]
+    fmu.setTime(0.2)
     fmu.terminate()
     fmu.freeInstance()
