@@ -227,6 +227,11 @@ fn documentation(params: &Defaults, version: FmiVersion) -> String {
          Coulomb friction on both joints. Input: {input}, held constant over each \
          communication step in Co-Simulation. The initial state is set through the start values of the state \
          outputs, which are {states}. Directional derivatives are exact.</p>\n\
+         <p>The encoder counts <code>counts0</code>, <code>counts1</code> are those of the angles at each \
+         communication point in Co-Simulation; in Model Exchange they are sampled at initialization and at the \
+         time events t = k&middot;<code>encoder_period</code> (default 1 ms, announced as the next event time) \
+         and keep their sample in between. Use the angles for the trajectory, the counts for what a controller \
+         sampling the encoders sees.</p>\n\
          <table border=\"1\"><tr><th>name</th><th>vr</th><th>kind</th><th>type</th><th>unit</th><th>start</th>\
          <th>description</th></tr>\n{rows}</table>\n</body></html>\n",
         version.as_str()
@@ -248,6 +253,7 @@ mod tests {
     fn the_documentation_names_the_input_and_the_states_of_the_fmu() {
         let torque = documentation(&Defaults::table1(), FmiVersion::V2);
         assert!(torque.contains("Input: motor torque <code>tau</code>"), "{torque}");
+        assert!(torque.contains("k&middot;<code>encoder_period</code>"), "{torque}");
         let file = furuta_model::ParameterFile::with_current_from_toml_str(
             "drive = \"voltage\"\nkm = 0.042\nRm = 8.4\nLm = 1.16e-3\nv_max = 10\n",
         )
