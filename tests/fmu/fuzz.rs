@@ -110,6 +110,7 @@ fn the_seeds_run_every_fmu_and_cross_the_drives() {
     }
     assert!(stats.instances.iter().all(|&k| k > 0), "{stats:?}");
     assert!(stats.other_drive_refused > 0, "{stats:?}");
+    assert!(stats.model_exchange >= 3, "the Model Exchange seeds ran: {stats:?}");
 }
 
 #[test]

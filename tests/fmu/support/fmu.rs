@@ -88,6 +88,22 @@ pub struct Api {
     pub get_integer_status: unsafe extern "C" fn(Comp, c_int, *mut c_int) -> c_int,
     pub get_boolean_status: unsafe extern "C" fn(Comp, c_int, *mut c_int) -> c_int,
     pub get_string_status: unsafe extern "C" fn(Comp, c_int, *mut *const c_char) -> c_int,
+    pub enter_event_mode: unsafe extern "C" fn(Comp) -> c_int,
+    pub new_discrete_states: unsafe extern "C" fn(Comp, *mut EventInfo) -> c_int,
+    pub enter_continuous_time_mode: unsafe extern "C" fn(Comp) -> c_int,
+    pub completed_integrator_step: unsafe extern "C" fn(Comp, c_int, *mut c_int, *mut c_int) -> c_int,
+    pub set_time: unsafe extern "C" fn(Comp, f64) -> c_int,
+    pub set_continuous_states: unsafe extern "C" fn(Comp, *const f64, usize) -> c_int,
+}
+
+/// `fmi2EventInfo`: newDiscreteStatesNeeded, terminateSimulation,
+/// nominalsOfContinuousStatesChanged, valuesOfContinuousStatesChanged, nextEventTimeDefined
+/// (fmi2Boolean each), and nextEventTime [s].
+#[repr(C)]
+#[derive(Debug, Default, Clone, Copy, PartialEq)]
+pub struct EventInfo {
+    pub flags: [c_int; 5],
+    pub next_event_time: f64,
 }
 
 /// Every function of FMI 2.0's common, Co-Simulation and Model Exchange interfaces.
@@ -198,6 +214,12 @@ pub fn api() -> &'static Api {
             get_integer_status: f!("fmi2GetIntegerStatus"),
             get_boolean_status: f!("fmi2GetBooleanStatus"),
             get_string_status: f!("fmi2GetStringStatus"),
+            enter_event_mode: f!("fmi2EnterEventMode"),
+            new_discrete_states: f!("fmi2NewDiscreteStates"),
+            enter_continuous_time_mode: f!("fmi2EnterContinuousTimeMode"),
+            completed_integrator_step: f!("fmi2CompletedIntegratorStep"),
+            set_time: f!("fmi2SetTime"),
+            set_continuous_states: f!("fmi2SetContinuousStates"),
             _lib: Some(lib),
         }
     })
@@ -270,6 +292,19 @@ pub fn use_linked_api() -> bool {
         get_integer_status: f::fmi2GetIntegerStatus,
         get_boolean_status: f::fmi2GetBooleanStatus,
         get_string_status: f::fmi2GetStringStatus,
+        enter_event_mode: f::fmi2EnterEventMode,
+        // SAFETY: `EventInfo` is laid out as `Fmi2EventInfo` (#[repr(C)], five fmi2Boolean and an
+        // fmi2Real in the same order), so the two signatures have the same ABI.
+        new_discrete_states: unsafe {
+            std::mem::transmute::<
+                unsafe extern "C" fn(Comp, *mut f::Fmi2EventInfo) -> c_int,
+                unsafe extern "C" fn(Comp, *mut EventInfo) -> c_int,
+            >(f::fmi2NewDiscreteStates)
+        },
+        enter_continuous_time_mode: f::fmi2EnterContinuousTimeMode,
+        completed_integrator_step: f::fmi2CompletedIntegratorStep,
+        set_time: f::fmi2SetTime,
+        set_continuous_states: f::fmi2SetContinuousStates,
     };
     API.set(linked).is_ok()
 }

@@ -14,10 +14,13 @@
 //! is fmi2Error; fmi2GetReal never answers fmi2OK with a NaN; after fmi2OK from
 //! fmi2DoStep the time has not passed the stop time and the state is finite; a
 //! non-finite value is refused (but +inf on a drive's limit, which means no limit);
-//! a serialized state is only read by an FMU of the drive that wrote it.
+//! a serialized state is only read by an FMU of the drive that wrote it. A Model Exchange
+//! instance runs its own sequence through the Model Exchange state machine, with the oracle of
+//! [`model_exchange`] (time that only moves forward, counts that change only at events).
 //!
 //! One module per part: [`fmus`] the FMUs an instance can be of, [`input`] the reader of the
 //! fuzz bytes, [`known`] what the driver knows of an instance or a serialized state,
+//! [`model_exchange`] the calls on a Model Exchange instance,
 //! [`world`] the instances and the FMI call decoded onto one, [`mutate`] the mutations of
 //! serialized bytes, [`run`] the two entry points, [`seeds`] the inputs the fuzzers start from.
 //! The modules are named by `#[path]`: the targets of `fuzz-fmu/` include this file by
@@ -31,6 +34,8 @@ mod fmus;
 mod input;
 #[path = "fuzz_ops/known.rs"]
 mod known;
+#[path = "fuzz_ops/model_exchange.rs"]
+mod model_exchange;
 #[path = "fuzz_ops/mutate.rs"]
 mod mutate;
 #[path = "fuzz_ops/run.rs"]

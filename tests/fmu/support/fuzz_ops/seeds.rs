@@ -1,5 +1,5 @@
 //! The inputs the fuzzers start from ([`seeds`]): byte strings that replay the misuse
-//! catalogue's call sequences.
+//! catalogue's call sequences, and Model Exchange runs.
 
 /// Inputs that replay the misuse catalogue's sequences, to start the fuzzers from.
 pub fn seeds() -> Vec<Vec<u8>> {
@@ -154,5 +154,15 @@ pub fn seeds() -> Vec<Vec<u8>> {
             SET_STATE | 32,
             1,
         ],
+        // A Model Exchange instance of each FMU (flags bit 1: the type from the next byte, 1 - 1 =
+        // fmi2ModelExchange): start 0, 30 calls: event iteration, continuous time, times forward
+        // with completed steps, one before the start and one before the second-last step
+        // (refused), states, an event at 1.25 ms, counts and time read back.
+        vec![
+            30, 2, 1, 0, 30, 3, 4, 0, 1, 2, 1, 6, 0, 1, 1, 1, 0, 1, 4, 0, 1, 3, 5, 5, 5, 5, 5, 6, 2, 3, 6, 7, 4, 1, 0,
+            0, 10, 7,
+        ],
+        vec![30, CURRENT | 2, 1, 0, 20, 3, 4, 0, 1, 2, 1, 0, 1, 2, 1, 0, 1, 4, 2, 3, 6, 7],
+        vec![30, FIVE | 2, 0, 1, 0, 20, 3, 4, 0, 1, 2, 1, 5, 7, 7, 7, 7, 7, 6, 2, 3, 6, 7],
     ]
 }

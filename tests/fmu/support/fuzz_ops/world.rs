@@ -38,12 +38,15 @@ pub struct Stats {
     pub instances: [usize; N_FMUS],
     /// FMU states of one drive's FMU that fmi2SetFMUstate of an instance of another drive's refused.
     pub other_drive_refused: usize,
+    /// Model Exchange instances run through their own sequence.
+    pub model_exchange: usize,
 }
 
 impl std::ops::AddAssign for Stats {
     fn add_assign(&mut self, o: Stats) {
         self.calls += o.calls;
         self.other_drive_refused += o.other_drive_refused;
+        self.model_exchange += o.model_exchange;
         for (a, b) in self.instances.iter_mut().zip(o.instances) {
             *a += b;
         }
@@ -127,7 +130,10 @@ impl<'f> World<'f> {
         let valid = flags & 1 == 0 && (fmu_type == 0 || fmu_type == 1) && flags & 4 == 0;
         assert_eq!(c.is_null(), !valid, "fmi2Instantiate, flags {flags:#x}, type {fmu_type}");
         if fmu_type == 0 && !c.is_null() {
-            // A Model Exchange instance: the operations below model Co-Simulation's state machine.
+            // A Model Exchange instance: its own sequence of calls (the operations below model
+            // Co-Simulation's state machine), then freed.
+            self.stats.calls += super::model_exchange::run(c, self.fmus.kind(k), input);
+            self.stats.model_exchange += 1;
             // SAFETY: live instance, freed once.
             unsafe { (api().free_instance)(c) };
         } else if !c.is_null() {
