@@ -482,7 +482,9 @@ pub unsafe extern "C" fn fmi2EnterEventMode(c: Fmi2Component) -> Fmi2Status {
     unsafe { boundary::call(c, "fmi2EnterEventMode", |i| i.enter_event_mode()) }
 }
 
-/// `fmi2NewDiscreteStates` (Model Exchange): no discrete states, so every flag is false.
+/// `fmi2NewDiscreteStates` (Model Exchange): samples the encoders at or after their sample
+/// time; newDiscreteStatesNeeded and the other flags false but nextEventTimeDefined, with the
+/// next sample k·`encoder_period` \[s\] as nextEventTime.
 ///
 /// # Safety
 /// `c` from fmi2Instantiate; `fmi2eventInfo` valid for one write.

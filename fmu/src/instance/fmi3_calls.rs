@@ -10,7 +10,8 @@ use crate::mode::{Interface, Mode};
 /// What fmi3DoStep reports besides its status.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepOutcome {
-    /// eventHandlingNeeded: never (the model has no events).
+    /// eventHandlingNeeded: never (Co-Simulation has no events: it reads the encoders at the
+    /// communication points).
     pub event_handling_needed: bool,
     /// terminateSimulation: true after a failed step (the state of the step's start is kept,
     /// and only fmi3SetFMUState, fmi3Reset or fmi3Terminate go on from there).

@@ -4,7 +4,9 @@
 use crate::fmi2::boundary as b2;
 use crate::fmi3::types::*;
 
-/// `fmi3UpdateDiscreteStates`: no discrete states, so every flag is false (and nextEventTime 0).
+/// `fmi3UpdateDiscreteStates`: samples the encoders at or after their sample time; never asks
+/// for another iteration, and announces the next sample k·`encoder_period` \[s\] as
+/// nextEventTime (nextEventTimeDefined true).
 ///
 /// # Safety
 /// `instance` from an fmi3Instantiate function; each out-pointer valid for one write.
