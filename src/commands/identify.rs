@@ -135,9 +135,9 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
     crate::output::check_not_input(&outputs, &given_inputs)?;
     let mut logs = read_logs(&a.logs, &format, &a.format, &mut inputs)?;
     // The rig as read, before the rig's file fills in what the logs do not say.
-    let rig = rig_record(file.as_ref(), &logs);
+    let rig = furuta_ident::pipeline::rig_record(file.as_ref(), &logs);
     if let Some(f) = &file {
-        apply_rig_file(f, &mut logs, &mut settings);
+        furuta_ident::pipeline::apply_rig_file(f, &mut logs, &mut settings);
     }
     // A drive log in other units than its reader was told (mV, mA, a reversed sign, swapped
     // columns) is refused before the fit, which would report absurd parameters as the rig's.
@@ -265,54 +265,6 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
         }
     }
     Ok(if determined { ExitCode::SUCCESS } else { ExitCode::from(3) })
-}
-
-/// The rig beside its parameters as the fit reports it: each encoder's lines from the rig's
-/// file (`cpr0`, `cpr1`), else as the logs state them (angles in counts), else from the
-/// quantisation of the logged angles; the drive as the file gives it.
-fn rig_record(file: Option<&furuta_model::ParameterFile>, logs: &[RigLog]) -> furuta_ident::RigRecord {
-    use furuta_ident::quantisation::{encoder_lines, infer_resolution};
-    use furuta_ident::{EncoderLines, LinesSource};
-    let lines_of = |q: f64| {
-        let lines = encoder_lines(q);
-        (lines.is_finite() && lines >= 1.0 && (lines - lines.round()).abs() < 1e-6 * lines)
-            .then(|| lines.round().min(f64::from(u32::MAX)) as u32)
-    };
-    let encoder = |j: usize| {
-        if let Some(lines) = file.and_then(|f| f.cpr[j]).and_then(|c| u32::try_from(c).ok()) {
-            return Some(EncoderLines { lines, source: LinesSource::ParameterFile });
-        }
-        let logged = |l: &RigLog| if j == 0 { l.resolution0 } else { l.resolution1 };
-        if let Some(lines) = logs.iter().find_map(logged).and_then(lines_of) {
-            return Some(EncoderLines { lines, source: LinesSource::Log });
-        }
-        logs.iter()
-            .filter(|l| j == 1 || !l.arm_locked)
-            .find_map(|l| infer_resolution(if j == 0 { &l.theta0 } else { &l.theta1 }))
-            .and_then(lines_of)
-            .map(|lines| EncoderLines { lines, source: LinesSource::Quantisation })
-    };
-    furuta_ident::RigRecord { encoders: [encoder(0), encoder(1)], given_drive: file.map(|f| f.drive) }
-}
-
-/// What the rig's file says of its logs that the logs do not: the encoders' resolution
-/// (`cpr0`, `cpr1`) of a log whose angles carry none, and the logger's delays (`input_delay`,
-/// `current_delay`) where `--delay` gives none.
-fn apply_rig_file(f: &furuta_model::ParameterFile, logs: &mut [RigLog], settings: &mut IdentifySettings) {
-    with_file_encoders(f, logs);
-    if settings.delays.is_none() && f.delays.is_given() {
-        settings.delays = Some(furuta_ident::drive_fit::Delays::from(f.delays));
-    }
-}
-
-/// Each log's encoder resolutions where its angles carry none: the rig's file's `cpr0`, `cpr1`
-/// (shared with `furuta validate`).
-pub(crate) fn with_file_encoders(f: &furuta_model::ParameterFile, logs: &mut [RigLog]) {
-    let step = |cpr: Option<i32>| cpr.map(|c| furuta_ident::quantisation::encoder_resolution(f64::from(c)));
-    for log in logs.iter_mut() {
-        log.resolution0 = log.resolution0.or(step(f.cpr[0]));
-        log.resolution1 = log.resolution1.or(step(f.cpr[1]));
-    }
 }
 
 /// A column option: a 1-based number, or a header name.

@@ -29,7 +29,7 @@ pub fn run(a: &ValidateArgs) -> Result<ExitCode> {
         crate::output::check_not_input(&[(path.as_path(), "--json")], &given)?;
     }
     let mut logs = super::identify::read_logs(&a.logs, &format, &a.format, &mut inputs)?;
-    super::identify::with_file_encoders(&file, &mut logs);
+    furuta_ident::pipeline::with_file_encoders(&file, &mut logs);
     let mut v =
         validate::validate_driven(&logs, &file.parameters, &file.drive, delays, &OutputErrorSettings::default())?;
     if let (true, Some(d)) = (from_file, delays) {

@@ -18,6 +18,7 @@
 //! formats: CSV text (`csv`) and MATLAB Level 5 MAT-files (`mat`: the selection syntax, the
 //! container walked, the log assembled). This file only re-exports.
 
+mod channels;
 mod csv;
 mod format;
 mod mat;
@@ -26,6 +27,7 @@ mod samples;
 #[cfg(test)]
 mod tests;
 
+pub use channels::from_arrays;
 pub use csv::{parse_log, parse_logs, read_log, read_logs};
 pub use format::{
     AngleUnit, Column, Delimiter, GAP_PERIODS, LogFormat, MAX_LINE_BYTES, MAX_SAMPLES, TauActs, TimeBase,

@@ -19,6 +19,7 @@
 mod arm_locked;
 mod driven;
 mod free;
+mod rig_file;
 mod sampling;
 mod settings;
 mod verdict;
@@ -30,6 +31,7 @@ use crate::{Fit, IdentError, RigLog};
 pub use crate::fit::TauDelay;
 pub use crate::quality::free_run;
 pub use driven::{ARM_DAMPING, VOLTAGE_GAIN};
+pub use rig_file::{apply_rig_file, rig_record, with_file_encoders};
 pub(crate) use sampling::with_resolutions;
 pub use sampling::{MAX_START_OFFSET, as_fitted, delayed_torque, shift_theta1};
 pub use settings::{IdentifySettings, TAU_DELAYS};

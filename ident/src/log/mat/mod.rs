@@ -27,18 +27,15 @@ use std::borrow::Cow;
 use std::io::Read;
 use std::path::Path;
 
+use super::channels::{INPUTS, assemble};
 use super::format::{LogFormat, TimeBase};
 use super::rig_log::RigLog;
-use super::samples::{Angle, LogRead, Samples, finish};
+use super::samples::LogRead;
 use crate::IdentError;
 use container::{Contents, Variable, decode, fields, list, non_numeric, scan, shape};
 use furuta_model::DriveKind;
 use selection::path_steps;
 pub use selection::{MAT_CHANNELS, MatIndex, MatSelection, MatSelector};
-
-/// The input channels of [`MAT_CHANNELS`] and their drives: a log has one of them.
-const INPUTS: [(&str, DriveKind); 3] =
-    [("tau", DriveKind::Torque), ("voltage", DriveKind::Voltage), ("current_command", DriveKind::Current)];
 
 /// Largest MAT-file read [bytes]: 2 GiB, far more than [`MAX_SAMPLES`](super::format::MAX_SAMPLES) samples of a log.
 pub const MAX_MAT_BYTES: u64 = 2 << 30;
@@ -235,80 +232,8 @@ fn parse_mat(
             )));
         }
     }
-    let get = |name: &str| values.iter().find(|(n, _, _)| *n == name);
-    let n = values.first().map_or(0, |(_, _, v)| v.len());
-    let at = |label: &str, k: usize, message: String| fail(format!("{label}, sample {}: {message}", k + 1));
-    let (scale, period) = match format.time {
-        TimeBase::Column { scale, .. } => (scale, None),
-        TimeBase::Period { period } => (1.0, Some(period)),
-    };
-    let mut samples = Samples {
-        t: Vec::new(),
-        tau: Vec::new(),
-        drive,
-        current: get("current").map(|_| Vec::new()),
-        theta0: Vec::new(),
-        theta1: Vec::new(),
-        angle0: Angle::new(0, format.angle0),
-        angle1: Angle::new(1, format.angle1),
-    };
-    // 0-based index in the file of each sample kept.
-    let mut index = Vec::new();
-    let value = |name: &str, k: usize, scale: f64| -> Result<f64, IdentError> {
-        let Some((_, label, v)) = get(name) else { return Ok(0.0) };
-        let x = v[k];
-        if !x.is_finite() {
-            return Err(at(label, k, format!("the value is {x}: only finite numbers are allowed")));
-        }
-        let si = x * scale;
-        if !si.is_finite() {
-            return Err(at(label, k, format!("{x} is out of range once converted to SI units")));
-        }
-        Ok(si)
-    };
-    for k in 0..n {
-        let t = match period {
-            None => value("t", k, scale)?,
-            Some(h) => k as f64 * h,
-        };
-        if format.start.is_some_and(|s| t < s) || format.stop.is_some_and(|s| t > s) {
-            continue;
-        }
-        if samples.theta1.len() == format.max_samples {
-            return Err(fail(format!(
-                "the log has more than {} samples, the most a log may have: split or decimate it, or read a window \
-                 of it with --start and --stop",
-                format.max_samples
-            )));
-        }
-        let angle = |name: &str, a: &mut Angle| -> Result<f64, IdentError> {
-            let Some((_, label, v)) = get(name) else { return Ok(0.0) };
-            a.take(v[k]).map_err(|m| at(label, k, m))?;
-            value(name, k, a.scale)
-        };
-        samples.theta1.push(angle("theta1", &mut samples.angle1)?);
-        if format.arm_locked {
-            samples.theta0.push(0.0);
-            samples.tau.push(0.0);
-        } else {
-            samples.theta0.push(angle("theta0", &mut samples.angle0)?);
-            let scale = match drive {
-                DriveKind::Torque => format.tau_scale,
-                DriveKind::Voltage => format.voltage_scale,
-                DriveKind::Current => 1.0,
-            };
-            samples.tau.push(value(input, k, scale)?);
-            if let Some(i) = samples.current.as_mut() {
-                i.push(value("current", k, format.current_scale)?);
-            }
-        }
-        samples.t.push(t);
-        index.push(k);
-    }
-    let time_label = get("t").map_or_else(|| "t".to_string(), |(_, l, _)| l.clone());
-    finish(samples, file, format, period, split, &|k, message| at(&time_label, index[k], message), &|k| {
-        format!("sample {} of {time_label}", index[k] + 1)
-    })
+    let channels: Vec<(&str, String, &[f64])> = values.iter().map(|(n, l, v)| (*n, l.clone(), v.as_slice())).collect();
+    assemble(&channels, drive, input, file, format, split)
 }
 
 /// What a channel is, for messages.
