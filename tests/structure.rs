@@ -16,12 +16,13 @@ use std::path::{Path, PathBuf};
 const MAX_LINES: usize = 700;
 
 /// The crates' source roots, each with its root file (the crate module).
-const CRATES: [(&str, &str); 5] = [
+const CRATES: [(&str, &str); 6] = [
     ("model/src", "lib.rs"),
     ("fmu/src", "lib.rs"),
     ("fmu/pack/src", "lib.rs"),
     ("ident/src", "lib.rs"),
     ("src", "main.rs"),
+    ("python/src", "lib.rs"),
 ];
 
 /// Folders whose Rust files count for the length limit besides the crates' sources.
