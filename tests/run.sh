@@ -46,6 +46,15 @@ if [ -n "$install_pid" ]; then
 fi
 [ "$cargo_status" = 0 ] || exit "$cargo_status"
 
+# The Python package builds (`pip install ./python`: maturin compiles the extension and its
+# crates in target/python, apart from the workspace's artifacts, whose FMU library file it would
+# otherwise overwrite) while the FMPy tests, mostly one core's work, run.
+echo "== building the Python package (pip install ./python, in the background)"
+package_start=$(date +%s)
+CARGO_TARGET_DIR="$PWD/target/python" "$venv/bin/pip" install --quiet --disable-pip-version-check ./python \
+    >target/python-install.log 2>&1 &
+package_pid=$!
+
 echo "== FMPy and importer tests"
 mkdir -p target/fmpy
 # The program and FMU library that `cargo test` built and tested (`cargo run`
@@ -54,3 +63,8 @@ target/release/furuta fmu -o target/fmpy/Furuta.fmu
 FURUTA_FMU="$PWD/target/fmpy/Furuta.fmu" FURUTA_BIN="$PWD/target/release/furuta" \
     FURUTA_CLI="$(printf '%q' "$PWD/target/release/furuta")" \
     "$venv/bin/python" -m pytest -q tests/fmpy
+
+echo "== the Python package's tests"
+wait "$package_pid" || { cat target/python-install.log >&2; echo "pip install ./python failed" >&2; exit 1; }
+echo "pip install ./python took $(($(date +%s) - package_start)) s"
+FURUTA_CLI="$(printf '%q' "$PWD/target/release/furuta")" "$venv/bin/python" -m pytest -q tests/python

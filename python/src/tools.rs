@@ -92,10 +92,11 @@ pub fn simulate<'py>(
 /// A synthetic log of a torque rig (`furuta synth`'s defaults: a 10 s, 1 kHz multisine of
 /// 0.05 N·m RMS from 0.2 to 4 Hz, ×4 encoders of 500 and 1024 lines, 1 mN·m torque noise).
 /// `excitation` is "multisine", "pulse", "pulse-train", "chirp" or "none"; amplitude [N·m],
-/// width [s], period [s], f_min and f_max [Hz], duration [s], rate [Hz].
+/// width [s], period [s], f_min and f_max [Hz], duration [s], rate [Hz]; lines0, lines1 the
+/// encoders' lines (0: exact angles; default the rig's cpr0, cpr1, else 500 and 1024).
 #[pyfunction]
 #[pyo3(signature = (rig=None, duration=10.0, excitation="multisine", amplitude=0.05, width=0.2, period=2.0,
-    f_min=0.2, f_max=4.0, rate=1000.0, lines0=Some(500), lines1=Some(1024), torque_noise=1e-3, seed=1))]
+    f_min=0.2, f_max=4.0, rate=1000.0, lines0=None, lines1=None, torque_noise=1e-3, seed=1))]
 #[allow(clippy::too_many_arguments)]
 pub fn synth(
     py: Python<'_>,
@@ -130,17 +131,24 @@ pub fn synth(
             )));
         }
     };
+    // Encoder lines: given (0 for exact angles), else the rig's cpr0/cpr1, else 500 and 1024.
+    let lines = |given: Option<u32>, j: usize, default: u32| {
+        let file = rig.file.cpr[j].and_then(|c| u32::try_from(c).ok());
+        Some(given.or(file).unwrap_or(default)).filter(|&n| n > 0)
+    };
     let settings = furuta_ident::synth::SynthSettings {
         parameters,
         excitation,
         duration,
         sample_rate: rate,
-        cpr0: lines0,
-        cpr1: lines1,
+        cpr0: lines(lines0, 0, 500),
+        cpr1: lines(lines1, 1, 1024),
         torque_noise,
         seed,
         ..Default::default()
-    };
+    }
+    // Each encoder's phase drawn from the seed, as `furuta synth` draws it.
+    .with_drawn_encoder_phases(seed);
     let log = py.detach(|| furuta_ident::synth::synthesize(&settings)).map_err(crate::errors::ident_error)?;
     Ok(Log { logs: vec![log], notes: Vec::new() })
 }
