@@ -13,7 +13,7 @@ every quantity is in SI units: time [s], torque [N·m], voltage [V], current [A]
 """
 
 from . import _furuta
-from ._furuta import Fit, Log, PoorFit, Rig, __version__, fmu, linearize, simulate, synth, validate
+from ._furuta import Fit, Log, PoorFit, Rig, __version__, design, fmu, linearize, simulate, synth, validate
 
 __all__ = ["Log", "Fit", "Rig", "PoorFit", "identify", "simulate", "synth", "validate", "linearize", "fmu",
            "design", "__version__"]
@@ -34,8 +34,3 @@ def identify(logs, params=None, known=None, fix=None, free=None, method="oe", **
     if isinstance(free, str):
         free = [s.strip() for s in free.split(",") if s.strip()]
     return _furuta.identify(logs, params=params, known=known, fix=fix, free=free, method=method, **options)
-
-
-def design(*args, **kwargs):
-    """Experiment design (``furuta design``): not bound yet; run ``furuta design``."""
-    raise NotImplementedError("furuta.design is not bound yet: run `furuta design` on the command line")

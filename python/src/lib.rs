@@ -10,6 +10,7 @@
 
 use pyo3::prelude::*;
 
+mod design;
 mod errors;
 mod fit;
 mod fmu;
@@ -30,6 +31,7 @@ fn _furuta(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(tools::synth, m)?)?;
     m.add_function(wrap_pyfunction!(tools::validate, m)?)?;
     m.add_function(wrap_pyfunction!(fmu::fmu, m)?)?;
+    m.add_function(wrap_pyfunction!(design::design, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

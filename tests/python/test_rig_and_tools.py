@@ -118,9 +118,23 @@ def test_fmu_packs_the_library_the_package_carries(tmp_path):
         furuta.fmu(tmp_path / "no" / "such" / "folder" / "x.fmu")
 
 
-def test_design_is_not_bound_yet():
-    with pytest.raises(NotImplementedError):
-        furuta.design(furuta.Rig.table1())
+def test_design_is_the_command_lines_design(tmp_path):
+    csv, out = tmp_path / "d.csv", tmp_path / "d.json"
+    run_cli("design", "-o", csv, "--json", out, "--evaluations", "2", "--duration", "5")
+    d = furuta.design(evaluations=2, duration=5.0)
+    assert d["report"] == json.loads(out.read_text())
+    cli = np.genfromtxt(csv, delimiter=",", names=True)
+    # The CSV's times are rounded to the nanosecond, its values written exactly.
+    assert np.allclose(d["t"], cli["t"], rtol=0, atol=1e-9) and np.array_equal(d["u"], cli["tau"])
+    assert "b1" in d["table"]
+    qube = furuta.design(RIGS / "qube-servo-2.toml", evaluations=1, duration=3.0)
+    assert qube["report"]["limits"]["max_command"] == 10.0
+    with pytest.raises(ValueError, match="max_command"):
+        furuta.design(max_command=1.0, evaluations=1)
+    with pytest.raises(ValueError, match="target"):
+        furuta.design(target="m9", evaluations=1)
+    with pytest.raises(ValueError, match="criterion"):
+        furuta.design(criterion="e", evaluations=1)
 
 
 def test_the_example_runs_the_fmpy_loop(tmp_path):
