@@ -38,7 +38,7 @@ print(log)
 
 # 4. The fit, as `furuta identify` makes it, and the parameter file it writes.
 fit = furuta.identify(log)
-print(fit.table())
+print("status:", fit.status_line)  # fit.table() is the command line's whole report, notes and all
 for name in ["I0", "J1", "l1", "b0", "fc0", "b1", "fc1"]:
     p = fit.parameters[name]
     print(f"{name:>4} = {p['value']:.6e} ± {p['stderr']:.1e} {p['unit']:<10} (true {truth[name]:.6e})")

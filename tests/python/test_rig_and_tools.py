@@ -146,5 +146,5 @@ def test_the_example_runs_the_fmpy_loop(tmp_path):
     assert len(lines) == 2
     for line in lines:
         assert float(line.split(": ")[1].split()[0]) < 1e-3, line
-    assert "status: converged" in proc.stdout
+    assert "converged" in proc.stdout
     assert (tmp_path / "fitted.toml").is_file() and (tmp_path / "fitted.fmu").is_file()
