@@ -255,11 +255,17 @@ def synth(
     lines1: Optional[int] = None,
     torque_noise: float = 1e-3,
     seed: int = 1,
+    current: bool = False,
+    current_noise: float = 3e-3,
+    input_delay: int = 0,
+    current_delay: int = 0,
 ) -> Log:
-    """A synthetic torque log as `furuta synth` writes it: `duration` [s] at `rate` [Hz], the
-    excitation's `amplitude` [N·m] (RMS for the multisine), `width` and `period` [s], band
-    `f_min`..`f_max` [Hz], encoders of `lines0`, `lines1` lines (0: exact; default the rig's or
-    500 and 1024), `torque_noise` σ [N·m]."""
+    """A synthetic log as `furuta synth` writes it: `duration` [s] at `rate` [Hz], the
+    excitation's `amplitude` [N·m, or a drive rig's V or A] (RMS for the multisine), `width` and
+    `period` [s], band `f_min`..`f_max` [Hz], encoders of `lines0`, `lines1` lines (0: exact;
+    default the rig's or 500 and 1024), `torque_noise` σ [N·m]; a drive rig's log with its motor
+    current (`current=True`, noise σ `current_noise` [A]) and the logger's delays `input_delay`,
+    `current_delay` [samples]."""
 
 def validate(logs: Union[Log, Sequence[Log]], rig: Union[Rig, Fit, _Path]) -> Dict[str, Any]:
     """How well the rig's parameters predict the logs (`furuta validate --json`'s report)."""

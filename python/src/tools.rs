@@ -5,7 +5,9 @@
 use crate::fit::Fit;
 use crate::log::{Log, logs_of};
 use crate::rig::Rig;
-use furuta_model::{Coulomb, Excitation, Linearization, Tolerances, simulate_with_current, simulate_with_drive};
+use furuta_model::{
+    Coulomb, DriveKind, Excitation, Linearization, Tolerances, simulate_with_current, simulate_with_drive,
+};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -89,14 +91,18 @@ pub fn simulate<'py>(
     Ok(d)
 }
 
-/// A synthetic log of a torque rig (`furuta synth`'s defaults: a 10 s, 1 kHz multisine of
-/// 0.05 N·m RMS from 0.2 to 4 Hz, ×4 encoders of 500 and 1024 lines, 1 mN·m torque noise).
+/// A synthetic log (`furuta synth`'s defaults: a 10 s, 1 kHz multisine of 0.05 N·m RMS from
+/// 0.2 to 4 Hz, ×4 encoders of 500 and 1024 lines, 1 mN·m torque noise). A drive rig's log
+/// has the drive's command as its input (`amplitude` in V or A), with the logged motor current
+/// [A] (`current=True`, white noise of σ `current_noise` [A]) and the logger's delays
+/// `input_delay`, `current_delay` [samples].
 /// `excitation` is "multisine", "pulse", "pulse-train", "chirp" or "none"; amplitude [N·m],
 /// width [s], period [s], f_min and f_max [Hz], duration [s], rate [Hz]; lines0, lines1 the
 /// encoders' lines (0: exact angles; default the rig's cpr0, cpr1, else 500 and 1024).
 #[pyfunction]
 #[pyo3(signature = (rig=None, duration=10.0, excitation="multisine", amplitude=0.05, width=0.2, period=2.0,
-    f_min=0.2, f_max=4.0, rate=1000.0, lines0=None, lines1=None, torque_noise=1e-3, seed=1))]
+    f_min=0.2, f_max=4.0, rate=1000.0, lines0=None, lines1=None, torque_noise=1e-3, seed=1, current=false,
+    current_noise=3e-3, input_delay=0, current_delay=0))]
 #[allow(clippy::too_many_arguments)]
 pub fn synth(
     py: Python<'_>,
@@ -113,12 +119,21 @@ pub fn synth(
     lines1: Option<u32>,
     torque_noise: f64,
     seed: u64,
+    current: bool,
+    current_noise: f64,
+    input_delay: usize,
+    current_delay: usize,
 ) -> PyResult<Log> {
     let rig = rig
         .map(rig_of)
         .transpose()?
         .unwrap_or_else(|| Rig { file: furuta_model::Parameters::default().into(), source: "Table I".into() });
-    let parameters = rig.file.require_torque_drive().map_err(crate::errors::model_error)?;
+    let (parameters, drive) = (rig.file.parameters, rig.file.drive);
+    if drive.kind == DriveKind::Torque && (current || input_delay > 0 || current_delay > 0) {
+        return Err(PyValueError::new_err(
+            "current, input_delay and current_delay are a drive log's: give a rig with drive = \"current\" or \"voltage\"",
+        ));
+    }
     let excitation = match excitation {
         "none" => Excitation::Zero,
         "pulse" => Excitation::Pulse(furuta_model::Pulse { amplitude, start: 0.0, duration: width }),
@@ -149,8 +164,27 @@ pub fn synth(
     }
     // Each encoder's phase drawn from the seed, as `furuta synth` draws it.
     .with_drawn_encoder_phases(seed);
-    let log = py.detach(|| furuta_ident::synth::synthesize(&settings)).map_err(crate::errors::ident_error)?;
-    Ok(Log { logs: vec![log], notes: Vec::new() })
+    if drive.kind == DriveKind::Torque {
+        let log = py.detach(|| furuta_ident::synth::synthesize(&settings)).map_err(crate::errors::ident_error)?;
+        return Ok(Log { logs: vec![log], notes: Vec::new() });
+    }
+    let d = furuta_ident::synth::DriveSynthSettings {
+        drive,
+        log_current: current,
+        current_noise,
+        input_delay,
+        current_delay,
+    };
+    let log = py.detach(|| furuta_ident::synth::synthesize_drive(&settings, &d)).map_err(crate::errors::ident_error)?;
+    // Read as `furuta identify` reads the CSV that `furuta synth` writes of it.
+    let mut channels: Vec<(&str, &[f64])> =
+        vec![("t", &log.t), (drive.kind.input_name(), &log.u), ("theta0", &log.theta0), ("theta1", &log.theta1)];
+    if let Some(i) = &log.current {
+        channels.push(("current", i));
+    }
+    let read = furuta_ident::log::from_arrays("synthetic", &furuta_ident::log::LogFormat::default(), &channels)
+        .map_err(crate::errors::ident_error)?;
+    Ok(Log { logs: read.logs, notes: read.notes })
 }
 
 /// How well `rig`'s parameters predict `logs` they were not fitted on (`furuta validate`):

@@ -71,8 +71,21 @@ def test_synth_is_the_command_lines_synth(tmp_path):
     assert np.array_equal(log.theta1, cli.theta1) and np.array_equal(log.u, cli.u)
     with pytest.raises(ValueError, match="excitation"):
         furuta.synth(excitation="square")
-    with pytest.raises(ValueError, match="drive"):
-        furuta.synth(furuta.Rig.from_toml(RIGS / "qube-servo-2.toml"))
+    with pytest.raises(ValueError, match="drive log"):
+        furuta.synth(current=True)
+
+
+def test_synth_of_a_drive_rig_is_the_command_lines(tmp_path):
+    out = tmp_path / "qube.csv"
+    qube = RIGS / "qube-servo-2.toml"
+    run_cli("synth", "--params", qube, "-o", out, "--amplitude", "2", "--current-column", "--delay", "current=1",
+            "--rate", "250", "--seed", "11", "--duration", "4")
+    log = furuta.synth(furuta.Rig.from_toml(qube), amplitude=2.0, current=True, current_delay=1, rate=250.0, seed=11,
+                       duration=4.0)
+    cli = furuta.Log.read(out)
+    assert log.drive == cli.drive == "voltage"
+    for name in ["u", "theta0", "theta1", "current"]:
+        assert np.array_equal(getattr(log, name), getattr(cli, name)), name
 
 
 def test_validate_is_the_command_lines_validate(log12, tmp_path):
