@@ -24,16 +24,16 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 
 # The importers (FMPy, libcosim's libcosimpy, Ecos's ecospy,
-# fmu-manipulation-toolbox), pytest and SciPy (the independent integrator the
-# five-state FMU is checked against) install in the background while cargo
-# builds and tests.
+# fmu-manipulation-toolbox), pytest, SciPy (the independent integrator the
+# five-state FMU is checked against) and pandas (the Python package's logs from
+# a DataFrame) install in the background while cargo builds and tests.
 venv="${FURUTA_VENV:-.venv}"
 install_pid=
-if ! "$venv/bin/python" -c 'import fmpy, pytest, libcosimpy, ecospy, fmu_manipulation_toolbox, scipy' 2>/dev/null; then
-    echo "== installing FMPy, libcosimpy, ecospy, fmu-manipulation-toolbox, pytest and SciPy into $venv (in the background)"
+if ! "$venv/bin/python" -c 'import fmpy, pytest, libcosimpy, ecospy, fmu_manipulation_toolbox, scipy, pandas' 2>/dev/null; then
+    echo "== installing FMPy, libcosimpy, ecospy, fmu-manipulation-toolbox, pytest, SciPy and pandas into $venv (in the background)"
     (python3 -m venv "$venv" &&
         "$venv/bin/pip" install --quiet --disable-pip-version-check 'fmpy==0.3.32' 'libcosimpy==0.0.6' \
-            'ecospy==0.7.2' 'fmu-manipulation-toolbox==2.0' 'pytest>=8' 'scipy>=1.11') &
+            'ecospy==0.7.2' 'fmu-manipulation-toolbox==2.0' 'pytest>=8' 'scipy>=1.11' 'pandas>=1.5') &
     install_pid=$!
 fi
 
