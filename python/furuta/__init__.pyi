@@ -134,7 +134,8 @@ class Log:
         """Sample period h [s]."""
     @property
     def t(self) -> npt.NDArray[np.float64]:
-        """Sample times [s]."""
+        """Sample times [s]. This and the other arrays of a log are read-only views of its own
+        storage (no copy); `np.array(log.t)` is a copy to change."""
     @property
     def u(self) -> npt.NDArray[np.float64]:
         """The input held on [t_k, t_k+1): τ [N·m], voltage [V] or current command [A]."""

@@ -314,34 +314,34 @@ impl Log {
         Ok(self.piece()?.dt)
     }
 
-    /// Sample times [s].
+    /// Sample times [s] (a read-only view of the log's own storage, as are the other arrays).
     #[getter]
-    fn t<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(PyArray1::from_slice(py, &self.piece()?.t))
+    fn t<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        view(slf, &slf.get().piece()?.t)
     }
 
     /// The input held on [t_k, t_k+1): τ [N·m], voltage [V] or current command [A].
     #[getter]
-    fn u<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(PyArray1::from_slice(py, &self.piece()?.tau))
+    fn u<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        view(slf, &slf.get().piece()?.tau)
     }
 
     /// The logged motor current [A], or None.
     #[getter]
-    fn current<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
-        Ok(self.piece()?.current.as_deref().map(|i| PyArray1::from_slice(py, i)))
+    fn current<'py>(slf: &Bound<'py, Self>) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
+        slf.get().piece()?.current.as_deref().map(|i| view(slf, i)).transpose()
     }
 
     /// Arm angle θ0 [rad].
     #[getter]
-    fn theta0<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(PyArray1::from_slice(py, &self.piece()?.theta0))
+    fn theta0<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        view(slf, &slf.get().piece()?.theta0)
     }
 
     /// Pendulum angle θ1 [rad], 0 upright.
     #[getter]
-    fn theta1<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(PyArray1::from_slice(py, &self.piece()?.theta1))
+    fn theta1<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        view(slf, &slf.get().piece()?.theta1)
     }
 
     /// Writes the log as CSV in the project's format (`t,tau,theta0,theta1`).
@@ -358,6 +358,20 @@ impl Log {
             self.logs.iter().map(|l| format!("{} ({} samples, {} s)", l.source, l.len(), l.duration())).collect();
         format!("Log({})", names.join(", "))
     }
+}
+
+/// A read-only numpy array of `values` without a copy: a view of the storage of `owner`, which
+/// it keeps alive as its base.
+fn view<'py>(owner: &Bound<'py, Log>, values: &[f64]) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let values = numpy::ndarray::ArrayView1::from(values);
+    // SAFETY: `values` are a log's of `owner`, a frozen Log whose logs are never changed or
+    // dropped while it lives; the array holds a reference to `owner` as its base, and it is made
+    // read-only before Python sees it, so nothing writes through it.
+    let array = unsafe { PyArray1::borrow_from_array(&values, owner.clone().into_any()) };
+    let flags = PyDict::new(owner.py());
+    flags.set_item("write", false)?;
+    array.call_method("setflags", (), Some(&flags))?;
+    Ok(array)
 }
 
 /// The logs of `logs`: one Log, or a list of them, their pieces in order.

@@ -21,6 +21,17 @@ def test_log_from_arrays_keeps_the_values_and_the_period():
     assert np.array_equal(log.theta1, th1) and np.array_equal(log.u, tau) and log.current is None
 
 
+def test_arrays_out_are_read_only_views_of_the_log_without_copies():
+    t, tau, th0, th1 = arrays()
+    log = furuta.Log(t, tau=tau, theta0=th0, theta1=th1)
+    a, b = log.theta1, log.theta1
+    assert np.shares_memory(a, b) and not a.flags.writeable and a.base is log
+    with pytest.raises(ValueError):
+        a[0] = 0.0
+    del log
+    assert a[0] == th1[0]  # the array keeps the log alive
+
+
 def test_log_from_lists_dicts_and_structured_arrays_agree():
     t, tau, th0, th1 = arrays()
     a = furuta.Log(list(t), tau=list(tau), theta0=list(th0), theta1=list(th1))
