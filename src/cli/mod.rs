@@ -292,9 +292,11 @@ pub struct SynthArgs {
     #[arg(long, default_value = "multisine", value_parser = ["pulse", "pulse-train", "multisine", "chirp", "none"])]
     pub excitation: String,
     /// Amplitude of the excitation in the drive's unit: torque [N·m], voltage [V] or current
-    /// command [A] (RMS for a multisine, peak otherwise).
-    #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
-    pub amplitude: f64,
+    /// command [A] (RMS for a multisine, peak otherwise). Default from the drive: 0.05 N·m on a
+    /// torque rig; 0.2 × v_max [V] or 0.2 × i_max [A] on a drive rig (2 V on the QUBE-Servo 2's
+    /// ±10 V), or the command of 0.05 N·m (0.05·Rm/km V, 0.05/km A) where the file gives no limit.
+    #[arg(long, allow_negative_numbers = true)]
+    pub amplitude: Option<f64>,
     /// Pulse length [s] (pulse), pulse width [s] (pulse train).
     #[arg(long, default_value_t = 0.2, allow_negative_numbers = true)]
     pub width: f64,

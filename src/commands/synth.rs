@@ -13,6 +13,26 @@ use std::process::ExitCode;
 /// Log length without --duration or --input [s].
 const DEFAULT_DURATION: f64 = 10.0;
 
+/// The excitation's amplitude on a torque rig without --amplitude [N·m].
+const DEFAULT_TORQUE: f64 = 0.05;
+
+/// The share of a drive's limit (v_max, i_max) the excitation takes without --amplitude.
+const DEFAULT_SHARE_OF_LIMIT: f64 = 0.2;
+
+/// The excitation's amplitude without --amplitude, in the drive's unit: [`DEFAULT_TORQUE`] on a
+/// torque rig, [`DEFAULT_SHARE_OF_LIMIT`] of the drive's limit, or, for a drive with no limit,
+/// the command whose (quasi-static, at rest) torque is [`DEFAULT_TORQUE`].
+pub fn default_amplitude(drive: &Drive) -> f64 {
+    let p = &drive.parameters;
+    match drive.kind {
+        DriveKind::Torque => DEFAULT_TORQUE,
+        DriveKind::Voltage if p.v_max.is_finite() => DEFAULT_SHARE_OF_LIMIT * p.v_max,
+        DriveKind::Voltage => DEFAULT_TORQUE * p.rm / p.km,
+        DriveKind::Current if p.i_max.is_finite() => DEFAULT_SHARE_OF_LIMIT * p.i_max,
+        DriveKind::Current => DEFAULT_TORQUE / p.km,
+    }
+}
+
 /// Runs `furuta synth`.
 pub fn run(a: &SynthArgs) -> Result<ExitCode> {
     let mut inputs = Inputs::new();
@@ -40,8 +60,9 @@ pub fn run(a: &SynthArgs) -> Result<ExitCode> {
         Some(list) => parse_delays(list, kind)?,
         None => (0, 0),
     };
+    let amplitude = a.amplitude.unwrap_or_else(|| default_amplitude(&drive));
     for (name, v) in [
-        ("--amplitude", a.amplitude),
+        ("--amplitude", amplitude),
         ("--width", a.width),
         ("--period", a.period),
         ("--f-min", a.f_min),
@@ -89,20 +110,20 @@ pub fn run(a: &SynthArgs) -> Result<ExitCode> {
     let excitation = match a.excitation.as_str() {
         _ if table.is_some() => table.map(|t| t.0).unwrap_or(Excitation::Zero),
         "none" => Excitation::Zero,
-        "pulse" => Excitation::Pulse(Pulse { amplitude: a.amplitude, start: 0.0, duration: a.width }),
+        "pulse" => Excitation::Pulse(Pulse { amplitude, start: 0.0, duration: a.width }),
         "pulse-train" => {
             if !(a.period > 0.0 && a.width <= 0.5 * a.period) {
                 bail!("--width ({} s) must be at most half of --period ({} s) for a pulse train", a.width, a.period);
             }
-            Excitation::PulseTrain { amplitude: a.amplitude, period: a.period, width: a.width }
+            Excitation::PulseTrain { amplitude, period: a.period, width: a.width }
         }
         "chirp" => {
             if a.period <= 0.0 {
                 bail!("--period (the sweep length) must be > 0 s");
             }
-            Excitation::Chirp { amplitude: a.amplitude, f0: a.f_min, f1: a.f_max, duration: a.period }
+            Excitation::Chirp { amplitude, f0: a.f_min, f1: a.f_max, duration: a.period }
         }
-        _ => Excitation::Multisine { rms: a.amplitude, f_min: a.f_min, f_max: a.f_max, count: 20 },
+        _ => Excitation::Multisine { rms: amplitude, f_min: a.f_min, f_max: a.f_max, count: 20 },
     };
     for (name, v) in [("--theta0", a.theta0), ("--theta1", a.theta1)] {
         if !v.is_finite() {
@@ -163,7 +184,11 @@ pub fn run(a: &SynthArgs) -> Result<ExitCode> {
         kind.input_unit(),
         match &a.input {
             Some(path) => format!("the table {}", path.display()),
-            None => format!("amplitude {} {}", a.amplitude, kind.input_unit()),
+            None => format!(
+                "amplitude {amplitude} {}{}",
+                kind.input_unit(),
+                if a.amplitude.is_none() { " (the default for this drive; --amplitude sets it)" } else { "" }
+            ),
         },
         kind.input_name(),
         if a.current_column {

@@ -54,6 +54,7 @@ mod rig_file;
 mod rig_params;
 mod simulate;
 mod simulate_current;
+mod synth_default_amplitude;
 mod synth_drive;
 mod synth_inductance;
 mod validate;

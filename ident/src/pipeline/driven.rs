@@ -120,6 +120,11 @@ pub(super) fn identify_driven(
             if let FitStatus::PoorFit { reason } | FitStatus::NotIdentifiable { reason, .. } = &mut fit.status {
                 *reason = hints.rewrite(reason);
             }
+            if let FitStatus::PoorFit { reason } = &mut fit.status {
+                if let Some(weak) = super::verdict::weak_excitation(logs, &settings.drive) {
+                    *reason = weak;
+                }
+            }
             for note in &mut fit.notes {
                 *note = hints.rewrite(note);
             }

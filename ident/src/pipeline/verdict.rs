@@ -167,3 +167,41 @@ pub(super) fn judge_disturbance(
 pub(super) fn auto_noise(settings: &IdentifySettings) -> bool {
     settings.output_error.process_noise == oe::ProcessNoise::Auto
 }
+
+/// Share of the drive's limit (v_max, i_max) below which the logged command's RMS excites the
+/// rig too little for a poor fit to point at the log's units [1].
+pub const WEAK_EXCITATION: f64 = 0.02;
+
+/// Why a poor fit of drive logs is the excitation's fault rather than a slip in the units: the
+/// RMS of the logged command (voltage, current command) below [`WEAK_EXCITATION`] of the drive's
+/// limit, with how far the arm and the pendulum moved; `None` for torque logs, a drive without a
+/// limit, or a command of a larger share.
+pub(super) fn weak_excitation(logs: &[RigLog], d: &Drive) -> Option<String> {
+    let (limit, name, unit, noun) = match d.kind {
+        DriveKind::Voltage => (d.parameters.v_max, "v_max", "V", "voltage"),
+        DriveKind::Current => (d.parameters.i_max, "i_max", "A", "current command"),
+        DriveKind::Torque => return None,
+    };
+    let driven: Vec<&RigLog> = logs.iter().filter(|l| !l.arm_locked && l.drive == d.kind).collect();
+    let n: usize = driven.iter().map(|l| l.tau.len()).sum();
+    if !(limit.is_finite() && limit > 0.0) || n == 0 {
+        return None;
+    }
+    let rms = (driven.iter().flat_map(|l| l.tau.iter()).map(|u| u * u).sum::<f64>() / n as f64).sqrt();
+    if rms >= WEAK_EXCITATION * limit {
+        return None;
+    }
+    let range = |x: &[f64]| {
+        x.iter().copied().fold(f64::NEG_INFINITY, f64::max) - x.iter().copied().fold(f64::INFINITY, f64::min)
+    };
+    let moved = |x: fn(&RigLog) -> &[f64]| driven.iter().map(|l| range(x(l))).fold(0.0, f64::max);
+    Some(format!(
+        "the input excites the rig too little: the {noun}'s RMS is {rms:.3} {unit}, {:.1} % of {name} = {limit} {unit} \
+         (the arm moves over {:.3} rad, the pendulum over {:.3} rad): at that size the encoders' steps and the \
+         torque the log does not record outweigh what the input does; record a log with a larger command (e.g. `furuta synth` without \
+         --amplitude plays 20 % of {name}, `furuta design` the one that identifies best)",
+        100.0 * rms / limit,
+        moved(|l| &l.theta0),
+        moved(|l| &l.theta1),
+    ))
+}
