@@ -2,8 +2,10 @@
 """A drive rig's designed command against the flat multisine of the same RMS command, over
 seeded synthetic logs, through the command line as a user runs it.
 
-    python3 examples/design_drive_accuracy.py RIG.toml [--seeds N] [--furuta PATH] [--keep DIR]
-        [-- DESIGN OPTIONS...]
+usage: examples/design_drive_accuracy.py RIG.toml [--seeds N] [--furuta PATH] [--keep DIR]
+        [-- DESIGN OPTIONS...], e.g. (about 40 s a seed on 2 cores)
+
+    python3 examples/design_drive_accuracy.py resources/rigs/table1-current.toml --seeds 60   # not run by the tests: tens of minutes
 
 `furuta design --params RIG.toml` designs the drive's command (targets b1 and fc1 by default;
 options after `--` go to it); for each seed 1..N, `furuta synth --params RIG.toml --input` plays

@@ -1,8 +1,8 @@
 """Drive Furuta.fmu from FMPy with an excitation table `furuta design` wrote.
 
     cargo run --release -- fmu -o Furuta.fmu
-    cargo run --release -- design --duration 20 -o excitation.csv
-    python3 examples/fmpy_design_input.py Furuta.fmu excitation.csv [result.csv]
+    cargo run --release -- design --duration 5 -o excitation.csv
+    python3 examples/fmpy_design_input.py Furuta.fmu excitation.csv
 
 The table's rows `t,tau` become FMPy's input (a structured array with the fields
 `time` and `tau`); a drive rig's table (`furuta design --params rig.toml` of a rig with a
@@ -11,7 +11,7 @@ current or voltage drive) is `t,current_command` or `t,voltage`, the input of th
 interval), so each communication point sets the row's input and the FMU holds it over the
 step: the zero-order hold of the logs. Prints one line: the rows, the end time, the input and
 its peak, the arm's range and peak speed, and the pendulum's largest swing from hanging.
-Given a result path, writes `t,INPUT,theta0,omega0,theta1,omega1` there (the state at each
+Given a result path as a third argument, writes `t,INPUT,theta0,omega0,theta1,omega1` there (the state at each
 row's time and the input applied from it).
 """
 

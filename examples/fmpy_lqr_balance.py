@@ -1,11 +1,12 @@
 """Balance the pendulum upright with an LQR, the FMU as the plant in FMPy.
 
-    python3 examples/fmpy_lqr_balance.py [rig.toml]
+    FURUTA_CLI=furuta python3 examples/fmpy_lqr_balance.py
+    FURUTA_CLI=furuta python3 examples/fmpy_lqr_balance.py resources/rigs/qube-servo-2.toml
 
-The rig is a parameter file (default resources/rigs/table1-friction.toml, a torque-driven rig
+The rig is a parameter file, the optional argument (default resources/rigs/table1-friction.toml, a torque-driven rig
 with friction; resources/rigs/qube-servo-2.toml is the QUBE-Servo 2 driven by its motor
-voltage). The `furuta` command line (FURUTA_CLI, a command prefix; default
-`cargo run --release -q --` from the repository) writes the FMU of that rig
+voltage). The `furuta` command line (FURUTA_CLI, a command prefix such as `furuta` when it is
+on PATH; without it `cargo run --release -q --` in the source tree, which builds it) writes the FMU of that rig
 (`furuta fmu --params`) and the model's linearisation at upright through the rig's drive
 (`furuta linearize --json`: the input u is the torque `tau` [N.m] or the motor `voltage` [V],
 the smooth Coulomb law's slope dropped, as `furuta simulate --controller lqr` designs). The

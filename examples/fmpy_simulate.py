@@ -2,10 +2,11 @@
 friction started from another state; read the encoder outputs; plot.
 
     cargo run --release -- fmu -o Furuta.fmu
-    python3 examples/fmpy_simulate.py Furuta.fmu [figure.png]
+    python3 examples/fmpy_simulate.py Furuta.fmu
 
 Prints one line per run (the state and the encoder counts at the end). Given a
-figure path, and if matplotlib is installed, writes the figure there; without
+figure path after the FMU's (`python3 examples/fmpy_simulate.py Furuta.fmu figure.png`),
+and if matplotlib is installed, writes the figure there; without
 matplotlib it says so and skips the plot. Without a figure path it writes no file.
 """
 

@@ -1,12 +1,13 @@
 """Swing the pendulum up from hanging at rest and catch it upright, the FMU as the plant in FMPy.
 
-    python3 examples/fmpy_swing_up.py [rig.toml]
+    FURUTA_CLI=furuta python3 examples/fmpy_swing_up.py
+    FURUTA_CLI=furuta python3 examples/fmpy_swing_up.py resources/rigs/qube-servo-2.toml
 
 An importer-side controller: Astrom and Furuta's energy swing-up ("Swinging up a pendulum by
 energy control", Automatica 36, 2000), written here in a few lines, hands over to the LQR of
-examples/fmpy_lqr_balance.py near upright. The rig is a parameter file (default
+examples/fmpy_lqr_balance.py near upright. The rig is a parameter file, the optional argument (default
 resources/rigs/table1-friction.toml, torque-driven; resources/rigs/qube-servo-2.toml drives the
-QUBE-Servo 2's motor voltage); the `furuta` command line (FURUTA_CLI) writes its FMU and its
+QUBE-Servo 2's motor voltage); the `furuta` command line (FURUTA_CLI, or `cargo run` in the source tree without it) writes its FMU and its
 linearisation, as in that example.
 
 The law, with the settings of `furuta simulate --controller swing-up`:

@@ -5,7 +5,8 @@
 //! figure of the logged angles and the fitted model's free run there (an SVG); it
 //! writes nothing else.
 //!
-//!     cargo run --release --example identify_log [-- FIGURE.svg]
+//!     cargo run --release --example identify_log
+//!     cargo run --release --example identify_log -- figure.svg
 
 #[path = "support/figure.rs"]
 mod figure;

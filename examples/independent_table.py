@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """`furuta identify` on logs the project did not write: a table of fits.
 
-    python3 examples/independent_table.py [--seed 1] [--furuta PATH] [--keep DIR]
+usage: examples/independent_table.py [--seed 1] [--furuta PATH] [--keep DIR], e.g.
+
+    python3 examples/independent_table.py   # not run by the tests: about a minute
 
 The logs come from tests/fmpy/independent_rig.py, a rig simulated apart from the project's
 code (the paper's equations with joint friction, SciPy's DOP853 at 1e-12 between samples,
@@ -18,8 +20,7 @@ from the seed too. Rows:
 Each log is fitted as a user would a real rig's (`furuta identify LOG --known
 m1=0.038,L0=0.1414,g=9.81,eps=0.01 --json FIT`). Per parameter the table gives the error in
 % of the truth and, in brackets, |error| / the reported standard error (a ✗ marks a missed
-target of the first identification issue: I0, J1, l1 within 0.1 %; b0, fc0 within 2 %; b1, fc1
-within 15 %; "bound" a parameter held at a bound, with no standard error); then the
+accuracy target: I0, J1, l1 within 0.1 %; b0, fc0 within 2 %; b1, fc1 within 15 %; "bound" a parameter held at a bound, with no standard error); then the
 disturbance torque the fit estimated (JSON noise.process_torque_std), its status, and its
 pendulum zero offset c1 (JSON logs[0].theta1_offset, theta1 as logged = theta1 + c1) where it
 reports one, beside the log's true c1 = -(zero error + phi1 * Delta) for readings taken as

@@ -4,7 +4,8 @@
 //! `furuta_model::reference::PAPER_EXPERIMENT`; given a file name, also writes the
 //! figure of θ0, θ1 and τ over time there (an SVG). It writes nothing else.
 //!
-//!     cargo run --release --example paper_experiment [-- FIGURE.svg]
+//!     cargo run --release --example paper_experiment
+//!     cargo run --release --example paper_experiment -- figure.svg
 
 #[path = "support/figure.rs"]
 mod figure;

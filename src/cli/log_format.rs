@@ -73,11 +73,11 @@ pub struct LogFormatArgs {
     #[arg(long)]
     pub degrees: bool,
     /// The arm angle is in raw ×4 (quadrature) counts of an encoder with N lines: 4·N counts per
-    /// revolution (seed rig: 500 lines, 2000 counts/rev).
+    /// revolution (the paper's rig and `furuta synth`: 500 lines, 2000 counts/rev).
     #[arg(long, value_name = "N", conflicts_with_all = ["counts0", "cpr0"])]
     pub lines0: Option<u32>,
     /// The pendulum angle is in raw ×4 counts of an encoder with N lines: 4·N counts per
-    /// revolution (seed rig: 1024 lines, 4096 counts/rev).
+    /// revolution (the paper's rig and `furuta synth`: 1024 lines, 4096 counts/rev).
     #[arg(long, value_name = "N", conflicts_with_all = ["counts1", "cpr1"])]
     pub lines1: Option<u32>,
     /// The arm angle is in raw counts, N per revolution (a ×4-decoded 500-line encoder: 2000).

@@ -41,7 +41,7 @@ pub fn run(a: &DemoArgs) -> Result<ExitCode> {
     }
     println!(
         "Rigs driven by a current or a voltage (drive = \"current\" | \"voltage\" in a parameter file, \
-         e.g. Quanser's QUBE-Servo 2): the README's \"Parameter files\" and resources/rigs/ in the source tree."
+         e.g. Quanser's QUBE-Servo 2): docs/parameter-files.md and resources/rigs/ in the source tree."
     );
     Ok(ExitCode::SUCCESS)
 }

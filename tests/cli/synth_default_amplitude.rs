@@ -48,6 +48,9 @@ fn a_barely_excited_drive_log_is_a_poor_fit_that_says_so() {
     let out = furuta(&["identify", p(&weak), "--params", QUBE, "--known", known]);
     assert_eq!(out.status.code(), Some(3), "{}", text(&out));
     let status = text(&out).lines().find(|l| l.starts_with("status:")).unwrap_or_default().to_string();
-    assert!(status.contains("the input excites the rig too little: the voltage's RMS is 0.050 V, 0.5 % of v_max"), "{status}");
+    assert!(
+        status.contains("the input excites the rig too little: the voltage's RMS is 0.050 V, 0.5 % of v_max"),
+        "{status}"
+    );
     assert!(!status.contains("--degrees"), "{status}");
 }
