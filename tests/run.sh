@@ -54,3 +54,7 @@ target/release/furuta fmu -o target/fmpy/Furuta.fmu
 FURUTA_FMU="$PWD/target/fmpy/Furuta.fmu" FURUTA_BIN="$PWD/target/release/furuta" \
     FURUTA_CLI="$(printf '%q' "$PWD/target/release/furuta")" \
     "$venv/bin/python" -m pytest -q tests/fmpy
+
+echo "== the documentation's commands (README.md, docs/, resources/rigs/README.md, the examples' headers)"
+# The test binary `cargo test` built; the Python blocks and examples need the venv, ready now.
+FURUTA_PYTHON="$(cd "$venv" && pwd)/bin/python" cargo test --release --test cli docs_ -- --include-ignored

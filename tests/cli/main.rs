@@ -15,6 +15,8 @@ mod controller;
 mod controller_drive;
 mod current_drive_mistakes;
 mod design;
+mod docs_commands;
+mod docs_links;
 mod drive;
 mod drive_current_loop;
 mod drive_ident;
