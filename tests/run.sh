@@ -57,4 +57,4 @@ FURUTA_FMU="$PWD/target/fmpy/Furuta.fmu" FURUTA_BIN="$PWD/target/release/furuta"
 
 echo "== the documentation's commands (README.md, docs/, resources/rigs/README.md, the examples' headers)"
 # The test binary `cargo test` built; the Python blocks and examples need the venv, ready now.
-FURUTA_PYTHON="$(cd "$venv" && pwd)/bin/python" cargo test --release --test cli docs_ -- --include-ignored
+FURUTA_PYTHON="$(cd "$venv" && pwd)/bin/python" cargo test --release --workspace --test cli docs_ -- --include-ignored

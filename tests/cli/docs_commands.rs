@@ -17,7 +17,7 @@
 //!
 //! Running the commands needs the Python environment, ready only after `tests/run.sh`
 //! installed it: the test that runs them is ignored by a plain `cargo test`, and run.sh runs it
-//! (`FURUTA_PYTHON=.venv/bin/python cargo test --release --test cli docs_ -- --include-ignored`).
+//! (`FURUTA_PYTHON=.venv/bin/python cargo test --release --workspace --test cli docs_ -- --include-ignored`).
 //! Extraction, markers and links are checked on every `cargo test`.
 
 use std::path::{Path, PathBuf};
@@ -351,7 +351,7 @@ fn docs_commands_are_extracted_with_their_markers() {
 }
 
 #[test]
-#[ignore = "needs the Python environment: FURUTA_PYTHON=.venv/bin/python cargo test --release --test cli docs_ -- --include-ignored (tests/run.sh runs it)"]
+#[ignore = "needs the Python environment: FURUTA_PYTHON=.venv/bin/python cargo test --release --workspace --test cli docs_ -- --include-ignored (tests/run.sh runs it)"]
 fn docs_commands_run_as_written() {
     let python =
         PathBuf::from(std::env::var_os("FURUTA_PYTHON").expect("FURUTA_PYTHON: the Python with FMPy and NumPy"));
