@@ -3,8 +3,10 @@
 seeded synthetic logs, through the command line as a user runs it.
 
 usage: examples/design_drive_accuracy.py RIG.toml [--seeds N] [--furuta PATH] [--keep DIR]
-        [-- DESIGN OPTIONS...], e.g. (about 40 s a seed on 2 cores)
+        [-- DESIGN OPTIONS...], e.g. a 3 s design and one seed (seconds), then the study of
+        docs/design.md (about 40 s a seed on 2 cores):
 
+    python3 examples/design_drive_accuracy.py resources/rigs/table1-current-ideal.toml --seeds 1 -- --duration 3
     python3 examples/design_drive_accuracy.py resources/rigs/table1-current.toml --seeds 60   # not run by the tests: tens of minutes
 
 `furuta design --params RIG.toml` designs the drive's command (targets b1 and fc1 by default;
