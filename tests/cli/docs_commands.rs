@@ -89,7 +89,7 @@ fn commands(lines: &[(usize, &str)]) -> Vec<Cmd> {
             continue;
         }
         if let Some(body) = l.strip_suffix('\\') {
-            cmd.text.push_str(body.trim_start());
+            cmd.text.push_str(body.trim());
             cmd.text.push(' ');
             continue;
         }
@@ -363,4 +363,19 @@ fn docs_commands_run_as_written() {
     let total: usize = all.iter().map(|(_, b)| count(b).0).sum();
     assert!(failures.is_empty(), "{} of the documented commands failed:\n\n{}", failures.len(), failures.join("\n\n"));
     eprintln!("all {total} documented commands and snippets ran as written");
+}
+
+#[test]
+fn docs_markers_are_read_as_docs_testing_md_says() {
+    let text = "Text\n\n```sh\nfuruta a \\\n  --b 'x # y'   # exit 3: refused\nfuruta c  # not run by the tests: long\n# a comment\nfuruta d\n```\n\n```output\n  line one\n```\n\n```text\nfuruta [--synopsis]\n```\n";
+    let blocks = markdown_blocks(Path::new("t.md"), text);
+    assert_eq!(blocks.len(), 1);
+    let c = &blocks[0].commands;
+    assert_eq!(c.len(), 3, "{c:?}");
+    assert_eq!((c[0].text.as_str(), c[0].exit), ("furuta a --b 'x # y'   # exit 3: refused", Some(3)));
+    assert_eq!((c[1].exit, c[2].exit), (None, Some(0)));
+    assert_eq!(blocks[0].expect, ["line one"]);
+    assert_eq!(count(&blocks), (2, 1));
+    let indented = std::panic::catch_unwind(|| markdown_blocks(Path::new("t.md"), "Text\n\n    furuta x\n"));
+    assert!(indented.is_err(), "an indented code block is refused");
 }
