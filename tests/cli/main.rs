@@ -1,6 +1,6 @@
 //! The `furuta` command line as a process (`CARGO_BIN_EXE_furuta`): every
 //! subcommand's outputs and exit codes, malformed inputs, the animation page
-//! in a headless browser, the cargo examples and the README's claims.
+//! in a headless browser, the cargo examples, and the documentation's commands and links.
 
 /// The fuzzers' seeded mutator, shared by the malformed-input tests of parameter and geometry files.
 #[path = "../../fuzz/src/mutate.rs"]
