@@ -3,7 +3,9 @@ recorded result identified with `furuta.identify`, and the fitted rig's FMU run 
 to reproduce the recording.
 
     pip install ./python fmpy
-    python3 examples/python_identify.py [OUTPUT_FOLDER]
+    python3 examples/python_identify.py
+
+It writes its files into out/, or into the folder given as its argument.
 
 Every quantity is in SI units: time [s], torque [N·m], angles [rad] (θ1 = 0 upright).
 """

@@ -68,3 +68,7 @@ echo "== the Python package's tests"
 wait "$package_pid" || { cat target/python-install.log >&2; echo "pip install ./python failed" >&2; exit 1; }
 echo "pip install ./python took $(($(date +%s) - package_start)) s"
 FURUTA_CLI="$(printf '%q' "$PWD/target/release/furuta")" "$venv/bin/python" -m pytest -q tests/python
+
+echo "== the documentation's commands (README.md, docs/, resources/rigs/README.md, the examples' headers)"
+# The test binary `cargo test` built; the Python blocks and examples need the venv, ready now.
+FURUTA_PYTHON="$(cd "$venv" && pwd)/bin/python" cargo test --release --workspace --test cli docs_ -- --include-ignored

@@ -1,6 +1,6 @@
 //! The `furuta` command line as a process (`CARGO_BIN_EXE_furuta`): every
 //! subcommand's outputs and exit codes, malformed inputs, the animation page
-//! in a headless browser, the cargo examples and the README's claims.
+//! in a headless browser, the cargo examples, and the documentation's commands and links.
 
 /// The fuzzers' seeded mutator, shared by the malformed-input tests of parameter and geometry files.
 #[path = "../../fuzz/src/mutate.rs"]
@@ -15,6 +15,8 @@ mod controller;
 mod controller_drive;
 mod current_drive_mistakes;
 mod design;
+mod docs_commands;
+mod docs_links;
 mod drive;
 mod drive_current_loop;
 mod drive_ident;
@@ -54,6 +56,7 @@ mod rig_file;
 mod rig_params;
 mod simulate;
 mod simulate_current;
+mod synth_default_amplitude;
 mod synth_drive;
 mod synth_inductance;
 mod validate;
