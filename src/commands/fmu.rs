@@ -16,50 +16,9 @@ use std::process::ExitCode;
 /// File name of the FMU library as cargo builds it.
 const LIBRARY: &str = "libfuruta_fmu.so";
 
-// The FMU library, taken in whole by the assembler from the path build.rs gives (cargo's own
-// `deps/libfuruta_fmu.so` of this build), between two symbols of this program only. The
-// assembler reads it when code is generated, after cargo has linked the library.
-#[cfg(furuta_embedded_fmu)]
-std::arch::global_asm!(
-    ".pushsection .rodata.furuta_embedded_fmu,\"a\"",
-    ".balign 16",
-    ".globl furuta_embedded_fmu_start",
-    ".hidden furuta_embedded_fmu_start",
-    "furuta_embedded_fmu_start:",
-    concat!(".incbin \"", env!("FURUTA_EMBEDDED_FMU"), "\""),
-    ".globl furuta_embedded_fmu_end",
-    ".hidden furuta_embedded_fmu_end",
-    "furuta_embedded_fmu_end:",
-    ".popsection",
-);
-
-#[cfg(furuta_embedded_fmu)]
-unsafe extern "C" {
-    /// First byte of the embedded library.
-    static furuta_embedded_fmu_start: u8;
-    /// One past its last byte.
-    static furuta_embedded_fmu_end: u8;
-}
-
-/// The FMU library built into this program, if the build found where cargo writes it.
-#[cfg(furuta_embedded_fmu)]
-fn embedded() -> Option<&'static [u8]> {
-    // SAFETY: the two symbols bound the bytes the assembler put in the read-only section above,
-    // which live as long as the program and are never written.
-    let bytes = unsafe {
-        let start = &raw const furuta_embedded_fmu_start;
-        let end = &raw const furuta_embedded_fmu_end;
-        std::slice::from_raw_parts(start, end as usize - start as usize)
-    };
-    // An empty file (never a library) counts as none.
-    (!bytes.is_empty()).then_some(bytes)
-}
-
-/// The FMU library built into this program: none in this build.
-#[cfg(not(furuta_embedded_fmu))]
-fn embedded() -> Option<&'static [u8]> {
-    None
-}
+// The FMU library taken in by the assembler from the path build.rs gives (cargo's own
+// `deps/libfuruta_fmu.so` of this build): `embedded()`.
+furuta_fmu_pack::embedded_fmu_library!();
 
 /// What `fmu` and `demo` pack: the library's bytes and where they came from.
 pub struct Library {

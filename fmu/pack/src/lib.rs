@@ -20,6 +20,7 @@
 
 mod description;
 mod description3;
+mod embedded;
 mod package;
 mod walk;
 
