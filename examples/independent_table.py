@@ -3,7 +3,7 @@
 
 usage: examples/independent_table.py [--seed 1] [--furuta PATH] [--keep DIR], e.g.
 
-    python3 examples/independent_table.py   # not run by the tests: about a minute
+    python3 examples/independent_table.py
 
 The logs come from tests/fmpy/independent_rig.py, a rig simulated apart from the project's
 code (the paper's equations with joint friction, SciPy's DOP853 at 1e-12 between samples,
