@@ -27,7 +27,7 @@ reports one, beside the log's true c1 = -(zero error + phi1 * Delta) for reading
 the centres of their cells (Delta = 2 pi / 4096).
 
 NumPy and SciPy (a Python without them runs it with the repository's .venv/bin/python);
-about a minute on 2 cores. `--furuta` defaults to FURUTA_BIN or target/release/furuta.
+about 6 s on 2 cores. `--furuta` defaults to FURUTA_BIN or target/release/furuta.
 """
 
 import argparse
