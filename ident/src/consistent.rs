@@ -437,7 +437,7 @@ fn physical_value(id: ParameterId, p: &[f64; BASE_COUNT], known: &Parameters, l1
         L1 => Some(l1),
         J1 => Some(p[base::PENDULUM_INERTIA] - m1 * l1 * l1),
         B0 | Fc0 | B1 | Fc1 => friction_column(id).map(|j| p[j].max(0.0)),
-        L0 | M1 | G | Eps => None,
+        L0 | M1 | G | Eps | K0 | TauBias | Fs0 | Fs1 | Vs0 | Vs1 => None,
     }
 }
 
@@ -461,7 +461,7 @@ fn base_sensitivity(id: ParameterId, p: &Parameters) -> [f64; BASE_COUNT] {
                 col[j] = 1.0;
             }
         }
-        L0 | M1 | G | Eps => {}
+        L0 | M1 | G | Eps | K0 | TauBias | Fs0 | Fs1 | Vs0 | Vs1 => {}
     }
     col
 }

@@ -69,7 +69,7 @@ pub fn friction_column(id: ParameterId) -> Option<usize> {
         Fc0 => Some(base::FC0),
         B1 => Some(base::B1),
         Fc1 => Some(base::FC1),
-        I0 | L0 | M1 | L1 | J1 | G | Eps => None,
+        I0 | L0 | M1 | L1 | J1 | G | Eps | K0 | TauBias | Fs0 | Fs1 | Vs0 | Vs1 => None,
     }
 }
 

@@ -7,6 +7,7 @@
 //! - **current**: a servo drive with an internal current loop. u is the current command [A];
 //!   with the ideal loop (bandwidth wc = 0, meaning infinitely fast) the motor current is
 //!   i = clamp(u, ±i_max) [A] and τ = km·i; a loop of finite bandwidth is below.
+//!   (Throughout, u includes the drive's offset: u + i_offset [A] or u + v_offset [V], 0 by default.)
 //! - **voltage**: a DC motor on an amplifier. u is the applied voltage v [V], clamped at
 //!   ±v_max; Lm di/dt = v − Rm·i − km·θ̇0, with Lm = 0 (the quasi-static motor, the usual
 //!   model at millisecond sampling since Lm/Rm is a fraction of a millisecond; Lm > 0 below)
@@ -143,10 +144,16 @@ pub struct DriveParameters<T = f64> {
     pub i_max: T,
     /// Voltage limit v_max [V] of the voltage drive: the applied voltage is clamped to ±v_max.
     pub v_max: T,
+    /// Voltage offset v_offset [V] of the voltage drive: the amplifier applies
+    /// clamp(u + v_offset, ±v_max). Default 0.
+    pub v_offset: T,
+    /// Current offset i_offset [A] of the current drive: the loop drives
+    /// clamp(u + i_offset, ±i_max). Default 0.
+    pub i_offset: T,
 }
 
 /// How many drive parameters there are: the length of [`DRIVE_PARAMETERS`].
-pub const N_DRIVE_PARAMETERS: usize = 6;
+pub const N_DRIVE_PARAMETERS: usize = 8;
 
 /// Names a drive parameter; the order is that of [`DRIVE_PARAMETERS`] and [`DriveParameters::to_array`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -163,6 +170,10 @@ pub enum DriveParameterId {
     IMax,
     /// Voltage limit v_max [V].
     VMax,
+    /// Voltage offset v_offset [V].
+    VOffset,
+    /// Current offset i_offset [A].
+    IOffset,
 }
 
 /// What is known of one drive parameter: name, symbol, unit, meaning, default, range and
@@ -183,6 +194,8 @@ pub struct DriveParameterInfo {
     pub default: Option<f64>,
     /// Whether 0 is allowed (bandwidth and inductance may be 0; a torque constant may not).
     pub min_inclusive: bool,
+    /// Whether the parameter may be negative too (the offsets); then `min_inclusive` is true.
+    pub signed: bool,
     /// The drives that use the parameter; a file giving it for another drive is refused.
     pub drives: &'static [DriveKind],
 }
@@ -197,6 +210,7 @@ pub const DRIVE_PARAMETERS: [DriveParameterInfo; N_DRIVE_PARAMETERS] = [
         description: "Motor torque constant (= back-EMF constant in V.s/rad)",
         default: None,
         min_inclusive: false,
+        signed: false,
         drives: &[DriveKind::Current, DriveKind::Voltage],
     },
     DriveParameterInfo {
@@ -207,6 +221,7 @@ pub const DRIVE_PARAMETERS: [DriveParameterInfo; N_DRIVE_PARAMETERS] = [
         description: "Motor winding resistance",
         default: None,
         min_inclusive: false,
+        signed: false,
         drives: &[DriveKind::Voltage],
     },
     DriveParameterInfo {
@@ -217,6 +232,7 @@ pub const DRIVE_PARAMETERS: [DriveParameterInfo; N_DRIVE_PARAMETERS] = [
         description: "Motor winding inductance (0: quasi-static motor)",
         default: Some(0.0),
         min_inclusive: true,
+        signed: false,
         drives: &[DriveKind::Voltage],
     },
     DriveParameterInfo {
@@ -227,6 +243,7 @@ pub const DRIVE_PARAMETERS: [DriveParameterInfo; N_DRIVE_PARAMETERS] = [
         description: "Current-loop bandwidth (0: ideal loop)",
         default: Some(0.0),
         min_inclusive: true,
+        signed: false,
         drives: &[DriveKind::Current],
     },
     DriveParameterInfo {
@@ -237,6 +254,7 @@ pub const DRIVE_PARAMETERS: [DriveParameterInfo; N_DRIVE_PARAMETERS] = [
         description: "Current limit of the drive (command clamped to +-i_max)",
         default: Some(f64::INFINITY),
         min_inclusive: false,
+        signed: false,
         drives: &[DriveKind::Current],
     },
     DriveParameterInfo {
@@ -247,7 +265,30 @@ pub const DRIVE_PARAMETERS: [DriveParameterInfo; N_DRIVE_PARAMETERS] = [
         description: "Voltage limit of the amplifier (voltage clamped to +-v_max)",
         default: Some(f64::INFINITY),
         min_inclusive: false,
+        signed: false,
         drives: &[DriveKind::Voltage],
+    },
+    DriveParameterInfo {
+        id: DriveParameterId::VOffset,
+        name: "v_offset",
+        symbol: "v_off",
+        unit: "V",
+        description: "Voltage offset of the amplifier (applies clamp(u + v_offset, +-v_max))",
+        default: Some(0.0),
+        min_inclusive: true,
+        signed: true,
+        drives: &[DriveKind::Voltage],
+    },
+    DriveParameterInfo {
+        id: DriveParameterId::IOffset,
+        name: "i_offset",
+        symbol: "i_off",
+        unit: "A",
+        description: "Current offset of the drive (drives clamp(u + i_offset, +-i_max))",
+        default: Some(0.0),
+        min_inclusive: true,
+        signed: true,
+        drives: &[DriveKind::Current],
     },
 ];
 
@@ -260,6 +301,8 @@ impl DriveParameterId {
         DriveParameterId::Wc,
         DriveParameterId::IMax,
         DriveParameterId::VMax,
+        DriveParameterId::VOffset,
+        DriveParameterId::IOffset,
     ];
 
     /// The parameter's row of [`DRIVE_PARAMETERS`].
@@ -281,13 +324,13 @@ impl DriveParameterId {
 impl<T: Copy> DriveParameters<T> {
     /// The parameters as an array, in the order of [`DRIVE_PARAMETERS`].
     pub fn to_array(&self) -> [T; N_DRIVE_PARAMETERS] {
-        [self.km, self.rm, self.lm, self.wc, self.i_max, self.v_max]
+        [self.km, self.rm, self.lm, self.wc, self.i_max, self.v_max, self.v_offset, self.i_offset]
     }
 
     /// Parameters from an array in the order of [`DRIVE_PARAMETERS`].
     pub fn from_array(a: [T; N_DRIVE_PARAMETERS]) -> Self {
-        let [km, rm, lm, wc, i_max, v_max] = a;
-        Self { km, rm, lm, wc, i_max, v_max }
+        let [km, rm, lm, wc, i_max, v_max, v_offset, i_offset] = a;
+        Self { km, rm, lm, wc, i_max, v_max, v_offset, i_offset }
     }
 
     /// Applies `f` to every parameter (for example to lift them into dual numbers).
@@ -306,6 +349,8 @@ impl<T> core::ops::Index<DriveParameterId> for DriveParameters<T> {
             DriveParameterId::Wc => &self.wc,
             DriveParameterId::IMax => &self.i_max,
             DriveParameterId::VMax => &self.v_max,
+            DriveParameterId::VOffset => &self.v_offset,
+            DriveParameterId::IOffset => &self.i_offset,
         }
     }
 }
@@ -319,6 +364,8 @@ impl<T> core::ops::IndexMut<DriveParameterId> for DriveParameters<T> {
             DriveParameterId::Wc => &mut self.wc,
             DriveParameterId::IMax => &mut self.i_max,
             DriveParameterId::VMax => &mut self.v_max,
+            DriveParameterId::VOffset => &mut self.v_offset,
+            DriveParameterId::IOffset => &mut self.i_offset,
         }
     }
 }
@@ -327,7 +374,16 @@ impl DriveParameters {
     /// The defaults of [`DRIVE_PARAMETERS`]; km and Rm, which have none, are 1 (a drive that
     /// uses them must be given them: the parameter file requires it).
     pub const DEFAULT: DriveParameters =
-        DriveParameters { km: 1.0, rm: 1.0, lm: 0.0, wc: 0.0, i_max: f64::INFINITY, v_max: f64::INFINITY };
+        DriveParameters {
+            km: 1.0,
+            rm: 1.0,
+            lm: 0.0,
+            wc: 0.0,
+            i_max: f64::INFINITY,
+            v_max: f64::INFINITY,
+            v_offset: 0.0,
+            i_offset: 0.0,
+        };
 }
 
 impl Default for DriveParameters {
@@ -443,6 +499,9 @@ fn check_range(info: &DriveParameterInfo, v: f64) -> Result<(), ModelError> {
     if v.is_nan() || (v.is_infinite() && !(is_limit && v > 0.0)) {
         return err("not a finite number");
     }
+    if info.signed {
+        return Ok(());
+    }
     if info.min_inclusive && v < 0.0 {
         return err("must be >= 0");
     }
@@ -475,8 +534,8 @@ impl<T: Real> Drive<T> {
         let d = &self.parameters;
         match self.kind {
             DriveKind::Torque => None,
-            DriveKind::Current => Some(clamp(u, d.i_max)),
-            DriveKind::Voltage => Some((clamp(u, d.v_max) - d.km * omega0) / d.rm),
+            DriveKind::Current => Some(clamp(u + d.i_offset, d.i_max)),
+            DriveKind::Voltage => Some((clamp(u + d.v_offset, d.v_max) - d.km * omega0) / d.rm),
         }
     }
 
@@ -489,8 +548,8 @@ impl<T: Real> Drive<T> {
         let d = &self.parameters;
         match self.kind {
             DriveKind::Torque => u,
-            DriveKind::Current => d.km * clamp(u, d.i_max),
-            DriveKind::Voltage => d.km * (clamp(u, d.v_max) - d.km * omega0) / d.rm,
+            DriveKind::Current => d.km * clamp(u + d.i_offset, d.i_max),
+            DriveKind::Voltage => d.km * (clamp(u + d.v_offset, d.v_max) - d.km * omega0) / d.rm,
         }
     }
 
@@ -563,7 +622,7 @@ impl<T: Real> Drive<T> {
     /// ideal loop, wc = 0). The exact solution of di/dt = wc·(u_c − i).
     #[inline]
     pub fn loop_current(&self, i: T, u: T, tau: f64) -> T {
-        let uc = clamp(u, self.parameters.i_max);
+        let uc = clamp(u + self.parameters.i_offset, self.parameters.i_max);
         if self.parameters.wc.re() <= 0.0 {
             return uc;
         }
@@ -582,8 +641,8 @@ impl<T: Real> Drive<T> {
         }
         match self.kind {
             DriveKind::Torque => T::cst(0.0),
-            DriveKind::Current => d.wc * (clamp(u, d.i_max) - i),
-            DriveKind::Voltage => (clamp(u, d.v_max) - d.rm * i - d.km * omega0) / d.lm,
+            DriveKind::Current => d.wc * (clamp(u + d.i_offset, d.i_max) - i),
+            DriveKind::Voltage => (clamp(u + d.v_offset, d.v_max) - d.rm * i - d.km * omega0) / d.lm,
         }
     }
 }
@@ -592,6 +651,21 @@ impl<T: Real> Drive<T> {
 mod tests {
     use super::*;
     use crate::dual::Dual;
+
+    #[test]
+    fn an_offset_is_added_to_the_input_before_the_limit() {
+        let mut v = Drive::voltage_drive(0.04, 8.0, 10.0);
+        v.parameters.v_offset = 0.3;
+        let plain = Drive::voltage_drive(0.04, 8.0, 10.0);
+        assert_eq!(v.torque(1.0, 2.0), plain.torque(1.3, 2.0));
+        assert_eq!(v.torque(9.9, 0.0), plain.torque(10.0, 0.0), "the offset voltage is clamped too");
+        let mut c = Drive::current_drive(0.05, 2.0);
+        c.parameters.i_offset = -0.1;
+        assert_eq!(c.torque(0.5, 0.0), 0.05 * 0.4);
+        assert_eq!(c.loop_current(0.0, 0.5, 1e-3), 0.4);
+        assert!(check_range(DriveParameterId::VOffset.info(), -2.0).is_ok(), "offsets take either sign");
+        assert!(check_range(DriveParameterId::VOffset.info(), f64::INFINITY).is_err());
+    }
 
     #[test]
     fn names_and_table_agree() {

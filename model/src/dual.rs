@@ -103,6 +103,11 @@ impl<const N: usize> Real for Dual<N> {
         self.chain(t, 1.0 - t * t)
     }
     #[inline]
+    fn exp(self) -> Self {
+        let e = self.re.exp();
+        self.chain(e, e)
+    }
+    #[inline]
     fn scale(self, k: f64) -> Self {
         self.chain(self.re * k, k)
     }
@@ -114,13 +119,13 @@ mod tests {
 
     #[test]
     fn derivatives_of_a_composite_match_calculus() {
-        // f(x, y) = tanh(x·y) / (1 + sin²x) at (0.7, -1.3)
+        // f(x, y) = tanh(x·y) / (1 + sin²x) + exp(x − y²) at (0.7, -1.3)
         let (x0, y0) = (0.7, -1.3);
         let x = Dual::<2>::variable(x0, 0);
         let y = Dual::<2>::variable(y0, 1);
         let (s, _) = x.sin_cos();
-        let f = (x * y).tanh() / (Dual::cst(1.0) + s * s);
-        let g = |x: f64, y: f64| (x * y).tanh() / (1.0 + x.sin().powi(2));
+        let f = (x * y).tanh() / (Dual::cst(1.0) + s * s) + (x - y * y).exp();
+        let g = |x: f64, y: f64| (x * y).tanh() / (1.0 + x.sin().powi(2)) + (x - y * y).exp();
         let h = 1e-6;
         let fx = (g(x0 + h, y0) - g(x0 - h, y0)) / (2.0 * h);
         let fy = (g(x0, y0 + h) - g(x0, y0 - h)) / (2.0 * h);

@@ -1,8 +1,10 @@
 //! The equations of motion, eqs. (10)–(11) of the paper, plus joint friction, and the
 //! mechanics driven through a drive ([`Drive`]).
 //!
-//! M(θ1) q̈ + C(θ1, q̇) q̇ + G(θ1) + F(q̇) = (τ, 0), with q = (θ0, θ1) and
-//! F = (b0 θ̇0 + fc0 tanh(θ̇0/eps), b1 θ̇1 + fc1 tanh(θ̇1/eps)).
+//! M(θ1) q̈ + C(θ1, q̇) q̇ + G(θ1) + F(q̇) = (τ + τ_b − k0 θ0, 0), with q = (θ0, θ1),
+//! F = (b0 θ̇0 + c0(θ̇0) tanh(θ̇0/eps), b1 θ̇1 + c1(θ̇1) tanh(θ̇1/eps)) and the Coulomb torque
+//! c_i(ω) = fc_i, or with a Stribeck term (fs_i > 0) c_i(ω) = fc_i + (fs_i − fc_i)·exp(−(ω/vs_i)²).
+//! The arm spring k0 and the bias torque τ_b are 0 in the paper's model, and so is fs_i.
 //!
 //! The driven mechanics take the drive's input u (N·m, A or V) instead of τ: with the drive's
 //! torque at the state's arm rate ([`driven_derivative`]), with the motor current i [A] as a
@@ -75,29 +77,87 @@ pub fn mass_matrix<T: Real>(p: &Parameters<T>, theta1: T) -> MassMatrix<T> {
     terms(p, theta1).m
 }
 
-/// Friction torque of one joint, b θ̇ + fc tanh(θ̇/eps) [N·m], opposing the motion.
+/// One joint's friction law: viscous b [N·m·s/rad], Coulomb fc [N·m], Stribeck static torque
+/// fs [N·m] (0: no Stribeck term) and speed vs [rad/s].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointFriction<T = f64> {
+    /// Viscous coefficient b [N·m·s/rad].
+    pub b: T,
+    /// Coulomb torque fc [N·m].
+    pub fc: T,
+    /// Static (Stribeck) torque fs [N·m]; 0 switches the Stribeck term off.
+    pub fs: T,
+    /// Stribeck speed vs [rad/s] (> 0; unused where fs = 0).
+    pub vs: T,
+}
+
+impl JointFriction {
+    /// The law in another scalar (for example lifted into dual numbers).
+    pub fn map<U>(self, f: impl Fn(f64) -> U) -> JointFriction<U> {
+        JointFriction { b: f(self.b), fc: f(self.fc), fs: f(self.fs), vs: f(self.vs) }
+    }
+}
+
+impl<T: Real> JointFriction<T> {
+    /// The arm joint's law (b0, fc0, fs0, vs0).
+    #[inline]
+    pub fn arm(p: &Parameters<T>) -> Self {
+        Self { b: p.b0, fc: p.fc0, fs: p.fs0, vs: p.vs0 }
+    }
+
+    /// The pendulum joint's law (b1, fc1, fs1, vs1).
+    #[inline]
+    pub fn pendulum(p: &Parameters<T>) -> Self {
+        Self { b: p.b1, fc: p.fc1, fs: p.fs1, vs: p.vs1 }
+    }
+
+    /// The friction torque at joint rate `omega` [rad/s] with the Coulomb law's velocity
+    /// scale `eps` [rad/s]: b θ̇ + c(θ̇) tanh(θ̇/eps) [N·m], opposing the motion, with
+    /// c = fc, or fc + (fs − fc)·exp(−(θ̇/vs)²) where fs > 0.
+    #[inline]
+    pub fn torque(&self, eps: T, omega: T) -> T {
+        let coulomb = if self.fs.re() > 0.0 {
+            let r = omega / self.vs;
+            self.fc + (self.fs - self.fc) * (-(r * r)).exp()
+        } else {
+            self.fc
+        };
+        self.b * omega + coulomb * (omega / eps).tanh()
+    }
+}
+
+/// Friction torque of one joint without a Stribeck term, b θ̇ + fc tanh(θ̇/eps) [N·m],
+/// opposing the motion.
 #[inline]
 pub fn friction_torque<T: Real>(b: T, fc: T, eps: T, omega: T) -> T {
     b * omega + fc * (omega / eps).tanh()
 }
 
+/// The torque on the arm beside the friction and the coupling: the drive's `tau` [N·m] plus
+/// the bias τ_b and the spring's −k0·θ0 at arm angle `theta0` [rad].
+#[inline]
+pub fn arm_torque<T: Real>(p: &Parameters<T>, theta0: T, tau: T) -> T {
+    tau + p.tau_bias - p.k0 * theta0
+}
+
 /// Accelerations (θ̈0, θ̈1) [rad/s²] at pendulum angle `theta1` [rad], joint rates
-/// `omega0`, `omega1` [rad/s] and motor torque `tau` [N·m].
+/// `omega0`, `omega1` [rad/s] and torque `tau` [N·m] on the arm beside friction and coupling
+/// (the motor's, with the spring and the bias added by [`arm_torque`] where they are on).
 #[inline]
 pub fn accelerations<T: Real>(p: &Parameters<T>, theta1: T, omega0: T, omega1: T, tau: T) -> (T, T) {
     let Terms { s, c, ml2, mll, m } = terms(p, theta1);
     let ml2sc = ml2 * s * c;
     // r = (τ, 0) − C q̇ − G − F
     let r0 = tau - (ml2sc * omega1 * omega0).scale(2.0) + mll * s * omega1 * omega1
-        - friction_torque(p.b0, p.fc0, p.eps, omega0);
-    let r1 = ml2sc * omega0 * omega0 + p.m1 * p.g * p.l1 * s - friction_torque(p.b1, p.fc1, p.eps, omega1);
+        - JointFriction::arm(p).torque(p.eps, omega0);
+    let r1 = ml2sc * omega0 * omega0 + p.m1 * p.g * p.l1 * s - JointFriction::pendulum(p).torque(p.eps, omega1);
     m.solve(r0, r1)
 }
 
 /// The state derivative ẋ = f(x, τ) for x = (θ0, θ̇0, θ1, θ̇1) and torque `tau` [N·m].
 #[inline]
 pub fn state_derivative<T: Real>(p: &Parameters<T>, x: &State<T>, tau: T) -> State<T> {
-    let (a0, a1) = accelerations(p, x[THETA1], x[OMEGA0], x[OMEGA1], tau);
+    let (a0, a1) = accelerations(p, x[THETA1], x[OMEGA0], x[OMEGA1], arm_torque(p, x[THETA0], tau));
     let mut dx = [T::cst(0.0); N_STATES];
     dx[THETA0] = x[OMEGA0];
     dx[OMEGA0] = a0;
@@ -196,11 +256,11 @@ pub fn disturbed_loop_rk4_step<T: Real>(
 }
 
 /// The state derivative with the arm held still (θ̇0 ≡ 0), as in a pendulum drop test:
-/// (J1 + m1 l1²) θ̈1 = m1 g l1 sin θ1 − b1 θ̇1 − fc1 tanh(θ̇1/eps). θ0 and θ̇0 stay constant.
+/// (J1 + m1 l1²) θ̈1 = m1 g l1 sin θ1 − b1 θ̇1 − c1(θ̇1) tanh(θ̇1/eps). θ0 and θ̇0 stay constant.
 #[inline]
 pub fn arm_locked_derivative<T: Real>(p: &Parameters<T>, x: &State<T>) -> State<T> {
     let (s, _) = x[THETA1].sin_cos();
-    let a1 = (p.m1 * p.g * p.l1 * s - friction_torque(p.b1, p.fc1, p.eps, x[OMEGA1])) / pivot_inertia(p);
+    let a1 = (p.m1 * p.g * p.l1 * s - JointFriction::pendulum(p).torque(p.eps, x[OMEGA1])) / pivot_inertia(p);
     let zero = T::cst(0.0);
     let mut dx = [zero; N_STATES];
     dx[THETA1] = x[OMEGA1];
@@ -208,7 +268,8 @@ pub fn arm_locked_derivative<T: Real>(p: &Parameters<T>, x: &State<T>) -> State<
     dx
 }
 
-/// Total mechanical energy K + V [J], with V = m1 g l1 (cos θ1 − 1) (zero upright, −2 m1 g l1 hanging).
+/// Total mechanical energy K + V [J], with V = m1 g l1 (cos θ1 − 1) (zero upright, −2 m1 g l1
+/// hanging) plus the arm spring's ½ k0 θ0² where k0 ≠ 0.
 ///
 /// Generic over the scalar type like the dynamics (the FMU's directional
 /// derivatives of its energy output run it in dual numbers); in `f64` every
@@ -221,6 +282,9 @@ pub fn energy<T: Real>(p: &Parameters<T>, x: &State<T>) -> T {
         + p.j1.scale(0.5) * w1 * w1
         + p.m1.scale(0.5) * (sq(w0 * p.l0) + sq(p.l1 * w0 * s) + sq(p.l1 * w1) + w0.scale(2.0) * w1 * p.l0 * p.l1 * c);
     let v = p.m1 * p.g * p.l1 * (c - T::cst(1.0));
+    if p.k0.re() != 0.0 {
+        return k + v + p.k0.scale(0.5) * x[THETA0] * x[THETA0];
+    }
     k + v
 }
 
@@ -297,6 +361,52 @@ mod tests {
             - friction_torque(p.b0, p.fc0, p.eps, x[1]) * x[1]
             - friction_torque(p.b1, p.fc1, p.eps, x[3]) * x[3];
         assert!((de - power).abs() < 1e-7, "{de} vs {power}");
+    }
+
+    #[test]
+    fn the_optional_terms_keep_the_power_balance() {
+        // With the spring in the energy, dE/dt = (τ + τ_b) θ̇0 − friction power, Stribeck included.
+        let mut p = table1();
+        (p.b0, p.fc0, p.fs0, p.vs0) = (2e-4, 1e-3, 3e-3, 0.5);
+        (p.fc1, p.fs1, p.vs1) = (1e-4, 4e-4, 2.0);
+        (p.k0, p.tau_bias) = (2e-3, -1.5e-3);
+        p.validate().unwrap();
+        let x = [0.7, 0.3, 2.0, -1.1];
+        let tau = 0.02;
+        let d = state_derivative(&p, &x, tau);
+        let h = 1e-6;
+        let step = |s: f64| -> [f64; 4] { core::array::from_fn(|j| x[j] + s * h * d[j]) };
+        let de = (energy(&p, &step(1.0)) - energy(&p, &step(-1.0))) / (2.0 * h);
+        let power = (tau + p.tau_bias) * x[1]
+            - JointFriction::arm(&p).torque(p.eps, x[1]) * x[1]
+            - JointFriction::pendulum(&p).torque(p.eps, x[3]) * x[3];
+        assert!((de - power).abs() < 1e-9, "{de} vs {power}");
+    }
+
+    #[test]
+    fn the_stribeck_law_falls_from_static_to_coulomb_friction() {
+        let law = JointFriction { b: 0.0, fc: 1e-3, fs: 3e-3, vs: 0.2 };
+        let eps = 1e-4;
+        // Near rest (|ω| ≫ eps but ≪ vs) the static torque, far above vs the Coulomb torque.
+        assert!((law.torque(eps, 0.01) - 3e-3).abs() < 1e-5, "{}", law.torque(eps, 0.01));
+        assert!((law.torque(eps, 2.0) - 1e-3).abs() < 1e-12);
+        assert!((law.torque(eps, -2.0) + 1e-3).abs() < 1e-12);
+        // At ω = vs: fc + (fs − fc)/e.
+        let at_vs = 1e-3 + 2e-3 * (-1.0f64).exp();
+        assert!((law.torque(eps, 0.2) - at_vs).abs() < 1e-12);
+        // fs = 0 is the law without the term, whatever vs is.
+        let off = JointFriction { fs: 0.0, ..law };
+        assert_eq!(off.torque(eps, 0.05), friction_torque(0.0, 1e-3, eps, 0.05));
+    }
+
+    #[test]
+    fn a_spring_and_a_bias_act_on_the_arm_only() {
+        let mut p = table1();
+        (p.k0, p.tau_bias) = (1e-3, 2e-4);
+        let x = [0.5, 0.0, 3.0, 0.0];
+        let with = state_derivative(&p, &x, 0.0);
+        let without = state_derivative(&table1(), &x, 1e-3 * -0.5 + 2e-4);
+        assert_eq!(with, without, "the terms are a torque on the arm: τ_b − k0·θ0");
     }
 
     #[test]

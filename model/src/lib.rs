@@ -39,7 +39,7 @@ pub use drive::{
 };
 pub use dual::Dual;
 pub use dynamics::{
-    MassMatrix, accelerations, arm_locked_derivative, derivative_with_current, disturbed_derivative_with_current,
+    JointFriction, MassMatrix, accelerations, arm_locked_derivative, arm_torque, derivative_with_current, disturbed_derivative_with_current,
     disturbed_loop_rk4_step, driven_derivative, energy, friction_torque, loop_rk4_step, mass_matrix, state_derivative,
 };
 pub use error::ModelError;
@@ -48,7 +48,9 @@ pub use input::{Excitation, Pulse, TABLE_TIME_TOLERANCE, TableError};
 pub use integrate::{DormandPrince, StepStats, Tolerances, rk4_step};
 pub use linearize::{Coulomb, Linearization, N_INPUTS, N_OUTPUTS, OUTPUTS, RANK_RULE};
 pub use parameter_file::{DELAY_KEYS, ENCODER_KEYS, MAX_SAMPLE_DELAY, ParameterFile, SampleDelays};
-pub use params::{N_PARAMETERS, PARAMETERS, ParameterId, ParameterInfo, Parameters, table1};
+pub use params::{
+    N_CORE_PARAMETERS, N_PARAMETERS, PARAMETERS, ParameterId, ParameterInfo, Parameters, TERM_PARAMETERS, table1,
+};
 pub use scalar::Real;
 pub use simulate::{
     Hold, MAX_SAMPLES, Trajectory, advance, advance_state_with_current, advance_state_with_current_disturbed,

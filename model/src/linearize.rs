@@ -36,7 +36,7 @@
 
 use crate::drive::Drive;
 use crate::dual::Dual;
-use crate::dynamics::{derivative_with_current, driven_derivative, friction_torque, mass_matrix};
+use crate::dynamics::{JointFriction, derivative_with_current, driven_derivative, mass_matrix};
 use crate::params::Parameters;
 use crate::state::{self, CURRENT, N as N_STATES, N_JOINTS, N_WITH_CURRENT, OMEGA0, OMEGA1, State, THETA0, THETA1};
 use nalgebra::DMatrix;
@@ -136,15 +136,17 @@ impl Linearization {
     }
 
     /// Removes the Coulomb law's slope from A: the accelerations are M⁻¹ (… − F), so the
-    /// slope s_j = ∂(fc_j tanh(θ̇_j/eps))/∂θ̇_j of joint j adds −(M⁻¹)_ij s_j to ∂θ̈_i/∂θ̇_j.
+    /// slope s_j = ∂(c_j(θ̇_j) tanh(θ̇_j/eps))/∂θ̇_j of joint j (its Coulomb torque c_j with
+    /// the Stribeck term where it is on) adds −(M⁻¹)_ij s_j to ∂θ̈_i/∂θ̇_j.
     fn drop_coulomb_slope(&mut self, p: &Parameters) {
         let rates = [OMEGA0, OMEGA1];
-        let fc = [p.fc0, p.fc1];
+        let laws = [JointFriction::arm(p), JointFriction::pendulum(p)];
         let m = mass_matrix(p, self.x[THETA1]);
         let inverse_columns = [m.solve(1.0, 0.0), m.solve(0.0, 1.0)];
         for j in 0..N_JOINTS {
             let w = Dual::<1>::variable(self.x[rates[j]], 0);
-            let slope = friction_torque(Dual::constant(0.0), Dual::constant(fc[j]), Dual::constant(p.eps), w).du[0];
+            let law = JointFriction { b: 0.0, ..laws[j] }.map(Dual::constant);
+            let slope = law.torque(Dual::constant(p.eps), w).du[0];
             let (m0j, m1j) = inverse_columns[j];
             self.a[(OMEGA0, rates[j])] += m0j * slope;
             self.a[(OMEGA1, rates[j])] += m1j * slope;

@@ -36,10 +36,14 @@ pub struct ParameterInfo {
     pub tunable: bool,
 }
 
-/// Lower bound 0, the bound itself excluded (inertias, masses, lengths, g, eps).
-const POSITIVE: bool = false;
+/// Lower bound 0, the bound itself excluded (inertias, masses, lengths, g, eps, Stribeck speeds):
+/// (min, whether min itself is allowed).
+const POSITIVE: (f64, bool) = (0.0, false);
 /// Lower bound 0, the bound itself allowed (friction).
-const NON_NEGATIVE: bool = true;
+const NON_NEGATIVE: (f64, bool) = (0.0, true);
+/// Either sign (the arm spring and the bias torque: a fit reports an absent term as a value
+/// near 0 with its standard error, not as a value pinned at a bound).
+const SIGNED: (f64, bool) = (f64::NEG_INFINITY, true);
 /// FMU variability `tunable`.
 const TUNABLE: bool = true;
 /// FMU variability `fixed`.
@@ -47,9 +51,14 @@ const FIXED: bool = false;
 
 /// Declares the parameter table. Each row:
 /// `doc, field, Variant, "name", "symbol", "unit", "description", default, lower bound kind, variability;`
+///
+/// The rows after `eps` are the optional terms of real rigs (an arm spring, a bias torque,
+/// Stribeck friction): 0 switches each off, so that a parameter set without them is the
+/// paper's model with viscous and Coulomb friction. They come last so that the FMU can
+/// append them to its variables ([`N_CORE_PARAMETERS`]).
 macro_rules! parameters {
     ($( #[doc = $doc:literal] $field:ident, $variant:ident, $name:literal, $symbol:literal, $unit:literal,
-        $description:literal, $default:expr, $min_inclusive:expr, $tunable:expr; )+) => {
+        $description:literal, $default:expr, $bound:expr, $tunable:expr; )+) => {
         /// The physical parameters of the pendulum and its joint friction.
         ///
         /// Generic over the scalar so the identification can carry derivatives through
@@ -83,14 +92,15 @@ macro_rules! parameters {
                 unit: $unit,
                 description: $description,
                 default: $default,
-                min: 0.0,
-                min_inclusive: $min_inclusive,
+                min: $bound.0,
+                min_inclusive: $bound.1,
                 max: f64::INFINITY,
                 tunable: $tunable,
             }
         ),+];
 
-        /// Table I of the paper, with the defaults of the friction parameters (0) and of eps.
+        /// Table I of the paper, with the defaults of the friction parameters (0), of eps and of
+        /// the optional terms (0: off).
         pub fn table1() -> Parameters {
             Parameters { $($field: $default),+ }
         }
@@ -146,7 +156,35 @@ parameters! {
     fc1, Fc1, "fc1", "fc₁", "N.m", "Pendulum Coulomb friction torque", 0.0, NON_NEGATIVE, TUNABLE;
     /// Velocity scale of the smooth Coulomb law fc·tanh(θ̇/eps), eps [rad/s]. Default 0.01.
     eps, Eps, "eps", "ε", "rad/s", "Velocity scale of the Coulomb law fc*tanh(w/eps)", 0.01, POSITIVE, FIXED;
+    /// Arm spring stiffness about θ0 = 0, k0 [N·m/rad]: the torque −k0·θ0 on the arm (a pendulum encoder's cable pulls the arm back). Default 0 (no spring).
+    k0, K0, "k0", "k₀", "N.m/rad", "Arm spring stiffness about theta0 = 0 (torque -k0*theta0)", 0.0, SIGNED, TUNABLE;
+    /// Constant torque on the arm, tau_bias [N·m] (an amplifier's or a sensor's offset, a cable's pull). Default 0.
+    tau_bias, TauBias, "tau_bias", "τ_b", "N.m", "Constant bias torque on the arm", 0.0, SIGNED, TUNABLE;
+    /// Arm static friction torque of the Stribeck law, fs0 [N·m]: the arm's Coulomb torque is fc0 + (fs0 − fc0)·exp(−(θ̇0/vs0)²). 0 switches the Stribeck term off; otherwise fs0 ≥ fc0. Default 0.
+    fs0, Fs0, "fs0", "fs₀", "N.m", "Arm static (Stribeck) friction torque; 0: no Stribeck term", 0.0, NON_NEGATIVE, TUNABLE;
+    /// Pendulum static friction torque of the Stribeck law, fs1 [N·m] (as fs0, for the pendulum joint). Default 0.
+    fs1, Fs1, "fs1", "fs₁", "N.m", "Pendulum static (Stribeck) friction torque; 0: no Stribeck term", 0.0, NON_NEGATIVE, TUNABLE;
+    /// Arm Stribeck speed, vs0 [rad/s]: the rate over which the arm's friction falls from fs0 to fc0. Default 0.1 (used only where fs0 > 0).
+    vs0, Vs0, "vs0", "v_s₀", "rad/s", "Arm Stribeck speed (friction falls from fs0 to fc0)", 0.1, POSITIVE, TUNABLE;
+    /// Pendulum Stribeck speed, vs1 [rad/s]. Default 0.1 (used only where fs1 > 0).
+    vs1, Vs1, "vs1", "v_s₁", "rad/s", "Pendulum Stribeck speed (friction falls from fs1 to fc1)", 0.1, POSITIVE, TUNABLE;
 }
+
+/// How many parameters the paper's model with viscous and Coulomb friction has (I0 … eps): the
+/// ones before the optional terms in [`PARAMETERS`]. The FMU's variables list these first and
+/// append the others, so that value references of earlier interface revisions keep their numbers.
+pub const N_CORE_PARAMETERS: usize = ParameterId::Eps as usize + 1;
+
+/// The optional terms' parameters, in table order (all but the first [`N_CORE_PARAMETERS`]).
+pub const TERM_PARAMETERS: [ParameterId; N_PARAMETERS - N_CORE_PARAMETERS] = {
+    let mut ids = [ParameterId::K0; N_PARAMETERS - N_CORE_PARAMETERS];
+    let mut i = 0;
+    while i < ids.len() {
+        ids[i] = ParameterId::ALL[N_CORE_PARAMETERS + i];
+        i += 1;
+    }
+    ids
+};
 
 /// The parameters' names, in table order (for messages that list them).
 pub(crate) const NAMES: [&str; N_PARAMETERS] = {
@@ -255,6 +293,15 @@ impl Parameters {
         for (info, v) in PARAMETERS.iter().zip(self.to_array()) {
             check(info, v)?;
         }
+        for (fs, fc, name) in [(self.fs0, self.fc0, "fs0"), (self.fs1, self.fc1, "fs1")] {
+            if fs != 0.0 && fs < fc {
+                return Err(ModelError::InvalidParameter {
+                    name,
+                    value: fs,
+                    reason: "must be 0 (no Stribeck term) or at least the joint's Coulomb torque (fc0, fc1)",
+                });
+            }
+        }
         Ok(())
     }
 }
@@ -274,6 +321,7 @@ fn check(info: &ParameterInfo, v: f64) -> Result<(), ModelError> {
     if !info.min_inclusive && v <= info.min {
         return err("must be > 0");
     }
+    debug_assert!(info.min == 0.0 || info.min == f64::NEG_INFINITY, "the messages above say 0");
     if v > info.max {
         return err("above the largest allowed value");
     }
@@ -312,6 +360,26 @@ mod tests {
         p.set("b0", 0.0).unwrap();
         p.set("fc1", 2e-3).unwrap();
         assert_eq!(p.get("fc1").unwrap(), 2e-3);
+    }
+
+    #[test]
+    fn the_optional_terms_are_off_by_default_and_checked() {
+        let p = table1();
+        assert_eq!((p.k0, p.tau_bias, p.fs0, p.fs1), (0.0, 0.0, 0.0, 0.0));
+        assert_eq!(TERM_PARAMETERS.len() + N_CORE_PARAMETERS, N_PARAMETERS);
+        assert_eq!(TERM_PARAMETERS[0], ParameterId::K0);
+        assert_eq!(PARAMETERS[N_CORE_PARAMETERS - 1].id, ParameterId::Eps);
+        let mut q = p;
+        q.set("k0", -2e-3).unwrap();
+        q.set("tau_bias", -1e-3).unwrap();
+        assert!(q.set("vs0", 0.0).is_err(), "a Stribeck speed must be > 0");
+        assert!(q.set("fs1", -1e-4).is_err());
+        q.validate().unwrap();
+        (q.fc1, q.fs1) = (2e-4, 1e-4);
+        let err = q.validate().unwrap_err().to_string();
+        assert!(err.contains("fs1") && err.contains("Coulomb"), "{err}");
+        q.fs1 = 2e-4;
+        q.validate().unwrap();
     }
 
     #[test]

@@ -4,7 +4,7 @@ use core::ops::{Add, Div, Mul, Neg, Sub};
 
 /// A real scalar: `f64`, or a dual number carrying derivatives.
 ///
-/// The dynamics only need field arithmetic and `sin`, `cos`, `tanh`; a
+/// The dynamics only need field arithmetic and `sin`, `cos`, `tanh`, `exp`; a
 /// forward-mode dual number that implements this trait gets exact derivatives
 /// of everything the model computes.
 pub trait Real:
@@ -18,6 +18,8 @@ pub trait Real:
     fn sin_cos(self) -> (Self, Self);
     /// Hyperbolic tangent.
     fn tanh(self) -> Self;
+    /// Exponential (the Stribeck law's fall from static to Coulomb friction).
+    fn exp(self) -> Self;
     /// Multiplication by a constant.
     #[inline]
     fn scale(self, k: f64) -> Self {
@@ -41,6 +43,10 @@ impl Real for f64 {
     #[inline]
     fn tanh(self) -> Self {
         f64::tanh(self)
+    }
+    #[inline]
+    fn exp(self) -> Self {
+        f64::exp(self)
     }
     #[inline]
     fn scale(self, k: f64) -> Self {

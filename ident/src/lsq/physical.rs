@@ -116,7 +116,7 @@ impl LeastSquares {
             Fc0 => &[base::FC0],
             B1 => &[base::B1],
             Fc1 => &[base::FC1],
-            L0 | M1 | G | Eps => &[],
+            L0 | M1 | G | Eps | K0 | TauBias | Fs0 | Fs1 | Vs0 | Vs1 => &[],
         };
         deps.iter().all(|&j| self.identifiable[j])
     }

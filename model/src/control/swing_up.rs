@@ -107,9 +107,11 @@ pub fn pendulum_energy(p: &Parameters, x: &State) -> f64 {
 
 /// The torque τ [N·m] that gives the arm the acceleration `a` [rad/s²] in the state `x`,
 /// through the model's dynamics: its θ̈0 is affine in τ, θ̈0(τ) = θ̈0(0) + (M⁻¹)₀₀ τ, with
-/// M the model's mass matrix (friction, Coriolis and the pendulum's reaction included).
+/// M the model's mass matrix (friction, Coriolis, the pendulum's reaction and the arm's spring
+/// and bias where they are on included).
 pub fn arm_torque(p: &Parameters, x: &State, a: f64) -> f64 {
-    let (free, _) = accelerations(p, x[THETA1], x[OMEGA0], x[OMEGA1], 0.0);
+    let others = crate::dynamics::arm_torque(p, x[THETA0], 0.0);
+    let (free, _) = accelerations(p, x[THETA1], x[OMEGA0], x[OMEGA1], others);
     let per_torque = mass_matrix(p, x[THETA1]).solve(1.0, 0.0).0;
     (a - free) / per_torque
 }
