@@ -29,7 +29,7 @@ use furuta_model::{ParameterId, Parameters};
 use nalgebra::{DMatrix, DVector};
 
 use crate::lsq::{self, LeastSquares, PHYSICAL_FITTED};
-use crate::regressor::{BASE_COUNT, FRICTION, Regression, base, friction_column};
+use crate::regressor::{BASE_COUNT, DIRECT, FRICTION, Regression, base, friction_column};
 use crate::stage::StageResult;
 use crate::{Fit, FitQuality, FitStatus, IdentError, Method, ParameterMask};
 
@@ -222,7 +222,7 @@ pub fn solve(
 
     // Which inequalities are active.
     let mut active = Vec::new();
-    let friction_scale = ls.p[base::B0..].iter().fold(1e-12f64, |a, b| a.max(b.abs()));
+    let friction_scale = ls.p[base::B0..=base::FC1].iter().fold(1e-12f64, |a, b| a.max(b.abs()));
     for id in FRICTION {
         if let Some(j) = friction_column(id) {
             if free.contains(&id) && base[j] <= 1e-6 * friction_scale {
@@ -316,7 +316,7 @@ fn constraints(
         r[base::GRAVITY] = -l1_k / g;
         eq(r, known.j1, &mut rows, &mut b);
     }
-    for id in FRICTION {
+    for id in DIRECT {
         if let (false, Some(j)) = (mask.is_free(id), friction_column(id)) {
             eq(e(j, 1.0), base_known[j], &mut rows, &mut b);
         }
@@ -437,7 +437,8 @@ fn physical_value(id: ParameterId, p: &[f64; BASE_COUNT], known: &Parameters, l1
         L1 => Some(l1),
         J1 => Some(p[base::PENDULUM_INERTIA] - m1 * l1 * l1),
         B0 | Fc0 | B1 | Fc1 => friction_column(id).map(|j| p[j].max(0.0)),
-        L0 | M1 | G | Eps | K0 | TauBias | Fs0 | Fs1 | Vs0 | Vs1 => None,
+        K0 | TauBias => friction_column(id).map(|j| p[j]),
+        L0 | M1 | G | Eps | Fs0 | Fs1 | Vs0 | Vs1 => None,
     }
 }
 
@@ -456,12 +457,12 @@ fn base_sensitivity(id: ParameterId, p: &Parameters) -> [f64; BASE_COUNT] {
             col[base::GRAVITY] = m1 * g;
         }
         J1 => col[base::PENDULUM_INERTIA] = 1.0,
-        B0 | Fc0 | B1 | Fc1 => {
+        B0 | Fc0 | B1 | Fc1 | K0 | TauBias => {
             if let Some(j) = friction_column(id) {
                 col[j] = 1.0;
             }
         }
-        L0 | M1 | G | Eps | K0 | TauBias | Fs0 | Fs1 | Vs0 | Vs1 => {}
+        L0 | M1 | G | Eps | Fs0 | Fs1 | Vs0 | Vs1 => {}
     }
     col
 }
@@ -519,8 +520,8 @@ mod tests {
             tr.x.iter()
                 .zip(&tr.tau)
                 .map(|(x, &tau)| {
-                    let (a0, a1) = accelerations(p, x[2], x[1], x[3], tau);
-                    Sample { theta1: x[2], omega0: x[1], omega1: x[3], alpha0: a0, alpha1: a1, tau }
+                    let (a0, a1) = accelerations(p, x[2], x[1], x[3], furuta_model::arm_torque(p, x[0], tau));
+                    Sample { theta0: x[0], theta1: x[2], omega0: x[1], omega1: x[3], alpha0: a0, alpha1: a1, tau }
                 })
                 .collect();
         Regression::from_samples(&samples, false, p.eps, 2e-3, "exact").unwrap()

@@ -123,6 +123,23 @@ pub struct NoiseEstimate {
     pub theta0: f64,
     /// RMS of the θ1 measurement residuals [rad].
     pub theta1: f64,
+    /// The minimised objective and its size, for comparing fits of the same logs (AIC, BIC).
+    pub objective: Objective,
+}
+
+/// The output-error fit's objective at its optimum.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Objective {
+    /// ½ Σ of the squared residuals, each divided by its standard deviation [1]: the negative
+    /// log-likelihood up to a constant that depends only on the logs and the noise levels.
+    pub cost: f64,
+    /// Number of residuals in `cost`.
+    pub residuals: usize,
+    /// Number of unknowns estimated (free parameters, segment states and offsets).
+    pub unknowns: usize,
+    /// The disturbance torque's standard deviation per sample the objective weighed the
+    /// continuity defects with [N·m] (0: the segments joined exactly).
+    pub torque_std: f64,
 }
 
 /// A log's pendulum zero offset c1 [rad]: θ1 as logged = θ1 + c1 (+ quantisation), where θ1 is

@@ -33,8 +33,10 @@ pub mod quality;
 pub mod quantisation;
 pub mod regressor;
 pub mod report;
+pub mod select;
 pub mod stage;
 pub mod synth;
+pub mod terms;
 pub mod validate;
 
 pub use error::IdentError;

@@ -29,12 +29,17 @@ use nalgebra::{DMatrix, DVector};
 use crate::filter::{FilterSettings, LowPass, derivative, second_derivative};
 use crate::{IdentError, RigLog};
 
-/// Number of base parameters.
-pub const BASE_COUNT: usize = 9;
+/// Number of base parameters: p1…p9 of the paper's model with friction, and the arm spring
+/// k0 and bias torque τ_b of the optional terms (p10, p11), which are linear in the arm
+/// equation too. A fit without those terms holds p10, p11 at their given values (0).
+pub const BASE_COUNT: usize = 11;
 
-/// Names of the base parameters p1…p9, in the order of the regressor's columns.
+/// The base parameters of the paper's model with friction, p1…p9: the first columns.
+pub const CORE_BASE_COUNT: usize = 9;
+
+/// Names of the base parameters p1…p11, in the order of the regressor's columns.
 pub const BASE_NAMES: [&str; BASE_COUNT] =
-    ["I0+m1*L0^2", "m1*l1^2", "m1*L0*l1", "J1+m1*l1^2", "m1*g*l1", "b0", "fc0", "b1", "fc1"];
+    ["I0+m1*L0^2", "m1*l1^2", "m1*L0*l1", "J1+m1*l1^2", "m1*g*l1", "b0", "fc0", "b1", "fc1", "k0", "tau_bias"];
 
 /// Positions of the base parameters in p and in the regressor's columns.
 pub mod base {
@@ -56,12 +61,23 @@ pub mod base {
     pub const B1: usize = 7;
     /// p9 = fc1 [N·m].
     pub const FC1: usize = 8;
+    /// p10 = k0 [N·m/rad], the arm spring (column θ0 in the arm rows).
+    pub const K0: usize = 9;
+    /// p11 = τ_b [N·m], the bias torque on the arm (column −1 in the arm rows).
+    pub const TAU_BIAS: usize = 10;
 }
 
 /// The friction coefficients, which are base parameters p6…p9 themselves and must not be negative.
 pub const FRICTION: [ParameterId; 4] = [ParameterId::B0, ParameterId::Fc0, ParameterId::B1, ParameterId::Fc1];
 
-/// The base parameter that is the friction coefficient `id` itself, if `id` is one of [`FRICTION`].
+/// The optional terms that are base parameters themselves (p10, p11), of either sign.
+pub const LINEAR_TERMS: [ParameterId; 2] = [ParameterId::K0, ParameterId::TauBias];
+
+/// The physical parameters that are base parameters themselves: [`FRICTION`] and [`LINEAR_TERMS`].
+pub const DIRECT: [ParameterId; 6] =
+    [ParameterId::B0, ParameterId::Fc0, ParameterId::B1, ParameterId::Fc1, ParameterId::K0, ParameterId::TauBias];
+
+/// The base parameter that is the physical parameter `id` itself, if `id` is one of [`DIRECT`].
 pub fn friction_column(id: ParameterId) -> Option<usize> {
     use ParameterId::*;
     match id {
@@ -69,14 +85,28 @@ pub fn friction_column(id: ParameterId) -> Option<usize> {
         Fc0 => Some(base::FC0),
         B1 => Some(base::B1),
         Fc1 => Some(base::FC1),
-        I0 | L0 | M1 | L1 | J1 | G | Eps | K0 | TauBias | Fs0 | Fs1 | Vs0 | Vs1 => None,
+        K0 => Some(base::K0),
+        TauBias => Some(base::TAU_BIAS),
+        I0 | L0 | M1 | L1 | J1 | G | Eps | Fs0 | Fs1 | Vs0 | Vs1 => None,
     }
 }
 
 /// The base parameters p of a physical parameter set.
 pub fn base_parameters(p: &Parameters) -> [f64; BASE_COUNT] {
     let ml2 = p.m1 * p.l1 * p.l1;
-    [p.i0 + p.m1 * p.l0 * p.l0, ml2, p.m1 * p.l0 * p.l1, p.j1 + ml2, p.m1 * p.g * p.l1, p.b0, p.fc0, p.b1, p.fc1]
+    [
+        p.i0 + p.m1 * p.l0 * p.l0,
+        ml2,
+        p.m1 * p.l0 * p.l1,
+        p.j1 + ml2,
+        p.m1 * p.g * p.l1,
+        p.b0,
+        p.fc0,
+        p.b1,
+        p.fc1,
+        p.k0,
+        p.tau_bias,
+    ]
 }
 
 /// Which equation of motion a row belongs to.
@@ -91,6 +121,8 @@ pub enum Equation {
 /// The kinematic quantities at one sample.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Sample {
+    /// Arm angle θ0 [rad] (the spring's column).
+    pub theta0: f64,
     /// Pendulum angle θ1 [rad].
     pub theta1: f64,
     /// Arm rate θ̇0 [rad/s].
@@ -118,13 +150,27 @@ pub fn arm_row(s: &Sample, eps: f64) -> [f64; BASE_COUNT] {
         (s.omega0 / eps).tanh(),
         0.0,
         0.0,
+        s.theta0,
+        -1.0,
     ]
 }
 
 /// The pendulum equation's regressor row φ, with φᵀp = 0.
 pub fn pendulum_row(s: &Sample, eps: f64) -> [f64; BASE_COUNT] {
     let (sn, cs) = s.theta1.sin_cos();
-    [0.0, -sn * cs * s.omega0 * s.omega0, cs * s.alpha0, s.alpha1, -sn, 0.0, 0.0, s.omega1, (s.omega1 / eps).tanh()]
+    [
+        0.0,
+        -sn * cs * s.omega0 * s.omega0,
+        cs * s.alpha0,
+        s.alpha1,
+        -sn,
+        0.0,
+        0.0,
+        s.omega1,
+        (s.omega1 / eps).tanh(),
+        0.0,
+        0.0,
+    ]
 }
 
 /// How logs are turned into a regression.
@@ -145,7 +191,7 @@ impl Default for RegressionSettings {
 /// A stacked linear regression Φ p ≈ y over one or more logs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Regression {
-    /// The regressor Φ (rows × 9), rows already multiplied by their weight.
+    /// The regressor Φ (rows × 11), rows already multiplied by their weight.
     pub phi: DMatrix<f64>,
     /// The right-hand side y [N·m] (τ for arm rows, 0 for pendulum rows), weighted like `phi`.
     pub y: DVector<f64>,
@@ -164,7 +210,7 @@ pub struct Regression {
     /// Whether every log is arm-locked (only pendulum rows: no torque sets the scale).
     pub arm_locked_only: bool,
     /// Expected Gram matrix of the regressor's errors from encoder quantisation,
-    /// E[ΔΦᵀΔΦ] over the (arm, pendulum) rows, unweighted (9 × 9 each); zero
+    /// E[ΔΦᵀΔΦ] over the (arm, pendulum) rows, unweighted (11 × 11 each); zero
     /// where the resolution is unknown. See [`Regression::from_logs`].
     pub noise: [DMatrix<f64>; 2],
 }
@@ -238,22 +284,30 @@ impl Regression {
             let th1 = filter.filtfilt(&log.theta1);
             let w1 = derivative(&th1, dt);
             let a1 = second_derivative(&th1, dt);
-            let (w0, a0, tau) = if log.arm_locked {
-                (vec![0.0; n], vec![0.0; n], vec![0.0; n])
+            let (th0, w0, a0, tau) = if log.arm_locked {
+                (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n])
             } else {
                 let th0 = filter.filtfilt(&log.theta0);
                 let mut tau_mid = Vec::with_capacity(n);
                 tau_mid.push(log.tau[0]);
                 tau_mid.extend(log.tau.windows(2).map(|w| 0.5 * (w[0] + w[1])));
-                (derivative(&th0, dt), second_derivative(&th0, dt), filter.filtfilt(&tau_mid))
+                let (w0, a0) = (derivative(&th0, dt), second_derivative(&th0, dt));
+                (th0, w0, a0, filter.filtfilt(&tau_mid))
             };
             // Variances of (θ̈0, θ̈1, θ̇0, θ̇1) from quantisation.
             let var = |q: Option<f64>, g: f64| q.map_or(0.0, |q| q * q / 12.0 * g);
             let (q0, q1) = (if log.arm_locked { None } else { log.resolution0 }, log.resolution1);
             let sigma = [var(q0, gain.1), var(q1, gain.1), var(q0, gain.0), var(q1, gain.0)];
             for k in (edge..n - edge).step_by(step) {
-                let s =
-                    Sample { theta1: th1[k], omega0: w0[k], omega1: w1[k], alpha0: a0[k], alpha1: a1[k], tau: tau[k] };
+                let s = Sample {
+                    theta0: th0[k],
+                    theta1: th1[k],
+                    omega0: w0[k],
+                    omega1: w1[k],
+                    alpha0: a0[k],
+                    alpha1: a1[k],
+                    tau: tau[k],
+                };
                 let (arm_g, pend_g) = row_sensitivities(&s);
                 if !log.arm_locked {
                     rows.push(arm_row(&s, eps), s.tau, Equation::Arm, li);
@@ -289,7 +343,7 @@ impl Regression {
         }
         let mut rows = Rows::with_capacity((if arm_locked { 1 } else { 2 }) * samples.len());
         for (k, s) in samples.iter().enumerate() {
-            if ![s.theta1, s.omega0, s.omega1, s.alpha0, s.alpha1, s.tau].iter().all(|v| v.is_finite()) {
+            if ![s.theta0, s.theta1, s.omega0, s.omega1, s.alpha0, s.alpha1, s.tau].iter().all(|v| v.is_finite()) {
                 return Err(IdentError::InvalidOption {
                     name: "samples".into(),
                     message: format!("sample {k} is not finite"),
@@ -488,7 +542,7 @@ mod tests {
                 .enumerate()
         {
             let (a0, a1) = accelerations(&p, th1, w0, w1, tau);
-            let s = Sample { theta1: th1, omega0: w0, omega1: w1, alpha0: a0, alpha1: a1, tau };
+            let s = Sample { theta0: 0.0, theta1: th1, omega0: w0, omega1: w1, alpha0: a0, alpha1: a1, tau };
             assert!((dot(arm_row(&s, p.eps)) - tau).abs() < 1e-12, "case {i}: arm {}", dot(arm_row(&s, p.eps)));
             assert!(dot(pendulum_row(&s, p.eps)).abs() < 1e-12, "case {i}: pendulum {}", dot(pendulum_row(&s, p.eps)));
         }
@@ -537,7 +591,7 @@ mod tests {
 
     #[test]
     fn weighting_scales_rows_and_residuals_come_back_unweighted() {
-        let s = Sample { theta1: 2.0, omega0: 1.0, omega1: -1.0, alpha0: 3.0, alpha1: -2.0, tau: 0.1 };
+        let s = Sample { theta0: 0.4, theta1: 2.0, omega0: 1.0, omega1: -1.0, alpha0: 3.0, alpha1: -2.0, tau: 0.1 };
         let reg = Regression::from_samples(&[s, s], false, 0.01, 1e-3, "t").unwrap();
         let w = reg.weighted([1.0, 4.0]).unwrap();
         assert_eq!(w.phi[(1, 3)], 4.0 * reg.phi[(1, 3)]);

@@ -14,6 +14,9 @@ use crate::{Fit, FitQuality, FitStatus};
 pub use crate::io::{write_file, write_file_with};
 
 mod rig;
+mod selection;
+
+pub use selection::{selection_json, selection_table};
 
 /// A number for JSON: `null` unless finite.
 fn num(v: Option<f64>) -> Value {

@@ -373,17 +373,16 @@ impl<T> core::ops::IndexMut<DriveParameterId> for DriveParameters<T> {
 impl DriveParameters {
     /// The defaults of [`DRIVE_PARAMETERS`]; km and Rm, which have none, are 1 (a drive that
     /// uses them must be given them: the parameter file requires it).
-    pub const DEFAULT: DriveParameters =
-        DriveParameters {
-            km: 1.0,
-            rm: 1.0,
-            lm: 0.0,
-            wc: 0.0,
-            i_max: f64::INFINITY,
-            v_max: f64::INFINITY,
-            v_offset: 0.0,
-            i_offset: 0.0,
-        };
+    pub const DEFAULT: DriveParameters = DriveParameters {
+        km: 1.0,
+        rm: 1.0,
+        lm: 0.0,
+        wc: 0.0,
+        i_max: f64::INFINITY,
+        v_max: f64::INFINITY,
+        v_offset: 0.0,
+        i_offset: 0.0,
+    };
 }
 
 impl Default for DriveParameters {

@@ -44,6 +44,13 @@ pub struct IdentifyArgs {
     /// wc > 0 (wc = 0, the ideal loop, stays ideal).
     #[arg(long, value_name = "NAMES")]
     pub free: Option<String>,
+    /// Optional model terms to fit, comma-separated: `spring` (an arm spring k0 [N·m/rad] about
+    /// θ0 = 0, a cable's pull), `bias` (a constant torque tau_bias [N·m] on the arm), `stribeck`
+    /// (static friction fs0, fs1 [N·m] falling to fc0, fc1 over the speeds vs0, vs1 [rad/s]).
+    /// Each starts from the --params file's value (0: off). On arm-locked logs only the
+    /// pendulum's fs1, vs1. `furuta select` tells which terms the logs support.
+    #[arg(long, value_name = "TERMS", value_parser = parse_terms)]
+    pub terms: Option<furuta_ident::terms::Terms>,
     /// Parameters to keep fixed at their given values (e.g. `fc1,b1`); for drive logs also the
     /// drive's `km` or `Rm`, held at the parameter file's value.
     #[arg(long, value_name = "NAMES")]
@@ -102,6 +109,21 @@ pub struct IdentifyArgs {
     pub format: LogFormatArgs,
 }
 
+/// Options of `furuta select`: those of `furuta identify` (its --terms the candidates'
+/// terms, all three by default) and the held-out logs.
+#[derive(Debug, Args)]
+pub struct SelectArgs {
+    /// Held-out rig logs that each candidate's fit predicts (read as the fitted logs are): the
+    /// choice is the best prediction of these.
+    #[arg(long = "validate", required = true, num_args = 1.., value_name = "LOG")]
+    pub held_out: Vec<PathBuf>,
+    /// The fit's options, as `furuta identify` takes them; --terms gives the terms whose every
+    /// combination is a candidate (default `spring,bias,stribeck`: eight candidates), --json the
+    /// candidates' table and --params-out the chosen candidate's parameter file.
+    #[command(flatten)]
+    pub identify: IdentifyArgs,
+}
+
 /// The values of `--method`: the identification's method names, each read as its [`furuta_ident::Method`].
 fn method_names() -> impl clap::builder::TypedValueParser<Value = furuta_ident::Method> {
     use clap::builder::TypedValueParser;
@@ -129,6 +151,11 @@ impl clap::builder::TypedValueParser for ProcessNoiseParser {
         text.parse()
             .map_err(|e| clap::Error::raw(clap::error::ErrorKind::ValueValidation, format!("--process-noise: {e}\n")))
     }
+}
+
+/// `--terms`: a comma-separated list of model terms.
+pub(crate) fn parse_terms(text: &str) -> Result<furuta_ident::terms::Terms, String> {
+    furuta_ident::terms::Terms::parse(text)
 }
 
 /// `--theta1-offset`: `auto`, `none` or a value in rad.

@@ -8,7 +8,7 @@ mod log_format;
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 
-pub use identify::IdentifyArgs;
+pub use identify::{IdentifyArgs, SelectArgs};
 pub use log_format::LogFormatArgs;
 
 /// The Furuta pendulum test-bed: an FMI 2.0 Co-Simulation and Model Exchange FMU of the rig, its
@@ -36,6 +36,10 @@ pub enum Command {
     /// Identify I0, J1, l1 and the joint friction from rig logs, and a drive's km, Rm (voltage)
     /// or km, wc (current loop) from drive logs.
     Identify(IdentifyArgs),
+    /// Which optional model terms (arm spring, bias torque, Stribeck friction) the logs support:
+    /// fit every candidate set, predict held-out logs with each, and choose the best prediction
+    /// (ties by BIC).
+    Select(SelectArgs),
     /// Write a synthetic rig log: chosen parameters, excitation, encoders, noise.
     Synth(SynthArgs),
     /// Design the excitation that identifies chosen parameters best within the rig's limits

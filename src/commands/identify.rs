@@ -22,91 +22,7 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
     let given = file.as_ref().map(|f| (f.parameters, f.drive.parameters));
     // A log without an input by name is read as the rig's drive's (the error names its input).
     format.rig_drive = file.as_ref().map(|f| f.drive.kind);
-    let mut settings = IdentifySettings {
-        method: a.method,
-        known: given.map(|g| g.0).unwrap_or_default(),
-        drive: file.as_ref().map_or(furuta_model::Drive::TORQUE, |f| f.drive),
-        ..IdentifySettings::default()
-    };
-    if let Some(d) = &a.delay {
-        // `tau=N` is the torque logs' delay (−1 to 3); the other channels are a drive log's.
-        let (tau, drive): (Vec<&str>, Vec<&str>) = d
-            .split(',')
-            .map(str::trim)
-            .filter(|s| !s.is_empty())
-            .partition(|item| item.split_once('=').is_some_and(|(name, _)| name.trim() == "tau"));
-        for item in tau {
-            let value = item.split_once('=').map_or("", |(_, v)| v.trim());
-            let samples: i32 =
-                value.parse().ok().filter(|v| furuta_ident::pipeline::TAU_DELAYS.contains(v)).with_context(|| {
-                    format!(
-                        "--delay: `{item}`: the torque's delay is a whole number of samples from {} to {} (−1: the \
-                         row's torque acted before it, as FMPy's result files record an input)",
-                        furuta_ident::pipeline::TAU_DELAYS.start(),
-                        furuta_ident::pipeline::TAU_DELAYS.end()
-                    )
-                })?;
-            settings.tau_delay = Some(samples);
-        }
-        if !drive.is_empty() {
-            settings.delays = Some(furuta_ident::drive_fit::Delays::parse(&drive.join(",")).map_err(|e| match e {
-                furuta_ident::IdentError::InvalidOption { message, .. } => anyhow::anyhow!("--delay: {message}"),
-                other => other.into(),
-            })?);
-        }
-    }
-    if let Some(list) = &a.known {
-        let (drive, model) = split_drive_items(list);
-        for id in super::params::apply_assignments(&mut settings.known, &model, "--known")? {
-            settings.mask.set(id, false);
-        }
-        for (name, _, value) in
-            super::params::name_values(&drive, "--known", |item| format!("--known: `{item}` is not NAME=VALUE"))?
-        {
-            let id = furuta_model::DriveParameterId::from_name(name).with_context(|| format!("--known: {name}"))?;
-            check_drive_parameter(id, settings.drive.kind, "--known")?;
-            settings.drive.parameters[id] = value;
-            settings.drive.validate_with_current().with_context(|| format!("--known {name}={value}"))?;
-            settings.drive_known.push(id);
-        }
-    }
-    let mut freed = Vec::new();
-    for (list, free, option) in [(&a.free, true, "--free"), (&a.fix, false, "--fix")] {
-        for name in list.iter().flat_map(|l| l.split(',')).map(str::trim).filter(|s| !s.is_empty()) {
-            if let Some(id) = furuta_model::DriveParameterId::from_name(name) {
-                check_drive_parameter(id, settings.drive.kind, option)?;
-                if free {
-                    anyhow::bail!(
-                        "{option} {name}: the drive's parameters are fitted where the logs determine them (km and Rm \
-                         of a voltage drive with a logged current, Rm of one without, km of a current drive); --fix \
-                         or --known holds one"
-                    );
-                }
-                settings.drive_known.push(id);
-                continue;
-            }
-            let id = super::params::parameter_id(name, option)?;
-            if free {
-                freed.push(id);
-            } else if freed.contains(&id) {
-                anyhow::bail!("--fix {name}: {name} is also given to --free; a parameter is either fitted or fixed");
-            }
-            settings.mask.set(id, free);
-        }
-    }
-    if let Some(h) = &a.horizons {
-        settings.output_error.horizons = h
-            .split(',')
-            .map(|s| s.trim().parse::<f64>().with_context(|| format!("--horizons: `{s}` is not a number of seconds")))
-            .collect::<Result<_>>()?;
-    }
-    if let Some(q) = a.process_noise {
-        settings.output_error.process_noise = q;
-    }
-    if let Some(mode) = a.theta1_offset {
-        settings.theta1_offset = mode;
-    }
-    settings.output_error.max_iterations = a.max_iterations;
+    let mut settings = settings_of(a, file.as_ref())?;
     // Every output is checked before the fit, so a bad path costs no fit and leaves no other output behind.
     for (path, option) in a.json.iter().map(|p| (p, "--json")).chain(a.params_out.iter().map(|p| (p, "--params-out"))) {
         crate::output::check_writable(path, option)?;
@@ -336,6 +252,113 @@ pub(crate) fn log_format(f: &LogFormatArgs) -> Result<LogFormat> {
 /// selection, any other as CSV). Shared with `furuta validate`, `plot` and `animate`.
 ///
 /// # Errors
+/// The identification's settings from the options of `a` and the rig's parameter file `file`
+/// (its values known and the starting point, its drive the logs'): `--known`, `--free`,
+/// `--fix`, `--terms`, `--delay`, `--horizons`, `--process-noise`, `--theta1-offset`,
+/// `--max-iterations`.
+pub(super) fn settings_of(a: &IdentifyArgs, file: Option<&furuta_model::ParameterFile>) -> Result<IdentifySettings> {
+    let given = file.map(|f| (f.parameters, f.drive.parameters));
+    let mut settings = IdentifySettings {
+        method: a.method,
+        known: given.map(|g| g.0).unwrap_or_default(),
+        drive: file.map_or(furuta_model::Drive::TORQUE, |f| f.drive),
+        ..IdentifySettings::default()
+    };
+    if let Some(d) = &a.delay {
+        // `tau=N` is the torque logs' delay (−1 to 3); the other channels are a drive log's.
+        let (tau, drive): (Vec<&str>, Vec<&str>) = d
+            .split(',')
+            .map(str::trim)
+            .filter(|s| !s.is_empty())
+            .partition(|item| item.split_once('=').is_some_and(|(name, _)| name.trim() == "tau"));
+        for item in tau {
+            let value = item.split_once('=').map_or("", |(_, v)| v.trim());
+            let samples: i32 =
+                value.parse().ok().filter(|v| furuta_ident::pipeline::TAU_DELAYS.contains(v)).with_context(|| {
+                    format!(
+                        "--delay: `{item}`: the torque's delay is a whole number of samples from {} to {} (−1: the \
+                         row's torque acted before it, as FMPy's result files record an input)",
+                        furuta_ident::pipeline::TAU_DELAYS.start(),
+                        furuta_ident::pipeline::TAU_DELAYS.end()
+                    )
+                })?;
+            settings.tau_delay = Some(samples);
+        }
+        if !drive.is_empty() {
+            settings.delays = Some(furuta_ident::drive_fit::Delays::parse(&drive.join(",")).map_err(|e| match e {
+                furuta_ident::IdentError::InvalidOption { message, .. } => anyhow::anyhow!("--delay: {message}"),
+                other => other.into(),
+            })?);
+        }
+    }
+    if let Some(list) = &a.known {
+        let (drive, model) = split_drive_items(list);
+        for id in super::params::apply_assignments(&mut settings.known, &model, "--known")? {
+            settings.mask.set(id, false);
+        }
+        for (name, _, value) in
+            super::params::name_values(&drive, "--known", |item| format!("--known: `{item}` is not NAME=VALUE"))?
+        {
+            let id = furuta_model::DriveParameterId::from_name(name).with_context(|| format!("--known: {name}"))?;
+            check_drive_parameter(id, settings.drive.kind, "--known")?;
+            settings.drive.parameters[id] = value;
+            settings.drive.validate_with_current().with_context(|| format!("--known {name}={value}"))?;
+            settings.drive_known.push(id);
+        }
+    }
+    let mut freed = Vec::new();
+    for (list, free, option) in [(&a.free, true, "--free"), (&a.fix, false, "--fix")] {
+        for name in list.iter().flat_map(|l| l.split(',')).map(str::trim).filter(|s| !s.is_empty()) {
+            if let Some(id) = furuta_model::DriveParameterId::from_name(name) {
+                check_drive_parameter(id, settings.drive.kind, option)?;
+                if free {
+                    anyhow::bail!(
+                        "{option} {name}: the drive's parameters are fitted where the logs determine them (km and Rm \
+                         of a voltage drive with a logged current, Rm of one without, km of a current drive); --fix \
+                         or --known holds one"
+                    );
+                }
+                settings.drive_known.push(id);
+                continue;
+            }
+            let id = super::params::parameter_id(name, option)?;
+            if free {
+                freed.push(id);
+            } else if freed.contains(&id) {
+                anyhow::bail!("--fix {name}: {name} is also given to --free; a parameter is either fitted or fixed");
+            }
+            settings.mask.set(id, free);
+        }
+    }
+    if let Some(terms) = a.terms {
+        for id in terms
+            .parameters(false)
+            .into_iter()
+            .filter(|id| a.fix.iter().flat_map(|l| l.split(',')).any(|n| n.trim() == id.name()))
+        {
+            anyhow::bail!(
+                "--fix {id}: {id} is a parameter of --terms {}; a parameter is either fitted or fixed",
+                terms.name()
+            );
+        }
+        settings.terms = terms;
+    }
+    if let Some(h) = &a.horizons {
+        settings.output_error.horizons = h
+            .split(',')
+            .map(|s| s.trim().parse::<f64>().with_context(|| format!("--horizons: `{s}` is not a number of seconds")))
+            .collect::<Result<_>>()?;
+    }
+    if let Some(q) = a.process_noise {
+        settings.output_error.process_noise = q;
+    }
+    if let Some(mode) = a.theta1_offset {
+        settings.theta1_offset = mode;
+    }
+    settings.output_error.max_iterations = a.max_iterations;
+    Ok(settings)
+}
+
 /// A `--mat` value that cannot be parsed (an unknown channel: the message lists the known ones).
 pub(crate) fn mat_selection(f: &LogFormatArgs) -> Result<Option<MatSelection>> {
     f.mat.as_deref().map(MatSelection::parse).transpose().map_err(|e| match e {

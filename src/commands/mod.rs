@@ -15,6 +15,7 @@ mod linearize;
 mod params;
 mod plot;
 mod rig_params;
+mod select;
 mod simulate;
 mod synth;
 mod trajectory;
@@ -27,6 +28,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Fmu(a) => fmu::run(&a),
         Command::Simulate(a) => simulate::run(&a),
         Command::Identify(a) => identify::run(&a),
+        Command::Select(a) => select::run(&a),
         Command::Synth(a) => synth::run(&a),
         Command::Design(a) => design::run(&a),
         Command::Plot(a) => plot::run(&a),

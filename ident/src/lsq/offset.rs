@@ -12,7 +12,7 @@ use furuta_model::state::N_JOINTS;
 use nalgebra::{DMatrix, DVector};
 
 use crate::filter::LowPass;
-use crate::regressor::{BASE_COUNT, Equation, Regression, RegressionSettings, base};
+use crate::regressor::{CORE_BASE_COUNT as BASE_COUNT, Equation, Regression, RegressionSettings, base};
 use crate::{IdentError, RigLog};
 
 /// One log's offset from stage 1.
@@ -44,6 +44,8 @@ pub fn theta1_offsets(
     let n = BASE_COUNT + k;
     let m = reg.y.len();
     // The augmented row r: the regression's row, and cos θ1 in its log's column (pendulum rows).
+    // The paper's model's columns only: the spring's and the bias's (p10, p11) are left out, as
+    // in a fit without those terms; the output-error stage estimates the offsets with them.
     let row = |r: usize| {
         let mut v = DVector::zeros(n);
         for c in 0..BASE_COUNT {

@@ -6,7 +6,7 @@ use furuta_model::{ParameterId, Parameters};
 use nalgebra::DMatrix;
 
 use super::solve::{LeastSquares, POOR_FIT_EXPLAINED, correlation};
-use crate::regressor::{BASE_COUNT, FRICTION, base, base_parameters, friction_column};
+use crate::regressor::{BASE_COUNT, DIRECT, base, base_parameters, friction_column};
 use crate::stage::StageResult;
 use crate::{Estimate, Fit, FitQuality, FitStatus, Method, ParameterMask};
 
@@ -37,7 +37,7 @@ pub fn fixed_base_parameters(mask: &ParameterMask, known: &Parameters) -> ([Opti
                 .into(),
         );
     }
-    for id in FRICTION {
+    for id in DIRECT {
         if let (true, Some(j)) = (is_fixed(id), friction_column(id)) {
             hold(j);
         }
@@ -56,7 +56,7 @@ pub struct Physical {
     /// The full parameter set: l1 = p5/(m1 g), I0 = p1 − m1L0², J1 = p4 − m1l1², friction = p6…p9;
     /// the rest from `known`. Values may be unphysical (negative) in stage 1.
     pub parameters: Parameters,
-    /// Covariance of (I0, l1, J1, b0, fc0, b1, fc1) [SI units²] (7 × 7).
+    /// Covariance of (I0, l1, J1, b0, fc0, b1, fc1, k0, τ_b) [SI units²] (9 × 9).
     pub covariance: DMatrix<f64>,
     /// l1 implied by p2: √(p2/m1) [m] (`None` if p2 ≤ 0).
     pub l1_from_p2: Option<f64>,
@@ -66,9 +66,9 @@ pub struct Physical {
 
 /// The physical parameters stages 1 and 2 fit, in the order of [`Physical::covariance`]; the
 /// others (L0, m1, g, eps) are given (measured on the rig).
-pub const PHYSICAL_FITTED: [ParameterId; 7] = {
+pub const PHYSICAL_FITTED: [ParameterId; 9] = {
     use ParameterId::*;
-    [I0, L1, J1, B0, Fc0, B1, Fc1]
+    [I0, L1, J1, B0, Fc0, B1, Fc1, K0, TauBias]
 };
 
 impl LeastSquares {
@@ -89,7 +89,7 @@ impl LeastSquares {
         jac[(row(ParameterId::L1), GRAVITY)] = 1.0 / (m1 * g);
         jac[(row(ParameterId::J1), PENDULUM_INERTIA)] = 1.0;
         jac[(row(ParameterId::J1), GRAVITY)] = -2.0 * p[GRAVITY] / (m1 * g * g);
-        for id in FRICTION {
+        for id in DIRECT {
             if let Some(j) = friction_column(id) {
                 out[id] = p[j];
                 jac[(row(id), j)] = 1.0;
@@ -116,7 +116,9 @@ impl LeastSquares {
             Fc0 => &[base::FC0],
             B1 => &[base::B1],
             Fc1 => &[base::FC1],
-            L0 | M1 | G | Eps | K0 | TauBias | Fs0 | Fs1 | Vs0 | Vs1 => &[],
+            K0 => &[base::K0],
+            TauBias => &[base::TAU_BIAS],
+            L0 | M1 | G | Eps | Fs0 | Fs1 | Vs0 | Vs1 => &[],
         };
         deps.iter().all(|&j| self.identifiable[j])
     }

@@ -18,8 +18,8 @@ fn exact_samples(p: &Parameters) -> Vec<Sample> {
     tr.x.iter()
         .zip(&tr.tau)
         .map(|(x, &tau)| {
-            let (a0, a1) = accelerations(p, x[2], x[1], x[3], tau);
-            Sample { theta1: x[2], omega0: x[1], omega1: x[3], alpha0: a0, alpha1: a1, tau }
+            let (a0, a1) = accelerations(p, x[2], x[1], x[3], furuta_model::arm_torque(p, x[0], tau));
+            Sample { theta0: x[0], theta1: x[2], omega0: x[1], omega1: x[3], alpha0: a0, alpha1: a1, tau }
         })
         .collect()
 }

@@ -9,11 +9,17 @@ use crate::stage::StageResult;
 use crate::{FitQuality, IdentError, Method, ParameterMask, RigLog};
 use furuta_model::{ParameterId, Parameters};
 
+/// Each joint's Stribeck parameters (static torque, speed) and its Coulomb torque: fs ≥ fc.
+const STRIBECK: [(ParameterId, ParameterId, ParameterId); 2] =
+    [(ParameterId::Fs0, ParameterId::Vs0, ParameterId::Fc0), (ParameterId::Fs1, ParameterId::Vs1, ParameterId::Fc1)];
+
 /// Integrated autocorrelation time [samples] of the residuals above which a note says they are
 /// not white ([`OutputErrorFit::correlation_time`]).
 const NOT_WHITE: f64 = 2.0;
 
-/// Stage 3 as the pipeline runs it: [`fit`](super::fit::fit) with the friction kept non-negative (a
+/// Stage 3 as the pipeline runs it: [`fit`](super::fit::fit) with the friction kept non-negative and
+/// each freed Stribeck static torque at least its joint's Coulomb torque (else the term is
+/// switched off and the rest refitted), started by [`crate::terms::stribeck_start`] (a
 /// friction coefficient that the unconstrained fit drives below 0 is fixed at its bound
 /// 0 and the others are fitted again: an active-set step, at most one round per friction
 /// coefficient), and the short-horizon prediction error of the result on `logs`.
@@ -28,7 +34,12 @@ pub fn stage(
     settings: &OutputErrorSettings,
 ) -> Result<StageResult, IdentError> {
     let mut notes = Vec::new();
-    let fit = fit_within_bounds(logs, start, mask, settings, &mut notes)?;
+    // A Stribeck pair freed with its term off starts with a fall (see `stribeck_start`), its
+    // floor a thousandth of the pendulum's gravity torque.
+    let mut start = *start;
+    let floor = 1e-3 * start.m1 * start.g * start.l1;
+    crate::terms::stribeck_start(&mut start, mask, [floor; 2]);
+    let fit = fit_within_bounds(logs, &start, mask, settings, &mut notes)?;
     if fit.correlation_time > NOT_WHITE {
         notes.push(format!(
             "the angle residuals are not white: their integrated autocorrelation time is {:.1} samples (1 for white \
@@ -80,12 +91,22 @@ fn fit_within_bounds(
     notes: &mut Vec<String>,
 ) -> Result<OutputErrorFit, IdentError> {
     let mut mask = *mask;
+    let given = *start;
     let mut start = *start;
     let mut at_bound: Vec<ParameterId> = Vec::new();
+    let mut switched_off: Vec<ParameterId> = Vec::new();
+    let mut rounds = 0;
     loop {
-        let fit = fit(logs, &start, &mask, settings)?;
-        // An inertia, length or mass driven through zero is not a bound to hold: the model cannot fit the logs.
-        for &id in fit.free.iter().filter(|id| !FRICTION.contains(id)) {
+        let mut fit = fit(logs, &start, &mask, settings)?;
+        // The Stribeck law holds the speed squared: a negative speed is its positive twin.
+        for id in [ParameterId::Vs0, ParameterId::Vs1] {
+            if fit.free.contains(&id) && fit.parameters[id] < 0.0 {
+                fit.parameters[id] = -fit.parameters[id];
+            }
+        }
+        // An inertia, length or mass (or a Stribeck speed) driven through zero is not a bound to
+        // hold: the model cannot fit the logs.
+        for &id in fit.free.iter().filter(|id| id.info().min == 0.0 && !id.info().min_inclusive) {
             let v = fit.parameters[id];
             if !(v > 0.0) {
                 return Err(IdentError::Solver {
@@ -113,12 +134,26 @@ fn fit_within_bounds(
         }
         let below: Vec<ParameterId> =
             fit.free.iter().copied().filter(|&id| FRICTION.contains(&id) && fit.parameters[id] < 0.0).collect();
+        // A static friction that falls below its joint's Coulomb torque: no Stribeck fall in the logs.
+        let flat: Vec<(ParameterId, ParameterId)> = STRIBECK
+            .into_iter()
+            .filter(|&(fs, _, fc)| fit.free.contains(&fs) && fit.parameters[fs] < fit.parameters[fc].max(0.0))
+            .map(|(fs, vs, _)| (fs, vs))
+            .collect();
         let names = |ids: &[ParameterId]| ids.iter().map(|id| id.name()).collect::<Vec<_>>().join(", ");
-        if below.is_empty() || at_bound.len() >= FRICTION.len() {
+        if (below.is_empty() || at_bound.len() >= FRICTION.len()) && (flat.is_empty() || rounds >= STRIBECK.len()) {
             if !at_bound.is_empty() {
                 notes.push(format!(
                     "{} reached the bound 0 (the logs show no such friction): held at 0, the rest refitted",
                     names(&at_bound)
+                ));
+            }
+            if !switched_off.is_empty() {
+                notes.push(format!(
+                    "{} reached its bound, the joint's Coulomb torque (the logs show no Stribeck fall of the \
+                     friction): the Stribeck term switched off ({} = 0), the rest refitted",
+                    names(&switched_off),
+                    names(&switched_off)
                 ));
             }
             return Ok(fit);
@@ -129,6 +164,15 @@ fn fit_within_bounds(
             start.set_id(id, 0.0)?;
             at_bound.push(id);
         }
+        for (fs, vs) in flat {
+            mask.set(fs, false);
+            mask.set(vs, false);
+            start[fs] = 0.0;
+            // The speed means nothing without the fall: back to its given value.
+            start[vs] = given[vs];
+            switched_off.push(fs);
+        }
+        rounds += 1;
         if mask.free_ids().is_empty() {
             notes.push(format!("{} reached the bound 0: held at 0", names(&at_bound)));
             let mut fit = fit;

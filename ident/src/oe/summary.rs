@@ -213,6 +213,7 @@ pub(super) fn summarise(
             process_torque_std: if sigma_tau <= TORQUE_STD_RANGE.0 * 1.01 { 0.0 } else { sigma_tau },
             theta0: if m0 == 0 { f64::NAN } else { rms.0 },
             theta1: rms.1,
+            objective: crate::fit::Objective { cost, residuals, unknowns, torque_std: sigma_tau },
         },
         parameters: params,
         free,

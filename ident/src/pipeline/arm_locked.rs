@@ -14,8 +14,10 @@ use crate::stage::StageResult;
 use crate::{Estimate, Fit, FitQuality, FitStatus, IdentError, Method, ParameterMask, RigLog};
 use crate::{Theta1Offset, Theta1OffsetMode};
 
-/// Parameters an arm-locked log can inform: J1 (given l1), b1 and fc1.
-const LOCKED_FREE: [ParameterId; 3] = [ParameterId::J1, ParameterId::B1, ParameterId::Fc1];
+/// Parameters an arm-locked log can inform: J1 (given l1), b1 and fc1, and the pendulum's
+/// Stribeck pair fs1, vs1 where a fit frees them.
+const LOCKED_FREE: [ParameterId; 5] =
+    [ParameterId::J1, ParameterId::B1, ParameterId::Fc1, ParameterId::Fs1, ParameterId::Vs1];
 
 /// The identification of `logs` that are all arm-locked (read, their resolutions inferred, with
 /// the reading's `notes`): no stage 1 on a drop test, so each log's pendulum zero offset is the
@@ -81,7 +83,9 @@ fn identify_arm_locked(
     if mask.free_names().is_empty() {
         return Err(IdentError::InvalidOption {
             name: "free".into(),
-            message: "an arm-locked log can fit only J1, b1 and fc1, and none of them is free".into(),
+            message: "an arm-locked log can fit only J1, b1 and fc1 (and fs1, vs1 of the Stribeck term), and none of \
+                      them is free"
+                .into(),
         });
     }
     // A log that cannot be a pendulum's as read is not fitted: the fit would fail or mislead.
@@ -310,6 +314,7 @@ impl Surrogate {
         start.set_id(ParameterId::J1, j1_s)?;
         start.set_id(ParameterId::B1, kappa * given.b1)?;
         start.set_id(ParameterId::Fc1, kappa * given.fc1)?;
+        start.set_id(ParameterId::Fs1, kappa * given.fs1)?;
         Ok(Self { kappa, given: *given, start })
     }
 
@@ -318,13 +323,20 @@ impl Surrogate {
     fn to_given(&self, s: &Parameters) -> Parameters {
         let g = self.given;
         let ms = s.j1 + s.m1 * s.l1 * s.l1;
-        Parameters { j1: ms / self.kappa - g.m1 * g.l1 * g.l1, b1: s.b1 / self.kappa, fc1: s.fc1 / self.kappa, ..g }
+        Parameters {
+            j1: ms / self.kappa - g.m1 * g.l1 * g.l1,
+            b1: s.b1 / self.kappa,
+            fc1: s.fc1 / self.kappa,
+            fs1: s.fs1 / self.kappa,
+            vs1: s.vs1,
+            ..g
+        }
     }
 
     /// The standard error `se` of the surrogate's `id` as one of the given parameter set [its unit].
     fn stderr_to_given(&self, id: ParameterId, se: f64) -> f64 {
         match id {
-            ParameterId::J1 | ParameterId::B1 | ParameterId::Fc1 => se / self.kappa,
+            ParameterId::J1 | ParameterId::B1 | ParameterId::Fc1 | ParameterId::Fs1 => se / self.kappa,
             _ => se,
         }
     }

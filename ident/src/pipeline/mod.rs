@@ -56,6 +56,18 @@ pub fn identify(
     on_stage: &mut dyn FnMut(&str),
 ) -> Result<Fit, IdentError> {
     sampling::check_logs(logs, settings)?;
+    let with_terms;
+    let settings = if settings.terms.is_empty() {
+        settings
+    } else {
+        let arm_locked = logs.iter().all(|l| l.arm_locked);
+        with_terms = IdentifySettings {
+            mask: settings.terms.free_in(&settings.mask, arm_locked),
+            terms: crate::terms::Terms::NONE,
+            ..settings.clone()
+        };
+        &with_terms
+    };
     if logs.iter().any(|l| l.drive != DriveKind::Torque) {
         return driven::identify_driven(logs, settings, on_stage);
     }

@@ -6,6 +6,7 @@ use furuta_model::{Drive, DriveParameterId, Parameters};
 use crate::drive_fit::Delays;
 use crate::oe::OutputErrorSettings;
 use crate::regressor::RegressionSettings;
+use crate::terms::Terms;
 use crate::{Method, ParameterMask, Theta1OffsetMode};
 
 /// The torque delays [samples] the identification of torque logs tries: −1 (the row's torque
@@ -41,6 +42,10 @@ pub struct IdentifySettings {
     /// the row's torque acted on [t_(k−1), t_k), as FMPy's result files record an input); `None`
     /// (the default) estimates it over [`TAU_DELAYS`].
     pub tau_delay: Option<i32>,
+    /// The optional model terms to fit besides `mask`'s parameters (their parameters are
+    /// freed, from the given values in `known`; see [`Terms`]): on arm-locked logs only the
+    /// pendulum's Stribeck pair. Default none.
+    pub terms: Terms,
 }
 
 impl Default for IdentifySettings {
@@ -56,6 +61,7 @@ impl Default for IdentifySettings {
             delays: None,
             theta1_offset: Theta1OffsetMode::Estimated,
             tau_delay: None,
+            terms: Terms::NONE,
         }
     }
 }

@@ -1,0 +1,166 @@
+//! Which optional model terms the logs support ([`select`]): every candidate set of terms
+//! ([`Terms::candidates`]) fitted to the same logs, each judged by how well it predicts
+//! held-out logs it was not fitted on ([`crate::validate`]), ties broken by BIC.
+
+use furuta_model::{Drive, DriveKind};
+
+use crate::oe::ProcessNoise;
+use crate::pipeline::{IdentifySettings, identify};
+use crate::terms::Terms;
+use crate::validate::{Validation, validate_driven};
+use crate::{Fit, FitStatus, IdentError, RigLog};
+
+/// Candidates whose held-out NRMSE is within this fraction of the best one's count as tied;
+/// among them the lowest BIC wins [1]. A term that the logs do not need changes the held-out
+/// prediction by far less (the fit puts it near 0), a term that they need by far more.
+pub const TIE: f64 = 0.01;
+
+/// One candidate set of terms, fitted and validated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Candidate {
+    /// The terms added to the model.
+    pub terms: Terms,
+    /// The fit to the fitting logs.
+    pub fit: Fit,
+    /// The fit's parameters on the held-out logs (`None` where the fit identified nothing).
+    pub validation: Option<Validation>,
+    /// The held-out prediction NRMSE [1]: the mean of θ0's and θ1's (θ1's alone for arm-locked
+    /// logs); NaN where not validated.
+    pub nrmse: f64,
+    /// Akaike's criterion 2·cost + 2·k [1] (k: the unknowns estimated); NaN without an objective.
+    pub aic: f64,
+    /// The Bayesian criterion 2·cost + k·ln n [1] (n: the residuals); NaN without an objective.
+    pub bic: f64,
+}
+
+impl Candidate {
+    /// Whether the candidate may be chosen: its fit converged and it was validated.
+    pub fn eligible(&self) -> bool {
+        self.fit.status == FitStatus::Converged && self.nrmse.is_finite()
+    }
+}
+
+/// The candidates and the one chosen.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Selection {
+    /// Every candidate, in the order of [`Terms::candidates`].
+    pub candidates: Vec<Candidate>,
+    /// Index of the chosen candidate; `None` when none converged.
+    pub chosen: Option<usize>,
+    /// Notes for the reader.
+    pub notes: Vec<String>,
+}
+
+/// Fits every candidate within `terms` to `logs` and validates it on `held_out`, choosing the
+/// candidate with the best held-out prediction (ties within [`TIE`] by the lowest BIC).
+/// `settings` are those of `identify` (its own `terms` ignored); `drive` is the rig's drive as
+/// given (the held-out logs are validated through the drive each fit found). With the process
+/// noise `auto`, the richest candidate's estimate is every candidate's, so that their costs
+/// are likelihoods of the same model of the noise and AIC and BIC compare.
+///
+/// # Errors
+/// Those of [`identify`] and of the validation; [`IdentError::InvalidOption`] without held-out logs.
+pub fn select(
+    logs: &[RigLog],
+    held_out: &[RigLog],
+    settings: &IdentifySettings,
+    terms: Terms,
+    drive: &Drive,
+    on_stage: &mut dyn FnMut(&str),
+) -> Result<Selection, IdentError> {
+    if held_out.is_empty() {
+        return Err(IdentError::InvalidOption {
+            name: "validate".into(),
+            message: "no held-out log: give the logs to predict with --validate".into(),
+        });
+    }
+    let sets = terms.candidates();
+    let mut notes = Vec::new();
+    let mut fits: Vec<Option<Fit>> = vec![None; sets.len()];
+    let mut settings = settings.clone();
+    // The richest candidate first: its noise estimate weighs the others.
+    if let Some(richest) = sets.last().copied() {
+        on_stage(&format!("candidate {}", richest.name()));
+        let fit = identify(logs, &IdentifySettings { terms: richest, ..settings.clone() }, on_stage)?;
+        if settings.output_error.process_noise == ProcessNoise::Auto && sets.len() > 1 {
+            if let Some(q) = fit.noise.map(|n| n.objective.torque_std) {
+                settings.output_error.process_noise =
+                    if q > 0.0 { ProcessNoise::TorqueStd(q) } else { ProcessNoise::None };
+                notes.push(format!(
+                    "every candidate weighs the segments' continuity defects with the disturbance torque the richest \
+                     ({}) found, {q:.3e} N·m per sample, so that their costs compare",
+                    richest.name()
+                ));
+            }
+        }
+        *fits.last_mut().expect("one candidate at least") = Some(fit);
+    }
+    let mut candidates = Vec::with_capacity(sets.len());
+    for (set, fit) in sets.into_iter().zip(fits) {
+        let fit = match fit {
+            Some(f) => f,
+            None => {
+                on_stage(&format!("candidate {}", set.name()));
+                identify(logs, &IdentifySettings { terms: set, ..settings.clone() }, on_stage)?
+            }
+        };
+        on_stage(&format!("validating {}", set.name()));
+        candidates.push(judge(set, fit, held_out, drive, &settings)?);
+    }
+    let chosen = choose(&candidates);
+    if chosen.is_none() {
+        notes.push("no candidate converged: the logs support no choice (see each candidate's status)".into());
+    }
+    Ok(Selection { candidates, chosen, notes })
+}
+
+/// The candidate of `terms` whose fit is `fit`: validated on `held_out` where the fit
+/// identified the parameters, and its criteria.
+fn judge(
+    terms: Terms,
+    fit: Fit,
+    held_out: &[RigLog],
+    drive: &Drive,
+    settings: &IdentifySettings,
+) -> Result<Candidate, IdentError> {
+    let (aic, bic) = fit.noise.map_or((f64::NAN, f64::NAN), |n| {
+        let o = n.objective;
+        let k = o.unknowns as f64;
+        (2.0 * o.cost + 2.0 * k, 2.0 * o.cost + k * (o.residuals.max(1) as f64).ln())
+    });
+    let identified = !matches!(fit.status, FitStatus::PoorFit { .. } | FitStatus::NotIdentifiable { .. });
+    let validation = if identified {
+        let (drive, delays) = match &fit.drive {
+            Some(d) if d.kind != DriveKind::Torque => {
+                (Drive { kind: d.kind, parameters: d.parameters }, Some(d.delays))
+            }
+            _ => (*drive, None),
+        };
+        Some(validate_driven(held_out, &fit.parameters, &drive, delays, &settings.output_error)?)
+    } else {
+        None
+    };
+    let nrmse = validation.as_ref().map_or(f64::NAN, |v| {
+        let q = v.quality;
+        let parts: Vec<f64> =
+            [q.nrmse_theta0_prediction, q.nrmse_theta1_prediction].into_iter().filter(|x| x.is_finite()).collect();
+        if parts.is_empty() { f64::NAN } else { parts.iter().sum::<f64>() / parts.len() as f64 }
+    });
+    Ok(Candidate { terms, fit, validation, nrmse, aic, bic })
+}
+
+/// The index of the best eligible candidate: the lowest held-out NRMSE, and among those within
+/// [`TIE`] of it the lowest BIC (the first, the smallest set, on equal BIC).
+pub fn choose(candidates: &[Candidate]) -> Option<usize> {
+    let best = candidates.iter().filter(|c| c.eligible()).map(|c| c.nrmse).fold(f64::INFINITY, f64::min);
+    if !best.is_finite() {
+        return None;
+    }
+    let bic = |c: &Candidate| if c.bic.is_finite() { c.bic } else { f64::INFINITY };
+    candidates
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| c.eligible() && c.nrmse <= best * (1.0 + TIE))
+        .min_by(|(_, a), (_, b)| bic(a).total_cmp(&bic(b)))
+        .map(|(i, _)| i)
+}
