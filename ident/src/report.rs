@@ -30,6 +30,14 @@ fn fmt_num(v: f64) -> String {
     if v == 0.0 { "0".into() } else { format!("{v:.6e}") }
 }
 
+/// Whether estimate `e` is an optional term's parameter left off: fixed at its default (k0,
+/// tau_bias, fs0, fs1 at 0; vs0, vs1 at 0.1 rad/s). The table and the parameter file leave such
+/// rows out (the paper's model has no such term; a file without the key means the default);
+/// the JSON keeps every parameter.
+fn off_term(e: &crate::Estimate) -> bool {
+    e.fixed && furuta_model::TERM_PARAMETERS.iter().any(|id| id.name() == e.name && e.value == Some(id.info().default))
+}
+
 /// The status in words, for the table.
 pub fn status_line(status: &FitStatus) -> String {
     match status {
@@ -85,7 +93,7 @@ pub fn table_with_given(
         "unit",
         "        (stderr / |value|)"
     ));
-    for e in &fit.estimates {
+    for e in fit.estimates.iter().filter(|e| !off_term(e)) {
         let given_value = given.map(|(_, p, d)| given_value(&e.name, p, d).map_or("-".into(), fmt_num));
         let value = match e.value {
             Some(v) if v.is_finite() => fmt_num(v),
@@ -416,6 +424,7 @@ pub fn parameter_file(fit: &Fit) -> String {
         let lines: Vec<String> = furuta_model::PARAMETERS
             .iter()
             .filter(|info| match fit.estimates.iter().find(|e| e.name == info.name) {
+                Some(e) if off_term(e) => false,
                 Some(e) => member(e),
                 // A parameter the fit does not report on is a given one.
                 None => tag == "given",
@@ -441,7 +450,8 @@ pub fn parameter_file(fit: &Fit) -> String {
         s.push_str(&format!("\n# the drive of the logs\ndrive = \"{}\"\n", d.kind));
         for info in furuta_model::DRIVE_PARAMETERS.iter().filter(|i| i.drives.contains(&d.kind)) {
             let v = rig::drive_value(fit, d, info.id);
-            if !v.is_finite() {
+            // An offset of 0 is no offset: the file says nothing of it, as the rig's file did not.
+            if !v.is_finite() || info.signed && v == 0.0 {
                 continue;
             }
             let tag = match fit.estimates.iter().find(|e| e.name == info.name) {

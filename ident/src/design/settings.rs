@@ -325,7 +325,8 @@ pub fn point_from_fit(text: &str, fallback: &DesignPoint) -> Result<(DesignPoint
         }
         match furuta_model::DriveParameterId::from_name(name) {
             Some(id) if drive.kind != DriveKind::Torque => {
-                if !(value.is_finite() && value > 0.0 || id.info().min_inclusive && value == 0.0) {
+                let info = id.info();
+                if !(value.is_finite() && (value > 0.0 || info.min_inclusive && value == 0.0 || info.signed)) {
                     return Err(bad(format!("parameters.{name}: {value} {} is out of its range", id.info().unit)));
                 }
                 drive.parameters[id] = value;
@@ -362,7 +363,7 @@ pub fn point_from_fit(text: &str, fallback: &DesignPoint) -> Result<(DesignPoint
             continue;
         }
         if let Some(value) = given(id.name()) {
-            if !(value > 0.0 || id.info().min_inclusive && value == 0.0) {
+            if !(value > 0.0 || id.info().min_inclusive && value == 0.0 || id.info().signed && value.is_finite()) {
                 return Err(bad(format!(
                     "drive.parameters.{}: {value} {} is out of its range",
                     id.name(),

@@ -1,7 +1,7 @@
 //! Tests of stage 1: the solve and its physical reading.
 
 use super::*;
-use crate::regressor::{BASE_NAMES, Regression, RegressionSettings, Sample, base_parameters};
+use crate::regressor::{BASE_COUNT, BASE_NAMES, Regression, RegressionSettings, Sample, base_parameters};
 use crate::synth::{SynthSettings, synthesize};
 use crate::{FitStatus, ParameterMask};
 use furuta_model::{Excitation, Tolerances, accelerations, simulate, table1};
@@ -26,12 +26,14 @@ fn exact_samples(p: &Parameters) -> Vec<Sample> {
 
 #[test]
 fn recovers_p_exactly_from_noise_free_data_with_exact_derivatives() {
-    let p = rig();
+    // The arm spring and the bias torque are base parameters too (p10, p11).
+    let mut p = rig();
+    (p.k0, p.tau_bias) = (3e-3, 1e-3);
     let reg = Regression::from_samples(&exact_samples(&p), false, p.eps, 2e-3, "exact").unwrap();
     let ls = solve(&reg, &LsqSettings::default()).unwrap();
     let truth = base_parameters(&p);
-    assert_eq!(ls.rank, 9, "{:?}", ls.singular_values);
-    for j in 0..9 {
+    assert_eq!(ls.rank, BASE_COUNT, "{:?}", ls.singular_values);
+    for j in 0..BASE_COUNT {
         assert!((ls.p[j] - truth[j]).abs() <= 1e-7 * truth[j].abs(), "{}: {} vs {}", BASE_NAMES[j], ls.p[j], truth[j]);
     }
     let ph = ls.physical(&p).parameters;
@@ -61,7 +63,8 @@ fn fixed_base_parameters_are_kept_and_the_rest_still_recovered() {
 fn a_rig_at_rest_without_torque_is_not_identifiable() {
     let log = synthesize(&SynthSettings { torque_noise: 0.0, duration: 2.0, ..SynthSettings::default() }).unwrap();
     let reg = Regression::from_logs(&[log], 0.01, &RegressionSettings::default()).unwrap();
-    let ls = solve(&reg, &LsqSettings::default()).unwrap();
+    let (fixed, _) = fixed_base_parameters(&ParameterMask::default(), &table1());
+    let ls = solve_with(&reg, &fixed, &LsqSettings::default()).unwrap();
     assert_eq!(ls.rank, 0);
     let FitStatus::NotIdentifiable { parameters, reason } = ls.status(&ParameterMask::default()) else {
         panic!("expected not identifiable")
@@ -80,7 +83,8 @@ fn a_rig_at_rest_without_torque_is_not_identifiable() {
 fn regression_rank_zero_note_printed_an_infinite_condition_number() {
     let log = synthesize(&SynthSettings { torque_noise: 0.0, duration: 2.0, ..SynthSettings::default() }).unwrap();
     let reg = Regression::from_logs(&[log], 0.01, &RegressionSettings::default()).unwrap();
-    let ls = solve(&reg, &LsqSettings::default()).unwrap();
+    let (fixed, _) = fixed_base_parameters(&ParameterMask::default(), &table1());
+    let ls = solve_with(&reg, &fixed, &LsqSettings::default()).unwrap();
     assert_eq!(ls.rank, 0);
     let notes = ls.notes(&table1());
     assert!(notes[0].contains("no condition number"), "{}", notes[0]);
