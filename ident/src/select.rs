@@ -86,11 +86,19 @@ pub fn select(
             if let Some(q) = fit.noise.map(|n| n.objective.torque_std) {
                 settings.output_error.process_noise =
                     if q > 0.0 { ProcessNoise::TorqueStd(q) } else { ProcessNoise::None };
-                notes.push(format!(
-                    "every candidate weighs the segments' continuity defects with the disturbance torque the richest \
-                     ({}) found, {q:.3e} N·m per sample, so that their costs compare",
-                    richest.name()
-                ));
+                notes.push(if q > 0.0 {
+                    format!(
+                        "every candidate weighs the segments' continuity defects with the disturbance torque the \
+                         richest ({}) found, {q:.3e} N·m per sample, so that their costs compare",
+                        richest.name()
+                    )
+                } else {
+                    format!(
+                        "the richest candidate ({}) found no disturbance torque: every candidate joins its segments \
+                         exactly, so that their costs compare",
+                        richest.name()
+                    )
+                });
             }
         }
         *fits.last_mut().expect("one candidate at least") = Some(fit);
@@ -128,7 +136,10 @@ fn judge(
         let k = o.unknowns as f64;
         (2.0 * o.cost + 2.0 * k, 2.0 * o.cost + k * (o.residuals.max(1) as f64).ln())
     });
-    let identified = !matches!(fit.status, FitStatus::PoorFit { .. } | FitStatus::NotIdentifiable { .. });
+    // A fit that keeps given values for what it could not determine (J1 of a drop test with too
+    // long an l1) would be validated with those: it is not validated.
+    let kept = fit.estimates.iter().any(|e| !e.fixed && e.value.is_none());
+    let identified = !kept && !matches!(fit.status, FitStatus::PoorFit { .. } | FitStatus::NotIdentifiable { .. });
     let validation = if identified {
         let (drive, delays) = match &fit.drive {
             Some(d) if d.kind != DriveKind::Torque => {

@@ -135,10 +135,11 @@ fn identify_arm_locked(
         result.correlation.as_ref().map(|c| c[(i, j)]).filter(|r| r.is_finite())
     };
     let (rho_b1, rho_fc1) = (rho(ParameterId::J1, ParameterId::B1), rho(ParameterId::J1, ParameterId::Fc1));
+    let (se_fs1, rho_fs1) = (se(ParameterId::Fs1), rho(ParameterId::J1, ParameterId::Fs1));
     // What the log determines, in the surrogate (M_s = J1_s + m1·l1_s²).
     let ms = ps.j1 + ps.m1 * ps.l1 * ps.l1;
     let w2 = ps.m1 * ps.g * ps.l1 / ms;
-    let (b1_rel, fc1_rel) = (ps.b1 / ms, ps.fc1 / ms);
+    let (b1_rel, fc1_rel, fs1_rel) = (ps.b1 / ms, ps.fc1 / ms, ps.fs1 / ms);
     // δ(f/M_s) = δf/M_s − (f/M_s)·δJ1_s/M_s, with the fit's correlation of f and J1_s.
     let rel_se = |ratio: f64, se_f: Option<f64>, rho: Option<f64>| {
         let sf = se_f? / ms;
@@ -165,7 +166,7 @@ fn identify_arm_locked(
         e.kept = true;
     }
     if !consistent {
-        let undetermined = [ParameterId::J1, ParameterId::B1, ParameterId::Fc1];
+        let undetermined = [ParameterId::J1, ParameterId::B1, ParameterId::Fc1, ParameterId::Fs1];
         for e in out.estimates.iter_mut().filter(|e| undetermined.iter().any(|id| id.name() == e.name)) {
             e.value = None;
             e.stderr = None;
@@ -187,12 +188,16 @@ fn identify_arm_locked(
     }
     let l1_max = known.g / w2;
     // The combinations an arm-locked log determines whatever l1 is: (name, unit, value, stderr, fixed).
-    let combinations = [
+    let mut combinations = vec![
         ("omega1_sq", "rad2/s2", w2, w2_se, false),
         ("b1_rel", "1/s", b1_rel, rel_se(b1_rel, se_b1, rho_b1), !mask.is_free(ParameterId::B1)),
         ("fc1_rel", "rad/s2", fc1_rel, rel_se(fc1_rel, se_fc1, rho_fc1), !mask.is_free(ParameterId::Fc1)),
         ("l1_max", "m", l1_max, w2_se.map(|s| l1_max * s / w2), false),
     ];
+    // The Stribeck term's static torque scales with J1 + m1·l1² like fc1 (its speed does not).
+    if mask.is_free(ParameterId::Fs1) {
+        combinations.insert(3, ("fs1_rel", "rad/s2", fs1_rel, rel_se(fs1_rel, se_fs1, rho_fs1), false));
+    }
     for (name, unit, value, stderr, fixed) in combinations {
         let (value, stderr) = if poor { (None, None) } else { (Some(value), stderr) };
         out.estimates.push(Estimate { name: name.into(), unit: unit.into(), value, stderr, fixed, kept: false });
