@@ -11,7 +11,7 @@
 //! every FMU: fmi2Instantiate accepts any GUID whose structural part is its own
 //! ([`structure_matches`]) and refuses one of another interface.
 //!
-//! An FMU packed with the Table I defaults keeps the GUID of interface revision 3
+//! An FMU packed with the Table I defaults has the GUID of its interface revision
 //! ([`guid`]): the start-value part is the difference between the hashes of the
 //! FMU's start values and of Table I's, zero for Table I.
 
@@ -27,8 +27,11 @@ pub const MODEL_IDENTIFIER: &str = "Furuta";
 /// Revision 2: Model Exchange beside Co-Simulation, the state derivatives
 /// `der(...)` appended to the variables, exact directional derivatives. Revision 3: the
 /// encoders sampled at the time events k·`encoder_period` in Model Exchange, that period
-/// appended to the variables, time that only moves forward.
-const INTERFACE_REVISION: u32 = 3;
+/// appended to the variables, time that only moves forward. Revision 4: the optional terms'
+/// parameters (arm spring k0, bias torque tau_bias, Stribeck friction fs0, fs1, vs0, vs1) and
+/// the drive's offset (v_offset, i_offset) appended to the variables, the state formats that
+/// carry them.
+const INTERFACE_REVISION: u32 = 4;
 
 /// The text the torque FMU's GUID is a hash of: one line per structural item.
 #[cfg(test)]
@@ -116,7 +119,7 @@ fn format_guid(h: u128) -> String {
 
 /// The GUID `{xxxxxxxx-xxxx-8xxx-yxxx-xxxxxxxxxxxx}` of an FMU packed with the Table I
 /// defaults (an RFC 9562 version-8, i.e. application-defined, UUID): the structural hash
-/// alone, the GUID of interface revision 3.
+/// alone, the GUID of the interface revision.
 pub fn guid() -> String {
     guid_of(DriveKind::Torque)
 }
@@ -184,22 +187,29 @@ mod tests {
     }
 
     #[test]
-    fn guid_of_interface_revision_3_is_unchanged() {
-        // The GUID of every FMU whose encoders are sampled in Model Exchange (revision 1,
-        // Co-Simulation only, had {dae2f316-63ca-8f38-a83d-280ef83ce0a5}, revision 2, Model
-        // Exchange with the counts read from the state, {7127dd63-798b-8f4b-816b-beeac1bcedff}):
-        // a change here breaks importers' stored GUIDs, so it must come with a new
-        // INTERFACE_REVISION.
-        assert_eq!(guid(), "{7bfb079e-7013-85cc-9524-ab18af052860}");
-        assert!(structural_text().contains("\nb0 8 Real Parameter Tunable Some(Exact) N.m.s/rad\n"));
-        assert!(structural_text().contains("\ntime 0 Real Independent Continuous None s\n"));
-        assert!(structural_text().contains("\nder(omega1) 25 Real Local Continuous Some(Calculated) rad/s2\n"));
-        assert!(structural_text().contains("\nencoder_period 26 Real Parameter Fixed Some(Exact) s\n"));
+    fn guid_of_interface_revision_4_is_unchanged() {
+        // The GUID of every FMU with the optional terms' parameters (revision 1, Co-Simulation
+        // only, had {dae2f316-63ca-8f38-a83d-280ef83ce0a5}, revision 2, Model Exchange with the
+        // counts read from the state, {7127dd63-798b-8f4b-816b-beeac1bcedff}, revision 3, the
+        // encoders sampled in Model Exchange, {7bfb079e-7013-85cc-9524-ab18af052860}): a change
+        // here breaks importers' stored GUIDs, so it must come with a new INTERFACE_REVISION.
+        assert_eq!(guid(), "{d9ce757a-eeb2-86a0-b350-287d13530914}");
+        let text = structural_text();
+        assert!(text.contains("\nrevision 4\n"));
+        assert!(text.contains("\nb0 8 Real Parameter Tunable Some(Exact) N.m.s/rad\n"));
+        assert!(text.contains("\ntime 0 Real Independent Continuous None s\n"));
+        assert!(text.contains("\nder(omega1) 25 Real Local Continuous Some(Calculated) rad/s2\n"));
+        assert!(text.contains("\nencoder_period 26 Real Parameter Fixed Some(Exact) s\n"));
+        assert!(text.contains("\nk0 27 Real Parameter Tunable Some(Exact) N.m/rad\n"));
+        assert!(text.ends_with("\nvs1 32 Real Parameter Tunable Some(Exact) rad/s\n"));
+        for s in Structure::ALL {
+            assert_ne!(guid_of(s), "{7bfb079e-7013-85cc-9524-ab18af052860}", "{s}");
+        }
     }
 
     #[test]
     fn start_values_change_the_guid_but_not_its_structural_part() {
-        assert_eq!(guid_for(&Defaults::table1()), guid(), "Table I keeps the GUID of revision 3");
+        assert_eq!(guid_for(&Defaults::table1()), guid(), "Table I keeps the GUID of the revision");
         let mut friction = Defaults::table1();
         friction.parameters.b0 = 1e-4;
         let mut encoder = Defaults::table1();

@@ -45,6 +45,6 @@ pub use resources::PARAMETER_FILE;
 pub use status::Status;
 pub use variables::{
     CURRENT_STATE_FORMAT_VERSION, Causality, DEFAULT_CPR, DRIVE_FORMAT_VERSION, Defaults, FORMAT_VERSION, Initial,
-    Phase, Slot, StartValue, Structure, VarType, Variability, Variable, drive_parameter_ids, drive_parameter_ids_of,
-    lookup_for, variables, variables_for,
+    Phase, Slot, StartValue, Structure, VarType, Variability, Variable, drive_offset, drive_parameter_ids,
+    drive_parameter_ids_of, lookup_for, variables, variables_for,
 };

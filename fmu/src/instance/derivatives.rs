@@ -106,7 +106,8 @@ mod tests {
     const UNKNOWNS: [&str; 9] =
         ["der(theta0)", "der(omega0)", "der(theta1)", "der(omega1)", "theta0", "omega0", "theta1", "omega1", "energy"];
 
-    /// An instance at an off-equilibrium point with friction, so that no derivative vanishes by accident.
+    /// An instance at an off-equilibrium point with friction and every optional term on (the
+    /// Stribeck speeds of the order of the rates), so that no derivative vanishes by accident.
     fn at_point(log: &Collect) -> Instance {
         let mut inst = crate::instance::lifecycle::tests::new_instance(log);
         inst.set_real(
@@ -120,8 +121,14 @@ mod tests {
                 vr("fc0"),
                 vr("b1"),
                 vr("fc1"),
+                vr("k0"),
+                vr("tau_bias"),
+                vr("fs0"),
+                vr("fs1"),
+                vr("vs0"),
+                vr("vs1"),
             ],
-            &[0.3, 1.7, 2.1, -3.2, 0.05, 1e-4, 2e-3, 5e-5, 1e-3],
+            &[0.3, 1.7, 2.1, -3.2, 0.05, 1e-4, 2e-3, 5e-5, 1e-3, 2e-3, -1e-3, 4e-3, 3e-3, 2.0, 4.0],
         )
         .unwrap();
         inst.setup_experiment(None, 0.0, None).unwrap();
@@ -261,9 +268,13 @@ mod tests_support {
     pub(super) fn value_with(unknown: &Variable, known: &Variable, sign: f64) -> f64 {
         let log = Collect::default();
         let mut inst: Instance = new_instance(&log);
-        let names = ["theta0", "omega0", "theta1", "omega1", "tau", "b0", "fc0", "b1", "fc1"];
-        // Rates of the order of eps, where the Coulomb law fc·tanh(θ̇/eps) is not saturated.
-        let values = [0.3, 0.017, 2.1, -0.012, 0.05, 1e-4, 2e-3, 5e-5, 1e-3];
+        let names = [
+            "theta0", "omega0", "theta1", "omega1", "tau", "b0", "fc0", "b1", "fc1", "k0", "tau_bias", "fs0", "fs1",
+            "vs0", "vs1",
+        ];
+        // Rates of the order of eps, where the Coulomb law fc·tanh(θ̇/eps) is not saturated,
+        // and of the Stribeck speeds; every optional term on.
+        let values = [0.3, 0.017, 2.1, -0.012, 0.05, 1e-4, 2e-3, 5e-5, 1e-3, 2e-3, -1e-3, 4e-3, 3e-3, 0.02, 0.015];
         inst.set_real(&names.map(vr), &values).unwrap();
         match known.ty {
             VarType::Real => {

@@ -14,10 +14,11 @@ impl Variable {
     /// In `phase` [`Phase::Continuous`] (Outputs, Derivatives) the knowns are the
     /// input τ and the continuous states; in [`Phase::Initialization`]
     /// (InitialUnknowns) they are τ and the variables with `initial="exact"`: the
-    /// states and the parameters. The lists follow eqs. (10)–(11) of the paper:
-    /// no output or derivative depends on θ0 (the model is invariant under a
-    /// rotation of the arm), only the accelerations depend on τ, the energy's
-    /// kinetic and potential parts on θ1, θ̇0, θ̇1. An output that is itself a
+    /// states and the parameters. The lists follow eqs. (10)–(11) of the paper with
+    /// the optional terms: the accelerations and the energy depend on θ0 only through
+    /// the arm spring k0 (a tunable parameter, so listed whatever its value), only
+    /// the accelerations depend on τ, the energy's kinetic and potential parts on
+    /// θ1, θ̇0, θ̇1. An output that is itself a
     /// continuous state (θ0, θ̇0, θ1, θ̇1, the motor current of a five-state FMU)
     /// depends on that state, a known of Outputs (FMI 2.0.4 §2.2.8: "If present as
     /// empty list, the Unknown depends on none of the Knowns", and the knowns
@@ -26,7 +27,7 @@ impl Variable {
     /// them (Model Exchange) or at the communication points (Co-Simulation).
     pub fn dependencies(&self, phase: Phase) -> Option<Vec<&'static Variable>> {
         use furuta_model::ParameterId as P;
-        use state::{OMEGA0, OMEGA1, THETA1};
+        use state::{OMEGA0, OMEGA1, THETA0, THETA1};
         let joint_of_angle = |i: usize| (0..N_JOINTS).find(|&j| state::angle(j) == i);
         let init = phase == Phase::Initialization;
         let states = |ids: &[usize]| ids.iter().map(|&i| Slot::State(i)).collect::<Vec<_>>();
@@ -64,7 +65,7 @@ impl Variable {
             }
             // The accelerations with the torque km*i: the current instead of the input.
             Slot::Derivative(i) if current_state && joint_of_angle(i).is_none() => {
-                let mut d = states(&[OMEGA0, THETA1, OMEGA1]);
+                let mut d = states(&[THETA0, OMEGA0, THETA1, OMEGA1]);
                 d.push(Slot::Current);
                 if init {
                     d.extend(PARAMETERS.iter().map(|p| Slot::Parameter(p.id)));
@@ -83,10 +84,11 @@ impl Variable {
                 }
                 d
             }
+            // The kinetic and potential energy, with the arm spring's ½·k0·θ0².
             Slot::Energy => {
-                let mut d = states(&[OMEGA0, THETA1, OMEGA1]);
+                let mut d = states(&[THETA0, OMEGA0, THETA1, OMEGA1]);
                 if init {
-                    d.extend(params(&[P::I0, P::L0, P::M1, P::L1, P::J1, P::G]));
+                    d.extend(params(&[P::I0, P::L0, P::M1, P::L1, P::J1, P::G, P::K0]));
                 }
                 d
             }
@@ -101,9 +103,10 @@ impl Variable {
             Slot::Derivative(i) if joint_of_angle(i).is_some() => {
                 joint_of_angle(i).map(|j| Slot::State(state::rate(j))).into_iter().collect()
             }
-            // The accelerations of eq. (10)-(11): every parameter but the encoders'.
+            // The accelerations of eq. (10)-(11) with the spring's torque -k0*theta0 on the arm:
+            // every parameter but the encoders'.
             Slot::Derivative(_) => {
-                let mut d = states(&[OMEGA0, THETA1, OMEGA1]);
+                let mut d = states(&[THETA0, OMEGA0, THETA1, OMEGA1]);
                 d.push(Slot::Tau);
                 if init {
                     d.extend(PARAMETERS.iter().map(|p| Slot::Parameter(p.id)));

@@ -26,7 +26,7 @@ pub use structure::{CURRENT_STATE_FORMAT_VERSION, DRIVE_FORMAT_VERSION, FORMAT_V
 pub(crate) use tables::{ENCODERS, derivative_name};
 #[cfg(test)]
 pub(crate) use tables::{VARIABLES, lookup};
-pub use tables::{drive_parameter_ids, drive_parameter_ids_of, lookup_for, variables, variables_for};
+pub use tables::{drive_offset, drive_parameter_ids, drive_parameter_ids_of, lookup_for, variables, variables_for};
 pub use types::{Causality, Initial, Phase, Slot, StartValue, VarType, Variability, Variable};
 
 /// The ×4 quadrature count of an encoder with `cpr` counts per revolution at angle `theta` \[rad\]:
@@ -39,10 +39,10 @@ pub(crate) fn quadrature_count(theta: f64, cpr: i32) -> Option<i32> {
 
 #[cfg(test)]
 mod tests {
-    use super::tables::{CURRENT_LOOP, N_VARIABLES, VOLTAGE_INDUCTANCE};
+    use super::tables::{CURRENT_LOOP, N_REVISION_3_VARIABLES, N_VARIABLES, VOLTAGE_INDUCTANCE};
     use super::*;
     use furuta_model::state::STATES;
-    use furuta_model::{N_STATES, PARAMETERS};
+    use furuta_model::{N_STATES, PARAMETERS, TERM_PARAMETERS};
     use std::collections::HashSet;
 
     #[test]
@@ -83,13 +83,43 @@ mod tests {
             assert_eq!(d.name, format!("der({})", x.name));
             assert_eq!(d.unit.unwrap(), format!("{}/s", x.unit).replace("/s/s", "/s2"));
             assert_eq!(d.derivative_of().map(|v| v.slot), Some(Slot::State(i)));
-            assert!(d.value_reference as usize >= N_VARIABLES - N_STATES - 1);
+            assert!(d.value_reference as usize >= N_REVISION_3_VARIABLES - N_STATES - 1);
         }
-        assert_eq!(VARIABLES[N_VARIABLES - N_STATES - 2].name, "counts1", "revision 1's last variable");
+        assert_eq!(VARIABLES[N_REVISION_3_VARIABLES - N_STATES - 2].name, "counts1", "revision 1's last variable");
+        assert_eq!(VARIABLES[N_REVISION_3_VARIABLES - 1].slot, Slot::EncoderPeriod, "revision 3's last variable");
+    }
+
+    #[test]
+    fn the_optional_terms_and_the_drive_offset_come_after_the_encoder_period() {
         for s in Structure::ALL {
             let table = variables_for(s);
-            assert_eq!(table.last().map(|v| v.slot), Some(Slot::EncoderPeriod), "{s}");
+            let period = table.iter().position(|v| v.slot == Slot::EncoderPeriod).unwrap();
+            let after: Vec<Slot> = table[period + 1..].iter().map(|v| v.slot).collect();
+            let mut expected: Vec<Slot> = TERM_PARAMETERS.iter().map(|&id| Slot::Parameter(id)).collect();
+            expected.extend(drive_offset(s.drive).map(Slot::DriveParameter));
+            assert_eq!(after, expected, "{s}");
+            for v in &table[period + 1..] {
+                assert_eq!((v.causality, v.variability), (Causality::Parameter, Variability::Tunable), "{}", v.name);
+            }
         }
+    }
+
+    #[test]
+    fn signed_parameters_have_no_lower_bound() {
+        for s in Structure::ALL {
+            for v in variables_for(s) {
+                let signed = match v.slot {
+                    Slot::Parameter(id) => id.info().min == f64::NEG_INFINITY,
+                    Slot::DriveParameter(id) => id.info().signed,
+                    _ => continue,
+                };
+                assert_eq!(v.min.is_none(), signed, "{}", v.name);
+            }
+        }
+        let min = |name| VARIABLES.iter().find(|v| v.name == name).map(|v| (v.min, v.min_exclusive)).unwrap();
+        assert_eq!(min("fs1"), (Some(0.0), false));
+        assert_eq!(min("vs1"), (Some(0.0), true));
+        assert_eq!(min("k0").0, None);
     }
 
     #[test]

@@ -4,16 +4,17 @@
 
 use furuta_model::{Drive, DriveKind, N_STATES, N_WITH_CURRENT};
 
-/// Version of the byte format of a serialized torque-FMU state (4: with Model Exchange's
-/// encoder samples and event times; versions 1 to 3 were the formats before them).
-pub const FORMAT_VERSION: u16 = 4;
+/// Version of the byte format of a serialized torque-FMU state (7: with the optional terms'
+/// parameters; versions 1 to 3 were the formats before Model Exchange's encoder samples and
+/// event times, 4 to 6 those before the optional terms and the drive offsets).
+pub const FORMAT_VERSION: u16 = 7;
 /// Version of the byte format of a drive FMU's state (a current or voltage drive): version
-/// 4's payload followed by the drive and its parameters.
-pub const DRIVE_FORMAT_VERSION: u16 = 5;
+/// 7's payload followed by the drive and its parameters, the offsets included.
+pub const DRIVE_FORMAT_VERSION: u16 = 8;
 /// Version of the byte format of the state of a drive FMU whose motor current is a state (a
-/// current loop with wc > 0, a motor with Lm > 0): version 5's payload followed by the motor
+/// current loop with wc > 0, a motor with Lm > 0): version 8's payload followed by the motor
 /// current i \[A\].
-pub const CURRENT_STATE_FORMAT_VERSION: u16 = 6;
+pub const CURRENT_STATE_FORMAT_VERSION: u16 = 9;
 
 /// The structure of an FMU: its drive (what its input is), and whether the motor current i
 /// is a fifth continuous state (a current loop of bandwidth wc > 0, a motor with inductance

@@ -7,7 +7,10 @@ use super::types::{Causality, Initial, Slot, VarType, Variability, Variable};
 #[cfg(doc)]
 use furuta_model::Drive;
 use furuta_model::state::{N_JOINTS, STATES};
-use furuta_model::{CURRENT, DRIVE_PARAMETERS, DriveKind, DriveParameterId, N_PARAMETERS, N_STATES, PARAMETERS};
+use furuta_model::{
+    CURRENT, DRIVE_PARAMETERS, DriveKind, DriveParameterId, N_CORE_PARAMETERS, N_PARAMETERS, N_STATES, PARAMETERS,
+    TERM_PARAMETERS,
+};
 
 /// The variables of one joint's encoder: its resolution (a parameter) and its count (an output).
 pub(crate) struct Encoder {
@@ -77,7 +80,8 @@ const fn param(vr: u32, i: usize) -> Variable {
         variability: if p.tunable { Variability::Tunable } else { Variability::Fixed },
         initial: Some(Initial::Exact),
         unit: Some(p.unit),
-        min: Some(p.min),
+        // A signed parameter (the arm spring, the bias torque) has no lower bound.
+        min: if p.min == f64::NEG_INFINITY { None } else { Some(p.min) },
         min_exclusive: !p.min_inclusive,
         description: p.description,
         slot: Slot::Parameter(p.id),
@@ -204,24 +208,34 @@ const fn derivative(vr: u32, i: usize) -> Variable {
     }
 }
 
-/// Number of variables: time, τ, the parameters, the encoder resolutions, the
-/// states, the energy, the encoder counts, the state derivatives and the encoders'
-/// sampling period.
-pub(super) const N_VARIABLES: usize = 2 + N_PARAMETERS + N_JOINTS + N_STATES + 1 + N_JOINTS + N_STATES + 1;
+/// Number of variables of interface revision 3: time, τ, the parameters of the paper's model
+/// with viscous and Coulomb friction ([`N_CORE_PARAMETERS`]), the encoder resolutions, the
+/// states, the energy, the encoder counts, the state derivatives and the encoders' sampling
+/// period.
+pub(super) const N_REVISION_3_VARIABLES: usize =
+    2 + N_CORE_PARAMETERS + N_JOINTS + N_STATES + 1 + N_JOINTS + N_STATES + 1;
 
-/// Every variable, in the order of the XML's ModelVariables: time, τ, the
-/// parameters (in the order of [`PARAMETERS`]), the encoder resolutions, the
-/// states (in the order of [`STATES`]), the energy, the encoder counts, the
+/// Number of the optional terms' parameters (arm spring, bias torque, Stribeck friction),
+/// appended in interface revision 4.
+const N_TERMS: usize = N_PARAMETERS - N_CORE_PARAMETERS;
+
+/// Number of variables: those of interface revision 3 and the optional terms' parameters.
+pub(super) const N_VARIABLES: usize = N_REVISION_3_VARIABLES + N_TERMS;
+
+/// Every variable, in the order of the XML's ModelVariables: time, τ, the parameters of the
+/// paper's model (the first [`N_CORE_PARAMETERS`] of [`PARAMETERS`]), the encoder
+/// resolutions, the states (in the order of [`STATES`]), the energy, the encoder counts, the
 /// state derivatives (appended after them, so that the value references of interface
-/// revision 1 stay as they were), the encoders' sampling period last (appended, for the
-/// same reason). The value reference of each is its position.
+/// revision 1 stay as they were), the encoders' sampling period (appended, for the same
+/// reason), and last the optional terms' parameters ([`TERM_PARAMETERS`], appended in
+/// revision 4, in table order). The value reference of each is its position.
 const TORQUE_TABLE: [Variable; N_VARIABLES] = {
     let mut v = [TIME; N_VARIABLES];
     let mut k = 1;
     v[k] = tau(k as u32);
     k += 1;
     let mut i = 0;
-    while i < N_PARAMETERS {
+    while i < N_CORE_PARAMETERS {
         v[k] = param(k as u32, i);
         (k, i) = (k + 1, i + 1);
     }
@@ -249,16 +263,30 @@ const TORQUE_TABLE: [Variable; N_VARIABLES] = {
     }
     v[k] = encoder_period(k as u32);
     k += 1;
+    assert!(k == N_REVISION_3_VARIABLES);
+    k = append_terms(&mut v, k);
     assert!(k == N_VARIABLES);
     v
 };
 
+/// Writes the optional terms' parameters ([`TERM_PARAMETERS`]) into `v` from position `k`
+/// on, each with its position as value reference; returns the position after them.
+const fn append_terms<const N: usize>(v: &mut [Variable; N], mut k: usize) -> usize {
+    let mut i = 0;
+    while i < N_TERMS {
+        v[k] = param(k as u32, TERM_PARAMETERS[i] as usize);
+        (k, i) = (k + 1, i + 1);
+    }
+    k
+}
+
 /// The torque FMU's variables (as a static: one address for every lookup).
 pub(crate) static VARIABLES: [Variable; N_VARIABLES] = TORQUE_TABLE;
 
-/// The drive parameters a drive FMU of `kind` has as variables, in table order: those the
-/// four-state model uses (km, Rm, v_max for the voltage drive; km, i_max for the current
-/// drive). Lm and wc are 0 in these FMUs (no current state).
+/// The drive parameters a drive FMU of `kind` has as variables of interface revision 3, in
+/// table order: those the four-state model uses (km, Rm, v_max for the voltage drive; km,
+/// i_max for the current drive). Lm and wc are 0 in these FMUs (no current state). The
+/// drive's offset ([`drive_offset`]) is appended after the optional terms' parameters.
 pub const fn drive_parameter_ids(kind: DriveKind) -> &'static [DriveParameterId] {
     match kind {
         DriveKind::Torque => &[],
@@ -267,9 +295,10 @@ pub const fn drive_parameter_ids(kind: DriveKind) -> &'static [DriveParameterId]
     }
 }
 
-/// The drive parameters the FMU of `structure` has as variables, in table order: those of
-/// [`drive_parameter_ids`], and with the motor current as a state also the one that makes it
-/// a state (wc for the current drive, Lm for the voltage drive; > 0 there).
+/// The drive parameters the FMU of `structure` has as variables of interface revision 3, in
+/// table order: those of [`drive_parameter_ids`], and with the motor current as a state also
+/// the one that makes it a state (wc for the current drive, Lm for the voltage drive; > 0
+/// there). The drive's offset ([`drive_offset`]) comes last in the table.
 pub const fn drive_parameter_ids_of(structure: Structure) -> &'static [DriveParameterId] {
     match (structure.drive, structure.current_state) {
         (DriveKind::Current, true) => &[DriveParameterId::Km, DriveParameterId::Wc, DriveParameterId::IMax],
@@ -277,6 +306,17 @@ pub const fn drive_parameter_ids_of(structure: Structure) -> &'static [DrivePara
             &[DriveParameterId::Km, DriveParameterId::Rm, DriveParameterId::Lm, DriveParameterId::VMax]
         }
         (kind, _) => drive_parameter_ids(kind),
+    }
+}
+
+/// The offset of the drive `kind` (i_offset of the current drive, v_offset of the voltage
+/// drive; none for the torque drive): the last variable of its FMUs, appended in interface
+/// revision 4 after the optional terms' parameters.
+pub const fn drive_offset(kind: DriveKind) -> Option<DriveParameterId> {
+    match kind {
+        DriveKind::Torque => None,
+        DriveKind::Current => Some(DriveParameterId::IOffset),
+        DriveKind::Voltage => Some(DriveParameterId::VOffset),
     }
 }
 
@@ -315,7 +355,8 @@ const fn drive_param(vr: u32, id: DriveParameterId) -> Variable {
         variability: Variability::Tunable,
         initial: Some(Initial::Exact),
         unit: Some(p.unit),
-        min: Some(0.0),
+        // A signed parameter (the drive's offset) has no lower bound.
+        min: if p.signed { None } else { Some(0.0) },
         min_exclusive: !p.min_inclusive || makes_state,
         description,
         slot: Slot::DriveParameter(id),
@@ -342,10 +383,15 @@ const fn drive_output(vr: u32, slot: Slot) -> Variable {
     }
 }
 
-/// Number of variables of a drive FMU of `kind`: those of the torque FMU, its drive
-/// parameters, the motor current and the torque.
+/// Number of variables of a drive FMU of `structure`: those of the torque FMU, its drive
+/// parameters, the motor current and the torque (with the motor current as a state also
+/// `der(current)`), and the drive's offset.
 const fn n_drive_variables(structure: Structure) -> usize {
-    N_VARIABLES + drive_parameter_ids_of(structure).len() + 2 + if structure.current_state { 1 } else { 0 }
+    N_VARIABLES
+        + drive_parameter_ids_of(structure).len()
+        + 2
+        + if structure.current_state { 1 } else { 0 }
+        + if drive_offset(structure.drive).is_some() { 1 } else { 0 }
 }
 
 /// The motor current as the fifth continuous state: an output with a start value.
@@ -357,16 +403,17 @@ const fn current_state(vr: u32) -> Variable {
     }
 }
 
-/// The variables of a drive FMU: the torque FMU's with the input (value reference 1)
-/// renamed to the drive's command (without its last, the encoders' period), then the drive
-/// parameters, `current` and `tau` (outputs), with the motor current as a state
-/// `der(current)`, and `encoder_period` last (so that the drive variables keep the value
-/// references they had before it).
+/// The variables of a drive FMU: the torque FMU's of interface revision 1 and 2 with the
+/// input (value reference 1) renamed to the drive's command, then the drive parameters,
+/// `current` and `tau` (outputs), with the motor current as a state `der(current)`, then
+/// `encoder_period` (appended in revision 3, so that the drive variables keep the value
+/// references they had before it), the optional terms' parameters and the drive's offset
+/// (appended in revision 4).
 const fn drive_table<const N: usize>(structure: Structure) -> [Variable; N] {
     let kind = structure.drive;
     let mut v = [TIME; N];
     let mut k = 0;
-    while k < N_VARIABLES - 1 {
+    while k < N_REVISION_3_VARIABLES - 1 {
         v[k] = TORQUE_TABLE[k];
         k += 1;
     }
@@ -386,6 +433,11 @@ const fn drive_table<const N: usize>(structure: Structure) -> [Variable; N] {
     }
     v[k] = encoder_period(k as u32);
     k += 1;
+    k = append_terms(&mut v, k);
+    if let Some(id) = drive_offset(kind) {
+        v[k] = drive_param(k as u32, id);
+        k += 1;
+    }
     assert!(k == N);
     v
 }
