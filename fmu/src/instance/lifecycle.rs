@@ -266,12 +266,17 @@ impl Instance {
         Ok(())
     }
 
-    /// fmi2ExitInitializationMode.
+    /// fmi2ExitInitializationMode: checks the parameters the importer set one at a time as
+    /// a whole (the model's [`Parameters::validate`](furuta_model::Parameters::validate): a
+    /// Stribeck torque fs must be 0 or at least its joint's Coulomb torque fc) and starts
+    /// the run.
     ///
     /// # Errors
-    /// Wrong mode.
+    /// Wrong mode; a parameter set the model refuses (the instance stays in initialization
+    /// mode, where the importer may correct it).
     pub fn exit_initialization_mode(&mut self) -> Result<(), FmiError> {
         self.require("fmi2ExitInitializationMode", &[Mode::InitializationMode])?;
+        self.core.params.validate()?;
         let c = &mut self.core;
         c.grid_origin = c.time;
         c.grid_steps = 0;

@@ -10,7 +10,7 @@
 //! | 8 | 2 | format version, little-endian ([`FORMAT_VERSION`], [`DRIVE_FORMAT_VERSION`] for a drive FMU, [`CURRENT_STATE_FORMAT_VERSION`] for a drive FMU with the motor current as a state) |
 //! | 10 | 2 | reserved, 0 |
 //! | 12 | 4 | payload length n, little-endian |
-//! | 16 | n | payload: the [`Core`] fields up to the Model Exchange events' (encoder period, sampled angles, next sample, last event, last two integrator steps), little-endian, in declaration order (version 2: then the drive, one byte 1 current or 2 voltage, and its six parameters km, Rm, Lm, wc, i_max, v_max; version 3: then the motor current i \[A\]) |
+//! | 16 | n | payload: the [`Core`] fields up to the Model Exchange events' (encoder period, sampled angles, next sample, last event, last two integrator steps), little-endian, in declaration order, the parameters all 17 of the model's table (optional terms included); a drive FMU's ([`DRIVE_FORMAT_VERSION`]): then the drive, one byte 1 current or 2 voltage, and its eight parameters km, Rm, Lm, wc, i_max, v_max, v_offset, i_offset; with the motor current as a state ([`CURRENT_STATE_FORMAT_VERSION`]): then the motor current i \[A\] |
 //! | 16+n | 8 | FNV-1a 64 checksum of bytes 0..16+n, little-endian |
 //!
 //! Reading checks every one of these, then the invariants of the core
@@ -31,9 +31,9 @@ use furuta_model::{
 
 /// Magic number at the start of a serialized state.
 pub const MAGIC: [u8; 8] = *b"FURUTA\0S";
-/// The drive's bytes of a version-2 payload: its kind and its parameters.
+/// The drive's bytes of a drive FMU's payload: its kind and its parameters.
 const DRIVE_PAYLOAD: usize = 1 + N_DRIVE_PARAMETERS * 8;
-/// The motor current's bytes of a version-3 payload.
+/// The motor current's bytes of the payload of a drive FMU with the motor current as a state.
 const CURRENT_PAYLOAD: usize = 8;
 const HEADER: usize = 16;
 /// The [`Core`] fields in bytes: the mode, the parameters, one encoder resolution per
@@ -335,7 +335,8 @@ pub fn deserialize(bytes: &[u8]) -> Result<Core, StateError> {
     };
     core.validate().map_err(|_| StateError::Invalid("parameters or values out of range"))?;
     if layout(core.structure()).0 != version {
-        // A drive whose current is a state (wc > 0, Lm > 0) under version 2, or one without under version 3.
+        // A drive whose current is a state (wc > 0, Lm > 0) under the drive format, or one
+        // without under the current-state format.
         return Err(StateError::Invalid("the drive's parameters do not match the format version"));
     }
     Ok(core)
@@ -378,15 +379,16 @@ mod tests {
         assert!(matches!(deserialize(&b[..3]), Err(StateError::Truncated { .. })));
         assert!(matches!(deserialize(&[0x55; SERIALIZED_SIZE]), Err(StateError::BadMagic)));
         let mut v = b.clone();
-        // Versions 1 to 3 were the formats before the encoders were sampled in Model Exchange.
-        for old in 1..=3 {
+        // Versions 1 to 3 were the formats before the encoders were sampled in Model Exchange,
+        // 4 to 6 those before the optional terms' parameters and the drive offsets.
+        for old in 1..=6 {
             v[8] = old;
             assert_eq!(deserialize(&v), Err(StateError::Version { found: u16::from(old) }));
         }
-        v[8] = 7;
-        assert_eq!(deserialize(&v), Err(StateError::Version { found: 7 }));
-        // Versions 5 and 6 are the drive FMUs' formats: a version-4 payload under their number is too short.
-        for version in [5, 6] {
+        v[8] = 10;
+        assert_eq!(deserialize(&v), Err(StateError::Version { found: 10 }));
+        // Versions 8 and 9 are the drive FMUs' formats: a version-7 payload under their number is too short.
+        for version in [8, 9] {
             v[8] = version;
             assert!(
                 matches!(deserialize(&v), Err(StateError::Length { version: w, found, .. })

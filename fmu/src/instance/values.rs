@@ -118,9 +118,17 @@ impl Instance {
 
     /// fmi2SetReal. All or nothing: on error no value is changed.
     ///
+    /// Each parameter is checked against its own range here. The model's checks across
+    /// parameters ([`Parameters::validate`](furuta_model::Parameters::validate): a Stribeck
+    /// torque fs is 0 or at least its joint's Coulomb torque fc) run on the whole set at
+    /// fmi2ExitInitializationMode for the values set before it, one at a time in any order,
+    /// and here, on the set after this call, for tunable changes during the run (an importer
+    /// that moves fc above fs sets both in one call).
+    ///
     /// # Errors
     /// Wrong mode; an unknown value reference; a variable not settable now; a
-    /// NaN or infinite value; a parameter outside its range.
+    /// NaN or infinite value; a parameter outside its range; during the run a parameter set
+    /// the model refuses.
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmiError> {
         self.require_set("fmi2SetReal")?;
         let mut next = self.core;
@@ -156,6 +164,9 @@ impl Instance {
                 }
                 _ => return Err(FmiError::NotSettable { name: v.name, mode: self.core.mode }),
             }
+        }
+        if !matches!(self.core.mode, Mode::Instantiated | Mode::InitializationMode) && next.params != self.core.params {
+            next.params.validate()?;
         }
         self.core = next;
         Ok(())
