@@ -36,13 +36,14 @@ pub(crate) struct UnitDef {
     pub(crate) rad: i32,
 }
 
-pub(crate) const UNITS: [UnitDef; 17] = [
+pub(crate) const UNITS: [UnitDef; 18] = [
     UnitDef { name: "s", kg: 0, m: 0, s: 1, a: 0, rad: 0 },
     UnitDef { name: "rad", kg: 0, m: 0, s: 0, a: 0, rad: 1 },
     UnitDef { name: "rad/s", kg: 0, m: 0, s: -1, a: 0, rad: 1 },
     UnitDef { name: "rad/s2", kg: 0, m: 0, s: -2, a: 0, rad: 1 },
     UnitDef { name: "N.m", kg: 1, m: 2, s: -2, a: 0, rad: 0 },
     UnitDef { name: "N.m.s/rad", kg: 1, m: 2, s: -1, a: 0, rad: -1 },
+    UnitDef { name: "N.m/rad", kg: 1, m: 2, s: -2, a: 0, rad: -1 },
     UnitDef { name: "kg.m2", kg: 1, m: 2, s: 0, a: 0, rad: 0 },
     UnitDef { name: "kg", kg: 1, m: 0, s: 0, a: 0, rad: 0 },
     UnitDef { name: "m", kg: 0, m: 1, s: 0, a: 0, rad: 0 },
