@@ -2,7 +2,7 @@
 //! voltage drive takes the drive's command (`current_command` [A], `voltage` [V]) as its
 //! input, has the drive's parameters as variables and the motor current and the torque as
 //! outputs, steps like the model with that drive, and serializes its state in format
-//! version 2, which an FMU of another drive refuses.
+//! version 8, which an FMU of another drive refuses.
 
 #![allow(clippy::unwrap_used)] // a test fails loudly on purpose
 use crate::support::Rng;
@@ -147,20 +147,27 @@ fn a_voltage_fmu_in_model_exchange_gives_the_drives_derivatives() {
 
 #[test]
 fn a_drive_fmu_names_its_input_and_has_no_torque_input() {
-    for (kind, input, unit) in [(DriveKind::Voltage, "voltage", "V"), (DriveKind::Current, "current_command", "A")] {
+    for (kind, input, unit, offset) in
+        [(DriveKind::Voltage, "voltage", "V", "v_offset"), (DriveKind::Current, "current_command", "A", "i_offset")]
+    {
         let table = variables_for(kind);
         let v = lookup_for(kind, VarType::Real, 1).unwrap();
         assert_eq!((v.name, v.unit), (input, Some(unit)));
         assert_eq!(table.iter().filter(|v| v.causality == furuta_fmu::Causality::Input).count(), 1);
         let tau = table.iter().find(|v| v.name == "tau").unwrap();
         assert_eq!(tau.causality, furuta_fmu::Causality::Output);
-        // The torque FMU's value references stay those of the torque FMU (but the last, the
-        // encoders' period, which every FMU has last).
+        // The torque FMU's value references stay those of the torque FMU up to the encoders'
+        // period, which every FMU has after its variables of interface revision 2; the optional
+        // terms' parameters follow the period in every FMU, and the drive's offset comes last.
         let torque = furuta_fmu::variables();
-        assert_eq!((torque.last().unwrap().name, table.last().unwrap().name), ("encoder_period", "encoder_period"));
-        for (a, b) in torque[..torque.len() - 1].iter().zip(table).skip(2) {
+        let period = |t: &[furuta_fmu::Variable]| t.iter().position(|v| v.name == "encoder_period").unwrap();
+        let (pt, pd) = (period(torque), period(table));
+        for (a, b) in torque[..pt].iter().zip(table).skip(2) {
             assert_eq!((a.name, a.value_reference), (b.name, b.value_reference));
         }
+        let names = |t: &[furuta_fmu::Variable]| t.iter().map(|v| v.name).collect::<Vec<_>>();
+        assert_eq!(names(&table[pd + 1..table.len() - 1]), names(&torque[pt + 1..]), "{kind:?}");
+        assert_eq!(table.last().unwrap().name, offset);
     }
 }
 
@@ -234,7 +241,7 @@ fn a_four_state_guid_with_a_five_state_parameter_file_is_refused() {
 }
 
 #[test]
-fn drive_states_serialize_in_version_5_and_another_drive_refuses_them() {
+fn drive_states_serialize_in_version_8_and_another_drive_refuses_them() {
     let (_dir, volt) = drive_instance(VOLTAGE_RIG, CO_SIMULATION, 1e-10);
     assert_eq!(volt.set_real_vr(&[dvr(DriveKind::Voltage, "voltage")], &[3.0]), OK);
     assert_eq!(volt.do_step(0.0, 0.01), OK);
@@ -272,11 +279,11 @@ fn drive_states_serialize_in_version_5_and_another_drive_refuses_them() {
     assert_eq!(s, ERROR);
     assert!(cur.log.last().text.contains("current_command FMU"), "{:?}", cur.log.last());
     // An unknown version is refused with both versions named.
-    let mut v9 = bytes.clone();
-    v9[8] = 9;
-    let (s, _) = volt.deserialize(&v9);
+    let mut v12 = bytes.clone();
+    v12[8] = 12;
+    let (s, _) = volt.deserialize(&v12);
     assert_eq!(s, ERROR);
-    assert!(volt.log.last().text.contains("version 9"), "{:?}", volt.log.last());
+    assert!(volt.log.last().text.contains("version 12"), "{:?}", volt.log.last());
     assert_eq!(volt.free_fmu_state(&mut snap), OK);
     assert_eq!(volt.free_fmu_state(&mut back), OK);
 }

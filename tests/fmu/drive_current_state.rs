@@ -3,7 +3,7 @@
 //! published 1.16 mH). Co-Simulation (FMI 2.0 and 3.0) and Model Exchange against an
 //! independent fine fixed-step RK4 integration of the model's five-state derivative
 //! (`derivative_with_current`); wc → ∞ gives the ideal-loop FMU and Lm → 0 the quasi-static
-//! FMU; the serialized state (format version 6) round-trips and states of another structure,
+//! FMU; the serialized state (format version 9) round-trips and states of another structure,
 //! drive or version are refused with a message; directional derivatives over the five states
 //! agree with central differences.
 
@@ -429,6 +429,8 @@ fn the_dependencies_of_the_five_state_fmus_are_the_nonzero_partial_derivatives()
         let (_d, inst, file) = instance(&toml, CO_SIMULATION, 1e-10);
         let drive = file.drive;
         assert_eq!(inst.set_real_vr(&[vr(&drive, drive.kind.input_name())], &[1.5]), OK);
+        // An arm spring, so that the accelerations depend on theta0 as declared.
+        assert_eq!(inst.set_real_vr(&[vr(&drive, "k0")], &[2e-3]), OK);
         assert_eq!(inst.do_step(0.0, 0.05), OK, "away from rest: every rate and the current non-zero");
         let table = variables_for(drive);
         let knowns = ["theta0", "omega0", "theta1", "omega1", "current", drive.kind.input_name()];
@@ -458,7 +460,7 @@ fn the_dependencies_of_the_five_state_fmus_are_the_nonzero_partial_derivatives()
 }
 
 #[test]
-fn five_state_states_serialize_in_version_6_and_other_structures_refuse_them() {
+fn five_state_states_serialize_in_version_9_and_other_structures_refuse_them() {
     let toml = qube(1.16e-3);
     let (_d, inst, file) = instance(&toml, CO_SIMULATION, 1e-10);
     let drive = file.drive;
@@ -502,9 +504,10 @@ fn five_state_states_serialize_in_version_6_and_other_structures_refuse_them() {
     let (s, _) = lp.deserialize(&bytes);
     assert_eq!(s, ERROR);
     assert!(lp.log.last().text.contains("voltage FMU"), "{:?}", lp.log.last());
-    // Version 6 relabelled as 5 (its length is not version 5's), as version 3 (the format
-    // before the encoders' samples), or as an unknown version.
-    for (version, says) in [(5u8, "payload"), (3, "version 3"), (7, "version 7")] {
+    // Version 9 relabelled as 8 (its length is not version 8's), as version 3 (the format
+    // before the encoders' samples), as version 6 (the format before the optional terms), or
+    // as an unknown version.
+    for (version, says) in [(8u8, "payload"), (3, "version 3"), (6, "version 6"), (10, "version 10")] {
         let mut b = bytes.clone();
         b[8] = version;
         let (s, _) = inst.deserialize(&b);

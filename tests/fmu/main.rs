@@ -25,5 +25,6 @@ mod model_exchange;
 mod package;
 mod regression;
 mod state;
+mod terms;
 mod threads;
 mod valgrind;

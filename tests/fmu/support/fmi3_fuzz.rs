@@ -70,10 +70,10 @@ impl<'a> Bytes<'a> {
     pub fn step(&mut self) -> f64 {
         self.real().min(10.0)
     }
-    /// A value reference: mostly one of the tables' (0..=34), sometimes any.
+    /// A value reference: mostly one of the tables' (0..=40) or just past the largest, sometimes any.
     pub fn vr(&mut self) -> u32 {
         match self.u8() {
-            b @ 0..=223 => u32::from(b) % 35,
+            b @ 0..=223 => u32::from(b) % 42,
             b => u32::from(b) << 20,
         }
     }

@@ -31,7 +31,7 @@ pub(super) fn mode_of_code(code: u8) -> Option<Mode> {
 }
 
 /// End of the torque FMU's serialized payload (the core's fields): its 8-byte checksum
-/// follows; a drive FMU's state (version 5) has its drive there, then the checksum.
+/// follows; a drive FMU's state (version 8) has its drive there, then the checksum.
 pub(super) const PAYLOAD_END: usize = furuta_fmu::SERIALIZED_SIZE - 8;
 /// Offset of the stop-time flag: the run data after the parameters and the state
 /// have a fixed size (stop flag 1, stop 8, tolerance flag and value 9 + 16,
@@ -46,8 +46,8 @@ pub(super) fn known_of_bytes(b: &[u8]) -> Known {
     Known { mode: mode_of_code(b[16]).unwrap(), stop, kind: kind_of_bytes(b) }
 }
 
-/// The structure of the FMU that serialized `b` (a state that was read): version 4 is the
-/// torque FMU's, version 5 (four states) and 6 (the motor current a state) name the drive
+/// The structure of the FMU that serialized `b` (a state that was read): version 7 is the
+/// torque FMU's, version 8 (four states) and 9 (the motor current a state) name the drive
 /// after the core's fields.
 pub(super) fn kind_of_bytes(b: &[u8]) -> Structure {
     let version = u16::from(b[8]);

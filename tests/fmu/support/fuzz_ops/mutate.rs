@@ -6,12 +6,12 @@ use super::known::PAYLOAD_END;
 use furuta_fmu::{Structure, serialized_size};
 use furuta_model::DriveKind;
 
-/// The length of a drive FMU's serialized state (format version 5) [bytes].
+/// The length of a drive FMU's serialized state (format version 8) [bytes].
 fn drive_size() -> usize {
     serialized_size(DriveKind::Current)
 }
 
-/// Where the checksum of `b` is, by its version field (5: a drive FMU's state, 6: with the
+/// Where the checksum of `b` is, by its version field (8: a drive FMU's state, 9: with the
 /// motor current), if `b` is long enough.
 fn checksum_at(b: &[u8]) -> Option<usize> {
     let size = match b.get(8).map(|&v| u16::from(v)) {
@@ -53,8 +53,9 @@ pub fn mutate(b: &mut Vec<u8>, input: &mut Input<'_>) {
                 }
             }
             5 if b.len() >= drive_size() => {
-                // One of the six drive parameters (km, Rm, Lm, wc, i_max, v_max) after the drive's byte.
-                let at = PAYLOAD_END + 1 + 8 * usize::from(input.u8() % 6);
+                // One of the eight drive parameters (km, Rm, Lm, wc, i_max, v_max, v_offset,
+                // i_offset) after the drive's byte.
+                let at = PAYLOAD_END + 1 + 8 * (usize::from(input.u8()) % furuta_model::N_DRIVE_PARAMETERS);
                 b[at..at + 8].copy_from_slice(&input.real().to_le_bytes());
             }
             _ => {}

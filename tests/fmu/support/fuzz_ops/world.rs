@@ -77,6 +77,25 @@ fn state_vrs() -> Vec<u32> {
     ["theta0", "omega0", "theta1", "omega1"].into_iter().map(fmu::vr).collect()
 }
 
+/// Whether the parameters of instance `c` (of the FMU of `kind`) are a set the model refuses
+/// ([`furuta_model::Parameters::validate`]).
+fn parameters_refused(c: *mut c_void, kind: Structure) -> bool {
+    let params: Vec<_> = variables_for(kind)
+        .iter()
+        .filter_map(|v| match v.slot {
+            furuta_fmu::Slot::Parameter(id) => Some((id, v.value_reference)),
+            _ => None,
+        })
+        .collect();
+    let vrs: Vec<u32> = params.iter().map(|&(_, vr)| vr).collect();
+    let Some(values) = get_reals(c, &vrs) else { return false };
+    let mut p = furuta_model::table1();
+    for (&(id, _), v) in params.iter().zip(values) {
+        p[id] = v;
+    }
+    p.validate().is_err()
+}
+
 /// Whether `vr` is a state output of the FMU of `kind`: a mechanical state, or the motor
 /// current where it is a state.
 fn is_state_output(kind: Structure, vr: u32) -> bool {
@@ -197,7 +216,10 @@ impl<'f> World<'f> {
                 }
                 2 => {
                     let s = check((a.exit_initialization_mode)(c), "fmi2ExitInitializationMode");
-                    assert_eq!(s == OK, mode == Init, "fmi2ExitInitializationMode in {mode:?}: {s}");
+                    // In Init refused only for a parameter set the model refuses (values set one
+                    // at a time, each in its range, such as a Stribeck torque below the Coulomb one).
+                    let refused_set = mode == Init && s == ERROR && parameters_refused(c, kind);
+                    assert_eq!(s == OK || refused_set, mode == Init, "fmi2ExitInitializationMode in {mode:?}: {s}");
                     if s == OK {
                         self.slots[i].known.mode = StepComplete;
                     }

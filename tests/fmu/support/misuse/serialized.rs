@@ -6,7 +6,7 @@
 use super::super::fmu::{ERROR, Instance, OK};
 use super::machine::{probe, reach, valid_bytes};
 use super::rig::{Rig, on_all};
-use furuta_model::DriveKind;
+use furuta_model::{DriveKind, ParameterId};
 
 use super::machine::State::StepComplete as Sc;
 
@@ -25,14 +25,18 @@ pub fn reseal(bytes: &mut [u8]) {
 /// Byte offsets of fields in the serialized state: a 17-byte header and mode, then
 /// the parameters (8 bytes each), the encoder resolutions (4 bytes per joint), the
 /// state (8 bytes per component), the fixed-size run data and Model Exchange's events;
-/// version 5 (a drive FMU's) then has the drive's kind (1 current, 2 voltage) and its six
-/// parameters, and version 6 (a drive FMU whose motor current is a state) then the current.
+/// version 8 (a drive FMU's) then has the drive's kind (1 current, 2 voltage) and its eight
+/// parameters, and version 9 (a drive FMU whose motor current is a state) then the current.
 pub mod offset {
-    use furuta_model::{N_PARAMETERS, N_STATES, state::N_JOINTS};
+    use furuta_model::{N_DRIVE_PARAMETERS, N_PARAMETERS, N_STATES, ParameterId, state::N_JOINTS};
     pub const VERSION: usize = 8;
     pub const LENGTH: usize = 12;
     pub const MODE: usize = 16;
     pub const PARAMS: usize = 17;
+    /// The parameter `id` (8 bytes).
+    pub const fn param(id: ParameterId) -> usize {
+        PARAMS + 8 * id as usize
+    }
     pub const CPR: usize = PARAMS + 8 * N_PARAMETERS;
     pub const X: usize = CPR + 4 * N_JOINTS;
     pub const TAU: usize = X + 8 * N_STATES;
@@ -58,12 +62,12 @@ pub mod offset {
     pub const EVENT_TIME: usize = NEXT + 8;
     /// The second-last and last completed integrator steps' times [s].
     pub const STEP_TIMES: usize = EVENT_TIME + 8;
-    /// Version 5: the drive's kind, one byte.
+    /// Version 8: the drive's kind, one byte.
     pub const DRIVE: usize = STEP_TIMES + 16;
-    /// Version 5: km, Rm, Lm, wc, i_max, v_max, 8 bytes each.
+    /// Version 8: km, Rm, Lm, wc, i_max, v_max, v_offset, i_offset, 8 bytes each.
     pub const DRIVE_PARAMS: usize = DRIVE + 1;
-    /// Version 6: the motor current i [A], 8 bytes.
-    pub const CURRENT: usize = DRIVE_PARAMS + 6 * 8;
+    /// Version 9: the motor current i [A], 8 bytes.
+    pub const CURRENT: usize = DRIVE_PARAMS + N_DRIVE_PARAMETERS * 8;
 }
 
 /// Serialized states fed back truncated (every length), with every single bit
@@ -102,8 +106,9 @@ pub fn corrupted_states_on(rig: &Rig) -> usize {
         refused(&b, &format!("bit {bit} flipped"));
         cases += 1;
     }
-    // Other versions of the format, with a checksum that matches: the version check refuses them.
-    for version in [0u16, 1, 2, 3, 4, 5, 6, 7, 0x0100, u16::MAX].into_iter().filter(|&v| v != own_version) {
+    // Other versions of the format, with a checksum that matches: the version check refuses
+    // them (1 to 3 before Model Exchange's encoder samples, 4 to 6 before the optional terms).
+    for version in (0u16..=10).chain([0x0100, u16::MAX]).filter(|&v| v != own_version) {
         let mut b = bytes.clone();
         b[offset::VERSION..offset::VERSION + 2].copy_from_slice(&version.to_le_bytes());
         reseal(&mut b);
@@ -138,6 +143,18 @@ pub fn corrupted_states_on(rig: &Rig) -> usize {
         ("mode 255", Box::new(|b: &mut Vec<u8>| b[offset::MODE] = 255)),
         ("negative inertia", Box::new(f64_at(offset::PARAMS, -1.0))),
         ("NaN parameter", Box::new(f64_at(offset::PARAMS + 8, f64::NAN))),
+        // The optional terms: the model's checks of the whole set hold for a restored state too.
+        ("zero Stribeck speed", Box::new(f64_at(offset::param(ParameterId::Vs0), 0.0))),
+        ("negative Stribeck torque", Box::new(f64_at(offset::param(ParameterId::Fs0), -1e-3))),
+        ("NaN arm spring", Box::new(f64_at(offset::param(ParameterId::K0), f64::NAN))),
+        ("infinite bias torque", Box::new(f64_at(offset::param(ParameterId::TauBias), f64::INFINITY))),
+        (
+            "a Stribeck torque below the Coulomb torque (fs1 < fc1)",
+            Box::new(|b: &mut Vec<u8>| {
+                f64_at(offset::param(ParameterId::Fc1), 2e-3)(b);
+                f64_at(offset::param(ParameterId::Fs1), 1e-3)(b);
+            }),
+        ),
         ("cpr 0", Box::new(|b: &mut Vec<u8>| b[offset::CPR..offset::CPR + 4].copy_from_slice(&0i32.to_le_bytes()))),
         ("NaN state", Box::new(f64_at(offset::X + 8, f64::NAN))),
         ("infinite torque", Box::new(f64_at(offset::TAU, f64::INFINITY))),
@@ -187,13 +204,14 @@ pub fn corrupted_states_on(rig: &Rig) -> usize {
     // The drive's byte and the parameters its drive uses (km and i_max for a current
     // drive, km, Rm and v_max for a voltage drive; wc and Lm must be 0).
     let p = |k: usize| offset::DRIVE_PARAMS + 8 * k;
-    let (km, rm, lm, wc, i_max, v_max) = (p(0), p(1), p(2), p(3), p(4), p(5));
+    let (km, rm, lm, wc, i_max, v_max, v_offset, i_offset) = (p(0), p(1), p(2), p(3), p(4), p(5), p(6), p(7));
     let drive_edits: Vec<(&str, Edit)> = match (rig.kind, rig.structure.current_state) {
         (DriveKind::Torque, _) => vec![],
-        // With the motor current a state (version 6): wc or Lm must stay > 0, the current finite.
+        // With the motor current a state (version 9): wc or Lm must stay > 0, the current finite.
         (DriveKind::Current, true) => vec![
             ("negative km", Box::new(f64_at(km, -0.05))),
-            ("wc = 0 (no current state) in a version-6 state", Box::new(f64_at(wc, 0.0))),
+            ("wc = 0 (no current state) in a version-9 state", Box::new(f64_at(wc, 0.0))),
+            ("NaN i_offset", Box::new(f64_at(i_offset, f64::NAN))),
             ("negative wc", Box::new(f64_at(wc, -200.0))),
             ("NaN wc", Box::new(f64_at(wc, f64::NAN))),
             ("NaN current", Box::new(f64_at(offset::CURRENT, f64::NAN))),
@@ -201,7 +219,8 @@ pub fn corrupted_states_on(rig: &Rig) -> usize {
         ],
         (DriveKind::Voltage, true) => vec![
             ("zero Rm", Box::new(f64_at(rm, 0.0))),
-            ("Lm = 0 (no current state) in a version-6 state", Box::new(f64_at(lm, 0.0))),
+            ("Lm = 0 (no current state) in a version-9 state", Box::new(f64_at(lm, 0.0))),
+            ("infinite v_offset", Box::new(f64_at(v_offset, f64::INFINITY))),
             ("negative Lm", Box::new(f64_at(lm, -1e-3))),
             ("infinite Lm", Box::new(f64_at(lm, f64::INFINITY))),
             ("NaN current", Box::new(f64_at(offset::CURRENT, f64::NAN))),
@@ -212,6 +231,7 @@ pub fn corrupted_states_on(rig: &Rig) -> usize {
             ("wc > 0 (a current state this FMU does not have)", Box::new(f64_at(wc, 100.0))),
             ("negative i_max", Box::new(f64_at(i_max, -1.0))),
             ("NaN i_max", Box::new(f64_at(i_max, f64::NAN))),
+            ("infinite i_offset", Box::new(f64_at(i_offset, f64::NEG_INFINITY))),
         ],
         (DriveKind::Voltage, false) => vec![
             ("zero km", Box::new(f64_at(km, 0.0))),
@@ -220,12 +240,13 @@ pub fn corrupted_states_on(rig: &Rig) -> usize {
             ("Lm > 0 (a current state this FMU does not have)", Box::new(f64_at(lm, 1e-3))),
             ("negative v_max", Box::new(f64_at(v_max, -1.0))),
             ("NaN v_max", Box::new(f64_at(v_max, f64::NAN))),
+            ("NaN v_offset", Box::new(f64_at(v_offset, f64::NAN))),
         ],
     };
     let kind_edits: Vec<(&str, Edit)> = match rig.kind {
         DriveKind::Torque => vec![],
         kind => vec![
-            ("drive kind 0 (torque) in a version-5 state", Box::new(|b: &mut Vec<u8>| b[offset::DRIVE] = 0)),
+            ("drive kind 0 (torque) in a version-8 state", Box::new(|b: &mut Vec<u8>| b[offset::DRIVE] = 0)),
             ("drive kind 3", Box::new(|b: &mut Vec<u8>| b[offset::DRIVE] = 3)),
             ("drive kind 255", Box::new(|b: &mut Vec<u8>| b[offset::DRIVE] = 255)),
             (

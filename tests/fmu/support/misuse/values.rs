@@ -47,14 +47,22 @@ pub fn bad_values_on(rig: &Rig) -> usize {
         probe(&inst, state, "after non-finite values");
     }
     // Parameters out of their range (each must be > 0, or >= 0 for the frictions; the
-    // drive's as its parameter table says).
+    // drive's as its parameter table says; the signed ones, the arm spring, the bias torque
+    // and the drive's offset, only finite).
     let drive: Vec<&str> =
         rig.variables().iter().filter_map(|v| DriveParameterId::from_name(v.name)).map(|d| d.name()).collect();
-    let mut positive = vec!["I0", "L0", "m1", "l1", "J1", "g", "eps"];
-    let mut nonnegative = vec!["b0", "fc0", "b1", "fc1"];
+    let mut positive = vec!["I0", "L0", "m1", "l1", "J1", "g", "eps", "vs0", "vs1"];
+    let mut nonnegative = vec!["b0", "fc0", "b1", "fc1", "fs0", "fs1"];
+    let mut signed = vec!["k0", "tau_bias"];
     for name in &drive {
-        let min_inclusive = DriveParameterId::from_name(name).unwrap().info().min_inclusive;
-        if min_inclusive { nonnegative.push(name) } else { positive.push(name) }
+        let info = DriveParameterId::from_name(name).unwrap().info();
+        if info.signed {
+            signed.push(name)
+        } else if info.min_inclusive {
+            nonnegative.push(name)
+        } else {
+            positive.push(name)
+        }
     }
     let inst = rig.instance();
     for name in positive.iter().chain(&nonnegative) {
@@ -72,6 +80,7 @@ pub fn bad_values_on(rig: &Rig) -> usize {
         cases += 1;
     }
     probe(&inst, Inst, "after out-of-range parameters");
+    cases += parameter_sets_the_model_refuses(rig);
     // Extreme but legal values: accepted; a step then succeeds with finite values or is discarded.
     let step_outcome = |inst: &Instance, context: &str| match inst.do_step(0.0, 0.01) {
         OK => {
@@ -86,6 +95,7 @@ pub fn bad_values_on(rig: &Rig) -> usize {
         .chain(&nonnegative)
         .flat_map(|n| [(*n, 1e300), (*n, 5e-324), (*n, f64::MAX)])
         .chain(drive.iter().filter(|n| is_limit(n)).map(|n| (*n, f64::INFINITY)))
+        .chain(signed.iter().flat_map(|n| [(*n, 1e300), (*n, -1e300), (*n, -5e-324), (*n, -f64::MAX)]))
         .chain([
             (rig.kind.input_name(), 1e308),
             (rig.kind.input_name(), -f64::MAX),
@@ -154,6 +164,37 @@ pub fn bad_values_on(rig: &Rig) -> usize {
             probe(&inst, Inst, &context);
         }
         cases += 1;
+    }
+    cases
+}
+
+/// A Stribeck torque below its joint's Coulomb torque (0 < fs < fc), a set whose every value
+/// is in its own range but that the model refuses: set one at a time before initialization,
+/// fmi2ExitInitializationMode refuses it naming the variable (the instance stays in
+/// initialization mode, where it can be corrected); during the run the change that makes it
+/// is refused and changes nothing.
+fn parameter_sets_the_model_refuses(rig: &Rig) -> usize {
+    let mut cases = 0;
+    for (fs, fc) in [("fs0", "fc0"), ("fs1", "fc1")] {
+        let inst = rig.instance();
+        assert_eq!(rig.set(&inst, &[fs], &[1e-3]), OK);
+        assert_eq!(rig.set(&inst, &[fc], &[2e-3]), OK, "each value is in its range");
+        assert_eq!(inst.setup(None, 0.0, None), OK);
+        assert_eq!(inst.enter_init(), OK);
+        assert_eq!(inst.exit_init(), ERROR, "{fs} < {fc}");
+        let text = inst.log.last().text;
+        assert!(text.contains("fmi2ExitInitializationMode") && text.contains(fs), "{text}");
+        probe(&inst, Init, &format!("after {fs} < {fc}"));
+        assert_eq!(rig.set(&inst, &[fs], &[3e-3]), OK);
+        assert_eq!(inst.exit_init(), OK, "corrected");
+        let (s, before) = inst.get_real_vr(&[rig.vr(fs), rig.vr(fc)]);
+        assert_eq!(s, OK);
+        assert_eq!(rig.set(&inst, &[fc], &[4e-3]), ERROR, "{fc} above {fs} during the run");
+        assert!(inst.log.last().text.contains(fs), "{}", inst.log.last().text);
+        assert_eq!(inst.get_real_vr(&[rig.vr(fs), rig.vr(fc)]).1, before, "nothing changed");
+        assert_eq!(rig.set(&inst, &[fc, fs], &[4e-3, 5e-3]), OK, "both in one call");
+        probe(&inst, Sc, &format!("after {fs} and {fc} changed together"));
+        cases += 4;
     }
     cases
 }
