@@ -162,7 +162,7 @@ mod tests {
         let b = model_description(p);
         let c = model_description(encoders);
         assert!(a != b && b != c && a != c);
-        assert_eq!(g(&a), furuta_fmu::guid(), "the Table I FMU keeps the GUID of interface revision 3");
+        assert_eq!(g(&a), furuta_fmu::guid(), "the Table I FMU has the GUID of the interface revision");
         assert!(g(&a) != g(&b) && g(&b) != g(&c) && g(&a) != g(&c));
         for x in [&a, &b, &c] {
             assert!(furuta_fmu::structure_matches(&g(x)), "{}", g(x));
