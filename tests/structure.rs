@@ -394,7 +394,9 @@ fn the_low_floors_use_nothing_above_them() {
         let graph = Crate::read(dir, root_file).graph();
         let inside = |m: &[String]| m.first().is_some_and(|f| f == floor);
         assert!(graph.keys().any(|m| inside(m)), "{dir}: no module `{floor}`");
-        for (m, uses) in graph.iter().filter(|(m, _)| inside(m)) {
+        // A floor's own tests (a `tests` module) may use what they check it against (dual numbers).
+        let is_tests = |m: &[String]| m.last().is_some_and(|l| l == "tests");
+        for (m, uses) in graph.iter().filter(|(m, _)| inside(m) && !is_tests(m)) {
             for u in uses.iter().filter(|u| !inside(u)) {
                 if !allowed.contains(&u.first().map_or("", String::as_str)) {
                     wrong.push(format!("{} uses {}", name(dir, m), name(dir, u)));

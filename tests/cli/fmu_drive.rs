@@ -61,7 +61,7 @@ fn a_voltage_rig_exports_an_fmu_driven_by_the_voltage() {
     // The torque FMU keeps its input and its GUID; the voltage FMU's structure is its own.
     let tau = element(&torque, "tau").unwrap();
     assert!(tau.contains("causality=\"input\"") && element(&torque, "current").is_none(), "{tau}");
-    assert_eq!(guid(&torque), "{7bfb079e-7013-85cc-9524-ab18af052860}");
+    assert_eq!(guid(&torque), "{d9ce757a-eeb2-86a0-b350-287d13530914}");
     assert_ne!(&guid(&xml)[..19], &guid(&torque)[..19]);
     // The baked file carries the drive the instance reads at fmi2Instantiate.
     let file = furuta_model::ParameterFile::from_toml_str(&baked).unwrap();

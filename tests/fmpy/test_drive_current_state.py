@@ -76,7 +76,7 @@ def test_the_torque_depends_on_the_current_state_only(qube_fmu):
     assert outputs["current"] == ["current"], "the output is the continuous state itself, a known"
     ders = {u.variable.name: sorted(d.name for d in u.dependencies) for u in md.derivatives}
     assert ders["der(current)"] == ["current", "omega0", "voltage"]
-    assert ders["der(omega0)"] == ["current", "omega0", "omega1", "theta1"]
+    assert ders["der(omega0)"] == ["current", "omega0", "omega1", "theta0", "theta1"]
 
 
 def test_co_simulation_and_cvode_agree_for_the_qube_with_inductance(qube_fmu):

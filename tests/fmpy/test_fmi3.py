@@ -67,7 +67,7 @@ def test_the_description_is_fmi3_with_both_interfaces(fmu3, fmu_path):
     assert [d.variable.derivative.name for d in md.derivatives] == STATES
     deps = {d.variable.name: sorted(v.name for v in d.dependencies) for d in md.derivatives}
     assert deps["der(theta0)"] == ["omega0"]
-    assert deps["der(omega0)"] == ["omega0", "omega1", "tau", "theta1"]
+    assert deps["der(omega0)"] == ["omega0", "omega1", "tau", "theta0", "theta1"]
 
 
 def check_reference(r, label):

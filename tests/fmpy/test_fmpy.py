@@ -65,7 +65,8 @@ def test_model_description_as_fmpy_reads_it(fmu_path):
     v = {sv.name: sv for sv in md.modelVariables}
     assert {"time", "tau", "I0", "L0", "m1", "l1", "J1", "g", "b0", "fc0", "b1", "fc1", "eps", "cpr0", "cpr1",
             "theta0", "omega0", "theta1", "omega1", "energy", "counts0", "counts1",
-            "der(theta0)", "der(omega0)", "der(theta1)", "der(omega1)", "encoder_period"} == set(v)
+            "der(theta0)", "der(omega0)", "der(theta1)", "der(omega1)", "encoder_period",
+            "k0", "tau_bias", "fs0", "fs1", "vs0", "vs1"} == set(v)
     assert (v["tau"].causality, v["tau"].unit, float(v["tau"].start)) == ("input", "N.m", 0.0)
     assert (v["theta1"].causality, v["theta1"].initial, float(v["theta1"].start)) == ("output", "exact", math.pi)
     assert v["b0"].variability == "tunable" and v["I0"].variability == "fixed"

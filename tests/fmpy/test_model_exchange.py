@@ -33,7 +33,8 @@ def test_model_exchange_is_declared_beside_co_simulation(fmu_path):
     assert [d.variable.derivative.name for d in md.derivatives] == STATES
     deps = {d.variable.name: sorted(v.name for v in d.dependencies) for d in md.derivatives}
     assert deps["der(theta0)"] == ["omega0"] and deps["der(theta1)"] == ["omega1"]
-    assert deps["der(omega0)"] == deps["der(omega1)"] == ["omega0", "omega1", "tau", "theta1"]
+    # theta0 through the arm spring k0 (0 by default, tunable).
+    assert deps["der(omega0)"] == deps["der(omega1)"] == ["omega0", "omega1", "tau", "theta0", "theta1"]
 
 
 def test_cvode_reproduces_the_papers_experiment(fmu_path):

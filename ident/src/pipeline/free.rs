@@ -478,6 +478,8 @@ fn verdict(fitted: OutputErrored, logs: &[RigLog], settings: &IdentifySettings) 
     if let Some(reason) = poor_prediction(&result.quality, Some(&rate)) {
         result.status = FitStatus::PoorFit { reason };
     } else if let Some(reason) = judge_disturbance(&result, auto_noise(settings), input, None, "torque", &mut notes) {
+        // Too coarse a sampling is the likelier cause of a model that does not explain the logs.
+        let reason = if rate.too_coarse() { format!("{}; {reason}", rate.cause()) } else { reason };
         result.status = FitStatus::PoorFit { reason };
     } else if rate.too_coarse() {
         notes.push(format!(
