@@ -36,10 +36,11 @@ pub fn stage(
     let mut notes = Vec::new();
     // A Stribeck pair freed with its term off starts with a fall (see `stribeck_start`), its
     // floor a thousandth of the pendulum's gravity torque.
+    let unsplit = *start;
     let mut start = *start;
     let floor = 1e-3 * start.m1 * start.g * start.l1;
     crate::terms::stribeck_start(&mut start, mask, [floor; 2]);
-    let fit = fit_within_bounds(logs, &start, mask, settings, &mut notes)?;
+    let fit = fit_within_bounds(logs, &start, &unsplit, mask, settings, &mut notes)?;
     if fit.correlation_time > NOT_WHITE {
         notes.push(format!(
             "the angle residuals are not white: their integrated autocorrelation time is {:.1} samples (1 for white \
@@ -82,16 +83,18 @@ pub fn stage(
     })
 }
 
-/// [`fit`](super::fit::fit) with the friction held at its bound 0 where the fit drives it below (see [`stage`]).
+/// [`fit`](super::fit::fit) with the friction held at its bound 0 where the fit drives it below, and
+/// a Stribeck term switched off where its static torque falls below the Coulomb torque: the rest
+/// refitted from `unsplit`'s Coulomb torque and speed, the start before the term's split (see [`stage`]).
 fn fit_within_bounds(
     logs: &[RigLog],
     start: &Parameters,
+    unsplit: &Parameters,
     mask: &ParameterMask,
     settings: &OutputErrorSettings,
     notes: &mut Vec<String>,
 ) -> Result<OutputErrorFit, IdentError> {
     let mut mask = *mask;
-    let given = *start;
     let mut start = *start;
     let mut at_bound: Vec<ParameterId> = Vec::new();
     let mut switched_off: Vec<ParameterId> = Vec::new();
@@ -132,13 +135,13 @@ fn fit_within_bounds(
                 });
             }
         }
-        let below: Vec<ParameterId> =
+        let mut below: Vec<ParameterId> =
             fit.free.iter().copied().filter(|&id| FRICTION.contains(&id) && fit.parameters[id] < 0.0).collect();
         // A static friction that falls below its joint's Coulomb torque: no Stribeck fall in the logs.
-        let flat: Vec<(ParameterId, ParameterId)> = STRIBECK
+        let flat: Vec<(ParameterId, ParameterId, ParameterId)> = STRIBECK
             .into_iter()
             .filter(|&(fs, _, fc)| fit.free.contains(&fs) && fit.parameters[fs] < fit.parameters[fc].max(0.0))
-            .map(|(fs, vs, _)| (fs, vs))
+            .map(|(fs, vs, fc)| (fs, vs, fc))
             .collect();
         let names = |ids: &[ParameterId]| ids.iter().map(|id| id.name()).collect::<Vec<_>>().join(", ");
         if (below.is_empty() || at_bound.len() >= FRICTION.len()) && (flat.is_empty() || rounds >= STRIBECK.len()) {
@@ -158,18 +161,22 @@ fn fit_within_bounds(
             }
             return Ok(fit);
         }
-        start = fit.parameters;
+        // Without a Stribeck term the model is another one: refitted from the start before the
+        // term's split (the fit with the term may have led the others astray).
+        // (and a friction bound found with the term is not one without it).
+        start = if flat.is_empty() { fit.parameters } else { *unsplit };
+        if !flat.is_empty() {
+            below.clear();
+        }
         for id in below {
             mask.set(id, false);
             start.set_id(id, 0.0)?;
             at_bound.push(id);
         }
-        for (fs, vs) in flat {
+        for (fs, vs, _) in flat {
             mask.set(fs, false);
             mask.set(vs, false);
             start[fs] = 0.0;
-            // The speed means nothing without the fall: back to its given value.
-            start[vs] = given[vs];
             switched_off.push(fs);
         }
         rounds += 1;

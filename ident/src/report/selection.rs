@@ -54,9 +54,15 @@ pub fn selection_table(s: &Selection) -> String {
         if values.is_empty() {
             continue;
         }
+        // A Stribeck pair switched off by the fit (fs = 0): its speed means nothing.
+        let off = |n: &str| values.iter().any(|(f, v, _)| f == &n.replace('v', "f") && *v == Some(0.0));
         let text: Vec<String> = values
             .iter()
+            .filter(|(n, _, _)| !(n.starts_with("vs") && off(n)))
             .map(|(n, v, se)| match (v, se) {
+                (Some(v), _) if n.starts_with("fs") && *v == 0.0 => {
+                    format!("{n} = 0: switched off (no fall below the Coulomb torque in the logs)")
+                }
                 (Some(v), Some(se)) => format!("{n} = {} ± {}", fmt_num(*v), fmt_num(*se)),
                 (Some(v), None) => format!("{n} = {} (no standard error)", fmt_num(*v)),
                 _ => format!("{n}: not identified"),
