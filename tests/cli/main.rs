@@ -59,6 +59,7 @@ mod simulate_current;
 mod synth_default_amplitude;
 mod synth_drive;
 mod synth_inductance;
+mod terms;
 mod validate;
 mod verdict_params;
 mod verdict_rate;
