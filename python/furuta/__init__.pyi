@@ -213,11 +213,14 @@ def identify(
     process_noise: Optional[float] = None,
     max_iterations: int = 100,
     theta1_offset: Optional[Union[str, float]] = None,
+    terms: Optional[Sequence[Literal["spring", "bias", "stribeck"]]] = None,
 ) -> Fit:
     """Fits the rig's parameters to the logs, as `furuta identify`: `params` the rig's file
     (known values, drive, encoders, delays), `known` name → value [SI] held, `fix`/`free`
     parameter names, `tau_delay` [samples] (−1 to 3; default estimated), `horizons` [s],
-    `process_noise` [N·m], `theta1_offset` "auto", "none" or [rad]. The GIL is released and
+    `process_noise` [N·m], `theta1_offset` "auto", "none" or [rad], `terms` the optional model
+    terms to fit too (as `--terms`: k0 [N·m/rad], tau_bias [N·m], fs0, fs1 [N·m] and vs0, vs1
+    [rad/s]). The GIL is released and
     Ctrl-C raises KeyboardInterrupt. Raises PoorFit (carrying the fit) for a poor fit,
     ValueError for bad settings or logs."""
 

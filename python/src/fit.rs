@@ -161,7 +161,7 @@ impl Fit {
 /// Fits the rig's parameters to `logs` (a Log or a list): the command line's `identify`.
 #[pyfunction]
 #[pyo3(signature = (logs, params=None, known=None, fix=None, free=None, method="oe", tau_delay=None,
-    horizons=None, process_noise=None, max_iterations=100, theta1_offset=None))]
+    horizons=None, process_noise=None, max_iterations=100, theta1_offset=None, terms=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn identify(
     py: Python<'_>,
@@ -176,6 +176,7 @@ pub fn identify(
     process_noise: Option<f64>,
     max_iterations: u64,
     theta1_offset: Option<&Bound<'_, PyAny>>,
+    terms: Option<Vec<String>>,
 ) -> PyResult<Py<Fit>> {
     let mut logs = logs_of(logs)?;
     let file = match params {
@@ -241,6 +242,10 @@ pub fn identify(
         };
     }
     settings.output_error.max_iterations = max_iterations;
+    if let Some(terms) = terms {
+        settings.terms =
+            furuta_ident::terms::Terms::parse(&terms.join(",")).map_err(|e| bad(format!("terms: {e}")))?;
+    }
     let rig = rig_record(file.as_ref(), &logs);
     if let Some(f) = &file {
         apply_rig_file(f, &mut logs, &mut settings);

@@ -125,3 +125,21 @@ def test_ctrl_c_interrupts_a_fit_and_other_threads_run_meanwhile(log12):
     assert elapsed < 0.45, elapsed
     # The GIL was released: the other thread ran all the while.
     assert len(ticks) >= 5, len(ticks)
+
+
+def test_identify_fits_the_optional_terms_as_the_command_line(tmp_path):
+    rig = tmp_path / "spring.toml"
+    rig.write_text("b0 = 4e-4\nfc0 = 3e-3\nb1 = 2e-5\nfc1 = 1e-4\nk0 = 5e-3\n")
+    log = furuta.synth(str(rig), duration=8.0, seed=3)
+    path = tmp_path / "spring.csv"
+    log.to_csv(path)
+    known = {"m1": 0.038, "L0": 0.1414, "g": 9.81, "eps": 0.01}
+    fit = furuta.identify(furuta.Log.read(path), known=known, terms=["spring"])
+    k0 = fit.parameters["k0"]
+    assert k0["fitted"] and k0["unit"] == "N.m/rad" and k0["value"] == pytest.approx(5e-3, rel=0.05)
+    out = tmp_path / "cli.json"
+    run_cli("identify", path, "--known", "m1=0.038,L0=0.1414,g=9.81,eps=0.01", "--terms", "spring",
+            "--json", out, "--quiet")
+    assert out.read_text() == fit.to_json()
+    with pytest.raises(ValueError, match="not a model term"):
+        furuta.identify(furuta.Log.read(path), terms=["cable"])
