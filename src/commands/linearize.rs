@@ -48,12 +48,31 @@ pub fn parse_at(spec: &str, input: &str) -> Result<(State, f64)> {
     Ok((x, u))
 }
 
+/// A named equilibrium of a rig with the optional terms: the arm at rest where its spring
+/// balances the bias and the drive's torque at no command, θ0 = (τ_b + τ(0))/k0 (k0 ≠ 0), or
+/// without a spring the command that cancels them, τ(u) = −τ_b (the bias and a drive's offset
+/// are 0 by default: then the state and input as named). Returns (x, u).
+pub fn balanced(p: &furuta_model::Parameters, drive: &Drive, mut x: State) -> (State, f64) {
+    let at_rest = drive.quasi_static().torque(0.0, 0.0) + p.tau_bias;
+    if at_rest == 0.0 {
+        return (x, 0.0);
+    }
+    if p.k0 != 0.0 {
+        x[furuta_model::state::THETA0] = at_rest / p.k0;
+        return (x, 0.0);
+    }
+    (x, -at_rest / torque_per_input(drive, 0.0, 0.0))
+}
+
 /// Runs `furuta linearize`.
 pub fn run(a: &LinearizeArgs) -> Result<ExitCode> {
     let mut inputs = Inputs::new();
     let file = super::params::load_parameter_file(a.params.as_deref(), &mut inputs)?;
     let (p, drive) = (file.parameters, file.drive);
-    let (x, u) = parse_at(&a.at, drive.kind.input_name())?;
+    let (mut x, mut u) = parse_at(&a.at, drive.kind.input_name())?;
+    if matches!(a.at.trim(), "upright" | "hanging") {
+        (x, u) = balanced(&p, &drive, x);
+    }
     let coulomb = if a.coulomb_slope { Coulomb::SlopeKept } else { Coulomb::SlopeDropped };
     let lin = Linearization::with_drive(&p, &drive, &x, u, coulomb);
     let dx = driven_derivative(&p, &drive.quasi_static(), &x, u);

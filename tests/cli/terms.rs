@@ -137,3 +137,21 @@ fn mistakes_with_terms_are_named() {
     assert!(text(&run).contains("fs1") && text(&run).contains("Coulomb"), "{}", text(&run));
     assert!(!dir.path().join("x.csv").exists());
 }
+
+#[test]
+fn linearize_takes_a_named_equilibrium_where_the_spring_balances_the_bias() {
+    let dir = tempfile::tempdir().unwrap();
+    for (terms, theta0, u) in [("k0 = 5e-3\ntau_bias = 2e-3\n", 0.4, 0.0), ("tau_bias = 1e-3\n", 0.0, -1e-3)] {
+        let file = rig(dir.path(), "rig.toml", terms);
+        let lin = dir.path().join("lin.json");
+        let run = furuta(&["linearize", "--params", p(&file), "--at", "hanging", "--json", p(&lin)]);
+        ok(&run);
+        assert!(!text(&run).contains("not an equilibrium"), "{}", text(&run));
+        let lin = json(&lin);
+        assert!((lin["x"][0].as_f64().unwrap() - theta0).abs() < 1e-12, "{terms}: {}", lin["x"]);
+        assert!((lin["u"][0].as_f64().unwrap() - u).abs() < 1e-12, "{terms}: {}", lin["u"]);
+        // The spring stiffens the arm: ∂θ̈0/∂θ0 = −k0·(M⁻¹)₀₀, negative with a spring, 0 without.
+        let a10 = lin["A"][1][0].as_f64().unwrap();
+        assert!(if theta0 > 0.0 { a10 < 0.0 } else { a10 == 0.0 }, "{terms}: A[1][0] = {a10}");
+    }
+}
