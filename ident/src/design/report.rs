@@ -80,7 +80,9 @@ pub fn table(d: &Design) -> String {
     );
     let _ = writeln!(out, "predicted standard error (Cramér–Rao bound; % of the value):");
     let all = signals(d);
-    let mut head = format!("{:<7} {:>11}", "param", "value");
+    // The name column fits the longest name with its target mark (`tau_bias*`), 7 at least.
+    let w = s.free.iter().map(|id| id.name().len() + 1).max().unwrap_or(0).max(7);
+    let mut head = format!("{:<w$} {:>11}", "param", "value");
     for (_, name, _) in &all {
         let _ = write!(head, "  {name:>21}");
     }
@@ -93,7 +95,7 @@ pub fn table(d: &Design) -> String {
             None => "undetermined".to_string(),
         };
         let mark = if s.targets.contains(id) { "*" } else { " " };
-        let mut line = format!("{:<7} {:>11.4e}", format!("{}{mark}", id.name()), v);
+        let mut line = format!("{:<w$} {:>11.4e}", format!("{}{mark}", id.name()), v);
         for (_, _, pred) in &all {
             let _ = write!(line, "  {:>21}", cell(pred));
         }
