@@ -11,9 +11,11 @@ use crate::validate::{Validation, validate_driven};
 use crate::{Fit, FitStatus, IdentError, RigLog};
 
 /// Candidates whose held-out NRMSE is within this fraction of the best one's count as tied;
-/// among them the lowest BIC wins [1]. A term that the logs do not need changes the held-out
-/// prediction by far less (the fit puts it near 0), a term that they need by far more.
-pub const TIE: f64 = 0.01;
+/// among them the lowest BIC wins [1]. A term the logs need improves the held-out prediction many
+/// times over (a spring of 5e-3 N·m/rad on an 8 s `furuta synth` log: 1.16 % → 0.0067 %); one
+/// they do not need moves it by a few per cent either way (a bias added to that spring: 0.0067 %
+/// → 0.0070 %, +4.5 %), which is noise of the held-out log, not evidence: BIC decides those.
+pub const TIE: f64 = 0.05;
 
 /// One candidate set of terms, fitted and validated.
 #[derive(Debug, Clone, PartialEq)]
