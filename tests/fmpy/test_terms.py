@@ -1,0 +1,208 @@
+"""`furuta identify --terms` and `furuta select` on independent logs of rigs with and without
+the optional terms.
+
+The logs come from `independent_rig.py` (beside this file; NumPy and SciPy only, no code
+shared with the project): the example rig, each case with one term on, read through x4
+encoders of 500 and 1024 lines at random phases of their edges, the pendulum's encoder zeroed
+off hanging, with an unlogged torque noise of 0.2 mN.m per sample. Each case's excitation is
+chosen so that its term shows:
+
+- spring: k0 = 1e-3 N.m/rad (a QUBE-like cable), a 12 s multisine of 50 mN.m RMS (0.2-4 Hz):
+  the arm wanders over several radians, where the spring's torque is a few mN.m;
+- bias: tau_bias = 3 mN.m (as large as the arm's Coulomb torque), the same multisine, which has
+  no constant part: the bias is the only cause of the arm's drift;
+- stribeck: Stribeck friction on both joints: the arm's static torque fs0 = 2 fc0 = 6 mN.m
+  falling to fc0 over vs0 = 0.1 rad/s, the pendulum's fs1 = 2.5 fc1 = 1 mN.m over vs1 = 0.2
+  rad/s, its Coulomb torque fc1 = 0.4 mN.m four times the example rig's, for its swings to
+  die out in a drop test (as a real drop test's do: `resources/real/` has one). Its arm log is a
+  multisine of 20 mN.m RMS with a slow 10 mN.m sine at 0.3 Hz added: the arm reverses slowly
+  and often, dwelling at speeds of the order of vs0. That log determines the arm's law; the
+  pendulum's, only roughly (its swings pass their slow turning points quickly), is checked on its drop test:
+- stribeck-drop: a drop test (arm locked) of the same rig, released 30 deg from hanging: the
+  swings die out within the 15 s log, the last ones slow enough for the Stribeck rise to set
+  the decay;
+- none: the example rig without any term, the multisine of the spring and bias cases.
+
+The tests hold the fits to the targets of the terms' issue: `furuta identify LOG --terms T`
+recovers k0 and tau_bias within 5 %, fs within 10 % and vs within 25 % (status converged); on
+the rig without them, the k0 and tau_bias it fits are within 2 of their standard errors of 0;
+and `furuta select LOG --validate HELD_OUT --terms spring,bias,stribeck` (the held-out log:
+the same rig, another seed, phases and zero error) chooses the case's term, or none on the rig
+without terms.
+
+The program is FURUTA_BIN (default target/release/furuta; run through conftest's `run_cli`).
+The logs are simulated once per session, two at a time.
+"""
+
+import json
+import math
+import os
+import shlex
+import sys
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import REPO, run_cli
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import independent_rig as rig  # noqa: E402
+
+FURUTA_BIN = Path(os.environ.get("FURUTA_BIN", REPO / "target" / "release" / "furuta"))
+
+# Relative targets of the terms' issue.
+TARGETS = dict(k0=0.05, tau_bias=0.05, fs0=0.10, fs1=0.10, vs0=0.25, vs1=0.25)
+# An absent term's estimate lies within this many of its standard errors of 0.
+ABSENT_SIGMAS = 2.0
+
+# The rigs of the cases: the example rig with one term on.
+RIGS = {
+    "none": dict(rig.EXAMPLE_RIG),
+    "spring": dict(rig.EXAMPLE_RIG, k0=1e-3),
+    "bias": dict(rig.EXAMPLE_RIG, tau_bias=3e-3),
+    "stribeck": dict(rig.EXAMPLE_RIG, fs0=6e-3, vs0=0.1, fc1=4e-4, fs1=1e-3, vs1=0.2),
+}
+# The excitations: keyword arguments of rig.true_motion.
+MULTISINE = dict(excitation="multisine", rms=0.05, tau_noise=2e-4)
+SLOW_REVERSALS = dict(excitation="multisine", rms=0.02, sine=(0.01, 0.3), tau_noise=2e-4)
+DROP = dict(excitation="drop", release_deg=30.0)
+DROP_HELD = dict(excitation="drop", release_deg=25.0)
+# The logs: (rig, excitation, duration [s], seed, pendulum zero error [deg]); the encoders'
+# phases are drawn from the seed. "NAME" is fitted, "NAME-held" held out for select.
+LOGS = {
+    "none": ("none", MULTISINE, 12.0, 41, 0.5),
+    "none-held": ("none", MULTISINE, 8.0, 42, -0.3),
+    "spring": ("spring", MULTISINE, 12.0, 43, 0.5),
+    "spring-held": ("spring", MULTISINE, 8.0, 44, -0.3),
+    "bias": ("bias", MULTISINE, 12.0, 45, 0.5),
+    "bias-held": ("bias", MULTISINE, 8.0, 46, -0.3),
+    "stribeck": ("stribeck", SLOW_REVERSALS, 12.0, 47, 0.5),
+    "stribeck-held": ("stribeck", SLOW_REVERSALS, 8.0, 48, -0.3),
+    "stribeck-drop": ("stribeck", DROP, 15.0, 49, 0.5),
+    "stribeck-drop-held": ("stribeck", DROP_HELD, 12.0, 50, -0.3),
+}
+# Each term's parameters, and those the cases check (the arm's Stribeck law from the arm's
+# log, the pendulum's from the drop test).
+TERM_PARAMETERS = dict(spring=("k0",), bias=("tau_bias",), stribeck=("fs0", "fs1", "vs0", "vs1"))
+RECOVERED = {
+    "spring": ("spring", ("k0",)),
+    "bias": ("bias", ("tau_bias",)),
+    "stribeck": ("stribeck", ("fs0", "vs0")),
+    "stribeck-drop": ("stribeck", ("fs1", "vs1")),
+}
+
+
+@pytest.fixture(autouse=True)
+def furuta_bin(monkeypatch):
+    """`run_cli` runs FURUTA_BIN (or FURUTA_CLI when only that is given)."""
+    if "FURUTA_BIN" in os.environ or "FURUTA_CLI" not in os.environ:
+        if not FURUTA_BIN.is_file():
+            pytest.fail(f"no furuta program at {FURUTA_BIN} (build it, or set FURUTA_BIN)")
+        monkeypatch.setenv("FURUTA_CLI", shlex.quote(str(FURUTA_BIN)))
+
+
+def phases(seed):
+    """The arm's and the pendulum's encoder phases of a log, drawn from its seed."""
+    return tuple(float(v) for v in np.random.default_rng([seed, 7]).uniform(size=2))
+
+
+def _write(item):
+    name, directory = item
+    rig_name, excitation, duration, seed, zero = LOGS[name]
+    phi0, phi1 = phases(seed)
+    log = rig.make_log(RIGS[rig_name], duration, 1000.0, seed=seed, phi0=phi0, phi1=phi1,
+                       zero_error1_deg=zero, **excitation)
+    path = Path(directory) / f"{name}.csv"
+    rig.write_csv(log, path)
+    return name, str(path)
+
+
+@pytest.fixture(scope="session")
+def logs(tmp_path_factory):
+    """Every log of LOGS written as CSV (simulated two at a time): name -> path."""
+    directory = tmp_path_factory.mktemp("term-logs")
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        return dict(pool.map(_write, [(name, str(directory)) for name in LOGS]))
+
+
+def read_args(name):
+    """The arguments that read log `name` as a user reads a real rig's: the known m1, L0, g,
+    eps (and l1 for a drop test), --arm-locked for a drop test."""
+    rig_name, excitation, *_ = LOGS[name]
+    locked = excitation["excitation"] == "drop"
+    args = rig.identify_args("LOG", params=RIGS[rig_name], arm_locked=locked)
+    return args[2:]
+
+
+def identify(logs, name, terms, tmp_path):
+    out = tmp_path / f"{name}-{terms.replace(',', '+')}.json"
+    run_cli("identify", logs[name], *read_args(name), "--terms", terms, "--quiet", "--json", out)
+    return json.loads(out.read_text())
+
+
+def select(logs, name, terms, tmp_path):
+    out = tmp_path / f"select-{name}.json"
+    run_cli("select", logs[name], "--validate", logs[f"{name}-held"], *read_args(name),
+            "--terms", terms, "--quiet", "--json", out)
+    return json.loads(out.read_text())
+
+
+def describe(fit, names, truth):
+    """The fit's values of `names` against the truth, for messages."""
+    out = []
+    for n in names:
+        p = fit["parameters"][n]
+        v, s, t = p["value"], p.get("stderr"), truth[n]
+        rel = f"{100 * (v / t - 1):+.2f} %" if t else "truth 0"
+        out.append(f"{n} {v:.5e} ± {s if s is None else f'{s:.2e}'} ({rel})")
+    return "; ".join(out)
+
+
+@pytest.mark.parametrize("case", sorted(RECOVERED))
+def test_identify_recovers_the_term(case, logs, tmp_path):
+    term, names = RECOVERED[case]
+    truth = RIGS[LOGS[case][0]]
+    fit = identify(logs, case, term, tmp_path)
+    problems = []
+    if fit["status"] != "converged":
+        problems.append(f"status {fit['status']!r} ({fit.get('status_detail')})")
+    for n in names:
+        rel = fit["parameters"][n]["value"] / truth[n] - 1
+        if not abs(rel) <= TARGETS[n]:
+            problems.append(f"{n} {100 * rel:+.2f} % off (target {100 * TARGETS[n]:g} %)")
+    assert not problems, f"{case}: " + "; ".join(problems) + " -- " + describe(fit, names, truth)
+
+
+@pytest.mark.parametrize("term", ["spring", "bias"])
+def test_identify_finds_no_term_where_the_rig_has_none(term, logs, tmp_path):
+    fit = identify(logs, "none", term, tmp_path)
+    assert fit["status"] == "converged", (fit["status"], fit.get("status_detail"))
+    (name,) = TERM_PARAMETERS[term]
+    p = fit["parameters"][name]
+    assert p["stderr"] is not None and p["stderr"] > 0, p
+    assert abs(p["value"]) <= ABSENT_SIGMAS * p["stderr"], describe(fit, [name], RIGS["none"])
+
+
+# The select cases: the log, the terms offered, the candidate to be chosen. A drop test holds
+# the arm: it offers only the pendulum's Stribeck law.
+SELECT = {
+    "none": ("none", "spring,bias,stribeck", "none"),
+    "spring": ("spring", "spring,bias,stribeck", "spring"),
+    "bias": ("bias", "spring,bias,stribeck", "bias"),
+    "stribeck": ("stribeck", "spring,bias,stribeck", "stribeck"),
+    "stribeck-drop": ("stribeck-drop", "stribeck", "stribeck"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(SELECT))
+def test_select_chooses_the_rigs_terms(case, logs, tmp_path):
+    name, terms, expected = SELECT[case]
+    result = select(logs, name, terms, tmp_path)
+    names = [c["name"] for c in result["candidates"]]
+    assert "none" in names and expected in names, names
+    table = "; ".join(
+        f"{c['name']}: aic {c['aic']:.6g}, bic {c['bic']:.6g}, nrmse {c['validation']['nrmse']:.4g} ({c['status']})"
+        for c in result["candidates"])
+    assert result["chosen"] == expected, f"chose {result['chosen']!r} on the {case} log: {table}"
