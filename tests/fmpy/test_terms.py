@@ -15,9 +15,11 @@ chosen so that its term shows:
   falling to fc0 over vs0 = 0.1 rad/s, the pendulum's fs1 = 2.5 fc1 = 1 mN.m over vs1 = 0.2
   rad/s, its Coulomb torque fc1 = 0.4 mN.m four times the example rig's, for its swings to
   die out in a drop test (as a real drop test's do: `resources/real/` has one). Its arm log is a
-  multisine of 20 mN.m RMS with a slow 10 mN.m sine at 0.3 Hz added: the arm reverses slowly
-  and often, dwelling at speeds of the order of vs0. That log determines the arm's law; the
-  pendulum's, only roughly (its swings pass their slow turning points quickly), is checked on its drop test:
+  gentle multisine, 8 mN.m RMS over 0.1-1 Hz, with a slow 8 mN.m sine at 0.2 Hz added: the
+  torque hovers about the arm's static friction, so the arm sticks, breaks away and reverses
+  slowly and often (a fifth of the time below vs0 / 2, and as long in [vs1 / 2, 2 vs1] for the
+  pendulum, against 1 % for the multisine of the spring and bias cases). That log determines
+  the arm's law; the pendulum's, less well, is checked on its drop test:
 - stribeck-drop: a drop test (arm locked) of the same rig, released 30 deg from hanging: the
   swings die out within the 15 s log, the last ones slow enough for the Stribeck rise to set
   the decay;
@@ -66,22 +68,23 @@ RIGS = {
 }
 # The excitations: keyword arguments of rig.true_motion.
 MULTISINE = dict(excitation="multisine", rms=0.05, tau_noise=2e-4)
-SLOW_REVERSALS = dict(excitation="multisine", rms=0.02, sine=(0.01, 0.3), tau_noise=2e-4)
+SLOW_REVERSALS = dict(excitation="multisine", rms=0.008, f_lo=0.1, f_hi=1.0, sine=(0.008, 0.2),
+                      tau_noise=2e-4)
 DROP = dict(excitation="drop", release_deg=30.0)
 DROP_HELD = dict(excitation="drop", release_deg=25.0)
 # The logs: (rig, excitation, duration [s], seed, pendulum zero error [deg]); the encoders'
 # phases are drawn from the seed. "NAME" is fitted, "NAME-held" held out for select.
 LOGS = {
     "none": ("none", MULTISINE, 12.0, 41, 0.5),
-    "none-held": ("none", MULTISINE, 8.0, 42, -0.3),
+    "none-held": ("none", MULTISINE, 6.0, 42, -0.3),
     "spring": ("spring", MULTISINE, 12.0, 43, 0.5),
-    "spring-held": ("spring", MULTISINE, 8.0, 44, -0.3),
+    "spring-held": ("spring", MULTISINE, 6.0, 44, -0.3),
     "bias": ("bias", MULTISINE, 12.0, 45, 0.5),
-    "bias-held": ("bias", MULTISINE, 8.0, 46, -0.3),
+    "bias-held": ("bias", MULTISINE, 6.0, 46, -0.3),
     "stribeck": ("stribeck", SLOW_REVERSALS, 12.0, 47, 0.5),
-    "stribeck-held": ("stribeck", SLOW_REVERSALS, 8.0, 48, -0.3),
+    "stribeck-held": ("stribeck", SLOW_REVERSALS, 6.0, 48, -0.3),
     "stribeck-drop": ("stribeck", DROP, 15.0, 49, 0.5),
-    "stribeck-drop-held": ("stribeck", DROP_HELD, 12.0, 50, -0.3),
+    "stribeck-drop-held": ("stribeck", DROP_HELD, 10.0, 50, -0.3),
 }
 # Each term's parameters, and those the cases check (the arm's Stribeck law from the arm's
 # log, the pendulum's from the drop test).
@@ -160,6 +163,14 @@ def describe(fit, names, truth):
     return "; ".join(out)
 
 
+def candidate_line(c):
+    """One candidate of select's JSON, for messages."""
+    v = c.get("validation") or {}
+    return (f"{c['name']}: cost {c.get('cost')}, aic {c.get('aic')}, bic {c.get('bic')}, validation "
+            f"nrmse {v.get('nrmse')} (theta0 {v.get('nrmse_theta0')}, theta1 {v.get('nrmse_theta1')}), "
+            f"{c.get('status')}")
+
+
 @pytest.mark.parametrize("case", sorted(RECOVERED))
 def test_identify_recovers_the_term(case, logs, tmp_path):
     term, names = RECOVERED[case]
@@ -202,7 +213,5 @@ def test_select_chooses_the_rigs_terms(case, logs, tmp_path):
     result = select(logs, name, terms, tmp_path)
     names = [c["name"] for c in result["candidates"]]
     assert "none" in names and expected in names, names
-    table = "; ".join(
-        f"{c['name']}: aic {c['aic']:.6g}, bic {c['bic']:.6g}, nrmse {c['validation']['nrmse']:.4g} ({c['status']})"
-        for c in result["candidates"])
+    table = "; ".join(candidate_line(c) for c in result["candidates"])
     assert result["chosen"] == expected, f"chose {result['chosen']!r} on the {case} log: {table}"
