@@ -18,8 +18,8 @@ chosen so that its term shows:
   gentle multisine, 8 mN.m RMS over 0.1-1 Hz, with a slow 8 mN.m sine at 0.2 Hz added: the
   torque hovers about the arm's static friction, so the arm sticks, breaks away and reverses
   slowly and often (a fifth of the time below vs0 / 2, and as long in [vs1 / 2, 2 vs1] for the
-  pendulum, against 1 % for the multisine of the spring and bias cases). That log determines
-  the arm's law; the pendulum's, less well, is checked on its drop test:
+  pendulum, whose swings stay small; under 1 % with the multisine of the spring and bias
+  cases). That log determines both joints' laws, and so does, for the pendulum alone,
 - stribeck-drop: a drop test (arm locked) of the same rig, released 30 deg from hanging: the
   swings die out within the 15 s log, the last ones slow enough for the Stribeck rise to set
   the decay;
@@ -32,22 +32,24 @@ and `furuta select LOG --validate HELD_OUT --terms spring,bias,stribeck` (the he
 the same rig, another seed, phases and zero error) chooses the case's term, or none on the rig
 without terms.
 
-The program is FURUTA_BIN (default target/release/furuta; run through conftest's `run_cli`).
-The logs are simulated once per session, two at a time.
+The program is FURUTA_BIN (default target/release/furuta), or FURUTA_CLI where only that is
+given. The logs are simulated once per session, two at a time, and then every run of the
+program goes, two at a time, before the tests read their results.
 """
 
 import json
-import math
 import os
 import shlex
+import subprocess
 import sys
-from concurrent.futures import ProcessPoolExecutor
+import time
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from conftest import REPO, run_cli
+from conftest import REPO, cli_prefix
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import independent_rig as rig  # noqa: E402
@@ -86,24 +88,36 @@ LOGS = {
     "stribeck-drop": ("stribeck", DROP, 15.0, 49, 0.5),
     "stribeck-drop-held": ("stribeck", DROP_HELD, 10.0, 50, -0.3),
 }
-# Each term's parameters, and those the cases check (the arm's Stribeck law from the arm's
-# log, the pendulum's from the drop test).
+# Each term's parameters, and those each case checks (a drop test's only the pendulum's).
 TERM_PARAMETERS = dict(spring=("k0",), bias=("tau_bias",), stribeck=("fs0", "fs1", "vs0", "vs1"))
 RECOVERED = {
     "spring": ("spring", ("k0",)),
     "bias": ("bias", ("tau_bias",)),
-    "stribeck": ("stribeck", ("fs0", "vs0")),
+    "stribeck": ("stribeck", ("fs0", "fs1", "vs0", "vs1")),
     "stribeck-drop": ("stribeck", ("fs1", "vs1")),
 }
 
 
-@pytest.fixture(autouse=True)
-def furuta_bin(monkeypatch):
-    """`run_cli` runs FURUTA_BIN (or FURUTA_CLI when only that is given)."""
+# The terms whose estimates the rig without terms must put at 0.
+ABSENT = ("spring", "bias")
+# The select cases: the log, the terms offered, the candidate to be chosen. A drop test holds
+# the arm: it offers only the pendulum's Stribeck law.
+SELECT = {
+    "none": ("none", "spring,bias,stribeck", "none"),
+    "spring": ("spring", "spring,bias,stribeck", "spring"),
+    "bias": ("bias", "spring,bias,stribeck", "bias"),
+    "stribeck": ("stribeck", "spring,bias,stribeck", "stribeck"),
+    "stribeck-drop": ("stribeck-drop", "stribeck", "stribeck"),
+}
+
+
+def program():
+    """The command that runs `furuta`: FURUTA_BIN, or FURUTA_CLI when only that is given."""
     if "FURUTA_BIN" in os.environ or "FURUTA_CLI" not in os.environ:
         if not FURUTA_BIN.is_file():
             pytest.fail(f"no furuta program at {FURUTA_BIN} (build it, or set FURUTA_BIN)")
-        monkeypatch.setenv("FURUTA_CLI", shlex.quote(str(FURUTA_BIN)))
+        return [str(FURUTA_BIN)]
+    return cli_prefix()
 
 
 def phases(seed):
@@ -139,17 +153,51 @@ def read_args(name):
     return args[2:]
 
 
-def identify(logs, name, terms, tmp_path):
-    out = tmp_path / f"{name}-{terms.replace(',', '+')}.json"
-    run_cli("identify", logs[name], *read_args(name), "--terms", terms, "--quiet", "--json", out)
-    return json.loads(out.read_text())
+# The runs of `furuta`: key -> (arguments but the logs' paths, the logs). Each test reads its
+# run's result; the runs go two at a time, the longest first.
+def runs():
+    out = {}
+    for case, (term, _) in RECOVERED.items():
+        out[("identify", case)] = (["identify", "{0}", *read_args(case), "--terms", term], [case])
+    for term in ABSENT:
+        out[("absent", term)] = (["identify", "{0}", *read_args("none"), "--terms", term], ["none"])
+    for case, (name, terms, _) in SELECT.items():
+        out[("select", case)] = (["select", "{0}", "--validate", "{1}", *read_args(name), "--terms", terms],
+                                 [name, f"{name}-held"])
+    return out
 
 
-def select(logs, name, terms, tmp_path):
-    out = tmp_path / f"select-{name}.json"
-    run_cli("select", logs[name], "--validate", logs[f"{name}-held"], *read_args(name),
-            "--terms", terms, "--quiet", "--json", out)
-    return json.loads(out.read_text())
+def _run(item):
+    key, args, paths, out = item
+    cmd = program() + [a.format(*paths) for a in args] + ["--quiet", "--json", str(out)]
+    started = time.monotonic()
+    proc = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
+    result = dict(cmd=" ".join(shlex.quote(c) for c in cmd), returncode=proc.returncode,
+                  stderr=proc.stderr, seconds=time.monotonic() - started)
+    if proc.returncode == 0:
+        result["json"] = json.loads(Path(out).read_text())
+    return key, result
+
+
+@pytest.fixture(scope="session")
+def results(logs, tmp_path_factory):
+    """Every run of `runs()` on the logs, two at a time: key -> its command, return code,
+    stderr, seconds and (where it succeeded) JSON."""
+    directory = tmp_path_factory.mktemp("term-fits")
+    items = [(key, args, [logs[n] for n in names], directory / f"{'-'.join(key)}.json")
+             for key, (args, names) in runs().items()]
+    # The longest first: select on the Stribeck rig, then the other selects.
+    items.sort(key=lambda item: (item[0] != ("select", "stribeck"), item[0][0] != "select"))
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        return dict(pool.map(_run, items))
+
+
+def result_of(results, key):
+    """The JSON of run `key`, failing the test with the command's output where it failed."""
+    r = results[key]
+    if r["returncode"] != 0:
+        pytest.fail(f"{r['cmd']} failed ({r['returncode']}):\n{r['stderr']}")
+    return r["json"]
 
 
 def describe(fit, names, truth):
@@ -172,10 +220,10 @@ def candidate_line(c):
 
 
 @pytest.mark.parametrize("case", sorted(RECOVERED))
-def test_identify_recovers_the_term(case, logs, tmp_path):
+def test_identify_recovers_the_term(case, results):
     term, names = RECOVERED[case]
     truth = RIGS[LOGS[case][0]]
-    fit = identify(logs, case, term, tmp_path)
+    fit = result_of(results, ("identify", case))
     problems = []
     if fit["status"] != "converged":
         problems.append(f"status {fit['status']!r} ({fit.get('status_detail')})")
@@ -186,9 +234,9 @@ def test_identify_recovers_the_term(case, logs, tmp_path):
     assert not problems, f"{case}: " + "; ".join(problems) + " -- " + describe(fit, names, truth)
 
 
-@pytest.mark.parametrize("term", ["spring", "bias"])
-def test_identify_finds_no_term_where_the_rig_has_none(term, logs, tmp_path):
-    fit = identify(logs, "none", term, tmp_path)
+@pytest.mark.parametrize("term", ABSENT)
+def test_identify_finds_no_term_where_the_rig_has_none(term, results):
+    fit = result_of(results, ("absent", term))
     assert fit["status"] == "converged", (fit["status"], fit.get("status_detail"))
     (name,) = TERM_PARAMETERS[term]
     p = fit["parameters"][name]
@@ -196,21 +244,10 @@ def test_identify_finds_no_term_where_the_rig_has_none(term, logs, tmp_path):
     assert abs(p["value"]) <= ABSENT_SIGMAS * p["stderr"], describe(fit, [name], RIGS["none"])
 
 
-# The select cases: the log, the terms offered, the candidate to be chosen. A drop test holds
-# the arm: it offers only the pendulum's Stribeck law.
-SELECT = {
-    "none": ("none", "spring,bias,stribeck", "none"),
-    "spring": ("spring", "spring,bias,stribeck", "spring"),
-    "bias": ("bias", "spring,bias,stribeck", "bias"),
-    "stribeck": ("stribeck", "spring,bias,stribeck", "stribeck"),
-    "stribeck-drop": ("stribeck-drop", "stribeck", "stribeck"),
-}
-
-
 @pytest.mark.parametrize("case", sorted(SELECT))
-def test_select_chooses_the_rigs_terms(case, logs, tmp_path):
+def test_select_chooses_the_rigs_terms(case, results):
     name, terms, expected = SELECT[case]
-    result = select(logs, name, terms, tmp_path)
+    result = result_of(results, ("select", case))
     names = [c["name"] for c in result["candidates"]]
     assert "none" in names and expected in names, names
     table = "; ".join(candidate_line(c) for c in result["candidates"])
