@@ -135,8 +135,13 @@ XFAIL = {
         "measured: select chooses spring+bias+stribeck: its held-out prediction NRMSE (0.3 s) "
         "7.61e-4 is 3.3 % below stribeck's 7.86e-4, beyond the 1 % tie, although its k0 "
         "-6.4e-7 +- 1.2e-6 and tau_bias -3.5e-6 +- 5.1e-6 are within 1 of their standard errors "
-        "of 0 and BIC prefers stribeck (36082 against 36102); the candidates without the Stribeck "
-        "term reach the iteration limit"),
+        "of 0 and BIC prefers stribeck (36082 against 36102). The criterion, not the fit nor the "
+        "log: on the held-out log the superset's parameters predict 2.8 % better than the truth's, "
+        "and on one simulated without torque noise the truth's free run matches to 2.1e-4 "
+        "(theta0 NRMSE) while a wrong tau_bias = -2e-5 N.m predicts 16 % better (6.4e-4 against "
+        "7.6e-4) with a free run 30 times worse; on 5 of 6 other held-out logs (6-12 s, "
+        "multisines of 20 and 50 mN.m among them) select chose a superset too: the 0.3 s "
+        "prediction with re-estimated states is not least at the truth where the arm sticks"),
 }
 # select's options beside the case's: the candidates without the Stribeck term on the Stribeck
 # rig's log reach the iteration limit, and 30 iterations instead of 100 take a minute off.
