@@ -19,7 +19,7 @@ chosen so that its term shows:
   torque hovers about the arm's static friction, so the arm sticks, breaks away and reverses
   slowly and often (a fifth of the time below vs0 / 2, and as long in [vs1 / 2, 2 vs1] for the
   pendulum, whose swings stay small; under 1 % with the multisine of the spring and bias
-  cases). That log determines both joints' laws, and so does, for the pendulum alone,
+  cases). That log determines both joints' laws; the pendulum's is also fitted from
 - stribeck-drop: a drop test (arm locked) of the same rig, released 30 deg from hanging: the
   swings die out within the 15 s log, the last ones slow enough for the Stribeck rise to set
   the decay;
