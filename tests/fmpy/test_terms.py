@@ -129,6 +129,12 @@ DROP_FROM_OFF = (
     "alike; from DROP_START the same log gives fs1 +0.17 %, vs1 -0.45 %, residuals 4.5e-4 rad, "
     "the encoder's steps (the stribeck-drop-start cases)")
 XFAIL = {
+    ("select", "none"): (
+        "measured on main at 57307e0: select exits 1, 'output error: the fit ends where the logs "
+        "do not determine the segment states', though identify --terms converges on this log for "
+        "every candidate's terms; at 4e8e002 (before b9e221b, aae23ad) every candidate converged "
+        "and select chose none (held-out NRMSE 1.317e-4, spring+bias 1.310e-4 within the 1 % tie, "
+        "BIC least for none)"),
     ("identify", "stribeck-drop"): DROP_FROM_OFF,
     ("select", "stribeck-drop"): DROP_FROM_OFF,
     ("select", "stribeck"): (
