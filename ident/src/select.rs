@@ -6,9 +6,10 @@ use furuta_model::{Drive, DriveKind};
 
 use crate::oe::ProcessNoise;
 use crate::pipeline::{IdentifySettings, identify};
+use crate::stage::StageResult;
 use crate::terms::Terms;
 use crate::validate::{Validation, validate_driven};
-use crate::{Fit, FitStatus, IdentError, RigLog};
+use crate::{Fit, FitQuality, FitStatus, IdentError, Method, RigLog};
 
 /// Candidates whose held-out NRMSE is within this fraction of the best one's count as tied;
 /// among them the lowest BIC wins [1]. A term the logs need improves the held-out prediction many
@@ -80,30 +81,56 @@ pub fn select(
     let mut notes = Vec::new();
     let mut fits: Vec<Option<Fit>> = vec![None; sets.len()];
     let mut settings = settings.clone();
-    // The richest candidate first: its noise estimate weighs the others.
-    if let Some(richest) = sets.last().copied() {
-        on_stage(&format!("candidate {}", richest.name()));
-        let fit = identify(logs, &IdentifySettings { terms: richest, ..settings.clone() }, on_stage)?;
-        if settings.output_error.process_noise == ProcessNoise::Auto && sets.len() > 1 {
-            if let Some(q) = fit.noise.map(|n| n.objective.torque_std) {
+    // The richest candidate first: its noise estimate weighs the others; where its fit does not
+    // converge (a term the logs do not determine), the model without terms gives it.
+    let n = sets.len();
+    let mut source = None;
+    for i in [n - 1, 0] {
+        if source.is_some() || fits[i].is_some() {
+            continue;
+        }
+        let set = sets[i];
+        on_stage(&format!("candidate {}", set.name()));
+        let with = IdentifySettings { terms: set, ..settings.clone() };
+        let fit = identify(logs, &with, on_stage).unwrap_or_else(|e| failed(logs, &with, &e));
+        if fit.status == FitStatus::Converged {
+            source = Some(i);
+        }
+        fits[i] = Some(fit);
+    }
+    if let Some(i) = source {
+        let (noise, richest) = (fits[i].as_ref().and_then(|f| f.noise), sets[i]);
+        if settings.output_error.process_noise == ProcessNoise::Auto && n > 1 {
+            if let Some(q) = noise.map(|n| n.objective.torque_std) {
                 settings.output_error.process_noise =
                     if q > 0.0 { ProcessNoise::TorqueStd(q) } else { ProcessNoise::None };
                 notes.push(if q > 0.0 {
                     format!(
                         "every candidate weighs the segments' continuity defects with the disturbance torque the \
-                         richest ({}) found, {q:.3e} N·m per sample, so that their costs compare",
+                         fit with {} found, {q:.3e} N·m per sample, so that their costs compare",
                         richest.name()
                     )
                 } else {
                     format!(
-                        "the richest candidate ({}) found no disturbance torque: every candidate joins its segments \
-                         exactly, so that their costs compare",
+                        "the fit with {} found no disturbance torque: every candidate joins its segments exactly, \
+                         so that their costs compare",
                         richest.name()
                     )
                 });
+                // The others are fitted with it (the richest again where it was not the source).
+                for (j, f) in fits.iter_mut().enumerate() {
+                    if j != i {
+                        *f = None;
+                    }
+                }
             }
         }
-        *fits.last_mut().expect("one candidate at least") = Some(fit);
+    } else if settings.output_error.process_noise == ProcessNoise::Auto && n > 1 {
+        notes.push(
+            "neither the richest candidate nor the model without terms converged: each candidate estimates its own \
+             disturbance torque, and their costs, AIC and BIC do not compare"
+                .into(),
+        );
     }
     let mut candidates = Vec::with_capacity(sets.len());
     for (set, fit) in sets.into_iter().zip(fits) {
@@ -111,7 +138,10 @@ pub fn select(
             Some(f) => f,
             None => {
                 on_stage(&format!("candidate {}", set.name()));
-                identify(logs, &IdentifySettings { terms: set, ..settings.clone() }, on_stage)?
+                let with = IdentifySettings { terms: set, ..settings.clone() };
+                // A candidate whose fit fails is one the logs do not support: it is reported so,
+                // and the others are compared.
+                identify(logs, &with, on_stage).unwrap_or_else(|e| failed(logs, &with, &e))
             }
         };
         on_stage(&format!("validating {}", set.name()));
@@ -122,6 +152,29 @@ pub fn select(
         notes.push("no candidate converged: the logs support no choice (see each candidate's status)".into());
     }
     Ok(Selection { candidates, chosen, notes })
+}
+
+/// The fit of a candidate whose identification failed with `error`: a poor fit that says so,
+/// with the given values and no estimate.
+fn failed(logs: &[RigLog], settings: &IdentifySettings, error: &IdentError) -> Fit {
+    let arm_locked = logs.iter().all(|l| l.arm_locked);
+    let mask = settings.terms.free_in(&settings.mask, arm_locked);
+    let free = mask.free_ids();
+    StageResult {
+        method: Method::OutputError,
+        parameters: settings.known,
+        stderr: vec![f64::NAN; free.len()],
+        free,
+        correlation: None,
+        quality: FitQuality::not_computed(),
+        status: FitStatus::PoorFit { reason: format!("the fit failed: {error}") },
+        notes: Vec::new(),
+        initial_states: Vec::new(),
+        noise: None,
+        drive: None,
+        theta1_offsets: Vec::new(),
+    }
+    .into_fit(logs.iter().map(|l| l.source.clone()).collect(), &mask, Method::OutputError)
 }
 
 /// The candidate of `terms` whose fit is `fit`: validated on `held_out` where the fit

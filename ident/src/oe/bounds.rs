@@ -100,7 +100,31 @@ fn fit_within_bounds(
     let mut switched_off: Vec<ParameterId> = Vec::new();
     let mut rounds = 0;
     loop {
-        let mut fit = fit(logs, &start, &mask, settings)?;
+        let mut fit = match fit(logs, &start, &mask, settings) {
+            Ok(f) => f,
+            // A fit that fails with a Stribeck term free (its Gauss–Newton matrix singular at the
+            // end: a fall the logs do not determine) is refitted without it.
+            Err(IdentError::Solver { message, .. })
+                if STRIBECK.iter().any(|&(fs, _, _)| mask.is_free(fs)) && rounds < STRIBECK.len() =>
+            {
+                let pairs: Vec<ParameterId> =
+                    STRIBECK.iter().filter(|&&(fs, _, _)| mask.is_free(fs)).map(|&(fs, _, _)| fs).collect();
+                notes.push(format!(
+                    "the fit with the Stribeck term of {} failed ({}): the term switched off, the rest refitted",
+                    pairs.iter().map(|id| id.name()).collect::<Vec<_>>().join(", "),
+                    message.split(':').next().unwrap_or(&message)
+                ));
+                start = *unsplit;
+                for (fs, vs, _) in STRIBECK.into_iter().filter(|(fs, _, _)| pairs.contains(fs)) {
+                    mask.set(fs, false);
+                    mask.set(vs, false);
+                    start[fs] = 0.0;
+                }
+                rounds += 1;
+                continue;
+            }
+            Err(e) => return Err(e),
+        };
         // The Stribeck law holds the speed squared: a negative speed is its positive twin.
         for id in [ParameterId::Vs0, ParameterId::Vs1] {
             if fit.free.contains(&id) && fit.parameters[id] < 0.0 {
@@ -138,10 +162,18 @@ fn fit_within_bounds(
         let mut below: Vec<ParameterId> =
             fit.free.iter().copied().filter(|&id| FRICTION.contains(&id) && fit.parameters[id] < 0.0).collect();
         // A static friction that falls below its joint's Coulomb torque: no Stribeck fall in the logs.
+        // So is one the logs do not determine (a fall over speeds the joint never reaches, where
+        // fs, vs and fc trade against each other).
+        let undetermined = |id: ParameterId| match &fit.status {
+            crate::FitStatus::NotIdentifiable { parameters, .. } => parameters.iter().any(|p| p == id.name()),
+            _ => false,
+        };
         let flat: Vec<(ParameterId, ParameterId, ParameterId)> = STRIBECK
             .into_iter()
-            .filter(|&(fs, _, fc)| fit.free.contains(&fs) && fit.parameters[fs] < fit.parameters[fc].max(0.0))
-            .map(|(fs, vs, fc)| (fs, vs, fc))
+            .filter(|&(fs, vs, fc)| {
+                fit.free.contains(&fs)
+                    && (fit.parameters[fs] < fit.parameters[fc].max(0.0) || undetermined(fs) || undetermined(vs))
+            })
             .collect();
         let names = |ids: &[ParameterId]| ids.iter().map(|id| id.name()).collect::<Vec<_>>().join(", ");
         if (below.is_empty() || at_bound.len() >= FRICTION.len()) && (flat.is_empty() || rounds >= STRIBECK.len()) {
@@ -153,8 +185,8 @@ fn fit_within_bounds(
             }
             if !switched_off.is_empty() {
                 notes.push(format!(
-                    "{} reached its bound, the joint's Coulomb torque (the logs show no Stribeck fall of the \
-                     friction): the Stribeck term switched off ({} = 0), the rest refitted",
+                    "{} reached its bound, the joint's Coulomb torque, or the logs do not determine it (they show no \
+                     Stribeck fall of the friction): the Stribeck term switched off ({} = 0), the rest refitted",
                     names(&switched_off),
                     names(&switched_off)
                 ));
