@@ -63,6 +63,7 @@ mod validate;
 mod verdict_params;
 mod verdict_rate;
 mod verdict_slips;
+mod weak_torque;
 
 /// The real drop test of `resources/real/` (its README gives provenance and format).
 pub const DROP_TEST: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/resources/real/drop_test_data.csv");

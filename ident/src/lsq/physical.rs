@@ -145,8 +145,12 @@ impl LeastSquares {
         FitStatus::NotIdentifiable { parameters: missing, reason }
     }
 
-    /// Why the fit is a poor one, in words: how little of the torque variance it explains.
+    /// Why the fit is a poor one, in words: how little of the torque variance it explains, or
+    /// [`LeastSquares::weak_input`] when the input is too small for the encoders.
     fn poor_fit_reason(&self) -> String {
+        if let Some(weak) = &self.weak_input {
+            return weak.clone();
+        }
         format!(
             "least squares explains {:.1} % of the variance of the logged torque (R² = {:.3} < {}): the model does \
              not describe the logs as read; check the columns, the units (--degrees, the encoder resolution \

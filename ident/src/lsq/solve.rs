@@ -88,6 +88,9 @@ pub struct LeastSquares {
     /// R² = 1 − Σ r² / Σ (τ − τ̄)² over the arm rows [1]; NaN when the logs carry no varying torque.
     /// Below [`POOR_FIT_EXPLAINED`] the fit is a poor one ([`crate::FitStatus::PoorFit`]).
     pub explained: f64,
+    /// Why the logs' input is too small to fit, when it is (set by the pipeline, which knows the
+    /// rig's nominal parameters): the reason of a poor fit in place of the hint on the units.
+    pub weak_input: Option<String>,
 }
 
 /// The fraction of the torque variance (R², [`LeastSquares::explained`]) below which a
@@ -348,6 +351,7 @@ fn solve_once(
         logs: reg.logs.clone(),
         bias_compensated: compensated,
         explained,
+        weak_input: None,
     })
 }
 

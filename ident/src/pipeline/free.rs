@@ -16,7 +16,7 @@ use super::sampling::{
     start_offsets, torque_delays, with_resolutions,
 };
 use super::settings::IdentifySettings;
-use super::verdict::{auto_noise, finish, input_rms, judge_disturbance, poor_prediction, unphysical};
+use super::verdict::{auto_noise, finish, input_rms, judge_disturbance, poor_prediction, unphysical, weak_torque};
 use crate::consistent::{self, ConsistentSettings};
 use crate::fit::TauDelay;
 use crate::lsq::{self, LsqSettings};
@@ -291,7 +291,8 @@ fn least_squares(logs: &[RigLog], settings: &IdentifySettings) -> Result<Stage1,
     let known = &settings.known;
     let reg = Regression::from_logs(logs, known.eps, &settings.regression)?;
     let (fixed, mut notes) = lsq::fixed_base_parameters(&settings.mask, known);
-    let ls = lsq::solve_with(&reg, &fixed, &LsqSettings::default())?;
+    let mut ls = lsq::solve_with(&reg, &fixed, &LsqSettings::default())?;
+    ls.weak_input = weak_torque(&reg, known);
     let unphysical = ls.unphysical(known, &settings.mask);
     let rate = Sampling::of(logs, known);
     let undetermined = matches!(ls.status(&settings.mask), FitStatus::NotIdentifiable { .. });
@@ -325,19 +326,26 @@ fn least_squares(logs: &[RigLog], settings: &IdentifySettings) -> Result<Stage1,
                 rate.regression_cause()
             ));
         } else {
-            // A regression that explains next to nothing of the torque says so first.
-            let mut reason = match ls.status(&settings.mask) {
-                FitStatus::PoorFit { reason } => format!("{reason}; and not plausible: {}", bad.finding),
-                _ => format!("not plausible: {}", bad.finding),
+            // A regression that explains next to nothing of the torque says so first; an input too
+            // small for the encoders is the whole reason (what the numbers fail follows from it).
+            let reason = match (ls.status(&settings.mask), &ls.weak_input) {
+                (FitStatus::PoorFit { .. }, Some(weak)) => weak.clone(),
+                (status, _) => {
+                    let mut reason = match status {
+                        FitStatus::PoorFit { reason } => format!("{reason}; and not plausible: {}", bad.finding),
+                        _ => format!("not plausible: {}", bad.finding),
+                    };
+                    if bad.rate_may_explain && rate.regression_biased() {
+                        reason.push_str(&format!(
+                            "; the likely cause: {} (the output-error stage, --method oe, needs no derivatives)",
+                            rate.regression_cause()
+                        ));
+                    }
+                    let check = if reason.contains("the likely cause") { "otherwise check" } else { "check" };
+                    reason.push_str(&format!("; {check}: {}", bad.causes.join("; or ")));
+                    reason
+                }
             };
-            if bad.rate_may_explain && rate.regression_biased() {
-                reason.push_str(&format!(
-                    "; the likely cause: {} (the output-error stage, --method oe, needs no derivatives)",
-                    rate.regression_cause()
-                ));
-            }
-            let check = if reason.contains("the likely cause") { "otherwise check" } else { "check" };
-            reason.push_str(&format!("; {check}: {}", bad.causes.join("; or ")));
             let status = FitStatus::PoorFit { reason };
             let mut result = ls.result_with(known, &settings.mask, status);
             notes.append(&mut result.notes);

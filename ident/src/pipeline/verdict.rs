@@ -8,8 +8,11 @@ use furuta_model::{Drive, DriveKind};
 use super::sampling::Sampling;
 use super::settings::IdentifySettings;
 use crate::oe;
+use crate::regressor::{Equation, Regression, base_parameters};
 use crate::stage::StageResult;
 use crate::{Fit, FitQuality, FitStatus, IdentError, Method, ParameterMask, RigLog};
+use furuta_model::Parameters;
+use nalgebra::DVector;
 
 /// The identification's [`Fit`] from the last stage's result, with the pipeline's `notes`
 /// first. Only the output-error stage's correlation is reported: the least-squares ones
@@ -203,5 +206,41 @@ pub(super) fn weak_excitation(logs: &[RigLog], d: &Drive) -> Option<String> {
         100.0 * rms / limit,
         moved(|l| &l.theta0),
         moved(|l| &l.theta1),
+    ))
+}
+
+/// Ratio of the torque log's RMS input to the torque the encoders' quantisation puts into the
+/// arm equation below which the input excites the rig too little for a poor fit to point at the
+/// log's units [1]. Measured on `furuta synth --amplitude A` logs of Table I (1 kHz, 500 and 1024
+/// lines, 1024 × 4 counts): the least squares of 0.2, 0.5 and 1 mN·m explain less than 20 % of
+/// the torque (ratios 0.14, 0.35 and 0.69), those of 2, 5 and 50 mN·m converge (1.37, 3.2, 25).
+pub const WEAK_TORQUE: f64 = 1.0;
+
+/// Why a poor fit of torque logs is the excitation's fault rather than a slip in the units: the
+/// RMS of the logged torque (filtered as the regression's rows) below [`WEAK_TORQUE`] times the
+/// torque that the encoders' rounding alone puts into the arm equation at the rig's nominal
+/// parameters `known` (the regression's [`Regression::noise`]: the angles' white rounding error
+/// of q²/12 through the filter and the differences); `None` without arm rows or a known
+/// resolution, or for a larger torque. A unit slip in the angles leaves the torque as large
+/// against the encoders' steps as the log recorded it, so it keeps the units hint.
+pub(super) fn weak_torque(reg: &Regression, known: &Parameters) -> Option<String> {
+    let arm: Vec<usize> = (0..reg.rows()).filter(|&i| reg.equation[i] == Equation::Arm).collect();
+    if arm.is_empty() || !(reg.weights[0] > 0.0) {
+        return None;
+    }
+    let m = arm.len() as f64;
+    let p = DVector::from_column_slice(&base_parameters(known));
+    let quantised = ((p.transpose() * &reg.noise[0] * &p)[(0, 0)] / m).sqrt();
+    let rms = (arm.iter().map(|&i| reg.y[i] * reg.y[i]).sum::<f64>() / m).sqrt() / reg.weights[0];
+    if !(quantised > 0.0 && quantised.is_finite()) || rms >= WEAK_TORQUE * quantised {
+        return None;
+    }
+    Some(format!(
+        "the input excites the rig too little: the torque's RMS is {rms:.3e} N·m, {:.1} times the {quantised:.3e} \
+         N·m that the encoders' steps alone put into the arm equation (below {WEAK_TORQUE}): at that size the \
+         encoders' steps outweigh what the input does; record a log with a larger torque (e.g. `furuta synth` \
+         without --amplitude plays 0.05 N·m, `furuta design` the one that identifies best), or check that \
+         --tau-scale does not shrink the logged torque",
+        rms / quantised
     ))
 }
