@@ -25,15 +25,17 @@ fi
 
 # The importers (FMPy, libcosim's libcosimpy, Ecos's ecospy,
 # fmu-manipulation-toolbox), pytest, SciPy (the independent integrator the
-# five-state FMU is checked against) and pandas (the Python package's logs from
-# a DataFrame) install in the background while cargo builds and tests.
+# five-state FMU is checked against), pandas (the Python package's logs from
+# a DataFrame) and maturin (docs/python.md's `maturin build`) install in the
+# background while cargo builds and tests.
 venv="${FURUTA_VENV:-.venv}"
 install_pid=
-if ! "$venv/bin/python" -c 'import fmpy, pytest, libcosimpy, ecospy, fmu_manipulation_toolbox, scipy, pandas' 2>/dev/null; then
-    echo "== installing FMPy, libcosimpy, ecospy, fmu-manipulation-toolbox, pytest, SciPy and pandas into $venv (in the background)"
+if ! "$venv/bin/python" -c 'import fmpy, pytest, libcosimpy, ecospy, fmu_manipulation_toolbox, scipy, pandas' 2>/dev/null ||
+    ! [ -x "$venv/bin/maturin" ]; then
+    echo "== installing FMPy, libcosimpy, ecospy, fmu-manipulation-toolbox, pytest, SciPy, pandas and maturin into $venv (in the background)"
     (python3 -m venv "$venv" &&
         "$venv/bin/pip" install --quiet --disable-pip-version-check 'fmpy==0.3.32' 'libcosimpy==0.0.6' \
-            'ecospy==0.7.2' 'fmu-manipulation-toolbox==2.0' 'pytest>=8' 'scipy>=1.11' 'pandas>=1.5') &
+            'ecospy==0.7.2' 'fmu-manipulation-toolbox==2.0' 'pytest>=8' 'scipy>=1.11' 'pandas>=1.5' 'maturin>=1.5,<2') &
     install_pid=$!
 fi
 
@@ -70,5 +72,7 @@ echo "pip install ./python took $(($(date +%s) - package_start)) s"
 FURUTA_CLI="$(printf '%q' "$PWD/target/release/furuta")" "$venv/bin/python" -m pytest -q tests/python
 
 echo "== the documentation's commands (README.md, docs/, resources/rigs/README.md, the examples' headers)"
-# The test binary `cargo test` built; the Python blocks and examples need the venv, ready now.
+# The test binary `cargo test` built; the Python blocks and examples need the venv, ready now. The
+# commands' `pip install ./python` and `maturin build` reuse target/python's build, the benchmarks
+# the workspace's target (tests/cli/docs_commands.rs).
 FURUTA_PYTHON="$(cd "$venv" && pwd)/bin/python" cargo test --release --workspace --test cli docs_ -- --include-ignored

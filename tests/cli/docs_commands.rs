@@ -3,12 +3,15 @@
 //! exit code and the output the text states. The conventions are docs/testing.md's:
 //!
 //! - a fenced ```sh block holds commands, one a line (a trailing `\` continues it), run in
-//!   order by bash in one fresh folder per file (the source tree's `examples`, `resources`,
-//!   `tests` and `target` linked into it, as in a clone after the two commands); `furuta` is
-//!   the program of this build, and `cargo run --release -- …` / `--example NAME` run the
-//!   program and the examples this build made;
-//! - a trailing `# exit N` comment states a command's exit code (0 otherwise), and a
-//!   trailing `# not run by the tests` skips one (the test suite itself, installs, long studies);
+//!   order by bash in one fresh folder per file (the clone's top-level entries and `target`
+//!   linked into it, as in a clone after the two commands); `furuta` is the program of this
+//!   build, `cargo run --release -- …` / `--example NAME` run the program and the examples this
+//!   build made, `cargo bench` builds and runs on the build's `target`, and `pip` / `maturin`
+//!   reuse the Python package's build in `target/python` ([`preamble`]);
+//! - a trailing `# exit N` comment states a command's exit code (0 otherwise), a trailing
+//!   `# run by .ci/run itself` marks the test suite's own commands (checked to be in .ci/run or
+//!   tests/run.sh), and a trailing `# not run by the tests: why` skips one (a study or a build of
+//!   minutes);
 //! - a fenced ```python block runs with the Python of FURUTA_PYTHON (FMPy, NumPy) in that folder;
 //! - a fenced ```output block right after either holds lines that must appear in its output;
 //! - in the examples' headers, lines indented by 4 that start with `cargo `, `python3 `,
@@ -33,13 +36,18 @@ enum Kind {
     Python,
 }
 
-/// One command (a line of a shell block) with its stated exit code; `None` when skipped.
+/// One command (a line of a shell block) with its stated exit code; `None` when skipped, and
+/// then `by_ci` when it is what CI itself runs (`# run by .ci/run itself`).
 #[derive(Debug)]
 struct Cmd {
     line: usize,
     text: String,
     exit: Option<i32>,
+    by_ci: bool,
 }
+
+/// The marker of a command that .ci/run itself runs (the test suite, this test among it).
+const BY_CI: &str = "run by .ci/run itself";
 
 /// A block of commands or a Python snippet, with the lines its output must hold.
 #[derive(Debug)]
@@ -83,7 +91,7 @@ fn commands(lines: &[(usize, &str)]) -> Vec<Cmd> {
     let mut pending: Option<Cmd> = None;
     for &(n, raw) in lines {
         let l = raw.trim_end();
-        let cmd = pending.get_or_insert_with(|| Cmd { line: n, text: String::new(), exit: Some(0) });
+        let cmd = pending.get_or_insert_with(|| Cmd { line: n, text: String::new(), exit: Some(0), by_ci: false });
         if cmd.text.is_empty() && (l.trim().is_empty() || l.trim_start().starts_with('#')) {
             pending = None;
             continue;
@@ -98,6 +106,8 @@ fn commands(lines: &[(usize, &str)]) -> Vec<Cmd> {
         if let Some(comment) = comment_of(&done.text) {
             if comment.contains("not run by the tests") {
                 done.exit = None;
+            } else if comment.contains(BY_CI) {
+                (done.exit, done.by_ci) = (None, true);
             } else if let Some(code) = stated_exit(comment) {
                 done.exit = Some(code);
             }
@@ -234,36 +244,95 @@ fn all_blocks() -> Vec<(PathBuf, Vec<Block>)> {
     out
 }
 
-/// (run, skipped) commands and Python snippets of a file's blocks.
-fn count(blocks: &[Block]) -> (usize, usize) {
+/// The commands and Python snippets of a file's blocks: (run, run by .ci/run itself, not run).
+fn count(blocks: &[Block]) -> (usize, usize, usize) {
     let run = blocks
         .iter()
         .map(|b| if b.kind == Kind::Python { 1 } else { b.commands.iter().filter(|c| c.exit.is_some()).count() });
-    let skipped = blocks.iter().map(|b| b.commands.iter().filter(|c| c.exit.is_none()).count());
-    (run.sum(), skipped.sum())
+    let of = |ci: bool| blocks.iter().flat_map(|b| &b.commands).filter(|c| c.exit.is_none() && c.by_ci == ci).count();
+    (run.sum(), of(true), of(false))
 }
 
-/// Bash's preamble: `cargo run` as the program and examples of this build, errors on any other.
-fn preamble(examples: &Path) -> String {
+/// The line of .ci/run or tests/run.sh that runs `command` (a documented command marked
+/// [`BY_CI`]): it holds the command less its comment and its leading `NAME=value` assignments,
+/// and assigns the same names (to the values of CI's folders).
+fn ci_line_of(command: &str) -> Option<String> {
+    let bare = command[..command.len() - comment_of(command).map_or(0, |c| c.len() + 1)].trim();
+    let mut words = bare.split_whitespace().peekable();
+    let mut names = Vec::new();
+    while let Some(name) = words.peek().and_then(|w| w.split_once('=')).map(|(n, _)| n.to_string()) {
+        if !name.chars().all(|c| c.is_ascii_uppercase() || c.is_ascii_digit() || c == '_') {
+            break;
+        }
+        names.push(name);
+        words.next();
+    }
+    let rest = words.collect::<Vec<_>>().join(" ");
+    ["./.ci/run", "tests/run.sh"].iter().find_map(|f| {
+        let text = std::fs::read_to_string(Path::new(ROOT).join(f)).unwrap();
+        text.lines()
+            .map(|l| l.trim())
+            .filter(|l| !l.starts_with('#'))
+            .find(|l| {
+                let words = l.split_whitespace().collect::<Vec<_>>().join(" ");
+                words.contains(&rest)
+                    && names.iter().all(|n| l.starts_with(&format!("{n}=")) || l.contains(&format!(" {n}=")))
+            })
+            .map(|l| format!("{f}: {l}"))
+    })
+}
+
+/// Bash's preamble: `cargo run` as the program and examples of this build; `cargo bench` as
+/// cargo runs it, on the build's `target`; `pip` and `maturin` with the Python package's build in
+/// `target/python` (where tests/run.sh built it), `pip` being that of a virtual environment of
+/// the folder's own, made on first use (the other files' snippets import the package from
+/// FURUTA_PYTHON's environment meanwhile); errors on any other cargo command.
+fn preamble(examples: &Path, dir: &Path) -> String {
+    let python_target = Path::new(ROOT).join("target/python");
     format!(
         r#"cargo() {{
   if [ "$1 $2 $3" = "run --release --" ]; then shift 3; furuta "$@"; return; fi
   if [ "$1 $2" = "run --release" ]; then
     shift 2; [ "$1" = -q ] && shift; [ "$1" = -p ] && shift 2
-    if [ "$1" = --example ]; then local name=$2; shift 2; [ "$1" = -- ] && shift; '{}'/"$name" "$@"; return; fi
+    if [ "$1" = --example ]; then local name=$2; shift 2; [ "$1" = -- ] && shift; '{examples}'/"$name" "$@"; return; fi
   fi
+  if [ "$1" = bench ]; then command cargo "$@"; return; fi
   echo "docs test: cargo $* is not a command the documentation may give" >&2; return 97
 }}
+pip() {{
+  [ -x '{dir}/.venv-pip/bin/pip' ] || python3 -m venv '{dir}/.venv-pip' || return
+  CARGO_TARGET_DIR='{python_target}' '{dir}/.venv-pip/bin/pip' "$@"
+}}
+maturin() {{ CARGO_TARGET_DIR='{python_target}' command maturin "$@"; }}
 "#,
-        examples.display()
+        examples = examples.display(),
+        dir = dir.display(),
+        python_target = python_target.display(),
     )
+}
+
+/// The top-level entries of a clone (what git tracks) and `target`, the build: what the folder
+/// each file's commands run in links to, as a clone after the two commands of README.md.
+fn clone_entries() -> Vec<String> {
+    let out = Command::new("git").args(["ls-files", "-z"]).current_dir(ROOT).output().expect("git ls-files");
+    assert!(out.status.success(), "git ls-files in {ROOT}: {}", String::from_utf8_lossy(&out.stderr));
+    let mut names: Vec<String> = String::from_utf8_lossy(&out.stdout)
+        .split('\0')
+        .filter_map(|f| f.split('/').next())
+        .filter(|n| !n.is_empty() && !n.starts_with('.'))
+        .map(str::to_string)
+        .collect();
+    names.push("target".into());
+    names.sort();
+    names.dedup();
+    names
 }
 
 /// Runs one file's blocks in a fresh folder; returns the failures.
 fn run_file(file: &Path, blocks: &[Block], python: &Path) -> Vec<String> {
     let dir = tempfile::tempdir().unwrap();
-    for name in ["examples", "resources", "tests", "target"] {
-        std::os::unix::fs::symlink(Path::new(ROOT).join(name), dir.path().join(name)).unwrap();
+    for name in clone_entries() {
+        std::os::unix::fs::symlink(Path::new(ROOT).join(&name), dir.path().join(&name)).unwrap();
     }
     let bin = PathBuf::from(env!("CARGO_BIN_EXE_furuta"));
     let bindir = bin.parent().unwrap();
@@ -283,7 +352,7 @@ fn run_file(file: &Path, blocks: &[Block], python: &Path) -> Vec<String> {
                 Command::new(python).arg(&script).current_dir(dir.path()).env("PATH", &path).output().unwrap()
             }
             Kind::Shell => {
-                let mut script = preamble(&bindir.join("examples"));
+                let mut script = preamble(&bindir.join("examples"), dir.path());
                 script.push_str("exec 2>&1\n");
                 for (i, c) in b.commands.iter().enumerate().filter(|(_, c)| c.exit.is_some()) {
                     script.push_str(&format!("{}\necho \"{i} $?\" >> '{}'\n", c.text, rc_file.display()));
@@ -332,8 +401,8 @@ fn docs_commands_are_extracted_with_their_markers() {
     let all = all_blocks();
     let mut total = 0;
     for (file, blocks) in &all {
-        let (run, skipped) = count(blocks);
-        eprintln!("{}: {run} commands and snippets run, {skipped} not run", file.display());
+        let (run, ci, skipped) = count(blocks);
+        eprintln!("{}: {run} commands and snippets run, {ci} run by .ci/run itself, {skipped} not run", file.display());
         total += run;
         for c in blocks.iter().flat_map(|b| &b.commands) {
             assert!(
@@ -351,6 +420,28 @@ fn docs_commands_are_extracted_with_their_markers() {
 }
 
 #[test]
+fn docs_commands_marked_as_run_by_ci_are_what_ci_runs() {
+    let marked: Vec<(PathBuf, usize, String)> = all_blocks()
+        .into_iter()
+        .flat_map(|(f, blocks)| {
+            blocks.into_iter().flat_map(|b| b.commands).filter(|c| c.by_ci).map(move |c| (f.clone(), c.line, c.text))
+        })
+        .collect();
+    assert!(marked.len() >= 2, "README's `bash tests/run.sh` and docs/testing.md's runner: {marked:?}");
+    for (file, line, text) in &marked {
+        let found = ci_line_of(text);
+        assert!(
+            found.is_some(),
+            "{}:{line}: `{text}` is marked `# {BY_CI}`, yet neither .ci/run nor tests/run.sh runs it",
+            file.display()
+        );
+        eprintln!("{}:{line}: {}", file.display(), found.unwrap());
+    }
+    assert!(ci_line_of("bash tests/other.sh  # run by .ci/run itself").is_none());
+    assert!(ci_line_of("OTHER=1 bash tests/run.sh  # run by .ci/run itself").is_none());
+}
+
+#[test]
 #[ignore = "needs the Python environment: FURUTA_PYTHON=.venv/bin/python cargo test --release --workspace --test cli docs_ -- --include-ignored (tests/run.sh runs it)"]
 fn docs_commands_run_as_written() {
     let python =
@@ -361,8 +452,12 @@ fn docs_commands_run_as_written() {
         jobs.into_iter().flat_map(|j| j.join().unwrap()).collect()
     });
     let total: usize = all.iter().map(|(_, b)| count(b).0).sum();
+    let ci: usize = all.iter().map(|(_, b)| count(b).1).sum();
+    let skipped: usize = all.iter().map(|(_, b)| count(b).2).sum();
     assert!(failures.is_empty(), "{} of the documented commands failed:\n\n{}", failures.len(), failures.join("\n\n"));
-    eprintln!("all {total} documented commands and snippets ran as written");
+    eprintln!(
+        "all {total} documented commands and snippets ran as written; {ci} more are what .ci/run runs, {skipped} not run"
+    );
 }
 
 #[test]
@@ -375,7 +470,9 @@ fn docs_markers_are_read_as_docs_testing_md_says() {
     assert_eq!((c[0].text.as_str(), c[0].exit), ("furuta a --b 'x # y'   # exit 3: refused", Some(3)));
     assert_eq!((c[1].exit, c[2].exit), (None, Some(0)));
     assert_eq!(blocks[0].expect, ["line one"]);
-    assert_eq!(count(&blocks), (2, 1));
+    assert_eq!(count(&blocks), (2, 0, 1));
+    let ci = markdown_blocks(Path::new("t.md"), "```sh\nbash tests/run.sh   # run by .ci/run itself\n```\n");
+    assert_eq!((ci[0].commands[0].exit, ci[0].commands[0].by_ci, count(&ci)), (None, true, (0, 1, 0)));
     let indented = std::panic::catch_unwind(|| markdown_blocks(Path::new("t.md"), "Text\n\n    furuta x\n"));
     assert!(indented.is_err(), "an indented code block is refused");
 }
