@@ -7,7 +7,7 @@ usage: examples/design_drive_accuracy.py RIG.toml [--seeds N] [--furuta PATH] [-
         docs/design.md (about 40 s a seed on 2 cores):
 
     python3 examples/design_drive_accuracy.py resources/rigs/table1-current-ideal.toml --seeds 1 -- --duration 3
-    python3 examples/design_drive_accuracy.py resources/rigs/table1-current.toml --seeds 60   # not run by the tests: tens of minutes
+    python3 examples/design_drive_accuracy.py resources/rigs/table1-current.toml --seeds 60   # not run by the tests: one seed takes 72 s on 2 cores, 60 about 40 minutes
 
 `furuta design --params RIG.toml` designs the drive's command (targets b1 and fc1 by default;
 options after `--` go to it); for each seed 1..N, `furuta synth --params RIG.toml --input` plays
