@@ -448,7 +448,17 @@ fn docs_commands_run_as_written() {
         PathBuf::from(std::env::var_os("FURUTA_PYTHON").expect("FURUTA_PYTHON: the Python with FMPy and NumPy"));
     let all = all_blocks();
     let failures: Vec<String> = std::thread::scope(|s| {
-        let jobs: Vec<_> = all.iter().map(|(file, blocks)| s.spawn(|| run_file(file, blocks, &python))).collect();
+        let jobs: Vec<_> = all
+            .iter()
+            .map(|(file, blocks)| {
+                s.spawn(|| {
+                    let start = std::time::Instant::now();
+                    let failures = run_file(file, blocks, &python);
+                    eprintln!("{}: {:.0} s", file.display(), start.elapsed().as_secs_f64());
+                    failures
+                })
+            })
+            .collect();
         jobs.into_iter().flat_map(|j| j.join().unwrap()).collect()
     });
     let total: usize = all.iter().map(|(_, b)| count(b).0).sum();
