@@ -9,6 +9,10 @@ use crate::stage::StageResult;
 use crate::{FitQuality, IdentError, Method, ParameterMask, RigLog};
 use furuta_model::{ParameterId, Parameters};
 
+/// The factors on the given Stribeck speed a fit starts again from where the first start
+/// switched the term off.
+const VS_RETRIES: [f64; 2] = [3.0, 30.0];
+
 /// Each joint's Stribeck parameters (static torque, speed) and its Coulomb torque: fs ≥ fc.
 const STRIBECK: [(ParameterId, ParameterId, ParameterId); 2] =
     [(ParameterId::Fs0, ParameterId::Vs0, ParameterId::Fc0), (ParameterId::Fs1, ParameterId::Vs1, ParameterId::Fc1)];
@@ -36,11 +40,40 @@ pub fn stage(
     let mut notes = Vec::new();
     // A Stribeck pair freed with its term off starts with a fall (see `stribeck_start`), its
     // floor a thousandth of the pendulum's gravity torque.
-    let unsplit = *start;
-    let mut start = *start;
+    let unsplit = coulomb_first(logs, start, mask, settings)?;
+    let mut start = unsplit;
     let floor = 1e-3 * start.m1 * start.g * start.l1;
     crate::terms::stribeck_start(&mut start, mask, [floor; 2]);
-    let fit = fit_within_bounds(logs, &start, &unsplit, mask, settings, &mut notes)?;
+    let mut fit = fit_within_bounds(logs, &start, &unsplit, mask, settings, &mut notes)?;
+    // The Stribeck speed is not convex to fit: where the term came out switched off, the fit
+    // starts again from faster speeds (the real drop test of resources/real/ falls over 4.3 rad/s,
+    // which a start at 0.1 rad/s misses and 0.3 rad/s finds), and keeps the term where it fits
+    // better.
+    let off = |f: &OutputErrorFit| STRIBECK.iter().any(|&(fs, _, _)| mask.is_free(fs) && f.parameters[fs] == 0.0);
+    for factor in VS_RETRIES {
+        if !off(&fit) {
+            break;
+        }
+        let mut again = start;
+        for (fs, vs, _) in STRIBECK.into_iter().filter(|&(fs, _, _)| mask.is_free(fs)) {
+            again[vs] = factor * start[vs];
+            if again[fs] == 0.0 {
+                again[fs] = start[fs];
+            }
+        }
+        let mut retry_notes = Vec::new();
+        if let Ok(f) = fit_within_bounds(logs, &again, &unsplit, mask, settings, &mut retry_notes) {
+            if !off(&f) && f.cost < fit.cost {
+                notes.retain(|n| !n.contains("Stribeck"));
+                notes.append(&mut retry_notes);
+                notes.push(format!(
+                    "the Stribeck speed fitted from a start {factor} times the given one (the fit from the given \
+                     one switched the term off at a higher cost)"
+                ));
+                fit = f;
+            }
+        }
+    }
     if fit.correlation_time > NOT_WHITE {
         notes.push(format!(
             "the angle residuals are not white: their integrated autocorrelation time is {:.1} samples (1 for white \
@@ -81,6 +114,38 @@ pub fn stage(
             },
         ),
     })
+}
+
+/// The start of a fit that frees a Stribeck pair with nothing known of its joint's Coulomb
+/// torque (fs = fc = 0: a drop test has no least-squares stage to give one): the fit without the
+/// term first, whose Coulomb torque the term's split starts from; `start` itself otherwise.
+///
+/// # Errors
+/// Those of the fit without the term.
+fn coulomb_first(
+    logs: &[RigLog],
+    start: &Parameters,
+    mask: &ParameterMask,
+    settings: &OutputErrorSettings,
+) -> Result<Parameters, IdentError> {
+    let blind: Vec<_> =
+        STRIBECK.into_iter().filter(|&(fs, _, fc)| mask.is_free(fs) && start[fs] == 0.0 && start[fc] <= 0.0).collect();
+    if blind.is_empty() {
+        return Ok(*start);
+    }
+    let mut without = *mask;
+    for (fs, vs, _) in STRIBECK {
+        without.set(fs, false);
+        without.set(vs, false);
+    }
+    let mut scratch = Vec::new();
+    let first = fit_within_bounds(logs, start, start, &without, settings, &mut scratch)?;
+    let mut out = first.parameters;
+    for (fs, vs, _) in STRIBECK {
+        out[fs] = start[fs];
+        out[vs] = start[vs];
+    }
+    Ok(out)
 }
 
 /// [`fit`](super::fit::fit) with the friction held at its bound 0 where the fit drives it below, and
