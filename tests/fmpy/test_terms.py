@@ -121,34 +121,9 @@ SELECT = {
 }
 # The cases the program misses, as measured (strict: a case that passes fails the run, to be
 # moved out of here).
-DROP_FROM_OFF = (
-    "measured: from no parameter file an arm-locked fit starts fs1 at its given 0 (the term off; "
-    "the arm log's fit splits its Coulomb torque into fc = 0.7 c, fs = 1.5 c, the drop test's "
-    "does not), fs1 reaches its bound fc1 and the term is switched off: fs1 = 0, fc1 +10.2 %, b1 "
-    "held at 0, theta1 residuals 3.6e-3 rad (non-white, 95 samples) and select's candidates "
-    "alike; from DROP_START the same log gives fs1 +0.17 %, vs1 -0.45 %, residuals 4.5e-4 rad, "
-    "the encoder's steps (the stribeck-drop-start cases)")
-XFAIL = {
-    ("select", "none"): (
-        "measured on main at 57307e0: select exits 1, 'output error: the fit ends where the logs "
-        "do not determine the segment states', though identify --terms converges on this log for "
-        "every candidate's terms; at 4e8e002 (before b9e221b, aae23ad) every candidate converged "
-        "and select chose none (held-out NRMSE 1.317e-4, spring+bias 1.310e-4 within the 1 % tie, "
-        "BIC least for none)"),
-    ("identify", "stribeck-drop"): DROP_FROM_OFF,
-    ("select", "stribeck-drop"): DROP_FROM_OFF,
-    ("select", "stribeck"): (
-        "measured: select chooses spring+bias+stribeck: its held-out prediction NRMSE (0.3 s) "
-        "7.61e-4 is 3.3 % below stribeck's 7.86e-4, beyond the 1 % tie, although its k0 "
-        "-6.4e-7 +- 1.2e-6 and tau_bias -3.5e-6 +- 5.1e-6 are within 1 of their standard errors "
-        "of 0 and BIC prefers stribeck (36082 against 36102). The criterion, not the fit nor the "
-        "log: on the held-out log the superset's parameters predict 2.8 % better than the truth's, "
-        "and on one simulated without torque noise the truth's free run matches to 2.1e-4 "
-        "(theta0 NRMSE) while a wrong tau_bias = -2e-5 N.m predicts 16 % better (6.4e-4 against "
-        "7.6e-4) with a free run 30 times worse; on 5 of 6 other held-out logs (6-12 s, "
-        "multisines of 20 and 50 mN.m among them) select chose a superset too: the 0.3 s "
-        "prediction with re-estimated states is not least at the truth where the arm sticks"),
-}
+# None today: every case meets its target (a case the program missed would be listed here with
+# what was measured, strict, so that its fix shows).
+XFAIL = {}
 # select's options beside the case's: the candidates without the Stribeck term on the Stribeck
 # rig's log reach the iteration limit, and 30 iterations instead of 100 take a minute off.
 SELECT_OPTIONS = {"stribeck": ["--max-iterations", "30"]}
