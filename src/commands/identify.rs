@@ -331,11 +331,9 @@ pub(super) fn settings_of(a: &IdentifyArgs, file: Option<&furuta_model::Paramete
         }
     }
     if let Some(terms) = a.terms {
-        for id in terms
-            .parameters(false)
-            .into_iter()
-            .filter(|id| a.fix.iter().flat_map(|l| l.split(',')).any(|n| n.trim() == id.name()))
-        {
+        let fixed =
+            |id: &furuta_model::ParameterId| a.fix.iter().flat_map(|l| l.split(',')).any(|n| n.trim() == id.name());
+        if let Some(id) = terms.parameters(false).into_iter().find(fixed) {
             anyhow::bail!(
                 "--fix {id}: {id} is a parameter of --terms {}; a parameter is either fitted or fixed",
                 terms.name()

@@ -74,7 +74,7 @@ pub fn run(s: &SelectArgs) -> Result<ExitCode> {
     }
     let mut selection = selection?;
     for c in &mut selection.candidates {
-        c.fit.rig = rig.clone();
+        c.fit.rig = rig;
     }
     print!("{}", report::selection_table(&selection));
     if let Some(path) = &a.json {
