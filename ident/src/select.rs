@@ -9,7 +9,7 @@ use crate::pipeline::{IdentifySettings, identify};
 use crate::stage::StageResult;
 use crate::terms::Terms;
 use crate::validate::{Validation, validate_driven};
-use crate::{Fit, FitQuality, FitStatus, IdentError, Method, RigLog};
+use crate::{Fit, FitStatus, IdentError, Method, RigLog};
 
 /// Candidates whose held-out NRMSE is within this fraction of the best one's count as tied;
 /// among them the lowest BIC wins [1]. A term the logs need improves the held-out prediction many
@@ -159,22 +159,12 @@ pub fn select(
 fn failed(logs: &[RigLog], settings: &IdentifySettings, error: &IdentError) -> Fit {
     let arm_locked = logs.iter().all(|l| l.arm_locked);
     let mask = settings.terms.free_in(&settings.mask, arm_locked);
-    let free = mask.free_ids();
-    StageResult {
-        method: Method::OutputError,
-        parameters: settings.known,
-        stderr: vec![f64::NAN; free.len()],
-        free,
-        correlation: None,
-        quality: FitQuality::not_computed(),
-        status: FitStatus::PoorFit { reason: format!("the fit failed: {error}") },
-        notes: Vec::new(),
-        initial_states: Vec::new(),
-        noise: None,
-        drive: None,
-        theta1_offsets: Vec::new(),
-    }
-    .into_fit(logs.iter().map(|l| l.source.clone()).collect(), &mask, Method::OutputError)
+    let status = FitStatus::PoorFit { reason: format!("the fit failed: {error}") };
+    StageResult::unfitted(settings.known, mask.free_ids(), status).into_fit(
+        logs.iter().map(|l| l.source.clone()).collect(),
+        &mask,
+        Method::OutputError,
+    )
 }
 
 /// The candidate of `terms` whose fit is `fit`: validated on `held_out` where the fit

@@ -60,6 +60,25 @@ pub struct StageDrive {
 }
 
 impl StageResult {
+    /// The result of a stage that fitted nothing and ended in `status`: the parameters `given`,
+    /// the `free` ones without a standard error, no states, noise or offsets.
+    pub fn unfitted(given: Parameters, free: Vec<ParameterId>, status: FitStatus) -> Self {
+        Self {
+            method: Method::OutputError,
+            parameters: given,
+            stderr: vec![f64::NAN; free.len()],
+            free,
+            correlation: None,
+            quality: FitQuality::not_computed(),
+            status,
+            notes: Vec::new(),
+            initial_states: Vec::new(),
+            noise: None,
+            drive: None,
+            theta1_offsets: Vec::new(),
+        }
+    }
+
     /// The standard error of parameter `id` [its unit], if the stage fitted it (NaN if undetermined).
     pub fn stderr_of(&self, id: ParameterId) -> Option<f64> {
         self.free.iter().position(|&f| f == id).map(|i| self.stderr[i])

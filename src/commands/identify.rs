@@ -72,11 +72,7 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode> {
         None => Vec::new(),
     };
 
-    let progress = (!a.quiet && std::io::stderr().is_terminal()).then(|| {
-        let bar = indicatif::ProgressBar::new_spinner();
-        bar.enable_steady_tick(std::time::Duration::from_millis(100));
-        bar
-    });
+    let progress = spinner(a.quiet);
     let mut on_stage = |stage: &str| {
         if let Some(bar) = &progress {
             bar.set_message(format!("identifying: {stage}"));
@@ -355,6 +351,15 @@ pub(super) fn settings_of(a: &IdentifyArgs, file: Option<&furuta_model::Paramete
     }
     settings.output_error.max_iterations = a.max_iterations;
     Ok(settings)
+}
+
+/// The progress spinner of a fit on a terminal, unless `quiet`.
+pub(super) fn spinner(quiet: bool) -> Option<indicatif::ProgressBar> {
+    (!quiet && std::io::stderr().is_terminal()).then(|| {
+        let bar = indicatif::ProgressBar::new_spinner();
+        bar.enable_steady_tick(std::time::Duration::from_millis(100));
+        bar
+    })
 }
 
 /// A `--mat` value that cannot be parsed (an unknown channel: the message lists the known ones).

@@ -6,7 +6,6 @@ use furuta_ident::inputs::Inputs;
 use furuta_ident::report;
 use furuta_ident::select::select;
 use furuta_ident::terms::{Term, Terms};
-use std::io::IsTerminal;
 use std::process::ExitCode;
 
 /// Runs `furuta select`.
@@ -57,11 +56,7 @@ pub fn run(s: &SelectArgs) -> Result<ExitCode> {
     for log in logs.iter().chain(&held_out) {
         furuta_ident::drive_fit::check_drive_units(log, &settings.drive)?;
     }
-    let progress = (!a.quiet && std::io::stderr().is_terminal()).then(|| {
-        let bar = indicatif::ProgressBar::new_spinner();
-        bar.enable_steady_tick(std::time::Duration::from_millis(100));
-        bar
-    });
+    let progress = super::identify::spinner(a.quiet);
     let mut on_stage = |stage: &str| {
         if let Some(bar) = &progress {
             bar.set_message(format!("selecting: {stage}"));

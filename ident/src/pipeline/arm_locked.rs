@@ -11,7 +11,7 @@ use super::verdict::{finish, poor_prediction};
 use crate::oe;
 use crate::quality::with_free_run;
 use crate::stage::StageResult;
-use crate::{Estimate, Fit, FitQuality, FitStatus, IdentError, Method, ParameterMask, RigLog};
+use crate::{Estimate, Fit, FitStatus, IdentError, Method, ParameterMask, RigLog};
 use crate::{Theta1Offset, Theta1OffsetMode};
 
 /// Parameters an arm-locked log can inform: J1 (given l1), b1 and fc1, and the pendulum's
@@ -90,21 +90,7 @@ fn identify_arm_locked(
     }
     // A log that cannot be a pendulum's as read is not fitted: the fit would fail or mislead.
     if let Some(reason) = locked_swing_check(logs) {
-        let free = mask.free_ids();
-        let result = StageResult {
-            method: Method::OutputError,
-            parameters: settings.known,
-            stderr: vec![f64::NAN; free.len()],
-            free,
-            correlation: None,
-            quality: FitQuality::not_computed(),
-            status: FitStatus::PoorFit { reason },
-            notes: Vec::new(),
-            initial_states: Vec::new(),
-            noise: None,
-            drive: None,
-            theta1_offsets: Vec::new(),
-        };
+        let result = StageResult::unfitted(settings.known, mask.free_ids(), FitStatus::PoorFit { reason });
         let mut out = finish(result, notes, logs, &mask, Method::OutputError);
         for e in out.estimates.iter_mut().filter(|e| dropped.contains(&e.name.as_str())) {
             e.kept = true;
