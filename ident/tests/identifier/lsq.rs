@@ -28,7 +28,9 @@ fn rel_err(p: &Parameters, name: &str) -> f64 {
 /// Stages 1 and 2 on one log; returns the relative errors of (I0, J1, l1) for both stages.
 fn stages(log: &furuta_ident::RigLog) -> ([f64; 3], [f64; 3]) {
     let reg = Regression::from_logs(std::slice::from_ref(log), rig().eps, &RegressionSettings::default()).unwrap();
-    let ls = lsq::solve(&reg, &LsqSettings::default()).unwrap();
+    // As the pipeline solves it: the optional terms' columns (k0, tau_bias) held at 0.
+    let (fixed, _) = lsq::fixed_base_parameters(&ParameterMask::default(), &rig());
+    let ls = lsq::solve_with(&reg, &fixed, &LsqSettings::default()).unwrap();
     assert_eq!(ls.rank, 9, "all nine base parameters are excited: {:?}", ls.unexcited);
     assert_eq!(ls.status(&ParameterMask::default()), FitStatus::Converged);
     let p1 = ls.physical(&rig()).parameters;
