@@ -155,3 +155,18 @@ fn linearize_takes_a_named_equilibrium_where_the_spring_balances_the_bias() {
         assert!(if theta0 > 0.0 { a10 < 0.0 } else { a10 == 0.0 }, "{terms}: A[1][0] = {a10}");
     }
 }
+
+#[test]
+fn a_voltage_rigs_bias_is_read_as_its_amplifier_offset() {
+    let dir = tempfile::tempdir().unwrap();
+    let qube = concat!(env!("CARGO_MANIFEST_DIR"), "/resources/rigs/qube-servo-2.toml");
+    let log = dir.path().join("qube.csv");
+    let synth = ["synth", "--params", qube, "--set", "k0=1e-3,v_offset=0.1", "--duration", "10", "--rate", "500"];
+    ok(&furuta(&[&synth[..], &["-o", p(&log)]].concat()));
+    let run = furuta(&["identify", p(&log), "--params", qube, "--terms", "spring,bias", "--quiet"]);
+    ok(&run);
+    let out = text(&run);
+    let note = out.lines().find(|l| l.contains("v_offset = ")).unwrap_or_else(|| panic!("{out}"));
+    let v: f64 = note.split("v_offset = ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
+    assert!((v - 0.1).abs() < 0.01, "{note}");
+}

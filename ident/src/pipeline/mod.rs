@@ -37,6 +37,27 @@ pub use sampling::{MAX_START_OFFSET, as_fitted, delayed_torque, shift_theta1};
 pub use settings::{IdentifySettings, TAU_DELAYS};
 pub use verdict::{DISTURBANCE_NOTE, DISTURBANCE_POOR};
 
+/// A note on a drive fit's bias torque: the drive's offset that gives it (v_offset = τ_b·Rm/km,
+/// i_offset = τ_b/km), the same torque while the drive is within its limit.
+fn bias_as_offset(fit: &mut Fit, settings: &IdentifySettings) {
+    let (Some(d), true) = (&fit.drive, settings.mask.is_free(furuta_model::ParameterId::TauBias)) else {
+        return;
+    };
+    let Some(tau) = fit.estimates.iter().find(|e| e.name == "tau_bias").and_then(|e| e.value) else {
+        return;
+    };
+    let (km, rm) = (d.parameters.km, d.parameters.rm);
+    let (name, value, unit) = match d.kind {
+        DriveKind::Voltage => ("v_offset", tau * rm / km, "V"),
+        DriveKind::Current => ("i_offset", tau / km, "A"),
+        DriveKind::Torque => return,
+    };
+    fit.notes.push(format!(
+        "the bias torque tau_bias = {tau:.4e} N·m is the torque of a drive offset {name} = {value:.4e} {unit} (the same \
+         while the drive is within its limit; a parameter file may give either)"
+    ));
+}
+
 /// Identifies the parameters from `logs`; `on_stage` is told the name of each
 /// stage as it starts (for a progress display).
 ///
@@ -69,7 +90,9 @@ pub fn identify(
         &with_terms
     };
     if logs.iter().any(|l| l.drive != DriveKind::Torque) {
-        return driven::identify_driven(logs, settings, on_stage);
+        let mut fit = driven::identify_driven(logs, settings, on_stage)?;
+        bias_as_offset(&mut fit, settings);
+        return Ok(fit);
     }
     free::identify_torque(logs, settings, on_stage)
 }
