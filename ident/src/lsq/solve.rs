@@ -210,7 +210,9 @@ fn solve_once(
         .zip(reg.y.iter())
         .filter(|(e, _)| **e == Equation::Arm)
         .fold(0.0f64, |a, (_, v)| a.max(v.abs()));
-    let no_torque = arm_torque == 0.0 && fixed.iter().all(Option::is_none);
+    // A base parameter held at a value other than 0 sets the scale as a torque would; one held
+    // at 0 (an optional term left off) does not.
+    let no_torque = arm_torque == 0.0 && fixed.iter().flatten().all(|&v| v == 0.0);
 
     // Free columns, and among them the ones the logs move at all.
     let rms = |j: usize| (reg.phi.column(j).norm_squared() / m.max(1) as f64).sqrt();
