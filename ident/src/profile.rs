@@ -330,8 +330,7 @@ fn constrained_fit(
     let settings = OutputErrorSettings { drive, ..settings.clone() };
     loop {
         let fit = oe::fit(logs, &start, &mask, &settings)?;
-        let positive = |id: ParameterId| id.info().min == 0.0 && !id.info().min_inclusive;
-        if let Some(&id) = fit.free.iter().find(|&&id| positive(id) && !(fit.parameters[id] > 0.0)) {
+        if let Some(&id) = fit.free.iter().find(|&&id| id.info().strictly_positive() && !(fit.parameters[id] > 0.0)) {
             return Err(IdentError::Solver {
                 stage: "profile likelihood",
                 message: format!("the refit drove {id} to {:e}, which is not physical", fit.parameters[id]),

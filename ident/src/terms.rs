@@ -139,14 +139,18 @@ impl Terms {
     }
 }
 
+/// Each joint's Stribeck parameters (static torque, speed) and its Coulomb torque, arm first:
+/// fs ≥ fc where the term is on.
+pub const STRIBECK: [(ParameterId, ParameterId, ParameterId); 2] =
+    [(ParameterId::Fs0, ParameterId::Vs0, ParameterId::Fc0), (ParameterId::Fs1, ParameterId::Vs1, ParameterId::Fc1)];
+
 /// The starting point of a fit that frees a Stribeck pair whose static torque is 0 (the term
 /// off): the joint's friction read so far as one Coulomb torque c (stage 2's, or the given
 /// one) is split into fc = 0.7·c and fs = 1.5·c, a fall that the first iterations can move
 /// either way (at fs = fc exactly the speed would have no effect, and no derivative); with c =
 /// 0, fs starts at `floor` [N·m]. The speed starts at its given value (default 0.1 rad/s).
 pub fn stribeck_start(p: &mut Parameters, mask: &ParameterMask, floor: [f64; 2]) {
-    use ParameterId::*;
-    for (j, (fs, fc)) in [(Fs0, Fc0), (Fs1, Fc1)].into_iter().enumerate() {
+    for (j, (fs, _, fc)) in STRIBECK.into_iter().enumerate() {
         if mask.is_free(fs) && p[fs] == 0.0 {
             let c = p[fc].max(0.0);
             if c > 0.0 {

@@ -126,13 +126,6 @@ impl<T: Real> JointFriction<T> {
     }
 }
 
-/// Friction torque of one joint without a Stribeck term, b θ̇ + fc tanh(θ̇/eps) [N·m],
-/// opposing the motion.
-#[inline]
-pub fn friction_torque<T: Real>(b: T, fc: T, eps: T, omega: T) -> T {
-    b * omega + fc * (omega / eps).tanh()
-}
-
 /// The torque on the arm beside the friction and the coupling: the drive's `tau` [N·m] plus
 /// the bias τ_b and the spring's −k0·θ0 at arm angle `theta0` [rad].
 #[inline]
@@ -358,8 +351,8 @@ mod tests {
         let xm: Vec<f64> = x.iter().zip(d).map(|(a, b)| a - h * b).collect();
         let de = (energy(&p, &xp.try_into().unwrap()) - energy(&p, &xm.try_into().unwrap())) / (2.0 * h);
         let power = tau * x[1]
-            - friction_torque(p.b0, p.fc0, p.eps, x[1]) * x[1]
-            - friction_torque(p.b1, p.fc1, p.eps, x[3]) * x[3];
+            - JointFriction::arm(&p).torque(p.eps, x[1]) * x[1]
+            - JointFriction::pendulum(&p).torque(p.eps, x[3]) * x[3];
         assert!((de - power).abs() < 1e-7, "{de} vs {power}");
     }
 
@@ -396,7 +389,7 @@ mod tests {
         assert!((law.torque(eps, 0.2) - at_vs).abs() < 1e-12);
         // fs = 0 is the law without the term, whatever vs is.
         let off = JointFriction { fs: 0.0, ..law };
-        assert_eq!(off.torque(eps, 0.05), friction_torque(0.0, 1e-3, eps, 0.05));
+        assert_eq!(off.torque(eps, 0.05), 1e-3 * (0.05f64 / eps).tanh());
     }
 
     #[test]

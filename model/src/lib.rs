@@ -40,8 +40,8 @@ pub use drive::{
 pub use dual::Dual;
 pub use dynamics::{
     JointFriction, MassMatrix, accelerations, arm_locked_derivative, arm_torque, derivative_with_current,
-    disturbed_derivative_with_current, disturbed_loop_rk4_step, driven_derivative, energy, friction_torque,
-    loop_rk4_step, mass_matrix, state_derivative,
+    disturbed_derivative_with_current, disturbed_loop_rk4_step, driven_derivative, energy, loop_rk4_step, mass_matrix,
+    state_derivative,
 };
 pub use error::ModelError;
 pub use geometry::{Geometry, GeometryError};

@@ -197,6 +197,14 @@ pub(crate) const NAMES: [&str; N_PARAMETERS] = {
     names
 };
 
+impl ParameterInfo {
+    /// Whether the parameter must be > 0 (inertias, masses, lengths, g, eps, Stribeck speeds): a
+    /// value at or through 0 is no bound to hold but a model that does not fit.
+    pub fn strictly_positive(&self) -> bool {
+        self.min == 0.0 && !self.min_inclusive
+    }
+}
+
 impl ParameterId {
     /// Position of the parameter in [`PARAMETERS`] and [`Parameters::to_array`].
     pub const fn index(self) -> usize {

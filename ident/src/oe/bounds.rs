@@ -6,16 +6,13 @@ use super::settings::OutputErrorSettings;
 use super::summary::OutputErrorFit;
 use crate::regressor::FRICTION;
 use crate::stage::StageResult;
+use crate::terms::STRIBECK;
 use crate::{FitQuality, IdentError, Method, ParameterMask, RigLog};
 use furuta_model::{ParameterId, Parameters};
 
 /// The factors on the given Stribeck speed a fit starts again from where the first start
 /// switched the term off.
 const VS_RETRIES: [f64; 2] = [3.0, 30.0];
-
-/// Each joint's Stribeck parameters (static torque, speed) and its Coulomb torque: fs ≥ fc.
-const STRIBECK: [(ParameterId, ParameterId, ParameterId); 2] =
-    [(ParameterId::Fs0, ParameterId::Vs0, ParameterId::Fc0), (ParameterId::Fs1, ParameterId::Vs1, ParameterId::Fc1)];
 
 /// Integrated autocorrelation time [samples] of the residuals above which a note says they are
 /// not white ([`OutputErrorFit::correlation_time`]).
@@ -198,7 +195,7 @@ fn fit_within_bounds(
         }
         // An inertia, length or mass (or a Stribeck speed) driven through zero is not a bound to
         // hold: the model cannot fit the logs.
-        for &id in fit.free.iter().filter(|id| id.info().min == 0.0 && !id.info().min_inclusive) {
+        for &id in fit.free.iter().filter(|id| id.info().strictly_positive()) {
             let v = fit.parameters[id];
             if !(v > 0.0) {
                 return Err(IdentError::Solver {
@@ -224,8 +221,6 @@ fn fit_within_bounds(
                 });
             }
         }
-        let mut below: Vec<ParameterId> =
-            fit.free.iter().copied().filter(|&id| FRICTION.contains(&id) && fit.parameters[id] < 0.0).collect();
         // A static friction that falls below its joint's Coulomb torque: no Stribeck fall in the logs.
         // So is one the logs do not determine (a fall over speeds the joint never reaches, where
         // fs, vs and fc trade against each other).
@@ -240,6 +235,12 @@ fn fit_within_bounds(
                     && (fit.parameters[fs] < fit.parameters[fc].max(0.0) || undetermined(fs) || undetermined(vs))
             })
             .collect();
+        // A friction bound found with a Stribeck term switched off now is not one without it.
+        let below: Vec<ParameterId> = if flat.is_empty() {
+            fit.free.iter().copied().filter(|&id| FRICTION.contains(&id) && fit.parameters[id] < 0.0).collect()
+        } else {
+            Vec::new()
+        };
         let names = |ids: &[ParameterId]| ids.iter().map(|id| id.name()).collect::<Vec<_>>().join(", ");
         if (below.is_empty() || at_bound.len() >= FRICTION.len()) && (flat.is_empty() || rounds >= STRIBECK.len()) {
             if !at_bound.is_empty() {
@@ -260,11 +261,7 @@ fn fit_within_bounds(
         }
         // Without a Stribeck term the model is another one: refitted from the start before the
         // term's split (the fit with the term may have led the others astray).
-        // (and a friction bound found with the term is not one without it).
         start = if flat.is_empty() { fit.parameters } else { *unsplit };
-        if !flat.is_empty() {
-            below.clear();
-        }
         for id in below {
             mask.set(id, false);
             start.set_id(id, 0.0)?;
