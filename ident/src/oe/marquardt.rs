@@ -378,6 +378,12 @@ impl<'a, 'b> Marquardt<'a, 'b> {
         let mut iterations = 0;
         let auto = self.settings.process_noise == ProcessNoise::Auto;
         let mut settled = false;
+        // The accepted step's largest parameter change in units of that parameter's standard
+        // error given the others (1/√H_ii of the Gauss–Newton matrix, which the merit's scale of
+        // ½ χ² makes the inverse Fisher information: smaller than the marginal standard error),
+        // and how many accepted steps in a row stayed below STALL_SIGMAS.
+        let mut step_sigmas = f64::INFINITY;
+        let mut small_steps = 0;
         loop {
             if iterations >= self.settings.max_iterations {
                 return Ok(Outcome { status: FitStatus::IterationLimit, iterations });
@@ -406,6 +412,8 @@ impl<'a, 'b> Marquardt<'a, 'b> {
                 if merit.is_finite() && predicted > 0.0 && rho > 1e-4 {
                     let old = (std::mem::replace(&mut self.pv, pv), std::mem::replace(&mut self.xs, xs));
                     if self.linearise().is_ok() {
+                        step_sigmas =
+                            (0..step.dp.len()).map(|i| step.dp[i].abs() * self.p_damping[i].sqrt()).fold(0.0, f64::max);
                         lambda *= (1.0 - (2.0 * rho - 1.0).powi(3)).max(1.0 / 3.0);
                         accepted = true;
                         break;
@@ -453,12 +461,26 @@ impl<'a, 'b> Marquardt<'a, 'b> {
             let tightened = self.kappa > 1.0;
             self.kappa = (self.kappa / 10.0).max(1.0);
             self.set_noise();
-            if !tightened && predicted <= self.settings.rtol * self.merit.max(1.0) {
+            // The defect covariances follow the linearisation, so the merit an accepted step
+            // lowered is re-weighed at the new point: near the minimum the iterates can circle
+            // at a few hundredths of a standard error without the predicted decrease reaching
+            // rtol. Steps that move no parameter by STALL_SIGMAS of its standard error,
+            // STALL_STEPS times in a row once the noise level is settled, are that minimum.
+            small_steps =
+                if !tightened && (!auto || settled) && step_sigmas < STALL_SIGMAS { small_steps + 1 } else { 0 };
+            if !tightened && (predicted <= self.settings.rtol * self.merit.max(1.0) || small_steps >= STALL_STEPS) {
                 return Ok(Outcome { status: FitStatus::Converged, iterations });
             }
         }
     }
 }
+
+/// The largest parameter step, in standard errors given the other parameters, that still
+/// counts as standing at the minimum (see [`Marquardt::run`]).
+const STALL_SIGMAS: f64 = 0.05;
+
+/// Accepted steps in a row below [`STALL_SIGMAS`] that end the iteration as converged.
+const STALL_STEPS: usize = 5;
 
 /// ½ Σ ‖L⁻¹ d‖² over the defects.
 fn defect_cost(chol: &[DMatrix<f64>], defects: &[Vec<f64>]) -> f64 {
