@@ -42,6 +42,7 @@ mod log_mat_struct;
 mod log_wrap;
 mod low_rate;
 mod ls_poor_fit;
+mod oe_stall;
 mod overwrite;
 mod params_malformed;
 mod plot_fit_logs;
