@@ -1,11 +1,11 @@
 //! Accuracy of `furuta identify` against the Cramér–Rao bound, over seeded synthetic logs.
 //!
-//! Five cases (issue 9, point 3), each fitted on `--seeds` logs (default 10):
+//! Five cases, each fitted on `--seeds` logs (default 10):
 //! - (a) the paper's pulse, 0.17 N·m for 0.2 s from rest hanging down, 6 s, Table I with
 //!   b0 = 3.5e-4, fc0 = 1.5e-3, b1 = 1.2e-5, fc1 = 7e-5, ×4 encoders of 500 and 1024 lines,
 //!   no torque noise;
 //! - (b) the same with 0.5 mN·m of unlogged torque noise;
-//! - (c) the multisine of the former accuracy example (the example rig, 50 mN·m RMS over
+//! - (c) a multisine on the demo rig ([`furuta_ident::synth::example_rig`], 50 mN·m RMS over
 //!   0.2–4 Hz, 10 s, 1 mN·m of torque noise);
 //! - (d) a stop-and-go pulse train of ±0.08 N·m (0.15 s pulses, one each way every 2 s),
 //!   the parameters of (a), 10 s, 0.5 mN·m;
@@ -19,8 +19,8 @@
 //! Per case and parameter it prints the RMS and mean error, the mean reported standard
 //! error and the Cramér–Rao bound ([`furuta_ident::crb`], the RMS over the seeds of each
 //! log's bound), all in % of the true value, the ratios RMS/CRB, |mean|/RMS and
-//! stderr/RMS, and how many seeds meet the first identification issue's accuracy target.
-//! A ✗ marks a missed target of issue 9: RMS ≤ 1.5 × CRB, |mean| ≤ 0.5 × RMS, stderr within
+//! stderr/RMS, and how many seeds meet the accuracy target (docs/accuracy.md: I0, J1, l1 within 0.1 %,
+//! b0, fc0 within 2 %, b1, fc1 within 15 %). A ✗ marks a missed target: RMS ≤ 1.5 × CRB, |mean| ≤ 0.5 × RMS, stderr within
 //! 0.7–1.5 × RMS, and the accuracy target on every seed of (a), (c) and (d); a † marks a
 //! bound above that accuracy target. The output is Markdown.
 //!
@@ -31,8 +31,11 @@
 //! encoder's count edges at that fraction of a count from its zero, and with `@DEG` its zero set
 //! that many degrees off hanging (`SynthSettings::encoder_phase`, `theta1_zero_error`); the arm
 //! encoder's phase is drawn from the seed. E.g. `--encoders 0,0.25,0.5,0.75,0.25@0.5`. Without it
-//! the logs are those of earlier versions: both encoders' edges on the rest. `--theta1-offset
-//! none` fits without the pendulum zero offset (the estimator of earlier versions).
+//! both encoders' edges sit on the rest, as `furuta synth` places them by default. `--theta1-offset
+//! none` fits without the pendulum zero offset.
+//!
+//! After the per-parameter table it prints a compact one, per case and encoder variant: the
+//! seeds whose fit gave no value, then per parameter RMS/CRB / stderr/RMS (docs/accuracy.md quotes it).
 //!
 //! With the environment variable FURUTA_ACC_DEBUG set, each fit's table goes to standard error.
 //!
@@ -61,13 +64,13 @@ struct Case {
     synth: SynthSettings,
     /// The fitted parameters, in report order.
     free: Vec<ParameterId>,
-    /// Whether the first identification issue's accuracy targets apply to every seed.
+    /// Whether the accuracy targets apply to every seed.
     accuracy_targets: bool,
     /// The identification's settings.
     identify: IdentifySettings,
 }
 
-/// Accuracy target of the first identification issue, per parameter [% of the true value].
+/// The accuracy target of docs/accuracy.md, per parameter [% of the true value].
 fn accuracy_target(id: ParameterId) -> f64 {
     use ParameterId::*;
     match id {
@@ -116,7 +119,7 @@ fn cases(identify: &IdentifySettings) -> Vec<Case> {
         },
         Case {
             key: "c",
-            title: "multisine 50 mN·m RMS 0.2–4 Hz, example rig, 10 s, 1 mN·m",
+            title: "multisine 50 mN·m RMS 0.2–4 Hz, demo rig, 10 s, 1 mN·m",
             synth: SynthSettings {
                 parameters: example_rig(),
                 excitation: Excitation::Multisine { rms: 0.05, f_min: 0.2, f_max: 4.0, count: 20 },
@@ -232,6 +235,17 @@ impl Row {
     }
 }
 
+/// The parameters of the compact table (RMS/CRB and stderr/RMS), in its column order.
+const COMPACT: [ParameterId; 7] = [
+    ParameterId::I0,
+    ParameterId::J1,
+    ParameterId::L1,
+    ParameterId::B0,
+    ParameterId::Fc0,
+    ParameterId::B1,
+    ParameterId::Fc1,
+];
+
 /// A number for the table, "—" when not available.
 fn num(v: f64, digits: usize) -> String {
     if v.is_finite() { format!("{v:.digits$}") } else { "—".into() }
@@ -336,8 +350,9 @@ fn main() -> ExitCode {
     );
     let mut summary = Vec::new();
     let mut table = Vec::new();
+    let mut compact = Vec::new();
     let mut out = Vec::new();
-    // Without --encoders: the logs of earlier versions, both encoders' edges on the rest.
+    // Without --encoders: both encoders' edges on the rest.
     let encoders = options.encoders.clone().map_or(vec![None], |e| e.0);
     let selected: Vec<Case> =
         cases(&settings).into_iter().filter(|c| options.cases.iter().any(|k| k == c.key)).collect();
@@ -346,6 +361,8 @@ fn main() -> ExitCode {
         let mut columns: Vec<Column> = case.free.iter().map(|_| Column::default()).collect();
         let mut seconds = Vec::new();
         let mut failures = Vec::new();
+        // Seeds whose fit failed or left a free parameter without a value.
+        let mut without_value = 0;
         for seed in 1..=seeds {
             let s = seeded(case, seed, encoder);
             let (log, truth) = match synthesize_with_truth(&s) {
@@ -375,9 +392,11 @@ fn main() -> ExitCode {
                 Ok(f) => f,
                 Err(e) => {
                     failures.push(format!("seed {seed}: fit: {e}"));
+                    without_value += 1;
                     continue;
                 }
             };
+            let mut all_valued = true;
             for (j, &id) in case.free.iter().enumerate() {
                 let t = s.parameters[id];
                 match fit.estimates.iter().find(|e| e.name == id.name()).and_then(|e| e.value.map(|v| (v, e.stderr))) {
@@ -387,9 +406,13 @@ fn main() -> ExitCode {
                             columns[j].stderrs.push(100.0 * se / t);
                         }
                     }
-                    None => failures.push(format!("seed {seed}: {id} not determined")),
+                    None => {
+                        failures.push(format!("seed {seed}: {id} not determined"));
+                        all_valued = false;
+                    }
                 }
             }
+            without_value += usize::from(!all_valued);
         }
         let mean_s = seconds.iter().sum::<f64>() / seconds.len().max(1) as f64;
         let max_s = seconds.iter().copied().fold(0.0, f64::max);
@@ -406,6 +429,18 @@ fn main() -> ExitCode {
             max_s
         ));
         let mut rows_json = Vec::new();
+        let mut cells = Vec::new();
+        for id in COMPACT {
+            cells.push(case.free.iter().position(|&f| f == id).map_or(String::new(), |j| {
+                let r = Row::of(id, &columns[j]);
+                if r.fits == 0 {
+                    "—".into()
+                } else {
+                    format!("{} / {}", num(r.rms / r.crb, 2), num(r.stderr / r.rms, 2))
+                }
+            }));
+        }
+        compact.push(format!("| ({}) | {label} | {without_value} of {seeds} | {} |", case.key, cells.join(" | ")));
         for (j, &id) in case.free.iter().enumerate() {
             let r = Row::of(id, &columns[j]);
             let within = if case.accuracy_targets {
@@ -470,6 +505,12 @@ fn main() -> ExitCode {
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|");
     for l in &table {
+        println!("{l}");
+    }
+    println!("\nRMS error / CRB and reported standard error / RMS error:\n");
+    println!("| case | pendulum encoder | fits without a value | {} |", COMPACT.map(|id| id.name()).join(" | "));
+    println!("|---|---|---|{}", "---|".repeat(COMPACT.len()));
+    for l in &compact {
         println!("{l}");
     }
     println!(
