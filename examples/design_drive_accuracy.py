@@ -3,11 +3,10 @@
 seeded synthetic logs, through the command line as a user runs it.
 
 usage: examples/design_drive_accuracy.py RIG.toml [--seeds N] [--furuta PATH] [--keep DIR]
-        [-- DESIGN OPTIONS...], e.g. a 3 s design and one seed (seconds), then the study of
-        docs/design.md (about 40 s a seed on 2 cores):
+        [-- DESIGN OPTIONS...], e.g. a 3 s design and one seed (seconds; docs/design.md runs
+        the study, 20 seeds of the 20 s design, on three rigs):
 
     python3 examples/design_drive_accuracy.py resources/rigs/table1-current-ideal.toml --seeds 1 -- --duration 3
-    python3 examples/design_drive_accuracy.py resources/rigs/table1-current.toml --seeds 60   # not run by the tests: one seed takes 72 s on 2 cores, 60 about 40 minutes
 
 `furuta design --params RIG.toml` designs the drive's command (targets b1 and fc1 by default;
 options after `--` go to it); for each seed 1..N, `furuta synth --params RIG.toml --input` plays
@@ -15,7 +14,8 @@ the design and `furuta synth --excitation multisine --amplitude RMS` the flat mu
 design's RMS command, and `furuta identify --params RIG.toml` fits each log. Per parameter it
 prints the RMS error of each signal's fits (% of the rig's value), the design's predicted
 standard error (the Cramér–Rao bound) against the designed logs' RMS error, the RMS of the
-standard errors identify reported, and the gain (flat RMS error / designed RMS error).
+standard errors identify reported, and the gain (flat RMS error / designed RMS error). A seed
+whose fit of either log does not converge (identify's exit 3) is named and left out of both.
 
 Standard library only; `--furuta` defaults to target/release/furuta (build it with
 `cargo build --release`).
@@ -31,10 +31,10 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 
-def run(furuta, *args):
-    """Runs `furuta ARGS`; exits with its message if it fails."""
+def run(furuta, *args, allow=(0,)):
+    """Runs `furuta ARGS`; exits with its message if it ends with a code not in `allow`."""
     p = subprocess.run([str(furuta), *map(str, args)], capture_output=True, text=True)
-    if p.returncode != 0:
+    if p.returncode not in allow:
         sys.exit(f"furuta {' '.join(map(str, args))} failed ({p.returncode}):\n{p.stdout}{p.stderr}")
     return p.stdout
 
@@ -71,13 +71,20 @@ def main():
             ]:
                 log, fit = out / f"{kind}{s}.csv", out / f"{kind}{s}.json"
                 run(a.furuta, "synth", "--params", a.rig, *play, "--seed", s, "-o", log)
-                run(a.furuta, "identify", log, "--params", a.rig, "--json", fit, "-q")
-                fits[kind] = json.loads(fit.read_text())["parameters"]
+                # Exit 3: a fit without a result (not converged, poor fit); its JSON says which.
+                run(a.furuta, "identify", log, "--params", a.rig, "--json", fit, "-q", allow=(0, 3))
+                result = json.loads(fit.read_text())
+                fits[kind] = result["parameters"] if result["status"] == "converged" else None
+                if fits[kind] is None:
+                    print(f"seed {s}, {kind}: {result['status']} ({fit.name})")
             return fits
 
         with ThreadPoolExecutor(max_workers=2) as pool:
             fits = list(pool.map(seed, range(1, a.seeds + 1)))
-    print(f"{a.seeds} seeds; errors and standard errors in % of the rig's value")
+    failed = {k: sum(f[k] is None for f in fits) for k in ("designed", "flat")}
+    fits = [f for f in fits if f["designed"] is not None and f["flat"] is not None]
+    print(f"{a.rig}: {a.seeds} seeds, {len(fits)} with both fits converged (not converged: designed {failed['designed']}, "
+          f"flat {failed['flat']}); errors and standard errors in % of the rig's value")
     print("| param | designed RMS error | predicted | predicted / measured | reported | flat RMS error | gain |")
     print("|---|---|---|---|---|---|---|")
     for name in d["targets"] + [n for n in d["free"] if n not in d["targets"]]:

@@ -187,10 +187,42 @@ fn main() -> ExitCode {
     let mut violations = Vec::new();
     let mut worst: Option<Reached> = None;
     let mut fit_seconds = Vec::new();
+    let mut fit_settings = IdentifySettings::default();
+    if let Some(h) = o.horizon {
+        fit_settings.output_error.horizons = vec![h];
+    }
+    // Every seed's log of every signal and its fit, on every core: the jobs are independent, and
+    // the figures below take them in seed and signal order whatever the threads' timing.
+    let jobs: Vec<(u64, usize)> = (1..=o.seeds).flat_map(|seed| (0..signals.len()).map(move |si| (seed, si))).collect();
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).clamp(1, jobs.len().max(1));
+    let mut runs = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..threads)
+            .map(|t| {
+                let (jobs, signals, settings, fit_settings) = (&jobs, &signals, &settings, &fit_settings);
+                scope.spawn(move || {
+                    (t..jobs.len())
+                        .step_by(threads)
+                        .map(|k| {
+                            let (seed, si) = jobs[k];
+                            let s = settings.synth(signals[si].1.clone(), seed).with_encoder_zeros(seed);
+                            let run = synthesize_with_truth(&s).map(|(log, truth)| {
+                                let t0 = Instant::now();
+                                let fit = identify(std::slice::from_ref(&log), fit_settings, &mut |_| {});
+                                (log, truth, fit, t0.elapsed().as_secs_f64())
+                            });
+                            (k, run)
+                        })
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        let mut all: Vec<_> = handles.into_iter().flat_map(|h| h.join().expect("a fitting thread")).collect();
+        all.sort_by_key(|(k, _)| *k);
+        all.into_iter().map(|(_, run)| run)
+    });
     for seed in 1..=o.seeds {
-        for (si, (name, excitation)) in signals.iter().enumerate() {
-            let s = settings.synth(excitation.clone(), seed).with_encoder_zeros(seed);
-            let (log, truth) = match synthesize_with_truth(&s) {
+        for (si, (name, _)) in signals.iter().enumerate() {
+            let (log, truth, fit, seconds) = match runs.next().expect("one run per job") {
                 Ok(v) => v,
                 Err(e) => {
                     failures.push(format!("{name}, seed {seed}: synth: {e}"));
@@ -231,13 +263,7 @@ fn main() -> ExitCode {
                     },
                 });
             }
-            let t0 = Instant::now();
-            let mut fit_settings = IdentifySettings::default();
-            if let Some(h) = o.horizon {
-                fit_settings.output_error.horizons = vec![h];
-            }
-            let fit = identify(&[log], &fit_settings, &mut |_| {});
-            fit_seconds.push(t0.elapsed().as_secs_f64());
+            fit_seconds.push(seconds);
             match fit {
                 Ok(fit) => {
                     if let Some(n) = &fit.noise {
@@ -353,6 +379,15 @@ fn main() -> ExitCode {
     for v in &violations {
         println!("- violation: {v}");
     }
+    let flat = &d.default_multisine.reached;
+    println!(
+        "The flat multisine at the designed RMS (noise-free response): θ0 in [{:.3}, {:.3}] rad, peak |θ̇0| {:.3} rad/s; {} \
+         of the limits broken",
+        flat.arm[0],
+        flat.arm[1],
+        flat.peak_arm_speed,
+        flat.violations(&limits, furuta_model::DriveKind::Torque).len()
+    );
     if let Some(l) = &d.limited_multisine {
         println!(
             "The flat multisine at the limits: RMS {:.4} N·m; {} violations in its {} logs",
