@@ -10,8 +10,8 @@
 //!   reuse the Python package's build in `target/python` ([`preamble`]);
 //! - a trailing `# exit N` comment states a command's exit code (0 otherwise), a trailing
 //!   `# run by .ci/run itself` marks the test suite's own commands (checked to be in .ci/run or
-//!   tests/run.sh), and a trailing `# not run by the tests: why` skips one (a study or a build of
-//!   minutes);
+//!   tests/run.sh); no other command is left out: a study is documented at the size the tests
+//!   run, and a `# not run by the tests` comment is refused;
 //! - a fenced ```python block runs with the Python of FURUTA_PYTHON (FMPy, NumPy) in that folder;
 //! - a fenced ```output block right after either holds lines that must appear in its output;
 //! - in the examples' headers, lines indented by 4 that start with `cargo `, `python3 `,
@@ -36,8 +36,8 @@ enum Kind {
     Python,
 }
 
-/// One command (a line of a shell block) with its stated exit code; `None` when skipped, and
-/// then `by_ci` when it is what CI itself runs (`# run by .ci/run itself`).
+/// One command (a line of a shell block) with its stated exit code; `None` when it is what CI
+/// itself runs (`# run by .ci/run itself`, then `by_ci`).
 #[derive(Debug)]
 struct Cmd {
     line: usize,
@@ -85,8 +85,8 @@ fn example_files() -> Vec<PathBuf> {
     files
 }
 
-/// The commands of `lines` (continuations joined), numbered from `first`.
-fn commands(lines: &[(usize, &str)]) -> Vec<Cmd> {
+/// The commands of `lines` of `file` (continuations joined), each with its line number.
+fn commands(file: &Path, lines: &[(usize, &str)]) -> Vec<Cmd> {
     let mut out: Vec<Cmd> = Vec::new();
     let mut pending: Option<Cmd> = None;
     for &(n, raw) in lines {
@@ -104,9 +104,14 @@ fn commands(lines: &[(usize, &str)]) -> Vec<Cmd> {
         cmd.text.push_str(l.trim_start());
         let mut done = pending.take().unwrap();
         if let Some(comment) = comment_of(&done.text) {
-            if comment.contains("not run by the tests") {
-                done.exit = None;
-            } else if comment.contains(BY_CI) {
+            assert!(
+                !comment.contains("not run by the tests"),
+                "{}:{}: `{}`: every documented command runs in the tests; give a study at a size they run",
+                file.display(),
+                done.line,
+                done.text
+            );
+            if comment.contains(BY_CI) {
                 (done.exit, done.by_ci) = (None, true);
             } else if let Some(code) = stated_exit(comment) {
                 done.exit = Some(code);
@@ -158,7 +163,7 @@ fn markdown_blocks(file: &Path, text: &str) -> Vec<Block> {
                 "sh" => blocks.push(Block {
                     kind: Kind::Shell,
                     line: i + 1,
-                    commands: commands(&body),
+                    commands: commands(file, &body),
                     code,
                     expect: vec![],
                 }),
@@ -224,7 +229,7 @@ fn example_block(file: &Path, text: &str) -> Option<Block> {
     (!lines.is_empty()).then(|| Block {
         kind: Kind::Shell,
         line: lines[0].0,
-        commands: commands(&lines),
+        commands: commands(file, &lines),
         code: String::new(),
         expect: vec![],
     })
@@ -244,13 +249,12 @@ fn all_blocks() -> Vec<(PathBuf, Vec<Block>)> {
     out
 }
 
-/// The commands and Python snippets of a file's blocks: (run, run by .ci/run itself, not run).
-fn count(blocks: &[Block]) -> (usize, usize, usize) {
+/// The commands and Python snippets of a file's blocks: (run by the tests, run by .ci/run itself).
+fn count(blocks: &[Block]) -> (usize, usize) {
     let run = blocks
         .iter()
         .map(|b| if b.kind == Kind::Python { 1 } else { b.commands.iter().filter(|c| c.exit.is_some()).count() });
-    let of = |ci: bool| blocks.iter().flat_map(|b| &b.commands).filter(|c| c.exit.is_none() && c.by_ci == ci).count();
-    (run.sum(), of(true), of(false))
+    (run.sum(), blocks.iter().flat_map(|b| &b.commands).filter(|c| c.by_ci).count())
 }
 
 /// The line of .ci/run or tests/run.sh that runs `command` (a documented command marked
@@ -282,8 +286,9 @@ fn ci_line_of(command: &str) -> Option<String> {
     })
 }
 
-/// Bash's preamble: `cargo run` as the program and examples of this build; `cargo bench` as
-/// cargo runs it, on the build's `target`; `pip` and `maturin` with the Python package's build in
+/// Bash's preamble: `cargo run` as the program and examples of this build; `cargo bench` and
+/// `cargo install` as cargo runs them, on the build's `target` (the install into the folder's
+/// own CARGO_INSTALL_ROOT, not the machine's `~/.cargo`); `pip` and `maturin` with the Python package's build in
 /// `target/python` (where tests/run.sh built it), `pip` being that of a virtual environment of
 /// the folder's own, made on first use (the other files' snippets import the package from
 /// FURUTA_PYTHON's environment meanwhile); errors on any other cargo command.
@@ -296,7 +301,7 @@ fn preamble(examples: &Path, dir: &Path) -> String {
     shift 2; [ "$1" = -q ] && shift; [ "$1" = -p ] && shift 2
     if [ "$1" = --example ]; then local name=$2; shift 2; [ "$1" = -- ] && shift; '{examples}'/"$name" "$@"; return; fi
   fi
-  if [ "$1" = bench ]; then command cargo "$@"; return; fi
+  if [ "$1" = bench ] || [ "$1" = install ]; then command cargo "$@"; return; fi
   echo "docs test: cargo $* is not a command the documentation may give" >&2; return 97
 }}
 pip() {{
@@ -363,6 +368,7 @@ fn run_file(file: &Path, blocks: &[Block], python: &Path) -> Vec<String> {
                     .current_dir(dir.path())
                     .env("PATH", &path)
                     .env("FURUTA_CLI", &bin)
+                    .env("CARGO_INSTALL_ROOT", dir.path().join(".cargo-install"))
                     .output()
                     .unwrap()
             }
@@ -401,8 +407,8 @@ fn docs_commands_are_extracted_with_their_markers() {
     let all = all_blocks();
     let mut total = 0;
     for (file, blocks) in &all {
-        let (run, ci, skipped) = count(blocks);
-        eprintln!("{}: {run} commands and snippets run, {ci} run by .ci/run itself, {skipped} not run", file.display());
+        let (run, ci) = count(blocks);
+        eprintln!("{}: {run} commands and snippets run, {ci} run by .ci/run itself", file.display());
         total += run;
         for c in blocks.iter().flat_map(|b| &b.commands) {
             assert!(
@@ -463,26 +469,27 @@ fn docs_commands_run_as_written() {
     });
     let total: usize = all.iter().map(|(_, b)| count(b).0).sum();
     let ci: usize = all.iter().map(|(_, b)| count(b).1).sum();
-    let skipped: usize = all.iter().map(|(_, b)| count(b).2).sum();
     assert!(failures.is_empty(), "{} of the documented commands failed:\n\n{}", failures.len(), failures.join("\n\n"));
-    eprintln!(
-        "all {total} documented commands and snippets ran as written; {ci} more are what .ci/run runs, {skipped} not run"
-    );
+    eprintln!("all {total} documented commands and snippets ran as written; {ci} more are what .ci/run runs");
 }
 
 #[test]
 fn docs_markers_are_read_as_docs_testing_md_says() {
-    let text = "Text\n\n```sh\nfuruta a \\\n  --b 'x # y'   # exit 3: refused\nfuruta c  # not run by the tests: long\n# a comment\nfuruta d\n```\n\n```output\n  line one\n```\n\n```text\nfuruta [--synopsis]\n```\n";
+    let text = "Text\n\n```sh\nfuruta a \\\n  --b 'x # y'   # exit 3: refused\nfuruta c  # exit 2\n# a comment\nfuruta d\n```\n\n```output\n  line one\n```\n\n```text\nfuruta [--synopsis]\n```\n";
     let blocks = markdown_blocks(Path::new("t.md"), text);
     assert_eq!(blocks.len(), 1);
     let c = &blocks[0].commands;
     assert_eq!(c.len(), 3, "{c:?}");
     assert_eq!((c[0].text.as_str(), c[0].exit), ("furuta a --b 'x # y'   # exit 3: refused", Some(3)));
-    assert_eq!((c[1].exit, c[2].exit), (None, Some(0)));
+    assert_eq!((c[1].exit, c[2].exit), (Some(2), Some(0)));
     assert_eq!(blocks[0].expect, ["line one"]);
-    assert_eq!(count(&blocks), (2, 0, 1));
+    assert_eq!(count(&blocks), (3, 0));
     let ci = markdown_blocks(Path::new("t.md"), "```sh\nbash tests/run.sh   # run by .ci/run itself\n```\n");
-    assert_eq!((ci[0].commands[0].exit, ci[0].commands[0].by_ci, count(&ci)), (None, true, (0, 1, 0)));
+    assert_eq!((ci[0].commands[0].exit, ci[0].commands[0].by_ci, count(&ci)), (None, true, (0, 1)));
+    let skipped = std::panic::catch_unwind(|| {
+        markdown_blocks(Path::new("t.md"), "```sh\nfuruta study  # not run by the tests: an hour\n```\n")
+    });
+    assert!(skipped.is_err(), "a command left out of the tests is refused");
     let indented = std::panic::catch_unwind(|| markdown_blocks(Path::new("t.md"), "Text\n\n    furuta x\n"));
     assert!(indented.is_err(), "an indented code block is refused");
 }
