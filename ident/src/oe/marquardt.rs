@@ -378,10 +378,11 @@ impl<'a, 'b> Marquardt<'a, 'b> {
         let mut iterations = 0;
         let auto = self.settings.process_noise == ProcessNoise::Auto;
         let mut settled = false;
-        // The accepted step's largest parameter change in units of that parameter's standard
-        // error given the others (1/√H_ii of the Gauss–Newton matrix, which the merit's scale of
-        // ½ χ² makes the inverse Fisher information: smaller than the marginal standard error),
-        // and how many accepted steps in a row stayed below STALL_SIGMAS.
+        // The accepted step's largest parameter change in units of 1/√H_ii, H the measurements'
+        // Gauss–Newton matrix in the scaled parameters (the merit is ½ χ², so H is their Fisher
+        // information): the parameter's standard error with the others and the states held, for
+        // correlated parameters well below the marginal one the report gives. And how many
+        // accepted steps in a row stayed below STALL_SIGMAS.
         let mut step_sigmas = f64::INFINITY;
         let mut small_steps = 0;
         loop {
