@@ -8,7 +8,7 @@ usage: examples/independent_table.py [--seed 1] [--furuta PATH] [--keep DIR], e.
 The logs come from tests/fmpy/independent_rig.py, a rig simulated apart from the project's
 code (the paper's equations with joint friction, SciPy's DOP853 at 1e-12 between samples,
 its own floor quantisers of x4 encoders of 500 and 1024 lines): a 12 s multisine of 50 mN·m
-RMS over 0.2-4 Hz at 1 kHz on the example rig (I0 = 6e-4, J1 = 2.2e-4, l1 = 0.13, b0 = 4e-4,
+RMS over 0.2-4 Hz at 1 kHz on the demo rig (I0 = 6e-4, J1 = 2.2e-4, l1 = 0.13, b0 = 4e-4,
 fc0 = 3e-3, b1 = 2e-5, fc1 = 1e-4), its phases from the seed, the arm encoder's phase drawn
 from the seed too. Rows:
 

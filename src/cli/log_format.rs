@@ -106,7 +106,7 @@ pub struct LogFormatArgs {
     pub arm_locked: bool,
     /// Read the logs as MATLAB Level 5 MAT-files (as a file named `*.mat` is read anyway), the
     /// channels (t, tau or voltage or current_command, current, theta0, theta1) from these
-    /// variables, MATLAB-style with 1-based indices: `t=time,tau=u(1,:),theta0=y(1,:),theta1=y(2,:)`,
+    /// variables, MATLAB-style with 1-based indices, quoted for the shell: `--mat 't=time,tau=u(1,:),theta0=y(1,:),theta1=y(2,:)'`,
     /// `voltage=u(1,:),current=y(3,:)` for a voltage drive's log, a 3-D array as `y_all(2,1,:)`,
     /// a field of a struct by its path as Simulink's To Workspace saves "Structure With Time"
     /// (`t=simout.time,theta1=simout.signals.values(:,3)`, nested to any depth), an element of

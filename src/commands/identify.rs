@@ -397,7 +397,7 @@ pub(crate) fn mat_for(
     if let Some((option, _)) = csv_only.iter().find(|(_, given)| *given) {
         anyhow::bail!(
             "{}: {option} describes a CSV log, and this log is read as a MAT-file: name its variables with --mat, \
-             e.g. --mat t=time,tau=u(1,:),theta0=y(1,:),theta1=y(2,:)",
+             e.g. --mat 't=time,tau=u(1,:),theta0=y(1,:),theta1=y(2,:)' (quoted: the shell reads parentheses)",
             path.display()
         );
     }
