@@ -89,10 +89,7 @@ pub fn select(
         if source.is_some() || fits[i].is_some() {
             continue;
         }
-        let set = sets[i];
-        on_stage(&format!("candidate {}", set.name()));
-        let with = IdentifySettings { terms: set, ..settings.clone() };
-        let fit = identify(logs, &with, on_stage).unwrap_or_else(|e| failed(logs, &with, &e));
+        let fit = fit_candidate(logs, &settings, sets[i], on_stage);
         if fit.status == FitStatus::Converged {
             source = Some(i);
         }
@@ -134,16 +131,7 @@ pub fn select(
     }
     let mut candidates = Vec::with_capacity(sets.len());
     for (set, fit) in sets.into_iter().zip(fits) {
-        let fit = match fit {
-            Some(f) => f,
-            None => {
-                on_stage(&format!("candidate {}", set.name()));
-                let with = IdentifySettings { terms: set, ..settings.clone() };
-                // A candidate whose fit fails is one the logs do not support: it is reported so,
-                // and the others are compared.
-                identify(logs, &with, on_stage).unwrap_or_else(|e| failed(logs, &with, &e))
-            }
-        };
+        let fit = fit.unwrap_or_else(|| fit_candidate(logs, &settings, set, on_stage));
         on_stage(&format!("validating {}", set.name()));
         candidates.push(judge(set, fit, held_out, drive, &settings)?);
     }
@@ -152,6 +140,14 @@ pub fn select(
         notes.push("no candidate converged: the logs support no choice (see each candidate's status)".into());
     }
     Ok(Selection { candidates, chosen, notes })
+}
+
+/// The fit of the candidate `terms` with `settings`. A candidate whose fit fails is one the logs
+/// do not support: it is reported so ([`failed`]), and the others are compared.
+fn fit_candidate(logs: &[RigLog], settings: &IdentifySettings, terms: Terms, on_stage: &mut dyn FnMut(&str)) -> Fit {
+    on_stage(&format!("candidate {}", terms.name()));
+    let with = IdentifySettings { terms, ..settings.clone() };
+    identify(logs, &with, on_stage).unwrap_or_else(|e| failed(logs, &with, &e))
 }
 
 /// The fit of a candidate whose identification failed with `error`: a poor fit that says so,

@@ -25,16 +25,21 @@ def settled(result):
     return last["theta0"], last["omega0"], last["omega1"]
 
 
-@pytest.mark.parametrize("fmi_type", ["CoSimulation", "ModelExchange"])
-def test_the_arm_settles_where_the_spring_balances_the_bias(fmu_path, fmi_type):
-    result = simulate_fmu(
-        fmu_path,
+def simulate_terms(path, fmi_type):
+    """The FMU at `path` with the spring and the bias of TERMS, run to STOP in FMPy."""
+    return simulate_fmu(
+        path,
         fmi_type=fmi_type,
         start_values=TERMS,
         stop_time=STOP,
         output_interval=0.01,
         output=["theta0", "omega0", "omega1"],
     )
+
+
+@pytest.mark.parametrize("fmi_type", ["CoSimulation", "ModelExchange"])
+def test_the_arm_settles_where_the_spring_balances_the_bias(fmu_path, fmi_type):
+    result = simulate_terms(fmu_path, fmi_type)
     theta0, omega0, omega1 = settled(result)
     assert abs(theta0 - BALANCE) < 1e-3 * BALANCE, f"{fmi_type}: theta0 = {theta0} rad, not {BALANCE}"
     assert abs(omega0) < 1e-3 and abs(omega1) < 1e-2, (omega0, omega1)
@@ -45,14 +50,7 @@ def test_the_arm_settles_where_the_spring_balances_the_bias(fmu_path, fmi_type):
 def test_the_fmi3_fmu_settles_the_same(tmp_path):
     path = tmp_path / "Furuta3.fmu"
     run_cli("fmu", "--fmi-version", "3", "-o", path)
-    result = simulate_fmu(
-        str(path),
-        fmi_type="CoSimulation",
-        start_values=TERMS,
-        stop_time=STOP,
-        output_interval=0.01,
-        output=["theta0", "omega0", "omega1"],
-    )
+    result = simulate_terms(str(path), "CoSimulation")
     theta0, _, _ = settled(result)
     assert abs(theta0 - BALANCE) < 1e-3 * BALANCE, f"FMI 3.0: theta0 = {theta0} rad"
 

@@ -145,6 +145,14 @@ fn coulomb_first(
     Ok(out)
 }
 
+/// Switches a Stribeck term off in a refit: its static torque `fs` held at 0 (the law without the
+/// term) and neither it nor its speed `vs` fitted.
+fn switch_off(mask: &mut ParameterMask, start: &mut Parameters, fs: ParameterId, vs: ParameterId) {
+    mask.set(fs, false);
+    mask.set(vs, false);
+    start[fs] = 0.0;
+}
+
 /// [`fit`](super::fit::fit) with the friction held at its bound 0 where the fit drives it below, and
 /// a Stribeck term switched off where its static torque falls below the Coulomb torque: the rest
 /// refitted from `unsplit`'s Coulomb torque and speed, the start before the term's split (see [`stage`]).
@@ -178,9 +186,7 @@ fn fit_within_bounds(
                 ));
                 start = *unsplit;
                 for (fs, vs, _) in STRIBECK.into_iter().filter(|(fs, _, _)| pairs.contains(fs)) {
-                    mask.set(fs, false);
-                    mask.set(vs, false);
-                    start[fs] = 0.0;
+                    switch_off(&mut mask, &mut start, fs, vs);
                 }
                 rounds += 1;
                 continue;
@@ -268,9 +274,7 @@ fn fit_within_bounds(
             at_bound.push(id);
         }
         for (fs, vs, _) in flat {
-            mask.set(fs, false);
-            mask.set(vs, false);
-            start[fs] = 0.0;
+            switch_off(&mut mask, &mut start, fs, vs);
             switched_off.push(fs);
         }
         rounds += 1;
